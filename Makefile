@@ -1,0 +1,102 @@
+# gridtrace - multiprocessor ray tracer after Cleary, Wyvill, Birtwistle & Vatti (1983)
+#
+# Settings
+CC      ?= cc
+CFLAGS  ?= -O2 -g
+WARN    := -std=c99 -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes
+CPPFLAGS_ALL := -D_POSIX_C_SOURCE=200809L -Iprotocol -Ifirmware -Isim -Ihost
+LDLIBS  := -lpng -lm
+PYTHON  ?= python3
+BUILD   := build
+
+# firmware/ must not use floating point: the fixed-point build is compiled
+# with -mgeneral-regs-only on x86-64 so any float/double is a compile error.
+FW_NOFLOAT := $(shell $(CC) -mgeneral-regs-only -x c -c /dev/null -o /dev/null 2>/dev/null && echo -mgeneral-regs-only)
+
+PROTO_SRC := $(wildcard protocol/*.c)
+FW_SRC    := $(wildcard firmware/*.c)
+SIM_SRC   := $(wildcard sim/*.c)
+HOST_SRC  := $(filter-out host/main.c,$(wildcard host/*.c))
+
+# Fixed-point (node) build and double-precision reference build of the same
+# sources. GT_REFERENCE switches the node's scalar types to double.
+FX_OBJ  := $(patsubst %.c,$(BUILD)/fx/%.o,$(PROTO_SRC) $(FW_SRC) $(SIM_SRC) $(HOST_SRC))
+REF_OBJ := $(patsubst %.c,$(BUILD)/ref/%.o,$(PROTO_SRC) $(FW_SRC) $(SIM_SRC) $(HOST_SRC))
+
+TEST_SRC := $(wildcard tests/unit/test_*.c)
+TEST_BIN := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(TEST_SRC))
+
+.PHONY: all deps demo test bench clean format check-format
+all: $(BUILD)/gridtrace $(BUILD)/gridtrace-reference $(TEST_BIN) $(BUILD)/pngdiff
+
+$(BUILD)/fx/firmware/%.o: firmware/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) $(FW_NOFLOAT) -MMD -MP -c $< -o $@
+
+$(BUILD)/fx/protocol/%.o: protocol/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) $(FW_NOFLOAT) -MMD -MP -c $< -o $@
+
+$(BUILD)/fx/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -MMD -MP -c $< -o $@
+
+$(BUILD)/ref/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -DGT_REFERENCE=1 -MMD -MP -c $< -o $@
+
+$(BUILD)/libgt.a: $(FX_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(BUILD)/libgt-ref.a: $(REF_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(BUILD)/gridtrace: $(BUILD)/fx/host/main.o $(BUILD)/libgt.a
+	$(CC) $(CFLAGS) -o $@ $^ $(LDLIBS)
+
+$(BUILD)/gridtrace-reference: $(BUILD)/ref/host/main.o $(BUILD)/libgt-ref.a
+	$(CC) $(CFLAGS) -o $@ $^ $(LDLIBS)
+
+$(BUILD)/tests/%: tests/unit/%.c $(BUILD)/libgt.a tests/unit/gt_test.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(CPPFLAGS_ALL) -Itests/unit -o $@ $< $(BUILD)/libgt.a $(LDLIBS)
+
+$(BUILD)/pngdiff: tests/tools/pngdiff.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(WARN) -o $@ $< $(LDLIBS)
+
+-include $(FX_OBJ:.o=.d) $(REF_OBJ:.o=.d)
+
+# ---- the two commands ----
+# deps: Debian packages and PyPI only; quiet when everything is present.
+DEB_PKGS := gcc make libpng-dev zlib1g-dev
+deps:
+	@missing=""; for p in $(DEB_PKGS); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "deps: installing$$missing"; \
+	  SUDO=; [ "$$(id -u)" -ne 0 ] && SUDO=sudo; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing >/dev/null; \
+	fi
+	@$(PYTHON) -c "import pytest" 2>/dev/null || { echo "deps: installing pytest"; $(PYTHON) -m pip install -q pytest; }
+
+demo: deps all
+	$(BUILD)/gridtrace render scenes/demo.nff -o demo.png --array 10x10 --size 256x256 --stats $(BUILD)/demo-stats.json
+
+test: deps all
+	@bash tests/run.sh
+
+bench: deps all
+	@bash bench/run.sh
+
+format:
+	clang-format -i $(wildcard */*.c */*.h tests/unit/*.c tests/unit/*.h)
+
+check-format:
+	clang-format --dry-run --Werror $(wildcard */*.c */*.h tests/unit/*.c tests/unit/*.h)
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,49 @@
+/*
+ * gt_config.h - every build-time option of the node firmware, with its
+ * default and the reason for it. Run-time settings (array shape, node RAM,
+ * max depth) come from the host in the CONFIG message and are checked
+ * against the limits here.
+ */
+#ifndef GT_CONFIG_H
+#define GT_CONFIG_H
+
+/* GT_REFERENCE: 0 = fixed-point node build (the firmware), 1 = the same
+ * algorithm on double precision (the reference renderer). Any other value
+ * is a build error, so a misspelled switch cannot silently test nothing. */
+#ifndef GT_REFERENCE
+#define GT_REFERENCE 0
+#endif
+#if GT_REFERENCE != 0 && GT_REFERENCE != 1
+#error "GT_REFERENCE must be 0 or 1"
+#endif
+
+/* Node memory budget: the Calgary boards had 128 KB. */
+#define GT_NODE_RAM_DEFAULT 131072u
+/* Part of the budget taken by the firmware image, its static data and its
+ * stack; the rest is the node's arena. Issue 3 measures the 68000 image
+ * and this reserve must stay >= that measurement. */
+#define GT_IMAGE_RESERVE 24576u
+/* One-way mailbox per direction per link: 4 KB dual-ported RAM. */
+#define GT_MAILBOX_BYTES_DEFAULT 4096u
+/* Each mailbox entry costs its packet bytes plus this slot header
+ * (length and class) in the mailbox's memory. */
+#define GT_MAILBOX_SLOT_HEADER 2u
+/* The node's own queue (packets a node sends to itself: children of a hit,
+ * primary rays, returns generated at home) lives in its arena. */
+#define GT_SELFQ_BYTES 4096u
+
+/* Ray parameter below which a hit is ignored: keeps a spawned ray from
+ * hitting the surface it starts on. Origins are quantised to 1 array unit
+ * (2^-16 of the scene) so the surface can lie up to sqrt(3) units away;
+ * 16 units leaves room for the hit-distance error (docs/fixed-point.md). */
+#define GT_T_EPS 16
+/* A node stores every surface that comes within this many array units of
+ * its volume. Hit points are owned by the node whose volume holds the
+ * computed point, which can lie a few units off the true surface; the
+ * margin guarantees that node stores the surface (docs/architecture.md). */
+#define GT_STORE_MARGIN 64
+
+/* Default recursion limit (SPD uses 5); the eye ray has depth 1. */
+#define GT_MAX_DEPTH_DEFAULT 5
+
+#endif

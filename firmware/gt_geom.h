@@ -1,0 +1,62 @@
+/*
+ * gt_geom.h - ray geometry kernels: where a ray is at distance t, which
+ * node's volume holds a point, where a ray leaves a volume, ray-sphere and
+ * ray-polygon intersection, eye rays. Fixed point in the firmware build,
+ * double in the reference build (formats and error bounds:
+ * docs/fixed-point.md).
+ */
+#ifndef GT_GEOM_H
+#define GT_GEOM_H
+
+#include <stdint.h>
+#include "gt_types.h"
+
+/* The point of ray r at distance t. Fixed point: origin + floor(t*dir/2^14),
+ * which is monotone in t on every axis: the property that makes volume
+ * ownership of hits exact (docs/architecture.md). */
+void gt_point_at(const gt_ray *r, gt_tval t, gt_pos p[3]);
+
+/* Volume (cell) of the array that holds point p; points outside the cube
+ * are clamped to the nearest edge cell. dims = cells per axis. */
+void gt_cell_of(const uint8_t dims[3], const gt_pos p[3], uint8_t cell[3]);
+
+/* First coordinate that belongs to cell k of n along an axis. */
+gt_pos gt_cell_lo(unsigned k, unsigned n);
+
+/* Smallest t >= 0 at which ray r is past the volume 'cell' (has left it):
+ * step[a] is +1/-1 on the axes through which it leaves at that t, 0
+ * elsewhere. */
+gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3],
+                     int8_t step[3]);
+
+/* Per-axis entry: the smallest t at which the ray's point lies inside the
+ * cell's slab on every axis; used by a transit hop to find where a ray
+ * that crossed an edge or a corner really went. */
+gt_tval gt_cell_enter(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3]);
+
+/* Nearest intersection with t > tmin. Return 1 and set *t on a hit. */
+int gt_hit_sphere(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
+int gt_hit_polygon(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
+
+/* Unit normal of surface s at point p (not yet faced toward the ray). */
+void gt_surface_normal(const gt_surface *s, const gt_pos p[3], gt_dirc n[3]);
+
+/* Eye ray through pixel (i, j). Returns 1 if it enters the cube and sets
+ * r->origin to its entry point (or the eye, if the eye is inside) and
+ * r->dir; returns 0 if it misses the cube (r->dir is still set). */
+int gt_eye_ray(const gt_camera *c, unsigned i, unsigned j, gt_ray *r);
+
+/* Clamp a computed point into the cube, as a stored coordinate. */
+void gt_coord_from_pos(const gt_pos p[3], gt_coord out[3]);
+
+/* True if p lies within margin array units of the box [lo, hi) per axis. */
+int gt_sphere_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
+int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
+
+/* Distance from point p (a ray origin) to a light position. */
+gt_tval gt_distance_to(const gt_coord o[3], const gt_wpos q[3]);
+
+/* Unit vector from origin o toward q (0 if o == q). */
+int gt_direction_to(const gt_coord o[3], const gt_wpos q[3], gt_dirc d[3]);
+
+#endif

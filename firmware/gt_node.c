@@ -1,0 +1,988 @@
+/*
+ * gt_node.c - the node program.
+ *
+ * Initiation/termination process: on START clear the pixels and send a
+ * ray packet for every pixel this node owns (paced: one whenever the
+ * node's own queue has room); on PIXELS_REQ send the pixel sums home.
+ * Ray-processing process: take any packet from a neighbour or from self;
+ * a return packet goes on toward its home node or is added into its
+ * pixel; a ray packet is checked against the surfaces stored here.
+ *
+ * A packet is only taken when every packet it produces has room where it
+ * must go (checked before anything is committed), so a node never holds a
+ * packet while waiting: the basis of the deadlock-freedom argument in
+ * docs/architecture.md. Frame end is detected by the host from the
+ * emitted/consumed counters (four-counter method, same document).
+ */
+#include "gt_node.h"
+#include "gt_geom.h"
+#include "gt_hostmsg.h"
+#include "gt_mailbox.h"
+#include "gt_pack.h"
+#include "gt_shade.h"
+#include "gt_sort.h"
+
+#define HOST_MSG_MAX (GT_RECORD_MAX + 8u)
+#define SELF GT_LINKS /* source/destination index of the node itself */
+#define PIXELS_PER_MSG 64u
+/* A step tries at most this many packets of each input whose outputs are
+ * full; the scan of that input resumes after them next step, so every
+ * packet is retried in turn without a step recomputing a whole mailbox. */
+#define MAX_FAILED_TRIES 4u
+/* The initiation process starts a new primary ray only while the node's
+ * own queue holds fewer packets than this: rays already in flight come
+ * first (source throttling keeps mailboxes from filling needlessly). */
+#define SELFQ_LOW_WATER 4u
+
+/* Mailbox classes (docs/architecture.md, "Deadlock freedom"). */
+enum { CLS_RETURN = 0, CLS_SETUP = 1, CLS_TO_ORIGIN = 2, CLS_TRACED = 3 };
+
+typedef struct stored_surface {
+  struct stored_surface *next;
+  gt_surface s;
+} stored_surface;
+
+typedef struct {
+  uint8_t is_ret;
+  uint8_t in_res;
+  uint16_t cls;
+  uint32_t chain;
+  union {
+    gt_ray ray;
+    gt_ret ret;
+  } u;
+} selfq_entry;
+
+/* One packet a step will produce. */
+typedef struct {
+  int8_t dest; /* link, or SELF */
+  uint8_t is_ret;
+  uint16_t cls;
+  union {
+    gt_ray ray;
+    gt_ret ret;
+  } u;
+} out_packet;
+
+#if GT_REFERENCE
+typedef double pixel_sum;
+#else
+typedef uint32_t pixel_sum;
+#endif
+
+struct gt_node {
+  gt_port *port;
+  uint8_t *arena;
+  uint32_t arena_cap, arena_used, arena_needed, arena_peak;
+  uint32_t arena_config_mark; /* arena_used after CONFIG: surfaces start here */
+  uint8_t overflow, configured, started, indexed, badlink, error_link, internal_error;
+  int32_t last_error;
+
+  uint16_t id;
+  uint8_t cell[3], dims[3];
+  uint16_t img_w, img_h;
+  uint16_t tile_x0, tile_x1, tile_y0, tile_y1;
+  uint8_t nclasses;
+  uint32_t mailbox_bytes;
+  gt_scene_params sp;
+  gt_material *materials;
+  uint16_t nmaterials;
+  gt_light lights[GT_MAX_LIGHTS];
+  gt_camera camera;
+  uint8_t has_camera;
+
+  stored_surface *surf_head;
+  gt_surface **table; /* sorted by zkey */
+  uint16_t *zkey;     /* lowest z of each surface, ascending */
+  uint32_t nsurf;
+
+  pixel_sum (*pixels)[3];
+  uint32_t npixels, next_pixel;
+
+  gt_mailbox_acct selfq_acct;
+  selfq_entry *selfq;
+  uint32_t selfq_cap, selfq_count;
+
+  uint8_t *host_msg;         /* a host message that could not finish yet */
+  uint32_t host_msg_len;
+  uint8_t host_msg_pending;
+  uint8_t rr; /* round-robin start among inputs */
+  uint32_t cursor[GT_LINKS + 1]; /* per input: where the next scan starts */
+
+  uint32_t emitted, consumed, generated;
+  uint32_t ctr[GT_CTR_COUNT];
+
+  out_packet outs[GT_SHADE_MAX_RAYS + 2];
+  unsigned nout;
+  gt_coord scratch_verts[GT_POLY_MAX_VERTS][3];
+  uint8_t txbuf[HOST_MSG_MAX];
+};
+
+/* ---------------- small helpers ---------------- */
+
+static void put16(uint8_t *p, uint32_t v) {
+  p[0] = (uint8_t)(v >> 8);
+  p[1] = (uint8_t)v;
+}
+static void put32(uint8_t *p, uint32_t v) {
+  p[0] = (uint8_t)(v >> 24);
+  p[1] = (uint8_t)(v >> 16);
+  p[2] = (uint8_t)(v >> 8);
+  p[3] = (uint8_t)v;
+}
+static uint32_t get16(const uint8_t *p) { return (uint32_t)p[0] << 8 | p[1]; }
+
+static void *node_memset(void *d, int c, uint32_t n) {
+  uint8_t *p = d;
+  while (n--)
+    *p++ = (uint8_t)c;
+  return d;
+}
+static void node_memcpy(void *d, const void *s, uint32_t n) {
+  uint8_t *dp = d;
+  const uint8_t *sp = s;
+  while (n--)
+    *dp++ = *sp++;
+}
+
+/* Bump allocation from the arena, 4-byte aligned. On exhaustion the node
+ * keeps counting what it would have needed, so the host can say how many
+ * bytes the node's share of the scene takes. */
+static void *arena_alloc(gt_node *n, uint32_t bytes) {
+  uint32_t start = (n->arena_used + 7u) & ~7u;
+  uint32_t need = start + bytes;
+  if (need > n->arena_cap || n->overflow) {
+    if (!n->overflow)
+      n->arena_needed = n->arena_used;
+    n->overflow = 1;
+    n->arena_needed = ((n->arena_needed + 7u) & ~7u) + bytes;
+    return 0;
+  }
+  n->arena_used = need;
+  n->arena_needed = need;
+  if (need > n->arena_peak)
+    n->arena_peak = need;
+  return n->arena + start;
+}
+
+unsigned gt_node_class_count(unsigned max_depth) { return CLS_TRACED + 8u * max_depth + 8u; }
+
+static unsigned octant(const gt_ray *r) {
+  return (r->dir[0] < 0 ? 1u : 0u) | (r->dir[1] < 0 ? 2u : 0u) | (r->dir[2] < 0 ? 4u : 0u);
+}
+
+static unsigned ray_class(const gt_node *n, const gt_ray *r) {
+  if (r->route == GT_ROUTE_TO_ORIGIN)
+    return CLS_TO_ORIGIN;
+  if (r->kind == GT_RAY_SHADOW)
+    return CLS_TRACED + 8u * n->sp.max_depth + octant(r);
+  return CLS_TRACED + 8u * (r->depth - 1u) + octant(r);
+}
+
+static int same_cell(const uint8_t a[3], const uint8_t b[3]) {
+  return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
+/* Next hop from cell 'from' toward 'to': dimension order x, y, z. */
+static int link_toward(const uint8_t from[3], const uint8_t to[3]) {
+  for (int a = 0; a < 3; a++) {
+    if (to[a] > from[a])
+      return 2 * a + 1;
+    if (to[a] < from[a])
+      return 2 * a;
+  }
+  return SELF;
+}
+
+static void neighbour_cell(const uint8_t c[3], int link, uint8_t out[3]) {
+  out[0] = c[0];
+  out[1] = c[1];
+  out[2] = c[2];
+  out[link / 2] = (uint8_t)(out[link / 2] + (link & 1 ? 1 : -1));
+}
+
+static void home_cell(const gt_node *n, unsigned px, unsigned py, uint8_t home[3]) {
+  home[0] = (uint8_t)((uint32_t)px * n->dims[0] / n->img_w);
+  home[1] = (uint8_t)((uint32_t)py * n->dims[1] / n->img_h);
+  home[2] = 0;
+}
+
+/* ---------------- output planning ---------------- */
+
+static void plan_ray(gt_node *n, int dest, const gt_ray *r) {
+  out_packet *o = &n->outs[n->nout++];
+  o->dest = (int8_t)dest;
+  o->is_ret = 0;
+  o->u.ray = *r;
+  o->cls = (uint16_t)ray_class(n, r);
+}
+
+static void plan_return(gt_node *n, const gt_ret *t) {
+  uint8_t home[3];
+  out_packet *o = &n->outs[n->nout++];
+  home_cell(n, t->px, t->py, home);
+  o->dest = (int8_t)link_toward(n->cell, home);
+  o->is_ret = 1;
+  o->u.ret = *t;
+  o->cls = CLS_RETURN;
+}
+
+/* 1 if every planned packet has room now. */
+static int plan_fits(gt_node *n) {
+  gt_mailbox_acct trial;
+  int trial_used = 0;
+  for (unsigned i = 0; i < n->nout; i++) {
+    const out_packet *o = &n->outs[i];
+    unsigned len = o->is_ret ? GT_RET_BYTES : GT_RAY_BYTES;
+    if (o->dest == SELF) {
+      uint8_t in_res;
+      if (!trial_used) {
+        trial = n->selfq_acct;
+        trial_used = 1;
+      }
+      if (n->selfq_count + i >= n->selfq_cap || gt_mb_admit(&trial, o->cls, len, &in_res) != GT_OK)
+        return 0;
+    } else if (!gt_port_tx_room(n->port, o->dest, o->cls, len)) {
+      return 0;
+    }
+  }
+  return 1;
+}
+
+static void count_created(gt_node *n, const out_packet *o) {
+  if (o->is_ret) {
+    n->ctr[GT_CTR_RETURNS]++;
+    return;
+  }
+  static const uint8_t kind_ctr[4] = {GT_CTR_PRIMARY, GT_CTR_SHADOW, GT_CTR_REFLECTED,
+                                      GT_CTR_REFRACTED};
+  n->ctr[kind_ctr[o->u.ray.kind & 3]]++;
+}
+
+/* Send every planned packet; 'created' marks which are new rays/returns
+ * (counted by kind) as opposed to a packet handed on. */
+static void plan_commit(gt_node *n, uint32_t chain, uint32_t created_mask) {
+  for (unsigned i = 0; i < n->nout; i++) {
+    const out_packet *o = &n->outs[i];
+    unsigned len = o->is_ret ? GT_RET_BYTES : GT_RAY_BYTES;
+    if (created_mask & (1u << i))
+      count_created(n, o);
+    if (o->dest == SELF) {
+      selfq_entry *e = &n->selfq[n->selfq_count++];
+      gt_mb_admit(&n->selfq_acct, o->cls, len, &e->in_res);
+      e->is_ret = o->is_ret;
+      e->cls = o->cls;
+      e->chain = chain;
+      if (o->is_ret)
+        e->u.ret = o->u.ret;
+      else
+        e->u.ray = o->u.ray;
+    } else {
+      uint8_t buf[GT_RAY_BYTES > GT_RET_BYTES ? GT_RAY_BYTES : GT_RET_BYTES];
+      int rc = o->is_ret ? gt_pack_ret(&o->u.ret, buf) : gt_pack_ray(&o->u.ray, buf);
+      if (rc > 0)
+        rc = gt_port_tx(n->port, o->dest, o->cls, buf, (size_t)rc, chain);
+      if (rc < 0) { /* cannot happen: room was checked; never lose it quietly */
+        n->last_error = rc;
+        n->internal_error = 1;
+      }
+    }
+    n->emitted++;
+  }
+}
+
+/* ---------------- ray processing ---------------- */
+
+static void end_chain(gt_node *n, uint32_t chain) {
+  if (chain > n->ctr[GT_CTR_MAX_CHAIN])
+    n->ctr[GT_CTR_MAX_CHAIN] = chain;
+}
+
+/* Plan what a ray at this node becomes. Sets *end_counter to the GT_CTR_END_*
+ * to count if the ray ends here (or GT_CTR_COUNT if it travels on),
+ * *tests to the intersection tests made, *created to the mask of new packets. */
+static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, unsigned *end_counter,
+                        uint32_t *created) {
+  uint8_t target[3];
+  gt_pos p[3];
+  *tests = 0;
+  *end_counter = GT_CTR_COUNT;
+  *created = 0;
+
+  if (r.route == GT_ROUTE_TO_ORIGIN) {
+    gt_pos o[3] = {r.origin[0], r.origin[1], r.origin[2]};
+    gt_cell_of(n->dims, o, target);
+    if (!same_cell(target, n->cell)) {
+      plan_ray(n, link_toward(n->cell, target), &r);
+      return;
+    }
+    r.route = GT_ROUTE_TRACE;
+  } else if (r.route == GT_ROUTE_TRANSIT) {
+    gt_point_at(&r, gt_cell_enter(&r, n->dims, n->cell), p);
+    gt_cell_of(n->dims, p, target);
+    if (!same_cell(target, n->cell)) {
+      int link = link_toward(n->cell, target);
+      uint8_t next[3];
+      neighbour_cell(n->cell, link, next);
+      r.route = same_cell(next, target) ? GT_ROUTE_TRACE : GT_ROUTE_TRANSIT;
+      plan_ray(n, link, &r);
+      return;
+    }
+    r.route = GT_ROUTE_TRACE;
+  }
+
+  /* Check the ray against the surfaces in this volume. A hit counts only
+   * if its computed point lies in this node's volume (exact ownership). */
+  int shadow = r.kind == GT_RAY_SHADOW;
+  gt_tval tlight = 0;
+  if (shadow)
+    tlight = gt_distance_to(r.origin, n->lights[r.light].pos);
+  const gt_surface *best = 0;
+  gt_tval best_t = 0;
+  gt_pos best_p[3] = {0, 0, 0};
+  int early_out = r.dir[2] > 0;
+  for (uint32_t i = 0; i < n->nsurf; i++) {
+    const gt_surface *s = n->table[i];
+    if (early_out && best && (gt_pos)n->zkey[i] > best_p[2] + GT_STORE_MARGIN)
+      break; /* sorted by lowest z: no later surface can be nearer */
+    gt_tval t;
+    (*tests)++;
+    int hit = s->kind == GT_SURF_SPHERE ? gt_hit_sphere(&r, s, GT_T_EPS, &t)
+                                        : gt_hit_polygon(&r, s, GT_T_EPS, &t);
+    if (!hit)
+      continue;
+    if (shadow) {
+      if (t < tlight) { /* any real hit before the light blocks it */
+        *end_counter = GT_CTR_END_BLOCKED;
+        return;
+      }
+      continue;
+    }
+    if (best && (t > best_t || (t == best_t && s->id > best->id)))
+      continue;
+    gt_point_at(&r, t, p);
+    gt_cell_of(n->dims, p, target);
+    if (!same_cell(target, n->cell))
+      continue;
+    best = s;
+    best_t = t;
+    best_p[0] = p[0];
+    best_p[1] = p[1];
+    best_p[2] = p[2];
+  }
+
+  if (best) {
+    gt_shade_out so;
+    gt_shade_hit(&n->sp, &r, best, best_p, &so);
+    if (so.has_return) {
+      *created |= 1u << n->nout;
+      plan_return(n, &so.ret);
+    }
+    for (unsigned k = 0; k < so.nrays; k++) {
+      *created |= 1u << n->nout;
+      plan_ray(n, SELF, &so.rays[k]);
+    }
+    *end_counter = GT_CTR_END_HIT;
+    return;
+  }
+
+  int8_t step[3];
+  gt_tval texit = gt_cell_exit(&r, n->dims, n->cell, step);
+  gt_ret ret;
+  if (shadow && tlight < texit) { /* the light is inside this volume */
+    if (gt_shade_escape(&n->sp, &r, &ret)) {
+      *created |= 1u << n->nout;
+      plan_return(n, &ret);
+    }
+    *end_counter = GT_CTR_END_REACHED;
+    return;
+  }
+  uint8_t next[3];
+  int leaves = 0, first_link = SELF, axes = 0;
+  for (int a = 0; a < 3; a++) {
+    int c = n->cell[a] + step[a];
+    if (c < 0 || c >= n->dims[a])
+      leaves = 1;
+    next[a] = (uint8_t)c;
+    if (step[a]) {
+      axes++;
+      if (first_link == SELF)
+        first_link = 2 * a + (step[a] > 0 ? 1 : 0);
+    }
+  }
+  if (leaves || axes == 0) {
+    if (gt_shade_escape(&n->sp, &r, &ret)) {
+      *created |= 1u << n->nout;
+      plan_return(n, &ret);
+      *end_counter = GT_CTR_END_ESCAPED;
+    } else {
+      *end_counter = GT_CTR_END_LOST;
+    }
+    return;
+  }
+  (void)next;
+  r.route = axes == 1 ? GT_ROUTE_TRACE : GT_ROUTE_TRANSIT;
+  plan_ray(n, first_link, &r);
+}
+
+/* Try to process one packet; returns 1 if it was consumed. */
+static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *ret,
+                      uint32_t chain) {
+  n->nout = 0;
+  uint32_t pass = chain + 1;
+  if (is_ret) {
+    uint8_t home[3];
+    home_cell(n, ret->px, ret->py, home);
+    if (same_cell(home, n->cell)) {
+      uint32_t idx = (uint32_t)(ret->py - n->tile_y0) * (n->tile_x1 - n->tile_x0) +
+                     (ret->px - n->tile_x0);
+      for (int c = 0; c < 3; c++)
+        n->pixels[idx][c] += ret->value[c];
+      n->ctr[GT_CTR_ABSORBED]++;
+      n->ctr[GT_CTR_RETURN_PASSES]++;
+      end_chain(n, pass);
+      return 1;
+    }
+    plan_return(n, ret);
+    if (!plan_fits(n)) {
+      n->ctr[GT_CTR_BLOCKED_TRIES]++;
+      return 0;
+    }
+    plan_commit(n, pass, 0);
+    n->ctr[GT_CTR_RETURN_PASSES]++;
+    return 1;
+  }
+  uint32_t tests, created;
+  unsigned end;
+  process_ray(n, *ray, &tests, &end, &created);
+  if (!plan_fits(n)) {
+    n->ctr[GT_CTR_BLOCKED_TRIES]++;
+    return 0;
+  }
+  plan_commit(n, pass, created);
+  n->ctr[GT_CTR_RAY_PASSES]++;
+  n->ctr[GT_CTR_INTERSECTION_TESTS] += tests;
+  if (end != GT_CTR_COUNT) {
+    n->ctr[end]++;
+    if (n->nout == 0)
+      end_chain(n, pass);
+  }
+  return 1;
+}
+
+static void selfq_remove(gt_node *n, uint32_t i) {
+  selfq_entry *e = &n->selfq[i];
+  gt_mb_release(&n->selfq_acct, e->cls, e->is_ret ? GT_RET_BYTES : GT_RAY_BYTES, e->in_res);
+  for (uint32_t k = i + 1; k < n->selfq_count; k++)
+    n->selfq[k - 1] = n->selfq[k];
+  n->selfq_count--;
+}
+
+/* ---------------- scene set-up ---------------- */
+
+void gt_surface_cells(const gt_surface *s, const uint8_t dims[3], uint8_t lo[3], uint8_t hi[3]) {
+  gt_pos mn[3], mx[3];
+  for (int a = 0; a < 3; a++) {
+    if (s->kind == GT_SURF_SPHERE) {
+      mn[a] = (gt_pos)s->center[a] - (gt_pos)s->radius;
+      mx[a] = (gt_pos)s->center[a] + (gt_pos)s->radius;
+    } else {
+      mn[a] = mx[a] = s->verts[0][a];
+      for (unsigned k = 1; k < s->nverts; k++) {
+        if (s->verts[k][a] < mn[a])
+          mn[a] = s->verts[k][a];
+        if (s->verts[k][a] > mx[a])
+          mx[a] = s->verts[k][a];
+      }
+    }
+    mn[a] -= GT_STORE_MARGIN;
+    mx[a] += GT_STORE_MARGIN;
+  }
+  gt_cell_of(dims, mn, lo);
+  gt_cell_of(dims, mx, hi);
+}
+
+static void cell_box(const gt_node *n, gt_pos lo[3], gt_pos hi[3]) {
+  for (int a = 0; a < 3; a++) {
+    lo[a] = gt_cell_lo(n->cell[a], n->dims[a]) - GT_STORE_MARGIN;
+    hi[a] = gt_cell_lo(n->cell[a] + 1u, n->dims[a]) + GT_STORE_MARGIN;
+  }
+}
+
+static void store_surface(gt_node *n, const gt_surface *s) {
+  uint32_t vbytes = s->kind == GT_SURF_POLYGON ? s->nverts * (uint32_t)sizeof s->verts[0] : 0;
+  stored_surface *st = arena_alloc(n, (uint32_t)sizeof *st + vbytes);
+  n->nsurf++;
+  if (!st)
+    return;
+  st->s = *s;
+  if (vbytes) {
+    st->s.verts = (gt_coord(*)[3])(void *)(st + 1);
+    node_memcpy(st->s.verts, s->verts, vbytes);
+  }
+  st->next = n->surf_head;
+  n->surf_head = st;
+}
+
+/* A set-up record arrived (from the host: link == SELF, or from a
+ * neighbour). Keep it if the surface meets this volume; hand it on so that
+ * every node of its cell box gets it exactly once: along +x first, then
+ * +y from every node of that row, then +z. Returns 0 if an output is full
+ * (try again later), 1 when done. */
+static int handle_surface(gt_node *n, const uint8_t *buf, size_t len, int from) {
+  gt_surface s;
+  int rc = gt_unpack_surface(buf, len, &s, n->scratch_verts, GT_POLY_MAX_VERTS);
+  if (rc < 0 || s.material >= n->nmaterials) {
+    n->last_error = rc < 0 ? rc : GT_EINVAL;
+    n->badlink = from != SELF;
+    n->error_link = (uint8_t)from;
+    return 1;
+  }
+  uint8_t lo[3], hi[3];
+  gt_surface_cells(&s, n->dims, lo, hi);
+  int fwd[3];
+  fwd[0] = (from == SELF || from == GT_LINK_XM) && n->cell[0] < hi[0];
+  fwd[1] = (from == SELF || from == GT_LINK_XM || from == GT_LINK_YM) && n->cell[1] < hi[1];
+  fwd[2] = from != GT_LINK_XP && from != GT_LINK_YP && from != GT_LINK_ZP && n->cell[2] < hi[2];
+  for (int a = 0; a < 3; a++)
+    if (fwd[a] && !gt_port_tx_room(n->port, 2 * a + 1, CLS_SETUP, len))
+      return 0;
+  gt_pos blo[3], bhi[3];
+  cell_box(n, blo, bhi);
+  int keep = s.kind == GT_SURF_SPHERE ? gt_sphere_box_overlap(&s, blo, bhi)
+                                      : gt_polygon_box_overlap(&s, blo, bhi);
+  if (keep)
+    store_surface(n, &s);
+  for (int a = 0; a < 3; a++)
+    if (fwd[a]) {
+      gt_port_tx(n->port, 2 * a + 1, CLS_SETUP, buf, len, 0);
+      n->emitted++;
+      n->ctr[GT_CTR_SETUP_BYTES] += (uint32_t)len;
+    }
+  n->ctr[GT_CTR_SETUP_PASSES]++;
+  return 1;
+}
+
+static uint16_t surface_zmin(const gt_surface *s) {
+  gt_pos z;
+  if (s->kind == GT_SURF_SPHERE) {
+    z = (gt_pos)s->center[2] - (gt_pos)s->radius;
+  } else {
+    z = s->verts[0][2];
+    for (unsigned k = 1; k < s->nverts; k++)
+      if (s->verts[k][2] < z)
+        z = s->verts[k][2];
+  }
+  if (z < 0)
+    z = 0;
+  if (z > GT_CUBE - 1)
+    z = GT_CUBE - 1;
+  return (uint16_t)z;
+}
+
+/* Build the node's surface table, sorted by lowest z (radix exchange sort
+ * on 16-bit keys), so rays running toward the back can stop early. */
+static void build_index(gt_node *n) {
+  n->indexed = 1;
+  if (n->overflow || n->nsurf == 0)
+    return;
+  if (n->nsurf > 0xFFFFu) {
+    n->overflow = 1;
+    return;
+  }
+  n->table = arena_alloc(n, n->nsurf * (uint32_t)sizeof(gt_surface *));
+  n->zkey = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
+  uint32_t mark = n->arena_used;
+  gt_surface **tmp = arena_alloc(n, n->nsurf * (uint32_t)sizeof(gt_surface *));
+  uint16_t *vals = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
+  if (!n->table || !n->zkey || !tmp || !vals)
+    return;
+  uint32_t i = 0;
+  for (stored_surface *st = n->surf_head; st; st = st->next, i++) {
+    tmp[i] = &st->s;
+    n->zkey[i] = surface_zmin(&st->s);
+    vals[i] = (uint16_t)i;
+  }
+  gt_sort_u16(n->zkey, vals, n->nsurf);
+  for (i = 0; i < n->nsurf; i++)
+    n->table[i] = tmp[vals[i]];
+  n->arena_used = mark; /* the sort's scratch is free again */
+}
+
+/* ---------------- host messages ---------------- */
+
+static void send_status(gt_node *n) {
+  uint8_t *m = n->txbuf;
+  m[0] = GT_H_STATUS;
+  put32(m + 1, n->emitted);
+  put32(m + 5, n->consumed);
+  put32(m + 9, n->started ? n->npixels - n->next_pixel : 0);
+  put32(m + 13, n->generated);
+  put32(m + 17, n->arena_peak);
+  put32(m + 21, n->overflow ? n->arena_needed : n->arena_peak);
+  put32(m + 25, n->arena_cap);
+  m[29] = (uint8_t)((n->overflow ? GT_STATUS_FLAG_OVERFLOW : 0) |
+                    (n->configured ? GT_STATUS_FLAG_CONFIGURED : 0) |
+                    (n->started ? GT_STATUS_FLAG_STARTED : 0) |
+                    (n->badlink ? GT_STATUS_FLAG_BADLINK : 0) |
+                    (n->internal_error ? GT_STATUS_FLAG_INTERNAL : 0));
+  put32(m + 30, n->nsurf);
+  put32(m + 34, (uint32_t)n->last_error);
+  m[38] = n->error_link;
+  put32(m + 39, n->selfq_acct.peak);
+  gt_port_host_tx(n->port, m, 43);
+}
+
+static void send_counters(gt_node *n) {
+  uint8_t *m = n->txbuf;
+  m[0] = GT_H_COUNTERS;
+  m[1] = GT_CTR_COUNT;
+  for (unsigned i = 0; i < GT_CTR_COUNT; i++)
+    put32(m + 2 + 4 * i, n->ctr[i]);
+  gt_port_host_tx(n->port, m, 2 + 4 * GT_CTR_COUNT);
+}
+
+static void send_pixels(gt_node *n) {
+  uint32_t w = (uint32_t)(n->tile_x1 - n->tile_x0);
+  for (uint32_t y = n->tile_y0; y < n->tile_y1 && n->pixels; y++) {
+    for (uint32_t x0 = n->tile_x0; x0 < n->tile_x1; x0 += PIXELS_PER_MSG) {
+      uint32_t count = n->tile_x1 - x0 < PIXELS_PER_MSG ? n->tile_x1 - x0 : PIXELS_PER_MSG;
+      uint8_t *m = n->txbuf;
+      m[0] = GT_H_PIXELS;
+      put16(m + 1, y);
+      put16(m + 3, x0);
+      put16(m + 5, count);
+      uint32_t off = 7;
+      for (uint32_t k = 0; k < count; k++) {
+        const pixel_sum *px = n->pixels[(y - n->tile_y0) * w + (x0 - n->tile_x0) + k];
+        for (int c = 0; c < 3; c++) {
+#if GT_REFERENCE
+          node_memcpy(m + off, &px[c], 8);
+          off += 8;
+#else
+          put32(m + off, px[c]);
+          off += 4;
+#endif
+        }
+      }
+      gt_port_host_tx(n->port, m, off);
+    }
+  }
+  n->txbuf[0] = GT_H_PIXELS_END;
+  gt_port_host_tx(n->port, n->txbuf, 1);
+}
+
+#if GT_REFERENCE
+static gt_coef coef_from_q15(uint32_t v) { return v / 32768.0; }
+#else
+static gt_coef coef_from_q15(uint32_t v) { return (gt_coef)v; }
+#endif
+
+static int configure(gt_node *n, const uint8_t *m, size_t len) {
+  if (len != GT_CONFIG_MSG_BYTES)
+    return GT_EINVAL;
+  n->id = (uint16_t)get16(m + 1);
+  for (int a = 0; a < 3; a++) {
+    n->cell[a] = m[3 + a];
+    n->dims[a] = m[6 + a];
+    if (n->dims[a] == 0 || n->cell[a] >= n->dims[a])
+      return GT_EINVAL;
+  }
+  n->img_w = (uint16_t)get16(m + 9);
+  n->img_h = (uint16_t)get16(m + 11);
+  n->sp.max_depth = m[13];
+  unsigned nlights = m[14];
+  n->nmaterials = (uint16_t)get16(m + 15);
+  if (n->img_w == 0 || n->img_h == 0 || n->img_w > GT_PIXEL_MAX || n->img_h > GT_PIXEL_MAX ||
+      n->sp.max_depth == 0 || n->sp.max_depth > GT_MAX_DEPTH || nlights > GT_MAX_LIGHTS ||
+      n->nmaterials == 0 || n->nmaterials > GT_MAX_MATERIALS ||
+      n->dims[0] > n->img_w || n->dims[1] > n->img_h)
+    return GT_EINVAL;
+  n->sp.nlights = nlights;
+  n->sp.ambient = coef_from_q15(get16(m + 17));
+  for (int c = 0; c < 3; c++)
+    n->sp.background[c] = coef_from_q15(get16(m + 19 + 2 * c));
+  n->mailbox_bytes = get16(m + 25) ? get16(m + 25) : 65536u;
+  n->nclasses = (uint8_t)gt_node_class_count(n->sp.max_depth);
+
+  /* everything after the fixed state is re-laid out */
+  n->arena_used = n->arena_config_mark;
+  n->overflow = 0;
+  n->surf_head = 0;
+  n->nsurf = 0;
+  n->table = 0;
+  n->zkey = 0;
+  n->indexed = 0;
+  n->started = 0;
+  n->materials = arena_alloc(n, n->nmaterials * (uint32_t)sizeof(gt_material));
+  n->sp.materials = n->materials;
+  n->sp.lights = n->lights;
+
+  /* own pixels: front-face nodes own a tile of the image */
+  n->tile_x0 = (uint16_t)(((uint32_t)n->cell[0] * n->img_w + n->dims[0] - 1) / n->dims[0]);
+  n->tile_x1 = (uint16_t)(((uint32_t)(n->cell[0] + 1) * n->img_w + n->dims[0] - 1) / n->dims[0]);
+  n->tile_y0 = (uint16_t)(((uint32_t)n->cell[1] * n->img_h + n->dims[1] - 1) / n->dims[1]);
+  n->tile_y1 = (uint16_t)(((uint32_t)(n->cell[1] + 1) * n->img_h + n->dims[1] - 1) / n->dims[1]);
+  n->npixels = n->cell[2] == 0 ? (uint32_t)(n->tile_x1 - n->tile_x0) * (n->tile_y1 - n->tile_y0)
+                               : 0;
+  n->pixels = n->npixels ? arena_alloc(n, n->npixels * (uint32_t)sizeof(pixel_sum[3])) : 0;
+
+  /* own queue: every class gets reserved room for the most packets of that
+   * class one step can create (2 children per depth, one shadow ray per
+   * light), plus shared room */
+  uint8_t res[GT_MB_MAX_CLASSES];
+  uint32_t reserved = 0;
+  unsigned slot = (GT_RAY_BYTES + GT_MAILBOX_SLOT_HEADER);
+  for (unsigned c = 0; c < n->nclasses; c++) {
+    res[c] = (uint8_t)(c == CLS_SETUP ? 0
+                       : c < CLS_TRACED ? 1
+                       : c < CLS_TRACED + 8u * n->sp.max_depth ? 2
+                       : (nlights ? nlights : 1));
+    reserved += res[c] * slot;
+  }
+  uint32_t qbytes = reserved + GT_SELFQ_BYTES * GT_MAILBOX_SCALE;
+  n->selfq_cap = qbytes / (GT_RET_BYTES + GT_MAILBOX_SLOT_HEADER);
+  n->selfq_count = 0;
+  n->selfq = arena_alloc(n, n->selfq_cap * (uint32_t)sizeof(selfq_entry));
+  if (gt_mb_init(&n->selfq_acct, qbytes, n->nclasses, res, slot) != GT_OK)
+    return GT_EINVAL;
+  n->configured = 1;
+  return GT_OK;
+}
+
+/* Returns 1 when the message is done, 0 if it must be retried. */
+static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
+  int rc = GT_OK;
+  unsigned idx;
+  if (len == 0)
+    return 1;
+  if (m[0] != GT_H_CONFIG && m[0] != GT_H_STATUS_REQ && m[0] != GT_H_COUNTERS_REQ &&
+      !n->configured) {
+    n->last_error = GT_ESTATE;
+    return 1;
+  }
+  switch (m[0]) {
+  case GT_H_CONFIG:
+    rc = configure(n, m, len);
+    break;
+  case GT_H_MATERIAL: {
+    gt_material mat;
+    rc = gt_unpack_material(m + 1, len - 1, &idx, &mat);
+    if (rc == GT_OK && idx < n->nmaterials && n->materials)
+      n->materials[idx] = mat;
+    else if (rc == GT_OK && idx >= n->nmaterials)
+      rc = GT_EINVAL;
+    break;
+  }
+  case GT_H_LIGHT: {
+    gt_light l;
+    rc = gt_unpack_light(m + 1, len - 1, &idx, &l);
+    if (rc == GT_OK && idx < n->sp.nlights)
+      n->lights[idx] = l;
+    else if (rc == GT_OK)
+      rc = GT_EINVAL;
+    break;
+  }
+  case GT_H_CAMERA:
+    rc = gt_unpack_camera(m + 1, len - 1, &n->camera);
+    if (rc == GT_OK && (n->camera.width != n->img_w || n->camera.height != n->img_h))
+      rc = GT_EINVAL;
+    n->has_camera = rc == GT_OK;
+    break;
+  case GT_H_SURFACE:
+    if (!handle_surface(n, m + 1, len - 1, SELF))
+      return 0;
+    n->consumed++;
+    break;
+  case GT_H_SETUP_END:
+    build_index(n);
+    break;
+  case GT_H_START:
+    if (!n->indexed || !n->has_camera || n->overflow) {
+      rc = GT_ESTATE;
+      break;
+    }
+    for (uint32_t i = 0; i < n->npixels; i++)
+      n->pixels[i][0] = n->pixels[i][1] = n->pixels[i][2] = 0;
+    n->next_pixel = 0;
+    n->started = 1;
+    break;
+  case GT_H_STATUS_REQ:
+    send_status(n);
+    break;
+  case GT_H_COUNTERS_REQ:
+    send_counters(n);
+    break;
+  case GT_H_PIXELS_REQ:
+    send_pixels(n);
+    break;
+  default:
+    rc = GT_EINVAL;
+  }
+  if (rc < 0) {
+    n->last_error = rc;
+    uint8_t e[6];
+    e[0] = GT_H_ERROR;
+    e[1] = m[0];
+    put32(e + 2, (uint32_t)rc);
+    gt_port_host_tx(n->port, e, sizeof e);
+  }
+  return 1;
+}
+
+/* ---------------- initiation ---------------- */
+
+static int generate_primary(gt_node *n) {
+  uint32_t w = (uint32_t)(n->tile_x1 - n->tile_x0);
+  unsigned px = n->tile_x0 + n->next_pixel % w, py = n->tile_y0 + n->next_pixel / w;
+  gt_ray r;
+  r.kind = GT_RAY_PRIMARY;
+  r.depth = 1;
+  r.light = 0;
+  r.route = GT_ROUTE_TRACE;
+  r.px = (uint16_t)px;
+  r.py = (uint16_t)py;
+#if GT_REFERENCE
+  r.weight[0] = r.weight[1] = r.weight[2] = 1.0;
+#else
+  r.weight[0] = r.weight[1] = r.weight[2] = 255;
+#endif
+  n->nout = 0;
+  uint32_t created = 1;
+  if (!gt_eye_ray(&n->camera, px, py, &r)) {
+    gt_ret ret;
+    if (gt_shade_escape(&n->sp, &r, &ret))
+      plan_return(n, &ret);
+    else
+      created = 0;
+    if (!plan_fits(n))
+      return 0;
+    n->ctr[GT_CTR_EYE_MISSED]++;
+    n->ctr[GT_CTR_PRIMARY]++;
+  } else {
+    gt_pos o[3] = {r.origin[0], r.origin[1], r.origin[2]};
+    uint8_t c[3];
+    gt_cell_of(n->dims, o, c);
+    r.route = same_cell(c, n->cell) ? GT_ROUTE_TRACE : GT_ROUTE_TO_ORIGIN;
+    plan_ray(n, SELF, &r);
+    if (!plan_fits(n))
+      return 0;
+  }
+  plan_commit(n, 0, created);
+  n->next_pixel++;
+  n->generated++;
+  return 1;
+}
+
+/* ---------------- the event loop ---------------- */
+
+gt_node *gt_node_init(void *arena, uint32_t arena_bytes, gt_port *port) {
+  if (arena_bytes < sizeof(gt_node) + HOST_MSG_MAX + 64)
+    return 0;
+  gt_node *n = arena;
+  node_memset(n, 0, (uint32_t)sizeof *n);
+  n->port = port;
+  n->arena = arena;
+  n->arena_cap = arena_bytes;
+  n->arena_used = (uint32_t)sizeof *n;
+  n->host_msg = arena_alloc(n, HOST_MSG_MAX);
+  n->arena_config_mark = n->arena_used;
+  n->arena_peak = n->arena_used;
+  return n;
+}
+
+/* Try the packet at index i of input src; 1 if it was consumed. */
+static int try_input(gt_node *n, unsigned src, uint32_t i) {
+  if (src == SELF) {
+    selfq_entry *e = &n->selfq[i];
+    if (!try_packet(n, e->is_ret, &e->u.ray, &e->u.ret, e->chain))
+      return 0;
+    selfq_remove(n, i);
+    n->consumed++;
+    return 1;
+  }
+  const uint8_t *bytes;
+  size_t len;
+  uint32_t chain;
+  if (gt_port_rx_peek(n->port, (int)src, i, &bytes, &len, &chain) != GT_OK)
+    return 0;
+  int type = gt_wire_packet_type(bytes, len);
+  int done;
+  if (type == GT_PKT_SETUP) {
+    done = handle_surface(n, bytes, len, (int)src);
+  } else if (type == GT_PKT_RETURN) {
+    gt_ret t;
+    if (gt_unpack_ret(bytes, len, &t) != GT_OK || t.px >= n->img_w || t.py >= n->img_h)
+      goto bad;
+    done = try_packet(n, 1, 0, &t, chain);
+  } else if (type == GT_PKT_RAY && n->indexed) {
+    gt_ray r;
+    if (gt_unpack_ray(bytes, len, &r) != GT_OK || r.px >= n->img_w || r.py >= n->img_h ||
+        r.depth == 0 || r.depth > n->sp.max_depth ||
+        (r.kind == GT_RAY_SHADOW ? r.light >= n->sp.nlights : r.light != 0))
+      goto bad;
+    done = try_packet(n, 0, &r, 0, chain);
+  } else {
+    goto bad;
+  }
+  if (!done)
+    return 0;
+  gt_port_rx_remove(n->port, (int)src, i);
+  n->consumed++;
+  return 1;
+bad: /* bytes that are not a valid packet: drop them, remember the link */
+  n->badlink = 1;
+  n->error_link = (uint8_t)src;
+  n->last_error = GT_EINVAL;
+  gt_port_rx_remove(n->port, (int)src, i);
+  n->consumed++;
+  return 1;
+}
+
+static int take_input(gt_node *n) {
+  int blocked = 0;
+  for (unsigned k = 0; k <= GT_LINKS; k++) {
+    unsigned src = (n->rr + k) % (GT_LINKS + 1u);
+    uint32_t count = src == SELF ? n->selfq_count : gt_port_rx_count(n->port, (int)src);
+    uint32_t tries = count < MAX_FAILED_TRIES ? count : MAX_FAILED_TRIES;
+    for (uint32_t j = 0; j < tries; j++) {
+      uint32_t i = (n->cursor[src] + j) % count;
+      if (try_input(n, src, i)) {
+        n->cursor[src] = i; /* the next packet slid into index i */
+        n->rr = (uint8_t)(src + 1);
+        return 1;
+      }
+    }
+    if (tries) {
+      n->cursor[src] = (n->cursor[src] + tries) % count;
+      blocked = 1;
+    }
+  }
+  return blocked ? -1 : 0;
+}
+
+int gt_node_step(gt_node *n) {
+  int did = 0;
+  if (!n->host_msg_pending) {
+    int len = gt_port_host_rx(n->port, n->host_msg, HOST_MSG_MAX);
+    if (len > 0) {
+      n->host_msg_len = (uint32_t)len;
+      n->host_msg_pending = 1;
+    }
+  }
+  if (n->host_msg_pending && handle_host(n, n->host_msg, n->host_msg_len)) {
+    n->host_msg_pending = 0;
+    did = 1;
+  }
+  if (!n->configured)
+    return did ? GT_STEP_WORKED : GT_STEP_IDLE;
+  int taken = take_input(n);
+  if (taken > 0)
+    return GT_STEP_WORKED;
+  if (n->started && n->next_pixel < n->npixels && n->selfq_count < SELFQ_LOW_WATER &&
+      generate_primary(n))
+    return GT_STEP_WORKED;
+  if (did)
+    return GT_STEP_WORKED;
+  return taken < 0 || (n->started && n->next_pixel < n->npixels) ? GT_STEP_BLOCKED : GT_STEP_IDLE;
+}

@@ -1,0 +1,296 @@
+/* gt_pack.c - see gt_pack.h */
+#include "gt_pack.h"
+
+void gt_polygon_axes(gt_surface *s) {
+  int drop = 0;
+  for (int a = 1; a < 3; a++) {
+    gt_dirc na = s->normal[a] < 0 ? -s->normal[a] : s->normal[a];
+    gt_dirc nd = s->normal[drop] < 0 ? -s->normal[drop] : s->normal[drop];
+    if (na > nd)
+      drop = a;
+  }
+  s->axis_u = (uint8_t)(drop == 0 ? 1 : 0);
+  s->axis_v = (uint8_t)(drop == 2 ? 1 : 2);
+}
+
+#if !GT_REFERENCE
+int gt_pack_ray(const gt_ray *r, uint8_t *out) {
+  gt_ray_packet p;
+  p.kind = r->kind;
+  p.depth = r->depth;
+  p.light = r->light;
+  p.route = r->route;
+  p.px = r->px;
+  p.py = r->py;
+  for (int a = 0; a < 3; a++) {
+    p.origin[a] = r->origin[a];
+    p.dir[a] = r->dir[a];
+    p.intensity[a] = r->weight[a];
+  }
+  return gt_ray_encode(&p, out);
+}
+
+int gt_unpack_ray(const uint8_t *buf, size_t len, gt_ray *r) {
+  gt_ray_packet p;
+  int rc = gt_ray_decode(buf, len, &p);
+  if (rc < 0)
+    return rc;
+  r->kind = p.kind;
+  r->depth = p.depth;
+  r->light = p.light;
+  r->route = p.route;
+  r->px = p.px;
+  r->py = p.py;
+  for (int a = 0; a < 3; a++) {
+    r->origin[a] = p.origin[a];
+    r->dir[a] = p.dir[a];
+    r->weight[a] = p.intensity[a];
+  }
+  return GT_OK;
+}
+
+int gt_pack_ret(const gt_ret *t, uint8_t *out) {
+  gt_return_packet p;
+  p.px = t->px;
+  p.py = t->py;
+  for (int c = 0; c < 3; c++)
+    p.intensity[c] = t->value[c];
+  return gt_return_encode(&p, out);
+}
+
+int gt_unpack_ret(const uint8_t *buf, size_t len, gt_ret *t) {
+  gt_return_packet p;
+  int rc = gt_return_decode(buf, len, &p);
+  if (rc < 0)
+    return rc;
+  t->px = p.px;
+  t->py = p.py;
+  for (int c = 0; c < 3; c++)
+    t->value[c] = p.intensity[c];
+  return GT_OK;
+}
+
+int gt_pack_surface(const gt_surface *s, uint8_t *out, size_t cap) {
+  if (s->kind == GT_SURF_SPHERE) {
+    gt_sphere_rec r;
+    r.id = s->id;
+    r.material = s->material;
+    for (int a = 0; a < 3; a++)
+      r.center[a] = s->center[a];
+    r.radius = s->radius;
+    return gt_sphere_encode(&r, out, cap);
+  }
+  gt_polygon_rec r;
+  r.id = s->id;
+  r.material = s->material;
+  r.nverts = s->nverts;
+  for (int a = 0; a < 3; a++)
+    r.normal[a] = s->normal[a];
+  r.offset = s->offset;
+  r.verts = s->verts;
+  return gt_polygon_encode(&r, out, cap);
+}
+
+int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*verts)[3],
+                      unsigned maxverts) {
+  if (len < 1)
+    return GT_ESHORT;
+  if ((buf[0] & 0x3F) == GT_SETUP_SPHERE) {
+    gt_sphere_rec r;
+    int rc = gt_sphere_decode(buf, len, &r);
+    if (rc < 0)
+      return rc;
+    s->kind = GT_SURF_SPHERE;
+    s->id = r.id;
+    s->material = r.material;
+    for (int a = 0; a < 3; a++)
+      s->center[a] = r.center[a];
+    s->radius = r.radius;
+    s->nverts = 0;
+    s->verts = 0;
+    return GT_OK;
+  }
+  gt_polygon_rec r;
+  r.verts = verts;
+  int rc = gt_polygon_decode(buf, len, &r, maxverts);
+  if (rc < 0)
+    return rc;
+  s->kind = GT_SURF_POLYGON;
+  s->id = r.id;
+  s->material = r.material;
+  s->nverts = r.nverts;
+  for (int a = 0; a < 3; a++)
+    s->normal[a] = r.normal[a];
+  s->offset = r.offset;
+  s->verts = verts;
+  gt_polygon_axes(s);
+  return GT_OK;
+}
+
+int gt_pack_material(unsigned index, const gt_material *m, uint8_t *out, size_t cap) {
+  gt_material_rec r;
+  r.index = (uint8_t)index;
+  for (int c = 0; c < 3; c++)
+    r.color[c] = m->color[c];
+  r.kd = m->kd;
+  r.ks = m->ks;
+  r.t = m->t;
+  r.shine = m->shine;
+  r.ior = m->ior;
+  return gt_material_encode(&r, out, cap);
+}
+
+int gt_unpack_material(const uint8_t *buf, size_t len, unsigned *index, gt_material *m) {
+  gt_material_rec r;
+  int rc = gt_material_decode(buf, len, &r);
+  if (rc < 0)
+    return rc;
+  *index = r.index;
+  for (int c = 0; c < 3; c++)
+    m->color[c] = r.color[c];
+  m->kd = r.kd;
+  m->ks = r.ks;
+  m->t = r.t;
+  m->shine = r.shine;
+  m->ior = r.ior;
+  return GT_OK;
+}
+
+int gt_pack_light(unsigned index, const gt_light *l, uint8_t *out, size_t cap) {
+  gt_light_rec r;
+  r.index = (uint8_t)index;
+  for (int a = 0; a < 3; a++) {
+    r.pos[a] = l->pos[a];
+    r.color[a] = l->color[a];
+  }
+  return gt_light_encode(&r, out, cap);
+}
+
+int gt_unpack_light(const uint8_t *buf, size_t len, unsigned *index, gt_light *l) {
+  gt_light_rec r;
+  int rc = gt_light_decode(buf, len, &r);
+  if (rc < 0)
+    return rc;
+  *index = r.index;
+  for (int a = 0; a < 3; a++) {
+    l->pos[a] = r.pos[a];
+    l->color[a] = r.color[a];
+  }
+  return GT_OK;
+}
+
+int gt_pack_camera(const gt_camera *c, uint8_t *out, size_t cap) {
+  gt_camera_rec r;
+  r.width = c->width;
+  r.height = c->height;
+  for (int a = 0; a < 3; a++) {
+    r.eye[a] = c->eye[a];
+    r.forward[a] = c->forward[a];
+    r.right[a] = c->right[a];
+    r.down[a] = c->down[a];
+  }
+  return gt_camera_encode(&r, out, cap);
+}
+
+int gt_unpack_camera(const uint8_t *buf, size_t len, gt_camera *c) {
+  gt_camera_rec r;
+  int rc = gt_camera_decode(buf, len, &r);
+  if (rc < 0)
+    return rc;
+  c->width = r.width;
+  c->height = r.height;
+  for (int a = 0; a < 3; a++) {
+    c->eye[a] = r.eye[a];
+    c->forward[a] = r.forward[a];
+    c->right[a] = r.right[a];
+    c->down[a] = r.down[a];
+  }
+  return GT_OK;
+}
+
+#else /* reference: host-native structures, first byte keeps the packet type */
+#include <string.h>
+
+int gt_pack_ray(const gt_ray *r, uint8_t *out) {
+  memcpy(out, r, sizeof *r);
+  out[0] = (uint8_t)((GT_PKT_RAY << 6) | (r->kind & 3)); /* kind is byte 0 of gt_ray */
+  return (int)sizeof *r;
+}
+int gt_unpack_ray(const uint8_t *buf, size_t len, gt_ray *r) {
+  if (len != sizeof *r || (buf[0] >> 6) != GT_PKT_RAY)
+    return GT_EINVAL;
+  memcpy(r, buf, sizeof *r);
+  r->kind = buf[0] & 3;
+  return GT_OK;
+}
+/* gt_ret starts with px (uint16): a leading type byte is prepended. */
+int gt_pack_ret(const gt_ret *t, uint8_t *out) {
+  out[0] = GT_PKT_RETURN << 6;
+  memcpy(out + 1, t, sizeof *t);
+  return (int)sizeof *t + 1;
+}
+int gt_unpack_ret(const uint8_t *buf, size_t len, gt_ret *t) {
+  if (len != sizeof *t + 1 || (buf[0] >> 6) != GT_PKT_RETURN)
+    return GT_EINVAL;
+  memcpy(t, buf + 1, sizeof *t);
+  return GT_OK;
+}
+int gt_pack_surface(const gt_surface *s, uint8_t *out, size_t cap) {
+  size_t n = 1 + sizeof *s + (s->kind == GT_SURF_POLYGON ? s->nverts * sizeof s->verts[0] : 0);
+  if (n > cap)
+    return GT_ESHORT;
+  out[0] = (uint8_t)((GT_PKT_SETUP << 6) |
+                     (s->kind == GT_SURF_SPHERE ? GT_SETUP_SPHERE : GT_SETUP_POLYGON));
+  memcpy(out + 1, s, sizeof *s);
+  if (s->kind == GT_SURF_POLYGON)
+    memcpy(out + 1 + sizeof *s, s->verts, s->nverts * sizeof s->verts[0]);
+  return (int)n;
+}
+int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*verts)[3],
+                      unsigned maxverts) {
+  if (len < 1 + sizeof *s)
+    return GT_ESHORT;
+  memcpy(s, buf + 1, sizeof *s);
+  if (s->kind == GT_SURF_POLYGON) {
+    if (s->nverts > maxverts || len != 1 + sizeof *s + s->nverts * sizeof verts[0])
+      return GT_EINVAL;
+    memcpy(verts, buf + 1 + sizeof *s, s->nverts * sizeof verts[0]);
+    s->verts = verts;
+    gt_polygon_axes(s);
+  } else {
+    s->verts = 0;
+  }
+  return GT_OK;
+}
+#define GT_REF_RECORD(name, type, kindcode)                                         \
+  int gt_pack_##name(unsigned index, const type *v, uint8_t *out, size_t cap) {       \
+    if (cap < 2 + sizeof *v)                                                        \
+      return GT_ESHORT;                                                             \
+    out[0] = (uint8_t)((GT_PKT_SETUP << 6) | kindcode);                             \
+    out[1] = (uint8_t)index;                                                        \
+    memcpy(out + 2, v, sizeof *v);                                                  \
+    return (int)(2 + sizeof *v);                                                    \
+  }                                                                                 \
+  int gt_unpack_##name(const uint8_t *buf, size_t len, unsigned *index, type *v) {    \
+    if (len != 2 + sizeof *v)                                                       \
+      return GT_EINVAL;                                                             \
+    *index = buf[1];                                                                \
+    memcpy(v, buf + 2, sizeof *v);                                                  \
+    return GT_OK;                                                                   \
+  }
+GT_REF_RECORD(material, gt_material, GT_SETUP_MATERIAL)
+GT_REF_RECORD(light, gt_light, GT_SETUP_LIGHT)
+int gt_pack_camera(const gt_camera *c, uint8_t *out, size_t cap) {
+  if (cap < 1 + sizeof *c)
+    return GT_ESHORT;
+  out[0] = (uint8_t)((GT_PKT_SETUP << 6) | GT_SETUP_CAMERA);
+  memcpy(out + 1, c, sizeof *c);
+  return (int)(1 + sizeof *c);
+}
+int gt_unpack_camera(const uint8_t *buf, size_t len, gt_camera *c) {
+  if (len != 1 + sizeof *c)
+    return GT_EINVAL;
+  memcpy(c, buf + 1, sizeof *c);
+  return GT_OK;
+}
+#endif

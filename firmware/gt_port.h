@@ -1,0 +1,38 @@
+/*
+ * gt_port.h - the only way the node firmware reaches the world: its
+ * neighbour links (one-way mailboxes in and out), its host link and a
+ * clock. A port (sim/gt_port_sim.c: the in-process simulator; later the
+ * QEMU and board ports) implements these functions.
+ */
+#ifndef GT_PORT_H
+#define GT_PORT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct gt_port gt_port;
+
+/* Links: 0 = -x, 1 = +x, 2 = -y, 3 = +y, 4 = -z, 5 = +z. */
+enum { GT_LINK_XM, GT_LINK_XP, GT_LINK_YM, GT_LINK_YP, GT_LINK_ZM, GT_LINK_ZP, GT_LINKS };
+
+/* Incoming mailbox of a link: number of packets waiting. */
+unsigned gt_port_rx_count(gt_port *p, int link);
+/* Packet i (0 = oldest) of the incoming mailbox. chain is instrumentation
+ * (how many processors the packet's ray chain has passed through) carried
+ * beside the bytes by the simulator; a board port may return 0. */
+int gt_port_rx_peek(gt_port *p, int link, unsigned i, const uint8_t **bytes, size_t *len,
+                    uint32_t *chain);
+void gt_port_rx_remove(gt_port *p, int link, unsigned i);
+
+/* Outgoing mailbox of a link: 1 if a packet of class cls and len bytes
+ * fits now; send it (GT_EFULL if it does not fit). */
+int gt_port_tx_room(gt_port *p, int link, unsigned cls, size_t len);
+int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t len,
+               uint32_t chain);
+
+/* Host link: receive one message (returns its length, 0 if none, or a
+ * negative code) and send one message. */
+int gt_port_host_rx(gt_port *p, uint8_t *buf, size_t cap);
+int gt_port_host_tx(gt_port *p, const uint8_t *msg, size_t len);
+
+#endif

@@ -1,0 +1,46 @@
+/*
+ * gt_shade.h - what happens at an intercept (Cleary et al., ray
+ * processing): diffuse light goes home at once as a return packet
+ * (ambient term), each light gets a shadow ray carrying the light it would
+ * deliver, a specular surface spawns a reflected ray and a transparent one
+ * a refracted ray (Snell's law; total internal reflection reflects).
+ */
+#ifndef GT_SHADE_H
+#define GT_SHADE_H
+
+#include "gt_types.h"
+
+typedef struct {
+  const gt_material *materials;
+  const gt_light *lights;
+  unsigned nlights;
+  gt_coef ambient;
+  gt_coef background[3];
+  unsigned max_depth;
+} gt_scene_params;
+
+#define GT_SHADE_MAX_RAYS (2 + GT_MAX_LIGHTS)
+
+typedef struct {
+  int has_return;
+  gt_ret ret;
+  unsigned nrays;
+  gt_ray rays[GT_SHADE_MAX_RAYS];
+} gt_shade_out;
+
+/* Shade the hit of ray r on surface s at distance t (point p). */
+void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *s,
+                  const gt_pos p[3], gt_shade_out *out);
+
+/* Light a ray brings home when it leaves the scene: background for
+ * traced rays (returns 0 if none), its carried light for a shadow ray. */
+int gt_shade_escape(const gt_scene_params *sp, const gt_ray *r, gt_ret *ret);
+
+/* Final 8-bit value of an accumulated pixel channel. */
+#if GT_REFERENCE
+uint8_t gt_pixel_to_u8(double sum);
+#else
+uint8_t gt_pixel_to_u8(uint32_t sum);
+#endif
+
+#endif

@@ -1,0 +1,19 @@
+/*
+ * gt_output.h - what the host tool writes: PNG images (libpng) and JSON
+ * statistics. Both write to a temporary file next to the target and
+ * rename it into place, so a failure never leaves a partial file.
+ */
+#ifndef GT_OUTPUT_H
+#define GT_OUTPUT_H
+
+#include <stddef.h>
+#include "gt_render.h"
+
+int gt_write_png(const char *path, const uint8_t *rgb, unsigned w, unsigned h, char *err,
+                 size_t errcap);
+int gt_write_stats(const char *path, const gt_render_result *r, const gt_render_opts *o,
+                   const char *scene, char *err, size_t errcap);
+/* The short summary printed on stdout after a render. */
+void gt_print_summary(const gt_render_result *r, const gt_render_opts *o, double seconds);
+
+#endif

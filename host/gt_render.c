@@ -1,0 +1,712 @@
+/*
+ * gt_render.c - the host's side of a frame (see gt_render.h).
+ *
+ * Array space: the camera's right, down and forward axes become the
+ * array's x, y and z; the scene's bounding box, scaled uniformly, fills the
+ * cube [0, 65536)^3 with a 1/32 margin; the eye keeps its place relative to
+ * the scene (in front of the cube, or inside it). docs/architecture.md.
+ */
+#include "gt_render.h"
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+#include "gt_hostmsg.h"
+#include "gt_node.h"
+#include "gt_pack.h"
+#include "gt_shade.h"
+#include "gt_sim.h"
+
+#define PAD (1.0 / 32.0)
+#define PI 3.14159265358979323846
+#define FORWARD_LEN 268435456.0 /* 2^28: length of the camera's forward vector */
+#define WIDE_LIMIT 1073741824.0 /* |light|, |eye| below 2^30 array units */
+#define ROUNDS_BETWEEN_WAVES 64
+#define MSG_MAX (GT_RECORD_MAX + 64)
+
+typedef struct {
+  gt_surface *surf;
+  gt_coord (*verts)[3];
+  gt_material *mat;
+  gt_light light[GT_MAX_LIGHTS];
+  gt_camera cam;
+  gt_coef ambient, background[3];
+  unsigned nsurf, nmat, nlights;
+} mapped_scene;
+
+static double clampd(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
+
+#if GT_REFERENCE
+static gt_coord to_coord(double x) { return clampd(x, 0, GT_CUBE); }
+static gt_coef to_coef(double x) { return x < 0 ? 0 : x; }
+static gt_dirc to_dir(double x) { return x; }
+static gt_wpos to_wpos(double x) { return x; }
+static gt_cam to_cam(double x, double unit) { return x / unit; }
+#else
+static gt_coord to_coord(double x) { return (gt_coord)lround(clampd(x, 0, GT_CUBE - 1)); }
+static gt_coef to_coef(double x) { return (gt_coef)lround(clampd(x * 32768.0, 0, 65535)); }
+static gt_dirc to_dir(double x) { return (gt_dirc)lround(clampd(x * 16384.0, -16384, 16384)); }
+static gt_wpos to_wpos(double x) { return (gt_wpos)lround(x); }
+static gt_cam to_cam(double x, double unit) {
+  (void)unit;
+  return (gt_cam)lround(x);
+}
+#endif
+
+static void sub3(const double a[3], const double b[3], double o[3]) {
+  for (int i = 0; i < 3; i++)
+    o[i] = a[i] - b[i];
+}
+static double dot3(const double a[3], const double b[3]) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+static void cross3(const double a[3], const double b[3], double o[3]) {
+  o[0] = a[1] * b[2] - a[2] * b[1];
+  o[1] = a[2] * b[0] - a[0] * b[2];
+  o[2] = a[0] * b[1] - a[1] * b[0];
+}
+static int unit3(double v[3]) {
+  double l = sqrt(dot3(v, v));
+  if (!(l > 0))
+    return 0;
+  for (int i = 0; i < 3; i++)
+    v[i] /= l;
+  return 1;
+}
+
+static void free_mapped(mapped_scene *m) {
+  free(m->surf);
+  free(m->verts);
+  free(m->mat);
+  memset(m, 0, sizeof *m);
+}
+
+static int map_scene(const gt_nff_scene *sc, const char *path, const gt_render_opts *o,
+                     mapped_scene *m, char *err, size_t errcap) {
+  double f[3], r[3], d[3], up[3];
+  memset(m, 0, sizeof *m);
+  sub3(sc->at, sc->from, f);
+  if (!unit3(f)) {
+    snprintf(err, errcap, "%s: view 'from' and 'at' are the same point", path);
+    return GT_EXIT_INPUT;
+  }
+  cross3(f, sc->up, r);
+  if (!unit3(r)) {
+    snprintf(err, errcap, "%s: view 'up' is parallel to the view direction", path);
+    return GT_EXIT_INPUT;
+  }
+  cross3(r, f, up);
+  for (int i = 0; i < 3; i++)
+    d[i] = -up[i];
+  if (sc->nsurfaces == 0) {
+    snprintf(err, errcap, "%s: the scene has no surfaces", path);
+    return GT_EXIT_INPUT;
+  }
+  if ((unsigned long)sc->nsurfaces > GT_SURFACE_ID_MAX) {
+    snprintf(err, errcap, "%s: %d surfaces: at most %lu", path, sc->nsurfaces,
+             (unsigned long)GT_SURFACE_ID_MAX);
+    return GT_EXIT_INPUT;
+  }
+  /* camera frame: x = right, y = down, z = forward, eye at the origin */
+#define ROT(p, out)                                                                        \
+  do {                                                                                     \
+    double rel_[3];                                                                        \
+    sub3((p), sc->from, rel_);                                                             \
+    (out)[0] = dot3(rel_, r);                                                              \
+    (out)[1] = dot3(rel_, d);                                                              \
+    (out)[2] = dot3(rel_, f);                                                              \
+  } while (0)
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  size_t total_verts = 0;
+  for (int i = 0; i < sc->nsurfaces; i++) {
+    const gt_nff_surface *s = &sc->surfaces[i];
+    double q[3];
+    if (s->kind == GT_NFF_SPHERE) {
+      ROT(s->center, q);
+      for (int a = 0; a < 3; a++) {
+        lo[a] = fmin(lo[a], q[a] - s->radius);
+        hi[a] = fmax(hi[a], q[a] + s->radius);
+      }
+    } else {
+      total_verts += (size_t)s->nverts;
+      for (int k = 0; k < s->nverts; k++) {
+        ROT(s->verts[k], q);
+        for (int a = 0; a < 3; a++) {
+          lo[a] = fmin(lo[a], q[a]);
+          hi[a] = fmax(hi[a], q[a]);
+        }
+      }
+    }
+  }
+  double extent = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
+  if (!(extent > 0) || !isfinite(extent)) {
+    snprintf(err, errcap, "%s: the scene has no extent", path);
+    return GT_EXIT_INPUT;
+  }
+  double scale = GT_CUBE * (1 - 2 * PAD) / extent, shift[3];
+  for (int a = 0; a < 3; a++) /* centre each axis in the cube */
+    shift[a] = GT_CUBE * 0.5 - scale * (lo[a] + hi[a]) * 0.5;
+#define TOARRAY(p, out)                                                                    \
+  do {                                                                                     \
+    double q_[3];                                                                          \
+    ROT((p), q_);                                                                          \
+    for (int a_ = 0; a_ < 3; a_++)                                                         \
+      (out)[a_] = q_[a_] * scale + shift[a_];                                              \
+  } while (0)
+
+  m->nsurf = (unsigned)sc->nsurfaces;
+  m->surf = calloc(m->nsurf, sizeof *m->surf);
+  m->verts = calloc(total_verts ? total_verts : 1, sizeof *m->verts);
+  m->nmat = (unsigned)sc->nmaterials;
+  m->mat = calloc(m->nmat ? m->nmat : 1, sizeof *m->mat);
+  if (!m->surf || !m->verts || !m->mat) {
+    snprintf(err, errcap, "out of memory mapping %u surfaces", m->nsurf);
+    free_mapped(m);
+    return GT_EXIT_FAIL;
+  }
+  size_t vused = 0;
+  for (unsigned i = 0; i < m->nsurf; i++) {
+    const gt_nff_surface *s = &sc->surfaces[i];
+    gt_surface *t = &m->surf[i];
+    t->id = i;
+    t->material = (uint8_t)s->material;
+    if (s->kind == GT_NFF_SPHERE) {
+      double c[3];
+      TOARRAY(s->center, c);
+      t->kind = GT_SURF_SPHERE;
+      for (int a = 0; a < 3; a++)
+        t->center[a] = to_coord(c[a]);
+      double rad = s->radius * scale;
+#if GT_REFERENCE
+      t->radius = rad;
+#else
+      t->radius = (gt_coord)lround(clampd(rad, 1, GT_CUBE - 1));
+#endif
+      continue;
+    }
+    double (*av)[3] = malloc((size_t)s->nverts * sizeof *av);
+    if (!av) {
+      snprintf(err, errcap, "out of memory");
+      free_mapped(m);
+      return GT_EXIT_FAIL;
+    }
+    for (int k = 0; k < s->nverts; k++)
+      TOARRAY(s->verts[k], av[k]);
+    /* Newell's method: robust normal for any planar polygon */
+    double nrm[3] = {0, 0, 0};
+    for (int k = 0; k < s->nverts; k++) {
+      const double *a = av[k], *b = av[(k + 1) % s->nverts];
+      nrm[0] += (a[1] - b[1]) * (a[2] + b[2]);
+      nrm[1] += (a[2] - b[2]) * (a[0] + b[0]);
+      nrm[2] += (a[0] - b[0]) * (a[1] + b[1]);
+    }
+    if (!unit3(nrm)) {
+      snprintf(err, errcap, "%s:%d: polygon has no area", path, s->line);
+      free(av);
+      free_mapped(m);
+      return GT_EXIT_INPUT;
+    }
+    t->kind = GT_SURF_POLYGON;
+    t->nverts = (uint8_t)s->nverts;
+    t->verts = &m->verts[vused];
+    vused += (size_t)s->nverts;
+    for (int a = 0; a < 3; a++)
+      t->normal[a] = to_dir(nrm[a]);
+    double off = 0;
+    for (int k = 0; k < s->nverts; k++) {
+      for (int a = 0; a < 3; a++)
+        t->verts[k][a] = to_coord(av[k][a]);
+      for (int a = 0; a < 3; a++)
+        off += (double)t->normal[a] * (double)t->verts[k][a];
+    }
+    off /= s->nverts;
+#if GT_REFERENCE
+    t->offset = off;
+#else
+    t->offset = (int32_t)llround(off);
+#endif
+    gt_polygon_axes(t);
+    free(av);
+  }
+  for (unsigned i = 0; i < m->nmat; i++) {
+    const gt_nff_material *s = &sc->materials[i];
+    gt_material *t = &m->mat[i];
+    for (int c = 0; c < 3; c++)
+      t->color[c] = to_coef(s->color[c]);
+    t->kd = to_coef(s->kd);
+    t->ks = to_coef(s->ks);
+    t->t = to_coef(s->t);
+    t->shine = (uint16_t)lround(clampd(s->shine, 0, 65535));
+#if GT_REFERENCE
+    t->ior = s->ior;
+#else
+    t->ior = (uint16_t)lround(clampd(s->ior * 4096.0, 1, 65535));
+#endif
+  }
+  /* SPD convention: each of L lights has intensity 1/sqrt(L) */
+  m->nlights = (unsigned)sc->nlights;
+  double li = sc->nlights ? 1.0 / sqrt((double)sc->nlights) : 0;
+  for (unsigned i = 0; i < m->nlights; i++) {
+    double p[3];
+    TOARRAY(sc->lights[i].pos, p);
+    for (int a = 0; a < 3; a++) {
+      if (!(fabs(p[a]) < WIDE_LIMIT)) {
+        snprintf(err, errcap, "%s: light %u is too far from the scene (%.3g cube widths)",
+                 path, i + 1, fabs(p[a]) / GT_CUBE);
+        free_mapped(m);
+        return GT_EXIT_INPUT;
+      }
+      m->light[i].pos[a] = to_wpos(p[a]);
+      m->light[i].color[a] = to_coef(sc->lights[i].color[a] * li);
+    }
+  }
+  double eye[3];
+  for (int a = 0; a < 3; a++) {
+    eye[a] = shift[a]; /* the eye is the origin of the camera frame */
+    if (!(fabs(eye[a]) < WIDE_LIMIT)) {
+      snprintf(err, errcap, "%s: the eye is too far from the scene (%.3g cube widths)", path,
+               fabs(eye[a]) / GT_CUBE);
+      free_mapped(m);
+      return GT_EXIT_INPUT;
+    }
+    m->cam.eye[a] = to_wpos(eye[a]);
+  }
+  /* eye ray (i, j): forward + (2i+1-W) right + (2j+1-H) down, where right
+   * and down are half a pixel on an image plane at distance 1, and the
+   * field of view spans the image width (square pixels) */
+  double half = tan(sc->angle * 0.5 * PI / 180.0) / o->width;
+  m->cam.width = (uint16_t)o->width;
+  m->cam.height = (uint16_t)o->height;
+  for (int a = 0; a < 3; a++) {
+    m->cam.forward[a] = to_cam(a == 2 ? FORWARD_LEN : 0, FORWARD_LEN);
+    m->cam.right[a] = to_cam(a == 0 ? FORWARD_LEN * half : 0, FORWARD_LEN);
+    m->cam.down[a] = to_cam(a == 1 ? FORWARD_LEN * half : 0, FORWARD_LEN);
+    m->background[a] = to_coef(sc->background[a]);
+  }
+  m->ambient = to_coef(o->ambient);
+  return GT_EXIT_OK;
+}
+
+/* ---------------- talking to the array ---------------- */
+
+typedef struct {
+  uint32_t emitted, consumed, pending, generated, arena_peak, arena_needed, arena_cap;
+  uint8_t flags, error_link;
+  uint32_t surfaces, selfq_peak;
+  int32_t last_error;
+} node_status;
+
+static uint32_t get32(const uint8_t *p) {
+  return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
+}
+static void put16(uint8_t *p, uint32_t v) {
+  p[0] = (uint8_t)(v >> 8);
+  p[1] = (uint8_t)v;
+}
+
+typedef struct {
+  gt_sim *sim;
+  unsigned n;
+  uint8_t *buf;
+  node_status *st;
+  char *err;
+  size_t errcap;
+} link_ctx;
+
+static void node_name(const link_ctx *c, unsigned id, char *out, size_t cap) {
+  uint8_t cell[3];
+  gt_sim_node_cell(c->sim, id, cell);
+  snprintf(out, cap, "node %u (x=%u y=%u z=%u)", id, cell[0], cell[1], cell[2]);
+}
+
+static const char *link_names[] = {"-x", "+x", "-y", "+y", "-z", "+z", "host"};
+
+/* Handle a message a node sent outside a reply we wait for. */
+static int unexpected(link_ctx *c, unsigned id, const uint8_t *m, int len) {
+  char nm[64];
+  node_name(c, id, nm, sizeof nm);
+  if (len >= 6 && m[0] == GT_H_ERROR)
+    snprintf(c->err, c->errcap, "%s rejected host message 0x%02x (error %d)", nm, m[1],
+             (int)get32(m + 2));
+  else
+    snprintf(c->err, c->errcap, "%s sent an unexpected message 0x%02x (%d bytes)", nm,
+             len > 0 ? m[0] : 0, len);
+  return GT_EXIT_FAIL;
+}
+
+/* Ask every node for its status and wait for all answers. */
+static int status_wave(link_ctx *c) {
+  uint8_t req = GT_H_STATUS_REQ;
+  unsigned missing = c->n;
+  char *got = calloc(c->n, 1);
+  if (!got)
+    return GT_EXIT_FAIL;
+  for (unsigned id = 0; id < c->n; id++)
+    gt_sim_host_send(c->sim, id, &req, 1);
+  while (missing) {
+    for (unsigned id = 0; id < c->n; id++) {
+      int len;
+      while (!got[id] && (len = gt_sim_host_recv(c->sim, id, c->buf, MSG_MAX)) > 0) {
+        if (c->buf[0] != GT_H_STATUS || len != 43) {
+          free(got);
+          return unexpected(c, id, c->buf, len);
+        }
+        node_status *s = &c->st[id];
+        const uint8_t *p = c->buf + 1;
+        s->emitted = get32(p);
+        s->consumed = get32(p + 4);
+        s->pending = get32(p + 8);
+        s->generated = get32(p + 12);
+        s->arena_peak = get32(p + 16);
+        s->arena_needed = get32(p + 20);
+        s->arena_cap = get32(p + 24);
+        s->flags = p[28];
+        s->surfaces = get32(p + 29);
+        s->last_error = (int32_t)get32(p + 33);
+        s->error_link = p[37];
+        s->selfq_peak = get32(p + 38);
+        got[id] = 1;
+        missing--;
+      }
+    }
+    if (missing)
+      gt_sim_run(c->sim, 1);
+  }
+  free(got);
+  for (unsigned id = 0; id < c->n; id++)
+    if (c->st[id].flags & GT_STATUS_FLAG_INTERNAL) {
+      char nm[64];
+      node_name(c, id, nm, sizeof nm);
+      snprintf(c->err, c->errcap, "%s failed to send a packet it had room for (error %d)", nm,
+               (int)c->st[id].last_error);
+      return GT_EXIT_FAIL;
+    }
+  for (unsigned id = 0; id < c->n; id++)
+    if (c->st[id].flags & GT_STATUS_FLAG_BADLINK) {
+      char nm[64];
+      node_name(c, id, nm, sizeof nm);
+      snprintf(c->err, c->errcap, "%s received bad bytes on its %s link (error %d)", nm,
+               link_names[c->st[id].error_link < 7 ? c->st[id].error_link : 6],
+               (int)c->st[id].last_error);
+      return GT_EXIT_FAIL;
+    }
+  return GT_EXIT_OK;
+}
+
+static void sums(const link_ctx *c, uint64_t *e, uint64_t *cons, uint64_t *pend) {
+  *e = *cons = *pend = 0;
+  for (unsigned id = 0; id < c->n; id++) {
+    *e += c->st[id].emitted;
+    *cons += c->st[id].consumed;
+    *pend += c->st[id].pending;
+  }
+}
+
+static void draw_progress(uint64_t done, uint64_t total, uint64_t in_flight, int final) {
+  int width = 40, fill = total ? (int)(done * (uint64_t)width / total) : width;
+  char bar[64];
+  for (int i = 0; i < width; i++)
+    bar[i] = i < fill ? '#' : '.';
+  bar[width] = 0;
+  fprintf(stderr, "\r[%s] %3d%%  %llu packets in flight   ", bar,
+          total ? (int)(done * 100 / total) : 100, (unsigned long long)in_flight);
+  if (final)
+    fputc('\n', stderr);
+  fflush(stderr);
+}
+
+/* Four-counter termination detection (Mattern): the activity that started
+ * has ended iff the packets consumed by the end of one status wave equal
+ * the packets emitted by the end of the next, and no node has primary rays
+ * left to start. extra_emitted counts what the host itself put in. */
+static int wait_quiet(link_ctx *c, uint64_t extra_emitted, int progress, uint64_t total_pixels,
+                      uint64_t *waves) {
+  int rc = status_wave(c);
+  if (rc)
+    return rc;
+  uint64_t e1, c1, p1;
+  sums(c, &e1, &c1, &p1);
+  for (;;) {
+    uint64_t work = gt_sim_run(c->sim, ROUNDS_BETWEEN_WAVES);
+    if ((rc = status_wave(c)))
+      return rc;
+    (*waves)++;
+    uint64_t e2, c2, p2, gen = 0;
+    sums(c, &e2, &c2, &p2);
+    for (unsigned id = 0; id < c->n; id++)
+      gen += c->st[id].generated;
+    if (progress)
+      draw_progress(gen, total_pixels, e2 + extra_emitted - c2, 0);
+    if (c1 == e2 + extra_emitted && p2 == 0) {
+      if (progress)
+        draw_progress(total_pixels, total_pixels, 0, 1);
+      return GT_EXIT_OK;
+    }
+    if (work == 0 && e1 == e2 && c1 == c2 && p1 == p2) {
+      snprintf(c->err, c->errcap,
+               "the array stalled with %llu packets in flight and no node able to move "
+               "(this is a bug: docs/architecture.md argues it cannot happen)",
+               (unsigned long long)(e2 + extra_emitted - c2));
+      return GT_EXIT_FAIL;
+    }
+    e1 = e2;
+    c1 = c2;
+    p1 = p2;
+  }
+}
+
+static int check_memory(link_ctx *c, const gt_render_opts *o) {
+  for (unsigned id = 0; id < c->n; id++) {
+    node_status *s = &c->st[id];
+    if (s->flags & GT_STATUS_FLAG_OVERFLOW) {
+      char nm[64];
+      node_name(c, id, nm, sizeof nm);
+      uint64_t need = (uint64_t)s->arena_needed / (GT_REFERENCE ? 8u : 1u) + GT_IMAGE_RESERVE;
+      snprintf(c->err, c->errcap,
+               "%s needs %llu bytes of memory for its share of the scene (%u surfaces) and "
+               "image, but --node-ram is %lu bytes",
+               nm, (unsigned long long)need, s->surfaces, (unsigned long)o->node_ram);
+      return GT_EXIT_MEMORY;
+    }
+  }
+  return GT_EXIT_OK;
+}
+
+static double now_seconds(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static int send_all(link_ctx *c, const uint8_t *m, size_t len) {
+  for (unsigned id = 0; id < c->n; id++)
+    if (gt_sim_host_send(c->sim, id, m, len) < 0) {
+      snprintf(c->err, c->errcap, "out of memory queueing host messages");
+      return GT_EXIT_FAIL;
+    }
+  return GT_EXIT_OK;
+}
+
+int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render_opts *o,
+              gt_render_result *res, char *err, size_t errcap) {
+  mapped_scene ms;
+  int rc;
+  memset(res, 0, sizeof *res);
+  if ((rc = map_scene(scene, scene_path, o, &ms, err, errcap)))
+    return rc;
+  gt_sim_config sc;
+  memcpy(sc.dims, o->dims, 3);
+  sc.node_ram = o->node_ram;
+  sc.mailbox_bytes = o->mailbox_bytes;
+  sc.max_depth = o->max_depth;
+  gt_sim *sim = gt_sim_create(&sc, err, errcap);
+  if (!sim) {
+    free_mapped(&ms);
+    return GT_EXIT_INPUT;
+  }
+  link_ctx c = {sim, gt_sim_node_count(sim), malloc(MSG_MAX), NULL, err, errcap};
+  c.st = calloc(c.n, sizeof *c.st);
+  res->node = calloc(c.n, sizeof *res->node);
+  res->rgb = calloc((size_t)o->width * o->height, 3);
+  res->nodes = c.n;
+  res->width = o->width;
+  res->height = o->height;
+  uint8_t *m = c.buf;
+  uint64_t host_emitted = 0;
+  double t0 = now_seconds();
+  if (!c.buf || !c.st || !res->node || !res->rgb) {
+    snprintf(err, errcap, "out of memory");
+    rc = GT_EXIT_FAIL;
+    goto out;
+  }
+
+  /* set-up: configuration, materials, lights, camera to every node */
+  for (unsigned id = 0; id < c.n; id++) {
+    uint8_t cell[3];
+    gt_sim_node_cell(sim, id, cell);
+    m[0] = GT_H_CONFIG;
+    put16(m + 1, id);
+    memcpy(m + 3, cell, 3);
+    memcpy(m + 6, o->dims, 3);
+    put16(m + 9, o->width);
+    put16(m + 11, o->height);
+    m[13] = (uint8_t)o->max_depth;
+    m[14] = (uint8_t)ms.nlights;
+    put16(m + 15, ms.nmat);
+#if GT_REFERENCE
+    put16(m + 17, (uint32_t)lround(clampd(ms.ambient * 32768.0, 0, 65535)));
+    for (int k = 0; k < 3; k++)
+      put16(m + 19 + 2 * k, (uint32_t)lround(clampd(ms.background[k] * 32768.0, 0, 65535)));
+#else
+    put16(m + 17, ms.ambient);
+    for (int k = 0; k < 3; k++)
+      put16(m + 19 + 2 * k, ms.background[k]);
+#endif
+    put16(m + 25, o->mailbox_bytes & 0xFFFFu);
+    m[27] = 0;
+    gt_sim_host_send(sim, id, m, GT_CONFIG_MSG_BYTES);
+  }
+  for (unsigned i = 0; i < ms.nmat; i++) {
+    m[0] = GT_H_MATERIAL;
+    int len = gt_pack_material(i, &ms.mat[i], m + 1, MSG_MAX - 1);
+    if (len < 0 || (rc = send_all(&c, m, (size_t)len + 1))) {
+      snprintf(err, errcap, "%s: material %u cannot be encoded", scene_path, i + 1);
+      rc = GT_EXIT_INPUT;
+      goto out;
+    }
+  }
+  for (unsigned i = 0; i < ms.nlights; i++) {
+    m[0] = GT_H_LIGHT;
+    int len = gt_pack_light(i, &ms.light[i], m + 1, MSG_MAX - 1);
+    if (len < 0 || (rc = send_all(&c, m, (size_t)len + 1))) {
+      snprintf(err, errcap, "%s: light %u cannot be encoded", scene_path, i + 1);
+      rc = GT_EXIT_INPUT;
+      goto out;
+    }
+  }
+  m[0] = GT_H_CAMERA;
+  {
+    int len = gt_pack_camera(&ms.cam, m + 1, MSG_MAX - 1);
+    if (len < 0 || (rc = send_all(&c, m, (size_t)len + 1))) {
+      snprintf(err, errcap, "%s: camera cannot be encoded", scene_path);
+      rc = GT_EXIT_INPUT;
+      goto out;
+    }
+  }
+  /* surfaces: each goes to the first node of its cell box and is handed on
+   * from there, node to node (Cleary et al., "Picture set up") */
+  for (unsigned i = 0; i < ms.nsurf; i++) {
+    uint8_t lo[3], hi[3];
+    gt_surface_cells(&ms.surf[i], o->dims, lo, hi);
+    m[0] = GT_H_SURFACE;
+    int len = gt_pack_surface(&ms.surf[i], m + 1, MSG_MAX - 1);
+    if (len < 0) {
+      snprintf(err, errcap, "%s:%d: surface cannot be encoded (error %d)", scene_path,
+               scene->surfaces[i].line, len);
+      rc = GT_EXIT_INPUT;
+      goto out;
+    }
+    gt_sim_host_send(sim, gt_sim_node_id(sim, lo), m, (size_t)len + 1);
+    host_emitted++;
+    /* let the array drain now and then so host queues stay short */
+    if ((i & 1023u) == 1023u)
+      gt_sim_run(sim, 4);
+  }
+  if ((rc = wait_quiet(&c, host_emitted, 0, 0, &res->waves)))
+    goto out;
+  m[0] = GT_H_SETUP_END;
+  if ((rc = send_all(&c, m, 1)) || (rc = status_wave(&c)) || (rc = check_memory(&c, o)))
+    goto out;
+  res->seconds_setup = now_seconds() - t0;
+
+  /* the frame */
+  t0 = now_seconds();
+  m[0] = GT_H_START;
+  if ((rc = send_all(&c, m, 1)))
+    goto out;
+  res->waves = 0;
+  if ((rc = wait_quiet(&c, host_emitted, o->progress, (uint64_t)o->width * o->height,
+                       &res->waves)))
+    goto out;
+  res->frame_complete = 1;
+  res->seconds_frame = now_seconds() - t0;
+
+  /* read back counters and pixels */
+  m[0] = GT_H_COUNTERS_REQ;
+  send_all(&c, m, 1);
+  m[0] = GT_H_PIXELS_REQ;
+  send_all(&c, m, 1);
+  gt_sim_run(sim, 2);
+  for (unsigned id = 0; id < c.n; id++) {
+    int done_ctr = 0, done_pix = 0, len;
+    while (!(done_ctr && done_pix)) {
+      len = gt_sim_host_recv(sim, id, m, MSG_MAX);
+      if (len == 0) {
+        gt_sim_run(sim, 1);
+        continue;
+      }
+      if (m[0] == GT_H_COUNTERS && len >= 2 && m[1] == GT_CTR_COUNT &&
+          len == 2 + 4 * GT_CTR_COUNT) {
+        uint64_t passes = 0;
+        for (unsigned k = 0; k < GT_CTR_COUNT; k++) {
+          uint32_t v = get32(m + 2 + 4 * k);
+          if (k == GT_CTR_MAX_CHAIN) {
+            if (v > res->t_r)
+              res->t_r = v;
+          } else {
+            res->totals[k] += v;
+          }
+          if (k == GT_CTR_RAY_PASSES)
+            res->node[id][GT_NODE_RAY_PASSES] = v;
+          if (k == GT_CTR_RETURN_PASSES)
+            res->node[id][GT_NODE_RETURN_PASSES] = v;
+          if (k == GT_CTR_INTERSECTION_TESTS)
+            res->node[id][GT_NODE_TESTS] = v;
+          if (k == GT_CTR_SETUP_BYTES)
+            res->node[id][GT_NODE_SETUP_BYTES] = v;
+        }
+        passes = res->node[id][GT_NODE_RAY_PASSES] + res->node[id][GT_NODE_RETURN_PASSES];
+        if (passes > res->t_p)
+          res->t_p = passes;
+        done_ctr = 1;
+      } else if (m[0] == GT_H_PIXELS && len >= 7) {
+        unsigned y = (unsigned)m[1] << 8 | m[2], x0 = (unsigned)m[3] << 8 | m[4];
+        unsigned cnt = (unsigned)m[5] << 8 | m[6];
+        unsigned per = GT_REFERENCE ? 24u : 12u;
+        if ((unsigned)len != 7 + cnt * per || y >= o->height || x0 + cnt > o->width) {
+          rc = unexpected(&c, id, m, len);
+          goto out;
+        }
+        for (unsigned k = 0; k < cnt; k++)
+          for (int ch = 0; ch < 3; ch++) {
+            const uint8_t *p = m + 7 + k * per + (unsigned)ch * (per / 3);
+#if GT_REFERENCE
+            double v;
+            memcpy(&v, p, 8);
+#else
+            uint32_t v = get32(p);
+#endif
+            res->rgb[((size_t)y * o->width + x0 + k) * 3 + (size_t)ch] = gt_pixel_to_u8(v);
+          }
+      } else if (m[0] == GT_H_PIXELS_END && len == 1) {
+        done_pix = 1;
+      } else {
+        rc = unexpected(&c, id, m, len);
+        goto out;
+      }
+    }
+  }
+  if ((rc = status_wave(&c)))
+    goto out;
+  for (unsigned id = 0; id < c.n; id++) {
+    node_status *s = &c.st[id];
+    res->node[id][GT_NODE_SURFACES] = s->surfaces;
+    res->node[id][GT_NODE_MEM] = s->arena_peak / (GT_REFERENCE ? 8u : 1u);
+    res->node[id][GT_NODE_MAILBOX_PEAK] = gt_sim_mailbox_peak(sim, id);
+    res->node[id][GT_NODE_SELFQ_PEAK] = s->selfq_peak / GT_MAILBOX_SCALE;
+    res->stored_surfaces += s->surfaces;
+    res->setup_bytes += res->node[id][GT_NODE_SETUP_BYTES];
+    if (res->node[id][GT_NODE_MEM] > res->mem_peak) {
+      res->mem_peak = res->node[id][GT_NODE_MEM];
+      res->mem_peak_node = id;
+    }
+  }
+  res->unique_surfaces = ms.nsurf;
+  rc = GT_EXIT_OK;
+out:
+  if (rc != GT_EXIT_OK && o->progress)
+    fputc('\n', stderr);
+  free(c.buf);
+  free(c.st);
+  gt_sim_destroy(sim);
+  free_mapped(&ms);
+  return rc;
+}
+
+void gt_render_result_free(gt_render_result *res) {
+  free(res->rgb);
+  free(res->node);
+  memset(res, 0, sizeof *res);
+}

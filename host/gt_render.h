@@ -1,0 +1,60 @@
+/*
+ * gt_render.h - the host's side of a frame: map an NFF scene into array
+ * space, set up the picture on the (simulated) array, start the frame,
+ * detect its end exactly, collect pixels and statistics.
+ */
+#ifndef GT_RENDER_H
+#define GT_RENDER_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "nff.h"
+
+/* Exit codes of the gridtrace tool. */
+enum { GT_EXIT_OK = 0, GT_EXIT_FAIL = 1, GT_EXIT_INPUT = 2, GT_EXIT_MEMORY = 3 };
+
+typedef struct {
+  uint8_t dims[3];        /* array shape */
+  int cubic;              /* 1 for n x n x n */
+  unsigned width, height; /* image */
+  uint32_t node_ram;
+  uint32_t mailbox_bytes;
+  unsigned max_depth;
+  double ambient;
+  int progress; /* draw a progress bar on stderr */
+} gt_render_opts;
+
+enum {
+  GT_NODE_RAY_PASSES,
+  GT_NODE_RETURN_PASSES,
+  GT_NODE_TESTS,
+  GT_NODE_SURFACES,
+  GT_NODE_MEM,
+  GT_NODE_MAILBOX_PEAK,
+  GT_NODE_SELFQ_PEAK,
+  GT_NODE_SETUP_BYTES,
+  GT_NODE_FIELDS
+};
+
+typedef struct {
+  unsigned width, height;
+  uint8_t *rgb; /* width*height*3 */
+  unsigned nodes;
+  uint64_t (*node)[GT_NODE_FIELDS];
+  uint64_t totals[32]; /* sums of the node counters (GT_CTR_*) */
+  uint64_t t_p, t_r;
+  uint64_t mem_peak;
+  unsigned mem_peak_node;
+  uint64_t unique_surfaces, stored_surfaces;
+  uint64_t setup_bytes;
+  uint64_t waves; /* status waves of the frame-end detection */
+  int frame_complete;
+  double seconds_setup, seconds_frame;
+} gt_render_result;
+
+/* Returns a GT_EXIT_* code; on failure err holds the message. */
+int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render_opts *o,
+              gt_render_result *res, char *err, size_t errcap);
+void gt_render_result_free(gt_render_result *res);
+
+#endif

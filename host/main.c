@@ -1,0 +1,227 @@
+/*
+ * main.c - the gridtrace command.
+ *
+ *   gridtrace render SCENE.nff -o OUT.png [--array 10x10 | --array 4x4x4]
+ *     [--size WxH] [--stats FILE.json] [--reference] [--node-ram BYTES]
+ *     [--max-depth N] [--mailbox BYTES] [--ambient A] [--quiet]
+ *
+ * Exit status: 0 success, 2 invalid input (scene or argument), 3 the scene
+ * does not fit the nodes' memory, 1 anything else. On failure no output
+ * file is left behind.
+ */
+#include <errno.h>
+#include <limits.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+#include "gt_config.h"
+#include "gt_output.h"
+#include "gt_wire.h"
+#include "gt_render.h"
+#include "nff.h"
+
+static const char *usage_text =
+    "usage: gridtrace render SCENE.nff -o OUT.png [options]\n"
+    "  --array NxN | NxNxN   processor array (default 10x10)\n"
+    "  --size WxH            image size (default: the scene's resolution)\n"
+    "  --stats FILE.json     write statistics\n"
+    "  --reference           render with the double-precision reference build\n"
+    "  --node-ram BYTES      memory per node (default 131072)\n"
+    "  --mailbox BYTES       one-way link mailbox size (default 4096)\n"
+    "  --max-depth N         ray tree depth, eye ray = 1 (default 5)\n"
+    "  --ambient A           ambient light level 0..1 (default 0.1)\n"
+    "  --quiet               no summary, no progress bar\n";
+
+static int usage_error(const char *fmt, const char *arg) {
+  fprintf(stderr, "gridtrace: ");
+  fprintf(stderr, fmt, arg);
+  fprintf(stderr, "\n%s", usage_text);
+  return GT_EXIT_INPUT;
+}
+
+/* Parse a whole decimal integer in [lo, hi]. */
+static int parse_uint(const char *s, unsigned long lo, unsigned long hi, unsigned long *out) {
+  char *end;
+  if (!s || !*s || *s == '-' || *s == '+')
+    return -1;
+  errno = 0;
+  unsigned long v = strtoul(s, &end, 10);
+  if (errno || *end || v < lo || v > hi)
+    return -1;
+  *out = v;
+  return 0;
+}
+
+/* "AxB" or "AxBxC" with every part in [1, hi]; returns the part count. */
+static int parse_dims(const char *s, unsigned long hi, unsigned long out[3]) {
+  char buf[64];
+  int k = 0;
+  if (!s || strlen(s) >= sizeof buf)
+    return -1;
+  strcpy(buf, s);
+  for (char *tok = strtok(buf, "x"); tok; tok = strtok(NULL, "x")) {
+    if (k == 3 || parse_uint(tok, 1, hi, &out[k]) != 0)
+      return -1;
+    k++;
+  }
+  if (s[0] == 'x' || s[strlen(s) - 1] == 'x' || strstr(s, "xx"))
+    return -1;
+  return k;
+}
+
+static int run_reference(int argc, char **argv) {
+  char self[PATH_MAX];
+  ssize_t n = readlink("/proc/self/exe", self, sizeof self - 32);
+  if (n <= 0) {
+    fprintf(stderr, "gridtrace: cannot locate the reference build\n");
+    return GT_EXIT_FAIL;
+  }
+  self[n] = 0;
+  char *slash = strrchr(self, '/');
+  strcpy(slash ? slash + 1 : self, "gridtrace-reference");
+  argv[0] = self;
+  execv(self, argv);
+  fprintf(stderr, "gridtrace: cannot run %s: %s\n", self, strerror(errno));
+  (void)argc;
+  return GT_EXIT_FAIL;
+}
+
+static int cmd_render(int argc, char **argv) {
+  const char *scene_path = NULL, *out = NULL, *stats = NULL;
+  unsigned long dims[3] = {10, 10, 1}, size[3] = {0, 0, 0};
+  int ndims = 2, quiet = 0, reference = 0;
+  gt_render_opts o;
+  memset(&o, 0, sizeof o);
+  o.node_ram = GT_NODE_RAM_DEFAULT;
+  o.mailbox_bytes = GT_MAILBOX_BYTES_DEFAULT;
+  o.max_depth = GT_MAX_DEPTH_DEFAULT;
+  o.ambient = 0.1;
+  for (int i = 2; i < argc; i++) {
+    const char *a = argv[i];
+    const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+    unsigned long x;
+    if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
+      if (!v)
+        return usage_error("%s needs a file name", a);
+      out = v;
+      i++;
+    } else if (!strcmp(a, "--stats")) {
+      if (!v)
+        return usage_error("%s needs a file name", a);
+      stats = v;
+      i++;
+    } else if (!strcmp(a, "--array")) {
+      ndims = parse_dims(v, 255, dims);
+      if (ndims == 2)
+        dims[2] = 1;
+      if (ndims != 2 && ndims != 3)
+        return usage_error("--array '%s': expected NxN or NxNxN, each 1..255", v ? v : "");
+      if (ndims == 3 && !(dims[0] == dims[1] && dims[1] == dims[2]))
+        return usage_error("--array '%s': a cubic array must be n x n x n", v);
+      if (ndims == 2 && dims[0] != dims[1])
+        return usage_error("--array '%s': a square array must be n x n", v);
+      i++;
+    } else if (!strcmp(a, "--size")) {
+      if (parse_dims(v, 4096, size) != 2)
+        return usage_error("--size '%s': expected WxH, each 1..4096", v ? v : "");
+      i++;
+    } else if (!strcmp(a, "--node-ram")) {
+      if (parse_uint(v, 1, 0x7FFFFFFFul, &x) != 0)
+        return usage_error("--node-ram '%s': expected a byte count", v ? v : "");
+      o.node_ram = (uint32_t)x;
+      i++;
+    } else if (!strcmp(a, "--mailbox")) {
+      if (parse_uint(v, 256, 65535, &x) != 0)
+        return usage_error("--mailbox '%s': expected a byte count 256..65535", v ? v : "");
+      o.mailbox_bytes = (uint32_t)x;
+      i++;
+    } else if (!strcmp(a, "--max-depth")) {
+      if (parse_uint(v, 1, GT_MAX_DEPTH, &x) != 0)
+        return usage_error("--max-depth '%s': expected 1..15", v ? v : "");
+      o.max_depth = (unsigned)x;
+      i++;
+    } else if (!strcmp(a, "--ambient")) {
+      char *end;
+      double d = v ? strtod(v, &end) : -1;
+      if (!v || *end || !(d >= 0 && d <= 1))
+        return usage_error("--ambient '%s': expected a number 0..1", v ? v : "");
+      o.ambient = d;
+      i++;
+    } else if (!strcmp(a, "--reference")) {
+      reference = 1;
+    } else if (!strcmp(a, "--quiet")) {
+      quiet = 1;
+    } else if (a[0] == '-') {
+      return usage_error("unknown option '%s'", a);
+    } else if (!scene_path) {
+      scene_path = a;
+    } else {
+      return usage_error("unexpected argument '%s'", a);
+    }
+  }
+  if (!scene_path)
+    return usage_error("%s", "render needs a scene file");
+  if (!out)
+    return usage_error("%s", "render needs -o OUT.png");
+  if (reference && !GT_REFERENCE)
+    return run_reference(argc, argv);
+
+  double t0 = (double)clock();
+  struct timespec ts0, ts1;
+  clock_gettime(CLOCK_MONOTONIC, &ts0);
+  (void)t0;
+  gt_nff_scene scene;
+  char err[1024];
+  memset(&scene, 0, sizeof scene);
+  if (gt_nff_load(scene_path, &scene, err, sizeof err) != 0) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    return GT_EXIT_INPUT;
+  }
+  o.dims[0] = (uint8_t)dims[0];
+  o.dims[1] = (uint8_t)dims[1];
+  o.dims[2] = (uint8_t)dims[2];
+  o.cubic = ndims == 3;
+  o.width = size[0] ? (unsigned)size[0] : (unsigned)scene.res[0];
+  o.height = size[0] ? (unsigned)size[1] : (unsigned)scene.res[1];
+  o.progress = !quiet && isatty(2);
+  if (o.width < o.dims[0] || o.height < o.dims[1]) {
+    fprintf(stderr, "gridtrace: --size %ux%u: the %lux%lu array needs at least one pixel per "
+                    "node row and column\n",
+            o.width, o.height, dims[0], dims[1]);
+    gt_nff_free(&scene);
+    return GT_EXIT_INPUT;
+  }
+  gt_render_result res;
+  int rc = gt_render(&scene, scene_path, &o, &res, err, sizeof err);
+  if (rc != GT_EXIT_OK) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+  } else if (gt_write_png(out, res.rgb, res.width, res.height, err, sizeof err) != 0) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    rc = GT_EXIT_FAIL;
+  } else if (stats && gt_write_stats(stats, &res, &o, scene_path, err, sizeof err) != 0) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    unlink(out);
+    rc = GT_EXIT_FAIL;
+  }
+  if (rc == GT_EXIT_OK && !quiet) {
+    clock_gettime(CLOCK_MONOTONIC, &ts1);
+    gt_print_summary(&res, &o,
+                     (double)(ts1.tv_sec - ts0.tv_sec) + (ts1.tv_nsec - ts0.tv_nsec) * 1e-9);
+  }
+  gt_render_result_free(&res);
+  gt_nff_free(&scene);
+  return rc;
+}
+
+int main(int argc, char **argv) {
+  if (argc < 2 || !strcmp(argv[1], "-h") || !strcmp(argv[1], "--help")) {
+    fputs(usage_text, argc < 2 ? stderr : stdout);
+    return argc < 2 ? GT_EXIT_INPUT : GT_EXIT_OK;
+  }
+  if (!strcmp(argv[1], "render"))
+    return cmd_render(argc, argv);
+  fprintf(stderr, "gridtrace: unknown command '%s'\n%s", argv[1], usage_text);
+  return GT_EXIT_INPUT;
+}

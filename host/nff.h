@@ -1,0 +1,83 @@
+/*
+ * nff.h - host-side loader for Eric Haines' Neutral File Format (NFF).
+ *
+ * The loader is deliberately strict: any input it cannot turn into a
+ * well-formed scene is rejected with a one-line "PATH:LINE: what" message
+ * rather than being guessed at, because a bad scene that reaches the node
+ * array is much harder to diagnose than a bad line in a text file.
+ *
+ * Accepted entities: v (exactly one), b (at most one), l, f, s, p, pp.
+ * 'c' (cones/cylinders) is recognised but rejected as not supported yet.
+ * Entities may appear in any order (the NFF rule "view and lights before
+ * objects" exists for hidden-surface machines; a ray tracer reads the whole
+ * scene first, so it is not enforced).
+ *
+ * Numbers are read with strtod, so the C numeric locale must be in effect
+ * (the decimal separator is '.').
+ */
+#ifndef GT_NFF_H
+#define GT_NFF_H
+
+#include <stddef.h>
+
+typedef struct {
+  double color[3];
+  double kd, ks, shine, t, ior;
+} gt_nff_material;
+
+typedef struct {
+  double pos[3];
+  double color[3]; /* color defaults to 1,1,1 when absent */
+} gt_nff_light;
+
+enum { GT_NFF_SPHERE = 1, GT_NFF_POLYGON = 2 };
+
+typedef struct {
+  int kind;         /* GT_NFF_SPHERE or GT_NFF_POLYGON */
+  int material;     /* index into scene->materials */
+  int line;         /* line of the file where the primitive starts */
+  double center[3]; /* sphere */
+  double radius;    /* sphere, > 0 */
+  int nverts;       /* polygon, 3..255 */
+  /* polygon vertices (points into a pool owned by the scene) */
+  double (*verts)[3];
+  double (*normals)[3]; /* 'pp' vertex normals (as written, not normalised,
+                           never zero), NULL for 'p' */
+} gt_nff_surface;
+
+typedef struct {
+  double from[3], at[3], up[3];
+  double angle;  /* full horizontal field of view in degrees, 0 < angle < 180 */
+  double hither; /* >= 0 */
+  int res[2];    /* width, height from 'resolution', each 1..4096 */
+  double background[3]; /* default 0,0,0 if no 'b' line */
+  int has_view;         /* always 1 after a successful load */
+  gt_nff_light *lights;
+  int nlights; /* at most 16 (GT_NFF_MAX_LIGHTS); lights is NULL when 0 */
+  gt_nff_material *materials;
+  int nmaterials; /* identical 'f' lines share one entry; at most 256 unique */
+  gt_nff_surface *surfaces;
+  int nsurfaces; /* surfaces is NULL when 0 */
+  /* private: blocks of vertex/normal storage that verts/normals point into */
+  void *pool;
+} gt_nff_scene;
+
+#define GT_NFF_MAX_LIGHTS 16
+#define GT_NFF_MAX_MATERIALS 256
+#define GT_NFF_MAX_VERTS 255
+
+/* Load path. On success returns 0. On any error returns -1, frees everything,
+   and writes into err (always NUL-terminated) a one-line message of the form
+   "PATH:LINE: what is wrong" (e.g. "scenes/x.nff:12: sphere radius: expected a
+   number, got 'abc'"), or "PATH: cannot open: <strerror>" for I/O errors.
+   Errors found at end of file (truncated primitive, missing 'v') carry the
+   number of the last line of the file, or line 0 for an empty file.
+   err may be NULL or errcap 0, in which case no message is written. */
+int gt_nff_load(const char *path, gt_nff_scene *scene, char *err,
+                size_t errcap);
+
+/* Frees everything a successful gt_nff_load allocated and zeroes *scene.
+   Safe on a zeroed scene, on a scene whose load failed, and twice. */
+void gt_nff_free(gt_nff_scene *scene);
+
+#endif

@@ -1,0 +1,60 @@
+/* gt_mailbox.c - see gt_mailbox.h */
+#include "gt_mailbox.h"
+#include "gt_config.h"
+#include "gt_wire.h"
+
+int gt_mb_init(gt_mailbox_acct *mb, uint32_t capacity, unsigned nclasses,
+               const uint8_t *res_slots, unsigned reserve_bytes) {
+  uint32_t reserved = 0;
+  if (nclasses > GT_MB_MAX_CLASSES)
+    return GT_EINVAL;
+  mb->capacity = capacity;
+  mb->shared_used = 0;
+  mb->used = 0;
+  mb->peak = 0;
+  mb->reserve_bytes = (uint16_t)reserve_bytes;
+  mb->nclasses = (uint16_t)nclasses;
+  for (unsigned c = 0; c < GT_MB_MAX_CLASSES; c++) {
+    mb->res_slots[c] = c < nclasses ? (res_slots ? res_slots[c] : 1) : 0;
+    mb->res_used[c] = 0;
+    reserved += (uint32_t)mb->res_slots[c] * reserve_bytes;
+  }
+  if (reserved + reserve_bytes > capacity)
+    return GT_EINVAL;
+  mb->shared_cap = capacity - reserved;
+  return GT_OK;
+}
+
+int gt_mb_can_admit(const gt_mailbox_acct *mb, unsigned cls, unsigned len) {
+  unsigned need = len + GT_MAILBOX_SLOT_HEADER;
+  if (cls < mb->nclasses && need <= mb->reserve_bytes && mb->res_used[cls] < mb->res_slots[cls])
+    return 1;
+  return mb->shared_used + need <= mb->shared_cap;
+}
+
+int gt_mb_admit(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t *in_reserve) {
+  unsigned need = len + GT_MAILBOX_SLOT_HEADER;
+  if (cls < mb->nclasses && need <= mb->reserve_bytes &&
+             mb->res_used[cls] < mb->res_slots[cls]) {
+    mb->res_used[cls]++;
+    *in_reserve = 1;
+  } else if (mb->shared_used + need <= mb->shared_cap) {
+    mb->shared_used += need;
+    *in_reserve = 0;
+  } else {
+    return GT_EFULL;
+  }
+  mb->used += need;
+  if (mb->used > mb->peak)
+    mb->peak = mb->used;
+  return GT_OK;
+}
+
+void gt_mb_release(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t in_reserve) {
+  unsigned need = len + GT_MAILBOX_SLOT_HEADER;
+  mb->used -= need;
+  if (in_reserve)
+    mb->res_used[cls]--;
+  else
+    mb->shared_used -= need;
+}

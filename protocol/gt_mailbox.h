@@ -1,0 +1,43 @@
+/*
+ * gt_mailbox.h - space accounting of a one-way mailbox (a 4 KB dual-ported
+ * memory on the Calgary boards), shared by sender and receiver.
+ *
+ * A mailbox holds an unordered set of packets; the receiver may take any
+ * of them (on hardware: a slotted mailbox, each slot with a full flag).
+ * Each packet belongs to a class (gt_mb_class). Every class owns reserved
+ * room for res_slots[c] packets of up to reserve_bytes each; the rest of
+ * the capacity is shared. A packet enters its class's reserved room if
+ * that has space, else the shared room, else the mailbox is full for it.
+ * The reserved rooms are the "escape channels" of the deadlock-freedom
+ * argument in docs/architecture.md.
+ */
+#ifndef GT_MAILBOX_H
+#define GT_MAILBOX_H
+
+#include <stdint.h>
+
+#define GT_MB_MAX_CLASSES 160
+
+typedef struct {
+  uint32_t capacity;     /* bytes */
+  uint32_t shared_cap;   /* capacity minus all reserved room */
+  uint32_t shared_used;
+  uint32_t used, peak;   /* bytes in use (slot headers included), high mark */
+  uint16_t reserve_bytes; /* room per reserved slot */
+  uint16_t nclasses;
+  uint8_t res_slots[GT_MB_MAX_CLASSES];
+  uint8_t res_used[GT_MB_MAX_CLASSES];
+} gt_mailbox_acct;
+
+/* res_slots == NULL gives every class one reserved slot. Returns GT_OK or
+ * GT_EINVAL if the reserved room does not leave space for one more packet
+ * of reserve_bytes. */
+int gt_mb_init(gt_mailbox_acct *mb, uint32_t capacity, unsigned nclasses,
+               const uint8_t *res_slots, unsigned reserve_bytes);
+/* 1 if a packet of cls and len bytes (slot header added here) fits now. */
+int gt_mb_can_admit(const gt_mailbox_acct *mb, unsigned cls, unsigned len);
+/* Take room; *in_reserve tells release() where it came from. GT_EFULL if no room. */
+int gt_mb_admit(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t *in_reserve);
+void gt_mb_release(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t in_reserve);
+
+#endif

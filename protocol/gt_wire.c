@@ -1,0 +1,561 @@
+/*
+ * gt_wire.c - the link wire codec declared in gt_wire.h; docs/protocol.md
+ * has the byte tables this file implements.
+ *
+ * This file is compiled into the node firmware with -mgeneral-regs-only
+ * and without libc, so it uses integer arithmetic only, builds every
+ * multi-byte field with shifts in big-endian order (copying a struct would
+ * bake in the compiler's byte order and padding, which differ between the
+ * 68000 and the host), and never assigns whole structs (a large struct
+ * copy may be compiled into a memcpy call the firmware does not link).
+ *
+ * Decoders check the length first, then validate every field straight
+ * from the buffer, and only then write the caller's struct: a rejected
+ * packet leaves the output untouched, so a node can decode into its live
+ * state. Encoders make the decoder's checks before writing anything, so
+ * every byte string an encoder produces decodes, and every byte string a
+ * decoder accepts re-encodes to the same bytes (tests/unit/test_wire.c
+ * checks both directions).
+ */
+#include "gt_wire.h"
+
+/* C99 has no _Static_assert: a negative array size stops the build. */
+#define GT_STATIC_ASSERT(cond, name)                                           \
+  typedef char gt_static_assert_##name[(cond) ? 1 : -1]
+
+/* ---- byte layouts ----
+ * Each offset is the previous one plus the previous field's width, so the
+ * asserts check both that the fields sum to the size gt_wire.h promises
+ * and that the offsets are the ones docs/protocol.md lists. */
+enum {
+  L_RAY_HDR0 = 0,                      /* type, kind, depth */
+  L_RAY_HDR1 = L_RAY_HDR0 + 1,         /* light, route, spare */
+  L_RAY_PIXEL = L_RAY_HDR1 + 1,        /* (px << 12) | py, 24 bits */
+  L_RAY_ORIGIN = L_RAY_PIXEL + 3,      /* 3 x u16 */
+  L_RAY_DIR = L_RAY_ORIGIN + 3 * 2,    /* 3 x s16 */
+  L_RAY_INTENSITY = L_RAY_DIR + 3 * 2, /* 3 x u8 */
+  L_RAY_END = L_RAY_INTENSITY + 3 * 1
+};
+GT_STATIC_ASSERT(L_RAY_END == GT_RAY_PACKET_BYTES, ray_size);
+GT_STATIC_ASSERT(L_RAY_ORIGIN == 5 && L_RAY_DIR == 11 && L_RAY_INTENSITY == 17,
+                 ray_offsets);
+
+enum {
+  L_RET_HDR = 0,                     /* type; bits 5-0 zero */
+  L_RET_PIXEL = L_RET_HDR + 1,       /* (px << 12) | py, 24 bits */
+  L_RET_INTENSITY = L_RET_PIXEL + 3, /* 3 x u16 */
+  L_RET_END = L_RET_INTENSITY + 3 * 2
+};
+GT_STATIC_ASSERT(L_RET_END == GT_RETURN_PACKET_BYTES, return_size);
+GT_STATIC_ASSERT(L_RET_INTENSITY == 4, return_offsets);
+
+enum {
+  L_SPH_HDR = 0,
+  L_SPH_ID = L_SPH_HDR + 1,            /* 24 bits */
+  L_SPH_MATERIAL = L_SPH_ID + 3,       /* u8 */
+  L_SPH_CENTER = L_SPH_MATERIAL + 1,   /* 3 x u16 */
+  L_SPH_RADIUS = L_SPH_CENTER + 3 * 2, /* u16 */
+  L_SPH_END = L_SPH_RADIUS + 2
+};
+GT_STATIC_ASSERT(L_SPH_END == GT_SPHERE_REC_BYTES, sphere_size);
+GT_STATIC_ASSERT(L_SPH_CENTER == 5 && L_SPH_RADIUS == 11, sphere_offsets);
+
+enum {
+  L_POLY_HDR = 0,
+  L_POLY_ID = L_POLY_HDR + 1,            /* 24 bits */
+  L_POLY_MATERIAL = L_POLY_ID + 3,       /* u8 */
+  L_POLY_NVERTS = L_POLY_MATERIAL + 1,   /* u8 */
+  L_POLY_NORMAL = L_POLY_NVERTS + 1,     /* 3 x s16 */
+  L_POLY_OFFSET = L_POLY_NORMAL + 3 * 2, /* s32 */
+  L_POLY_VERTS = L_POLY_OFFSET + 4,      /* nverts x 3 x u16 */
+  L_POLY_VERT_BYTES = 3 * 2
+};
+GT_STATIC_ASSERT(L_POLY_NORMAL == 6 && L_POLY_OFFSET == 12 &&
+                     L_POLY_VERTS == 16,
+                 polygon_offsets);
+/* Encoders return int, which is 16 bits on some 68000 compilers: the
+ * largest polygon record must still fit. */
+GT_STATIC_ASSERT(L_POLY_VERTS + L_POLY_VERT_BYTES * GT_POLY_MAX_VERTS <= 32767,
+                 polygon_max_fits_int);
+/* nverts is one byte on the wire. */
+GT_STATIC_ASSERT(GT_POLY_MAX_VERTS == 255, polygon_nverts_byte);
+
+enum {
+  L_MAT_HDR = 0,
+  L_MAT_INDEX = L_MAT_HDR + 1,    /* u8 */
+  L_MAT_COLOR = L_MAT_INDEX + 1,  /* 3 x u16 */
+  L_MAT_KD = L_MAT_COLOR + 3 * 2, /* u16 each from here on */
+  L_MAT_KS = L_MAT_KD + 2,
+  L_MAT_T = L_MAT_KS + 2,
+  L_MAT_SHINE = L_MAT_T + 2,
+  L_MAT_IOR = L_MAT_SHINE + 2,
+  L_MAT_END = L_MAT_IOR + 2
+};
+GT_STATIC_ASSERT(L_MAT_END == GT_MATERIAL_REC_BYTES, material_size);
+GT_STATIC_ASSERT(L_MAT_KD == 8 && L_MAT_IOR == 16, material_offsets);
+/* The material index byte must be able to name every table entry. */
+GT_STATIC_ASSERT(GT_MAX_MATERIALS == 256, material_index_byte);
+
+enum {
+  L_LIGHT_HDR = 0,
+  L_LIGHT_INDEX = L_LIGHT_HDR + 1,     /* u8, < GT_MAX_LIGHTS */
+  L_LIGHT_POS = L_LIGHT_INDEX + 1,     /* 3 x s32 */
+  L_LIGHT_COLOR = L_LIGHT_POS + 3 * 4, /* 3 x u16 */
+  L_LIGHT_END = L_LIGHT_COLOR + 3 * 2
+};
+GT_STATIC_ASSERT(L_LIGHT_END == GT_LIGHT_REC_BYTES, light_size);
+GT_STATIC_ASSERT(L_LIGHT_COLOR == 14, light_offsets);
+/* A shadow ray names its light in 4 bits of ray byte 1. */
+GT_STATIC_ASSERT(GT_MAX_LIGHTS == 16, light_index_nibble);
+
+enum {
+  L_CAM_HDR = 0,
+  L_CAM_WIDTH = L_CAM_HDR + 1,         /* u16 */
+  L_CAM_HEIGHT = L_CAM_WIDTH + 2,      /* u16 */
+  L_CAM_EYE = L_CAM_HEIGHT + 2,        /* 3 x s32 */
+  L_CAM_FORWARD = L_CAM_EYE + 3 * 4,   /* 3 x s32 */
+  L_CAM_RIGHT = L_CAM_FORWARD + 3 * 4, /* 3 x s32 */
+  L_CAM_DOWN = L_CAM_RIGHT + 3 * 4,    /* 3 x s32 */
+  L_CAM_END = L_CAM_DOWN + 3 * 4
+};
+GT_STATIC_ASSERT(L_CAM_END == GT_CAMERA_REC_BYTES, camera_size);
+GT_STATIC_ASSERT(L_CAM_EYE == 5 && L_CAM_FORWARD == 17 && L_CAM_RIGHT == 29 &&
+                     L_CAM_DOWN == 41,
+                 camera_offsets);
+
+/* Pixel coordinates are packed as two 12-bit halves of a 24-bit field. */
+GT_STATIC_ASSERT(GT_PIXEL_MAX == 1 << 12, pixel_12_bits);
+GT_STATIC_ASSERT(GT_MAX_DEPTH == 15, depth_nibble);
+
+/* ---- big-endian field access ----
+ * Bytes are widened to uint32_t before shifting: on the host a uint8_t
+ * promotes to (signed) int and 0xff << 24 would overflow it, and some
+ * 68000 compilers have a 16-bit int. */
+static void put_u16(uint8_t *p, uint16_t v) {
+  p[0] = (uint8_t)(v >> 8);
+  p[1] = (uint8_t)v;
+}
+
+static void put_u24(uint8_t *p, uint32_t v) {
+  p[0] = (uint8_t)(v >> 16);
+  p[1] = (uint8_t)(v >> 8);
+  p[2] = (uint8_t)v;
+}
+
+static void put_u32(uint8_t *p, uint32_t v) {
+  p[0] = (uint8_t)(v >> 24);
+  p[1] = (uint8_t)(v >> 16);
+  p[2] = (uint8_t)(v >> 8);
+  p[3] = (uint8_t)v;
+}
+
+/* Converting a negative value to unsigned is defined (modulo 2^N) in C,
+ * so these produce two's complement on any host. */
+static void put_s16(uint8_t *p, int16_t v) { put_u16(p, (uint16_t)v); }
+static void put_s32(uint8_t *p, int32_t v) { put_u32(p, (uint32_t)v); }
+
+static uint16_t get_u16(const uint8_t *p) {
+  return (uint16_t)(((uint32_t)p[0] << 8) | (uint32_t)p[1]);
+}
+
+static uint32_t get_u24(const uint8_t *p) {
+  return ((uint32_t)p[0] << 16) | ((uint32_t)p[1] << 8) | (uint32_t)p[2];
+}
+
+static uint32_t get_u32(const uint8_t *p) {
+  return ((uint32_t)p[0] << 24) | ((uint32_t)p[1] << 16) |
+         ((uint32_t)p[2] << 8) | (uint32_t)p[3];
+}
+
+/* The reverse conversion (unsigned to signed, out of range) is
+ * implementation-defined, so the sign is applied arithmetically. */
+static int16_t get_s16(const uint8_t *p) {
+  uint16_t u = get_u16(p);
+  return (int16_t)((u & 0x8000u) ? (int32_t)u - (int32_t)65536 : (int32_t)u);
+}
+
+static int32_t get_s32(const uint8_t *p) {
+  uint32_t u = get_u32(p);
+  /* ~u < 2^31 when the sign bit is set, so the cast is in range; -x - 1
+   * reaches INT32_MIN without overflowing. */
+  return (u & 0x80000000u) ? -(int32_t)~u - 1 : (int32_t)u;
+}
+
+/* ---- shared checks ---- */
+
+/* A Q1.14 unit vector: each component within +-1.0, and not the zero
+ * vector, which has no direction to trace along. The length itself is not
+ * checked: rounding makes exact unit length unattainable. */
+static int q14_vec_ok(int16_t x, int16_t y, int16_t z) {
+  if (x < -GT_DIR_ONE || x > GT_DIR_ONE || y < -GT_DIR_ONE || y > GT_DIR_ONE ||
+      z < -GT_DIR_ONE || z > GT_DIR_ONE)
+    return 0;
+  return x != 0 || y != 0 || z != 0;
+}
+
+static int q14_vec_ok_at(const uint8_t *p) {
+  return q14_vec_ok(get_s16(p), get_s16(p + 2), get_s16(p + 4));
+}
+
+/* Fixed-size decoders: a short buffer may be a packet still arriving
+ * (GT_ESHORT), a long one is a framing error (GT_EINVAL). */
+static int fixed_len(size_t len, size_t want) {
+  if (len < want)
+    return GT_ESHORT;
+  if (len > want)
+    return GT_EINVAL;
+  return GT_OK;
+}
+
+static uint8_t setup_header(unsigned kind) {
+  return (uint8_t)((GT_PKT_SETUP << 6) | kind);
+}
+
+static uint32_t pack_pixel(uint16_t px, uint16_t py) {
+  return ((uint32_t)px << 12) | (uint32_t)py;
+}
+
+/* ---- packet type ---- */
+
+int gt_wire_packet_type(const uint8_t *buf, size_t len) {
+  unsigned type;
+  if (len == 0)
+    return GT_ESHORT;
+  if (buf == NULL)
+    return GT_EINVAL;
+  type = (unsigned)buf[0] >> 6;
+  /* Type 0 is never sent, so a zeroed or idle link reads as an error. */
+  if (type == GT_PKT_RAY || type == GT_PKT_RETURN || type == GT_PKT_SETUP)
+    return (int)type;
+  return GT_EINVAL;
+}
+
+/* ---- ray packet ---- */
+
+int gt_ray_encode(const gt_ray_packet *ray, uint8_t out[GT_RAY_PACKET_BYTES]) {
+  int i;
+  if (ray == NULL || out == NULL)
+    return GT_EINVAL;
+  if (ray->kind > GT_RAY_REFRACTED || ray->depth > GT_MAX_DEPTH ||
+      ray->light >= GT_MAX_LIGHTS || ray->route > GT_ROUTE_TRANSIT ||
+      ray->px >= GT_PIXEL_MAX || ray->py >= GT_PIXEL_MAX ||
+      !q14_vec_ok(ray->dir[0], ray->dir[1], ray->dir[2]))
+    return GT_EINVAL;
+  out[L_RAY_HDR0] =
+      (uint8_t)((GT_PKT_RAY << 6) | (ray->kind << 4) | ray->depth);
+  /* bits 1-0 are spare and always sent as 0 */
+  out[L_RAY_HDR1] = (uint8_t)((ray->light << 4) | (ray->route << 2));
+  put_u24(out + L_RAY_PIXEL, pack_pixel(ray->px, ray->py));
+  for (i = 0; i < 3; i++) {
+    put_u16(out + L_RAY_ORIGIN + 2 * i, ray->origin[i]);
+    put_s16(out + L_RAY_DIR + 2 * i, ray->dir[i]);
+    out[L_RAY_INTENSITY + i] = ray->intensity[i];
+  }
+  return GT_RAY_PACKET_BYTES;
+}
+
+int gt_ray_decode(const uint8_t *buf, size_t len, gt_ray_packet *ray) {
+  int i, rc;
+  uint32_t pixel;
+  if (buf == NULL || ray == NULL)
+    return GT_EINVAL;
+  if ((rc = fixed_len(len, GT_RAY_PACKET_BYTES)) != GT_OK)
+    return rc;
+  if (buf[L_RAY_HDR0] >> 6 != GT_PKT_RAY)
+    return GT_EINVAL;
+  /* The spare bits must be 0 so a future use of them cannot be
+   * misread by old firmware. */
+  if (buf[L_RAY_HDR1] & 0x03u)
+    return GT_EINVAL;
+  if (((buf[L_RAY_HDR1] >> 2) & 0x03u) > GT_ROUTE_TRANSIT)
+    return GT_EINVAL;
+  if (!q14_vec_ok_at(buf + L_RAY_DIR))
+    return GT_EINVAL;
+  /* Every field is valid; only now touch the caller's struct. kind,
+   * depth, light and pixel cannot be out of range: their widths are the
+   * limits. */
+  ray->kind = (uint8_t)((buf[L_RAY_HDR0] >> 4) & 0x03u);
+  ray->depth = (uint8_t)(buf[L_RAY_HDR0] & 0x0Fu);
+  ray->light = (uint8_t)(buf[L_RAY_HDR1] >> 4);
+  ray->route = (uint8_t)((buf[L_RAY_HDR1] >> 2) & 0x03u);
+  pixel = get_u24(buf + L_RAY_PIXEL);
+  ray->px = (uint16_t)(pixel >> 12);
+  ray->py = (uint16_t)(pixel & 0xFFFu);
+  for (i = 0; i < 3; i++) {
+    ray->origin[i] = get_u16(buf + L_RAY_ORIGIN + 2 * i);
+    ray->dir[i] = get_s16(buf + L_RAY_DIR + 2 * i);
+    ray->intensity[i] = buf[L_RAY_INTENSITY + i];
+  }
+  return GT_OK;
+}
+
+/* ---- return packet ---- */
+
+int gt_return_encode(const gt_return_packet *ret,
+                     uint8_t out[GT_RETURN_PACKET_BYTES]) {
+  int i;
+  if (ret == NULL || out == NULL)
+    return GT_EINVAL;
+  if (ret->px >= GT_PIXEL_MAX || ret->py >= GT_PIXEL_MAX)
+    return GT_EINVAL;
+  out[L_RET_HDR] = (uint8_t)(GT_PKT_RETURN << 6);
+  put_u24(out + L_RET_PIXEL, pack_pixel(ret->px, ret->py));
+  for (i = 0; i < 3; i++)
+    put_u16(out + L_RET_INTENSITY + 2 * i, ret->intensity[i]);
+  return GT_RETURN_PACKET_BYTES;
+}
+
+int gt_return_decode(const uint8_t *buf, size_t len, gt_return_packet *ret) {
+  int i, rc;
+  uint32_t pixel;
+  if (buf == NULL || ret == NULL)
+    return GT_EINVAL;
+  if ((rc = fixed_len(len, GT_RETURN_PACKET_BYTES)) != GT_OK)
+    return rc;
+  /* Bits 5-0 are unused and must be 0, as with the ray's spare bits. */
+  if (buf[L_RET_HDR] != (uint8_t)(GT_PKT_RETURN << 6))
+    return GT_EINVAL;
+  pixel = get_u24(buf + L_RET_PIXEL);
+  ret->px = (uint16_t)(pixel >> 12);
+  ret->py = (uint16_t)(pixel & 0xFFFu);
+  for (i = 0; i < 3; i++)
+    ret->intensity[i] = get_u16(buf + L_RET_INTENSITY + 2 * i);
+  return GT_OK;
+}
+
+/* ---- set-up records ----
+ * Encoders check fields before cap, so a caller probing with a small
+ * buffer still learns about a bad record first. */
+
+int gt_sphere_encode(const gt_sphere_rec *s, uint8_t *out, size_t cap) {
+  int i;
+  if (s == NULL || out == NULL)
+    return GT_EINVAL;
+  if (s->id > GT_SURFACE_ID_MAX || s->radius == 0)
+    return GT_EINVAL;
+  if (cap < GT_SPHERE_REC_BYTES)
+    return GT_ESHORT;
+  out[L_SPH_HDR] = setup_header(GT_SETUP_SPHERE);
+  put_u24(out + L_SPH_ID, s->id);
+  out[L_SPH_MATERIAL] = s->material;
+  for (i = 0; i < 3; i++)
+    put_u16(out + L_SPH_CENTER + 2 * i, s->center[i]);
+  put_u16(out + L_SPH_RADIUS, s->radius);
+  return GT_SPHERE_REC_BYTES;
+}
+
+int gt_sphere_decode(const uint8_t *buf, size_t len, gt_sphere_rec *s) {
+  int i, rc;
+  if (buf == NULL || s == NULL)
+    return GT_EINVAL;
+  if ((rc = fixed_len(len, GT_SPHERE_REC_BYTES)) != GT_OK)
+    return rc;
+  if (buf[L_SPH_HDR] != setup_header(GT_SETUP_SPHERE))
+    return GT_EINVAL;
+  /* A zero radius sphere can never be hit; reject it as a scene error. */
+  if (get_u16(buf + L_SPH_RADIUS) == 0)
+    return GT_EINVAL;
+  s->id = get_u24(buf + L_SPH_ID);
+  s->material = buf[L_SPH_MATERIAL];
+  for (i = 0; i < 3; i++)
+    s->center[i] = get_u16(buf + L_SPH_CENTER + 2 * i);
+  s->radius = get_u16(buf + L_SPH_RADIUS);
+  return GT_OK;
+}
+
+size_t gt_polygon_rec_bytes(unsigned nverts) {
+  /* Larger counts cannot be sent (nverts is one byte); 0 rather than a
+   * size that could wrap on a 16-bit size_t. */
+  if (nverts > GT_POLY_MAX_VERTS)
+    return 0;
+  return (size_t)L_POLY_VERTS + (size_t)L_POLY_VERT_BYTES * nverts;
+}
+
+int gt_polygon_encode(const gt_polygon_rec *p, uint8_t *out, size_t cap) {
+  size_t need;
+  unsigned i;
+  int k;
+  if (p == NULL || out == NULL || p->verts == NULL)
+    return GT_EINVAL;
+  if (p->id > GT_SURFACE_ID_MAX || p->nverts < 3 ||
+      !q14_vec_ok(p->normal[0], p->normal[1], p->normal[2]))
+    return GT_EINVAL;
+  need = gt_polygon_rec_bytes(p->nverts);
+  if (cap < need)
+    return GT_ESHORT;
+  out[L_POLY_HDR] = setup_header(GT_SETUP_POLYGON);
+  put_u24(out + L_POLY_ID, p->id);
+  out[L_POLY_MATERIAL] = p->material;
+  out[L_POLY_NVERTS] = p->nverts;
+  for (k = 0; k < 3; k++)
+    put_s16(out + L_POLY_NORMAL + 2 * k, p->normal[k]);
+  put_s32(out + L_POLY_OFFSET, p->offset);
+  for (i = 0; i < p->nverts; i++)
+    for (k = 0; k < 3; k++)
+      put_u16(out + L_POLY_VERTS + L_POLY_VERT_BYTES * i + 2 * k,
+              p->verts[i][k]);
+  return (int)need;
+}
+
+int gt_polygon_decode(const uint8_t *buf, size_t len, gt_polygon_rec *p,
+                      unsigned maxverts) {
+  unsigned n, i;
+  size_t need;
+  int k;
+  if (buf == NULL || p == NULL)
+    return GT_EINVAL;
+  /* The fixed part must be there before nverts can say how long the
+   * record is. */
+  if (len < L_POLY_VERTS)
+    return GT_ESHORT;
+  if (buf[L_POLY_HDR] != setup_header(GT_SETUP_POLYGON))
+    return GT_EINVAL;
+  n = buf[L_POLY_NVERTS];
+  if (n < 3)
+    return GT_EINVAL;
+  need = gt_polygon_rec_bytes(n);
+  if (len < need)
+    return GT_ESHORT;
+  if (len > need)
+    return GT_EINVAL;
+  if (n > maxverts || p->verts == NULL)
+    return GT_EINVAL;
+  if (!q14_vec_ok_at(buf + L_POLY_NORMAL))
+    return GT_EINVAL;
+  p->id = get_u24(buf + L_POLY_ID);
+  p->material = buf[L_POLY_MATERIAL];
+  p->nverts = (uint8_t)n;
+  for (k = 0; k < 3; k++)
+    p->normal[k] = get_s16(buf + L_POLY_NORMAL + 2 * k);
+  p->offset = get_s32(buf + L_POLY_OFFSET);
+  for (i = 0; i < n; i++)
+    for (k = 0; k < 3; k++)
+      p->verts[i][k] =
+          get_u16(buf + L_POLY_VERTS + L_POLY_VERT_BYTES * i + 2 * k);
+  return GT_OK;
+}
+
+int gt_material_encode(const gt_material_rec *m, uint8_t *out, size_t cap) {
+  int i;
+  if (m == NULL || out == NULL)
+    return GT_EINVAL;
+  /* The Q1.15 fields accept any u16 (a coefficient may exceed 1.0); an
+   * ior of 0 has no physical meaning and is a divisor in refraction. */
+  if (m->ior == 0)
+    return GT_EINVAL;
+  if (cap < GT_MATERIAL_REC_BYTES)
+    return GT_ESHORT;
+  out[L_MAT_HDR] = setup_header(GT_SETUP_MATERIAL);
+  out[L_MAT_INDEX] = m->index;
+  for (i = 0; i < 3; i++)
+    put_u16(out + L_MAT_COLOR + 2 * i, m->color[i]);
+  put_u16(out + L_MAT_KD, m->kd);
+  put_u16(out + L_MAT_KS, m->ks);
+  put_u16(out + L_MAT_T, m->t);
+  put_u16(out + L_MAT_SHINE, m->shine);
+  put_u16(out + L_MAT_IOR, m->ior);
+  return GT_MATERIAL_REC_BYTES;
+}
+
+int gt_material_decode(const uint8_t *buf, size_t len, gt_material_rec *m) {
+  int i, rc;
+  if (buf == NULL || m == NULL)
+    return GT_EINVAL;
+  if ((rc = fixed_len(len, GT_MATERIAL_REC_BYTES)) != GT_OK)
+    return rc;
+  if (buf[L_MAT_HDR] != setup_header(GT_SETUP_MATERIAL))
+    return GT_EINVAL;
+  if (get_u16(buf + L_MAT_IOR) == 0)
+    return GT_EINVAL;
+  m->index = buf[L_MAT_INDEX];
+  for (i = 0; i < 3; i++)
+    m->color[i] = get_u16(buf + L_MAT_COLOR + 2 * i);
+  m->kd = get_u16(buf + L_MAT_KD);
+  m->ks = get_u16(buf + L_MAT_KS);
+  m->t = get_u16(buf + L_MAT_T);
+  m->shine = get_u16(buf + L_MAT_SHINE);
+  m->ior = get_u16(buf + L_MAT_IOR);
+  return GT_OK;
+}
+
+int gt_light_encode(const gt_light_rec *l, uint8_t *out, size_t cap) {
+  int i;
+  if (l == NULL || out == NULL)
+    return GT_EINVAL;
+  /* Shadow rays carry the light index in 4 bits. */
+  if (l->index >= GT_MAX_LIGHTS)
+    return GT_EINVAL;
+  if (cap < GT_LIGHT_REC_BYTES)
+    return GT_ESHORT;
+  out[L_LIGHT_HDR] = setup_header(GT_SETUP_LIGHT);
+  out[L_LIGHT_INDEX] = l->index;
+  for (i = 0; i < 3; i++) {
+    put_s32(out + L_LIGHT_POS + 4 * i, l->pos[i]);
+    put_u16(out + L_LIGHT_COLOR + 2 * i, l->color[i]);
+  }
+  return GT_LIGHT_REC_BYTES;
+}
+
+int gt_light_decode(const uint8_t *buf, size_t len, gt_light_rec *l) {
+  int i, rc;
+  if (buf == NULL || l == NULL)
+    return GT_EINVAL;
+  if ((rc = fixed_len(len, GT_LIGHT_REC_BYTES)) != GT_OK)
+    return rc;
+  if (buf[L_LIGHT_HDR] != setup_header(GT_SETUP_LIGHT))
+    return GT_EINVAL;
+  if (buf[L_LIGHT_INDEX] >= GT_MAX_LIGHTS)
+    return GT_EINVAL;
+  l->index = buf[L_LIGHT_INDEX];
+  for (i = 0; i < 3; i++) {
+    l->pos[i] = get_s32(buf + L_LIGHT_POS + 4 * i);
+    l->color[i] = get_u16(buf + L_LIGHT_COLOR + 2 * i);
+  }
+  return GT_OK;
+}
+
+/* Image sizes: at least one pixel, at most what 12-bit pixel coordinates
+ * can address. */
+static int image_dim_ok(uint16_t v) { return v >= 1 && v <= GT_PIXEL_MAX; }
+
+int gt_camera_encode(const gt_camera_rec *c, uint8_t *out, size_t cap) {
+  int i;
+  if (c == NULL || out == NULL)
+    return GT_EINVAL;
+  if (!image_dim_ok(c->width) || !image_dim_ok(c->height))
+    return GT_EINVAL;
+  if (cap < GT_CAMERA_REC_BYTES)
+    return GT_ESHORT;
+  out[L_CAM_HDR] = setup_header(GT_SETUP_CAMERA);
+  put_u16(out + L_CAM_WIDTH, c->width);
+  put_u16(out + L_CAM_HEIGHT, c->height);
+  for (i = 0; i < 3; i++) {
+    put_s32(out + L_CAM_EYE + 4 * i, c->eye[i]);
+    put_s32(out + L_CAM_FORWARD + 4 * i, c->forward[i]);
+    put_s32(out + L_CAM_RIGHT + 4 * i, c->right[i]);
+    put_s32(out + L_CAM_DOWN + 4 * i, c->down[i]);
+  }
+  return GT_CAMERA_REC_BYTES;
+}
+
+int gt_camera_decode(const uint8_t *buf, size_t len, gt_camera_rec *c) {
+  int i, rc;
+  if (buf == NULL || c == NULL)
+    return GT_EINVAL;
+  if ((rc = fixed_len(len, GT_CAMERA_REC_BYTES)) != GT_OK)
+    return rc;
+  if (buf[L_CAM_HDR] != setup_header(GT_SETUP_CAMERA))
+    return GT_EINVAL;
+  if (!image_dim_ok(get_u16(buf + L_CAM_WIDTH)) ||
+      !image_dim_ok(get_u16(buf + L_CAM_HEIGHT)))
+    return GT_EINVAL;
+  c->width = get_u16(buf + L_CAM_WIDTH);
+  c->height = get_u16(buf + L_CAM_HEIGHT);
+  for (i = 0; i < 3; i++) {
+    c->eye[i] = get_s32(buf + L_CAM_EYE + 4 * i);
+    c->forward[i] = get_s32(buf + L_CAM_FORWARD + 4 * i);
+    c->right[i] = get_s32(buf + L_CAM_RIGHT + 4 * i);
+    c->down[i] = get_s32(buf + L_CAM_DOWN + 4 * i);
+  }
+  return GT_OK;
+}

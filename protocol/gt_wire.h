@@ -1,0 +1,196 @@
+/*
+ * gt_wire.h - every byte that crosses a link between nodes, or carries
+ * the scene from the host into the array.
+ *
+ * Plain C99, no allocation, no platform knowledge. All multi-byte fields
+ * are big-endian (the 68000's order) and are built with shifts, never by
+ * copying structs. docs/protocol.md documents every field and lists the
+ * test vectors (protocol/vectors/, one .hex file per group) that
+ * tests/unit/test_wire.c and protocol/python both reproduce.
+ *
+ * Error convention (whole tree): functions return int, 0 on success and a
+ * negative GT_E* code on failure.
+ */
+#ifndef GT_WIRE_H
+#define GT_WIRE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* ---- error codes (shared by firmware, protocol, sim and host) ---- */
+enum {
+  GT_OK = 0,
+  GT_EINVAL = -1,  /* malformed bytes or out-of-range field */
+  GT_ESHORT = -2,  /* buffer too small / truncated input */
+  GT_ENOMEM = -3,  /* node arena exhausted */
+  GT_EFULL = -4,   /* mailbox has no room (not an error: retry later) */
+  GT_ESTATE = -5,  /* message not valid in the current state */
+};
+
+/* ---- packet type: top two bits of byte 0 of every link packet ---- */
+enum {
+  GT_PKT_RAY = 1,    /* 20-byte ray packet */
+  GT_PKT_RETURN = 2, /* 10-byte return packet */
+  GT_PKT_SETUP = 3,  /* scene set-up record (variable length) */
+};
+
+/* ray kinds (2 bits) */
+enum {
+  GT_RAY_PRIMARY = 0,
+  GT_RAY_SHADOW = 1,
+  GT_RAY_REFLECTED = 2,
+  GT_RAY_REFRACTED = 3,
+};
+
+/* ray routing state (2 bits) */
+enum {
+  GT_ROUTE_TRACE = 0,     /* the ray is in (or entering) the receiving node's volume */
+  GT_ROUTE_TO_ORIGIN = 1, /* primary ray on its way from the pixel's home node
+                             to the node whose volume holds its origin */
+  GT_ROUTE_TRANSIT = 2,   /* the ray crossed a volume edge or corner; the
+                             receiving node is only a hop on the way */
+};
+
+#define GT_RAY_PACKET_BYTES 20
+#define GT_RETURN_PACKET_BYTES 10
+#define GT_PIXEL_MAX 4096 /* pixel coordinates are 12-bit */
+#define GT_DIR_ONE 16384  /* direction components are Q1.14 */
+#define GT_RET_ONE 4096   /* return intensities: 1.0 == 4096 (Q4.12) */
+#define GT_MAX_LIGHTS 16  /* light index is 4 bits */
+#define GT_MAX_DEPTH 15   /* depth is 4 bits */
+
+/* Decoded ray packet (fixed-point build). */
+typedef struct {
+  uint8_t kind;         /* GT_RAY_* */
+  uint8_t depth;        /* 1 for eye rays; children are parent + 1 */
+  uint8_t light;        /* shadow rays: index of the light they aim at */
+  uint8_t route;        /* GT_ROUTE_* */
+  uint16_t px, py;      /* home pixel, each < GT_PIXEL_MAX */
+  uint16_t origin[3];   /* where the ray starts, array units (cube = 65536) */
+  int16_t dir[3];       /* unit direction, Q1.14, each in [-16384, 16384], not all 0 */
+  uint8_t intensity[3]; /* weight (traced rays) or carried light (shadow
+                           rays), 255 == 1.0 */
+} gt_ray_packet;
+
+/* Decoded return packet. */
+typedef struct {
+  uint16_t px, py;        /* home pixel */
+  uint16_t intensity[3];  /* light to add into the pixel, GT_RET_ONE == 1.0 */
+} gt_return_packet;
+
+/* Returns the packet type (GT_PKT_*) from byte 0 of an encoded packet:
+ * GT_ESHORT if len is 0, GT_EINVAL for type 0. Looks at byte 0 only, so a
+ * known type says nothing about whether the rest of the packet is valid. */
+int gt_wire_packet_type(const uint8_t *buf, size_t len);
+
+/* Every encoder returns the number of bytes written (> 0) or a negative
+ * GT_E* code: GT_EINVAL if a field is out of range (the same checks the
+ * decoder makes), GT_ESHORT if cap is too small (set-up records only: the
+ * ray and return encoders write a fixed-size array and take no cap). The
+ * fields are checked before cap, so a bad field is GT_EINVAL even when cap
+ * is also too small; a failed encode writes nothing.
+ * Every decoder returns GT_OK or a negative code and never reads past len.
+ * It checks the length first: shorter than the packet is GT_ESHORT (it may
+ * still be arriving), longer (fixed-size packets) is GT_EINVAL, whatever
+ * the bytes hold. A failed decode leaves its output untouched.
+ * NULL pointers give GT_EINVAL. */
+int gt_ray_encode(const gt_ray_packet *ray, uint8_t out[GT_RAY_PACKET_BYTES]);
+/* Decode; len must be GT_RAY_PACKET_BYTES (shorter: GT_ESHORT, longer:
+ * GT_EINVAL). Rejects (GT_EINVAL) wrong type bits, a nonzero spare field,
+ * route 3, direction components outside [-16384,16384], the zero
+ * direction. Pixel >= 4096 is impossible in 12 bits so not checked. The
+ * encoder also rejects kind > 3, depth > 15, light > 15 and px or py >=
+ * 4096. */
+int gt_ray_decode(const uint8_t *buf, size_t len, gt_ray_packet *ray);
+
+/* The encoder rejects px or py >= 4096; the decoder rejects wrong type
+ * bits or nonzero bits 5-0 of byte 0. */
+int gt_return_encode(const gt_return_packet *ret, uint8_t out[GT_RETURN_PACKET_BYTES]);
+int gt_return_decode(const uint8_t *buf, size_t len, gt_return_packet *ret);
+
+/* ---- scene set-up records ----
+ * Byte 0: type GT_PKT_SETUP in bits 7-6, record kind in bits 5-0. Each
+ * decoder rejects (GT_EINVAL) other type bits or a kind other than its
+ * own. */
+enum {
+  GT_SETUP_SPHERE = 1,
+  GT_SETUP_POLYGON = 2,
+  GT_SETUP_MATERIAL = 3,
+  GT_SETUP_LIGHT = 4,
+  GT_SETUP_CAMERA = 5,
+};
+
+#define GT_POLY_MAX_VERTS 255
+#define GT_SURFACE_ID_MAX 0xFFFFFFu /* surface ids are 24-bit */
+#define GT_MAX_MATERIALS 256
+
+typedef struct {
+  uint32_t id;        /* global surface id, < 2^24 (the encoder rejects
+                         larger); ties between equal hits go to the lower id */
+  uint8_t material;   /* index into the material table */
+  uint16_t center[3]; /* array units */
+  uint16_t radius;    /* array units, > 0 */
+} gt_sphere_rec;      /* wire: 1+3+1+6+2 = 13 bytes */
+
+typedef struct {
+  uint32_t id;
+  uint8_t material;
+  uint8_t nverts;       /* 3..255 */
+  int16_t normal[3];    /* unit plane normal, Q1.14, each in
+                           [-16384,16384], not all 0 */
+  int32_t offset;       /* plane: normal . p == offset, in array units * 2^14 */
+  uint16_t (*verts)[3]; /* nverts vertices in array units; a caller-owned
+                           array (decode fills it, up to maxverts) */
+} gt_polygon_rec;       /* wire: 16 + 6*nverts bytes */
+
+typedef struct {
+  uint8_t index;
+  uint16_t color[3];  /* Q1.15 unsigned: 32768 == 1.0 (any u16 accepted) */
+  uint16_t kd, ks, t; /* diffuse, specular, transmission, Q1.15 */
+  uint16_t shine;     /* Phong exponent, integer */
+  uint16_t ior;       /* index of refraction, Q4.12 (4096 == 1.0), > 0 */
+} gt_material_rec;    /* wire: 1+1+6+6+2+2 = 18 bytes */
+
+typedef struct {
+  uint8_t index;      /* < GT_MAX_LIGHTS */
+  int32_t pos[3];     /* array units; may lie outside the cube */
+  uint16_t color[3];  /* Q1.15 */
+} gt_light_rec;       /* wire: 1+1+12+6 = 20 bytes */
+
+typedef struct {
+  uint16_t width, height; /* 1..4096 */
+  int32_t eye[3];         /* array units; may lie outside the cube */
+  /* eye ray through pixel (i, j) has direction
+   *   forward + (2i + 1 - width) * right + (2j + 1 - height) * down
+   * (unnormalised; the node normalises it to Q1.14). */
+  int32_t forward[3], right[3], down[3];
+} gt_camera_rec;        /* wire: 1+2+2+12*4 = 53 bytes */
+
+/* 16 + 6*nverts; 0 for nverts > GT_POLY_MAX_VERTS, which cannot be sent. */
+size_t gt_polygon_rec_bytes(unsigned nverts);
+
+int gt_sphere_encode(const gt_sphere_rec *s, uint8_t *out, size_t cap);
+int gt_sphere_decode(const uint8_t *buf, size_t len, gt_sphere_rec *s);
+int gt_polygon_encode(const gt_polygon_rec *p, uint8_t *out, size_t cap);
+/* Decode into p; p->verts must point at room for maxverts vertices.
+ * Returns GT_OK; GT_ESHORT if len < 16 or len < 16 + 6*nverts; GT_EINVAL
+ * for a bad header byte, nverts < 3, len > 16 + 6*nverts, nverts >
+ * maxverts, or a normal component outside [-16384,16384] or the zero
+ * normal (checked in that order). The encoder rejects id >= 2^24, nverts
+ * < 3, a bad normal and a NULL verts. */
+int gt_polygon_decode(const uint8_t *buf, size_t len, gt_polygon_rec *p,
+                      unsigned maxverts);
+int gt_material_encode(const gt_material_rec *m, uint8_t *out, size_t cap);
+int gt_material_decode(const uint8_t *buf, size_t len, gt_material_rec *m);
+int gt_light_encode(const gt_light_rec *l, uint8_t *out, size_t cap);
+int gt_light_decode(const uint8_t *buf, size_t len, gt_light_rec *l);
+int gt_camera_encode(const gt_camera_rec *c, uint8_t *out, size_t cap);
+int gt_camera_decode(const uint8_t *buf, size_t len, gt_camera_rec *c);
+
+/* Record sizes on the wire (fixed kinds). */
+#define GT_SPHERE_REC_BYTES 13
+#define GT_MATERIAL_REC_BYTES 18
+#define GT_LIGHT_REC_BYTES 20
+#define GT_CAMERA_REC_BYTES 53
+
+#endif

@@ -1,0 +1,331 @@
+/*
+ * gt_sim.c - the in-process array and its port (gt_port.h) for the node
+ * firmware. Scheduling is a fixed round-robin, so runs are repeatable; the
+ * image does not depend on it (docs/architecture.md).
+ */
+#include "gt_sim.h"
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "gt_config.h"
+#include "gt_mailbox.h"
+#include "gt_node.h"
+#include "gt_pack.h"
+#include "gt_port.h"
+#include "gt_wire.h"
+
+#define INLINE_BYTES 96
+#define STEPS_PER_TURN 8
+
+typedef struct {
+  uint8_t inline_bytes[INLINE_BYTES];
+  uint8_t *bytes;
+  uint32_t len, chain;
+  uint16_t cls;
+  uint8_t in_res;
+} mail_entry;
+
+typedef struct {
+  gt_mailbox_acct acct;
+  mail_entry *e;
+  uint32_t count, cap;
+} mailbox;
+
+typedef struct host_msg {
+  struct host_msg *next;
+  size_t len;
+  uint8_t bytes[];
+} host_msg;
+
+typedef struct {
+  host_msg *head, *tail;
+} host_queue;
+
+struct gt_port {
+  gt_sim *sim;
+  unsigned id;
+  mailbox *in[GT_LINKS];  /* NULL at the array's edge */
+  mailbox *out[GT_LINKS];
+  host_queue to_node, to_host;
+  gt_node *node;
+  uint8_t *arena;
+};
+
+struct gt_sim {
+  gt_sim_config cfg;
+  unsigned nnodes;
+  gt_port *ports;
+  mailbox *boxes; /* 6 per node: boxes[id*6 + link] is the mailbox INTO id from 'link' */
+};
+
+unsigned gt_sim_node_count(const gt_sim *sim) { return sim->nnodes; }
+
+void gt_sim_node_cell(const gt_sim *sim, unsigned id, uint8_t cell[3]) {
+  cell[0] = (uint8_t)(id % sim->cfg.dims[0]);
+  cell[1] = (uint8_t)(id / sim->cfg.dims[0] % sim->cfg.dims[1]);
+  cell[2] = (uint8_t)(id / sim->cfg.dims[0] / sim->cfg.dims[1]);
+}
+
+unsigned gt_sim_node_id(const gt_sim *sim, const uint8_t cell[3]) {
+  return cell[0] + sim->cfg.dims[0] * (cell[1] + sim->cfg.dims[1] * (unsigned)cell[2]);
+}
+
+gt_sim *gt_sim_create(const gt_sim_config *cfg, char *err, size_t errcap) {
+  uint64_t n = (uint64_t)cfg->dims[0] * cfg->dims[1] * cfg->dims[2];
+  if (n == 0 || n > 65535) {
+    snprintf(err, errcap, "array of %llu nodes: must be 1..65535", (unsigned long long)n);
+    return NULL;
+  }
+  if (cfg->node_ram <= GT_IMAGE_RESERVE + 8192) {
+    snprintf(err, errcap, "--node-ram %lu: must exceed the %u-byte firmware image reserve by 8 KB",
+             (unsigned long)cfg->node_ram, GT_IMAGE_RESERVE);
+    return NULL;
+  }
+  gt_sim *sim = calloc(1, sizeof *sim);
+  if (!sim) {
+    snprintf(err, errcap, "out of memory");
+    return NULL;
+  }
+  sim->cfg = *cfg;
+  sim->nnodes = (unsigned)n;
+  sim->ports = calloc(n, sizeof *sim->ports);
+  sim->boxes = calloc(n * GT_LINKS, sizeof *sim->boxes);
+  uint32_t arena_bytes = (cfg->node_ram - GT_IMAGE_RESERVE) * (GT_REFERENCE ? 8u : 1u);
+  if (!sim->ports || !sim->boxes)
+    goto oom;
+  unsigned nclasses = gt_node_class_count(cfg->max_depth);
+  for (unsigned id = 0; id < n; id++) {
+    for (int l = 0; l < GT_LINKS; l++) {
+      mailbox *mb = &sim->boxes[id * GT_LINKS + l];
+      if (gt_mb_init(&mb->acct, cfg->mailbox_bytes * GT_MAILBOX_SCALE, nclasses, NULL,
+                     GT_RAY_BYTES + GT_MAILBOX_SLOT_HEADER) != GT_OK) {
+        snprintf(err, errcap,
+                 "--mailbox %lu: too small for the %u packet classes of --max-depth %u",
+                 (unsigned long)cfg->mailbox_bytes, nclasses, cfg->max_depth);
+        gt_sim_destroy(sim);
+        return NULL;
+      }
+    }
+  }
+  for (unsigned id = 0; id < n; id++) {
+    gt_port *p = &sim->ports[id];
+    uint8_t c[3];
+    p->sim = sim;
+    p->id = id;
+    gt_sim_node_cell(sim, id, c);
+    for (int l = 0; l < GT_LINKS; l++) {
+      int a = l / 2, s = l & 1 ? 1 : -1;
+      int v = c[a] + s;
+      if (v < 0 || v >= cfg->dims[a])
+        continue;
+      uint8_t nc[3] = {c[0], c[1], c[2]};
+      nc[a] = (uint8_t)v;
+      unsigned nid = gt_sim_node_id(sim, nc);
+      /* the neighbour across link l reaches us through its opposite link */
+      p->in[l] = &sim->boxes[id * GT_LINKS + l];
+      p->out[l] = &sim->boxes[nid * GT_LINKS + (l ^ 1)];
+    }
+    p->arena = malloc(arena_bytes);
+    if (!p->arena)
+      goto oom;
+    p->node = gt_node_init(p->arena, arena_bytes, p);
+    if (!p->node) {
+      snprintf(err, errcap, "--node-ram %lu: too small for the node's own state",
+               (unsigned long)cfg->node_ram);
+      gt_sim_destroy(sim);
+      return NULL;
+    }
+  }
+  return sim;
+oom:
+  snprintf(err, errcap, "out of memory creating %llu nodes", (unsigned long long)n);
+  gt_sim_destroy(sim);
+  return NULL;
+}
+
+static void free_queue(host_queue *q) {
+  for (host_msg *m = q->head, *nx; m; m = nx) {
+    nx = m->next;
+    free(m);
+  }
+  q->head = q->tail = NULL;
+}
+
+void gt_sim_destroy(gt_sim *sim) {
+  if (!sim)
+    return;
+  for (unsigned id = 0; sim->ports && id < sim->nnodes; id++) {
+    free(sim->ports[id].arena);
+    free_queue(&sim->ports[id].to_node);
+    free_queue(&sim->ports[id].to_host);
+  }
+  for (unsigned i = 0; sim->boxes && i < sim->nnodes * GT_LINKS; i++) {
+    mailbox *mb = &sim->boxes[i];
+    for (uint32_t k = 0; k < mb->count; k++)
+      if (mb->e[k].bytes != mb->e[k].inline_bytes)
+        free(mb->e[k].bytes);
+    free(mb->e);
+  }
+  free(sim->ports);
+  free(sim->boxes);
+  free(sim);
+}
+
+static int queue_push(host_queue *q, const uint8_t *msg, size_t len) {
+  host_msg *m = malloc(sizeof *m + len);
+  if (!m)
+    return GT_ENOMEM;
+  m->next = NULL;
+  m->len = len;
+  memcpy(m->bytes, msg, len);
+  if (q->tail)
+    q->tail->next = m;
+  else
+    q->head = m;
+  q->tail = m;
+  return GT_OK;
+}
+
+static int queue_pop(host_queue *q, uint8_t *buf, size_t cap) {
+  host_msg *m = q->head;
+  if (!m)
+    return 0;
+  if (m->len > cap)
+    return GT_ESHORT;
+  memcpy(buf, m->bytes, m->len);
+  int len = (int)m->len;
+  q->head = m->next;
+  if (!q->head)
+    q->tail = NULL;
+  free(m);
+  return len;
+}
+
+int gt_sim_host_send(gt_sim *sim, unsigned id, const uint8_t *msg, size_t len) {
+  if (id >= sim->nnodes)
+    return GT_EINVAL;
+  return queue_push(&sim->ports[id].to_node, msg, len);
+}
+
+int gt_sim_host_recv(gt_sim *sim, unsigned id, uint8_t *buf, size_t cap) {
+  if (id >= sim->nnodes)
+    return GT_EINVAL;
+  return queue_pop(&sim->ports[id].to_host, buf, cap);
+}
+
+uint64_t gt_sim_run(gt_sim *sim, unsigned rounds) {
+  uint64_t work = 0;
+  for (unsigned r = 0; r < rounds; r++) {
+    uint64_t round_work = 0;
+    int busy = 0;
+    for (unsigned id = 0; id < sim->nnodes; id++)
+      for (int s = 0; s < STEPS_PER_TURN; s++) {
+        int st = gt_node_step(sim->ports[id].node);
+        if (st != GT_STEP_WORKED) {
+          busy |= st == GT_STEP_BLOCKED;
+          break;
+        }
+        round_work++;
+      }
+    work += round_work;
+    if (!round_work && !busy)
+      break;
+  }
+  return work;
+}
+
+uint32_t gt_sim_mailbox_peak(const gt_sim *sim, unsigned id) {
+  uint32_t peak = 0;
+  for (int l = 0; l < GT_LINKS; l++) {
+    const mailbox *mb = &sim->boxes[id * GT_LINKS + l];
+    if (mb->acct.peak > peak)
+      peak = mb->acct.peak;
+  }
+  return peak / GT_MAILBOX_SCALE;
+}
+
+uint64_t gt_sim_mailbox_bytes(const gt_sim *sim) {
+  uint64_t b = 0;
+  for (unsigned i = 0; i < sim->nnodes * GT_LINKS; i++)
+    b += sim->boxes[i].acct.used;
+  return b;
+}
+
+/* ---------------- the port, as the node firmware sees it ---------------- */
+
+unsigned gt_port_rx_count(gt_port *p, int link) { return p->in[link] ? p->in[link]->count : 0; }
+
+int gt_port_rx_peek(gt_port *p, int link, unsigned i, const uint8_t **bytes, size_t *len,
+                    uint32_t *chain) {
+  mailbox *mb = p->in[link];
+  if (!mb || i >= mb->count)
+    return GT_EINVAL;
+  *bytes = mb->e[i].bytes;
+  *len = mb->e[i].len;
+  *chain = mb->e[i].chain;
+  return GT_OK;
+}
+
+void gt_port_rx_remove(gt_port *p, int link, unsigned i) {
+  mailbox *mb = p->in[link];
+  if (!mb || i >= mb->count)
+    return;
+  mail_entry *e = &mb->e[i];
+  gt_mb_release(&mb->acct, e->cls, e->len, e->in_res);
+  if (e->bytes != e->inline_bytes)
+    free(e->bytes);
+  memmove(&mb->e[i], &mb->e[i + 1], (mb->count - i - 1) * sizeof *e);
+  mb->count--;
+  for (uint32_t k = i; k < mb->count; k++)
+    if (mb->e[k].len <= INLINE_BYTES)
+      mb->e[k].bytes = mb->e[k].inline_bytes;
+}
+
+int gt_port_tx_room(gt_port *p, int link, unsigned cls, size_t len) {
+  mailbox *mb = p->out[link];
+  return mb && gt_mb_can_admit(&mb->acct, cls, (unsigned)len);
+}
+
+int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t len,
+               uint32_t chain) {
+  mailbox *mb = p->out[link];
+  if (!mb)
+    return GT_EINVAL;
+  if (mb->count == mb->cap) {
+    uint32_t ncap = mb->cap ? mb->cap * 2 : 16;
+    mail_entry *ne = realloc(mb->e, ncap * sizeof *ne);
+    if (!ne)
+      return GT_ENOMEM;
+    mb->e = ne;
+    mb->cap = ncap;
+    for (uint32_t k = 0; k < mb->count; k++)
+      if (mb->e[k].len <= INLINE_BYTES)
+        mb->e[k].bytes = mb->e[k].inline_bytes;
+  }
+  mail_entry *e = &mb->e[mb->count];
+  uint8_t in_res;
+  if (gt_mb_admit(&mb->acct, cls, (unsigned)len, &in_res) != GT_OK)
+    return GT_EFULL;
+  if (len <= INLINE_BYTES) {
+    e->bytes = e->inline_bytes;
+  } else {
+    e->bytes = malloc(len);
+    if (!e->bytes) {
+      gt_mb_release(&mb->acct, cls, (unsigned)len, in_res);
+      return GT_ENOMEM;
+    }
+  }
+  memcpy(e->bytes, bytes, len);
+  e->len = (uint32_t)len;
+  e->chain = chain;
+  e->cls = (uint16_t)cls;
+  e->in_res = in_res;
+  mb->count++;
+  return GT_OK;
+}
+
+int gt_port_host_rx(gt_port *p, uint8_t *buf, size_t cap) { return queue_pop(&p->to_node, buf, cap); }
+
+int gt_port_host_tx(gt_port *p, const uint8_t *msg, size_t len) {
+  return queue_push(&p->to_host, msg, len);
+}

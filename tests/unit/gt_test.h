@@ -1,0 +1,62 @@
+/*
+ * gt_test.h - the project's minimal unit-test harness.
+ *
+ * Each test binary defines test functions and lists them in main() with
+ * GT_RUN(fn). A test fails on the first GT_CHECK that does not hold. Each
+ * case prints one line, "PASS name" or "FAIL name: why", which
+ * tests/run.sh counts; the binary exits non-zero if any case failed.
+ */
+#ifndef GT_TEST_H
+#define GT_TEST_H
+
+#include <stdio.h>
+#include <stdlib.h>
+
+static int gt_test_failed_cases;
+static int gt_test_current_failed;
+static const char *gt_test_current_name;
+
+#define GT_CHECK(cond, ...)                                               \
+  do {                                                                    \
+    if (!(cond)) {                                                        \
+      if (!gt_test_current_failed) {                                      \
+        printf("FAIL %s: %s:%d: ", gt_test_current_name, __FILE__,       \
+               __LINE__);                                                 \
+        printf(__VA_ARGS__);                                              \
+        printf("\n");                                                     \
+      }                                                                   \
+      gt_test_current_failed = 1;                                         \
+      return;                                                             \
+    }                                                                     \
+  } while (0)
+
+#define GT_RUN(fn)                                                        \
+  do {                                                                    \
+    gt_test_current_name = #fn;                                           \
+    gt_test_current_failed = 0;                                           \
+    fn();                                                                 \
+    if (gt_test_current_failed)                                           \
+      gt_test_failed_cases++;                                             \
+    else                                                                  \
+      printf("PASS %s\n", #fn);                                           \
+    fflush(stdout);                                                       \
+  } while (0)
+
+#define GT_TEST_EXIT() return gt_test_failed_cases ? 1 : 0
+
+/* Deterministic PRNG for test inputs (xorshift64*), so failures replay. */
+static unsigned long long gt_test_rng_state = 0x9E3779B97F4A7C15ull;
+static inline unsigned long long gt_test_rand64(void) {
+  unsigned long long x = gt_test_rng_state;
+  x ^= x >> 12;
+  x ^= x << 25;
+  x ^= x >> 27;
+  gt_test_rng_state = x;
+  return x * 0x2545F4914F6CDD1Dull;
+}
+/* uniform double in [lo, hi) */
+static inline double gt_test_uniform(double lo, double hi) {
+  return lo + (hi - lo) * (double)(gt_test_rand64() >> 11) * (1.0 / 9007199254740992.0);
+}
+
+#endif
