@@ -84,6 +84,7 @@ struct gt_node {
   uint16_t tile_x0, tile_x1, tile_y0, tile_y1;
   uint8_t nclasses;
   uint32_t mailbox_bytes;
+  uint32_t throttle_room; /* half a link mailbox's shared room */
   gt_scene_params sp;
   gt_material *materials;
   uint16_t nmaterials;
@@ -704,6 +705,13 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
     n->sp.background[c] = coef_from_q15(get16(m + 19 + 2 * c));
   n->mailbox_bytes = get16(m + 25) ? get16(m + 25) : 65536u;
   n->nclasses = (uint8_t)gt_node_class_count(n->sp.max_depth);
+  {
+    uint32_t reserved_link = n->nclasses * (GT_RAY_BYTES + GT_MAILBOX_SLOT_HEADER);
+    uint32_t cap = n->mailbox_bytes * GT_MAILBOX_SCALE;
+    n->throttle_room = cap > reserved_link ? (cap - reserved_link) / 2 : 0;
+    if (n->throttle_room < GT_RAY_BYTES)
+      n->throttle_room = GT_RAY_BYTES;
+  }
 
   /* everything after the fixed state is re-laid out */
   n->arena_used = n->arena_config_mark;
@@ -876,6 +884,21 @@ static int generate_primary(gt_node *n) {
 
 /* ---------------- the event loop ---------------- */
 
+/* Source throttling: start a new primary only while every outgoing link
+ * has a good part of its shared room free. Only a heuristic for speed: the
+ * deadlock argument does not depend on it. */
+static int links_have_room(gt_node *n) {
+  for (int l = 0; l < GT_LINKS; l++) {
+    int a = l / 2;
+    int v = n->cell[a] + (l & 1 ? 1 : -1);
+    if (v < 0 || v >= n->dims[a])
+      continue;
+    if (!gt_port_tx_room(n->port, l, CLS_SETUP, n->throttle_room))
+      return 0;
+  }
+  return 1;
+}
+
 gt_node *gt_node_init(void *arena, uint32_t arena_bytes, gt_port *port) {
   if (arena_bytes < sizeof(gt_node) + HOST_MSG_MAX + 64)
     return 0;
@@ -980,7 +1003,7 @@ int gt_node_step(gt_node *n) {
   if (taken > 0)
     return GT_STEP_WORKED;
   if (n->started && n->next_pixel < n->npixels && n->selfq_count < SELFQ_LOW_WATER &&
-      generate_primary(n))
+      links_have_room(n) && generate_primary(n))
     return GT_STEP_WORKED;
   if (did)
     return GT_STEP_WORKED;

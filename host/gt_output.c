@@ -94,7 +94,7 @@ int gt_write_stats(const char *path, const gt_render_result *r, const gt_render_
           (unsigned long long)t[GT_CTR_END_HIT], (unsigned long long)t[GT_CTR_END_ESCAPED],
           (unsigned long long)t[GT_CTR_END_LOST], (unsigned long long)t[GT_CTR_END_BLOCKED],
           (unsigned long long)t[GT_CTR_END_REACHED], (unsigned long long)t[GT_CTR_EYE_MISSED]);
-  fprintf(f, "  \"returns_absorbed\": %llu,\n", (unsigned long long)t[GT_CTR_ABSORBED]);
+  fprintf(f, "  \"returns_absorbed\": %llu,\n  \"blocked_tries\": %llu,\n", (unsigned long long)t[GT_CTR_ABSORBED], (unsigned long long)t[GT_CTR_BLOCKED_TRIES]);
   fprintf(f, "  \"t_p\": %llu,\n  \"t_r\": %llu,\n", (unsigned long long)r->t_p,
           (unsigned long long)r->t_r);
   fprintf(f, "  \"frame_complete\": %s,\n  \"frame_end_waves\": %llu,\n",

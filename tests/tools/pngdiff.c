@@ -1,6 +1,7 @@
 /*
  * pngdiff - compare the pixels of two 8-bit RGB PNG files.
- *   pngdiff A.png B.png   prints "differing=N max=M psnr=P" and exits 0 if
+ *   pngdiff A.png B.png [DIFF.png]
+ *                         prints "differing=N max=M psnr=P" and exits 0 if
  *                         the pixels are identical, 1 if they differ,
  *                         2 on unreadable input or different sizes.
  */
@@ -30,8 +31,8 @@ static unsigned char *load(const char *path, unsigned *w, unsigned *h) {
 
 int main(int argc, char **argv) {
   unsigned w1, h1, w2, h2;
-  if (argc != 3) {
-    fprintf(stderr, "usage: pngdiff A.png B.png\n");
+  if (argc != 3 && argc != 4) {
+    fprintf(stderr, "usage: pngdiff A.png B.png [DIFF.png]\n");
     return 2;
   }
   unsigned char *a = load(argv[1], &w1, &h1), *b = load(argv[2], &w2, &h2);
@@ -52,6 +53,21 @@ int main(int argc, char **argv) {
         maxd = d;
       se += (double)d * d;
     }
+  }
+  if (argc == 4) { /* amplified absolute difference, for a look */
+    png_image img = {0};
+    img.version = PNG_IMAGE_VERSION;
+    img.width = w1;
+    img.height = h1;
+    img.format = PNG_FORMAT_RGB;
+    unsigned char *d = malloc(n);
+    for (size_t i = 0; d && i < n; i++) {
+      int v = abs(a[i] - b[i]) * 8;
+      d[i] = (unsigned char)(v > 255 ? 255 : v);
+    }
+    if (!d || !png_image_write_to_file(&img, argv[3], 0, d, 0, NULL))
+      fprintf(stderr, "pngdiff: cannot write %s\n", argv[3]);
+    free(d);
   }
   double mse = se / (double)n;
   if (mse == 0)
