@@ -98,7 +98,7 @@ focus_scene() {
   }
   # the smallest mailbox the classes allow, and the same picture as 1x1
   $GT render "$T/focus.nff" -o "$T/focus_small.png" --array 10x10 --size 64x64 --mailbox 1536 --quiet &&
-    $GT render "$T/focus.nff" -o "$T/focus_1.png" --array 1x1 --size 64x64 --quiet ||
+    $GT render "$T/focus.nff" -o "$T/focus_1.png" --array 1x1 --size 64x64 --node-ram 262144 --quiet ||
     {
       fail focus_scene "small-mailbox or 1x1 render failed"
       return
