@@ -10,10 +10,14 @@
 #include "gt_contain.h"
 
 /* a coordinate in 0..65535, halved: 0..32767 fits int16 */
-static int16_t gt_half(uint16_t c) { return (int16_t)(c >> 1); }
+static int16_t gt_half(uint16_t c) {
+  return (int16_t)(c >> 1);
+}
 
 /* 16x16 -> 32 signed multiply (one muls.w) */
-static int32_t gt_mul16(int16_t a, int16_t b) { return (int32_t)a * b; }
+static int32_t gt_mul16(int16_t a, int16_t b) {
+  return (int32_t)a * b;
+}
 
 /*
  * Is the point on the inner side of an edge of a counter-clockwise triangle?
@@ -28,8 +32,8 @@ static int gt_edge_in(int32_t e, int du, int dv) {
   return dv < 0 || (dv == 0 && du < 0);
 }
 
-int gt_fan_contains(const uint16_t (*verts)[3], unsigned n, int axis_u,
-                    int axis_v, uint16_t pu, uint16_t pv) {
+int gt_fan_contains(const uint16_t (*verts)[3], unsigned n, int axis_u, int axis_v, uint16_t pu,
+                    uint16_t pv) {
   int16_t au, av; /* P0 */
   int16_t ru, rv; /* P - P0 */
   int16_t bu, bv; /* Pi - P0 */
@@ -40,8 +44,8 @@ int gt_fan_contains(const uint16_t (*verts)[3], unsigned n, int axis_u,
   unsigned i;
   int odd = 0, in;
 
-  if (verts == NULL || n < 3 || axis_u < 0 || axis_u > 2 || axis_v < 0 ||
-      axis_v > 2 || axis_u == axis_v)
+  if (verts == NULL || n < 3 || axis_u < 0 || axis_u > 2 || axis_v < 0 || axis_v > 2 ||
+      axis_u == axis_v)
     return 0;
 
   au = gt_half(verts[0][axis_u]);
@@ -69,11 +73,9 @@ int gt_fan_contains(const uint16_t (*verts)[3], unsigned n, int axis_u,
     area = (uint32_t)eb + (uint32_t)f - (uint32_t)ec;
     if (area != 0) {                 /* zero-area triangles contain nothing */
       if ((area & 0x80000000u) == 0) /* counter-clockwise: P0, B, C */
-        in = gt_edge_in(eb, bu, bv) && gt_edge_in(f, du, dv) &&
-             gt_edge_in(-ec, -cu, -cv);
+        in = gt_edge_in(eb, bu, bv) && gt_edge_in(f, du, dv) && gt_edge_in(-ec, -cu, -cv);
       else /* clockwise: test it as P0, C, B */
-        in = gt_edge_in(ec, cu, cv) && gt_edge_in(-f, -du, -dv) &&
-             gt_edge_in(-eb, -bu, -bv);
+        in = gt_edge_in(ec, cu, cv) && gt_edge_in(-f, -du, -dv) && gt_edge_in(-eb, -bu, -bv);
       odd ^= in;
     }
     eb = ec;

@@ -30,7 +30,7 @@
  * Returns 1 inside, 0 outside; 0 also if n < 3, verts is NULL or the axes
  * are out of range or equal.
  */
-int gt_fan_contains(const uint16_t (*verts)[3], unsigned n, int axis_u,
-                    int axis_v, uint16_t pu, uint16_t pv);
+int gt_fan_contains(const uint16_t (*verts)[3], unsigned n, int axis_u, int axis_v, uint16_t pu,
+                    uint16_t pv);
 
 #endif

@@ -127,7 +127,7 @@ int gt_hit_sphere(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t
   int64_t oc[3], bd = 0, cc, a = 0;
   for (int i = 0; i < 3; i++) {
     oc[i] = (int64_t)r->origin[i] - s->center[i];
-    bd += oc[i] * r->dir[i]; /* array units * 2^14 */
+    bd += oc[i] * r->dir[i];             /* array units * 2^14 */
     a += (int64_t)r->dir[i] * r->dir[i]; /* |d|^2 in Q28, ~2^28 */
   }
   cc = oc[0] * oc[0] + oc[1] * oc[1] + oc[2] * oc[2] - (int64_t)s->radius * s->radius;
@@ -322,7 +322,9 @@ void gt_cell_of(const uint8_t dims[3], const gt_pos p[3], uint8_t cell[3]) {
   }
 }
 
-gt_pos gt_cell_lo(unsigned k, unsigned n) { return (double)k * GT_CUBE / n; }
+gt_pos gt_cell_lo(unsigned k, unsigned n) {
+  return (double)k * GT_CUBE / n;
+}
 
 gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3],
                      int8_t step[3]) {
@@ -397,8 +399,8 @@ int gt_hit_polygon(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *
   double den = s->normal[0] * r->dir[0] + s->normal[1] * r->dir[1] + s->normal[2] * r->dir[2];
   if (den == 0)
     return 0;
-  double no = s->normal[0] * r->origin[0] + s->normal[1] * r->origin[1] +
-              s->normal[2] * r->origin[2];
+  double no =
+      s->normal[0] * r->origin[0] + s->normal[1] * r->origin[1] + s->normal[2] * r->origin[2];
   double tt = (s->offset - no) / den;
   if (!(tt > tmin))
     return 0;

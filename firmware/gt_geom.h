@@ -26,8 +26,7 @@ gt_pos gt_cell_lo(unsigned k, unsigned n);
 /* Smallest t >= 0 at which ray r is past the volume 'cell' (has left it):
  * step[a] is +1/-1 on the axes through which it leaves at that t, 0
  * elsewhere. */
-gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3],
-                     int8_t step[3]);
+gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3], int8_t step[3]);
 
 /* Per-axis entry: the smallest t at which the ray's point lies inside the
  * cell's slab on every axis; used by a transit hop to find where a ray

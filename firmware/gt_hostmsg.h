@@ -11,20 +11,20 @@
 
 enum {
   /* host -> node */
-  GT_H_CONFIG = 0x01,   /* id, position, array shape, image, limits */
-  GT_H_MATERIAL = 0x02, /* + material record */
-  GT_H_LIGHT = 0x03,    /* + light record */
-  GT_H_CAMERA = 0x04,   /* + camera record */
-  GT_H_SURFACE = 0x05,  /* + sphere or polygon record, handed on through the array */
+  GT_H_CONFIG = 0x01,    /* id, position, array shape, image, limits */
+  GT_H_MATERIAL = 0x02,  /* + material record */
+  GT_H_LIGHT = 0x03,     /* + light record */
+  GT_H_CAMERA = 0x04,    /* + camera record */
+  GT_H_SURFACE = 0x05,   /* + sphere or polygon record, handed on through the array */
   GT_H_SETUP_END = 0x06, /* all surfaces sent: build the node's index */
-  GT_H_START = 0x07,    /* start a frame */
+  GT_H_START = 0x07,     /* start a frame */
   GT_H_STATUS_REQ = 0x08,
   GT_H_COUNTERS_REQ = 0x09,
   GT_H_PIXELS_REQ = 0x0A,
   /* node -> host */
   GT_H_STATUS = 0x81,
   GT_H_COUNTERS = 0x82,
-  GT_H_PIXELS = 0x83,     /* one row segment of the node's tile */
+  GT_H_PIXELS = 0x83, /* one row segment of the node's tile */
   GT_H_PIXELS_END = 0x84,
   GT_H_ERROR = 0x85,
 };
@@ -38,8 +38,8 @@ enum {
 /* STATUS payload (43 bytes): emitted u32, consumed u32, pending u32
  * (primary rays still to start), generated u32, arena_used u32,
  * arena_needed u32, arena_cap u32, flags u8 (bit 0 arena overflow, bit 1
- * configured, bit 2 frame started, bit 3 bad input from a link, bit 4 internal error), surfaces u32,
- * last_error i32, error_link u8, selfq_peak u32. */
+ * configured, bit 2 frame started, bit 3 bad input from a link, bit 4 internal error), surfaces
+ * u32, last_error i32, error_link u8, selfq_peak u32. */
 #define GT_STATUS_FLAG_OVERFLOW 1u
 #define GT_STATUS_FLAG_CONFIGURED 2u
 #define GT_STATUS_FLAG_STARTED 4u
@@ -51,21 +51,21 @@ enum {
   GT_CTR_RAY_PASSES,
   GT_CTR_RETURN_PASSES,
   GT_CTR_INTERSECTION_TESTS,
-  GT_CTR_PRIMARY,   /* rays created, by kind */
+  GT_CTR_PRIMARY, /* rays created, by kind */
   GT_CTR_SHADOW,
   GT_CTR_REFLECTED,
   GT_CTR_REFRACTED,
-  GT_CTR_RETURNS,   /* return packets created */
-  GT_CTR_END_HIT,   /* ray ended at an intercept */
-  GT_CTR_END_ESCAPED, /* ray left the scene and sent light home */
-  GT_CTR_END_LOST,  /* ray left the scene with nothing to send (forgotten) */
-  GT_CTR_END_BLOCKED, /* shadow ray stopped by a surface */
-  GT_CTR_END_REACHED, /* shadow ray reached its light inside the scene */
-  GT_CTR_EYE_MISSED,  /* eye ray that missed the scene cube: background at once */
-  GT_CTR_ABSORBED,  /* return packets added into a pixel here */
-  GT_CTR_MAX_CHAIN, /* longest ray chain that ended here (processors passed) */
-  GT_CTR_SETUP_PASSES, /* set-up records handled */
-  GT_CTR_SETUP_BYTES,  /* set-up bytes handed on to neighbours */
+  GT_CTR_RETURNS,       /* return packets created */
+  GT_CTR_END_HIT,       /* ray ended at an intercept */
+  GT_CTR_END_ESCAPED,   /* ray left the scene and sent light home */
+  GT_CTR_END_LOST,      /* ray left the scene with nothing to send (forgotten) */
+  GT_CTR_END_BLOCKED,   /* shadow ray stopped by a surface */
+  GT_CTR_END_REACHED,   /* shadow ray reached its light inside the scene */
+  GT_CTR_EYE_MISSED,    /* eye ray that missed the scene cube: background at once */
+  GT_CTR_ABSORBED,      /* return packets added into a pixel here */
+  GT_CTR_MAX_CHAIN,     /* longest ray chain that ended here (processors passed) */
+  GT_CTR_SETUP_PASSES,  /* set-up records handled */
+  GT_CTR_SETUP_BYTES,   /* set-up bytes handed on to neighbours */
   GT_CTR_BLOCKED_TRIES, /* packets skipped because an output was full */
   GT_CTR_COUNT
 };

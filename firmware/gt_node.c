@@ -104,10 +104,10 @@ struct gt_node {
   selfq_entry *selfq;
   uint32_t selfq_cap, selfq_count;
 
-  uint8_t *host_msg;         /* a host message that could not finish yet */
+  uint8_t *host_msg; /* a host message that could not finish yet */
   uint32_t host_msg_len;
   uint8_t host_msg_pending;
-  uint8_t rr; /* round-robin start among inputs */
+  uint8_t rr;                    /* round-robin start among inputs */
   uint32_t cursor[GT_LINKS + 1]; /* per input: where the next scan starts */
 
   uint32_t emitted, consumed, generated;
@@ -131,7 +131,9 @@ static void put32(uint8_t *p, uint32_t v) {
   p[2] = (uint8_t)(v >> 8);
   p[3] = (uint8_t)v;
 }
-static uint32_t get16(const uint8_t *p) { return (uint32_t)p[0] << 8 | p[1]; }
+static uint32_t get16(const uint8_t *p) {
+  return (uint32_t)p[0] << 8 | p[1];
+}
 
 static void *node_memset(void *d, int c, uint32_t n) {
   uint8_t *p = d;
@@ -166,7 +168,9 @@ static void *arena_alloc(gt_node *n, uint32_t bytes) {
   return n->arena + start;
 }
 
-unsigned gt_node_class_count(unsigned max_depth) { return CLS_TRACED + 8u * max_depth + 8u; }
+unsigned gt_node_class_count(unsigned max_depth) {
+  return CLS_TRACED + 8u * max_depth + 8u;
+}
 
 static unsigned octant(const gt_ray *r) {
   return (r->dir[0] < 0 ? 1u : 0u) | (r->dir[1] < 0 ? 2u : 0u) | (r->dir[2] < 0 ? 4u : 0u);
@@ -435,8 +439,8 @@ static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *r
     uint8_t home[3];
     home_cell(n, ret->px, ret->py, home);
     if (same_cell(home, n->cell)) {
-      uint32_t idx = (uint32_t)(ret->py - n->tile_y0) * (n->tile_x1 - n->tile_x0) +
-                     (ret->px - n->tile_x0);
+      uint32_t idx =
+          (uint32_t)(ret->py - n->tile_y0) * (n->tile_x1 - n->tile_x0) + (ret->px - n->tile_x0);
       for (int c = 0; c < 3; c++)
         n->pixels[idx][c] += ret->value[c];
       n->ctr[GT_CTR_ABSORBED]++;
@@ -674,9 +678,13 @@ static void send_pixels(gt_node *n) {
 }
 
 #if GT_REFERENCE
-static gt_coef coef_from_q15(uint32_t v) { return v / 32768.0; }
+static gt_coef coef_from_q15(uint32_t v) {
+  return v / 32768.0;
+}
 #else
-static gt_coef coef_from_q15(uint32_t v) { return (gt_coef)v; }
+static gt_coef coef_from_q15(uint32_t v) {
+  return (gt_coef)v;
+}
 #endif
 
 static int configure(gt_node *n, const uint8_t *m, size_t len) {
@@ -696,8 +704,8 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   n->nmaterials = (uint16_t)get16(m + 15);
   if (n->img_w == 0 || n->img_h == 0 || n->img_w > GT_PIXEL_MAX || n->img_h > GT_PIXEL_MAX ||
       n->sp.max_depth == 0 || n->sp.max_depth > GT_MAX_DEPTH || nlights > GT_MAX_LIGHTS ||
-      n->nmaterials == 0 || n->nmaterials > GT_MAX_MATERIALS ||
-      n->dims[0] > n->img_w || n->dims[1] > n->img_h)
+      n->nmaterials == 0 || n->nmaterials > GT_MAX_MATERIALS || n->dims[0] > n->img_w ||
+      n->dims[1] > n->img_h)
     return GT_EINVAL;
   n->sp.nlights = nlights;
   n->sp.ambient = coef_from_q15(get16(m + 17));
@@ -731,8 +739,8 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   n->tile_x1 = (uint16_t)(((uint32_t)(n->cell[0] + 1) * n->img_w + n->dims[0] - 1) / n->dims[0]);
   n->tile_y0 = (uint16_t)(((uint32_t)n->cell[1] * n->img_h + n->dims[1] - 1) / n->dims[1]);
   n->tile_y1 = (uint16_t)(((uint32_t)(n->cell[1] + 1) * n->img_h + n->dims[1] - 1) / n->dims[1]);
-  n->npixels = n->cell[2] == 0 ? (uint32_t)(n->tile_x1 - n->tile_x0) * (n->tile_y1 - n->tile_y0)
-                               : 0;
+  n->npixels =
+      n->cell[2] == 0 ? (uint32_t)(n->tile_x1 - n->tile_x0) * (n->tile_y1 - n->tile_y0) : 0;
   n->pixels = n->npixels ? arena_alloc(n, n->npixels * (uint32_t)sizeof(pixel_sum[3])) : 0;
 
   /* own queue: every class gets reserved room for the most packets of that
@@ -742,10 +750,10 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   uint32_t reserved = 0;
   unsigned slot = (GT_RAY_BYTES + GT_MAILBOX_SLOT_HEADER);
   for (unsigned c = 0; c < n->nclasses; c++) {
-    res[c] = (uint8_t)(c == CLS_SETUP ? 0
-                       : c < CLS_TRACED ? 1
+    res[c] = (uint8_t)(c == CLS_SETUP                          ? 0
+                       : c < CLS_TRACED                        ? 1
                        : c < CLS_TRACED + 8u * n->sp.max_depth ? 2
-                       : (nlights ? nlights : 1));
+                                                               : (nlights ? nlights : 1));
     reserved += res[c] * slot;
   }
   uint32_t qbytes = reserved + GT_SELFQ_BYTES * GT_MAILBOX_SCALE;

@@ -28,13 +28,13 @@ typedef double gt_cam;    /* camera basis component */
 #else
 typedef uint16_t gt_coord; /* 0..65535 */
 typedef int32_t gt_pos;
-typedef int16_t gt_dirc;   /* Q1.14 */
-typedef int32_t gt_tval;   /* integer array units */
-typedef uint8_t gt_weight; /* 255 == 1.0 */
+typedef int16_t gt_dirc;    /* Q1.14 */
+typedef int32_t gt_tval;    /* integer array units */
+typedef uint8_t gt_weight;  /* 255 == 1.0 */
 typedef uint16_t gt_rlight; /* Q4.12, 4096 == 1.0 */
-typedef uint16_t gt_coef;  /* Q1.15, 32768 == 1.0 */
+typedef uint16_t gt_coef;   /* Q1.15, 32768 == 1.0 */
 typedef int32_t gt_wpos;
-typedef int32_t gt_cam;    /* forward has length 2^24 */
+typedef int32_t gt_cam; /* forward has length 2^24 */
 #endif
 
 #endif

@@ -262,21 +262,21 @@ int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*
   }
   return GT_OK;
 }
-#define GT_REF_RECORD(name, type, kindcode)                                         \
-  int gt_pack_##name(unsigned index, const type *v, uint8_t *out, size_t cap) {       \
-    if (cap < 2 + sizeof *v)                                                        \
-      return GT_ESHORT;                                                             \
-    out[0] = (uint8_t)((GT_PKT_SETUP << 6) | kindcode);                             \
-    out[1] = (uint8_t)index;                                                        \
-    memcpy(out + 2, v, sizeof *v);                                                  \
-    return (int)(2 + sizeof *v);                                                    \
-  }                                                                                 \
-  int gt_unpack_##name(const uint8_t *buf, size_t len, unsigned *index, type *v) {    \
-    if (len != 2 + sizeof *v)                                                       \
-      return GT_EINVAL;                                                             \
-    *index = buf[1];                                                                \
-    memcpy(v, buf + 2, sizeof *v);                                                  \
-    return GT_OK;                                                                   \
+#define GT_REF_RECORD(name, type, kindcode)                                                        \
+  int gt_pack_##name(unsigned index, const type *v, uint8_t *out, size_t cap) {                    \
+    if (cap < 2 + sizeof *v)                                                                       \
+      return GT_ESHORT;                                                                            \
+    out[0] = (uint8_t)((GT_PKT_SETUP << 6) | kindcode);                                            \
+    out[1] = (uint8_t)index;                                                                       \
+    memcpy(out + 2, v, sizeof *v);                                                                 \
+    return (int)(2 + sizeof *v);                                                                   \
+  }                                                                                                \
+  int gt_unpack_##name(const uint8_t *buf, size_t len, unsigned *index, type *v) {                 \
+    if (len != 2 + sizeof *v)                                                                      \
+      return GT_EINVAL;                                                                            \
+    *index = buf[1];                                                                               \
+    memcpy(v, buf + 2, sizeof *v);                                                                 \
+    return GT_OK;                                                                                  \
   }
 GT_REF_RECORD(material, gt_material, GT_SETUP_MATERIAL)
 GT_REF_RECORD(light, gt_light, GT_SETUP_LIGHT)

@@ -25,9 +25,9 @@
 #define GT_RECORD_MAX (16u + GT_POLY_MAX_VERTS * 6u)
 #endif
 
-int gt_pack_ray(const gt_ray *r, uint8_t *out);          /* returns GT_RAY_BYTES or < 0 */
+int gt_pack_ray(const gt_ray *r, uint8_t *out); /* returns GT_RAY_BYTES or < 0 */
 int gt_unpack_ray(const uint8_t *buf, size_t len, gt_ray *r);
-int gt_pack_ret(const gt_ret *t, uint8_t *out);          /* returns GT_RET_BYTES or < 0 */
+int gt_pack_ret(const gt_ret *t, uint8_t *out); /* returns GT_RET_BYTES or < 0 */
 int gt_unpack_ret(const uint8_t *buf, size_t len, gt_ret *t);
 
 /* Scene records (sphere or polygon; material; light; camera). Pack

@@ -98,7 +98,8 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
     gt_ray *sh = &out->rays[out->nrays];
     int carried = 0;
     for (int c = 0; c < 3; c++) {
-      uint32_t term = (uint32_t)(((uint64_t)m->color[c] * (uint32_t)diffuse) >> 15) + (uint32_t)spec;
+      uint32_t term =
+          (uint32_t)(((uint64_t)m->color[c] * (uint32_t)diffuse) >> 15) + (uint32_t)spec;
       uint32_t x = (uint32_t)(((uint64_t)sp->lights[l].color[c] * term) >> 15);
       uint32_t y = ((uint32_t)r->weight[c] * x + 16384u) >> 15;
       sh->weight[c] = (uint8_t)(y > 255 ? 255 : y);
@@ -140,8 +141,8 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
     if ((c->weight[0] | c->weight[1] | c->weight[2]) == 0)
       return;
     int64_t eta = entering ? (4096 * 4096 + m->ior / 2) / m->ior : m->ior; /* Q4.12 */
-    int64_t cosi = (int64_t)(-dn) >> 14; /* -d.N >= 0: N faces the ray */
-    int64_t sin2 = ((int64_t)1 << 28) - cosi * cosi;          /* Q28 */
+    int64_t cosi = (int64_t)(-dn) >> 14;                         /* -d.N >= 0: N faces the ray */
+    int64_t sin2 = ((int64_t)1 << 28) - cosi * cosi;             /* Q28 */
     int64_t k = ((int64_t)1 << 28) - ((eta * eta * sin2) >> 24); /* Q28 */
     int64_t v[3];
     uint8_t kind = GT_RAY_REFRACTED;

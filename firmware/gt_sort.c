@@ -6,8 +6,7 @@
 #include "gt_sort.h"
 
 /* Sorts keys[lo..hi) (and vals alongside) by straight insertion. */
-static void gt_sort_insert(uint16_t *keys, uint16_t *vals, unsigned lo,
-                           unsigned hi) {
+static void gt_sort_insert(uint16_t *keys, uint16_t *vals, unsigned lo, unsigned hi) {
   unsigned i, j;
   for (i = lo + 1; i < hi; i++) {
     uint16_t k = keys[i];
@@ -36,8 +35,8 @@ static void gt_sort_insert(uint16_t *keys, uint16_t *vals, unsigned lo,
  * first; returns the index of the first key with the bit set (Knuth's
  * radix exchange step: scan from both ends, exchange misplaced pairs).
  */
-static unsigned gt_sort_split(uint16_t *keys, uint16_t *vals, unsigned lo,
-                              unsigned hi, uint16_t mask) {
+static unsigned gt_sort_split(uint16_t *keys, uint16_t *vals, unsigned lo, unsigned hi,
+                              uint16_t mask) {
   unsigned i = lo, j = hi;
   for (;;) {
     while (i < j && (keys[i] & mask) == 0)

@@ -32,7 +32,7 @@ typedef struct {
 #if GT_REFERENCE
   double ior;
 #else
-  uint16_t ior; /* Q4.12 */
+  uint16_t ior;   /* Q4.12 */
 #endif
 } gt_material;
 
@@ -51,14 +51,14 @@ enum { GT_SURF_SPHERE = 1, GT_SURF_POLYGON = 2 };
 
 /* Surfaces as stored in a node's arena. */
 typedef struct {
-  uint8_t kind;     /* GT_SURF_* */
+  uint8_t kind; /* GT_SURF_* */
   uint8_t material;
-  uint8_t nverts;   /* polygon */
+  uint8_t nverts;         /* polygon */
   uint8_t axis_u, axis_v; /* polygon: dominant-plane axes for containment */
   uint32_t id;
   gt_coord center[3]; /* sphere */
   gt_coord radius;
-  gt_dirc normal[3];  /* polygon plane normal */
+  gt_dirc normal[3]; /* polygon plane normal */
 #if GT_REFERENCE
   double offset;
 #else

@@ -72,8 +72,8 @@ int gt_write_stats(const char *path, const gt_render_result *r, const gt_render_
     fprintf(f, (*p == '"' || *p == '\\') ? "\\%c" : "%c", *p);
   fprintf(f, "\",\n  \"build\": \"%s\",\n", GT_REFERENCE ? "reference-double" : "fixed-point");
   if (o->cubic)
-    fprintf(f, "  \"array\": {\"shape\": \"%ux%ux%u\", \"nodes\": %u},\n", o->dims[0],
-            o->dims[1], o->dims[2], r->nodes);
+    fprintf(f, "  \"array\": {\"shape\": \"%ux%ux%u\", \"nodes\": %u},\n", o->dims[0], o->dims[1],
+            o->dims[2], r->nodes);
   else
     fprintf(f, "  \"array\": {\"shape\": \"%ux%u\", \"nodes\": %u},\n", o->dims[0], o->dims[1],
             r->nodes);
@@ -94,7 +94,8 @@ int gt_write_stats(const char *path, const gt_render_result *r, const gt_render_
           (unsigned long long)t[GT_CTR_END_HIT], (unsigned long long)t[GT_CTR_END_ESCAPED],
           (unsigned long long)t[GT_CTR_END_LOST], (unsigned long long)t[GT_CTR_END_BLOCKED],
           (unsigned long long)t[GT_CTR_END_REACHED], (unsigned long long)t[GT_CTR_EYE_MISSED]);
-  fprintf(f, "  \"returns_absorbed\": %llu,\n  \"blocked_tries\": %llu,\n", (unsigned long long)t[GT_CTR_ABSORBED], (unsigned long long)t[GT_CTR_BLOCKED_TRIES]);
+  fprintf(f, "  \"returns_absorbed\": %llu,\n  \"blocked_tries\": %llu,\n",
+          (unsigned long long)t[GT_CTR_ABSORBED], (unsigned long long)t[GT_CTR_BLOCKED_TRIES]);
   fprintf(f, "  \"t_p\": %llu,\n  \"t_r\": %llu,\n", (unsigned long long)r->t_p,
           (unsigned long long)r->t_r);
   fprintf(f, "  \"frame_complete\": %s,\n  \"frame_end_waves\": %llu,\n",

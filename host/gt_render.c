@@ -36,19 +36,39 @@ typedef struct {
   unsigned nsurf, nmat, nlights;
 } mapped_scene;
 
-static double clampd(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
+static double clampd(double x, double lo, double hi) {
+  return x < lo ? lo : (x > hi ? hi : x);
+}
 
 #if GT_REFERENCE
-static gt_coord to_coord(double x) { return clampd(x, 0, GT_CUBE); }
-static gt_coef to_coef(double x) { return x < 0 ? 0 : x; }
-static gt_dirc to_dir(double x) { return x; }
-static gt_wpos to_wpos(double x) { return x; }
-static gt_cam to_cam(double x, double unit) { return x / unit; }
+static gt_coord to_coord(double x) {
+  return clampd(x, 0, GT_CUBE);
+}
+static gt_coef to_coef(double x) {
+  return x < 0 ? 0 : x;
+}
+static gt_dirc to_dir(double x) {
+  return x;
+}
+static gt_wpos to_wpos(double x) {
+  return x;
+}
+static gt_cam to_cam(double x, double unit) {
+  return x / unit;
+}
 #else
-static gt_coord to_coord(double x) { return (gt_coord)lround(clampd(x, 0, GT_CUBE - 1)); }
-static gt_coef to_coef(double x) { return (gt_coef)lround(clampd(x * 32768.0, 0, 65535)); }
-static gt_dirc to_dir(double x) { return (gt_dirc)lround(clampd(x * 16384.0, -16384, 16384)); }
-static gt_wpos to_wpos(double x) { return (gt_wpos)lround(x); }
+static gt_coord to_coord(double x) {
+  return (gt_coord)lround(clampd(x, 0, GT_CUBE - 1));
+}
+static gt_coef to_coef(double x) {
+  return (gt_coef)lround(clampd(x * 32768.0, 0, 65535));
+}
+static gt_dirc to_dir(double x) {
+  return (gt_dirc)lround(clampd(x * 16384.0, -16384, 16384));
+}
+static gt_wpos to_wpos(double x) {
+  return (gt_wpos)lround(x);
+}
 static gt_cam to_cam(double x, double unit) {
   (void)unit;
   return (gt_cam)lround(x);
@@ -110,13 +130,13 @@ static int map_scene(const gt_nff_scene *sc, const char *path, const gt_render_o
     return GT_EXIT_INPUT;
   }
   /* camera frame: x = right, y = down, z = forward, eye at the origin */
-#define ROT(p, out)                                                                        \
-  do {                                                                                     \
-    double rel_[3];                                                                        \
-    sub3((p), sc->from, rel_);                                                             \
-    (out)[0] = dot3(rel_, r);                                                              \
-    (out)[1] = dot3(rel_, d);                                                              \
-    (out)[2] = dot3(rel_, f);                                                              \
+#define ROT(p, out)                                                                                \
+  do {                                                                                             \
+    double rel_[3];                                                                                \
+    sub3((p), sc->from, rel_);                                                                     \
+    (out)[0] = dot3(rel_, r);                                                                      \
+    (out)[1] = dot3(rel_, d);                                                                      \
+    (out)[2] = dot3(rel_, f);                                                                      \
   } while (0)
   double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   size_t total_verts = 0;
@@ -148,12 +168,12 @@ static int map_scene(const gt_nff_scene *sc, const char *path, const gt_render_o
   double scale = GT_CUBE * (1 - 2 * PAD) / extent, shift[3];
   for (int a = 0; a < 3; a++) /* centre each axis in the cube */
     shift[a] = GT_CUBE * 0.5 - scale * (lo[a] + hi[a]) * 0.5;
-#define TOARRAY(p, out)                                                                    \
-  do {                                                                                     \
-    double q_[3];                                                                          \
-    ROT((p), q_);                                                                          \
-    for (int a_ = 0; a_ < 3; a_++)                                                         \
-      (out)[a_] = q_[a_] * scale + shift[a_];                                              \
+#define TOARRAY(p, out)                                                                            \
+  do {                                                                                             \
+    double q_[3];                                                                                  \
+    ROT((p), q_);                                                                                  \
+    for (int a_ = 0; a_ < 3; a_++)                                                                 \
+      (out)[a_] = q_[a_] * scale + shift[a_];                                                      \
   } while (0)
 
   m->nsurf = (unsigned)sc->nsurfaces;
@@ -186,7 +206,7 @@ static int map_scene(const gt_nff_scene *sc, const char *path, const gt_render_o
 #endif
       continue;
     }
-    double (*av)[3] = malloc((size_t)s->nverts * sizeof *av);
+    double(*av)[3] = malloc((size_t)s->nverts * sizeof *av);
     if (!av) {
       snprintf(err, errcap, "out of memory");
       free_mapped(m);
@@ -253,8 +273,8 @@ static int map_scene(const gt_nff_scene *sc, const char *path, const gt_render_o
     TOARRAY(sc->lights[i].pos, p);
     for (int a = 0; a < 3; a++) {
       if (!(fabs(p[a]) < WIDE_LIMIT)) {
-        snprintf(err, errcap, "%s: light %u is too far from the scene (%.3g cube widths)",
-                 path, i + 1, fabs(p[a]) / GT_CUBE);
+        snprintf(err, errcap, "%s: light %u is too far from the scene (%.3g cube widths)", path,
+                 i + 1, fabs(p[a]) / GT_CUBE);
         free_mapped(m);
         return GT_EXIT_INPUT;
       }
@@ -607,8 +627,7 @@ int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render
   if ((rc = send_all(&c, m, 1)))
     goto out;
   res->waves = 0;
-  if ((rc = wait_quiet(&c, host_emitted, o->progress, (uint64_t)o->width * o->height,
-                       &res->waves)))
+  if ((rc = wait_quiet(&c, host_emitted, o->progress, (uint64_t)o->width * o->height, &res->waves)))
     goto out;
   res->frame_complete = 1;
   res->seconds_frame = now_seconds() - t0;

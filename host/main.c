@@ -187,8 +187,9 @@ static int cmd_render(int argc, char **argv) {
   o.height = size[0] ? (unsigned)size[1] : (unsigned)scene.res[1];
   o.progress = !quiet && isatty(2);
   if (o.width < o.dims[0] || o.height < o.dims[1]) {
-    fprintf(stderr, "gridtrace: --size %ux%u: the %lux%lu array needs at least one pixel per "
-                    "node row and column\n",
+    fprintf(stderr,
+            "gridtrace: --size %ux%u: the %lux%lu array needs at least one pixel per "
+            "node row and column\n",
             o.width, o.height, dims[0], dims[1]);
     gt_nff_free(&scene);
     return GT_EXIT_INPUT;

@@ -87,8 +87,7 @@ typedef struct {
 #define GT_NFF_PRINTF(a, b)
 #endif
 
-static int gt_nff_error(gt_nff_parser *P, int line, const char *fmt, ...)
-    GT_NFF_PRINTF(3, 4);
+static int gt_nff_error(gt_nff_parser *P, int line, const char *fmt, ...) GT_NFF_PRINTF(3, 4);
 
 /* Records the first error only: later failures while unwinding are
    consequences of it and would hide the real cause. */
@@ -109,8 +108,8 @@ static int gt_nff_error(gt_nff_parser *P, int line, const char *fmt, ...) {
   return -1;
 }
 
-static void gt_nff_io_error(char *err, size_t errcap, const char *path,
-                            const char *what, int errnum) {
+static void gt_nff_io_error(char *err, size_t errcap, const char *path, const char *what,
+                            int errnum) {
   if (err && errcap)
     snprintf(err, errcap, "%s: %s: %s", path, what, strerror(errnum));
 }
@@ -155,12 +154,11 @@ static int gt_nff_is_space(int c) {
 }
 
 static int gt_nff_bad_byte(gt_nff_parser *P, int c) {
-  return gt_nff_error(
-      P, P->line, "invalid byte 0x%02X (%s); NFF files are plain ASCII text",
-      (unsigned)c,
-      c == 0                  ? "NUL"
-      : c < 0x20 || c == 0x7f ? "control character"
-                              : "not ASCII");
+  return gt_nff_error(P, P->line, "invalid byte 0x%02X (%s); NFF files are plain ASCII text",
+                      (unsigned)c,
+                      c == 0                  ? "NUL"
+                      : c < 0x20 || c == 0x7f ? "control character"
+                                              : "not ASCII");
 }
 
 static int gt_nff_newline(gt_nff_parser *P) {
@@ -214,8 +212,7 @@ static int gt_nff_lex(gt_nff_parser *P) {
   P->toklen = 0;
   for (;;) {
     if (P->toklen >= GT_NFF_MAX_TOKEN)
-      return gt_nff_error(P, P->tok_line, "token longer than %d bytes",
-                          GT_NFF_MAX_TOKEN);
+      return gt_nff_error(P, P->tok_line, "token longer than %d bytes", GT_NFF_MAX_TOKEN);
     if (P->toklen + 1 >= P->tokcap) {
       size_t ncap = P->tokcap ? P->tokcap * 2 : 64;
       char *nt;
@@ -278,29 +275,26 @@ static int gt_nff_looks_numeric(const char *t) {
 /* Describes the field being read, e.g. "polygon vertex 3 y" (with_ent) or
    "vertex 3 y" (for the end-of-file message, which names the entity
    separately). */
-static void gt_nff_field(const gt_nff_parser *P, int with_ent, int vertex,
-                         const char *what, char *buf, size_t cap) {
+static void gt_nff_field(const gt_nff_parser *P, int with_ent, int vertex, const char *what,
+                         char *buf, size_t cap) {
   if (vertex > 0)
-    snprintf(buf, cap, "%s%svertex %d %s", with_ent ? P->ent : "",
-             with_ent ? " " : "", vertex, what);
-  else
-    snprintf(buf, cap, "%s%s%s", with_ent ? P->ent : "", with_ent ? " " : "",
+    snprintf(buf, cap, "%s%svertex %d %s", with_ent ? P->ent : "", with_ent ? " " : "", vertex,
              what);
+  else
+    snprintf(buf, cap, "%s%s%s", with_ent ? P->ent : "", with_ent ? " " : "", what);
 }
 
 static int gt_nff_eof_in(gt_nff_parser *P, int vertex, const char *what) {
   char f[96];
   gt_nff_field(P, 0, vertex, what, f, sizeof f);
-  return gt_nff_error(
-      P, gt_nff_eof_line(P),
-      "unexpected end of file in %s started at line %d (expected %s)", P->ent,
-      P->ent_line, f);
+  return gt_nff_error(P, gt_nff_eof_line(P),
+                      "unexpected end of file in %s started at line %d (expected %s)", P->ent,
+                      P->ent_line, f);
 }
 
 /* Reads one number for field 'what' (of vertex 'vertex' if > 0) of the
    current entity. The whole token must be a finite decimal number. */
-static int gt_nff_num(gt_nff_parser *P, int vertex, const char *what,
-                      double *out) {
+static int gt_nff_num(gt_nff_parser *P, int vertex, const char *what, double *out) {
   char f[96];
   char *end;
   double v;
@@ -327,23 +321,23 @@ static int gt_nff_num(gt_nff_parser *P, int vertex, const char *what,
     if (errno == ERANGE)
       return gt_nff_error(P, P->tok_line, "%s: number %s is out of range", f,
                           gt_nff_quote(P, P->tok));
-    return gt_nff_error(P, P->tok_line, "%s: infinity is not allowed (got %s)",
-                        f, gt_nff_quote(P, P->tok));
+    return gt_nff_error(P, P->tok_line, "%s: infinity is not allowed (got %s)", f,
+                        gt_nff_quote(P, P->tok));
   }
   /* C99 strtod also reads hexadecimal floats; NFF is %g output, so a hex
      token is far more likely corruption than intent. Underflow (1e-999)
      is accepted as the nearest representable value. */
   if (strchr(P->tok, 'x') || strchr(P->tok, 'X')) {
     gt_nff_field(P, 1, vertex, what, f, sizeof f);
-    return gt_nff_error(P, P->tok_line, "%s: expected a decimal number, got %s",
-                        f, gt_nff_quote(P, P->tok));
+    return gt_nff_error(P, P->tok_line, "%s: expected a decimal number, got %s", f,
+                        gt_nff_quote(P, P->tok));
   }
   *out = v;
   return 0;
 }
 
-static int gt_nff_num3(gt_nff_parser *P, int vertex, const char *x,
-                       const char *y, const char *z, double out[3]) {
+static int gt_nff_num3(gt_nff_parser *P, int vertex, const char *x, const char *y, const char *z,
+                       double out[3]) {
   if (gt_nff_num(P, vertex, x, &out[0]) || gt_nff_num(P, vertex, y, &out[1]) ||
       gt_nff_num(P, vertex, z, &out[2]))
     return -1;
@@ -351,8 +345,7 @@ static int gt_nff_num3(gt_nff_parser *P, int vertex, const char *x,
 }
 
 /* Reads a decimal integer count in lo..hi. */
-static int gt_nff_int(gt_nff_parser *P, const char *what, int lo, int hi,
-                      int *out) {
+static int gt_nff_int(gt_nff_parser *P, const char *what, int lo, int hi, int *out) {
   char f[96];
   const char *s;
   long long v = 0;
@@ -379,8 +372,8 @@ static int gt_nff_int(gt_nff_parser *P, const char *what, int lo, int hi,
   if (v < lo || v > hi) {
     const char *q = gt_nff_quote(P, P->tok);
     /* print the token as written, without the quotes */
-    return gt_nff_error(P, P->tok_line, "%s %.*s out of range %d..%d", f,
-                        (int)strlen(q) - 2, q + 1, lo, hi);
+    return gt_nff_error(P, P->tok_line, "%s %.*s out of range %d..%d", f, (int)strlen(q) - 2, q + 1,
+                        lo, hi);
   }
   *out = (int)v;
   return 0;
@@ -388,8 +381,7 @@ static int gt_nff_int(gt_nff_parser *P, const char *what, int lo, int hi,
 
 static int gt_nff_nonneg(gt_nff_parser *P, const char *what, double v) {
   if (v < 0)
-    return gt_nff_error(P, P->num_line, "%s %s must be >= 0, got %g", P->ent,
-                        what, v);
+    return gt_nff_error(P, P->num_line, "%s %s must be >= 0, got %g", P->ent, what, v);
   return 0;
 }
 
@@ -403,11 +395,10 @@ static int gt_nff_word(gt_nff_parser *P, const char *word) {
   if (rc == 0)
     return gt_nff_eof_in(P, 0, w);
   if (strcmp(P->tok, word) != 0)
-    return gt_nff_error(
-        P, P->tok_line,
-        "view: expected %s, got %s (the view fields must be, in order: from, "
-        "at, up, angle, hither, resolution)",
-        w, gt_nff_quote(P, P->tok));
+    return gt_nff_error(P, P->tok_line,
+                        "view: expected %s, got %s (the view fields must be, in order: from, "
+                        "at, up, angle, hither, resolution)",
+                        w, gt_nff_quote(P, P->tok));
   return 0;
 }
 
@@ -448,13 +439,11 @@ static int gt_nff_parse_view(gt_nff_parser *P) {
   int at_line, up_line, angle_line, hither_line;
 
   if (P->view_line)
-    return gt_nff_error(P, P->ent_line,
-                        "second view ('v') block (the first is at line %d)",
+    return gt_nff_error(P, P->ent_line, "second view ('v') block (the first is at line %d)",
                         P->view_line);
   P->view_line = P->ent_line;
 
-  if (gt_nff_word(P, "from") ||
-      gt_nff_num3(P, 0, "from x", "from y", "from z", S->from))
+  if (gt_nff_word(P, "from") || gt_nff_num3(P, 0, "from x", "from y", "from z", S->from))
     return -1;
   if (gt_nff_word(P, "at"))
     return -1;
@@ -462,15 +451,14 @@ static int gt_nff_parse_view(gt_nff_parser *P) {
   if (gt_nff_num3(P, 0, "at x", "at y", "at z", S->at) || gt_nff_word(P, "up"))
     return -1;
   up_line = P->tok_line;
-  if (gt_nff_num3(P, 0, "up x", "up y", "up z", S->up) ||
-      gt_nff_word(P, "angle") || gt_nff_num(P, 0, "angle", &S->angle))
+  if (gt_nff_num3(P, 0, "up x", "up y", "up z", S->up) || gt_nff_word(P, "angle") ||
+      gt_nff_num(P, 0, "angle", &S->angle))
     return -1;
   angle_line = P->num_line;
   if (gt_nff_word(P, "hither") || gt_nff_num(P, 0, "hither", &S->hither))
     return -1;
   hither_line = P->num_line;
-  if (gt_nff_word(P, "resolution") ||
-      gt_nff_int(P, "resolution width", 1, 4096, &S->res[0]) ||
+  if (gt_nff_word(P, "resolution") || gt_nff_int(P, "resolution width", 1, 4096, &S->res[0]) ||
       gt_nff_int(P, "resolution height", 1, 4096, &S->res[1]))
     return -1;
 
@@ -481,23 +469,19 @@ static int gt_nff_parse_view(gt_nff_parser *P) {
   d[2] = S->at[2] - S->from[2];
   if (!gt_nff_scaled(d, ds)) {
     if (d[0] == 0 && d[1] == 0 && d[2] == 0)
-      return gt_nff_error(P, at_line,
-                          "view: 'from' and 'at' are the same point");
+      return gt_nff_error(P, at_line, "view: 'from' and 'at' are the same point");
     return gt_nff_error(P, at_line, "view: 'at' - 'from' is too large");
   }
   if (!gt_nff_scaled(S->up, us))
     return gt_nff_error(P, up_line, "view: 'up' is the zero vector");
   gt_nff_cross(us, ds, c);
   if (gt_nff_len(c) <= GT_NFF_PARALLEL_EPS * gt_nff_len(us) * gt_nff_len(ds))
-    return gt_nff_error(
-        P, up_line, "view: 'up' is parallel to the view direction (at - from)");
+    return gt_nff_error(P, up_line, "view: 'up' is parallel to the view direction (at - from)");
   if (!(S->angle > 0 && S->angle < 180))
-    return gt_nff_error(P, angle_line,
-                        "view angle must be > 0 and < 180 degrees, got %g",
+    return gt_nff_error(P, angle_line, "view angle must be > 0 and < 180 degrees, got %g",
                         S->angle);
   if (S->hither < 0)
-    return gt_nff_error(P, hither_line, "view hither must be >= 0, got %g",
-                        S->hither);
+    return gt_nff_error(P, hither_line, "view hither must be >= 0, got %g", S->hither);
   S->has_view = 1;
   return 0;
 }
@@ -505,9 +489,8 @@ static int gt_nff_parse_view(gt_nff_parser *P) {
 static int gt_nff_parse_background(gt_nff_parser *P) {
   double *bg = P->scene->background;
   if (P->bg_line)
-    return gt_nff_error(
-        P, P->ent_line,
-        "second background ('b') line (the first is at line %d)", P->bg_line);
+    return gt_nff_error(P, P->ent_line, "second background ('b') line (the first is at line %d)",
+                        P->bg_line);
   P->bg_line = P->ent_line;
   if (gt_nff_num(P, 0, "red", &bg[0]) || gt_nff_nonneg(P, "red", bg[0]) ||
       gt_nff_num(P, 0, "green", &bg[1]) || gt_nff_nonneg(P, "green", bg[1]) ||
@@ -522,8 +505,7 @@ static int gt_nff_parse_light(gt_nff_parser *P) {
   int z_line, rc;
 
   if (S->nlights >= GT_NFF_MAX_LIGHTS)
-    return gt_nff_error(P, P->ent_line, "too many lights (more than %d)",
-                        GT_NFF_MAX_LIGHTS);
+    return gt_nff_error(P, P->ent_line, "too many lights (more than %d)", GT_NFF_MAX_LIGHTS);
   if (gt_nff_num3(P, 0, "x", "y", "z", L.pos))
     return -1;
   z_line = P->num_line;
@@ -535,12 +517,10 @@ static int gt_nff_parse_light(gt_nff_parser *P) {
   if (rc < 0)
     return -1;
   if (rc > 0 && P->tok_line == z_line && gt_nff_looks_numeric(P->tok)) {
-    if (gt_nff_num(P, 0, "color red", &L.color[0]) ||
-        gt_nff_nonneg(P, "color red", L.color[0]) ||
+    if (gt_nff_num(P, 0, "color red", &L.color[0]) || gt_nff_nonneg(P, "color red", L.color[0]) ||
         gt_nff_num(P, 0, "color green", &L.color[1]) ||
         gt_nff_nonneg(P, "color green", L.color[1]) ||
-        gt_nff_num(P, 0, "color blue", &L.color[2]) ||
-        gt_nff_nonneg(P, "color blue", L.color[2]))
+        gt_nff_num(P, 0, "color blue", &L.color[2]) || gt_nff_nonneg(P, "color blue", L.color[2]))
       return -1;
   }
   if (S->nlights == P->light_cap) {
@@ -559,39 +539,33 @@ static int gt_nff_parse_material(gt_nff_parser *P) {
   gt_nff_material m;
   int i;
 
-  if (gt_nff_num(P, 0, "red", &m.color[0]) ||
-      gt_nff_nonneg(P, "red", m.color[0]) ||
-      gt_nff_num(P, 0, "green", &m.color[1]) ||
-      gt_nff_nonneg(P, "green", m.color[1]) ||
-      gt_nff_num(P, 0, "blue", &m.color[2]) ||
-      gt_nff_nonneg(P, "blue", m.color[2]) || gt_nff_num(P, 0, "Kd", &m.kd) ||
-      gt_nff_nonneg(P, "Kd", m.kd) || gt_nff_num(P, 0, "Ks", &m.ks) ||
-      gt_nff_nonneg(P, "Ks", m.ks) || gt_nff_num(P, 0, "Shine", &m.shine) ||
-      gt_nff_nonneg(P, "Shine", m.shine) || gt_nff_num(P, 0, "T", &m.t) ||
-      gt_nff_nonneg(P, "T", m.t) ||
+  if (gt_nff_num(P, 0, "red", &m.color[0]) || gt_nff_nonneg(P, "red", m.color[0]) ||
+      gt_nff_num(P, 0, "green", &m.color[1]) || gt_nff_nonneg(P, "green", m.color[1]) ||
+      gt_nff_num(P, 0, "blue", &m.color[2]) || gt_nff_nonneg(P, "blue", m.color[2]) ||
+      gt_nff_num(P, 0, "Kd", &m.kd) || gt_nff_nonneg(P, "Kd", m.kd) ||
+      gt_nff_num(P, 0, "Ks", &m.ks) || gt_nff_nonneg(P, "Ks", m.ks) ||
+      gt_nff_num(P, 0, "Shine", &m.shine) || gt_nff_nonneg(P, "Shine", m.shine) ||
+      gt_nff_num(P, 0, "T", &m.t) || gt_nff_nonneg(P, "T", m.t) ||
       gt_nff_num(P, 0, "index of refraction", &m.ior))
     return -1;
   /* The SPD generators write an index of refraction of 0 for opaque
      materials, where it is never used; it only has to be a real index
      when the material transmits. */
   if (m.ior < 0 || (m.ior == 0 && m.t > 0))
-    return gt_nff_error(
-        P, P->num_line, "material index of refraction must be > 0%s, got %g",
-        m.t > 0 ? " for a transmitting material (T > 0)" : "", m.ior);
+    return gt_nff_error(P, P->num_line, "material index of refraction must be > 0%s, got %g",
+                        m.t > 0 ? " for a transmitting material (T > 0)" : "", m.ior);
 
   /* Compare values, not text, so "1" and "1.0" share an entry. */
   for (i = 0; i < S->nmaterials; i++) {
     const gt_nff_material *o = &S->materials[i];
-    if (o->color[0] == m.color[0] && o->color[1] == m.color[1] &&
-        o->color[2] == m.color[2] && o->kd == m.kd && o->ks == m.ks &&
-        o->shine == m.shine && o->t == m.t && o->ior == m.ior) {
+    if (o->color[0] == m.color[0] && o->color[1] == m.color[1] && o->color[2] == m.color[2] &&
+        o->kd == m.kd && o->ks == m.ks && o->shine == m.shine && o->t == m.t && o->ior == m.ior) {
       P->cur_material = i;
       return 0;
     }
   }
   if (S->nmaterials >= GT_NFF_MAX_MATERIALS)
-    return gt_nff_error(P, P->ent_line,
-                        "too many materials (more than %d distinct 'f' lines)",
+    return gt_nff_error(P, P->ent_line, "too many materials (more than %d distinct 'f' lines)",
                         GT_NFF_MAX_MATERIALS);
   if (S->nmaterials == P->mat_cap) {
     int ncap = P->mat_cap ? P->mat_cap * 2 : 8;
@@ -617,8 +591,7 @@ static gt_nff_surface *gt_nff_add_surface(gt_nff_parser *P, int kind) {
   if (S->nsurfaces == P->surf_cap) {
     int ncap;
     gt_nff_surface *ns;
-    if (P->surf_cap > INT_MAX / 2 ||
-        (size_t)P->surf_cap * 2 > SIZE_MAX / sizeof *ns) {
+    if (P->surf_cap > INT_MAX / 2 || (size_t)P->surf_cap * 2 > SIZE_MAX / sizeof *ns) {
       gt_nff_error(P, P->ent_line, "too many primitives");
       return NULL;
     }
@@ -648,8 +621,7 @@ static int gt_nff_need_material(gt_nff_parser *P) {
 static int gt_nff_parse_sphere(gt_nff_parser *P) {
   double c[3], r;
   gt_nff_surface *s;
-  if (gt_nff_need_material(P) ||
-      gt_nff_num3(P, 0, "center x", "center y", "center z", c) ||
+  if (gt_nff_need_material(P) || gt_nff_num3(P, 0, "center x", "center y", "center z", c) ||
       gt_nff_num(P, 0, "radius", &r))
     return -1;
   /* NFF allows negative radii for inside-only spheres; the renderer has no
@@ -732,8 +704,7 @@ static int gt_nff_parse_polygon(gt_nff_parser *P, int patch) {
   gt_nff_surface *s;
   int n, i, too_big;
 
-  if (gt_nff_need_material(P) ||
-      gt_nff_int(P, "vertex count", 3, GT_NFF_MAX_VERTS, &n))
+  if (gt_nff_need_material(P) || gt_nff_int(P, "vertex count", 3, GT_NFF_MAX_VERTS, &n))
     return -1;
   verts = gt_nff_reserve(P, (size_t)n * (patch ? 2 : 1));
   if (!verts)
@@ -748,19 +719,16 @@ static int gt_nff_parse_polygon(gt_nff_parser *P, int patch) {
         return -1;
       /* a zero normal would turn into NaN when the shader normalises it */
       if (gt_nff_maxabs(normals[i]) == 0)
-        return gt_nff_error(P, P->num_line,
-                            "%s vertex %d normal is the zero vector", P->ent,
+        return gt_nff_error(P, P->num_line, "%s vertex %d normal is the zero vector", P->ent,
                             i + 1);
     }
   }
   if (gt_nff_degenerate(verts, n, &too_big)) {
     if (too_big)
-      return gt_nff_error(P, P->ent_line, "%s coordinates are too large",
-                          P->ent);
-    return gt_nff_error(
-        P, P->ent_line,
-        "degenerate %s: zero area (all %d vertices coincident or collinear)",
-        P->ent, n);
+      return gt_nff_error(P, P->ent_line, "%s coordinates are too large", P->ent);
+    return gt_nff_error(P, P->ent_line,
+                        "degenerate %s: zero area (all %d vertices coincident or collinear)",
+                        P->ent, n);
   }
   if (!(s = gt_nff_add_surface(P, GT_NFF_POLYGON)))
     return -1;
@@ -772,8 +740,7 @@ static int gt_nff_parse_polygon(gt_nff_parser *P, int patch) {
 }
 
 static int gt_nff_is_view_word(const char *t) {
-  static const char *const words[] = {"from",  "at",     "up",
-                                      "angle", "hither", "resolution"};
+  static const char *const words[] = {"from", "at", "up", "angle", "hither", "resolution"};
   size_t i;
   for (i = 0; i < sizeof words / sizeof words[0]; i++)
     if (strcmp(t, words[i]) == 0)
@@ -808,31 +775,25 @@ static int gt_nff_parse(gt_nff_parser *P) {
       P->ent = "polygon patch";
       rc = gt_nff_parse_polygon(P, 1);
     } else if (strcmp(t, "c") == 0) {
-      return gt_nff_error(P, P->tok_line,
-                          "cones and cylinders ('c') are not supported yet");
+      return gt_nff_error(P, P->tok_line, "cones and cylinders ('c') are not supported yet");
     } else if (gt_nff_is_view_word(t)) {
-      return gt_nff_error(P, P->tok_line,
-                          "%s outside a view block (it must follow 'v')",
+      return gt_nff_error(P, P->tok_line, "%s outside a view block (it must follow 'v')",
                           gt_nff_quote(P, t));
     } else if (gt_nff_looks_numeric(t)) {
       if (P->prev_ent && strcmp(P->prev_ent, "light") == 0)
-        return gt_nff_error(
-            P, P->tok_line,
-            "unexpected number %s where a keyword was expected (a light's "
-            "optional color must be on the same line as its position)",
-            gt_nff_quote(P, t));
+        return gt_nff_error(P, P->tok_line,
+                            "unexpected number %s where a keyword was expected (a light's "
+                            "optional color must be on the same line as its position)",
+                            gt_nff_quote(P, t));
       if (P->prev_ent)
-        return gt_nff_error(
-            P, P->tok_line,
-            "unexpected number %s where a keyword was expected (too many "
-            "values for the %s at line %d?)",
-            gt_nff_quote(P, t), P->prev_ent, P->prev_line);
-      return gt_nff_error(P, P->tok_line,
-                          "unexpected number %s where a keyword was expected",
+        return gt_nff_error(P, P->tok_line,
+                            "unexpected number %s where a keyword was expected (too many "
+                            "values for the %s at line %d?)",
+                            gt_nff_quote(P, t), P->prev_ent, P->prev_line);
+      return gt_nff_error(P, P->tok_line, "unexpected number %s where a keyword was expected",
                           gt_nff_quote(P, t));
     } else {
-      return gt_nff_error(P, P->tok_line, "unknown keyword %s",
-                          gt_nff_quote(P, t));
+      return gt_nff_error(P, P->tok_line, "unknown keyword %s", gt_nff_quote(P, t));
     }
     if (rc)
       return -1;
@@ -846,8 +807,7 @@ static int gt_nff_parse(gt_nff_parser *P) {
   return 0;
 }
 
-int gt_nff_load(const char *path, gt_nff_scene *scene, char *err,
-                size_t errcap) {
+int gt_nff_load(const char *path, gt_nff_scene *scene, char *err, size_t errcap) {
   gt_nff_parser P;
   struct stat st;
   int rc;

@@ -47,9 +47,9 @@ typedef struct {
 
 typedef struct {
   double from[3], at[3], up[3];
-  double angle;  /* full horizontal field of view in degrees, 0 < angle < 180 */
-  double hither; /* >= 0 */
-  int res[2];    /* width, height from 'resolution', each 1..4096 */
+  double angle;         /* full horizontal field of view in degrees, 0 < angle < 180 */
+  double hither;        /* >= 0 */
+  int res[2];           /* width, height from 'resolution', each 1..4096 */
   double background[3]; /* default 0,0,0 if no 'b' line */
   int has_view;         /* always 1 after a successful load */
   gt_nff_light *lights;
@@ -73,8 +73,7 @@ typedef struct {
    Errors found at end of file (truncated primitive, missing 'v') carry the
    number of the last line of the file, or line 0 for an empty file.
    err may be NULL or errcap 0, in which case no message is written. */
-int gt_nff_load(const char *path, gt_nff_scene *scene, char *err,
-                size_t errcap);
+int gt_nff_load(const char *path, gt_nff_scene *scene, char *err, size_t errcap);
 
 /* Frees everything a successful gt_nff_load allocated and zeroes *scene.
    Safe on a zeroed scene, on a scene whose load failed, and twice. */

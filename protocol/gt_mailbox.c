@@ -3,8 +3,8 @@
 #include "gt_config.h"
 #include "gt_wire.h"
 
-int gt_mb_init(gt_mailbox_acct *mb, uint32_t capacity, unsigned nclasses,
-               const uint8_t *res_slots, unsigned reserve_bytes) {
+int gt_mb_init(gt_mailbox_acct *mb, uint32_t capacity, unsigned nclasses, const uint8_t *res_slots,
+               unsigned reserve_bytes) {
   uint32_t reserved = 0;
   if (nclasses > GT_MB_MAX_CLASSES)
     return GT_EINVAL;
@@ -34,8 +34,7 @@ int gt_mb_can_admit(const gt_mailbox_acct *mb, unsigned cls, unsigned len) {
 
 int gt_mb_admit(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t *in_reserve) {
   unsigned need = len + GT_MAILBOX_SLOT_HEADER;
-  if (cls < mb->nclasses && need <= mb->reserve_bytes &&
-             mb->res_used[cls] < mb->res_slots[cls]) {
+  if (cls < mb->nclasses && need <= mb->reserve_bytes && mb->res_used[cls] < mb->res_slots[cls]) {
     mb->res_used[cls]++;
     *in_reserve = 1;
   } else if (mb->shared_used + need <= mb->shared_cap) {

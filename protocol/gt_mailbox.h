@@ -19,10 +19,10 @@
 #define GT_MB_MAX_CLASSES 160
 
 typedef struct {
-  uint32_t capacity;     /* bytes */
-  uint32_t shared_cap;   /* capacity minus all reserved room */
+  uint32_t capacity;   /* bytes */
+  uint32_t shared_cap; /* capacity minus all reserved room */
   uint32_t shared_used;
-  uint32_t used, peak;   /* bytes in use (slot headers included), high mark */
+  uint32_t used, peak;    /* bytes in use (slot headers included), high mark */
   uint16_t reserve_bytes; /* room per reserved slot */
   uint16_t nclasses;
   uint8_t res_slots[GT_MB_MAX_CLASSES];
@@ -32,8 +32,8 @@ typedef struct {
 /* res_slots == NULL gives every class one reserved slot. Returns GT_OK or
  * GT_EINVAL if the reserved room does not leave space for one more packet
  * of reserve_bytes. */
-int gt_mb_init(gt_mailbox_acct *mb, uint32_t capacity, unsigned nclasses,
-               const uint8_t *res_slots, unsigned reserve_bytes);
+int gt_mb_init(gt_mailbox_acct *mb, uint32_t capacity, unsigned nclasses, const uint8_t *res_slots,
+               unsigned reserve_bytes);
 /* 1 if a packet of cls and len bytes (slot header added here) fits now. */
 int gt_mb_can_admit(const gt_mailbox_acct *mb, unsigned cls, unsigned len);
 /* Take room; *in_reserve tells release() where it came from. GT_EFULL if no room. */

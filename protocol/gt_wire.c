@@ -20,8 +20,7 @@
 #include "gt_wire.h"
 
 /* C99 has no _Static_assert: a negative array size stops the build. */
-#define GT_STATIC_ASSERT(cond, name)                                           \
-  typedef char gt_static_assert_##name[(cond) ? 1 : -1]
+#define GT_STATIC_ASSERT(cond, name) typedef char gt_static_assert_##name[(cond) ? 1 : -1]
 
 /* ---- byte layouts ----
  * Each offset is the previous one plus the previous field's width, so the
@@ -37,8 +36,7 @@ enum {
   L_RAY_END = L_RAY_INTENSITY + 3 * 1
 };
 GT_STATIC_ASSERT(L_RAY_END == GT_RAY_PACKET_BYTES, ray_size);
-GT_STATIC_ASSERT(L_RAY_ORIGIN == 5 && L_RAY_DIR == 11 && L_RAY_INTENSITY == 17,
-                 ray_offsets);
+GT_STATIC_ASSERT(L_RAY_ORIGIN == 5 && L_RAY_DIR == 11 && L_RAY_INTENSITY == 17, ray_offsets);
 
 enum {
   L_RET_HDR = 0,                     /* type; bits 5-0 zero */
@@ -70,9 +68,7 @@ enum {
   L_POLY_VERTS = L_POLY_OFFSET + 4,      /* nverts x 3 x u16 */
   L_POLY_VERT_BYTES = 3 * 2
 };
-GT_STATIC_ASSERT(L_POLY_NORMAL == 6 && L_POLY_OFFSET == 12 &&
-                     L_POLY_VERTS == 16,
-                 polygon_offsets);
+GT_STATIC_ASSERT(L_POLY_NORMAL == 6 && L_POLY_OFFSET == 12 && L_POLY_VERTS == 16, polygon_offsets);
 /* Encoders return int, which is 16 bits on some 68000 compilers: the
  * largest polygon record must still fit. */
 GT_STATIC_ASSERT(L_POLY_VERTS + L_POLY_VERT_BYTES * GT_POLY_MAX_VERTS <= 32767,
@@ -119,8 +115,7 @@ enum {
   L_CAM_END = L_CAM_DOWN + 3 * 4
 };
 GT_STATIC_ASSERT(L_CAM_END == GT_CAMERA_REC_BYTES, camera_size);
-GT_STATIC_ASSERT(L_CAM_EYE == 5 && L_CAM_FORWARD == 17 && L_CAM_RIGHT == 29 &&
-                     L_CAM_DOWN == 41,
+GT_STATIC_ASSERT(L_CAM_EYE == 5 && L_CAM_FORWARD == 17 && L_CAM_RIGHT == 29 && L_CAM_DOWN == 41,
                  camera_offsets);
 
 /* Pixel coordinates are packed as two 12-bit halves of a 24-bit field. */
@@ -151,8 +146,12 @@ static void put_u32(uint8_t *p, uint32_t v) {
 
 /* Converting a negative value to unsigned is defined (modulo 2^N) in C,
  * so these produce two's complement on any host. */
-static void put_s16(uint8_t *p, int16_t v) { put_u16(p, (uint16_t)v); }
-static void put_s32(uint8_t *p, int32_t v) { put_u32(p, (uint32_t)v); }
+static void put_s16(uint8_t *p, int16_t v) {
+  put_u16(p, (uint16_t)v);
+}
+static void put_s32(uint8_t *p, int32_t v) {
+  put_u32(p, (uint32_t)v);
+}
 
 static uint16_t get_u16(const uint8_t *p) {
   return (uint16_t)(((uint32_t)p[0] << 8) | (uint32_t)p[1]);
@@ -163,8 +162,7 @@ static uint32_t get_u24(const uint8_t *p) {
 }
 
 static uint32_t get_u32(const uint8_t *p) {
-  return ((uint32_t)p[0] << 24) | ((uint32_t)p[1] << 16) |
-         ((uint32_t)p[2] << 8) | (uint32_t)p[3];
+  return ((uint32_t)p[0] << 24) | ((uint32_t)p[1] << 16) | ((uint32_t)p[2] << 8) | (uint32_t)p[3];
 }
 
 /* The reverse conversion (unsigned to signed, out of range) is
@@ -187,8 +185,8 @@ static int32_t get_s32(const uint8_t *p) {
  * vector, which has no direction to trace along. The length itself is not
  * checked: rounding makes exact unit length unattainable. */
 static int q14_vec_ok(int16_t x, int16_t y, int16_t z) {
-  if (x < -GT_DIR_ONE || x > GT_DIR_ONE || y < -GT_DIR_ONE || y > GT_DIR_ONE ||
-      z < -GT_DIR_ONE || z > GT_DIR_ONE)
+  if (x < -GT_DIR_ONE || x > GT_DIR_ONE || y < -GT_DIR_ONE || y > GT_DIR_ONE || z < -GT_DIR_ONE ||
+      z > GT_DIR_ONE)
     return 0;
   return x != 0 || y != 0 || z != 0;
 }
@@ -236,13 +234,11 @@ int gt_ray_encode(const gt_ray_packet *ray, uint8_t out[GT_RAY_PACKET_BYTES]) {
   int i;
   if (ray == NULL || out == NULL)
     return GT_EINVAL;
-  if (ray->kind > GT_RAY_REFRACTED || ray->depth > GT_MAX_DEPTH ||
-      ray->light >= GT_MAX_LIGHTS || ray->route > GT_ROUTE_TRANSIT ||
-      ray->px >= GT_PIXEL_MAX || ray->py >= GT_PIXEL_MAX ||
+  if (ray->kind > GT_RAY_REFRACTED || ray->depth > GT_MAX_DEPTH || ray->light >= GT_MAX_LIGHTS ||
+      ray->route > GT_ROUTE_TRANSIT || ray->px >= GT_PIXEL_MAX || ray->py >= GT_PIXEL_MAX ||
       !q14_vec_ok(ray->dir[0], ray->dir[1], ray->dir[2]))
     return GT_EINVAL;
-  out[L_RAY_HDR0] =
-      (uint8_t)((GT_PKT_RAY << 6) | (ray->kind << 4) | ray->depth);
+  out[L_RAY_HDR0] = (uint8_t)((GT_PKT_RAY << 6) | (ray->kind << 4) | ray->depth);
   /* bits 1-0 are spare and always sent as 0 */
   out[L_RAY_HDR1] = (uint8_t)((ray->light << 4) | (ray->route << 2));
   put_u24(out + L_RAY_PIXEL, pack_pixel(ray->px, ray->py));
@@ -291,8 +287,7 @@ int gt_ray_decode(const uint8_t *buf, size_t len, gt_ray_packet *ray) {
 
 /* ---- return packet ---- */
 
-int gt_return_encode(const gt_return_packet *ret,
-                     uint8_t out[GT_RETURN_PACKET_BYTES]) {
+int gt_return_encode(const gt_return_packet *ret, uint8_t out[GT_RETURN_PACKET_BYTES]) {
   int i;
   if (ret == NULL || out == NULL)
     return GT_EINVAL;
@@ -392,13 +387,11 @@ int gt_polygon_encode(const gt_polygon_rec *p, uint8_t *out, size_t cap) {
   put_s32(out + L_POLY_OFFSET, p->offset);
   for (i = 0; i < p->nverts; i++)
     for (k = 0; k < 3; k++)
-      put_u16(out + L_POLY_VERTS + L_POLY_VERT_BYTES * i + 2 * k,
-              p->verts[i][k]);
+      put_u16(out + L_POLY_VERTS + L_POLY_VERT_BYTES * i + 2 * k, p->verts[i][k]);
   return (int)need;
 }
 
-int gt_polygon_decode(const uint8_t *buf, size_t len, gt_polygon_rec *p,
-                      unsigned maxverts) {
+int gt_polygon_decode(const uint8_t *buf, size_t len, gt_polygon_rec *p, unsigned maxverts) {
   unsigned n, i;
   size_t need;
   int k;
@@ -430,8 +423,7 @@ int gt_polygon_decode(const uint8_t *buf, size_t len, gt_polygon_rec *p,
   p->offset = get_s32(buf + L_POLY_OFFSET);
   for (i = 0; i < n; i++)
     for (k = 0; k < 3; k++)
-      p->verts[i][k] =
-          get_u16(buf + L_POLY_VERTS + L_POLY_VERT_BYTES * i + 2 * k);
+      p->verts[i][k] = get_u16(buf + L_POLY_VERTS + L_POLY_VERT_BYTES * i + 2 * k);
   return GT_OK;
 }
 
@@ -516,7 +508,9 @@ int gt_light_decode(const uint8_t *buf, size_t len, gt_light_rec *l) {
 
 /* Image sizes: at least one pixel, at most what 12-bit pixel coordinates
  * can address. */
-static int image_dim_ok(uint16_t v) { return v >= 1 && v <= GT_PIXEL_MAX; }
+static int image_dim_ok(uint16_t v) {
+  return v >= 1 && v <= GT_PIXEL_MAX;
+}
 
 int gt_camera_encode(const gt_camera_rec *c, uint8_t *out, size_t cap) {
   int i;
@@ -546,8 +540,7 @@ int gt_camera_decode(const uint8_t *buf, size_t len, gt_camera_rec *c) {
     return rc;
   if (buf[L_CAM_HDR] != setup_header(GT_SETUP_CAMERA))
     return GT_EINVAL;
-  if (!image_dim_ok(get_u16(buf + L_CAM_WIDTH)) ||
-      !image_dim_ok(get_u16(buf + L_CAM_HEIGHT)))
+  if (!image_dim_ok(get_u16(buf + L_CAM_WIDTH)) || !image_dim_ok(get_u16(buf + L_CAM_HEIGHT)))
     return GT_EINVAL;
   c->width = get_u16(buf + L_CAM_WIDTH);
   c->height = get_u16(buf + L_CAM_HEIGHT);

@@ -20,11 +20,11 @@
 /* ---- error codes (shared by firmware, protocol, sim and host) ---- */
 enum {
   GT_OK = 0,
-  GT_EINVAL = -1,  /* malformed bytes or out-of-range field */
-  GT_ESHORT = -2,  /* buffer too small / truncated input */
-  GT_ENOMEM = -3,  /* node arena exhausted */
-  GT_EFULL = -4,   /* mailbox has no room (not an error: retry later) */
-  GT_ESTATE = -5,  /* message not valid in the current state */
+  GT_EINVAL = -1, /* malformed bytes or out-of-range field */
+  GT_ESHORT = -2, /* buffer too small / truncated input */
+  GT_ENOMEM = -3, /* node arena exhausted */
+  GT_EFULL = -4,  /* mailbox has no room (not an error: retry later) */
+  GT_ESTATE = -5, /* message not valid in the current state */
 };
 
 /* ---- packet type: top two bits of byte 0 of every link packet ---- */
@@ -74,8 +74,8 @@ typedef struct {
 
 /* Decoded return packet. */
 typedef struct {
-  uint16_t px, py;        /* home pixel */
-  uint16_t intensity[3];  /* light to add into the pixel, GT_RET_ONE == 1.0 */
+  uint16_t px, py;       /* home pixel */
+  uint16_t intensity[3]; /* light to add into the pixel, GT_RET_ONE == 1.0 */
 } gt_return_packet;
 
 /* Returns the packet type (GT_PKT_*) from byte 0 of an encoded packet:
@@ -152,10 +152,10 @@ typedef struct {
 } gt_material_rec;    /* wire: 1+1+6+6+2+2 = 18 bytes */
 
 typedef struct {
-  uint8_t index;      /* < GT_MAX_LIGHTS */
-  int32_t pos[3];     /* array units; may lie outside the cube */
-  uint16_t color[3];  /* Q1.15 */
-} gt_light_rec;       /* wire: 1+1+12+6 = 20 bytes */
+  uint8_t index;     /* < GT_MAX_LIGHTS */
+  int32_t pos[3];    /* array units; may lie outside the cube */
+  uint16_t color[3]; /* Q1.15 */
+} gt_light_rec;      /* wire: 1+1+12+6 = 20 bytes */
 
 typedef struct {
   uint16_t width, height; /* 1..4096 */
@@ -164,7 +164,7 @@ typedef struct {
    *   forward + (2i + 1 - width) * right + (2j + 1 - height) * down
    * (unnormalised; the node normalises it to Q1.14). */
   int32_t forward[3], right[3], down[3];
-} gt_camera_rec;        /* wire: 1+2+2+12*4 = 53 bytes */
+} gt_camera_rec; /* wire: 1+2+2+12*4 = 53 bytes */
 
 /* 16 + 6*nverts; 0 for nverts > GT_POLY_MAX_VERTS, which cannot be sent. */
 size_t gt_polygon_rec_bytes(unsigned nverts);
@@ -178,8 +178,7 @@ int gt_polygon_encode(const gt_polygon_rec *p, uint8_t *out, size_t cap);
  * maxverts, or a normal component outside [-16384,16384] or the zero
  * normal (checked in that order). The encoder rejects id >= 2^24, nverts
  * < 3, a bad normal and a NULL verts. */
-int gt_polygon_decode(const uint8_t *buf, size_t len, gt_polygon_rec *p,
-                      unsigned maxverts);
+int gt_polygon_decode(const uint8_t *buf, size_t len, gt_polygon_rec *p, unsigned maxverts);
 int gt_material_encode(const gt_material_rec *m, uint8_t *out, size_t cap);
 int gt_material_decode(const uint8_t *buf, size_t len, gt_material_rec *m);
 int gt_light_encode(const gt_light_rec *l, uint8_t *out, size_t cap);

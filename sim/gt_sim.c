@@ -44,7 +44,7 @@ typedef struct {
 struct gt_port {
   gt_sim *sim;
   unsigned id;
-  mailbox *in[GT_LINKS];  /* NULL at the array's edge */
+  mailbox *in[GT_LINKS]; /* NULL at the array's edge */
   mailbox *out[GT_LINKS];
   host_queue to_node, to_host;
   gt_node *node;
@@ -58,7 +58,9 @@ struct gt_sim {
   mailbox *boxes; /* 6 per node: boxes[id*6 + link] is the mailbox INTO id from 'link' */
 };
 
-unsigned gt_sim_node_count(const gt_sim *sim) { return sim->nnodes; }
+unsigned gt_sim_node_count(const gt_sim *sim) {
+  return sim->nnodes;
+}
 
 void gt_sim_node_cell(const gt_sim *sim, unsigned id, uint8_t cell[3]) {
   cell[0] = (uint8_t)(id % sim->cfg.dims[0]);
@@ -253,7 +255,9 @@ uint64_t gt_sim_mailbox_bytes(const gt_sim *sim) {
 
 /* ---------------- the port, as the node firmware sees it ---------------- */
 
-unsigned gt_port_rx_count(gt_port *p, int link) { return p->in[link] ? p->in[link]->count : 0; }
+unsigned gt_port_rx_count(gt_port *p, int link) {
+  return p->in[link] ? p->in[link]->count : 0;
+}
 
 int gt_port_rx_peek(gt_port *p, int link, unsigned i, const uint8_t **bytes, size_t *len,
                     uint32_t *chain) {
@@ -324,7 +328,9 @@ int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t 
   return GT_OK;
 }
 
-int gt_port_host_rx(gt_port *p, uint8_t *buf, size_t cap) { return queue_pop(&p->to_node, buf, cap); }
+int gt_port_host_rx(gt_port *p, uint8_t *buf, size_t cap) {
+  return queue_pop(&p->to_node, buf, cap);
+}
 
 int gt_port_host_tx(gt_port *p, const uint8_t *msg, size_t len) {
   return queue_push(&p->to_host, msg, len);

@@ -16,30 +16,29 @@ static int gt_test_failed_cases;
 static int gt_test_current_failed;
 static const char *gt_test_current_name;
 
-#define GT_CHECK(cond, ...)                                               \
-  do {                                                                    \
-    if (!(cond)) {                                                        \
-      if (!gt_test_current_failed) {                                      \
-        printf("FAIL %s: %s:%d: ", gt_test_current_name, __FILE__,       \
-               __LINE__);                                                 \
-        printf(__VA_ARGS__);                                              \
-        printf("\n");                                                     \
-      }                                                                   \
-      gt_test_current_failed = 1;                                         \
-      return;                                                             \
-    }                                                                     \
+#define GT_CHECK(cond, ...)                                                                        \
+  do {                                                                                             \
+    if (!(cond)) {                                                                                 \
+      if (!gt_test_current_failed) {                                                               \
+        printf("FAIL %s: %s:%d: ", gt_test_current_name, __FILE__, __LINE__);                      \
+        printf(__VA_ARGS__);                                                                       \
+        printf("\n");                                                                              \
+      }                                                                                            \
+      gt_test_current_failed = 1;                                                                  \
+      return;                                                                                      \
+    }                                                                                              \
   } while (0)
 
-#define GT_RUN(fn)                                                        \
-  do {                                                                    \
-    gt_test_current_name = #fn;                                           \
-    gt_test_current_failed = 0;                                           \
-    fn();                                                                 \
-    if (gt_test_current_failed)                                           \
-      gt_test_failed_cases++;                                             \
-    else                                                                  \
-      printf("PASS %s\n", #fn);                                           \
-    fflush(stdout);                                                       \
+#define GT_RUN(fn)                                                                                 \
+  do {                                                                                             \
+    gt_test_current_name = #fn;                                                                    \
+    gt_test_current_failed = 0;                                                                    \
+    fn();                                                                                          \
+    if (gt_test_current_failed)                                                                    \
+      gt_test_failed_cases++;                                                                      \
+    else                                                                                           \
+      printf("PASS %s\n", #fn);                                                                    \
+    fflush(stdout);                                                                                \
   } while (0)
 
 #define GT_TEST_EXIT() return gt_test_failed_cases ? 1 : 0

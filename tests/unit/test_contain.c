@@ -43,7 +43,9 @@ typedef struct {
 
 static long points_total, points_on_edge;
 
-static uint32_t rnd(uint32_t m) { return (uint32_t)(gt_test_rand64() % m); }
+static uint32_t rnd(uint32_t m) {
+  return (uint32_t)(gt_test_rand64() % m);
+}
 static int32_t rnd_range(int32_t lo, int32_t hi) { /* [lo, hi] */
   return lo + (int32_t)rnd((uint32_t)(hi - lo + 1));
 }
@@ -86,16 +88,14 @@ static int fan(const poly *p, int32_t qu, int32_t qv) {
      must discard */
   uint16_t pu = (uint16_t)(2 * qu + (int32_t)rnd(2));
   uint16_t pv = (uint16_t)(2 * qv + (int32_t)rnd(2));
-  return gt_fan_contains((const uint16_t(*)[3])p->xyz, (unsigned)p->n, p->au,
-                         p->av, pu, pv);
+  return gt_fan_contains((const uint16_t(*)[3])p->xyz, (unsigned)p->n, p->au, p->av, pu, pv);
 }
 
 static int ref_double(const poly *p, double px, double py) {
   int i, j, c = 0;
   for (i = 0, j = p->n - 1; i < p->n; j = i++) {
     double xi = p->u[i], yi = p->v[i], xj = p->u[j], yj = p->v[j];
-    if (((yi > py) != (yj > py)) &&
-        (px < (xj - xi) * (py - yi) / (yj - yi) + xi))
+    if (((yi > py) != (yj > py)) && (px < (xj - xi) * (py - yi) / (yj - yi) + xi))
       c = !c;
   }
   return c;
@@ -128,8 +128,7 @@ static int ref_perturbed(const poly *p, int32_t qu, int32_t qv) {
     if ((p->v[i] >= qv) == (p->v[j] >= qv))
       continue;
     dy = p->v[j] - p->v[i];
-    num = (int64_t)(p->u[i] - qu) * dy +
-          (int64_t)(p->u[j] - p->u[i]) * (qv - p->v[i]);
+    num = (int64_t)(p->u[i] - qu) * dy + (int64_t)(p->u[j] - p->u[i]) * (qv - p->v[i]);
     if ((num > 0 && dy > 0) || (num < 0 && dy < 0))
       c = !c;
   }
@@ -159,8 +158,7 @@ static void gen_radial(poly *p, int n, int star) {
   }
 }
 
-static int64_t orient(int32_t au, int32_t av, int32_t bu, int32_t bv,
-                      int32_t cu, int32_t cv) {
+static int64_t orient(int32_t au, int32_t av, int32_t bu, int32_t bv, int32_t cu, int32_t cv) {
   return (int64_t)(bu - au) * (cv - av) - (int64_t)(bv - av) * (cu - au);
 }
 
@@ -179,8 +177,7 @@ static void gen_points(poly *p, int n) {
       for (a = 0; a < i && !bad; a++)
         for (b = a + 1; b <= i && !bad; b++)
           if (b == i ? (p->u[a] == p->u[i] && p->v[a] == p->v[i])
-                     : orient(p->u[a], p->v[a], p->u[b], p->v[b], p->u[i],
-                              p->v[i]) == 0)
+                     : orient(p->u[a], p->v[a], p->u[b], p->v[b], p->u[i], p->v[i]) == 0)
             bad = 1;
     } while (bad);
   }
@@ -225,8 +222,7 @@ static void gen_simple(poly *p, int n) {
 /* vertices on the lattice k*Z^2 in a small box: repeats, collinear runs,
    zero-area fan triangles */
 static void gen_tiny(poly *p, int n, int32_t k, int32_t cells) {
-  int32_t ou = rnd_range(0, 32767 - k * cells),
-          ov = rnd_range(0, 32767 - k * cells);
+  int32_t ou = rnd_range(0, 32767 - k * cells), ov = rnd_range(0, 32767 - k * cells);
   int i;
   p->n = n;
   for (i = 0; i < n; i++) {
@@ -238,8 +234,7 @@ static void gen_tiny(poly *p, int n, int32_t k, int32_t cells) {
 /* strictly convex hull (monotone chain) of points on the lattice k*Z^2 */
 static void gen_hull(poly *p, int npts, int32_t k, int32_t cells) {
   int32_t pu[MAXV], pv[MAXV], hu[2 * MAXV], hv[2 * MAXV];
-  int32_t ou = rnd_range(0, 32767 - k * cells),
-          ov = rnd_range(0, 32767 - k * cells);
+  int32_t ou = rnd_range(0, 32767 - k * cells), ov = rnd_range(0, 32767 - k * cells);
   int i, j, h = 0, lo;
   do {
     for (i = 0; i < npts; i++) {
@@ -247,9 +242,7 @@ static void gen_hull(poly *p, int npts, int32_t k, int32_t cells) {
       pv[i] = ov + k * rnd_range(0, cells);
     }
     for (i = 1; i < npts; i++) /* sort by (u, v) */
-      for (j = i; j > 0 && (pu[j - 1] > pu[j] ||
-                            (pu[j - 1] == pu[j] && pv[j - 1] > pv[j]));
-           j--) {
+      for (j = i; j > 0 && (pu[j - 1] > pu[j] || (pu[j - 1] == pu[j] && pv[j - 1] > pv[j])); j--) {
         int32_t t = pu[j];
         pu[j] = pu[j - 1];
         pu[j - 1] = t;
@@ -259,15 +252,13 @@ static void gen_hull(poly *p, int npts, int32_t k, int32_t cells) {
       }
     h = 0;
     for (i = 0; i < npts; i++) {
-      while (h >= 2 && orient(hu[h - 2], hv[h - 2], hu[h - 1], hv[h - 1], pu[i],
-                              pv[i]) <= 0)
+      while (h >= 2 && orient(hu[h - 2], hv[h - 2], hu[h - 1], hv[h - 1], pu[i], pv[i]) <= 0)
         h--;
       hu[h] = pu[i], hv[h] = pv[i], h++;
     }
     lo = h + 1;
     for (i = npts - 2; i >= 0; i--) {
-      while (h >= lo && orient(hu[h - 2], hv[h - 2], hu[h - 1], hv[h - 1],
-                               pu[i], pv[i]) <= 0)
+      while (h >= lo && orient(hu[h - 2], hv[h - 2], hu[h - 1], hv[h - 1], pu[i], pv[i]) <= 0)
         h--;
       hu[h] = pu[i], hv[h] = pv[i], h++;
     }
@@ -326,8 +317,7 @@ static int random_points(const poly *p, int count, tally *t) {
 }
 
 enum { K_CONVEX, K_STAR, K_SIMPLE, K_COMPLEX, K_KINDS };
-static const char *const kind_name[K_KINDS] = {"convex", "star", "simple",
-                                               "self-intersecting"};
+static const char *const kind_name[K_KINDS] = {"convex", "star", "simple", "self-intersecting"};
 
 static void make(poly *p, int kind, int n) {
   switch (kind) {
@@ -362,21 +352,17 @@ static void test_contain_random_polygons(void) {
                "perturbed reference",
                kind_name[kind], k, p.n, t.bad_double, t.bad_perturbed);
     }
-    fprintf(stderr, "  %-17s %ld points, %.1f%% inside, %ld on an edge\n",
-            kind_name[kind], t.pts, 100.0 * (double)t.inside / (double)t.pts,
-            t.on_edge);
+    fprintf(stderr, "  %-17s %ld points, %.1f%% inside, %ld on an edge\n", kind_name[kind], t.pts,
+            100.0 * (double)t.inside / (double)t.pts, t.on_edge);
     all.pts += t.pts;
     all.on_edge += t.on_edge;
   }
   points_total += all.pts;
   points_on_edge += all.on_edge;
-  fprintf(
-      stderr,
-      "  random points: %ld, on an edge (skipped vs double): %ld = %.5f%%\n",
-      all.pts, all.on_edge, 100.0 * (double)all.on_edge / (double)all.pts);
+  fprintf(stderr, "  random points: %ld, on an edge (skipped vs double): %ld = %.5f%%\n", all.pts,
+          all.on_edge, 100.0 * (double)all.on_edge / (double)all.pts);
   GT_CHECK(all.pts >= 1000000, "only %ld points", all.pts);
-  GT_CHECK(all.on_edge * 1000 < all.pts, "%ld of %ld points on an edge",
-           all.on_edge, all.pts);
+  GT_CHECK(all.on_edge * 1000 < all.pts, "%ld of %ld points on an edge", all.on_edge, all.pts);
 }
 
 static void test_contain_tiny_lattice_polygons(void) {
@@ -387,8 +373,7 @@ static void test_contain_tiny_lattice_polygons(void) {
   tally t = {0, 0, 0, 0, 0};
   for (k = 0; k < 3000; k++) {
     poly p;
-    int32_t step = 1 + (int32_t)rnd(3), cells = 2 + (int32_t)rnd(5), lu, lv, qu,
-            qv, i;
+    int32_t step = 1 + (int32_t)rnd(3), cells = 2 + (int32_t)rnd(5), lu, lv, qu, qv, i;
     kind = k % 3;
     if (kind == 0)
       gen_tiny(&p, 3 + (int)rnd(10), step, cells);
@@ -418,17 +403,14 @@ static void test_contain_tiny_lattice_polygons(void) {
     for (qu = lu - 1; qu <= lu + step * cells + 1; qu++)
       for (qv = lv - 1; qv <= lv + step * cells + 1; qv++)
         if (qu >= 0 && qv >= 0 && qu <= 32767 && qv <= 32767)
-          GT_CHECK(
-              compare_at(&p, qu, qv, &t) == 0,
-              "tiny polygon %d (n=%d) at (%ld, %ld): fan %d, perturbed %d, "
-              "double %d, on edge %d",
-              k, p.n, (long)qu, (long)qv, fan(&p, qu, qv),
-              ref_perturbed(&p, qu, qv), ref_double(&p, qu, qv),
-              on_edge(&p, qu, qv));
+          GT_CHECK(compare_at(&p, qu, qv, &t) == 0,
+                   "tiny polygon %d (n=%d) at (%ld, %ld): fan %d, perturbed %d, "
+                   "double %d, on edge %d",
+                   k, p.n, (long)qu, (long)qv, fan(&p, qu, qv), ref_perturbed(&p, qu, qv),
+                   ref_double(&p, qu, qv), on_edge(&p, qu, qv));
   }
   points_total += t.pts;
-  fprintf(stderr, "  tiny lattice polygons: %ld points, %ld on an edge\n",
-          t.pts, t.on_edge);
+  fprintf(stderr, "  tiny lattice polygons: %ld points, %ld on an edge\n", t.pts, t.on_edge);
 }
 
 static int gcd32(int32_t a, int32_t b) {
@@ -474,8 +456,7 @@ static void test_contain_convex_diagonals(void) {
   tally t = {0, 0, 0, 0, 0};
   for (k = 0; k < 4000; k++) {
     poly p;
-    gen_hull(&p, 4 + (int)rnd(30), 1 + (int32_t)rnd(8) * 2,
-             2 + (int32_t)rnd(200));
+    gen_hull(&p, 4 + (int)rnd(30), 1 + (int32_t)rnd(8) * 2, 2 + (int32_t)rnd(200));
     if (p.n < 4)
       continue;
     reorder(&p);
@@ -498,33 +479,27 @@ static void test_contain_concave_diagonals(void) {
     poly p;
     int i, kind = k % 3;
     int32_t step = 2 + 2 * (int32_t)rnd(6);
-    make(&p,
-         kind == 0   ? K_STAR
-         : kind == 1 ? K_SIMPLE
-                     : K_COMPLEX,
-         4 + (int)rnd(20));
+    make(&p, kind == 0 ? K_STAR : kind == 1 ? K_SIMPLE : K_COMPLEX, 4 + (int)rnd(20));
     for (i = 0; i < p.n; i++) { /* snap to a coarse lattice */
       p.u[i] = p.u[i] / step * step;
       p.v[i] = p.v[i] / step * step;
     }
     lift(&p);
     GT_CHECK(diagonal_points(&p, 0, &t, &fails) == 0,
-             "polygon %d (n=%d): %ld disagree with double, %ld with perturbed",
-             k, p.n, t.bad_double, t.bad_perturbed);
+             "polygon %d (n=%d): %ld disagree with double, %ld with perturbed", k, p.n,
+             t.bad_double, t.bad_perturbed);
   }
   points_total += t.pts;
-  fprintf(stderr,
-          "  concave diagonals: %ld points on diagonals, %ld on an edge\n",
-          t.pts, t.on_edge);
+  fprintf(stderr, "  concave diagonals: %ld points on diagonals, %ld on an edge\n", t.pts,
+          t.on_edge);
   GT_CHECK(t.pts > 100000, "only %ld diagonal points", t.pts);
 }
 
 /* ---- meshes: cells sharing edges claim each point exactly once ---- */
 
 /* count of cells claiming q, and the exact answer for the union outline */
-static int mesh_check(poly *cells, int ncells, const poly *outline, int32_t lu,
-                      int32_t lv, int32_t hu, int32_t hv, long *npts,
-                      long *ninterior) {
+static int mesh_check(poly *cells, int ncells, const poly *outline, int32_t lu, int32_t lv,
+                      int32_t hu, int32_t hv, long *npts, long *ninterior) {
   int32_t qu, qv;
   int c;
   for (qu = lu - 1; qu <= hu + 1; qu++)
@@ -547,8 +522,8 @@ static int mesh_check(poly *cells, int ncells, const poly *outline, int32_t lu,
   return 0;
 }
 
-static void set_quad(poly *p, int32_t u0, int32_t v0, int32_t u1, int32_t v1,
-                     int32_t u2, int32_t v2, int32_t u3, int32_t v3) {
+static void set_quad(poly *p, int32_t u0, int32_t v0, int32_t u1, int32_t v1, int32_t u2,
+                     int32_t v2, int32_t u3, int32_t v3) {
   p->n = 4;
   p->u[0] = u0, p->v[0] = v0, p->u[1] = u1, p->v[1] = v1;
   p->u[2] = u2, p->v[2] = v2, p->u[3] = u3, p->v[3] = v3;
@@ -577,21 +552,17 @@ static void test_contain_square_mesh(void) {
     us[0] = u0, us[1] = u0 + a, us[2] = u0 + 2 * a;
     vs[0] = v0, vs[1] = v0 + b, vs[2] = v0 + 2 * b;
     if (k % 3 == 1) /* unequal columns and rows */
-      us[2] = us[1] + 1 + (int32_t)rnd(12),
-      vs[2] = vs[1] + 1 + (int32_t)rnd(12);
+      us[2] = us[1] + 1 + (int32_t)rnd(12), vs[2] = vs[1] + 1 + (int32_t)rnd(12);
     for (i = 0; i < 2; i++)
       for (j = 0; j < 2; j++)
-        set_quad(&cells[c++], us[i], vs[j], us[i + 1], vs[j], us[i + 1],
-                 vs[j + 1], us[i], vs[j + 1]);
+        set_quad(&cells[c++], us[i], vs[j], us[i + 1], vs[j], us[i + 1], vs[j + 1], us[i],
+                 vs[j + 1]);
     outline.n = 4;
-    outline.u[0] = us[0], outline.v[0] = vs[0], outline.u[1] = us[2],
-    outline.v[1] = vs[0];
-    outline.u[2] = us[2], outline.v[2] = vs[2], outline.u[3] = us[0],
-    outline.v[3] = vs[2];
+    outline.u[0] = us[0], outline.v[0] = vs[0], outline.u[1] = us[2], outline.v[1] = vs[0];
+    outline.u[2] = us[2], outline.v[2] = vs[2], outline.u[3] = us[0], outline.v[3] = vs[2];
     lu = us[0], lv = vs[0], hu = us[2], hv = vs[2];
     r = mesh_check(cells, 4, &outline, lu, lv, hu, hv, &npts, &ninterior);
-    GT_CHECK(r == 0, "mesh %d (%ld..%ld x %ld..%ld): %s", k, (long)lu, (long)hu,
-             (long)lv, (long)hv,
+    GT_CHECK(r == 0, "mesh %d (%ld..%ld x %ld..%ld): %s", k, (long)lu, (long)hu, (long)lv, (long)hv,
              r == 1 ? "an interior point is claimed 0 or 2+ times"
                     : "a point's count differs from the top-left rule");
   }
@@ -602,12 +573,10 @@ static void test_contain_square_mesh(void) {
     int32_t e[3] = {0, 16383, 32766};
     for (i = 0; i < 2; i++)
       for (j = 0; j < 2; j++)
-        set_quad(&cells[c++], e[i], e[j], e[i + 1], e[j], e[i + 1], e[j + 1],
-                 e[i], e[j + 1]);
+        set_quad(&cells[c++], e[i], e[j], e[i + 1], e[j], e[i + 1], e[j + 1], e[i], e[j + 1]);
     outline.n = 4;
     outline.u[0] = 0, outline.v[0] = 0, outline.u[1] = 32766, outline.v[1] = 0;
-    outline.u[2] = 32766, outline.v[2] = 32766, outline.u[3] = 0,
-    outline.v[3] = 32766;
+    outline.u[2] = 32766, outline.v[2] = 32766, outline.u[3] = 0, outline.v[3] = 32766;
     for (n = 0; n < 100000; n++) {
       /* a third of the points on the shared lines or the outline */
       int32_t qu = rnd_range(0, 32767), qv = rnd_range(0, 32767), count = 0;
@@ -621,13 +590,11 @@ static void test_contain_square_mesh(void) {
         count += fan(&cells[c], qu, qv);
       npts++;
       GT_CHECK(count == ref_perturbed(&outline, qu, qv),
-               "full-range mesh at (%ld, %ld): claimed %ld times", (long)qu,
-               (long)qv, (long)count);
+               "full-range mesh at (%ld, %ld): claimed %ld times", (long)qu, (long)qv, (long)count);
     }
   }
   points_total += npts;
-  fprintf(stderr, "  square meshes: %ld points, %ld strictly interior\n", npts,
-          ninterior);
+  fprintf(stderr, "  square meshes: %ld points, %ld strictly interior\n", npts, ninterior);
 }
 
 static void test_contain_quad_grid_mesh(void) {
@@ -637,10 +604,8 @@ static void test_contain_quad_grid_mesh(void) {
   long npts = 0, ninterior = 0;
   for (k = 0; k < 400; k++) {
     enum { G = 3 };
-    int32_t gu[G + 1][G + 1], gv[G + 1][G + 1], S = 8 + (int32_t)rnd(8),
-                                                jit = S / 4;
-    int32_t ou = rnd_range(S, 32767 - (G + 1) * S),
-            ov = rnd_range(S, 32767 - (G + 1) * S);
+    int32_t gu[G + 1][G + 1], gv[G + 1][G + 1], S = 8 + (int32_t)rnd(8), jit = S / 4;
+    int32_t ou = rnd_range(S, 32767 - (G + 1) * S), ov = rnd_range(S, 32767 - (G + 1) * S);
     poly cells[G * G], outline;
     int i, j, c = 0;
     for (i = 0; i <= G; i++)
@@ -650,9 +615,8 @@ static void test_contain_quad_grid_mesh(void) {
       }
     for (i = 0; i < G; i++)
       for (j = 0; j < G; j++)
-        set_quad(&cells[c++], gu[i][j], gv[i][j], gu[i + 1][j], gv[i + 1][j],
-                 gu[i + 1][j + 1], gv[i + 1][j + 1], gu[i][j + 1],
-                 gv[i][j + 1]);
+        set_quad(&cells[c++], gu[i][j], gv[i][j], gu[i + 1][j], gv[i + 1][j], gu[i + 1][j + 1],
+                 gv[i + 1][j + 1], gu[i][j + 1], gv[i][j + 1]);
     outline.n = 0;
     for (i = 0; i < G; i++) /* bottom, right, top, left */
       outline.u[outline.n] = gu[i][0], outline.v[outline.n++] = gv[i][0];
@@ -662,8 +626,8 @@ static void test_contain_quad_grid_mesh(void) {
       outline.u[outline.n] = gu[i][G], outline.v[outline.n++] = gv[i][G];
     for (j = G; j > 0; j--)
       outline.u[outline.n] = gu[0][j], outline.v[outline.n++] = gv[0][j];
-    r = mesh_check(cells, G * G, &outline, ou - S, ov - S, ou + (G + 1) * S,
-                   ov + (G + 1) * S, &npts, &ninterior);
+    r = mesh_check(cells, G * G, &outline, ou - S, ov - S, ou + (G + 1) * S, ov + (G + 1) * S,
+                   &npts, &ninterior);
     GT_CHECK(r == 0, "quad grid %d: %s", k,
              r == 1 ? "an interior point is claimed 0 or 2+ times"
                     : "a point's count differs from the top-left rule");
@@ -672,8 +636,7 @@ static void test_contain_quad_grid_mesh(void) {
     poly whole, parts[2];
     int a, b, i, m;
     int32_t lu = 32767, lv = 32767, hu = 0, hv = 0;
-    gen_hull(&whole, 5 + (int)rnd(20), 1 + (int32_t)rnd(4),
-             4 + (int32_t)rnd(30));
+    gen_hull(&whole, 5 + (int)rnd(20), 1 + (int32_t)rnd(4), 4 + (int32_t)rnd(30));
     if (whole.n < 4)
       continue;
     a = (int)rnd((uint32_t)whole.n);
@@ -702,9 +665,8 @@ static void test_contain_quad_grid_mesh(void) {
                     : "a point's count differs from the top-left rule");
   }
   points_total += npts;
-  fprintf(stderr,
-          "  quad grids and chord splits: %ld points, %ld strictly interior\n",
-          npts, ninterior);
+  fprintf(stderr, "  quad grids and chord splits: %ld points, %ld strictly interior\n", npts,
+          ninterior);
 }
 
 static void test_contain_extremes_and_args(void) {
@@ -713,48 +675,32 @@ static void test_contain_extremes_and_args(void) {
   static const uint16_t big[4][3] = {
       {0, 0, 9}, {65535u, 0, 9}, {65535u, 65535u, 9}, {0, 65535u, 9}};
   static const uint16_t tri[3][3] = {{0, 0, 0}, {65535u, 0, 0}, {0, 65535u, 0}};
-  static const uint16_t sliver[3][3] = {
-      {0, 0, 0}, {65535u, 65534u, 0}, {65535u, 65535u, 0}};
+  static const uint16_t sliver[3][3] = {{0, 0, 0}, {65535u, 65534u, 0}, {65535u, 65535u, 0}};
   int i;
   /* top-left rule: P is taken as (u + e, v - e^2) */
-  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 0, 0) == 0,
-           "bottom-left corner is out");
-  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 1, 1) == 0,
-           "(1, 1) halves to that corner");
-  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 0, 65535u) == 1,
-           "top-left corner is in");
-  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 65535u, 65535u) == 0,
-           "top-right corner is out");
-  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 65535u, 0) == 0,
-           "bottom-right corner is out");
+  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 0, 0) == 0, "bottom-left corner is out");
+  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 1, 1) == 0, "(1, 1) halves to that corner");
+  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 0, 65535u) == 1, "top-left corner is in");
+  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 65535u, 65535u) == 0, "top-right corner is out");
+  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 65535u, 0) == 0, "bottom-right corner is out");
   GT_CHECK(gt_fan_contains(big, 4, 0, 1, 0, 100) == 1, "left edge is in");
   GT_CHECK(gt_fan_contains(big, 4, 0, 1, 100, 65535u) == 1, "top edge is in");
-  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 65535u, 100) == 0,
-           "right edge is out");
+  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 65535u, 100) == 0, "right edge is out");
   GT_CHECK(gt_fan_contains(big, 4, 0, 1, 100, 0) == 0, "bottom edge is out");
-  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 100, 2) == 1,
-           "just above the bottom edge");
-  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 65533u, 100) == 1,
-           "just left of the right edge");
-  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 32768u, 32768u) == 1,
-           "centre, on the diagonal");
-  GT_CHECK(gt_fan_contains(big, 4, 1, 0, 32768u, 32768u) == 1,
-           "centre, swapped axes");
+  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 100, 2) == 1, "just above the bottom edge");
+  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 65533u, 100) == 1, "just left of the right edge");
+  GT_CHECK(gt_fan_contains(big, 4, 0, 1, 32768u, 32768u) == 1, "centre, on the diagonal");
+  GT_CHECK(gt_fan_contains(big, 4, 1, 0, 32768u, 32768u) == 1, "centre, swapped axes");
   GT_CHECK(gt_fan_contains(tri, 3, 0, 1, 32766u, 32768u) == 0,
            "(16383, 16384) on the hypotenuse, which faces right/up: out");
-  GT_CHECK(gt_fan_contains(tri, 3, 0, 1, 32766u, 32766u) == 1,
-           "just inside the hypotenuse");
-  GT_CHECK(gt_fan_contains(tri, 3, 0, 1, 32768u, 32768u) == 0,
-           "just outside the hypotenuse");
-  GT_CHECK(gt_fan_contains(tri, 3, 0, 1, 0, 0) == 0,
-           "right-angle corner (bottom-left): out");
+  GT_CHECK(gt_fan_contains(tri, 3, 0, 1, 32766u, 32766u) == 1, "just inside the hypotenuse");
+  GT_CHECK(gt_fan_contains(tri, 3, 0, 1, 32768u, 32768u) == 0, "just outside the hypotenuse");
+  GT_CHECK(gt_fan_contains(tri, 3, 0, 1, 0, 0) == 0, "right-angle corner (bottom-left): out");
   GT_CHECK(gt_fan_contains(tri, 3, 0, 1, 0, 65535u) == 0,
            "top vertex: out (moved right by e, it crosses the hypotenuse)");
-  GT_CHECK(gt_fan_contains(tri, 3, 0, 1, 0, 65533u) == 1,
-           "left edge below the top vertex: in");
-  GT_CHECK(
-      gt_fan_contains(sliver, 3, 0, 1, 65535u, 65534u) == 0,
-      "a sliver whose two far vertices halve to the same point: zero area");
+  GT_CHECK(gt_fan_contains(tri, 3, 0, 1, 0, 65533u) == 1, "left edge below the top vertex: in");
+  GT_CHECK(gt_fan_contains(sliver, 3, 0, 1, 65535u, 65534u) == 0,
+           "a sliver whose two far vertices halve to the same point: zero area");
   for (i = 0; i < 100000; i++) { /* random points against the big shapes */
     poly p;
     int32_t qu = rnd_range(0, 32767), qv = rnd_range(0, 32767);
@@ -763,8 +709,8 @@ static void test_contain_extremes_and_args(void) {
     p.n = tr == 0 ? 4 : 3;
     for (j = 0; j < p.n; j++)
       p.u[j] = src[j][0] >> 1, p.v[j] = src[j][1] >> 1;
-    GT_CHECK(gt_fan_contains(src, (unsigned)p.n, 0, 1, (uint16_t)(2 * qu),
-                             (uint16_t)(2 * qv)) == ref_perturbed(&p, qu, qv),
+    GT_CHECK(gt_fan_contains(src, (unsigned)p.n, 0, 1, (uint16_t)(2 * qu), (uint16_t)(2 * qv)) ==
+                 ref_perturbed(&p, qu, qv),
              "shape %d at (%ld, %ld)", tr, (long)qu, (long)qv);
   }
   GT_CHECK(gt_fan_contains(big, 2, 0, 1, 100, 100) == 0, "n = 2");
@@ -773,9 +719,8 @@ static void test_contain_extremes_and_args(void) {
   GT_CHECK(gt_fan_contains(big, 4, 1, 1, 100, 100) == 0, "equal axes");
   GT_CHECK(gt_fan_contains(big, 4, 0, 3, 100, 100) == 0, "axis 3");
   GT_CHECK(gt_fan_contains(big, 4, -1, 1, 100, 100) == 0, "axis -1");
-  GT_CHECK(
-      gt_fan_contains(big, 4, 0, 2, 100, 18) == 0,
-      "x-z projection of a polygon in a z plane: zero area, nothing inside");
+  GT_CHECK(gt_fan_contains(big, 4, 0, 2, 100, 18) == 0,
+           "x-z projection of a polygon in a z plane: zero area, nothing inside");
 }
 
 int main(void) {

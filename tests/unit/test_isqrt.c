@@ -47,8 +47,7 @@ static uint64_t rand_bits(unsigned bits) {
 static void test_isqrt32_small_exhaustive(void) {
   uint32_t x;
   for (x = 0; x < (1u << 20); x++)
-    GT_CHECK(ok32(x, sq32(x)), "x=%lu r=%u", (unsigned long)x,
-             (unsigned)sq32(x));
+    GT_CHECK(ok32(x, sq32(x)), "x=%lu r=%u", (unsigned long)x, (unsigned)sq32(x));
 }
 
 static void test_isqrt64_small_exhaustive(void) {
@@ -65,8 +64,7 @@ static void test_isqrt32_squares(void) {
     if (r > 0)
       GT_CHECK(sq32(s - 1) == r - 1, "isqrt32(%lu^2 - 1)", (unsigned long)r);
     if (s < 0xFFFFFFFFu)
-      GT_CHECK(ok32(s + 1, sq32(s + 1)), "isqrt32(%lu^2 + 1)",
-               (unsigned long)r);
+      GT_CHECK(ok32(s + 1, sq32(s + 1)), "isqrt32(%lu^2 + 1)", (unsigned long)r);
   }
   GT_CHECK(sq32(0xFFFFFFFFu) == 65535u, "isqrt32(2^32 - 1)");
   GT_CHECK(sq32(0xFFFE0001u) == 65535u, "isqrt32(65535^2)");
@@ -77,9 +75,9 @@ static void test_isqrt32_squares(void) {
 
 static void test_isqrt64_squares(void) {
   int i;
-  static const uint32_t fixed[] = {
-      0,      1,           2,           3,           65535u,      65536u,
-      65537u, 0x7FFFFFFFu, 0x80000000u, 0xB504F333u, 0xFFFFFFFEu, 0xFFFFFFFFu};
+  static const uint32_t fixed[] = {0,           1,           2,           3,
+                                   65535u,      65536u,      65537u,      0x7FFFFFFFu,
+                                   0x80000000u, 0xB504F333u, 0xFFFFFFFEu, 0xFFFFFFFFu};
   for (i = 0; i < 300000; i++) {
     uint32_t r;
     uint64_t s;
@@ -94,13 +92,11 @@ static void test_isqrt64_squares(void) {
     if (r > 0)
       GT_CHECK(sq64(s - 1) == r - 1, "isqrt64(%lu^2 - 1)", (unsigned long)r);
     if (s < UINT64_MAX)
-      GT_CHECK(ok64(s + 1, sq64(s + 1)), "isqrt64(%lu^2 + 1)",
-               (unsigned long)r);
+      GT_CHECK(ok64(s + 1, sq64(s + 1)), "isqrt64(%lu^2 + 1)", (unsigned long)r);
   }
   GT_CHECK(sq64(UINT64_MAX) == 0xFFFFFFFFu, "isqrt64(2^64 - 1)");
   GT_CHECK(sq64(0xFFFFFFFE00000001ull) == 0xFFFFFFFFu, "isqrt64((2^32-1)^2)");
-  GT_CHECK(sq64(0xFFFFFFFE00000000ull) == 0xFFFFFFFEu,
-           "isqrt64((2^32-1)^2 - 1)");
+  GT_CHECK(sq64(0xFFFFFFFE00000000ull) == 0xFFFFFFFEu, "isqrt64((2^32-1)^2 - 1)");
   GT_CHECK(sq64((uint64_t)1 << 63) == 3037000499u, "isqrt64(2^63)");
   GT_CHECK(sq64((uint64_t)1 << 62) == 2147483648u, "isqrt64(2^62)");
   /* 64-bit inputs that fit 32 bits agree with the 32-bit routine */
@@ -115,8 +111,7 @@ static void test_isqrt32_random(void) {
   for (i = 0; i < 1000000; i++) {
     /* half full-width, half log-uniform magnitude */
     uint32_t x = (uint32_t)(i & 1 ? gt_test_rand64() >> 32 : rand_bits(32));
-    GT_CHECK(ok32(x, sq32(x)), "x=%lu r=%u", (unsigned long)x,
-             (unsigned)sq32(x));
+    GT_CHECK(ok32(x, sq32(x)), "x=%lu r=%u", (unsigned long)x, (unsigned)sq32(x));
   }
 }
 
@@ -126,8 +121,7 @@ static void test_isqrt64_random(void) {
     uint64_t x = i & 1 ? gt_test_rand64() : rand_bits(64);
     if (i < 64)
       x = UINT64_MAX >> i; /* 2^64 - 1, 2^63 - 1, ... */
-    GT_CHECK(ok64(x, sq64(x)), "x=%llu r=%lu", (unsigned long long)x,
-             (unsigned long)sq64(x));
+    GT_CHECK(ok64(x, sq64(x)), "x=%llu r=%lu", (unsigned long long)x, (unsigned long)sq64(x));
   }
 }
 

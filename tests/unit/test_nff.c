@@ -98,9 +98,8 @@ static void gt_nff_test_free_names(char **names, int n) {
 }
 
 static int gt_nff_test_scene_is_zero(const gt_nff_scene *s) {
-  return s->surfaces == NULL && s->nsurfaces == 0 && s->lights == NULL &&
-         s->nlights == 0 && s->materials == NULL && s->nmaterials == 0 &&
-         s->pool == NULL && s->has_view == 0;
+  return s->surfaces == NULL && s->nsurfaces == 0 && s->lights == NULL && s->nlights == 0 &&
+         s->materials == NULL && s->nmaterials == 0 && s->pool == NULL && s->has_view == 0;
 }
 
 /* Checks that err is "PATH:LINE: something" on one line and returns LINE,
@@ -122,8 +121,7 @@ static int gt_nff_test_msg_line(const char *err, const char *path) {
 }
 
 /* Writes data to a fresh temporary file; path receives its name. */
-static int gt_nff_test_write_tmp(char *path, size_t cap, const void *data,
-                                 size_t len) {
+static int gt_nff_test_write_tmp(char *path, size_t cap, const void *data, size_t len) {
   const char *dir = getenv("TMPDIR");
   FILE *f;
   int fd;
@@ -174,8 +172,7 @@ typedef struct {
   size_t n, cap;
 } gt_nff_test_buf;
 
-static void gt_nff_test_sb_add(gt_nff_test_buf *b, const char *fmt, ...)
-    TEST_PRINTF(2, 3);
+static void gt_nff_test_sb_add(gt_nff_test_buf *b, const char *fmt, ...) TEST_PRINTF(2, 3);
 
 static void gt_nff_test_sb_addn(gt_nff_test_buf *b, const char *s, size_t len) {
   if (b->n + len + 1 > b->cap) {
@@ -224,9 +221,8 @@ static void gt_nff_test_sb_preamble(gt_nff_test_buf *b) {
 }
 
 /* Loads text from a temporary file; returns gt_nff_load's result. */
-static int gt_nff_test_load_text(const char *text, size_t len, gt_nff_scene *sc,
-                                 char *err, size_t errcap, char *path,
-                                 size_t pathcap) {
+static int gt_nff_test_load_text(const char *text, size_t len, gt_nff_scene *sc, char *err,
+                                 size_t errcap, char *path, size_t pathcap) {
   int rc;
   if (gt_nff_test_write_tmp(path, pathcap, text, len) != 0) {
     snprintf(err, errcap, "cannot write a temporary file: %s", strerror(errno));
@@ -242,8 +238,8 @@ static int gt_nff_test_load_text(const char *text, size_t len, gt_nff_scene *sc,
 typedef struct {
   const char *name;
   int spheres, polygons, patches, lights, materials; /* when it loads */
-  int fail_line;        /* > 0: the file must fail at this line */
-  const char *fail_msg; /* with this text */
+  int fail_line;                                     /* > 0: the file must fail at this line */
+  const char *fail_msg;                              /* with this text */
 } gt_nff_test_spd;
 
 #define CONE "cones and cylinders ('c') are not supported yet"
@@ -254,46 +250,28 @@ typedef struct {
    four zero-area 'pp' triangles at the spout tip (lines 163-175), which
    the loader rejects like any other degenerate polygon. */
 static const gt_nff_test_spd gt_nff_test_spd_table[] = {
-    {"balls-1.nff", 10, 1, 0, 3, 2, 0, NULL},
-    {"balls-2.nff", 91, 1, 0, 3, 2, 0, NULL},
-    {"balls-3.nff", 820, 1, 0, 3, 2, 0, NULL},
-    {"balls-4.nff", 7381, 1, 0, 3, 2, 0, NULL},
-    {"gears-1.nff", 0, 147, 0, 5, 2, 0, NULL},
-    {"gears-2.nff", 0, 1169, 0, 5, 8, 0, NULL},
-    {"gears-4.nff", 0, 9345, 0, 5, 63, 0, NULL},
-    {"jacks-1.nff", 0, 0, 0, 0, 0, 11, CONE},
-    {"lattice-1.nff", 0, 0, 0, 0, 0, 18, CONE},
-    {"lattice-12.nff", 0, 0, 0, 0, 0, 18, CONE},
-    {"mount-1.nff", 4, 8, 0, 1, 2, 0, NULL},
-    {"mount-2.nff", 4, 32, 0, 1, 2, 0, NULL},
-    {"mount-6.nff", 4, 8192, 0, 1, 2, 0, NULL},
-    {"rings-1.nff", 0, 0, 0, 0, 0, 19, CONE},
-    {"rings-2.nff", 0, 0, 0, 0, 0, 19, CONE},
-    {"rings-7.nff", 0, 0, 0, 0, 0, 19, CONE},
-    {"shells-1.nff", 361, 0, 0, 1, 1, 0, NULL},
-    {"shells-5.nff", 5761, 0, 0, 1, 1, 0, NULL},
-    {"sombrero-1.nff", 0, 1922, 0, 1, 1, 0, NULL},
-    {"teapot-1.nff", 0, 0, 0, 0, 0, 163, DEGEN},
-    {"teapot-2.nff", 0, 4, 240, 2, 3, 0, NULL},
-    {"teapot-6.nff", 0, 36, 2256, 2, 3, 0, NULL},
-    {"teapot-12.nff", 0, 144, 9120, 2, 3, 0, NULL},
-    {"tetra-1.nff", 0, 4, 0, 1, 1, 0, NULL},
-    {"tetra-2.nff", 0, 16, 0, 1, 1, 0, NULL},
-    {"tetra-3.nff", 0, 64, 0, 1, 1, 0, NULL},
-    {"tetra-4.nff", 0, 256, 0, 1, 1, 0, NULL},
-    {"tetra-5.nff", 0, 1024, 0, 1, 1, 0, NULL},
-    {"tetra-6.nff", 0, 4096, 0, 1, 1, 0, NULL},
-    {"tree-1.nff", 0, 0, 0, 0, 0, 23, CONE},
-    {"tree-11.nff", 0, 0, 0, 0, 0, 23, CONE},
-    {"tree-2.nff", 0, 0, 0, 0, 0, 23, CONE},
+    {"balls-1.nff", 10, 1, 0, 3, 2, 0, NULL},       {"balls-2.nff", 91, 1, 0, 3, 2, 0, NULL},
+    {"balls-3.nff", 820, 1, 0, 3, 2, 0, NULL},      {"balls-4.nff", 7381, 1, 0, 3, 2, 0, NULL},
+    {"gears-1.nff", 0, 147, 0, 5, 2, 0, NULL},      {"gears-2.nff", 0, 1169, 0, 5, 8, 0, NULL},
+    {"gears-4.nff", 0, 9345, 0, 5, 63, 0, NULL},    {"jacks-1.nff", 0, 0, 0, 0, 0, 11, CONE},
+    {"lattice-1.nff", 0, 0, 0, 0, 0, 18, CONE},     {"lattice-12.nff", 0, 0, 0, 0, 0, 18, CONE},
+    {"mount-1.nff", 4, 8, 0, 1, 2, 0, NULL},        {"mount-2.nff", 4, 32, 0, 1, 2, 0, NULL},
+    {"mount-6.nff", 4, 8192, 0, 1, 2, 0, NULL},     {"rings-1.nff", 0, 0, 0, 0, 0, 19, CONE},
+    {"rings-2.nff", 0, 0, 0, 0, 0, 19, CONE},       {"rings-7.nff", 0, 0, 0, 0, 0, 19, CONE},
+    {"shells-1.nff", 361, 0, 0, 1, 1, 0, NULL},     {"shells-5.nff", 5761, 0, 0, 1, 1, 0, NULL},
+    {"sombrero-1.nff", 0, 1922, 0, 1, 1, 0, NULL},  {"teapot-1.nff", 0, 0, 0, 0, 0, 163, DEGEN},
+    {"teapot-2.nff", 0, 4, 240, 2, 3, 0, NULL},     {"teapot-6.nff", 0, 36, 2256, 2, 3, 0, NULL},
+    {"teapot-12.nff", 0, 144, 9120, 2, 3, 0, NULL}, {"tetra-1.nff", 0, 4, 0, 1, 1, 0, NULL},
+    {"tetra-2.nff", 0, 16, 0, 1, 1, 0, NULL},       {"tetra-3.nff", 0, 64, 0, 1, 1, 0, NULL},
+    {"tetra-4.nff", 0, 256, 0, 1, 1, 0, NULL},      {"tetra-5.nff", 0, 1024, 0, 1, 1, 0, NULL},
+    {"tetra-6.nff", 0, 4096, 0, 1, 1, 0, NULL},     {"tree-1.nff", 0, 0, 0, 0, 0, 23, CONE},
+    {"tree-11.nff", 0, 0, 0, 0, 0, 23, CONE},       {"tree-2.nff", 0, 0, 0, 0, 0, 23, CONE},
 };
-#define GT_NFF_TEST_SPD_N                                                      \
-  ((int)(sizeof gt_nff_test_spd_table / sizeof gt_nff_test_spd_table[0]))
+#define GT_NFF_TEST_SPD_N ((int)(sizeof gt_nff_test_spd_table / sizeof gt_nff_test_spd_table[0]))
 
 /* Checks one SPD file against its table row; returns NULL or a reason
    (in why). */
-static const char *gt_nff_test_check_spd(const gt_nff_test_spd *e, char *why,
-                                         size_t whycap) {
+static const char *gt_nff_test_check_spd(const gt_nff_test_spd *e, char *why, size_t whycap) {
   char path[1024], err[512];
   gt_nff_scene sc;
   const char *res = NULL;
@@ -305,15 +283,12 @@ static const char *gt_nff_test_check_spd(const gt_nff_test_spd *e, char *why,
     char want[1200];
     if (rc != -1) {
       gt_nff_free(&sc);
-      snprintf(why, whycap, "%s loaded, expected line %d: %s", e->name,
-               e->fail_line, e->fail_msg);
+      snprintf(why, whycap, "%s loaded, expected line %d: %s", e->name, e->fail_line, e->fail_msg);
       return why;
     }
     snprintf(want, sizeof want, "%s:%d: %s", path, e->fail_line, e->fail_msg);
-    if (strncmp(err, want, strlen(want)) != 0 ||
-        !gt_nff_test_scene_is_zero(&sc)) {
-      snprintf(why, whycap, "%s: got \"%.400s\", expected \"%.400s\"", e->name,
-               err, want);
+    if (strncmp(err, want, strlen(want)) != 0 || !gt_nff_test_scene_is_zero(&sc)) {
+      snprintf(why, whycap, "%s: got \"%.400s\", expected \"%.400s\"", e->name, err, want);
       return why;
     }
     return NULL;
@@ -324,10 +299,9 @@ static const char *gt_nff_test_check_spd(const gt_nff_test_spd *e, char *why,
   }
   for (i = 0; i < sc.nsurfaces && !res; i++) {
     const gt_nff_surface *s = &sc.surfaces[i];
-    if (s->material < 0 || s->material >= sc.nmaterials ||
-        s->line <= prev_line) {
-      snprintf(why, whycap, "%s: surface %d has material %d, line %d", e->name,
-               i, s->material, s->line);
+    if (s->material < 0 || s->material >= sc.nmaterials || s->line <= prev_line) {
+      snprintf(why, whycap, "%s: surface %d has material %d, line %d", e->name, i, s->material,
+               s->line);
       res = why;
     } else if (s->kind == GT_NFF_SPHERE) {
       ns++;
@@ -352,13 +326,12 @@ static const char *gt_nff_test_check_spd(const gt_nff_test_spd *e, char *why,
     prev_line = s->line;
   }
   if (!res && (ns != e->spheres || np != e->polygons || npp != e->patches ||
-               sc.nlights != e->lights || sc.nmaterials != e->materials ||
-               !sc.has_view)) {
+               sc.nlights != e->lights || sc.nmaterials != e->materials || !sc.has_view)) {
     snprintf(why, whycap,
              "%s: got %d s, %d p, %d pp, %d lights, %d materials; expected %d, "
              "%d, %d, %d, %d",
-             e->name, ns, np, npp, sc.nlights, sc.nmaterials, e->spheres,
-             e->polygons, e->patches, e->lights, e->materials);
+             e->name, ns, np, npp, sc.nlights, sc.nmaterials, e->spheres, e->polygons, e->patches,
+             e->lights, e->materials);
     res = why;
   }
   gt_nff_free(&sc);
@@ -367,24 +340,19 @@ static const char *gt_nff_test_check_spd(const gt_nff_test_spd *e, char *why,
 
 static void test_nff_spd_files_listed(void) {
   char **names;
-  int n = gt_nff_test_list_nff(gt_nff_test_spd_dir(), &names), i, j,
-      missing = 0;
+  int n = gt_nff_test_list_nff(gt_nff_test_spd_dir(), &names), i, j, missing = 0;
   GT_CHECK(n >= 0, "cannot read %s (set GT_SPD_DIR)", gt_nff_test_spd_dir());
   for (i = 0; i < n; i++) {
-    for (j = 0; j < GT_NFF_TEST_SPD_N &&
-                strcmp(gt_nff_test_spd_table[j].name, names[i]) != 0;
-         j++)
+    for (j = 0; j < GT_NFF_TEST_SPD_N && strcmp(gt_nff_test_spd_table[j].name, names[i]) != 0; j++)
       ;
     if (j == GT_NFF_TEST_SPD_N) {
-      printf("  %s/%s has no row in gt_nff_test_spd_table\n",
-             gt_nff_test_spd_dir(), names[i]);
+      printf("  %s/%s has no row in gt_nff_test_spd_table\n", gt_nff_test_spd_dir(), names[i]);
       missing++;
     }
   }
   gt_nff_test_free_names(names, n);
-  GT_CHECK(n == GT_NFF_TEST_SPD_N && missing == 0,
-           "%d files, %d in the table, %d unlisted", n, GT_NFF_TEST_SPD_N,
-           missing);
+  GT_CHECK(n == GT_NFF_TEST_SPD_N && missing == 0, "%d files, %d in the table, %d unlisted", n,
+           GT_NFF_TEST_SPD_N, missing);
 }
 
 static void test_nff_spd_counts(void) {
@@ -421,8 +389,7 @@ static int gt_nff_test_near(double a, double b) {
 }
 
 static int gt_nff_test_near3(const double *a, double x, double y, double z) {
-  return gt_nff_test_near(a[0], x) && gt_nff_test_near(a[1], y) &&
-         gt_nff_test_near(a[2], z);
+  return gt_nff_test_near(a[0], x) && gt_nff_test_near(a[1], y) && gt_nff_test_near(a[2], z);
 }
 
 /* Every field of balls-1.nff against the text of the file. */
@@ -434,11 +401,9 @@ static void test_nff_spd_balls1_values(void) {
   snprintf(path, sizeof path, "%s/balls-1.nff", gt_nff_test_spd_dir());
   GT_CHECK(gt_nff_load(path, &sc, err, sizeof err) == 0, "%s", err);
   if (!(gt_nff_test_near3(sc.background, 0.078, 0.361, 0.753) &&
-        gt_nff_test_near3(sc.from, 2.1, 1.3, 1.7) &&
-        gt_nff_test_near3(sc.at, 0, 0, 0) &&
-        gt_nff_test_near3(sc.up, 0, 0, 1) && sc.angle == 45 &&
-        gt_nff_test_near(sc.hither, 0.01) && sc.res[0] == 512 &&
-        sc.res[1] == 512 && sc.has_view)) {
+        gt_nff_test_near3(sc.from, 2.1, 1.3, 1.7) && gt_nff_test_near3(sc.at, 0, 0, 0) &&
+        gt_nff_test_near3(sc.up, 0, 0, 1) && sc.angle == 45 && gt_nff_test_near(sc.hither, 0.01) &&
+        sc.res[0] == 512 && sc.res[1] == 512 && sc.has_view)) {
     gt_nff_free(&sc);
     GT_CHECK(0, "view or background wrong");
   }
@@ -449,32 +414,28 @@ static void test_nff_spd_balls1_values(void) {
     GT_CHECK(0, "lights wrong");
   }
   m = &sc.materials[0];
-  if (!(sc.nmaterials == 2 && gt_nff_test_near3(m->color, 1, 0.75, 0.33) &&
-        m->kd == 0.8 && m->ks == 0 && m->shine == 100000 && m->t == 0 &&
-        m->ior == 1 && gt_nff_test_near(sc.materials[1].shine, 3.0827))) {
+  if (!(sc.nmaterials == 2 && gt_nff_test_near3(m->color, 1, 0.75, 0.33) && m->kd == 0.8 &&
+        m->ks == 0 && m->shine == 100000 && m->t == 0 && m->ior == 1 &&
+        gt_nff_test_near(sc.materials[1].shine, 3.0827))) {
     gt_nff_free(&sc);
     GT_CHECK(0, "materials wrong");
   }
   s = &sc.surfaces[0];
-  if (!(sc.nsurfaces == 11 && s->kind == GT_NFF_POLYGON && s->line == 13 &&
-        s->nverts == 4 && s->material == 0 && !s->normals &&
-        gt_nff_test_near3(s->verts[0], 12, 12, -0.5) &&
+  if (!(sc.nsurfaces == 11 && s->kind == GT_NFF_POLYGON && s->line == 13 && s->nverts == 4 &&
+        s->material == 0 && !s->normals && gt_nff_test_near3(s->verts[0], 12, 12, -0.5) &&
         gt_nff_test_near3(s->verts[3], 12, -12, -0.5))) {
     gt_nff_free(&sc);
     GT_CHECK(0, "floor polygon wrong");
   }
   s = &sc.surfaces[1];
   if (!(s->kind == GT_NFF_SPHERE && s->line == 19 && s->material == 1 &&
-        gt_nff_test_near3(s->center, 0, 0, 0) && s->radius == 0.5 &&
-        sc.surfaces[10].line == 28 &&
-        gt_nff_test_near3(sc.surfaces[10].center, 0.471405, -0.471405,
-                          1.11022e-16))) {
+        gt_nff_test_near3(s->center, 0, 0, 0) && s->radius == 0.5 && sc.surfaces[10].line == 28 &&
+        gt_nff_test_near3(sc.surfaces[10].center, 0.471405, -0.471405, 1.11022e-16))) {
     gt_nff_free(&sc);
     GT_CHECK(0, "spheres wrong");
   }
   gt_nff_free(&sc);
-  GT_CHECK(gt_nff_test_scene_is_zero(&sc),
-           "gt_nff_free did not zero the scene");
+  GT_CHECK(gt_nff_test_scene_is_zero(&sc), "gt_nff_free did not zero the scene");
   gt_nff_free(&sc); /* twice is allowed */
 }
 
@@ -495,8 +456,7 @@ static void test_nff_spd_teapot2_patch(void) {
        gt_nff_test_near3(s->normals[0], -0.902861, 0, -0.429934) &&
        gt_nff_test_near3(s->normals[1], -0.637936, 0.637936, -0.431366) &&
        gt_nff_test_near3(s->verts[2], 0.996219, -0.996219, 2.49844) &&
-       gt_nff_test_near3(s->normals[2], 1.4538e-15, -1.67359e-15, 1) &&
-       last->normals &&
+       gt_nff_test_near3(s->normals[2], 1.4538e-15, -1.67359e-15, 1) && last->normals &&
        gt_nff_test_near3(last->verts[2], 0.911906, -0.911906, 0.046875) &&
        gt_nff_test_near3(last->normals[2], 0.0996006, -0.0996006, -0.99003);
   gt_nff_free(&sc);
@@ -524,8 +484,7 @@ static int gt_nff_test_check_bad_fixture(const char *name) {
       sscanf(line1, "# expect-line: %d", &want_line) != 1 ||
       strncmp(line2, "# expect: ", 10) != 0) {
     fclose(f);
-    printf("  %s: missing '# expect-line: N' / '# expect: text' header\n",
-           path);
+    printf("  %s: missing '# expect-line: N' / '# expect: text' header\n", path);
     return 1;
   }
   fclose(f);
@@ -543,8 +502,7 @@ static int gt_nff_test_check_bad_fixture(const char *name) {
   if (rc != -1) {
     if (rc == 0)
       gt_nff_free(&sc);
-    printf("  %s: loaded (rc %d), expected an error at line %d\n", path, rc,
-           want_line);
+    printf("  %s: loaded (rc %d), expected an error at line %d\n", path, rc, want_line);
     return 1;
   }
   if (!memchr(err, '\0', sizeof err)) {
@@ -553,8 +511,7 @@ static int gt_nff_test_check_bad_fixture(const char *name) {
   }
   got_line = gt_nff_test_msg_line(err, path);
   if (got_line != want_line || !strstr(err, want)) {
-    printf("  %s: got \"%s\"; expected line %d and \"%s\"\n", path, err,
-           want_line, want);
+    printf("  %s: got \"%s\"; expected line %d and \"%s\"\n", path, err, want_line, want);
     return 1;
   }
   if (!gt_nff_test_scene_is_zero(&sc)) {
@@ -583,36 +540,31 @@ static void test_nff_good_features(void) {
   int ok;
   GT_CHECK(gt_nff_load(path, &sc, err, sizeof err) == 0, "%s", err);
   s = sc.surfaces;
-  ok = gt_nff_test_near3(sc.background, 0.1, 0.2, 0.3) &&
-       gt_nff_test_near3(sc.from, 0, -10, 2) && sc.angle == 40 &&
-       sc.hither == 0 && sc.res[0] == 320 && sc.res[1] == 200 &&
+  ok = gt_nff_test_near3(sc.background, 0.1, 0.2, 0.3) && gt_nff_test_near3(sc.from, 0, -10, 2) &&
+       sc.angle == 40 && sc.hither == 0 && sc.res[0] == 320 && sc.res[1] == 200 &&
        sc.nlights == 3 && gt_nff_test_near3(sc.lights[0].color, 1, 1, 1) &&
        gt_nff_test_near3(sc.lights[1].pos, -1, -2, 3) &&
        gt_nff_test_near3(sc.lights[1].color, 0.5, 0.25, 1) &&
        gt_nff_test_near3(sc.lights[2].pos, 4, 5, 6) &&
        gt_nff_test_near3(sc.lights[2].color, 1, 0, 0) && sc.nmaterials == 2 &&
-       sc.materials[1].t == 0.9 && sc.materials[1].ior == 1.5 &&
-       sc.nsurfaces == 7;
+       sc.materials[1].t == 0.9 && sc.materials[1].ior == 1.5 && sc.nsurfaces == 7;
   if (ok)
-    ok = s[0].kind == GT_NFF_SPHERE && s[0].line == 18 && s[0].material == 0 &&
-         s[1].line == 19 && gt_nff_test_near3(s[1].center, 1, 1, 1) &&
-         s[1].radius == 0.5 &&
+    ok = s[0].kind == GT_NFF_SPHERE && s[0].line == 18 && s[0].material == 0 && s[1].line == 19 &&
+         gt_nff_test_near3(s[1].center, 1, 1, 1) && s[1].radius == 0.5 &&
          /* line 21 repeats line 17's values in other spellings */
-         s[2].kind == GT_NFF_POLYGON && s[2].line == 22 && s[2].material == 0 &&
-         s[2].nverts == 4 && gt_nff_test_near3(s[2].verts[2], 1, 1, 0) &&
+         s[2].kind == GT_NFF_POLYGON && s[2].line == 22 && s[2].material == 0 && s[2].nverts == 4 &&
+         gt_nff_test_near3(s[2].verts[2], 1, 1, 0) &&
          /* non-convex L shape */
          s[3].line == 24 && s[3].material == 1 && s[3].nverts == 6 &&
-         gt_nff_test_near3(s[3].verts[5], 0, 2, 1) && !s[3].normals &&
-         s[4].line == 31 && s[4].normals &&
-         gt_nff_test_near3(s[4].normals[2], 0, 0.1, 1) &&
+         gt_nff_test_near3(s[3].verts[5], 0, 2, 1) && !s[3].normals && s[4].line == 31 &&
+         s[4].normals && gt_nff_test_near3(s[4].normals[2], 0, 0.1, 1) &&
          gt_nff_test_near3(s[4].verts[1], 1, 0, 2) &&
          /* "+1 -0 1e-999 2#comment": underflow reads as 0 */
-         s[5].line == 35 && s[5].center[0] == 1 && s[5].center[1] == 0 &&
-         s[5].center[2] == 0 && s[5].radius == 2 &&
+         s[5].line == 35 && s[5].center[0] == 1 && s[5].center[1] == 0 && s[5].center[2] == 0 &&
+         s[5].radius == 2 &&
          /* vertices around comments and a blank line, file ends without
             a newline */
-         s[6].line == 36 && s[6].nverts == 3 &&
-         gt_nff_test_near3(s[6].verts[2], 0, 0, 1);
+         s[6].line == 36 && s[6].nverts == 3 && gt_nff_test_near3(s[6].verts[2], 0, 0, 1);
   gt_nff_free(&sc);
   GT_CHECK(ok, "features.nff read wrong");
 }
@@ -625,13 +577,11 @@ static void test_nff_good_limits(void) {
   int ok;
   GT_CHECK(gt_nff_load(path, &sc, err, sizeof err) == 0, "%s", err);
   p = &sc.surfaces[sc.nsurfaces - 1];
-  ok = sc.nlights == GT_NFF_MAX_LIGHTS &&
-       sc.nmaterials == GT_NFF_MAX_MATERIALS && sc.nsurfaces == 257 &&
-       sc.res[0] == 4096 && sc.res[1] == 1 && sc.angle == 179.9 &&
+  ok = sc.nlights == GT_NFF_MAX_LIGHTS && sc.nmaterials == GT_NFF_MAX_MATERIALS &&
+       sc.nsurfaces == 257 && sc.res[0] == 4096 && sc.res[1] == 1 && sc.angle == 179.9 &&
        sc.surfaces[255].material == 255 && sc.surfaces[255].line == 537 &&
-       gt_nff_test_near(sc.materials[255].color[0], 1) &&
-       p->kind == GT_NFF_POLYGON && p->line == 539 &&
-       p->nverts == GT_NFF_MAX_VERTS && p->material == 0 &&
+       gt_nff_test_near(sc.materials[255].color[0], 1) && p->kind == GT_NFF_POLYGON &&
+       p->line == 539 && p->nverts == GT_NFF_MAX_VERTS && p->material == 0 &&
        gt_nff_test_near3(p->verts[0], 1, 0, 0) &&
        fabs(p->verts[254][0] - cos(2 * TEST_PI * 254 / 255)) < 1e-15;
   gt_nff_free(&sc);
@@ -647,16 +597,13 @@ static void test_nff_too_many_materials(void) {
   int i, rc;
   gt_nff_test_sb_preamble(&b); /* one material, lines 1-8 */
   for (i = 1; i <= GT_NFF_MAX_MATERIALS; i++)
-    gt_nff_test_sb_add(&b, "f 0 0 %d 1 0 0 0 1\n",
-                       i); /* the 256th new one is at line 264 */
+    gt_nff_test_sb_add(&b, "f 0 0 %d 1 0 0 0 1\n", i); /* the 256th new one is at line 264 */
   rc = gt_nff_test_load_text(b.s, b.n, &sc, err, sizeof err, path, sizeof path);
   free(b.s);
   if (rc == 0)
     gt_nff_free(&sc);
   GT_CHECK(rc == -1, "loaded 257 materials (rc %d: %s)", rc, err);
-  GT_CHECK(gt_nff_test_msg_line(err, path) == 264 &&
-               strstr(err, "too many materials"),
-           "%s", err);
+  GT_CHECK(gt_nff_test_msg_line(err, path) == 264 && strstr(err, "too many materials"), "%s", err);
 }
 
 static void test_nff_io_errors(void) {
@@ -666,30 +613,24 @@ static void test_nff_io_errors(void) {
   char want[600];
 
   snprintf(want, sizeof want, "%s: cannot open: %s", missing, strerror(ENOENT));
-  GT_CHECK(gt_nff_load(missing, &sc, err, sizeof err) == -1,
-           "missing file loaded");
+  GT_CHECK(gt_nff_load(missing, &sc, err, sizeof err) == -1, "missing file loaded");
   GT_CHECK(strcmp(err, want) == 0, "got \"%s\"", err);
   GT_CHECK(gt_nff_test_scene_is_zero(&sc), "scene not zeroed");
 
   snprintf(want, sizeof want, "%s: cannot open: %s", BAD_DIR, strerror(EISDIR));
-  GT_CHECK(gt_nff_load(BAD_DIR, &sc, err, sizeof err) == -1,
-           "directory loaded");
+  GT_CHECK(gt_nff_load(BAD_DIR, &sc, err, sizeof err) == -1, "directory loaded");
   GT_CHECK(strcmp(err, want) == 0, "got \"%s\"", err);
 
   /* a short buffer is truncated but always terminated, and not overrun */
   memset(small, 'X', sizeof small);
-  GT_CHECK(gt_nff_load(BAD_DIR "/bad_number.nff", &sc, small, 10) == -1,
-           "loaded");
-  GT_CHECK(memcmp(small, "tests/nff", 9) == 0 && small[9] == '\0' &&
-               small[10] == 'X',
+  GT_CHECK(gt_nff_load(BAD_DIR "/bad_number.nff", &sc, small, 10) == -1, "loaded");
+  GT_CHECK(memcmp(small, "tests/nff", 9) == 0 && small[9] == '\0' && small[10] == 'X',
            "short buffer handled wrong");
 
   /* no buffer at all */
-  GT_CHECK(gt_nff_load(BAD_DIR "/bad_number.nff", &sc, NULL, 0) == -1,
-           "loaded");
+  GT_CHECK(gt_nff_load(BAD_DIR "/bad_number.nff", &sc, NULL, 0) == -1, "loaded");
   GT_CHECK(gt_nff_load(NULL, &sc, err, sizeof err) == -1, "NULL path loaded");
-  GT_CHECK(gt_nff_load(missing, NULL, err, sizeof err) == -1,
-           "NULL scene loaded");
+  GT_CHECK(gt_nff_load(missing, NULL, err, sizeof err) == -1, "NULL scene loaded");
 }
 
 static void test_nff_empty_and_eof_lines(void) {
@@ -700,17 +641,16 @@ static void test_nff_empty_and_eof_lines(void) {
   static const char trunc_nonl[] = "v\nfrom 0 0 5\nat 0 0";
 
   rc = gt_nff_test_load_text("", 0, &sc, err, sizeof err, path, sizeof path);
-  GT_CHECK(rc == -1 && gt_nff_test_msg_line(err, path) == 0 &&
-               strstr(err, "no view ('v') block"),
+  GT_CHECK(rc == -1 && gt_nff_test_msg_line(err, path) == 0 && strstr(err, "no view ('v') block"),
            "%s", err);
   /* EOF errors blame the last line of the file (here the last empty line) */
-  rc = gt_nff_test_load_text(trunc_nl, sizeof trunc_nl - 1, &sc, err,
-                             sizeof err, path, sizeof path);
+  rc =
+      gt_nff_test_load_text(trunc_nl, sizeof trunc_nl - 1, &sc, err, sizeof err, path, sizeof path);
   GT_CHECK(rc == -1 && gt_nff_test_msg_line(err, path) == 5 &&
                strstr(err, "in view started at line 1 (expected 'up')"),
            "%s", err);
-  rc = gt_nff_test_load_text(trunc_nonl, sizeof trunc_nonl - 1, &sc, err,
-                             sizeof err, path, sizeof path);
+  rc = gt_nff_test_load_text(trunc_nonl, sizeof trunc_nonl - 1, &sc, err, sizeof err, path,
+                             sizeof path);
   GT_CHECK(rc == -1 && gt_nff_test_msg_line(err, path) == 3 &&
                strstr(err, "unexpected end of file in view started at line 1 "
                            "(expected at z)"),
@@ -731,16 +671,14 @@ static void test_nff_long_lines(void) {
   gt_nff_test_sb_add(&b, "0 0 0 1\n# ");
   gt_nff_test_sb_repeat(&b, 'c', 2000000);
   gt_nff_test_sb_add(&b, "\ns 0.");
-  gt_nff_test_sb_repeat(&b, '0',
-                        60000); /* 60002-byte token, under the 64 KiB limit */
+  gt_nff_test_sb_repeat(&b, '0', 60000); /* 60002-byte token, under the 64 KiB limit */
   gt_nff_test_sb_add(&b, "1 0 0 2\np 3 0 0 0");
   gt_nff_test_sb_repeat(&b, '\t', 100000);
   gt_nff_test_sb_add(&b, "1 0 0 0 1 0\n");
   rc = gt_nff_test_load_text(b.s, b.n, &sc, err, sizeof err, path, sizeof path);
   GT_CHECK(rc == 0, "%s", err);
-  ok = sc.nsurfaces == 3 && sc.surfaces[0].line == 9 &&
-       sc.surfaces[0].radius == 1 && sc.surfaces[1].line == 11 &&
-       sc.surfaces[1].radius == 2 && sc.surfaces[1].center[0] == 0 &&
+  ok = sc.nsurfaces == 3 && sc.surfaces[0].line == 9 && sc.surfaces[0].radius == 1 &&
+       sc.surfaces[1].line == 11 && sc.surfaces[1].radius == 2 && sc.surfaces[1].center[0] == 0 &&
        sc.surfaces[2].line == 12;
   gt_nff_free(&sc);
   GT_CHECK(ok, "long lines read wrong");
@@ -752,8 +690,7 @@ static void test_nff_long_lines(void) {
   gt_nff_test_sb_add(&b, " 0 0 1\n");
   rc = gt_nff_test_load_text(b.s, b.n, &sc, err, sizeof err, path, sizeof path);
   free(b.s);
-  GT_CHECK(rc == -1 && gt_nff_test_msg_line(err, path) == 11 &&
-               strstr(err, "token longer than"),
+  GT_CHECK(rc == -1 && gt_nff_test_msg_line(err, path) == 11 && strstr(err, "token longer than"),
            "%s", err);
 }
 
@@ -804,8 +741,7 @@ static void test_nff_out_of_memory(void) {
     if (!f || fscanf(f, "%ld", &pages) != 1)
       _exit(3);
     fclose(f);
-    rl.rlim_cur = rl.rlim_max =
-        (rlim_t)pages * (rlim_t)sysconf(_SC_PAGESIZE) + (2u << 20);
+    rl.rlim_cur = rl.rlim_max = (rlim_t)pages * (rlim_t)sysconf(_SC_PAGESIZE) + (2u << 20);
     if (setrlimit(RLIMIT_AS, &rl) != 0)
       _exit(3);
     rc = gt_nff_load(path, &sc, err, sizeof err);
@@ -821,12 +757,9 @@ static void test_nff_out_of_memory(void) {
   GT_CHECK(pid > 0, "fork failed");
   waitpid(pid, &status, 0);
   unlink(path);
-  GT_CHECK(WIFEXITED(status),
-           "the loader crashed when memory ran out (status %d)", status);
-  GT_CHECK(WEXITSTATUS(status) != 2,
-           "the scene loaded despite the memory limit");
-  GT_CHECK(WEXITSTATUS(status) == 0,
-           "no \"PATH:LINE: out of memory\" message (exit %d)",
+  GT_CHECK(WIFEXITED(status), "the loader crashed when memory ran out (status %d)", status);
+  GT_CHECK(WEXITSTATUS(status) != 2, "the scene loaded despite the memory limit");
+  GT_CHECK(WEXITSTATUS(status) == 0, "no \"PATH:LINE: out of memory\" message (exit %d)",
            WEXITSTATUS(status));
 }
 
@@ -834,8 +767,7 @@ static void test_nff_out_of_memory(void) {
    a well-formed "PATH:LINE: ..." error with LINE inside the file (run this
    under valgrind to catch what the assertions cannot). */
 static void test_nff_fuzz(void) {
-  static const char *files[] = {"balls-1.nff", "tetra-1.nff", "mount-1.nff",
-                                "gears-1.nff"};
+  static const char *files[] = {"balls-1.nff", "tetra-1.nff", "mount-1.nff", "gears-1.nff"};
   static const char interesting[] = "0123456789 \n\t#-+.eE\0\xff\x01pfslvc";
   char path[512], err[512], src[1024];
   int iter, bad = 0, loads = 0, fails = 0;
@@ -851,8 +783,7 @@ static void test_nff_fuzz(void) {
     /* every prefix of the small files, every 97th of the big one */
     for (cut = 0; cut <= len; cut += len > 4096 ? 97 : 1) {
       gt_nff_scene sc;
-      int rc = gt_nff_test_load_text(orig, cut, &sc, err, sizeof err, path,
-                                     sizeof path);
+      int rc = gt_nff_test_load_text(orig, cut, &sc, err, sizeof err, path, sizeof path);
       if (rc == 0) {
         gt_nff_free(&sc);
         loads++;
@@ -893,8 +824,7 @@ static void test_nff_fuzz(void) {
       }
       for (j = 0; j < n; j++)
         flines += buf[j] == '\n';
-      rc = gt_nff_test_load_text(buf, n, &sc, err, sizeof err, path,
-                                 sizeof path);
+      rc = gt_nff_test_load_text(buf, n, &sc, err, sizeof err, path, sizeof path);
       mline = rc == -1 ? gt_nff_test_msg_line(err, path) : 0;
       if (rc == 0) {
         gt_nff_free(&sc);
@@ -909,8 +839,7 @@ static void test_nff_fuzz(void) {
     free(buf);
     free(orig);
   }
-  GT_CHECK(bad == 0, "%d malformed outcomes (%d loads, %d errors)", bad, loads,
-           fails);
+  GT_CHECK(bad == 0, "%d malformed outcomes (%d loads, %d errors)", bad, loads, fails);
   GT_CHECK(fails > 0 && loads > 0, "fuzzing did not exercise both outcomes");
 }
 

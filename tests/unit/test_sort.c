@@ -47,7 +47,9 @@ enum {
   D_COUNT
 };
 
-static uint16_t rand16(void) { return (uint16_t)(gt_test_rand64() >> 48); }
+static uint16_t rand16(void) {
+  return (uint16_t)(gt_test_rand64() >> 48);
+}
 
 static void fill(unsigned n, int dist) {
   unsigned i;
@@ -91,8 +93,7 @@ static void fill(unsigned n, int dist) {
   }
   if (dist == D_NEARLY && n > 1) {
     for (i = 0; i < 1 + n / 50; i++) {
-      unsigned a = (unsigned)(gt_test_rand64() % n),
-               b = (unsigned)(gt_test_rand64() % n);
+      unsigned a = (unsigned)(gt_test_rand64() % n), b = (unsigned)(gt_test_rand64() % n);
       uint16_t t = in_k[a];
       in_k[a] = in_k[b];
       in_k[b] = t;
@@ -112,8 +113,7 @@ static const char *check_one(unsigned n) {
   memcpy(v, in_v, n * sizeof *v);
   gt_sort_u16(k, v, n);
   for (i = 0; i < GUARD; i++)
-    if (buf_k[i] != CANARY || buf_v[i] != CANARY || k[n + i] != CANARY ||
-        v[n + i] != CANARY)
+    if (buf_k[i] != CANARY || buf_v[i] != CANARY || k[n + i] != CANARY || v[n + i] != CANARY)
       return "wrote outside the array";
   for (i = 1; i < n; i++)
     if (k[i - 1] > k[i])
@@ -130,8 +130,7 @@ static const char *check_one(unsigned n) {
   memcpy(again_k, in_k, n * sizeof *k);
   memcpy(again_v, in_v, n * sizeof *v);
   gt_sort_u16(again_k, again_v, n);
-  if (n &&
-      (memcmp(again_k, k, n * sizeof *k) || memcmp(again_v, v, n * sizeof *v)))
+  if (n && (memcmp(again_k, k, n * sizeof *k) || memcmp(again_v, v, n * sizeof *v)))
     return "two runs on the same input differ";
   /* keys only */
   memcpy(ref_k, in_k, n * sizeof *k);
@@ -152,9 +151,7 @@ static void test_sort_sizes_0_to_2000(void) {
   unsigned n, j;
   for (n = 0; n <= MAXN; n++)
     for (j = 0; j < 3; j++) {
-      int d = j == 0   ? D_UNIFORM
-              : j == 1 ? D_FEW
-                       : 2 + (int)(n % (D_COUNT - 2));
+      int d = j == 0 ? D_UNIFORM : j == 1 ? D_FEW : 2 + (int)(n % (D_COUNT - 2));
       const char *why;
       fill(n, d);
       why = check_one(n);
@@ -164,10 +161,9 @@ static void test_sort_sizes_0_to_2000(void) {
 
 static void test_sort_all_distributions(void) {
   /* every distribution at sizes around the switch point and powers of 2 */
-  static const unsigned sizes[] = {6,   7,   8,    13,   14,   15,   16,
-                                   17,  31,  32,   33,   63,   64,   65,
-                                   127, 128, 129,  255,  256,  257,  511,
-                                   512, 513, 1023, 1024, 1025, 1999, 2000};
+  static const unsigned sizes[] = {6,   7,   8,   13,   14,   15,   16,   17,  31,  32,
+                                   33,  63,  64,  65,   127,  128,  129,  255, 256, 257,
+                                   511, 512, 513, 1023, 1024, 1025, 1999, 2000};
   unsigned s, rep;
   int d;
   for (s = 0; s < sizeof sizes / sizeof sizes[0]; s++)

@@ -27,28 +27,12 @@
 #define RANDOM_ROUNDS 100000
 
 /* ---- record kinds as the vector files name them ---- */
-enum {
-  R_TYPE,
-  R_RAY,
-  R_RETURN,
-  R_SPHERE,
-  R_POLYGON,
-  R_MATERIAL,
-  R_LIGHT,
-  R_CAMERA,
-  R_COUNT
-};
-static const char *const rec_names[R_COUNT] = {"type",   "ray",     "return",
-                                               "sphere", "polygon", "material",
-                                               "light",  "camera"};
-static const int rec_pkt_type[R_COUNT] = {0,
-                                          GT_PKT_RAY,
-                                          GT_PKT_RETURN,
-                                          GT_PKT_SETUP,
-                                          GT_PKT_SETUP,
-                                          GT_PKT_SETUP,
-                                          GT_PKT_SETUP,
-                                          GT_PKT_SETUP};
+enum { R_TYPE, R_RAY, R_RETURN, R_SPHERE, R_POLYGON, R_MATERIAL, R_LIGHT, R_CAMERA, R_COUNT };
+static const char *const rec_names[R_COUNT] = {"type",    "ray",      "return", "sphere",
+                                               "polygon", "material", "light",  "camera"};
+static const int rec_pkt_type[R_COUNT] = {
+    0,           GT_PKT_RAY, GT_PKT_RETURN, GT_PKT_SETUP, GT_PKT_SETUP, GT_PKT_SETUP, GT_PKT_SETUP,
+    GT_PKT_SETUP};
 
 typedef union {
   gt_ray_packet ray;
@@ -97,8 +81,7 @@ static const char *err_name(int rc) {
 
 /* ---- codec dispatch by record kind ---- */
 
-static int decode_exact(int kind, const uint8_t *b, size_t n, any_rec *r,
-                        unsigned maxverts) {
+static int decode_exact(int kind, const uint8_t *b, size_t n, any_rec *r, unsigned maxverts) {
   switch (kind) {
   case R_RAY:
     return gt_ray_decode(b, n, &r->ray);
@@ -122,8 +105,7 @@ static int decode_exact(int kind, const uint8_t *b, size_t n, any_rec *r,
 /* Decoders get a heap copy of exactly n bytes, so a read past len is
  * caught by AddressSanitizer or valgrind rather than landing in whatever
  * the caller's buffer holds next. */
-static int decode_rec(int kind, const uint8_t *b, size_t n, any_rec *r,
-                      unsigned maxverts) {
+static int decode_rec(int kind, const uint8_t *b, size_t n, any_rec *r, unsigned maxverts) {
   uint8_t *copy = malloc(n ? n : 1);
   int rc;
   if (copy == NULL)
@@ -141,8 +123,7 @@ static int encode_exact(int kind, const any_rec *r, uint8_t *out, size_t cap) {
   case R_RAY:
     return cap < GT_RAY_PACKET_BYTES ? GT_ESHORT : gt_ray_encode(&r->ray, out);
   case R_RETURN:
-    return cap < GT_RETURN_PACKET_BYTES ? GT_ESHORT
-                                        : gt_return_encode(&r->ret, out);
+    return cap < GT_RETURN_PACKET_BYTES ? GT_ESHORT : gt_return_encode(&r->ret, out);
   case R_SPHERE:
     return gt_sphere_encode(&r->sph, out, cap);
   case R_POLYGON:
@@ -187,24 +168,19 @@ static int rec_equal(int kind, const any_rec *a, const any_rec *b) {
   switch (kind) {
   case R_RAY:
     return a->ray.kind == b->ray.kind && a->ray.depth == b->ray.depth &&
-           a->ray.light == b->ray.light && a->ray.route == b->ray.route &&
-           a->ray.px == b->ray.px && a->ray.py == b->ray.py &&
-           same3_u16(a->ray.origin, b->ray.origin) &&
-           same3_s16(a->ray.dir, b->ray.dir) &&
-           a->ray.intensity[0] == b->ray.intensity[0] &&
-           a->ray.intensity[1] == b->ray.intensity[1] &&
-           a->ray.intensity[2] == b->ray.intensity[2];
+           a->ray.light == b->ray.light && a->ray.route == b->ray.route && a->ray.px == b->ray.px &&
+           a->ray.py == b->ray.py && same3_u16(a->ray.origin, b->ray.origin) &&
+           same3_s16(a->ray.dir, b->ray.dir) && a->ray.intensity[0] == b->ray.intensity[0] &&
+           a->ray.intensity[1] == b->ray.intensity[1] && a->ray.intensity[2] == b->ray.intensity[2];
   case R_RETURN:
     return a->ret.px == b->ret.px && a->ret.py == b->ret.py &&
            same3_u16(a->ret.intensity, b->ret.intensity);
   case R_SPHERE:
     return a->sph.id == b->sph.id && a->sph.material == b->sph.material &&
-           same3_u16(a->sph.center, b->sph.center) &&
-           a->sph.radius == b->sph.radius;
+           same3_u16(a->sph.center, b->sph.center) && a->sph.radius == b->sph.radius;
   case R_POLYGON:
     if (a->poly.id != b->poly.id || a->poly.material != b->poly.material ||
-        a->poly.nverts != b->poly.nverts ||
-        !same3_s16(a->poly.normal, b->poly.normal) ||
+        a->poly.nverts != b->poly.nverts || !same3_s16(a->poly.normal, b->poly.normal) ||
         a->poly.offset != b->poly.offset)
       return 0;
     for (i = 0; i < a->poly.nverts; i++)
@@ -212,20 +188,16 @@ static int rec_equal(int kind, const any_rec *a, const any_rec *b) {
         return 0;
     return 1;
   case R_MATERIAL:
-    return a->mat.index == b->mat.index &&
-           same3_u16(a->mat.color, b->mat.color) && a->mat.kd == b->mat.kd &&
-           a->mat.ks == b->mat.ks && a->mat.t == b->mat.t &&
+    return a->mat.index == b->mat.index && same3_u16(a->mat.color, b->mat.color) &&
+           a->mat.kd == b->mat.kd && a->mat.ks == b->mat.ks && a->mat.t == b->mat.t &&
            a->mat.shine == b->mat.shine && a->mat.ior == b->mat.ior;
   case R_LIGHT:
-    return a->light.index == b->light.index &&
-           same3_s32(a->light.pos, b->light.pos) &&
+    return a->light.index == b->light.index && same3_s32(a->light.pos, b->light.pos) &&
            same3_u16(a->light.color, b->light.color);
   case R_CAMERA:
     return a->cam.width == b->cam.width && a->cam.height == b->cam.height &&
-           same3_s32(a->cam.eye, b->cam.eye) &&
-           same3_s32(a->cam.forward, b->cam.forward) &&
-           same3_s32(a->cam.right, b->cam.right) &&
-           same3_s32(a->cam.down, b->cam.down);
+           same3_s32(a->cam.eye, b->cam.eye) && same3_s32(a->cam.forward, b->cam.forward) &&
+           same3_s32(a->cam.right, b->cam.right) && same3_s32(a->cam.down, b->cam.down);
   default:
     return 0;
   }
@@ -380,8 +352,7 @@ static int parse_line(char *line, vec_t *v) {
     return -1;
   }
   tok = next_token(&p);
-  if (tok == NULL || strchr(tok, '=') != NULL ||
-      strlen(tok) >= sizeof v->name) {
+  if (tok == NULL || strchr(tok, '=') != NULL || strlen(tok) >= sizeof v->name) {
     fail("missing or bad vector name");
     return -1;
   }
@@ -438,8 +409,8 @@ static int parse_line(char *line, vec_t *v) {
 }
 
 /* Fetch field key as exactly n values in [lo, hi]; NULL if missing. */
-static const long long *field(vec_t *v, const char *key, int n, long long lo,
-                              long long hi, const char **msg) {
+static const long long *field(vec_t *v, const char *key, int n, long long lo, long long hi,
+                              const char **msg) {
   int i, k;
   for (i = 0; i < v->nf; i++) {
     vec_field *f = &v->f[i];
@@ -463,21 +434,21 @@ static const long long *field(vec_t *v, const char *key, int n, long long lo,
 
 /* The helpers below bail out of the calling function on the first bad
  * field, leaving the message in msg. */
-#define GET1(dst, key, ...)                                                    \
-  do {                                                                         \
-    const long long *q_ = field(v, key, 1, __VA_ARGS__, &msg);                 \
-    if (q_ == NULL)                                                            \
-      return msg;                                                              \
-    (dst) = q_[0];                                                             \
+#define GET1(dst, key, ...)                                                                        \
+  do {                                                                                             \
+    const long long *q_ = field(v, key, 1, __VA_ARGS__, &msg);                                     \
+    if (q_ == NULL)                                                                                \
+      return msg;                                                                                  \
+    (dst) = q_[0];                                                                                 \
   } while (0)
-#define GET3(dst, key, ...)                                                    \
-  do {                                                                         \
-    const long long *q_ = field(v, key, 3, __VA_ARGS__, &msg);                 \
-    if (q_ == NULL)                                                            \
-      return msg;                                                              \
-    (dst)[0] = q_[0];                                                          \
-    (dst)[1] = q_[1];                                                          \
-    (dst)[2] = q_[2];                                                          \
+#define GET3(dst, key, ...)                                                                        \
+  do {                                                                                             \
+    const long long *q_ = field(v, key, 3, __VA_ARGS__, &msg);                                     \
+    if (q_ == NULL)                                                                                \
+      return msg;                                                                                  \
+    (dst)[0] = q_[0];                                                                              \
+    (dst)[1] = q_[1];                                                                              \
+    (dst)[2] = q_[2];                                                                              \
   } while (0)
 
 /* Field ranges here are the C types' ranges, not the codec's rules: a
@@ -585,8 +556,7 @@ static void note_coverage(const vec_t *v, const any_rec *r) {
     return;
   cov.ray_kinds |= 1 << r->ray.kind;
   cov.ray_routes |= 1 << r->ray.route;
-  cov.ray_max_pixel |=
-      r->ray.px == GT_PIXEL_MAX - 1 && r->ray.py == GT_PIXEL_MAX - 1;
+  cov.ray_max_pixel |= r->ray.px == GT_PIXEL_MAX - 1 && r->ray.py == GT_PIXEL_MAX - 1;
   for (i = 0; i < 3; i++) {
     cov.ray_dir_pos_one |= r->ray.dir[i] == GT_DIR_ONE;
     cov.ray_dir_neg_one |= r->ray.dir[i] == -GT_DIR_ONE;
@@ -632,8 +602,7 @@ static const char *check_valid(vec_t *v) {
 
   rc = gt_wire_packet_type(v->bytes, v->nbytes);
   if (rc != rec_pkt_type[v->kind])
-    return fail("packet type is %d (%s), not that of a %s", rc, err_name(rc),
-                rec_names[v->kind]);
+    return fail("packet type is %d (%s), not that of a %s", rc, err_name(rc), rec_names[v->kind]);
 
   sentinel_fill(&got);
   rc = decode_rec(v->kind, v->bytes, v->nbytes, &got.rec, maxverts);
@@ -645,8 +614,8 @@ static const char *check_valid(vec_t *v) {
   memset(out, 0xEE, sizeof out);
   rc = encode_rec(v->kind, &exp, out, v->nbytes);
   if (rc != (int)v->nbytes)
-    return fail("encode returned %d (%s), not the vector's length %zu", rc,
-                err_name(rc), v->nbytes);
+    return fail("encode returned %d (%s), not the vector's length %zu", rc, err_name(rc),
+                v->nbytes);
   if (memcmp(out, v->bytes, v->nbytes) != 0)
     return fail("encode gave %s", to_hex(out, v->nbytes));
   if (out[v->nbytes] != 0xEE)
@@ -679,8 +648,7 @@ static const char *check_valid(vec_t *v) {
     if (rc != GT_OK)
       return fail("decode with maxverts == nverts gave %s", err_name(rc));
     sentinel_fill(&got);
-    rc = gt_polygon_decode(v->bytes, v->nbytes, &got.rec.poly,
-                           exp.poly.nverts - 1u);
+    rc = gt_polygon_decode(v->bytes, v->nbytes, &got.rec.poly, exp.poly.nverts - 1u);
     if (rc != GT_EINVAL || !sentinel_intact(&got))
       return fail("decode with maxverts == nverts-1 gave %s", err_name(rc));
   }
@@ -713,16 +681,14 @@ static char line_buf[MAX_LINE];
 
 /* Check every vector in one file; *count gets the number checked. */
 static const char *run_file(const char *name, int *count) {
-  static char path[256],
-      msg_buf[sizeof path + sizeof vec.name + sizeof why + 32];
+  static char path[256], msg_buf[sizeof path + sizeof vec.name + sizeof why + 32];
   FILE *fp;
   int lineno = 0;
   *count = 0;
   snprintf(path, sizeof path, VEC_DIR "%s", name);
   fp = fopen(path, "r");
   if (fp == NULL) {
-    snprintf(msg_buf, sizeof msg_buf, "cannot open %s (run from the repo root)",
-             path);
+    snprintf(msg_buf, sizeof msg_buf, "cannot open %s (run from the repo root)", path);
     return msg_buf;
   }
   while (fgets(line_buf, sizeof line_buf, fp) != NULL) {
@@ -742,8 +708,7 @@ static const char *run_file(const char *name, int *count) {
       (*count)++;
     }
     if (msg != NULL) {
-      snprintf(msg_buf, sizeof msg_buf, "%s:%d %s: %s", path, lineno,
-               rc > 0 ? vec.name : "", msg);
+      snprintf(msg_buf, sizeof msg_buf, "%s:%d %s: %s", path, lineno, rc > 0 ? vec.name : "", msg);
       fclose(fp);
       return msg_buf;
     }
@@ -754,12 +719,12 @@ static const char *run_file(const char *name, int *count) {
 
 /* The files both this test and protocol/python/test_gtwire.py check; the
  * Python test also fails if the directory holds a file not listed here. */
-#define VECTOR_FILE_TEST(fn, file)                                             \
-  static void fn(void) {                                                       \
-    int n;                                                                     \
-    const char *m = run_file(file, &n);                                        \
-    GT_CHECK(m == NULL, "%s", m);                                              \
-    GT_CHECK(n > 0, "%s has no vectors", file);                                \
+#define VECTOR_FILE_TEST(fn, file)                                                                 \
+  static void fn(void) {                                                                           \
+    int n;                                                                                         \
+    const char *m = run_file(file, &n);                                                            \
+    GT_CHECK(m == NULL, "%s", m);                                                                  \
+    GT_CHECK(n > 0, "%s has no vectors", file);                                                    \
   }
 VECTOR_FILE_TEST(test_vectors_type, "type.hex")
 VECTOR_FILE_TEST(test_vectors_ray, "ray.hex")
@@ -771,27 +736,23 @@ VECTOR_FILE_TEST(test_vectors_invalid, "invalid.hex")
 static void test_vector_coverage(void) {
   int k;
   GT_CHECK(cov.valid[R_RAY] >= 6, "%d valid ray vectors", cov.valid[R_RAY]);
-  GT_CHECK(cov.ray_kinds == 0xF, "ray kinds covered: mask %x",
-           (unsigned)cov.ray_kinds);
-  GT_CHECK(cov.ray_routes == 0x7, "ray routes covered: mask %x",
-           (unsigned)cov.ray_routes);
+  GT_CHECK(cov.ray_kinds == 0xF, "ray kinds covered: mask %x", (unsigned)cov.ray_kinds);
+  GT_CHECK(cov.ray_routes == 0x7, "ray routes covered: mask %x", (unsigned)cov.ray_routes);
   GT_CHECK(cov.ray_max_pixel, "no ray at pixel (4095, 4095)");
-  GT_CHECK(cov.ray_dir_pos_one && cov.ray_dir_neg_one,
-           "no ray with a +-16384 component");
+  GT_CHECK(cov.ray_dir_pos_one && cov.ray_dir_neg_one, "no ray with a +-16384 component");
   GT_CHECK(cov.ray_dir_negative, "no ray with a negative direction");
-  GT_CHECK(cov.valid[R_RETURN] >= 3, "%d valid return vectors",
-           cov.valid[R_RETURN]);
+  GT_CHECK(cov.valid[R_RETURN] >= 3, "%d valid return vectors", cov.valid[R_RETURN]);
   for (k = R_SPHERE; k <= R_CAMERA; k++)
-    GT_CHECK(cov.valid[k] >= 2, "%d valid %s vectors", cov.valid[k],
-             rec_names[k]);
+    GT_CHECK(cov.valid[k] >= 2, "%d valid %s vectors", cov.valid[k], rec_names[k]);
   for (k = R_RAY; k <= R_CAMERA; k++)
-    GT_CHECK(cov.invalid[k] >= 2, "%d invalid %s vectors", cov.invalid[k],
-             rec_names[k]);
+    GT_CHECK(cov.invalid[k] >= 2, "%d invalid %s vectors", cov.invalid[k], rec_names[k]);
 }
 
 /* ---- randomised tests ---- */
 
-static unsigned rnd(unsigned n) { return (unsigned)(gt_test_rand64() % n); }
+static unsigned rnd(unsigned n) {
+  return (unsigned)(gt_test_rand64() % n);
+}
 
 /* Mostly uniform, sometimes an end of the range: the edges are where
  * shift-and-mask codecs break. */
@@ -847,8 +808,7 @@ static void rnd_rec(int kind, any_rec *r, uint16_t (*verts)[3]) {
     r->poly.id = (uint32_t)rnd_range(0, GT_SURFACE_ID_MAX);
     r->poly.material = (uint8_t)rnd_range(0, 255);
     /* mostly small polygons, which is what scenes hold */
-    n = rnd(4) == 0 ? (unsigned)rnd_range(3, GT_POLY_MAX_VERTS)
-                    : (unsigned)rnd_range(3, 8);
+    n = rnd(4) == 0 ? (unsigned)rnd_range(3, GT_POLY_MAX_VERTS) : (unsigned)rnd_range(3, 8);
     r->poly.nverts = (uint8_t)n;
     rnd_q14_vec(r->poly.normal);
     r->poly.offset = (int32_t)rnd_range(S32);
@@ -918,18 +878,15 @@ static const char *round_trip(int kind, const any_rec *r) {
   size_t n = rec_size(kind, r);
   int rc = encode_rec(kind, r, a, sizeof a);
   if (rc != (int)n)
-    return fail("%s encode returned %d (%s)", rec_names[kind], rc,
-                err_name(rc));
+    return fail("%s encode returned %d (%s)", rec_names[kind], rc, err_name(rc));
   if (gt_wire_packet_type(a, n) != rec_pkt_type[kind])
     return fail("%s encodes with the wrong type bits", rec_names[kind]);
   sentinel_fill(&got);
   rc = decode_rec(kind, a, n, &got.rec, GT_POLY_MAX_VERTS);
   if (rc != GT_OK)
-    return fail("%s decode of %s gave %s", rec_names[kind], to_hex(a, n),
-                err_name(rc));
+    return fail("%s decode of %s gave %s", rec_names[kind], to_hex(a, n), err_name(rc));
   if (!rec_equal(kind, &got.rec, r))
-    return fail("%s decode(encode(x)) != x for %s", rec_names[kind],
-                to_hex(a, n));
+    return fail("%s decode(encode(x)) != x for %s", rec_names[kind], to_hex(a, n));
   rc = encode_rec(kind, &got.rec, b, sizeof b);
   if (rc != (int)n || memcmp(a, b, n) != 0)
     return fail("%s re-encode differs for %s", rec_names[kind], to_hex(a, n));
@@ -967,20 +924,17 @@ static void test_ray_bit_flips(void) {
   memset(&pattern, 0xA5, sizeof pattern);
   for (i = 0; i < RANDOM_ROUNDS; i++) {
     rnd_rec(R_RAY, &orig, NULL);
-    GT_CHECK(gt_ray_encode(&orig.ray, enc) == GT_RAY_PACKET_BYTES,
-             "encode failed");
+    GT_CHECK(gt_ray_encode(&orig.ray, enc) == GT_RAY_PACKET_BYTES, "encode failed");
     for (bit = 0; bit < 8 * GT_RAY_PACKET_BYTES; bit++) {
       enc[bit / 8] ^= (uint8_t)(1u << (bit % 8));
       /* a ray-sized sentinel: 16M decodes make the full one too slow */
       memcpy(&got.ray, &pattern.ray, sizeof got.ray);
       rc = gt_ray_decode(enc, sizeof enc, &got.ray);
       if (rc == GT_OK) {
-        GT_CHECK(!rec_equal(R_RAY, &got, &orig),
-                 "flip of bit %d decodes to the same ray", bit);
+        GT_CHECK(!rec_equal(R_RAY, &got, &orig), "flip of bit %d decodes to the same ray", bit);
         GT_CHECK(gt_ray_encode(&got.ray, again) == GT_RAY_PACKET_BYTES &&
                      memcmp(again, enc, sizeof enc) == 0,
-                 "flipped packet %s does not re-encode to itself",
-                 to_hex(enc, sizeof enc));
+                 "flipped packet %s does not re-encode to itself", to_hex(enc, sizeof enc));
         header_accepts += bit < 16;
       } else {
         GT_CHECK(rc == GT_EINVAL, "flip of bit %d gave %s", bit, err_name(rc));
@@ -992,9 +946,8 @@ static void test_ray_bit_flips(void) {
     }
   }
   /* Both outcomes must actually occur, or the test is not testing much. */
-  GT_CHECK(header_rejects > 0 && header_accepts > 0,
-           "header flips: %ld rejected, %ld accepted", header_rejects,
-           header_accepts);
+  GT_CHECK(header_rejects > 0 && header_accepts > 0, "header flips: %ld rejected, %ld accepted",
+           header_rejects, header_accepts);
 }
 
 /* Random byte strings of about the right length: never a crash, never a
@@ -1003,8 +956,7 @@ static void test_ray_bit_flips(void) {
 static void test_random_bytes(void) {
   static sentinel_out got;
   static uint8_t buf[MAX_BYTES], again[MAX_BYTES];
-  static const uint8_t headers[R_COUNT] = {0,    0x40, 0x80, 0xC1,
-                                           0xC2, 0xC3, 0xC4, 0xC5};
+  static const uint8_t headers[R_COUNT] = {0, 0x40, 0x80, 0xC1, 0xC2, 0xC3, 0xC4, 0xC5};
   int i, kind, rc;
   long accepted[R_COUNT] = {0};
   for (i = 0; i < RANDOM_ROUNDS; i++) {
@@ -1045,22 +997,19 @@ static void test_random_bytes(void) {
       rc = decode_rec(kind, buf, n, &got.rec, GT_POLY_MAX_VERTS);
       if (rc == GT_OK) {
         accepted[kind]++;
-        GT_CHECK(n == rec_size(kind, &got.rec), "%s accepted %d bytes",
-                 rec_names[kind], (int)n);
+        GT_CHECK(n == rec_size(kind, &got.rec), "%s accepted %d bytes", rec_names[kind], (int)n);
         rc = encode_rec(kind, &got.rec, again, sizeof again);
-        GT_CHECK(rc == (int)n && memcmp(again, buf, n) == 0,
-                 "%s %s is not canonical", rec_names[kind], to_hex(buf, n));
-      } else {
-        GT_CHECK(rc == GT_EINVAL || rc == GT_ESHORT, "%s gave %s",
-                 rec_names[kind], err_name(rc));
-        GT_CHECK(sentinel_intact(&got), "%s rejected %s but wrote the output",
+        GT_CHECK(rc == (int)n && memcmp(again, buf, n) == 0, "%s %s is not canonical",
                  rec_names[kind], to_hex(buf, n));
+      } else {
+        GT_CHECK(rc == GT_EINVAL || rc == GT_ESHORT, "%s gave %s", rec_names[kind], err_name(rc));
+        GT_CHECK(sentinel_intact(&got), "%s rejected %s but wrote the output", rec_names[kind],
+                 to_hex(buf, n));
       }
     }
   }
   for (kind = R_RAY; kind <= R_CAMERA; kind++)
-    GT_CHECK(accepted[kind] > 0, "no random %s was ever accepted",
-             rec_names[kind]);
+    GT_CHECK(accepted[kind] > 0, "no random %s was ever accepted", rec_names[kind]);
 }
 
 /* ---- encoder range checks (the decoder's rules, applied on the way out) ----
@@ -1084,12 +1033,11 @@ static void test_encode_rejects(void) {
   int k;
 
   rnd_rec(R_RAY, &base, NULL);
-#define RAY_BAD(stmt)                                                          \
-  do {                                                                         \
-    r = base;                                                                  \
-    stmt;                                                                      \
-    GT_CHECK(enc_rc(R_RAY, &r) == GT_EINVAL, "ray encoder accepted %s",        \
-             #stmt);                                                           \
+#define RAY_BAD(stmt)                                                                              \
+  do {                                                                                             \
+    r = base;                                                                                      \
+    stmt;                                                                                          \
+    GT_CHECK(enc_rc(R_RAY, &r) == GT_EINVAL, "ray encoder accepted %s", #stmt);                    \
   } while (0)
   RAY_BAD(r.ray.kind = 4);
   RAY_BAD(r.ray.depth = 16);
@@ -1105,8 +1053,7 @@ static void test_encode_rejects(void) {
     RAY_BAD(r.ray.dir[k] = INT16_MAX);
   }
   RAY_BAD(r.ray.dir[0] = r.ray.dir[1] = r.ray.dir[2] = 0);
-  GT_CHECK(gt_ray_encode(NULL, (uint8_t[GT_RAY_PACKET_BYTES]){0}) == GT_EINVAL,
-           "NULL ray");
+  GT_CHECK(gt_ray_encode(NULL, (uint8_t[GT_RAY_PACKET_BYTES]){0}) == GT_EINVAL, "NULL ray");
 
   rnd_rec(R_RETURN, &base, NULL);
   r = base;
@@ -1164,22 +1111,17 @@ static void test_encode_rejects(void) {
   /* A bad field is reported as such even when the buffer is also small. */
   r = base;
   r.cam.width = 0;
-  GT_CHECK(gt_camera_encode(&r.cam, (uint8_t[1]){0}, 1) == GT_EINVAL,
-           "EINVAL before ESHORT");
+  GT_CHECK(gt_camera_encode(&r.cam, (uint8_t[1]){0}, 1) == GT_EINVAL, "EINVAL before ESHORT");
 }
 
 static void test_misc_api(void) {
   static const uint8_t ray_hdr[1] = {0x40};
   gt_ray_packet ray;
   gt_polygon_rec poly;
-  GT_CHECK(gt_polygon_rec_bytes(3) == 34, "3 verts: %zu",
-           gt_polygon_rec_bytes(3));
-  GT_CHECK(gt_polygon_rec_bytes(GT_POLY_MAX_VERTS) == 16 + 6 * 255,
-           "255 verts");
-  GT_CHECK(gt_polygon_rec_bytes(GT_POLY_MAX_VERTS + 1) == 0,
-           "256 verts is not sendable");
-  GT_CHECK(gt_wire_packet_type(NULL, 0) == GT_ESHORT,
-           "len 0 is ESHORT even without a buffer");
+  GT_CHECK(gt_polygon_rec_bytes(3) == 34, "3 verts: %zu", gt_polygon_rec_bytes(3));
+  GT_CHECK(gt_polygon_rec_bytes(GT_POLY_MAX_VERTS) == 16 + 6 * 255, "255 verts");
+  GT_CHECK(gt_polygon_rec_bytes(GT_POLY_MAX_VERTS + 1) == 0, "256 verts is not sendable");
+  GT_CHECK(gt_wire_packet_type(NULL, 0) == GT_ESHORT, "len 0 is ESHORT even without a buffer");
   GT_CHECK(gt_wire_packet_type(NULL, 1) == GT_EINVAL, "NULL buffer");
   GT_CHECK(gt_ray_decode(NULL, 20, &ray) == GT_EINVAL, "NULL ray buffer");
   GT_CHECK(gt_ray_decode(ray_hdr, 1, NULL) == GT_EINVAL, "NULL ray output");
@@ -1187,8 +1129,7 @@ static void test_misc_api(void) {
   {
     /* a valid triangle, decoded without room for its vertices */
     static const uint8_t tri[34] = {0xC2, 0, 0, 1, 2, 3, 0, 0, 0, 0, 0x40, 0};
-    GT_CHECK(gt_polygon_decode(tri, sizeof tri, &poly, 3) == GT_EINVAL,
-             "NULL verts");
+    GT_CHECK(gt_polygon_decode(tri, sizeof tri, &poly, 3) == GT_EINVAL, "NULL verts");
   }
 }
 
