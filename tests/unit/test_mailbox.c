@@ -1,0 +1,77 @@
+/* Unit tests of the mailbox space accounting (protocol/gt_mailbox.c): the
+ * reserved room per class is what the deadlock-freedom argument rests on. */
+#include "gt_config.h"
+#include "gt_mailbox.h"
+#include "gt_test.h"
+#include "gt_wire.h"
+
+#define SLOT (GT_RAY_PACKET_BYTES + GT_MAILBOX_SLOT_HEADER)
+
+static void test_init_rejects_too_many_reservations(void) {
+  gt_mailbox_acct mb;
+  /* 10 classes x 22 bytes = 220 reserved: 241 bytes leave < one slot shared */
+  GT_CHECK(gt_mb_init(&mb, 241, 10, NULL, SLOT) == GT_EINVAL, "should not fit");
+  GT_CHECK(gt_mb_init(&mb, 242, 10, NULL, SLOT) == GT_OK, "exactly one shared slot fits");
+  GT_CHECK(mb.shared_cap == 22, "shared room %u", (unsigned)mb.shared_cap);
+  GT_CHECK(gt_mb_init(&mb, 4096, GT_MB_MAX_CLASSES + 1, NULL, SLOT) == GT_EINVAL,
+           "too many classes accepted");
+}
+
+static void test_shared_then_reserved(void) {
+  gt_mailbox_acct mb;
+  uint8_t where[64];
+  GT_CHECK(gt_mb_init(&mb, 4096, 4, NULL, SLOT) == GT_OK, "init");
+  /* class 0 takes its reserved slot first, then shared room */
+  GT_CHECK(gt_mb_admit(&mb, 0, GT_RAY_PACKET_BYTES, &where[0]) == GT_OK && where[0] == 1,
+           "first packet of a class goes to its reserved slot");
+  unsigned n = 1;
+  while (gt_mb_can_admit(&mb, 0, GT_RAY_PACKET_BYTES)) {
+    GT_CHECK(gt_mb_admit(&mb, 0, GT_RAY_PACKET_BYTES, &where[n % 64]) == GT_OK, "admit");
+    GT_CHECK(where[n % 64] == 0, "later packets go to shared room");
+    n++;
+  }
+  /* 4096 - 4*22 = 4008 shared bytes = 182 slots, plus the reserved one */
+  GT_CHECK(n == 183, "class 0 got %u packets, expected 183", n);
+  GT_CHECK(gt_mb_admit(&mb, 0, GT_RAY_PACKET_BYTES, &where[0]) == GT_EFULL, "must be full");
+  /* every other class still has its reserved slot */
+  for (unsigned c = 1; c < 4; c++) {
+    uint8_t w;
+    GT_CHECK(gt_mb_can_admit(&mb, c, GT_RETURN_PACKET_BYTES), "class %u starved", c);
+    GT_CHECK(gt_mb_admit(&mb, c, GT_RETURN_PACKET_BYTES, &w) == GT_OK && w == 1, "reserved");
+    GT_CHECK(!gt_mb_can_admit(&mb, c, GT_RETURN_PACKET_BYTES), "second one must not fit");
+  }
+  GT_CHECK(mb.used == 183 * SLOT + 3 * (GT_RETURN_PACKET_BYTES + GT_MAILBOX_SLOT_HEADER),
+           "used %u", (unsigned)mb.used);
+  GT_CHECK(mb.peak == mb.used, "peak");
+  /* releasing a shared packet makes room for any class */
+  gt_mb_release(&mb, 0, GT_RAY_PACKET_BYTES, 0);
+  GT_CHECK(gt_mb_can_admit(&mb, 2, GT_RAY_PACKET_BYTES), "freed shared room usable by class 2");
+  GT_CHECK(mb.peak > mb.used, "peak kept");
+}
+
+static void test_multiple_reserved_slots(void) {
+  gt_mailbox_acct mb;
+  uint8_t res[3] = {2, 0, 5};
+  uint8_t w;
+  GT_CHECK(gt_mb_init(&mb, 7 * SLOT + SLOT, 3, res, SLOT) == GT_OK, "init");
+  GT_CHECK(mb.shared_cap == SLOT, "shared %u", (unsigned)mb.shared_cap);
+  /* fill the shared slot with class 1, which has no reservation */
+  GT_CHECK(gt_mb_admit(&mb, 1, GT_RAY_PACKET_BYTES, &w) == GT_OK && w == 0, "shared");
+  GT_CHECK(!gt_mb_can_admit(&mb, 1, GT_RAY_PACKET_BYTES), "class 1 now full");
+  for (int i = 0; i < 5; i++)
+    GT_CHECK(gt_mb_admit(&mb, 2, GT_RAY_PACKET_BYTES, &w) == GT_OK && w == 1, "class 2 #%d", i);
+  GT_CHECK(!gt_mb_can_admit(&mb, 2, GT_RAY_PACKET_BYTES), "class 2 has 5 slots only");
+  GT_CHECK(gt_mb_admit(&mb, 0, GT_RAY_PACKET_BYTES, &w) == GT_OK && w == 1, "class 0 a");
+  GT_CHECK(gt_mb_admit(&mb, 0, GT_RAY_PACKET_BYTES, &w) == GT_OK && w == 1, "class 0 b");
+  GT_CHECK(gt_mb_admit(&mb, 0, GT_RAY_PACKET_BYTES, &w) == GT_EFULL, "class 0 c must fail");
+  /* a packet larger than a reserved slot can only use shared room */
+  gt_mb_release(&mb, 0, GT_RAY_PACKET_BYTES, 1);
+  GT_CHECK(!gt_mb_can_admit(&mb, 0, SLOT), "oversize packet must not use a reserved slot");
+}
+
+int main(void) {
+  GT_RUN(test_init_rejects_too_many_reservations);
+  GT_RUN(test_shared_then_reserved);
+  GT_RUN(test_multiple_reserved_slots);
+  GT_TEST_EXIT();
+}
