@@ -1,0 +1,294 @@
+/*
+ * gt_map.c - mapping an NFF scene into array space (docs/architecture.md,
+ * "Array space"): the camera's right, down and forward axes become x, y, z;
+ * the scene's bounding box, scaled uniformly, fills the cube
+ * [0, 65536)^3 with a 1/32 margin; the eye keeps its place.
+ */
+#include "gt_map.h"
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "gt_pack.h"
+#include "gt_render.h"
+
+#define PAD (1.0 / 32.0)
+#define PI 3.14159265358979323846
+#define FORWARD_LEN 268435456.0 /* 2^28: length of the camera's forward vector */
+#define WIDE_LIMIT 1073741824.0 /* |light|, |eye| below 2^30 array units */
+
+
+static double clampd(double x, double lo, double hi) {
+  return x < lo ? lo : (x > hi ? hi : x);
+}
+
+#if GT_REFERENCE
+static gt_coord to_coord(double x) {
+  return clampd(x, 0, GT_CUBE);
+}
+static gt_coef to_coef(double x) {
+  return x < 0 ? 0 : x;
+}
+static gt_dirc to_dir(double x) {
+  return x;
+}
+static gt_wpos to_wpos(double x) {
+  return x;
+}
+static gt_cam to_cam(double x, double unit) {
+  return x / unit;
+}
+#else
+static gt_coord to_coord(double x) {
+  return (gt_coord)lround(clampd(x, 0, GT_CUBE - 1));
+}
+static gt_coef to_coef(double x) {
+  return (gt_coef)lround(clampd(x * 32768.0, 0, 65535));
+}
+static gt_dirc to_dir(double x) {
+  return (gt_dirc)lround(clampd(x * 16384.0, -16384, 16384));
+}
+static gt_wpos to_wpos(double x) {
+  return (gt_wpos)lround(x);
+}
+static gt_cam to_cam(double x, double unit) {
+  (void)unit;
+  return (gt_cam)lround(x);
+}
+#endif
+
+static void sub3(const double a[3], const double b[3], double o[3]) {
+  for (int i = 0; i < 3; i++)
+    o[i] = a[i] - b[i];
+}
+static double dot3(const double a[3], const double b[3]) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+static void cross3(const double a[3], const double b[3], double o[3]) {
+  o[0] = a[1] * b[2] - a[2] * b[1];
+  o[1] = a[2] * b[0] - a[0] * b[2];
+  o[2] = a[0] * b[1] - a[1] * b[0];
+}
+static int unit3(double v[3]) {
+  double l = sqrt(dot3(v, v));
+  if (!(l > 0))
+    return 0;
+  for (int i = 0; i < 3; i++)
+    v[i] /= l;
+  return 1;
+}
+
+void gt_map_free(gt_mapped_scene *m) {
+  free(m->surf);
+  free(m->verts);
+  free(m->mat);
+  memset(m, 0, sizeof *m);
+}
+
+int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsigned height,
+                 double ambient, gt_mapped_scene *m, char *err, size_t errcap) {
+  double f[3], r[3], d[3], up[3];
+  memset(m, 0, sizeof *m);
+  sub3(sc->at, sc->from, f);
+  if (!unit3(f)) {
+    snprintf(err, errcap, "%s: view 'from' and 'at' are the same point", path);
+    return GT_EXIT_INPUT;
+  }
+  cross3(f, sc->up, r);
+  if (!unit3(r)) {
+    snprintf(err, errcap, "%s: view 'up' is parallel to the view direction", path);
+    return GT_EXIT_INPUT;
+  }
+  cross3(r, f, up);
+  for (int i = 0; i < 3; i++)
+    d[i] = -up[i];
+  if (sc->nsurfaces == 0) {
+    snprintf(err, errcap, "%s: the scene has no surfaces", path);
+    return GT_EXIT_INPUT;
+  }
+  if ((unsigned long)sc->nsurfaces > GT_SURFACE_ID_MAX) {
+    snprintf(err, errcap, "%s: %d surfaces: at most %lu", path, sc->nsurfaces,
+             (unsigned long)GT_SURFACE_ID_MAX);
+    return GT_EXIT_INPUT;
+  }
+  /* camera frame: x = right, y = down, z = forward, eye at the origin */
+#define ROT(p, out)                                                                                \
+  do {                                                                                             \
+    double rel_[3];                                                                                \
+    sub3((p), sc->from, rel_);                                                                     \
+    (out)[0] = dot3(rel_, r);                                                                      \
+    (out)[1] = dot3(rel_, d);                                                                      \
+    (out)[2] = dot3(rel_, f);                                                                      \
+  } while (0)
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  size_t total_verts = 0;
+  for (int i = 0; i < sc->nsurfaces; i++) {
+    const gt_nff_surface *s = &sc->surfaces[i];
+    double q[3];
+    if (s->kind == GT_NFF_SPHERE) {
+      ROT(s->center, q);
+      for (int a = 0; a < 3; a++) {
+        lo[a] = fmin(lo[a], q[a] - s->radius);
+        hi[a] = fmax(hi[a], q[a] + s->radius);
+      }
+    } else {
+      total_verts += (size_t)s->nverts;
+      for (int k = 0; k < s->nverts; k++) {
+        ROT(s->verts[k], q);
+        for (int a = 0; a < 3; a++) {
+          lo[a] = fmin(lo[a], q[a]);
+          hi[a] = fmax(hi[a], q[a]);
+        }
+      }
+    }
+  }
+  double extent = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
+  if (!(extent > 0) || !isfinite(extent)) {
+    snprintf(err, errcap, "%s: the scene has no extent", path);
+    return GT_EXIT_INPUT;
+  }
+  double scale = GT_CUBE * (1 - 2 * PAD) / extent, shift[3];
+  m->scale = scale;
+  for (int a = 0; a < 3; a++) /* centre each axis in the cube */
+    shift[a] = GT_CUBE * 0.5 - scale * (lo[a] + hi[a]) * 0.5;
+#define TOARRAY(p, out)                                                                            \
+  do {                                                                                             \
+    double q_[3];                                                                                  \
+    ROT((p), q_);                                                                                  \
+    for (int a_ = 0; a_ < 3; a_++)                                                                 \
+      (out)[a_] = q_[a_] * scale + shift[a_];                                                      \
+  } while (0)
+
+  m->nsurf = (unsigned)sc->nsurfaces;
+  m->surf = calloc(m->nsurf, sizeof *m->surf);
+  m->verts = calloc(total_verts ? total_verts : 1, sizeof *m->verts);
+  m->nmat = (unsigned)sc->nmaterials;
+  m->mat = calloc(m->nmat ? m->nmat : 1, sizeof *m->mat);
+  if (!m->surf || !m->verts || !m->mat) {
+    snprintf(err, errcap, "out of memory mapping %u surfaces", m->nsurf);
+    gt_map_free(m);
+    return GT_EXIT_FAIL;
+  }
+  size_t vused = 0;
+  for (unsigned i = 0; i < m->nsurf; i++) {
+    const gt_nff_surface *s = &sc->surfaces[i];
+    gt_surface *t = &m->surf[i];
+    t->id = i;
+    t->material = (uint8_t)s->material;
+    if (s->kind == GT_NFF_SPHERE) {
+      double c[3];
+      TOARRAY(s->center, c);
+      t->kind = GT_SURF_SPHERE;
+      for (int a = 0; a < 3; a++)
+        t->center[a] = to_coord(c[a]);
+      double rad = s->radius * scale;
+#if GT_REFERENCE
+      t->radius = rad;
+#else
+      t->radius = (gt_coord)lround(clampd(rad, 1, GT_CUBE - 1));
+#endif
+      continue;
+    }
+    double(*av)[3] = malloc((size_t)s->nverts * sizeof *av);
+    if (!av) {
+      snprintf(err, errcap, "out of memory");
+      gt_map_free(m);
+      return GT_EXIT_FAIL;
+    }
+    for (int k = 0; k < s->nverts; k++)
+      TOARRAY(s->verts[k], av[k]);
+    /* Newell's method: robust normal for any planar polygon */
+    double nrm[3] = {0, 0, 0};
+    for (int k = 0; k < s->nverts; k++) {
+      const double *a = av[k], *b = av[(k + 1) % s->nverts];
+      nrm[0] += (a[1] - b[1]) * (a[2] + b[2]);
+      nrm[1] += (a[2] - b[2]) * (a[0] + b[0]);
+      nrm[2] += (a[0] - b[0]) * (a[1] + b[1]);
+    }
+    if (!unit3(nrm)) {
+      snprintf(err, errcap, "%s:%d: polygon has no area", path, s->line);
+      free(av);
+      gt_map_free(m);
+      return GT_EXIT_INPUT;
+    }
+    t->kind = GT_SURF_POLYGON;
+    t->nverts = (uint8_t)s->nverts;
+    t->verts = &m->verts[vused];
+    vused += (size_t)s->nverts;
+    for (int a = 0; a < 3; a++)
+      t->normal[a] = to_dir(nrm[a]);
+    double off = 0;
+    for (int k = 0; k < s->nverts; k++) {
+      for (int a = 0; a < 3; a++)
+        t->verts[k][a] = to_coord(av[k][a]);
+      for (int a = 0; a < 3; a++)
+        off += (double)t->normal[a] * (double)t->verts[k][a];
+    }
+    off /= s->nverts;
+#if GT_REFERENCE
+    t->offset = off;
+#else
+    t->offset = (int32_t)llround(off);
+#endif
+    gt_polygon_axes(t);
+    free(av);
+  }
+  for (unsigned i = 0; i < m->nmat; i++) {
+    const gt_nff_material *s = &sc->materials[i];
+    gt_material *t = &m->mat[i];
+    for (int c = 0; c < 3; c++)
+      t->color[c] = to_coef(s->color[c]);
+    t->kd = to_coef(s->kd);
+    t->ks = to_coef(s->ks);
+    t->t = to_coef(s->t);
+    t->shine = (uint16_t)lround(clampd(s->shine, 0, 65535));
+#if GT_REFERENCE
+    t->ior = s->ior;
+#else
+    t->ior = (uint16_t)lround(clampd(s->ior * 4096.0, 1, 65535));
+#endif
+  }
+  /* SPD convention: each of L lights has intensity 1/sqrt(L) */
+  m->nlights = (unsigned)sc->nlights;
+  double li = sc->nlights ? 1.0 / sqrt((double)sc->nlights) : 0;
+  for (unsigned i = 0; i < m->nlights; i++) {
+    double p[3];
+    TOARRAY(sc->lights[i].pos, p);
+    for (int a = 0; a < 3; a++) {
+      if (!(fabs(p[a]) < WIDE_LIMIT)) {
+        snprintf(err, errcap, "%s: light %u is too far from the scene (%.3g cube widths)", path,
+                 i + 1, fabs(p[a]) / GT_CUBE);
+        gt_map_free(m);
+        return GT_EXIT_INPUT;
+      }
+      m->light[i].pos[a] = to_wpos(p[a]);
+      m->light[i].color[a] = to_coef(sc->lights[i].color[a] * li);
+    }
+  }
+  double eye[3];
+  for (int a = 0; a < 3; a++) {
+    eye[a] = shift[a]; /* the eye is the origin of the camera frame */
+    if (!(fabs(eye[a]) < WIDE_LIMIT)) {
+      snprintf(err, errcap, "%s: the eye is too far from the scene (%.3g cube widths)", path,
+               fabs(eye[a]) / GT_CUBE);
+      gt_map_free(m);
+      return GT_EXIT_INPUT;
+    }
+    m->cam.eye[a] = to_wpos(eye[a]);
+  }
+  /* eye ray (i, j): forward + (2i+1-W) right + (2j+1-H) down, where right
+   * and down are half a pixel on an image plane at distance 1, and the
+   * field of view spans the image width (square pixels) */
+  double half = tan(sc->angle * 0.5 * PI / 180.0) / width;
+  m->cam.width = (uint16_t)width;
+  m->cam.height = (uint16_t)height;
+  for (int a = 0; a < 3; a++) {
+    m->cam.forward[a] = to_cam(a == 2 ? FORWARD_LEN : 0, FORWARD_LEN);
+    m->cam.right[a] = to_cam(a == 0 ? FORWARD_LEN * half : 0, FORWARD_LEN);
+    m->cam.down[a] = to_cam(a == 1 ? FORWARD_LEN * half : 0, FORWARD_LEN);
+    m->background[a] = to_coef(sc->background[a]);
+  }
+  m->ambient = to_coef(ambient);
+  return GT_EXIT_OK;
+}
+

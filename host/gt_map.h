@@ -1,0 +1,28 @@
+/*
+ * gt_map.h - an NFF scene in array space, in the build's scalar types
+ * (fixed point, or double in the reference build).
+ */
+#ifndef GT_MAP_H
+#define GT_MAP_H
+
+#include <stddef.h>
+#include "gt_types.h"
+#include "nff.h"
+
+typedef struct {
+  gt_surface *surf; /* surface i has id i and comes from NFF surface i */
+  gt_coord (*verts)[3];
+  gt_material *mat;
+  gt_light light[GT_MAX_LIGHTS];
+  gt_camera cam;
+  gt_coef ambient, background[3];
+  unsigned nsurf, nmat, nlights;
+  double scale; /* array units per scene unit */
+} gt_mapped_scene;
+
+/* Returns a GT_EXIT_* code (gt_render.h); on failure err holds the message. */
+int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsigned height,
+                 double ambient, gt_mapped_scene *m, char *err, size_t errcap);
+void gt_map_free(gt_mapped_scene *m);
+
+#endif
