@@ -5,7 +5,7 @@ CC      ?= cc
 CFLAGS  ?= -O2 -g
 WARN    := -std=c99 -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CPPFLAGS_ALL := -D_POSIX_C_SOURCE=200809L -Iprotocol -Ifirmware -Isim -Ihost
-LDLIBS  := -lpng -lm
+LDLIBS  := -lpng -lOSMesa -lm
 PYTHON  ?= python3
 BUILD   := build
 
@@ -71,7 +71,7 @@ $(BUILD)/pngdiff: tests/tools/pngdiff.c
 
 # ---- the two commands ----
 # deps: Debian packages and PyPI only; quiet when everything is present.
-DEB_PKGS := gcc make libpng-dev zlib1g-dev
+DEB_PKGS := gcc make libpng-dev zlib1g-dev libosmesa6-dev
 deps:
 	@missing=""; for p in $(DEB_PKGS); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
