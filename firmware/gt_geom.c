@@ -7,6 +7,17 @@
 #include "gt_contain.h"
 #include "gt_isqrt.h"
 
+unsigned gt_pixel_home(unsigned p, unsigned n, unsigned cells) {
+  return (unsigned)(((uint32_t)(2u * p + 1u) * cells) / (2u * (uint32_t)n));
+}
+
+unsigned gt_tile_start(unsigned k, unsigned n, unsigned cells) {
+  uint32_t num = 2u * (uint32_t)n * k; /* smallest p with (2p+1) cells >= 2 n k */
+  if (num <= cells)
+    return 0;
+  return (unsigned)((num - cells + 2u * cells - 1u) / (2u * cells));
+}
+
 #if !GT_REFERENCE
 /* ====================== fixed-point build ====================== */
 

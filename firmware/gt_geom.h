@@ -52,6 +52,13 @@ void gt_coord_from_pos(const gt_pos p[3], gt_coord out[3]);
 int gt_sphere_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
 int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
 
+/* Pixel ownership: pixel p of an image n pixels wide belongs to the
+ * front-face node column whose 1/cells slice of the front face holds the
+ * pixel's centre, floor((2p + 1) * cells / (2 n)); gt_tile_start(k) is the
+ * first pixel of node column k (gt_tile_start(cells) == n). */
+unsigned gt_pixel_home(unsigned p, unsigned n, unsigned cells);
+unsigned gt_tile_start(unsigned k, unsigned n, unsigned cells);
+
 /* Distance from point p (a ray origin) to a light position. */
 gt_tval gt_distance_to(const gt_coord o[3], const gt_wpos q[3]);
 

@@ -207,8 +207,8 @@ static void neighbour_cell(const uint8_t c[3], int link, uint8_t out[3]) {
 }
 
 static void home_cell(const gt_node *n, unsigned px, unsigned py, uint8_t home[3]) {
-  home[0] = (uint8_t)((uint32_t)px * n->dims[0] / n->img_w);
-  home[1] = (uint8_t)((uint32_t)py * n->dims[1] / n->img_h);
+  home[0] = (uint8_t)gt_pixel_home(px, n->img_w, n->dims[0]);
+  home[1] = (uint8_t)gt_pixel_home(py, n->img_h, n->dims[1]);
   home[2] = 0;
 }
 
@@ -734,11 +734,12 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   n->sp.materials = n->materials;
   n->sp.lights = n->lights;
 
-  /* own pixels: front-face nodes own a tile of the image */
-  n->tile_x0 = (uint16_t)(((uint32_t)n->cell[0] * n->img_w + n->dims[0] - 1) / n->dims[0]);
-  n->tile_x1 = (uint16_t)(((uint32_t)(n->cell[0] + 1) * n->img_w + n->dims[0] - 1) / n->dims[0]);
-  n->tile_y0 = (uint16_t)(((uint32_t)n->cell[1] * n->img_h + n->dims[1] - 1) / n->dims[1]);
-  n->tile_y1 = (uint16_t)(((uint32_t)(n->cell[1] + 1) * n->img_h + n->dims[1] - 1) / n->dims[1]);
+  /* own pixels: front-face nodes own the pixels whose centres lie on their
+   * front face (the tile can be empty when the array is wider than the image) */
+  n->tile_x0 = (uint16_t)gt_tile_start(n->cell[0], n->img_w, n->dims[0]);
+  n->tile_x1 = (uint16_t)gt_tile_start(n->cell[0] + 1u, n->img_w, n->dims[0]);
+  n->tile_y0 = (uint16_t)gt_tile_start(n->cell[1], n->img_h, n->dims[1]);
+  n->tile_y1 = (uint16_t)gt_tile_start(n->cell[1] + 1u, n->img_h, n->dims[1]);
   n->npixels =
       n->cell[2] == 0 ? (uint32_t)(n->tile_x1 - n->tile_x0) * (n->tile_y1 - n->tile_y0) : 0;
   n->pixels = n->npixels ? arena_alloc(n, n->npixels * (uint32_t)sizeof(pixel_sum[3])) : 0;

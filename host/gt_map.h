@@ -9,7 +9,7 @@
 #include "gt_types.h"
 #include "nff.h"
 
-typedef struct {
+typedef struct gt_mapped_scene_s {
   gt_surface *surf; /* surface i has id i and comes from NFF surface i */
   gt_coord (*verts)[3];
   gt_material *mat;
@@ -24,5 +24,9 @@ typedef struct {
 int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsigned height,
                  double ambient, gt_mapped_scene *m, char *err, size_t errcap);
 void gt_map_free(gt_mapped_scene *m);
+
+#include "gt_render.h"
+int gt_render_mapped(const gt_mapped_scene *ms, const char *scene_path, const gt_render_opts *o,
+                     gt_render_result *res, char *err, size_t errcap);
 
 #endif

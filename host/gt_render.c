@@ -234,16 +234,24 @@ int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render
   memset(res, 0, sizeof *res);
   if ((rc = gt_map_scene(scene, scene_path, o->width, o->height, o->ambient, &ms, err, errcap)))
     return rc;
+  rc = gt_render_mapped(&ms, scene_path, o, res, err, errcap);
+  gt_map_free(&ms);
+  return rc;
+}
+
+int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
+                     const gt_render_opts *o, gt_render_result *res, char *err, size_t errcap) {
+  const gt_mapped_scene ms = *scene_ms;
+  int rc;
+  memset(res, 0, sizeof *res);
   gt_sim_config sc;
   memcpy(sc.dims, o->dims, 3);
   sc.node_ram = o->node_ram;
   sc.mailbox_bytes = o->mailbox_bytes;
   sc.max_depth = o->max_depth;
   gt_sim *sim = gt_sim_create(&sc, err, errcap);
-  if (!sim) {
-    gt_map_free(&ms);
+  if (!sim)
     return GT_EXIT_INPUT;
-  }
   link_ctx c = {sim, gt_sim_node_count(sim), malloc(MSG_MAX), NULL, err, errcap};
   c.st = calloc(c.n, sizeof *c.st);
   res->node = calloc(c.n, sizeof *res->node);
@@ -321,8 +329,8 @@ int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render
     m[0] = GT_H_SURFACE;
     int len = gt_pack_surface(&ms.surf[i], m + 1, MSG_MAX - 1);
     if (len < 0) {
-      snprintf(err, errcap, "%s:%d: surface cannot be encoded (error %d)", scene_path,
-               scene->surfaces[i].line, len);
+      snprintf(err, errcap, "%s: surface %u cannot be encoded (error %d)", scene_path, i + 1,
+               len);
       rc = GT_EXIT_INPUT;
       goto out;
     }
@@ -438,7 +446,6 @@ out:
   free(c.buf);
   free(c.st);
   gt_sim_destroy(sim);
-  gt_map_free(&ms);
   return rc;
 }
 

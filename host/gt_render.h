@@ -55,6 +55,8 @@ typedef struct {
 /* Returns a GT_EXIT_* code; on failure err holds the message. */
 int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render_opts *o,
               gt_render_result *res, char *err, size_t errcap);
+/* gt_render_mapped (gt_map.h) does the same on a scene already in array
+ * space; the analysis mode builds the paper's scenes that way. */
 void gt_render_result_free(gt_render_result *res);
 
 #endif
