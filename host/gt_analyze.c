@@ -1,0 +1,655 @@
+/*
+ * gt_analyze.c - the paper's analysis: scenes, lean counting, Table III.
+ *
+ * The lean counter follows each ray exactly as the nodes would (same
+ * kernels: gt_eye_ray, gt_cell_exit, gt_cell_enter, gt_hit_*, gt_shade_*;
+ * same routing: dimension order, transit hops at edges and corners; same
+ * storage test deciding which node can see a surface), but keeps only one
+ * counter per node. Because each node's count is a property of the rays and
+ * not of the order in which nodes run, the counts equal those of the
+ * simulated array (tests/integration/test_analyze.sh checks node by node).
+ */
+#include "gt_analyze.h"
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "gt_config.h"
+#include "gt_geom.h"
+#include "gt_node.h"
+#include "gt_pack.h"
+#include "gt_shade.h"
+
+#define PI 3.14159265358979323846
+#define FORWARD_LEN 268435456.0
+
+#if GT_REFERENCE
+static gt_coord coord(double x) { return x; }
+static gt_coef coef(double x) { return x; }
+static gt_dirc dirc(double x) { return x; }
+static gt_cam cam(double x) { return x / FORWARD_LEN; }
+#else
+static gt_coord coord(double x) { return (gt_coord)lround(x < 0 ? 0 : (x > 65535 ? 65535 : x)); }
+static gt_coef coef(double x) { return (gt_coef)lround(x * 32768.0 > 65535 ? 65535 : x * 32768.0); }
+static gt_dirc dirc(double x) { return (gt_dirc)lround(x * 16384.0); }
+static gt_cam cam(double x) { return (gt_cam)lround(x); }
+#endif
+
+static void set_polygon(gt_surface *s, uint32_t id, gt_coord (*verts)[3], const double v[][3],
+                        unsigned nv, const double normal[3]) {
+  s->kind = GT_SURF_POLYGON;
+  s->id = id;
+  s->material = 0;
+  s->nverts = (uint8_t)nv;
+  s->verts = verts;
+  double off = 0;
+  for (int a = 0; a < 3; a++)
+    s->normal[a] = dirc(normal[a]);
+  for (unsigned k = 0; k < nv; k++)
+    for (int a = 0; a < 3; a++) {
+      verts[k][a] = coord(v[k][a]);
+      off += (double)s->normal[a] * (double)verts[k][a];
+    }
+#if GT_REFERENCE
+  s->offset = off / nv;
+#else
+  s->offset = (int32_t)llround(off / nv);
+#endif
+  gt_polygon_axes(s);
+}
+
+int gt_analysis_scene(int which, unsigned w, unsigned h, double d, gt_mapped_scene *m, char *err,
+                      size_t errcap) {
+  memset(m, 0, sizeof *m);
+  if (!(d > 0 && d < 16000)) {
+    snprintf(err, errcap, "--eye-distance %g: must be > 0 and < 16000", d);
+    return GT_EXIT_INPUT;
+  }
+  unsigned nsurf = which == GT_ASCENE_WALL ? 1 : which == GT_ASCENE_CYLINDER ? 10 : 0;
+  m->surf = calloc(nsurf ? nsurf : 1, sizeof *m->surf);
+  m->verts = calloc(nsurf ? 4 * nsurf : 1, sizeof *m->verts);
+  m->mat = calloc(1, sizeof *m->mat);
+  if (!m->surf || !m->verts || !m->mat) {
+    gt_map_free(m);
+    snprintf(err, errcap, "out of memory");
+    return GT_EXIT_FAIL;
+  }
+  m->nsurf = nsurf;
+  m->nmat = 1;
+  /* a perfect mirror: no diffuse light, so no return packets */
+  for (int c = 0; c < 3; c++)
+    m->mat[0].color[c] = coef(1.0);
+  m->mat[0].kd = coef(0);
+  m->mat[0].ks = coef(1.0);
+  m->mat[0].t = coef(0);
+  m->mat[0].shine = 0;
+#if GT_REFERENCE
+  m->mat[0].ior = 1.0;
+#else
+  m->mat[0].ior = 4096;
+#endif
+  if (which == GT_ASCENE_WALL) { /* the whole back face, one cell deep */
+    double z = GT_CUBE - 32.0, v[4][3] = {{0, 0, z}, {65535, 0, z}, {65535, 65535, z}, {0, 65535, z}};
+    double n[3] = {0, 0, -1};
+    set_polygon(&m->surf[0], 0, &m->verts[0], v, 4, n);
+  } else if (which == GT_ASCENE_CYLINDER) { /* ten polygons round the y axis */
+    double r = 0.25 * GT_CUBE, c = 0.5 * GT_CUBE, y0 = 0.1 * GT_CUBE, y1 = 0.9 * GT_CUBE;
+    for (unsigned k = 0; k < 10; k++) {
+      double a0 = 2 * PI * k / 10, a1 = 2 * PI * (k + 1) / 10, am = (a0 + a1) / 2;
+      double v[4][3] = {{c + r * cos(a0), y0, c + r * sin(a0)},
+                        {c + r * cos(a1), y0, c + r * sin(a1)},
+                        {c + r * cos(a1), y1, c + r * sin(a1)},
+                        {c + r * cos(a0), y1, c + r * sin(a0)}};
+      double n[3] = {cos(am), 0, sin(am)};
+      set_polygon(&m->surf[k], k, &m->verts[4 * k], v, 4, n);
+    }
+  }
+  /* eye on the axis, d in front; pixel (i, j) is seen through the centre
+   * ((2i+1)/2w, (2j+1)/2h) of the front face */
+  m->cam.width = (uint16_t)w;
+  m->cam.height = (uint16_t)h;
+#if GT_REFERENCE
+  m->cam.eye[0] = m->cam.eye[1] = GT_CUBE / 2.0;
+  m->cam.eye[2] = -d * GT_CUBE;
+#else
+  m->cam.eye[0] = m->cam.eye[1] = GT_CUBE / 2;
+  m->cam.eye[2] = (int32_t)lround(-d * GT_CUBE);
+#endif
+  for (int a = 0; a < 3; a++) {
+    m->cam.forward[a] = cam(a == 2 ? FORWARD_LEN : 0);
+    m->cam.right[a] = cam(a == 0 ? FORWARD_LEN / (2.0 * w * d) : 0);
+    m->cam.down[a] = cam(a == 1 ? FORWARD_LEN / (2.0 * h * d) : 0);
+    m->background[a] = coef(0);
+  }
+  m->ambient = coef(0);
+  m->scale = GT_CUBE;
+  return GT_EXIT_OK;
+}
+
+/* ---------------- lean counting ---------------- */
+
+typedef struct {
+  gt_ray ray;
+  uint8_t cell[3];
+  uint32_t chain; /* processors passed before this one */
+  uint8_t is_ret;
+  gt_ret ret;
+} pending;
+
+typedef struct {
+  const gt_mapped_scene *m;
+  uint8_t dims[3];
+  gt_scene_params sp;
+  gt_count_result *res;
+  pending *stack;
+  size_t depth, cap;
+} counter;
+
+static unsigned node_of(const counter *c, const uint8_t cell[3]) {
+  return cell[0] + c->dims[0] * (cell[1] + c->dims[1] * (unsigned)cell[2]);
+}
+
+static int same(const uint8_t a[3], const uint8_t b[3]) {
+  return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
+/* next cell from 'from' toward 'to', dimension order x, y, z */
+static void hop(const uint8_t from[3], const uint8_t to[3], uint8_t out[3]) {
+  memcpy(out, from, 3);
+  for (int a = 0; a < 3; a++)
+    if (to[a] != from[a]) {
+      out[a] = (uint8_t)(from[a] + (to[a] > from[a] ? 1 : -1));
+      return;
+    }
+}
+
+static int push(counter *c, const pending *p) {
+  if (c->depth == c->cap) {
+    size_t ncap = c->cap ? 2 * c->cap : 64;
+    pending *ns = realloc(c->stack, ncap * sizeof *ns);
+    if (!ns)
+      return -1;
+    c->stack = ns;
+    c->cap = ncap;
+  }
+  c->stack[c->depth++] = *p;
+  return 0;
+}
+
+static void end_chain(counter *c, uint32_t chain) {
+  if (chain > c->res->t_r)
+    c->res->t_r = chain;
+}
+
+/* Does the node at cell store surface s? The node's own storage test. */
+static int stores(const counter *c, const uint8_t cell[3], const gt_surface *s) {
+  gt_pos lo[3], hi[3];
+  for (int a = 0; a < 3; a++) {
+    lo[a] = gt_cell_lo(cell[a], c->dims[a]) - GT_STORE_MARGIN;
+    hi[a] = gt_cell_lo(cell[a] + 1u, c->dims[a]) + GT_STORE_MARGIN;
+  }
+  return s->kind == GT_SURF_SPHERE ? gt_sphere_box_overlap(s, lo, hi)
+                                   : gt_polygon_box_overlap(s, lo, hi);
+}
+
+static int send_return(counter *c, const gt_ret *t, const uint8_t from[3], uint32_t chain) {
+  uint8_t home[3] = {(uint8_t)gt_pixel_home(t->px, c->m->cam.width, c->dims[0]),
+                     (uint8_t)gt_pixel_home(t->py, c->m->cam.height, c->dims[1]), 0};
+  pending p;
+  memset(&p, 0, sizeof p);
+  p.is_ret = 1;
+  p.ret = *t;
+  p.chain = chain;
+  if (same(from, home))
+    memcpy(p.cell, from, 3);
+  else
+    hop(from, home, p.cell);
+  return push(c, &p);
+}
+
+/* One pass of the top pending packet at its node. */
+static int step(counter *c) {
+  pending p = c->stack[--c->depth];
+  unsigned id = node_of(c, p.cell);
+  uint32_t pass = p.chain + 1;
+  if (p.is_ret) {
+    c->res->return_passes[id]++;
+    uint8_t home[3] = {(uint8_t)gt_pixel_home(p.ret.px, c->m->cam.width, c->dims[0]),
+                       (uint8_t)gt_pixel_home(p.ret.py, c->m->cam.height, c->dims[1]), 0};
+    if (same(p.cell, home)) {
+      end_chain(c, pass);
+      return 0;
+    }
+    pending q = p;
+    q.chain = pass;
+    hop(p.cell, home, q.cell);
+    return push(c, &q);
+  }
+  c->res->ray_passes[id]++;
+  gt_ray r = p.ray;
+  uint8_t target[3];
+  gt_pos pt[3];
+  pending q;
+  memset(&q, 0, sizeof q);
+  q.chain = pass;
+  if (r.route == GT_ROUTE_TO_ORIGIN) {
+    gt_pos o[3] = {r.origin[0], r.origin[1], r.origin[2]};
+    gt_cell_of(c->dims, o, target);
+    if (!same(target, p.cell)) {
+      q.ray = r;
+      hop(p.cell, target, q.cell);
+      return push(c, &q);
+    }
+    r.route = GT_ROUTE_TRACE;
+  } else if (r.route == GT_ROUTE_TRANSIT) {
+    gt_point_at(&r, gt_cell_enter(&r, c->dims, p.cell), pt);
+    gt_cell_of(c->dims, pt, target);
+    if (!same(target, p.cell)) {
+      q.ray = r;
+      hop(p.cell, target, q.cell);
+      q.ray.route = same(q.cell, target) ? GT_ROUTE_TRACE : GT_ROUTE_TRANSIT;
+      return push(c, &q);
+    }
+    r.route = GT_ROUTE_TRACE;
+  }
+  int shadow = r.kind == GT_RAY_SHADOW;
+  gt_tval tlight = shadow ? gt_distance_to(r.origin, c->m->light[r.light].pos) : 0;
+  const gt_surface *best = NULL;
+  gt_tval best_t = 0;
+  gt_pos best_p[3] = {0, 0, 0};
+  for (unsigned i = 0; i < c->m->nsurf; i++) {
+    const gt_surface *s = &c->m->surf[i];
+    gt_tval t;
+    if (!stores(c, p.cell, s))
+      continue;
+    int hit = s->kind == GT_SURF_SPHERE ? gt_hit_sphere(&r, s, GT_T_EPS, &t)
+                                        : gt_hit_polygon(&r, s, GT_T_EPS, &t);
+    if (!hit)
+      continue;
+    if (shadow) {
+      if (t < tlight) {
+        end_chain(c, pass);
+        return 0; /* blocked */
+      }
+      continue;
+    }
+    if (best && (t > best_t || (t == best_t && s->id > best->id)))
+      continue;
+    gt_point_at(&r, t, pt);
+    gt_cell_of(c->dims, pt, target);
+    if (!same(target, p.cell))
+      continue;
+    best = s;
+    best_t = t;
+    memcpy(best_p, pt, sizeof pt);
+  }
+  if (best) {
+    gt_shade_out so;
+    gt_shade_hit(&c->sp, &r, best, best_p, &so);
+    if (so.has_return && send_return(c, &so.ret, p.cell, pass))
+      return -1;
+    for (unsigned k = 0; k < so.nrays; k++) {
+      q.ray = so.rays[k];
+      memcpy(q.cell, p.cell, 3);
+      if (push(c, &q))
+        return -1;
+    }
+    if (!so.has_return && so.nrays == 0)
+      end_chain(c, pass);
+    return 0;
+  }
+  int8_t stp[3];
+  gt_tval texit = gt_cell_exit(&r, c->dims, p.cell, stp);
+  gt_ret ret;
+  int leaves = 0, axes = 0;
+  uint8_t next[3];
+  for (int a = 0; a < 3; a++) {
+    int v = p.cell[a] + stp[a];
+    if (v < 0 || v >= c->dims[a])
+      leaves = 1;
+    axes += stp[a] != 0;
+    next[a] = (uint8_t)v;
+  }
+  if ((shadow && tlight < texit) || leaves || axes == 0) {
+    if (gt_shade_escape(&c->sp, &r, &ret))
+      return send_return(c, &ret, p.cell, pass);
+    end_chain(c, pass);
+    return 0;
+  }
+  q.ray = r;
+  hop(p.cell, next, q.cell);
+  q.ray.route = axes == 1 ? GT_ROUTE_TRACE : GT_ROUTE_TRANSIT;
+  return push(c, &q);
+}
+
+int gt_count_passes(const gt_mapped_scene *m, const uint8_t dims[3], unsigned max_depth,
+                    gt_count_result *res) {
+  counter c;
+  memset(&c, 0, sizeof c);
+  memset(res, 0, sizeof *res);
+  memcpy(c.dims, dims, 3);
+  c.m = m;
+  c.res = res;
+  c.sp.materials = m->mat;
+  c.sp.lights = m->light;
+  c.sp.nlights = m->nlights;
+  c.sp.ambient = m->ambient;
+  memcpy(c.sp.background, m->background, sizeof c.sp.background);
+  c.sp.max_depth = max_depth;
+  res->nodes = (unsigned)dims[0] * dims[1] * dims[2];
+  res->ray_passes = calloc(res->nodes, sizeof *res->ray_passes);
+  res->return_passes = calloc(res->nodes, sizeof *res->return_passes);
+  if (!res->ray_passes || !res->return_passes)
+    goto oom;
+  for (unsigned j = 0; j < m->cam.height; j++)
+    for (unsigned i = 0; i < m->cam.width; i++) {
+      pending p;
+      memset(&p, 0, sizeof p);
+      gt_ray *r = &p.ray;
+      r->kind = GT_RAY_PRIMARY;
+      r->depth = 1;
+      r->px = (uint16_t)i;
+      r->py = (uint16_t)j;
+#if GT_REFERENCE
+      r->weight[0] = r->weight[1] = r->weight[2] = 1.0;
+#else
+      r->weight[0] = r->weight[1] = r->weight[2] = 255;
+#endif
+      p.cell[0] = (uint8_t)gt_pixel_home(i, m->cam.width, dims[0]);
+      p.cell[1] = (uint8_t)gt_pixel_home(j, m->cam.height, dims[1]);
+      p.cell[2] = 0;
+      res->rays++;
+      if (!gt_eye_ray(&m->cam, i, j, r)) {
+        gt_ret t;
+        if (gt_shade_escape(&c.sp, r, &t) && send_return(&c, &t, p.cell, 0))
+          goto oom;
+      } else {
+        gt_pos o[3] = {r->origin[0], r->origin[1], r->origin[2]};
+        uint8_t oc[3];
+        gt_cell_of(dims, o, oc);
+        r->route = same(oc, p.cell) ? GT_ROUTE_TRACE : GT_ROUTE_TO_ORIGIN;
+        if (push(&c, &p))
+          goto oom;
+      }
+      while (c.depth)
+        if (step(&c))
+          goto oom;
+    }
+  for (unsigned id = 0; id < res->nodes; id++) {
+    uint64_t v = res->ray_passes[id] + res->return_passes[id];
+    res->total_passes += v;
+    if (v > res->t_p)
+      res->t_p = v;
+  }
+  free(c.stack);
+  return 0;
+oom:
+  free(c.stack);
+  gt_count_free(res);
+  return -1;
+}
+
+void gt_count_free(gt_count_result *res) {
+  free(res->ray_passes);
+  free(res->return_passes);
+  res->ray_passes = res->return_passes = NULL;
+}
+
+/* ---------------- Table III ---------------- */
+
+double gt_table3_tp(int cubic, double n, double rays, double d) {
+  if (!cubic) { /* the paper's general-d result for the square array */
+    double f = (1 + 2 * d) / ((1 + d) * (1 + d));
+    return rays * ((1 - f) / n + 0.5 * f / sqrt(n));
+  }
+  if (d != 1)
+    return NAN; /* the paper gives the cubic result for d = 1 only */
+  double q = pow(n, -1.0 / 3.0);
+  return rays * pow(n, -2.0 / 3.0) * (1 + (0.5 - q) * (2 + q) / ((1 + q) * (1 + q)));
+}
+
+void gt_table3_tr(int cubic, double n, double *lo, double *hi) {
+  if (cubic) {
+    *lo = 1.5 * cbrt(n) - 1;
+    *hi = 1.5 * cbrt(n) + 0.5;
+  } else {
+    *lo = 0.5 * sqrt(n);
+    *hi = 0.5 * sqrt(n) + 1.5;
+  }
+}
+
+/* ---------------- gridtrace analyze ---------------- */
+
+#include <errno.h>
+#include <unistd.h>
+#include "gt_output.h"
+
+static const char *analyze_usage =
+    "usage: gridtrace analyze --topology square|cubic --scene empty|wall|cylinder|FILE.nff\n"
+    "         --n 2,4,10,... --rays WxH [--eye-distance D] [--max-depth N]\n"
+    "         [--csv OUT.csv] [--plot OUT.png] [--verify]\n"
+    "  --verify   also run the simulated array for each n and check that every node's\n"
+    "             counts equal the lean count (slow: small n only)\n";
+
+static int analyze_error(const char *fmt, const char *arg) {
+  fprintf(stderr, "gridtrace analyze: ");
+  fprintf(stderr, fmt, arg);
+  fprintf(stderr, "\n%s", analyze_usage);
+  return GT_EXIT_INPUT;
+}
+
+static int parse_wxh(const char *s, unsigned *w, unsigned *h) {
+  char *end;
+  if (!s || *s < '0' || *s > '9')
+    return -1;
+  errno = 0;
+  unsigned long a = strtoul(s, &end, 10);
+  if (errno || *end != 'x' || end[1] < '0' || end[1] > '9')
+    return -1;
+  unsigned long b = strtoul(end + 1, &end, 10);
+  if (errno || *end || a < 1 || b < 1 || a > GT_PIXEL_MAX || b > GT_PIXEL_MAX)
+    return -1;
+  *w = (unsigned)a;
+  *h = (unsigned)b;
+  return 0;
+}
+
+#define MAX_NS 64
+
+int gt_cmd_analyze(int argc, char **argv) {
+  const char *topology = NULL, *scene_arg = NULL, *csv = NULL, *plot = NULL;
+  unsigned ns[MAX_NS], nn = 0, w = 0, h = 0, max_depth = GT_MAX_DEPTH_DEFAULT;
+  double d = 1.0;
+  int verify = 0;
+  for (int i = 2; i < argc; i++) {
+    const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+    if (!strcmp(a, "--verify")) {
+      verify = 1;
+      continue;
+    }
+    if (!v)
+      return analyze_error("%s needs a value", a);
+    i++;
+    if (!strcmp(a, "--topology")) {
+      if (strcmp(v, "square") && strcmp(v, "cubic"))
+        return analyze_error("--topology '%s': expected square or cubic", v);
+      topology = v;
+    } else if (!strcmp(a, "--scene")) {
+      scene_arg = v;
+    } else if (!strcmp(a, "--n")) {
+      const char *p = v;
+      nn = 0;
+      while (*p) {
+        char *end;
+        errno = 0;
+        unsigned long x = strtoul(p, &end, 10);
+        if (end == p || errno || x < 1 || x > 255 || (*end && *end != ',') || nn == MAX_NS)
+          return analyze_error("--n '%s': expected a comma-separated list of 1..255 (at most 64)",
+                               v);
+        ns[nn++] = (unsigned)x;
+        p = *end ? end + 1 : end;
+        if (*end && !*p)
+          return analyze_error("--n '%s': trailing comma", v);
+      }
+      if (!nn)
+        return analyze_error("--n '%s': empty list", v);
+    } else if (!strcmp(a, "--rays")) {
+      if (parse_wxh(v, &w, &h))
+        return analyze_error("--rays '%s': expected WxH, each 1..4096", v);
+    } else if (!strcmp(a, "--eye-distance")) {
+      char *end;
+      d = strtod(v, &end);
+      if (*end || !(d > 0 && d < 16000))
+        return analyze_error("--eye-distance '%s': expected a number > 0 and < 16000", v);
+    } else if (!strcmp(a, "--max-depth")) {
+      char *end;
+      unsigned long x = strtoul(v, &end, 10);
+      if (*end || x < 1 || x > GT_MAX_DEPTH)
+        return analyze_error("--max-depth '%s': expected 1..15", v);
+      max_depth = (unsigned)x;
+    } else if (!strcmp(a, "--csv")) {
+      csv = v;
+    } else if (!strcmp(a, "--plot")) {
+      plot = v;
+    } else {
+      return analyze_error("unknown option '%s'", a);
+    }
+  }
+  if (!topology || !scene_arg || !nn || !w)
+    return analyze_error("%s", "--topology, --scene, --n and --rays are required");
+  int cubic = !strcmp(topology, "cubic");
+  for (unsigned k = 0; k < nn; k++)
+    if (cubic && (unsigned long)ns[k] * ns[k] * ns[k] > 65535)
+      return analyze_error("--n: a cubic array of more than 65535 nodes (n > 40) in '%s'",
+                           "--n");
+
+  char err[1024];
+  gt_mapped_scene m;
+  gt_nff_scene nff;
+  memset(&nff, 0, sizeof nff);
+  int which = !strcmp(scene_arg, "empty")      ? GT_ASCENE_EMPTY
+              : !strcmp(scene_arg, "wall")     ? GT_ASCENE_WALL
+              : !strcmp(scene_arg, "cylinder") ? GT_ASCENE_CYLINDER
+                                               : 0;
+  int rc;
+  if (which) {
+    rc = gt_analysis_scene(which, w, h, d, &m, err, sizeof err);
+  } else {
+    if (gt_nff_load(scene_arg, &nff, err, sizeof err) != 0) {
+      fprintf(stderr, "gridtrace: %s\n", err);
+      return GT_EXIT_INPUT;
+    }
+    rc = gt_map_scene(&nff, scene_arg, w, h, 0.1, &m, err, sizeof err);
+  }
+  if (rc) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    gt_nff_free(&nff);
+    return rc;
+  }
+
+  /* results kept for the CSV and the plot */
+  double xs[MAX_NS], tps[MAX_NS], trs[MAX_NS];
+  char *csvtext = NULL;
+  size_t csvlen = 0;
+  FILE *mem = open_memstream(&csvtext, &csvlen);
+  if (!mem) {
+    gt_map_free(&m);
+    gt_nff_free(&nff);
+    fprintf(stderr, "gridtrace: out of memory\n");
+    return GT_EXIT_FAIL;
+  }
+  fprintf(mem, "topology,n,N,rays,t_p,t_r,t_p_table3,t_r_table3_lo,t_r_table3_hi,total_passes,"
+               "busiest_node\n");
+  printf("%-7s %4s %7s %9s %10s %6s %12s %14s\n", "topology", "n", "N", "rays", "T_P", "T_R",
+         "T_P Table3", "T_R Table3");
+  rc = GT_EXIT_OK;
+  for (unsigned k = 0; k < nn && rc == GT_EXIT_OK; k++) {
+    uint8_t dims[3] = {(uint8_t)ns[k], (uint8_t)ns[k], (uint8_t)(cubic ? ns[k] : 1)};
+    double nprocs = (double)dims[0] * dims[1] * dims[2];
+    gt_count_result cr;
+    if (gt_count_passes(&m, dims, max_depth, &cr)) {
+      fprintf(stderr, "gridtrace: out of memory counting %g nodes\n", nprocs);
+      rc = GT_EXIT_FAIL;
+      break;
+    }
+    unsigned busiest = 0;
+    for (unsigned id = 0; id < cr.nodes; id++)
+      if (cr.ray_passes[id] + cr.return_passes[id] >
+          cr.ray_passes[busiest] + cr.return_passes[busiest])
+        busiest = id;
+    double tp3 = gt_table3_tp(cubic, nprocs, (double)cr.rays, d), lo, hi;
+    gt_table3_tr(cubic, nprocs, &lo, &hi);
+    fprintf(mem, "%s,%u,%.0f,%llu,%llu,%llu,%.3f,%.3f,%.3f,%llu,%u\n", topology, ns[k], nprocs,
+            (unsigned long long)cr.rays, (unsigned long long)cr.t_p, (unsigned long long)cr.t_r,
+            tp3, lo, hi, (unsigned long long)cr.total_passes, busiest);
+    printf("%-7s %4u %7.0f %9llu %10llu %6llu %12.1f %6.1f..%-6.1f\n", topology, ns[k], nprocs,
+           (unsigned long long)cr.rays, (unsigned long long)cr.t_p, (unsigned long long)cr.t_r,
+           tp3, lo, hi);
+    xs[k] = nprocs;
+    tps[k] = (double)cr.t_p;
+    trs[k] = (double)cr.t_r;
+    if (verify) {
+      gt_render_opts o;
+      gt_render_result rr;
+      memset(&o, 0, sizeof o);
+      memcpy(o.dims, dims, 3);
+      o.cubic = cubic;
+      o.width = w;
+      o.height = h;
+      o.node_ram = 1u << 22;
+      o.mailbox_bytes = GT_MAILBOX_BYTES_DEFAULT;
+      o.max_depth = max_depth;
+      rc = gt_render_mapped(&m, scene_arg, &o, &rr, err, sizeof err);
+      if (rc) {
+        fprintf(stderr, "gridtrace: verify n=%u: %s\n", ns[k], err);
+      } else {
+        unsigned bad = 0;
+        for (unsigned id = 0; id < cr.nodes; id++)
+          if (rr.node[id][GT_NODE_RAY_PASSES] != cr.ray_passes[id] ||
+              rr.node[id][GT_NODE_RETURN_PASSES] != cr.return_passes[id]) {
+            if (bad++ < 3)
+              fprintf(stderr,
+                      "gridtrace: verify n=%u node %u: array %llu+%llu passes, lean %llu+%llu\n",
+                      ns[k], id, (unsigned long long)rr.node[id][GT_NODE_RAY_PASSES],
+                      (unsigned long long)rr.node[id][GT_NODE_RETURN_PASSES],
+                      (unsigned long long)cr.ray_passes[id],
+                      (unsigned long long)cr.return_passes[id]);
+          }
+        if (rr.t_r != cr.t_r) {
+          fprintf(stderr, "gridtrace: verify n=%u: T_R array %llu, lean %llu\n", ns[k],
+                  (unsigned long long)rr.t_r, (unsigned long long)cr.t_r);
+          bad++;
+        }
+        printf("  verify n=%u: %s (simulated array vs lean count, %u nodes)\n", ns[k],
+               bad ? "MISMATCH" : "identical", cr.nodes);
+        if (bad)
+          rc = GT_EXIT_FAIL;
+        gt_render_result_free(&rr);
+      }
+    }
+    gt_count_free(&cr);
+  }
+  fclose(mem);
+  (void)trs;
+  if (rc == GT_EXIT_OK && csv) {
+    char tmp[4096];
+    snprintf(tmp, sizeof tmp, "%s.tmp%ld", csv, (long)getpid());
+    FILE *f = fopen(tmp, "w");
+    if (!f || fwrite(csvtext, 1, csvlen, f) != csvlen || fclose(f) != 0 || rename(tmp, csv)) {
+      fprintf(stderr, "gridtrace: %s: cannot write: %s\n", csv, strerror(errno));
+      unlink(tmp);
+      rc = GT_EXIT_FAIL;
+    }
+  }
+  if (rc == GT_EXIT_OK && plot) {
+    if (gt_analyze_plot(plot, cubic, xs, tps, nn, (double)w * h, d, scene_arg, err, sizeof err)) {
+      fprintf(stderr, "gridtrace: %s\n", err);
+      unlink(csv ? csv : "");
+      rc = GT_EXIT_FAIL;
+    }
+  }
+  free(csvtext);
+  gt_map_free(&m);
+  gt_nff_free(&nff);
+  return rc;
+}
