@@ -121,20 +121,6 @@ struct gt_node {
 
 /* ---------------- small helpers ---------------- */
 
-static void put16(uint8_t *p, uint32_t v) {
-  p[0] = (uint8_t)(v >> 8);
-  p[1] = (uint8_t)v;
-}
-static void put32(uint8_t *p, uint32_t v) {
-  p[0] = (uint8_t)(v >> 24);
-  p[1] = (uint8_t)(v >> 16);
-  p[2] = (uint8_t)(v >> 8);
-  p[3] = (uint8_t)v;
-}
-static uint32_t get16(const uint8_t *p) {
-  return (uint32_t)p[0] << 8 | p[1];
-}
-
 static void *node_memset(void *d, int c, uint32_t n) {
   uint8_t *p = d;
   while (n--)
@@ -619,22 +605,22 @@ static void build_index(gt_node *n) {
 static void send_status(gt_node *n) {
   uint8_t *m = n->txbuf;
   m[0] = GT_H_STATUS;
-  put32(m + 1, n->emitted);
-  put32(m + 5, n->consumed);
-  put32(m + 9, n->started ? n->npixels - n->next_pixel : 0);
-  put32(m + 13, n->generated);
-  put32(m + 17, n->arena_peak);
-  put32(m + 21, n->overflow ? n->arena_needed : n->arena_peak);
-  put32(m + 25, n->arena_cap);
+  gt_put_u32(m + 1, n->emitted);
+  gt_put_u32(m + 5, n->consumed);
+  gt_put_u32(m + 9, n->started ? n->npixels - n->next_pixel : 0);
+  gt_put_u32(m + 13, n->generated);
+  gt_put_u32(m + 17, n->arena_peak);
+  gt_put_u32(m + 21, n->overflow ? n->arena_needed : n->arena_peak);
+  gt_put_u32(m + 25, n->arena_cap);
   m[29] = (uint8_t)((n->overflow ? GT_STATUS_FLAG_OVERFLOW : 0) |
                     (n->configured ? GT_STATUS_FLAG_CONFIGURED : 0) |
                     (n->started ? GT_STATUS_FLAG_STARTED : 0) |
                     (n->badlink ? GT_STATUS_FLAG_BADLINK : 0) |
                     (n->internal_error ? GT_STATUS_FLAG_INTERNAL : 0));
-  put32(m + 30, n->nsurf);
-  put32(m + 34, (uint32_t)n->last_error);
+  gt_put_u32(m + 30, n->nsurf);
+  gt_put_u32(m + 34, (uint32_t)n->last_error);
   m[38] = n->error_link;
-  put32(m + 39, n->selfq_acct.peak);
+  gt_put_u32(m + 39, n->selfq_acct.peak);
   gt_port_host_tx(n->port, m, 43);
 }
 
@@ -643,7 +629,7 @@ static void send_counters(gt_node *n) {
   m[0] = GT_H_COUNTERS;
   m[1] = GT_CTR_COUNT;
   for (unsigned i = 0; i < GT_CTR_COUNT; i++)
-    put32(m + 2 + 4 * i, n->ctr[i]);
+    gt_put_u32(m + 2 + 4 * i, n->ctr[i]);
   gt_port_host_tx(n->port, m, 2 + 4 * GT_CTR_COUNT);
 }
 
@@ -654,9 +640,9 @@ static void send_pixels(gt_node *n) {
       uint32_t count = n->tile_x1 - x0 < PIXELS_PER_MSG ? n->tile_x1 - x0 : PIXELS_PER_MSG;
       uint8_t *m = n->txbuf;
       m[0] = GT_H_PIXELS;
-      put16(m + 1, y);
-      put16(m + 3, x0);
-      put16(m + 5, count);
+      gt_put_u16(m + 1, (uint16_t)y);
+      gt_put_u16(m + 3, (uint16_t)x0);
+      gt_put_u16(m + 5, (uint16_t)count);
       uint32_t off = 7;
       for (uint32_t k = 0; k < count; k++) {
         const pixel_sum *px = n->pixels[(y - n->tile_y0) * w + (x0 - n->tile_x0) + k];
@@ -665,7 +651,7 @@ static void send_pixels(gt_node *n) {
           node_memcpy(m + off, &px[c], 8);
           off += 8;
 #else
-          put32(m + off, px[c]);
+          gt_put_u32(m + off, px[c]);
           off += 4;
 #endif
         }
@@ -690,28 +676,28 @@ static gt_coef coef_from_q15(uint32_t v) {
 static int configure(gt_node *n, const uint8_t *m, size_t len) {
   if (len != GT_CONFIG_MSG_BYTES)
     return GT_EINVAL;
-  n->id = (uint16_t)get16(m + 1);
+  n->id = (uint16_t)gt_get_u16(m + 1);
   for (int a = 0; a < 3; a++) {
     n->cell[a] = m[3 + a];
     n->dims[a] = m[6 + a];
     if (n->dims[a] == 0 || n->cell[a] >= n->dims[a])
       return GT_EINVAL;
   }
-  n->img_w = (uint16_t)get16(m + 9);
-  n->img_h = (uint16_t)get16(m + 11);
+  n->img_w = (uint16_t)gt_get_u16(m + 9);
+  n->img_h = (uint16_t)gt_get_u16(m + 11);
   n->sp.max_depth = m[13];
   unsigned nlights = m[14];
-  n->nmaterials = (uint16_t)get16(m + 15);
+  n->nmaterials = (uint16_t)gt_get_u16(m + 15);
   if (n->img_w == 0 || n->img_h == 0 || n->img_w > GT_PIXEL_MAX || n->img_h > GT_PIXEL_MAX ||
       n->sp.max_depth == 0 || n->sp.max_depth > GT_MAX_DEPTH || nlights > GT_MAX_LIGHTS ||
       n->nmaterials == 0 || n->nmaterials > GT_MAX_MATERIALS || n->dims[0] > n->img_w ||
       n->dims[1] > n->img_h)
     return GT_EINVAL;
   n->sp.nlights = nlights;
-  n->sp.ambient = coef_from_q15(get16(m + 17));
+  n->sp.ambient = coef_from_q15(gt_get_u16(m + 17));
   for (int c = 0; c < 3; c++)
-    n->sp.background[c] = coef_from_q15(get16(m + 19 + 2 * c));
-  n->mailbox_bytes = get16(m + 25) ? get16(m + 25) : 65536u;
+    n->sp.background[c] = coef_from_q15(gt_get_u16(m + 19 + 2 * c));
+  n->mailbox_bytes = gt_get_u16(m + 25) ? gt_get_u16(m + 25) : 65536u;
   n->nclasses = (uint8_t)gt_node_class_count(n->sp.max_depth);
   {
     uint32_t reserved_link = n->nclasses * (GT_RAY_BYTES + GT_MAILBOX_SLOT_HEADER);
@@ -841,7 +827,7 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     uint8_t e[6];
     e[0] = GT_H_ERROR;
     e[1] = m[0];
-    put32(e + 2, (uint32_t)rc);
+    gt_put_u32(e + 2, (uint32_t)rc);
     gt_port_host_tx(n->port, e, sizeof e);
   }
   return 1;

@@ -24,15 +24,31 @@
 #define FORWARD_LEN 268435456.0
 
 #if GT_REFERENCE
-static gt_coord coord(double x) { return x; }
-static gt_coef coef(double x) { return x; }
-static gt_dirc dirc(double x) { return x; }
-static gt_cam cam(double x) { return x / FORWARD_LEN; }
+static gt_coord coord(double x) {
+  return x;
+}
+static gt_coef coef(double x) {
+  return x;
+}
+static gt_dirc dirc(double x) {
+  return x;
+}
+static gt_cam cam(double x) {
+  return x / FORWARD_LEN;
+}
 #else
-static gt_coord coord(double x) { return (gt_coord)lround(x < 0 ? 0 : (x > 65535 ? 65535 : x)); }
-static gt_coef coef(double x) { return (gt_coef)lround(x * 32768.0 > 65535 ? 65535 : x * 32768.0); }
-static gt_dirc dirc(double x) { return (gt_dirc)lround(x * 16384.0); }
-static gt_cam cam(double x) { return (gt_cam)lround(x); }
+static gt_coord coord(double x) {
+  return (gt_coord)lround(x < 0 ? 0 : (x > 65535 ? 65535 : x));
+}
+static gt_coef coef(double x) {
+  return (gt_coef)lround(x * 32768.0 > 65535 ? 65535 : x * 32768.0);
+}
+static gt_dirc dirc(double x) {
+  return (gt_dirc)lround(x * 16384.0);
+}
+static gt_cam cam(double x) {
+  return (gt_cam)lround(x);
+}
 #endif
 
 static void set_polygon(gt_surface *s, uint32_t id, gt_coord (*verts)[3], const double v[][3],
@@ -89,7 +105,8 @@ int gt_analysis_scene(int which, unsigned w, unsigned h, double d, gt_mapped_sce
   m->mat[0].ior = 4096;
 #endif
   if (which == GT_ASCENE_WALL) { /* the whole back face, one cell deep */
-    double z = GT_CUBE - 32.0, v[4][3] = {{0, 0, z}, {65535, 0, z}, {65535, 65535, z}, {0, 65535, z}};
+    double z = GT_CUBE - 32.0,
+           v[4][3] = {{0, 0, z}, {65535, 0, z}, {65535, 65535, z}, {0, 65535, z}};
     double n[3] = {0, 0, -1};
     set_polygon(&m->surf[0], 0, &m->verts[0], v, 4, n);
   } else if (which == GT_ASCENE_CYLINDER) { /* ten polygons round the y axis */
@@ -520,8 +537,7 @@ int gt_cmd_analyze(int argc, char **argv) {
   int cubic = !strcmp(topology, "cubic");
   for (unsigned k = 0; k < nn; k++)
     if (cubic && (unsigned long)ns[k] * ns[k] * ns[k] > 65535)
-      return analyze_error("--n: a cubic array of more than 65535 nodes (n > 40) in '%s'",
-                           "--n");
+      return analyze_error("--n: a cubic array of more than 65535 nodes (n > 40) in '%s'", "--n");
 
   char err[1024];
   gt_mapped_scene m;
@@ -583,8 +599,8 @@ int gt_cmd_analyze(int argc, char **argv) {
             (unsigned long long)cr.rays, (unsigned long long)cr.t_p, (unsigned long long)cr.t_r,
             tp3, lo, hi, (unsigned long long)cr.total_passes, busiest);
     printf("%-7s %4u %7.0f %9llu %10llu %6llu %12.1f %6.1f..%-6.1f\n", topology, ns[k], nprocs,
-           (unsigned long long)cr.rays, (unsigned long long)cr.t_p, (unsigned long long)cr.t_r,
-           tp3, lo, hi);
+           (unsigned long long)cr.rays, (unsigned long long)cr.t_p, (unsigned long long)cr.t_r, tp3,
+           lo, hi);
     xs[k] = nprocs;
     tps[k] = (double)cr.t_p;
     trs[k] = (double)cr.t_r;

@@ -17,7 +17,6 @@
 #define FORWARD_LEN 268435456.0 /* 2^28: length of the camera's forward vector */
 #define WIDE_LIMIT 1073741824.0 /* |light|, |eye| below 2^30 array units */
 
-
 static double clampd(double x, double lo, double hi) {
   return x < lo ? lo : (x > hi ? hi : x);
 }
@@ -291,4 +290,3 @@ int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsig
   m->ambient = to_coef(ambient);
   return GT_EXIT_OK;
 }
-

@@ -24,7 +24,9 @@
 #define MSG_MAX (GT_RECORD_MAX + 64)
 
 #if GT_REFERENCE
-static double clampd(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
+static double clampd(double x, double lo, double hi) {
+  return x < lo ? lo : (x > hi ? hi : x);
+}
 #endif
 
 /* ---------------- talking to the array ---------------- */
@@ -35,14 +37,6 @@ typedef struct {
   uint32_t surfaces, selfq_peak;
   int32_t last_error;
 } node_status;
-
-static uint32_t get32(const uint8_t *p) {
-  return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
-}
-static void put16(uint8_t *p, uint32_t v) {
-  p[0] = (uint8_t)(v >> 8);
-  p[1] = (uint8_t)v;
-}
 
 typedef struct {
   gt_sim *sim;
@@ -67,7 +61,7 @@ static int unexpected(link_ctx *c, unsigned id, const uint8_t *m, int len) {
   node_name(c, id, nm, sizeof nm);
   if (len >= 6 && m[0] == GT_H_ERROR)
     snprintf(c->err, c->errcap, "%s rejected host message 0x%02x (error %d)", nm, m[1],
-             (int)get32(m + 2));
+             (int)gt_get_u32(m + 2));
   else
     snprintf(c->err, c->errcap, "%s sent an unexpected message 0x%02x (%d bytes)", nm,
              len > 0 ? m[0] : 0, len);
@@ -93,18 +87,18 @@ static int status_wave(link_ctx *c) {
         }
         node_status *s = &c->st[id];
         const uint8_t *p = c->buf + 1;
-        s->emitted = get32(p);
-        s->consumed = get32(p + 4);
-        s->pending = get32(p + 8);
-        s->generated = get32(p + 12);
-        s->arena_peak = get32(p + 16);
-        s->arena_needed = get32(p + 20);
-        s->arena_cap = get32(p + 24);
+        s->emitted = gt_get_u32(p);
+        s->consumed = gt_get_u32(p + 4);
+        s->pending = gt_get_u32(p + 8);
+        s->generated = gt_get_u32(p + 12);
+        s->arena_peak = gt_get_u32(p + 16);
+        s->arena_needed = gt_get_u32(p + 20);
+        s->arena_cap = gt_get_u32(p + 24);
         s->flags = p[28];
-        s->surfaces = get32(p + 29);
-        s->last_error = (int32_t)get32(p + 33);
+        s->surfaces = gt_get_u32(p + 29);
+        s->last_error = (int32_t)gt_get_u32(p + 33);
         s->error_link = p[37];
-        s->selfq_peak = get32(p + 38);
+        s->selfq_peak = gt_get_u32(p + 38);
         got[id] = 1;
         missing--;
       }
@@ -273,24 +267,25 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
     uint8_t cell[3];
     gt_sim_node_cell(sim, id, cell);
     m[0] = GT_H_CONFIG;
-    put16(m + 1, id);
+    gt_put_u16(m + 1, (uint16_t)id);
     memcpy(m + 3, cell, 3);
     memcpy(m + 6, o->dims, 3);
-    put16(m + 9, o->width);
-    put16(m + 11, o->height);
+    gt_put_u16(m + 9, (uint16_t)o->width);
+    gt_put_u16(m + 11, (uint16_t)o->height);
     m[13] = (uint8_t)o->max_depth;
     m[14] = (uint8_t)ms.nlights;
-    put16(m + 15, ms.nmat);
+    gt_put_u16(m + 15, (uint16_t)ms.nmat);
 #if GT_REFERENCE
-    put16(m + 17, (uint32_t)lround(clampd(ms.ambient * 32768.0, 0, 65535)));
+    gt_put_u16(m + 17, (uint16_t)(uint32_t)lround(clampd(ms.ambient * 32768.0, 0, 65535)));
     for (int k = 0; k < 3; k++)
-      put16(m + 19 + 2 * k, (uint32_t)lround(clampd(ms.background[k] * 32768.0, 0, 65535)));
+      gt_put_u16(m + 19 + 2 * k,
+                 (uint16_t)(uint32_t)lround(clampd(ms.background[k] * 32768.0, 0, 65535)));
 #else
-    put16(m + 17, ms.ambient);
+    gt_put_u16(m + 17, (uint16_t)ms.ambient);
     for (int k = 0; k < 3; k++)
-      put16(m + 19 + 2 * k, ms.background[k]);
+      gt_put_u16(m + 19 + 2 * k, (uint16_t)ms.background[k]);
 #endif
-    put16(m + 25, o->mailbox_bytes & 0xFFFFu);
+    gt_put_u16(m + 25, (uint16_t)o->mailbox_bytes & 0xFFFFu);
     m[27] = 0;
     gt_sim_host_send(sim, id, m, GT_CONFIG_MSG_BYTES);
   }
@@ -329,8 +324,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
     m[0] = GT_H_SURFACE;
     int len = gt_pack_surface(&ms.surf[i], m + 1, MSG_MAX - 1);
     if (len < 0) {
-      snprintf(err, errcap, "%s: surface %u cannot be encoded (error %d)", scene_path, i + 1,
-               len);
+      snprintf(err, errcap, "%s: surface %u cannot be encoded (error %d)", scene_path, i + 1, len);
       rc = GT_EXIT_INPUT;
       goto out;
     }
@@ -376,7 +370,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
           len == 2 + 4 * GT_CTR_COUNT) {
         uint64_t passes = 0;
         for (unsigned k = 0; k < GT_CTR_COUNT; k++) {
-          uint32_t v = get32(m + 2 + 4 * k);
+          uint32_t v = gt_get_u32(m + 2 + 4 * k);
           if (k == GT_CTR_MAX_CHAIN) {
             if (v > res->t_r)
               res->t_r = v;
@@ -411,7 +405,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
             double v;
             memcpy(&v, p, 8);
 #else
-            uint32_t v = get32(p);
+            uint32_t v = gt_get_u32(p);
 #endif
             res->rgb[((size_t)y * o->width + x0 + k) * 3 + (size_t)ch] = gt_pixel_to_u8(v);
           }

@@ -126,7 +126,7 @@ GT_STATIC_ASSERT(GT_MAX_DEPTH == 15, depth_nibble);
  * Bytes are widened to uint32_t before shifting: on the host a uint8_t
  * promotes to (signed) int and 0xff << 24 would overflow it, and some
  * 68000 compilers have a 16-bit int. */
-static void put_u16(uint8_t *p, uint16_t v) {
+void gt_put_u16(uint8_t *p, uint16_t v) {
   p[0] = (uint8_t)(v >> 8);
   p[1] = (uint8_t)v;
 }
@@ -137,7 +137,7 @@ static void put_u24(uint8_t *p, uint32_t v) {
   p[2] = (uint8_t)v;
 }
 
-static void put_u32(uint8_t *p, uint32_t v) {
+void gt_put_u32(uint8_t *p, uint32_t v) {
   p[0] = (uint8_t)(v >> 24);
   p[1] = (uint8_t)(v >> 16);
   p[2] = (uint8_t)(v >> 8);
@@ -147,13 +147,13 @@ static void put_u32(uint8_t *p, uint32_t v) {
 /* Converting a negative value to unsigned is defined (modulo 2^N) in C,
  * so these produce two's complement on any host. */
 static void put_s16(uint8_t *p, int16_t v) {
-  put_u16(p, (uint16_t)v);
+  gt_put_u16(p, (uint16_t)v);
 }
 static void put_s32(uint8_t *p, int32_t v) {
-  put_u32(p, (uint32_t)v);
+  gt_put_u32(p, (uint32_t)v);
 }
 
-static uint16_t get_u16(const uint8_t *p) {
+uint16_t gt_get_u16(const uint8_t *p) {
   return (uint16_t)(((uint32_t)p[0] << 8) | (uint32_t)p[1]);
 }
 
@@ -161,19 +161,19 @@ static uint32_t get_u24(const uint8_t *p) {
   return ((uint32_t)p[0] << 16) | ((uint32_t)p[1] << 8) | (uint32_t)p[2];
 }
 
-static uint32_t get_u32(const uint8_t *p) {
+uint32_t gt_get_u32(const uint8_t *p) {
   return ((uint32_t)p[0] << 24) | ((uint32_t)p[1] << 16) | ((uint32_t)p[2] << 8) | (uint32_t)p[3];
 }
 
 /* The reverse conversion (unsigned to signed, out of range) is
  * implementation-defined, so the sign is applied arithmetically. */
 static int16_t get_s16(const uint8_t *p) {
-  uint16_t u = get_u16(p);
+  uint16_t u = gt_get_u16(p);
   return (int16_t)((u & 0x8000u) ? (int32_t)u - (int32_t)65536 : (int32_t)u);
 }
 
 static int32_t get_s32(const uint8_t *p) {
-  uint32_t u = get_u32(p);
+  uint32_t u = gt_get_u32(p);
   /* ~u < 2^31 when the sign bit is set, so the cast is in range; -x - 1
    * reaches INT32_MIN without overflowing. */
   return (u & 0x80000000u) ? -(int32_t)~u - 1 : (int32_t)u;
@@ -243,7 +243,7 @@ int gt_ray_encode(const gt_ray_packet *ray, uint8_t out[GT_RAY_PACKET_BYTES]) {
   out[L_RAY_HDR1] = (uint8_t)((ray->light << 4) | (ray->route << 2));
   put_u24(out + L_RAY_PIXEL, pack_pixel(ray->px, ray->py));
   for (i = 0; i < 3; i++) {
-    put_u16(out + L_RAY_ORIGIN + 2 * i, ray->origin[i]);
+    gt_put_u16(out + L_RAY_ORIGIN + 2 * i, ray->origin[i]);
     put_s16(out + L_RAY_DIR + 2 * i, ray->dir[i]);
     out[L_RAY_INTENSITY + i] = ray->intensity[i];
   }
@@ -278,7 +278,7 @@ int gt_ray_decode(const uint8_t *buf, size_t len, gt_ray_packet *ray) {
   ray->px = (uint16_t)(pixel >> 12);
   ray->py = (uint16_t)(pixel & 0xFFFu);
   for (i = 0; i < 3; i++) {
-    ray->origin[i] = get_u16(buf + L_RAY_ORIGIN + 2 * i);
+    ray->origin[i] = gt_get_u16(buf + L_RAY_ORIGIN + 2 * i);
     ray->dir[i] = get_s16(buf + L_RAY_DIR + 2 * i);
     ray->intensity[i] = buf[L_RAY_INTENSITY + i];
   }
@@ -296,7 +296,7 @@ int gt_return_encode(const gt_return_packet *ret, uint8_t out[GT_RETURN_PACKET_B
   out[L_RET_HDR] = (uint8_t)(GT_PKT_RETURN << 6);
   put_u24(out + L_RET_PIXEL, pack_pixel(ret->px, ret->py));
   for (i = 0; i < 3; i++)
-    put_u16(out + L_RET_INTENSITY + 2 * i, ret->intensity[i]);
+    gt_put_u16(out + L_RET_INTENSITY + 2 * i, ret->intensity[i]);
   return GT_RETURN_PACKET_BYTES;
 }
 
@@ -314,7 +314,7 @@ int gt_return_decode(const uint8_t *buf, size_t len, gt_return_packet *ret) {
   ret->px = (uint16_t)(pixel >> 12);
   ret->py = (uint16_t)(pixel & 0xFFFu);
   for (i = 0; i < 3; i++)
-    ret->intensity[i] = get_u16(buf + L_RET_INTENSITY + 2 * i);
+    ret->intensity[i] = gt_get_u16(buf + L_RET_INTENSITY + 2 * i);
   return GT_OK;
 }
 
@@ -334,8 +334,8 @@ int gt_sphere_encode(const gt_sphere_rec *s, uint8_t *out, size_t cap) {
   put_u24(out + L_SPH_ID, s->id);
   out[L_SPH_MATERIAL] = s->material;
   for (i = 0; i < 3; i++)
-    put_u16(out + L_SPH_CENTER + 2 * i, s->center[i]);
-  put_u16(out + L_SPH_RADIUS, s->radius);
+    gt_put_u16(out + L_SPH_CENTER + 2 * i, s->center[i]);
+  gt_put_u16(out + L_SPH_RADIUS, s->radius);
   return GT_SPHERE_REC_BYTES;
 }
 
@@ -348,13 +348,13 @@ int gt_sphere_decode(const uint8_t *buf, size_t len, gt_sphere_rec *s) {
   if (buf[L_SPH_HDR] != setup_header(GT_SETUP_SPHERE))
     return GT_EINVAL;
   /* A zero radius sphere can never be hit; reject it as a scene error. */
-  if (get_u16(buf + L_SPH_RADIUS) == 0)
+  if (gt_get_u16(buf + L_SPH_RADIUS) == 0)
     return GT_EINVAL;
   s->id = get_u24(buf + L_SPH_ID);
   s->material = buf[L_SPH_MATERIAL];
   for (i = 0; i < 3; i++)
-    s->center[i] = get_u16(buf + L_SPH_CENTER + 2 * i);
-  s->radius = get_u16(buf + L_SPH_RADIUS);
+    s->center[i] = gt_get_u16(buf + L_SPH_CENTER + 2 * i);
+  s->radius = gt_get_u16(buf + L_SPH_RADIUS);
   return GT_OK;
 }
 
@@ -387,7 +387,7 @@ int gt_polygon_encode(const gt_polygon_rec *p, uint8_t *out, size_t cap) {
   put_s32(out + L_POLY_OFFSET, p->offset);
   for (i = 0; i < p->nverts; i++)
     for (k = 0; k < 3; k++)
-      put_u16(out + L_POLY_VERTS + L_POLY_VERT_BYTES * i + 2 * k, p->verts[i][k]);
+      gt_put_u16(out + L_POLY_VERTS + L_POLY_VERT_BYTES * i + 2 * k, p->verts[i][k]);
   return (int)need;
 }
 
@@ -423,7 +423,7 @@ int gt_polygon_decode(const uint8_t *buf, size_t len, gt_polygon_rec *p, unsigne
   p->offset = get_s32(buf + L_POLY_OFFSET);
   for (i = 0; i < n; i++)
     for (k = 0; k < 3; k++)
-      p->verts[i][k] = get_u16(buf + L_POLY_VERTS + L_POLY_VERT_BYTES * i + 2 * k);
+      p->verts[i][k] = gt_get_u16(buf + L_POLY_VERTS + L_POLY_VERT_BYTES * i + 2 * k);
   return GT_OK;
 }
 
@@ -440,12 +440,12 @@ int gt_material_encode(const gt_material_rec *m, uint8_t *out, size_t cap) {
   out[L_MAT_HDR] = setup_header(GT_SETUP_MATERIAL);
   out[L_MAT_INDEX] = m->index;
   for (i = 0; i < 3; i++)
-    put_u16(out + L_MAT_COLOR + 2 * i, m->color[i]);
-  put_u16(out + L_MAT_KD, m->kd);
-  put_u16(out + L_MAT_KS, m->ks);
-  put_u16(out + L_MAT_T, m->t);
-  put_u16(out + L_MAT_SHINE, m->shine);
-  put_u16(out + L_MAT_IOR, m->ior);
+    gt_put_u16(out + L_MAT_COLOR + 2 * i, m->color[i]);
+  gt_put_u16(out + L_MAT_KD, m->kd);
+  gt_put_u16(out + L_MAT_KS, m->ks);
+  gt_put_u16(out + L_MAT_T, m->t);
+  gt_put_u16(out + L_MAT_SHINE, m->shine);
+  gt_put_u16(out + L_MAT_IOR, m->ior);
   return GT_MATERIAL_REC_BYTES;
 }
 
@@ -457,16 +457,16 @@ int gt_material_decode(const uint8_t *buf, size_t len, gt_material_rec *m) {
     return rc;
   if (buf[L_MAT_HDR] != setup_header(GT_SETUP_MATERIAL))
     return GT_EINVAL;
-  if (get_u16(buf + L_MAT_IOR) == 0)
+  if (gt_get_u16(buf + L_MAT_IOR) == 0)
     return GT_EINVAL;
   m->index = buf[L_MAT_INDEX];
   for (i = 0; i < 3; i++)
-    m->color[i] = get_u16(buf + L_MAT_COLOR + 2 * i);
-  m->kd = get_u16(buf + L_MAT_KD);
-  m->ks = get_u16(buf + L_MAT_KS);
-  m->t = get_u16(buf + L_MAT_T);
-  m->shine = get_u16(buf + L_MAT_SHINE);
-  m->ior = get_u16(buf + L_MAT_IOR);
+    m->color[i] = gt_get_u16(buf + L_MAT_COLOR + 2 * i);
+  m->kd = gt_get_u16(buf + L_MAT_KD);
+  m->ks = gt_get_u16(buf + L_MAT_KS);
+  m->t = gt_get_u16(buf + L_MAT_T);
+  m->shine = gt_get_u16(buf + L_MAT_SHINE);
+  m->ior = gt_get_u16(buf + L_MAT_IOR);
   return GT_OK;
 }
 
@@ -483,7 +483,7 @@ int gt_light_encode(const gt_light_rec *l, uint8_t *out, size_t cap) {
   out[L_LIGHT_INDEX] = l->index;
   for (i = 0; i < 3; i++) {
     put_s32(out + L_LIGHT_POS + 4 * i, l->pos[i]);
-    put_u16(out + L_LIGHT_COLOR + 2 * i, l->color[i]);
+    gt_put_u16(out + L_LIGHT_COLOR + 2 * i, l->color[i]);
   }
   return GT_LIGHT_REC_BYTES;
 }
@@ -501,7 +501,7 @@ int gt_light_decode(const uint8_t *buf, size_t len, gt_light_rec *l) {
   l->index = buf[L_LIGHT_INDEX];
   for (i = 0; i < 3; i++) {
     l->pos[i] = get_s32(buf + L_LIGHT_POS + 4 * i);
-    l->color[i] = get_u16(buf + L_LIGHT_COLOR + 2 * i);
+    l->color[i] = gt_get_u16(buf + L_LIGHT_COLOR + 2 * i);
   }
   return GT_OK;
 }
@@ -521,8 +521,8 @@ int gt_camera_encode(const gt_camera_rec *c, uint8_t *out, size_t cap) {
   if (cap < GT_CAMERA_REC_BYTES)
     return GT_ESHORT;
   out[L_CAM_HDR] = setup_header(GT_SETUP_CAMERA);
-  put_u16(out + L_CAM_WIDTH, c->width);
-  put_u16(out + L_CAM_HEIGHT, c->height);
+  gt_put_u16(out + L_CAM_WIDTH, c->width);
+  gt_put_u16(out + L_CAM_HEIGHT, c->height);
   for (i = 0; i < 3; i++) {
     put_s32(out + L_CAM_EYE + 4 * i, c->eye[i]);
     put_s32(out + L_CAM_FORWARD + 4 * i, c->forward[i]);
@@ -540,10 +540,10 @@ int gt_camera_decode(const uint8_t *buf, size_t len, gt_camera_rec *c) {
     return rc;
   if (buf[L_CAM_HDR] != setup_header(GT_SETUP_CAMERA))
     return GT_EINVAL;
-  if (!image_dim_ok(get_u16(buf + L_CAM_WIDTH)) || !image_dim_ok(get_u16(buf + L_CAM_HEIGHT)))
+  if (!image_dim_ok(gt_get_u16(buf + L_CAM_WIDTH)) || !image_dim_ok(gt_get_u16(buf + L_CAM_HEIGHT)))
     return GT_EINVAL;
-  c->width = get_u16(buf + L_CAM_WIDTH);
-  c->height = get_u16(buf + L_CAM_HEIGHT);
+  c->width = gt_get_u16(buf + L_CAM_WIDTH);
+  c->height = gt_get_u16(buf + L_CAM_HEIGHT);
   for (i = 0; i < 3; i++) {
     c->eye[i] = get_s32(buf + L_CAM_EYE + 4 * i);
     c->forward[i] = get_s32(buf + L_CAM_FORWARD + 4 * i);

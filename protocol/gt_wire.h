@@ -27,6 +27,12 @@ enum {
   GT_ESTATE = -5, /* message not valid in the current state */
 };
 
+/* Big-endian field access, shared by every codec in the tree. */
+void gt_put_u16(uint8_t *p, uint16_t v);
+void gt_put_u32(uint8_t *p, uint32_t v);
+uint16_t gt_get_u16(const uint8_t *p);
+uint32_t gt_get_u32(const uint8_t *p);
+
 /* ---- packet type: top two bits of byte 0 of every link packet ---- */
 enum {
   GT_PKT_RAY = 1,    /* 20-byte ray packet */

@@ -40,8 +40,8 @@ static void test_shared_then_reserved(void) {
     GT_CHECK(gt_mb_admit(&mb, c, GT_RETURN_PACKET_BYTES, &w) == GT_OK && w == 1, "reserved");
     GT_CHECK(!gt_mb_can_admit(&mb, c, GT_RETURN_PACKET_BYTES), "second one must not fit");
   }
-  GT_CHECK(mb.used == 183 * SLOT + 3 * (GT_RETURN_PACKET_BYTES + GT_MAILBOX_SLOT_HEADER),
-           "used %u", (unsigned)mb.used);
+  GT_CHECK(mb.used == 183 * SLOT + 3 * (GT_RETURN_PACKET_BYTES + GT_MAILBOX_SLOT_HEADER), "used %u",
+           (unsigned)mb.used);
   GT_CHECK(mb.peak == mb.used, "peak");
   /* releasing a shared packet makes room for any class */
   gt_mb_release(&mb, 0, GT_RAY_PACKET_BYTES, 0);
