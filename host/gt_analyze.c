@@ -669,3 +669,79 @@ int gt_cmd_analyze(int argc, char **argv) {
   gt_nff_free(&nff);
   return rc;
 }
+
+/* ---------------- Figure 2 ---------------- */
+
+#include "gt_plot.h"
+
+#define CURVE_POINTS 120
+
+int gt_analyze_plot(const char *path, int cubic, const double *n_procs, const double *t_p,
+                    unsigned count, double rays, double d, const char *scene, char *err,
+                    size_t errcap) {
+  /* T_P relative to a uniprocessor (whose T_P is R), as in the paper */
+  double nmax = 1;
+  for (unsigned k = 0; k < count; k++)
+    if (n_procs[k] > nmax)
+      nmax = n_procs[k];
+  nmax *= 2;
+  double cx[CURVE_POINTS], sq[CURVE_POINTS], cu[CURVE_POINTS], px[64], py[64];
+  for (unsigned i = 0; i < CURVE_POINTS; i++) {
+    cx[i] = pow(nmax, (double)i / (CURVE_POINTS - 1));
+    sq[i] = gt_table3_tp(0, cx[i], 1.0, d);
+    cu[i] = gt_table3_tp(1, cx[i], 1.0, d);
+  }
+  for (unsigned k = 0; k < count && k < 64; k++) {
+    px[k] = n_procs[k];
+    py[k] = t_p[k] / rays;
+  }
+  char label[160], title[200];
+  snprintf(label, sizeof label, "simulated %s array, %s scene", cubic ? "cubic" : "square", scene);
+  snprintf(title, sizeof title, "T_P against N, eye distance %g, R = %.0f rays", d, rays);
+  gt_series s[3];
+  unsigned ns = 0;
+  memset(s, 0, sizeof s);
+  s[ns].label = "square, Table III";
+  s[ns].x = cx;
+  s[ns].y = sq;
+  s[ns].n = CURVE_POINTS;
+  s[ns].rgb = 0x1f77b4;
+  s[ns].is_line = 1;
+  ns++;
+  if (d == 1) { /* the paper gives the cubic formula for d = 1 only */
+    s[ns].label = "cubic, Table III";
+    s[ns].x = cx;
+    s[ns].y = cu;
+    s[ns].n = CURVE_POINTS;
+    s[ns].rgb = 0xd62728;
+    s[ns].is_line = 1;
+    ns++;
+  }
+  s[ns].label = label;
+  s[ns].x = px;
+  s[ns].y = py;
+  s[ns].n = count < 64 ? count : 64;
+  s[ns].rgb = cubic ? 0xd62728 : 0x1f77b4;
+  s[ns].marker = cubic ? GT_MARK_SQUARE : GT_MARK_CIRCLE;
+  ns++;
+  gt_figure f;
+  memset(&f, 0, sizeof f);
+  f.title = title;
+  f.xlabel = "N, processors";
+  f.ylabel = "T_P / R (uniprocessor = 1)";
+  f.logx = f.logy = 1;
+  f.series = s;
+  f.nseries = ns;
+  gt_canvas c;
+  if (gt_canvas_init(&c, 800, 600, 0xFFFFFF)) {
+    snprintf(err, errcap, "out of memory for the plot");
+    return -1;
+  }
+  int rc = gt_plot_figure(&c, &f);
+  if (rc == 0)
+    rc = gt_canvas_write_png(&c, path, err, errcap);
+  else
+    snprintf(err, errcap, "%s: cannot draw the plot", path);
+  gt_canvas_free(&c);
+  return rc ? -1 : 0;
+}

@@ -17,16 +17,22 @@
 #include <time.h>
 #include <unistd.h>
 #include "gt_config.h"
+#include "gt_analyze.h"
 #include "gt_output.h"
+#include "gt_plot.h"
 #include "gt_wire.h"
 #include "gt_render.h"
 #include "nff.h"
 
 static const char *usage_text =
     "usage: gridtrace render SCENE.nff -o OUT.png [options]\n"
+    "       gridtrace analyze --topology square|cubic --scene empty|wall|cylinder|FILE.nff\n"
+    "                 --n 2,4,10,... --rays WxH [--eye-distance D] [--csv F] [--plot F]\n"
+    "render options:\n"
     "  --array NxN | NxNxN   processor array (default 10x10)\n"
     "  --size WxH            image size (default: the scene's resolution)\n"
     "  --stats FILE.json     write statistics\n"
+    "  --heatmap FILE.png    picture of the array coloured by each node's load\n"
     "  --reference           render with the double-precision reference build\n"
     "  --node-ram BYTES      memory per node (default 131072)\n"
     "  --mailbox BYTES       one-way link mailbox size (default 4096)\n"
@@ -88,8 +94,35 @@ static int run_reference(int argc, char **argv) {
   return GT_EXIT_FAIL;
 }
 
+/* The array, one cell per node, coloured by its load (ray + return passes). */
+static int write_heatmap(const char *path, const gt_render_result *r, const gt_render_opts *o,
+                         const char *scene, char *err, size_t errcap) {
+  double *v = malloc(r->nodes * sizeof *v);
+  gt_canvas c;
+  char title[300];
+  memset(&c, 0, sizeof c);
+  if (!v) {
+    snprintf(err, errcap, "out of memory");
+    return -1;
+  }
+  for (unsigned i = 0; i < r->nodes; i++)
+    v[i] = (double)(r->node[i][GT_NODE_RAY_PASSES] + r->node[i][GT_NODE_RETURN_PASSES]);
+  const char *base = strrchr(scene, '/');
+  snprintf(title, sizeof title, "load per node: %s on %ux%u%s%.0u, T_P %llu", base ? base + 1 : scene,
+           o->dims[0], o->dims[1], o->cubic ? "x" : "", o->cubic ? o->dims[2] : 0,
+           (unsigned long long)r->t_p);
+  int rc = gt_heatmap(&c, v, o->dims[0], o->dims[1], o->dims[2], title, "ray + return passes");
+  if (rc == 0)
+    rc = gt_canvas_write_png(&c, path, err, errcap);
+  else
+    snprintf(err, errcap, "%s: cannot draw the heatmap", path);
+  gt_canvas_free(&c);
+  free(v);
+  return rc;
+}
+
 static int cmd_render(int argc, char **argv) {
-  const char *scene_path = NULL, *out = NULL, *stats = NULL;
+  const char *scene_path = NULL, *out = NULL, *stats = NULL, *heatmap = NULL;
   unsigned long dims[3] = {10, 10, 1}, size[3] = {0, 0, 0};
   int ndims = 2, quiet = 0, reference = 0;
   gt_render_opts o;
@@ -111,6 +144,11 @@ static int cmd_render(int argc, char **argv) {
       if (!v)
         return usage_error("%s needs a file name", a);
       stats = v;
+      i++;
+    } else if (!strcmp(a, "--heatmap")) {
+      if (!v)
+        return usage_error("%s needs a file name", a);
+      heatmap = v;
       i++;
     } else if (!strcmp(a, "--array")) {
       ndims = parse_dims(v, 255, dims);
@@ -205,6 +243,12 @@ static int cmd_render(int argc, char **argv) {
     fprintf(stderr, "gridtrace: %s\n", err);
     unlink(out);
     rc = GT_EXIT_FAIL;
+  } else if (heatmap && write_heatmap(heatmap, &res, &o, scene_path, err, sizeof err) != 0) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    unlink(out);
+    if (stats)
+      unlink(stats);
+    rc = GT_EXIT_FAIL;
   }
   if (rc == GT_EXIT_OK && !quiet) {
     clock_gettime(CLOCK_MONOTONIC, &ts1);
@@ -223,6 +267,8 @@ int main(int argc, char **argv) {
   }
   if (!strcmp(argv[1], "render"))
     return cmd_render(argc, argv);
+  if (!strcmp(argv[1], "analyze"))
+    return gt_cmd_analyze(argc, argv);
   fprintf(stderr, "gridtrace: unknown command '%s'\n%s", argv[1], usage_text);
   return GT_EXIT_INPUT;
 }
