@@ -144,20 +144,19 @@ int gt_hit_sphere(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t
   cc = oc[0] * oc[0] + oc[1] * oc[1] + oc[2] * oc[2] - (int64_t)s->radius * s->radius;
   if (cc > 0 && bd > 0)
     return 0; /* origin outside and moving away */
-  /* Solve a t^2 + 2 bd t + cc = 0 (scaled): with b7 = bd/2^7 and a14 =
-   * a/2^14 every term of the discriminant is units^2 * 2^14 < 2^52. */
-  int64_t b7 = bd / 128;
-  int64_t a14 = a >> 14;
-  int64_t disc = b7 * b7 - a14 * cc;
+  /* Solve a t^2 + 2 bd t + cc = 0 with a = |d|^2 exactly (not assumed 1):
+   * |oc| < 2^17 so |bd| < 2^31 and bd^2, a*cc < 2^62; the discriminant is
+   * exact and only its square root and the final division round. */
+  int64_t disc = bd * bd - a * cc; /* units^2 * 2^28 */
   if (disc < 0)
     return 0;
-  int64_t sq = (int64_t)gt_isqrt64((uint64_t)disc); /* units * 2^7 */
-  int64_t t0 = ((-b7 - sq) * ((int64_t)1 << 21)) / a;
+  int64_t sq = (int64_t)gt_isqrt64((uint64_t)disc); /* units * 2^14 */
+  int64_t t0 = ((-bd - sq) * GT_DIR_ONE) / a;
   if (t0 > tmin && t0 < T_INFINITE) {
     *t = (gt_tval)t0;
     return 1;
   }
-  int64_t t1 = ((-b7 + sq) * ((int64_t)1 << 21)) / a;
+  int64_t t1 = ((-bd + sq) * GT_DIR_ONE) / a;
   if (t1 > tmin && t1 < T_INFINITE) {
     *t = (gt_tval)t1;
     return 1;

@@ -18,6 +18,7 @@
 #include <unistd.h>
 #include "gt_config.h"
 #include "gt_analyze.h"
+#include "gt_commands.h"
 #include "gt_output.h"
 #include "gt_plot.h"
 #include "gt_wire.h"
@@ -28,6 +29,8 @@ static const char *usage_text =
     "usage: gridtrace render SCENE.nff -o OUT.png [options]\n"
     "       gridtrace analyze --topology square|cubic --scene empty|wall|cylinder|FILE.nff\n"
     "                 --n 2,4,10,... --rays WxH [--eye-distance D] [--csv F] [--plot F]\n"
+    "       gridtrace preview SCENE.nff -o OUT.png [--size WxH] [--ambient A] [--quiet]\n"
+    "       gridtrace crosscheck SCENE.nff [--size WxH] [--json] [--diff OUT.png]\n"
     "render options:\n"
     "  --array NxN | NxNxN   processor array (default 10x10)\n"
     "  --size WxH            image size (default: the scene's resolution)\n"
@@ -269,6 +272,10 @@ int main(int argc, char **argv) {
     return cmd_render(argc, argv);
   if (!strcmp(argv[1], "analyze"))
     return gt_cmd_analyze(argc, argv);
+  if (!strcmp(argv[1], "preview"))
+    return gt_cmd_preview(argc, argv);
+  if (!strcmp(argv[1], "crosscheck"))
+    return gt_cmd_crosscheck(argc, argv);
   fprintf(stderr, "gridtrace: unknown command '%s'\n%s", argv[1], usage_text);
   return GT_EXIT_INPUT;
 }

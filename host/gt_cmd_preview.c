@@ -1,0 +1,275 @@
+/*
+ * gt_cmd_preview.c - `gridtrace preview` and `gridtrace crosscheck`
+ * (gt_commands.h): rasterise the scene with OSMesa in the ray tracer's
+ * camera, and compare the two methods' primary visibility.
+ *
+ * Exit status: 0 success, 2 invalid input (argument or scene), 1 anything
+ * else (OSMesa, memory, writing the file). On failure no output file is
+ * left behind (gt_write_png writes to a temporary file and renames it).
+ */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include "gt_commands.h"
+#include "gt_map.h"
+#include "gt_output.h"
+#include "gt_preview.h"
+#include "gt_render.h"
+#include "nff.h"
+
+#define DEFAULT_AMBIENT 0.1
+
+static const char *preview_usage =
+    "usage: gridtrace preview SCENE.nff -o OUT.png [options]\n"
+    "  --size WxH            image size (default: the scene's resolution)\n"
+    "  --ambient A           ambient light level 0..1 (default 0.1)\n"
+    "  --quiet               no summary\n";
+
+static const char *crosscheck_usage =
+    "usage: gridtrace crosscheck SCENE.nff [options]\n"
+    "  --size WxH            image size (default: the scene's resolution)\n"
+    "  --json                print the result as one JSON object\n"
+    "  --diff OUT.png        write where the ray tracer and OSMesa disagree\n"
+    "                        (red: interior pixel, yellow: silhouette pixel)\n";
+
+static int usage_error(const char *usage, const char *fmt, const char *arg) {
+  fprintf(stderr, "gridtrace: ");
+  fprintf(stderr, fmt, arg);
+  fprintf(stderr, "\n%s", usage);
+  return GT_EXIT_INPUT;
+}
+
+/* a whole decimal integer in [lo, hi] */
+static int parse_uint(const char *s, unsigned long lo, unsigned long hi, unsigned long *out) {
+  char *end;
+  if (!s || !*s || *s < '0' || *s > '9')
+    return -1;
+  errno = 0;
+  unsigned long v = strtoul(s, &end, 10);
+  if (errno || *end || v < lo || v > hi)
+    return -1;
+  *out = v;
+  return 0;
+}
+
+/* "WxH", each 1..4096 */
+static int parse_size(const char *s, unsigned long out[2]) {
+  char buf[64];
+  if (!s || strlen(s) >= sizeof buf)
+    return -1;
+  strcpy(buf, s);
+  char *x = strchr(buf, 'x');
+  if (!x)
+    return -1;
+  *x = 0;
+  if (parse_uint(buf, 1, 4096, &out[0]) != 0 || parse_uint(x + 1, 1, 4096, &out[1]) != 0)
+    return -1;
+  return 0;
+}
+
+static double now_seconds(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+typedef struct {
+  const char *scene, *out;
+  unsigned long size[2];
+  double ambient;
+  int json, quiet;
+} cmd_opts;
+
+/* Shared option parsing; the options a command does not take are errors. */
+static int parse_args(int argc, char **argv, int crosscheck, cmd_opts *o) {
+  const char *usage = crosscheck ? crosscheck_usage : preview_usage;
+  memset(o, 0, sizeof *o);
+  o->ambient = DEFAULT_AMBIENT;
+  for (int i = 2; i < argc; i++) {
+    const char *a = argv[i];
+    const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+    if ((!crosscheck && (!strcmp(a, "-o") || !strcmp(a, "--output"))) ||
+        (crosscheck && !strcmp(a, "--diff"))) {
+      if (!v || !*v)
+        return usage_error(usage, "%s needs a file name", a);
+      if (o->out)
+        return usage_error(usage, "%s given twice", a);
+      o->out = v;
+      i++;
+    } else if (!strcmp(a, "--size")) {
+      if (parse_size(v, o->size) != 0)
+        return usage_error(usage, "--size '%s': expected WxH, each 1..4096", v ? v : "");
+      i++;
+    } else if (!crosscheck && !strcmp(a, "--ambient")) {
+      char *end;
+      double d = v && *v ? strtod(v, &end) : -1;
+      if (!v || !*v || *end || !(d >= 0 && d <= 1))
+        return usage_error(usage, "--ambient '%s': expected a number 0..1", v ? v : "");
+      o->ambient = d;
+      i++;
+    } else if (!crosscheck && !strcmp(a, "--quiet")) {
+      o->quiet = 1;
+    } else if (crosscheck && !strcmp(a, "--json")) {
+      o->json = 1;
+    } else if (a[0] == '-' && a[1] != 0) {
+      return usage_error(usage, "unknown option '%s'", a);
+    } else if (!o->scene) {
+      o->scene = a;
+    } else {
+      return usage_error(usage, "unexpected argument '%s'", a);
+    }
+  }
+  if (!o->scene)
+    return usage_error(usage, "%s needs a scene file", crosscheck ? "crosscheck" : "preview");
+  if (!crosscheck && !o->out)
+    return usage_error(usage, "%s", "preview needs -o OUT.png");
+  return GT_EXIT_OK;
+}
+
+/* Load and map the scene at the requested size. */
+static int load_mapped(const cmd_opts *o, gt_nff_scene *sc, gt_mapped_scene *m) {
+  char err[1024];
+  memset(sc, 0, sizeof *sc);
+  if (gt_nff_load(o->scene, sc, err, sizeof err) != 0) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    return GT_EXIT_INPUT;
+  }
+  unsigned w = o->size[0] ? (unsigned)o->size[0] : (unsigned)sc->res[0];
+  unsigned h = o->size[0] ? (unsigned)o->size[1] : (unsigned)sc->res[1];
+  int rc = gt_map_scene(sc, o->scene, w, h, o->ambient, m, err, sizeof err);
+  if (rc != GT_EXIT_OK) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    gt_nff_free(sc);
+  }
+  return rc;
+}
+
+int gt_cmd_preview(int argc, char **argv) {
+  cmd_opts o;
+  int rc = parse_args(argc, argv, 0, &o);
+  if (rc != GT_EXIT_OK)
+    return rc;
+  double t0 = now_seconds();
+  gt_nff_scene sc;
+  gt_mapped_scene m;
+  if ((rc = load_mapped(&o, &sc, &m)) != GT_EXIT_OK)
+    return rc;
+  unsigned w = m.cam.width, h = m.cam.height;
+  char err[1024];
+  uint8_t *rgb = malloc((size_t)w * h * 3);
+  if (!rgb) {
+    fprintf(stderr, "gridtrace: out of memory for a %ux%u image\n", w, h);
+    rc = GT_EXIT_FAIL;
+  } else if ((rc = gt_preview_render(&m, GT_PREVIEW_SHADED, rgb, NULL, err, sizeof err)) !=
+             GT_EXIT_OK) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+  } else if (gt_write_png(o.out, rgb, w, h, err, sizeof err) != 0) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    rc = GT_EXIT_FAIL;
+  } else if (!o.quiet) {
+    printf("preview: %s (%ux%u, %u surfaces) in %.2f s\n", o.out, w, h, m.nsurf,
+           now_seconds() - t0);
+  }
+  free(rgb);
+  gt_map_free(&m);
+  gt_nff_free(&sc);
+  return rc;
+}
+
+/* Does pixel (i, j) of map a differ from one of its 4-neighbours? */
+static int differs_from_neighbour(const uint32_t *a, unsigned w, unsigned h, unsigned i,
+                                  unsigned j) {
+  uint32_t c = a[(size_t)j * w + i];
+  return (i > 0 && a[(size_t)j * w + i - 1] != c) || (i + 1 < w && a[(size_t)j * w + i + 1] != c) ||
+         (j > 0 && a[(size_t)(j - 1) * w + i] != c) ||
+         (j + 1 < h && a[(size_t)(j + 1) * w + i] != c);
+}
+
+/* The --diff picture: agreeing pixels in grey (darker for the background),
+ * disagreeing ones red (interior) or yellow (silhouette, as gt_compare_ids
+ * counts them). */
+static void diff_image(const uint32_t *a, const uint32_t *b, unsigned w, unsigned h, uint8_t *rgb) {
+  for (unsigned j = 0; j < h; j++)
+    for (unsigned i = 0; i < w; i++) {
+      size_t k = (size_t)j * w + i;
+      uint8_t *p = &rgb[k * 3];
+      if (a[k] == b[k]) {
+        uint8_t g = (uint8_t)(a[k] ? 96 + (a[k] * 2654435761u >> 26) : 24);
+        p[0] = p[1] = p[2] = g;
+        continue;
+      }
+      int edge = differs_from_neighbour(a, w, h, i, j) || differs_from_neighbour(b, w, h, i, j);
+      p[0] = 255;
+      p[1] = edge ? 220 : 0;
+      p[2] = 0;
+    }
+}
+
+int gt_cmd_crosscheck(int argc, char **argv) {
+  cmd_opts o;
+  int rc = parse_args(argc, argv, 1, &o);
+  if (rc != GT_EXIT_OK)
+    return rc;
+  gt_nff_scene sc;
+  gt_mapped_scene m;
+  if ((rc = load_mapped(&o, &sc, &m)) != GT_EXIT_OK)
+    return rc;
+  unsigned w = m.cam.width, h = m.cam.height;
+  size_t n = (size_t)w * h;
+  char err[1024];
+  uint32_t *traced = malloc(n * sizeof *traced), *raster = malloc(n * sizeof *raster);
+  uint8_t *rgb = o.out ? malloc(n * 3) : NULL;
+  double t_trace = 0, t_raster = 0;
+  gt_crosscheck_stats st;
+  if (!traced || !raster || (o.out && !rgb)) {
+    fprintf(stderr, "gridtrace: out of memory for a %ux%u image\n", w, h);
+    rc = GT_EXIT_FAIL;
+    goto done;
+  }
+  double t0 = now_seconds();
+  if ((rc = gt_trace_ids(&m, traced, err, sizeof err)) != GT_EXIT_OK) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    goto done;
+  }
+  double t1 = now_seconds();
+  if ((rc = gt_preview_render(&m, GT_PREVIEW_IDS, NULL, raster, err, sizeof err)) != GT_EXIT_OK) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    goto done;
+  }
+  double t2 = now_seconds();
+  t_trace = t1 - t0;
+  t_raster = t2 - t1;
+  gt_compare_ids(traced, raster, w, h, &st);
+  if (o.out) {
+    diff_image(traced, raster, w, h, rgb);
+    if (gt_write_png(o.out, rgb, w, h, err, sizeof err) != 0) {
+      fprintf(stderr, "gridtrace: %s\n", err);
+      rc = GT_EXIT_FAIL;
+      goto done;
+    }
+  }
+  if (o.json) {
+    printf("{\"pixels\": %lu, \"agree_fraction\": %.6f, \"interior_agree_fraction\": %.6f, "
+           "\"silhouette_pixels\": %lu, \"silhouette_agree_fraction\": %.6f, "
+           "\"width\": %u, \"height\": %u, \"surfaces\": %u, "
+           "\"trace_seconds\": %.3f, \"raster_seconds\": %.3f}\n",
+           st.pixels, st.agree_fraction, st.interior_agree_fraction, st.silhouette,
+           st.silhouette_agree_fraction, w, h, m.nsurf, t_trace, t_raster);
+  } else {
+    printf("crosscheck %s (%ux%u, %u surfaces): %.4f of %lu pixels agree\n", o.scene, w, h, m.nsurf,
+           st.agree_fraction, st.pixels);
+    printf("  interior:   %.4f of %lu pixels agree\n", st.interior_agree_fraction, st.interior);
+    printf("  silhouette: %.4f of %lu pixels agree (an object edge in either map)\n",
+           st.silhouette_agree_fraction, st.silhouette);
+    printf("  ray tracer %.2f s, OSMesa %.2f s\n", t_trace, t_raster);
+  }
+done:
+  free(traced);
+  free(raster);
+  free(rgb);
+  gt_map_free(&m);
+  gt_nff_free(&sc);
+  return rc;
+}

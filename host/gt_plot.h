@@ -1,0 +1,209 @@
+/*
+ * gt_plot.h - a small raster plotting library for the host tool: an RGB
+ * canvas with clipped primitives (lines, rectangles, 5x7 text, markers),
+ * line and scatter figures on linear or log axes (the paper's Figure 2: T_P
+ * against N), and a load heatmap of the processor array. Write the result
+ * with gt_canvas_write_png() (gt_write_png() in gt_output.h).
+ *
+ * Conventions
+ *  - Colours are 0xRRGGBB.
+ *  - Pixel (i, j) is column i, row j; row 0 is the top row. The canvas
+ *    stores it at rgb[3 * (j * w + i)], red first.
+ *  - Double coordinates name pixel centres: (x, y) is drawn on pixel
+ *    (floor(x + 0.5), floor(y + 0.5)).
+ *  - Every primitive clips to the canvas: any coordinates, however far
+ *    outside, are safe and write nothing outside rgb[0 .. 3wh). Non-finite
+ *    coordinates draw nothing.
+ *  - Deterministic: the same calls give the same bytes. No global state;
+ *    every function is safe to call from several threads on different
+ *    canvases.
+ */
+#ifndef GT_PLOT_H
+#define GT_PLOT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* ---- canvas ---- */
+
+typedef struct {
+  unsigned w, h;
+  uint8_t *rgb; /* w * h * 3 bytes, row-major, top row first */
+} gt_canvas;
+
+#define GT_CANVAS_MAX 16384u    /* largest width or height */
+#define GT_NO_PIXEL 0xFFFFFFFFu /* gt_get_pixel() outside the canvas */
+
+/* 0, or -1 (size 0 or above GT_CANVAS_MAX, or out of memory; then c->rgb
+ * is NULL and c->w = c->h = 0). */
+int gt_canvas_init(gt_canvas *c, unsigned w, unsigned h, uint32_t bg_rgb);
+/* Frees the pixels and zeroes *c; a zeroed canvas may be freed again. */
+void gt_canvas_free(gt_canvas *c);
+void gt_canvas_fill(gt_canvas *c, uint32_t rgb);
+void gt_put_pixel(gt_canvas *c, int x, int y, uint32_t rgb);
+uint32_t gt_get_pixel(const gt_canvas *c, int x, int y); /* GT_NO_PIXEL outside */
+/* gt_write_png() of the canvas: 0, or -1 with the message in err. */
+int gt_canvas_write_png(const gt_canvas *c, const char *path, char *err, size_t errcap);
+
+/* ---- primitives ---- */
+
+/* A Bresenham line between the pixels of the two end points, both ends
+ * included; the same pixels whichever end comes first. thickness > 1 widens
+ * it across its major axis (rows for a mostly horizontal line, columns for a
+ * mostly vertical one): offsets -(t-1)/2 .. t/2. thickness < 1 counts as 1,
+ * above 64 as 64. Clipping never changes which pixels are drawn inside the
+ * canvas. An end point farther than 2^28 px is not rounded: the line then
+ * takes the pixel nearest to it in each column (row), to about 1e-6 px. */
+void gt_draw_line(gt_canvas *c, double x0, double y0, double x1, double y1, uint32_t rgb,
+                  int thickness);
+/* Columns x .. x+w-1, rows y .. y+h-1; nothing if w or h <= 0. */
+void gt_fill_rect(gt_canvas *c, int x, int y, int w, int h, uint32_t rgb);
+/* The 1 px outline of the same rectangle. */
+void gt_draw_rect(gt_canvas *c, int x, int y, int w, int h, uint32_t rgb);
+
+/* Text in a 5x7 font, ASCII 32..126 (other bytes draw as '?'). Each glyph
+ * is 5 x 7 pixels times scale, with one blank column (times scale) between
+ * glyphs; (x, y) is the top-left of the first glyph. One line; '\n' is not
+ * special. scale < 1 counts as 1, above 64 as 64. */
+#define GT_FONT_W 5
+#define GT_FONT_H 7
+#define GT_FONT_ADVANCE 6 /* glyph plus gap */
+void gt_draw_text(gt_canvas *c, int x, int y, const char *s, uint32_t rgb, int scale);
+/* The same text turned 90 degrees anticlockwise, read from bottom to top:
+ * its box is gt_text_height(scale) wide and gt_text_width(s, scale) tall,
+ * with (x, y) its top-left corner. */
+void gt_draw_text_up(gt_canvas *c, int x, int y, const char *s, uint32_t rgb, int scale);
+/* (6 * strlen(s) - 1) * scale, 0 for "" (saturates at INT_MAX). */
+int gt_text_width(const char *s, int scale);
+int gt_text_height(int scale); /* 7 * scale */
+
+/* Filled markers centred on the pixel of (x, y); a marker of size s covers
+ * exactly the square of side 2 * (s / 2) + 1 around it (a single pixel for
+ * s < 2; s above 1024 counts as 1024). CROSS is a diagonal x, PLUS an
+ * upright +, TRIANGLE points up. GT_MARK_NONE or an unknown shape draws
+ * nothing. */
+enum {
+  GT_MARK_NONE = 0,
+  GT_MARK_CIRCLE,
+  GT_MARK_SQUARE,
+  GT_MARK_CROSS,
+  GT_MARK_TRIANGLE,
+  GT_MARK_DIAMOND,
+  GT_MARK_PLUS
+};
+void gt_draw_marker(gt_canvas *c, double x, double y, int shape, int size, uint32_t rgb);
+
+/* ---- figures: series on linear or log axes ---- */
+
+typedef struct {
+  const char *label;   /* legend text; NULL or "" leaves it out of the legend */
+  const double *x, *y; /* n points */
+  unsigned n;
+  uint32_t rgb;
+  int is_line;     /* 1: a polyline through the points in order */
+  int marker;      /* GT_MARK_* at each point; GT_MARK_NONE on a point
+                      series (is_line 0) means GT_MARK_CIRCLE */
+  int line_width;  /* px; 0 = default (1 or 2 by canvas size) */
+  int marker_size; /* px; 0 = default (7 or 11 by canvas size) */
+} gt_series;
+
+typedef struct {
+  const char *title, *xlabel, *ylabel; /* each may be NULL */
+  int logx, logy;
+  const gt_series *series;
+  unsigned nseries;
+  /* Optional fixed axis ranges, used as given when min < max (and, on a log
+   * axis, min > 0); otherwise the range comes from the data. */
+  double xmin, xmax, ymin, ymax;
+} gt_figure;
+
+/* Where the plot area is and how data maps onto it. */
+typedef struct {
+  int x0, y0, x1, y1; /* plot area, inclusive pixel bounds: left, top, right, bottom */
+  int logx, logy;
+  double xmin, xmax, ymin, ymax; /* data values at the left/right, bottom/top edges */
+  double umin, umax, vmin, vmax; /* the same in axis units (log10 on log axes) */
+  int font;                      /* text scale used for labels */
+} gt_figure_layout;
+
+/*
+ * Clears the canvas to white and draws the figure: axes with ticks (every
+ * decade on a log axis, labelled 0.01, 0.1, 1, 10, 100, 1e3, ..., with minor
+ * ticks at 2..9 when there is room; 1/2/5 x 10^k steps on a linear axis),
+ * gridlines at the major ticks, the series (lines clipped to the plot area,
+ * then markers on top), a legend box in the corner of the plot area that
+ * hides the fewest points, the title above and the axis labels (the y label
+ * reads upwards).
+ *
+ * Ranges come from the data (or the figure's fixed ranges): a log axis is
+ * padded out to whole decades, a linear one to whole tick steps. A point
+ * is skipped when a coordinate is not finite, or is <= 0 on a log axis; a
+ * polyline breaks at a skipped point. With no drawable point the axes
+ * show 1..10 (log) or 0..1 (linear).
+ *
+ * Returns 0, or -1 (NULL canvas or figure, a series with n > 0 and NULL x
+ * or y, a canvas too small for a plot area of 20 x 20 px, or a data range
+ * that overflows a double).
+ */
+int gt_plot_figure(gt_canvas *c, const gt_figure *f);
+/* The layout gt_plot_figure() uses for this canvas size and figure, without
+ * drawing. Same return values. */
+int gt_figure_layout_compute(const gt_canvas *c, const gt_figure *f, gt_figure_layout *L);
+/* Data (x, y) to pixel coordinates (doubles; the pixel is floor(p + 0.5)).
+ * 0, or -1 when the point would be skipped (not finite, <= 0 on a log axis);
+ * points outside the range map outside the plot area. */
+int gt_plot_map(const gt_figure_layout *L, double x, double y, double *px, double *py);
+
+/* ---- load heatmap of the processor array ---- */
+
+/* t in [0, 1] -> a viridis-like ramp from dark purple through blue, teal
+ * and green to yellow: 256 levels (t is rounded to k / 255), luminance
+ * 0.2126 R + 0.7152 G + 0.0722 B strictly increasing with k. t < 0 or NaN
+ * gives the t = 0 colour, t > 1 the t = 1 colour. */
+uint32_t gt_colormap(double t);
+
+#define GT_HEATMAP_NODATA 0xC0C0C0u /* cells whose value is not finite */
+
+/* Geometry of a heatmap; depends only on the canvas size and array shape. */
+typedef struct {
+  unsigned nx, ny, nz;
+  int cell;                       /* side of a cell, px (>= 2) */
+  int cols, rows;                 /* slices per row (min(nz, 4)), rows of slices */
+  int grid_x, grid_y;             /* top-left pixel of slice z = 0 */
+  int pitch_x, pitch_y;           /* from one slice to the next along a row / down */
+  int bar_x, bar_y, bar_w, bar_h; /* the colour bar: max at the top, min at the bottom */
+  int font;                       /* text scale */
+} gt_heatmap_layout;
+
+/*
+ * Draws the heatmap of values[i] for node i = x + nx * (y + ny * z): one
+ * nx x ny grid for a square array (nz = 1; 0 counts as 1), or nz such
+ * grids, slice z labelled "z = k", four to a row. x grows to the right and
+ * y upwards within a slice. Cells are coloured by gt_colormap((v - min) /
+ * (max - min)) over the finite values (0.5 when they are all equal;
+ * GT_HEATMAP_NODATA when not finite). A colour bar on the right is labelled
+ * with the min, middle and max values and value_label (reading upwards);
+ * title above, axes "x" and "y" with cell indices.
+ *
+ * Canvas: if c->rgb is non-NULL the heatmap is drawn into it, cleared to
+ * white, with the largest cells that fit. Otherwise the function allocates
+ * it: c->w x c->h if both are non-zero, else a size chosen from the array
+ * (cells of max(4, 480 / longest side of the slice grid) px, see
+ * gt_heatmap_size()); the caller frees it with gt_canvas_free().
+ *
+ * Returns 0, or -1 (NULL c or values, nx or ny 0, cells under 2 px in the
+ * given size, a canvas above GT_CANVAS_MAX, or out of memory; an allocated
+ * canvas is freed again).
+ */
+int gt_heatmap(gt_canvas *c, const double *values, unsigned nx, unsigned ny, unsigned nz,
+               const char *title, const char *value_label);
+/* The canvas size gt_heatmap() chooses for this shape: 0, or -1. */
+int gt_heatmap_size(unsigned nx, unsigned ny, unsigned nz, unsigned *w, unsigned *h);
+/* The layout gt_heatmap() uses on a w x h canvas: 0, or -1. */
+int gt_heatmap_layout_compute(unsigned w, unsigned h, unsigned nx, unsigned ny, unsigned nz,
+                              gt_heatmap_layout *L);
+/* The pixel rectangle (top-left x, y and side) of node (x, y, z)'s cell. */
+void gt_heatmap_cell_rect(const gt_heatmap_layout *L, unsigned x, unsigned y, unsigned z, int *px,
+                          int *py, int *side);
+
+#endif
