@@ -709,6 +709,14 @@ static int has_text(const char *s) {
   return s && *s;
 }
 
+/* The largest scale from want down to 1 at which s fits in avail px (1 if none). */
+static int fit_scale(const char *s, int want, long long avail) {
+  int sc = want;
+  while (sc > 1 && text_width_ll(s, sc) > avail)
+    sc--;
+  return sc;
+}
+
 static int point_ok(int logx, int logy, double x, double y) {
   return isfinite(x) && isfinite(y) && (!logx || x > 0.0) && (!logy || y > 0.0);
 }
@@ -1003,8 +1011,11 @@ int gt_plot_figure(gt_canvas *c, const gt_figure *f) {
 
   draw_grid_and_ticks(c, &g, &ck, 1, 0);
   draw_grid_and_ticks(c, &g, &ck, 0, 0);
+  rect_clip(c, &ck, L->x0, L->y0, L->x1 - L->x0 + 1, L->y1 - L->y0 + 1, COL_BLACK);
+  draw_grid_and_ticks(c, &g, &ck, 1, 1);
+  draw_grid_and_ticks(c, &g, &ck, 0, 1);
 
-  for (unsigned i = 0; i < f->nseries; i++) { /* lines first, markers on top */
+  for (unsigned i = 0; i < f->nseries; i++) { /* lines, then markers on top */
     const gt_series *sr = &f->series[i];
     if (!sr->is_line)
       continue;
@@ -1036,21 +1047,19 @@ int gt_plot_figure(gt_canvas *c, const gt_figure *f) {
     }
   }
 
-  rect_clip(c, &ck, L->x0, L->y0, L->x1 - L->x0 + 1, L->y1 - L->y0 + 1, COL_BLACK);
-  draw_grid_and_ticks(c, &g, &ck, 1, 1);
-  draw_grid_and_ticks(c, &g, &ck, 0, 1);
   draw_legend(c, f, &g, &ck);
 
   if (has_text(f->title)) {
-    long long tw = text_width_ll(f->title, g.ts);
+    int ts = fit_scale(f->title, g.ts, (long long)c->w - 2 * g.pad);
+    long long tw = text_width_ll(f->title, ts);
     long long tx = (L->x0 + L->x1 + 1) / 2 - tw / 2;
-    if (tw > (long long)c->w)
+    if (tw > (long long)c->w - 2 * g.pad) /* too wide even in the smallest letters */
       tx = ((long long)c->w - tw) / 2;
-    else if (tx < 0)
-      tx = 0;
-    else if (tx + tw > (long long)c->w)
-      tx = (long long)c->w - tw;
-    text_clip(c, &ck, tx, g.pad, f->title, COL_BLACK, g.ts, 0);
+    else if (tx < g.pad)
+      tx = g.pad;
+    else if (tx + tw > (long long)c->w - g.pad)
+      tx = (long long)c->w - g.pad - tw;
+    text_clip(c, &ck, tx, g.pad + GT_FONT_H * (g.ts - ts) / 2, f->title, COL_BLACK, ts, 0);
   }
   if (has_text(f->xlabel)) {
     long long tw = text_width_ll(f->xlabel, s);
@@ -1121,6 +1130,7 @@ int gt_heatmap_layout_compute(unsigned w, unsigned h, unsigned nx, unsigned ny, 
     return -1;
   if (nz == 0)
     nz = 1;
+  L->y_down = 0;
   hm_metrics m;
   hm_metrics_for(w >= 400 && h >= 300 ? 2 : 1, ny, nz, &m);
   long long cw = ((long long)w - m.fixed_w) / (m.cols * (long long)nx);
@@ -1179,7 +1189,7 @@ void gt_heatmap_cell_rect(const gt_heatmap_layout *L, unsigned x, unsigned y, un
   if (px)
     *px = L->grid_x + (int)col * L->pitch_x + (int)x * L->cell;
   if (py)
-    *py = L->grid_y + (int)row * L->pitch_y + (int)(L->ny - 1 - y) * L->cell;
+    *py = L->grid_y + (int)row * L->pitch_y + (int)(L->y_down ? y : L->ny - 1 - y) * L->cell;
   if (side)
     *side = L->cell;
 }
@@ -1194,6 +1204,11 @@ static unsigned index_stride(int cell, int need) {
 
 int gt_heatmap(gt_canvas *c, const double *values, unsigned nx, unsigned ny, unsigned nz,
                const char *title, const char *value_label) {
+  return gt_heatmap_oriented(c, values, nx, ny, nz, title, value_label, 0);
+}
+
+int gt_heatmap_oriented(gt_canvas *c, const double *values, unsigned nx, unsigned ny, unsigned nz,
+                        const char *title, const char *value_label, int y_down) {
   if (!c || !values || nx == 0 || ny == 0)
     return -1;
   if (nz == 0)
@@ -1213,6 +1228,7 @@ int gt_heatmap(gt_canvas *c, const double *values, unsigned nx, unsigned ny, uns
       gt_canvas_free(c);
     return -1;
   }
+  L.y_down = y_down != 0;
   gt_canvas_fill(c, COL_WHITE);
   clip_rect ck = canvas_clip(c);
   hm_metrics m;
@@ -1241,7 +1257,7 @@ int gt_heatmap(gt_canvas *c, const double *values, unsigned nx, unsigned ny, uns
   unsigned yst = index_stride(cs, m.th + m.pad);
   for (unsigned z = 0; z < nz; z++) {
     int gx, gy, side;
-    gt_heatmap_cell_rect(&L, 0, ny - 1, z, &gx, &gy, &side);
+    gt_heatmap_cell_rect(&L, 0, y_down ? 0 : ny - 1, z, &gx, &gy, &side);
     for (unsigned y = 0; y < ny; y++)
       for (unsigned x = 0; x < nx; x++) {
         double v = values[x + (size_t)nx * (y + (size_t)ny * z)];
@@ -1268,7 +1284,8 @@ int gt_heatmap(gt_canvas *c, const double *values, unsigned nx, unsigned ny, uns
       for (unsigned y = 0; y < ny; y += yst) {
         snprintf(buf, sizeof buf, "%u", y);
         long long tw = gt_text_width(buf, s);
-        text_clip(c, &ck, gx - m.pad - tw, gy + (long long)(ny - 1 - y) * cs + cs / 2 - m.th / 2,
+        text_clip(c, &ck, gx - m.pad - tw,
+                  gy + (long long)(y_down ? y : ny - 1 - y) * cs + cs / 2 - m.th / 2,
                   buf, COL_TEXT, s, 0);
       }
   }
@@ -1303,9 +1320,11 @@ int gt_heatmap(gt_canvas *c, const double *values, unsigned nx, unsigned ny, uns
               L.bar_y + L.bar_h / 2 - tw / 2, value_label, COL_TEXT, s, 1);
   }
   if (has_text(title)) {
-    long long tw = text_width_ll(title, m.ts);
-    text_clip(c, &ck, ((long long)c->w - tw) / 2, L.grid_y - m.zlab_h - m.top + m.pad, title,
-              COL_BLACK, m.ts, 0);
+    int ts = fit_scale(title, m.ts, (long long)c->w - 2 * m.pad);
+    long long tw = text_width_ll(title, ts);
+    text_clip(c, &ck, ((long long)c->w - tw) / 2,
+              L.grid_y - m.zlab_h - m.top + m.pad + GT_FONT_H * (m.ts - ts) / 2, title, COL_BLACK,
+              ts, 0);
   }
   return 0;
 }

@@ -132,8 +132,8 @@ typedef struct {
  * ticks at 2..9 when there is room; 1/2/5 x 10^k steps on a linear axis),
  * gridlines at the major ticks, the series (lines clipped to the plot area,
  * then markers on top), a legend box in the corner of the plot area that
- * hides the fewest points, the title above and the axis labels (the y label
- * reads upwards).
+ * hides the fewest points, the title above (in smaller letters if it would
+ * not fit the width) and the axis labels (the y label reads upwards).
  *
  * Ranges come from the data (or the figure's fixed ranges): a log axis is
  * padded out to whole decades, a linear one to whole tick steps. A point
@@ -173,6 +173,7 @@ typedef struct {
   int pitch_x, pitch_y;           /* from one slice to the next along a row / down */
   int bar_x, bar_y, bar_w, bar_h; /* the colour bar: max at the top, min at the bottom */
   int font;                       /* text scale */
+  int y_down;                     /* rows drawn top to bottom (set by gt_heatmap_oriented) */
 } gt_heatmap_layout;
 
 /*
@@ -183,7 +184,8 @@ typedef struct {
  * (max - min)) over the finite values (0.5 when they are all equal;
  * GT_HEATMAP_NODATA when not finite). A colour bar on the right is labelled
  * with the min, middle and max values and value_label (reading upwards);
- * title above, axes "x" and "y" with cell indices.
+ * title above (smaller if it would not fit), axes "x" and "y" with cell
+ * indices.
  *
  * Canvas: if c->rgb is non-NULL the heatmap is drawn into it, cleared to
  * white, with the largest cells that fit. Otherwise the function allocates
@@ -197,6 +199,10 @@ typedef struct {
  */
 int gt_heatmap(gt_canvas *c, const double *values, unsigned nx, unsigned ny, unsigned nz,
                const char *title, const char *value_label);
+/* The same with y growing downwards when y_down is set: the orientation of
+ * a rendered image, whose rows run down the array's y axis. */
+int gt_heatmap_oriented(gt_canvas *c, const double *values, unsigned nx, unsigned ny, unsigned nz,
+                        const char *title, const char *value_label, int y_down);
 /* The canvas size gt_heatmap() chooses for this shape: 0, or -1. */
 int gt_heatmap_size(unsigned nx, unsigned ny, unsigned nz, unsigned *w, unsigned *h);
 /* The layout gt_heatmap() uses on a w x h canvas: 0, or -1. */

@@ -114,7 +114,9 @@ static int write_heatmap(const char *path, const gt_render_result *r, const gt_r
   snprintf(title, sizeof title, "load per node: %s on %ux%u%s%.0u, T_P %llu", base ? base + 1 : scene,
            o->dims[0], o->dims[1], o->cubic ? "x" : "", o->cubic ? o->dims[2] : 0,
            (unsigned long long)r->t_p);
-  int rc = gt_heatmap(&c, v, o->dims[0], o->dims[1], o->dims[2], title, "ray + return passes");
+  /* rows top to bottom, like the image: array y runs down the picture */
+  int rc = gt_heatmap_oriented(&c, v, o->dims[0], o->dims[1], o->dims[2], title,
+                               "ray + return passes", 1);
   if (rc == 0)
     rc = gt_canvas_write_png(&c, path, err, errcap);
   else

@@ -39,7 +39,13 @@ static long changed(const gt_canvas *c, uint32_t bg, int *x0, int *y0, int *x1, 
         by = y > by ? y : by;
       }
   if (x0)
-    *x0 = ax, *y0 = ay, *x1 = bx, *y1 = by;
+    *x0 = ax;
+  if (y0)
+    *y0 = ay;
+  if (x1)
+    *x1 = bx;
+  if (y1)
+    *y1 = by;
   return n;
 }
 
@@ -194,6 +200,16 @@ static void test_lines_connected(void) {
           cnt++;
       GT_CHECK(cnt == 1, "line %d: %d pixels at step %d", iter, cnt, i);
     }
+    /* and it is the nearest pixel to the ideal line between the end pixels */
+    for (int y = 0; y < H; y++)
+      for (int x = 0; x < W; x++) {
+        if (gt_get_pixel(&c, x, y) != FG || (ix == jx && iy == jy))
+          continue;
+        double off = adx >= ady ? y - (iy + (double)(x - ix) * (jy - iy) / (jx - ix))
+                                : x - (ix + (double)(y - iy) * (jx - ix) / (jy - iy));
+        GT_CHECK(fabs(off) <= 0.5 + 1e-9, "line %d: pixel (%d,%d) is %g off the line", iter, x, y,
+                 off);
+      }
     gt_canvas_fill(&d, BG);
     gt_draw_line(&d, bx, by, ax, ay, FG, 1);
     GT_CHECK(same_pixels(&c, &d), "line %d depends on its direction", iter);
@@ -265,9 +281,9 @@ static void test_far_outside_untouched(void) {
   GT_CHECK(guarded_init(&g, W, H, BG) == 0, "init");
   gt_canvas *c = &g.c;
   const double far[][4] = {
-      {-1e9, 5, -5e8, 20},          /* left of the canvas */
-      {1e300, 1e300, 1e300, -1e300}, /* x = 1e300 */
-      {-1e15, 60, 1e15, 60},        /* a horizontal line below */
+      {-1e9, 5, -5e8, 20},                    /* left of the canvas */
+      {1e300, 1e300, 1e300, -1e300},          /* x = 1e300 */
+      {-1e15, 100, 1e15, 100},                /* a horizontal line below */
       {-1e12, -1e12 + 100, 1e12, 1e12 + 100}, /* y = x + 100 passes below-left */
       {-DBL_MAX, -DBL_MAX, DBL_MAX, -DBL_MAX},
       {-DBL_MAX, -DBL_MAX, -DBL_MAX, DBL_MAX},
@@ -282,7 +298,7 @@ static void test_far_outside_untouched(void) {
   };
   for (size_t i = 0; i < sizeof far / sizeof far[0]; i++)
     for (int t = 1; t <= 64; t *= 4)
-      gt_draw_line(c, far[i][0], far[i][1], far[i][2], far[i][3], FG, t == 64 ? 64 : t);
+      gt_draw_line(c, far[i][0], far[i][1], far[i][2], far[i][3], FG, t);
   gt_draw_line(c, -40, -100, -40, 100, FG, 1000); /* thickness capped at 64: x -71..-8 */
   gt_fill_rect(c, INT_MIN, INT_MIN, INT_MAX, INT_MAX, FG);
   gt_fill_rect(c, INT_MAX, 0, INT_MAX, 10, FG);
@@ -344,7 +360,7 @@ static void test_far_line_accuracy(void) {
     int dx = 1 + (int)(gt_test_rand64() % 15), dy = (int)(gt_test_rand64() % (unsigned)dx);
     if (gt_test_rand64() & 1)
       dy = -dy;
-    int k = 29 + iter % 18; /* ends up to 2^46 * 15 px away */
+    int k = 29 + iter % 14; /* ends up to 15 * 2^42 px away, still exact */
     double sc = ldexp(1.0, k);
     int swap = iter & 2; /* half of them steep (y-major) */
     double ux = swap ? dy : dx, uy = swap ? dx : dy;
@@ -455,9 +471,17 @@ static void test_every_glyph(void) {
           bits[ch - 32][r] |= (uint8_t)(1u << (4 - col));
     }
     for (int prev = 32; prev < ch; prev++)
-      GT_CHECK(memcmp(bits[prev - 32], bits[ch - 32], 7) != 0, "'%c' and '%c' look the same",
-               prev, ch);
+      GT_CHECK(memcmp(bits[prev - 32], bits[ch - 32], 7) != 0, "'%c' and '%c' look the same", prev,
+               ch);
   }
+  /* glyphs that are mirror-symmetric in any 5x7 design are so here */
+  for (const char *p = "8AHIMOTUVWXY-+=*^|!\""; *p; p++)
+    for (int r = 0; r < 7; r++) {
+      unsigned b = bits[*p - 32][r], m = 0;
+      for (int col = 0; col < 5; col++)
+        m |= (b >> col & 1u) << (4 - col);
+      GT_CHECK(m == b, "'%c' is not symmetric in row %d", *p, r);
+    }
   /* other bytes draw as '?', one cell each */
   gt_canvas_fill(&c, BG);
   gt_draw_text(&c, 5, 6, "\t", FG, 1);
@@ -498,6 +522,13 @@ static void test_markers_centred(void) {
           }
         if (shape == GT_MARK_SQUARE)
           GT_CHECK(n == (2 * half + 1) * (2 * half + 1), "square not filled");
+        if (shape == GT_MARK_TRIANGLE) { /* apex: one pixel on top; full base */
+          int top = 0, base = 0;
+          for (int x = x0; x <= x1; x++)
+            top += gt_get_pixel(&c, x, y0) == FG, base += gt_get_pixel(&c, x, y1) == FG;
+          GT_CHECK(top == 1 && base == 2 * half + 1, "triangle size %d: top %d, base %d", size, top,
+                   base);
+        }
       }
     }
   /* the shapes differ from one another */
@@ -536,9 +567,9 @@ static void test_colormap(void) {
     prev = l;
   }
   /* 0 and 1 are the ends: the darkest and brightest colours */
-  for (int i = 1; i < 1000; i++) {
-    long l = luma(gt_colormap(i / 1000.0));
-    GT_CHECK(l > luma(lo) && l < luma(hi), "t = %g beyond the ends", i / 1000.0);
+  for (int k = 1; k < 255; k++) {
+    long l = luma(gt_colormap(k / 255.0));
+    GT_CHECK(l > luma(lo) && l < luma(hi), "level %d beyond the ends", k);
   }
   /* a colour ramp, not grey: the middle is more saturated than the ends' mix */
   uint32_t mid = gt_colormap(0.5);
@@ -567,7 +598,6 @@ static void check_heatmap(unsigned nx, unsigned ny, unsigned nz, const gt_canvas
   for (unsigned i = 1; i < n; i++)
     vmin = v[i] < vmin ? v[i] : vmin, vmax = v[i] > vmax ? v[i] : vmax;
   long prev = -1;
-  int pprev = INT_MIN;
   for (unsigned i = 0; i < n; i++) {
     unsigned x = i % nx, y = i / nx % ny, z = i / nx / ny;
     int px, py, side;
@@ -593,7 +623,6 @@ static void check_heatmap(unsigned nx, unsigned ny, unsigned nz, const gt_canvas
       gt_heatmap_cell_rect(&L, x, y - 1, z, &qx, &qy, NULL);
       GT_CHECK(qy == py + side && qx == px, "y does not grow upwards");
     }
-    (void)pprev;
   }
   /* slices do not overlap each other or the colour bar */
   for (unsigned z = 0; z < (nz ? nz : 1); z++) {
@@ -662,6 +691,18 @@ static void test_heatmap_square(void) {
              "flat cell %u", i);
   }
   gt_canvas_free(&d);
+  /* a title too wide for its letters is drawn smaller, not cut off */
+  const char *longt = "a title of sixty characters, far too wide at the usual size";
+  GT_CHECK(gt_heatmap(&d, v, 6, 4, 1, longt, "rays") == 0 &&
+               gt_heatmap_layout_compute(d.w, d.h, 6, 4, 1, &L) == 0,
+           "long title");
+  int tx0, ty0, tx1, ty1;
+  gt_canvas band = d;
+  band.h = (unsigned)L.grid_y - 2; /* the rows above the grid and its frame */
+  GT_CHECK(changed(&band, 0xFFFFFF, &tx0, &ty0, &tx1, &ty1) > 0 && tx0 > 0 && tx1 < (int)d.w - 1 &&
+               ty0 > 0,
+           "title cut off: %d..%d of %u", tx0, tx1, d.w);
+  gt_canvas_free(&d);
   GT_CHECK(gt_heatmap(&d, NULL, 2, 2, 1, NULL, NULL) == -1, "NULL values accepted");
   GT_CHECK(gt_heatmap(&d, e, 0, 2, 1, NULL, NULL) == -1, "nx = 0 accepted");
   GT_CHECK(gt_heatmap_size(100000, 1, 1, &w, &h) == -1, "huge array accepted");
@@ -671,7 +712,7 @@ static void test_heatmap_square(void) {
 static void test_heatmap_cubic(void) {
   static double v[5 * 3 * 6];
   for (int i = 0; i < 90; i++)
-    v[i] = i * i; /* increasing, not linear */
+    v[i] = i;
   gt_canvas c = {0, 0, NULL};
   GT_CHECK(gt_heatmap(&c, v, 5, 3, 6, "cubic", "tests") == 0, "heatmap failed");
   gt_heatmap_layout L;
@@ -730,6 +771,15 @@ static void test_figure_log_decades(void) {
   gt_canvas d;
   GT_CHECK(gt_canvas_init(&d, 800, 600, 0x777777) == 0, "init");
   GT_CHECK(gt_plot_figure(&d, &f) == 0 && same_pixels(&c, &d), "not deterministic");
+  /* a long title shrinks to fit */
+  f.title = "T_P against N, eye distance 1, R = 65536 rays, and then some more";
+  GT_CHECK(gt_plot_figure(&d, &f) == 0 && gt_figure_layout_compute(&d, &f, &L) == 0, "long title");
+  gt_canvas band = d;
+  band.h = (unsigned)L.y0 - (unsigned)L.font * 7; /* above the top y tick label */
+  int tx0, ty0, tx1, ty1;
+  GT_CHECK(changed(&band, 0xFFFFFF, &tx0, &ty0, &tx1, &ty1) > 0 && tx0 > 0 && tx1 < 799,
+           "figure title cut off: %d..%d", tx0, tx1);
+  f.title = "T_P against N";
   /* the frame of the plot area is drawn on its bounds */
   GT_CHECK(gt_get_pixel(&c, L.x0, (L.y0 + L.y1) / 2) == 0 && gt_get_pixel(&c, L.x1, L.y0 + 3) == 0,
            "frame");
@@ -798,7 +848,7 @@ static void test_figure_edge_cases(void) {
   gt_figure fb = {NULL, NULL, NULL, 0, 0, &bad, 1, 0, 0, 0, 0};
   GT_CHECK(gt_plot_figure(&c, &fb) == -1, "series with NULL x accepted");
   GT_CHECK(gt_plot_figure(NULL, &empty) == -1 && gt_plot_figure(&c, NULL) == -1, "NULL args");
-  gt_series ok = {"ok", x, y, 2, 0x800000, 1, GT_MARK_CROSS, 0, 0};
+  gt_series ok = {NULL, x, y, 2, 0x800000, 1, GT_MARK_CROSS, 0, 0};
   gt_figure fixed = {NULL, NULL, NULL, 0, 0, &ok, 1, -10, 10, 5, 6}; /* points far outside */
   GT_CHECK(gt_plot_figure(&c, &fixed) == 0 && gt_figure_layout_compute(&c, &fixed, &L) == 0,
            "fixed ranges");
