@@ -43,6 +43,11 @@
  * margin guarantees that node stores the surface (docs/architecture.md). */
 #define GT_STORE_MARGIN 64
 
+/* Hits farther than this along a ray are ignored: every point of the cube
+ * is within sqrt(3) * 65536 < 2^17 units of any ray origin in it, and the
+ * limit keeps origin + t * dir inside 32 bits. */
+#define GT_T_MAX (1 << 20)
+
 /* Default recursion limit (SPD uses 5); the eye ray has depth 1. */
 #define GT_MAX_DEPTH_DEFAULT 5
 

@@ -1,6 +1,6 @@
 /*
  * gt_contain.c - triangle-fan point containment. See gt_contain.h and
- * docs/fixed-point-kernels.md.
+ * docs/fixed-point.md.
  *
  * Coordinates are halved to 0..32767, so every coordinate difference fits
  * int16, every product is int16 x int16 -> int32 (muls.w on the 68000), and

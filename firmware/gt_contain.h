@@ -3,7 +3,7 @@
  * notes, "Efficiency considerations in image synthesis"): P is inside the
  * polygon P0..Pn-1 iff it lies in an odd number of the triangles
  * (P0, Pi, Pi+1), i = 1..n-2. Exact integer arithmetic, 16x16->32
- * multiplies only. docs/fixed-point-kernels.md has the ranges, the tie rule
+ * multiplies only. docs/fixed-point.md has the ranges, the tie rule
  * and the argument for why the parity is right.
  */
 #ifndef GT_CONTAIN_H

@@ -152,12 +152,12 @@ int gt_hit_sphere(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t
     return 0;
   int64_t sq = (int64_t)gt_isqrt64((uint64_t)disc); /* units * 2^14 */
   int64_t t0 = ((-bd - sq) * GT_DIR_ONE) / a;
-  if (t0 > tmin && t0 < T_INFINITE) {
+  if (t0 > tmin && t0 <= GT_T_MAX) {
     *t = (gt_tval)t0;
     return 1;
   }
   int64_t t1 = ((-bd + sq) * GT_DIR_ONE) / a;
-  if (t1 > tmin && t1 < T_INFINITE) {
+  if (t1 > tmin && t1 <= GT_T_MAX) {
     *t = (gt_tval)t1;
     return 1;
   }
@@ -177,7 +177,7 @@ int gt_hit_polygon(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *
                (int64_t)s->normal[2] * r->origin[2];
   int64_t num = (int64_t)s->offset - no; /* units * 2^14 */
   int64_t tt = (num * GT_DIR_ONE) / den;
-  if (tt <= tmin || tt >= T_INFINITE)
+  if (tt <= tmin || tt > GT_T_MAX)
     return 0;
   gt_pos p[3];
   gt_point_at(r, (gt_tval)tt, p);

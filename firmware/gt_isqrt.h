@@ -1,7 +1,7 @@
 /*
  * gt_isqrt.h - exact integer square roots by the bit-by-bit (digit-by-digit,
  * base 4) method: shifts, adds, subtracts and compares only, no multiply or
- * divide. docs/fixed-point-kernels.md.
+ * divide. docs/fixed-point.md.
  */
 #ifndef GT_ISQRT_H
 #define GT_ISQRT_H

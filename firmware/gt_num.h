@@ -34,7 +34,7 @@ typedef uint8_t gt_weight;  /* 255 == 1.0 */
 typedef uint16_t gt_rlight; /* Q4.12, 4096 == 1.0 */
 typedef uint16_t gt_coef;   /* Q1.15, 32768 == 1.0 */
 typedef int32_t gt_wpos;
-typedef int32_t gt_cam; /* forward has length 2^24 */
+typedef int32_t gt_cam; /* forward has length 2^28 */
 #endif
 
 #endif

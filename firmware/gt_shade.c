@@ -7,6 +7,8 @@
 #include "gt_geom.h"
 #include "gt_isqrt.h"
 
+#define GT_IOR_MIN 1024 /* 0.25 in Q4.12 */
+
 static void child_base(const gt_ray *r, const gt_pos p[3], gt_ray *c, uint8_t kind) {
   c->kind = kind;
   c->depth = (uint8_t)(r->depth + 1);
@@ -127,7 +129,7 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
       /* R = d - 2 (d.N) N, in Q1.42 before renormalising */
       int64_t v[3];
       for (int a = 0; a < 3; a++)
-        v[a] = ((int64_t)r->dir[a] << 28) - 2 * (int64_t)dn * n[a];
+        v[a] = (int64_t)r->dir[a] * ((int64_t)1 << 28) - 2 * (int64_t)dn * n[a];
       child_base(r, p, c, GT_RAY_REFLECTED);
       if (gt_normalize_wide(v[0], v[1], v[2], c->dir))
         out->nrays++;
@@ -140,7 +142,9 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
     c->weight[2] = scale_weight(r->weight[2], m->t);
     if ((c->weight[0] | c->weight[1] | c->weight[2]) == 0)
       return;
-    int64_t eta = entering ? (4096 * 4096 + m->ior / 2) / m->ior : m->ior; /* Q4.12 */
+    /* an index below 1/4 would overflow eta^2 * sin^2; none is physical */
+    int64_t ior = m->ior < GT_IOR_MIN ? GT_IOR_MIN : m->ior;
+    int64_t eta = entering ? (4096 * 4096 + ior / 2) / ior : ior; /* Q4.12 */
     int64_t cosi = (int64_t)(-dn) >> 14;                         /* -d.N >= 0: N faces the ray */
     int64_t sin2 = ((int64_t)1 << 28) - cosi * cosi;             /* Q28 */
     int64_t k = ((int64_t)1 << 28) - ((eta * eta * sin2) >> 24); /* Q28 */
@@ -148,7 +152,7 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
     uint8_t kind = GT_RAY_REFRACTED;
     if (k < 0) { /* total internal reflection */
       for (int a = 0; a < 3; a++)
-        v[a] = ((int64_t)r->dir[a] << 28) - 2 * (int64_t)dn * n[a];
+        v[a] = (int64_t)r->dir[a] * ((int64_t)1 << 28) - 2 * (int64_t)dn * n[a];
       kind = GT_RAY_REFLECTED;
     } else {
       int64_t sk = (int64_t)gt_isqrt64((uint64_t)k); /* Q14 */

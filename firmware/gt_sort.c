@@ -1,7 +1,7 @@
 /*
  * gt_sort.c - insertion sort for short lists, radix exchange sort
  * (MSB-first binary partition on the key bits) for longer ones.
- * See gt_sort.h and docs/fixed-point-kernels.md.
+ * See gt_sort.h and docs/fixed-point.md.
  */
 #include "gt_sort.h"
 

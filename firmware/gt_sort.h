@@ -4,7 +4,7 @@
  * Berlin (SIGGRAPH '85 notes, "Efficiency considerations in image
  * synthesis"): lists of fewer than 7 items get a simple sort; 16-bit keys
  * get a radix exchange sort (Knuth, TAOCP vol. 3, 5.2.2), which is O(n)
- * per key bit and needs no bucket memory. docs/fixed-point-kernels.md.
+ * per key bit and needs no bucket memory. docs/fixed-point.md.
  *
  * Integer only, no allocation, no libc, no recursion.
  */

@@ -1,0 +1,1583 @@
+/*
+ * test_geom.c - the fixed-point geometry and shading kernels (gt_geom.c,
+ * gt_shade.c, firmware build) against exact integer or double/long double
+ * computations on the same quantised inputs. docs/fixed-point.md states
+ * every bound asserted here, derives it, and lists the measured maxima that
+ * this binary prints to stderr ("test_geom: ..." lines).
+ *
+ * Exact contracts (no error allowed):
+ *  - gt_point_at is origin + floor(t*d/2^14), monotone in t, and moves at
+ *    most one unit per axis per unit of t;
+ *  - gt_cell_lo / gt_cell_of agree; along the walk of a ray through the
+ *    cells, gt_cell_exit returns the first t at which the computed point
+ *    is past the cell, with exactly the stepped axes stepped, and
+ *    gt_cell_enter of the next cell (or of any side cell of an edge or
+ *    corner crossing) returns that same t;
+ *  - gt_hit_polygon's t is trunc((offset - n.o) * 2^14 / (n.d));
+ *  - gt_distance_to is floor(sqrt(|q - o|^2));
+ *  - gt_eye_ray from outside the cube enters iff some integer t >= 0 puts
+ *    eye + floor(t*d/2^14) in [0, 65535]^3, at the point of the smallest.
+ * Error bounds (derived in docs/fixed-point.md, checked per case):
+ *  - gt_hit_sphere: t is within [-1.05, +0.05] units of the exact root (the
+ *    discriminant is exact; only the square root and the division round;
+ *    r^2 is given 1.2e-4 units^2 of slack for long double rounding);
+ *    hit/miss agree outside that band; the hit point lies within 2.8 units
+ *    of the surface;
+ *  - gt_hit_polygon: hit/miss agree more than 3*sqrt(2) units from an edge;
+ *    the computed hit point lies within 5.3e-5 |x - c| + 3.6 units of the
+ *    true (unquantised) plane;
+ *  - normalisation (gt_direction_to, gt_eye_ray): every component within
+ *    0.5 + 1e-4 LSB of 16384 * the exact unit vector;
+ *  - gt_eye_ray: entry point within 2 units per axis of the real entry of
+ *    the stored direction, within 2 + 1.05 t 5.29e-5 (1 + 1/cos) of the
+ *    exact direction's; hit/miss agree outside a band of that size;
+ *  - gt_shade_hit: weights and directions within the per-case bounds below.
+ *
+ * Inputs are random with the harness's fixed seed, so every failure
+ * replays; each FAIL line carries the first violation's inputs.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "gt_geom.h"
+#include "gt_pack.h"
+#include "gt_shade.h"
+#include "gt_test.h"
+
+typedef __int128 i128;
+
+#define LSB (1.0 / 16384.0)
+#define T_INF 0x7FFFFFFF
+/* |n_q/2^14 - n| for a rounded unit vector: sqrt(3) * 0.5 LSB, plus the
+ * normaliser's 1e-4 LSB */
+#define DIR_ERR (0.8661 * LSB)
+
+/* ---------------------------------------------------------------- helpers */
+
+static uint32_t rnd(uint32_t m) {
+  return (uint32_t)(gt_test_rand64() % m);
+}
+static int32_t rnd_range(int32_t lo, int32_t hi) { /* [lo, hi] */
+  return (int32_t)(lo + (int64_t)(gt_test_rand64() % (uint64_t)((int64_t)hi - lo + 1)));
+}
+
+static double dot3d(const double a[3], const double b[3]) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+static double len3d(const double a[3]) {
+  return sqrt(dot3d(a, a));
+}
+static void unit3d(double a[3]) {
+  double l = len3d(a);
+  a[0] /= l;
+  a[1] /= l;
+  a[2] /= l;
+}
+static void cross3d(const double a[3], const double b[3], double o[3]) {
+  o[0] = a[1] * b[2] - a[2] * b[1];
+  o[1] = a[2] * b[0] - a[0] * b[2];
+  o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static void rand_unit(double u[3]) {
+  double l2;
+  do {
+    for (int a = 0; a < 3; a++)
+      u[a] = gt_test_uniform(-1, 1);
+    l2 = dot3d(u, u);
+  } while (l2 > 1 || l2 < 1e-4);
+  unit3d(u);
+}
+
+/* Q1.14 rounding of a double unit vector, as the host does it */
+static void dir_round(const double u[3], gt_dirc d[3]) {
+  for (int a = 0; a < 3; a++)
+    d[a] = (gt_dirc)lround(u[a] * 16384.0);
+}
+
+/* stored direction as a double unit vector */
+static void dir_unit(const gt_dirc d[3], double D[3]) {
+  for (int a = 0; a < 3; a++)
+    D[a] = d[a];
+  unit3d(D);
+}
+
+static double dir_len(const gt_dirc d[3]) { /* |d| / 2^14 */
+  return sqrt((double)d[0] * d[0] + (double)d[1] * d[1] + (double)d[2] * d[2]) * LSB;
+}
+
+/* A random Q1.14 unit direction of one of several kinds: rounded random
+ * unit vector, gt_direction_to between random points, one zero component,
+ * axis-aligned, nearly axis-aligned (tiny components). */
+static void rand_dir(gt_dirc d[3]) {
+  double u[3];
+  unsigned k = rnd(10);
+  if (k < 4) {
+    rand_unit(u);
+    dir_round(u, d);
+  } else if (k < 7) {
+    gt_coord o[3];
+    gt_wpos q[3];
+    do {
+      for (int a = 0; a < 3; a++) {
+        o[a] = (gt_coord)rnd(65536);
+        q[a] = rnd(4) ? (gt_wpos)rnd(65536) : rnd_range(-(1 << 24), 1 << 24);
+      }
+    } while (!gt_direction_to(o, q, d));
+  } else if (k == 7) {
+    int z = (int)rnd(3);
+    do {
+      rand_unit(u);
+      u[z] = 0;
+    } while (len3d(u) < 1e-3);
+    unit3d(u);
+    dir_round(u, d);
+  } else if (k == 8) {
+    int a = (int)rnd(3);
+    d[0] = d[1] = d[2] = 0;
+    d[a] = (gt_dirc)(rnd(2) ? 16384 : -16384);
+  } else {
+    int a = (int)rnd(3);
+    for (int b = 0; b < 3; b++)
+      u[b] = b == a ? (rnd(2) ? 1.0 : -1.0) : gt_test_uniform(-4, 4) * LSB;
+    unit3d(u);
+    dir_round(u, d);
+  }
+}
+
+static void ray_init(gt_ray *r, const gt_coord o[3], const gt_dirc d[3]) {
+  memset(r, 0, sizeof *r);
+  r->kind = GT_RAY_PRIMARY;
+  r->depth = 1;
+  r->route = GT_ROUTE_TRACE;
+  for (int a = 0; a < 3; a++) {
+    r->origin[a] = o[a];
+    r->dir[a] = d[a];
+    r->weight[a] = 255;
+  }
+}
+
+static void rand_origin(gt_coord o[3]) {
+  for (int a = 0; a < 3; a++)
+    o[a] = (gt_coord)rnd(65536);
+}
+
+static int64_t floor_div(int64_t a, int64_t b) { /* b > 0 */
+  int64_t q = a / b;
+  if (a % b != 0 && a < 0)
+    q--;
+  return q;
+}
+
+/* ----------------------------------------------------------- gt_point_at */
+
+/* t range over which origin + floor(t*d/2^14) fits gt_pos (int32) for
+ * every origin and |d| <= 2^14: |t| + 1 + 65535 <= 2^31 - 1. Beyond it
+ * gt_point_at overflows (docs/fixed-point.md, "Known defects"). */
+#define T_SAFE (0x7FFFFFFF - 65536 - 1)
+
+static void test_point_at(void) {
+  const long N = 400000;
+  long bad = 0, badmono = 0, badstep = 0;
+  char why[256] = "";
+  for (long i = 0; i < N; i++) {
+    gt_coord o[3];
+    gt_dirc d[3];
+    gt_ray r;
+    rand_origin(o);
+    if (rnd(2))
+      rand_dir(d);
+    else
+      for (int a = 0; a < 3; a++)
+        d[a] = (gt_dirc)rnd_range(-16384, 16384);
+    ray_init(&r, o, d);
+    gt_tval t;
+    switch (rnd(4)) {
+    case 0:
+      t = rnd_range(0, 1 << 17);
+      break;
+    case 1:
+      t = rnd_range(0, 1 << 10);
+      break;
+    case 2:
+      t = rnd_range(0, T_SAFE);
+      break;
+    default:
+      t = rnd_range(-T_SAFE, T_SAFE);
+      break;
+    }
+    gt_pos p[3], p2[3], p1[3];
+    gt_point_at(&r, t, p);
+    for (int a = 0; a < 3; a++) {
+      int64_t prod = (int64_t)t * d[a];
+      int64_t want = o[a] + floor_div(prod, 16384);
+      long double wl = o[a] + floorl((long double)prod / 16384.0L);
+      if (p[a] != want || (long double)want != wl) {
+        if (!bad++)
+          snprintf(why, sizeof why, "o=%u d=%d t=%ld: got %ld want %lld", o[a], d[a], (long)t,
+                   (long)p[a], (long long)want);
+      }
+    }
+    /* monotone: a random second t >= t */
+    gt_tval t2 = t + (gt_tval)rnd((uint32_t)(T_SAFE - (t > 0 ? t : 0)) + 1u);
+    if (rnd(2))
+      t2 = t + (gt_tval)rnd(1000);
+    if (t2 > T_SAFE)
+      t2 = T_SAFE;
+    gt_point_at(&r, t2, p2);
+    for (int a = 0; a < 3; a++) {
+      int ok = d[a] > 0 ? p2[a] >= p[a] : d[a] < 0 ? p2[a] <= p[a] : p2[a] == p[a];
+      if (!ok && !badmono++)
+        snprintf(why, sizeof why, "not monotone: d=%d t=%ld t2=%ld p=%ld p2=%ld", d[a], (long)t,
+                 (long)t2, (long)p[a], (long)p2[a]);
+    }
+    /* one unit of t moves a point by 0 or sign(d) on every axis */
+    if (t < T_SAFE) {
+      gt_point_at(&r, t + 1, p1);
+      for (int a = 0; a < 3; a++) {
+        gt_pos s = p1[a] - p[a], sg = d[a] > 0 ? 1 : d[a] < 0 ? -1 : 0;
+        if (s != 0 && s != sg && !badstep++)
+          snprintf(why, sizeof why, "step %ld at t=%ld d=%d", (long)s, (long)t, d[a]);
+      }
+    }
+  }
+  fprintf(stderr,
+          "test_geom: point_at: %ld points x 3 axes: %ld differ from o+floor(t*d/2^14) "
+          "(bound 0); %ld monotonicity and %ld unit-step violations (bound 0)\n",
+          N, bad, badmono, badstep);
+  GT_CHECK(bad == 0 && badmono == 0 && badstep == 0, "%s", why);
+}
+
+/* --------------------------------------------------------------- cells */
+
+static int same3(const uint8_t a[3], const uint8_t b[3]) {
+  return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
+static void test_cell_lo_of(void) {
+  long checks = 0;
+  for (unsigned n = 1; n <= 255; n++) {
+    uint8_t dims[3] = {(uint8_t)n, (uint8_t)n, (uint8_t)n}, c[3];
+    for (unsigned k = 0; k <= n; k++) {
+      gt_pos lo = gt_cell_lo(k, n);
+      int64_t want = ((int64_t)k * 65536 + n - 1) / n; /* ceil(k*65536/n) */
+      GT_CHECK(lo == want, "cell_lo(%u,%u)=%ld want %lld", k, n, (long)lo, (long long)want);
+      if (k < n) {
+        gt_pos p[3] = {lo, lo, lo};
+        gt_cell_of(dims, p, c);
+        GT_CHECK(c[0] == k && c[1] == k && c[2] == k, "cell_of(lo(%u,%u)) = %u", k, n, c[0]);
+      }
+      if (k > 0) {
+        gt_pos p[3] = {lo - 1, lo - 1, lo - 1};
+        gt_cell_of(dims, p, c);
+        GT_CHECK(c[0] == k - 1, "cell_of(lo(%u,%u)-1) = %u", k, n, c[0]);
+      }
+      checks++;
+    }
+    gt_pos far[3] = {-5, 65536, 1 << 30};
+    gt_cell_of(dims, far, c);
+    GT_CHECK(c[0] == 0 && c[1] == n - 1 && c[2] == n - 1, "clamping, n=%u", n);
+  }
+  fprintf(stderr, "test_geom: cell_lo/cell_of: all %ld (k, n) boundaries for n = 1..255 exact\n",
+          checks);
+}
+
+/* Unclamped cell index of a coordinate (-1 below the cube, n above). */
+static int ucell(gt_pos v, unsigned n) {
+  return (int)floor_div((int64_t)v * n, 65536);
+}
+
+static long walk_violations, walk_exits, walk_multi, walk_side_checks;
+static char walk_why[320];
+
+static void walk_fail(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3],
+                      const char *what, long t) {
+  if (!walk_violations++)
+    snprintf(walk_why, sizeof walk_why,
+             "%s: o=(%u,%u,%u) d=(%d,%d,%d) dims=(%u,%u,%u) cell=(%u,%u,%u) t=%ld", what,
+             r->origin[0], r->origin[1], r->origin[2], r->dir[0], r->dir[1], r->dir[2], dims[0],
+             dims[1], dims[2], cell[0], cell[1], cell[2], t);
+}
+
+/* Walk ray r from the cell of its origin until it leaves the cube, checking
+ * the exact contracts at every exit. */
+static void walk(const gt_ray *r, const uint8_t dims[3]) {
+  uint8_t cell[3], c[3];
+  gt_pos o[3] = {r->origin[0], r->origin[1], r->origin[2]}, p[3];
+  gt_cell_of(dims, o, cell);
+  if (gt_cell_enter(r, dims, cell) != 0)
+    walk_fail(r, dims, cell, "enter(origin cell) != 0", gt_cell_enter(r, dims, cell));
+  unsigned maxsteps = dims[0] + dims[1] + dims[2];
+  for (unsigned steps = 0;; steps++) {
+    int8_t step[3];
+    gt_tval t = gt_cell_exit(r, dims, cell, step);
+    int nstep = (step[0] != 0) + (step[1] != 0) + (step[2] != 0);
+    walk_exits++;
+    if (nstep == 0 || t < 1 || t >= T_INF) {
+      walk_fail(r, dims, cell, "no step / bad exit t", t);
+      return;
+    }
+    if (nstep > 1)
+      walk_multi++;
+    gt_point_at(r, t - 1, p);
+    gt_cell_of(dims, p, c);
+    if (!same3(c, cell))
+      walk_fail(r, dims, cell, "cell_of(point_at(t_exit-1)) != cell", t);
+    gt_point_at(r, t, p);
+    int leaves = 0;
+    uint8_t next[3];
+    for (int a = 0; a < 3; a++) {
+      int nc = cell[a] + step[a];
+      if (step[a] != 0 && (step[a] > 0) != (r->dir[a] > 0))
+        walk_fail(r, dims, cell, "step against the direction", t);
+      if (ucell(p[a], dims[a]) != nc)
+        walk_fail(r, dims, cell, "point_at(t_exit) not in cell+step", t);
+      if (nc < 0 || nc >= dims[a])
+        leaves = 1;
+      next[a] = (uint8_t)nc;
+    }
+    if (leaves)
+      return;
+    gt_cell_of(dims, p, c);
+    if (!same3(c, next))
+      walk_fail(r, dims, cell, "cell_of(point_at(t_exit)) != cell+step", t);
+    gt_tval te = gt_cell_enter(r, dims, next);
+    if (te != t)
+      walk_fail(r, dims, cell, "cell_enter(next) != t_exit", te);
+    if (nstep > 1) { /* transit: every side cell must find the same t, point, cell */
+      for (unsigned mask = 1; mask < 7; mask++) {
+        uint8_t side[3];
+        int proper = 0, sub = 1;
+        for (int a = 0; a < 3; a++) {
+          int in = (mask >> a) & 1;
+          if (in && !step[a])
+            sub = 0;
+          if (!in && step[a])
+            proper = 1;
+          side[a] = (uint8_t)(in ? next[a] : cell[a]);
+        }
+        if (!sub || !proper)
+          continue;
+        gt_tval ts = gt_cell_enter(r, dims, side);
+        gt_pos q[3];
+        gt_point_at(r, ts, q);
+        gt_cell_of(dims, q, c);
+        walk_side_checks++;
+        if (ts != t || !same3(c, next))
+          walk_fail(r, dims, side, "transit: cell_of(point_at(enter(side))) != next", ts);
+      }
+    }
+    for (int a = 0; a < 3; a++)
+      cell[a] = next[a];
+    if (steps > maxsteps) {
+      walk_fail(r, dims, cell, "too many steps", t);
+      return;
+    }
+  }
+}
+
+static void rand_dims(uint8_t dims[3]) {
+  for (int a = 0; a < 3; a++)
+    dims[a] = (uint8_t)(1 + rnd(12));
+}
+
+static void test_cell_walk(void) {
+  const long N = 150000;
+  walk_violations = walk_exits = walk_multi = walk_side_checks = 0;
+  for (long i = 0; i < N; i++) {
+    gt_coord o[3];
+    gt_dirc d[3];
+    uint8_t dims[3];
+    gt_ray r;
+    rand_origin(o);
+    rand_dir(d);
+    rand_dims(dims);
+    if (rnd(8) == 0) /* origins on cell boundaries */
+      for (int a = 0; a < 3; a++) {
+        gt_pos lo = gt_cell_lo(rnd(dims[a] + 1u), dims[a]) - (gt_pos)rnd(2);
+        o[a] = (gt_coord)(lo < 0 ? 0 : lo > 65535 ? 65535 : lo);
+      }
+    ray_init(&r, o, d);
+    walk(&r, dims);
+  }
+  long exits = walk_exits, multi = walk_multi;
+
+  /* Rays built to cross an edge or a corner exactly: on 2 or 3 axes the
+   * floor of the point crosses a cell boundary at the same t0. */
+  const long M = 60000;
+  long built = 0;
+  for (long i = 0; i < M; i++) {
+    uint8_t dims[3];
+    gt_dirc d[3];
+    gt_coord o[3];
+    gt_ray r;
+    rand_dims(dims);
+    for (int a = 0; a < 3; a++)
+      if (dims[a] < 2)
+        dims[a] = 2;
+    unsigned mask = rnd(2) ? 7u : (unsigned[]){3u, 5u, 6u}[rnd(3)];
+    int ok = 0;
+    for (int tries = 0; tries < 50 && !ok; tries++) {
+      rand_dir(d);
+      int nz = 1;
+      for (int a = 0; a < 3; a++)
+        if (((mask >> a) & 1) && d[a] == 0)
+          nz = 0;
+      if (!nz)
+        continue;
+      for (int k = 0; k < 200 && !ok; k++) {
+        int64_t t0 = rnd_range(1, 70000);
+        ok = 1;
+        for (int a = 0; a < 3 && ok; a++) {
+          if (!((mask >> a) & 1)) {
+            o[a] = (gt_coord)rnd(65536);
+            continue;
+          }
+          int64_t f1 = floor_div(t0 * d[a], 16384), f0 = floor_div((t0 - 1) * d[a], 16384);
+          if (f1 == f0) {
+            ok = 0;
+            break;
+          }
+          int64_t b = gt_cell_lo(1 + rnd(dims[a] - 1u), dims[a]);
+          int64_t oa = d[a] > 0 ? b - f1 : b - 1 - f1;
+          if (oa < 0 || oa > 65535)
+            ok = 0;
+          else
+            o[a] = (gt_coord)oa;
+        }
+      }
+    }
+    if (!ok)
+      continue;
+    built++;
+    ray_init(&r, o, d);
+    walk(&r, dims);
+  }
+  fprintf(stderr,
+          "test_geom: cell walk: %ld random rays, %ld exits (%ld through an edge/corner); "
+          "%ld edge/corner rays, %ld exits (%ld through an edge/corner); %ld side-cell "
+          "transit checks; %ld violations (bound 0)\n",
+          N, exits, multi, built, walk_exits - exits, walk_multi - multi, walk_side_checks,
+          walk_violations);
+  GT_CHECK(walk_violations == 0, "%s", walk_why);
+  GT_CHECK(walk_multi - multi > built / 2, "only %ld edge/corner exits from %ld built rays",
+           walk_multi - multi, built);
+}
+
+/* -------------------------------------------------------------- spheres */
+
+/* Exact roots of  A t^2 + 2^15 B t + 2^28 Cp = 0  (the kernel's quadratic:
+ * A = |d|^2, B = oc.d, Cp = |oc|^2 - r^2 (+ perturbation)), in array units
+ * of t along the stored direction d. Returns 0 if there is no real root. */
+static int sph_roots(int64_t A, int64_t B, long double Cp, long double *tlo, long double *thi) {
+  long double disc = (long double)B * B - (long double)A * Cp;
+  if (disc < 0)
+    return 0;
+  long double s = sqrtl(disc);
+  *tlo = 16384.0L * (-(long double)B - s) / A;
+  *thi = 16384.0L * (-(long double)B + s) / A;
+  return 1;
+}
+
+/* What a kernel that solved the quadratic for Cp would return: 0 miss,
+ * 1 near root, 2 far root (> tmin); ambiguous (-1) when a root lies within
+ * the rounding margin of tmin. */
+static int sph_branch(int64_t A, int64_t B, int64_t C, long double Cp, long tmin, long double *t) {
+  long double lo, hi;
+  if (C > 0 && B > 0)
+    return 0;
+  if (!sph_roots(A, B, Cp, &lo, &hi))
+    return 0;
+  if (fabsl(lo - tmin - 0.5L) < 0.7L || fabsl(hi - tmin - 0.5L) < 0.7L)
+    return -1;
+  if (lo > tmin) {
+    *t = lo;
+    return 1;
+  }
+  if (hi > tmin) {
+    *t = hi;
+    return 2;
+  }
+  return 0;
+}
+
+typedef struct {
+  long cases, hits, misses, skipped, bad_t, bad_hitmiss, bad_surface, cases64, skipped64;
+  double max_t, max_t_unit, max_t_well, max_surface, max_ratio;
+  char why[400];
+} sph_stats;
+
+/* Check one ray against one sphere. The answer must be that of the exact
+ * quadratic for some r'^2 within dC of r^2 (a band that only absorbs the
+ * reference's own rounding), with t in [-1.05, +0.05] of that root. */
+static void sph_case(const gt_ray *r, const gt_surface *s, long tmin, sph_stats *st) {
+  int64_t A = 0, B = 0, C = 0;
+  for (int a = 0; a < 3; a++) {
+    int64_t oc = (int64_t)r->origin[a] - s->center[a];
+    A += (int64_t)r->dir[a] * r->dir[a];
+    B += oc * r->dir[a];
+    C += oc * oc;
+  }
+  C -= (int64_t)s->radius * s->radius;
+  /* The kernel's discriminant bd^2 - a cc is exact; floor(sqrt) and the
+   * truncating division move t by less than 2^14/a + 1 units. dC = 2^15/a
+   * = 1.2e-4 units^2 is slack for the long double reference only. A kernel
+   * that truncates bd to bd/2^7 would need |oc|/64 units^2 here, one that
+   * truncates a to a >> 14 up to 6.1e-5 |oc|^2: both fail this case. */
+  long double dC = 32768.0L / A;
+  gt_tval t = 0;
+  int hit = gt_hit_sphere(r, s, (gt_tval)tmin, &t);
+  long double t1, t2, t0 = 0;
+  int b1 = sph_branch(A, B, C, C - dC, tmin, &t1);
+  int b2 = sph_branch(A, B, C, C + dC, tmin, &t2);
+  int b0 = sph_branch(A, B, C, C, tmin, &t0);
+  st->cases++;
+  st->cases64 += s->radius >= 64;
+  if (b1 < 0 || b2 < 0 || b1 != b2) {
+    st->skipped++;
+    st->skipped64 += s->radius >= 64;
+    return;
+  }
+  if (b1 == 0) {
+    st->misses++;
+    if (hit && !st->bad_hitmiss++)
+      snprintf(st->why, sizeof st->why,
+               "hit t=%ld where every r^2 within %.1f misses: o=(%u,%u,%u) d=(%d,%d,%d) "
+               "c=(%u,%u,%u) r=%u",
+               (long)t, (double)dC, r->origin[0], r->origin[1], r->origin[2], r->dir[0], r->dir[1],
+               r->dir[2], s->center[0], s->center[1], s->center[2], s->radius);
+    return;
+  }
+  st->hits++;
+  if (!hit) {
+    if (!st->bad_hitmiss++)
+      snprintf(st->why, sizeof st->why,
+               "miss where every r^2 within %.1f hits (t=%.2Lf): o=(%u,%u,%u) d=(%d,%d,%d) "
+               "c=(%u,%u,%u) r=%u",
+               (double)dC, t0, r->origin[0], r->origin[1], r->origin[2], r->dir[0], r->dir[1],
+               r->dir[2], s->center[0], s->center[1], s->center[2], s->radius);
+    return;
+  }
+  /* the root is monotone in Cp: near root increases, far root decreases */
+  long double lo = b1 == 1 ? t1 : t2, hi = b1 == 1 ? t2 : t1;
+  if (lo > hi) {
+    long double x = lo;
+    lo = hi;
+    hi = x;
+  }
+  lo -= 1.05L;
+  hi += 0.05L;
+  double err = b0 > 0 ? fabs((double)(t - t0)) : 0;
+  double allowed = (double)(hi - lo);
+  if (err > st->max_t)
+    st->max_t = err;
+  if (allowed > 0 && err / allowed > st->max_ratio)
+    st->max_ratio = err / allowed;
+  if (b0 > 0) {
+    double h2 = ((double)B * B - (double)A * C) / A; /* half chord^2, units^2 */
+    double rr = s->radius;
+    if (h2 >= rr * rr / 4 && err > st->max_t_well)
+      st->max_t_well = err;
+    double tu = (double)t0 * dir_len(r->dir); /* t along the unit direction */
+    if (fabs(t - tu) > st->max_t_unit)
+      st->max_t_unit = fabs(t - tu);
+  }
+  if (t < lo || t > hi) {
+    if (!st->bad_t++)
+      snprintf(st->why, sizeof st->why,
+               "t=%ld outside [%.2Lf, %.2Lf] (exact %.2Lf): o=(%u,%u,%u) d=(%d,%d,%d) "
+               "c=(%u,%u,%u) r=%u",
+               (long)t, lo, hi, t0, r->origin[0], r->origin[1], r->origin[2], r->dir[0], r->dir[1],
+               r->dir[2], s->center[0], s->center[1], s->center[2], s->radius);
+  }
+  /* the computed point lies on a sphere of r'^2 in [r^2 - dC, r^2 + dC] */
+  gt_pos p[3];
+  gt_point_at(r, t, p);
+  double q2 = 0, rr = s->radius;
+  for (int a = 0; a < 3; a++)
+    q2 += ((double)p[a] - s->center[a]) * ((double)p[a] - s->center[a]);
+  double dist = fabs(sqrt(q2) - rr);
+  double sb = fmax(sqrt(rr * rr + (double)dC) - rr, rr - sqrt(fmax(0, rr * rr - (double)dC))) +
+              1.06 + 1.733;
+  if (dist > st->max_surface)
+    st->max_surface = dist;
+  if (dist > sb && !st->bad_surface++)
+    snprintf(st->why, sizeof st->why,
+             "hit point %.1f units from the surface (bound %.1f): o=(%u,%u,%u) d=(%d,%d,%d) "
+             "c=(%u,%u,%u) r=%u t=%ld",
+             dist, sb, r->origin[0], r->origin[1], r->origin[2], r->dir[0], r->dir[1], r->dir[2],
+             s->center[0], s->center[1], s->center[2], s->radius, (long)t);
+}
+
+static void rand_sphere(gt_surface *s) {
+  memset(s, 0, sizeof *s);
+  s->kind = GT_SURF_SPHERE;
+  int r = (int)lround(exp(gt_test_uniform(0, log(20000.0))));
+  if (r < 1)
+    r = 1;
+  for (int a = 0; a < 3; a++)
+    s->center[a] = (gt_coord)rnd_range(r, 65535 - r);
+  s->radius = (gt_coord)r;
+}
+
+/* a ray aimed near (or at random past) sphere s; origin outside or inside */
+static void sphere_ray(const gt_surface *s, gt_ray *r) {
+  gt_coord o[3];
+  gt_dirc d[3];
+  double rr = s->radius;
+  do {
+    if (rnd(5) == 0) { /* inside */
+      double u[3];
+      rand_unit(u);
+      double k = rr * gt_test_uniform(0, 1);
+      for (int a = 0; a < 3; a++)
+        o[a] = (gt_coord)lround(fmin(65535, fmax(0, s->center[a] + k * u[a])));
+    } else {
+      rand_origin(o);
+    }
+  } while (o[0] == s->center[0] && o[1] == s->center[1] && o[2] == s->center[2]);
+  if (rnd(8) == 0) {
+    rand_dir(d);
+  } else {
+    double u[3], v[3];
+    rand_unit(u);
+    double k = rr * (rnd(4) ? 1.2 * sqrt(gt_test_uniform(0, 1)) : gt_test_uniform(0.9, 1.1));
+    for (int a = 0; a < 3; a++)
+      v[a] = s->center[a] + k * u[a] - o[a];
+    if (len3d(v) < 1)
+      v[0] += 1;
+    if (rnd(2)) {
+      gt_wpos q[3];
+      for (int a = 0; a < 3; a++)
+        q[a] = (gt_wpos)lround(o[a] + v[a] * 64);
+      if (!gt_direction_to(o, q, d))
+        rand_dir(d);
+    } else {
+      unit3d(v);
+      dir_round(v, d);
+    }
+  }
+  ray_init(r, o, d);
+}
+
+static void sph_report(const char *name, const sph_stats *st) {
+  fprintf(stderr,
+          "test_geom: %s: %ld cases, %ld hits, %ld misses, %ld within the tangency/tmin band "
+          "(%.3f%%; %.3f%% of those with r >= 64); max |t - exact| %.2f (well-conditioned, "
+          "half-chord >= r/2: %.2f), max |t "
+          "- t_unit-dir| %.2f, max |t - exact| / allowed %.3f, max |dist(p) - r| %.2f; "
+          "violations: t %ld, hit/miss %ld, surface %ld\n",
+          name, st->cases, st->hits, st->misses, st->skipped,
+          100.0 * st->skipped / (double)st->cases, 100.0 * st->skipped64 / (double)st->cases64,
+          st->max_t, st->max_t_well, st->max_t_unit, st->max_ratio, st->max_surface, st->bad_t,
+          st->bad_hitmiss, st->bad_surface);
+}
+
+/* Spheres of radius 1..20000 (log-uniform) inside the cube; rays from
+ * inside and outside, aimed at the sphere, at its silhouette, or anywhere. */
+static void test_sphere(void) {
+  sph_stats st;
+  memset(&st, 0, sizeof st);
+  for (long i = 0; i < 300000; i++) {
+    gt_surface s;
+    gt_ray r;
+    rand_sphere(&s);
+    sphere_ray(&s, &r);
+    sph_case(&r, &s, GT_T_EPS, &st);
+  }
+  sph_report("hit_sphere", &st);
+  GT_CHECK(st.bad_t == 0 && st.bad_hitmiss == 0 && st.bad_surface == 0,
+           "%ld t, %ld hit/miss, %ld surface violations; first: %s", st.bad_t, st.bad_hitmiss,
+           st.bad_surface, st.why);
+  GT_CHECK(st.skipped * 100 < st.cases, "%ld of %ld cases in the ambiguous band", st.skipped,
+           st.cases);
+  GT_CHECK(st.hits > st.cases / 4 && st.misses > st.cases / 10, "too few hits or misses");
+}
+
+/* ------------------------------------------------------------- polygons */
+
+typedef struct {
+  gt_surface s;
+  gt_coord v[4][3];
+  double dv[4][3]; /* unquantised vertices */
+  double N[3];     /* true unit normal */
+  double c[3];     /* centroid of the unquantised vertices */
+  double R;        /* largest vertex distance from c */
+} test_poly;
+
+/* A random planar triangle or quad (convex, or star-shaped and possibly
+ * concave), quantised the way host/gt_map.c (map_scene) does it. */
+static void rand_poly(test_poly *P) {
+  for (;;) {
+    double N[3], U[3], V[3], tmp[3], C[3];
+    rand_unit(N);
+    rand_unit(tmp);
+    cross3d(N, tmp, U);
+    if (len3d(U) < 0.1)
+      continue;
+    unit3d(U);
+    cross3d(N, U, V);
+    double R = exp(gt_test_uniform(log(64.0), log(30000.0)));
+    for (int a = 0; a < 3; a++)
+      C[a] = gt_test_uniform(64 + R, 65471 - R);
+    if (C[0] < 0 || C[1] < 0 || C[2] < 0 || R > 32000)
+      continue;
+    int n = rnd(2) ? 3 : 4, star = rnd(2);
+    double ang[4];
+    for (int k = 0; k < n; k++)
+      ang[k] = gt_test_uniform(0, 2 * 3.14159265358979);
+    for (int k = 1; k < n; k++) /* sort */
+      for (int j = k; j > 0 && ang[j] < ang[j - 1]; j--) {
+        double x = ang[j];
+        ang[j] = ang[j - 1];
+        ang[j - 1] = x;
+      }
+    int okgap = 1;
+    for (int k = 0; k < n; k++) {
+      double g = (k + 1 < n ? ang[k + 1] : ang[0] + 2 * 3.14159265358979) - ang[k];
+      if (g < 0.3 || g > 3.0)
+        okgap = 0;
+    }
+    if (!okgap)
+      continue;
+    memset(P, 0, sizeof *P);
+    for (int k = 0; k < n; k++) {
+      double rho = R * (star ? gt_test_uniform(0.3, 1.0) : 1.0);
+      for (int a = 0; a < 3; a++)
+        P->dv[k][a] = C[a] + rho * (cos(ang[k]) * U[a] + sin(ang[k]) * V[a]);
+    }
+    /* as map_scene: Newell normal of the unquantised vertices, Q1.14 */
+    double nrm[3] = {0, 0, 0};
+    for (int k = 0; k < n; k++) {
+      const double *a = P->dv[k], *b = P->dv[(k + 1) % n];
+      nrm[0] += (a[1] - b[1]) * (a[2] + b[2]);
+      nrm[1] += (a[2] - b[2]) * (a[0] + b[0]);
+      nrm[2] += (a[0] - b[0]) * (a[1] + b[1]);
+    }
+    if (!(len3d(nrm) > 0))
+      continue;
+    unit3d(nrm);
+    gt_surface *s = &P->s;
+    s->kind = GT_SURF_POLYGON;
+    s->nverts = (uint8_t)n;
+    s->verts = P->v;
+    double off = 0;
+    for (int a = 0; a < 3; a++)
+      s->normal[a] = (gt_dirc)lround(nrm[a] * 16384.0);
+    for (int k = 0; k < n; k++) {
+      for (int a = 0; a < 3; a++)
+        P->v[k][a] = (gt_coord)lround(fmin(65535, fmax(0, P->dv[k][a])));
+      for (int a = 0; a < 3; a++)
+        off += (double)s->normal[a] * (double)P->v[k][a];
+    }
+    s->offset = (int32_t)llround(off / n);
+    gt_polygon_axes(s);
+    for (int a = 0; a < 3; a++) {
+      P->N[a] = nrm[a];
+      P->c[a] = 0;
+      for (int k = 0; k < n; k++)
+        P->c[a] += P->dv[k][a] / n;
+    }
+    P->R = 0;
+    for (int k = 0; k < n; k++) {
+      double e[3] = {P->dv[k][0] - P->c[0], P->dv[k][1] - P->c[1], P->dv[k][2] - P->c[2]};
+      if (len3d(e) > P->R)
+        P->R = len3d(e);
+    }
+    return;
+  }
+}
+
+/* even-odd crossing test and distance to the nearest edge, in the
+ * projection on axes (u, v), of the quantised vertices */
+static int poly_inside(const test_poly *P, double pu, double pv, double *dmin) {
+  int u = P->s.axis_u, v = P->s.axis_v, n = P->s.nverts, in = 0;
+  *dmin = HUGE_VAL;
+  for (int i = 0, j = n - 1; i < n; j = i++) {
+    double ui = P->v[i][u], vi = P->v[i][v], uj = P->v[j][u], vj = P->v[j][v];
+    if ((vi > pv) != (vj > pv) && pu < (uj - ui) * (pv - vi) / (vj - vi) + ui)
+      in = !in;
+    double eu = uj - ui, ev = vj - vi, l2 = eu * eu + ev * ev;
+    double k = l2 > 0 ? ((pu - ui) * eu + (pv - vi) * ev) / l2 : 0;
+    k = k < 0 ? 0 : k > 1 ? 1 : k;
+    double du = pu - (ui + k * eu), dv = pv - (vi + k * ev), dd = sqrt(du * du + dv * dv);
+    if (dd < *dmin)
+      *dmin = dd;
+  }
+  return in;
+}
+
+#define EDGE_MARGIN 4.25 /* 3*sqrt(2): t truncation + point floor + halving */
+
+static void test_polygon(void) {
+  const long N = 300000;
+  long cases = 0, hits = 0, misses = 0, skipped = 0, bad_t = 0, bad_hm = 0, bad_plane = 0,
+       bad_tu = 0, far_t = 0;
+  double max_t = 0, max_tu = 0, max_tu_cube = 0, max_plane = 0, max_plane_ratio = 0,
+         max_dis_edge = 0;
+  char why[400] = "";
+  for (long i = 0; i < N; i++) {
+    test_poly P;
+    gt_ray r;
+    gt_coord o[3];
+    gt_dirc d[3];
+    rand_poly(&P);
+    rand_origin(o);
+    if (rnd(10) == 0) {
+      rand_dir(d);
+    } else {
+      double u[3], w[3], v[3], tmp[3];
+      rand_unit(tmp);
+      cross3d(P.N, tmp, u);
+      unit3d(u);
+      double k = P.R * sqrt(gt_test_uniform(0, 1));
+      for (int a = 0; a < 3; a++)
+        w[a] = P.c[a] + k * u[a] - o[a];
+      if (len3d(w) < 1)
+        w[0] += 1;
+      for (int a = 0; a < 3; a++)
+        v[a] = w[a];
+      unit3d(v);
+      dir_round(v, d);
+    }
+    ray_init(&r, o, d);
+    const gt_surface *s = &P.s;
+    gt_tval t = 0;
+    int hit = gt_hit_polygon(&r, s, GT_T_EPS, &t);
+    cases++;
+    int64_t den = 0, no = 0;
+    for (int a = 0; a < 3; a++) {
+      den += (int64_t)s->normal[a] * d[a];
+      no += (int64_t)s->normal[a] * o[a];
+    }
+    if (den == 0) {
+      if (hit && !bad_hm++)
+        snprintf(why, sizeof why, "hit with n.d == 0");
+      misses++;
+      continue;
+    }
+    int64_t num = (int64_t)s->offset - no;
+    int64_t tt = (num * 16384) / den; /* C division: truncation toward zero */
+    long double treal = (long double)num * 16384.0L / den;
+    if (hit && t != tt) {
+      if (!bad_t++)
+        snprintf(why, sizeof why, "t=%ld, trunc((off - n.o) 2^14 / n.d) = %lld", (long)t,
+                 (long long)tt);
+      continue;
+    }
+    if (hit) {
+      double e = fabs((double)(t - treal));
+      if (e > max_t)
+        max_t = e;
+    }
+    if (tt > T_SAFE && tt < T_INF) { /* point_at overflows: not comparable */
+      far_t++;
+      continue;
+    }
+    /* expected hit/miss: exact point on the same ray, double containment */
+    double pu = (double)(o[s->axis_u] + treal * d[s->axis_u] * LSB);
+    double pv = (double)(o[s->axis_v] + treal * d[s->axis_v] * LSB);
+    double dmin;
+    int in = poly_inside(&P, pu, pv, &dmin);
+    int inrange = treal > GT_T_EPS && treal < T_INF;
+    int want = inrange && in;
+    if (fabsl(treal - GT_T_EPS - 0.5L) < 1.0L) {
+      skipped++;
+      continue;
+    }
+    if (want != hit && inrange && dmin > max_dis_edge)
+      max_dis_edge = dmin;
+    if (inrange && dmin <= EDGE_MARGIN) {
+      skipped++;
+      continue;
+    }
+    if (want != hit) {
+      if (!bad_hm++)
+        snprintf(why, sizeof why,
+                 "%s, %.2f units from an edge: o=(%u,%u,%u) d=(%d,%d,%d) t=%.2Lf n=(%d,%d,%d) "
+                 "off=%ld",
+                 hit ? "hit, want miss" : "miss, want hit", dmin, o[0], o[1], o[2], d[0], d[1],
+                 d[2], treal, s->normal[0], s->normal[1], s->normal[2], (long)s->offset);
+      continue;
+    }
+    if (!hit) {
+      misses++;
+      continue;
+    }
+    hits++;
+    /* t along the unit direction, rounded normal: |t - t_u| <= 1 + t ||d|-1| */
+    double tu = (double)treal * dir_len(d);
+    double etu = fabs(t - tu), btu = 1.0 + tu * 5.3e-5;
+    if (etu > max_tu)
+      max_tu = etu;
+    if (tu < 113512 && etu > max_tu_cube)
+      max_tu_cube = etu;
+    if (etu > btu && !bad_tu++)
+      snprintf(why, sizeof why, "|t - t_unit| = %.2f > %.2f", etu, btu);
+    /* the computed point against the true (unquantised) plane */
+    gt_pos p[3];
+    gt_point_at(&r, t, p);
+    double xc[3], ep = 0;
+    for (int a = 0; a < 3; a++) {
+      xc[a] = p[a] - P.c[a];
+      ep += P.N[a] * xc[a];
+    }
+    ep = fabs(ep);
+    double bp = DIR_ERR * len3d(xc) + 0.8661 + 0.5 * LSB + dir_len(d) + 1.7321;
+    if (ep > max_plane)
+      max_plane = ep;
+    if (ep / bp > max_plane_ratio)
+      max_plane_ratio = ep / bp;
+    if (ep > bp && !bad_plane++)
+      snprintf(why, sizeof why, "point %.2f units off the true plane (bound %.2f)", ep, bp);
+  }
+  fprintf(stderr,
+          "test_geom: hit_polygon: %ld cases, %ld hits, %ld misses, %ld within %.2f units of "
+          "an edge or at tmin (%.3f%%), %ld with t beyond the point_at range; t == "
+          "trunc(exact) in every hit (max |t - exact| %.3f, bound 1); max |t - t_unit-dir| "
+          "%.2f (inside the cube %.2f; bound 1 + 5.3e-5 t); max distance of the hit point "
+          "from the true plane %.2f units (max ratio to its bound %.3f); largest edge "
+          "distance of a hit/miss disagreement %.2f (bound %.2f); violations: t %ld, "
+          "hit/miss %ld, t_unit %ld, plane %ld\n",
+          cases, hits, misses, skipped, EDGE_MARGIN, 100.0 * skipped / cases, far_t, max_t, max_tu,
+          max_tu_cube, max_plane, max_plane_ratio, max_dis_edge, EDGE_MARGIN, bad_t, bad_hm, bad_tu,
+          bad_plane);
+  GT_CHECK(bad_t == 0 && bad_hm == 0 && bad_plane == 0 && bad_tu == 0, "%s", why);
+  GT_CHECK(skipped * 20 < cases, "%ld of %ld skipped", skipped, cases);
+  GT_CHECK(hits > cases / 5 && misses > cases / 10, "too few hits (%ld) or misses (%ld)", hits,
+           misses);
+}
+
+/* --------------------------------------------- distance_to, direction_to */
+
+/* max over components of |d - 2^14 v/|v|| in LSB */
+static double dir_err_lsb(const gt_dirc d[3], const double v[3]) {
+  double l = len3d(v), e = 0;
+  for (int a = 0; a < 3; a++) {
+    double x = fabs(d[a] - 16384.0 * v[a] / l);
+    if (x > e)
+      e = x;
+  }
+  return e;
+}
+
+#define NORM_BOUND 0.5001 /* LSB: 0.5 rounding + 3e-5 (floor of the length) + 5e-5 (halving) */
+
+static void test_distance_direction(void) {
+  const long N = 300000;
+  double max_de = 0, max_dir = 0;
+  long bad = 0;
+  char why[300] = "";
+  for (long i = 0; i < N; i++) {
+    gt_coord o[3];
+    gt_wpos q[3];
+    rand_origin(o);
+    unsigned kind = rnd(4);
+    for (int a = 0; a < 3; a++) {
+      if (kind == 0)
+        q[a] = (gt_wpos)rnd(65536);
+      else if (kind == 1)
+        q[a] = o[a] + rnd_range(-3, 3);
+      else if (kind == 2)
+        q[a] = rnd_range(-(1 << 29) + 1, (1 << 29) - 1) * 2 + (gt_wpos)rnd(2);
+      else
+        q[a] = rnd_range(-(1 << 20), 1 << 20);
+    }
+    if (rnd(50) == 0)
+      for (int a = 0; a < 3; a++)
+        q[a] = o[a];
+    int64_t sq = 0;
+    double v[3];
+    for (int a = 0; a < 3; a++) {
+      int64_t x = (int64_t)q[a] - o[a];
+      sq += x * x;
+      v[a] = (double)x;
+    }
+    gt_tval dist = gt_distance_to(o, q);
+    unsigned __int128 lo = (unsigned __int128)(uint64_t)dist * (uint64_t)dist,
+                      hi = (unsigned __int128)((uint64_t)dist + 1) * ((uint64_t)dist + 1);
+    if (!(lo <= (unsigned __int128)sq && (unsigned __int128)sq < hi) && !bad++)
+      snprintf(why, sizeof why, "distance %ld is not floor(sqrt(%lld))", (long)dist, (long long)sq);
+    double de = sqrt((double)sq) - dist;
+    if (de > max_de)
+      max_de = de;
+    gt_dirc d[3];
+    int ok = gt_direction_to(o, q, d);
+    if (ok != (sq != 0) && !bad++)
+      snprintf(why, sizeof why, "direction_to returned %d for |q - o|^2 = %lld", ok, (long long)sq);
+    if (ok && sq) {
+      double e = dir_err_lsb(d, v);
+      if (e > max_dir)
+        max_dir = e;
+      if (e > NORM_BOUND && !bad++)
+        snprintf(why, sizeof why,
+                 "direction error %.5f LSB: o=(%u,%u,%u) q=(%ld,%ld,%ld) d=(%d,%d,%d)", e, o[0],
+                 o[1], o[2], (long)q[0], (long)q[1], (long)q[2], d[0], d[1], d[2]);
+    }
+  }
+  fprintf(stderr,
+          "test_geom: distance_to: %ld cases, always floor(sqrt) exactly, max (exact - "
+          "result) %.6f units (bound < 1); direction_to: max component error %.5f LSB "
+          "(bound %.4f)\n",
+          N, max_de, max_dir, NORM_BOUND);
+  GT_CHECK(bad == 0, "%s", why);
+}
+
+/* ------------------------------------------------------------- eye rays */
+
+/* slab test of the ray e + t D against the box [lo, hi]^3 (double) */
+static int slab(const double e[3], const double D[3], double lo, double hi, double *tin,
+                int *axis) {
+  double t0 = 0, t1 = HUGE_VAL;
+  *axis = -1;
+  for (int a = 0; a < 3; a++) {
+    if (D[a] == 0) {
+      if (e[a] < lo || e[a] > hi)
+        return 0;
+      continue;
+    }
+    double ta = (lo - e[a]) / D[a], tb = (hi - e[a]) / D[a];
+    if (ta > tb) {
+      double x = ta;
+      ta = tb;
+      tb = x;
+    }
+    if (ta > t0) {
+      t0 = ta;
+      *axis = a;
+    }
+    if (tb < t1)
+      t1 = tb;
+  }
+  *tin = t0;
+  return t0 < t1;
+}
+
+/* edge: aim the centre pixel (odd width and height) within 2 units of a
+ * random point on an edge of the cube, to exercise rays that clip it */
+static void rand_camera(gt_camera *c, int inside, int edge) {
+  memset(c, 0, sizeof *c);
+  double e[3], f[3], right[3], down[3], tmp[3];
+  for (;;) {
+    int in = 1;
+    for (int a = 0; a < 3; a++) {
+      if (inside)
+        e[a] = rnd(65536);
+      else if (rnd(6) == 0)
+        e[a] = rnd_range(-(1 << 28), 1 << 28);
+      else
+        e[a] = rnd_range(-3 * 65536, 4 * 65536);
+      if (e[a] < 0 || e[a] > 65535)
+        in = 0;
+    }
+    if (in == inside)
+      break;
+  }
+  if (edge) {
+    double q[3];
+    int k = (int)rnd(3);
+    for (int a = 0; a < 3; a++)
+      q[a] =
+          (a == k ? gt_test_uniform(0, 65536) : (rnd(2) ? 65536.0 : 0.0)) + gt_test_uniform(-2, 2);
+    for (int a = 0; a < 3; a++)
+      f[a] = q[a] - e[a];
+    unit3d(f);
+  } else if (inside || rnd(4) == 0) {
+    rand_unit(f);
+  } else {
+    for (int a = 0; a < 3; a++)
+      f[a] = rnd(65536) - e[a];
+    unit3d(f);
+  }
+  rand_unit(tmp);
+  cross3d(f, tmp, right);
+  unit3d(right);
+  cross3d(f, right, down);
+  c->width = (uint16_t)(1 + rnd(4096));
+  c->height = (uint16_t)(1 + rnd(4096));
+  if (edge) {
+    c->width |= 1;
+    c->height |= 1;
+  }
+  double th = tan(gt_test_uniform(2.5, 70) * 3.14159265358979 / 180); /* tan(fov/2) */
+  if (!inside) { /* image about as wide as the cube seen from the eye */
+    double l = 0;
+    for (int a = 0; a < 3; a++)
+      l += (e[a] - 32768) * (e[a] - 32768);
+    th = gt_test_uniform(0.1, 1.5) * 56756 / sqrt(l);
+    th = th < 0.0087 ? 0.0087 : th > 3.7 ? 3.7 : th;
+  }
+  double half = 268435456.0 * th / c->width;
+  for (int a = 0; a < 3; a++) {
+    c->eye[a] = (gt_wpos)e[a];
+    c->forward[a] = (gt_cam)lround(268435456.0 * f[a]);
+    c->right[a] = (gt_cam)lround(half * right[a]);
+    c->down[a] = (gt_cam)lround(half * down[a]);
+  }
+}
+
+#define EYE_ANGLE (0.8661 / 16383.0) /* rad: |d - 2^14 D| <= 0.866 LSB */
+
+static int64_t ceil_div(int64_t a, int64_t b) {
+  return -floor_div(-a, b);
+} /* b > 0 */
+
+/* The exact integer contract of an eye ray from outside the cube: it enters
+ * iff some integer t >= 0 puts eye + floor(t*d/2^14) in [0, 65535]^3, and
+ * its origin is that point at the smallest such t. Per axis the t with the
+ * coordinate in range form an interval [lo, hi] (the floor is monotone). */
+static int eye_entry_exact(const gt_wpos e[3], const gt_dirc d[3], gt_coord o[3]) {
+  int64_t lo = 0, hi = INT64_MAX;
+  for (int a = 0; a < 3; a++) {
+    int64_t x = e[a], l, h;
+    if (d[a] == 0) {
+      if (x < 0 || x > 65535)
+        return 0;
+      continue;
+    }
+    if (d[a] > 0) {
+      l = ceil_div(-x * 16384, d[a]);
+      h = ceil_div((65536 - x) * 16384, d[a]) - 1;
+    } else {
+      l = floor_div((x - 65536) * 16384, -d[a]) + 1;
+      h = floor_div(x * 16384, -d[a]);
+    }
+    if (l > lo)
+      lo = l;
+    if (h < hi)
+      hi = h;
+  }
+  if (lo > hi)
+    return 0;
+  for (int a = 0; a < 3; a++)
+    o[a] = (gt_coord)(e[a] + floor_div(lo * d[a], 16384));
+  return 1;
+}
+
+static void test_eye_ray(void) {
+  const long N = 300000;
+  long cases = 0, inside = 0, hits = 0, misses = 0, skipped = 0, bad = 0, inexact = 0,
+       edge_cases = 0, edge_hits = 0;
+  double max_comp = 0, max_angle = 0, max_entry_q = 0, max_entry = 0, max_entry_steep = 0,
+         max_entry_near = 0, max_ratio = 0;
+  char why[400] = "";
+  for (long i = 0; i < N; i++) {
+    gt_camera c;
+    int in = rnd(5) == 0, edge = !in && rnd(5) == 0;
+    rand_camera(&c, in, edge);
+    unsigned pi = rnd(c.width), pj = rnd(c.height);
+    if (edge) {
+      pi = (c.width - 1u) / 2;
+      pj = (c.height - 1u) / 2;
+    }
+    gt_ray r;
+    memset(&r, 0, sizeof r);
+    int hit = gt_eye_ray(&c, pi, pj, &r);
+    cases++;
+    double v[3], D[3], Dq[3], e[3];
+    double ki = 2.0 * pi + 1 - c.width, kj = 2.0 * pj + 1 - c.height;
+    for (int a = 0; a < 3; a++) {
+      v[a] = (double)c.forward[a] + ki * c.right[a] + kj * c.down[a];
+      e[a] = c.eye[a];
+    }
+    for (int a = 0; a < 3; a++)
+      D[a] = v[a] / len3d(v);
+    dir_unit(r.dir, Dq);
+    double comp = dir_err_lsb(r.dir, v);
+    double ang =
+        2 *
+        asin(fmin(1, 0.5 * sqrt((Dq[0] - D[0]) * (Dq[0] - D[0]) + (Dq[1] - D[1]) * (Dq[1] - D[1]) +
+                                (Dq[2] - D[2]) * (Dq[2] - D[2]))));
+    if (comp > max_comp)
+      max_comp = comp;
+    if (ang > max_angle)
+      max_angle = ang;
+    if ((comp > NORM_BOUND || ang > EYE_ANGLE) && !bad++)
+      snprintf(why, sizeof why, "direction error %.4f LSB, %.3g rad", comp, ang);
+    if (in) {
+      inside++;
+      if ((!hit || r.origin[0] != c.eye[0] || r.origin[1] != c.eye[1] || r.origin[2] != c.eye[2]) &&
+          !bad++)
+        snprintf(why, sizeof why, "eye inside: hit %d origin (%u,%u,%u)", hit, r.origin[0],
+                 r.origin[1], r.origin[2]);
+      continue;
+    }
+    /* the exact integer contract on the stored direction */
+    gt_coord ox[3];
+    int hx = eye_entry_exact(c.eye, r.dir, ox);
+    if (hx != hit ||
+        (hit && (ox[0] != r.origin[0] || ox[1] != r.origin[1] || ox[2] != r.origin[2]))) {
+      if (!inexact++)
+        snprintf(why, sizeof why,
+                 "not the exact integer entry: hit %d (%u,%u,%u), want %d (%u,%u,%u): eye "
+                 "(%ld,%ld,%ld) d=(%d,%d,%d)",
+                 hit, r.origin[0], r.origin[1], r.origin[2], hx, ox[0], ox[1], ox[2],
+                 (long)c.eye[0], (long)c.eye[1], (long)c.eye[2], r.dir[0], r.dir[1], r.dir[2]);
+    }
+    if (edge) { /* clipping rays: only the exact contract applies */
+      edge_cases++;
+      edge_hits += hit;
+      continue;
+    }
+    /* exact entry of the stored direction, in reals: per axis within 2 units */
+    double tq, td;
+    int aq, ad;
+    int hq_in = slab(e, Dq, 2, 65534, &tq, &aq);
+    int hq_out = slab(e, Dq, -2, 65538, &tq, &aq);
+    double el = 0;
+    for (int a = 0; a < 3; a++)
+      el = fmax(el, fabs(e[a] - 32768));
+    double m = 2 + 1.01 * EYE_ANGLE * (sqrt(3.0) * el + 56756);
+    int hd_in = slab(e, D, m, 65536 - m, &td, &ad);
+    int hd_out = slab(e, D, -m, 65536 + m, &td, &ad);
+    if (hq_in != hq_out) { /* within 2 units of an edge of the cube (same dir) */
+      skipped++;
+      continue;
+    }
+    if (hit != hq_in && !bad++)
+      snprintf(why, sizeof why, "stored dir: hit %d, want %d: eye (%ld,%ld,%ld) d=(%d,%d,%d)", hit,
+               hq_in, (long)c.eye[0], (long)c.eye[1], (long)c.eye[2], r.dir[0], r.dir[1], r.dir[2]);
+    if (hd_in == hd_out && hit != hd_in && !bad++)
+      snprintf(why, sizeof why, "exact dir: hit %d, want %d", hit, hd_in);
+    if (!hit) {
+      misses++;
+      continue;
+    }
+    hits++;
+    slab(e, Dq, 0, 65536, &tq, &aq);
+    double eq = 0;
+    for (int a = 0; a < 3; a++)
+      eq = fmax(eq, fabs(r.origin[a] - (e[a] + tq * Dq[a])));
+    if (eq > max_entry_q)
+      max_entry_q = eq;
+    if (eq > 2 && !bad++)
+      snprintf(why, sizeof why, "entry %.2f units from the stored direction's", eq);
+    if (!slab(e, D, 0, 65536, &td, &ad) || ad != aq || ad < 0)
+      continue; /* entry face differs: near an edge */
+    double ed = 0;
+    for (int a = 0; a < 3; a++)
+      ed = fmax(ed, fabs(r.origin[a] - (e[a] + td * D[a])));
+    double cosi = fabs(D[ad]);
+    double bd = 2 + 1.05 * td * EYE_ANGLE * (1 + 1 / cosi);
+    if (ed > max_entry)
+      max_entry = ed;
+    if (cosi >= 0.5 && ed > max_entry_steep)
+      max_entry_steep = ed;
+    if (cosi >= 0.5 && td <= 4 * 65536.0 && ed > max_entry_near)
+      max_entry_near = ed;
+    if (ed / bd > max_ratio)
+      max_ratio = ed / bd;
+    if (ed > bd && !bad++)
+      snprintf(why, sizeof why, "entry %.2f units from exact (bound %.2f)", ed, bd);
+  }
+  fprintf(stderr,
+          "test_geom: eye_ray: %ld cameras (%ld eyes inside), %ld hits, %ld misses, %ld "
+          "within 2 units of a cube edge; %ld rays aimed at an edge (%ld enter); %ld differ "
+          "from the exact integer entry (bound 0); direction: max component error %.5f LSB (bound "
+          "%.4f), max angle %.3g rad (bound %.3g); entry point: max %.2f units per axis from "
+          "the stored direction's exact entry (bound 2), max %.2f from the exact direction's "
+          "(%.2f where |cos| >= 0.5, %.2f where also t <= 4 cube edges; max ratio to 2 + "
+          "t*angle*(1+1/cos): %.3f)\n",
+          cases, inside, hits, misses, skipped, edge_cases, edge_hits, inexact, max_comp,
+          NORM_BOUND, max_angle, EYE_ANGLE, max_entry_q, max_entry, max_entry_steep, max_entry_near,
+          max_ratio);
+  GT_CHECK(bad == 0 && inexact == 0, "%s", why);
+  GT_CHECK(skipped * 100 < cases, "%ld skipped", skipped);
+}
+
+/* -------------------------------------------------------------- shading */
+
+/* Per-case error model (docs/fixed-point.md, gt_shade_hit):
+ *  N.L, N.V, L.V each carry two rounded unit vectors (0.87 LSB each) and a
+ *  >> 14 truncation (1 LSB): 2.8 LSB = 1.7e-4;
+ *  R.V = 2 (N.L)(N.V) - L.V: 2 (1.7e-4 + 1.7e-4) + 1 LSB + 1.7e-4 = 9.1e-4. */
+#define D_DOT 1.7e-4
+#define D_RV 9.1e-4
+
+static long sh_bad;
+static char sh_why[400];
+static void sh_fail(const char *fmt, double a, double b) {
+  if (!sh_bad++)
+    snprintf(sh_why, sizeof sh_why, fmt, a, b);
+}
+
+static void test_shade(void) {
+  const long N = 150000;
+  long cases = 0, skip_grazing = 0, lights_cmp = 0, lights_skip = 0, refl = 0, refr = 0, tir = 0,
+       refr_skip = 0, amb = 0;
+  double max_w = 0, max_w_diffuse = 0, max_w_low = 0, max_w_ratio = 0, max_refl = 0, max_refr = 0,
+         max_refr_far = 0, max_refr_ratio = 0, max_sw = 0, max_amb = 0;
+  sh_bad = 0;
+  for (long i = 0; i < N; i++) {
+    /* sphere, a point on it, a ray from a random origin to the point */
+    gt_surface s;
+    memset(&s, 0, sizeof s);
+    s.kind = GT_SURF_SPHERE;
+    int rad = rnd_range(300, 20000);
+    for (int a = 0; a < 3; a++)
+      s.center[a] = (gt_coord)rnd_range(rad + 2, 65533 - rad);
+    s.radius = (gt_coord)rad;
+    double u[3];
+    rand_unit(u);
+    gt_pos p[3];
+    for (int a = 0; a < 3; a++)
+      p[a] = (gt_pos)lround(s.center[a] + rad * u[a]);
+    gt_coord o[3];
+    int from_inside = rnd(4) == 0;
+    double w[3];
+    do {
+      if (from_inside) {
+        double k = gt_test_uniform(0, rad * 0.95), q[3];
+        rand_unit(q);
+        for (int a = 0; a < 3; a++)
+          o[a] = (gt_coord)lround(s.center[a] + k * q[a]);
+      } else {
+        rand_origin(o);
+      }
+      for (int a = 0; a < 3; a++)
+        w[a] = (double)p[a] - o[a];
+    } while (len3d(w) < 50);
+    unit3d(w);
+    gt_dirc d[3];
+    dir_round(w, d);
+    gt_ray r;
+    ray_init(&r, o, d);
+    r.depth = (uint8_t)(1 + rnd(4));
+    for (int c = 0; c < 3; c++)
+      r.weight[c] = (gt_weight)rnd_range(1, 255);
+
+    gt_material m;
+    memset(&m, 0, sizeof m);
+    for (int c = 0; c < 3; c++)
+      m.color[c] = (gt_coef)rnd(32769);
+    m.kd = (gt_coef)rnd(32769);
+    m.ks = rnd(4) == 0 ? 0 : (gt_coef)rnd(32769);
+    m.t = rnd(3) == 0 ? 0 : (gt_coef)rnd(32769);
+    unsigned sk = rnd(8);
+    m.shine = (uint16_t)(sk == 0 ? 0 : sk < 5 ? rnd_range(1, 20) : rnd_range(20, 200));
+    m.ior = (uint16_t)rnd_range(4096, 4096 * 5 / 2);
+    gt_light lights[4];
+    unsigned nl = 1 + rnd(4);
+    for (unsigned l = 0; l < nl; l++) {
+      for (int a = 0; a < 3; a++) {
+        lights[l].pos[a] = rnd(2) ? (gt_wpos)rnd(65536) : rnd_range(-(1 << 22), 1 << 22);
+        lights[l].color[a] = (gt_coef)rnd(32769);
+      }
+    }
+    gt_scene_params sp;
+    memset(&sp, 0, sizeof sp);
+    sp.materials = &m;
+    sp.lights = lights;
+    sp.nlights = nl;
+    sp.ambient = (gt_coef)rnd(32769);
+    sp.max_depth = 5;
+    gt_shade_out out;
+    memset(&out, 0, sizeof out);
+    gt_shade_hit(&sp, &r, &s, p, &out);
+    cases++;
+
+    /* double: the same formulas on the same quantised inputs */
+    double n[3], D[3];
+    for (int a = 0; a < 3; a++)
+      n[a] = (double)p[a] - s.center[a];
+    unit3d(n);
+    dir_unit(d, D);
+    double dn = dot3d(D, n);
+    if (fabs(dn) < 1e-3) {
+      skip_grazing++;
+      continue;
+    }
+    int entering = dn <= 0;
+    if (!entering) {
+      for (int a = 0; a < 3; a++)
+        n[a] = -n[a];
+      dn = -dn;
+    }
+    double nv = -dn, kd = m.kd / 32768.0, ks = m.ks / 32768.0;
+    /* ambient return, Q4.12 */
+    for (int c = 0; c < 3; c++) {
+      double want = r.weight[c] / 255.0 * m.color[c] / 32768.0 * kd * sp.ambient / 32768.0 * 4096;
+      double e = fabs(out.ret.value[c] - want);
+      amb++;
+      if (e > max_amb)
+        max_amb = e;
+      if (e > 0.51)
+        sh_fail("ambient return off by %.3f (want %.3f)", e, want);
+    }
+    unsigned nsh = 0;
+    while (nsh < out.nrays && out.rays[nsh].kind == GT_RAY_SHADOW)
+      nsh++;
+    for (unsigned l = 0; l < nl; l++) {
+      double L[3];
+      for (int a = 0; a < 3; a++)
+        L[a] = (double)lights[l].pos[a] - p[a];
+      if (len3d(L) == 0)
+        continue;
+      unit3d(L);
+      double ndotl = dot3d(n, L);
+      const gt_ray *shr = 0;
+      for (unsigned k = 0; k < nsh; k++)
+        if (out.rays[k].light == l)
+          shr = &out.rays[k];
+      if (fabs(ndotl) < 5e-4) {
+        lights_skip++;
+        continue;
+      }
+      lights_cmp++;
+      double diffuse = kd * ndotl, spec = 0, sens = 0;
+      double rv = 2 * ndotl * nv + dot3d(L, D);
+      if (ndotl > 0 && m.ks && m.shine) {
+        if (rv > 0)
+          spec = ks * pow(rv > 1 ? 1 : rv, m.shine);
+        double x = fmin(1, rv + D_RV);
+        if (x > 0) /* |d(x^n)| over the rv error interval, plus pow14's truncations */
+          sens = m.shine * pow(x, m.shine - 1) * D_RV + m.shine * 6.2e-5 * pow(x, m.shine / 2.0);
+      }
+      for (int c = 0; c < 3; c++) {
+        double lc = lights[l].color[c] / 32768.0, col = m.color[c] / 32768.0;
+        double want = 0;
+        if (ndotl > 0) {
+          want = r.weight[c] * lc * (col * diffuse + spec);
+          if (want > 255)
+            want = 255;
+        }
+        double got = shr ? shr->weight[c] : 0;
+        double e = fabs(got - want);
+        double bound = 0.6 + r.weight[c] * lc * (col * kd * D_DOT + ks * sens);
+        if (e > max_w)
+          max_w = e;
+        if ((!m.ks || !m.shine) && e > max_w_diffuse)
+          max_w_diffuse = e;
+        if (m.shine <= 20 && e > max_w_low)
+          max_w_low = e;
+        if (e / bound > max_w_ratio)
+          max_w_ratio = e / bound;
+        if (e > bound)
+          sh_fail("shadow weight off by %.2f LSB (bound %.2f)", e, bound);
+      }
+      if (shr) {
+        double e = dir_err_lsb(shr->dir, L);
+        if (e > NORM_BOUND)
+          sh_fail("shadow direction off by %.4f LSB (bound %.4f)", e, NORM_BOUND);
+      }
+    }
+    unsigned idx = nsh;
+    double Rf[3];
+    for (int a = 0; a < 3; a++)
+      Rf[a] = D[a] - 2 * dn * n[a];
+    double rbound = 0.5 + 2 * 0.8661 * (1 + fabs(dn)) + 0.01;
+    if (m.ks) {
+      unsigned any = 0, want[3];
+      for (int c = 0; c < 3; c++) {
+        want[c] = ((unsigned)r.weight[c] * m.ks + 16384u) >> 15;
+        any |= want[c];
+        double ew = fabs(want[c] - r.weight[c] * ks);
+        if (ew > max_sw)
+          max_sw = ew;
+      }
+      if (any) {
+        if (idx >= out.nrays || out.rays[idx].kind != GT_RAY_REFLECTED) {
+          sh_fail("no reflected ray (%.0f rays, %.0f shadow)", out.nrays, nsh);
+          continue;
+        }
+        for (int c = 0; c < 3; c++)
+          if (out.rays[idx].weight[c] != want[c])
+            sh_fail("reflected weight %.0f, want %.0f", out.rays[idx].weight[c], want[c]);
+        double e = dir_err_lsb(out.rays[idx].dir, Rf);
+        refl++;
+        if (e > max_refl)
+          max_refl = e;
+        if (e > rbound)
+          sh_fail("reflected direction off by %.3f LSB (bound %.3f)", e, rbound);
+        idx++;
+      }
+    }
+    if (m.t) {
+      unsigned any = 0, want[3];
+      for (int c = 0; c < 3; c++) {
+        want[c] = ((unsigned)r.weight[c] * m.t + 16384u) >> 15;
+        any |= want[c];
+        double ew = fabs(want[c] - r.weight[c] * (m.t / 32768.0));
+        if (ew > max_sw)
+          max_sw = ew;
+      }
+      if (!any)
+        continue;
+      if (idx + 1 != out.nrays) {
+        sh_fail("no refracted ray (%.0f rays, idx %.0f)", out.nrays, idx);
+        continue;
+      }
+      const gt_ray *tr = &out.rays[idx];
+      for (int c = 0; c < 3; c++)
+        if (tr->weight[c] != want[c])
+          sh_fail("refracted weight %.0f, want %.0f", tr->weight[c], want[c]);
+      double ior = m.ior / 4096.0, eta = entering ? 1.0 / ior : ior;
+      double deta = entering ? 0.5 / 4096 : 0; /* eta = round(2^24/ior) in Q4.12 */
+      double cosi = -dn, sin2 = 1 - cosi * cosi, k2 = 1 - eta * eta * sin2;
+      if (fabs(k2) < 3e-3) {
+        refr_skip++;
+        continue;
+      }
+      if (k2 < 0) {
+        tir++;
+        if (tr->kind != GT_RAY_REFLECTED)
+          sh_fail("no total internal reflection (k = %.4f, kind %.0f)", k2, tr->kind);
+        double e = dir_err_lsb(tr->dir, Rf);
+        if (e > max_refl)
+          max_refl = e;
+        if (e > rbound)
+          sh_fail("TIR direction off by %.3f LSB (bound %.3f)", e, rbound);
+        continue;
+      }
+      refr++;
+      if (tr->kind != GT_RAY_REFRACTED)
+        sh_fail("refraction expected (k = %.4f), kind %.0f", k2, tr->kind);
+      double skd = sqrt(k2), coef = eta * cosi - skd, T[3];
+      for (int a = 0; a < 3; a++)
+        T[a] = eta * D[a] + coef * n[a];
+      double e = dir_err_lsb(tr->dir, T);
+      double sn = sqrt(sin2);
+      double bound =
+          0.5 + 16384.0 *
+                    ((sn + eta * sin2 / skd) * deta + (eta + eta * eta * cosi / skd) * 1.67e-4 +
+                     1.23e-4 + (fabs(coef) + eta) * 5.3e-5) /
+                    len3d(T);
+      if (e > max_refr)
+        max_refr = e;
+      if (k2 >= 0.1 && e > max_refr_far)
+        max_refr_far = e;
+      if (e / bound > max_refr_ratio)
+        max_refr_ratio = e / bound;
+      if (e > bound)
+        sh_fail("refracted direction off by %.3f LSB (bound %.3f)", e, bound);
+    }
+  }
+  fprintf(stderr,
+          "test_geom: shade_hit: %ld hits (%ld grazing |d.N| < 1e-3 skipped); ambient return: "
+          "max error %.3f Q4.12 LSB (bound 0.51); %ld light samples (%ld with |N.L| < 5e-4 "
+          "skipped): max shadow-weight error %.2f u8 LSB (diffuse only %.2f, shine <= 20 "
+          "%.2f; max ratio to the per-case bound %.3f); child weights exact round(w*k), max "
+          "%.3f LSB from w*k; reflected/TIR: %ld+%ld, max direction error %.3f LSB (bound "
+          "0.5 + 1.73(1+|d.N|) <= 3.97); refracted: %ld (%ld within 3e-3 of the critical "
+          "angle skipped), max direction error %.2f LSB (%.2f where k >= 0.1; max ratio to "
+          "the per-case bound %.3f)\n",
+          cases, skip_grazing, max_amb, lights_cmp, lights_skip, max_w, max_w_diffuse, max_w_low,
+          max_w_ratio, max_sw, refl, tir, max_refl, refr, refr_skip, max_refr, max_refr_far,
+          max_refr_ratio);
+  GT_CHECK(sh_bad == 0, "%ld violations; first: %s", sh_bad, sh_why);
+  GT_CHECK(skip_grazing * 100 < cases && lights_skip * 100 < lights_cmp && refr_skip * 20 < refr,
+           "too many skipped");
+}
+
+int main(void) {
+  GT_RUN(test_point_at);
+  GT_RUN(test_cell_lo_of);
+  GT_RUN(test_cell_walk);
+  GT_RUN(test_sphere);
+  GT_RUN(test_polygon);
+  GT_RUN(test_distance_direction);
+  GT_RUN(test_eye_ray);
+  GT_RUN(test_shade);
+  GT_TEST_EXIT();
+}
