@@ -109,6 +109,7 @@ struct gt_node {
   uint8_t host_msg_pending;
   uint8_t rr;                    /* round-robin start among inputs */
   uint32_t cursor[GT_LINKS + 1]; /* per input: where the next scan starts */
+  uint32_t fails[GT_LINKS + 1];  /* per input: tries without a move since the last change */
 
   uint32_t emitted, consumed, generated;
   uint32_t ctr[GT_CTR_COUNT];
@@ -957,26 +958,40 @@ bad: /* bytes that are not a valid packet: drop them, remember the link */
   return 1;
 }
 
+/* Returns 1 if a packet moved, 0 if there was none, -2 if some waiting
+ * packets could not move and others remain untried, -1 if every waiting
+ * packet has been tried since anything last changed (the node can only
+ * wait for a neighbour). A move of our own resets the count: it may have
+ * freed room in our own queue. */
 static int take_input(gt_node *n) {
-  int blocked = 0;
+  int waiting = 0, untried = 0;
+  if (gt_port_changed(n->port))
+    for (unsigned k = 0; k <= GT_LINKS; k++)
+      n->fails[k] = 0;
   for (unsigned k = 0; k <= GT_LINKS; k++) {
     unsigned src = (n->rr + k) % (GT_LINKS + 1u);
     uint32_t count = src == SELF ? n->selfq_count : gt_port_rx_count(n->port, (int)src);
     uint32_t tries = count < MAX_FAILED_TRIES ? count : MAX_FAILED_TRIES;
+    waiting |= count != 0;
     for (uint32_t j = 0; j < tries; j++) {
       uint32_t i = (n->cursor[src] + j) % count;
       if (try_input(n, src, i)) {
         n->cursor[src] = i; /* the next packet slid into index i */
         n->rr = (uint8_t)(src + 1);
+        for (unsigned q = 0; q <= GT_LINKS; q++)
+          n->fails[q] = 0;
         return 1;
       }
     }
     if (tries) {
       n->cursor[src] = (n->cursor[src] + tries) % count;
-      blocked = 1;
+      n->fails[src] += tries;
     }
+    untried |= n->fails[src] < count;
   }
-  return blocked ? -1 : 0;
+  if (!waiting)
+    return 0;
+  return untried ? -2 : -1;
 }
 
 int gt_node_step(gt_node *n) {
@@ -1002,5 +1017,8 @@ int gt_node_step(gt_node *n) {
     return GT_STEP_WORKED;
   if (did)
     return GT_STEP_WORKED;
-  return taken < 0 || (n->started && n->next_pixel < n->npixels) ? GT_STEP_BLOCKED : GT_STEP_IDLE;
+  if (taken == -2)
+    return GT_STEP_TRYING;
+  return taken == -1 || (n->started && n->next_pixel < n->npixels) ? GT_STEP_BLOCKED
+                                                                    : GT_STEP_IDLE;
 }

@@ -22,7 +22,8 @@ gt_node *gt_node_init(void *arena, uint32_t arena_bytes, gt_port *port);
 enum {
   GT_STEP_IDLE = 0,    /* nothing to do until something arrives */
   GT_STEP_WORKED = 1,  /* handled a message or moved a packet */
-  GT_STEP_BLOCKED = 2, /* has packets, but none could move this step */
+  GT_STEP_BLOCKED = 2, /* has packets, none can move until something arrives or leaves */
+  GT_STEP_TRYING = 3,  /* some packets could not move; others are still to be tried */
 };
 int gt_node_step(gt_node *n);
 

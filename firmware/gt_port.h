@@ -30,6 +30,11 @@ int gt_port_tx_room(gt_port *p, int link, unsigned cls, size_t len);
 int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t len,
                uint32_t chain);
 
+/* 1 if anything arrived in an incoming mailbox or left an outgoing one
+ * since the last call (then clears it): a node that found every packet
+ * blocked need not look again until this says so. */
+int gt_port_changed(gt_port *p);
+
 /* Host link: receive one message (returns its length, 0 if none, or a
  * negative code) and send one message. */
 int gt_port_host_rx(gt_port *p, uint8_t *buf, size_t cap);

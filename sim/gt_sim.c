@@ -49,6 +49,7 @@ struct gt_port {
   host_queue to_node, to_host;
   gt_node *node;
   uint8_t *arena;
+  int changed; /* see gt_port_changed */
 };
 
 struct gt_sim {
@@ -224,7 +225,7 @@ uint64_t gt_sim_run(gt_sim *sim, unsigned rounds) {
       for (int s = 0; s < STEPS_PER_TURN; s++) {
         int st = gt_node_step(sim->ports[id].node);
         if (st != GT_STEP_WORKED) {
-          busy |= st == GT_STEP_BLOCKED;
+          busy |= st == GT_STEP_TRYING;
           break;
         }
         round_work++;
@@ -276,6 +277,14 @@ void gt_port_rx_remove(gt_port *p, int link, unsigned i) {
     return;
   mail_entry *e = &mb->e[i];
   gt_mb_release(&mb->acct, e->cls, e->len, e->in_res);
+  /* the neighbour that fills this mailbox may now find room */
+  {
+    uint8_t c[3];
+    gt_sim_node_cell(p->sim, p->id, c);
+    int a = link / 2;
+    c[a] = (uint8_t)(c[a] + (link & 1 ? 1 : -1));
+    p->sim->ports[gt_sim_node_id(p->sim, c)].changed = 1;
+  }
   if (e->bytes != e->inline_bytes)
     free(e->bytes);
   memmove(&mb->e[i], &mb->e[i + 1], (mb->count - i - 1) * sizeof *e);
@@ -325,7 +334,21 @@ int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t 
   e->cls = (uint16_t)cls;
   e->in_res = in_res;
   mb->count++;
+  /* wake the receiver */
+  {
+    uint8_t c[3];
+    gt_sim_node_cell(p->sim, p->id, c);
+    int a = link / 2;
+    c[a] = (uint8_t)(c[a] + (link & 1 ? 1 : -1));
+    p->sim->ports[gt_sim_node_id(p->sim, c)].changed = 1;
+  }
   return GT_OK;
+}
+
+int gt_port_changed(gt_port *p) {
+  int c = p->changed;
+  p->changed = 0;
+  return c;
 }
 
 int gt_port_host_rx(gt_port *p, uint8_t *buf, size_t cap) {
