@@ -27,7 +27,7 @@ TEST_SRC := $(wildcard tests/unit/test_*.c)
 TEST_BIN := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 
 .PHONY: all deps demo test bench clean format check-format
-all: $(BUILD)/gridtrace $(BUILD)/gridtrace-reference $(TEST_BIN) $(BUILD)/pngdiff
+all: $(BUILD)/gridtrace $(BUILD)/gridtrace-reference $(BUILD)/gridtrace-node $(TEST_BIN) $(BUILD)/pngdiff
 
 $(BUILD)/fx/firmware/%.o: firmware/%.c
 	@mkdir -p $(dir $@)
@@ -63,11 +63,24 @@ $(BUILD)/tests/%: tests/unit/%.c $(BUILD)/libgt.a tests/unit/gt_test.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(CPPFLAGS_ALL) -Itests/unit -o $@ $< $(BUILD)/libgt.a $(LDLIBS)
 
+# The node program as its own process (native twin of the 68000 image):
+# firmware + byte-stream port + POSIX platform.
+NODE_SRC := $(FW_SRC) $(PROTO_SRC) $(wildcard firmware/port/stream/*.c)
+NODE_OBJ := $(patsubst %.c,$(BUILD)/node/%.o,$(NODE_SRC)) $(BUILD)/node/firmware/port/posix/gt_plat_posix.o
+$(BUILD)/node/firmware/port/posix/%.o: firmware/port/posix/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -Ifirmware/port -MMD -MP -c $< -o $@
+$(BUILD)/node/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -Ifirmware/port $(FW_NOFLOAT) -MMD -MP -c $< -o $@
+$(BUILD)/gridtrace-node: $(NODE_OBJ)
+	$(CC) $(CFLAGS) -o $@ $^
+
 $(BUILD)/pngdiff: tests/tools/pngdiff.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(WARN) -o $@ $< $(LDLIBS)
 
--include $(FX_OBJ:.o=.d) $(REF_OBJ:.o=.d)
+-include $(FX_OBJ:.o=.d) $(REF_OBJ:.o=.d) $(NODE_OBJ:.o=.d)
 
 # ---- the two commands ----
 # deps: Debian packages and PyPI only; quiet when everything is present.

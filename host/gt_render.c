@@ -103,8 +103,13 @@ static int status_wave(link_ctx *c) {
         missing--;
       }
     }
-    if (missing)
+    if (missing) {
       gt_sim_run(c->sim, 1);
+      if (gt_sim_failed(c->sim, c->err, c->errcap)) {
+        free(got);
+        return GT_EXIT_FAIL;
+      }
+    }
   }
   free(got);
   for (unsigned id = 0; id < c->n; id++)
@@ -176,7 +181,9 @@ static int wait_quiet(link_ctx *c, uint64_t extra_emitted, int progress, uint64_
         draw_progress(total_pixels, total_pixels, 0, 1);
       return GT_EXIT_OK;
     }
-    if (work == 0 && e1 == e2 && c1 == c2 && p1 == p2) {
+    if (gt_sim_failed(c->sim, c->err, c->errcap))
+      return GT_EXIT_FAIL;
+    if (work == 0 && e1 == e2 && c1 == c2 && p1 == p2 && gt_sim_stall_is_exact(c->sim)) {
       snprintf(c->err, c->errcap,
                "the array stalled with %llu packets in flight and no node able to move "
                "(this is a bug: docs/architecture.md argues it cannot happen)",
@@ -239,6 +246,9 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
   int rc;
   memset(res, 0, sizeof *res);
   gt_sim_config sc;
+  memset(&sc, 0, sizeof sc);
+  sc.transport = o->transport;
+  sc.node_argv = o->node_argv;
   memcpy(sc.dims, o->dims, 3);
   sc.node_ram = o->node_ram;
   sc.mailbox_bytes = o->mailbox_bytes;
@@ -364,6 +374,10 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
       len = gt_sim_host_recv(sim, id, m, MSG_MAX);
       if (len == 0) {
         gt_sim_run(sim, 1);
+        if (gt_sim_failed(sim, err, errcap)) {
+          rc = GT_EXIT_FAIL;
+          goto out;
+        }
         continue;
       }
       if (m[0] == GT_H_COUNTERS && len >= 2 && m[1] == GT_CTR_COUNT &&

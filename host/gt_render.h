@@ -22,6 +22,8 @@ typedef struct {
   unsigned max_depth;
   double ambient;
   int progress; /* draw a progress bar on stderr */
+  int transport;                 /* GT_TRANSPORT_* (sim/gt_sim.h) */
+  const char *const *node_argv;  /* node program for GT_TRANSPORT_PROCS */
 } gt_render_opts;
 
 enum {

@@ -21,6 +21,7 @@
 #include "gt_commands.h"
 #include "gt_output.h"
 #include "gt_plot.h"
+#include "gt_sim.h"
 #include "gt_wire.h"
 #include "gt_render.h"
 #include "nff.h"
@@ -38,6 +39,8 @@ static const char *usage_text =
     "  --heatmap FILE.png    picture of the array coloured by each node's load\n"
     "  --reference           render with the double-precision reference build\n"
     "  --node-ram BYTES      memory per node (default 131072)\n"
+    "  --transport T         sim (nodes in this process, default), native (a process\n"
+    "                        per node), qemu (a 68000 per node under qemu-m68k-static)\n"
     "  --mailbox BYTES       one-way link mailbox size (default 4096)\n"
     "  --max-depth N         ray tree depth, eye ray = 1 (default 5)\n"
     "  --ambient A           ambient light level 0..1 (default 0.1)\n"
@@ -126,10 +129,67 @@ static int write_heatmap(const char *path, const gt_render_result *r, const gt_r
   return rc;
 }
 
+/* 1 if an executable file 'name' is on PATH. */
+static int on_path(const char *name) {
+  const char *path = getenv("PATH");
+  char buf[PATH_MAX];
+  while (path && *path) {
+    const char *end = strchr(path, ':');
+    size_t len = end ? (size_t)(end - path) : strlen(path);
+    if (len && len + strlen(name) + 2 < sizeof buf) {
+      memcpy(buf, path, len);
+      buf[len] = '/';
+      strcpy(buf + len + 1, name);
+      if (access(buf, X_OK) == 0)
+        return 1;
+    }
+    path = end ? end + 1 : NULL;
+  }
+  return 0;
+}
+
+/* The node program for a process transport, next to this executable. */
+static int node_program(const char *transport, char *prog, size_t cap, const char **argv_out) {
+  ssize_t n = readlink("/proc/self/exe", prog, cap - 64);
+  if (n <= 0) {
+    fprintf(stderr, "gridtrace: cannot locate the node program\n");
+    return GT_EXIT_FAIL;
+  }
+  prog[n] = 0;
+  char *slash = strrchr(prog, '/');
+  char *base = slash ? slash + 1 : prog;
+  if (!strcmp(transport, "native")) {
+    strcpy(base, "gridtrace-node");
+    argv_out[0] = prog;
+    argv_out[1] = NULL;
+  } else {
+    strcpy(base, "m68k/gridtrace-node.elf");
+    if (!on_path("qemu-m68k-static")) {
+      fprintf(stderr, "gridtrace: --transport qemu needs qemu-m68k-static on PATH "
+                      "(Debian package qemu-user-static; make deps installs it)\n");
+      return GT_EXIT_FAIL;
+    }
+    argv_out[0] = "qemu-m68k-static";
+    argv_out[1] = "-cpu";
+    argv_out[2] = "m68000";
+    argv_out[3] = prog;
+    argv_out[4] = NULL;
+  }
+  if (access(prog, R_OK) != 0) {
+    fprintf(stderr, "gridtrace: --transport %s: %s is missing (%s)\n", transport, prog,
+            !strcmp(transport, "native") ? "make all" : "make firmware");
+    return GT_EXIT_FAIL;
+  }
+  return GT_EXIT_OK;
+}
+
 static int cmd_render(int argc, char **argv) {
   const char *scene_path = NULL, *out = NULL, *stats = NULL, *heatmap = NULL;
   unsigned long dims[3] = {10, 10, 1}, size[3] = {0, 0, 0};
   int ndims = 2, quiet = 0, reference = 0;
+  const char *transport = "sim";
+  char node_prog[PATH_MAX];
+  const char *node_argv[8] = {NULL};
   gt_render_opts o;
   memset(&o, 0, sizeof o);
   o.node_ram = GT_NODE_RAM_DEFAULT;
@@ -192,6 +252,11 @@ static int cmd_render(int argc, char **argv) {
         return usage_error("--ambient '%s': expected a number 0..1", v ? v : "");
       o.ambient = d;
       i++;
+    } else if (!strcmp(a, "--transport")) {
+      if (!v || (strcmp(v, "sim") && strcmp(v, "native") && strcmp(v, "qemu")))
+        return usage_error("--transport '%s': expected sim, native or qemu", v ? v : "");
+      transport = v;
+      i++;
     } else if (!strcmp(a, "--reference")) {
       reference = 1;
     } else if (!strcmp(a, "--quiet")) {
@@ -208,8 +273,17 @@ static int cmd_render(int argc, char **argv) {
     return usage_error("%s", "render needs a scene file");
   if (!out)
     return usage_error("%s", "render needs -o OUT.png");
+  if (reference && strcmp(transport, "sim"))
+    return usage_error("--reference runs with --transport sim only, not '%s'", transport);
   if (reference && !GT_REFERENCE)
     return run_reference(argc, argv);
+  if (strcmp(transport, "sim")) {
+    int rc = node_program(transport, node_prog, sizeof node_prog, node_argv);
+    if (rc)
+      return rc;
+    o.transport = GT_TRANSPORT_PROCS;
+    o.node_argv = node_argv;
+  }
 
   double t0 = (double)clock();
   struct timespec ts0, ts1;

@@ -49,6 +49,23 @@ int gt_mb_admit(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t *in_res
   return GT_OK;
 }
 
+int gt_mb_admit_as(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t in_reserve) {
+  unsigned need = len + GT_MAILBOX_SLOT_HEADER;
+  if (in_reserve) {
+    if (cls >= mb->nclasses || need > mb->reserve_bytes || mb->res_used[cls] >= mb->res_slots[cls])
+      return GT_EFULL;
+    mb->res_used[cls]++;
+  } else {
+    if (mb->shared_used + need > mb->shared_cap)
+      return GT_EFULL;
+    mb->shared_used += need;
+  }
+  mb->used += need;
+  if (mb->used > mb->peak)
+    mb->peak = mb->used;
+  return GT_OK;
+}
+
 void gt_mb_release(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t in_reserve) {
   unsigned need = len + GT_MAILBOX_SLOT_HEADER;
   mb->used -= need;

@@ -38,6 +38,10 @@ int gt_mb_init(gt_mailbox_acct *mb, uint32_t capacity, unsigned nclasses, const 
 int gt_mb_can_admit(const gt_mailbox_acct *mb, unsigned cls, unsigned len);
 /* Take room; *in_reserve tells release() where it came from. GT_EFULL if no room. */
 int gt_mb_admit(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t *in_reserve);
+/* Take room in the region the sender chose (in_reserve as it decided); a
+ * checker that sees releases earlier than the sender uses this. GT_EFULL
+ * if that region has no room. */
+int gt_mb_admit_as(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t in_reserve);
 void gt_mb_release(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t in_reserve);
 
 #endif

@@ -12,6 +12,7 @@
 #include "gt_node.h"
 #include "gt_pack.h"
 #include "gt_port.h"
+#include "gt_procs.h"
 #include "gt_wire.h"
 
 #define INLINE_BYTES 96
@@ -54,6 +55,8 @@ struct gt_port {
 
 struct gt_sim {
   gt_sim_config cfg;
+  gt_procs *procs; /* GT_TRANSPORT_PROCS */
+  int failed;
   unsigned nnodes;
   gt_port *ports;
   mailbox *boxes; /* 6 per node: boxes[id*6 + link] is the mailbox INTO id from 'link' */
@@ -91,6 +94,21 @@ gt_sim *gt_sim_create(const gt_sim_config *cfg, char *err, size_t errcap) {
   }
   sim->cfg = *cfg;
   sim->nnodes = (unsigned)n;
+  if (cfg->transport == GT_TRANSPORT_PROCS) {
+    if (cfg->mailbox_bytes > GT_MAILBOX_BYTES_DEFAULT) {
+      snprintf(err, errcap, "--mailbox %lu: node processes have %u-byte mailboxes at most",
+               (unsigned long)cfg->mailbox_bytes, GT_MAILBOX_BYTES_DEFAULT);
+      free(sim);
+      return NULL;
+    }
+    sim->procs = gt_procs_create(cfg->dims, cfg->node_argv, cfg->node_ram, cfg->mailbox_bytes,
+                                 cfg->max_depth, err, errcap);
+    if (!sim->procs) {
+      free(sim);
+      return NULL;
+    }
+    return sim;
+  }
   sim->ports = calloc(n, sizeof *sim->ports);
   sim->boxes = calloc(n * GT_LINKS, sizeof *sim->boxes);
   uint32_t arena_bytes = (cfg->node_ram - GT_IMAGE_RESERVE) * (GT_REFERENCE ? 8u : 1u);
@@ -157,6 +175,7 @@ static void free_queue(host_queue *q) {
 void gt_sim_destroy(gt_sim *sim) {
   if (!sim)
     return;
+  gt_procs_destroy(sim->procs);
   for (unsigned id = 0; sim->ports && id < sim->nnodes; id++) {
     free(sim->ports[id].arena);
     free_queue(&sim->ports[id].to_node);
@@ -207,17 +226,23 @@ static int queue_pop(host_queue *q, uint8_t *buf, size_t cap) {
 int gt_sim_host_send(gt_sim *sim, unsigned id, const uint8_t *msg, size_t len) {
   if (id >= sim->nnodes)
     return GT_EINVAL;
+  if (sim->procs)
+    return gt_procs_host_send(sim->procs, id, msg, len);
   return queue_push(&sim->ports[id].to_node, msg, len);
 }
 
 int gt_sim_host_recv(gt_sim *sim, unsigned id, uint8_t *buf, size_t cap) {
   if (id >= sim->nnodes)
     return GT_EINVAL;
+  if (sim->procs)
+    return gt_procs_host_recv(sim->procs, id, buf, cap);
   return queue_pop(&sim->ports[id].to_host, buf, cap);
 }
 
 uint64_t gt_sim_run(gt_sim *sim, unsigned rounds) {
   uint64_t work = 0;
+  if (sim->procs)
+    return sim->failed ? 0 : gt_procs_run(sim->procs, rounds, &sim->failed);
   for (unsigned r = 0; r < rounds; r++) {
     uint64_t round_work = 0;
     int busy = 0;
@@ -237,8 +262,18 @@ uint64_t gt_sim_run(gt_sim *sim, unsigned rounds) {
   return work;
 }
 
+int gt_sim_failed(gt_sim *sim, char *err, size_t errcap) {
+  if (sim->failed && err)
+    snprintf(err, errcap, "%s", gt_procs_error(sim->procs));
+  return sim->failed;
+}
+
+int gt_sim_stall_is_exact(const gt_sim *sim) { return sim->procs == NULL; }
+
 uint32_t gt_sim_mailbox_peak(const gt_sim *sim, unsigned id) {
   uint32_t peak = 0;
+  if (sim->procs)
+    return gt_procs_mailbox_peak(sim->procs, id);
   for (int l = 0; l < GT_LINKS; l++) {
     const mailbox *mb = &sim->boxes[id * GT_LINKS + l];
     if (mb->acct.peak > peak)
@@ -249,6 +284,8 @@ uint32_t gt_sim_mailbox_peak(const gt_sim *sim, unsigned id) {
 
 uint64_t gt_sim_mailbox_bytes(const gt_sim *sim) {
   uint64_t b = 0;
+  if (sim->procs)
+    return 0;
   for (unsigned i = 0; i < sim->nnodes * GT_LINKS; i++)
     b += sim->boxes[i].acct.used;
   return b;

@@ -13,7 +13,14 @@
 
 typedef struct gt_sim gt_sim;
 
+enum {
+  GT_TRANSPORT_SIM = 0,   /* every node in this process (the default) */
+  GT_TRANSPORT_PROCS = 1, /* a process per node: node_argv names the program */
+};
+
 typedef struct {
+  int transport;
+  const char *const *node_argv; /* GT_TRANSPORT_PROCS: program and leading arguments */
   uint8_t dims[3];        /* cells per axis; square arrays have dims[2] == 1 */
   uint32_t node_ram;      /* memory budget per node, bytes */
   uint32_t mailbox_bytes; /* per direction per link */
@@ -37,6 +44,12 @@ int gt_sim_host_recv(gt_sim *sim, unsigned id, uint8_t *buf, size_t cap);
  * steps that moved something (0 after many rounds with packets waiting
  * means no packet could move: a stall). */
 uint64_t gt_sim_run(gt_sim *sim, unsigned rounds);
+
+/* Non-zero once a node process broke a rule or stopped; err says which. */
+int gt_sim_failed(gt_sim *sim, char *err, size_t errcap);
+/* 1 if a run of gt_sim_run that moved nothing proves a stall (in-process:
+ * every node was stepped); 0 for node processes, which may just be slow. */
+int gt_sim_stall_is_exact(const gt_sim *sim);
 
 /* Peak bytes ever held by any mailbox into node id. */
 uint32_t gt_sim_mailbox_peak(const gt_sim *sim, unsigned id);

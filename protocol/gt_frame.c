@@ -1,0 +1,91 @@
+/* gt_frame.c - see gt_frame.h */
+#include "gt_frame.h"
+#include "gt_wire.h"
+
+uint16_t gt_crc16(const uint8_t *p, size_t n) {
+  /* CRC-16/CCITT-FALSE: poly 0x1021, init 0xFFFF, no reflection; bitwise,
+   * so no table eats node memory */
+  uint16_t crc = 0xFFFF;
+  while (n--) {
+    crc = (uint16_t)(crc ^ ((uint16_t)*p++ << 8));
+    for (int b = 0; b < 8; b++)
+      crc = (uint16_t)(crc & 0x8000 ? (crc << 1) ^ 0x1021 : crc << 1);
+  }
+  return crc;
+}
+
+int gt_frame_encode(const uint8_t *payload, size_t n, uint8_t *out, size_t cap) {
+  if (n == 0 || n > GT_FRAME_PAYLOAD_MAX)
+    return GT_EINVAL;
+  if (cap < GT_FRAME_ENCODED_MAX(n))
+    return GT_ESHORT;
+  uint16_t crc = gt_crc16(payload, n);
+  size_t o = 1, code_at = 0;
+  uint8_t code = 1;
+  /* COBS over payload || crc_hi || crc_lo */
+  for (size_t i = 0; i < n + 2; i++) {
+    uint8_t b = i < n ? payload[i] : (uint8_t)(i == n ? crc >> 8 : crc);
+    if (b == 0) {
+      out[code_at] = code;
+      code_at = o++;
+      code = 1;
+    } else {
+      out[o++] = b;
+      if (++code == 0xFF) {
+        out[code_at] = code;
+        code_at = o++;
+        code = 1;
+      }
+    }
+  }
+  out[code_at] = code;
+  out[o++] = 0;
+  return (int)o;
+}
+
+void gt_frame_decoder_init(gt_frame_decoder *d, uint8_t *buf, size_t cap) {
+  d->buf = buf;
+  d->cap = cap;
+  d->len = 0;
+  d->overflow = 0;
+  d->frames_ok = d->frames_bad = 0;
+}
+
+/* Undo COBS in place; returns the decoded length or -1. */
+static long cobs_decode(uint8_t *b, size_t n) {
+  size_t i = 0, o = 0;
+  while (i < n) {
+    uint8_t code = b[i++];
+    if (code == 0 || i + code - 1u > n)
+      return -1;
+    for (uint8_t k = 1; k < code; k++)
+      b[o++] = b[i++];
+    if (code != 0xFF && i < n)
+      b[o++] = 0;
+  }
+  return (long)o;
+}
+
+int gt_frame_feed(gt_frame_decoder *d, uint8_t byte) {
+  if (byte != 0) {
+    if (d->len < d->cap)
+      d->buf[d->len++] = byte;
+    else
+      d->overflow = 1;
+    return 0;
+  }
+  size_t n = d->len;
+  int bad = d->overflow;
+  d->len = 0;
+  d->overflow = 0;
+  if (n == 0 && !bad)
+    return 0; /* empty frame: idle fill between frames */
+  long m = bad ? -1 : cobs_decode(d->buf, n);
+  if (m < 3 || (size_t)m - 2 > GT_FRAME_PAYLOAD_MAX ||
+      gt_crc16(d->buf, (size_t)m - 2) != gt_get_u16(d->buf + m - 2)) {
+    d->frames_bad++;
+    return GT_EINVAL;
+  }
+  d->frames_ok++;
+  return (int)(m - 2);
+}

@@ -1,0 +1,55 @@
+/*
+ * gt_frame.h - framing for byte-stream links (a node process's stdin and
+ * stdout, a UART, a pipe): each frame is COBS-encoded (so 0x00 never
+ * appears inside it), carries a CRC-16/CCITT-FALSE of its payload, and ends
+ * with one 0x00 byte. A receiver that loses bytes or sees corrupted ones
+ * drops whole frames and resynchronises at the next 0x00. docs/protocol.md
+ * ("Byte-stream framing") gives the layout and test vectors.
+ *
+ * No allocation: the decoder works in a caller-provided buffer.
+ */
+#ifndef GT_FRAME_H
+#define GT_FRAME_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* Largest payload a frame may carry (a set-up record plus a small header). */
+#define GT_FRAME_PAYLOAD_MAX 2048u
+/* Worst-case encoded size of a payload of n bytes (COBS adds one byte per
+ * 254, the CRC two, the delimiter one). */
+#define GT_FRAME_ENCODED_MAX(n) ((n) + 2u + ((n) + 2u) / 254u + 2u)
+
+uint16_t gt_crc16(const uint8_t *p, size_t n);
+
+/* Encode payload into out (cap bytes): returns the frame length including
+ * the final 0x00, or GT_ESHORT / GT_EINVAL (payload too long). */
+int gt_frame_encode(const uint8_t *payload, size_t n, uint8_t *out, size_t cap);
+
+typedef struct {
+  uint8_t *buf;   /* caller's buffer for the encoded bytes of one frame */
+  size_t cap;
+  size_t len;
+  uint8_t overflow; /* the current frame is too long: it will be dropped */
+  uint32_t frames_ok, frames_bad; /* counters for status reports */
+} gt_frame_decoder;
+
+void gt_frame_decoder_init(gt_frame_decoder *d, uint8_t *buf, size_t cap);
+/* Feed one byte. Returns the payload length (> 0) when a good frame ends
+ * with this byte (the payload is then at d->buf, valid until the next
+ * call), 0 when more bytes are needed, GT_EINVAL when a bad frame (CRC,
+ * COBS, length) ended with this byte and was dropped. */
+int gt_frame_feed(gt_frame_decoder *d, uint8_t byte);
+
+/* Frames between a node and its backplane: byte 0 of the payload is the
+ * channel (0..5 a link, as in gt_port.h; 6 the host link), byte 1 the kind. */
+enum { GT_CHAN_HOST = 6 };
+enum {
+  GT_FK_PACKET = 1,   /* link packet: cls u8, in_res u8, chain u32, then the packet */
+  GT_FK_RELEASE = 2,  /* receiver took a packet: cls u8, in_res u8, len u16 */
+  GT_FK_HOST = 3,     /* host-link message */
+  GT_FK_HOST_TAKEN = 4, /* node took a host message; the next may be sent */
+};
+#define GT_FK_PACKET_HEADER 8u
+
+#endif

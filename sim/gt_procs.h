@@ -1,0 +1,28 @@
+/*
+ * gt_procs.h - the backplane for node processes (see gt_procs.c).
+ */
+#ifndef GT_PROCS_H
+#define GT_PROCS_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct gt_procs gt_procs;
+
+/* Start one process per node: argv_prefix (NULL-terminated, e.g.
+ * {"qemu-m68k-static", "-cpu", "m68000", "node.elf", NULL}) followed by
+ * node RAM, mailbox bytes, max depth and the node's link mask. */
+gt_procs *gt_procs_create(const uint8_t dims[3], const char *const *argv_prefix,
+                          uint32_t node_ram, uint32_t mailbox, unsigned max_depth, char *err,
+                          size_t errcap);
+void gt_procs_destroy(gt_procs *b);
+int gt_procs_host_send(gt_procs *b, unsigned id, const uint8_t *msg, size_t len);
+int gt_procs_host_recv(gt_procs *b, unsigned id, uint8_t *buf, size_t cap);
+/* Carry frames for up to 'rounds' poll rounds; returns frames routed.
+ * *failed is set (and gt_procs_error says why) if a node broke a rule,
+ * sent corrupted bytes or stopped. */
+uint64_t gt_procs_run(gt_procs *b, unsigned rounds, int *failed);
+const char *gt_procs_error(const gt_procs *b);
+uint32_t gt_procs_mailbox_peak(const gt_procs *b, unsigned id);
+
+#endif

@@ -1,0 +1,113 @@
+/* Byte-stream framing (protocol/gt_frame.c): COBS + CRC-16, resync at 0x00. */
+#include <string.h>
+#include "gt_frame.h"
+#include "gt_test.h"
+#include "gt_wire.h"
+
+static uint8_t enc[GT_FRAME_ENCODED_MAX(GT_FRAME_PAYLOAD_MAX)];
+static uint8_t decbuf[GT_FRAME_ENCODED_MAX(GT_FRAME_PAYLOAD_MAX)];
+
+/* Feed bytes; return the last payload length reported (or 0 / error). */
+static int feed_all(gt_frame_decoder *d, const uint8_t *b, size_t n, uint8_t *out, int *frames) {
+  int last = 0;
+  for (size_t i = 0; i < n; i++) {
+    int r = gt_frame_feed(d, b[i]);
+    if (r > 0) {
+      memcpy(out, d->buf, (size_t)r);
+      (*frames)++;
+      last = r;
+    } else if (r < 0) {
+      last = r;
+    }
+  }
+  return last;
+}
+
+static void test_crc_check_value(void) {
+  /* the standard check value of CRC-16/CCITT-FALSE */
+  GT_CHECK(gt_crc16((const uint8_t *)"123456789", 9) == 0x29B1, "crc %04x",
+           gt_crc16((const uint8_t *)"123456789", 9));
+}
+
+static void test_vectors(void) {
+  /* payload 11 22 00 33: crc computed, COBS of 11 22 00 33 c1 c2, then 00 */
+  const uint8_t p[] = {0x11, 0x22, 0x00, 0x33};
+  int n = gt_frame_encode(p, sizeof p, enc, sizeof enc);
+  uint16_t crc = gt_crc16(p, sizeof p);
+  GT_CHECK(n == 8, "length %d", n);
+  GT_CHECK(enc[0] == 3 && enc[1] == 0x11 && enc[2] == 0x22, "first block");
+  GT_CHECK(enc[3] == 4 && enc[4] == 0x33 && enc[5] == (crc >> 8) && enc[6] == (crc & 0xFF) &&
+               enc[7] == 0,
+           "second block");
+  for (int i = 0; i < n - 1; i++)
+    GT_CHECK(enc[i] != 0, "zero inside the frame at %d", i);
+}
+
+static void test_round_trip_random(void) {
+  gt_frame_decoder d;
+  uint8_t p[GT_FRAME_PAYLOAD_MAX], out[GT_FRAME_PAYLOAD_MAX];
+  gt_frame_decoder_init(&d, decbuf, sizeof decbuf);
+  for (int k = 0; k < 20000; k++) {
+    size_t n = 1 + gt_test_rand64() % (k % 10 == 0 ? GT_FRAME_PAYLOAD_MAX : 40);
+    int zeros = (int)(gt_test_rand64() % 3);
+    for (size_t i = 0; i < n; i++)
+      p[i] = zeros == 0 ? 0 : zeros == 1 ? (uint8_t)(1 + gt_test_rand64() % 255)
+                                         : (uint8_t)gt_test_rand64();
+    int len = gt_frame_encode(p, n, enc, sizeof enc);
+    GT_CHECK(len > 0 && (size_t)len <= GT_FRAME_ENCODED_MAX(n), "encode %zu -> %d", n, len);
+    int frames = 0;
+    int r = feed_all(&d, enc, (size_t)len, out, &frames);
+    GT_CHECK(r == (int)n && frames == 1 && memcmp(out, p, n) == 0, "round trip of %zu bytes", n);
+  }
+  GT_CHECK(gt_frame_encode(p, GT_FRAME_PAYLOAD_MAX + 1, enc, sizeof enc) == GT_EINVAL, "too long");
+  GT_CHECK(gt_frame_encode(p, 10, enc, 5) == GT_ESHORT, "no room");
+}
+
+static void test_corruption_detected(void) {
+  gt_frame_decoder d;
+  uint8_t p[64], out[GT_FRAME_PAYLOAD_MAX];
+  gt_frame_decoder_init(&d, decbuf, sizeof decbuf);
+  int accepted_wrong = 0;
+  for (int k = 0; k < 20000; k++) {
+    size_t n = 1 + gt_test_rand64() % 60;
+    for (size_t i = 0; i < n; i++)
+      p[i] = (uint8_t)gt_test_rand64();
+    int len = gt_frame_encode(p, n, enc, sizeof enc);
+    size_t at = gt_test_rand64() % (size_t)(len - 1);
+    enc[at] ^= (uint8_t)(1u << (gt_test_rand64() % 8));
+    int frames = 0;
+    feed_all(&d, enc, (size_t)len, out, &frames);
+    /* a flipped bit that makes a 0x00 splits the frame: both parts must fail */
+    if (frames && (frames != 1 || memcmp(out, p, n) != 0))
+      accepted_wrong++;
+    gt_frame_feed(&d, 0); /* resync */
+  }
+  /* CRC-16 lets through about 1 in 65536 of random damage */
+  GT_CHECK(accepted_wrong <= 2, "%d corrupted frames accepted", accepted_wrong);
+}
+
+static void test_resync_after_garbage(void) {
+  gt_frame_decoder d;
+  uint8_t out[GT_FRAME_PAYLOAD_MAX], junk[5000];
+  const uint8_t p[] = {1, 2, 3, 0, 0, 4};
+  gt_frame_decoder_init(&d, decbuf, sizeof decbuf);
+  for (size_t i = 0; i < sizeof junk; i++)
+    junk[i] = (uint8_t)(gt_test_rand64() | 1); /* no delimiter: one oversize frame */
+  int frames = 0;
+  feed_all(&d, junk, sizeof junk, out, &frames);
+  gt_frame_feed(&d, 0);
+  int len = gt_frame_encode(p, sizeof p, enc, sizeof enc);
+  int r = feed_all(&d, enc, (size_t)len, out, &frames);
+  GT_CHECK(frames == 1 && r == (int)sizeof p && memcmp(out, p, sizeof p) == 0,
+           "frame after garbage: r=%d frames=%d", r, frames);
+  GT_CHECK(d.frames_bad >= 1, "garbage counted as a bad frame");
+}
+
+int main(void) {
+  GT_RUN(test_crc_check_value);
+  GT_RUN(test_vectors);
+  GT_RUN(test_round_trip_random);
+  GT_RUN(test_corruption_detected);
+  GT_RUN(test_resync_after_garbage);
+  GT_TEST_EXIT();
+}
