@@ -1,4 +1,5 @@
 /* Byte-stream framing (protocol/gt_frame.c): COBS + CRC-16, resync at 0x00. */
+#include <stdio.h>
 #include <string.h>
 #include "gt_frame.h"
 #include "gt_test.h"
@@ -41,6 +42,34 @@ static void test_vectors(void) {
            "second block");
   for (int i = 0; i < n - 1; i++)
     GT_CHECK(enc[i] != 0, "zero inside the frame at %d", i);
+}
+
+/* The vectors listed in docs/protocol.md ("Byte-stream framing"). */
+static void test_doc_vectors(void) {
+  static const struct {
+    const char *payload, *frame;
+    unsigned crc;
+  } v[] = {{"11220033", "0311220433074500", 0x0745},
+           {"0604", "050604f72d00", 0xf72d},
+           {"01020000000a", "0301020101040aae7900", 0xae79},
+           {"00", "0103e1f000", 0xe1f0}};
+  for (unsigned k = 0; k < sizeof v / sizeof v[0]; k++) {
+    uint8_t p[32], want[64];
+    size_t n = strlen(v[k].payload) / 2, m = strlen(v[k].frame) / 2;
+    for (size_t i = 0; i < n; i++)
+      sscanf(v[k].payload + 2 * i, "%2hhx", &p[i]);
+    for (size_t i = 0; i < m; i++)
+      sscanf(v[k].frame + 2 * i, "%2hhx", &want[i]);
+    GT_CHECK(gt_crc16(p, n) == v[k].crc, "vector %u crc", k);
+    int len = gt_frame_encode(p, n, enc, sizeof enc);
+    GT_CHECK(len == (int)m && memcmp(enc, want, m) == 0, "vector %u frame", k);
+    gt_frame_decoder d;
+    gt_frame_decoder_init(&d, decbuf, sizeof decbuf);
+    int r = 0;
+    for (size_t i = 0; i < m; i++)
+      r = gt_frame_feed(&d, want[i]);
+    GT_CHECK(r == (int)n && memcmp(d.buf, p, n) == 0, "vector %u decode", k);
+  }
 }
 
 static void test_round_trip_random(void) {
@@ -106,6 +135,7 @@ static void test_resync_after_garbage(void) {
 int main(void) {
   GT_RUN(test_crc_check_value);
   GT_RUN(test_vectors);
+  GT_RUN(test_doc_vectors);
   GT_RUN(test_round_trip_random);
   GT_RUN(test_corruption_detected);
   GT_RUN(test_resync_after_garbage);
