@@ -10,7 +10,7 @@
  *    arithmetic) are skipped against it and counted.
  *  - ref_perturbed: an exact integer even-odd test of the point moved to
  *    (u + e, v - e^2), e -> 0+, which is what the fan's top-left tie rule
- *    is documented to compute (docs/fixed-point-kernels.md). It is compared
+ *    is documented to compute (docs/fixed-point.md). It is compared
  *    on every point, edges and vertices included.
  *
  * Polygons: convex (sorted angles round a centre), star-shaped (random radii
