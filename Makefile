@@ -82,9 +82,13 @@ $(BUILD)/pngdiff: tests/tools/pngdiff.c
 
 -include $(FX_OBJ:.o=.d) $(REF_OBJ:.o=.d) $(NODE_OBJ:.o=.d)
 
+# the node firmware for a plain 68000: firmware, size, check-68000
+include firmware/port/m68k/build.mk
+
 # ---- the two commands ----
 # deps: Debian packages and PyPI only; quiet when everything is present.
-DEB_PKGS := gcc make libpng-dev zlib1g-dev libosmesa6-dev
+DEB_PKGS := gcc make libpng-dev zlib1g-dev libosmesa6-dev \
+            gcc-m68k-linux-gnu binutils-m68k-linux-gnu qemu-user-static
 deps:
 	@missing=""; for p in $(DEB_PKGS); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
@@ -99,7 +103,7 @@ deps:
 demo: deps all
 	$(BUILD)/gridtrace render scenes/demo.nff -o demo.png --array 10x10 --size 256x256 --stats $(BUILD)/demo-stats.json
 
-test: deps all
+test: deps all firmware
 	@bash tests/run.sh
 
 bench: deps all

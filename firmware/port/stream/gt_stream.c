@@ -53,7 +53,13 @@ struct gt_port {
 };
 
 static uint8_t node_arena[GT_STREAM_ARENA];
-static inbox dpram[GT_LINKS]; /* the dual-ported mailbox memory */
+/* the dual-ported mailbox memory: separate from the board's 128 KB, so the
+ * 68000 link script places it apart and `make size` counts it apart */
+#if defined(__m68k__)
+static inbox dpram[GT_LINKS] __attribute__((section(".dpram")));
+#else
+static inbox dpram[GT_LINKS];
+#endif
 static struct gt_port port;
 
 static void copy(uint8_t *d, const uint8_t *s, uint32_t n) {

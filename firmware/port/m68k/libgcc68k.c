@@ -1,0 +1,476 @@
+/*
+ * libgcc68k.c - 68000-safe replacements for the libgcc helpers the node
+ * firmware calls, and for the memory functions gcc emits on its own
+ * (struct copies and clears).
+ *
+ * Why not Debian's libgcc: it is built for the 68020 (__divsi3 uses bsr.l,
+ * __muldi3 uses the 64-bit mulu.l), which a 68000 cannot execute. The
+ * firmware links with -nostdlib, so a helper missing here is a link error,
+ * never a silent fall-back to 68020 code.
+ *
+ * The only hardware arithmetic a 68000 has is mulu.w/muls.w (16x16->32)
+ * and divu.w/divs.w (32/16 -> 16-bit quotient and remainder). Everything
+ * below is built from those, from 32-bit adds and shifts, and from the
+ * 64-bit add/subtract/compare sequences gcc expands inline (addx/subx).
+ * 64-bit shifts are inline at -O2; at -Os gcc calls __ashldi3 for a
+ * variable count, also from udivmod64 below, which is why the shift
+ * helpers here are written on 32-bit halves. __mulsi3 is in mulsi3.S: in
+ * C it would be compiled into a call to itself.
+ *
+ * Rules that keep this file from calling itself:
+ *  - no 32-bit `*` (would call __mulsi3, which is fine, but the 16-bit
+ *    products below are cheaper), no `/` or `%` on 32 or 64 bits;
+ *  - no __builtin_clz and friends (they become __clzsi2 calls);
+ *  - the memory functions are built without loop-pattern recognition,
+ *    which would turn their byte loops into calls to memcpy/memset.
+ * build.mk checks the object has no undefined symbols.
+ *
+ * Division by zero: the divu.w paths trap (the 68000's zero-divide
+ * exception, SIGFPE under Linux), like a hardware divide would; C leaves
+ * it undefined. INT_MIN / -1 returns INT_MIN (also undefined in C).
+ */
+#include <stddef.h>
+#include <stdint.h>
+
+int32_t __divsi3(int32_t a, int32_t b);
+int32_t __modsi3(int32_t a, int32_t b);
+uint32_t __udivsi3(uint32_t a, uint32_t b);
+uint32_t __umodsi3(uint32_t a, uint32_t b);
+int64_t __muldi3(int64_t a, int64_t b);
+int64_t __divdi3(int64_t a, int64_t b);
+int64_t __moddi3(int64_t a, int64_t b);
+uint64_t __udivdi3(uint64_t a, uint64_t b);
+uint64_t __umoddi3(uint64_t a, uint64_t b);
+int64_t __ashldi3(int64_t a, int n);
+int64_t __ashrdi3(int64_t a, int n);
+int64_t __lshrdi3(int64_t a, int n);
+void *memcpy(void *restrict dst, const void *restrict src, size_t n);
+void *memmove(void *dst, const void *src, size_t n);
+void *memset(void *dst, int c, size_t n);
+int memcmp(const void *a, const void *b, size_t n);
+
+/* ---------------------------------------------------------------- */
+/* building blocks                                                  */
+
+/* divu.w: 32-bit n / 16-bit d, quotient in the low word, remainder in
+ * the high word. The caller guarantees the quotient fits 16 bits
+ * (n < d << 16); otherwise the 68000 sets V and leaves n unchanged. */
+static inline uint32_t divu16(uint32_t n, uint16_t d) {
+  __asm__("divu.w %1,%0" : "+d"(n) : "dm"(d) : "cc");
+  return n;
+}
+
+/* 16x16->32 unsigned product of the low halves: one mulu.w. In asm
+ * because gcc -Os compiles the C form (uint16_t)a * (uint16_t)b into a
+ * __mulsi3 call; mulu.w reads only the low word of its destination, so
+ * no masking is needed. */
+static inline uint32_t mulu16(uint32_t a, uint32_t b) {
+  __asm__("mulu.w %1,%0" : "+d"(a) : "dm"((uint16_t)b) : "cc");
+  return a;
+}
+
+/* Number of significant bits (0 for 0) without __clzsi2: a binary
+ * search, five compare-and-shift steps. */
+static unsigned bitlen32(uint32_t x) {
+  unsigned n = 0;
+  if (x >= 0x10000u) {
+    x >>= 16;
+    n += 16;
+  }
+  if (x >= 0x100u) {
+    x >>= 8;
+    n += 8;
+  }
+  if (x >= 0x10u) {
+    x >>= 4;
+    n += 4;
+  }
+  if (x >= 0x4u) {
+    x >>= 2;
+    n += 2;
+  }
+  if (x >= 0x2u) {
+    x >>= 1;
+    n += 1;
+  }
+  return n + (unsigned)x;
+}
+
+static unsigned bitlen64(uint64_t x) {
+  uint32_t hi = (uint32_t)(x >> 32);
+  return hi ? 32 + bitlen32(hi) : bitlen32((uint32_t)x);
+}
+
+/* 32/32 unsigned division, quotient returned, remainder in *rem. */
+static uint32_t udivmod32(uint32_t n, uint32_t d, uint32_t *rem) {
+  if (d <= 0xffffu) {
+    /* Divisor fits divu.w. One divide when the quotient fits 16 bits;
+     * otherwise long division in two 16-bit digits: the first remainder
+     * is < d, so the second quotient digit fits 16 bits too. */
+    uint32_t hi = n >> 16, qh = 0, x;
+    if (hi >= d) {
+      x = divu16(hi, (uint16_t)d);
+      qh = x & 0xffffu;
+      n = (x & 0xffff0000u) | (n & 0xffffu); /* remainder:low word */
+    }
+    x = divu16(n, (uint16_t)d);
+    *rem = x >> 16;
+    return (qh << 16) | (x & 0xffffu);
+  }
+  if (n < d) {
+    *rem = n;
+    return 0;
+  }
+  /* d >= 2^16, so the quotient is < 2^16 and the top half of n is < d:
+   * start the restoring (shift-subtract) division with it and shift in
+   * only the 16 low bits. The shifted remainder never exceeds the prefix
+   * of n it stands for, so it cannot overflow 32 bits. */
+  {
+    uint32_t r = n >> 16, lo = n << 16, q = 0;
+    for (int i = 0; i < 16; i++) {
+      r = (r << 1) | (lo >> 31);
+      lo <<= 1;
+      q <<= 1;
+      if (r >= d) {
+        r -= d;
+        q |= 1;
+      }
+    }
+    *rem = r;
+    return q;
+  }
+}
+
+/* 64/64 unsigned division, quotient returned, remainder in *rem. */
+static uint64_t udivmod64(uint64_t n, uint64_t d, uint64_t *rem) {
+  uint32_t nh = (uint32_t)(n >> 32), dh = (uint32_t)(d >> 32), dl = (uint32_t)d;
+  if (dh == 0) {
+    if (nh == 0) { /* really a 32-bit division */
+      uint32_t r32, q32 = udivmod32((uint32_t)n, dl, &r32);
+      *rem = r32;
+      return q32;
+    }
+    if (dl <= 0xffffu) {
+      /* Long division by a 16-bit divisor in four 16-bit digits, one
+       * divu.w each: every partial remainder is < d, so no digit
+       * overflows. This is the firmware's common case (divisions by a
+       * length or a Q1.14 component). */
+      uint32_t x, q3, q2, q1, q0;
+      uint16_t d16 = (uint16_t)dl;
+      uint32_t nl = (uint32_t)n;
+      x = divu16(nh >> 16, d16);
+      q3 = x & 0xffffu;
+      x = divu16((x & 0xffff0000u) | (nh & 0xffffu), d16);
+      q2 = x & 0xffffu;
+      x = divu16((x & 0xffff0000u) | (nl >> 16), d16);
+      q1 = x & 0xffffu;
+      x = divu16((x & 0xffff0000u) | (nl & 0xffffu), d16);
+      q0 = x & 0xffffu;
+      *rem = x >> 16;
+      return ((uint64_t)((q3 << 16) | q2) << 32) | ((q1 << 16) | q0);
+    }
+  }
+  if (n < d) {
+    *rem = n;
+    return 0;
+  }
+  /* General case: restoring division, one quotient bit per step, but only
+   * over the bit positions the quotient can occupy (the difference of the
+   * operand lengths), not all 64. */
+  {
+    unsigned shift = bitlen64(n) - bitlen64(d);
+    uint64_t q = 0;
+    d <<= shift;
+    for (unsigned i = 0; i <= shift; i++) {
+      q <<= 1;
+      if (n >= d) {
+        n -= d;
+        q |= 1;
+      }
+      d >>= 1;
+    }
+    *rem = n;
+    return q;
+  }
+}
+
+/* Low 32 bits of a 32x32 product, three mulu.w at most. Multiplying by
+ * 0 or by -1 (the high word of a sign-extended 32-bit value) is
+ * shortcut: __muldi3 meets those constantly. */
+static uint32_t mul32lo(uint32_t a, uint32_t b) {
+  if (a == 0 || b == 0)
+    return 0;
+  if (a == 0xffffffffu)
+    return 0u - b;
+  if (b == 0xffffffffu)
+    return 0u - a;
+  return mulu16(a, b) + ((mulu16(a >> 16, b) + mulu16(a, b >> 16)) << 16);
+}
+
+/* Full 32x32->64 unsigned product from four 16x16 products; the partial
+ * products with a zero half are skipped, so small operands cost one
+ * mulu.w. */
+static uint64_t umul32x32(uint32_t a, uint32_t b) {
+  uint32_t ah = a >> 16, bh = b >> 16;
+  uint64_t p = mulu16(a, b);
+  if (ah == 0 && bh == 0)
+    return p;
+  {
+    /* the two cross products sum to at most 2^33 - 2^18 + 2: 64-bit */
+    uint64_t mid = 0;
+    if (bh)
+      mid += mulu16(a, bh);
+    if (ah) {
+      mid += mulu16(ah, b);
+      if (bh)
+        p += (uint64_t)mulu16(ah, bh) << 32;
+    }
+    return p + (mid << 16);
+  }
+}
+
+/* ---------------------------------------------------------------- */
+/* 32-bit division                                                  */
+
+uint32_t __udivsi3(uint32_t a, uint32_t b) {
+  uint32_t r;
+  return udivmod32(a, b, &r);
+}
+
+uint32_t __umodsi3(uint32_t a, uint32_t b) {
+  uint32_t r;
+  udivmod32(a, b, &r);
+  return r;
+}
+
+/* C99 truncates toward zero: divide the magnitudes, then the quotient is
+ * negative when the signs differ and the remainder takes the sign of the
+ * dividend. 0u - (uint32_t)INT32_MIN is 2^31, the right magnitude. */
+int32_t __divsi3(int32_t a, int32_t b) {
+  uint32_t ua = a < 0 ? 0u - (uint32_t)a : (uint32_t)a;
+  uint32_t ub = b < 0 ? 0u - (uint32_t)b : (uint32_t)b;
+  uint32_t r, q = udivmod32(ua, ub, &r);
+  return (int32_t)((a < 0) != (b < 0) ? 0u - q : q);
+}
+
+int32_t __modsi3(int32_t a, int32_t b) {
+  uint32_t ua = a < 0 ? 0u - (uint32_t)a : (uint32_t)a;
+  uint32_t ub = b < 0 ? 0u - (uint32_t)b : (uint32_t)b;
+  uint32_t r;
+  udivmod32(ua, ub, &r);
+  return (int32_t)(a < 0 ? 0u - r : r);
+}
+
+/* ---------------------------------------------------------------- */
+/* 64-bit multiply and division                                     */
+
+int64_t __muldi3(int64_t a, int64_t b) {
+  uint32_t al = (uint32_t)a, ah = (uint32_t)((uint64_t)a >> 32);
+  uint32_t bl = (uint32_t)b, bh = (uint32_t)((uint64_t)b >> 32);
+  /* Both operands sign-extended from 32 bits, i.e. (int64_t)x * y with
+   * 32-bit x and y, the firmware's usual product: multiply magnitudes so
+   * that small negative values also have zero high halves, then fix the
+   * sign. The magnitudes are <= 2^31, the product <= 2^62: no overflow. */
+  if (ah == 0u - (al >> 31) && bh == 0u - (bl >> 31)) {
+    uint64_t p = umul32x32(ah ? 0u - al : al, bh ? 0u - bl : bl);
+    return (int64_t)((ah ^ bh) ? 0u - p : p);
+  }
+  /* General: low 64 bits of (ah:al)*(bh:bl) = al*bl + ((ah*bl + al*bh) << 32). */
+  {
+    uint64_t p = umul32x32(al, bl);
+    uint32_t cross = mul32lo(ah, bl) + mul32lo(al, bh);
+    return (int64_t)(p + ((uint64_t)cross << 32));
+  }
+}
+
+uint64_t __udivdi3(uint64_t a, uint64_t b) {
+  uint64_t r;
+  return udivmod64(a, b, &r);
+}
+
+uint64_t __umoddi3(uint64_t a, uint64_t b) {
+  uint64_t r;
+  udivmod64(a, b, &r);
+  return r;
+}
+
+int64_t __divdi3(int64_t a, int64_t b) {
+  uint64_t ua = a < 0 ? 0u - (uint64_t)a : (uint64_t)a;
+  uint64_t ub = b < 0 ? 0u - (uint64_t)b : (uint64_t)b;
+  uint64_t r, q = udivmod64(ua, ub, &r);
+  return (int64_t)((a < 0) != (b < 0) ? 0u - q : q);
+}
+
+int64_t __moddi3(int64_t a, int64_t b) {
+  uint64_t ua = a < 0 ? 0u - (uint64_t)a : (uint64_t)a;
+  uint64_t ub = b < 0 ? 0u - (uint64_t)b : (uint64_t)b;
+  uint64_t r;
+  udivmod64(ua, ub, &r);
+  return (int64_t)(a < 0 ? 0u - r : r);
+}
+
+/* ---------------------------------------------------------------- */
+/* 64-bit shifts. The firmware's own code gets them inline from gcc 12
+ * (at -O2 and -Os alike, today), but -Os calls __ashldi3 for variable
+ * counts (udivmod64 does), and another compiler version or option could
+ * call the others; unused ones are dropped by --gc-sections. Written on
+ * 32-bit halves so they cannot compile into calls to themselves. Counts
+ * outside 0..63 are undefined in C; they are masked to 0..63 here. */
+
+int64_t __ashldi3(int64_t a, int n) {
+  uint32_t lo = (uint32_t)a, hi = (uint32_t)((uint64_t)a >> 32);
+  n &= 63;
+  if (n >= 32) {
+    hi = lo << (n - 32);
+    lo = 0;
+  } else if (n > 0) {
+    hi = (hi << n) | (lo >> (32 - n));
+    lo <<= n;
+  }
+  return (int64_t)(((uint64_t)hi << 32) | lo);
+}
+
+int64_t __lshrdi3(int64_t a, int n) {
+  uint32_t lo = (uint32_t)a, hi = (uint32_t)((uint64_t)a >> 32);
+  n &= 63;
+  if (n >= 32) {
+    lo = hi >> (n - 32);
+    hi = 0;
+  } else if (n > 0) {
+    lo = (lo >> n) | (hi << (32 - n));
+    hi >>= n;
+  }
+  return (int64_t)(((uint64_t)hi << 32) | lo);
+}
+
+int64_t __ashrdi3(int64_t a, int n) {
+  uint32_t lo = (uint32_t)a, hi = (uint32_t)((uint64_t)a >> 32);
+  uint32_t sign = 0u - (hi >> 31); /* 0 or all ones */
+  n &= 63;
+  if (n >= 32) {
+    /* an arithmetic shift of a negative value is the complement of the
+     * logical shift of its complement: no implementation-defined >> */
+    lo = sign ^ ((sign ^ hi) >> (n - 32));
+    hi = sign;
+  } else if (n > 0) {
+    lo = (lo >> n) | (hi << (32 - n));
+    hi = sign ^ ((sign ^ hi) >> n);
+  }
+  return (int64_t)(((uint64_t)hi << 32) | lo);
+}
+
+/* ---------------------------------------------------------------- */
+/* memory functions                                                 */
+
+/* Word and long accesses must be at even addresses on a 68000 (an odd
+ * one is an address error; qemu-user does not emulate that, so the tests
+ * would not notice). The long-word loops therefore run only when both
+ * pointers have the same parity, after at most one byte aligns them. */
+
+/* may_alias: the long-word copies read and write objects of any type. */
+typedef uint32_t __attribute__((may_alias)) gt_u32_alias;
+
+#define GT_NO_LIBCALL __attribute__((optimize("no-tree-loop-distribute-patterns")))
+
+GT_NO_LIBCALL void *memcpy(void *restrict dst, const void *restrict src, size_t n) {
+  unsigned char *d = dst;
+  const unsigned char *s = src;
+  if (n >= 8 && (((uintptr_t)d ^ (uintptr_t)s) & 1) == 0) {
+    if ((uintptr_t)d & 1) {
+      *d++ = *s++;
+      n--;
+    }
+    {
+      gt_u32_alias *dl = (gt_u32_alias *)(void *)d;
+      const gt_u32_alias *sl = (const gt_u32_alias *)(const void *)s;
+      for (size_t k = n >> 2; k > 0; k--)
+        *dl++ = *sl++;
+      d = (unsigned char *)dl;
+      s = (const unsigned char *)sl;
+      n &= 3;
+    }
+  }
+  while (n--)
+    *d++ = *s++;
+  return dst;
+}
+
+GT_NO_LIBCALL void *memmove(void *dst, const void *src, size_t n) {
+  unsigned char *d = dst;
+  const unsigned char *s = src;
+  if ((uintptr_t)d <= (uintptr_t)s || (uintptr_t)d >= (uintptr_t)s + n) {
+    /* A forward copy is safe when the destination starts at or below the
+     * source: each chunk is read before any write can reach it. */
+    if (n >= 8 && (((uintptr_t)d ^ (uintptr_t)s) & 1) == 0) {
+      if ((uintptr_t)d & 1) {
+        *d++ = *s++;
+        n--;
+      }
+      {
+        gt_u32_alias *dl = (gt_u32_alias *)(void *)d;
+        const gt_u32_alias *sl = (const gt_u32_alias *)(const void *)s;
+        for (size_t k = n >> 2; k > 0; k--)
+          *dl++ = *sl++;
+        d = (unsigned char *)dl;
+        s = (const unsigned char *)sl;
+        n &= 3;
+      }
+    }
+    while (n--)
+      *d++ = *s++;
+    return dst;
+  }
+  /* Overlap with the destination above the source: copy from the end. */
+  d += n;
+  s += n;
+  if (n >= 8 && (((uintptr_t)d ^ (uintptr_t)s) & 1) == 0) {
+    if ((uintptr_t)d & 1) {
+      *--d = *--s;
+      n--;
+    }
+    {
+      gt_u32_alias *dl = (gt_u32_alias *)(void *)d;
+      const gt_u32_alias *sl = (const gt_u32_alias *)(const void *)s;
+      for (size_t k = n >> 2; k > 0; k--)
+        *--dl = *--sl;
+      d = (unsigned char *)dl;
+      s = (const unsigned char *)sl;
+      n &= 3;
+    }
+  }
+  while (n--)
+    *--d = *--s;
+  return dst;
+}
+
+GT_NO_LIBCALL void *memset(void *dst, int c, size_t n) {
+  unsigned char *d = dst;
+  unsigned char b = (unsigned char)c;
+  if (n >= 8) {
+    uint32_t w = b;
+    w |= w << 8;
+    w |= w << 16;
+    if ((uintptr_t)d & 1) {
+      *d++ = b;
+      n--;
+    }
+    {
+      gt_u32_alias *dl = (gt_u32_alias *)(void *)d;
+      for (size_t k = n >> 2; k > 0; k--)
+        *dl++ = w;
+      d = (unsigned char *)dl;
+      n &= 3;
+    }
+  }
+  while (n--)
+    *d++ = b;
+  return dst;
+}
+
+GT_NO_LIBCALL int memcmp(const void *a, const void *b, size_t n) {
+  const unsigned char *p = a, *q = b;
+  for (; n > 0; n--, p++, q++)
+    if (*p != *q)
+      return *p < *q ? -1 : 1;
+  return 0;
+}

@@ -1,0 +1,582 @@
+/*
+ * test_helpers.c - checks the 68000 arithmetic helpers and memory
+ * functions (firmware/port/m68k/libgcc68k.c, mulsi3.S) against the host.
+ *
+ * The 68000 has no trustworthy reference for 32/64-bit multiply and
+ * divide (the helpers ARE its arithmetic), so one source makes two
+ * programs:
+ *  - with -DGT_HELPERS_GEN, a host program that writes cases (inputs and
+ *    the host's results) to stdout;
+ *  - without it, the freestanding 68000 program (crt0 + gt_plat + helpers)
+ *    that reads those cases on stdin, recomputes each with the C operators
+ *    (which gcc -m68000 compiles into helper calls) and with a direct call
+ *    of the helper, and reports mismatches on stdout.
+ * tests/integration/test_m68k_helpers.sh connects the two.
+ *
+ * The memory functions are checked on the target alone: a byte loop is a
+ * trustworthy reference for them.
+ *
+ * Record format (all integers big-endian, written byte by byte so host
+ * and target byte order do not matter):
+ *   op (1 byte), a (w bytes), b (w bytes; 1 byte for shifts), result (w)
+ * with w = 4 for the 32-bit helpers and 8 for the 64-bit ones, and a
+ * final record GT_OP_END followed by the 4-byte number of records before
+ * it, so a truncated stream cannot pass.
+ */
+#include <stddef.h>
+#include <stdint.h>
+
+enum {
+  GT_OP_MUL32 = 1,
+  GT_OP_DIVS32,
+  GT_OP_DIVU32,
+  GT_OP_MODS32,
+  GT_OP_MODU32,
+  GT_OP_MUL64,
+  GT_OP_DIVS64,
+  GT_OP_DIVU64,
+  GT_OP_MODS64,
+  GT_OP_MODU64,
+  GT_OP_SHL64,
+  GT_OP_LSHR64,
+  GT_OP_ASHR64,
+  GT_OP_COUNT, /* one past the last arithmetic op */
+  GT_OP_END = 0xff
+};
+
+static int gt_op_width(int op) {
+  return op <= GT_OP_MODU32 ? 4 : 8;
+}
+static int gt_op_is_shift(int op) {
+  return op >= GT_OP_SHL64;
+}
+
+#ifdef GT_HELPERS_GEN
+/* ============================ host generator ============================ */
+#include <stdio.h>
+#include <stdlib.h>
+
+static uint64_t gt_rng;
+
+/* splitmix64: fast, every seed gives a full-quality stream */
+static uint64_t rnd(void) {
+  uint64_t z = (gt_rng += 0x9e3779b97f4a7c15u);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9u;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebu;
+  return z ^ (z >> 31);
+}
+
+/* Values where helpers go wrong: zero, one, the sign boundaries, the
+ * 16-bit boundary (where the divu.w fast paths end), the 32-bit boundary
+ * (where the 64-bit helpers switch paths), INT32_MIN and INT32_MAX
+ * sign-extended (the firmware's 64-bit operands) and powers of two. */
+static const uint64_t gt_special[] = {0,
+                                      1,
+                                      2,
+                                      3,
+                                      7,
+                                      10,
+                                      0x7f,
+                                      0x80,
+                                      0xff,
+                                      0x7fff,
+                                      0x8000,
+                                      0xffff,
+                                      0x10000,
+                                      0x10001,
+                                      0x1ffff,
+                                      0x12345678,
+                                      0x7fffffff,
+                                      0x80000000,
+                                      0x80000001,
+                                      0xfffffffe,
+                                      0xffffffff,
+                                      0x100000000,
+                                      0x100000001,
+                                      0xffffffffffff,
+                                      0x7fffffffffffffff,
+                                      0x8000000000000000,
+                                      0x8000000000000001,
+                                      0xfffffffffffffffe,
+                                      0xffffffffffffffff,
+                                      0xffffffff80000000,
+                                      0xffffffff7fffffff,
+                                      0xffffffffffff8000,
+                                      0xffffffffffff0000,
+                                      0xfffffffffffffff0,
+                                      0x4000000000000000,
+                                      0x0123456789abcdef};
+#define GT_NSPECIAL (sizeof gt_special / sizeof gt_special[0])
+
+/* A random value of random magnitude: uniform 64-bit numbers almost
+ * never have small quotients or 16-bit divisors, so the bit length is
+ * drawn first. Sign-extended 32-bit values are the firmware's usual
+ * 64-bit operands ((int64_t)x * y) and get their own share. */
+static uint64_t rnd_value(int width) {
+  int kind = (int)(rnd() % 16);
+  uint64_t v;
+  if (kind < 2)
+    v = gt_special[rnd() % GT_NSPECIAL];
+  else if (kind < 3)
+    v = (uint64_t)1 << (rnd() % 64);
+  else {
+    int bits = 1 + (int)(rnd() % (unsigned)(kind < 6 ? 32 : width * 8));
+    v = rnd() >> (64 - bits);
+    if (rnd() & 1)
+      v = 0u - v;
+    if (kind < 6) /* sign-extend from 32 bits */
+      v = (uint64_t)(int64_t)(int32_t)(uint32_t)v;
+  }
+  if (width == 4)
+    v &= 0xffffffffu;
+  return v;
+}
+
+static void put_be(uint64_t v, int n) {
+  for (int i = n - 1; i >= 0; i--)
+    putchar((int)((v >> (8 * i)) & 0xff));
+}
+
+static unsigned long gt_records;
+
+/* Writes one case; returns 0 when the operation is undefined in C
+ * (division by zero, MIN / -1) and nothing was written. */
+static int emit(int op, uint64_t a, uint64_t b) {
+  uint64_t r;
+  int w = gt_op_width(op);
+  uint32_t a32 = (uint32_t)a, b32 = (uint32_t)b;
+  switch (op) {
+  case GT_OP_MUL32:
+    r = (uint32_t)(a32 * b32);
+    break;
+  case GT_OP_DIVS32:
+  case GT_OP_MODS32:
+    if (b32 == 0 || (a32 == 0x80000000u && b32 == 0xffffffffu))
+      return 0;
+    r = (uint32_t)(op == GT_OP_DIVS32 ? (int32_t)a32 / (int32_t)b32 : (int32_t)a32 % (int32_t)b32);
+    break;
+  case GT_OP_DIVU32:
+  case GT_OP_MODU32:
+    if (b32 == 0)
+      return 0;
+    r = op == GT_OP_DIVU32 ? a32 / b32 : a32 % b32;
+    break;
+  case GT_OP_MUL64:
+    r = a * b;
+    break;
+  case GT_OP_DIVS64:
+  case GT_OP_MODS64:
+    if (b == 0 || (a == 0x8000000000000000u && b == 0xffffffffffffffffu))
+      return 0;
+    r = (uint64_t)(op == GT_OP_DIVS64 ? (int64_t)a / (int64_t)b : (int64_t)a % (int64_t)b);
+    break;
+  case GT_OP_DIVU64:
+  case GT_OP_MODU64:
+    if (b == 0)
+      return 0;
+    r = op == GT_OP_DIVU64 ? a / b : a % b;
+    break;
+  case GT_OP_SHL64:
+    r = a << (b & 63);
+    break;
+  case GT_OP_LSHR64:
+    r = a >> (b & 63);
+    break;
+  default: /* GT_OP_ASHR64; gcc's >> on a negative int64_t is arithmetic */
+    r = (uint64_t)((int64_t)a >> (b & 63));
+    break;
+  }
+  putchar(op);
+  put_be(a, w);
+  put_be(gt_op_is_shift(op) ? (b & 63) : b, gt_op_is_shift(op) ? 1 : w);
+  put_be(r, w);
+  gt_records++;
+  return 1;
+}
+
+int main(int argc, char **argv) {
+  unsigned long per_op = argc > 1 ? strtoul(argv[1], NULL, 0) : 100000;
+  gt_rng = argc > 2 ? strtoull(argv[2], NULL, 0) : 1983;
+  for (int op = 1; op < GT_OP_COUNT; op++) {
+    unsigned long n = 0;
+    int w = gt_op_width(op);
+    uint64_t mask = w == 4 ? 0xffffffffu : ~(uint64_t)0;
+    /* every pair of special values (every count for the shifts), then
+     * random cases up to per_op */
+    for (size_t i = 0; i < GT_NSPECIAL; i++)
+      for (size_t j = 0; j < (gt_op_is_shift(op) ? 64 : GT_NSPECIAL); j++)
+        n += (unsigned long)emit(op, gt_special[i] & mask,
+                                 gt_op_is_shift(op) ? j : gt_special[j] & mask);
+    while (n < per_op)
+      n += (unsigned long)emit(op, rnd_value(w), gt_op_is_shift(op) ? rnd() : rnd_value(w));
+  }
+  putchar(GT_OP_END);
+  put_be(gt_records, 4);
+  return fflush(stdout) != 0;
+}
+
+#else
+/* ============================ 68000 program ============================= */
+
+#include "gt_plat.h" /* firmware/port: the platform the stream port uses */
+
+int32_t __divsi3(int32_t a, int32_t b);
+int32_t __modsi3(int32_t a, int32_t b);
+uint32_t __udivsi3(uint32_t a, uint32_t b);
+uint32_t __umodsi3(uint32_t a, uint32_t b);
+int32_t __mulsi3(int32_t a, int32_t b);
+int64_t __muldi3(int64_t a, int64_t b);
+int64_t __divdi3(int64_t a, int64_t b);
+int64_t __moddi3(int64_t a, int64_t b);
+uint64_t __udivdi3(uint64_t a, uint64_t b);
+uint64_t __umoddi3(uint64_t a, uint64_t b);
+int64_t __ashldi3(int64_t a, int n);
+int64_t __ashrdi3(int64_t a, int n);
+int64_t __lshrdi3(int64_t a, int n);
+void *memcpy(void *restrict dst, const void *restrict src, size_t n);
+void *memmove(void *dst, const void *src, size_t n);
+void *memset(void *dst, int c, size_t n);
+int memcmp(const void *a, const void *b, size_t n);
+
+/* Indexed by op: the helper each op exercises. */
+static const char *const gt_op_name[GT_OP_COUNT] = {
+    "",         "__mulsi3",  "__divsi3", "__udivsi3", "__modsi3",  "__umodsi3", "__muldi3",
+    "__divdi3", "__udivdi3", "__moddi3", "__umoddi3", "__ashldi3", "__lshrdi3", "__ashrdi3"};
+
+/* ---- output: a line buffer and hex numbers, no libc ---- */
+static char gt_out[256];
+static unsigned gt_outn;
+
+static void out_flush(void) {
+  if (gt_outn > 0)
+    gt_plat_write(gt_out, gt_outn);
+  gt_outn = 0;
+}
+
+static void out_s(const char *s) {
+  while (*s) {
+    if (gt_outn == sizeof gt_out)
+      out_flush();
+    gt_out[gt_outn++] = *s++;
+  }
+}
+
+static void out_hex(uint64_t v, int digits) {
+  char t[19];
+  t[0] = '0';
+  t[1] = 'x';
+  for (int i = 0; i < digits; i++)
+    t[2 + i] = "0123456789abcdef"[(v >> (4 * (digits - 1 - i))) & 15];
+  t[2 + digits] = 0;
+  out_s(t);
+}
+
+/* Decimal without division: the division helpers are what is on test. */
+static void out_u(uint32_t v) {
+  static const uint32_t pow10[] = {1000000000u, 100000000u, 10000000u, 1000000u, 100000u,
+                                   10000u,      1000u,      100u,      10u,      1u};
+  char t[11];
+  int n = 0;
+  for (int i = 0; i < 10; i++) {
+    char d = '0';
+    while (v >= pow10[i]) {
+      v -= pow10[i];
+      d++;
+    }
+    if (d != '0' || n > 0 || i == 9)
+      t[n++] = d;
+  }
+  t[n] = 0;
+  out_s(t);
+}
+
+/* ---- input: buffered reads from fd 0 ---- */
+static unsigned char gt_in[4096];
+static unsigned gt_inpos, gt_inlen;
+static int gt_ineof;
+
+static int in_byte(void) {
+  if (gt_inpos == gt_inlen) {
+    long r = gt_ineof ? 0 : gt_plat_read(gt_in, sizeof gt_in);
+    if (r <= 0) {
+      gt_ineof = 1;
+      return -1;
+    }
+    gt_inpos = 0;
+    gt_inlen = (unsigned)r;
+  }
+  return gt_in[gt_inpos++];
+}
+
+/* Reads n big-endian bytes; returns 0 at a premature end of input. */
+static int in_be(int n, uint64_t *v) {
+  uint64_t x = 0;
+  for (int i = 0; i < n; i++) {
+    int c = in_byte();
+    if (c < 0)
+      return 0;
+    x = (x << 8) | (unsigned)c;
+  }
+  *v = x;
+  return 1;
+}
+
+/* ---- arithmetic cases ---- */
+static uint32_t gt_cases[GT_OP_COUNT], gt_bad[GT_OP_COUNT];
+enum { GT_SHOW_BAD = 5 }; /* mismatches printed per helper */
+
+static void report_bad(int op, const char *how, uint64_t a, uint64_t b, uint64_t got,
+                       uint64_t want) {
+  int d = 2 * gt_op_width(op);
+  if (++gt_bad[op] > GT_SHOW_BAD)
+    return;
+  out_s("BAD ");
+  out_s(gt_op_name[op]);
+  out_s(how);
+  out_s(" a=");
+  out_hex(a, d);
+  out_s(" b=");
+  out_hex(b, gt_op_is_shift(op) ? 2 : d);
+  out_s(" got=");
+  out_hex(got, d);
+  out_s(" want=");
+  out_hex(want, d);
+  out_s("\n");
+}
+
+/* Computes a case twice: with the C operator (what the firmware does; for
+ * the 64-bit shifts gcc expands it inline) and with a direct call of the
+ * helper. Both must match the host. */
+static void run_case(int op, uint64_t a, uint64_t b, uint64_t want) {
+  uint32_t a32 = (uint32_t)a, b32 = (uint32_t)b;
+  uint64_t op_r, call_r;
+  switch (op) {
+  case GT_OP_MUL32:
+    op_r = (uint32_t)(a32 * b32);
+    call_r = (uint32_t)__mulsi3((int32_t)a32, (int32_t)b32);
+    break;
+  case GT_OP_DIVS32:
+    op_r = (uint32_t)((int32_t)a32 / (int32_t)b32);
+    call_r = (uint32_t)__divsi3((int32_t)a32, (int32_t)b32);
+    break;
+  case GT_OP_DIVU32:
+    op_r = a32 / b32;
+    call_r = __udivsi3(a32, b32);
+    break;
+  case GT_OP_MODS32:
+    op_r = (uint32_t)((int32_t)a32 % (int32_t)b32);
+    call_r = (uint32_t)__modsi3((int32_t)a32, (int32_t)b32);
+    break;
+  case GT_OP_MODU32:
+    op_r = a32 % b32;
+    call_r = __umodsi3(a32, b32);
+    break;
+  case GT_OP_MUL64:
+    op_r = a * b;
+    call_r = (uint64_t)__muldi3((int64_t)a, (int64_t)b);
+    break;
+  case GT_OP_DIVS64:
+    op_r = (uint64_t)((int64_t)a / (int64_t)b);
+    call_r = (uint64_t)__divdi3((int64_t)a, (int64_t)b);
+    break;
+  case GT_OP_DIVU64:
+    op_r = a / b;
+    call_r = __udivdi3(a, b);
+    break;
+  case GT_OP_MODS64:
+    op_r = (uint64_t)((int64_t)a % (int64_t)b);
+    call_r = (uint64_t)__moddi3((int64_t)a, (int64_t)b);
+    break;
+  case GT_OP_MODU64:
+    op_r = a % b;
+    call_r = __umoddi3(a, b);
+    break;
+  case GT_OP_SHL64:
+    op_r = a << (b & 63);
+    call_r = (uint64_t)__ashldi3((int64_t)a, (int)b);
+    break;
+  case GT_OP_LSHR64:
+    op_r = a >> (b & 63);
+    call_r = (uint64_t)__lshrdi3((int64_t)a, (int)b);
+    break;
+  default:
+    op_r = (uint64_t)((int64_t)a >> (b & 63));
+    call_r = (uint64_t)__ashrdi3((int64_t)a, (int)b);
+    break;
+  }
+  gt_cases[op]++;
+  if (op_r != want)
+    report_bad(op, " (operator)", a, b, op_r, want);
+  else if (call_r != want)
+    report_bad(op, " (call)", a, b, call_r, want);
+}
+
+/* Returns the number of records read, or -1 on a malformed stream. */
+static long run_stream(void) {
+  uint32_t records = 0;
+  for (;;) {
+    uint64_t a, b, r;
+    int op = in_byte();
+    if (op == GT_OP_END) {
+      if (!in_be(4, &r) || r != records)
+        return -1;
+      return (long)records;
+    }
+    if (op < 1 || op >= GT_OP_COUNT)
+      return -1;
+    int w = gt_op_width(op);
+    if (!in_be(w, &a) || !in_be(gt_op_is_shift(op) ? 1 : w, &b) || !in_be(w, &r))
+      return -1;
+    run_case(op, a, b, r);
+    records++;
+  }
+}
+
+/* One line per helper: "HELPER name cases=N bad=M" (the runner's input). */
+static void report(const char *name, uint32_t cases, uint32_t bad) {
+  out_s("HELPER ");
+  out_s(name);
+  out_s(" cases=");
+  out_u(cases);
+  out_s(" bad=");
+  out_u(bad);
+  out_s("\n");
+}
+
+/* ---- memory functions, checked against byte loops ---- */
+static uint32_t gt_x = 2463534242u;
+
+static uint32_t rnd32(void) { /* xorshift32 */
+  gt_x ^= gt_x << 13;
+  gt_x ^= gt_x >> 17;
+  gt_x ^= gt_x << 5;
+  return gt_x;
+}
+
+/* Mostly short lengths (struct copies), sometimes long ones; the offsets
+ * 0..7 cover every parity and long-word alignment of both pointers. */
+static size_t rnd_len(void) {
+  return (rnd32() & 3) ? rnd32() & 31 : rnd32() % 300;
+}
+
+enum { GT_BUF = 320, GT_GUARD = 16, GT_MEMCASES = 100000 };
+/* volatile: keeps gcc from recognising the reference loops as memcpy. */
+static volatile unsigned char gt_a[GT_BUF + 2 * GT_GUARD], gt_b[GT_BUF + 2 * GT_GUARD];
+static unsigned char gt_ref[GT_BUF + 2 * GT_GUARD];
+
+static void fill_random(volatile unsigned char *p, size_t n) {
+  for (size_t i = 0; i < n; i++)
+    p[i] = (unsigned char)rnd32();
+}
+
+static int same_as_ref(volatile const unsigned char *p) {
+  for (size_t i = 0; i < sizeof gt_ref; i++)
+    if (p[i] != gt_ref[i])
+      return 0;
+  return 1;
+}
+
+static void mem_bad(const char *name, size_t dofs, size_t sofs, size_t n) {
+  static unsigned shown;
+  if (++shown > 4 * GT_SHOW_BAD)
+    return;
+  out_s("BAD ");
+  out_s(name);
+  out_s(" dst+");
+  out_u((uint32_t)dofs);
+  out_s(" src+");
+  out_u((uint32_t)sofs);
+  out_s(" n=");
+  out_u((uint32_t)n);
+  out_s("\n");
+}
+
+static uint32_t run_memory(void) {
+  uint32_t bad_cpy = 0, bad_move = 0, bad_set = 0, bad_cmp = 0;
+  unsigned char *a = (unsigned char *)gt_a, *b = (unsigned char *)gt_b;
+  for (uint32_t k = 0; k < GT_MEMCASES; k++) {
+    size_t n = rnd_len(), d = GT_GUARD + (rnd32() & 7), s = GT_GUARD + (rnd32() & 7);
+    /* memcpy between two buffers; the rest of the destination unchanged */
+    fill_random(gt_a, sizeof gt_a);
+    fill_random(gt_b, sizeof gt_b);
+    for (size_t i = 0; i < sizeof gt_ref; i++)
+      gt_ref[i] = gt_b[i];
+    for (size_t i = 0; i < n; i++)
+      gt_ref[d + i] = gt_a[s + i];
+    if (memcpy(b + d, a + s, n) != b + d || !same_as_ref(gt_b)) {
+      bad_cpy++;
+      mem_bad("memcpy", d, s, n);
+    }
+    /* memmove within one buffer, overlapping either way */
+    size_t md = GT_GUARD + (rnd32() % 64), ms = GT_GUARD + (rnd32() % 64);
+    if (n > GT_BUF - 64)
+      n = GT_BUF - 64;
+    for (size_t i = 0; i < sizeof gt_ref; i++)
+      gt_ref[i] = gt_a[i];
+    if (md < ms)
+      for (size_t i = 0; i < n; i++)
+        gt_ref[md + i] = gt_a[ms + i];
+    else
+      for (size_t i = n; i > 0; i--)
+        gt_ref[md + i - 1] = gt_a[ms + i - 1];
+    if (memmove(a + md, a + ms, n) != a + md || !same_as_ref(gt_a)) {
+      bad_move++;
+      mem_bad("memmove", md, ms, n);
+    }
+    /* memset with values beyond a byte: only the low byte is stored */
+    int c = (int)(rnd32() & 0x3ff) - 0x100;
+    for (size_t i = 0; i < sizeof gt_ref; i++)
+      gt_ref[i] = gt_a[i];
+    for (size_t i = 0; i < n; i++)
+      gt_ref[d + i] = (unsigned char)c;
+    if (memset(a + d, c, n) != a + d || !same_as_ref(gt_a)) {
+      bad_set++;
+      mem_bad("memset", d, 0, n);
+    }
+    /* memcmp: equal ranges, then one byte changed at a random place */
+    for (size_t i = 0; i < n; i++)
+      gt_b[s + i] = gt_a[d + i];
+    int want = 0;
+    if (n > 0 && (rnd32() & 3)) {
+      size_t at = rnd32() % n;
+      unsigned char v = (unsigned char)rnd32();
+      gt_b[s + at] = v;
+      want = gt_a[d + at] < v ? -1 : gt_a[d + at] > v ? 1 : 0;
+    }
+    int got = memcmp(a + d, b + s, n);
+    if ((got < 0 ? -1 : got > 0 ? 1 : 0) != want) {
+      bad_cmp++;
+      mem_bad("memcmp", d, s, n);
+    }
+  }
+  report("memcpy", GT_MEMCASES, bad_cpy);
+  report("memmove", GT_MEMCASES, bad_move);
+  report("memset", GT_MEMCASES, bad_set);
+  report("memcmp", GT_MEMCASES, bad_cmp);
+  return bad_cpy + bad_move + bad_set + bad_cmp;
+}
+
+int main(int argc, char **argv) {
+  (void)argc;
+  (void)argv;
+  uint32_t bad = 0;
+  long records = run_stream();
+  if (records < 0) {
+    out_s("ERROR malformed or truncated case stream\n");
+    out_flush();
+    return 2;
+  }
+  for (int op = 1; op < GT_OP_COUNT; op++) {
+    report(gt_op_name[op], gt_cases[op], gt_bad[op]);
+    bad += gt_bad[op];
+  }
+  bad += run_memory();
+  out_s("SUMMARY records=");
+  out_u((uint32_t)records);
+  out_s(" bad=");
+  out_u(bad);
+  out_s("\n");
+  out_flush();
+  return bad != 0;
+}
+#endif
