@@ -10,6 +10,7 @@
  * file is left behind.
  */
 #include <errno.h>
+#include <math.h>
 #include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -25,9 +26,10 @@
 #include "gt_wire.h"
 #include "gt_render.h"
 #include "nff.h"
+#include "obj.h"
 
 static const char *usage_text =
-    "usage: gridtrace render SCENE.nff -o OUT.png [options]\n"
+    "usage: gridtrace render SCENE.nff|SCENE.obj -o OUT.png [options]\n"
     "       gridtrace analyze --topology square|cubic --scene empty|wall|cylinder|FILE.nff\n"
     "                 --n 2,4,10,... --rays WxH [--eye-distance D] [--csv F] [--plot F]\n"
     "       gridtrace preview SCENE.nff -o OUT.png [--size WxH] [--ambient A] [--quiet]\n"
@@ -44,6 +46,8 @@ static const char *usage_text =
     "  --mailbox BYTES       one-way link mailbox size (default 4096)\n"
     "  --max-depth N         ray tree depth, eye ray = 1 (default 5)\n"
     "  --ambient A           ambient light level 0..1 (default 0.1)\n"
+    "  --view F:A            OBJ scenes: camera at F looking at A (each X,Y,Z)\n"
+    "  --up X,Y,Z, --fov DEG OBJ scenes: camera up (default 0,1,0), field of view (45)\n"
     "  --quiet               no summary, no progress bar\n";
 
 static int usage_error(const char *fmt, const char *arg) {
@@ -183,11 +187,29 @@ static int node_program(const char *transport, char *prog, size_t cap, const cha
   return GT_EXIT_OK;
 }
 
+/* "X,Y,Z" into v (finite numbers only). */
+static int parse_triple(const char *s, double v[3]) {
+  char *end;
+  for (int k = 0; k < 3; k++) {
+    if (!s || !*s)
+      return -1;
+    v[k] = strtod(s, &end);
+    if (end == s || !isfinite(v[k]) || (k < 2 ? *end != ',' : *end != 0))
+      return -1;
+    s = end + 1;
+  }
+  return 0;
+}
+
 static int cmd_render(int argc, char **argv) {
   const char *scene_path = NULL, *out = NULL, *stats = NULL, *heatmap = NULL;
   unsigned long dims[3] = {10, 10, 1}, size[3] = {0, 0, 0};
   int ndims = 2, quiet = 0, reference = 0;
   const char *transport = "sim";
+  gt_obj_options oo;
+  memset(&oo, 0, sizeof oo);
+  oo.up[1] = 1;
+  oo.angle = 45;
   char node_prog[PATH_MAX];
   const char *node_argv[8] = {NULL};
   gt_render_opts o;
@@ -252,6 +274,27 @@ static int cmd_render(int argc, char **argv) {
         return usage_error("--ambient '%s': expected a number 0..1", v ? v : "");
       o.ambient = d;
       i++;
+    } else if (!strcmp(a, "--view")) {
+      char buf[256];
+      const char *colon = v ? strchr(v, ':') : NULL;
+      if (!colon || (size_t)(colon - v) >= sizeof buf)
+        return usage_error("--view '%s': expected FX,FY,FZ:AX,AY,AZ", v ? v : "");
+      memcpy(buf, v, (size_t)(colon - v));
+      buf[colon - v] = 0;
+      if (parse_triple(buf, oo.from) || parse_triple(colon + 1, oo.at))
+        return usage_error("--view '%s': expected FX,FY,FZ:AX,AY,AZ", v);
+      oo.has_view = 1;
+      i++;
+    } else if (!strcmp(a, "--up")) {
+      if (parse_triple(v, oo.up))
+        return usage_error("--up '%s': expected X,Y,Z", v ? v : "");
+      i++;
+    } else if (!strcmp(a, "--fov")) {
+      char *end;
+      oo.angle = v ? strtod(v, &end) : 0;
+      if (!v || *end || !(oo.angle > 0 && oo.angle < 180))
+        return usage_error("--fov '%s': expected degrees, > 0 and < 180", v ? v : "");
+      i++;
     } else if (!strcmp(a, "--transport")) {
       if (!v || (strcmp(v, "sim") && strcmp(v, "native") && strcmp(v, "qemu")))
         return usage_error("--transport '%s': expected sim, native or qemu", v ? v : "");
@@ -292,7 +335,14 @@ static int cmd_render(int argc, char **argv) {
   gt_nff_scene scene;
   char err[1024];
   memset(&scene, 0, sizeof scene);
-  if (gt_nff_load(scene_path, &scene, err, sizeof err) != 0) {
+  int is_obj = gt_obj_is_obj_path(scene_path);
+  if (oo.has_view && !is_obj)
+    return usage_error("--view '%s': only for OBJ scenes (an NFF file has its own view)",
+                       scene_path);
+  oo.width = (int)size[0];
+  oo.height = (int)size[1];
+  if (is_obj ? gt_obj_load(scene_path, &oo, &scene, err, sizeof err)
+             : gt_nff_load(scene_path, &scene, err, sizeof err)) {
     fprintf(stderr, "gridtrace: %s\n", err);
     return GT_EXIT_INPUT;
   }
