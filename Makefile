@@ -26,7 +26,7 @@ REF_OBJ := $(patsubst %.c,$(BUILD)/ref/%.o,$(PROTO_SRC) $(FW_SRC) $(SIM_SRC) $(H
 TEST_SRC := $(wildcard tests/unit/test_*.c)
 TEST_BIN := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 
-.PHONY: all deps demo test bench clean format check-format
+.PHONY: all deps deps-bench demo test bench clean format check-format
 all: $(BUILD)/gridtrace $(BUILD)/gridtrace-reference $(BUILD)/gridtrace-node $(TEST_BIN) $(BUILD)/pngdiff
 
 $(BUILD)/fx/firmware/%.o: firmware/%.c
@@ -84,6 +84,8 @@ $(BUILD)/pngdiff: tests/tools/pngdiff.c
 
 # the node firmware for a plain 68000: firmware, size, check-68000
 include firmware/port/m68k/build.mk
+# 68000 cycle benchmarks: bench-68k
+include bench/m68k/bench.mk
 
 # ---- the two commands ----
 # deps: Debian packages and PyPI only; quiet when everything is present.
@@ -106,8 +108,12 @@ demo: deps all
 test: deps all firmware
 	@bash tests/run.sh
 
-bench: deps all
+bench: deps deps-bench all firmware
 	@bash bench/run.sh
+
+# machine68k (Musashi, from PyPI) for the cycle counts; builds from source
+deps-bench:
+	@$(PYTHON) -c "import machine68k" 2>/dev/null || { echo "deps: installing machine68k"; $(PYTHON) -m pip install -q machine68k; }
 
 format:
 	clang-format -i $(wildcard */*.c */*.h tests/unit/*.c tests/unit/*.h)

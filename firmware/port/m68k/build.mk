@@ -60,8 +60,16 @@ M68K_ARENA_SYM ?=
 # -ffunction-sections -fdata-sections + --gc-sections: unused functions,
 #   including unused helpers, take no RAM.
 M68K_WARN = -std=c99 -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes
+# -fno-store-merging: Debian's m68k gcc follows the Linux ABI, which allows
+#   unaligned accesses (-mstrict-align has no effect), and merges byte-wise
+#   big-endian stores into move.w/move.l at odd addresses: an address error
+#   on a real 68000, invisible under QEMU and Musashi (found by the cycle
+#   bench's traced pass). The codec also needs -fno-expensive-optimizations,
+#   which stops it merging byte loads; applied to gt_wire.c only because
+#   elsewhere it also stops gcc using muls.w.
 M68K_CFLAGS = -m68000 -msoft-float -ffreestanding -nostdlib -static $(M68K_OPT) -g \
-  -fno-jump-tables -ffunction-sections -fdata-sections $(M68K_WARN)
+  -fno-jump-tables -ffunction-sections -fdata-sections -fno-store-merging $(M68K_WARN)
+M68K_CFLAGS_CODEC = -fno-expensive-optimizations
 M68K_CPPFLAGS = -Iprotocol -Ifirmware -Ifirmware/port -Ifirmware/port/stream
 M68K_ASFLAGS = -m68000 -Wa,--fatal-warnings
 M68K_LDSCRIPT = firmware/port/m68k/m68k.ld
@@ -95,7 +103,8 @@ firmware: $(M68K_ELF)
 
 $(M68K_C_OBJ): $(M68K_BUILD)/%.o: %.c $(M68K_MK)
 	@mkdir -p $(dir $@)
-	$(M68K_CC) $(M68K_CFLAGS) $(M68K_CPPFLAGS) -MMD -MP -c $< -o $@
+	$(M68K_CC) $(M68K_CFLAGS) $(if $(filter protocol/gt_wire.c,$<),$(M68K_CFLAGS_CODEC)) \
+	  $(M68K_CPPFLAGS) -MMD -MP -c $< -o $@
 
 # The helpers must not call anything: an undefined symbol here would be a
 # helper calling itself or one that is not 68000-safe.
