@@ -36,8 +36,16 @@ gt_tval gt_cell_enter(const gt_ray *r, const uint8_t dims[3], const uint8_t cell
 /* Nearest intersection with t > tmin. Return 1 and set *t on a hit. */
 int gt_hit_sphere(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
 int gt_hit_polygon(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
+/* Open cone or cylinder (no caps): the roots of the squared cone, nearer
+ * first; a root counts if its computed point lies between the rims and
+ * within 3 units of the cone, which every hit point then is. Formats and
+ * error bound: docs/fixed-point.md, 6.5. */
+int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
+/* The kernel of s's kind. */
+int gt_hit_surface(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
 
-/* Unit normal of surface s at point p (not yet faced toward the ray). */
+/* Unit normal of surface s at point p (not yet faced toward the ray; for
+ * spheres and cones the outward one). */
 void gt_surface_normal(const gt_surface *s, const gt_pos p[3], gt_dirc n[3]);
 
 /* Eye ray through pixel (i, j). Returns 1 if it enters the cube and sets
@@ -48,9 +56,17 @@ int gt_eye_ray(const gt_camera *c, unsigned i, unsigned j, gt_ray *r);
 /* Clamp a computed point into the cube, as a stored coordinate. */
 void gt_coord_from_pos(const gt_pos p[3], gt_coord out[3]);
 
-/* True if p lies within margin array units of the box [lo, hi) per axis. */
+/* True if surface s may meet the box [lo, hi] (a node's volume grown by
+ * the storage margin): exact for spheres; for polygons the bounding box
+ * and the plane (conservative); for cones the bounding box of the two end
+ * discs (conservative). gt_surface_box_overlap dispatches on the kind. */
 int gt_sphere_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
 int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
+int gt_surface_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
+
+/* Axis-aligned bounding box of a surface (for cones, of its end discs,
+ * rounded outward in the fixed build). */
+void gt_surface_bounds(const gt_surface *s, gt_pos mn[3], gt_pos mx[3]);
 
 /* Pixel ownership: pixel p of an image n pixels wide belongs to the
  * front-face node column whose 1/cells slice of the front face holds the

@@ -339,9 +339,7 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, unsigned *end_cou
       break; /* sorted by lowest z: no later surface can be nearer */
     gt_tval t;
     (*tests)++;
-    int hit = s->kind == GT_SURF_SPHERE ? gt_hit_sphere(&r, s, GT_T_EPS, &t)
-                                        : gt_hit_polygon(&r, s, GT_T_EPS, &t);
-    if (!hit)
+    if (!gt_hit_surface(&r, s, GT_T_EPS, &t))
       continue;
     if (shadow) {
       if (t < tlight) { /* any real hit before the light blocks it */
@@ -474,19 +472,8 @@ static void selfq_remove(gt_node *n, uint32_t i) {
 
 void gt_surface_cells(const gt_surface *s, const uint8_t dims[3], uint8_t lo[3], uint8_t hi[3]) {
   gt_pos mn[3], mx[3];
+  gt_surface_bounds(s, mn, mx);
   for (int a = 0; a < 3; a++) {
-    if (s->kind == GT_SURF_SPHERE) {
-      mn[a] = (gt_pos)s->center[a] - (gt_pos)s->radius;
-      mx[a] = (gt_pos)s->center[a] + (gt_pos)s->radius;
-    } else {
-      mn[a] = mx[a] = s->verts[0][a];
-      for (unsigned k = 1; k < s->nverts; k++) {
-        if (s->verts[k][a] < mn[a])
-          mn[a] = s->verts[k][a];
-        if (s->verts[k][a] > mx[a])
-          mx[a] = s->verts[k][a];
-      }
-    }
     mn[a] -= GT_STORE_MARGIN;
     mx[a] += GT_STORE_MARGIN;
   }
@@ -541,9 +528,7 @@ static int handle_surface(gt_node *n, const uint8_t *buf, size_t len, int from) 
       return 0;
   gt_pos blo[3], bhi[3];
   cell_box(n, blo, bhi);
-  int keep = s.kind == GT_SURF_SPHERE ? gt_sphere_box_overlap(&s, blo, bhi)
-                                      : gt_polygon_box_overlap(&s, blo, bhi);
-  if (keep)
+  if (gt_surface_box_overlap(&s, blo, bhi))
     store_surface(n, &s);
   for (int a = 0; a < 3; a++)
     if (fwd[a]) {
@@ -556,15 +541,9 @@ static int handle_surface(gt_node *n, const uint8_t *buf, size_t len, int from) 
 }
 
 static uint16_t surface_zmin(const gt_surface *s) {
-  gt_pos z;
-  if (s->kind == GT_SURF_SPHERE) {
-    z = (gt_pos)s->center[2] - (gt_pos)s->radius;
-  } else {
-    z = s->verts[0][2];
-    for (unsigned k = 1; k < s->nverts; k++)
-      if (s->verts[k][2] < z)
-        z = s->verts[k][2];
-  }
+  gt_pos mn[3], mx[3];
+  gt_surface_bounds(s, mn, mx);
+  gt_pos z = mn[2];
   if (z < 0)
     z = 0;
   if (z > GT_CUBE - 1)
@@ -1019,6 +998,5 @@ int gt_node_step(gt_node *n) {
     return GT_STEP_WORKED;
   if (taken == -2)
     return GT_STEP_TRYING;
-  return taken == -1 || (n->started && n->next_pixel < n->npixels) ? GT_STEP_BLOCKED
-                                                                    : GT_STEP_IDLE;
+  return taken == -1 || (n->started && n->next_pixel < n->npixels) ? GT_STEP_BLOCKED : GT_STEP_IDLE;
 }

@@ -80,6 +80,18 @@ int gt_pack_surface(const gt_surface *s, uint8_t *out, size_t cap) {
     r.radius = s->radius;
     return gt_sphere_encode(&r, out, cap);
   }
+  if (s->kind == GT_SURF_CONE) {
+    gt_cone_rec r;
+    r.id = s->id;
+    r.material = s->material;
+    for (int a = 0; a < 3; a++) {
+      r.end[GT_CONE_BASE][a] = s->center[a];
+      r.end[GT_CONE_APEX][a] = gt_cone_apex(s, a);
+    }
+    r.end[GT_CONE_BASE][GT_CONE_RADIUS] = s->radius;
+    r.end[GT_CONE_APEX][GT_CONE_RADIUS] = gt_cone_apex_radius(s);
+    return gt_cone_encode(&r, out, cap);
+  }
   gt_polygon_rec r;
   r.id = s->id;
   r.material = s->material;
@@ -108,6 +120,20 @@ int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*
     s->radius = r.radius;
     s->nverts = 0;
     s->verts = 0;
+    return GT_OK;
+  }
+  if ((buf[0] & 0x3F) == GT_SETUP_CONE) {
+    gt_cone_rec r;
+    int rc = gt_cone_decode(buf, len, &r);
+    if (rc < 0)
+      return rc;
+    s->kind = GT_SURF_CONE;
+    s->id = r.id;
+    s->material = r.material;
+    for (int a = 0; a < 3; a++)
+      s->center[a] = r.end[GT_CONE_BASE][a];
+    s->radius = r.end[GT_CONE_BASE][GT_CONE_RADIUS];
+    gt_cone_set_apex(s, r.end[GT_CONE_APEX], r.end[GT_CONE_APEX][GT_CONE_RADIUS]);
     return GT_OK;
   }
   gt_polygon_rec r;
@@ -239,8 +265,9 @@ int gt_pack_surface(const gt_surface *s, uint8_t *out, size_t cap) {
   size_t n = 1 + sizeof *s + (s->kind == GT_SURF_POLYGON ? s->nverts * sizeof s->verts[0] : 0);
   if (n > cap)
     return GT_ESHORT;
-  out[0] = (uint8_t)((GT_PKT_SETUP << 6) |
-                     (s->kind == GT_SURF_SPHERE ? GT_SETUP_SPHERE : GT_SETUP_POLYGON));
+  out[0] = (uint8_t)((GT_PKT_SETUP << 6) | (s->kind == GT_SURF_SPHERE ? GT_SETUP_SPHERE
+                                            : s->kind == GT_SURF_CONE ? GT_SETUP_CONE
+                                                                      : GT_SETUP_POLYGON));
   memcpy(out + 1, s, sizeof *s);
   if (s->kind == GT_SURF_POLYGON)
     memcpy(out + 1 + sizeof *s, s->verts, s->nverts * sizeof s->verts[0]);

@@ -47,24 +47,46 @@ typedef struct {
   gt_cam forward[3], right[3], down[3];
 } gt_camera;
 
-enum { GT_SURF_SPHERE = 1, GT_SURF_POLYGON = 2 };
+enum { GT_SURF_SPHERE = 1, GT_SURF_POLYGON = 2, GT_SURF_CONE = 3 };
 
-/* Surfaces as stored in a node's arena. */
+/* Surfaces as stored in a node's arena. The record is 32 bytes on the
+ * 68000 and must stay so (the image has no room to grow), so a cone
+ * reuses fields it has no other use for: center and radius are its base
+ * centre and base radius, normal[a] holds apex[a] - GT_CONE_BIAS (exact in
+ * the fixed build's s16) and offset its apex radius. Read and write them
+ * only through gt_cone_apex, gt_cone_apex_radius and gt_cone_set_apex. A
+ * cone is open (no end caps); base != apex, and not both radii are 0. */
 typedef struct {
   uint8_t kind; /* GT_SURF_* */
   uint8_t material;
   uint8_t nverts;         /* polygon */
   uint8_t axis_u, axis_v; /* polygon: dominant-plane axes for containment */
   uint32_t id;
-  gt_coord center[3]; /* sphere */
-  gt_coord radius;
-  gt_dirc normal[3]; /* polygon plane normal */
+  gt_coord center[3]; /* sphere; cone: base centre */
+  gt_coord radius;    /* sphere; cone: base radius (may be 0) */
+  gt_dirc normal[3];  /* polygon plane normal; cone: apex - GT_CONE_BIAS */
 #if GT_REFERENCE
   double offset;
 #else
-  int32_t offset; /* normal . p, array units * 2^14 */
+  int32_t offset; /* polygon: normal . p, array units * 2^14; cone: apex radius */
 #endif
   gt_coord (*verts)[3]; /* polygon vertices, in the arena after the record */
 } gt_surface;
+
+#define GT_CONE_BIAS 32768
+
+static inline gt_coord gt_cone_apex(const gt_surface *s, int a) {
+  return (gt_coord)(s->normal[a] + GT_CONE_BIAS);
+}
+static inline gt_coord gt_cone_apex_radius(const gt_surface *s) {
+  return (gt_coord)s->offset;
+}
+static inline void gt_cone_set_apex(gt_surface *s, const gt_coord apex[3], gt_coord apex_radius) {
+  for (int a = 0; a < 3; a++)
+    s->normal[a] = (gt_dirc)(apex[a] - GT_CONE_BIAS);
+  s->offset = apex_radius;
+  s->nverts = 0;
+  s->verts = 0;
+}
 
 #endif

@@ -205,8 +205,7 @@ static int stores(const counter *c, const uint8_t cell[3], const gt_surface *s) 
     lo[a] = gt_cell_lo(cell[a], c->dims[a]) - GT_STORE_MARGIN;
     hi[a] = gt_cell_lo(cell[a] + 1u, c->dims[a]) + GT_STORE_MARGIN;
   }
-  return s->kind == GT_SURF_SPHERE ? gt_sphere_box_overlap(s, lo, hi)
-                                   : gt_polygon_box_overlap(s, lo, hi);
+  return gt_surface_box_overlap(s, lo, hi);
 }
 
 static int send_return(counter *c, const gt_ret *t, const uint8_t from[3], uint32_t chain) {
@@ -279,9 +278,7 @@ static int step(counter *c) {
     gt_tval t;
     if (!stores(c, p.cell, s))
       continue;
-    int hit = s->kind == GT_SURF_SPHERE ? gt_hit_sphere(&r, s, GT_T_EPS, &t)
-                                        : gt_hit_polygon(&r, s, GT_T_EPS, &t);
-    if (!hit)
+    if (!gt_hit_surface(&r, s, GT_T_EPS, &t))
       continue;
     if (shadow) {
       if (t < tlight) {

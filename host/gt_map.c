@@ -84,6 +84,55 @@ void gt_map_free(gt_mapped_scene *m) {
   memset(m, 0, sizeof *m);
 }
 
+/* A cone radius in array units: like a sphere's, at least one unit unless
+ * it is 0 (a pointed end). */
+static gt_coord cone_radius(double r) {
+#if GT_REFERENCE
+  return r;
+#else
+  return (gt_coord)(r > 0 ? lround(clampd(r, 1, GT_CUBE - 1)) : 0);
+#endif
+}
+
+/* A cone in array space (camera frame r, d, f about the eye 'from', then
+ * scale and shift, as TOARRAY in gt_map_scene). If its ends round to the
+ * same point (an axis under a unit long), the apex moves one unit along
+ * the axis's largest component (the base, backwards, at the cube's edge):
+ * the cone keeps a direction and stays within a unit of the scene's. */
+static void map_cone(const gt_nff_surface *s, gt_surface *t, double scale, const double shift[3],
+                     const double r[3], const double d[3], const double f[3],
+                     const double from[3]) {
+  double e[2][3];
+  gt_coord base[3], apex[3];
+  for (int k = 0; k < 2; k++) {
+    double rel[3];
+    sub3(k ? s->apex : s->base, from, rel);
+    e[k][0] = dot3(rel, r) * scale + shift[0];
+    e[k][1] = dot3(rel, d) * scale + shift[1];
+    e[k][2] = dot3(rel, f) * scale + shift[2];
+  }
+  for (int a = 0; a < 3; a++) {
+    base[a] = to_coord(e[0][a]);
+    apex[a] = to_coord(e[1][a]);
+  }
+  if (base[0] == apex[0] && base[1] == apex[1] && base[2] == apex[2]) {
+    int m = 0;
+    for (int a = 1; a < 3; a++)
+      if (fabs(e[1][a] - e[0][a]) > fabs(e[1][m] - e[0][m]))
+        m = a;
+    int up = e[1][m] >= e[0][m];
+    if (up ? apex[m] < GT_CUBE - 1 : apex[m] > 0)
+      apex[m] = (gt_coord)(apex[m] + (up ? 1 : -1));
+    else
+      base[m] = (gt_coord)(base[m] + (up ? -1 : 1));
+  }
+  t->kind = GT_SURF_CONE;
+  for (int a = 0; a < 3; a++)
+    t->center[a] = base[a];
+  t->radius = cone_radius(s->base_radius * scale);
+  gt_cone_set_apex(t, apex, cone_radius(s->apex_radius * scale));
+}
+
 int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsigned height,
                  double ambient, gt_mapped_scene *m, char *err, size_t errcap) {
   double f[3], r[3], d[3], up[3];
@@ -129,6 +178,18 @@ int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsig
       for (int a = 0; a < 3; a++) {
         lo[a] = fmin(lo[a], q[a] - s->radius);
         hi[a] = fmax(hi[a], q[a] + s->radius);
+      }
+    } else if (s->kind == GT_NFF_CONE) {
+      /* the box of the two end discs: half-width r sqrt(1 - w_a^2) */
+      double qb[3], qa[3], w[3];
+      ROT(s->base, qb);
+      ROT(s->apex, qa);
+      sub3(qa, qb, w);
+      unit3(w);
+      for (int a = 0; a < 3; a++) {
+        double wf = sqrt(fmax(0, 1 - w[a] * w[a]));
+        lo[a] = fmin(lo[a], fmin(qb[a] - s->base_radius * wf, qa[a] - s->apex_radius * wf));
+        hi[a] = fmax(hi[a], fmax(qb[a] + s->base_radius * wf, qa[a] + s->apex_radius * wf));
       }
     } else {
       total_verts += (size_t)s->nverts;
@@ -186,6 +247,10 @@ int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsig
 #else
       t->radius = (gt_coord)lround(clampd(rad, 1, GT_CUBE - 1));
 #endif
+      continue;
+    }
+    if (s->kind == GT_NFF_CONE) {
+      map_cone(s, t, scale, shift, r, d, f, sc->from);
       continue;
     }
     double(*av)[3] = malloc((size_t)s->nverts * sizeof *av);

@@ -93,6 +93,26 @@ static void sphere_of(const gt_surface *s, double c[3], double *r) {
   *r = (double)s->radius;
 }
 
+/* A cone's ends (centre and radius: k = 0 the base, 1 the apex) and a
+ * sphere holding it: about the middle of the axis, through both rims. */
+static void cone_end(const gt_surface *s, int k, double c[3], double *r) {
+  for (int a = 0; a < 3; a++)
+    c[a] = k ? (double)gt_cone_apex(s, a) : (double)s->center[a];
+  *r = k ? (double)gt_cone_apex_radius(s) : (double)s->radius;
+}
+
+static void cone_sphere(const gt_surface *s, double c[3], double *r) {
+  double b[3], a[3], rb, ra;
+  cone_end(s, 0, b, &rb);
+  cone_end(s, 1, a, &ra);
+  for (int k = 0; k < 3; k++)
+    c[k] = 0.5 * (a[k] + b[k]);
+  double h2 = 0;
+  for (int k = 0; k < 3; k++)
+    h2 += 0.25 * (a[k] - b[k]) * (a[k] - b[k]);
+  *r = sqrt(h2 + fmax(ra, rb) * fmax(ra, rb));
+}
+
 static void vert_of(const gt_surface *s, unsigned k, double p[3]) {
   for (int a = 0; a < 3; a++)
     p[a] = (double)s->verts[k][a];
@@ -120,9 +140,12 @@ static void depth_range(const gt_mapped_scene *m, const view *v, double *zn, dou
   for (unsigned i = 0; i < m->nsurf; i++) {
     const gt_surface *s = &m->surf[i];
     double q[3], u[3];
-    if (s->kind == GT_SURF_SPHERE) {
+    if (s->kind == GT_SURF_SPHERE || s->kind == GT_SURF_CONE) {
       double c[3], r;
-      sphere_of(s, c, &r);
+      if (s->kind == GT_SURF_SPHERE)
+        sphere_of(s, c, &r);
+      else
+        cone_sphere(s, c, &r);
       for (int a = 0; a < 3; a++)
         q[a] = c[a] - v->eye[a];
       project(v, q, u);
@@ -303,6 +326,63 @@ static void draw_sphere(const painter *pt, const gt_surface *s) {
   sphere_grid(pt, s->material, c, r, w, u, v, tmax, nseg, nring, grow, widen, 1.0);
 }
 
+/* The lateral surface of an open cone: n planar trapezoids between
+ * generatrices (two generatrices of a cone meet at its apex, of a cylinder
+ * are parallel: either way the strip is exact along each of them, and its
+ * depth is exact across each flat trapezoid). Both rims are widened by
+ * 2 / (1 + cos(pi/n)) so the n-gons cut the true circles, and n comes from
+ * the larger projected radius, as for spheres (gt_preview_segments).
+ * Normals (shaded mode) are the cone's, faced toward the eye. */
+static void draw_cone(const painter *pt, const gt_surface *s) {
+  const view *vw = pt->v;
+  double e[2][3], r[2], w[3], u[3], v[3], t[3] = {1, 0, 0}, rpx = 0;
+  for (int k = 0; k < 2; k++) {
+    cone_end(s, k, e[k], &r[k]);
+    double q[3];
+    for (int a = 0; a < 3; a++)
+      q[a] = e[k][a] - vw->eye[a];
+    /* the rim's largest projected radius: seen from its nearest point */
+    double d = len3(q) - r[k];
+    rpx = fmax(rpx, r[k] / fmax(d, 1.0) * vw->px_per_tan);
+  }
+  for (int a = 0; a < 3; a++)
+    w[a] = e[1][a] - e[0][a];
+  double h = len3(w), l = hypot(h, r[1] - r[0]);
+  for (int a = 0; a < 3; a++)
+    w[a] /= h;
+  if (fabs(w[0]) > 0.6) {
+    t[0] = 0;
+    t[1] = 1;
+  }
+  cross3(w, t, u);
+  double ul = len3(u);
+  for (int a = 0; a < 3; a++)
+    u[a] /= ul;
+  cross3(w, u, v);
+  unsigned nseg = gt_preview_segments(rpx);
+  double widen = 2.0 / (1.0 + cos(PI / nseg)), c = h / l, sn = (r[1] - r[0]) / l;
+  if (pt->mode == GT_PREVIEW_IDS)
+    id_colour(s->id);
+  glBegin(GL_TRIANGLE_STRIP);
+  for (unsigned j = 0; j <= nseg; j++) {
+    double f = 2 * PI * (j % nseg) / nseg, cf = cos(f), sf = sin(f);
+    for (int k = 0; k < 2; k++) {
+      double p[3], n[3], toward = 0;
+      for (int a = 0; a < 3; a++) {
+        double rad = cf * u[a] + sf * v[a];
+        p[a] = e[k][a] + r[k] * widen * rad;
+        n[a] = c * rad - sn * w[a];
+        toward += n[a] * (vw->eye[a] - p[a]);
+      }
+      if (toward < 0)
+        for (int a = 0; a < 3; a++)
+          n[a] = -n[a];
+      vertex(pt, s->material, p, n);
+    }
+  }
+  glEnd();
+}
+
 /* Convex (and simple) in the dominant plane: every turn the same way and
  * one full turn in all. */
 static int polygon_convex(const gt_surface *s) {
@@ -454,6 +534,8 @@ int gt_preview_render(const gt_mapped_scene *m, int mode, uint8_t *rgb, uint32_t
     const gt_surface *s = &m->surf[i];
     if (s->kind == GT_SURF_SPHERE)
       draw_sphere(&pt, s);
+    else if (s->kind == GT_SURF_CONE)
+      draw_cone(&pt, s);
     else
       draw_polygon(&pt, s);
   }
@@ -487,23 +569,11 @@ int gt_preview_render(const gt_mapped_scene *m, int mode, uint8_t *rgb, uint32_t
  * box reaches behind the eye. Returns 0 if the surface is out of view. */
 static int pixel_box(const gt_surface *s, const view *v, int box[4]) {
   double lo[3], hi[3];
-  if (s->kind == GT_SURF_SPHERE) {
-    double c[3], r;
-    sphere_of(s, c, &r);
-    for (int a = 0; a < 3; a++) {
-      lo[a] = c[a] - r;
-      hi[a] = c[a] + r;
-    }
-  } else {
-    for (int a = 0; a < 3; a++) {
-      lo[a] = HUGE_VAL;
-      hi[a] = -HUGE_VAL;
-    }
-    for (unsigned k = 0; k < s->nverts; k++)
-      for (int a = 0; a < 3; a++) {
-        lo[a] = fmin(lo[a], (double)s->verts[k][a]);
-        hi[a] = fmax(hi[a], (double)s->verts[k][a]);
-      }
+  gt_pos mn[3], mx[3];
+  gt_surface_bounds(s, mn, mx); /* for a cone, its end discs' box */
+  for (int a = 0; a < 3; a++) {
+    lo[a] = (double)mn[a];
+    hi[a] = (double)mx[a];
   }
   double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
   int whole = 0;
@@ -605,8 +675,7 @@ int gt_trace_ids(const gt_mapped_scene *m, uint32_t *ids, char *err, size_t errc
         if ((int)i < b[0] || (int)i > b[1] || (int)j < b[2] || (int)j > b[3])
           continue;
         gt_tval th_;
-        int hit = s->kind == GT_SURF_SPHERE ? gt_hit_sphere(&r, s, GT_T_EPS, &th_)
-                                            : gt_hit_polygon(&r, s, GT_T_EPS, &th_);
+        int hit = gt_hit_surface(&r, s, GT_T_EPS, &th_);
         /* ascending ids: a later surface wins only when strictly nearer */
         if (hit && (!best || th_ < best_t)) {
           best = s;

@@ -42,7 +42,11 @@
  * triangle-fan containment test applies (gt_contain.h). No ear clipping,
  * so degenerate and self-intersecting polygons need no special case.
  *
- * Cones: the NFF loader rejects them (nff.h), so there are none to draw.
+ * Cones (open, no caps): a strip of n planar trapezoids between
+ * generatrices, exact along each of them (two generatrices of a cone meet
+ * at the apex, of a cylinder are parallel), with both rims widened by
+ * 2 / (1 + cos(pi/n)) so the n-gons cut the true circles, and n chosen from
+ * the larger projected rim radius as for spheres.
  */
 #ifndef GT_PREVIEW_H
 #define GT_PREVIEW_H
@@ -73,7 +77,7 @@ int gt_preview_render(const gt_mapped_scene *m, int mode, uint8_t *rgb, uint32_t
 
 /* The ray tracer's primary visibility: for every pixel, the surface the
  * array would hit first with that pixel's eye ray (gt_eye_ray; every
- * surface tested with gt_hit_sphere / gt_hit_polygon and tmin = GT_T_EPS,
+ * surface tested with gt_hit_surface and tmin = GT_T_EPS,
  * as gt_node.c does for every ray; nearest t, equal t to the lower id).
  * ids as for GT_PREVIEW_IDS. Returns GT_EXIT_OK or GT_EXIT_FAIL (memory). */
 int gt_trace_ids(const gt_mapped_scene *m, uint32_t *ids, char *err, size_t errcap);

@@ -636,6 +636,59 @@ static int gt_nff_parse_sphere(gt_nff_parser *P) {
   return 0;
 }
 
+/* 'c': base x y z radius, apex x y z radius, eight numbers over any
+   lines. NFF: "A negative value for both radii means that only the inside
+   of the object is visible" and "the base and apex cannot be coincident".
+   The renderer has no use for inside-only cones yet (as for spheres), so
+   they are rejected rather than drawn from the outside; one negative
+   radius alone is malformed. A radius of 0 makes a pointed cone; both 0
+   would be a line. The apex radius may be the larger one: NFF calls the
+   narrower end the apex, but the surface is the same either way. */
+static int gt_nff_parse_cone(gt_nff_parser *P) {
+  double b[3], a[3], rb, ra, d[3], scale;
+  int rb_line;
+  gt_nff_surface *s;
+  if (gt_nff_need_material(P) || gt_nff_num3(P, 0, "base x", "base y", "base z", b) ||
+      gt_nff_num(P, 0, "base radius", &rb))
+    return -1;
+  rb_line = P->num_line;
+  if (gt_nff_num3(P, 0, "apex x", "apex y", "apex z", a) || gt_nff_num(P, 0, "apex radius", &ra))
+    return -1;
+  if (rb < 0 && ra < 0)
+    return gt_nff_error(P, rb_line,
+                        "inside-only cones (both radii negative) are not supported, got %g and %g",
+                        rb, ra);
+  if (rb < 0 || ra < 0)
+    return gt_nff_error(P, rb < 0 ? rb_line : P->num_line,
+                        "cone radii must both be >= 0 (or both negative, inside-only), got %g "
+                        "and %g",
+                        rb, ra);
+  if (rb == 0 && ra == 0)
+    return gt_nff_error(P, P->ent_line, "degenerate cone: both radii are 0");
+  d[0] = a[0] - b[0];
+  d[1] = a[1] - b[1];
+  d[2] = a[2] - b[2];
+  scale = gt_nff_maxabs(a) > gt_nff_maxabs(b) ? gt_nff_maxabs(a) : gt_nff_maxabs(b);
+  if (rb > scale)
+    scale = rb;
+  if (ra > scale)
+    scale = ra;
+  if (!isfinite(gt_nff_maxabs(d)))
+    return gt_nff_error(P, P->ent_line, "cone coordinates are too large");
+  /* relative, as for polygons: an axis of 1e-12 of the cone's size has no
+     direction left after rounding */
+  if (!(gt_nff_maxabs(d) > GT_NFF_AREA_EPS * scale))
+    return gt_nff_error(P, P->ent_line, "degenerate cone: base and apex coincide");
+  if (!(s = gt_nff_add_surface(P, GT_NFF_CONE)))
+    return -1;
+  memcpy(s->base, b, sizeof b);
+  memcpy(s->apex, a, sizeof a);
+  s->base_radius = rb;
+  s->apex_radius = ra;
+  P->scene->nsurfaces++;
+  return 0;
+}
+
 /* Returns n contiguous, stable vec3 slots from the scene's pool. */
 static double (*gt_nff_reserve(gt_nff_parser *P, size_t n))[3] {
   gt_nff_block *b = P->scene->pool;
@@ -775,7 +828,8 @@ static int gt_nff_parse(gt_nff_parser *P) {
       P->ent = "polygon patch";
       rc = gt_nff_parse_polygon(P, 1);
     } else if (strcmp(t, "c") == 0) {
-      return gt_nff_error(P, P->tok_line, "cones and cylinders ('c') are not supported yet");
+      P->ent = "cone";
+      rc = gt_nff_parse_cone(P);
     } else if (gt_nff_is_view_word(t)) {
       return gt_nff_error(P, P->tok_line, "%s outside a view block (it must follow 'v')",
                           gt_nff_quote(P, t));

@@ -6,8 +6,9 @@
  * rather than being guessed at, because a bad scene that reaches the node
  * array is much harder to diagnose than a bad line in a text file.
  *
- * Accepted entities: v (exactly one), b (at most one), l, f, s, p, pp.
- * 'c' (cones/cylinders) is recognised but rejected as not supported yet.
+ * Accepted entities: v (exactly one), b (at most one), l, f, s, p, pp, c
+ * (open cones and cylinders; inside-only ones, with negative radii, are
+ * rejected as not supported, like negative spheres).
  * Entities may appear in any order (the NFF rule "view and lights before
  * objects" exists for hidden-surface machines; a ray tracer reads the whole
  * scene first, so it is not enforced).
@@ -30,10 +31,10 @@ typedef struct {
   double color[3]; /* color defaults to 1,1,1 when absent */
 } gt_nff_light;
 
-enum { GT_NFF_SPHERE = 1, GT_NFF_POLYGON = 2 };
+enum { GT_NFF_SPHERE = 1, GT_NFF_POLYGON = 2, GT_NFF_CONE = 3 };
 
 typedef struct {
-  int kind;         /* GT_NFF_SPHERE or GT_NFF_POLYGON */
+  int kind;         /* GT_NFF_SPHERE, GT_NFF_POLYGON or GT_NFF_CONE */
   int material;     /* index into scene->materials */
   int line;         /* line of the file where the primitive starts */
   double center[3]; /* sphere */
@@ -41,8 +42,10 @@ typedef struct {
   int nverts;       /* polygon, 3..255 */
   /* polygon vertices (points into a pool owned by the scene) */
   double (*verts)[3];
-  double (*normals)[3]; /* 'pp' vertex normals (as written, not normalised,
-                           never zero), NULL for 'p' */
+  double (*normals)[3];            /* 'pp' vertex normals (as written, not normalised,
+                                      never zero), NULL for 'p' */
+  double base[3], apex[3];         /* cone: the centres of its two ends */
+  double base_radius, apex_radius; /* cone: >= 0, not both 0; apex != base */
 } gt_nff_surface;
 
 typedef struct {

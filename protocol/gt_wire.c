@@ -118,6 +118,21 @@ GT_STATIC_ASSERT(L_CAM_END == GT_CAMERA_REC_BYTES, camera_size);
 GT_STATIC_ASSERT(L_CAM_EYE == 5 && L_CAM_FORWARD == 17 && L_CAM_RIGHT == 29 && L_CAM_DOWN == 41,
                  camera_offsets);
 
+enum {
+  L_CONE_HDR = 0,
+  L_CONE_ID = L_CONE_HDR + 1,               /* 24 bits */
+  L_CONE_MATERIAL = L_CONE_ID + 3,          /* u8 */
+  L_CONE_BASE = L_CONE_MATERIAL + 1,        /* 3 x u16 */
+  L_CONE_BASE_RADIUS = L_CONE_BASE + 3 * 2, /* u16 */
+  L_CONE_APEX = L_CONE_BASE_RADIUS + 2,     /* 3 x u16 */
+  L_CONE_APEX_RADIUS = L_CONE_APEX + 3 * 2, /* u16 */
+  L_CONE_END = L_CONE_APEX_RADIUS + 2
+};
+GT_STATIC_ASSERT(L_CONE_END == GT_CONE_REC_BYTES, cone_size);
+GT_STATIC_ASSERT(L_CONE_BASE == 5 && L_CONE_BASE_RADIUS == 11 && L_CONE_APEX == 13 &&
+                     L_CONE_APEX_RADIUS == 19,
+                 cone_offsets);
+
 /* Pixel coordinates are packed as two 12-bit halves of a 24-bit field. */
 GT_STATIC_ASSERT(GT_PIXEL_MAX == 1 << 12, pixel_12_bits);
 GT_STATIC_ASSERT(GT_MAX_DEPTH == 15, depth_nibble);
@@ -550,5 +565,56 @@ int gt_camera_decode(const uint8_t *buf, size_t len, gt_camera_rec *c) {
     c->right[i] = get_s32(buf + L_CAM_RIGHT + 4 * i);
     c->down[i] = get_s32(buf + L_CAM_DOWN + 4 * i);
   }
+  return GT_OK;
+}
+
+/* A cone needs an axis (base != apex) and some radius: the degenerate
+ * ones could never be hit, so they are scene errors, like a sphere of
+ * radius 0. Checked on the wire bytes, the same for both directions. */
+static int cone_fields_ok(const uint8_t *p) {
+  int i, same = 1;
+  for (i = 0; i < 6; i++)
+    same &= p[L_CONE_BASE + i] == p[L_CONE_APEX + i];
+  return !same && (p[L_CONE_BASE_RADIUS] | p[L_CONE_BASE_RADIUS + 1] | p[L_CONE_APEX_RADIUS] |
+                   p[L_CONE_APEX_RADIUS + 1]) != 0;
+}
+
+/* The two ends are x, y, z, radius each, contiguous on the wire. */
+GT_STATIC_ASSERT(L_CONE_APEX == L_CONE_BASE + 8 && L_CONE_BASE_RADIUS == L_CONE_BASE + 6,
+                 cone_ends);
+
+int gt_cone_encode(const gt_cone_rec *c, uint8_t *out, size_t cap) {
+  uint8_t tmp[GT_CONE_REC_BYTES];
+  int i;
+  if (c == NULL || out == NULL)
+    return GT_EINVAL;
+  if (c->id > GT_SURFACE_ID_MAX)
+    return GT_EINVAL;
+  tmp[L_CONE_HDR] = setup_header(GT_SETUP_CONE);
+  put_u24(tmp + L_CONE_ID, c->id);
+  tmp[L_CONE_MATERIAL] = c->material;
+  for (i = 0; i < 8; i++)
+    gt_put_u16(tmp + L_CONE_BASE + 2 * i, c->end[i >> 2][i & 3]);
+  if (!cone_fields_ok(tmp))
+    return GT_EINVAL;
+  if (cap < GT_CONE_REC_BYTES)
+    return GT_ESHORT;
+  for (i = 0; i < GT_CONE_REC_BYTES; i++)
+    out[i] = tmp[i];
+  return GT_CONE_REC_BYTES;
+}
+
+int gt_cone_decode(const uint8_t *buf, size_t len, gt_cone_rec *c) {
+  int i, rc;
+  if (buf == NULL || c == NULL)
+    return GT_EINVAL;
+  if ((rc = fixed_len(len, GT_CONE_REC_BYTES)) != GT_OK)
+    return rc;
+  if (buf[L_CONE_HDR] != setup_header(GT_SETUP_CONE) || !cone_fields_ok(buf))
+    return GT_EINVAL;
+  c->id = get_u24(buf + L_CONE_ID);
+  c->material = buf[L_CONE_MATERIAL];
+  for (i = 0; i < 8; i++)
+    c->end[i >> 2][i & 3] = gt_get_u16(buf + L_CONE_BASE + 2 * i);
   return GT_OK;
 }

@@ -124,6 +124,7 @@ enum {
   GT_SETUP_MATERIAL = 3,
   GT_SETUP_LIGHT = 4,
   GT_SETUP_CAMERA = 5,
+  GT_SETUP_CONE = 6,
 };
 
 #define GT_POLY_MAX_VERTS 255
@@ -137,6 +138,17 @@ typedef struct {
   uint16_t center[3]; /* array units */
   uint16_t radius;    /* array units, > 0 */
 } gt_sphere_rec;      /* wire: 1+3+1+6+2 = 13 bytes */
+
+typedef struct {
+  uint32_t id;        /* < 2^24, as for spheres */
+  uint8_t material;   /* index into the material table */
+  uint16_t end[2][4]; /* [0] the base, [1] the apex: x, y, z and radius,
+                         array units; base != apex (the axis has a length),
+                         and not both radii 0 (it could never be hit) */
+} gt_cone_rec;        /* wire: 1+3+1+8+8 = 21 bytes; open (no end caps) */
+#define GT_CONE_BASE 0
+#define GT_CONE_APEX 1
+#define GT_CONE_RADIUS 3 /* end[k][GT_CONE_RADIUS] */
 
 typedef struct {
   uint32_t id;
@@ -191,11 +203,16 @@ int gt_light_encode(const gt_light_rec *l, uint8_t *out, size_t cap);
 int gt_light_decode(const uint8_t *buf, size_t len, gt_light_rec *l);
 int gt_camera_encode(const gt_camera_rec *c, uint8_t *out, size_t cap);
 int gt_camera_decode(const uint8_t *buf, size_t len, gt_camera_rec *c);
+/* The decoder rejects (GT_EINVAL) base == apex and two zero radii; the
+ * encoder also id >= 2^24. */
+int gt_cone_encode(const gt_cone_rec *c, uint8_t *out, size_t cap);
+int gt_cone_decode(const uint8_t *buf, size_t len, gt_cone_rec *c);
 
 /* Record sizes on the wire (fixed kinds). */
 #define GT_SPHERE_REC_BYTES 13
 #define GT_MATERIAL_REC_BYTES 18
 #define GT_LIGHT_REC_BYTES 20
 #define GT_CAMERA_REC_BYTES 53
+#define GT_CONE_REC_BYTES 21
 
 #endif

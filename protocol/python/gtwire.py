@@ -37,6 +37,7 @@ SETUP_POLYGON = 2
 SETUP_MATERIAL = 3
 SETUP_LIGHT = 4
 SETUP_CAMERA = 5
+SETUP_CONE = 6
 
 RAY_PACKET_BYTES = 20
 RETURN_PACKET_BYTES = 10
@@ -44,6 +45,7 @@ SPHERE_REC_BYTES = 13
 MATERIAL_REC_BYTES = 18
 LIGHT_REC_BYTES = 20
 CAMERA_REC_BYTES = 53
+CONE_REC_BYTES = 21
 POLY_HEAD_BYTES = 16  # polygon record before its vertices
 POLY_VERT_BYTES = 6
 
@@ -102,6 +104,18 @@ class SphereRec:
     material: int
     center: Vec3  # array units
     radius: int  # array units, > 0
+
+
+@dataclass(frozen=True)
+class ConeRec:
+    """An open cone or cylinder (no end caps)."""
+
+    id: int  # < 2^24
+    material: int
+    base: Vec3  # array units
+    base_radius: int  # array units
+    apex: Vec3  # array units, != base
+    apex_radius: int  # array units; not both radii 0
 
 
 @dataclass(frozen=True)
@@ -418,4 +432,43 @@ def camera_decode(buf: bytes) -> CameraRec:
         forward=vals[5:8],
         right=vals[8:11],
         down=vals[11:14],
+    )
+
+
+def _cone_fields_ok(base: Vec3, base_radius: int, apex: Vec3, apex_radius: int) -> None:
+    # The degenerate cones could never be hit: scene errors, like radius 0.
+    if base == apex:
+        raise _einval("cone base and apex are the same point")
+    if base_radius == 0 and apex_radius == 0:
+        raise _einval("cone radii both 0")
+
+
+def cone_encode(c: ConeRec) -> bytes:
+    sid = _int("id", c.id, 0, SURFACE_ID_MAX)
+    material = _int("material", c.material, *U8)
+    base = _vec3("base", c.base, *U16)
+    base_radius = _int("base_radius", c.base_radius, *U16)
+    apex = _vec3("apex", c.apex, *U16)
+    apex_radius = _int("apex_radius", c.apex_radius, *U16)
+    _cone_fields_ok(base, base_radius, apex, apex_radius)
+    return (
+        bytes((_setup_header(SETUP_CONE),))
+        + sid.to_bytes(3, "big")
+        + struct.pack(">B8H", material, *base, base_radius, *apex, apex_radius)
+    )
+
+
+def cone_decode(buf: bytes) -> ConeRec:
+    buf = bytes(buf)
+    _fixed_len(buf, CONE_REC_BYTES, "cone record")
+    _check_setup_header(buf, SETUP_CONE, "cone")
+    material, bx, by, bz, rb, ax, ay, az, ra = struct.unpack_from(">B8H", buf, 4)
+    _cone_fields_ok((bx, by, bz), rb, (ax, ay, az), ra)
+    return ConeRec(
+        id=int.from_bytes(buf[1:4], "big"),
+        material=material,
+        base=(bx, by, bz),
+        base_radius=rb,
+        apex=(ax, ay, az),
+        apex_radius=ra,
     )

@@ -29,7 +29,7 @@ DOC = HERE.parent.parent / "docs" / "protocol.md"
 # new file from being silently skipped by the C test.
 VECTOR_FILES = ("type.hex", "ray.hex", "return.hex", "setup.hex", "invalid.hex")
 
-RECORDS = ("type", "ray", "return", "sphere", "polygon", "material", "light", "camera")
+RECORDS = ("type", "ray", "return", "sphere", "polygon", "material", "light", "camera", "cone")
 ERRORS = ("EINVAL", "ESHORT")
 
 
@@ -181,6 +181,15 @@ def expected(v: Vector):
         )
     elif v.rec == "light":
         rec = gw.LightRec(index=f.one("index"), pos=f.three("pos"), color=f.three("color"))
+    elif v.rec == "cone":
+        rec = gw.ConeRec(
+            id=f.one("id"),
+            material=f.one("material"),
+            base=f.three("base"),
+            base_radius=f.one("base_radius"),
+            apex=f.three("apex"),
+            apex_radius=f.one("apex_radius"),
+        )
     elif v.rec == "camera":
         rec = gw.CameraRec(
             width=f.one("width"),
@@ -207,6 +216,7 @@ def decode(rec: str, data: bytes, maxverts: int = gw.POLY_MAX_VERTS):
         "material": gw.material_decode,
         "light": gw.light_decode,
         "camera": gw.camera_decode,
+        "cone": gw.cone_decode,
     }[rec](data)
 
 
@@ -218,6 +228,7 @@ ENCODERS = {
     gw.MaterialRec: gw.material_encode,
     gw.LightRec: gw.light_encode,
     gw.CameraRec: gw.camera_encode,
+    gw.ConeRec: gw.cone_encode,
 }
 
 PKT_TYPE = {"ray": gw.PKT_RAY, "return": gw.PKT_RETURN}
@@ -249,7 +260,7 @@ def test_vector_coverage():
     """The vector set keeps covering what docs/protocol.md promises."""
     count = {r: sum(v.rec == r for v in VALID) for r in RECORDS}
     assert count["ray"] >= 6 and count["return"] >= 3
-    for r in ("sphere", "polygon", "material", "light", "camera"):
+    for r in ("sphere", "polygon", "material", "light", "camera", "cone"):
         assert count[r] >= 2, r
     rays = [expected(v)[0] for v in VALID if v.rec == "ray"]
     assert {r.kind for r in rays} == {0, 1, 2, 3}
@@ -334,13 +345,14 @@ BASE_POLY = gw.PolygonRec(1, 2, (0, 0, 16384), 7, ((1, 2, 3), (4, 5, 6), (7, 8, 
 BASE_MAT = gw.MaterialRec(0, (1, 2, 3), 4, 5, 6, 7, 4096)
 BASE_LIGHT = gw.LightRec(0, (1, -2, 3), (4, 5, 6))
 BASE_CAM = gw.CameraRec(256, 256, (0, 0, 0), (0, 0, 1), (1, 0, 0), (0, 1, 0))
+BASE_CONE = gw.ConeRec(1, 2, (3, 4, 5), 6, (7, 8, 9), 0)
 
-def bad(base, **change):
-    """(test id, base with one field made invalid)."""
+def bad(orig, **change):
+    """(test id, orig with one field made invalid)."""
     (key, value), = change.items()
     shown = repr(value) if len(repr(value)) < 24 else f"<{len(value)} items>"
-    rec = dataclasses.replace(base, **change)
-    return pytest.param(rec, id=f"{type(base).__name__}.{key}={shown}")
+    rec = dataclasses.replace(orig, **change)
+    return pytest.param(rec, id=f"{type(orig).__name__}.{key}={shown}")
 
 
 BAD = [
@@ -373,6 +385,11 @@ BAD = [
     bad(BASE_CAM, width=0),
     bad(BASE_CAM, height=4097),
     bad(BASE_CAM, down=(0, 0, -(2**31) - 1)),
+    bad(BASE_CONE, apex=(3, 4, 5)),
+    bad(BASE_CONE, base_radius=0),
+    bad(BASE_CONE, apex_radius=65536),
+    bad(BASE_CONE, base=(0, 0, 65536)),
+    bad(BASE_CONE, id=gw.SURFACE_ID_MAX + 1),
 ]
 
 
@@ -382,7 +399,8 @@ def test_encoder_rejects(rec):
 
 
 def test_encoder_accepts_bases():
-    for rec in (BASE_RAY, BASE_RET, BASE_SPHERE, BASE_POLY, BASE_MAT, BASE_LIGHT, BASE_CAM):
+    bases = (BASE_RAY, BASE_RET, BASE_SPHERE, BASE_POLY, BASE_MAT, BASE_LIGHT, BASE_CAM, BASE_CONE)
+    for rec in bases:
         assert decode_any(encode(rec)) == rec
 
 
@@ -404,6 +422,7 @@ SETUP_DECODERS = {
     gw.SETUP_MATERIAL: gw.material_decode,
     gw.SETUP_LIGHT: gw.light_decode,
     gw.SETUP_CAMERA: gw.camera_decode,
+    gw.SETUP_CONE: gw.cone_decode,
 }
 
 
@@ -469,6 +488,15 @@ def random_records(rng: random.Random):
     yield gw.CameraRec(
         edge(rng, 1, 4096), edge(rng, 1, 4096), *(edge3(rng, *s32) for _ in range(4))
     )
+    base, apex = edge3(rng, 0, 65535), edge3(rng, 0, 65535)
+    if base == apex:
+        apex = (apex[0] ^ 1, apex[1], apex[2])
+    radii = (edge(rng, 0, 65535), edge(rng, 0, 65535))
+    if radii == (0, 0):
+        radii = (0, 1)
+    yield gw.ConeRec(
+        edge(rng, 0, gw.SURFACE_ID_MAX), edge(rng, 0, 255), base, radii[0], apex, radii[1]
+    )
 
 
 def test_random_round_trip():
@@ -512,6 +540,7 @@ def test_random_bytes_are_rejected_or_canonical():
         (gw.material_decode, 18, 0xC3),
         (gw.light_decode, 20, 0xC4),
         (gw.camera_decode, 53, 0xC5),
+        (gw.cone_decode, 21, 0xC6),
     ]
     accepted = dict.fromkeys(range(len(decoders)), 0)
     for _ in range(3000):

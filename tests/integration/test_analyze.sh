@@ -76,7 +76,9 @@ lean_equals_array() {
     "--topology square --scene cylinder --n 2,3,5" \
     "--topology cubic --scene empty --n 2,3" \
     "--topology cubic --scene cylinder --n 2,3" \
-    "--topology square --scene scenes/demo.nff --n 1,3"; do
+    "--topology square --scene scenes/demo.nff --n 1,3" \
+    "--topology square --scene tests/scenes/spd/jacks-1.nff --n 1,3" \
+    "--topology cubic --scene tests/scenes/spd/tree-1.nff --n 2"; do
     # shellcheck disable=SC2086
     if ! $GT analyze $args --rays 24x24 --verify >"$T/log" 2>&1 ||
       ! grep -q "verify.*identical" "$T/log" || grep -q MISMATCH "$T/log"; then

@@ -218,6 +218,10 @@ crosscheck_json crosscheck_balls1 "$GT" $SPD/balls-1.nff 128x128
 crosscheck_json crosscheck_tetra3 "$GT" $SPD/tetra-3.nff 128x128
 crosscheck_json crosscheck_gears1 "$GT" $SPD/gears-1.nff 128x128
 crosscheck_json crosscheck_mount1 "$GT" $SPD/mount-1.nff 128x128
+# cones and cylinders ('c'): the tessellated strips against the cone kernel
+crosscheck_json crosscheck_jacks1 "$GT" $SPD/jacks-1.nff 128x128
+crosscheck_json crosscheck_tree1 "$GT" $SPD/tree-1.nff 128x128
+crosscheck_json crosscheck_tree1_reference "$GTREF" $SPD/tree-1.nff 128x128
 # small spheres: the double-precision build agrees; the fixed-point build's
 # sphere test currently grows small spheres by up to a pixel (reported, not
 # asserted here)

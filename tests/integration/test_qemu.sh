@@ -41,6 +41,19 @@ qemu_cubic_identical() {
     fail qemu_cubic_identical "$out"
 }
 
+# cones and cylinders: the 68000's cone kernel (jacks-1: three cylinders)
+qemu_cones_identical() {
+  $GT render tests/scenes/spd/jacks-1.nff -o "$T/simk.png" --array 2x2 --size 32x32 --quiet &&
+    $GT render tests/scenes/spd/jacks-1.nff -o "$T/qemuk.png" --array 2x2 --size 32x32 --quiet \
+      --transport qemu 2>"$T/err" ||
+    {
+      fail qemu_cones_identical "render failed: $(head -c 300 "$T/err")"
+      return
+    }
+  out=$($DIFF "$T/simk.png" "$T/qemuk.png") && pass qemu_cones_identical ||
+    fail qemu_cones_identical "$out"
+}
+
 # the firmware refuses a share that does not fit, with the exit-3 message
 qemu_memory_limit() {
   rm -f "$T/m.png"
@@ -57,4 +70,5 @@ qemu_memory_limit() {
 
 qemu_2x2_identical
 qemu_cubic_identical
+qemu_cones_identical
 qemu_memory_limit

@@ -67,6 +67,43 @@ reference_shapes() {
     fail reference_shapes "1x1 vs 7x7 reference: $out"
 }
 
+# --- cones and cylinders ('c'): identical pixels on 1x1, 3x3 and 2x2x2, and
+# within 40 dB PSNR of the reference (jacks-1: cylinders; tree-1: tapering
+# cones). jacks-1 is symmetric: its diagonal eye rays run exactly through
+# cell corners, which once sent a reference ray back and forth forever. ---
+cone_scenes() {
+  local why="" scene name out psnr
+  for scene in tests/scenes/spd/jacks-1.nff tests/scenes/spd/tree-1.nff; do
+    name=$(basename "$scene" .nff)
+    for a in 1x1 3x3 2x2x2; do
+      if ! $GT render "$scene" -o "$T/${name}_$a.png" --array "$a" --size 64x64 --quiet \
+        --node-ram 1048576 >"$T/log" 2>&1; then
+        why="$why; $name on $a failed: $(cat "$T/log")"
+        continue 2
+      fi
+    done
+    for a in 3x3 2x2x2; do
+      out=$($DIFF "$T/${name}_1x1.png" "$T/${name}_$a.png") || why="$why; $name $a differs from 1x1: $out"
+    done
+    if ! timeout 120 $GT render "$scene" -o "$T/${name}_ref.png" --array 10x10 --size 64x64 --quiet \
+      --reference >"$T/log" 2>&1 ||
+      ! timeout 120 $GT render "$scene" -o "$T/${name}_ref1.png" --array 1x1 --size 64x64 --quiet \
+        --reference --node-ram 1048576 >>"$T/log" 2>&1; then
+      why="$why; $name reference failed (status $?): $(cat "$T/log")"
+      continue
+    fi
+    out=$($DIFF "$T/${name}_ref1.png" "$T/${name}_ref.png") ||
+      why="$why; $name reference 10x10 differs from 1x1: $out"
+    out=$($DIFF "$T/${name}_1x1.png" "$T/${name}_ref.png")
+    psnr=$(echo "$out" | sed -n 's/.*psnr=\([0-9.inf]*\).*/\1/p')
+    echo "  $name fixed vs reference: $out"
+    if [ "$psnr" != inf ] && ! awk -v p="$psnr" 'BEGIN { exit !(p >= 40) }'; then
+      why="$why; $name PSNR $psnr dB < 40 dB"
+    fi
+  done
+  [ -z "$why" ] && pass cone_scenes || fail cone_scenes "${why#; }"
+}
+
 # --- every ray created is accounted for when frame_complete is reported ---
 accounted() {
   local s=$T/shape_10x10.json
@@ -180,6 +217,7 @@ memory_limit() {
 
 identical_shapes
 psnr_reference
+cone_scenes
 reference_shapes
 accounted
 stats_fields

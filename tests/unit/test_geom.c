@@ -26,6 +26,11 @@
  *  - gt_hit_polygon: hit/miss agree more than 3*sqrt(2) units from an edge;
  *    the computed hit point lies within 5.3e-5 |x - c| + 3.6 units of the
  *    true (unquantised) plane;
+ *  - gt_hit_cone: t is within [-1.05, +0.05] of the exact root of the cones
+ *    with radii changed by up to 2^-8 units (the kernel's roundings),
+ *    taken by the kernel's rules; hit/miss agree outside the tangency, rim,
+ *    other-nappe and tmin bands; every hit point lies within 3 + 2^-8
+ *    units of the frustum;
  *  - normalisation (gt_direction_to, gt_eye_ray): every component within
  *    0.5 + 1e-4 LSB of 16384 * the exact unit vector;
  *  - gt_eye_ray: entry point within 2 units per axis of the real entry of
@@ -949,6 +954,309 @@ static void test_polygon(void) {
            misses);
 }
 
+/* ---------------------------------------------------------------- cones */
+
+/* The exact answer for a cone: the stored end points and radii (radii
+ * changed by dr), the stored direction d (t in units of d/2^14), long
+ * double. The cone is c rho = c rb + s a (a along the axis from the base,
+ * rho from it; (c, s) the unit direction of the generatrix); the kernel
+ * solves its square, G = c^2 rho^2 - (c rb + s a)^2, and takes the nearest
+ * root whose point lies between the rims (along the generatrix,
+ * l u = c a + s (rho - rb) in [0, l]) and within 3 units of the cone
+ * (e = c rho - (c rb + s a): 0 on the cone, 2 c rho on the other nappe of
+ * the square, which the kernel takes where it is that close: near the
+ * narrow end of a flat cone). */
+typedef struct {
+  long double H[3], W[3], h, rb, ra, l, c, s;
+} cone_ref;
+
+static void cone_ref_init(const gt_surface *s, long double dr, cone_ref *k) {
+  k->h = 0;
+  for (int a = 0; a < 3; a++) {
+    k->H[a] = (long double)gt_cone_apex(s, a) - s->center[a];
+    k->h += k->H[a] * k->H[a];
+  }
+  k->h = sqrtl(k->h);
+  for (int a = 0; a < 3; a++)
+    k->W[a] = k->H[a] / k->h;
+  k->rb = s->radius + (s->radius ? dr : 0);
+  k->ra = gt_cone_apex_radius(s) + (gt_cone_apex_radius(s) ? dr : 0);
+  k->l = sqrtl(k->h * k->h + (k->ra - k->rb) * (k->ra - k->rb));
+  k->c = k->h / k->l;
+  k->s = (k->ra - k->rb) / k->l;
+}
+
+/* axial position and distance from the axis of point q (relative to the
+ * base) */
+static void cone_ref_frame(const cone_ref *k, const long double q[3], long double *a,
+                           long double *rho) {
+  long double qq = 0;
+  *a = 0;
+  for (int i = 0; i < 3; i++) {
+    *a += q[i] * k->W[i];
+    qq += q[i] * q[i];
+  }
+  *rho = sqrtl(fmaxl(0, qq - *a * *a));
+}
+
+/* Distances (along the surface) within which the kernel's acceptance of a
+ * root may go either way: its tests are on the computed point, within 2.8
+ * units of the root's. */
+#define CONE_RIM 4.0L    /* from a rim */
+#define CONE_NAPPE 3.0L  /* e = 3: the kernel's limit for the other nappe */
+#define CONE_POINT 2.79L /* 1.05 (t) + sqrt(3) (floor) */
+
+/* 0 miss, 1 hit (*t, *which: the root's index, nearer first, plus 2 on
+ * the other nappe), -1 when a root before the first one taken is
+ * ambiguous (a rim, the other nappe's limit, tmin). */
+static int cone_ref_hit(const gt_ray *r, const gt_surface *s, const cone_ref *k, long tmin,
+                        long double *t, int *which) {
+  long double q[3], d[3], qa, qr, da = 0, uu = 0, uv = 0, vv = 0;
+  for (int a = 0; a < 3; a++) {
+    q[a] = (long double)r->origin[a] - s->center[a];
+    d[a] = r->dir[a] / 16384.0L;
+    da += d[a] * k->W[a];
+  }
+  cone_ref_frame(k, q, &qa, &qr);
+  for (int a = 0; a < 3; a++) {
+    long double u = q[a] - qa * k->W[a], v = d[a] - da * k->W[a];
+    uu += u * u;
+    uv += u * v;
+    vv += v * v;
+  }
+  long double R = k->c * k->rb + k->s * qa, sa = k->s * da, c2 = k->c * k->c;
+  long double A = c2 * vv - sa * sa, B = c2 * uv - R * sa, C = c2 * uu - R * R;
+  long double disc = B * B - A * C;
+  if (disc < 0)
+    return 0;
+  long double sq = sqrtl(disc), Q = -(B + (B < 0 ? -sq : sq)), x[2];
+  x[0] = Q != 0 ? C / Q : 1e30L;
+  x[1] = A != 0 ? Q / A : 1e30L;
+  int o = x[1] < x[0];
+  for (int i = 0; i < 2; i++) {
+    long double xi = x[i ^ o], p[3], a, rho;
+    if (!(xi < GT_T_MAX + 1))
+      continue;
+    for (int m = 0; m < 3; m++)
+      p[m] = q[m] + xi * d[m];
+    cone_ref_frame(k, p, &a, &rho);
+    long double u = k->c * a + k->s * (rho - k->rb), e = k->c * (rho - k->rb) - k->s * a;
+    int rim =
+        u < -CONE_RIM || u > k->l + CONE_RIM ? 0 : (u > CONE_RIM && u < k->l - CONE_RIM ? 1 : -1);
+    int near =
+        fabsl(e) > CONE_NAPPE + CONE_POINT ? 0 : (fabsl(e) < CONE_NAPPE - CONE_POINT ? 1 : -1);
+    int ok = rim < 0 || near < 0 ? -1 : rim && near;
+    if (ok && fabsl(xi - tmin - 0.5L) < 1.0L)
+      return -1;
+    if (ok && xi <= tmin)
+      continue;
+    if (ok < 0)
+      return -1;
+    if (ok) {
+      *t = xi;
+      *which = i | (e > 1 ? 2 : 0); /* 2: the other nappe */
+      return 1;
+    }
+  }
+  return 0;
+}
+
+/* distance of q from the frustum (the segment (0, rb)-(h, ra) of the
+ * (a, rho) half-plane) */
+static long double cone_ref_dist(const cone_ref *k, const long double q[3]) {
+  long double a, rho;
+  cone_ref_frame(k, q, &a, &rho);
+  long double ex = k->h, ey = k->ra - k->rb, px = a, py = rho - k->rb;
+  long double u = (px * ex + py * ey) / (ex * ex + ey * ey);
+  u = u < 0 ? 0 : (u > 1 ? 1 : u);
+  return hypotl(px - u * ex, py - u * ey);
+}
+
+/* Everything the cone kernel perturbs, as a change of the radii (the
+ * rounding of the axis, of c and s, of c U and R to 2^-12 units, of c V
+ * and s ad to 2^-30 per unit of t, and the discriminant's relative 2^-29:
+ * docs/fixed-point.md, 6.5). */
+#define CONE_EPS (1.0L / 256)
+
+/* The kernel accepts a point within 3 units of the cone between its rims
+ * (tests rounded in Q10: 3 + 2^-8), so every hit point is that close. */
+#define CONE_DIST (3.0 + 1.0 / 256)
+
+typedef struct {
+  long cases, hits, misses, skipped, bad_t, bad_hm, bad_dist, flat, hits_flat, other_nappe;
+  double max_t, max_dist, max_ratio, max_t_unit;
+  char why[400];
+} cone_stats;
+
+static void cone_fail(cone_stats *st, long *ctr, const char *what, const gt_ray *r,
+                      const gt_surface *s, double a, double b) {
+  if ((*ctr)++ || st->bad_t + st->bad_hm + st->bad_dist > 1)
+    return;
+  snprintf(st->why, sizeof st->why,
+           "%s (%.3f, %.3f): o=(%u,%u,%u) d=(%d,%d,%d) base=(%u,%u,%u) rb=%u "
+           "apex=(%u,%u,%u) ra=%u",
+           what, a, b, r->origin[0], r->origin[1], r->origin[2], r->dir[0], r->dir[1], r->dir[2],
+           s->center[0], s->center[1], s->center[2], s->radius, gt_cone_apex(s, 0),
+           gt_cone_apex(s, 1), gt_cone_apex(s, 2), gt_cone_apex_radius(s));
+}
+
+static void cone_case(const gt_ray *r, const gt_surface *s, cone_stats *st) {
+  cone_ref k0, klo, khi;
+  cone_ref_init(s, 0, &k0);
+  cone_ref_init(s, -CONE_EPS, &klo);
+  cone_ref_init(s, CONE_EPS, &khi);
+  long double t0 = 0, tl = 0, th = 0;
+  int w0 = 0, wl = 0, wh = 0;
+  int b0 = cone_ref_hit(r, s, &k0, GT_T_EPS, &t0, &w0);
+  int bl = cone_ref_hit(r, s, &klo, GT_T_EPS, &tl, &wl);
+  int bh = cone_ref_hit(r, s, &khi, GT_T_EPS, &th, &wh);
+  gt_tval t = 0;
+  int hit = gt_hit_cone(r, s, GT_T_EPS, &t);
+  int flat = fabsl(k0.s) > k0.c;
+  st->cases++;
+  st->flat += flat;
+  if (hit) { /* every hit, ambiguous or not, lies on the cone */
+    gt_pos p[3];
+    long double q[3];
+    gt_point_at(r, t, p);
+    for (int a = 0; a < 3; a++)
+      q[a] = (long double)p[a] - s->center[a];
+    double dist = (double)cone_ref_dist(&k0, q);
+    if (dist > st->max_dist)
+      st->max_dist = dist;
+    if (dist > CONE_DIST)
+      cone_fail(st, &st->bad_dist, "hit point off the cone by", r, s, dist, (double)t);
+  }
+  /* ambiguous: a root near tmin, a rim or the other nappe's limit, or a
+   * cone within eps answers differently */
+  if (b0 < 0 || bl < 0 || bh < 0 || bl != bh || bl != b0 || wl != wh || wl != w0) {
+    st->skipped++;
+    return;
+  }
+  if (!b0) {
+    st->misses++;
+    if (hit)
+      cone_fail(st, &st->bad_hm, "hit where every cone within eps misses, t", r, s, (double)t, 0);
+    return;
+  }
+  st->hits++;
+  st->hits_flat += flat;
+  st->other_nappe += w0 >> 1;
+  if (!hit) {
+    cone_fail(st, &st->bad_hm, "miss where every cone within eps hits, t", r, s, (double)t0, 0);
+    return;
+  }
+  long double lo = fminl(tl, th) - 1.05L, hi = fmaxl(tl, th) + 0.05L;
+  double err = fabs((double)(t - t0));
+  if (err > st->max_t)
+    st->max_t = err;
+  if (hi - lo > 0 && err / (double)(hi - lo) > st->max_ratio)
+    st->max_ratio = err / (double)(hi - lo);
+  double tu = (double)t0 * dir_len(r->dir);
+  if (fabs(t - tu) > st->max_t_unit)
+    st->max_t_unit = fabs(t - tu);
+  if (t < lo || t > hi)
+    cone_fail(st, &st->bad_t, "t outside the band of the cones within eps", r, s, (double)t,
+              (double)t0);
+}
+
+/* A cone of radii 1..20000 (log-uniform; a quarter cylinders, a fifth
+ * pointed), its axis anywhere in the cube or short (down to flat cones of
+ * h = 1), and a ray aimed near its surface, through it, or anywhere. */
+static void rand_cone(gt_surface *s) {
+  memset(s, 0, sizeof *s);
+  s->kind = GT_SURF_CONE;
+  int rb = (int)lround(exp(gt_test_uniform(0, log(20000.0)))), ra;
+  unsigned k = rnd(20);
+  ra = k < 5 ? rb : (k < 9 ? 0 : (int)lround(exp(gt_test_uniform(0, log(20000.0)))));
+  if (rnd(2) && k < 9 && k >= 5) { /* the point at the base */
+    ra = rb;
+    rb = 0;
+  }
+  int m = rb > ra ? rb : ra;
+  gt_coord A[3];
+  do {
+    for (int a = 0; a < 3; a++) {
+      s->center[a] = (gt_coord)rnd_range(m, 65535 - m);
+      int v = rnd(3) ? rnd_range(m, 65535 - m) : s->center[a] + rnd_range(-100, 100);
+      A[a] = (gt_coord)(v < m ? m : (v > 65535 - m ? 65535 - m : v));
+    }
+  } while (A[0] == s->center[0] && A[1] == s->center[1] && A[2] == s->center[2]);
+  s->radius = (gt_coord)rb;
+  gt_cone_set_apex(s, A, (gt_coord)ra);
+}
+
+static void cone_ray(const gt_surface *s, gt_ray *r) {
+  double B[3], H[3], W[3], E1[3], E2[3], tmp[3] = {1, 0, 0};
+  for (int a = 0; a < 3; a++) {
+    B[a] = s->center[a];
+    H[a] = (double)gt_cone_apex(s, a) - B[a];
+    W[a] = H[a];
+  }
+  unit3d(W);
+  if (fabs(W[0]) > 0.6) {
+    tmp[0] = 0;
+    tmp[1] = 1;
+  }
+  cross3d(W, tmp, E1);
+  unit3d(E1);
+  cross3d(W, E1, E2);
+  gt_coord o[3];
+  gt_dirc d[3];
+  double f = gt_test_uniform(-0.1, 1.1), ang = gt_test_uniform(0, 6.283185307179586);
+  double rr = s->radius + ((double)gt_cone_apex_radius(s) - s->radius) * f;
+  if (rnd(5) == 0) { /* from inside */
+    for (int a = 0; a < 3; a++)
+      o[a] = (gt_coord)lround(fmin(
+          65535, fmax(0, B[a] + f * H[a] + rr * gt_test_uniform(0, 0.9) * (cos(ang) * E1[a]))));
+  } else {
+    rand_origin(o);
+  }
+  if (rnd(8) == 0) {
+    rand_dir(d);
+  } else {
+    double v[3], g = gt_test_uniform(0, 6.283185307179586), rk = rr * gt_test_uniform(0.8, 1.2);
+    for (int a = 0; a < 3; a++)
+      v[a] = B[a] + f * H[a] + rk * (cos(g) * E1[a] + sin(g) * E2[a]) - o[a];
+    if (len3d(v) < 1)
+      v[0] += 1;
+    unit3d(v);
+    dir_round(v, d);
+    if (d[0] == 0 && d[1] == 0 && d[2] == 0)
+      d[2] = 1;
+  }
+  ray_init(r, o, d);
+}
+
+static void test_cone(void) {
+  cone_stats st;
+  memset(&st, 0, sizeof st);
+  for (long i = 0; i < 300000; i++) {
+    gt_surface s;
+    gt_ray r;
+    rand_cone(&s);
+    cone_ray(&s, &r);
+    cone_case(&r, &s, &st);
+  }
+  fprintf(stderr,
+          "test_geom: hit_cone: %ld cases (%ld flatter than 45 degrees), %ld hits (%ld flat, %ld "
+          "on the other nappe), "
+          "%ld misses, %ld in the tangency/rim/nappe/tmin band (%.2f%%); max |t - exact| %.2f, "
+          "max |t - exact| / allowed %.3f, max |t - t_unit-dir| %.2f, max distance of a hit "
+          "point from the cone %.3f (bound %.3f); violations: t %ld, hit/miss %ld, distance "
+          "%ld\n",
+          st.cases, st.flat, st.hits, st.hits_flat, st.other_nappe, st.misses, st.skipped,
+          100.0 * st.skipped / st.cases, st.max_t, st.max_ratio, st.max_t_unit, st.max_dist,
+          CONE_DIST, st.bad_t, st.bad_hm, st.bad_dist);
+  GT_CHECK(st.bad_t == 0 && st.bad_hm == 0 && st.bad_dist == 0,
+           "%ld t, %ld hit/miss, %ld distance violations; first: %s", st.bad_t, st.bad_hm,
+           st.bad_dist, st.why);
+  GT_CHECK(st.skipped * 50 < st.cases, "%ld of %ld cases in the ambiguous band", st.skipped,
+           st.cases);
+  GT_CHECK(st.hits > st.cases / 4 && st.misses > st.cases / 10 && st.hits_flat > st.hits / 20,
+           "too few hits (%ld, %ld flat) or misses (%ld)", st.hits, st.hits_flat, st.misses);
+}
+
 /* --------------------------------------------- distance_to, direction_to */
 
 /* max over components of |d - 2^14 v/|v|| in LSB */
@@ -1576,6 +1884,7 @@ int main(void) {
   GT_RUN(test_cell_walk);
   GT_RUN(test_sphere);
   GT_RUN(test_polygon);
+  GT_RUN(test_cone);
   GT_RUN(test_distance_direction);
   GT_RUN(test_eye_ray);
   GT_RUN(test_shade);

@@ -237,35 +237,51 @@ static int gt_nff_test_load_text(const char *text, size_t len, gt_nff_scene *sc,
 
 typedef struct {
   const char *name;
-  int spheres, polygons, patches, lights, materials; /* when it loads */
-  int fail_line;                                     /* > 0: the file must fail at this line */
-  const char *fail_msg;                              /* with this text */
+  int spheres, polygons, patches, cones, lights, materials; /* when it loads */
+  int fail_line;        /* > 0: the file must fail at this line */
+  const char *fail_msg; /* with this text */
 } gt_nff_test_spd;
 
-#define CONE "cones and cylinders ('c') are not supported yet"
 #define DEGEN "degenerate polygon patch: zero area"
 
-/* Counts are the number of lines starting with s, p, pp and l in each
-   file; materials are the distinct 'f' value tuples. teapot-1 contains
-   four zero-area 'pp' triangles at the spout tip (lines 163-175), which
-   the loader rejects like any other degenerate polygon. */
+/* Counts are the number of lines starting with s, p, pp, c and l in each
+   file (grep -c '^c ' and so on); materials are the distinct 'f' value
+   tuples. teapot-1 contains four zero-area 'pp' triangles at the spout tip
+   (lines 163-175), which the loader rejects like any other degenerate
+   polygon. */
 static const gt_nff_test_spd gt_nff_test_spd_table[] = {
-    {"balls-1.nff", 10, 1, 0, 3, 2, 0, NULL},       {"balls-2.nff", 91, 1, 0, 3, 2, 0, NULL},
-    {"balls-3.nff", 820, 1, 0, 3, 2, 0, NULL},      {"balls-4.nff", 7381, 1, 0, 3, 2, 0, NULL},
-    {"gears-1.nff", 0, 147, 0, 5, 2, 0, NULL},      {"gears-2.nff", 0, 1169, 0, 5, 8, 0, NULL},
-    {"gears-4.nff", 0, 9345, 0, 5, 63, 0, NULL},    {"jacks-1.nff", 0, 0, 0, 0, 0, 11, CONE},
-    {"lattice-1.nff", 0, 0, 0, 0, 0, 18, CONE},     {"lattice-12.nff", 0, 0, 0, 0, 0, 18, CONE},
-    {"mount-1.nff", 4, 8, 0, 1, 2, 0, NULL},        {"mount-2.nff", 4, 32, 0, 1, 2, 0, NULL},
-    {"mount-6.nff", 4, 8192, 0, 1, 2, 0, NULL},     {"rings-1.nff", 0, 0, 0, 0, 0, 19, CONE},
-    {"rings-2.nff", 0, 0, 0, 0, 0, 19, CONE},       {"rings-7.nff", 0, 0, 0, 0, 0, 19, CONE},
-    {"shells-1.nff", 361, 0, 0, 1, 1, 0, NULL},     {"shells-5.nff", 5761, 0, 0, 1, 1, 0, NULL},
-    {"sombrero-1.nff", 0, 1922, 0, 1, 1, 0, NULL},  {"teapot-1.nff", 0, 0, 0, 0, 0, 163, DEGEN},
-    {"teapot-2.nff", 0, 4, 240, 2, 3, 0, NULL},     {"teapot-6.nff", 0, 36, 2256, 2, 3, 0, NULL},
-    {"teapot-12.nff", 0, 144, 9120, 2, 3, 0, NULL}, {"tetra-1.nff", 0, 4, 0, 1, 1, 0, NULL},
-    {"tetra-2.nff", 0, 16, 0, 1, 1, 0, NULL},       {"tetra-3.nff", 0, 64, 0, 1, 1, 0, NULL},
-    {"tetra-4.nff", 0, 256, 0, 1, 1, 0, NULL},      {"tetra-5.nff", 0, 1024, 0, 1, 1, 0, NULL},
-    {"tetra-6.nff", 0, 4096, 0, 1, 1, 0, NULL},     {"tree-1.nff", 0, 0, 0, 0, 0, 23, CONE},
-    {"tree-11.nff", 0, 0, 0, 0, 0, 23, CONE},       {"tree-2.nff", 0, 0, 0, 0, 0, 23, CONE},
+    {"balls-1.nff", 10, 1, 0, 0, 3, 2, 0, NULL},
+    {"balls-2.nff", 91, 1, 0, 0, 3, 2, 0, NULL},
+    {"balls-3.nff", 820, 1, 0, 0, 3, 2, 0, NULL},
+    {"balls-4.nff", 7381, 1, 0, 0, 3, 2, 0, NULL},
+    {"gears-1.nff", 0, 147, 0, 0, 5, 2, 0, NULL},
+    {"gears-2.nff", 0, 1169, 0, 0, 5, 8, 0, NULL},
+    {"gears-4.nff", 0, 9345, 0, 0, 5, 63, 0, NULL},
+    {"jacks-1.nff", 6, 0, 0, 3, 1, 1, 0, NULL},
+    {"lattice-1.nff", 8, 0, 0, 12, 6, 4, 0, NULL},
+    {"lattice-12.nff", 2197, 0, 0, 6084, 6, 4, 0, NULL},
+    {"mount-1.nff", 4, 8, 0, 0, 1, 2, 0, NULL},
+    {"mount-2.nff", 4, 32, 0, 0, 1, 2, 0, NULL},
+    {"mount-6.nff", 4, 8192, 0, 0, 1, 2, 0, NULL},
+    {"rings-1.nff", 30, 1, 0, 30, 3, 7, 0, NULL},
+    {"rings-2.nff", 150, 1, 0, 150, 3, 7, 0, NULL},
+    {"rings-7.nff", 4200, 1, 0, 4200, 3, 7, 0, NULL},
+    {"shells-1.nff", 361, 0, 0, 0, 1, 1, 0, NULL},
+    {"shells-5.nff", 5761, 0, 0, 0, 1, 1, 0, NULL},
+    {"sombrero-1.nff", 0, 1922, 0, 0, 1, 1, 0, NULL},
+    {"teapot-1.nff", 0, 0, 0, 0, 0, 0, 163, DEGEN},
+    {"teapot-2.nff", 0, 4, 240, 0, 2, 3, 0, NULL},
+    {"teapot-6.nff", 0, 36, 2256, 0, 2, 3, 0, NULL},
+    {"teapot-12.nff", 0, 144, 9120, 0, 2, 3, 0, NULL},
+    {"tetra-1.nff", 0, 4, 0, 0, 1, 1, 0, NULL},
+    {"tetra-2.nff", 0, 16, 0, 0, 1, 1, 0, NULL},
+    {"tetra-3.nff", 0, 64, 0, 0, 1, 1, 0, NULL},
+    {"tetra-4.nff", 0, 256, 0, 0, 1, 1, 0, NULL},
+    {"tetra-5.nff", 0, 1024, 0, 0, 1, 1, 0, NULL},
+    {"tetra-6.nff", 0, 4096, 0, 0, 1, 1, 0, NULL},
+    {"tree-1.nff", 3, 1, 0, 3, 7, 2, 0, NULL},
+    {"tree-11.nff", 4095, 1, 0, 4095, 7, 2, 0, NULL},
+    {"tree-2.nff", 7, 1, 0, 7, 7, 2, 0, NULL},
 };
 #define GT_NFF_TEST_SPD_N ((int)(sizeof gt_nff_test_spd_table / sizeof gt_nff_test_spd_table[0]))
 
@@ -275,7 +291,7 @@ static const char *gt_nff_test_check_spd(const gt_nff_test_spd *e, char *why, si
   char path[1024], err[512];
   gt_nff_scene sc;
   const char *res = NULL;
-  int rc, i, ns = 0, np = 0, npp = 0, prev_line = 0;
+  int rc, i, ns = 0, np = 0, npp = 0, nc = 0, prev_line = 0;
 
   snprintf(path, sizeof path, "%s/%s", gt_nff_test_spd_dir(), e->name);
   rc = gt_nff_load(path, &sc, err, sizeof err);
@@ -319,19 +335,28 @@ static const char *gt_nff_test_check_spd(const gt_nff_test_spd *e, char *why, si
         npp++;
       else
         np++;
+    } else if (s->kind == GT_NFF_CONE) {
+      nc++;
+      if (!(s->base_radius >= 0 && s->apex_radius >= 0 &&
+            (s->base_radius > 0 || s->apex_radius > 0)) ||
+          (s->base[0] == s->apex[0] && s->base[1] == s->apex[1] && s->base[2] == s->apex[2]) ||
+          !isfinite(s->apex[2]) || s->verts || s->normals) {
+        snprintf(why, whycap, "%s: bad cone at line %d", e->name, s->line);
+        res = why;
+      }
     } else {
       snprintf(why, whycap, "%s: surface %d has kind %d", e->name, i, s->kind);
       res = why;
     }
     prev_line = s->line;
   }
-  if (!res && (ns != e->spheres || np != e->polygons || npp != e->patches ||
+  if (!res && (ns != e->spheres || np != e->polygons || npp != e->patches || nc != e->cones ||
                sc.nlights != e->lights || sc.nmaterials != e->materials || !sc.has_view)) {
     snprintf(why, whycap,
-             "%s: got %d s, %d p, %d pp, %d lights, %d materials; expected %d, "
-             "%d, %d, %d, %d",
-             e->name, ns, np, npp, sc.nlights, sc.nmaterials, e->spheres, e->polygons, e->patches,
-             e->lights, e->materials);
+             "%s: got %d s, %d p, %d pp, %d c, %d lights, %d materials; expected %d, "
+             "%d, %d, %d, %d, %d",
+             e->name, ns, np, npp, nc, sc.nlights, sc.nmaterials, e->spheres, e->polygons,
+             e->patches, e->cones, e->lights, e->materials);
     res = why;
   }
   gt_nff_free(&sc);
@@ -463,6 +488,36 @@ static void test_nff_spd_teapot2_patch(void) {
   GT_CHECK(ok, "patch vertices or normals wrong");
 }
 
+/* Cones keep both ends and radii as written: a cylinder in jacks-1, a
+   tapering cone with exponent notation in tree-1. */
+static void test_nff_spd_cone_values(void) {
+  char path[1024], err[512];
+  gt_nff_scene sc;
+  const gt_nff_surface *s;
+  int ok;
+  snprintf(path, sizeof path, "%s/jacks-1.nff", gt_nff_test_spd_dir());
+  GT_CHECK(gt_nff_load(path, &sc, err, sizeof err) == 0, "%s", err);
+  s = &sc.surfaces[0];
+  ok = sc.nsurfaces == 9 && s->kind == GT_NFF_CONE && s->line == 11 && s->material == 0 &&
+       gt_nff_test_near3(s->base, -0.704769, -0.128258, -0.222149) && s->base_radius == 0.075 &&
+       gt_nff_test_near3(s->apex, 0.704769, 0.128258, 0.222149) && s->apex_radius == 0.075 &&
+       sc.surfaces[2].kind == GT_NFF_CONE && sc.surfaces[2].line == 13 &&
+       sc.surfaces[3].kind == GT_NFF_SPHERE;
+  gt_nff_free(&sc);
+  GT_CHECK(ok, "jacks-1 cones wrong");
+  snprintf(path, sizeof path, "%s/tree-1.nff", gt_nff_test_spd_dir());
+  GT_CHECK(gt_nff_load(path, &sc, err, sizeof err) == 0, "%s", err);
+  s = &sc.surfaces[1];
+  ok = s->kind == GT_NFF_CONE && s->line == 23 && s->material == 1 &&
+       gt_nff_test_near3(s->base, 0, 0, 0) && s->base_radius == 0.15 &&
+       gt_nff_test_near3(s->apex, 0, 0, 1) && s->apex_radius == 0.1005 &&
+       sc.surfaces[3].line == 25 &&
+       gt_nff_test_near3(sc.surfaces[3].apex, 0.417812, -2.55836e-17, 1.49793) &&
+       sc.surfaces[3].apex_radius == 0.067335;
+  gt_nff_free(&sc);
+  GT_CHECK(ok, "tree-1 cones wrong");
+}
+
 /* ---- fixtures ---- */
 
 /* Checks one bad fixture; returns 0 or 1 (and prints why). */
@@ -567,6 +622,29 @@ static void test_nff_good_features(void) {
          s[6].line == 36 && s[6].nverts == 3 && gt_nff_test_near3(s[6].verts[2], 0, 0, 1);
   gt_nff_free(&sc);
   GT_CHECK(ok, "features.nff read wrong");
+}
+
+static void test_nff_good_cones(void) {
+  const char *path = GOOD_DIR "/cones.nff";
+  char err[512];
+  gt_nff_scene sc;
+  const gt_nff_surface *s;
+  int ok, i;
+  GT_CHECK(gt_nff_load(path, &sc, err, sizeof err) == 0, "%s", err);
+  s = sc.surfaces;
+  ok = sc.nsurfaces == 4 && sc.nmaterials == 1;
+  for (i = 0; ok && i < 4; i++)
+    ok = s[i].kind == GT_NFF_CONE && s[i].material == 0 && !s[i].verts && !s[i].normals;
+  if (ok)
+    ok = s[0].line == 12 && gt_nff_test_near3(s[0].base, 0, 0, 0) && s[0].base_radius == 1 &&
+         gt_nff_test_near3(s[0].apex, 0, 2, 0) && s[0].apex_radius == 0.5 && s[1].line == 16 &&
+         gt_nff_test_near3(s[1].base, 1, 0, 0) && gt_nff_test_near3(s[1].apex, 1, 0, 3) &&
+         s[1].base_radius == 0.25 && s[1].apex_radius == 0.25 && s[2].line == 19 &&
+         s[2].base_radius == 0 && gt_nff_test_near3(s[2].apex, -1, 1, 0) && s[2].apex_radius == 2 &&
+         s[3].line == 24 && s[3].base_radius == 1.5 && s[3].apex_radius == 0 &&
+         gt_nff_test_near3(s[3].apex, 0, 0, -2);
+  gt_nff_free(&sc);
+  GT_CHECK(ok, "cones.nff read wrong");
 }
 
 static void test_nff_good_limits(void) {
@@ -849,9 +927,11 @@ int main(void) {
   GT_RUN(test_nff_spd_rejected);
   GT_RUN(test_nff_spd_balls1_values);
   GT_RUN(test_nff_spd_teapot2_patch);
+  GT_RUN(test_nff_spd_cone_values);
   GT_RUN(test_nff_bad_fixtures);
   GT_RUN(test_nff_good_features);
   GT_RUN(test_nff_good_limits);
+  GT_RUN(test_nff_good_cones);
   GT_RUN(test_nff_too_many_materials);
   GT_RUN(test_nff_io_errors);
   GT_RUN(test_nff_empty_and_eof_lines);

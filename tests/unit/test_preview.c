@@ -185,6 +185,33 @@ static void many_ids(void) {
   run_free(&r);
 }
 
+/* Open cones: a cylinder side-on, a pointed cone seen down its axis
+ * through its open base (its inside shows), a flat cone (annulus-like, h
+ * 0.2, radii 1.2 and 0.4) face-on, whose hole shows the background. */
+static void cones(void) {
+  run r;
+  render_both("cones",
+              "v\nfrom 0 -10 0\nat 0 0 0\nup 0 0 1\nangle 40\nhither 1\nresolution 8 8\n"
+              "f 1 1 1 1 0 1 0 1\nc 0 0 -2 1 0 0 2 1\nc 3 -1 0 0.8 3 1 0 0\n"
+              "c -3 0 0 1.2 -3 0.2 0 0.4\n",
+              128, 96, &r);
+  GT_CHECK(r.ok, "render failed");
+  GT_CHECK(r.st.agree_fraction >= 0.99 && r.st.interior_agree_fraction == 1.0,
+           "agree %.4f interior %.4f", r.st.agree_fraction, r.st.interior_agree_fraction);
+  /* x = tan(20 deg) * 10 at the image's edge: pixel 64 + 64 x / 3.64 */
+  static const struct {
+    unsigned i, j;
+    uint32_t id;
+  } want[] = {{64, 48, 1}, {117, 48, 2}, {11, 48, 0}, {25, 48, 3}, {64, 5, 0}};
+  for (unsigned k = 0; k < sizeof want / sizeof want[0]; k++) {
+    size_t at = want[k].j * 128 + want[k].i;
+    GT_CHECK(r.raster[at] == want[k].id && r.traced[at] == want[k].id,
+             "pixel (%u, %u): raster %u, traced %u, want %u", want[k].i, want[k].j, r.raster[at],
+             r.traced[at], want[k].id);
+  }
+  run_free(&r);
+}
+
 /* The shaded preview: background where nothing is, lit colour elsewhere. */
 static void shaded(void) {
   run r;
@@ -215,6 +242,7 @@ int main(void) {
   GT_RUN(concave_polygons);
   GT_RUN(eye_inside);
   GT_RUN(many_ids);
+  GT_RUN(cones);
   GT_RUN(shaded);
   char cmd[512];
   snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);

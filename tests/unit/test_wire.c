@@ -27,12 +27,29 @@
 #define RANDOM_ROUNDS 100000
 
 /* ---- record kinds as the vector files name them ---- */
-enum { R_TYPE, R_RAY, R_RETURN, R_SPHERE, R_POLYGON, R_MATERIAL, R_LIGHT, R_CAMERA, R_COUNT };
-static const char *const rec_names[R_COUNT] = {"type",    "ray",      "return", "sphere",
-                                               "polygon", "material", "light",  "camera"};
-static const int rec_pkt_type[R_COUNT] = {
-    0,           GT_PKT_RAY, GT_PKT_RETURN, GT_PKT_SETUP, GT_PKT_SETUP, GT_PKT_SETUP, GT_PKT_SETUP,
-    GT_PKT_SETUP};
+enum {
+  R_TYPE,
+  R_RAY,
+  R_RETURN,
+  R_SPHERE,
+  R_POLYGON,
+  R_MATERIAL,
+  R_LIGHT,
+  R_CAMERA,
+  R_CONE,
+  R_COUNT
+};
+static const char *const rec_names[R_COUNT] = {"type",     "ray",   "return", "sphere", "polygon",
+                                               "material", "light", "camera", "cone"};
+static const int rec_pkt_type[R_COUNT] = {0,
+                                          GT_PKT_RAY,
+                                          GT_PKT_RETURN,
+                                          GT_PKT_SETUP,
+                                          GT_PKT_SETUP,
+                                          GT_PKT_SETUP,
+                                          GT_PKT_SETUP,
+                                          GT_PKT_SETUP,
+                                          GT_PKT_SETUP};
 
 typedef union {
   gt_ray_packet ray;
@@ -42,6 +59,7 @@ typedef union {
   gt_material_rec mat;
   gt_light_rec light;
   gt_camera_rec cam;
+  gt_cone_rec cone;
 } any_rec;
 
 /* Failure messages are formatted here and handed back up to a GT_CHECK,
@@ -97,6 +115,8 @@ static int decode_exact(int kind, const uint8_t *b, size_t n, any_rec *r, unsign
     return gt_light_decode(b, n, &r->light);
   case R_CAMERA:
     return gt_camera_decode(b, n, &r->cam);
+  case R_CONE:
+    return gt_cone_decode(b, n, &r->cone);
   default:
     return gt_wire_packet_type(b, n);
   }
@@ -134,6 +154,8 @@ static int encode_exact(int kind, const any_rec *r, uint8_t *out, size_t cap) {
     return gt_light_encode(&r->light, out, cap);
   case R_CAMERA:
     return gt_camera_encode(&r->cam, out, cap);
+  case R_CONE:
+    return gt_cone_encode(&r->cone, out, cap);
   default:
     return GT_EINVAL;
   }
@@ -198,6 +220,11 @@ static int rec_equal(int kind, const any_rec *a, const any_rec *b) {
     return a->cam.width == b->cam.width && a->cam.height == b->cam.height &&
            same3_s32(a->cam.eye, b->cam.eye) && same3_s32(a->cam.forward, b->cam.forward) &&
            same3_s32(a->cam.right, b->cam.right) && same3_s32(a->cam.down, b->cam.down);
+  case R_CONE:
+    for (i = 0; i < 8; i++)
+      if (a->cone.end[i / 4][i % 4] != b->cone.end[i / 4][i % 4])
+        return 0;
+    return a->cone.id == b->cone.id && a->cone.material == b->cone.material;
   default:
     return 0;
   }
@@ -523,6 +550,14 @@ static const char *fields_to_rec(vec_t *v, any_rec *r, uint16_t (*verts)[3]) {
     GET3(r->cam.right, "right", S32);
     GET3(r->cam.down, "down", S32);
     break;
+  case R_CONE:
+    GET1(r->cone.id, "id", 0, 0xFFFFFFFFLL);
+    GET1(r->cone.material, "material", U8);
+    GET3(r->cone.end[GT_CONE_BASE], "base", U16);
+    GET1(r->cone.end[GT_CONE_BASE][GT_CONE_RADIUS], "base_radius", U16);
+    GET3(r->cone.end[GT_CONE_APEX], "apex", U16);
+    GET1(r->cone.end[GT_CONE_APEX][GT_CONE_RADIUS], "apex_radius", U16);
+    break;
   default:
     return fail("this record kind has no fields");
   }
@@ -742,9 +777,9 @@ static void test_vector_coverage(void) {
   GT_CHECK(cov.ray_dir_pos_one && cov.ray_dir_neg_one, "no ray with a +-16384 component");
   GT_CHECK(cov.ray_dir_negative, "no ray with a negative direction");
   GT_CHECK(cov.valid[R_RETURN] >= 3, "%d valid return vectors", cov.valid[R_RETURN]);
-  for (k = R_SPHERE; k <= R_CAMERA; k++)
+  for (k = R_SPHERE; k < R_COUNT; k++)
     GT_CHECK(cov.valid[k] >= 2, "%d valid %s vectors", cov.valid[k], rec_names[k]);
-  for (k = R_RAY; k <= R_CAMERA; k++)
+  for (k = R_RAY; k < R_COUNT; k++)
     GT_CHECK(cov.invalid[k] >= 2, "%d invalid %s vectors", cov.invalid[k], rec_names[k]);
 }
 
@@ -843,6 +878,16 @@ static void rnd_rec(int kind, any_rec *r, uint16_t (*verts)[3]) {
       r->cam.down[i] = (int32_t)rnd_range(S32);
     }
     break;
+  case R_CONE:
+    r->cone.id = (uint32_t)rnd_range(0, GT_SURFACE_ID_MAX);
+    r->cone.material = (uint8_t)rnd_range(0, 255);
+    for (i = 0; i < 8; i++)
+      r->cone.end[i / 4][i % 4] = (uint16_t)rnd_range(0, 65535);
+    if (!memcmp(r->cone.end[0], r->cone.end[1], 3 * sizeof(uint16_t)))
+      r->cone.end[GT_CONE_APEX][0] ^= 1; /* an axis */
+    if (r->cone.end[0][GT_CONE_RADIUS] == 0 && r->cone.end[1][GT_CONE_RADIUS] == 0)
+      r->cone.end[1][GT_CONE_RADIUS] = 1; /* a radius */
+    break;
   default:
     break;
   }
@@ -864,6 +909,8 @@ static size_t rec_size(int kind, const any_rec *r) {
     return GT_LIGHT_REC_BYTES;
   case R_CAMERA:
     return GT_CAMERA_REC_BYTES;
+  case R_CONE:
+    return GT_CONE_REC_BYTES;
   default:
     return 0;
   }
@@ -906,7 +953,7 @@ static void test_random_round_trip(void) {
     rnd_rec(R_RETURN, &r, rnd_verts);
     m = round_trip(R_RETURN, &r);
     GT_CHECK(m == NULL, "round %d: %s", i, m);
-    kind = R_SPHERE + i % (R_CAMERA - R_SPHERE + 1);
+    kind = R_SPHERE + i % (R_COUNT - R_SPHERE);
     rnd_rec(kind, &r, rnd_verts);
     m = round_trip(kind, &r);
     GT_CHECK(m == NULL, "round %d: %s", i, m);
@@ -956,11 +1003,11 @@ static void test_ray_bit_flips(void) {
 static void test_random_bytes(void) {
   static sentinel_out got;
   static uint8_t buf[MAX_BYTES], again[MAX_BYTES];
-  static const uint8_t headers[R_COUNT] = {0, 0x40, 0x80, 0xC1, 0xC2, 0xC3, 0xC4, 0xC5};
+  static const uint8_t headers[R_COUNT] = {0, 0x40, 0x80, 0xC1, 0xC2, 0xC3, 0xC4, 0xC5, 0xC6};
   int i, kind, rc;
   long accepted[R_COUNT] = {0};
   for (i = 0; i < RANDOM_ROUNDS; i++) {
-    for (kind = R_RAY; kind <= R_CAMERA; kind++) {
+    for (kind = R_RAY; kind < R_COUNT; kind++) {
       size_t n, j, base;
       unsigned nv = 0;
       if (kind == R_POLYGON) {
@@ -1008,7 +1055,7 @@ static void test_random_bytes(void) {
       }
     }
   }
-  for (kind = R_RAY; kind <= R_CAMERA; kind++)
+  for (kind = R_RAY; kind < R_COUNT; kind++)
     GT_CHECK(accepted[kind] > 0, "no random %s was ever accepted", rec_names[kind]);
 }
 
@@ -1107,6 +1154,18 @@ static void test_encode_rejects(void) {
   r = base;
   r.cam.height = 4097;
   GT_CHECK(enc_rc(R_CAMERA, &r) == GT_EINVAL, "camera height 4097");
+
+  rnd_rec(R_CONE, &base, NULL);
+  r = base;
+  memcpy(r.cone.end[GT_CONE_APEX], r.cone.end[GT_CONE_BASE], 3 * sizeof(uint16_t));
+  GT_CHECK(enc_rc(R_CONE, &r) == GT_EINVAL, "cone with base == apex");
+  r = base;
+  r.cone.end[0][GT_CONE_RADIUS] = r.cone.end[1][GT_CONE_RADIUS] = 0;
+  GT_CHECK(enc_rc(R_CONE, &r) == GT_EINVAL, "cone with both radii 0");
+  r = base;
+  r.cone.id = GT_SURFACE_ID_MAX + 1;
+  GT_CHECK(enc_rc(R_CONE, &r) == GT_EINVAL, "cone id 2^24");
+  GT_CHECK(gt_cone_decode(NULL, 21, &r.cone) == GT_EINVAL, "NULL cone buffer");
 
   /* A bad field is reported as such even when the buffer is also small. */
   r = base;
