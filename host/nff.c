@@ -716,7 +716,7 @@ static double (*gt_nff_reserve(gt_nff_parser *P, size_t n))[3] {
    convex or not. Vertices are taken relative to the first one and scaled
    by the largest extent so the test is independent of units and of how
    far the polygon is from the origin. */
-static int gt_nff_degenerate(double (*v)[3], int n, int *too_big) {
+int gt_nff_degenerate(double (*v)[3], int n, int *too_big) {
   double lo[3], hi[3], ext = 0, nrm[3] = {0, 0, 0};
   int i, k;
   *too_big = 0;

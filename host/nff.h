@@ -65,6 +65,11 @@ typedef struct {
   void *pool;
 } gt_nff_scene;
 
+/* 1 if the polygon v[0..n-1] has (numerically) no area, by Newell's method
+   relative to its own extent; sets *too_big when its extent overflows.
+   Shared by every scene loader. */
+int gt_nff_degenerate(double (*v)[3], int n, int *too_big);
+
 #define GT_NFF_MAX_LIGHTS 16
 #define GT_NFF_MAX_MATERIALS 256
 #define GT_NFF_MAX_VERTS 255

@@ -38,7 +38,6 @@
 
 /* Same thresholds as nff.c: 2*area / extent^2 of a face, and the sine of
    the angle between up and the view direction. */
-#define GT_OBJ_AREA_EPS 1e-12
 #define GT_OBJ_PARALLEL_EPS 1e-9
 
 /* Field of view the default camera fits the bounding sphere into, in the
@@ -475,44 +474,6 @@ static int gt_obj_unit(double a[3]) {
   return 1;
 }
 
-/* Newell's method, exactly as nff.c: twice the area vector of any planar
-   polygon, convex or not, with the vertices taken relative to the first
-   and scaled by the largest extent. */
-static int gt_obj_degenerate(double (*v)[3], int n, int *too_big) {
-  double lo[3], hi[3], ext = 0, nrm[3] = {0, 0, 0};
-  int i, k;
-  *too_big = 0;
-  for (k = 0; k < 3; k++)
-    lo[k] = hi[k] = v[0][k];
-  for (i = 1; i < n; i++)
-    for (k = 0; k < 3; k++) {
-      if (v[i][k] < lo[k])
-        lo[k] = v[i][k];
-      if (v[i][k] > hi[k])
-        hi[k] = v[i][k];
-    }
-  for (k = 0; k < 3; k++)
-    if (hi[k] - lo[k] > ext)
-      ext = hi[k] - lo[k];
-  if (!isfinite(ext)) {
-    *too_big = 1;
-    return 1;
-  }
-  if (!(ext > 0))
-    return 1;
-  for (i = 0; i < n; i++) {
-    const double *p = v[i], *q = v[(i + 1) % n];
-    double a[3], b[3];
-    for (k = 0; k < 3; k++) {
-      a[k] = (p[k] - v[0][k]) / ext;
-      b[k] = (q[k] - v[0][k]) / ext;
-    }
-    nrm[0] += (a[1] - b[1]) * (a[2] + b[2]);
-    nrm[1] += (a[2] - b[2]) * (a[0] + b[0]);
-    nrm[2] += (a[0] - b[0]) * (a[1] + b[1]);
-  }
-  return gt_obj_len(nrm) <= GT_OBJ_AREA_EPS;
-}
 
 /* n contiguous, stable vec3 slots from the scene's pool. */
 static double (*gt_obj_reserve(gt_obj_ctx *C, size_t n))[3] {
@@ -1112,7 +1073,7 @@ static int gt_obj_face(gt_obj_ctx *C, const gt_obj_reader *R) {
     if (with_n)
       memcpy(normals[i], C->vn[C->fn[i]], sizeof normals[i]);
   }
-  if (gt_obj_degenerate(verts, n, &too_big)) {
+  if (gt_nff_degenerate(verts, n, &too_big)) {
     if (too_big)
       return gt_obj_error(C, R->path, R->start_line, "f: face coordinates are too large");
     return gt_obj_error(C, R->path, R->start_line,
