@@ -80,7 +80,9 @@ $(BUILD)/pngdiff: tests/tools/pngdiff.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(WARN) -o $@ $< $(LDLIBS)
 
--include $(FX_OBJ:.o=.d) $(REF_OBJ:.o=.d) $(NODE_OBJ:.o=.d)
+# main.o is not in FX_OBJ/REF_OBJ (main.c is not in the library): list its
+# dependency files too, or a changed header would leave a stale main.o
+-include $(FX_OBJ:.o=.d) $(REF_OBJ:.o=.d) $(NODE_OBJ:.o=.d) $(BUILD)/fx/host/main.d $(BUILD)/ref/host/main.d
 
 # the node firmware for a plain 68000: firmware, size, check-68000
 include firmware/port/m68k/build.mk

@@ -2,9 +2,10 @@
  * gt_hostmsg.h - messages on a node's host link (the slow RS-232 line of
  * the Calgary design): configuration, scene set-up, frame start, status,
  * counters and pixel read-back. Byte 0 is the message type; fields are
- * big-endian. docs/protocol.md ("Host link") gives the layouts. The
- * framing, CRC and retransmission for a real serial line are the subject
- * of the host-link issue; in the simulator each message arrives whole.
+ * big-endian. docs/protocol.md ("Host messages") gives the layouts. On a
+ * byte line (a node process, a serial port) the messages travel in the
+ * fragments of protocol/gt_hostlink.h; in the in-process simulator each
+ * message arrives whole.
  */
 #ifndef GT_HOSTMSG_H
 #define GT_HOSTMSG_H
@@ -21,13 +22,44 @@ enum {
   GT_H_STATUS_REQ = 0x08,
   GT_H_COUNTERS_REQ = 0x09,
   GT_H_PIXELS_REQ = 0x0A,
+  GT_H_IDENTIFY_REQ = 0x0B, /* who are you: answered by IDENTIFY */
+  GT_H_RESET = 0x0C,        /* forget the scene and the frame; answered by IDENTIFY */
+  GT_H_LINK_REQ = 0x0D,     /* host-line counters: answered by LINK */
   /* node -> host */
   GT_H_STATUS = 0x81,
   GT_H_COUNTERS = 0x82,
   GT_H_PIXELS = 0x83, /* one row segment of the node's tile */
   GT_H_PIXELS_END = 0x84,
   GT_H_ERROR = 0x85,
+  GT_H_IDENTIFY = 0x86,
+  GT_H_LINK = 0x87,
 };
+
+/* Protocol and firmware versions reported by IDENTIFY. */
+#define GT_PROTOCOL_VERSION 1u
+#define GT_FIRMWARE_MAJOR 0u
+#define GT_FIRMWARE_MINOR 4u
+/* CPU codes in IDENTIFY. */
+enum { GT_CPU_HOST = 0, GT_CPU_M68000 = 1 };
+
+/* IDENTIFY payload after the type byte (27 bytes): 'G' 'T', protocol
+ * version u8, firmware major u8, minor u8, cpu u8, node RAM u32, arena
+ * u32, mailbox bytes u16, link mask u8 (bit l: link l is wired), flags u8
+ * (bit 0 configured), id u16, cell x,y,z u8, dims x,y,z u8 (zeros until
+ * configured). */
+#define GT_IDENTIFY_MSG_BYTES 28
+
+/* LINK payload: count u8, then that many u32: the node's gt_hl_stats in
+ * field order, then host messages it rejected with ERROR. */
+#define GT_LINK_FIELDS 11u
+
+/* PIXELS (after the type byte): y u16, x0 u16, count u16 (1..64), then the
+ * count pixels from (x0, y) rightwards as 8-bit R,G,B run-length coded:
+ * a control byte c < 128 is followed by c + 1 literal pixels, c >= 128 by
+ * one pixel repeated c - 126 times (2..129). protocol/gt_wire.h:
+ * gt_rle_encode / gt_rle_decode. */
+#define GT_PIXELS_PER_MSG 64u
+#define GT_PIXELS_HEADER 7u
 
 /* CONFIG payload after the type byte (fixed build; 27 bytes):
  *  id u16, cell x,y,z u8, dims x,y,z u8, image width u16, height u16,

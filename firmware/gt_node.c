@@ -19,12 +19,12 @@
 #include "gt_hostmsg.h"
 #include "gt_mailbox.h"
 #include "gt_pack.h"
+#include "gt_rle.h"
 #include "gt_shade.h"
 #include "gt_sort.h"
 
 #define HOST_MSG_MAX (GT_RECORD_MAX + 8u)
 #define SELF GT_LINKS /* source/destination index of the node itself */
-#define PIXELS_PER_MSG 64u
 /* A step tries at most this many packets of each input whose outputs are
  * full; the scan of that input resumes after them next step, so every
  * packet is retried in turn without a step recomputing a whole mailbox. */
@@ -107,6 +107,10 @@ struct gt_node {
   uint8_t *host_msg; /* a host message that could not finish yet */
   uint32_t host_msg_len;
   uint8_t host_msg_pending;
+  uint8_t discard_input; /* after RESET, until CONFIG: packets of an old frame */
+  uint8_t readback;      /* PIXELS_REQ in progress: next segment at readback_y, _x */
+  uint16_t readback_y, readback_x;
+  uint32_t host_rejects;         /* host messages answered with ERROR */
   uint8_t rr;                    /* round-robin start among inputs */
   uint32_t cursor[GT_LINKS + 1]; /* per input: where the next scan starts */
   uint32_t fails[GT_LINKS + 1];  /* per input: tries without a move since the last change */
@@ -613,34 +617,93 @@ static void send_counters(gt_node *n) {
   gt_port_host_tx(n->port, m, 2 + 4 * GT_CTR_COUNT);
 }
 
-static void send_pixels(gt_node *n) {
+/* Send the next row segment of the tile as 8-bit RGB, run-length coded
+ * (one message per call: a byte line takes one at a time). Returns 1 when
+ * PIXELS_END has gone. */
+static int send_pixels(gt_node *n) {
   uint32_t w = (uint32_t)(n->tile_x1 - n->tile_x0);
-  for (uint32_t y = n->tile_y0; y < n->tile_y1 && n->pixels; y++) {
-    for (uint32_t x0 = n->tile_x0; x0 < n->tile_x1; x0 += PIXELS_PER_MSG) {
-      uint32_t count = n->tile_x1 - x0 < PIXELS_PER_MSG ? n->tile_x1 - x0 : PIXELS_PER_MSG;
-      uint8_t *m = n->txbuf;
-      m[0] = GT_H_PIXELS;
-      gt_put_u16(m + 1, (uint16_t)y);
-      gt_put_u16(m + 3, (uint16_t)x0);
-      gt_put_u16(m + 5, (uint16_t)count);
-      uint32_t off = 7;
-      for (uint32_t k = 0; k < count; k++) {
-        const pixel_sum *px = n->pixels[(y - n->tile_y0) * w + (x0 - n->tile_x0) + k];
-        for (int c = 0; c < 3; c++) {
-#if GT_REFERENCE
-          node_memcpy(m + off, &px[c], 8);
-          off += 8;
-#else
-          gt_put_u32(m + off, px[c]);
-          off += 4;
-#endif
-        }
-      }
-      gt_port_host_tx(n->port, m, off);
-    }
+  uint8_t *m = n->txbuf;
+  if (!n->readback) {
+    n->readback = 1;
+    n->readback_y = n->tile_y0;
+    n->readback_x = n->tile_x0;
   }
-  n->txbuf[0] = GT_H_PIXELS_END;
-  gt_port_host_tx(n->port, n->txbuf, 1);
+  if (n->readback_y >= n->tile_y1 || !n->pixels) {
+    m[0] = GT_H_PIXELS_END;
+    gt_port_host_tx(n->port, m, 1);
+    n->readback = 0;
+    return 1;
+  }
+  uint32_t y = n->readback_y, x0 = n->readback_x;
+  uint32_t count = n->tile_x1 - x0 < GT_PIXELS_PER_MSG ? n->tile_x1 - x0 : GT_PIXELS_PER_MSG;
+  uint8_t rgb[3 * GT_PIXELS_PER_MSG];
+  for (uint32_t k = 0; k < count; k++) {
+    const pixel_sum *px = n->pixels[(y - n->tile_y0) * w + (x0 - n->tile_x0) + k];
+    for (int c = 0; c < 3; c++)
+      rgb[3 * k + (uint32_t)c] = gt_pixel_to_u8(px[c]);
+  }
+  m[0] = GT_H_PIXELS;
+  gt_put_u16(m + 1, (uint16_t)y);
+  gt_put_u16(m + 3, (uint16_t)x0);
+  gt_put_u16(m + 5, (uint16_t)count);
+  int len = gt_rle_encode(rgb, count, m + GT_PIXELS_HEADER, HOST_MSG_MAX - GT_PIXELS_HEADER);
+  gt_port_host_tx(n->port, m, GT_PIXELS_HEADER + (uint32_t)len);
+  n->readback_x = (uint16_t)(x0 + count);
+  if (n->readback_x >= n->tile_x1) {
+    n->readback_x = n->tile_x0;
+    n->readback_y++;
+  }
+  return 0;
+}
+
+static void send_identify(gt_node *n) {
+  gt_port_info info;
+  uint8_t *m = n->txbuf;
+  gt_port_get_info(n->port, &info);
+  m[0] = GT_H_IDENTIFY;
+  m[1] = 'G';
+  m[2] = 'T';
+  m[3] = GT_PROTOCOL_VERSION;
+  m[4] = GT_FIRMWARE_MAJOR;
+  m[5] = GT_FIRMWARE_MINOR;
+  m[6] = info.cpu;
+  gt_put_u32(m + 7, info.node_ram);
+  gt_put_u32(m + 11, n->arena_cap);
+  gt_put_u16(m + 15, (uint16_t)info.mailbox_bytes);
+  m[17] = info.link_mask;
+  m[18] = n->configured ? 1u : 0u;
+  gt_put_u16(m + 19, n->configured ? n->id : 0u);
+  for (int a = 0; a < 3; a++) {
+    m[21 + a] = n->configured ? n->cell[a] : 0u;
+    m[24 + a] = n->configured ? n->dims[a] : 0u;
+  }
+  m[27] = 0;
+  gt_port_host_tx(n->port, m, GT_IDENTIFY_MSG_BYTES);
+}
+
+static void send_link_stats(gt_node *n) {
+  uint32_t v[GT_LINK_FIELDS];
+  unsigned k = gt_port_host_stats(n->port, v, GT_LINK_FIELDS - 1u);
+  while (k < GT_LINK_FIELDS - 1u)
+    v[k++] = 0;
+  v[GT_LINK_FIELDS - 1u] = n->host_rejects;
+  uint8_t *m = n->txbuf;
+  m[0] = GT_H_LINK;
+  m[1] = GT_LINK_FIELDS;
+  for (unsigned i = 0; i < GT_LINK_FIELDS; i++)
+    gt_put_u32(m + 2 + 4 * i, v[i]);
+  gt_port_host_tx(n->port, m, 2 + 4 * GT_LINK_FIELDS);
+}
+
+/* RESET: start again as just powered up, but drop link packets left over
+ * from an interrupted frame until the host configures the node again. */
+static void reset_node(gt_node *n) {
+  void *arena = n->arena;
+  uint32_t cap = n->arena_cap;
+  gt_port *port = n->port;
+  gt_node *fresh = gt_node_init(arena, cap, port); /* the same address as n */
+  fresh->discard_input = 1;
+  send_identify(fresh);
 }
 
 #if GT_REFERENCE
@@ -739,10 +802,13 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
   unsigned idx;
   if (len == 0)
     return 1;
+  /* every message may need an answer (at least an ERROR): wait for room */
+  if (!gt_port_host_room(n->port))
+    return 0;
   if (m[0] != GT_H_CONFIG && m[0] != GT_H_STATUS_REQ && m[0] != GT_H_COUNTERS_REQ &&
-      !n->configured) {
-    n->last_error = GT_ESTATE;
-    return 1;
+      m[0] != GT_H_IDENTIFY_REQ && m[0] != GT_H_RESET && m[0] != GT_H_LINK_REQ && !n->configured) {
+    rc = GT_ESTATE;
+    goto reply;
   }
   switch (m[0]) {
   case GT_H_CONFIG:
@@ -797,13 +863,31 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     send_counters(n);
     break;
   case GT_H_PIXELS_REQ:
-    send_pixels(n);
+    if (len != 1) {
+      rc = GT_EINVAL;
+      break;
+    }
+    return send_pixels(n);
+  case GT_H_IDENTIFY_REQ:
+    send_identify(n);
     break;
+  case GT_H_LINK_REQ:
+    send_link_stats(n);
+    break;
+  case GT_H_RESET:
+    if (len != 1) {
+      rc = GT_EINVAL;
+      break;
+    }
+    reset_node(n);
+    return 1;
   default:
     rc = GT_EINVAL;
   }
+reply:
   if (rc < 0) {
     n->last_error = rc;
+    n->host_rejects++;
     uint8_t e[6];
     e[0] = GT_H_ERROR;
     e[1] = m[0];
@@ -975,19 +1059,36 @@ static int take_input(gt_node *n) {
 
 int gt_node_step(gt_node *n) {
   int did = 0;
-  if (!n->host_msg_pending) {
+  /* take a host message only when an answer could go at once */
+  if (!n->host_msg_pending && gt_port_host_room(n->port)) {
     int len = gt_port_host_rx(n->port, n->host_msg, HOST_MSG_MAX);
     if (len > 0) {
       n->host_msg_len = (uint32_t)len;
       n->host_msg_pending = 1;
+    } else if (len < 0) {
+      /* a message too long for the node: it was dropped, say so */
+      uint8_t *e = n->txbuf;
+      e[0] = GT_H_ERROR;
+      e[1] = 0;
+      gt_put_u32(e + 2, (uint32_t)GT_ESHORT);
+      gt_port_host_tx(n->port, e, 6);
+      n->last_error = GT_ESHORT;
+      n->host_rejects++;
     }
   }
   if (n->host_msg_pending && handle_host(n, n->host_msg, n->host_msg_len)) {
     n->host_msg_pending = 0;
     did = 1;
   }
-  if (!n->configured)
+  if (!n->configured) {
+    if (n->discard_input)
+      for (int l = 0; l < GT_LINKS; l++)
+        while (gt_port_rx_count(n->port, l)) {
+          gt_port_rx_remove(n->port, l, 0);
+          did = 1;
+        }
     return did ? GT_STEP_WORKED : GT_STEP_IDLE;
+  }
   int taken = take_input(n);
   if (taken > 0)
     return GT_STEP_WORKED;

@@ -36,8 +36,25 @@ int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t 
 int gt_port_changed(gt_port *p);
 
 /* Host link: receive one message (returns its length, 0 if none, or a
- * negative code) and send one message. */
+ * negative code: GT_ESHORT for a message longer than cap, which is
+ * dropped) and send one message. gt_port_host_room is 1 when a message of
+ * up to GT_PORT_HOST_TX_MAX bytes can be sent now: a byte line sends one
+ * message at a time, so the node replies only when it is. */
+#define GT_PORT_HOST_TX_MAX 256u
 int gt_port_host_rx(gt_port *p, uint8_t *buf, size_t cap);
+int gt_port_host_room(gt_port *p);
 int gt_port_host_tx(gt_port *p, const uint8_t *msg, size_t len);
+
+/* What the node reports in IDENTIFY about the board it runs on. */
+typedef struct {
+  uint32_t node_ram;      /* the board's memory budget, bytes */
+  uint32_t mailbox_bytes; /* one-way link mailbox */
+  uint8_t link_mask;      /* bit l set: link l has a neighbour */
+  uint8_t cpu;            /* GT_CPU_* (gt_hostmsg.h) */
+} gt_port_info;
+void gt_port_get_info(gt_port *p, gt_port_info *info);
+/* Host-line counters (GT_HL_STATS_FIELDS of them, gt_hostlink.h); returns
+ * how many were written: 0 where messages arrive whole (the simulator). */
+unsigned gt_port_host_stats(gt_port *p, uint32_t *out, unsigned cap);
 
 #endif

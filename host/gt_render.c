@@ -16,6 +16,7 @@
 #include "gt_hostmsg.h"
 #include "gt_node.h"
 #include "gt_pack.h"
+#include "gt_rle.h"
 #include "gt_shade.h"
 #include "gt_sim.h"
 #include "gt_map.h"
@@ -45,19 +46,23 @@ typedef struct {
   node_status *st;
   char *err;
   size_t errcap;
+  uint8_t *cpu;  /* per node, from IDENTIFY */
+  uint32_t *ram; /* per node, from IDENTIFY */
 } link_ctx;
 
 static void node_name(const link_ctx *c, unsigned id, char *out, size_t cap) {
   uint8_t cell[3];
   gt_sim_node_cell(c->sim, id, cell);
-  snprintf(out, cap, "node %u (x=%u y=%u z=%u)", id, cell[0], cell[1], cell[2]);
+  const char *line = gt_sim_line_name(c->sim, id);
+  snprintf(out, cap, "node %u (x=%u y=%u z=%u%s%s)", id, cell[0], cell[1], cell[2],
+           line ? ", on " : "", line ? line : "");
 }
 
 static const char *link_names[] = {"-x", "+x", "-y", "+y", "-z", "+z", "host"};
 
 /* Handle a message a node sent outside a reply we wait for. */
 static int unexpected(link_ctx *c, unsigned id, const uint8_t *m, int len) {
-  char nm[64];
+  char nm[160];
   node_name(c, id, nm, sizeof nm);
   if (len >= 6 && m[0] == GT_H_ERROR)
     snprintf(c->err, c->errcap, "%s rejected host message 0x%02x (error %d)", nm, m[1],
@@ -114,7 +119,7 @@ static int status_wave(link_ctx *c) {
   free(got);
   for (unsigned id = 0; id < c->n; id++)
     if (c->st[id].flags & GT_STATUS_FLAG_INTERNAL) {
-      char nm[64];
+      char nm[160];
       node_name(c, id, nm, sizeof nm);
       snprintf(c->err, c->errcap, "%s failed to send a packet it had room for (error %d)", nm,
                (int)c->st[id].last_error);
@@ -122,7 +127,7 @@ static int status_wave(link_ctx *c) {
     }
   for (unsigned id = 0; id < c->n; id++)
     if (c->st[id].flags & GT_STATUS_FLAG_BADLINK) {
-      char nm[64];
+      char nm[160];
       node_name(c, id, nm, sizeof nm);
       snprintf(c->err, c->errcap, "%s received bad bytes on its %s link (error %d)", nm,
                link_names[c->st[id].error_link < 7 ? c->st[id].error_link : 6],
@@ -196,17 +201,102 @@ static int wait_quiet(link_ctx *c, uint64_t extra_emitted, int progress, uint64_
   }
 }
 
+static void link_names_of(unsigned mask, char *out, size_t cap) {
+  size_t k = 0;
+  out[0] = 0;
+  for (int l = 0; l < 6; l++)
+    if (mask >> l & 1u)
+      k += (size_t)snprintf(out + k, k < cap ? cap - k : 0, "%s%s", k ? "," : "", link_names[l]);
+  if (!k)
+    snprintf(out, cap, "none");
+}
+
+/* Start of a session: RESET every node and check what answers. A node may
+ * still be finishing an answer from an interrupted session: anything
+ * before its IDENTIFY is skipped. */
+static int identify_wave(link_ctx *c, const gt_render_opts *o) {
+  uint8_t req = GT_H_RESET;
+  unsigned missing = c->n;
+  char *got = calloc(c->n, 1);
+  if (!got)
+    return GT_EXIT_FAIL;
+  for (unsigned id = 0; id < c->n; id++)
+    gt_sim_host_send(c->sim, id, &req, 1);
+  int rc = GT_EXIT_OK;
+  while (missing && rc == GT_EXIT_OK) {
+    for (unsigned id = 0; id < c->n && rc == GT_EXIT_OK; id++) {
+      int len;
+      while (!got[id] && (len = gt_sim_host_recv(c->sim, id, c->buf, MSG_MAX)) > 0) {
+        const uint8_t *m = c->buf;
+        if (m[0] != GT_H_IDENTIFY)
+          continue;
+        char nm[160];
+        node_name(c, id, nm, sizeof nm);
+        if (len != GT_IDENTIFY_MSG_BYTES || m[1] != 'G' || m[2] != 'T') {
+          snprintf(c->err, c->errcap, "%s: the answer to RESET is not a gridtrace IDENTIFY", nm);
+          rc = GT_EXIT_FAIL;
+          break;
+        }
+        if (m[3] != GT_PROTOCOL_VERSION) {
+          snprintf(c->err, c->errcap, "%s speaks host protocol %u, this host %u", nm, m[3],
+                   GT_PROTOCOL_VERSION);
+          rc = GT_EXIT_FAIL;
+          break;
+        }
+        uint8_t cell[3];
+        unsigned want = 0;
+        gt_sim_node_cell(c->sim, id, cell);
+        for (int l = 0; l < 6; l++) {
+          int a = l / 2, v = cell[a] + (l & 1 ? 1 : -1);
+          if (v >= 0 && v < o->dims[a])
+            want |= 1u << l;
+        }
+        if (m[17] != want) {
+          char have_s[32], want_s[32];
+          link_names_of(m[17], have_s, sizeof have_s);
+          link_names_of(want, want_s, sizeof want_s);
+          snprintf(c->err, c->errcap,
+                   "%s answers as a board wired on links %s, but its place in a %ux%ux%u array "
+                   "has links %s (check the cabling and the order of --port)",
+                   nm, have_s, o->dims[0], o->dims[1], o->dims[2], want_s);
+          rc = GT_EXIT_INPUT;
+          break;
+        }
+        uint32_t mailbox = gt_get_u16(m + 15);
+        if (mailbox != o->mailbox_bytes) {
+          snprintf(c->err, c->errcap, "%s has %lu-byte link mailboxes, but --mailbox is %lu", nm,
+                   (unsigned long)mailbox, (unsigned long)o->mailbox_bytes);
+          rc = GT_EXIT_INPUT;
+          break;
+        }
+        c->cpu[id] = m[6];
+        c->ram[id] = gt_get_u32(m + 7);
+        got[id] = 1;
+        missing--;
+      }
+    }
+    if (missing && rc == GT_EXIT_OK) {
+      gt_sim_run(c->sim, 1);
+      if (gt_sim_failed(c->sim, c->err, c->errcap))
+        rc = GT_EXIT_FAIL;
+    }
+  }
+  free(got);
+  return rc;
+}
+
 static int check_memory(link_ctx *c, const gt_render_opts *o) {
   for (unsigned id = 0; id < c->n; id++) {
     node_status *s = &c->st[id];
     if (s->flags & GT_STATUS_FLAG_OVERFLOW) {
-      char nm[64];
+      char nm[160];
       node_name(c, id, nm, sizeof nm);
       uint64_t need = (uint64_t)s->arena_needed / (GT_REFERENCE ? 8u : 1u) + GT_IMAGE_RESERVE;
       snprintf(c->err, c->errcap,
                "%s needs %llu bytes of memory for its share of the scene (%u surfaces) and "
-               "image, but --node-ram is %lu bytes",
-               nm, (unsigned long long)need, s->surfaces, (unsigned long)o->node_ram);
+               "image, but has %lu bytes (--node-ram)",
+               nm, (unsigned long long)need, s->surfaces, (unsigned long)c->ram[id]);
+      (void)o;
       return GT_EXIT_MEMORY;
     }
   }
@@ -256,8 +346,10 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
   gt_sim *sim = gt_sim_create(&sc, err, errcap);
   if (!sim)
     return GT_EXIT_INPUT;
-  link_ctx c = {sim, gt_sim_node_count(sim), malloc(MSG_MAX), NULL, err, errcap};
+  link_ctx c = {sim, gt_sim_node_count(sim), malloc(MSG_MAX), NULL, err, errcap, NULL, NULL};
   c.st = calloc(c.n, sizeof *c.st);
+  c.cpu = calloc(c.n, 1);
+  c.ram = calloc(c.n, sizeof *c.ram);
   res->node = calloc(c.n, sizeof *res->node);
   res->rgb = calloc((size_t)o->width * o->height, 3);
   res->nodes = c.n;
@@ -266,11 +358,13 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
   uint8_t *m = c.buf;
   uint64_t host_emitted = 0;
   double t0 = now_seconds();
-  if (!c.buf || !c.st || !res->node || !res->rgb) {
+  if (!c.buf || !c.st || !c.cpu || !c.ram || !res->node || !res->rgb) {
     snprintf(err, errcap, "out of memory");
     rc = GT_EXIT_FAIL;
     goto out;
   }
+  if ((rc = identify_wave(&c, o)))
+    goto out;
 
   /* set-up: configuration, materials, lights, camera to every node */
   for (unsigned id = 0; id < c.n; id++) {
@@ -326,6 +420,10 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
       goto out;
     }
   }
+  /* every node configured (a node just reset drops link packets until it
+   * is) before any surface is handed from node to node */
+  if ((rc = status_wave(&c)))
+    goto out;
   /* surfaces: each goes to the first node of its cell box and is handed on
    * from there, node to node (Cleary et al., "Picture set up") */
   for (unsigned i = 0; i < ms.nsurf; i++) {
@@ -404,25 +502,15 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
         if (passes > res->t_p)
           res->t_p = passes;
         done_ctr = 1;
-      } else if (m[0] == GT_H_PIXELS && len >= 7) {
-        unsigned y = (unsigned)m[1] << 8 | m[2], x0 = (unsigned)m[3] << 8 | m[4];
-        unsigned cnt = (unsigned)m[5] << 8 | m[6];
-        unsigned per = GT_REFERENCE ? 24u : 12u;
-        if ((unsigned)len != 7 + cnt * per || y >= o->height || x0 + cnt > o->width) {
+      } else if (m[0] == GT_H_PIXELS && len >= (int)GT_PIXELS_HEADER) {
+        unsigned y = gt_get_u16(m + 1), x0 = gt_get_u16(m + 3), cnt = gt_get_u16(m + 5);
+        if (y >= o->height || x0 + cnt > o->width || cnt == 0 || cnt > GT_PIXELS_PER_MSG ||
+            gt_rle_decode(m + GT_PIXELS_HEADER, (size_t)len - GT_PIXELS_HEADER,
+                          res->rgb + ((size_t)y * o->width + x0) * 3, cnt) != GT_OK) {
           rc = unexpected(&c, id, m, len);
           goto out;
         }
-        for (unsigned k = 0; k < cnt; k++)
-          for (int ch = 0; ch < 3; ch++) {
-            const uint8_t *p = m + 7 + k * per + (unsigned)ch * (per / 3);
-#if GT_REFERENCE
-            double v;
-            memcpy(&v, p, 8);
-#else
-            uint32_t v = gt_get_u32(p);
-#endif
-            res->rgb[((size_t)y * o->width + x0 + k) * 3 + (size_t)ch] = gt_pixel_to_u8(v);
-          }
+        res->readback_bytes += (uint64_t)len;
       } else if (m[0] == GT_H_PIXELS_END && len == 1) {
         done_pix = 1;
       } else {
@@ -447,12 +535,29 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
     }
   }
   res->unique_surfaces = ms.nsurf;
+  for (unsigned id = 0; id < c.n; id++) {
+    gt_hl_stats ls;
+    if (!gt_sim_line_stats(sim, id, &ls))
+      break;
+    res->has_lines = 1;
+    res->line_bytes_out += ls.bytes_out;
+    res->line_bytes_in += ls.bytes_in;
+    res->line_retransmits += ls.retransmits;
+    res->line_bad_frames += ls.bad_frames;
+    uint64_t both = (uint64_t)ls.bytes_out + ls.bytes_in;
+    if (both > res->line_busiest_bytes) {
+      res->line_busiest_bytes = both;
+      res->line_busiest_node = id;
+    }
+  }
   rc = GT_EXIT_OK;
 out:
   if (rc != GT_EXIT_OK && o->progress)
     fputc('\n', stderr);
   free(c.buf);
   free(c.st);
+  free(c.cpu);
+  free(c.ram);
   gt_sim_destroy(sim);
   return rc;
 }

@@ -21,9 +21,9 @@ typedef struct {
   uint32_t mailbox_bytes;
   unsigned max_depth;
   double ambient;
-  int progress; /* draw a progress bar on stderr */
-  int transport;                 /* GT_TRANSPORT_* (sim/gt_sim.h) */
-  const char *const *node_argv;  /* node program for GT_TRANSPORT_PROCS */
+  int progress;                 /* draw a progress bar on stderr */
+  int transport;                /* GT_TRANSPORT_* (sim/gt_sim.h) */
+  const char *const *node_argv; /* node program for GT_TRANSPORT_PROCS */
 } gt_render_opts;
 
 enum {
@@ -51,6 +51,13 @@ typedef struct {
   uint64_t setup_bytes;
   uint64_t waves; /* status waves of the frame-end detection */
   int frame_complete;
+  uint64_t readback_bytes; /* PIXELS messages, as sent */
+  /* host lines (node processes, serial ports, bridges): totals over all
+   * nodes, and the busiest line (bytes both ways) */
+  int has_lines;
+  uint64_t line_bytes_out, line_bytes_in, line_retransmits, line_bad_frames;
+  uint64_t line_busiest_bytes;
+  unsigned line_busiest_node;
   double seconds_setup, seconds_frame;
 } gt_render_result;
 

@@ -27,10 +27,10 @@ uint16_t gt_crc16(const uint8_t *p, size_t n);
 int gt_frame_encode(const uint8_t *payload, size_t n, uint8_t *out, size_t cap);
 
 typedef struct {
-  uint8_t *buf;   /* caller's buffer for the encoded bytes of one frame */
+  uint8_t *buf; /* caller's buffer for the encoded bytes of one frame */
   size_t cap;
   size_t len;
-  uint8_t overflow; /* the current frame is too long: it will be dropped */
+  uint8_t overflow;               /* the current frame is too long: it will be dropped */
   uint32_t frames_ok, frames_bad; /* counters for status reports */
 } gt_frame_decoder;
 
@@ -45,11 +45,13 @@ int gt_frame_feed(gt_frame_decoder *d, uint8_t byte);
  * channel (0..5 a link, as in gt_port.h; 6 the host link), byte 1 the kind. */
 enum { GT_CHAN_HOST = 6 };
 enum {
-  GT_FK_PACKET = 1,   /* link packet: cls u8, in_res u8, chain u32, then the packet */
-  GT_FK_RELEASE = 2,  /* receiver took a packet: cls u8, in_res u8, len u16 */
-  GT_FK_HOST = 3,     /* host-link message */
-  GT_FK_HOST_TAKEN = 4, /* node took a host message; the next may be sent */
+  GT_FK_PACKET = 1,     /* link packet: cls u8, in_res u8, chain u32, then the packet */
+  GT_FK_RELEASE = 2,    /* receiver took a packet: cls u8, in_res u8, len u16 */
+  GT_FK_HOST_BYTES = 3, /* bytes of the node's host line (channel 6 only) */
 };
 #define GT_FK_PACKET_HEADER 8u
+/* Host-line bytes travel in frames of at most this many bytes after the
+ * two-byte header (a node sizes its buffers for packet frames). */
+#define GT_HOST_CHUNK_MAX 256u
 
 #endif

@@ -5,7 +5,8 @@
  * its stdin and stdout. The backplane carries link packets to the
  * neighbour, passes RELEASE frames back to the sender, keeps its own
  * account of every mailbox (so a node that overfills one is caught and
- * named), and queues the host-link messages, one at a time per node.
+ * named), and is the host's end of every node's host line (gt_hostend.h),
+ * or, for `gridtrace array`, hands those lines' bytes to someone else.
  *
  * It never blocks on a write: output to each node is buffered and written
  * as the pipe accepts it, so node and backplane cannot wedge each other.
@@ -23,28 +24,30 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include "gt_frame.h"
+#include "gt_hostend.h"
 #include "gt_mailbox.h"
 #include "gt_node.h"
 #include "gt_pack.h"
 #include "gt_port.h"
 #include "gt_wire.h"
 
-typedef struct hmsg {
-  struct hmsg *next;
-  size_t len;
-  uint8_t bytes[];
-} hmsg;
+/* The host's retransmission timeout on a pipe: only lost bytes would need
+ * it, and a pipe loses none, so it is long enough never to fire on a busy
+ * machine. */
+#define PIPE_RTO_MS 1000u
+
+struct gt_procs;
 
 typedef struct {
+  struct gt_procs *b;
+  unsigned id;
   pid_t pid;
   int to_fd, from_fd;
   uint8_t *out;
   size_t out_len, out_cap;
   gt_frame_decoder dec;
   uint8_t decbuf[GT_FRAME_ENCODED_MAX(GT_FRAME_PAYLOAD_MAX)];
-  hmsg *to_head, *to_tail;   /* host messages waiting to go to the node */
-  int host_in_flight;        /* one host message at a time */
-  hmsg *from_head, *from_tail;
+  gt_hostend *he;               /* the host's end of the node's host line */
   gt_mailbox_acct in[GT_LINKS]; /* the backplane's account of each mailbox into the node */
   uint8_t cell[3];
   int dead;
@@ -57,6 +60,13 @@ struct gt_procs {
   char err[512];
   int failed;
   uint64_t frames;
+  uint32_t line_timeout_ms;
+  gt_procs_bytes_fn host_bytes; /* set: host lines go out through it */
+  void *host_ctx;
+  const int *watch_fds;
+  unsigned nwatch;
+  void (*watch_ready)(void *ctx, unsigned i);
+  void *watch_ctx;
 };
 
 static unsigned node_id(const gt_procs *b, const uint8_t c[3]) {
@@ -107,32 +117,25 @@ static int queue_out(gt_procs *b, unsigned id, const uint8_t *payload, size_t n)
   return 0;
 }
 
-static void send_next_host(gt_procs *b, unsigned id) {
-  proc_node *p = &b->nodes[id];
-  if (p->host_in_flight || !p->to_head)
-    return;
-  hmsg *m = p->to_head;
+/* Host-line bytes for node id, in channel-6 frames. */
+static int queue_host_bytes(gt_procs *b, unsigned id, const uint8_t *bytes, size_t n) {
   uint8_t f[GT_FRAME_PAYLOAD_MAX];
-  f[0] = GT_CHAN_HOST;
-  f[1] = GT_FK_HOST;
-  memcpy(f + 2, m->bytes, m->len);
-  if (queue_out(b, id, f, m->len + 2) == 0) {
-    p->host_in_flight = 1;
-    p->to_head = m->next;
-    if (!p->to_head)
-      p->to_tail = NULL;
-    free(m);
+  while (n) {
+    size_t k = n < GT_HOST_CHUNK_MAX ? n : GT_HOST_CHUNK_MAX;
+    f[0] = GT_CHAN_HOST;
+    f[1] = GT_FK_HOST_BYTES;
+    memcpy(f + 2, bytes, k);
+    if (queue_out(b, id, f, k + 2) < 0)
+      return -1;
+    bytes += k;
+    n -= k;
   }
+  return 0;
 }
 
-static hmsg *new_msg(const uint8_t *bytes, size_t len) {
-  hmsg *m = malloc(sizeof *m + len);
-  if (m) {
-    m->next = NULL;
-    m->len = len;
-    memcpy(m->bytes, bytes, len);
-  }
-  return m;
+static void hostend_write(void *ctx, const uint8_t *bytes, size_t n) {
+  proc_node *p = ctx;
+  queue_host_bytes(p->b, p->id, bytes, n);
 }
 
 /* A frame from node id. */
@@ -141,20 +144,11 @@ static void route(gt_procs *b, unsigned id, const uint8_t *f, int n) {
   b->frames++;
   unsigned chan = f[0], kind = f[1];
   if (chan == GT_CHAN_HOST) {
-    if (kind == GT_FK_HOST) {
-      hmsg *m = new_msg(f + 2, (size_t)n - 2);
-      if (!m) {
-        fail(b, id, "out of memory");
-        return;
-      }
-      if (p->from_tail)
-        p->from_tail->next = m;
+    if (kind == GT_FK_HOST_BYTES) {
+      if (b->host_bytes)
+        b->host_bytes(b->host_ctx, id, f + 2, (size_t)n - 2);
       else
-        p->from_head = m;
-      p->from_tail = m;
-    } else if (kind == GT_FK_HOST_TAKEN && p->host_in_flight) {
-      p->host_in_flight = 0;
-      send_next_host(b, id);
+        gt_hostend_feed(p->he, f + 2, (size_t)n - 2, gt_now_ms());
     } else {
       fail(b, id, "sent a malformed host-link frame");
     }
@@ -174,8 +168,7 @@ static void route(gt_procs *b, unsigned id, const uint8_t *f, int n) {
   if (kind == GT_FK_PACKET && n > (int)GT_FK_PACKET_HEADER) {
     unsigned len = (unsigned)n - GT_FK_PACKET_HEADER;
     if (f[3] > 1 || gt_mb_admit_as(&b->nodes[nb].in[back], f[2], len, f[3]) != GT_OK) {
-      snprintf(what, sizeof what, "overfilled the 4 KB mailbox into node %u on link %u", nb,
-               chan);
+      snprintf(what, sizeof what, "overfilled the 4 KB mailbox into node %u on link %u", nb, chan);
       fail(b, id, what);
       return;
     }
@@ -190,9 +183,8 @@ static void route(gt_procs *b, unsigned id, const uint8_t *f, int n) {
   }
 }
 
-gt_procs *gt_procs_create(const uint8_t dims[3], const char *const *argv_prefix,
-                          uint32_t node_ram, uint32_t mailbox, unsigned max_depth, char *err,
-                          size_t errcap) {
+gt_procs *gt_procs_create(const uint8_t dims[3], const char *const *argv_prefix, uint32_t node_ram,
+                          uint32_t mailbox, unsigned max_depth, char *err, size_t errcap) {
   gt_procs *b = calloc(1, sizeof *b);
   if (!b) {
     snprintf(err, errcap, "out of memory");
@@ -200,6 +192,7 @@ gt_procs *gt_procs_create(const uint8_t dims[3], const char *const *argv_prefix,
   }
   memcpy(b->dims, dims, 3);
   b->n = (unsigned)dims[0] * dims[1] * dims[2];
+  b->line_timeout_ms = GT_PROCS_LINE_TIMEOUT_MS;
   b->nodes = calloc(b->n, sizeof *b->nodes);
   if (!b->nodes) {
     free(b);
@@ -217,7 +210,16 @@ gt_procs *gt_procs_create(const uint8_t dims[3], const char *const *argv_prefix,
     p->cell[1] = (uint8_t)(id / dims[0] % dims[1]);
     p->cell[2] = (uint8_t)(id / dims[0] / dims[1]);
     p->to_fd = p->from_fd = -1;
+    p->b = b;
+    p->id = id;
     gt_frame_decoder_init(&p->dec, p->decbuf, sizeof p->decbuf);
+    p->he = gt_hostend_create(PIPE_RTO_MS, hostend_write, p,
+                              (uint16_t)(0x4754u + id + (unsigned)getpid()));
+    if (!p->he) {
+      snprintf(err, errcap, "out of memory");
+      gt_procs_destroy(b);
+      return NULL;
+    }
     unsigned mask = 0, dummy;
     for (int l = 0; l < GT_LINKS; l++) {
       gt_mb_init(&p->in[l], mailbox, nclasses, NULL, GT_RAY_BYTES + GT_MAILBOX_SLOT_HEADER);
@@ -287,14 +289,7 @@ void gt_procs_destroy(gt_procs *b) {
       kill(p->pid, SIGTERM);
       waitpid(p->pid, NULL, 0);
     }
-    for (hmsg *m = p->to_head, *nx; m; m = nx) {
-      nx = m->next;
-      free(m);
-    }
-    for (hmsg *m = p->from_head, *nx; m; m = nx) {
-      nx = m->next;
-      free(m);
-    }
+    gt_hostend_destroy(p->he);
     free(p->out);
   }
   free(b->nodes);
@@ -302,35 +297,67 @@ void gt_procs_destroy(gt_procs *b) {
 }
 
 int gt_procs_host_send(gt_procs *b, unsigned id, const uint8_t *msg, size_t len) {
-  if (id >= b->n || len + 2 > GT_FRAME_PAYLOAD_MAX)
+  if (id >= b->n || b->host_bytes)
     return GT_EINVAL;
-  hmsg *m = new_msg(msg, len);
-  if (!m)
-    return GT_ENOMEM;
-  proc_node *p = &b->nodes[id];
-  if (p->to_tail)
-    p->to_tail->next = m;
-  else
-    p->to_head = m;
-  p->to_tail = m;
-  send_next_host(b, id);
-  return GT_OK;
+  return gt_hostend_send(b->nodes[id].he, msg, len, gt_now_ms());
 }
 
 int gt_procs_host_recv(gt_procs *b, unsigned id, uint8_t *buf, size_t cap) {
-  proc_node *p = &b->nodes[id];
-  hmsg *m = p->from_head;
-  if (!m)
-    return 0;
-  if (m->len > cap)
-    return GT_ESHORT;
-  memcpy(buf, m->bytes, m->len);
-  int len = (int)m->len;
-  p->from_head = m->next;
-  if (!p->from_head)
-    p->from_tail = NULL;
-  free(m);
-  return len;
+  if (id >= b->n || b->host_bytes)
+    return GT_EINVAL;
+  return gt_hostend_recv(b->nodes[id].he, buf, cap);
+}
+
+void gt_procs_set_host_bytes(gt_procs *b, gt_procs_bytes_fn fn, void *ctx) {
+  b->host_bytes = fn;
+  b->host_ctx = ctx;
+}
+
+int gt_procs_host_bytes_in(gt_procs *b, unsigned id, const uint8_t *bytes, size_t n) {
+  if (id >= b->n)
+    return GT_EINVAL;
+  return queue_host_bytes(b, id, bytes, n) < 0 ? GT_ENOMEM : GT_OK;
+}
+
+void gt_procs_watch(gt_procs *b, const int *fds, unsigned nfds, void (*ready)(void *, unsigned),
+                    void *ctx) {
+  b->watch_fds = fds;
+  b->nwatch = nfds;
+  b->watch_ready = ready;
+  b->watch_ctx = ctx;
+}
+
+void gt_procs_set_line_timeout(gt_procs *b, uint32_t ms) {
+  b->line_timeout_ms = ms;
+}
+
+const gt_hl_stats *gt_procs_line_stats(const gt_procs *b, unsigned id) {
+  return b->host_bytes ? NULL : gt_hostend_stats(b->nodes[id].he);
+}
+
+/* Retransmit what is due; fail on a node whose line has gone silent. */
+static int tick_lines(gt_procs *b) {
+  int wait = 5;
+  if (b->host_bytes)
+    return wait;
+  uint32_t now = gt_now_ms();
+  for (unsigned id = 0; id < b->n && !b->failed; id++) {
+    gt_hostend *he = b->nodes[id].he;
+    gt_hostend_poll(he, now);
+    uint32_t waited = gt_hostend_waiting_ms(he, now);
+    if (waited > b->line_timeout_ms) {
+      char what[160];
+      snprintf(what, sizeof what,
+               "stopped answering on its host line: no acknowledgement for %.1f s "
+               "(%lu retransmissions)",
+               waited / 1000.0, (unsigned long)gt_hostend_stats(he)->retransmits);
+      fail(b, id, what);
+    }
+    long t = gt_hostend_timeout(he, now);
+    if (t >= 0 && t < wait)
+      wait = (int)t;
+  }
+  return wait;
 }
 
 /* Write what each node's pipe will take now (never blocks). */
@@ -350,13 +377,14 @@ static void flush_all(gt_procs *b) {
 }
 
 uint64_t gt_procs_run(gt_procs *b, unsigned rounds, int *failed) {
-  struct pollfd *pf = malloc(2 * b->n * sizeof *pf);
+  struct pollfd *pf = malloc((2 * b->n + b->nwatch) * sizeof *pf);
   uint64_t before = b->frames;
   if (!pf) {
     *failed = 1;
     return 0;
   }
   for (unsigned r = 0; r < rounds && !b->failed; r++) {
+    int wait = tick_lines(b);
     flush_all(b); /* host messages queued since the last round */
     unsigned k = 0;
     for (unsigned id = 0; id < b->n; id++) {
@@ -370,17 +398,25 @@ uint64_t gt_procs_run(gt_procs *b, unsigned rounds, int *failed) {
       pf[k].revents = 0;
       k++;
     }
+    for (unsigned i = 0; i < b->nwatch; i++, k++) {
+      pf[k].fd = b->watch_fds[i];
+      pf[k].events = POLLIN;
+      pf[k].revents = 0;
+    }
     /* wait for the nodes; the wait only paces the loop, it decides nothing */
-    int ready = poll(pf, k, 5);
+    int ready = poll(pf, k, wait);
     if (ready < 0 && errno != EINTR) {
       snprintf(b->err, sizeof b->err, "poll: %s", strerror(errno));
       b->failed = 1;
       break;
     }
-    if (ready == 0)
+    if (ready == 0 && wait >= 5)
       break; /* nothing moved for a while: let the host look (its waves decide) */
-    if (ready < 0)
+    if (ready <= 0)
       continue;
+    for (unsigned i = 0; i < b->nwatch; i++)
+      if (pf[2 * b->n + i].revents)
+        b->watch_ready(b->watch_ctx, i);
     for (unsigned id = 0; id < b->n && !b->failed; id++) {
       proc_node *p = &b->nodes[id];
       if (pf[2 * id].revents & (POLLIN | POLLHUP | POLLERR)) {
@@ -414,7 +450,9 @@ uint64_t gt_procs_run(gt_procs *b, unsigned rounds, int *failed) {
   return b->frames - before;
 }
 
-const char *gt_procs_error(const gt_procs *b) { return b->err; }
+const char *gt_procs_error(const gt_procs *b) {
+  return b->err;
+}
 
 uint32_t gt_procs_mailbox_peak(const gt_procs *b, unsigned id) {
   uint32_t peak = 0;

@@ -8,11 +8,13 @@
 #include <stdlib.h>
 #include <string.h>
 #include "gt_config.h"
+#include "gt_hostmsg.h"
 #include "gt_mailbox.h"
 #include "gt_node.h"
 #include "gt_pack.h"
 #include "gt_port.h"
 #include "gt_procs.h"
+#include "gt_remote.h"
 #include "gt_wire.h"
 
 #define INLINE_BYTES 96
@@ -55,7 +57,8 @@ struct gt_port {
 
 struct gt_sim {
   gt_sim_config cfg;
-  gt_procs *procs; /* GT_TRANSPORT_PROCS */
+  gt_procs *procs;   /* GT_TRANSPORT_PROCS */
+  gt_remote *remote; /* GT_TRANSPORT_LINES */
   int failed;
   unsigned nnodes;
   gt_port *ports;
@@ -94,6 +97,24 @@ gt_sim *gt_sim_create(const gt_sim_config *cfg, char *err, size_t errcap) {
   }
   sim->cfg = *cfg;
   sim->nnodes = (unsigned)n;
+  if (cfg->transport == GT_TRANSPORT_LINES) {
+    if (!cfg->lines || cfg->lines->nlines != n) {
+      snprintf(err, errcap, "%u host lines for an array of %u nodes: give one per node",
+               cfg->lines ? cfg->lines->nlines : 0u, (unsigned)n);
+      if (cfg->lines)
+        cfg->lines->close(cfg->lines->ctx);
+      free(sim);
+      return NULL;
+    }
+    sim->remote = gt_remote_create(
+        cfg->lines, cfg->line_timeout_ms ? cfg->line_timeout_ms : GT_PROCS_LINE_TIMEOUT_MS, err,
+        errcap);
+    if (!sim->remote) {
+      free(sim);
+      return NULL;
+    }
+    return sim;
+  }
   if (cfg->transport == GT_TRANSPORT_PROCS) {
     if (cfg->mailbox_bytes > GT_MAILBOX_BYTES_DEFAULT) {
       snprintf(err, errcap, "--mailbox %lu: node processes have %u-byte mailboxes at most",
@@ -176,6 +197,7 @@ void gt_sim_destroy(gt_sim *sim) {
   if (!sim)
     return;
   gt_procs_destroy(sim->procs);
+  gt_remote_destroy(sim->remote);
   for (unsigned id = 0; sim->ports && id < sim->nnodes; id++) {
     free(sim->ports[id].arena);
     free_queue(&sim->ports[id].to_node);
@@ -212,10 +234,9 @@ static int queue_pop(host_queue *q, uint8_t *buf, size_t cap) {
   host_msg *m = q->head;
   if (!m)
     return 0;
-  if (m->len > cap)
-    return GT_ESHORT;
-  memcpy(buf, m->bytes, m->len);
-  int len = (int)m->len;
+  int len = m->len > cap ? GT_ESHORT : (int)m->len; /* too long: dropped */
+  if (len > 0)
+    memcpy(buf, m->bytes, m->len);
   q->head = m->next;
   if (!q->head)
     q->tail = NULL;
@@ -228,6 +249,8 @@ int gt_sim_host_send(gt_sim *sim, unsigned id, const uint8_t *msg, size_t len) {
     return GT_EINVAL;
   if (sim->procs)
     return gt_procs_host_send(sim->procs, id, msg, len);
+  if (sim->remote)
+    return gt_remote_host_send(sim->remote, id, msg, len);
   return queue_push(&sim->ports[id].to_node, msg, len);
 }
 
@@ -236,6 +259,8 @@ int gt_sim_host_recv(gt_sim *sim, unsigned id, uint8_t *buf, size_t cap) {
     return GT_EINVAL;
   if (sim->procs)
     return gt_procs_host_recv(sim->procs, id, buf, cap);
+  if (sim->remote)
+    return gt_remote_host_recv(sim->remote, id, buf, cap);
   return queue_pop(&sim->ports[id].to_host, buf, cap);
 }
 
@@ -243,6 +268,8 @@ uint64_t gt_sim_run(gt_sim *sim, unsigned rounds) {
   uint64_t work = 0;
   if (sim->procs)
     return sim->failed ? 0 : gt_procs_run(sim->procs, rounds, &sim->failed);
+  if (sim->remote)
+    return sim->failed ? 0 : gt_remote_run(sim->remote, rounds, &sim->failed);
   for (unsigned r = 0; r < rounds; r++) {
     uint64_t round_work = 0;
     int busy = 0;
@@ -264,11 +291,29 @@ uint64_t gt_sim_run(gt_sim *sim, unsigned rounds) {
 
 int gt_sim_failed(gt_sim *sim, char *err, size_t errcap) {
   if (sim->failed && err)
-    snprintf(err, errcap, "%s", gt_procs_error(sim->procs));
+    snprintf(err, errcap, "%s",
+             sim->remote ? gt_remote_error(sim->remote) : gt_procs_error(sim->procs));
   return sim->failed;
 }
 
-int gt_sim_stall_is_exact(const gt_sim *sim) { return sim->procs == NULL; }
+int gt_sim_stall_is_exact(const gt_sim *sim) {
+  return !sim->procs && !sim->remote;
+}
+
+int gt_sim_line_stats(const gt_sim *sim, unsigned id, gt_hl_stats *out) {
+  const gt_hl_stats *st = NULL;
+  if (sim->procs)
+    st = gt_procs_line_stats(sim->procs, id);
+  else if (sim->remote)
+    st = gt_remote_line_stats(sim->remote, id);
+  if (st)
+    *out = *st;
+  return st != NULL;
+}
+
+const char *gt_sim_line_name(const gt_sim *sim, unsigned id) {
+  return sim->remote ? gt_remote_line_name(sim->remote, id) : NULL;
+}
 
 uint32_t gt_sim_mailbox_peak(const gt_sim *sim, unsigned id) {
   uint32_t peak = 0;
@@ -394,4 +439,26 @@ int gt_port_host_rx(gt_port *p, uint8_t *buf, size_t cap) {
 
 int gt_port_host_tx(gt_port *p, const uint8_t *msg, size_t len) {
   return queue_push(&p->to_host, msg, len);
+}
+
+int gt_port_host_room(gt_port *p) {
+  (void)p;
+  return 1; /* messages pass whole: the queue to the host has no limit */
+}
+
+void gt_port_get_info(gt_port *p, gt_port_info *info) {
+  info->node_ram = p->sim->cfg.node_ram;
+  info->mailbox_bytes = p->sim->cfg.mailbox_bytes;
+  info->link_mask = 0;
+  for (int l = 0; l < GT_LINKS; l++)
+    if (p->out[l])
+      info->link_mask |= (uint8_t)(1u << l);
+  info->cpu = GT_CPU_HOST;
+}
+
+unsigned gt_port_host_stats(gt_port *p, uint32_t *out, unsigned cap) {
+  (void)p;
+  (void)out;
+  (void)cap;
+  return 0;
 }

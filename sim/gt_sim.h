@@ -10,21 +10,26 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include "gt_hostlink.h"
+#include "gt_remote.h"
 
 typedef struct gt_sim gt_sim;
 
 enum {
   GT_TRANSPORT_SIM = 0,   /* every node in this process (the default) */
   GT_TRANSPORT_PROCS = 1, /* a process per node: node_argv names the program */
+  GT_TRANSPORT_LINES = 2, /* only host lines (serial ports, a bridge): lines */
 };
 
 typedef struct {
   int transport;
   const char *const *node_argv; /* GT_TRANSPORT_PROCS: program and leading arguments */
-  uint8_t dims[3];        /* cells per axis; square arrays have dims[2] == 1 */
-  uint32_t node_ram;      /* memory budget per node, bytes */
-  uint32_t mailbox_bytes; /* per direction per link */
-  unsigned max_depth;     /* sets the mailbox classes */
+  uint8_t dims[3];              /* cells per axis; square arrays have dims[2] == 1 */
+  uint32_t node_ram;            /* memory budget per node, bytes */
+  uint32_t mailbox_bytes;       /* per direction per link */
+  unsigned max_depth;           /* sets the mailbox classes */
+  gt_line_ops *lines;           /* GT_TRANSPORT_LINES: one per node, taken over by the sim */
+  uint32_t line_timeout_ms;     /* a node silent this long has failed (0: the default) */
 } gt_sim_config;
 
 /* NULL on failure, with a message in err. */
@@ -50,6 +55,12 @@ int gt_sim_failed(gt_sim *sim, char *err, size_t errcap);
 /* 1 if a run of gt_sim_run that moved nothing proves a stall (in-process:
  * every node was stepped); 0 for node processes, which may just be slow. */
 int gt_sim_stall_is_exact(const gt_sim *sim);
+
+/* Counters of the host's end of node id's host line: 1, or 0 when the
+ * host messages pass whole (the in-process simulator). */
+int gt_sim_line_stats(const gt_sim *sim, unsigned id, gt_hl_stats *out);
+/* The line node id is reached on ("/dev/pts/4"), or NULL. */
+const char *gt_sim_line_name(const gt_sim *sim, unsigned id);
 
 /* Peak bytes ever held by any mailbox into node id. */
 uint32_t gt_sim_mailbox_peak(const gt_sim *sim, unsigned id);

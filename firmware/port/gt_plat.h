@@ -8,12 +8,17 @@
 #ifndef GT_PLAT_H
 #define GT_PLAT_H
 
+#include <stdint.h>
+
 /* Read up to n bytes from the input stream, blocking until at least one is
  * there. Returns the count, 0 at end of input, < 0 on error. */
 long gt_plat_read(void *buf, unsigned long n);
-/* 1 if input is waiting; with wait set, block until it is. 0 if not,
- * < 0 on error or when the input has closed. */
-int gt_plat_poll_input(int wait);
+/* 1 if input is waiting, waiting up to timeout_ms for it (-1: for as long
+ * as it takes). 0 if none came, < 0 on error or when the input has closed. */
+int gt_plat_poll_input(long timeout_ms);
+/* A millisecond clock (any origin; it may wrap): the host-line layer's
+ * retransmission timer. */
+uint32_t gt_plat_now_ms(void);
 /* Write all n bytes. Returns n, or < 0 on error. */
 long gt_plat_write(const void *buf, unsigned long n);
 void gt_plat_exit(int code);

@@ -15,7 +15,8 @@ enum {
   GT_NR_READ = 3,
   GT_NR_WRITE = 4,
   GT_NR_POLL = 168,
-  GT_NR_EXIT_GROUP = 247, /* 252 on i386, not here */
+  GT_NR_CLOCK_GETTIME = 260, /* 265 on i386 */
+  GT_NR_EXIT_GROUP = 247,    /* 252 on i386, not here */
   GT_EINTR = 4
 };
 
@@ -51,11 +52,11 @@ long gt_plat_read(void *buf, unsigned long n) {
 /* Same answers as the POSIX twin (port/posix): a hang-up counts as
  * readable, so the read that follows returns 0 and reports the end of
  * input; POLLERR/POLLNVAL alone are errors. */
-int gt_plat_poll_input(int wait) {
+int gt_plat_poll_input(long timeout_ms) {
   struct gt_pollfd p = {0, GT_POLLIN, 0};
   long r;
   do
-    r = gt_syscall3(GT_NR_POLL, (long)&p, 1, wait ? -1 : 0);
+    r = gt_syscall3(GT_NR_POLL, (long)&p, 1, timeout_ms);
   while (r == -GT_EINTR);
   if (r < 0)
     return -1;
@@ -84,4 +85,13 @@ long gt_plat_write(const void *buf, unsigned long n) {
 void gt_plat_exit(int code) {
   for (;;) /* exit_group does not return; loop in case it ever fails */
     gt_syscall3(GT_NR_EXIT_GROUP, code, 0, 0);
+}
+
+/* clock_gettime(CLOCK_MONOTONIC): the m68k struct timespec is two 32-bit
+ * longs. ms = s * 1000 + ns / 10^6, by shifts and the __mulsi3/__udivsi3
+ * helpers the image already has. */
+uint32_t gt_plat_now_ms(void) {
+  int32_t ts[2] = {0, 0};
+  gt_syscall3(GT_NR_CLOCK_GETTIME, 1, (long)ts, 0);
+  return (uint32_t)ts[0] * 1000u + (uint32_t)ts[1] / 1000000u;
 }

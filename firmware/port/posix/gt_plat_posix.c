@@ -7,6 +7,7 @@
 #include <errno.h>
 #include <poll.h>
 #include <stdlib.h>
+#include <time.h>
 #include <unistd.h>
 #include "gt_plat.h"
 
@@ -18,11 +19,11 @@ long gt_plat_read(void *buf, unsigned long n) {
   return (long)r;
 }
 
-int gt_plat_poll_input(int wait) {
+int gt_plat_poll_input(long timeout_ms) {
   struct pollfd p = {0, POLLIN, 0};
   int r;
   do
-    r = poll(&p, 1, wait ? -1 : 0);
+    r = poll(&p, 1, (int)timeout_ms);
   while (r < 0 && errno == EINTR);
   if (r < 0)
     return -1;
@@ -45,4 +46,12 @@ long gt_plat_write(const void *buf, unsigned long n) {
   return (long)n;
 }
 
-void gt_plat_exit(int code) { exit(code); }
+void gt_plat_exit(int code) {
+  exit(code);
+}
+
+uint32_t gt_plat_now_ms(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (uint32_t)((uint64_t)ts.tv_sec * 1000u + (uint64_t)ts.tv_nsec / 1000000u);
+}

@@ -13,11 +13,18 @@
  * the incoming mailboxes (the board's dual-ported memory, which is not part
  * of the node's 128 KB).
  *
+ * The host line is a byte stream of its own inside that one (channel 6):
+ * the node runs the responder side of the host-line protocol
+ * (protocol/gt_hostlink.h) on it, exactly as it would on a UART, so the
+ * backplane can hand those bytes to a pseudo-terminal or a serial port.
+ *
  * Arguments: node RAM bytes, mailbox bytes, max depth, link mask (bit l set
  * when link l has a neighbour).
  */
 #include "gt_config.h"
 #include "gt_frame.h"
+#include "gt_hostlink.h"
+#include "gt_hostmsg.h"
 #include "gt_mailbox.h"
 #include "gt_node.h"
 #include "gt_pack.h"
@@ -30,7 +37,16 @@
 /* Incoming mailboxes: room for a full mailbox with every entry's header. */
 #define INBOX_BYTES (GT_MAILBOX_BYTES_DEFAULT + GT_MAILBOX_BYTES_DEFAULT / 2u)
 #define ENTRY_HEADER 8u /* len u16, cls u8, in_res u8, chain u32 */
-#define HOST_MAX (GT_FRAME_PAYLOAD_MAX - 2u)
+/* The longest frame on the backplane: a packet frame carrying the largest
+ * set-up record (host-line frames are far shorter: the backplane cuts
+ * host-line bytes into chunks of GT_HOST_CHUNK_MAX). Sizing the buffers
+ * to it rather than GT_FRAME_PAYLOAD_MAX leaves 1.5 KB more for the scene. */
+#define STREAM_FRAME_MAX (GT_FK_PACKET_HEADER + GT_RECORD_MAX)
+/* The longest host message the node takes (as gt_node.c's HOST_MSG_MAX). */
+#define HOST_MAX (GT_RECORD_MAX + 8u)
+/* Retransmission timeout of the node's host-line fragments: a 70-byte
+ * frame takes 6 ms at 115200 baud, so 50 ms is several round trips. */
+#define HOST_RTO_MS 50u
 
 typedef struct {
   uint8_t bytes[INBOX_BYTES];
@@ -41,13 +57,14 @@ struct gt_port {
   uint32_t link_mask;
   gt_mailbox_acct out[GT_LINKS];
   inbox *in;
-  uint8_t host_msg[HOST_MAX];
-  uint32_t host_len;
-  uint8_t host_full;
+  uint8_t host_msg[HOST_MAX];            /* host message being received */
+  uint8_t host_out[GT_PORT_HOST_TX_MAX]; /* node message being sent */
+  gt_hl hl;
+  uint32_t node_ram, mailbox_bytes;
   uint8_t changed;
-  uint8_t rxbuf[GT_FRAME_ENCODED_MAX(GT_FRAME_PAYLOAD_MAX)];
-  uint8_t txbuf[GT_FRAME_ENCODED_MAX(GT_FRAME_PAYLOAD_MAX)];
-  uint8_t payload[GT_FRAME_PAYLOAD_MAX];
+  uint8_t rxbuf[GT_FRAME_ENCODED_MAX(STREAM_FRAME_MAX)];
+  uint8_t txbuf[GT_FRAME_ENCODED_MAX(STREAM_FRAME_MAX)];
+  uint8_t payload[STREAM_FRAME_MAX];
   gt_frame_decoder dec;
   uint32_t bad_frames;
 };
@@ -123,7 +140,7 @@ int gt_port_tx_room(gt_port *p, int link, unsigned cls, size_t len) {
 int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t len,
                uint32_t chain) {
   uint8_t in_res;
-  if (!((p->link_mask >> link) & 1u) || len + GT_FK_PACKET_HEADER > GT_FRAME_PAYLOAD_MAX)
+  if (!((p->link_mask >> link) & 1u) || len + GT_FK_PACKET_HEADER > STREAM_FRAME_MAX)
     return GT_EINVAL;
   if (gt_mb_admit(&p->out[link], cls, (unsigned)len, &in_res) != GT_OK)
     return GT_EFULL;
@@ -144,24 +161,55 @@ int gt_port_changed(gt_port *p) {
 }
 
 int gt_port_host_rx(gt_port *p, uint8_t *buf, size_t cap) {
-  if (!p->host_full)
+  int len = gt_hl_peek(&p->hl);
+  if (len == 0)
     return 0;
-  if (p->host_len > cap)
-    return GT_ESHORT;
-  copy(buf, p->host_msg, p->host_len);
-  p->host_full = 0;
-  uint8_t f[2] = {GT_CHAN_HOST, GT_FK_HOST_TAKEN};
-  send_frame(f, 2);
-  return (int)p->host_len;
+  if (len > 0 && (size_t)len <= cap)
+    copy(buf, p->hl.rx, (uint32_t)len);
+  else
+    len = GT_ESHORT; /* too long for the link layer or for the node: dropped */
+  gt_hl_take(&p->hl);
+  return len;
+}
+
+int gt_port_host_room(gt_port *p) {
+  return gt_hl_can_send(&p->hl);
 }
 
 int gt_port_host_tx(gt_port *p, const uint8_t *msg, size_t len) {
-  if (len + 2 > GT_FRAME_PAYLOAD_MAX)
-    return GT_EINVAL;
-  p->payload[0] = GT_CHAN_HOST;
-  p->payload[1] = GT_FK_HOST;
-  copy(p->payload + 2, msg, (uint32_t)len);
-  return send_frame(p->payload, (uint32_t)len + 2);
+  return gt_hl_send(&p->hl, msg, len, gt_plat_now_ms());
+}
+
+void gt_port_get_info(gt_port *p, gt_port_info *info) {
+  info->node_ram = p->node_ram;
+  info->mailbox_bytes = p->mailbox_bytes;
+  info->link_mask = (uint8_t)p->link_mask;
+#if defined(__m68k__)
+  info->cpu = GT_CPU_M68000;
+#else
+  info->cpu = GT_CPU_HOST;
+#endif
+}
+
+unsigned gt_port_host_stats(gt_port *p, uint32_t *out, unsigned cap) {
+  const gt_hl_stats *st = &p->hl.st;
+  uint32_t v[GT_HL_STATS_FIELDS] = {st->frames_in,  st->bad_frames, st->bad_header, st->out_of_seq,
+                                    st->duplicates, st->too_long,   st->frames_out, st->retransmits,
+                                    st->bytes_in,   st->bytes_out};
+  unsigned n = cap < GT_HL_STATS_FIELDS ? cap : GT_HL_STATS_FIELDS;
+  for (unsigned i = 0; i < n; i++)
+    out[i] = v[i];
+  return n;
+}
+
+/* The link layer's output: host-line bytes, carried in a channel-6 frame. */
+static void host_line_write(void *ctx, const uint8_t *bytes, size_t n) {
+  (void)ctx;
+  uint8_t f[2 + GT_HL_FRAME_MAX];
+  f[0] = GT_CHAN_HOST;
+  f[1] = GT_FK_HOST_BYTES;
+  copy(f + 2, bytes, (uint32_t)n);
+  send_frame(f, (uint32_t)n + 2);
 }
 
 /* A whole frame from the backplane. Anything malformed is counted and
@@ -172,10 +220,9 @@ static void handle_frame(const uint8_t *f, int n) {
     return;
   }
   unsigned chan = f[0], kind = f[1];
-  if (chan == GT_CHAN_HOST && kind == GT_FK_HOST && !port.host_full && n - 2 <= (int)HOST_MAX) {
-    copy(port.host_msg, f + 2, (uint32_t)(n - 2));
-    port.host_len = (uint32_t)(n - 2);
-    port.host_full = 1;
+  if (chan == GT_CHAN_HOST && kind == GT_FK_HOST_BYTES) {
+    gt_hl_feed(&port.hl, f + 2, (uint32_t)(n - 2), gt_plat_now_ms());
+    port.changed = 1;
     return;
   }
   if (chan >= GT_LINKS || !((port.link_mask >> chan) & 1u)) {
@@ -206,11 +253,11 @@ static void handle_frame(const uint8_t *f, int n) {
   }
 }
 
-/* Take in what has arrived; with wait set, block until something has.
- * Returns < 0 when the input has closed (the backplane is gone). */
-static int pump(int wait) {
+/* Take in what has arrived, waiting up to timeout_ms (-1: until something
+ * does). Returns < 0 when the input has closed (the backplane is gone). */
+static int pump(long timeout_ms) {
   uint8_t buf[256];
-  int r = gt_plat_poll_input(wait);
+  int r = gt_plat_poll_input(timeout_ms);
   while (r > 0) {
     long got = gt_plat_read(buf, sizeof buf);
     if (got <= 0)
@@ -246,7 +293,11 @@ int main(int argc, char **argv) {
   uint32_t arena = node_ram - GT_IMAGE_RESERVE;
   if (arena > GT_STREAM_ARENA)
     arena = GT_STREAM_ARENA;
+  port.node_ram = node_ram;
+  port.mailbox_bytes = mailbox;
   port.in = dpram;
+  gt_hl_init(&port.hl, GT_HL_RESPONDER, port.host_msg, sizeof port.host_msg, port.host_out,
+             sizeof port.host_out, HOST_RTO_MS, host_line_write, 0);
   gt_frame_decoder_init(&port.dec, port.rxbuf, sizeof port.rxbuf);
   for (int l = 0; l < GT_LINKS; l++)
     if (gt_mb_init(&port.out[l], mailbox, gt_node_class_count(depth), 0,
@@ -255,12 +306,15 @@ int main(int argc, char **argv) {
   gt_node *node = gt_node_init(node_arena, arena, &port);
   if (!node)
     return 3;
-  int wait = 0;
+  long timeout = 0;
   for (;;) {
-    if (pump(wait) < 0)
+    if (pump(timeout) < 0)
       return 0; /* the backplane closed our input: power off */
+    gt_hl_poll(&port.hl, gt_plat_now_ms());
     int st = gt_node_step(node);
-    /* idle, or every packet blocked on a neighbour: sleep until input */
-    wait = st == GT_STEP_IDLE || st == GT_STEP_BLOCKED;
+    /* idle, or every packet blocked on a neighbour: sleep until input,
+     * or until a host-line fragment is due again */
+    timeout =
+        st == GT_STEP_IDLE || st == GT_STEP_BLOCKED ? gt_hl_timeout(&port.hl, gt_plat_now_ms()) : 0;
   }
 }

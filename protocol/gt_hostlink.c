@@ -1,0 +1,235 @@
+/*
+ * gt_hostlink.c - fragments, sequence numbers, acknowledgement and
+ * retransmission on a node's host line (see gt_hostlink.h and
+ * docs/protocol.md, "Host line").
+ */
+#include "gt_hostlink.h"
+#include "gt_wire.h"
+
+static void copy_bytes(uint8_t *d, const uint8_t *s, size_t n) {
+  while (n--)
+    *d++ = *s++;
+}
+
+static void emit(gt_hl *hl, const uint8_t *bytes, size_t n) {
+  hl->st.frames_out++;
+  hl->st.bytes_out += (uint32_t)n;
+  hl->write(hl->ctx, bytes, n);
+}
+
+static void send_ack(gt_hl *hl, uint8_t seq) {
+  uint8_t p[2] = {GT_HL_ACK, seq}, f[GT_HL_ACK_FRAME_BYTES + 2];
+  int len = gt_frame_encode(p, 2, f, sizeof f);
+  if (len > 0)
+    emit(hl, f, (size_t)len);
+}
+
+void gt_hl_init(gt_hl *hl, int role, uint8_t *rx, size_t rx_cap, uint8_t *tx, size_t tx_cap,
+                uint32_t rto_ms, gt_hl_write_fn write, void *ctx) {
+  uint8_t *z = (uint8_t *)hl;
+  for (size_t i = 0; i < sizeof *hl; i++)
+    z[i] = 0;
+  gt_frame_decoder_init(&hl->dec, hl->decbuf, sizeof hl->decbuf);
+  hl->role = (uint8_t)role;
+  hl->rx = rx;
+  hl->rx_cap = rx_cap;
+  hl->tx = tx;
+  hl->tx_cap = tx_cap;
+  hl->rto = rto_ms;
+  hl->write = write;
+  hl->ctx = ctx;
+}
+
+void gt_hl_connect(gt_hl *hl, uint16_t nonce) {
+  hl->rx_synced = 0;
+  hl->rx_ready = 0;
+  hl->rx_dropping = 0;
+  hl->rx_len = 0;
+  hl->rx_nonce = nonce;
+  hl->tx_nonce = nonce;
+  hl->tx_busy = 0;
+  hl->tx_waiting = 0;
+  hl->tx_seq = 0;
+  hl->tx_syn_next = 1;
+}
+
+/* Encode and send the next fragment of the message being sent. */
+static void send_fragment(gt_hl *hl, uint32_t now) {
+  uint8_t p[GT_HL_PAYLOAD_MAX];
+  size_t left = hl->tx_len - hl->tx_off;
+  size_t d = left < GT_HL_FRAG_MAX ? left : GT_HL_FRAG_MAX;
+  size_t h = 2;
+  p[0] =
+      (uint8_t)(GT_HL_DATA | (d < left ? GT_HL_F_MORE : 0u) | (hl->tx_syn_next ? GT_HL_F_SYN : 0u));
+  p[1] = hl->tx_seq;
+  if (hl->tx_syn_next) {
+    gt_put_u16(p + 2, hl->tx_nonce);
+    h = 4;
+  }
+  copy_bytes(p + h, hl->tx + hl->tx_off, d);
+  int len = gt_frame_encode(p, h + d, hl->txframe, sizeof hl->txframe);
+  if (len < 0)
+    return; /* cannot happen: the sizes above fit the frame */
+  hl->txframe_len = (size_t)len;
+  hl->tx_waiting = 1;
+  hl->tx_sent_at = now;
+  hl->tx_tries = 1;
+  emit(hl, hl->txframe, hl->txframe_len);
+}
+
+static void on_ack(gt_hl *hl, uint8_t seq, uint32_t now) {
+  if (!hl->tx_waiting || seq != hl->tx_seq)
+    return; /* a late repeat of an acknowledgement already seen */
+  size_t left = hl->tx_len - hl->tx_off;
+  hl->tx_off += left < GT_HL_FRAG_MAX ? left : GT_HL_FRAG_MAX;
+  hl->tx_waiting = 0;
+  hl->tx_seq++;
+  hl->tx_syn_next = 0;
+  if (hl->tx_off < hl->tx_len)
+    send_fragment(hl, now);
+  else
+    hl->tx_busy = 0;
+}
+
+/* Start over as the responder of a new session. */
+static void restart(gt_hl *hl, uint16_t nonce, uint8_t seq) {
+  hl->rx_synced = 1;
+  hl->rx_nonce = nonce;
+  hl->rx_expect = seq;
+  hl->rx_ready = 0;
+  hl->rx_dropping = 0;
+  hl->rx_len = 0;
+  hl->tx_busy = 0;
+  hl->tx_waiting = 0;
+  hl->tx_seq = 0;
+  hl->tx_syn_next = 1;
+  hl->tx_nonce = nonce;
+}
+
+static void on_data(gt_hl *hl, const uint8_t *p, size_t n) {
+  uint8_t flags = p[0], seq = p[1];
+  size_t h = flags & GT_HL_F_SYN ? 4u : 2u;
+  if (n <= h || n > h + GT_HL_FRAG_MAX) {
+    hl->st.bad_header++;
+    return;
+  }
+  int repeat = hl->rx_synced && seq == (uint8_t)(hl->rx_expect - 1u) && flags == hl->rx_last_flags;
+  if (flags & GT_HL_F_SYN) {
+    uint16_t nonce = gt_get_u16(p + 2);
+    int same = hl->rx_synced && nonce == hl->rx_nonce;
+    repeat = repeat && same;
+    if (!repeat) {
+      if (hl->role == GT_HL_RESPONDER && !same)
+        restart(hl, nonce, seq);
+      else if (hl->role == GT_HL_INITIATOR && !hl->rx_synced && nonce == hl->rx_nonce) {
+        hl->rx_synced = 1;
+        hl->rx_expect = seq;
+      } else {
+        hl->st.out_of_seq++; /* a stale session, or a SYN in mid-session */
+        return;
+      }
+    }
+  }
+  if (repeat) {
+    hl->st.duplicates++;
+    /* the last fragment of a message not yet taken is acknowledged on take */
+    if (!(hl->rx_ready && !(flags & GT_HL_F_MORE)))
+      send_ack(hl, seq);
+    return;
+  }
+  if (!hl->rx_synced || seq != hl->rx_expect) {
+    hl->st.out_of_seq++;
+    return;
+  }
+  if (hl->rx_ready)
+    return; /* the receiver still holds the last message: the peer will retry */
+  size_t d = n - h;
+  if (hl->rx_len + d > hl->rx_cap)
+    hl->rx_dropping = 1;
+  if (!hl->rx_dropping) {
+    copy_bytes(hl->rx + hl->rx_len, p + h, d);
+    hl->rx_len += d;
+  }
+  hl->rx_expect++;
+  hl->rx_last_flags = flags;
+  if (flags & GT_HL_F_MORE) {
+    send_ack(hl, seq);
+    return;
+  }
+  hl->rx_ready = 1;
+  if (hl->rx_dropping)
+    hl->st.too_long++;
+}
+
+static void on_frame(gt_hl *hl, const uint8_t *p, size_t n, uint32_t now) {
+  hl->st.frames_in++;
+  if (n < 2 || (p[0] & ~(GT_HL_KIND_MASK | GT_HL_F_SYN | GT_HL_F_MORE)) != 0) {
+    hl->st.bad_header++;
+    return;
+  }
+  if (p[0] == GT_HL_ACK && n == 2)
+    on_ack(hl, p[1], now);
+  else if ((p[0] & GT_HL_KIND_MASK) == GT_HL_DATA)
+    on_data(hl, p, n);
+  else
+    hl->st.bad_header++;
+}
+
+void gt_hl_feed(gt_hl *hl, const uint8_t *bytes, size_t n, uint32_t now) {
+  hl->st.bytes_in += (uint32_t)n;
+  for (size_t i = 0; i < n; i++) {
+    int len = gt_frame_feed(&hl->dec, bytes[i]);
+    if (len > 0)
+      on_frame(hl, hl->dec.buf, (size_t)len, now);
+    else if (len < 0)
+      hl->st.bad_frames++;
+  }
+}
+
+int gt_hl_peek(const gt_hl *hl) {
+  if (!hl->rx_ready)
+    return 0;
+  return hl->rx_dropping ? GT_ESHORT : (int)hl->rx_len;
+}
+
+void gt_hl_take(gt_hl *hl) {
+  if (!hl->rx_ready)
+    return;
+  hl->rx_ready = 0;
+  hl->rx_dropping = 0;
+  hl->rx_len = 0;
+  send_ack(hl, (uint8_t)(hl->rx_expect - 1u));
+}
+
+int gt_hl_can_send(const gt_hl *hl) {
+  return !hl->tx_busy;
+}
+
+int gt_hl_send(gt_hl *hl, const uint8_t *msg, size_t len, uint32_t now) {
+  if (hl->tx_busy)
+    return GT_EFULL;
+  if (len == 0 || len > hl->tx_cap)
+    return GT_EINVAL;
+  copy_bytes(hl->tx, msg, len);
+  hl->tx_len = len;
+  hl->tx_off = 0;
+  hl->tx_busy = 1;
+  send_fragment(hl, now);
+  return GT_OK;
+}
+
+void gt_hl_poll(gt_hl *hl, uint32_t now) {
+  if (!hl->tx_waiting || now - hl->tx_sent_at < hl->rto)
+    return;
+  hl->tx_sent_at = now;
+  hl->tx_tries++;
+  hl->st.retransmits++;
+  emit(hl, hl->txframe, hl->txframe_len);
+}
+
+long gt_hl_timeout(const gt_hl *hl, uint32_t now) {
+  if (!hl->tx_waiting)
+    return -1;
+  uint32_t elapsed = now - hl->tx_sent_at;
+  return elapsed >= hl->rto ? 0 : (long)(hl->rto - elapsed);
+}
