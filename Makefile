@@ -4,8 +4,8 @@
 CC      ?= cc
 CFLAGS  ?= -O2 -g
 WARN    := -std=c99 -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes
-CPPFLAGS_ALL := -D_POSIX_C_SOURCE=200809L -Iprotocol -Ifirmware -Isim -Ihost
-LDLIBS  := -lpng -lOSMesa -lm
+CPPFLAGS_ALL := -D_POSIX_C_SOURCE=200809L -Iprotocol -Ifirmware -Isim -Ihost $(shell pkg-config --cflags libusb-1.0 hidapi-libusb 2>/dev/null || echo -I/usr/include/libusb-1.0 -I/usr/include/hidapi)
+LDLIBS  := -lpng -lOSMesa -lm $(shell pkg-config --libs libusb-1.0 hidapi-libusb 2>/dev/null || echo -lusb-1.0 -lhidapi-libusb)
 PYTHON  ?= python3
 BUILD   := build
 
@@ -91,7 +91,7 @@ include bench/m68k/bench.mk
 
 # ---- the two commands ----
 # deps: Debian packages and PyPI only; quiet when everything is present.
-DEB_PKGS := gcc make libpng-dev zlib1g-dev libosmesa6-dev \
+DEB_PKGS := gcc make libpng-dev zlib1g-dev libosmesa6-dev libusb-1.0-0-dev libhidapi-dev \
             gcc-m68k-linux-gnu binutils-m68k-linux-gnu qemu-user-static
 deps:
 	@missing=""; for p in $(DEB_PKGS); do \

@@ -46,7 +46,8 @@ enum { GT_CPU_HOST = 0, GT_CPU_M68000 = 1 };
  * version u8, firmware major u8, minor u8, cpu u8, node RAM u32, arena
  * u32, mailbox bytes u16, link mask u8 (bit l: link l is wired), flags u8
  * (bit 0 configured), id u16, cell x,y,z u8, dims x,y,z u8 (zeros until
- * configured). */
+ * configured), max depth u8 (the recursion limit the board's link
+ * mailboxes are divided for: CONFIG must ask for the same). */
 #define GT_IDENTIFY_MSG_BYTES 28
 
 /* LINK payload: count u8, then that many u32: the node's gt_hl_stats in

@@ -677,7 +677,7 @@ static void send_identify(gt_node *n) {
     m[21 + a] = n->configured ? n->cell[a] : 0u;
     m[24 + a] = n->configured ? n->dims[a] : 0u;
   }
-  m[27] = 0;
+  m[27] = info.max_depth;
   gt_port_host_tx(n->port, m, GT_IDENTIFY_MSG_BYTES);
 }
 

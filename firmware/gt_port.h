@@ -51,6 +51,7 @@ typedef struct {
   uint32_t mailbox_bytes; /* one-way link mailbox */
   uint8_t link_mask;      /* bit l set: link l has a neighbour */
   uint8_t cpu;            /* GT_CPU_* (gt_hostmsg.h) */
+  uint8_t max_depth;      /* the recursion limit the link mailboxes are set up for */
 } gt_port_info;
 void gt_port_get_info(gt_port *p, gt_port_info *info);
 /* Host-line counters (GT_HL_STATS_FIELDS of them, gt_hostlink.h); returns

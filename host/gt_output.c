@@ -107,6 +107,18 @@ int gt_write_stats(const char *path, const gt_render_result *r, const gt_render_
           (unsigned long long)r->setup_bytes);
   fprintf(f, "  \"mem_peak_bytes\": %llu,\n  \"mem_peak_node\": %u,\n",
           (unsigned long long)r->mem_peak, r->mem_peak_node);
+  fprintf(f, "  \"pixel_readback_bytes\": %llu,\n", (unsigned long long)r->readback_bytes);
+  if (r->has_lines)
+    fprintf(f,
+            "  \"host_lines\": {\"bytes_to_nodes\": %llu, \"bytes_from_nodes\": %llu, "
+            "\"setup_bytes\": %llu, \"frame_bytes\": %llu, \"readback_bytes\": %llu, "
+            "\"retransmissions\": %llu, \"bad_frames\": %llu, \"busiest_node\": %u, "
+            "\"busiest_bytes\": %llu, \"busiest_seconds_at_115200\": %.2f},\n",
+            (unsigned long long)r->line_bytes_out, (unsigned long long)r->line_bytes_in,
+            (unsigned long long)r->line_bytes_setup, (unsigned long long)r->line_bytes_frame,
+            (unsigned long long)r->line_bytes_readback, (unsigned long long)r->line_retransmits,
+            (unsigned long long)r->line_bad_frames, r->line_busiest_node,
+            (unsigned long long)r->line_busiest_bytes, r->line_busiest_bytes * 10.0 / 115200.0);
   fprintf(f, "  \"seconds\": {\"setup\": %.3f, \"frame\": %.3f},\n", r->seconds_setup,
           r->seconds_frame);
   fprintf(f, "  \"nodes\": [\n");

@@ -262,6 +262,14 @@ static int identify_wave(link_ctx *c, const gt_render_opts *o) {
           rc = GT_EXIT_INPUT;
           break;
         }
+        if (m[27] != o->max_depth) {
+          snprintf(c->err, c->errcap,
+                   "%s has its link mailboxes set up for --max-depth %u, but this render asks "
+                   "for %u",
+                   nm, m[27], o->max_depth);
+          rc = GT_EXIT_INPUT;
+          break;
+        }
         uint32_t mailbox = gt_get_u16(m + 15);
         if (mailbox != o->mailbox_bytes) {
           snprintf(c->err, c->errcap, "%s has %lu-byte link mailboxes, but --mailbox is %lu", nm,
@@ -283,6 +291,15 @@ static int identify_wave(link_ctx *c, const gt_render_opts *o) {
   }
   free(got);
   return rc;
+}
+
+/* Host-line bytes so far, both ways, over all nodes (0 without lines). */
+static uint64_t line_bytes(gt_sim *sim, unsigned n) {
+  uint64_t b = 0;
+  gt_hl_stats ls;
+  for (unsigned id = 0; id < n && gt_sim_line_stats(sim, id, &ls); id++)
+    b += (uint64_t)ls.bytes_in + ls.bytes_out;
+  return b;
 }
 
 static int check_memory(link_ctx *c, const gt_render_opts *o) {
@@ -343,9 +360,15 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
   sc.node_ram = o->node_ram;
   sc.mailbox_bytes = o->mailbox_bytes;
   sc.max_depth = o->max_depth;
+  sc.lines = o->lines;
+  sc.line_timeout_ms = o->line_timeout_ms;
   gt_sim *sim = gt_sim_create(&sc, err, errcap);
   if (!sim)
     return GT_EXIT_INPUT;
+  if (o->trace_dir && gt_sim_trace(sim, o->trace_dir, err, errcap) != 0) {
+    gt_sim_destroy(sim);
+    return GT_EXIT_FAIL;
+  }
   link_ctx c = {sim, gt_sim_node_count(sim), malloc(MSG_MAX), NULL, err, errcap, NULL, NULL};
   c.st = calloc(c.n, sizeof *c.st);
   c.cpu = calloc(c.n, 1);
@@ -450,6 +473,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
   res->seconds_setup = now_seconds() - t0;
 
   /* the frame */
+  res->line_bytes_setup = line_bytes(sim, c.n);
   t0 = now_seconds();
   m[0] = GT_H_START;
   if ((rc = send_all(&c, m, 1)))
@@ -459,6 +483,8 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
     goto out;
   res->frame_complete = 1;
   res->seconds_frame = now_seconds() - t0;
+  res->line_bytes_frame = line_bytes(sim, c.n) - res->line_bytes_setup;
+  uint64_t before_readback = line_bytes(sim, c.n);
 
   /* read back counters and pixels */
   m[0] = GT_H_COUNTERS_REQ;
@@ -519,6 +545,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
       }
     }
   }
+  res->line_bytes_readback = line_bytes(sim, c.n) - before_readback;
   if ((rc = status_wave(&c)))
     goto out;
   for (unsigned id = 0; id < c.n; id++) {

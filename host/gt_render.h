@@ -8,6 +8,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include "gt_remote.h"
 #include "nff.h"
 
 /* Exit codes of the gridtrace tool. */
@@ -24,6 +25,9 @@ typedef struct {
   int progress;                 /* draw a progress bar on stderr */
   int transport;                /* GT_TRANSPORT_* (sim/gt_sim.h) */
   const char *const *node_argv; /* node program for GT_TRANSPORT_PROCS */
+  gt_line_ops *lines;           /* GT_TRANSPORT_LINES: taken over by the render */
+  uint32_t line_timeout_ms;     /* 0: the default */
+  const char *trace_dir;        /* --trace-host: NULL for none */
 } gt_render_opts;
 
 enum {
@@ -57,6 +61,9 @@ typedef struct {
   int has_lines;
   uint64_t line_bytes_out, line_bytes_in, line_retransmits, line_bad_frames;
   uint64_t line_busiest_bytes;
+  /* both ways, all lines: set-up (to START), frame (to its end), read-back
+   * of counters and pixels */
+  uint64_t line_bytes_setup, line_bytes_frame, line_bytes_readback;
   unsigned line_busiest_node;
   double seconds_setup, seconds_frame;
 } gt_render_result;

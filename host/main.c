@@ -19,7 +19,9 @@
 #include <unistd.h>
 #include "gt_config.h"
 #include "gt_analyze.h"
+#include "gt_bridge.h"
 #include "gt_commands.h"
+#include "gt_lines.h"
 #include "gt_output.h"
 #include "gt_plot.h"
 #include "gt_sim.h"
@@ -34,6 +36,9 @@ static const char *usage_text =
     "                 --n 2,4,10,... --rays WxH [--eye-distance D] [--csv F] [--plot F]\n"
     "       gridtrace preview SCENE.nff -o OUT.png [--size WxH] [--ambient A] [--quiet]\n"
     "       gridtrace crosscheck SCENE.nff [--size WxH] [--json] [--diff OUT.png]\n"
+    "       gridtrace array --array NxN --transport pty [--qemu] [--fault-rate P --seed S]\n"
+    "                 [--node-ram B] [--mailbox B] [--max-depth N]\n"
+    "       gridtrace nodes --port P0,P1,... [--baud B] [--timeout SECONDS]\n"
     "render options:\n"
     "  --array NxN | NxNxN   processor array (default 10x10)\n"
     "  --size WxH            image size (default: the scene's resolution)\n"
@@ -42,7 +47,14 @@ static const char *usage_text =
     "  --reference           render with the double-precision reference build\n"
     "  --node-ram BYTES      memory per node (default 131072)\n"
     "  --transport T         sim (nodes in this process, default), native (a process\n"
-    "                        per node), qemu (a 68000 per node under qemu-m68k-static)\n"
+    "                        per node), qemu (a 68000 per node under qemu-m68k-static),\n"
+    "                        serial (an array on serial ports: --port), usb or hid (a\n"
+    "                        bridge board: --device)\n"
+    "  --port P0,P1,...      serial: one port per node, in node-id order\n"
+    "  --baud B              serial: line speed (default 115200)\n"
+    "  --device VID:PID      usb, hid: the bridge board (hex ids)\n"
+    "  --line-timeout S      serial, usb, hid: a node silent this long has failed (20)\n"
+    "  --trace-host DIR      write every host message to DIR/node-ID.to and .from\n"
     "  --mailbox BYTES       one-way link mailbox size (default 4096)\n"
     "  --max-depth N         ray tree depth, eye ray = 1 (default 5)\n"
     "  --ambient A           ambient light level 0..1 (default 0.1)\n"
@@ -133,60 +145,6 @@ static int write_heatmap(const char *path, const gt_render_result *r, const gt_r
   return rc;
 }
 
-/* 1 if an executable file 'name' is on PATH. */
-static int on_path(const char *name) {
-  const char *path = getenv("PATH");
-  char buf[PATH_MAX];
-  while (path && *path) {
-    const char *end = strchr(path, ':');
-    size_t len = end ? (size_t)(end - path) : strlen(path);
-    if (len && len + strlen(name) + 2 < sizeof buf) {
-      memcpy(buf, path, len);
-      buf[len] = '/';
-      strcpy(buf + len + 1, name);
-      if (access(buf, X_OK) == 0)
-        return 1;
-    }
-    path = end ? end + 1 : NULL;
-  }
-  return 0;
-}
-
-/* The node program for a process transport, next to this executable. */
-static int node_program(const char *transport, char *prog, size_t cap, const char **argv_out) {
-  ssize_t n = readlink("/proc/self/exe", prog, cap - 64);
-  if (n <= 0) {
-    fprintf(stderr, "gridtrace: cannot locate the node program\n");
-    return GT_EXIT_FAIL;
-  }
-  prog[n] = 0;
-  char *slash = strrchr(prog, '/');
-  char *base = slash ? slash + 1 : prog;
-  if (!strcmp(transport, "native")) {
-    strcpy(base, "gridtrace-node");
-    argv_out[0] = prog;
-    argv_out[1] = NULL;
-  } else {
-    strcpy(base, "m68k/gridtrace-node.elf");
-    if (!on_path("qemu-m68k-static")) {
-      fprintf(stderr, "gridtrace: --transport qemu needs qemu-m68k-static on PATH "
-                      "(Debian package qemu-user-static; make deps installs it)\n");
-      return GT_EXIT_FAIL;
-    }
-    argv_out[0] = "qemu-m68k-static";
-    argv_out[1] = "-cpu";
-    argv_out[2] = "m68000";
-    argv_out[3] = prog;
-    argv_out[4] = NULL;
-  }
-  if (access(prog, R_OK) != 0) {
-    fprintf(stderr, "gridtrace: --transport %s: %s is missing (%s)\n", transport, prog,
-            !strcmp(transport, "native") ? "make all" : "make firmware");
-    return GT_EXIT_FAIL;
-  }
-  return GT_EXIT_OK;
-}
-
 /* "X,Y,Z" into v (finite numbers only). */
 static int parse_triple(const char *s, double v[3]) {
   char *end;
@@ -205,7 +163,9 @@ static int cmd_render(int argc, char **argv) {
   const char *scene_path = NULL, *out = NULL, *stats = NULL, *heatmap = NULL;
   unsigned long dims[3] = {10, 10, 1}, size[3] = {0, 0, 0};
   int ndims = 2, quiet = 0, reference = 0;
-  const char *transport = "sim";
+  const char *transport = "sim", *ports = NULL, *device = NULL;
+  unsigned long baud = 115200;
+  uint16_t vid = 0, pid = 0;
   gt_obj_options oo;
   memset(&oo, 0, sizeof oo);
   oo.up[1] = 1;
@@ -296,9 +256,37 @@ static int cmd_render(int argc, char **argv) {
         return usage_error("--fov '%s': expected degrees, > 0 and < 180", v ? v : "");
       i++;
     } else if (!strcmp(a, "--transport")) {
-      if (!v || (strcmp(v, "sim") && strcmp(v, "native") && strcmp(v, "qemu")))
-        return usage_error("--transport '%s': expected sim, native or qemu", v ? v : "");
+      if (!v || (strcmp(v, "sim") && strcmp(v, "native") && strcmp(v, "qemu") &&
+                 strcmp(v, "serial") && strcmp(v, "usb") && strcmp(v, "hid")))
+        return usage_error("--transport '%s': expected sim, native, qemu, serial, usb or hid",
+                           v ? v : "");
       transport = v;
+      i++;
+    } else if (!strcmp(a, "--port")) {
+      if (!v || !*v)
+        return usage_error("%s needs P0,P1,...", a);
+      ports = v;
+      i++;
+    } else if (!strcmp(a, "--baud")) {
+      if (parse_uint(v, 1, 4000000, &baud) || !gt_lines_baud_ok(baud))
+        return usage_error("--baud '%s': expected a serial rate such as 115200", v ? v : "");
+      i++;
+    } else if (!strcmp(a, "--device")) {
+      if (gt_parse_vidpid(v, &vid, &pid) != GT_OK)
+        return usage_error("--device '%s': expected VID:PID, four hex digits each", v ? v : "");
+      device = v;
+      i++;
+    } else if (!strcmp(a, "--line-timeout")) {
+      char *end;
+      double t = v ? strtod(v, &end) : -1;
+      if (!v || *end || !isfinite(t) || t <= 0 || t > 3600)
+        return usage_error("--line-timeout '%s': expected seconds, 0..3600", v ? v : "");
+      o.line_timeout_ms = (uint32_t)(t * 1000);
+      i++;
+    } else if (!strcmp(a, "--trace-host")) {
+      if (!v)
+        return usage_error("%s needs a directory", a);
+      o.trace_dir = v;
       i++;
     } else if (!strcmp(a, "--reference")) {
       reference = 1;
@@ -320,8 +308,26 @@ static int cmd_render(int argc, char **argv) {
     return usage_error("--reference runs with --transport sim only, not '%s'", transport);
   if (reference && !GT_REFERENCE)
     return run_reference(argc, argv);
-  if (strcmp(transport, "sim")) {
-    int rc = node_program(transport, node_prog, sizeof node_prog, node_argv);
+  int remote = !strcmp(transport, "serial") || !strcmp(transport, "usb") ||
+               !strcmp(transport, "hid");
+  if (ports && strcmp(transport, "serial"))
+    return usage_error("--port is for --transport serial, not '%s'", transport);
+  if (device && strcmp(transport, "usb") && strcmp(transport, "hid"))
+    return usage_error("--device is for --transport usb or hid, not '%s'", transport);
+  if (!strcmp(transport, "serial") && !ports)
+    return usage_error("%s", "--transport serial needs --port P0,P1,... (one per node)");
+  if ((!strcmp(transport, "usb") || !strcmp(transport, "hid")) && !device)
+    return usage_error("--transport %s needs --device VID:PID", transport);
+  if (ports && gt_lines_count(ports) != dims[0] * dims[1] * dims[2]) {
+    fprintf(stderr, "gridtrace: --port lists %u ports, but the array has %lu nodes: give one "
+                    "per node, in node-id order\n",
+            gt_lines_count(ports), dims[0] * dims[1] * dims[2]);
+    return GT_EXIT_INPUT;
+  }
+  if (remote) {
+    o.transport = GT_TRANSPORT_LINES;
+  } else if (strcmp(transport, "sim")) {
+    int rc = gt_node_program(transport, node_prog, sizeof node_prog, node_argv);
     if (rc)
       return rc;
     o.transport = GT_TRANSPORT_PROCS;
@@ -360,6 +366,21 @@ static int cmd_render(int argc, char **argv) {
             o.width, o.height, dims[0], dims[1]);
     gt_nff_free(&scene);
     return GT_EXIT_INPUT;
+  }
+  if (remote) {
+    /* opened last: a bad scene or option never touches the lines */
+    unsigned nodes = (unsigned)(dims[0] * dims[1] * dims[2]);
+    if (!strcmp(transport, "serial"))
+      o.lines = gt_lines_open_serial(ports, baud, err, sizeof err);
+    else if (!strcmp(transport, "usb"))
+      o.lines = gt_bridge_open_usb(vid, pid, nodes, err, sizeof err);
+    else
+      o.lines = gt_bridge_open_hid(vid, pid, nodes, err, sizeof err);
+    if (!o.lines) {
+      fprintf(stderr, "gridtrace: %s\n", err);
+      gt_nff_free(&scene);
+      return GT_EXIT_FAIL;
+    }
   }
   gt_render_result res;
   int rc = gt_render(&scene, scene_path, &o, &res, err, sizeof err);
@@ -402,6 +423,10 @@ int main(int argc, char **argv) {
     return gt_cmd_preview(argc, argv);
   if (!strcmp(argv[1], "crosscheck"))
     return gt_cmd_crosscheck(argc, argv);
+  if (!strcmp(argv[1], "array"))
+    return gt_cmd_array(argc, argv);
+  if (!strcmp(argv[1], "nodes"))
+    return gt_cmd_nodes(argc, argv);
   fprintf(stderr, "gridtrace: unknown command '%s'\n%s", argv[1], usage_text);
   return GT_EXIT_INPUT;
 }

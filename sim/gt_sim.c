@@ -4,9 +4,11 @@
  * image does not depend on it (docs/architecture.md).
  */
 #include "gt_sim.h"
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include "gt_config.h"
 #include "gt_hostmsg.h"
 #include "gt_mailbox.h"
@@ -59,6 +61,7 @@ struct gt_sim {
   gt_sim_config cfg;
   gt_procs *procs;   /* GT_TRANSPORT_PROCS */
   gt_remote *remote; /* GT_TRANSPORT_LINES */
+  FILE **trace;      /* --trace-host: per node, to and from */
   int failed;
   unsigned nnodes;
   gt_port *ports;
@@ -196,6 +199,10 @@ static void free_queue(host_queue *q) {
 void gt_sim_destroy(gt_sim *sim) {
   if (!sim)
     return;
+  for (unsigned i = 0; sim->trace && i < 2 * sim->nnodes; i++)
+    if (sim->trace[i])
+      fclose(sim->trace[i]);
+  free(sim->trace);
   gt_procs_destroy(sim->procs);
   gt_remote_destroy(sim->remote);
   for (unsigned id = 0; sim->ports && id < sim->nnodes; id++) {
@@ -244,7 +251,54 @@ static int queue_pop(host_queue *q, uint8_t *buf, size_t cap) {
   return len;
 }
 
+static void trace_msg(gt_sim *sim, unsigned id, int from, const uint8_t *msg, int len) {
+  if (!sim->trace || len <= 0)
+    return;
+  FILE *f = sim->trace[2 * id + (unsigned)from];
+  uint8_t h[2] = {(uint8_t)(len >> 8), (uint8_t)len};
+  fwrite(h, 1, 2, f);
+  fwrite(msg, 1, (size_t)len, f);
+}
+
+int gt_sim_trace(gt_sim *sim, const char *dir, char *err, size_t errcap) {
+  if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+    snprintf(err, errcap, "--trace-host %s: cannot create the directory: %s", dir, strerror(errno));
+    return -1;
+  }
+  sim->trace = calloc(2 * (size_t)sim->nnodes, sizeof *sim->trace);
+  if (!sim->trace) {
+    snprintf(err, errcap, "out of memory");
+    return -1;
+  }
+  for (unsigned i = 0; i < 2 * sim->nnodes; i++) {
+    char path[4096];
+    snprintf(path, sizeof path, "%s/node-%u.%s", dir, i / 2, i & 1 ? "from" : "to");
+    sim->trace[i] = fopen(path, "wb");
+    if (!sim->trace[i]) {
+      snprintf(err, errcap, "--trace-host: cannot write %s: %s", path, strerror(errno));
+      return -1;
+    }
+  }
+  return 0;
+}
+
+static int host_send(gt_sim *sim, unsigned id, const uint8_t *msg, size_t len);
+static int host_recv(gt_sim *sim, unsigned id, uint8_t *buf, size_t cap);
+
 int gt_sim_host_send(gt_sim *sim, unsigned id, const uint8_t *msg, size_t len) {
+  int rc = host_send(sim, id, msg, len);
+  if (rc >= 0)
+    trace_msg(sim, id, 0, msg, (int)len);
+  return rc;
+}
+
+int gt_sim_host_recv(gt_sim *sim, unsigned id, uint8_t *buf, size_t cap) {
+  int len = host_recv(sim, id, buf, cap);
+  trace_msg(sim, id, 1, buf, len);
+  return len;
+}
+
+static int host_send(gt_sim *sim, unsigned id, const uint8_t *msg, size_t len) {
   if (id >= sim->nnodes)
     return GT_EINVAL;
   if (sim->procs)
@@ -254,7 +308,7 @@ int gt_sim_host_send(gt_sim *sim, unsigned id, const uint8_t *msg, size_t len) {
   return queue_push(&sim->ports[id].to_node, msg, len);
 }
 
-int gt_sim_host_recv(gt_sim *sim, unsigned id, uint8_t *buf, size_t cap) {
+static int host_recv(gt_sim *sim, unsigned id, uint8_t *buf, size_t cap) {
   if (id >= sim->nnodes)
     return GT_EINVAL;
   if (sim->procs)
@@ -319,6 +373,8 @@ uint32_t gt_sim_mailbox_peak(const gt_sim *sim, unsigned id) {
   uint32_t peak = 0;
   if (sim->procs)
     return gt_procs_mailbox_peak(sim->procs, id);
+  if (sim->remote)
+    return 0; /* inside the boards: not seen from the host lines */
   for (int l = 0; l < GT_LINKS; l++) {
     const mailbox *mb = &sim->boxes[id * GT_LINKS + l];
     if (mb->acct.peak > peak)
@@ -329,7 +385,7 @@ uint32_t gt_sim_mailbox_peak(const gt_sim *sim, unsigned id) {
 
 uint64_t gt_sim_mailbox_bytes(const gt_sim *sim) {
   uint64_t b = 0;
-  if (sim->procs)
+  if (sim->procs || sim->remote)
     return 0;
   for (unsigned i = 0; i < sim->nnodes * GT_LINKS; i++)
     b += sim->boxes[i].acct.used;
@@ -454,6 +510,7 @@ void gt_port_get_info(gt_port *p, gt_port_info *info) {
     if (p->out[l])
       info->link_mask |= (uint8_t)(1u << l);
   info->cpu = GT_CPU_HOST;
+  info->max_depth = (uint8_t)p->sim->cfg.max_depth;
 }
 
 unsigned gt_port_host_stats(gt_port *p, uint32_t *out, unsigned cap) {

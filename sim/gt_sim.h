@@ -44,6 +44,11 @@ unsigned gt_sim_node_id(const gt_sim *sim, const uint8_t cell[3]);
 int gt_sim_host_send(gt_sim *sim, unsigned id, const uint8_t *msg, size_t len);
 int gt_sim_host_recv(gt_sim *sim, unsigned id, uint8_t *buf, size_t cap);
 
+/* Write every host message from now on to dir/node-ID.to (host to node)
+ * and dir/node-ID.from (node to host), each as a u16 big-endian length
+ * and the bytes: what a bench engineer replays over a serial line. */
+int gt_sim_trace(gt_sim *sim, const char *dir, char *err, size_t errcap);
+
 /* Let every node run: up to 'rounds' rounds in which each node takes up to
  * a few steps; stops early when every node is idle. Returns the number of
  * steps that moved something (0 after many rounds with packets waiting

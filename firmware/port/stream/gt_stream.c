@@ -61,6 +61,7 @@ struct gt_port {
   uint8_t host_out[GT_PORT_HOST_TX_MAX]; /* node message being sent */
   gt_hl hl;
   uint32_t node_ram, mailbox_bytes;
+  uint8_t max_depth;
   uint8_t changed;
   uint8_t rxbuf[GT_FRAME_ENCODED_MAX(STREAM_FRAME_MAX)];
   uint8_t txbuf[GT_FRAME_ENCODED_MAX(STREAM_FRAME_MAX)];
@@ -184,6 +185,7 @@ void gt_port_get_info(gt_port *p, gt_port_info *info) {
   info->node_ram = p->node_ram;
   info->mailbox_bytes = p->mailbox_bytes;
   info->link_mask = (uint8_t)p->link_mask;
+  info->max_depth = p->max_depth;
 #if defined(__m68k__)
   info->cpu = GT_CPU_M68000;
 #else
@@ -295,6 +297,7 @@ int main(int argc, char **argv) {
     arena = GT_STREAM_ARENA;
   port.node_ram = node_ram;
   port.mailbox_bytes = mailbox;
+  port.max_depth = (uint8_t)depth;
   port.in = dpram;
   gt_hl_init(&port.hl, GT_HL_RESPONDER, port.host_msg, sizeof port.host_msg, port.host_out,
              sizeof port.host_out, HOST_RTO_MS, host_line_write, 0);

@@ -1,0 +1,461 @@
+/*
+ * gt_cmd_array.c - `gridtrace array` (an emulated board array whose host
+ * lines are pseudo-terminals) and `gridtrace nodes` (what answers on each
+ * serial port).
+ *
+ * The array server runs one node process per board (the native node
+ * program, or with --qemu the 68000 image under qemu-m68k-static) on the
+ * backplane of sim/gt_procs.c, which carries the neighbour links with
+ * their 4 KB mailboxes. Each node's host line, instead of ending in this
+ * process, is passed byte for byte to the master side of a pty; a client
+ * (`gridtrace render --transport serial`, pyserial, a terminal program)
+ * opens the slave side as it would a serial port. --fault-rate corrupts
+ * and drops bytes on those lines, both ways, from a seeded generator.
+ */
+#define _XOPEN_SOURCE 600
+#define _DEFAULT_SOURCE
+#include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <termios.h>
+#include <unistd.h>
+#include "gt_commands.h"
+#include "gt_config.h"
+#include "gt_hostend.h"
+#include "gt_hostmsg.h"
+#include "gt_lines.h"
+#include "gt_procs.h"
+#include "gt_remote.h"
+#include "gt_render.h"
+#include "gt_wire.h"
+
+static int usage(const char *cmd, const char *fmt, const char *arg) {
+  fprintf(stderr, "gridtrace %s: ", cmd);
+  fprintf(stderr, fmt, arg);
+  fprintf(stderr, "\n(gridtrace --help lists the options)\n");
+  return GT_EXIT_INPUT;
+}
+
+static int parse_ulong(const char *s, unsigned long lo, unsigned long hi, unsigned long *out) {
+  char *end;
+  if (!s || !*s || *s == '-' || *s == '+')
+    return -1;
+  errno = 0;
+  unsigned long v = strtoul(s, &end, 10);
+  if (errno || *end || v < lo || v > hi)
+    return -1;
+  *out = v;
+  return 0;
+}
+
+/* "NxN" or "NxNxN" */
+static int parse_shape(const char *s, uint8_t dims[3]) {
+  unsigned long v[3] = {1, 1, 1};
+  int k = 0;
+  char buf[64];
+  if (!s || strlen(s) >= sizeof buf)
+    return -1;
+  strcpy(buf, s);
+  for (char *tok = strtok(buf, "x"); tok; tok = strtok(NULL, "x")) {
+    if (k == 3 || parse_ulong(tok, 1, 255, &v[k]) < 0)
+      return -1;
+    k++;
+  }
+  if (k < 2 || s[0] == 'x' || s[strlen(s) - 1] == 'x' || strstr(s, "xx"))
+    return -1;
+  if (v[0] != v[1] || (k == 3 && v[2] != v[0]))
+    return -1;
+  for (int a = 0; a < 3; a++)
+    dims[a] = (uint8_t)v[a];
+  return 0;
+}
+
+/* ---------------- faults: splitmix64, one stream per line and direction */
+
+typedef struct {
+  uint64_t state;
+  uint64_t bytes, flipped, dropped;
+} fault_stream;
+
+static uint64_t splitmix(uint64_t *s) {
+  uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+/* Copy n bytes to out, corrupting or dropping each with probability p
+ * (half flip one bit, half vanish); returns the bytes kept. */
+static size_t apply_faults(fault_stream *f, double p, const uint8_t *in, size_t n, uint8_t *out) {
+  size_t k = 0;
+  uint64_t threshold = p >= 1.0 ? UINT64_MAX : (uint64_t)(p * 18446744073709551616.0);
+  for (size_t i = 0; i < n; i++) {
+    f->bytes++;
+    uint64_t r = splitmix(&f->state);
+    if (p > 0 && r < threshold) {
+      uint64_t what = splitmix(&f->state);
+      if (what & 1) {
+        f->dropped++;
+        continue;
+      }
+      f->flipped++;
+      out[k++] = (uint8_t)(in[i] ^ (1u << ((what >> 1) & 7u)));
+      continue;
+    }
+    out[k++] = in[i];
+  }
+  return k;
+}
+
+/* ---------------- the array server */
+
+typedef struct {
+  gt_procs *b;
+  unsigned n;
+  int *master, *slave;
+  char (*path)[64];
+  fault_stream *to_host, *to_node;
+  double fault_rate;
+  uint64_t *overrun; /* bytes for a client that was not reading */
+} server;
+
+static volatile sig_atomic_t stop_requested;
+static void on_signal(int sig) {
+  (void)sig;
+  stop_requested = 1;
+}
+
+/* bytes a node wrote on its host line: on to its pty */
+static void node_bytes(void *ctx, unsigned id, const uint8_t *bytes, size_t n) {
+  server *s = ctx;
+  uint8_t buf[GT_FRAME_PAYLOAD_MAX];
+  size_t k = apply_faults(&s->to_host[id], s->fault_rate, bytes, n, buf);
+  size_t off = 0;
+  while (off < k) {
+    ssize_t w = write(s->master[id], buf + off, k - off);
+    if (w > 0) {
+      off += (size_t)w;
+      continue;
+    }
+    if (w < 0 && errno == EINTR)
+      continue;
+    /* the pty is full: nobody reads the line. A UART would overrun and
+     * lose the bytes too; the link layer sends them again. */
+    s->overrun[id] += k - off;
+    break;
+  }
+}
+
+/* a pty has bytes from the client: on to the node */
+static void pty_ready(void *ctx, unsigned id) {
+  server *s = ctx;
+  uint8_t buf[4096], out[4096];
+  ssize_t got = read(s->master[id], buf, sizeof buf);
+  if (got <= 0)
+    return;
+  size_t k = apply_faults(&s->to_node[id], s->fault_rate, buf, (size_t)got, out);
+  if (k)
+    gt_procs_host_bytes_in(s->b, id, out, k);
+}
+
+static int make_pty(server *s, unsigned id, char *err, size_t errcap) {
+  int m = posix_openpt(O_RDWR | O_NOCTTY);
+  if (m < 0 || grantpt(m) != 0 || unlockpt(m) != 0) {
+    snprintf(err, errcap, "cannot create a pseudo-terminal: %s", strerror(errno));
+    if (m >= 0)
+      close(m);
+    return -1;
+  }
+  const char *name = ptsname(m);
+  if (!name || strlen(name) >= sizeof s->path[id]) {
+    snprintf(err, errcap, "pseudo-terminal without a usable name");
+    close(m);
+    return -1;
+  }
+  strcpy(s->path[id], name);
+  /* Hold the slave open ourselves: then a client that closes and reopens
+   * the port does not make the master read fail, and the line starts in
+   * raw mode for clients that do not set it (our client sets it anyway). */
+  int sl = open(name, O_RDWR | O_NOCTTY);
+  struct termios t;
+  if (sl < 0 || tcgetattr(sl, &t) != 0) {
+    snprintf(err, errcap, "cannot open %s: %s", name, strerror(errno));
+    close(m);
+    if (sl >= 0)
+      close(sl);
+    return -1;
+  }
+  cfmakeraw(&t);
+  tcsetattr(sl, TCSANOW, &t);
+  fcntl(m, F_SETFL, O_NONBLOCK);
+  s->master[id] = m;
+  s->slave[id] = sl;
+  return 0;
+}
+
+int gt_cmd_array(int argc, char **argv) {
+  uint8_t dims[3] = {0, 0, 0};
+  const char *transport = NULL;
+  int qemu = 0;
+  unsigned long node_ram = GT_NODE_RAM_DEFAULT, mailbox = GT_MAILBOX_BYTES_DEFAULT,
+                depth = GT_MAX_DEPTH_DEFAULT, seed = 1;
+  double fault_rate = 0;
+  for (int i = 2; i < argc; i++) {
+    const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+    if (!strcmp(a, "--array")) {
+      if (parse_shape(v, dims) < 0)
+        return usage("array", "--array '%s': expected NxN or NxNxN, each 1..255", v ? v : "");
+      i++;
+    } else if (!strcmp(a, "--transport")) {
+      if (!v || strcmp(v, "pty"))
+        return usage("array", "--transport '%s': only pty (pseudo-terminals) is served",
+                     v ? v : "");
+      transport = v;
+      i++;
+    } else if (!strcmp(a, "--qemu")) {
+      qemu = 1;
+    } else if (!strcmp(a, "--fault-rate")) {
+      char *end;
+      fault_rate = v ? strtod(v, &end) : -1;
+      if (!v || *end || !isfinite(fault_rate) || fault_rate < 0 || fault_rate > 0.5)
+        return usage("array", "--fault-rate '%s': expected a probability 0..0.5 per byte",
+                     v ? v : "");
+      i++;
+    } else if (!strcmp(a, "--seed")) {
+      if (parse_ulong(v, 0, ULONG_MAX, &seed) < 0)
+        return usage("array", "--seed '%s': expected a non-negative integer", v ? v : "");
+      i++;
+    } else if (!strcmp(a, "--node-ram")) {
+      if (parse_ulong(v, GT_IMAGE_RESERVE + 8192u, GT_NODE_RAM_DEFAULT, &node_ram) < 0)
+        return usage("array", "--node-ram '%s': expected bytes, up to the 131072 of a board",
+                     v ? v : "");
+      i++;
+    } else if (!strcmp(a, "--mailbox")) {
+      if (parse_ulong(v, 256, GT_MAILBOX_BYTES_DEFAULT, &mailbox) < 0)
+        return usage("array", "--mailbox '%s': expected a byte count 256..4096", v ? v : "");
+      i++;
+    } else if (!strcmp(a, "--max-depth")) {
+      if (parse_ulong(v, 1, GT_MAX_DEPTH, &depth) < 0)
+        return usage("array", "--max-depth '%s': expected 1..15", v ? v : "");
+      i++;
+    } else {
+      return usage("array", "unknown option '%s'", a);
+    }
+  }
+  if (!dims[0])
+    return usage("array", "%s", "needs --array NxN");
+  if (!transport)
+    return usage("array", "%s", "needs --transport pty");
+
+  char prog[PATH_MAX];
+  const char *node_argv[8] = {NULL};
+  if (gt_node_program(qemu ? "qemu" : "native", prog, sizeof prog, node_argv))
+    return GT_EXIT_FAIL;
+
+  server s;
+  memset(&s, 0, sizeof s);
+  s.n = (unsigned)dims[0] * dims[1] * dims[2];
+  s.fault_rate = fault_rate;
+  s.master = calloc(s.n, sizeof *s.master);
+  s.slave = calloc(s.n, sizeof *s.slave);
+  s.path = calloc(s.n, sizeof *s.path);
+  s.to_host = calloc(s.n, sizeof *s.to_host);
+  s.to_node = calloc(s.n, sizeof *s.to_node);
+  s.overrun = calloc(s.n, sizeof *s.overrun);
+  char err[1024];
+  int rc = GT_EXIT_FAIL;
+  if (!s.master || !s.slave || !s.path || !s.to_host || !s.to_node || !s.overrun) {
+    fprintf(stderr, "gridtrace array: out of memory\n");
+    goto out;
+  }
+  for (unsigned id = 0; id < s.n; id++)
+    s.master[id] = s.slave[id] = -1;
+  for (unsigned id = 0; id < s.n; id++) {
+    uint64_t st = (uint64_t)seed * 0x100000001B3ull + id;
+    s.to_host[id].state = splitmix(&st);
+    s.to_node[id].state = splitmix(&st);
+    if (make_pty(&s, id, err, sizeof err) < 0) {
+      fprintf(stderr, "gridtrace array: %s\n", err);
+      goto out;
+    }
+  }
+  s.b = gt_procs_create(dims, node_argv, (uint32_t)node_ram, (uint32_t)mailbox, (unsigned)depth,
+                        err, sizeof err);
+  if (!s.b) {
+    fprintf(stderr, "gridtrace array: %s\n", err);
+    goto out;
+  }
+  gt_procs_set_host_bytes(s.b, node_bytes, &s);
+  gt_procs_watch(s.b, s.master, s.n, pty_ready, &s);
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_signal;
+  sigaction(SIGTERM, &sa, NULL);
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGHUP, &sa, NULL);
+  for (unsigned id = 0; id < s.n; id++)
+    printf("%s\n", s.path[id]);
+  fflush(stdout);
+  fprintf(stderr,
+          "gridtrace array: %ux%u%s%s array of %s nodes serving on %u pseudo-terminals"
+          "%s (Ctrl-C or SIGTERM stops it)\n",
+          dims[0], dims[1], dims[2] > 1 ? "x" : "", dims[2] > 1 ? "3" : "",
+          qemu ? "68000 (qemu-m68k)" : "native", s.n, fault_rate > 0 ? " with faults" : "");
+  int failed = 0;
+  while (!stop_requested && !failed)
+    gt_procs_run(s.b, 1000, &failed);
+  if (failed) {
+    fprintf(stderr, "gridtrace array: %s\n", gt_procs_error(s.b));
+    goto out;
+  }
+  rc = GT_EXIT_OK;
+  {
+    uint64_t bytes = 0, flips = 0, drops = 0, over = 0;
+    for (unsigned id = 0; id < s.n; id++) {
+      bytes += s.to_host[id].bytes + s.to_node[id].bytes;
+      flips += s.to_host[id].flipped + s.to_node[id].flipped;
+      drops += s.to_host[id].dropped + s.to_node[id].dropped;
+      over += s.overrun[id];
+    }
+    fprintf(stderr,
+            "gridtrace array: stopped; %llu host-line bytes carried, %llu corrupted, %llu "
+            "dropped by --fault-rate, %llu lost to a client not reading\n",
+            (unsigned long long)bytes, (unsigned long long)flips, (unsigned long long)drops,
+            (unsigned long long)over);
+  }
+out:
+  gt_procs_destroy(s.b);
+  for (unsigned id = 0; s.master && id < s.n; id++) {
+    if (s.master[id] >= 0)
+      close(s.master[id]);
+    if (s.slave[id] >= 0)
+      close(s.slave[id]);
+  }
+  free(s.master);
+  free(s.slave);
+  free(s.path);
+  free(s.to_host);
+  free(s.to_node);
+  free(s.overrun);
+  return rc;
+}
+
+/* ---------------- gridtrace nodes */
+
+static const char *cpu_name(unsigned c) {
+  return c == GT_CPU_M68000 ? "68000" : c == GT_CPU_HOST ? "host" : "?";
+}
+
+int gt_cmd_nodes(int argc, char **argv) {
+  const char *ports = NULL;
+  unsigned long baud = 115200, timeout_ms = 2000;
+  for (int i = 2; i < argc; i++) {
+    const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+    if (!strcmp(a, "--port")) {
+      if (!v || !*v)
+        return usage("nodes", "%s", "--port needs P0,P1,...");
+      ports = v;
+      i++;
+    } else if (!strcmp(a, "--baud")) {
+      if (parse_ulong(v, 1, 4000000, &baud) < 0 || !gt_lines_baud_ok(baud))
+        return usage("nodes", "--baud '%s': expected a serial rate such as 115200", v ? v : "");
+      i++;
+    } else if (!strcmp(a, "--timeout")) {
+      char *end;
+      double t = v ? strtod(v, &end) : -1;
+      if (!v || *end || !isfinite(t) || t <= 0 || t > 600)
+        return usage("nodes", "--timeout '%s': expected seconds, 0..600", v ? v : "");
+      timeout_ms = (unsigned long)(t * 1000);
+      i++;
+    } else {
+      return usage("nodes", "unknown option '%s'", a);
+    }
+  }
+  if (!ports)
+    return usage("nodes", "%s", "needs --port P0,P1,...");
+  char err[1024];
+  gt_line_ops *lines = gt_lines_open_serial(ports, baud, err, sizeof err);
+  if (!lines) {
+    fprintf(stderr, "gridtrace nodes: %s\n", err);
+    return GT_EXIT_INPUT;
+  }
+  unsigned n = lines->nlines;
+  gt_remote *r = gt_remote_create(lines, (uint32_t)timeout_ms + 60000u, err, sizeof err);
+  if (!r) {
+    fprintf(stderr, "gridtrace nodes: %s\n", err);
+    return GT_EXIT_FAIL;
+  }
+  uint8_t(*ident)[GT_IDENTIFY_MSG_BYTES] = calloc(n, sizeof *ident);
+  uint8_t(*link)[2 + 4 * GT_LINK_FIELDS] = calloc(n, sizeof *link);
+  uint8_t *got = calloc(n, 1);
+  if (!ident || !link || !got) {
+    fprintf(stderr, "gridtrace nodes: out of memory\n");
+    gt_remote_destroy(r);
+    return GT_EXIT_FAIL;
+  }
+  uint8_t req = GT_H_IDENTIFY_REQ, lreq = GT_H_LINK_REQ;
+  for (unsigned i = 0; i < n; i++) {
+    gt_remote_host_send(r, i, &req, 1);
+    gt_remote_host_send(r, i, &lreq, 1);
+  }
+  uint32_t t0 = gt_now_ms();
+  unsigned answered = 0;
+  int failed = 0;
+  uint8_t m[GT_FRAME_PAYLOAD_MAX];
+  while (answered < n && !failed && gt_now_ms() - t0 < timeout_ms) {
+    gt_remote_run(r, 1, &failed);
+    for (unsigned i = 0; i < n; i++) {
+      int len;
+      while ((len = gt_remote_host_recv(r, i, m, sizeof m)) > 0) {
+        if (m[0] == GT_H_IDENTIFY && len == GT_IDENTIFY_MSG_BYTES && m[1] == 'G' && m[2] == 'T') {
+          memcpy(ident[i], m, GT_IDENTIFY_MSG_BYTES);
+          got[i] |= 1;
+        } else if (m[0] == GT_H_LINK && len == 2 + 4 * (int)GT_LINK_FIELDS) {
+          memcpy(link[i], m, (size_t)len);
+          got[i] |= 2;
+          if (got[i] == 3)
+            answered++;
+        }
+      }
+    }
+  }
+  if (failed)
+    fprintf(stderr, "gridtrace nodes: %s\n", gt_remote_error(r));
+  printf("%-16s %-8s %-6s %-9s %-8s %-8s %-7s %-15s %-14s %s\n", "port", "cpu", "fw", "protocol",
+         "ram", "arena", "mailbox", "links", "position", "line errors");
+  static const char *ln[] = {"-x", "+x", "-y", "+y", "-z", "+z"};
+  for (unsigned i = 0; i < n; i++) {
+    const char *name = gt_remote_line_name(r, i);
+    if (got[i] != 3) {
+      printf("%-16s no answer within %.1f s\n", name, timeout_ms / 1000.0);
+      continue;
+    }
+    const uint8_t *d = ident[i];
+    char links[32] = "", pos[48] = "unconfigured", fw[16];
+    for (int l = 0; l < 6; l++)
+      if (d[17] >> l & 1u)
+        snprintf(links + strlen(links), sizeof links - strlen(links), "%s%s", *links ? "," : "",
+                 ln[l]);
+    if (!*links)
+      strcpy(links, "none");
+    if (d[18] & 1u)
+      snprintf(pos, sizeof pos, "node %u (%u,%u,%u)", gt_get_u16(d + 19), d[21], d[22], d[23]);
+    snprintf(fw, sizeof fw, "%u.%u", d[4], d[5]);
+    /* the node's own count of bad frames, bad headers, out-of-sequence */
+    uint32_t errs =
+        gt_get_u32(link[i] + 2 + 4) + gt_get_u32(link[i] + 2 + 8) + gt_get_u32(link[i] + 2 + 12);
+    printf("%-16s %-8s %-6s %-9u %-8lu %-8lu %-7u %-15s %-14s %lu\n", name, cpu_name(d[6]), fw,
+           d[3], (unsigned long)gt_get_u32(d + 7), (unsigned long)gt_get_u32(d + 11),
+           gt_get_u16(d + 15), links, pos, (unsigned long)errs);
+  }
+  gt_remote_destroy(r);
+  free(ident);
+  free(link);
+  free(got);
+  return answered == n ? GT_EXIT_OK : GT_EXIT_FAIL;
+}
