@@ -103,6 +103,7 @@ deps:
 	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing >/dev/null; \
 	fi
 	@$(PYTHON) -c "import pytest" 2>/dev/null || { echo "deps: installing pytest"; $(PYTHON) -m pip install -q pytest; }
+	@$(PYTHON) -c "import serial" 2>/dev/null || { echo "deps: installing pyserial"; $(PYTHON) -m pip install -q pyserial; }
 
 demo: deps all
 	$(BUILD)/gridtrace render scenes/demo.nff -o demo.png --array 10x10 --size 256x256 --stats $(BUILD)/demo-stats.json

@@ -8,8 +8,16 @@ both reproduce.
 
 PAYLOAD_MAX = 2048
 
+# Frames between a node process and its backplane: payload byte 0 is the
+# channel (0..5 a link, 6 the host line), byte 1 the kind (gt_frame.h).
 CHAN_HOST = 6
-FK_PACKET, FK_RELEASE, FK_HOST, FK_HOST_TAKEN = 1, 2, 3, 4
+FK_PACKET, FK_RELEASE = 1, 2
+# Bytes of the node's host line (channel 6 only): the host line is a byte
+# stream of its own, carrying the link layer of gthostlink.py. (Kinds 3
+# HOST and 4 HOST_TAKEN, whole messages with one outstanding, are retired.)
+FK_HOST_BYTES = 3
+# Host-line bytes per frame after the two-byte header (GT_HOST_CHUNK_MAX).
+HOST_CHUNK_MAX = 256
 
 
 class FrameError(ValueError):
