@@ -22,6 +22,7 @@
 #include "gt_map.h"
 
 #define ROUNDS_BETWEEN_WAVES 64
+#define WAVE_INTERVAL_S 0.1 /* host lines: at most ten status waves a second */
 #define MSG_MAX (GT_RECORD_MAX + 64)
 
 #if GT_REFERENCE
@@ -159,6 +160,12 @@ static void draw_progress(uint64_t done, uint64_t total, uint64_t in_flight, int
   fflush(stderr);
 }
 
+static double now_seconds(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
 /* Four-counter termination detection (Mattern): the activity that started
  * has ended iff the packets consumed by the end of one status wave equal
  * the packets emitted by the end of the next, and no node has primary rays
@@ -170,8 +177,15 @@ static int wait_quiet(link_ctx *c, uint64_t extra_emitted, int progress, uint64_
     return rc;
   uint64_t e1, c1, p1;
   sums(c, &e1, &c1, &p1);
+  gt_hl_stats ls;
+  int lines = gt_sim_line_stats(c->sim, 0, &ls);
   for (;;) {
     uint64_t work = gt_sim_run(c->sim, ROUNDS_BETWEEN_WAVES);
+    /* On host lines a wave costs every line a STATUS request and answer
+     * (about 70 bytes): pace the waves so they take a small part of a slow
+     * line, at the price of up to that long in noticing the frame's end. */
+    for (double t = now_seconds(); lines && now_seconds() - t < WAVE_INTERVAL_S;)
+      work += gt_sim_run(c->sim, 1);
     if ((rc = status_wave(c)))
       return rc;
     (*waves)++;
@@ -320,11 +334,6 @@ static int check_memory(link_ctx *c, const gt_render_opts *o) {
   return GT_EXIT_OK;
 }
 
-static double now_seconds(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 static int send_all(link_ctx *c, const uint8_t *m, size_t len) {
   for (unsigned id = 0; id < c->n; id++)
