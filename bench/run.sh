@@ -33,6 +33,8 @@ if command -v qemu-m68k-static >/dev/null && [ -f build/m68k/gridtrace-node.elf 
   echo "demo 48x48 on 2x2, 4 emulated 68000s (qemu): $(elapsed "$t0") s wall"
 fi
 
+bash bench/hostline.sh
+
 echo "== analysis (lean counting) =="
 t0=$(now)
 $GT analyze --topology square --scene empty --n 100 --rays 72x72 >/dev/null
