@@ -53,7 +53,7 @@ static const char *usage_text =
     "  --port P0,P1,...      serial: one port per node, in node-id order\n"
     "  --baud B              serial: line speed (default 115200)\n"
     "  --device VID:PID      usb, hid: the bridge board (hex ids)\n"
-    "  --line-timeout S      serial, usb, hid: a node silent this long has failed (20)\n"
+    "  --line-timeout S      a node silent this long on its host line has failed (20)\n"
     "  --trace-host DIR      write every host message to DIR/node-ID.to and .from\n"
     "  --mailbox BYTES       one-way link mailbox size (default 4096)\n"
     "  --max-depth N         ray tree depth, eye ray = 1 (default 5)\n"
@@ -130,9 +130,9 @@ static int write_heatmap(const char *path, const gt_render_result *r, const gt_r
   for (unsigned i = 0; i < r->nodes; i++)
     v[i] = (double)(r->node[i][GT_NODE_RAY_PASSES] + r->node[i][GT_NODE_RETURN_PASSES]);
   const char *base = strrchr(scene, '/');
-  snprintf(title, sizeof title, "load per node: %s on %ux%u%s%.0u, T_P %llu", base ? base + 1 : scene,
-           o->dims[0], o->dims[1], o->cubic ? "x" : "", o->cubic ? o->dims[2] : 0,
-           (unsigned long long)r->t_p);
+  snprintf(title, sizeof title, "load per node: %s on %ux%u%s%.0u, T_P %llu",
+           base ? base + 1 : scene, o->dims[0], o->dims[1], o->cubic ? "x" : "",
+           o->cubic ? o->dims[2] : 0, (unsigned long long)r->t_p);
   /* rows top to bottom, like the image: array y runs down the picture */
   int rc = gt_heatmap_oriented(&c, v, o->dims[0], o->dims[1], o->dims[2], title,
                                "ray + return passes", 1);
@@ -308,8 +308,8 @@ static int cmd_render(int argc, char **argv) {
     return usage_error("--reference runs with --transport sim only, not '%s'", transport);
   if (reference && !GT_REFERENCE)
     return run_reference(argc, argv);
-  int remote = !strcmp(transport, "serial") || !strcmp(transport, "usb") ||
-               !strcmp(transport, "hid");
+  int remote =
+      !strcmp(transport, "serial") || !strcmp(transport, "usb") || !strcmp(transport, "hid");
   if (ports && strcmp(transport, "serial"))
     return usage_error("--port is for --transport serial, not '%s'", transport);
   if (device && strcmp(transport, "usb") && strcmp(transport, "hid"))
@@ -319,8 +319,9 @@ static int cmd_render(int argc, char **argv) {
   if ((!strcmp(transport, "usb") || !strcmp(transport, "hid")) && !device)
     return usage_error("--transport %s needs --device VID:PID", transport);
   if (ports && gt_lines_count(ports) != dims[0] * dims[1] * dims[2]) {
-    fprintf(stderr, "gridtrace: --port lists %u ports, but the array has %lu nodes: give one "
-                    "per node, in node-id order\n",
+    fprintf(stderr,
+            "gridtrace: --port lists %u ports, but the array has %lu nodes: give one "
+            "per node, in node-id order\n",
             gt_lines_count(ports), dims[0] * dims[1] * dims[2]);
     return GT_EXIT_INPUT;
   }

@@ -22,6 +22,7 @@
 #include <string.h>
 #include <sys/types.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 #include "gt_frame.h"
 #include "gt_hostend.h"
@@ -285,8 +286,18 @@ void gt_procs_destroy(gt_procs *b) {
   }
   for (unsigned id = 0; id < b->n; id++) {
     proc_node *p = &b->nodes[id];
-    if (p->pid > 0 && waitpid(p->pid, NULL, WNOHANG) == 0) {
-      kill(p->pid, SIGTERM);
+    /* a node exits when its input closes; give it a moment, then kill it
+     * (SIGKILL: a stopped or hung node ignores anything gentler) */
+    for (int tries = 0; p->pid > 0 && tries < 50; tries++) {
+      if (waitpid(p->pid, NULL, WNOHANG) != 0) {
+        p->pid = 0;
+        break;
+      }
+      struct timespec ts = {0, 2000000};
+      nanosleep(&ts, NULL);
+    }
+    if (p->pid > 0) {
+      kill(p->pid, SIGKILL);
       waitpid(p->pid, NULL, 0);
     }
     gt_hostend_destroy(p->he);

@@ -131,6 +131,8 @@ gt_sim *gt_sim_create(const gt_sim_config *cfg, char *err, size_t errcap) {
       free(sim);
       return NULL;
     }
+    if (cfg->line_timeout_ms)
+      gt_procs_set_line_timeout(sim->procs, cfg->line_timeout_ms);
     return sim;
   }
   sim->ports = calloc(n, sizeof *sim->ports);

@@ -189,8 +189,35 @@ serial_mismatch() {
   stop_array
 }
 
+# A node process that stops (SIGSTOP: alive, silent): the host names it
+# after --line-timeout, exits 1 and writes no image.
+native_node_silent() {
+  rm -f "$T/h.png"
+  $GT render scenes/demo.nff -o "$T/h.png" --array 2x2 --size 256x256 --quiet \
+    --transport native --line-timeout 1 2>"$T/herr" &
+  local r=$!
+  local node=""
+  for _ in $(seq 100); do
+    node=$(pgrep -P $r -f "gridtrace-node .* 10$" | head -1)
+    [ -n "$node" ] && break
+    sleep 0.02
+  done
+  sleep 0.1
+  [ -n "$node" ] && kill -STOP "$node"
+  wait $r
+  local rc=$?
+  [ -n "$node" ] && kill -CONT "$node" 2>/dev/null
+  if [ $rc -eq 1 ] && [ ! -e "$T/h.png" ] &&
+    grep -q "node 0 (x=0 y=0 z=0): stopped answering on its host line" "$T/herr"; then
+    pass native_node_silent
+  else
+    fail native_node_silent "rc=$rc node=$node $(head -c 300 "$T/herr")"
+  fi
+}
+
 serial_identical
 serial_faults
+native_node_silent
 serial_qemu
 nodes_listing
 serial_errors
