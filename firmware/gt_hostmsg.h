@@ -57,7 +57,7 @@ enum { GT_CPU_HOST = 0, GT_CPU_M68000 = 1 };
 /* PIXELS (after the type byte): y u16, x0 u16, count u16 (1..64), then the
  * count pixels from (x0, y) rightwards as 8-bit R,G,B run-length coded:
  * a control byte c < 128 is followed by c + 1 literal pixels, c >= 128 by
- * one pixel repeated c - 126 times (2..129). protocol/gt_wire.h:
+ * one pixel repeated c - 126 times (2..129). protocol/gt_rle.h:
  * gt_rle_encode / gt_rle_decode. */
 #define GT_PIXELS_PER_MSG 64u
 #define GT_PIXELS_HEADER 7u

@@ -810,6 +810,15 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     rc = GT_ESTATE;
     goto reply;
   }
+  /* requests without fields are exactly one byte: trailing bytes would be
+   * fields a later protocol defines, which this firmware must not ignore */
+  if ((m[0] == GT_H_SETUP_END || m[0] == GT_H_START || m[0] == GT_H_STATUS_REQ ||
+       m[0] == GT_H_COUNTERS_REQ || m[0] == GT_H_PIXELS_REQ || m[0] == GT_H_IDENTIFY_REQ ||
+       m[0] == GT_H_RESET || m[0] == GT_H_LINK_REQ) &&
+      len != 1) {
+    rc = GT_EINVAL;
+    goto reply;
+  }
   switch (m[0]) {
   case GT_H_CONFIG:
     rc = configure(n, m, len);
@@ -863,10 +872,6 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     send_counters(n);
     break;
   case GT_H_PIXELS_REQ:
-    if (len != 1) {
-      rc = GT_EINVAL;
-      break;
-    }
     return send_pixels(n);
   case GT_H_IDENTIFY_REQ:
     send_identify(n);
@@ -875,10 +880,6 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     send_link_stats(n);
     break;
   case GT_H_RESET:
-    if (len != 1) {
-      rc = GT_EINVAL;
-      break;
-    }
     reset_node(n);
     return 1;
   default:

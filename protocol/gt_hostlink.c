@@ -1,7 +1,7 @@
 /*
  * gt_hostlink.c - fragments, sequence numbers, acknowledgement and
  * retransmission on a node's host line (see gt_hostlink.h and
- * docs/protocol.md, "Host line").
+ * docs/protocol.md, "Host link").
  */
 #include "gt_hostlink.h"
 #include "gt_wire.h"
@@ -17,9 +17,18 @@ static void emit(gt_hl *hl, const uint8_t *bytes, size_t n) {
   hl->write(hl->ctx, bytes, n);
 }
 
-static void send_ack(gt_hl *hl, uint8_t seq) {
-  uint8_t p[2] = {GT_HL_ACK, seq}, f[GT_HL_ACK_FRAME_BYTES + 2];
-  int len = gt_frame_encode(p, 2, f, sizeof f);
+/* Acknowledge fragment seq. The acknowledgement of a SYN fragment carries
+ * the session's nonce too: an old ACK still on the line when a host opens
+ * a new session must not pass for the ACK of its SYN. */
+static void send_ack(gt_hl *hl, uint8_t seq, uint8_t data_flags) {
+  uint8_t p[4] = {GT_HL_ACK, seq, 0, 0}, f[GT_HL_ACK_FRAME_MAX + 2];
+  size_t n = 2;
+  if (data_flags & GT_HL_F_SYN) {
+    p[0] |= GT_HL_F_SYN;
+    gt_put_u16(p + 2, hl->rx_nonce);
+    n = 4;
+  }
+  int len = gt_frame_encode(p, n, f, sizeof f);
   if (len > 0)
     emit(hl, f, (size_t)len);
 }
@@ -38,6 +47,8 @@ void gt_hl_init(gt_hl *hl, int role, uint8_t *rx, size_t rx_cap, uint8_t *tx, si
   hl->rto = rto_ms;
   hl->write = write;
   hl->ctx = ctx;
+  /* an initiator always opens with a SYN, even before gt_hl_connect */
+  hl->tx_syn_next = role == GT_HL_INITIATOR;
 }
 
 void gt_hl_connect(gt_hl *hl, uint16_t nonce) {
@@ -77,9 +88,13 @@ static void send_fragment(gt_hl *hl, uint32_t now) {
   emit(hl, hl->txframe, hl->txframe_len);
 }
 
-static void on_ack(gt_hl *hl, uint8_t seq, uint32_t now) {
+/* syn: the ACK carries SYN and nonce. A SYN fragment needs an ACK with its
+ * nonce, any other fragment a plain one. */
+static void on_ack(gt_hl *hl, uint8_t seq, int syn, uint16_t nonce, uint32_t now) {
   if (!hl->tx_waiting || seq != hl->tx_seq)
     return; /* a late repeat of an acknowledgement already seen */
+  if (hl->tx_syn_next ? !syn || nonce != hl->tx_nonce : syn)
+    return; /* of an earlier session */
   size_t left = hl->tx_len - hl->tx_off;
   hl->tx_off += left < GT_HL_FRAG_MAX ? left : GT_HL_FRAG_MAX;
   hl->tx_waiting = 0;
@@ -134,7 +149,7 @@ static void on_data(gt_hl *hl, const uint8_t *p, size_t n) {
     hl->st.duplicates++;
     /* the last fragment of a message not yet taken is acknowledged on take */
     if (!(hl->rx_ready && !(flags & GT_HL_F_MORE)))
-      send_ack(hl, seq);
+      send_ack(hl, seq, flags);
     return;
   }
   if (!hl->rx_synced || seq != hl->rx_expect) {
@@ -153,7 +168,7 @@ static void on_data(gt_hl *hl, const uint8_t *p, size_t n) {
   hl->rx_expect++;
   hl->rx_last_flags = flags;
   if (flags & GT_HL_F_MORE) {
-    send_ack(hl, seq);
+    send_ack(hl, seq, flags);
     return;
   }
   hl->rx_ready = 1;
@@ -168,7 +183,9 @@ static void on_frame(gt_hl *hl, const uint8_t *p, size_t n, uint32_t now) {
     return;
   }
   if (p[0] == GT_HL_ACK && n == 2)
-    on_ack(hl, p[1], now);
+    on_ack(hl, p[1], 0, 0, now);
+  else if (p[0] == (GT_HL_ACK | GT_HL_F_SYN) && n == 4)
+    on_ack(hl, p[1], 1, gt_get_u16(p + 2), now);
   else if ((p[0] & GT_HL_KIND_MASK) == GT_HL_DATA)
     on_data(hl, p, n);
   else
@@ -198,7 +215,7 @@ void gt_hl_take(gt_hl *hl) {
   hl->rx_ready = 0;
   hl->rx_dropping = 0;
   hl->rx_len = 0;
-  send_ack(hl, (uint8_t)(hl->rx_expect - 1u));
+  send_ack(hl, (uint8_t)(hl->rx_expect - 1u), hl->rx_last_flags);
 }
 
 int gt_hl_can_send(const gt_hl *hl) {

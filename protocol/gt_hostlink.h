@@ -4,7 +4,7 @@
  * cut into small fragments, each sent in its own frame (protocol/gt_frame.h:
  * COBS, CRC-16, 0x00 delimiter) with a sequence number, acknowledged by the
  * receiver and sent again by the sender when no acknowledgement comes in
- * time. docs/protocol.md ("Host line") gives the layouts and test vectors;
+ * time. docs/protocol.md ("Host link") gives the layouts and test vectors;
  * protocol/python/gthostlink.py is the Python twin.
  *
  * Why fragments of 64 bytes: a noisy line corrupts frames in proportion to
@@ -31,8 +31,8 @@
 #define GT_HL_FRAG_MAX 64u
 /* Flags byte (byte 0 of every frame's payload): bits 1-0 the kind, bit 2
  * SYN (first fragment of a session: a 16-bit nonce follows the sequence
- * number), bit 3 MORE (more fragments of this message follow). The other
- * bits must be 0. */
+ * number; an ACK of that fragment carries SYN and the nonce too), bit 3 MORE (more fragments of
+ * this message follow). The other bits must be 0. */
 enum { GT_HL_DATA = 1, GT_HL_ACK = 2 };
 #define GT_HL_KIND_MASK 0x03u
 #define GT_HL_F_SYN 0x04u
@@ -42,6 +42,7 @@ enum { GT_HL_DATA = 1, GT_HL_ACK = 2 };
 #define GT_HL_PAYLOAD_MAX (GT_HL_HEADER_MAX + GT_HL_FRAG_MAX)
 #define GT_HL_FRAME_MAX GT_FRAME_ENCODED_MAX(GT_HL_PAYLOAD_MAX)
 #define GT_HL_ACK_FRAME_BYTES 6u /* COBS code, flags, seq, CRC x 2, 0x00 */
+#define GT_HL_ACK_FRAME_MAX 8u   /* the ACK of a SYN fragment: + nonce u16 */
 
 /* Who opens a session: the host (initiator) starts it with a SYN; the node
  * (responder) takes any new SYN as a fresh start, drops what it was

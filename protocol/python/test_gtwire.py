@@ -248,7 +248,10 @@ def raises(code: str, fn, *args):
 
 
 def test_vector_files_listed():
-    assert sorted(p.name for p in VEC_DIR.glob("*.hex")) == sorted(VECTOR_FILES)
+    # hostlink.hex belongs to the host line: test_gthostlink.py and
+    # tests/unit/test_hostlink.c reproduce it
+    assert sorted(p.name for p in VEC_DIR.glob("*.hex") if p.name != "hostlink.hex") == sorted(
+        VECTOR_FILES)
 
 
 def test_vector_ids_unique():

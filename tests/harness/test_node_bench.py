@@ -1,0 +1,351 @@
+"""A node on the bench: one gridtrace node behind a pseudo-terminal
+(`gridtrace array --array 1x1 --transport pty`, the native node program and,
+where QEMU and the 68000 image are present, the 68000 firmware under
+qemu-m68k), driven over its host line with pyserial and the Python twin of
+the link layer, as a bench engineer would drive a board on a serial port.
+
+1. it identifies itself;
+2. it renders a tiny scene from the host messages `gridtrace render`
+   sent the simulator (--trace-host), and reads back the same PIXELS bytes;
+3. it survives damaged frames (bit flips, truncation, garbage, oversize,
+   wrong sequence number, unknown flags, repeats, a too-long message): its
+   LINK counters show each one, the process lives on, the next good
+   request is served;
+4. a read-back cut short by a new host session;
+5. the same render on a line that damages 1% of the bytes.
+
+Runs in `make test` (tests/run.sh runs pytest here); skipped, saying why,
+only while build/gridtrace has no `array` command.
+"""
+
+from __future__ import annotations
+
+import random
+import subprocess
+import time
+
+import pytest
+
+import gtbench
+from gtbench import hl
+
+MISSING = gtbench.array_command_missing()
+pytestmark = pytest.mark.skipif(MISSING is not None, reason=str(MISSING))
+
+QEMU_MISSING = gtbench.qemu_missing()
+VARIANTS = [
+    pytest.param(False, id="native"),
+    pytest.param(True, id="m68k-qemu",
+                 marks=pytest.mark.skipif(QEMU_MISSING is not None, reason=str(QEMU_MISSING))),
+]
+
+NODE_RAM = 131072  # a Calgary board
+
+TINY_NFF = """\
+# one sphere on a plane, two materials, one light
+v
+from 0 -6 2.5
+at 0 0 0.5
+up 0 0 1
+angle 40
+hither 1
+resolution 16 16
+b 0.2 0.3 0.5
+l 4 -4 6
+f 0.9 0.2 0.2 0.7 0.3 20 0 1
+s 0 0 0.6 0.6
+f 0.8 0.8 0.8 0.9 0 0 0 1
+p 4
+-3 -3 0
+3 -3 0
+3 3 0
+-3 3 0
+"""
+
+# what each host request is answered with
+ANSWER = {
+    hl.H_RESET: hl.H_IDENTIFY,
+    hl.H_IDENTIFY_REQ: hl.H_IDENTIFY,
+    hl.H_STATUS_REQ: hl.H_STATUS,
+    hl.H_COUNTERS_REQ: hl.H_COUNTERS,
+    hl.H_LINK_REQ: hl.H_LINK,
+}
+ERROR_COUNTERS = ("bad_frames", "bad_header", "out_of_seq", "duplicates", "too_long")
+
+
+@pytest.fixture(scope="module", params=VARIANTS)
+def array(request):
+    srv = gtbench.ArrayServer(qemu=request.param)
+    srv.qemu = request.param
+    srv.pids = srv.node_pids()
+    assert srv.pids, f"no node process under {srv.argv}"
+    yield srv
+    alive = srv.alive()
+    rc = srv.stop()
+    assert alive, f"the array server died (status {rc}): {srv.stderr()}"
+
+
+@pytest.fixture
+def line(array):
+    ln = gtbench.NodeLine(array.ptys[0])
+    yield ln
+    ln.close()
+    # the node process that started the module is the one still running
+    assert array.alive(), f"the array server stopped: {array.stderr()}"
+    assert array.node_pids() == array.pids, "the node process died or was restarted"
+
+
+def test_identify(array, line):
+    m = line.request(hl.encode_request(hl.H_IDENTIFY_REQ), hl.H_IDENTIFY)
+    assert len(m) == hl.IDENTIFY_MSG_BYTES and m[1:3] == b"GT"
+    i = hl.decode_identify(m)
+    assert i.protocol == hl.PROTOCOL_VERSION
+    assert i.cpu == (hl.CPU_M68000 if array.qemu else hl.CPU_HOST)
+    assert i.node_ram == NODE_RAM
+    assert i.link_mask == 0  # a 1x1 array: no neighbours
+    assert 0 < i.arena < NODE_RAM and 1 <= i.max_depth <= 15
+    line.settle()
+
+
+# ---- 2. a frame, replayed from the simulator's host messages ----
+
+
+def render_trace(tmp_path):
+    """Render the tiny scene in the simulator, keeping its host messages."""
+    nff = tmp_path / "tiny.nff"
+    nff.write_text(TINY_NFF)
+    trace = tmp_path / "trace"
+    trace.mkdir()
+    r = subprocess.run([str(gtbench.GRIDTRACE), "render", str(nff), "-o", str(tmp_path / "o.png"),
+                        "--array", "1x1", "--size", "16x16", "--quiet", "--trace-host",
+                        str(trace)], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    return (gtbench.read_trace(trace / "node-0.to"), gtbench.read_trace(trace / "node-0.from"))
+
+
+def replay_frame(line, to_node, from_node):
+    """Set-up and START as the trace has them, the frame to its end, then
+    the read-back: returns (PIXELS messages, counters of the waves)."""
+    start = next(k for k, m in enumerate(to_node) if m[0] == hl.H_START)
+    waiting = []  # answer types due, in order
+    surfaces = 0
+    for m in to_node[:start + 1]:
+        line.send(m)
+        surfaces += m[0] == hl.H_SURFACE
+        if m[0] in ANSWER:
+            waiting.append(ANSWER[m[0]])
+        # keep the answers flowing while the host queue fills
+        line.pump(0)
+        while waiting and (got := line.he.recv()) is not None:
+            assert got[0] == waiting[0], f"expected 0x{waiting[0]:02x}, got {got.hex()}"
+            waiting.pop(0)
+    while waiting:
+        got = line.recv()
+        assert got[0] == waiting.pop(0), f"unexpected answer {got.hex()}"
+    line.settle()
+    assert line.he.recv() is None  # no ERROR for anything of the set-up
+
+    # frame end, the four-counter way (docs/architecture.md, "Frame end"):
+    # consumed in one wave equals emitted in the next (the SURFACE messages
+    # the host sent count as emitted: the node counts them consumed), and
+    # no primary rays are left to start
+    prev, waves, t0 = None, 0, time.monotonic()
+    while True:
+        s = line.status()
+        waves += 1
+        assert s.started, f"START did not start the frame: {s}"
+        assert not s.flags & (hl.STATUS_FLAG_OVERFLOW | hl.STATUS_FLAG_INTERNAL), s
+        if prev is not None and s.pending == 0 and prev.consumed == s.emitted + surfaces:
+            break
+        prev = s
+        assert time.monotonic() - t0 < 30, f"frame not done after {waves} waves: {s}"
+        time.sleep(0.01)
+
+    line.send(hl.encode_request(hl.H_PIXELS_REQ))
+    pixels = []
+    while True:
+        m = line.recv()
+        if m[0] == hl.H_PIXELS_END:
+            hl.decode_pixels_end(m)
+            break
+        assert m[0] == hl.H_PIXELS, f"read-back: {m.hex()}"
+        hl.decode_pixels(m)  # well formed: header, count, run-length code
+        pixels.append(m)
+    line.settle()
+    return pixels, waves
+
+
+def traced_pixels(from_node):
+    k = next(k for k, m in enumerate(from_node) if m[0] == hl.H_PIXELS_END)
+    return [m for m in from_node[:k] if m[0] == hl.H_PIXELS]
+
+
+def test_render_frame_pixels_match_simulator(array, line, tmp_path):
+    to_node, from_node = render_trace(tmp_path)
+    want = traced_pixels(from_node)
+    assert len(want) == 16  # one 16-pixel segment per row
+    got, waves = replay_frame(line, to_node, from_node)
+    assert len(got) == len(want)
+    for k, (g, w) in enumerate(zip(got, want)):
+        assert g == w, f"PIXELS {k}: node {g.hex()} simulator {w.hex()}"
+    print(f"# {len(got)} PIXELS messages, {sum(map(len, got))} bytes, identical; "
+          f"frame end after {waves} STATUS waves")
+
+
+# ---- 3. damaged frames; 4. sessions ----
+
+
+def flip_bit(frame: bytes, rng: random.Random) -> bytes:
+    """One bit flipped inside the frame, never making a 0x00 (that would cut
+    it in two) and never touching the final delimiter."""
+    f = bytearray(frame)
+    while True:
+        i, bit = rng.randrange(len(f) - 1), 1 << rng.randrange(8)
+        if f[i] ^ bit:
+            f[i] ^= bit
+            return bytes(f)
+
+
+def predicted_bad_frames(b: bytes) -> int:
+    """How many bad frames the node's decoder (72 bytes, as gt_hl's) sees in b."""
+    d = hl.FrameDecoder(hl.FRAME_MAX)
+    results = [d.feed(x) for x in b]
+    assert not any(r > 0 for r in results), "the garbage holds a valid frame: pick another seed"
+    return sum(r < 0 for r in results)
+
+
+def damage_cases(line, rng):
+    """(name, bytes to write raw, counters they must move by exactly that)."""
+    status_req = hl.encode_request(hl.H_STATUS_REQ)
+    good = line.data_frame(status_req)
+    garbage = bytes(rng.randrange(256) for _ in range(3000)) + b"\0"
+    return [
+        ("bit flip", flip_bit(good, rng), {"bad_frames": 1}),
+        ("bit flip in the CRC", good[:-2] + bytes([good[-2] ^ 0x40 or 1]) + b"\0",
+         {"bad_frames": 1}),
+        ("truncated", good[:-3] + b"\0", {"bad_frames": 1}),
+        ("garbage, 3 KB", garbage, {"bad_frames": predicted_bad_frames(garbage)}),
+        ("oversize, 320 bytes with no 0x00", bytes([0x5A]) * 320 + b"\0", {"bad_frames": 1}),
+        ("wrong sequence number", line.data_frame(status_req, seq=line.next_seq() + 5),
+         {"out_of_seq": 1}),
+        ("old sequence number", line.data_frame(status_req, seq=line.next_seq() - 3),
+         {"out_of_seq": 1}),
+        ("unknown flags byte 0x11", line.data_frame(status_req, flags=0x11), {"bad_header": 1}),
+        ("flags byte 0xc1", line.data_frame(status_req, flags=0xC1), {"bad_header": 1}),
+        ("kind 3", line.data_frame(status_req, flags=0x03), {"bad_header": 1}),
+        ("empty DATA", hl.gtframe.encode(bytes([hl.DATA, line.next_seq()])), {"bad_header": 1}),
+        ("65 bytes of data", line.data_frame(bytes(65)), {"bad_header": 1}),
+        ("stray ACK", hl.ack_frame(line.next_seq() + 100), {}),
+        ("repeat of the last fragment", line.he.hl.txframe, {"duplicates": 1}),
+    ]
+
+
+def link_delta(before: hl.LinkCounters, after: hl.LinkCounters) -> dict[str, int]:
+    d = {k: getattr(after.stats, k) - getattr(before.stats, k) for k in hl.STATS_FIELDS}
+    d["host_rejects"] = after.host_rejects - before.host_rejects
+    return d
+
+
+def test_damaged_frames_counted_and_survived(array, line):
+    rng = random.Random(20)
+    line.identify()  # the session is open: the node expects our next seq
+    good_requests = 0
+    for k in range(len(damage_cases(line, rng))):
+        before = line.link()
+        # built after that request: they depend on the next seq and the last frame
+        name, raw, want = damage_cases(line, random.Random(100 + k))[k]
+        line.write_raw(raw)
+        after = line.link()
+        d = link_delta(before, after)
+        for c in ERROR_COUNTERS + ("host_rejects",):
+            assert d[c] == want.get(c, 0), f"{name}: {c} moved by {d[c]}, expected " \
+                                           f"{want.get(c, 0)} (all: {d})"
+        assert d["frames_in"] >= 1  # the LINK_REQ at least
+        assert array.alive() and array.node_pids() == array.pids, f"{name}: the node died"
+        # the next good request is served
+        if k % 2:
+            assert line.identify().node_ram == NODE_RAM
+        else:
+            assert line.status().arena_cap > 0
+        good_requests += 1
+        print(f"# {name}: {', '.join(f'{c} +{v}' for c, v in want.items()) or 'nothing'}")
+    line.settle()
+    assert good_requests == len(damage_cases(line, rng))
+
+
+def test_too_long_message_refused(array, line):
+    """Longer than the node can take (1554 bytes): dropped by the link
+    layer, answered with ERROR type 0 GT_ESHORT, and counted."""
+    line.identify()
+    before = line.link()
+    line.send(bytes([hl.H_SURFACE]) + bytes(1600))
+    e = hl.decode_error(line.recv())
+    assert e == hl.ErrorMsg(0, hl.ESHORT)
+    d = link_delta(before, line.link())
+    assert d["too_long"] == 1 and d["host_rejects"] == 1, d
+    assert d["bad_frames"] == d["bad_header"] == d["out_of_seq"] == 0, d
+    assert line.status().last_error == hl.ESHORT
+
+
+def test_new_session_ignores_the_old_one(array, line):
+    """A second host session on the same open line (a new nonce), started
+    while the node is still repeating its answer to the first: the node
+    starts over at the SYN, and the host ignores the old session's frames."""
+    line.send(hl.encode_request(hl.H_IDENTIFY_REQ))
+    time.sleep(0.2)  # the answer goes unread: the node repeats it every 50 ms
+    second = gtbench.NodeLine(line.path, ser=line.ser)
+    assert second.nonce != line.nonce
+    assert second.identify().node_ram == NODE_RAM
+    assert second.he.stats.out_of_seq >= 1  # the first session's IDENTIFY, and its repeats
+    assert second.link().stats.retransmits >= 1
+    second.settle()
+
+
+def test_read_back_interrupted_by_a_new_session(array, line, tmp_path):
+    """A host that restarts in the middle of a read-back: the node finishes
+    the old request first (the link layer restarts, the node program does
+    not), so the new session sees the rest of the tile, less the message
+    that was in flight, then PIXELS_END, then the answer to its request."""
+    to_node, from_node = render_trace(tmp_path)
+    replay_frame(line, to_node, from_node)
+    line.send(hl.encode_request(hl.H_PIXELS_REQ))
+    first = [line.recv(), line.recv()]
+    assert [m[0] for m in first] == [hl.H_PIXELS] * 2
+    second = gtbench.NodeLine(line.path, ser=line.ser)
+    second.send(hl.encode_request(hl.H_IDENTIFY_REQ))
+    seen = []
+    while not seen or seen[-1][0] != hl.H_IDENTIFY:
+        seen.append(second.recv())
+        assert len(seen) <= 20
+    kinds = [m[0] for m in seen]
+    assert kinds[-2:] == [hl.H_PIXELS_END, hl.H_IDENTIFY]
+    assert set(kinds[:-2]) <= {hl.H_PIXELS}
+    rest = [m for m in seen if m[0] == hl.H_PIXELS]
+    want = traced_pixels(from_node)
+    assert first == want[:2] and len(want) - 3 <= len(rest) <= len(want) - 2
+    assert all(m in want[2:] for m in rest)
+    second.settle()
+
+
+# ---- 5. a noisy line ----
+
+
+@pytest.mark.parametrize("rate", [0.01])
+def test_render_on_noisy_line(rate, tmp_path):
+    """The frame of test 2 through an array server that damages or drops 1%
+    of the bytes on the host line each way: the pixels still match."""
+    srv = gtbench.ArrayServer(fault_rate=rate, seed=11)
+    try:
+        ln = gtbench.NodeLine(srv.ptys[0], rto_ms=100, timeout=20)
+        to_node, from_node = render_trace(tmp_path)
+        got, _ = replay_frame(ln, to_node, from_node)
+        assert got == traced_pixels(from_node)
+        node = ln.link()
+        st = ln.he.stats
+        print(f"# {rate:.0%} faults: host retransmitted {st.retransmits}, node "
+              f"{node.stats.retransmits}; bad frames host {st.bad_frames} node "
+              f"{node.stats.bad_frames}; {st.bytes_out} bytes out, {st.bytes_in} in")
+        ln.close()
+        assert srv.alive()
+    finally:
+        srv.stop()
