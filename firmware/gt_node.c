@@ -23,7 +23,6 @@
 #include "gt_shade.h"
 #include "gt_sort.h"
 
-#define HOST_MSG_MAX (GT_RECORD_MAX + 8u)
 #define SELF GT_LINKS /* source/destination index of the node itself */
 /* A step tries at most this many packets of each input whose outputs are
  * full; the scan of that input resumes after them next step, so every
@@ -104,9 +103,6 @@ struct gt_node {
   selfq_entry *selfq;
   uint32_t selfq_cap, selfq_count;
 
-  uint8_t *host_msg; /* a host message that could not finish yet */
-  uint32_t host_msg_len;
-  uint8_t host_msg_pending;
   uint8_t discard_input; /* after RESET, until CONFIG: packets of an old frame */
   uint8_t readback;      /* PIXELS_REQ in progress: next segment at readback_y, _x */
   uint16_t readback_y, readback_x;
@@ -121,7 +117,7 @@ struct gt_node {
   out_packet outs[GT_SHADE_MAX_RAYS + 2];
   unsigned nout;
   gt_coord scratch_verts[GT_POLY_MAX_VERTS][3];
-  uint8_t txbuf[HOST_MSG_MAX];
+  uint8_t txbuf[GT_PORT_HOST_TX_MAX]; /* the answer being sent */
 };
 
 /* ---------------- small helpers ---------------- */
@@ -646,7 +642,7 @@ static int send_pixels(gt_node *n) {
   gt_put_u16(m + 1, (uint16_t)y);
   gt_put_u16(m + 3, (uint16_t)x0);
   gt_put_u16(m + 5, (uint16_t)count);
-  int len = gt_rle_encode(rgb, count, m + GT_PIXELS_HEADER, HOST_MSG_MAX - GT_PIXELS_HEADER);
+  int len = gt_rle_encode(rgb, count, m + GT_PIXELS_HEADER, GT_PORT_HOST_TX_MAX - GT_PIXELS_HEADER);
   gt_port_host_tx(n->port, m, GT_PIXELS_HEADER + (uint32_t)len);
   n->readback_x = (uint16_t)(x0 + count);
   if (n->readback_x >= n->tile_x1) {
@@ -960,7 +956,7 @@ static int links_have_room(gt_node *n) {
 }
 
 gt_node *gt_node_init(void *arena, uint32_t arena_bytes, gt_port *port) {
-  if (arena_bytes < sizeof(gt_node) + HOST_MSG_MAX + 64)
+  if (arena_bytes < sizeof(gt_node) + 64)
     return 0;
   gt_node *n = arena;
   node_memset(n, 0, (uint32_t)sizeof *n);
@@ -968,7 +964,6 @@ gt_node *gt_node_init(void *arena, uint32_t arena_bytes, gt_port *port) {
   n->arena = arena;
   n->arena_cap = arena_bytes;
   n->arena_used = (uint32_t)sizeof *n;
-  n->host_msg = arena_alloc(n, HOST_MSG_MAX);
   n->arena_config_mark = n->arena_used;
   n->arena_peak = n->arena_used;
   return n;
@@ -1060,12 +1055,15 @@ static int take_input(gt_node *n) {
 
 int gt_node_step(gt_node *n) {
   int did = 0;
-  /* take a host message only when an answer could go at once */
-  if (!n->host_msg_pending && gt_port_host_room(n->port)) {
-    int len = gt_port_host_rx(n->port, n->host_msg, HOST_MSG_MAX);
-    if (len > 0) {
-      n->host_msg_len = (uint32_t)len;
-      n->host_msg_pending = 1;
+  if (gt_port_host_restarted(n->port))
+    n->readback = 0; /* a new host: the read-back it did not ask for is over */
+  /* a host message only when an answer could go at once */
+  if (gt_port_host_room(n->port)) {
+    const uint8_t *m;
+    int len = gt_port_host_peek(n->port, &m);
+    if (len > 0 && handle_host(n, m, (uint32_t)len)) {
+      gt_port_host_done(n->port);
+      did = 1;
     } else if (len < 0) {
       /* a message too long for the node: it was dropped, say so */
       uint8_t *e = n->txbuf;
@@ -1076,10 +1074,6 @@ int gt_node_step(gt_node *n) {
       n->last_error = GT_ESHORT;
       n->host_rejects++;
     }
-  }
-  if (n->host_msg_pending && handle_host(n, n->host_msg, n->host_msg_len)) {
-    n->host_msg_pending = 0;
-    did = 1;
   }
   if (!n->configured) {
     if (n->discard_input)

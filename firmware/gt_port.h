@@ -35,13 +35,20 @@ int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t 
  * blocked need not look again until this says so. */
 int gt_port_changed(gt_port *p);
 
-/* Host link: receive one message (returns its length, 0 if none, or a
- * negative code: GT_ESHORT for a message longer than cap, which is
- * dropped) and send one message. gt_port_host_room is 1 when a message of
- * up to GT_PORT_HOST_TX_MAX bytes can be sent now: a byte line sends one
- * message at a time, so the node replies only when it is. */
+/* Host link. gt_port_host_peek: the message that has arrived (its length,
+ * with *msg pointing at it in the port's own buffer, 0 if none, or
+ * GT_ESHORT once for a message too long for the port, which is dropped).
+ * It stays there, and the next one stays out, until gt_port_host_done: so
+ * the node needs no copy, and a message it cannot finish yet (a surface
+ * with no room on a link) simply waits. gt_port_host_room is 1 when a
+ * message of up to GT_PORT_HOST_TX_MAX bytes can be sent now: a byte line
+ * sends one message at a time, so the node replies only when it is. */
 #define GT_PORT_HOST_TX_MAX 256u
-int gt_port_host_rx(gt_port *p, uint8_t *buf, size_t cap);
+int gt_port_host_peek(gt_port *p, const uint8_t **msg);
+void gt_port_host_done(gt_port *p);
+/* 1 once after the host opened a new session on the line (a host that was
+ * restarted): the request being worked on is gone, and its answer with it. */
+int gt_port_host_restarted(gt_port *p);
 int gt_port_host_room(gt_port *p);
 int gt_port_host_tx(gt_port *p, const uint8_t *msg, size_t len);
 

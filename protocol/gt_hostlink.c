@@ -108,6 +108,7 @@ static void on_ack(gt_hl *hl, uint8_t seq, int syn, uint16_t nonce, uint32_t now
 
 /* Start over as the responder of a new session. */
 static void restart(gt_hl *hl, uint16_t nonce, uint8_t seq) {
+  hl->sessions++;
   hl->rx_synced = 1;
   hl->rx_nonce = nonce;
   hl->rx_expect = seq;

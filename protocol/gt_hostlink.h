@@ -91,6 +91,7 @@ typedef struct {
   uint32_t tx_tries;   /* times it has been sent */
   uint32_t rto;        /* retransmission timeout, ms */
   uint8_t role;
+  uint32_t sessions; /* responder: sessions started (so the node can tell) */
   gt_hl_write_fn write;
   void *ctx;
   gt_hl_stats st;

@@ -491,8 +491,27 @@ int gt_port_changed(gt_port *p) {
   return c;
 }
 
-int gt_port_host_rx(gt_port *p, uint8_t *buf, size_t cap) {
-  return queue_pop(&p->to_node, buf, cap);
+int gt_port_host_peek(gt_port *p, const uint8_t **msg) {
+  host_msg *m = p->to_node.head;
+  if (!m)
+    return 0;
+  *msg = m->bytes;
+  return (int)m->len;
+}
+
+int gt_port_host_restarted(gt_port *p) {
+  (void)p;
+  return 0; /* one session: messages pass whole */
+}
+
+void gt_port_host_done(gt_port *p) {
+  host_msg *m = p->to_node.head;
+  if (!m)
+    return;
+  p->to_node.head = m->next;
+  if (!p->to_node.head)
+    p->to_node.tail = NULL;
+  free(m);
 }
 
 int gt_port_host_tx(gt_port *p, const uint8_t *msg, size_t len) {

@@ -302,10 +302,10 @@ def test_new_session_ignores_the_old_one(array, line):
 
 
 def test_read_back_interrupted_by_a_new_session(array, line, tmp_path):
-    """A host that restarts in the middle of a read-back: the node finishes
-    the old request first (the link layer restarts, the node program does
-    not), so the new session sees the rest of the tile, less the message
-    that was in flight, then PIXELS_END, then the answer to its request."""
+    """A host that restarts in the middle of a read-back: the new session
+    ends the old request (the node drops the read-back and the answer that
+    was in flight), so the first thing the new host hears is the answer to
+    its own request; and a fresh PIXELS_REQ then reads the whole tile."""
     to_node, from_node = render_trace(tmp_path)
     replay_frame(line, to_node, from_node)
     line.send(hl.encode_request(hl.H_PIXELS_REQ))
@@ -313,17 +313,14 @@ def test_read_back_interrupted_by_a_new_session(array, line, tmp_path):
     assert [m[0] for m in first] == [hl.H_PIXELS] * 2
     second = gtbench.NodeLine(line.path, ser=line.ser)
     second.send(hl.encode_request(hl.H_IDENTIFY_REQ))
-    seen = []
-    while not seen or seen[-1][0] != hl.H_IDENTIFY:
-        seen.append(second.recv())
-        assert len(seen) <= 20
-    kinds = [m[0] for m in seen]
-    assert kinds[-2:] == [hl.H_PIXELS_END, hl.H_IDENTIFY]
-    assert set(kinds[:-2]) <= {hl.H_PIXELS}
-    rest = [m for m in seen if m[0] == hl.H_PIXELS]
+    assert second.recv()[0] == hl.H_IDENTIFY
+    second.send(hl.encode_request(hl.H_PIXELS_REQ))
+    rest = []
+    while not rest or rest[-1][0] != hl.H_PIXELS_END:
+        rest.append(second.recv())
+        assert len(rest) <= 64
     want = traced_pixels(from_node)
-    assert first == want[:2] and len(want) - 3 <= len(rest) <= len(want) - 2
-    assert all(m in want[2:] for m in rest)
+    assert first == want[:2] and rest[:-1] == want
     second.settle()
 
 

@@ -42,7 +42,8 @@
  * host-line bytes into chunks of GT_HOST_CHUNK_MAX). Sizing the buffers
  * to it rather than GT_FRAME_PAYLOAD_MAX leaves 1.5 KB more for the scene. */
 #define STREAM_FRAME_MAX (GT_FK_PACKET_HEADER + GT_RECORD_MAX)
-/* The longest host message the node takes (as gt_node.c's HOST_MSG_MAX). */
+/* The longest host message the node takes: the largest set-up record and its type byte, with room
+ * to spare. */
 #define HOST_MAX (GT_RECORD_MAX + 8u)
 /* Retransmission timeout of the node's host-line fragments: a 70-byte
  * frame takes 6 ms at 115200 baud, so 50 ms is several round trips. */
@@ -60,6 +61,7 @@ struct gt_port {
   uint8_t host_msg[HOST_MAX];            /* host message being received */
   uint8_t host_out[GT_PORT_HOST_TX_MAX]; /* node message being sent */
   gt_hl hl;
+  uint32_t sessions_seen;
   uint32_t node_ram, mailbox_bytes;
   uint8_t max_depth;
   uint8_t changed;
@@ -161,16 +163,23 @@ int gt_port_changed(gt_port *p) {
   return c;
 }
 
-int gt_port_host_rx(gt_port *p, uint8_t *buf, size_t cap) {
+int gt_port_host_peek(gt_port *p, const uint8_t **msg) {
   int len = gt_hl_peek(&p->hl);
-  if (len == 0)
-    return 0;
-  if (len > 0 && (size_t)len <= cap)
-    copy(buf, p->hl.rx, (uint32_t)len);
-  else
-    len = GT_ESHORT; /* too long for the link layer or for the node: dropped */
-  gt_hl_take(&p->hl);
+  if (len < 0)
+    gt_hl_take(&p->hl); /* too long for the link layer: dropped */
+  *msg = p->hl.rx;
   return len;
+}
+
+int gt_port_host_restarted(gt_port *p) {
+  if (p->hl.sessions == p->sessions_seen)
+    return 0;
+  p->sessions_seen = p->hl.sessions;
+  return 1;
+}
+
+void gt_port_host_done(gt_port *p) {
+  gt_hl_take(&p->hl); /* acknowledges it: the host may send the next */
 }
 
 int gt_port_host_room(gt_port *p) {
