@@ -21,11 +21,11 @@
 #define GT_NODE_RAM_DEFAULT 131072u
 /* Part of the budget taken by the firmware image, its static data and its
  * stack; the rest is the node's arena. Measured on the 68000 build (-Os,
- * `make size`): 27,152 bytes of code, 8,876 of port buffers (the host-line
- * protocol's included), a 4 KB stack and qemu's page padding come to 41,644
- * bytes. The simulator reserves the same, so a scene fits the simulated
- * node exactly when it fits the board. */
-#define GT_IMAGE_RESERVE 43008u
+ * `make size`): 27,390 bytes of code and constants, 7,328 of port buffers
+ * and statics (the host-line protocol's included), a 4 KB stack and qemu's
+ * page padding come to 40,096 bytes. The simulator reserves the same, so a
+ * scene fits the simulated node exactly when it fits the board. */
+#define GT_IMAGE_RESERVE 40960u
 /* One-way mailbox per direction per link: 4 KB dual-ported RAM. */
 #define GT_MAILBOX_BYTES_DEFAULT 4096u
 /* Each mailbox entry costs its packet bytes plus this slot header

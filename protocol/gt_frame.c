@@ -2,10 +2,7 @@
 #include "gt_frame.h"
 #include "gt_wire.h"
 
-uint16_t gt_crc16(const uint8_t *p, size_t n) {
-  /* CRC-16/CCITT-FALSE: poly 0x1021, init 0xFFFF, no reflection; bitwise,
-   * so no table eats node memory */
-  uint16_t crc = 0xFFFF;
+static uint16_t crc16_update(uint16_t crc, const uint8_t *p, size_t n) {
   while (n--) {
     crc = (uint16_t)(crc ^ ((uint16_t)*p++ << 8));
     for (int b = 0; b < 8; b++)
@@ -14,17 +11,29 @@ uint16_t gt_crc16(const uint8_t *p, size_t n) {
   return crc;
 }
 
+uint16_t gt_crc16(const uint8_t *p, size_t n) {
+  /* CRC-16/CCITT-FALSE: poly 0x1021, init 0xFFFF, no reflection; bitwise,
+   * so no table eats node memory */
+  return crc16_update(0xFFFF, p, n);
+}
+
 int gt_frame_encode(const uint8_t *payload, size_t n, uint8_t *out, size_t cap) {
+  return gt_frame_encode2(payload, n, 0, 0, out, cap);
+}
+
+int gt_frame_encode2(const uint8_t *head, size_t hn, const uint8_t *body, size_t bn, uint8_t *out,
+                     size_t cap) {
+  size_t n = hn + bn;
   if (n == 0 || n > GT_FRAME_PAYLOAD_MAX)
     return GT_EINVAL;
   if (cap < GT_FRAME_ENCODED_MAX(n))
     return GT_ESHORT;
-  uint16_t crc = gt_crc16(payload, n);
+  uint16_t crc = crc16_update(crc16_update(0xFFFF, head, hn), body, bn);
   size_t o = 1, code_at = 0;
   uint8_t code = 1;
-  /* COBS over payload || crc_hi || crc_lo */
+  /* COBS over head || body || crc_hi || crc_lo */
   for (size_t i = 0; i < n + 2; i++) {
-    uint8_t b = i < n ? payload[i] : (uint8_t)(i == n ? crc >> 8 : crc);
+    uint8_t b = i < hn ? head[i] : i < n ? body[i - hn] : (uint8_t)(i == n ? crc >> 8 : crc);
     if (b == 0) {
       out[code_at] = code;
       code_at = o++;

@@ -25,6 +25,10 @@ uint16_t gt_crc16(const uint8_t *p, size_t n);
 /* Encode payload into out (cap bytes): returns the frame length including
  * the final 0x00, or GT_ESHORT / GT_EINVAL (payload too long). */
 int gt_frame_encode(const uint8_t *payload, size_t n, uint8_t *out, size_t cap);
+/* The same for the payload head || body, without the caller copying the
+ * two together first (a node has no memory to spare for that copy). */
+int gt_frame_encode2(const uint8_t *head, size_t hn, const uint8_t *body, size_t bn, uint8_t *out,
+                     size_t cap);
 
 typedef struct {
   uint8_t *buf; /* caller's buffer for the encoded bytes of one frame */

@@ -67,7 +67,6 @@ struct gt_port {
   uint8_t changed;
   uint8_t rxbuf[GT_FRAME_ENCODED_MAX(STREAM_FRAME_MAX)];
   uint8_t txbuf[GT_FRAME_ENCODED_MAX(STREAM_FRAME_MAX)];
-  uint8_t payload[STREAM_FRAME_MAX];
   gt_frame_decoder dec;
   uint32_t bad_frames;
 };
@@ -87,8 +86,9 @@ static void copy(uint8_t *d, const uint8_t *s, uint32_t n) {
     *d++ = *s++;
 }
 
-static int send_frame(const uint8_t *payload, uint32_t n) {
-  int len = gt_frame_encode(payload, n, port.txbuf, sizeof port.txbuf);
+/* A frame of head || body (either may be empty). */
+static int send_frame2(const uint8_t *head, uint32_t hn, const uint8_t *body, uint32_t bn) {
+  int len = gt_frame_encode2(head, hn, body, bn, port.txbuf, sizeof port.txbuf);
   if (len < 0)
     return len;
   return gt_plat_write(port.txbuf, (unsigned long)len) == len ? GT_OK : GT_EINVAL;
@@ -124,7 +124,7 @@ void gt_port_rx_remove(gt_port *p, int link, unsigned i) {
     return;
   uint32_t off = entry_at(b, i);
   uint32_t size = ENTRY_HEADER + gt_get_u16(b->bytes + off);
-  uint8_t *f = p->payload;
+  uint8_t f[6];
   f[0] = (uint8_t)link;
   f[1] = GT_FK_RELEASE;
   f[2] = b->bytes[off + 2];
@@ -133,7 +133,7 @@ void gt_port_rx_remove(gt_port *p, int link, unsigned i) {
   copy(b->bytes + off, b->bytes + off + size, b->used - off - size);
   b->used -= size;
   b->count--;
-  send_frame(f, 6);
+  send_frame2(f, 6, 0, 0);
 }
 
 int gt_port_tx_room(gt_port *p, int link, unsigned cls, size_t len) {
@@ -147,14 +147,13 @@ int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t 
     return GT_EINVAL;
   if (gt_mb_admit(&p->out[link], cls, (unsigned)len, &in_res) != GT_OK)
     return GT_EFULL;
-  uint8_t *f = p->payload;
+  uint8_t f[GT_FK_PACKET_HEADER];
   f[0] = (uint8_t)link;
   f[1] = GT_FK_PACKET;
   f[2] = (uint8_t)cls;
   f[3] = in_res;
   gt_put_u32(f + 4, chain);
-  copy(f + GT_FK_PACKET_HEADER, bytes, (uint32_t)len);
-  return send_frame(f, (uint32_t)len + GT_FK_PACKET_HEADER);
+  return send_frame2(f, GT_FK_PACKET_HEADER, bytes, (uint32_t)len);
 }
 
 int gt_port_changed(gt_port *p) {
@@ -216,11 +215,8 @@ unsigned gt_port_host_stats(gt_port *p, uint32_t *out, unsigned cap) {
 /* The link layer's output: host-line bytes, carried in a channel-6 frame. */
 static void host_line_write(void *ctx, const uint8_t *bytes, size_t n) {
   (void)ctx;
-  uint8_t f[2 + GT_HL_FRAME_MAX];
-  f[0] = GT_CHAN_HOST;
-  f[1] = GT_FK_HOST_BYTES;
-  copy(f + 2, bytes, (uint32_t)n);
-  send_frame(f, (uint32_t)n + 2);
+  uint8_t f[2] = {GT_CHAN_HOST, GT_FK_HOST_BYTES};
+  send_frame2(f, 2, bytes, (uint32_t)n);
 }
 
 /* A whole frame from the backplane. Anything malformed is counted and
