@@ -24,6 +24,7 @@
 #include <string.h>
 #include <termios.h>
 #include <unistd.h>
+#include "gt_args.h"
 #include "gt_commands.h"
 #include "gt_config.h"
 #include "gt_hostend.h"
@@ -41,34 +42,11 @@ static int usage(const char *cmd, const char *fmt, const char *arg) {
   return GT_EXIT_INPUT;
 }
 
-static int parse_ulong(const char *s, unsigned long lo, unsigned long hi, unsigned long *out) {
-  char *end;
-  if (!s || !*s || *s == '-' || *s == '+')
-    return -1;
-  errno = 0;
-  unsigned long v = strtoul(s, &end, 10);
-  if (errno || *end || v < lo || v > hi)
-    return -1;
-  *out = v;
-  return 0;
-}
-
-/* "NxN" or "NxNxN" */
+/* "NxN" or "NxNxN": square or cubic */
 static int parse_shape(const char *s, uint8_t dims[3]) {
   unsigned long v[3] = {1, 1, 1};
-  int k = 0;
-  char buf[64];
-  if (!s || strlen(s) >= sizeof buf)
-    return -1;
-  strcpy(buf, s);
-  for (char *tok = strtok(buf, "x"); tok; tok = strtok(NULL, "x")) {
-    if (k == 3 || parse_ulong(tok, 1, 255, &v[k]) < 0)
-      return -1;
-    k++;
-  }
-  if (k < 2 || s[0] == 'x' || s[strlen(s) - 1] == 'x' || strstr(s, "xx"))
-    return -1;
-  if (v[0] != v[1] || (k == 3 && v[2] != v[0]))
+  int k = gt_arg_dims(s, 255, v);
+  if (k < 0 || v[0] != v[1] || (k == 3 && v[2] != v[0]))
     return -1;
   for (int a = 0; a < 3; a++)
     dims[a] = (uint8_t)v[a];
@@ -227,20 +205,20 @@ int gt_cmd_array(int argc, char **argv) {
                      v ? v : "");
       i++;
     } else if (!strcmp(a, "--seed")) {
-      if (parse_ulong(v, 0, ULONG_MAX, &seed) < 0)
+      if (gt_arg_uint(v, 0, ULONG_MAX, &seed) < 0)
         return usage("array", "--seed '%s': expected a non-negative integer", v ? v : "");
       i++;
     } else if (!strcmp(a, "--node-ram")) {
-      if (parse_ulong(v, GT_IMAGE_RESERVE + 8192u, GT_NODE_RAM_DEFAULT, &node_ram) < 0)
+      if (gt_arg_uint(v, GT_IMAGE_RESERVE + 8192u, GT_NODE_RAM_DEFAULT, &node_ram) < 0)
         return usage("array", "--node-ram '%s': expected bytes, up to the 131072 of a board",
                      v ? v : "");
       i++;
     } else if (!strcmp(a, "--mailbox")) {
-      if (parse_ulong(v, 256, GT_MAILBOX_BYTES_DEFAULT, &mailbox) < 0)
+      if (gt_arg_uint(v, 256, GT_MAILBOX_BYTES_DEFAULT, &mailbox) < 0)
         return usage("array", "--mailbox '%s': expected a byte count 256..4096", v ? v : "");
       i++;
     } else if (!strcmp(a, "--max-depth")) {
-      if (parse_ulong(v, 1, GT_MAX_DEPTH, &depth) < 0)
+      if (gt_arg_uint(v, 1, GT_MAX_DEPTH, &depth) < 0)
         return usage("array", "--max-depth '%s': expected 1..15", v ? v : "");
       i++;
     } else {
@@ -362,7 +340,7 @@ int gt_cmd_nodes(int argc, char **argv) {
       ports = v;
       i++;
     } else if (!strcmp(a, "--baud")) {
-      if (parse_ulong(v, 1, 4000000, &baud) < 0 || !gt_lines_baud_ok(baud))
+      if (gt_arg_uint(v, 1, 4000000, &baud) < 0 || !gt_lines_baud_ok(baud))
         return usage("nodes", "--baud '%s': expected a serial rate such as 115200", v ? v : "");
       i++;
     } else if (!strcmp(a, "--timeout")) {

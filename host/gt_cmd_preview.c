@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include "gt_args.h"
 #include "gt_commands.h"
 #include "gt_map.h"
 #include "gt_output.h"
@@ -41,19 +42,6 @@ static int usage_error(const char *usage, const char *fmt, const char *arg) {
   return GT_EXIT_INPUT;
 }
 
-/* a whole decimal integer in [lo, hi] */
-static int parse_uint(const char *s, unsigned long lo, unsigned long hi, unsigned long *out) {
-  char *end;
-  if (!s || !*s || *s < '0' || *s > '9')
-    return -1;
-  errno = 0;
-  unsigned long v = strtoul(s, &end, 10);
-  if (errno || *end || v < lo || v > hi)
-    return -1;
-  *out = v;
-  return 0;
-}
-
 /* "WxH", each 1..4096 */
 static int parse_size(const char *s, unsigned long out[2]) {
   char buf[64];
@@ -64,7 +52,7 @@ static int parse_size(const char *s, unsigned long out[2]) {
   if (!x)
     return -1;
   *x = 0;
-  if (parse_uint(buf, 1, 4096, &out[0]) != 0 || parse_uint(x + 1, 1, 4096, &out[1]) != 0)
+  if (gt_arg_uint(buf, 1, 4096, &out[0]) != 0 || gt_arg_uint(x + 1, 1, 4096, &out[1]) != 0)
     return -1;
   return 0;
 }

@@ -19,6 +19,7 @@
 #include <unistd.h>
 #include "gt_config.h"
 #include "gt_analyze.h"
+#include "gt_args.h"
 #include "gt_bridge.h"
 #include "gt_commands.h"
 #include "gt_lines.h"
@@ -67,36 +68,6 @@ static int usage_error(const char *fmt, const char *arg) {
   fprintf(stderr, fmt, arg);
   fprintf(stderr, "\n%s", usage_text);
   return GT_EXIT_INPUT;
-}
-
-/* Parse a whole decimal integer in [lo, hi]. */
-static int parse_uint(const char *s, unsigned long lo, unsigned long hi, unsigned long *out) {
-  char *end;
-  if (!s || !*s || *s == '-' || *s == '+')
-    return -1;
-  errno = 0;
-  unsigned long v = strtoul(s, &end, 10);
-  if (errno || *end || v < lo || v > hi)
-    return -1;
-  *out = v;
-  return 0;
-}
-
-/* "AxB" or "AxBxC" with every part in [1, hi]; returns the part count. */
-static int parse_dims(const char *s, unsigned long hi, unsigned long out[3]) {
-  char buf[64];
-  int k = 0;
-  if (!s || strlen(s) >= sizeof buf)
-    return -1;
-  strcpy(buf, s);
-  for (char *tok = strtok(buf, "x"); tok; tok = strtok(NULL, "x")) {
-    if (k == 3 || parse_uint(tok, 1, hi, &out[k]) != 0)
-      return -1;
-    k++;
-  }
-  if (s[0] == 'x' || s[strlen(s) - 1] == 'x' || strstr(s, "xx"))
-    return -1;
-  return k;
 }
 
 static int run_reference(int argc, char **argv) {
@@ -198,7 +169,7 @@ static int cmd_render(int argc, char **argv) {
       heatmap = v;
       i++;
     } else if (!strcmp(a, "--array")) {
-      ndims = parse_dims(v, 255, dims);
+      ndims = gt_arg_dims(v, 255, dims);
       if (ndims == 2)
         dims[2] = 1;
       if (ndims != 2 && ndims != 3)
@@ -209,21 +180,21 @@ static int cmd_render(int argc, char **argv) {
         return usage_error("--array '%s': a square array must be n x n", v);
       i++;
     } else if (!strcmp(a, "--size")) {
-      if (parse_dims(v, 4096, size) != 2)
+      if (gt_arg_dims(v, 4096, size) != 2)
         return usage_error("--size '%s': expected WxH, each 1..4096", v ? v : "");
       i++;
     } else if (!strcmp(a, "--node-ram")) {
-      if (parse_uint(v, 1, 0x7FFFFFFFul, &x) != 0)
+      if (gt_arg_uint(v, 1, 0x7FFFFFFFul, &x) != 0)
         return usage_error("--node-ram '%s': expected a byte count", v ? v : "");
       o.node_ram = (uint32_t)x;
       i++;
     } else if (!strcmp(a, "--mailbox")) {
-      if (parse_uint(v, 256, 65535, &x) != 0)
+      if (gt_arg_uint(v, 256, 65535, &x) != 0)
         return usage_error("--mailbox '%s': expected a byte count 256..65535", v ? v : "");
       o.mailbox_bytes = (uint32_t)x;
       i++;
     } else if (!strcmp(a, "--max-depth")) {
-      if (parse_uint(v, 1, GT_MAX_DEPTH, &x) != 0)
+      if (gt_arg_uint(v, 1, GT_MAX_DEPTH, &x) != 0)
         return usage_error("--max-depth '%s': expected 1..15", v ? v : "");
       o.max_depth = (unsigned)x;
       i++;
@@ -268,7 +239,7 @@ static int cmd_render(int argc, char **argv) {
       ports = v;
       i++;
     } else if (!strcmp(a, "--baud")) {
-      if (parse_uint(v, 1, 4000000, &baud) || !gt_lines_baud_ok(baud))
+      if (gt_arg_uint(v, 1, 4000000, &baud) || !gt_lines_baud_ok(baud))
         return usage_error("--baud '%s': expected a serial rate such as 115200", v ? v : "");
       i++;
     } else if (!strcmp(a, "--device")) {

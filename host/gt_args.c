@@ -1,0 +1,33 @@
+/*
+ * gt_args.c - command-line values (see gt_args.h).
+ */
+#include "gt_args.h"
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+int gt_arg_uint(const char *s, unsigned long lo, unsigned long hi, unsigned long *out) {
+  char *end;
+  if (!s || *s < '0' || *s > '9')
+    return -1;
+  errno = 0;
+  unsigned long v = strtoul(s, &end, 10);
+  if (errno || *end || v < lo || v > hi)
+    return -1;
+  *out = v;
+  return 0;
+}
+
+int gt_arg_dims(const char *s, unsigned long hi, unsigned long out[3]) {
+  char buf[64];
+  int k = 0;
+  if (!s || strlen(s) >= sizeof buf || s[0] == 'x' || s[strlen(s) - 1] == 'x' || strstr(s, "xx"))
+    return -1;
+  strcpy(buf, s);
+  for (char *tok = strtok(buf, "x"); tok; tok = strtok(NULL, "x")) {
+    if (k == 3 || gt_arg_uint(tok, 1, hi, &out[k]) != 0)
+      return -1;
+    k++;
+  }
+  return k >= 2 ? k : -1;
+}

@@ -1,0 +1,15 @@
+/*
+ * gt_args.h - command-line values shared by the gridtrace subcommands, so
+ * every command accepts and refuses the same spellings.
+ */
+#ifndef GT_ARGS_H
+#define GT_ARGS_H
+
+/* A whole decimal integer in [lo, hi] (no sign, no spaces, no suffix):
+ * 0, or -1 with *out untouched. */
+int gt_arg_uint(const char *s, unsigned long lo, unsigned long hi, unsigned long *out);
+/* "AxB" or "AxBxC", every part in [1, hi]: the number of parts (2 or 3),
+ * or -1. */
+int gt_arg_dims(const char *s, unsigned long hi, unsigned long out[3]);
+
+#endif
