@@ -158,6 +158,12 @@ void gt_print_summary(const gt_render_result *r, const gt_render_opts *o, double
          (unsigned long long)(r->mem_peak + GT_IMAGE_RESERVE), (unsigned long)o->node_ram,
          r->mem_peak_node, (unsigned long long)r->stored_surfaces,
          (unsigned long long)r->unique_surfaces);
+  if (r->has_lines)
+    printf("  lines     %llu bytes to the nodes, %llu back (busiest line %llu, node %u); "
+           "%llu retransmissions, %llu bad frames\n",
+           (unsigned long long)r->line_bytes_out, (unsigned long long)r->line_bytes_in,
+           (unsigned long long)r->line_busiest_bytes, r->line_busiest_node,
+           (unsigned long long)r->line_retransmits, (unsigned long long)r->line_bad_frames);
   printf("  time      %.2f s (set-up %.2f s, frame %.2f s)\n", seconds, r->seconds_setup,
          r->seconds_frame);
 }
