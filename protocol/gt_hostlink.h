@@ -16,6 +16,13 @@
  * for each node's answer anyway it costs only the acknowledgement's few
  * bytes of turnaround.
  *
+ * Why a constant retransmission timeout, not one that backs off: a
+ * dedicated line has no congestion to back off from, and a repeat costs
+ * only line time. Measured in tests/unit/test_hostlink.c's noisy-line
+ * model, doubling the timeout after each repeat (up to 8x) made 200
+ * messages take 2.8 times as long at 1% damaged bytes and 7.5 times at 5%;
+ * the few needless repeats a busy host causes are cheaper.
+ *
  * Time is an input (every call that may send takes `now`, a millisecond
  * clock that may wrap), so retransmission is tested without sleeping. The
  * layer allocates nothing: the caller gives it its message buffers.
