@@ -16,6 +16,7 @@ field() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print($2)
 serve() { # serve NODES ARGS...
   local n=$1
   shift
+  : >"$T/ptys"
   $GT array "$@" >"$T/ptys" 2>"$T/array.err" &
   SERVER=$!
   for _ in $(seq 200); do [ "$(wc -l <"$T/ptys")" -ge "$n" ] && break; sleep 0.05; done

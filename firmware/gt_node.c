@@ -868,7 +868,10 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     send_counters(n);
     break;
   case GT_H_PIXELS_REQ:
-    return send_pixels(n);
+    /* taken at once (so the host hears its ACK now, not after the whole
+     * tile); the rest of the read-back goes on in gt_node_step */
+    send_pixels(n);
+    break;
   case GT_H_IDENTIFY_REQ:
     send_identify(n);
     break;
@@ -1057,8 +1060,15 @@ int gt_node_step(gt_node *n) {
   int did = 0;
   if (gt_port_host_restarted(n->port))
     n->readback = 0; /* a new host: the read-back it did not ask for is over */
-  /* a host message only when an answer could go at once */
-  if (gt_port_host_room(n->port)) {
+  /* a read-back in progress answers its request first: the next host
+   * message waits until PIXELS_END has gone */
+  if (n->readback) {
+    if (gt_port_host_room(n->port)) {
+      send_pixels(n);
+      did = 1;
+    }
+  } else if (gt_port_host_room(n->port)) {
+    /* a host message only when an answer could go at once */
     const uint8_t *m;
     int len = gt_port_host_peek(n->port, &m);
     if (len > 0 && handle_host(n, m, (uint32_t)len)) {

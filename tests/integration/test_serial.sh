@@ -22,7 +22,7 @@ fail() { echo "FAIL $1: $2"; }
 start_array() {
   local name=$1
   shift
-  rm -f "$T/$name.ptys"
+  : >"$T/$name.ptys" # exists before the server writes it: no race with wc below
   $GT array "$@" >"$T/$name.ptys" 2>"$T/$name.err" &
   SERVER=$!
   local n
@@ -193,7 +193,7 @@ serial_mismatch() {
 # after --line-timeout, exits 1 and writes no image.
 native_node_silent() {
   rm -f "$T/h.png"
-  $GT render scenes/demo.nff -o "$T/h.png" --array 2x2 --size 256x256 --quiet \
+  $GT render scenes/demo.nff -o "$T/h.png" --array 2x2 --size 128x128 --quiet \
     --transport native --line-timeout 1 2>"$T/herr" &
   local r=$!
   local node=""
