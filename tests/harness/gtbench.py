@@ -172,8 +172,9 @@ class NodeLine:
         if ser is None:
             # opening flushes what the line holds (pyserial resets the input
             # buffer); reading until it is quiet also drops what was still
-            # on its way, so no stale ACK of an earlier session can
-            # acknowledge this session's first fragment (ACKs carry no nonce)
+            # on its way (the ACK of a SYN carries the nonce, so a stale
+            # ACK could not open this session anyway; this keeps the
+            # node's counters quiet)
             ser = serial.Serial(path, BAUD, timeout=0, write_timeout=5)
             self.ser = ser
             self.drain()

@@ -170,6 +170,11 @@ def replay_frame(line, to_node, from_node):
             break
         assert m[0] == hl.H_PIXELS, f"read-back: {m.hex()}"
         hl.decode_pixels(m)  # well formed: header, count, run-length code
+        if len(pixels) == 1:
+            # the node took PIXELS_REQ at once: its ACK came before the
+            # tile, so a long read-back on a noisy line never looks like a
+            # silent node to the host
+            assert line.he.idle(), "PIXELS_REQ still unacknowledged during the read-back"
         pixels.append(m)
     line.settle()
     return pixels, waves
