@@ -67,6 +67,7 @@ enum {
   GT_CTR_SETUP_PASSES,  /* set-up records handled */
   GT_CTR_SETUP_BYTES,   /* set-up bytes handed on to neighbours */
   GT_CTR_BLOCKED_TRIES, /* packets skipped because an output was full */
+  GT_CTR_EYE_HIT,       /* eye rays whose nearest hit is here (SPD "eye hit rays") */
   GT_CTR_COUNT
 };
 

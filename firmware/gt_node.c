@@ -454,6 +454,8 @@ static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *r
   n->ctr[GT_CTR_INTERSECTION_TESTS] += tests;
   if (end != GT_CTR_COUNT) {
     n->ctr[end]++;
+    if (end == GT_CTR_END_HIT && ray->kind == GT_RAY_PRIMARY)
+      n->ctr[GT_CTR_EYE_HIT]++;
     if (n->nout == 0)
       end_chain(n, pass);
   }

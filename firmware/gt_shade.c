@@ -39,7 +39,7 @@ static int32_t pow14(int32_t x, unsigned n) {
   return acc;
 }
 
-static uint8_t scale_weight(uint8_t w, gt_coef k) { /* w * k, k Q1.15 */
+static uint8_t scale_weight(uint8_t w, uint32_t k) { /* w * k, k Q1.15 (may exceed 1) */
   uint32_t v = ((uint32_t)w * k + 16384u) >> 15;
   return (uint8_t)(v > 255 ? 255 : v);
 }
@@ -98,17 +98,14 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
       }
     }
     gt_ray *sh = &out->rays[out->nrays];
-    int carried = 0;
     for (int c = 0; c < 3; c++) {
       uint32_t term =
           (uint32_t)(((uint64_t)m->color[c] * (uint32_t)diffuse) >> 15) + (uint32_t)spec;
       uint32_t x = (uint32_t)(((uint64_t)sp->lights[l].color[c] * term) >> 15);
       uint32_t y = ((uint32_t)r->weight[c] * x + 16384u) >> 15;
       sh->weight[c] = (uint8_t)(y > 255 ? 255 : y);
-      carried |= sh->weight[c] != 0;
     }
-    if (!carried)
-      continue;
+    /* shot even if it carries nothing (SPD: every light the surface faces) */
     child_base(r, p, sh, GT_RAY_SHADOW);
     sh->depth = r->depth;
     sh->light = (uint8_t)l;
@@ -118,49 +115,52 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
     out->nrays++;
   }
 
+  /* SPD conventions (docs/architecture.md, "SPD statistics"): below the
+   * depth limit every hit on a reflecting or transmitting surface spawns a
+   * reflected ray and every hit on a transmitter a refracted one, whatever
+   * their weight (no adaptive cut-off); total internal reflection turns
+   * the refracted share into the one reflected ray. */
   if (r->depth >= sp->max_depth)
     return;
-  if (m->ks) {
-    gt_ray *c = &out->rays[out->nrays];
-    c->weight[0] = scale_weight(r->weight[0], m->ks);
-    c->weight[1] = scale_weight(r->weight[1], m->ks);
-    c->weight[2] = scale_weight(r->weight[2], m->ks);
-    if ((c->weight[0] | c->weight[1] | c->weight[2]) != 0) {
-      /* R = d - 2 (d.N) N, in Q1.42 before renormalising */
-      int64_t v[3];
-      for (int a = 0; a < 3; a++)
-        v[a] = (int64_t)r->dir[a] * ((int64_t)1 << 28) - 2 * (int64_t)dn * n[a];
-      child_base(r, p, c, GT_RAY_REFLECTED);
-      if (gt_normalize_wide(v[0], v[1], v[2], c->dir))
-        out->nrays++;
-    }
-  }
+  if (!m->ks && !m->t)
+    return;
+  int64_t v[3];
+  uint32_t kr = m->ks; /* reflected share, Q1.15 */
+  int refract = 0;
   if (m->t) {
-    gt_ray *c = &out->rays[out->nrays];
-    c->weight[0] = scale_weight(r->weight[0], m->t);
-    c->weight[1] = scale_weight(r->weight[1], m->t);
-    c->weight[2] = scale_weight(r->weight[2], m->t);
-    if ((c->weight[0] | c->weight[1] | c->weight[2]) == 0)
-      return;
     /* an index below 1/4 would overflow eta^2 * sin^2; none is physical */
     int64_t ior = m->ior < GT_IOR_MIN ? GT_IOR_MIN : m->ior;
     int64_t eta = entering ? (4096 * 4096 + ior / 2) / ior : ior; /* Q4.12 */
-    int64_t cosi = (int64_t)(-dn) >> 14;                         /* -d.N >= 0: N faces the ray */
-    int64_t sin2 = ((int64_t)1 << 28) - cosi * cosi;             /* Q28 */
-    int64_t k = ((int64_t)1 << 28) - ((eta * eta * sin2) >> 24); /* Q28 */
-    int64_t v[3];
-    uint8_t kind = GT_RAY_REFRACTED;
-    if (k < 0) { /* total internal reflection */
-      for (int a = 0; a < 3; a++)
-        v[a] = (int64_t)r->dir[a] * ((int64_t)1 << 28) - 2 * (int64_t)dn * n[a];
-      kind = GT_RAY_REFLECTED;
+    int64_t cosi = (int64_t)(-dn) >> 14;                          /* -d.N >= 0: N faces the ray */
+    int64_t sin2 = ((int64_t)1 << 28) - cosi * cosi;              /* Q28 */
+    int64_t k = ((int64_t)1 << 28) - ((eta * eta * sin2) >> 24);  /* Q28 */
+    if (k < 0) {                                                  /* total internal reflection */
+      kr += m->t;
     } else {
       int64_t sk = (int64_t)gt_isqrt64((uint64_t)k); /* Q14 */
       int64_t coef = ((eta * cosi) >> 12) - sk;      /* Q14 */
       for (int a = 0; a < 3; a++)
         v[a] = eta * r->dir[a] * 4 + coef * n[a]; /* Q28 */
+      refract = 1;
     }
-    child_base(r, p, c, kind);
+  }
+  {
+    gt_ray *c = &out->rays[out->nrays];
+    for (int k = 0; k < 3; k++)
+      c->weight[k] = scale_weight(r->weight[k], kr);
+    /* R = d - 2 (d.N) N, in Q1.42 before renormalising */
+    int64_t rv[3];
+    for (int a = 0; a < 3; a++)
+      rv[a] = (int64_t)r->dir[a] * ((int64_t)1 << 28) - 2 * (int64_t)dn * n[a];
+    child_base(r, p, c, GT_RAY_REFLECTED);
+    if (gt_normalize_wide(rv[0], rv[1], rv[2], c->dir))
+      out->nrays++;
+  }
+  if (refract) {
+    gt_ray *c = &out->rays[out->nrays];
+    for (int k = 0; k < 3; k++)
+      c->weight[k] = scale_weight(r->weight[k], m->t);
+    child_base(r, p, c, GT_RAY_REFRACTED);
     if (gt_normalize_wide(v[0], v[1], v[2], c->dir))
       out->nrays++;
   }
@@ -237,14 +237,10 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
         spec = m->ks * pow(rv > 1 ? 1 : rv, m->shine);
     }
     gt_ray *sh = &out->rays[out->nrays];
-    int carried = 0;
     for (int c = 0; c < 3; c++) {
       double w = r->weight[c] * sp->lights[l].color[c] * (m->color[c] * diffuse + spec);
       sh->weight[c] = w > 1 ? 1 : w;
-      carried |= sh->weight[c] > 0;
     }
-    if (!carried)
-      continue;
     child_base(r, p, sh, GT_RAY_SHADOW);
     sh->depth = r->depth;
     sh->light = (uint8_t)l;
@@ -255,36 +251,41 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
   }
   if (r->depth >= sp->max_depth)
     return;
-  if (m->ks > 0) {
-    gt_ray *c = &out->rays[out->nrays];
-    for (int k = 0; k < 3; k++)
-      c->weight[k] = r->weight[k] * m->ks;
-    double v[3];
-    for (int a = 0; a < 3; a++)
-      v[a] = r->dir[a] - 2 * dn * n[a];
-    child_base(r, p, c, GT_RAY_REFLECTED);
-    if (gt_normalize_real(v[0], v[1], v[2], c->dir))
-      out->nrays++;
-  }
+  if (!(m->ks > 0) && !(m->t > 0))
+    return;
+  double kr = m->ks, v[3];
+  int refract = 0;
   if (m->t > 0) {
-    gt_ray *c = &out->rays[out->nrays];
-    for (int k = 0; k < 3; k++)
-      c->weight[k] = r->weight[k] * m->t;
     double eta = entering ? 1.0 / m->ior : m->ior;
     double cosi = -dot3(r->dir, n);
     double k2 = 1 - eta * eta * (1 - cosi * cosi);
-    double v[3];
-    uint8_t kind = GT_RAY_REFRACTED;
     if (k2 < 0) {
-      for (int a = 0; a < 3; a++)
-        v[a] = r->dir[a] - 2 * dn * n[a];
-      kind = GT_RAY_REFLECTED;
+      kr += m->t;
     } else {
       double coef = eta * cosi - sqrt(k2);
       for (int a = 0; a < 3; a++)
         v[a] = eta * r->dir[a] + coef * n[a];
+      refract = 1;
     }
-    child_base(r, p, c, kind);
+  }
+  {
+    gt_ray *c = &out->rays[out->nrays];
+    for (int k = 0; k < 3; k++) {
+      double w = r->weight[k] * kr;
+      c->weight[k] = w > 1 ? 1 : w;
+    }
+    double rv[3];
+    for (int a = 0; a < 3; a++)
+      rv[a] = r->dir[a] - 2 * dn * n[a];
+    child_base(r, p, c, GT_RAY_REFLECTED);
+    if (gt_normalize_real(rv[0], rv[1], rv[2], c->dir))
+      out->nrays++;
+  }
+  if (refract) {
+    gt_ray *c = &out->rays[out->nrays];
+    for (int k = 0; k < 3; k++)
+      c->weight[k] = r->weight[k] * m->t;
+    child_base(r, p, c, GT_RAY_REFRACTED);
     if (gt_normalize_real(v[0], v[1], v[2], c->dir))
       out->nrays++;
   }

@@ -88,6 +88,13 @@ int gt_write_stats(const char *path, const gt_render_result *r, const gt_render_
           (unsigned long long)t[GT_CTR_PRIMARY], (unsigned long long)t[GT_CTR_SHADOW],
           (unsigned long long)t[GT_CTR_REFLECTED], (unsigned long long)t[GT_CTR_REFRACTED],
           (unsigned long long)t[GT_CTR_RETURNS]);
+  /* SPD statistics (docs/architecture.md, "SPD statistics") */
+  fprintf(f,
+          "  \"counts\": {\"eye\": %llu, \"eye_hit\": %llu, \"reflect\": %llu, "
+          "\"refract\": %llu, \"shadow\": %llu},\n",
+          (unsigned long long)t[GT_CTR_PRIMARY], (unsigned long long)t[GT_CTR_EYE_HIT],
+          (unsigned long long)t[GT_CTR_REFLECTED], (unsigned long long)t[GT_CTR_REFRACTED],
+          (unsigned long long)t[GT_CTR_SHADOW]);
   fprintf(f,
           "  \"ray_ends\": {\"hit\": %llu, \"escaped\": %llu, \"lost\": %llu, "
           "\"blocked\": %llu, \"reached_light\": %llu, \"eye_missed_scene\": %llu},\n",

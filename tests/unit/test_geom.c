@@ -1733,6 +1733,8 @@ static void test_shade(void) {
         continue;
       }
       lights_cmp++;
+      if ((ndotl > 0) != (shr != 0)) /* SPD: one per light the surface faces, even if dark */
+        sh_fail("shadow ray %s (N.L %.4f)", shr ? 1 : 0, ndotl);
       double diffuse = kd * ndotl, spec = 0, sens = 0;
       double rv = 2 * ndotl * nv + dot3d(L, D);
       if (ndotl > 0 && m.ks && m.shine) {
@@ -1775,69 +1777,64 @@ static void test_shade(void) {
     for (int a = 0; a < 3; a++)
       Rf[a] = D[a] - 2 * dn * n[a];
     double rbound = 0.5 + 2 * 0.8661 * (1 + fabs(dn)) + 0.01;
-    if (m.ks) {
-      unsigned any = 0, want[3];
+    /* SPD conventions: a reflecting or transmitting surface always spawns
+     * one reflected ray (weight w*Ks, plus w*T under total internal
+     * reflection), a transmitter also a refracted ray unless TIR, however
+     * small the weights (no adaptive cut-off). */
+    double ior = m.ior / 4096.0, eta = entering ? 1.0 / ior : ior;
+    double cosi = -dn, sin2 = 1 - cosi * cosi, k2 = 1 - eta * eta * sin2;
+    if (m.t && fabs(k2) < 3e-3) {
+      refr_skip++;
+      continue;
+    }
+    int is_tir = m.t && k2 < 0;
+    unsigned want_rays = nsh + (m.ks || m.t ? 1u : 0u) + (m.t && !is_tir ? 1u : 0u);
+    if (out.nrays != want_rays) {
+      sh_fail("%.0f rays, want %.0f", out.nrays, want_rays);
+      continue;
+    }
+    if (m.ks || m.t) {
+      unsigned kr = m.ks + (is_tir ? m.t : 0u), want[3];
       for (int c = 0; c < 3; c++) {
-        want[c] = ((unsigned)r.weight[c] * m.ks + 16384u) >> 15;
-        any |= want[c];
-        double ew = fabs(want[c] - r.weight[c] * ks);
+        want[c] = ((unsigned)r.weight[c] * kr + 16384u) >> 15;
+        if (want[c] > 255)
+          want[c] = 255;
+        double ew = fabs(want[c] - fmin(255, r.weight[c] * (kr / 32768.0)));
         if (ew > max_sw)
           max_sw = ew;
       }
-      if (any) {
-        if (idx >= out.nrays || out.rays[idx].kind != GT_RAY_REFLECTED) {
-          sh_fail("no reflected ray (%.0f rays, %.0f shadow)", out.nrays, nsh);
-          continue;
-        }
-        for (int c = 0; c < 3; c++)
-          if (out.rays[idx].weight[c] != want[c])
-            sh_fail("reflected weight %.0f, want %.0f", out.rays[idx].weight[c], want[c]);
-        double e = dir_err_lsb(out.rays[idx].dir, Rf);
-        refl++;
-        if (e > max_refl)
-          max_refl = e;
-        if (e > rbound)
-          sh_fail("reflected direction off by %.3f LSB (bound %.3f)", e, rbound);
-        idx++;
+      const gt_ray *rr = &out.rays[idx];
+      if (rr->kind != GT_RAY_REFLECTED) {
+        sh_fail("ray %.0f is not the reflected ray (kind %.0f)", idx, rr->kind);
+        continue;
       }
+      for (int c = 0; c < 3; c++)
+        if (rr->weight[c] != want[c])
+          sh_fail("reflected weight %.0f, want %.0f", rr->weight[c], want[c]);
+      double e = dir_err_lsb(rr->dir, Rf);
+      if (is_tir)
+        tir++;
+      else
+        refl++;
+      if (e > max_refl)
+        max_refl = e;
+      if (e > rbound)
+        sh_fail("reflected direction off by %.3f LSB (bound %.3f)", e, rbound);
+      idx++;
     }
-    if (m.t) {
-      unsigned any = 0, want[3];
+    if (m.t && !is_tir) {
+      unsigned want[3];
       for (int c = 0; c < 3; c++) {
         want[c] = ((unsigned)r.weight[c] * m.t + 16384u) >> 15;
-        any |= want[c];
         double ew = fabs(want[c] - r.weight[c] * (m.t / 32768.0));
         if (ew > max_sw)
           max_sw = ew;
-      }
-      if (!any)
-        continue;
-      if (idx + 1 != out.nrays) {
-        sh_fail("no refracted ray (%.0f rays, idx %.0f)", out.nrays, idx);
-        continue;
       }
       const gt_ray *tr = &out.rays[idx];
       for (int c = 0; c < 3; c++)
         if (tr->weight[c] != want[c])
           sh_fail("refracted weight %.0f, want %.0f", tr->weight[c], want[c]);
-      double ior = m.ior / 4096.0, eta = entering ? 1.0 / ior : ior;
       double deta = entering ? 0.5 / 4096 : 0; /* eta = round(2^24/ior) in Q4.12 */
-      double cosi = -dn, sin2 = 1 - cosi * cosi, k2 = 1 - eta * eta * sin2;
-      if (fabs(k2) < 3e-3) {
-        refr_skip++;
-        continue;
-      }
-      if (k2 < 0) {
-        tir++;
-        if (tr->kind != GT_RAY_REFLECTED)
-          sh_fail("no total internal reflection (k = %.4f, kind %.0f)", k2, tr->kind);
-        double e = dir_err_lsb(tr->dir, Rf);
-        if (e > max_refl)
-          max_refl = e;
-        if (e > rbound)
-          sh_fail("TIR direction off by %.3f LSB (bound %.3f)", e, rbound);
-        continue;
-      }
       refr++;
       if (tr->kind != GT_RAY_REFRACTED)
         sh_fail("refraction expected (k = %.4f), kind %.0f", k2, tr->kind);
@@ -1866,7 +1863,8 @@ static void test_shade(void) {
           "max error %.3f Q4.12 LSB (bound 0.51); %ld light samples (%ld with |N.L| < 5e-4 "
           "skipped): max shadow-weight error %.2f u8 LSB (diffuse only %.2f, shine <= 20 "
           "%.2f; max ratio to the per-case bound %.3f); child weights exact round(w*k), max "
-          "%.3f LSB from w*k; reflected/TIR: %ld+%ld, max direction error %.3f LSB (bound "
+          "%.3f LSB from w*k; reflected (TIR merged into it): %ld+%ld, max direction error %.3f "
+          "LSB (bound "
           "0.5 + 1.73(1+|d.N|) <= 3.97); refracted: %ld (%ld within 3e-3 of the critical "
           "angle skipped), max direction error %.2f LSB (%.2f where k >= 0.1; max ratio to "
           "the per-case bound %.3f)\n",
