@@ -77,6 +77,21 @@ GT_STATIC_ASSERT(L_POLY_VERTS + L_POLY_VERT_BYTES * GT_POLY_MAX_VERTS <= 32767,
 GT_STATIC_ASSERT(GT_POLY_MAX_VERTS == 255, polygon_nverts_byte);
 
 enum {
+  L_PATCH_HDR = 0,
+  L_PATCH_ID = L_PATCH_HDR + 1,                 /* 24 bits */
+  L_PATCH_MATERIAL = L_PATCH_ID + 3,            /* u8 */
+  L_PATCH_NORMAL = L_PATCH_MATERIAL + 1,        /* 3 x s16 */
+  L_PATCH_OFFSET = L_PATCH_NORMAL + 3 * 2,      /* s32 */
+  L_PATCH_VERTS = L_PATCH_OFFSET + 4,           /* 3 x 3 x u16 */
+  L_PATCH_VNORMALS = L_PATCH_VERTS + 3 * 3 * 2, /* 3 x 3 x s16 */
+  L_PATCH_END = L_PATCH_VNORMALS + 3 * 3 * 2
+};
+GT_STATIC_ASSERT(L_PATCH_END == GT_PATCH_REC_BYTES, patch_size);
+GT_STATIC_ASSERT(L_PATCH_NORMAL == 5 && L_PATCH_OFFSET == 11 && L_PATCH_VERTS == 15 &&
+                     L_PATCH_VNORMALS == 33,
+                 patch_offsets);
+
+enum {
   L_MAT_HDR = 0,
   L_MAT_INDEX = L_MAT_HDR + 1,    /* u8 */
   L_MAT_COLOR = L_MAT_INDEX + 1,  /* 3 x u16 */
@@ -616,5 +631,64 @@ int gt_cone_decode(const uint8_t *buf, size_t len, gt_cone_rec *c) {
   c->material = buf[L_CONE_MATERIAL];
   for (i = 0; i < 8; i++)
     c->end[i >> 2][i & 3] = gt_get_u16(buf + L_CONE_BASE + 2 * i);
+  return GT_OK;
+}
+
+/* The plane normal and the three vertex normals, in encoded form. */
+static int patch_normals_ok(const uint8_t *b) {
+  int i;
+  if (!q14_vec_ok_at(b + L_PATCH_NORMAL))
+    return 0;
+  for (i = 0; i < GT_PATCH_VERTS; i++)
+    if (!q14_vec_ok_at(b + L_PATCH_VNORMALS + 6 * i))
+      return 0;
+  return 1;
+}
+
+int gt_patch_encode(const gt_patch_rec *p, uint8_t *out, size_t cap) {
+  uint8_t tmp[GT_PATCH_REC_BYTES];
+  int i, k;
+  if (p == NULL || out == NULL)
+    return GT_EINVAL;
+  if (p->id > GT_SURFACE_ID_MAX)
+    return GT_EINVAL;
+  tmp[L_PATCH_HDR] = setup_header(GT_SETUP_PATCH);
+  put_u24(tmp + L_PATCH_ID, p->id);
+  tmp[L_PATCH_MATERIAL] = p->material;
+  for (k = 0; k < 3; k++)
+    put_s16(tmp + L_PATCH_NORMAL + 2 * k, p->normal[k]);
+  put_s32(tmp + L_PATCH_OFFSET, p->offset);
+  for (i = 0; i < GT_PATCH_VERTS; i++)
+    for (k = 0; k < 3; k++) {
+      gt_put_u16(tmp + L_PATCH_VERTS + 6 * i + 2 * k, p->verts[i][k]);
+      put_s16(tmp + L_PATCH_VNORMALS + 6 * i + 2 * k, p->vnormal[i][k]);
+    }
+  if (!patch_normals_ok(tmp))
+    return GT_EINVAL;
+  if (cap < GT_PATCH_REC_BYTES)
+    return GT_ESHORT;
+  for (i = 0; i < GT_PATCH_REC_BYTES; i++)
+    out[i] = tmp[i];
+  return GT_PATCH_REC_BYTES;
+}
+
+int gt_patch_decode(const uint8_t *buf, size_t len, gt_patch_rec *p) {
+  int i, k, rc;
+  if (buf == NULL || p == NULL)
+    return GT_EINVAL;
+  if ((rc = fixed_len(len, GT_PATCH_REC_BYTES)) != GT_OK)
+    return rc;
+  if (buf[L_PATCH_HDR] != setup_header(GT_SETUP_PATCH) || !patch_normals_ok(buf))
+    return GT_EINVAL;
+  p->id = get_u24(buf + L_PATCH_ID);
+  p->material = buf[L_PATCH_MATERIAL];
+  for (k = 0; k < 3; k++)
+    p->normal[k] = get_s16(buf + L_PATCH_NORMAL + 2 * k);
+  p->offset = get_s32(buf + L_PATCH_OFFSET);
+  for (i = 0; i < GT_PATCH_VERTS; i++)
+    for (k = 0; k < 3; k++) {
+      p->verts[i][k] = gt_get_u16(buf + L_PATCH_VERTS + 6 * i + 2 * k);
+      p->vnormal[i][k] = get_s16(buf + L_PATCH_VNORMALS + 6 * i + 2 * k);
+    }
   return GT_OK;
 }

@@ -125,6 +125,7 @@ enum {
   GT_SETUP_LIGHT = 4,
   GT_SETUP_CAMERA = 5,
   GT_SETUP_CONE = 6,
+  GT_SETUP_PATCH = 7,
 };
 
 #define GT_POLY_MAX_VERTS 255
@@ -160,6 +161,19 @@ typedef struct {
   uint16_t (*verts)[3]; /* nverts vertices in array units; a caller-owned
                            array (decode fills it, up to maxverts) */
 } gt_polygon_rec;       /* wire: 16 + 6*nverts bytes */
+
+/* A smooth-shaded triangle (NFF 'pp'): a polygon record of 3 vertices
+ * without the vertex count, plus a unit normal per vertex. */
+#define GT_PATCH_VERTS 3
+typedef struct {
+  uint32_t id;           /* < 2^24, as for spheres */
+  uint8_t material;      /* index into the material table */
+  int16_t normal[3];     /* unit plane normal, Q1.14, as for polygons */
+  int32_t offset;        /* plane offset, as for polygons */
+  uint16_t verts[3][3];  /* array units */
+  int16_t vnormal[3][3]; /* unit vertex normals, Q1.14, each component in
+                            [-16384,16384], none the zero vector */
+} gt_patch_rec;          /* wire: 1+3+1+6+4+18+18 = 51 bytes */
 
 typedef struct {
   uint8_t index;
@@ -207,6 +221,10 @@ int gt_camera_decode(const uint8_t *buf, size_t len, gt_camera_rec *c);
  * encoder also id >= 2^24. */
 int gt_cone_encode(const gt_cone_rec *c, uint8_t *out, size_t cap);
 int gt_cone_decode(const uint8_t *buf, size_t len, gt_cone_rec *c);
+/* Both reject (GT_EINVAL) a plane or vertex normal with a component outside
+ * [-16384,16384] or the zero vector; the encoder also id >= 2^24. */
+int gt_patch_encode(const gt_patch_rec *p, uint8_t *out, size_t cap);
+int gt_patch_decode(const uint8_t *buf, size_t len, gt_patch_rec *p);
 
 /* Record sizes on the wire (fixed kinds). */
 #define GT_SPHERE_REC_BYTES 13
@@ -214,5 +232,6 @@ int gt_cone_decode(const uint8_t *buf, size_t len, gt_cone_rec *c);
 #define GT_LIGHT_REC_BYTES 20
 #define GT_CAMERA_REC_BYTES 53
 #define GT_CONE_REC_BYTES 21
+#define GT_PATCH_REC_BYTES 51
 
 #endif

@@ -38,6 +38,7 @@ SETUP_MATERIAL = 3
 SETUP_LIGHT = 4
 SETUP_CAMERA = 5
 SETUP_CONE = 6
+SETUP_PATCH = 7
 
 RAY_PACKET_BYTES = 20
 RETURN_PACKET_BYTES = 10
@@ -46,6 +47,8 @@ MATERIAL_REC_BYTES = 18
 LIGHT_REC_BYTES = 20
 CAMERA_REC_BYTES = 53
 CONE_REC_BYTES = 21
+PATCH_REC_BYTES = 51
+PATCH_VERTS = 3
 POLY_HEAD_BYTES = 16  # polygon record before its vertices
 POLY_VERT_BYTES = 6
 
@@ -116,6 +119,18 @@ class ConeRec:
     base_radius: int  # array units
     apex: Vec3  # array units, != base
     apex_radius: int  # array units; not both radii 0
+
+
+@dataclass(frozen=True)
+class PatchRec:
+    """A smooth-shaded triangle (NFF 'pp'): plane, 3 vertices, 3 vertex normals."""
+
+    id: int  # < 2^24
+    material: int
+    normal: Vec3  # Q1.14 unit plane normal
+    offset: int  # normal . p == offset, array units * 2^14
+    verts: tuple[Vec3, Vec3, Vec3]  # array units
+    vnormals: tuple[Vec3, Vec3, Vec3]  # Q1.14 unit vertex normals
 
 
 @dataclass(frozen=True)
@@ -471,4 +486,50 @@ def cone_decode(buf: bytes) -> ConeRec:
         base_radius=rb,
         apex=(ax, ay, az),
         apex_radius=ra,
+    )
+
+
+def _patch_triple(name: str, v, lo: int, hi: int) -> list[int]:
+    if not isinstance(v, (tuple, list)) or len(v) != PATCH_VERTS:
+        raise _einval(f"{name} must be {PATCH_VERTS} (x, y, z) triples")
+    return [c for x in v for c in _vec3(name, x, lo, hi)]
+
+
+def patch_encode(p: PatchRec) -> bytes:
+    sid = _int("id", p.id, 0, SURFACE_ID_MAX)
+    material = _int("material", p.material, *U8)
+    normal = _vec3("normal", p.normal, *S16)
+    offset = _int("offset", p.offset, *S32)
+    verts = _patch_triple("verts", p.verts, *U16)
+    vnormals = _patch_triple("vnormals", p.vnormals, *S16)
+    # the same check order as the C encoder: the plane normal, then each vertex normal
+    _q14_vec("normal", normal)
+    for i in range(PATCH_VERTS):
+        _q14_vec(f"vertex normal {i}", tuple(vnormals[3 * i : 3 * i + 3]))
+    return (
+        bytes((_setup_header(SETUP_PATCH),))
+        + sid.to_bytes(3, "big")
+        + struct.pack(">B3hi", material, *normal, offset)
+        + struct.pack(">9H", *verts)
+        + struct.pack(">9h", *vnormals)
+    )
+
+
+def patch_decode(buf: bytes) -> PatchRec:
+    buf = bytes(buf)
+    _fixed_len(buf, PATCH_REC_BYTES, "patch record")
+    _check_setup_header(buf, SETUP_PATCH, "patch")
+    material, nx, ny, nz, offset = struct.unpack_from(">B3hi", buf, 4)
+    _q14_vec("normal", (nx, ny, nz))
+    verts = struct.unpack_from(">9H", buf, 15)
+    vn = struct.unpack_from(">9h", buf, 33)
+    for i in range(PATCH_VERTS):
+        _q14_vec(f"vertex normal {i}", vn[3 * i : 3 * i + 3])
+    return PatchRec(
+        id=int.from_bytes(buf[1:4], "big"),
+        material=material,
+        normal=(nx, ny, nz),
+        offset=offset,
+        verts=tuple(tuple(verts[i : i + 3]) for i in range(0, 9, 3)),
+        vnormals=tuple(tuple(vn[i : i + 3]) for i in range(0, 9, 3)),
     )

@@ -29,7 +29,18 @@ DOC = HERE.parent.parent / "docs" / "protocol.md"
 # new file from being silently skipped by the C test.
 VECTOR_FILES = ("type.hex", "ray.hex", "return.hex", "setup.hex", "invalid.hex")
 
-RECORDS = ("type", "ray", "return", "sphere", "polygon", "material", "light", "camera", "cone")
+RECORDS = (
+    "type",
+    "ray",
+    "return",
+    "sphere",
+    "polygon",
+    "material",
+    "light",
+    "camera",
+    "cone",
+    "patch",
+)
 ERRORS = ("EINVAL", "ESHORT")
 
 
@@ -190,6 +201,17 @@ def expected(v: Vector):
             apex=f.three("apex"),
             apex_radius=f.one("apex_radius"),
         )
+    elif v.rec == "patch":
+        flat, vn = f.left.pop("verts"), f.left.pop("vnormals")
+        assert len(flat) == 9 and len(vn) == 9, f"{v.id}: verts and vnormals need 9 values"
+        rec = gw.PatchRec(
+            id=f.one("id"),
+            material=f.one("material"),
+            normal=f.three("normal"),
+            offset=f.one("offset"),
+            verts=tuple(tuple(flat[i : i + 3]) for i in range(0, 9, 3)),
+            vnormals=tuple(tuple(vn[i : i + 3]) for i in range(0, 9, 3)),
+        )
     elif v.rec == "camera":
         rec = gw.CameraRec(
             width=f.one("width"),
@@ -217,6 +239,7 @@ def decode(rec: str, data: bytes, maxverts: int = gw.POLY_MAX_VERTS):
         "light": gw.light_decode,
         "camera": gw.camera_decode,
         "cone": gw.cone_decode,
+        "patch": gw.patch_decode,
     }[rec](data)
 
 
@@ -229,6 +252,7 @@ ENCODERS = {
     gw.LightRec: gw.light_encode,
     gw.CameraRec: gw.camera_encode,
     gw.ConeRec: gw.cone_encode,
+    gw.PatchRec: gw.patch_encode,
 }
 
 PKT_TYPE = {"ray": gw.PKT_RAY, "return": gw.PKT_RETURN}
@@ -260,7 +284,7 @@ def test_vector_coverage():
     """The vector set keeps covering what docs/protocol.md promises."""
     count = {r: sum(v.rec == r for v in VALID) for r in RECORDS}
     assert count["ray"] >= 6 and count["return"] >= 3
-    for r in ("sphere", "polygon", "material", "light", "camera", "cone"):
+    for r in ("sphere", "polygon", "material", "light", "camera", "cone", "patch"):
         assert count[r] >= 2, r
     rays = [expected(v)[0] for v in VALID if v.rec == "ray"]
     assert {r.kind for r in rays} == {0, 1, 2, 3}
@@ -346,6 +370,9 @@ BASE_MAT = gw.MaterialRec(0, (1, 2, 3), 4, 5, 6, 7, 4096)
 BASE_LIGHT = gw.LightRec(0, (1, -2, 3), (4, 5, 6))
 BASE_CAM = gw.CameraRec(256, 256, (0, 0, 0), (0, 0, 1), (1, 0, 0), (0, 1, 0))
 BASE_CONE = gw.ConeRec(1, 2, (3, 4, 5), 6, (7, 8, 9), 0)
+BASE_PATCH = gw.PatchRec(
+    1, 2, (0, 0, 16384), 5, ((1, 2, 3), (4, 5, 6), (7, 8, 9)), ((0, 0, 1), (0, 1, 0), (1, 0, 0))
+)
 
 def bad(orig, **change):
     """(test id, orig with one field made invalid)."""
@@ -390,6 +417,12 @@ BAD = [
     bad(BASE_CONE, apex_radius=65536),
     bad(BASE_CONE, base=(0, 0, 65536)),
     bad(BASE_CONE, id=gw.SURFACE_ID_MAX + 1),
+    bad(BASE_PATCH, vnormals=((0, 0, 1), (0, 0, 0), (1, 0, 0))),
+    bad(BASE_PATCH, vnormals=((0, 0, 1), (0, 1, 0), (16385, 0, 0))),
+    bad(BASE_PATCH, vnormals=((0, 0, 1), (0, 1, 0))),
+    bad(BASE_PATCH, verts=((1, 2, 3), (4, 5, 6), (7, 8, 65536))),
+    bad(BASE_PATCH, normal=(0, 0, 0)),
+    bad(BASE_PATCH, id=gw.SURFACE_ID_MAX + 1),
 ]
 
 
@@ -399,7 +432,17 @@ def test_encoder_rejects(rec):
 
 
 def test_encoder_accepts_bases():
-    bases = (BASE_RAY, BASE_RET, BASE_SPHERE, BASE_POLY, BASE_MAT, BASE_LIGHT, BASE_CAM, BASE_CONE)
+    bases = (
+        BASE_RAY,
+        BASE_RET,
+        BASE_SPHERE,
+        BASE_POLY,
+        BASE_MAT,
+        BASE_LIGHT,
+        BASE_CAM,
+        BASE_CONE,
+        BASE_PATCH,
+    )
     for rec in bases:
         assert decode_any(encode(rec)) == rec
 
@@ -423,6 +466,7 @@ SETUP_DECODERS = {
     gw.SETUP_LIGHT: gw.light_decode,
     gw.SETUP_CAMERA: gw.camera_decode,
     gw.SETUP_CONE: gw.cone_decode,
+    gw.SETUP_PATCH: gw.patch_decode,
 }
 
 
@@ -497,6 +541,14 @@ def random_records(rng: random.Random):
     yield gw.ConeRec(
         edge(rng, 0, gw.SURFACE_ID_MAX), edge(rng, 0, 255), base, radii[0], apex, radii[1]
     )
+    yield gw.PatchRec(
+        edge(rng, 0, gw.SURFACE_ID_MAX),
+        edge(rng, 0, 255),
+        q14(rng),
+        edge(rng, *s32),
+        tuple(edge3(rng, 0, 65535) for _ in range(3)),
+        tuple(q14(rng) for _ in range(3)),
+    )
 
 
 def test_random_round_trip():
@@ -541,6 +593,7 @@ def test_random_bytes_are_rejected_or_canonical():
         (gw.light_decode, 20, 0xC4),
         (gw.camera_decode, 53, 0xC5),
         (gw.cone_decode, 21, 0xC6),
+        (gw.patch_decode, 51, 0xC7),
     ]
     accepted = dict.fromkeys(range(len(decoders)), 0)
     for _ in range(3000):
@@ -557,6 +610,9 @@ def test_random_bytes_are_rejected_or_canonical():
                 if header == 0xC2:
                     buf[5] = nv
                     for j in (6, 8, 10):
+                        buf[j] = buf[j] & 0x3F if rng.randrange(2) else buf[j] | 0xC0
+                if header == 0xC7:  # plane and vertex normals within +-1.0
+                    for j in (5, 7, 9, *range(33, min(51, len(buf)), 2)):
                         buf[j] = buf[j] & 0x3F if rng.randrange(2) else buf[j] | 0xC0
                 if header == 0xC4:
                     buf[1] &= 0x0F

@@ -37,13 +37,15 @@ enum {
   R_LIGHT,
   R_CAMERA,
   R_CONE,
+  R_PATCH,
   R_COUNT
 };
 static const char *const rec_names[R_COUNT] = {"type",     "ray",   "return", "sphere", "polygon",
-                                               "material", "light", "camera", "cone"};
+                                               "material", "light", "camera", "cone",   "patch"};
 static const int rec_pkt_type[R_COUNT] = {0,
                                           GT_PKT_RAY,
                                           GT_PKT_RETURN,
+                                          GT_PKT_SETUP,
                                           GT_PKT_SETUP,
                                           GT_PKT_SETUP,
                                           GT_PKT_SETUP,
@@ -60,6 +62,7 @@ typedef union {
   gt_light_rec light;
   gt_camera_rec cam;
   gt_cone_rec cone;
+  gt_patch_rec patch;
 } any_rec;
 
 /* Failure messages are formatted here and handed back up to a GT_CHECK,
@@ -117,6 +120,8 @@ static int decode_exact(int kind, const uint8_t *b, size_t n, any_rec *r, unsign
     return gt_camera_decode(b, n, &r->cam);
   case R_CONE:
     return gt_cone_decode(b, n, &r->cone);
+  case R_PATCH:
+    return gt_patch_decode(b, n, &r->patch);
   default:
     return gt_wire_packet_type(b, n);
   }
@@ -156,6 +161,8 @@ static int encode_exact(int kind, const any_rec *r, uint8_t *out, size_t cap) {
     return gt_camera_encode(&r->cam, out, cap);
   case R_CONE:
     return gt_cone_encode(&r->cone, out, cap);
+  case R_PATCH:
+    return gt_patch_encode(&r->patch, out, cap);
   default:
     return GT_EINVAL;
   }
@@ -225,6 +232,13 @@ static int rec_equal(int kind, const any_rec *a, const any_rec *b) {
       if (a->cone.end[i / 4][i % 4] != b->cone.end[i / 4][i % 4])
         return 0;
     return a->cone.id == b->cone.id && a->cone.material == b->cone.material;
+  case R_PATCH:
+    for (i = 0; i < GT_PATCH_VERTS; i++)
+      if (!same3_u16(a->patch.verts[i], b->patch.verts[i]) ||
+          !same3_s16(a->patch.vnormal[i], b->patch.vnormal[i]))
+        return 0;
+    return a->patch.id == b->patch.id && a->patch.material == b->patch.material &&
+           same3_s16(a->patch.normal, b->patch.normal) && a->patch.offset == b->patch.offset;
   default:
     return 0;
   }
@@ -558,6 +572,24 @@ static const char *fields_to_rec(vec_t *v, any_rec *r, uint16_t (*verts)[3]) {
     GET3(r->cone.end[GT_CONE_APEX], "apex", U16);
     GET1(r->cone.end[GT_CONE_APEX][GT_CONE_RADIUS], "apex_radius", U16);
     break;
+  case R_PATCH: {
+    const long long *q, *qn;
+    GET1(r->patch.id, "id", 0, 0xFFFFFFFFLL);
+    GET1(r->patch.material, "material", U8);
+    GET3(r->patch.normal, "normal", S16);
+    GET1(r->patch.offset, "offset", S32);
+    q = field(v, "verts", 9, U16, &msg);
+    if (q == NULL)
+      return msg;
+    qn = field(v, "vnormals", 9, S16, &msg);
+    if (qn == NULL)
+      return msg;
+    for (i = 0; i < 9; i++) {
+      r->patch.verts[i / 3][i % 3] = (uint16_t)q[i];
+      r->patch.vnormal[i / 3][i % 3] = (int16_t)qn[i];
+    }
+    break;
+  }
   default:
     return fail("this record kind has no fields");
   }
@@ -888,6 +920,18 @@ static void rnd_rec(int kind, any_rec *r, uint16_t (*verts)[3]) {
     if (r->cone.end[0][GT_CONE_RADIUS] == 0 && r->cone.end[1][GT_CONE_RADIUS] == 0)
       r->cone.end[1][GT_CONE_RADIUS] = 1; /* a radius */
     break;
+  case R_PATCH:
+    r->patch.id = (uint32_t)rnd_range(0, GT_SURFACE_ID_MAX);
+    r->patch.material = (uint8_t)rnd_range(0, 255);
+    rnd_q14_vec(r->patch.normal);
+    r->patch.offset = (int32_t)rnd_range(S32);
+    for (i = 0; i < GT_PATCH_VERTS; i++) {
+      int k;
+      for (k = 0; k < 3; k++)
+        r->patch.verts[i][k] = (uint16_t)rnd_range(0, 65535);
+      rnd_q14_vec(r->patch.vnormal[i]);
+    }
+    break;
   default:
     break;
   }
@@ -911,6 +955,8 @@ static size_t rec_size(int kind, const any_rec *r) {
     return GT_CAMERA_REC_BYTES;
   case R_CONE:
     return GT_CONE_REC_BYTES;
+  case R_PATCH:
+    return GT_PATCH_REC_BYTES;
   default:
     return 0;
   }
@@ -1003,7 +1049,7 @@ static void test_ray_bit_flips(void) {
 static void test_random_bytes(void) {
   static sentinel_out got;
   static uint8_t buf[MAX_BYTES], again[MAX_BYTES];
-  static const uint8_t headers[R_COUNT] = {0, 0x40, 0x80, 0xC1, 0xC2, 0xC3, 0xC4, 0xC5, 0xC6};
+  static const uint8_t headers[R_COUNT] = {0, 0x40, 0x80, 0xC1, 0xC2, 0xC3, 0xC4, 0xC5, 0xC6, 0xC7};
   int i, kind, rc;
   long accepted[R_COUNT] = {0};
   for (i = 0; i < RANDOM_ROUNDS; i++) {
@@ -1039,6 +1085,10 @@ static void test_random_bytes(void) {
         if (kind == R_POLYGON)
           for (j = 6; j < 12 && j < n; j += 2)
             buf[j] = (uint8_t)(rnd(2) ? buf[j] & 0x3F : buf[j] | 0xC0);
+        if (kind == R_PATCH) /* plane and vertex normals within +-1.0 */
+          for (j = 5; j < n; j += 2)
+            if (j < 11 || j >= 33)
+              buf[j] = (uint8_t)(rnd(2) ? buf[j] & 0x3F : buf[j] | 0xC0);
       }
       sentinel_fill(&got);
       rc = decode_rec(kind, buf, n, &got.rec, GT_POLY_MAX_VERTS);
@@ -1166,6 +1216,23 @@ static void test_encode_rejects(void) {
   r.cone.id = GT_SURFACE_ID_MAX + 1;
   GT_CHECK(enc_rc(R_CONE, &r) == GT_EINVAL, "cone id 2^24");
   GT_CHECK(gt_cone_decode(NULL, 21, &r.cone) == GT_EINVAL, "NULL cone buffer");
+
+  rnd_rec(R_PATCH, &base, NULL);
+  for (k = 0; k < 3; k++) {
+    r = base;
+    r.patch.vnormal[k][0] = r.patch.vnormal[k][1] = r.patch.vnormal[k][2] = 0;
+    GT_CHECK(enc_rc(R_PATCH, &r) == GT_EINVAL, "patch vertex normal %d zero", k);
+    r = base;
+    r.patch.vnormal[k][k] = 16385;
+    GT_CHECK(enc_rc(R_PATCH, &r) == GT_EINVAL, "patch vertex normal %d component 16385", k);
+  }
+  r = base;
+  r.patch.normal[2] = -16385;
+  GT_CHECK(enc_rc(R_PATCH, &r) == GT_EINVAL, "patch plane normal -16385");
+  r = base;
+  r.patch.id = GT_SURFACE_ID_MAX + 1;
+  GT_CHECK(enc_rc(R_PATCH, &r) == GT_EINVAL, "patch id 2^24");
+  GT_CHECK(gt_patch_decode(NULL, 51, &r.patch) == GT_EINVAL, "NULL patch buffer");
 
   /* A bad field is reported as such even when the buffer is also small. */
   r = base;
