@@ -381,6 +381,57 @@ void gt_surface_normal(const gt_surface *s, const gt_pos p[3], gt_dirc n[3]) {
   }
 }
 
+/* Barycentric weights of p in the triangle's dominant-plane projection:
+ * each an exact 2D cross product (coordinate differences < 2^18, products
+ * < 2^36), clamped at 0 so a point just outside takes the nearest edge's
+ * normal, then shifted together below 2^15 so each weight times a Q1.14
+ * component is a 32-bit product. The sum of the three normals is then
+ * normalised as any direction (docs/fixed-point.md, "Smooth shading"). */
+int gt_smooth_normal(const gt_surface *s, const gt_pos p[3], const gt_dirc facing[3],
+                     gt_dirc ns[3]) {
+  if (s->kind != GT_SURF_POLYGON || !(s->flags & GT_SURF_SMOOTH) || s->nverts != 3)
+    return 0;
+  const gt_dirc(*vn)[3] = gt_surface_vnormals(s);
+  int u = s->axis_u, v = s->axis_v;
+  int64_t w[3];
+  int64_t sum = 0;
+  for (int k = 0; k < 3; k++) {
+    const gt_coord *b = s->verts[(k + 1) % 3], *c = s->verts[(k + 2) % 3];
+    int32_t bu = b[u] - p[u], bv = b[v] - p[v], cu = c[u] - p[u], cv = c[v] - p[v];
+    w[k] = mul(bu, cv) - mul(bv, cu);
+    sum += w[k];
+  }
+  if (sum == 0)
+    return 0;
+  int64_t m = 0;
+  for (int k = 0; k < 3; k++) {
+    if (sum < 0)
+      w[k] = -w[k];
+    if (w[k] < 0)
+      w[k] = 0;
+    m |= w[k];
+  }
+  if (m == 0)
+    return 0;
+  while (m >= ((int64_t)1 << 15)) {
+    for (int k = 0; k < 3; k++)
+      w[k] >>= 1;
+    m >>= 1;
+  }
+  int64_t n[3];
+  for (int a = 0; a < 3; a++)
+    n[a] =
+        (int64_t)((int32_t)w[0] * vn[0][a] + (int32_t)w[1] * vn[1][a] + (int32_t)w[2] * vn[2][a]);
+  gt_dirc out[3];
+  if (!normalize_wide(n, out))
+    return 0;
+  int32_t side =
+      (int32_t)out[0] * facing[0] + (int32_t)out[1] * facing[1] + (int32_t)out[2] * facing[2];
+  for (int a = 0; a < 3; a++)
+    ns[a] = (gt_dirc)(side < 0 ? -out[a] : out[a]);
+  return 1;
+}
+
 int gt_eye_ray(const gt_camera *c, unsigned i, unsigned j, gt_ray *r) {
   int64_t ki = 2 * (int64_t)i + 1 - c->width, kj = 2 * (int64_t)j + 1 - c->height;
   int64_t v[3];
@@ -701,6 +752,42 @@ void gt_surface_normal(const gt_surface *s, const gt_pos p[3], gt_dirc n[3]) {
     n[1] = s->normal[1];
     n[2] = s->normal[2];
   }
+}
+
+int gt_smooth_normal(const gt_surface *s, const gt_pos p[3], const gt_dirc facing[3],
+                     gt_dirc ns[3]) {
+  if (s->kind != GT_SURF_POLYGON || !(s->flags & GT_SURF_SMOOTH) || s->nverts != 3)
+    return 0;
+  const gt_dirc(*vn)[3] = gt_surface_vnormals(s);
+  int u = s->axis_u, v = s->axis_v;
+  double w[3], sum = 0;
+  for (int k = 0; k < 3; k++) {
+    const gt_coord *b = s->verts[(k + 1) % 3], *c = s->verts[(k + 2) % 3];
+    w[k] = (b[u] - p[u]) * (c[v] - p[v]) - (b[v] - p[v]) * (c[u] - p[u]);
+    sum += w[k];
+  }
+  if (sum == 0)
+    return 0;
+  double m = 0;
+  for (int k = 0; k < 3; k++) {
+    if (sum < 0)
+      w[k] = -w[k];
+    if (w[k] < 0)
+      w[k] = 0;
+    m += w[k];
+  }
+  if (m == 0)
+    return 0;
+  double n[3];
+  for (int a = 0; a < 3; a++)
+    n[a] = w[0] * vn[0][a] + w[1] * vn[1][a] + w[2] * vn[2][a];
+  gt_dirc out[3];
+  if (!normalize_real(n[0], n[1], n[2], out))
+    return 0;
+  double side = out[0] * facing[0] + out[1] * facing[1] + out[2] * facing[2];
+  for (int a = 0; a < 3; a++)
+    ns[a] = side < 0 ? -out[a] : out[a];
+  return 1;
 }
 
 int gt_eye_ray(const gt_camera *c, unsigned i, unsigned j, gt_ray *r) {

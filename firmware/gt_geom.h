@@ -48,6 +48,14 @@ int gt_hit_surface(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *
  * spheres and cones the outward one). */
 void gt_surface_normal(const gt_surface *s, const gt_pos p[3], gt_dirc n[3]);
 
+/* Shading normal of a smooth triangle (GT_SURF_SMOOTH) at point p: its
+ * vertex normals weighted by p's barycentric coordinates in the dominant
+ * plane (clamped to the triangle), unit, turned to the side of 'facing'
+ * (the geometric normal faced toward the ray). Returns 0, leaving ns
+ * alone, if there is none (not smooth, or no area in projection). */
+int gt_smooth_normal(const gt_surface *s, const gt_pos p[3], const gt_dirc facing[3],
+                     gt_dirc ns[3]);
+
 /* Eye ray through pixel (i, j). Returns 1 if it enters the cube and sets
  * r->origin to its entry point (or the eye, if the eye is inside) and
  * r->dir; returns 0 if it misses the cube (r->dir is still set). */

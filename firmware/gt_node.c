@@ -491,7 +491,8 @@ static void cell_box(const gt_node *n, gt_pos lo[3], gt_pos hi[3]) {
 }
 
 static void store_surface(gt_node *n, const gt_surface *s) {
-  uint32_t vbytes = s->kind == GT_SURF_POLYGON ? s->nverts * (uint32_t)sizeof s->verts[0] : 0;
+  uint32_t vbytes =
+      s->kind == GT_SURF_POLYGON ? gt_surface_vert_slots(s) * (uint32_t)sizeof s->verts[0] : 0;
   stored_surface *st = arena_alloc(n, (uint32_t)sizeof *st + vbytes);
   n->nsurf++;
   if (!st)

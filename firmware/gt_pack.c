@@ -92,6 +92,22 @@ int gt_pack_surface(const gt_surface *s, uint8_t *out, size_t cap) {
     r.end[GT_CONE_APEX][GT_CONE_RADIUS] = gt_cone_apex_radius(s);
     return gt_cone_encode(&r, out, cap);
   }
+  if (s->flags & GT_SURF_SMOOTH) {
+    gt_patch_rec r;
+    if (s->nverts != GT_SMOOTH_VERTS)
+      return GT_EINVAL;
+    r.id = s->id;
+    r.material = s->material;
+    r.offset = s->offset;
+    for (int a = 0; a < 3; a++) {
+      r.normal[a] = s->normal[a];
+      for (int k = 0; k < GT_SMOOTH_VERTS; k++) {
+        r.verts[k][a] = s->verts[k][a];
+        r.vnormal[k][a] = gt_surface_vnormals(s)[k][a];
+      }
+    }
+    return gt_patch_encode(&r, out, cap);
+  }
   gt_polygon_rec r;
   r.id = s->id;
   r.material = s->material;
@@ -119,7 +135,33 @@ int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*
       s->center[a] = r.center[a];
     s->radius = r.radius;
     s->nverts = 0;
+    s->flags = 0;
     s->verts = 0;
+    return GT_OK;
+  }
+  if ((buf[0] & 0x3F) == GT_SETUP_PATCH) {
+    gt_patch_rec r;
+    if (maxverts < 2 * GT_SMOOTH_VERTS)
+      return GT_EINVAL;
+    int rc = gt_patch_decode(buf, len, &r);
+    if (rc < 0)
+      return rc;
+    s->kind = GT_SURF_POLYGON;
+    s->flags = GT_SURF_SMOOTH;
+    s->id = r.id;
+    s->material = r.material;
+    s->nverts = GT_SMOOTH_VERTS;
+    s->offset = r.offset;
+    gt_dirc(*vn)[3] = gt_vnormal_slots(verts);
+    for (int a = 0; a < 3; a++) {
+      s->normal[a] = r.normal[a];
+      for (int k = 0; k < GT_SMOOTH_VERTS; k++) {
+        verts[k][a] = r.verts[k][a];
+        vn[k][a] = r.vnormal[k][a];
+      }
+    }
+    s->verts = verts;
+    gt_polygon_axes(s);
     return GT_OK;
   }
   if ((buf[0] & 0x3F) == GT_SETUP_CONE) {
@@ -142,6 +184,7 @@ int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*
   if (rc < 0)
     return rc;
   s->kind = GT_SURF_POLYGON;
+  s->flags = 0;
   s->id = r.id;
   s->material = r.material;
   s->nverts = r.nverts;
@@ -262,7 +305,8 @@ int gt_unpack_ret(const uint8_t *buf, size_t len, gt_ret *t) {
   return GT_OK;
 }
 int gt_pack_surface(const gt_surface *s, uint8_t *out, size_t cap) {
-  size_t n = 1 + sizeof *s + (s->kind == GT_SURF_POLYGON ? s->nverts * sizeof s->verts[0] : 0);
+  size_t n = 1 + sizeof *s +
+             (s->kind == GT_SURF_POLYGON ? gt_surface_vert_slots(s) * sizeof s->verts[0] : 0);
   if (n > cap)
     return GT_ESHORT;
   out[0] = (uint8_t)((GT_PKT_SETUP << 6) | (s->kind == GT_SURF_SPHERE ? GT_SETUP_SPHERE
@@ -270,7 +314,7 @@ int gt_pack_surface(const gt_surface *s, uint8_t *out, size_t cap) {
                                                                       : GT_SETUP_POLYGON));
   memcpy(out + 1, s, sizeof *s);
   if (s->kind == GT_SURF_POLYGON)
-    memcpy(out + 1 + sizeof *s, s->verts, s->nverts * sizeof s->verts[0]);
+    memcpy(out + 1 + sizeof *s, s->verts, gt_surface_vert_slots(s) * sizeof s->verts[0]);
   return (int)n;
 }
 int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*verts)[3],
@@ -279,9 +323,11 @@ int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*
     return GT_ESHORT;
   memcpy(s, buf + 1, sizeof *s);
   if (s->kind == GT_SURF_POLYGON) {
-    if (s->nverts > maxverts || len != 1 + sizeof *s + s->nverts * sizeof verts[0])
+    unsigned slots = gt_surface_vert_slots(s);
+    if (slots > maxverts || len != 1 + sizeof *s + slots * sizeof verts[0] ||
+        ((s->flags & GT_SURF_SMOOTH) && s->nverts != GT_SMOOTH_VERTS))
       return GT_EINVAL;
-    memcpy(verts, buf + 1 + sizeof *s, s->nverts * sizeof verts[0]);
+    memcpy(verts, buf + 1 + sizeof *s, slots * sizeof verts[0]);
     s->verts = verts;
     gt_polygon_axes(s);
   } else {

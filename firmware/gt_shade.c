@@ -57,6 +57,16 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
     n[2] = (gt_dirc)-n[2];
     dn = -dn;
   }
+  gt_dirc ns[3]; /* smooth triangle: the interpolated normal, if it faces the ray */
+  if (gt_smooth_normal(s, p, n, ns)) {
+    int32_t dns = dot14(r->dir, ns);
+    if (dns < 0) {
+      n[0] = ns[0];
+      n[1] = ns[1];
+      n[2] = ns[2];
+      dn = dns;
+    }
+  }
   out->has_return = 0;
   out->nrays = 0;
 
@@ -207,6 +217,16 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
     n[1] = -n[1];
     n[2] = -n[2];
     dn = -dn;
+  }
+  double ns[3];
+  if (gt_smooth_normal(s, p, n, ns)) {
+    double dns = dot3(r->dir, ns);
+    if (dns < 0) {
+      n[0] = ns[0];
+      n[1] = ns[1];
+      n[2] = ns[2];
+      dn = dns;
+    }
   }
   out->has_return = 0;
   out->nrays = 0;

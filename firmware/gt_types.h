@@ -61,6 +61,7 @@ typedef struct {
   uint8_t material;
   uint8_t nverts;         /* polygon */
   uint8_t axis_u, axis_v; /* polygon: dominant-plane axes for containment */
+  uint8_t flags;          /* GT_SURF_SMOOTH (in the padding: the record stays 32 bytes) */
   uint32_t id;
   gt_coord center[3]; /* sphere; cone: base centre */
   gt_coord radius;    /* sphere; cone: base radius (may be 0) */
@@ -70,8 +71,28 @@ typedef struct {
 #else
   int32_t offset; /* polygon: normal . p, array units * 2^14; cone: apex radius */
 #endif
-  gt_coord (*verts)[3]; /* polygon vertices, in the arena after the record */
+  gt_coord (*verts)[3]; /* polygon vertices, in the arena after the record;
+                           a smooth triangle's 3 vertex normals follow them */
 } gt_surface;
+
+/* A triangle shaded with interpolated vertex normals (NFF 'pp'). */
+#define GT_SURF_SMOOTH 1u
+#define GT_SMOOTH_VERTS 3
+
+/* The vertex normals of a smooth triangle: unit, Q1.14 in the fixed build,
+ * stored in the vertex array's slots 3..5 (a gt_dirc is the size of a
+ * gt_coord in both builds). */
+typedef char gt_vnormal_slot_check[sizeof(gt_dirc) == sizeof(gt_coord) ? 1 : -1];
+static inline const gt_dirc (*gt_surface_vnormals(const gt_surface *s))[3] {
+  return (const gt_dirc(*)[3])(const void *)(s->verts + GT_SMOOTH_VERTS);
+}
+static inline gt_dirc (*gt_vnormal_slots(gt_coord (*verts)[3]))[3] {
+  return (gt_dirc(*)[3])(void *)(verts + GT_SMOOTH_VERTS);
+}
+/* Vertex-array entries a polygon occupies in a node's store. */
+static inline unsigned gt_surface_vert_slots(const gt_surface *s) {
+  return s->nverts + ((s->flags & GT_SURF_SMOOTH) ? GT_SMOOTH_VERTS : 0u);
+}
 
 #define GT_CONE_BIAS 32768
 
@@ -86,6 +107,7 @@ static inline void gt_cone_set_apex(gt_surface *s, const gt_coord apex[3], gt_co
     s->normal[a] = (gt_dirc)(apex[a] - GT_CONE_BIAS);
   s->offset = apex_radius;
   s->nverts = 0;
+  s->flags = 0;
   s->verts = 0;
 }
 

@@ -192,7 +192,8 @@ int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsig
         hi[a] = fmax(hi[a], fmax(qb[a] + s->base_radius * wf, qa[a] + s->apex_radius * wf));
       }
     } else {
-      total_verts += (size_t)s->nverts;
+      /* a smooth triangle keeps its 3 vertex normals after its vertices */
+      total_verts += (size_t)s->nverts + (s->normals && s->nverts == GT_SMOOTH_VERTS ? 3 : 0);
       for (int k = 0; k < s->nverts; k++) {
         ROT(s->verts[k], q);
         for (int a = 0; a < 3; a++) {
@@ -230,6 +231,7 @@ int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsig
     return GT_EXIT_FAIL;
   }
   size_t vused = 0;
+  unsigned npatch_flat = 0;
   for (unsigned i = 0; i < m->nsurf; i++) {
     const gt_nff_surface *s = &sc->surfaces[i];
     gt_surface *t = &m->surf[i];
@@ -279,6 +281,23 @@ int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsig
     t->nverts = (uint8_t)s->nverts;
     t->verts = &m->verts[vused];
     vused += (size_t)s->nverts;
+    if (s->normals && s->nverts == GT_SMOOTH_VERTS) {
+      /* 'pp' triangle: vertex normals turned into the array frame (a
+       * rotation; the uniform scale leaves directions alone) */
+      t->flags = GT_SURF_SMOOTH;
+      gt_dirc(*vn)[3] = gt_vnormal_slots(t->verts);
+      vused += GT_SMOOTH_VERTS;
+      for (int k = 0; k < GT_SMOOTH_VERTS; k++) {
+        double q[3] = {dot3(s->normals[k], r), dot3(s->normals[k], d), dot3(s->normals[k], f)};
+        unit3(q); /* the loader refuses zero normals */
+        for (int a = 0; a < 3; a++)
+          vn[k][a] = to_dir(q[a]);
+        if (!vn[k][0] && !vn[k][1] && !vn[k][2])
+          vn[k][2] = 1;
+      }
+    } else if (s->normals) {
+      npatch_flat++;
+    }
     for (int a = 0; a < 3; a++)
       t->normal[a] = to_dir(nrm[a]);
     double off = 0;
@@ -297,6 +316,11 @@ int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsig
     gt_polygon_axes(t);
     free(av);
   }
+  if (npatch_flat) /* smooth shading interpolates over triangles only */
+    fprintf(stderr,
+            "gridtrace: warning: %s: %u polygon patches with more than 3 vertices are shaded "
+            "flat\n",
+            path, npatch_flat);
   for (unsigned i = 0; i < m->nmat; i++) {
     const gt_nff_material *s = &sc->materials[i];
     gt_material *t = &m->mat[i];

@@ -779,6 +779,16 @@ static int gt_nff_parse_polygon(gt_nff_parser *P, int patch) {
   if (gt_nff_degenerate(verts, n, &too_big)) {
     if (too_big)
       return gt_nff_error(P, P->ent_line, "%s coordinates are too large", P->ent);
+    if (patch) {
+      /* Tessellators (SPD teapot) emit zero-area patches at poles; they
+         cover nothing, so dropping one cannot change the picture. A zero-area
+         'p' stays an error: it is a mistake in a hand-made scene. */
+      P->scene->nskipped++;
+      if (P->scene->nskipped <= GT_NFF_MAX_SKIP_WARNINGS)
+        fprintf(stderr, "gridtrace: warning: %s:%d: degenerate %s: zero area, skipped\n", P->path,
+                P->ent_line, P->ent);
+      return 0;
+    }
     return gt_nff_error(P, P->ent_line,
                         "degenerate %s: zero area (all %d vertices coincident or collinear)",
                         P->ent, n);

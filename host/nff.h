@@ -61,6 +61,8 @@ typedef struct {
   int nmaterials; /* identical 'f' lines share one entry; at most 256 unique */
   gt_nff_surface *surfaces;
   int nsurfaces; /* surfaces is NULL when 0 */
+  int nskipped;  /* zero-area 'pp' patches dropped (each warned about on stderr,
+                    the first GT_NFF_MAX_SKIP_WARNINGS by line) */
   /* private: blocks of vertex/normal storage that verts/normals point into */
   void *pool;
 } gt_nff_scene;
@@ -70,6 +72,7 @@ typedef struct {
    Shared by every scene loader. */
 int gt_nff_degenerate(double (*v)[3], int n, int *too_big);
 
+#define GT_NFF_MAX_SKIP_WARNINGS 10
 #define GT_NFF_MAX_LIGHTS 16
 #define GT_NFF_MAX_MATERIALS 256
 #define GT_NFF_MAX_VERTS 255

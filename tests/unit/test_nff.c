@@ -240,48 +240,47 @@ typedef struct {
   int spheres, polygons, patches, cones, lights, materials; /* when it loads */
   int fail_line;        /* > 0: the file must fail at this line */
   const char *fail_msg; /* with this text */
+  int skipped;          /* zero-area 'pp' patches the loader drops */
 } gt_nff_test_spd;
-
-#define DEGEN "degenerate polygon patch: zero area"
 
 /* Counts are the number of lines starting with s, p, pp, c and l in each
    file (grep -c '^c ' and so on); materials are the distinct 'f' value
    tuples. teapot-1 contains four zero-area 'pp' triangles at the spout tip
-   (lines 163-175), which the loader rejects like any other degenerate
-   polygon. */
+   (lines 163-175), which the loader drops (with a warning each): 52 of its
+   56 patches remain. */
 static const gt_nff_test_spd gt_nff_test_spd_table[] = {
-    {"balls-1.nff", 10, 1, 0, 0, 3, 2, 0, NULL},
-    {"balls-2.nff", 91, 1, 0, 0, 3, 2, 0, NULL},
-    {"balls-3.nff", 820, 1, 0, 0, 3, 2, 0, NULL},
-    {"balls-4.nff", 7381, 1, 0, 0, 3, 2, 0, NULL},
-    {"gears-1.nff", 0, 147, 0, 0, 5, 2, 0, NULL},
-    {"gears-2.nff", 0, 1169, 0, 0, 5, 8, 0, NULL},
-    {"gears-4.nff", 0, 9345, 0, 0, 5, 63, 0, NULL},
-    {"jacks-1.nff", 6, 0, 0, 3, 1, 1, 0, NULL},
-    {"lattice-1.nff", 8, 0, 0, 12, 6, 4, 0, NULL},
-    {"lattice-12.nff", 2197, 0, 0, 6084, 6, 4, 0, NULL},
-    {"mount-1.nff", 4, 8, 0, 0, 1, 2, 0, NULL},
-    {"mount-2.nff", 4, 32, 0, 0, 1, 2, 0, NULL},
-    {"mount-6.nff", 4, 8192, 0, 0, 1, 2, 0, NULL},
-    {"rings-1.nff", 30, 1, 0, 30, 3, 7, 0, NULL},
-    {"rings-2.nff", 150, 1, 0, 150, 3, 7, 0, NULL},
-    {"rings-7.nff", 4200, 1, 0, 4200, 3, 7, 0, NULL},
-    {"shells-1.nff", 361, 0, 0, 0, 1, 1, 0, NULL},
-    {"shells-5.nff", 5761, 0, 0, 0, 1, 1, 0, NULL},
-    {"sombrero-1.nff", 0, 1922, 0, 0, 1, 1, 0, NULL},
-    {"teapot-1.nff", 0, 0, 0, 0, 0, 0, 163, DEGEN},
-    {"teapot-2.nff", 0, 4, 240, 0, 2, 3, 0, NULL},
-    {"teapot-6.nff", 0, 36, 2256, 0, 2, 3, 0, NULL},
-    {"teapot-12.nff", 0, 144, 9120, 0, 2, 3, 0, NULL},
-    {"tetra-1.nff", 0, 4, 0, 0, 1, 1, 0, NULL},
-    {"tetra-2.nff", 0, 16, 0, 0, 1, 1, 0, NULL},
-    {"tetra-3.nff", 0, 64, 0, 0, 1, 1, 0, NULL},
-    {"tetra-4.nff", 0, 256, 0, 0, 1, 1, 0, NULL},
-    {"tetra-5.nff", 0, 1024, 0, 0, 1, 1, 0, NULL},
-    {"tetra-6.nff", 0, 4096, 0, 0, 1, 1, 0, NULL},
-    {"tree-1.nff", 3, 1, 0, 3, 7, 2, 0, NULL},
-    {"tree-11.nff", 4095, 1, 0, 4095, 7, 2, 0, NULL},
-    {"tree-2.nff", 7, 1, 0, 7, 7, 2, 0, NULL},
+    {"balls-1.nff", 10, 1, 0, 0, 3, 2, 0, NULL, 0},
+    {"balls-2.nff", 91, 1, 0, 0, 3, 2, 0, NULL, 0},
+    {"balls-3.nff", 820, 1, 0, 0, 3, 2, 0, NULL, 0},
+    {"balls-4.nff", 7381, 1, 0, 0, 3, 2, 0, NULL, 0},
+    {"gears-1.nff", 0, 147, 0, 0, 5, 2, 0, NULL, 0},
+    {"gears-2.nff", 0, 1169, 0, 0, 5, 8, 0, NULL, 0},
+    {"gears-4.nff", 0, 9345, 0, 0, 5, 63, 0, NULL, 0},
+    {"jacks-1.nff", 6, 0, 0, 3, 1, 1, 0, NULL, 0},
+    {"lattice-1.nff", 8, 0, 0, 12, 6, 4, 0, NULL, 0},
+    {"lattice-12.nff", 2197, 0, 0, 6084, 6, 4, 0, NULL, 0},
+    {"mount-1.nff", 4, 8, 0, 0, 1, 2, 0, NULL, 0},
+    {"mount-2.nff", 4, 32, 0, 0, 1, 2, 0, NULL, 0},
+    {"mount-6.nff", 4, 8192, 0, 0, 1, 2, 0, NULL, 0},
+    {"rings-1.nff", 30, 1, 0, 30, 3, 7, 0, NULL, 0},
+    {"rings-2.nff", 150, 1, 0, 150, 3, 7, 0, NULL, 0},
+    {"rings-7.nff", 4200, 1, 0, 4200, 3, 7, 0, NULL, 0},
+    {"shells-1.nff", 361, 0, 0, 0, 1, 1, 0, NULL, 0},
+    {"shells-5.nff", 5761, 0, 0, 0, 1, 1, 0, NULL, 0},
+    {"sombrero-1.nff", 0, 1922, 0, 0, 1, 1, 0, NULL, 0},
+    {"teapot-1.nff", 0, 1, 52, 0, 2, 3, 0, NULL, 4},
+    {"teapot-2.nff", 0, 4, 240, 0, 2, 3, 0, NULL, 0},
+    {"teapot-6.nff", 0, 36, 2256, 0, 2, 3, 0, NULL, 0},
+    {"teapot-12.nff", 0, 144, 9120, 0, 2, 3, 0, NULL, 0},
+    {"tetra-1.nff", 0, 4, 0, 0, 1, 1, 0, NULL, 0},
+    {"tetra-2.nff", 0, 16, 0, 0, 1, 1, 0, NULL, 0},
+    {"tetra-3.nff", 0, 64, 0, 0, 1, 1, 0, NULL, 0},
+    {"tetra-4.nff", 0, 256, 0, 0, 1, 1, 0, NULL, 0},
+    {"tetra-5.nff", 0, 1024, 0, 0, 1, 1, 0, NULL, 0},
+    {"tetra-6.nff", 0, 4096, 0, 0, 1, 1, 0, NULL, 0},
+    {"tree-1.nff", 3, 1, 0, 3, 7, 2, 0, NULL, 0},
+    {"tree-11.nff", 4095, 1, 0, 4095, 7, 2, 0, NULL, 0},
+    {"tree-2.nff", 7, 1, 0, 7, 7, 2, 0, NULL, 0},
 };
 #define GT_NFF_TEST_SPD_N ((int)(sizeof gt_nff_test_spd_table / sizeof gt_nff_test_spd_table[0]))
 
@@ -351,12 +350,13 @@ static const char *gt_nff_test_check_spd(const gt_nff_test_spd *e, char *why, si
     prev_line = s->line;
   }
   if (!res && (ns != e->spheres || np != e->polygons || npp != e->patches || nc != e->cones ||
-               sc.nlights != e->lights || sc.nmaterials != e->materials || !sc.has_view)) {
+               sc.nlights != e->lights || sc.nmaterials != e->materials || !sc.has_view ||
+               sc.nskipped != e->skipped)) {
     snprintf(why, whycap,
-             "%s: got %d s, %d p, %d pp, %d c, %d lights, %d materials; expected %d, "
-             "%d, %d, %d, %d, %d",
-             e->name, ns, np, npp, nc, sc.nlights, sc.nmaterials, e->spheres, e->polygons,
-             e->patches, e->cones, e->lights, e->materials);
+             "%s: got %d s, %d p, %d pp, %d c, %d lights, %d materials, %d skipped; expected "
+             "%d, %d, %d, %d, %d, %d, %d",
+             e->name, ns, np, npp, nc, sc.nlights, sc.nmaterials, sc.nskipped, e->spheres,
+             e->polygons, e->patches, e->cones, e->lights, e->materials, e->skipped);
     res = why;
   }
   gt_nff_free(&sc);
@@ -622,6 +622,18 @@ static void test_nff_good_features(void) {
          s[6].line == 36 && s[6].nverts == 3 && gt_nff_test_near3(s[6].verts[2], 0, 0, 1);
   gt_nff_free(&sc);
   GT_CHECK(ok, "features.nff read wrong");
+}
+
+static void test_nff_good_degenerate_patch(void) {
+  const char *path = GOOD_DIR "/degenerate_patch.nff";
+  char err[512];
+  gt_nff_scene sc;
+  GT_CHECK(gt_nff_load(path, &sc, err, sizeof err) == 0, "%s", err);
+  int ok = sc.nsurfaces == 1 && sc.nskipped == 1 && sc.surfaces[0].line == 15 &&
+           sc.surfaces[0].normals && gt_nff_test_near3(sc.surfaces[0].normals[1], 0, 0.2, 1);
+  int n = sc.nsurfaces, skipped = sc.nskipped;
+  gt_nff_free(&sc);
+  GT_CHECK(ok, "degenerate_patch.nff: %d surfaces, %d skipped", n, skipped);
 }
 
 static void test_nff_good_cones(void) {
@@ -932,6 +944,7 @@ int main(void) {
   GT_RUN(test_nff_good_features);
   GT_RUN(test_nff_good_limits);
   GT_RUN(test_nff_good_cones);
+  GT_RUN(test_nff_good_degenerate_patch);
   GT_RUN(test_nff_too_many_materials);
   GT_RUN(test_nff_io_errors);
   GT_RUN(test_nff_empty_and_eof_lines);
