@@ -507,21 +507,97 @@ static void cone_bounds(const gt_surface *s, gt_pos mn[3], gt_pos mx[3]) {
   }
 }
 
+/* 1 if axis w separates triangle t from the box [lo, hi]: their
+ * projections, taken from t[0], are disjoint intervals. Exact integer
+ * arithmetic: |w_a| < 2^30, vertex differences < 2^17, box coordinates
+ * less t[0] < 2^18, so every sum stays below 2^50. */
+static int axis_separates(const gt_coord *const t[3], const int32_t w[3], const gt_pos lo[3],
+                          const gt_pos hi[3]) {
+  int64_t pmin = 0, pmax = 0, bmin = 0, bmax = 0;
+  for (int i = 1; i < 3; i++) {
+    int32_t d[3];
+    for (int a = 0; a < 3; a++)
+      d[a] = (int32_t)t[i][a] - t[0][a];
+    int64_t q = dot3(d, w);
+    if (q < pmin)
+      pmin = q;
+    if (q > pmax)
+      pmax = q;
+  }
+  for (int a = 0; a < 3; a++) {
+    int64_t x = mul(lo[a] - t[0][a], w[a]), y = mul(hi[a] - t[0][a], w[a]);
+    bmin += x < y ? x : y;
+    bmax += x < y ? y : x;
+  }
+  return pmax < bmin || bmax < pmin;
+}
+
+/* Separating-axis test of triangle t against the box: its bounding box
+ * (the box's three axes), its normal (the exact cross product of two
+ * edges, halved until it fits 30 bits: still an axis, projected exactly),
+ * and each edge crossed with each box axis: all the candidate axes, so
+ * the answer is exact but for the halving (a fraction of a unit, only for
+ * triangles more than 2^15 units across). */
+static int triangle_box_overlap(const gt_coord *const t[3], const gt_pos lo[3],
+                                const gt_pos hi[3]) {
+  int32_t e[3][3], w[3];
+  for (int a = 0; a < 3; a++) {
+    gt_pos mn = t[0][a], mx = t[0][a];
+    for (int i = 1; i < 3; i++) {
+      if (t[i][a] < mn)
+        mn = t[i][a];
+      if (t[i][a] > mx)
+        mx = t[i][a];
+    }
+    if (mx < lo[a] || mn > hi[a])
+      return 0;
+    for (int i = 0; i < 3; i++)
+      e[i][a] = (int32_t)t[i == 2 ? 0 : i + 1][a] - t[i][a];
+  }
+  int64_t nn[3];
+  for (int a = 0; a < 3; a++) {
+    int b = a == 2 ? 0 : a + 1, c = b == 2 ? 0 : b + 1;
+    nn[a] = mul(e[0][b], e[1][c]) - mul(e[0][c], e[1][b]);
+  }
+  for (;;) {
+    int64_t m = 0;
+    for (int k = 0; k < 3; k++)
+      m |= nn[k] < 0 ? -nn[k] : nn[k];
+    if (m < ((int64_t)1 << 30))
+      break;
+    for (int k = 0; k < 3; k++)
+      nn[k] /= 2;
+  }
+  for (int k = 0; k < 3; k++)
+    w[k] = (int32_t)nn[k];
+  if ((w[0] | w[1] | w[2]) && axis_separates(t, w, lo, hi))
+    return 0;
+  for (int i = 0; i < 3; i++)
+    for (int a = 0; a < 3; a++) { /* e_i x unit_a */
+      int b = a == 2 ? 0 : a + 1, c = b == 2 ? 0 : b + 1;
+      w[a] = 0;
+      w[b] = e[i][c];
+      w[c] = -e[i][b];
+      if ((w[b] | w[c]) && axis_separates(t, w, lo, hi))
+        return 0;
+    }
+  return 1;
+}
+
+/* A polygon meets the box if one of its fan triangles (v0, vi, vi+1)
+ * does: exact for triangles and convex polygons (also when rounding has
+ * left their vertices slightly off one plane: each fan triangle is
+ * planar), conservative for a concave polygon, whose fan covers more than
+ * the polygon. Never drops a polygon that meets the box. */
 int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]) {
   if (!bounds_overlap(s, lo, hi))
     return 0;
-  /* the plane must pass through the box: corners on both sides */
-  int neg = 0, pos = 0;
-  for (int k = 0; k < 8; k++) {
-    int64_t e = -(int64_t)s->offset;
-    for (int a = 0; a < 3; a++)
-      e += mul(s->normal[a], (k >> a) & 1 ? hi[a] : lo[a]);
-    if (e <= 0)
-      neg = 1;
-    if (e >= 0)
-      pos = 1;
+  for (unsigned i = 1; i + 1 < s->nverts; i++) {
+    const gt_coord *const t[3] = {s->verts[0], s->verts[i], s->verts[i + 1]};
+    if (triangle_box_overlap(t, lo, hi))
+      return 1;
   }
-  return neg && pos;
+  return 0;
 }
 
 gt_tval gt_distance_to(const gt_coord o[3], const gt_wpos q[3]) {
@@ -857,20 +933,58 @@ static void cone_bounds(const gt_surface *s, gt_pos mn[3], gt_pos mx[3]) {
   }
 }
 
+/* The same separating-axis test in double (vertices are exact). */
+static int axis_separates(const gt_coord *const t[3], const double w[3], const gt_pos lo[3],
+                          const gt_pos hi[3]) {
+  double pmin = HUGE_VAL, pmax = -HUGE_VAL, bmin = 0, bmax = 0;
+  for (int i = 0; i < 3; i++) {
+    double q = w[0] * t[i][0] + w[1] * t[i][1] + w[2] * t[i][2];
+    pmin = fmin(pmin, q);
+    pmax = fmax(pmax, q);
+  }
+  for (int a = 0; a < 3; a++) {
+    double x = w[a] * lo[a], y = w[a] * hi[a];
+    bmin += fmin(x, y);
+    bmax += fmax(x, y);
+  }
+  return pmax < bmin || bmax < pmin;
+}
+
+static int triangle_box_overlap(const gt_coord *const t[3], const gt_pos lo[3],
+                                const gt_pos hi[3]) {
+  double e[3][3], w[3], n[3];
+  for (int a = 0; a < 3; a++) {
+    double mn = fmin(t[0][a], fmin(t[1][a], t[2][a])), mx = fmax(t[0][a], fmax(t[1][a], t[2][a]));
+    if (mx < lo[a] || mn > hi[a])
+      return 0;
+    for (int i = 0; i < 3; i++)
+      e[i][a] = t[(i + 1) % 3][a] - t[i][a];
+  }
+  for (int a = 0; a < 3; a++)
+    n[a] = e[0][(a + 1) % 3] * e[1][(a + 2) % 3] - e[0][(a + 2) % 3] * e[1][(a + 1) % 3];
+  if ((n[0] != 0 || n[1] != 0 || n[2] != 0) && axis_separates(t, n, lo, hi))
+    return 0;
+  for (int i = 0; i < 3; i++)
+    for (int a = 0; a < 3; a++) {
+      int b = (a + 1) % 3, c = (b + 1) % 3;
+      w[a] = 0;
+      w[b] = e[i][c];
+      w[c] = -e[i][b];
+      if ((w[b] != 0 || w[c] != 0) && axis_separates(t, w, lo, hi))
+        return 0;
+    }
+  return 1;
+}
+
 int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]) {
   if (!bounds_overlap(s, lo, hi))
     return 0;
-  int neg = 0, pos = 0;
-  for (int k = 0; k < 8; k++) {
-    double e = -s->offset;
-    for (int a = 0; a < 3; a++)
-      e += s->normal[a] * ((k >> a) & 1 ? hi[a] : lo[a]);
-    if (e <= 0)
-      neg = 1;
-    if (e >= 0)
-      pos = 1;
+  for (unsigned i = 1; i + 1 < s->nverts; i++) {
+    const gt_coord *const t[3] = {s->verts[0], s->verts[i], s->verts[i + 1]};
+    if (triangle_box_overlap(t, lo, hi))
+      return 1;
   }
-  return neg && pos;
+  return 0;
 }
 
 gt_tval gt_distance_to(const gt_coord o[3], const gt_wpos q[3]) {

@@ -65,9 +65,11 @@ int gt_eye_ray(const gt_camera *c, unsigned i, unsigned j, gt_ray *r);
 void gt_coord_from_pos(const gt_pos p[3], gt_coord out[3]);
 
 /* True if surface s may meet the box [lo, hi] (a node's volume grown by
- * the storage margin): exact for spheres; for polygons the bounding box
- * and the plane (conservative); for cones the bounding box of the two end
- * discs (conservative). gt_surface_box_overlap dispatches on the kind. */
+ * the storage margin): exact for spheres; for polygons a separating-axis
+ * test of each fan triangle in exact integers (exact for triangles and
+ * convex polygons, conservative for concave ones); for cones the bounding
+ * box of the two end discs (conservative). Never false for a surface that
+ * meets the box. gt_surface_box_overlap dispatches on the kind. */
 int gt_sphere_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
 int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
 int gt_surface_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);

@@ -1876,6 +1876,180 @@ static void test_shade(void) {
            "too many skipped");
 }
 
+/* ------------------------------------------------- surface-box overlap */
+
+/* Reference for polygon-box overlap by a different method: clip the
+ * polygon against the six planes of the box grown by g (Sutherland-Hodgman,
+ * double) and see whether anything is left. */
+static int clip_overlap(double (*v)[3], int n, const double lo[3], const double hi[3], double g) {
+  double a[300][3], b[300][3];
+  int na = n;
+  memcpy(a, v, (size_t)n * sizeof a[0]);
+  for (int ax = 0; ax < 3 && na > 0; ax++) {
+    for (int side = 0; side < 2 && na > 0; side++) {
+      double lim = side ? hi[ax] + g : lo[ax] - g;
+      int nb = 0;
+      for (int i = 0; i < na; i++) {
+        const double *p = a[i], *q = a[(i + 1) % na];
+        double dp = side ? lim - p[ax] : p[ax] - lim, dq = side ? lim - q[ax] : q[ax] - lim;
+        if (dp >= 0)
+          memcpy(b[nb++], p, sizeof b[0]);
+        if ((dp >= 0) != (dq >= 0)) {
+          double t = dp / (dp - dq);
+          for (int k = 0; k < 3; k++)
+            b[nb][k] = p[k] + t * (q[k] - p[k]);
+          nb++;
+        }
+      }
+      na = nb;
+      memcpy(a, b, (size_t)nb * sizeof a[0]);
+    }
+  }
+  return na > 0;
+}
+
+static void test_box_overlap(void) {
+  const long N = 400000;
+  long tri = 0, convex = 0, touch = 0, in_band = 0, old_kept = 0, new_rejected_old_kept = 0,
+       unsound = 0, incomplete = 0, sph = 0, sph_bad = 0;
+  char why[300] = "";
+  static gt_coord verts[8][3];
+  for (long i = 0; i < N; i++) {
+    /* a box: a cell of a random array grown by the storage margin */
+    unsigned nc = 1 + rnd(12);
+    gt_pos lo[3], hi[3];
+    double dlo[3], dhi[3], c[3];
+    for (int a = 0; a < 3; a++) {
+      unsigned k = rnd(nc);
+      lo[a] = gt_cell_lo(k, nc) - GT_STORE_MARGIN;
+      hi[a] = gt_cell_lo(k + 1, nc) + GT_STORE_MARGIN;
+      dlo[a] = lo[a];
+      dhi[a] = hi[a];
+      c[a] = gt_test_uniform(dlo[a] - 3000, dhi[a] + 3000);
+    }
+    /* a triangle or a convex polygon (regular, in a random plane) near the box */
+    gt_surface s;
+    memset(&s, 0, sizeof s);
+    s.kind = GT_SURF_POLYGON;
+    double size = exp(gt_test_uniform(log(2.0), log(40000.0))), dv[8][3];
+    int n = rnd(3) ? 3 : 4 + (int)rnd(5);
+    double u[3], w[3], nrm[3];
+    rand_unit(nrm);
+    rand_unit(u);
+    /* u, w: an orthonormal pair in the plane */
+    double ud = dot3d(u, nrm);
+    for (int a = 0; a < 3; a++)
+      u[a] -= ud * nrm[a];
+    unit3d(u);
+    w[0] = nrm[1] * u[2] - nrm[2] * u[1];
+    w[1] = nrm[2] * u[0] - nrm[0] * u[2];
+    w[2] = nrm[0] * u[1] - nrm[1] * u[0];
+    double ph = gt_test_uniform(0, 6.283185307179586);
+    for (int k = 0; k < n; k++) {
+      double ang = n == 3 ? gt_test_uniform(0, 6.283185307179586) : ph + 6.283185307179586 * k / n;
+      double rr = n == 3 ? size * gt_test_uniform(0.1, 1) : size;
+      for (int a = 0; a < 3; a++) {
+        double x = c[a] + rr * (cos(ang) * u[a] + sin(ang) * w[a]);
+        verts[k][a] = (gt_coord)lround(x < 0 ? 0 : x > 65535 ? 65535 : x);
+        dv[k][a] = verts[k][a];
+      }
+    }
+    if (n == 3) { /* random triangle: keep it counter-clockwise-agnostic */
+      tri++;
+    } else {
+      convex++;
+    }
+    s.nverts = (uint8_t)n;
+    s.verts = verts;
+    int got = gt_polygon_box_overlap(&s, lo, hi);
+    /* the polygon is the union of its fan triangles (each planar, though
+     * the rounded vertices of a larger polygon may not be coplanar) */
+    int must = 0, may = 0;
+    for (int k = 1; k + 1 < n; k++) {
+      double ft[3][3];
+      memcpy(ft[0], dv[0], sizeof ft[0]);
+      memcpy(ft[1], dv[k], sizeof ft[0]);
+      memcpy(ft[2], dv[k + 1], sizeof ft[0]);
+      must |= clip_overlap(ft, 3, dlo, dhi, -1e-6); /* meets the box itself */
+      may |= clip_overlap(ft, 3, dlo, dhi, 1.0);    /* comes within 1 unit */
+    }
+    if (may && !must)
+      in_band++;
+    if (must && !got) {
+      if (!unsound++)
+        snprintf(why, sizeof why, "polygon meeting its box rejected (n=%d, case %ld)", n, i);
+    }
+    if (!may && got) {
+      if (!incomplete++)
+        snprintf(why, sizeof why, "polygon more than 1 unit from its box kept (n=%d, case %ld)", n,
+                 i);
+    }
+    touch += must;
+    /* the test this replaces: bounding boxes and the corners on both sides of the plane */
+    {
+      gt_pos mn[3], mx[3];
+      gt_surface_bounds(&s, mn, mx);
+      int old = 1;
+      for (int a = 0; a < 3; a++)
+        if (mx[a] < lo[a] || mn[a] > hi[a])
+          old = 0;
+      if (old) {
+        /* the exact Newell plane through the vertices */
+        double pn[3] = {0, 0, 0}, off = 0;
+        for (int k = 0; k < n; k++) {
+          const double *p = dv[k], *q = dv[(k + 1) % n];
+          pn[0] += (p[1] - q[1]) * (p[2] + q[2]);
+          pn[1] += (p[2] - q[2]) * (p[0] + q[0]);
+          pn[2] += (p[0] - q[0]) * (p[1] + q[1]);
+        }
+        for (int k = 0; k < n; k++)
+          off += dot3d(pn, dv[k]) / n;
+        int neg = 0, pos = 0;
+        for (int k = 0; k < 8; k++) {
+          double e = -off;
+          for (int a = 0; a < 3; a++)
+            e += pn[a] * ((k >> a) & 1 ? dhi[a] : dlo[a]);
+          neg |= e <= 0;
+          pos |= e >= 0;
+        }
+        old = neg && pos;
+      }
+      old_kept += old;
+      new_rejected_old_kept += old && !got;
+    }
+
+    /* sphere-box: exact distance test, against the double distance */
+    gt_surface sp;
+    memset(&sp, 0, sizeof sp);
+    sp.kind = GT_SURF_SPHERE;
+    sp.radius = (gt_coord)rnd_range(1, 20000);
+    for (int a = 0; a < 3; a++)
+      sp.center[a] = (gt_coord)lround(fmin(65535, fmax(0, c[a])));
+    double d2 = 0;
+    for (int a = 0; a < 3; a++) {
+      double d = sp.center[a] < dlo[a]   ? dlo[a] - sp.center[a]
+                 : sp.center[a] > dhi[a] ? sp.center[a] - dhi[a]
+                                         : 0;
+      d2 += d * d; /* integers below 2^36: exact in double */
+    }
+    sph++;
+    if (gt_sphere_box_overlap(&sp, lo, hi) != (d2 <= (double)sp.radius * sp.radius)) {
+      if (!sph_bad++ && !why[0])
+        snprintf(why, sizeof why, "sphere-box differs from the exact distance (case %ld)", i);
+    }
+  }
+  fprintf(stderr,
+          "test_geom: box overlap: %ld triangles + %ld convex polygons, %ld meet their box, %ld "
+          "within 1 unit only (either answer allowed); %ld rejected though meeting the box "
+          "(bound 0), %ld kept though more than 1 unit away (bound 0); the old bounding-box + "
+          "plane test kept %ld, of which the exact test rejects %ld; spheres: %ld, %ld differ "
+          "from the exact distance (bound 0)\n",
+          tri, convex, touch, in_band, unsound, incomplete, old_kept, new_rejected_old_kept, sph,
+          sph_bad);
+  GT_CHECK(unsound == 0 && incomplete == 0 && sph_bad == 0, "%s", why);
+  GT_CHECK(touch > N / 10 && new_rejected_old_kept > N / 100, "too few telling cases");
+}
+
 int main(void) {
   GT_RUN(test_point_at);
   GT_RUN(test_cell_lo_of);
@@ -1885,6 +2059,7 @@ int main(void) {
   GT_RUN(test_cone);
   GT_RUN(test_distance_direction);
   GT_RUN(test_eye_ray);
+  GT_RUN(test_box_overlap);
   GT_RUN(test_shade);
   GT_TEST_EXIT();
 }
