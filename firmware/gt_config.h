@@ -21,11 +21,12 @@
 #define GT_NODE_RAM_DEFAULT 131072u
 /* Part of the budget taken by the firmware image, its static data and its
  * stack; the rest is the node's arena. Measured on the 68000 build (-Os,
- * `make size`, with smooth triangles): 25,538 bytes of code, 10,320 of port
- * buffers, a 4 KB stack and qemu's page padding come to 43,088 bytes, so
- * the reserve is the next 4 KB multiple. The simulator reserves the same,
- * so a scene fits the simulated node exactly when it fits the board. */
-#define GT_IMAGE_RESERVE 45056u
+ * `make size`, with smooth triangles, exact overlap tests and the octree):
+ * 29,466 bytes of code, 10,320 of port buffers, a 4 KB stack and qemu's
+ * page padding come to 47,184 bytes, so the reserve is the next 4 KB
+ * multiple. The simulator reserves the same, so a scene fits the
+ * simulated node exactly when it fits the board. */
+#define GT_IMAGE_RESERVE 49152u
 /* One-way mailbox per direction per link: 4 KB dual-ported RAM. */
 #define GT_MAILBOX_BYTES_DEFAULT 4096u
 /* Each mailbox entry costs its packet bytes plus this slot header

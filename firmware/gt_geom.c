@@ -97,6 +97,19 @@ gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[
   return clamp_t(best);
 }
 
+gt_tval gt_box_exit(const gt_ray *r, const gt_pos lo[3], const gt_pos hi[3]) {
+  int64_t best = T_INFINITE;
+  for (int a = 0; a < 3; a++) {
+    int32_t d = r->dir[a];
+    int64_t ta = d > 0   ? t_at_least(r->origin[a], d, hi[a])
+                 : d < 0 ? t_below(r->origin[a], d, lo[a])
+                         : T_INFINITE;
+    if (ta < best)
+      best = ta;
+  }
+  return clamp_t(best);
+}
+
 gt_tval gt_cell_enter(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3]) {
   int64_t best = 0;
   for (int a = 0; a < 3; a++) {
@@ -665,6 +678,18 @@ gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[
   for (int a = 0; a < 3; a++)
     step[a] = (int8_t)(ta[a] == best && best != HUGE_VAL ? (r->dir[a] > 0 ? 1 : -1) : 0);
   return best;
+}
+
+gt_tval gt_box_exit(const gt_ray *r, const gt_pos lo[3], const gt_pos hi[3]) {
+  double best = HUGE_VAL;
+  for (int a = 0; a < 3; a++) {
+    double d = r->dir[a];
+    double ta = d > 0 ? (hi[a] - r->origin[a]) / d : d < 0 ? (lo[a] - r->origin[a]) / d : HUGE_VAL;
+    if (ta < best)
+      best = ta;
+  }
+  /* a hair past the boundary, so the point there lies in the next leaf */
+  return best < 0 ? 0 : best * (1 + 1e-12) + 1e-9;
 }
 
 gt_tval gt_cell_enter(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3]) {

@@ -28,6 +28,12 @@ gt_pos gt_cell_lo(unsigned k, unsigned n);
  * elsewhere. */
 gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3], int8_t step[3]);
 
+/* Smallest t >= 0 at which ray r's point is past the box [lo, hi) on
+ * some axis (coordinate >= hi moving up, < lo moving down), exactly, by
+ * the formula of gt_cell_exit: the octree's leaf walk. Very large if the
+ * ray never leaves. */
+gt_tval gt_box_exit(const gt_ray *r, const gt_pos lo[3], const gt_pos hi[3]);
+
 /* Per-axis entry: the smallest t at which the ray's point lies inside the
  * cell's slab on every axis; used by a transit hop to find where a ray
  * that crossed an edge or a corner really went. */

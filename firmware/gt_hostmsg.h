@@ -32,7 +32,9 @@ enum {
 /* CONFIG payload after the type byte (fixed build; 27 bytes):
  *  id u16, cell x,y,z u8, dims x,y,z u8, image width u16, height u16,
  *  max_depth u8, nlights u8, nmaterials u16, ambient Q1.15 u16,
- *  background r,g,b Q1.15 u16, mailbox bytes u16 (0 means 65536). */
+ *  background r,g,b Q1.15 u16, mailbox bytes u16 (0 means 65536),
+ *  flags u8 (bit 0: no octree, test every surface; other bits 0). */
+#define GT_CONFIG_FLAG_NO_ACCEL 1u
 #define GT_CONFIG_MSG_BYTES 28
 
 /* STATUS payload (43 bytes): emitted u32, consumed u32, pending u32
@@ -68,6 +70,9 @@ enum {
   GT_CTR_SETUP_BYTES,   /* set-up bytes handed on to neighbours */
   GT_CTR_BLOCKED_TRIES, /* packets skipped because an output was full */
   GT_CTR_EYE_HIT,       /* eye rays whose nearest hit is here (SPD "eye hit rays") */
+  GT_CTR_OCT_CELLS,     /* octree leaves visited by rays */
+  GT_CTR_OCT_BYTES,     /* bytes of this node's octree (and its per-surface marks) */
+  GT_CTR_OCT_FALLBACK,  /* 1 if the octree did not fit the arena (the node tests every surface) */
   GT_CTR_COUNT
 };
 

@@ -18,6 +18,7 @@
 #include "gt_geom.h"
 #include "gt_hostmsg.h"
 #include "gt_mailbox.h"
+#include "gt_octree.h"
 #include "gt_pack.h"
 #include "gt_shade.h"
 #include "gt_sort.h"
@@ -96,6 +97,12 @@ struct gt_node {
   gt_surface **table; /* sorted by zkey */
   uint16_t *zkey;     /* lowest z of each surface, ascending */
   uint32_t nsurf;
+
+  uint8_t accel_none;  /* CONFIG: test every surface (no octree) */
+  uint8_t oct_ok;      /* the octree was built */
+  uint16_t oct_mark;   /* this ray's mark in oct_marks */
+  uint16_t *oct_marks; /* per surface: the last ray that tested it */
+  gt_octree oct;
 
   pixel_sum (*pixels)[3];
   uint32_t npixels, next_pixel;
@@ -290,14 +297,102 @@ static void end_chain(gt_node *n, uint32_t chain) {
     n->ctr[GT_CTR_MAX_CHAIN] = chain;
 }
 
+/* The search for a ray's nearest owned hit (or, for a shadow ray, any hit
+ * before its light) among this node's surfaces. */
+typedef struct {
+  const gt_surface *best;
+  gt_tval best_t;
+  gt_pos best_p[3];
+  uint32_t tests, cells;
+  int blocked;
+} hit_search;
+
+/* Test one surface: a hit counts only if its computed point lies in this
+ * node's volume (exact ownership); equal distances go to the lower id.
+ * For a shadow ray any real hit before the light blocks it. */
+static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int shadow,
+                        gt_tval tlight, hit_search *h) {
+  gt_tval t;
+  gt_pos p[3];
+  uint8_t target[3];
+  h->tests++;
+  if (!gt_hit_surface(r, s, GT_T_EPS, &t))
+    return;
+  if (shadow) {
+    if (t < tlight)
+      h->blocked = 1;
+    return;
+  }
+  if (h->best && (t > h->best_t || (t == h->best_t && s->id > h->best->id)))
+    return;
+  gt_point_at(r, t, p);
+  gt_cell_of(n->dims, p, target);
+  if (!same_cell(target, n->cell))
+    return;
+  h->best = s;
+  h->best_t = t;
+  h->best_p[0] = p[0];
+  h->best_p[1] = p[1];
+  h->best_p[2] = p[2];
+}
+
+/* Space tracing (Kaplan): walk the octree leaves the ray's points pass
+ * through inside this volume, in order of t, testing each listed surface
+ * once. The leaves partition the volume and P(t) is monotone, so the t
+ * at which the ray is in a leaf form an interval and the leaves are met
+ * in order; every owned hit point lies in a leaf that lists its surface.
+ * So once the best hit so far is nearer than the current leaf's exit, no
+ * later leaf can hold a nearer (or equally near) one: the result is the
+ * linear scan's, hit for hit (tested: identical images). Returns 0 if
+ * the ray's entry point is not in this volume (then the caller scans). */
+static int search_octree(gt_node *n, const gt_ray *r, int shadow, gt_tval tlight, gt_tval texit,
+                         hit_search *h) {
+  gt_tval t = gt_cell_enter(r, n->dims, n->cell);
+  gt_pos p[3], lo[3], hi[3];
+  uint8_t at[3];
+  gt_point_at(r, t, p);
+  gt_cell_of(n->dims, p, at);
+  if (!same_cell(at, n->cell) || t >= texit)
+    return 0;
+  if (++n->oct_mark == 0) { /* wrapped: forget every mark */
+    for (uint32_t i = 0; i < n->nsurf; i++)
+      n->oct_marks[i] = 0;
+    n->oct_mark = 1;
+  }
+  uint16_t mark = n->oct_mark;
+  for (;;) {
+    const gt_oct_cell *leaf = gt_oct_leaf(&n->oct, p, lo, hi);
+    const uint16_t *refs = gt_oct_refs(&n->oct, leaf);
+    h->cells++;
+    for (uint32_t k = 0; k < leaf->count; k++) {
+      uint16_t i = refs[k];
+      if (n->oct_marks[i] == mark)
+        continue;
+      n->oct_marks[i] = mark;
+      try_surface(n, r, n->table[i], shadow, tlight, h);
+      if (h->blocked)
+        return 1;
+    }
+    gt_tval tout = gt_box_exit(r, lo, hi);
+    if (tout <= t) /* cannot happen (exact exits); never loop */
+      break;
+    if ((h->best && h->best_t < tout) || tout >= texit || (shadow && tout > tlight))
+      break;
+    t = tout;
+    gt_point_at(r, t, p);
+  }
+  return 1;
+}
+
 /* Plan what a ray at this node becomes. Sets *end_counter to the GT_CTR_END_*
  * to count if the ray ends here (or GT_CTR_COUNT if it travels on),
  * *tests to the intersection tests made, *created to the mask of new packets. */
-static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, unsigned *end_counter,
-                        uint32_t *created) {
+static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
+                        unsigned *end_counter, uint32_t *created) {
   uint8_t target[3];
   gt_pos p[3];
   *tests = 0;
+  *cells = 0;
   *end_counter = GT_CTR_COUNT;
   *created = 0;
 
@@ -329,37 +424,31 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, unsigned *end_cou
   gt_tval tlight = 0;
   if (shadow)
     tlight = gt_distance_to(r.origin, n->lights[r.light].pos);
-  const gt_surface *best = 0;
-  gt_tval best_t = 0;
-  gt_pos best_p[3] = {0, 0, 0};
-  int early_out = r.dir[2] > 0;
-  for (uint32_t i = 0; i < n->nsurf; i++) {
-    const gt_surface *s = n->table[i];
-    if (early_out && best && (gt_pos)n->zkey[i] > best_p[2] + GT_STORE_MARGIN)
-      break; /* sorted by lowest z: no later surface can be nearer */
-    gt_tval t;
-    (*tests)++;
-    if (!gt_hit_surface(&r, s, GT_T_EPS, &t))
-      continue;
-    if (shadow) {
-      if (t < tlight) { /* any real hit before the light blocks it */
-        *end_counter = GT_CTR_END_BLOCKED;
-        return;
-      }
-      continue;
+  hit_search h;
+  h.best = 0;
+  h.best_t = 0;
+  h.best_p[0] = h.best_p[1] = h.best_p[2] = 0;
+  h.tests = 0;
+  h.cells = 0;
+  h.blocked = 0;
+  int8_t step[3];
+  gt_tval texit = gt_cell_exit(&r, n->dims, n->cell, step);
+  if (!n->oct_ok || !search_octree(n, &r, shadow, tlight, texit, &h)) {
+    int early_out = r.dir[2] > 0;
+    for (uint32_t i = 0; i < n->nsurf && !h.blocked; i++) {
+      if (early_out && h.best && (gt_pos)n->zkey[i] > h.best_p[2] + GT_STORE_MARGIN)
+        break; /* sorted by lowest z: no later surface can be nearer */
+      try_surface(n, &r, n->table[i], shadow, tlight, &h);
     }
-    if (best && (t > best_t || (t == best_t && s->id > best->id)))
-      continue;
-    gt_point_at(&r, t, p);
-    gt_cell_of(n->dims, p, target);
-    if (!same_cell(target, n->cell))
-      continue;
-    best = s;
-    best_t = t;
-    best_p[0] = p[0];
-    best_p[1] = p[1];
-    best_p[2] = p[2];
   }
+  *tests = h.tests;
+  *cells = h.cells;
+  if (h.blocked) {
+    *end_counter = GT_CTR_END_BLOCKED;
+    return;
+  }
+  const gt_surface *best = h.best;
+  gt_pos *best_p = h.best_p;
 
   if (best) {
     gt_shade_out so;
@@ -376,8 +465,6 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, unsigned *end_cou
     return;
   }
 
-  int8_t step[3];
-  gt_tval texit = gt_cell_exit(&r, n->dims, n->cell, step);
   gt_ret ret;
   if (shadow && tlight < texit) { /* the light is inside this volume */
     if (gt_shade_escape(&n->sp, &r, &ret)) {
@@ -442,9 +529,9 @@ static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *r
     n->ctr[GT_CTR_RETURN_PASSES]++;
     return 1;
   }
-  uint32_t tests, created;
+  uint32_t tests, cells, created;
   unsigned end;
-  process_ray(n, *ray, &tests, &end, &created);
+  process_ray(n, *ray, &tests, &cells, &end, &created);
   if (!plan_fits(n)) {
     n->ctr[GT_CTR_BLOCKED_TRIES]++;
     return 0;
@@ -452,6 +539,7 @@ static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *r
   plan_commit(n, pass, created);
   n->ctr[GT_CTR_RAY_PASSES]++;
   n->ctr[GT_CTR_INTERSECTION_TESTS] += tests;
+  n->ctr[GT_CTR_OCT_CELLS] += cells;
   if (end != GT_CTR_COUNT) {
     n->ctr[end]++;
     if (end == GT_CTR_END_HIT && ray->kind == GT_RAY_PRIMARY)
@@ -554,14 +642,65 @@ static uint16_t surface_zmin(const gt_surface *s) {
   return (uint16_t)z;
 }
 
+/* Kaplan's space tracing: an octree over this node's volume in the memory
+ * the arena has left. If it does not fit, the node keeps testing every
+ * surface (the picture is the same either way) and says so in a counter. */
+static void build_octree(gt_node *n) {
+  n->oct_ok = 0;
+  n->ctr[GT_CTR_OCT_FALLBACK] = 0;
+  n->ctr[GT_CTR_OCT_BYTES] = 0;
+  if (n->accel_none)
+    return;
+  uint32_t mark = n->arena_used;
+  n->oct_marks = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
+  if (n->oct_marks) {
+    uint32_t start = (n->arena_used + 7u) & ~7u;
+    gt_pos lo[3], hi[3];
+    for (int a = 0; a < 3; a++) {
+      lo[a] = gt_cell_lo(n->cell[a], n->dims[a]);
+      hi[a] = gt_cell_lo(n->cell[a] + 1u, n->dims[a]);
+    }
+    /* the deepest tree that fits: each level less roughly halves the
+     * lists of big surfaces, which is where the memory goes */
+    for (unsigned depth = GT_OCT_DEPTH; depth > 0 && !n->oct_ok && start <= n->arena_cap;
+         depth = depth > 6 ? depth - 3 : depth - 1) {
+      int rc = gt_oct_build(&n->oct, n->arena + start, n->arena_cap - start, n->table, n->nsurf, lo,
+                            hi, depth);
+      if (start + n->oct.peak > n->arena_peak)
+        n->arena_peak = start + n->oct.peak;
+      if (rc == GT_OK) {
+        n->arena_used = start + n->oct.bytes;
+        n->oct_ok = 1;
+      }
+    }
+  }
+  if (!n->oct_ok) {
+    n->arena_used = mark;
+    n->ctr[GT_CTR_OCT_FALLBACK] = 1;
+    return;
+  }
+  for (uint32_t i = 0; i < n->nsurf; i++)
+    n->oct_marks[i] = 0;
+  n->oct_mark = 0;
+  n->ctr[GT_CTR_OCT_BYTES] = n->arena_used - mark;
+}
+
 /* Build the node's surface table, sorted by lowest z (radix exchange sort
  * on 16-bit keys), so rays running toward the back can stop early. */
 static void build_index(gt_node *n) {
   n->indexed = 1;
-  if (n->overflow || n->nsurf == 0)
+  if (n->nsurf == 0)
     return;
   if (n->nsurf > 0xFFFFu) {
     n->overflow = 1;
+    return;
+  }
+  if (n->overflow) { /* count what the table and its sort would take, so
+                        the reported need is the whole need */
+    arena_alloc(n, n->nsurf * (uint32_t)sizeof(gt_surface *));
+    arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
+    arena_alloc(n, n->nsurf * (uint32_t)sizeof(gt_surface *));
+    arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
     return;
   }
   n->table = arena_alloc(n, n->nsurf * (uint32_t)sizeof(gt_surface *));
@@ -581,6 +720,7 @@ static void build_index(gt_node *n) {
   for (i = 0; i < n->nsurf; i++)
     n->table[i] = tmp[vals[i]];
   n->arena_used = mark; /* the sort's scratch is free again */
+  build_octree(n);
 }
 
 /* ---------------- host messages ---------------- */
@@ -681,6 +821,7 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   for (int c = 0; c < 3; c++)
     n->sp.background[c] = coef_from_q15(gt_get_u16(m + 19 + 2 * c));
   n->mailbox_bytes = gt_get_u16(m + 25) ? gt_get_u16(m + 25) : 65536u;
+  n->accel_none = (m[27] & GT_CONFIG_FLAG_NO_ACCEL) != 0;
   n->nclasses = (uint8_t)gt_node_class_count(n->sp.max_depth);
   {
     uint32_t reserved_link = n->nclasses * (GT_RAY_BYTES + GT_MAILBOX_SLOT_HEADER);
@@ -697,6 +838,7 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   n->nsurf = 0;
   n->table = 0;
   n->zkey = 0;
+  n->oct_ok = 0;
   n->indexed = 0;
   n->started = 0;
   n->materials = arena_alloc(n, n->nmaterials * (uint32_t)sizeof(gt_material));

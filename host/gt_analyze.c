@@ -612,6 +612,10 @@ int gt_cmd_analyze(int argc, char **argv) {
       o.node_ram = 1u << 22;
       o.mailbox_bytes = GT_MAILBOX_BYTES_DEFAULT;
       o.max_depth = max_depth;
+      /* the lean count models a node that tests every surface it stores: a
+       * node's octree sees the same hits, but a shadow ray may then be
+       * stopped one node later (by the node whose volume holds the hit) */
+      o.accel_none = 1;
       rc = gt_render_mapped(&m, scene_arg, &o, &rr, err, sizeof err);
       if (rc) {
         fprintf(stderr, "gridtrace: verify n=%u: %s\n", ns[k], err);

@@ -80,6 +80,11 @@ int gt_write_stats(const char *path, const gt_render_result *r, const gt_render_
   fprintf(f, "  \"image\": {\"width\": %u, \"height\": %u},\n", r->width, r->height);
   fprintf(f, "  \"node_ram\": %lu,\n  \"mailbox_bytes\": %lu,\n  \"max_depth\": %u,\n",
           (unsigned long)o->node_ram, (unsigned long)o->mailbox_bytes, o->max_depth);
+  fprintf(f,
+          "  \"accel\": {\"mode\": \"%s\", \"bytes\": %llu, \"cells_visited\": %llu, "
+          "\"nodes_without_octree\": %llu},\n",
+          o->accel_none ? "none" : "octree", (unsigned long long)t[GT_CTR_OCT_BYTES],
+          (unsigned long long)t[GT_CTR_OCT_CELLS], (unsigned long long)t[GT_CTR_OCT_FALLBACK]);
   fprintf(f, "  \"packets\": {\"ray_bytes\": %u, \"return_bytes\": %u},\n", GT_RAY_BYTES,
           GT_RET_BYTES);
   fprintf(f,

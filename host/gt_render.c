@@ -296,7 +296,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
       gt_put_u16(m + 19 + 2 * k, (uint16_t)ms.background[k]);
 #endif
     gt_put_u16(m + 25, (uint16_t)o->mailbox_bytes & 0xFFFFu);
-    m[27] = 0;
+    m[27] = o->accel_none ? GT_CONFIG_FLAG_NO_ACCEL : 0;
     gt_sim_host_send(sim, id, m, GT_CONFIG_MSG_BYTES);
   }
   for (unsigned i = 0; i < ms.nmat; i++) {

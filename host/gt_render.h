@@ -24,6 +24,8 @@ typedef struct {
   int progress; /* draw a progress bar on stderr */
   int transport;                 /* GT_TRANSPORT_* (sim/gt_sim.h) */
   const char *const *node_argv;  /* node program for GT_TRANSPORT_PROCS */
+
+  int accel_none; /* --accel none: nodes test every surface (no octree) */
 } gt_render_opts;
 
 enum {

@@ -48,6 +48,7 @@ static const char *usage_text =
     "  --ambient A           ambient light level 0..1 (default 0.1)\n"
     "  --view F:A            OBJ scenes: camera at F looking at A (each X,Y,Z)\n"
     "  --up X,Y,Z, --fov DEG OBJ scenes: camera up (default 0,1,0), field of view (45)\n"
+    "  --accel octree|none   octree in each node (default), or test every surface\n"
     "  --quiet               no summary, no progress bar\n";
 
 static int usage_error(const char *fmt, const char *arg) {
@@ -266,6 +267,11 @@ static int cmd_render(int argc, char **argv) {
       if (parse_uint(v, 1, GT_MAX_DEPTH, &x) != 0)
         return usage_error("--max-depth '%s': expected 1..15", v ? v : "");
       o.max_depth = (unsigned)x;
+      i++;
+    } else if (!strcmp(a, "--accel")) {
+      if (!v || (strcmp(v, "octree") && strcmp(v, "none")))
+        return usage_error("--accel '%s': expected octree or none", v ? v : "");
+      o.accel_none = !strcmp(v, "none");
       i++;
     } else if (!strcmp(a, "--ambient")) {
       char *end;

@@ -243,9 +243,15 @@ uint64_t gt_sim_run(gt_sim *sim, unsigned rounds) {
   uint64_t work = 0;
   if (sim->procs)
     return sim->failed ? 0 : gt_procs_run(sim->procs, rounds, &sim->failed);
-  for (unsigned r = 0; r < rounds; r++) {
+  /* Past the rounds asked for, keep going while nothing has moved yet but
+   * some node still has untried packets: a return of 0 then means every
+   * node is idle or has tried every waiting packet since anything last
+   * changed, so the host's stall diagnostic is exact even when one queue
+   * holds more packets than the rounds can try (4 per step). */
+  int busy = 0;
+  for (unsigned r = 0; r < rounds || (work == 0 && busy); r++) {
     uint64_t round_work = 0;
-    int busy = 0;
+    busy = 0;
     for (unsigned id = 0; id < sim->nnodes; id++)
       for (int s = 0; s < STEPS_PER_TURN; s++) {
         int st = gt_node_step(sim->ports[id].node);

@@ -1,0 +1,198 @@
+/*
+ * gt_octree.c - the node's octree (gt_octree.h): build and point location.
+ * The same code in both builds (gt_pos is int32 or double).
+ */
+#include "gt_octree.h"
+#include "gt_geom.h"
+
+typedef struct {
+  uint8_t *mem;
+  uint32_t cap, fin, scr, peak;
+  int fail;
+  gt_surface *const *table;
+  uint32_t cells, leaves, refs;
+  unsigned max_depth;
+} builder;
+
+static void note_peak(builder *b) {
+  uint32_t used = b->fin + (b->cap - b->scr);
+  if (used > b->peak)
+    b->peak = used;
+}
+
+/* Tree memory from the bottom, 4-byte aligned: an offset into mem. */
+static uint32_t take_fin(builder *b, uint32_t bytes) {
+  uint32_t off = (b->fin + 3u) & ~3u;
+  if (b->fail || off > b->scr || bytes > b->scr - off) {
+    b->fail = 1;
+    return 0;
+  }
+  b->fin = off + bytes;
+  note_peak(b);
+  return off;
+}
+
+/* Scratch list of count u16 from the top; release by restoring b->scr. */
+static uint16_t *push_list(builder *b, uint32_t count) {
+  uint32_t bytes = (count * 2u + 3u) & ~3u;
+  if (b->fail || b->scr < b->fin || bytes > b->scr - b->fin) {
+    b->fail = 1;
+    return 0;
+  }
+  b->scr -= bytes;
+  note_peak(b);
+  return (uint16_t *)(void *)(b->mem + b->scr);
+}
+
+static gt_pos mid_of(gt_pos lo, gt_pos hi) {
+  return lo + (hi - lo) / 2;
+}
+
+/* Box of child ci of a cell split along mask. */
+static void child_box(const gt_pos lo[3], const gt_pos hi[3], unsigned mask, unsigned ci,
+                      gt_pos clo[3], gt_pos chi[3]) {
+  unsigned j = 0;
+  for (int a = 0; a < 3; a++) {
+    clo[a] = lo[a];
+    chi[a] = hi[a];
+    if (!(mask & (1u << a)))
+      continue;
+    gt_pos m = mid_of(lo[a], hi[a]);
+    if (ci & (1u << j))
+      clo[a] = m;
+    else
+      chi[a] = m;
+    j++;
+  }
+}
+
+static int meets(const builder *b, uint16_t idx, const gt_pos lo[3], const gt_pos hi[3]) {
+  gt_pos glo[3], ghi[3];
+  for (int a = 0; a < 3; a++) {
+    glo[a] = lo[a] - GT_STORE_MARGIN;
+    ghi[a] = hi[a] + GT_STORE_MARGIN;
+  }
+  return gt_surface_box_overlap(b->table[idx], glo, ghi);
+}
+
+static void build(builder *b, uint32_t cell_off, const gt_pos lo[3], const gt_pos hi[3],
+                  unsigned depth, const uint16_t *list, uint32_t cnt) {
+  unsigned mask = 0;
+  b->cells++;
+  if (cnt > GT_OCT_LEAF && depth < b->max_depth) {
+    gt_pos longest = 0;
+    for (int a = 0; a < 3; a++)
+      if (hi[a] - lo[a] > longest)
+        longest = hi[a] - lo[a];
+    for (int a = 0; a < 3; a++)
+      if (hi[a] - lo[a] >= GT_OCT_MIN_CELL && 2 * (hi[a] - lo[a]) >= longest)
+        mask |= 1u << a;
+  }
+  unsigned nch = mask ? 1u << ((mask & 1u) + ((mask >> 1) & 1u) + ((mask >> 2) & 1u)) : 0;
+  if (mask) { /* split only if some child lists fewer surfaces */
+    int useful = 0;
+    for (unsigned ci = 0; ci < nch && !useful; ci++) {
+      gt_pos clo[3], chi[3];
+      child_box(lo, hi, mask, ci, clo, chi);
+      for (uint32_t k = 0; k < cnt && !useful; k++)
+        useful = !meets(b, list[k], clo, chi);
+    }
+    if (!useful)
+      mask = 0;
+  }
+  if (!mask) {
+    uint32_t off = take_fin(b, cnt * 2u);
+    if (b->fail)
+      return;
+    uint16_t *refs = (uint16_t *)(void *)(b->mem + off);
+    for (uint32_t k = 0; k < cnt; k++)
+      refs[k] = list[k];
+    gt_oct_cell *c = (gt_oct_cell *)(void *)(b->mem + cell_off);
+    c->first = off;
+    c->count = (uint16_t)cnt;
+    c->mask = 0;
+    c->pad = 0;
+    b->leaves++;
+    b->refs += cnt;
+    return;
+  }
+  uint32_t kids = take_fin(b, nch * (uint32_t)sizeof(gt_oct_cell));
+  if (b->fail)
+    return;
+  gt_oct_cell *c = (gt_oct_cell *)(void *)(b->mem + cell_off);
+  c->first = kids;
+  c->count = 0;
+  c->mask = (uint8_t)mask;
+  c->pad = 0;
+  for (unsigned ci = 0; ci < nch && !b->fail; ci++) {
+    gt_pos clo[3], chi[3];
+    child_box(lo, hi, mask, ci, clo, chi);
+    uint32_t saved = b->scr;
+    uint16_t *sub = push_list(b, cnt);
+    if (!sub)
+      return;
+    uint32_t m = 0;
+    for (uint32_t k = 0; k < cnt; k++)
+      if (meets(b, list[k], clo, chi))
+        sub[m++] = list[k];
+    build(b, kids + ci * (uint32_t)sizeof(gt_oct_cell), clo, chi, depth + 1, sub, m);
+    b->scr = saved;
+  }
+}
+
+int gt_oct_build(gt_octree *t, uint8_t *mem, uint32_t cap, gt_surface *const *table, uint32_t n,
+                 const gt_pos lo[3], const gt_pos hi[3], unsigned max_depth) {
+  builder b;
+  b.max_depth = max_depth;
+  b.mem = mem;
+  b.cap = cap & ~3u;
+  b.fin = 0;
+  b.scr = b.cap;
+  b.peak = 0;
+  b.fail = n > 0xFFFFu;
+  b.table = table;
+  b.cells = b.leaves = b.refs = 0;
+  uint32_t root = take_fin(&b, (uint32_t)sizeof(gt_oct_cell));
+  uint16_t *all = push_list(&b, n);
+  if (all) {
+    for (uint32_t k = 0; k < n; k++)
+      all[k] = (uint16_t)k;
+    build(&b, root, lo, hi, 0, all, n);
+  }
+  t->base = mem;
+  for (int a = 0; a < 3; a++) {
+    t->lo[a] = lo[a];
+    t->hi[a] = hi[a];
+  }
+  t->bytes = b.fin;
+  t->peak = b.peak;
+  t->cells = b.cells;
+  t->leaves = b.leaves;
+  t->refs = b.refs;
+  return b.fail ? GT_ENOMEM : GT_OK;
+}
+
+const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[3], gt_pos hi[3]) {
+  const gt_oct_cell *c = (const gt_oct_cell *)(const void *)t->base;
+  for (int a = 0; a < 3; a++) {
+    lo[a] = t->lo[a];
+    hi[a] = t->hi[a];
+  }
+  while (c->mask) {
+    unsigned ci = 0, j = 0;
+    for (int a = 0; a < 3; a++) {
+      if (!(c->mask & (1u << a)))
+        continue;
+      gt_pos m = mid_of(lo[a], hi[a]);
+      if (p[a] >= m) {
+        ci |= 1u << j;
+        lo[a] = m;
+      } else {
+        hi[a] = m;
+      }
+      j++;
+    }
+    c = (const gt_oct_cell *)(const void *)(t->base + c->first) + ci;
+  }
+  return c;
+}

@@ -1,0 +1,65 @@
+/*
+ * gt_octree.h - Kaplan's space tracing inside one node: an octree over the
+ * node's volume, built on the node after set-up in the memory its arena
+ * has left, so that a ray visits the few cells it crosses and tests only
+ * the surfaces listed there (docs/architecture.md, "Space tracing inside a
+ * node").
+ *
+ * A cell is split in two along each axis at least half as long as its
+ * longest (so a 10x10 array's long columns are first cut across z, and
+ * cells soon become near cubes); a cell becomes a leaf when it lists at
+ * most GT_OCT_LEAF surfaces, when it is shorter than GT_OCT_MIN_CELL on
+ * every axis it could split, at depth GT_OCT_DEPTH, or when splitting it
+ * would list every one of its surfaces in every child. A leaf lists each
+ * surface that meets the leaf's box grown by GT_STORE_MARGIN (the same
+ * exact test as set-up), so every owned hit point's surface is listed in
+ * the leaf that holds the point.
+ *
+ * No allocation: the build lays the tree out from the bottom of the given
+ * memory and keeps its scratch lists at the top; it fails cleanly if they
+ * meet, and the node then keeps testing every surface.
+ */
+#ifndef GT_OCTREE_H
+#define GT_OCTREE_H
+
+#include <stdint.h>
+#include "gt_types.h"
+
+#define GT_OCT_LEAF 6
+#define GT_OCT_DEPTH 12     /* the deepest tree tried first; shallower ones if it does not fit */
+#define GT_OCT_MIN_CELL 512 /* array units; 8 storage margins */
+
+/* A cell of the tree: 8 bytes. mask == 0: a leaf whose 'count' surface
+ * indices (u16, into the node's surface table) start 'first' bytes into
+ * the tree; otherwise the axes split (bit a = axis a) and the first of
+ * 1 << popcount(mask) children, in order of the split axes' bits, is
+ * 'first' bytes in. */
+typedef struct {
+  uint32_t first;
+  uint16_t count;
+  uint8_t mask;
+  uint8_t pad;
+} gt_oct_cell;
+
+typedef struct {
+  uint8_t *base;       /* the tree; cell 0 at base is the root */
+  gt_pos lo[3], hi[3]; /* the root's box: the node's volume [lo, hi) */
+  uint32_t bytes;      /* the tree's size */
+  uint32_t peak;       /* most memory the build used at once (tree + scratch) */
+  uint32_t cells, leaves, refs;
+} gt_octree;
+
+/* Build over table[0..n-1] (n < 65536) in mem[0..cap), at most
+ * max_depth levels below the root. Returns GT_OK, or GT_ENOMEM if it does
+ * not fit (t->peak then says how far it got). */
+int gt_oct_build(gt_octree *t, uint8_t *mem, uint32_t cap, gt_surface *const *table, uint32_t n,
+                 const gt_pos lo[3], const gt_pos hi[3], unsigned max_depth);
+
+/* The leaf holding point p (clamped into the root box) and its box. */
+const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[3], gt_pos hi[3]);
+
+static inline const uint16_t *gt_oct_refs(const gt_octree *t, const gt_oct_cell *leaf) {
+  return (const uint16_t *)(const void *)(t->base + leaf->first);
+}
+
+#endif
