@@ -23,6 +23,50 @@ t0=$(now)
 $GT render scenes/demo.nff -o "$T/r.png" --array 10x10 --size 128x128 --quiet --reference
 echo "demo 128x128 on 10x10, double-precision reference: $(elapsed "$t0") s wall"
 
+echo "== space tracing inside each node (--accel none vs octree) =="
+SPD=${GT_SPD_DIR:-../shared/scenes/spd}
+TPR="sum(n['intersection_tests'] for n in d['nodes']) / sum(d['rays'][k] for k in ('primary','shadow','reflected','refracted'))"
+for s in balls-4 gears-4; do
+  f=$SPD/$s.nff
+  [ -f "$f" ] || f=tests/scenes/spd/${s%-4}-$([ $s = balls-4 ] && echo 3 || echo 1).nff
+  for a in 1x1 10x10; do
+    ram=4194304
+    [ $a = 1x1 ] && ram=33554432
+    for acc in none octree; do
+      t0=$(now)
+      $GT render "$f" -o "$T/o.png" --array $a --size 64x64 --node-ram $ram --accel $acc --quiet \
+        --stats "$T/o_$acc.json"
+      echo "$(basename "$f" .nff) 64x64 on $a, --accel $acc: $(elapsed "$t0") s wall ($(field "$T/o_$acc.json" "d['seconds']['frame']") s frame), $(field "$T/o_$acc.json" "'%.1f' % ($TPR)") intersection tests per ray, $(field "$T/o_$acc.json" "d['accel']['cells_visited']") leaves visited, octree $(field "$T/o_$acc.json" "d['accel']['bytes']") bytes"
+    done
+    echo "  set-up: $(field "$T/o_octree.json" "d['seconds']['setup']") s with the octree build, $(field "$T/o_none.json" "d['seconds']['setup']") s without; $(field "$T/o_none.json" "d['setup']['bytes_handed_on']") bytes handed node to node; $(field "$T/o_none.json" "d['setup']['stored_surfaces']") stored for $(field "$T/o_none.json" "d['setup']['unique_surfaces']") unique"
+  done
+done
+
+echo "== bytes per stored triangle (100,352-triangle height field, 10x10, 1 MB nodes) =="
+python3 scenes/gen_heightfield.py 100000 "$T/hf.nff"
+python3 scenes/gen_heightfield.py 2 "$T/hf2.nff"
+for acc in none octree; do
+  $GT render "$T/hf.nff" -o "$T/h.png" --size 16x16 --node-ram 1048576 --accel $acc --quiet \
+    --stats "$T/h_$acc.json"
+done
+$GT render "$T/hf2.nff" -o "$T/h.png" --size 16x16 --node-ram 1048576 --accel none --quiet \
+  --stats "$T/h_base.json"
+python3 - "$T/h_none.json" "$T/h_octree.json" "$T/h_base.json" <<'PY'
+import json, sys
+n, o, b = (json.load(open(p)) for p in sys.argv[1:4])
+mem = lambda d: sum(x["mem_bytes"] for x in d["nodes"])
+stored = n["setup"]["stored_surfaces"]
+store = (mem(n) - mem(b)) / stored
+print(f"scene store (simulator, x86-64 layout): {store:.1f} bytes per stored triangle "
+      f"({stored} stored, {n['setup']['unique_surfaces']} unique)")
+print(f"octree: {o['accel']['bytes'] / stored:.1f} bytes per stored triangle "
+      f"({o['accel']['bytes']} bytes, {o['accel']['nodes_without_octree']} nodes without)")
+print("68000 layout: 36-byte record (32 + list link) + 18 bytes of vertices, 8-byte aligned = 56,"
+      " + 4 (table) + 2 (z key) = 62 bytes per stored triangle, plus the octree")
+print(f"busiest node (scene alone, --accel none): {max(x['mem_bytes'] for x in n['nodes']) + 49152}"
+      " bytes incl. the 48 KB image reserve")
+PY
+
 echo "== node processes =="
 t0=$(now)
 $GT render scenes/demo.nff -o "$T/n.png" --array 10x10 --size 64x64 --quiet --transport native

@@ -197,20 +197,32 @@ static int wait_quiet(link_ctx *c, uint64_t extra_emitted, int progress, uint64_
 }
 
 static int check_memory(link_ctx *c, const gt_render_opts *o) {
+  /* name the node that needs the most: with that much every node fits */
+  unsigned worst = 0, over = 0;
+  uint64_t worst_need = 0;
   for (unsigned id = 0; id < c->n; id++) {
     node_status *s = &c->st[id];
     if (s->flags & GT_STATUS_FLAG_OVERFLOW) {
-      char nm[64];
-      node_name(c, id, nm, sizeof nm);
       uint64_t need = (uint64_t)s->arena_needed / (GT_REFERENCE ? 8u : 1u) + GT_IMAGE_RESERVE;
-      snprintf(c->err, c->errcap,
-               "%s needs %llu bytes of memory for its share of the scene (%u surfaces) and "
-               "image, but --node-ram is %lu bytes",
-               nm, (unsigned long long)need, s->surfaces, (unsigned long)o->node_ram);
-      return GT_EXIT_MEMORY;
+      over++;
+      if (need > worst_need) {
+        worst_need = need;
+        worst = id;
+      }
     }
   }
-  return GT_EXIT_OK;
+  if (!over)
+    return GT_EXIT_OK;
+  char nm[64], more[48] = "";
+  node_name(c, worst, nm, sizeof nm);
+  if (over > 1)
+    snprintf(more, sizeof more, " (%u nodes do not fit)", over);
+  snprintf(c->err, c->errcap,
+           "%s needs %llu bytes of memory for its share of the scene (%u surfaces) and "
+           "image, but --node-ram is %lu bytes%s",
+           nm, (unsigned long long)worst_need, c->st[worst].surfaces, (unsigned long)o->node_ram,
+           more);
+  return GT_EXIT_MEMORY;
 }
 
 static double now_seconds(void) {
