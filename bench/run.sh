@@ -61,8 +61,8 @@ print(f"scene store (simulator, x86-64 layout): {store:.1f} bytes per stored tri
       f"({stored} stored, {n['setup']['unique_surfaces']} unique)")
 print(f"octree: {o['accel']['bytes'] / stored:.1f} bytes per stored triangle "
       f"({o['accel']['bytes']} bytes, {o['accel']['nodes_without_octree']} nodes without)")
-print("68000 layout: 36-byte record (32 + list link) + 18 bytes of vertices, 8-byte aligned = 56,"
-      " + 4 (table) + 2 (z key) = 62 bytes per stored triangle, plus the octree")
+print("68000 layout: 32-byte record + 18 bytes of vertices, 4-byte aligned = 52,"
+      " + 4 (table) + 2 (z key) = 58 bytes per stored triangle, plus the octree")
 print(f"busiest node (scene alone, --accel none): {max(x['mem_bytes'] for x in n['nodes']) + 49152}"
       " bytes incl. the 48 KB image reserve")
 PY

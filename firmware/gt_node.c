@@ -38,10 +38,13 @@
 /* Mailbox classes (docs/architecture.md, "Deadlock freedom"). */
 enum { CLS_RETURN = 0, CLS_SETUP = 1, CLS_TO_ORIGIN = 2, CLS_TRACED = 3 };
 
-typedef struct stored_surface {
-  struct stored_surface *next;
-  gt_surface s;
-} stored_surface;
+/* Arena allocations are aligned for the widest field they hold: doubles
+ * in the reference build, pointers otherwise (4 bytes on the 68000). */
+#if GT_REFERENCE
+#define ARENA_ALIGN 8u
+#else
+#define ARENA_ALIGN ((uint32_t)sizeof(void *) > 4u ? (uint32_t)sizeof(void *) : 4u)
+#endif
 
 typedef struct {
   uint8_t is_ret;
@@ -93,7 +96,8 @@ struct gt_node {
   gt_camera camera;
   uint8_t has_camera;
 
-  stored_surface *surf_head;
+  uint32_t surf_first; /* offset of the first stored surface: the records
+                          (surface, then its vertices) lie back to back */
   gt_surface **table; /* sorted by zkey */
   uint16_t *zkey;     /* lowest z of each surface, ascending */
   uint32_t nsurf;
@@ -146,13 +150,13 @@ static void node_memcpy(void *d, const void *s, uint32_t n) {
  * keeps counting what it would have needed, so the host can say how many
  * bytes the node's share of the scene takes. */
 static void *arena_alloc(gt_node *n, uint32_t bytes) {
-  uint32_t start = (n->arena_used + 7u) & ~7u;
+  uint32_t start = (n->arena_used + ARENA_ALIGN - 1u) & ~(ARENA_ALIGN - 1u);
   uint32_t need = start + bytes;
   if (need > n->arena_cap || n->overflow) {
     if (!n->overflow)
       n->arena_needed = n->arena_used;
     n->overflow = 1;
-    n->arena_needed = ((n->arena_needed + 7u) & ~7u) + bytes;
+    n->arena_needed = ((n->arena_needed + ARENA_ALIGN - 1u) & ~(ARENA_ALIGN - 1u)) + bytes;
     return 0;
   }
   n->arena_used = need;
@@ -578,20 +582,26 @@ static void cell_box(const gt_node *n, gt_pos lo[3], gt_pos hi[3]) {
   }
 }
 
+static uint32_t record_bytes(const gt_surface *s) {
+  return (uint32_t)sizeof *s +
+         (s->kind == GT_SURF_POLYGON ? gt_surface_vert_slots(s) * (uint32_t)sizeof s->verts[0] : 0);
+}
+
+/* Surfaces are stored back to back, each record followed by its vertices;
+ * nothing else is allocated during set-up, so build_index can walk them. */
 static void store_surface(gt_node *n, const gt_surface *s) {
-  uint32_t vbytes =
-      s->kind == GT_SURF_POLYGON ? gt_surface_vert_slots(s) * (uint32_t)sizeof s->verts[0] : 0;
-  stored_surface *st = arena_alloc(n, (uint32_t)sizeof *st + vbytes);
+  uint32_t bytes = record_bytes(s);
+  gt_surface *st = arena_alloc(n, bytes);
   n->nsurf++;
   if (!st)
     return;
-  st->s = *s;
-  if (vbytes) {
-    st->s.verts = (gt_coord(*)[3])(void *)(st + 1);
-    node_memcpy(st->s.verts, s->verts, vbytes);
+  if (n->nsurf == 1)
+    n->surf_first = (uint32_t)((uint8_t *)st - n->arena);
+  *st = *s;
+  if (bytes > sizeof *st) {
+    st->verts = (gt_coord(*)[3])(void *)(st + 1);
+    node_memcpy(st->verts, s->verts, bytes - (uint32_t)sizeof *st);
   }
-  st->next = n->surf_head;
-  n->surf_head = st;
 }
 
 /* A set-up record arrived (from the host: link == SELF, or from a
@@ -710,11 +720,13 @@ static void build_index(gt_node *n) {
   uint16_t *vals = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
   if (!n->table || !n->zkey || !tmp || !vals)
     return;
-  uint32_t i = 0;
-  for (stored_surface *st = n->surf_head; st; st = st->next, i++) {
-    tmp[i] = &st->s;
-    n->zkey[i] = surface_zmin(&st->s);
+  uint32_t i, off = n->surf_first;
+  for (i = 0; i < n->nsurf; i++) {
+    gt_surface *st = (gt_surface *)(void *)(n->arena + off);
+    tmp[i] = st;
+    n->zkey[i] = surface_zmin(st);
     vals[i] = (uint16_t)i;
+    off = (off + record_bytes(st) + ARENA_ALIGN - 1u) & ~(ARENA_ALIGN - 1u);
   }
   gt_sort_u16(n->zkey, vals, n->nsurf);
   for (i = 0; i < n->nsurf; i++)
@@ -834,7 +846,7 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   /* everything after the fixed state is re-laid out */
   n->arena_used = n->arena_config_mark;
   n->overflow = 0;
-  n->surf_head = 0;
+  n->surf_first = 0;
   n->nsurf = 0;
   n->table = 0;
   n->zkey = 0;
