@@ -759,7 +759,8 @@ int32_t bench_node_setup(void) {
   for (int c = 0; c < 3; c++)
     gt_put_u16(m + 19 + 2 * c, (uint16_t)bg[c]);
   gt_put_u16(m + 25, 4096); /* the Calgary board's 4 KB mailbox */
-  m[27] = 0;
+  /* no octree: these benchmarks price a pass that tests every surface */
+  m[27] = GT_CONFIG_FLAG_NO_ACCEL;
   if (hostq_put(GT_CONFIG_MSG_BYTES) < 0)
     return -5;
   for (uint32_t i = 0; i < nmat; i++) {
