@@ -98,8 +98,8 @@ struct gt_node {
 
   uint32_t surf_first; /* offset of the first stored surface: the records
                           (surface, then its vertices) lie back to back */
-  gt_surface **table; /* sorted by zkey */
-  uint16_t *zkey;     /* lowest z of each surface, ascending */
+  gt_surface **table;  /* sorted by zkey */
+  uint16_t *zkey;      /* lowest z of each surface, ascending */
   uint32_t nsurf;
 
   uint8_t accel_none;  /* CONFIG: test every surface (no octree) */
