@@ -88,7 +88,26 @@ spd_scenes_load() {
     fail spd_scenes_load "${why#; } ($n files)"
 }
 
+# The 68000 firmware (under QEMU) draws smooth patches and walks its octree
+# exactly as the simulated nodes do.
+patches_qemu() {
+  local why="" f n
+  if ! command -v qemu-m68k-static >/dev/null || [ ! -f build/m68k/gridtrace-node.elf ]; then
+    echo "FAIL patches_qemu: qemu-m68k-static or build/m68k/gridtrace-node.elf missing"
+    return
+  fi
+  for f in tests/scenes/spd/teapot-1.nff tests/scenes/spd/gears-1.nff; do
+    n=$(basename $f .nff)
+    $GT render $f -o "$T/q_$n.png" --array 2x2 --size 24x24 --quiet --transport qemu 2>"$T/log" &&
+      $GT render $f -o "$T/s_$n.png" --array 2x2 --size 24x24 --quiet 2>>"$T/log" ||
+      why="$why; $n failed: $(grep -v warning "$T/log" | head -c 200)"
+    [ -z "$why" ] && { out=$($DIFF "$T/q_$n.png" "$T/s_$n.png") || why="$why; $n qemu differs: $out"; }
+  done
+  [ -z "$why" ] && pass patches_qemu || fail patches_qemu "${why#; }"
+}
+
 smooth_vs_flat
 smooth_shapes
+patches_qemu
 degenerate_patches
 spd_scenes_load
