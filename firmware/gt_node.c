@@ -438,7 +438,7 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   int8_t step[3];
   gt_tval texit = gt_cell_exit(&r, n->dims, n->cell, step);
   if (!n->oct_ok || !search_octree(n, &r, shadow, tlight, texit, &h)) {
-    int early_out = r.dir[2] > 0;
+    int early_out = r.dir[2] > 0 && n->zkey; /* no keys beside an octree */
     for (uint32_t i = 0; i < n->nsurf && !h.blocked; i++) {
       if (early_out && h.best && (gt_pos)n->zkey[i] > h.best_p[2] + GT_STORE_MARGIN)
         break; /* sorted by lowest z: no later surface can be nearer */
@@ -714,8 +714,10 @@ static void build_index(gt_node *n) {
     return;
   }
   n->table = arena_alloc(n, n->nsurf * (uint32_t)sizeof(gt_surface *));
-  n->zkey = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
+  /* the z keys are scratch too when the octree is built (only the scan
+   * needs them); kept at the same place if it is not */
   uint32_t mark = n->arena_used;
+  n->zkey = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
   gt_surface **tmp = arena_alloc(n, n->nsurf * (uint32_t)sizeof(gt_surface *));
   uint16_t *vals = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
   if (!n->table || !n->zkey || !tmp || !vals)
@@ -733,6 +735,15 @@ static void build_index(gt_node *n) {
     n->table[i] = tmp[vals[i]];
   n->arena_used = mark; /* the sort's scratch is free again */
   build_octree(n);
+  if (n->oct_ok) {
+    n->zkey = 0;
+    return;
+  }
+  /* the scan's keys, where they were (a failed octree build wrote over them) */
+  n->zkey = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
+  if (n->zkey)
+    for (i = 0; i < n->nsurf; i++)
+      n->zkey[i] = surface_zmin(n->table[i]);
 }
 
 /* ---------------- host messages ---------------- */
