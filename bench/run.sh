@@ -61,9 +61,8 @@ print(f"scene store (simulator, x86-64 layout): {store:.1f} bytes per stored tri
       f"({stored} stored, {n['setup']['unique_surfaces']} unique)")
 print(f"octree: {o['accel']['bytes'] / stored:.1f} bytes per stored triangle "
       f"({o['accel']['bytes']} bytes, {o['accel']['nodes_without_octree']} nodes without)")
-print("68000 layout: 32-byte record + 18 bytes of vertices, 4-byte aligned = 52,"
-      " + 4 (table) = 56 bytes per stored triangle plus the octree"
-      " (58 with a 2-byte z key when there is no octree)")
+print("flat triangles are packed in 32-byte records (fixed build, 68000 and simulator alike:"
+      " no pointers); + 2 (scan order) + 2 (z key) without an octree, or the octree")
 print(f"busiest node (scene alone, --accel none): {max(x['mem_bytes'] for x in n['nodes']) + 49152}"
       " bytes incl. the 48 KB image reserve")
 PY

@@ -35,6 +35,20 @@
  * first (source throttling keeps mailboxes from filling needlessly). */
 #define SELFQ_LOW_WATER 4u
 
+/* A flat triangle as the fixed build stores it: 32 bytes, at the top of
+ * the arena, in an array (no pointers, no table entry). It is unpacked into
+ * a gt_surface, whose vertices point back into the record, to be tested.
+ * The reference build stores every surface as a general record. */
+#define PACK_TRIANGLES (!GT_REFERENCE)
+typedef struct {
+  uint16_t id_lo;
+  uint8_t id_hi, material;
+  gt_dirc normal[3];
+  gt_coord verts[3][3];
+  int32_t offset;
+} packed_tri;
+typedef char packed_tri_is_32_bytes[sizeof(packed_tri) == 32 || GT_REFERENCE ? 1 : -1];
+
 /* Mailbox classes (docs/architecture.md, "Deadlock freedom"). */
 enum { CLS_RETURN = 0, CLS_SETUP = 1, CLS_TO_ORIGIN = 2, CLS_TRACED = 3 };
 
@@ -98,9 +112,13 @@ struct gt_node {
 
   uint32_t surf_first; /* offset of the first stored surface: the records
                           (surface, then its vertices) lie back to back */
-  gt_surface **table;  /* sorted by zkey */
-  uint16_t *zkey;      /* lowest z of each surface, ascending */
-  uint32_t nsurf;
+  gt_surface **table;  /* the general records, in the order stored */
+  uint16_t *zkey;      /* scan order: lowest z of order[k], ascending */
+  uint16_t *order;     /* scan order: surface indices (no octree only) */
+  uint32_t nsurf;      /* surfaces stored: ngen general, then the triangles */
+  uint32_t ngen, ntri;
+  uint32_t arena_top;  /* packed triangles fill [arena_top, arena_cap) */
+  uint32_t need_top;   /* bytes the triangles need (also past an overflow) */
 
   uint8_t accel_none;  /* CONFIG: test every surface (no octree) */
   uint8_t oct_ok;      /* the octree was built */
@@ -152,7 +170,7 @@ static void node_memcpy(void *d, const void *s, uint32_t n) {
 static void *arena_alloc(gt_node *n, uint32_t bytes) {
   uint32_t start = (n->arena_used + ARENA_ALIGN - 1u) & ~(ARENA_ALIGN - 1u);
   uint32_t need = start + bytes;
-  if (need > n->arena_cap || n->overflow) {
+  if (need > n->arena_top || n->overflow) {
     if (!n->overflow)
       n->arena_needed = n->arena_used;
     n->overflow = 1;
@@ -161,9 +179,54 @@ static void *arena_alloc(gt_node *n, uint32_t bytes) {
   }
   n->arena_used = need;
   n->arena_needed = need;
-  if (need > n->arena_peak)
-    n->arena_peak = need;
+  if (need + (n->arena_cap - n->arena_top) > n->arena_peak)
+    n->arena_peak = need + (n->arena_cap - n->arena_top);
   return n->arena + start;
+}
+
+#if PACK_TRIANGLES
+/* A packed triangle from the top of the arena (counted on overflow too). */
+static packed_tri *tri_alloc(gt_node *n) {
+  n->need_top += (uint32_t)sizeof(packed_tri);
+  if (n->overflow || n->arena_top - n->arena_used < sizeof(packed_tri)) {
+    if (!n->overflow)
+      n->arena_needed = n->arena_used;
+    n->overflow = 1;
+    return 0;
+  }
+  n->arena_top -= (uint32_t)sizeof(packed_tri);
+  if (n->arena_used + (n->arena_cap - n->arena_top) > n->arena_peak)
+    n->arena_peak = n->arena_used + (n->arena_cap - n->arena_top);
+  return (packed_tri *)(void *)(n->arena + n->arena_top);
+}
+#endif
+
+/* Surface i: general records first (through the table), then the packed
+ * triangles, unpacked into buf. */
+static const gt_surface *surf_at(const gt_node *n, uint32_t i, gt_surface *buf) {
+  if (i < n->ngen)
+    return n->table[i];
+#if PACK_TRIANGLES
+  const packed_tri *t = (const packed_tri *)(const void *)(n->arena + n->arena_cap) - 1 - (i - n->ngen);
+  buf->kind = GT_SURF_POLYGON;
+  buf->material = t->material;
+  buf->nverts = 3;
+  buf->flags = 0;
+  buf->id = t->id_lo | (uint32_t)t->id_hi << 16;
+  for (int a = 0; a < 3; a++)
+    buf->normal[a] = t->normal[a];
+  buf->offset = t->offset;
+  buf->verts = (gt_coord(*)[3])(void *)t->verts;
+  gt_polygon_axes(buf);
+  return buf;
+#else
+  (void)buf;
+  return 0;
+#endif
+}
+
+static const gt_surface *oct_get(void *ctx, uint32_t i, gt_surface *buf) {
+  return surf_at((const gt_node *)ctx, i, buf);
 }
 
 unsigned gt_node_class_count(unsigned max_depth) {
@@ -304,7 +367,8 @@ static void end_chain(gt_node *n, uint32_t chain) {
 /* The search for a ray's nearest owned hit (or, for a shadow ray, any hit
  * before its light) among this node's surfaces. */
 typedef struct {
-  const gt_surface *best;
+  const gt_surface *best; /* points at best_copy */
+  gt_surface best_copy;   /* (a packed triangle's unpacked form does not last) */
   gt_tval best_t;
   gt_pos best_p[3];
   uint32_t tests, cells;
@@ -333,7 +397,8 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
   gt_cell_of(n->dims, p, target);
   if (!same_cell(target, n->cell))
     return;
-  h->best = s;
+  h->best_copy = *s;
+  h->best = &h->best_copy;
   h->best_t = t;
   h->best_p[0] = p[0];
   h->best_p[1] = p[1];
@@ -373,7 +438,8 @@ static int search_octree(gt_node *n, const gt_ray *r, int shadow, gt_tval tlight
       if (n->oct_marks[i] == mark)
         continue;
       n->oct_marks[i] = mark;
-      try_surface(n, r, n->table[i], shadow, tlight, h);
+      gt_surface buf;
+      try_surface(n, r, surf_at(n, i, &buf), shadow, tlight, h);
       if (h->blocked)
         return 1;
     }
@@ -439,10 +505,11 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   gt_tval texit = gt_cell_exit(&r, n->dims, n->cell, step);
   if (!n->oct_ok || !search_octree(n, &r, shadow, tlight, texit, &h)) {
     int early_out = r.dir[2] > 0 && n->zkey; /* no keys beside an octree */
-    for (uint32_t i = 0; i < n->nsurf && !h.blocked; i++) {
-      if (early_out && h.best && (gt_pos)n->zkey[i] > h.best_p[2] + GT_STORE_MARGIN)
+    for (uint32_t k = 0; k < n->nsurf && !h.blocked; k++) {
+      if (early_out && h.best && (gt_pos)n->zkey[k] > h.best_p[2] + GT_STORE_MARGIN)
         break; /* sorted by lowest z: no later surface can be nearer */
-      try_surface(n, &r, n->table[i], shadow, tlight, &h);
+      gt_surface buf;
+      try_surface(n, &r, surf_at(n, n->order ? n->order[k] : k, &buf), shadow, tlight, &h);
     }
   }
   *tests = h.tests;
@@ -590,12 +657,31 @@ static uint32_t record_bytes(const gt_surface *s) {
 /* Surfaces are stored back to back, each record followed by its vertices;
  * nothing else is allocated during set-up, so build_index can walk them. */
 static void store_surface(gt_node *n, const gt_surface *s) {
+  n->nsurf++;
+#if PACK_TRIANGLES
+  if (s->kind == GT_SURF_POLYGON && s->nverts == 3 && !(s->flags & GT_SURF_SMOOTH)) {
+    n->ntri++;
+    packed_tri *t = tri_alloc(n);
+    if (!t)
+      return;
+    t->id_lo = (uint16_t)s->id;
+    t->id_hi = (uint8_t)(s->id >> 16);
+    t->material = s->material;
+    for (int a = 0; a < 3; a++) {
+      t->normal[a] = s->normal[a];
+      for (int k = 0; k < 3; k++)
+        t->verts[k][a] = s->verts[k][a];
+    }
+    t->offset = s->offset;
+    return;
+  }
+#endif
   uint32_t bytes = record_bytes(s);
   gt_surface *st = arena_alloc(n, bytes);
-  n->nsurf++;
+  n->ngen++;
   if (!st)
     return;
-  if (n->nsurf == 1)
+  if (n->ngen == 1)
     n->surf_first = (uint32_t)((uint8_t *)st - n->arena);
   *st = *s;
   if (bytes > sizeof *st) {
@@ -664,7 +750,7 @@ static void build_octree(gt_node *n) {
   uint32_t mark = n->arena_used;
   n->oct_marks = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
   if (n->oct_marks) {
-    uint32_t start = (n->arena_used + 7u) & ~7u;
+    uint32_t start = (n->arena_used + 7u) & ~7u, end = n->arena_top;
     gt_pos lo[3], hi[3];
     for (int a = 0; a < 3; a++) {
       lo[a] = gt_cell_lo(n->cell[a], n->dims[a]);
@@ -672,12 +758,12 @@ static void build_octree(gt_node *n) {
     }
     /* the deepest tree that fits: each level less roughly halves the
      * lists of big surfaces, which is where the memory goes */
-    for (unsigned depth = GT_OCT_DEPTH; depth > 0 && !n->oct_ok && start <= n->arena_cap;
+    for (unsigned depth = GT_OCT_DEPTH; depth > 0 && !n->oct_ok && start <= end;
          depth = depth > 6 ? depth - 3 : depth - 1) {
-      int rc = gt_oct_build(&n->oct, n->arena + start, n->arena_cap - start, n->table, n->nsurf, lo,
-                            hi, depth);
-      if (start + n->oct.peak > n->arena_peak)
-        n->arena_peak = start + n->oct.peak;
+      int rc = gt_oct_build(&n->oct, n->arena + start, end - start, oct_get, n, n->nsurf, lo, hi,
+                            depth);
+      if (start + n->oct.peak + (n->arena_cap - end) > n->arena_peak)
+        n->arena_peak = start + n->oct.peak + (n->arena_cap - end);
       if (rc == GT_OK) {
         n->arena_used = start + n->oct.bytes;
         n->oct_ok = 1;
@@ -695,55 +781,60 @@ static void build_octree(gt_node *n) {
   n->ctr[GT_CTR_OCT_BYTES] = n->arena_used - mark;
 }
 
-/* Build the node's surface table, sorted by lowest z (radix exchange sort
- * on 16-bit keys), so rays running toward the back can stop early. */
+/* The scan order: every surface by lowest z (radix exchange sort on 16-bit
+ * keys), so rays running toward the back can stop early. */
+static int sort_scan_order(gt_node *n) {
+  n->zkey = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
+  n->order = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
+  if (!n->zkey || !n->order)
+    return 0;
+  for (uint32_t i = 0; i < n->nsurf; i++) {
+    gt_surface buf;
+    n->zkey[i] = surface_zmin(surf_at(n, i, &buf));
+    n->order[i] = (uint16_t)i;
+  }
+  gt_sort_u16(n->zkey, n->order, n->nsurf);
+  return 1;
+}
+
+/* Index the stored surfaces: the table of the general records, then the
+ * octree, or the scan order if there is none. The scan order is scratch for
+ * the octree build: its memory goes to the tree. */
 static void build_index(gt_node *n) {
   n->indexed = 1;
+  n->zkey = 0;
+  n->order = 0;
   if (n->nsurf == 0)
     return;
   if (n->nsurf > 0xFFFFu) {
     n->overflow = 1;
     return;
   }
-  if (n->overflow) { /* count what the table and its sort would take, so
-                        the reported need is the whole need */
-    arena_alloc(n, n->nsurf * (uint32_t)sizeof(gt_surface *));
+  if (n->overflow) { /* count what the table and the scan order would take,
+                        so the reported need is the whole need */
+    arena_alloc(n, n->ngen * (uint32_t)sizeof(gt_surface *));
     arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
-    arena_alloc(n, n->nsurf * (uint32_t)sizeof(gt_surface *));
     arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
     return;
   }
-  n->table = arena_alloc(n, n->nsurf * (uint32_t)sizeof(gt_surface *));
-  /* the z keys are scratch too when the octree is built (only the scan
-   * needs them); kept at the same place if it is not */
-  uint32_t mark = n->arena_used;
-  n->zkey = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
-  gt_surface **tmp = arena_alloc(n, n->nsurf * (uint32_t)sizeof(gt_surface *));
-  uint16_t *vals = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
-  if (!n->table || !n->zkey || !tmp || !vals)
+  n->table = n->ngen ? arena_alloc(n, n->ngen * (uint32_t)sizeof(gt_surface *)) : 0;
+  if (n->ngen && !n->table)
     return;
   uint32_t i, off = n->surf_first;
-  for (i = 0; i < n->nsurf; i++) {
+  for (i = 0; i < n->ngen; i++) {
     gt_surface *st = (gt_surface *)(void *)(n->arena + off);
-    tmp[i] = st;
-    n->zkey[i] = surface_zmin(st);
-    vals[i] = (uint16_t)i;
+    n->table[i] = st;
     off = (off + record_bytes(st) + ARENA_ALIGN - 1u) & ~(ARENA_ALIGN - 1u);
   }
-  gt_sort_u16(n->zkey, vals, n->nsurf);
-  for (i = 0; i < n->nsurf; i++)
-    n->table[i] = tmp[vals[i]];
-  n->arena_used = mark; /* the sort's scratch is free again */
-  build_octree(n);
-  if (n->oct_ok) {
-    n->zkey = 0;
+  uint32_t mark = n->arena_used;
+  if (!sort_scan_order(n)) /* the need always includes the scan order */
     return;
-  }
-  /* the scan's keys, where they were (a failed octree build wrote over them) */
-  n->zkey = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
-  if (n->zkey)
-    for (i = 0; i < n->nsurf; i++)
-      n->zkey[i] = surface_zmin(n->table[i]);
+  n->arena_used = mark;
+  n->zkey = 0;
+  n->order = 0;
+  build_octree(n);
+  if (!n->oct_ok)
+    sort_scan_order(n); /* again: the failed build wrote over it */
 }
 
 /* ---------------- host messages ---------------- */
@@ -756,7 +847,8 @@ static void send_status(gt_node *n) {
   gt_put_u32(m + 9, n->started ? n->npixels - n->next_pixel : 0);
   gt_put_u32(m + 13, n->generated);
   gt_put_u32(m + 17, n->arena_peak);
-  gt_put_u32(m + 21, n->overflow ? n->arena_needed : n->arena_peak);
+  /* the need: the bottom, rounded up as the arena's size is, and the top */
+  gt_put_u32(m + 21, n->overflow ? ((n->arena_needed + 3u) & ~3u) + n->need_top : n->arena_peak);
   gt_put_u32(m + 25, n->arena_cap);
   m[29] = (uint8_t)((n->overflow ? GT_STATUS_FLAG_OVERFLOW : 0) |
                     (n->configured ? GT_STATUS_FLAG_CONFIGURED : 0) |
@@ -858,6 +950,11 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   n->arena_used = n->arena_config_mark;
   n->overflow = 0;
   n->surf_first = 0;
+  n->ngen = 0;
+  n->ntri = 0;
+  n->arena_top = n->arena_cap;
+  n->need_top = 0;
+  n->order = 0;
   n->nsurf = 0;
   n->table = 0;
   n->zkey = 0;
@@ -1049,7 +1146,9 @@ gt_node *gt_node_init(void *arena, uint32_t arena_bytes, gt_port *port) {
   node_memset(n, 0, (uint32_t)sizeof *n);
   n->port = port;
   n->arena = arena;
-  n->arena_cap = arena_bytes;
+  /* a multiple of 4, so that the packed triangles at the top are aligned */
+  n->arena_cap = arena_bytes & ~3u;
+  n->arena_top = n->arena_cap;
   n->arena_used = (uint32_t)sizeof *n;
   n->host_msg = arena_alloc(n, HOST_MSG_MAX);
   n->arena_config_mark = n->arena_used;

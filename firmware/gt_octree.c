@@ -9,7 +9,8 @@ typedef struct {
   uint8_t *mem;
   uint32_t cap, fin, scr, peak;
   int fail;
-  gt_surface *const *table;
+  gt_oct_get get;
+  void *ctx;
   uint32_t cells, leaves, refs;
   unsigned max_depth;
 } builder;
@@ -72,7 +73,8 @@ static int meets(const builder *b, uint16_t idx, const gt_pos lo[3], const gt_po
     glo[a] = lo[a] - GT_STORE_MARGIN;
     ghi[a] = hi[a] + GT_STORE_MARGIN;
   }
-  return gt_surface_box_overlap(b->table[idx], glo, ghi);
+  gt_surface buf;
+  return gt_surface_box_overlap(b->get(b->ctx, idx, &buf), glo, ghi);
 }
 
 static void build(builder *b, uint32_t cell_off, const gt_pos lo[3], const gt_pos hi[3],
@@ -140,7 +142,7 @@ static void build(builder *b, uint32_t cell_off, const gt_pos lo[3], const gt_po
   }
 }
 
-int gt_oct_build(gt_octree *t, uint8_t *mem, uint32_t cap, gt_surface *const *table, uint32_t n,
+int gt_oct_build(gt_octree *t, uint8_t *mem, uint32_t cap, gt_oct_get get, void *ctx, uint32_t n,
                  const gt_pos lo[3], const gt_pos hi[3], unsigned max_depth) {
   builder b;
   b.max_depth = max_depth;
@@ -150,7 +152,8 @@ int gt_oct_build(gt_octree *t, uint8_t *mem, uint32_t cap, gt_surface *const *ta
   b.scr = b.cap;
   b.peak = 0;
   b.fail = n > 0xFFFFu;
-  b.table = table;
+  b.get = get;
+  b.ctx = ctx;
   b.cells = b.leaves = b.refs = 0;
   uint32_t root = take_fin(&b, (uint32_t)sizeof(gt_oct_cell));
   uint16_t *all = push_list(&b, n);

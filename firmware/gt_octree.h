@@ -49,10 +49,14 @@ typedef struct {
   uint32_t cells, leaves, refs;
 } gt_octree;
 
-/* Build over table[0..n-1] (n < 65536) in mem[0..cap), at most
+/* Surface i of the node (0 <= i < n): a stored one, or one unpacked into
+ * buf. */
+typedef const gt_surface *(*gt_oct_get)(void *ctx, uint32_t i, gt_surface *buf);
+
+/* Build over the n surfaces get gives (n < 65536) in mem[0..cap), at most
  * max_depth levels below the root. Returns GT_OK, or GT_ENOMEM if it does
  * not fit (t->peak then says how far it got). */
-int gt_oct_build(gt_octree *t, uint8_t *mem, uint32_t cap, gt_surface *const *table, uint32_t n,
+int gt_oct_build(gt_octree *t, uint8_t *mem, uint32_t cap, gt_oct_get get, void *ctx, uint32_t n,
                  const gt_pos lo[3], const gt_pos hi[3], unsigned max_depth);
 
 /* The leaf holding point p (clamped into the root box) and its box. */
