@@ -117,8 +117,8 @@ struct gt_node {
   uint16_t *order;     /* scan order: surface indices (no octree only) */
   uint32_t nsurf;      /* surfaces stored: ngen general, then the triangles */
   uint32_t ngen, ntri;
-  uint32_t arena_top;  /* packed triangles fill [arena_top, arena_cap) */
-  uint32_t need_top;   /* bytes the triangles need (also past an overflow) */
+  uint32_t arena_top; /* packed triangles fill [arena_top, arena_cap) */
+  uint32_t need_top;  /* bytes the triangles need (also past an overflow) */
 
   uint8_t accel_none;  /* CONFIG: test every surface (no octree) */
   uint8_t oct_ok;      /* the octree was built */
@@ -207,7 +207,8 @@ static const gt_surface *surf_at(const gt_node *n, uint32_t i, gt_surface *buf) 
   if (i < n->ngen)
     return n->table[i];
 #if PACK_TRIANGLES
-  const packed_tri *t = (const packed_tri *)(const void *)(n->arena + n->arena_cap) - 1 - (i - n->ngen);
+  const packed_tri *t =
+      (const packed_tri *)(const void *)(n->arena + n->arena_cap) - 1 - (i - n->ngen);
   buf->kind = GT_SURF_POLYGON;
   buf->material = t->material;
   buf->nverts = 3;
@@ -760,8 +761,8 @@ static void build_octree(gt_node *n) {
      * lists of big surfaces, which is where the memory goes */
     for (unsigned depth = GT_OCT_DEPTH; depth > 0 && !n->oct_ok && start <= end;
          depth = depth > 6 ? depth - 3 : depth - 1) {
-      int rc = gt_oct_build(&n->oct, n->arena + start, end - start, oct_get, n, n->nsurf, lo, hi,
-                            depth);
+      int rc =
+          gt_oct_build(&n->oct, n->arena + start, end - start, oct_get, n, n->nsurf, lo, hi, depth);
       if (start + n->oct.peak + (n->arena_cap - end) > n->arena_peak)
         n->arena_peak = start + n->oct.peak + (n->arena_cap - end);
       if (rc == GT_OK) {
