@@ -184,6 +184,15 @@ static void *arena_alloc(gt_node *n, uint32_t bytes) {
   return n->arena + start;
 }
 
+/* An optional allocation (octree marks, the scan order): NULL if it does
+ * not fit, without counting it in the node's need. */
+static void *arena_try(gt_node *n, uint32_t bytes) {
+  uint32_t start = (n->arena_used + ARENA_ALIGN - 1u) & ~(ARENA_ALIGN - 1u);
+  if (n->overflow || start > n->arena_top || bytes > n->arena_top - start)
+    return 0;
+  return arena_alloc(n, bytes);
+}
+
 #if PACK_TRIANGLES
 /* A packed triangle from the top of the arena (counted on overflow too). */
 static packed_tri *tri_alloc(gt_node *n) {
@@ -749,7 +758,7 @@ static void build_octree(gt_node *n) {
   if (n->accel_none)
     return;
   uint32_t mark = n->arena_used;
-  n->oct_marks = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
+  n->oct_marks = arena_try(n, n->nsurf * (uint32_t)sizeof(uint16_t));
   if (n->oct_marks) {
     uint32_t start = (n->arena_used + 7u) & ~7u, end = n->arena_top;
     gt_pos lo[3], hi[3];
@@ -785,10 +794,15 @@ static void build_octree(gt_node *n) {
 /* The scan order: every surface by lowest z (radix exchange sort on 16-bit
  * keys), so rays running toward the back can stop early. */
 static int sort_scan_order(gt_node *n) {
-  n->zkey = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
-  n->order = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
-  if (!n->zkey || !n->order)
+  uint32_t mark = n->arena_used;
+  n->zkey = arena_try(n, n->nsurf * (uint32_t)sizeof(uint16_t));
+  n->order = n->zkey ? arena_try(n, n->nsurf * (uint32_t)sizeof(uint16_t)) : 0;
+  if (!n->zkey || !n->order) { /* no room: the scan takes the stored order */
+    n->arena_used = mark;
+    n->zkey = 0;
+    n->order = 0;
     return 0;
+  }
   for (uint32_t i = 0; i < n->nsurf; i++) {
     gt_surface buf;
     n->zkey[i] = surface_zmin(surf_at(n, i, &buf));
@@ -799,8 +813,9 @@ static int sort_scan_order(gt_node *n) {
 }
 
 /* Index the stored surfaces: the table of the general records, then the
- * octree, or the scan order if there is none. The scan order is scratch for
- * the octree build: its memory goes to the tree. */
+ * octree, or the scan order if there is none. Both are optional: they take
+ * only memory that is left (the need exit 3 reports is the records and the
+ * table), and the picture is the same without them. */
 static void build_index(gt_node *n) {
   n->indexed = 1;
   n->zkey = 0;
@@ -811,11 +826,9 @@ static void build_index(gt_node *n) {
     n->overflow = 1;
     return;
   }
-  if (n->overflow) { /* count what the table and the scan order would take,
-                        so the reported need is the whole need */
+  if (n->overflow) { /* count what the table would take, so the reported
+                        need is the whole need */
     arena_alloc(n, n->ngen * (uint32_t)sizeof(gt_surface *));
-    arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
-    arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
     return;
   }
   n->table = n->ngen ? arena_alloc(n, n->ngen * (uint32_t)sizeof(gt_surface *)) : 0;
@@ -827,15 +840,9 @@ static void build_index(gt_node *n) {
     n->table[i] = st;
     off = (off + record_bytes(st) + ARENA_ALIGN - 1u) & ~(ARENA_ALIGN - 1u);
   }
-  uint32_t mark = n->arena_used;
-  if (!sort_scan_order(n)) /* the need always includes the scan order */
-    return;
-  n->arena_used = mark;
-  n->zkey = 0;
-  n->order = 0;
   build_octree(n);
   if (!n->oct_ok)
-    sort_scan_order(n); /* again: the failed build wrote over it */
+    sort_scan_order(n);
 }
 
 /* ---------------- host messages ---------------- */
