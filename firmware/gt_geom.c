@@ -97,6 +97,19 @@ gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[
   return clamp_t(best);
 }
 
+gt_tval gt_box_exit(const gt_ray *r, const gt_pos lo[3], const gt_pos hi[3]) {
+  int64_t best = T_INFINITE;
+  for (int a = 0; a < 3; a++) {
+    int32_t d = r->dir[a];
+    int64_t ta = d > 0   ? t_at_least(r->origin[a], d, hi[a])
+                 : d < 0 ? t_below(r->origin[a], d, lo[a])
+                         : T_INFINITE;
+    if (ta < best)
+      best = ta;
+  }
+  return clamp_t(best);
+}
+
 gt_tval gt_cell_enter(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3]) {
   int64_t best = 0;
   for (int a = 0; a < 3; a++) {
@@ -381,6 +394,57 @@ void gt_surface_normal(const gt_surface *s, const gt_pos p[3], gt_dirc n[3]) {
   }
 }
 
+/* Barycentric weights of p in the triangle's dominant-plane projection:
+ * each an exact 2D cross product (coordinate differences < 2^18, products
+ * < 2^36), clamped at 0 so a point just outside takes the nearest edge's
+ * normal, then shifted together below 2^15 so each weight times a Q1.14
+ * component is a 32-bit product. The sum of the three normals is then
+ * normalised as any direction (docs/fixed-point.md, "Smooth shading"). */
+int gt_smooth_normal(const gt_surface *s, const gt_pos p[3], const gt_dirc facing[3],
+                     gt_dirc ns[3]) {
+  if (s->kind != GT_SURF_POLYGON || !(s->flags & GT_SURF_SMOOTH) || s->nverts != 3)
+    return 0;
+  const gt_dirc(*vn)[3] = gt_surface_vnormals(s);
+  int u = s->axis_u, v = s->axis_v;
+  int64_t w[3];
+  int64_t sum = 0;
+  for (int k = 0; k < 3; k++) {
+    const gt_coord *b = s->verts[(k + 1) % 3], *c = s->verts[(k + 2) % 3];
+    int32_t bu = b[u] - p[u], bv = b[v] - p[v], cu = c[u] - p[u], cv = c[v] - p[v];
+    w[k] = mul(bu, cv) - mul(bv, cu);
+    sum += w[k];
+  }
+  if (sum == 0)
+    return 0;
+  int64_t m = 0;
+  for (int k = 0; k < 3; k++) {
+    if (sum < 0)
+      w[k] = -w[k];
+    if (w[k] < 0)
+      w[k] = 0;
+    m |= w[k];
+  }
+  if (m == 0)
+    return 0;
+  while (m >= ((int64_t)1 << 15)) {
+    for (int k = 0; k < 3; k++)
+      w[k] >>= 1;
+    m >>= 1;
+  }
+  int64_t n[3];
+  for (int a = 0; a < 3; a++)
+    n[a] =
+        (int64_t)((int32_t)w[0] * vn[0][a] + (int32_t)w[1] * vn[1][a] + (int32_t)w[2] * vn[2][a]);
+  gt_dirc out[3];
+  if (!normalize_wide(n, out))
+    return 0;
+  int32_t side =
+      (int32_t)out[0] * facing[0] + (int32_t)out[1] * facing[1] + (int32_t)out[2] * facing[2];
+  for (int a = 0; a < 3; a++)
+    ns[a] = (gt_dirc)(side < 0 ? -out[a] : out[a]);
+  return 1;
+}
+
 int gt_eye_ray(const gt_camera *c, unsigned i, unsigned j, gt_ray *r) {
   int64_t ki = 2 * (int64_t)i + 1 - c->width, kj = 2 * (int64_t)j + 1 - c->height;
   int64_t v[3];
@@ -456,21 +520,97 @@ static void cone_bounds(const gt_surface *s, gt_pos mn[3], gt_pos mx[3]) {
   }
 }
 
+/* 1 if axis w separates triangle t from the box [lo, hi]: their
+ * projections, taken from t[0], are disjoint intervals. Exact integer
+ * arithmetic: |w_a| < 2^30, vertex differences < 2^17, box coordinates
+ * less t[0] < 2^18, so every sum stays below 2^50. */
+static int axis_separates(const gt_coord *const t[3], const int32_t w[3], const gt_pos lo[3],
+                          const gt_pos hi[3]) {
+  int64_t pmin = 0, pmax = 0, bmin = 0, bmax = 0;
+  for (int i = 1; i < 3; i++) {
+    int32_t d[3];
+    for (int a = 0; a < 3; a++)
+      d[a] = (int32_t)t[i][a] - t[0][a];
+    int64_t q = dot3(d, w);
+    if (q < pmin)
+      pmin = q;
+    if (q > pmax)
+      pmax = q;
+  }
+  for (int a = 0; a < 3; a++) {
+    int64_t x = mul(lo[a] - t[0][a], w[a]), y = mul(hi[a] - t[0][a], w[a]);
+    bmin += x < y ? x : y;
+    bmax += x < y ? y : x;
+  }
+  return pmax < bmin || bmax < pmin;
+}
+
+/* Separating-axis test of triangle t against the box: its bounding box
+ * (the box's three axes), its normal (the exact cross product of two
+ * edges, halved until it fits 30 bits: still an axis, projected exactly),
+ * and each edge crossed with each box axis: all the candidate axes, so
+ * the answer is exact but for the halving (a fraction of a unit, only for
+ * triangles more than 2^15 units across). */
+static int triangle_box_overlap(const gt_coord *const t[3], const gt_pos lo[3],
+                                const gt_pos hi[3]) {
+  int32_t e[3][3], w[3];
+  for (int a = 0; a < 3; a++) {
+    gt_pos mn = t[0][a], mx = t[0][a];
+    for (int i = 1; i < 3; i++) {
+      if (t[i][a] < mn)
+        mn = t[i][a];
+      if (t[i][a] > mx)
+        mx = t[i][a];
+    }
+    if (mx < lo[a] || mn > hi[a])
+      return 0;
+    for (int i = 0; i < 3; i++)
+      e[i][a] = (int32_t)t[i == 2 ? 0 : i + 1][a] - t[i][a];
+  }
+  int64_t nn[3];
+  for (int a = 0; a < 3; a++) {
+    int b = a == 2 ? 0 : a + 1, c = b == 2 ? 0 : b + 1;
+    nn[a] = mul(e[0][b], e[1][c]) - mul(e[0][c], e[1][b]);
+  }
+  for (;;) {
+    int64_t m = 0;
+    for (int k = 0; k < 3; k++)
+      m |= nn[k] < 0 ? -nn[k] : nn[k];
+    if (m < ((int64_t)1 << 30))
+      break;
+    for (int k = 0; k < 3; k++)
+      nn[k] /= 2;
+  }
+  for (int k = 0; k < 3; k++)
+    w[k] = (int32_t)nn[k];
+  if ((w[0] | w[1] | w[2]) && axis_separates(t, w, lo, hi))
+    return 0;
+  for (int i = 0; i < 3; i++)
+    for (int a = 0; a < 3; a++) { /* e_i x unit_a */
+      int b = a == 2 ? 0 : a + 1, c = b == 2 ? 0 : b + 1;
+      w[a] = 0;
+      w[b] = e[i][c];
+      w[c] = -e[i][b];
+      if ((w[b] | w[c]) && axis_separates(t, w, lo, hi))
+        return 0;
+    }
+  return 1;
+}
+
+/* A polygon meets the box if one of its fan triangles (v0, vi, vi+1)
+ * does: exact for triangles and convex polygons (also when rounding has
+ * left their vertices slightly off one plane: each fan triangle is
+ * planar), conservative for a concave polygon, whose fan covers more than
+ * the polygon. Never drops a polygon that meets the box. */
 int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]) {
   if (!bounds_overlap(s, lo, hi))
     return 0;
-  /* the plane must pass through the box: corners on both sides */
-  int neg = 0, pos = 0;
-  for (int k = 0; k < 8; k++) {
-    int64_t e = -(int64_t)s->offset;
-    for (int a = 0; a < 3; a++)
-      e += mul(s->normal[a], (k >> a) & 1 ? hi[a] : lo[a]);
-    if (e <= 0)
-      neg = 1;
-    if (e >= 0)
-      pos = 1;
+  for (unsigned i = 1; i + 1 < s->nverts; i++) {
+    const gt_coord *const t[3] = {s->verts[0], s->verts[i], s->verts[i + 1]};
+    if (triangle_box_overlap(t, lo, hi))
+      return 1;
   }
-  return neg && pos;
+  return 0;
 }
 
 gt_tval gt_distance_to(const gt_coord o[3], const gt_wpos q[3]) {
@@ -538,6 +678,18 @@ gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[
   for (int a = 0; a < 3; a++)
     step[a] = (int8_t)(ta[a] == best && best != HUGE_VAL ? (r->dir[a] > 0 ? 1 : -1) : 0);
   return best;
+}
+
+gt_tval gt_box_exit(const gt_ray *r, const gt_pos lo[3], const gt_pos hi[3]) {
+  double best = HUGE_VAL;
+  for (int a = 0; a < 3; a++) {
+    double d = r->dir[a];
+    double ta = d > 0 ? (hi[a] - r->origin[a]) / d : d < 0 ? (lo[a] - r->origin[a]) / d : HUGE_VAL;
+    if (ta < best)
+      best = ta;
+  }
+  /* a hair past the boundary, so the point there lies in the next leaf */
+  return best < 0 ? 0 : best * (1 + 1e-12) + 1e-9;
 }
 
 gt_tval gt_cell_enter(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3]) {
@@ -703,6 +855,42 @@ void gt_surface_normal(const gt_surface *s, const gt_pos p[3], gt_dirc n[3]) {
   }
 }
 
+int gt_smooth_normal(const gt_surface *s, const gt_pos p[3], const gt_dirc facing[3],
+                     gt_dirc ns[3]) {
+  if (s->kind != GT_SURF_POLYGON || !(s->flags & GT_SURF_SMOOTH) || s->nverts != 3)
+    return 0;
+  const gt_dirc(*vn)[3] = gt_surface_vnormals(s);
+  int u = s->axis_u, v = s->axis_v;
+  double w[3], sum = 0;
+  for (int k = 0; k < 3; k++) {
+    const gt_coord *b = s->verts[(k + 1) % 3], *c = s->verts[(k + 2) % 3];
+    w[k] = (b[u] - p[u]) * (c[v] - p[v]) - (b[v] - p[v]) * (c[u] - p[u]);
+    sum += w[k];
+  }
+  if (sum == 0)
+    return 0;
+  double m = 0;
+  for (int k = 0; k < 3; k++) {
+    if (sum < 0)
+      w[k] = -w[k];
+    if (w[k] < 0)
+      w[k] = 0;
+    m += w[k];
+  }
+  if (m == 0)
+    return 0;
+  double n[3];
+  for (int a = 0; a < 3; a++)
+    n[a] = w[0] * vn[0][a] + w[1] * vn[1][a] + w[2] * vn[2][a];
+  gt_dirc out[3];
+  if (!normalize_real(n[0], n[1], n[2], out))
+    return 0;
+  double side = out[0] * facing[0] + out[1] * facing[1] + out[2] * facing[2];
+  for (int a = 0; a < 3; a++)
+    ns[a] = side < 0 ? -out[a] : out[a];
+  return 1;
+}
+
 int gt_eye_ray(const gt_camera *c, unsigned i, unsigned j, gt_ray *r) {
   double ki = 2.0 * i + 1 - c->width, kj = 2.0 * j + 1 - c->height, v[3];
   for (int a = 0; a < 3; a++)
@@ -770,20 +958,58 @@ static void cone_bounds(const gt_surface *s, gt_pos mn[3], gt_pos mx[3]) {
   }
 }
 
+/* The same separating-axis test in double (vertices are exact). */
+static int axis_separates(const gt_coord *const t[3], const double w[3], const gt_pos lo[3],
+                          const gt_pos hi[3]) {
+  double pmin = HUGE_VAL, pmax = -HUGE_VAL, bmin = 0, bmax = 0;
+  for (int i = 0; i < 3; i++) {
+    double q = w[0] * t[i][0] + w[1] * t[i][1] + w[2] * t[i][2];
+    pmin = fmin(pmin, q);
+    pmax = fmax(pmax, q);
+  }
+  for (int a = 0; a < 3; a++) {
+    double x = w[a] * lo[a], y = w[a] * hi[a];
+    bmin += fmin(x, y);
+    bmax += fmax(x, y);
+  }
+  return pmax < bmin || bmax < pmin;
+}
+
+static int triangle_box_overlap(const gt_coord *const t[3], const gt_pos lo[3],
+                                const gt_pos hi[3]) {
+  double e[3][3], w[3], n[3];
+  for (int a = 0; a < 3; a++) {
+    double mn = fmin(t[0][a], fmin(t[1][a], t[2][a])), mx = fmax(t[0][a], fmax(t[1][a], t[2][a]));
+    if (mx < lo[a] || mn > hi[a])
+      return 0;
+    for (int i = 0; i < 3; i++)
+      e[i][a] = t[(i + 1) % 3][a] - t[i][a];
+  }
+  for (int a = 0; a < 3; a++)
+    n[a] = e[0][(a + 1) % 3] * e[1][(a + 2) % 3] - e[0][(a + 2) % 3] * e[1][(a + 1) % 3];
+  if ((n[0] != 0 || n[1] != 0 || n[2] != 0) && axis_separates(t, n, lo, hi))
+    return 0;
+  for (int i = 0; i < 3; i++)
+    for (int a = 0; a < 3; a++) {
+      int b = (a + 1) % 3, c = (b + 1) % 3;
+      w[a] = 0;
+      w[b] = e[i][c];
+      w[c] = -e[i][b];
+      if ((w[b] != 0 || w[c] != 0) && axis_separates(t, w, lo, hi))
+        return 0;
+    }
+  return 1;
+}
+
 int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]) {
   if (!bounds_overlap(s, lo, hi))
     return 0;
-  int neg = 0, pos = 0;
-  for (int k = 0; k < 8; k++) {
-    double e = -s->offset;
-    for (int a = 0; a < 3; a++)
-      e += s->normal[a] * ((k >> a) & 1 ? hi[a] : lo[a]);
-    if (e <= 0)
-      neg = 1;
-    if (e >= 0)
-      pos = 1;
+  for (unsigned i = 1; i + 1 < s->nverts; i++) {
+    const gt_coord *const t[3] = {s->verts[0], s->verts[i], s->verts[i + 1]};
+    if (triangle_box_overlap(t, lo, hi))
+      return 1;
   }
-  return neg && pos;
+  return 0;
 }
 
 gt_tval gt_distance_to(const gt_coord o[3], const gt_wpos q[3]) {

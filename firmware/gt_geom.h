@@ -28,6 +28,12 @@ gt_pos gt_cell_lo(unsigned k, unsigned n);
  * elsewhere. */
 gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3], int8_t step[3]);
 
+/* Smallest t >= 0 at which ray r's point is past the box [lo, hi) on
+ * some axis (coordinate >= hi moving up, < lo moving down), exactly, by
+ * the formula of gt_cell_exit: the octree's leaf walk. Very large if the
+ * ray never leaves. */
+gt_tval gt_box_exit(const gt_ray *r, const gt_pos lo[3], const gt_pos hi[3]);
+
 /* Per-axis entry: the smallest t at which the ray's point lies inside the
  * cell's slab on every axis; used by a transit hop to find where a ray
  * that crossed an edge or a corner really went. */
@@ -48,6 +54,14 @@ int gt_hit_surface(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *
  * spheres and cones the outward one). */
 void gt_surface_normal(const gt_surface *s, const gt_pos p[3], gt_dirc n[3]);
 
+/* Shading normal of a smooth triangle (GT_SURF_SMOOTH) at point p: its
+ * vertex normals weighted by p's barycentric coordinates in the dominant
+ * plane (clamped to the triangle), unit, turned to the side of 'facing'
+ * (the geometric normal faced toward the ray). Returns 0, leaving ns
+ * alone, if there is none (not smooth, or no area in projection). */
+int gt_smooth_normal(const gt_surface *s, const gt_pos p[3], const gt_dirc facing[3],
+                     gt_dirc ns[3]);
+
 /* Eye ray through pixel (i, j). Returns 1 if it enters the cube and sets
  * r->origin to its entry point (or the eye, if the eye is inside) and
  * r->dir; returns 0 if it misses the cube (r->dir is still set). */
@@ -57,9 +71,11 @@ int gt_eye_ray(const gt_camera *c, unsigned i, unsigned j, gt_ray *r);
 void gt_coord_from_pos(const gt_pos p[3], gt_coord out[3]);
 
 /* True if surface s may meet the box [lo, hi] (a node's volume grown by
- * the storage margin): exact for spheres; for polygons the bounding box
- * and the plane (conservative); for cones the bounding box of the two end
- * discs (conservative). gt_surface_box_overlap dispatches on the kind. */
+ * the storage margin): exact for spheres; for polygons a separating-axis
+ * test of each fan triangle in exact integers (exact for triangles and
+ * convex polygons, conservative for concave ones); for cones the bounding
+ * box of the two end discs (conservative). Never false for a surface that
+ * meets the box. gt_surface_box_overlap dispatches on the kind. */
 int gt_sphere_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
 int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
 int gt_surface_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);

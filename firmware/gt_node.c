@@ -18,6 +18,7 @@
 #include "gt_geom.h"
 #include "gt_hostmsg.h"
 #include "gt_mailbox.h"
+#include "gt_octree.h"
 #include "gt_pack.h"
 #include "gt_rle.h"
 #include "gt_shade.h"
@@ -33,13 +34,30 @@
  * first (source throttling keeps mailboxes from filling needlessly). */
 #define SELFQ_LOW_WATER 4u
 
+/* A flat triangle as the fixed build stores it: 32 bytes, at the top of
+ * the arena, in an array (no pointers, no table entry). It is unpacked into
+ * a gt_surface, whose vertices point back into the record, to be tested.
+ * The reference build stores every surface as a general record. */
+#define PACK_TRIANGLES (!GT_REFERENCE)
+typedef struct {
+  uint16_t id_lo;
+  uint8_t id_hi, material;
+  gt_dirc normal[3];
+  gt_coord verts[3][3];
+  int32_t offset;
+} packed_tri;
+typedef char packed_tri_is_32_bytes[sizeof(packed_tri) == 32 || GT_REFERENCE ? 1 : -1];
+
 /* Mailbox classes (docs/architecture.md, "Deadlock freedom"). */
 enum { CLS_RETURN = 0, CLS_SETUP = 1, CLS_TO_ORIGIN = 2, CLS_TRACED = 3 };
 
-typedef struct stored_surface {
-  struct stored_surface *next;
-  gt_surface s;
-} stored_surface;
+/* Arena allocations are aligned for the widest field they hold: doubles
+ * in the reference build, pointers otherwise (4 bytes on the 68000). */
+#if GT_REFERENCE
+#define ARENA_ALIGN 8u
+#else
+#define ARENA_ALIGN ((uint32_t)sizeof(void *) > 4u ? (uint32_t)sizeof(void *) : 4u)
+#endif
 
 typedef struct {
   uint8_t is_ret;
@@ -91,10 +109,21 @@ struct gt_node {
   gt_camera camera;
   uint8_t has_camera;
 
-  stored_surface *surf_head;
-  gt_surface **table; /* sorted by zkey */
-  uint16_t *zkey;     /* lowest z of each surface, ascending */
-  uint32_t nsurf;
+  uint32_t surf_first; /* offset of the first stored surface: the records
+                          (surface, then its vertices) lie back to back */
+  gt_surface **table;  /* the general records, in the order stored */
+  uint16_t *zkey;      /* scan order: lowest z of order[k], ascending */
+  uint16_t *order;     /* scan order: surface indices (no octree only) */
+  uint32_t nsurf;      /* surfaces stored: ngen general, then the triangles */
+  uint32_t ngen, ntri;
+  uint32_t arena_top; /* packed triangles fill [arena_top, arena_cap) */
+  uint32_t need_top;  /* bytes the triangles need (also past an overflow) */
+
+  uint8_t accel_none;  /* CONFIG: test every surface (no octree) */
+  uint8_t oct_ok;      /* the octree was built */
+  uint16_t oct_mark;   /* this ray's mark in oct_marks */
+  uint16_t *oct_marks; /* per surface: the last ray that tested it */
+  gt_octree oct;
 
   pixel_sum (*pixels)[3];
   uint32_t npixels, next_pixel;
@@ -139,20 +168,75 @@ static void node_memcpy(void *d, const void *s, uint32_t n) {
  * keeps counting what it would have needed, so the host can say how many
  * bytes the node's share of the scene takes. */
 static void *arena_alloc(gt_node *n, uint32_t bytes) {
-  uint32_t start = (n->arena_used + 7u) & ~7u;
+  uint32_t start = (n->arena_used + ARENA_ALIGN - 1u) & ~(ARENA_ALIGN - 1u);
   uint32_t need = start + bytes;
-  if (need > n->arena_cap || n->overflow) {
+  if (need > n->arena_top || n->overflow) {
     if (!n->overflow)
       n->arena_needed = n->arena_used;
     n->overflow = 1;
-    n->arena_needed = ((n->arena_needed + 7u) & ~7u) + bytes;
+    n->arena_needed = ((n->arena_needed + ARENA_ALIGN - 1u) & ~(ARENA_ALIGN - 1u)) + bytes;
     return 0;
   }
   n->arena_used = need;
   n->arena_needed = need;
-  if (need > n->arena_peak)
-    n->arena_peak = need;
+  if (need + (n->arena_cap - n->arena_top) > n->arena_peak)
+    n->arena_peak = need + (n->arena_cap - n->arena_top);
   return n->arena + start;
+}
+
+/* An optional allocation (octree marks, the scan order): NULL if it does
+ * not fit, without counting it in the node's need. */
+static void *arena_try(gt_node *n, uint32_t bytes) {
+  uint32_t start = (n->arena_used + ARENA_ALIGN - 1u) & ~(ARENA_ALIGN - 1u);
+  if (n->overflow || start > n->arena_top || bytes > n->arena_top - start)
+    return 0;
+  return arena_alloc(n, bytes);
+}
+
+#if PACK_TRIANGLES
+/* A packed triangle from the top of the arena (counted on overflow too). */
+static packed_tri *tri_alloc(gt_node *n) {
+  n->need_top += (uint32_t)sizeof(packed_tri);
+  if (n->overflow || n->arena_top - n->arena_used < sizeof(packed_tri)) {
+    if (!n->overflow)
+      n->arena_needed = n->arena_used;
+    n->overflow = 1;
+    return 0;
+  }
+  n->arena_top -= (uint32_t)sizeof(packed_tri);
+  if (n->arena_used + (n->arena_cap - n->arena_top) > n->arena_peak)
+    n->arena_peak = n->arena_used + (n->arena_cap - n->arena_top);
+  return (packed_tri *)(void *)(n->arena + n->arena_top);
+}
+#endif
+
+/* Surface i: general records first (through the table), then the packed
+ * triangles, unpacked into buf. */
+static const gt_surface *surf_at(const gt_node *n, uint32_t i, gt_surface *buf) {
+  if (i < n->ngen)
+    return n->table[i];
+#if PACK_TRIANGLES
+  const packed_tri *t =
+      (const packed_tri *)(const void *)(n->arena + n->arena_cap) - 1 - (i - n->ngen);
+  buf->kind = GT_SURF_POLYGON;
+  buf->material = t->material;
+  buf->nverts = 3;
+  buf->flags = 0;
+  buf->id = t->id_lo | (uint32_t)t->id_hi << 16;
+  for (int a = 0; a < 3; a++)
+    buf->normal[a] = t->normal[a];
+  buf->offset = t->offset;
+  buf->verts = (gt_coord(*)[3])(void *)t->verts;
+  gt_polygon_axes(buf);
+  return buf;
+#else
+  (void)buf;
+  return 0;
+#endif
+}
+
+static const gt_surface *oct_get(void *ctx, uint32_t i, gt_surface *buf) {
+  return surf_at((const gt_node *)ctx, i, buf);
 }
 
 unsigned gt_node_class_count(unsigned max_depth) {
@@ -290,14 +374,105 @@ static void end_chain(gt_node *n, uint32_t chain) {
     n->ctr[GT_CTR_MAX_CHAIN] = chain;
 }
 
+/* The search for a ray's nearest owned hit (or, for a shadow ray, any hit
+ * before its light) among this node's surfaces. */
+typedef struct {
+  const gt_surface *best; /* points at best_copy */
+  gt_surface best_copy;   /* (a packed triangle's unpacked form does not last) */
+  gt_tval best_t;
+  gt_pos best_p[3];
+  uint32_t tests, cells;
+  int blocked;
+} hit_search;
+
+/* Test one surface: a hit counts only if its computed point lies in this
+ * node's volume (exact ownership); equal distances go to the lower id.
+ * For a shadow ray any real hit before the light blocks it. */
+static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int shadow,
+                        gt_tval tlight, hit_search *h) {
+  gt_tval t;
+  gt_pos p[3];
+  uint8_t target[3];
+  h->tests++;
+  if (!gt_hit_surface(r, s, GT_T_EPS, &t))
+    return;
+  if (shadow) {
+    if (t < tlight)
+      h->blocked = 1;
+    return;
+  }
+  if (h->best && (t > h->best_t || (t == h->best_t && s->id > h->best->id)))
+    return;
+  gt_point_at(r, t, p);
+  gt_cell_of(n->dims, p, target);
+  if (!same_cell(target, n->cell))
+    return;
+  h->best_copy = *s;
+  h->best = &h->best_copy;
+  h->best_t = t;
+  h->best_p[0] = p[0];
+  h->best_p[1] = p[1];
+  h->best_p[2] = p[2];
+}
+
+/* Space tracing (Kaplan): walk the octree leaves the ray's points pass
+ * through inside this volume, in order of t, testing each listed surface
+ * once. The leaves partition the volume and P(t) is monotone, so the t
+ * at which the ray is in a leaf form an interval and the leaves are met
+ * in order; every owned hit point lies in a leaf that lists its surface.
+ * So once the best hit so far is nearer than the current leaf's exit, no
+ * later leaf can hold a nearer (or equally near) one: the result is the
+ * linear scan's, hit for hit (tested: identical images). Returns 0 if
+ * the ray's entry point is not in this volume (then the caller scans). */
+static int search_octree(gt_node *n, const gt_ray *r, int shadow, gt_tval tlight, gt_tval texit,
+                         hit_search *h) {
+  gt_tval t = gt_cell_enter(r, n->dims, n->cell);
+  gt_pos p[3], lo[3], hi[3];
+  uint8_t at[3];
+  gt_point_at(r, t, p);
+  gt_cell_of(n->dims, p, at);
+  if (!same_cell(at, n->cell) || t >= texit)
+    return 0;
+  if (++n->oct_mark == 0) { /* wrapped: forget every mark */
+    for (uint32_t i = 0; i < n->nsurf; i++)
+      n->oct_marks[i] = 0;
+    n->oct_mark = 1;
+  }
+  uint16_t mark = n->oct_mark;
+  for (;;) {
+    const gt_oct_cell *leaf = gt_oct_leaf(&n->oct, p, lo, hi);
+    const uint16_t *refs = gt_oct_refs(&n->oct, leaf);
+    h->cells++;
+    for (uint32_t k = 0; k < leaf->count; k++) {
+      uint16_t i = refs[k];
+      if (n->oct_marks[i] == mark)
+        continue;
+      n->oct_marks[i] = mark;
+      gt_surface buf;
+      try_surface(n, r, surf_at(n, i, &buf), shadow, tlight, h);
+      if (h->blocked)
+        return 1;
+    }
+    gt_tval tout = gt_box_exit(r, lo, hi);
+    if (tout <= t) /* cannot happen (exact exits); never loop */
+      break;
+    if ((h->best && h->best_t < tout) || tout >= texit || (shadow && tout > tlight))
+      break;
+    t = tout;
+    gt_point_at(r, t, p);
+  }
+  return 1;
+}
+
 /* Plan what a ray at this node becomes. Sets *end_counter to the GT_CTR_END_*
  * to count if the ray ends here (or GT_CTR_COUNT if it travels on),
  * *tests to the intersection tests made, *created to the mask of new packets. */
-static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, unsigned *end_counter,
-                        uint32_t *created) {
+static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
+                        unsigned *end_counter, uint32_t *created) {
   uint8_t target[3];
   gt_pos p[3];
   *tests = 0;
+  *cells = 0;
   *end_counter = GT_CTR_COUNT;
   *created = 0;
 
@@ -329,37 +504,32 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, unsigned *end_cou
   gt_tval tlight = 0;
   if (shadow)
     tlight = gt_distance_to(r.origin, n->lights[r.light].pos);
-  const gt_surface *best = 0;
-  gt_tval best_t = 0;
-  gt_pos best_p[3] = {0, 0, 0};
-  int early_out = r.dir[2] > 0;
-  for (uint32_t i = 0; i < n->nsurf; i++) {
-    const gt_surface *s = n->table[i];
-    if (early_out && best && (gt_pos)n->zkey[i] > best_p[2] + GT_STORE_MARGIN)
-      break; /* sorted by lowest z: no later surface can be nearer */
-    gt_tval t;
-    (*tests)++;
-    if (!gt_hit_surface(&r, s, GT_T_EPS, &t))
-      continue;
-    if (shadow) {
-      if (t < tlight) { /* any real hit before the light blocks it */
-        *end_counter = GT_CTR_END_BLOCKED;
-        return;
-      }
-      continue;
+  hit_search h;
+  h.best = 0;
+  h.best_t = 0;
+  h.best_p[0] = h.best_p[1] = h.best_p[2] = 0;
+  h.tests = 0;
+  h.cells = 0;
+  h.blocked = 0;
+  int8_t step[3];
+  gt_tval texit = gt_cell_exit(&r, n->dims, n->cell, step);
+  if (!n->oct_ok || !search_octree(n, &r, shadow, tlight, texit, &h)) {
+    int early_out = r.dir[2] > 0 && n->zkey; /* no keys beside an octree */
+    for (uint32_t k = 0; k < n->nsurf && !h.blocked; k++) {
+      if (early_out && h.best && (gt_pos)n->zkey[k] > h.best_p[2] + GT_STORE_MARGIN)
+        break; /* sorted by lowest z: no later surface can be nearer */
+      gt_surface buf;
+      try_surface(n, &r, surf_at(n, n->order ? n->order[k] : k, &buf), shadow, tlight, &h);
     }
-    if (best && (t > best_t || (t == best_t && s->id > best->id)))
-      continue;
-    gt_point_at(&r, t, p);
-    gt_cell_of(n->dims, p, target);
-    if (!same_cell(target, n->cell))
-      continue;
-    best = s;
-    best_t = t;
-    best_p[0] = p[0];
-    best_p[1] = p[1];
-    best_p[2] = p[2];
   }
+  *tests = h.tests;
+  *cells = h.cells;
+  if (h.blocked) {
+    *end_counter = GT_CTR_END_BLOCKED;
+    return;
+  }
+  const gt_surface *best = h.best;
+  gt_pos *best_p = h.best_p;
 
   if (best) {
     gt_shade_out so;
@@ -376,8 +546,6 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, unsigned *end_cou
     return;
   }
 
-  int8_t step[3];
-  gt_tval texit = gt_cell_exit(&r, n->dims, n->cell, step);
   gt_ret ret;
   if (shadow && tlight < texit) { /* the light is inside this volume */
     if (gt_shade_escape(&n->sp, &r, &ret)) {
@@ -442,9 +610,9 @@ static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *r
     n->ctr[GT_CTR_RETURN_PASSES]++;
     return 1;
   }
-  uint32_t tests, created;
+  uint32_t tests, cells, created;
   unsigned end;
-  process_ray(n, *ray, &tests, &end, &created);
+  process_ray(n, *ray, &tests, &cells, &end, &created);
   if (!plan_fits(n)) {
     n->ctr[GT_CTR_BLOCKED_TRIES]++;
     return 0;
@@ -452,8 +620,11 @@ static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *r
   plan_commit(n, pass, created);
   n->ctr[GT_CTR_RAY_PASSES]++;
   n->ctr[GT_CTR_INTERSECTION_TESTS] += tests;
+  n->ctr[GT_CTR_OCT_CELLS] += cells;
   if (end != GT_CTR_COUNT) {
     n->ctr[end]++;
+    if (end == GT_CTR_END_HIT && ray->kind == GT_RAY_PRIMARY)
+      n->ctr[GT_CTR_EYE_HIT]++;
     if (n->nout == 0)
       end_chain(n, pass);
   }
@@ -488,19 +659,45 @@ static void cell_box(const gt_node *n, gt_pos lo[3], gt_pos hi[3]) {
   }
 }
 
+static uint32_t record_bytes(const gt_surface *s) {
+  return (uint32_t)sizeof *s +
+         (s->kind == GT_SURF_POLYGON ? gt_surface_vert_slots(s) * (uint32_t)sizeof s->verts[0] : 0);
+}
+
+/* Surfaces are stored back to back, each record followed by its vertices;
+ * nothing else is allocated during set-up, so build_index can walk them. */
 static void store_surface(gt_node *n, const gt_surface *s) {
-  uint32_t vbytes = s->kind == GT_SURF_POLYGON ? s->nverts * (uint32_t)sizeof s->verts[0] : 0;
-  stored_surface *st = arena_alloc(n, (uint32_t)sizeof *st + vbytes);
   n->nsurf++;
+#if PACK_TRIANGLES
+  if (s->kind == GT_SURF_POLYGON && s->nverts == 3 && !(s->flags & GT_SURF_SMOOTH)) {
+    n->ntri++;
+    packed_tri *t = tri_alloc(n);
+    if (!t)
+      return;
+    t->id_lo = (uint16_t)s->id;
+    t->id_hi = (uint8_t)(s->id >> 16);
+    t->material = s->material;
+    for (int a = 0; a < 3; a++) {
+      t->normal[a] = s->normal[a];
+      for (int k = 0; k < 3; k++)
+        t->verts[k][a] = s->verts[k][a];
+    }
+    t->offset = s->offset;
+    return;
+  }
+#endif
+  uint32_t bytes = record_bytes(s);
+  gt_surface *st = arena_alloc(n, bytes);
+  n->ngen++;
   if (!st)
     return;
-  st->s = *s;
-  if (vbytes) {
-    st->s.verts = (gt_coord(*)[3])(void *)(st + 1);
-    node_memcpy(st->s.verts, s->verts, vbytes);
+  if (n->ngen == 1)
+    n->surf_first = (uint32_t)((uint8_t *)st - n->arena);
+  *st = *s;
+  if (bytes > sizeof *st) {
+    st->verts = (gt_coord(*)[3])(void *)(st + 1);
+    node_memcpy(st->verts, s->verts, bytes - (uint32_t)sizeof *st);
   }
-  st->next = n->surf_head;
-  n->surf_head = st;
 }
 
 /* A set-up record arrived (from the host: link == SELF, or from a
@@ -551,33 +748,101 @@ static uint16_t surface_zmin(const gt_surface *s) {
   return (uint16_t)z;
 }
 
-/* Build the node's surface table, sorted by lowest z (radix exchange sort
- * on 16-bit keys), so rays running toward the back can stop early. */
+/* Kaplan's space tracing: an octree over this node's volume in the memory
+ * the arena has left. If it does not fit, the node keeps testing every
+ * surface (the picture is the same either way) and says so in a counter. */
+static void build_octree(gt_node *n) {
+  n->oct_ok = 0;
+  n->ctr[GT_CTR_OCT_FALLBACK] = 0;
+  n->ctr[GT_CTR_OCT_BYTES] = 0;
+  if (n->accel_none)
+    return;
+  uint32_t mark = n->arena_used;
+  n->oct_marks = arena_try(n, n->nsurf * (uint32_t)sizeof(uint16_t));
+  if (n->oct_marks) {
+    uint32_t start = (n->arena_used + 7u) & ~7u, end = n->arena_top;
+    gt_pos lo[3], hi[3];
+    for (int a = 0; a < 3; a++) {
+      lo[a] = gt_cell_lo(n->cell[a], n->dims[a]);
+      hi[a] = gt_cell_lo(n->cell[a] + 1u, n->dims[a]);
+    }
+    /* the deepest tree that fits: each level less roughly halves the
+     * lists of big surfaces, which is where the memory goes */
+    for (unsigned depth = GT_OCT_DEPTH; depth > 0 && !n->oct_ok && start <= end;
+         depth = depth > 6 ? depth - 3 : depth - 1) {
+      int rc =
+          gt_oct_build(&n->oct, n->arena + start, end - start, oct_get, n, n->nsurf, lo, hi, depth);
+      if (start + n->oct.peak + (n->arena_cap - end) > n->arena_peak)
+        n->arena_peak = start + n->oct.peak + (n->arena_cap - end);
+      if (rc == GT_OK) {
+        n->arena_used = start + n->oct.bytes;
+        n->oct_ok = 1;
+      }
+    }
+  }
+  if (!n->oct_ok) {
+    n->arena_used = mark;
+    n->ctr[GT_CTR_OCT_FALLBACK] = 1;
+    return;
+  }
+  for (uint32_t i = 0; i < n->nsurf; i++)
+    n->oct_marks[i] = 0;
+  n->oct_mark = 0;
+  n->ctr[GT_CTR_OCT_BYTES] = n->arena_used - mark;
+}
+
+/* The scan order: every surface by lowest z (radix exchange sort on 16-bit
+ * keys), so rays running toward the back can stop early. */
+static int sort_scan_order(gt_node *n) {
+  uint32_t mark = n->arena_used;
+  n->zkey = arena_try(n, n->nsurf * (uint32_t)sizeof(uint16_t));
+  n->order = n->zkey ? arena_try(n, n->nsurf * (uint32_t)sizeof(uint16_t)) : 0;
+  if (!n->zkey || !n->order) { /* no room: the scan takes the stored order */
+    n->arena_used = mark;
+    n->zkey = 0;
+    n->order = 0;
+    return 0;
+  }
+  for (uint32_t i = 0; i < n->nsurf; i++) {
+    gt_surface buf;
+    n->zkey[i] = surface_zmin(surf_at(n, i, &buf));
+    n->order[i] = (uint16_t)i;
+  }
+  gt_sort_u16(n->zkey, n->order, n->nsurf);
+  return 1;
+}
+
+/* Index the stored surfaces: the table of the general records, then the
+ * octree, or the scan order if there is none. Both are optional: they take
+ * only memory that is left (the need exit 3 reports is the records and the
+ * table), and the picture is the same without them. */
 static void build_index(gt_node *n) {
   n->indexed = 1;
-  if (n->overflow || n->nsurf == 0)
+  n->zkey = 0;
+  n->order = 0;
+  if (n->nsurf == 0)
     return;
   if (n->nsurf > 0xFFFFu) {
     n->overflow = 1;
     return;
   }
-  n->table = arena_alloc(n, n->nsurf * (uint32_t)sizeof(gt_surface *));
-  n->zkey = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
-  uint32_t mark = n->arena_used;
-  gt_surface **tmp = arena_alloc(n, n->nsurf * (uint32_t)sizeof(gt_surface *));
-  uint16_t *vals = arena_alloc(n, n->nsurf * (uint32_t)sizeof(uint16_t));
-  if (!n->table || !n->zkey || !tmp || !vals)
+  if (n->overflow) { /* count what the table would take, so the reported
+                        need is the whole need */
+    arena_alloc(n, n->ngen * (uint32_t)sizeof(gt_surface *));
     return;
-  uint32_t i = 0;
-  for (stored_surface *st = n->surf_head; st; st = st->next, i++) {
-    tmp[i] = &st->s;
-    n->zkey[i] = surface_zmin(&st->s);
-    vals[i] = (uint16_t)i;
   }
-  gt_sort_u16(n->zkey, vals, n->nsurf);
-  for (i = 0; i < n->nsurf; i++)
-    n->table[i] = tmp[vals[i]];
-  n->arena_used = mark; /* the sort's scratch is free again */
+  n->table = n->ngen ? arena_alloc(n, n->ngen * (uint32_t)sizeof(gt_surface *)) : 0;
+  if (n->ngen && !n->table)
+    return;
+  uint32_t i, off = n->surf_first;
+  for (i = 0; i < n->ngen; i++) {
+    gt_surface *st = (gt_surface *)(void *)(n->arena + off);
+    n->table[i] = st;
+    off = (off + record_bytes(st) + ARENA_ALIGN - 1u) & ~(ARENA_ALIGN - 1u);
+  }
+  build_octree(n);
+  if (!n->oct_ok)
+    sort_scan_order(n);
 }
 
 /* ---------------- host messages ---------------- */
@@ -590,7 +855,8 @@ static void send_status(gt_node *n) {
   gt_put_u32(m + 9, n->started ? n->npixels - n->next_pixel : 0);
   gt_put_u32(m + 13, n->generated);
   gt_put_u32(m + 17, n->arena_peak);
-  gt_put_u32(m + 21, n->overflow ? n->arena_needed : n->arena_peak);
+  /* the need: the bottom, rounded up as the arena's size is, and the top */
+  gt_put_u32(m + 21, n->overflow ? ((n->arena_needed + 3u) & ~3u) + n->need_top : n->arena_peak);
   gt_put_u32(m + 25, n->arena_cap);
   m[29] = (uint8_t)((n->overflow ? GT_STATUS_FLAG_OVERFLOW : 0) |
                     (n->configured ? GT_STATUS_FLAG_CONFIGURED : 0) |
@@ -737,6 +1003,9 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   for (int c = 0; c < 3; c++)
     n->sp.background[c] = coef_from_q15(gt_get_u16(m + 19 + 2 * c));
   n->mailbox_bytes = gt_get_u16(m + 25) ? gt_get_u16(m + 25) : 65536u;
+  if (m[27] & ~GT_CONFIG_FLAG_NO_ACCEL)
+    return GT_EINVAL; /* a flag this firmware does not know */
+  n->accel_none = (m[27] & GT_CONFIG_FLAG_NO_ACCEL) != 0;
   n->nclasses = (uint8_t)gt_node_class_count(n->sp.max_depth);
   {
     uint32_t reserved_link = n->nclasses * (GT_RAY_BYTES + GT_MAILBOX_SLOT_HEADER);
@@ -749,10 +1018,16 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   /* everything after the fixed state is re-laid out */
   n->arena_used = n->arena_config_mark;
   n->overflow = 0;
-  n->surf_head = 0;
+  n->surf_first = 0;
+  n->ngen = 0;
+  n->ntri = 0;
+  n->arena_top = n->arena_cap;
+  n->need_top = 0;
+  n->order = 0;
   n->nsurf = 0;
   n->table = 0;
   n->zkey = 0;
+  n->oct_ok = 0;
   n->indexed = 0;
   n->started = 0;
   n->materials = arena_alloc(n, n->nmaterials * (uint32_t)sizeof(gt_material));
@@ -965,7 +1240,9 @@ gt_node *gt_node_init(void *arena, uint32_t arena_bytes, gt_port *port) {
   node_memset(n, 0, (uint32_t)sizeof *n);
   n->port = port;
   n->arena = arena;
-  n->arena_cap = arena_bytes;
+  /* a multiple of 4, so that the packed triangles at the top are aligned */
+  n->arena_cap = arena_bytes & ~3u;
+  n->arena_top = n->arena_cap;
   n->arena_used = (uint32_t)sizeof *n;
   n->arena_config_mark = n->arena_used;
   n->arena_peak = n->arena_used;

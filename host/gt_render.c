@@ -317,21 +317,34 @@ static uint64_t line_bytes(gt_sim *sim, unsigned n) {
 }
 
 static int check_memory(link_ctx *c, const gt_render_opts *o) {
+  /* name the node that needs the most: with that much every node fits */
+  unsigned worst = 0, over = 0;
+  uint64_t worst_need = 0;
   for (unsigned id = 0; id < c->n; id++) {
     node_status *s = &c->st[id];
     if (s->flags & GT_STATUS_FLAG_OVERFLOW) {
-      char nm[160];
-      node_name(c, id, nm, sizeof nm);
       uint64_t need = (uint64_t)s->arena_needed / (GT_REFERENCE ? 8u : 1u) + GT_IMAGE_RESERVE;
-      snprintf(c->err, c->errcap,
-               "%s needs %llu bytes of memory for its share of the scene (%u surfaces) and "
-               "image, but has %lu bytes (--node-ram)",
-               nm, (unsigned long long)need, s->surfaces, (unsigned long)c->ram[id]);
-      (void)o;
-      return GT_EXIT_MEMORY;
+      over++;
+      if (need > worst_need) {
+        worst_need = need;
+        worst = id;
+      }
     }
   }
-  return GT_EXIT_OK;
+  if (!over)
+    return GT_EXIT_OK;
+  char nm[160], more[48] = "";
+  node_name(c, worst, nm, sizeof nm);
+  if (over > 1)
+    snprintf(more, sizeof more, " (%u nodes do not fit)", over);
+  /* the memory the node says it has: --node-ram, or a board's own */
+  snprintf(c->err, c->errcap,
+           "%s needs %llu bytes of memory for its share of the scene (%u surfaces) and "
+           "image, but --node-ram is %lu bytes%s",
+           nm, (unsigned long long)worst_need, c->st[worst].surfaces,
+           (unsigned long)c->ram[worst], more);
+  (void)o;
+  return GT_EXIT_MEMORY;
 }
 
 
@@ -422,7 +435,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
       gt_put_u16(m + 19 + 2 * k, (uint16_t)ms.background[k]);
 #endif
     gt_put_u16(m + 25, (uint16_t)o->mailbox_bytes & 0xFFFFu);
-    m[27] = 0;
+    m[27] = o->accel_none ? GT_CONFIG_FLAG_NO_ACCEL : 0;
     gt_sim_host_send(sim, id, m, GT_CONFIG_MSG_BYTES);
   }
   for (unsigned i = 0; i < ms.nmat; i++) {

@@ -28,6 +28,8 @@ typedef struct {
   gt_line_ops *lines;           /* GT_TRANSPORT_LINES: taken over by the render */
   uint32_t line_timeout_ms;     /* 0: the default */
   const char *trace_dir;        /* --trace-host: NULL for none */
+
+  int accel_none; /* --accel none: nodes test every surface (no octree) */
 } gt_render_opts;
 
 enum {

@@ -593,7 +593,7 @@ STATUS_MSG_BYTES = 43
 IDENTIFY_MSG_BYTES = 28
 ERROR_MSG_BYTES = 6
 LINK_FIELDS = 11  # the 10 Stats fields, then host messages rejected with ERROR
-CTR_COUNT = 19
+CTR_COUNT = 23
 PIXELS_PER_MSG = 64
 PIXELS_HEADER = 7
 
@@ -608,6 +608,7 @@ COUNTER_NAMES = (
     "primary", "shadow", "reflected", "refracted", "returns",
     "end_hit", "end_escaped", "end_lost", "end_blocked", "end_reached",
     "eye_missed", "absorbed", "max_chain", "setup_passes", "setup_bytes", "blocked_tries",
+    "eye_hit", "oct_cells", "oct_bytes", "oct_fallback",
 )
 assert len(COUNTER_NAMES) == CTR_COUNT
 
@@ -656,8 +657,10 @@ class Config:
     ambient: int  # Q1.15
     background: tuple[int, int, int]  # Q1.15
     mailbox: int  # bytes; 65536 travels as 0
+    flags: int = 0  # bit 0 CONFIG_FLAG_NO_ACCEL: no octree, test every surface
 
 
+CONFIG_FLAG_NO_ACCEL = 1
 _CONFIG = struct.Struct(">BH3B3BHHBBHH3HHB")
 assert _CONFIG.size == CONFIG_MSG_BYTES
 
@@ -665,10 +668,12 @@ assert _CONFIG.size == CONFIG_MSG_BYTES
 def encode_config(c: Config) -> bytes:
     if not 1 <= c.mailbox <= 65536:
         raise _einval(f"mailbox {c.mailbox}")
+    if c.flags & ~CONFIG_FLAG_NO_ACCEL:
+        raise _einval(f"CONFIG flags {c.flags}")
     try:
         return _CONFIG.pack(H_CONFIG, c.id, *c.cell, *c.dims, c.width, c.height, c.max_depth,
                             c.nlights, c.nmaterials, c.ambient, *c.background,
-                            c.mailbox & 0xFFFF, 0)
+                            c.mailbox & 0xFFFF, c.flags)
     except struct.error as e:
         raise _einval(str(e)) from None
 
@@ -676,10 +681,10 @@ def encode_config(c: Config) -> bytes:
 def decode_config(m: bytes) -> Config:
     _check_type(m, H_CONFIG, CONFIG_MSG_BYTES)
     v = _CONFIG.unpack(m)
-    if v[18] != 0:
-        raise _einval("spare byte not 0")
+    if v[18] & ~CONFIG_FLAG_NO_ACCEL:
+        raise _einval("unknown CONFIG flag bits")
     return Config(v[1], v[2:5], v[5:8], v[8], v[9], v[10], v[11], v[12], v[13], v[14:17],
-                  v[17] or 65536)
+                  v[17] or 65536, v[18])
 
 
 @dataclass(frozen=True)

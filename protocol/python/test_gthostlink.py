@@ -619,7 +619,7 @@ def test_error_link_counters_layout():
         hl.decode_link(m[:-1])
     with pytest.raises(hl.HostMsgError):
         hl.decode_link(bytes([0x87, 10]) + bytes(40))  # a field short
-    c = hl.decode_counters(hl.encode_counters(list(range(19))))
+    c = hl.decode_counters(hl.encode_counters(list(range(hl.CTR_COUNT))))
     assert c["ray_passes"] == 0 and c["blocked_tries"] == 18
 
 
