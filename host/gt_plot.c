@@ -1285,8 +1285,8 @@ int gt_heatmap_oriented(gt_canvas *c, const double *values, unsigned nx, unsigne
         snprintf(buf, sizeof buf, "%u", y);
         long long tw = gt_text_width(buf, s);
         text_clip(c, &ck, gx - m.pad - tw,
-                  gy + (long long)(y_down ? y : ny - 1 - y) * cs + cs / 2 - m.th / 2,
-                  buf, COL_TEXT, s, 0);
+                  gy + (long long)(y_down ? y : ny - 1 - y) * cs + cs / 2 - m.th / 2, buf, COL_TEXT,
+                  s, 0);
       }
   }
   long long block_w = (long long)L.cols * nx * cs + (long long)(L.cols - 1) * m.gap_x;

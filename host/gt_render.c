@@ -341,12 +341,11 @@ static int check_memory(link_ctx *c, const gt_render_opts *o) {
   snprintf(c->err, c->errcap,
            "%s needs %llu bytes of memory for its share of the scene (%u surfaces) and "
            "image, but --node-ram is %lu bytes%s",
-           nm, (unsigned long long)worst_need, c->st[worst].surfaces,
-           (unsigned long)c->ram[worst], more);
+           nm, (unsigned long long)worst_need, c->st[worst].surfaces, (unsigned long)c->ram[worst],
+           more);
   (void)o;
   return GT_EXIT_MEMORY;
 }
-
 
 static int send_all(link_ctx *c, const uint8_t *m, size_t len) {
   for (unsigned id = 0; id < c->n; id++)

@@ -474,7 +474,6 @@ static int gt_obj_unit(double a[3]) {
   return 1;
 }
 
-
 /* n contiguous, stable vec3 slots from the scene's pool. */
 static double (*gt_obj_reserve(gt_obj_ctx *C, size_t n))[3] {
   gt_obj_block *b = C->scene->pool;
