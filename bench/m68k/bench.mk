@@ -80,7 +80,7 @@ BENCH68K_LDFLAGS = -Wl,-T,$(BENCH68K_LDSCRIPT) -Wl,--gc-sections -Wl,--no-warn-r
   -Wl,--defsym=__stack_size=$(BENCH68K_STACK) -Wl,--require-defined=bench_setup \
   -Wl,--require-defined=bench_node_setup -Wl,--require-defined=bench_run
 
-BENCH68K_FW_SRC = $(wildcard firmware/*.c) protocol/gt_wire.c protocol/gt_mailbox.c
+BENCH68K_FW_SRC = $(wildcard firmware/*.c) protocol/gt_wire.c protocol/gt_mailbox.c protocol/gt_rle.c
 BENCH68K_RT_C = firmware/port/m68k/libgcc68k.c
 BENCH68K_RT_S = firmware/port/m68k/crt0.S firmware/port/m68k/mulsi3.S
 BENCH68K_OWN_SRC = bench/m68k/bench_main.c bench/m68k/float_kernels.c bench/m68k/softfloat68k.c

@@ -624,16 +624,45 @@ int gt_port_changed(gt_port *p) {
   return 0; /* every packet is there before the run: nothing "arrives" */
 }
 
-int gt_port_host_rx(gt_port *p, uint8_t *buf, size_t cap) {
+/* Host messages are read in place from hostq, one at a time, as a port's
+ * link layer hands them over (gt_port.h). */
+int gt_port_host_peek(gt_port *p, const uint8_t **msg) {
   if (p->hq_pos >= p->hq_len)
     return 0;
   uint32_t len = ((uint32_t)hostq[p->hq_pos] << 8) | hostq[p->hq_pos + 1];
-  if (len > cap)
-    return GT_ESHORT;
-  for (uint32_t i = 0; i < len; i++)
-    buf[i] = hostq[p->hq_pos + 2 + i];
-  p->hq_pos += 2 + len;
+  *msg = hostq + p->hq_pos + 2;
   return (int)len;
+}
+
+void gt_port_host_done(gt_port *p) {
+  if (p->hq_pos >= p->hq_len)
+    return;
+  uint32_t len = ((uint32_t)hostq[p->hq_pos] << 8) | hostq[p->hq_pos + 1];
+  p->hq_pos += 2 + len;
+}
+
+int gt_port_host_restarted(gt_port *p) {
+  (void)p;
+  return 0;
+}
+
+int gt_port_host_room(gt_port *p) {
+  (void)p;
+  return 1; /* answers go to bench_hostmsg at once */
+}
+
+void gt_port_get_info(gt_port *p, gt_port_info *info) {
+  (void)p;
+  info->node_ram = GT_NODE_RAM_DEFAULT;
+  info->mailbox_bytes = GT_MAILBOX_BYTES_DEFAULT;
+  info->link_mask = 0x3f;
+  info->cpu = GT_CPU_M68000;
+  info->max_depth = GT_MAX_DEPTH_DEFAULT;
+}
+
+unsigned gt_port_host_stats(gt_port *p, uint32_t *out, unsigned cap) {
+  (void)p, (void)out, (void)cap;
+  return 0;
 }
 
 int gt_port_host_tx(gt_port *p, const uint8_t *msg, size_t len) {
