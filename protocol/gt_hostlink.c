@@ -20,8 +20,9 @@ static void emit(gt_hl *hl, const uint8_t *bytes, size_t n) {
 /* Acknowledge fragment seq. The acknowledgement of a SYN fragment carries
  * the session's nonce too: an old ACK still on the line when a host opens
  * a new session must not pass for the ACK of its SYN. */
-static void send_ack(gt_hl *hl, uint8_t seq, uint8_t data_flags) {
-  uint8_t p[4] = {GT_HL_ACK, seq, 0, 0}, f[GT_HL_ACK_FRAME_MAX + 2];
+static void send_ack(gt_hl *hl, uint8_t seq, uint8_t data_flags, int held) {
+  uint8_t p[4] = {(uint8_t)(GT_HL_ACK | (held ? GT_HL_F_HELD : 0u)), seq, 0, 0},
+          f[GT_HL_ACK_FRAME_MAX + 2];
   size_t n = 2;
   if (data_flags & GT_HL_F_SYN) {
     p[0] |= GT_HL_F_SYN;
@@ -83,6 +84,7 @@ static void send_fragment(gt_hl *hl, uint32_t now) {
     return; /* cannot happen: the sizes above fit the frame */
   hl->txframe_len = (size_t)len;
   hl->tx_waiting = 1;
+  hl->tx_held = 0;
   hl->tx_sent_at = now;
   hl->tx_tries = 1;
   emit(hl, hl->txframe, hl->txframe_len);
@@ -90,11 +92,15 @@ static void send_fragment(gt_hl *hl, uint32_t now) {
 
 /* syn: the ACK carries SYN and nonce. A SYN fragment needs an ACK with its
  * nonce, any other fragment a plain one. */
-static void on_ack(gt_hl *hl, uint8_t seq, int syn, uint16_t nonce, uint32_t now) {
+static void on_ack(gt_hl *hl, uint8_t seq, int syn, int held, uint16_t nonce, uint32_t now) {
   if (!hl->tx_waiting || seq != hl->tx_seq)
     return; /* a late repeat of an acknowledgement already seen */
   if (hl->tx_syn_next ? !syn || nonce != hl->tx_nonce : syn)
     return; /* of an earlier session */
+  if (held) {
+    hl->tx_held = 1; /* arrived, not yet taken: ask again only now and then */
+    return;
+  }
   size_t left = hl->tx_len - hl->tx_off;
   hl->tx_off += left < GT_HL_FRAG_MAX ? left : GT_HL_FRAG_MAX;
   hl->tx_waiting = 0;
@@ -148,9 +154,9 @@ static void on_data(gt_hl *hl, const uint8_t *p, size_t n) {
   }
   if (repeat) {
     hl->st.duplicates++;
-    /* the last fragment of a message not yet taken is acknowledged on take */
-    if (!(hl->rx_ready && !(flags & GT_HL_F_MORE)))
-      send_ack(hl, seq, flags);
+    /* the last fragment of a message not yet taken is acknowledged on
+     * take; until then the answer is HELD */
+    send_ack(hl, seq, flags, hl->rx_ready && !(flags & GT_HL_F_MORE));
     return;
   }
   if (!hl->rx_synced || seq != hl->rx_expect) {
@@ -169,7 +175,7 @@ static void on_data(gt_hl *hl, const uint8_t *p, size_t n) {
   hl->rx_expect++;
   hl->rx_last_flags = flags;
   if (flags & GT_HL_F_MORE) {
-    send_ack(hl, seq, flags);
+    send_ack(hl, seq, flags, 0);
     return;
   }
   hl->rx_ready = 1;
@@ -183,10 +189,12 @@ static void on_frame(gt_hl *hl, const uint8_t *p, size_t n, uint32_t now) {
     hl->st.bad_header++;
     return;
   }
-  if (p[0] == GT_HL_ACK && n == 2)
-    on_ack(hl, p[1], 0, 0, now);
-  else if (p[0] == (GT_HL_ACK | GT_HL_F_SYN) && n == 4)
-    on_ack(hl, p[1], 1, gt_get_u16(p + 2), now);
+  uint8_t ack = (uint8_t)(p[0] & ~GT_HL_F_HELD);
+  int held = (p[0] & GT_HL_F_HELD) != 0;
+  if (ack == GT_HL_ACK && n == 2)
+    on_ack(hl, p[1], 0, held, 0, now);
+  else if (ack == (GT_HL_ACK | GT_HL_F_SYN) && n == 4)
+    on_ack(hl, p[1], 1, held, gt_get_u16(p + 2), now);
   else if ((p[0] & GT_HL_KIND_MASK) == GT_HL_DATA)
     on_data(hl, p, n);
   else
@@ -216,7 +224,7 @@ void gt_hl_take(gt_hl *hl) {
   hl->rx_ready = 0;
   hl->rx_dropping = 0;
   hl->rx_len = 0;
-  send_ack(hl, (uint8_t)(hl->rx_expect - 1u), hl->rx_last_flags);
+  send_ack(hl, (uint8_t)(hl->rx_expect - 1u), hl->rx_last_flags, 0);
 }
 
 int gt_hl_can_send(const gt_hl *hl) {
@@ -236,8 +244,13 @@ int gt_hl_send(gt_hl *hl, const uint8_t *msg, size_t len, uint32_t now) {
   return GT_OK;
 }
 
+/* How long the fragment in flight waits before it goes again. */
+static uint32_t repeat_after(const gt_hl *hl) {
+  return hl->tx_held ? hl->rto * GT_HL_HELD_FACTOR : hl->rto;
+}
+
 void gt_hl_poll(gt_hl *hl, uint32_t now) {
-  if (!hl->tx_waiting || now - hl->tx_sent_at < hl->rto)
+  if (!hl->tx_waiting || now - hl->tx_sent_at < repeat_after(hl))
     return;
   hl->tx_sent_at = now;
   hl->tx_tries++;
@@ -248,6 +261,6 @@ void gt_hl_poll(gt_hl *hl, uint32_t now) {
 long gt_hl_timeout(const gt_hl *hl, uint32_t now) {
   if (!hl->tx_waiting)
     return -1;
-  uint32_t elapsed = now - hl->tx_sent_at;
-  return elapsed >= hl->rto ? 0 : (long)(hl->rto - elapsed);
+  uint32_t elapsed = now - hl->tx_sent_at, wait = repeat_after(hl);
+  return elapsed >= wait ? 0 : (long)(wait - elapsed);
 }

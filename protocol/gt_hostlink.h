@@ -44,6 +44,13 @@ enum { GT_HL_DATA = 1, GT_HL_ACK = 2 };
 #define GT_HL_KIND_MASK 0x03u
 #define GT_HL_F_SYN 0x04u
 #define GT_HL_F_MORE 0x08u
+/* On an ACK the MORE bit means HELD: "I have your last fragment, but I am
+ * still holding the message before it" (the receiver acknowledges a
+ * message only when it takes it). The sender then repeats that fragment
+ * only every GT_HL_HELD_FACTOR timeouts, instead of every timeout, until
+ * the real ACK comes. */
+#define GT_HL_F_HELD GT_HL_F_MORE
+#define GT_HL_HELD_FACTOR 8u
 /* flags, seq, nonce (SYN only), data */
 #define GT_HL_HEADER_MAX 4u
 #define GT_HL_PAYLOAD_MAX (GT_HL_HEADER_MAX + GT_HL_FRAG_MAX)
@@ -93,6 +100,7 @@ typedef struct {
   uint8_t tx_waiting;  /* a fragment is in flight, not yet acknowledged */
   uint8_t tx_seq;      /* the in-flight or next fragment's number */
   uint8_t tx_syn_next; /* the next fragment opens the session */
+  uint8_t tx_held;     /* the receiver said HELD for the fragment in flight */
   uint16_t tx_nonce;
   uint32_t tx_sent_at; /* when the in-flight fragment was last sent */
   uint32_t tx_tries;   /* times it has been sent */

@@ -49,6 +49,8 @@ DATA, ACK = 1, 2
 KIND_MASK = 0x03
 F_SYN = 0x04  # first fragment of a session: a u16 nonce follows seq
 F_MORE = 0x08  # more fragments of this message follow
+F_HELD = F_MORE  # on an ACK: the fragment arrived, the message is not yet taken
+HELD_FACTOR = 8  # after HELD the sender repeats only every HELD_FACTOR timeouts
 HEADER_MAX = 4  # flags, seq, nonce (SYN only)
 PAYLOAD_MAX = HEADER_MAX + FRAG_MAX
 
@@ -131,12 +133,14 @@ def _frame(payload: bytes) -> bytes:
     return gtframe.encode(payload)
 
 
-def ack_frame(seq: int, nonce: int | None = None) -> bytes:
+def ack_frame(seq: int, nonce: int | None = None, held: bool = False) -> bytes:
     """The frame acknowledging fragment seq: 6 bytes, or 8 with the nonce
-    when the fragment was a SYN (an old ACK must not pass for it)."""
+    when the fragment was a SYN (an old ACK must not pass for it); held:
+    HELD, the fragment arrived but its message is not yet taken."""
+    h = F_HELD if held else 0
     if nonce is None:
-        return _frame(bytes([ACK, seq & 0xFF]))
-    return _frame(bytes([ACK | F_SYN, seq & 0xFF, (nonce >> 8) & 0xFF, nonce & 0xFF]))
+        return _frame(bytes([ACK | h, seq & 0xFF]))
+    return _frame(bytes([ACK | F_SYN | h, seq & 0xFF, (nonce >> 8) & 0xFF, nonce & 0xFF]))
 
 
 def data_payload(flags: int, seq: int, data: bytes, nonce: int | None = None) -> bytes:
@@ -177,6 +181,7 @@ class HostLink:
         self.tx_waiting = 0  # a fragment is in flight, not yet acknowledged
         self.tx_seq = 0  # the in-flight or next fragment's number
         self.tx_syn_next = 1 if role == INITIATOR else 0  # the next fragment opens the session
+        self.tx_held = 0  # the receiver said HELD for the fragment in flight
         self.tx_nonce = 0
         self.tx_sent_at = 0  # when the in-flight fragment was last sent
         self.tx_tries = 0  # times it has been sent
@@ -223,8 +228,8 @@ class HostLink:
         self.st.bytes_out = (self.st.bytes_out + len(frame)) & _U32
         self.write(frame)
 
-    def _send_ack(self, seq: int, data_flags: int) -> None:
-        self._emit(ack_frame(seq, self.rx_nonce if data_flags & F_SYN else None))
+    def _send_ack(self, seq: int, data_flags: int, held: bool = False) -> None:
+        self._emit(ack_frame(seq, self.rx_nonce if data_flags & F_SYN else None, held))
 
     def _send_fragment(self, now: int) -> None:
         left = self.tx_len - self.tx_off
@@ -233,17 +238,21 @@ class HostLink:
         data = bytes(self.tx[self.tx_off:self.tx_off + d])
         self.txframe = _frame(data_payload(flags, self.tx_seq, data, self.tx_nonce))
         self.tx_waiting = 1
+        self.tx_held = 0
         self.tx_sent_at = now & _U32
         self.tx_tries = 1
         self._emit(self.txframe)
 
     # ---- input ----
 
-    def _on_ack(self, seq: int, syn: bool, nonce: int, now: int) -> None:
+    def _on_ack(self, seq: int, syn: bool, held: bool, nonce: int, now: int) -> None:
         if not self.tx_waiting or seq != self.tx_seq:
             return  # a late repeat of an acknowledgement already seen
         if (not syn or nonce != self.tx_nonce) if self.tx_syn_next else syn:
             return  # of an earlier session
+        if held:
+            self.tx_held = 1  # arrived, not yet taken: ask again only now and then
+            return
         self.tx_off += min(self.tx_len - self.tx_off, FRAG_MAX)
         self.tx_waiting = 0
         self.tx_seq = (self.tx_seq + 1) & 0xFF
@@ -278,8 +287,7 @@ class HostLink:
         if repeat:
             self.st.duplicates += 1
             # the last fragment of a message not yet taken is acknowledged on take
-            if not (self.rx_ready and not (flags & F_MORE)):
-                self._send_ack(seq, flags)
+            self._send_ack(seq, flags, bool(self.rx_ready and not (flags & F_MORE)))
             return
         if not self.rx_synced or seq != self.rx_expect:
             self.st.out_of_seq += 1
@@ -306,10 +314,11 @@ class HostLink:
         if len(p) < 2 or (p[0] & ~(KIND_MASK | F_SYN | F_MORE) & 0xFF) != 0:
             self.st.bad_header += 1
             return
-        if p[0] == ACK and len(p) == 2:
-            self._on_ack(p[1], False, 0, now)
-        elif p[0] == ACK | F_SYN and len(p) == 4:
-            self._on_ack(p[1], True, (p[2] << 8) | p[3], now)
+        ack, held = p[0] & ~F_HELD & 0xFF, bool(p[0] & F_HELD)
+        if ack == ACK and len(p) == 2:
+            self._on_ack(p[1], False, held, 0, now)
+        elif ack == ACK | F_SYN and len(p) == 4:
+            self._on_ack(p[1], True, held, (p[2] << 8) | p[3], now)
         elif (p[0] & KIND_MASK) == DATA:
             self._on_data(p)
         else:
@@ -368,7 +377,7 @@ class HostLink:
     def poll(self, now: int) -> None:
         """Retransmit the in-flight fragment if its timeout has passed."""
         now &= _U32
-        if not self.tx_waiting or (now - self.tx_sent_at) & _U32 < self.rto:
+        if not self.tx_waiting or (now - self.tx_sent_at) & _U32 < self._repeat_after():
             return
         self.tx_sent_at = now
         self.tx_tries += 1
@@ -380,7 +389,12 @@ class HostLink:
         if not self.tx_waiting:
             return -1
         elapsed = (now - self.tx_sent_at) & _U32
-        return 0 if elapsed >= self.rto else self.rto - elapsed
+        wait = self._repeat_after()
+        return 0 if elapsed >= wait else wait - elapsed
+
+    def _repeat_after(self) -> int:
+        """How long the fragment in flight waits before it goes again."""
+        return self.rto * HELD_FACTOR if self.tx_held else self.rto
 
 
 class HostEnd:

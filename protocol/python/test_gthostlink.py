@@ -118,7 +118,7 @@ def of(rec: str) -> list[Vector]:
 KEYS = {
     "data": ({"syn", "more", "seq"}, {"nonce"}, {"data", "payload", "hex"}, set()),
     "msg": ({"seq"}, {"nonce"}, {"msg", "hex"}, set()),
-    "ack": ({"seq"}, {"nonce"}, {"payload", "hex"}, set()),
+    "ack": ({"seq"}, {"nonce", "held"}, {"payload", "hex"}, set()),
     "rle": ({"count"}, set(), {"hex"}, {"rgb"}),
     "rx": ({"role", "state", "nonce"}, {"expect", "rxcap", "peek", *COUNTERS},
            {"hex"}, {"msg", "reply"}),
@@ -297,18 +297,49 @@ def test_msg_vector(v: Vector):
     assert rx.peek() == len(msg) and rx.message() == msg
 
 
+def check_held(seq: int, nonce: int | None, frame: bytes) -> None:
+    """A receiver holding the message whose last fragment is seq answers
+    its repeat with this HELD frame; a sender waiting on seq is not released
+    by it and repeats only after HELD_FACTOR timeouts."""
+    rx = hl.HostLink(hl.RESPONDER, 256, 256, 50, Wire())
+    if nonce is None:
+        rx.feed(syn_frame((seq - 1) & 0xFF, 0x1234, PREAMBLE_MSG), 0)
+        rx.take()
+        f = gtframe.encode(hl.data_payload(hl.DATA, seq, PREAMBLE_MSG))
+    else:
+        f = syn_frame(seq, nonce, PREAMBLE_MSG)
+    rx.feed(f, 0)
+    rx.write.take()
+    rx.feed(f, 0)  # again, while held
+    assert rx.write.take() == frame
+    tx, w = sender_at(seq, nonce)
+    tx.send(b"\x0b", 0)
+    w.take()
+    tx.feed(frame, 0)
+    assert not tx.can_send() and tx.timeout(0) == 50 * hl.HELD_FACTOR
+    tx.poll(50 * hl.HELD_FACTOR - 1)
+    assert w.take() == b""
+    tx.poll(50 * hl.HELD_FACTOR)
+    assert w.take() != b""
+
+
 @pytest.mark.parametrize("v", of("ack"), ids=lambda v: v.id)
 def test_ack_vector(v: Vector):
     seq, payload, frame = v.ints["seq"], v.blobs["payload"], v.blobs["hex"]
     nonce = v.ints.get("nonce")
+    held = v.ints.get("held", 0) == 1
+    h = hl.F_HELD if held else 0
     if nonce is None:
-        assert payload == bytes([hl.ACK, seq])
+        assert payload == bytes([hl.ACK | h, seq])
         assert len(frame) == hl.ACK_FRAME_BYTES
     else:  # the ACK of a SYN fragment carries the session's nonce
-        assert payload == bytes([hl.ACK | hl.F_SYN, seq, nonce >> 8, nonce & 0xFF])
+        assert payload == bytes([hl.ACK | hl.F_SYN | h, seq, nonce >> 8, nonce & 0xFF])
         assert len(frame) == hl.ACK_FRAME_BYTES + 2 and seq == 0
     assert gtframe.encode(payload) == frame
-    assert hl.ack_frame(seq, nonce) == frame
+    assert hl.ack_frame(seq, nonce, held) == frame
+    if held:
+        check_held(seq, nonce, frame)
+        return
     # a receiver taking a message whose last fragment is seq writes it: a SYN
     # fragment to a fresh responder, a plain one inside a session
     rx = hl.HostLink(hl.RESPONDER, 256, 256, 50, Wire())

@@ -419,15 +419,20 @@ static const char *check_msg(const vec_t *v) {
   return NULL;
 }
 
+static const char *check_held(const vec_t *v, unsigned seq, int syn, unsigned nonce);
+
 static const char *check_ack(const vec_t *v) {
-  const ival *seq_f = find_i(v, "seq"), *nonce_f = find_i(v, "nonce");
+  const ival *seq_f = find_i(v, "seq"), *nonce_f = find_i(v, "nonce"), *held_f = find_i(v, "held");
   const blob *pay = find_b(v, "payload"), *fr = get_b(v, "hex");
-  if (!seq_f || !pay || v->ni != 1 + (nonce_f != NULL) || v->nb != 2 || seq_f->v < 0 ||
-      seq_f->v > 255 || (nonce_f && (nonce_f->v < 0 || nonce_f->v > 65535)))
-    return fail("ack needs seq [nonce] payload hex");
+  if (!seq_f || !pay || v->ni != 1 + (nonce_f != NULL) + (held_f != NULL) || v->nb != 2 ||
+      seq_f->v < 0 || seq_f->v > 255 || (nonce_f && (nonce_f->v < 0 || nonce_f->v > 65535)) ||
+      (held_f && held_f->v != 1))
+    return fail("ack needs seq [nonce] [held=1] payload hex");
   unsigned seq = (unsigned)seq_f->v, nonce = nonce_f ? (unsigned)nonce_f->v : 0;
-  int syn = nonce_f != NULL;
-  uint8_t p[4] = {(uint8_t)(GT_HL_ACK | (syn ? GT_HL_F_SYN : 0u)), (uint8_t)seq, 0, 0}, f[16];
+  int syn = nonce_f != NULL, held = held_f != NULL;
+  uint8_t p[4] = {(uint8_t)(GT_HL_ACK | (syn ? GT_HL_F_SYN : 0u) | (held ? GT_HL_F_HELD : 0u)),
+                  (uint8_t)seq, 0, 0},
+          f[16];
   gt_put_u16(p + 2, (uint16_t)nonce);
   size_t pn = syn ? 4 : 2;
   cov.ack++;
@@ -436,6 +441,8 @@ static const char *check_ack(const vec_t *v) {
   size_t n = make_frame(p, pn, f);
   if (!same_bytes(f, n, fr->b, fr->n) || n != (syn ? GT_HL_ACK_FRAME_MAX : GT_HL_ACK_FRAME_BYTES))
     return fail("frame: gt_frame_encode gave %s", hex_of(f, n));
+  if (held)
+    return check_held(v, seq, syn, nonce);
   /* a receiver taking a message whose last fragment is seq writes it: a
    * SYN fragment to a fresh responder, a plain one in a session */
   gt_hl rx, tx;
@@ -471,6 +478,49 @@ static const char *check_ack(const vec_t *v) {
   gt_hl_feed(&tx, g, ack_frame((uint8_t)seq, !syn, syn ? 0 : nonce ^ 1u, g), 0);
   if (gt_hl_can_send(&tx))
     return fail("released by an ACK of the other kind");
+  return NULL;
+}
+
+/* A HELD answer: a receiver holding the message whose last fragment is
+ * seq writes it when that fragment comes again; a sender waiting on seq is
+ * not released by it, and repeats only after GT_HL_HELD_FACTOR timeouts. */
+static const char *check_held(const vec_t *v, unsigned seq, int syn, unsigned nonce) {
+  const blob *fr = get_b(v, "hex");
+  gt_hl rx, tx;
+  uint8_t one = PREAMBLE_MSG, g[16];
+  size_t gn;
+  if (syn) {
+    gt_hl_init(&rx, GT_HL_RESPONDER, rxbuf2, 256, txbuf2, 256, 50, wire_write, &w2);
+    gn = syn_frame((uint8_t)seq, (uint16_t)nonce, &one, 1, g);
+  } else {
+    responder_after(&rx, 256, seq, 0x1234, &w2);
+    uint8_t d[3] = {GT_HL_DATA, (uint8_t)seq, one};
+    gn = make_frame(d, 3, g);
+  }
+  gt_hl_feed(&rx, g, gn, 0);
+  w2.n = 0;
+  gt_hl_feed(&rx, g, gn, 0); /* again, while the message is held */
+  if (!same_bytes(w2.b, w2.n, fr->b, fr->n))
+    return fail("held receiver wrote %s", hex_of(w2.b, w2.n));
+  if (syn && seq != 0)
+    return fail("a SYN fragment is number 0");
+  const char *m = sender_at(&tx, seq, syn, nonce);
+  if (m)
+    return m;
+  gt_hl_send(&tx, &one, 1, 0);
+  gt_hl_feed(&tx, fr->b, fr->n, 0);
+  if (gt_hl_can_send(&tx))
+    return fail("released by HELD");
+  if (gt_hl_timeout(&tx, 0) != (long)(50u * GT_HL_HELD_FACTOR))
+    return fail("after HELD the repeat is due in %ld ms", gt_hl_timeout(&tx, 0));
+  size_t before = w1.n;
+  gt_hl_poll(&tx, 50u * GT_HL_HELD_FACTOR - 1u);
+  if (w1.n != before)
+    return fail("repeated before %u timeouts", GT_HL_HELD_FACTOR);
+  gt_hl_poll(&tx, 50u * GT_HL_HELD_FACTOR);
+  if (w1.n == before ||
+      gt_hl_timeout(&tx, 50u * GT_HL_HELD_FACTOR) != (long)(50u * GT_HL_HELD_FACTOR))
+    return fail("no repeat after %u timeouts", GT_HL_HELD_FACTOR);
   return NULL;
 }
 
@@ -781,16 +831,25 @@ static void test_lost_ack(void) {
   GT_CHECK(gt_hl_peek(&P.node) == 100 && P.to_host.n == 0, "held");
   gt_hl_poll(&P.host, 100);
   host_to_node(100);
-  GT_CHECK(P.node.st.duplicates == 2 && P.to_host.n == 0, "repeat before take not acked");
+  /* a repeat before the take is answered HELD, not acknowledged */
+  GT_CHECK(P.node.st.duplicates == 2 && P.to_host.n == GT_HL_ACK_FRAME_BYTES &&
+               (P.to_host.b[1] & GT_HL_F_HELD),
+           "repeat before take answered HELD");
+  node_to_host(100);
+  GT_CHECK(!gt_hl_can_send(&P.host) && P.host.tx_held &&
+               gt_hl_timeout(&P.host, 100) == (long)(50u * GT_HL_HELD_FACTOR),
+           "HELD: the host waits longer, still not done");
   GT_CHECK(gt_hl_peek(&P.node) == 100 && memcmp(P.node.rx, pat, 100) == 0, "message intact");
   gt_hl_take(&P.node);
   drop_pending(&P.to_host); /* the ACK of the take is lost too */
-  gt_hl_poll(&P.host, 150);
-  host_to_node(150);
+  gt_hl_poll(&P.host, 499);
+  GT_CHECK(P.to_node.n == 0, "repeated before the HELD wait was over");
+  gt_hl_poll(&P.host, 500); /* 100 + 8 x 50 */
+  host_to_node(500);
   GT_CHECK(gt_hl_peek(&P.node) == 0 && P.node.st.duplicates == 3 &&
-               P.to_host.n == GT_HL_ACK_FRAME_BYTES,
+               P.to_host.n == GT_HL_ACK_FRAME_BYTES && !(P.to_host.b[1] & GT_HL_F_HELD),
            "taken message re-acked, not delivered again");
-  node_to_host(150);
+  node_to_host(500);
   GT_CHECK(gt_hl_can_send(&P.host) && P.host.st.retransmits == 3, "done");
   GT_CHECK(P.node.st.out_of_seq == 0 && P.node.st.bad_header == 0, "no errors counted");
 }
