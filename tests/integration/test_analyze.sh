@@ -3,13 +3,7 @@
 # against the simulated array, and `render --heatmap`.
 # Prints "PASS name" / "FAIL name: why" per case.
 set -u
-cd "$(dirname "$0")/../.."
-GT=build/gridtrace
-PY=${PYTHON:-python3}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass() { echo "PASS $1"; }
-fail() { echo "FAIL $1: $2"; }
+. "$(dirname "$0")/../tools/testlib.sh"
 
 # check_table3 NAME CSV TOL: every row with at least 16 rays per processor
 # has T_P within TOL (relative) of Table III, and T_R within [lo - 1, hi]

@@ -6,15 +6,7 @@
 # less it fails again (the memory-limit error path on a whole array).
 # Prints "PASS name" / "FAIL name: why" per case (counted by tests/run.sh).
 set -u
-cd "$(dirname "$0")/../.."
-GT=build/gridtrace
-PY=${PYTHON:-python3}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-
-pass() { echo "PASS $1"; }
-fail() { echo "FAIL $1: $2"; }
-json() { "$PY" -c "import json,sys; d=json.load(open(sys.argv[1])); print($2)" "$1"; }
+. "$(dirname "$0")/../tools/testlib.sh"
 
 "$PY" scenes/gen_heightfield.py 100000 "$T/hf.nff"
 

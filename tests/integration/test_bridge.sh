@@ -6,12 +6,7 @@
 # no test here pretends to be a device.)
 # Prints "PASS name" / "FAIL name: why" per case (counted by tests/run.sh).
 set -u
-cd "$(dirname "$0")/../.."
-GT=build/gridtrace
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass() { echo "PASS $1"; }
-fail() { echo "FAIL $1: $2"; }
+. "$(dirname "$0")/../tools/testlib.sh"
 
 # absent TRANSPORT: the render fails and says which device it looked for
 absent() {

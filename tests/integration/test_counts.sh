@@ -3,14 +3,8 @@
 # "SPD statistics"): scenes whose counts follow exactly from the SPD rules.
 # Prints "PASS name" / "FAIL name: why" per case (counted by tests/run.sh).
 set -u
-cd "$(dirname "$0")/../.."
-GT=build/gridtrace
-PY=${PYTHON:-python3}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
+. "$(dirname "$0")/../tools/testlib.sh"
 
-pass() { echo "PASS $1"; }
-fail() { echo "FAIL $1: $2"; }
 counts() { "$PY" -c "import json,sys; c=json.load(open(sys.argv[1]))['counts']; print(c['eye'], c['eye_hit'], c['reflect'], c['refract'], c['shadow'])" "$1"; }
 
 # Two parallel mirrors facing each other with the eye and the light between

@@ -8,17 +8,13 @@
 # Prints "PASS name" / "FAIL name: why" per helper (counted by tests/run.sh).
 # GT_M68K_SEED=N picks another random stream; GT_M68K_CASES=N the count.
 set -u
-cd "$(dirname "$0")/../.."
+. "$(dirname "$0")/../tools/testlib.sh"
 SRC=tests/m68k/test_helpers.c
 ELF=build/m68k/tests/test_helpers.elf
 QEMU=${QEMU_M68K:-qemu-m68k-static}
 HOSTCC=${CC:-cc}
 SEED=${GT_M68K_SEED:-1983}
 CASES=${GT_M68K_CASES:-100000}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass() { echo "PASS $1"; }
-fail() { echo "FAIL $1: $2"; }
 
 HELPERS="__mulsi3 __divsi3 __udivsi3 __modsi3 __umodsi3 __muldi3 __divdi3 __udivdi3 __moddi3
   __umoddi3 __ashldi3 __lshrdi3 __ashrdi3 memcpy memmove memset memcmp"

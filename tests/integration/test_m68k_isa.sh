@@ -5,17 +5,12 @@
 # accepts every 68000 form, and the image fits the node's 128 KB.
 # Prints "PASS name" / "FAIL name: why" per case (counted by tests/run.sh).
 set -u
-cd "$(dirname "$0")/../.."
+. "$(dirname "$0")/../tools/testlib.sh"
 CHECK=tests/m68k/check_68000.sh
 ELF=build/m68k/gridtrace-node.elf
 HELPERS_ELF=build/m68k/tests/test_helpers.elf
 M68K_CC=${M68K_CC:-m68k-linux-gnu-gcc}
 M68K_AS=${M68K_AS:-m68k-linux-gnu-as}
-PY=${PYTHON:-python3}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass() { echo "PASS $1"; }
-fail() { echo "FAIL $1: $2"; }
 
 if ! command -v "$M68K_CC" >/dev/null || ! command -v "$M68K_AS" >/dev/null; then
   fail m68k_isa_68000_only "$M68K_CC / $M68K_AS missing (make deps: gcc-m68k-linux-gnu)"

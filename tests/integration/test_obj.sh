@@ -1,13 +1,7 @@
 #!/usr/bin/env bash
 # Wavefront OBJ scenes through `gridtrace render`.
 set -u
-cd "$(dirname "$0")/../.."
-GT=build/gridtrace
-DIFF=build/pngdiff
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass() { echo "PASS $1"; }
-fail() { echo "FAIL $1: $2"; }
+. "$(dirname "$0")/../tools/testlib.sh"
 
 obj_identical_shapes() {
   local bad=""

@@ -5,16 +5,8 @@
 # memory falls back to the scan with the same picture.
 # Prints "PASS name" / "FAIL name: why" per case (counted by tests/run.sh).
 set -u
-cd "$(dirname "$0")/../.."
-GT=build/gridtrace
-DIFF=build/pngdiff
-PY=${PYTHON:-python3}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
+. "$(dirname "$0")/../tools/testlib.sh"
 
-pass() { echo "PASS $1"; }
-fail() { echo "FAIL $1: $2"; }
-json() { "$PY" -c "import json,sys; d=json.load(open(sys.argv[1])); print($2)" "$1"; }
 TPR="sum(n['intersection_tests'] for n in d['nodes']) / sum(d['rays'][k] for k in ('primary','shadow','reflected','refracted'))"
 
 # identical SCENE ARRAY [extra args]: octree and none give the same image

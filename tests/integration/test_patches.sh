@@ -4,15 +4,8 @@
 # skipped with a warning, every SPD scene in tests/scenes/spd loads.
 # Prints "PASS name" / "FAIL name: why" per case (counted by tests/run.sh).
 set -u
-cd "$(dirname "$0")/../.."
-GT=build/gridtrace
-DIFF=build/pngdiff
-PY=${PYTHON:-python3}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
+. "$(dirname "$0")/../tools/testlib.sh"
 
-pass() { echo "PASS $1"; }
-fail() { echo "FAIL $1: $2"; }
 psnr() { sed -n 's/.*psnr=\([0-9.inf]*\).*/\1/p'; }
 
 # A tessellated sphere shaded smooth is closer to the true sphere than the

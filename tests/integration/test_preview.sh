@@ -7,16 +7,9 @@
 # (no object edge next to them in either id map) must agree to 0.999.
 # Scenes: scenes/demo.nff and the SPD scenes copied into tests/scenes/spd.
 set -u
-cd "$(dirname "$0")/../.."
-GT=${GT:-build/gridtrace}
+. "$(dirname "$0")/../tools/testlib.sh"
 GTREF=${GTREF:-build/gridtrace-reference}
-PY=${PYTHON:-python3}
 SPD=tests/scenes/spd
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-
-pass() { echo "PASS $1"; }
-fail() { echo "FAIL $1: $2"; }
 
 # pngsize FILE: "W H" from the IHDR chunk (no PIL here)
 pngsize() {

@@ -3,14 +3,8 @@
 # board per node, carried by the backplane; the image must be bit-identical
 # to the in-process simulator's, and fit the 128 KB board.
 set -u
-cd "$(dirname "$0")/../.."
-GT=build/gridtrace
-DIFF=build/pngdiff
+. "$(dirname "$0")/../tools/testlib.sh"
 ELF=build/m68k/gridtrace-node.elf
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass() { echo "PASS $1"; }
-fail() { echo "FAIL $1: $2"; }
 
 if ! command -v qemu-m68k-static >/dev/null || [ ! -f "$ELF" ]; then
   fail qemu_present "qemu-m68k-static or $ELF missing (make deps; make firmware)"

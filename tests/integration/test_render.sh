@@ -2,18 +2,9 @@
 # End-to-end tests of `gridtrace render` on the simulated array.
 # Prints "PASS name" / "FAIL name: why" per case (counted by tests/run.sh).
 set -u
-cd "$(dirname "$0")/../.."
-GT=build/gridtrace
-DIFF=build/pngdiff
-PY=${PYTHON:-python3}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-
-pass() { echo "PASS $1"; }
-fail() { echo "FAIL $1: $2"; }
+. "$(dirname "$0")/../tools/testlib.sh"
 
 # json FILE EXPR: evaluate a Python expression over the stats object d
-json() { "$PY" -c "import json,sys; d=json.load(open(sys.argv[1])); print($2)" "$1"; }
 
 # --- the demo scene renders bit-identical pixels on every array shape ---
 identical_shapes() {

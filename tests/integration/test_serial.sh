@@ -5,18 +5,13 @@
 # must be bit-identical to the in-process simulator's, also when the array
 # corrupts and drops 1% of the bytes on those lines.
 set -u
-cd "$(dirname "$0")/../.."
-GT=build/gridtrace
-DIFF=build/pngdiff
-T=$(mktemp -d)
+. "$(dirname "$0")/../tools/testlib.sh"
 SERVER=
 cleanup() {
   [ -n "$SERVER" ] && kill "$SERVER" 2>/dev/null && wait "$SERVER" 2>/dev/null
   rm -rf "$T"
 }
 trap cleanup EXIT
-pass() { echo "PASS $1"; }
-fail() { echo "FAIL $1: $2"; }
 
 # start_array NAME ARGS...: serve, wait for the pty list; PORTS=p0,p1,...
 start_array() {

@@ -3,13 +3,7 @@
 # and host line framed over stdin/stdout, carried by the backplane. The image
 # must be bit-identical to the in-process simulator's.
 set -u
-cd "$(dirname "$0")/../.."
-GT=build/gridtrace
-DIFF=build/pngdiff
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass() { echo "PASS $1"; }
-fail() { echo "FAIL $1: $2"; }
+. "$(dirname "$0")/../tools/testlib.sh"
 
 native_identical() {
   local bad=""

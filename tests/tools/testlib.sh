@@ -1,0 +1,18 @@
+# tests/tools/testlib.sh - what every integration script starts with.
+# Source it first thing: `. "$(dirname "$0")/../tools/testlib.sh"`.
+#
+# It moves to the top of the tree, names the tools, makes a scratch
+# directory $T that is removed on exit (a script that needs more cleanup
+# sets its own EXIT trap and removes $T there), and defines the reporting
+# that tests/run.sh counts: one "PASS name" or "FAIL name: why" line per
+# check.
+cd "$(dirname "${BASH_SOURCE[0]}")/../.." || exit 1
+GT=${GT:-build/gridtrace}
+DIFF=build/pngdiff
+PY=${PYTHON:-python3}
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass() { echo "PASS $1"; }
+fail() { echo "FAIL $1: $2"; }
+# json FILE EXPR: print the Python expression EXPR over the JSON in FILE (as d)
+json() { "$PY" -c "import json,sys; d=json.load(open(sys.argv[1])); print($2)" "$1"; }
