@@ -80,8 +80,9 @@ static void test_round_trip_random(void) {
     size_t n = 1 + gt_test_rand64() % (k % 10 == 0 ? GT_FRAME_PAYLOAD_MAX : 40);
     int zeros = (int)(gt_test_rand64() % 3);
     for (size_t i = 0; i < n; i++)
-      p[i] = zeros == 0 ? 0 : zeros == 1 ? (uint8_t)(1 + gt_test_rand64() % 255)
-                                         : (uint8_t)gt_test_rand64();
+      p[i] = zeros == 0   ? 0
+             : zeros == 1 ? (uint8_t)(1 + gt_test_rand64() % 255)
+                          : (uint8_t)gt_test_rand64();
     int len = gt_frame_encode(p, n, enc, sizeof enc);
     GT_CHECK(len > 0 && (size_t)len <= GT_FRAME_ENCODED_MAX(n), "encode %zu -> %d", n, len);
     int frames = 0;
