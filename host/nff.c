@@ -46,7 +46,6 @@ typedef struct gt_nff_block {
   double v[][3];
 } gt_nff_block;
 
-#define GT_NFF_BLOCK_MIN 1024
 #define GT_NFF_BLOCK_MAX 65536
 
 typedef struct {
@@ -689,23 +688,22 @@ static int gt_nff_parse_cone(gt_nff_parser *P) {
   return 0;
 }
 
-/* Returns n contiguous, stable vec3 slots from the scene's pool. */
-static double (*gt_nff_reserve(gt_nff_parser *P, size_t n))[3] {
-  gt_nff_block *b = P->scene->pool;
+double (*gt_nff_pool_reserve(gt_nff_scene *scene, size_t *next_cap, size_t n))[3] {
+  gt_nff_block *b = scene->pool;
   double(*v)[3];
   if (!b || b->cap - b->used < n) {
-    size_t cap = P->next_block_cap;
+    size_t cap = *next_cap;
     if (cap < n)
       cap = n;
     b = malloc(sizeof *b + cap * sizeof b->v[0]);
     if (!b)
       return NULL;
-    b->next = P->scene->pool;
+    b->next = scene->pool;
     b->used = 0;
     b->cap = cap;
-    P->scene->pool = b;
-    if (P->next_block_cap < GT_NFF_BLOCK_MAX)
-      P->next_block_cap *= 2;
+    scene->pool = b;
+    if (*next_cap < GT_NFF_BLOCK_MAX)
+      *next_cap *= 2;
   }
   v = &b->v[b->used];
   b->used += n;
@@ -759,7 +757,7 @@ static int gt_nff_parse_polygon(gt_nff_parser *P, int patch) {
 
   if (gt_nff_need_material(P) || gt_nff_int(P, "vertex count", 3, GT_NFF_MAX_VERTS, &n))
     return -1;
-  verts = gt_nff_reserve(P, (size_t)n * (patch ? 2 : 1));
+  verts = gt_nff_pool_reserve(P->scene, &P->next_block_cap, (size_t)n * (patch ? 2 : 1));
   if (!verts)
     return gt_nff_error(P, P->ent_line, "out of memory");
   if (patch)
@@ -893,7 +891,7 @@ int gt_nff_load(const char *path, gt_nff_scene *scene, char *err, size_t errcap)
   P.scene = scene;
   P.line = 1;
   P.cur_material = -1;
-  P.next_block_cap = GT_NFF_BLOCK_MIN;
+  P.next_block_cap = GT_NFF_POOL_FIRST_BLOCK;
 
   P.fp = fopen(path, "rb");
   if (!P.fp) {

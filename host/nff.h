@@ -86,6 +86,15 @@ int gt_nff_degenerate(double (*v)[3], int n, int *too_big);
    err may be NULL or errcap 0, in which case no message is written. */
 int gt_nff_load(const char *path, gt_nff_scene *scene, char *err, size_t errcap);
 
+/* n contiguous vec3 slots from the scene's vertex pool, which gt_nff_free
+   frees: blocks that never move once allocated, so the pointers handed out
+   stay valid while the scene grows. *next_cap is the size of the next
+   block (start it at GT_NFF_POOL_FIRST_BLOCK; it doubles up to 65536).
+   The OBJ loader fills its scenes through this too. NULL when out of
+   memory. */
+#define GT_NFF_POOL_FIRST_BLOCK 1024
+double (*gt_nff_pool_reserve(gt_nff_scene *scene, size_t *next_cap, size_t n))[3];
+
 /* Frees everything a successful gt_nff_load allocated and zeroes *scene.
    Safe on a zeroed scene, on a scene whose load failed, and twice. */
 void gt_nff_free(gt_nff_scene *scene);

@@ -11,11 +11,9 @@
  *
  * Memory layout: the scene is allocated exactly as nff.c allocates it, so
  * gt_nff_free frees it: surfaces, materials and lights are single malloc'd
- * arrays, and the polygon vertices and normals live in a private pool that
- * is a singly linked list of malloc'd blocks whose first member is the
- * 'next' pointer (gt_obj_block mirrors nff.c's gt_nff_block field for
- * field). A face's vertices (followed by its normals, as for NFF 'pp') are
- * contiguous within one block.
+ * arrays, and the polygon vertices and normals live in the scene's vertex
+ * pool (gt_nff_pool_reserve). A face's vertices (followed by its normals,
+ * as for NFF 'pp') are contiguous within one block.
  */
 /* fileno and fstat are POSIX; the Makefile defines this too. */
 #ifndef _POSIX_C_SOURCE
@@ -46,16 +44,6 @@
 
 /* Default material for faces before any usemtl, and the MTL defaults. */
 #define GT_OBJ_DEFAULT_KD 0.8
-
-/* Must match nff.c's gt_nff_block: gt_nff_free walks 'next' and frees. */
-typedef struct gt_obj_block {
-  struct gt_obj_block *next;
-  size_t used, cap;
-  double v[][3];
-} gt_obj_block;
-
-#define GT_OBJ_BLOCK_MIN 1024
-#define GT_OBJ_BLOCK_MAX 65536
 
 #define GT_OBJ_READ_BUF 65536
 
@@ -472,29 +460,6 @@ static int gt_obj_unit(double a[3]) {
   a[1] = s[1] / l;
   a[2] = s[2] / l;
   return 1;
-}
-
-/* n contiguous, stable vec3 slots from the scene's pool. */
-static double (*gt_obj_reserve(gt_obj_ctx *C, size_t n))[3] {
-  gt_obj_block *b = C->scene->pool;
-  double(*v)[3];
-  if (!b || b->cap - b->used < n) {
-    size_t cap = C->next_block_cap;
-    if (cap < n)
-      cap = n;
-    b = malloc(sizeof *b + cap * sizeof b->v[0]);
-    if (!b)
-      return NULL;
-    b->next = C->scene->pool;
-    b->used = 0;
-    b->cap = cap;
-    C->scene->pool = b;
-    if (C->next_block_cap < GT_OBJ_BLOCK_MAX)
-      C->next_block_cap *= 2;
-  }
-  v = &b->v[b->used];
-  b->used += n;
-  return v;
 }
 
 /* ---- materials ---- */
@@ -1062,7 +1027,7 @@ static int gt_obj_face(gt_obj_ctx *C, const gt_obj_reader *R) {
     }
   }
 
-  verts = gt_obj_reserve(C, (size_t)n * (with_n ? 2 : 1));
+  verts = gt_nff_pool_reserve(C->scene, &C->next_block_cap, (size_t)n * (with_n ? 2 : 1));
   if (!verts)
     return gt_obj_error(C, R->path, R->start_line, "out of memory");
   if (with_n)
@@ -1383,7 +1348,7 @@ int gt_obj_load(const char *path, const gt_obj_options *opt, gt_nff_scene *scene
   C->cur_mtl = -1;
   C->cur_material = -1;
   C->default_material = -1;
-  C->next_block_cap = GT_OBJ_BLOCK_MIN;
+  C->next_block_cap = GT_NFF_POOL_FIRST_BLOCK;
   C->lo[0] = C->lo[1] = C->lo[2] = HUGE_VAL;
   C->hi[0] = C->hi[1] = C->hi[2] = -HUGE_VAL;
 
