@@ -597,22 +597,6 @@ static int triangle_box_overlap(const gt_coord *const t[3], const gt_pos lo[3],
   return 1;
 }
 
-/* A polygon meets the box if one of its fan triangles (v0, vi, vi+1)
- * does: exact for triangles and convex polygons (also when rounding has
- * left their vertices slightly off one plane: each fan triangle is
- * planar), conservative for a concave polygon, whose fan covers more than
- * the polygon. Never drops a polygon that meets the box. */
-int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]) {
-  if (!bounds_overlap(s, lo, hi))
-    return 0;
-  for (unsigned i = 1; i + 1 < s->nverts; i++) {
-    const gt_coord *const t[3] = {s->verts[0], s->verts[i], s->verts[i + 1]};
-    if (triangle_box_overlap(t, lo, hi))
-      return 1;
-  }
-  return 0;
-}
-
 gt_tval gt_distance_to(const gt_coord o[3], const gt_wpos q[3]) {
   uint64_t sq = 0;
   for (int a = 0; a < 3; a++) {
@@ -1001,17 +985,6 @@ static int triangle_box_overlap(const gt_coord *const t[3], const gt_pos lo[3],
   return 1;
 }
 
-int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]) {
-  if (!bounds_overlap(s, lo, hi))
-    return 0;
-  for (unsigned i = 1; i + 1 < s->nverts; i++) {
-    const gt_coord *const t[3] = {s->verts[0], s->verts[i], s->verts[i + 1]};
-    if (triangle_box_overlap(t, lo, hi))
-      return 1;
-  }
-  return 0;
-}
-
 gt_tval gt_distance_to(const gt_coord o[3], const gt_wpos q[3]) {
   double sq = 0;
   for (int a = 0; a < 3; a++)
@@ -1030,6 +1003,23 @@ int gt_normalize_real(double x, double y, double z, gt_dirc out[3]) {
 #endif
 
 /* ====================== both builds ====================== */
+
+/* A polygon meets the box if one of its fan triangles (v0, vi, vi+1)
+ * does (triangle_box_overlap, one per build): exact for triangles and
+ * convex polygons (also when rounding has left their vertices slightly
+ * off one plane: each fan triangle is planar), conservative for a concave
+ * polygon, whose fan covers more than the polygon. Never drops a polygon
+ * that meets the box. */
+int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]) {
+  if (!bounds_overlap(s, lo, hi))
+    return 0;
+  for (unsigned i = 1; i + 1 < s->nverts; i++) {
+    const gt_coord *const t[3] = {s->verts[0], s->verts[i], s->verts[i + 1]};
+    if (triangle_box_overlap(t, lo, hi))
+      return 1;
+  }
+  return 0;
+}
 
 void gt_surface_bounds(const gt_surface *s, gt_pos mn[3], gt_pos mx[3]) {
   if (s->kind == GT_SURF_CONE) {
