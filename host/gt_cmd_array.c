@@ -406,7 +406,6 @@ int gt_cmd_nodes(int argc, char **argv) {
     fprintf(stderr, "gridtrace nodes: %s\n", gt_remote_error(r));
   printf("%-16s %-8s %-6s %-9s %-8s %-8s %-7s %-15s %-14s %s\n", "port", "cpu", "fw", "protocol",
          "ram", "arena", "mailbox", "links", "position", "line errors");
-  static const char *ln[] = {"-x", "+x", "-y", "+y", "-z", "+z"};
   for (unsigned i = 0; i < n; i++) {
     const char *name = gt_remote_line_name(r, i);
     if (got[i] != 3) {
@@ -414,13 +413,8 @@ int gt_cmd_nodes(int argc, char **argv) {
       continue;
     }
     const uint8_t *d = ident[i];
-    char links[32] = "", pos[48] = "unconfigured", fw[16];
-    for (int l = 0; l < 6; l++)
-      if (d[17] >> l & 1u)
-        snprintf(links + strlen(links), sizeof links - strlen(links), "%s%s", *links ? "," : "",
-                 ln[l]);
-    if (!*links)
-      strcpy(links, "none");
+    char links[32], pos[48] = "unconfigured", fw[16];
+    gt_link_mask_names(d[17], links, sizeof links);
     if (d[18] & 1u)
       snprintf(pos, sizeof pos, "node %u (%u,%u,%u)", gt_get_u16(d + 19), d[21], d[22], d[23]);
     snprintf(fw, sizeof fw, "%u.%u", d[4], d[5]);

@@ -22,7 +22,7 @@
 #include "gt_map.h"
 
 #define ROUNDS_BETWEEN_WAVES 64
-#define WAVE_INTERVAL_S 0.1 /* host lines: at most ten status waves a second */
+#define WAVE_INTERVAL_S 0.1 /* serial lines, bridges: at most ten status waves a second */
 #define MSG_MAX (GT_RECORD_MAX + 64)
 
 #if GT_REFERENCE
@@ -47,7 +47,6 @@ typedef struct {
   node_status *st;
   char *err;
   size_t errcap;
-  uint8_t *cpu;  /* per node, from IDENTIFY */
   uint32_t *ram; /* per node, from IDENTIFY */
 } link_ctx;
 
@@ -177,13 +176,13 @@ static int wait_quiet(link_ctx *c, uint64_t extra_emitted, int progress, uint64_
     return rc;
   uint64_t e1, c1, p1;
   sums(c, &e1, &c1, &p1);
-  gt_hl_stats ls;
-  int lines = gt_sim_line_stats(c->sim, 0, &ls);
+  /* On serial lines (or a bridge) a wave costs every line a STATUS request
+   * and answer (about 70 bytes): pace the waves so they take a small part
+   * of a slow line, at the price of up to that long in noticing the frame's
+   * end. Pipes to node processes are not slow: no pacing there. */
+  int lines = gt_sim_line_name(c->sim, 0) != NULL;
   for (;;) {
     uint64_t work = gt_sim_run(c->sim, ROUNDS_BETWEEN_WAVES);
-    /* On host lines a wave costs every line a STATUS request and answer
-     * (about 70 bytes): pace the waves so they take a small part of a slow
-     * line, at the price of up to that long in noticing the frame's end. */
     for (double t = now_seconds(); lines && now_seconds() - t < WAVE_INTERVAL_S;)
       work += gt_sim_run(c->sim, 1);
     if ((rc = status_wave(c)))
@@ -215,7 +214,7 @@ static int wait_quiet(link_ctx *c, uint64_t extra_emitted, int progress, uint64_
   }
 }
 
-static void link_names_of(unsigned mask, char *out, size_t cap) {
+void gt_link_mask_names(unsigned mask, char *out, size_t cap) {
   size_t k = 0;
   out[0] = 0;
   for (int l = 0; l < 6; l++)
@@ -267,8 +266,8 @@ static int identify_wave(link_ctx *c, const gt_render_opts *o) {
         }
         if (m[17] != want) {
           char have_s[32], want_s[32];
-          link_names_of(m[17], have_s, sizeof have_s);
-          link_names_of(want, want_s, sizeof want_s);
+          gt_link_mask_names(m[17], have_s, sizeof have_s);
+          gt_link_mask_names(want, want_s, sizeof want_s);
           snprintf(c->err, c->errcap,
                    "%s answers as a board wired on links %s, but its place in a %ux%ux%u array "
                    "has links %s (check the cabling and the order of --port)",
@@ -291,7 +290,6 @@ static int identify_wave(link_ctx *c, const gt_render_opts *o) {
           rc = GT_EXIT_INPUT;
           break;
         }
-        c->cpu[id] = m[6];
         c->ram[id] = gt_get_u32(m + 7);
         got[id] = 1;
         missing--;
@@ -316,7 +314,7 @@ static uint64_t line_bytes(gt_sim *sim, unsigned n) {
   return b;
 }
 
-static int check_memory(link_ctx *c, const gt_render_opts *o) {
+static int check_memory(link_ctx *c) {
   /* name the node that needs the most: with that much every node fits */
   unsigned worst = 0, over = 0;
   uint64_t worst_need = 0;
@@ -343,7 +341,6 @@ static int check_memory(link_ctx *c, const gt_render_opts *o) {
            "image, but --node-ram is %lu bytes%s",
            nm, (unsigned long long)worst_need, c->st[worst].surfaces, (unsigned long)c->ram[worst],
            more);
-  (void)o;
   return GT_EXIT_MEMORY;
 }
 
@@ -390,9 +387,8 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
     gt_sim_destroy(sim);
     return GT_EXIT_FAIL;
   }
-  link_ctx c = {sim, gt_sim_node_count(sim), malloc(MSG_MAX), NULL, err, errcap, NULL, NULL};
+  link_ctx c = {sim, gt_sim_node_count(sim), malloc(MSG_MAX), NULL, err, errcap, NULL};
   c.st = calloc(c.n, sizeof *c.st);
-  c.cpu = calloc(c.n, 1);
   c.ram = calloc(c.n, sizeof *c.ram);
   res->node = calloc(c.n, sizeof *res->node);
   res->rgb = calloc((size_t)o->width * o->height, 3);
@@ -402,7 +398,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
   uint8_t *m = c.buf;
   uint64_t host_emitted = 0;
   double t0 = now_seconds();
-  if (!c.buf || !c.st || !c.cpu || !c.ram || !res->node || !res->rgb) {
+  if (!c.buf || !c.st || !c.ram || !res->node || !res->rgb) {
     snprintf(err, errcap, "out of memory");
     rc = GT_EXIT_FAIL;
     goto out;
@@ -489,7 +485,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
   if ((rc = wait_quiet(&c, host_emitted, 0, 0, &res->waves)))
     goto out;
   m[0] = GT_H_SETUP_END;
-  if ((rc = send_all(&c, m, 1)) || (rc = status_wave(&c)) || (rc = check_memory(&c, o)))
+  if ((rc = send_all(&c, m, 1)) || (rc = status_wave(&c)) || (rc = check_memory(&c)))
     goto out;
   res->seconds_setup = now_seconds() - t0;
 
@@ -504,8 +500,8 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
     goto out;
   res->frame_complete = 1;
   res->seconds_frame = now_seconds() - t0;
-  res->line_bytes_frame = line_bytes(sim, c.n) - res->line_bytes_setup;
   uint64_t before_readback = line_bytes(sim, c.n);
+  res->line_bytes_frame = before_readback - res->line_bytes_setup;
 
   /* read back counters and pixels */
   m[0] = GT_H_COUNTERS_REQ;
@@ -604,7 +600,6 @@ out:
     fputc('\n', stderr);
   free(c.buf);
   free(c.st);
-  free(c.cpu);
   free(c.ram);
   gt_sim_destroy(sim);
   return rc;

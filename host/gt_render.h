@@ -76,5 +76,7 @@ int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render
 /* gt_render_mapped (gt_map.h) does the same on a scene already in array
  * space; the analysis mode builds the paper's scenes that way. */
 void gt_render_result_free(gt_render_result *res);
+/* The links in a link mask (bit l: link l) as "-x,+y", or "none". */
+void gt_link_mask_names(unsigned mask, char *out, size_t cap);
 
 #endif

@@ -132,10 +132,19 @@ void gt_hostend_feed(gt_hostend *h, const uint8_t *bytes, size_t n, uint32_t now
     }
     if (len != 0)
       gt_hl_take(&h->hl);
-    track(h, now);
   }
+  /* one fragment is in flight at a time, so noting the new one once per
+   * chunk is enough */
   start_next(h, now);
   track(h, now);
+}
+
+uint32_t gt_hostend_tick(gt_hostend *h, uint32_t now, int *wait_ms) {
+  gt_hostend_poll(h, now);
+  long t = gt_hostend_timeout(h, now);
+  if (t >= 0 && t < *wait_ms)
+    *wait_ms = (int)t;
+  return gt_hostend_waiting_ms(h, now);
 }
 
 void gt_hostend_poll(gt_hostend *h, uint32_t now) {

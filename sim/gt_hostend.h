@@ -32,6 +32,11 @@ long gt_hostend_timeout(const gt_hostend *h, uint32_t now);
  * when this grows too long. */
 uint32_t gt_hostend_waiting_ms(const gt_hostend *h, uint32_t now);
 const gt_hl_stats *gt_hostend_stats(const gt_hostend *h);
+/* What a host loop does for each line every round: retransmit if due,
+ * lower *wait_ms to when this line next needs a poll, and return how long
+ * its fragment in flight has waited (gt_hostend_waiting_ms) for the
+ * caller's silent-node limit. */
+uint32_t gt_hostend_tick(gt_hostend *h, uint32_t now, int *wait_ms);
 /* Milliseconds of a monotonic clock (wraps after 49 days; the link layer
  * only takes differences). */
 uint32_t gt_now_ms(void);

@@ -354,8 +354,7 @@ static int tick_lines(gt_procs *b) {
   uint32_t now = gt_now_ms();
   for (unsigned id = 0; id < b->n && !b->failed; id++) {
     gt_hostend *he = b->nodes[id].he;
-    gt_hostend_poll(he, now);
-    uint32_t waited = gt_hostend_waiting_ms(he, now);
+    uint32_t waited = gt_hostend_tick(he, now, &wait);
     if (waited > b->line_timeout_ms) {
       char what[160];
       snprintf(what, sizeof what,
@@ -364,9 +363,6 @@ static int tick_lines(gt_procs *b) {
                waited / 1000.0, (unsigned long)gt_hostend_stats(he)->retransmits);
       fail(b, id, what);
     }
-    long t = gt_hostend_timeout(he, now);
-    if (t >= 0 && t < wait)
-      wait = (int)t;
   }
   return wait;
 }
@@ -447,7 +443,7 @@ uint64_t gt_procs_run(gt_procs *b, unsigned rounds, int *failed) {
         }
         for (ssize_t i = 0; i < got; i++) {
           int n = gt_frame_feed(&p->dec, buf[i]);
-          if (n > 0 && n >= 2)
+          if (n >= 2)
             route(b, id, p->dec.buf, n);
           else if (n < 0 || n == 1)
             fail(b, id, "sent a corrupted frame (CRC or framing)");

@@ -104,8 +104,7 @@ uint64_t gt_remote_run(gt_remote *r, unsigned rounds, int *failed) {
     uint32_t now = gt_now_ms();
     int wait = 5;
     for (unsigned i = 0; i < r->n && !r->failed; i++) {
-      gt_hostend_poll(r->he[i], now);
-      uint32_t waited = gt_hostend_waiting_ms(r->he[i], now);
+      uint32_t waited = gt_hostend_tick(r->he[i], now, &wait);
       if (waited > r->line_timeout_ms) {
         r->failed = 1;
         snprintf(r->err, sizeof r->err,
@@ -115,9 +114,6 @@ uint64_t gt_remote_run(gt_remote *r, unsigned rounds, int *failed) {
                  (unsigned long)gt_hostend_stats(r->he[i])->retransmits);
         break;
       }
-      long t = gt_hostend_timeout(r->he[i], now);
-      if (t >= 0 && t < wait)
-        wait = (int)t;
     }
     if (r->failed)
       break;

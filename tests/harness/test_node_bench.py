@@ -252,10 +252,10 @@ def link_delta(before: hl.LinkCounters, after: hl.LinkCounters) -> dict[str, int
 
 
 def test_damaged_frames_counted_and_survived(array, line):
-    rng = random.Random(20)
     line.identify()  # the session is open: the node expects our next seq
-    good_requests = 0
-    for k in range(len(damage_cases(line, rng))):
+    cases = len(damage_cases(line, random.Random(20)))
+    assert cases >= 14
+    for k in range(cases):
         before = line.link()
         # built after that request: they depend on the next seq and the last frame
         name, raw, want = damage_cases(line, random.Random(100 + k))[k]
@@ -272,10 +272,8 @@ def test_damaged_frames_counted_and_survived(array, line):
             assert line.identify().node_ram == NODE_RAM
         else:
             assert line.status().arena_cap > 0
-        good_requests += 1
         print(f"# {name}: {', '.join(f'{c} +{v}' for c, v in want.items()) or 'nothing'}")
     line.settle()
-    assert good_requests == len(damage_cases(line, rng))
 
 
 def test_too_long_message_refused(array, line):
@@ -347,6 +345,9 @@ def test_render_on_noisy_line(rate, tmp_path):
         print(f"# {rate:.0%} faults: host retransmitted {st.retransmits}, node "
               f"{node.stats.retransmits}; bad frames host {st.bad_frames} node "
               f"{node.stats.bad_frames}; {st.bytes_out} bytes out, {st.bytes_in} in")
+        # the faults happened, and the link layer had to recover from them
+        assert st.bad_frames + node.stats.bad_frames > 0, "no damaged frame: no faults injected"
+        assert st.retransmits + node.stats.retransmits > 0
         ln.close()
         assert srv.alive()
     finally:

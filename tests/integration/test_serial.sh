@@ -102,13 +102,29 @@ nodes_listing() {
   else
     fail nodes_listing "rc=$rc $(head -c 400 "$T/n.txt")"
   fi
-  # a port nobody serves: no answer, status 1
   stop_array
+  # a served port and a silent one (a pseudo-terminal nobody answers on):
+  # the served one is listed, the silent one says so, and the status is 1
   start_array one --array 1x1 --transport pty
   local p0=$PORTS
-  # a pty whose server is gone hangs up; one that exists answers
-  $GT nodes --port "$p0" --timeout 1 >"$T/n1.txt" 2>&1 || true
-  if grep -q ' host ' "$T/n1.txt"; then pass nodes_one; else fail nodes_one "$(cat "$T/n1.txt")"; fi
+  "$PY" -c 'import os, sys, time
+m, s = os.openpty()
+print(os.ttyname(s), flush=True)
+time.sleep(10)' >"$T/silent.pty" &
+  local holder=$!
+  for _ in $(seq 100); do [ -s "$T/silent.pty" ] && break; sleep 0.02; done
+  local silent
+  silent=$(cat "$T/silent.pty")
+  $GT nodes --port "$p0,$silent" --timeout 1 >"$T/n1.txt" 2>&1
+  rc=$?
+  kill $holder 2>/dev/null
+  wait $holder 2>/dev/null
+  if [ $rc -eq 1 ] && sed -n 2p "$T/n1.txt" | grep -q ' host ' &&
+    sed -n 3p "$T/n1.txt" | grep -q "$silent *no answer within 1.0 s"; then
+    pass nodes_one_silent
+  else
+    fail nodes_one_silent "rc=$rc $(cat "$T/n1.txt")"
+  fi
   stop_array
 }
 
@@ -158,8 +174,8 @@ serial_server_dies() {
   fi
 }
 
-# The array keeps running but one node's line goes silent: the host says
-# which node stopped answering.
+# Ports in the wrong order, and an array started for another --max-depth:
+# the host refuses with status 2 before any set-up, and writes no image.
 serial_mismatch() {
   start_array mm --array 2x2 --transport pty
   # the ports in the wrong order: node 0's place needs +x,+y

@@ -1018,6 +1018,10 @@ static void noisy_run(double rate) {
   GT_CHECK(at_node == NOISY_MESSAGES && at_host == NOISY_MESSAGES, "%.0f%%: %d / %d arrived",
            rate * 100, at_node, at_host);
   const gt_hl_stats *h = &P.host.st, *d = &P.node.st;
+  /* the line really was noisy, and the layer really had to recover */
+  GT_CHECK(faults > 0 && h->retransmits + d->retransmits > 0 && h->bad_frames + d->bad_frames > 0,
+           "%.0f%%: %llu faults, %u retransmissions, %u bad frames: the noise did not happen",
+           rate * 100, faults, h->retransmits + d->retransmits, h->bad_frames + d->bad_frames);
   unsigned frags = 0;
   for (int i = 0; i < NOISY_MESSAGES; i++)
     frags += 2u * (unsigned)((noisy_len[i] + GT_HL_FRAG_MAX - 1) / GT_HL_FRAG_MAX);
