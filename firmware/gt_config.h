@@ -22,9 +22,9 @@
 /* Part of the budget taken by the firmware image, its static data and its
  * stack; the rest is the node's arena. Measured on the 68000 build (-Os,
  * `make size`, with the host-line protocol, smooth triangles, exact overlap
- * tests and the octree): 33,010 bytes of code and constants,
- * 7,328 of port buffers and statics, a 4 KB stack and qemu's page
- * padding come to 48,288 bytes, so the reserve is the next 4 KB
+ * tests and the octree): 33,178 bytes of code and constants,
+ * 7,332 of port buffers and statics, a 4 KB stack and qemu's page
+ * padding come to 48,292 bytes, so the reserve is the next 4 KB
  * multiple. The simulator reserves the same, so a scene fits the simulated
  * node exactly when it fits the board. */
 #define GT_IMAGE_RESERVE 49152u

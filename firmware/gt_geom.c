@@ -334,12 +334,15 @@ int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) 
   for (int i = 0; i < 2; i++)
     x[i] = div18(i ? Q : C, i ? A : Q);
   int o = x[1] < x[0]; /* try the nearer root first */
-  /* the slant length l = sqrt(h^2 + (ra - rb)^2), Q10 */
-  int32_t sl = (int32_t)gt_isqrt64((uint64_t)(hh + mul(ra - rb, ra - rb)) << 20);
+  /* the slant length l = sqrt(h^2 + (ra - rb)^2), Q10: only once a root
+   * is in range (its square root costs as much as the roots) */
+  int32_t sl = -1;
   for (int i = 0; i < 2; i++) {
     int64_t tt = x[i ^ o];
     if (!t_in_range(tt, tmin))
       continue;
+    if (sl < 0)
+      sl = (int32_t)gt_isqrt64((uint64_t)(hh + mul(ra - rb, ra - rb)) << 20);
     /* On the open cone: the computed point's axial position a and
      * distance from the axis rho (Q10 units: |p - base| < 2^20.1 for any t
      * up to GT_T_MAX), turned into the frame of the generatrix: along it,

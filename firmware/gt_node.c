@@ -115,7 +115,7 @@ struct gt_node {
   uint16_t *zkey;      /* scan order: lowest z of order[k], ascending */
   uint16_t *order;     /* scan order: surface indices (no octree only) */
   uint32_t nsurf;      /* surfaces stored: ngen general, then the triangles */
-  uint32_t ngen, ntri;
+  uint32_t ngen;
   uint32_t arena_top; /* packed triangles fill [arena_top, arena_cap) */
   uint32_t need_top;  /* bytes the triangles need (also past an overflow) */
 
@@ -670,7 +670,6 @@ static void store_surface(gt_node *n, const gt_surface *s) {
   n->nsurf++;
 #if PACK_TRIANGLES
   if (s->kind == GT_SURF_POLYGON && s->nverts == 3 && !(s->flags & GT_SURF_SMOOTH)) {
-    n->ntri++;
     packed_tri *t = tri_alloc(n);
     if (!t)
       return;
@@ -1020,7 +1019,6 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   n->overflow = 0;
   n->surf_first = 0;
   n->ngen = 0;
-  n->ntri = 0;
   n->arena_top = n->arena_cap;
   n->need_top = 0;
   n->order = 0;
@@ -1068,14 +1066,25 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
 }
 
 /* Returns 1 when the message is done, 0 if it must be retried. */
+/* Refuse a host message: ERROR with its type (0 when it could not even be
+ * read) and the code; counted in LINK's host_rejects. */
+static void send_error(gt_node *n, uint8_t type, int rc) {
+  uint8_t *e = n->txbuf;
+  n->last_error = rc;
+  n->host_rejects++;
+  e[0] = GT_H_ERROR;
+  e[1] = type;
+  gt_put_u32(e + 2, (uint32_t)rc);
+  gt_port_host_tx(n->port, e, 6);
+}
+
+/* Called only when an answer can go at once (gt_node_step checks the
+ * room): every message may need one, at least an ERROR. */
 static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
   int rc = GT_OK;
   unsigned idx;
   if (len == 0)
     return 1;
-  /* every message may need an answer (at least an ERROR): wait for room */
-  if (!gt_port_host_room(n->port))
-    return 0;
   if (m[0] != GT_H_CONFIG && m[0] != GT_H_STATUS_REQ && m[0] != GT_H_COUNTERS_REQ &&
       m[0] != GT_H_IDENTIFY_REQ && m[0] != GT_H_RESET && m[0] != GT_H_LINK_REQ && !n->configured) {
     rc = GT_ESTATE;
@@ -1160,15 +1169,8 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     rc = GT_EINVAL;
   }
 reply:
-  if (rc < 0) {
-    n->last_error = rc;
-    n->host_rejects++;
-    uint8_t e[6];
-    e[0] = GT_H_ERROR;
-    e[1] = m[0];
-    gt_put_u32(e + 2, (uint32_t)rc);
-    gt_port_host_tx(n->port, e, sizeof e);
-  }
+  if (rc < 0)
+    send_error(n, m[0], rc);
   return 1;
 }
 
@@ -1352,14 +1354,7 @@ int gt_node_step(gt_node *n) {
       gt_port_host_done(n->port);
       did = 1;
     } else if (len < 0) {
-      /* a message too long for the node: it was dropped, say so */
-      uint8_t *e = n->txbuf;
-      e[0] = GT_H_ERROR;
-      e[1] = 0;
-      gt_put_u32(e + 2, (uint32_t)GT_ESHORT);
-      gt_port_host_tx(n->port, e, 6);
-      n->last_error = GT_ESHORT;
-      n->host_rejects++;
+      send_error(n, 0, GT_ESHORT); /* too long for the node: dropped, say so */
     }
   }
   if (!n->configured) {

@@ -11,7 +11,6 @@ typedef struct {
   int fail;
   gt_oct_get get;
   void *ctx;
-  uint32_t cells, leaves, refs;
   unsigned max_depth;
 } builder;
 
@@ -80,7 +79,6 @@ static int meets(const builder *b, uint16_t idx, const gt_pos lo[3], const gt_po
 static void build(builder *b, uint32_t cell_off, const gt_pos lo[3], const gt_pos hi[3],
                   unsigned depth, const uint16_t *list, uint32_t cnt) {
   unsigned mask = 0;
-  b->cells++;
   if (cnt > GT_OCT_LEAF && depth < b->max_depth) {
     gt_pos longest = 0;
     for (int a = 0; a < 3; a++)
@@ -114,8 +112,6 @@ static void build(builder *b, uint32_t cell_off, const gt_pos lo[3], const gt_po
     c->count = (uint16_t)cnt;
     c->mask = 0;
     c->pad = 0;
-    b->leaves++;
-    b->refs += cnt;
     return;
   }
   uint32_t kids = take_fin(b, nch * (uint32_t)sizeof(gt_oct_cell));
@@ -154,7 +150,6 @@ int gt_oct_build(gt_octree *t, uint8_t *mem, uint32_t cap, gt_oct_get get, void 
   b.fail = n > 0xFFFFu;
   b.get = get;
   b.ctx = ctx;
-  b.cells = b.leaves = b.refs = 0;
   uint32_t root = take_fin(&b, (uint32_t)sizeof(gt_oct_cell));
   uint16_t *all = push_list(&b, n);
   if (all) {
@@ -169,9 +164,6 @@ int gt_oct_build(gt_octree *t, uint8_t *mem, uint32_t cap, gt_oct_get get, void 
   }
   t->bytes = b.fin;
   t->peak = b.peak;
-  t->cells = b.cells;
-  t->leaves = b.leaves;
-  t->refs = b.refs;
   return b.fail ? GT_ENOMEM : GT_OK;
 }
 

@@ -46,7 +46,6 @@ typedef struct {
   gt_pos lo[3], hi[3]; /* the root's box: the node's volume [lo, hi) */
   uint32_t bytes;      /* the tree's size */
   uint32_t peak;       /* most memory the build used at once (tree + scratch) */
-  uint32_t cells, leaves, refs;
 } gt_octree;
 
 /* Surface i of the node (0 <= i < n): a stored one, or one unpacked into

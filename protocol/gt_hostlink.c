@@ -52,11 +52,17 @@ void gt_hl_init(gt_hl *hl, int role, uint8_t *rx, size_t rx_cap, uint8_t *tx, si
   hl->tx_syn_next = role == GT_HL_INITIATOR;
 }
 
-void gt_hl_connect(gt_hl *hl, uint16_t nonce) {
-  hl->rx_synced = 0;
+/* No message being received. */
+static void rx_clear(gt_hl *hl) {
   hl->rx_ready = 0;
   hl->rx_dropping = 0;
   hl->rx_len = 0;
+}
+
+/* Both directions start over in the session of this nonce: nothing
+ * received, nothing being sent, the next fragment out is number 0 and SYN. */
+static void new_session(gt_hl *hl, uint16_t nonce) {
+  rx_clear(hl);
   hl->rx_nonce = nonce;
   hl->tx_nonce = nonce;
   hl->tx_busy = 0;
@@ -65,11 +71,21 @@ void gt_hl_connect(gt_hl *hl, uint16_t nonce) {
   hl->tx_syn_next = 1;
 }
 
+void gt_hl_connect(gt_hl *hl, uint16_t nonce) {
+  new_session(hl, nonce);
+  hl->rx_synced = 0; /* until the node's SYN with our nonce */
+}
+
 /* Encode and send the next fragment of the message being sent. */
+/* Message bytes in the fragment at tx_off. */
+static size_t frag_len(const gt_hl *hl) {
+  size_t left = hl->tx_len - hl->tx_off;
+  return left < GT_HL_FRAG_MAX ? left : GT_HL_FRAG_MAX;
+}
+
 static void send_fragment(gt_hl *hl, uint32_t now) {
   uint8_t p[GT_HL_PAYLOAD_MAX];
-  size_t left = hl->tx_len - hl->tx_off;
-  size_t d = left < GT_HL_FRAG_MAX ? left : GT_HL_FRAG_MAX;
+  size_t left = hl->tx_len - hl->tx_off, d = frag_len(hl);
   size_t h = 2;
   p[0] =
       (uint8_t)(GT_HL_DATA | (d < left ? GT_HL_F_MORE : 0u) | (hl->tx_syn_next ? GT_HL_F_SYN : 0u));
@@ -101,8 +117,7 @@ static void on_ack(gt_hl *hl, uint8_t seq, int syn, int held, uint16_t nonce, ui
     hl->tx_held = 1; /* arrived, not yet taken: ask again only now and then */
     return;
   }
-  size_t left = hl->tx_len - hl->tx_off;
-  hl->tx_off += left < GT_HL_FRAG_MAX ? left : GT_HL_FRAG_MAX;
+  hl->tx_off += frag_len(hl);
   hl->tx_waiting = 0;
   hl->tx_seq++;
   hl->tx_syn_next = 0;
@@ -115,17 +130,9 @@ static void on_ack(gt_hl *hl, uint8_t seq, int syn, int held, uint16_t nonce, ui
 /* Start over as the responder of a new session. */
 static void restart(gt_hl *hl, uint16_t nonce, uint8_t seq) {
   hl->sessions++;
-  hl->rx_synced = 1;
-  hl->rx_nonce = nonce;
+  new_session(hl, nonce);
+  hl->rx_synced = 1; /* the SYN fragment being taken in opens it */
   hl->rx_expect = seq;
-  hl->rx_ready = 0;
-  hl->rx_dropping = 0;
-  hl->rx_len = 0;
-  hl->tx_busy = 0;
-  hl->tx_waiting = 0;
-  hl->tx_seq = 0;
-  hl->tx_syn_next = 1;
-  hl->tx_nonce = nonce;
 }
 
 static void on_data(gt_hl *hl, const uint8_t *p, size_t n) {
@@ -221,9 +228,7 @@ int gt_hl_peek(const gt_hl *hl) {
 void gt_hl_take(gt_hl *hl) {
   if (!hl->rx_ready)
     return;
-  hl->rx_ready = 0;
-  hl->rx_dropping = 0;
-  hl->rx_len = 0;
+  rx_clear(hl);
   send_ack(hl, (uint8_t)(hl->rx_expect - 1u), hl->rx_last_flags, 0);
 }
 

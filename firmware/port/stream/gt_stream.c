@@ -52,6 +52,9 @@
 typedef struct {
   uint8_t bytes[INBOX_BYTES];
   uint32_t used, count;
+  /* where entry at_i starts (valid while at_i < count): the node peeks at
+   * an entry and then removes the same one, so the second walk is saved */
+  uint32_t at_i, at_off;
 } inbox;
 
 struct gt_port {
@@ -95,10 +98,14 @@ static int send_frame2(const uint8_t *head, uint32_t hn, const uint8_t *body, ui
 }
 
 /* Entry i of an inbox: returns its offset. */
-static uint32_t entry_at(const inbox *b, unsigned i) {
+static uint32_t entry_at(inbox *b, unsigned i) {
+  if (i == b->at_i && i < b->count)
+    return b->at_off;
   uint32_t off = 0;
-  while (i--)
+  for (unsigned k = 0; k < i; k++)
     off += ENTRY_HEADER + gt_get_u16(b->bytes + off);
+  b->at_i = i;
+  b->at_off = off;
   return off;
 }
 
@@ -133,6 +140,7 @@ void gt_port_rx_remove(gt_port *p, int link, unsigned i) {
   copy(b->bytes + off, b->bytes + off + size, b->used - off - size);
   b->used -= size;
   b->count--;
+  b->at_i = (uint32_t)-1; /* the entries after it moved */
   send_frame2(f, 6, 0, 0);
 }
 
@@ -304,6 +312,8 @@ int main(int argc, char **argv) {
   port.mailbox_bytes = mailbox;
   port.max_depth = (uint8_t)depth;
   port.in = dpram;
+  for (int l = 0; l < GT_LINKS; l++)
+    dpram[l].at_i = (uint32_t)-1; /* nothing remembered yet */
   gt_hl_init(&port.hl, GT_HL_RESPONDER, port.host_msg, sizeof port.host_msg, port.host_out,
              sizeof port.host_out, HOST_RTO_MS, host_line_write, 0);
   gt_frame_decoder_init(&port.dec, port.rxbuf, sizeof port.rxbuf);
