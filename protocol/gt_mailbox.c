@@ -25,38 +25,36 @@ int gt_mb_init(gt_mailbox_acct *mb, uint32_t capacity, unsigned nclasses, const 
   return GT_OK;
 }
 
-int gt_mb_can_admit(const gt_mailbox_acct *mb, unsigned cls, unsigned len) {
-  unsigned need = len + GT_MAILBOX_SLOT_HEADER;
-  if (cls < mb->nclasses && need <= mb->reserve_bytes && mb->res_used[cls] < mb->res_slots[cls])
-    return 1;
+/* Room for need bytes in class cls's reserved slots, or in the shared part. */
+static int reserve_fits(const gt_mailbox_acct *mb, unsigned cls, unsigned need) {
+  return cls < mb->nclasses && need <= mb->reserve_bytes && mb->res_used[cls] < mb->res_slots[cls];
+}
+
+static int shared_fits(const gt_mailbox_acct *mb, unsigned need) {
   return mb->shared_used + need <= mb->shared_cap;
 }
 
-int gt_mb_admit(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t *in_reserve) {
+int gt_mb_can_admit(const gt_mailbox_acct *mb, unsigned cls, unsigned len) {
   unsigned need = len + GT_MAILBOX_SLOT_HEADER;
-  if (cls < mb->nclasses && need <= mb->reserve_bytes && mb->res_used[cls] < mb->res_slots[cls]) {
-    mb->res_used[cls]++;
-    *in_reserve = 1;
-  } else if (mb->shared_used + need <= mb->shared_cap) {
-    mb->shared_used += need;
-    *in_reserve = 0;
-  } else {
-    return GT_EFULL;
-  }
-  mb->used += need;
-  if (mb->used > mb->peak)
-    mb->peak = mb->used;
-  return GT_OK;
+  return reserve_fits(mb, cls, need) || shared_fits(mb, need);
+}
+
+int gt_mb_admit(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t *in_reserve) {
+  uint8_t r = reserve_fits(mb, cls, len + GT_MAILBOX_SLOT_HEADER) ? 1u : 0u;
+  int rc = gt_mb_admit_as(mb, cls, len, r);
+  if (rc == GT_OK)
+    *in_reserve = r;
+  return rc;
 }
 
 int gt_mb_admit_as(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t in_reserve) {
   unsigned need = len + GT_MAILBOX_SLOT_HEADER;
   if (in_reserve) {
-    if (cls >= mb->nclasses || need > mb->reserve_bytes || mb->res_used[cls] >= mb->res_slots[cls])
+    if (!reserve_fits(mb, cls, need))
       return GT_EFULL;
     mb->res_used[cls]++;
   } else {
-    if (mb->shared_used + need > mb->shared_cap)
+    if (!shared_fits(mb, need))
       return GT_EFULL;
     mb->shared_used += need;
   }

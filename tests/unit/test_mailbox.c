@@ -69,9 +69,37 @@ static void test_multiple_reserved_slots(void) {
   GT_CHECK(!gt_mb_can_admit(&mb, 0, SLOT), "oversize packet must not use a reserved slot");
 }
 
+/* gt_mb_admit_as: the receiver's account follows where the sender says it
+ * put the packet, and refuses (naming an overfilled mailbox) when that
+ * room is full even if the other room has space. */
+static void test_admit_as(void) {
+  gt_mailbox_acct snd, rcv;
+  GT_CHECK(gt_mb_init(&snd, 4 * SLOT + 2 * SLOT, 4, NULL, SLOT) == GT_OK, "init");
+  GT_CHECK(gt_mb_init(&rcv, 4 * SLOT + 2 * SLOT, 4, NULL, SLOT) == GT_OK, "init");
+  uint8_t w;
+  unsigned k = 0;
+  while (gt_mb_admit(&snd, 1, GT_RAY_PACKET_BYTES, &w) == GT_OK) {
+    GT_CHECK(gt_mb_admit_as(&rcv, 1, GT_RAY_PACKET_BYTES, w) == GT_OK, "mirror %u", k);
+    k++;
+  }
+  GT_CHECK(k == 3 && rcv.used == snd.used && rcv.shared_used == snd.shared_used &&
+               rcv.res_used[1] == 1,
+           "mirror: %u packets, used %u/%u", k, (unsigned)rcv.used, (unsigned)snd.used);
+  /* class 1's reserved slot is taken: claiming it again is an overfill,
+   * although class 2's slot and nothing else is free */
+  GT_CHECK(gt_mb_admit_as(&rcv, 1, GT_RAY_PACKET_BYTES, 1) == GT_EFULL, "reserved overfill");
+  GT_CHECK(gt_mb_admit_as(&rcv, 1, GT_RAY_PACKET_BYTES, 0) == GT_EFULL, "shared overfill");
+  GT_CHECK(gt_mb_admit_as(&rcv, 2, GT_RAY_PACKET_BYTES, 1) == GT_OK, "class 2 reserved");
+  GT_CHECK(gt_mb_admit_as(&rcv, GT_MB_MAX_CLASSES, GT_RAY_PACKET_BYTES, 1) == GT_EFULL,
+           "unknown class in reserve");
+  gt_mb_release(&rcv, 1, GT_RAY_PACKET_BYTES, 0);
+  GT_CHECK(gt_mb_admit_as(&rcv, 3, GT_RAY_PACKET_BYTES, 0) == GT_OK, "freed shared room");
+}
+
 int main(void) {
   GT_RUN(test_init_rejects_too_many_reservations);
   GT_RUN(test_shared_then_reserved);
   GT_RUN(test_multiple_reserved_slots);
+  GT_RUN(test_admit_as);
   GT_TEST_EXIT();
 }
