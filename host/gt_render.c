@@ -73,50 +73,71 @@ static int unexpected(link_ctx *c, unsigned id, const uint8_t *m, int len) {
   return GT_EXIT_FAIL;
 }
 
-/* Ask every node for its status and wait for all answers. */
-static int status_wave(link_ctx *c) {
-  uint8_t req = GT_H_STATUS_REQ;
+/* A wave: send req to every node and wait for each one's answer. take
+ * sees every message that arrives: WAVE_SKIP to pass over it (not the
+ * answer), GT_EXIT_OK when it is the answer, or an exit code to stop. */
+#define WAVE_SKIP (-1)
+typedef int (*wave_take_fn)(link_ctx *c, unsigned id, const uint8_t *m, int len, const void *ctx);
+
+static int wave(link_ctx *c, uint8_t req, wave_take_fn take, const void *ctx) {
   unsigned missing = c->n;
   char *got = calloc(c->n, 1);
   if (!got)
     return GT_EXIT_FAIL;
   for (unsigned id = 0; id < c->n; id++)
     gt_sim_host_send(c->sim, id, &req, 1);
-  while (missing) {
-    for (unsigned id = 0; id < c->n; id++) {
+  int rc = GT_EXIT_OK;
+  while (missing && rc == GT_EXIT_OK) {
+    for (unsigned id = 0; id < c->n && rc == GT_EXIT_OK; id++) {
       int len;
-      while (!got[id] && (len = gt_sim_host_recv(c->sim, id, c->buf, MSG_MAX)) > 0) {
-        if (c->buf[0] != GT_H_STATUS || len != 43) {
-          free(got);
-          return unexpected(c, id, c->buf, len);
+      while (!got[id] && rc == GT_EXIT_OK &&
+             (len = gt_sim_host_recv(c->sim, id, c->buf, MSG_MAX)) > 0) {
+        int r = take(c, id, c->buf, len, ctx);
+        if (r == WAVE_SKIP)
+          continue;
+        rc = r;
+        if (rc == GT_EXIT_OK) {
+          got[id] = 1;
+          missing--;
         }
-        node_status *s = &c->st[id];
-        const uint8_t *p = c->buf + 1;
-        s->emitted = gt_get_u32(p);
-        s->consumed = gt_get_u32(p + 4);
-        s->pending = gt_get_u32(p + 8);
-        s->generated = gt_get_u32(p + 12);
-        s->arena_peak = gt_get_u32(p + 16);
-        s->arena_needed = gt_get_u32(p + 20);
-        s->arena_cap = gt_get_u32(p + 24);
-        s->flags = p[28];
-        s->surfaces = gt_get_u32(p + 29);
-        s->last_error = (int32_t)gt_get_u32(p + 33);
-        s->error_link = p[37];
-        s->selfq_peak = gt_get_u32(p + 38);
-        got[id] = 1;
-        missing--;
       }
     }
-    if (missing) {
+    if (missing && rc == GT_EXIT_OK) {
       gt_sim_run(c->sim, 1);
-      if (gt_sim_failed(c->sim, c->err, c->errcap)) {
-        free(got);
-        return GT_EXIT_FAIL;
-      }
+      if (gt_sim_failed(c->sim, c->err, c->errcap))
+        rc = GT_EXIT_FAIL;
     }
   }
   free(got);
+  return rc;
+}
+
+static int take_status(link_ctx *c, unsigned id, const uint8_t *m, int len, const void *ctx) {
+  (void)ctx;
+  if (m[0] != GT_H_STATUS || len != 43)
+    return unexpected(c, id, m, len);
+  node_status *s = &c->st[id];
+  const uint8_t *p = m + 1;
+  s->emitted = gt_get_u32(p);
+  s->consumed = gt_get_u32(p + 4);
+  s->pending = gt_get_u32(p + 8);
+  s->generated = gt_get_u32(p + 12);
+  s->arena_peak = gt_get_u32(p + 16);
+  s->arena_needed = gt_get_u32(p + 20);
+  s->arena_cap = gt_get_u32(p + 24);
+  s->flags = p[28];
+  s->surfaces = gt_get_u32(p + 29);
+  s->last_error = (int32_t)gt_get_u32(p + 33);
+  s->error_link = p[37];
+  s->selfq_peak = gt_get_u32(p + 38);
+  return GT_EXIT_OK;
+}
+
+/* Ask every node for its status and wait for all answers. */
+static int status_wave(link_ctx *c) {
+  int rc = wave(c, GT_H_STATUS_REQ, take_status, NULL);
+  if (rc)
+    return rc;
   for (unsigned id = 0; id < c->n; id++)
     if (c->st[id].flags & GT_STATUS_FLAG_INTERNAL) {
       char nm[160];
@@ -224,85 +245,61 @@ void gt_link_mask_names(unsigned mask, char *out, size_t cap) {
     snprintf(out, cap, "none");
 }
 
-/* Start of a session: RESET every node and check what answers. A node may
- * still be finishing an answer from an interrupted session: anything
- * before its IDENTIFY is skipped. */
-static int identify_wave(link_ctx *c, const gt_render_opts *o) {
-  uint8_t req = GT_H_RESET;
-  unsigned missing = c->n;
-  char *got = calloc(c->n, 1);
-  if (!got)
+/* The answer to RESET: a gridtrace node of this protocol whose wiring,
+ * recursion limit and mailboxes fit its place in this render. Anything
+ * else a node sends first (the end of an interrupted session) is skipped. */
+static int take_identify(link_ctx *c, unsigned id, const uint8_t *m, int len, const void *ctx) {
+  const gt_render_opts *o = ctx;
+  if (m[0] != GT_H_IDENTIFY)
+    return WAVE_SKIP;
+  char nm[160];
+  node_name(c, id, nm, sizeof nm);
+  if (len != GT_IDENTIFY_MSG_BYTES || m[1] != 'G' || m[2] != 'T') {
+    snprintf(c->err, c->errcap, "%s: the answer to RESET is not a gridtrace IDENTIFY", nm);
     return GT_EXIT_FAIL;
-  for (unsigned id = 0; id < c->n; id++)
-    gt_sim_host_send(c->sim, id, &req, 1);
-  int rc = GT_EXIT_OK;
-  while (missing && rc == GT_EXIT_OK) {
-    for (unsigned id = 0; id < c->n && rc == GT_EXIT_OK; id++) {
-      int len;
-      while (!got[id] && (len = gt_sim_host_recv(c->sim, id, c->buf, MSG_MAX)) > 0) {
-        const uint8_t *m = c->buf;
-        if (m[0] != GT_H_IDENTIFY)
-          continue;
-        char nm[160];
-        node_name(c, id, nm, sizeof nm);
-        if (len != GT_IDENTIFY_MSG_BYTES || m[1] != 'G' || m[2] != 'T') {
-          snprintf(c->err, c->errcap, "%s: the answer to RESET is not a gridtrace IDENTIFY", nm);
-          rc = GT_EXIT_FAIL;
-          break;
-        }
-        if (m[3] != GT_PROTOCOL_VERSION) {
-          snprintf(c->err, c->errcap, "%s speaks host protocol %u, this host %u", nm, m[3],
-                   GT_PROTOCOL_VERSION);
-          rc = GT_EXIT_FAIL;
-          break;
-        }
-        uint8_t cell[3];
-        unsigned want = 0;
-        gt_sim_node_cell(c->sim, id, cell);
-        for (int l = 0; l < 6; l++) {
-          int a = l / 2, v = cell[a] + (l & 1 ? 1 : -1);
-          if (v >= 0 && v < o->dims[a])
-            want |= 1u << l;
-        }
-        if (m[17] != want) {
-          char have_s[32], want_s[32];
-          gt_link_mask_names(m[17], have_s, sizeof have_s);
-          gt_link_mask_names(want, want_s, sizeof want_s);
-          snprintf(c->err, c->errcap,
-                   "%s answers as a board wired on links %s, but its place in a %ux%ux%u array "
-                   "has links %s (check the cabling and the order of --port)",
-                   nm, have_s, o->dims[0], o->dims[1], o->dims[2], want_s);
-          rc = GT_EXIT_INPUT;
-          break;
-        }
-        if (m[27] != o->max_depth) {
-          snprintf(c->err, c->errcap,
-                   "%s has its link mailboxes set up for --max-depth %u, but this render asks "
-                   "for %u",
-                   nm, m[27], o->max_depth);
-          rc = GT_EXIT_INPUT;
-          break;
-        }
-        uint32_t mailbox = gt_get_u16(m + 15);
-        if (mailbox != o->mailbox_bytes) {
-          snprintf(c->err, c->errcap, "%s has %lu-byte link mailboxes, but --mailbox is %lu", nm,
-                   (unsigned long)mailbox, (unsigned long)o->mailbox_bytes);
-          rc = GT_EXIT_INPUT;
-          break;
-        }
-        c->ram[id] = gt_get_u32(m + 7);
-        got[id] = 1;
-        missing--;
-      }
-    }
-    if (missing && rc == GT_EXIT_OK) {
-      gt_sim_run(c->sim, 1);
-      if (gt_sim_failed(c->sim, c->err, c->errcap))
-        rc = GT_EXIT_FAIL;
-    }
   }
-  free(got);
-  return rc;
+  if (m[3] != GT_PROTOCOL_VERSION) {
+    snprintf(c->err, c->errcap, "%s speaks host protocol %u, this host %u", nm, m[3],
+             GT_PROTOCOL_VERSION);
+    return GT_EXIT_FAIL;
+  }
+  uint8_t cell[3];
+  unsigned want = 0;
+  gt_sim_node_cell(c->sim, id, cell);
+  for (int l = 0; l < 6; l++) {
+    int a = l / 2, v = cell[a] + (l & 1 ? 1 : -1);
+    if (v >= 0 && v < o->dims[a])
+      want |= 1u << l;
+  }
+  if (m[17] != want) {
+    char have_s[32], want_s[32];
+    gt_link_mask_names(m[17], have_s, sizeof have_s);
+    gt_link_mask_names(want, want_s, sizeof want_s);
+    snprintf(c->err, c->errcap,
+             "%s answers as a board wired on links %s, but its place in a %ux%ux%u array "
+             "has links %s (check the cabling and the order of --port)",
+             nm, have_s, o->dims[0], o->dims[1], o->dims[2], want_s);
+    return GT_EXIT_INPUT;
+  }
+  if (m[27] != o->max_depth) {
+    snprintf(c->err, c->errcap,
+             "%s has its link mailboxes set up for --max-depth %u, but this render asks for %u", nm,
+             m[27], o->max_depth);
+    return GT_EXIT_INPUT;
+  }
+  uint32_t mailbox = gt_get_u16(m + 15);
+  if (mailbox != o->mailbox_bytes) {
+    snprintf(c->err, c->errcap, "%s has %lu-byte link mailboxes, but --mailbox is %lu", nm,
+             (unsigned long)mailbox, (unsigned long)o->mailbox_bytes);
+    return GT_EXIT_INPUT;
+  }
+  c->ram[id] = gt_get_u32(m + 7);
+  return GT_EXIT_OK;
+}
+
+/* Start of a session: RESET every node and check what answers. */
+static int identify_wave(link_ctx *c, const gt_render_opts *o) {
+  return wave(c, GT_H_RESET, take_identify, o);
 }
 
 /* Host-line bytes so far, both ways, over all nodes (0 without lines). */
