@@ -64,12 +64,8 @@ static const char *usb_check(const uint8_t *xfer, size_t n, unsigned nlines, siz
   return NULL;
 }
 
-int gt_bridge_unpack_usb(const uint8_t *xfer, size_t n, unsigned nlines, gt_line_deliver_fn deliver,
-                         void *dctx) {
-  size_t at;
-  if ((!xfer && n) || usb_check(xfer, n, nlines, &at))
-    return GT_EINVAL;
-  /* checked whole first, so a malformed packet delivers nothing */
+/* The records of a transfer usb_check has passed. */
+static int usb_deliver(const uint8_t *xfer, size_t n, gt_line_deliver_fn deliver, void *dctx) {
   int records = 0;
   for (size_t off = 0; off < n; records++) {
     size_t len = xfer[off + 1];
@@ -78,6 +74,15 @@ int gt_bridge_unpack_usb(const uint8_t *xfer, size_t n, unsigned nlines, gt_line
     off += GT_BRIDGE_USB_RECORD_HEADER + len;
   }
   return records;
+}
+
+int gt_bridge_unpack_usb(const uint8_t *xfer, size_t n, unsigned nlines, gt_line_deliver_fn deliver,
+                         void *dctx) {
+  size_t at;
+  if ((!xfer && n) || usb_check(xfer, n, nlines, &at))
+    return GT_EINVAL;
+  /* checked whole first, so a malformed packet delivers nothing */
+  return usb_deliver(xfer, n, deliver, dctx);
 }
 
 int gt_bridge_pack_hid(uint8_t report[GT_BRIDGE_HID_REPORT], unsigned channel, const uint8_t *bytes,
@@ -120,15 +125,20 @@ static const char *hid_check(const uint8_t *report, size_t n, unsigned nlines) {
   return NULL;
 }
 
-int gt_bridge_unpack_hid(const uint8_t *report, size_t n, unsigned nlines,
-                         gt_line_deliver_fn deliver, void *dctx) {
-  if (!report || hid_check(report, n, nlines))
-    return GT_EINVAL;
+/* The data of a report hid_check has passed. */
+static int hid_deliver(const uint8_t *report, gt_line_deliver_fn deliver, void *dctx) {
   if (report[1] == 0)
     return 0;
   if (deliver)
     deliver(dctx, report[0], report + 2, report[1]);
   return 1;
+}
+
+int gt_bridge_unpack_hid(const uint8_t *report, size_t n, unsigned nlines,
+                         gt_line_deliver_fn deliver, void *dctx) {
+  if (!report || hid_check(report, n, nlines))
+    return GT_EINVAL;
+  return hid_deliver(report, deliver, dctx);
 }
 
 static int hexval(char c) {
@@ -417,7 +427,7 @@ static int usb_poll(void *ctx, int timeout_ms, gt_line_deliver_fn deliver, void 
       const char *why = usb_check(b->rx + off, n, b->ops.nlines, &at);
       if (why)
         return bad_input(b, why, at, b->rx + off, n);
-      chunks += gt_bridge_unpack_usb(b->rx + off, n, b->ops.nlines, count_deliver, &c);
+      chunks += usb_deliver(b->rx + off, n, count_deliver, &c);
       b->st.xfers_in++;
     }
     /* a full buffer may mean more is waiting: read on without waiting */
@@ -652,7 +662,7 @@ static int hidb_poll(void *ctx, int timeout_ms, gt_line_deliver_fn deliver, void
     if (why)
       return bad_input(b, why, 0, r, (size_t)got);
     b->st.xfers_in++;
-    int d = gt_bridge_unpack_hid(r, (size_t)got, b->ops.nlines, count_deliver, &c);
+    int d = hid_deliver(r, count_deliver, &c);
     if (d == 0)
       b->st.idle_in++;
     chunks += d;
