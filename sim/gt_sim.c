@@ -417,20 +417,19 @@ int gt_port_rx_peek(gt_port *p, int link, unsigned i, const uint8_t **bytes, siz
   return GT_OK;
 }
 
+/* The node across link from p has something new to look at. Its port is
+ * the one whose mailboxes p->out[link] belongs to. */
+static void wake_neighbour(gt_port *p, int link) {
+  p->sim->ports[(p->out[link] - p->sim->boxes) / GT_LINKS].changed = 1;
+}
+
 void gt_port_rx_remove(gt_port *p, int link, unsigned i) {
   mailbox *mb = p->in[link];
   if (!mb || i >= mb->count)
     return;
   mail_entry *e = &mb->e[i];
   gt_mb_release(&mb->acct, e->cls, e->len, e->in_res);
-  /* the neighbour that fills this mailbox may now find room */
-  {
-    uint8_t c[3];
-    gt_sim_node_cell(p->sim, p->id, c);
-    int a = link / 2;
-    c[a] = (uint8_t)(c[a] + (link & 1 ? 1 : -1));
-    p->sim->ports[gt_sim_node_id(p->sim, c)].changed = 1;
-  }
+  wake_neighbour(p, link); /* the one that fills this mailbox may now find room */
   if (e->bytes != e->inline_bytes)
     free(e->bytes);
   memmove(&mb->e[i], &mb->e[i + 1], (mb->count - i - 1) * sizeof *e);
@@ -480,14 +479,7 @@ int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t 
   e->cls = (uint16_t)cls;
   e->in_res = in_res;
   mb->count++;
-  /* wake the receiver */
-  {
-    uint8_t c[3];
-    gt_sim_node_cell(p->sim, p->id, c);
-    int a = link / 2;
-    c[a] = (uint8_t)(c[a] + (link & 1 ? 1 : -1));
-    p->sim->ports[gt_sim_node_id(p->sim, c)].changed = 1;
-  }
+  wake_neighbour(p, link); /* the receiver */
   return GT_OK;
 }
 
