@@ -9,6 +9,19 @@ LDLIBS  := -lpng -lOSMesa -lm $(shell pkg-config --libs libusb-1.0 hidapi-libusb
 PYTHON  ?= python3
 BUILD   := build
 
+# make test SAN=1: every host-side program (tool, simulator, native node,
+# unit tests) built with AddressSanitizer and UndefinedBehaviorSanitizer in
+# build/san, and the whole suite run against it (tests/run.sh fails if any
+# sanitizer wrote a report, whatever the exit status the test expected).
+# The 68000 image is cross-compiled and not instrumented: build/san/m68k
+# is a link to build/m68k.
+SAN ?= 0
+ifeq ($(SAN),1)
+BUILD   := build/san
+SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+CFLAGS  := -O1 -g $(SAN_FLAGS)
+endif
+
 # firmware/ must not use floating point: the fixed-point build is compiled
 # with -mgeneral-regs-only on x86-64 so any float/double is a compile error.
 FW_NOFLOAT := $(shell $(CC) -mgeneral-regs-only -x c -c /dev/null -o /dev/null 2>/dev/null && echo -mgeneral-regs-only)
@@ -108,8 +121,15 @@ deps:
 demo: deps all
 	$(BUILD)/gridtrace render scenes/demo.nff -o demo.png --array 10x10 --size 256x256 --stats $(BUILD)/demo-stats.json
 
-test: deps all firmware
-	@bash tests/run.sh
+test: deps all firmware $(if $(filter 1,$(SAN)),$(BUILD)/m68k)
+	@GT_BUILD=$(BUILD) SAN=$(SAN) bash tests/run.sh
+
+ifeq ($(SAN),1)
+# the sanitized build runs the same 68000 image (see SAN above)
+$(BUILD)/m68k:
+	@mkdir -p $(BUILD)
+	ln -sfn ../m68k $@
+endif
 
 bench: deps deps-bench all firmware
 	@bash bench/run.sh

@@ -5,6 +5,18 @@
 set -u
 cd "$(dirname "$0")/.."
 PYTHON=${PYTHON:-python3}
+B=${GT_BUILD:-build}
+export GT_BUILD=$B
+# Under SAN=1 every sanitizer report of every process (children too, and
+# tests that expect a non-zero exit) goes to a file in $sanlog: a report
+# fails the run even when the test that provoked it passed.
+sanlog=
+if [ "${SAN:-0}" = 1 ]; then
+  sanlog=$(mktemp -d)
+  export ASAN_OPTIONS="log_path=$sanlog/asan:exitcode=86:detect_leaks=1:abort_on_error=0"
+  export LSAN_OPTIONS="suppressions=$PWD/tests/tools/lsan.supp:print_suppressions=0"
+  export UBSAN_OPTIONS="log_path=$sanlog/ubsan:exitcode=86:print_stacktrace=1:halt_on_error=1"
+fi
 pass=0
 fail=0
 log=$(mktemp)
@@ -21,7 +33,7 @@ count() { # count PASS/FAIL lines of a log, echo them, and note a crash
   pass=$((pass + p))
   fail=$((fail + f))
 }
-for t in build/tests/test_*; do
+for t in "$B"/tests/test_*; do
   [ -x "$t" ] || continue
   "$t" >"$log" 2>&1
   count "$log" $? "$(basename "$t")"
@@ -46,5 +58,19 @@ if [ ${#pydirs[@]} -gt 0 ]; then
   fail=$((fail + f))
 fi
 rm -f "$log"
+if [ -n "$sanlog" ]; then
+  reports=$(ls "$sanlog")
+  if [ -n "$reports" ]; then
+    for r in "$sanlog"/*; do
+      echo "FAIL sanitizer: $(basename "$r")"
+      head -40 "$r"
+    done
+    fail=$((fail + $(ls "$sanlog" | wc -l)))
+  else
+    echo "PASS sanitizer: no AddressSanitizer or UndefinedBehaviorSanitizer report"
+    pass=$((pass + 1))
+  fi
+  rm -rf "$sanlog"
+fi
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -33,7 +33,8 @@ sys.path.insert(0, str(ROOT / "protocol" / "python"))
 import gtframe  # noqa: E402
 import gthostlink as hl  # noqa: E402
 
-GRIDTRACE = ROOT / "build" / "gridtrace"
+# GT_BUILD: the build tree under test (build/san for make test SAN=1)
+GRIDTRACE = ROOT / os.environ.get("GT_BUILD", "build") / "gridtrace"
 M68K_ELF = ROOT / "build" / "m68k" / "gridtrace-node.elf"
 BAUD = 115200
 

@@ -8,7 +8,7 @@
 # Scenes: scenes/demo.nff and the SPD scenes copied into tests/scenes/spd.
 set -u
 . "$(dirname "$0")/../tools/testlib.sh"
-GTREF=${GTREF:-build/gridtrace-reference}
+GTREF=${GTREF:-$B/gridtrace-reference}
 SPD=tests/scenes/spd
 
 # pngsize FILE: "W H" from the IHDR chunk (no PIL here)

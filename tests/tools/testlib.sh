@@ -7,8 +7,10 @@
 # that tests/run.sh counts: one "PASS name" or "FAIL name: why" line per
 # check.
 cd "$(dirname "${BASH_SOURCE[0]}")/../.." || exit 1
-GT=${GT:-build/gridtrace}
-DIFF=build/pngdiff
+# GT_BUILD: the build tree under test (build/san for make test SAN=1)
+B=${GT_BUILD:-build}
+GT=${GT:-$B/gridtrace}
+DIFF=$B/pngdiff
 PY=${PYTHON:-python3}
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
