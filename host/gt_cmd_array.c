@@ -33,6 +33,7 @@
 #include "gt_procs.h"
 #include "gt_remote.h"
 #include "gt_render.h"
+#include "gt_sim.h"
 #include "gt_wire.h"
 
 static int usage(const char *cmd, const char *fmt, const char *arg) {
@@ -53,19 +54,12 @@ static int parse_shape(const char *s, uint8_t dims[3]) {
   return 0;
 }
 
-/* ---------------- faults: splitmix64, one stream per line and direction */
+/* ---------------- faults: splitmix64 (gt_sim_random), one stream per line and direction */
 
 typedef struct {
   uint64_t state;
   uint64_t bytes, flipped, dropped;
 } fault_stream;
-
-static uint64_t splitmix(uint64_t *s) {
-  uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
 
 /* Copy n bytes to out, corrupting or dropping each with probability p
  * (half flip one bit, half vanish); returns the bytes kept. */
@@ -74,9 +68,9 @@ static size_t apply_faults(fault_stream *f, double p, const uint8_t *in, size_t 
   uint64_t threshold = p >= 1.0 ? UINT64_MAX : (uint64_t)(p * 18446744073709551616.0);
   for (size_t i = 0; i < n; i++) {
     f->bytes++;
-    uint64_t r = splitmix(&f->state);
+    uint64_t r = gt_sim_random(&f->state);
     if (p > 0 && r < threshold) {
-      uint64_t what = splitmix(&f->state);
+      uint64_t what = gt_sim_random(&f->state);
       if (what & 1) {
         f->dropped++;
         continue;
@@ -255,8 +249,8 @@ int gt_cmd_array(int argc, char **argv) {
     s.master[id] = s.slave[id] = -1;
   for (unsigned id = 0; id < s.n; id++) {
     uint64_t st = (uint64_t)seed * 0x100000001B3ull + id;
-    s.to_host[id].state = splitmix(&st);
-    s.to_node[id].state = splitmix(&st);
+    s.to_host[id].state = gt_sim_random(&st);
+    s.to_node[id].state = gt_sim_random(&st);
     if (make_pty(&s, id, err, sizeof err) < 0) {
       fprintf(stderr, "gridtrace array: %s\n", err);
       goto out;

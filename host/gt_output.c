@@ -9,6 +9,7 @@
 #include "gt_config.h"
 #include "gt_hostmsg.h"
 #include "gt_pack.h"
+#include "gt_sim.h"
 
 static FILE *open_temp(const char *path, char *tmp, size_t cap) {
   snprintf(tmp, cap, "%s.tmp%ld", path, (long)getpid());
@@ -80,6 +81,11 @@ int gt_write_stats(const char *path, const gt_render_result *r, const gt_render_
   fprintf(f, "  \"image\": {\"width\": %u, \"height\": %u},\n", r->width, r->height);
   fprintf(f, "  \"node_ram\": %lu,\n  \"mailbox_bytes\": %lu,\n  \"max_depth\": %u,\n",
           (unsigned long)o->node_ram, (unsigned long)o->mailbox_bytes, o->max_depth);
+  if (o->schedule == GT_SCHEDULE_RANDOM)
+    fprintf(f, "  \"schedule\": {\"order\": \"random\", \"seed\": %llu},\n",
+            (unsigned long long)o->seed);
+  else
+    fprintf(f, "  \"schedule\": {\"order\": \"round-robin\"},\n");
   fprintf(f,
           "  \"accel\": {\"mode\": \"%s\", \"bytes\": %llu, \"cells_visited\": %llu, "
           "\"nodes_without_octree\": %llu},\n",

@@ -377,6 +377,8 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
   sc.max_depth = o->max_depth;
   sc.lines = o->lines;
   sc.line_timeout_ms = o->line_timeout_ms;
+  sc.schedule = o->schedule;
+  sc.seed = o->seed;
   gt_sim *sim = gt_sim_create(&sc, err, errcap);
   if (!sim)
     return GT_EXIT_INPUT;

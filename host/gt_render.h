@@ -30,6 +30,8 @@ typedef struct {
   const char *trace_dir;        /* --trace-host: NULL for none */
 
   int accel_none; /* --accel none: nodes test every surface (no octree) */
+  int schedule;   /* GT_SCHEDULE_* (sim/gt_sim.h), with seed */
+  uint64_t seed;
 } gt_render_opts;
 
 enum {

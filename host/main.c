@@ -62,6 +62,8 @@ static const char *usage_text =
     "  --view F:A            OBJ scenes: camera at F looking at A (each X,Y,Z)\n"
     "  --up X,Y,Z, --fov DEG OBJ scenes: camera up (default 0,1,0), field of view (45)\n"
     "  --accel octree|none   octree in each node (default), or test every surface\n"
+    "  --schedule random     in-process array: random node order, turn lengths and\n"
+    "                        mailbox delays (the image must not change); --seed S\n"
     "  --quiet               no summary, no progress bar\n";
 
 static int usage_error(const char *fmt, const char *arg) {
@@ -150,6 +152,7 @@ static int cmd_render(int argc, char **argv) {
   o.mailbox_bytes = GT_MAILBOX_BYTES_DEFAULT;
   o.max_depth = GT_MAX_DEPTH_DEFAULT;
   o.ambient = 0.1;
+  int seed_given = 0;
   for (int i = 2; i < argc; i++) {
     const char *a = argv[i];
     const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -198,6 +201,21 @@ static int cmd_render(int argc, char **argv) {
       if (gt_arg_uint(v, 1, GT_MAX_DEPTH, &x) != 0)
         return usage_error("--max-depth '%s': expected 1..15", v ? v : "");
       o.max_depth = (unsigned)x;
+      i++;
+    } else if (!strcmp(a, "--schedule")) {
+      if (!v || (strcmp(v, "round-robin") && strcmp(v, "random")))
+        return usage_error("--schedule '%s': expected round-robin or random", v ? v : "");
+      o.schedule = !strcmp(v, "random") ? GT_SCHEDULE_RANDOM : GT_SCHEDULE_ROUND_ROBIN;
+      i++;
+    } else if (!strcmp(a, "--seed")) {
+      unsigned long long seed;
+      char *end;
+      errno = 0;
+      seed = v && *v >= '0' && *v <= '9' ? strtoull(v, &end, 10) : 0;
+      if (!v || *v < '0' || *v > '9' || *end || errno)
+        return usage_error("--seed '%s': expected a non-negative integer (64 bits)", v ? v : "");
+      o.seed = seed;
+      seed_given = 1;
       i++;
     } else if (!strcmp(a, "--accel")) {
       if (!v || (strcmp(v, "octree") && strcmp(v, "none")))
@@ -283,6 +301,12 @@ static int cmd_render(int argc, char **argv) {
     return usage_error("%s", "render needs -o OUT.png");
   if (reference && strcmp(transport, "sim"))
     return usage_error("--reference runs with --transport sim only, not '%s'", transport);
+  if (o.schedule == GT_SCHEDULE_RANDOM && strcmp(transport, "sim"))
+    return usage_error("--schedule random is for --transport sim (node processes and boards "
+                       "keep their own time), not '%s'",
+                       transport);
+  if (seed_given && o.schedule != GT_SCHEDULE_RANDOM)
+    return usage_error("%s", "--seed is for --schedule random");
   if (reference && !GT_REFERENCE)
     return run_reference(argc, argv);
   int remote =

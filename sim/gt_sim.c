@@ -1,7 +1,8 @@
 /*
  * gt_sim.c - the in-process array and its port (gt_port.h) for the node
- * firmware. Scheduling is a fixed round-robin, so runs are repeatable; the
- * image does not depend on it (docs/architecture.md).
+ * firmware. Scheduling is a fixed round-robin, so runs are repeatable, or
+ * (--schedule random) random node order, turn lengths and mailbox delays
+ * from a seed; the image depends on neither (docs/architecture.md).
  */
 #include "gt_sim.h"
 #include <errno.h>
@@ -25,15 +26,19 @@
 typedef struct {
   uint8_t inline_bytes[INLINE_BYTES];
   uint8_t *bytes;
+  uint64_t visible_at; /* the round from which the receiver sees it */
   uint32_t len, chain;
   uint16_t cls;
   uint8_t in_res;
 } mail_entry;
 
+/* Entries [0, visible) are what the receiver sees; the rest are still on
+ * the wire (random schedule only). Arrival rounds never decrease along the
+ * mailbox, so the hidden ones are always a tail: a link stays FIFO. */
 typedef struct {
   gt_mailbox_acct acct;
   mail_entry *e;
-  uint32_t count, cap;
+  uint32_t count, cap, visible;
 } mailbox;
 
 typedef struct host_msg {
@@ -66,7 +71,18 @@ struct gt_sim {
   unsigned nnodes;
   gt_port *ports;
   mailbox *boxes; /* 6 per node: boxes[id*6 + link] is the mailbox INTO id from 'link' */
+  /* GT_SCHEDULE_RANDOM */
+  uint64_t rng, round;
+  uint64_t hidden; /* entries not yet visible, in all mailboxes */
+  unsigned *order; /* this round's node order */
 };
+
+uint64_t gt_sim_random(uint64_t *state) {
+  uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
 
 unsigned gt_sim_node_count(const gt_sim *sim) {
   return sim->nnodes;
@@ -100,6 +116,16 @@ gt_sim *gt_sim_create(const gt_sim_config *cfg, char *err, size_t errcap) {
   }
   sim->cfg = *cfg;
   sim->nnodes = (unsigned)n;
+  if (cfg->schedule != GT_SCHEDULE_ROUND_ROBIN && cfg->transport != GT_TRANSPORT_SIM) {
+    /* node processes and boards run on their own clocks: nothing to choose */
+    snprintf(err, errcap,
+             "--schedule random: only the in-process array (--transport sim) "
+             "has a schedule to randomise");
+    if (cfg->lines)
+      cfg->lines->close(cfg->lines->ctx);
+    free(sim);
+    return NULL;
+  }
   if (cfg->transport == GT_TRANSPORT_LINES) {
     if (!cfg->lines || cfg->lines->nlines != n) {
       snprintf(err, errcap, "%u host lines for an array of %u nodes: give one per node",
@@ -137,9 +163,13 @@ gt_sim *gt_sim_create(const gt_sim_config *cfg, char *err, size_t errcap) {
   }
   sim->ports = calloc(n, sizeof *sim->ports);
   sim->boxes = calloc(n * GT_LINKS, sizeof *sim->boxes);
+  sim->order = calloc(n, sizeof *sim->order);
+  sim->rng = cfg->seed;
   uint32_t arena_bytes = (cfg->node_ram - GT_IMAGE_RESERVE) * (GT_REFERENCE ? 8u : 1u);
-  if (!sim->ports || !sim->boxes)
+  if (!sim->ports || !sim->boxes || !sim->order)
     goto oom;
+  for (unsigned id = 0; id < n; id++)
+    sim->order[id] = id;
   unsigned nclasses = gt_node_class_count(cfg->max_depth);
   for (unsigned id = 0; id < n; id++) {
     for (int l = 0; l < GT_LINKS; l++) {
@@ -221,6 +251,7 @@ void gt_sim_destroy(gt_sim *sim) {
   }
   free(sim->ports);
   free(sim->boxes);
+  free(sim->order);
   free(sim);
 }
 
@@ -320,6 +351,28 @@ static int host_recv(gt_sim *sim, unsigned id, uint8_t *buf, size_t cap) {
   return queue_pop(&sim->ports[id].to_host, buf, cap);
 }
 
+/* The start of a round of the random schedule: the packets whose delay
+ * is over arrive (and wake their receiver), and the nodes get a new order
+ * (Fisher-Yates). */
+static void random_round(gt_sim *sim) {
+  sim->round++;
+  for (unsigned i = 0; sim->hidden && i < sim->nnodes * GT_LINKS; i++) {
+    mailbox *mb = &sim->boxes[i];
+    uint32_t was = mb->visible;
+    while (mb->visible < mb->count && mb->e[mb->visible].visible_at <= sim->round)
+      mb->visible++;
+    if (mb->visible != was) {
+      sim->hidden -= mb->visible - was;
+      sim->ports[i / GT_LINKS].changed = 1;
+    }
+  }
+  for (unsigned k = sim->nnodes; k > 1; k--) {
+    unsigned j = (unsigned)(gt_sim_random(&sim->rng) % k), t = sim->order[k - 1];
+    sim->order[k - 1] = sim->order[j];
+    sim->order[j] = t;
+  }
+}
+
 uint64_t gt_sim_run(gt_sim *sim, unsigned rounds) {
   uint64_t work = 0;
   if (sim->procs)
@@ -332,11 +385,20 @@ uint64_t gt_sim_run(gt_sim *sim, unsigned rounds) {
    * changed, so the host's stall diagnostic is exact even when one queue
    * holds more packets than the rounds can try (4 per step). */
   int busy = 0;
+  int random = sim->cfg.schedule == GT_SCHEDULE_RANDOM;
   for (unsigned r = 0; r < rounds || (work == 0 && busy); r++) {
     uint64_t round_work = 0;
     busy = 0;
-    for (unsigned id = 0; id < sim->nnodes; id++)
-      for (int s = 0; s < STEPS_PER_TURN; s++) {
+    if (random)
+      random_round(sim);
+    for (unsigned k = 0; k < sim->nnodes; k++) {
+      unsigned id = sim->order[k];
+      int steps = STEPS_PER_TURN;
+      /* at least one step, so that a round in which nothing moved still
+       * tried every node: the stall diagnostic stays exact */
+      if (random)
+        steps = 1 + (int)(gt_sim_random(&sim->rng) % (2 * STEPS_PER_TURN));
+      for (int s = 0; s < steps; s++) {
         int st = gt_node_step(sim->ports[id].node);
         if (st != GT_STEP_WORKED) {
           busy |= st == GT_STEP_TRYING;
@@ -344,6 +406,9 @@ uint64_t gt_sim_run(gt_sim *sim, unsigned rounds) {
         }
         round_work++;
       }
+    }
+    /* packets still on the wire arrive in a later round */
+    busy |= sim->hidden != 0;
     work += round_work;
     if (!round_work && !busy)
       break;
@@ -403,13 +468,13 @@ uint64_t gt_sim_mailbox_bytes(const gt_sim *sim) {
 /* ---------------- the port, as the node firmware sees it ---------------- */
 
 unsigned gt_port_rx_count(gt_port *p, int link) {
-  return p->in[link] ? p->in[link]->count : 0;
+  return p->in[link] ? p->in[link]->visible : 0;
 }
 
 int gt_port_rx_peek(gt_port *p, int link, unsigned i, const uint8_t **bytes, size_t *len,
                     uint32_t *chain) {
   mailbox *mb = p->in[link];
-  if (!mb || i >= mb->count)
+  if (!mb || i >= mb->visible)
     return GT_EINVAL;
   *bytes = mb->e[i].bytes;
   *len = mb->e[i].len;
@@ -425,7 +490,7 @@ static void wake_neighbour(gt_port *p, int link) {
 
 void gt_port_rx_remove(gt_port *p, int link, unsigned i) {
   mailbox *mb = p->in[link];
-  if (!mb || i >= mb->count)
+  if (!mb || i >= mb->visible)
     return;
   mail_entry *e = &mb->e[i];
   gt_mb_release(&mb->acct, e->cls, e->len, e->in_res);
@@ -434,6 +499,7 @@ void gt_port_rx_remove(gt_port *p, int link, unsigned i) {
     free(e->bytes);
   memmove(&mb->e[i], &mb->e[i + 1], (mb->count - i - 1) * sizeof *e);
   mb->count--;
+  mb->visible--;
   for (uint32_t k = i; k < mb->count; k++)
     if (mb->e[k].len <= INLINE_BYTES)
       mb->e[k].bytes = mb->e[k].inline_bytes;
@@ -479,6 +545,23 @@ int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t 
   e->cls = (uint16_t)cls;
   e->in_res = in_res;
   mb->count++;
+  gt_sim *sim = p->sim;
+  if (sim->cfg.schedule == GT_SCHEDULE_RANDOM) {
+    /* on the wire for 0..3 rounds, one packet in four for up to 63, and
+     * never before the packet sent ahead of it on this link */
+    uint64_t r = gt_sim_random(&sim->rng);
+    uint64_t at = sim->round + ((r & 3) ? (r >> 8) % 4 : (r >> 8) % 64);
+    if (mb->count > 1 && mb->e[mb->count - 2].visible_at > at)
+      at = mb->e[mb->count - 2].visible_at;
+    e->visible_at = at;
+    if (at <= sim->round && mb->visible == mb->count - 1)
+      mb->visible++;
+    else
+      sim->hidden++;
+  } else {
+    e->visible_at = 0;
+    mb->visible++;
+  }
   wake_neighbour(p, link); /* the receiver */
   return GT_OK;
 }

@@ -21,6 +21,11 @@ enum {
   GT_TRANSPORT_LINES = 2, /* only host lines (serial ports, a bridge): lines */
 };
 
+enum {
+  GT_SCHEDULE_ROUND_ROBIN = 0, /* nodes in id order, every packet seen at once */
+  GT_SCHEDULE_RANDOM = 1,      /* --schedule random: see gt_sim_config.seed */
+};
+
 typedef struct {
   int transport;
   const char *const *node_argv; /* GT_TRANSPORT_PROCS: program and leading arguments */
@@ -30,7 +35,19 @@ typedef struct {
   unsigned max_depth;           /* sets the mailbox classes */
   gt_line_ops *lines;           /* GT_TRANSPORT_LINES: one per node, taken over by the sim */
   uint32_t line_timeout_ms;     /* a node silent this long has failed (0: the default) */
+  /* In-process arrays only. GT_SCHEDULE_RANDOM: each round runs the nodes
+   * in a fresh random order, each for a random number of steps (some not
+   * at all), and every packet sits in its mailbox for a random number of
+   * rounds (0..63, FIFO per mailbox) before the receiver can see it; all
+   * drawn from 'seed'. The image must not depend on any of it. */
+  int schedule;
+  uint64_t seed;
 } gt_sim_config;
+
+/* splitmix64: the next number of the stream kept in *state (any seed
+ * gives a full-quality stream). Shared by the random schedule and the
+ * fault injection of `gridtrace array`. */
+uint64_t gt_sim_random(uint64_t *state);
 
 /* NULL on failure, with a message in err. */
 gt_sim *gt_sim_create(const gt_sim_config *cfg, char *err, size_t errcap);
