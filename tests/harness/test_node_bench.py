@@ -352,3 +352,97 @@ def test_render_on_noisy_line(rate, tmp_path):
         assert srv.alive()
     finally:
         srv.stop()
+
+
+# ---- 6. garbage on every host line, then a normal frame ----
+
+
+def garbage(rng: random.Random, total: int) -> bytes:
+    """About 'total' bytes of what a broken or hostile host might send: raw
+    random bytes; frames with a good CRC around random payloads (they pass
+    the framing and reach the link layer); and whole sessions (a SYN with a
+    random nonce, then in-sequence DATA fragments) carrying random host
+    messages, most of them with a real message type, so they pass the link
+    layer too and reach the node's message handling. Sessions are short
+    because a node answers a bad message with ERROR and then waits for that
+    to be acknowledged (which garbage never does) before it takes another:
+    the next SYN ends that wait."""
+    out = bytearray()
+    types = list(range(hl.H_CONFIG, hl.H_LINK_REQ + 1)) + [0x00, 0x81, 0x83, 0xFF]
+    while len(out) < total:
+        kind = rng.randrange(3)
+        if kind == 0:
+            out += bytes(rng.randrange(256) for _ in range(rng.randrange(1, 600)))
+        elif kind == 1:
+            for _ in range(rng.randrange(1, 20)):
+                n = rng.randrange(1, hl.PAYLOAD_MAX + 1)
+                out += hl.gtframe.encode(bytes(rng.randrange(256) for _ in range(n)))
+        else:
+            seq, nonce = rng.randrange(256), rng.randrange(1, 0x10000)
+            first = True
+            for _ in range(rng.choice((1, 1, 1, 2, 5))):
+                msg = bytes([rng.choice(types)]) + bytes(
+                    rng.randrange(256) for _ in range(rng.choice((0, 1, 2, 7, 27, 40, 120))))
+                for k in range(0, len(msg), hl.FRAG_MAX):
+                    more = k + hl.FRAG_MAX < len(msg)
+                    flags = hl.DATA | (hl.F_SYN if first else 0) | (hl.F_MORE if more else 0)
+                    out += hl.gtframe.encode(hl.data_payload(
+                        flags, seq, msg[k:k + hl.FRAG_MAX], nonce if first else None))
+                    seq, first = (seq + 1) & 0xFF, False
+    return bytes(out)
+
+
+@pytest.mark.parametrize("qemu", VARIANTS)
+def test_garbage_then_frame_bit_identical(qemu, tmp_path):
+    """Tens of kilobytes of garbage on each of the four host lines of a 2x2
+    array, then `gridtrace render --transport serial` through the same
+    lines: no node dies, and the picture is the simulator's, bit for bit."""
+    scene = tmp_path / "tiny.nff"
+    scene.write_text(TINY_NFF)
+    want = tmp_path / "sim.png"
+    r = subprocess.run([str(gtbench.GRIDTRACE), "render", str(scene), "-o", str(want), "--array",
+                        "2x2", "--size", "32x32", "--quiet"], capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 0, r.stderr
+    srv = gtbench.ArrayServer(dims="2x2", qemu=qemu)
+    try:
+        pids = srv.node_pids()
+        assert len(pids) == 4
+        sent = []
+        for node, path in enumerate(srv.ptys):
+            junk = garbage(random.Random(4000 + node), 48 * 1024)
+            ser = gtbench.serial.Serial(path, gtbench.BAUD, timeout=0, write_timeout=10)
+            for k in range(0, len(junk), 512):
+                ser.write(junk[k:k + 512])
+                ser.read(ser.in_waiting or 1)  # the node's answers: read, not kept
+            ser.close()
+            sent.append(len(junk))
+        # what the nodes saw: a fresh session asks each for its counters
+        bad, good, rejects = [], [], []
+        for path in srv.ptys:
+            ln = gtbench.NodeLine(path, timeout=60)
+            c = ln.link()
+            bad.append(c.stats.bad_frames)
+            good.append(c.stats.frames_in)
+            rejects.append(c.host_rejects)
+            ln.close()
+        assert srv.node_pids() == pids, "a node died or was restarted by the garbage"
+        # the garbage reached every layer: the framing (damaged frames), the
+        # link layer (frames with a good CRC) and the message handling
+        # (messages the node refused with ERROR)
+        assert all(b > 0 for b in bad), f"a node saw no damaged frame: {bad}"
+        assert all(g > 100 for g in good), f"too few good frames in the garbage: {good}"
+        assert sum(rejects) > 0, f"no garbage message reached the nodes: {rejects}"
+        got = tmp_path / "serial.png"
+        r = subprocess.run([str(gtbench.GRIDTRACE), "render", str(scene), "-o", str(got),
+                            "--array", "2x2", "--size", "32x32", "--quiet", "--transport",
+                            "serial", "--port", ",".join(srv.ptys)],
+                           capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stderr
+        assert got.read_bytes() == want.read_bytes(), "the picture after the garbage differs"
+        assert srv.node_pids() == pids
+        print(f"# {sum(sent)} bytes of garbage on 4 lines ({sent}); per node: bad frames "
+              f"{bad}, good frames {good}, messages refused {rejects}; then a 32x32 frame, "
+              f"bit-identical")
+    finally:
+        srv.stop()
