@@ -79,6 +79,42 @@ static int unexpected(link_ctx *c, unsigned id, const uint8_t *m, int len) {
 #define WAVE_SKIP (-1)
 typedef int (*wave_take_fn)(link_ctx *c, unsigned id, const uint8_t *m, int len, const void *ctx);
 
+/* In the in-process array a node answers a request as soon as it is
+ * stepped; if the whole array can move nothing (every node was stepped)
+ * and some answer is still missing, those nodes are not running (a hung
+ * board: see --freeze-node) and the packets waiting for them never drain.
+ * Names the first of them, what is stuck in its mailboxes, and how many
+ * more there are. */
+static int cannot_answer(link_ctx *c, const char *got) {
+  unsigned first = c->n, more = 0;
+  for (unsigned id = 0; id < c->n; id++)
+    if (!got[id]) {
+      if (first == c->n)
+        first = id;
+      else
+        more++;
+    }
+  char nm[160], stuck[256] = "";
+  node_name(c, first, nm, sizeof nm);
+  uint32_t per[6];
+  uint64_t total = gt_sim_mailbox_into(c->sim, first, per);
+  size_t k = 0;
+  for (int l = 0; l < 6; l++)
+    if (per[l])
+      k += (size_t)snprintf(stuck + k, k < sizeof stuck ? sizeof stuck - k : 0, "%s%lu from %s",
+                            k ? ", " : "", (unsigned long)per[l], link_names[l]);
+  char held[320] = "", others[64] = "";
+  if (total)
+    snprintf(held, sizeof held, "; its mailboxes hold %llu bytes that cannot drain (%s)",
+             (unsigned long long)total, stuck);
+  if (more)
+    snprintf(others, sizeof others, "; %u more node%s not answering", more, more == 1 ? "" : "s");
+  snprintf(c->err, c->errcap,
+           "%s does not answer on its host line and nothing else in the array can move%s%s", nm,
+           held, others);
+  return GT_EXIT_FAIL;
+}
+
 static int wave(link_ctx *c, uint8_t req, wave_take_fn take, const void *ctx) {
   unsigned missing = c->n;
   char *got = calloc(c->n, 1);
@@ -103,9 +139,11 @@ static int wave(link_ctx *c, uint8_t req, wave_take_fn take, const void *ctx) {
       }
     }
     if (missing && rc == GT_EXIT_OK) {
-      gt_sim_run(c->sim, 1);
+      uint64_t work = gt_sim_run(c->sim, 1);
       if (gt_sim_failed(c->sim, c->err, c->errcap))
         rc = GT_EXIT_FAIL;
+      else if (work == 0 && gt_sim_stall_is_exact(c->sim))
+        rc = cannot_answer(c, got);
     }
   }
   free(got);
@@ -379,6 +417,8 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
   sc.line_timeout_ms = o->line_timeout_ms;
   sc.schedule = o->schedule;
   sc.seed = o->seed;
+  sc.freeze_node = o->freeze_node;
+  sc.freeze_round = o->freeze_round;
   gt_sim *sim = gt_sim_create(&sc, err, errcap);
   if (!sim)
     return GT_EXIT_INPUT;

@@ -32,6 +32,8 @@ typedef struct {
   int accel_none; /* --accel none: nodes test every surface (no octree) */
   int schedule;   /* GT_SCHEDULE_* (sim/gt_sim.h), with seed */
   uint64_t seed;
+  unsigned freeze_node; /* --freeze-node N@R: N + 1 (0: none), from round R */
+  uint64_t freeze_round;
 } gt_render_opts;
 
 enum {

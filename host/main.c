@@ -64,6 +64,7 @@ static const char *usage_text =
     "  --accel octree|none   octree in each node (default), or test every surface\n"
     "  --schedule random     in-process array: random node order, turn lengths and\n"
     "                        mailbox delays (the image must not change); --seed S\n"
+    "  --freeze-node N@R     fault injection, in-process array: node N hangs at round R\n"
     "  --quiet               no summary, no progress bar\n";
 
 static int usage_error(const char *fmt, const char *arg) {
@@ -217,6 +218,20 @@ static int cmd_render(int argc, char **argv) {
       o.seed = seed;
       seed_given = 1;
       i++;
+    } else if (!strcmp(a, "--freeze-node")) {
+      /* N@R: node N hangs at round R of the in-process array */
+      unsigned long node, round;
+      char nbuf[32];
+      const char *at = v ? strchr(v, '@') : NULL;
+      if (!at || (size_t)(at - v) >= sizeof nbuf)
+        return usage_error("--freeze-node '%s': expected NODE@ROUND, e.g. 44@2000", v ? v : "");
+      memcpy(nbuf, v, (size_t)(at - v));
+      nbuf[at - v] = 0;
+      if (gt_arg_uint(nbuf, 0, 65534, &node) < 0 || gt_arg_uint(at + 1, 0, ULONG_MAX, &round) < 0)
+        return usage_error("--freeze-node '%s': expected NODE@ROUND, e.g. 44@2000", v);
+      o.freeze_node = (unsigned)node + 1u;
+      o.freeze_round = round;
+      i++;
     } else if (!strcmp(a, "--accel")) {
       if (!v || (strcmp(v, "octree") && strcmp(v, "none")))
         return usage_error("--accel '%s': expected octree or none", v ? v : "");
@@ -305,6 +320,15 @@ static int cmd_render(int argc, char **argv) {
     return usage_error("--schedule random is for --transport sim (node processes and boards "
                        "keep their own time), not '%s'",
                        transport);
+  if (o.freeze_node && strcmp(transport, "sim"))
+    return usage_error("--freeze-node is for --transport sim, not '%s' (stop a node process "
+                       "with SIGSTOP instead)",
+                       transport);
+  if (o.freeze_node && o.freeze_node > dims[0] * dims[1] * dims[2]) {
+    char nn[24];
+    snprintf(nn, sizeof nn, "%u", o.freeze_node - 1u);
+    return usage_error("--freeze-node: the array has no node %s", nn);
+  }
   if (seed_given && o.schedule != GT_SCHEDULE_RANDOM)
     return usage_error("%s", "--seed is for --schedule random");
   if (reference && !GT_REFERENCE)

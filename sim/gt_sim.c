@@ -151,6 +151,15 @@ gt_sim *gt_sim_create(const gt_sim_config *cfg, char *err, size_t errcap) {
       free(sim);
       return NULL;
     }
+    if (cfg->node_ram > GT_NODE_RAM_DEFAULT) {
+      /* a node process has a board's memory, no more: it cannot take the
+       * budget and keep less, or the host would misreport what it had */
+      snprintf(err, errcap,
+               "--node-ram %lu: node processes have %u bytes at most (a board's memory)",
+               (unsigned long)cfg->node_ram, GT_NODE_RAM_DEFAULT);
+      free(sim);
+      return NULL;
+    }
     sim->procs = gt_procs_create(cfg->dims, cfg->node_argv, cfg->node_ram, cfg->mailbox_bytes,
                                  cfg->max_depth, err, errcap);
     if (!sim->procs) {
@@ -355,7 +364,6 @@ static int host_recv(gt_sim *sim, unsigned id, uint8_t *buf, size_t cap) {
  * is over arrive (and wake their receiver), and the nodes get a new order
  * (Fisher-Yates). */
 static void random_round(gt_sim *sim) {
-  sim->round++;
   for (unsigned i = 0; sim->hidden && i < sim->nnodes * GT_LINKS; i++) {
     mailbox *mb = &sim->boxes[i];
     uint32_t was = mb->visible;
@@ -389,11 +397,14 @@ uint64_t gt_sim_run(gt_sim *sim, unsigned rounds) {
   for (unsigned r = 0; r < rounds || (work == 0 && busy); r++) {
     uint64_t round_work = 0;
     busy = 0;
+    sim->round++;
     if (random)
       random_round(sim);
     for (unsigned k = 0; k < sim->nnodes; k++) {
       unsigned id = sim->order[k];
       int steps = STEPS_PER_TURN;
+      if (id + 1 == sim->cfg.freeze_node && sim->round >= sim->cfg.freeze_round)
+        continue; /* hung: see gt_sim_config */
       /* at least one step, so that a round in which nothing moved still
        * tried every node: the stall diagnostic stays exact */
       if (random)
@@ -454,6 +465,18 @@ uint32_t gt_sim_mailbox_peak(const gt_sim *sim, unsigned id) {
       peak = mb->acct.peak;
   }
   return peak / GT_MAILBOX_SCALE;
+}
+
+uint64_t gt_sim_mailbox_into(const gt_sim *sim, unsigned id, uint32_t per_link[6]) {
+  uint64_t total = 0;
+  for (int l = 0; l < GT_LINKS; l++) {
+    uint32_t b = 0;
+    if (!sim->procs && !sim->remote && id < sim->nnodes)
+      b = sim->boxes[id * GT_LINKS + l].acct.used / GT_MAILBOX_SCALE;
+    per_link[l] = b;
+    total += b;
+  }
+  return total;
 }
 
 uint64_t gt_sim_mailbox_bytes(const gt_sim *sim) {

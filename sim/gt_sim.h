@@ -42,6 +42,12 @@ typedef struct {
    * drawn from 'seed'. The image must not depend on any of it. */
   int schedule;
   uint64_t seed;
+  /* Fault injection (in-process arrays, --freeze-node N@R): node
+   * freeze_node + 1 (0: none) is never stepped again from round
+   * freeze_round on, as a board that hangs: nothing it holds moves, and
+   * its mailboxes fill and never drain. For testing what the host says. */
+  unsigned freeze_node;
+  uint64_t freeze_round;
 } gt_sim_config;
 
 /* splitmix64: the next number of the stream kept in *state (any seed
@@ -88,5 +94,8 @@ const char *gt_sim_line_name(const gt_sim *sim, unsigned id);
 uint32_t gt_sim_mailbox_peak(const gt_sim *sim, unsigned id);
 /* Bytes in all link mailboxes right now (0 when the array is drained). */
 uint64_t gt_sim_mailbox_bytes(const gt_sim *sim);
+/* In-process arrays: bytes waiting right now in the mailboxes into node id,
+ * per link (0 where there is no neighbour); the total. */
+uint64_t gt_sim_mailbox_into(const gt_sim *sim, unsigned id, uint32_t per_link[6]);
 
 #endif

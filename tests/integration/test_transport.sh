@@ -11,7 +11,7 @@ native_identical() {
     $GT render scenes/demo.nff -o "$T/sim_$a.png" --array "$a" --size 40x40 --quiet \
       --node-ram 262144 || bad="$bad sim-$a"
     $GT render scenes/demo.nff -o "$T/nat_$a.png" --array "$a" --size 40x40 --quiet \
-      --node-ram 262144 --transport native --stats "$T/nat_$a.json" 2>"$T/err" ||
+      --transport native --stats "$T/nat_$a.json" 2>"$T/err" ||
       bad="$bad native-$a($(head -c 200 "$T/err"))"
     out=$($DIFF "$T/sim_$a.png" "$T/nat_$a.png" 2>&1) || bad="$bad $a:$out"
   done

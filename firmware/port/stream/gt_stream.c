@@ -302,12 +302,12 @@ int main(int argc, char **argv) {
   uint32_t node_ram = parse_uint(argv[1]), mailbox = parse_uint(argv[2]);
   uint32_t depth = parse_uint(argv[3]);
   port.link_mask = parse_uint(argv[4]);
-  if (node_ram <= GT_IMAGE_RESERVE || mailbox > GT_MAILBOX_BYTES_DEFAULT || depth < 1 ||
-      depth > GT_MAX_DEPTH)
+  /* more memory than the image has would be a budget the node cannot
+   * keep: refused, not quietly cut to what there is */
+  if (node_ram <= GT_IMAGE_RESERVE || node_ram > GT_NODE_RAM_DEFAULT ||
+      mailbox > GT_MAILBOX_BYTES_DEFAULT || depth < 1 || depth > GT_MAX_DEPTH)
     return 2;
   uint32_t arena = node_ram - GT_IMAGE_RESERVE;
-  if (arena > GT_STREAM_ARENA)
-    arena = GT_STREAM_ARENA;
   port.node_ram = node_ram;
   port.mailbox_bytes = mailbox;
   port.max_depth = (uint8_t)depth;
