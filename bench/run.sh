@@ -78,6 +78,7 @@ if command -v qemu-m68k-static >/dev/null && [ -f build/m68k/gridtrace-node.elf 
 fi
 
 bash bench/hostline.sh
+bash bench/schedule.sh
 
 echo "== analysis (lean counting) =="
 t0=$(now)

@@ -82,8 +82,11 @@ int gt_write_stats(const char *path, const gt_render_result *r, const gt_render_
   fprintf(f, "  \"node_ram\": %lu,\n  \"mailbox_bytes\": %lu,\n  \"max_depth\": %u,\n",
           (unsigned long)o->node_ram, (unsigned long)o->mailbox_bytes, o->max_depth);
   if (o->schedule == GT_SCHEDULE_RANDOM)
-    fprintf(f, "  \"schedule\": {\"order\": \"random\", \"seed\": %llu},\n",
-            (unsigned long long)o->seed);
+    fprintf(f,
+            "  \"schedule\": {\"order\": \"random\", \"seed\": %llu, \"delayed_packets\": "
+            "%llu, \"delay_rounds\": %llu},\n",
+            (unsigned long long)o->seed, (unsigned long long)r->delayed_packets,
+            (unsigned long long)r->delay_rounds);
   else
     fprintf(f, "  \"schedule\": {\"order\": \"round-robin\"},\n");
   fprintf(f,

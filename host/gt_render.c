@@ -617,6 +617,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
       res->mem_peak_node = id;
     }
   }
+  gt_sim_schedule_stats(sim, &res->delayed_packets, &res->delay_rounds);
   res->unique_surfaces = ms.nsurf;
   for (unsigned id = 0; id < c.n; id++) {
     gt_hl_stats ls;

@@ -70,6 +70,7 @@ typedef struct {
   /* both ways, all lines: set-up (to START), frame (to its end), read-back
    * of counters and pixels */
   uint64_t line_bytes_setup, line_bytes_frame, line_bytes_readback;
+  uint64_t delayed_packets, delay_rounds; /* --schedule random: held in mailboxes */
   unsigned line_busiest_node;
   double seconds_setup, seconds_frame;
 } gt_render_result;

@@ -73,8 +73,9 @@ struct gt_sim {
   mailbox *boxes; /* 6 per node: boxes[id*6 + link] is the mailbox INTO id from 'link' */
   /* GT_SCHEDULE_RANDOM */
   uint64_t rng, round;
-  uint64_t hidden; /* entries not yet visible, in all mailboxes */
-  unsigned *order; /* this round's node order */
+  uint64_t hidden;                /* entries not yet visible, in all mailboxes */
+  uint64_t delayed, delay_rounds; /* gt_sim_schedule_stats */
+  unsigned *order;                /* this round's node order */
 };
 
 uint64_t gt_sim_random(uint64_t *state) {
@@ -467,6 +468,11 @@ uint32_t gt_sim_mailbox_peak(const gt_sim *sim, unsigned id) {
   return peak / GT_MAILBOX_SCALE;
 }
 
+void gt_sim_schedule_stats(const gt_sim *sim, uint64_t *delayed, uint64_t *rounds) {
+  *delayed = sim->delayed;
+  *rounds = sim->delay_rounds;
+}
+
 uint64_t gt_sim_mailbox_into(const gt_sim *sim, unsigned id, uint32_t per_link[6]) {
   uint64_t total = 0;
   for (int l = 0; l < GT_LINKS; l++) {
@@ -577,10 +583,13 @@ int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t 
     if (mb->count > 1 && mb->e[mb->count - 2].visible_at > at)
       at = mb->e[mb->count - 2].visible_at;
     e->visible_at = at;
-    if (at <= sim->round && mb->visible == mb->count - 1)
+    if (at <= sim->round && mb->visible == mb->count - 1) {
       mb->visible++;
-    else
+    } else {
       sim->hidden++;
+      sim->delayed++;
+      sim->delay_rounds += at - sim->round;
+    }
   } else {
     e->visible_at = 0;
     mb->visible++;

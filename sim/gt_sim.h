@@ -94,6 +94,9 @@ const char *gt_sim_line_name(const gt_sim *sim, unsigned id);
 uint32_t gt_sim_mailbox_peak(const gt_sim *sim, unsigned id);
 /* Bytes in all link mailboxes right now (0 when the array is drained). */
 uint64_t gt_sim_mailbox_bytes(const gt_sim *sim);
+/* --schedule random: packets that had to wait in a mailbox before their
+ * receiver could see them, and the rounds they waited in all. */
+void gt_sim_schedule_stats(const gt_sim *sim, uint64_t *delayed, uint64_t *rounds);
 /* In-process arrays: bytes waiting right now in the mailboxes into node id,
  * per link (0 where there is no neighbour); the total. */
 uint64_t gt_sim_mailbox_into(const gt_sim *sim, unsigned id, uint32_t per_link[6]);

@@ -40,13 +40,18 @@ hostile() {
       fail "schedule_$name" "seed $s changed the image: $out ($($DIFF "$T/$name-rr.png" "$T/$name-$s.png"))"
       return
     }
+    r=$(json "$T/$name-$s.json" "'ok' if d['schedule']['seed'] == $s and d['schedule']['delayed_packets'] > 0 and d['schedule']['delay_rounds'] >= d['schedule']['delayed_packets'] else 'no packet was held in a mailbox: %s' % d['schedule']")
+    [ "$r" = ok ] || {
+      fail "schedule_$name" "seed $s: $r"
+      return
+    }
     tries="$tries $(json "$T/$name-$s.json" "d['blocked_tries']")"
   done
   # the seeds must really have scheduled differently: the packets a full
   # mailbox turned away differ from seed to seed
   local distinct
   distinct=$(echo $tries | tr ' ' '\n' | sort -u | wc -l)
-  echo "  $name: blocked tries round-robin $(json "$T/$name-rr.json" "d['blocked_tries']"), seeds$tries"
+  echo "  $name: blocked tries round-robin $(json "$T/$name-rr.json" "d['blocked_tries']"), seeds$tries; seed $s held $(json "$T/$name-$s.json" "d['schedule']['delayed_packets']") packets for $(json "$T/$name-$s.json" "d['schedule']['delay_rounds']") rounds"
   [ "$distinct" -gt 1 ] && pass "schedule_$name" ||
     fail "schedule_$name" "every seed gave the same schedule (blocked tries$tries)"
 }
@@ -58,6 +63,23 @@ hostile focus "$T/focus.nff" 64x64
 hostile mirror_box "$T/box.nff" 48x48
 # 3,000 surfaces in one node need more than a board's 128 KB
 hostile tiny "$T/tiny.nff" 24x24 --node-ram 1048576
+
+# a cubic array, the demo scene: the same picture as round-robin
+cubic() {
+  $GT render scenes/demo.nff -o "$T/c-rr.png" --array 4x4x4 --size 48x48 --quiet || {
+    fail schedule_cubic "round-robin render failed"
+    return
+  }
+  for s in 5 6; do
+    $GT render scenes/demo.nff -o "$T/c-$s.png" --array 4x4x4 --size 48x48 --quiet \
+      --schedule random --seed $s 2>"$T/log" && cmp -s "$T/c-rr.png" "$T/c-$s.png" || {
+      fail schedule_cubic "seed $s: $(head -c 200 "$T/log") $($DIFF "$T/c-rr.png" "$T/c-$s.png" 2>&1)"
+      return
+    }
+  done
+  pass schedule_cubic
+}
+cubic
 
 # the frame itself is the same work whatever the schedule: the same rays,
 # the same ray passes at every node
