@@ -41,6 +41,6 @@ print(f"{name}: round-robin frame {rr['seconds']['frame']:.2f} s, {rr['blocked_t
       f"{failed} failed")
 PY
 }
-sweep focus "$T/focus.nff" 64x64
+sweep focus "$T/focus.nff" 128x128
 sweep mirror-box "$T/box.nff" 48x48
 sweep tiny-surfaces "$T/tiny.nff" 24x24 --node-ram 1048576

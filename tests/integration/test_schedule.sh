@@ -59,7 +59,7 @@ hostile() {
 "$PY" scenes/gen_focus.py "$T/focus.nff"
 "$PY" scenes/gen_hostile.py box "$T/box.nff"
 "$PY" scenes/gen_hostile.py tiny "$T/tiny.nff"
-hostile focus "$T/focus.nff" 64x64
+hostile focus "$T/focus.nff" 128x128
 hostile mirror_box "$T/box.nff" 48x48
 # 3,000 surfaces in one node need more than a board's 128 KB
 hostile tiny "$T/tiny.nff" 24x24 --node-ram 1048576
