@@ -1,0 +1,151 @@
+/*
+ * replay_main.c - the corpus replay driver of `make test`: links with one
+ * harness (tests/fuzz/fuzz_NAME.c) instead of libFuzzer, so the seeds and
+ * every crash input found so far run as a regression test on machines
+ * without clang. Each argument is a file or a directory (its regular
+ * files, in name order); every input is run once.
+ *
+ * Prints "PASS fuzz_NAME_corpus (N inputs)"; an input that makes the
+ * harness abort or fault prints "FAIL fuzz_NAME_corpus: crashed on FILE"
+ * from a signal handler (a sanitizer build reports on its own and exits
+ * non-zero, which tests/integration/test_fuzz_corpus.sh turns into a FAIL).
+ */
+#include <dirent.h>
+#include <signal.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include "fuzz_util.h"
+
+#ifndef FUZZ_NAME
+#define FUZZ_NAME "unknown"
+#endif
+
+static char current[4096];
+
+static void on_crash(int sig) {
+  /* only async-signal-safe calls here */
+  static const char head[] = "FAIL fuzz_" FUZZ_NAME "_corpus: crashed on ";
+  ssize_t r = write(1, head, sizeof head - 1);
+  r = write(1, current, strlen(current));
+  r = write(1, "\n", 1);
+  (void)r;
+  signal(sig, SIG_DFL);
+  raise(sig);
+}
+
+static int run_file(const char *path) {
+  FILE *f = fopen(path, "rb");
+  if (!f) {
+    printf("FAIL fuzz_%s_corpus: cannot open %s\n", FUZZ_NAME, path);
+    return -1;
+  }
+  size_t cap = 4096, n = 0;
+  uint8_t *buf = malloc(cap);
+  size_t got;
+  while (buf && (got = fread(buf + n, 1, cap - n, f)) > 0) {
+    n += got;
+    if (n == cap) {
+      uint8_t *nb = realloc(buf, cap * 2);
+      if (!nb) {
+        free(buf);
+        buf = NULL;
+        break;
+      }
+      buf = nb;
+      cap *= 2;
+    }
+  }
+  fclose(f);
+  if (!buf) {
+    printf("FAIL fuzz_%s_corpus: out of memory reading %s\n", FUZZ_NAME, path);
+    return -1;
+  }
+  snprintf(current, sizeof current, "%s", path);
+  /* an exact-size copy, as libFuzzer gives, so a sanitizer build sees any
+   * read past the end of the input */
+  uint8_t *exact = malloc(n ? n : 1);
+  if (!exact) {
+    free(buf);
+    return -1;
+  }
+  memcpy(exact, buf, n);
+  free(buf);
+  LLVMFuzzerTestOneInput(exact, n);
+  free(exact);
+  return 0;
+}
+
+static int cmp_names(const void *a, const void *b) {
+  return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+/* Runs path (a file, or the files of a directory); returns inputs run or -1. */
+static long run_path(const char *path) {
+  struct stat st;
+  if (stat(path, &st) != 0) {
+    printf("FAIL fuzz_%s_corpus: no such file or directory: %s\n", FUZZ_NAME, path);
+    return -1;
+  }
+  if (!S_ISDIR(st.st_mode))
+    return run_file(path) == 0 ? 1 : -1;
+  DIR *d = opendir(path);
+  if (!d) {
+    printf("FAIL fuzz_%s_corpus: cannot read directory %s\n", FUZZ_NAME, path);
+    return -1;
+  }
+  char **names = NULL;
+  size_t nn = 0, cap = 0;
+  struct dirent *e;
+  while ((e = readdir(d)) != NULL) {
+    if (e->d_name[0] == '.')
+      continue; /* ., .. and dot files such as .gitkeep */
+    if (nn == cap) {
+      cap = cap ? cap * 2 : 64;
+      char **nb = realloc(names, cap * sizeof *names);
+      if (!nb)
+        break;
+      names = nb;
+    }
+    names[nn] = malloc(strlen(path) + strlen(e->d_name) + 2);
+    if (!names[nn])
+      break;
+    sprintf(names[nn], "%s/%s", path, e->d_name);
+    nn++;
+  }
+  closedir(d);
+  if (nn)
+    qsort(names, nn, sizeof *names, cmp_names);
+  long count = 0;
+  for (size_t i = 0; i < nn; i++) {
+    if (count >= 0 && stat(names[i], &st) == 0 && S_ISREG(st.st_mode))
+      count = run_file(names[i]) == 0 ? count + 1 : -1;
+    free(names[i]);
+  }
+  free(names);
+  return count;
+}
+
+int main(int argc, char **argv) {
+  if (argc < 2) {
+    fprintf(stderr, "usage: %s FILE|DIR...\n", argv[0]);
+    return 2;
+  }
+  signal(SIGABRT, on_crash);
+  signal(SIGSEGV, on_crash);
+  signal(SIGBUS, on_crash);
+  signal(SIGFPE, on_crash);
+  signal(SIGILL, on_crash);
+  long total = 0;
+  for (int i = 1; i < argc; i++) {
+    long n = run_path(argv[i]);
+    if (n < 0)
+      return 1;
+    total += n;
+  }
+  printf("PASS fuzz_%s_corpus (%ld inputs)\n", FUZZ_NAME, total);
+  return 0;
+}
