@@ -1128,6 +1128,13 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     n->has_camera = rc == GT_OK;
     break;
   case GT_H_SURFACE:
+    /* set-up ended: the index was laid out behind the records, so a record
+     * stored now would lie outside the table (and beyond what build_index
+     * walks); the host sends every surface before SETUP_END */
+    if (n->indexed) {
+      rc = GT_ESTATE;
+      break;
+    }
     if (!handle_surface(n, m + 1, len - 1, SELF))
       return 0;
     n->consumed++;
@@ -1268,7 +1275,7 @@ static int try_input(gt_node *n, unsigned src, uint32_t i) {
     return 0;
   int type = gt_wire_packet_type(bytes, len);
   int done;
-  if (type == GT_PKT_SETUP) {
+  if (type == GT_PKT_SETUP && !n->indexed) { /* after SETUP_END: bad, as from the host */
     done = handle_surface(n, bytes, len, (int)src);
   } else if (type == GT_PKT_RETURN) {
     gt_ret t;
