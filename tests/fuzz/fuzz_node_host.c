@@ -14,7 +14,8 @@
  * or a bounded number of rounds. Every reply a node sends must be a
  * message the host knows, of its exact length, and no STATUS may report
  * an internal error (a packet that could not be sent after its room was
- * checked).
+ * checked). Around each CONFIG the harness asks IDENTIFY: an accepted
+ * CONFIG must show there, a refused one must leave the node as it was.
  */
 #include <string.h>
 #include "fuzz_util.h"
@@ -67,6 +68,17 @@ static void check_reply(const uint8_t *m, int len) {
 
 static unsigned long replies[256]; /* by type, for FUZZ_DEBUG */
 
+/* What the harness knows of each node: IDENTIFY answers still to come
+ * (RESET and IDENTIFY_REQ each bring one), the newest IDENTIFY, and
+ * whether a CONFIG was refused. */
+typedef struct {
+  unsigned pending;
+  uint8_t ident[GT_IDENTIFY_MSG_BYTES];
+  int config_refused;
+} node_view;
+#define MAX_NODES 4
+static node_view view[MAX_NODES];
+
 static void drain(gt_sim *sim, unsigned nodes) {
   static uint8_t buf[MSG_MAX];
   for (unsigned id = 0; id < nodes; id++) {
@@ -74,8 +86,51 @@ static void drain(gt_sim *sim, unsigned nodes) {
     while ((len = gt_sim_host_recv(sim, id, buf, sizeof buf)) != 0) {
       check_reply(buf, len);
       replies[buf[0]]++;
+      if (buf[0] == GT_H_IDENTIFY) {
+        if (view[id].pending)
+          view[id].pending--;
+        memcpy(view[id].ident, buf, GT_IDENTIFY_MSG_BYTES);
+      } else if (buf[0] == GT_H_ERROR && buf[1] == GT_H_CONFIG) {
+        view[id].config_refused = 1;
+      }
     }
   }
+}
+
+static void host_send(gt_sim *sim, unsigned id, const uint8_t *m, size_t n) {
+  FUZZ_CHECK(gt_sim_host_send(sim, id, m, n) == GT_OK);
+  if (n == 1 && (m[0] == GT_H_RESET || m[0] == GT_H_IDENTIFY_REQ))
+    view[id].pending++;
+}
+
+/* Ask node id who it is and wait for the answer (and every one before
+ * it): 1 when view[id].ident is the node as it is now. */
+static int identify_now(gt_sim *sim, unsigned id, unsigned nodes) {
+  static const uint8_t req = GT_H_IDENTIFY_REQ;
+  host_send(sim, id, &req, 1);
+  for (int k = 0; k < 256 && view[id].pending; k++) {
+    gt_sim_run(sim, 4);
+    drain(sim, nodes);
+  }
+  return view[id].pending == 0;
+}
+
+/* A CONFIG, with the node's identity looked at before and after: an
+ * accepted one must show in IDENTIFY, a refused one must change nothing
+ * (the node's memory is laid out for the configuration it has). */
+static void send_config(gt_sim *sim, unsigned id, unsigned nodes, const uint8_t *m, size_t n) {
+  uint8_t before[GT_IDENTIFY_MSG_BYTES];
+  int known = identify_now(sim, id, nodes);
+  memcpy(before, view[id].ident, sizeof before);
+  view[id].config_refused = 0;
+  host_send(sim, id, m, n);
+  if (!known || !identify_now(sim, id, nodes))
+    return; /* the node is still busy with earlier messages */
+  const uint8_t *after = view[id].ident;
+  if (view[id].config_refused) /* configured flag, id, cell, dims */
+    FUZZ_CHECK(memcmp(before + 18, after + 18, 9) == 0);
+  else
+    FUZZ_CHECK(n == GT_CONFIG_MSG_BYTES && after[18] == 1 && memcmp(after + 19, m + 1, 8) == 0);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
@@ -93,13 +148,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   gt_sim *sim = gt_sim_create(&sc, err, sizeof err);
   FUZZ_CHECK(sim != NULL);
   unsigned nodes = gt_sim_node_count(sim);
+  FUZZ_CHECK(nodes <= MAX_NODES);
+  memset(view, 0, sizeof view);
   while (in.n >= 2) {
     uint16_t h = fuzz_u16(&in);
     size_t n;
     const uint8_t *m = fuzz_bytes(&in, h & 0x3FFFu, &n);
     if (n == 0)
       continue; /* the host never sends an empty message */
-    FUZZ_CHECK(gt_sim_host_send(sim, (h >> 14) % nodes, m, n) == GT_OK);
+    unsigned id = (h >> 14) % nodes;
+    if (m[0] == GT_H_CONFIG)
+      send_config(sim, id, nodes, m, n);
+    else
+      host_send(sim, id, m, n);
     gt_sim_run(sim, 4);
     drain(sim, nodes);
   }
