@@ -980,30 +980,34 @@ static gt_coef coef_from_q15(uint32_t v) {
 static int configure(gt_node *n, const uint8_t *m, size_t len) {
   if (len != GT_CONFIG_MSG_BYTES)
     return GT_EINVAL;
+  /* Every field is checked before any is taken: a refused CONFIG must
+   * leave the node as it was, since its memory is laid out for the
+   * configuration it has (materials for nmaterials, pixels for its tile). */
+  unsigned w = gt_get_u16(m + 9), h = gt_get_u16(m + 11), depth = m[13], nlights = m[14];
+  unsigned nmat = gt_get_u16(m + 15);
+  for (int a = 0; a < 3; a++)
+    if (m[6 + a] == 0 || m[3 + a] >= m[6 + a])
+      return GT_EINVAL;
+  if (w == 0 || h == 0 || w > GT_PIXEL_MAX || h > GT_PIXEL_MAX || depth == 0 ||
+      depth > GT_MAX_DEPTH || nlights > GT_MAX_LIGHTS || nmat == 0 || nmat > GT_MAX_MATERIALS ||
+      m[6] > w || m[7] > h)
+    return GT_EINVAL;
+  if (m[27] & ~GT_CONFIG_FLAG_NO_ACCEL)
+    return GT_EINVAL; /* a flag this firmware does not know */
   n->id = (uint16_t)gt_get_u16(m + 1);
   for (int a = 0; a < 3; a++) {
     n->cell[a] = m[3 + a];
     n->dims[a] = m[6 + a];
-    if (n->dims[a] == 0 || n->cell[a] >= n->dims[a])
-      return GT_EINVAL;
   }
-  n->img_w = (uint16_t)gt_get_u16(m + 9);
-  n->img_h = (uint16_t)gt_get_u16(m + 11);
-  n->sp.max_depth = m[13];
-  unsigned nlights = m[14];
-  n->nmaterials = (uint16_t)gt_get_u16(m + 15);
-  if (n->img_w == 0 || n->img_h == 0 || n->img_w > GT_PIXEL_MAX || n->img_h > GT_PIXEL_MAX ||
-      n->sp.max_depth == 0 || n->sp.max_depth > GT_MAX_DEPTH || nlights > GT_MAX_LIGHTS ||
-      n->nmaterials == 0 || n->nmaterials > GT_MAX_MATERIALS || n->dims[0] > n->img_w ||
-      n->dims[1] > n->img_h)
-    return GT_EINVAL;
+  n->img_w = (uint16_t)w;
+  n->img_h = (uint16_t)h;
+  n->sp.max_depth = depth;
+  n->nmaterials = (uint16_t)nmat;
   n->sp.nlights = nlights;
   n->sp.ambient = coef_from_q15(gt_get_u16(m + 17));
   for (int c = 0; c < 3; c++)
     n->sp.background[c] = coef_from_q15(gt_get_u16(m + 19 + 2 * c));
   n->mailbox_bytes = gt_get_u16(m + 25) ? gt_get_u16(m + 25) : 65536u;
-  if (m[27] & ~GT_CONFIG_FLAG_NO_ACCEL)
-    return GT_EINVAL; /* a flag this firmware does not know */
   n->accel_none = (m[27] & GT_CONFIG_FLAG_NO_ACCEL) != 0;
   n->nclasses = (uint8_t)gt_node_class_count(n->sp.max_depth);
   {
