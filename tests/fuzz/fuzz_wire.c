@@ -20,8 +20,7 @@ static void check_untouched(const void *p, size_t n) {
     FUZZ_CHECK(b[i] == POISON);
 }
 
-/* out holds enc bytes from an encoder: they must be the input again, and
- * a cap one short must fail with GT_ESHORT without writing. */
+/* out holds the enc bytes an encoder wrote: they must be the input again. */
 static void check_same(const uint8_t *data, size_t size, const uint8_t *out, int enc) {
   FUZZ_CHECK(enc > 0);
   FUZZ_CHECK((size_t)enc == size);
