@@ -6,7 +6,9 @@
 # clean), then prints one line per harness: executions, executions per
 # second, new inputs, crashes. Exits 1 if any harness crashed; the input
 # is left in DIR as crash-NAME-* with a note on how to keep it.
-# FUZZ_JOBS=2 runs two harnesses at a time (default 1).
+# FUZZ_JOBS=2 runs two harnesses at a time (default 1); FUZZ_KEEP_WORK=1
+# goes on from the inputs an earlier run found instead of starting afresh
+# (new-inputs then counts them too).
 set -u
 cd "$(dirname "$0")/../.." || exit 1
 dir=$1
@@ -16,9 +18,9 @@ jobs=${FUZZ_JOBS:-1}
 
 run_one() {
   local name=$1 work="$dir/work/$1" log="$dir/$1.log"
-  rm -rf "$work"
+  [ "${FUZZ_KEEP_WORK:-0}" = 1 ] || rm -rf "$work"
   mkdir -p "$work" tests/fuzz/crashes/"$name"
-  rm -f "$dir"/crash-"$name"-* "$dir"/leak-"$name"-* "$dir"/timeout-"$name"-* "$dir"/oom-"$name"-*
+  rm -f "$dir"/crash-"$name"-*
   # -timeout: an input that takes 10 s is a hang; -rss_limit_mb: or a runaway
   "$dir/fuzz_$name" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$dir/crash-$name-" \
