@@ -12,7 +12,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   memset(err, 'x', sizeof err);
   int rc = gt_nff_load(path, &s, err, sizeof err);
   FUZZ_CHECK(memchr(err, 0, sizeof err) != NULL);
-  fuzz_check_load(rc, &s, err);
+  fuzz_check_load(rc, &s, err, 0);
   gt_nff_free(&s);
   gt_nff_free(&s); /* documented as safe twice */
   return 0;

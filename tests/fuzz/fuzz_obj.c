@@ -48,7 +48,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   memset(err, 'x', sizeof err);
   int rc = gt_obj_load(path, size && (data[size - 1] & 2) ? &opt : NULL, &s, err, sizeof err);
   FUZZ_CHECK(memchr(err, 0, sizeof err) != NULL);
-  fuzz_check_load(rc, &s, err);
+  fuzz_check_load(rc, &s, err, 1);
   gt_nff_free(&s);
   return 0;
 }

@@ -55,14 +55,17 @@ static int finite3(const double v[3]) {
   return 1;
 }
 
-/* The answer of a loader for the file at path. */
-static void fuzz_check_load(int rc, const gt_nff_scene *s, const char *err) {
+/* The answer of a loader. any_path: the message may name a file outside
+ * the scratch directory (an OBJ's mtllib may name any file). */
+static void fuzz_check_load(int rc, const gt_nff_scene *s, const char *err, int any_path) {
   if (rc != 0) {
     FUZZ_CHECK(rc == -1);
-    /* a message, on one line, naming a file of the scratch directory */
+    /* a message, on one line, naming the file: "PATH:LINE: what" or
+     * "PATH: what" */
     FUZZ_CHECK(err[0] != '\0');
     FUZZ_CHECK(strchr(err, '\n') == NULL);
-    FUZZ_CHECK(strncmp(err, fuzz_dir, strlen(fuzz_dir)) == 0);
+    FUZZ_CHECK(strstr(err, ": ") != NULL);
+    FUZZ_CHECK(any_path || strncmp(err, fuzz_dir, strlen(fuzz_dir)) == 0);
     /* and everything freed: the scene is zeroed */
     FUZZ_CHECK(s->surfaces == NULL && s->nsurfaces == 0 && s->pool == NULL);
     return;
