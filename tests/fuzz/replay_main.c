@@ -134,11 +134,14 @@ int main(int argc, char **argv) {
     fprintf(stderr, "usage: %s FILE|DIR...\n", argv[0]);
     return 2;
   }
-  signal(SIGABRT, on_crash);
-  signal(SIGSEGV, on_crash);
-  signal(SIGBUS, on_crash);
-  signal(SIGFPE, on_crash);
-  signal(SIGILL, on_crash);
+  /* name the input on a crash, unless a sanitizer runtime already
+   * handles the signal (its report says more than ours) */
+  static const int sigs[] = {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL};
+  for (size_t i = 0; i < sizeof sigs / sizeof sigs[0]; i++) {
+    struct sigaction old;
+    if (sigaction(sigs[i], NULL, &old) == 0 && old.sa_handler == SIG_DFL)
+      signal(sigs[i], on_crash);
+  }
   long total = 0;
   for (int i = 1; i < argc; i++) {
     long n = run_path(argv[i]);
