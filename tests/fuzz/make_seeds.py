@@ -314,9 +314,28 @@ def seeds_obj():
             put(d, "%s_%s" % (os.path.basename(sub), os.path.basename(p)), data)
 
 
+def seeds_mailbox():
+    """fuzz_mailbox input: classes, capacity/4 (u16), reserve bytes, own
+    reserved slots flag (then 160 slot counts), then ops: op, class, len u16
+    (op 0 admit, 1 admit_as (bit 2: reserved), 2 release a packet that is in,
+    3 a release with these fields)"""
+    d = fresh("mailbox")
+    slot = 22  # GT_RAY_BYTES + GT_MAILBOX_SLOT_HEADER
+    head = struct.pack(">BHBB", 56, 1024, slot, 0)
+
+    def op(o, c, n):
+        return struct.pack(">BBH", o, c, n)
+    put(d, "admit_release", head + op(0, 3, 20) + op(0, 3, 20) + op(2, 0, 0) + op(2, 0, 0))
+    put(d, "fill_shared", head + b"".join(op(0, 1, 200) for _ in range(24)) + op(2, 5, 0))
+    put(d, "mirror", head + op(5, 7, 20) + op(1, 7, 20) + op(5, 7, 20) + op(2, 1, 0))
+    put(d, "release_frame", head + op(0, 2, 20) + op(7, 2, 20))  # as admitted: reserved
+    own = struct.pack(">BHBB", 10, 100, slot, 1) + bytes([2, 0, 1, 3] * 40)
+    put(d, "own_slots", own + op(0, 0, 20) + op(0, 0, 20) + op(0, 0, 20) + op(2, 1, 0))
+
+
 def main():
-    what = sys.argv[1:] or ["wire", "frame", "rle", "hostlink", "node_host", "host_replies",
-                            "nff", "obj"]
+    what = sys.argv[1:] or ["wire", "frame", "rle", "hostlink", "mailbox", "node_host",
+                            "host_replies", "nff", "obj"]
     for name in what:
         globals()["seeds_" + name]()
         print("%s: %d seeds" % (name, len(os.listdir(os.path.join(CORPUS, name)))))
