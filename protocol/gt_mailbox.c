@@ -64,11 +64,22 @@ int gt_mb_admit_as(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t in_r
   return GT_OK;
 }
 
-void gt_mb_release(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t in_reserve) {
+int gt_mb_release(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t in_reserve) {
+  /* lengths are 16-bit on every link; the bound keeps need from wrapping */
+  if (len > 0xFFFFu)
+    return GT_EINVAL;
   unsigned need = len + GT_MAILBOX_SLOT_HEADER;
-  mb->used -= need;
-  if (in_reserve)
+  if (need > mb->used)
+    return GT_EINVAL;
+  if (in_reserve) {
+    if (cls >= mb->nclasses || mb->res_used[cls] == 0 || need > mb->reserve_bytes)
+      return GT_EINVAL;
     mb->res_used[cls]--;
-  else
+  } else {
+    if (need > mb->shared_used)
+      return GT_EINVAL;
     mb->shared_used -= need;
+  }
+  mb->used -= need;
+  return GT_OK;
 }

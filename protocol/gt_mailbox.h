@@ -42,6 +42,12 @@ int gt_mb_admit(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t *in_res
  * checker that sees releases earlier than the sender uses this. GT_EFULL
  * if that region has no room. */
 int gt_mb_admit_as(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t in_reserve);
-void gt_mb_release(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t in_reserve);
+/* Give back the room of a packet the receiver took: GT_OK, or GT_EINVAL
+ * (and nothing changes) for a release that matches no room in use: a class
+ * out of range, a reserved packet larger than a reserved slot or with no
+ * slot of its class in use, more bytes than are in use. Its fields may come
+ * from outside (a RELEASE frame on a byte-stream link), so it must not
+ * trust them. */
+int gt_mb_release(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t in_reserve);
 
 #endif

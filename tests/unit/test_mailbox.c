@@ -96,10 +96,29 @@ static void test_admit_as(void) {
   GT_CHECK(gt_mb_admit_as(&rcv, 3, GT_RAY_PACKET_BYTES, 0) == GT_OK, "freed shared room");
 }
 
+/* A release that matches no room in use (its fields come from a RELEASE
+ * frame) is refused and changes nothing. Found by tests/fuzz/fuzz_mailbox. */
+static void test_release_refuses_what_is_not_in(void) {
+  gt_mailbox_acct mb;
+  GT_CHECK(gt_mb_init(&mb, 4 * SLOT + 2 * SLOT, 4, NULL, SLOT) == GT_OK, "init");
+  GT_CHECK(gt_mb_release(&mb, 1, GT_RAY_PACKET_BYTES, 1) == GT_EINVAL, "empty reserved slot");
+  GT_CHECK(gt_mb_release(&mb, 1, GT_RAY_PACKET_BYTES, 0) == GT_EINVAL, "empty shared room");
+  uint8_t r = 9;
+  GT_CHECK(gt_mb_admit(&mb, 1, GT_RAY_PACKET_BYTES, &r) == GT_OK && r == 1, "reserved");
+  GT_CHECK(gt_mb_release(&mb, 200, GT_RAY_PACKET_BYTES, 1) == GT_EINVAL, "class out of range");
+  GT_CHECK(gt_mb_release(&mb, 2, GT_RAY_PACKET_BYTES, 1) == GT_EINVAL, "other class's slot");
+  GT_CHECK(gt_mb_release(&mb, 1, SLOT, 1) == GT_EINVAL, "larger than a reserved slot");
+  GT_CHECK(gt_mb_release(&mb, 1, 0xFFFFFFFFu, 1) == GT_EINVAL, "length wraps");
+  GT_CHECK(mb.used == SLOT && mb.res_used[1] == 1 && mb.shared_used == 0, "unchanged");
+  GT_CHECK(gt_mb_release(&mb, 1, GT_RAY_PACKET_BYTES, 1) == GT_OK, "the true release");
+  GT_CHECK(mb.used == 0 && mb.res_used[1] == 0, "empty again");
+}
+
 int main(void) {
   GT_RUN(test_init_rejects_too_many_reservations);
   GT_RUN(test_shared_then_reserved);
   GT_RUN(test_multiple_reserved_slots);
   GT_RUN(test_admit_as);
+  GT_RUN(test_release_refuses_what_is_not_in);
   GT_TEST_EXIT();
 }

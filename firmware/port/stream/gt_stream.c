@@ -261,7 +261,11 @@ static void handle_frame(const uint8_t *f, int n) {
     b->count++;
     port.changed = 1;
   } else if (kind == GT_FK_RELEASE && n == 6) {
-    gt_mb_release(&port.out[chan], f[2], gt_get_u16(f + 4), f[3]);
+    /* a release of room that is not in use is corruption too */
+    if (gt_mb_release(&port.out[chan], f[2], gt_get_u16(f + 4), f[3]) != GT_OK) {
+      port.bad_frames++;
+      return;
+    }
     port.changed = 1;
   } else {
     port.bad_frames++;
