@@ -13,7 +13,7 @@
 #       libFuzzer (tests/integration/test_fuzz_corpus.sh), so a fixed bug
 #       stays fixed on machines without clang.
 
-FUZZ_NAMES := wire frame hostlink rle mailbox node_host host_replies nff obj
+FUZZ_NAMES := wire pack frame hostlink rle mailbox node_host host_replies nff obj
 FUZZ_HARNESSES ?= $(FUZZ_NAMES)
 FUZZ_SECONDS ?= 60
 FUZZ_CC ?= clang

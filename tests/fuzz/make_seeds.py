@@ -63,6 +63,15 @@ def seeds_wire():
                 put(d, "%s_%s" % (group, name), unhex(kv["hex"]))
 
 
+def seeds_pack():
+    # the same packets and records: the node's packing layer reads them too
+    d = fresh("pack")
+    for group in ("ray", "return", "setup"):
+        for kind, name, kv in vectors(group):
+            if "hex" in kv:
+                put(d, "%s_%s" % (group, name), unhex(kv["hex"]))
+
+
 def seeds_frame():
     # byte 0 picks the decoder's buffer: < 128 the largest, < 192 the host
     # link's, else a small one; the rest is fed byte by byte
@@ -334,7 +343,7 @@ def seeds_mailbox():
 
 
 def main():
-    what = sys.argv[1:] or ["wire", "frame", "rle", "hostlink", "mailbox", "node_host",
+    what = sys.argv[1:] or ["wire", "pack", "frame", "rle", "hostlink", "mailbox", "node_host",
                             "host_replies", "nff", "obj"]
     for name in what:
         globals()["seeds_" + name]()
