@@ -43,7 +43,8 @@ FUZZ_LIB_SRC := $(PROTO_SRC) $(FW_SRC) $(SIM_SRC) $(HOST_SRC)
 FUZZ_LIB_OBJ := $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(FUZZ_LIB_SRC))
 FUZZ_BIN := $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_HARNESSES))
 
-$(FUZZ_DIR)/obj/%.o: %.c
+# (| deps-fuzz: clang is there before the first compile, even under -j)
+$(FUZZ_DIR)/obj/%.o: %.c | deps-fuzz
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link $(WARN) $(CPPFLAGS_ALL) -MMD -MP -c $< -o $@
 
@@ -51,7 +52,7 @@ $(FUZZ_DIR)/libgt-fuzz.a: $(FUZZ_LIB_OBJ)
 	@rm -f $@
 	ar rcs $@ $^
 
-$(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_HDR) $(FUZZ_DIR)/libgt-fuzz.a
+$(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_HDR) $(FUZZ_DIR)/libgt-fuzz.a | deps-fuzz
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer $(WARN) $(CPPFLAGS_ALL) -Itests/fuzz -o $@ $< $(FUZZ_DIR)/libgt-fuzz.a $(LDLIBS)
 
 -include $(FUZZ_LIB_OBJ:.o=.d)
