@@ -88,7 +88,6 @@ $(BUILD)/pngdiff: tests/tools/pngdiff.c
 include firmware/port/m68k/build.mk
 # 68000 cycle benchmarks: bench-68k
 include bench/m68k/bench.mk
-# fuzz harnesses: fuzz, deps-fuzz, and the corpus replay binaries of test
 include tests/fuzz/fuzz.mk
 
 # ---- the two commands ----
