@@ -1281,6 +1281,13 @@ static int try_input(gt_node *n, unsigned src, uint32_t i) {
   int done;
   if (type == GT_PKT_SETUP && !n->indexed) { /* after SETUP_END: bad, as from the host */
     done = handle_surface(n, bytes, len, (int)src);
+  } else if ((type == GT_PKT_RAY || type == GT_PKT_RETURN) && n->overflow) {
+    /* The scene or the image did not fit (STATUS says so, and the host
+     * stops there): this node has no surface table to trace in, and maybe
+     * no pixels to add into, so a packet from a neighbour that started
+     * anyway is dropped, counted as consumed so the counters still agree. */
+    n->last_error = GT_ENOMEM;
+    done = 1;
   } else if (type == GT_PKT_RETURN) {
     gt_ret t;
     if (gt_unpack_ret(bytes, len, &t) != GT_OK || t.px >= n->img_w || t.py >= n->img_h)
