@@ -101,6 +101,7 @@ $(BUILD)/pngdiff: tests/tools/pngdiff.c
 include firmware/port/m68k/build.mk
 # 68000 cycle benchmarks: bench-68k
 include bench/m68k/bench.mk
+include tests/fuzz/fuzz.mk
 
 # ---- the two commands ----
 # deps: Debian packages and PyPI only; quiet when everything is present.
