@@ -175,8 +175,16 @@ static void route(gt_procs *b, unsigned id, const uint8_t *f, int n) {
     }
     queue_out(b, nb, g, (size_t)n);
   } else if (kind == GT_FK_RELEASE && n == 6) {
-    /* id took a packet from its mailbox on link chan; nb filled it */
-    gt_mb_release(&p->in[chan], f[2], gt_get_u16(f + 4), f[3]);
+    /* id took a packet from its mailbox on link chan; nb filled it. A
+     * release of room that holds no such packet is a broken rule, as an
+     * overfilled mailbox is: passed on, it would wreck nb's accounting. */
+    if (gt_mb_release(&p->in[chan], f[2], gt_get_u16(f + 4), f[3]) != GT_OK) {
+      snprintf(what, sizeof what,
+               "released room on link %u (class %u, %u bytes) that no packet of node %u held", chan,
+               f[2], gt_get_u16(f + 4), nb);
+      fail(b, id, what);
+      return;
+    }
     queue_out(b, nb, g, (size_t)n);
   } else {
     snprintf(what, sizeof what, "sent a malformed frame (kind %u, %d bytes)", kind, n);
