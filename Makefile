@@ -140,10 +140,10 @@ deps-bench:
 	@$(PYTHON) -c "import machine68k" 2>/dev/null || { echo "deps: installing machine68k"; $(PYTHON) -m pip install -q machine68k; }
 
 format:
-	clang-format -i $(wildcard */*.c */*.h tests/unit/*.c tests/unit/*.h)
+	clang-format -i $(wildcard */*.c */*.h tests/unit/*.c tests/unit/*.h tests/fuzz/*.c tests/fuzz/*.h)
 
 check-format:
-	clang-format --dry-run --Werror $(wildcard */*.c */*.h tests/unit/*.c tests/unit/*.h)
+	clang-format --dry-run --Werror $(wildcard */*.c */*.h tests/unit/*.c tests/unit/*.h tests/fuzz/*.c tests/fuzz/*.h)
 
 clean:
 	rm -rf $(BUILD)
