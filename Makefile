@@ -107,15 +107,20 @@ include tests/fuzz/fuzz.mk
 # deps: Debian packages and PyPI only; quiet when everything is present.
 DEB_PKGS := gcc make libpng-dev zlib1g-dev libosmesa6-dev libusb-1.0-0-dev libhidapi-dev \
             gcc-m68k-linux-gnu binutils-m68k-linux-gnu qemu-user-static
-deps:
-	@missing=""; for p in $(DEB_PKGS); do \
+# $(call install_debs,TARGET,PACKAGES): apt-get the packages not installed
+# yet (sudo when not root), saying which; nothing at all when all are there
+define install_debs
+	@missing=""; for p in $(2); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
 	if [ -n "$$missing" ]; then \
-	  echo "deps: installing$$missing"; \
+	  echo "$(1): installing$$missing"; \
 	  SUDO=; [ "$$(id -u)" -ne 0 ] && SUDO=sudo; \
 	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing >/dev/null; \
 	fi
+endef
+deps:
+	$(call install_debs,deps,$(DEB_PKGS))
 	@$(PYTHON) -c "import pytest" 2>/dev/null || { echo "deps: installing pytest"; $(PYTHON) -m pip install -q pytest; }
 	@$(PYTHON) -c "import serial" 2>/dev/null || { echo "deps: installing pyserial"; $(PYTHON) -m pip install -q pyserial; }
 

@@ -31,3 +31,12 @@ int gt_arg_dims(const char *s, unsigned long hi, unsigned long out[3]) {
   }
   return k >= 2 ? k : -1;
 }
+
+const char *gt_arg_split(const char *s, char sep, char *head, size_t cap) {
+  const char *at = s ? strchr(s, sep) : NULL;
+  if (!at || (size_t)(at - s) >= cap)
+    return NULL;
+  memcpy(head, s, (size_t)(at - s));
+  head[at - s] = 0;
+  return at + 1;
+}

@@ -222,13 +222,10 @@ static int cmd_render(int argc, char **argv) {
       /* N@R: node N hangs at round R of the in-process array */
       unsigned long node, round;
       char nbuf[32];
-      const char *at = v ? strchr(v, '@') : NULL;
-      if (!at || (size_t)(at - v) >= sizeof nbuf)
+      const char *rest = gt_arg_split(v, '@', nbuf, sizeof nbuf);
+      if (!rest || gt_arg_uint(nbuf, 0, 65534, &node) < 0 ||
+          gt_arg_uint(rest, 0, ULONG_MAX, &round) < 0)
         return usage_error("--freeze-node '%s': expected NODE@ROUND, e.g. 44@2000", v ? v : "");
-      memcpy(nbuf, v, (size_t)(at - v));
-      nbuf[at - v] = 0;
-      if (gt_arg_uint(nbuf, 0, 65534, &node) < 0 || gt_arg_uint(at + 1, 0, ULONG_MAX, &round) < 0)
-        return usage_error("--freeze-node '%s': expected NODE@ROUND, e.g. 44@2000", v);
       o.freeze_node = (unsigned)node + 1u;
       o.freeze_round = round;
       i++;
@@ -246,13 +243,9 @@ static int cmd_render(int argc, char **argv) {
       i++;
     } else if (!strcmp(a, "--view")) {
       char buf[256];
-      const char *colon = v ? strchr(v, ':') : NULL;
-      if (!colon || (size_t)(colon - v) >= sizeof buf)
+      const char *rest = gt_arg_split(v, ':', buf, sizeof buf);
+      if (!rest || parse_triple(buf, oo.from) || parse_triple(rest, oo.at))
         return usage_error("--view '%s': expected FX,FY,FZ:AX,AY,AZ", v ? v : "");
-      memcpy(buf, v, (size_t)(colon - v));
-      buf[colon - v] = 0;
-      if (parse_triple(buf, oo.from) || parse_triple(colon + 1, oo.at))
-        return usage_error("--view '%s': expected FX,FY,FZ:AX,AY,AZ", v);
       oo.has_view = 1;
       i++;
     } else if (!strcmp(a, "--up")) {

@@ -66,11 +66,4 @@ fuzz: fuzz-build
 # clang and its libFuzzer runtime: quiet when present, as `deps` is
 FUZZ_DEB_PKGS := clang libclang-rt-14-dev
 deps-fuzz:
-	@missing=""; for p in $(FUZZ_DEB_PKGS); do \
-	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
-	done; \
-	if [ -n "$$missing" ]; then \
-	  echo "deps-fuzz: installing$$missing"; \
-	  SUDO=; [ "$$(id -u)" -ne 0 ] && SUDO=sudo; \
-	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing >/dev/null; \
-	fi
+	$(call install_debs,deps-fuzz,$(FUZZ_DEB_PKGS))
