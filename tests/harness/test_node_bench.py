@@ -20,13 +20,16 @@ only while build/gridtrace has no `array` command.
 
 from __future__ import annotations
 
+import os
 import random
+import struct
 import subprocess
 import time
 
 import pytest
 
 import gtbench
+import gtwire
 from gtbench import hl
 
 MISSING = gtbench.array_command_missing()
@@ -446,3 +449,160 @@ def test_garbage_then_frame_bit_identical(qemu, tmp_path):
               f"bit-identical")
     finally:
         srv.stop()
+
+
+# ---- 7. garbage on the links of a node process, then a normal frame ----
+
+
+class BackplaneLine:
+    """A node program run directly, with this test as its backplane: the
+    pyserial-like object NodeLine needs (fileno, read, in_waiting, write,
+    flush, close), carrying host-line bytes in channel-6 frames on the
+    node's stdin and stdout, and throwing away whatever else it sends
+    (RELEASEs, packets for neighbours)."""
+
+    def __init__(self, argv: list[str]):
+        self.proc = subprocess.Popen(argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     cwd=gtbench.ROOT)
+        os.set_blocking(self.proc.stdout.fileno(), False)
+        self.dec = gtbench.gtframe.Decoder()
+        self.other_frames = 0
+        self.in_waiting = 0
+
+    def fileno(self) -> int:
+        return self.proc.stdout.fileno()
+
+    def read(self, n: int) -> bytes:
+        try:
+            raw = os.read(self.fileno(), 65536)
+        except BlockingIOError:
+            return b""
+        host = bytearray()
+        for f in self.dec.feed(raw):
+            if len(f) >= 2 and f[0] == gtbench.gtframe.CHAN_HOST and \
+                    f[1] == gtbench.gtframe.FK_HOST_BYTES:
+                host += f[2:]
+            else:
+                self.other_frames += 1
+        return bytes(host)
+
+    def write(self, b: bytes) -> None:
+        step = gtbench.gtframe.HOST_CHUNK_MAX
+        for k in range(0, len(b), step):
+            self.write_raw(gtbench.gtframe.encode(
+                bytes([gtbench.gtframe.CHAN_HOST, gtbench.gtframe.FK_HOST_BYTES]) + b[k:k + step]))
+
+    def write_raw(self, b: bytes) -> None:
+        self.proc.stdin.write(b)
+        self.proc.stdin.flush()
+
+    def flush(self) -> None:
+        pass
+
+    def close(self) -> int:
+        self.proc.stdin.close()  # the node powers off when its input closes
+        rc = self.proc.wait(timeout=30)
+        self.proc.stdout.close()
+        return rc
+
+
+def random_ray(rng: random.Random) -> bytes:
+    """A well-formed ray packet with random fields: anywhere in the array,
+    any direction, kind and route; mostly what the node accepts (a pixel of
+    its 16x16 image, depth 1..5, light 0, the one light), sometimes not."""
+    while True:
+        try:
+            return gtwire.ray_encode(gtwire.RayPacket(
+                kind=rng.randrange(4), depth=rng.choice((1, 2, 3, 4, 5) * 3 + (0, 9)),
+                light=0 if rng.randrange(10) else rng.randrange(16), route=rng.randrange(3),
+                px=rng.randrange(17), py=rng.randrange(17),
+                origin=tuple(rng.randrange(0x10000) for _ in range(3)),
+                dir=tuple(rng.randrange(-16384, 16385) for _ in range(3)),
+                intensity=tuple(rng.randrange(256) for _ in range(3))))
+        except gtwire.GtWireError:
+            continue  # a direction of all zeros, say
+
+
+def link_garbage(rng: random.Random, total: int) -> bytes:
+    """About 'total' bytes of backplane frames as a broken neighbour or
+    backplane might send: packets on every channel with random class and
+    reserve bytes, half of them well-formed ray or return packets with
+    random fields, so the node decodes and traces them (or refuses them for
+    what they say);
+    RELEASEs with random fields; unknown kinds; host-line chunks of random
+    bytes; and raw random bytes between frames."""
+    fg = gtbench.gtframe
+    out = bytearray()
+    while len(out) < total:
+        chan, kind = rng.randrange(8), rng.choice((fg.FK_PACKET,) * 6 + (fg.FK_RELEASE, 0, 9))
+        if kind == fg.FK_PACKET:
+            shape = rng.randrange(4)
+            if shape == 0:
+                body = random_ray(rng)
+            elif shape == 1:
+                body = gtwire.return_encode(gtwire.ReturnPacket(
+                    px=rng.randrange(24), py=rng.randrange(24),
+                    intensity=tuple(rng.randrange(0x10000) for _ in range(3))))
+            else:
+                body = bytes(rng.randrange(256) for _ in range(rng.randrange(1, 80)))
+            payload = bytes([chan, kind, rng.randrange(256), rng.randrange(3)]) + \
+                bytes(rng.randrange(256) for _ in range(4)) + body
+        elif kind == fg.FK_RELEASE:
+            payload = bytes([chan, kind, rng.randrange(256), rng.randrange(3)]) + \
+                struct.pack(">H", rng.randrange(0x10000))
+        elif chan == fg.CHAN_HOST:
+            payload = bytes([chan, fg.FK_HOST_BYTES]) + bytes(rng.randrange(256) for _ in
+                                                              range(rng.randrange(1, 200)))
+        else:
+            payload = bytes([chan, kind]) + bytes(rng.randrange(256) for _ in range(6))
+        out += fg.encode(payload)
+        if rng.randrange(8) == 0:
+            out += bytes(rng.randrange(256) for _ in range(rng.randrange(1, 100)))
+    return bytes(out)
+
+
+@pytest.mark.parametrize("qemu", VARIANTS)
+def test_link_garbage_then_frame_bit_identical(qemu, tmp_path):
+    """A node process wired on all six links gets a frame, then 64 KB of
+    garbage on its links and host channel (rays and returns with random
+    contents among it, which it traces), then the same frame again: it is
+    still running, and both frames' pixels are the simulator's."""
+    prog = ["qemu-m68k-static", "-cpu", "m68000", str(gtbench.M68K_ELF)] if qemu else \
+        [str(gtbench.GRIDTRACE.parent / "gridtrace-node")]
+    bp = BackplaneLine(prog + [str(NODE_RAM), "4096", "5", "63"])
+    try:
+        line = gtbench.NodeLine("backplane", ser=bp, timeout=60)
+        to_node, from_node = render_trace(tmp_path)
+        want = traced_pixels(from_node)
+        got, _ = replay_frame(line, to_node, from_node)
+        assert got == want, "the first frame differs"
+        before = line.status()
+        counters = lambda: hl.decode_counters(line.request(hl.encode_request(hl.H_COUNTERS_REQ),
+                                                           hl.H_COUNTERS))
+        ctr0 = counters()
+        rng = random.Random(77 if qemu else 76)
+        junk = link_garbage(rng, 64 * 1024)
+        for k in range(0, len(junk), 1024):
+            bp.write_raw(junk[k:k + 1024])
+            bp.read(0)  # what the node sends meanwhile: read, not kept
+            assert bp.proc.poll() is None, f"the node died after {k} bytes of garbage"
+        line = gtbench.NodeLine("backplane", ser=bp, timeout=60)  # a new session
+        line.drain()
+        after = line.status()
+        ctr = {k: v - ctr0[k] for k, v in counters().items()}
+        # the garbage got in: the node took link packets (and traced the
+        # ones that decoded), and it said which link sent bad ones
+        assert after.consumed > before.consumed + 100, (before, after)
+        assert after.last_error != 0, after
+        assert ctr["ray_passes"] > 50 and ctr["return_passes"] > 50, ctr
+        got, _ = replay_frame(line, to_node, from_node)
+        assert got == want, "the frame after the garbage differs"
+        c = line.link()
+        print(f"# {len(junk)} bytes of link garbage: {after.consumed - before.consumed} packets "
+              f"taken ({ctr['ray_passes']} ray passes, {ctr['return_passes']} return passes, "
+              f"{ctr['intersection_tests']} intersection tests), last error {after.last_error} on link {after.error_link}; line counters "
+              f"after the second frame {c.stats}; {bp.other_frames} link frames from the node "
+              f"thrown away")
+    finally:
+        rc = bp.close()
+    assert rc == 0, f"the node program exited with status {rc}"
