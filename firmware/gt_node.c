@@ -1032,6 +1032,7 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   n->oct_ok = 0;
   n->indexed = 0;
   n->started = 0;
+  n->has_camera = 0; /* a new scene needs its own CAMERA before START */
   n->materials = arena_alloc(n, n->nmaterials * (uint32_t)sizeof(gt_material));
   n->sp.materials = n->materials;
   n->sp.lights = n->lights;
@@ -1144,6 +1145,12 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     n->consumed++;
     break;
   case GT_H_SETUP_END:
+    /* once per CONFIG: a second one would lay out the index again behind
+     * the first and leak its memory, message by message */
+    if (n->indexed) {
+      rc = GT_ESTATE;
+      break;
+    }
     build_index(n);
     break;
   case GT_H_START:

@@ -42,6 +42,7 @@ OK = 0
 EINVAL = -1
 ESHORT = -2
 EFULL = -4
+ESTATE = -5  # message not valid in the node's current state
 
 # ---- gt_hostlink.h ----
 FRAG_MAX = 64  # message bytes per DATA frame

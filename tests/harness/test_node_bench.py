@@ -330,6 +330,32 @@ def test_read_back_interrupted_by_a_new_session(array, line, tmp_path):
     second.settle()
 
 
+def test_setup_ends_once(array, line, tmp_path):
+    """SETUP_END twice: the second is refused with ERROR GT_ESTATE and costs
+    no memory (each used to lay the index out again), START needs a CAMERA
+    after every CONFIG, and the frame still runs afterwards."""
+    to_node, from_node = render_trace(tmp_path)
+    end = next(k for k, m in enumerate(to_node) if m[0] == hl.H_SETUP_END)
+    for m in to_node[:end + 1]:
+        if m[0] in ANSWER:
+            line.request(m, ANSWER[m[0]])
+        else:
+            line.send(m)
+    first = line.status()
+    assert first.flags & hl.STATUS_FLAG_CONFIGURED and not first.flags & hl.STATUS_FLAG_OVERFLOW
+    e = hl.decode_error(line.request(to_node[end], hl.H_ERROR))
+    assert e.code == hl.ESTATE, e
+    assert line.status().arena_peak == first.arena_peak
+    # the same CONFIG again, with no CAMERA after it: START is refused
+    config = next(m for m in to_node if m[0] == hl.H_CONFIG)
+    line.send(config)
+    line.request(to_node[end], None)
+    e = hl.decode_error(line.request(hl.encode_request(hl.H_START), hl.H_ERROR))
+    assert e.code == hl.ESTATE, e
+    got, _ = replay_frame(line, to_node, from_node)
+    assert got == traced_pixels(from_node)
+
+
 # ---- 5. a noisy line ----
 
 
