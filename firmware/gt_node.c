@@ -1064,8 +1064,12 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   n->selfq_cap = qbytes / (GT_RET_BYTES + GT_MAILBOX_SLOT_HEADER);
   n->selfq_count = 0;
   n->selfq = arena_alloc(n, n->selfq_cap * (uint32_t)sizeof(selfq_entry));
-  if (gt_mb_init(&n->selfq_acct, qbytes, n->nclasses, res, slot) != GT_OK)
+  if (gt_mb_init(&n->selfq_acct, qbytes, n->nclasses, res, slot) != GT_OK) {
+    /* not reachable with the limits checked above; if it were, the memory
+     * is already re-laid out, so the node must not go on as configured */
+    n->configured = 0;
     return GT_EINVAL;
+  }
   n->configured = 1;
   return GT_OK;
 }
