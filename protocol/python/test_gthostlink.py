@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import dataclasses
 import random
-import re
 import struct
 import sys
 from pathlib import Path
@@ -24,6 +23,7 @@ import pytest
 
 import gtframe
 import gthostlink as hl
+from gtvectors import INT, parse_hex, split_line
 
 HERE = Path(__file__).resolve().parent
 VEC_FILE = HERE.parent / "vectors" / "hostlink.hex"
@@ -53,49 +53,29 @@ class Vector:
         return f"{self.rec}:{self.name}"
 
 
-_INT = re.compile(r"-?[0-9]+\Z")
-_HEXBYTES = re.compile(r"(?:[0-9A-Fa-f]{2})+\Z")
-
-
-def parse_hex(text: str) -> bytes:
-    """Hex pairs, optionally with '_' between bytes; '' is no bytes."""
-    if text == "":
-        return b""
-    parts = text.split("_")
-    if not all(_HEXBYTES.match(p) for p in parts):
-        raise ValueError(f"bad hex {text!r}")
-    return bytes.fromhex("".join(parts))
-
-
 def parse_line(lineno: int, line: str) -> Vector | None:
-    tokens = line.split()
-    if not tokens or tokens[0].startswith("#"):
-        return None
     where = f"hostlink.hex:{lineno}"
-    if tokens[0] not in RECORDS:
-        raise ValueError(f"{where}: unknown record {tokens[0]!r}")
-    if len(tokens) < 2 or "=" in tokens[1]:
-        raise ValueError(f"{where}: missing vector name")
+    split = split_line(where, line, RECORDS)
+    if split is None:
+        return None
+    rec, name, values = split
     ints: dict[str, int] = {}
     blobs: dict[str, bytes] = {}
     err = None
-    for tok in tokens[2:]:
-        key, eq, value = tok.partition("=")
-        if not eq or not key or key in ints or key in blobs:
-            raise ValueError(f"{where}: bad or repeated token {tok!r}")
+    for key, value in values.items():
         if key in HEX_KEYS:
             blobs[key] = parse_hex(value)
         elif key == "err":
             if value != "EINVAL":
                 raise ValueError(f"{where}: unknown error {value!r}")
             err = value
-        elif _INT.match(value):
+        elif INT.match(value):
             ints[key] = int(value)
         else:
-            raise ValueError(f"{where}: bad value {tok!r}")
+            raise ValueError(f"{where}: bad value {key}={value}")
     if "hex" not in blobs:
         raise ValueError(f"{where}: no hex=")
-    return Vector(lineno, tokens[0], tokens[1], ints, blobs, err)
+    return Vector(lineno, rec, name, ints, blobs, err)
 
 
 def parse_file() -> list[Vector]:

@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import dataclasses
 import random
-import re
 import sys
 from pathlib import Path
 
 import pytest
 
 import gtwire as gw
+from gtvectors import INT, parse_hex, split_line
 
 HERE = Path(__file__).resolve().parent
 VEC_DIR = HERE.parent / "vectors"
@@ -59,54 +59,30 @@ class Vector:
         return f"{Path(self.file).stem}:{self.rec}:{self.name}"
 
 
-_INT = re.compile(r"-?[0-9]+\Z")
-_HEXBYTES = re.compile(r"(?:[0-9A-Fa-f]{2})+\Z")
-
-
-def parse_hex(text: str) -> bytes:
-    """Hex pairs, optionally separated by '_' between bytes."""
-    if text == "":
-        return b""
-    parts = text.split("_")
-    if not all(_HEXBYTES.match(p) for p in parts):
-        raise ValueError(f"bad hex {text!r}")
-    return bytes.fromhex("".join(parts))
-
-
 def parse_line(file: str, lineno: int, line: str) -> Vector | None:
-    tokens = line.split()
-    if not tokens or tokens[0].startswith("#"):
-        return None
     where = f"{file}:{lineno}"
-    if tokens[0] not in RECORDS:
-        raise ValueError(f"{where}: unknown record {tokens[0]!r}")
-    if len(tokens) < 2 or "=" in tokens[1]:
-        raise ValueError(f"{where}: missing vector name")
+    split = split_line(where, line, RECORDS)
+    if split is None:
+        return None
+    rec, name, values = split
     fields: dict[str, list[int]] = {}
     err = None
     data = None
-    for tok in tokens[2:]:
-        key, eq, value = tok.partition("=")
-        if not eq or not key:
-            raise ValueError(f"{where}: bad token {tok!r}")
+    for key, value in values.items():
         if key == "hex":
-            if data is not None:
-                raise ValueError(f"{where}: hex given twice")
             data = parse_hex(value)
         elif key == "err":
             if value not in ERRORS:
                 raise ValueError(f"{where}: unknown error {value!r}")
             err = value
         else:
-            if key in fields:
-                raise ValueError(f"{where}: field {key} given twice")
             items = value.split(",")
-            if not all(_INT.match(x) for x in items):
-                raise ValueError(f"{where}: bad value {tok!r}")
+            if not all(INT.match(x) for x in items):
+                raise ValueError(f"{where}: bad value {key}={value}")
             fields[key] = [int(x) for x in items]
     if data is None:
         raise ValueError(f"{where}: no hex=")
-    return Vector(file, lineno, tokens[0], tokens[1], fields, err, data)
+    return Vector(file, lineno, rec, name, fields, err, data)
 
 
 def parse_file(path: Path) -> list[Vector]:

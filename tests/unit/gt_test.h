@@ -9,6 +9,7 @@
 #ifndef GT_TEST_H
 #define GT_TEST_H
 
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -42,6 +43,22 @@ static const char *gt_test_current_name;
   } while (0)
 
 #define GT_TEST_EXIT() return gt_test_failed_cases ? 1 : 0
+
+/* A failure message formatted into gt_test_why, for helpers that check
+ * on a test's behalf and hand the reason back up to a GT_CHECK (which can
+ * only return from the test function itself). */
+static char gt_test_why[1024];
+#if defined(__GNUC__)
+__attribute__((format(printf, 1, 2)))
+#endif
+static inline const char *
+gt_test_fmt(const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(gt_test_why, sizeof gt_test_why, fmt, ap);
+  va_end(ap);
+  return gt_test_why;
+}
 
 /* Deterministic PRNG for test inputs (xorshift64*), so failures replay. */
 static unsigned long long gt_test_rng_state = 0x9E3779B97F4A7C15ull;

@@ -31,22 +31,6 @@
 #define DEFAULT_RXCAP 256u
 #define PREAMBLE_MSG 0x08u
 
-/* Failure messages are formatted here and handed back up to a GT_CHECK,
- * since GT_CHECK can only return from the test function itself. */
-static char why[1024];
-
-#if defined(__GNUC__)
-__attribute__((format(printf, 1, 2)))
-#endif
-static const char *
-fail(const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(why, sizeof why, fmt, ap);
-  va_end(ap);
-  return why;
-}
-
 /* ---- a line end: what a link writes is queued, never fed back from
  * inside the call (the link layer is not re-entrant, and neither is a
  * UART) ---- */
@@ -116,9 +100,9 @@ static const char *parse_blob(vec_t *v, blob *b, const char *s) {
     }
     int hi = hexval((unsigned char)p[0]), lo = hi < 0 ? -1 : hexval((unsigned char)p[1]);
     if (hi < 0 || lo < 0)
-      return fail("bad hex for %s", b->key);
+      return gt_test_fmt("bad hex for %s", b->key);
     if (v->used + b->n >= sizeof v->store)
-      return fail("too many bytes");
+      return gt_test_fmt("too many bytes");
     b->b[b->n++] = (uint8_t)(hi << 4 | lo);
     p += 2;
   }
@@ -126,7 +110,7 @@ static const char *parse_blob(vec_t *v, blob *b, const char *s) {
   return NULL;
 }
 
-/* 1: a vector, 0: comment or blank, -1: error (in why). */
+/* 1: a vector, 0: comment or blank, -1: error (in gt_test_why). */
 static int parse_line(char *line, vec_t *v) {
   char *save = NULL, *tok = strtok_r(line, " \t\r\n", &save);
   if (!tok || tok[0] == '#')
@@ -134,33 +118,33 @@ static int parse_line(char *line, vec_t *v) {
   memset(v, 0, offsetof(vec_t, store));
   v->used = 0;
   if (strlen(tok) >= sizeof v->rec) {
-    fail("unknown record %s", tok);
+    gt_test_fmt("unknown record %s", tok);
     return -1;
   }
   strcpy(v->rec, tok);
   tok = strtok_r(NULL, " \t\r\n", &save);
   if (!tok || strchr(tok, '=') || strlen(tok) >= sizeof v->name) {
-    fail("missing vector name");
+    gt_test_fmt("missing vector name");
     return -1;
   }
   strcpy(v->name, tok);
   while ((tok = strtok_r(NULL, " \t\r\n", &save)) != NULL) {
     char *eq = strchr(tok, '=');
     if (!eq || eq == tok || (size_t)(eq - tok) >= sizeof v->iv[0].key) {
-      fail("bad token %s", tok);
+      gt_test_fmt("bad token %s", tok);
       return -1;
     }
     *eq = 0;
     const char *val = eq + 1;
     if (strcmp(tok, "err") == 0) {
       if (strcmp(val, "EINVAL") != 0) {
-        fail("unknown error %s", val);
+        gt_test_fmt("unknown error %s", val);
         return -1;
       }
       v->err = GT_EINVAL;
     } else if (is_hex_key(tok)) {
       if (v->nb >= (int)(sizeof v->bl / sizeof v->bl[0])) {
-        fail("too many hex keys");
+        gt_test_fmt("too many hex keys");
         return -1;
       }
       blob *b = &v->bl[v->nb++];
@@ -170,14 +154,14 @@ static int parse_line(char *line, vec_t *v) {
     } else {
       char *end;
       if (v->ni >= MAX_KEYS || !*val) {
-        fail("bad field %s", tok);
+        gt_test_fmt("bad field %s", tok);
         return -1;
       }
       ival *f = &v->iv[v->ni++];
       strcpy(f->key, tok);
       f->v = strtoll(val, &end, 10);
       if (*end) {
-        fail("bad value %s=%s", tok, val);
+        gt_test_fmt("bad value %s=%s", tok, val);
         return -1;
       }
     }
@@ -262,7 +246,7 @@ static const char *sender_at(gt_hl *hl, unsigned seq, int syn, unsigned nonce) {
   gt_hl_init(hl, GT_HL_INITIATOR, rxbuf, 256, txbuf, 2048, 50, wire_write, &w1);
   if (syn) {
     if (seq != 0)
-      return fail("a SYN fragment is always number 0");
+      return gt_test_fmt("a SYN fragment is always number 0");
     gt_hl_connect(hl, (uint16_t)nonce);
     w1.n = 0;
     return NULL;
@@ -270,16 +254,16 @@ static const char *sender_at(gt_hl *hl, unsigned seq, int syn, unsigned nonce) {
   gt_hl_connect(hl, 0);
   /* open the session: the SYN fragment, acknowledged with its nonce */
   if (gt_hl_send(hl, &one, 1, 0) != GT_OK)
-    return fail("sender_at: send refused");
+    return gt_test_fmt("sender_at: send refused");
   gt_hl_feed(hl, f, ack_frame(0, 1, 0, f), 0);
   if (!gt_hl_can_send(hl))
-    return fail("sender_at: SYN ack not taken");
+    return gt_test_fmt("sender_at: SYN ack not taken");
   while (hl->tx_seq != seq) {
     if (gt_hl_send(hl, &one, 1, 0) != GT_OK)
-      return fail("sender_at: send refused");
+      return gt_test_fmt("sender_at: send refused");
     gt_hl_feed(hl, f, ack_frame(hl->tx_seq, 0, 0, f), 0);
     if (!gt_hl_can_send(hl))
-      return fail("sender_at: ack not taken");
+      return gt_test_fmt("sender_at: ack not taken");
   }
   w1.n = 0;
   return NULL;
@@ -319,12 +303,12 @@ static const char *check_data(const vec_t *v) {
   const ival *nonce_f = find_i(v, "nonce");
   const blob *d = find_b(v, "data"), *pay = find_b(v, "payload"), *fr = get_b(v, "hex");
   if (!syn_f || !more_f || !seq_f || !d || !pay || v->ni != 3 + (nonce_f != NULL) || v->nb != 3)
-    return fail("data needs syn more seq [nonce] data payload hex");
+    return gt_test_fmt("data needs syn more seq [nonce] data payload hex");
   int syn = (int)syn_f->v, more = (int)more_f->v;
   unsigned seq = (unsigned)seq_f->v, nonce = nonce_f ? (unsigned)nonce_f->v : 0;
   if ((nonce_f != NULL) != (syn != 0) || seq > 255 || nonce > 65535 || d->n > GT_HL_FRAG_MAX ||
       (more && d->n != GT_HL_FRAG_MAX))
-    return fail("inconsistent fields");
+    return gt_test_fmt("inconsistent fields");
   cov.data++;
   cov.data_syn += syn;
   cov.data_more += more;
@@ -339,12 +323,12 @@ static const char *check_data(const vec_t *v) {
     gt_put_u16(p + 2, (uint16_t)nonce);
   memcpy(p + h, d->b, d->n);
   if (!same_bytes(p, h + d->n, pay->b, pay->n))
-    return fail("payload: the layout gives %s", hex_of(p, h + d->n));
+    return gt_test_fmt("payload: the layout gives %s", hex_of(p, h + d->n));
   size_t n = make_frame(pay->b, pay->n, f);
   if (!same_bytes(f, n, fr->b, fr->n))
-    return fail("frame: gt_frame_encode gave %s", hex_of(f, n));
+    return gt_test_fmt("frame: gt_frame_encode gave %s", hex_of(f, n));
   if (n > GT_HL_FRAME_MAX)
-    return fail("frame of %zu bytes > GT_HL_FRAME_MAX", n);
+    return gt_test_fmt("frame of %zu bytes > GT_HL_FRAME_MAX", n);
   /* the sender writes exactly this frame first */
   gt_hl tx;
   const char *m = sender_at(&tx, seq, syn, nonce);
@@ -354,9 +338,9 @@ static const char *check_data(const vec_t *v) {
   memcpy(msg, d->b, d->n);
   msg[d->n] = 0;
   if (gt_hl_send(&tx, msg, d->n + (more ? 1u : 0u), 0) != GT_OK)
-    return fail("send refused");
+    return gt_test_fmt("send refused");
   if (!same_bytes(w1.b, w1.n, fr->b, fr->n))
-    return fail("sender wrote %s", hex_of(w1.b, w1.n));
+    return gt_test_fmt("sender wrote %s", hex_of(w1.b, w1.n));
   /* and a receiver expecting it takes it in */
   gt_hl rx;
   if (syn)
@@ -368,16 +352,16 @@ static const char *check_data(const vec_t *v) {
   n = ack_frame((uint8_t)seq, syn, nonce, f);
   if (more) {
     if (gt_hl_peek(&rx) != 0 || !same_bytes(w2.b, w2.n, f, n))
-      return fail("receiver: MORE fragment not acknowledged at once");
+      return gt_test_fmt("receiver: MORE fragment not acknowledged at once");
   } else {
     if (gt_hl_peek(&rx) != (int)d->n || !same_bytes(rx.rx, d->n, d->b, d->n) || w2.n != 0)
-      return fail("receiver: peek %d, wrote %zu bytes", gt_hl_peek(&rx), w2.n);
+      return gt_test_fmt("receiver: peek %d, wrote %zu bytes", gt_hl_peek(&rx), w2.n);
     gt_hl_take(&rx);
     if (!same_bytes(w2.b, w2.n, f, n))
-      return fail("receiver: take wrote %s", hex_of(w2.b, w2.n));
+      return gt_test_fmt("receiver: take wrote %s", hex_of(w2.b, w2.n));
   }
   if (rx.st.bad_frames || rx.st.bad_header || rx.st.out_of_seq)
-    return fail("receiver counted an error");
+    return gt_test_fmt("receiver counted an error");
   return NULL;
 }
 
@@ -385,7 +369,7 @@ static const char *check_msg(const vec_t *v) {
   const ival *seq_f = find_i(v, "seq"), *nonce_f = find_i(v, "nonce");
   const blob *msg = find_b(v, "msg"), *fr = get_b(v, "hex");
   if (!seq_f || !msg || v->ni != 1 + (nonce_f != NULL) || v->nb != 2 || seq_f->v > 255)
-    return fail("msg needs seq [nonce] msg hex");
+    return gt_test_fmt("msg needs seq [nonce] msg hex");
   unsigned seq = (unsigned)seq_f->v;
   size_t nfrag = (msg->n + GT_HL_FRAG_MAX - 1) / GT_HL_FRAG_MAX;
   cov.msg++;
@@ -395,19 +379,19 @@ static const char *check_msg(const vec_t *v) {
   if (m)
     return m;
   if (gt_hl_send(&tx, msg->b, msg->n, 0) != GT_OK)
-    return fail("send refused");
+    return gt_test_fmt("send refused");
   uint8_t f[16];
   for (size_t k = 0; k < nfrag; k++) {
     if (gt_hl_can_send(&tx))
-      return fail("done after %zu of %zu fragments", k, nfrag);
+      return gt_test_fmt("done after %zu of %zu fragments", k, nfrag);
     gt_hl_feed(
         &tx, f,
         ack_frame((uint8_t)(seq + k), k == 0 && nonce_f, nonce_f ? (unsigned)nonce_f->v : 0, f), 0);
   }
   if (!gt_hl_can_send(&tx))
-    return fail("not done after %zu acknowledgements", nfrag);
+    return gt_test_fmt("not done after %zu acknowledgements", nfrag);
   if (!same_bytes(w1.b, w1.n, fr->b, fr->n))
-    return fail("sender wrote %s", hex_of(w1.b, w1.n));
+    return gt_test_fmt("sender wrote %s", hex_of(w1.b, w1.n));
   gt_hl rx;
   if (nonce_f)
     gt_hl_init(&rx, GT_HL_RESPONDER, rxbuf2, 2048, txbuf2, 256, 50, wire_write, &w2);
@@ -415,7 +399,7 @@ static const char *check_msg(const vec_t *v) {
     responder_after(&rx, 2048, seq, 0x1234, &w2);
   gt_hl_feed(&rx, fr->b, fr->n, 0);
   if (gt_hl_peek(&rx) != (int)msg->n || !same_bytes(rx.rx, msg->n, msg->b, msg->n))
-    return fail("receiver: peek %d", gt_hl_peek(&rx));
+    return gt_test_fmt("receiver: peek %d", gt_hl_peek(&rx));
   return NULL;
 }
 
@@ -427,7 +411,7 @@ static const char *check_ack(const vec_t *v) {
   if (!seq_f || !pay || v->ni != 1 + (nonce_f != NULL) + (held_f != NULL) || v->nb != 2 ||
       seq_f->v < 0 || seq_f->v > 255 || (nonce_f && (nonce_f->v < 0 || nonce_f->v > 65535)) ||
       (held_f && held_f->v != 1))
-    return fail("ack needs seq [nonce] [held=1] payload hex");
+    return gt_test_fmt("ack needs seq [nonce] [held=1] payload hex");
   unsigned seq = (unsigned)seq_f->v, nonce = nonce_f ? (unsigned)nonce_f->v : 0;
   int syn = nonce_f != NULL, held = held_f != NULL;
   uint8_t p[4] = {(uint8_t)(GT_HL_ACK | (syn ? GT_HL_F_SYN : 0u) | (held ? GT_HL_F_HELD : 0u)),
@@ -437,10 +421,10 @@ static const char *check_ack(const vec_t *v) {
   size_t pn = syn ? 4 : 2;
   cov.ack++;
   if (!same_bytes(p, pn, pay->b, pay->n))
-    return fail("payload");
+    return gt_test_fmt("payload");
   size_t n = make_frame(p, pn, f);
   if (!same_bytes(f, n, fr->b, fr->n) || n != (syn ? GT_HL_ACK_FRAME_MAX : GT_HL_ACK_FRAME_BYTES))
-    return fail("frame: gt_frame_encode gave %s", hex_of(f, n));
+    return gt_test_fmt("frame: gt_frame_encode gave %s", hex_of(f, n));
   if (held)
     return check_held(v, seq, syn, nonce);
   /* a receiver taking a message whose last fragment is seq writes it: a
@@ -459,17 +443,17 @@ static const char *check_ack(const vec_t *v) {
   }
   gt_hl_take(&rx);
   if (!same_bytes(w2.b, w2.n, fr->b, fr->n))
-    return fail("take wrote %s", hex_of(w2.b, w2.n));
+    return gt_test_fmt("take wrote %s", hex_of(w2.b, w2.n));
   /* a sender waiting on seq is released by it (a SYN is always number 0) */
   if (syn && seq != 0)
-    return fail("a SYN fragment's ACK has seq 0");
+    return gt_test_fmt("a SYN fragment's ACK has seq 0");
   const char *m = sender_at(&tx, seq, syn, nonce);
   if (m)
     return m;
   gt_hl_send(&tx, &one, 1, 0);
   gt_hl_feed(&tx, fr->b, fr->n, 0);
   if (!gt_hl_can_send(&tx) || gt_hl_timeout(&tx, 0) != -1)
-    return fail("sender not released");
+    return gt_test_fmt("sender not released");
   /* and the other kind of ACK for the same seq does not release it */
   m = sender_at(&tx, seq, syn, nonce);
   if (m)
@@ -477,7 +461,7 @@ static const char *check_ack(const vec_t *v) {
   gt_hl_send(&tx, &one, 1, 0);
   gt_hl_feed(&tx, g, ack_frame((uint8_t)seq, !syn, syn ? 0 : nonce ^ 1u, g), 0);
   if (gt_hl_can_send(&tx))
-    return fail("released by an ACK of the other kind");
+    return gt_test_fmt("released by an ACK of the other kind");
   return NULL;
 }
 
@@ -501,26 +485,26 @@ static const char *check_held(const vec_t *v, unsigned seq, int syn, unsigned no
   w2.n = 0;
   gt_hl_feed(&rx, g, gn, 0); /* again, while the message is held */
   if (!same_bytes(w2.b, w2.n, fr->b, fr->n))
-    return fail("held receiver wrote %s", hex_of(w2.b, w2.n));
+    return gt_test_fmt("held receiver wrote %s", hex_of(w2.b, w2.n));
   if (syn && seq != 0)
-    return fail("a SYN fragment is number 0");
+    return gt_test_fmt("a SYN fragment is number 0");
   const char *m = sender_at(&tx, seq, syn, nonce);
   if (m)
     return m;
   gt_hl_send(&tx, &one, 1, 0);
   gt_hl_feed(&tx, fr->b, fr->n, 0);
   if (gt_hl_can_send(&tx))
-    return fail("released by HELD");
+    return gt_test_fmt("released by HELD");
   if (gt_hl_timeout(&tx, 0) != (long)(50u * GT_HL_HELD_FACTOR))
-    return fail("after HELD the repeat is due in %ld ms", gt_hl_timeout(&tx, 0));
+    return gt_test_fmt("after HELD the repeat is due in %ld ms", gt_hl_timeout(&tx, 0));
   size_t before = w1.n;
   gt_hl_poll(&tx, 50u * GT_HL_HELD_FACTOR - 1u);
   if (w1.n != before)
-    return fail("repeated before %u timeouts", GT_HL_HELD_FACTOR);
+    return gt_test_fmt("repeated before %u timeouts", GT_HL_HELD_FACTOR);
   gt_hl_poll(&tx, 50u * GT_HL_HELD_FACTOR);
   if (w1.n == before ||
       gt_hl_timeout(&tx, 50u * GT_HL_HELD_FACTOR) != (long)(50u * GT_HL_HELD_FACTOR))
-    return fail("no repeat after %u timeouts", GT_HL_HELD_FACTOR);
+    return gt_test_fmt("no repeat after %u timeouts", GT_HL_HELD_FACTOR);
   return NULL;
 }
 
@@ -530,34 +514,34 @@ static const char *check_rle(const vec_t *v) {
   static uint8_t out[4 * MAX_BLOB], px[4 * MAX_BLOB];
   if (!count_f || v->ni != 1 || count_f->v < 0 || count_f->v > MAX_BLOB / 3 ||
       (rgb != NULL) == (v->err != GT_OK))
-    return fail("rle needs count and rgb, or count and err");
+    return gt_test_fmt("rle needs count and rgb, or count and err");
   unsigned count = (unsigned)count_f->v;
   if (v->err != GT_OK) {
     cov.rle_bad++;
     int rc = gt_rle_decode(coded->b, coded->n, px, count);
-    return rc == GT_EINVAL ? NULL : fail("decode gave %d, expected GT_EINVAL", rc);
+    return rc == GT_EINVAL ? NULL : gt_test_fmt("decode gave %d, expected GT_EINVAL", rc);
   }
   cov.rle_ok++;
   if (rgb->n != 3u * count)
-    return fail("rgb is not count pixels");
+    return gt_test_fmt("rgb is not count pixels");
   int n = gt_rle_encode(rgb->b, count, out, sizeof out);
   if (n < 0 || !same_bytes(out, (size_t)n, coded->b, coded->n))
-    return fail("encode gave %s", n < 0 ? "an error" : hex_of(out, (size_t)n));
+    return gt_test_fmt("encode gave %s", n < 0 ? "an error" : hex_of(out, (size_t)n));
   if ((size_t)n > GT_RLE_MAX_BYTES(count))
-    return fail("%d bytes > GT_RLE_MAX_BYTES", n);
+    return gt_test_fmt("%d bytes > GT_RLE_MAX_BYTES", n);
   if (gt_rle_decode(coded->b, coded->n, px, count) != GT_OK ||
       !same_bytes(px, 3u * count, rgb->b, rgb->n))
-    return fail("decode");
+    return gt_test_fmt("decode");
   if (count && gt_rle_decode(coded->b, coded->n, px, count - 1) != GT_EINVAL)
-    return fail("decode for count - 1 accepted");
+    return gt_test_fmt("decode for count - 1 accepted");
   if (gt_rle_decode(coded->b, coded->n, px, count + 1) != GT_EINVAL)
-    return fail("decode for count + 1 accepted");
+    return gt_test_fmt("decode for count + 1 accepted");
   if (coded->n && gt_rle_decode(coded->b, coded->n - 1, px, count) != GT_EINVAL)
-    return fail("decode of the bytes less the last accepted");
+    return gt_test_fmt("decode of the bytes less the last accepted");
   if (coded->n && gt_rle_encode(rgb->b, count, out, coded->n - 1) != GT_ESHORT)
-    return fail("encode with one byte too little room");
+    return gt_test_fmt("encode with one byte too little room");
   if (gt_rle_encode(rgb->b, count, out, coded->n) != (int)coded->n)
-    return fail("encode with exact room");
+    return gt_test_fmt("encode with exact room");
   return NULL;
 }
 
@@ -569,7 +553,7 @@ static const char *check_rx(const vec_t *v) {
   if ((role != 0 && role != 1) || (state != 0 && state != 1) || nonce < 0 || nonce > 65535 ||
       (state == 1) != (expect >= 0) || expect > 256 || rxcap < 1 ||
       rxcap > (long long)sizeof rxbuf2)
-    return fail("rx needs role, state, nonce, expect when in a session");
+    return gt_test_fmt("rx needs role, state, nonce, expect when in a session");
   int known = 3 + (expect >= 0) + (find_i(v, "rxcap") != NULL) + (find_i(v, "peek") != NULL);
   uint32_t want[GT_HL_STATS_FIELDS] = {0}, before[GT_HL_STATS_FIELDS], after[GT_HL_STATS_FIELDS];
   for (unsigned i = 0; i < GT_HL_STATS_FIELDS; i++) {
@@ -582,7 +566,7 @@ static const char *check_rx(const vec_t *v) {
     }
   }
   if (known != v->ni)
-    return fail("unknown field");
+    return gt_test_fmt("unknown field");
   if (want_msg)
     peek = (long long)want_msg->n;
   want[8] = (uint32_t)fed->n;
@@ -597,7 +581,7 @@ static const char *check_rx(const vec_t *v) {
   if (state) {
     gt_hl_feed(&hl, f, syn_frame((uint8_t)(expect - 1), (uint16_t)nonce, &one, 1, f), 0);
     if (gt_hl_peek(&hl) != 1 || hl.rx[0] != one)
-      return fail("preamble not delivered");
+      return gt_test_fmt("preamble not delivered");
     gt_hl_take(&hl);
   }
   w2.n = 0;
@@ -605,20 +589,21 @@ static const char *check_rx(const vec_t *v) {
   gt_hl_feed(&hl, fed->b, fed->n, 0);
   int got = gt_hl_peek(&hl);
   if (got != peek)
-    return fail("peek gave %d, expected %lld", got, peek);
+    return gt_test_fmt("peek gave %d, expected %lld", got, peek);
   if (want_msg && !same_bytes(hl.rx, (size_t)got, want_msg->b, want_msg->n))
-    return fail("delivered %s", hex_of(hl.rx, (size_t)got));
+    return gt_test_fmt("delivered %s", hex_of(hl.rx, (size_t)got));
   if (got != 0) {
     gt_hl_take(&hl);
     if (gt_hl_peek(&hl) != 0)
-      return fail("still there after take");
+      return gt_test_fmt("still there after take");
   }
   if (!same_bytes(w2.b, w2.n, reply->b, reply->n))
-    return fail("wrote %s", hex_of(w2.b, w2.n));
+    return gt_test_fmt("wrote %s", hex_of(w2.b, w2.n));
   stats_array(&hl.st, after);
   for (unsigned i = 0; i < GT_HL_STATS_FIELDS; i++)
     if (after[i] - before[i] != want[i])
-      return fail("%s grew by %u, expected %u", stat_names[i], after[i] - before[i], want[i]);
+      return gt_test_fmt("%s grew by %u, expected %u", stat_names[i], after[i] - before[i],
+                         want[i]);
   return NULL;
 }
 
@@ -638,7 +623,7 @@ static void test_vectors(void) {
     }
     int rc = parse_line(line_buf, &vec);
     if (rc < 0)
-      m = why;
+      m = gt_test_why;
     else if (rc > 0) {
       count++;
       m = strcmp(vec.rec, "data") == 0  ? check_data(&vec)
@@ -646,7 +631,7 @@ static void test_vectors(void) {
           : strcmp(vec.rec, "ack") == 0 ? check_ack(&vec)
           : strcmp(vec.rec, "rle") == 0 ? check_rle(&vec)
           : strcmp(vec.rec, "rx") == 0  ? check_rx(&vec)
-                                        : fail("unknown record %s", vec.rec);
+                                        : gt_test_fmt("unknown record %s", vec.rec);
     }
     if (m) {
       fclose(fp);

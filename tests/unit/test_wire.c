@@ -65,22 +65,6 @@ typedef union {
   gt_patch_rec patch;
 } any_rec;
 
-/* Failure messages are formatted here and handed back up to a GT_CHECK,
- * since GT_CHECK can only return from the test function itself. */
-static char why[512];
-
-#if defined(__GNUC__)
-__attribute__((format(printf, 1, 2)))
-#endif
-static const char *
-fail(const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(why, sizeof why, fmt, ap);
-  va_end(ap);
-  return why;
-}
-
 static const char *err_name(int rc) {
   switch (rc) {
   case GT_OK:
@@ -343,9 +327,9 @@ static const char *parse_hex(vec_t *v, const char *s) {
     hi = hex_digit((unsigned char)s[0]);
     lo = hi < 0 ? -1 : hex_digit((unsigned char)s[1]);
     if (lo < 0)
-      return fail("bad hex near \"%s\"", s);
+      return gt_test_fmt("bad hex near \"%s\"", s);
     if (v->nbytes >= MAX_BYTES)
-      return fail("too many bytes");
+      return gt_test_fmt("too many bytes");
     v->bytes[v->nbytes++] = (uint8_t)(hi << 4 | lo);
     s += 2;
   }
@@ -360,13 +344,13 @@ static const char *parse_values(vec_t *v, vec_field *f, const char *s) {
     long long x;
     /* strtoll would also take "+5" or " 5"; the format is stricter. */
     if (*s != '-' && (*s < '0' || *s > '9'))
-      return fail("bad value for %s: \"%s\"", f->key, s);
+      return gt_test_fmt("bad value for %s: \"%s\"", f->key, s);
     errno = 0;
     x = strtoll(s, &end, 10);
     if (end == s || errno == ERANGE || (*end != ',' && *end != '\0'))
-      return fail("bad value for %s: \"%s\"", f->key, s);
+      return gt_test_fmt("bad value for %s: \"%s\"", f->key, s);
     if (v->nvals >= MAX_VALUES)
-      return fail("too many values for %s", f->key);
+      return gt_test_fmt("too many values for %s", f->key);
     v->vals[v->nvals++] = x;
     f->count++;
     if (*end == '\0')
@@ -376,7 +360,7 @@ static const char *parse_values(vec_t *v, vec_field *f, const char *s) {
 }
 
 /* Returns 1 for a vector, 0 for a blank or comment line, -1 on error
- * (message in why). */
+ * (message in gt_test_why). */
 static int parse_line(char *line, vec_t *v) {
   char *p = line, *tok;
   const char *msg;
@@ -389,12 +373,12 @@ static int parse_line(char *line, vec_t *v) {
     if (strcmp(tok, rec_names[i]) == 0)
       v->kind = i;
   if (v->kind < 0) {
-    fail("unknown record \"%s\"", tok);
+    gt_test_fmt("unknown record \"%s\"", tok);
     return -1;
   }
   tok = next_token(&p);
   if (tok == NULL || strchr(tok, '=') != NULL || strlen(tok) >= sizeof v->name) {
-    fail("missing or bad vector name");
+    gt_test_fmt("missing or bad vector name");
     return -1;
   }
   strcpy(v->name, tok);
@@ -405,13 +389,13 @@ static int parse_line(char *line, vec_t *v) {
   while ((tok = next_token(&p)) != NULL) {
     char *eq = strchr(tok, '=');
     if (eq == NULL || eq == tok || (size_t)(eq - tok) >= sizeof v->f[0].key) {
-      fail("bad token \"%s\"", tok);
+      gt_test_fmt("bad token \"%s\"", tok);
       return -1;
     }
     *eq = '\0';
     if (strcmp(tok, "hex") == 0) {
       if (v->has_hex) {
-        fail("hex given twice");
+        gt_test_fmt("hex given twice");
         return -1;
       }
       if ((msg = parse_hex(v, eq + 1)) != NULL)
@@ -422,17 +406,17 @@ static int parse_line(char *line, vec_t *v) {
       else if (strcmp(eq + 1, "ESHORT") == 0)
         v->err = GT_ESHORT;
       else {
-        fail("unknown error \"%s\"", eq + 1);
+        gt_test_fmt("unknown error \"%s\"", eq + 1);
         return -1;
       }
     } else {
       for (i = 0; i < v->nf; i++)
         if (strcmp(v->f[i].key, tok) == 0) {
-          fail("field %s given twice", tok);
+          gt_test_fmt("field %s given twice", tok);
           return -1;
         }
       if (v->nf >= MAX_FIELDS) {
-        fail("too many fields");
+        gt_test_fmt("too many fields");
         return -1;
       }
       strcpy(v->f[v->nf].key, tok);
@@ -443,7 +427,7 @@ static int parse_line(char *line, vec_t *v) {
     }
   }
   if (!v->has_hex) {
-    fail("no hex=");
+    gt_test_fmt("no hex=");
     return -1;
   }
   return 1;
@@ -459,17 +443,17 @@ static const long long *field(vec_t *v, const char *key, int n, long long lo, lo
       continue;
     f->used = 1;
     if (f->count != n) {
-      *msg = fail("%s needs %d values, has %d", key, n, f->count);
+      *msg = gt_test_fmt("%s needs %d values, has %d", key, n, f->count);
       return NULL;
     }
     for (k = 0; k < n; k++)
       if (v->vals[f->first + k] < lo || v->vals[f->first + k] > hi) {
-        *msg = fail("%s value out of range: %lld", key, v->vals[f->first + k]);
+        *msg = gt_test_fmt("%s value out of range: %lld", key, v->vals[f->first + k]);
         return NULL;
       }
     return &v->vals[f->first];
   }
-  *msg = fail("missing field %s", key);
+  *msg = gt_test_fmt("missing field %s", key);
   return NULL;
 }
 
@@ -591,7 +575,7 @@ static const char *fields_to_rec(vec_t *v, any_rec *r, uint16_t (*verts)[3]) {
     break;
   }
   default:
-    return fail("this record kind has no fields");
+    return gt_test_fmt("this record kind has no fields");
   }
   return NULL;
 }
@@ -600,7 +584,7 @@ static const char *unused_field(vec_t *v) {
   int i;
   for (i = 0; i < v->nf; i++)
     if (!v->f[i].used)
-      return fail("unknown field %s for %s", v->f[i].key, rec_names[v->kind]);
+      return gt_test_fmt("unknown field %s for %s", v->f[i].key, rec_names[v->kind]);
   return NULL;
 }
 
@@ -650,7 +634,7 @@ static const char *check_valid(vec_t *v) {
       return msg;
     rc = gt_wire_packet_type(v->bytes, v->nbytes);
     if (rc != t)
-      return fail("packet type %d (%s), expected %lld", rc, err_name(rc), t);
+      return gt_test_fmt("packet type %d (%s), expected %lld", rc, err_name(rc), t);
     return NULL;
   }
   if ((msg = fields_to_rec(v, &exp, exp_verts)) != NULL)
@@ -669,24 +653,25 @@ static const char *check_valid(vec_t *v) {
 
   rc = gt_wire_packet_type(v->bytes, v->nbytes);
   if (rc != rec_pkt_type[v->kind])
-    return fail("packet type is %d (%s), not that of a %s", rc, err_name(rc), rec_names[v->kind]);
+    return gt_test_fmt("packet type is %d (%s), not that of a %s", rc, err_name(rc),
+                       rec_names[v->kind]);
 
   sentinel_fill(&got);
   rc = decode_rec(v->kind, v->bytes, v->nbytes, &got.rec, maxverts);
   if (rc != GT_OK)
-    return fail("decode gave %s", err_name(rc));
+    return gt_test_fmt("decode gave %s", err_name(rc));
   if (!rec_equal(v->kind, &got.rec, &exp))
-    return fail("decoded fields differ from the stated ones");
+    return gt_test_fmt("decoded fields differ from the stated ones");
 
   memset(out, 0xEE, sizeof out);
   rc = encode_rec(v->kind, &exp, out, v->nbytes);
   if (rc != (int)v->nbytes)
-    return fail("encode returned %d (%s), not the vector's length %zu", rc, err_name(rc),
-                v->nbytes);
+    return gt_test_fmt("encode returned %d (%s), not the vector's length %zu", rc, err_name(rc),
+                       v->nbytes);
   if (memcmp(out, v->bytes, v->nbytes) != 0)
-    return fail("encode gave %s", to_hex(out, v->nbytes));
+    return gt_test_fmt("encode gave %s", to_hex(out, v->nbytes));
   if (out[v->nbytes] != 0xEE)
-    return fail("encode wrote past its length");
+    return gt_test_fmt("encode wrote past its length");
 
   /* One byte of room short: every encoder with a cap must refuse and
    * write nothing. */
@@ -694,7 +679,7 @@ static const char *check_valid(vec_t *v) {
     memset(out, 0xEE, sizeof out);
     rc = encode_rec(v->kind, &exp, out, v->nbytes - 1);
     if (rc != GT_ESHORT || out[0] != 0xEE)
-      return fail("encode with cap len-1 gave %s", err_name(rc));
+      return gt_test_fmt("encode with cap len-1 gave %s", err_name(rc));
   }
 
   /* One byte short is still arriving (ESHORT); one byte long is a framing
@@ -702,22 +687,22 @@ static const char *check_valid(vec_t *v) {
   sentinel_fill(&got);
   rc = decode_rec(v->kind, v->bytes, v->nbytes - 1, &got.rec, maxverts);
   if (rc != GT_ESHORT || !sentinel_intact(&got))
-    return fail("decode of len-1 gave %s", err_name(rc));
+    return gt_test_fmt("decode of len-1 gave %s", err_name(rc));
   memcpy(ext, v->bytes, v->nbytes);
   ext[v->nbytes] = 0;
   rc = decode_rec(v->kind, ext, v->nbytes + 1, &got.rec, maxverts);
   if (rc != GT_EINVAL || !sentinel_intact(&got))
-    return fail("decode of len+1 gave %s", err_name(rc));
+    return gt_test_fmt("decode of len+1 gave %s", err_name(rc));
 
   if (v->kind == R_POLYGON) {
     sentinel_fill(&got);
     rc = gt_polygon_decode(v->bytes, v->nbytes, &got.rec.poly, exp.poly.nverts);
     if (rc != GT_OK)
-      return fail("decode with maxverts == nverts gave %s", err_name(rc));
+      return gt_test_fmt("decode with maxverts == nverts gave %s", err_name(rc));
     sentinel_fill(&got);
     rc = gt_polygon_decode(v->bytes, v->nbytes, &got.rec.poly, exp.poly.nverts - 1u);
     if (rc != GT_EINVAL || !sentinel_intact(&got))
-      return fail("decode with maxverts == nverts-1 gave %s", err_name(rc));
+      return gt_test_fmt("decode with maxverts == nverts-1 gave %s", err_name(rc));
   }
   return NULL;
 }
@@ -738,9 +723,9 @@ static const char *check_invalid(vec_t *v) {
   sentinel_fill(&got);
   rc = decode_rec(v->kind, v->bytes, v->nbytes, &got.rec, (unsigned)mv);
   if (rc != v->err)
-    return fail("decode gave %s, expected %s", err_name(rc), err_name(v->err));
+    return gt_test_fmt("decode gave %s, expected %s", err_name(rc), err_name(v->err));
   if (!sentinel_intact(&got))
-    return fail("rejected decode wrote its output");
+    return gt_test_fmt("rejected decode wrote its output");
   return NULL;
 }
 
@@ -748,7 +733,7 @@ static char line_buf[MAX_LINE];
 
 /* Check every vector in one file; *count gets the number checked. */
 static const char *run_file(const char *name, int *count) {
-  static char path[256], msg_buf[sizeof path + sizeof vec.name + sizeof why + 32];
+  static char path[256], msg_buf[sizeof path + sizeof vec.name + sizeof gt_test_why + 32];
   FILE *fp;
   int lineno = 0;
   *count = 0;
@@ -763,12 +748,12 @@ static const char *run_file(const char *name, int *count) {
     int rc;
     lineno++;
     if (strchr(line_buf, '\n') == NULL && !feof(fp)) {
-      msg = fail("line longer than %d bytes", MAX_LINE - 2);
+      msg = gt_test_fmt("line longer than %d bytes", MAX_LINE - 2);
       rc = -1;
     } else {
       rc = parse_line(line_buf, &vec);
       if (rc < 0)
-        msg = why;
+        msg = gt_test_why;
     }
     if (rc > 0) {
       msg = vec.err == GT_OK ? check_valid(&vec) : check_invalid(&vec);
@@ -971,18 +956,18 @@ static const char *round_trip(int kind, const any_rec *r) {
   size_t n = rec_size(kind, r);
   int rc = encode_rec(kind, r, a, sizeof a);
   if (rc != (int)n)
-    return fail("%s encode returned %d (%s)", rec_names[kind], rc, err_name(rc));
+    return gt_test_fmt("%s encode returned %d (%s)", rec_names[kind], rc, err_name(rc));
   if (gt_wire_packet_type(a, n) != rec_pkt_type[kind])
-    return fail("%s encodes with the wrong type bits", rec_names[kind]);
+    return gt_test_fmt("%s encodes with the wrong type bits", rec_names[kind]);
   sentinel_fill(&got);
   rc = decode_rec(kind, a, n, &got.rec, GT_POLY_MAX_VERTS);
   if (rc != GT_OK)
-    return fail("%s decode of %s gave %s", rec_names[kind], to_hex(a, n), err_name(rc));
+    return gt_test_fmt("%s decode of %s gave %s", rec_names[kind], to_hex(a, n), err_name(rc));
   if (!rec_equal(kind, &got.rec, r))
-    return fail("%s decode(encode(x)) != x for %s", rec_names[kind], to_hex(a, n));
+    return gt_test_fmt("%s decode(encode(x)) != x for %s", rec_names[kind], to_hex(a, n));
   rc = encode_rec(kind, &got.rec, b, sizeof b);
   if (rc != (int)n || memcmp(a, b, n) != 0)
-    return fail("%s re-encode differs for %s", rec_names[kind], to_hex(a, n));
+    return gt_test_fmt("%s re-encode differs for %s", rec_names[kind], to_hex(a, n));
   return NULL;
 }
 

@@ -1,0 +1,44 @@
+"""The line format of the shared test-vector files (protocol/vectors/*.hex),
+read by test_gtwire.py and test_gthostlink.py alike:
+
+    RECORD NAME key=value key=value ...     # '#' starts a comment line
+
+Values are decimal integers, comma lists of them, hex byte strings
+(pairs, optionally with '_' between bytes), or an error name; what each
+key holds is the reading test's business."""
+import re
+
+INT = re.compile(r"-?[0-9]+\Z")
+_HEXBYTES = re.compile(r"(?:[0-9A-Fa-f]{2})+\Z")
+
+
+def parse_hex(text: str) -> bytes:
+    """Hex pairs, optionally with '_' between bytes; '' is no bytes."""
+    if text == "":
+        return b""
+    parts = text.split("_")
+    if not all(_HEXBYTES.match(p) for p in parts):
+        raise ValueError(f"bad hex {text!r}")
+    return bytes.fromhex("".join(parts))
+
+
+def split_line(where: str, line: str, records) -> tuple[str, str, dict[str, str]] | None:
+    """(record, name, {key: value}) of one line, None for a blank or comment
+    line; ValueError naming 'where' for an unknown record, a missing name,
+    a token that is not key=value, or a key given twice."""
+    tokens = line.split()
+    if not tokens or tokens[0].startswith("#"):
+        return None
+    if tokens[0] not in records:
+        raise ValueError(f"{where}: unknown record {tokens[0]!r}")
+    if len(tokens) < 2 or "=" in tokens[1]:
+        raise ValueError(f"{where}: missing vector name")
+    values: dict[str, str] = {}
+    for tok in tokens[2:]:
+        key, eq, value = tok.partition("=")
+        if not eq or not key:
+            raise ValueError(f"{where}: bad token {tok!r}")
+        if key in values:
+            raise ValueError(f"{where}: {key} given twice")
+        values[key] = value
+    return tokens[0], tokens[1], values
