@@ -196,11 +196,18 @@ class HostLink:
     def connect(self, nonce: int) -> None:
         """Initiator: open a session. The next message sent carries SYN and
         this nonce; frames of any earlier session are ignored from now on."""
-        nonce &= 0xFFFF
-        self.rx_synced = 0
+        self._new_session(nonce & 0xFFFF)
+        self.rx_synced = 0  # until the node's SYN with our nonce
+
+    def _rx_clear(self) -> None:
         self.rx_ready = 0
         self.rx_dropping = 0
         self.rx_len = 0
+
+    def _new_session(self, nonce: int) -> None:
+        """Both directions start over in the session of this nonce: nothing
+        received, nothing being sent, the next fragment out is 0 and SYN."""
+        self._rx_clear()
         self.rx_nonce = nonce
         self.tx_nonce = nonce
         self.tx_busy = 0
@@ -210,17 +217,9 @@ class HostLink:
 
     def _restart(self, nonce: int, seq: int) -> None:
         """Start over as the responder of a new session."""
+        self._new_session(nonce)
         self.rx_synced = 1
-        self.rx_nonce = nonce
         self.rx_expect = seq
-        self.rx_ready = 0
-        self.rx_dropping = 0
-        self.rx_len = 0
-        self.tx_busy = 0
-        self.tx_waiting = 0
-        self.tx_seq = 0
-        self.tx_syn_next = 1
-        self.tx_nonce = nonce
 
     # ---- output ----
 
@@ -353,9 +352,7 @@ class HostLink:
         """Done with the message: acknowledges it, so the peer may send the next."""
         if not self.rx_ready:
             return
-        self.rx_ready = 0
-        self.rx_dropping = 0
-        self.rx_len = 0
+        self._rx_clear()
         self._send_ack((self.rx_expect - 1) & 0xFF, self.rx_last_flags)
 
     def can_send(self) -> bool:
