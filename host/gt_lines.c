@@ -66,17 +66,9 @@ unsigned gt_lines_count(const char *ports) {
 static int s_write(void *ctx, unsigned i, const uint8_t *bytes, size_t n) {
   serial_set *s = ctx;
   serial_line *l = &s->line[i];
-  if (l->out_len + n > l->out_cap) {
-    size_t cap = l->out_cap ? l->out_cap * 2 : 4096;
-    while (cap < l->out_len + n)
-      cap *= 2;
-    uint8_t *nb = realloc(l->out, cap);
-    if (!nb) {
-      snprintf(s->err, sizeof s->err, "out of memory");
-      return -1;
-    }
-    l->out = nb;
-    l->out_cap = cap;
+  if (gt_bytes_reserve(&l->out, &l->out_cap, l->out_len + n, 4096) < 0) {
+    snprintf(s->err, sizeof s->err, "out of memory");
+    return -1;
   }
   memcpy(l->out + l->out_len, bytes, n);
   l->out_len += n;

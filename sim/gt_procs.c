@@ -30,6 +30,7 @@
 #include "gt_node.h"
 #include "gt_pack.h"
 #include "gt_port.h"
+#include "gt_remote.h"
 #include "gt_wire.h"
 
 /* The host's retransmission timeout on a pipe: only lost bytes would need
@@ -97,17 +98,9 @@ static void fail(gt_procs *b, unsigned id, const char *what) {
 static int queue_out(gt_procs *b, unsigned id, const uint8_t *payload, size_t n) {
   proc_node *p = &b->nodes[id];
   size_t need = GT_FRAME_ENCODED_MAX(n);
-  if (p->out_len + need > p->out_cap) {
-    size_t cap = p->out_cap ? p->out_cap * 2 : 65536;
-    while (cap < p->out_len + need)
-      cap *= 2;
-    uint8_t *nb = realloc(p->out, cap);
-    if (!nb) {
-      fail(b, id, "out of memory buffering its input");
-      return -1;
-    }
-    p->out = nb;
-    p->out_cap = cap;
+  if (gt_bytes_reserve(&p->out, &p->out_cap, p->out_len + need, 65536) < 0) {
+    fail(b, id, "out of memory buffering its input");
+    return -1;
   }
   int len = gt_frame_encode(payload, n, p->out + p->out_len, p->out_cap - p->out_len);
   if (len < 0) {

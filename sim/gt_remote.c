@@ -141,3 +141,17 @@ const char *gt_remote_line_name(const gt_remote *r, unsigned id) {
 const gt_hl_stats *gt_remote_line_stats(const gt_remote *r, unsigned id) {
   return id < r->n ? gt_hostend_stats(r->he[id]) : NULL;
 }
+
+int gt_bytes_reserve(uint8_t **buf, size_t *cap, size_t need, size_t first) {
+  if (need <= *cap)
+    return 0;
+  size_t ncap = *cap ? *cap * 2 : first;
+  while (ncap < need)
+    ncap *= 2;
+  uint8_t *nb = realloc(*buf, ncap);
+  if (!nb)
+    return -1;
+  *buf = nb;
+  *cap = ncap;
+  return 0;
+}

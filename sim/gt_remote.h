@@ -38,6 +38,11 @@ typedef struct gt_line_ops {
 typedef struct gt_remote gt_remote;
 
 /* Takes ownership of lines (closed by gt_remote_destroy). */
+/* Room for 'need' bytes in a growable buffer (*buf of *cap bytes, doubled
+ * from 'first' as needed): 0, or -1 if memory ran out (the buffer is then
+ * as it was). For the output queues of host lines and node pipes. */
+int gt_bytes_reserve(uint8_t **buf, size_t *cap, size_t need, size_t first);
+
 gt_remote *gt_remote_create(gt_line_ops *lines, uint32_t line_timeout_ms, char *err, size_t errcap);
 void gt_remote_destroy(gt_remote *r);
 int gt_remote_host_send(gt_remote *r, unsigned id, const uint8_t *msg, size_t len);
