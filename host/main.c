@@ -209,12 +209,10 @@ static int cmd_render(int argc, char **argv) {
       o.schedule = !strcmp(v, "random") ? GT_SCHEDULE_RANDOM : GT_SCHEDULE_ROUND_ROBIN;
       i++;
     } else if (!strcmp(a, "--seed")) {
-      unsigned long long seed;
-      char *end;
-      errno = 0;
-      seed = v && *v >= '0' && *v <= '9' ? strtoull(v, &end, 10) : 0;
-      if (!v || *v < '0' || *v > '9' || *end || errno)
-        return usage_error("--seed '%s': expected a non-negative integer (64 bits)", v ? v : "");
+      /* as `gridtrace array --seed` reads it */
+      unsigned long seed;
+      if (gt_arg_uint(v, 0, ULONG_MAX, &seed) < 0)
+        return usage_error("--seed '%s': expected a non-negative integer", v ? v : "");
       o.seed = seed;
       seed_given = 1;
       i++;
