@@ -9,7 +9,7 @@
 for src in tests/fuzz/fuzz_*.c; do
   name=$(basename "$src" .c)
   name=${name#fuzz_}
-  bin=build/tests/fuzz/replay_$name
+  bin=$B/tests/fuzz/replay_$name
   if [ ! -x "$bin" ]; then
     fail "fuzz_${name}_corpus" "$bin is not built (make all)"
     continue
