@@ -21,10 +21,11 @@
 #include "gt_octree.h"
 #include "gt_pack.h"
 #include "gt_rle.h"
+#include "gt_route.h"
 #include "gt_shade.h"
 #include "gt_sort.h"
 
-#define SELF GT_LINKS /* source/destination index of the node itself */
+#define SELF GT_ROUTE_HERE /* source/destination index of the node itself */
 /* A step tries at most this many packets of each input whose outputs are
  * full; the scan of that input resumes after them next step, so every
  * packet is retried in turn without a step recomputing a whole mailbox. */
@@ -255,34 +256,6 @@ static unsigned ray_class(const gt_node *n, const gt_ray *r) {
   return CLS_TRACED + 8u * (r->depth - 1u) + octant(r);
 }
 
-static int same_cell(const uint8_t a[3], const uint8_t b[3]) {
-  return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
-}
-
-/* Next hop from cell 'from' toward 'to': dimension order x, y, z. */
-static int link_toward(const uint8_t from[3], const uint8_t to[3]) {
-  for (int a = 0; a < 3; a++) {
-    if (to[a] > from[a])
-      return 2 * a + 1;
-    if (to[a] < from[a])
-      return 2 * a;
-  }
-  return SELF;
-}
-
-static void neighbour_cell(const uint8_t c[3], int link, uint8_t out[3]) {
-  out[0] = c[0];
-  out[1] = c[1];
-  out[2] = c[2];
-  out[link / 2] = (uint8_t)(out[link / 2] + (link & 1 ? 1 : -1));
-}
-
-static void home_cell(const gt_node *n, unsigned px, unsigned py, uint8_t home[3]) {
-  home[0] = (uint8_t)gt_pixel_home(px, n->img_w, n->dims[0]);
-  home[1] = (uint8_t)gt_pixel_home(py, n->img_h, n->dims[1]);
-  home[2] = 0;
-}
-
 /* ---------------- output planning ---------------- */
 
 static void plan_ray(gt_node *n, int dest, const gt_ray *r) {
@@ -293,11 +266,14 @@ static void plan_ray(gt_node *n, int dest, const gt_ray *r) {
   o->cls = (uint16_t)ray_class(n, r);
 }
 
+/* The next hop of a return packet from this node (SELF at its home). */
+static int return_hop(const gt_node *n, const gt_ret *t) {
+  return gt_route_return(n->dims, n->img_w, n->img_h, n->cell, t);
+}
+
 static void plan_return(gt_node *n, const gt_ret *t) {
-  uint8_t home[3];
   out_packet *o = &n->outs[n->nout++];
-  home_cell(n, t->px, t->py, home);
-  o->dest = (int8_t)link_toward(n->cell, home);
+  o->dest = (int8_t)return_hop(n, t);
   o->is_ret = 1;
   o->u.ret = *t;
   o->cls = CLS_RETURN;
@@ -377,6 +353,7 @@ static void end_chain(gt_node *n, uint32_t chain) {
 /* The search for a ray's nearest owned hit (or, for a shadow ray, any hit
  * before its light) among this node's surfaces. */
 typedef struct {
+  gt_volmap vol;          /* the volumes: who owns a hit point */
   const gt_surface *best; /* points at best_copy */
   gt_surface best_copy;   /* (a packed triangle's unpacked form does not last) */
   gt_tval best_t;
@@ -392,7 +369,6 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
                         gt_tval tlight, hit_search *h) {
   gt_tval t;
   gt_pos p[3];
-  uint8_t target[3];
   h->tests++;
   if (!gt_hit_surface(r, s, GT_T_EPS, &t))
     return;
@@ -404,8 +380,7 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
   if (h->best && (t > h->best_t || (t == h->best_t && s->id > h->best->id)))
     return;
   gt_point_at(r, t, p);
-  gt_cell_of(n->dims, p, target);
-  if (!same_cell(target, n->cell))
+  if (!gt_volmap_holds(&h->vol, n->cell, p))
     return;
   h->best_copy = *s;
   h->best = &h->best_copy;
@@ -426,12 +401,10 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
  * the ray's entry point is not in this volume (then the caller scans). */
 static int search_octree(gt_node *n, const gt_ray *r, int shadow, gt_tval tlight, gt_tval texit,
                          hit_search *h) {
-  gt_tval t = gt_cell_enter(r, n->dims, n->cell);
+  gt_tval t = gt_volmap_enter(&h->vol, n->cell, r);
   gt_pos p[3], lo[3], hi[3];
-  uint8_t at[3];
   gt_point_at(r, t, p);
-  gt_cell_of(n->dims, p, at);
-  if (!same_cell(at, n->cell) || t >= texit)
+  if (!gt_volmap_holds(&h->vol, n->cell, p) || t >= texit)
     return 0;
   if (++n->oct_mark == 0) { /* wrapped: forget every mark */
     for (uint32_t i = 0; i < n->nsurf; i++)
@@ -469,33 +442,17 @@ static int search_octree(gt_node *n, const gt_ray *r, int shadow, gt_tval tlight
  * *tests to the intersection tests made, *created to the mask of new packets. */
 static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
                         unsigned *end_counter, uint32_t *created) {
-  uint8_t target[3];
-  gt_pos p[3];
   *tests = 0;
   *cells = 0;
   *end_counter = GT_CTR_COUNT;
   *created = 0;
 
-  if (r.route == GT_ROUTE_TO_ORIGIN) {
-    gt_pos o[3] = {r.origin[0], r.origin[1], r.origin[2]};
-    gt_cell_of(n->dims, o, target);
-    if (!same_cell(target, n->cell)) {
-      plan_ray(n, link_toward(n->cell, target), &r);
-      return;
-    }
-    r.route = GT_ROUTE_TRACE;
-  } else if (r.route == GT_ROUTE_TRANSIT) {
-    gt_point_at(&r, gt_cell_enter(&r, n->dims, n->cell), p);
-    gt_cell_of(n->dims, p, target);
-    if (!same_cell(target, n->cell)) {
-      int link = link_toward(n->cell, target);
-      uint8_t next[3];
-      neighbour_cell(n->cell, link, next);
-      r.route = same_cell(next, target) ? GT_ROUTE_TRACE : GT_ROUTE_TRANSIT;
-      plan_ray(n, link, &r);
-      return;
-    }
-    r.route = GT_ROUTE_TRACE;
+  hit_search h;
+  gt_volmap_grid(&h.vol, n->dims);
+  int hop = gt_route_ray_arrive(&h.vol, n->cell, &r);
+  if (hop != SELF) { /* on its way to its origin, or passing an edge */
+    plan_ray(n, hop, &r);
+    return;
   }
 
   /* Check the ray against the surfaces in this volume. A hit counts only
@@ -504,16 +461,15 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   gt_tval tlight = 0;
   if (shadow)
     tlight = gt_distance_to(r.origin, n->lights[r.light].pos);
-  hit_search h;
   h.best = 0;
   h.best_t = 0;
   h.best_p[0] = h.best_p[1] = h.best_p[2] = 0;
   h.tests = 0;
   h.cells = 0;
   h.blocked = 0;
-  int8_t step[3];
-  gt_tval texit = gt_cell_exit(&r, n->dims, n->cell, step);
-  if (!n->oct_ok || !search_octree(n, &r, shadow, tlight, texit, &h)) {
+  gt_ray_exit ex;
+  gt_route_ray_exit(&h.vol, n->cell, &r, tlight, &ex);
+  if (!n->oct_ok || !search_octree(n, &r, shadow, tlight, ex.t, &h)) {
     int early_out = r.dir[2] > 0 && n->zkey; /* no keys beside an octree */
     for (uint32_t k = 0; k < n->nsurf && !h.blocked; k++) {
       if (early_out && h.best && (gt_pos)n->zkey[k] > h.best_p[2] + GT_STORE_MARGIN)
@@ -546,41 +502,21 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
     return;
   }
 
-  gt_ret ret;
-  if (shadow && tlight < texit) { /* the light is inside this volume */
-    if (gt_shade_escape(&n->sp, &r, &ret)) {
+  if (ex.hop == GT_ROUTE_LIGHT || ex.hop == GT_ROUTE_OUT) {
+    /* the light is inside this volume, or the ray leaves the array */
+    gt_ret ret;
+    int sends = gt_shade_escape(&n->sp, &r, &ret);
+    if (sends) {
       *created |= 1u << n->nout;
       plan_return(n, &ret);
     }
-    *end_counter = GT_CTR_END_REACHED;
+    *end_counter = ex.hop == GT_ROUTE_LIGHT ? GT_CTR_END_REACHED
+                   : sends                  ? GT_CTR_END_ESCAPED
+                                            : GT_CTR_END_LOST;
     return;
   }
-  uint8_t next[3];
-  int leaves = 0, first_link = SELF, axes = 0;
-  for (int a = 0; a < 3; a++) {
-    int c = n->cell[a] + step[a];
-    if (c < 0 || c >= n->dims[a])
-      leaves = 1;
-    next[a] = (uint8_t)c;
-    if (step[a]) {
-      axes++;
-      if (first_link == SELF)
-        first_link = 2 * a + (step[a] > 0 ? 1 : 0);
-    }
-  }
-  if (leaves || axes == 0) {
-    if (gt_shade_escape(&n->sp, &r, &ret)) {
-      *created |= 1u << n->nout;
-      plan_return(n, &ret);
-      *end_counter = GT_CTR_END_ESCAPED;
-    } else {
-      *end_counter = GT_CTR_END_LOST;
-    }
-    return;
-  }
-  (void)next;
-  r.route = axes == 1 ? GT_ROUTE_TRACE : GT_ROUTE_TRANSIT;
-  plan_ray(n, first_link, &r);
+  r.route = ex.route;
+  plan_ray(n, ex.hop, &r);
 }
 
 /* Try to process one packet; returns 1 if it was consumed. */
@@ -589,9 +525,7 @@ static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *r
   n->nout = 0;
   uint32_t pass = chain + 1;
   if (is_ret) {
-    uint8_t home[3];
-    home_cell(n, ret->px, ret->py, home);
-    if (same_cell(home, n->cell)) {
+    if (return_hop(n, ret) == SELF) {
       uint32_t idx =
           (uint32_t)(ret->py - n->tile_y0) * (n->tile_x1 - n->tile_x0) + (ret->px - n->tile_x0);
       for (int c = 0; c < 3; c++)
@@ -643,19 +577,24 @@ static void selfq_remove(gt_node *n, uint32_t i) {
 
 void gt_surface_cells(const gt_surface *s, const uint8_t dims[3], uint8_t lo[3], uint8_t hi[3]) {
   gt_pos mn[3], mx[3];
+  gt_volmap vol;
   gt_surface_bounds(s, mn, mx);
   for (int a = 0; a < 3; a++) {
     mn[a] -= GT_STORE_MARGIN;
     mx[a] += GT_STORE_MARGIN;
   }
-  gt_cell_of(dims, mn, lo);
-  gt_cell_of(dims, mx, hi);
+  gt_volmap_grid(&vol, dims);
+  gt_volmap_cells_of_box(&vol, mn, mx, lo, hi);
 }
 
+/* This node's volume grown by the storage margin. */
 static void cell_box(const gt_node *n, gt_pos lo[3], gt_pos hi[3]) {
+  gt_volmap vol;
+  gt_volmap_grid(&vol, n->dims);
+  gt_volmap_box(&vol, n->cell, lo, hi);
   for (int a = 0; a < 3; a++) {
-    lo[a] = gt_cell_lo(n->cell[a], n->dims[a]) - GT_STORE_MARGIN;
-    hi[a] = gt_cell_lo(n->cell[a] + 1u, n->dims[a]) + GT_STORE_MARGIN;
+    lo[a] -= GT_STORE_MARGIN;
+    hi[a] += GT_STORE_MARGIN;
   }
 }
 
@@ -761,10 +700,9 @@ static void build_octree(gt_node *n) {
   if (n->oct_marks) {
     uint32_t start = (n->arena_used + 7u) & ~7u, end = n->arena_top;
     gt_pos lo[3], hi[3];
-    for (int a = 0; a < 3; a++) {
-      lo[a] = gt_cell_lo(n->cell[a], n->dims[a]);
-      hi[a] = gt_cell_lo(n->cell[a] + 1u, n->dims[a]);
-    }
+    gt_volmap vol;
+    gt_volmap_grid(&vol, n->dims);
+    gt_volmap_box(&vol, n->cell, lo, hi);
     /* the deepest tree that fits: each level less roughly halves the
      * lists of big surfaces, which is where the memory goes */
     for (unsigned depth = GT_OCT_DEPTH; depth > 0 && !n->oct_ok && start <= end;
@@ -1226,10 +1164,9 @@ static int generate_primary(gt_node *n) {
     n->ctr[GT_CTR_EYE_MISSED]++;
     n->ctr[GT_CTR_PRIMARY]++;
   } else {
-    gt_pos o[3] = {r.origin[0], r.origin[1], r.origin[2]};
-    uint8_t c[3];
-    gt_cell_of(n->dims, o, c);
-    r.route = same_cell(c, n->cell) ? GT_ROUTE_TRACE : GT_ROUTE_TO_ORIGIN;
+    gt_volmap vol;
+    gt_volmap_grid(&vol, n->dims);
+    gt_route_primary(&vol, n->cell, &r);
     plan_ray(n, SELF, &r);
     if (!plan_fits(n))
       return 0;
@@ -1246,14 +1183,10 @@ static int generate_primary(gt_node *n) {
  * has a good part of its shared room free. Only a heuristic for speed: the
  * deadlock argument does not depend on it. */
 static int links_have_room(gt_node *n) {
-  for (int l = 0; l < GT_LINKS; l++) {
-    int a = l / 2;
-    int v = n->cell[a] + (l & 1 ? 1 : -1);
-    if (v < 0 || v >= n->dims[a])
-      continue;
-    if (!gt_port_tx_room(n->port, l, CLS_SETUP, n->throttle_room))
+  unsigned wired = gt_route_link_mask(n->dims, n->cell);
+  for (int l = 0; l < GT_LINKS; l++)
+    if ((wired >> l & 1u) && !gt_port_tx_room(n->port, l, CLS_SETUP, n->throttle_room))
       return 0;
-  }
   return 1;
 }
 

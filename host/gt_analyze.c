@@ -1,13 +1,13 @@
 /*
  * gt_analyze.c - the paper's analysis: scenes, lean counting, Table III.
  *
- * The lean counter follows each ray exactly as the nodes would (same
- * kernels: gt_eye_ray, gt_cell_exit, gt_cell_enter, gt_hit_*, gt_shade_*;
- * same routing: dimension order, transit hops at edges and corners; same
- * storage test deciding which node can see a surface), but keeps only one
- * counter per node. Because each node's count is a property of the rays and
- * not of the order in which nodes run, the counts equal those of the
- * simulated array (tests/integration/test_analyze.sh checks node by node).
+ * The lean counter follows each ray exactly as the nodes would (the same
+ * kernels: gt_eye_ray, gt_hit_*, gt_shade_*; the node's own routing,
+ * gt_route.h: dimension order, transit hops at edges and corners, the
+ * ownership of hit points; the same storage test deciding which node can
+ * see a surface), but keeps only one counter per node. Because each node's count is a property of
+ * the rays and not of the order in which nodes run, the counts equal those of the simulated array
+ * (tests/integration/test_analyze.sh checks node by node).
  */
 #include "gt_analyze.h"
 #include <math.h>
@@ -18,6 +18,7 @@
 #include "gt_geom.h"
 #include "gt_node.h"
 #include "gt_pack.h"
+#include "gt_route.h"
 #include "gt_shade.h"
 
 #define PI 3.14159265358979323846
@@ -156,29 +157,12 @@ typedef struct {
 typedef struct {
   const gt_mapped_scene *m;
   uint8_t dims[3];
+  gt_volmap vol; /* of dims */
   gt_scene_params sp;
   gt_count_result *res;
   pending *stack;
   size_t depth, cap;
 } counter;
-
-static unsigned node_of(const counter *c, const uint8_t cell[3]) {
-  return cell[0] + c->dims[0] * (cell[1] + c->dims[1] * (unsigned)cell[2]);
-}
-
-static int same(const uint8_t a[3], const uint8_t b[3]) {
-  return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
-}
-
-/* next cell from 'from' toward 'to', dimension order x, y, z */
-static void hop(const uint8_t from[3], const uint8_t to[3], uint8_t out[3]) {
-  memcpy(out, from, 3);
-  for (int a = 0; a < 3; a++)
-    if (to[a] != from[a]) {
-      out[a] = (uint8_t)(from[a] + (to[a] > from[a] ? 1 : -1));
-      return;
-    }
-}
 
 static int push(counter *c, const pending *p) {
   if (c->depth == c->cap) {
@@ -201,75 +185,58 @@ static void end_chain(counter *c, uint32_t chain) {
 /* Does the node at cell store surface s? The node's own storage test. */
 static int stores(const counter *c, const uint8_t cell[3], const gt_surface *s) {
   gt_pos lo[3], hi[3];
+  gt_volmap_box(&c->vol, cell, lo, hi);
   for (int a = 0; a < 3; a++) {
-    lo[a] = gt_cell_lo(cell[a], c->dims[a]) - GT_STORE_MARGIN;
-    hi[a] = gt_cell_lo(cell[a] + 1u, c->dims[a]) + GT_STORE_MARGIN;
+    lo[a] -= GT_STORE_MARGIN;
+    hi[a] += GT_STORE_MARGIN;
   }
   return gt_surface_box_overlap(s, lo, hi);
 }
 
+/* A new return packet at 'from' goes where the node sends it: one hop
+ * toward its home, or into the node's own queue at its home. */
 static int send_return(counter *c, const gt_ret *t, const uint8_t from[3], uint32_t chain) {
-  uint8_t home[3] = {(uint8_t)gt_pixel_home(t->px, c->m->cam.width, c->dims[0]),
-                     (uint8_t)gt_pixel_home(t->py, c->m->cam.height, c->dims[1]), 0};
   pending p;
   memset(&p, 0, sizeof p);
   p.is_ret = 1;
   p.ret = *t;
   p.chain = chain;
-  if (same(from, home))
-    memcpy(p.cell, from, 3);
-  else
-    hop(from, home, p.cell);
+  gt_route_neighbour(c->dims, from,
+                     gt_route_return(c->dims, c->m->cam.width, c->m->cam.height, from, t), p.cell);
   return push(c, &p);
 }
 
 /* One pass of the top pending packet at its node. */
 static int step(counter *c) {
   pending p = c->stack[--c->depth];
-  unsigned id = node_of(c, p.cell);
+  unsigned id = gt_route_id(c->dims, p.cell);
   uint32_t pass = p.chain + 1;
+  pending q;
+  memset(&q, 0, sizeof q);
+  q.chain = pass;
   if (p.is_ret) {
     c->res->return_passes[id]++;
-    uint8_t home[3] = {(uint8_t)gt_pixel_home(p.ret.px, c->m->cam.width, c->dims[0]),
-                       (uint8_t)gt_pixel_home(p.ret.py, c->m->cam.height, c->dims[1]), 0};
-    if (same(p.cell, home)) {
+    int hop = gt_route_return(c->dims, c->m->cam.width, c->m->cam.height, p.cell, &p.ret);
+    if (hop == GT_ROUTE_HERE) {
       end_chain(c, pass);
       return 0;
     }
-    pending q = p;
-    q.chain = pass;
-    hop(p.cell, home, q.cell);
+    q.is_ret = 1;
+    q.ret = p.ret;
+    gt_route_neighbour(c->dims, p.cell, hop, q.cell);
     return push(c, &q);
   }
   c->res->ray_passes[id]++;
   gt_ray r = p.ray;
-  uint8_t target[3];
-  gt_pos pt[3];
-  pending q;
-  memset(&q, 0, sizeof q);
-  q.chain = pass;
-  if (r.route == GT_ROUTE_TO_ORIGIN) {
-    gt_pos o[3] = {r.origin[0], r.origin[1], r.origin[2]};
-    gt_cell_of(c->dims, o, target);
-    if (!same(target, p.cell)) {
-      q.ray = r;
-      hop(p.cell, target, q.cell);
-      return push(c, &q);
-    }
-    r.route = GT_ROUTE_TRACE;
-  } else if (r.route == GT_ROUTE_TRANSIT) {
-    gt_point_at(&r, gt_cell_enter(&r, c->dims, p.cell), pt);
-    gt_cell_of(c->dims, pt, target);
-    if (!same(target, p.cell)) {
-      q.ray = r;
-      hop(p.cell, target, q.cell);
-      q.ray.route = same(q.cell, target) ? GT_ROUTE_TRACE : GT_ROUTE_TRANSIT;
-      return push(c, &q);
-    }
-    r.route = GT_ROUTE_TRACE;
+  int hop = gt_route_ray_arrive(&c->vol, p.cell, &r);
+  if (hop != GT_ROUTE_HERE) {
+    q.ray = r;
+    gt_route_neighbour(c->dims, p.cell, hop, q.cell);
+    return push(c, &q);
   }
   int shadow = r.kind == GT_RAY_SHADOW;
   gt_tval tlight = shadow ? gt_distance_to(r.origin, c->m->light[r.light].pos) : 0;
+  gt_pos pt[3];
   const gt_surface *best = NULL;
   gt_tval best_t = 0;
   gt_pos best_p[3] = {0, 0, 0};
@@ -290,8 +257,7 @@ static int step(counter *c) {
     if (best && (t > best_t || (t == best_t && s->id > best->id)))
       continue;
     gt_point_at(&r, t, pt);
-    gt_cell_of(c->dims, pt, target);
-    if (!same(target, p.cell))
+    if (!gt_volmap_holds(&c->vol, p.cell, pt))
       continue;
     best = s;
     best_t = t;
@@ -312,27 +278,18 @@ static int step(counter *c) {
       end_chain(c, pass);
     return 0;
   }
-  int8_t stp[3];
-  gt_tval texit = gt_cell_exit(&r, c->dims, p.cell, stp);
-  gt_ret ret;
-  int leaves = 0, axes = 0;
-  uint8_t next[3];
-  for (int a = 0; a < 3; a++) {
-    int v = p.cell[a] + stp[a];
-    if (v < 0 || v >= c->dims[a])
-      leaves = 1;
-    axes += stp[a] != 0;
-    next[a] = (uint8_t)v;
-  }
-  if ((shadow && tlight < texit) || leaves || axes == 0) {
+  gt_ray_exit ex;
+  gt_route_ray_exit(&c->vol, p.cell, &r, tlight, &ex);
+  if (ex.hop == GT_ROUTE_LIGHT || ex.hop == GT_ROUTE_OUT) {
+    gt_ret ret;
     if (gt_shade_escape(&c->sp, &r, &ret))
       return send_return(c, &ret, p.cell, pass);
     end_chain(c, pass);
     return 0;
   }
   q.ray = r;
-  hop(p.cell, next, q.cell);
-  q.ray.route = axes == 1 ? GT_ROUTE_TRACE : GT_ROUTE_TRANSIT;
+  q.ray.route = ex.route;
+  gt_route_neighbour(c->dims, p.cell, ex.hop, q.cell);
   return push(c, &q);
 }
 
@@ -342,6 +299,7 @@ int gt_count_passes(const gt_mapped_scene *m, const uint8_t dims[3], unsigned ma
   memset(&c, 0, sizeof c);
   memset(res, 0, sizeof *res);
   memcpy(c.dims, dims, 3);
+  gt_volmap_grid(&c.vol, c.dims);
   c.m = m;
   c.res = res;
   c.sp.materials = m->mat;
@@ -350,7 +308,7 @@ int gt_count_passes(const gt_mapped_scene *m, const uint8_t dims[3], unsigned ma
   c.sp.ambient = m->ambient;
   memcpy(c.sp.background, m->background, sizeof c.sp.background);
   c.sp.max_depth = max_depth;
-  res->nodes = (unsigned)dims[0] * dims[1] * dims[2];
+  res->nodes = gt_route_node_count(dims);
   res->ray_passes = calloc(res->nodes, sizeof *res->ray_passes);
   res->return_passes = calloc(res->nodes, sizeof *res->return_passes);
   if (!res->ray_passes || !res->return_passes)
@@ -369,19 +327,14 @@ int gt_count_passes(const gt_mapped_scene *m, const uint8_t dims[3], unsigned ma
 #else
       r->weight[0] = r->weight[1] = r->weight[2] = 255;
 #endif
-      p.cell[0] = (uint8_t)gt_pixel_home(i, m->cam.width, dims[0]);
-      p.cell[1] = (uint8_t)gt_pixel_home(j, m->cam.height, dims[1]);
-      p.cell[2] = 0;
+      gt_route_pixel_home(dims, m->cam.width, m->cam.height, i, j, p.cell);
       res->rays++;
       if (!gt_eye_ray(&m->cam, i, j, r)) {
         gt_ret t;
         if (gt_shade_escape(&c.sp, r, &t) && send_return(&c, &t, p.cell, 0))
           goto oom;
       } else {
-        gt_pos o[3] = {r->origin[0], r->origin[1], r->origin[2]};
-        uint8_t oc[3];
-        gt_cell_of(dims, o, oc);
-        r->route = same(oc, p.cell) ? GT_ROUTE_TRACE : GT_ROUTE_TO_ORIGIN;
+        gt_route_primary(&c.vol, p.cell, r);
         if (push(&c, &p))
           goto oom;
       }

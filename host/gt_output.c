@@ -9,6 +9,7 @@
 #include "gt_config.h"
 #include "gt_hostmsg.h"
 #include "gt_pack.h"
+#include "gt_route.h"
 #include "gt_sim.h"
 
 static FILE *open_temp(const char *path, char *tmp, size_t cap) {
@@ -145,12 +146,13 @@ int gt_write_stats(const char *path, const gt_render_result *r, const gt_render_
   fprintf(f, "  \"nodes\": [\n");
   for (unsigned i = 0; i < r->nodes; i++) {
     const uint64_t *n = r->node[i];
-    unsigned x = i % o->dims[0], y = i / o->dims[0] % o->dims[1], z = i / o->dims[0] / o->dims[1];
+    uint8_t cell[3];
+    gt_route_cell(o->dims, i, cell);
     fprintf(f,
             "    {\"id\": %u, \"x\": %u, \"y\": %u, \"z\": %u, \"ray_passes\": %llu, "
             "\"return_passes\": %llu, \"intersection_tests\": %llu, \"surfaces\": %llu, "
             "\"mem_bytes\": %llu, \"mailbox_peak_bytes\": %llu, \"selfq_peak_bytes\": %llu}%s\n",
-            i, x, y, z, (unsigned long long)n[GT_NODE_RAY_PASSES],
+            i, cell[0], cell[1], cell[2], (unsigned long long)n[GT_NODE_RAY_PASSES],
             (unsigned long long)n[GT_NODE_RETURN_PASSES], (unsigned long long)n[GT_NODE_TESTS],
             (unsigned long long)n[GT_NODE_SURFACES], (unsigned long long)n[GT_NODE_MEM],
             (unsigned long long)n[GT_NODE_MAILBOX_PEAK], (unsigned long long)n[GT_NODE_SELFQ_PEAK],

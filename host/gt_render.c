@@ -17,6 +17,7 @@
 #include "gt_node.h"
 #include "gt_pack.h"
 #include "gt_rle.h"
+#include "gt_route.h"
 #include "gt_shade.h"
 #include "gt_sim.h"
 #include "gt_map.h"
@@ -302,13 +303,8 @@ static int take_identify(link_ctx *c, unsigned id, const uint8_t *m, int len, co
     return GT_EXIT_FAIL;
   }
   uint8_t cell[3];
-  unsigned want = 0;
   gt_sim_node_cell(c->sim, id, cell);
-  for (int l = 0; l < 6; l++) {
-    int a = l / 2, v = cell[a] + (l & 1 ? 1 : -1);
-    if (v >= 0 && v < o->dims[a])
-      want |= 1u << l;
-  }
+  unsigned want = gt_route_link_mask(o->dims, cell);
   if (m[17] != want) {
     char have_s[32], want_s[32];
     gt_link_mask_names(m[17], have_s, sizeof have_s);

@@ -31,6 +31,7 @@
 #include "gt_pack.h"
 #include "gt_port.h"
 #include "gt_remote.h"
+#include "gt_route.h"
 #include "gt_wire.h"
 
 /* The host's retransmission timeout on a pipe: only lost bytes would need
@@ -71,18 +72,11 @@ struct gt_procs {
   void *watch_ctx;
 };
 
-static unsigned node_id(const gt_procs *b, const uint8_t c[3]) {
-  return c[0] + b->dims[0] * (c[1] + b->dims[1] * (unsigned)c[2]);
-}
-
 static int neighbour(const gt_procs *b, unsigned id, int link, unsigned *out) {
   uint8_t c[3];
-  memcpy(c, b->nodes[id].cell, 3);
-  int a = link / 2, v = c[a] + (link & 1 ? 1 : -1);
-  if (v < 0 || v >= b->dims[a])
+  if (!gt_route_neighbour(b->dims, b->nodes[id].cell, link, c))
     return 0;
-  c[a] = (uint8_t)v;
-  *out = node_id(b, c);
+  *out = gt_route_id(b->dims, c);
   return 1;
 }
 
@@ -155,7 +149,7 @@ static void route(gt_procs *b, unsigned id, const uint8_t *f, int n) {
     fail(b, id, what);
     return;
   }
-  int back = (int)chan ^ 1; /* the same link seen from the neighbour */
+  int back = gt_route_opposite((int)chan); /* the same link seen from the neighbour */
   uint8_t g[GT_FRAME_PAYLOAD_MAX];
   memcpy(g, f, (size_t)n);
   g[0] = (uint8_t)back;
@@ -193,7 +187,7 @@ gt_procs *gt_procs_create(const uint8_t dims[3], const char *const *argv_prefix,
     return NULL;
   }
   memcpy(b->dims, dims, 3);
-  b->n = (unsigned)dims[0] * dims[1] * dims[2];
+  b->n = gt_route_node_count(dims);
   b->line_timeout_ms = GT_PROCS_LINE_TIMEOUT_MS;
   b->nodes = calloc(b->n, sizeof *b->nodes);
   if (!b->nodes) {
@@ -208,9 +202,7 @@ gt_procs *gt_procs_create(const uint8_t dims[3], const char *const *argv_prefix,
     prefix++;
   for (unsigned id = 0; id < b->n; id++) {
     proc_node *p = &b->nodes[id];
-    p->cell[0] = (uint8_t)(id % dims[0]);
-    p->cell[1] = (uint8_t)(id / dims[0] % dims[1]);
-    p->cell[2] = (uint8_t)(id / dims[0] / dims[1]);
+    gt_route_cell(dims, id, p->cell);
     p->to_fd = p->from_fd = -1;
     p->b = b;
     p->id = id;
@@ -222,12 +214,9 @@ gt_procs *gt_procs_create(const uint8_t dims[3], const char *const *argv_prefix,
       gt_procs_destroy(b);
       return NULL;
     }
-    unsigned mask = 0, dummy;
-    for (int l = 0; l < GT_LINKS; l++) {
+    unsigned mask = gt_route_link_mask(dims, p->cell);
+    for (int l = 0; l < GT_LINKS; l++)
       gt_mb_init(&p->in[l], mailbox, nclasses, NULL, GT_RAY_BYTES + GT_MAILBOX_SLOT_HEADER);
-      if (neighbour(b, id, l, &dummy))
-        mask |= 1u << l;
-    }
     int in[2], out[2];
     if (pipe(in) || pipe(out)) {
       snprintf(err, errcap, "cannot create pipes: %s", strerror(errno));

@@ -18,6 +18,7 @@
 #include "gt_port.h"
 #include "gt_procs.h"
 #include "gt_remote.h"
+#include "gt_route.h"
 #include "gt_wire.h"
 
 #define INLINE_BYTES 96
@@ -90,13 +91,11 @@ unsigned gt_sim_node_count(const gt_sim *sim) {
 }
 
 void gt_sim_node_cell(const gt_sim *sim, unsigned id, uint8_t cell[3]) {
-  cell[0] = (uint8_t)(id % sim->cfg.dims[0]);
-  cell[1] = (uint8_t)(id / sim->cfg.dims[0] % sim->cfg.dims[1]);
-  cell[2] = (uint8_t)(id / sim->cfg.dims[0] / sim->cfg.dims[1]);
+  gt_route_cell(sim->cfg.dims, id, cell);
 }
 
 unsigned gt_sim_node_id(const gt_sim *sim, const uint8_t cell[3]) {
-  return cell[0] + sim->cfg.dims[0] * (cell[1] + sim->cfg.dims[1] * (unsigned)cell[2]);
+  return gt_route_id(sim->cfg.dims, cell);
 }
 
 gt_sim *gt_sim_create(const gt_sim_config *cfg, char *err, size_t errcap) {
@@ -201,16 +200,13 @@ gt_sim *gt_sim_create(const gt_sim_config *cfg, char *err, size_t errcap) {
     p->id = id;
     gt_sim_node_cell(sim, id, c);
     for (int l = 0; l < GT_LINKS; l++) {
-      int a = l / 2, s = l & 1 ? 1 : -1;
-      int v = c[a] + s;
-      if (v < 0 || v >= cfg->dims[a])
+      uint8_t nc[3];
+      if (!gt_route_neighbour(cfg->dims, c, l, nc))
         continue;
-      uint8_t nc[3] = {c[0], c[1], c[2]};
-      nc[a] = (uint8_t)v;
-      unsigned nid = gt_sim_node_id(sim, nc);
+      unsigned nid = gt_route_id(cfg->dims, nc);
       /* the neighbour across link l reaches us through its opposite link */
       p->in[l] = &sim->boxes[id * GT_LINKS + l];
-      p->out[l] = &sim->boxes[nid * GT_LINKS + (l ^ 1)];
+      p->out[l] = &sim->boxes[nid * GT_LINKS + gt_route_opposite(l)];
     }
     p->arena = malloc(arena_bytes);
     if (!p->arena)
