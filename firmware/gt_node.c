@@ -659,7 +659,7 @@ static int handle_surface(gt_node *n, const uint8_t *buf, size_t len, int from) 
   fwd[1] = (from == SELF || from == GT_LINK_XM || from == GT_LINK_YM) && n->cell[1] < hi[1];
   fwd[2] = from != GT_LINK_XP && from != GT_LINK_YP && from != GT_LINK_ZP && n->cell[2] < hi[2];
   for (int a = 0; a < 3; a++)
-    if (fwd[a] && !gt_port_tx_room(n->port, 2 * a + 1, CLS_SETUP, len))
+    if (fwd[a] && !gt_port_tx_room(n->port, gt_route_link(a, 1), CLS_SETUP, len))
       return 0;
   gt_pos blo[3], bhi[3];
   cell_box(n, blo, bhi);
@@ -667,7 +667,7 @@ static int handle_surface(gt_node *n, const uint8_t *buf, size_t len, int from) 
     store_surface(n, &s);
   for (int a = 0; a < 3; a++)
     if (fwd[a]) {
-      gt_port_tx(n->port, 2 * a + 1, CLS_SETUP, buf, len, 0);
+      gt_port_tx(n->port, gt_route_link(a, 1), CLS_SETUP, buf, len, 0);
       n->emitted++;
       n->ctr[GT_CTR_SETUP_BYTES] += (uint32_t)len;
     }
