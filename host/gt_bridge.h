@@ -8,7 +8,7 @@
  * The packing and unpacking functions do no I/O, so the framing is
  * unit-tested without a device (tests/unit/test_bridge.c); the open
  * functions talk to the real libraries and return a gt_line_ops
- * (sim/gt_remote.h) for gt_remote_create.
+ * (sim/gt_lineops.h) for the host-lines array (host/gt_remote.h).
  *
  * Errors follow the tree's convention (protocol/gt_wire.h): int results,
  * >= 0 on success, a negative GT_E* code on failure. Through gt_line_ops:
@@ -29,7 +29,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
-#include "gt_remote.h"
+#include "gt_lineops.h"
 
 /* Channels 0..254 are node lines; 255 is kept for bridge control messages
  * (none defined yet, so it is rejected in both directions). */

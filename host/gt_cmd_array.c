@@ -6,8 +6,9 @@
  * The array server runs one node process per board (the native node
  * program, or with --qemu the 68000 image under qemu-m68k-static) on the
  * backplane of sim/gt_procs.c, which carries the neighbour links with
- * their 4 KB mailboxes. Each node's host line, instead of ending in this
- * process, is passed byte for byte to the master side of a pty; a client
+ * their 4 KB mailboxes. Each node's host line, a byte line of the
+ * backplane's (gt_procs_lines), does not end in this process: it is
+ * passed byte for byte to the master side of a pty; a client
  * (`gridtrace render --transport serial`, pyserial, a terminal program)
  * opens the slave side as it would a serial port. --fault-rate corrupts
  * and drops bytes on those lines, both ways, from a seeded generator.
@@ -25,15 +26,17 @@
 #include <termios.h>
 #include <unistd.h>
 #include "gt_args.h"
+#include "gt_clock.h"
 #include "gt_commands.h"
 #include "gt_config.h"
-#include "gt_hostend.h"
+#include "gt_errors.h"
+#include "gt_frame.h"
 #include "gt_hostmsg.h"
 #include "gt_lines.h"
 #include "gt_procs.h"
+#include "gt_random.h"
 #include "gt_remote.h"
 #include "gt_render.h"
-#include "gt_sim.h"
 #include "gt_wire.h"
 
 static int usage(const char *cmd, const char *fmt, const char *arg) {
@@ -54,7 +57,7 @@ static int parse_shape(const char *s, uint8_t dims[3]) {
   return 0;
 }
 
-/* ---------------- faults: splitmix64 (gt_sim_random), one stream per line and direction */
+/* ---------------- faults: splitmix64 (gt_random.h), one stream per line and direction */
 
 typedef struct {
   uint64_t state;
@@ -68,9 +71,9 @@ static size_t apply_faults(fault_stream *f, double p, const uint8_t *in, size_t 
   uint64_t threshold = p >= 1.0 ? UINT64_MAX : (uint64_t)(p * 18446744073709551616.0);
   for (size_t i = 0; i < n; i++) {
     f->bytes++;
-    uint64_t r = gt_sim_random(&f->state);
+    uint64_t r = gt_splitmix64(&f->state);
     if (p > 0 && r < threshold) {
-      uint64_t what = gt_sim_random(&f->state);
+      uint64_t what = gt_splitmix64(&f->state);
       if (what & 1) {
         f->dropped++;
         continue;
@@ -87,7 +90,7 @@ static size_t apply_faults(fault_stream *f, double p, const uint8_t *in, size_t 
 /* ---------------- the array server */
 
 typedef struct {
-  gt_procs *b;
+  gt_line_ops *lines; /* the nodes' host lines, from the backplane */
   unsigned n;
   int *master, *slave;
   char (*path)[64];
@@ -132,7 +135,7 @@ static void pty_ready(void *ctx, unsigned id) {
     return;
   size_t k = apply_faults(&s->to_node[id], s->fault_rate, buf, (size_t)got, out);
   if (k)
-    gt_procs_host_bytes_in(s->b, id, out, k);
+    s->lines->write(s->lines->ctx, id, out, k);
 }
 
 static int make_pty(server *s, unsigned id, char *err, size_t errcap) {
@@ -249,21 +252,27 @@ int gt_cmd_array(int argc, char **argv) {
     s.master[id] = s.slave[id] = -1;
   for (unsigned id = 0; id < s.n; id++) {
     uint64_t st = (uint64_t)seed * 0x100000001B3ull + id;
-    s.to_host[id].state = gt_sim_random(&st);
-    s.to_node[id].state = gt_sim_random(&st);
+    s.to_host[id].state = gt_splitmix64(&st);
+    s.to_node[id].state = gt_splitmix64(&st);
     if (make_pty(&s, id, err, sizeof err) < 0) {
       fprintf(stderr, "gridtrace array: %s\n", err);
       goto out;
     }
   }
-  s.b = gt_procs_create(dims, node_argv, (uint32_t)node_ram, (uint32_t)mailbox, (unsigned)depth,
-                        err, sizeof err);
-  if (!s.b) {
+  gt_procs *b;
+  int prc = gt_procs_create(dims, node_argv, (uint32_t)node_ram, (uint32_t)mailbox, (unsigned)depth,
+                            &b, err, sizeof err);
+  if (prc != GT_OK) {
     fprintf(stderr, "gridtrace array: %s\n", err);
+    rc = gt_exit_status(prc);
     goto out;
   }
-  gt_procs_set_host_bytes(s.b, node_bytes, &s);
-  gt_procs_watch(s.b, s.master, s.n, pty_ready, &s);
+  s.lines = gt_procs_lines(b);
+  if (gt_procs_watch(b, s.master, s.n, pty_ready, &s) != GT_OK) {
+    fprintf(stderr, "gridtrace array: out of memory\n");
+    rc = GT_EXIT_MEMORY;
+    goto out;
+  }
   struct sigaction sa;
   memset(&sa, 0, sizeof sa);
   sa.sa_handler = on_signal;
@@ -279,10 +288,12 @@ int gt_cmd_array(int argc, char **argv) {
           dims[0], dims[1], dims[2] > 1 ? "x" : "", dims[2] > 1 ? "3" : "",
           qemu ? "68000 (qemu-m68k)" : "native", s.n, fault_rate > 0 ? " with faults" : "");
   int failed = 0;
+  /* the nodes' host-line bytes go to their ptys (node_bytes); what the
+   * clients write comes in through the watched masters (pty_ready) */
   while (!stop_requested && !failed)
-    gt_procs_run(s.b, 1000, &failed);
+    failed = s.lines->poll(s.lines->ctx, 5, node_bytes, &s) < 0;
   if (failed) {
-    fprintf(stderr, "gridtrace array: %s\n", gt_procs_error(s.b));
+    fprintf(stderr, "gridtrace array: %s\n", s.lines->error(s.lines->ctx));
     goto out;
   }
   rc = GT_EXIT_OK;
@@ -301,7 +312,8 @@ int gt_cmd_array(int argc, char **argv) {
             (unsigned long long)over);
   }
 out:
-  gt_procs_destroy(s.b);
+  if (s.lines)
+    s.lines->close(s.lines->ctx);
   for (unsigned id = 0; s.master && id < s.n; id++) {
     if (s.master[id] >= 0)
       close(s.master[id]);
@@ -357,33 +369,38 @@ int gt_cmd_nodes(int argc, char **argv) {
     return GT_EXIT_INPUT;
   }
   unsigned n = lines->nlines;
-  gt_remote *r = gt_remote_create(lines, (uint32_t)timeout_ms + 60000u, err, sizeof err);
-  if (!r) {
+  gt_array *r;
+  int rc = gt_remote_open(lines, NULL, (uint32_t)timeout_ms + 60000u, &r, err, sizeof err);
+  if (rc != GT_OK) {
     fprintf(stderr, "gridtrace nodes: %s\n", err);
-    return GT_EXIT_FAIL;
+    return gt_exit_status(rc);
   }
   uint8_t(*ident)[GT_IDENTIFY_MSG_BYTES] = calloc(n, sizeof *ident);
   uint8_t(*link)[2 + 4 * GT_LINK_FIELDS] = calloc(n, sizeof *link);
   uint8_t *got = calloc(n, 1);
   if (!ident || !link || !got) {
     fprintf(stderr, "gridtrace nodes: out of memory\n");
-    gt_remote_destroy(r);
-    return GT_EXIT_FAIL;
+    gt_array_destroy(r);
+    free(ident);
+    free(link);
+    free(got);
+    return GT_EXIT_MEMORY;
   }
   uint8_t req = GT_H_IDENTIFY_REQ, lreq = GT_H_LINK_REQ;
   for (unsigned i = 0; i < n; i++) {
-    gt_remote_host_send(r, i, &req, 1);
-    gt_remote_host_send(r, i, &lreq, 1);
+    gt_array_host_send(r, i, &req, 1);
+    gt_array_host_send(r, i, &lreq, 1);
   }
   uint32_t t0 = gt_now_ms();
   unsigned answered = 0;
   int failed = 0;
   uint8_t m[GT_FRAME_PAYLOAD_MAX];
   while (answered < n && !failed && gt_now_ms() - t0 < timeout_ms) {
-    gt_remote_run(r, 1, &failed);
+    gt_array_run(r, 1);
+    failed = gt_array_failed(r, err, sizeof err);
     for (unsigned i = 0; i < n; i++) {
       int len;
-      while ((len = gt_remote_host_recv(r, i, m, sizeof m)) > 0) {
+      while ((len = gt_array_host_recv(r, i, m, sizeof m)) > 0) {
         if (m[0] == GT_H_IDENTIFY && len == GT_IDENTIFY_MSG_BYTES && m[1] == 'G' && m[2] == 'T') {
           memcpy(ident[i], m, GT_IDENTIFY_MSG_BYTES);
           got[i] |= 1;
@@ -397,11 +414,11 @@ int gt_cmd_nodes(int argc, char **argv) {
     }
   }
   if (failed)
-    fprintf(stderr, "gridtrace nodes: %s\n", gt_remote_error(r));
+    fprintf(stderr, "gridtrace nodes: %s\n", err);
   printf("%-16s %-8s %-6s %-9s %-8s %-8s %-7s %-15s %-14s %s\n", "port", "cpu", "fw", "protocol",
          "ram", "arena", "mailbox", "links", "position", "line errors");
   for (unsigned i = 0; i < n; i++) {
-    const char *name = gt_remote_line_name(r, i);
+    const char *name = gt_array_line_name(r, i);
     if (got[i] != 3) {
       printf("%-16s no answer within %.1f s\n", name, timeout_ms / 1000.0);
       continue;
@@ -419,7 +436,7 @@ int gt_cmd_nodes(int argc, char **argv) {
            d[3], (unsigned long)gt_get_u32(d + 7), (unsigned long)gt_get_u32(d + 11),
            gt_get_u16(d + 15), links, pos, (unsigned long)errs);
   }
-  gt_remote_destroy(r);
+  gt_array_destroy(r);
   free(ident);
   free(link);
   free(got);

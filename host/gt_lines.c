@@ -17,7 +17,9 @@
 #include <string.h>
 #include <termios.h>
 #include <unistd.h>
+#include "gt_bytes.h"
 #include "gt_hostlink.h"
+#include "gt_wire.h"
 
 typedef struct {
   char path[256];
@@ -66,7 +68,7 @@ unsigned gt_lines_count(const char *ports) {
 static int s_write(void *ctx, unsigned i, const uint8_t *bytes, size_t n) {
   serial_set *s = ctx;
   serial_line *l = &s->line[i];
-  if (gt_bytes_reserve(&l->out, &l->out_cap, l->out_len + n, 4096) < 0) {
+  if (gt_bytes_reserve(&l->out, &l->out_cap, l->out_len + n, 4096) != GT_OK) {
     snprintf(s->err, sizeof s->err, "out of memory");
     return -1;
   }

@@ -7,7 +7,7 @@
 #define GT_LINES_H
 
 #include <stddef.h>
-#include "gt_remote.h"
+#include "gt_lineops.h"
 
 /* ports: comma-separated paths. NULL with a message naming the port and
  * the problem (missing, not a terminal, unsupported baud rate). */

@@ -18,7 +18,7 @@
 #include "gt_pack.h"
 #include "gt_rle.h"
 #include "gt_shade.h"
-#include "gt_sim.h"
+#include "gt_array_open.h"
 #include "gt_map.h"
 
 #define ROUNDS_BETWEEN_WAVES 64
@@ -41,7 +41,7 @@ typedef struct {
 } node_status;
 
 typedef struct {
-  gt_sim *sim;
+  gt_array *arr;
   unsigned n;
   uint8_t *buf;
   node_status *st;
@@ -52,8 +52,8 @@ typedef struct {
 
 static void node_name(const link_ctx *c, unsigned id, char *out, size_t cap) {
   uint8_t cell[3];
-  gt_sim_node_cell(c->sim, id, cell);
-  const char *line = gt_sim_line_name(c->sim, id);
+  gt_array_node_cell(c->arr, id, cell);
+  const char *line = gt_array_line_name(c->arr, id);
   snprintf(out, cap, "node %u (x=%u y=%u z=%u%s%s)", id, cell[0], cell[1], cell[2],
            line ? ", on " : "", line ? line : "");
 }
@@ -97,7 +97,7 @@ static int cannot_answer(link_ctx *c, const char *got) {
   char nm[160], stuck[256] = "";
   node_name(c, first, nm, sizeof nm);
   uint32_t per[6];
-  uint64_t total = gt_sim_mailbox_into(c->sim, first, per);
+  uint64_t total = gt_array_mailbox_into(c->arr, first, per);
   size_t k = 0;
   for (int l = 0; l < 6; l++)
     if (per[l])
@@ -121,13 +121,13 @@ static int wave(link_ctx *c, uint8_t req, wave_take_fn take, const void *ctx) {
   if (!got)
     return GT_EXIT_FAIL;
   for (unsigned id = 0; id < c->n; id++)
-    gt_sim_host_send(c->sim, id, &req, 1);
+    gt_array_host_send(c->arr, id, &req, 1);
   int rc = GT_EXIT_OK;
   while (missing && rc == GT_EXIT_OK) {
     for (unsigned id = 0; id < c->n && rc == GT_EXIT_OK; id++) {
       int len;
       while (!got[id] && rc == GT_EXIT_OK &&
-             (len = gt_sim_host_recv(c->sim, id, c->buf, MSG_MAX)) > 0) {
+             (len = gt_array_host_recv(c->arr, id, c->buf, MSG_MAX)) > 0) {
         int r = take(c, id, c->buf, len, ctx);
         if (r == WAVE_SKIP)
           continue;
@@ -139,10 +139,10 @@ static int wave(link_ctx *c, uint8_t req, wave_take_fn take, const void *ctx) {
       }
     }
     if (missing && rc == GT_EXIT_OK) {
-      uint64_t work = gt_sim_run(c->sim, 1);
-      if (gt_sim_failed(c->sim, c->err, c->errcap))
+      uint64_t work = gt_array_run(c->arr, 1);
+      if (gt_array_failed(c->arr, c->err, c->errcap))
         rc = GT_EXIT_FAIL;
-      else if (work == 0 && gt_sim_stall_is_exact(c->sim))
+      else if (work == 0 && gt_array_stall_is_exact(c->arr))
         rc = cannot_answer(c, got);
     }
   }
@@ -239,11 +239,11 @@ static int wait_quiet(link_ctx *c, uint64_t extra_emitted, int progress, uint64_
    * and answer (about 70 bytes): pace the waves so they take a small part
    * of a slow line, at the price of up to that long in noticing the frame's
    * end. Pipes to node processes are not slow: no pacing there. */
-  int lines = gt_sim_line_name(c->sim, 0) != NULL;
+  int lines = gt_array_line_name(c->arr, 0) != NULL;
   for (;;) {
-    uint64_t work = gt_sim_run(c->sim, ROUNDS_BETWEEN_WAVES);
+    uint64_t work = gt_array_run(c->arr, ROUNDS_BETWEEN_WAVES);
     for (double t = now_seconds(); lines && now_seconds() - t < WAVE_INTERVAL_S;)
-      work += gt_sim_run(c->sim, 1);
+      work += gt_array_run(c->arr, 1);
     if ((rc = status_wave(c)))
       return rc;
     (*waves)++;
@@ -258,9 +258,9 @@ static int wait_quiet(link_ctx *c, uint64_t extra_emitted, int progress, uint64_
         draw_progress(total_pixels, total_pixels, 0, 1);
       return GT_EXIT_OK;
     }
-    if (gt_sim_failed(c->sim, c->err, c->errcap))
+    if (gt_array_failed(c->arr, c->err, c->errcap))
       return GT_EXIT_FAIL;
-    if (work == 0 && e1 == e2 && c1 == c2 && p1 == p2 && gt_sim_stall_is_exact(c->sim)) {
+    if (work == 0 && e1 == e2 && c1 == c2 && p1 == p2 && gt_array_stall_is_exact(c->arr)) {
       snprintf(c->err, c->errcap,
                "the array stalled with %llu packets in flight and no node able to move "
                "(this is a bug: docs/architecture.md argues it cannot happen)",
@@ -303,7 +303,7 @@ static int take_identify(link_ctx *c, unsigned id, const uint8_t *m, int len, co
   }
   uint8_t cell[3];
   unsigned want = 0;
-  gt_sim_node_cell(c->sim, id, cell);
+  gt_array_node_cell(c->arr, id, cell);
   for (int l = 0; l < 6; l++) {
     int a = l / 2, v = cell[a] + (l & 1 ? 1 : -1);
     if (v >= 0 && v < o->dims[a])
@@ -341,10 +341,10 @@ static int identify_wave(link_ctx *c, const gt_render_opts *o) {
 }
 
 /* Host-line bytes so far, both ways, over all nodes (0 without lines). */
-static uint64_t line_bytes(gt_sim *sim, unsigned n) {
+static uint64_t line_bytes(gt_array *arr, unsigned n) {
   uint64_t b = 0;
   gt_hl_stats ls;
-  for (unsigned id = 0; id < n && gt_sim_line_stats(sim, id, &ls); id++)
+  for (unsigned id = 0; id < n && gt_array_line_stats(arr, id, &ls); id++)
     b += (uint64_t)ls.bytes_in + ls.bytes_out;
   return b;
 }
@@ -381,7 +381,7 @@ static int check_memory(link_ctx *c) {
 
 static int send_all(link_ctx *c, const uint8_t *m, size_t len) {
   for (unsigned id = 0; id < c->n; id++)
-    if (gt_sim_host_send(c->sim, id, m, len) < 0) {
+    if (gt_array_host_send(c->arr, id, m, len) < 0) {
       snprintf(c->err, c->errcap, "out of memory queueing host messages");
       return GT_EXIT_FAIL;
     }
@@ -405,28 +405,28 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
   const gt_mapped_scene ms = *scene_ms;
   int rc;
   memset(res, 0, sizeof *res);
-  gt_sim_config sc;
-  memset(&sc, 0, sizeof sc);
-  sc.transport = o->transport;
-  sc.node_argv = o->node_argv;
-  memcpy(sc.dims, o->dims, 3);
-  sc.node_ram = o->node_ram;
-  sc.mailbox_bytes = o->mailbox_bytes;
-  sc.max_depth = o->max_depth;
-  sc.lines = o->lines;
-  sc.line_timeout_ms = o->line_timeout_ms;
-  sc.schedule = o->schedule;
-  sc.seed = o->seed;
-  sc.freeze_node = o->freeze_node;
-  sc.freeze_round = o->freeze_round;
-  gt_sim *sim = gt_sim_create(&sc, err, errcap);
-  if (!sim)
-    return GT_EXIT_INPUT;
-  if (o->trace_dir && gt_sim_trace(sim, o->trace_dir, err, errcap) != 0) {
-    gt_sim_destroy(sim);
-    return GT_EXIT_FAIL;
+  gt_array_config ac;
+  memset(&ac, 0, sizeof ac);
+  ac.transport = o->transport;
+  ac.node_argv = o->node_argv;
+  memcpy(ac.dims, o->dims, 3);
+  ac.node_ram = o->node_ram;
+  ac.mailbox_bytes = o->mailbox_bytes;
+  ac.max_depth = o->max_depth;
+  ac.lines = o->lines;
+  ac.line_timeout_ms = o->line_timeout_ms;
+  ac.schedule = o->schedule;
+  ac.seed = o->seed;
+  ac.freeze_node = o->freeze_node;
+  ac.freeze_round = o->freeze_round;
+  gt_array *arr;
+  if ((rc = gt_array_open(&ac, &arr, err, errcap)) != GT_OK)
+    return gt_exit_status(rc);
+  if (o->trace_dir && (rc = gt_array_trace(arr, o->trace_dir, err, errcap)) != GT_OK) {
+    gt_array_destroy(arr);
+    return gt_exit_status(rc);
   }
-  link_ctx c = {sim, gt_sim_node_count(sim), malloc(MSG_MAX), NULL, err, errcap, NULL};
+  link_ctx c = {arr, gt_array_node_count(arr), malloc(MSG_MAX), NULL, err, errcap, NULL};
   c.st = calloc(c.n, sizeof *c.st);
   c.ram = calloc(c.n, sizeof *c.ram);
   res->node = calloc(c.n, sizeof *res->node);
@@ -448,7 +448,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
   /* set-up: configuration, materials, lights, camera to every node */
   for (unsigned id = 0; id < c.n; id++) {
     uint8_t cell[3];
-    gt_sim_node_cell(sim, id, cell);
+    gt_array_node_cell(arr, id, cell);
     m[0] = GT_H_CONFIG;
     gt_put_u16(m + 1, (uint16_t)id);
     memcpy(m + 3, cell, 3);
@@ -470,7 +470,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
 #endif
     gt_put_u16(m + 25, (uint16_t)o->mailbox_bytes & 0xFFFFu);
     m[27] = o->accel_none ? GT_CONFIG_FLAG_NO_ACCEL : 0;
-    gt_sim_host_send(sim, id, m, GT_CONFIG_MSG_BYTES);
+    gt_array_host_send(arr, id, m, GT_CONFIG_MSG_BYTES);
   }
   for (unsigned i = 0; i < ms.nmat; i++) {
     m[0] = GT_H_MATERIAL;
@@ -515,11 +515,11 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
       rc = GT_EXIT_INPUT;
       goto out;
     }
-    gt_sim_host_send(sim, gt_sim_node_id(sim, lo), m, (size_t)len + 1);
+    gt_array_host_send(arr, gt_array_node_id(arr, lo), m, (size_t)len + 1);
     host_emitted++;
     /* let the array drain now and then so host queues stay short */
     if ((i & 1023u) == 1023u)
-      gt_sim_run(sim, 4);
+      gt_array_run(arr, 4);
   }
   if ((rc = wait_quiet(&c, host_emitted, 0, 0, &res->waves)))
     goto out;
@@ -529,7 +529,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
   res->seconds_setup = now_seconds() - t0;
 
   /* the frame */
-  res->line_bytes_setup = line_bytes(sim, c.n);
+  res->line_bytes_setup = line_bytes(arr, c.n);
   t0 = now_seconds();
   m[0] = GT_H_START;
   if ((rc = send_all(&c, m, 1)))
@@ -539,7 +539,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
     goto out;
   res->frame_complete = 1;
   res->seconds_frame = now_seconds() - t0;
-  uint64_t before_readback = line_bytes(sim, c.n);
+  uint64_t before_readback = line_bytes(arr, c.n);
   res->line_bytes_frame = before_readback - res->line_bytes_setup;
 
   /* read back counters and pixels */
@@ -547,14 +547,14 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
   send_all(&c, m, 1);
   m[0] = GT_H_PIXELS_REQ;
   send_all(&c, m, 1);
-  gt_sim_run(sim, 2);
+  gt_array_run(arr, 2);
   for (unsigned id = 0; id < c.n; id++) {
     int done_ctr = 0, done_pix = 0, len;
     while (!(done_ctr && done_pix)) {
-      len = gt_sim_host_recv(sim, id, m, MSG_MAX);
+      len = gt_array_host_recv(arr, id, m, MSG_MAX);
       if (len == 0) {
-        gt_sim_run(sim, 1);
-        if (gt_sim_failed(sim, err, errcap)) {
+        gt_array_run(arr, 1);
+        if (gt_array_failed(arr, err, errcap)) {
           rc = GT_EXIT_FAIL;
           goto out;
         }
@@ -601,14 +601,14 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
       }
     }
   }
-  res->line_bytes_readback = line_bytes(sim, c.n) - before_readback;
+  res->line_bytes_readback = line_bytes(arr, c.n) - before_readback;
   if ((rc = status_wave(&c)))
     goto out;
   for (unsigned id = 0; id < c.n; id++) {
     node_status *s = &c.st[id];
     res->node[id][GT_NODE_SURFACES] = s->surfaces;
     res->node[id][GT_NODE_MEM] = s->arena_peak / (GT_REFERENCE ? 8u : 1u);
-    res->node[id][GT_NODE_MAILBOX_PEAK] = gt_sim_mailbox_peak(sim, id);
+    res->node[id][GT_NODE_MAILBOX_PEAK] = gt_array_mailbox_peak(arr, id);
     res->node[id][GT_NODE_SELFQ_PEAK] = s->selfq_peak / GT_MAILBOX_SCALE;
     res->stored_surfaces += s->surfaces;
     res->setup_bytes += res->node[id][GT_NODE_SETUP_BYTES];
@@ -617,11 +617,11 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
       res->mem_peak_node = id;
     }
   }
-  gt_sim_schedule_stats(sim, &res->delayed_packets, &res->delay_rounds);
+  gt_array_schedule_stats(arr, &res->delayed_packets, &res->delay_rounds);
   res->unique_surfaces = ms.nsurf;
   for (unsigned id = 0; id < c.n; id++) {
     gt_hl_stats ls;
-    if (!gt_sim_line_stats(sim, id, &ls))
+    if (!gt_array_line_stats(arr, id, &ls))
       break;
     res->has_lines = 1;
     res->line_bytes_out += ls.bytes_out;
@@ -641,7 +641,7 @@ out:
   free(c.buf);
   free(c.st);
   free(c.ram);
-  gt_sim_destroy(sim);
+  gt_array_destroy(arr);
   return rc;
 }
 

@@ -8,11 +8,9 @@
 
 #include <stddef.h>
 #include <stdint.h>
-#include "gt_remote.h"
+#include "gt_array_open.h"
+#include "gt_errors.h"
 #include "nff.h"
-
-/* Exit codes of the gridtrace tool. */
-enum { GT_EXIT_OK = 0, GT_EXIT_FAIL = 1, GT_EXIT_INPUT = 2, GT_EXIT_MEMORY = 3 };
 
 typedef struct {
   uint8_t dims[3];        /* array shape */
@@ -23,7 +21,7 @@ typedef struct {
   unsigned max_depth;
   double ambient;
   int progress;                 /* draw a progress bar on stderr */
-  int transport;                /* GT_TRANSPORT_* (sim/gt_sim.h) */
+  int transport;                /* GT_TRANSPORT_* (gt_array_open.h) */
   const char *const *node_argv; /* node program for GT_TRANSPORT_PROCS */
   gt_line_ops *lines;           /* GT_TRANSPORT_LINES: taken over by the render */
   uint32_t line_timeout_ms;     /* 0: the default */

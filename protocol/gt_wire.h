@@ -20,11 +20,12 @@
 /* ---- error codes (shared by firmware, protocol, sim and host) ---- */
 enum {
   GT_OK = 0,
-  GT_EINVAL = -1, /* malformed bytes or out-of-range field */
+  GT_EINVAL = -1, /* malformed bytes, out-of-range field, invalid configuration */
   GT_ESHORT = -2, /* buffer too small / truncated input */
-  GT_ENOMEM = -3, /* node arena exhausted */
+  GT_ENOMEM = -3, /* out of memory: a node's arena, or the host's own */
   GT_EFULL = -4,  /* mailbox has no room (not an error: retry later) */
   GT_ESTATE = -5, /* message not valid in the current state */
+  GT_ESYS = -6,   /* host only: a system call failed (pipe, fork, exec, a device) */
 };
 
 /* Big-endian field access, shared by every codec in the tree. */

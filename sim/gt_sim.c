@@ -1,23 +1,21 @@
 /*
- * gt_sim.c - the in-process array and its port (gt_port.h) for the node
- * firmware. Scheduling is a fixed round-robin, so runs are repeatable, or
- * (--schedule random) random node order, turn lengths and mailbox delays
- * from a seed; the image depends on neither (docs/architecture.md).
+ * gt_sim.c - the in-process array (a backend of gt_array.h) and its port
+ * (gt_port.h) for the node firmware. Scheduling is a fixed round-robin,
+ * so runs are repeatable, or (--schedule random) random node order, turn
+ * lengths and mailbox delays from a seed; the image depends on neither
+ * (docs/architecture.md).
  */
 #include "gt_sim.h"
-#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include "gt_config.h"
 #include "gt_hostmsg.h"
 #include "gt_mailbox.h"
 #include "gt_node.h"
 #include "gt_pack.h"
 #include "gt_port.h"
-#include "gt_procs.h"
-#include "gt_remote.h"
+#include "gt_random.h"
 #include "gt_wire.h"
 
 #define INLINE_BYTES 96
@@ -51,6 +49,8 @@ typedef struct {
   host_msg *head, *tail;
 } host_queue;
 
+typedef struct gt_sim gt_sim;
+
 struct gt_port {
   gt_sim *sim;
   unsigned id;
@@ -63,171 +63,135 @@ struct gt_port {
 };
 
 struct gt_sim {
+  gt_array base; /* first: the host holds a gt_sim as its gt_array */
   gt_sim_config cfg;
-  gt_procs *procs;   /* GT_TRANSPORT_PROCS */
-  gt_remote *remote; /* GT_TRANSPORT_LINES */
-  FILE **trace;      /* --trace-host: per node, to and from */
-  int failed;
   unsigned nnodes;
+  uint32_t arena_bytes; /* per node */
   gt_port *ports;
   mailbox *boxes; /* 6 per node: boxes[id*6 + link] is the mailbox INTO id from 'link' */
   /* GT_SCHEDULE_RANDOM */
   uint64_t rng, round;
   uint64_t hidden;                /* entries not yet visible, in all mailboxes */
-  uint64_t delayed, delay_rounds; /* gt_sim_schedule_stats */
+  uint64_t delayed, delay_rounds; /* sim_schedule_stats */
   unsigned *order;                /* this round's node order */
 };
 
-uint64_t gt_sim_random(uint64_t *state) {
-  uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
+static const gt_array_ops sim_ops;
+
+/* ---------------- creating the array ---------------- */
+
+/* What the configuration asks of the firmware and of an arena. */
+static int check_config(const gt_sim_config *cfg, uint32_t *arena_bytes, char *err, size_t errcap) {
+  int rc = gt_array_check_shape(cfg->dims, cfg->node_ram, err, errcap);
+  if (rc != GT_OK)
+    return rc;
+  /* the reference build's doubles take 8 times the bytes (its packets are
+   * host structures, not the wire's fixed-point fields) */
+  uint64_t bytes = (uint64_t)(cfg->node_ram - GT_IMAGE_RESERVE) * (GT_REFERENCE ? 8u : 1u);
+  if (bytes > UINT32_MAX) {
+    snprintf(err, errcap, "--node-ram %lu: the reference build's arenas would exceed 4 GB",
+             (unsigned long)cfg->node_ram);
+    return GT_EINVAL;
+  }
+  *arena_bytes = (uint32_t)bytes;
+  return GT_OK;
 }
 
-unsigned gt_sim_node_count(const gt_sim *sim) {
-  return sim->nnodes;
-}
-
-void gt_sim_node_cell(const gt_sim *sim, unsigned id, uint8_t cell[3]) {
-  cell[0] = (uint8_t)(id % sim->cfg.dims[0]);
-  cell[1] = (uint8_t)(id / sim->cfg.dims[0] % sim->cfg.dims[1]);
-  cell[2] = (uint8_t)(id / sim->cfg.dims[0] / sim->cfg.dims[1]);
-}
-
-unsigned gt_sim_node_id(const gt_sim *sim, const uint8_t cell[3]) {
-  return cell[0] + sim->cfg.dims[0] * (cell[1] + sim->cfg.dims[1] * (unsigned)cell[2]);
-}
-
-gt_sim *gt_sim_create(const gt_sim_config *cfg, char *err, size_t errcap) {
-  uint64_t n = (uint64_t)cfg->dims[0] * cfg->dims[1] * cfg->dims[2];
-  if (n == 0 || n > 65535) {
-    snprintf(err, errcap, "array of %llu nodes: must be 1..65535", (unsigned long long)n);
-    return NULL;
-  }
-  if (cfg->node_ram <= GT_IMAGE_RESERVE + 8192) {
-    snprintf(err, errcap, "--node-ram %lu: must exceed the %u-byte firmware image reserve by 8 KB",
-             (unsigned long)cfg->node_ram, GT_IMAGE_RESERVE);
-    return NULL;
-  }
-  gt_sim *sim = calloc(1, sizeof *sim);
-  if (!sim) {
-    snprintf(err, errcap, "out of memory");
-    return NULL;
-  }
-  sim->cfg = *cfg;
-  sim->nnodes = (unsigned)n;
-  if (cfg->schedule != GT_SCHEDULE_ROUND_ROBIN && cfg->transport != GT_TRANSPORT_SIM) {
-    /* node processes and boards run on their own clocks: nothing to choose */
-    snprintf(err, errcap,
-             "--schedule random: only the in-process array (--transport sim) "
-             "has a schedule to randomise");
-    if (cfg->lines)
-      cfg->lines->close(cfg->lines->ctx);
-    free(sim);
-    return NULL;
-  }
-  if (cfg->transport == GT_TRANSPORT_LINES) {
-    if (!cfg->lines || cfg->lines->nlines != n) {
-      snprintf(err, errcap, "%u host lines for an array of %u nodes: give one per node",
-               cfg->lines ? cfg->lines->nlines : 0u, (unsigned)n);
-      if (cfg->lines)
-        cfg->lines->close(cfg->lines->ctx);
-      free(sim);
-      return NULL;
-    }
-    sim->remote = gt_remote_create(
-        cfg->lines, cfg->line_timeout_ms ? cfg->line_timeout_ms : GT_PROCS_LINE_TIMEOUT_MS, err,
-        errcap);
-    if (!sim->remote) {
-      free(sim);
-      return NULL;
-    }
-    return sim;
-  }
-  if (cfg->transport == GT_TRANSPORT_PROCS) {
-    if (cfg->mailbox_bytes > GT_MAILBOX_BYTES_DEFAULT) {
-      snprintf(err, errcap, "--mailbox %lu: node processes have %u-byte mailboxes at most",
-               (unsigned long)cfg->mailbox_bytes, GT_MAILBOX_BYTES_DEFAULT);
-      free(sim);
-      return NULL;
-    }
-    if (cfg->node_ram > GT_NODE_RAM_DEFAULT) {
-      /* a node process has a board's memory, no more: it cannot take the
-       * budget and keep less, or the host would misreport what it had */
-      snprintf(err, errcap,
-               "--node-ram %lu: node processes have %u bytes at most (a board's memory)",
-               (unsigned long)cfg->node_ram, GT_NODE_RAM_DEFAULT);
-      free(sim);
-      return NULL;
-    }
-    sim->procs = gt_procs_create(cfg->dims, cfg->node_argv, cfg->node_ram, cfg->mailbox_bytes,
-                                 cfg->max_depth, err, errcap);
-    if (!sim->procs) {
-      free(sim);
-      return NULL;
-    }
-    if (cfg->line_timeout_ms)
-      gt_procs_set_line_timeout(sim->procs, cfg->line_timeout_ms);
-    return sim;
-  }
+static int alloc_tables(gt_sim *sim) {
+  unsigned n = sim->nnodes;
   sim->ports = calloc(n, sizeof *sim->ports);
-  sim->boxes = calloc(n * GT_LINKS, sizeof *sim->boxes);
+  sim->boxes = calloc((size_t)n * GT_LINKS, sizeof *sim->boxes);
   sim->order = calloc(n, sizeof *sim->order);
-  sim->rng = cfg->seed;
-  uint32_t arena_bytes = (cfg->node_ram - GT_IMAGE_RESERVE) * (GT_REFERENCE ? 8u : 1u);
   if (!sim->ports || !sim->boxes || !sim->order)
-    goto oom;
+    return GT_ENOMEM;
   for (unsigned id = 0; id < n; id++)
     sim->order[id] = id;
+  return GT_OK;
+}
+
+static int init_mailboxes(gt_sim *sim, char *err, size_t errcap) {
+  const gt_sim_config *cfg = &sim->cfg;
   unsigned nclasses = gt_node_class_count(cfg->max_depth);
-  for (unsigned id = 0; id < n; id++) {
-    for (int l = 0; l < GT_LINKS; l++) {
-      mailbox *mb = &sim->boxes[id * GT_LINKS + l];
-      if (gt_mb_init(&mb->acct, cfg->mailbox_bytes * GT_MAILBOX_SCALE, nclasses, NULL,
-                     GT_RAY_BYTES + GT_MAILBOX_SLOT_HEADER) != GT_OK) {
-        snprintf(err, errcap,
-                 "--mailbox %lu: too small for the %u packet classes of --max-depth %u",
-                 (unsigned long)cfg->mailbox_bytes, nclasses, cfg->max_depth);
-        gt_sim_destroy(sim);
-        return NULL;
-      }
+  for (unsigned i = 0; i < sim->nnodes * GT_LINKS; i++)
+    if (gt_mb_init(&sim->boxes[i].acct, cfg->mailbox_bytes * GT_MAILBOX_SCALE, nclasses, NULL,
+                   GT_RAY_BYTES + GT_MAILBOX_SLOT_HEADER) != GT_OK) {
+      snprintf(err, errcap, "--mailbox %lu: too small for the %u packet classes of --max-depth %u",
+               (unsigned long)cfg->mailbox_bytes, nclasses, cfg->max_depth);
+      return GT_EINVAL;
     }
-  }
-  for (unsigned id = 0; id < n; id++) {
+  return GT_OK;
+}
+
+/* Each port's links: its own mailboxes in, its neighbours' out. */
+static void wire_links(gt_sim *sim) {
+  for (unsigned id = 0; id < sim->nnodes; id++) {
     gt_port *p = &sim->ports[id];
     uint8_t c[3];
     p->sim = sim;
     p->id = id;
-    gt_sim_node_cell(sim, id, c);
+    gt_array_node_cell(&sim->base, id, c);
     for (int l = 0; l < GT_LINKS; l++) {
       int a = l / 2, s = l & 1 ? 1 : -1;
       int v = c[a] + s;
-      if (v < 0 || v >= cfg->dims[a])
+      if (v < 0 || v >= sim->cfg.dims[a])
         continue;
       uint8_t nc[3] = {c[0], c[1], c[2]};
       nc[a] = (uint8_t)v;
-      unsigned nid = gt_sim_node_id(sim, nc);
+      unsigned nid = gt_array_node_id(&sim->base, nc);
       /* the neighbour across link l reaches us through its opposite link */
       p->in[l] = &sim->boxes[id * GT_LINKS + l];
       p->out[l] = &sim->boxes[nid * GT_LINKS + (l ^ 1)];
     }
-    p->arena = malloc(arena_bytes);
+  }
+}
+
+/* An arena for every node, and the firmware started in it. */
+static int start_nodes(gt_sim *sim, char *err, size_t errcap) {
+  for (unsigned id = 0; id < sim->nnodes; id++) {
+    gt_port *p = &sim->ports[id];
+    p->arena = malloc(sim->arena_bytes);
     if (!p->arena)
-      goto oom;
-    p->node = gt_node_init(p->arena, arena_bytes, p);
+      return GT_ENOMEM;
+    p->node = gt_node_init(p->arena, sim->arena_bytes, p);
     if (!p->node) {
       snprintf(err, errcap, "--node-ram %lu: too small for the node's own state",
-               (unsigned long)cfg->node_ram);
-      gt_sim_destroy(sim);
-      return NULL;
+               (unsigned long)sim->cfg.node_ram);
+      return GT_EINVAL;
     }
   }
-  return sim;
-oom:
-  snprintf(err, errcap, "out of memory creating %llu nodes", (unsigned long long)n);
-  gt_sim_destroy(sim);
-  return NULL;
+  return GT_OK;
+}
+
+static void sim_destroy(gt_array *a);
+
+int gt_sim_create(const gt_sim_config *cfg, gt_array **out, char *err, size_t errcap) {
+  uint32_t arena_bytes;
+  int rc = check_config(cfg, &arena_bytes, err, errcap);
+  if (rc != GT_OK)
+    return rc;
+  gt_sim *sim = calloc(1, sizeof *sim);
+  if (!sim) {
+    snprintf(err, errcap, "out of memory");
+    return GT_ENOMEM;
+  }
+  sim->cfg = *cfg;
+  sim->nnodes = (unsigned)cfg->dims[0] * cfg->dims[1] * cfg->dims[2];
+  sim->arena_bytes = arena_bytes;
+  sim->rng = cfg->seed;
+  gt_array_init(&sim->base, &sim_ops, sim->nnodes, cfg->dims);
+  if ((rc = alloc_tables(sim)) == GT_OK && (rc = init_mailboxes(sim, err, errcap)) == GT_OK) {
+    wire_links(sim);
+    rc = start_nodes(sim, err, errcap);
+  }
+  if (rc == GT_ENOMEM)
+    snprintf(err, errcap, "out of memory creating %u nodes of %lu bytes of arena each", sim->nnodes,
+             (unsigned long)arena_bytes);
+  if (rc != GT_OK) {
+    sim_destroy(&sim->base);
+    return rc;
+  }
+  *out = &sim->base;
+  return GT_OK;
 }
 
 static void free_queue(host_queue *q) {
@@ -238,15 +202,8 @@ static void free_queue(host_queue *q) {
   q->head = q->tail = NULL;
 }
 
-void gt_sim_destroy(gt_sim *sim) {
-  if (!sim)
-    return;
-  for (unsigned i = 0; sim->trace && i < 2 * sim->nnodes; i++)
-    if (sim->trace[i])
-      fclose(sim->trace[i]);
-  free(sim->trace);
-  gt_procs_destroy(sim->procs);
-  gt_remote_destroy(sim->remote);
+static void sim_destroy(gt_array *a) {
+  gt_sim *sim = (gt_sim *)a;
   for (unsigned id = 0; sim->ports && id < sim->nnodes; id++) {
     free(sim->ports[id].arena);
     free_queue(&sim->ports[id].to_node);
@@ -264,6 +221,8 @@ void gt_sim_destroy(gt_sim *sim) {
   free(sim->order);
   free(sim);
 }
+
+/* ---------------- the host's side ---------------- */
 
 static int queue_push(host_queue *q, const uint8_t *msg, size_t len) {
   host_msg *m = malloc(sizeof *m + len);
@@ -294,71 +253,12 @@ static int queue_pop(host_queue *q, uint8_t *buf, size_t cap) {
   return len;
 }
 
-static void trace_msg(gt_sim *sim, unsigned id, int from, const uint8_t *msg, int len) {
-  if (!sim->trace || len <= 0)
-    return;
-  FILE *f = sim->trace[2 * id + (unsigned)from];
-  uint8_t h[2] = {(uint8_t)(len >> 8), (uint8_t)len};
-  fwrite(h, 1, 2, f);
-  fwrite(msg, 1, (size_t)len, f);
+static int sim_host_send(gt_array *a, unsigned id, const uint8_t *msg, size_t len) {
+  return queue_push(&((gt_sim *)a)->ports[id].to_node, msg, len);
 }
 
-int gt_sim_trace(gt_sim *sim, const char *dir, char *err, size_t errcap) {
-  if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
-    snprintf(err, errcap, "--trace-host %s: cannot create the directory: %s", dir, strerror(errno));
-    return -1;
-  }
-  sim->trace = calloc(2 * (size_t)sim->nnodes, sizeof *sim->trace);
-  if (!sim->trace) {
-    snprintf(err, errcap, "out of memory");
-    return -1;
-  }
-  for (unsigned i = 0; i < 2 * sim->nnodes; i++) {
-    char path[4096];
-    snprintf(path, sizeof path, "%s/node-%u.%s", dir, i / 2, i & 1 ? "from" : "to");
-    sim->trace[i] = fopen(path, "wb");
-    if (!sim->trace[i]) {
-      snprintf(err, errcap, "--trace-host: cannot write %s: %s", path, strerror(errno));
-      return -1;
-    }
-  }
-  return 0;
-}
-
-static int host_send(gt_sim *sim, unsigned id, const uint8_t *msg, size_t len);
-static int host_recv(gt_sim *sim, unsigned id, uint8_t *buf, size_t cap);
-
-int gt_sim_host_send(gt_sim *sim, unsigned id, const uint8_t *msg, size_t len) {
-  int rc = host_send(sim, id, msg, len);
-  if (rc >= 0)
-    trace_msg(sim, id, 0, msg, (int)len);
-  return rc;
-}
-
-int gt_sim_host_recv(gt_sim *sim, unsigned id, uint8_t *buf, size_t cap) {
-  int len = host_recv(sim, id, buf, cap);
-  trace_msg(sim, id, 1, buf, len);
-  return len;
-}
-
-static int host_send(gt_sim *sim, unsigned id, const uint8_t *msg, size_t len) {
-  if (id >= sim->nnodes)
-    return GT_EINVAL;
-  if (sim->procs)
-    return gt_procs_host_send(sim->procs, id, msg, len);
-  if (sim->remote)
-    return gt_remote_host_send(sim->remote, id, msg, len);
-  return queue_push(&sim->ports[id].to_node, msg, len);
-}
-
-static int host_recv(gt_sim *sim, unsigned id, uint8_t *buf, size_t cap) {
-  if (id >= sim->nnodes)
-    return GT_EINVAL;
-  if (sim->procs)
-    return gt_procs_host_recv(sim->procs, id, buf, cap);
-  if (sim->remote)
-    return gt_remote_host_recv(sim->remote, id, buf, cap);
-  return queue_pop(&sim->ports[id].to_host, buf, cap);
+static int sim_host_recv(gt_array *a, unsigned id, uint8_t *buf, size_t cap) {
+  return queue_pop(&((gt_sim *)a)->ports[id].to_host, buf, cap);
 }
 
 /* The start of a round of the random schedule: the packets whose delay
@@ -376,18 +276,15 @@ static void random_round(gt_sim *sim) {
     }
   }
   for (unsigned k = sim->nnodes; k > 1; k--) {
-    unsigned j = (unsigned)(gt_sim_random(&sim->rng) % k), t = sim->order[k - 1];
+    unsigned j = (unsigned)(gt_splitmix64(&sim->rng) % k), t = sim->order[k - 1];
     sim->order[k - 1] = sim->order[j];
     sim->order[j] = t;
   }
 }
 
-uint64_t gt_sim_run(gt_sim *sim, unsigned rounds) {
+static uint64_t sim_run(gt_array *a, unsigned rounds) {
+  gt_sim *sim = (gt_sim *)a;
   uint64_t work = 0;
-  if (sim->procs)
-    return sim->failed ? 0 : gt_procs_run(sim->procs, rounds, &sim->failed);
-  if (sim->remote)
-    return sim->failed ? 0 : gt_remote_run(sim->remote, rounds, &sim->failed);
   /* Past the rounds asked for, keep going while nothing has moved yet but
    * some node still has untried packets: a return of 0 then means every
    * node is idle or has tried every waiting packet since anything last
@@ -409,7 +306,7 @@ uint64_t gt_sim_run(gt_sim *sim, unsigned rounds) {
       /* at least one step, so that a round in which nothing moved still
        * tried every node: the stall diagnostic stays exact */
       if (random)
-        steps = 1 + (int)(gt_sim_random(&sim->rng) % (2 * STEPS_PER_TURN));
+        steps = 1 + (int)(gt_splitmix64(&sim->rng) % (2 * STEPS_PER_TURN));
       for (int s = 0; s < steps; s++) {
         int st = gt_node_step(sim->ports[id].node);
         if (st != GT_STEP_WORKED) {
@@ -428,38 +325,9 @@ uint64_t gt_sim_run(gt_sim *sim, unsigned rounds) {
   return work;
 }
 
-int gt_sim_failed(gt_sim *sim, char *err, size_t errcap) {
-  if (sim->failed && err)
-    snprintf(err, errcap, "%s",
-             sim->remote ? gt_remote_error(sim->remote) : gt_procs_error(sim->procs));
-  return sim->failed;
-}
-
-int gt_sim_stall_is_exact(const gt_sim *sim) {
-  return !sim->procs && !sim->remote;
-}
-
-int gt_sim_line_stats(const gt_sim *sim, unsigned id, gt_hl_stats *out) {
-  const gt_hl_stats *st = NULL;
-  if (sim->procs)
-    st = gt_procs_line_stats(sim->procs, id);
-  else if (sim->remote)
-    st = gt_remote_line_stats(sim->remote, id);
-  if (st)
-    *out = *st;
-  return st != NULL;
-}
-
-const char *gt_sim_line_name(const gt_sim *sim, unsigned id) {
-  return sim->remote ? gt_remote_line_name(sim->remote, id) : NULL;
-}
-
-uint32_t gt_sim_mailbox_peak(const gt_sim *sim, unsigned id) {
+static uint32_t sim_mailbox_peak(const gt_array *a, unsigned id) {
+  const gt_sim *sim = (const gt_sim *)a;
   uint32_t peak = 0;
-  if (sim->procs)
-    return gt_procs_mailbox_peak(sim->procs, id);
-  if (sim->remote)
-    return 0; /* inside the boards: not seen from the host lines */
   for (int l = 0; l < GT_LINKS; l++) {
     const mailbox *mb = &sim->boxes[id * GT_LINKS + l];
     if (mb->acct.peak > peak)
@@ -468,31 +336,34 @@ uint32_t gt_sim_mailbox_peak(const gt_sim *sim, unsigned id) {
   return peak / GT_MAILBOX_SCALE;
 }
 
-void gt_sim_schedule_stats(const gt_sim *sim, uint64_t *delayed, uint64_t *rounds) {
+static void sim_schedule_stats(const gt_array *a, uint64_t *delayed, uint64_t *rounds) {
+  const gt_sim *sim = (const gt_sim *)a;
   *delayed = sim->delayed;
   *rounds = sim->delay_rounds;
 }
 
-uint64_t gt_sim_mailbox_into(const gt_sim *sim, unsigned id, uint32_t per_link[6]) {
+static uint64_t sim_mailbox_into(const gt_array *a, unsigned id, uint32_t per_link[6]) {
+  const gt_sim *sim = (const gt_sim *)a;
   uint64_t total = 0;
   for (int l = 0; l < GT_LINKS; l++) {
-    uint32_t b = 0;
-    if (!sim->procs && !sim->remote && id < sim->nnodes)
-      b = sim->boxes[id * GT_LINKS + l].acct.used / GT_MAILBOX_SCALE;
-    per_link[l] = b;
-    total += b;
+    per_link[l] = sim->boxes[id * GT_LINKS + l].acct.used / GT_MAILBOX_SCALE;
+    total += per_link[l];
   }
   return total;
 }
 
-uint64_t gt_sim_mailbox_bytes(const gt_sim *sim) {
-  uint64_t b = 0;
-  if (sim->procs || sim->remote)
-    return 0;
-  for (unsigned i = 0; i < sim->nnodes * GT_LINKS; i++)
-    b += sim->boxes[i].acct.used;
-  return b;
-}
+/* every node is stepped in every round: a run that moves nothing is a
+ * stall (stall_is_exact); host messages pass whole (no line_stats) */
+static const gt_array_ops sim_ops = {
+    .host_send = sim_host_send,
+    .host_recv = sim_host_recv,
+    .run = sim_run,
+    .mailbox_peak = sim_mailbox_peak,
+    .mailbox_into = sim_mailbox_into,
+    .schedule_stats = sim_schedule_stats,
+    .destroy = sim_destroy,
+    .stall_is_exact = 1,
+};
 
 /* ---------------- the port, as the node firmware sees it ---------------- */
 
@@ -578,7 +449,7 @@ int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t 
   if (sim->cfg.schedule == GT_SCHEDULE_RANDOM) {
     /* on the wire for 0..3 rounds, one packet in four for up to 63, and
      * never before the packet sent ahead of it on this link */
-    uint64_t r = gt_sim_random(&sim->rng);
+    uint64_t r = gt_splitmix64(&sim->rng);
     uint64_t at = sim->round + ((r & 3) ? (r >> 8) % 4 : (r >> 8) % 64);
     if (mb->count > 1 && mb->e[mb->count - 2].visible_at > at)
       at = mb->e[mb->count - 2].visible_at;

@@ -25,7 +25,7 @@
 #include "gt_config.h"
 #include "gt_hostlink.h"
 #include "gt_render.h"
-#include "gt_sim.h"
+#include "gt_array_open.h"
 #include "nff.h"
 
 /* make_seeds.py renders this same scene for the seed traces */

@@ -23,7 +23,7 @@
 #include "gt_hostmsg.h"
 #include "gt_port.h"
 #include "gt_rle.h"
-#include "gt_sim.h"
+#include "gt_array_open.h"
 #include "gt_wire.h"
 
 #define MSG_MAX 4096
@@ -79,11 +79,11 @@ typedef struct {
 #define MAX_NODES 4
 static node_view view[MAX_NODES];
 
-static void drain(gt_sim *sim, unsigned nodes) {
+static void drain(gt_array *arr, unsigned nodes) {
   static uint8_t buf[MSG_MAX];
   for (unsigned id = 0; id < nodes; id++) {
     int len;
-    while ((len = gt_sim_host_recv(sim, id, buf, sizeof buf)) != 0) {
+    while ((len = gt_array_host_recv(arr, id, buf, sizeof buf)) != 0) {
       check_reply(buf, len);
       replies[buf[0]]++;
       if (buf[0] == GT_H_IDENTIFY) {
@@ -97,20 +97,20 @@ static void drain(gt_sim *sim, unsigned nodes) {
   }
 }
 
-static void host_send(gt_sim *sim, unsigned id, const uint8_t *m, size_t n) {
-  FUZZ_CHECK(gt_sim_host_send(sim, id, m, n) == GT_OK);
+static void host_send(gt_array *arr, unsigned id, const uint8_t *m, size_t n) {
+  FUZZ_CHECK(gt_array_host_send(arr, id, m, n) == GT_OK);
   if (n == 1 && (m[0] == GT_H_RESET || m[0] == GT_H_IDENTIFY_REQ))
     view[id].pending++;
 }
 
 /* Ask node id who it is and wait for the answer (and every one before
  * it): 1 when view[id].ident is the node as it is now. */
-static int identify_now(gt_sim *sim, unsigned id, unsigned nodes) {
+static int identify_now(gt_array *arr, unsigned id, unsigned nodes) {
   static const uint8_t req = GT_H_IDENTIFY_REQ;
-  host_send(sim, id, &req, 1);
+  host_send(arr, id, &req, 1);
   for (int k = 0; k < 256 && view[id].pending; k++) {
-    gt_sim_run(sim, 4);
-    drain(sim, nodes);
+    gt_array_run(arr, 4);
+    drain(arr, nodes);
   }
   return view[id].pending == 0;
 }
@@ -118,13 +118,13 @@ static int identify_now(gt_sim *sim, unsigned id, unsigned nodes) {
 /* A CONFIG, with the node's identity looked at before and after: an
  * accepted one must show in IDENTIFY, a refused one must change nothing
  * (the node's memory is laid out for the configuration it has). */
-static void send_config(gt_sim *sim, unsigned id, unsigned nodes, const uint8_t *m, size_t n) {
+static void send_config(gt_array *arr, unsigned id, unsigned nodes, const uint8_t *m, size_t n) {
   uint8_t before[GT_IDENTIFY_MSG_BYTES];
-  int known = identify_now(sim, id, nodes);
+  int known = identify_now(arr, id, nodes);
   memcpy(before, view[id].ident, sizeof before);
   view[id].config_refused = 0;
-  host_send(sim, id, m, n);
-  if (!known || !identify_now(sim, id, nodes))
+  host_send(arr, id, m, n);
+  if (!known || !identify_now(arr, id, nodes))
     return; /* the node is still busy with earlier messages */
   const uint8_t *after = view[id].ident;
   if (view[id].config_refused) /* configured flag, id, cell, dims */
@@ -136,18 +136,18 @@ static void send_config(gt_sim *sim, unsigned id, unsigned nodes, const uint8_t 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   fuzz_in in = {data, size};
   uint8_t flags = fuzz_u8(&in);
-  gt_sim_config sc;
-  memset(&sc, 0, sizeof sc);
-  sc.transport = GT_TRANSPORT_SIM;
-  sc.dims[0] = sc.dims[1] = flags & 1 ? 2 : 1;
-  sc.dims[2] = 1;
-  sc.node_ram = GT_NODE_RAM_DEFAULT;
-  sc.mailbox_bytes = GT_MAILBOX_BYTES_DEFAULT;
-  sc.max_depth = GT_MAX_DEPTH_DEFAULT;
+  gt_array_config ac;
+  memset(&ac, 0, sizeof ac);
+  ac.transport = GT_TRANSPORT_SIM;
+  ac.dims[0] = ac.dims[1] = flags & 1 ? 2 : 1;
+  ac.dims[2] = 1;
+  ac.node_ram = GT_NODE_RAM_DEFAULT;
+  ac.mailbox_bytes = GT_MAILBOX_BYTES_DEFAULT;
+  ac.max_depth = GT_MAX_DEPTH_DEFAULT;
   char err[256];
-  gt_sim *sim = gt_sim_create(&sc, err, sizeof err);
-  FUZZ_CHECK(sim != NULL);
-  unsigned nodes = gt_sim_node_count(sim);
+  gt_array *arr;
+  FUZZ_CHECK(gt_array_open(&ac, &arr, err, sizeof err) == GT_OK);
+  unsigned nodes = gt_array_node_count(arr);
   FUZZ_CHECK(nodes <= MAX_NODES);
   memset(view, 0, sizeof view);
   while (in.n >= 2) {
@@ -158,18 +158,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       continue; /* the host never sends an empty message */
     unsigned id = (h >> 14) % nodes;
     if (m[0] == GT_H_CONFIG)
-      send_config(sim, id, nodes, m, n);
+      send_config(arr, id, nodes, m, n);
     else
-      host_send(sim, id, m, n);
-    gt_sim_run(sim, 4);
-    drain(sim, nodes);
+      host_send(arr, id, m, n);
+    gt_array_run(arr, 4);
+    drain(arr, nodes);
   }
   /* let a frame that was started run on, but not for ever: a fuzzed scene
    * may keep the array busy far longer than an input should take */
-  for (int k = 0; k < 64 && gt_sim_run(sim, 64) != 0; k++)
-    drain(sim, nodes);
-  drain(sim, nodes);
-  gt_sim_destroy(sim);
+  for (int k = 0; k < 64 && gt_array_run(arr, 64) != 0; k++)
+    drain(arr, nodes);
+  drain(arr, nodes);
+  gt_array_destroy(arr);
   /* FUZZ_DEBUG=1: what the nodes answered, for checking that seeds get far */
   if (getenv("FUZZ_DEBUG")) {
     for (int t = 0x81; t <= 0x87; t++)

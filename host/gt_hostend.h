@@ -1,9 +1,9 @@
 /*
  * gt_hostend.h - the host's end of one node's host line: the initiator
  * side of the link layer (protocol/gt_hostlink.h) with a queue of messages
- * waiting to go and a queue of messages that arrived. Used wherever the
- * host reaches a node over bytes: node processes on pipes (gt_procs.c) and
- * serial ports or a USB/HID bridge (gt_remote.c).
+ * waiting to go and a queue of messages that arrived. gt_remote.c keeps
+ * one per line, whatever carries the line: the pipes of node processes,
+ * serial ports, a USB/HID bridge.
  */
 #ifndef GT_HOSTEND_H
 #define GT_HOSTEND_H
@@ -37,8 +37,4 @@ const gt_hl_stats *gt_hostend_stats(const gt_hostend *h);
  * its fragment in flight has waited (gt_hostend_waiting_ms) for the
  * caller's silent-node limit. */
 uint32_t gt_hostend_tick(gt_hostend *h, uint32_t now, int *wait_ms);
-/* Milliseconds of a monotonic clock (wraps after 49 days; the link layer
- * only takes differences). */
-uint32_t gt_now_ms(void);
-
 #endif

@@ -1,11 +1,9 @@
 /*
  * gt_hostend.c - the host's end of a node's host line (see gt_hostend.h).
  */
-#define _POSIX_C_SOURCE 200809L
 #include "gt_hostend.h"
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include "gt_frame.h"
 #include "gt_wire.h"
 
@@ -24,12 +22,6 @@ struct gt_hostend {
   uint32_t first_sent;      /* when the fragment in flight was first sent */
   uint8_t was_waiting, last_seq;
 };
-
-uint32_t gt_now_ms(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (uint32_t)((uint64_t)ts.tv_sec * 1000u + (uint64_t)ts.tv_nsec / 1000000u);
-}
 
 static msg *new_msg(const uint8_t *b, size_t n) {
   msg *m = malloc(sizeof *m + n);
