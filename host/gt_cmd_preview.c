@@ -14,6 +14,7 @@
 #include <time.h>
 #include "gt_args.h"
 #include "gt_commands.h"
+#include "gt_json.h"
 #include "gt_map.h"
 #include "gt_output.h"
 #include "gt_preview.h"
@@ -239,12 +240,24 @@ int gt_cmd_crosscheck(int argc, char **argv) {
     }
   }
   if (o.json) {
-    printf("{\"pixels\": %lu, \"agree_fraction\": %.6f, \"interior_agree_fraction\": %.6f, "
-           "\"silhouette_pixels\": %lu, \"silhouette_agree_fraction\": %.6f, "
-           "\"width\": %u, \"height\": %u, \"surfaces\": %u, "
-           "\"trace_seconds\": %.3f, \"raster_seconds\": %.3f}\n",
-           st.pixels, st.agree_fraction, st.interior_agree_fraction, st.silhouette,
-           st.silhouette_agree_fraction, w, h, m.nsurf, t_trace, t_raster);
+    gt_json j;
+    gt_json_init(&j, stdout);
+    gt_json_object(&j, GT_JSON_INLINE);
+    gt_json_ku64(&j, "pixels", st.pixels);
+    gt_json_kdouble(&j, "agree_fraction", st.agree_fraction, 6);
+    gt_json_kdouble(&j, "interior_agree_fraction", st.interior_agree_fraction, 6);
+    gt_json_ku64(&j, "silhouette_pixels", st.silhouette);
+    gt_json_kdouble(&j, "silhouette_agree_fraction", st.silhouette_agree_fraction, 6);
+    gt_json_ku64(&j, "width", w);
+    gt_json_ku64(&j, "height", h);
+    gt_json_ku64(&j, "surfaces", m.nsurf);
+    gt_json_kdouble(&j, "trace_seconds", t_trace, 3);
+    gt_json_kdouble(&j, "raster_seconds", t_raster, 3);
+    gt_json_end(&j);
+    if (gt_json_finish(&j) != GT_OK) {
+      fprintf(stderr, "gridtrace: crosscheck result not representable in JSON\n");
+      rc = GT_EXIT_FAIL;
+    }
   } else {
     printf("crosscheck %s (%ux%u, %u surfaces): %.4f of %lu pixels agree\n", o.scene, w, h, m.nsurf,
            st.agree_fraction, st.pixels);

@@ -8,6 +8,7 @@
 #include <unistd.h>
 #include "gt_config.h"
 #include "gt_hostmsg.h"
+#include "gt_json.h"
 #include "gt_pack.h"
 #include "gt_sim.h"
 
@@ -59,6 +60,127 @@ int gt_write_png(const char *path, const uint8_t *rgb, unsigned w, unsigned h, c
   return finish_temp(f, tmp, path, err, errcap);
 }
 
+/* The counts of the stats file, in its order; the names are what tests and
+ * bench scripts read. */
+static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_opts *o,
+                       const char *scene) {
+  const uint64_t *t = r->totals;
+  char shape[48];
+  if (o->cubic)
+    snprintf(shape, sizeof shape, "%ux%ux%u", o->dims[0], o->dims[1], o->dims[2]);
+  else
+    snprintf(shape, sizeof shape, "%ux%u", o->dims[0], o->dims[1]);
+  gt_json_object(j, GT_JSON_LINES);
+  gt_json_kstring(j, "scene", scene);
+  gt_json_kstring(j, "build", GT_REFERENCE ? "reference-double" : "fixed-point");
+  gt_json_kobject(j, "array", GT_JSON_INLINE);
+  gt_json_kstring(j, "shape", shape);
+  gt_json_ku64(j, "nodes", r->nodes);
+  gt_json_end(j);
+  gt_json_kobject(j, "image", GT_JSON_INLINE);
+  gt_json_ku64(j, "width", r->width);
+  gt_json_ku64(j, "height", r->height);
+  gt_json_end(j);
+  gt_json_ku64(j, "node_ram", o->node_ram);
+  gt_json_ku64(j, "mailbox_bytes", o->mailbox_bytes);
+  gt_json_ku64(j, "max_depth", o->max_depth);
+  gt_json_kobject(j, "schedule", GT_JSON_INLINE);
+  if (o->schedule == GT_SCHEDULE_RANDOM) {
+    gt_json_kstring(j, "order", "random");
+    gt_json_ku64(j, "seed", o->seed);
+    gt_json_ku64(j, "delayed_packets", r->delayed_packets);
+    gt_json_ku64(j, "delay_rounds", r->delay_rounds);
+  } else {
+    gt_json_kstring(j, "order", "round-robin");
+  }
+  gt_json_end(j);
+  gt_json_kobject(j, "accel", GT_JSON_INLINE);
+  gt_json_kstring(j, "mode", o->accel_none ? "none" : "octree");
+  gt_json_ku64(j, "bytes", t[GT_CTR_OCT_BYTES]);
+  gt_json_ku64(j, "cells_visited", t[GT_CTR_OCT_CELLS]);
+  gt_json_ku64(j, "nodes_without_octree", t[GT_CTR_OCT_FALLBACK]);
+  gt_json_end(j);
+  gt_json_kobject(j, "packets", GT_JSON_INLINE);
+  gt_json_ku64(j, "ray_bytes", GT_RAY_BYTES);
+  gt_json_ku64(j, "return_bytes", GT_RET_BYTES);
+  gt_json_end(j);
+  gt_json_kobject(j, "rays", GT_JSON_INLINE);
+  gt_json_ku64(j, "primary", t[GT_CTR_PRIMARY]);
+  gt_json_ku64(j, "shadow", t[GT_CTR_SHADOW]);
+  gt_json_ku64(j, "reflected", t[GT_CTR_REFLECTED]);
+  gt_json_ku64(j, "refracted", t[GT_CTR_REFRACTED]);
+  gt_json_ku64(j, "returns", t[GT_CTR_RETURNS]);
+  gt_json_end(j);
+  /* SPD statistics (docs/architecture.md, "SPD statistics") */
+  gt_json_kobject(j, "counts", GT_JSON_INLINE);
+  gt_json_ku64(j, "eye", t[GT_CTR_PRIMARY]);
+  gt_json_ku64(j, "eye_hit", t[GT_CTR_EYE_HIT]);
+  gt_json_ku64(j, "reflect", t[GT_CTR_REFLECTED]);
+  gt_json_ku64(j, "refract", t[GT_CTR_REFRACTED]);
+  gt_json_ku64(j, "shadow", t[GT_CTR_SHADOW]);
+  gt_json_end(j);
+  gt_json_kobject(j, "ray_ends", GT_JSON_INLINE);
+  gt_json_ku64(j, "hit", t[GT_CTR_END_HIT]);
+  gt_json_ku64(j, "escaped", t[GT_CTR_END_ESCAPED]);
+  gt_json_ku64(j, "lost", t[GT_CTR_END_LOST]);
+  gt_json_ku64(j, "blocked", t[GT_CTR_END_BLOCKED]);
+  gt_json_ku64(j, "reached_light", t[GT_CTR_END_REACHED]);
+  gt_json_ku64(j, "eye_missed_scene", t[GT_CTR_EYE_MISSED]);
+  gt_json_end(j);
+  gt_json_ku64(j, "returns_absorbed", t[GT_CTR_ABSORBED]);
+  gt_json_ku64(j, "blocked_tries", t[GT_CTR_BLOCKED_TRIES]);
+  gt_json_ku64(j, "t_p", r->t_p);
+  gt_json_ku64(j, "t_r", r->t_r);
+  gt_json_kbool(j, "frame_complete", r->frame_complete);
+  gt_json_ku64(j, "frame_end_waves", r->waves);
+  gt_json_kobject(j, "setup", GT_JSON_INLINE);
+  gt_json_ku64(j, "unique_surfaces", r->unique_surfaces);
+  gt_json_ku64(j, "stored_surfaces", r->stored_surfaces);
+  gt_json_ku64(j, "bytes_handed_on", r->setup_bytes);
+  gt_json_end(j);
+  gt_json_ku64(j, "mem_peak_bytes", r->mem_peak);
+  gt_json_ku64(j, "mem_peak_node", r->mem_peak_node);
+  gt_json_ku64(j, "pixel_readback_bytes", r->readback_bytes);
+  if (r->has_lines) {
+    gt_json_kobject(j, "host_lines", GT_JSON_INLINE);
+    gt_json_ku64(j, "bytes_to_nodes", r->line_bytes_out);
+    gt_json_ku64(j, "bytes_from_nodes", r->line_bytes_in);
+    gt_json_ku64(j, "setup_bytes", r->line_bytes_setup);
+    gt_json_ku64(j, "frame_bytes", r->line_bytes_frame);
+    gt_json_ku64(j, "readback_bytes", r->line_bytes_readback);
+    gt_json_ku64(j, "retransmissions", r->line_retransmits);
+    gt_json_ku64(j, "bad_frames", r->line_bad_frames);
+    gt_json_ku64(j, "busiest_node", r->line_busiest_node);
+    gt_json_ku64(j, "busiest_bytes", r->line_busiest_bytes);
+    gt_json_kdouble(j, "busiest_seconds_at_115200", r->line_busiest_bytes * 10.0 / 115200.0, 2);
+    gt_json_end(j);
+  }
+  gt_json_kobject(j, "seconds", GT_JSON_INLINE);
+  gt_json_kdouble(j, "setup", r->seconds_setup, 3);
+  gt_json_kdouble(j, "frame", r->seconds_frame, 3);
+  gt_json_end(j);
+  gt_json_karray(j, "nodes", GT_JSON_LINES);
+  for (unsigned i = 0; i < r->nodes; i++) {
+    const uint64_t *n = r->node[i];
+    unsigned x = i % o->dims[0], y = i / o->dims[0] % o->dims[1], z = i / o->dims[0] / o->dims[1];
+    gt_json_object(j, GT_JSON_INLINE);
+    gt_json_ku64(j, "id", i);
+    gt_json_ku64(j, "x", x);
+    gt_json_ku64(j, "y", y);
+    gt_json_ku64(j, "z", z);
+    gt_json_ku64(j, "ray_passes", n[GT_NODE_RAY_PASSES]);
+    gt_json_ku64(j, "return_passes", n[GT_NODE_RETURN_PASSES]);
+    gt_json_ku64(j, "intersection_tests", n[GT_NODE_TESTS]);
+    gt_json_ku64(j, "surfaces", n[GT_NODE_SURFACES]);
+    gt_json_ku64(j, "mem_bytes", n[GT_NODE_MEM]);
+    gt_json_ku64(j, "mailbox_peak_bytes", n[GT_NODE_MAILBOX_PEAK]);
+    gt_json_ku64(j, "selfq_peak_bytes", n[GT_NODE_SELFQ_PEAK]);
+    gt_json_end(j);
+  }
+  gt_json_end(j);
+  gt_json_end(j);
+}
+
 int gt_write_stats(const char *path, const gt_render_result *r, const gt_render_opts *o,
                    const char *scene, char *err, size_t errcap) {
   char tmp[4096];
@@ -67,96 +189,15 @@ int gt_write_stats(const char *path, const gt_render_result *r, const gt_render_
     snprintf(err, errcap, "%s: cannot create: %s", path, strerror(errno));
     return -1;
   }
-  const uint64_t *t = r->totals;
-  fprintf(f, "{\n  \"scene\": \"");
-  for (const char *p = scene; *p; p++)
-    fprintf(f, (*p == '"' || *p == '\\') ? "\\%c" : "%c", *p);
-  fprintf(f, "\",\n  \"build\": \"%s\",\n", GT_REFERENCE ? "reference-double" : "fixed-point");
-  if (o->cubic)
-    fprintf(f, "  \"array\": {\"shape\": \"%ux%ux%u\", \"nodes\": %u},\n", o->dims[0], o->dims[1],
-            o->dims[2], r->nodes);
-  else
-    fprintf(f, "  \"array\": {\"shape\": \"%ux%u\", \"nodes\": %u},\n", o->dims[0], o->dims[1],
-            r->nodes);
-  fprintf(f, "  \"image\": {\"width\": %u, \"height\": %u},\n", r->width, r->height);
-  fprintf(f, "  \"node_ram\": %lu,\n  \"mailbox_bytes\": %lu,\n  \"max_depth\": %u,\n",
-          (unsigned long)o->node_ram, (unsigned long)o->mailbox_bytes, o->max_depth);
-  if (o->schedule == GT_SCHEDULE_RANDOM)
-    fprintf(f,
-            "  \"schedule\": {\"order\": \"random\", \"seed\": %llu, \"delayed_packets\": "
-            "%llu, \"delay_rounds\": %llu},\n",
-            (unsigned long long)o->seed, (unsigned long long)r->delayed_packets,
-            (unsigned long long)r->delay_rounds);
-  else
-    fprintf(f, "  \"schedule\": {\"order\": \"round-robin\"},\n");
-  fprintf(f,
-          "  \"accel\": {\"mode\": \"%s\", \"bytes\": %llu, \"cells_visited\": %llu, "
-          "\"nodes_without_octree\": %llu},\n",
-          o->accel_none ? "none" : "octree", (unsigned long long)t[GT_CTR_OCT_BYTES],
-          (unsigned long long)t[GT_CTR_OCT_CELLS], (unsigned long long)t[GT_CTR_OCT_FALLBACK]);
-  fprintf(f, "  \"packets\": {\"ray_bytes\": %u, \"return_bytes\": %u},\n", GT_RAY_BYTES,
-          GT_RET_BYTES);
-  fprintf(f,
-          "  \"rays\": {\"primary\": %llu, \"shadow\": %llu, \"reflected\": %llu, "
-          "\"refracted\": %llu, \"returns\": %llu},\n",
-          (unsigned long long)t[GT_CTR_PRIMARY], (unsigned long long)t[GT_CTR_SHADOW],
-          (unsigned long long)t[GT_CTR_REFLECTED], (unsigned long long)t[GT_CTR_REFRACTED],
-          (unsigned long long)t[GT_CTR_RETURNS]);
-  /* SPD statistics (docs/architecture.md, "SPD statistics") */
-  fprintf(f,
-          "  \"counts\": {\"eye\": %llu, \"eye_hit\": %llu, \"reflect\": %llu, "
-          "\"refract\": %llu, \"shadow\": %llu},\n",
-          (unsigned long long)t[GT_CTR_PRIMARY], (unsigned long long)t[GT_CTR_EYE_HIT],
-          (unsigned long long)t[GT_CTR_REFLECTED], (unsigned long long)t[GT_CTR_REFRACTED],
-          (unsigned long long)t[GT_CTR_SHADOW]);
-  fprintf(f,
-          "  \"ray_ends\": {\"hit\": %llu, \"escaped\": %llu, \"lost\": %llu, "
-          "\"blocked\": %llu, \"reached_light\": %llu, \"eye_missed_scene\": %llu},\n",
-          (unsigned long long)t[GT_CTR_END_HIT], (unsigned long long)t[GT_CTR_END_ESCAPED],
-          (unsigned long long)t[GT_CTR_END_LOST], (unsigned long long)t[GT_CTR_END_BLOCKED],
-          (unsigned long long)t[GT_CTR_END_REACHED], (unsigned long long)t[GT_CTR_EYE_MISSED]);
-  fprintf(f, "  \"returns_absorbed\": %llu,\n  \"blocked_tries\": %llu,\n",
-          (unsigned long long)t[GT_CTR_ABSORBED], (unsigned long long)t[GT_CTR_BLOCKED_TRIES]);
-  fprintf(f, "  \"t_p\": %llu,\n  \"t_r\": %llu,\n", (unsigned long long)r->t_p,
-          (unsigned long long)r->t_r);
-  fprintf(f, "  \"frame_complete\": %s,\n  \"frame_end_waves\": %llu,\n",
-          r->frame_complete ? "true" : "false", (unsigned long long)r->waves);
-  fprintf(f,
-          "  \"setup\": {\"unique_surfaces\": %llu, \"stored_surfaces\": %llu, "
-          "\"bytes_handed_on\": %llu},\n",
-          (unsigned long long)r->unique_surfaces, (unsigned long long)r->stored_surfaces,
-          (unsigned long long)r->setup_bytes);
-  fprintf(f, "  \"mem_peak_bytes\": %llu,\n  \"mem_peak_node\": %u,\n",
-          (unsigned long long)r->mem_peak, r->mem_peak_node);
-  fprintf(f, "  \"pixel_readback_bytes\": %llu,\n", (unsigned long long)r->readback_bytes);
-  if (r->has_lines)
-    fprintf(f,
-            "  \"host_lines\": {\"bytes_to_nodes\": %llu, \"bytes_from_nodes\": %llu, "
-            "\"setup_bytes\": %llu, \"frame_bytes\": %llu, \"readback_bytes\": %llu, "
-            "\"retransmissions\": %llu, \"bad_frames\": %llu, \"busiest_node\": %u, "
-            "\"busiest_bytes\": %llu, \"busiest_seconds_at_115200\": %.2f},\n",
-            (unsigned long long)r->line_bytes_out, (unsigned long long)r->line_bytes_in,
-            (unsigned long long)r->line_bytes_setup, (unsigned long long)r->line_bytes_frame,
-            (unsigned long long)r->line_bytes_readback, (unsigned long long)r->line_retransmits,
-            (unsigned long long)r->line_bad_frames, r->line_busiest_node,
-            (unsigned long long)r->line_busiest_bytes, r->line_busiest_bytes * 10.0 / 115200.0);
-  fprintf(f, "  \"seconds\": {\"setup\": %.3f, \"frame\": %.3f},\n", r->seconds_setup,
-          r->seconds_frame);
-  fprintf(f, "  \"nodes\": [\n");
-  for (unsigned i = 0; i < r->nodes; i++) {
-    const uint64_t *n = r->node[i];
-    unsigned x = i % o->dims[0], y = i / o->dims[0] % o->dims[1], z = i / o->dims[0] / o->dims[1];
-    fprintf(f,
-            "    {\"id\": %u, \"x\": %u, \"y\": %u, \"z\": %u, \"ray_passes\": %llu, "
-            "\"return_passes\": %llu, \"intersection_tests\": %llu, \"surfaces\": %llu, "
-            "\"mem_bytes\": %llu, \"mailbox_peak_bytes\": %llu, \"selfq_peak_bytes\": %llu}%s\n",
-            i, x, y, z, (unsigned long long)n[GT_NODE_RAY_PASSES],
-            (unsigned long long)n[GT_NODE_RETURN_PASSES], (unsigned long long)n[GT_NODE_TESTS],
-            (unsigned long long)n[GT_NODE_SURFACES], (unsigned long long)n[GT_NODE_MEM],
-            (unsigned long long)n[GT_NODE_MAILBOX_PEAK], (unsigned long long)n[GT_NODE_SELFQ_PEAK],
-            i + 1 < r->nodes ? "," : "");
+  gt_json j;
+  gt_json_init(&j, f);
+  stats_body(&j, r, o, scene);
+  if (gt_json_finish(&j) != GT_OK) { /* a non-finite time, say: no file rather than a bad one */
+    snprintf(err, errcap, "%s: statistics not representable in JSON", path);
+    fclose(f);
+    unlink(tmp);
+    return -1;
   }
-  fprintf(f, "  ]\n}\n");
   return finish_temp(f, tmp, path, err, errcap);
 }
 
