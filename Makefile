@@ -6,6 +6,10 @@ CFLAGS  ?= -O2 -g
 WARN    := -std=c99 -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CPPFLAGS_ALL := -D_POSIX_C_SOURCE=200809L -Iprotocol -Ifirmware -Isim -Ihost $(shell pkg-config --cflags libusb-1.0 hidapi-libusb 2>/dev/null || echo -I/usr/include/libusb-1.0 -I/usr/include/hidapi)
 LDLIBS  := -lpng -lOSMesa -lm $(shell pkg-config --libs libusb-1.0 hidapi-libusb 2>/dev/null || echo -lusb-1.0 -lhidapi-libusb)
+# cairo draws the charts (host/gt_plot.c); the fallbacks hold while deps has
+# not installed it yet (make expands these before deps runs)
+CPPFLAGS_ALL += $(shell pkg-config --cflags cairo 2>/dev/null || echo -I/usr/include/cairo)
+LDLIBS  += $(shell pkg-config --libs cairo 2>/dev/null || echo -lcairo)
 PYTHON  ?= python3
 BUILD   := build
 
@@ -106,7 +110,8 @@ include tests/fuzz/fuzz.mk
 # ---- the two commands ----
 # deps: Debian packages and PyPI only; quiet when everything is present.
 DEB_PKGS := gcc make libpng-dev zlib1g-dev libosmesa6-dev libusb-1.0-0-dev libhidapi-dev \
-            gcc-m68k-linux-gnu binutils-m68k-linux-gnu qemu-user-static
+            gcc-m68k-linux-gnu binutils-m68k-linux-gnu qemu-user-static \
+            libcairo2-dev fonts-dejavu-core
 # $(call install_debs,TARGET,PACKAGES): apt-get the packages not installed
 # yet (sudo when not root), saying which; nothing at all when all are there
 define install_debs

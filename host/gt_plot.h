@@ -1,22 +1,19 @@
 /*
- * gt_plot.h - a small raster plotting library for the host tool: an RGB
- * canvas with clipped primitives (lines, rectangles, 5x7 text, markers),
- * line and scatter figures on linear or log axes (the paper's Figure 2: T_P
- * against N), and a load heatmap of the processor array. Write the result
- * with gt_canvas_write_png() (gt_write_png() in gt_output.h).
+ * gt_plot.h - the host tool's charts, drawn with cairo (docs/analysis.md,
+ * "Plots and JSON"): line and scatter figures on linear or log axes (the paper's
+ * Figure 2: T_P against N) and a load heatmap of the processor array with a
+ * colour bar. Text is anti-aliased DejaVu Sans (cairo's text API through
+ * fontconfig); lines and markers are anti-aliased; heatmap cells and the
+ * colour bar are filled on whole pixels, so their colours are exact.
+ * Write the result with gt_canvas_write_png().
  *
  * Conventions
  *  - Colours are 0xRRGGBB.
- *  - Pixel (i, j) is column i, row j; row 0 is the top row. The canvas
- *    stores it at rgb[3 * (j * w + i)], red first.
- *  - Double coordinates name pixel centres: (x, y) is drawn on pixel
+ *  - Pixel (i, j) is column i, row j; row 0 is the top row.
+ *  - Double coordinates name pixel centres: (x, y) is the centre of pixel
  *    (floor(x + 0.5), floor(y + 0.5)).
- *  - Every primitive clips to the canvas: any coordinates, however far
- *    outside, are safe and write nothing outside rgb[0 .. 3wh). Non-finite
- *    coordinates draw nothing.
- *  - Deterministic: the same calls give the same bytes. No global state;
- *    every function is safe to call from several threads on different
- *    canvases.
+ *  - Deterministic: the same calls with the same fonts give the same
+ *    pixels. No state of this module; cairo and fontconfig are thread-safe.
  */
 #ifndef GT_PLOT_H
 #define GT_PLOT_H
@@ -26,62 +23,31 @@
 
 /* ---- canvas ---- */
 
+/* Pixel (i, j) is px[j * w + i], 0x00RRGGBB in the low 24 bits: cairo's
+ * RGB24 image format, so cairo draws on it in place. */
 typedef struct {
   unsigned w, h;
-  uint8_t *rgb; /* w * h * 3 bytes, row-major, top row first */
+  uint32_t *px;
 } gt_canvas;
 
 #define GT_CANVAS_MAX 16384u    /* largest width or height */
 #define GT_NO_PIXEL 0xFFFFFFFFu /* gt_get_pixel() outside the canvas */
 
-/* 0, or -1 (size 0 or above GT_CANVAS_MAX, or out of memory; then c->rgb
+/* 0, or -1 (size 0 or above GT_CANVAS_MAX, or out of memory; then c->px
  * is NULL and c->w = c->h = 0). */
 int gt_canvas_init(gt_canvas *c, unsigned w, unsigned h, uint32_t bg_rgb);
 /* Frees the pixels and zeroes *c; a zeroed canvas may be freed again. */
 void gt_canvas_free(gt_canvas *c);
 void gt_canvas_fill(gt_canvas *c, uint32_t rgb);
-void gt_put_pixel(gt_canvas *c, int x, int y, uint32_t rgb);
 uint32_t gt_get_pixel(const gt_canvas *c, int x, int y); /* GT_NO_PIXEL outside */
-/* gt_write_png() of the canvas: 0, or -1 with the message in err. */
+/* An 8-bit RGB PNG of the canvas through gt_write_png() (written to a
+ * temporary file and renamed into place): 0, or -1 with the message in err. */
 int gt_canvas_write_png(const gt_canvas *c, const char *path, char *err, size_t errcap);
 
-/* ---- primitives ---- */
+/* ---- figures: series on linear or log axes ---- */
 
-/* A Bresenham line between the pixels of the two end points, both ends
- * included; the same pixels whichever end comes first. thickness > 1 widens
- * it across its major axis (rows for a mostly horizontal line, columns for a
- * mostly vertical one): offsets -(t-1)/2 .. t/2. thickness < 1 counts as 1,
- * above 64 as 64. Clipping never changes which pixels are drawn inside the
- * canvas. An end point farther than 2^28 px is not rounded: the line then
- * takes the pixel nearest to it in each column (row), to about 1e-6 px. */
-void gt_draw_line(gt_canvas *c, double x0, double y0, double x1, double y1, uint32_t rgb,
-                  int thickness);
-/* Columns x .. x+w-1, rows y .. y+h-1; nothing if w or h <= 0. */
-void gt_fill_rect(gt_canvas *c, int x, int y, int w, int h, uint32_t rgb);
-/* The 1 px outline of the same rectangle. */
-void gt_draw_rect(gt_canvas *c, int x, int y, int w, int h, uint32_t rgb);
-
-/* Text in a 5x7 font, ASCII 32..126 (other bytes draw as '?'). Each glyph
- * is 5 x 7 pixels times scale, with one blank column (times scale) between
- * glyphs; (x, y) is the top-left of the first glyph. One line; '\n' is not
- * special. scale < 1 counts as 1, above 64 as 64. */
-#define GT_FONT_W 5
-#define GT_FONT_H 7
-#define GT_FONT_ADVANCE 6 /* glyph plus gap */
-void gt_draw_text(gt_canvas *c, int x, int y, const char *s, uint32_t rgb, int scale);
-/* The same text turned 90 degrees anticlockwise, read from bottom to top:
- * its box is gt_text_height(scale) wide and gt_text_width(s, scale) tall,
- * with (x, y) its top-left corner. */
-void gt_draw_text_up(gt_canvas *c, int x, int y, const char *s, uint32_t rgb, int scale);
-/* (6 * strlen(s) - 1) * scale, 0 for "" (saturates at INT_MAX). */
-int gt_text_width(const char *s, int scale);
-int gt_text_height(int scale); /* 7 * scale */
-
-/* Filled markers centred on the pixel of (x, y); a marker of size s covers
- * exactly the square of side 2 * (s / 2) + 1 around it (a single pixel for
- * s < 2; s above 1024 counts as 1024). CROSS is a diagonal x, PLUS an
- * upright +, TRIANGLE points up. GT_MARK_NONE or an unknown shape draws
- * nothing. */
+/* Filled markers centred on a point, size = the side of the square they
+ * fit in. CROSS is a diagonal x, PLUS an upright +, TRIANGLE points up. */
 enum {
   GT_MARK_NONE = 0,
   GT_MARK_CIRCLE,
@@ -91,20 +57,17 @@ enum {
   GT_MARK_DIAMOND,
   GT_MARK_PLUS
 };
-void gt_draw_marker(gt_canvas *c, double x, double y, int shape, int size, uint32_t rgb);
-
-/* ---- figures: series on linear or log axes ---- */
 
 typedef struct {
-  const char *label;   /* legend text; NULL or "" leaves it out of the legend */
+  const char *label;   /* legend text (UTF-8); NULL or "" leaves it out of the legend */
   const double *x, *y; /* n points */
   unsigned n;
   uint32_t rgb;
   int is_line;     /* 1: a polyline through the points in order */
   int marker;      /* GT_MARK_* at each point; GT_MARK_NONE on a point
                       series (is_line 0) means GT_MARK_CIRCLE */
-  int line_width;  /* px; 0 = default (1 or 2 by canvas size) */
-  int marker_size; /* px; 0 = default (7 or 11 by canvas size) */
+  int line_width;  /* px; 0 = default (2 px on an 800 x 600 canvas) */
+  int marker_size; /* px, at most 64; 0 = default (10 px on 800 x 600) */
 } gt_series;
 
 typedef struct {
@@ -123,27 +86,33 @@ typedef struct {
   int logx, logy;
   double xmin, xmax, ymin, ymax; /* data values at the left/right, bottom/top edges */
   double umin, umax, vmin, vmax; /* the same in axis units (log10 on log axes) */
-  int font;                      /* text scale used for labels */
+  double font_px;                /* size of the tick labels */
+  int legend_x, legend_y;        /* the legend box's top-left pixel ... */
+  int legend_w, legend_h;        /* ... and size; 0 x 0 without a labelled series */
 } gt_figure_layout;
 
 /*
- * Clears the canvas to white and draws the figure: axes with ticks (every
- * decade on a log axis, labelled 0.01, 0.1, 1, 10, 100, 1e3, ..., with minor
- * ticks at 2..9 when there is room; 1/2/5 x 10^k steps on a linear axis),
- * gridlines at the major ticks, the series (lines clipped to the plot area,
- * then markers on top), a legend box in the corner of the plot area that
- * hides the fewest points, the title above (in smaller letters if it would
- * not fit the width) and the axis labels (the y label reads upwards).
+ * Clears the canvas to white and draws the figure: a frame round the plot
+ * area with ticks outside it (every decade on a log axis, labelled 10 with
+ * a superscript exponent, minor ticks at 2..9 when there is room; 1/2/5 x
+ * 10^k steps on a linear axis), gridlines at the ticks, the series (lines
+ * clipped to the plot area, then markers on top), a legend box in the
+ * corner of the plot area that hides the fewest points, the title above
+ * (smaller if it would not fit the width) and the axis labels (the y label
+ * reads upwards). Font sizes scale with the canvas: 14 px tick labels on
+ * 800 x 600.
  *
  * Ranges come from the data (or the figure's fixed ranges): a log axis is
  * padded out to whole decades, a linear one to whole tick steps. A point
  * is skipped when a coordinate is not finite, or is <= 0 on a log axis; a
  * polyline breaks at a skipped point. With no drawable point the axes
- * show 1..10 (log) or 0..1 (linear).
+ * show 1..10 (log) or 0..1 (linear). Points far outside the range are
+ * safe; lines to them are clipped in double precision before cairo sees
+ * them.
  *
  * Returns 0, or -1 (NULL canvas or figure, a series with n > 0 and NULL x
- * or y, a canvas too small for a plot area of 20 x 20 px, or a data range
- * that overflows a double).
+ * or y, a canvas too small for a plot area of 20 x 20 px, a data range
+ * that overflows a double, or cairo failing).
  */
 int gt_plot_figure(gt_canvas *c, const gt_figure *f);
 /* The layout gt_plot_figure() uses for this canvas size and figure, without
@@ -172,7 +141,8 @@ typedef struct {
   int grid_x, grid_y;             /* top-left pixel of slice z = 0 */
   int pitch_x, pitch_y;           /* from one slice to the next along a row / down */
   int bar_x, bar_y, bar_w, bar_h; /* the colour bar: max at the top, min at the bottom */
-  int font;                       /* text scale */
+  int tick_x;                     /* first column of the colour bar's tick labels */
+  double font_px;                 /* size of the labels */
   int y_down;                     /* rows drawn top to bottom (set by gt_heatmap_oriented) */
 } gt_heatmap_layout;
 
@@ -182,20 +152,21 @@ typedef struct {
  * grids, slice z labelled "z = k", four to a row. x grows to the right and
  * y upwards within a slice. Cells are coloured by gt_colormap((v - min) /
  * (max - min)) over the finite values (0.5 when they are all equal;
- * GT_HEATMAP_NODATA when not finite). A colour bar on the right is labelled
- * with the min, middle and max values and value_label (reading upwards);
- * title above (smaller if it would not fit), axes "x" and "y" with cell
- * indices.
+ * GT_HEATMAP_NODATA when not finite). The colour bar on the right runs from
+ * min (bottom row) to max (top row), one colour a row, with ticks and
+ * labels at round values (1, 2 or 5 x 10^k apart) and value_label reading
+ * upwards beside them; title above (smaller if it would not fit), axes "x"
+ * and "y" with cell indices.
  *
- * Canvas: if c->rgb is non-NULL the heatmap is drawn into it, cleared to
+ * Canvas: if c->px is non-NULL the heatmap is drawn into it, cleared to
  * white, with the largest cells that fit. Otherwise the function allocates
  * it: c->w x c->h if both are non-zero, else a size chosen from the array
  * (cells of max(4, 480 / longest side of the slice grid) px, see
  * gt_heatmap_size()); the caller frees it with gt_canvas_free().
  *
  * Returns 0, or -1 (NULL c or values, nx or ny 0, cells under 2 px in the
- * given size, a canvas above GT_CANVAS_MAX, or out of memory; an allocated
- * canvas is freed again).
+ * given size, a canvas above GT_CANVAS_MAX, out of memory, or cairo
+ * failing; an allocated canvas is freed again).
  */
 int gt_heatmap(gt_canvas *c, const double *values, unsigned nx, unsigned ny, unsigned nz,
                const char *title, const char *value_label);

@@ -26,6 +26,60 @@ print('; '.join(bad) if bad else 'ok')
 EOF
 }
 
+# check_figure PNG: Figure 2 as analyze --plot draws it: 800 x 600, white
+# margins, a black frame, both Table III curves and the points in their
+# colours, anti-aliased text, and a legend box edged in grey holding
+# samples of the curves.
+check_figure() {
+  "$PY" - "$1" <<'EOF'
+import sys
+sys.path.insert(0, 'tests/tools')
+from gtpng import read_rgb
+w, h, px = read_rgb(sys.argv[1])
+bad = []
+if (w, h) != (800, 600):
+    bad.append('size %dx%d' % (w, h))
+else:
+    if any(px[y][x] != (255, 255, 255) for x, y in ((0, 0), (w - 1, 0), (0, h - 1), (w - 1, h - 1))):
+        bad.append('corners not white')
+    count = {}
+    for row in px:
+        for p in row:
+            count[p] = count.get(p, 0) + 1
+    blue, red, edge = (0x1f, 0x77, 0xb4), (0xd6, 0x27, 0x28), (0xb0, 0xb0, 0xb0)
+    if count.get(blue, 0) < 400 or count.get(red, 0) < 400:
+        bad.append('curves/points: %d blue, %d red px' % (count.get(blue, 0), count.get(red, 0)))
+    greys = {p[0] for p in count if p[0] == p[1] == p[2] and 20 < p[0] < 235}
+    if len(greys) < 30:
+        bad.append('%d grey levels: text not anti-aliased' % len(greys))
+    # the frame: a column and a row of black pixels most of the way
+    cols = [x for x in range(w) if sum(px[y][x] == (0, 0, 0) for y in range(h)) > h * 0.7]
+    rows = [y for y in range(h) if sum(p == (0, 0, 0) for p in px[y]) > w * 0.7]
+    if len(cols) < 2 or len(rows) < 2:
+        bad.append('no frame (%d columns, %d rows)' % (len(cols), len(rows)))
+    # the legend: the box of its grey edge (rows and columns holding long
+    # runs of it), inside the frame, with samples of the curves
+    def longest(line):
+        best = run = 0
+        for p in line:
+            run = run + 1 if p == edge else 0
+            best = max(best, run)
+        return best
+    erows = [y for y in range(h) if longest(px[y]) >= 100]
+    ecols = [x for x in range(w) if longest([px[y][x] for y in range(h)]) >= 30]
+    if len(erows) != 2 or len(ecols) != 2:
+        bad.append('legend edges: rows %s, columns %s' % (erows, ecols))
+    else:
+        (y0, y1), (x0, x1) = erows, ecols
+        inside = [px[y][x] for y in range(y0 + 1, y1) for x in range(x0 + 1, x1)]
+        if cols and rows and not (cols[0] < x0 and x1 < cols[-1] and rows[0] < y0 and y1 < rows[-1]):
+            bad.append('legend outside the frame')
+        elif inside.count(blue) < 30 or inside.count(red) < 30:
+            bad.append('legend samples: %d blue, %d red' % (inside.count(blue), inside.count(red)))
+print('; '.join(bad) if bad else 'ok')
+EOF
+}
+
 table3_square() {
   if ! $GT analyze --topology square --scene empty --n 2,3,4,6,8,10,16,20,32 --rays 128x128 \
     --csv "$T/sq.csv" --plot "$T/sq.png" >"$T/log" 2>&1; then
@@ -34,17 +88,19 @@ table3_square() {
   fi
   cat "$T/log" | sed 's/^/  /'
   r=$(check_table3 table3_square "$T/sq.csv" 0.05)
-  [ "$r" = ok ] && [ -s "$T/sq.png" ] && pass table3_square || fail table3_square "$r"
+  [ "$r" = ok ] && r=$(check_figure "$T/sq.png" 2>&1)
+  [ "$r" = ok ] && pass table3_square || fail table3_square "$r"
 }
 
 table3_cubic() {
   if ! $GT analyze --topology cubic --scene empty --n 2,3,4,6,8,10 --rays 128x128 \
-    --csv "$T/cu.csv" >"$T/log" 2>&1; then
+    --csv "$T/cu.csv" --plot "$T/cu.png" >"$T/log" 2>&1; then
     fail table3_cubic "analyze failed: $(cat "$T/log")"
     return
   fi
   cat "$T/log" | sed 's/^/  /'
   r=$(check_table3 table3_cubic "$T/cu.csv" 0.05)
+  [ "$r" = ok ] && r=$(check_figure "$T/cu.png" 2>&1)
   [ "$r" = ok ] && pass table3_cubic || fail table3_cubic "$r"
 }
 
@@ -121,14 +177,78 @@ EOF
   [ -z "$bad" ] && pass bad_analyze_args || fail bad_analyze_args "$bad"
 }
 
+# The heatmap of a render against its --stats: every node's load has its
+# colour (the colour map of (load - min) / (max - min)) on a cell-sized
+# block, the busiest node the top colour, and a colour bar runs the whole
+# ramp from top to bottom with its scale beside it.
 heatmap() {
-  if $GT render scenes/demo.nff -o "$T/h.png" --array 4x4 --size 32x32 --heatmap "$T/heat.png" \
-    --quiet && [ -s "$T/heat.png" ]; then
-    sig=$(head -c 8 "$T/heat.png" | od -An -tx1 | tr -d ' \n')
-    [ "$sig" = 89504e470d0a1a0a ] && pass heatmap || fail heatmap "not a PNG ($sig)"
-  else
-    fail heatmap "render --heatmap failed"
+  if ! $GT render scenes/demo.nff -o "$T/h.png" --array 4x4 --size 32x32 --heatmap "$T/heat.png" \
+    --stats "$T/heat.json" --quiet 2>"$T/err"; then
+    fail heatmap "render --heatmap failed: $(head -c 300 "$T/err")"
+    return
   fi
+  local r
+  r=$("$PY" - "$T/heat.png" "$T/heat.json" 2>&1 <<'EOF'
+import json, math, sys
+sys.path.insert(0, 'tests/tools')
+from gtpng import read_rgb
+CTL = [(0, 68, 0, 86), (64, 66, 64, 132), (128, 36, 128, 140), (191, 86, 191, 100),
+       (255, 245, 255, 40)]
+def colormap(t):  # gt_colormap in host/gt_plot.c
+    k = 255 if t >= 1 else int(math.floor(t * 255 + 0.5)) if t > 0 else 0
+    j = 0
+    while j < 3 and k > CTL[j + 1][0]:
+        j += 1
+    num, den = k - CTL[j][0], CTL[j + 1][0] - CTL[j][0]
+    def lerp(a, b):
+        q = (2 * abs(b - a) * num + den) // (2 * den)
+        return a + q if b >= a else a - q
+    return tuple(lerp(CTL[j][i], CTL[j + 1][i]) for i in (1, 2, 3))
+w, h, px = read_rgb(sys.argv[1])
+d = json.load(open(sys.argv[2]))
+loads = [n['ray_passes'] + n['return_passes'] for n in d['nodes']]
+lo, hi = min(loads), max(loads)
+bad = []
+if w < 400 or h < 300:
+    bad.append('size %dx%d' % (w, h))
+ramp = [colormap(k / 255) for k in range(256)]
+level = {c: k for k, c in enumerate(ramp)}
+# the colour bar: the column with the longest run of ramp colours from top
+# to bottom, never getting brighter
+best, bar = 0, None
+for x in range(w):
+    run = 0
+    for y in range(h):
+        p = px[y][x]
+        if p in level and (run == 0 or level[p] <= level[px[y - 1][x]]):
+            run += 1
+            if run > best:
+                best, bar = run, (x, y - run + 1, y)
+        else:
+            run = 0
+if best < 100 or px[bar[1]][bar[0]] != ramp[255] or px[bar[2]][bar[0]] != ramp[0]:
+    bad.append('no colour bar (longest ramp run %d)' % best)
+    bar = (w, 0, 0)
+elif len({px[y][bar[0]] for y in range(bar[1], bar[2] + 1)}) < 100:
+    bad.append('colour bar has few levels')
+count = {}
+for y in range(h):
+    for x in range(max(0, bar[0] - 40)):
+        count[px[y][x]] = count.get(px[y][x], 0) + 1
+for i, v in enumerate(loads):
+    c = colormap((v - lo) / (hi - lo))
+    if count.get(c, 0) < 256:
+        bad.append('node %d (load %d): colour %s on %d px' % (i, v, c, count.get(c, 0)))
+if count.get(ramp[255], 0) < 256:
+    bad.append('busiest node not the top colour')
+# the scale and the label beside the bar, anti-aliased
+greys = {p[0] for row in px for p in row[bar[0]:] if p[0] == p[1] == p[2] and 20 < p[0] < 235}
+if len(greys) < 20:
+    bad.append('%d grey levels right of the bar' % len(greys))
+print('; '.join(bad) if bad else 'ok')
+EOF
+)
+  [ "$r" = ok ] && pass heatmap || fail heatmap "$r"
 }
 
 table3_square

@@ -1,547 +1,167 @@
 /*
- * test_plot.c - the raster plotting library (host/gt_plot.h), pixel by
- * pixel: exact lines, their 8-connectivity and direction independence;
- * clipping (a small canvas equals the crop of a larger one; far-away or
- * non-finite input touches nothing, guard bytes around the pixels stay
- * intact; far end points keep the line in place); the 5x7 font and text
- * width; centred markers; the colour map's luminance order; heatmap cell
- * colours against node values, square and cubic; a log-log figure's decade
- * spacing, whole-decade padding, and skipping of values <= 0.
+ * test_plot.c - the charts (host/gt_plot.h), by their pixels: the canvas
+ * and its PNG (read back with libpng); the colour map's luminance order;
+ * heatmap cells one colour each, that of their node's value, laid out in
+ * order, square and cubic, either way up; the colour bar row by row, its
+ * ticks at round values, its labels; text present and anti-aliased; a
+ * log-log figure's decade spacing, whole-decade padding, markers where the
+ * mapping says, the legend box where the layout says with its samples and
+ * labels, skipping of values <= 0; absurd input safe.
  */
 #include <float.h>
 #include <limits.h>
 #include <math.h>
+#include <png.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "gt_plot.h"
 #include "gt_test.h"
 
 #define BG 0x102030u
 #define FG 0xF0E0D0u
+#define WHITE 0xFFFFFFu
 
 static long luma(uint32_t c) {
   return 2126L * (long)(c >> 16 & 255) + 7152L * (long)(c >> 8 & 255) + 722L * (long)(c & 255);
 }
 
-/* Pixels that differ from bg, with their bounding box. */
-static long changed(const gt_canvas *c, uint32_t bg, int *x0, int *y0, int *x1, int *y1) {
+static int is_grey(uint32_t c) {
+  int r = (int)(c >> 16 & 255), g = (int)(c >> 8 & 255), b = (int)(c & 255);
+  return abs(r - g) <= 2 && abs(g - b) <= 2;
+}
+
+/* Pixels in the box [x0, x1] x [y0, y1] that differ from bg. */
+static long changed_in(const gt_canvas *c, uint32_t bg, int x0, int y0, int x1, int y1) {
   long n = 0;
-  int ax = INT_MAX, ay = INT_MAX, bx = INT_MIN, by = INT_MIN;
-  for (int y = 0; y < (int)c->h; y++)
-    for (int x = 0; x < (int)c->w; x++)
-      if (gt_get_pixel(c, x, y) != bg) {
+  for (int y = y0; y <= y1; y++)
+    for (int x = x0; x <= x1; x++) {
+      uint32_t p = gt_get_pixel(c, x, y);
+      if (p != GT_NO_PIXEL && p != bg)
         n++;
-        ax = x < ax ? x : ax;
-        ay = y < ay ? y : ay;
-        bx = x > bx ? x : bx;
-        by = y > by ? y : by;
-      }
-  if (x0)
-    *x0 = ax;
-  if (y0)
-    *y0 = ay;
-  if (x1)
-    *x1 = bx;
-  if (y1)
-    *y1 = by;
+    }
   return n;
 }
 
-/* A canvas whose pixels sit between guard bytes. */
-#define GUARD 256
-#define GUARD_BYTE 0x5A
-typedef struct {
-  gt_canvas c;
-  uint8_t *block;
-  size_t bytes;
-} guarded;
-
-static int guarded_init(guarded *g, unsigned w, unsigned h, uint32_t bg) {
-  g->bytes = (size_t)w * h * 3;
-  g->block = malloc(g->bytes + 2 * GUARD);
-  if (!g->block)
-    return -1;
-  memset(g->block, GUARD_BYTE, g->bytes + 2 * GUARD);
-  g->c.w = w;
-  g->c.h = h;
-  g->c.rgb = g->block + GUARD;
-  gt_canvas_fill(&g->c, bg);
-  return 0;
+/* Distinct grey levels strictly between black and white in a box: text
+ * drawn with anti-aliasing has many, a 1-bit font none. */
+static int grey_levels(const gt_canvas *c, int x0, int y0, int x1, int y1) {
+  unsigned char seen[256] = {0};
+  int n = 0;
+  for (int y = y0; y <= y1; y++)
+    for (int x = x0; x <= x1; x++) {
+      uint32_t p = gt_get_pixel(c, x, y);
+      if (p == GT_NO_PIXEL || !is_grey(p))
+        continue;
+      int v = (int)(p & 255);
+      if (v > 20 && v < 235 && !seen[v]) {
+        seen[v] = 1;
+        n++;
+      }
+    }
+  return n;
 }
 
-static int guards_intact(const guarded *g) {
-  for (size_t i = 0; i < GUARD; i++)
-    if (g->block[i] != GUARD_BYTE || g->block[GUARD + g->bytes + i] != GUARD_BYTE)
-      return 0;
-  return 1;
+/* Bounding box of the pixels that differ from bg in a box; 0 if none. */
+static long ink_box(const gt_canvas *c, uint32_t bg, int x0, int y0, int x1, int y1, int *bx0,
+                    int *by0, int *bx1, int *by1) {
+  long n = 0;
+  *bx0 = *by0 = INT_MAX;
+  *bx1 = *by1 = INT_MIN;
+  for (int y = y0; y <= y1; y++)
+    for (int x = x0; x <= x1; x++) {
+      uint32_t p = gt_get_pixel(c, x, y);
+      if (p == GT_NO_PIXEL || p == bg)
+        continue;
+      n++;
+      *bx0 = x < *bx0 ? x : *bx0;
+      *by0 = y < *by0 ? y : *by0;
+      *bx1 = x > *bx1 ? x : *bx1;
+      *by1 = y > *by1 ? y : *by1;
+    }
+  return n;
+}
+
+/* The columns x0..x1 with ink (not bg) in rows y0..y1, split into runs
+ * separated by at least 3 empty columns: the first/last run's box. */
+static int ink_run(const gt_canvas *c, uint32_t bg, int x0, int y0, int x1, int y1, int last,
+                   int *bx0, int *by0, int *bx1, int *by1) {
+  int runs = 0, start = -1, end = -1, gap = 0, found0 = -1, found1 = -1;
+  for (int x = x0; x <= x1 + 3; x++) {
+    int ink = x <= x1 && changed_in(c, bg, x, y0, x, y1) > 0;
+    if (ink) {
+      if (start < 0)
+        start = x;
+      end = x;
+      gap = 0;
+    } else if (start >= 0 && ++gap >= 3) {
+      runs++;
+      if (found0 < 0 || last)
+        found0 = start, found1 = end;
+      start = -1;
+      if (!last)
+        break;
+    }
+  }
+  if (found0 < 0)
+    return 0;
+  ink_box(c, bg, found0, y0, found1, y1, bx0, by0, bx1, by1);
+  return runs;
 }
 
 static int same_pixels(const gt_canvas *a, const gt_canvas *b) {
-  return a->w == b->w && a->h == b->h && memcmp(a->rgb, b->rgb, (size_t)a->w * a->h * 3) == 0;
+  if (a->w != b->w || a->h != b->h)
+    return 0;
+  for (int y = 0; y < (int)a->h; y++)
+    for (int x = 0; x < (int)a->w; x++)
+      if (gt_get_pixel(a, x, y) != gt_get_pixel(b, x, y))
+        return 0;
+  return 1;
 }
 
 /* ---- canvas ---- */
 
-static void test_canvas_init_free(void) {
+static void test_canvas_and_png(void) {
   gt_canvas c;
   GT_CHECK(gt_canvas_init(&c, 7, 5, BG) == 0, "init failed");
-  GT_CHECK(c.w == 7 && c.h == 5 && c.rgb, "fields");
-  GT_CHECK(changed(&c, BG, NULL, NULL, NULL, NULL) == 0, "not filled with bg");
-  GT_CHECK(c.rgb[0] == 0x10 && c.rgb[1] == 0x20 && c.rgb[2] == 0x30, "byte order is not R, G, B");
+  GT_CHECK(c.w == 7 && c.h == 5 && c.px, "fields");
+  GT_CHECK(changed_in(&c, BG, 0, 0, 6, 4) == 0, "not filled with bg");
   GT_CHECK(gt_get_pixel(&c, -1, 0) == GT_NO_PIXEL && gt_get_pixel(&c, 7, 0) == GT_NO_PIXEL &&
                gt_get_pixel(&c, 0, 5) == GT_NO_PIXEL,
            "outside reads");
-  gt_put_pixel(&c, 7, 0, FG);
-  gt_put_pixel(&c, -1, 4, FG);
-  GT_CHECK(changed(&c, BG, NULL, NULL, NULL, NULL) == 0, "put outside wrote");
-  gt_put_pixel(&c, 6, 4, FG);
-  GT_CHECK(gt_get_pixel(&c, 6, 4) == FG && c.rgb[(4 * 7 + 6) * 3] == 0xF0, "put/get");
-  gt_canvas_free(&c);
-  GT_CHECK(c.rgb == NULL && c.w == 0 && c.h == 0, "free did not reset");
-  gt_canvas_free(&c);
-  GT_CHECK(gt_canvas_init(&c, 0, 5, BG) == -1 && c.rgb == NULL, "zero width accepted");
-  GT_CHECK(gt_canvas_init(&c, GT_CANVAS_MAX + 1, 1, BG) == -1 && c.rgb == NULL, "too wide");
-  /* drawing on an empty canvas is a no-op */
-  gt_draw_line(&c, 0, 0, 5, 5, FG, 1);
-  gt_fill_rect(&c, 0, 0, 5, 5, FG);
-  gt_draw_text(&c, 0, 0, "x", FG, 1);
-  gt_draw_marker(&c, 1, 1, GT_MARK_SQUARE, 5, FG);
-}
-
-/* ---- lines ---- */
-
-static void test_hline_exact(void) {
-  gt_canvas c, d;
-  GT_CHECK(gt_canvas_init(&c, 20, 12, BG) == 0 && gt_canvas_init(&d, 20, 12, BG) == 0, "init");
-  gt_draw_line(&c, 2, 5, 10, 5, FG, 1);
-  for (int y = 0; y < 12; y++)
-    for (int x = 0; x < 20; x++) {
-      uint32_t want = (y == 5 && x >= 2 && x <= 10) ? FG : BG;
-      GT_CHECK(gt_get_pixel(&c, x, y) == want, "pixel (%d,%d)", x, y);
-    }
-  gt_draw_line(&d, 10, 5, 2, 5, FG, 1);
-  GT_CHECK(same_pixels(&c, &d), "reversed line differs");
-  gt_canvas_fill(&d, BG);
-  gt_draw_line(&d, 1.6, 4.6, 10.4, 5.4, FG, 1); /* rounds to the same end pixels */
-  GT_CHECK(same_pixels(&c, &d), "end points are not rounded to the nearest pixel");
-  gt_canvas_fill(&c, BG);
-  gt_draw_line(&c, 2, 5, 10, 5, FG, 3);
-  int x0, y0, x1, y1;
-  GT_CHECK(changed(&c, BG, &x0, &y0, &x1, &y1) == 9 * 3, "thickness 3 count");
-  GT_CHECK(x0 == 2 && x1 == 10 && y0 == 4 && y1 == 6, "thickness 3 box %d,%d..%d,%d", x0, y0, x1,
-           y1);
-  gt_canvas_fill(&c, BG);
-  gt_draw_line(&c, 2, 5, 10, 5, FG, 2);
-  GT_CHECK(changed(&c, BG, &x0, &y0, &x1, &y1) == 18 && y0 == 5 && y1 == 6, "thickness 2");
-  gt_canvas_fill(&c, BG);
-  gt_draw_line(&c, 3, 1, 3, 8, FG, 1);
-  GT_CHECK(changed(&c, BG, &x0, &y0, &x1, &y1) == 8 && x0 == 3 && x1 == 3 && y0 == 1 && y1 == 8,
-           "vertical line");
-  gt_canvas_fill(&c, BG);
-  gt_draw_line(&c, 3, 1, 3, 8, FG, 3);
-  GT_CHECK(changed(&c, BG, &x0, &y0, &x1, &y1) == 24 && x0 == 2 && x1 == 4, "thick vertical");
-  gt_canvas_fill(&c, BG);
-  gt_draw_line(&c, 4, 4, 4, 4, FG, 1);
-  GT_CHECK(changed(&c, BG, &x0, &y0, NULL, NULL) == 1 && x0 == 4 && y0 == 4, "zero-length line");
-  gt_canvas_free(&c);
-  gt_canvas_free(&d);
-}
-
-static void test_lines_connected(void) {
-  enum { W = 64, H = 48 };
-  gt_canvas c, d;
-  static unsigned char seen[H][W];
-  GT_CHECK(gt_canvas_init(&c, W, H, BG) == 0 && gt_canvas_init(&d, W, H, BG) == 0, "init");
-  for (int iter = 0; iter < 500; iter++) {
-    double ax = gt_test_uniform(0, W - 1), ay = gt_test_uniform(0, H - 1);
-    double bx = gt_test_uniform(0, W - 1), by = gt_test_uniform(0, H - 1);
-    if (iter == 0)
-      ax = 0, ay = 0, bx = W - 1, by = H - 1; /* corner to corner */
-    if (iter == 1)
-      ax = 5, ay = 40, bx = 45, by = 0; /* exact 45 degrees */
-    int ix = (int)floor(ax + 0.5), iy = (int)floor(ay + 0.5);
-    int jx = (int)floor(bx + 0.5), jy = (int)floor(by + 0.5);
-    gt_canvas_fill(&c, BG);
-    gt_draw_line(&c, ax, ay, bx, by, FG, 1);
-    int adx = abs(jx - ix), ady = abs(jy - iy);
-    long n = changed(&c, BG, NULL, NULL, NULL, NULL);
-    GT_CHECK(n == (adx > ady ? adx : ady) + 1, "line %d: %ld pixels, want %d", iter, n,
-             (adx > ady ? adx : ady) + 1);
-    GT_CHECK(gt_get_pixel(&c, ix, iy) == FG && gt_get_pixel(&c, jx, jy) == FG,
-             "line %d: end pixel missing", iter);
-    /* flood fill from the start over set pixels, 8-connected */
-    memset(seen, 0, sizeof seen);
-    int stack[W * H][2], sp = 0;
-    long reached = 0;
-    stack[sp][0] = ix, stack[sp][1] = iy, sp++;
-    seen[iy][ix] = 1;
-    while (sp > 0) {
-      sp--;
-      int x = stack[sp][0], y = stack[sp][1];
-      reached++;
-      for (int dy = -1; dy <= 1; dy++)
-        for (int dx = -1; dx <= 1; dx++) {
-          int u = x + dx, v = y + dy;
-          if (u < 0 || v < 0 || u >= W || v >= H || seen[v][u] || gt_get_pixel(&c, u, v) != FG)
-            continue;
-          seen[v][u] = 1;
-          stack[sp][0] = u, stack[sp][1] = v, sp++;
-        }
-    }
-    GT_CHECK(reached == n && seen[jy][jx], "line %d is not 8-connected from end to end", iter);
-    /* one pixel per step along the major axis: it is a thin line */
-    for (int i = 0; i <= (adx > ady ? adx : ady); i++) {
-      int cnt = 0;
-      for (int j = 0; j < (adx >= ady ? H : W); j++)
-        if (adx >= ady ? gt_get_pixel(&c, (ix < jx ? ix : jx) + i, j) == FG
-                       : gt_get_pixel(&c, j, (iy < jy ? iy : jy) + i) == FG)
-          cnt++;
-      GT_CHECK(cnt == 1, "line %d: %d pixels at step %d", iter, cnt, i);
-    }
-    /* and it is the nearest pixel to the ideal line between the end pixels */
-    for (int y = 0; y < H; y++)
-      for (int x = 0; x < W; x++) {
-        if (gt_get_pixel(&c, x, y) != FG || (ix == jx && iy == jy))
-          continue;
-        double off = adx >= ady ? y - (iy + (double)(x - ix) * (jy - iy) / (jx - ix))
-                                : x - (ix + (double)(y - iy) * (jx - ix) / (jy - iy));
-        GT_CHECK(fabs(off) <= 0.5 + 1e-9, "line %d: pixel (%d,%d) is %g off the line", iter, x, y,
-                 off);
-      }
-    gt_canvas_fill(&d, BG);
-    gt_draw_line(&d, bx, by, ax, ay, FG, 1);
-    GT_CHECK(same_pixels(&c, &d), "line %d depends on its direction", iter);
+  c.px[4 * 7 + 6] = 0xFF000000u | FG; /* cairo may set the unused top byte */
+  GT_CHECK(gt_get_pixel(&c, 6, 4) == FG, "top byte not ignored");
+  c.px[2] = 0x00ABCDEFu;
+  char path[] = "/tmp/test_plot_XXXXXX", png[64], err[256];
+  GT_CHECK(mkdtemp(path) != NULL, "mkdtemp");
+  snprintf(png, sizeof png, "%s/c.png", path);
+  GT_CHECK(gt_canvas_write_png(&c, png, err, sizeof err) == 0, "write: %s", err);
+  png_image img;
+  memset(&img, 0, sizeof img);
+  img.version = PNG_IMAGE_VERSION;
+  GT_CHECK(png_image_begin_read_from_file(&img, png), "read back: %s", img.message);
+  GT_CHECK(img.width == 7 && img.height == 5, "PNG is %ux%u", img.width, img.height);
+  img.format = PNG_FORMAT_RGB;
+  unsigned char rgb[7 * 5 * 3];
+  GT_CHECK(PNG_IMAGE_SIZE(img) == sizeof rgb && png_image_finish_read(&img, NULL, rgb, 0, NULL),
+           "decode");
+  for (int i = 0; i < 35; i++) {
+    uint32_t want = gt_get_pixel(&c, i % 7, i / 7);
+    uint32_t got = (uint32_t)rgb[3 * i] << 16 | (uint32_t)rgb[3 * i + 1] << 8 | rgb[3 * i + 2];
+    GT_CHECK(got == want, "PNG pixel %d is %06x, canvas %06x", i, got, want);
   }
+  unlink(png);
+  rmdir(path);
   gt_canvas_free(&c);
-  gt_canvas_free(&d);
-}
-
-/* Drawing on a small canvas must give exactly the crop of a large one. */
-static void test_clip_equals_crop(void) {
-  enum { S = 60, OFF = 80, B = 220 };
-  guarded small;
-  gt_canvas big, crop;
-  GT_CHECK(guarded_init(&small, S, S, BG) == 0 && gt_canvas_init(&big, B, B, BG) == 0 &&
-               gt_canvas_init(&crop, S, S, BG) == 0,
-           "init");
-  for (int iter = 0; iter < 400; iter++) {
-    gt_canvas_fill(&small.c, BG);
-    gt_canvas_fill(&big, BG);
-    int kind = iter % 5;
-    uint32_t col = 0x010203u * (uint32_t)(iter % 80 + 1);
-    if (kind == 0 || kind == 1) {
-      double ax = gt_test_uniform(-70, 130), ay = gt_test_uniform(-70, 130);
-      double bx = gt_test_uniform(-70, 130), by = gt_test_uniform(-70, 130);
-      int t = 1 + iter % 5;
-      gt_draw_line(&small.c, ax, ay, bx, by, col, t);
-      gt_draw_line(&big, ax + OFF, ay + OFF, bx + OFF, by + OFF, col, t);
-    } else if (kind == 2) {
-      double x = gt_test_uniform(-30, 90), y = gt_test_uniform(-30, 90);
-      int shape = GT_MARK_CIRCLE + iter % 6, size = 1 + iter % 41;
-      gt_draw_marker(&small.c, x, y, shape, size, col);
-      gt_draw_marker(&big, x + OFF, y + OFF, shape, size, col);
-    } else if (kind == 3) {
-      int x = (int)gt_test_uniform(-70, 70), y = (int)gt_test_uniform(-30, 70);
-      int sc = 1 + iter % 4;
-      const char *s = iter % 2 ? "Clip 8 {x}" : "T_P ~ N^-1";
-      if (iter % 3 == 0) {
-        gt_draw_text_up(&small.c, x, y, s, col, sc);
-        gt_draw_text_up(&big, x + OFF, y + OFF, s, col, sc);
-      } else {
-        gt_draw_text(&small.c, x, y, s, col, sc);
-        gt_draw_text(&big, x + OFF, y + OFF, s, col, sc);
-      }
-    } else {
-      int x = (int)gt_test_uniform(-70, 70), y = (int)gt_test_uniform(-70, 70);
-      int w = (int)gt_test_uniform(-5, 80), h = (int)gt_test_uniform(-5, 80);
-      if (iter % 2) {
-        gt_fill_rect(&small.c, x, y, w, h, col);
-        gt_fill_rect(&big, x + OFF, y + OFF, w, h, col);
-      } else {
-        gt_draw_rect(&small.c, x, y, w, h, col);
-        gt_draw_rect(&big, x + OFF, y + OFF, w, h, col);
-      }
-    }
-    for (int y = 0; y < S; y++)
-      memcpy(crop.rgb + (size_t)y * S * 3, big.rgb + ((size_t)(y + OFF) * B + OFF) * 3, S * 3);
-    GT_CHECK(same_pixels(&small.c, &crop), "case %d (kind %d): clipped drawing differs", iter,
-             kind);
-    GT_CHECK(guards_intact(&small), "case %d wrote outside the canvas", iter);
-  }
-  free(small.block);
-  gt_canvas_free(&big);
-  gt_canvas_free(&crop);
-}
-
-static void test_far_outside_untouched(void) {
-  enum { W = 40, H = 30 };
-  guarded g;
-  GT_CHECK(guarded_init(&g, W, H, BG) == 0, "init");
-  gt_canvas *c = &g.c;
-  const double far[][4] = {
-      {-1e9, 5, -5e8, 20},                    /* left of the canvas */
-      {1e300, 1e300, 1e300, -1e300},          /* x = 1e300 */
-      {-1e15, 100, 1e15, 100},                /* a horizontal line below */
-      {-1e12, -1e12 + 100, 1e12, 1e12 + 100}, /* y = x + 100 passes below-left */
-      {-DBL_MAX, -DBL_MAX, DBL_MAX, -DBL_MAX},
-      {-DBL_MAX, -DBL_MAX, -DBL_MAX, DBL_MAX},
-      {DBL_MAX, DBL_MAX, -DBL_MAX, DBL_MAX},
-      {-DBL_MAX, 1e6, DBL_MAX, 1e6 + 1},
-      {-1e300, -50, 1e300, -51},
-      {NAN, 0, 10, 10},
-      {0, 0, INFINITY, 10},
-      {-INFINITY, 5, 5, 5},
-      {-40, -100, -40, 100}, /* thick, just left of the canvas */
-      {-1e200, -1e200, -1e200 + 1e190, -1e200},
-  };
-  for (size_t i = 0; i < sizeof far / sizeof far[0]; i++)
-    for (int t = 1; t <= 64; t *= 4)
-      gt_draw_line(c, far[i][0], far[i][1], far[i][2], far[i][3], FG, t);
-  gt_draw_line(c, -40, -100, -40, 100, FG, 1000); /* thickness capped at 64: x -71..-8 */
-  gt_fill_rect(c, INT_MIN, INT_MIN, INT_MAX, INT_MAX, FG);
-  gt_fill_rect(c, INT_MAX, 0, INT_MAX, 10, FG);
-  gt_fill_rect(c, -5, -5, 5, 50, FG);
-  gt_fill_rect(c, 0, 0, 0, 10, FG);
-  gt_fill_rect(c, 0, 0, -3, 10, FG);
-  gt_fill_rect(c, W, 0, 10, 10, FG);
-  gt_draw_rect(c, INT_MIN, INT_MIN, INT_MAX, INT_MAX, FG);
-  gt_draw_rect(c, -10, -10, 5, 100, FG);
-  gt_draw_text(c, INT_MAX - 3, 0, "hello", FG, 3);
-  gt_draw_text(c, INT_MIN, 0, "a long string that ends far to the left", FG, 64);
-  gt_draw_text(c, -gt_text_width("abc", 2), 5, "abc", FG, 2);
-  gt_draw_text(c, 0, -gt_text_height(2), "abc", FG, 2);
-  gt_draw_text(c, 0, H, "abc", FG, 2);
-  gt_draw_text(c, W + 1, 3, "abc", FG, 1);
-  gt_draw_text_up(c, -gt_text_height(2), 0, "abc", FG, 2);
-  gt_draw_text_up(c, 0, -gt_text_width("abc", 2), "abc", FG, 2);
-  gt_draw_text_up(c, 0, INT_MIN, "abc", FG, 2);
-  gt_draw_text_up(c, INT_MAX - 5, 0, "abc", FG, 64);
-  gt_draw_text(c, 0, 0, NULL, FG, 1);
-  for (int shape = GT_MARK_CIRCLE; shape <= GT_MARK_PLUS; shape++) {
-    gt_draw_marker(c, 1e300, 5, shape, 9, FG);
-    gt_draw_marker(c, -1e300, -1e300, shape, 9, FG);
-    gt_draw_marker(c, NAN, 5, shape, 9, FG);
-    gt_draw_marker(c, 5, INFINITY, shape, 9, FG);
-    gt_draw_marker(c, -6, 10, shape, 11, FG); /* covers x -11..-1 */
-    gt_draw_marker(c, W + 5, 10, shape, 11, FG);
-    gt_draw_marker(c, 10, -6.4, shape, 11, FG);
-    gt_draw_marker(c, 1e9, 1e9, shape, INT_MAX, FG);
-  }
-  gt_draw_marker(c, 10, 10, GT_MARK_NONE, 9, FG);
-  gt_draw_marker(c, 10, 10, 999, 9, FG);
-  GT_CHECK(changed(c, BG, NULL, NULL, NULL, NULL) == 0, "something outside reached the canvas");
-  GT_CHECK(guards_intact(&g), "guard bytes overwritten");
-
-  /* partly inside: a diagonal with ends at +-1e300 is exactly x = y */
-  gt_draw_line(c, -1e300, -1e300, 1e300, 1e300, FG, 1);
-  GT_CHECK(changed(c, BG, NULL, NULL, NULL, NULL) == H, "far diagonal: %ld pixels",
-           changed(c, BG, NULL, NULL, NULL, NULL));
-  for (int i = 0; i < H; i++)
-    GT_CHECK(gt_get_pixel(c, i, i) == FG, "far diagonal misses (%d,%d)", i, i);
-  gt_draw_line(c, -DBL_MAX, 7, DBL_MAX, 7, FG, 64);
-  gt_draw_marker(c, 20, 15, GT_MARK_CIRCLE, INT_MAX, FG);
-  GT_CHECK(changed(c, BG, NULL, NULL, NULL, NULL) == W * H, "huge marker does not cover all");
-  GT_CHECK(guards_intact(&g), "guard bytes overwritten");
-  free(g.block);
-}
-
-/* End points far outside (beyond the exact range) keep the line in place:
- * each column gets the pixel nearest the true line. */
-static void test_far_line_accuracy(void) {
-  enum { W = 50, H = 40 };
-  gt_canvas c, d;
-  GT_CHECK(gt_canvas_init(&c, W, H, BG) == 0 && gt_canvas_init(&d, W, H, BG) == 0, "init");
-  for (int iter = 0; iter < 300; iter++) {
-    double cx = gt_test_uniform(5, W - 5), cy = gt_test_uniform(5, H - 5);
-    cx = floor(cx * 64) / 64; /* exact in binary, so the ends below are exact too */
-    cy = floor(cy * 64) / 64;
-    int dx = 1 + (int)(gt_test_rand64() % 15), dy = (int)(gt_test_rand64() % (unsigned)dx);
-    if (gt_test_rand64() & 1)
-      dy = -dy;
-    int k = 29 + iter % 14; /* ends up to 15 * 2^42 px away, still exact */
-    double sc = ldexp(1.0, k);
-    int swap = iter & 2; /* half of them steep (y-major) */
-    double ux = swap ? dy : dx, uy = swap ? dx : dy;
-    gt_canvas_fill(&c, BG);
-    gt_draw_line(&c, cx - ux * sc, cy - uy * sc, cx + ux * sc, cy + uy * sc, FG, 1);
-    long n = changed(&c, BG, NULL, NULL, NULL, NULL);
-    GT_CHECK(n > 0, "far line %d drew nothing", iter);
-    for (int i = 0; i < (swap ? H : W); i++) {
-      double m = swap ? cx + (i - cy) * ux / uy : cy + (i - cx) * uy / ux;
-      double f = m - floor(m);
-      int cnt = 0, at = -1;
-      for (int j = 0; j < (swap ? W : H); j++)
-        if ((swap ? gt_get_pixel(&c, j, i) : gt_get_pixel(&c, i, j)) == FG)
-          cnt++, at = j;
-      if (m < 0.0 || m > (swap ? W : H) - 1.0 || fabs(f - 0.5) < 1e-3)
-        continue;
-      GT_CHECK(cnt == 1 && at == (int)floor(m + 0.5), "far line %d step %d: %d px at %d, want %g",
-               iter, i, cnt, at, m);
-    }
-    gt_canvas_fill(&d, BG);
-    gt_draw_line(&d, cx + ux * sc, cy + uy * sc, cx - ux * sc, cy - uy * sc, FG, 1);
-    GT_CHECK(same_pixels(&c, &d), "far line %d depends on its direction", iter);
-  }
-  /* one end inside, one far: starts exactly at the near end's pixel */
-  gt_canvas_fill(&c, BG);
-  gt_draw_line(&c, 10.2, 20.4, 10.2 + ldexp(1.0, 40), 20.4, FG, 1);
-  int x0, y0, x1, y1;
-  GT_CHECK(changed(&c, BG, &x0, &y0, &x1, &y1) == W - 10 && x0 == 10 && x1 == W - 1 && y0 == 20 &&
-               y1 == 20,
-           "half-far line");
+  GT_CHECK(c.px == NULL && c.w == 0 && c.h == 0, "free did not reset");
   gt_canvas_free(&c);
-  gt_canvas_free(&d);
-}
-
-/* ---- text ---- */
-
-static void test_text_box_and_width(void) {
-  gt_canvas c;
-  GT_CHECK(gt_canvas_init(&c, 80, 60, BG) == 0, "init");
-  for (int sc = 1; sc <= 4; sc++) {
-    gt_canvas_fill(&c, BG);
-    gt_draw_text(&c, 3, 4, "8", FG, sc);
-    int x0, y0, x1, y1;
-    long n = changed(&c, BG, &x0, &y0, &x1, &y1);
-    GT_CHECK(n > 0, "'8' drew nothing");
-    /* inside its 5x7 box, and touching all four sides of it */
-    GT_CHECK(x0 == 3 && y0 == 4 && x1 == 3 + 5 * sc - 1 && y1 == 4 + 7 * sc - 1,
-             "scale %d: '8' box %d,%d..%d,%d", sc, x0, y0, x1, y1);
-    GT_CHECK(n % (sc * sc) == 0, "scale %d: pixels are not scale x scale blocks", sc);
-    GT_CHECK(gt_text_width("8", sc) == 5 * sc && gt_text_height(sc) == 7 * sc, "8 width");
-    GT_CHECK(gt_text_width("88", sc) == 11 * sc, "88 width");
-    GT_CHECK(gt_text_width("1e3", sc) == 17 * sc, "1e3 width");
-    GT_CHECK(gt_text_width("", sc) == 0 && gt_text_width(NULL, sc) == 0, "empty width");
-    /* the second glyph starts one advance (6 * scale) later */
-    gt_canvas_fill(&c, BG);
-    gt_draw_text(&c, 3, 4, "88", FG, sc);
-    GT_CHECK(changed(&c, BG, &x0, &y0, &x1, &y1) == 2 * n && x1 == 3 + gt_text_width("88", sc) - 1,
-             "scale %d: '88'", sc);
-    for (int y = 0; y < 60; y++)
-      for (int dx = 0; dx < 5 * sc; dx++)
-        GT_CHECK(gt_get_pixel(&c, 3 + dx, y) == gt_get_pixel(&c, 3 + 6 * sc + dx, y),
-                 "glyphs of '88' differ");
-    for (int y = 0; y < 60; y++)
-      for (int dx = 0; dx < sc; dx++)
-        GT_CHECK(gt_get_pixel(&c, 3 + 5 * sc + dx, y) == BG, "gap column set");
-    /* turned text: the same pixels, rotated anticlockwise */
-    gt_canvas_fill(&c, BG);
-    gt_draw_text_up(&c, 3, 4, "8", FG, sc);
-    GT_CHECK(changed(&c, BG, &x0, &y0, &x1, &y1) == n && x0 == 3 && y0 == 4 &&
-                 x1 == 3 + 7 * sc - 1 && y1 == 4 + 5 * sc - 1,
-             "scale %d: turned '8' box %d,%d..%d,%d", sc, x0, y0, x1, y1);
-  }
-  GT_CHECK(gt_text_width("x", 0) == 5 && gt_text_width("x", -3) == 5, "scale < 1 is not 1");
-  /* "Ab" turned: its first glyph is at the bottom */
-  gt_canvas c2;
-  GT_CHECK(gt_canvas_init(&c2, 80, 60, BG) == 0, "init");
-  gt_canvas_fill(&c, BG);
-  gt_draw_text(&c, 0, 0, "Ab", FG, 1);
-  gt_draw_text_up(&c2, 0, 0, "Ab", FG, 1);
-  int w = gt_text_width("Ab", 1);
-  for (int u = 0; u < w; u++)
-    for (int v = 0; v < 7; v++)
-      GT_CHECK(gt_get_pixel(&c, u, v) == gt_get_pixel(&c2, v, w - 1 - u), "turn at %d,%d", u, v);
-  gt_canvas_free(&c);
-  gt_canvas_free(&c2);
-}
-
-static void test_every_glyph(void) {
-  gt_canvas c;
-  static uint8_t bits[95][7];
-  GT_CHECK(gt_canvas_init(&c, 20, 20, BG) == 0, "init");
-  for (int ch = 32; ch <= 126; ch++) {
-    char s[2] = {(char)ch, 0};
-    gt_canvas_fill(&c, BG);
-    gt_draw_text(&c, 5, 6, s, FG, 1);
-    int x0, y0, x1, y1;
-    long n = changed(&c, BG, &x0, &y0, &x1, &y1);
-    if (ch == ' ') {
-      GT_CHECK(n == 0, "space is not blank");
-    } else {
-      GT_CHECK(n > 0, "no glyph for '%c'", ch);
-      GT_CHECK(x0 >= 5 && y0 >= 6 && x1 <= 9 && y1 <= 12, "'%c' leaves its 5x7 box", ch);
-    }
-    for (int r = 0; r < 7; r++) {
-      bits[ch - 32][r] = 0;
-      for (int col = 0; col < 5; col++)
-        if (gt_get_pixel(&c, 5 + col, 6 + r) == FG)
-          bits[ch - 32][r] |= (uint8_t)(1u << (4 - col));
-    }
-    for (int prev = 32; prev < ch; prev++)
-      GT_CHECK(memcmp(bits[prev - 32], bits[ch - 32], 7) != 0, "'%c' and '%c' look the same", prev,
-               ch);
-  }
-  /* glyphs that are mirror-symmetric in any 5x7 design are so here */
-  for (const char *p = "8AHIMOTUVWXY-+=*^|!\""; *p; p++)
-    for (int r = 0; r < 7; r++) {
-      unsigned b = bits[*p - 32][r], m = 0;
-      for (int col = 0; col < 5; col++)
-        m |= (b >> col & 1u) << (4 - col);
-      GT_CHECK(m == b, "'%c' is not symmetric in row %d", *p, r);
-    }
-  /* other bytes draw as '?', one cell each */
-  gt_canvas_fill(&c, BG);
-  gt_draw_text(&c, 5, 6, "\t", FG, 1);
-  for (int r = 0; r < 7; r++)
-    for (int col = 0; col < 5; col++)
-      GT_CHECK((gt_get_pixel(&c, 5 + col, 6 + r) == FG) == ((bits['?' - 32][r] >> (4 - col)) & 1),
-               "tab is not drawn as '?'");
-  GT_CHECK(gt_text_width("\t\x80", 1) == 11, "width of other bytes");
-  gt_canvas_free(&c);
-}
-
-/* ---- markers ---- */
-
-static void test_markers_centred(void) {
-  gt_canvas c;
-  GT_CHECK(gt_canvas_init(&c, 41, 41, BG) == 0, "init");
-  for (int shape = GT_MARK_CIRCLE; shape <= GT_MARK_PLUS; shape++)
-    for (int size = 1; size <= 17; size++) {
-      static const double at[][2] = {{20, 20}, {20.4, 19.6}, {19.5, 20.49}};
-      for (int a = 0; a < 3; a++) {
-        gt_canvas_fill(&c, BG);
-        gt_draw_marker(&c, at[a][0], at[a][1], shape, size, FG);
-        int x0, y0, x1, y1, half = size < 2 ? 0 : size / 2;
-        long n = changed(&c, BG, &x0, &y0, &x1, &y1);
-        GT_CHECK(n > 0, "shape %d size %d drew nothing", shape, size);
-        GT_CHECK(x0 == 20 - half && x1 == 20 + half && y0 == 20 - half && y1 == 20 + half,
-                 "shape %d size %d at (%g,%g): box %d,%d..%d,%d", shape, size, at[a][0], at[a][1],
-                 x0, y0, x1, y1);
-        GT_CHECK(gt_get_pixel(&c, 20, 20) == FG, "centre pixel not set");
-        /* mirror-symmetric left-right (all shapes), and up-down except the triangle */
-        for (int y = y0; y <= y1; y++)
-          for (int x = x0; x <= x1; x++) {
-            GT_CHECK(gt_get_pixel(&c, x, y) == gt_get_pixel(&c, 40 - x, y),
-                     "shape %d size %d not symmetric", shape, size);
-            if (shape != GT_MARK_TRIANGLE)
-              GT_CHECK(gt_get_pixel(&c, x, y) == gt_get_pixel(&c, x, 40 - y),
-                       "shape %d size %d not symmetric", shape, size);
-          }
-        if (shape == GT_MARK_SQUARE)
-          GT_CHECK(n == (2 * half + 1) * (2 * half + 1), "square not filled");
-        if (shape == GT_MARK_TRIANGLE) { /* apex: one pixel on top; full base */
-          int top = 0, base = 0;
-          for (int x = x0; x <= x1; x++)
-            top += gt_get_pixel(&c, x, y0) == FG, base += gt_get_pixel(&c, x, y1) == FG;
-          GT_CHECK(top == 1 && base == 2 * half + 1, "triangle size %d: top %d, base %d", size, top,
-                   base);
-        }
-      }
-    }
-  /* the shapes differ from one another */
-  static uint8_t img[GT_MARK_PLUS + 1][11 * 11];
-  for (int shape = GT_MARK_CIRCLE; shape <= GT_MARK_PLUS; shape++) {
-    gt_canvas_fill(&c, BG);
-    gt_draw_marker(&c, 20, 20, shape, 11, FG);
-    for (int i = 0; i < 121; i++)
-      img[shape][i] = gt_get_pixel(&c, 15 + i % 11, 15 + i / 11) == FG;
-    for (int o = GT_MARK_CIRCLE; o < shape; o++)
-      GT_CHECK(memcmp(img[o], img[shape], 121) != 0, "shapes %d and %d are the same", o, shape);
-  }
-  gt_canvas_free(&c);
+  GT_CHECK(gt_canvas_write_png(&c, "/nonexistent/x.png", err, sizeof err) == -1, "empty canvas");
+  GT_CHECK(gt_canvas_init(&c, 0, 5, BG) == -1 && c.px == NULL, "zero width accepted");
+  GT_CHECK(gt_canvas_init(&c, GT_CANVAS_MAX + 1, 1, BG) == -1 && c.px == NULL, "too wide");
+  GT_CHECK(gt_plot_figure(&c, NULL) == -1, "figure on an empty canvas");
 }
 
 /* ---- colour map ---- */
@@ -588,11 +208,16 @@ static int cell_uniform(const gt_canvas *c, int px, int py, int side, uint32_t *
   return 1;
 }
 
-static void check_heatmap(unsigned nx, unsigned ny, unsigned nz, const gt_canvas *c,
-                          const double *v) {
+/* Cells, layout and colour bar of a heatmap drawn with gt_heatmap_oriented
+ * (..., y_down); values increase with the node index. */
+static const char *check_heatmap(unsigned nx, unsigned ny, unsigned nz, const gt_canvas *c,
+                                 const double *v, int y_down) {
   gt_heatmap_layout L;
-  GT_CHECK(gt_heatmap_layout_compute(c->w, c->h, nx, ny, nz, &L) == 0, "layout");
-  GT_CHECK(L.cell >= 2, "cells of %d px", L.cell);
+  if (gt_heatmap_layout_compute(c->w, c->h, nx, ny, nz, &L) != 0)
+    return "layout";
+  L.y_down = y_down;
+  if (L.cell < 2)
+    return gt_test_fmt("cells of %d px", L.cell);
   unsigned n = nx * ny * (nz ? nz : 1);
   double vmin = v[0], vmax = v[0];
   for (unsigned i = 1; i < n; i++)
@@ -602,47 +227,80 @@ static void check_heatmap(unsigned nx, unsigned ny, unsigned nz, const gt_canvas
     unsigned x = i % nx, y = i / nx % ny, z = i / nx / ny;
     int px, py, side;
     gt_heatmap_cell_rect(&L, x, y, z, &px, &py, &side);
-    GT_CHECK(side == L.cell && px >= 0 && py >= 0 && px + side <= (int)c->w &&
-                 py + side <= (int)c->h,
-             "cell %u outside the canvas", i);
+    if (side != L.cell || px < 0 || py < 0 || px + side > (int)c->w || py + side > (int)c->h)
+      return gt_test_fmt("cell %u outside the canvas", i);
     uint32_t col;
-    GT_CHECK(cell_uniform(c, px, py, side, &col), "cell %u is not one colour", i);
-    GT_CHECK(col == gt_colormap((v[i] - vmin) / (vmax - vmin)), "cell %u colour", i);
+    if (!cell_uniform(c, px, py, side, &col))
+      return gt_test_fmt("cell %u is not one colour", i);
+    if (col != gt_colormap((v[i] - vmin) / (vmax - vmin)))
+      return gt_test_fmt("cell %u is %06x, want %06x", i, col,
+                         gt_colormap((v[i] - vmin) / (vmax - vmin)));
     /* cell centre sample: luminance grows with the value (the node index here) */
     long l = luma(gt_get_pixel(c, px + side / 2, py + side / 2));
-    GT_CHECK(l > prev, "cell %u (value %g) not brighter than the one before", i, v[i]);
+    if (l <= prev)
+      return gt_test_fmt("cell %u (value %g) not brighter than the one before", i, v[i]);
     prev = l;
-    /* layout: x to the right, y upwards, slices in order */
+    /* layout: x to the right, y upwards (downwards with y_down), slices in order */
     if (x > 0) {
       int qx, qy;
       gt_heatmap_cell_rect(&L, x - 1, y, z, &qx, &qy, NULL);
-      GT_CHECK(qx + side == px && qy == py, "cells of a row are not adjacent");
+      if (qx + side != px || qy != py)
+        return "cells of a row are not adjacent";
     }
     if (y > 0) {
       int qx, qy;
       gt_heatmap_cell_rect(&L, x, y - 1, z, &qx, &qy, NULL);
-      GT_CHECK(qy == py + side && qx == px, "y does not grow upwards");
+      if (qx != px || (y_down ? qy + side != py : qy != py + side))
+        return y_down ? "y does not grow downwards" : "y does not grow upwards";
     }
   }
   /* slices do not overlap each other or the colour bar */
   for (unsigned z = 0; z < (nz ? nz : 1); z++) {
     int ax, ay, bx, by, side;
-    gt_heatmap_cell_rect(&L, 0, ny - 1, z, &ax, &ay, &side);
-    gt_heatmap_cell_rect(&L, nx - 1, 0, z, &bx, &by, NULL);
-    GT_CHECK(bx + side < L.bar_x, "slice %u overlaps the colour bar", z);
+    gt_heatmap_cell_rect(&L, 0, y_down ? 0 : ny - 1, z, &ax, &ay, &side);
+    gt_heatmap_cell_rect(&L, nx - 1, y_down ? ny - 1 : 0, z, &bx, &by, NULL);
+    if (bx + side >= L.bar_x)
+      return gt_test_fmt("slice %u overlaps the colour bar", z);
     for (unsigned o = 0; o < z; o++) {
       int cx, cy, dx, dy;
-      gt_heatmap_cell_rect(&L, 0, ny - 1, o, &cx, &cy, NULL);
-      gt_heatmap_cell_rect(&L, nx - 1, 0, o, &dx, &dy, NULL);
-      GT_CHECK(bx + side <= cx || dx + side <= ax || by + side <= cy || dy + side <= ay,
-               "slices %u and %u overlap", o, z);
+      gt_heatmap_cell_rect(&L, 0, y_down ? 0 : ny - 1, o, &cx, &cy, NULL);
+      gt_heatmap_cell_rect(&L, nx - 1, y_down ? ny - 1 : 0, o, &dx, &dy, NULL);
+      if (!(bx + side <= cx || dx + side <= ax || by + side <= cy || dy + side <= ay))
+        return gt_test_fmt("slices %u and %u overlap", o, z);
     }
   }
-  /* the colour bar runs from the max colour at the top to the min at the bottom */
-  GT_CHECK(gt_get_pixel(c, L.bar_x + L.bar_w / 2, L.bar_y) == gt_colormap(1.0), "bar top");
-  GT_CHECK(gt_get_pixel(c, L.bar_x + L.bar_w / 2, L.bar_y + L.bar_h - 1) == gt_colormap(0.0),
-           "bar bottom");
-  GT_CHECK(L.bar_x + L.bar_w <= (int)c->w && L.bar_y + L.bar_h <= (int)c->h, "bar outside");
+  /* the colour bar, row by row: the max colour at the top, the min at the
+   * bottom, each row one colour of the ramp, luminance falling downwards */
+  if (L.bar_x + L.bar_w > (int)c->w || L.bar_y + L.bar_h > (int)c->h || L.bar_h < 60 || L.bar_w < 4)
+    return "bar outside the canvas, or too small";
+  for (int j = 0; j < L.bar_h; j++) {
+    uint32_t want = gt_colormap((double)(L.bar_h - 1 - j) / (L.bar_h - 1)), col;
+    if (!cell_uniform(c, L.bar_x, L.bar_y + j, 1, &col) || col != want)
+      return gt_test_fmt("bar row %d is %06x, want %06x", j, col, want);
+    for (int i = 1; i < L.bar_w; i++)
+      if (gt_get_pixel(c, L.bar_x + i, L.bar_y + j) != want)
+        return gt_test_fmt("bar row %d is not one colour", j);
+  }
+  /* its scale: ticks and anti-aliased labels right of the bar */
+  int lx0, ly0, lx1, ly1;
+  if (ink_box(c, WHITE, L.bar_x + L.bar_w + 1, L.bar_y, (int)c->w - 1, L.bar_y + L.bar_h - 1, &lx0,
+              &ly0, &lx1, &ly1) < 40)
+    return "no colour bar labels";
+  if (lx0 > L.tick_x || ly1 - ly0 < L.bar_h / 3)
+    return gt_test_fmt("colour bar labels at %d..%d x %d..%d", lx0, lx1, ly0, ly1);
+  if (grey_levels(c, L.tick_x, L.bar_y, (int)c->w - 1, L.bar_y + L.bar_h - 1) < 10)
+    return "colour bar labels are not anti-aliased";
+  return NULL;
+}
+
+/* Rows of the bar's tick marks: the column just right of the bar is dark
+ * there and white elsewhere. */
+static int bar_ticks(const gt_canvas *c, const gt_heatmap_layout *L, int *rows, int cap) {
+  int n = 0;
+  for (int j = L->bar_y; j < L->bar_y + L->bar_h && n < cap; j++)
+    if (luma(gt_get_pixel(c, L->bar_x + L->bar_w + 2, j)) < 255L * 10000 / 2)
+      rows[n++] = j;
+  return n;
 }
 
 static void test_heatmap_square(void) {
@@ -657,9 +315,34 @@ static void test_heatmap_square(void) {
   gt_heatmap_layout L;
   GT_CHECK(gt_heatmap_layout_compute(c.w, c.h, 6, 4, 1, &L) == 0 && L.cell == 480 / 6,
            "cell size %d", L.cell);
-  check_heatmap(6, 4, 1, &c, v);
-  if (gt_test_current_failed)
-    return;
+  const char *why = check_heatmap(6, 4, 1, &c, v, 0);
+  GT_CHECK(!why, "%s", why);
+  /* the title: above the grid, centred, anti-aliased */
+  int tx0, ty0, tx1, ty1;
+  GT_CHECK(ink_box(&c, WHITE, 0, 0, (int)c.w - 1, L.grid_y - 3, &tx0, &ty0, &tx1, &ty1) > 20 &&
+               abs((tx0 + tx1) - (int)c.w) < 8,
+           "title not centred above the grid: %d..%d of %u", tx0, tx1, c.w);
+  GT_CHECK(grey_levels(&c, 0, 0, (int)c.w - 1, L.grid_y - 3) >= 10, "title not anti-aliased");
+  /* the value label, reading upwards: taller than wide, right of the ticks */
+  GT_CHECK(ink_run(&c, WHITE, L.tick_x, L.bar_y, (int)c.w - 1, L.bar_y + L.bar_h - 1, 1, &tx0, &ty0,
+                   &tx1, &ty1) == 2 &&
+               ty1 - ty0 > 2 * (tx1 - tx0),
+           "no upright value label after the tick labels: %d..%d x %d..%d", tx0, tx1, ty0, ty1);
+  /* row and column indices, left of and below the grid */
+  GT_CHECK(changed_in(&c, WHITE, 0, L.grid_y, L.grid_x - 3, L.grid_y + 4 * L.cell) > 40,
+           "no row indices");
+  GT_CHECK(changed_in(&c, WHITE, L.grid_x, L.grid_y + 4 * L.cell + 2, L.grid_x + 6 * L.cell,
+                      (int)c.h - 1) > 40,
+           "no column indices");
+  /* bar ticks at round values: 100..169 in steps of 10 (or 20) */
+  int rows[64], nt = bar_ticks(&c, &L, rows, 64);
+  GT_CHECK(nt >= 3, "%d bar ticks", nt);
+  for (int i = 0; i < nt; i++) {
+    double val = 169.0 - (rows[i] - L.bar_y) * 69.0 / (L.bar_h - 1);
+    double px_per_unit = (L.bar_h - 1) / 69.0;
+    GT_CHECK(fabs(val - 10.0 * floor(val / 10.0 + 0.5)) * px_per_unit <= 1.0,
+             "bar tick at row %d is value %g, not a multiple of 10", rows[i], val);
+  }
   /* deterministic, and nz = 0 means 1 */
   gt_canvas d = {0, 0, NULL};
   GT_CHECK(gt_heatmap(&d, v, 6, 4, 0, "load", "rays") == 0 && same_pixels(&c, &d),
@@ -669,16 +352,24 @@ static void test_heatmap_square(void) {
   GT_CHECK(gt_heatmap(&d, v, 6, 4, 1, "load", "rays") == 0 && same_pixels(&c, &d),
            "redraw differs");
   gt_canvas_free(&d);
-  /* a caller-chosen size */
+  /* either way up: y_down puts row y = 0 at the top */
+  GT_CHECK(gt_heatmap_oriented(&d, v, 6, 4, 1, "load", "rays", 1) == 0, "y_down");
+  why = check_heatmap(6, 4, 1, &d, v, 1);
+  GT_CHECK(!why, "y_down: %s", why);
+  gt_canvas_free(&d);
+  /* a caller-chosen size, in the smaller letters */
   d.w = 300;
   d.h = 200;
   GT_CHECK(gt_heatmap(&d, v, 6, 4, 1, NULL, NULL) == 0 && d.w == 300 && d.h == 200, "300x200");
-  check_heatmap(6, 4, 1, &d, v);
+  GT_CHECK(gt_heatmap_layout_compute(300, 200, 6, 4, 1, &L) == 0 && L.font_px < 14, "small font");
+  why = check_heatmap(6, 4, 1, &d, v, 0);
+  GT_CHECK(!why, "300x200: %s", why);
   gt_canvas_free(&d);
   d.w = 30;
   d.h = 20;
-  GT_CHECK(gt_heatmap(&d, v, 6, 4, 1, NULL, NULL) == -1 && d.rgb == NULL, "too small accepted");
-  /* equal values: all the middle colour; non-finite: no-data grey */
+  GT_CHECK(gt_heatmap(&d, v, 6, 4, 1, NULL, NULL) == -1 && d.px == NULL, "too small accepted");
+  /* equal values: all the middle colour, one tick at the bar's middle;
+   * non-finite: no-data grey */
   double e[4] = {5, 5, NAN, 5};
   gt_canvas_free(&d);
   GT_CHECK(gt_heatmap(&d, e, 2, 2, 1, "flat", "v") == 0, "flat heatmap");
@@ -690,18 +381,25 @@ static void test_heatmap_square(void) {
                  (i == 2 ? GT_HEATMAP_NODATA : gt_colormap(0.5)),
              "flat cell %u", i);
   }
+  nt = bar_ticks(&d, &L, rows, 64);
+  GT_CHECK(nt == 1 && abs(2 * (rows[0] - L.bar_y) - (L.bar_h - 1)) <= 2,
+           "flat bar: %d ticks, first at row %d of %d", nt, nt ? rows[0] - L.bar_y : -1, L.bar_h);
   gt_canvas_free(&d);
   /* a title too wide for its letters is drawn smaller, not cut off */
-  const char *longt = "a title of sixty characters, far too wide at the usual size";
+  const char *longt = "a title of sixty characters, far too wide at the usual size, and more";
   GT_CHECK(gt_heatmap(&d, v, 6, 4, 1, longt, "rays") == 0 &&
                gt_heatmap_layout_compute(d.w, d.h, 6, 4, 1, &L) == 0,
            "long title");
-  int tx0, ty0, tx1, ty1;
-  gt_canvas band = d;
-  band.h = (unsigned)L.grid_y - 2; /* the rows above the grid and its frame */
-  GT_CHECK(changed(&band, 0xFFFFFF, &tx0, &ty0, &tx1, &ty1) > 0 && tx0 > 0 && tx1 < (int)d.w - 1 &&
-               ty0 > 0,
+  GT_CHECK(ink_box(&d, WHITE, 0, 0, (int)d.w - 1, L.grid_y - 3, &tx0, &ty0, &tx1, &ty1) > 0 &&
+               tx0 > 0 && tx1 < (int)d.w - 1 && ty0 > 0,
            "title cut off: %d..%d of %u", tx0, tx1, d.w);
+  gt_canvas_free(&d);
+  /* a title with control characters and bytes that are not UTF-8 (a scene
+   * file name can be anything): drawn, with a replacement character */
+  GT_CHECK(gt_heatmap(&d, v, 6, 4, 1, "bad\t\x01\xff\xc3 name\n", "r\x80ys") == 0,
+           "title with bad bytes refused");
+  GT_CHECK(ink_box(&d, WHITE, 0, 0, (int)d.w - 1, L.grid_y - 3, &tx0, &ty0, &tx1, &ty1) > 100,
+           "title with bad bytes not drawn");
   gt_canvas_free(&d);
   GT_CHECK(gt_heatmap(&d, NULL, 2, 2, 1, NULL, NULL) == -1, "NULL values accepted");
   GT_CHECK(gt_heatmap(&d, e, 0, 2, 1, NULL, NULL) == -1, "nx = 0 accepted");
@@ -718,7 +416,15 @@ static void test_heatmap_cubic(void) {
   gt_heatmap_layout L;
   GT_CHECK(gt_heatmap_layout_compute(c.w, c.h, 5, 3, 6, &L) == 0 && L.cols == 4 && L.rows == 2,
            "slice grid %dx%d", L.cols, L.rows);
-  check_heatmap(5, 3, 6, &c, v);
+  const char *why = check_heatmap(5, 3, 6, &c, v, 0);
+  GT_CHECK(!why, "%s", why);
+  /* each slice has its "z = k" label above it */
+  for (unsigned z = 0; z < 6; z++) {
+    int px, py, side;
+    gt_heatmap_cell_rect(&L, 0, 2, z, &px, &py, &side);
+    GT_CHECK(changed_in(&c, WHITE, px, py - (int)(1.6 * L.font_px), px + 5 * side - 1, py - 3) > 20,
+             "no label above slice %u", z);
+  }
   gt_canvas_free(&c);
   static double u[4 * 4 * 4];
   for (int i = 0; i < 64; i++)
@@ -726,7 +432,8 @@ static void test_heatmap_cubic(void) {
   GT_CHECK(gt_heatmap(&c, u, 4, 4, 4, "4x4x4", "load") == 0, "4x4x4 failed");
   GT_CHECK(gt_heatmap_layout_compute(c.w, c.h, 4, 4, 4, &L) == 0 && L.rows == 1 && L.cols == 4,
            "4 slices are not side by side");
-  check_heatmap(4, 4, 4, &c, u);
+  why = check_heatmap(4, 4, 4, &c, u, 0);
+  GT_CHECK(!why, "%s", why);
   gt_canvas_free(&c);
 }
 
@@ -734,7 +441,7 @@ static void test_heatmap_cubic(void) {
 
 static void test_figure_log_decades(void) {
   const double x[] = {1, 10, 100}, y[] = {3, 30, 300};
-  gt_series s = {"pts", x, y, 3, 0xC02020, 0, GT_MARK_SQUARE, 0, 0};
+  gt_series s = {"pts", x, y, 3, 0xC02020, 0, GT_MARK_SQUARE, 0, 12};
   gt_figure f = {"T_P against N", "N", "T_P", 1, 1, &s, 1, 0, 0, 0, 0};
   gt_canvas c;
   GT_CHECK(gt_canvas_init(&c, 800, 600, 0) == 0, "init");
@@ -757,34 +464,153 @@ static void test_figure_log_decades(void) {
   GT_CHECK(fabs(q1 - q10 - vdec) < 1e-9 && fabs(q10 - q100 - vdec) < 1e-9, "y decades");
   double py1;
   GT_CHECK(gt_plot_map(&L, 1, 1, NULL, &py1) == 0 && fabs(py1 - L.y1) < 1e-9, "y = 1 at bottom");
-  /* a marker is drawn where the mapping says */
+  /* a marker is drawn where the mapping says: its colour fills the pixels
+   * round the point */
   const double *pp[3] = {&p1, &p10, &p100}, *qq[3] = {&q1, &q10, &q100};
   for (int i = 0; i < 3; i++) {
     int px = (int)floor(*pp[i] + 0.5), py = (int)floor(*qq[i] + 0.5);
-    GT_CHECK(gt_get_pixel(&c, px, py) == 0xC02020 && gt_get_pixel(&c, px + 3, py - 3) == 0xC02020,
-             "no marker at point %d (%d,%d)", i, px, py);
+    for (int dy = -3; dy <= 3; dy++)
+      for (int dx = -3; dx <= 3; dx++)
+        GT_CHECK(gt_get_pixel(&c, px + dx, py + dy) == 0xC02020, "no marker at point %d (%d,%d)", i,
+                 px + dx, py + dy);
   }
   GT_CHECK(gt_plot_map(&L, 0, 1, &p1, NULL) == -1 && gt_plot_map(&L, 1, -2, NULL, NULL) == -1 &&
                gt_plot_map(&L, NAN, 1, NULL, NULL) == -1,
            "non-positive values mapped on log axes");
+  /* the frame of the plot area is drawn on its bounds */
+  GT_CHECK(gt_get_pixel(&c, L.x0, (L.y0 + L.y1) / 2) == 0 &&
+               gt_get_pixel(&c, L.x1, (L.y0 + L.y1) / 2) == 0 &&
+               gt_get_pixel(&c, (L.x0 + L.x1) / 2, L.y0) == 0 &&
+               gt_get_pixel(&c, (L.x0 + L.x1) / 2, L.y1) == 0,
+           "frame");
+  /* ticks outside the frame at every decade, with labels below and left */
+  for (int k = 0; k <= 2; k++) {
+    int px = (int)floor(L.x0 + k * decade + 0.5);
+    GT_CHECK(gt_get_pixel(&c, px, L.y1 + 3) == 0, "no x tick at decade %d", k);
+    GT_CHECK(changed_in(&c, WHITE, px - 12, L.y1 + 6, px + 12, L.y1 + 40) > 20,
+             "no x label at decade %d", k);
+  }
+  for (int k = 0; k <= 3; k++) {
+    int py = (int)floor(L.y1 - k * vdec + 0.5);
+    GT_CHECK(gt_get_pixel(&c, L.x0 - 3, py) == 0, "no y tick at decade %d", k);
+    GT_CHECK(changed_in(&c, WHITE, L.x0 - 50, py - 8, L.x0 - 7, py + 8) > 20,
+             "no y label at decade %d", k);
+  }
+  /* the axis labels: x centred below the tick labels, y upright at the left */
+  int bx0, by0, bx1, by1;
+  GT_CHECK(ink_box(&c, WHITE, L.x0, L.y1 + 40, L.x1, 599, &bx0, &by0, &bx1, &by1) > 10 &&
+               abs((bx0 + bx1) - (L.x0 + L.x1)) < 10,
+           "x label");
+  GT_CHECK(ink_run(&c, WHITE, 0, L.y0, L.x0 - 1, L.y1, 0, &bx0, &by0, &bx1, &by1) == 1 &&
+               by1 - by0 > 2 * (bx1 - bx0) && bx1 < L.x0 - 30,
+           "y label not upright left of the tick labels: %d..%d x %d..%d", bx0, bx1, by0, by1);
+  /* the legend: where the layout says, in a corner away from the points,
+   * edged, with the marker sample and an anti-aliased label */
+  GT_CHECK(L.legend_w > 40 && L.legend_h > 10 && L.legend_x > L.x0 &&
+               L.legend_x + L.legend_w < L.x1 && L.legend_y > L.y0 &&
+               L.legend_y + L.legend_h < L.y1,
+           "legend box %d,%d %dx%d", L.legend_x, L.legend_y, L.legend_w, L.legend_h);
+  for (int i = 0; i < 3; i++) {
+    double px = *pp[i], py = *qq[i];
+    GT_CHECK(px + 6 < L.legend_x || px - 6 > L.legend_x + L.legend_w || py + 6 < L.legend_y ||
+                 py - 6 > L.legend_y + L.legend_h,
+             "legend hides point %d", i);
+  }
+  uint32_t edge = gt_get_pixel(&c, L.legend_x + L.legend_w / 2, L.legend_y);
+  GT_CHECK(is_grey(edge) && edge != WHITE && edge == gt_get_pixel(&c, L.legend_x, L.legend_y + 2) &&
+               edge == gt_get_pixel(&c, L.legend_x + L.legend_w - 1, L.legend_y + 2) &&
+               edge == gt_get_pixel(&c, L.legend_x + 2, L.legend_y + L.legend_h - 1),
+           "legend edge");
+  long sample = 0;
+  for (int yy = L.legend_y + 1; yy < L.legend_y + L.legend_h - 1; yy++)
+    for (int xx = L.legend_x + 1; xx < L.legend_x + L.legend_w - 1; xx++)
+      sample += gt_get_pixel(&c, xx, yy) == 0xC02020;
+  GT_CHECK(sample >= 64, "no marker sample in the legend (%ld px)", sample); /* 12 px square */
+  GT_CHECK(grey_levels(&c, L.legend_x + 1, L.legend_y + 1, L.legend_x + L.legend_w - 2,
+                       L.legend_y + L.legend_h - 2) >= 10,
+           "legend label missing or not anti-aliased");
+  /* the title above the plot, anti-aliased */
+  GT_CHECK(ink_box(&c, WHITE, 0, 0, 799, L.y0 - 12, &bx0, &by0, &bx1, &by1) > 50 &&
+               grey_levels(&c, 0, 0, 799, L.y0 - 12) >= 10,
+           "title");
   /* deterministic, whatever the canvas held */
   gt_canvas d;
   GT_CHECK(gt_canvas_init(&d, 800, 600, 0x777777) == 0, "init");
   GT_CHECK(gt_plot_figure(&d, &f) == 0 && same_pixels(&c, &d), "not deterministic");
   /* a long title shrinks to fit */
-  f.title = "T_P against N, eye distance 1, R = 65536 rays, and then some more";
+  f.title = "T_P against N, eye distance 1, R = 65536 rays, and then some more, and more still";
   GT_CHECK(gt_plot_figure(&d, &f) == 0 && gt_figure_layout_compute(&d, &f, &L) == 0, "long title");
-  gt_canvas band = d;
-  band.h = (unsigned)L.y0 - (unsigned)L.font * 7; /* above the top y tick label */
-  int tx0, ty0, tx1, ty1;
-  GT_CHECK(changed(&band, 0xFFFFFF, &tx0, &ty0, &tx1, &ty1) > 0 && tx0 > 0 && tx1 < 799,
-           "figure title cut off: %d..%d", tx0, tx1);
-  f.title = "T_P against N";
-  /* the frame of the plot area is drawn on its bounds */
-  GT_CHECK(gt_get_pixel(&c, L.x0, (L.y0 + L.y1) / 2) == 0 && gt_get_pixel(&c, L.x1, L.y0 + 3) == 0,
-           "frame");
+  GT_CHECK(ink_box(&d, WHITE, 0, 0, 799, L.y0 - 12, &bx0, &by0, &bx1, &by1) > 0 && bx0 > 0 &&
+               bx1 < 799,
+           "figure title cut off: %d..%d", bx0, bx1);
   gt_canvas_free(&c);
   gt_canvas_free(&d);
+}
+
+/* The colour, exactly, on the pixel of (x, y) or a neighbour: an
+ * anti-aliased line of width 2 covers a pixel wholly within 1 px of it. */
+static int near(const gt_canvas *c, double x, double y, uint32_t rgb) {
+  int px = (int)floor(x + 0.5), py = (int)floor(y + 0.5);
+  for (int dy = -1; dy <= 1; dy++)
+    for (int dx = -1; dx <= 1; dx++)
+      if (gt_get_pixel(c, px + dx, py + dy) == rgb)
+        return 1;
+  return 0;
+}
+
+static void test_figure_lines_and_legend(void) {
+  /* two lines and a point series, as Figure 2 has */
+  double cx[50], sq[50], cu[50];
+  for (int i = 0; i < 50; i++) {
+    cx[i] = pow(10000.0, i / 49.0);
+    sq[i] = 1.0 / sqrt(cx[i]);
+    cu[i] = 1.0 / pow(cx[i], 1.0 / 3.0);
+  }
+  const double px[] = {4, 100, 2500}, py[] = {0.5, 0.1, 0.02};
+  gt_series s[3] = {{"square", cx, sq, 50, 0x1f77b4, 1, 0, 0, 0},
+                    {"cubic", cx, cu, 50, 0xd62728, 1, 0, 0, 0},
+                    {"simulated", px, py, 3, 0x1f77b4, 0, GT_MARK_CIRCLE, 0, 0}};
+  gt_figure f = {"T_P", "N", "T_P / R", 1, 1, s, 3, 0, 0, 0, 0};
+  gt_canvas c;
+  gt_figure_layout L;
+  GT_CHECK(gt_canvas_init(&c, 800, 600, 0) == 0 && gt_plot_figure(&c, &f) == 0 &&
+               gt_figure_layout_compute(&c, &f, &L) == 0,
+           "plot");
+  /* the curves: their colour at every sample point inside the plot */
+  for (int i = 1; i < 49; i++) {
+    double ax, ay, bx, by;
+    gt_plot_map(&L, cx[i], sq[i], &ax, &ay);
+    gt_plot_map(&L, cx[i], cu[i], &bx, &by);
+    int inside_legend = ax >= L.legend_x - 3 && ax <= L.legend_x + L.legend_w + 3 &&
+                        ay >= L.legend_y - 3 && ay <= L.legend_y + L.legend_h + 3;
+    GT_CHECK(inside_legend || near(&c, ax, ay, 0x1f77b4), "square curve missing at sample %d", i);
+    inside_legend = bx >= L.legend_x - 3 && bx <= L.legend_x + L.legend_w + 3 &&
+                    by >= L.legend_y - 3 && by <= L.legend_y + L.legend_h + 3;
+    GT_CHECK(inside_legend || near(&c, bx, by, 0xd62728), "cubic curve missing at sample %d", i);
+  }
+  /* the legend has three rows: two line samples and one marker, in order */
+  int seen_blue = 0, seen_red = 0, row_of_blue = -1, row_of_red = -1;
+  for (int y = L.legend_y + 1; y < L.legend_y + L.legend_h - 1; y++) {
+    uint32_t p = gt_get_pixel(&c, L.legend_x + 12, y);
+    if (p == 0x1f77b4 && !seen_blue)
+      seen_blue = 1, row_of_blue = y;
+    if (p == 0xd62728 && !seen_red)
+      seen_red = 1, row_of_red = y;
+  }
+  GT_CHECK(seen_blue && seen_red && row_of_blue < row_of_red, "legend line samples");
+  long marker_px = 0;
+  for (int y = row_of_red + 8; y < L.legend_y + L.legend_h - 1; y++)
+    for (int x = L.legend_x + 1; x < L.legend_x + 50; x++)
+      marker_px += gt_get_pixel(&c, x, y) == 0x1f77b4;
+  GT_CHECK(marker_px >= 30, "legend marker sample: %ld px", marker_px);
+  /* lines stay inside the plot area: nothing of theirs left of the frame */
+  for (int y = 0; y < 600; y++)
+    for (int x = 0; x < L.x0 - 1; x++) {
+      uint32_t p = gt_get_pixel(&c, x, y);
+      GT_CHECK(!((p >> 16 & 255) > (p & 255) + 60) && !((p & 255) > (p >> 16 & 255) + 60),
+               "coloured pixel (%d,%d) outside the plot area", x, y);
+    }
+  gt_canvas_free(&c);
 }
 
 static void test_figure_log_skips_nonpositive(void) {
@@ -809,6 +635,7 @@ static void test_figure_log_skips_nonpositive(void) {
   gt_series sl = {NULL, lx, ly, 4, 0x20A040, 1, GT_MARK_NONE, 3, 0};
   gt_figure fl = {NULL, NULL, NULL, 1, 1, &sl, 1, 0, 0, 0, 0};
   GT_CHECK(gt_plot_figure(&c, &fl) == 0 && gt_figure_layout_compute(&c, &fl, &L) == 0, "line");
+  GT_CHECK(L.legend_w == 0 && L.legend_h == 0, "legend without labels");
   double ax, ay, bx, by, cx, cy;
   gt_plot_map(&L, 1, 1, &ax, &ay);
   gt_plot_map(&L, 10, 10, &bx, &by);
@@ -816,9 +643,13 @@ static void test_figure_log_skips_nonpositive(void) {
   GT_CHECK(gt_get_pixel(&c, (int)floor((ax + bx) / 2 + 0.5), (int)floor((ay + by) / 2 + 0.5)) ==
                0x20A040,
            "segment 1-10 missing");
-  GT_CHECK(gt_get_pixel(&c, (int)floor((bx + cx) / 2 + 0.5), (int)floor((by + cy) / 2 + 0.5)) !=
-               0x20A040,
-           "line drawn across a skipped point");
+  long green = 0;
+  for (int t = 1; t < 20; t++) {
+    double qx = bx + (cx - bx) * t / 20.0, qy = by + (cy - by) * t / 20.0;
+    uint32_t p = gt_get_pixel(&c, (int)floor(qx + 0.5), (int)floor(qy + 0.5));
+    green += (p >> 8 & 255) > (p >> 16 & 255) + 40;
+  }
+  GT_CHECK(green == 0, "line drawn across a skipped point (%ld samples)", green);
 
   /* on linear axes zeros are kept: nice range 0..10 around 0.3..9.2 */
   const double mx[] = {0.3, 0, 9.2}, my[] = {0, 1, 2};
@@ -831,10 +662,31 @@ static void test_figure_log_skips_nonpositive(void) {
   GT_CHECK(gt_plot_map(&L, 0, 1, &px, &py) == 0 &&
                gt_get_pixel(&c, (int)floor(px + 0.5), (int)floor(py + 0.5)) == 0x000080,
            "zero skipped on a linear axis");
+  /* every marker shape draws something at its point, and they differ */
+  static uint32_t shapes[GT_MARK_PLUS + 1][15 * 15];
+  for (int shape = GT_MARK_CIRCLE; shape <= GT_MARK_PLUS; shape++) {
+    sm.marker = shape;
+    sm.marker_size = 13;
+    GT_CHECK(gt_plot_figure(&c, &fm) == 0, "shape %d", shape);
+    gt_plot_map(&L, 9.2, 2, &px, &py);
+    int x0 = (int)floor(px + 0.5) - 7, y0 = (int)floor(py + 0.5) - 7;
+    long n = 0;
+    for (int i = 0; i < 15 * 15; i++) {
+      shapes[shape][i] = gt_get_pixel(&c, x0 + i % 15, y0 + i / 15);
+      n += shapes[shape][i] == 0x000080;
+    }
+    GT_CHECK(n >= 9, "shape %d: %ld px", shape, n);
+    for (int o = GT_MARK_CIRCLE; o < shape; o++)
+      GT_CHECK(memcmp(shapes[o], shapes[shape], sizeof shapes[o]) != 0,
+               "shapes %d and %d are the same", o, shape);
+  }
   gt_canvas_free(&c);
   gt_canvas_free(&d);
 }
 
+/* A canvas whose pixels sit between guard words. */
+#define GUARD 64
+#define GUARD_WORD 0x5A5A5A5Au
 static void test_figure_edge_cases(void) {
   gt_canvas c;
   GT_CHECK(gt_canvas_init(&c, 400, 300, 0) == 0, "init");
@@ -854,8 +706,10 @@ static void test_figure_edge_cases(void) {
            "fixed ranges");
   GT_CHECK(L.xmin == -10 && L.xmax == 10 && L.ymin == 5 && L.ymax == 6, "fixed range not used");
   for (int yy = 0; yy < (int)c.h; yy++)
-    for (int xx = 0; xx < (int)c.w; xx++)
-      GT_CHECK(gt_get_pixel(&c, xx, yy) != 0x800000, "series outside its range was drawn");
+    for (int xx = 0; xx < (int)c.w; xx++) {
+      uint32_t p = gt_get_pixel(&c, xx, yy);
+      GT_CHECK((p >> 16 & 255) <= (p >> 8 & 255) + 8, "series outside its range was drawn");
+    }
   gt_series same = {"same", x, x, 1, 0x800000, 0, 0, 0, 0}; /* one point: range from it */
   gt_figure f1 = {NULL, NULL, NULL, 0, 1, &same, 1, 0, 0, 0, 0};
   GT_CHECK(gt_plot_figure(&c, &f1) == 0 && gt_figure_layout_compute(&c, &f1, &L) == 0, "1 pt");
@@ -864,35 +718,37 @@ static void test_figure_edge_cases(void) {
   GT_CHECK(gt_canvas_init(&c, 30, 30, 0) == 0, "init");
   GT_CHECK(gt_plot_figure(&c, &f1) == -1, "tiny canvas accepted");
   gt_canvas_free(&c);
-  /* absurd data and huge values stay on the canvas */
-  guarded g;
-  GT_CHECK(guarded_init(&g, 320, 240, 0) == 0, "init");
+  /* absurd data and huge values: drawn, and nothing outside the pixels */
+  enum { W = 320, H = 240 };
+  uint32_t *block = malloc((W * H + 2 * GUARD) * sizeof *block);
+  GT_CHECK(block != NULL, "malloc");
+  for (int i = 0; i < W * H + 2 * GUARD; i++)
+    block[i] = GUARD_WORD;
+  gt_canvas g = {W, H, block + GUARD};
   const double hx[] = {1e-300, 1e300, 5, DBL_MAX}, hy[] = {DBL_MAX, 1e-300, 7, 1};
   gt_series hs = {"huge", hx, hy, 4, 0x008000, 1, GT_MARK_TRIANGLE, 5, 25};
   gt_figure hf = {"huge", "x", "y", 1, 1, &hs, 1, 0, 0, 0, 0};
-  GT_CHECK(gt_plot_figure(&g.c, &hf) == 0, "log axes over 600 decades");
+  int rc_log = gt_plot_figure(&g, &hf);
   hf.logx = hf.logy = 0;
-  gt_plot_figure(&g.c, &hf); /* may refuse, must not crash */
+  gt_plot_figure(&g, &hf); /* may refuse, must not crash */
   hf.xmin = 2, hf.xmax = 3, hf.ymin = 6.9, hf.ymax = 7.1;
-  GT_CHECK(gt_plot_figure(&g.c, &hf) == 0, "fixed linear range");
-  GT_CHECK(guards_intact(&g), "figure wrote outside the canvas");
-  free(g.block);
+  int rc_fixed = gt_plot_figure(&g, &hf);
+  int intact = 1;
+  for (int i = 0; i < GUARD; i++)
+    intact &= block[i] == GUARD_WORD && block[GUARD + W * H + i] == GUARD_WORD;
+  free(block);
+  GT_CHECK(rc_log == 0, "log axes over 600 decades");
+  GT_CHECK(rc_fixed == 0, "fixed linear range");
+  GT_CHECK(intact, "figure wrote outside the canvas");
 }
 
 int main(void) {
-  GT_RUN(test_canvas_init_free);
-  GT_RUN(test_hline_exact);
-  GT_RUN(test_lines_connected);
-  GT_RUN(test_clip_equals_crop);
-  GT_RUN(test_far_outside_untouched);
-  GT_RUN(test_far_line_accuracy);
-  GT_RUN(test_text_box_and_width);
-  GT_RUN(test_every_glyph);
-  GT_RUN(test_markers_centred);
+  GT_RUN(test_canvas_and_png);
   GT_RUN(test_colormap);
   GT_RUN(test_heatmap_square);
   GT_RUN(test_heatmap_cubic);
   GT_RUN(test_figure_log_decades);
+  GT_RUN(test_figure_lines_and_legend);
   GT_RUN(test_figure_log_skips_nonpositive);
   GT_RUN(test_figure_edge_cases);
   GT_TEST_EXIT();
