@@ -39,6 +39,9 @@ enum {
 #define GT_PROTOCOL_VERSION 1u
 #define GT_FIRMWARE_MAJOR 0u
 #define GT_FIRMWARE_MINOR 4u
+/* The release, as `gridtrace --version` prints it: the firmware version
+ * (tests/unit/test_cli.c checks that the two agree). */
+#define GT_VERSION "0.4"
 /* CPU codes in IDENTIFY. */
 enum { GT_CPU_HOST = 0, GT_CPU_M68000 = 1 };
 

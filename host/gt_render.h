@@ -8,11 +8,9 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include "gt_errors.h"
 #include "gt_remote.h"
 #include "nff.h"
-
-/* Exit codes of the gridtrace tool. */
-enum { GT_EXIT_OK = 0, GT_EXIT_FAIL = 1, GT_EXIT_INPUT = 2, GT_EXIT_MEMORY = 3 };
 
 typedef struct {
   uint8_t dims[3];        /* array shape */
@@ -75,7 +73,10 @@ typedef struct {
   double seconds_setup, seconds_frame;
 } gt_render_result;
 
-/* Returns a GT_EXIT_* code; on failure err holds the message. */
+/* GT_OK; or on failure a GT_E* code (GT_EINVAL: the scene or an option
+ * does not suit the array, GT_ENOMEM: a node's share of the scene does
+ * not fit its memory, or the host ran out; GT_EFAIL: anything else) with
+ * the message in err. */
 int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render_opts *o,
               gt_render_result *res, char *err, size_t errcap);
 /* gt_render_mapped (gt_map.h) does the same on a scene already in array

@@ -25,6 +25,7 @@ enum {
   GT_ENOMEM = -3, /* node arena exhausted */
   GT_EFULL = -4,  /* mailbox has no room (not an error: retry later) */
   GT_ESTATE = -5, /* message not valid in the current state */
+  GT_EFAIL = -6,  /* host side: a file, process, line, node or library call failed */
 };
 
 /* Big-endian field access, shared by every codec in the tree. */
