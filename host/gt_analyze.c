@@ -79,7 +79,7 @@ int gt_analysis_scene(int which, unsigned w, unsigned h, double d, gt_mapped_sce
   memset(m, 0, sizeof *m);
   if (!(d > 0 && d < 16000)) {
     snprintf(err, errcap, "--eye-distance %g: must be > 0 and < 16000", d);
-    return GT_EXIT_INPUT;
+    return GT_EINVAL;
   }
   unsigned nsurf = which == GT_ASCENE_WALL ? 1 : which == GT_ASCENE_CYLINDER ? 10 : 0;
   m->surf = calloc(nsurf ? nsurf : 1, sizeof *m->surf);
@@ -88,7 +88,7 @@ int gt_analysis_scene(int which, unsigned w, unsigned h, double d, gt_mapped_sce
   if (!m->surf || !m->verts || !m->mat) {
     gt_map_free(m);
     snprintf(err, errcap, "out of memory");
-    return GT_EXIT_FAIL;
+    return GT_ENOMEM;
   }
   m->nsurf = nsurf;
   m->nmat = 1;
@@ -140,7 +140,7 @@ int gt_analysis_scene(int which, unsigned w, unsigned h, double d, gt_mapped_sce
   }
   m->ambient = coef(0);
   m->scale = GT_CUBE;
-  return GT_EXIT_OK;
+  return GT_OK;
 }
 
 /* ---------------- lean counting ---------------- */
@@ -396,11 +396,11 @@ int gt_count_passes(const gt_mapped_scene *m, const uint8_t dims[3], unsigned ma
       res->t_p = v;
   }
   free(c.stack);
-  return 0;
+  return GT_OK;
 oom:
   free(c.stack);
   gt_count_free(res);
-  return -1;
+  return GT_ENOMEM;
 }
 
 void gt_count_free(gt_count_result *res) {
@@ -436,21 +436,17 @@ void gt_table3_tr(int cubic, double n, double *lo, double *hi) {
 
 #include <errno.h>
 #include <unistd.h>
+#include "gt_cli.h"
 #include "gt_output.h"
 
-static const char *analyze_usage =
-    "usage: gridtrace analyze --topology square|cubic --scene empty|wall|cylinder|FILE.nff\n"
-    "         --n 2,4,10,... --rays WxH [--eye-distance D] [--max-depth N]\n"
-    "         [--csv OUT.csv] [--plot OUT.png] [--verify]\n"
-    "  --verify   also run the simulated array for each n and check that every node's\n"
-    "             counts equal the lean count (slow: small n only)\n";
+#define MAX_NS 64
 
-static int analyze_error(const char *fmt, const char *arg) {
-  fprintf(stderr, "gridtrace analyze: ");
-  fprintf(stderr, fmt, arg);
-  fprintf(stderr, "\n%s", analyze_usage);
-  return GT_EXIT_INPUT;
-}
+typedef struct {
+  const char *topology, *scene, *csv, *plot;
+  unsigned ns[MAX_NS], nn, w, h, max_depth;
+  double d;
+  int verify, cubic;
+} analyze_args;
 
 static int parse_wxh(const char *s, unsigned *w, unsigned *h) {
   char *end;
@@ -468,100 +464,215 @@ static int parse_wxh(const char *s, unsigned *w, unsigned *h) {
   return 0;
 }
 
-#define MAX_NS 64
-
-int gt_cmd_analyze(int argc, char **argv) {
-  const char *topology = NULL, *scene_arg = NULL, *csv = NULL, *plot = NULL;
-  unsigned ns[MAX_NS], nn = 0, w = 0, h = 0, max_depth = GT_MAX_DEPTH_DEFAULT;
-  double d = 1.0;
-  int verify = 0;
-  for (int i = 2; i < argc; i++) {
-    const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-    if (!strcmp(a, "--verify")) {
-      verify = 1;
-      continue;
-    }
-    if (!v)
-      return analyze_error("%s needs a value", a);
-    i++;
-    if (!strcmp(a, "--topology")) {
-      if (strcmp(v, "square") && strcmp(v, "cubic"))
-        return analyze_error("--topology '%s': expected square or cubic", v);
-      topology = v;
-    } else if (!strcmp(a, "--scene")) {
-      scene_arg = v;
-    } else if (!strcmp(a, "--n")) {
-      const char *p = v;
-      nn = 0;
-      while (*p) {
-        char *end;
-        errno = 0;
-        unsigned long x = strtoul(p, &end, 10);
-        if (end == p || errno || x < 1 || x > 255 || (*end && *end != ',') || nn == MAX_NS)
-          return analyze_error("--n '%s': expected a comma-separated list of 1..255 (at most 64)",
-                               v);
-        ns[nn++] = (unsigned)x;
-        p = *end ? end + 1 : end;
-        if (*end && !*p)
-          return analyze_error("--n '%s': trailing comma", v);
-      }
-      if (!nn)
-        return analyze_error("--n '%s': empty list", v);
-    } else if (!strcmp(a, "--rays")) {
-      if (parse_wxh(v, &w, &h))
-        return analyze_error("--rays '%s': expected WxH, each 1..4096", v);
-    } else if (!strcmp(a, "--eye-distance")) {
-      char *end;
-      d = strtod(v, &end);
-      if (*end || !(d > 0 && d < 16000))
-        return analyze_error("--eye-distance '%s': expected a number > 0 and < 16000", v);
-    } else if (!strcmp(a, "--max-depth")) {
-      char *end;
-      unsigned long x = strtoul(v, &end, 10);
-      if (*end || x < 1 || x > GT_MAX_DEPTH)
-        return analyze_error("--max-depth '%s': expected 1..15", v);
-      max_depth = (unsigned)x;
-    } else if (!strcmp(a, "--csv")) {
-      csv = v;
-    } else if (!strcmp(a, "--plot")) {
-      plot = v;
-    } else {
-      return analyze_error("unknown option '%s'", a);
-    }
+/* --n 2,4,10,...: each 1..255, at most MAX_NS of them */
+static int take_n_list(const gt_cli *c, analyze_args *a) {
+  const char *v = c->value, *p = v;
+  a->nn = 0;
+  while (*p) {
+    char *end;
+    errno = 0;
+    unsigned long x = strtoul(p, &end, 10);
+    if (end == p || errno || x < 1 || x > 255 || (*end && *end != ',') || a->nn == MAX_NS)
+      return gt_cli_error(c->cmd,
+                          "--n '%s': expected a comma-separated list of 1..255 (at most 64)", v);
+    a->ns[a->nn++] = (unsigned)x;
+    p = *end ? end + 1 : end;
+    if (*end && !*p)
+      return gt_cli_error(c->cmd, "--n '%s': trailing comma", v);
   }
-  if (!topology || !scene_arg || !nn || !w)
-    return analyze_error("%s", "--topology, --scene, --n and --rays are required");
-  int cubic = !strcmp(topology, "cubic");
-  for (unsigned k = 0; k < nn; k++)
-    if (cubic && (unsigned long)ns[k] * ns[k] * ns[k] > 65535)
-      return analyze_error("--n: a cubic array of more than 65535 nodes (n > 40) in '%s'", "--n");
+  if (!a->nn)
+    return gt_cli_error(c->cmd, "--n '%s': empty list", v);
+  return 0;
+}
 
+static int take_analyze_option(gt_cli *c, int key, void *ctx) {
+  analyze_args *a = ctx;
+  const char *v = c->value;
+  char *end;
+  if (key == GT_OPT_VERIFY) {
+    a->verify = 1;
+    return 0;
+  }
+  if (key == GT_CLI_OPERAND)
+    return gt_cli_error(c->cmd, "unexpected argument '%s'", v);
+  if (!v)
+    return gt_cli_error(c->cmd, "%s needs a value", c->opt);
+  switch (key) {
+  case GT_OPT_TOPOLOGY:
+    if (strcmp(v, "square") && strcmp(v, "cubic"))
+      return gt_cli_error(c->cmd, "--topology '%s': expected square or cubic", v);
+    a->topology = v;
+    return 0;
+  case GT_OPT_SCENE:
+    a->scene = v;
+    return 0;
+  case GT_OPT_N:
+    return take_n_list(c, a);
+  case GT_OPT_RAYS:
+    if (parse_wxh(v, &a->w, &a->h))
+      return gt_cli_error(c->cmd, "--rays '%s': expected WxH, each 1..4096", v);
+    return 0;
+  case GT_OPT_EYE_DISTANCE:
+    a->d = strtod(v, &end);
+    if (*end || !(a->d > 0 && a->d < 16000))
+      return gt_cli_error(c->cmd, "--eye-distance '%s': expected a number > 0 and < 16000", v);
+    return 0;
+  case GT_OPT_MAX_DEPTH: {
+    unsigned long x = strtoul(v, &end, 10);
+    if (*end || x < 1 || x > GT_MAX_DEPTH)
+      return gt_cli_error(c->cmd, "--max-depth '%s': expected 1..15", v);
+    a->max_depth = (unsigned)x;
+    return 0;
+  }
+  case GT_OPT_CSV:
+    a->csv = v;
+    return 0;
+  default: /* GT_OPT_PLOT */
+    a->plot = v;
+    return 0;
+  }
+}
+
+static int parse_analyze_args(int argc, char **argv, analyze_args *a) {
+  memset(a, 0, sizeof *a);
+  a->max_depth = GT_MAX_DEPTH_DEFAULT;
+  a->d = 1.0;
+  int rc = gt_cli_parse(&gt_cli_analyze, argc, argv, take_analyze_option, a);
+  if (rc != GT_CLI_RUN)
+    return rc;
+  if (!a->topology || !a->scene || !a->nn || !a->w)
+    return gt_cli_error(&gt_cli_analyze, "--topology, --scene, --n and --rays are required");
+  a->cubic = !strcmp(a->topology, "cubic");
+  for (unsigned k = 0; k < a->nn; k++)
+    if (a->cubic && (unsigned long)a->ns[k] * a->ns[k] * a->ns[k] > 65535)
+      return gt_cli_error(&gt_cli_analyze,
+                          "--n %u: a cubic array of more than 65535 nodes (n > 40)", a->ns[k]);
+  return GT_CLI_RUN;
+}
+
+/* The paper's scene by name, or an NFF file (nff then holds it). */
+static int load_analysis_scene(const analyze_args *a, gt_mapped_scene *m, gt_nff_scene *nff) {
   char err[1024];
-  gt_mapped_scene m;
-  gt_nff_scene nff;
-  memset(&nff, 0, sizeof nff);
-  int which = !strcmp(scene_arg, "empty")      ? GT_ASCENE_EMPTY
-              : !strcmp(scene_arg, "wall")     ? GT_ASCENE_WALL
-              : !strcmp(scene_arg, "cylinder") ? GT_ASCENE_CYLINDER
-                                               : 0;
+  memset(nff, 0, sizeof *nff);
+  int which = !strcmp(a->scene, "empty")      ? GT_ASCENE_EMPTY
+              : !strcmp(a->scene, "wall")     ? GT_ASCENE_WALL
+              : !strcmp(a->scene, "cylinder") ? GT_ASCENE_CYLINDER
+                                              : 0;
   int rc;
   if (which) {
-    rc = gt_analysis_scene(which, w, h, d, &m, err, sizeof err);
+    rc = gt_analysis_scene(which, a->w, a->h, a->d, m, err, sizeof err);
   } else {
-    if (gt_nff_load(scene_arg, &nff, err, sizeof err) != 0) {
-      fprintf(stderr, "gridtrace: %s\n", err);
-      return GT_EXIT_INPUT;
-    }
-    rc = gt_map_scene(&nff, scene_arg, w, h, 0.1, &m, err, sizeof err);
+    rc = gt_nff_load(a->scene, nff, err, sizeof err);
+    if (rc == GT_OK)
+      rc = gt_map_scene(nff, a->scene, a->w, a->h, 0.1, m, err, sizeof err);
   }
-  if (rc) {
+  if (rc != GT_OK) {
     fprintf(stderr, "gridtrace: %s\n", err);
-    gt_nff_free(&nff);
-    return rc;
+    gt_nff_free(nff);
   }
+  return gt_exit_status(rc);
+}
 
+/* --verify: the simulated array's counts for n, node by node, against the
+ * lean count. */
+static int verify_counts(const analyze_args *a, const gt_mapped_scene *m, const uint8_t dims[3],
+                         unsigned n, const gt_count_result *cr) {
+  gt_render_opts o;
+  gt_render_result rr;
+  char err[1024];
+  memset(&o, 0, sizeof o);
+  memcpy(o.dims, dims, 3);
+  o.cubic = a->cubic;
+  o.width = a->w;
+  o.height = a->h;
+  o.node_ram = 1u << 22;
+  o.mailbox_bytes = GT_MAILBOX_BYTES_DEFAULT;
+  o.max_depth = a->max_depth;
+  /* the lean count models a node that tests every surface it stores: a
+   * node's octree sees the same hits, but a shadow ray may then be
+   * stopped one node later (by the node whose volume holds the hit) */
+  o.accel_none = 1;
+  int rc = gt_render_mapped(m, a->scene, &o, &rr, err, sizeof err);
+  if (rc != GT_OK) {
+    fprintf(stderr, "gridtrace: verify n=%u: %s\n", n, err);
+    return gt_exit_status(rc);
+  }
+  unsigned bad = 0;
+  for (unsigned id = 0; id < cr->nodes; id++)
+    if (rr.node[id][GT_NODE_RAY_PASSES] != cr->ray_passes[id] ||
+        rr.node[id][GT_NODE_RETURN_PASSES] != cr->return_passes[id]) {
+      if (bad++ < 3)
+        fprintf(stderr, "gridtrace: verify n=%u node %u: array %llu+%llu passes, lean %llu+%llu\n",
+                n, id, (unsigned long long)rr.node[id][GT_NODE_RAY_PASSES],
+                (unsigned long long)rr.node[id][GT_NODE_RETURN_PASSES],
+                (unsigned long long)cr->ray_passes[id], (unsigned long long)cr->return_passes[id]);
+    }
+  if (rr.t_r != cr->t_r) {
+    fprintf(stderr, "gridtrace: verify n=%u: T_R array %llu, lean %llu\n", n,
+            (unsigned long long)rr.t_r, (unsigned long long)cr->t_r);
+    bad++;
+  }
+  printf("  verify n=%u: %s (simulated array vs lean count, %u nodes)\n", n,
+         bad ? "MISMATCH" : "identical", cr->nodes);
+  gt_render_result_free(&rr);
+  return bad ? GT_EXIT_FAIL : GT_EXIT_OK;
+}
+
+/* One row of the table: the lean count for n, on stdout and as a CSV line
+ * into csv; T_P into *t_p for the plot. */
+static int count_row(const analyze_args *a, const gt_mapped_scene *m, unsigned n, FILE *csv,
+                     double *nprocs_out, double *t_p) {
+  uint8_t dims[3] = {(uint8_t)n, (uint8_t)n, (uint8_t)(a->cubic ? n : 1)};
+  double nprocs = (double)dims[0] * dims[1] * dims[2];
+  gt_count_result cr;
+  if (gt_count_passes(m, dims, a->max_depth, &cr) != GT_OK) {
+    fprintf(stderr, "gridtrace: out of memory counting %g nodes\n", nprocs);
+    return GT_EXIT_MEMORY;
+  }
+  unsigned busiest = 0;
+  for (unsigned id = 0; id < cr.nodes; id++)
+    if (cr.ray_passes[id] + cr.return_passes[id] >
+        cr.ray_passes[busiest] + cr.return_passes[busiest])
+      busiest = id;
+  double tp3 = gt_table3_tp(a->cubic, nprocs, (double)cr.rays, a->d), lo, hi;
+  gt_table3_tr(a->cubic, nprocs, &lo, &hi);
+  fprintf(csv, "%s,%u,%.0f,%llu,%llu,%llu,%.3f,%.3f,%.3f,%llu,%u\n", a->topology, n, nprocs,
+          (unsigned long long)cr.rays, (unsigned long long)cr.t_p, (unsigned long long)cr.t_r, tp3,
+          lo, hi, (unsigned long long)cr.total_passes, busiest);
+  printf("%-7s %4u %7.0f %9llu %10llu %6llu %12.1f %6.1f..%-6.1f\n", a->topology, n, nprocs,
+         (unsigned long long)cr.rays, (unsigned long long)cr.t_p, (unsigned long long)cr.t_r, tp3,
+         lo, hi);
+  *nprocs_out = nprocs;
+  *t_p = (double)cr.t_p;
+  int rc = a->verify ? verify_counts(a, m, dims, n, &cr) : GT_EXIT_OK;
+  gt_count_free(&cr);
+  return rc;
+}
+
+/* The CSV text into path, through a temporary file. */
+static int write_csv(const char *path, const char *text, size_t len) {
+  char tmp[4096];
+  snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
+  FILE *f = fopen(tmp, "w");
+  if (!f || fwrite(text, 1, len, f) != len || fclose(f) != 0 || rename(tmp, path)) {
+    fprintf(stderr, "gridtrace: %s: cannot write: %s\n", path, strerror(errno));
+    unlink(tmp);
+    return GT_EXIT_FAIL;
+  }
+  return GT_EXIT_OK;
+}
+
+int gt_cmd_analyze(int argc, char **argv) {
+  analyze_args a;
+  int rc = parse_analyze_args(argc, argv, &a);
+  if (rc != GT_CLI_RUN)
+    return rc;
+  gt_mapped_scene m;
+  gt_nff_scene nff;
+  if ((rc = load_analysis_scene(&a, &m, &nff)) != GT_EXIT_OK)
+    return rc;
   /* results kept for the CSV and the plot */
-  double xs[MAX_NS], tps[MAX_NS], trs[MAX_NS];
+  double xs[MAX_NS], tps[MAX_NS];
   char *csvtext = NULL;
   size_t csvlen = 0;
   FILE *mem = open_memstream(&csvtext, &csvlen);
@@ -569,99 +680,23 @@ int gt_cmd_analyze(int argc, char **argv) {
     gt_map_free(&m);
     gt_nff_free(&nff);
     fprintf(stderr, "gridtrace: out of memory\n");
-    return GT_EXIT_FAIL;
+    return GT_EXIT_MEMORY;
   }
   fprintf(mem, "topology,n,N,rays,t_p,t_r,t_p_table3,t_r_table3_lo,t_r_table3_hi,total_passes,"
                "busiest_node\n");
   printf("%-7s %4s %7s %9s %10s %6s %12s %14s\n", "topology", "n", "N", "rays", "T_P", "T_R",
          "T_P Table3", "T_R Table3");
-  rc = GT_EXIT_OK;
-  for (unsigned k = 0; k < nn && rc == GT_EXIT_OK; k++) {
-    uint8_t dims[3] = {(uint8_t)ns[k], (uint8_t)ns[k], (uint8_t)(cubic ? ns[k] : 1)};
-    double nprocs = (double)dims[0] * dims[1] * dims[2];
-    gt_count_result cr;
-    if (gt_count_passes(&m, dims, max_depth, &cr)) {
-      fprintf(stderr, "gridtrace: out of memory counting %g nodes\n", nprocs);
-      rc = GT_EXIT_FAIL;
-      break;
-    }
-    unsigned busiest = 0;
-    for (unsigned id = 0; id < cr.nodes; id++)
-      if (cr.ray_passes[id] + cr.return_passes[id] >
-          cr.ray_passes[busiest] + cr.return_passes[busiest])
-        busiest = id;
-    double tp3 = gt_table3_tp(cubic, nprocs, (double)cr.rays, d), lo, hi;
-    gt_table3_tr(cubic, nprocs, &lo, &hi);
-    fprintf(mem, "%s,%u,%.0f,%llu,%llu,%llu,%.3f,%.3f,%.3f,%llu,%u\n", topology, ns[k], nprocs,
-            (unsigned long long)cr.rays, (unsigned long long)cr.t_p, (unsigned long long)cr.t_r,
-            tp3, lo, hi, (unsigned long long)cr.total_passes, busiest);
-    printf("%-7s %4u %7.0f %9llu %10llu %6llu %12.1f %6.1f..%-6.1f\n", topology, ns[k], nprocs,
-           (unsigned long long)cr.rays, (unsigned long long)cr.t_p, (unsigned long long)cr.t_r, tp3,
-           lo, hi);
-    xs[k] = nprocs;
-    tps[k] = (double)cr.t_p;
-    trs[k] = (double)cr.t_r;
-    if (verify) {
-      gt_render_opts o;
-      gt_render_result rr;
-      memset(&o, 0, sizeof o);
-      memcpy(o.dims, dims, 3);
-      o.cubic = cubic;
-      o.width = w;
-      o.height = h;
-      o.node_ram = 1u << 22;
-      o.mailbox_bytes = GT_MAILBOX_BYTES_DEFAULT;
-      o.max_depth = max_depth;
-      /* the lean count models a node that tests every surface it stores: a
-       * node's octree sees the same hits, but a shadow ray may then be
-       * stopped one node later (by the node whose volume holds the hit) */
-      o.accel_none = 1;
-      rc = gt_render_mapped(&m, scene_arg, &o, &rr, err, sizeof err);
-      if (rc) {
-        fprintf(stderr, "gridtrace: verify n=%u: %s\n", ns[k], err);
-      } else {
-        unsigned bad = 0;
-        for (unsigned id = 0; id < cr.nodes; id++)
-          if (rr.node[id][GT_NODE_RAY_PASSES] != cr.ray_passes[id] ||
-              rr.node[id][GT_NODE_RETURN_PASSES] != cr.return_passes[id]) {
-            if (bad++ < 3)
-              fprintf(stderr,
-                      "gridtrace: verify n=%u node %u: array %llu+%llu passes, lean %llu+%llu\n",
-                      ns[k], id, (unsigned long long)rr.node[id][GT_NODE_RAY_PASSES],
-                      (unsigned long long)rr.node[id][GT_NODE_RETURN_PASSES],
-                      (unsigned long long)cr.ray_passes[id],
-                      (unsigned long long)cr.return_passes[id]);
-          }
-        if (rr.t_r != cr.t_r) {
-          fprintf(stderr, "gridtrace: verify n=%u: T_R array %llu, lean %llu\n", ns[k],
-                  (unsigned long long)rr.t_r, (unsigned long long)cr.t_r);
-          bad++;
-        }
-        printf("  verify n=%u: %s (simulated array vs lean count, %u nodes)\n", ns[k],
-               bad ? "MISMATCH" : "identical", cr.nodes);
-        if (bad)
-          rc = GT_EXIT_FAIL;
-        gt_render_result_free(&rr);
-      }
-    }
-    gt_count_free(&cr);
-  }
+  for (unsigned k = 0; k < a.nn && rc == GT_EXIT_OK; k++)
+    rc = count_row(&a, &m, a.ns[k], mem, &xs[k], &tps[k]);
   fclose(mem);
-  (void)trs;
-  if (rc == GT_EXIT_OK && csv) {
-    char tmp[4096];
-    snprintf(tmp, sizeof tmp, "%s.tmp%ld", csv, (long)getpid());
-    FILE *f = fopen(tmp, "w");
-    if (!f || fwrite(csvtext, 1, csvlen, f) != csvlen || fclose(f) != 0 || rename(tmp, csv)) {
-      fprintf(stderr, "gridtrace: %s: cannot write: %s\n", csv, strerror(errno));
-      unlink(tmp);
-      rc = GT_EXIT_FAIL;
-    }
-  }
-  if (rc == GT_EXIT_OK && plot) {
-    if (gt_analyze_plot(plot, cubic, xs, tps, nn, (double)w * h, d, scene_arg, err, sizeof err)) {
+  if (rc == GT_EXIT_OK && a.csv)
+    rc = write_csv(a.csv, csvtext, csvlen);
+  if (rc == GT_EXIT_OK && a.plot) {
+    char err[1024];
+    if (gt_analyze_plot(a.plot, a.cubic, xs, tps, a.nn, (double)a.w * a.h, a.d, a.scene, err,
+                        sizeof err)) {
       fprintf(stderr, "gridtrace: %s\n", err);
-      unlink(csv ? csv : "");
+      unlink(a.csv ? a.csv : "");
       rc = GT_EXIT_FAIL;
     }
   }

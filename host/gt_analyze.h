@@ -17,7 +17,8 @@ enum { GT_ASCENE_EMPTY = 1, GT_ASCENE_WALL = 2, GT_ASCENE_CYLINDER = 3 };
  * distance d (cube widths) in front of the front face, the w x h pixels
  * evenly covering the front face. Surfaces are perfect mirrors, there are
  * no lights and the background is black, so a ray's work ends when it
- * leaves the cube. Returns a GT_EXIT_* code. */
+ * leaves the cube. GT_OK, or GT_EINVAL (d out of range) or GT_ENOMEM with
+ * the message in err. */
 int gt_analysis_scene(int which, unsigned w, unsigned h, double d, gt_mapped_scene *m, char *err,
                       size_t errcap);
 
@@ -32,7 +33,7 @@ typedef struct {
  * it, without running the array: every ray (and its descendants, and any
  * return packets) is followed through the volumes with the node's own
  * kernels and routing rules, one pass per processor. The per-node counts
- * equal those of the simulated array (tested). Returns 0, or -1 on OOM. */
+ * equal those of the simulated array (tested). GT_OK, or GT_ENOMEM. */
 int gt_count_passes(const gt_mapped_scene *m, const uint8_t dims[3], unsigned max_depth,
                     gt_count_result *res);
 void gt_count_free(gt_count_result *res);

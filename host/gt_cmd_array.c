@@ -25,6 +25,7 @@
 #include <termios.h>
 #include <unistd.h>
 #include "gt_args.h"
+#include "gt_cli.h"
 #include "gt_commands.h"
 #include "gt_config.h"
 #include "gt_hostend.h"
@@ -35,13 +36,6 @@
 #include "gt_render.h"
 #include "gt_sim.h"
 #include "gt_wire.h"
-
-static int usage(const char *cmd, const char *fmt, const char *arg) {
-  fprintf(stderr, "gridtrace %s: ", cmd);
-  fprintf(stderr, fmt, arg);
-  fprintf(stderr, "\n(gridtrace --help lists the options)\n");
-  return GT_EXIT_INPUT;
-}
 
 /* "NxN" or "NxNxN": square or cubic */
 static int parse_shape(const char *s, uint8_t dims[3]) {
@@ -170,151 +164,201 @@ static int make_pty(server *s, unsigned id, char *err, size_t errcap) {
   return 0;
 }
 
-int gt_cmd_array(int argc, char **argv) {
-  uint8_t dims[3] = {0, 0, 0};
-  const char *transport = NULL;
-  int qemu = 0;
-  unsigned long node_ram = GT_NODE_RAM_DEFAULT, mailbox = GT_MAILBOX_BYTES_DEFAULT,
-                depth = GT_MAX_DEPTH_DEFAULT, seed = 1;
-  double fault_rate = 0;
-  for (int i = 2; i < argc; i++) {
-    const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-    if (!strcmp(a, "--array")) {
-      if (parse_shape(v, dims) < 0)
-        return usage("array", "--array '%s': expected NxN or NxNxN, each 1..255", v ? v : "");
-      i++;
-    } else if (!strcmp(a, "--transport")) {
-      if (!v || strcmp(v, "pty"))
-        return usage("array", "--transport '%s': only pty (pseudo-terminals) is served",
-                     v ? v : "");
-      transport = v;
-      i++;
-    } else if (!strcmp(a, "--qemu")) {
-      qemu = 1;
-    } else if (!strcmp(a, "--fault-rate")) {
-      char *end;
-      fault_rate = v ? strtod(v, &end) : -1;
-      if (!v || *end || !isfinite(fault_rate) || fault_rate < 0 || fault_rate > 0.5)
-        return usage("array", "--fault-rate '%s': expected a probability 0..0.5 per byte",
-                     v ? v : "");
-      i++;
-    } else if (!strcmp(a, "--seed")) {
-      if (gt_arg_uint(v, 0, ULONG_MAX, &seed) < 0)
-        return usage("array", "--seed '%s': expected a non-negative integer", v ? v : "");
-      i++;
-    } else if (!strcmp(a, "--node-ram")) {
-      if (gt_arg_uint(v, GT_IMAGE_RESERVE + 8192u, GT_NODE_RAM_DEFAULT, &node_ram) < 0)
-        return usage("array", "--node-ram '%s': expected bytes, up to the 131072 of a board",
-                     v ? v : "");
-      i++;
-    } else if (!strcmp(a, "--mailbox")) {
-      if (gt_arg_uint(v, 256, GT_MAILBOX_BYTES_DEFAULT, &mailbox) < 0)
-        return usage("array", "--mailbox '%s': expected a byte count 256..4096", v ? v : "");
-      i++;
-    } else if (!strcmp(a, "--max-depth")) {
-      if (gt_arg_uint(v, 1, GT_MAX_DEPTH, &depth) < 0)
-        return usage("array", "--max-depth '%s': expected 1..15", v ? v : "");
-      i++;
-    } else {
-      return usage("array", "unknown option '%s'", a);
-    }
-  }
-  if (!dims[0])
-    return usage("array", "%s", "needs --array NxN");
-  if (!transport)
-    return usage("array", "%s", "needs --transport pty");
+/* ---------------- gridtrace array: the command line */
 
-  char prog[PATH_MAX];
-  const char *node_argv[8] = {NULL};
-  if (gt_node_program(qemu ? "qemu" : "native", prog, sizeof prog, node_argv))
-    return GT_EXIT_FAIL;
+typedef struct {
+  uint8_t dims[3];
+  const char *transport;
+  int qemu;
+  unsigned long node_ram, mailbox, depth, seed;
+  double fault_rate;
+} array_args;
 
-  server s;
-  memset(&s, 0, sizeof s);
-  s.n = (unsigned)dims[0] * dims[1] * dims[2];
-  s.fault_rate = fault_rate;
-  s.master = calloc(s.n, sizeof *s.master);
-  s.slave = calloc(s.n, sizeof *s.slave);
-  s.path = calloc(s.n, sizeof *s.path);
-  s.to_host = calloc(s.n, sizeof *s.to_host);
-  s.to_node = calloc(s.n, sizeof *s.to_node);
-  s.overrun = calloc(s.n, sizeof *s.overrun);
-  char err[1024];
-  int rc = GT_EXIT_FAIL;
-  if (!s.master || !s.slave || !s.path || !s.to_host || !s.to_node || !s.overrun) {
-    fprintf(stderr, "gridtrace array: out of memory\n");
-    goto out;
+static int take_array_option(gt_cli *c, int key, void *ctx) {
+  array_args *a = ctx;
+  const char *v = c->value ? c->value : "";
+  char *end;
+  switch (key) {
+  case GT_CLI_OPERAND:
+    return gt_cli_error(c->cmd, "unexpected argument '%s'", v);
+  case GT_OPT_ARRAY:
+    if (parse_shape(c->value, a->dims) < 0)
+      return gt_cli_error(c->cmd, "--array '%s': expected NxN or NxNxN, each 1..255", v);
+    return 0;
+  case GT_OPT_TRANSPORT:
+    if (strcmp(v, "pty"))
+      return gt_cli_error(c->cmd, "--transport '%s': only pty (pseudo-terminals) is served", v);
+    a->transport = v;
+    return 0;
+  case GT_OPT_QEMU:
+    a->qemu = 1;
+    return 0;
+  case GT_OPT_FAULT_RATE:
+    a->fault_rate = *v ? strtod(v, &end) : -1;
+    if (!*v || *end || !isfinite(a->fault_rate) || a->fault_rate < 0 || a->fault_rate > 0.5)
+      return gt_cli_error(c->cmd, "--fault-rate '%s': expected a probability 0..0.5 per byte", v);
+    return 0;
+  case GT_OPT_SEED:
+    if (gt_arg_uint(c->value, 0, ULONG_MAX, &a->seed) < 0)
+      return gt_cli_error(c->cmd, "--seed '%s': expected a non-negative integer", v);
+    return 0;
+  case GT_OPT_NODE_RAM:
+    if (gt_arg_uint(c->value, GT_IMAGE_RESERVE + 8192u, GT_NODE_RAM_DEFAULT, &a->node_ram) < 0)
+      return gt_cli_error(c->cmd, "--node-ram '%s': expected bytes, up to the 131072 of a board",
+                          v);
+    return 0;
+  case GT_OPT_MAILBOX:
+    if (gt_arg_uint(c->value, 256, GT_MAILBOX_BYTES_DEFAULT, &a->mailbox) < 0)
+      return gt_cli_error(c->cmd, "--mailbox '%s': expected a byte count 256..4096", v);
+    return 0;
+  default: /* GT_OPT_MAX_DEPTH */
+    if (gt_arg_uint(c->value, 1, GT_MAX_DEPTH, &a->depth) < 0)
+      return gt_cli_error(c->cmd, "--max-depth '%s': expected 1..15", v);
+    return 0;
   }
-  for (unsigned id = 0; id < s.n; id++)
-    s.master[id] = s.slave[id] = -1;
-  for (unsigned id = 0; id < s.n; id++) {
+}
+
+static int parse_array_args(int argc, char **argv, array_args *a) {
+  memset(a, 0, sizeof *a);
+  a->node_ram = GT_NODE_RAM_DEFAULT;
+  a->mailbox = GT_MAILBOX_BYTES_DEFAULT;
+  a->depth = GT_MAX_DEPTH_DEFAULT;
+  a->seed = 1;
+  int rc = gt_cli_parse(&gt_cli_array, argc, argv, take_array_option, a);
+  if (rc != GT_CLI_RUN)
+    return rc;
+  if (!a->dims[0])
+    return gt_cli_error(&gt_cli_array, "needs --array NxN");
+  if (!a->transport)
+    return gt_cli_error(&gt_cli_array, "needs --transport pty");
+  return GT_CLI_RUN;
+}
+
+/* ---------------- gridtrace array: serving */
+
+/* The per-line tables of n lines, no pty open yet. */
+static int server_alloc(server *s, unsigned n, double fault_rate) {
+  memset(s, 0, sizeof *s);
+  s->n = n;
+  s->fault_rate = fault_rate;
+  s->master = calloc(s->n, sizeof *s->master);
+  s->slave = calloc(s->n, sizeof *s->slave);
+  s->path = calloc(s->n, sizeof *s->path);
+  s->to_host = calloc(s->n, sizeof *s->to_host);
+  s->to_node = calloc(s->n, sizeof *s->to_node);
+  s->overrun = calloc(s->n, sizeof *s->overrun);
+  if (!s->master || !s->slave || !s->path || !s->to_host || !s->to_node || !s->overrun)
+    return GT_ENOMEM;
+  for (unsigned id = 0; id < s->n; id++)
+    s->master[id] = s->slave[id] = -1;
+  return GT_OK;
+}
+
+static void server_free(server *s) {
+  gt_procs_destroy(s->b);
+  for (unsigned id = 0; s->master && id < s->n; id++) {
+    if (s->master[id] >= 0)
+      close(s->master[id]);
+    if (s->slave[id] >= 0)
+      close(s->slave[id]);
+  }
+  free(s->master);
+  free(s->slave);
+  free(s->path);
+  free(s->to_host);
+  free(s->to_node);
+  free(s->overrun);
+}
+
+/* A pty per line, and the fault streams of both directions from seed. */
+static int open_ptys(server *s, unsigned long seed, char *err, size_t errcap) {
+  for (unsigned id = 0; id < s->n; id++) {
     uint64_t st = (uint64_t)seed * 0x100000001B3ull + id;
-    s.to_host[id].state = gt_sim_random(&st);
-    s.to_node[id].state = gt_sim_random(&st);
-    if (make_pty(&s, id, err, sizeof err) < 0) {
-      fprintf(stderr, "gridtrace array: %s\n", err);
-      goto out;
-    }
+    s->to_host[id].state = gt_sim_random(&st);
+    s->to_node[id].state = gt_sim_random(&st);
+    if (make_pty(s, id, err, errcap) < 0)
+      return GT_EFAIL;
   }
-  s.b = gt_procs_create(dims, node_argv, (uint32_t)node_ram, (uint32_t)mailbox, (unsigned)depth,
-                        err, sizeof err);
-  if (!s.b) {
-    fprintf(stderr, "gridtrace array: %s\n", err);
-    goto out;
-  }
-  gt_procs_set_host_bytes(s.b, node_bytes, &s);
-  gt_procs_watch(s.b, s.master, s.n, pty_ready, &s);
+  return GT_OK;
+}
+
+static void stop_on_signals(void) {
   struct sigaction sa;
   memset(&sa, 0, sizeof sa);
   sa.sa_handler = on_signal;
   sigaction(SIGTERM, &sa, NULL);
   sigaction(SIGINT, &sa, NULL);
   sigaction(SIGHUP, &sa, NULL);
-  for (unsigned id = 0; id < s.n; id++)
-    printf("%s\n", s.path[id]);
+}
+
+/* The ptys' paths on stdout, one a line in node-id order (what a client
+ * reads), then run until a signal or a failure. */
+static int serve(server *s, const array_args *a) {
+  gt_procs_set_host_bytes(s->b, node_bytes, s);
+  gt_procs_watch(s->b, s->master, s->n, pty_ready, s);
+  stop_on_signals();
+  for (unsigned id = 0; id < s->n; id++)
+    printf("%s\n", s->path[id]);
   fflush(stdout);
   fprintf(stderr,
           "gridtrace array: %ux%u%s%s array of %s nodes serving on %u pseudo-terminals"
           "%s (Ctrl-C or SIGTERM stops it)\n",
-          dims[0], dims[1], dims[2] > 1 ? "x" : "", dims[2] > 1 ? "3" : "",
-          qemu ? "68000 (qemu-m68k)" : "native", s.n, fault_rate > 0 ? " with faults" : "");
+          a->dims[0], a->dims[1], a->dims[2] > 1 ? "x" : "", a->dims[2] > 1 ? "3" : "",
+          a->qemu ? "68000 (qemu-m68k)" : "native", s->n, a->fault_rate > 0 ? " with faults" : "");
   int failed = 0;
   while (!stop_requested && !failed)
-    gt_procs_run(s.b, 1000, &failed);
+    gt_procs_run(s->b, 1000, &failed);
   if (failed) {
-    fprintf(stderr, "gridtrace array: %s\n", gt_procs_error(s.b));
-    goto out;
+    fprintf(stderr, "gridtrace array: %s\n", gt_procs_error(s->b));
+    return GT_EFAIL;
   }
-  rc = GT_EXIT_OK;
-  {
-    uint64_t bytes = 0, flips = 0, drops = 0, over = 0;
-    for (unsigned id = 0; id < s.n; id++) {
-      bytes += s.to_host[id].bytes + s.to_node[id].bytes;
-      flips += s.to_host[id].flipped + s.to_node[id].flipped;
-      drops += s.to_host[id].dropped + s.to_node[id].dropped;
-      over += s.overrun[id];
-    }
-    fprintf(stderr,
-            "gridtrace array: stopped; %llu host-line bytes carried, %llu corrupted, %llu "
-            "dropped by --fault-rate, %llu lost to a client not reading\n",
-            (unsigned long long)bytes, (unsigned long long)flips, (unsigned long long)drops,
-            (unsigned long long)over);
+  return GT_OK;
+}
+
+static void report_line_traffic(const server *s) {
+  uint64_t bytes = 0, flips = 0, drops = 0, over = 0;
+  for (unsigned id = 0; id < s->n; id++) {
+    bytes += s->to_host[id].bytes + s->to_node[id].bytes;
+    flips += s->to_host[id].flipped + s->to_node[id].flipped;
+    drops += s->to_host[id].dropped + s->to_node[id].dropped;
+    over += s->overrun[id];
   }
-out:
-  gt_procs_destroy(s.b);
-  for (unsigned id = 0; s.master && id < s.n; id++) {
-    if (s.master[id] >= 0)
-      close(s.master[id]);
-    if (s.slave[id] >= 0)
-      close(s.slave[id]);
+  fprintf(stderr,
+          "gridtrace array: stopped; %llu host-line bytes carried, %llu corrupted, %llu "
+          "dropped by --fault-rate, %llu lost to a client not reading\n",
+          (unsigned long long)bytes, (unsigned long long)flips, (unsigned long long)drops,
+          (unsigned long long)over);
+}
+
+int gt_cmd_array(int argc, char **argv) {
+  array_args a;
+  int rc = parse_array_args(argc, argv, &a);
+  if (rc != GT_CLI_RUN)
+    return rc;
+  char prog[PATH_MAX], err[1024];
+  const char *node_argv[8] = {NULL};
+  rc = gt_node_program(a.qemu ? "qemu" : "native", prog, sizeof prog, node_argv, err, sizeof err);
+  if (rc != GT_OK) {
+    fprintf(stderr, "gridtrace array: %s\n", err);
+    return gt_exit_status(rc);
   }
-  free(s.master);
-  free(s.slave);
-  free(s.path);
-  free(s.to_host);
-  free(s.to_node);
-  free(s.overrun);
-  return rc;
+  server s;
+  rc = server_alloc(&s, (unsigned)a.dims[0] * a.dims[1] * a.dims[2], a.fault_rate);
+  if (rc != GT_OK)
+    snprintf(err, sizeof err, "out of memory");
+  else
+    rc = open_ptys(&s, a.seed, err, sizeof err);
+  if (rc == GT_OK) {
+    s.b = gt_procs_create(a.dims, node_argv, (uint32_t)a.node_ram, (uint32_t)a.mailbox,
+                          (unsigned)a.depth, err, sizeof err);
+    rc = s.b ? GT_OK : GT_EFAIL;
+  }
+  if (rc != GT_OK)
+    fprintf(stderr, "gridtrace array: %s\n", err);
+  else if ((rc = serve(&s, &a)) == GT_OK)
+    report_line_traffic(&s);
+  server_free(&s);
+  return gt_exit_status(rc);
 }
 
 /* ---------------- gridtrace nodes */
@@ -323,33 +367,46 @@ static const char *cpu_name(unsigned c) {
   return c == GT_CPU_M68000 ? "68000" : c == GT_CPU_HOST ? "host" : "?";
 }
 
-int gt_cmd_nodes(int argc, char **argv) {
-  const char *ports = NULL;
-  unsigned long baud = 115200, timeout_ms = 2000;
-  for (int i = 2; i < argc; i++) {
-    const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-    if (!strcmp(a, "--port")) {
-      if (!v || !*v)
-        return usage("nodes", "%s", "--port needs P0,P1,...");
-      ports = v;
-      i++;
-    } else if (!strcmp(a, "--baud")) {
-      if (gt_arg_uint(v, 1, 4000000, &baud) < 0 || !gt_lines_baud_ok(baud))
-        return usage("nodes", "--baud '%s': expected a serial rate such as 115200", v ? v : "");
-      i++;
-    } else if (!strcmp(a, "--timeout")) {
-      char *end;
-      double t = v ? strtod(v, &end) : -1;
-      if (!v || *end || !isfinite(t) || t <= 0 || t > 600)
-        return usage("nodes", "--timeout '%s': expected seconds, 0..600", v ? v : "");
-      timeout_ms = (unsigned long)(t * 1000);
-      i++;
-    } else {
-      return usage("nodes", "unknown option '%s'", a);
-    }
+typedef struct {
+  const char *ports;
+  unsigned long baud, timeout_ms;
+} nodes_args;
+
+static int take_nodes_option(gt_cli *c, int key, void *ctx) {
+  nodes_args *a = ctx;
+  const char *v = c->value ? c->value : "";
+  char *end;
+  double t;
+  switch (key) {
+  case GT_CLI_OPERAND:
+    return gt_cli_error(c->cmd, "unexpected argument '%s'", v);
+  case GT_OPT_PORT:
+    if (!*v)
+      return gt_cli_error(c->cmd, "--port needs P0,P1,...");
+    a->ports = v;
+    return 0;
+  case GT_OPT_BAUD:
+    if (gt_arg_uint(c->value, 1, 4000000, &a->baud) < 0 || !gt_lines_baud_ok(a->baud))
+      return gt_cli_error(c->cmd, "--baud '%s': expected a serial rate such as 115200", v);
+    return 0;
+  default: /* GT_OPT_TIMEOUT */
+    t = *v ? strtod(v, &end) : -1;
+    if (!*v || *end || !isfinite(t) || t <= 0 || t > 600)
+      return gt_cli_error(c->cmd, "--timeout '%s': expected seconds, 0..600", v);
+    a->timeout_ms = (unsigned long)(t * 1000);
+    return 0;
   }
-  if (!ports)
-    return usage("nodes", "%s", "needs --port P0,P1,...");
+}
+
+int gt_cmd_nodes(int argc, char **argv) {
+  nodes_args a = {NULL, 115200, 2000};
+  int rc = gt_cli_parse(&gt_cli_nodes, argc, argv, take_nodes_option, &a);
+  if (rc != GT_CLI_RUN)
+    return rc;
+  if (!a.ports)
+    return gt_cli_error(&gt_cli_nodes, "needs --port P0,P1,...");
+  const char *ports = a.ports;
+  unsigned long baud = a.baud, timeout_ms = a.timeout_ms;
   char err[1024];
   gt_line_ops *lines = gt_lines_open_serial(ports, baud, err, sizeof err);
   if (!lines) {
@@ -368,7 +425,7 @@ int gt_cmd_nodes(int argc, char **argv) {
   if (!ident || !link || !got) {
     fprintf(stderr, "gridtrace nodes: out of memory\n");
     gt_remote_destroy(r);
-    return GT_EXIT_FAIL;
+    return GT_EXIT_MEMORY;
   }
   uint8_t req = GT_H_IDENTIFY_REQ, lreq = GT_H_LINK_REQ;
   for (unsigned i = 0; i < n; i++) {

@@ -3,9 +3,10 @@
  * (gt_commands.h): rasterise the scene with OSMesa in the ray tracer's
  * camera, and compare the two methods' primary visibility.
  *
- * Exit status: 0 success, 2 invalid input (argument or scene), 1 anything
- * else (OSMesa, memory, writing the file). On failure no output file is
- * left behind (gt_write_png writes to a temporary file and renames it).
+ * Exit status: 0 success, 2 invalid input (argument or scene), 3 out of
+ * memory, 1 anything else (OSMesa, writing the file). On failure no
+ * output file is left behind (gt_write_png writes to a temporary file and
+ * renames it).
  */
 #include <errno.h>
 #include <stdio.h>
@@ -13,7 +14,9 @@
 #include <string.h>
 #include <time.h>
 #include "gt_args.h"
+#include "gt_cli.h"
 #include "gt_commands.h"
+#include "gt_errors.h"
 #include "gt_map.h"
 #include "gt_output.h"
 #include "gt_preview.h"
@@ -21,26 +24,6 @@
 #include "nff.h"
 
 #define DEFAULT_AMBIENT 0.1
-
-static const char *preview_usage =
-    "usage: gridtrace preview SCENE.nff -o OUT.png [options]\n"
-    "  --size WxH            image size (default: the scene's resolution)\n"
-    "  --ambient A           ambient light level 0..1 (default 0.1)\n"
-    "  --quiet               no summary\n";
-
-static const char *crosscheck_usage =
-    "usage: gridtrace crosscheck SCENE.nff [options]\n"
-    "  --size WxH            image size (default: the scene's resolution)\n"
-    "  --json                print the result as one JSON object\n"
-    "  --diff OUT.png        write where the ray tracer and OSMesa disagree\n"
-    "                        (red: interior pixel, yellow: silhouette pixel)\n";
-
-static int usage_error(const char *usage, const char *fmt, const char *arg) {
-  fprintf(stderr, "gridtrace: ");
-  fprintf(stderr, fmt, arg);
-  fprintf(stderr, "\n%s", usage);
-  return GT_EXIT_INPUT;
-}
 
 /* "WxH", each 1..4096 */
 static int parse_size(const char *s, unsigned long out[2]) {
@@ -70,74 +53,84 @@ typedef struct {
   int json, quiet;
 } cmd_opts;
 
-/* Shared option parsing; the options a command does not take are errors. */
+/* The options of both commands; each command's table (gt_options.c)
+ * lets through only its own. */
+static int take_option(gt_cli *c, int key, void *ctx) {
+  cmd_opts *o = ctx;
+  const char *v = c->value;
+  switch (key) {
+  case GT_CLI_OPERAND:
+    if (o->scene)
+      return gt_cli_error(c->cmd, "unexpected argument '%s'", v);
+    o->scene = v;
+    return 0;
+  case GT_OPT_OUTPUT: /* preview */
+  case GT_OPT_DIFF:   /* crosscheck */
+    if (!v || !*v)
+      return gt_cli_error(c->cmd, "%s needs a file name", c->opt);
+    if (o->out)
+      return gt_cli_error(c->cmd, "%s given twice", c->opt);
+    o->out = v;
+    return 0;
+  case GT_OPT_SIZE:
+    if (parse_size(v, o->size) != 0)
+      return gt_cli_error(c->cmd, "--size '%s': expected WxH, each 1..4096", v ? v : "");
+    return 0;
+  case GT_OPT_AMBIENT: {
+    char *end;
+    double d = v && *v ? strtod(v, &end) : -1;
+    if (!v || !*v || *end || !(d >= 0 && d <= 1))
+      return gt_cli_error(c->cmd, "--ambient '%s': expected a number 0..1", v ? v : "");
+    o->ambient = d;
+    return 0;
+  }
+  case GT_OPT_QUIET:
+    o->quiet = 1;
+    return 0;
+  default: /* GT_OPT_JSON */
+    o->json = 1;
+    return 0;
+  }
+}
+
+/* GT_CLI_RUN, or the exit status to end with. */
 static int parse_args(int argc, char **argv, int crosscheck, cmd_opts *o) {
-  const char *usage = crosscheck ? crosscheck_usage : preview_usage;
+  const gt_cli_command *cmd = crosscheck ? &gt_cli_crosscheck : &gt_cli_preview;
   memset(o, 0, sizeof *o);
   o->ambient = DEFAULT_AMBIENT;
-  for (int i = 2; i < argc; i++) {
-    const char *a = argv[i];
-    const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-    if ((!crosscheck && (!strcmp(a, "-o") || !strcmp(a, "--output"))) ||
-        (crosscheck && !strcmp(a, "--diff"))) {
-      if (!v || !*v)
-        return usage_error(usage, "%s needs a file name", a);
-      if (o->out)
-        return usage_error(usage, "%s given twice", a);
-      o->out = v;
-      i++;
-    } else if (!strcmp(a, "--size")) {
-      if (parse_size(v, o->size) != 0)
-        return usage_error(usage, "--size '%s': expected WxH, each 1..4096", v ? v : "");
-      i++;
-    } else if (!crosscheck && !strcmp(a, "--ambient")) {
-      char *end;
-      double d = v && *v ? strtod(v, &end) : -1;
-      if (!v || !*v || *end || !(d >= 0 && d <= 1))
-        return usage_error(usage, "--ambient '%s': expected a number 0..1", v ? v : "");
-      o->ambient = d;
-      i++;
-    } else if (!crosscheck && !strcmp(a, "--quiet")) {
-      o->quiet = 1;
-    } else if (crosscheck && !strcmp(a, "--json")) {
-      o->json = 1;
-    } else if (a[0] == '-' && a[1] != 0) {
-      return usage_error(usage, "unknown option '%s'", a);
-    } else if (!o->scene) {
-      o->scene = a;
-    } else {
-      return usage_error(usage, "unexpected argument '%s'", a);
-    }
-  }
+  int rc = gt_cli_parse(cmd, argc, argv, take_option, o);
+  if (rc != GT_CLI_RUN)
+    return rc;
   if (!o->scene)
-    return usage_error(usage, "%s needs a scene file", crosscheck ? "crosscheck" : "preview");
+    return gt_cli_error(cmd, "%s needs a scene file", cmd->name);
   if (!crosscheck && !o->out)
-    return usage_error(usage, "%s", "preview needs -o OUT.png");
-  return GT_EXIT_OK;
+    return gt_cli_error(cmd, "preview needs -o OUT.png");
+  return GT_CLI_RUN;
 }
 
 /* Load and map the scene at the requested size. */
 static int load_mapped(const cmd_opts *o, gt_nff_scene *sc, gt_mapped_scene *m) {
   char err[1024];
   memset(sc, 0, sizeof *sc);
-  if (gt_nff_load(o->scene, sc, err, sizeof err) != 0) {
+  int rc = gt_nff_load(o->scene, sc, err, sizeof err);
+  if (rc != GT_OK) {
     fprintf(stderr, "gridtrace: %s\n", err);
-    return GT_EXIT_INPUT;
+    return gt_exit_status(rc);
   }
   unsigned w = o->size[0] ? (unsigned)o->size[0] : (unsigned)sc->res[0];
   unsigned h = o->size[0] ? (unsigned)o->size[1] : (unsigned)sc->res[1];
-  int rc = gt_map_scene(sc, o->scene, w, h, o->ambient, m, err, sizeof err);
-  if (rc != GT_EXIT_OK) {
+  rc = gt_map_scene(sc, o->scene, w, h, o->ambient, m, err, sizeof err);
+  if (rc != GT_OK) {
     fprintf(stderr, "gridtrace: %s\n", err);
     gt_nff_free(sc);
   }
-  return rc;
+  return gt_exit_status(rc);
 }
 
 int gt_cmd_preview(int argc, char **argv) {
   cmd_opts o;
   int rc = parse_args(argc, argv, 0, &o);
-  if (rc != GT_EXIT_OK)
+  if (rc != GT_CLI_RUN)
     return rc;
   double t0 = now_seconds();
   gt_nff_scene sc;
@@ -149,11 +142,11 @@ int gt_cmd_preview(int argc, char **argv) {
   uint8_t *rgb = malloc((size_t)w * h * 3);
   if (!rgb) {
     fprintf(stderr, "gridtrace: out of memory for a %ux%u image\n", w, h);
-    rc = GT_EXIT_FAIL;
-  } else if ((rc = gt_preview_render(&m, GT_PREVIEW_SHADED, rgb, NULL, err, sizeof err)) !=
-             GT_EXIT_OK) {
+    rc = GT_EXIT_MEMORY;
+  } else if ((rc = gt_preview_render(&m, GT_PREVIEW_SHADED, rgb, NULL, err, sizeof err)) != GT_OK) {
     fprintf(stderr, "gridtrace: %s\n", err);
-  } else if (gt_write_png(o.out, rgb, w, h, err, sizeof err) != 0) {
+    rc = gt_exit_status(rc);
+  } else if (gt_write_png(o.out, rgb, w, h, err, sizeof err) != GT_OK) {
     fprintf(stderr, "gridtrace: %s\n", err);
     rc = GT_EXIT_FAIL;
   } else if (!o.quiet) {
@@ -198,7 +191,7 @@ static void diff_image(const uint32_t *a, const uint32_t *b, unsigned w, unsigne
 int gt_cmd_crosscheck(int argc, char **argv) {
   cmd_opts o;
   int rc = parse_args(argc, argv, 1, &o);
-  if (rc != GT_EXIT_OK)
+  if (rc != GT_CLI_RUN)
     return rc;
   gt_nff_scene sc;
   gt_mapped_scene m;
@@ -213,17 +206,19 @@ int gt_cmd_crosscheck(int argc, char **argv) {
   gt_crosscheck_stats st;
   if (!traced || !raster || (o.out && !rgb)) {
     fprintf(stderr, "gridtrace: out of memory for a %ux%u image\n", w, h);
-    rc = GT_EXIT_FAIL;
+    rc = GT_EXIT_MEMORY;
     goto done;
   }
   double t0 = now_seconds();
-  if ((rc = gt_trace_ids(&m, traced, err, sizeof err)) != GT_EXIT_OK) {
+  if ((rc = gt_trace_ids(&m, traced, err, sizeof err)) != GT_OK) {
     fprintf(stderr, "gridtrace: %s\n", err);
+    rc = gt_exit_status(rc);
     goto done;
   }
   double t1 = now_seconds();
-  if ((rc = gt_preview_render(&m, GT_PREVIEW_IDS, NULL, raster, err, sizeof err)) != GT_EXIT_OK) {
+  if ((rc = gt_preview_render(&m, GT_PREVIEW_IDS, NULL, raster, err, sizeof err)) != GT_OK) {
     fprintf(stderr, "gridtrace: %s\n", err);
+    rc = gt_exit_status(rc);
     goto done;
   }
   double t2 = now_seconds();
@@ -232,7 +227,7 @@ int gt_cmd_crosscheck(int argc, char **argv) {
   gt_compare_ids(traced, raster, w, h, &st);
   if (o.out) {
     diff_image(traced, raster, w, h, rgb);
-    if (gt_write_png(o.out, rgb, w, h, err, sizeof err) != 0) {
+    if (gt_write_png(o.out, rgb, w, h, err, sizeof err) != GT_OK) {
       fprintf(stderr, "gridtrace: %s\n", err);
       rc = GT_EXIT_FAIL;
       goto done;

@@ -1,7 +1,8 @@
 /*
  * gt_commands.h - gridtrace subcommands other than render. Each takes the
  * whole command line (argv[0] the program, argv[1] the subcommand name,
- * options after it) and returns the process exit status (GT_EXIT_*).
+ * options after it) and returns the process exit status (GT_EXIT_*,
+ * gt_errors.h). Their options: host/gt_options.c.
  *
  *   gridtrace preview SCENE.nff -o OUT.png [--size WxH] [--ambient A] [--quiet]
  *   gridtrace crosscheck SCENE.nff [--size WxH] [--json] [--diff OUT.png]
@@ -10,6 +11,8 @@
  */
 #ifndef GT_COMMANDS_H
 #define GT_COMMANDS_H
+
+#include <stddef.h>
 
 int gt_cmd_preview(int argc, char **argv);
 int gt_cmd_crosscheck(int argc, char **argv);
@@ -20,7 +23,8 @@ int gt_cmd_nodes(int argc, char **argv);
 int gt_on_path(const char *name);
 /* The node program for --transport native or qemu (the name in transport)
  * into prog, and its argv prefix (NULL-terminated, up to 5 entries) into
- * argv_out. GT_EXIT_OK, or GT_EXIT_FAIL after a message on stderr. */
-int gt_node_program(const char *transport, char *prog, size_t cap, const char **argv_out);
+ * argv_out. GT_OK, or GT_EFAIL with the message in err. */
+int gt_node_program(const char *transport, char *prog, size_t cap, const char **argv_out, char *err,
+                    size_t errcap);
 
 #endif

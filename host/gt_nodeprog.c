@@ -10,7 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 #include "gt_commands.h"
-#include "gt_render.h"
+#include "gt_errors.h"
 
 /* 1 if an executable file 'name' is on PATH. */
 int gt_on_path(const char *name) {
@@ -32,11 +32,12 @@ int gt_on_path(const char *name) {
 }
 
 /* The node program for a process transport, next to this executable. */
-int gt_node_program(const char *transport, char *prog, size_t cap, const char **argv_out) {
+int gt_node_program(const char *transport, char *prog, size_t cap, const char **argv_out, char *err,
+                    size_t errcap) {
   ssize_t n = readlink("/proc/self/exe", prog, cap - 64);
   if (n <= 0) {
-    fprintf(stderr, "gridtrace: cannot locate the node program\n");
-    return GT_EXIT_FAIL;
+    snprintf(err, errcap, "cannot locate the node program");
+    return GT_EFAIL;
   }
   prog[n] = 0;
   char *slash = strrchr(prog, '/');
@@ -48,9 +49,10 @@ int gt_node_program(const char *transport, char *prog, size_t cap, const char **
   } else {
     strcpy(base, "m68k/gridtrace-node.elf");
     if (!gt_on_path("qemu-m68k-static")) {
-      fprintf(stderr, "gridtrace: --transport qemu needs qemu-m68k-static on PATH "
-                      "(Debian package qemu-user-static; make deps installs it)\n");
-      return GT_EXIT_FAIL;
+      snprintf(err, errcap,
+               "--transport qemu needs qemu-m68k-static on PATH "
+               "(Debian package qemu-user-static; make deps installs it)");
+      return GT_EFAIL;
     }
     argv_out[0] = "qemu-m68k-static";
     argv_out[1] = "-cpu";
@@ -59,9 +61,9 @@ int gt_node_program(const char *transport, char *prog, size_t cap, const char **
     argv_out[4] = NULL;
   }
   if (access(prog, R_OK) != 0) {
-    fprintf(stderr, "gridtrace: --transport %s: %s is missing (%s)\n", transport, prog,
-            !strcmp(transport, "native") ? "make all" : "make firmware");
-    return GT_EXIT_FAIL;
+    snprintf(err, errcap, "--transport %s: %s is missing (%s)", transport, prog,
+             !strcmp(transport, "native") ? "make all" : "make firmware");
+    return GT_EFAIL;
   }
-  return GT_EXIT_OK;
+  return GT_OK;
 }

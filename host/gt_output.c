@@ -21,14 +21,14 @@ static int finish_temp(FILE *f, const char *tmp, const char *path, char *err, si
     snprintf(err, errcap, "%s: write error: %s", path, strerror(errno));
     fclose(f);
     unlink(tmp);
-    return -1;
+    return GT_EFAIL;
   }
   if (fclose(f) != 0 || rename(tmp, path) != 0) {
     snprintf(err, errcap, "%s: cannot write: %s", path, strerror(errno));
     unlink(tmp);
-    return -1;
+    return GT_EFAIL;
   }
-  return 0;
+  return GT_OK;
 }
 
 int gt_write_png(const char *path, const uint8_t *rgb, unsigned w, unsigned h, char *err,
@@ -37,7 +37,7 @@ int gt_write_png(const char *path, const uint8_t *rgb, unsigned w, unsigned h, c
   FILE *f = open_temp(path, tmp, sizeof tmp);
   if (!f) {
     snprintf(err, errcap, "%s: cannot create: %s", path, strerror(errno));
-    return -1;
+    return GT_EFAIL;
   }
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
   png_infop info = png ? png_create_info_struct(png) : NULL;
@@ -46,7 +46,7 @@ int gt_write_png(const char *path, const uint8_t *rgb, unsigned w, unsigned h, c
     fclose(f);
     unlink(tmp);
     snprintf(err, errcap, "%s: PNG encoding failed", path);
-    return -1;
+    return GT_EFAIL;
   }
   png_init_io(png, f);
   png_set_IHDR(png, info, w, h, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
@@ -65,7 +65,7 @@ int gt_write_stats(const char *path, const gt_render_result *r, const gt_render_
   FILE *f = open_temp(path, tmp, sizeof tmp);
   if (!f) {
     snprintf(err, errcap, "%s: cannot create: %s", path, strerror(errno));
-    return -1;
+    return GT_EFAIL;
   }
   const uint64_t *t = r->totals;
   fprintf(f, "{\n  \"scene\": \"");

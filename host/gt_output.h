@@ -1,7 +1,8 @@
 /*
  * gt_output.h - what the host tool writes: PNG images (libpng) and JSON
  * statistics. Both write to a temporary file next to the target and
- * rename it into place, so a failure never leaves a partial file.
+ * rename it into place, so a failure never leaves a partial file. Both
+ * return GT_OK, or GT_EFAIL with the message in err.
  */
 #ifndef GT_OUTPUT_H
 #define GT_OUTPUT_H

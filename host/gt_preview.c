@@ -14,8 +14,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "gt_errors.h"
 #include "gt_geom.h"
-#include "gt_render.h"
 
 #define PI 3.14159265358979323846
 /* segments around a sphere that contains the eye (drawn whole) */
@@ -457,12 +457,12 @@ int gt_preview_render(const gt_mapped_scene *m, int mode, uint8_t *rgb, uint32_t
   view v;
   if (setup_view(&m->cam, &v) != 0) {
     snprintf(err, errcap, "preview: degenerate camera");
-    return GT_EXIT_FAIL;
+    return GT_EFAIL;
   }
   uint8_t *buf = malloc((size_t)W * H * 4);
   if (!buf) {
     snprintf(err, errcap, "preview: out of memory for a %ux%u image", W, H);
-    return GT_EXIT_FAIL;
+    return GT_ENOMEM;
   }
   OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, NULL);
   if (!ctx) {
@@ -470,13 +470,13 @@ int gt_preview_render(const gt_mapped_scene *m, int mode, uint8_t *rgb, uint32_t
              "OSMesa: cannot create an RGBA context with 24-bit depth and 8-bit "
              "stencil");
     free(buf);
-    return GT_EXIT_FAIL;
+    return GT_EFAIL;
   }
   if (!OSMesaMakeCurrent(ctx, buf, GL_UNSIGNED_BYTE, (GLsizei)W, (GLsizei)H)) {
     snprintf(err, errcap, "OSMesa: cannot bind a %ux%u buffer", W, H);
     OSMesaDestroyContext(ctx);
     free(buf);
-    return GT_EXIT_FAIL;
+    return GT_EFAIL;
   }
   OSMesaPixelStore(OSMESA_Y_UP, 1); /* buffer row 0 = window row 0 = pixel row 0 */
   GLint dbits = 0, sbits = 0;
@@ -488,7 +488,7 @@ int gt_preview_render(const gt_mapped_scene *m, int mode, uint8_t *rgb, uint32_t
     OSMesaMakeCurrent(NULL, NULL, 0, 0, 0);
     OSMesaDestroyContext(ctx);
     free(buf);
-    return GT_EXIT_FAIL;
+    return GT_EFAIL;
   }
 
   double zn, zf;
@@ -546,7 +546,7 @@ int gt_preview_render(const gt_mapped_scene *m, int mode, uint8_t *rgb, uint32_t
   if (e != GL_NO_ERROR) {
     snprintf(err, errcap, "OpenGL error 0x%04x while rasterising", (unsigned)e);
     free(buf);
-    return GT_EXIT_FAIL;
+    return GT_EFAIL;
   }
   for (size_t k = 0; k < (size_t)W * H; k++) {
     const uint8_t *px = &buf[k * 4];
@@ -559,7 +559,7 @@ int gt_preview_render(const gt_mapped_scene *m, int mode, uint8_t *rgb, uint32_t
     }
   }
   free(buf);
-  return GT_EXIT_OK;
+  return GT_OK;
 }
 
 /* ---- the ray tracer's primary visibility ---- */
@@ -618,7 +618,7 @@ int gt_trace_ids(const gt_mapped_scene *m, uint32_t *ids, char *err, size_t errc
   view v;
   if (setup_view(&m->cam, &v) != 0) {
     snprintf(err, errcap, "crosscheck: degenerate camera");
-    return GT_EXIT_FAIL;
+    return GT_EFAIL;
   }
   /* screen tiles, each with the ascending list of surfaces whose pixel box
    * meets it */
@@ -689,14 +689,14 @@ int gt_trace_ids(const gt_mapped_scene *m, uint32_t *ids, char *err, size_t errc
   free(vis);
   free(start);
   free(list);
-  return GT_EXIT_OK;
+  return GT_OK;
 oom:
   free(box);
   free(vis);
   free(start);
   free(list);
   snprintf(err, errcap, "crosscheck: out of memory binning %u surfaces", m->nsurf);
-  return GT_EXIT_FAIL;
+  return GT_ENOMEM;
 }
 
 /* ---- comparison ---- */

@@ -70,8 +70,8 @@ enum {
  * GT_PREVIEW_SHADED: fills rgb (width*height*3, top row first).
  * GT_PREVIEW_IDS: fills ids (width*height, row j = pixel row j): 0 for the
  * background, else surface id + 1.
- * Returns GT_EXIT_OK, or GT_EXIT_FAIL with a message in err (OSMesa could
- * not create or bind a context, out of memory). */
+ * Returns GT_OK; or with a message in err GT_EFAIL (OSMesa could not
+ * create or bind a context, OpenGL failed) or GT_ENOMEM. */
 int gt_preview_render(const gt_mapped_scene *m, int mode, uint8_t *rgb, uint32_t *ids, char *err,
                       size_t errcap);
 
@@ -79,7 +79,8 @@ int gt_preview_render(const gt_mapped_scene *m, int mode, uint8_t *rgb, uint32_t
  * array would hit first with that pixel's eye ray (gt_eye_ray; every
  * surface tested with gt_hit_surface and tmin = GT_T_EPS,
  * as gt_node.c does for every ray; nearest t, equal t to the lower id).
- * ids as for GT_PREVIEW_IDS. Returns GT_EXIT_OK or GT_EXIT_FAIL (memory). */
+ * ids as for GT_PREVIEW_IDS. Returns GT_OK, GT_EFAIL (a degenerate
+ * camera) or GT_ENOMEM, with a message in err. */
 int gt_trace_ids(const gt_mapped_scene *m, uint32_t *ids, char *err, size_t errcap);
 
 typedef struct {

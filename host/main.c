@@ -1,13 +1,14 @@
 /*
- * main.c - the gridtrace command.
+ * main.c - the gridtrace command: the tool's own options, the choice of
+ * command, and `gridtrace render`.
  *
- *   gridtrace render SCENE.nff -o OUT.png [--array 10x10 | --array 4x4x4]
- *     [--size WxH] [--stats FILE.json] [--reference] [--node-ram BYTES]
- *     [--max-depth N] [--mailbox BYTES] [--ambient A] [--quiet]
+ *   gridtrace render SCENE.nff|SCENE.obj -o OUT.png [options]
  *
- * Exit status: 0 success, 2 invalid input (scene or argument), 3 the scene
- * does not fit the nodes' memory, 1 anything else. On failure no output
- * file is left behind.
+ * The options of every command are in host/gt_options.c; gridtrace(1)
+ * (docs/gridtrace.1) describes them. Exit status (gt_errors.h): 0
+ * success, 2 invalid input (scene or argument), 3 out of memory (the
+ * scene does not fit the nodes' memory, or the host's), 1 anything else.
+ * On failure no output file is left behind.
  */
 #include <errno.h>
 #include <math.h>
@@ -21,7 +22,9 @@
 #include "gt_analyze.h"
 #include "gt_args.h"
 #include "gt_bridge.h"
+#include "gt_cli.h"
 #include "gt_commands.h"
+#include "gt_errors.h"
 #include "gt_lines.h"
 #include "gt_output.h"
 #include "gt_plot.h"
@@ -30,49 +33,6 @@
 #include "gt_render.h"
 #include "nff.h"
 #include "obj.h"
-
-static const char *usage_text =
-    "usage: gridtrace render SCENE.nff|SCENE.obj -o OUT.png [options]\n"
-    "       gridtrace analyze --topology square|cubic --scene empty|wall|cylinder|FILE.nff\n"
-    "                 --n 2,4,10,... --rays WxH [--eye-distance D] [--csv F] [--plot F]\n"
-    "       gridtrace preview SCENE.nff -o OUT.png [--size WxH] [--ambient A] [--quiet]\n"
-    "       gridtrace crosscheck SCENE.nff [--size WxH] [--json] [--diff OUT.png]\n"
-    "       gridtrace array --array NxN --transport pty [--qemu] [--fault-rate P --seed S]\n"
-    "                 [--node-ram B] [--mailbox B] [--max-depth N]\n"
-    "       gridtrace nodes --port P0,P1,... [--baud B] [--timeout SECONDS]\n"
-    "render options:\n"
-    "  --array NxN | NxNxN   processor array (default 10x10)\n"
-    "  --size WxH            image size (default: the scene's resolution)\n"
-    "  --stats FILE.json     write statistics\n"
-    "  --heatmap FILE.png    picture of the array coloured by each node's load\n"
-    "  --reference           render with the double-precision reference build\n"
-    "  --node-ram BYTES      memory per node (default 131072)\n"
-    "  --transport T         sim (nodes in this process, default), native (a process\n"
-    "                        per node), qemu (a 68000 per node under qemu-m68k-static),\n"
-    "                        serial (an array on serial ports: --port), usb or hid (a\n"
-    "                        bridge board: --device)\n"
-    "  --port P0,P1,...      serial: one port per node, in node-id order\n"
-    "  --baud B              serial: line speed (default 115200)\n"
-    "  --device VID:PID      usb, hid: the bridge board (hex ids)\n"
-    "  --line-timeout S      a node silent this long on its host line has failed (20)\n"
-    "  --trace-host DIR      write every host message to DIR/node-ID.to and .from\n"
-    "  --mailbox BYTES       one-way link mailbox size (default 4096)\n"
-    "  --max-depth N         ray tree depth, eye ray = 1 (default 5)\n"
-    "  --ambient A           ambient light level 0..1 (default 0.1)\n"
-    "  --view F:A            OBJ scenes: camera at F looking at A (each X,Y,Z)\n"
-    "  --up X,Y,Z, --fov DEG OBJ scenes: camera up (default 0,1,0), field of view (45)\n"
-    "  --accel octree|none   octree in each node (default), or test every surface\n"
-    "  --schedule random     in-process array: random node order, turn lengths and\n"
-    "                        mailbox delays (the image must not change); --seed S\n"
-    "  --freeze-node N@R     fault injection, in-process array: node N hangs at round R\n"
-    "  --quiet               no summary, no progress bar\n";
-
-static int usage_error(const char *fmt, const char *arg) {
-  fprintf(stderr, "gridtrace: ");
-  fprintf(stderr, fmt, arg);
-  fprintf(stderr, "\n%s", usage_text);
-  return GT_EXIT_INPUT;
-}
 
 static int run_reference(int argc, char **argv) {
   char self[PATH_MAX];
@@ -134,316 +94,449 @@ static int parse_triple(const char *s, double v[3]) {
   return 0;
 }
 
-static int cmd_render(int argc, char **argv) {
-  const char *scene_path = NULL, *out = NULL, *stats = NULL, *heatmap = NULL;
-  unsigned long dims[3] = {10, 10, 1}, size[3] = {0, 0, 0};
-  int ndims = 2, quiet = 0, reference = 0;
-  const char *transport = "sim", *ports = NULL, *device = NULL;
-  unsigned long baud = 115200;
-  uint16_t vid = 0, pid = 0;
+/* ---------------- gridtrace render: the command line */
+
+typedef struct {
+  const char *scene_path, *out, *stats, *heatmap;
+  unsigned long dims[3], size[3];
+  int ndims, quiet, reference, seed_given;
+  const char *transport, *ports, *device;
+  unsigned long baud;
+  uint16_t vid, pid;
   gt_obj_options oo;
-  memset(&oo, 0, sizeof oo);
-  oo.up[1] = 1;
-  oo.angle = 45;
+  gt_render_opts o;
+} render_args;
+
+static void render_defaults(render_args *a) {
+  memset(a, 0, sizeof *a);
+  a->dims[0] = a->dims[1] = 10;
+  a->dims[2] = 1;
+  a->ndims = 2;
+  a->transport = "sim";
+  a->baud = 115200;
+  a->oo.up[1] = 1;
+  a->oo.angle = 45;
+  a->o.node_ram = GT_NODE_RAM_DEFAULT;
+  a->o.mailbox_bytes = GT_MAILBOX_BYTES_DEFAULT;
+  a->o.max_depth = GT_MAX_DEPTH_DEFAULT;
+  a->o.ambient = 0.1;
+}
+
+/* A value that is a path: anything but missing. */
+static int take_path(const gt_cli *c, const char *what, const char **to) {
+  if (!c->value)
+    return gt_cli_error(c->cmd, "%s needs %s", c->opt, what);
+  *to = c->value;
+  return 0;
+}
+
+/* A number in [lo, hi] (inclusive unless open): 0 or -1. */
+static int real_in(const char *v, double lo, double hi, int open, double *out) {
+  char *end;
+  double d = v ? strtod(v, &end) : -1;
+  if (!v || end == v || *end || !isfinite(d) || !(open ? d > lo && d < hi : d >= lo && d <= hi))
+    return -1;
+  *out = d;
+  return 0;
+}
+
+/* --array NxN | NxNxN */
+static int take_shape(const gt_cli *c, render_args *a) {
+  const char *v = c->value ? c->value : "";
+  a->ndims = gt_arg_dims(c->value, 255, a->dims);
+  if (a->ndims == 2)
+    a->dims[2] = 1;
+  if (a->ndims != 2 && a->ndims != 3)
+    return gt_cli_error(c->cmd, "--array '%s': expected NxN or NxNxN, each 1..255", v);
+  if (a->ndims == 3 && !(a->dims[0] == a->dims[1] && a->dims[1] == a->dims[2]))
+    return gt_cli_error(c->cmd, "--array '%s': a cubic array must be n x n x n", v);
+  if (a->ndims == 2 && a->dims[0] != a->dims[1])
+    return gt_cli_error(c->cmd, "--array '%s': a square array must be n x n", v);
+  return 0;
+}
+
+/* The nodes' memory, mailboxes and ray depth, and the image size. */
+static int take_array_option(const gt_cli *c, int key, render_args *a) {
+  const char *v = c->value ? c->value : "";
+  unsigned long x;
+  switch (key) {
+  case GT_OPT_ARRAY:
+    return take_shape(c, a);
+  case GT_OPT_SIZE:
+    if (gt_arg_dims(c->value, 4096, a->size) != 2)
+      return gt_cli_error(c->cmd, "--size '%s': expected WxH, each 1..4096", v);
+    return 0;
+  case GT_OPT_NODE_RAM:
+    if (gt_arg_uint(c->value, 1, 0x7FFFFFFFul, &x) != 0)
+      return gt_cli_error(c->cmd, "--node-ram '%s': expected a byte count", v);
+    a->o.node_ram = (uint32_t)x;
+    return 0;
+  case GT_OPT_MAILBOX:
+    if (gt_arg_uint(c->value, 256, 65535, &x) != 0)
+      return gt_cli_error(c->cmd, "--mailbox '%s': expected a byte count 256..65535", v);
+    a->o.mailbox_bytes = (uint32_t)x;
+    return 0;
+  default: /* GT_OPT_MAX_DEPTH */
+    if (gt_arg_uint(c->value, 1, GT_MAX_DEPTH, &x) != 0)
+      return gt_cli_error(c->cmd, "--max-depth '%s': expected 1..15", v);
+    a->o.max_depth = (unsigned)x;
+    return 0;
+  }
+}
+
+/* Where the nodes are and how the host reaches them. */
+static int take_transport_option(const gt_cli *c, int key, render_args *a) {
+  const char *v = c->value ? c->value : "";
+  double t;
+  switch (key) {
+  case GT_OPT_TRANSPORT:
+    if (strcmp(v, "sim") && strcmp(v, "native") && strcmp(v, "qemu") && strcmp(v, "serial") &&
+        strcmp(v, "usb") && strcmp(v, "hid"))
+      return gt_cli_error(c->cmd,
+                          "--transport '%s': expected sim, native, qemu, serial, usb or hid", v);
+    a->transport = v;
+    return 0;
+  case GT_OPT_PORT:
+    if (!*v)
+      return gt_cli_error(c->cmd, "%s needs P0,P1,...", c->opt);
+    a->ports = v;
+    return 0;
+  case GT_OPT_BAUD:
+    if (gt_arg_uint(c->value, 1, 4000000, &a->baud) || !gt_lines_baud_ok(a->baud))
+      return gt_cli_error(c->cmd, "--baud '%s': expected a serial rate such as 115200", v);
+    return 0;
+  case GT_OPT_DEVICE:
+    if (gt_parse_vidpid(c->value, &a->vid, &a->pid) != GT_OK)
+      return gt_cli_error(c->cmd, "--device '%s': expected VID:PID, four hex digits each", v);
+    a->device = v;
+    return 0;
+  case GT_OPT_LINE_TIMEOUT:
+    if (real_in(c->value, 0, 3600, 0, &t) || t <= 0)
+      return gt_cli_error(c->cmd, "--line-timeout '%s': expected seconds, 0..3600", v);
+    a->o.line_timeout_ms = (uint32_t)(t * 1000);
+    return 0;
+  default: /* GT_OPT_TRACE_HOST */
+    return take_path(c, "a directory", &a->o.trace_dir);
+  }
+}
+/* The in-process array's schedule and faults, and the nodes' octree. */
+static int take_sim_option(const gt_cli *c, int key, render_args *a) {
+  const char *v = c->value ? c->value : "";
+  unsigned long node, round;
+  char nbuf[32];
+  const char *rest;
+  switch (key) {
+  case GT_OPT_SCHEDULE:
+    if (strcmp(v, "round-robin") && strcmp(v, "random"))
+      return gt_cli_error(c->cmd, "--schedule '%s': expected round-robin or random", v);
+    a->o.schedule = !strcmp(v, "random") ? GT_SCHEDULE_RANDOM : GT_SCHEDULE_ROUND_ROBIN;
+    return 0;
+  case GT_OPT_SEED: /* as `gridtrace array --seed` reads it */
+    if (gt_arg_uint(c->value, 0, ULONG_MAX, &node) < 0)
+      return gt_cli_error(c->cmd, "--seed '%s': expected a non-negative integer", v);
+    a->o.seed = node;
+    a->seed_given = 1;
+    return 0;
+  case GT_OPT_FREEZE_NODE: /* N@R: node N hangs at round R of the in-process array */
+    rest = gt_arg_split(c->value, '@', nbuf, sizeof nbuf);
+    if (!rest || gt_arg_uint(nbuf, 0, 65534, &node) < 0 ||
+        gt_arg_uint(rest, 0, ULONG_MAX, &round) < 0)
+      return gt_cli_error(c->cmd, "--freeze-node '%s': expected NODE@ROUND, e.g. 44@2000", v);
+    a->o.freeze_node = (unsigned)node + 1u;
+    a->o.freeze_round = round;
+    return 0;
+  default: /* GT_OPT_ACCEL */
+    if (strcmp(v, "octree") && strcmp(v, "none"))
+      return gt_cli_error(c->cmd, "--accel '%s': expected octree or none", v);
+    a->o.accel_none = !strcmp(v, "none");
+    return 0;
+  }
+}
+
+/* The light, and the camera of an OBJ scene. */
+static int take_camera_option(const gt_cli *c, int key, render_args *a) {
+  const char *v = c->value ? c->value : "";
+  char buf[256];
+  const char *rest;
+  switch (key) {
+  case GT_OPT_AMBIENT:
+    if (real_in(c->value, 0, 1, 0, &a->o.ambient))
+      return gt_cli_error(c->cmd, "--ambient '%s': expected a number 0..1", v);
+    return 0;
+  case GT_OPT_VIEW:
+    rest = gt_arg_split(c->value, ':', buf, sizeof buf);
+    if (!rest || parse_triple(buf, a->oo.from) || parse_triple(rest, a->oo.at))
+      return gt_cli_error(c->cmd, "--view '%s': expected FX,FY,FZ:AX,AY,AZ", v);
+    a->oo.has_view = 1;
+    return 0;
+  case GT_OPT_UP:
+    if (parse_triple(c->value, a->oo.up))
+      return gt_cli_error(c->cmd, "--up '%s': expected X,Y,Z", v);
+    return 0;
+  default: /* GT_OPT_FOV */
+    if (real_in(c->value, 0, 180, 1, &a->oo.angle))
+      return gt_cli_error(c->cmd, "--fov '%s': expected degrees, > 0 and < 180", v);
+    return 0;
+  }
+}
+
+static int take_render_option(gt_cli *c, int key, void *ctx) {
+  render_args *a = ctx;
+  switch (key) {
+  case GT_CLI_OPERAND:
+    if (a->scene_path)
+      return gt_cli_error(c->cmd, "unexpected argument '%s'", c->value);
+    a->scene_path = c->value;
+    return 0;
+  case GT_OPT_OUTPUT:
+  case GT_OPT_STATS:
+  case GT_OPT_HEATMAP:
+    return take_path(c, "a file name",
+                     key == GT_OPT_OUTPUT  ? &a->out
+                     : key == GT_OPT_STATS ? &a->stats
+                                           : &a->heatmap);
+  case GT_OPT_REFERENCE:
+    a->reference = 1;
+    return 0;
+  case GT_OPT_QUIET:
+    a->quiet = 1;
+    return 0;
+  case GT_OPT_ARRAY:
+  case GT_OPT_SIZE:
+  case GT_OPT_NODE_RAM:
+  case GT_OPT_MAILBOX:
+  case GT_OPT_MAX_DEPTH:
+    return take_array_option(c, key, a);
+  case GT_OPT_TRANSPORT:
+  case GT_OPT_PORT:
+  case GT_OPT_BAUD:
+  case GT_OPT_DEVICE:
+  case GT_OPT_LINE_TIMEOUT:
+  case GT_OPT_TRACE_HOST:
+    return take_transport_option(c, key, a);
+  case GT_OPT_SCHEDULE:
+  case GT_OPT_SEED:
+  case GT_OPT_FREEZE_NODE:
+  case GT_OPT_ACCEL:
+    return take_sim_option(c, key, a);
+  default:
+    return take_camera_option(c, key, a);
+  }
+}
+
+static int is_sim(const render_args *a) {
+  return !strcmp(a->transport, "sim");
+}
+
+static unsigned long node_count(const render_args *a) {
+  return a->dims[0] * a->dims[1] * a->dims[2];
+}
+
+/* What the options ask for together, before --reference hands over. */
+static int check_render_args(const render_args *a) {
+  const gt_cli_command *cmd = &gt_cli_render;
+  if (!a->scene_path)
+    return gt_cli_error(cmd, "render needs a scene file");
+  if (!a->out)
+    return gt_cli_error(cmd, "render needs -o OUT.png");
+  if (a->reference && !is_sim(a))
+    return gt_cli_error(cmd, "--reference runs with --transport sim only, not '%s'", a->transport);
+  if (a->o.schedule == GT_SCHEDULE_RANDOM && !is_sim(a))
+    return gt_cli_error(cmd,
+                        "--schedule random is for --transport sim (node processes and boards "
+                        "keep their own time), not '%s'",
+                        a->transport);
+  if (a->o.freeze_node && !is_sim(a))
+    return gt_cli_error(cmd,
+                        "--freeze-node is for --transport sim, not '%s' (stop a node process "
+                        "with SIGSTOP instead)",
+                        a->transport);
+  if (a->o.freeze_node && a->o.freeze_node > node_count(a))
+    return gt_cli_error(cmd, "--freeze-node: the array has no node %u", a->o.freeze_node - 1u);
+  if (a->seed_given && a->o.schedule != GT_SCHEDULE_RANDOM)
+    return gt_cli_error(cmd, "--seed is for --schedule random");
+  return 0;
+}
+
+static int is_remote(const render_args *a) {
+  return !strcmp(a->transport, "serial") || !strcmp(a->transport, "usb") ||
+         !strcmp(a->transport, "hid");
+}
+
+/* The options of real host lines, and the node program of the process
+ * transports (into node_prog and node_argv). */
+static int choose_transport(render_args *a, char *node_prog, size_t cap, const char **node_argv) {
+  const gt_cli_command *cmd = &gt_cli_render;
+  int usb = !strcmp(a->transport, "usb") || !strcmp(a->transport, "hid");
+  if (a->ports && strcmp(a->transport, "serial"))
+    return gt_cli_error(cmd, "--port is for --transport serial, not '%s'", a->transport);
+  if (a->device && !usb)
+    return gt_cli_error(cmd, "--device is for --transport usb or hid, not '%s'", a->transport);
+  if (!strcmp(a->transport, "serial") && !a->ports)
+    return gt_cli_error(cmd, "--transport serial needs --port P0,P1,... (one per node)");
+  if (usb && !a->device)
+    return gt_cli_error(cmd, "--transport %s needs --device VID:PID", a->transport);
+  if (a->ports && gt_lines_count(a->ports) != node_count(a))
+    return gt_cli_error(cmd,
+                        "--port lists %u ports, but the array has %lu nodes: give one per "
+                        "node, in node-id order",
+                        gt_lines_count(a->ports), node_count(a));
+  if (is_remote(a)) {
+    a->o.transport = GT_TRANSPORT_LINES;
+  } else if (!is_sim(a)) {
+    char err[1024];
+    int rc = gt_node_program(a->transport, node_prog, cap, node_argv, err, sizeof err);
+    if (rc != GT_OK) {
+      fprintf(stderr, "gridtrace: %s\n", err);
+      return gt_exit_status(rc);
+    }
+    a->o.transport = GT_TRANSPORT_PROCS;
+    a->o.node_argv = node_argv;
+  }
+  return 0;
+}
+
+/* The scene file (NFF, or OBJ framed by the camera options), and the
+ * render options that depend on it. */
+static int load_render_scene(render_args *a, gt_nff_scene *scene) {
+  char err[1024];
+  memset(scene, 0, sizeof *scene);
+  int is_obj = gt_obj_is_obj_path(a->scene_path);
+  if (a->oo.has_view && !is_obj)
+    return gt_cli_error(&gt_cli_render,
+                        "--view '%s': only for OBJ scenes (an NFF file has its own view)",
+                        a->scene_path);
+  a->oo.width = (int)a->size[0];
+  a->oo.height = (int)a->size[1];
+  int rc = is_obj ? gt_obj_load(a->scene_path, &a->oo, scene, err, sizeof err)
+                  : gt_nff_load(a->scene_path, scene, err, sizeof err);
+  if (rc != GT_OK) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    return gt_exit_status(rc);
+  }
+  gt_render_opts *o = &a->o;
+  for (int k = 0; k < 3; k++)
+    o->dims[k] = (uint8_t)a->dims[k];
+  o->cubic = a->ndims == 3;
+  o->width = a->size[0] ? (unsigned)a->size[0] : (unsigned)scene->res[0];
+  o->height = a->size[0] ? (unsigned)a->size[1] : (unsigned)scene->res[1];
+  o->progress = !a->quiet && isatty(2);
+  if (o->width < o->dims[0] || o->height < o->dims[1]) {
+    gt_nff_free(scene);
+    return gt_cli_error(&gt_cli_render,
+                        "--size %ux%u: the %lux%lu array needs at least one pixel per node "
+                        "row and column",
+                        o->width, o->height, a->dims[0], a->dims[1]);
+  }
+  return 0;
+}
+
+/* Real host lines: opened last, so a bad scene or option never touches
+ * them. */
+static int open_host_lines(render_args *a) {
+  char err[1024];
+  unsigned nodes = (unsigned)node_count(a);
+  if (!strcmp(a->transport, "serial"))
+    a->o.lines = gt_lines_open_serial(a->ports, a->baud, err, sizeof err);
+  else if (!strcmp(a->transport, "usb"))
+    a->o.lines = gt_bridge_open_usb(a->vid, a->pid, nodes, err, sizeof err);
+  else
+    a->o.lines = gt_bridge_open_hid(a->vid, a->pid, nodes, err, sizeof err);
+  if (!a->o.lines) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    return GT_EXIT_FAIL;
+  }
+  return 0;
+}
+
+/* The picture, then --stats and --heatmap; on a failure none of them is
+ * left behind. */
+static int write_render_outputs(const render_args *a, const gt_render_result *res) {
+  char err[1024];
+  if (gt_write_png(a->out, res->rgb, res->width, res->height, err, sizeof err) != GT_OK) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    return GT_EXIT_FAIL;
+  }
+  if (a->stats && gt_write_stats(a->stats, res, &a->o, a->scene_path, err, sizeof err) != GT_OK) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    unlink(a->out);
+    return GT_EXIT_FAIL;
+  }
+  if (a->heatmap && write_heatmap(a->heatmap, res, &a->o, a->scene_path, err, sizeof err) != 0) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    unlink(a->out);
+    if (a->stats)
+      unlink(a->stats);
+    return GT_EXIT_FAIL;
+  }
+  return GT_EXIT_OK;
+}
+
+static double seconds_since(const struct timespec *t0) {
+  struct timespec t1;
+  clock_gettime(CLOCK_MONOTONIC, &t1);
+  return (double)(t1.tv_sec - t0->tv_sec) + (t1.tv_nsec - t0->tv_nsec) * 1e-9;
+}
+
+static int cmd_render(int argc, char **argv) {
+  render_args a;
+  render_defaults(&a);
+  int rc = gt_cli_parse(&gt_cli_render, argc, argv, take_render_option, &a);
+  if (rc != GT_CLI_RUN)
+    return rc;
+  if ((rc = check_render_args(&a)) != 0)
+    return rc;
+  if (a.reference && !GT_REFERENCE)
+    return run_reference(argc, argv);
   char node_prog[PATH_MAX];
   const char *node_argv[8] = {NULL};
-  gt_render_opts o;
-  memset(&o, 0, sizeof o);
-  o.node_ram = GT_NODE_RAM_DEFAULT;
-  o.mailbox_bytes = GT_MAILBOX_BYTES_DEFAULT;
-  o.max_depth = GT_MAX_DEPTH_DEFAULT;
-  o.ambient = 0.1;
-  int seed_given = 0;
-  for (int i = 2; i < argc; i++) {
-    const char *a = argv[i];
-    const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-    unsigned long x;
-    if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
-      if (!v)
-        return usage_error("%s needs a file name", a);
-      out = v;
-      i++;
-    } else if (!strcmp(a, "--stats")) {
-      if (!v)
-        return usage_error("%s needs a file name", a);
-      stats = v;
-      i++;
-    } else if (!strcmp(a, "--heatmap")) {
-      if (!v)
-        return usage_error("%s needs a file name", a);
-      heatmap = v;
-      i++;
-    } else if (!strcmp(a, "--array")) {
-      ndims = gt_arg_dims(v, 255, dims);
-      if (ndims == 2)
-        dims[2] = 1;
-      if (ndims != 2 && ndims != 3)
-        return usage_error("--array '%s': expected NxN or NxNxN, each 1..255", v ? v : "");
-      if (ndims == 3 && !(dims[0] == dims[1] && dims[1] == dims[2]))
-        return usage_error("--array '%s': a cubic array must be n x n x n", v);
-      if (ndims == 2 && dims[0] != dims[1])
-        return usage_error("--array '%s': a square array must be n x n", v);
-      i++;
-    } else if (!strcmp(a, "--size")) {
-      if (gt_arg_dims(v, 4096, size) != 2)
-        return usage_error("--size '%s': expected WxH, each 1..4096", v ? v : "");
-      i++;
-    } else if (!strcmp(a, "--node-ram")) {
-      if (gt_arg_uint(v, 1, 0x7FFFFFFFul, &x) != 0)
-        return usage_error("--node-ram '%s': expected a byte count", v ? v : "");
-      o.node_ram = (uint32_t)x;
-      i++;
-    } else if (!strcmp(a, "--mailbox")) {
-      if (gt_arg_uint(v, 256, 65535, &x) != 0)
-        return usage_error("--mailbox '%s': expected a byte count 256..65535", v ? v : "");
-      o.mailbox_bytes = (uint32_t)x;
-      i++;
-    } else if (!strcmp(a, "--max-depth")) {
-      if (gt_arg_uint(v, 1, GT_MAX_DEPTH, &x) != 0)
-        return usage_error("--max-depth '%s': expected 1..15", v ? v : "");
-      o.max_depth = (unsigned)x;
-      i++;
-    } else if (!strcmp(a, "--schedule")) {
-      if (!v || (strcmp(v, "round-robin") && strcmp(v, "random")))
-        return usage_error("--schedule '%s': expected round-robin or random", v ? v : "");
-      o.schedule = !strcmp(v, "random") ? GT_SCHEDULE_RANDOM : GT_SCHEDULE_ROUND_ROBIN;
-      i++;
-    } else if (!strcmp(a, "--seed")) {
-      /* as `gridtrace array --seed` reads it */
-      unsigned long seed;
-      if (gt_arg_uint(v, 0, ULONG_MAX, &seed) < 0)
-        return usage_error("--seed '%s': expected a non-negative integer", v ? v : "");
-      o.seed = seed;
-      seed_given = 1;
-      i++;
-    } else if (!strcmp(a, "--freeze-node")) {
-      /* N@R: node N hangs at round R of the in-process array */
-      unsigned long node, round;
-      char nbuf[32];
-      const char *rest = gt_arg_split(v, '@', nbuf, sizeof nbuf);
-      if (!rest || gt_arg_uint(nbuf, 0, 65534, &node) < 0 ||
-          gt_arg_uint(rest, 0, ULONG_MAX, &round) < 0)
-        return usage_error("--freeze-node '%s': expected NODE@ROUND, e.g. 44@2000", v ? v : "");
-      o.freeze_node = (unsigned)node + 1u;
-      o.freeze_round = round;
-      i++;
-    } else if (!strcmp(a, "--accel")) {
-      if (!v || (strcmp(v, "octree") && strcmp(v, "none")))
-        return usage_error("--accel '%s': expected octree or none", v ? v : "");
-      o.accel_none = !strcmp(v, "none");
-      i++;
-    } else if (!strcmp(a, "--ambient")) {
-      char *end;
-      double d = v ? strtod(v, &end) : -1;
-      if (!v || *end || !(d >= 0 && d <= 1))
-        return usage_error("--ambient '%s': expected a number 0..1", v ? v : "");
-      o.ambient = d;
-      i++;
-    } else if (!strcmp(a, "--view")) {
-      char buf[256];
-      const char *rest = gt_arg_split(v, ':', buf, sizeof buf);
-      if (!rest || parse_triple(buf, oo.from) || parse_triple(rest, oo.at))
-        return usage_error("--view '%s': expected FX,FY,FZ:AX,AY,AZ", v ? v : "");
-      oo.has_view = 1;
-      i++;
-    } else if (!strcmp(a, "--up")) {
-      if (parse_triple(v, oo.up))
-        return usage_error("--up '%s': expected X,Y,Z", v ? v : "");
-      i++;
-    } else if (!strcmp(a, "--fov")) {
-      char *end;
-      oo.angle = v ? strtod(v, &end) : 0;
-      if (!v || *end || !(oo.angle > 0 && oo.angle < 180))
-        return usage_error("--fov '%s': expected degrees, > 0 and < 180", v ? v : "");
-      i++;
-    } else if (!strcmp(a, "--transport")) {
-      if (!v || (strcmp(v, "sim") && strcmp(v, "native") && strcmp(v, "qemu") &&
-                 strcmp(v, "serial") && strcmp(v, "usb") && strcmp(v, "hid")))
-        return usage_error("--transport '%s': expected sim, native, qemu, serial, usb or hid",
-                           v ? v : "");
-      transport = v;
-      i++;
-    } else if (!strcmp(a, "--port")) {
-      if (!v || !*v)
-        return usage_error("%s needs P0,P1,...", a);
-      ports = v;
-      i++;
-    } else if (!strcmp(a, "--baud")) {
-      if (gt_arg_uint(v, 1, 4000000, &baud) || !gt_lines_baud_ok(baud))
-        return usage_error("--baud '%s': expected a serial rate such as 115200", v ? v : "");
-      i++;
-    } else if (!strcmp(a, "--device")) {
-      if (gt_parse_vidpid(v, &vid, &pid) != GT_OK)
-        return usage_error("--device '%s': expected VID:PID, four hex digits each", v ? v : "");
-      device = v;
-      i++;
-    } else if (!strcmp(a, "--line-timeout")) {
-      char *end;
-      double t = v ? strtod(v, &end) : -1;
-      if (!v || *end || !isfinite(t) || t <= 0 || t > 3600)
-        return usage_error("--line-timeout '%s': expected seconds, 0..3600", v ? v : "");
-      o.line_timeout_ms = (uint32_t)(t * 1000);
-      i++;
-    } else if (!strcmp(a, "--trace-host")) {
-      if (!v)
-        return usage_error("%s needs a directory", a);
-      o.trace_dir = v;
-      i++;
-    } else if (!strcmp(a, "--reference")) {
-      reference = 1;
-    } else if (!strcmp(a, "--quiet")) {
-      quiet = 1;
-    } else if (a[0] == '-') {
-      return usage_error("unknown option '%s'", a);
-    } else if (!scene_path) {
-      scene_path = a;
-    } else {
-      return usage_error("unexpected argument '%s'", a);
-    }
-  }
-  if (!scene_path)
-    return usage_error("%s", "render needs a scene file");
-  if (!out)
-    return usage_error("%s", "render needs -o OUT.png");
-  if (reference && strcmp(transport, "sim"))
-    return usage_error("--reference runs with --transport sim only, not '%s'", transport);
-  if (o.schedule == GT_SCHEDULE_RANDOM && strcmp(transport, "sim"))
-    return usage_error("--schedule random is for --transport sim (node processes and boards "
-                       "keep their own time), not '%s'",
-                       transport);
-  if (o.freeze_node && strcmp(transport, "sim"))
-    return usage_error("--freeze-node is for --transport sim, not '%s' (stop a node process "
-                       "with SIGSTOP instead)",
-                       transport);
-  if (o.freeze_node && o.freeze_node > dims[0] * dims[1] * dims[2]) {
-    char nn[24];
-    snprintf(nn, sizeof nn, "%u", o.freeze_node - 1u);
-    return usage_error("--freeze-node: the array has no node %s", nn);
-  }
-  if (seed_given && o.schedule != GT_SCHEDULE_RANDOM)
-    return usage_error("%s", "--seed is for --schedule random");
-  if (reference && !GT_REFERENCE)
-    return run_reference(argc, argv);
-  int remote =
-      !strcmp(transport, "serial") || !strcmp(transport, "usb") || !strcmp(transport, "hid");
-  if (ports && strcmp(transport, "serial"))
-    return usage_error("--port is for --transport serial, not '%s'", transport);
-  if (device && strcmp(transport, "usb") && strcmp(transport, "hid"))
-    return usage_error("--device is for --transport usb or hid, not '%s'", transport);
-  if (!strcmp(transport, "serial") && !ports)
-    return usage_error("%s", "--transport serial needs --port P0,P1,... (one per node)");
-  if ((!strcmp(transport, "usb") || !strcmp(transport, "hid")) && !device)
-    return usage_error("--transport %s needs --device VID:PID", transport);
-  if (ports && gt_lines_count(ports) != dims[0] * dims[1] * dims[2]) {
-    fprintf(stderr,
-            "gridtrace: --port lists %u ports, but the array has %lu nodes: give one "
-            "per node, in node-id order\n",
-            gt_lines_count(ports), dims[0] * dims[1] * dims[2]);
-    return GT_EXIT_INPUT;
-  }
-  if (remote) {
-    o.transport = GT_TRANSPORT_LINES;
-  } else if (strcmp(transport, "sim")) {
-    int rc = gt_node_program(transport, node_prog, sizeof node_prog, node_argv);
-    if (rc)
-      return rc;
-    o.transport = GT_TRANSPORT_PROCS;
-    o.node_argv = node_argv;
-  }
-
-  double t0 = (double)clock();
-  struct timespec ts0, ts1;
-  clock_gettime(CLOCK_MONOTONIC, &ts0);
-  (void)t0;
+  if ((rc = choose_transport(&a, node_prog, sizeof node_prog, node_argv)) != 0)
+    return rc;
+  struct timespec t0;
+  clock_gettime(CLOCK_MONOTONIC, &t0);
   gt_nff_scene scene;
-  char err[1024];
-  memset(&scene, 0, sizeof scene);
-  int is_obj = gt_obj_is_obj_path(scene_path);
-  if (oo.has_view && !is_obj)
-    return usage_error("--view '%s': only for OBJ scenes (an NFF file has its own view)",
-                       scene_path);
-  oo.width = (int)size[0];
-  oo.height = (int)size[1];
-  if (is_obj ? gt_obj_load(scene_path, &oo, &scene, err, sizeof err)
-             : gt_nff_load(scene_path, &scene, err, sizeof err)) {
-    fprintf(stderr, "gridtrace: %s\n", err);
-    return GT_EXIT_INPUT;
-  }
-  o.dims[0] = (uint8_t)dims[0];
-  o.dims[1] = (uint8_t)dims[1];
-  o.dims[2] = (uint8_t)dims[2];
-  o.cubic = ndims == 3;
-  o.width = size[0] ? (unsigned)size[0] : (unsigned)scene.res[0];
-  o.height = size[0] ? (unsigned)size[1] : (unsigned)scene.res[1];
-  o.progress = !quiet && isatty(2);
-  if (o.width < o.dims[0] || o.height < o.dims[1]) {
-    fprintf(stderr,
-            "gridtrace: --size %ux%u: the %lux%lu array needs at least one pixel per "
-            "node row and column\n",
-            o.width, o.height, dims[0], dims[1]);
+  if ((rc = load_render_scene(&a, &scene)) != 0)
+    return rc;
+  if (is_remote(&a) && (rc = open_host_lines(&a)) != 0) {
     gt_nff_free(&scene);
-    return GT_EXIT_INPUT;
-  }
-  if (remote) {
-    /* opened last: a bad scene or option never touches the lines */
-    unsigned nodes = (unsigned)(dims[0] * dims[1] * dims[2]);
-    if (!strcmp(transport, "serial"))
-      o.lines = gt_lines_open_serial(ports, baud, err, sizeof err);
-    else if (!strcmp(transport, "usb"))
-      o.lines = gt_bridge_open_usb(vid, pid, nodes, err, sizeof err);
-    else
-      o.lines = gt_bridge_open_hid(vid, pid, nodes, err, sizeof err);
-    if (!o.lines) {
-      fprintf(stderr, "gridtrace: %s\n", err);
-      gt_nff_free(&scene);
-      return GT_EXIT_FAIL;
-    }
+    return rc;
   }
   gt_render_result res;
-  int rc = gt_render(&scene, scene_path, &o, &res, err, sizeof err);
-  if (rc != GT_EXIT_OK) {
+  char err[1024];
+  rc = gt_render(&scene, a.scene_path, &a.o, &res, err, sizeof err);
+  if (rc != GT_OK) {
     fprintf(stderr, "gridtrace: %s\n", err);
-  } else if (gt_write_png(out, res.rgb, res.width, res.height, err, sizeof err) != 0) {
-    fprintf(stderr, "gridtrace: %s\n", err);
-    rc = GT_EXIT_FAIL;
-  } else if (stats && gt_write_stats(stats, &res, &o, scene_path, err, sizeof err) != 0) {
-    fprintf(stderr, "gridtrace: %s\n", err);
-    unlink(out);
-    rc = GT_EXIT_FAIL;
-  } else if (heatmap && write_heatmap(heatmap, &res, &o, scene_path, err, sizeof err) != 0) {
-    fprintf(stderr, "gridtrace: %s\n", err);
-    unlink(out);
-    if (stats)
-      unlink(stats);
-    rc = GT_EXIT_FAIL;
+    rc = gt_exit_status(rc);
+  } else {
+    rc = write_render_outputs(&a, &res);
   }
-  if (rc == GT_EXIT_OK && !quiet) {
-    clock_gettime(CLOCK_MONOTONIC, &ts1);
-    gt_print_summary(&res, &o,
-                     (double)(ts1.tv_sec - ts0.tv_sec) + (ts1.tv_nsec - ts0.tv_nsec) * 1e-9);
-  }
+  if (rc == GT_EXIT_OK && !a.quiet)
+    gt_print_summary(&res, &a.o, seconds_since(&t0));
   gt_render_result_free(&res);
   gt_nff_free(&scene);
   return rc;
 }
 
+/* ---------------- the commands */
+
+static const struct {
+  const char *name;
+  int (*run)(int argc, char **argv);
+} commands[] = {
+    {"render", cmd_render},      {"analyze", gt_cmd_analyze},
+    {"preview", gt_cmd_preview}, {"crosscheck", gt_cmd_crosscheck},
+    {"array", gt_cmd_array},     {"nodes", gt_cmd_nodes},
+};
+
 int main(int argc, char **argv) {
-  if (argc < 2 || !strcmp(argv[1], "-h") || !strcmp(argv[1], "--help")) {
-    fputs(usage_text, argc < 2 ? stderr : stdout);
-    return argc < 2 ? GT_EXIT_INPUT : GT_EXIT_OK;
+  if (argc < 2) {
+    gt_cli_usage(&gt_cli_tool, stderr);
+    return GT_EXIT_INPUT;
   }
-  if (!strcmp(argv[1], "render"))
-    return cmd_render(argc, argv);
-  if (!strcmp(argv[1], "analyze"))
-    return gt_cmd_analyze(argc, argv);
-  if (!strcmp(argv[1], "preview"))
-    return gt_cmd_preview(argc, argv);
-  if (!strcmp(argv[1], "crosscheck"))
-    return gt_cmd_crosscheck(argc, argv);
-  if (!strcmp(argv[1], "array"))
-    return gt_cmd_array(argc, argv);
-  if (!strcmp(argv[1], "nodes"))
-    return gt_cmd_nodes(argc, argv);
-  fprintf(stderr, "gridtrace: unknown command '%s'\n%s", argv[1], usage_text);
-  return GT_EXIT_INPUT;
+  if (argv[1][0] == '-')
+    return gt_cli_main_options(argc, argv);
+  for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+    if (!strcmp(argv[1], commands[i].name))
+      return commands[i].run(argc, argv);
+  return gt_cli_error(&gt_cli_tool, "unknown command '%s'", argv[1]);
 }

@@ -25,6 +25,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include "gt_wire.h"
 
 /* No number or keyword needs more than a few dozen characters; 64 KiB leaves
    room for pathological but legal spellings like 0.000...0001. */
@@ -55,6 +56,7 @@ typedef struct {
   size_t errcap;
   gt_nff_scene *scene;
   int failed;
+  int out_of_memory; /* the first error was a failed allocation */
 
   /* tokenizer */
   int line;      /* line the reader is on */
@@ -105,6 +107,13 @@ static int gt_nff_error(gt_nff_parser *P, int line, const char *fmt, ...) {
     va_end(ap);
   }
   return -1;
+}
+
+/* An allocation failed: the first error, unless one came before. */
+static int gt_nff_no_memory(gt_nff_parser *P, int line) {
+  if (!P->failed)
+    P->out_of_memory = 1;
+  return gt_nff_error(P, line, "out of memory");
 }
 
 static void gt_nff_io_error(char *err, size_t errcap, const char *path, const char *what,
@@ -219,7 +228,7 @@ static int gt_nff_lex(gt_nff_parser *P) {
         ncap = GT_NFF_MAX_TOKEN + 1;
       nt = realloc(P->tok, ncap);
       if (!nt)
-        return gt_nff_error(P, P->tok_line, "out of memory");
+        return gt_nff_no_memory(P, P->tok_line);
       P->tok = nt;
       P->tokcap = ncap;
     }
@@ -525,7 +534,7 @@ static int gt_nff_parse_light(gt_nff_parser *P) {
   if (S->nlights == P->light_cap) {
     gt_nff_light *nl = realloc(S->lights, GT_NFF_MAX_LIGHTS * sizeof *nl);
     if (!nl)
-      return gt_nff_error(P, P->ent_line, "out of memory");
+      return gt_nff_no_memory(P, P->ent_line);
     S->lights = nl;
     P->light_cap = GT_NFF_MAX_LIGHTS;
   }
@@ -573,7 +582,7 @@ static int gt_nff_parse_material(gt_nff_parser *P) {
       ncap = GT_NFF_MAX_MATERIALS;
     nm = realloc(S->materials, (size_t)ncap * sizeof *nm);
     if (!nm)
-      return gt_nff_error(P, P->ent_line, "out of memory");
+      return gt_nff_no_memory(P, P->ent_line);
     S->materials = nm;
     P->mat_cap = ncap;
   }
@@ -597,7 +606,7 @@ static gt_nff_surface *gt_nff_add_surface(gt_nff_parser *P, int kind) {
     ncap = P->surf_cap ? P->surf_cap * 2 : 64;
     ns = realloc(S->surfaces, (size_t)ncap * sizeof *ns);
     if (!ns) {
-      gt_nff_error(P, P->ent_line, "out of memory");
+      gt_nff_no_memory(P, P->ent_line);
       return NULL;
     }
     S->surfaces = ns;
@@ -759,7 +768,7 @@ static int gt_nff_parse_polygon(gt_nff_parser *P, int patch) {
     return -1;
   verts = gt_nff_pool_reserve(P->scene, &P->next_block_cap, (size_t)n * (patch ? 2 : 1));
   if (!verts)
-    return gt_nff_error(P, P->ent_line, "out of memory");
+    return gt_nff_no_memory(P, P->ent_line);
   if (patch)
     normals = verts + n;
   for (i = 0; i < n; i++) {
@@ -881,7 +890,7 @@ int gt_nff_load(const char *path, gt_nff_scene *scene, char *err, size_t errcap)
       snprintf(err, errcap, "%s: invalid argument", path ? path : "(null)");
     if (scene)
       memset(scene, 0, sizeof *scene);
-    return -1;
+    return GT_EINVAL;
   }
   memset(scene, 0, sizeof *scene);
   memset(&P, 0, sizeof P);
@@ -896,23 +905,23 @@ int gt_nff_load(const char *path, gt_nff_scene *scene, char *err, size_t errcap)
   P.fp = fopen(path, "rb");
   if (!P.fp) {
     gt_nff_io_error(err, errcap, path, "cannot open", errno);
-    return -1;
+    return GT_EINVAL;
   }
   /* fopen succeeds on a directory on Linux; say so now rather than report
      a read error at line 1. */
   if (fstat(fileno(P.fp), &st) == 0 && S_ISDIR(st.st_mode)) {
     fclose(P.fp);
     gt_nff_io_error(err, errcap, path, "cannot open", EISDIR);
-    return -1;
+    return GT_EINVAL;
   }
   rc = gt_nff_parse(&P);
   free(P.tok);
   fclose(P.fp);
   if (rc) {
     gt_nff_free(scene);
-    return -1;
+    return P.out_of_memory ? GT_ENOMEM : GT_EINVAL;
   }
-  return 0;
+  return GT_OK;
 }
 
 void gt_nff_free(gt_nff_scene *scene) {

@@ -77,7 +77,8 @@ int gt_nff_degenerate(double (*v)[3], int n, int *too_big);
 #define GT_NFF_MAX_MATERIALS 256
 #define GT_NFF_MAX_VERTS 255
 
-/* Load path. On success returns 0. On any error returns -1, frees everything,
+/* Load path. On success returns GT_OK (0). On any error returns GT_EINVAL
+   (-1), or GT_ENOMEM if memory ran out (gt_wire.h), frees everything,
    and writes into err (always NUL-terminated) a one-line message of the form
    "PATH:LINE: what is wrong" (e.g. "scenes/x.nff:12: sphere radius: expected a
    number, got 'abc'"), or "PATH: cannot open: <strerror>" for I/O errors.

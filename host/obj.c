@@ -31,6 +31,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include "gt_wire.h"
 
 #define GT_OBJ_PI 3.14159265358979323846
 
@@ -76,6 +77,7 @@ struct gt_obj_ctx {
   char *err;
   size_t errcap;
   int failed;
+  int out_of_memory; /* the first error was a failed allocation */
   gt_nff_scene *scene;
   const char *obj_path;
   size_t dir_len; /* length of obj_path's directory prefix, including the '/' */
@@ -157,6 +159,14 @@ static int gt_obj_error_at(gt_obj_ctx *C, const char *path, const char *fmt, ...
   return rc;
 }
 
+/* An allocation failed (line -1: no line): the first error, unless one
+ * came before. */
+static int gt_obj_no_memory(gt_obj_ctx *C, const char *path, int line, const char *what) {
+  if (!C->failed)
+    C->out_of_memory = 1;
+  return gt_obj_error(C, path, line, "%s", what);
+}
+
 /* Quotes s for a message: at most 40 bytes, non-printable bytes as \xNN. */
 #define GT_OBJ_QUOTE_CAP 200
 static const char *gt_obj_quote(char *buf, const char *s) {
@@ -223,7 +233,7 @@ static int gt_obj_append(gt_obj_reader *R, char c) {
       return gt_obj_error(R->C, R->path, R->start_line, "line too long");
     nl = realloc(R->line, ncap);
     if (!nl)
-      return gt_obj_error(R->C, R->path, R->start_line, "out of memory (line too long)");
+      return gt_obj_no_memory(R->C, R->path, R->start_line, "out of memory (line too long)");
     R->line = nl;
     R->cap = ncap;
   }
@@ -325,7 +335,7 @@ static int gt_obj_split(gt_obj_ctx *C, const gt_obj_reader *R, char *p) {
       size_t ncap = C->tokcap ? C->tokcap * 2 : 16;
       char **nt = realloc(C->toks, ncap * sizeof *nt);
       if (!nt)
-        return gt_obj_error(C, R->path, R->start_line, "out of memory");
+        return gt_obj_no_memory(C, R->path, R->start_line, "out of memory");
       C->toks = nt;
       C->tokcap = ncap;
     }
@@ -546,7 +556,7 @@ static int gt_obj_intern(gt_obj_ctx *C, const gt_nff_material *m, const char *pa
       ncap = GT_NFF_MAX_MATERIALS;
     nm = realloc(S->materials, (size_t)ncap * sizeof *nm);
     if (!nm)
-      return gt_obj_error(C, path, line, "out of memory");
+      return gt_obj_no_memory(C, path, line, "out of memory");
     S->materials = nm;
     C->mat_cap = ncap;
   }
@@ -633,11 +643,11 @@ static int gt_obj_newmtl(gt_obj_ctx *C, const gt_obj_reader *R, char *p) {
     return gt_obj_error(C, R->path, R->start_line, "newmtl %s: material already defined at %s:%d",
                         gt_obj_quote(q, name), C->libs[C->mtls[old].lib], C->mtls[old].line);
   if (gt_obj_grow((void **)&C->mtls, &C->mtlcap, C->nmtl + 1, sizeof *C->mtls))
-    return gt_obj_error(C, R->path, R->start_line, "out of memory");
+    return gt_obj_no_memory(C, R->path, R->start_line, "out of memory");
   M = &C->mtls[C->nmtl];
   M->name = malloc(n + 1);
   if (!M->name)
-    return gt_obj_error(C, R->path, R->start_line, "out of memory");
+    return gt_obj_no_memory(C, R->path, R->start_line, "out of memory");
   memcpy(M->name, name, n + 1);
   gt_obj_default_mat(&M->m);
   M->lib = C->nlibs - 1;
@@ -645,7 +655,7 @@ static int gt_obj_newmtl(gt_obj_ctx *C, const gt_obj_reader *R, char *p) {
   M->scene_index = -1;
   C->nmtl++;
   if (gt_obj_hash_insert(C, C->nmtl - 1))
-    return gt_obj_error(C, R->path, R->start_line, "out of memory");
+    return gt_obj_no_memory(C, R->path, R->start_line, "out of memory");
   C->cur_mtl = (long)(C->nmtl - 1);
   C->kd_line = C->ks_line = C->ns_line = C->d_line = C->tr_line = C->ni_line = 0;
   return 0;
@@ -809,7 +819,7 @@ static int gt_obj_read_mtl(gt_obj_ctx *C, FILE *fp) {
   int rc;
   if (!R) {
     fclose(fp);
-    return gt_obj_error_at(C, path, "out of memory");
+    return gt_obj_no_memory(C, path, -1, "out of memory");
   }
   gt_obj_reader_init(R, C, fp, path);
   C->cur_mtl = -1;
@@ -839,10 +849,10 @@ static int gt_obj_mtllib_one(gt_obj_ctx *C, const gt_obj_reader *R, const char *
   FILE *fp;
   int e;
   if (dl + nl + 1 < nl)
-    return gt_obj_error(C, R->path, R->start_line, "out of memory");
+    return gt_obj_no_memory(C, R->path, R->start_line, "out of memory");
   full = malloc(dl + nl + 1);
   if (!full)
-    return gt_obj_error(C, R->path, R->start_line, "out of memory");
+    return gt_obj_no_memory(C, R->path, R->start_line, "out of memory");
   memcpy(full, C->obj_path, dl);
   memcpy(full + dl, name, nl + 1);
   for (k = 0; k < C->nlibs; k++) {
@@ -853,7 +863,7 @@ static int gt_obj_mtllib_one(gt_obj_ctx *C, const gt_obj_reader *R, const char *
   }
   if (gt_obj_grow((void **)&C->libs, &C->libcap, C->nlibs + 1, sizeof *C->libs)) {
     free(full);
-    return gt_obj_error(C, R->path, R->start_line, "out of memory");
+    return gt_obj_no_memory(C, R->path, R->start_line, "out of memory");
   }
   C->libs[C->nlibs++] = full;
   e = gt_obj_open(full, &fp);
@@ -873,7 +883,7 @@ static int gt_obj_mtllib(gt_obj_ctx *C, const gt_obj_reader *R) {
   /* reading an MTL reuses C->toks; the names themselves live in R->line */
   names = malloc(nnames * sizeof *names);
   if (!names)
-    return gt_obj_error(C, R->path, R->start_line, "out of memory");
+    return gt_obj_no_memory(C, R->path, R->start_line, "out of memory");
   memcpy(names, C->toks, nnames * sizeof *names);
   for (i = 0; i < nnames && rc == 0; i++)
     rc = gt_obj_mtllib_one(C, R, names[i]);
@@ -897,7 +907,7 @@ static int gt_obj_vertex(gt_obj_ctx *C, const gt_obj_reader *R) {
   if (gt_obj_numbers(C, R, "v", names, C->ntok, xyzw))
     return -1;
   if (gt_obj_grow((void **)&C->v, &C->vcap, C->nv + 1, sizeof *C->v))
-    return gt_obj_error(C, R->path, R->start_line, "out of memory");
+    return gt_obj_no_memory(C, R->path, R->start_line, "out of memory");
   memcpy(C->v[C->nv++], xyzw, sizeof C->v[0]); /* w only matters for rational curves */
   return 0;
 }
@@ -911,7 +921,7 @@ static int gt_obj_normal(gt_obj_ctx *C, const gt_obj_reader *R) {
   if (gt_obj_numbers(C, R, "vn", names, 3, xyz))
     return -1;
   if (gt_obj_grow((void **)&C->vn, &C->vncap, C->nvn + 1, sizeof *C->vn))
-    return gt_obj_error(C, R->path, R->start_line, "out of memory");
+    return gt_obj_no_memory(C, R->path, R->start_line, "out of memory");
   memcpy(C->vn[C->nvn++], xyz, sizeof xyz);
   return 0;
 }
@@ -1029,7 +1039,7 @@ static int gt_obj_face(gt_obj_ctx *C, const gt_obj_reader *R) {
 
   verts = gt_nff_pool_reserve(C->scene, &C->next_block_cap, (size_t)n * (with_n ? 2 : 1));
   if (!verts)
-    return gt_obj_error(C, R->path, R->start_line, "out of memory");
+    return gt_obj_no_memory(C, R->path, R->start_line, "out of memory");
   if (with_n)
     normals = verts + n;
   for (i = 0; i < n; i++) {
@@ -1062,7 +1072,7 @@ static int gt_obj_face(gt_obj_ctx *C, const gt_obj_reader *R) {
       ncap = GT_OBJ_MAX_SURFACES;
     ns = realloc(S->surfaces, (size_t)ncap * sizeof *ns);
     if (!ns)
-      return gt_obj_error(C, R->path, R->start_line, "out of memory");
+      return gt_obj_no_memory(C, R->path, R->start_line, "out of memory");
     S->surfaces = ns;
     C->surf_cap = ncap;
   }
@@ -1260,7 +1270,7 @@ static int gt_obj_frame(gt_obj_ctx *C, const gt_obj_options *opt, int eof_line) 
     return gt_obj_error_at(C, C->obj_path, "view: cannot place the light");
   S->lights = malloc(sizeof *S->lights);
   if (!S->lights)
-    return gt_obj_error_at(C, C->obj_path, "out of memory");
+    return gt_obj_no_memory(C, C->obj_path, -1, "out of memory");
   S->nlights = 1;
   for (k = 0; k < 3; k++) {
     S->lights[0].pos[k] = S->from[k] + 0.5 * dist * (r[k] + u[k]);
@@ -1294,7 +1304,7 @@ static int gt_obj_parse(gt_obj_ctx *C, FILE *fp, const gt_obj_options *opt) {
   int rc, eof_line;
   if (!R) {
     fclose(fp);
-    return gt_obj_error_at(C, C->obj_path, "out of memory");
+    return gt_obj_no_memory(C, C->obj_path, -1, "out of memory");
   }
   gt_obj_reader_init(R, C, fp, C->obj_path);
   while ((rc = gt_obj_read_line(R)) > 0) {
@@ -1331,13 +1341,13 @@ int gt_obj_load(const char *path, const gt_obj_options *opt, gt_nff_scene *scene
   if (!path || !scene) {
     if (err && errcap)
       snprintf(err, errcap, "%s: invalid argument", path ? path : "(null)");
-    return -1;
+    return GT_EINVAL;
   }
   C = calloc(1, sizeof *C);
   if (!C) {
     if (err && errcap)
       snprintf(err, errcap, "%s: out of memory", path);
-    return -1;
+    return GT_ENOMEM;
   }
   C->err = err;
   C->errcap = errcap;
@@ -1362,13 +1372,14 @@ int gt_obj_load(const char *path, const gt_obj_options *opt, gt_nff_scene *scene
     else
       rc = gt_obj_parse(C, fp, opt);
   }
+  int out_of_memory = C->out_of_memory;
   gt_obj_ctx_free(C);
   free(C);
   if (rc) {
     gt_nff_free(scene);
-    return -1;
+    return out_of_memory ? GT_ENOMEM : GT_EINVAL;
   }
-  return 0;
+  return GT_OK;
 }
 
 int gt_obj_is_obj_path(const char *path) {

@@ -101,7 +101,8 @@ typedef struct {
 
 /* Load an OBJ file (and the .mtl files its mtllib lines name, relative to
    the OBJ's directory) into *scene. opt may be NULL (frame the scene,
-   256 x 256). 0 on success; -1 with "PATH:LINE: message" in err (PATH is
+   256 x 256). GT_OK on success; GT_EINVAL (-1), or GT_ENOMEM if memory ran
+   out (gt_wire.h), with "PATH:LINE: message" in err (PATH is
    the .obj or the .mtl where the error is), everything freed and *scene
    zeroed. I/O errors read "PATH: cannot open: <strerror>" (for an mtllib,
    "OBJPATH:LINE: mtllib: cannot open 'MTLPATH': <strerror>"); bad options

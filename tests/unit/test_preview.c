@@ -38,7 +38,7 @@ static void render_both(const char *name, const char *text, unsigned w, unsigned
     printf("  %s\n", err);
     return;
   }
-  if (gt_map_scene(&r->sc, path, w, h, 0.1, &r->m, err, sizeof err) != GT_EXIT_OK) {
+  if (gt_map_scene(&r->sc, path, w, h, 0.1, &r->m, err, sizeof err) != GT_OK) {
     printf("  %s\n", err);
     return;
   }
