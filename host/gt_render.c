@@ -70,13 +70,13 @@ static int unexpected(link_ctx *c, unsigned id, const uint8_t *m, int len) {
   else
     snprintf(c->err, c->errcap, "%s sent an unexpected message 0x%02x (%d bytes)", nm,
              len > 0 ? m[0] : 0, len);
-  return GT_EXIT_FAIL;
+  return GT_EFAIL;
 }
 
 /* A wave: send req to every node and wait for each one's answer. take
  * sees every message that arrives: WAVE_SKIP to pass over it (not the
- * answer), GT_EXIT_OK when it is the answer, or an exit code to stop. */
-#define WAVE_SKIP (-1)
+ * answer), GT_OK when it is the answer, or a GT_E* code to stop. */
+#define WAVE_SKIP 1 /* positive: never a GT_E* code */
 typedef int (*wave_take_fn)(link_ctx *c, unsigned id, const uint8_t *m, int len, const void *ctx);
 
 /* In the in-process array a node answers a request as soon as it is
@@ -112,36 +112,37 @@ static int cannot_answer(link_ctx *c, const char *got) {
   snprintf(c->err, c->errcap,
            "%s does not answer on its host line and nothing else in the array can move%s%s", nm,
            held, others);
-  return GT_EXIT_FAIL;
+  return GT_EFAIL;
 }
 
 static int wave(link_ctx *c, uint8_t req, wave_take_fn take, const void *ctx) {
   unsigned missing = c->n;
   char *got = calloc(c->n, 1);
-  if (!got)
-    return GT_EXIT_FAIL;
+  if (!got) {
+    snprintf(c->err, c->errcap, "out of memory");
+    return GT_ENOMEM;
+  }
   for (unsigned id = 0; id < c->n; id++)
     gt_sim_host_send(c->sim, id, &req, 1);
-  int rc = GT_EXIT_OK;
-  while (missing && rc == GT_EXIT_OK) {
-    for (unsigned id = 0; id < c->n && rc == GT_EXIT_OK; id++) {
+  int rc = GT_OK;
+  while (missing && rc == GT_OK) {
+    for (unsigned id = 0; id < c->n && rc == GT_OK; id++) {
       int len;
-      while (!got[id] && rc == GT_EXIT_OK &&
-             (len = gt_sim_host_recv(c->sim, id, c->buf, MSG_MAX)) > 0) {
+      while (!got[id] && rc == GT_OK && (len = gt_sim_host_recv(c->sim, id, c->buf, MSG_MAX)) > 0) {
         int r = take(c, id, c->buf, len, ctx);
         if (r == WAVE_SKIP)
           continue;
         rc = r;
-        if (rc == GT_EXIT_OK) {
+        if (rc == GT_OK) {
           got[id] = 1;
           missing--;
         }
       }
     }
-    if (missing && rc == GT_EXIT_OK) {
+    if (missing && rc == GT_OK) {
       uint64_t work = gt_sim_run(c->sim, 1);
       if (gt_sim_failed(c->sim, c->err, c->errcap))
-        rc = GT_EXIT_FAIL;
+        rc = GT_EFAIL;
       else if (work == 0 && gt_sim_stall_is_exact(c->sim))
         rc = cannot_answer(c, got);
     }
@@ -168,7 +169,7 @@ static int take_status(link_ctx *c, unsigned id, const uint8_t *m, int len, cons
   s->last_error = (int32_t)gt_get_u32(p + 33);
   s->error_link = p[37];
   s->selfq_peak = gt_get_u32(p + 38);
-  return GT_EXIT_OK;
+  return GT_OK;
 }
 
 /* Ask every node for its status and wait for all answers. */
@@ -182,7 +183,7 @@ static int status_wave(link_ctx *c) {
       node_name(c, id, nm, sizeof nm);
       snprintf(c->err, c->errcap, "%s failed to send a packet it had room for (error %d)", nm,
                (int)c->st[id].last_error);
-      return GT_EXIT_FAIL;
+      return GT_EFAIL;
     }
   for (unsigned id = 0; id < c->n; id++)
     if (c->st[id].flags & GT_STATUS_FLAG_BADLINK) {
@@ -191,9 +192,9 @@ static int status_wave(link_ctx *c) {
       snprintf(c->err, c->errcap, "%s received bad bytes on its %s link (error %d)", nm,
                link_names[c->st[id].error_link < 7 ? c->st[id].error_link : 6],
                (int)c->st[id].last_error);
-      return GT_EXIT_FAIL;
+      return GT_EFAIL;
     }
-  return GT_EXIT_OK;
+  return GT_OK;
 }
 
 static void sums(const link_ctx *c, uint64_t *e, uint64_t *cons, uint64_t *pend) {
@@ -256,16 +257,16 @@ static int wait_quiet(link_ctx *c, uint64_t extra_emitted, int progress, uint64_
     if (c1 == e2 + extra_emitted && p2 == 0) {
       if (progress)
         draw_progress(total_pixels, total_pixels, 0, 1);
-      return GT_EXIT_OK;
+      return GT_OK;
     }
     if (gt_sim_failed(c->sim, c->err, c->errcap))
-      return GT_EXIT_FAIL;
+      return GT_EFAIL;
     if (work == 0 && e1 == e2 && c1 == c2 && p1 == p2 && gt_sim_stall_is_exact(c->sim)) {
       snprintf(c->err, c->errcap,
                "the array stalled with %llu packets in flight and no node able to move "
                "(this is a bug: docs/architecture.md argues it cannot happen)",
                (unsigned long long)(e2 + extra_emitted - c2));
-      return GT_EXIT_FAIL;
+      return GT_EFAIL;
     }
     e1 = e2;
     c1 = c2;
@@ -294,12 +295,12 @@ static int take_identify(link_ctx *c, unsigned id, const uint8_t *m, int len, co
   node_name(c, id, nm, sizeof nm);
   if (len != GT_IDENTIFY_MSG_BYTES || m[1] != 'G' || m[2] != 'T') {
     snprintf(c->err, c->errcap, "%s: the answer to RESET is not a gridtrace IDENTIFY", nm);
-    return GT_EXIT_FAIL;
+    return GT_EFAIL;
   }
   if (m[3] != GT_PROTOCOL_VERSION) {
     snprintf(c->err, c->errcap, "%s speaks host protocol %u, this host %u", nm, m[3],
              GT_PROTOCOL_VERSION);
-    return GT_EXIT_FAIL;
+    return GT_EFAIL;
   }
   uint8_t cell[3];
   unsigned want = 0;
@@ -317,22 +318,22 @@ static int take_identify(link_ctx *c, unsigned id, const uint8_t *m, int len, co
              "%s answers as a board wired on links %s, but its place in a %ux%ux%u array "
              "has links %s (check the cabling and the order of --port)",
              nm, have_s, o->dims[0], o->dims[1], o->dims[2], want_s);
-    return GT_EXIT_INPUT;
+    return GT_EINVAL;
   }
   if (m[27] != o->max_depth) {
     snprintf(c->err, c->errcap,
              "%s has its link mailboxes set up for --max-depth %u, but this render asks for %u", nm,
              m[27], o->max_depth);
-    return GT_EXIT_INPUT;
+    return GT_EINVAL;
   }
   uint32_t mailbox = gt_get_u16(m + 15);
   if (mailbox != o->mailbox_bytes) {
     snprintf(c->err, c->errcap, "%s has %lu-byte link mailboxes, but --mailbox is %lu", nm,
              (unsigned long)mailbox, (unsigned long)o->mailbox_bytes);
-    return GT_EXIT_INPUT;
+    return GT_EINVAL;
   }
   c->ram[id] = gt_get_u32(m + 7);
-  return GT_EXIT_OK;
+  return GT_OK;
 }
 
 /* Start of a session: RESET every node and check what answers. */
@@ -365,7 +366,7 @@ static int check_memory(link_ctx *c) {
     }
   }
   if (!over)
-    return GT_EXIT_OK;
+    return GT_OK;
   char nm[160], more[48] = "";
   node_name(c, worst, nm, sizeof nm);
   if (over > 1)
@@ -376,16 +377,16 @@ static int check_memory(link_ctx *c) {
            "image, but --node-ram is %lu bytes%s",
            nm, (unsigned long long)worst_need, c->st[worst].surfaces, (unsigned long)c->ram[worst],
            more);
-  return GT_EXIT_MEMORY;
+  return GT_ENOMEM;
 }
 
 static int send_all(link_ctx *c, const uint8_t *m, size_t len) {
   for (unsigned id = 0; id < c->n; id++)
     if (gt_sim_host_send(c->sim, id, m, len) < 0) {
       snprintf(c->err, c->errcap, "out of memory queueing host messages");
-      return GT_EXIT_FAIL;
+      return GT_ENOMEM;
     }
-  return GT_EXIT_OK;
+  return GT_OK;
 }
 
 int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render_opts *o,
@@ -421,10 +422,10 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
   sc.freeze_round = o->freeze_round;
   gt_sim *sim = gt_sim_create(&sc, err, errcap);
   if (!sim)
-    return GT_EXIT_INPUT;
+    return GT_EINVAL;
   if (o->trace_dir && gt_sim_trace(sim, o->trace_dir, err, errcap) != 0) {
     gt_sim_destroy(sim);
-    return GT_EXIT_FAIL;
+    return GT_EFAIL;
   }
   link_ctx c = {sim, gt_sim_node_count(sim), malloc(MSG_MAX), NULL, err, errcap, NULL};
   c.st = calloc(c.n, sizeof *c.st);
@@ -439,7 +440,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
   double t0 = now_seconds();
   if (!c.buf || !c.st || !c.ram || !res->node || !res->rgb) {
     snprintf(err, errcap, "out of memory");
-    rc = GT_EXIT_FAIL;
+    rc = GT_ENOMEM;
     goto out;
   }
   if ((rc = identify_wave(&c, o)))
@@ -477,7 +478,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
     int len = gt_pack_material(i, &ms.mat[i], m + 1, MSG_MAX - 1);
     if (len < 0 || (rc = send_all(&c, m, (size_t)len + 1))) {
       snprintf(err, errcap, "%s: material %u cannot be encoded", scene_path, i + 1);
-      rc = GT_EXIT_INPUT;
+      rc = GT_EINVAL;
       goto out;
     }
   }
@@ -486,7 +487,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
     int len = gt_pack_light(i, &ms.light[i], m + 1, MSG_MAX - 1);
     if (len < 0 || (rc = send_all(&c, m, (size_t)len + 1))) {
       snprintf(err, errcap, "%s: light %u cannot be encoded", scene_path, i + 1);
-      rc = GT_EXIT_INPUT;
+      rc = GT_EINVAL;
       goto out;
     }
   }
@@ -495,7 +496,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
     int len = gt_pack_camera(&ms.cam, m + 1, MSG_MAX - 1);
     if (len < 0 || (rc = send_all(&c, m, (size_t)len + 1))) {
       snprintf(err, errcap, "%s: camera cannot be encoded", scene_path);
-      rc = GT_EXIT_INPUT;
+      rc = GT_EINVAL;
       goto out;
     }
   }
@@ -512,7 +513,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
     int len = gt_pack_surface(&ms.surf[i], m + 1, MSG_MAX - 1);
     if (len < 0) {
       snprintf(err, errcap, "%s: surface %u cannot be encoded (error %d)", scene_path, i + 1, len);
-      rc = GT_EXIT_INPUT;
+      rc = GT_EINVAL;
       goto out;
     }
     gt_sim_host_send(sim, gt_sim_node_id(sim, lo), m, (size_t)len + 1);
@@ -555,7 +556,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
       if (len == 0) {
         gt_sim_run(sim, 1);
         if (gt_sim_failed(sim, err, errcap)) {
-          rc = GT_EXIT_FAIL;
+          rc = GT_EFAIL;
           goto out;
         }
         continue;
@@ -634,9 +635,9 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
       res->line_busiest_node = id;
     }
   }
-  rc = GT_EXIT_OK;
+  rc = GT_OK;
 out:
-  if (rc != GT_EXIT_OK && o->progress)
+  if (rc != GT_OK && o->progress)
     fputc('\n', stderr);
   free(c.buf);
   free(c.st);

@@ -16,7 +16,8 @@
  * form (tests/fuzz/make_seeds.py). When the records run out the fake line
  * reports an error, which ends the render.
  *
- * The render must end with a GT_EXIT_* code and, unless it succeeded, a
+ * The render must end with GT_OK or one of the GT_E* codes gt_render
+ * documents (GT_EFAIL, GT_EINVAL, GT_ENOMEM) and, unless it succeeded, a
  * message; a sanitizer build sees any read or write out of bounds.
  */
 #include <string.h>
@@ -191,10 +192,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   int rc = gt_render(scene(), "fuzz.nff", &o, &res, err, sizeof err);
   /* FUZZ_DEBUG=1: how each input ended, for checking that seeds get far */
   if (getenv("FUZZ_DEBUG"))
-    fprintf(stderr, "render: exit %d%s%s\n", rc, err[0] ? ": " : "", err);
-  FUZZ_CHECK(rc == GT_EXIT_OK || rc == GT_EXIT_FAIL || rc == GT_EXIT_INPUT || rc == GT_EXIT_MEMORY);
+    fprintf(stderr, "render: code %d%s%s\n", rc, err[0] ? ": " : "", err);
+  FUZZ_CHECK(rc == GT_OK || rc == GT_EFAIL || rc == GT_EINVAL || rc == GT_ENOMEM);
   FUZZ_CHECK(memchr(err, 0, sizeof err) != NULL);
-  if (rc == GT_EXIT_OK)
+  if (rc == GT_OK)
     FUZZ_CHECK(res.frame_complete == 1 && res.rgb != NULL && res.nodes == 1);
   else
     FUZZ_CHECK(err[0] != '\0');
