@@ -9,8 +9,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "gt_errors.h"
 #include "gt_pack.h"
-#include "gt_render.h"
 
 #define PAD (1.0 / 32.0)
 #define PI 3.14159265358979323846
@@ -94,23 +94,41 @@ static gt_coord cone_radius(double r) {
 #endif
 }
 
-/* A cone in array space (camera frame r, d, f about the eye 'from', then
- * scale and shift, as TOARRAY in gt_map_scene). If its ends round to the
- * same point (an axis under a unit long), the apex moves one unit along
- * the axis's largest component (the base, backwards, at the cube's edge):
- * the cone keeps a direction and stays within a unit of the scene's. */
-static void map_cone(const gt_nff_surface *s, gt_surface *t, double scale, const double shift[3],
-                     const double r[3], const double d[3], const double f[3],
-                     const double from[3]) {
+/* The camera frame (x = right, y = down, z = forward, the eye at the
+ * origin) and, once the scene's extent is known, the uniform scale and
+ * the shift that put its bounding box in the middle of the cube. */
+typedef struct {
+  double r[3], d[3], f[3];
+  const double *from;
+  double scale, shift[3];
+} array_frame;
+
+/* p in the camera frame */
+static void rot(const array_frame *fr, const double p[3], double out[3]) {
+  double rel[3];
+  sub3(p, fr->from, rel);
+  out[0] = dot3(rel, fr->r);
+  out[1] = dot3(rel, fr->d);
+  out[2] = dot3(rel, fr->f);
+}
+
+/* p in array space */
+static void to_array(const array_frame *fr, const double p[3], double out[3]) {
+  double q[3];
+  rot(fr, p, q);
+  for (int a = 0; a < 3; a++)
+    out[a] = q[a] * fr->scale + fr->shift[a];
+}
+
+/* A cone in array space. If its ends round to the same point (an axis
+ * under a unit long), the apex moves one unit along the axis's largest
+ * component (the base, backwards, at the cube's edge): the cone keeps a
+ * direction and stays within a unit of the scene's. */
+static void map_cone(const gt_nff_surface *s, gt_surface *t, const array_frame *fr) {
   double e[2][3];
   gt_coord base[3], apex[3];
-  for (int k = 0; k < 2; k++) {
-    double rel[3];
-    sub3(k ? s->apex : s->base, from, rel);
-    e[k][0] = dot3(rel, r) * scale + shift[0];
-    e[k][1] = dot3(rel, d) * scale + shift[1];
-    e[k][2] = dot3(rel, f) * scale + shift[2];
-  }
+  to_array(fr, s->base, e[0]);
+  to_array(fr, s->apex, e[1]);
   for (int a = 0; a < 3; a++) {
     base[a] = to_coord(e[0][a]);
     apex[a] = to_coord(e[1][a]);
@@ -129,97 +147,193 @@ static void map_cone(const gt_nff_surface *s, gt_surface *t, double scale, const
   t->kind = GT_SURF_CONE;
   for (int a = 0; a < 3; a++)
     t->center[a] = base[a];
-  t->radius = cone_radius(s->base_radius * scale);
-  gt_cone_set_apex(t, apex, cone_radius(s->apex_radius * scale));
+  t->radius = cone_radius(s->base_radius * fr->scale);
+  gt_cone_set_apex(t, apex, cone_radius(s->apex_radius * fr->scale));
 }
 
-int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsigned height,
-                 double ambient, gt_mapped_scene *m, char *err, size_t errcap) {
-  double f[3], r[3], d[3], up[3];
-  memset(m, 0, sizeof *m);
-  sub3(sc->at, sc->from, f);
-  if (!unit3(f)) {
+/* The camera frame of the scene's view, and the checks on the scene as a
+ * whole. */
+static int camera_frame(const gt_nff_scene *sc, const char *path, array_frame *fr, char *err,
+                        size_t errcap) {
+  double up[3];
+  memset(fr, 0, sizeof *fr);
+  fr->from = sc->from;
+  sub3(sc->at, sc->from, fr->f);
+  if (!unit3(fr->f)) {
     snprintf(err, errcap, "%s: view 'from' and 'at' are the same point", path);
-    return GT_EXIT_INPUT;
+    return GT_EINVAL;
   }
-  cross3(f, sc->up, r);
-  if (!unit3(r)) {
+  cross3(fr->f, sc->up, fr->r);
+  if (!unit3(fr->r)) {
     snprintf(err, errcap, "%s: view 'up' is parallel to the view direction", path);
-    return GT_EXIT_INPUT;
+    return GT_EINVAL;
   }
-  cross3(r, f, up);
+  cross3(fr->r, fr->f, up);
   for (int i = 0; i < 3; i++)
-    d[i] = -up[i];
+    fr->d[i] = -up[i];
   if (sc->nsurfaces == 0) {
     snprintf(err, errcap, "%s: the scene has no surfaces", path);
-    return GT_EXIT_INPUT;
+    return GT_EINVAL;
   }
   if ((unsigned long)sc->nsurfaces > GT_SURFACE_ID_MAX) {
     snprintf(err, errcap, "%s: %d surfaces: at most %lu", path, sc->nsurfaces,
              (unsigned long)GT_SURFACE_ID_MAX);
-    return GT_EXIT_INPUT;
+    return GT_EINVAL;
   }
-  /* camera frame: x = right, y = down, z = forward, eye at the origin */
-#define ROT(p, out)                                                                                \
-  do {                                                                                             \
-    double rel_[3];                                                                                \
-    sub3((p), sc->from, rel_);                                                                     \
-    (out)[0] = dot3(rel_, r);                                                                      \
-    (out)[1] = dot3(rel_, d);                                                                      \
-    (out)[2] = dot3(rel_, f);                                                                      \
-  } while (0)
-  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-  size_t total_verts = 0;
-  for (int i = 0; i < sc->nsurfaces; i++) {
-    const gt_nff_surface *s = &sc->surfaces[i];
-    double q[3];
-    if (s->kind == GT_NFF_SPHERE) {
-      ROT(s->center, q);
+  return GT_OK;
+}
+
+/* Grow the box [lo, hi] by one surface, in the camera frame; count the
+ * vertex slots a polygon needs. */
+static void bound_surface(const array_frame *fr, const gt_nff_surface *s, double lo[3],
+                          double hi[3], size_t *verts) {
+  double q[3];
+  if (s->kind == GT_NFF_SPHERE) {
+    rot(fr, s->center, q);
+    for (int a = 0; a < 3; a++) {
+      lo[a] = fmin(lo[a], q[a] - s->radius);
+      hi[a] = fmax(hi[a], q[a] + s->radius);
+    }
+  } else if (s->kind == GT_NFF_CONE) {
+    /* the box of the two end discs: half-width r sqrt(1 - w_a^2) */
+    double qb[3], qa[3], w[3];
+    rot(fr, s->base, qb);
+    rot(fr, s->apex, qa);
+    sub3(qa, qb, w);
+    unit3(w);
+    for (int a = 0; a < 3; a++) {
+      double wf = sqrt(fmax(0, 1 - w[a] * w[a]));
+      lo[a] = fmin(lo[a], fmin(qb[a] - s->base_radius * wf, qa[a] - s->apex_radius * wf));
+      hi[a] = fmax(hi[a], fmax(qb[a] + s->base_radius * wf, qa[a] + s->apex_radius * wf));
+    }
+  } else {
+    /* a smooth triangle keeps its 3 vertex normals after its vertices */
+    *verts += (size_t)s->nverts + (s->normals && s->nverts == GT_SMOOTH_VERTS ? 3 : 0);
+    for (int k = 0; k < s->nverts; k++) {
+      rot(fr, s->verts[k], q);
       for (int a = 0; a < 3; a++) {
-        lo[a] = fmin(lo[a], q[a] - s->radius);
-        hi[a] = fmax(hi[a], q[a] + s->radius);
-      }
-    } else if (s->kind == GT_NFF_CONE) {
-      /* the box of the two end discs: half-width r sqrt(1 - w_a^2) */
-      double qb[3], qa[3], w[3];
-      ROT(s->base, qb);
-      ROT(s->apex, qa);
-      sub3(qa, qb, w);
-      unit3(w);
-      for (int a = 0; a < 3; a++) {
-        double wf = sqrt(fmax(0, 1 - w[a] * w[a]));
-        lo[a] = fmin(lo[a], fmin(qb[a] - s->base_radius * wf, qa[a] - s->apex_radius * wf));
-        hi[a] = fmax(hi[a], fmax(qb[a] + s->base_radius * wf, qa[a] + s->apex_radius * wf));
-      }
-    } else {
-      /* a smooth triangle keeps its 3 vertex normals after its vertices */
-      total_verts += (size_t)s->nverts + (s->normals && s->nverts == GT_SMOOTH_VERTS ? 3 : 0);
-      for (int k = 0; k < s->nverts; k++) {
-        ROT(s->verts[k], q);
-        for (int a = 0; a < 3; a++) {
-          lo[a] = fmin(lo[a], q[a]);
-          hi[a] = fmax(hi[a], q[a]);
-        }
+        lo[a] = fmin(lo[a], q[a]);
+        hi[a] = fmax(hi[a], q[a]);
       }
     }
   }
+}
+
+/* The scale and shift that fit the scene's box into the cube, and the
+ * vertex slots its polygons need. */
+static int fit_scene(const gt_nff_scene *sc, const char *path, array_frame *fr, size_t *verts,
+                     char *err, size_t errcap) {
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  *verts = 0;
+  for (int i = 0; i < sc->nsurfaces; i++)
+    bound_surface(fr, &sc->surfaces[i], lo, hi, verts);
   double extent = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
   if (!(extent > 0) || !isfinite(extent)) {
     snprintf(err, errcap, "%s: the scene has no extent", path);
-    return GT_EXIT_INPUT;
+    return GT_EINVAL;
   }
-  double scale = GT_CUBE * (1 - 2 * PAD) / extent, shift[3];
-  m->scale = scale;
+  fr->scale = GT_CUBE * (1 - 2 * PAD) / extent;
   for (int a = 0; a < 3; a++) /* centre each axis in the cube */
-    shift[a] = GT_CUBE * 0.5 - scale * (lo[a] + hi[a]) * 0.5;
-#define TOARRAY(p, out)                                                                            \
-  do {                                                                                             \
-    double q_[3];                                                                                  \
-    ROT((p), q_);                                                                                  \
-    for (int a_ = 0; a_ < 3; a_++)                                                                 \
-      (out)[a_] = q_[a_] * scale + shift[a_];                                                      \
-  } while (0)
+    fr->shift[a] = GT_CUBE * 0.5 - fr->scale * (lo[a] + hi[a]) * 0.5;
+  return GT_OK;
+}
 
+static void map_sphere(const gt_nff_surface *s, gt_surface *t, const array_frame *fr) {
+  double c[3];
+  to_array(fr, s->center, c);
+  t->kind = GT_SURF_SPHERE;
+  for (int a = 0; a < 3; a++)
+    t->center[a] = to_coord(c[a]);
+  double rad = s->radius * fr->scale;
+#if GT_REFERENCE
+  t->radius = rad;
+#else
+  t->radius = (gt_coord)lround(clampd(rad, 1, GT_CUBE - 1));
+#endif
+}
+
+/* A 'pp' triangle's vertex normals turned into the array frame (a
+ * rotation; the uniform scale leaves directions alone). */
+static void map_vertex_normals(const gt_nff_surface *s, gt_surface *t, const array_frame *fr) {
+  t->flags = GT_SURF_SMOOTH;
+  gt_dirc(*vn)[3] = gt_vnormal_slots(t->verts);
+  for (int k = 0; k < GT_SMOOTH_VERTS; k++) {
+    double q[3] = {dot3(s->normals[k], fr->r), dot3(s->normals[k], fr->d),
+                   dot3(s->normals[k], fr->f)};
+    unit3(q); /* the loader refuses zero normals */
+    for (int a = 0; a < 3; a++)
+      vn[k][a] = to_dir(q[a]);
+    if (!vn[k][0] && !vn[k][1] && !vn[k][2])
+      vn[k][2] = 1;
+  }
+}
+
+/* Polygon vertices (already in array space, av) into the surface: the
+ * normal by Newell's method, robust for any planar polygon, then the
+ * rounded vertices and the plane offset. GT_EINVAL if it has no area. */
+static int set_polygon_plane(gt_surface *t, const double (*av)[3], int nv) {
+  double nrm[3] = {0, 0, 0};
+  for (int k = 0; k < nv; k++) {
+    const double *a = av[k], *b = av[(k + 1) % nv];
+    nrm[0] += (a[1] - b[1]) * (a[2] + b[2]);
+    nrm[1] += (a[2] - b[2]) * (a[0] + b[0]);
+    nrm[2] += (a[0] - b[0]) * (a[1] + b[1]);
+  }
+  if (!unit3(nrm))
+    return GT_EINVAL;
+  for (int a = 0; a < 3; a++)
+    t->normal[a] = to_dir(nrm[a]);
+  double off = 0;
+  for (int k = 0; k < nv; k++) {
+    for (int a = 0; a < 3; a++)
+      t->verts[k][a] = to_coord(av[k][a]);
+    for (int a = 0; a < 3; a++)
+      off += (double)t->normal[a] * (double)t->verts[k][a];
+  }
+  off /= nv;
+#if GT_REFERENCE
+  t->offset = off;
+#else
+  t->offset = (int32_t)llround(off);
+#endif
+  gt_polygon_axes(t);
+  return GT_OK;
+}
+
+/* A polygon or patch, its vertices from m->verts[*vused]; counts the
+ * patches of more than 3 vertices, which are shaded flat. */
+static int map_polygon(const gt_nff_surface *s, gt_surface *t, const array_frame *fr,
+                       gt_mapped_scene *m, size_t *vused, unsigned *flat_patches, const char *path,
+                       char *err, size_t errcap) {
+  double(*av)[3] = malloc((size_t)s->nverts * sizeof *av);
+  if (!av) {
+    snprintf(err, errcap, "out of memory");
+    return GT_ENOMEM;
+  }
+  for (int k = 0; k < s->nverts; k++)
+    to_array(fr, s->verts[k], av[k]);
+  t->kind = GT_SURF_POLYGON;
+  t->nverts = (uint8_t)s->nverts;
+  t->verts = &m->verts[*vused];
+  if (set_polygon_plane(t, (const double(*)[3])av, s->nverts) != GT_OK) {
+    snprintf(err, errcap, "%s:%d: polygon has no area", path, s->line);
+    free(av);
+    return GT_EINVAL;
+  }
+  *vused += (size_t)s->nverts;
+  if (s->normals && s->nverts == GT_SMOOTH_VERTS) {
+    map_vertex_normals(s, t, fr);
+    *vused += GT_SMOOTH_VERTS;
+  } else if (s->normals) {
+    (*flat_patches)++;
+  }
+  free(av);
+  return GT_OK;
+}
+
+/* Every surface, in NFF order: surface i gets id i. */
+static int map_surfaces(const gt_nff_scene *sc, const char *path, const array_frame *fr,
+                        size_t total_verts, gt_mapped_scene *m, char *err, size_t errcap) {
   m->nsurf = (unsigned)sc->nsurfaces;
   m->surf = calloc(m->nsurf, sizeof *m->surf);
   m->verts = calloc(total_verts ? total_verts : 1, sizeof *m->verts);
@@ -227,100 +341,34 @@ int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsig
   m->mat = calloc(m->nmat ? m->nmat : 1, sizeof *m->mat);
   if (!m->surf || !m->verts || !m->mat) {
     snprintf(err, errcap, "out of memory mapping %u surfaces", m->nsurf);
-    gt_map_free(m);
-    return GT_EXIT_FAIL;
+    return GT_ENOMEM;
   }
   size_t vused = 0;
-  unsigned npatch_flat = 0;
+  unsigned flat_patches = 0;
   for (unsigned i = 0; i < m->nsurf; i++) {
     const gt_nff_surface *s = &sc->surfaces[i];
     gt_surface *t = &m->surf[i];
     t->id = i;
     t->material = (uint8_t)s->material;
-    if (s->kind == GT_NFF_SPHERE) {
-      double c[3];
-      TOARRAY(s->center, c);
-      t->kind = GT_SURF_SPHERE;
-      for (int a = 0; a < 3; a++)
-        t->center[a] = to_coord(c[a]);
-      double rad = s->radius * scale;
-#if GT_REFERENCE
-      t->radius = rad;
-#else
-      t->radius = (gt_coord)lround(clampd(rad, 1, GT_CUBE - 1));
-#endif
-      continue;
-    }
-    if (s->kind == GT_NFF_CONE) {
-      map_cone(s, t, scale, shift, r, d, f, sc->from);
-      continue;
-    }
-    double(*av)[3] = malloc((size_t)s->nverts * sizeof *av);
-    if (!av) {
-      snprintf(err, errcap, "out of memory");
-      gt_map_free(m);
-      return GT_EXIT_FAIL;
-    }
-    for (int k = 0; k < s->nverts; k++)
-      TOARRAY(s->verts[k], av[k]);
-    /* Newell's method: robust normal for any planar polygon */
-    double nrm[3] = {0, 0, 0};
-    for (int k = 0; k < s->nverts; k++) {
-      const double *a = av[k], *b = av[(k + 1) % s->nverts];
-      nrm[0] += (a[1] - b[1]) * (a[2] + b[2]);
-      nrm[1] += (a[2] - b[2]) * (a[0] + b[0]);
-      nrm[2] += (a[0] - b[0]) * (a[1] + b[1]);
-    }
-    if (!unit3(nrm)) {
-      snprintf(err, errcap, "%s:%d: polygon has no area", path, s->line);
-      free(av);
-      gt_map_free(m);
-      return GT_EXIT_INPUT;
-    }
-    t->kind = GT_SURF_POLYGON;
-    t->nverts = (uint8_t)s->nverts;
-    t->verts = &m->verts[vused];
-    vused += (size_t)s->nverts;
-    if (s->normals && s->nverts == GT_SMOOTH_VERTS) {
-      /* 'pp' triangle: vertex normals turned into the array frame (a
-       * rotation; the uniform scale leaves directions alone) */
-      t->flags = GT_SURF_SMOOTH;
-      gt_dirc(*vn)[3] = gt_vnormal_slots(t->verts);
-      vused += GT_SMOOTH_VERTS;
-      for (int k = 0; k < GT_SMOOTH_VERTS; k++) {
-        double q[3] = {dot3(s->normals[k], r), dot3(s->normals[k], d), dot3(s->normals[k], f)};
-        unit3(q); /* the loader refuses zero normals */
-        for (int a = 0; a < 3; a++)
-          vn[k][a] = to_dir(q[a]);
-        if (!vn[k][0] && !vn[k][1] && !vn[k][2])
-          vn[k][2] = 1;
-      }
-    } else if (s->normals) {
-      npatch_flat++;
-    }
-    for (int a = 0; a < 3; a++)
-      t->normal[a] = to_dir(nrm[a]);
-    double off = 0;
-    for (int k = 0; k < s->nverts; k++) {
-      for (int a = 0; a < 3; a++)
-        t->verts[k][a] = to_coord(av[k][a]);
-      for (int a = 0; a < 3; a++)
-        off += (double)t->normal[a] * (double)t->verts[k][a];
-    }
-    off /= s->nverts;
-#if GT_REFERENCE
-    t->offset = off;
-#else
-    t->offset = (int32_t)llround(off);
-#endif
-    gt_polygon_axes(t);
-    free(av);
+    int rc = GT_OK;
+    if (s->kind == GT_NFF_SPHERE)
+      map_sphere(s, t, fr);
+    else if (s->kind == GT_NFF_CONE)
+      map_cone(s, t, fr);
+    else
+      rc = map_polygon(s, t, fr, m, &vused, &flat_patches, path, err, errcap);
+    if (rc != GT_OK)
+      return rc;
   }
-  if (npatch_flat) /* smooth shading interpolates over triangles only */
+  if (flat_patches) /* smooth shading interpolates over triangles only */
     fprintf(stderr,
             "gridtrace: warning: %s: %u polygon patches with more than 3 vertices are shaded "
             "flat\n",
-            path, npatch_flat);
+            path, flat_patches);
+  return GT_OK;
+}
+
+static void map_materials(const gt_nff_scene *sc, gt_mapped_scene *m) {
   for (unsigned i = 0; i < m->nmat; i++) {
     const gt_nff_material *s = &sc->materials[i];
     gt_material *t = &m->mat[i];
@@ -336,37 +384,45 @@ int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsig
     t->ior = (uint16_t)lround(clampd(s->ior * 4096.0, 1, 65535));
 #endif
   }
-  /* SPD convention: each of L lights has intensity 1/sqrt(L) */
+}
+
+/* SPD convention: each of L lights has intensity 1/sqrt(L). */
+static int map_lights(const gt_nff_scene *sc, const char *path, const array_frame *fr,
+                      gt_mapped_scene *m, char *err, size_t errcap) {
   m->nlights = (unsigned)sc->nlights;
   double li = sc->nlights ? 1.0 / sqrt((double)sc->nlights) : 0;
   for (unsigned i = 0; i < m->nlights; i++) {
     double p[3];
-    TOARRAY(sc->lights[i].pos, p);
+    to_array(fr, sc->lights[i].pos, p);
     for (int a = 0; a < 3; a++) {
       if (!(fabs(p[a]) < WIDE_LIMIT)) {
         snprintf(err, errcap, "%s: light %u is too far from the scene (%.3g cube widths)", path,
                  i + 1, fabs(p[a]) / GT_CUBE);
-        gt_map_free(m);
-        return GT_EXIT_INPUT;
+        return GT_EINVAL;
       }
       m->light[i].pos[a] = to_wpos(p[a]);
       m->light[i].color[a] = to_coef(sc->lights[i].color[a] * li);
     }
   }
-  double eye[3];
+  return GT_OK;
+}
+
+/* The eye, the eye rays and the background. Eye ray (i, j): forward +
+ * (2i+1-W) right + (2j+1-H) down, where right and down are half a pixel
+ * on an image plane at distance 1, and the field of view spans the image
+ * width (square pixels). */
+static int map_camera(const gt_nff_scene *sc, const char *path, const array_frame *fr,
+                      unsigned width, unsigned height, gt_mapped_scene *m, char *err,
+                      size_t errcap) {
   for (int a = 0; a < 3; a++) {
-    eye[a] = shift[a]; /* the eye is the origin of the camera frame */
-    if (!(fabs(eye[a]) < WIDE_LIMIT)) {
+    double eye = fr->shift[a]; /* the eye is the origin of the camera frame */
+    if (!(fabs(eye) < WIDE_LIMIT)) {
       snprintf(err, errcap, "%s: the eye is too far from the scene (%.3g cube widths)", path,
-               fabs(eye[a]) / GT_CUBE);
-      gt_map_free(m);
-      return GT_EXIT_INPUT;
+               fabs(eye) / GT_CUBE);
+      return GT_EINVAL;
     }
-    m->cam.eye[a] = to_wpos(eye[a]);
+    m->cam.eye[a] = to_wpos(eye);
   }
-  /* eye ray (i, j): forward + (2i+1-W) right + (2j+1-H) down, where right
-   * and down are half a pixel on an image plane at distance 1, and the
-   * field of view spans the image width (square pixels) */
   double half = tan(sc->angle * 0.5 * PI / 180.0) / width;
   m->cam.width = (uint16_t)width;
   m->cam.height = (uint16_t)height;
@@ -376,6 +432,31 @@ int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsig
     m->cam.down[a] = to_cam(a == 1 ? FORWARD_LEN * half : 0, FORWARD_LEN);
     m->background[a] = to_coef(sc->background[a]);
   }
+  return GT_OK;
+}
+
+int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsigned height,
+                 double ambient, gt_mapped_scene *m, char *err, size_t errcap) {
+  array_frame fr;
+  size_t total_verts;
+  memset(m, 0, sizeof *m);
+  int rc = camera_frame(sc, path, &fr, err, errcap);
+  if (rc == GT_OK)
+    rc = fit_scene(sc, path, &fr, &total_verts, err, errcap);
+  if (rc != GT_OK)
+    return rc;
+  m->scale = fr.scale;
+  rc = map_surfaces(sc, path, &fr, total_verts, m, err, errcap);
+  if (rc == GT_OK) {
+    map_materials(sc, m);
+    rc = map_lights(sc, path, &fr, m, err, errcap);
+  }
+  if (rc == GT_OK)
+    rc = map_camera(sc, path, &fr, width, height, m, err, errcap);
+  if (rc != GT_OK) {
+    gt_map_free(m);
+    return rc;
+  }
   m->ambient = to_coef(ambient);
-  return GT_EXIT_OK;
+  return GT_OK;
 }

@@ -20,7 +20,9 @@ typedef struct gt_mapped_scene_s {
   double scale; /* array units per scene unit */
 } gt_mapped_scene;
 
-/* Returns a GT_EXIT_* code (gt_render.h); on failure err holds the message. */
+/* GT_OK; or GT_EINVAL (the scene cannot be mapped: no surfaces, no
+ * extent, a degenerate view or polygon, a light or the eye too far) or
+ * GT_ENOMEM, with the message in err. */
 int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsigned height,
                  double ambient, gt_mapped_scene *m, char *err, size_t errcap);
 void gt_map_free(gt_mapped_scene *m);
