@@ -247,16 +247,17 @@ static int server_alloc(server *s, unsigned n, double fault_rate) {
   s->to_host = calloc(s->n, sizeof *s->to_host);
   s->to_node = calloc(s->n, sizeof *s->to_node);
   s->overrun = calloc(s->n, sizeof *s->overrun);
+  /* no pty open: server_free closes only what is >= 0 */
+  for (unsigned id = 0; s->master && s->slave && id < s->n; id++)
+    s->master[id] = s->slave[id] = -1;
   if (!s->master || !s->slave || !s->path || !s->to_host || !s->to_node || !s->overrun)
     return GT_ENOMEM;
-  for (unsigned id = 0; id < s->n; id++)
-    s->master[id] = s->slave[id] = -1;
   return GT_OK;
 }
 
 static void server_free(server *s) {
   gt_procs_destroy(s->b);
-  for (unsigned id = 0; s->master && id < s->n; id++) {
+  for (unsigned id = 0; s->master && s->slave && id < s->n; id++) {
     if (s->master[id] >= 0)
       close(s->master[id]);
     if (s->slave[id] >= 0)

@@ -167,8 +167,8 @@ static int parse(recorder *r, int argc, char **argv) {
 }
 
 static void arguments_in_order_with_their_values(void) {
-  char *argv[] = {"gridtrace", "render", "--size", "8x8", "scene.nff", "-o", "a.png",
-                  "--qui",     "--array=2x2", "--", "--odd.nff", NULL};
+  char *argv[] = {"gridtrace", "render", "--size",      "8x8", "scene.nff", "-o",
+                  "a.png",     "--qui",  "--array=2x2", "--",  "--odd.nff", NULL};
   recorder r;
   int rc = parse(&r, 11, argv);
   GT_CHECK(rc == GT_CLI_RUN, "rc %d", rc);
@@ -177,7 +177,8 @@ static void arguments_in_order_with_their_values(void) {
   const char *vals[] = {"8x8", "scene.nff", "a.png", NULL, "2x2", "--odd.nff"};
   for (int i = 0; i < 6; i++) {
     GT_CHECK(!strcmp(r.seen[i], want[i]), "argument %d is '%s', not '%s'", i, r.seen[i], want[i]);
-    GT_CHECK((!vals[i] && !r.values[i]) || (vals[i] && r.values[i] && !strcmp(vals[i], r.values[i])),
+    GT_CHECK((!vals[i] && !r.values[i]) ||
+                 (vals[i] && r.values[i] && !strcmp(vals[i], r.values[i])),
              "argument %d: value '%s'", i, r.values[i] ? r.values[i] : "(none)");
   }
   /* argv stays as it was: --reference hands it on to the other build */
