@@ -23,7 +23,13 @@ fi
 # --- --help and --version: stdout, nothing on stderr, status 0 ---
 help_and_version() {
   local bad="" version
-  version=$(grep -o '"[0-9]*\.[0-9]*"' firmware/gt_hostmsg.h | head -1 | tr -d '"')
+  # the tool's own answer (test_cli.c checks it against GT_VERSION); every
+  # command gives the same
+  version=$($GT --version | head -1)
+  case $version in
+  "gridtrace "[0-9]*.[0-9]*) ;;
+  *) bad="$bad [gridtrace --version: '$version']" ;;
+  esac
   for cmd in "" $COMMANDS; do
     for opt in --help -h --version; do
       # shellcheck disable=SC2086
@@ -32,7 +38,7 @@ help_and_version() {
       first=$(head -1 "$T/out")
       if [ $rc -ne 0 ] || [ -s "$T/err" ]; then
         bad="$bad [${cmd:-gridtrace} $opt: status $rc, stderr '$(head -1 "$T/err")']"
-      elif [ "$opt" = --version ] && [ "$first" != "gridtrace $version" ]; then
+      elif [ "$opt" = --version ] && [ "$first" != "$version" ]; then
         bad="$bad [${cmd:-gridtrace} --version: '$first']"
       elif [ "$opt" != --version ] && [ -n "$cmd" ] &&
         [ "${first#usage: gridtrace $cmd }" = "$first" ]; then
