@@ -3,14 +3,14 @@
  */
 #include "gt_errors.h"
 
-int gt_exit_status(int rc) {
-  switch (rc) {
+int gt_exit_status(int gt_rc) {
+  switch (gt_rc) {
   case GT_OK:
     return GT_EXIT_OK;
-  case GT_EINVAL:
-    return GT_EXIT_INPUT;
   case GT_ENOMEM:
     return GT_EXIT_MEMORY;
+  case GT_EINVAL:
+    return GT_EXIT_INPUT;
   default:
     return GT_EXIT_FAIL;
   }

@@ -1,10 +1,13 @@
 /*
- * gt_errors.h - the one error convention of gridtrace, and where it ends.
+ * gt_errors.h - the one error convention of the host tool.
  *
- * Library code (protocol/, firmware/, sim/, host/ below the commands)
- * returns GT_OK or a negative GT_E* code (protocol/gt_wire.h) and, where
- * a person will read it, a message in a caller's buffer. Only the command
- * layer turns a code into the process's exit status, with gt_exit_status.
+ * Library code in host/ (and sim/, protocol/, firmware/) returns GT_OK or
+ * a negative GT_E* code (protocol/gt_wire.h) and, where it can, a
+ * one-line message in the caller's err buffer; it never returns a process
+ * exit status and never exits. Only the command layer (host/main.c and
+ * the gt_cmd_* functions) turns a code into the exit status of the
+ * gridtrace tool with gt_exit_status; gridtrace(1) documents the
+ * statuses.
  */
 #ifndef GT_ERRORS_H
 #define GT_ERRORS_H
@@ -12,12 +15,17 @@
 #include "gt_wire.h"
 
 /* Exit statuses of the gridtrace tool. */
-enum { GT_EXIT_OK = 0, GT_EXIT_FAIL = 1, GT_EXIT_INPUT = 2, GT_EXIT_MEMORY = 3 };
+enum {
+  GT_EXIT_OK = 0,     /* success */
+  GT_EXIT_FAIL = 1,   /* a failure: a file, process, line, node or library call */
+  GT_EXIT_INPUT = 2,  /* invalid input: an option, a value, a scene file */
+  GT_EXIT_MEMORY = 3, /* out of memory: the nodes' (the scene does not fit) or the host's */
+};
 
-/* GT_OK: 0. GT_EINVAL (invalid input: a scene, an option, a configuration
- * that cannot be built): 2. GT_ENOMEM (out of memory, a node's or this
- * machine's): 3. Anything else (GT_ESYS: a system call failed; a line or
- * a node failed; a state that should not happen): 1. */
-int gt_exit_status(int rc);
+/* The exit status for a GT_E* code: 0 for GT_OK, 3 for GT_ENOMEM, 2 for
+ * the codes of invalid input (GT_EINVAL), 1 for every other code (GT_ESYS:
+ * a system call failed; GT_EFAIL: a file, line, node or library failed; a
+ * state that should not happen). */
+int gt_exit_status(int gt_rc);
 
 #endif

@@ -26,6 +26,7 @@ enum {
   GT_EFULL = -4,  /* mailbox has no room (not an error: retry later) */
   GT_ESTATE = -5, /* message not valid in the current state */
   GT_ESYS = -6,   /* host only: a system call failed (pipe, fork, exec, a device) */
+  GT_EFAIL = -7,  /* host only: a file, process, line, node or library call failed */
 };
 
 /* Big-endian field access, shared by every codec in the tree. */
