@@ -30,9 +30,6 @@
 #define GT_IMAGE_RESERVE 49152u
 /* One-way mailbox per direction per link: 4 KB dual-ported RAM. */
 #define GT_MAILBOX_BYTES_DEFAULT 4096u
-/* Each mailbox entry costs its packet bytes plus this slot header
- * (length and class) in the mailbox's memory. */
-#define GT_MAILBOX_SLOT_HEADER 2u
 /* The node's own queue (packets a node sends to itself: children of a hit,
  * primary rays, returns generated at home) lives in its arena. */
 #define GT_SELFQ_BYTES 4096u

@@ -148,6 +148,8 @@ struct gt_node {
   gt_coord scratch_verts[GT_POLY_MAX_VERTS][3];
   uint8_t txbuf[GT_PORT_HOST_TX_MAX]; /* the answer being sent */
 };
+/* The longest answer (a PIXELS segment) fits the port's send buffer. */
+typedef char host_answers_fit_txbuf[GT_HM_PIXELS_MAX_BYTES <= GT_PORT_HOST_TX_MAX ? 1 : -1];
 
 /* ---------------- small helpers ---------------- */
 
@@ -846,36 +848,42 @@ static void build_index(gt_node *n) {
 
 /* ---------------- host messages ---------------- */
 
-static void send_status(gt_node *n) {
-  uint8_t *m = n->txbuf;
-  m[0] = GT_H_STATUS;
-  gt_put_u32(m + 1, n->emitted);
-  gt_put_u32(m + 5, n->consumed);
-  gt_put_u32(m + 9, n->started ? n->npixels - n->next_pixel : 0);
-  gt_put_u32(m + 13, n->generated);
-  gt_put_u32(m + 17, n->arena_peak);
-  /* the need: the bottom, rounded up as the arena's size is, and the top */
-  gt_put_u32(m + 21, n->overflow ? ((n->arena_needed + 3u) & ~3u) + n->need_top : n->arena_peak);
-  gt_put_u32(m + 25, n->arena_cap);
-  m[29] = (uint8_t)((n->overflow ? GT_STATUS_FLAG_OVERFLOW : 0) |
-                    (n->configured ? GT_STATUS_FLAG_CONFIGURED : 0) |
-                    (n->started ? GT_STATUS_FLAG_STARTED : 0) |
-                    (n->badlink ? GT_STATUS_FLAG_BADLINK : 0) |
-                    (n->internal_error ? GT_STATUS_FLAG_INTERNAL : 0));
-  gt_put_u32(m + 30, n->nsurf);
-  gt_put_u32(m + 34, (uint32_t)n->last_error);
-  m[38] = n->error_link;
-  gt_put_u32(m + 39, n->selfq_acct.peak);
-  gt_port_host_tx(n->port, m, 43);
+/* Send the answer the codec wrote into txbuf. The codec refuses only a
+ * field out of range, which the node never makes: should it, handle_host
+ * answers with ERROR and that code rather than send nothing. */
+static int send_answer(gt_node *n, int len) {
+  if (len < 0)
+    return len;
+  gt_port_host_tx(n->port, n->txbuf, (size_t)len);
+  return GT_OK;
 }
 
-static void send_counters(gt_node *n) {
-  uint8_t *m = n->txbuf;
-  m[0] = GT_H_COUNTERS;
-  m[1] = GT_CTR_COUNT;
-  for (unsigned i = 0; i < GT_CTR_COUNT; i++)
-    gt_put_u32(m + 2 + 4 * i, n->ctr[i]);
-  gt_port_host_tx(n->port, m, 2 + 4 * GT_CTR_COUNT);
+static int send_status(gt_node *n) {
+  gt_hm_status s;
+  s.emitted = n->emitted;
+  s.consumed = n->consumed;
+  s.pending = n->started ? n->npixels - n->next_pixel : 0;
+  s.generated = n->generated;
+  s.arena_peak = n->arena_peak;
+  /* the need: the bottom, rounded up as the arena's size is, and the top */
+  s.arena_needed = n->overflow ? ((n->arena_needed + 3u) & ~3u) + n->need_top : n->arena_peak;
+  s.arena_cap = n->arena_cap;
+  s.flags = (uint8_t)((n->overflow ? GT_STATUS_FLAG_OVERFLOW : 0) |
+                      (n->configured ? GT_STATUS_FLAG_CONFIGURED : 0) |
+                      (n->started ? GT_STATUS_FLAG_STARTED : 0) |
+                      (n->badlink ? GT_STATUS_FLAG_BADLINK : 0) |
+                      (n->internal_error ? GT_STATUS_FLAG_INTERNAL : 0));
+  s.surfaces = n->nsurf;
+  s.last_error = n->last_error;
+  s.error_link = n->error_link;
+  s.selfq_peak = n->selfq_acct.peak;
+  return send_answer(n, gt_hm_status_encode(&s, n->txbuf, sizeof n->txbuf));
+}
+
+static int send_counters(gt_node *n) {
+  gt_hm_counters c;
+  node_memcpy(c.value, n->ctr, sizeof c.value);
+  return send_answer(n, gt_hm_counters_encode(&c, n->txbuf, sizeof n->txbuf));
 }
 
 /* Send the next row segment of the tile as 8-bit RGB, run-length coded
@@ -883,32 +891,28 @@ static void send_counters(gt_node *n) {
  * PIXELS_END has gone. */
 static int send_pixels(gt_node *n) {
   uint32_t w = (uint32_t)(n->tile_x1 - n->tile_x0);
-  uint8_t *m = n->txbuf;
   if (!n->readback) {
     n->readback = 1;
     n->readback_y = n->tile_y0;
     n->readback_x = n->tile_x0;
   }
   if (n->readback_y >= n->tile_y1 || !n->pixels) {
-    m[0] = GT_H_PIXELS_END;
-    gt_port_host_tx(n->port, m, 1);
+    send_answer(n, gt_hm_pixels_end_encode(n->txbuf, sizeof n->txbuf));
     n->readback = 0;
     return 1;
   }
+  gt_hm_pixels p;
   uint32_t y = n->readback_y, x0 = n->readback_x;
-  uint32_t count = n->tile_x1 - x0 < GT_PIXELS_PER_MSG ? n->tile_x1 - x0 : GT_PIXELS_PER_MSG;
-  uint8_t rgb[3 * GT_PIXELS_PER_MSG];
+  uint32_t count = n->tile_x1 - x0 < GT_HM_PIXELS_PER_MSG ? n->tile_x1 - x0 : GT_HM_PIXELS_PER_MSG;
   for (uint32_t k = 0; k < count; k++) {
     const pixel_sum *px = n->pixels[(y - n->tile_y0) * w + (x0 - n->tile_x0) + k];
     for (int c = 0; c < 3; c++)
-      rgb[3 * k + (uint32_t)c] = gt_pixel_to_u8(px[c]);
+      p.rgb[3 * k + (uint32_t)c] = gt_pixel_to_u8(px[c]);
   }
-  m[0] = GT_H_PIXELS;
-  gt_put_u16(m + 1, (uint16_t)y);
-  gt_put_u16(m + 3, (uint16_t)x0);
-  gt_put_u16(m + 5, (uint16_t)count);
-  int len = gt_rle_encode(rgb, count, m + GT_PIXELS_HEADER, GT_PORT_HOST_TX_MAX - GT_PIXELS_HEADER);
-  gt_port_host_tx(n->port, m, GT_PIXELS_HEADER + (uint32_t)len);
+  p.y = (uint16_t)y;
+  p.x0 = (uint16_t)x0;
+  p.count = (uint16_t)count;
+  send_answer(n, gt_hm_pixels_encode(&p, n->txbuf, sizeof n->txbuf));
   n->readback_x = (uint16_t)(x0 + count);
   if (n->readback_x >= n->tile_x1) {
     n->readback_x = n->tile_x0;
@@ -917,54 +921,46 @@ static int send_pixels(gt_node *n) {
   return 0;
 }
 
-static void send_identify(gt_node *n) {
+static int send_identify(gt_node *n) {
   gt_port_info info;
-  uint8_t *m = n->txbuf;
+  gt_hm_identify id;
   gt_port_get_info(n->port, &info);
-  m[0] = GT_H_IDENTIFY;
-  m[1] = 'G';
-  m[2] = 'T';
-  m[3] = GT_PROTOCOL_VERSION;
-  m[4] = GT_FIRMWARE_MAJOR;
-  m[5] = GT_FIRMWARE_MINOR;
-  m[6] = info.cpu;
-  gt_put_u32(m + 7, info.node_ram);
-  gt_put_u32(m + 11, n->arena_cap);
-  gt_put_u16(m + 15, (uint16_t)info.mailbox_bytes);
-  m[17] = info.link_mask;
-  m[18] = n->configured ? 1u : 0u;
-  gt_put_u16(m + 19, n->configured ? n->id : 0u);
+  id.protocol = GT_PROTOCOL_VERSION;
+  id.fw_major = GT_FIRMWARE_MAJOR;
+  id.fw_minor = GT_FIRMWARE_MINOR;
+  id.cpu = info.cpu;
+  id.node_ram = info.node_ram;
+  id.arena = n->arena_cap;
+  id.mailbox_bytes = (uint16_t)info.mailbox_bytes;
+  id.link_mask = info.link_mask;
+  id.flags = n->configured ? GT_IDENTIFY_FLAG_CONFIGURED : 0u;
+  id.id = n->configured ? n->id : 0u;
   for (int a = 0; a < 3; a++) {
-    m[21 + a] = n->configured ? n->cell[a] : 0u;
-    m[24 + a] = n->configured ? n->dims[a] : 0u;
+    id.cell[a] = n->configured ? n->cell[a] : 0u;
+    id.dims[a] = n->configured ? n->dims[a] : 0u;
   }
-  m[27] = info.max_depth;
-  gt_port_host_tx(n->port, m, GT_IDENTIFY_MSG_BYTES);
+  id.max_depth = info.max_depth;
+  return send_answer(n, gt_hm_identify_encode(&id, n->txbuf, sizeof n->txbuf));
 }
 
-static void send_link_stats(gt_node *n) {
-  uint32_t v[GT_LINK_FIELDS];
-  unsigned k = gt_port_host_stats(n->port, v, GT_LINK_FIELDS - 1u);
-  while (k < GT_LINK_FIELDS - 1u)
-    v[k++] = 0;
-  v[GT_LINK_FIELDS - 1u] = n->host_rejects;
-  uint8_t *m = n->txbuf;
-  m[0] = GT_H_LINK;
-  m[1] = GT_LINK_FIELDS;
-  for (unsigned i = 0; i < GT_LINK_FIELDS; i++)
-    gt_put_u32(m + 2 + 4 * i, v[i]);
-  gt_port_host_tx(n->port, m, 2 + 4 * GT_LINK_FIELDS);
+static int send_link_stats(gt_node *n) {
+  gt_hm_link l;
+  unsigned k = gt_port_host_stats(n->port, l.value, GT_HM_LINK_HOST_REJECTS);
+  while (k < GT_HM_LINK_HOST_REJECTS)
+    l.value[k++] = 0;
+  l.value[GT_HM_LINK_HOST_REJECTS] = n->host_rejects;
+  return send_answer(n, gt_hm_link_encode(&l, n->txbuf, sizeof n->txbuf));
 }
 
 /* RESET: start again as just powered up, but drop link packets left over
  * from an interrupted frame until the host configures the node again. */
-static void reset_node(gt_node *n) {
+static int reset_node(gt_node *n) {
   void *arena = n->arena;
   uint32_t cap = n->arena_cap;
   gt_port *port = n->port;
   gt_node *fresh = gt_node_init(arena, cap, port); /* the same address as n */
   fresh->discard_input = 1;
-  send_identify(fresh);
+  return send_identify(fresh);
 }
 
 #if GT_REFERENCE
@@ -978,37 +974,29 @@ static gt_coef coef_from_q15(uint32_t v) {
 #endif
 
 static int configure(gt_node *n, const uint8_t *m, size_t len) {
-  if (len != GT_CONFIG_MSG_BYTES)
+  gt_hm_config cfg;
+  /* Every field is checked (by the decoder) before any is taken: a refused
+   * CONFIG must leave the node as it was, since its memory is laid out for
+   * the configuration it has (materials for nmaterials, pixels for its
+   * tile). A short CONFIG is refused as EINVAL too, as any other wrong
+   * length (docs/protocol.md): the message arrives whole. */
+  if (gt_hm_config_decode(m, len, &cfg) != GT_OK)
     return GT_EINVAL;
-  /* Every field is checked before any is taken: a refused CONFIG must
-   * leave the node as it was, since its memory is laid out for the
-   * configuration it has (materials for nmaterials, pixels for its tile). */
-  unsigned w = gt_get_u16(m + 9), h = gt_get_u16(m + 11), depth = m[13], nlights = m[14];
-  unsigned nmat = gt_get_u16(m + 15);
-  for (int a = 0; a < 3; a++)
-    if (m[6 + a] == 0 || m[3 + a] >= m[6 + a])
-      return GT_EINVAL;
-  if (w == 0 || h == 0 || w > GT_PIXEL_MAX || h > GT_PIXEL_MAX || depth == 0 ||
-      depth > GT_MAX_DEPTH || nlights > GT_MAX_LIGHTS || nmat == 0 || nmat > GT_MAX_MATERIALS ||
-      m[6] > w || m[7] > h)
-    return GT_EINVAL;
-  if (m[27] & ~GT_CONFIG_FLAG_NO_ACCEL)
-    return GT_EINVAL; /* a flag this firmware does not know */
-  n->id = (uint16_t)gt_get_u16(m + 1);
+  n->id = cfg.id;
   for (int a = 0; a < 3; a++) {
-    n->cell[a] = m[3 + a];
-    n->dims[a] = m[6 + a];
+    n->cell[a] = cfg.cell[a];
+    n->dims[a] = cfg.dims[a];
   }
-  n->img_w = (uint16_t)w;
-  n->img_h = (uint16_t)h;
-  n->sp.max_depth = depth;
-  n->nmaterials = (uint16_t)nmat;
-  n->sp.nlights = nlights;
-  n->sp.ambient = coef_from_q15(gt_get_u16(m + 17));
+  n->img_w = cfg.width;
+  n->img_h = cfg.height;
+  n->sp.max_depth = cfg.max_depth;
+  n->nmaterials = cfg.nmaterials;
+  n->sp.nlights = cfg.nlights;
+  n->sp.ambient = coef_from_q15(cfg.ambient);
   for (int c = 0; c < 3; c++)
-    n->sp.background[c] = coef_from_q15(gt_get_u16(m + 19 + 2 * c));
-  n->mailbox_bytes = gt_get_u16(m + 25) ? gt_get_u16(m + 25) : 65536u;
-  n->accel_none = (m[27] & GT_CONFIG_FLAG_NO_ACCEL) != 0;
+    n->sp.background[c] = coef_from_q15(cfg.background[c]);
+  n->mailbox_bytes = cfg.mailbox_bytes;
+  n->accel_none = (cfg.flags & GT_CONFIG_FLAG_NO_ACCEL) != 0;
   n->nclasses = (uint8_t)gt_node_class_count(n->sp.max_depth);
   {
     uint32_t reserved_link = n->nclasses * (GT_RAY_BYTES + GT_MAILBOX_SLOT_HEADER);
@@ -1057,7 +1045,7 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
     res[c] = (uint8_t)(c == CLS_SETUP                          ? 0
                        : c < CLS_TRACED                        ? 1
                        : c < CLS_TRACED + 8u * n->sp.max_depth ? 2
-                                                               : (nlights ? nlights : 1));
+                                                               : (cfg.nlights ? cfg.nlights : 1));
     reserved += res[c] * slot;
   }
   uint32_t qbytes = reserved + GT_SELFQ_BYTES * GT_MAILBOX_SCALE;
@@ -1078,13 +1066,12 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
 /* Refuse a host message: ERROR with its type (0 when it could not even be
  * read) and the code; counted in LINK's host_rejects. */
 static void send_error(gt_node *n, uint8_t type, int rc) {
-  uint8_t *e = n->txbuf;
+  gt_hm_error e;
   n->last_error = rc;
   n->host_rejects++;
-  e[0] = GT_H_ERROR;
-  e[1] = type;
-  gt_put_u32(e + 2, (uint32_t)rc);
-  gt_port_host_tx(n->port, e, 6);
+  e.rejected = type;
+  e.code = rc;
+  send_answer(n, gt_hm_error_encode(&e, n->txbuf, sizeof n->txbuf));
 }
 
 /* Called only when an answer can go at once (gt_node_step checks the
@@ -1092,29 +1079,29 @@ static void send_error(gt_node *n, uint8_t type, int rc) {
 static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
   int rc = GT_OK;
   unsigned idx;
-  if (len == 0)
+  uint8_t request;
+  gt_hm_record r = {0, 0, 0};
+  int type = gt_hm_type(m, len);
+  if (type < 0)
     return 1;
-  if (m[0] != GT_H_CONFIG && m[0] != GT_H_STATUS_REQ && m[0] != GT_H_COUNTERS_REQ &&
-      m[0] != GT_H_IDENTIFY_REQ && m[0] != GT_H_RESET && m[0] != GT_H_LINK_REQ && !n->configured) {
+  if (type != GT_H_CONFIG && type != GT_H_STATUS_REQ && type != GT_H_COUNTERS_REQ &&
+      type != GT_H_IDENTIFY_REQ && type != GT_H_RESET && type != GT_H_LINK_REQ && !n->configured) {
     rc = GT_ESTATE;
     goto reply;
   }
-  /* requests without fields are exactly one byte: trailing bytes would be
-   * fields a later protocol defines, which this firmware must not ignore */
-  if ((m[0] == GT_H_SETUP_END || m[0] == GT_H_START || m[0] == GT_H_STATUS_REQ ||
-       m[0] == GT_H_COUNTERS_REQ || m[0] == GT_H_PIXELS_REQ || m[0] == GT_H_IDENTIFY_REQ ||
-       m[0] == GT_H_RESET || m[0] == GT_H_LINK_REQ) &&
-      len != 1) {
-    rc = GT_EINVAL;
+  /* requests without fields are exactly one byte (the decoder refuses
+   * more); the record messages are the type byte and one set-up record */
+  if (gt_hm_is_request((unsigned)type) && (rc = gt_hm_request_decode(m, len, &request)) < 0)
     goto reply;
-  }
-  switch (m[0]) {
+  if (gt_hm_is_record((unsigned)type) && (rc = gt_hm_record_decode(m, len, &r)) < 0)
+    goto reply;
+  switch (type) {
   case GT_H_CONFIG:
     rc = configure(n, m, len);
     break;
   case GT_H_MATERIAL: {
     gt_material mat;
-    rc = gt_unpack_material(m + 1, len - 1, &idx, &mat);
+    rc = gt_unpack_material(r.rec, r.rec_len, &idx, &mat);
     if (rc == GT_OK && idx < n->nmaterials && n->materials)
       n->materials[idx] = mat;
     else if (rc == GT_OK && idx >= n->nmaterials)
@@ -1123,7 +1110,7 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
   }
   case GT_H_LIGHT: {
     gt_light l;
-    rc = gt_unpack_light(m + 1, len - 1, &idx, &l);
+    rc = gt_unpack_light(r.rec, r.rec_len, &idx, &l);
     if (rc == GT_OK && idx < n->sp.nlights)
       n->lights[idx] = l;
     else if (rc == GT_OK)
@@ -1131,7 +1118,7 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     break;
   }
   case GT_H_CAMERA:
-    rc = gt_unpack_camera(m + 1, len - 1, &n->camera);
+    rc = gt_unpack_camera(r.rec, r.rec_len, &n->camera);
     if (rc == GT_OK && (n->camera.width != n->img_w || n->camera.height != n->img_h))
       rc = GT_EINVAL;
     n->has_camera = rc == GT_OK;
@@ -1144,7 +1131,7 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
       rc = GT_ESTATE;
       break;
     }
-    if (!handle_surface(n, m + 1, len - 1, SELF))
+    if (!handle_surface(n, r.rec, r.rec_len, SELF))
       return 0;
     n->consumed++;
     break;
@@ -1168,10 +1155,10 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     n->started = 1;
     break;
   case GT_H_STATUS_REQ:
-    send_status(n);
+    rc = send_status(n);
     break;
   case GT_H_COUNTERS_REQ:
-    send_counters(n);
+    rc = send_counters(n);
     break;
   case GT_H_PIXELS_REQ:
     /* taken at once (so the host hears its ACK now, not after the whole
@@ -1179,20 +1166,20 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     send_pixels(n);
     break;
   case GT_H_IDENTIFY_REQ:
-    send_identify(n);
+    rc = send_identify(n);
     break;
   case GT_H_LINK_REQ:
-    send_link_stats(n);
+    rc = send_link_stats(n);
     break;
   case GT_H_RESET:
-    reset_node(n);
-    return 1;
+    rc = reset_node(n);
+    break;
   default:
     rc = GT_EINVAL;
   }
 reply:
   if (rc < 0)
-    send_error(n, m[0], rc);
+    send_error(n, (uint8_t)type, rc);
   return 1;
 }
 

@@ -13,6 +13,10 @@
 
 typedef struct gt_node gt_node;
 
+/* Firmware version reported by IDENTIFY (beside GT_PROTOCOL_VERSION). */
+#define GT_FIRMWARE_MAJOR 0u
+#define GT_FIRMWARE_MINOR 4u
+
 /* Lay the node's state out at the start of arena. Returns NULL if the
  * arena cannot even hold the state (then nothing else can run). */
 gt_node *gt_node_init(void *arena, uint32_t arena_bytes, gt_port *port);

@@ -362,18 +362,20 @@ int gt_cmd_nodes(int argc, char **argv) {
     fprintf(stderr, "gridtrace nodes: %s\n", err);
     return GT_EXIT_FAIL;
   }
-  uint8_t(*ident)[GT_IDENTIFY_MSG_BYTES] = calloc(n, sizeof *ident);
-  uint8_t(*link)[2 + 4 * GT_LINK_FIELDS] = calloc(n, sizeof *link);
+  gt_hm_identify *ident = calloc(n, sizeof *ident);
+  gt_hm_link *link = calloc(n, sizeof *link);
   uint8_t *got = calloc(n, 1);
   if (!ident || !link || !got) {
     fprintf(stderr, "gridtrace nodes: out of memory\n");
     gt_remote_destroy(r);
     return GT_EXIT_FAIL;
   }
-  uint8_t req = GT_H_IDENTIFY_REQ, lreq = GT_H_LINK_REQ;
-  for (unsigned i = 0; i < n; i++) {
-    gt_remote_host_send(r, i, &req, 1);
-    gt_remote_host_send(r, i, &lreq, 1);
+  uint8_t req[GT_HM_REQUEST_BYTES], lreq[GT_HM_REQUEST_BYTES];
+  int req_len = gt_hm_request_encode(GT_H_IDENTIFY_REQ, req, sizeof req);
+  int lreq_len = gt_hm_request_encode(GT_H_LINK_REQ, lreq, sizeof lreq);
+  for (unsigned i = 0; i < n && req_len > 0 && lreq_len > 0; i++) {
+    gt_remote_host_send(r, i, req, (size_t)req_len);
+    gt_remote_host_send(r, i, lreq, (size_t)lreq_len);
   }
   uint32_t t0 = gt_now_ms();
   unsigned answered = 0;
@@ -384,11 +386,9 @@ int gt_cmd_nodes(int argc, char **argv) {
     for (unsigned i = 0; i < n; i++) {
       int len;
       while ((len = gt_remote_host_recv(r, i, m, sizeof m)) > 0) {
-        if (m[0] == GT_H_IDENTIFY && len == GT_IDENTIFY_MSG_BYTES && m[1] == 'G' && m[2] == 'T') {
-          memcpy(ident[i], m, GT_IDENTIFY_MSG_BYTES);
+        if (gt_hm_identify_decode(m, (size_t)len, &ident[i]) == GT_OK) {
           got[i] |= 1;
-        } else if (m[0] == GT_H_LINK && len == 2 + 4 * (int)GT_LINK_FIELDS) {
-          memcpy(link[i], m, (size_t)len);
+        } else if (gt_hm_link_decode(m, (size_t)len, &link[i]) == GT_OK) {
           got[i] |= 2;
           if (got[i] == 3)
             answered++;
@@ -406,18 +406,19 @@ int gt_cmd_nodes(int argc, char **argv) {
       printf("%-16s no answer within %.1f s\n", name, timeout_ms / 1000.0);
       continue;
     }
-    const uint8_t *d = ident[i];
+    const gt_hm_identify *d = &ident[i];
+    const uint32_t *lv = link[i].value;
     char links[32], pos[48] = "unconfigured", fw[16];
-    gt_link_mask_names(d[17], links, sizeof links);
-    if (d[18] & 1u)
-      snprintf(pos, sizeof pos, "node %u (%u,%u,%u)", gt_get_u16(d + 19), d[21], d[22], d[23]);
-    snprintf(fw, sizeof fw, "%u.%u", d[4], d[5]);
+    gt_link_mask_names(d->link_mask, links, sizeof links);
+    if (d->flags & GT_IDENTIFY_FLAG_CONFIGURED)
+      snprintf(pos, sizeof pos, "node %u (%u,%u,%u)", d->id, d->cell[0], d->cell[1], d->cell[2]);
+    snprintf(fw, sizeof fw, "%u.%u", d->fw_major, d->fw_minor);
     /* the node's own count of bad frames, bad headers, out-of-sequence */
     uint32_t errs =
-        gt_get_u32(link[i] + 2 + 4) + gt_get_u32(link[i] + 2 + 8) + gt_get_u32(link[i] + 2 + 12);
-    printf("%-16s %-8s %-6s %-9u %-8lu %-8lu %-7u %-15s %-14s %lu\n", name, cpu_name(d[6]), fw,
-           d[3], (unsigned long)gt_get_u32(d + 7), (unsigned long)gt_get_u32(d + 11),
-           gt_get_u16(d + 15), links, pos, (unsigned long)errs);
+        lv[GT_HM_LINK_BAD_FRAMES] + lv[GT_HM_LINK_BAD_HEADER] + lv[GT_HM_LINK_OUT_OF_SEQ];
+    printf("%-16s %-8s %-6s %-9u %-8lu %-8lu %-7u %-15s %-14s %lu\n", name, cpu_name(d->cpu), fw,
+           d->protocol, (unsigned long)d->node_ram, (unsigned long)d->arena, d->mailbox_bytes,
+           links, pos, (unsigned long)errs);
   }
   gt_remote_destroy(r);
   free(ident);

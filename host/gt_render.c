@@ -24,6 +24,7 @@
 #define ROUNDS_BETWEEN_WAVES 64
 #define WAVE_INTERVAL_S 0.1 /* serial lines, bridges: at most ten status waves a second */
 #define MSG_MAX (GT_RECORD_MAX + 64)
+#define REC_MAX (MSG_MAX - GT_HM_RECORD_HEADER_BYTES)
 
 #if GT_REFERENCE
 static double clampd(double x, double lo, double hi) {
@@ -34,20 +35,14 @@ static double clampd(double x, double lo, double hi) {
 /* ---------------- talking to the array ---------------- */
 
 typedef struct {
-  uint32_t emitted, consumed, pending, generated, arena_peak, arena_needed, arena_cap;
-  uint8_t flags, error_link;
-  uint32_t surfaces, selfq_peak;
-  int32_t last_error;
-} node_status;
-
-typedef struct {
   gt_sim *sim;
   unsigned n;
-  uint8_t *buf;
-  node_status *st;
+  uint8_t *buf;     /* MSG_MAX bytes: the message being sent or received */
+  gt_hm_status *st; /* per node, from the last STATUS */
   char *err;
   size_t errcap;
   uint32_t *ram; /* per node, from IDENTIFY */
+  uint8_t *rec;  /* REC_MAX bytes: a set-up record being packed */
 } link_ctx;
 
 static void node_name(const link_ctx *c, unsigned id, char *out, size_t cap) {
@@ -63,13 +58,14 @@ static const char *link_names[] = {"-x", "+x", "-y", "+y", "-z", "+z", "host"};
 /* Handle a message a node sent outside a reply we wait for. */
 static int unexpected(link_ctx *c, unsigned id, const uint8_t *m, int len) {
   char nm[160];
+  gt_hm_error e;
   node_name(c, id, nm, sizeof nm);
-  if (len >= 6 && m[0] == GT_H_ERROR)
-    snprintf(c->err, c->errcap, "%s rejected host message 0x%02x (error %d)", nm, m[1],
-             (int)gt_get_u32(m + 2));
+  if (len > 0 && gt_hm_error_decode(m, (size_t)len, &e) == GT_OK)
+    snprintf(c->err, c->errcap, "%s rejected host message 0x%02x (error %d)", nm, e.rejected,
+             (int)e.code);
   else
     snprintf(c->err, c->errcap, "%s sent an unexpected message 0x%02x (%d bytes)", nm,
-             len > 0 ? m[0] : 0, len);
+             len > 0 ? gt_hm_type(m, (size_t)len) : 0, len);
   return GT_EXIT_FAIL;
 }
 
@@ -115,13 +111,15 @@ static int cannot_answer(link_ctx *c, const char *got) {
   return GT_EXIT_FAIL;
 }
 
-static int wave(link_ctx *c, uint8_t req, wave_take_fn take, const void *ctx) {
+static int wave(link_ctx *c, unsigned req, wave_take_fn take, const void *ctx) {
   unsigned missing = c->n;
-  char *got = calloc(c->n, 1);
+  uint8_t msg[GT_HM_REQUEST_BYTES];
+  int n = gt_hm_request_encode(req, msg, sizeof msg);
+  char *got = n > 0 ? calloc(c->n, 1) : NULL;
   if (!got)
     return GT_EXIT_FAIL;
   for (unsigned id = 0; id < c->n; id++)
-    gt_sim_host_send(c->sim, id, &req, 1);
+    gt_sim_host_send(c->sim, id, msg, (size_t)n);
   int rc = GT_EXIT_OK;
   while (missing && rc == GT_EXIT_OK) {
     for (unsigned id = 0; id < c->n && rc == GT_EXIT_OK; id++) {
@@ -152,22 +150,8 @@ static int wave(link_ctx *c, uint8_t req, wave_take_fn take, const void *ctx) {
 
 static int take_status(link_ctx *c, unsigned id, const uint8_t *m, int len, const void *ctx) {
   (void)ctx;
-  if (m[0] != GT_H_STATUS || len != 43)
+  if (gt_hm_status_decode(m, (size_t)len, &c->st[id]) != GT_OK)
     return unexpected(c, id, m, len);
-  node_status *s = &c->st[id];
-  const uint8_t *p = m + 1;
-  s->emitted = gt_get_u32(p);
-  s->consumed = gt_get_u32(p + 4);
-  s->pending = gt_get_u32(p + 8);
-  s->generated = gt_get_u32(p + 12);
-  s->arena_peak = gt_get_u32(p + 16);
-  s->arena_needed = gt_get_u32(p + 20);
-  s->arena_cap = gt_get_u32(p + 24);
-  s->flags = p[28];
-  s->surfaces = gt_get_u32(p + 29);
-  s->last_error = (int32_t)gt_get_u32(p + 33);
-  s->error_link = p[37];
-  s->selfq_peak = gt_get_u32(p + 38);
   return GT_EXIT_OK;
 }
 
@@ -288,16 +272,17 @@ void gt_link_mask_names(unsigned mask, char *out, size_t cap) {
  * else a node sends first (the end of an interrupted session) is skipped. */
 static int take_identify(link_ctx *c, unsigned id, const uint8_t *m, int len, const void *ctx) {
   const gt_render_opts *o = ctx;
-  if (m[0] != GT_H_IDENTIFY)
+  gt_hm_identify idn;
+  if (gt_hm_type(m, (size_t)len) != GT_H_IDENTIFY)
     return WAVE_SKIP;
   char nm[160];
   node_name(c, id, nm, sizeof nm);
-  if (len != GT_IDENTIFY_MSG_BYTES || m[1] != 'G' || m[2] != 'T') {
+  if (gt_hm_identify_decode(m, (size_t)len, &idn) != GT_OK) {
     snprintf(c->err, c->errcap, "%s: the answer to RESET is not a gridtrace IDENTIFY", nm);
     return GT_EXIT_FAIL;
   }
-  if (m[3] != GT_PROTOCOL_VERSION) {
-    snprintf(c->err, c->errcap, "%s speaks host protocol %u, this host %u", nm, m[3],
+  if (idn.protocol != GT_PROTOCOL_VERSION) {
+    snprintf(c->err, c->errcap, "%s speaks host protocol %u, this host %u", nm, idn.protocol,
              GT_PROTOCOL_VERSION);
     return GT_EXIT_FAIL;
   }
@@ -309,9 +294,9 @@ static int take_identify(link_ctx *c, unsigned id, const uint8_t *m, int len, co
     if (v >= 0 && v < o->dims[a])
       want |= 1u << l;
   }
-  if (m[17] != want) {
+  if (idn.link_mask != want) {
     char have_s[32], want_s[32];
-    gt_link_mask_names(m[17], have_s, sizeof have_s);
+    gt_link_mask_names(idn.link_mask, have_s, sizeof have_s);
     gt_link_mask_names(want, want_s, sizeof want_s);
     snprintf(c->err, c->errcap,
              "%s answers as a board wired on links %s, but its place in a %ux%ux%u array "
@@ -319,19 +304,19 @@ static int take_identify(link_ctx *c, unsigned id, const uint8_t *m, int len, co
              nm, have_s, o->dims[0], o->dims[1], o->dims[2], want_s);
     return GT_EXIT_INPUT;
   }
-  if (m[27] != o->max_depth) {
+  if (idn.max_depth != o->max_depth) {
     snprintf(c->err, c->errcap,
              "%s has its link mailboxes set up for --max-depth %u, but this render asks for %u", nm,
-             m[27], o->max_depth);
+             idn.max_depth, o->max_depth);
     return GT_EXIT_INPUT;
   }
-  uint32_t mailbox = gt_get_u16(m + 15);
+  uint32_t mailbox = idn.mailbox_bytes;
   if (mailbox != o->mailbox_bytes) {
     snprintf(c->err, c->errcap, "%s has %lu-byte link mailboxes, but --mailbox is %lu", nm,
              (unsigned long)mailbox, (unsigned long)o->mailbox_bytes);
     return GT_EXIT_INPUT;
   }
-  c->ram[id] = gt_get_u32(m + 7);
+  c->ram[id] = idn.node_ram;
   return GT_EXIT_OK;
 }
 
@@ -354,7 +339,7 @@ static int check_memory(link_ctx *c) {
   unsigned worst = 0, over = 0;
   uint64_t worst_need = 0;
   for (unsigned id = 0; id < c->n; id++) {
-    node_status *s = &c->st[id];
+    const gt_hm_status *s = &c->st[id];
     if (s->flags & GT_STATUS_FLAG_OVERFLOW) {
       uint64_t need = (uint64_t)s->arena_needed / (GT_REFERENCE ? 8u : 1u) + GT_IMAGE_RESERVE;
       over++;
@@ -388,23 +373,26 @@ static int send_all(link_ctx *c, const uint8_t *m, size_t len) {
   return GT_EXIT_OK;
 }
 
-int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render_opts *o,
-              gt_render_result *res, char *err, size_t errcap) {
-  gt_mapped_scene ms;
-  int rc;
-  memset(res, 0, sizeof *res);
-  if ((rc = gt_map_scene(scene, scene_path, o->width, o->height, o->ambient, &ms, err, errcap)))
-    return rc;
-  rc = gt_render_mapped(&ms, scene_path, o, res, err, errcap);
-  gt_map_free(&ms);
-  return rc;
+/* The same request (a one-byte message) to every node. */
+static int request_all(link_ctx *c, unsigned type) {
+  uint8_t msg[GT_HM_REQUEST_BYTES];
+  int len = gt_hm_request_encode(type, msg, sizeof msg);
+  return len < 0 ? GT_EXIT_FAIL : send_all(c, msg, (size_t)len);
 }
 
-int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
-                     const gt_render_opts *o, gt_render_result *res, char *err, size_t errcap) {
-  const gt_mapped_scene ms = *scene_ms;
-  int rc;
-  memset(res, 0, sizeof *res);
+/* A set-up record packed into c->rec (rec_len bytes, or the packer's
+ * refusal) in the envelope of its host message, in c->buf. */
+static int record_msg(link_ctx *c, unsigned type, int rec_len) {
+  if (rec_len < 0)
+    return rec_len;
+  return gt_hm_record_encode(type, c->rec, (size_t)rec_len, c->buf, MSG_MAX);
+}
+
+/* ---------------- one render, step by step ---------------- */
+
+/* The array of the render's shape on its transport (and the host-message
+ * trace, if asked for). */
+static int create_array(const gt_render_opts *o, gt_sim **out, char *err, size_t errcap) {
   gt_sim_config sc;
   memset(&sc, 0, sizeof sc);
   sc.transport = o->transport;
@@ -426,189 +414,213 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
     gt_sim_destroy(sim);
     return GT_EXIT_FAIL;
   }
-  link_ctx c = {sim, gt_sim_node_count(sim), malloc(MSG_MAX), NULL, err, errcap, NULL};
-  c.st = calloc(c.n, sizeof *c.st);
-  c.ram = calloc(c.n, sizeof *c.ram);
-  res->node = calloc(c.n, sizeof *res->node);
-  res->rgb = calloc((size_t)o->width * o->height, 3);
-  res->nodes = c.n;
-  res->width = o->width;
-  res->height = o->height;
-  uint8_t *m = c.buf;
-  uint64_t host_emitted = 0;
-  double t0 = now_seconds();
-  if (!c.buf || !c.st || !c.ram || !res->node || !res->rgb) {
-    snprintf(err, errcap, "out of memory");
-    rc = GT_EXIT_FAIL;
-    goto out;
-  }
-  if ((rc = identify_wave(&c, o)))
-    goto out;
+  *out = sim;
+  return GT_EXIT_OK;
+}
 
-  /* set-up: configuration, materials, lights, camera to every node */
-  for (unsigned id = 0; id < c.n; id++) {
-    uint8_t cell[3];
-    gt_sim_node_cell(sim, id, cell);
-    m[0] = GT_H_CONFIG;
-    gt_put_u16(m + 1, (uint16_t)id);
-    memcpy(m + 3, cell, 3);
-    memcpy(m + 6, o->dims, 3);
-    gt_put_u16(m + 9, (uint16_t)o->width);
-    gt_put_u16(m + 11, (uint16_t)o->height);
-    m[13] = (uint8_t)o->max_depth;
-    m[14] = (uint8_t)ms.nlights;
-    gt_put_u16(m + 15, (uint16_t)ms.nmat);
+/* CONFIG to every node: its place, the array's shape, the image, the
+ * limits and the shading constants. */
+static int send_config(link_ctx *c, const gt_mapped_scene *ms, const gt_render_opts *o) {
+  gt_hm_config cfg;
+  memset(&cfg, 0, sizeof cfg);
+  memcpy(cfg.dims, o->dims, 3);
+  cfg.width = (uint16_t)o->width;
+  cfg.height = (uint16_t)o->height;
+  cfg.max_depth = (uint8_t)o->max_depth;
+  cfg.nlights = (uint8_t)ms->nlights;
+  cfg.nmaterials = (uint16_t)ms->nmat;
 #if GT_REFERENCE
-    gt_put_u16(m + 17, (uint16_t)(uint32_t)lround(clampd(ms.ambient * 32768.0, 0, 65535)));
-    for (int k = 0; k < 3; k++)
-      gt_put_u16(m + 19 + 2 * k,
-                 (uint16_t)(uint32_t)lround(clampd(ms.background[k] * 32768.0, 0, 65535)));
+  cfg.ambient = (uint16_t)(uint32_t)lround(clampd(ms->ambient * 32768.0, 0, 65535));
+  for (int k = 0; k < 3; k++)
+    cfg.background[k] = (uint16_t)(uint32_t)lround(clampd(ms->background[k] * 32768.0, 0, 65535));
 #else
-    gt_put_u16(m + 17, (uint16_t)ms.ambient);
-    for (int k = 0; k < 3; k++)
-      gt_put_u16(m + 19 + 2 * k, (uint16_t)ms.background[k]);
+  cfg.ambient = (uint16_t)ms->ambient;
+  for (int k = 0; k < 3; k++)
+    cfg.background[k] = (uint16_t)ms->background[k];
 #endif
-    gt_put_u16(m + 25, (uint16_t)o->mailbox_bytes & 0xFFFFu);
-    m[27] = o->accel_none ? GT_CONFIG_FLAG_NO_ACCEL : 0;
-    gt_sim_host_send(sim, id, m, GT_CONFIG_MSG_BYTES);
-  }
-  for (unsigned i = 0; i < ms.nmat; i++) {
-    m[0] = GT_H_MATERIAL;
-    int len = gt_pack_material(i, &ms.mat[i], m + 1, MSG_MAX - 1);
-    if (len < 0 || (rc = send_all(&c, m, (size_t)len + 1))) {
-      snprintf(err, errcap, "%s: material %u cannot be encoded", scene_path, i + 1);
-      rc = GT_EXIT_INPUT;
-      goto out;
-    }
-  }
-  for (unsigned i = 0; i < ms.nlights; i++) {
-    m[0] = GT_H_LIGHT;
-    int len = gt_pack_light(i, &ms.light[i], m + 1, MSG_MAX - 1);
-    if (len < 0 || (rc = send_all(&c, m, (size_t)len + 1))) {
-      snprintf(err, errcap, "%s: light %u cannot be encoded", scene_path, i + 1);
-      rc = GT_EXIT_INPUT;
-      goto out;
-    }
-  }
-  m[0] = GT_H_CAMERA;
-  {
-    int len = gt_pack_camera(&ms.cam, m + 1, MSG_MAX - 1);
-    if (len < 0 || (rc = send_all(&c, m, (size_t)len + 1))) {
-      snprintf(err, errcap, "%s: camera cannot be encoded", scene_path);
-      rc = GT_EXIT_INPUT;
-      goto out;
-    }
-  }
-  /* every node configured (a node just reset drops link packets until it
-   * is) before any surface is handed from node to node */
-  if ((rc = status_wave(&c)))
-    goto out;
-  /* surfaces: each goes to the first node of its cell box and is handed on
-   * from there, node to node (Cleary et al., "Picture set up") */
-  for (unsigned i = 0; i < ms.nsurf; i++) {
-    uint8_t lo[3], hi[3];
-    gt_surface_cells(&ms.surf[i], o->dims, lo, hi);
-    m[0] = GT_H_SURFACE;
-    int len = gt_pack_surface(&ms.surf[i], m + 1, MSG_MAX - 1);
+  cfg.mailbox_bytes = o->mailbox_bytes;
+  cfg.flags = o->accel_none ? GT_CONFIG_FLAG_NO_ACCEL : 0;
+  for (unsigned id = 0; id < c->n; id++) {
+    cfg.id = (uint16_t)id;
+    gt_sim_node_cell(c->sim, id, cfg.cell);
+    int len = gt_hm_config_encode(&cfg, c->buf, MSG_MAX);
     if (len < 0) {
-      snprintf(err, errcap, "%s: surface %u cannot be encoded (error %d)", scene_path, i + 1, len);
-      rc = GT_EXIT_INPUT;
-      goto out;
+      snprintf(c->err, c->errcap,
+               "the configuration of node %u cannot be encoded (error %d): an image of %ux%u, "
+               "%u lights, %u materials, --max-depth %u, --mailbox %lu",
+               id, len, o->width, o->height, ms->nlights, ms->nmat, o->max_depth,
+               (unsigned long)o->mailbox_bytes);
+      return GT_EXIT_INPUT;
     }
-    gt_sim_host_send(sim, gt_sim_node_id(sim, lo), m, (size_t)len + 1);
-    host_emitted++;
+    gt_sim_host_send(c->sim, id, c->buf, (size_t)len);
+  }
+  return GT_EXIT_OK;
+}
+
+/* Materials, lights and the camera: the same to every node. */
+static int send_shading(link_ctx *c, const gt_mapped_scene *ms, const char *scene_path) {
+  int len;
+  for (unsigned i = 0; i < ms->nmat; i++) {
+    len = record_msg(c, GT_H_MATERIAL, gt_pack_material(i, &ms->mat[i], c->rec, REC_MAX));
+    if (len < 0 || send_all(c, c->buf, (size_t)len)) {
+      snprintf(c->err, c->errcap, "%s: material %u cannot be encoded", scene_path, i + 1);
+      return GT_EXIT_INPUT;
+    }
+  }
+  for (unsigned i = 0; i < ms->nlights; i++) {
+    len = record_msg(c, GT_H_LIGHT, gt_pack_light(i, &ms->light[i], c->rec, REC_MAX));
+    if (len < 0 || send_all(c, c->buf, (size_t)len)) {
+      snprintf(c->err, c->errcap, "%s: light %u cannot be encoded", scene_path, i + 1);
+      return GT_EXIT_INPUT;
+    }
+  }
+  len = record_msg(c, GT_H_CAMERA, gt_pack_camera(&ms->cam, c->rec, REC_MAX));
+  if (len < 0 || send_all(c, c->buf, (size_t)len)) {
+    snprintf(c->err, c->errcap, "%s: camera cannot be encoded", scene_path);
+    return GT_EXIT_INPUT;
+  }
+  return GT_EXIT_OK;
+}
+
+/* Surfaces: each goes to the first node of its cell box and is handed on
+ * from there, node to node (Cleary et al., "Picture set up"). Counts them
+ * in *host_emitted: the nodes count them consumed. */
+static int send_surfaces(link_ctx *c, const gt_mapped_scene *ms, const gt_render_opts *o,
+                         const char *scene_path, uint64_t *host_emitted) {
+  for (unsigned i = 0; i < ms->nsurf; i++) {
+    uint8_t lo[3], hi[3];
+    gt_surface_cells(&ms->surf[i], o->dims, lo, hi);
+    int len = record_msg(c, GT_H_SURFACE, gt_pack_surface(&ms->surf[i], c->rec, REC_MAX));
+    if (len < 0) {
+      snprintf(c->err, c->errcap, "%s: surface %u cannot be encoded (error %d)", scene_path, i + 1,
+               len);
+      return GT_EXIT_INPUT;
+    }
+    gt_sim_host_send(c->sim, gt_sim_node_id(c->sim, lo), c->buf, (size_t)len);
+    (*host_emitted)++;
     /* let the array drain now and then so host queues stay short */
     if ((i & 1023u) == 1023u)
-      gt_sim_run(sim, 4);
+      gt_sim_run(c->sim, 4);
   }
-  if ((rc = wait_quiet(&c, host_emitted, 0, 0, &res->waves)))
-    goto out;
-  m[0] = GT_H_SETUP_END;
-  if ((rc = send_all(&c, m, 1)) || (rc = status_wave(&c)) || (rc = check_memory(&c)))
-    goto out;
-  res->seconds_setup = now_seconds() - t0;
+  return GT_EXIT_OK;
+}
 
-  /* the frame */
-  res->line_bytes_setup = line_bytes(sim, c.n);
-  t0 = now_seconds();
-  m[0] = GT_H_START;
-  if ((rc = send_all(&c, m, 1)))
-    goto out;
+/* The set-up: configuration, shading and surfaces to the nodes, until the
+ * array is quiet, then SETUP_END and a check that every node's share
+ * fitted its memory. */
+static int set_up(link_ctx *c, const gt_mapped_scene *ms, const char *scene_path,
+                  const gt_render_opts *o, gt_render_result *res, uint64_t *host_emitted) {
+  int rc;
+  if ((rc = send_config(c, ms, o)) || (rc = send_shading(c, ms, scene_path)))
+    return rc;
+  /* every node configured (a node just reset drops link packets until it
+   * is) before any surface is handed from node to node */
+  if ((rc = status_wave(c)) || (rc = send_surfaces(c, ms, o, scene_path, host_emitted)) ||
+      (rc = wait_quiet(c, *host_emitted, 0, 0, &res->waves)))
+    return rc;
+  if ((rc = request_all(c, GT_H_SETUP_END)) || (rc = status_wave(c)))
+    return rc;
+  return check_memory(c);
+}
+
+/* The frame: START, then status waves until it is over. */
+static int run_frame(link_ctx *c, const gt_render_opts *o, uint64_t host_emitted,
+                     gt_render_result *res) {
+  int rc;
+  res->line_bytes_setup = line_bytes(c->sim, c->n);
+  double t0 = now_seconds();
+  if ((rc = request_all(c, GT_H_START)))
+    return rc;
   res->waves = 0;
-  if ((rc = wait_quiet(&c, host_emitted, o->progress, (uint64_t)o->width * o->height, &res->waves)))
-    goto out;
+  if ((rc = wait_quiet(c, host_emitted, o->progress, (uint64_t)o->width * o->height, &res->waves)))
+    return rc;
   res->frame_complete = 1;
   res->seconds_frame = now_seconds() - t0;
-  uint64_t before_readback = line_bytes(sim, c.n);
-  res->line_bytes_frame = before_readback - res->line_bytes_setup;
+  res->line_bytes_frame = line_bytes(c->sim, c->n) - res->line_bytes_setup;
+  return GT_EXIT_OK;
+}
 
-  /* read back counters and pixels */
-  m[0] = GT_H_COUNTERS_REQ;
-  send_all(&c, m, 1);
-  m[0] = GT_H_PIXELS_REQ;
-  send_all(&c, m, 1);
-  gt_sim_run(sim, 2);
-  for (unsigned id = 0; id < c.n; id++) {
-    int done_ctr = 0, done_pix = 0, len;
+/* A node's counters into the totals and its row of the per-node table. */
+static void add_counters(gt_render_result *res, unsigned id, const gt_hm_counters *ctr) {
+  for (unsigned k = 0; k < GT_CTR_COUNT; k++) {
+    uint32_t v = ctr->value[k];
+    if (k == GT_CTR_MAX_CHAIN) {
+      if (v > res->t_r)
+        res->t_r = v;
+    } else {
+      res->totals[k] += v;
+    }
+    if (k == GT_CTR_RAY_PASSES)
+      res->node[id][GT_NODE_RAY_PASSES] = v;
+    if (k == GT_CTR_RETURN_PASSES)
+      res->node[id][GT_NODE_RETURN_PASSES] = v;
+    if (k == GT_CTR_INTERSECTION_TESTS)
+      res->node[id][GT_NODE_TESTS] = v;
+    if (k == GT_CTR_SETUP_BYTES)
+      res->node[id][GT_NODE_SETUP_BYTES] = v;
+  }
+  uint64_t passes = res->node[id][GT_NODE_RAY_PASSES] + res->node[id][GT_NODE_RETURN_PASSES];
+  if (passes > res->t_p)
+    res->t_p = passes;
+}
+
+/* One message of node id's read-back (len as gt_sim_host_recv gave it):
+ * its counters, a row segment of its tile into the image, or the end of
+ * the tile. Anything else ends the render. */
+static int take_readback(link_ctx *c, unsigned id, const gt_render_opts *o, int len,
+                         gt_render_result *res, int *done_ctr, int *done_pix) {
+  const uint8_t *m = c->buf;
+  int type = len > 0 ? gt_hm_type(m, (size_t)len) : GT_ESHORT;
+  gt_hm_counters ctr;
+  gt_hm_pixels px;
+  if (type == GT_H_COUNTERS && gt_hm_counters_decode(m, (size_t)len, &ctr) == GT_OK) {
+    add_counters(res, id, &ctr);
+    *done_ctr = 1;
+  } else if (type == GT_H_PIXELS && gt_hm_pixels_decode(m, (size_t)len, &px) == GT_OK &&
+             px.y < o->height && px.x0 + px.count <= o->width) {
+    memcpy(res->rgb + ((size_t)px.y * o->width + px.x0) * 3, px.rgb, 3u * px.count);
+    res->readback_bytes += (uint64_t)len;
+  } else if (type == GT_H_PIXELS_END && gt_hm_pixels_end_decode(m, (size_t)len) == GT_OK) {
+    *done_pix = 1;
+  } else {
+    return unexpected(c, id, m, len);
+  }
+  return GT_EXIT_OK;
+}
+
+/* Counters and pixels of every node: both requests to all, then each
+ * node's answers in turn. */
+static int read_back(link_ctx *c, const gt_render_opts *o, gt_render_result *res) {
+  uint64_t before = res->line_bytes_setup + res->line_bytes_frame;
+  request_all(c, GT_H_COUNTERS_REQ);
+  request_all(c, GT_H_PIXELS_REQ);
+  gt_sim_run(c->sim, 2);
+  for (unsigned id = 0; id < c->n; id++) {
+    int done_ctr = 0, done_pix = 0, len, rc;
     while (!(done_ctr && done_pix)) {
-      len = gt_sim_host_recv(sim, id, m, MSG_MAX);
+      len = gt_sim_host_recv(c->sim, id, c->buf, MSG_MAX);
       if (len == 0) {
-        gt_sim_run(sim, 1);
-        if (gt_sim_failed(sim, err, errcap)) {
-          rc = GT_EXIT_FAIL;
-          goto out;
-        }
+        gt_sim_run(c->sim, 1);
+        if (gt_sim_failed(c->sim, c->err, c->errcap))
+          return GT_EXIT_FAIL;
         continue;
       }
-      if (m[0] == GT_H_COUNTERS && len >= 2 && m[1] == GT_CTR_COUNT &&
-          len == 2 + 4 * GT_CTR_COUNT) {
-        uint64_t passes = 0;
-        for (unsigned k = 0; k < GT_CTR_COUNT; k++) {
-          uint32_t v = gt_get_u32(m + 2 + 4 * k);
-          if (k == GT_CTR_MAX_CHAIN) {
-            if (v > res->t_r)
-              res->t_r = v;
-          } else {
-            res->totals[k] += v;
-          }
-          if (k == GT_CTR_RAY_PASSES)
-            res->node[id][GT_NODE_RAY_PASSES] = v;
-          if (k == GT_CTR_RETURN_PASSES)
-            res->node[id][GT_NODE_RETURN_PASSES] = v;
-          if (k == GT_CTR_INTERSECTION_TESTS)
-            res->node[id][GT_NODE_TESTS] = v;
-          if (k == GT_CTR_SETUP_BYTES)
-            res->node[id][GT_NODE_SETUP_BYTES] = v;
-        }
-        passes = res->node[id][GT_NODE_RAY_PASSES] + res->node[id][GT_NODE_RETURN_PASSES];
-        if (passes > res->t_p)
-          res->t_p = passes;
-        done_ctr = 1;
-      } else if (m[0] == GT_H_PIXELS && len >= (int)GT_PIXELS_HEADER) {
-        unsigned y = gt_get_u16(m + 1), x0 = gt_get_u16(m + 3), cnt = gt_get_u16(m + 5);
-        if (y >= o->height || x0 + cnt > o->width || cnt == 0 || cnt > GT_PIXELS_PER_MSG ||
-            gt_rle_decode(m + GT_PIXELS_HEADER, (size_t)len - GT_PIXELS_HEADER,
-                          res->rgb + ((size_t)y * o->width + x0) * 3, cnt) != GT_OK) {
-          rc = unexpected(&c, id, m, len);
-          goto out;
-        }
-        res->readback_bytes += (uint64_t)len;
-      } else if (m[0] == GT_H_PIXELS_END && len == 1) {
-        done_pix = 1;
-      } else {
-        rc = unexpected(&c, id, m, len);
-        goto out;
-      }
+      if ((rc = take_readback(c, id, o, len, res, &done_ctr, &done_pix)))
+        return rc;
     }
   }
-  res->line_bytes_readback = line_bytes(sim, c.n) - before_readback;
-  if ((rc = status_wave(&c)))
-    goto out;
-  for (unsigned id = 0; id < c.n; id++) {
-    node_status *s = &c.st[id];
+  res->line_bytes_readback = line_bytes(c->sim, c->n) - before;
+  return GT_EXIT_OK;
+}
+
+/* The per-node table and the totals from the last status wave, the
+ * mailboxes and the lines. */
+static void collect_stats(link_ctx *c, const gt_mapped_scene *ms, gt_render_result *res) {
+  for (unsigned id = 0; id < c->n; id++) {
+    const gt_hm_status *s = &c->st[id];
     res->node[id][GT_NODE_SURFACES] = s->surfaces;
     res->node[id][GT_NODE_MEM] = s->arena_peak / (GT_REFERENCE ? 8u : 1u);
-    res->node[id][GT_NODE_MAILBOX_PEAK] = gt_sim_mailbox_peak(sim, id);
+    res->node[id][GT_NODE_MAILBOX_PEAK] = gt_sim_mailbox_peak(c->sim, id);
     res->node[id][GT_NODE_SELFQ_PEAK] = s->selfq_peak / GT_MAILBOX_SCALE;
     res->stored_surfaces += s->surfaces;
     res->setup_bytes += res->node[id][GT_NODE_SETUP_BYTES];
@@ -617,11 +629,11 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
       res->mem_peak_node = id;
     }
   }
-  gt_sim_schedule_stats(sim, &res->delayed_packets, &res->delay_rounds);
-  res->unique_surfaces = ms.nsurf;
-  for (unsigned id = 0; id < c.n; id++) {
+  gt_sim_schedule_stats(c->sim, &res->delayed_packets, &res->delay_rounds);
+  res->unique_surfaces = ms->nsurf;
+  for (unsigned id = 0; id < c->n; id++) {
     gt_hl_stats ls;
-    if (!gt_sim_line_stats(sim, id, &ls))
+    if (!gt_sim_line_stats(c->sim, id, &ls))
       break;
     res->has_lines = 1;
     res->line_bytes_out += ls.bytes_out;
@@ -634,11 +646,56 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
       res->line_busiest_node = id;
     }
   }
+}
+
+int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render_opts *o,
+              gt_render_result *res, char *err, size_t errcap) {
+  gt_mapped_scene ms;
+  int rc;
+  memset(res, 0, sizeof *res);
+  if ((rc = gt_map_scene(scene, scene_path, o->width, o->height, o->ambient, &ms, err, errcap)))
+    return rc;
+  rc = gt_render_mapped(&ms, scene_path, o, res, err, errcap);
+  gt_map_free(&ms);
+  return rc;
+}
+
+int gt_render_mapped(const gt_mapped_scene *ms, const char *scene_path, const gt_render_opts *o,
+                     gt_render_result *res, char *err, size_t errcap) {
+  gt_sim *sim = NULL;
+  int rc;
+  memset(res, 0, sizeof *res);
+  if ((rc = create_array(o, &sim, err, errcap)))
+    return rc;
+  link_ctx c = {sim,  gt_sim_node_count(sim), malloc(MSG_MAX), NULL, err, errcap,
+                NULL, malloc(REC_MAX)};
+  c.st = calloc(c.n, sizeof *c.st);
+  c.ram = calloc(c.n, sizeof *c.ram);
+  res->node = calloc(c.n, sizeof *res->node);
+  res->rgb = calloc((size_t)o->width * o->height, 3);
+  res->nodes = c.n;
+  res->width = o->width;
+  res->height = o->height;
+  uint64_t host_emitted = 0;
+  double t0 = now_seconds();
+  if (!c.buf || !c.rec || !c.st || !c.ram || !res->node || !res->rgb) {
+    snprintf(err, errcap, "out of memory");
+    rc = GT_EXIT_FAIL;
+    goto out;
+  }
+  if ((rc = identify_wave(&c, o)) || (rc = set_up(&c, ms, scene_path, o, res, &host_emitted)))
+    goto out;
+  res->seconds_setup = now_seconds() - t0;
+  if ((rc = run_frame(&c, o, host_emitted, res)) || (rc = read_back(&c, o, res)) ||
+      (rc = status_wave(&c)))
+    goto out;
+  collect_stats(&c, ms, res);
   rc = GT_EXIT_OK;
 out:
   if (rc != GT_EXIT_OK && o->progress)
     fputc('\n', stderr);
   free(c.buf);
+  free(c.rec);
   free(c.st);
   free(c.ram);
   gt_sim_destroy(sim);

@@ -1,6 +1,5 @@
 /* gt_mailbox.c - see gt_mailbox.h */
 #include "gt_mailbox.h"
-#include "gt_config.h"
 #include "gt_wire.h"
 
 int gt_mb_init(gt_mailbox_acct *mb, uint32_t capacity, unsigned nclasses, const uint8_t *res_slots,

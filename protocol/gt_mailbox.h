@@ -17,6 +17,9 @@
 #include <stdint.h>
 
 #define GT_MB_MAX_CLASSES 160
+/* Each mailbox entry costs its packet bytes plus this slot header
+ * (length and class) in the mailbox's memory. */
+#define GT_MAILBOX_SLOT_HEADER 2u
 
 typedef struct {
   uint32_t capacity;   /* bytes */

@@ -15,7 +15,7 @@
 #     (bench/m68k/test_softfloat.c: bit-exact against the host's float);
 #  2. builds one freestanding 68000 image per optimisation level in
 #     BENCH68K_OPTS: the firmware's kernels and node (firmware/*.c,
-#     protocol/gt_wire.c, protocol/gt_mailbox.c), the firmware's 68000
+#     protocol/gt_wire.c, gt_mailbox.c, gt_rle.c, gt_hostmsg.c), the firmware's 68000
 #     start-up and helpers (firmware/port/m68k: crt0.S, mulsi3.S,
 #     libgcc68k.c, m68k.ld), the float kernels and our soft float;
 #  3. rejects any instruction a 68000 cannot execute in those images;
@@ -80,7 +80,8 @@ BENCH68K_LDFLAGS = -Wl,-T,$(BENCH68K_LDSCRIPT) -Wl,--gc-sections -Wl,--no-warn-r
   -Wl,--defsym=__stack_size=$(BENCH68K_STACK) -Wl,--require-defined=bench_setup \
   -Wl,--require-defined=bench_node_setup -Wl,--require-defined=bench_run
 
-BENCH68K_FW_SRC = $(wildcard firmware/*.c) protocol/gt_wire.c protocol/gt_mailbox.c protocol/gt_rle.c
+BENCH68K_FW_SRC = $(wildcard firmware/*.c) protocol/gt_wire.c protocol/gt_mailbox.c protocol/gt_rle.c \
+  protocol/gt_hostmsg.c
 BENCH68K_RT_C = firmware/port/m68k/libgcc68k.c
 BENCH68K_RT_S = firmware/port/m68k/crt0.S firmware/port/m68k/mulsi3.S
 BENCH68K_OWN_SRC = bench/m68k/bench_main.c bench/m68k/float_kernels.c bench/m68k/softfloat68k.c

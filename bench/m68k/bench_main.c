@@ -667,7 +667,7 @@ unsigned gt_port_host_stats(gt_port *p, uint32_t *out, unsigned cap) {
 
 int gt_port_host_tx(gt_port *p, const uint8_t *msg, size_t len) {
   (void)p;
-  if (len > 0 && msg[0] == GT_H_ERROR)
+  if (gt_hm_type(msg, len) == GT_H_ERROR)
     bench_stats[BENCH_S_HOST_ERRORS]++;
   size_t n = len < sizeof bench_hostmsg ? len : sizeof bench_hostmsg;
   for (size_t i = 0; i < n; i++)
@@ -696,15 +696,27 @@ static const gt_surface zero_surface;
 static const gt_material zero_material;
 static const gt_light zero_light;
 static const gt_ray zero_ray;
+static const gt_hm_config zero_config;
 
-/* Queue a message built in scratch (type byte plus payload). */
-static int hostq_put(uint32_t len) {
-  uint8_t *m = hostq_add(len);
+/* Queue a message the codec wrote into scratch (its length, or its
+ * refusal). */
+static int hostq_put(int len) {
+  uint8_t *m = len > 0 ? hostq_add((uint32_t)len) : 0;
   if (!m)
     return -1;
-  for (uint32_t i = 0; i < len; i++)
+  for (int i = 0; i < len; i++)
     m[i] = scratch[i];
   return 0;
+}
+
+/* Queue a set-up record message (MATERIAL, LIGHT, SURFACE) whose record
+ * gt_pack_* wrote into scratch (its length, or its refusal). */
+static int hostq_record(unsigned type, int rec_len) {
+  if (rec_len <= 0)
+    return -1;
+  uint32_t len = GT_HM_RECORD_HEADER_BYTES + (uint32_t)rec_len;
+  uint8_t *m = hostq_add(len);
+  return m && gt_hm_record_encode(type, scratch, (size_t)rec_len, m, len) == (int)len ? 0 : -1;
 }
 
 static int node_run_host_queue(void) {
@@ -744,19 +756,17 @@ int32_t bench_node_setup(void) {
   if (!node)
     return -2;
 
-  uint8_t *m = scratch;
-  m[0] = GT_H_CONFIG;
-  gt_put_u16(m + 1, 0);
+  gt_hm_config cfg = zero_config;
   for (int a = 0; a < 3; a++)
-    m[3 + a] = (uint8_t)rd();
+    cfg.cell[a] = (uint8_t)rd();
   for (int a = 0; a < 3; a++)
-    m[6 + a] = (uint8_t)rd();
-  gt_put_u16(m + 9, (uint16_t)rd());
-  gt_put_u16(m + 11, (uint16_t)rd());
-  m[13] = (uint8_t)rd();
-  uint32_t amb = (uint32_t)rd(), bg[3];
+    cfg.dims[a] = (uint8_t)rd();
+  cfg.width = (uint16_t)rd();
+  cfg.height = (uint16_t)rd();
+  cfg.max_depth = (uint8_t)rd();
+  cfg.ambient = (uint16_t)rd();
   for (int c = 0; c < 3; c++)
-    bg[c] = (uint32_t)rd();
+    cfg.background[c] = (uint16_t)rd();
   uint32_t nmat = (uint32_t)rd();
   if (nmat == 0 || nmat > BENCH_NODE_MAXMAT)
     return -3;
@@ -782,28 +792,19 @@ int32_t bench_node_setup(void) {
     for (int c = 0; c < 3; c++)
       lights[i].color[c] = (gt_coef)rd();
   }
-  m[14] = (uint8_t)nl;
-  gt_put_u16(m + 15, (uint16_t)nmat);
-  gt_put_u16(m + 17, (uint16_t)amb);
-  for (int c = 0; c < 3; c++)
-    gt_put_u16(m + 19 + 2 * c, (uint16_t)bg[c]);
-  gt_put_u16(m + 25, 4096); /* the Calgary board's 4 KB mailbox */
+  cfg.nlights = (uint8_t)nl;
+  cfg.nmaterials = (uint16_t)nmat;
+  cfg.mailbox_bytes = 4096; /* the Calgary board's 4 KB mailbox */
   /* no octree: these benchmarks price a pass that tests every surface */
-  m[27] = GT_CONFIG_FLAG_NO_ACCEL;
-  if (hostq_put(GT_CONFIG_MSG_BYTES) < 0)
+  cfg.flags = GT_CONFIG_FLAG_NO_ACCEL;
+  if (hostq_put(gt_hm_config_encode(&cfg, scratch, sizeof scratch)) < 0)
     return -5;
-  for (uint32_t i = 0; i < nmat; i++) {
-    scratch[0] = GT_H_MATERIAL;
-    int len = gt_pack_material(i, &mats[i], scratch + 1, sizeof scratch - 1);
-    if (len < 0 || hostq_put((uint32_t)len + 1) < 0)
+  for (uint32_t i = 0; i < nmat; i++)
+    if (hostq_record(GT_H_MATERIAL, gt_pack_material(i, &mats[i], scratch, sizeof scratch)) < 0)
       return -6;
-  }
-  for (uint32_t i = 0; i < nl; i++) {
-    scratch[0] = GT_H_LIGHT;
-    int len = gt_pack_light(i, &lights[i], scratch + 1, sizeof scratch - 1);
-    if (len < 0 || hostq_put((uint32_t)len + 1) < 0)
+  for (uint32_t i = 0; i < nl; i++)
+    if (hostq_record(GT_H_LIGHT, gt_pack_light(i, &lights[i], scratch, sizeof scratch)) < 0)
       return -7;
-  }
   uint32_t nsurf = (uint32_t)rd();
   if (nsurf > BENCH_NODE_MAXSURF)
     return -8;
@@ -832,13 +833,10 @@ int32_t bench_node_setup(void) {
           verts[k][a] = (gt_coord)rd();
       s.verts = verts;
     }
-    scratch[0] = GT_H_SURFACE;
-    int len = gt_pack_surface(&s, scratch + 1, sizeof scratch - 1);
-    if (len < 0 || hostq_put((uint32_t)len + 1) < 0)
+    if (hostq_record(GT_H_SURFACE, gt_pack_surface(&s, scratch, sizeof scratch)) < 0)
       return -10;
   }
-  scratch[0] = GT_H_SETUP_END;
-  if (hostq_put(1) < 0)
+  if (hostq_put(gt_hm_request_encode(GT_H_SETUP_END, scratch, sizeof scratch)) < 0)
     return -11;
 
   npkt = (uint32_t)rd();

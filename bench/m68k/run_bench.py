@@ -42,6 +42,8 @@ except ImportError:  # pragma: no cover - reported to the user
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(ROOT, "protocol", "python"))
+import gthostlink as hl  # noqa: E402  (the host-message codec)
 CLOCK_HZ = 10_000_000  # the Calgary node's 10 MHz 68000
 RAM_KB = 512
 
@@ -75,10 +77,10 @@ def parse_enum(path, first):
 
 
 B = parse_defines(os.path.join(HERE, "bench68k.h"), "BENCH_")
-CTR_NAMES = parse_enum(os.path.join(ROOT, "firmware", "gt_hostmsg.h"), "GT_CTR_RAY_PASSES")
+CTR_NAMES = parse_enum(os.path.join(ROOT, "protocol", "gt_hostmsg.h"), "GT_CTR_RAY_PASSES")
 CTR = {n[len("GT_CTR_"):]: i for i, n in enumerate(CTR_NAMES) if n != "GT_CTR_COUNT"}
 HMSG = {}
-for line in open(os.path.join(ROOT, "firmware", "gt_hostmsg.h")):
+for line in open(os.path.join(ROOT, "protocol", "gt_hostmsg.h")):
     m = re.match(r"\s*GT_H_(\w+)\s*=\s*(0x[0-9A-Fa-f]+|\d+)", line)
     if m:
         HMSG[m.group(1)] = int(m.group(2), 0)
@@ -737,9 +739,8 @@ def counters(img):
     data = img.read_bytes("bench_hostmsg", n)
     if data[0] != HMSG["COUNTERS"]:
         raise RuntimeError("no COUNTERS reply")
-    cnt = data[1]
-    vals = struct.unpack(">%dI" % cnt, data[2:2 + 4 * cnt])
-    return {name: vals[i] for name, i in CTR.items() if i < cnt}
+    vals = list(hl.decode_counters(data).values())
+    return {name: vals[i] for name, i in CTR.items()}
 
 
 def status_nsurf(img):
@@ -747,8 +748,8 @@ def status_nsurf(img):
     data = img.read_bytes("bench_hostmsg", n)
     if data[0] != HMSG["STATUS"]:
         raise RuntimeError("no STATUS reply")
-    flags = data[29]
-    return struct.unpack(">I", data[30:34])[0], flags
+    s = hl.decode_status(data)
+    return s.surfaces, s.flags
 
 
 def stats(img):

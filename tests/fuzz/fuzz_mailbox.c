@@ -14,7 +14,6 @@
  */
 #include <string.h>
 #include "fuzz_util.h"
-#include "gt_config.h"
 #include "gt_mailbox.h"
 #include "gt_wire.h"
 

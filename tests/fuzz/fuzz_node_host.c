@@ -28,37 +28,44 @@
 
 #define MSG_MAX 4096
 
+/* Every reply must decode as the message its type says (the codec checks
+ * its exact length and fields). */
 static void check_reply(const uint8_t *m, int len) {
   FUZZ_CHECK(len > 0 && (size_t)len <= GT_PORT_HOST_TX_MAX);
-  switch (m[0]) {
-  case GT_H_STATUS:
-    FUZZ_CHECK(len == 43);
-    FUZZ_CHECK((m[29] & GT_STATUS_FLAG_INTERNAL) == 0);
+  size_t n = (size_t)len;
+  switch (gt_hm_type(m, n)) {
+  case GT_H_STATUS: {
+    gt_hm_status s;
+    FUZZ_CHECK(gt_hm_status_decode(m, n, &s) == GT_OK);
+    FUZZ_CHECK((s.flags & GT_STATUS_FLAG_INTERNAL) == 0);
     break;
-  case GT_H_COUNTERS:
-    FUZZ_CHECK(len >= 2 && m[1] == GT_CTR_COUNT && len == 2 + 4 * m[1]);
+  }
+  case GT_H_COUNTERS: {
+    gt_hm_counters c;
+    FUZZ_CHECK(gt_hm_counters_decode(m, n, &c) == GT_OK);
     break;
-  case GT_H_LINK:
-    FUZZ_CHECK(len >= 2 && m[1] == GT_LINK_FIELDS && len == 2 + 4 * m[1]);
+  }
+  case GT_H_LINK: {
+    gt_hm_link l;
+    FUZZ_CHECK(gt_hm_link_decode(m, n, &l) == GT_OK);
     break;
-  case GT_H_IDENTIFY:
-    FUZZ_CHECK(len == GT_IDENTIFY_MSG_BYTES);
-    FUZZ_CHECK(m[1] == 'G' && m[2] == 'T');
+  }
+  case GT_H_IDENTIFY: {
+    gt_hm_identify i;
+    FUZZ_CHECK(gt_hm_identify_decode(m, n, &i) == GT_OK);
     break;
-  case GT_H_ERROR:
-    FUZZ_CHECK(len == 6);
-    FUZZ_CHECK((int32_t)gt_get_u32(m + 2) < 0);
+  }
+  case GT_H_ERROR: {
+    gt_hm_error e;
+    FUZZ_CHECK(gt_hm_error_decode(m, n, &e) == GT_OK); /* the code is negative */
     break;
+  }
   case GT_H_PIXELS_END:
-    FUZZ_CHECK(len == 1);
+    FUZZ_CHECK(gt_hm_pixels_end_decode(m, n) == GT_OK);
     break;
   case GT_H_PIXELS: {
-    FUZZ_CHECK(len > (int)GT_PIXELS_HEADER);
-    unsigned count = gt_get_u16(m + 5);
-    FUZZ_CHECK(count >= 1 && count <= GT_PIXELS_PER_MSG);
-    uint8_t rgb[3 * GT_PIXELS_PER_MSG];
-    FUZZ_CHECK(gt_rle_decode(m + GT_PIXELS_HEADER, (size_t)len - GT_PIXELS_HEADER, rgb, count) ==
-               GT_OK);
+    gt_hm_pixels p; /* count 1..64 and exactly count coded pixels */
+    FUZZ_CHECK(gt_hm_pixels_decode(m, n, &p) == GT_OK);
     break;
   }
   default:
@@ -73,7 +80,7 @@ static unsigned long replies[256]; /* by type, for FUZZ_DEBUG */
  * whether a CONFIG was refused. */
 typedef struct {
   unsigned pending;
-  uint8_t ident[GT_IDENTIFY_MSG_BYTES];
+  gt_hm_identify ident;
   int config_refused;
 } node_view;
 #define MAX_NODES 4
@@ -85,12 +92,15 @@ static void drain(gt_sim *sim, unsigned nodes) {
     int len;
     while ((len = gt_sim_host_recv(sim, id, buf, sizeof buf)) != 0) {
       check_reply(buf, len);
-      replies[buf[0]]++;
-      if (buf[0] == GT_H_IDENTIFY) {
+      int type = gt_hm_type(buf, (size_t)len);
+      gt_hm_error e;
+      replies[type]++;
+      if (type == GT_H_IDENTIFY) {
         if (view[id].pending)
           view[id].pending--;
-        memcpy(view[id].ident, buf, GT_IDENTIFY_MSG_BYTES);
-      } else if (buf[0] == GT_H_ERROR && buf[1] == GT_H_CONFIG) {
+        FUZZ_CHECK(gt_hm_identify_decode(buf, (size_t)len, &view[id].ident) == GT_OK);
+      } else if (type == GT_H_ERROR && gt_hm_error_decode(buf, (size_t)len, &e) == GT_OK &&
+                 e.rejected == GT_H_CONFIG) {
         view[id].config_refused = 1;
       }
     }
@@ -98,16 +108,18 @@ static void drain(gt_sim *sim, unsigned nodes) {
 }
 
 static void host_send(gt_sim *sim, unsigned id, const uint8_t *m, size_t n) {
+  uint8_t req;
   FUZZ_CHECK(gt_sim_host_send(sim, id, m, n) == GT_OK);
-  if (n == 1 && (m[0] == GT_H_RESET || m[0] == GT_H_IDENTIFY_REQ))
+  if (gt_hm_request_decode(m, n, &req) == GT_OK && (req == GT_H_RESET || req == GT_H_IDENTIFY_REQ))
     view[id].pending++;
 }
 
 /* Ask node id who it is and wait for the answer (and every one before
  * it): 1 when view[id].ident is the node as it is now. */
 static int identify_now(gt_sim *sim, unsigned id, unsigned nodes) {
-  static const uint8_t req = GT_H_IDENTIFY_REQ;
-  host_send(sim, id, &req, 1);
+  uint8_t req[GT_HM_REQUEST_BYTES];
+  FUZZ_CHECK(gt_hm_request_encode(GT_H_IDENTIFY_REQ, req, sizeof req) == GT_HM_REQUEST_BYTES);
+  host_send(sim, id, req, sizeof req);
   for (int k = 0; k < 256 && view[id].pending; k++) {
     gt_sim_run(sim, 4);
     drain(sim, nodes);
@@ -118,19 +130,28 @@ static int identify_now(gt_sim *sim, unsigned id, unsigned nodes) {
 /* A CONFIG, with the node's identity looked at before and after: an
  * accepted one must show in IDENTIFY, a refused one must change nothing
  * (the node's memory is laid out for the configuration it has). */
+/* The identity a configuration gives a node: configured flag, id, cell
+ * and dims (what IDENTIFY reports of it). */
+static int same_place(const gt_hm_identify *a, unsigned flags, unsigned node_id,
+                      const uint8_t cell[3], const uint8_t dims[3]) {
+  return a->flags == flags && a->id == node_id && memcmp(a->cell, cell, 3) == 0 &&
+         memcmp(a->dims, dims, 3) == 0;
+}
+
 static void send_config(gt_sim *sim, unsigned id, unsigned nodes, const uint8_t *m, size_t n) {
-  uint8_t before[GT_IDENTIFY_MSG_BYTES];
   int known = identify_now(sim, id, nodes);
-  memcpy(before, view[id].ident, sizeof before);
+  gt_hm_identify before = view[id].ident;
+  gt_hm_config cfg;
   view[id].config_refused = 0;
   host_send(sim, id, m, n);
   if (!known || !identify_now(sim, id, nodes))
     return; /* the node is still busy with earlier messages */
-  const uint8_t *after = view[id].ident;
-  if (view[id].config_refused) /* configured flag, id, cell, dims */
-    FUZZ_CHECK(memcmp(before + 18, after + 18, 9) == 0);
+  const gt_hm_identify *after = &view[id].ident;
+  if (view[id].config_refused)
+    FUZZ_CHECK(same_place(after, before.flags, before.id, before.cell, before.dims));
   else
-    FUZZ_CHECK(n == GT_CONFIG_MSG_BYTES && after[18] == 1 && memcmp(after + 19, m + 1, 8) == 0);
+    FUZZ_CHECK(gt_hm_config_decode(m, n, &cfg) == GT_OK &&
+               same_place(after, GT_IDENTIFY_FLAG_CONFIGURED, cfg.id, cfg.cell, cfg.dims));
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
@@ -157,7 +178,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     if (n == 0)
       continue; /* the host never sends an empty message */
     unsigned id = (h >> 14) % nodes;
-    if (m[0] == GT_H_CONFIG)
+    if (gt_hm_type(m, n) == GT_H_CONFIG)
       send_config(sim, id, nodes, m, n);
     else
       host_send(sim, id, m, n);
@@ -172,8 +193,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   gt_sim_destroy(sim);
   /* FUZZ_DEBUG=1: what the nodes answered, for checking that seeds get far */
   if (getenv("FUZZ_DEBUG")) {
-    for (int t = 0x81; t <= 0x87; t++)
-      fprintf(stderr, "%s0x%02x: %lu", t == 0x81 ? "replies " : ", ", t, replies[t]);
+    for (int t = GT_H_STATUS; t <= GT_H_LINK; t++)
+      fprintf(stderr, "%s0x%02x: %lu", t == GT_H_STATUS ? "replies " : ", ", t, replies[t]);
     fprintf(stderr, "\n");
   }
   memset(replies, 0, sizeof replies);

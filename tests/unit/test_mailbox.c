@@ -1,6 +1,5 @@
 /* Unit tests of the mailbox space accounting (protocol/gt_mailbox.c): the
  * reserved room per class is what the deadlock-freedom argument rests on. */
-#include "gt_config.h"
 #include "gt_mailbox.h"
 #include "gt_test.h"
 #include "gt_wire.h"
