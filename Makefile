@@ -4,6 +4,9 @@
 CC      ?= cc
 CFLAGS  ?= -O2 -g
 WARN    := -std=c99 -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes
+# protocol/ sees only itself: a protocol file that includes a header from
+# another directory does not compile (every build below uses PROTO_CPPFLAGS).
+PROTO_CPPFLAGS := -Iprotocol
 CPPFLAGS_ALL := -D_POSIX_C_SOURCE=200809L -Iprotocol -Ifirmware -Isim -Ihost $(shell pkg-config --cflags libusb-1.0 hidapi-libusb 2>/dev/null || echo -I/usr/include/libusb-1.0 -I/usr/include/hidapi)
 LDLIBS  := -lpng -lOSMesa -lm $(shell pkg-config --libs libusb-1.0 hidapi-libusb 2>/dev/null || echo -lusb-1.0 -lhidapi-libusb)
 PYTHON  ?= python3
@@ -48,7 +51,7 @@ $(BUILD)/fx/firmware/%.o: firmware/%.c
 
 $(BUILD)/fx/protocol/%.o: protocol/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) $(FW_NOFLOAT) -MMD -MP -c $< -o $@
+	$(CC) $(CFLAGS) $(WARN) $(PROTO_CPPFLAGS) $(FW_NOFLOAT) -MMD -MP -c $< -o $@
 
 $(BUILD)/fx/%.o: %.c
 	@mkdir -p $(dir $@)
@@ -57,6 +60,10 @@ $(BUILD)/fx/%.o: %.c
 $(BUILD)/ref/%.o: %.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -DGT_REFERENCE=1 -MMD -MP -c $< -o $@
+
+$(BUILD)/ref/protocol/%.o: protocol/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(WARN) $(PROTO_CPPFLAGS) -DGT_REFERENCE=1 -MMD -MP -c $< -o $@
 
 $(BUILD)/libgt.a: $(FX_OBJ)
 	@rm -f $@
@@ -86,6 +93,9 @@ $(BUILD)/node/firmware/port/posix/%.o: firmware/port/posix/%.c
 $(BUILD)/node/%.o: %.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -Ifirmware/port $(FW_NOFLOAT) -MMD -MP -c $< -o $@
+$(BUILD)/node/protocol/%.o: protocol/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(WARN) $(PROTO_CPPFLAGS) $(FW_NOFLOAT) -MMD -MP -c $< -o $@
 $(BUILD)/gridtrace-node: $(NODE_OBJ)
 	$(CC) $(CFLAGS) -o $@ $^
 

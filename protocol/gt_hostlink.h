@@ -1,6 +1,6 @@
 /*
  * gt_hostlink.h - the data-link layer of a node's host line (the slow
- * RS-232 line of the Calgary boards): host messages (firmware/gt_hostmsg.h)
+ * RS-232 line of the Calgary boards): host messages (protocol/gt_hostmsg.h)
  * cut into small fragments, each sent in its own frame (protocol/gt_frame.h:
  * COBS, CRC-16, 0x00 delimiter) with a sequence number, acknowledged by the
  * receiver and sent again by the sender when no acknowledgement comes in

@@ -1,6 +1,6 @@
 /*
  * gt_rle.h - run-length coding of 8-bit RGB pixels for the PIXELS host
- * message (firmware/gt_hostmsg.h): the slow host line carries the final
+ * message (protocol/gt_hostmsg.h): the slow host line carries the final
  * 8-bit pixels, and a run of up to 129 equal pixels costs 4 bytes.
  *
  * A control byte c < 128 is followed by c + 1 literal pixels (3 bytes

@@ -12,8 +12,9 @@ for counter:
   checks in the same order, the same gt_hl_stats counters.
 * rle_encode / rle_decode: protocol/gt_rle.c, the run-length code of the
   PIXELS read-back (the encoder is canonical: the same bytes as the C).
-* encoders and decoders of the host messages, firmware/gt_hostmsg.h, with
-  the layouts firmware/gt_node.c writes.
+* encoders and decoders of the host messages, protocol/gt_hostmsg.c: the
+  same checks in the same order (protocol/vectors/hostmsg.hex is checked
+  against both by test_gthostmsg.py and tests/unit/test_hostmsg.c).
 
 HostEnd is the twin of sim/gt_hostend.c: the host's end of one line (an
 initiator HostLink with queues), what a bench harness drives.
@@ -36,6 +37,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import gtframe
+import gtwire
 
 # ---- gt_wire.h codes ----
 OK = 0
@@ -567,7 +569,8 @@ def rle_decode(data: bytes, count: int) -> bytes:
 
 
 # ---------------------------------------------------------------------------
-# Host messages (firmware/gt_hostmsg.h; layouts as firmware/gt_node.c writes them)
+# Host messages (protocol/gt_hostmsg.h and gt_hostmsg.c: the same checks in
+# the same order, so both refuse the same bytes with the same code)
 # ---------------------------------------------------------------------------
 
 # host -> node
@@ -596,10 +599,13 @@ H_LINK = 0x87
 # messages that are their type byte alone
 REQUESTS = (H_SETUP_END, H_START, H_STATUS_REQ, H_COUNTERS_REQ, H_PIXELS_REQ,
             H_IDENTIFY_REQ, H_RESET, H_LINK_REQ)
+# messages that are their type byte and one scene set-up record (gtwire)
+RECORDS = (H_MATERIAL, H_LIGHT, H_CAMERA, H_SURFACE)
 
 PROTOCOL_VERSION = 1
 CPU_HOST, CPU_M68000 = 0, 1
 
+REQUEST_BYTES = 1
 CONFIG_MSG_BYTES = 28
 STATUS_MSG_BYTES = 43
 IDENTIFY_MSG_BYTES = 28
@@ -608,12 +614,17 @@ LINK_FIELDS = 11  # the 10 Stats fields, then host messages rejected with ERROR
 CTR_COUNT = 23
 PIXELS_PER_MSG = 64
 PIXELS_HEADER = 7
+MAILBOX_MAX = 65536  # mailbox bytes travel as u16, 65536 as 0
+LINK_HOST = 6  # STATUS error_link of a bad record from the host (0..5: the links)
+LINK_MASK_ALL = 0x3F
+IDENTIFY_FLAG_CONFIGURED = 1
 
 STATUS_FLAG_OVERFLOW = 1
 STATUS_FLAG_CONFIGURED = 2
 STATUS_FLAG_STARTED = 4
 STATUS_FLAG_BADLINK = 8
 STATUS_FLAG_INTERNAL = 16
+STATUS_FLAGS_ALL = 31
 
 COUNTER_NAMES = (
     "ray_passes", "return_passes", "intersection_tests",
@@ -623,6 +634,13 @@ COUNTER_NAMES = (
     "eye_hit", "oct_cells", "oct_bytes", "oct_fallback",
 )
 assert len(COUNTER_NAMES) == CTR_COUNT
+
+
+def message_type(m: bytes) -> int:
+    """gt_hm_type: byte 0, whatever it holds; ESHORT for an empty message."""
+    if len(m) == 0:
+        raise _eshort("empty message")
+    return m[0]
 
 
 def _check_type(m: bytes, want: int, length: int | None = None) -> None:
@@ -637,6 +655,13 @@ def _check_type(m: bytes, want: int, length: int | None = None) -> None:
             raise _einval(f"{len(m)} bytes, expected {length}")
 
 
+def _pack(fmt: struct.Struct, *values) -> bytes:
+    try:
+        return fmt.pack(*values)
+    except struct.error as e:
+        raise _einval(str(e)) from None
+
+
 def encode_request(mtype: int) -> bytes:
     """A message that is its type byte alone (STATUS_REQ, START, RESET...)."""
     if mtype not in REQUESTS:
@@ -649,7 +674,7 @@ def decode_request(m: bytes) -> int:
         raise _eshort("empty message")
     if m[0] not in REQUESTS:
         raise _einval(f"0x{m[0]:02x} is not a one-byte request")
-    if len(m) != 1:
+    if len(m) != REQUEST_BYTES:
         raise _einval(f"request 0x{m[0]:02x} of {len(m)} bytes")
     return m[0]
 
@@ -659,16 +684,16 @@ class Config:
     """CONFIG (28 bytes with the type)."""
 
     id: int
-    cell: tuple[int, int, int]
-    dims: tuple[int, int, int]
-    width: int
-    height: int
-    max_depth: int
-    nlights: int
-    nmaterials: int
+    cell: tuple[int, int, int]  # each < dims
+    dims: tuple[int, int, int]  # each 1..255
+    width: int  # 1..4096, and at least dims x
+    height: int  # 1..4096, and at least dims y
+    max_depth: int  # 1..15
+    nlights: int  # 0..16
+    nmaterials: int  # 1..256
     ambient: int  # Q1.15
     background: tuple[int, int, int]  # Q1.15
-    mailbox: int  # bytes; 65536 travels as 0
+    mailbox: int  # bytes, 1..65536; 65536 travels as 0
     flags: int = 0  # bit 0 CONFIG_FLAG_NO_ACCEL: no octree, test every surface
 
 
@@ -677,26 +702,111 @@ _CONFIG = struct.Struct(">BH3B3BHHBBHH3HHB")
 assert _CONFIG.size == CONFIG_MSG_BYTES
 
 
+def _config_ok(c: Config) -> bool:
+    return (all(1 <= d and 0 <= x < d for x, d in zip(c.cell, c.dims))
+            and 1 <= c.width <= 4096 and 1 <= c.height <= 4096
+            and 1 <= c.max_depth <= 15 and 0 <= c.nlights <= 16
+            and 1 <= c.nmaterials <= 256
+            and c.dims[0] <= c.width and c.dims[1] <= c.height
+            and 1 <= c.mailbox <= MAILBOX_MAX and not c.flags & ~CONFIG_FLAG_NO_ACCEL)
+
+
 def encode_config(c: Config) -> bytes:
-    if not 1 <= c.mailbox <= 65536:
-        raise _einval(f"mailbox {c.mailbox}")
-    if c.flags & ~CONFIG_FLAG_NO_ACCEL:
-        raise _einval(f"CONFIG flags {c.flags}")
-    try:
-        return _CONFIG.pack(H_CONFIG, c.id, *c.cell, *c.dims, c.width, c.height, c.max_depth,
-                            c.nlights, c.nmaterials, c.ambient, *c.background,
-                            c.mailbox & 0xFFFF, c.flags)
-    except struct.error as e:
-        raise _einval(str(e)) from None
+    if not _config_ok(c):
+        raise _einval(f"CONFIG field out of range: {c}")
+    return _pack(_CONFIG, H_CONFIG, c.id, *c.cell, *c.dims, c.width, c.height, c.max_depth,
+                 c.nlights, c.nmaterials, c.ambient, *c.background, c.mailbox & 0xFFFF, c.flags)
 
 
 def decode_config(m: bytes) -> Config:
     _check_type(m, H_CONFIG, CONFIG_MSG_BYTES)
     v = _CONFIG.unpack(m)
-    if v[18] & ~CONFIG_FLAG_NO_ACCEL:
-        raise _einval("unknown CONFIG flag bits")
-    return Config(v[1], v[2:5], v[5:8], v[8], v[9], v[10], v[11], v[12], v[13], v[14:17],
-                  v[17] or 65536, v[18])
+    c = Config(v[1], v[2:5], v[5:8], v[8], v[9], v[10], v[11], v[12], v[13], v[14:17],
+               v[17] or MAILBOX_MAX, v[18])
+    if not _config_ok(c):
+        raise _einval(f"CONFIG field out of range: {c}")
+    return c
+
+
+# ---- MATERIAL, LIGHT, CAMERA, SURFACE: the type byte and one set-up record ----
+
+
+def encode_record(mtype: int, rec: bytes) -> bytes:
+    """A record message around record bytes as they are (gt_hm_record_encode)."""
+    if mtype not in RECORDS or len(rec) == 0:
+        raise _einval(f"0x{mtype:02x} with {len(rec)} record bytes is not a record message")
+    return bytes([mtype]) + bytes(rec)
+
+
+def decode_record(m: bytes) -> tuple[int, bytes]:
+    """(type, record bytes) of a record message; the bytes are gtwire's to judge."""
+    if len(m) == 0:
+        raise _eshort("empty message")
+    if m[0] not in RECORDS:
+        raise _einval(f"0x{m[0]:02x} is not a record message")
+    return m[0], bytes(m[1:])
+
+
+def _record_of(m: bytes, mtype: int) -> bytes:
+    t, rec = decode_record(m)
+    if t != mtype:
+        raise _einval(f"type 0x{t:02x}, expected 0x{mtype:02x}")
+    return rec
+
+
+def encode_material(rec: gtwire.MaterialRec) -> bytes:
+    return bytes([H_MATERIAL]) + gtwire.material_encode(rec)
+
+
+def decode_material(m: bytes) -> gtwire.MaterialRec:
+    return gtwire.material_decode(_record_of(m, H_MATERIAL))
+
+
+def encode_light(rec: gtwire.LightRec) -> bytes:
+    return bytes([H_LIGHT]) + gtwire.light_encode(rec)
+
+
+def decode_light(m: bytes) -> gtwire.LightRec:
+    return gtwire.light_decode(_record_of(m, H_LIGHT))
+
+
+def encode_camera(rec: gtwire.CameraRec) -> bytes:
+    return bytes([H_CAMERA]) + gtwire.camera_encode(rec)
+
+
+def decode_camera(m: bytes) -> gtwire.CameraRec:
+    return gtwire.camera_decode(_record_of(m, H_CAMERA))
+
+
+_SURFACE_CODECS = {
+    gtwire.SphereRec: gtwire.sphere_encode,
+    gtwire.PolygonRec: gtwire.polygon_encode,
+    gtwire.ConeRec: gtwire.cone_encode,
+    gtwire.PatchRec: gtwire.patch_encode,
+}
+
+
+def encode_surface(rec) -> bytes:
+    """SURFACE around a sphere, polygon, cone or patch record."""
+    if type(rec) not in _SURFACE_CODECS:
+        raise _einval(f"{type(rec).__name__} is not a surface record")
+    return bytes([H_SURFACE]) + _SURFACE_CODECS[type(rec)](rec)
+
+
+def decode_surface(m: bytes, maxverts: int = gtwire.POLY_MAX_VERTS):
+    rec = _record_of(m, H_SURFACE)
+    if len(rec) == 0:
+        raise _eshort("SURFACE without a record")
+    kind = rec[0] & 0x3F
+    if kind == gtwire.SETUP_SPHERE:
+        return gtwire.sphere_decode(rec)
+    if kind == gtwire.SETUP_POLYGON:
+        return gtwire.polygon_decode(rec, maxverts)
+    if kind == gtwire.SETUP_CONE:
+        return gtwire.cone_decode(rec)
+    if kind == gtwire.SETUP_PATCH:
+        return gtwire.patch_decode(rec)
+    raise _einval(f"record kind {kind} is not a surface")
 
 
 @dataclass(frozen=True)
@@ -706,12 +816,12 @@ class Identify:
     protocol: int
     fw_major: int
     fw_minor: int
-    cpu: int  # CPU_HOST or CPU_M68000
+    cpu: int  # CPU_HOST or CPU_M68000 (others are passed on)
     node_ram: int
     arena: int
     mailbox: int
-    link_mask: int  # bit l: link l (-x,+x,-y,+y,-z,+z) is wired
-    flags: int  # bit 0: configured
+    link_mask: int  # bit l: link l (-x,+x,-y,+y,-z,+z) is wired; bits 6, 7 zero
+    flags: int  # bit 0: configured; other bits zero
     id: int  # id, cell and dims are zeros until configured
     cell: tuple[int, int, int]
     dims: tuple[int, int, int]
@@ -719,20 +829,23 @@ class Identify:
 
     @property
     def configured(self) -> bool:
-        return bool(self.flags & 1)
+        return bool(self.flags & IDENTIFY_FLAG_CONFIGURED)
 
 
 _IDENTIFY = struct.Struct(">B2sBBBBIIHBBH3B3BB")
 assert _IDENTIFY.size == IDENTIFY_MSG_BYTES
 
 
+def _identify_ok(i: Identify) -> bool:
+    return not i.link_mask & ~LINK_MASK_ALL and not i.flags & ~IDENTIFY_FLAG_CONFIGURED
+
+
 def encode_identify(i: Identify) -> bytes:
-    try:
-        return _IDENTIFY.pack(H_IDENTIFY, b"GT", i.protocol, i.fw_major, i.fw_minor, i.cpu,
-                              i.node_ram, i.arena, i.mailbox, i.link_mask, i.flags, i.id,
-                              *i.cell, *i.dims, i.max_depth)
-    except struct.error as e:
-        raise _einval(str(e)) from None
+    if not _identify_ok(i):
+        raise _einval(f"IDENTIFY link mask or flags: {i}")
+    return _pack(_IDENTIFY, H_IDENTIFY, b"GT", i.protocol, i.fw_major, i.fw_minor, i.cpu,
+                 i.node_ram, i.arena, i.mailbox, i.link_mask, i.flags, i.id, *i.cell, *i.dims,
+                 i.max_depth)
 
 
 def decode_identify(m: bytes) -> Identify:
@@ -740,8 +853,11 @@ def decode_identify(m: bytes) -> Identify:
     v = _IDENTIFY.unpack(m)
     if v[1] != b"GT":
         raise _einval(f"magic {v[1]!r}, not a gridtrace node")
-    return Identify(v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12:15],
-                    v[15:18], v[18])
+    i = Identify(v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12:15],
+                 v[15:18], v[18])
+    if not _identify_ok(i):
+        raise _einval(f"IDENTIFY link mask or flags: {i}")
+    return i
 
 
 @dataclass(frozen=True)
@@ -755,10 +871,10 @@ class Status:
     arena_peak: int
     arena_needed: int
     arena_cap: int
-    flags: int  # STATUS_FLAG_*
+    flags: int  # STATUS_FLAG_*; other bits zero
     surfaces: int
-    last_error: int  # a GT_E* code (signed), 0 if none
-    error_link: int  # 0..5: the link the bad bytes came from
+    last_error: int  # a GT_E* code (signed), 0 if none: never positive
+    error_link: int  # 0..5: the link the bad bytes came from; LINK_HOST: the host
     selfq_peak: int
 
     @property
@@ -770,45 +886,51 @@ _STATUS = struct.Struct(">BIIIIIIIBIiBI")
 assert _STATUS.size == STATUS_MSG_BYTES
 
 
+def _status_ok(s: Status) -> bool:
+    return not s.flags & ~STATUS_FLAGS_ALL and s.last_error <= 0 and s.error_link <= LINK_HOST
+
+
 def encode_status(s: Status) -> bytes:
-    try:
-        return _STATUS.pack(H_STATUS, *dataclasses.astuple(s))
-    except struct.error as e:
-        raise _einval(str(e)) from None
+    if not _status_ok(s):
+        raise _einval(f"STATUS flags, last error or error link: {s}")
+    return _pack(_STATUS, H_STATUS, *dataclasses.astuple(s))
 
 
 def decode_status(m: bytes) -> Status:
     _check_type(m, H_STATUS, STATUS_MSG_BYTES)
-    return Status(*_STATUS.unpack(m)[1:])
+    s = Status(*_STATUS.unpack(m)[1:])
+    if not _status_ok(s):
+        raise _einval(f"STATUS flags, last error or error link: {s}")
+    return s
 
 
-def _encode_u32s(mtype: int, values: list[int]) -> bytes:
-    if len(values) > 255:
-        raise _einval(f"{len(values)} values")
-    try:
-        return bytes([mtype, len(values)]) + struct.pack(f">{len(values)}I", *values)
-    except struct.error as e:
-        raise _einval(str(e)) from None
+def _encode_u32s(mtype: int, values: list[int], count: int) -> bytes:
+    if len(values) != count:
+        raise _einval(f"{len(values)} values, expected {count}")
+    return _pack(struct.Struct(f">BB{count}I"), mtype, count, *values)
 
 
-def _decode_u32s(m: bytes, mtype: int) -> list[int]:
+def _decode_u32s(m: bytes, mtype: int, count: int) -> list[int]:
+    """count u8 then count u32: the length the count byte gives (shorter:
+    ESHORT, longer: EINVAL), then only the expected count is accepted (a node
+    that reports other fields speaks another protocol)."""
     _check_type(m, mtype)
     if len(m) < 2:
         raise _eshort("no count")
     _check_type(m, mtype, 2 + 4 * m[1])
+    if m[1] != count:
+        raise _einval(f"{m[1]} values, expected {count}")
     return list(struct.unpack(f">{m[1]}I", m[2:]))
 
 
 def encode_counters(values: list[int]) -> bytes:
-    """COUNTERS: count u8, then that many u32 in GT_CTR_* order."""
-    return _encode_u32s(H_COUNTERS, values)
+    """COUNTERS: count u8 (CTR_COUNT), then that many u32 in GT_CTR_* order."""
+    return _encode_u32s(H_COUNTERS, list(values), CTR_COUNT)
 
 
 def decode_counters(m: bytes) -> dict[str, int]:
-    """COUNTERS as {name: value} (names beyond COUNTER_NAMES as ctr_N)."""
-    v = _decode_u32s(m, H_COUNTERS)
-    names = list(COUNTER_NAMES) + [f"ctr_{k}" for k in range(CTR_COUNT, len(v))]
-    return dict(zip(names, v))
+    """COUNTERS as {name: value}, in COUNTER_NAMES order."""
+    return dict(zip(COUNTER_NAMES, _decode_u32s(m, H_COUNTERS, CTR_COUNT)))
 
 
 @dataclass(frozen=True)
@@ -820,22 +942,19 @@ class LinkCounters:
 
 
 def encode_link(stats: Stats, host_rejects: int) -> bytes:
-    return _encode_u32s(H_LINK, stats.as_list() + [host_rejects])
+    return _encode_u32s(H_LINK, stats.as_list() + [host_rejects], LINK_FIELDS)
 
 
 def decode_link(m: bytes) -> LinkCounters:
-    """LINK: count u8 then count u32; a node that reports fewer fields than
-    LINK_FIELDS is refused (the host could not tell which ones it left out)."""
-    v = _decode_u32s(m, H_LINK)
-    if len(v) < LINK_FIELDS:
-        raise _einval(f"LINK with {len(v)} fields, expected {LINK_FIELDS}")
+    """LINK: count u8 (LINK_FIELDS) then that many u32."""
+    v = _decode_u32s(m, H_LINK, LINK_FIELDS)
     return LinkCounters(Stats(*v[:10]), v[10])
 
 
 @dataclass(frozen=True)
 class ErrorMsg:
-    """ERROR: the type of the message the node rejected and its GT_E* code
-    (type 0 when the message was too long to read)."""
+    """ERROR: the type of the message the node rejected and its GT_E* code,
+    which is negative (type 0 when the message was too long to read)."""
 
     rejected: int
     code: int
@@ -845,15 +964,16 @@ _ERROR = struct.Struct(">BBi")
 
 
 def encode_error(e: ErrorMsg) -> bytes:
-    try:
-        return _ERROR.pack(H_ERROR, e.rejected, e.code)
-    except struct.error as err:
-        raise _einval(str(err)) from None
+    if e.code >= 0:
+        raise _einval(f"ERROR code {e.code}: not a GT_E* code")
+    return _pack(_ERROR, H_ERROR, e.rejected, e.code)
 
 
 def decode_error(m: bytes) -> ErrorMsg:
     _check_type(m, H_ERROR, ERROR_MSG_BYTES)
     _, t, code = _ERROR.unpack(m)
+    if code >= 0:
+        raise _einval(f"ERROR code {code}: not a GT_E* code")
     return ErrorMsg(t, code)
 
 
@@ -874,9 +994,7 @@ def encode_pixels(p: Pixels) -> bytes:
     count = len(p.rgb) // 3
     if len(p.rgb) % 3 or not 1 <= count <= PIXELS_PER_MSG:
         raise _einval(f"{len(p.rgb)} bytes: 1..{PIXELS_PER_MSG} RGB pixels per message")
-    if not (0 <= p.y <= 0xFFFF and 0 <= p.x0 <= 0xFFFF):
-        raise _einval(f"position ({p.x0}, {p.y})")
-    return struct.pack(">BHHH", H_PIXELS, p.y, p.x0, count) + rle_encode(p.rgb)
+    return _pack(struct.Struct(">BHHH"), H_PIXELS, p.y, p.x0, count) + rle_encode(p.rgb)
 
 
 def decode_pixels(m: bytes) -> Pixels:
@@ -896,11 +1014,15 @@ def encode_pixels_end() -> bytes:
 
 
 def decode_pixels_end(m: bytes) -> None:
-    _check_type(m, H_PIXELS_END, 1)
+    _check_type(m, H_PIXELS_END, REQUEST_BYTES)
 
 
 _DECODERS = {
     H_CONFIG: decode_config,
+    H_MATERIAL: decode_material,
+    H_LIGHT: decode_light,
+    H_CAMERA: decode_camera,
+    H_SURFACE: decode_surface,
     H_STATUS: decode_status,
     H_COUNTERS: decode_counters,
     H_PIXELS: decode_pixels,
@@ -912,16 +1034,13 @@ _DECODERS = {
 
 
 def decode_message(m: bytes):
-    """Decode any host message whose layout this module knows: returns
-    (type, decoded) where decoded is the type for one-byte requests and
-    the record bytes for MATERIAL/LIGHT/CAMERA/SURFACE (gtwire reads them)."""
-    if len(m) == 0:
-        raise _eshort("empty message")
-    t = m[0]
+    """Decode any host message: returns (type, decoded) where decoded is the
+    type for one-byte requests and the wire record (gtwire) for
+    MATERIAL/LIGHT/CAMERA/SURFACE. Raises HostMsgError, or gtwire's
+    GtWireError for a bad record; both carry .code."""
+    t = message_type(m)
     if t in REQUESTS:
         return t, decode_request(m)
-    if t in (H_MATERIAL, H_LIGHT, H_CAMERA, H_SURFACE):
-        return t, bytes(m[1:])
     if t in _DECODERS:
         return t, _DECODERS[t](m)
     raise _einval(f"unknown message type 0x{t:02x}")
