@@ -88,7 +88,7 @@
 #define BENCH_C_NOP_STEP 27 /* empty node step; group = the link the packets arrive on */
 #define BENCH_C_NODE_STEP 28
 #define BENCH_C_NODE_DRAIN 29 /* untimed: step until idle; returns the steps */
-#define BENCH_C_NODE_HOST 30  /* untimed: send host message type `group`, step once */
+#define BENCH_C_NODE_HOST 30  /* untimed: send the host request `group`, step once */
 #define BENCH_C_SF_CHECK 31   /* untimed: op `group` on `count` tape pairs, results into the tape */
 #define BENCH_NCASES 32
 

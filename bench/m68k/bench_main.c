@@ -1035,8 +1035,9 @@ uint32_t bench_run(uint32_t c, uint32_t group, uint32_t first, uint32_t count, u
     if (!node)
       return 0xFFFFFFFFu;
     port.hq_len = port.hq_pos = 0;
-    m = hostq_add(1);
-    m[0] = (uint8_t)group;
+    m = hostq_add(GT_HM_REQUEST_BYTES);
+    if (gt_hm_request_encode(group, m, GT_HM_REQUEST_BYTES) < 0)
+      return 0xFFFFFFFFu; /* group is not a request */
     bench_stats[BENCH_S_HOST_LEN] = 0;
     gt_node_step(node);
     return bench_stats[BENCH_S_HOST_LEN];

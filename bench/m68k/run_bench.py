@@ -737,7 +737,7 @@ def check_alignment(img, case, group, count):
 def counters(img):
     n, _ = img.call("bench_run", B["C_NODE_HOST"], HMSG["COUNTERS_REQ"], 0, 1, 0)
     data = img.read_bytes("bench_hostmsg", n)
-    if data[0] != HMSG["COUNTERS"]:
+    if hl.message_type(data) != HMSG["COUNTERS"]:
         raise RuntimeError("no COUNTERS reply")
     vals = list(hl.decode_counters(data).values())
     return {name: vals[i] for name, i in CTR.items()}
@@ -746,7 +746,7 @@ def counters(img):
 def status_nsurf(img):
     n, _ = img.call("bench_run", B["C_NODE_HOST"], HMSG["STATUS_REQ"], 0, 1, 0)
     data = img.read_bytes("bench_hostmsg", n)
-    if data[0] != HMSG["STATUS"]:
+    if hl.message_type(data) != HMSG["STATUS"]:
         raise RuntimeError("no STATUS reply")
     s = hl.decode_status(data)
     return s.surfaces, s.flags

@@ -11,6 +11,7 @@ Regression inputs (tests/fuzz/crashes/) are never touched. The seeds are
 small on purpose: libFuzzer mutates from them, so tens of short inputs
 that reach every branch do more than a few big ones.
 """
+import dataclasses
 import os
 import shutil
 import struct
@@ -127,13 +128,12 @@ def seeds_hostlink():
             script += bytes([6]) + struct.pack(">H", nonce)
         if kv.get("state") == "1":
             expect = int(kv.get("expect", "1"))
-            if role == 0:
-                # an initiator has a session once the node's SYN reply came
-                syn = gtframe.encode(hl.data_payload(hl.F_SYN | 1, expect - 1, b"\x08", nonce))
-            else:
-                syn = gtframe.encode(hl.data_payload(hl.F_SYN | 1, expect - 1, b"\x08", nonce))
+            # an initiator has a session once the node's SYN reply came; the
+            # vectors' session carried the one-byte message 08
+            syn = gtframe.encode(hl.data_payload(hl.F_SYN | 1, expect - 1, b"\x08", nonce))
             script += hl_feed(syn) + HL_TAKE
-        script += hl_feed(unhex(kv["hex"])) + HL_TAKE + hl_send(b"\x81" + bytes(42)) + HL_POLL
+        status = hl.encode_status(hl.Status(*[0] * 12))
+        script += hl_feed(unhex(kv["hex"])) + HL_TAKE + hl_send(status) + HL_POLL
         put(d, "rx_" + name, script)
         n += 1
     # mode 2: two ends over a lossy line; deliver ops take one fate byte
@@ -168,12 +168,16 @@ def render_trace(scene, array, size, extra=()):
     return tmp
 
 
+def req(t):
+    return hl.encode_request(t)
+
+
 def squeeze(msgs):
     """Drop the third and later of a run of equal one-byte requests (the
     status waves of frame-end detection): the fuzzer gains nothing from them."""
     out = []
     for m in msgs:
-        if len(m) == 1 and len(out) >= 2 and out[-1] == m and out[-2] == m:
+        if len(m) == hl.REQUEST_BYTES and len(out) >= 2 and out[-1] == m and out[-2] == m:
             continue
         out.append(m)
     return out
@@ -202,19 +206,22 @@ def seeds_node_host():
         shutil.rmtree(t)
         put(d, "render_%s_1x1" % name, node_host_input([msgs]))
         # up to the end of set-up, and then a RESET and the frame again
-        end = next(i for i, m in enumerate(msgs) if m == b"\x06")
+        end = next(i for i, m in enumerate(msgs) if m == req(hl.H_SETUP_END))
         put(d, "setup_%s_1x1" % name, node_host_input([msgs[:end + 1]]))
         if name == "demo":
-            put(d, "reset_mid_setup", node_host_input([msgs[:end // 2] + [b"\x0c"] + msgs]))
+            put(d, "reset_mid_setup",
+                node_host_input([msgs[:end // 2] + [req(hl.H_RESET)] + msgs]))
             put(d, "no_config", node_host_input([msgs[2:]]))
-            put(d, "start_twice", node_host_input([msgs[:end + 2] + [b"\x07", b"\x08", b"\x0a"]]))
+            put(d, "start_twice", node_host_input([msgs[:end + 2] + [
+                req(hl.H_START), req(hl.H_STATUS_REQ), req(hl.H_PIXELS_REQ)]]))
     t = render_trace("scenes/demo.nff", "2x2", "16x16")
     streams = [squeeze(trace_msgs(os.path.join(t, "node-%d.to" % i))) for i in range(4)]
     shutil.rmtree(t)
     put(d, "render_demo_2x2", node_host_input(streams))
-    for name, m in (("identify", b"\x0b"), ("link", b"\x0d"), ("counters", b"\x09"),
-                    ("status", b"\x08"), ("pixels_unconfigured", b"\x0a"), ("reset", b"\x0c")):
-        put(d, "one_" + name, node_host_input([[m]]))
+    for name, t in (("identify", hl.H_IDENTIFY_REQ), ("link", hl.H_LINK_REQ),
+                    ("counters", hl.H_COUNTERS_REQ), ("status", hl.H_STATUS_REQ),
+                    ("pixels_unconfigured", hl.H_PIXELS_REQ), ("reset", hl.H_RESET)):
+        put(d, "one_" + name, node_host_input([[req(t)]]))
 
 
 def host_replies_scene():
@@ -227,8 +234,8 @@ def host_replies_scene():
     return "".join(ast.literal_eval(s) for s in re.findall(r'"(?:[^"\\]|\\.)*"', body))
 
 
-REPLY_ONE = {0x08, 0x09, 0x0B, 0x0C, 0x0D}  # one answer each
-PIXELS_REQ, PIXELS_END = 0x0A, 0x84
+REPLY_ONE = {hl.H_STATUS_REQ, hl.H_COUNTERS_REQ, hl.H_IDENTIFY_REQ, hl.H_RESET,
+             hl.H_LINK_REQ}  # one answer each
 
 
 def host_replies_input(to_msgs, from_msgs):
@@ -238,16 +245,16 @@ def host_replies_input(to_msgs, from_msgs):
     out = []
     replies = list(from_msgs)
     for m in to_msgs:
-        if m[0] in REPLY_ONE and replies:
+        if hl.message_type(m) in REPLY_ONE and replies:
             r = replies.pop(0)
             out.append(struct.pack(">H", len(r)) + r)
-        elif m[0] == PIXELS_REQ:
+        elif hl.message_type(m) == hl.H_PIXELS_REQ:
             first = True
             while replies:
                 r = replies.pop(0)
                 out.append(struct.pack(">H", (0 if first else 0x8000) | len(r)) + r)
                 first = False
-                if r[0] == PIXELS_END:
+                if hl.message_type(r) == hl.H_PIXELS_END:
                     break
         else:
             out.append(b"\x00\x00")
@@ -271,10 +278,10 @@ def seeds_host_replies():
     for frac in (4, 2):
         put(d, "render_8x8_cut_%d" % frac, b"".join(records[: len(records) // frac]))
     # an ERROR where an IDENTIFY belongs, an old protocol version
-    put(d, "error_for_reset", struct.pack(">H", 6) + b"\x85\x0c\xff\xff\xff\xfb")
-    ident = from_msgs[0]
-    put(d, "identify_old_protocol", struct.pack(">H", len(ident)) + ident[:3] + b"\x00" +
-        ident[4:])
+    error = hl.encode_error(hl.ErrorMsg(hl.H_RESET, hl.ESTATE))
+    put(d, "error_for_reset", struct.pack(">H", len(error)) + error)
+    ident = hl.encode_identify(dataclasses.replace(hl.decode_identify(from_msgs[0]), protocol=0))
+    put(d, "identify_old_protocol", struct.pack(">H", len(ident)) + ident)
 
 
 def small_files(pattern_dir, exts, limit=4096):

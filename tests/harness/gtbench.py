@@ -248,11 +248,12 @@ class NodeLine:
             self.settle()
             return None
         m = self.recv()
-        if m[0] == hl.H_ERROR and answer != hl.H_ERROR:
+        sent, got = hl.message_type(msg), hl.message_type(m)
+        if got == hl.H_ERROR and answer != hl.H_ERROR:
             e = hl.decode_error(m)
-            raise NodeError(f"{self.path}: message 0x{msg[0]:02x} refused: ERROR {e}")
-        if m[0] != answer:
-            raise NodeError(f"{self.path}: answered 0x{msg[0]:02x} with 0x{m[0]:02x}, "
+            raise NodeError(f"{self.path}: message 0x{sent:02x} refused: ERROR {e}")
+        if got != answer:
+            raise NodeError(f"{self.path}: answered 0x{sent:02x} with 0x{got:02x}, "
                             f"expected 0x{answer:02x}: {m.hex()}")
         return m
 

@@ -100,8 +100,8 @@ def line(array):
 
 def test_identify(array, line):
     m = line.request(hl.encode_request(hl.H_IDENTIFY_REQ), hl.H_IDENTIFY)
-    assert len(m) == hl.IDENTIFY_MSG_BYTES and m[1:3] == b"GT"
-    i = hl.decode_identify(m)
+    i = hl.decode_identify(m)  # the exact length, the magic 'G' 'T'
+    assert len(m) == hl.IDENTIFY_MSG_BYTES
     assert i.protocol == hl.PROTOCOL_VERSION
     assert i.cpu == (hl.CPU_M68000 if array.qemu else hl.CPU_HOST)
     assert i.node_ram == NODE_RAM
@@ -129,22 +129,24 @@ def render_trace(tmp_path):
 def replay_frame(line, to_node, from_node):
     """Set-up and START as the trace has them, the frame to its end, then
     the read-back: returns (PIXELS messages, counters of the waves)."""
-    start = next(k for k, m in enumerate(to_node) if m[0] == hl.H_START)
+    start = next(k for k, m in enumerate(to_node) if hl.message_type(m) == hl.H_START)
     waiting = []  # answer types due, in order
     surfaces = 0
     for m in to_node[:start + 1]:
         line.send(m)
-        surfaces += m[0] == hl.H_SURFACE
-        if m[0] in ANSWER:
-            waiting.append(ANSWER[m[0]])
+        t = hl.message_type(m)
+        surfaces += t == hl.H_SURFACE
+        if t in ANSWER:
+            waiting.append(ANSWER[t])
         # keep the answers flowing while the host queue fills
         line.pump(0)
         while waiting and (got := line.he.recv()) is not None:
-            assert got[0] == waiting[0], f"expected 0x{waiting[0]:02x}, got {got.hex()}"
+            assert hl.message_type(got) == waiting[0], \
+                f"expected 0x{waiting[0]:02x}, got {got.hex()}"
             waiting.pop(0)
     while waiting:
         got = line.recv()
-        assert got[0] == waiting.pop(0), f"unexpected answer {got.hex()}"
+        assert hl.message_type(got) == waiting.pop(0), f"unexpected answer {got.hex()}"
     line.settle()
     assert line.he.recv() is None  # no ERROR for anything of the set-up
 
@@ -168,10 +170,10 @@ def replay_frame(line, to_node, from_node):
     pixels = []
     while True:
         m = line.recv()
-        if m[0] == hl.H_PIXELS_END:
+        if hl.message_type(m) == hl.H_PIXELS_END:
             hl.decode_pixels_end(m)
             break
-        assert m[0] == hl.H_PIXELS, f"read-back: {m.hex()}"
+        assert hl.message_type(m) == hl.H_PIXELS, f"read-back: {m.hex()}"
         hl.decode_pixels(m)  # well formed: header, count, run-length code
         if len(pixels) == 1:
             # the node took PIXELS_REQ at once: its ACK came before the
@@ -184,8 +186,8 @@ def replay_frame(line, to_node, from_node):
 
 
 def traced_pixels(from_node):
-    k = next(k for k, m in enumerate(from_node) if m[0] == hl.H_PIXELS_END)
-    return [m for m in from_node[:k] if m[0] == hl.H_PIXELS]
+    k = next(k for k, m in enumerate(from_node) if hl.message_type(m) == hl.H_PIXELS_END)
+    return [m for m in from_node[:k] if hl.message_type(m) == hl.H_PIXELS]
 
 
 def test_render_frame_pixels_match_simulator(array, line, tmp_path):
@@ -284,7 +286,7 @@ def test_too_long_message_refused(array, line):
     layer, answered with ERROR type 0 GT_ESHORT, and counted."""
     line.identify()
     before = line.link()
-    line.send(bytes([hl.H_SURFACE]) + bytes(1600))
+    line.send(hl.encode_record(hl.H_SURFACE, bytes(1600)))
     e = hl.decode_error(line.recv())
     assert e == hl.ErrorMsg(0, hl.ESHORT)
     d = link_delta(before, line.link())
@@ -316,13 +318,13 @@ def test_read_back_interrupted_by_a_new_session(array, line, tmp_path):
     replay_frame(line, to_node, from_node)
     line.send(hl.encode_request(hl.H_PIXELS_REQ))
     first = [line.recv(), line.recv()]
-    assert [m[0] for m in first] == [hl.H_PIXELS] * 2
+    assert [hl.message_type(m) for m in first] == [hl.H_PIXELS] * 2
     second = gtbench.NodeLine(line.path, ser=line.ser)
     second.send(hl.encode_request(hl.H_IDENTIFY_REQ))
-    assert second.recv()[0] == hl.H_IDENTIFY
+    assert hl.message_type(second.recv()) == hl.H_IDENTIFY
     second.send(hl.encode_request(hl.H_PIXELS_REQ))
     rest = []
-    while not rest or rest[-1][0] != hl.H_PIXELS_END:
+    while not rest or hl.message_type(rest[-1]) != hl.H_PIXELS_END:
         rest.append(second.recv())
         assert len(rest) <= 64
     want = traced_pixels(from_node)
@@ -335,10 +337,10 @@ def test_setup_ends_once(array, line, tmp_path):
     no memory (each used to lay the index out again), START needs a CAMERA
     after every CONFIG, and the frame still runs afterwards."""
     to_node, from_node = render_trace(tmp_path)
-    end = next(k for k, m in enumerate(to_node) if m[0] == hl.H_SETUP_END)
+    end = next(k for k, m in enumerate(to_node) if hl.message_type(m) == hl.H_SETUP_END)
     for m in to_node[:end + 1]:
-        if m[0] in ANSWER:
-            line.request(m, ANSWER[m[0]])
+        if hl.message_type(m) in ANSWER:
+            line.request(m, ANSWER[hl.message_type(m)])
         else:
             line.send(m)
     first = line.status()
@@ -347,7 +349,7 @@ def test_setup_ends_once(array, line, tmp_path):
     assert e.code == hl.ESTATE, e
     assert line.status().arena_peak == first.arena_peak
     # the same CONFIG again, with no CAMERA after it: START is refused
-    config = next(m for m in to_node if m[0] == hl.H_CONFIG)
+    config = next(m for m in to_node if hl.message_type(m) == hl.H_CONFIG)
     line.send(config)
     line.request(to_node[end], None)
     e = hl.decode_error(line.request(hl.encode_request(hl.H_START), hl.H_ERROR))
