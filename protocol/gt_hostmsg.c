@@ -4,9 +4,10 @@
  * implements.
  *
  * Compiled into the node firmware as gt_wire.c is (no libc, no floating
- * point, multi-byte fields written with gt_put_* and read with gt_get_*).
- * The node links only the encoders of its answers and the decoders of what
- * the host sends; the rest costs its image nothing (--gc-sections).
+ * point, every multi-byte field built byte by byte in big-endian order,
+ * never by copying a struct). The node links only the encoders of its
+ * answers and the decoders of what the host sends; the rest costs its
+ * image nothing (--gc-sections).
  *
  * The fixed-size messages are described by layout tables: each lists the
  * message's fields in wire order, with where each lies in the message's
