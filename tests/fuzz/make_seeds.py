@@ -129,8 +129,9 @@ def seeds_hostlink():
         if kv.get("state") == "1":
             expect = int(kv.get("expect", "1"))
             # an initiator has a session once the node's SYN reply came; the
-            # vectors' session carried the one-byte message 08
-            syn = gtframe.encode(hl.data_payload(hl.F_SYN | 1, expect - 1, b"\x08", nonce))
+            # vectors' session carried STATUS_REQ, the one-byte message 08
+            syn = gtframe.encode(hl.data_payload(hl.F_SYN | 1, expect - 1, req(hl.H_STATUS_REQ),
+                                                 nonce))
             script += hl_feed(syn) + HL_TAKE
         status = hl.encode_status(hl.Status(*[0] * 12))
         script += hl_feed(unhex(kv["hex"])) + HL_TAKE + hl_send(status) + HL_POLL

@@ -399,7 +399,7 @@ def garbage(rng: random.Random, total: int) -> bytes:
     to be acknowledged (which garbage never does) before it takes another:
     the next SYN ends that wait."""
     out = bytearray()
-    types = list(range(hl.H_CONFIG, hl.H_LINK_REQ + 1)) + [0x00, 0x81, 0x83, 0xFF]
+    types = list(range(hl.H_CONFIG, hl.H_LINK_REQ + 1)) + [0x00, hl.H_STATUS, hl.H_PIXELS, 0xFF]
     while len(out) < total:
         kind = rng.randrange(3)
         if kind == 0:

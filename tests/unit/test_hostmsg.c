@@ -304,11 +304,14 @@ static size_t room_for(int kind, const any_msg *m, size_t len) {
  * them are compared (test_wire.c checks the record codec field by field). */
 static int record_bytes(int kind, const any_msg *m, uint8_t *out, size_t cap) {
   uint8_t msg[MAX_BYTES];
+  gt_hm_record r;
   int n = encode_exact(kind, m, msg, sizeof msg);
-  if (n <= 1 || (size_t)n - 1 > cap)
-    return n < 0 ? n : GT_EINVAL;
-  memcpy(out, msg + 1, (size_t)n - 1);
-  return n - 1;
+  if (n < 0)
+    return n;
+  if (gt_hm_record_decode(msg, (size_t)n, &r) != GT_OK || r.rec_len == 0 || r.rec_len > cap)
+    return GT_EINVAL;
+  memcpy(out, r.rec, r.rec_len);
+  return (int)r.rec_len;
 }
 
 static int same_msg(int kind, const any_msg *a, const any_msg *b) {
@@ -511,12 +514,9 @@ static const char *record_to_msg(vec_t *v, any_msg *m, unsigned maxverts) {
     rc = gt_camera_decode(v->rec, v->nrec, &m->camera);
     break;
   default: {
-    uint8_t msg[MAX_BYTES];
-    if (v->nrec + 1 > sizeof msg)
-      return "rec= too long";
-    msg[0] = GT_H_SURFACE;
-    memcpy(msg + 1, v->rec, v->nrec);
-    rc = gt_hm_surface_decode(msg, v->nrec + 1, &m->surface, verts, maxverts);
+    uint8_t msg[MAX_BYTES + GT_HM_RECORD_HEADER_BYTES];
+    int n = gt_hm_record_encode(GT_H_SURFACE, v->rec, v->nrec, msg, sizeof msg);
+    rc = n < 0 ? n : gt_hm_surface_decode(msg, (size_t)n, &m->surface, verts, maxverts);
   }
   }
   return rc == GT_OK ? NULL : gt_test_fmt("rec= is not a valid record (%d)", rc);
