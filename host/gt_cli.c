@@ -11,6 +11,7 @@
 #include "gt_config.h"
 #include "gt_errors.h"
 #include "gt_hostmsg.h"
+#include "gt_node.h"
 
 /* Help text column: options left, their help from here on. */
 #define HELP_COLUMN 26

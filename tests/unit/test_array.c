@@ -43,10 +43,12 @@ static gt_array_config config(int transport, unsigned n) {
  * each answer must be its place's in the array. NULL or what is wrong. */
 static const char *identify_all(gt_array *a) {
   unsigned n = gt_array_node_count(a);
-  uint8_t req = GT_H_IDENTIFY_REQ, m[256];
+  uint8_t req[GT_HM_REQUEST_BYTES], m[256];
   unsigned answered = 0;
+  if (gt_hm_request_encode(GT_H_IDENTIFY_REQ, req, sizeof req) != GT_HM_REQUEST_BYTES)
+    return "IDENTIFY_REQ cannot be encoded";
   for (unsigned id = 0; id < n; id++)
-    if (gt_array_host_send(a, id, &req, 1) != GT_OK)
+    if (gt_array_host_send(a, id, req, sizeof req) != GT_OK)
       return gt_test_fmt("host_send to node %u refused", id);
   for (int k = 0; k < 20000 && answered < n; k++) {
     gt_array_run(a, 1);
@@ -57,7 +59,8 @@ static const char *identify_all(gt_array *a) {
       int len = gt_array_host_recv(a, id, m, sizeof m);
       if (len == 0)
         continue;
-      if (len != GT_IDENTIFY_MSG_BYTES || m[0] != GT_H_IDENTIFY)
+      gt_hm_identify idn;
+      if (gt_hm_identify_decode(m, (size_t)len, &idn) != GT_OK)
         return gt_test_fmt("node %u answered %d bytes of type 0x%02x", id, len, m[0]);
       uint8_t c[3];
       unsigned want = 0;
@@ -67,8 +70,8 @@ static const char *identify_all(gt_array *a) {
         if (v >= 0 && v < a->dims[l / 2])
           want |= 1u << l;
       }
-      if (m[17] != want || gt_array_node_id(a, c) != id)
-        return gt_test_fmt("node %u: links 0x%02x, its place has 0x%02x", id, m[17], want);
+      if (idn.link_mask != want || gt_array_node_id(a, c) != id)
+        return gt_test_fmt("node %u: links 0x%02x, its place has 0x%02x", id, idn.link_mask, want);
       answered++;
     }
   }

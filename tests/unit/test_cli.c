@@ -14,6 +14,7 @@
 #include "gt_cli.h"
 #include "gt_errors.h"
 #include "gt_hostmsg.h"
+#include "gt_node.h"
 #include "gt_test.h"
 
 static const gt_cli_command *const *all_tables(void) {
