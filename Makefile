@@ -39,7 +39,7 @@ REF_OBJ := $(patsubst %.c,$(BUILD)/ref/%.o,$(PROTO_SRC) $(FW_SRC) $(SIM_SRC) $(H
 TEST_SRC := $(wildcard tests/unit/test_*.c)
 TEST_BIN := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 
-.PHONY: all deps deps-bench demo test bench clean format check-format
+.PHONY: all deps deps-bench demo test bench clean format check-format install
 all: $(BUILD)/gridtrace $(BUILD)/gridtrace-reference $(BUILD)/gridtrace-node $(TEST_BIN) $(BUILD)/pngdiff
 
 $(BUILD)/fx/firmware/%.o: firmware/%.c
@@ -149,6 +149,44 @@ format:
 
 check-format:
 	clang-format --dry-run --Werror $(wildcard */*.c */*.h tests/unit/*.c tests/unit/*.h tests/fuzz/*.c tests/fuzz/*.h)
+
+# ---- the installable library: make install PREFIX=DIR ----
+# libgridtrace.a holds what a program of its own can use: the protocol
+# codecs (packets, set-up records, host messages, frames, the host link,
+# run-length pixels) and the fixed-point kernels and node of firmware/ (the
+# node needs a port: gt_port.h says what to provide). Its public headers
+# are protocol/*.h and firmware/*.h, installed flat in include/gridtrace/ so
+# their own #include "gt_x.h" lines resolve; programs write
+# #include <gridtrace/gt_wire.h> and build with
+# `pkg-config --cflags --libs gridtrace`. The tool looks for its node
+# programs next to itself (a build tree) or in PREFIX/lib/gridtrace.
+PREFIX  ?= /usr/local
+GT_VERSION := $(shell sed -n 's/^\#define GT_VERSION "\(.*\)"/\1/p' host/gt_version.h 2>/dev/null)
+LIBGT_OBJ := $(patsubst %.c,$(BUILD)/fx/%.o,$(PROTO_SRC) $(FW_SRC))
+PUBLIC_HEADERS := $(wildcard protocol/*.h firmware/*.h)
+
+$(BUILD)/libgridtrace.a: $(LIBGT_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(BUILD)/gridtrace.pc: Makefile host/gt_version.h
+	@mkdir -p $(dir $@)
+	@printf '%s\n' 'prefix=$(PREFIX)' 'exec_prefix=$${prefix}' 'libdir=$${prefix}/lib' \
+	  'includedir=$${prefix}/include' '' 'Name: gridtrace' \
+	  'Description: fixed-point ray tracing kernels and the wire protocol of a ray-tracing processor array' \
+	  'Version: $(GT_VERSION)' 'Cflags: -I$${includedir}' 'Libs: -L$${libdir} -lgridtrace' > $@
+
+install: all firmware $(BUILD)/libgridtrace.a $(BUILD)/gridtrace.pc
+	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/gridtrace/m68k \
+	  $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include/gridtrace \
+	  $(DESTDIR)$(PREFIX)/share/man/man1
+	install -m 755 $(BUILD)/gridtrace $(BUILD)/gridtrace-reference $(DESTDIR)$(PREFIX)/bin/
+	install -m 755 $(BUILD)/gridtrace-node $(DESTDIR)$(PREFIX)/lib/gridtrace/
+	install -m 644 $(M68K_ELF) $(DESTDIR)$(PREFIX)/lib/gridtrace/m68k/
+	install -m 644 $(BUILD)/libgridtrace.a $(DESTDIR)$(PREFIX)/lib/
+	install -m 644 $(BUILD)/gridtrace.pc $(DESTDIR)$(PREFIX)/lib/pkgconfig/
+	install -m 644 $(PUBLIC_HEADERS) $(DESTDIR)$(PREFIX)/include/gridtrace/
+	install -m 644 docs/gridtrace.1 $(DESTDIR)$(PREFIX)/share/man/man1/
 
 clean:
 	rm -rf $(BUILD)
