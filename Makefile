@@ -161,7 +161,10 @@ check-format:
 # `pkg-config --cflags --libs gridtrace`. The tool looks for its node
 # programs next to itself (a build tree) or in PREFIX/lib/gridtrace.
 PREFIX  ?= /usr/local
-GT_VERSION := $(shell sed -n 's/^\#define GT_VERSION "\(.*\)"/\1/p' host/gt_version.h 2>/dev/null)
+# the version the tool's --version prints (one definition, beside the
+# protocol and firmware versions in gt_hostmsg.h)
+GT_VERSION_HEADER := $(firstword $(wildcard protocol/gt_hostmsg.h firmware/gt_hostmsg.h))
+GT_VERSION := $(shell sed -n 's/^\#define GT_VERSION "\(.*\)"/\1/p' $(GT_VERSION_HEADER))
 LIBGT_OBJ := $(patsubst %.c,$(BUILD)/fx/%.o,$(PROTO_SRC) $(FW_SRC))
 PUBLIC_HEADERS := $(wildcard protocol/*.h firmware/*.h)
 
@@ -169,7 +172,7 @@ $(BUILD)/libgridtrace.a: $(LIBGT_OBJ)
 	@rm -f $@
 	ar rcs $@ $^
 
-$(BUILD)/gridtrace.pc: Makefile host/gt_version.h
+$(BUILD)/gridtrace.pc: Makefile $(GT_VERSION_HEADER)
 	@mkdir -p $(dir $@)
 	@printf '%s\n' 'prefix=$(PREFIX)' 'exec_prefix=$${prefix}' 'libdir=$${prefix}/lib' \
 	  'includedir=$${prefix}/include' '' 'Name: gridtrace' \
