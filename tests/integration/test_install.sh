@@ -35,10 +35,13 @@ done
 
 # the example program, built the way a user would: pkg-config only
 export PKG_CONFIG_PATH="$P/lib/pkgconfig"
+# under SAN=1 the installed library is the sanitized build: link its runtime
+san_flags=
+[ "$SAN" = 1 ] && san_flags="-fsanitize=address,undefined"
 ver=$(pkg-config --modversion gridtrace 2>&1)
 flags=$(pkg-config --cflags --libs gridtrace 2>&1)
 if [ -z "$ver" ] || ! cc -std=c99 -Wall -Wextra -Werror tests/install/example.c -o "$T/example" \
-  $flags -lm >"$T/cc.log" 2>&1; then
+  $flags $san_flags -lm >"$T/cc.log" 2>&1; then
   fail install_example_build "version '$ver', flags '$flags': $(head -5 "$T/cc.log")"
 else
   case "$flags" in
