@@ -177,8 +177,8 @@ check-format:
 # programs next to itself (a build tree) or in PREFIX/lib/gridtrace.
 PREFIX  ?= /usr/local
 # the version the tool's --version prints (one definition, beside the
-# protocol and firmware versions in gt_hostmsg.h)
-GT_VERSION_HEADER := $(firstword $(wildcard protocol/gt_hostmsg.h firmware/gt_hostmsg.h))
+# firmware version in gt_node.h)
+GT_VERSION_HEADER := firmware/gt_node.h
 GT_VERSION := $(shell sed -n 's/^\#define GT_VERSION "\(.*\)"/\1/p' $(GT_VERSION_HEADER))
 LIBGT_OBJ := $(patsubst %.c,$(BUILD)/fx/%.o,$(PROTO_SRC) $(FW_SRC))
 PUBLIC_HEADERS := $(wildcard protocol/*.h firmware/*.h)

@@ -1,7 +1,8 @@
 /*
  * gt_nodeprog.c - where the node program of the process transports is:
- * build/gridtrace-node (native) or build/m68k/gridtrace-node.elf under
- * qemu-m68k-static, next to the running gridtrace executable.
+ * gridtrace-node (native) or m68k/gridtrace-node.elf under
+ * qemu-m68k-static, next to the running gridtrace executable (a build
+ * tree) or in ../lib/gridtrace from it (an installed copy).
  */
 #define _DEFAULT_SOURCE
 #include <limits.h>
@@ -31,39 +32,54 @@ int gt_on_path(const char *name) {
   return 0;
 }
 
-/* The node program for a process transport, next to this executable. */
+/* Where node programs are, relative to the directory of this executable:
+ * beside it in a build tree (build/gridtrace-node, build/m68k/...), or in
+ * PREFIX/lib/gridtrace after `make install` (the tool in PREFIX/bin). */
+static const char *const node_program_dirs[] = {"", "../lib/gridtrace/"};
+
+/* The node program for a process transport: the first of
+ * node_program_dirs that has it. */
 int gt_node_program(const char *transport, char *prog, size_t cap, const char **argv_out, char *err,
                     size_t errcap) {
+  int native = !strcmp(transport, "native");
+  const char *file = native ? "gridtrace-node" : "m68k/gridtrace-node.elf";
   ssize_t n = readlink("/proc/self/exe", prog, cap - 64);
-  if (n <= 0) {
+  if (n <= 0 || (size_t)n >= cap - 64) {
     snprintf(err, errcap, "cannot locate the node program");
     return GT_EFAIL;
   }
   prog[n] = 0;
   char *slash = strrchr(prog, '/');
   char *base = slash ? slash + 1 : prog;
-  if (!strcmp(transport, "native")) {
-    strcpy(base, "gridtrace-node");
-    argv_out[0] = prog;
-    argv_out[1] = NULL;
-  } else {
-    strcpy(base, "m68k/gridtrace-node.elf");
-    if (!gt_on_path("qemu-m68k-static")) {
-      snprintf(err, errcap,
-               "--transport qemu needs qemu-m68k-static on PATH "
-               "(Debian package qemu-user-static; make deps installs it)");
-      return GT_EFAIL;
-    }
-    argv_out[0] = "qemu-m68k-static";
-    argv_out[1] = "-cpu";
-    argv_out[2] = "m68000";
-    argv_out[3] = prog;
-    argv_out[4] = NULL;
+  size_t room = cap - (size_t)(base - prog);
+  char first[PATH_MAX] = "";
+  int found = 0;
+  for (size_t k = 0; k < sizeof node_program_dirs / sizeof *node_program_dirs && !found; k++) {
+    snprintf(base, room, "%s%s", node_program_dirs[k], file);
+    if (!k)
+      snprintf(first, sizeof first, "%s", prog);
+    found = access(prog, R_OK) == 0;
   }
-  if (access(prog, R_OK) != 0) {
-    snprintf(err, errcap, "--transport %s: %s is missing (%s)", transport, prog,
-             !strcmp(transport, "native") ? "make all" : "make firmware");
+  if (!found) {
+    snprintf(err, errcap, "--transport %s: %s is missing (%s), and so is %s", transport, first,
+             native ? "make all" : "make firmware", prog);
     return GT_EFAIL;
   }
+  if (native) {
+    argv_out[0] = prog;
+    argv_out[1] = NULL;
+    return GT_OK;
+  }
+  if (!gt_on_path("qemu-m68k-static")) {
+    snprintf(err, errcap,
+             "--transport qemu needs qemu-m68k-static on PATH "
+             "(Debian package qemu-user-static; make deps installs it)");
+    return GT_EFAIL;
+  }
+  argv_out[0] = "qemu-m68k-static";
+  argv_out[1] = "-cpu";
+  argv_out[2] = "m68000";
+  argv_out[3] = prog;
+  argv_out[4] = NULL;
   return GT_OK;
 }
