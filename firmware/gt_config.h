@@ -17,6 +17,9 @@
 #error "GT_REFERENCE must be 0 or 1"
 #endif
 
+/* The optional features (octree, cones, smooth patches, ...). */
+#include "gt_opt.h"
+
 /* Node memory budget: the Calgary boards had 128 KB. */
 #define GT_NODE_RAM_DEFAULT 131072u
 /* Part of the budget taken by the firmware image, its static data and its

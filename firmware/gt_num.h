@@ -16,15 +16,16 @@
 #define GT_CUBE 65536 /* array units per cube edge */
 
 #if GT_REFERENCE
-typedef double gt_coord;  /* stored point (vertex, ray origin) */
-typedef double gt_pos;    /* computed point, may lie outside the cube */
-typedef double gt_dirc;   /* unit-direction component (1.0 == 1.0) */
-typedef double gt_tval;   /* distance along a ray, array units */
-typedef double gt_weight; /* ray weight / carried light (1.0 == 1.0) */
-typedef double gt_rlight; /* light in a return packet (1.0 == 1.0) */
-typedef double gt_coef;   /* material coefficient (1.0 == 1.0) */
-typedef double gt_wpos;   /* wide position (light, eye), array units */
-typedef double gt_cam;    /* camera basis component */
+typedef double gt_coord;     /* stored point (vertex, ray origin) */
+typedef double gt_pos;       /* computed point, may lie outside the cube */
+typedef double gt_dirc;      /* unit-direction component (1.0 == 1.0) */
+typedef double gt_tval;      /* distance along a ray, array units */
+typedef double gt_weight;    /* ray weight / carried light (1.0 == 1.0) */
+typedef double gt_rlight;    /* light in a return packet (1.0 == 1.0) */
+typedef double gt_coef;      /* material coefficient (1.0 == 1.0) */
+typedef double gt_wpos;      /* wide position (light, eye), array units */
+typedef double gt_cam;       /* camera basis component */
+typedef double gt_pixel_sum; /* a pixel's accumulated light (1.0 == 1.0) */
 #else
 typedef uint16_t gt_coord; /* 0..65535 */
 typedef int32_t gt_pos;
@@ -34,7 +35,8 @@ typedef uint8_t gt_weight;  /* 255 == 1.0 */
 typedef uint16_t gt_rlight; /* Q4.12, 4096 == 1.0 */
 typedef uint16_t gt_coef;   /* Q1.15, 32768 == 1.0 */
 typedef int32_t gt_wpos;
-typedef int32_t gt_cam; /* forward has length 2^28 */
+typedef int32_t gt_cam;        /* forward has length 2^28 */
+typedef uint32_t gt_pixel_sum; /* a pixel's accumulated light, Q4.12 */
 #endif
 
 #endif

@@ -37,10 +37,6 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
 int gt_shade_escape(const gt_scene_params *sp, const gt_ray *r, gt_ret *ret);
 
 /* Final 8-bit value of an accumulated pixel channel. */
-#if GT_REFERENCE
-uint8_t gt_pixel_to_u8(double sum);
-#else
-uint8_t gt_pixel_to_u8(uint32_t sum);
-#endif
+uint8_t gt_pixel_to_u8(gt_pixel_sum sum);
 
 #endif

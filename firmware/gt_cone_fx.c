@@ -1,0 +1,191 @@
+/*
+ * gt_cone_fx.c - the open cone and cylinder in the fixed-point build
+ * (GT_OPT_CONES): intersection, normal and bounding box. Formats and the
+ * error bound: docs/fixed-point.md, section 6.5. The reference build's
+ * cone (gt_cone_ref.c) is another algorithm: double needs none of the
+ * scaling that keeps these products within 64 bits.
+ */
+#include "gt_geom.h"
+#include "gt_kernel.h"
+
+#if !GT_REFERENCE && GT_OPT_CONES
+
+/* The cone is c rho = c rb + s a: rho is the distance from the axis, a the
+ * distance along it from the base, and (c, s) the unit direction of the
+ * generatrix in the (a, rho) plane (c = h / l, s = (ra - rb) / l, l the
+ * slant length). Squared, G = c^2 rho^2 - (c rb + s a)^2 = 0: with c and s
+ * at most 1, every term stays within the cube's size, even for flat cones. */
+#define ONE30 ((int64_t)1 << 30)
+
+/* The cone code keeps its values in 32 bits and widens only in k_mul and
+ * these helpers. Shifts are arithmetic (floor), as everywhere in the
+ * firmware. */
+/* x cross w (exact), and x . v */
+GT_NOINLINE static int64_t cross_dot(const int32_t x[3], const int32_t w[3], const int32_t v[3],
+                                     int64_t cr[3]) {
+  for (int i = 0; i < 3; i++) {
+    int j = i == 2 ? 0 : i + 1, k = i == 0 ? 2 : i - 1;
+    cr[i] = k_mul(x[j], w[k]) - k_mul(x[k], w[j]);
+  }
+  return k_dot3(x, v);
+}
+
+GT_NOINLINE static void narrow(const int64_t v[3], int sh, int32_t out[3]) {
+  for (int i = 0; i < 3; i++) {
+    int64_t x = v[i];
+    for (int b = sh; b; b--)
+      x >>= 1;
+    out[i] = (int32_t)x;
+  }
+}
+
+/* H = apex - base; returns |H|^2 (0 if base == apex), and sets the unit
+ * axis W, c W and s W, Q30, and c, s in cw[3], sw[3]. */
+static int64_t cone_frame(const gt_surface *s, int32_t H[3], int32_t W[3], int32_t cw[4],
+                          int32_t sw[4]) {
+  int64_t v[3];
+  int32_t cs[3];
+  for (int a = 0; a < 3; a++) {
+    v[a] = H[a] = (int32_t)gt_cone_apex(s, a) - s->center[a];
+    W[a] = 0;
+  }
+  gt_fx_normalize(v, ONE30, W);
+  v[0] = k_dot3(H, W);
+  v[1] = k_mul(gt_cone_apex_radius(s) - s->radius, 1 << 30);
+  v[2] = 0;
+  gt_fx_normalize(v, ONE30, cs);
+  for (int a = 0; a < 3; a++) {
+    cw[a] = (int32_t)(k_mul(cs[0], W[a]) >> 30);
+    sw[a] = (int32_t)(k_mul(cs[1], W[a]) >> 30);
+  }
+  cw[3] = cs[0];
+  sw[3] = cs[1];
+  return k_dot3(H, H);
+}
+
+/* n / floor(dv / 2^18), the root of C / Q or Q / A in units; a huge value
+ * if that divisor is 0 */
+GT_NOINLINE static int64_t div18(int64_t n, int64_t dv) {
+  dv >>= 18;
+  return dv ? n / dv : ((int64_t)1 << 40);
+}
+
+int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
+  int32_t H[3], W[3], cw[4], sw[4], q[3], d[3], U[3], V[3];
+  int64_t w64[3], Z[6], x[2];
+  int32_t rb = s->radius, ra = gt_cone_apex_radius(s);
+  int64_t hh = cone_frame(s, H, W, cw, sw);
+  for (int a = 0; a < 3; a++) {
+    q[a] = (int32_t)r->origin[a] - s->center[a]; /* |q| < 113512 */
+    d[a] = r->dir[a];
+  }
+  /* The radial parts times c (x cW) and the axial parts times s (. sW):
+   * c U (Q12 units) and s a at the origin, c V (Q30 per unit of t) and
+   * sa = s ad; R = c rb + s a (Q12). */
+  int32_t R = (int32_t)((k_mul(cw[3], rb) + cross_dot(q, cw, sw, w64)) >> 18);
+  narrow(w64, 18, U);
+  int32_t sa = (int32_t)(cross_dot(d, cw, sw, w64) >> 14);
+  narrow(w64, 14, V);
+  /* G(t) = |cU + t cV|^2 - (R + t sa)^2 = A t^2 + 2 B t + C, exactly for
+   * these rounded inputs; B^2 - A C = |X|^2 - |Y|^2 with X = R cV - sa cU,
+   * Y = cU x cV (docs/fixed-point.md), all Q42 (in Z). */
+  int64_t B = cross_dot(U, V, V, Z + 3) - k_mul(R, sa); /* Q42 */
+  int64_t A = k_dot3(V, V) - k_mul(sa, sa);             /* Q60 */
+  int64_t C = k_dot3(U, U) - k_mul(R, R);               /* Q24 */
+  int64_t m = 0;                                        /* the top bit of the largest |Z_i| */
+  for (int a = 0; a < 6; a++) {
+    if (a < 3)
+      Z[a] = k_mul(R, V[a]) - k_mul(sa, U[a]);
+    m |= Z[a] < 0 ? -Z[a] : Z[a];
+  }
+  int k = 0;
+  for (; m >= ONE30; m >>= 1)
+    k++;
+  narrow(Z, k, U); /* below 2^30 now */
+  narrow(Z + 3, k, V);
+  int64_t disc = k_dot3(U, U) - k_dot3(V, V);
+  if (disc < 0)
+    return 0;
+  int64_t sq = (int64_t)gt_isqrt64((uint64_t)disc) << k; /* Q42 */
+  /* the roots C / Q and Q / A, Q = -(B + sign(B) sqrt(disc)): no
+   * cancellation in either, and A = 0 (a ray along a generatrix) only
+   * loses the far one */
+  int64_t Q = B < 0 ? sq - B : -(B + sq);
+  for (int i = 0; i < 2; i++)
+    x[i] = div18(i ? Q : C, i ? A : Q);
+  int o = x[1] < x[0]; /* try the nearer root first */
+  /* the slant length l = sqrt(h^2 + (ra - rb)^2), Q10: only once a root
+   * is in range (its square root costs as much as the roots) */
+  int32_t sl = -1;
+  for (int i = 0; i < 2; i++) {
+    int64_t tt = x[i ^ o];
+    if (!k_t_ok(tt, tmin))
+      continue;
+    if (sl < 0)
+      sl = (int32_t)gt_isqrt64((uint64_t)(hh + k_mul(ra - rb, ra - rb)) << 20);
+    /* On the open cone: the computed point's axial position a and
+     * distance from the axis rho (Q10 units: |p - base| < 2^20.1 for any t
+     * up to GT_T_MAX), turned into the frame of the generatrix: along it,
+     * l u = c a + s (rho - rb) lies in [0, l] (the rims, well conditioned
+     * however flat the cone), and across it, the signed distance
+     * c rho - (c rb + s a) from the cone is at most 3 units (the computed
+     * point is within 2.8; the other nappe of the squared cone,
+     * c rho = -(c rb + s a), is 2 c rho away). */
+    gt_pos p[3];
+    gt_point_at(r, (gt_tval)tt, p);
+    for (int a = 0; a < 3; a++)
+      p[a] -= s->center[a];
+    int32_t ax = (int32_t)(cross_dot(p, W, W, w64) >> 20);
+    narrow(w64, 20, U);
+    int32_t rho = (int32_t)gt_isqrt64((uint64_t)k_dot3(U, U)) - (rb << 10);
+    int64_t u = k_mul(cw[3], ax) + k_mul(sw[3], rho),
+            e = k_mul(cw[3], rho) - k_mul(sw[3], ax); /* Q40 */
+    if (u < 0 || u > k_mul(sl, 1 << 30) || (uint64_t)(e + ((int64_t)3 << 40)) > ((uint64_t)6 << 40))
+      continue;
+    *t = (gt_tval)tt;
+    return 1;
+  }
+  return 0;
+}
+
+/* Outward: the gradient of G, c^2 rad - (c rb + s a) s W, with
+ * c^2 rad = -(q x cW) x cW; Q13 units (the point is within 2^17.5 of the
+ * base). */
+void gt_cone_normal(const gt_surface *s, const gt_pos p[3], gt_dirc n[3]) {
+  int64_t v[3];
+  int32_t q[3], H[3], W[3], cw[4], sw[4], u[3];
+  for (int a = 0; a < 3; a++)
+    q[a] = p[a] - s->center[a];
+  cone_frame(s, H, W, cw, sw);
+  int32_t R = (int32_t)((k_mul(cw[3], s->radius) + cross_dot(q, cw, sw, v)) >> 17);
+  narrow(v, 17, u);
+  cross_dot(u, cw, sw, v);
+  for (int a = 0; a < 3; a++)
+    v[a] = -v[a] - k_mul(R, sw[a]); /* Q43 */
+  if (!gt_fx_unit(v, n)) {          /* the tip of a cone */
+    n[0] = 0;
+    n[1] = 0;
+    n[2] = GT_DIR_ONE;
+  }
+}
+
+/* Bounding box of a cone: the box of its two end discs, each of half-width
+ * r sqrt(1 - H_a^2 / hh) along axis a, rounded up (conservative). */
+void gt_cone_bounds(const gt_surface *s, gt_pos mn[3], gt_pos mx[3]) {
+  int32_t H[3];
+  for (int a = 0; a < 3; a++)
+    H[a] = (int32_t)gt_cone_apex(s, a) - s->center[a];
+  int64_t hh = k_dot3(H, H);
+  for (int a = 0; a < 3; a++) {
+    /* the half-width of a unit disc, Q14, rounded up: (floor(sqrt(x)) +
+     * 1)^2 > x; hh > 0 (base != apex, gt_wire.h) */
+    uint32_t w = gt_isqrt64((uint64_t)((hh - k_mul(H[a], H[a])) * (1 << 28) / hh)) + 1;
+    gt_pos eb = (gt_pos)((s->radius * w + 16383) >> 14);
+    gt_pos ea = (gt_pos)((gt_cone_apex_radius(s) * w + 16383) >> 14);
+    gt_pos b = s->center[a], p = gt_cone_apex(s, a);
+    mn[a] = b - eb < p - ea ? b - eb : p - ea;
+    mx[a] = b + eb > p + ea ? b + eb : p + ea;
+  }
+}
+
+#endif

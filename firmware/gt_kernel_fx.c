@@ -1,0 +1,61 @@
+/*
+ * gt_kernel_fx.c - the fixed-point arithmetic that several kernel files
+ * call (gt_kernel_fx.h): one copy of each in the image. Formats and error
+ * bounds: docs/fixed-point.md.
+ */
+#include "gt_kernel.h"
+
+#if !GT_REFERENCE
+
+GT_NOINLINE int64_t gt_fx_mul(int32_t a, int32_t b) {
+  return (int64_t)a * b;
+}
+
+GT_NOINLINE int64_t gt_fx_dot3(const int32_t a[3], const int32_t b[3]) {
+  return gt_fx_mul(a[0], b[0]) + gt_fx_mul(a[1], b[1]) + gt_fx_mul(a[2], b[2]);
+}
+
+/* Each component comes out within 0.5 LSB plus the length's floor error
+ * (docs/fixed-point.md). */
+int gt_fx_normalize(int64_t v[3], int64_t one, int32_t out[3]) {
+  int64_t m = 0; /* the top bit of the largest |v_a|, all the loops below need */
+  for (int a = 0; a < 3; a++)
+    m |= v[a] < 0 ? -v[a] : v[a];
+  if (m == 0)
+    return 0;
+  while (m >= ((int64_t)1 << 30)) {
+    for (int a = 0; a < 3; a++)
+      v[a] /= 2;
+    m /= 2;
+  }
+  while (m < ((int64_t)1 << 29)) {
+    for (int a = 0; a < 3; a++)
+      v[a] *= 2;
+    m *= 2;
+  }
+  /* |v| < 2^30 now: the squares are 32 x 32 products */
+  int32_t w[3] = {(int32_t)v[0], (int32_t)v[1], (int32_t)v[2]};
+  int64_t len = (int64_t)gt_isqrt64((uint64_t)gt_fx_dot3(w, w));
+  for (int a = 0; a < 3; a++) {
+    int64_t q = (gt_fx_mul(w[a] < 0 ? -w[a] : w[a], (int32_t)one) + len / 2) / len;
+    if (q > one)
+      q = one;
+    out[a] = (int32_t)(w[a] < 0 ? -q : q);
+  }
+  return 1;
+}
+
+int gt_fx_unit(int64_t v[3], gt_dirc out[3]) {
+  int32_t q[3];
+  if (!gt_fx_normalize(v, GT_DIR_ONE, q))
+    return 0;
+  for (int a = 0; a < 3; a++)
+    out[a] = (gt_dirc)q[a];
+  return 1;
+}
+
+GT_NOINLINE int gt_fx_t_in_range(int64_t t, gt_tval tmin) {
+  return (int32_t)(t >> 32) == 0 && (uint32_t)t > (uint32_t)tmin && (uint32_t)t <= GT_T_MAX;
+}
+
+#endif

@@ -1,0 +1,110 @@
+/*
+ * gt_opt.h - the node firmware's optional features, in the style of
+ * lwIP's opt.h: every option has a default here, and a build changes it
+ * without touching this file, either
+ *   - with -DGT_OPT_FILE='"my_opts.h"': that file is included first (the
+ *     minimal 68000 image uses firmware/gt_opts_min.h), or
+ *   - with a gt_opts_local.h on the include path (kept out of git), which
+ *     then applies to every build (firmware, simulator, host), or
+ *   - with -DGT_OPT_X=0 for one option.
+ *
+ * Why options: on the 68000 every byte of code and static data comes out
+ * of the node's 128 KB, and what the image does not take is the scene
+ * arena. docs/architecture.md ("Firmware options") has each option's cost
+ * in bytes, measured by tests/m68k/feature_sizes.sh, and what a node
+ * without it does. A node reports the features it lacks in IDENTIFY
+ * (flags, gt_hostmsg.h), so the host refuses a scene the array cannot
+ * render, naming the node and the feature, before sending any of it.
+ *
+ * Every option is 0 (out) or 1 (in); the defaults are the full firmware,
+ * which is what the simulator models and the tests check.
+ *
+ * Adding a feature (distributed ray tracing, adaptive volumes, ...):
+ *  1. its switch below: #ifndef GT_OPT_X / #define GT_OPT_X 0 or 1 /
+ *     #endif, with a comment saying what it costs, why the default, and
+ *     what a node without it does when asked for it (refuse with
+ *     GT_ENOTSUP and an IDENTIFY bit, or fall back visibly in --stats:
+ *     never a silent drop);
+ *  2. its line in the sanity section (0 or 1; what it depends on);
+ *  3. if a scene or a request can need it: a GT_IDENTIFY_NO_X bit
+ *     (gt_hostmsg.h), set by the node (gt_node.c, GT_IDENTIFY_LACKS) and
+ *     checked by the host (host/gt_render.c, check_features);
+ *  4. GT_OPT_X 0 in gt_opts_min.h, its name in tests/m68k/feature_sizes.sh,
+ *     and its row in the table of docs/architecture.md.
+ * Reserved for the features to come (not implemented; do not define yet):
+ * GT_OPT_DISTRIBUTED (distributed ray tracing: several rays per pixel,
+ * soft shadows, gloss), GT_OPT_ADAPTIVE (volumes that move with the load).
+ */
+#ifndef GT_OPT_H
+#define GT_OPT_H
+
+#if defined(GT_OPT_FILE)
+#include GT_OPT_FILE
+#elif defined(__has_include)
+#if __has_include("gt_opts_local.h")
+#include "gt_opts_local.h"
+#endif
+#endif
+
+/* GT_OPT_OCTREE: Kaplan's space tracing inside a node (gt_octree.c, the
+ * node's leaf walk, gt_box_exit). Costs about 1.8 KB of code. In by
+ * default: it cuts the intersection tests per ray by orders of magnitude
+ * on scenes with many surfaces per node (docs/architecture.md, "Space
+ * tracing"), and takes only arena memory the scene leaves. A node without
+ * it tests every surface in the z-sorted scan order, exactly as when its
+ * octree does not fit: the same picture, more tests, and it counts as a
+ * node without octree in --stats (accel.nodes_without_octree). */
+#ifndef GT_OPT_OCTREE
+#define GT_OPT_OCTREE 1
+#endif
+
+/* GT_OPT_CONES: open cones and cylinders (NFF 'c'; gt_cone_fx.c, the cone
+ * record's decoder). Costs about 2.3 KB of code. In by default: SPD's
+ * tree, rings and shells are made of them. A node without them refuses a
+ * cone record (GT_ENOTSUP) and says so in IDENTIFY; the host refuses the
+ * scene before set-up. */
+#ifndef GT_OPT_CONES
+#define GT_OPT_CONES 1
+#endif
+
+/* GT_OPT_SMOOTH: smooth triangle patches (NFF 'pp': vertex normals
+ * interpolated across the triangle, gt_smooth_normal, the patch record's
+ * decoder). Costs about 0.9 KB of code. In by default: SPD's teapot and
+ * meshes with normals. A node without them refuses a patch record
+ * (GT_ENOTSUP) and says so in IDENTIFY; the host refuses the scene. */
+#ifndef GT_OPT_SMOOTH
+#define GT_OPT_SMOOTH 1
+#endif
+
+/* GT_OPT_EXACT_OVERLAP: the exact separating-axis test of a polygon
+ * against a node's grown volume at set-up (and an octree leaf's box).
+ * Costs about 0.7 KB of code. In by default: it keeps a polygon only
+ * where it really passes, which is what the simulator and its memory
+ * figures (exit 3, --node-ram) assume. Without it a polygon is kept
+ * wherever its bounding box meets the volume: the same picture, more
+ * surfaces stored (docs/architecture.md, "Picture set-up"). Nothing to
+ * refuse, so no IDENTIFY bit: --stats shows the extra stored surfaces. */
+#ifndef GT_OPT_EXACT_OVERLAP
+#define GT_OPT_EXACT_OVERLAP 1
+#endif
+
+/* ---- sanity: a misspelt or half-set option is a build error ---- */
+#if GT_OPT_OCTREE != 0 && GT_OPT_OCTREE != 1
+#error "GT_OPT_OCTREE must be 0 or 1"
+#endif
+#if GT_OPT_CONES != 0 && GT_OPT_CONES != 1
+#error "GT_OPT_CONES must be 0 or 1"
+#endif
+#if GT_OPT_SMOOTH != 0 && GT_OPT_SMOOTH != 1
+#error "GT_OPT_SMOOTH must be 0 or 1"
+#endif
+#if GT_OPT_EXACT_OVERLAP != 0 && GT_OPT_EXACT_OVERLAP != 1
+#error "GT_OPT_EXACT_OVERLAP must be 0 or 1"
+#endif
+/* The reserved names mean nothing yet: a build that sets one expects a
+ * feature this firmware does not have. */
+#if defined(GT_OPT_DISTRIBUTED) || defined(GT_OPT_ADAPTIVE)
+#error "GT_OPT_DISTRIBUTED and GT_OPT_ADAPTIVE are reserved: this firmware has no such feature"
+#endif
+
+#endif
