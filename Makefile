@@ -85,7 +85,7 @@ $(BUILD)/node/firmware/port/posix/%.o: firmware/port/posix/%.c
 	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -Ifirmware/port -MMD -MP -c $< -o $@
 $(BUILD)/node/%.o: %.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -Ifirmware/port $(FW_NOFLOAT) -MMD -MP -c $< -o $@
+	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -Ifirmware/port -Ifirmware/port/posix $(FW_NOFLOAT) -MMD -MP -c $< -o $@
 $(BUILD)/gridtrace-node: $(NODE_OBJ)
 	$(CC) $(CFLAGS) -o $@ $^
 

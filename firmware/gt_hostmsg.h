@@ -45,10 +45,17 @@ enum { GT_CPU_HOST = 0, GT_CPU_M68000 = 1 };
 /* IDENTIFY payload after the type byte (27 bytes): 'G' 'T', protocol
  * version u8, firmware major u8, minor u8, cpu u8, node RAM u32, arena
  * u32, mailbox bytes u16, link mask u8 (bit l: link l is wired), flags u8
- * (bit 0 configured), id u16, cell x,y,z u8, dims x,y,z u8 (zeros until
+ * (GT_IDENTIFY_*), id u16, cell x,y,z u8, dims x,y,z u8 (zeros until
  * configured), max depth u8 (the recursion limit the board's link
  * mailboxes are divided for: CONFIG must ask for the same). */
 #define GT_IDENTIFY_MSG_BYTES 28
+/* IDENTIFY flags. Bits 1-3: optional features (firmware/gt_opt.h) this
+ * image was built without; a full image (every image before the options)
+ * sets none of them, so the bits say what is missing. */
+#define GT_IDENTIFY_CONFIGURED 1u
+#define GT_IDENTIFY_NO_OCTREE 2u /* tests every surface (as with --accel none) */
+#define GT_IDENTIFY_NO_CONES 4u  /* refuses cone records (GT_ENOTSUP) */
+#define GT_IDENTIFY_NO_SMOOTH 8u /* refuses smooth-patch records (GT_ENOTSUP) */
 
 /* LINK payload: count u8, then that many u32: the node's gt_hl_stats in
  * field order, then host messages it rejected with ERROR. */
@@ -105,7 +112,8 @@ enum {
   GT_CTR_EYE_HIT,       /* eye rays whose nearest hit is here (SPD "eye hit rays") */
   GT_CTR_OCT_CELLS,     /* octree leaves visited by rays */
   GT_CTR_OCT_BYTES,     /* bytes of this node's octree (and its per-surface marks) */
-  GT_CTR_OCT_FALLBACK,  /* 1 if the octree did not fit the arena (the node tests every surface) */
+  GT_CTR_OCT_FALLBACK,  /* 1 if the node has no octree (it did not fit the arena, or the image
+                           has none: GT_OPT_OCTREE); it tests every surface */
   GT_CTR_COUNT
 };
 

@@ -48,6 +48,12 @@ typedef struct {
 } packed_tri;
 typedef char packed_tri_is_32_bytes[sizeof(packed_tri) == 32 || GT_REFERENCE ? 1 : -1];
 
+/* IDENTIFY's flags: the optional features (gt_opt.h) this image was built
+ * without, so the host can refuse a scene that needs one before set-up. */
+#define GT_IDENTIFY_LACKS                                                                          \
+  ((GT_OPT_OCTREE ? 0u : GT_IDENTIFY_NO_OCTREE) | (GT_OPT_CONES ? 0u : GT_IDENTIFY_NO_CONES) |     \
+   (GT_OPT_SMOOTH ? 0u : GT_IDENTIFY_NO_SMOOTH))
+
 /* Mailbox classes (docs/architecture.md, "Deadlock freedom"). */
 enum { CLS_RETURN = 0, CLS_SETUP = 1, CLS_TO_ORIGIN = 2, CLS_TRACED = 3 };
 
@@ -235,9 +241,11 @@ static const gt_surface *surf_at(const gt_node *n, uint32_t i, gt_surface *buf) 
 #endif
 }
 
+#if GT_OPT_OCTREE
 static const gt_surface *oct_get(void *ctx, uint32_t i, gt_surface *buf) {
   return surf_at((const gt_node *)ctx, i, buf);
 }
+#endif
 
 unsigned gt_node_class_count(unsigned max_depth) {
   return CLS_TRACED + 8u * max_depth + 8u;
@@ -424,6 +432,7 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
  * later leaf can hold a nearer (or equally near) one: the result is the
  * linear scan's, hit for hit (tested: identical images). Returns 0 if
  * the ray's entry point is not in this volume (then the caller scans). */
+#if GT_OPT_OCTREE
 static int search_octree(gt_node *n, const gt_ray *r, int shadow, gt_tval tlight, gt_tval texit,
                          hit_search *h) {
   gt_tval t = gt_cell_enter(r, n->dims, n->cell);
@@ -463,6 +472,19 @@ static int search_octree(gt_node *n, const gt_ray *r, int shadow, gt_tval tlight
   }
   return 1;
 }
+#else
+/* Built without the octree (GT_OPT_OCTREE): every ray takes the scan. */
+static int search_octree(gt_node *n, const gt_ray *r, int shadow, gt_tval tlight, gt_tval texit,
+                         hit_search *h) {
+  (void)n;
+  (void)r;
+  (void)shadow;
+  (void)tlight;
+  (void)texit;
+  (void)h;
+  return 0;
+}
+#endif
 
 /* Plan what a ray at this node becomes. Sets *end_counter to the GT_CTR_END_*
  * to count if the ray ends here (or GT_CTR_COUNT if it travels on),
@@ -641,6 +663,10 @@ static void selfq_remove(gt_node *n, uint32_t i) {
 
 /* ---------------- scene set-up ---------------- */
 
+#if !GT_OPT_CONES || !GT_OPT_SMOOTH
+static void send_error(gt_node *n, uint8_t type, int rc);
+#endif
+
 void gt_surface_cells(const gt_surface *s, const uint8_t dims[3], uint8_t lo[3], uint8_t hi[3]) {
   gt_pos mn[3], mx[3];
   gt_surface_bounds(s, mn, mx);
@@ -707,6 +733,12 @@ static void store_surface(gt_node *n, const gt_surface *s) {
 static int handle_surface(gt_node *n, const uint8_t *buf, size_t len, int from) {
   gt_surface s;
   int rc = gt_unpack_surface(buf, len, &s, n->scratch_verts, GT_POLY_MAX_VERTS);
+#if !GT_OPT_CONES || !GT_OPT_SMOOTH
+  if (rc == GT_ENOTSUP && from == SELF) { /* a kind this image lacks: tell the host */
+    send_error(n, GT_H_SURFACE, rc);
+    return 1;
+  }
+#endif
   if (rc < 0 || s.material >= n->nmaterials) {
     n->last_error = rc < 0 ? rc : GT_EINVAL;
     n->badlink = from != SELF;
@@ -756,6 +788,10 @@ static void build_octree(gt_node *n) {
   n->ctr[GT_CTR_OCT_BYTES] = 0;
   if (n->accel_none)
     return;
+#if !GT_OPT_OCTREE
+  /* built without it: the scan, reported as when the octree does not fit */
+  n->ctr[GT_CTR_OCT_FALLBACK] = 1;
+#else
   uint32_t mark = n->arena_used;
   n->oct_marks = arena_try(n, n->nsurf * (uint32_t)sizeof(uint16_t));
   if (n->oct_marks) {
@@ -788,6 +824,7 @@ static void build_octree(gt_node *n) {
     n->oct_marks[i] = 0;
   n->oct_mark = 0;
   n->ctr[GT_CTR_OCT_BYTES] = n->arena_used - mark;
+#endif
 }
 
 /* The scan order: every surface by lowest z (radix exchange sort on 16-bit
@@ -932,7 +969,7 @@ static void send_identify(gt_node *n) {
   gt_put_u32(m + 11, n->arena_cap);
   gt_put_u16(m + 15, (uint16_t)info.mailbox_bytes);
   m[17] = info.link_mask;
-  m[18] = n->configured ? 1u : 0u;
+  m[18] = (uint8_t)((n->configured ? GT_IDENTIFY_CONFIGURED : 0u) | GT_IDENTIFY_LACKS);
   gt_put_u16(m + 19, n->configured ? n->id : 0u);
   for (int a = 0; a < 3; a++) {
     m[21 + a] = n->configured ? n->cell[a] : 0u;

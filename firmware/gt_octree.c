@@ -1,9 +1,12 @@
 /*
  * gt_octree.c - the node's octree (gt_octree.h): build and point location.
- * The same code in both builds (gt_pos is int32 or double).
+ * The same code in both builds (gt_pos is int32 or double). Only with
+ * GT_OPT_OCTREE (gt_opt.h).
  */
 #include "gt_octree.h"
 #include "gt_geom.h"
+
+#if GT_OPT_OCTREE
 
 typedef struct {
   uint8_t *mem;
@@ -191,3 +194,5 @@ const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[
   }
   return c;
 }
+
+#endif

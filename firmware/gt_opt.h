@@ -17,7 +17,8 @@
  * render, naming the node and the feature, before sending any of it.
  *
  * Every option is 0 (out) or 1 (in); the defaults are the full firmware,
- * which is what the simulator models and the tests check.
+ * which is what the simulator models and the tests check. The costs below
+ * are 68000 bytes (-Os), from the table in docs/architecture.md.
  *
  * Adding a feature (distributed ray tracing, adaptive volumes, ...):
  *  1. its switch below: #ifndef GT_OPT_X / #define GT_OPT_X 0 or 1 /
@@ -47,7 +48,7 @@
 #endif
 
 /* GT_OPT_OCTREE: Kaplan's space tracing inside a node (gt_octree.c, the
- * node's leaf walk, gt_box_exit). Costs about 1.8 KB of code. In by
+ * node's leaf walk, gt_box_exit). Costs 2.3 KB of code. In by
  * default: it cuts the intersection tests per ray by orders of magnitude
  * on scenes with many surfaces per node (docs/architecture.md, "Space
  * tracing"), and takes only arena memory the scene leaves. A node without
@@ -59,7 +60,7 @@
 #endif
 
 /* GT_OPT_CONES: open cones and cylinders (NFF 'c'; gt_cone_fx.c, the cone
- * record's decoder). Costs about 2.3 KB of code. In by default: SPD's
+ * record's decoder). Costs 2.8 KB of code. In by default: SPD's
  * tree, rings and shells are made of them. A node without them refuses a
  * cone record (GT_ENOTSUP) and says so in IDENTIFY; the host refuses the
  * scene before set-up. */
@@ -69,7 +70,7 @@
 
 /* GT_OPT_SMOOTH: smooth triangle patches (NFF 'pp': vertex normals
  * interpolated across the triangle, gt_smooth_normal, the patch record's
- * decoder). Costs about 0.9 KB of code. In by default: SPD's teapot and
+ * decoder). Costs 1.1 KB of code. In by default: SPD's teapot and
  * meshes with normals. A node without them refuses a patch record
  * (GT_ENOTSUP) and says so in IDENTIFY; the host refuses the scene. */
 #ifndef GT_OPT_SMOOTH
@@ -78,7 +79,7 @@
 
 /* GT_OPT_EXACT_OVERLAP: the exact separating-axis test of a polygon
  * against a node's grown volume at set-up (and an octree leaf's box).
- * Costs about 0.7 KB of code. In by default: it keeps a polygon only
+ * Costs 1.1 KB of code. In by default: it keeps a polygon only
  * where it really passes, which is what the simulator and its memory
  * figures (exit 3, --node-ram) assume. Without it a polygon is kept
  * wherever its bounding box meets the volume: the same picture, more

@@ -140,6 +140,9 @@ int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*
     return GT_OK;
   }
   if ((buf[0] & 0x3F) == GT_SETUP_PATCH) {
+#if !GT_OPT_SMOOTH
+    return GT_ENOTSUP; /* built without smooth patches (gt_opt.h) */
+#else
     gt_patch_rec r;
     if (maxverts < 2 * GT_SMOOTH_VERTS)
       return GT_EINVAL;
@@ -163,8 +166,12 @@ int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*
     s->verts = verts;
     gt_polygon_axes(s);
     return GT_OK;
+#endif
   }
   if ((buf[0] & 0x3F) == GT_SETUP_CONE) {
+#if !GT_OPT_CONES
+    return GT_ENOTSUP; /* built without cones (gt_opt.h) */
+#else
     gt_cone_rec r;
     int rc = gt_cone_decode(buf, len, &r);
     if (rc < 0)
@@ -177,6 +184,7 @@ int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*
     s->radius = r.end[GT_CONE_BASE][GT_CONE_RADIUS];
     gt_cone_set_apex(s, r.end[GT_CONE_APEX], r.end[GT_CONE_APEX][GT_CONE_RADIUS]);
     return GT_OK;
+#endif
   }
   gt_polygon_rec r;
   r.verts = verts;
@@ -322,6 +330,9 @@ int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*
   if (len < 1 + sizeof *s)
     return GT_ESHORT;
   memcpy(s, buf + 1, sizeof *s);
+  if ((!GT_OPT_CONES && s->kind == GT_SURF_CONE) ||
+      (!GT_OPT_SMOOTH && s->kind == GT_SURF_POLYGON && (s->flags & GT_SURF_SMOOTH)))
+    return GT_ENOTSUP; /* built without them (gt_opt.h) */
   if (s->kind == GT_SURF_POLYGON) {
     unsigned slots = gt_surface_vert_slots(s);
     if (slots > maxverts || len != 1 + sizeof *s + slots * sizeof verts[0] ||

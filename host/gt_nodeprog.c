@@ -1,7 +1,9 @@
 /*
  * gt_nodeprog.c - where the node program of the process transports is:
  * build/gridtrace-node (native) or build/m68k/gridtrace-node.elf under
- * qemu-m68k-static, next to the running gridtrace executable.
+ * qemu-m68k-static, next to the running gridtrace executable, unless
+ * GRIDTRACE_NODE_PROGRAM names another (such as the minimal 68000 image,
+ * build/m68k-min/gridtrace-node-min.elf).
  */
 #define _DEFAULT_SOURCE
 #include <limits.h>
@@ -31,7 +33,8 @@ int gt_on_path(const char *name) {
   return 0;
 }
 
-/* The node program for a process transport, next to this executable. */
+/* The node program for a process transport: next to this executable, or
+ * the one GRIDTRACE_NODE_PROGRAM names. */
 int gt_node_program(const char *transport, char *prog, size_t cap, const char **argv_out) {
   ssize_t n = readlink("/proc/self/exe", prog, cap - 64);
   if (n <= 0) {
@@ -57,6 +60,14 @@ int gt_node_program(const char *transport, char *prog, size_t cap, const char **
     argv_out[2] = "m68000";
     argv_out[3] = prog;
     argv_out[4] = NULL;
+  }
+  const char *other = getenv("GRIDTRACE_NODE_PROGRAM");
+  if (other && *other) {
+    if (strlen(other) >= cap) {
+      fprintf(stderr, "gridtrace: GRIDTRACE_NODE_PROGRAM is too long\n");
+      return GT_EXIT_FAIL;
+    }
+    strcpy(prog, other);
   }
   if (access(prog, R_OK) != 0) {
     fprintf(stderr, "gridtrace: --transport %s: %s is missing (%s)\n", transport, prog,

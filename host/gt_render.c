@@ -38,6 +38,7 @@ typedef struct {
   uint8_t flags, error_link;
   uint32_t surfaces, selfq_peak;
   int32_t last_error;
+  uint8_t lacks; /* from IDENTIFY: GT_IDENTIFY_NO_* (features it was built without) */
 } node_status;
 
 typedef struct {
@@ -65,8 +66,9 @@ static int unexpected(link_ctx *c, unsigned id, const uint8_t *m, int len) {
   char nm[160];
   node_name(c, id, nm, sizeof nm);
   if (len >= 6 && m[0] == GT_H_ERROR)
-    snprintf(c->err, c->errcap, "%s rejected host message 0x%02x (error %d)", nm, m[1],
-             (int)gt_get_u32(m + 2));
+    snprintf(c->err, c->errcap, "%s rejected host message 0x%02x (error %d%s)", nm, m[1],
+             (int)gt_get_u32(m + 2),
+             (int32_t)gt_get_u32(m + 2) == GT_ENOTSUP ? ": a feature it was built without" : "");
   else
     snprintf(c->err, c->errcap, "%s sent an unexpected message 0x%02x (%d bytes)", nm,
              len > 0 ? m[0] : 0, len);
@@ -332,6 +334,40 @@ static int take_identify(link_ctx *c, unsigned id, const uint8_t *m, int len, co
     return GT_EXIT_INPUT;
   }
   c->ram[id] = gt_get_u32(m + 7);
+  c->st[id].lacks = m[18] & (GT_IDENTIFY_NO_OCTREE | GT_IDENTIFY_NO_CONES | GT_IDENTIFY_NO_SMOOTH);
+  return GT_EXIT_OK;
+}
+
+/* A node built without a feature (firmware/gt_opt.h; IDENTIFY says which)
+ * would refuse the surfaces that need it: refuse the scene before any of
+ * it is sent, naming the first node of a surface's cell box (the nodes
+ * that read its record) that lacks the feature. A node without the
+ * octree needs nothing: it tests every surface, as --stats shows
+ * (accel.nodes_without_octree). */
+static int check_features(link_ctx *c, const gt_mapped_scene *ms, const uint8_t dims[3],
+                          const char *scene_path) {
+  for (unsigned i = 0; i < ms->nsurf; i++) {
+    const gt_surface *s = &ms->surf[i];
+    int cone = s->kind == GT_SURF_CONE;
+    if (!cone && !(s->kind == GT_SURF_POLYGON && (s->flags & GT_SURF_SMOOTH)))
+      continue;
+    uint8_t bit = cone ? GT_IDENTIFY_NO_CONES : GT_IDENTIFY_NO_SMOOTH, lo[3], hi[3], cell[3];
+    gt_surface_cells(s, dims, lo, hi);
+    for (cell[2] = lo[2]; cell[2] <= hi[2]; cell[2]++)
+      for (cell[1] = lo[1]; cell[1] <= hi[1]; cell[1]++)
+        for (cell[0] = lo[0]; cell[0] <= hi[0]; cell[0]++) {
+          unsigned id = gt_sim_node_id(c->sim, cell);
+          if (!(c->st[id].lacks & bit))
+            continue;
+          char nm[160];
+          node_name(c, id, nm, sizeof nm);
+          snprintf(c->err, c->errcap,
+                   "%s was built without %s (%s=0); %s has them (surface %u reaches that node)", nm,
+                   cone ? "cones" : "smooth patches", cone ? "GT_OPT_CONES" : "GT_OPT_SMOOTH",
+                   scene_path, i + 1);
+          return GT_EXIT_INPUT;
+        }
+  }
   return GT_EXIT_OK;
 }
 
@@ -442,7 +478,7 @@ int gt_render_mapped(const gt_mapped_scene *scene_ms, const char *scene_path,
     rc = GT_EXIT_FAIL;
     goto out;
   }
-  if ((rc = identify_wave(&c, o)))
+  if ((rc = identify_wave(&c, o)) || (rc = check_features(&c, &ms, o->dims, scene_path)))
     goto out;
 
   /* set-up: configuration, materials, lights, camera to every node */

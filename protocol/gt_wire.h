@@ -25,6 +25,8 @@ enum {
   GT_ENOMEM = -3, /* node arena exhausted */
   GT_EFULL = -4,  /* mailbox has no room (not an error: retry later) */
   GT_ESTATE = -5, /* message not valid in the current state */
+  /* a feature the node's firmware was built without (firmware/gt_opt.h) */
+  GT_ENOTSUP = -6,
 };
 
 /* Big-endian field access, shared by every codec in the tree. */

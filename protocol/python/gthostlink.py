@@ -43,6 +43,7 @@ EINVAL = -1
 ESHORT = -2
 EFULL = -4
 ESTATE = -5  # message not valid in the node's current state
+ENOTSUP = -6  # a feature the node was built without (firmware/gt_opt.h)
 
 # ---- gt_hostlink.h ----
 FRAG_MAX = 64  # message bytes per DATA frame
@@ -603,6 +604,12 @@ CPU_HOST, CPU_M68000 = 0, 1
 CONFIG_MSG_BYTES = 28
 STATUS_MSG_BYTES = 43
 IDENTIFY_MSG_BYTES = 28
+# IDENTIFY flags: bit 0 configured; bits 1-3 the optional features the
+# node's image was built without (none on a full image)
+IDENTIFY_CONFIGURED = 1
+IDENTIFY_NO_OCTREE = 2
+IDENTIFY_NO_CONES = 4
+IDENTIFY_NO_SMOOTH = 8
 ERROR_MSG_BYTES = 6
 LINK_FIELDS = 11  # the 10 Stats fields, then host messages rejected with ERROR
 CTR_COUNT = 23
@@ -711,7 +718,7 @@ class Identify:
     arena: int
     mailbox: int
     link_mask: int  # bit l: link l (-x,+x,-y,+y,-z,+z) is wired
-    flags: int  # bit 0: configured
+    flags: int  # IDENTIFY_CONFIGURED, IDENTIFY_NO_* (features the image lacks)
     id: int  # id, cell and dims are zeros until configured
     cell: tuple[int, int, int]
     dims: tuple[int, int, int]
@@ -719,7 +726,7 @@ class Identify:
 
     @property
     def configured(self) -> bool:
-        return bool(self.flags & 1)
+        return bool(self.flags & IDENTIFY_CONFIGURED)
 
 
 _IDENTIFY = struct.Struct(">B2sBBBBIIHBBH3B3BB")

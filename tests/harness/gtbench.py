@@ -36,6 +36,8 @@ import gthostlink as hl  # noqa: E402
 # GT_BUILD: the build tree under test (build/san for make test SAN=1)
 GRIDTRACE = ROOT / os.environ.get("GT_BUILD", "build") / "gridtrace"
 M68K_ELF = ROOT / "build" / "m68k" / "gridtrace-node.elf"
+# every optional feature out (firmware/gt_opts_min.h)
+M68K_MIN_ELF = ROOT / "build" / "m68k-min" / "gridtrace-node-min.elf"
 BAUD = 115200
 
 
@@ -71,7 +73,8 @@ class ArrayServer:
     path per line on stdout in node-id order. Stopped with SIGTERM."""
 
     def __init__(self, dims: str = "1x1", qemu: bool = False, fault_rate: float | None = None,
-                 seed: int | None = None, start_timeout: float = 20.0):
+                 seed: int | None = None, start_timeout: float = 20.0,
+                 node_program: Path | None = None):
         self.argv = [str(GRIDTRACE), "array", "--array", dims, "--transport", "pty"]
         if qemu:
             self.argv.append("--qemu")
@@ -80,8 +83,11 @@ class ArrayServer:
         nodes = 1
         for d in dims.split("x"):
             nodes *= int(d)
+        env = None
+        if node_program is not None:  # another node image (gt_nodeprog.c)
+            env = dict(os.environ, GRIDTRACE_NODE_PROGRAM=str(node_program))
         self.proc = subprocess.Popen(self.argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                     cwd=ROOT)
+                                     cwd=ROOT, env=env)
         self.ptys: list[str] = []
         buf = b""
         deadline = time.monotonic() + start_timeout

@@ -8,6 +8,7 @@ set -u
 . "$(dirname "$0")/../tools/testlib.sh"
 CHECK=tests/m68k/check_68000.sh
 ELF=build/m68k/gridtrace-node.elf
+MIN_ELF=build/m68k-min/gridtrace-node-min.elf
 HELPERS_ELF=build/m68k/tests/test_helpers.elf
 M68K_CC=${M68K_CC:-m68k-linux-gnu-gcc}
 M68K_AS=${M68K_AS:-m68k-linux-gnu-as}
@@ -33,7 +34,7 @@ isa_68000_only() {
     fail m68k_isa_68000_only "build failed: $(tail -5 "$T/build")"
     return
   fi
-  if bash "$CHECK" "$ELF" "$HELPERS_ELF" >"$T/check" 2>&1; then
+  if bash "$CHECK" "$ELF" "$MIN_ELF" "$HELPERS_ELF" >"$T/check" 2>&1; then
     sed 's/^/  /' "$T/check"
     pass m68k_isa_68000_only
   else
@@ -205,10 +206,12 @@ EOF
   fi
 }
 
-# --- the image fits the node's 128 KB (make size) ---
+# --- both images (default and minimal) fit the node's 128 KB (make size) ---
 fits_128k() {
-  if m68k_make size >"$T/size" 2>&1; then
-    pass "m68k_image_fits_128k ($(grep '^PASS size' "$T/size" | sed 's/^PASS size: //'))"
+  if m68k_make size >"$T/size" 2>&1 && [ "$(grep -c '^PASS size' "$T/size")" -eq 2 ] &&
+    grep -q "^m68k image $MIN_ELF" "$T/size"; then
+    pass "m68k_image_fits_128k ($(grep '^PASS size' "$T/size" | sed 's/^PASS size: //' |
+      paste -sd ';'))"
   else
     fail m68k_image_fits_128k "$(grep -E '^ |^FAIL' "$T/size" | tr -s ' ' | tr '\n' ';')"
   fi

@@ -3,8 +3,10 @@
 #
 # Included from the main Makefile (`include firmware/port/m68k/build.mk`),
 # or used alone: `make -f firmware/port/m68k/build.mk firmware`.
-#   make firmware     build/m68k/gridtrace-node.elf
-#   make size         section sizes and the 128 KB budget (fails if over)
+#   make firmware     build/m68k/gridtrace-node.elf (every feature of
+#                     firmware/gt_opt.h) and build/m68k-min/
+#                     gridtrace-node-min.elf (none: firmware/gt_opts_min.h)
+#   make size         section sizes of both and the 128 KB budget (fails if over)
 #   make check-68000  reject any instruction a 68000 cannot execute
 #
 # Only M68K_* variables and the three targets above are defined here, and
@@ -27,6 +29,16 @@ M68K_NM ?= $(M68K_CROSS)nm
 M68K_SIZE ?= $(M68K_CROSS)size
 M68K_BUILD ?= build/m68k
 M68K_ELF := $(M68K_BUILD)/gridtrace-node.elf
+# Options of the default image (empty: gt_opt.h's defaults). For one image
+# with a feature out, e.g. tests/m68k/feature_sizes.sh:
+#   make M68K_BUILD=build/m68k-x M68K_OPT_FLAGS=-DGT_OPT_CONES=0 build/m68k-x/gridtrace-node.elf
+M68K_OPT_FLAGS ?=
+# The minimal image: every optional feature out. The same arena
+# (GT_IMAGE_RESERVE is the host's and the simulator's too); `make size`
+# says how much more it could afford.
+M68K_MIN_BUILD ?= build/m68k-min
+M68K_MIN_ELF := $(M68K_MIN_BUILD)/gridtrace-node-min.elf
+M68K_MIN_OPT_FLAGS := -DGT_OPT_FILE='"gt_opts_min.h"'
 # Objects depend on this file: changed flags rebuild them.
 M68K_MK := firmware/port/m68k/build.mk
 
@@ -70,7 +82,7 @@ M68K_WARN = -std=c99 -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-protot
 M68K_CFLAGS = -m68000 -msoft-float -ffreestanding -nostdlib -static $(M68K_OPT) -g \
   -fno-jump-tables -ffunction-sections -fdata-sections -fno-store-merging $(M68K_WARN)
 M68K_CFLAGS_CODEC = -fno-expensive-optimizations
-M68K_CPPFLAGS = -Iprotocol -Ifirmware -Ifirmware/port -Ifirmware/port/stream
+M68K_CPPFLAGS = -Iprotocol -Ifirmware -Ifirmware/port -Ifirmware/port/stream -Ifirmware/port/m68k
 M68K_ASFLAGS = -m68000 -Wa,--fatal-warnings
 M68K_LDSCRIPT = firmware/port/m68k/m68k.ld
 # The --defsym options come before -T: the script's defaults
@@ -95,16 +107,25 @@ M68K_S_OBJ := $(patsubst %.S,$(M68K_BUILD)/%.o,$(M68K_RT_S_SRC))
 M68K_RT_OBJ := $(patsubst %.c,$(M68K_BUILD)/%.o,$(M68K_RT_C_SRC)) $(M68K_S_OBJ) $(M68K_HELPERS_OBJ)
 M68K_NODE_OBJ := $(patsubst %.c,$(M68K_BUILD)/%.o,$(M68K_FW_SRC) $(M68K_STREAM_SRC)) $(M68K_RT_OBJ)
 
+# The minimal image: the firmware and the stream port again with its
+# options; start-up, system calls and helpers are the same objects.
+M68K_MIN_C_OBJ := $(patsubst %.c,$(M68K_MIN_BUILD)/%.o,$(M68K_FW_SRC) $(M68K_STREAM_SRC))
+
 M68K_TEST_HELPERS_ELF := $(M68K_BUILD)/tests/test_helpers.elf
 
 .PHONY: firmware size check-68000
 
-firmware: $(M68K_ELF)
+firmware: $(M68K_ELF) $(M68K_MIN_ELF)
 
 $(M68K_C_OBJ): $(M68K_BUILD)/%.o: %.c $(M68K_MK)
 	@mkdir -p $(dir $@)
 	$(M68K_CC) $(M68K_CFLAGS) $(if $(filter protocol/gt_wire.c,$<),$(M68K_CFLAGS_CODEC)) \
-	  $(M68K_CPPFLAGS) -MMD -MP -c $< -o $@
+	  $(M68K_CPPFLAGS) $(M68K_OPT_FLAGS) -MMD -MP -c $< -o $@
+
+$(M68K_MIN_C_OBJ): $(M68K_MIN_BUILD)/%.o: %.c $(M68K_MK)
+	@mkdir -p $(dir $@)
+	$(M68K_CC) $(M68K_CFLAGS) $(if $(filter protocol/gt_wire.c,$<),$(M68K_CFLAGS_CODEC)) \
+	  $(M68K_CPPFLAGS) $(M68K_MIN_OPT_FLAGS) -MMD -MP -c $< -o $@
 
 # The helpers must not call anything: an undefined symbol here would be a
 # helper calling itself or one that is not 68000-safe.
@@ -123,6 +144,9 @@ $(M68K_ELF): $(M68K_NODE_OBJ) $(M68K_LDSCRIPT)
 	  echo "$@: no firmware/port/stream/*.c: the stream port provides main()"; exit 1; fi
 	$(M68K_CC) $(M68K_CFLAGS) $(M68K_LDFLAGS) -o $@ $(M68K_NODE_OBJ)
 
+$(M68K_MIN_ELF): $(M68K_MIN_C_OBJ) $(M68K_RT_OBJ) $(M68K_LDSCRIPT)
+	$(M68K_CC) $(M68K_CFLAGS) $(M68K_LDFLAGS) -o $@ $(M68K_MIN_C_OBJ) $(M68K_RT_OBJ)
+
 # Helper self-test (tests/integration/test_m68k_helpers.sh runs it).
 $(M68K_BUILD)/tests/test_helpers.o: tests/m68k/test_helpers.c $(M68K_MK)
 	@mkdir -p $(dir $@)
@@ -135,9 +159,9 @@ $(M68K_TEST_HELPERS_ELF): $(M68K_BUILD)/tests/test_helpers.o $(M68K_RT_OBJ) $(M6
 # section sizes, so alignment padding is counted: __image_start ..
 # __image_end is exactly the RAM the image occupies (m68k.ld). The mailbox
 # memory (.dpram) lies outside it and is reported apart.
-size: $(M68K_ELF)
-	@$(M68K_SIZE) -A -d $(M68K_ELF) | grep -v -e '^\.debug' -e '^\.comment' -e '^$$'
-	@elf=$(M68K_ELF); limit=$(M68K_RAM_BYTES); \
+define M68K_SIZE_REPORT
+	@$(M68K_SIZE) -A -d $(1) | grep -v -e '^\.debug' -e '^\.comment' -e '^$$'
+	@elf=$(1); limit=$(M68K_RAM_BYTES); \
 	sym() { v=$$($(M68K_NM) "$$elf" | awk -v s="$$1" '$$3 == s { print $$1 }'); echo $$((0x$${v:-0})); }; \
 	sec() { v=$$($(M68K_SIZE) -A -d "$$elf" | awk -v s="$$1" '$$1 == s { print $$2 }'); echo $${v:-0}; }; \
 	start=$$(sym __image_start); end=$$(sym __image_end); stack=$$(sym __stack_size); \
@@ -162,15 +186,25 @@ size: $(M68K_ELF)
 	printf '  %-12s %7d  (page alignment for qemu, M68K_DATA_ALIGN=%s)\n' padding $$((total - text - data - bss - stack)) $(M68K_DATA_ALIGN); \
 	printf '  %-12s %7d  of %d\n' total $$total $$limit; \
 	echo "  image without the arena: $$rest bytes; an arena of up to $$((limit - rest)) bytes fits"; \
+	reserve=$$(( (rest + 4095) / 4096 * 4096 )); \
+	have=$$(sed -n 's/^#define GT_IMAGE_RESERVE \([0-9]*\)u.*/\1/p' firmware/gt_config.h); \
+	echo "  a reserve of $$reserve bytes (next 4 KB) would do, leaving an arena of $$((limit - reserve)); GT_IMAGE_RESERVE is $$have"; \
 	echo "  mailbox memory (.dpram, outside the $$limit bytes): $$dpram bytes"; \
-	if [ $$total -gt $$limit ]; then \
+	if [ $$dpram -eq 0 ]; then \
+	  echo "FAIL size: $$elf has no .dpram: the incoming mailboxes would count in the $$limit bytes"; exit 1; \
+	elif [ $$total -gt $$limit ]; then \
 	  echo "FAIL size: $$total > $$limit bytes, over by $$((total - limit))"; exit 1; \
 	else \
 	  echo "PASS size: $$total <= $$limit bytes, $$((limit - total)) bytes spare"; fi
+endef
 
-check-68000: $(M68K_ELF)
-	bash tests/m68k/check_68000.sh $(M68K_ELF)
+size: $(M68K_ELF) $(M68K_MIN_ELF)
+	$(call M68K_SIZE_REPORT,$(M68K_ELF))
+	$(call M68K_SIZE_REPORT,$(M68K_MIN_ELF))
 
--include $(M68K_NODE_OBJ:.o=.d) $(M68K_BUILD)/tests/test_helpers.d
+check-68000: $(M68K_ELF) $(M68K_MIN_ELF)
+	bash tests/m68k/check_68000.sh $(M68K_ELF) $(M68K_MIN_ELF)
+
+-include $(M68K_NODE_OBJ:.o=.d) $(M68K_MIN_C_OBJ:.o=.d) $(M68K_BUILD)/tests/test_helpers.d
 
 .DEFAULT_GOAL := $(M68K_SAVED_DEFAULT_GOAL)

@@ -97,7 +97,7 @@ SECTIONS
    * board the incoming mailboxes are separate RAM shared with the
    * neighbours, not part of the node's 128 KB. The stream port puts its
    * copy of them in section ".dpram"
-   * (__attribute__((section(".dpram")))); `make size` reports it apart.
+   * (GT_ARCH_DPRAM, gt_arch.h); `make size` reports it apart.
    * Under qemu it is simply more memory after the image; crt0 clears it
    * like .bss because C promises zeroed statics. */
   .dpram (NOLOAD) : ALIGN(4) {

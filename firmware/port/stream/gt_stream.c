@@ -21,6 +21,7 @@
  * Arguments: node RAM bytes, mailbox bytes, max depth, link mask (bit l set
  * when link l has a neighbour).
  */
+#include "gt_arch.h"
 #include "gt_config.h"
 #include "gt_frame.h"
 #include "gt_hostlink.h"
@@ -75,13 +76,9 @@ struct gt_port {
 };
 
 static uint8_t node_arena[GT_STREAM_ARENA];
-/* the dual-ported mailbox memory: separate from the board's 128 KB, so the
- * 68000 link script places it apart and `make size` counts it apart */
-#if defined(__m68k__)
-static inbox dpram[GT_LINKS] __attribute__((section(".dpram")));
-#else
-static inbox dpram[GT_LINKS];
-#endif
+/* the dual-ported mailbox memory: separate from the board's 128 KB where
+ * the platform has it apart (gt_arch.h) */
+static inbox dpram[GT_LINKS] GT_ARCH_DPRAM;
 static struct gt_port port;
 
 static void copy(uint8_t *d, const uint8_t *s, uint32_t n) {
@@ -202,11 +199,7 @@ void gt_port_get_info(gt_port *p, gt_port_info *info) {
   info->mailbox_bytes = p->mailbox_bytes;
   info->link_mask = (uint8_t)p->link_mask;
   info->max_depth = p->max_depth;
-#if defined(__m68k__)
-  info->cpu = GT_CPU_M68000;
-#else
-  info->cpu = GT_CPU_HOST;
-#endif
+  info->cpu = GT_ARCH_CPU;
 }
 
 unsigned gt_port_host_stats(gt_port *p, uint32_t *out, unsigned cap) {

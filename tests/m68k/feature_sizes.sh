@@ -1,0 +1,108 @@
+#!/usr/bin/env bash
+# feature_sizes.sh [--update FILE] - what each optional feature of
+# firmware/gt_opt.h costs on the 68000: the default image is built again
+# with that one feature out (firmware/port/m68k/build.mk, M68K_OPT_FLAGS),
+# and the difference in code and constants (.text + .rodata) and in static
+# data (.data + .bss without the scene arena) is the feature's. The last
+# rows are the minimal image (every feature out) and the default one.
+#
+# Prints a Markdown table; --update FILE replaces the table between the
+# lines "<!-- feature_sizes: begin -->" and "<!-- feature_sizes: end -->"
+# in FILE (docs/architecture.md), so the table can be regenerated.
+# Builds in build/m68k-features (a few minutes on a loaded machine).
+# Exit 1 if a build fails.
+set -u
+cd "$(dirname "$0")/../.." || exit 1
+SIZE=${M68K_SIZE:-m68k-linux-gnu-size}
+NM=${M68K_NM:-m68k-linux-gnu-nm}
+OUT=build/m68k-features
+UPDATE=
+if [ "${1:-}" = --update ]; then
+  UPDATE=${2:?--update needs a file}
+fi
+
+# option, what it is (the options of gt_opt.h, in its order)
+FEATURES="OCTREE:Kaplan's space tracing (octree)
+CONES:cones and cylinders
+SMOOTH:smooth triangle patches
+EXACT_OVERLAP:exact set-up overlap test"
+
+# "code statics" of an image: .text + .rodata, and .data + .bss less the arena
+measure() {
+  local elf=$1 code data bss arena
+  code=$($SIZE -A -d "$elf" | awk '$1 == ".text" || $1 == ".rodata" { s += $2 } END { print s + 0 }')
+  data=$($SIZE -A -d "$elf" | awk '$1 == ".data" { s += $2 } END { print s + 0 }')
+  bss=$($SIZE -A -d "$elf" | awk '$1 == ".bss" { s += $2 } END { print s + 0 }')
+  arena=$($NM -S "$elf" | awk '$4 == "node_arena" { print $2 }')
+  echo "$code $((data + bss - 0x${arena:-0}))"
+}
+
+build() { # dir flags: the default image with M68K_OPT_FLAGS=flags, in dir
+  make -s M68K_BUILD="$1" M68K_OPT_FLAGS="$2" "$1/gridtrace-node.elf" >"$1.log" 2>&1 || {
+    echo "feature_sizes: build of $1 failed:" >&2
+    tail -20 "$1.log" >&2
+    exit 1
+  }
+}
+
+mkdir -p "$OUT"
+make -s firmware >"$OUT/firmware.log" 2>&1 || {
+  echo "feature_sizes: make firmware failed" >&2
+  tail -20 "$OUT/firmware.log" >&2
+  exit 1
+}
+read -r full_code full_statics < <(measure build/m68k/gridtrace-node.elf)
+read -r min_code min_statics < <(measure build/m68k-min/gridtrace-node-min.elf)
+
+table=$(
+  echo "| feature | option | code + constants | statics | together |"
+  echo "|---|---|---:|---:|---:|"
+  sum=0
+  while IFS=: read -r opt what; do
+    dir=$OUT/no-$(echo "$opt" | tr 'A-Z_' 'a-z-')
+    build "$dir" "-DGT_OPT_$opt=0"
+    read -r code statics < <(measure "$dir/gridtrace-node.elf")
+    dc=$((full_code - code))
+    ds=$((full_statics - statics))
+    sum=$((sum + dc + ds))
+    echo "| $what | \`GT_OPT_$opt\` | $dc | $ds | $((dc + ds)) |"
+  done <<<"$FEATURES"
+  echo "| minimal image, every feature out (\`gt_opts_min.h\`) | | $min_code | $min_statics | $((min_code + min_statics)) |"
+  echo "| default image, every feature in | | $full_code | $full_statics | $((full_code + full_statics)) |"
+)
+# the default image's code and constants by source file, from the link map
+by_file=$(
+  echo
+  echo "| source file (default image) | code + constants |"
+  echo "|---|---:|"
+  awk '
+    function hex(x,  i, n) {
+      n = 0; x = tolower(substr(x, 3))
+      for (i = 1; i <= length(x); i++) n = n * 16 + index("0123456789abcdef", substr(x, i, 1)) - 1
+      return n }
+    function add(sz, f) { sub(/^build\/m68k\//, "", f); sub(/\.o$/, "", f); t[f] += hex(sz) }
+    /^Linker script and memory map/ { on = 1; next }
+    !on { next }
+    /^ \.(text|rodata)/ { if (NF >= 4) add($3, $4); else pend = 1; next }
+    pend && NF >= 3 && $1 ~ /^0x/ { add($2, $3); pend = 0; next }
+    { pend = 0 }
+    END { for (f in t) if (t[f]) printf "%d %s\n", t[f], f }' build/m68k/gridtrace-node.elf.map |
+    sort -rn | awk '{ printf "| %s | %d |\n", $2, $1 }'
+)
+table="$table
+$by_file"
+echo "$table"
+echo "features one at a time: $((full_code + full_statics - min_code - min_statics)) bytes between the images" \
+  "(the sum of the rows differs by code the features share)"
+
+if [ -n "$UPDATE" ]; then
+  grep -q '^<!-- feature_sizes: begin -->$' "$UPDATE" && grep -q '^<!-- feature_sizes: end -->$' "$UPDATE" || {
+    echo "feature_sizes: $UPDATE has no feature_sizes markers" >&2
+    exit 1
+  }
+  TABLE=$table awk '
+    /^<!-- feature_sizes: begin -->$/ { print; print ENVIRON["TABLE"]; skip = 1; next }
+    /^<!-- feature_sizes: end -->$/ { skip = 0 }
+    !skip' "$UPDATE" >"$UPDATE.tmp" && mv "$UPDATE.tmp" "$UPDATE"
+  echo "feature_sizes: table updated in $UPDATE"
+fi
