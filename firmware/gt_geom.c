@@ -39,7 +39,9 @@ gt_pos gt_cell_lo(unsigned k, unsigned n) {
  * slab [lo(k), lo(k + 1)) of n (far = 1), or inside it (far = 0): the
  * crossing of the boundary the ray meets, 0 if it is there already. */
 GT_NOINLINE static gt_wide slab_t(gt_wide o, gt_kint d, unsigned k, unsigned n, int far) {
-  return k_nonneg(k_cross(o, d, gt_cell_lo(k + (unsigned)(d > 0 ? far : !far), n)));
+  if (d > 0)
+    return k_nonneg(k_cross_up(o, d, gt_cell_lo(k + (unsigned)far, n)));
+  return k_nonneg(k_cross_down(o, d, gt_cell_lo(k + (unsigned)!far, n)));
 }
 
 gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3],
@@ -61,8 +63,8 @@ gt_tval gt_box_exit(const gt_ray *r, const gt_pos lo[3], const gt_pos hi[3]) {
   gt_wide best = GT_K_NEVER;
   for (int a = 0; a < 3; a++) {
     gt_kint d = r->dir[a];
-    gt_wide ta = d > 0   ? k_cross(r->origin[a], d, hi[a])
-                 : d < 0 ? k_cross(r->origin[a], d, lo[a])
+    gt_wide ta = d > 0   ? k_cross_up(r->origin[a], d, hi[a])
+                 : d < 0 ? k_cross_down(r->origin[a], d, lo[a])
                          : GT_K_NEVER;
     if (ta < best)
       best = ta;

@@ -2,6 +2,11 @@
  * gt_kernel_fx.c - the fixed-point arithmetic that several kernel files
  * call (gt_kernel_fx.h): one copy of each in the image. Formats and error
  * bounds: docs/fixed-point.md.
+ *
+ * A call into another file costs a little more than one within it: gcc
+ * then saves the registers a callee it cannot see might clobber (measured:
+ * the cone kernel is 88 bytes larger than when these helpers shared its
+ * file). Helpers used by one file only stay static in gt_kernel_fx.h.
  */
 #include "gt_kernel.h"
 

@@ -86,13 +86,16 @@ static inline int64_t t_below(int64_t o, int32_t d, int64_t b) {
   return (((o - b) << 14) / (-d)) + 1;
 }
 
-/* For d != 0: the smallest t >= 0 at which the coordinate from o is past
- * boundary b the way d moves (>= b moving up, < b moving down), exactly;
- * 0 if it is past already. */
-static inline gt_wide k_cross(gt_wide o, gt_kint d, gt_wide b) {
-  return d > 0 ? t_at_least(o, d, b) : t_below(o, d, b);
+/* The smallest t >= 0 at which the coordinate from o is past boundary b
+ * moving up (d > 0: >= b) or down (d < 0: < b), exactly; 0 if it is past
+ * already. */
+static inline gt_wide k_cross_up(gt_wide o, gt_kint d, gt_wide b) {
+  return t_at_least(o, d, b);
 }
-/* k_cross is never negative here. */
+static inline gt_wide k_cross_down(gt_wide o, gt_kint d, gt_wide b) {
+  return t_below(o, d, b);
+}
+/* The crossings are never negative here. */
 static inline gt_wide k_nonneg(gt_wide t) {
   return t;
 }

@@ -59,9 +59,12 @@ static inline gt_pos k_cell_lo(unsigned k, unsigned n) {
   return (double)k * GT_CUBE / n;
 }
 
-/* The t at which the coordinate from o reaches boundary b (negative if it
- * is past it already). */
-static inline gt_wide k_cross(gt_wide o, gt_kint d, gt_wide b) {
+/* The t at which the coordinate from o reaches boundary b, moving up or
+ * down (negative if it is past it already). */
+static inline gt_wide k_cross_up(gt_wide o, gt_kint d, gt_wide b) {
+  return (b - o) / d;
+}
+static inline gt_wide k_cross_down(gt_wide o, gt_kint d, gt_wide b) {
   return (b - o) / d;
 }
 static inline gt_wide k_nonneg(gt_wide t) {

@@ -48,7 +48,7 @@
 #endif
 
 /* GT_OPT_OCTREE: Kaplan's space tracing inside a node (gt_octree.c, the
- * node's leaf walk, gt_box_exit). Costs 2.3 KB of code. In by
+ * node's leaf walk, gt_box_exit). Costs 2.5 KB of code. In by
  * default: it cuts the intersection tests per ray by orders of magnitude
  * on scenes with many surfaces per node (docs/architecture.md, "Space
  * tracing"), and takes only arena memory the scene leaves. A node without
@@ -102,7 +102,12 @@
 #if GT_OPT_EXACT_OVERLAP != 0 && GT_OPT_EXACT_OVERLAP != 1
 #error "GT_OPT_EXACT_OVERLAP must be 0 or 1"
 #endif
-/* The reserved names mean nothing yet: a build that sets one expects a
+/* A feature that needs another says so here, e.g.
+ *   #if GT_OPT_X && !GT_OPT_Y
+ *   #error "GT_OPT_X needs GT_OPT_Y"
+ *   #endif
+ * (the four above are independent: any combination builds and renders).
+ * The reserved names mean nothing yet: a build that sets one expects a
  * feature this firmware does not have. */
 #if defined(GT_OPT_DISTRIBUTED) || defined(GT_OPT_ADAPTIVE)
 #error "GT_OPT_DISTRIBUTED and GT_OPT_ADAPTIVE are reserved: this firmware has no such feature"

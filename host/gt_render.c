@@ -190,9 +190,11 @@ static int status_wave(link_ctx *c) {
     if (c->st[id].flags & GT_STATUS_FLAG_BADLINK) {
       char nm[160];
       node_name(c, id, nm, sizeof nm);
-      snprintf(c->err, c->errcap, "%s received bad bytes on its %s link (error %d)", nm,
+      snprintf(c->err, c->errcap, "%s received bad bytes on its %s link (error %d%s)", nm,
                link_names[c->st[id].error_link < 7 ? c->st[id].error_link : 6],
-               (int)c->st[id].last_error);
+               (int)c->st[id].last_error,
+               c->st[id].last_error == GT_ENOTSUP ? ": a surface of a kind it was built without"
+                                                  : "");
       return GT_EXIT_FAIL;
     }
   return GT_EXIT_OK;
