@@ -18,21 +18,22 @@ static void child_base(const gt_ray *r, const gt_pos p[3], gt_ray *c, uint8_t ki
   gt_coord_from_pos(p, c->origin);
 }
 
-void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *s,
-                  const gt_pos p[3], gt_shade_out *out) {
-  const gt_material *m = &sp->materials[s->material];
-  gt_dirc n[3];
+/* The surface normal at p faced toward the incoming ray (d.N <= 0; for a
+ * smooth triangle the interpolated one, if that faces the ray too).
+ * Returns d.N; *entering is 1 if the geometric normal already faced it. */
+static gt_kdot facing_normal(const gt_ray *r, const gt_surface *s, const gt_pos p[3], gt_dirc n[3],
+                             int *entering) {
   gt_surface_normal(s, p, n);
   gt_kdot dn = k_dir_dot(r->dir, n);
-  int entering = dn <= 0;
-  if (!entering) { /* face the normal toward the incoming ray: d.N <= 0 */
+  *entering = dn <= 0;
+  if (!*entering) {
     n[0] = (gt_dirc)-n[0];
     n[1] = (gt_dirc)-n[1];
     n[2] = (gt_dirc)-n[2];
     dn = -dn;
   }
 #if GT_OPT_SMOOTH
-  gt_dirc ns[3]; /* smooth triangle: the interpolated normal, if it faces the ray */
+  gt_dirc ns[3];
   if (gt_smooth_normal(s, p, n, ns)) {
     gt_kdot dns = k_dir_dot(r->dir, ns);
     if (dns < 0) {
@@ -43,10 +44,12 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
     }
   }
 #endif
-  out->has_return = 0;
-  out->nrays = 0;
+  return dn;
+}
 
-  /* ambient share of the diffuse reflection goes home at once */
+/* The ambient share of the diffuse reflection goes home at once. */
+static void ambient_return(const gt_scene_params *sp, const gt_material *m, const gt_ray *r,
+                           gt_shade_out *out) {
   int any = 0;
   for (int c = 0; c < 3; c++) {
     out->ret.value[c] = k_ambient(r->weight[c], m->color[c], m->kd, sp->ambient);
@@ -57,7 +60,13 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
     out->ret.px = r->px;
     out->ret.py = r->py;
   }
+}
 
+/* A shadow ray toward every light the surface faces, carrying the diffuse
+ * (Lambert) and highlight (Phong) light it would deliver: shot even if it
+ * carries nothing (SPD: every light the surface faces). */
+static void shadow_rays(const gt_scene_params *sp, const gt_material *m, const gt_ray *r,
+                        const gt_pos p[3], const gt_dirc n[3], gt_kdot dn, gt_shade_out *out) {
   gt_coord o[3];
   gt_coord_from_pos(p, o);
   gt_kcos nv = k_cos_facing(dn); /* N.V with V = -d, >= 0 */
@@ -78,7 +87,6 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
     for (int c = 0; c < 3; c++)
       sh->weight[c] =
           k_shadow_weight(r->weight[c], sp->lights[l].color[c], m->color[c], diffuse, spec);
-    /* shot even if it carries nothing (SPD: every light the surface faces) */
     child_base(r, p, sh, GT_RAY_SHADOW);
     sh->depth = r->depth;
     sh->light = (uint8_t)l;
@@ -87,14 +95,16 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
     sh->dir[2] = L[2];
     out->nrays++;
   }
+}
 
-  /* SPD conventions (docs/architecture.md, "SPD statistics"): below the
-   * depth limit every hit on a reflecting or transmitting surface spawns a
-   * reflected ray and every hit on a transmitter a refracted one, whatever
-   * their weight (no adaptive cut-off); total internal reflection turns
-   * the refracted share into the one reflected ray. */
-  if (r->depth >= sp->max_depth)
-    return;
+/* SPD conventions (docs/architecture.md, "SPD statistics"): below the
+ * depth limit every hit on a reflecting or transmitting surface spawns a
+ * reflected ray and every hit on a transmitter a refracted one, whatever
+ * their weight (no adaptive cut-off); total internal reflection turns the
+ * refracted share into the one reflected ray. */
+static void reflected_and_refracted(const gt_material *m, const gt_ray *r, const gt_pos p[3],
+                                    const gt_dirc n[3], gt_kdot dn, int entering,
+                                    gt_shade_out *out) {
   if (!(m->ks > 0) && !(m->t > 0))
     return;
   gt_wide v[3];
@@ -124,6 +134,20 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
     if (k_unit(v, c->dir))
       out->nrays++;
   }
+}
+
+void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *s,
+                  const gt_pos p[3], gt_shade_out *out) {
+  const gt_material *m = &sp->materials[s->material];
+  gt_dirc n[3];
+  int entering;
+  gt_kdot dn = facing_normal(r, s, p, n, &entering);
+  out->has_return = 0;
+  out->nrays = 0;
+  ambient_return(sp, m, r, out);
+  shadow_rays(sp, m, r, p, n, dn, out);
+  if (r->depth < sp->max_depth)
+    reflected_and_refracted(m, r, p, n, dn, entering, out);
 }
 
 int gt_shade_escape(const gt_scene_params *sp, const gt_ray *r, gt_ret *ret) {
