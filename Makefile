@@ -96,7 +96,7 @@ $(BUILD)/node/firmware/port/posix/%.o: firmware/port/posix/%.c
 	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -Ifirmware/port -MMD -MP -c $< -o $@
 $(BUILD)/node/%.o: %.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -Ifirmware/port $(FW_NOFLOAT) -MMD -MP -c $< -o $@
+	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -Ifirmware/port -Ifirmware/port/posix $(FW_NOFLOAT) -MMD -MP -c $< -o $@
 $(BUILD)/node/protocol/%.o: protocol/%.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(WARN) $(PROTO_CPPFLAGS) $(FW_NOFLOAT) -MMD -MP -c $< -o $@

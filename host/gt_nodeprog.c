@@ -2,7 +2,9 @@
  * gt_nodeprog.c - where the node program of the process transports is:
  * gridtrace-node (native) or m68k/gridtrace-node.elf under
  * qemu-m68k-static, next to the running gridtrace executable (a build
- * tree) or in ../lib/gridtrace from it (an installed copy).
+ * tree) or in ../lib/gridtrace from it (an installed copy), unless
+ * GRIDTRACE_NODE_PROGRAM names another (such as the minimal 68000 image,
+ * build/m68k-min/gridtrace-node-min.elf).
  */
 #define _DEFAULT_SOURCE
 #include <limits.h>
@@ -37,8 +39,8 @@ int gt_on_path(const char *name) {
  * PREFIX/lib/gridtrace after `make install` (the tool in PREFIX/bin). */
 static const char *const node_program_dirs[] = {"", "../lib/gridtrace/"};
 
-/* The node program for a process transport: the first of
- * node_program_dirs that has it. */
+/* The node program for a process transport: the one GRIDTRACE_NODE_PROGRAM
+ * names, else the first of node_program_dirs that has it. */
 int gt_node_program(const char *transport, char *prog, size_t cap, const char **argv_out, char *err,
                     size_t errcap) {
   int native = !strcmp(transport, "native");
@@ -54,6 +56,20 @@ int gt_node_program(const char *transport, char *prog, size_t cap, const char **
   size_t room = cap - (size_t)(base - prog);
   char first[PATH_MAX] = "";
   int found = 0;
+  const char *other = getenv("GRIDTRACE_NODE_PROGRAM");
+  if (other && *other) {
+    if (strlen(other) >= cap) {
+      snprintf(err, errcap, "GRIDTRACE_NODE_PROGRAM is too long");
+      return GT_EINVAL;
+    }
+    strcpy(prog, other);
+    if (access(prog, R_OK) != 0) {
+      snprintf(err, errcap, "--transport %s: GRIDTRACE_NODE_PROGRAM %s is missing", transport,
+               prog);
+      return GT_EFAIL;
+    }
+    found = 1;
+  }
   for (size_t k = 0; k < sizeof node_program_dirs / sizeof *node_program_dirs && !found; k++) {
     snprintf(base, room, "%s%s", node_program_dirs[k], file);
     if (!k)

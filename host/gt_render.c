@@ -44,6 +44,8 @@ typedef struct {
   size_t errcap;
   uint32_t *ram; /* per node, from IDENTIFY */
   uint8_t *rec;  /* REC_MAX bytes: a set-up record being packed */
+  uint8_t
+      *lacks; /* per node, from IDENTIFY: GT_IDENTIFY_FLAG_NO_* (features it was built without) */
 } link_ctx;
 
 static void node_name(const link_ctx *c, unsigned id, char *out, size_t cap) {
@@ -62,8 +64,8 @@ static int unexpected(link_ctx *c, unsigned id, const uint8_t *m, int len) {
   gt_hm_error e;
   node_name(c, id, nm, sizeof nm);
   if (len > 0 && gt_hm_error_decode(m, (size_t)len, &e) == GT_OK)
-    snprintf(c->err, c->errcap, "%s rejected host message 0x%02x (error %d)", nm, e.rejected,
-             (int)e.code);
+    snprintf(c->err, c->errcap, "%s rejected host message 0x%02x (error %d%s)", nm, e.rejected,
+             (int)e.code, e.code == GT_ENOTSUP ? ": a feature it was built without" : "");
   else
     snprintf(c->err, c->errcap, "%s sent an unexpected message 0x%02x (%d bytes)", nm,
              len > 0 ? gt_hm_type(m, (size_t)len) : 0, len);
@@ -179,9 +181,11 @@ static int status_wave(link_ctx *c) {
     if (c->st[id].flags & GT_STATUS_FLAG_BADLINK) {
       char nm[160];
       node_name(c, id, nm, sizeof nm);
-      snprintf(c->err, c->errcap, "%s received bad bytes on its %s link (error %d)", nm,
+      snprintf(c->err, c->errcap, "%s received bad bytes on its %s link (error %d%s)", nm,
                link_names[c->st[id].error_link < 7 ? c->st[id].error_link : 6],
-               (int)c->st[id].last_error);
+               (int)c->st[id].last_error,
+               c->st[id].last_error == GT_ENOTSUP ? ": a surface of a kind it was built without"
+                                                  : "");
       return GT_EFAIL;
     }
   return GT_OK;
@@ -319,6 +323,41 @@ static int take_identify(link_ctx *c, unsigned id, const uint8_t *m, int len, co
     return GT_EINVAL;
   }
   c->ram[id] = idn.node_ram;
+  c->lacks[id] = idn.flags & GT_IDENTIFY_FLAGS_LACKS;
+  return GT_OK;
+}
+
+/* A node built without a feature (firmware/gt_opt.h; IDENTIFY says which)
+ * would refuse the surfaces that need it: refuse the scene before any of
+ * it is sent, naming the first node of a surface's cell box (the nodes
+ * that read its record) that lacks the feature. A node without the
+ * octree needs nothing: it tests every surface, as --stats shows
+ * (accel.nodes_without_octree). */
+static int check_features(link_ctx *c, const gt_mapped_scene *ms, const uint8_t dims[3],
+                          const char *scene_path) {
+  for (unsigned i = 0; i < ms->nsurf; i++) {
+    const gt_surface *s = &ms->surf[i];
+    int cone = s->kind == GT_SURF_CONE;
+    if (!cone && !(s->kind == GT_SURF_POLYGON && (s->flags & GT_SURF_SMOOTH)))
+      continue;
+    uint8_t bit = cone ? GT_IDENTIFY_FLAG_NO_CONES : GT_IDENTIFY_FLAG_NO_SMOOTH, lo[3], hi[3],
+            cell[3];
+    gt_surface_cells(s, dims, lo, hi);
+    for (cell[2] = lo[2]; cell[2] <= hi[2]; cell[2]++)
+      for (cell[1] = lo[1]; cell[1] <= hi[1]; cell[1]++)
+        for (cell[0] = lo[0]; cell[0] <= hi[0]; cell[0]++) {
+          unsigned id = gt_array_node_id(c->arr, cell);
+          if (!(c->lacks[id] & bit))
+            continue;
+          char nm[160];
+          node_name(c, id, nm, sizeof nm);
+          snprintf(c->err, c->errcap,
+                   "%s was built without %s (%s=0); %s has them (surface %u reaches that node)", nm,
+                   cone ? "cones" : "smooth patches", cone ? "GT_OPT_CONES" : "GT_OPT_SMOOTH",
+                   scene_path, i + 1);
+          return GT_EINVAL;
+        }
+  }
   return GT_OK;
 }
 
@@ -670,10 +709,12 @@ int gt_render_mapped(const gt_mapped_scene *ms, const char *scene_path, const gt
   memset(res, 0, sizeof *res);
   if ((rc = create_array(o, &arr, err, errcap)))
     return rc;
-  link_ctx c = {arr,  gt_array_node_count(arr), malloc(MSG_MAX), NULL, err, errcap,
-                NULL, malloc(REC_MAX)};
+  link_ctx c = {
+      arr, gt_array_node_count(arr), malloc(MSG_MAX), NULL, err, errcap, NULL, malloc(REC_MAX),
+      NULL};
   c.st = calloc(c.n, sizeof *c.st);
   c.ram = calloc(c.n, sizeof *c.ram);
+  c.lacks = calloc(c.n, sizeof *c.lacks);
   res->node = calloc(c.n, sizeof *res->node);
   res->rgb = calloc((size_t)o->width * o->height, 3);
   res->nodes = c.n;
@@ -681,12 +722,13 @@ int gt_render_mapped(const gt_mapped_scene *ms, const char *scene_path, const gt
   res->height = o->height;
   uint64_t host_emitted = 0;
   double t0 = now_seconds();
-  if (!c.buf || !c.rec || !c.st || !c.ram || !res->node || !res->rgb) {
+  if (!c.buf || !c.rec || !c.st || !c.ram || !c.lacks || !res->node || !res->rgb) {
     snprintf(err, errcap, "out of memory");
     rc = GT_ENOMEM;
     goto out;
   }
-  if ((rc = identify_wave(&c, o)) || (rc = set_up(&c, ms, scene_path, o, res, &host_emitted)))
+  if ((rc = identify_wave(&c, o)) || (rc = check_features(&c, ms, o->dims, scene_path)) ||
+      (rc = set_up(&c, ms, scene_path, o, res, &host_emitted)))
     goto out;
   res->seconds_setup = now_seconds() - t0;
   if ((rc = run_frame(&c, o, host_emitted, res)) || (rc = read_back(&c, o, res)) ||
@@ -701,6 +743,7 @@ out:
   free(c.rec);
   free(c.st);
   free(c.ram);
+  free(c.lacks);
   gt_array_destroy(arr);
   return rc;
 }

@@ -191,7 +191,8 @@ enum {
   GT_CTR_EYE_HIT,       /* eye rays whose nearest hit is here (SPD "eye hit rays") */
   GT_CTR_OCT_CELLS,     /* octree leaves visited by rays */
   GT_CTR_OCT_BYTES,     /* bytes of this node's octree (and its per-surface marks) */
-  GT_CTR_OCT_FALLBACK,  /* 1 if the octree did not fit the arena (the node tests every surface) */
+  GT_CTR_OCT_FALLBACK,  /* 1 if the node has no octree (it did not fit the arena, or the image
+                           has none: GT_OPT_OCTREE); it tests every surface */
   GT_CTR_COUNT
 };
 #define GT_HM_COUNTERS_BYTES (2 + 4 * GT_CTR_COUNT)
@@ -237,6 +238,15 @@ int gt_hm_error_decode(const uint8_t *msg, size_t len, gt_hm_error *e);
 /* CPU codes in IDENTIFY. */
 enum { GT_CPU_HOST = 0, GT_CPU_M68000 = 1 };
 #define GT_IDENTIFY_FLAG_CONFIGURED 1u
+/* Bits 1-3: optional features (firmware/gt_opt.h) the node's image was
+ * built without; a full image sets none of them, so the bits say what is
+ * missing and every full image's IDENTIFY is as before the options. */
+#define GT_IDENTIFY_FLAG_NO_OCTREE 2u /* tests every surface (as with --accel none) */
+#define GT_IDENTIFY_FLAG_NO_CONES 4u  /* refuses cone records (GT_ENOTSUP) */
+#define GT_IDENTIFY_FLAG_NO_SMOOTH 8u /* refuses smooth-patch records (GT_ENOTSUP) */
+#define GT_IDENTIFY_FLAGS_LACKS                                                                    \
+  (GT_IDENTIFY_FLAG_NO_OCTREE | GT_IDENTIFY_FLAG_NO_CONES | GT_IDENTIFY_FLAG_NO_SMOOTH)
+#define GT_IDENTIFY_FLAGS_ALL (GT_IDENTIFY_FLAG_CONFIGURED | GT_IDENTIFY_FLAGS_LACKS)
 #define GT_HM_LINK_MASK_ALL 0x3Fu /* bit l: link l (-x, +x, -y, +y, -z, +z) is wired */
 typedef struct {
   uint8_t protocol; /* GT_PROTOCOL_VERSION of the node */
@@ -246,7 +256,7 @@ typedef struct {
   uint32_t arena;         /* bytes the node program may use */
   uint16_t mailbox_bytes; /* one-way link mailbox */
   uint8_t link_mask;      /* within GT_HM_LINK_MASK_ALL */
-  uint8_t flags;          /* GT_IDENTIFY_FLAG_*; other bits 0 */
+  uint8_t flags;          /* GT_IDENTIFY_FLAG_* (within GT_IDENTIFY_FLAGS_ALL) */
   uint16_t id;            /* id, cell and dims: zeros until configured */
   uint8_t cell[3], dims[3];
   uint8_t max_depth; /* the ray depth the link mailboxes are divided for */

@@ -25,8 +25,10 @@ enum {
   GT_ENOMEM = -3, /* out of memory: a node's arena, or the host's own */
   GT_EFULL = -4,  /* mailbox has no room (not an error: retry later) */
   GT_ESTATE = -5, /* message not valid in the current state */
-  GT_ESYS = -6,   /* host only: a system call failed (pipe, fork, exec, a device) */
-  GT_EFAIL = -7,  /* host only: a file, process, line, node or library call failed */
+  /* a feature the node's firmware was built without (firmware/gt_opt.h) */
+  GT_ENOTSUP = -6,
+  GT_ESYS = -7,  /* host only: a system call failed (pipe, fork, exec, a device) */
+  GT_EFAIL = -8, /* host only: a file, process, line, node or library call failed */
 };
 
 /* Big-endian field access, shared by every codec in the tree. */

@@ -45,6 +45,7 @@ EINVAL = -1
 ESHORT = -2
 EFULL = -4
 ESTATE = -5  # message not valid in the node's current state
+ENOTSUP = -6  # a feature the node was built without (firmware/gt_opt.h)
 
 # ---- gt_hostlink.h ----
 FRAG_MAX = 64  # message bytes per DATA frame
@@ -617,7 +618,14 @@ PIXELS_HEADER = 7
 MAILBOX_MAX = 65536  # mailbox bytes travel as u16, 65536 as 0
 LINK_HOST = 6  # STATUS error_link of a bad record from the host (0..5: the links)
 LINK_MASK_ALL = 0x3F
+# IDENTIFY flags (gt_hostmsg.h): bit 0 configured; bits 1-3 the optional
+# features the node's image was built without (none on a full image)
 IDENTIFY_FLAG_CONFIGURED = 1
+IDENTIFY_FLAG_NO_OCTREE = 2
+IDENTIFY_FLAG_NO_CONES = 4
+IDENTIFY_FLAG_NO_SMOOTH = 8
+IDENTIFY_FLAGS_LACKS = IDENTIFY_FLAG_NO_OCTREE | IDENTIFY_FLAG_NO_CONES | IDENTIFY_FLAG_NO_SMOOTH
+IDENTIFY_FLAGS_ALL = IDENTIFY_FLAG_CONFIGURED | IDENTIFY_FLAGS_LACKS
 
 STATUS_FLAG_OVERFLOW = 1
 STATUS_FLAG_CONFIGURED = 2
@@ -821,7 +829,7 @@ class Identify:
     arena: int
     mailbox: int
     link_mask: int  # bit l: link l (-x,+x,-y,+y,-z,+z) is wired; bits 6, 7 zero
-    flags: int  # bit 0: configured; other bits zero
+    flags: int  # IDENTIFY_FLAG_*: configured, and the features the image lacks
     id: int  # id, cell and dims are zeros until configured
     cell: tuple[int, int, int]
     dims: tuple[int, int, int]
@@ -837,7 +845,7 @@ assert _IDENTIFY.size == IDENTIFY_MSG_BYTES
 
 
 def _identify_ok(i: Identify) -> bool:
-    return not i.link_mask & ~LINK_MASK_ALL and not i.flags & ~IDENTIFY_FLAG_CONFIGURED
+    return not i.link_mask & ~LINK_MASK_ALL and not i.flags & ~IDENTIFY_FLAGS_ALL
 
 
 def encode_identify(i: Identify) -> bytes:

@@ -767,7 +767,7 @@ static void random_msg(int kind, any_msg *m) {
     break;
   case K_IDENTIFY:
     m->identify.link_mask &= GT_HM_LINK_MASK_ALL;
-    m->identify.flags &= GT_IDENTIFY_FLAG_CONFIGURED;
+    m->identify.flags &= GT_IDENTIFY_FLAGS_ALL;
     break;
   default:
     break;
