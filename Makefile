@@ -4,10 +4,16 @@
 CC      ?= cc
 CFLAGS  ?= -O2 -g
 WARN    := -std=c99 -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes
-# protocol/ sees only itself: a protocol file that includes a header from
-# another directory does not compile (every build below uses PROTO_CPPFLAGS).
+# The layers (docs/architecture.md, "Layers"): each directory is compiled
+# with the include path of what it may see and no more, so a header of a
+# layer above it is not found and the build fails: protocol/ sees itself;
+# firmware/ sees protocol/; sim/ sees firmware/ and protocol/; host/ (and
+# the tests) see everything. make test also runs tests/tools/check_layers.py
+# over every quoted #include (tests/integration/test_layers.sh).
 PROTO_CPPFLAGS := -Iprotocol
-CPPFLAGS_ALL := -D_POSIX_C_SOURCE=200809L -Iprotocol -Ifirmware -Isim -Ihost $(shell pkg-config --cflags libusb-1.0 hidapi-libusb 2>/dev/null || echo -I/usr/include/libusb-1.0 -I/usr/include/hidapi)
+FW_CPPFLAGS    := -Iprotocol -Ifirmware
+SIM_CPPFLAGS   := -D_POSIX_C_SOURCE=200809L -Iprotocol -Ifirmware -Isim
+CPPFLAGS_ALL := $(SIM_CPPFLAGS) -Ihost $(shell pkg-config --cflags libusb-1.0 hidapi-libusb 2>/dev/null || echo -I/usr/include/libusb-1.0 -I/usr/include/hidapi)
 LDLIBS  := -lpng -lOSMesa -lm $(shell pkg-config --libs libusb-1.0 hidapi-libusb 2>/dev/null || echo -lusb-1.0 -lhidapi-libusb)
 # cairo draws the charts (host/gt_plot.c); the fallbacks hold while deps has
 # not installed it yet (make expands these before deps runs)
@@ -51,7 +57,11 @@ all: $(BUILD)/gridtrace $(BUILD)/gridtrace-reference $(BUILD)/gridtrace-node $(T
 
 $(BUILD)/fx/firmware/%.o: firmware/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) $(FW_NOFLOAT) -MMD -MP -c $< -o $@
+	$(CC) $(CFLAGS) $(WARN) $(FW_CPPFLAGS) $(FW_NOFLOAT) -MMD -MP -c $< -o $@
+
+$(BUILD)/fx/sim/%.o: sim/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(WARN) $(SIM_CPPFLAGS) -MMD -MP -c $< -o $@
 
 $(BUILD)/fx/protocol/%.o: protocol/%.c
 	@mkdir -p $(dir $@)
@@ -68,6 +78,14 @@ $(BUILD)/ref/%.o: %.c
 $(BUILD)/ref/protocol/%.o: protocol/%.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(WARN) $(PROTO_CPPFLAGS) -DGT_REFERENCE=1 -MMD -MP -c $< -o $@
+
+$(BUILD)/ref/firmware/%.o: firmware/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(WARN) $(FW_CPPFLAGS) -DGT_REFERENCE=1 -MMD -MP -c $< -o $@
+
+$(BUILD)/ref/sim/%.o: sim/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(WARN) $(SIM_CPPFLAGS) -DGT_REFERENCE=1 -MMD -MP -c $< -o $@
 
 $(BUILD)/libgt.a: $(FX_OBJ)
 	@rm -f $@
@@ -93,10 +111,10 @@ NODE_SRC := $(FW_SRC) $(PROTO_SRC) $(wildcard firmware/port/stream/*.c)
 NODE_OBJ := $(patsubst %.c,$(BUILD)/node/%.o,$(NODE_SRC)) $(BUILD)/node/firmware/port/posix/gt_plat_posix.o
 $(BUILD)/node/firmware/port/posix/%.o: firmware/port/posix/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -Ifirmware/port -MMD -MP -c $< -o $@
+	$(CC) $(CFLAGS) $(WARN) -D_POSIX_C_SOURCE=200809L $(FW_CPPFLAGS) -Ifirmware/port -MMD -MP -c $< -o $@
 $(BUILD)/node/%.o: %.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -Ifirmware/port -Ifirmware/port/posix $(FW_NOFLOAT) -MMD -MP -c $< -o $@
+	$(CC) $(CFLAGS) $(WARN) $(FW_CPPFLAGS) -Ifirmware/port -Ifirmware/port/posix $(FW_NOFLOAT) -MMD -MP -c $< -o $@
 $(BUILD)/node/protocol/%.o: protocol/%.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(WARN) $(PROTO_CPPFLAGS) $(FW_NOFLOAT) -MMD -MP -c $< -o $@

@@ -39,6 +39,7 @@ syntax() { # dir flags...
 }
 syntax protocol -Iprotocol
 syntax firmware -Iprotocol -Ifirmware
-syntax firmware/port/stream -Iprotocol -Ifirmware -Ifirmware/port
+syntax firmware/port/stream -Iprotocol -Ifirmware -Ifirmware/port -Ifirmware/port/posix
+syntax firmware/port/posix -D_POSIX_C_SOURCE=200809L -Iprotocol -Ifirmware -Ifirmware/port
 syntax sim -Iprotocol -Ifirmware -Isim
 [ -z "$bad" ] && pass layers_compile_alone || fail layers_compile_alone "$bad: $(head -3 "$T/cc.log")"

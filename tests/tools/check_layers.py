@@ -5,14 +5,17 @@ must resolve inside the layers its directory may see (docs/architecture.md,
 
     protocol/            protocol/
     firmware/            firmware/ protocol/
-    firmware/port/P/     firmware/port/P/ firmware/port/ firmware/ protocol/
+    firmware/port/...    firmware/port/ and its platforms, firmware/ protocol/
     sim/                 sim/ firmware/ protocol/
     host/                host/ sim/ firmware/ protocol/
 
-A quoted include is looked up where the compiler would look (the including
-file's own directory, then the directories its layer may see); one that is
-found only in a directory the layer may not see, or that climbs out with
-"..", is a violation. System headers (<...>) are not checked. tests/ and
+The port layer (firmware/port/) is one layer: the byte-stream port includes
+its platform's gt_arch.h (firmware/port/m68k or posix, whichever the build
+puts on the path). A quoted include is looked up where the compiler would
+look (the including file's own directory, then the directories its layer
+may see); one that is found only in a directory the layer may not see, or
+that climbs out with "..", is a violation. One that names no header of the
+project (a user's optional gt_opts_local.h) is the compiler's business. System headers (<...>) are not checked. tests/ and
 bench/ may include anything. Prints one line per violation (file:line:
 what and why) and exits 1 if there is any, so `make test` fails.
 """
@@ -30,13 +33,11 @@ PRODUCT_DIRS = ["protocol", "firmware", "sim", "host"]
 INCLUDE = re.compile(r'^\s*#\s*include\s*"([^"]+)"')
 
 
-def allowed_dirs(reldir):
+def allowed_dirs(reldir, every_dir):
     parts = reldir.split("/")
-    if parts[0] == "firmware" and len(parts) >= 3 and parts[1] == "port":
-        own = "/".join(parts[:3])
-        return [own, "firmware/port", "firmware", "protocol"]
-    if parts[0] == "firmware" and len(parts) == 2 and parts[1] == "port":
-        return ["firmware/port", "firmware", "protocol"]
+    if parts[0] == "firmware" and len(parts) >= 2 and parts[1] == "port":
+        port = [d for d in every_dir if d == "firmware/port" or d.startswith("firmware/port/")]
+        return port + ["firmware", "protocol"]
     return LAYERS[parts[0]]
 
 
@@ -54,7 +55,7 @@ def check(root):
     for top in PRODUCT_DIRS:
         for dp, _, files in os.walk(os.path.join(root, top)):
             reldir = os.path.relpath(dp, root)
-            allowed = allowed_dirs(reldir)
+            allowed = allowed_dirs(reldir, every_dir)
             for f in sorted(files):
                 if not f.endswith((".c", ".h", ".S")):
                     continue
@@ -76,8 +77,6 @@ def check(root):
                         if elsewhere:
                             problems.append('%s: #include "%s" is in %s/, which %s/ may not see (it sees %s)'
                                             % (rel, name, elsewhere[0], reldir, ", ".join(d + "/" for d in allowed)))
-                        else:
-                            problems.append('%s: #include "%s" names no header of the project' % (rel, name))
     return problems
 
 
