@@ -178,10 +178,10 @@ deps-bench:
 	@$(PYTHON) -c "import machine68k" 2>/dev/null || { echo "deps: installing machine68k"; $(PYTHON) -m pip install -q machine68k; }
 
 format:
-	clang-format -i $(wildcard */*.c */*.h tests/unit/*.c tests/unit/*.h tests/fuzz/*.c tests/fuzz/*.h)
+	clang-format -i $(wildcard */*.c */*.h tests/unit/*.c tests/unit/*.h tests/fuzz/*.c tests/fuzz/*.h tests/install/*.c)
 
 check-format:
-	clang-format --dry-run --Werror $(wildcard */*.c */*.h tests/unit/*.c tests/unit/*.h tests/fuzz/*.c tests/fuzz/*.h)
+	clang-format --dry-run --Werror $(wildcard */*.c */*.h tests/unit/*.c tests/unit/*.h tests/fuzz/*.c tests/fuzz/*.h tests/install/*.c)
 
 # ---- the installable library: make install PREFIX=DIR ----
 # libgridtrace.a holds what a program of its own can use: the protocol
@@ -199,7 +199,9 @@ PREFIX  ?= /usr/local
 GT_VERSION_HEADER := firmware/gt_node.h
 GT_VERSION := $(shell sed -n 's/^\#define GT_VERSION "\(.*\)"/\1/p' $(GT_VERSION_HEADER))
 LIBGT_OBJ := $(patsubst %.c,$(BUILD)/fx/%.o,$(PROTO_SRC) $(FW_SRC))
-PUBLIC_HEADERS := $(wildcard protocol/*.h firmware/*.h)
+# gt_kernel*.h are the kernels' private scalar helpers (one set per build,
+# included by the kernel sources only): not part of the library's interface
+PUBLIC_HEADERS := $(filter-out firmware/gt_kernel%,$(wildcard protocol/*.h firmware/*.h))
 
 $(BUILD)/libgridtrace.a: $(LIBGT_OBJ)
 	@rm -f $@

@@ -540,8 +540,7 @@ int gt_hm_error_decode(const uint8_t *msg, size_t len, gt_hm_error *e) {
 static const uint8_t magic[2] = {'G', 'T'};
 
 static int identify_ok(const gt_hm_identify *i) {
-  return (i->link_mask & ~GT_HM_LINK_MASK_ALL) == 0 &&
-         (i->flags & ~GT_IDENTIFY_FLAGS_ALL) == 0;
+  return (i->link_mask & ~GT_HM_LINK_MASK_ALL) == 0 && (i->flags & ~GT_IDENTIFY_FLAGS_ALL) == 0;
 }
 
 int gt_hm_identify_encode(const gt_hm_identify *i, uint8_t *out, size_t cap) {
