@@ -646,11 +646,12 @@ int gt_cmd_analyze(int argc, char **argv) {
     rc = write_csv(a.csv, csvtext, csvlen);
   if (rc == GT_EXIT_OK && a.plot) {
     char err[1024];
-    if (gt_analyze_plot(a.plot, a.cubic, xs, tps, a.nn, (double)a.w * a.h, a.d, a.scene, err,
-                        sizeof err)) {
+    int prc = gt_analyze_plot(a.plot, a.cubic, xs, tps, a.nn, (double)a.w * a.h, a.d, a.scene, err,
+                              sizeof err);
+    if (prc != GT_OK) {
       fprintf(stderr, "gridtrace: %s\n", err);
       unlink(a.csv ? a.csv : "");
-      rc = GT_EXIT_FAIL;
+      rc = gt_exit_status(prc);
     }
   }
   free(csvtext);
@@ -722,15 +723,19 @@ int gt_analyze_plot(const char *path, int cubic, const double *n_procs, const do
   f.series = s;
   f.nseries = ns;
   gt_canvas c;
-  if (gt_canvas_init(&c, 800, 600, 0xFFFFFF)) {
-    snprintf(err, errcap, "out of memory for the plot");
-    return -1;
+  int rc = gt_canvas_init(&c, 800, 600, 0xFFFFFF);
+  if (rc != GT_OK) {
+    snprintf(err, errcap, "%s: out of memory for the plot", path);
+    return rc;
   }
-  int rc = gt_plot_figure(&c, &f);
-  if (rc == 0)
+  rc = gt_plot_figure(&c, &f);
+  if (rc == GT_OK) {
     rc = gt_canvas_write_png(&c, path, err, errcap);
-  else
+  } else {
     snprintf(err, errcap, "%s: cannot draw the plot", path);
+    /* the numbers are the count's, not the user's: not invalid input */
+    rc = GT_EFAIL;
+  }
   gt_canvas_free(&c);
-  return rc ? -1 : 0;
+  return rc;
 }

@@ -42,7 +42,9 @@ void gt_count_free(gt_count_result *res);
 double gt_table3_tp(int cubic, double n_procs, double rays, double d);
 void gt_table3_tr(int cubic, double n_procs, double *lo, double *hi);
 
-/* Figure 2: T_P against N, simulated points over the Table III curves. */
+/* Figure 2: T_P against N, simulated points over the Table III curves,
+ * as a PNG at path. GT_OK, or with a message in err GT_ENOMEM or GT_EFAIL
+ * (the plot cannot be drawn or written). */
 int gt_analyze_plot(const char *path, int cubic, const double *n_procs, const double *t_p,
                     unsigned count, double rays, double d, const char *scene, char *err,
                     size_t errcap);

@@ -8,10 +8,10 @@
 #include <stddef.h>
 
 /* A whole decimal integer in [lo, hi] (no sign, no spaces, no suffix):
- * 0, or -1 with *out untouched. */
+ * GT_OK, or GT_EINVAL with *out untouched. */
 int gt_arg_uint(const char *s, unsigned long lo, unsigned long hi, unsigned long *out);
 /* "AxB" or "AxBxC", every part in [1, hi]: the number of parts (2 or 3),
- * or -1. */
+ * or GT_EINVAL. */
 int gt_arg_dims(const char *s, unsigned long hi, unsigned long out[3]);
 
 /* "HEAD<sep>TAIL": copies HEAD into head (cap bytes, terminated) and

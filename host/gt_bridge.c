@@ -288,15 +288,15 @@ static int bad_input(bridge *b, const char *what, size_t at, const uint8_t *p, s
   return GT_EINVAL;
 }
 
-static bridge *bridge_new(int is_hid, uint16_t vid, uint16_t pid, unsigned nlines, char *err,
-                          size_t errcap) {
+static int bridge_new(int is_hid, uint16_t vid, uint16_t pid, unsigned nlines, bridge **out,
+                      char *err, size_t errcap) {
   char id[10];
   snprintf(id, sizeof id, "%04x:%04x", vid, pid);
   const char *kind = is_hid ? "HID" : "USB";
   if (nlines == 0 || nlines > GT_BRIDGE_LINES_MAX) {
     seterr(err, errcap, "%s bridge %s: %u lines asked for, a bridge carries 1 to %u", kind, id,
            nlines, GT_BRIDGE_LINES_MAX);
-    return NULL;
+    return GT_EINVAL;
   }
   bridge *b = calloc(1, sizeof *b);
   if (b)
@@ -304,7 +304,7 @@ static bridge *bridge_new(int is_hid, uint16_t vid, uint16_t pid, unsigned nline
   if (!b || !b->names) {
     free(b);
     seterr(err, errcap, "%s bridge %s: out of memory", kind, id);
-    return NULL;
+    return GT_ENOMEM;
   }
   b->is_hid = is_hid;
   snprintf(b->tag, sizeof b->tag, "%s %s", kind, id);
@@ -315,7 +315,8 @@ static bridge *bridge_new(int is_hid, uint16_t vid, uint16_t pid, unsigned nline
   b->ops.error = b_error;
   b->ops.ctx = b;
   b->ops.rto_ms = GT_BRIDGE_RTO_MS;
-  return b;
+  *out = b;
+  return GT_OK;
 }
 
 static void bridge_free(bridge *b) {
@@ -491,29 +492,27 @@ static int usb_pick_interface(bridge *b, const struct libusb_config_descriptor *
   return 0;
 }
 
-gt_line_ops *gt_bridge_open_usb(uint16_t vid, uint16_t pid, unsigned nlines, char *err,
-                                size_t errcap) {
-  bridge *b = bridge_new(0, vid, pid, nlines, err, errcap);
-  if (!b)
-    return NULL;
-  const char *id = b->tag + 4;
+/* Start libusb and find the first device with b's VID:PID (id), which
+ * *dev then holds a reference to. GT_EINVAL when none is plugged in,
+ * GT_ESYS when libusb cannot start or list the devices. */
+static int usb_find(bridge *b, uint16_t vid, uint16_t pid, const char *id, libusb_device **dev,
+                    char *err, size_t errcap) {
   char why[200];
   int rc = libusb_init(&b->usb);
   if (rc != 0) {
     b->usb = NULL;
     snprintf(why, sizeof why, "%s (%s)", libusb_error_name(rc), libusb_strerror(rc));
     seterr(err, errcap, "cannot look for USB device %s: libusb could not start: %s", id, why);
-    usb_close(b);
-    return NULL;
+    return GT_ESYS;
   }
   libusb_device **list = NULL;
   ssize_t nd = libusb_get_device_list(b->usb, &list);
-  libusb_device *dev = NULL;
+  *dev = NULL;
   for (ssize_t i = 0; i < nd; i++) {
     struct libusb_device_descriptor dd;
     if (libusb_get_device_descriptor(list[i], &dd) == 0 && dd.idVendor == vid &&
         dd.idProduct == pid) {
-      dev = libusb_ref_device(list[i]);
+      *dev = libusb_ref_device(list[i]);
       break;
     }
   }
@@ -522,65 +521,101 @@ gt_line_ops *gt_bridge_open_usb(uint16_t vid, uint16_t pid, unsigned nlines, cha
   if (nd < 0) {
     snprintf(why, sizeof why, "%s", libusb_strerror((int)nd));
     seterr(err, errcap, "cannot look for USB device %s: listing USB devices failed: %s", id, why);
-    usb_close(b);
-    return NULL;
+    return GT_ESYS;
   }
-  if (!dev) {
+  if (!*dev) {
     seterr(err, errcap,
            "no USB device %s found: is the bridge plugged in and its udev permission set?", id);
-    usb_close(b);
-    return NULL;
+    return GT_EINVAL;
   }
-  snprintf(why, sizeof why, "bus %u address %u", libusb_get_bus_number(dev),
-           libusb_get_device_address(dev));
-  rc = libusb_open(dev, &b->h);
+  return GT_OK;
+}
+
+/* Open dev (dropping the reference usb_find took) and pick its bridge
+ * interface, whose alternate setting goes to *alt; where is the device's
+ * bus and address for messages. GT_ESYS when it cannot be opened,
+ * GT_EINVAL when it has no interface a bridge would have (another kind of
+ * device, or a HID bridge). */
+static int usb_open_device(bridge *b, libusb_device *dev, const char *id, const char *where,
+                           int *alt, char *err, size_t errcap) {
+  int rc = libusb_open(dev, &b->h);
   if (rc != 0) {
     b->h = NULL;
     libusb_unref_device(dev);
-    seterr(err, errcap, "USB device %s (%s) found but cannot be opened: %s%s", id, why,
+    seterr(err, errcap, "USB device %s (%s) found but cannot be opened: %s%s", id, where,
            libusb_strerror(rc),
            rc == LIBUSB_ERROR_ACCESS ? ": set its udev permission (docs/bridge.md)" : "");
-    usb_close(b);
-    return NULL;
+    return GT_ESYS;
   }
   struct libusb_config_descriptor *cfg = NULL;
   rc = libusb_get_active_config_descriptor(dev, &cfg);
   libusb_unref_device(dev);
-  int alt = 0;
-  if (rc != 0 || !usb_pick_interface(b, cfg, &alt)) {
+  if (rc != 0 || !usb_pick_interface(b, cfg, alt)) {
     if (cfg)
       libusb_free_config_descriptor(cfg);
     seterr(err, errcap,
            "USB device %s (%s) has no vendor-class interface with bulk IN and OUT endpoints: "
            "is it a gridtrace bridge (or does it want --transport hid)?",
-           id, why);
-    usb_close(b);
-    return NULL;
+           id, where);
+    return GT_EINVAL;
   }
   libusb_free_config_descriptor(cfg);
+  return GT_OK;
+}
+
+/* Claim the interface usb_pick_interface chose (setting alternate setting
+ * alt) and allocate the receive buffer. GT_ESYS when another driver or
+ * program keeps it, GT_ENOMEM. */
+static int usb_claim(bridge *b, int alt, const char *id, const char *where, char *err,
+                     size_t errcap) {
   /* Linux only; elsewhere there is no kernel driver to move aside */
   libusb_set_auto_detach_kernel_driver(b->h, 1);
-  rc = libusb_claim_interface(b->h, b->ifnum);
+  int rc = libusb_claim_interface(b->h, b->ifnum);
   if (rc == 0 && alt)
     rc = libusb_set_interface_alt_setting(b->h, b->ifnum, alt);
   if (rc != 0) {
-    seterr(err, errcap, "USB device %s (%s): cannot claim interface %d: %s%s", id, why, b->ifnum,
+    seterr(err, errcap, "USB device %s (%s): cannot claim interface %d: %s%s", id, where, b->ifnum,
            libusb_strerror(rc), rc == LIBUSB_ERROR_BUSY ? " (another program has it)" : "");
-    usb_close(b);
-    return NULL;
+    return GT_ESYS;
   }
   b->claimed = 1;
   b->q.stride = b->mps;
   b->rx = malloc(USB_BATCH * b->mps);
   if (!b->rx) {
-    seterr(err, errcap, "USB device %s (%s): out of memory", id, why);
+    seterr(err, errcap, "USB device %s (%s): out of memory", id, where);
+    return GT_ENOMEM;
+  }
+  return GT_OK;
+}
+
+int gt_bridge_open_usb(uint16_t vid, uint16_t pid, unsigned nlines, gt_line_ops **lines, char *err,
+                       size_t errcap) {
+  *lines = NULL;
+  bridge *b;
+  int rc = bridge_new(0, vid, pid, nlines, &b, err, errcap);
+  if (rc != GT_OK)
+    return rc;
+  const char *id = b->tag + 4;
+  libusb_device *dev;
+  rc = usb_find(b, vid, pid, id, &dev, err, errcap);
+  char where[200];
+  int alt = 0;
+  if (rc == GT_OK) {
+    snprintf(where, sizeof where, "bus %u address %u", libusb_get_bus_number(dev),
+             libusb_get_device_address(dev));
+    rc = usb_open_device(b, dev, id, where, &alt, err, errcap);
+  }
+  if (rc == GT_OK)
+    rc = usb_claim(b, alt, id, where, err, errcap);
+  if (rc != GT_OK) {
     usb_close(b);
-    return NULL;
+    return rc;
   }
   b->ops.write = usb_write;
   b->ops.poll = usb_poll;
   b->ops.close = usb_close;
-  return &b->ops;
+  *lines = &b->ops;
+  return GT_OK;
 }
 
 /* ---- HID (hidapi) ---- */
@@ -680,16 +715,18 @@ static void hidb_close(void *ctx) {
   bridge_free(b);
 }
 
-gt_line_ops *gt_bridge_open_hid(uint16_t vid, uint16_t pid, unsigned nlines, char *err,
-                                size_t errcap) {
-  bridge *b = bridge_new(1, vid, pid, nlines, err, errcap);
-  if (!b)
-    return NULL;
+int gt_bridge_open_hid(uint16_t vid, uint16_t pid, unsigned nlines, gt_line_ops **lines, char *err,
+                       size_t errcap) {
+  *lines = NULL;
+  bridge *b;
+  int rc = bridge_new(1, vid, pid, nlines, &b, err, errcap);
+  if (rc != GT_OK)
+    return rc;
   const char *id = b->tag + 4;
   if (hid_init() != 0) {
     seterr(err, errcap, "cannot look for HID device %s: hidapi could not start", id);
     hidb_close(b);
-    return NULL;
+    return GT_ESYS;
   }
   b->hid = hid_open(vid, pid, NULL);
   if (!b->hid) {
@@ -703,15 +740,17 @@ gt_line_ops *gt_bridge_open_hid(uint16_t vid, uint16_t pid, unsigned nlines, cha
     else
       seterr(err, errcap,
              "no HID device %s found: is the bridge plugged in and its udev permission set?", id);
+    rc = list ? GT_ESYS : GT_EINVAL;
     hid_free_enumeration(list);
     hidb_close(b);
-    return NULL;
+    return rc;
   }
   b->q.stride = 1 + GT_BRIDGE_HID_REPORT;
   b->ops.write = hidb_write;
   b->ops.poll = hidb_poll;
   b->ops.close = hidb_close;
-  return &b->ops;
+  *lines = &b->ops;
+  return GT_OK;
 }
 
 const gt_bridge_stats *gt_bridge_get_stats(const gt_line_ops *lines) {

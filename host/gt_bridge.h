@@ -92,17 +92,21 @@ int gt_bridge_unpack_hid(const uint8_t *report, size_t n, unsigned nlines,
 
 /* ---- the devices ---- */
 
-/* Open the bridge and return its nlines (1..255) lines, or NULL with a
- * message naming the VID:PID in err (libusb/hidapi cannot start, no such
- * device, no permission, no suitable interface). USB: the first
+/* Open the bridge with its nlines (1..255) lines: GT_OK with the lines
+ * in *lines, or a GT_E* code with *lines NULL and a message naming the
+ * VID:PID in err: GT_EINVAL for a bad argument (nlines out of range, no
+ * device with that VID:PID plugged in, a USB device without a bridge's
+ * interface), GT_ESYS when libusb or hidapi cannot start or list the
+ * devices, or the device is there but cannot be opened or claimed (no
+ * permission, another program has it), GT_ENOMEM. USB: the first
  * vendor-class (0xFF) interface with a bulk IN and a bulk OUT endpoint is
  * claimed, detaching a kernel driver if one holds it. HID: hid_open on
  * the first device with that VID:PID. close() frees everything, the
  * returned gt_line_ops included. */
-gt_line_ops *gt_bridge_open_usb(uint16_t vid, uint16_t pid, unsigned nlines, char *err,
-                                size_t errcap);
-gt_line_ops *gt_bridge_open_hid(uint16_t vid, uint16_t pid, unsigned nlines, char *err,
-                                size_t errcap);
+int gt_bridge_open_usb(uint16_t vid, uint16_t pid, unsigned nlines, gt_line_ops **lines, char *err,
+                       size_t errcap);
+int gt_bridge_open_hid(uint16_t vid, uint16_t pid, unsigned nlines, gt_line_ops **lines, char *err,
+                       size_t errcap);
 
 typedef struct {
   uint64_t xfers_out, xfers_in; /* USB packets or HID reports */

@@ -420,10 +420,11 @@ int gt_cmd_nodes(int argc, char **argv) {
   const char *ports = a.ports;
   unsigned long baud = a.baud, timeout_ms = a.timeout_ms;
   char err[1024];
-  gt_line_ops *lines = gt_lines_open_serial(ports, baud, err, sizeof err);
-  if (!lines) {
+  gt_line_ops *lines;
+  rc = gt_lines_open_serial(ports, baud, &lines, err, sizeof err);
+  if (rc != GT_OK) {
     fprintf(stderr, "gridtrace nodes: %s\n", err);
-    return GT_EXIT_INPUT;
+    return gt_exit_status(rc);
   }
   unsigned n = lines->nlines;
   gt_array *r;

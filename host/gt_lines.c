@@ -70,34 +70,35 @@ static int s_write(void *ctx, unsigned i, const uint8_t *bytes, size_t n) {
   serial_line *l = &s->line[i];
   if (gt_bytes_reserve(&l->out, &l->out_cap, l->out_len + n, 4096) != GT_OK) {
     snprintf(s->err, sizeof s->err, "out of memory");
-    return -1;
+    return GT_ENOMEM;
   }
   memcpy(l->out + l->out_len, bytes, n);
   l->out_len += n;
-  return 0;
+  return GT_OK;
 }
 
 static int flush_line(serial_set *s, serial_line *l) {
   while (l->out_len) {
     ssize_t w = write(l->fd, l->out, l->out_len);
     if (w < 0 && (errno == EAGAIN || errno == EINTR))
-      return 0;
+      return GT_OK;
     if (w <= 0) {
       snprintf(s->err, sizeof s->err, "%s: write failed: %s", l->path,
                w < 0 ? strerror(errno) : "nothing written");
-      return -1;
+      return GT_ESYS;
     }
     memmove(l->out, l->out + w, l->out_len - (size_t)w);
     l->out_len -= (size_t)w;
   }
-  return 0;
+  return GT_OK;
 }
 
 static int s_poll(void *ctx, int timeout_ms, gt_line_deliver_fn deliver, void *dctx) {
   serial_set *s = ctx;
   for (unsigned i = 0; i < s->n; i++) {
-    if (flush_line(s, &s->line[i]) < 0)
-      return -1;
+    int rc = flush_line(s, &s->line[i]);
+    if (rc < 0)
+      return rc;
     s->pf[i].fd = s->line[i].fd;
     s->pf[i].events = (short)(POLLIN | (s->line[i].out_len ? POLLOUT : 0));
     s->pf[i].revents = 0;
@@ -107,13 +108,13 @@ static int s_poll(void *ctx, int timeout_ms, gt_line_deliver_fn deliver, void *d
     if (errno == EINTR)
       return 0;
     snprintf(s->err, sizeof s->err, "poll: %s", strerror(errno));
-    return -1;
+    return GT_ESYS;
   }
   int chunks = 0;
   for (unsigned i = 0; i < s->n && r > 0; i++) {
     serial_line *l = &s->line[i];
     if (s->pf[i].revents & POLLOUT && flush_line(s, l) < 0)
-      return -1;
+      return GT_ESYS;
     if (s->pf[i].revents & POLLIN) {
       uint8_t buf[4096];
       ssize_t got = read(l->fd, buf, sizeof buf);
@@ -129,7 +130,7 @@ static int s_poll(void *ctx, int timeout_ms, gt_line_deliver_fn deliver, void *d
       snprintf(s->err, sizeof s->err,
                "%s: the line hung up (for a pseudo-terminal: did `gridtrace array` stop?)",
                l->path);
-      return -1;
+      return GT_EFAIL;
     }
   }
   return chunks;
@@ -159,16 +160,37 @@ static void s_close(void *ctx) {
   free(s);
 }
 
+/* Why an open or tcgetattr failed, as a code: GT_EINVAL when the path
+ * names no serial port (nothing there, a directory, a file or device that
+ * is not a terminal, a device node with no device behind it), GT_ESYS when
+ * a port is there but the system would not give it (no permission, busy,
+ * out of descriptors, an I/O error). */
+static int port_error_code(int e) {
+  switch (e) {
+  case ENOENT:
+  case ENOTDIR:
+  case EISDIR:
+  case ENXIO:
+  case ENODEV:
+  case ENOTTY:
+    return GT_EINVAL;
+  default:
+    return GT_ESYS;
+  }
+}
+
 static int open_port(serial_line *l, speed_t speed, char *err, size_t errcap) {
   l->fd = open(l->path, O_RDWR | O_NOCTTY | O_NONBLOCK);
   if (l->fd < 0) {
-    snprintf(err, errcap, "--port %s: cannot open: %s", l->path, strerror(errno));
-    return -1;
+    int e = errno;
+    snprintf(err, errcap, "--port %s: cannot open: %s", l->path, strerror(e));
+    return port_error_code(e);
   }
   struct termios t;
   if (tcgetattr(l->fd, &t) != 0) {
-    snprintf(err, errcap, "--port %s: not a serial port or terminal: %s", l->path, strerror(errno));
-    return -1;
+    int e = errno;
+    snprintf(err, errcap, "--port %s: not a serial port or terminal: %s", l->path, strerror(e));
+    return port_error_code(e);
   }
   cfmakeraw(&t);
   t.c_cflag |= CLOCAL | CREAD;
@@ -178,16 +200,41 @@ static int open_port(serial_line *l, speed_t speed, char *err, size_t errcap) {
   if (cfsetispeed(&t, speed) != 0 || cfsetospeed(&t, speed) != 0 ||
       tcsetattr(l->fd, TCSANOW, &t) != 0) {
     snprintf(err, errcap, "--port %s: cannot set raw mode and speed: %s", l->path, strerror(errno));
-    return -1;
+    return GT_ESYS;
   }
   tcflush(l->fd, TCIOFLUSH); /* nothing stale from before we opened it */
-  return 0;
+  return GT_OK;
 }
 
-gt_line_ops *gt_lines_open_serial(const char *ports, unsigned long baud, char *err, size_t errcap) {
+/* Copy entry i of the --port list (starting at p) into l->path, checking
+ * it is neither empty, too long nor a repeat of an earlier entry; *next is
+ * where entry i + 1 starts. */
+static int port_entry(serial_set *s, unsigned i, const char *ports, const char *p,
+                      const char **next, char *err, size_t errcap) {
+  const char *end = strchr(p, ',');
+  size_t len = end ? (size_t)(end - p) : strlen(p);
+  if (len == 0 || len >= sizeof s->line[i].path) {
+    snprintf(err, errcap, "--port: entry %u of '%s' is %s", i + 1, ports,
+             len ? "too long" : "empty");
+    return GT_EINVAL;
+  }
+  memcpy(s->line[i].path, p, len);
+  for (unsigned k = 0; k < i; k++)
+    if (!strcmp(s->line[k].path, s->line[i].path)) {
+      snprintf(err, errcap, "--port %s is given twice (entries %u and %u)", s->line[i].path, k + 1,
+               i + 1);
+      return GT_EINVAL;
+    }
+  *next = end ? end + 1 : p + len;
+  return GT_OK;
+}
+
+int gt_lines_open_serial(const char *ports, unsigned long baud, gt_line_ops **lines, char *err,
+                         size_t errcap) {
+  *lines = NULL;
   if (!gt_lines_baud_ok(baud)) {
     snprintf(err, errcap, "--baud %lu: not a rate a serial port can be set to", baud);
-    return NULL;
+    return GT_EINVAL;
   }
   serial_set *s = calloc(1, sizeof *s);
   unsigned n = gt_lines_count(ports);
@@ -201,35 +248,21 @@ gt_line_ops *gt_lines_open_serial(const char *ports, unsigned long baud, char *e
       free(s->pf);
     }
     free(s);
-    snprintf(err, errcap, "out of memory");
-    return NULL;
+    snprintf(err, errcap, "--port %s: out of memory", ports);
+    return GT_ENOMEM;
   }
   s->n = n;
   for (unsigned i = 0; i < n; i++)
     s->line[i].fd = -1;
   const char *p = ports;
   for (unsigned i = 0; i < n; i++) {
-    const char *end = strchr(p, ',');
-    size_t len = end ? (size_t)(end - p) : strlen(p);
-    if (len == 0 || len >= sizeof s->line[i].path) {
-      snprintf(err, errcap, "--port: entry %u of '%s' is %s", i + 1, ports,
-               len ? "too long" : "empty");
+    int rc = port_entry(s, i, ports, p, &p, err, errcap);
+    if (rc == GT_OK)
+      rc = open_port(&s->line[i], baud_code(baud), err, errcap);
+    if (rc != GT_OK) {
       s_close(s);
-      return NULL;
+      return rc;
     }
-    memcpy(s->line[i].path, p, len);
-    for (unsigned k = 0; k < i; k++)
-      if (!strcmp(s->line[k].path, s->line[i].path)) {
-        snprintf(err, errcap, "--port %s is given twice (entries %u and %u)", s->line[i].path,
-                 k + 1, i + 1);
-        s_close(s);
-        return NULL;
-      }
-    if (open_port(&s->line[i], baud_code(baud), err, errcap) < 0) {
-      s_close(s);
-      return NULL;
-    }
-    p = end ? end + 1 : p + len;
   }
   s->ops.nlines = n;
   s->ops.write = s_write;
@@ -241,5 +274,6 @@ gt_line_ops *gt_lines_open_serial(const char *ports, unsigned long baud, char *e
   /* a few frame times at the line's speed (10 bits per byte), and never
    * below 50 ms: the node answers within its own timer's granularity */
   s->ops.rto_ms = (uint32_t)(50u + 3u * GT_HL_FRAME_MAX * 10u * 1000u / baud);
-  return &s->ops;
+  *lines = &s->ops;
+  return GT_OK;
 }

@@ -9,9 +9,15 @@
 #include <stddef.h>
 #include "gt_lineops.h"
 
-/* ports: comma-separated paths. NULL with a message naming the port and
- * the problem (missing, not a terminal, unsupported baud rate). */
-gt_line_ops *gt_lines_open_serial(const char *ports, unsigned long baud, char *err, size_t errcap);
+/* ports: comma-separated paths. GT_OK with the lines in *lines, or a
+ * GT_E* code with *lines NULL and a message naming the port and the
+ * problem: GT_EINVAL for a bad argument (a baud rate termios cannot set,
+ * an empty or repeated entry, a path with no serial port: nothing there,
+ * not a terminal), GT_ESYS when the system would not give a port that is
+ * there (no permission, busy, out of descriptors, cannot set raw mode),
+ * GT_ENOMEM. */
+int gt_lines_open_serial(const char *ports, unsigned long baud, gt_line_ops **lines, char *err,
+                         size_t errcap);
 /* Number of comma-separated entries in a --port list. */
 unsigned gt_lines_count(const char *ports);
 /* 1 if baud is a rate termios can set. */

@@ -198,7 +198,7 @@ int gt_write_stats(const char *path, const gt_render_result *r, const gt_render_
     snprintf(err, errcap, "%s: statistics not representable in JSON", path);
     fclose(f);
     unlink(tmp);
-    return -1;
+    return GT_EFAIL;
   }
   return finish_temp(f, tmp, path, err, errcap);
 }

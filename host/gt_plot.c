@@ -7,6 +7,7 @@
 #include <string.h>
 #include "gt_output.h"
 #include "gt_utf8.h"
+#include "gt_wire.h"
 
 /* Named, not "sans-serif", so the charts do not change with the machine's
  * default font; deps installs fonts-dejavu-core. */
@@ -29,20 +30,20 @@ static int canvas_ok(const gt_canvas *c) {
 
 int gt_canvas_init(gt_canvas *c, unsigned w, unsigned h, uint32_t bg_rgb) {
   if (!c)
-    return -1;
+    return GT_EINVAL;
   c->w = c->h = 0;
   c->px = NULL;
   /* cairo's RGB24 rows are 4 * w bytes (its stride alignment is 4 bytes) */
   if (w == 0 || h == 0 || w > GT_CANVAS_MAX || h > GT_CANVAS_MAX ||
       cairo_format_stride_for_width(CAIRO_FORMAT_RGB24, (int)w) != (int)(4 * w))
-    return -1;
+    return GT_EINVAL;
   c->px = malloc((size_t)w * h * sizeof *c->px);
   if (!c->px)
-    return -1;
+    return GT_ENOMEM;
   c->w = w;
   c->h = h;
   gt_canvas_fill(c, bg_rgb);
-  return 0;
+  return GT_OK;
 }
 
 void gt_canvas_free(gt_canvas *c) {
@@ -70,13 +71,13 @@ uint32_t gt_get_pixel(const gt_canvas *c, int x, int y) {
 int gt_canvas_write_png(const gt_canvas *c, const char *path, char *err, size_t errcap) {
   if (!canvas_ok(c)) {
     snprintf(err, errcap, "%s: empty canvas", path);
-    return -1;
+    return GT_EINVAL;
   }
   size_t n = (size_t)c->w * c->h;
   uint8_t *rgb = malloc(n * 3);
   if (!rgb) {
     snprintf(err, errcap, "%s: out of memory", path);
-    return -1;
+    return GT_ENOMEM;
   }
   for (size_t i = 0; i < n; i++) {
     rgb[3 * i] = (uint8_t)(c->px[i] >> 16);
@@ -116,7 +117,7 @@ static int painter_open(painter *p, gt_canvas *c) {
   p->cr = NULL;
   if (cairo_surface_status(p->surface) != CAIRO_STATUS_SUCCESS) {
     painter_close(p);
-    return -1;
+    return GT_EFAIL;
   }
   p->cr = cairo_create(p->surface);
   cairo_font_options_t *fo = cairo_font_options_create();
@@ -127,9 +128,9 @@ static int painter_open(painter *p, gt_canvas *c) {
   cairo_font_options_destroy(fo);
   if (cairo_status(p->cr) != CAIRO_STATUS_SUCCESS) {
     painter_close(p);
-    return -1;
+    return GT_EFAIL;
   }
-  return 0;
+  return GT_OK;
 }
 
 /* The drawing had no error (cairo errors are sticky on the context). */
@@ -378,10 +379,10 @@ static int axis_setup(axis *a, int log, int have, double dmin, double dmax, doub
   }
   if (!isfinite(a->umin) || !isfinite(a->umax) || !(a->umax > a->umin) ||
       !isfinite(a->umax - a->umin) || !isfinite(kmin) || !isfinite(kmax) || kmax - kmin > 10000.0)
-    return -1;
+    return GT_EINVAL;
   a->kmin = (long long)kmin;
   a->kmax = (long long)kmax;
-  return 0;
+  return GT_OK;
 }
 
 /* The label of a linear axis' tick k. */
@@ -433,13 +434,13 @@ static void legend_place(cairo_t *cr, const gt_figure *f, fig_ctx *g);
 static int fig_prepare(cairo_t *cr, unsigned w, unsigned h, const gt_figure *f, fig_ctx *g) {
   if (!f || w == 0 || h == 0 || w > GT_CANVAS_MAX || h > GT_CANVAS_MAX ||
       (f->nseries > 0 && !f->series))
-    return -1;
+    return GT_EINVAL;
   int have = 0;
   double xmin = 0, xmax = 0, ymin = 0, ymax = 0;
   for (unsigned i = 0; i < f->nseries; i++) {
     const gt_series *s = &f->series[i];
     if (s->n > 0 && (!s->x || !s->y))
-      return -1;
+      return GT_EINVAL;
     for (unsigned j = 0; j < s->n; j++) {
       if (!point_ok(f->logx, f->logy, s->x[j], s->y[j]))
         continue;
@@ -455,9 +456,9 @@ static int fig_prepare(cairo_t *cr, unsigned w, unsigned h, const gt_figure *f, 
       have = 1;
     }
   }
-  if (axis_setup(&g->ax, f->logx != 0, have, xmin, xmax, f->xmin, f->xmax) != 0 ||
-      axis_setup(&g->ay, f->logy != 0, have, ymin, ymax, f->ymin, f->ymax) != 0)
-    return -1;
+  if (axis_setup(&g->ax, f->logx != 0, have, xmin, xmax, f->xmin, f->xmax) != GT_OK ||
+      axis_setup(&g->ay, f->logy != 0, have, ymin, ymax, f->ymin, f->ymax) != GT_OK)
+    return GT_EINVAL;
 
   /* sizes in proportion to the canvas, 800 x 600 being the reference */
   double k = fmin(w / 800.0, h / 600.0);
@@ -496,7 +497,7 @@ static int fig_prepare(cairo_t *cr, unsigned w, unsigned h, const gt_figure *f, 
   L->y0 = (int)ceil(top);
   L->y1 = (int)h - 1 - (int)ceil(bottom);
   if (L->x1 - L->x0 < 19 || L->y1 - L->y0 < 19)
-    return -1;
+    return GT_EINVAL;
   L->logx = g->ax.log;
   L->logy = g->ay.log;
   L->umin = g->ax.umin;
@@ -509,17 +510,20 @@ static int fig_prepare(cairo_t *cr, unsigned w, unsigned h, const gt_figure *f, 
   L->ymax = L->logy ? pow(10.0, L->vmax) : L->vmax;
   L->font_px = g->fs;
   legend_place(cr, f, g);
-  return 0;
+  return GT_OK;
 }
 
 int gt_figure_layout_compute(const gt_canvas *c, const gt_figure *f, gt_figure_layout *L) {
   fig_ctx g;
   painter p;
-  if (!c || !L || painter_open(&p, NULL) != 0)
-    return -1;
-  int rc = fig_prepare(p.cr, c->w, c->h, f, &g);
+  if (!c || !L)
+    return GT_EINVAL;
+  int rc = painter_open(&p, NULL);
+  if (rc != GT_OK)
+    return rc;
+  rc = fig_prepare(p.cr, c->w, c->h, f, &g);
   painter_close(&p);
-  if (rc == 0)
+  if (rc == GT_OK)
     *L = g.L;
   return rc;
 }
@@ -534,13 +538,13 @@ static double map_v(const gt_figure_layout *L, double v) {
 
 int gt_plot_map(const gt_figure_layout *L, double x, double y, double *px, double *py) {
   if (!L || !point_ok(L->logx, L->logy, x, y))
-    return -1;
+    return GT_EINVAL;
   double u = map_u(L, L->logx ? log10(x) : x), v = map_v(L, L->logy ? log10(y) : y);
   if (px)
     *px = u;
   if (py)
     *py = v;
-  return 0;
+  return GT_OK;
 }
 
 static int series_marker(const gt_series *s) {
@@ -650,7 +654,7 @@ static long legend_cover(const gt_figure *f, const fig_ctx *g, double bx, double
     int prev = 0;
     for (unsigned j = 0; j < s->n; j++) {
       double px = 0, py = 0;
-      int ok = gt_plot_map(L, s->x[j], s->y[j], &px, &py) == 0;
+      int ok = gt_plot_map(L, s->x[j], s->y[j], &px, &py) == GT_OK;
       if (ok && px >= xa && px <= xb && py >= ya && py <= yb)
         n++;
       if (ok && prev && s->is_line)
@@ -863,7 +867,7 @@ static void draw_series(cairo_t *cr, const gt_figure *f, const fig_ctx *g) {
       continue;
     for (unsigned j = 0; j < sr->n; j++) {
       double px, py; /* a marker whose centre is in the plot area, drawn whole */
-      if (gt_plot_map(L, sr->x[j], sr->y[j], &px, &py) != 0 || !(px > L->x0 - 0.5) ||
+      if (gt_plot_map(L, sr->x[j], sr->y[j], &px, &py) != GT_OK || !(px > L->x0 - 0.5) ||
           !(px < L->x1 + 0.5) || !(py > L->y0 - 0.5) || !(py < L->y1 + 0.5))
         continue;
       marker_at(cr, px, py, mk, series_mark_sz(sr, g), sr->rgb);
@@ -874,12 +878,16 @@ static void draw_series(cairo_t *cr, const gt_figure *f, const fig_ctx *g) {
 int gt_plot_figure(gt_canvas *c, const gt_figure *f) {
   fig_ctx g;
   painter p;
-  if (!canvas_ok(c) || !f || painter_open(&p, c) != 0)
-    return -1;
+  if (!canvas_ok(c) || !f)
+    return GT_EINVAL;
+  int rc = painter_open(&p, c);
+  if (rc != GT_OK)
+    return rc;
   cairo_t *cr = p.cr;
-  if (fig_prepare(cr, c->w, c->h, f, &g) != 0) {
+  rc = fig_prepare(cr, c->w, c->h, f, &g);
+  if (rc != GT_OK) {
     painter_close(&p);
-    return -1;
+    return rc;
   }
   const gt_figure_layout *L = &g.L;
   gt_canvas_fill(c, COL_WHITE);
@@ -913,7 +921,7 @@ int gt_plot_figure(gt_canvas *c, const gt_figure *f) {
     text_up(cr, g.pad + lh * 0.75, (L->y0 + L->y1 + 1) / 2.0, f->ylabel, COL_TEXT);
   int ok = painter_ok(&p);
   painter_close(&p);
-  return ok ? 0 : -1;
+  return ok ? GT_OK : GT_EFAIL;
 }
 
 /* ---- colour map ---- */
@@ -1014,7 +1022,7 @@ static int hm_shape_ok(unsigned nx, unsigned ny, unsigned nz) {
 static int hm_layout(cairo_t *cr, unsigned w, unsigned h, unsigned nx, unsigned ny, unsigned nz,
                      gt_heatmap_layout *L, hm_metrics *m) {
   if (!L || w == 0 || h == 0 || w > GT_CANVAS_MAX || h > GT_CANVAS_MAX || !hm_shape_ok(nx, ny, nz))
-    return -1;
+    return GT_EINVAL;
   if (nz == 0)
     nz = 1;
   L->y_down = 0;
@@ -1023,7 +1031,7 @@ static int hm_layout(cairo_t *cr, unsigned w, unsigned h, unsigned nx, unsigned 
   long long ch = ((long long)h - m->fixed_h) / (m->rows * (long long)ny);
   long long cell = cw < ch ? cw : ch;
   if (cell < 2 || (long long)h < m->bar_need_h)
-    return -1;
+    return GT_EINVAL;
   long long off_x = ((long long)w - hm_used_w(m, nx, cell)) / 2;
   long long off_y = ((long long)h - hm_used_h(m, ny, cell)) / 2;
   L->nx = nx;
@@ -1044,29 +1052,31 @@ static int hm_layout(cairo_t *cr, unsigned w, unsigned h, unsigned nx, unsigned 
   L->bar_h = (int)(bh > m->minbar ? bh : m->minbar);
   L->tick_x = L->bar_x + L->bar_w + m->tick + m->pad;
   L->font_px = m->fs;
-  return 0;
+  return GT_OK;
 }
 
 int gt_heatmap_layout_compute(unsigned w, unsigned h, unsigned nx, unsigned ny, unsigned nz,
                               gt_heatmap_layout *L) {
   painter p;
   hm_metrics m;
-  if (painter_open(&p, NULL) != 0)
-    return -1;
-  int rc = hm_layout(p.cr, w, h, nx, ny, nz, L, &m);
+  int rc = painter_open(&p, NULL);
+  if (rc != GT_OK)
+    return rc;
+  rc = hm_layout(p.cr, w, h, nx, ny, nz, L, &m);
   painter_close(&p);
   return rc;
 }
 
 int gt_heatmap_size(unsigned nx, unsigned ny, unsigned nz, unsigned *w, unsigned *h) {
   if (!w || !h || !hm_shape_ok(nx, ny, nz))
-    return -1;
+    return GT_EINVAL;
   if (nz == 0)
     nz = 1;
   painter p;
   hm_metrics m;
-  if (painter_open(&p, NULL) != 0)
-    return -1;
+  int rc = painter_open(&p, NULL);
+  if (rc != GT_OK)
+    return rc;
   hm_metrics_for(p.cr, 14.0, ny, nz, &m);
   painter_close(&p);
   long long sx = m.cols * (long long)nx, sy = m.rows * (long long)ny;
@@ -1078,11 +1088,11 @@ int gt_heatmap_size(unsigned nx, unsigned ny, unsigned nz, unsigned *w, unsigned
   cell = cell < fit_w ? cell : fit_w;
   cell = cell < fit_h ? cell : fit_h;
   if (cell < 2)
-    return -1;
+    return GT_EINVAL;
   long long uw = hm_used_w(&m, nx, cell), uh = hm_used_h(&m, ny, cell);
   *w = (unsigned)(uw > 400 ? uw : 400);
   *h = (unsigned)(uh > 300 ? uh : 300);
-  return 0;
+  return GT_OK;
 }
 
 void gt_heatmap_cell_rect(const gt_heatmap_layout *L, unsigned x, unsigned y, unsigned z, int *px,
@@ -1195,31 +1205,33 @@ static void draw_slice(cairo_t *cr, const gt_heatmap_layout *L, const hm_metrics
 int gt_heatmap_oriented(gt_canvas *c, const double *values, unsigned nx, unsigned ny, unsigned nz,
                         const char *title, const char *value_label, int y_down) {
   if (!c || !values || nx == 0 || ny == 0)
-    return -1;
+    return GT_EINVAL;
   if (nz == 0)
     nz = 1;
-  int allocated = 0;
+  int allocated = 0, rc;
   if (!c->px) {
     unsigned w = c->w, h = c->h;
-    if ((w == 0 || h == 0) && gt_heatmap_size(nx, ny, nz, &w, &h) != 0)
-      return -1;
-    if (gt_canvas_init(c, w, h, COL_WHITE) != 0)
-      return -1;
+    if ((w == 0 || h == 0) && (rc = gt_heatmap_size(nx, ny, nz, &w, &h)) != GT_OK)
+      return rc;
+    if ((rc = gt_canvas_init(c, w, h, COL_WHITE)) != GT_OK)
+      return rc;
     allocated = 1;
   }
   painter p;
   gt_heatmap_layout L;
   hm_metrics m;
-  if (!canvas_ok(c) || painter_open(&p, c) != 0) {
+  rc = canvas_ok(c) ? painter_open(&p, c) : GT_EINVAL;
+  if (rc != GT_OK) {
     if (allocated)
       gt_canvas_free(c);
-    return -1;
+    return rc;
   }
-  if (hm_layout(p.cr, c->w, c->h, nx, ny, nz, &L, &m) != 0) {
+  rc = hm_layout(p.cr, c->w, c->h, nx, ny, nz, &L, &m);
+  if (rc != GT_OK) {
     painter_close(&p);
     if (allocated)
       gt_canvas_free(c);
-    return -1;
+    return rc;
   }
   cairo_t *cr = p.cr;
   L.y_down = y_down != 0;
@@ -1275,5 +1287,5 @@ int gt_heatmap_oriented(gt_canvas *c, const double *values, unsigned nx, unsigne
   painter_close(&p);
   if (!ok && allocated)
     gt_canvas_free(c);
-  return ok ? 0 : -1;
+  return ok ? GT_OK : GT_EFAIL;
 }

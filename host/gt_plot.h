@@ -14,6 +14,9 @@
  *    (floor(x + 0.5), floor(y + 0.5)).
  *  - Deterministic: the same calls with the same fonts give the same
  *    pixels. No state of this module; cairo and fontconfig are thread-safe.
+ *  - Errors are GT_E* codes (protocol/gt_wire.h): GT_EINVAL for arguments
+ *    that cannot be drawn, GT_ENOMEM when pixels cannot be allocated,
+ *    GT_EFAIL when cairo fails.
  */
 #ifndef GT_PLOT_H
 #define GT_PLOT_H
@@ -33,15 +36,16 @@ typedef struct {
 #define GT_CANVAS_MAX 16384u    /* largest width or height */
 #define GT_NO_PIXEL 0xFFFFFFFFu /* gt_get_pixel() outside the canvas */
 
-/* 0, or -1 (size 0 or above GT_CANVAS_MAX, or out of memory; then c->px
- * is NULL and c->w = c->h = 0). */
+/* GT_OK, or GT_EINVAL (size 0 or above GT_CANVAS_MAX) or GT_ENOMEM; then
+ * c->px is NULL and c->w = c->h = 0. */
 int gt_canvas_init(gt_canvas *c, unsigned w, unsigned h, uint32_t bg_rgb);
 /* Frees the pixels and zeroes *c; a zeroed canvas may be freed again. */
 void gt_canvas_free(gt_canvas *c);
 void gt_canvas_fill(gt_canvas *c, uint32_t rgb);
 uint32_t gt_get_pixel(const gt_canvas *c, int x, int y); /* GT_NO_PIXEL outside */
 /* An 8-bit RGB PNG of the canvas through gt_write_png() (written to a
- * temporary file and renamed into place): 0, or -1 with the message in err. */
+ * temporary file and renamed into place): GT_OK, or with the message in
+ * err GT_EINVAL (an empty canvas), GT_ENOMEM or gt_write_png's code. */
 int gt_canvas_write_png(const gt_canvas *c, const char *path, char *err, size_t errcap);
 
 /* ---- figures: series on linear or log axes ---- */
@@ -110,17 +114,17 @@ typedef struct {
  * safe; lines to them are clipped in double precision before cairo sees
  * them.
  *
- * Returns 0, or -1 (NULL canvas or figure, a series with n > 0 and NULL x
- * or y, a canvas too small for a plot area of 20 x 20 px, a data range
- * that overflows a double, or cairo failing).
+ * Returns GT_OK; GT_EINVAL for a NULL canvas or figure, a series with
+ * n > 0 and NULL x or y, a canvas too small for a plot area of 20 x 20 px
+ * or a data range that overflows a double; GT_EFAIL when cairo fails.
  */
 int gt_plot_figure(gt_canvas *c, const gt_figure *f);
 /* The layout gt_plot_figure() uses for this canvas size and figure, without
  * drawing. Same return values. */
 int gt_figure_layout_compute(const gt_canvas *c, const gt_figure *f, gt_figure_layout *L);
 /* Data (x, y) to pixel coordinates (doubles; the pixel is floor(p + 0.5)).
- * 0, or -1 when the point would be skipped (not finite, <= 0 on a log axis);
- * points outside the range map outside the plot area. */
+ * GT_OK, or GT_EINVAL when the point would be skipped (not finite, <= 0 on
+ * a log axis); points outside the range map outside the plot area. */
 int gt_plot_map(const gt_figure_layout *L, double x, double y, double *px, double *py);
 
 /* ---- load heatmap of the processor array ---- */
@@ -164,9 +168,9 @@ typedef struct {
  * (cells of max(4, 480 / longest side of the slice grid) px, see
  * gt_heatmap_size()); the caller frees it with gt_canvas_free().
  *
- * Returns 0, or -1 (NULL c or values, nx or ny 0, cells under 2 px in the
- * given size, a canvas above GT_CANVAS_MAX, out of memory, or cairo
- * failing; an allocated canvas is freed again).
+ * Returns GT_OK; GT_EINVAL for NULL c or values, nx or ny 0, cells under
+ * 2 px in the given size or a canvas above GT_CANVAS_MAX; GT_ENOMEM;
+ * GT_EFAIL when cairo fails. An allocated canvas is freed again.
  */
 int gt_heatmap(gt_canvas *c, const double *values, unsigned nx, unsigned ny, unsigned nz,
                const char *title, const char *value_label);
@@ -174,9 +178,11 @@ int gt_heatmap(gt_canvas *c, const double *values, unsigned nx, unsigned ny, uns
  * a rendered image, whose rows run down the array's y axis. */
 int gt_heatmap_oriented(gt_canvas *c, const double *values, unsigned nx, unsigned ny, unsigned nz,
                         const char *title, const char *value_label, int y_down);
-/* The canvas size gt_heatmap() chooses for this shape: 0, or -1. */
+/* The canvas size gt_heatmap() chooses for this shape: GT_OK, or
+ * GT_EINVAL for a shape no canvas holds (GT_EFAIL: cairo failed). */
 int gt_heatmap_size(unsigned nx, unsigned ny, unsigned nz, unsigned *w, unsigned *h);
-/* The layout gt_heatmap() uses on a w x h canvas: 0, or -1. */
+/* The layout gt_heatmap() uses on a w x h canvas: GT_OK, or GT_EINVAL
+ * when it does not fit (GT_EFAIL: cairo failed). */
 int gt_heatmap_layout_compute(unsigned w, unsigned h, unsigned nx, unsigned ny, unsigned nz,
                               gt_heatmap_layout *L);
 /* The pixel rectangle (top-left x, y and side) of node (x, y, z)'s cell. */

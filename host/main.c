@@ -59,8 +59,8 @@ static int write_heatmap(const char *path, const gt_render_result *r, const gt_r
   char title[300];
   memset(&c, 0, sizeof c);
   if (!v) {
-    snprintf(err, errcap, "out of memory");
-    return -1;
+    snprintf(err, errcap, "%s: out of memory", path);
+    return GT_ENOMEM;
   }
   for (unsigned i = 0; i < r->nodes; i++)
     v[i] = (double)(r->node[i][GT_NODE_RAY_PASSES] + r->node[i][GT_NODE_RETURN_PASSES]);
@@ -71,10 +71,13 @@ static int write_heatmap(const char *path, const gt_render_result *r, const gt_r
   /* rows top to bottom, like the image: array y runs down the picture */
   int rc = gt_heatmap_oriented(&c, v, o->dims[0], o->dims[1], o->dims[2], title,
                                "ray + return passes", 1);
-  if (rc == 0)
+  if (rc == GT_OK) {
     rc = gt_canvas_write_png(&c, path, err, errcap);
-  else
+  } else {
     snprintf(err, errcap, "%s: cannot draw the heatmap", path);
+    /* the counts are the render's, not the user's: not invalid input */
+    rc = rc == GT_ENOMEM ? rc : GT_EFAIL;
+  }
   gt_canvas_free(&c);
   free(v);
   return rc;
@@ -436,15 +439,16 @@ static int load_render_scene(render_args *a, gt_nff_scene *scene) {
 static int open_host_lines(render_args *a) {
   char err[1024];
   unsigned nodes = (unsigned)node_count(a);
+  int rc;
   if (!strcmp(a->transport, "serial"))
-    a->o.lines = gt_lines_open_serial(a->ports, a->baud, err, sizeof err);
+    rc = gt_lines_open_serial(a->ports, a->baud, &a->o.lines, err, sizeof err);
   else if (!strcmp(a->transport, "usb"))
-    a->o.lines = gt_bridge_open_usb(a->vid, a->pid, nodes, err, sizeof err);
+    rc = gt_bridge_open_usb(a->vid, a->pid, nodes, &a->o.lines, err, sizeof err);
   else
-    a->o.lines = gt_bridge_open_hid(a->vid, a->pid, nodes, err, sizeof err);
-  if (!a->o.lines) {
+    rc = gt_bridge_open_hid(a->vid, a->pid, nodes, &a->o.lines, err, sizeof err);
+  if (rc != GT_OK) {
     fprintf(stderr, "gridtrace: %s\n", err);
-    return GT_EXIT_FAIL;
+    return gt_exit_status(rc);
   }
   return 0;
 }
@@ -453,21 +457,24 @@ static int open_host_lines(render_args *a) {
  * left behind. */
 static int write_render_outputs(const render_args *a, const gt_render_result *res) {
   char err[1024];
-  if (gt_write_png(a->out, res->rgb, res->width, res->height, err, sizeof err) != GT_OK) {
+  int rc = gt_write_png(a->out, res->rgb, res->width, res->height, err, sizeof err);
+  if (rc != GT_OK) {
     fprintf(stderr, "gridtrace: %s\n", err);
-    return GT_EXIT_FAIL;
+    return gt_exit_status(rc);
   }
-  if (a->stats && gt_write_stats(a->stats, res, &a->o, a->scene_path, err, sizeof err) != GT_OK) {
+  if (a->stats &&
+      (rc = gt_write_stats(a->stats, res, &a->o, a->scene_path, err, sizeof err)) != GT_OK) {
     fprintf(stderr, "gridtrace: %s\n", err);
     unlink(a->out);
-    return GT_EXIT_FAIL;
+    return gt_exit_status(rc);
   }
-  if (a->heatmap && write_heatmap(a->heatmap, res, &a->o, a->scene_path, err, sizeof err) != 0) {
+  if (a->heatmap &&
+      (rc = write_heatmap(a->heatmap, res, &a->o, a->scene_path, err, sizeof err)) != GT_OK) {
     fprintf(stderr, "gridtrace: %s\n", err);
     unlink(a->out);
     if (a->stats)
       unlink(a->stats);
-    return GT_EXIT_FAIL;
+    return gt_exit_status(rc);
   }
   return GT_EXIT_OK;
 }

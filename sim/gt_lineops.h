@@ -19,14 +19,15 @@ typedef void (*gt_line_deliver_fn)(void *dctx, unsigned line, const uint8_t *byt
 
 typedef struct gt_line_ops {
   unsigned nlines;
-  /* Put bytes on line i (may buffer them; never blocks for long). 0, or
-   * < 0 with error() saying what failed. */
+  /* Put bytes on line i (may buffer them; never blocks for long). GT_OK,
+   * or a negative GT_E* code with error() saying what failed. */
   int (*write)(void *ctx, unsigned line, const uint8_t *bytes, size_t n);
   /* Wait up to timeout_ms for input on any line (and flush what write
    * buffered); call deliver once per chunk that arrived. Returns how much
    * moved (the chunks delivered; a backplane also counts the frames it
    * carried between nodes), 0 if the wait ran out with nothing to do, or
-   * < 0 with error() saying what failed. */
+   * a negative GT_E* code with error() saying what failed (GT_ESYS: a
+   * system call; GT_EFAIL: a line or node failed). */
   int (*poll)(void *ctx, int timeout_ms, gt_line_deliver_fn deliver, void *dctx);
   /* What to call line i in messages: "/dev/ttyUSB3", "1209:6502 channel
    * 3"; NULL for a line nobody would name, a pipe to a node process (the

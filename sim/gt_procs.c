@@ -99,15 +99,15 @@ static int queue_out(gt_procs *b, unsigned id, const uint8_t *payload, size_t n)
   size_t need = GT_FRAME_ENCODED_MAX(n);
   if (gt_bytes_reserve(&p->out, &p->out_cap, p->out_len + need, 65536) != GT_OK) {
     fail(b, id, "out of memory buffering its input");
-    return -1;
+    return GT_ENOMEM;
   }
   int len = gt_frame_encode(payload, n, p->out + p->out_len, p->out_cap - p->out_len);
   if (len < 0) {
     fail(b, id, "frame too long");
-    return -1;
+    return GT_EINVAL;
   }
   p->out_len += (size_t)len;
-  return 0;
+  return GT_OK;
 }
 
 /* Host-line bytes for node id, in channel-6 frames. */
@@ -118,12 +118,13 @@ static int queue_host_bytes(gt_procs *b, unsigned id, const uint8_t *bytes, size
     f[0] = GT_CHAN_HOST;
     f[1] = GT_FK_HOST_BYTES;
     memcpy(f + 2, bytes, k);
-    if (queue_out(b, id, f, k + 2) < 0)
-      return -1;
+    int rc = queue_out(b, id, f, k + 2);
+    if (rc < 0)
+      return rc;
     bytes += k;
     n -= k;
   }
-  return 0;
+  return GT_OK;
 }
 
 /* A frame from node id. */
@@ -493,8 +494,8 @@ static int procs_poll(void *ctx, int timeout_ms, gt_line_deliver_fn deliver, voi
     read_nodes(b);
     flush_all(b);
   }
-  if (b->failed)
-    return -1;
+  if (b->failed) /* a node or its pipe, or poll itself: the message says which */
+    return GT_EFAIL;
   uint64_t moved = b->frames - before;
   /* a pipe that took bytes is progress too, though no frame came: the
    * caller waits again at once rather than handing back to the host */
@@ -505,8 +506,10 @@ static int procs_poll(void *ctx, int timeout_ms, gt_line_deliver_fn deliver, voi
 
 static int procs_write(void *ctx, unsigned line, const uint8_t *bytes, size_t n) {
   gt_procs *b = ctx;
-  if (b->failed || line >= b->n)
-    return -1;
+  if (line >= b->n)
+    return GT_EINVAL;
+  if (b->failed)
+    return GT_ESTATE;
   return queue_host_bytes(b, line, bytes, n);
 }
 

@@ -134,12 +134,23 @@ serial_errors() {
   $GT render scenes/demo.nff -o "$T/e.png" --array 2x2 --transport serial --port /dev/null,/x,/y \
     --quiet 2>"$T/e1"
   [ $? -eq 2 ] && grep -q "3 ports, but the array has 4 nodes" "$T/e1" || bad="$bad count($(cat "$T/e1"))"
+  # a --port that names no serial port is invalid input (2): nothing there,
+  # a directory, not a terminal
   $GT render scenes/demo.nff -o "$T/e.png" --array 1x1 --transport serial --port /nonexistent/tty \
     --quiet 2>"$T/e2"
-  [ $? -eq 1 ] && grep -q "/nonexistent/tty: cannot open" "$T/e2" || bad="$bad missing($(cat "$T/e2"))"
+  [ $? -eq 2 ] && grep -q "^gridtrace: --port /nonexistent/tty: cannot open: No such file" "$T/e2" ||
+    bad="$bad missing($(cat "$T/e2"))"
   $GT render scenes/demo.nff -o "$T/e.png" --array 1x1 --transport serial --port /dev/null \
     --quiet 2>"$T/e3"
-  [ $? -eq 1 ] && grep -q "/dev/null: not a serial port" "$T/e3" || bad="$bad notatty($(cat "$T/e3"))"
+  [ $? -eq 2 ] && grep -q "^gridtrace: --port /dev/null: not a serial port" "$T/e3" ||
+    bad="$bad notatty($(cat "$T/e3"))"
+  $GT render scenes/demo.nff -o "$T/e.png" --array 1x1 --transport serial --port "$T" \
+    --quiet 2>"$T/e3d"
+  [ $? -eq 2 ] && grep -q "^gridtrace: --port $T: cannot open: Is a directory" "$T/e3d" ||
+    bad="$bad directory($(cat "$T/e3d"))"
+  $GT nodes --port /nonexistent/tty 2>"$T/e3n"
+  [ $? -eq 2 ] && grep -q "^gridtrace nodes: --port /nonexistent/tty: cannot open" "$T/e3n" ||
+    bad="$bad nodes-missing($(cat "$T/e3n"))"
   $GT render scenes/demo.nff -o "$T/e.png" --array 1x1 --transport serial --port /dev/null \
     --baud 12345 --quiet 2>"$T/e4"
   [ $? -eq 2 ] && grep -q "baud '12345'" "$T/e4" || bad="$bad baud($(cat "$T/e4"))"
@@ -153,6 +164,32 @@ serial_errors() {
   [ $? -eq 2 ] && grep -q "fault-rate '2'" "$T/e8" || bad="$bad faultrate"
   [ -e "$T/e.png" ] && bad="$bad partial-output"
   [ -z "$bad" ] && pass serial_errors || fail serial_errors "$bad"
+}
+
+# A port that is there but that the system will not give (here: no file
+# descriptor left for it) is a failure, status 1, naming the port; the
+# same for `gridtrace nodes`. 36 spellings of /dev/ptmx are 36 distinct
+# ports, each opening a new pseudo-terminal, more than 32 descriptors hold.
+serial_port_unavailable() {
+  local bad="" ports="" i
+  for i in $(seq 1 36); do ports="$ports,/dev/$(printf '%*s' "$i" '' | tr ' ' /)ptmx"; done
+  ports=${ports#,}
+  rm -f "$T/u.png"
+  (
+    ulimit -n 32
+    $GT render scenes/demo.nff -o "$T/u.png" --array 6x6 --size 36x36 --transport serial \
+      --port "$ports" --quiet 2>"$T/u1"
+  )
+  [ $? -eq 1 ] && grep -q "^gridtrace: --port /dev//*ptmx: cannot open: Too many open files" "$T/u1" ||
+    bad="$bad render($(head -c 300 "$T/u1"))"
+  (
+    ulimit -n 32
+    $GT nodes --port "$ports" >/dev/null 2>"$T/u2"
+  )
+  [ $? -eq 1 ] && grep -q "^gridtrace nodes: --port /dev//*ptmx: cannot open: Too many open files" \
+    "$T/u2" || bad="$bad nodes($(head -c 300 "$T/u2"))"
+  [ -e "$T/u.png" ] && bad="$bad partial-output"
+  [ -z "$bad" ] && pass serial_port_unavailable || fail serial_port_unavailable "$bad"
 }
 
 # The array goes away in the middle of a render: the host names the line,
@@ -232,5 +269,6 @@ native_node_silent
 serial_qemu
 nodes_listing
 serial_errors
+serial_port_unavailable
 serial_server_dies
 serial_mismatch

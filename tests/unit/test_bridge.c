@@ -371,33 +371,49 @@ static void test_parse_vidpid(void) {
   GT_CHECK(gt_parse_vidpid(NULL, &v, &p) == GT_EINVAL, "NULL");
 }
 
+/* The code an absent device's open must return for the message it gave:
+ * GT_EINVAL when the library looked and found no such device, GT_ESYS
+ * when it could not look (libusb or hidapi did not start). */
+static int absent_code(const char *err) {
+  return strstr(err, "could not start") || strstr(err, "listing USB devices failed") ? GT_ESYS
+                                                                                     : GT_EINVAL;
+}
+
 /* With no bridge plugged in, opening fails and says which device. */
 static void test_open_absent(void) {
   char err[300] = "";
-  gt_line_ops *l = gt_bridge_open_usb(0x1209, 0x6502, 4, err, sizeof err);
-  if (l) { /* a real bridge is here: the absent case cannot be tested */
+  gt_line_ops *l = (gt_line_ops *)&err; /* must be set to NULL on failure */
+  int rc = gt_bridge_open_usb(0x1209, 0x6502, 4, &l, err, sizeof err);
+  if (rc == GT_OK) { /* a real bridge is here: the absent case cannot be tested */
     printf("  note: USB 1209:6502 is present; absent-device case not checked\n");
     l->close(l->ctx);
   } else {
     GT_CHECK(strstr(err, "1209:6502") != NULL, "USB message: %s", err);
+    GT_CHECK(rc == absent_code(err) && !l, "USB absent: code %d, lines %p: %s", rc, (void *)l, err);
     printf("  usb: %s\n", err);
   }
   err[0] = 0;
-  l = gt_bridge_open_hid(0x1209, 0x6502, 4, err, sizeof err);
-  if (l) {
+  l = (gt_line_ops *)&err;
+  rc = gt_bridge_open_hid(0x1209, 0x6502, 4, &l, err, sizeof err);
+  if (rc == GT_OK) {
     printf("  note: HID 1209:6502 is present; absent-device case not checked\n");
     l->close(l->ctx);
   } else {
     GT_CHECK(strstr(err, "1209:6502") != NULL, "HID message: %s", err);
+    GT_CHECK(rc == absent_code(err) && !l, "HID absent: code %d, lines %p: %s", rc, (void *)l, err);
     printf("  hid: %s\n", err);
   }
   err[0] = 0;
-  GT_CHECK(!gt_bridge_open_usb(0x1209, 0xbeef, 0, err, sizeof err) && strstr(err, "1209:beef"),
+  l = (gt_line_ops *)&err;
+  GT_CHECK(gt_bridge_open_usb(0x1209, 0xbeef, 0, &l, err, sizeof err) == GT_EINVAL && !l &&
+               strstr(err, "1209:beef"),
            "0 lines: %s", err);
-  GT_CHECK(!gt_bridge_open_hid(0x1209, 0x6502, 256, err, sizeof err) && strstr(err, "1209:6502"),
+  l = (gt_line_ops *)&err;
+  GT_CHECK(gt_bridge_open_hid(0x1209, 0x6502, 256, &l, err, sizeof err) == GT_EINVAL && !l &&
+               strstr(err, "1209:6502"),
            "256 lines: %s", err);
-  GT_CHECK(!gt_bridge_open_usb(0x1209, 0x6502, 4, NULL, 0), "no err buffer");
-  GT_CHECK(!gt_bridge_open_hid(0x1209, 0x6502, 4, NULL, 0), "no err buffer");
+  GT_CHECK(gt_bridge_open_usb(0x1209, 0x6502, 4, &l, NULL, 0) < 0 && !l, "no err buffer");
+  GT_CHECK(gt_bridge_open_hid(0x1209, 0x6502, 4, &l, NULL, 0) < 0 && !l, "no err buffer");
   GT_CHECK(gt_bridge_get_stats(NULL) == NULL, "stats of nothing");
 }
 

@@ -20,6 +20,7 @@
 
 #include "gt_plot.h"
 #include "gt_test.h"
+#include "gt_wire.h"
 
 #define BG 0x102030u
 #define FG 0xF0E0D0u
@@ -158,10 +159,11 @@ static void test_canvas_and_png(void) {
   gt_canvas_free(&c);
   GT_CHECK(c.px == NULL && c.w == 0 && c.h == 0, "free did not reset");
   gt_canvas_free(&c);
-  GT_CHECK(gt_canvas_write_png(&c, "/nonexistent/x.png", err, sizeof err) == -1, "empty canvas");
-  GT_CHECK(gt_canvas_init(&c, 0, 5, BG) == -1 && c.px == NULL, "zero width accepted");
-  GT_CHECK(gt_canvas_init(&c, GT_CANVAS_MAX + 1, 1, BG) == -1 && c.px == NULL, "too wide");
-  GT_CHECK(gt_plot_figure(&c, NULL) == -1, "figure on an empty canvas");
+  GT_CHECK(gt_canvas_write_png(&c, "/nonexistent/x.png", err, sizeof err) == GT_EINVAL,
+           "empty canvas");
+  GT_CHECK(gt_canvas_init(&c, 0, 5, BG) == GT_EINVAL && c.px == NULL, "zero width accepted");
+  GT_CHECK(gt_canvas_init(&c, GT_CANVAS_MAX + 1, 1, BG) == GT_EINVAL && c.px == NULL, "too wide");
+  GT_CHECK(gt_plot_figure(&c, NULL) == GT_EINVAL, "figure on an empty canvas");
 }
 
 /* ---- colour map ---- */
@@ -367,7 +369,8 @@ static void test_heatmap_square(void) {
   gt_canvas_free(&d);
   d.w = 30;
   d.h = 20;
-  GT_CHECK(gt_heatmap(&d, v, 6, 4, 1, NULL, NULL) == -1 && d.px == NULL, "too small accepted");
+  GT_CHECK(gt_heatmap(&d, v, 6, 4, 1, NULL, NULL) == GT_EINVAL && d.px == NULL,
+           "too small accepted");
   /* equal values: all the middle colour, one tick at the bar's middle;
    * non-finite: no-data grey */
   double e[4] = {5, 5, NAN, 5};
@@ -401,9 +404,9 @@ static void test_heatmap_square(void) {
   GT_CHECK(ink_box(&d, WHITE, 0, 0, (int)d.w - 1, L.grid_y - 3, &tx0, &ty0, &tx1, &ty1) > 100,
            "title with bad bytes not drawn");
   gt_canvas_free(&d);
-  GT_CHECK(gt_heatmap(&d, NULL, 2, 2, 1, NULL, NULL) == -1, "NULL values accepted");
-  GT_CHECK(gt_heatmap(&d, e, 0, 2, 1, NULL, NULL) == -1, "nx = 0 accepted");
-  GT_CHECK(gt_heatmap_size(100000, 1, 1, &w, &h) == -1, "huge array accepted");
+  GT_CHECK(gt_heatmap(&d, NULL, 2, 2, 1, NULL, NULL) == GT_EINVAL, "NULL values accepted");
+  GT_CHECK(gt_heatmap(&d, e, 0, 2, 1, NULL, NULL) == GT_EINVAL, "nx = 0 accepted");
+  GT_CHECK(gt_heatmap_size(100000, 1, 1, &w, &h) == GT_EINVAL, "huge array accepted");
   gt_canvas_free(&c);
 }
 
@@ -474,8 +477,9 @@ static void test_figure_log_decades(void) {
         GT_CHECK(gt_get_pixel(&c, px + dx, py + dy) == 0xC02020, "no marker at point %d (%d,%d)", i,
                  px + dx, py + dy);
   }
-  GT_CHECK(gt_plot_map(&L, 0, 1, &p1, NULL) == -1 && gt_plot_map(&L, 1, -2, NULL, NULL) == -1 &&
-               gt_plot_map(&L, NAN, 1, NULL, NULL) == -1,
+  GT_CHECK(gt_plot_map(&L, 0, 1, &p1, NULL) == GT_EINVAL &&
+               gt_plot_map(&L, 1, -2, NULL, NULL) == GT_EINVAL &&
+               gt_plot_map(&L, NAN, 1, NULL, NULL) == GT_EINVAL,
            "non-positive values mapped on log axes");
   /* the frame of the plot area is drawn on its bounds */
   GT_CHECK(gt_get_pixel(&c, L.x0, (L.y0 + L.y1) / 2) == 0 &&
@@ -698,8 +702,9 @@ static void test_figure_edge_cases(void) {
   const double x[] = {1, 2}, y[] = {-1, 0};
   gt_series bad = {"bad", NULL, y, 2, 0, 0, 0, 0, 0};
   gt_figure fb = {NULL, NULL, NULL, 0, 0, &bad, 1, 0, 0, 0, 0};
-  GT_CHECK(gt_plot_figure(&c, &fb) == -1, "series with NULL x accepted");
-  GT_CHECK(gt_plot_figure(NULL, &empty) == -1 && gt_plot_figure(&c, NULL) == -1, "NULL args");
+  GT_CHECK(gt_plot_figure(&c, &fb) == GT_EINVAL, "series with NULL x accepted");
+  GT_CHECK(gt_plot_figure(NULL, &empty) == GT_EINVAL && gt_plot_figure(&c, NULL) == GT_EINVAL,
+           "NULL args");
   gt_series ok = {NULL, x, y, 2, 0x800000, 1, GT_MARK_CROSS, 0, 0};
   gt_figure fixed = {NULL, NULL, NULL, 0, 0, &ok, 1, -10, 10, 5, 6}; /* points far outside */
   GT_CHECK(gt_plot_figure(&c, &fixed) == 0 && gt_figure_layout_compute(&c, &fixed, &L) == 0,
@@ -716,7 +721,7 @@ static void test_figure_edge_cases(void) {
   GT_CHECK(L.xmin < 1.0 && L.xmax > 1.0 && L.ymin == 1.0 && L.ymax == 10.0, "single point range");
   gt_canvas_free(&c);
   GT_CHECK(gt_canvas_init(&c, 30, 30, 0) == 0, "init");
-  GT_CHECK(gt_plot_figure(&c, &f1) == -1, "tiny canvas accepted");
+  GT_CHECK(gt_plot_figure(&c, &f1) == GT_EINVAL, "tiny canvas accepted");
   gt_canvas_free(&c);
   /* absurd data and huge values: drawn, and nothing outside the pixels */
   enum { W = 320, H = 240 };
