@@ -61,17 +61,18 @@ int gt_write_png(const char *path, const uint8_t *rgb, unsigned w, unsigned h, c
   return finish_temp(f, tmp, path, err, errcap);
 }
 
-/* The counts of the stats file, in its order; the names are what tests and
+/* The stats file's sections, in its order; the names are what tests and
  * bench scripts read. */
-static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_opts *o,
-                       const char *scene) {
-  const uint64_t *t = r->totals;
+
+/* What was run: the scene, the build, the array, the image, the nodes'
+ * memory and mailboxes, the ray tree depth and the schedule. */
+static void stats_run(gt_json *j, const gt_render_result *r, const gt_render_opts *o,
+                      const char *scene) {
   char shape[48];
   if (o->cubic)
     snprintf(shape, sizeof shape, "%ux%ux%u", o->dims[0], o->dims[1], o->dims[2]);
   else
     snprintf(shape, sizeof shape, "%ux%u", o->dims[0], o->dims[1]);
-  gt_json_object(j, GT_JSON_LINES);
   gt_json_kstring(j, "scene", scene);
   gt_json_kstring(j, "build", GT_REFERENCE ? "reference-double" : "fixed-point");
   gt_json_kobject(j, "array", GT_JSON_INLINE);
@@ -95,6 +96,11 @@ static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_op
     gt_json_kstring(j, "order", "round-robin");
   }
   gt_json_end(j);
+}
+
+/* The rays: the octree's work, the packet sizes, the rays by kind, the
+ * SPD counts and how each ray ended. */
+static void stats_rays(gt_json *j, const gt_render_opts *o, const uint64_t *t) {
   gt_json_kobject(j, "accel", GT_JSON_INLINE);
   gt_json_kstring(j, "mode", o->accel_none ? "none" : "octree");
   gt_json_ku64(j, "bytes", t[GT_CTR_OCT_BYTES]);
@@ -130,6 +136,11 @@ static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_op
   gt_json_end(j);
   gt_json_ku64(j, "returns_absorbed", t[GT_CTR_ABSORBED]);
   gt_json_ku64(j, "blocked_tries", t[GT_CTR_BLOCKED_TRIES]);
+}
+
+/* The frame: T_P and T_R, how it ended, the set-up, memory and the pixel
+ * read-back. */
+static void stats_frame(gt_json *j, const gt_render_result *r) {
   gt_json_ku64(j, "t_p", r->t_p);
   gt_json_ku64(j, "t_r", r->t_r);
   gt_json_kbool(j, "frame_complete", r->frame_complete);
@@ -142,24 +153,26 @@ static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_op
   gt_json_ku64(j, "mem_peak_bytes", r->mem_peak);
   gt_json_ku64(j, "mem_peak_node", r->mem_peak_node);
   gt_json_ku64(j, "pixel_readback_bytes", r->readback_bytes);
-  if (r->has_lines) {
-    gt_json_kobject(j, "host_lines", GT_JSON_INLINE);
-    gt_json_ku64(j, "bytes_to_nodes", r->line_bytes_out);
-    gt_json_ku64(j, "bytes_from_nodes", r->line_bytes_in);
-    gt_json_ku64(j, "setup_bytes", r->line_bytes_setup);
-    gt_json_ku64(j, "frame_bytes", r->line_bytes_frame);
-    gt_json_ku64(j, "readback_bytes", r->line_bytes_readback);
-    gt_json_ku64(j, "retransmissions", r->line_retransmits);
-    gt_json_ku64(j, "bad_frames", r->line_bad_frames);
-    gt_json_ku64(j, "busiest_node", r->line_busiest_node);
-    gt_json_ku64(j, "busiest_bytes", r->line_busiest_bytes);
-    gt_json_kdouble(j, "busiest_seconds_at_115200", r->line_busiest_bytes * 10.0 / 115200.0, 2);
-    gt_json_end(j);
-  }
-  gt_json_kobject(j, "seconds", GT_JSON_INLINE);
-  gt_json_kdouble(j, "setup", r->seconds_setup, 3);
-  gt_json_kdouble(j, "frame", r->seconds_frame, 3);
+}
+
+/* The traffic on real host lines (only when the array has them). */
+static void stats_host_lines(gt_json *j, const gt_render_result *r) {
+  gt_json_kobject(j, "host_lines", GT_JSON_INLINE);
+  gt_json_ku64(j, "bytes_to_nodes", r->line_bytes_out);
+  gt_json_ku64(j, "bytes_from_nodes", r->line_bytes_in);
+  gt_json_ku64(j, "setup_bytes", r->line_bytes_setup);
+  gt_json_ku64(j, "frame_bytes", r->line_bytes_frame);
+  gt_json_ku64(j, "readback_bytes", r->line_bytes_readback);
+  gt_json_ku64(j, "retransmissions", r->line_retransmits);
+  gt_json_ku64(j, "bad_frames", r->line_bad_frames);
+  gt_json_ku64(j, "busiest_node", r->line_busiest_node);
+  gt_json_ku64(j, "busiest_bytes", r->line_busiest_bytes);
+  gt_json_kdouble(j, "busiest_seconds_at_115200", r->line_busiest_bytes * 10.0 / 115200.0, 2);
   gt_json_end(j);
+}
+
+/* One line per node: its place and its counts. */
+static void stats_nodes(gt_json *j, const gt_render_result *r, const gt_render_opts *o) {
   gt_json_karray(j, "nodes", GT_JSON_LINES);
   for (unsigned i = 0; i < r->nodes; i++) {
     const uint64_t *n = r->node[i];
@@ -180,6 +193,21 @@ static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_op
     gt_json_end(j);
   }
   gt_json_end(j);
+}
+
+static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_opts *o,
+                       const char *scene) {
+  gt_json_object(j, GT_JSON_LINES);
+  stats_run(j, r, o, scene);
+  stats_rays(j, o, r->totals);
+  stats_frame(j, r);
+  if (r->has_lines)
+    stats_host_lines(j, r);
+  gt_json_kobject(j, "seconds", GT_JSON_INLINE);
+  gt_json_kdouble(j, "setup", r->seconds_setup, 3);
+  gt_json_kdouble(j, "frame", r->seconds_frame, 3);
+  gt_json_end(j);
+  stats_nodes(j, r, o);
   gt_json_end(j);
 }
 
