@@ -679,39 +679,60 @@ static int gt_obj_ieq(const char *a, const char *b) {
   return *a == *b;
 }
 
-static int gt_obj_mtl_statement(gt_obj_ctx *C, const gt_obj_reader *R, const char *kw, char *p) {
-  static const char *const known[] = {"newmtl", "Kd",   "Ks",    "Ka",  "Ke",    "Tf",
-                                      "Ns",     "d",    "Tr",    "Ni",  "illum", "sharpness",
-                                      "bump",   "disp", "decal", "refl"};
+/* The MTL statements the loader reads (texture maps aside: any map_*). */
+static const char *const gt_obj_mtl_keywords[] = {
+    "newmtl", "Kd", "Ks",    "Ka",        "Ke",   "Tf",   "Ns",    "d",
+    "Tr",     "Ni", "illum", "sharpness", "bump", "disp", "decal", "refl"};
+#define GT_OBJ_MTL_NKEYWORDS (sizeof gt_obj_mtl_keywords / sizeof gt_obj_mtl_keywords[0])
+
+/* kw is a statement the loader reads; otherwise an error, naming the
+ * keyword meant when only the case differs. */
+static int gt_obj_mtl_known(gt_obj_ctx *C, const gt_obj_reader *R, const char *kw) {
   char q[GT_OBJ_QUOTE_CAP];
-  gt_nff_material *m;
-  double c[3], x;
   size_t i;
+  for (i = 0; i < GT_OBJ_MTL_NKEYWORDS; i++)
+    if (strcmp(kw, gt_obj_mtl_keywords[i]) == 0)
+      return 0;
+  if (gt_obj_is_texture_kw(kw))
+    return 0;
+  for (i = 0; i < GT_OBJ_MTL_NKEYWORDS; i++)
+    if (gt_obj_ieq(kw, gt_obj_mtl_keywords[i]))
+      return gt_obj_error(C, R->path, R->start_line,
+                          "unknown MTL statement %s (keywords are case-sensitive: '%s'?)",
+                          gt_obj_quote(q, kw), gt_obj_mtl_keywords[i]);
+  return gt_obj_error(C, R->path, R->start_line, "unknown MTL statement %s", gt_obj_quote(q, kw));
+}
 
-  if (strcmp(kw, "newmtl") == 0)
-    return gt_obj_newmtl(C, R, p);
-  if (gt_obj_split(C, R, p))
+/* d (dissolve) or Tr (transparency): between 0 and 1, and when both are
+ * given, Tr = 1 - d. Neither is rendered. */
+static int gt_obj_mtl_opacity(gt_obj_ctx *C, const gt_obj_reader *R, const char *kw) {
+  char q[GT_OBJ_QUOTE_CAP];
+  double x;
+  int is_d = kw[0] == 'd';
+  if (is_d && C->ntok > 0 && strcmp(C->toks[0], "-halo") == 0)
+    return gt_obj_error(C, R->path, R->start_line, "d -halo is not supported");
+  if (gt_obj_mtl_once(C, R, kw, is_d ? &C->d_line : &C->tr_line) || gt_obj_mtl_scalar(C, R, kw, &x))
     return -1;
-  for (i = 0; i < sizeof known / sizeof known[0]; i++)
-    if (strcmp(kw, known[i]) == 0)
-      break;
-  if (i == sizeof known / sizeof known[0] && !gt_obj_is_texture_kw(kw)) {
-    for (i = 0; i < sizeof known / sizeof known[0]; i++)
-      if (gt_obj_ieq(kw, known[i]))
-        return gt_obj_error(C, R->path, R->start_line,
-                            "unknown MTL statement %s (keywords are case-sensitive: '%s'?)",
-                            gt_obj_quote(q, kw), known[i]);
-    return gt_obj_error(C, R->path, R->start_line, "unknown MTL statement %s", gt_obj_quote(q, kw));
-  }
-  if (C->cur_mtl < 0)
-    return gt_obj_error(C, R->path, R->start_line, "%s before any newmtl", gt_obj_quote(q, kw));
-  m = &C->mtls[C->cur_mtl].m;
+  if (!(x >= 0 && x <= 1))
+    return gt_obj_error(C, R->path, R->start_line, "%s must be between 0 and 1, got %s", kw,
+                        gt_obj_quote(q, C->toks[0]));
+  if (is_d)
+    C->d_val = x;
+  else
+    C->tr_val = x;
+  if (C->d_line && C->tr_line && fabs(C->d_val - (1.0 - C->tr_val)) > 1e-6)
+    return gt_obj_error(C, R->path, R->start_line,
+                        "%s %g contradicts %s %g at line %d (Tr = 1 - d)", kw, x, is_d ? "Tr" : "d",
+                        is_d ? C->tr_val : C->d_val, is_d ? C->tr_line : C->d_line);
+  return 0;
+}
 
-  if (gt_obj_is_texture_kw(kw)) {
-    if (C->ntok == 0)
-      return gt_obj_error(C, R->path, R->start_line, "%s: missing file name", kw);
-    return 0; /* textures are not used */
-  }
+/* The value of statement kw (known, not newmtl, not a texture map) into
+ * material m, checked. One branch per keyword. */
+static int gt_obj_mtl_value(gt_obj_ctx *C, const gt_obj_reader *R, const char *kw,
+                            gt_nff_material *m) {
+  char q[GT_OBJ_QUOTE_CAP];
+  double c[3], x;
   if (strcmp(kw, "Kd") == 0) {
     if (gt_obj_mtl_once(C, R, kw, &C->kd_line) || gt_obj_mtl_color(C, R, kw, c))
       return -1;
@@ -738,26 +759,8 @@ static int gt_obj_mtl_statement(gt_obj_ctx *C, const gt_obj_reader *R, const cha
     m->shine = x;
     return 0;
   }
-  if (strcmp(kw, "d") == 0 || strcmp(kw, "Tr") == 0) {
-    int is_d = kw[0] == 'd';
-    if (is_d && C->ntok > 0 && strcmp(C->toks[0], "-halo") == 0)
-      return gt_obj_error(C, R->path, R->start_line, "d -halo is not supported");
-    if (gt_obj_mtl_once(C, R, kw, is_d ? &C->d_line : &C->tr_line) ||
-        gt_obj_mtl_scalar(C, R, kw, &x))
-      return -1;
-    if (!(x >= 0 && x <= 1))
-      return gt_obj_error(C, R->path, R->start_line, "%s must be between 0 and 1, got %s", kw,
-                          gt_obj_quote(q, C->toks[0]));
-    if (is_d)
-      C->d_val = x;
-    else
-      C->tr_val = x;
-    if (C->d_line && C->tr_line && fabs(C->d_val - (1.0 - C->tr_val)) > 1e-6)
-      return gt_obj_error(
-          C, R->path, R->start_line, "%s %g contradicts %s %g at line %d (Tr = 1 - d)", kw, x,
-          is_d ? "Tr" : "d", is_d ? C->tr_val : C->d_val, is_d ? C->tr_line : C->d_line);
-    return 0;
-  }
+  if (strcmp(kw, "d") == 0 || strcmp(kw, "Tr") == 0)
+    return gt_obj_mtl_opacity(C, R, kw);
   if (strcmp(kw, "Ni") == 0) {
     if (gt_obj_mtl_once(C, R, kw, &C->ni_line) || gt_obj_mtl_scalar(C, R, kw, &x))
       return -1;
@@ -782,6 +785,22 @@ static int gt_obj_mtl_statement(gt_obj_ctx *C, const gt_obj_reader *R, const cha
     return gt_obj_error(C, R->path, R->start_line, "sharpness must be >= 0, got %s",
                         gt_obj_quote(q, C->toks[0]));
   return 0;
+}
+
+static int gt_obj_mtl_statement(gt_obj_ctx *C, const gt_obj_reader *R, const char *kw, char *p) {
+  char q[GT_OBJ_QUOTE_CAP];
+  if (strcmp(kw, "newmtl") == 0)
+    return gt_obj_newmtl(C, R, p);
+  if (gt_obj_split(C, R, p) || gt_obj_mtl_known(C, R, kw))
+    return -1;
+  if (C->cur_mtl < 0)
+    return gt_obj_error(C, R->path, R->start_line, "%s before any newmtl", gt_obj_quote(q, kw));
+  if (gt_obj_is_texture_kw(kw)) {
+    if (C->ntok == 0)
+      return gt_obj_error(C, R->path, R->start_line, "%s: missing file name", kw);
+    return 0; /* textures are not used */
+  }
+  return gt_obj_mtl_value(C, R, kw, &C->mtls[C->cur_mtl].m);
 }
 
 static int gt_obj_open(const char *path, FILE **fp) {
@@ -978,13 +997,9 @@ static void gt_obj_grow_box(gt_obj_ctx *C, const double p[3]) {
   }
 }
 
-static int gt_obj_face(gt_obj_ctx *C, const gt_obj_reader *R) {
-  gt_nff_scene *S = C->scene;
-  char q[GT_OBJ_QUOTE_CAP];
-  double(*verts)[3], (*normals)[3] = NULL;
-  gt_nff_surface *s;
-  int n = (int)(C->ntok > 100000 ? 100000 : C->ntok), i, too_big, with_n = 0;
-
+/* The face's size and the scene's room for it: a vertex defined, 3 to
+ * GT_NFF_MAX_VERTS vertices (n, capped for the message), a surface id left. */
+static int gt_obj_face_fits(gt_obj_ctx *C, const gt_obj_reader *R, int n) {
   if (C->nv == 0)
     return gt_obj_error(C, R->path, R->start_line, "f: face before any vertex ('v')");
   if (C->ntok < 3)
@@ -994,49 +1009,60 @@ static int gt_obj_face(gt_obj_ctx *C, const gt_obj_reader *R) {
     return gt_obj_error(C, R->path, R->start_line,
                         "f: face has %lu vertices; at most %d (the renderer's limit)",
                         (unsigned long)C->ntok, GT_NFF_MAX_VERTS);
-  if (S->nsurfaces >= GT_OBJ_MAX_SURFACES)
+  if (C->scene->nsurfaces >= GT_OBJ_MAX_SURFACES)
     return gt_obj_error(C, R->path, R->start_line,
                         "too many faces (more than %d: surface ids are 24-bit)",
                         GT_OBJ_MAX_SURFACES);
+  return 0;
+}
 
-  for (i = 0; i < n; i++) {
-    const char *t = C->toks[i], *s1 = strchr(t, '/'), *s2 = s1 ? strchr(s1 + 1, '/') : NULL;
-    size_t len = strlen(t), vlen = s1 ? (size_t)(s1 - t) : len;
-    int has_n = s2 != NULL;
-    if ((s2 && strchr(s2 + 1, '/')) || vlen == 0 || (s1 && !s2 && s1[1] == '\0') ||
-        (s2 && s2[1] == '\0'))
-      return gt_obj_error(C, R->path, R->start_line,
-                          "f vertex %d: bad vertex reference %s (expected v, v/vt, v//vn or "
-                          "v/vt/vn)",
-                          i + 1, gt_obj_quote(q, t));
-    if (gt_obj_resolve(C, R, i + 1, "vertex", "vertices", t, vlen, C->nv, &C->fv[i]))
+/* Vertex reference i of the face (v, v/vt, v//vn or v/vt/vn) into
+ * C->fv[i] and C->fn[i]. Vertex 0 decides whether the face has normals
+ * (*with_n); every other vertex must agree. */
+static int gt_obj_face_vertex(gt_obj_ctx *C, const gt_obj_reader *R, int i, int *with_n) {
+  char q[GT_OBJ_QUOTE_CAP];
+  const char *t = C->toks[i], *s1 = strchr(t, '/'), *s2 = s1 ? strchr(s1 + 1, '/') : NULL;
+  size_t len = strlen(t), vlen = s1 ? (size_t)(s1 - t) : len;
+  int has_n = s2 != NULL;
+  if ((s2 && strchr(s2 + 1, '/')) || vlen == 0 || (s1 && !s2 && s1[1] == '\0') ||
+      (s2 && s2[1] == '\0'))
+    return gt_obj_error(C, R->path, R->start_line,
+                        "f vertex %d: bad vertex reference %s (expected v, v/vt, v//vn or "
+                        "v/vt/vn)",
+                        i + 1, gt_obj_quote(q, t));
+  if (gt_obj_resolve(C, R, i + 1, "vertex", "vertices", t, vlen, C->nv, &C->fv[i]))
+    return -1;
+  if (s1 && (s2 ? s2 > s1 + 1 : 1)) {
+    size_t tlen = s2 ? (size_t)(s2 - s1 - 1) : strlen(s1 + 1), ti;
+    if (gt_obj_resolve(C, R, i + 1, "texture vertex", "texture vertices", s1 + 1, tlen, C->nvt,
+                       &ti))
       return -1;
-    if (s1 && (s2 ? s2 > s1 + 1 : 1)) {
-      size_t tlen = s2 ? (size_t)(s2 - s1 - 1) : strlen(s1 + 1), ti;
-      if (gt_obj_resolve(C, R, i + 1, "texture vertex", "texture vertices", s1 + 1, tlen, C->nvt,
-                         &ti))
-        return -1;
-    }
-    if (i == 0)
-      with_n = has_n;
-    else if (has_n != with_n)
-      return gt_obj_error(C, R->path, R->start_line,
-                          "f: vertex %d %s; either every vertex of a face names a normal "
-                          "(v//vn, v/vt/vn) or none does",
-                          i + 1,
-                          has_n ? "has a normal but vertex 1 has none"
-                                : "has no normal but vertex 1 has one");
-    if (has_n) {
-      if (gt_obj_resolve(C, R, i + 1, "normal", "normals", s2 + 1, strlen(s2 + 1), C->nvn,
-                         &C->fn[i]))
-        return -1;
-      /* a zero normal would turn into NaN when the shader normalises it */
-      if (gt_obj_maxabs(C->vn[C->fn[i]]) == 0)
-        return gt_obj_error(C, R->path, R->start_line, "f vertex %d: normal %lu is the zero vector",
-                            i + 1, (unsigned long)(C->fn[i] + 1));
-    }
   }
+  if (i == 0)
+    *with_n = has_n;
+  else if (has_n != *with_n)
+    return gt_obj_error(
+        C, R->path, R->start_line,
+        "f: vertex %d %s; either every vertex of a face names a normal "
+        "(v//vn, v/vt/vn) or none does",
+        i + 1, has_n ? "has a normal but vertex 1 has none" : "has no normal but vertex 1 has one");
+  if (has_n) {
+    if (gt_obj_resolve(C, R, i + 1, "normal", "normals", s2 + 1, strlen(s2 + 1), C->nvn, &C->fn[i]))
+      return -1;
+    /* a zero normal would turn into NaN when the shader normalises it */
+    if (gt_obj_maxabs(C->vn[C->fn[i]]) == 0)
+      return gt_obj_error(C, R->path, R->start_line, "f vertex %d: normal %lu is the zero vector",
+                          i + 1, (unsigned long)(C->fn[i] + 1));
+  }
+  return 0;
+}
 
+/* The face's n points (and normals, with_n) copied into the scene's pool,
+ * refused when they span no area. */
+static int gt_obj_face_points(gt_obj_ctx *C, const gt_obj_reader *R, int n, int with_n,
+                              double (**verts_out)[3], double (**normals_out)[3]) {
+  double(*verts)[3], (*normals)[3] = NULL;
+  int i, too_big;
   verts = gt_nff_pool_reserve(C->scene, &C->next_block_cap, (size_t)n * (with_n ? 2 : 1));
   if (!verts)
     return gt_obj_no_memory(C, R->path, R->start_line, "out of memory");
@@ -1054,7 +1080,14 @@ static int gt_obj_face(gt_obj_ctx *C, const gt_obj_reader *R) {
                         "f: degenerate face: zero area (all %d vertices coincident or collinear)",
                         n);
   }
+  *verts_out = verts;
+  *normals_out = normals;
+  return 0;
+}
 
+/* The material of the next face: the usemtl in force, or the default
+ * material, made the first time a face needs it. */
+static int gt_obj_face_material(gt_obj_ctx *C, const gt_obj_reader *R) {
   if (C->cur_material < 0) {
     if (C->default_material < 0) {
       gt_nff_material m;
@@ -1065,6 +1098,16 @@ static int gt_obj_face(gt_obj_ctx *C, const gt_obj_reader *R) {
     }
     C->cur_material = C->default_material;
   }
+  return 0;
+}
+
+/* A polygon of n vertices appended to the scene's surfaces, and the
+ * bounding box grown to hold it. */
+static int gt_obj_add_polygon(gt_obj_ctx *C, const gt_obj_reader *R, int n, double (*verts)[3],
+                              double (*normals)[3]) {
+  gt_nff_scene *S = C->scene;
+  gt_nff_surface *s;
+  int i;
   if (S->nsurfaces == C->surf_cap) {
     int ncap = C->surf_cap ? C->surf_cap * 2 : 64;
     gt_nff_surface *ns;
@@ -1087,6 +1130,19 @@ static int gt_obj_face(gt_obj_ctx *C, const gt_obj_reader *R) {
   for (i = 0; i < n; i++)
     gt_obj_grow_box(C, verts[i]);
   return 0;
+}
+
+static int gt_obj_face(gt_obj_ctx *C, const gt_obj_reader *R) {
+  double(*verts)[3] = NULL, (*normals)[3] = NULL;
+  int n = (int)(C->ntok > 100000 ? 100000 : C->ntok), i, with_n = 0;
+  if (gt_obj_face_fits(C, R, n))
+    return -1;
+  for (i = 0; i < n; i++)
+    if (gt_obj_face_vertex(C, R, i, &with_n))
+      return -1;
+  if (gt_obj_face_points(C, R, n, with_n, &verts, &normals) || gt_obj_face_material(C, R))
+    return -1;
+  return gt_obj_add_polygon(C, R, n, verts, normals);
 }
 
 static int gt_obj_usemtl(gt_obj_ctx *C, const gt_obj_reader *R, char *p) {
