@@ -451,31 +451,21 @@ static void draw_polygon(const painter *pt, const gt_surface *s) {
   glDisable(GL_STENCIL_TEST);
 }
 
-int gt_preview_render(const gt_mapped_scene *m, int mode, uint8_t *rgb, uint32_t *ids, char *err,
-                      size_t errcap) {
-  unsigned W = m->cam.width, H = m->cam.height;
-  view v;
-  if (setup_view(&m->cam, &v) != 0) {
-    snprintf(err, errcap, "preview: degenerate camera");
-    return GT_EFAIL;
-  }
-  uint8_t *buf = malloc((size_t)W * H * 4);
-  if (!buf) {
-    snprintf(err, errcap, "preview: out of memory for a %ux%u image", W, H);
-    return GT_ENOMEM;
-  }
+/* An OSMesa context drawing into buf (W x H, RGBA), current, with the
+ * 24-bit depth and the stencil bit the fills need. GT_EFAIL (with the
+ * context gone again) when OSMesa cannot give it. */
+static int gl_open(uint8_t *buf, unsigned W, unsigned H, OSMesaContext *out, char *err,
+                   size_t errcap) {
   OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, NULL);
   if (!ctx) {
     snprintf(err, errcap,
              "OSMesa: cannot create an RGBA context with 24-bit depth and 8-bit "
              "stencil");
-    free(buf);
     return GT_EFAIL;
   }
   if (!OSMesaMakeCurrent(ctx, buf, GL_UNSIGNED_BYTE, (GLsizei)W, (GLsizei)H)) {
     snprintf(err, errcap, "OSMesa: cannot bind a %ux%u buffer", W, H);
     OSMesaDestroyContext(ctx);
-    free(buf);
     return GT_EFAIL;
   }
   OSMesaPixelStore(OSMESA_Y_UP, 1); /* buffer row 0 = window row 0 = pixel row 0 */
@@ -487,30 +477,40 @@ int gt_preview_render(const gt_mapped_scene *m, int mode, uint8_t *rgb, uint32_t
              (int)sbits);
     OSMesaMakeCurrent(NULL, NULL, 0, 0, 0);
     OSMesaDestroyContext(ctx);
-    free(buf);
     return GT_EFAIL;
   }
+  *out = ctx;
+  return GT_OK;
+}
 
+/* The ray tracer's camera as OpenGL's projection: pixel (i, j) of the
+ * W x H image is the ray through it, depth runs over the scene's range. */
+static void gl_camera(const gt_mapped_scene *m, const view *v, unsigned W, unsigned H) {
   double zn, zf;
-  depth_range(m, &v, &zn, &zf);
+  depth_range(m, v, &zn, &zf);
   double A = (zf + zn) / (zf - zn), B = -2 * zf * zn / (zf - zn);
   GLdouble P[16]; /* column-major */
   for (int col = 0; col < 3; col++) {
-    P[col * 4 + 0] = v.rows[0][col] / v.w;
-    P[col * 4 + 1] = v.rows[1][col] / v.h;
-    P[col * 4 + 2] = A * v.rows[2][col];
-    P[col * 4 + 3] = v.rows[2][col];
+    P[col * 4 + 0] = v->rows[0][col] / v->w;
+    P[col * 4 + 1] = v->rows[1][col] / v->h;
+    P[col * 4 + 2] = A * v->rows[2][col];
+    P[col * 4 + 3] = v->rows[2][col];
   }
   P[12] = 0;
   P[13] = 0;
   P[14] = B;
   P[15] = 0;
-
   glViewport(0, 0, (GLsizei)W, (GLsizei)H);
   glMatrixMode(GL_PROJECTION);
   glLoadMatrixd(P);
   glMatrixMode(GL_MODELVIEW);
   glLoadIdentity();
+}
+
+/* Exact, repeatable rasterisation (no lighting, blending, dithering or
+ * smoothing; the nearer wins, the first drawn on a tie), and the buffers
+ * cleared to the background (black: id 0 in GT_PREVIEW_IDS). */
+static void gl_state(const gt_mapped_scene *m, int mode) {
   glDisable(GL_LIGHTING);
   glDisable(GL_BLEND);
   glDisable(GL_CULL_FACE);
@@ -528,27 +528,25 @@ int gt_preview_render(const gt_mapped_scene *m, int mode, uint8_t *rgb, uint32_t
   glClearDepth(1.0);
   glClearStencil(0);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+}
 
-  painter pt = {m, &v, mode, coef_d(m->ambient)};
+/* Every surface, in id order. */
+static void gl_draw_scene(const painter *pt) {
+  const gt_mapped_scene *m = pt->m;
   for (unsigned i = 0; i < m->nsurf; i++) {
     const gt_surface *s = &m->surf[i];
     if (s->kind == GT_SURF_SPHERE)
-      draw_sphere(&pt, s);
+      draw_sphere(pt, s);
     else if (s->kind == GT_SURF_CONE)
-      draw_cone(&pt, s);
+      draw_cone(pt, s);
     else
-      draw_polygon(&pt, s);
+      draw_polygon(pt, s);
   }
-  glFinish();
-  GLenum e = glGetError();
-  OSMesaMakeCurrent(NULL, NULL, 0, 0, 0);
-  OSMesaDestroyContext(ctx);
-  if (e != GL_NO_ERROR) {
-    snprintf(err, errcap, "OpenGL error 0x%04x while rasterising", (unsigned)e);
-    free(buf);
-    return GT_EFAIL;
-  }
-  for (size_t k = 0; k < (size_t)W * H; k++) {
+}
+
+/* The RGBA buffer as the caller's RGB picture, or as ids (GT_PREVIEW_IDS). */
+static void read_pixels(const uint8_t *buf, size_t npixels, int mode, uint8_t *rgb, uint32_t *ids) {
+  for (size_t k = 0; k < npixels; k++) {
     const uint8_t *px = &buf[k * 4];
     if (mode == GT_PREVIEW_IDS) {
       ids[k] = (uint32_t)px[0] | (uint32_t)px[1] << 8 | (uint32_t)px[2] << 16;
@@ -558,6 +556,41 @@ int gt_preview_render(const gt_mapped_scene *m, int mode, uint8_t *rgb, uint32_t
       rgb[k * 3 + 2] = px[2];
     }
   }
+}
+
+int gt_preview_render(const gt_mapped_scene *m, int mode, uint8_t *rgb, uint32_t *ids, char *err,
+                      size_t errcap) {
+  unsigned W = m->cam.width, H = m->cam.height;
+  view v;
+  if (setup_view(&m->cam, &v) != 0) {
+    snprintf(err, errcap, "preview: degenerate camera");
+    return GT_EFAIL;
+  }
+  uint8_t *buf = malloc((size_t)W * H * 4);
+  if (!buf) {
+    snprintf(err, errcap, "preview: out of memory for a %ux%u image", W, H);
+    return GT_ENOMEM;
+  }
+  OSMesaContext ctx;
+  int rc = gl_open(buf, W, H, &ctx, err, errcap);
+  if (rc != GT_OK) {
+    free(buf);
+    return rc;
+  }
+  gl_camera(m, &v, W, H);
+  gl_state(m, mode);
+  painter pt = {m, &v, mode, coef_d(m->ambient)};
+  gl_draw_scene(&pt);
+  glFinish();
+  GLenum e = glGetError();
+  OSMesaMakeCurrent(NULL, NULL, 0, 0, 0);
+  OSMesaDestroyContext(ctx);
+  if (e != GL_NO_ERROR) {
+    snprintf(err, errcap, "OpenGL error 0x%04x while rasterising", (unsigned)e);
+    free(buf);
+    return GT_EFAIL;
+  }
+  read_pixels(buf, (size_t)W * H, mode, rgb, ids);
   free(buf);
   return GT_OK;
 }
@@ -613,6 +646,95 @@ static int pixel_box(const gt_surface *s, const view *v, int box[4]) {
   return 1;
 }
 
+/* The surfaces binned by screen tile (ts x ts pixels, tw x th of them):
+ * tile t's surfaces, ascending, are list[start[t] .. start[t + 1]); box[s]
+ * is surface s's pixel box, vis[s] 0 if it is out of view. */
+typedef struct {
+  unsigned ts, tw, th;
+  int (*box)[4];
+  char *vis;
+  size_t *start;
+  uint32_t *list;
+} tile_bins;
+
+static void bins_free(tile_bins *b) {
+  free(b->box);
+  free(b->vis);
+  free(b->start);
+  free(b->list);
+}
+
+/* Each visible surface into every tile its pixel box meets: counted, the
+ * counts summed into starts, then filled in id order. GT_ENOMEM (b freed). */
+static int bins_build(const gt_mapped_scene *m, const view *v, tile_bins *b) {
+  unsigned W = m->cam.width, H = m->cam.height;
+  memset(b, 0, sizeof *b);
+  b->ts = (size_t)W * H > 65536 ? 16 : 8;
+  unsigned ts = b->ts, tw = b->tw = (W + ts - 1) / ts, th = b->th = (H + ts - 1) / ts;
+  b->box = malloc((m->nsurf ? m->nsurf : 1) * sizeof *b->box);
+  b->vis = malloc(m->nsurf ? m->nsurf : 1);
+  b->start = calloc((size_t)tw * th + 1, sizeof *b->start);
+  if (!b->box || !b->vis || !b->start)
+    goto oom;
+  for (unsigned s = 0; s < m->nsurf; s++) {
+    b->vis[s] = (char)pixel_box(&m->surf[s], v, b->box[s]);
+    if (!b->vis[s])
+      continue;
+    for (unsigned ty = (unsigned)b->box[s][2] / ts; ty <= (unsigned)b->box[s][3] / ts; ty++)
+      for (unsigned tx = (unsigned)b->box[s][0] / ts; tx <= (unsigned)b->box[s][1] / ts; tx++)
+        b->start[ty * tw + tx + 1]++;
+  }
+  for (size_t t = 0; t < (size_t)tw * th; t++)
+    b->start[t + 1] += b->start[t];
+  size_t total = b->start[(size_t)tw * th];
+  b->list = malloc((total ? total : 1) * sizeof *b->list);
+  size_t *fill = calloc((size_t)tw * th, sizeof *fill);
+  if (!b->list || !fill) {
+    free(fill);
+    goto oom;
+  }
+  for (unsigned s = 0; s < m->nsurf; s++) {
+    if (!b->vis[s])
+      continue;
+    for (unsigned ty = (unsigned)b->box[s][2] / ts; ty <= (unsigned)b->box[s][3] / ts; ty++)
+      for (unsigned tx = (unsigned)b->box[s][0] / ts; tx <= (unsigned)b->box[s][1] / ts; tx++) {
+        size_t t = (size_t)ty * tw + tx;
+        b->list[b->start[t] + fill[t]++] = s;
+      }
+  }
+  free(fill);
+  return GT_OK;
+oom:
+  bins_free(b);
+  return GT_ENOMEM;
+}
+
+/* The id + 1 of the surface the eye ray of pixel (i, j) meets first among
+ * its tile's, or 0 (background). */
+static uint32_t trace_pixel(const gt_mapped_scene *m, const tile_bins *b, unsigned i, unsigned j) {
+  gt_ray r;
+  memset(&r, 0, sizeof r);
+  if (!gt_eye_ray(&m->cam, i, j, &r))
+    return 0; /* misses the cube: background */
+  size_t t = (size_t)(j / b->ts) * b->tw + i / b->ts;
+  const gt_surface *best = NULL;
+  gt_tval best_t = 0;
+  for (size_t k = b->start[t]; k < b->start[t + 1]; k++) {
+    const gt_surface *s = &m->surf[b->list[k]];
+    const int *bx = b->box[b->list[k]];
+    if ((int)i < bx[0] || (int)i > bx[1] || (int)j < bx[2] || (int)j > bx[3])
+      continue;
+    gt_tval th_;
+    int hit = gt_hit_surface(&r, s, GT_T_EPS, &th_);
+    /* ascending ids: a later surface wins only when strictly nearer */
+    if (hit && (!best || th_ < best_t)) {
+      best = s;
+      best_t = th_;
+    }
+  }
+  return best ? best->id + 1u : 0;
+}
+
 int gt_trace_ids(const gt_mapped_scene *m, uint32_t *ids, char *err, size_t errcap) {
   unsigned W = m->cam.width, H = m->cam.height;
   view v;
@@ -622,81 +744,16 @@ int gt_trace_ids(const gt_mapped_scene *m, uint32_t *ids, char *err, size_t errc
   }
   /* screen tiles, each with the ascending list of surfaces whose pixel box
    * meets it */
-  unsigned ts = (size_t)W * H > 65536 ? 16 : 8;
-  unsigned tw = (W + ts - 1) / ts, th = (H + ts - 1) / ts;
-  int(*box)[4] = malloc((m->nsurf ? m->nsurf : 1) * sizeof *box);
-  char *vis = malloc(m->nsurf ? m->nsurf : 1);
-  size_t *start = calloc((size_t)tw * th + 1, sizeof *start);
-  uint32_t *list = NULL;
-  if (!box || !vis || !start)
-    goto oom;
-  for (unsigned s = 0; s < m->nsurf; s++) {
-    vis[s] = (char)pixel_box(&m->surf[s], &v, box[s]);
-    if (!vis[s])
-      continue;
-    for (unsigned ty = (unsigned)box[s][2] / ts; ty <= (unsigned)box[s][3] / ts; ty++)
-      for (unsigned tx = (unsigned)box[s][0] / ts; tx <= (unsigned)box[s][1] / ts; tx++)
-        start[ty * tw + tx + 1]++;
-  }
-  for (size_t t = 0; t < (size_t)tw * th; t++)
-    start[t + 1] += start[t];
-  list = malloc((start[(size_t)tw * th] ? start[(size_t)tw * th] : 1) * sizeof *list);
-  if (!list)
-    goto oom;
-  {
-    size_t *fill = calloc((size_t)tw * th, sizeof *fill);
-    if (!fill)
-      goto oom;
-    for (unsigned s = 0; s < m->nsurf; s++) {
-      if (!vis[s])
-        continue;
-      for (unsigned ty = (unsigned)box[s][2] / ts; ty <= (unsigned)box[s][3] / ts; ty++)
-        for (unsigned tx = (unsigned)box[s][0] / ts; tx <= (unsigned)box[s][1] / ts; tx++) {
-          size_t t = (size_t)ty * tw + tx;
-          list[start[t] + fill[t]++] = s;
-        }
-    }
-    free(fill);
+  tile_bins b;
+  if (bins_build(m, &v, &b) != GT_OK) {
+    snprintf(err, errcap, "crosscheck: out of memory binning %u surfaces", m->nsurf);
+    return GT_ENOMEM;
   }
   for (unsigned j = 0; j < H; j++)
-    for (unsigned i = 0; i < W; i++) {
-      gt_ray r;
-      memset(&r, 0, sizeof r);
-      uint32_t *out = &ids[(size_t)j * W + i];
-      *out = 0;
-      if (!gt_eye_ray(&m->cam, i, j, &r))
-        continue; /* misses the cube: background */
-      size_t t = (size_t)(j / ts) * tw + i / ts;
-      const gt_surface *best = NULL;
-      gt_tval best_t = 0;
-      for (size_t k = start[t]; k < start[t + 1]; k++) {
-        const gt_surface *s = &m->surf[list[k]];
-        const int *b = box[list[k]];
-        if ((int)i < b[0] || (int)i > b[1] || (int)j < b[2] || (int)j > b[3])
-          continue;
-        gt_tval th_;
-        int hit = gt_hit_surface(&r, s, GT_T_EPS, &th_);
-        /* ascending ids: a later surface wins only when strictly nearer */
-        if (hit && (!best || th_ < best_t)) {
-          best = s;
-          best_t = th_;
-        }
-      }
-      if (best)
-        *out = best->id + 1u;
-    }
-  free(box);
-  free(vis);
-  free(start);
-  free(list);
+    for (unsigned i = 0; i < W; i++)
+      ids[(size_t)j * W + i] = trace_pixel(m, &b, i, j);
+  bins_free(&b);
   return GT_OK;
-oom:
-  free(box);
-  free(vis);
-  free(start);
-  free(list);
-  snprintf(err, errcap, "crosscheck: out of memory binning %u surfaces", m->nsurf);
-  return GT_ENOMEM;
 }
 
 /* ---- comparison ---- */
