@@ -169,12 +169,12 @@ static int push(counter *c, const pending *p) {
     size_t ncap = c->cap ? 2 * c->cap : 64;
     pending *ns = realloc(c->stack, ncap * sizeof *ns);
     if (!ns)
-      return -1;
+      return GT_ENOMEM;
     c->stack = ns;
     c->cap = ncap;
   }
   c->stack[c->depth++] = *p;
-  return 0;
+  return GT_OK;
 }
 
 static void end_chain(counter *c, uint32_t chain) {
@@ -206,91 +206,136 @@ static int send_return(counter *c, const gt_ret *t, const uint8_t from[3], uint3
   return push(c, &p);
 }
 
-/* One pass of the top pending packet at its node. */
-static int step(counter *c) {
-  pending p = c->stack[--c->depth];
-  unsigned id = gt_route_id(c->dims, p.cell);
-  uint32_t pass = p.chain + 1;
+/* A return packet's pass at its cell: home (the chain ends) or one hop on. */
+static int step_return(counter *c, const pending *p, uint32_t pass) {
+  int hop = gt_route_return(c->dims, c->m->cam.width, c->m->cam.height, p->cell, &p->ret);
+  if (hop == GT_ROUTE_HERE) {
+    end_chain(c, pass);
+    return GT_OK;
+  }
   pending q;
   memset(&q, 0, sizeof q);
   q.chain = pass;
-  if (p.is_ret) {
-    c->res->return_passes[id]++;
-    int hop = gt_route_return(c->dims, c->m->cam.width, c->m->cam.height, p.cell, &p.ret);
-    if (hop == GT_ROUTE_HERE) {
-      end_chain(c, pass);
-      return 0;
-    }
-    q.is_ret = 1;
-    q.ret = p.ret;
-    gt_route_neighbour(c->dims, p.cell, hop, q.cell);
-    return push(c, &q);
-  }
-  c->res->ray_passes[id]++;
-  gt_ray r = p.ray;
-  int hop = gt_route_ray_arrive(&c->vol, p.cell, &r);
-  if (hop != GT_ROUTE_HERE) {
-    q.ray = r;
-    gt_route_neighbour(c->dims, p.cell, hop, q.cell);
-    return push(c, &q);
-  }
-  int shadow = r.kind == GT_RAY_SHADOW;
-  gt_tval tlight = shadow ? gt_distance_to(r.origin, c->m->light[r.light].pos) : 0;
+  q.is_ret = 1;
+  q.ret = p->ret;
+  gt_route_neighbour(c->dims, p->cell, hop, q.cell);
+  return push(c, &q);
+}
+
+/* The surface ray r meets first inside the node at cell, among those the
+ * node stores (ties to the lower id), with its point in best_p; NULL if
+ * none. A shadow ray looks for any surface before the light (tlight) and
+ * sets *blocked instead. */
+static const gt_surface *nearest_hit(const counter *c, const uint8_t cell[3], const gt_ray *r,
+                                     gt_tval tlight, gt_pos best_p[3], int *blocked) {
+  int shadow = r->kind == GT_RAY_SHADOW;
   gt_pos pt[3];
   const gt_surface *best = NULL;
   gt_tval best_t = 0;
-  gt_pos best_p[3] = {0, 0, 0};
+  *blocked = 0;
   for (unsigned i = 0; i < c->m->nsurf; i++) {
     const gt_surface *s = &c->m->surf[i];
     gt_tval t;
-    if (!stores(c, p.cell, s))
+    if (!stores(c, cell, s))
       continue;
-    if (!gt_hit_surface(&r, s, GT_T_EPS, &t))
+    if (!gt_hit_surface(r, s, GT_T_EPS, &t))
       continue;
     if (shadow) {
       if (t < tlight) {
-        end_chain(c, pass);
-        return 0; /* blocked */
+        *blocked = 1;
+        return NULL;
       }
       continue;
     }
     if (best && (t > best_t || (t == best_t && s->id > best->id)))
       continue;
-    gt_point_at(&r, t, pt);
-    if (!gt_volmap_holds(&c->vol, p.cell, pt))
+    gt_point_at(r, t, pt);
+    if (!gt_volmap_holds(&c->vol, cell, pt))
       continue;
     best = s;
     best_t = t;
     memcpy(best_p, pt, sizeof pt);
   }
-  if (best) {
-    gt_shade_out so;
-    gt_shade_hit(&c->sp, &r, best, best_p, &so);
-    if (so.has_return && send_return(c, &so.ret, p.cell, pass))
-      return -1;
-    for (unsigned k = 0; k < so.nrays; k++) {
-      q.ray = so.rays[k];
-      memcpy(q.cell, p.cell, 3);
-      if (push(c, &q))
-        return -1;
-    }
-    if (!so.has_return && so.nrays == 0)
-      end_chain(c, pass);
-    return 0;
+  return best;
+}
+
+/* Shading a hit at cell: its return packet and its new rays, which start
+ * in the same node; a hit that makes neither ends the chain. */
+static int shade_hit(counter *c, const uint8_t cell[3], const gt_ray *r, const gt_surface *hit,
+                     const gt_pos at[3], uint32_t pass) {
+  gt_shade_out so;
+  gt_shade_hit(&c->sp, r, hit, at, &so);
+  if (so.has_return && send_return(c, &so.ret, cell, pass))
+    return GT_ENOMEM;
+  pending q;
+  memset(&q, 0, sizeof q);
+  q.chain = pass;
+  for (unsigned k = 0; k < so.nrays; k++) {
+    q.ray = so.rays[k];
+    memcpy(q.cell, cell, 3);
+    if (push(c, &q))
+      return GT_ENOMEM;
   }
+  if (!so.has_return && so.nrays == 0)
+    end_chain(c, pass);
+  return GT_OK;
+}
+
+/* A ray that hit nothing in the node at cell: out of the array or to its
+ * light (the background or the light's colour goes home), or on to the
+ * neighbour it leaves toward. */
+static int ray_leaves(counter *c, const uint8_t cell[3], const gt_ray *r, gt_tval tlight,
+                      uint32_t pass) {
   gt_ray_exit ex;
-  gt_route_ray_exit(&c->vol, p.cell, &r, tlight, &ex);
+  gt_route_ray_exit(&c->vol, cell, r, tlight, &ex);
   if (ex.hop == GT_ROUTE_LIGHT || ex.hop == GT_ROUTE_OUT) {
     gt_ret ret;
-    if (gt_shade_escape(&c->sp, &r, &ret))
-      return send_return(c, &ret, p.cell, pass);
+    if (gt_shade_escape(&c->sp, r, &ret))
+      return send_return(c, &ret, cell, pass);
     end_chain(c, pass);
-    return 0;
+    return GT_OK;
   }
-  q.ray = r;
+  pending q;
+  memset(&q, 0, sizeof q);
+  q.chain = pass;
+  q.ray = *r;
   q.ray.route = ex.route;
-  gt_route_neighbour(c->dims, p.cell, ex.hop, q.cell);
+  gt_route_neighbour(c->dims, cell, ex.hop, q.cell);
   return push(c, &q);
+}
+
+/* One pass of the top pending packet at its node, as the node makes it
+ * (process_ray/try_packet): GT_OK, or GT_ENOMEM. */
+static int step(counter *c) {
+  pending p = c->stack[--c->depth];
+  unsigned id = gt_route_id(c->dims, p.cell);
+  uint32_t pass = p.chain + 1;
+  if (p.is_ret) {
+    c->res->return_passes[id]++;
+    return step_return(c, &p, pass);
+  }
+  c->res->ray_passes[id]++;
+  gt_ray r = p.ray;
+  int hop = gt_route_ray_arrive(&c->vol, p.cell, &r);
+  if (hop != GT_ROUTE_HERE) {
+    pending q;
+    memset(&q, 0, sizeof q);
+    q.chain = pass;
+    q.ray = r;
+    gt_route_neighbour(c->dims, p.cell, hop, q.cell);
+    return push(c, &q);
+  }
+  gt_tval tlight = r.kind == GT_RAY_SHADOW ? gt_distance_to(r.origin, c->m->light[r.light].pos) : 0;
+  gt_pos at[3] = {0, 0, 0};
+  int blocked;
+  const gt_surface *hit = nearest_hit(c, p.cell, &r, tlight, at, &blocked);
+  if (blocked) {
+    end_chain(c, pass);
+    return GT_OK;
+  }
+  if (hit)
+    return shade_hit(c, p.cell, &r, hit, at, pass);
+  return ray_leaves(c, p.cell, &r, tlight, pass);
 }
 
 int gt_count_passes(const gt_mapped_scene *m, const uint8_t dims[3], unsigned max_depth,
