@@ -410,40 +410,16 @@ static int take_nodes_option(gt_cli *c, int key, void *ctx) {
   }
 }
 
-int gt_cmd_nodes(int argc, char **argv) {
-  nodes_args a = {NULL, 115200, 2000};
-  int rc = gt_cli_parse(&gt_cli_nodes, argc, argv, take_nodes_option, &a);
-  if (rc != GT_CLI_RUN)
-    return rc;
-  if (!a.ports)
-    return gt_cli_error(&gt_cli_nodes, "needs --port P0,P1,...");
-  const char *ports = a.ports;
-  unsigned long baud = a.baud, timeout_ms = a.timeout_ms;
-  char err[1024];
-  gt_line_ops *lines;
-  rc = gt_lines_open_serial(ports, baud, &lines, err, sizeof err);
-  if (rc != GT_OK) {
-    fprintf(stderr, "gridtrace nodes: %s\n", err);
-    return gt_exit_status(rc);
-  }
-  unsigned n = lines->nlines;
-  gt_array *r;
-  rc = gt_remote_open(lines, NULL, (uint32_t)timeout_ms + 60000u, &r, err, sizeof err);
-  if (rc != GT_OK) {
-    fprintf(stderr, "gridtrace nodes: %s\n", err);
-    return gt_exit_status(rc);
-  }
-  gt_hm_identify *ident = calloc(n, sizeof *ident);
-  gt_hm_link *link = calloc(n, sizeof *link);
-  uint8_t *got = calloc(n, 1);
-  if (!ident || !link || !got) {
-    fprintf(stderr, "gridtrace nodes: out of memory\n");
-    gt_array_destroy(r);
-    free(ident);
-    free(link);
-    free(got);
-    return GT_EXIT_MEMORY;
-  }
+/* What each node answered: got[i] bit 0 its IDENTIFY, bit 1 its LINK. */
+typedef struct {
+  gt_hm_identify *ident;
+  gt_hm_link *link;
+  uint8_t *got;
+  unsigned answered; /* nodes with both */
+} node_answers;
+
+/* IDENTIFY_REQ and LINK_REQ to each of the n nodes. */
+static void ask_nodes(gt_array *r, unsigned n) {
   uint8_t req[GT_HM_REQUEST_BYTES], lreq[GT_HM_REQUEST_BYTES];
   int req_len = gt_hm_request_encode(GT_H_IDENTIFY_REQ, req, sizeof req);
   int lreq_len = gt_hm_request_encode(GT_H_LINK_REQ, lreq, sizeof lreq);
@@ -451,38 +427,47 @@ int gt_cmd_nodes(int argc, char **argv) {
     gt_array_host_send(r, i, req, (size_t)req_len);
     gt_array_host_send(r, i, lreq, (size_t)lreq_len);
   }
+}
+
+/* Run the lines until every node has answered both, timeout_ms has passed
+ * or a line failed (1, with the message in err). */
+static int collect_answers(gt_array *r, unsigned n, unsigned long timeout_ms, node_answers *ans,
+                           char *err, size_t errcap) {
   uint32_t t0 = gt_now_ms();
-  unsigned answered = 0;
   int failed = 0;
   uint8_t m[GT_FRAME_PAYLOAD_MAX];
-  while (answered < n && !failed && gt_now_ms() - t0 < timeout_ms) {
+  while (ans->answered < n && !failed && gt_now_ms() - t0 < timeout_ms) {
     gt_array_run(r, 1);
-    failed = gt_array_failed(r, err, sizeof err);
+    failed = gt_array_failed(r, err, errcap);
     for (unsigned i = 0; i < n; i++) {
       int len;
       while ((len = gt_array_host_recv(r, i, m, sizeof m)) > 0) {
-        if (gt_hm_identify_decode(m, (size_t)len, &ident[i]) == GT_OK) {
-          got[i] |= 1;
-        } else if (gt_hm_link_decode(m, (size_t)len, &link[i]) == GT_OK) {
-          got[i] |= 2;
-          if (got[i] == 3)
-            answered++;
+        if (gt_hm_identify_decode(m, (size_t)len, &ans->ident[i]) == GT_OK) {
+          ans->got[i] |= 1;
+        } else if (gt_hm_link_decode(m, (size_t)len, &ans->link[i]) == GT_OK) {
+          ans->got[i] |= 2;
+          if (ans->got[i] == 3)
+            ans->answered++;
         }
       }
     }
   }
-  if (failed)
-    fprintf(stderr, "gridtrace nodes: %s\n", err);
+  return failed;
+}
+
+/* The table: one line per port, what its node said or that it did not. */
+static void print_answers(gt_array *r, unsigned n, unsigned long timeout_ms,
+                          const node_answers *ans) {
   printf("%-16s %-8s %-6s %-9s %-8s %-8s %-7s %-15s %-14s %s\n", "port", "cpu", "fw", "protocol",
          "ram", "arena", "mailbox", "links", "position", "line errors");
   for (unsigned i = 0; i < n; i++) {
     const char *name = gt_array_line_name(r, i);
-    if (got[i] != 3) {
+    if (ans->got[i] != 3) {
       printf("%-16s no answer within %.1f s\n", name, timeout_ms / 1000.0);
       continue;
     }
-    const gt_hm_identify *d = &ident[i];
-    const uint32_t *lv = link[i].value;
+    const gt_hm_identify *d = &ans->ident[i];
+    const uint32_t *lv = ans->link[i].value;
     char links[32], pos[48] = "unconfigured", fw[16];
     gt_link_mask_names(d->link_mask, links, sizeof links);
     if (d->flags & GT_IDENTIFY_FLAG_CONFIGURED)
@@ -495,9 +480,47 @@ int gt_cmd_nodes(int argc, char **argv) {
            d->protocol, (unsigned long)d->node_ram, (unsigned long)d->arena, d->mailbox_bytes,
            links, pos, (unsigned long)errs);
   }
+}
+
+static void answers_free(node_answers *ans) {
+  free(ans->ident);
+  free(ans->link);
+  free(ans->got);
+}
+
+int gt_cmd_nodes(int argc, char **argv) {
+  nodes_args a = {NULL, 115200, 2000};
+  int rc = gt_cli_parse(&gt_cli_nodes, argc, argv, take_nodes_option, &a);
+  if (rc != GT_CLI_RUN)
+    return rc;
+  if (!a.ports)
+    return gt_cli_error(&gt_cli_nodes, "needs --port P0,P1,...");
+  char err[1024];
+  gt_line_ops *lines;
+  rc = gt_lines_open_serial(a.ports, a.baud, &lines, err, sizeof err);
+  if (rc != GT_OK) {
+    fprintf(stderr, "gridtrace nodes: %s\n", err);
+    return gt_exit_status(rc);
+  }
+  unsigned n = lines->nlines;
+  gt_array *r;
+  rc = gt_remote_open(lines, NULL, (uint32_t)a.timeout_ms + 60000u, &r, err, sizeof err);
+  if (rc != GT_OK) {
+    fprintf(stderr, "gridtrace nodes: %s\n", err);
+    return gt_exit_status(rc);
+  }
+  node_answers ans = {calloc(n, sizeof *ans.ident), calloc(n, sizeof *ans.link), calloc(n, 1), 0};
+  if (!ans.ident || !ans.link || !ans.got) {
+    fprintf(stderr, "gridtrace nodes: out of memory\n");
+    gt_array_destroy(r);
+    answers_free(&ans);
+    return GT_EXIT_MEMORY;
+  }
+  ask_nodes(r, n);
+  if (collect_answers(r, n, a.timeout_ms, &ans, err, sizeof err))
+    fprintf(stderr, "gridtrace nodes: %s\n", err);
+  print_answers(r, n, a.timeout_ms, &ans);
   gt_array_destroy(r);
-  free(ident);
-  free(link);
-  free(got);
-  return answered == n ? GT_EXIT_OK : GT_EXIT_FAIL;
+  answers_free(&ans);
+  return ans.answered == n ? GT_EXIT_OK : GT_EXIT_FAIL;
 }
