@@ -189,6 +189,63 @@ static void diff_image(const uint32_t *a, const uint32_t *b, unsigned w, unsigne
     }
 }
 
+/* The ray tracer's map of surface ids into traced and OSMesa's into
+ * raster, and how long each took: an exit status. */
+static int id_maps(const gt_mapped_scene *m, uint32_t *traced, uint32_t *raster, double *t_trace,
+                   double *t_raster) {
+  char err[1024];
+  int rc;
+  double t0 = now_seconds();
+  if ((rc = gt_trace_ids(m, traced, err, sizeof err)) != GT_OK) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    return gt_exit_status(rc);
+  }
+  double t1 = now_seconds();
+  if ((rc = gt_preview_render(m, GT_PREVIEW_IDS, NULL, raster, err, sizeof err)) != GT_OK) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    return gt_exit_status(rc);
+  }
+  double t2 = now_seconds();
+  *t_trace = t1 - t0;
+  *t_raster = t2 - t1;
+  return GT_EXIT_OK;
+}
+
+/* The result as one JSON object on stdout: an exit status. */
+static int print_json(const gt_crosscheck_stats *st, unsigned w, unsigned h, unsigned nsurf,
+                      double t_trace, double t_raster) {
+  gt_json j;
+  gt_json_init(&j, stdout);
+  gt_json_object(&j, GT_JSON_INLINE);
+  gt_json_ku64(&j, "pixels", st->pixels);
+  gt_json_kdouble(&j, "agree_fraction", st->agree_fraction, 6);
+  gt_json_kdouble(&j, "interior_agree_fraction", st->interior_agree_fraction, 6);
+  gt_json_ku64(&j, "silhouette_pixels", st->silhouette);
+  gt_json_kdouble(&j, "silhouette_agree_fraction", st->silhouette_agree_fraction, 6);
+  gt_json_ku64(&j, "width", w);
+  gt_json_ku64(&j, "height", h);
+  gt_json_ku64(&j, "surfaces", nsurf);
+  gt_json_kdouble(&j, "trace_seconds", t_trace, 3);
+  gt_json_kdouble(&j, "raster_seconds", t_raster, 3);
+  gt_json_end(&j);
+  if (gt_json_finish(&j) != GT_OK) {
+    fprintf(stderr, "gridtrace: crosscheck result not representable in JSON\n");
+    return GT_EXIT_FAIL;
+  }
+  return GT_EXIT_OK;
+}
+
+/* The result in words on stdout. */
+static void print_text(const char *scene, const gt_crosscheck_stats *st, unsigned w, unsigned h,
+                       unsigned nsurf, double t_trace, double t_raster) {
+  printf("crosscheck %s (%ux%u, %u surfaces): %.4f of %lu pixels agree\n", scene, w, h, nsurf,
+         st->agree_fraction, st->pixels);
+  printf("  interior:   %.4f of %lu pixels agree\n", st->interior_agree_fraction, st->interior);
+  printf("  silhouette: %.4f of %lu pixels agree (an object edge in either map)\n",
+         st->silhouette_agree_fraction, st->silhouette);
+  printf("  ray tracer %.2f s, OSMesa %.2f s\n", t_trace, t_raster);
+}
+
 int gt_cmd_crosscheck(int argc, char **argv) {
   cmd_opts o;
   int rc = parse_args(argc, argv, 1, &o);
@@ -210,21 +267,8 @@ int gt_cmd_crosscheck(int argc, char **argv) {
     rc = GT_EXIT_MEMORY;
     goto done;
   }
-  double t0 = now_seconds();
-  if ((rc = gt_trace_ids(&m, traced, err, sizeof err)) != GT_OK) {
-    fprintf(stderr, "gridtrace: %s\n", err);
-    rc = gt_exit_status(rc);
+  if ((rc = id_maps(&m, traced, raster, &t_trace, &t_raster)) != GT_EXIT_OK)
     goto done;
-  }
-  double t1 = now_seconds();
-  if ((rc = gt_preview_render(&m, GT_PREVIEW_IDS, NULL, raster, err, sizeof err)) != GT_OK) {
-    fprintf(stderr, "gridtrace: %s\n", err);
-    rc = gt_exit_status(rc);
-    goto done;
-  }
-  double t2 = now_seconds();
-  t_trace = t1 - t0;
-  t_raster = t2 - t1;
   gt_compare_ids(traced, raster, w, h, &st);
   if (o.out) {
     diff_image(traced, raster, w, h, rgb);
@@ -234,33 +278,10 @@ int gt_cmd_crosscheck(int argc, char **argv) {
       goto done;
     }
   }
-  if (o.json) {
-    gt_json j;
-    gt_json_init(&j, stdout);
-    gt_json_object(&j, GT_JSON_INLINE);
-    gt_json_ku64(&j, "pixels", st.pixels);
-    gt_json_kdouble(&j, "agree_fraction", st.agree_fraction, 6);
-    gt_json_kdouble(&j, "interior_agree_fraction", st.interior_agree_fraction, 6);
-    gt_json_ku64(&j, "silhouette_pixels", st.silhouette);
-    gt_json_kdouble(&j, "silhouette_agree_fraction", st.silhouette_agree_fraction, 6);
-    gt_json_ku64(&j, "width", w);
-    gt_json_ku64(&j, "height", h);
-    gt_json_ku64(&j, "surfaces", m.nsurf);
-    gt_json_kdouble(&j, "trace_seconds", t_trace, 3);
-    gt_json_kdouble(&j, "raster_seconds", t_raster, 3);
-    gt_json_end(&j);
-    if (gt_json_finish(&j) != GT_OK) {
-      fprintf(stderr, "gridtrace: crosscheck result not representable in JSON\n");
-      rc = GT_EXIT_FAIL;
-    }
-  } else {
-    printf("crosscheck %s (%ux%u, %u surfaces): %.4f of %lu pixels agree\n", o.scene, w, h, m.nsurf,
-           st.agree_fraction, st.pixels);
-    printf("  interior:   %.4f of %lu pixels agree\n", st.interior_agree_fraction, st.interior);
-    printf("  silhouette: %.4f of %lu pixels agree (an object edge in either map)\n",
-           st.silhouette_agree_fraction, st.silhouette);
-    printf("  ray tracer %.2f s, OSMesa %.2f s\n", t_trace, t_raster);
-  }
+  if (o.json)
+    rc = print_json(&st, w, h, m.nsurf, t_trace, t_raster);
+  else
+    print_text(o.scene, &st, w, h, m.nsurf, t_trace, t_raster);
 done:
   free(traced);
   free(raster);
