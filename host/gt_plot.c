@@ -431,12 +431,11 @@ typedef struct {
 
 static void legend_place(cairo_t *cr, const gt_figure *f, fig_ctx *g);
 
-static int fig_prepare(cairo_t *cr, unsigned w, unsigned h, const gt_figure *f, fig_ctx *g) {
-  if (!f || w == 0 || h == 0 || w > GT_CANVAS_MAX || h > GT_CANVAS_MAX ||
-      (f->nseries > 0 && !f->series))
-    return GT_EINVAL;
-  int have = 0;
+/* The range of the drawable points (in log10 on a log axis), *have 0 if
+ * there is none. GT_EINVAL for a series with points and no x or y. */
+static int fig_data_range(const gt_figure *f, int *have, double range[4]) {
   double xmin = 0, xmax = 0, ymin = 0, ymax = 0;
+  *have = 0;
   for (unsigned i = 0; i < f->nseries; i++) {
     const gt_series *s = &f->series[i];
     if (s->n > 0 && (!s->x || !s->y))
@@ -445,22 +444,27 @@ static int fig_prepare(cairo_t *cr, unsigned w, unsigned h, const gt_figure *f, 
       if (!point_ok(f->logx, f->logy, s->x[j], s->y[j]))
         continue;
       double u = f->logx ? log10(s->x[j]) : s->x[j], v = f->logy ? log10(s->y[j]) : s->y[j];
-      if (!have || u < xmin)
+      if (!*have || u < xmin)
         xmin = u;
-      if (!have || u > xmax)
+      if (!*have || u > xmax)
         xmax = u;
-      if (!have || v < ymin)
+      if (!*have || v < ymin)
         ymin = v;
-      if (!have || v > ymax)
+      if (!*have || v > ymax)
         ymax = v;
-      have = 1;
+      *have = 1;
     }
   }
-  if (axis_setup(&g->ax, f->logx != 0, have, xmin, xmax, f->xmin, f->xmax) != GT_OK ||
-      axis_setup(&g->ay, f->logy != 0, have, ymin, ymax, f->ymin, f->ymax) != GT_OK)
-    return GT_EINVAL;
+  range[0] = xmin;
+  range[1] = xmax;
+  range[2] = ymin;
+  range[3] = ymax;
+  return GT_OK;
+}
 
-  /* sizes in proportion to the canvas, 800 x 600 being the reference */
+/* Font sizes, spacing, line widths and marker sizes in proportion to the
+ * canvas, 800 x 600 being the reference. */
+static void fig_sizes(unsigned w, unsigned h, fig_ctx *g) {
   double k = fmin(w / 800.0, h / 600.0);
   k = k < 0.6 ? 0.6 : k > 4.0 ? 4.0 : k;
   g->fs = 14.0 * k;
@@ -470,7 +474,11 @@ static int fig_prepare(cairo_t *cr, unsigned w, unsigned h, const gt_figure *f, 
   g->tick = 6.0 * k;
   g->line_w = fmax(1.0, round(2.0 * k));
   g->mark_sz = fmax(5.0, round(10.0 * k));
+}
 
+/* The plot area: the canvas less what the tick labels, axis labels and
+ * title measure. GT_EINVAL when under 20 x 20 px is left. */
+static int fig_plot_area(cairo_t *cr, unsigned w, unsigned h, const gt_figure *f, fig_ctx *g) {
   set_font(cr, g->fs, 0);
   g->dh = digit_h(cr);
   /* a decade label's exponent rises above its digits */
@@ -498,6 +506,24 @@ static int fig_prepare(cairo_t *cr, unsigned w, unsigned h, const gt_figure *f, 
   L->y1 = (int)h - 1 - (int)ceil(bottom);
   if (L->x1 - L->x0 < 19 || L->y1 - L->y0 < 19)
     return GT_EINVAL;
+  return GT_OK;
+}
+
+static int fig_prepare(cairo_t *cr, unsigned w, unsigned h, const gt_figure *f, fig_ctx *g) {
+  if (!f || w == 0 || h == 0 || w > GT_CANVAS_MAX || h > GT_CANVAS_MAX ||
+      (f->nseries > 0 && !f->series))
+    return GT_EINVAL;
+  int have;
+  double r[4];
+  if (fig_data_range(f, &have, r) != GT_OK)
+    return GT_EINVAL;
+  if (axis_setup(&g->ax, f->logx != 0, have, r[0], r[1], f->xmin, f->xmax) != GT_OK ||
+      axis_setup(&g->ay, f->logy != 0, have, r[2], r[3], f->ymin, f->ymax) != GT_OK)
+    return GT_EINVAL;
+  fig_sizes(w, h, g);
+  if (fig_plot_area(cr, w, h, f, g) != GT_OK)
+    return GT_EINVAL;
+  gt_figure_layout *L = &g->L;
   L->logx = g->ax.log;
   L->logy = g->ay.log;
   L->umin = g->ax.umin;
@@ -1202,21 +1228,86 @@ static void draw_slice(cairo_t *cr, const gt_heatmap_layout *L, const hm_metrics
     }
 }
 
-int gt_heatmap_oriented(gt_canvas *c, const double *values, unsigned nx, unsigned ny, unsigned nz,
-                        const char *title, const char *value_label, int y_down) {
-  if (!c || !values || nx == 0 || ny == 0)
-    return GT_EINVAL;
-  if (nz == 0)
-    nz = 1;
-  int allocated = 0, rc;
+/* The canvas to draw on: c as given, or allocated (*allocated set) at
+ * c->w x c->h or, with no size, at gt_heatmap_size()'s. */
+static int hm_canvas(gt_canvas *c, unsigned nx, unsigned ny, unsigned nz, int *allocated) {
+  int rc;
+  *allocated = 0;
   if (!c->px) {
     unsigned w = c->w, h = c->h;
     if ((w == 0 || h == 0) && (rc = gt_heatmap_size(nx, ny, nz, &w, &h)) != GT_OK)
       return rc;
     if ((rc = gt_canvas_init(c, w, h, COL_WHITE)) != GT_OK)
       return rc;
-    allocated = 1;
+    *allocated = 1;
   }
+  return GT_OK;
+}
+
+/* The smallest and largest finite value; 0 if there is none. */
+static int hm_range(const double *values, size_t n, double *vmin, double *vmax) {
+  int have = 0;
+  *vmin = *vmax = 0;
+  for (size_t i = 0; i < n; i++) {
+    double v = values[i];
+    if (!isfinite(v))
+      continue;
+    if (!have || v < *vmin)
+      *vmin = v;
+    if (!have || v > *vmax)
+      *vmax = v;
+    have = 1;
+  }
+  return have;
+}
+
+/* The axis names "x" below the slices and "y" left of them. */
+static void hm_axis_names(cairo_t *cr, const gt_heatmap_layout *L, const hm_metrics *m) {
+  double block_w = (double)L->cols * L->nx * L->cell + (double)(L->cols - 1) * m->gap_x;
+  double block_bottom = L->grid_y + (double)(L->rows - 1) * L->pitch_y + (double)L->ny * L->cell;
+  set_font(cr, m->fs, 0);
+  text_at(cr, L->grid_x + block_w / 2, block_bottom + m->xlab_h + m->pad + m->dh / 2 + 1, "x",
+          ALIGN_CENTRE, COL_TEXT);
+  text_at(cr, L->grid_x - m->left + 2 * m->pad, (L->grid_y + block_bottom) / 2, "y", ALIGN_LEFT,
+          COL_TEXT);
+}
+
+/* The colour bar with its scale and value_label. */
+static void hm_colour_bar(cairo_t *cr, const gt_heatmap_layout *L, const hm_metrics *m, int have,
+                          double vmin, double vmax, const char *value_label) {
+  /* max at the top row, min at the bottom, one colour a row */
+  for (int j = 0; j < L->bar_h; j++) {
+    double t = L->bar_h > 1 ? (double)(L->bar_h - 1 - j) / (L->bar_h - 1) : 1.0;
+    fill_px(cr, L->bar_x, (double)L->bar_y + j, L->bar_w, 1, gt_colormap(t));
+  }
+  frame_px(cr, L->bar_x - 1, L->bar_y - 1, L->bar_w + 2, L->bar_h + 2, COL_FRAME);
+  double label_w = fmin(draw_bar_scale(cr, L, m, have, vmin, vmax), m->barlw);
+  if (has_text(value_label)) {
+    set_font(cr, m->fs, 0);
+    text_up(cr, L->tick_x + label_w + 2 * m->pad + m->fs * 0.6, L->bar_y + L->bar_h / 2.0,
+            value_label, COL_TEXT);
+  }
+}
+
+/* The title, centred above, smaller if it would not fit the width. */
+static void hm_title(cairo_t *cr, const gt_canvas *c, const gt_heatmap_layout *L,
+                     const hm_metrics *m, const char *title) {
+  double size = fit_size(cr, title, m->title_fs, c->w - 2 * m->pad, 1);
+  set_font(cr, m->title_fs, 1);
+  double mid = L->grid_y - m->zlab_h - m->top + m->pad + digit_h(cr) * 0.75;
+  set_font(cr, size, 1);
+  text_at(cr, c->w / 2.0, mid, title, ALIGN_CENTRE, COL_BLACK);
+}
+
+int gt_heatmap_oriented(gt_canvas *c, const double *values, unsigned nx, unsigned ny, unsigned nz,
+                        const char *title, const char *value_label, int y_down) {
+  if (!c || !values || nx == 0 || ny == 0)
+    return GT_EINVAL;
+  if (nz == 0)
+    nz = 1;
+  int allocated, rc = hm_canvas(c, nx, ny, nz, &allocated);
+  if (rc != GT_OK)
+    return rc;
   painter p;
   gt_heatmap_layout L;
   hm_metrics m;
@@ -1237,52 +1328,16 @@ int gt_heatmap_oriented(gt_canvas *c, const double *values, unsigned nx, unsigne
   L.y_down = y_down != 0;
   gt_canvas_fill(c, COL_WHITE);
   cairo_surface_mark_dirty(p.surface);
-  size_t nodes = (size_t)nx * ny * nz;
-
-  int have = 0;
-  double vmin = 0, vmax = 0;
-  for (size_t i = 0; i < nodes; i++) {
-    double v = values[i];
-    if (!isfinite(v))
-      continue;
-    if (!have || v < vmin)
-      vmin = v;
-    if (!have || v > vmax)
-      vmax = v;
-    have = 1;
-  }
+  double vmin, vmax;
+  int have = hm_range(values, (size_t)nx * ny * nz, &vmin, &vmax);
   /* halves, so that the span of two huge values of opposite sign is finite */
   double half_span = vmax * 0.5 - vmin * 0.5;
   for (unsigned z = 0; z < nz; z++)
     draw_slice(cr, &L, &m, values, z, vmin, half_span);
-
-  double block_w = (double)L.cols * nx * L.cell + (double)(L.cols - 1) * m.gap_x;
-  double block_bottom = L.grid_y + (double)(L.rows - 1) * L.pitch_y + (double)ny * L.cell;
-  set_font(cr, m.fs, 0);
-  text_at(cr, L.grid_x + block_w / 2, block_bottom + m.xlab_h + m.pad + m.dh / 2 + 1, "x",
-          ALIGN_CENTRE, COL_TEXT);
-  text_at(cr, L.grid_x - m.left + 2 * m.pad, (L.grid_y + block_bottom) / 2, "y", ALIGN_LEFT,
-          COL_TEXT);
-
-  /* colour bar: max at the top row, min at the bottom, one colour a row */
-  for (int j = 0; j < L.bar_h; j++) {
-    double t = L.bar_h > 1 ? (double)(L.bar_h - 1 - j) / (L.bar_h - 1) : 1.0;
-    fill_px(cr, L.bar_x, (double)L.bar_y + j, L.bar_w, 1, gt_colormap(t));
-  }
-  frame_px(cr, L.bar_x - 1, L.bar_y - 1, L.bar_w + 2, L.bar_h + 2, COL_FRAME);
-  double label_w = fmin(draw_bar_scale(cr, &L, &m, have, vmin, vmax), m.barlw);
-  if (has_text(value_label)) {
-    set_font(cr, m.fs, 0);
-    text_up(cr, L.tick_x + label_w + 2 * m.pad + m.fs * 0.6, L.bar_y + L.bar_h / 2.0, value_label,
-            COL_TEXT);
-  }
-  if (has_text(title)) {
-    double size = fit_size(cr, title, m.title_fs, c->w - 2 * m.pad, 1);
-    set_font(cr, m.title_fs, 1);
-    double mid = L.grid_y - m.zlab_h - m.top + m.pad + digit_h(cr) * 0.75;
-    set_font(cr, size, 1);
-    text_at(cr, c->w / 2.0, mid, title, ALIGN_CENTRE, COL_BLACK);
-  }
+  hm_axis_names(cr, &L, &m);
+  hm_colour_bar(cr, &L, &m, have, vmin, vmax, value_label);
+  if (has_text(title))
+    hm_title(cr, c, &L, &m, title);
   int ok = painter_ok(&p);
   painter_close(&p);
   if (!ok && allocated)
