@@ -42,3 +42,39 @@ def split_line(where: str, line: str, records) -> tuple[str, str, dict[str, str]
             raise ValueError(f"{where}: {key} given twice")
         values[key] = value
     return tokens[0], tokens[1], values
+
+
+class DocListing:
+    """The vector files listed verbatim in a document (docs/protocol.md)
+    between two marker comments, so the document cannot drift from the
+    files: `current()` is what the tests assert, `write()` what the test
+    file's --write-doc runs. The markers name that command."""
+
+    def __init__(self, doc, tag: str, files, write_cmd: str):
+        self.doc = doc
+        self.files = list(files)
+        self.write_cmd = write_cmd
+        self.begin = f"<!-- BEGIN GENERATED {tag}: {write_cmd} -->"
+        self.end = f"<!-- END GENERATED {tag} -->"
+
+    def render(self) -> str:
+        parts = [self.begin, ""]
+        for path in self.files:
+            text = path.read_text().rstrip("\n")
+            parts += [f"### protocol/vectors/{path.name}", "", "```text", text, "```", ""]
+        parts.append(self.end)
+        return "\n".join(parts)
+
+    def _span(self, text: str) -> tuple[int, int]:
+        begin = text.index(self.begin)
+        return begin, text.index(self.end, begin) + len(self.end)
+
+    def current(self) -> bool:
+        text = self.doc.read_text()
+        begin, end = self._span(text)
+        return text[begin:end] == self.render()
+
+    def write(self) -> None:
+        text = self.doc.read_text()
+        begin, end = self._span(text)
+        self.doc.write_text(text[:begin] + self.render() + text[end:])

@@ -22,6 +22,7 @@ import pytest
 
 import gthostlink as hl
 import gtwire
+import gtvectors
 from gtvectors import INT, parse_hex, split_line
 
 HERE = Path(__file__).resolve().parent
@@ -295,37 +296,15 @@ def test_random_bytes_are_refused_or_canonical():
 
 # ---- the listing in docs/protocol.md ----
 
-WRITE_DOC = "python3 protocol/python/test_gthostmsg.py --write-doc"
-LISTING_BEGIN = f"<!-- BEGIN GENERATED hostmsg listing: {WRITE_DOC} -->"
-LISTING_END = "<!-- END GENERATED hostmsg listing -->"
-
-
-def render_listing() -> str:
-    text = VEC_FILE.read_text().rstrip("\n")
-    return "\n".join([LISTING_BEGIN, "", "### protocol/vectors/hostmsg.hex", "", "```text", text,
-                      "```", "", LISTING_END])
-
-
-def _listing_span(doc: str) -> tuple[int, int]:
-    begin = doc.index(LISTING_BEGIN)
-    end = doc.index(LISTING_END, begin) + len(LISTING_END)
-    return begin, end
+LISTING = gtvectors.DocListing(DOC, "hostmsg listing", [VEC_FILE], "python3 protocol/python/test_gthostmsg.py --write-doc")
 
 
 def test_doc_listing_matches_vector_file():
-    doc = DOC.read_text()
-    begin, end = _listing_span(doc)
-    assert doc[begin:end] == render_listing(), f"the listing is stale; run: {WRITE_DOC}"
-
-
-def write_doc() -> None:
-    doc = DOC.read_text()
-    begin, end = _listing_span(doc)
-    DOC.write_text(doc[:begin] + render_listing() + doc[end:])
+    assert LISTING.current(), f"the listing is stale; run: {LISTING.write_cmd}"
 
 
 if __name__ == "__main__":
     if sys.argv[1:] == ["--write-doc"]:
-        write_doc()
+        LISTING.write()
     else:
         sys.exit(pytest.main([__file__, "-q"]))

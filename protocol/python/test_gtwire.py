@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 
 import gtwire as gw
+import gtvectors
 from gtvectors import INT, parse_hex, split_line
 
 HERE = Path(__file__).resolve().parent
@@ -310,36 +311,12 @@ def test_invalid_vector(v: Vector):
 
 # ---- the doc's vector listing ----
 
-WRITE_DOC = "python3 protocol/python/test_gtwire.py --write-doc"
-LISTING_BEGIN = f"<!-- BEGIN GENERATED vector listing: {WRITE_DOC} -->"
-LISTING_END = "<!-- END GENERATED vector listing -->"
-
-
-def render_listing() -> str:
-    parts = [LISTING_BEGIN, ""]
-    for name in VECTOR_FILES:
-        text = (VEC_DIR / name).read_text().rstrip("\n")
-        parts += [f"### protocol/vectors/{name}", "", "```text", text, "```", ""]
-    parts.append(LISTING_END)
-    return "\n".join(parts)
-
-
-def _listing_span(doc: str) -> tuple[int, int]:
-    begin = doc.index(LISTING_BEGIN)
-    end = doc.index(LISTING_END, begin) + len(LISTING_END)
-    return begin, end
+LISTING = gtvectors.DocListing(DOC, "vector listing", [VEC_DIR / name for name in VECTOR_FILES],
+                               "python3 protocol/python/test_gtwire.py --write-doc")
 
 
 def test_doc_listing_matches_vector_files():
-    doc = DOC.read_text()
-    begin, end = _listing_span(doc)
-    assert doc[begin:end] == render_listing(), f"the listing is stale; run: {WRITE_DOC}"
-
-
-def write_doc() -> None:
-    doc = DOC.read_text()
-    begin, end = _listing_span(doc)
-    DOC.write_text(doc[:begin] + render_listing() + doc[end:])
+    assert LISTING.current(), f"the listing is stale; run: {LISTING.write_cmd}"
 
 
 # ---- encoder range checks ----
@@ -613,6 +590,6 @@ def test_random_bytes_are_rejected_or_canonical():
 
 if __name__ == "__main__":
     if sys.argv[1:] == ["--write-doc"]:
-        write_doc()
+        LISTING.write()
     else:
         sys.exit("usage: test_gtwire.py --write-doc   (tests run under pytest)")
