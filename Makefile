@@ -101,7 +101,7 @@ $(BUILD)/gridtrace: $(BUILD)/fx/host/main.o $(BUILD)/libgt.a
 $(BUILD)/gridtrace-reference: $(BUILD)/ref/host/main.o $(BUILD)/libgt-ref.a
 	$(CC) $(CFLAGS) -o $@ $^ $(LDLIBS)
 
-$(BUILD)/tests/%: tests/unit/%.c $(BUILD)/libgt.a tests/unit/gt_test.h
+$(BUILD)/tests/%: tests/unit/%.c $(BUILD)/libgt.a tests/unit/gt_test.h tests/unit/gt_vectors.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(CPPFLAGS_ALL) -Itests/unit -o $@ $< $(BUILD)/libgt.a $(LDLIBS)
 

@@ -16,11 +16,9 @@
 
 #include "gt_hostmsg.h"
 #include "gt_test.h"
+#include "gt_vectors.h"
 
 #define VEC_FILE "protocol/vectors/hostmsg.hex"
-#define MAX_LINE 4096
-#define MAX_KEYS 16
-#define MAX_VALUES 64
 #define MAX_BYTES 512
 #define RANDOM_ROUNDS 20000
 
@@ -42,9 +40,9 @@ enum {
   K_IDENTIFY,
   K_COUNT
 };
-static const char *const kind_names[K_COUNT] = {
-    "type",    "request", "pixels_end", "config", "material", "light", "camera",
-    "surface", "status",  "counters",   "link",   "pixels",   "error", "identify"};
+static const char *const kind_names[K_COUNT + 1] = {
+    "type",   "request",  "pixels_end", "config", "material", "light",    "camera", "surface",
+    "status", "counters", "link",       "pixels", "error",    "identify", NULL};
 
 typedef union {
   uint8_t type;
@@ -234,14 +232,11 @@ static int decode_exact(int kind, const uint8_t *b, size_t n, any_msg *m, unsign
   }
 }
 
-/* Decoders get a heap copy of exactly n bytes, so a read past the end is
- * caught by AddressSanitizer rather than landing in the caller's buffer. */
+/* Decoders get a heap copy of exactly n bytes (gt_heap_exact). */
 static int decode_msg(int kind, const uint8_t *b, size_t n, any_msg *m, unsigned maxverts) {
-  uint8_t *copy = malloc(n ? n : 1);
+  uint8_t *copy = gt_heap_exact(b, n);
   if (!copy)
     return GT_ENOMEM;
-  if (n)
-    memcpy(copy, b, n);
   int rc = decode_exact(kind, copy, n, m, maxverts);
   free(copy);
   return rc;
@@ -282,15 +277,11 @@ static int encode_exact(int kind, const any_msg *m, uint8_t *out, size_t cap) {
 
 /* The encoder writes into exactly cap bytes of heap. */
 static int encode_msg(int kind, const any_msg *m, uint8_t *out, size_t cap) {
-  uint8_t *tmp = malloc(cap ? cap : 1);
+  uint8_t *tmp = gt_heap_exact(out, cap);
   if (!tmp)
     return GT_ENOMEM;
-  if (cap)
-    memcpy(tmp, out, cap);
   int rc = encode_exact(kind, m, tmp, cap);
-  if (cap)
-    memcpy(out, tmp, cap);
-  free(tmp);
+  gt_heap_return(tmp, out, cap);
   return rc;
 }
 
@@ -331,123 +322,19 @@ static int same_msg(int kind, const any_msg *a, const any_msg *b) {
 
 /* ---- the vector file ---- */
 
-typedef struct {
-  char key[16];
-  long long v[MAX_VALUES];
-  unsigned n;
-  int used;
-} ival;
+typedef gt_vec vec_t;
+typedef gt_vec_ints ival;
+static const char *const hex_keys[] = {"hex", "rec", "rgb", NULL};
+static const gt_vec_format hostmsg_format = {kind_names, hex_keys, MAX_BYTES};
 
-typedef struct {
-  int kind;
-  char name[64];
-  int err; /* expected GT_E* code, GT_OK for a valid vector */
-  ival iv[MAX_KEYS];
-  int ni;
-  uint8_t hex[MAX_BYTES], rec[MAX_BYTES], rgb[MAX_BYTES];
-  size_t nhex, nrec, nrgb;
-  int has_hex, has_rec, has_rgb;
-} vec_t;
+#define find_i gt_vec_find_i
 
-static int hex_digit(int c) {
-  return c >= '0' && c <= '9'   ? c - '0'
-         : c >= 'a' && c <= 'f' ? c - 'a' + 10
-         : c >= 'A' && c <= 'F' ? c - 'A' + 10
-                                : -1;
-}
-
-/* Hex pairs with optional '_' between bytes; NULL or the reason. */
-static const char *parse_hex(const char *s, uint8_t *out, size_t *n) {
-  *n = 0;
-  for (const char *p = s; *p;) {
-    if (*p == '_' && p != s && p[1] && p[1] != '_') {
-      p++;
-      continue;
-    }
-    int hi = hex_digit((unsigned char)p[0]), lo = hi < 0 ? -1 : hex_digit((unsigned char)p[1]);
-    if (lo < 0 || *n >= MAX_BYTES)
-      return gt_test_fmt("bad hex near \"%s\"", p);
-    out[(*n)++] = (uint8_t)(hi << 4 | lo);
-    p += 2;
-  }
-  return NULL;
-}
-
-static const char *parse_ints(ival *f, const char *s) {
-  f->n = 0;
-  for (;;) {
-    char *end;
-    if (f->n >= MAX_VALUES || !*s)
-      return gt_test_fmt("bad value for %s", f->key);
-    f->v[f->n++] = strtoll(s, &end, 10);
-    if (end == s || (*end && *end != ','))
-      return gt_test_fmt("bad value for %s", f->key);
-    if (!*end)
-      return NULL;
-    s = end + 1;
-  }
-}
-
-/* 1: a vector, 0: comment or blank, -1: error (in gt_test_why). */
-static int parse_line(char *line, vec_t *v) {
-  char *save = NULL, *tok = strtok_r(line, " \t\r\n", &save);
-  if (!tok || tok[0] == '#')
-    return 0;
-  memset(v, 0, sizeof *v);
-  v->kind = -1;
-  for (int k = 0; k < K_COUNT; k++)
-    if (strcmp(tok, kind_names[k]) == 0)
-      v->kind = k;
-  if (v->kind < 0) {
-    gt_test_fmt("unknown record %s", tok);
-    return -1;
-  }
-  tok = strtok_r(NULL, " \t\r\n", &save);
-  if (!tok || strchr(tok, '=') || strlen(tok) >= sizeof v->name) {
-    gt_test_fmt("missing vector name");
-    return -1;
-  }
-  strcpy(v->name, tok);
-  while ((tok = strtok_r(NULL, " \t\r\n", &save)) != NULL) {
-    char *eq = strchr(tok, '=');
-    const char *why = NULL;
-    if (!eq || eq == tok || (size_t)(eq - tok) >= sizeof v->iv[0].key) {
-      gt_test_fmt("bad token %s", tok);
-      return -1;
-    }
-    *eq = 0;
-    const char *val = eq + 1;
-    if (strcmp(tok, "err") == 0) {
-      v->err = strcmp(val, "EINVAL") == 0 ? GT_EINVAL : strcmp(val, "ESHORT") == 0 ? GT_ESHORT : 0;
-      if (!v->err)
-        why = gt_test_fmt("unknown error %s", val);
-    } else if (strcmp(tok, "hex") == 0) {
-      v->has_hex = 1;
-      why = parse_hex(val, v->hex, &v->nhex);
-    } else if (strcmp(tok, "rec") == 0) {
-      v->has_rec = 1;
-      why = parse_hex(val, v->rec, &v->nrec);
-    } else if (strcmp(tok, "rgb") == 0) {
-      v->has_rgb = 1;
-      why = parse_hex(val, v->rgb, &v->nrgb);
-    } else if (v->ni >= MAX_KEYS) {
-      why = gt_test_fmt("too many fields");
-    } else {
-      ival *f = &v->iv[v->ni++];
-      strcpy(f->key, tok);
-      why = parse_ints(f, val);
-    }
-    if (why)
-      return -1;
-  }
-  return 1;
-}
-
-static ival *find_i(vec_t *v, const char *key) {
-  for (int i = 0; i < v->ni; i++)
-    if (strcmp(v->iv[i].key, key) == 0)
-      return &v->iv[i];
-  return NULL;
+/* The vector's hex value key, or no bytes. */
+static const gt_vec_bytes *bytes_of(const vec_t *v, const char *key) {
+  static const uint8_t nothing[1];
+  static const gt_vec_bytes none = {"", nothing, 0};
+  const gt_vec_bytes *b = gt_vec_find_b(v, key);
+  return b ? b : &none;
 }
 
 static unsigned maxverts_of(vec_t *v) {
@@ -460,6 +347,7 @@ static unsigned maxverts_of(vec_t *v) {
 /* The struct the vector's fields describe (every field of the kind given,
  * each in range of its member, and no others). */
 static const char *fields_to_msg(vec_t *v, any_msg *m) {
+  const gt_vec_bytes *rgb = gt_vec_find_b(v, "rgb");
   memset(m, 0, sizeof *m);
   for (const tfield *f = fields_of(v->kind); f->key; f++) {
     ival *iv = find_i(v, f->key);
@@ -478,9 +366,9 @@ static const char *fields_to_msg(vec_t *v, any_msg *m) {
     }
   }
   if (v->kind == K_PIXELS) {
-    if (!v->has_rgb || v->nrgb > sizeof m->pixels.rgb || v->nrgb != 3u * m->pixels.count)
+    if (!rgb || rgb->n > sizeof m->pixels.rgb || rgb->n != 3u * m->pixels.count)
       return gt_test_fmt("rgb= must hold count pixels (at most %u)", GT_HM_PIXELS_PER_MSG);
-    memcpy(m->pixels.rgb, v->rgb, v->nrgb);
+    memcpy(m->pixels.rgb, rgb->b, rgb->n);
   }
   return NULL;
 }
@@ -489,33 +377,33 @@ static int has_fields(vec_t *v) {
   for (int i = 0; i < v->ni; i++)
     if (strcmp(v->iv[i].key, "maxverts") != 0)
       return 1;
-  return v->has_rgb;
+  return gt_vec_find_b(v, "rgb") != NULL;
 }
 
 static const char *unused_key(vec_t *v) {
-  for (int i = 0; i < v->ni; i++)
-    if (!v->iv[i].used)
-      return gt_test_fmt("unknown field %s", v->iv[i].key);
-  return NULL;
+  const char *key = gt_vec_unused(v);
+  return key ? gt_test_fmt("unknown field %s", key) : NULL;
 }
 
 /* The struct of a record message: its rec= decoded by the record codec. */
 static const char *record_to_msg(vec_t *v, any_msg *m, unsigned maxverts) {
+  const uint8_t *rec = bytes_of(v, "rec")->b;
+  size_t nrec = bytes_of(v, "rec")->n;
   int rc;
   memset(m, 0, sizeof *m);
   switch (v->kind) {
   case K_MATERIAL:
-    rc = gt_material_decode(v->rec, v->nrec, &m->material);
+    rc = gt_material_decode(rec, nrec, &m->material);
     break;
   case K_LIGHT:
-    rc = gt_light_decode(v->rec, v->nrec, &m->light);
+    rc = gt_light_decode(rec, nrec, &m->light);
     break;
   case K_CAMERA:
-    rc = gt_camera_decode(v->rec, v->nrec, &m->camera);
+    rc = gt_camera_decode(rec, nrec, &m->camera);
     break;
   default: {
     uint8_t msg[MAX_BYTES + GT_HM_RECORD_HEADER_BYTES];
-    int n = gt_hm_record_encode(GT_H_SURFACE, v->rec, v->nrec, msg, sizeof msg);
+    int n = gt_hm_record_encode(GT_H_SURFACE, rec, nrec, msg, sizeof msg);
     rc = n < 0 ? n : gt_hm_surface_decode(msg, (size_t)n, &m->surface, verts, maxverts);
   }
   }
@@ -527,14 +415,7 @@ static const int record_type[K_COUNT] = {[K_MATERIAL] = GT_H_MATERIAL,
                                          [K_CAMERA] = GT_H_CAMERA,
                                          [K_SURFACE] = GT_H_SURFACE};
 
-static char hexbuf[2 * MAX_BYTES + 1];
-static const char *to_hex(const uint8_t *b, size_t n) {
-  size_t i;
-  for (i = 0; i < n && i < MAX_BYTES; i++)
-    snprintf(hexbuf + 2 * i, 3, "%02x", b[i]);
-  hexbuf[2 * i] = '\0';
-  return hexbuf;
-}
+#define to_hex gt_vec_hex
 
 /* A decode that must fail with want and leave its output untouched. */
 static const char *refused(int kind, const uint8_t *b, size_t n, int want, unsigned maxverts,
@@ -559,10 +440,15 @@ static coverage cov;
 /* Valid: decode, encode both ways, the length checks, no other decoder
  * takes the bytes. */
 static const char *check_valid(vec_t *v) {
+  const gt_vec_bytes *hexb = gt_vec_find_b(v, "hex");
+  const uint8_t *hex = bytes_of(v, "hex")->b;
+  size_t nhex = bytes_of(v, "hex")->n;
+  const uint8_t *rec = bytes_of(v, "rec")->b;
+  size_t nrec = bytes_of(v, "rec")->n;
   any_msg want, got;
   const char *why;
   unsigned maxverts = v->kind == K_SURFACE ? maxverts_of(v) : GT_POLY_MAX_VERTS;
-  if (!v->has_hex)
+  if (!hexb)
     return "a valid vector needs hex=";
   if (v->kind == K_TYPE) {
     ival *t = find_i(v, "type");
@@ -571,14 +457,14 @@ static const char *check_valid(vec_t *v) {
     t->used = 1;
     if ((why = unused_key(v)))
       return why;
-    int rc = gt_hm_type(v->hex, v->nhex);
+    int rc = gt_hm_type(hex, nhex);
     if (rc != t->v[0])
       return gt_test_fmt("gt_hm_type gave %d", rc);
     cov.valid[K_TYPE]++;
     return NULL;
   }
   if (is_record_kind(v->kind)) {
-    if (!v->has_rec)
+    if (!gt_vec_find_b(v, "rec"))
       return "a record message needs rec=";
     why = record_to_msg(v, &want, maxverts);
   } else {
@@ -586,17 +472,17 @@ static const char *check_valid(vec_t *v) {
   }
   if (why || (why = unused_key(v)))
     return why;
-  int rc = decode_msg(v->kind, v->hex, v->nhex, &got, maxverts);
+  int rc = decode_msg(v->kind, hex, nhex, &got, maxverts);
   if (rc != GT_OK)
     return gt_test_fmt("decode gave %d", rc);
   if (!same_msg(v->kind, &got, &want))
     return "decoded to other fields";
   /* encode into exactly the room it needs, and one byte less */
-  size_t need = room_for(v->kind, &want, v->nhex);
+  size_t need = room_for(v->kind, &want, nhex);
   uint8_t out[MAX_BYTES + 200], ref[sizeof out];
   memset(out, 0x5A, sizeof out);
   rc = encode_msg(v->kind, &want, out, need);
-  if (rc < 0 || (size_t)rc != v->nhex || memcmp(out, v->hex, v->nhex) != 0)
+  if (rc < 0 || (size_t)rc != nhex || memcmp(out, hex, nhex) != 0)
     return gt_test_fmt("encode gave %d: %s", rc, to_hex(out, rc > 0 ? (size_t)rc : 0));
   memset(out, 0x5A, sizeof out);
   memcpy(ref, out, sizeof ref);
@@ -604,17 +490,17 @@ static const char *check_valid(vec_t *v) {
   if (rc != GT_ESHORT || memcmp(out, ref, sizeof out) != 0)
     return gt_test_fmt("encode with one byte too little room gave %d (or wrote)", rc);
   /* one byte less: short (PIXELS: the code then holds too few pixels) */
-  if ((why = refused(v->kind, v->hex, v->nhex - 1, v->kind == K_PIXELS ? GT_EINVAL : GT_ESHORT,
-                     maxverts, "less its last byte")))
+  if ((why = refused(v->kind, hex, nhex - 1, v->kind == K_PIXELS ? GT_EINVAL : GT_ESHORT, maxverts,
+                     "less its last byte")))
     return why;
   uint8_t longer[MAX_BYTES + 1];
-  memcpy(longer, v->hex, v->nhex);
-  longer[v->nhex] = 0;
-  if ((why = refused(v->kind, longer, v->nhex + 1, GT_EINVAL, maxverts, "plus a zero byte")))
+  memcpy(longer, hex, nhex);
+  longer[nhex] = 0;
+  if ((why = refused(v->kind, longer, nhex + 1, GT_EINVAL, maxverts, "plus a zero byte")))
     return why;
   /* no other message's decoder takes these bytes */
   for (int k = K_REQUEST; k < K_COUNT; k++)
-    if (k != v->kind && (why = refused(k, v->hex, v->nhex, GT_EINVAL, maxverts, "another kind")))
+    if (k != v->kind && (why = refused(k, hex, nhex, GT_EINVAL, maxverts, "another kind")))
       return why;
   if (v->kind == K_REQUEST) {
     cov.requests |= 1u << (want.type - GT_H_SETUP_END);
@@ -624,15 +510,15 @@ static const char *check_valid(vec_t *v) {
   if (is_record_kind(v->kind)) {
     gt_hm_record r;
     unsigned type = (unsigned)record_type[v->kind];
-    if (gt_hm_record_decode(v->hex, v->nhex, &r) != GT_OK || r.type != type ||
-        r.rec_len != v->nrec || memcmp(r.rec, v->rec, v->nrec) != 0 || !gt_hm_is_record(type))
+    if (gt_hm_record_decode(hex, nhex, &r) != GT_OK || r.type != type || r.rec_len != nrec ||
+        memcmp(r.rec, rec, nrec) != 0 || !gt_hm_is_record(type))
       return "gt_hm_record_decode";
     memset(out, 0x5A, sizeof out);
-    rc = gt_hm_record_encode(type, v->rec, v->nrec, out, v->nhex);
-    if (rc != (int)v->nhex || memcmp(out, v->hex, v->nhex) != 0)
+    rc = gt_hm_record_encode(type, rec, nrec, out, nhex);
+    if (rc != (int)nhex || memcmp(out, hex, nhex) != 0)
       return gt_test_fmt("gt_hm_record_encode gave %d", rc);
     memset(out, 0x5A, sizeof out);
-    if (gt_hm_record_encode(type, v->rec, v->nrec, out, v->nhex - 1) != GT_ESHORT ||
+    if (gt_hm_record_encode(type, rec, nrec, out, nhex - 1) != GT_ESHORT ||
         memcmp(out, ref, sizeof out) != 0)
       return "gt_hm_record_encode with too little room";
   }
@@ -642,20 +528,23 @@ static const char *check_valid(vec_t *v) {
 
 /* Invalid: the decoder refuses the bytes, the encoder the fields. */
 static const char *check_invalid(vec_t *v) {
+  const gt_vec_bytes *hexb = gt_vec_find_b(v, "hex");
+  const uint8_t *hex = bytes_of(v, "hex")->b;
+  size_t nhex = bytes_of(v, "hex")->n;
   unsigned maxverts = v->kind == K_SURFACE ? maxverts_of(v) : GT_POLY_MAX_VERTS;
   const char *why;
-  if (!v->has_hex && !has_fields(v))
+  if (!hexb && !has_fields(v))
     return "an invalid vector needs hex= or fields";
   if (v->kind == K_TYPE) {
     if (has_fields(v) || (why = unused_key(v)))
       return "type: err= vectors give no fields";
-    int rc = gt_hm_type(v->hex, v->nhex);
+    int rc = gt_hm_type(hex, nhex);
     if (rc != v->err)
       return gt_test_fmt("gt_hm_type gave %d", rc);
     cov.invalid[K_TYPE]++;
     return NULL;
   }
-  if (v->has_hex && (why = refused(v->kind, v->hex, v->nhex, v->err, maxverts, "the bytes")))
+  if (hexb && (why = refused(v->kind, hex, nhex, v->err, maxverts, "the bytes")))
     return why;
   if (has_fields(v)) {
     any_msg m;
@@ -678,33 +567,24 @@ static const char *check_invalid(vec_t *v) {
 }
 
 static vec_t vec;
-static char line_buf[MAX_LINE];
+static gt_vec_file vec_file;
 
 static void test_vectors(void) {
-  FILE *fp = fopen(VEC_FILE, "r");
-  GT_CHECK(fp, "cannot open %s (run from the repo root)", VEC_FILE);
-  int lineno = 0, count = 0, invalid = 0;
-  while (fgets(line_buf, sizeof line_buf, fp)) {
-    const char *why = NULL;
-    lineno++;
-    if (!strchr(line_buf, '\n') && !feof(fp)) {
-      fclose(fp);
-      GT_CHECK(0, "%s:%d: line too long", VEC_FILE, lineno);
-    }
-    int rc = parse_line(line_buf, &vec);
-    if (rc < 0) {
-      why = gt_test_why;
-    } else if (rc > 0) {
+  GT_CHECK(gt_vec_open(&vec_file, VEC_FILE), "cannot open %s (run from the repo root)", VEC_FILE);
+  int rc, count = 0, invalid = 0;
+  while ((rc = gt_vec_next(&vec_file, &vec, &hostmsg_format)) != 0) {
+    const char *why = gt_test_why;
+    if (rc > 0) {
       count++;
       invalid += vec.err != GT_OK;
       why = vec.err == GT_OK ? check_valid(&vec) : check_invalid(&vec);
     }
     if (why) {
-      fclose(fp);
-      GT_CHECK(0, "%s:%d %s: %s", VEC_FILE, lineno, rc > 0 ? vec.name : "", why);
+      gt_vec_close(&vec_file);
+      GT_CHECK(0, "%s:%d %s: %s", VEC_FILE, vec_file.line, rc > 0 ? vec.name : "", why);
     }
   }
-  fclose(fp);
+  gt_vec_close(&vec_file);
   GT_CHECK(count > 0, "no vectors");
   printf("# %d host-message vectors: %d valid, %d invalid (%d encoder refusals)\n", count,
          count - invalid, invalid, cov.encoder_refusals);
