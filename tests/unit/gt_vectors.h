@@ -227,10 +227,11 @@ static inline void gt_vec_close(gt_vec_file *f) {
   f->fp = NULL;
 }
 
-static inline gt_vec_ints *gt_vec_find_i(gt_vec *v, const char *key) {
+/* Like strchr, a const vector gives a field the test may mark used. */
+static inline gt_vec_ints *gt_vec_find_i(const gt_vec *v, const char *key) {
   for (int i = 0; i < v->ni; i++)
     if (strcmp(v->iv[i].key, key) == 0)
-      return &v->iv[i];
+      return (gt_vec_ints *)&v->iv[i];
   return NULL;
 }
 

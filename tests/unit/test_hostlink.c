@@ -24,9 +24,9 @@
 #include "gt_test.h"
 #include "gt_wire.h"
 
+#include "gt_vectors.h"
+
 #define VEC_FILE "protocol/vectors/hostlink.hex"
-#define MAX_LINE 16384
-#define MAX_KEYS 24
 #define MAX_BLOB 4096
 #define DEFAULT_RXCAP 256u
 #define PREAMBLE_MSG 0x08u
@@ -52,141 +52,31 @@ static void wire_write(void *ctx, const uint8_t *bytes, size_t n) {
 
 /* ---- the vector file ---- */
 
-typedef struct {
-  char key[16];
-  long long v;
-} ival;
+enum { V_DATA, V_MSG, V_ACK, V_RLE, V_RX };
+static const char *const records[] = {"data", "msg", "ack", "rle", "rx", NULL};
+static const char *const hex_keys[] = {"hex", "data", "payload", "msg", "rgb", "reply", NULL};
+static const gt_vec_format hostlink_format = {records, hex_keys, MAX_BLOB};
 
-typedef struct {
-  char key[16];
-  uint8_t *b;
-  size_t n;
-} blob;
+typedef gt_vec vec_t;
+typedef gt_vec_ints ival;
+typedef gt_vec_bytes blob;
 
-typedef struct {
-  char rec[8], name[64];
-  int err; /* GT_OK, or GT_EINVAL for err=EINVAL */
-  int ni, nb;
-  ival iv[MAX_KEYS];
-  blob bl[8];
-  uint8_t store[6 * MAX_BLOB];
-  size_t used;
-} vec_t;
-
-static const char *const hex_keys[] = {"hex", "data", "payload", "msg", "rgb", "reply"};
-
-static int is_hex_key(const char *k) {
-  for (size_t i = 0; i < sizeof hex_keys / sizeof hex_keys[0]; i++)
-    if (strcmp(k, hex_keys[i]) == 0)
-      return 1;
-  return 0;
-}
-
-static int hexval(int c) {
-  return c >= '0' && c <= '9'   ? c - '0'
-         : c >= 'a' && c <= 'f' ? c - 'a' + 10
-         : c >= 'A' && c <= 'F' ? c - 'A' + 10
-                                : -1;
-}
-
-/* Hex pairs with optional '_' between bytes. */
-static const char *parse_blob(vec_t *v, blob *b, const char *s) {
-  b->b = v->store + v->used;
-  b->n = 0;
-  for (const char *p = s; *p;) {
-    if (*p == '_' && p != s && p[1]) {
-      p++;
-      continue;
-    }
-    int hi = hexval((unsigned char)p[0]), lo = hi < 0 ? -1 : hexval((unsigned char)p[1]);
-    if (hi < 0 || lo < 0)
-      return gt_test_fmt("bad hex for %s", b->key);
-    if (v->used + b->n >= sizeof v->store)
-      return gt_test_fmt("too many bytes");
-    b->b[b->n++] = (uint8_t)(hi << 4 | lo);
-    p += 2;
-  }
-  v->used += b->n;
-  return NULL;
-}
-
-/* 1: a vector, 0: comment or blank, -1: error (in gt_test_why). */
-static int parse_line(char *line, vec_t *v) {
-  char *save = NULL, *tok = strtok_r(line, " \t\r\n", &save);
-  if (!tok || tok[0] == '#')
-    return 0;
-  memset(v, 0, offsetof(vec_t, store));
-  v->used = 0;
-  if (strlen(tok) >= sizeof v->rec) {
-    gt_test_fmt("unknown record %s", tok);
-    return -1;
-  }
-  strcpy(v->rec, tok);
-  tok = strtok_r(NULL, " \t\r\n", &save);
-  if (!tok || strchr(tok, '=') || strlen(tok) >= sizeof v->name) {
-    gt_test_fmt("missing vector name");
-    return -1;
-  }
-  strcpy(v->name, tok);
-  while ((tok = strtok_r(NULL, " \t\r\n", &save)) != NULL) {
-    char *eq = strchr(tok, '=');
-    if (!eq || eq == tok || (size_t)(eq - tok) >= sizeof v->iv[0].key) {
-      gt_test_fmt("bad token %s", tok);
-      return -1;
-    }
-    *eq = 0;
-    const char *val = eq + 1;
-    if (strcmp(tok, "err") == 0) {
-      if (strcmp(val, "EINVAL") != 0) {
-        gt_test_fmt("unknown error %s", val);
-        return -1;
-      }
-      v->err = GT_EINVAL;
-    } else if (is_hex_key(tok)) {
-      if (v->nb >= (int)(sizeof v->bl / sizeof v->bl[0])) {
-        gt_test_fmt("too many hex keys");
-        return -1;
-      }
-      blob *b = &v->bl[v->nb++];
-      strcpy(b->key, tok);
-      if (parse_blob(v, b, val))
-        return -1;
-    } else {
-      char *end;
-      if (v->ni >= MAX_KEYS || !*val) {
-        gt_test_fmt("bad field %s", tok);
-        return -1;
-      }
-      ival *f = &v->iv[v->ni++];
-      strcpy(f->key, tok);
-      f->v = strtoll(val, &end, 10);
-      if (*end) {
-        gt_test_fmt("bad value %s=%s", tok, val);
-        return -1;
-      }
-    }
-  }
-  return 1;
-}
-
-static const ival *find_i(const vec_t *v, const char *key) {
+/* This file's integer keys each hold one value, and err= is only EINVAL. */
+static const char *one_value_each(const vec_t *v) {
   for (int i = 0; i < v->ni; i++)
-    if (strcmp(v->iv[i].key, key) == 0)
-      return &v->iv[i];
-  return NULL;
+    if (v->iv[i].n != 1)
+      return gt_test_fmt("bad value for %s", v->iv[i].key);
+  return v->err == GT_ESHORT ? gt_test_fmt("unknown error ESHORT") : NULL;
 }
+
+#define find_i gt_vec_find_i
 
 static long long get_i(const vec_t *v, const char *key, long long dflt) {
   const ival *f = find_i(v, key);
-  return f ? f->v : dflt;
+  return f ? f->v[0] : dflt;
 }
 
-static const blob *find_b(const vec_t *v, const char *key) {
-  for (int i = 0; i < v->nb; i++)
-    if (strcmp(v->bl[i].key, key) == 0)
-      return &v->bl[i];
-  return NULL;
-}
+#define find_b gt_vec_find_b
 
 static const blob empty_blob = {"", NULL, 0};
 
@@ -199,14 +89,7 @@ static int same_bytes(const uint8_t *a, size_t na, const uint8_t *b, size_t nb) 
   return na == nb && (na == 0 || memcmp(a, b, na) == 0);
 }
 
-static const char *hex_of(const uint8_t *b, size_t n) {
-  static char s[2 * MAX_BLOB + 1];
-  size_t k = 0;
-  for (size_t i = 0; i < n && k + 2 < sizeof s; i++)
-    k += (size_t)snprintf(s + k, sizeof s - k, "%02x", b[i]);
-  s[k] = 0;
-  return s;
-}
+#define hex_of gt_vec_hex
 
 /* ---- building frames by hand for the tests' own use ---- */
 
@@ -304,8 +187,8 @@ static const char *check_data(const vec_t *v) {
   const blob *d = find_b(v, "data"), *pay = find_b(v, "payload"), *fr = get_b(v, "hex");
   if (!syn_f || !more_f || !seq_f || !d || !pay || v->ni != 3 + (nonce_f != NULL) || v->nb != 3)
     return gt_test_fmt("data needs syn more seq [nonce] data payload hex");
-  int syn = (int)syn_f->v, more = (int)more_f->v;
-  unsigned seq = (unsigned)seq_f->v, nonce = nonce_f ? (unsigned)nonce_f->v : 0;
+  int syn = (int)syn_f->v[0], more = (int)more_f->v[0];
+  unsigned seq = (unsigned)seq_f->v[0], nonce = nonce_f ? (unsigned)nonce_f->v[0] : 0;
   if ((nonce_f != NULL) != (syn != 0) || seq > 255 || nonce > 65535 || d->n > GT_HL_FRAG_MAX ||
       (more && d->n != GT_HL_FRAG_MAX))
     return gt_test_fmt("inconsistent fields");
@@ -368,14 +251,14 @@ static const char *check_data(const vec_t *v) {
 static const char *check_msg(const vec_t *v) {
   const ival *seq_f = find_i(v, "seq"), *nonce_f = find_i(v, "nonce");
   const blob *msg = find_b(v, "msg"), *fr = get_b(v, "hex");
-  if (!seq_f || !msg || v->ni != 1 + (nonce_f != NULL) || v->nb != 2 || seq_f->v > 255)
+  if (!seq_f || !msg || v->ni != 1 + (nonce_f != NULL) || v->nb != 2 || seq_f->v[0] > 255)
     return gt_test_fmt("msg needs seq [nonce] msg hex");
-  unsigned seq = (unsigned)seq_f->v;
+  unsigned seq = (unsigned)seq_f->v[0];
   size_t nfrag = (msg->n + GT_HL_FRAG_MAX - 1) / GT_HL_FRAG_MAX;
   cov.msg++;
   cov.msg_3frags += nfrag >= 3;
   gt_hl tx;
-  const char *m = sender_at(&tx, seq, nonce_f != NULL, nonce_f ? (unsigned)nonce_f->v : 0);
+  const char *m = sender_at(&tx, seq, nonce_f != NULL, nonce_f ? (unsigned)nonce_f->v[0] : 0);
   if (m)
     return m;
   if (gt_hl_send(&tx, msg->b, msg->n, 0) != GT_OK)
@@ -386,7 +269,8 @@ static const char *check_msg(const vec_t *v) {
       return gt_test_fmt("done after %zu of %zu fragments", k, nfrag);
     gt_hl_feed(
         &tx, f,
-        ack_frame((uint8_t)(seq + k), k == 0 && nonce_f, nonce_f ? (unsigned)nonce_f->v : 0, f), 0);
+        ack_frame((uint8_t)(seq + k), k == 0 && nonce_f, nonce_f ? (unsigned)nonce_f->v[0] : 0, f),
+        0);
   }
   if (!gt_hl_can_send(&tx))
     return gt_test_fmt("not done after %zu acknowledgements", nfrag);
@@ -409,10 +293,10 @@ static const char *check_ack(const vec_t *v) {
   const ival *seq_f = find_i(v, "seq"), *nonce_f = find_i(v, "nonce"), *held_f = find_i(v, "held");
   const blob *pay = find_b(v, "payload"), *fr = get_b(v, "hex");
   if (!seq_f || !pay || v->ni != 1 + (nonce_f != NULL) + (held_f != NULL) || v->nb != 2 ||
-      seq_f->v < 0 || seq_f->v > 255 || (nonce_f && (nonce_f->v < 0 || nonce_f->v > 65535)) ||
-      (held_f && held_f->v != 1))
+      seq_f->v[0] < 0 || seq_f->v[0] > 255 ||
+      (nonce_f && (nonce_f->v[0] < 0 || nonce_f->v[0] > 65535)) || (held_f && held_f->v[0] != 1))
     return gt_test_fmt("ack needs seq [nonce] [held=1] payload hex");
-  unsigned seq = (unsigned)seq_f->v, nonce = nonce_f ? (unsigned)nonce_f->v : 0;
+  unsigned seq = (unsigned)seq_f->v[0], nonce = nonce_f ? (unsigned)nonce_f->v[0] : 0;
   int syn = nonce_f != NULL, held = held_f != NULL;
   uint8_t p[4] = {(uint8_t)(GT_HL_ACK | (syn ? GT_HL_F_SYN : 0u) | (held ? GT_HL_F_HELD : 0u)),
                   (uint8_t)seq, 0, 0},
@@ -512,10 +396,10 @@ static const char *check_rle(const vec_t *v) {
   const ival *count_f = find_i(v, "count");
   const blob *rgb = find_b(v, "rgb"), *coded = get_b(v, "hex");
   static uint8_t out[4 * MAX_BLOB], px[4 * MAX_BLOB];
-  if (!count_f || v->ni != 1 || count_f->v < 0 || count_f->v > MAX_BLOB / 3 ||
+  if (!count_f || v->ni != 1 || count_f->v[0] < 0 || count_f->v[0] > MAX_BLOB / 3 ||
       (rgb != NULL) == (v->err != GT_OK))
     return gt_test_fmt("rle needs count and rgb, or count and err");
-  unsigned count = (unsigned)count_f->v;
+  unsigned count = (unsigned)count_f->v[0];
   if (v->err != GT_OK) {
     cov.rle_bad++;
     int rc = gt_rle_decode(coded->b, coded->n, px, count);
@@ -559,9 +443,9 @@ static const char *check_rx(const vec_t *v) {
   for (unsigned i = 0; i < GT_HL_STATS_FIELDS; i++) {
     const ival *f = find_i(v, stat_names[i]);
     if (f && i < 8) {
-      want[i] = (uint32_t)f->v;
+      want[i] = (uint32_t)f->v[0];
       known++;
-      if (f->v)
+      if (f->v[0])
         cov.rx_counters |= 1u << i;
     }
   }
@@ -608,37 +492,29 @@ static const char *check_rx(const vec_t *v) {
 }
 
 static vec_t vec;
-static char line_buf[MAX_LINE];
+static gt_vec_file vec_file;
 
 static void test_vectors(void) {
-  FILE *fp = fopen(VEC_FILE, "r");
-  GT_CHECK(fp, "cannot open %s (run from the repo root)", VEC_FILE);
-  int lineno = 0, count = 0;
-  while (fgets(line_buf, sizeof line_buf, fp)) {
-    const char *m = NULL;
-    lineno++;
-    if (!strchr(line_buf, '\n') && !feof(fp)) {
-      fclose(fp);
-      GT_CHECK(0, "%s:%d: line too long", VEC_FILE, lineno);
-    }
-    int rc = parse_line(line_buf, &vec);
-    if (rc < 0)
-      m = gt_test_why;
-    else if (rc > 0) {
+  GT_CHECK(gt_vec_open(&vec_file, VEC_FILE), "cannot open %s (run from the repo root)", VEC_FILE);
+  int rc, count = 0;
+  while ((rc = gt_vec_next(&vec_file, &vec, &hostlink_format)) != 0) {
+    const char *m = gt_test_why;
+    if (rc > 0) {
       count++;
-      m = strcmp(vec.rec, "data") == 0  ? check_data(&vec)
-          : strcmp(vec.rec, "msg") == 0 ? check_msg(&vec)
-          : strcmp(vec.rec, "ack") == 0 ? check_ack(&vec)
-          : strcmp(vec.rec, "rle") == 0 ? check_rle(&vec)
-          : strcmp(vec.rec, "rx") == 0  ? check_rx(&vec)
-                                        : gt_test_fmt("unknown record %s", vec.rec);
+      m = one_value_each(&vec);
+      if (!m)
+        m = vec.kind == V_DATA  ? check_data(&vec)
+            : vec.kind == V_MSG ? check_msg(&vec)
+            : vec.kind == V_ACK ? check_ack(&vec)
+            : vec.kind == V_RLE ? check_rle(&vec)
+                                : check_rx(&vec);
     }
     if (m) {
-      fclose(fp);
-      GT_CHECK(0, "%s:%d %s: %s", VEC_FILE, lineno, rc > 0 ? vec.name : "", m);
+      gt_vec_close(&vec_file);
+      GT_CHECK(0, "%s:%d %s: %s", VEC_FILE, vec_file.line, rc > 0 ? vec.name : "", m);
     }
   }
-  fclose(fp);
+  gt_vec_close(&vec_file);
   GT_CHECK(count > 0, "no vectors");
   printf("# %d host-line vectors: %d data, %d msg, %d ack, %d rle (%d invalid), %d rx\n", count,
          cov.data, cov.msg, cov.ack, cov.rle_ok + cov.rle_bad, cov.rle_bad, cov.rx);
