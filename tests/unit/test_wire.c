@@ -18,11 +18,9 @@
 #include "gt_test.h"
 #include "gt_wire.h"
 
+#include "gt_vectors.h"
+
 #define VEC_DIR "protocol/vectors/"
-/* Room for a 255-vertex polygon written out in decimal and hex. */
-#define MAX_LINE 16384
-#define MAX_FIELDS 16
-#define MAX_VALUES (3 * GT_POLY_MAX_VERTS + 64)
 #define MAX_BYTES (16 + 6 * GT_POLY_MAX_VERTS + 16)
 #define RANDOM_ROUNDS 100000
 
@@ -40,8 +38,9 @@ enum {
   R_PATCH,
   R_COUNT
 };
-static const char *const rec_names[R_COUNT] = {"type",     "ray",   "return", "sphere", "polygon",
-                                               "material", "light", "camera", "cone",   "patch"};
+static const char *const rec_names[R_COUNT + 1] = {"type",    "ray",      "return", "sphere",
+                                                   "polygon", "material", "light",  "camera",
+                                                   "cone",    "patch",    NULL};
 static const int rec_pkt_type[R_COUNT] = {0,
                                           GT_PKT_RAY,
                                           GT_PKT_RETURN,
@@ -111,16 +110,12 @@ static int decode_exact(int kind, const uint8_t *b, size_t n, any_rec *r, unsign
   }
 }
 
-/* Decoders get a heap copy of exactly n bytes, so a read past len is
- * caught by AddressSanitizer or valgrind rather than landing in whatever
- * the caller's buffer holds next. */
+/* Decoders get a heap copy of exactly n bytes (gt_heap_exact). */
 static int decode_rec(int kind, const uint8_t *b, size_t n, any_rec *r, unsigned maxverts) {
-  uint8_t *copy = malloc(n ? n : 1);
+  uint8_t *copy = gt_heap_exact(b, n);
   int rc;
   if (copy == NULL)
     return GT_ENOMEM;
-  if (n)
-    memcpy(copy, b, n);
   rc = decode_exact(kind, copy, n, r, maxverts);
   free(copy);
   return rc;
@@ -154,14 +149,12 @@ static int encode_exact(int kind, const any_rec *r, uint8_t *out, size_t cap) {
 
 /* Likewise the encoder writes into exactly cap bytes of heap. */
 static int encode_rec(int kind, const any_rec *r, uint8_t *out, size_t cap) {
-  uint8_t *tmp = malloc(cap ? cap : 1);
+  uint8_t *tmp = gt_heap_exact(out, cap);
   int rc;
   if (tmp == NULL)
     return GT_ENOMEM;
-  memcpy(tmp, out, cap);
   rc = encode_exact(kind, r, tmp, cap);
-  memcpy(out, tmp, cap);
-  free(tmp);
+  gt_heap_return(tmp, out, cap);
   return rc;
 }
 
@@ -255,206 +248,38 @@ static int sentinel_intact(const sentinel_out *s) {
   return memcmp(s, &ref, sizeof ref) == 0;
 }
 
-static char hexbuf[2 * MAX_BYTES + 1];
-static const char *to_hex(const uint8_t *b, size_t n) {
-  size_t i;
-  for (i = 0; i < n && i < MAX_BYTES; i++)
-    snprintf(hexbuf + 2 * i, 3, "%02x", b[i]);
-  hexbuf[2 * i] = '\0';
-  return hexbuf;
-}
+#define to_hex gt_vec_hex
 
 /* ---- vector file parsing ---- */
 
-typedef struct {
-  char key[16];
-  int first, count; /* values in vec.vals */
-  int used;
-} vec_field;
-
-typedef struct {
-  const char *file;
-  int line;
-  int kind; /* R_* */
-  char name[64];
-  vec_field f[MAX_FIELDS];
-  int nf;
-  long long vals[MAX_VALUES];
-  int nvals;
-  int err; /* expected GT_E* code, or GT_OK for a valid vector */
-  uint8_t bytes[MAX_BYTES];
-  size_t nbytes;
-  int has_hex;
-} vec_t;
+typedef gt_vec vec_t;
+static const char *const hex_keys[] = {"hex", NULL};
+static const gt_vec_format wire_format = {rec_names, hex_keys, MAX_BYTES};
 
 static vec_t vec;
-
-static char *next_token(char **p) {
-  char *s = *p, *start;
-  while (*s == ' ' || *s == '\t' || *s == '\r' || *s == '\n')
-    s++;
-  if (*s == '\0')
-    return NULL;
-  start = s;
-  while (*s && *s != ' ' && *s != '\t' && *s != '\r' && *s != '\n')
-    s++;
-  if (*s)
-    *s++ = '\0';
-  *p = s;
-  return start;
-}
-
-static int hex_digit(int c) {
-  if (c >= '0' && c <= '9')
-    return c - '0';
-  if (c >= 'a' && c <= 'f')
-    return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F')
-    return c - 'A' + 10;
-  return -1;
-}
-
-/* Hex pairs, optionally separated by '_' between bytes. */
-static const char *parse_hex(vec_t *v, const char *s) {
-  v->nbytes = 0;
-  v->has_hex = 1;
-  while (*s) {
-    int hi, lo;
-    if (*s == '_' && v->nbytes > 0 && s[1] != '\0' && s[1] != '_') {
-      s++;
-      continue;
-    }
-    hi = hex_digit((unsigned char)s[0]);
-    lo = hi < 0 ? -1 : hex_digit((unsigned char)s[1]);
-    if (lo < 0)
-      return gt_test_fmt("bad hex near \"%s\"", s);
-    if (v->nbytes >= MAX_BYTES)
-      return gt_test_fmt("too many bytes");
-    v->bytes[v->nbytes++] = (uint8_t)(hi << 4 | lo);
-    s += 2;
-  }
-  return NULL;
-}
-
-static const char *parse_values(vec_t *v, vec_field *f, const char *s) {
-  f->first = v->nvals;
-  f->count = 0;
-  for (;;) {
-    char *end;
-    long long x;
-    /* strtoll would also take "+5" or " 5"; the format is stricter. */
-    if (*s != '-' && (*s < '0' || *s > '9'))
-      return gt_test_fmt("bad value for %s: \"%s\"", f->key, s);
-    errno = 0;
-    x = strtoll(s, &end, 10);
-    if (end == s || errno == ERANGE || (*end != ',' && *end != '\0'))
-      return gt_test_fmt("bad value for %s: \"%s\"", f->key, s);
-    if (v->nvals >= MAX_VALUES)
-      return gt_test_fmt("too many values for %s", f->key);
-    v->vals[v->nvals++] = x;
-    f->count++;
-    if (*end == '\0')
-      return NULL;
-    s = end + 1;
-  }
-}
-
-/* Returns 1 for a vector, 0 for a blank or comment line, -1 on error
- * (message in gt_test_why). */
-static int parse_line(char *line, vec_t *v) {
-  char *p = line, *tok;
-  const char *msg;
-  int i;
-  tok = next_token(&p);
-  if (tok == NULL || tok[0] == '#')
-    return 0;
-  v->kind = -1;
-  for (i = 0; i < R_COUNT; i++)
-    if (strcmp(tok, rec_names[i]) == 0)
-      v->kind = i;
-  if (v->kind < 0) {
-    gt_test_fmt("unknown record \"%s\"", tok);
-    return -1;
-  }
-  tok = next_token(&p);
-  if (tok == NULL || strchr(tok, '=') != NULL || strlen(tok) >= sizeof v->name) {
-    gt_test_fmt("missing or bad vector name");
-    return -1;
-  }
-  strcpy(v->name, tok);
-  v->nf = v->nvals = 0;
-  v->err = GT_OK;
-  v->has_hex = 0;
-  v->nbytes = 0;
-  while ((tok = next_token(&p)) != NULL) {
-    char *eq = strchr(tok, '=');
-    if (eq == NULL || eq == tok || (size_t)(eq - tok) >= sizeof v->f[0].key) {
-      gt_test_fmt("bad token \"%s\"", tok);
-      return -1;
-    }
-    *eq = '\0';
-    if (strcmp(tok, "hex") == 0) {
-      if (v->has_hex) {
-        gt_test_fmt("hex given twice");
-        return -1;
-      }
-      if ((msg = parse_hex(v, eq + 1)) != NULL)
-        return -1;
-    } else if (strcmp(tok, "err") == 0) {
-      if (strcmp(eq + 1, "EINVAL") == 0)
-        v->err = GT_EINVAL;
-      else if (strcmp(eq + 1, "ESHORT") == 0)
-        v->err = GT_ESHORT;
-      else {
-        gt_test_fmt("unknown error \"%s\"", eq + 1);
-        return -1;
-      }
-    } else {
-      for (i = 0; i < v->nf; i++)
-        if (strcmp(v->f[i].key, tok) == 0) {
-          gt_test_fmt("field %s given twice", tok);
-          return -1;
-        }
-      if (v->nf >= MAX_FIELDS) {
-        gt_test_fmt("too many fields");
-        return -1;
-      }
-      strcpy(v->f[v->nf].key, tok);
-      v->f[v->nf].used = 0;
-      if ((msg = parse_values(v, &v->f[v->nf], eq + 1)) != NULL)
-        return -1;
-      v->nf++;
-    }
-  }
-  if (!v->has_hex) {
-    gt_test_fmt("no hex=");
-    return -1;
-  }
-  return 1;
-}
+/* The hex= bytes of the vector being checked. */
+static const gt_vec_bytes *vec_hex;
 
 /* Fetch field key as exactly n values in [lo, hi]; NULL if missing. */
 static const long long *field(vec_t *v, const char *key, int n, long long lo, long long hi,
                               const char **msg) {
-  int i, k;
-  for (i = 0; i < v->nf; i++) {
-    vec_field *f = &v->f[i];
-    if (strcmp(f->key, key) != 0)
-      continue;
-    f->used = 1;
-    if (f->count != n) {
-      *msg = gt_test_fmt("%s needs %d values, has %d", key, n, f->count);
+  gt_vec_ints *f = gt_vec_find_i(v, key);
+  int k;
+  if (f == NULL) {
+    *msg = gt_test_fmt("missing field %s", key);
+    return NULL;
+  }
+  f->used = 1;
+  if ((int)f->n != n) {
+    *msg = gt_test_fmt("%s needs %d values, has %u", key, n, f->n);
+    return NULL;
+  }
+  for (k = 0; k < n; k++)
+    if (f->v[k] < lo || f->v[k] > hi) {
+      *msg = gt_test_fmt("%s value out of range: %lld", key, f->v[k]);
       return NULL;
     }
-    for (k = 0; k < n; k++)
-      if (v->vals[f->first + k] < lo || v->vals[f->first + k] > hi) {
-        *msg = gt_test_fmt("%s value out of range: %lld", key, v->vals[f->first + k]);
-        return NULL;
-      }
-    return &v->vals[f->first];
-  }
-  *msg = gt_test_fmt("missing field %s", key);
-  return NULL;
+  return f->v;
 }
 
 /* The helpers below bail out of the calling function on the first bad
@@ -581,11 +406,8 @@ static const char *fields_to_rec(vec_t *v, any_rec *r, uint16_t (*verts)[3]) {
 }
 
 static const char *unused_field(vec_t *v) {
-  int i;
-  for (i = 0; i < v->nf; i++)
-    if (!v->f[i].used)
-      return gt_test_fmt("unknown field %s for %s", v->f[i].key, rec_names[v->kind]);
-  return NULL;
+  const char *key = gt_vec_unused(v);
+  return key ? gt_test_fmt("unknown field %s for %s", key, rec_names[v->kind]) : NULL;
 }
 
 /* What the vectors covered, for the coverage checks. */
@@ -632,7 +454,7 @@ static const char *check_valid(vec_t *v) {
     GET1(t, "type", 0, 255);
     if ((msg = unused_field(v)) != NULL)
       return msg;
-    rc = gt_wire_packet_type(v->bytes, v->nbytes);
+    rc = gt_wire_packet_type(vec_hex->b, vec_hex->n);
     if (rc != t)
       return gt_test_fmt("packet type %d (%s), expected %lld", rc, err_name(rc), t);
     return NULL;
@@ -641,43 +463,41 @@ static const char *check_valid(vec_t *v) {
     return msg;
   if (v->kind == R_POLYGON) {
     long long mv = GT_POLY_MAX_VERTS;
-    int i;
-    for (i = 0; i < v->nf; i++)
-      if (strcmp(v->f[i].key, "maxverts") == 0)
-        GET1(mv, "maxverts", 0, 65535);
+    if (gt_vec_find_i(v, "maxverts"))
+      GET1(mv, "maxverts", 0, 65535);
     maxverts = (unsigned)mv;
   }
   if ((msg = unused_field(v)) != NULL)
     return msg;
   note_coverage(v, &exp);
 
-  rc = gt_wire_packet_type(v->bytes, v->nbytes);
+  rc = gt_wire_packet_type(vec_hex->b, vec_hex->n);
   if (rc != rec_pkt_type[v->kind])
     return gt_test_fmt("packet type is %d (%s), not that of a %s", rc, err_name(rc),
                        rec_names[v->kind]);
 
   sentinel_fill(&got);
-  rc = decode_rec(v->kind, v->bytes, v->nbytes, &got.rec, maxverts);
+  rc = decode_rec(v->kind, vec_hex->b, vec_hex->n, &got.rec, maxverts);
   if (rc != GT_OK)
     return gt_test_fmt("decode gave %s", err_name(rc));
   if (!rec_equal(v->kind, &got.rec, &exp))
     return gt_test_fmt("decoded fields differ from the stated ones");
 
   memset(out, 0xEE, sizeof out);
-  rc = encode_rec(v->kind, &exp, out, v->nbytes);
-  if (rc != (int)v->nbytes)
+  rc = encode_rec(v->kind, &exp, out, vec_hex->n);
+  if (rc != (int)vec_hex->n)
     return gt_test_fmt("encode returned %d (%s), not the vector's length %zu", rc, err_name(rc),
-                       v->nbytes);
-  if (memcmp(out, v->bytes, v->nbytes) != 0)
-    return gt_test_fmt("encode gave %s", to_hex(out, v->nbytes));
-  if (out[v->nbytes] != 0xEE)
+                       vec_hex->n);
+  if (memcmp(out, vec_hex->b, vec_hex->n) != 0)
+    return gt_test_fmt("encode gave %s", to_hex(out, vec_hex->n));
+  if (out[vec_hex->n] != 0xEE)
     return gt_test_fmt("encode wrote past its length");
 
   /* One byte of room short: every encoder with a cap must refuse and
    * write nothing. */
   if (v->kind != R_RAY && v->kind != R_RETURN) {
     memset(out, 0xEE, sizeof out);
-    rc = encode_rec(v->kind, &exp, out, v->nbytes - 1);
+    rc = encode_rec(v->kind, &exp, out, vec_hex->n - 1);
     if (rc != GT_ESHORT || out[0] != 0xEE)
       return gt_test_fmt("encode with cap len-1 gave %s", err_name(rc));
   }
@@ -685,22 +505,22 @@ static const char *check_valid(vec_t *v) {
   /* One byte short is still arriving (ESHORT); one byte long is a framing
    * error (EINVAL). */
   sentinel_fill(&got);
-  rc = decode_rec(v->kind, v->bytes, v->nbytes - 1, &got.rec, maxverts);
+  rc = decode_rec(v->kind, vec_hex->b, vec_hex->n - 1, &got.rec, maxverts);
   if (rc != GT_ESHORT || !sentinel_intact(&got))
     return gt_test_fmt("decode of len-1 gave %s", err_name(rc));
-  memcpy(ext, v->bytes, v->nbytes);
-  ext[v->nbytes] = 0;
-  rc = decode_rec(v->kind, ext, v->nbytes + 1, &got.rec, maxverts);
+  memcpy(ext, vec_hex->b, vec_hex->n);
+  ext[vec_hex->n] = 0;
+  rc = decode_rec(v->kind, ext, vec_hex->n + 1, &got.rec, maxverts);
   if (rc != GT_EINVAL || !sentinel_intact(&got))
     return gt_test_fmt("decode of len+1 gave %s", err_name(rc));
 
   if (v->kind == R_POLYGON) {
     sentinel_fill(&got);
-    rc = gt_polygon_decode(v->bytes, v->nbytes, &got.rec.poly, exp.poly.nverts);
+    rc = gt_polygon_decode(vec_hex->b, vec_hex->n, &got.rec.poly, exp.poly.nverts);
     if (rc != GT_OK)
       return gt_test_fmt("decode with maxverts == nverts gave %s", err_name(rc));
     sentinel_fill(&got);
-    rc = gt_polygon_decode(v->bytes, v->nbytes, &got.rec.poly, exp.poly.nverts - 1u);
+    rc = gt_polygon_decode(vec_hex->b, vec_hex->n, &got.rec.poly, exp.poly.nverts - 1u);
     if (rc != GT_EINVAL || !sentinel_intact(&got))
       return gt_test_fmt("decode with maxverts == nverts-1 gave %s", err_name(rc));
   }
@@ -713,15 +533,14 @@ static const char *check_invalid(vec_t *v) {
   static sentinel_out got;
   const char *msg;
   long long mv = GT_POLY_MAX_VERTS;
-  int i, rc;
-  for (i = 0; i < v->nf; i++)
-    if (v->kind == R_POLYGON && strcmp(v->f[i].key, "maxverts") == 0)
-      GET1(mv, "maxverts", 0, 65535);
+  int rc;
+  if (v->kind == R_POLYGON && gt_vec_find_i(v, "maxverts"))
+    GET1(mv, "maxverts", 0, 65535);
   if ((msg = unused_field(v)) != NULL)
     return msg;
   note_coverage(v, NULL);
   sentinel_fill(&got);
-  rc = decode_rec(v->kind, v->bytes, v->nbytes, &got.rec, (unsigned)mv);
+  rc = decode_rec(v->kind, vec_hex->b, vec_hex->n, &got.rec, (unsigned)mv);
   if (rc != v->err)
     return gt_test_fmt("decode gave %s, expected %s", err_name(rc), err_name(v->err));
   if (!sentinel_intact(&got))
@@ -729,43 +548,35 @@ static const char *check_invalid(vec_t *v) {
   return NULL;
 }
 
-static char line_buf[MAX_LINE];
+static gt_vec_file vec_file;
 
 /* Check every vector in one file; *count gets the number checked. */
 static const char *run_file(const char *name, int *count) {
   static char path[256], msg_buf[sizeof path + sizeof vec.name + sizeof gt_test_why + 32];
-  FILE *fp;
-  int lineno = 0;
+  int rc;
   *count = 0;
   snprintf(path, sizeof path, VEC_DIR "%s", name);
-  fp = fopen(path, "r");
-  if (fp == NULL) {
+  if (!gt_vec_open(&vec_file, path)) {
     snprintf(msg_buf, sizeof msg_buf, "cannot open %s (run from the repo root)", path);
     return msg_buf;
   }
-  while (fgets(line_buf, sizeof line_buf, fp) != NULL) {
-    const char *msg = NULL;
-    int rc;
-    lineno++;
-    if (strchr(line_buf, '\n') == NULL && !feof(fp)) {
-      msg = gt_test_fmt("line longer than %d bytes", MAX_LINE - 2);
-      rc = -1;
-    } else {
-      rc = parse_line(line_buf, &vec);
-      if (rc < 0)
-        msg = gt_test_why;
-    }
+  while ((rc = gt_vec_next(&vec_file, &vec, &wire_format)) != 0) {
+    const char *msg = gt_test_why;
     if (rc > 0) {
-      msg = vec.err == GT_OK ? check_valid(&vec) : check_invalid(&vec);
+      vec_hex = gt_vec_find_b(&vec, "hex");
+      msg = vec_hex == NULL    ? "no hex="
+            : vec.err == GT_OK ? check_valid(&vec)
+                               : check_invalid(&vec);
       (*count)++;
     }
     if (msg != NULL) {
-      snprintf(msg_buf, sizeof msg_buf, "%s:%d %s: %s", path, lineno, rc > 0 ? vec.name : "", msg);
-      fclose(fp);
+      snprintf(msg_buf, sizeof msg_buf, "%s:%d %s: %s", path, vec_file.line, rc > 0 ? vec.name : "",
+               msg);
+      gt_vec_close(&vec_file);
       return msg_buf;
     }
   }
-  fclose(fp);
+  gt_vec_close(&vec_file);
   return NULL;
 }
 
