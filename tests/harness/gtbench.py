@@ -41,6 +41,16 @@ M68K_MIN_ELF = ROOT / "build" / "m68k-min" / "gridtrace-node-min.elf"
 BAUD = 115200
 
 
+def bench_scene(objects: str) -> str:
+    """The bench tests' NFF scene around `objects` (NFF lines): a 16x16
+    view with one light, the objects in a red material, over a grey
+    floor. One view for all of them, so their images compare."""
+    return ("v\nfrom 0 -6 2.5\nat 0 0 0.5\nup 0 0 1\nangle 40\nhither 1\nresolution 16 16\n"
+            "b 0.2 0.3 0.5\nl 4 -4 6\nf 0.9 0.2 0.2 0.7 0.3 20 0 1\n"
+            + objects
+            + "f 0.8 0.8 0.8 0.9 0 0 0 1\np 4\n-3 -3 0\n3 -3 0\n3 3 0\n-3 3 0\n")
+
+
 def now_ms() -> int:
     """The link layer's clock: milliseconds, wrapping at 2**32."""
     return int(time.monotonic() * 1000) & 0xFFFFFFFF

@@ -31,31 +31,15 @@ pytestmark = pytest.mark.skipif(MISSING is not None, reason=str(MISSING))
 
 LACKS = hl.IDENTIFY_FLAGS_LACKS
 
-# a sphere, a cone, a smooth patch and a flat polygon
-SCENE_NFF = """\
-v
-from 0 -6 2.5
-at 0 0 0.5
-up 0 0 1
-angle 40
-hither 1
-resolution 16 16
-b 0.2 0.3 0.5
-l 4 -4 6
-f 0.9 0.2 0.2 0.7 0.3 20 0 1
+# a sphere, a cone, a smooth patch (and the bench scene's flat floor polygon)
+SCENE_NFF = gtbench.bench_scene("""\
 s 0 0 0.5 0.5
 c 1.2 0 0 0.3 1.2 0 1 0.1
 pp 3
 -1 -1 0.1 0 0 1
 1 -1 0.1 0 0.1 1
 0 1 0.1 0.1 0 1
-f 0.8 0.8 0.8 0.9 0 0 0 1
-p 4
--3 -3 0
-3 -3 0
-3 3 0
--3 3 0
-"""
+""")
 
 ANSWER = {
     hl.H_RESET: hl.H_IDENTIFY,

@@ -44,26 +44,8 @@ VARIANTS = [
 
 NODE_RAM = 131072  # a Calgary board
 
-TINY_NFF = """\
-# one sphere on a plane, two materials, one light
-v
-from 0 -6 2.5
-at 0 0 0.5
-up 0 0 1
-angle 40
-hither 1
-resolution 16 16
-b 0.2 0.3 0.5
-l 4 -4 6
-f 0.9 0.2 0.2 0.7 0.3 20 0 1
-s 0 0 0.6 0.6
-f 0.8 0.8 0.8 0.9 0 0 0 1
-p 4
--3 -3 0
-3 -3 0
-3 3 0
--3 3 0
-"""
+TINY_NFF = "# one sphere on a plane, two materials, one light\n" + gtbench.bench_scene(
+    "s 0 0 0.6 0.6\n")
 
 # what each host request is answered with
 ANSWER = {
