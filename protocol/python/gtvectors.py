@@ -44,6 +44,40 @@ def split_line(where: str, line: str, records) -> tuple[str, str, dict[str, str]
     return tokens[0], tokens[1], values
 
 
+def split_values(where: str, values: dict[str, str], hex_keys,
+                 errors=("EINVAL", "ESHORT")) -> tuple[dict[str, list[int]], dict[str, bytes],
+                                                      str | None]:
+    """(integer lists, byte strings, err) of a line's values: the keys in
+    hex_keys hold hex bytes, err= one of errors, any other key a comma list
+    of decimal integers; ValueError naming 'where' for anything else."""
+    ints: dict[str, list[int]] = {}
+    blobs: dict[str, bytes] = {}
+    err = None
+    for key, value in values.items():
+        if key in hex_keys:
+            blobs[key] = parse_hex(value)
+        elif key == "err":
+            if value not in errors:
+                raise ValueError(f"{where}: unknown error {value!r}")
+            err = value
+        elif all(INT.match(x) for x in value.split(",")):
+            ints[key] = [int(x) for x in value.split(",")]
+        else:
+            raise ValueError(f"{where}: bad value {key}={value}")
+    return ints, blobs, err
+
+
+def read_vectors(path, parse_line) -> list:
+    """parse_line(lineno, line) of each line of the file at path, without
+    the Nones it gives for blank and comment lines."""
+    out = []
+    for lineno, line in enumerate(path.read_text().splitlines(), 1):
+        v = parse_line(lineno, line)
+        if v is not None:
+            out.append(v)
+    return out
+
+
 class DocListing:
     """The vector files listed verbatim in a document (docs/protocol.md)
     between two marker comments, so the document cannot drift from the

@@ -24,7 +24,7 @@ import pytest
 import gtframe
 import gthostlink as hl
 import gtvectors
-from gtvectors import INT, parse_hex, split_line
+from gtvectors import read_vectors, split_line, split_values
 
 HERE = Path(__file__).resolve().parent
 VEC_FILE = HERE.parent / "vectors" / "hostlink.hex"
@@ -60,32 +60,18 @@ def parse_line(lineno: int, line: str) -> Vector | None:
     if split is None:
         return None
     rec, name, values = split
-    ints: dict[str, int] = {}
-    blobs: dict[str, bytes] = {}
-    err = None
-    for key, value in values.items():
-        if key in HEX_KEYS:
-            blobs[key] = parse_hex(value)
-        elif key == "err":
-            if value != "EINVAL":
-                raise ValueError(f"{where}: unknown error {value!r}")
-            err = value
-        elif INT.match(value):
-            ints[key] = int(value)
-        else:
-            raise ValueError(f"{where}: bad value {key}={value}")
+    lists, blobs, err = split_values(where, values, HEX_KEYS, errors=("EINVAL",))
+    for key, value in lists.items():
+        if len(value) != 1:  # this file's integer keys hold one value each
+            raise ValueError(f"{where}: bad value {key}={values[key]}")
     if "hex" not in blobs:
         raise ValueError(f"{where}: no hex=")
+    ints = {key: value[0] for key, value in lists.items()}
     return Vector(lineno, rec, name, ints, blobs, err)
 
 
 def parse_file() -> list[Vector]:
-    out = []
-    for lineno, line in enumerate(VEC_FILE.read_text().splitlines(), 1):
-        v = parse_line(lineno, line)
-        if v is not None:
-            out.append(v)
-    return out
+    return read_vectors(VEC_FILE, parse_line)
 
 
 ALL = parse_file()

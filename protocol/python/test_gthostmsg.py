@@ -23,7 +23,7 @@ import pytest
 import gthostlink as hl
 import gtwire
 import gtvectors
-from gtvectors import INT, parse_hex, split_line
+from gtvectors import read_vectors, split_line, split_values
 
 HERE = Path(__file__).resolve().parent
 VEC_FILE = HERE.parent / "vectors" / "hostmsg.hex"
@@ -79,30 +79,12 @@ def parse_line(lineno: int, line: str) -> Vector | None:
     if split is None:
         return None
     rec, name, values = split
-    ints: dict[str, list[int]] = {}
-    blobs: dict[str, bytes] = {}
-    err = None
-    for key, value in values.items():
-        if key in HEX_KEYS:
-            blobs[key] = parse_hex(value)
-        elif key == "err":
-            if value not in ("EINVAL", "ESHORT"):
-                raise ValueError(f"{where}: unknown error {value!r}")
-            err = value
-        elif all(INT.match(x) for x in value.split(",")):
-            ints[key] = [int(x) for x in value.split(",")]
-        else:
-            raise ValueError(f"{where}: bad value {key}={value}")
+    ints, blobs, err = split_values(where, values, HEX_KEYS)
     return Vector(lineno, rec, name, ints, blobs, err)
 
 
 def parse_file() -> list[Vector]:
-    out = []
-    for lineno, line in enumerate(VEC_FILE.read_text().splitlines(), 1):
-        v = parse_line(lineno, line)
-        if v is not None:
-            out.append(v)
-    return out
+    return read_vectors(VEC_FILE, parse_line)
 
 
 ALL = parse_file()

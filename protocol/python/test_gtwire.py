@@ -20,7 +20,7 @@ import pytest
 
 import gtwire as gw
 import gtvectors
-from gtvectors import INT, parse_hex, split_line
+from gtvectors import read_vectors, split_line, split_values
 
 HERE = Path(__file__).resolve().parent
 VEC_DIR = HERE.parent / "vectors"
@@ -66,33 +66,14 @@ def parse_line(file: str, lineno: int, line: str) -> Vector | None:
     if split is None:
         return None
     rec, name, values = split
-    fields: dict[str, list[int]] = {}
-    err = None
-    data = None
-    for key, value in values.items():
-        if key == "hex":
-            data = parse_hex(value)
-        elif key == "err":
-            if value not in ERRORS:
-                raise ValueError(f"{where}: unknown error {value!r}")
-            err = value
-        else:
-            items = value.split(",")
-            if not all(INT.match(x) for x in items):
-                raise ValueError(f"{where}: bad value {key}={value}")
-            fields[key] = [int(x) for x in items]
-    if data is None:
+    fields, blobs, err = split_values(where, values, ("hex",), ERRORS)
+    if "hex" not in blobs:
         raise ValueError(f"{where}: no hex=")
-    return Vector(file, lineno, rec, name, fields, err, data)
+    return Vector(file, lineno, rec, name, fields, err, blobs["hex"])
 
 
 def parse_file(path: Path) -> list[Vector]:
-    out = []
-    for lineno, line in enumerate(path.read_text().splitlines(), 1):
-        v = parse_line(path.name, lineno, line)
-        if v is not None:
-            out.append(v)
-    return out
+    return read_vectors(path, lambda lineno, line: parse_line(path.name, lineno, line))
 
 
 ALL = [v for f in VECTOR_FILES for v in parse_file(VEC_DIR / f)]
