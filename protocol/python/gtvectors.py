@@ -112,3 +112,15 @@ class DocListing:
         text = self.doc.read_text()
         begin, end = self._span(text)
         self.doc.write_text(text[:begin] + self.render() + text[end:])
+
+    def main(self, test_file: str) -> None:
+        """A test file run as a script: --write-doc refreshes the listing,
+        no arguments run the file's tests under pytest."""
+        import sys
+
+        import pytest
+
+        if sys.argv[1:] == ["--write-doc"]:
+            self.write()
+        else:
+            sys.exit(pytest.main([test_file, "-q"]))

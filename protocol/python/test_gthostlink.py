@@ -16,7 +16,6 @@ from __future__ import annotations
 import dataclasses
 import random
 import struct
-import sys
 from pathlib import Path
 
 import pytest
@@ -662,7 +661,4 @@ def test_doc_listing_matches_vector_file():
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] == ["--write-doc"]:
-        LISTING.write()
-    else:
-        sys.exit(pytest.main([__file__, "-q"]))
+    LISTING.main(__file__)

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import dataclasses
 import random
-import sys
 from pathlib import Path
 
 import pytest
@@ -286,7 +285,4 @@ def test_doc_listing_matches_vector_file():
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] == ["--write-doc"]:
-        LISTING.write()
-    else:
-        sys.exit(pytest.main([__file__, "-q"]))
+    LISTING.main(__file__)

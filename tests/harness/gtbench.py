@@ -141,6 +141,13 @@ class ArrayServer:
                 pass
         return getattr(self, "_stderr", b"").decode(errors="replace")
 
+    def stop_checked(self) -> None:
+        """Stop the server, failing if it had died on its own before (the
+        bench fixtures' teardown)."""
+        alive = self.alive()
+        rc = self.stop()
+        assert alive, f"the array server died (status {rc}): {self.stderr()}"
+
     def stop(self) -> int:
         if self.proc.poll() is None:
             self.proc.send_signal(signal.SIGTERM)

@@ -52,9 +52,7 @@ ANSWER = {
 def array():
     srv = gtbench.ArrayServer(qemu=True, node_program=gtbench.M68K_MIN_ELF)
     yield srv
-    alive = srv.alive()
-    rc = srv.stop()
-    assert alive, f"the array server died (status {rc}): {srv.stderr()}"
+    srv.stop_checked()
 
 
 @pytest.fixture

@@ -65,9 +65,7 @@ def array(request):
     srv.pids = srv.node_pids()
     assert srv.pids, f"no node process under {srv.argv}"
     yield srv
-    alive = srv.alive()
-    rc = srv.stop()
-    assert alive, f"the array server died (status {rc}): {srv.stderr()}"
+    srv.stop_checked()
 
 
 @pytest.fixture
