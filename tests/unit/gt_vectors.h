@@ -227,6 +227,34 @@ static inline void gt_vec_close(gt_vec_file *f) {
   f->fp = NULL;
 }
 
+typedef const char *(*gt_vec_check_fn)(gt_vec *v);
+
+/* Check every vector of the file at path with check: NULL, or why the
+ * first bad line failed ("path:line name: why"); *count gets the number
+ * of vectors read. */
+static inline const char *gt_vec_check_file(const char *path, const gt_vec_format *fmt, gt_vec *v,
+                                            gt_vec_check_fn check, int *count) {
+  static gt_vec_file f;
+  static char msg[256 + sizeof v->name + sizeof gt_test_why + 32];
+  int rc;
+  *count = 0;
+  if (!gt_vec_open(&f, path)) {
+    snprintf(msg, sizeof msg, "cannot open %s (run from the repo root)", path);
+    return msg;
+  }
+  while ((rc = gt_vec_next(&f, v, fmt)) != 0) {
+    const char *why = rc > 0 ? check(v) : gt_test_why;
+    *count += rc > 0;
+    if (why) {
+      snprintf(msg, sizeof msg, "%s:%d %s: %s", path, f.line, rc > 0 ? v->name : "", why);
+      gt_vec_close(&f);
+      return msg;
+    }
+  }
+  gt_vec_close(&f);
+  return NULL;
+}
+
 /* Like strchr, a const vector gives a field the test may mark used. */
 static inline gt_vec_ints *gt_vec_find_i(const gt_vec *v, const char *key) {
   for (int i = 0; i < v->ni; i++)

@@ -492,29 +492,21 @@ static const char *check_rx(const vec_t *v) {
 }
 
 static vec_t vec;
-static gt_vec_file vec_file;
+
+static const char *check_vector(vec_t *v) {
+  const char *why = one_value_each(v);
+  return why                 ? why
+         : v->kind == V_DATA ? check_data(v)
+         : v->kind == V_MSG  ? check_msg(v)
+         : v->kind == V_ACK  ? check_ack(v)
+         : v->kind == V_RLE  ? check_rle(v)
+                             : check_rx(v);
+}
 
 static void test_vectors(void) {
-  GT_CHECK(gt_vec_open(&vec_file, VEC_FILE), "cannot open %s (run from the repo root)", VEC_FILE);
-  int rc, count = 0;
-  while ((rc = gt_vec_next(&vec_file, &vec, &hostlink_format)) != 0) {
-    const char *m = gt_test_why;
-    if (rc > 0) {
-      count++;
-      m = one_value_each(&vec);
-      if (!m)
-        m = vec.kind == V_DATA  ? check_data(&vec)
-            : vec.kind == V_MSG ? check_msg(&vec)
-            : vec.kind == V_ACK ? check_ack(&vec)
-            : vec.kind == V_RLE ? check_rle(&vec)
-                                : check_rx(&vec);
-    }
-    if (m) {
-      gt_vec_close(&vec_file);
-      GT_CHECK(0, "%s:%d %s: %s", VEC_FILE, vec_file.line, rc > 0 ? vec.name : "", m);
-    }
-  }
-  gt_vec_close(&vec_file);
+  int count;
+  const char *why = gt_vec_check_file(VEC_FILE, &hostlink_format, &vec, check_vector, &count);
+  GT_CHECK(!why, "%s", why);
   GT_CHECK(count > 0, "no vectors");
   printf("# %d host-line vectors: %d data, %d msg, %d ack, %d rle (%d invalid), %d rx\n", count,
          cov.data, cov.msg, cov.ack, cov.rle_ok + cov.rle_bad, cov.rle_bad, cov.rx);

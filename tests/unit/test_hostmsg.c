@@ -567,27 +567,20 @@ static const char *check_invalid(vec_t *v) {
 }
 
 static vec_t vec;
-static gt_vec_file vec_file;
+static int invalid_vectors;
+
+static const char *check_vector(vec_t *v) {
+  invalid_vectors += v->err != GT_OK;
+  return v->err == GT_OK ? check_valid(v) : check_invalid(v);
+}
 
 static void test_vectors(void) {
-  GT_CHECK(gt_vec_open(&vec_file, VEC_FILE), "cannot open %s (run from the repo root)", VEC_FILE);
-  int rc, count = 0, invalid = 0;
-  while ((rc = gt_vec_next(&vec_file, &vec, &hostmsg_format)) != 0) {
-    const char *why = gt_test_why;
-    if (rc > 0) {
-      count++;
-      invalid += vec.err != GT_OK;
-      why = vec.err == GT_OK ? check_valid(&vec) : check_invalid(&vec);
-    }
-    if (why) {
-      gt_vec_close(&vec_file);
-      GT_CHECK(0, "%s:%d %s: %s", VEC_FILE, vec_file.line, rc > 0 ? vec.name : "", why);
-    }
-  }
-  gt_vec_close(&vec_file);
+  int count;
+  const char *why = gt_vec_check_file(VEC_FILE, &hostmsg_format, &vec, check_vector, &count);
+  GT_CHECK(!why, "%s", why);
   GT_CHECK(count > 0, "no vectors");
   printf("# %d host-message vectors: %d valid, %d invalid (%d encoder refusals)\n", count,
-         count - invalid, invalid, cov.encoder_refusals);
+         count - invalid_vectors, invalid_vectors, cov.encoder_refusals);
 }
 
 /* Every message has valid and invalid vectors, every request its own. */

@@ -548,36 +548,16 @@ static const char *check_invalid(vec_t *v) {
   return NULL;
 }
 
-static gt_vec_file vec_file;
+static const char *check_vector(vec_t *v) {
+  vec_hex = gt_vec_find_b(v, "hex");
+  return vec_hex == NULL ? "no hex=" : v->err == GT_OK ? check_valid(v) : check_invalid(v);
+}
 
 /* Check every vector in one file; *count gets the number checked. */
 static const char *run_file(const char *name, int *count) {
-  static char path[256], msg_buf[sizeof path + sizeof vec.name + sizeof gt_test_why + 32];
-  int rc;
-  *count = 0;
+  static char path[256];
   snprintf(path, sizeof path, VEC_DIR "%s", name);
-  if (!gt_vec_open(&vec_file, path)) {
-    snprintf(msg_buf, sizeof msg_buf, "cannot open %s (run from the repo root)", path);
-    return msg_buf;
-  }
-  while ((rc = gt_vec_next(&vec_file, &vec, &wire_format)) != 0) {
-    const char *msg = gt_test_why;
-    if (rc > 0) {
-      vec_hex = gt_vec_find_b(&vec, "hex");
-      msg = vec_hex == NULL    ? "no hex="
-            : vec.err == GT_OK ? check_valid(&vec)
-                               : check_invalid(&vec);
-      (*count)++;
-    }
-    if (msg != NULL) {
-      snprintf(msg_buf, sizeof msg_buf, "%s:%d %s: %s", path, vec_file.line, rc > 0 ? vec.name : "",
-               msg);
-      gt_vec_close(&vec_file);
-      return msg_buf;
-    }
-  }
-  gt_vec_close(&vec_file);
-  return NULL;
+  return gt_vec_check_file(path, &wire_format, &vec, check_vector, count);
 }
 
 /* The files both this test and protocol/python/test_gtwire.py check; the
