@@ -72,6 +72,26 @@ static int unexpected(link_ctx *c, unsigned id, const uint8_t *m, int len) {
   return GT_EFAIL;
 }
 
+static int send_all(link_ctx *c, const uint8_t *m, size_t len) {
+  for (unsigned id = 0; id < c->n; id++)
+    if (gt_array_host_send(c->arr, id, m, len) < 0) {
+      snprintf(c->err, c->errcap, "out of memory queueing host messages");
+      return GT_ENOMEM;
+    }
+  return GT_OK;
+}
+
+/* The same request (a one-byte message) to every node. */
+static int request_all(link_ctx *c, unsigned type) {
+  uint8_t msg[GT_HM_REQUEST_BYTES];
+  int len = gt_hm_request_encode(type, msg, sizeof msg);
+  if (len <= 0) {
+    snprintf(c->err, c->errcap, "request 0x%02x cannot be encoded (error %d)", type, len);
+    return GT_EFAIL;
+  }
+  return send_all(c, msg, (size_t)len);
+}
+
 /* A wave: send req to every node and wait for each one's answer. take
  * sees every message that arrives: WAVE_SKIP to pass over it (not the
  * answer), GT_OK when it is the answer, or a GT_E* code to stop. */
@@ -116,20 +136,14 @@ static int cannot_answer(link_ctx *c, const char *got) {
 
 static int wave(link_ctx *c, unsigned req, wave_take_fn take, const void *ctx) {
   unsigned missing = c->n;
-  uint8_t msg[GT_HM_REQUEST_BYTES];
-  int n = gt_hm_request_encode(req, msg, sizeof msg);
-  if (n <= 0) {
-    snprintf(c->err, c->errcap, "request 0x%02x cannot be encoded (error %d)", req, n);
-    return GT_EFAIL;
-  }
+  int rc = request_all(c, req);
+  if (rc != GT_OK)
+    return rc;
   char *got = calloc(c->n, 1);
   if (!got) {
     snprintf(c->err, c->errcap, "out of memory");
     return GT_ENOMEM;
   }
-  for (unsigned id = 0; id < c->n; id++)
-    gt_array_host_send(c->arr, id, msg, (size_t)n);
-  int rc = GT_OK;
   while (missing && rc == GT_OK) {
     for (unsigned id = 0; id < c->n && rc == GT_OK; id++) {
       int len;
@@ -403,22 +417,6 @@ static int check_memory(link_ctx *c) {
            nm, (unsigned long long)worst_need, c->st[worst].surfaces, (unsigned long)c->ram[worst],
            more);
   return GT_ENOMEM;
-}
-
-static int send_all(link_ctx *c, const uint8_t *m, size_t len) {
-  for (unsigned id = 0; id < c->n; id++)
-    if (gt_array_host_send(c->arr, id, m, len) < 0) {
-      snprintf(c->err, c->errcap, "out of memory queueing host messages");
-      return GT_ENOMEM;
-    }
-  return GT_OK;
-}
-
-/* The same request (a one-byte message) to every node. */
-static int request_all(link_ctx *c, unsigned type) {
-  uint8_t msg[GT_HM_REQUEST_BYTES];
-  int len = gt_hm_request_encode(type, msg, sizeof msg);
-  return len < 0 ? GT_EFAIL : send_all(c, msg, (size_t)len);
 }
 
 /* A set-up record packed into c->rec (rec_len bytes, or the packer's
