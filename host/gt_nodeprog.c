@@ -39,12 +39,10 @@ int gt_on_path(const char *name) {
  * PREFIX/lib/gridtrace after `make install` (the tool in PREFIX/bin). */
 static const char *const node_program_dirs[] = {"", "../lib/gridtrace/"};
 
-/* The node program for a process transport: the one GRIDTRACE_NODE_PROGRAM
- * names, else the first of node_program_dirs that has it. */
-int gt_node_program(const char *transport, char *prog, size_t cap, const char **argv_out, char *err,
-                    size_t errcap) {
-  int native = !strcmp(transport, "native");
-  const char *file = native ? "gridtrace-node" : "m68k/gridtrace-node.elf";
+/* The first of node_program_dirs, beside this executable, that has file,
+ * into prog. */
+static int find_beside_tool(const char *transport, const char *file, int native, char *prog,
+                            size_t cap, char *err, size_t errcap) {
   ssize_t n = readlink("/proc/self/exe", prog, cap - 64);
   if (n <= 0 || (size_t)n >= cap - 64) {
     snprintf(err, errcap, "cannot locate the node program");
@@ -55,7 +53,24 @@ int gt_node_program(const char *transport, char *prog, size_t cap, const char **
   char *base = slash ? slash + 1 : prog;
   size_t room = cap - (size_t)(base - prog);
   char first[PATH_MAX] = "";
-  int found = 0;
+  for (size_t k = 0; k < sizeof node_program_dirs / sizeof *node_program_dirs; k++) {
+    snprintf(base, room, "%s%s", node_program_dirs[k], file);
+    if (access(prog, R_OK) == 0)
+      return GT_OK;
+    if (!k)
+      snprintf(first, sizeof first, "%s", prog);
+  }
+  snprintf(err, errcap, "--transport %s: %s is missing (%s), and so is %s", transport, first,
+           native ? "make all" : "make firmware", prog);
+  return GT_EFAIL;
+}
+
+/* The node program for a process transport: the one GRIDTRACE_NODE_PROGRAM
+ * names, else the first of node_program_dirs that has it. */
+int gt_node_program(const char *transport, char *prog, size_t cap, const char **argv_out, char *err,
+                    size_t errcap) {
+  int native = !strcmp(transport, "native");
+  const char *file = native ? "gridtrace-node" : "m68k/gridtrace-node.elf";
   const char *other = getenv("GRIDTRACE_NODE_PROGRAM");
   if (other && *other) {
     if (strlen(other) >= cap) {
@@ -68,18 +83,10 @@ int gt_node_program(const char *transport, char *prog, size_t cap, const char **
                prog);
       return GT_EFAIL;
     }
-    found = 1;
-  }
-  for (size_t k = 0; k < sizeof node_program_dirs / sizeof *node_program_dirs && !found; k++) {
-    snprintf(base, room, "%s%s", node_program_dirs[k], file);
-    if (!k)
-      snprintf(first, sizeof first, "%s", prog);
-    found = access(prog, R_OK) == 0;
-  }
-  if (!found) {
-    snprintf(err, errcap, "--transport %s: %s is missing (%s), and so is %s", transport, first,
-             native ? "make all" : "make firmware", prog);
-    return GT_EFAIL;
+  } else {
+    int rc = find_beside_tool(transport, file, native, prog, cap, err, errcap);
+    if (rc != GT_OK)
+      return rc;
   }
   if (native) {
     argv_out[0] = prog;
