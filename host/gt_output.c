@@ -61,6 +61,14 @@ int gt_write_png(const char *path, const uint8_t *rgb, unsigned w, unsigned h, c
   return finish_temp(f, tmp, path, err, errcap);
 }
 
+/* The array's shape as --array takes it: "10x10" or "4x4x4". */
+static void array_shape(const gt_render_opts *o, char *out, size_t cap) {
+  if (o->cubic)
+    snprintf(out, cap, "%ux%ux%u", o->dims[0], o->dims[1], o->dims[2]);
+  else
+    snprintf(out, cap, "%ux%u", o->dims[0], o->dims[1]);
+}
+
 /* The stats file's sections, in its order; the names are what tests and
  * bench scripts read. */
 
@@ -68,11 +76,8 @@ int gt_write_png(const char *path, const uint8_t *rgb, unsigned w, unsigned h, c
  * memory and mailboxes, the ray tree depth and the schedule. */
 static void stats_run(gt_json *j, const gt_render_result *r, const gt_render_opts *o,
                       const char *scene) {
-  char shape[48];
-  if (o->cubic)
-    snprintf(shape, sizeof shape, "%ux%ux%u", o->dims[0], o->dims[1], o->dims[2]);
-  else
-    snprintf(shape, sizeof shape, "%ux%u", o->dims[0], o->dims[1]);
+  char shape[32];
+  array_shape(o, shape, sizeof shape);
   gt_json_kstring(j, "scene", scene);
   gt_json_kstring(j, "build", GT_REFERENCE ? "reference-double" : "fixed-point");
   gt_json_kobject(j, "array", GT_JSON_INLINE);
@@ -234,10 +239,7 @@ int gt_write_stats(const char *path, const gt_render_result *r, const gt_render_
 void gt_print_summary(const gt_render_result *r, const gt_render_opts *o, double seconds) {
   const uint64_t *t = r->totals;
   char shape[32];
-  if (o->cubic)
-    snprintf(shape, sizeof shape, "%ux%ux%u", o->dims[0], o->dims[1], o->dims[2]);
-  else
-    snprintf(shape, sizeof shape, "%ux%u", o->dims[0], o->dims[1]);
+  array_shape(o, shape, sizeof shape);
   printf("gridtrace: %ux%u image on a %s array (%u nodes, %s)\n", r->width, r->height, shape,
          r->nodes, GT_REFERENCE ? "double-precision reference" : "fixed point");
   printf("  rays      primary %llu, shadow %llu, reflected %llu, refracted %llu; returns %llu\n",
