@@ -22,13 +22,16 @@ void gt_route_cell(const uint8_t dims[3], unsigned id, uint8_t cell[3]) {
 
 /* A cell has a -a neighbour unless it is the first along a, and a +a
  * neighbour unless it is the last. */
+static int wired(const uint8_t dims[3], const uint8_t cell[3], int link) {
+  int a = link / 2;
+  return link & 1 ? cell[a] + 1 < dims[a] : cell[a] > 0;
+}
+
 unsigned gt_route_link_mask(const uint8_t dims[3], const uint8_t cell[3]) {
   unsigned mask = 0;
-  for (int l = 0; l < GT_LINKS; l++) {
-    int a = l / 2;
-    if (l & 1 ? cell[a] + 1 < dims[a] : cell[a] > 0)
+  for (int l = 0; l < GT_LINKS; l++)
+    if (wired(dims, cell, l))
       mask |= 1u << l;
-  }
   return mask;
 }
 
@@ -41,7 +44,7 @@ static void step_across(const uint8_t cell[3], int link, uint8_t nb[3]) {
 }
 
 int gt_route_neighbour(const uint8_t dims[3], const uint8_t cell[3], int link, uint8_t nb[3]) {
-  if (link >= 0 && link < GT_LINKS && (gt_route_link_mask(dims, cell) >> link & 1u)) {
+  if (link >= 0 && link < GT_LINKS && wired(dims, cell, link)) {
     step_across(cell, link, nb);
     return 1;
   }
