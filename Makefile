@@ -55,37 +55,22 @@ TEST_BIN := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 .PHONY: all deps deps-bench demo test bench clean format check-format install
 all: $(BUILD)/gridtrace $(BUILD)/gridtrace-reference $(BUILD)/gridtrace-node $(TEST_BIN) $(BUILD)/pngdiff
 
-$(BUILD)/fx/firmware/%.o: firmware/%.c
-	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) $(FW_CPPFLAGS) $(FW_NOFLOAT) -MMD -MP -c $< -o $@
-
-$(BUILD)/fx/sim/%.o: sim/%.c
-	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) $(SIM_CPPFLAGS) -MMD -MP -c $< -o $@
-
-$(BUILD)/fx/protocol/%.o: protocol/%.c
-	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) $(PROTO_CPPFLAGS) $(FW_NOFLOAT) -MMD -MP -c $< -o $@
-
-$(BUILD)/fx/%.o: %.c
-	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -MMD -MP -c $< -o $@
-
-$(BUILD)/ref/%.o: %.c
-	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -DGT_REFERENCE=1 -MMD -MP -c $< -o $@
-
-$(BUILD)/ref/protocol/%.o: protocol/%.c
-	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) $(PROTO_CPPFLAGS) -DGT_REFERENCE=1 -MMD -MP -c $< -o $@
-
-$(BUILD)/ref/firmware/%.o: firmware/%.c
-	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) $(FW_CPPFLAGS) -DGT_REFERENCE=1 -MMD -MP -c $< -o $@
-
-$(BUILD)/ref/sim/%.o: sim/%.c
-	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) $(SIM_CPPFLAGS) -DGT_REFERENCE=1 -MMD -MP -c $< -o $@
+# $(call compile_rule,OBJ-PREFIX,SRC-PREFIX,FLAGS): OBJ-PREFIX%.o from
+# SRC-PREFIX%.c with FLAGS, one rule per layer and build (fx, ref, node);
+# make takes the rule of the longest prefix that matches
+define compile_rule
+$(1)%.o: $(2)%.c
+	@mkdir -p $$(dir $$@)
+	$$(CC) $$(CFLAGS) $$(WARN) $(3) -MMD -MP -c $$< -o $$@
+endef
+$(eval $(call compile_rule,$(BUILD)/fx/firmware/,firmware/,$$(FW_CPPFLAGS) $$(FW_NOFLOAT)))
+$(eval $(call compile_rule,$(BUILD)/fx/sim/,sim/,$$(SIM_CPPFLAGS)))
+$(eval $(call compile_rule,$(BUILD)/fx/protocol/,protocol/,$$(PROTO_CPPFLAGS) $$(FW_NOFLOAT)))
+$(eval $(call compile_rule,$(BUILD)/fx/,,$$(CPPFLAGS_ALL)))
+$(eval $(call compile_rule,$(BUILD)/ref/,,$$(CPPFLAGS_ALL) -DGT_REFERENCE=1))
+$(eval $(call compile_rule,$(BUILD)/ref/protocol/,protocol/,$$(PROTO_CPPFLAGS) -DGT_REFERENCE=1))
+$(eval $(call compile_rule,$(BUILD)/ref/firmware/,firmware/,$$(FW_CPPFLAGS) -DGT_REFERENCE=1))
+$(eval $(call compile_rule,$(BUILD)/ref/sim/,sim/,$$(SIM_CPPFLAGS) -DGT_REFERENCE=1))
 
 $(BUILD)/libgt.a: $(FX_OBJ)
 	@rm -f $@
@@ -109,15 +94,9 @@ $(BUILD)/tests/%: tests/unit/%.c $(BUILD)/libgt.a tests/unit/gt_test.h tests/uni
 # firmware + byte-stream port + POSIX platform.
 NODE_SRC := $(FW_SRC) $(PROTO_SRC) $(wildcard firmware/port/stream/*.c)
 NODE_OBJ := $(patsubst %.c,$(BUILD)/node/%.o,$(NODE_SRC)) $(BUILD)/node/firmware/port/posix/gt_plat_posix.o
-$(BUILD)/node/firmware/port/posix/%.o: firmware/port/posix/%.c
-	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) -D_POSIX_C_SOURCE=200809L $(FW_CPPFLAGS) -Ifirmware/port -MMD -MP -c $< -o $@
-$(BUILD)/node/%.o: %.c
-	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) $(FW_CPPFLAGS) -Ifirmware/port -Ifirmware/port/posix $(FW_NOFLOAT) -MMD -MP -c $< -o $@
-$(BUILD)/node/protocol/%.o: protocol/%.c
-	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(WARN) $(PROTO_CPPFLAGS) $(FW_NOFLOAT) -MMD -MP -c $< -o $@
+$(eval $(call compile_rule,$(BUILD)/node/firmware/port/posix/,firmware/port/posix/,-D_POSIX_C_SOURCE=200809L $$(FW_CPPFLAGS) -Ifirmware/port))
+$(eval $(call compile_rule,$(BUILD)/node/,,$$(FW_CPPFLAGS) -Ifirmware/port -Ifirmware/port/posix $$(FW_NOFLOAT)))
+$(eval $(call compile_rule,$(BUILD)/node/protocol/,protocol/,$$(PROTO_CPPFLAGS) $$(FW_NOFLOAT)))
 $(BUILD)/gridtrace-node: $(NODE_OBJ)
 	$(CC) $(CFLAGS) -o $@ $^
 
