@@ -117,15 +117,17 @@ M68K_TEST_HELPERS_ELF := $(M68K_BUILD)/tests/test_helpers.elf
 
 firmware: $(M68K_ELF) $(M68K_MIN_ELF)
 
+# $(call M68K_COMPILE,OPTIONS): the recipe of a firmware object of one image
+M68K_COMPILE = $(M68K_CC) $(M68K_CFLAGS) $(if $(filter protocol/gt_wire.c,$<),$(M68K_CFLAGS_CODEC)) \
+  $(M68K_CPPFLAGS) $(1) -MMD -MP -c $< -o $@
+
 $(M68K_C_OBJ): $(M68K_BUILD)/%.o: %.c $(M68K_MK)
 	@mkdir -p $(dir $@)
-	$(M68K_CC) $(M68K_CFLAGS) $(if $(filter protocol/gt_wire.c,$<),$(M68K_CFLAGS_CODEC)) \
-	  $(M68K_CPPFLAGS) $(M68K_OPT_FLAGS) -MMD -MP -c $< -o $@
+	$(call M68K_COMPILE,$(M68K_OPT_FLAGS))
 
 $(M68K_MIN_C_OBJ): $(M68K_MIN_BUILD)/%.o: %.c $(M68K_MK)
 	@mkdir -p $(dir $@)
-	$(M68K_CC) $(M68K_CFLAGS) $(if $(filter protocol/gt_wire.c,$<),$(M68K_CFLAGS_CODEC)) \
-	  $(M68K_CPPFLAGS) $(M68K_MIN_OPT_FLAGS) -MMD -MP -c $< -o $@
+	$(call M68K_COMPILE,$(M68K_MIN_OPT_FLAGS))
 
 # The helpers must not call anything: an undefined symbol here would be a
 # helper calling itself or one that is not 68000-safe.
