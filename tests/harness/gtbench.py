@@ -325,3 +325,27 @@ def read_trace(path: Path) -> list[bytes]:
         out.append(b[o + 2:o + 2 + n])
         o += 2 + n
     return out
+
+
+# what each host request is answered with
+ANSWER = {
+    hl.H_RESET: hl.H_IDENTIFY,
+    hl.H_IDENTIFY_REQ: hl.H_IDENTIFY,
+    hl.H_STATUS_REQ: hl.H_STATUS,
+    hl.H_COUNTERS_REQ: hl.H_COUNTERS,
+    hl.H_LINK_REQ: hl.H_LINK,
+}
+
+
+def render_trace(tmp_path: Path, nff_text: str) -> tuple[list[bytes], list[bytes]]:
+    """Render the NFF scene nff_text 16x16 on a simulated 1x1 array,
+    keeping its host messages: (to the node, from the node)."""
+    nff = tmp_path / "scene.nff"
+    nff.write_text(nff_text)
+    trace = tmp_path / "trace"
+    trace.mkdir()
+    r = subprocess.run([str(GRIDTRACE), "render", str(nff), "-o", str(tmp_path / "o.png"),
+                        "--array", "1x1", "--size", "16x16", "--quiet", "--trace-host",
+                        str(trace)], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    return read_trace(trace / "node-0.to"), read_trace(trace / "node-0.from")

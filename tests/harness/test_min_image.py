@@ -16,8 +16,6 @@ is skipped there; elsewhere it is skipped, saying why.
 
 from __future__ import annotations
 
-import subprocess
-
 import pytest
 
 import gtbench
@@ -41,11 +39,7 @@ pp 3
 0 1 0.1 0.1 0 1
 """)
 
-ANSWER = {
-    hl.H_RESET: hl.H_IDENTIFY,
-    hl.H_IDENTIFY_REQ: hl.H_IDENTIFY,
-    hl.H_STATUS_REQ: hl.H_STATUS,
-}
+ANSWER = gtbench.ANSWER
 
 
 @pytest.fixture(scope="module")
@@ -87,15 +81,7 @@ def surface_kind(m: bytes) -> int:
 
 
 def test_refuses_cone_and_patch(array, line, tmp_path):
-    nff = tmp_path / "mixed.nff"
-    nff.write_text(SCENE_NFF)
-    trace = tmp_path / "trace"
-    trace.mkdir()
-    r = subprocess.run([str(gtbench.GRIDTRACE), "render", str(nff), "-o", str(tmp_path / "o.png"),
-                        "--array", "1x1", "--size", "16x16", "--quiet", "--trace-host",
-                        str(trace)], capture_output=True, text=True, timeout=60)
-    assert r.returncode == 0, r.stderr
-    to_node = gtbench.read_trace(trace / "node-0.to")
+    to_node, _ = gtbench.render_trace(tmp_path, SCENE_NFF)
     setup_end = next(k for k, m in enumerate(to_node) if m[0] == hl.H_SETUP_END)
     kinds = [surface_kind(m) for m in to_node[:setup_end] if m[0] == hl.H_SURFACE]
     assert sorted(kinds) == sorted([gtwire.SETUP_SPHERE, gtwire.SETUP_CONE, gtwire.SETUP_PATCH,

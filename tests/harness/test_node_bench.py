@@ -47,14 +47,7 @@ NODE_RAM = 131072  # a Calgary board
 TINY_NFF = "# one sphere on a plane, two materials, one light\n" + gtbench.bench_scene(
     "s 0 0 0.6 0.6\n")
 
-# what each host request is answered with
-ANSWER = {
-    hl.H_RESET: hl.H_IDENTIFY,
-    hl.H_IDENTIFY_REQ: hl.H_IDENTIFY,
-    hl.H_STATUS_REQ: hl.H_STATUS,
-    hl.H_COUNTERS_REQ: hl.H_COUNTERS,
-    hl.H_LINK_REQ: hl.H_LINK,
-}
+ANSWER = gtbench.ANSWER
 ERROR_COUNTERS = ("bad_frames", "bad_header", "out_of_seq", "duplicates", "too_long")
 
 
@@ -95,15 +88,7 @@ def test_identify(array, line):
 
 def render_trace(tmp_path):
     """Render the tiny scene in the simulator, keeping its host messages."""
-    nff = tmp_path / "tiny.nff"
-    nff.write_text(TINY_NFF)
-    trace = tmp_path / "trace"
-    trace.mkdir()
-    r = subprocess.run([str(gtbench.GRIDTRACE), "render", str(nff), "-o", str(tmp_path / "o.png"),
-                        "--array", "1x1", "--size", "16x16", "--quiet", "--trace-host",
-                        str(trace)], capture_output=True, text=True, timeout=60)
-    assert r.returncode == 0, r.stderr
-    return (gtbench.read_trace(trace / "node-0.to"), gtbench.read_trace(trace / "node-0.from"))
+    return gtbench.render_trace(tmp_path, TINY_NFF)
 
 
 def replay_frame(line, to_node, from_node):
