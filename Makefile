@@ -172,6 +172,7 @@ check-format:
 # #include <gridtrace/gt_wire.h> and build with
 # `pkg-config --cflags --libs gridtrace`. The tool looks for its node
 # programs next to itself (a build tree) or in PREFIX/lib/gridtrace.
+# Like demo and test, it installs what the build needs first (deps).
 PREFIX  ?= /usr/local
 # the version the tool's --version prints (one definition, beside the
 # firmware version in gt_node.h)
@@ -193,7 +194,7 @@ $(BUILD)/gridtrace.pc: Makefile $(GT_VERSION_HEADER)
 	  'Description: fixed-point ray tracing kernels and the wire protocol of a ray-tracing processor array' \
 	  'Version: $(GT_VERSION)' 'Cflags: -I$${includedir}' 'Libs: -L$${libdir} -lgridtrace' > $@
 
-install: all firmware $(BUILD)/libgridtrace.a $(BUILD)/gridtrace.pc
+install: deps all firmware $(BUILD)/libgridtrace.a $(BUILD)/gridtrace.pc
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/gridtrace/m68k \
 	  $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include/gridtrace \
 	  $(DESTDIR)$(PREFIX)/share/man/man1
