@@ -187,7 +187,11 @@ $(BUILD)/libgridtrace.a: $(LIBGT_OBJ)
 	@rm -f $@
 	ar rcs $@ $^
 
-$(BUILD)/gridtrace.pc: Makefile $(GT_VERSION_HEADER)
+# written again on every install: it names PREFIX, which the last install
+# may have given otherwise (a file older than its prerequisites only would
+# keep the old prefix)
+.PHONY: FORCE
+$(BUILD)/gridtrace.pc: FORCE
 	@mkdir -p $(dir $@)
 	@printf '%s\n' 'prefix=$(PREFIX)' 'exec_prefix=$${prefix}' 'libdir=$${prefix}/lib' \
 	  'includedir=$${prefix}/include' '' 'Name: gridtrace' \
