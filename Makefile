@@ -110,8 +110,17 @@ $(BUILD)/pngdiff: tests/tools/pngdiff.c
 
 # the node firmware for a plain 68000: firmware, size, check-68000
 include firmware/port/m68k/build.mk
+# From the main Makefile those targets install what they need first (the
+# cross compiler, qemu): every 68000 object waits for deps (order-only, so
+# a satisfied deps rebuilds nothing). build.mk alone (make -f) has no deps.
+$(M68K_NODE_OBJ) $(M68K_MIN_C_OBJ) $(M68K_BUILD)/tests/test_helpers.o: | deps
+size check-68000: deps
 # 68000 cycle benchmarks: bench-68k
 include bench/m68k/bench.mk
+# the cross compiler (deps) before any bench object, machine68k (deps-bench)
+# before the bench runs
+$(foreach o,$(BENCH68K_OPTS),$(BENCH68K_OBJ_$(o))) $(BENCH68K_SFTEST): | deps
+bench-68k: | deps-bench
 include tests/fuzz/fuzz.mk
 
 # ---- the two commands ----
@@ -204,7 +213,7 @@ install: deps all firmware $(BUILD)/libgridtrace.a $(BUILD)/gridtrace.pc
 	  $(DESTDIR)$(PREFIX)/share/man/man1
 	install -m 755 $(BUILD)/gridtrace $(BUILD)/gridtrace-reference $(DESTDIR)$(PREFIX)/bin/
 	install -m 755 $(BUILD)/gridtrace-node $(DESTDIR)$(PREFIX)/lib/gridtrace/
-	install -m 644 $(M68K_ELF) $(DESTDIR)$(PREFIX)/lib/gridtrace/m68k/
+	install -m 644 $(M68K_ELF) $(M68K_MIN_ELF) $(DESTDIR)$(PREFIX)/lib/gridtrace/m68k/
 	install -m 644 $(BUILD)/libgridtrace.a $(DESTDIR)$(PREFIX)/lib/
 	install -m 644 $(BUILD)/gridtrace.pc $(DESTDIR)$(PREFIX)/lib/pkgconfig/
 	install -m 644 $(PUBLIC_HEADERS) $(DESTDIR)$(PREFIX)/include/gridtrace/

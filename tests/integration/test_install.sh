@@ -17,7 +17,7 @@ pass install
 
 missing=""
 for f in bin/gridtrace bin/gridtrace-reference lib/gridtrace/gridtrace-node \
-  lib/gridtrace/m68k/gridtrace-node.elf lib/libgridtrace.a lib/pkgconfig/gridtrace.pc \
+  lib/gridtrace/m68k/gridtrace-node.elf lib/gridtrace/m68k/gridtrace-node-min.elf lib/libgridtrace.a lib/pkgconfig/gridtrace.pc \
   include/gridtrace/gt_wire.h include/gridtrace/gt_hostmsg.h include/gridtrace/gt_geom.h \
   share/man/man1/gridtrace.1; do
   [ -s "$P/$f" ] || missing="$missing $f"
