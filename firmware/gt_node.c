@@ -89,6 +89,30 @@ typedef struct {
   } u;
 } out_packet;
 
+/* A ray whose plan (its search and shading) found an output full keeps
+ * the plan here, so that trying it again costs a check for room, not the
+ * search: its tests and shading are done once. Bounded: with every slot or
+ * every held packet taken, a blocked plan is let go and made again on the
+ * next try, as it always was. A plan is a function of the ray and the
+ * node's scene alone, so holding one changes no result and no count. */
+#if GT_OPT_HELD_PLANS
+#define HELD_PLANS 8u
+#define HELD_OUTS 24u
+#else /* built without (gt_opt.h): one unused slot, nothing ever kept */
+#define HELD_PLANS 1u
+#define HELD_OUTS 1u
+#endif
+typedef struct {
+  uint8_t used;
+  uint8_t src;   /* the input the ray waits in: a link, or SELF */
+  uint8_t first; /* its packets: held_out[first .. first + nout) */
+  uint8_t nout;
+  uint8_t end;     /* GT_CTR_END_* where the ray ends here, else GT_CTR_COUNT */
+  uint8_t primary; /* it is an eye ray (for GT_CTR_EYE_HIT) */
+  uint32_t index;  /* its place in that input */
+  uint32_t tests, cells, created;
+} held_plan;
+
 #if GT_REFERENCE
 typedef double pixel_sum;
 #else
@@ -150,6 +174,11 @@ struct gt_node {
 
   uint32_t emitted, consumed, generated;
   uint32_t ctr[GT_CTR_COUNT];
+  gt_node_work work;
+
+  held_plan held[HELD_PLANS];
+  out_packet held_out[HELD_OUTS];
+  uint8_t held_outs_used;
 
   out_packet outs[GT_SHADE_MAX_RAYS + 2];
   unsigned nout;
@@ -294,6 +323,7 @@ static void plan_return(gt_node *n, const gt_ret *t) {
 static int plan_fits(gt_node *n) {
   gt_mailbox_acct trial;
   int trial_used = 0;
+  n->work.plan_checks++;
   for (unsigned i = 0; i < n->nout; i++) {
     const out_packet *o = &n->outs[i];
     unsigned len = o->is_ret ? GT_RET_BYTES : GT_RAY_BYTES;
@@ -303,9 +333,13 @@ static int plan_fits(gt_node *n) {
         trial = n->selfq_acct;
         trial_used = 1;
       }
-      if (n->selfq_count + i >= n->selfq_cap || gt_mb_admit(&trial, o->cls, len, &in_res) != GT_OK)
+      if (n->selfq_count + i >= n->selfq_cap ||
+          gt_mb_admit(&trial, o->cls, len, &in_res) != GT_OK) {
+        n->work.plans_blocked++;
         return 0;
+      }
     } else if (!gt_port_tx_room(n->port, o->dest, o->cls, len)) {
+      n->work.plans_blocked++;
       return 0;
     }
   }
@@ -332,6 +366,7 @@ static void plan_commit(gt_node *n, uint32_t chain, uint32_t created_mask) {
       count_created(n, o);
     if (o->dest == SELF) {
       selfq_entry *e = &n->selfq[n->selfq_count++];
+      n->work.self_packets++;
       gt_mb_admit(&n->selfq_acct, o->cls, len, &e->in_res);
       e->is_ret = o->is_ret;
       e->cls = o->cls;
@@ -345,6 +380,7 @@ static void plan_commit(gt_node *n, uint32_t chain, uint32_t created_mask) {
       int rc = o->is_ret ? gt_pack_ret(&o->u.ret, buf) : gt_pack_ray(&o->u.ray, buf);
       if (rc > 0)
         rc = gt_port_tx(n->port, o->dest, o->cls, buf, (size_t)rc, chain);
+      n->work.tx_packets++;
       if (rc < 0) { /* cannot happen: room was checked; never lose it quietly */
         n->last_error = rc;
         n->internal_error = 1;
@@ -381,6 +417,14 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
   gt_tval t;
   gt_pos p[3];
   h->tests++;
+  if (s->kind == GT_SURF_SPHERE) {
+    n->work.tests_sphere++;
+  } else if (s->kind == GT_SURF_POLYGON) {
+    n->work.tests_polygon++;
+    n->work.poly_verts += s->nverts;
+  } else {
+    n->work.tests_cone++;
+  }
   if (!gt_hit_surface(r, s, GT_T_EPS, &t))
     return;
   if (shadow) {
@@ -476,6 +520,7 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   gt_volmap_grid(&h.vol, n->dims);
   int hop = gt_route_ray_arrive(&h.vol, n->cell, &r);
   if (hop != SELF) { /* on its way to its origin, or passing an edge */
+    n->work.forwards++;
     plan_ray(n, hop, &r);
     return;
   }
@@ -484,6 +529,10 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
    * if its computed point lies in this node's volume (exact ownership). */
   int shadow = r.kind == GT_RAY_SHADOW;
   gt_tval tlight = 0;
+  if (shadow)
+    n->work.shadow_plans++;
+  else
+    n->work.ray_plans++;
   if (shadow)
     tlight = gt_distance_to(r.origin, n->lights[r.light].pos);
   h.best = 0;
@@ -505,6 +554,7 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   }
   *tests = h.tests;
   *cells = h.cells;
+  n->work.oct_cells += h.cells;
   if (h.blocked) {
     *end_counter = GT_CTR_END_BLOCKED;
     return;
@@ -514,7 +564,9 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
 
   if (best) {
     gt_shade_out so;
+    n->work.hits++;
     gt_shade_hit(&n->sp, &r, best, best_p, &so);
+    n->work.children += so.nrays + (so.has_return ? 1u : 0u);
     if (so.has_return) {
       *created |= 1u << n->nout;
       plan_return(n, &so.ret);
@@ -532,6 +584,7 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
     gt_ret ret;
     int sends = gt_shade_escape(&n->sp, &r, &ret);
     if (sends) {
+      n->work.children++;
       *created |= 1u << n->nout;
       plan_return(n, &ret);
     }
@@ -544,12 +597,87 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   plan_ray(n, ex.hop, &r);
 }
 
-/* Try to process one packet; returns 1 if it was consumed. */
-static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *ret,
-                      uint32_t chain) {
+/* ---------------- held plans ---------------- */
+
+static held_plan *held_find(gt_node *n, unsigned src, uint32_t i) {
+  for (unsigned k = 0; k < HELD_PLANS; k++)
+    if (n->held[k].used && n->held[k].src == src && n->held[k].index == i)
+      return &n->held[k];
+  return 0;
+}
+
+/* Keep the plan in n->outs for packet i of input src, if there is room. */
+static void held_keep(gt_node *n, unsigned src, uint32_t i, const held_plan *meta) {
+  if (!GT_OPT_HELD_PLANS || n->nout > HELD_OUTS - n->held_outs_used)
+    return;
+  for (unsigned k = 0; k < HELD_PLANS; k++) {
+    held_plan *h = &n->held[k];
+    if (h->used)
+      continue;
+    *h = *meta;
+    h->used = 1;
+    h->src = (uint8_t)src;
+    h->index = i;
+    h->first = n->held_outs_used;
+    h->nout = (uint8_t)n->nout;
+    for (unsigned j = 0; j < n->nout; j++)
+      n->held_out[h->first + j] = n->outs[j];
+    n->held_outs_used = (uint8_t)(n->held_outs_used + n->nout);
+    return;
+  }
+}
+
+/* Let a plan go; the packets of the plans stored after it move down. */
+static void held_drop(gt_node *n, held_plan *h) {
+  unsigned first = h->first, cnt = h->nout;
+  for (unsigned j = first + cnt; j < n->held_outs_used; j++)
+    n->held_out[j - cnt] = n->held_out[j];
+  n->held_outs_used = (uint8_t)(n->held_outs_used - cnt);
+  h->used = 0;
+  for (unsigned k = 0; k < HELD_PLANS; k++)
+    if (n->held[k].used && n->held[k].first > first)
+      n->held[k].first = (uint8_t)(n->held[k].first - cnt);
+}
+
+/* Packet i of input src is gone (every removal passes here): its plan
+ * goes, and the plans of the packets behind it follow them up a place. */
+static void input_removed(gt_node *n, unsigned src, uint32_t i) {
+  for (unsigned k = 0; k < HELD_PLANS; k++) {
+    held_plan *h = &n->held[k];
+    if (!h->used || h->src != src || h->index < i)
+      continue;
+    if (h->index == i)
+      held_drop(n, h);
+    else
+      h->index--;
+  }
+}
+
+/* ---------------- trying a packet ---------------- */
+
+/* Send a ray's plan (room was found) and count the pass. */
+static void commit_ray(gt_node *n, uint32_t pass, const held_plan *p) {
+  plan_commit(n, pass, p->created);
+  n->ctr[GT_CTR_RAY_PASSES]++;
+  n->ctr[GT_CTR_INTERSECTION_TESTS] += p->tests;
+  n->ctr[GT_CTR_OCT_CELLS] += p->cells;
+  if (p->end != GT_CTR_COUNT) {
+    n->ctr[p->end]++;
+    if (p->end == GT_CTR_END_HIT && p->primary)
+      n->ctr[GT_CTR_EYE_HIT]++;
+    if (n->nout == 0)
+      end_chain(n, pass);
+  }
+}
+
+/* Try to process packet i of input src (a ray or a return); returns 1 if
+ * it was consumed. */
+static int try_packet(gt_node *n, unsigned src, uint32_t i, int is_ret, const gt_ray *ray,
+                      const gt_ret *ret, uint32_t chain) {
   n->nout = 0;
   uint32_t pass = chain + 1;
   if (is_ret) {
+    n->work.return_plans++;
     if (return_hop(n, ret) == SELF) {
       uint32_t idx =
           (uint32_t)(ret->py - n->tile_y0) * (n->tile_x1 - n->tile_x0) + (ret->px - n->tile_x0);
@@ -557,6 +685,7 @@ static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *r
         n->pixels[idx][c] += ret->value[c];
       n->ctr[GT_CTR_ABSORBED]++;
       n->ctr[GT_CTR_RETURN_PASSES]++;
+      n->work.absorbed++;
       end_chain(n, pass);
       return 1;
     }
@@ -569,24 +698,32 @@ static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *r
     n->ctr[GT_CTR_RETURN_PASSES]++;
     return 1;
   }
-  uint32_t tests, cells, created;
+  held_plan p;
   unsigned end;
-  process_ray(n, *ray, &tests, &cells, &end, &created);
+  process_ray(n, *ray, &p.tests, &p.cells, &end, &p.created);
+  p.end = (uint8_t)end;
+  p.primary = ray->kind == GT_RAY_PRIMARY;
+  if (!plan_fits(n)) {
+    n->ctr[GT_CTR_BLOCKED_TRIES]++;
+    held_keep(n, src, i, &p);
+    return 0;
+  }
+  commit_ray(n, pass, &p);
+  return 1;
+}
+
+/* Try a held plan again: only its room is checked. 1 if it went. */
+static int try_held(gt_node *n, held_plan *h, uint32_t chain) {
+  n->work.plans_reused++;
+  n->nout = h->nout;
+  for (unsigned j = 0; j < h->nout; j++)
+    n->outs[j] = n->held_out[h->first + j];
   if (!plan_fits(n)) {
     n->ctr[GT_CTR_BLOCKED_TRIES]++;
     return 0;
   }
-  plan_commit(n, pass, created);
-  n->ctr[GT_CTR_RAY_PASSES]++;
-  n->ctr[GT_CTR_INTERSECTION_TESTS] += tests;
-  n->ctr[GT_CTR_OCT_CELLS] += cells;
-  if (end != GT_CTR_COUNT) {
-    n->ctr[end]++;
-    if (end == GT_CTR_END_HIT && ray->kind == GT_RAY_PRIMARY)
-      n->ctr[GT_CTR_EYE_HIT]++;
-    if (n->nout == 0)
-      end_chain(n, pass);
-  }
+  held_plan p = *h;
+  commit_ray(n, chain + 1, &p);
   return 1;
 }
 
@@ -596,6 +733,14 @@ static void selfq_remove(gt_node *n, uint32_t i) {
   for (uint32_t k = i + 1; k < n->selfq_count; k++)
     n->selfq[k - 1] = n->selfq[k];
   n->selfq_count--;
+  input_removed(n, SELF, i);
+}
+
+/* Packet i of link input src is done with (consumed, or dropped). */
+static void link_remove(gt_node *n, unsigned src, uint32_t i) {
+  gt_port_rx_remove(n->port, (int)src, i);
+  input_removed(n, src, i);
+  n->consumed++;
 }
 
 /* ---------------- scene set-up ---------------- */
@@ -675,6 +820,8 @@ static void store_surface(gt_node *n, const gt_surface *s) {
 static int handle_surface(gt_node *n, const uint8_t *buf, size_t len, int from) {
   gt_surface s;
   int rc = gt_unpack_surface(buf, len, &s, n->scratch_verts, GT_POLY_MAX_VERTS);
+  n->work.records++;
+  n->work.record_bytes += (uint32_t)len;
 #if !GT_OPT_CONES || !GT_OPT_SMOOTH
   if (rc == GT_ENOTSUP && from == SELF) { /* a kind this image lacks: tell the host */
     send_error(n, GT_H_SURFACE, rc);
@@ -698,11 +845,14 @@ static int handle_surface(gt_node *n, const uint8_t *buf, size_t len, int from) 
       return 0;
   gt_pos blo[3], bhi[3];
   cell_box(n, blo, bhi);
-  if (gt_surface_box_overlap(&s, blo, bhi))
+  if (gt_surface_box_overlap(&s, blo, bhi)) {
     store_surface(n, &s);
+    n->work.stored++;
+  }
   for (int a = 0; a < 3; a++)
     if (fwd[a]) {
       gt_port_tx(n->port, gt_route_link(a, 1), CLS_SETUP, buf, len, 0);
+      n->work.records_on++;
       n->emitted++;
       n->ctr[GT_CTR_SETUP_BYTES] += (uint32_t)len;
     }
@@ -795,6 +945,7 @@ static int sort_scan_order(gt_node *n) {
  * table), and the picture is the same without them. */
 static void build_index(gt_node *n) {
   n->indexed = 1;
+  n->work.indexed += n->nsurf;
   n->zkey = 0;
   n->order = 0;
   if (n->nsurf == 0)
@@ -830,6 +981,8 @@ static void build_index(gt_node *n) {
 static int send_answer(gt_node *n, int len) {
   if (len < 0)
     return len;
+  n->work.answers++;
+  n->work.answer_bytes += (uint32_t)len;
   gt_port_host_tx(n->port, n->txbuf, (size_t)len);
   return GT_OK;
 }
@@ -888,6 +1041,7 @@ static int send_pixels(gt_node *n) {
   p.y = (uint16_t)y;
   p.x0 = (uint16_t)x0;
   p.count = (uint16_t)count;
+  n->work.pixels_sent += count;
   send_answer(n, gt_hm_pixels_encode(&p, n->txbuf, sizeof n->txbuf));
   n->readback_x = (uint16_t)(x0 + count);
   if (n->readback_x >= n->tile_x1) {
@@ -934,7 +1088,9 @@ static int reset_node(gt_node *n) {
   void *arena = n->arena;
   uint32_t cap = n->arena_cap;
   gt_port *port = n->port;
+  gt_node_work work = n->work;
   gt_node *fresh = gt_node_init(arena, cap, port); /* the same address as n */
+  fresh->work = work;
   fresh->discard_input = 1;
   return send_identify(fresh);
 }
@@ -1178,6 +1334,7 @@ static int generate_primary(gt_node *n) {
 #endif
   n->nout = 0;
   uint32_t created = 1;
+  n->work.eye_rays++;
   if (!gt_eye_ray(&n->camera, px, py, &r)) {
     gt_ret ret;
     if (gt_shade_escape(&n->sp, &r, &ret))
@@ -1233,9 +1390,11 @@ gt_node *gt_node_init(void *arena, uint32_t arena_bytes, gt_port *port) {
 
 /* Try the packet at index i of input src; 1 if it was consumed. */
 static int try_input(gt_node *n, unsigned src, uint32_t i) {
+  held_plan *h = held_find(n, src, i);
   if (src == SELF) {
     selfq_entry *e = &n->selfq[i];
-    if (!try_packet(n, e->is_ret, &e->u.ray, &e->u.ret, e->chain))
+    if (h ? !try_held(n, h, e->chain)
+          : !try_packet(n, src, i, e->is_ret, &e->u.ray, &e->u.ret, e->chain))
       return 0;
     selfq_remove(n, i);
     n->consumed++;
@@ -1246,6 +1405,12 @@ static int try_input(gt_node *n, unsigned src, uint32_t i) {
   uint32_t chain;
   if (gt_port_rx_peek(n->port, (int)src, i, &bytes, &len, &chain) != GT_OK)
     return 0;
+  if (h) {
+    if (!try_held(n, h, chain))
+      return 0;
+    link_remove(n, src, i);
+    return 1;
+  }
   int type = gt_wire_packet_type(bytes, len);
   int done;
   if (type == GT_PKT_SETUP && !n->indexed) { /* after SETUP_END: bad, as from the host */
@@ -1259,30 +1424,30 @@ static int try_input(gt_node *n, unsigned src, uint32_t i) {
     done = 1;
   } else if (type == GT_PKT_RETURN) {
     gt_ret t;
+    n->work.rx_packets++;
     if (gt_unpack_ret(bytes, len, &t) != GT_OK || t.px >= n->img_w || t.py >= n->img_h)
       goto bad;
-    done = try_packet(n, 1, 0, &t, chain);
+    done = try_packet(n, src, i, 1, 0, &t, chain);
   } else if (type == GT_PKT_RAY && n->indexed) {
     gt_ray r;
+    n->work.rx_packets++;
     if (gt_unpack_ray(bytes, len, &r) != GT_OK || r.px >= n->img_w || r.py >= n->img_h ||
         r.depth == 0 || r.depth > n->sp.max_depth ||
         (r.kind == GT_RAY_SHADOW ? r.light >= n->sp.nlights : r.light != 0))
       goto bad;
-    done = try_packet(n, 0, &r, 0, chain);
+    done = try_packet(n, src, i, 0, &r, 0, chain);
   } else {
     goto bad;
   }
   if (!done)
     return 0;
-  gt_port_rx_remove(n->port, (int)src, i);
-  n->consumed++;
+  link_remove(n, src, i);
   return 1;
 bad: /* bytes that are not a valid packet: drop them, remember the link */
   n->badlink = 1;
   n->error_link = (uint8_t)src;
   n->last_error = GT_EINVAL;
-  gt_port_rx_remove(n->port, (int)src, i);
-  n->consumed++;
+  link_remove(n, src, i);
   return 1;
 }
 
@@ -1322,8 +1487,13 @@ static int take_input(gt_node *n) {
   return untried ? -2 : -1;
 }
 
+const gt_node_work *gt_node_work_of(const gt_node *n) {
+  return &n->work;
+}
+
 int gt_node_step(gt_node *n) {
   int did = 0;
+  n->work.steps++;
   if (gt_port_host_restarted(n->port))
     n->readback = 0; /* a new host: the read-back it did not ask for is over */
   /* a read-back in progress answers its request first: the next host
@@ -1339,6 +1509,8 @@ int gt_node_step(gt_node *n) {
     int len = gt_port_host_peek(n->port, &m);
     if (len > 0 && handle_host(n, m, (uint32_t)len)) {
       gt_port_host_done(n->port);
+      n->work.host_msgs++;
+      n->work.host_bytes += (uint32_t)len;
       did = 1;
     } else if (len < 0) {
       send_error(n, 0, GT_ESHORT); /* too long for the node: dropped, say so */
@@ -1349,6 +1521,7 @@ int gt_node_step(gt_node *n) {
       for (int l = 0; l < GT_LINKS; l++)
         while (gt_port_rx_count(n->port, l)) {
           gt_port_rx_remove(n->port, l, 0);
+          input_removed(n, (unsigned)l, 0);
           did = 1;
         }
     return did ? GT_STEP_WORKED : GT_STEP_IDLE;

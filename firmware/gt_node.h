@@ -34,6 +34,46 @@ enum {
 };
 int gt_node_step(gt_node *n);
 
+/* What the node has done, finer than the wire's counters (which count
+ * what reached a result): every plan computed, retried or dropped, the
+ * tests by kind, the bytes moved. Never sent; the in-process array's clock
+ * (sim/gt_timing.h) charges each step by how these moved, and the
+ * cycle-exact harness (tests/m68k) fits its 68000 costs to them. Counted
+ * from gt_node_init, kept over RESET (they only ever grow). */
+typedef struct {
+  uint32_t steps;        /* gt_node_step calls */
+  uint32_t host_msgs;    /* host messages handled (taken off the host line) */
+  uint32_t host_bytes;   /* their bytes */
+  uint32_t answers;      /* messages sent to the host */
+  uint32_t answer_bytes; /* their bytes */
+  uint32_t records;      /* set-up records handled, from the host or a link */
+  uint32_t record_bytes; /* their bytes */
+  uint32_t records_on;   /* set-up records handed on to a neighbour */
+  uint32_t stored;       /* surfaces stored */
+  uint32_t indexed;      /* surfaces indexed at SETUP_END (sort or octree) */
+  uint32_t rx_packets;   /* ray and return packets decoded from links */
+  uint32_t tx_packets;   /* ray and return packets encoded onto links */
+  uint32_t self_packets; /* packets put in the node's own queue */
+  uint32_t ray_plans;    /* rays processed (the search and shading), not shadow */
+  uint32_t shadow_plans; /* shadow rays processed */
+  uint32_t forwards;     /* rays handed on without a search (toward origin, edge) */
+  uint32_t tests_sphere; /* intersection tests by kind */
+  uint32_t tests_polygon;
+  uint32_t poly_verts; /* vertices of the polygons tested */
+  uint32_t tests_cone;
+  uint32_t oct_cells;     /* octree leaves walked */
+  uint32_t hits;          /* hits shaded */
+  uint32_t children;      /* rays and returns a hit or an escape created */
+  uint32_t return_plans;  /* return packets routed (each try) */
+  uint32_t absorbed;      /* return packets added into a pixel */
+  uint32_t eye_rays;      /* primary rays generated */
+  uint32_t plan_checks;   /* plans checked for room on their outputs */
+  uint32_t plans_blocked; /* ... and found an output full */
+  uint32_t plans_reused;  /* held plans tried again instead of recomputed */
+  uint32_t pixels_sent;   /* pixels read back */
+} gt_node_work;
+const gt_node_work *gt_node_work_of(const gt_node *n);
+
 /* Mailbox classes for a recursion limit (the sim configures link mailboxes
  * with the same classes as the nodes). */
 unsigned gt_node_class_count(unsigned max_depth);

@@ -89,6 +89,17 @@
 #define GT_OPT_EXACT_OVERLAP 1
 #endif
 
+/* GT_OPT_HELD_PLANS: a ray whose outputs are full keeps its plan (its
+ * search and shading) and is tried again by a check for room alone, not
+ * by tracing it again (gt_node.c, "held plans"). Costs about 0.6 KB of code
+ * and 1 KB of the node's state in the arena (8 plans, 24 packets). In by
+ * default: on a busy array most tries of a ray find an output full, and
+ * each one repeated the ray's whole search. Without it every try traces
+ * the ray again: the same picture and the same counts, more time. */
+#ifndef GT_OPT_HELD_PLANS
+#define GT_OPT_HELD_PLANS 1
+#endif
+
 /* ---- sanity: a misspelt or half-set option is a build error ---- */
 #if GT_OPT_OCTREE != 0 && GT_OPT_OCTREE != 1
 #error "GT_OPT_OCTREE must be 0 or 1"
@@ -102,11 +113,14 @@
 #if GT_OPT_EXACT_OVERLAP != 0 && GT_OPT_EXACT_OVERLAP != 1
 #error "GT_OPT_EXACT_OVERLAP must be 0 or 1"
 #endif
+#if GT_OPT_HELD_PLANS != 0 && GT_OPT_HELD_PLANS != 1
+#error "GT_OPT_HELD_PLANS must be 0 or 1"
+#endif
 /* A feature that needs another says so here, e.g.
  *   #if GT_OPT_X && !GT_OPT_Y
  *   #error "GT_OPT_X needs GT_OPT_Y"
  *   #endif
- * (the four above are independent: any combination builds and renders).
+ * (the five above are independent: any combination builds and renders).
  * The reserved names mean nothing yet: a build that sets one expects a
  * feature this firmware does not have. */
 #if defined(GT_OPT_DISTRIBUTED) || defined(GT_OPT_ADAPTIVE)

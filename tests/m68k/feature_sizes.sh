@@ -25,7 +25,8 @@ fi
 FEATURES="OCTREE:Kaplan's space tracing (octree)
 CONES:cones and cylinders
 SMOOTH:smooth triangle patches
-EXACT_OVERLAP:exact set-up overlap test"
+EXACT_OVERLAP:exact set-up overlap test
+HELD_PLANS:held plans (a blocked ray is not traced again)"
 
 # "code statics" of an image: .text + .rodata, and .data + .bss less the arena
 measure() {
