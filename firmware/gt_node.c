@@ -89,29 +89,28 @@ typedef struct {
   } u;
 } out_packet;
 
-/* A ray whose plan (its search and shading) found an output full keeps
- * the plan here, so that trying it again costs a check for room, not the
- * search: its tests and shading are done once. Bounded: with every slot or
- * every held packet taken, a blocked plan is let go and made again on the
- * next try, as it always was. A plan is a function of the ray and the
- * node's scene alone, so holding one changes no result and no count. */
-#if GT_OPT_HELD_PLANS
-#define HELD_PLANS 8u
-#define HELD_OUTS 24u
-#else /* built without (gt_opt.h): one unused slot, nothing ever kept */
-#define HELD_PLANS 1u
-#define HELD_OUTS 1u
-#endif
+/* What a ray's plan counts once it is sent (commit_ray). */
 typedef struct {
-  uint8_t used;
-  uint8_t src;   /* the input the ray waits in: a link, or SELF */
-  uint8_t first; /* its packets: held_out[first .. first + nout) */
-  uint8_t nout;
   uint8_t end;     /* GT_CTR_END_* where the ray ends here, else GT_CTR_COUNT */
   uint8_t primary; /* it is an eye ray (for GT_CTR_EYE_HIT) */
-  uint32_t index;  /* its place in that input */
   uint32_t tests, cells, created;
-} held_plan;
+} ray_plan;
+
+/* "Waiting for room" (docs/architecture.md): a packet whose plan found an
+ * output full keeps a record of what its plan needs (each output's
+ * destination and class) and is tried again only once every one of them
+ * has room: the check plan_fits makes, on the mailboxes' accounting alone.
+ * So a blocked ray is planned twice at most, not again at every change in
+ * the array. One record per place of each input, kept in the input's
+ * order, in the memory the scene left at SETUP_END (so they cost the scene
+ * nothing); packets past the records (or with more outputs) are tried
+ * again after any change, as without them. */
+#define WAIT_OUTS 7u
+typedef struct {
+  uint8_t nout;              /* 0: untried (no plan known) */
+  uint8_t first;             /* the output that was full, checked first */
+  uint8_t out[WAIT_OUTS][2]; /* per output of its plan: dest (a link, SELF), class */
+} wait_rec;
 
 #if GT_REFERENCE
 typedef double pixel_sum;
@@ -167,18 +166,21 @@ struct gt_node {
   uint8_t discard_input; /* after RESET, until CONFIG: packets of an old frame */
   uint8_t readback;      /* PIXELS_REQ in progress: next segment at readback_y, _x */
   uint16_t readback_y, readback_x;
-  uint32_t host_rejects;         /* host messages answered with ERROR */
-  uint8_t rr;                    /* round-robin start among inputs */
-  uint32_t cursor[GT_LINKS + 1]; /* per input: where the next scan starts */
-  uint32_t fails[GT_LINKS + 1];  /* per input: tries without a move since the last change */
+  uint32_t host_rejects; /* host messages answered with ERROR */
+  uint8_t rr;            /* round-robin start among inputs */
+  /* per input: its packets before 'tried' that have no plan recorded
+   * were tried since the array last changed, and could not move */
+  uint32_t tried[GT_LINKS + 1];
+  wait_rec *wait[GT_LINKS + 1];      /* per input: one record per place */
+  uint32_t wait_cap[GT_LINKS + 1];   /* places with a record */
+  uint32_t wait_known[GT_LINKS + 1]; /* places whose record is set */
+  uint8_t plan_ready;                /* n->outs hold the plan of the packet just tried */
+  uint8_t fail_out;                  /* the output of that plan that found no room */
+  uint8_t self_shrank;               /* a packet left the node's own queue */
 
   uint32_t emitted, consumed, generated;
   uint32_t ctr[GT_CTR_COUNT];
   gt_node_work work;
-
-  held_plan held[HELD_PLANS];
-  out_packet held_out[HELD_OUTS];
-  uint8_t held_outs_used;
 
   out_packet outs[GT_SHADE_MAX_RAYS + 2];
   unsigned nout;
@@ -336,10 +338,12 @@ static int plan_fits(gt_node *n) {
       if (n->selfq_count + i >= n->selfq_cap ||
           gt_mb_admit(&trial, o->cls, len, &in_res) != GT_OK) {
         n->work.plans_blocked++;
+        n->fail_out = (uint8_t)i;
         return 0;
       }
     } else if (!gt_port_tx_room(n->port, o->dest, o->cls, len)) {
       n->work.plans_blocked++;
+      n->fail_out = (uint8_t)i;
       return 0;
     }
   }
@@ -597,66 +601,22 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   plan_ray(n, ex.hop, &r);
 }
 
-/* ---------------- held plans ---------------- */
-
-static held_plan *held_find(gt_node *n, unsigned src, uint32_t i) {
-  for (unsigned k = 0; k < HELD_PLANS; k++)
-    if (n->held[k].used && n->held[k].src == src && n->held[k].index == i)
-      return &n->held[k];
-  return 0;
-}
-
-/* Keep the plan in n->outs for packet i of input src, if there is room. */
-static void held_keep(gt_node *n, unsigned src, uint32_t i, const held_plan *meta) {
-  if (!GT_OPT_HELD_PLANS || n->nout > HELD_OUTS - n->held_outs_used)
-    return;
-  for (unsigned k = 0; k < HELD_PLANS; k++) {
-    held_plan *h = &n->held[k];
-    if (h->used)
-      continue;
-    *h = *meta;
-    h->used = 1;
-    h->src = (uint8_t)src;
-    h->index = i;
-    h->first = n->held_outs_used;
-    h->nout = (uint8_t)n->nout;
-    for (unsigned j = 0; j < n->nout; j++)
-      n->held_out[h->first + j] = n->outs[j];
-    n->held_outs_used = (uint8_t)(n->held_outs_used + n->nout);
-    return;
-  }
-}
-
-/* Let a plan go; the packets of the plans stored after it move down. */
-static void held_drop(gt_node *n, held_plan *h) {
-  unsigned first = h->first, cnt = h->nout;
-  for (unsigned j = first + cnt; j < n->held_outs_used; j++)
-    n->held_out[j - cnt] = n->held_out[j];
-  n->held_outs_used = (uint8_t)(n->held_outs_used - cnt);
-  h->used = 0;
-  for (unsigned k = 0; k < HELD_PLANS; k++)
-    if (n->held[k].used && n->held[k].first > first)
-      n->held[k].first = (uint8_t)(n->held[k].first - cnt);
-}
-
 /* Packet i of input src is gone (every removal passes here): its plan
  * goes, and the plans of the packets behind it follow them up a place. */
 static void input_removed(gt_node *n, unsigned src, uint32_t i) {
-  for (unsigned k = 0; k < HELD_PLANS; k++) {
-    held_plan *h = &n->held[k];
-    if (!h->used || h->src != src || h->index < i)
-      continue;
-    if (h->index == i)
-      held_drop(n, h);
-    else
-      h->index--;
+  if (i < n->tried[src])
+    n->tried[src]--;
+  if (i < n->wait_known[src]) {
+    for (uint32_t k = i + 1; k < n->wait_known[src]; k++)
+      n->wait[src][k - 1] = n->wait[src][k];
+    n->wait_known[src]--;
   }
 }
 
 /* ---------------- trying a packet ---------------- */
 
 /* Send a ray's plan (room was found) and count the pass. */
-static void commit_ray(gt_node *n, uint32_t pass, const held_plan *p) {
+static void commit_ray(gt_node *n, uint32_t pass, const ray_plan *p) {
   plan_commit(n, pass, p->created);
   n->ctr[GT_CTR_RAY_PASSES]++;
   n->ctr[GT_CTR_INTERSECTION_TESTS] += p->tests;
@@ -670,10 +630,10 @@ static void commit_ray(gt_node *n, uint32_t pass, const held_plan *p) {
   }
 }
 
-/* Try to process packet i of input src (a ray or a return); returns 1 if
- * it was consumed. */
-static int try_packet(gt_node *n, unsigned src, uint32_t i, int is_ret, const gt_ray *ray,
-                      const gt_ret *ret, uint32_t chain) {
+/* Try to process a packet (a ray or a return); returns 1 if it was
+ * consumed. Its plan stays in n->outs either way. */
+static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *ret,
+                      uint32_t chain) {
   n->nout = 0;
   uint32_t pass = chain + 1;
   if (is_ret) {
@@ -690,6 +650,7 @@ static int try_packet(gt_node *n, unsigned src, uint32_t i, int is_ret, const gt
       return 1;
     }
     plan_return(n, ret);
+    n->plan_ready = 1;
     if (!plan_fits(n)) {
       n->ctr[GT_CTR_BLOCKED_TRIES]++;
       return 0;
@@ -698,32 +659,17 @@ static int try_packet(gt_node *n, unsigned src, uint32_t i, int is_ret, const gt
     n->ctr[GT_CTR_RETURN_PASSES]++;
     return 1;
   }
-  held_plan p;
+  ray_plan p;
   unsigned end;
   process_ray(n, *ray, &p.tests, &p.cells, &end, &p.created);
+  n->plan_ready = 1;
   p.end = (uint8_t)end;
   p.primary = ray->kind == GT_RAY_PRIMARY;
   if (!plan_fits(n)) {
     n->ctr[GT_CTR_BLOCKED_TRIES]++;
-    held_keep(n, src, i, &p);
     return 0;
   }
   commit_ray(n, pass, &p);
-  return 1;
-}
-
-/* Try a held plan again: only its room is checked. 1 if it went. */
-static int try_held(gt_node *n, held_plan *h, uint32_t chain) {
-  n->work.plans_reused++;
-  n->nout = h->nout;
-  for (unsigned j = 0; j < h->nout; j++)
-    n->outs[j] = n->held_out[h->first + j];
-  if (!plan_fits(n)) {
-    n->ctr[GT_CTR_BLOCKED_TRIES]++;
-    return 0;
-  }
-  held_plan p = *h;
-  commit_ray(n, chain + 1, &p);
   return 1;
 }
 
@@ -733,6 +679,7 @@ static void selfq_remove(gt_node *n, uint32_t i) {
   for (uint32_t k = i + 1; k < n->selfq_count; k++)
     n->selfq[k - 1] = n->selfq[k];
   n->selfq_count--;
+  n->self_shrank = 1;
   input_removed(n, SELF, i);
 }
 
@@ -748,6 +695,7 @@ static void link_remove(gt_node *n, unsigned src, uint32_t i) {
 #if !GT_OPT_CONES || !GT_OPT_SMOOTH
 static void send_error(gt_node *n, uint8_t type, int rc);
 #endif
+static void alloc_wait(gt_node *n);
 
 void gt_surface_cells(const gt_surface *s, const uint8_t dims[3], uint8_t lo[3], uint8_t hi[3]) {
   gt_pos mn[3], mx[3];
@@ -939,6 +887,34 @@ static int sort_scan_order(gt_node *n) {
   return 1;
 }
 
+static uint32_t gen_id(void *ctx, uint32_t i) {
+  return ((gt_node *)ctx)->table[i]->id;
+}
+
+static void gen_swap(void *ctx, uint32_t i, uint32_t j) {
+  gt_surface **t = ((gt_node *)ctx)->table, *x = t[i];
+  t[i] = t[j];
+  t[j] = x;
+}
+
+#if PACK_TRIANGLES
+/* Triangle k of the packed array (surface ngen + k). */
+static packed_tri *tri_at(gt_node *n, uint32_t k) {
+  return (packed_tri *)(void *)(n->arena + n->arena_cap) - 1 - k;
+}
+
+static uint32_t tri_id(void *ctx, uint32_t k) {
+  const packed_tri *t = tri_at(ctx, k);
+  return t->id_lo | (uint32_t)t->id_hi << 16;
+}
+
+static void tri_swap(void *ctx, uint32_t i, uint32_t j) {
+  packed_tri *a = tri_at(ctx, i), *b = tri_at(ctx, j), x = *a;
+  *a = *b;
+  *b = x;
+}
+#endif
+
 /* Index the stored surfaces: the table of the general records, then the
  * octree, or the scan order if there is none. Both are optional: they take
  * only memory that is left (the need exit 3 reports is the records and the
@@ -968,6 +944,15 @@ static void build_index(gt_node *n) {
     n->table[i] = st;
     off = (off + record_bytes(st) + ARENA_ALIGN - 1u) & ~(ARENA_ALIGN - 1u);
   }
+  /* Surfaces arrive in an order that depends on timing (records from the
+   * host and from up to three neighbours interleave), and the order of the
+   * scan and of the octree's lists decides how many tests a ray makes
+   * before its early out. Sorted by id, every count is the same whatever
+   * the schedule, thread count or transport. */
+  gt_sort_heap(n, n->ngen, gen_id, gen_swap);
+#if PACK_TRIANGLES
+  gt_sort_heap(n, n->nsurf - n->ngen, tri_id, tri_swap);
+#endif
   build_octree(n);
   if (!n->oct_ok)
     sort_scan_order(n);
@@ -1184,6 +1169,10 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   n->selfq_cap = qbytes / (GT_RET_BYTES + GT_MAILBOX_SLOT_HEADER);
   n->selfq_count = 0;
   n->selfq = arena_alloc(n, n->selfq_cap * (uint32_t)sizeof(selfq_entry));
+  for (unsigned k = 0; k <= GT_LINKS; k++) { /* laid out again at SETUP_END */
+    n->wait[k] = 0;
+    n->wait_cap[k] = n->wait_known[k] = n->tried[k] = 0;
+  }
   if (gt_mb_init(&n->selfq_acct, qbytes, n->nclasses, res, slot) != GT_OK) {
     /* not reachable with the limits checked above; if it were, the memory
      * is already re-laid out, so the node must not go on as configured */
@@ -1275,6 +1264,7 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
       break;
     }
     build_index(n);
+    alloc_wait(n);
     break;
   case GT_H_START:
     if (!n->indexed || !n->has_camera || n->overflow) {
@@ -1390,11 +1380,9 @@ gt_node *gt_node_init(void *arena, uint32_t arena_bytes, gt_port *port) {
 
 /* Try the packet at index i of input src; 1 if it was consumed. */
 static int try_input(gt_node *n, unsigned src, uint32_t i) {
-  held_plan *h = held_find(n, src, i);
   if (src == SELF) {
     selfq_entry *e = &n->selfq[i];
-    if (h ? !try_held(n, h, e->chain)
-          : !try_packet(n, src, i, e->is_ret, &e->u.ray, &e->u.ret, e->chain))
+    if (!try_packet(n, e->is_ret, &e->u.ray, &e->u.ret, e->chain))
       return 0;
     selfq_remove(n, i);
     n->consumed++;
@@ -1405,12 +1393,6 @@ static int try_input(gt_node *n, unsigned src, uint32_t i) {
   uint32_t chain;
   if (gt_port_rx_peek(n->port, (int)src, i, &bytes, &len, &chain) != GT_OK)
     return 0;
-  if (h) {
-    if (!try_held(n, h, chain))
-      return 0;
-    link_remove(n, src, i);
-    return 1;
-  }
   int type = gt_wire_packet_type(bytes, len);
   int done;
   if (type == GT_PKT_SETUP && !n->indexed) { /* after SETUP_END: bad, as from the host */
@@ -1427,7 +1409,7 @@ static int try_input(gt_node *n, unsigned src, uint32_t i) {
     n->work.rx_packets++;
     if (gt_unpack_ret(bytes, len, &t) != GT_OK || t.px >= n->img_w || t.py >= n->img_h)
       goto bad;
-    done = try_packet(n, src, i, 1, 0, &t, chain);
+    done = try_packet(n, 1, 0, &t, chain);
   } else if (type == GT_PKT_RAY && n->indexed) {
     gt_ray r;
     n->work.rx_packets++;
@@ -1435,7 +1417,7 @@ static int try_input(gt_node *n, unsigned src, uint32_t i) {
         r.depth == 0 || r.depth > n->sp.max_depth ||
         (r.kind == GT_RAY_SHADOW ? r.light >= n->sp.nlights : r.light != 0))
       goto bad;
-    done = try_packet(n, src, i, 0, &r, 0, chain);
+    done = try_packet(n, 0, &r, 0, chain);
   } else {
     goto bad;
   }
@@ -1451,36 +1433,127 @@ bad: /* bytes that are not a valid packet: drop them, remember the link */
   return 1;
 }
 
+/* 1 if every output of the recorded plan has room now: plan_fits's check,
+ * the output that was full first. */
+static int wait_fits(gt_node *n, const wait_rec *w) {
+  gt_mailbox_acct trial;
+  int trial_used = 0;
+  n->work.wait_checks++;
+  /* most checks end at the link that was full */
+  unsigned f = w->out[w->first][0], fcls = w->out[w->first][1];
+  if (f != SELF &&
+      !gt_port_tx_room(n->port, (int)f, fcls, fcls == CLS_RETURN ? GT_RET_BYTES : GT_RAY_BYTES))
+    return 0;
+  for (unsigned k = 0; k < w->nout; k++) {
+    unsigned d = w->out[k][0], cls = w->out[k][1];
+    unsigned len = cls == CLS_RETURN ? GT_RET_BYTES : GT_RAY_BYTES;
+    if (d == SELF) { /* the own queue's outputs are admitted together */
+      uint8_t in_res;
+      if (!trial_used) {
+        trial = n->selfq_acct;
+        trial_used = 1;
+      }
+      if (n->selfq_count + k >= n->selfq_cap || gt_mb_admit(&trial, cls, len, &in_res) != GT_OK)
+        return 0;
+    } else if (!gt_port_tx_room(n->port, (int)d, cls, len)) {
+      return 0;
+    }
+  }
+  return 1;
+}
+
+/* Record the plan in n->outs (it found an output full) for packet i of
+ * input src, if it has a record. 1 if it has. */
+static int wait_record(gt_node *n, unsigned src, uint32_t i) {
+  if (i >= n->wait_known[src] || !n->plan_ready || n->nout > WAIT_OUTS || n->nout == 0)
+    return 0;
+  wait_rec *w = &n->wait[src][i];
+  w->nout = (uint8_t)n->nout;
+  w->first = n->fail_out < n->nout ? n->fail_out : 0;
+  for (unsigned k = 0; k < n->nout; k++) {
+    w->out[k][0] = (uint8_t)n->outs[k].dest;
+    w->out[k][1] = (uint8_t)n->outs[k].cls;
+  }
+  return 1;
+}
+
+/* The records for the memory the scene left: as many places per input as
+ * it can hold packets (the smallest is a return), scaled down to fit. */
+static void alloc_wait(gt_node *n) {
+  unsigned links = gt_route_link_mask(n->dims, n->cell);
+  uint32_t per_link =
+      n->mailbox_bytes * GT_MAILBOX_SCALE / (GT_RET_BYTES + GT_MAILBOX_SLOT_HEADER) + 1u;
+  uint32_t want[GT_LINKS + 1], total = 0;
+  for (unsigned k = 0; k <= GT_LINKS; k++) {
+    n->wait[k] = 0;
+    n->wait_cap[k] = n->wait_known[k] = 0;
+    want[k] = !GT_OPT_WAIT_RECORDS || n->overflow ? 0
+              : k == SELF                         ? n->selfq_cap
+              : (links >> k & 1u)                 ? per_link
+                                                  : 0;
+    total += want[k];
+  }
+  uint32_t start = (n->arena_used + 3u) & ~3u;
+  uint32_t room = n->arena_top > start ? (n->arena_top - start) / (uint32_t)sizeof(wait_rec) : 0;
+  for (unsigned k = 0; k <= GT_LINKS && total; k++) {
+    uint32_t cap = room >= total ? want[k] : (uint32_t)((uint64_t)want[k] * room / total);
+    if (!cap)
+      continue;
+    n->wait[k] = (wait_rec *)(void *)(n->arena + start);
+    n->wait_cap[k] = cap;
+    start += cap * (uint32_t)sizeof(wait_rec);
+  }
+  /* not counted in arena_used or the peak: memory that was free, lent to
+   * the records until the next CONFIG */
+}
+
 /* Returns 1 if a packet moved, 0 if there was none, -2 if some waiting
- * packets could not move and others remain untried, -1 if every waiting
- * packet has been tried since anything last changed (the node can only
- * wait for a neighbour). A move of our own resets the count: it may have
- * freed room in our own queue. */
+ * packets could not move and others remain untried, -1 if no waiting
+ * packet can move until something changes (the node can only wait for a
+ * neighbour).
+ *
+ * Inputs take turns; within one the oldest packets go first. A packet
+ * with its plan recorded is tried only once that plan fits, which is exact; any other packet is
+ * tried once after each change in the array (an arrival, room on a link, a packet leaving the
+ * node's own queue), and at most MAX_FAILED_TRIES of those per input and step, so a step does not
+ * plan a whole mailbox again. */
 static int take_input(gt_node *n) {
   int waiting = 0, untried = 0;
-  if (gt_port_changed(n->port))
+  if (gt_port_changed(n->port) || n->self_shrank)
     for (unsigned k = 0; k <= GT_LINKS; k++)
-      n->fails[k] = 0;
+      n->tried[k] = 0;
+  n->self_shrank = 0;
   for (unsigned k = 0; k <= GT_LINKS; k++) {
     unsigned src = (n->rr + k) % (GT_LINKS + 1u);
     uint32_t count = src == SELF ? n->selfq_count : gt_port_rx_count(n->port, (int)src);
-    uint32_t tries = count < MAX_FAILED_TRIES ? count : MAX_FAILED_TRIES;
     waiting |= count != 0;
-    for (uint32_t j = 0; j < tries; j++) {
-      uint32_t i = (n->cursor[src] + j) % count;
+    /* places that got a packet since: untried */
+    uint32_t upto = count < n->wait_cap[src] ? count : n->wait_cap[src];
+    for (uint32_t i = n->wait_known[src]; i < upto; i++)
+      n->wait[src][i].nout = 0;
+    if (upto > n->wait_known[src])
+      n->wait_known[src] = upto;
+    uint32_t fails = 0;
+    for (uint32_t i = 0; i < count; i++) {
+      const wait_rec *w = i < n->wait_known[src] ? &n->wait[src][i] : 0;
+      if (w && w->nout) {
+        if (!wait_fits(n, w))
+          continue;
+      } else if (i < n->tried[src]) {
+        continue; /* tried since the last change, and nothing to check */
+      } else if (fails == MAX_FAILED_TRIES) {
+        untried = 1;
+        break;
+      }
+      n->plan_ready = 0;
       if (try_input(n, src, i)) {
-        n->cursor[src] = i; /* the next packet slid into index i */
         n->rr = (uint8_t)(src + 1);
-        for (unsigned q = 0; q <= GT_LINKS; q++)
-          n->fails[q] = 0;
         return 1;
       }
+      fails++;
+      if (!wait_record(n, src, i))
+        n->tried[src] = i + 1u; /* no record, or no plan to keep in it */
     }
-    if (tries) {
-      n->cursor[src] = (n->cursor[src] + tries) % count;
-      n->fails[src] += tries;
-    }
-    untried |= n->fails[src] < count;
   }
   if (!waiting)
     return 0;

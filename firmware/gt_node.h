@@ -69,8 +69,8 @@ typedef struct {
   uint32_t eye_rays;      /* primary rays generated */
   uint32_t plan_checks;   /* plans checked for room on their outputs */
   uint32_t plans_blocked; /* ... and found an output full */
-  uint32_t plans_reused;  /* held plans tried again instead of recomputed */
   uint32_t pixels_sent;   /* pixels read back */
+  uint32_t wait_checks;   /* recorded plans of waiting packets checked for room */
 } gt_node_work;
 const gt_node_work *gt_node_work_of(const gt_node *n);
 

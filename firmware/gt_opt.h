@@ -89,15 +89,16 @@
 #define GT_OPT_EXACT_OVERLAP 1
 #endif
 
-/* GT_OPT_HELD_PLANS: a ray whose outputs are full keeps its plan (its
- * search and shading) and is tried again by a check for room alone, not
- * by tracing it again (gt_node.c, "held plans"). Costs about 0.6 KB of code
- * and 1 KB of the node's state in the arena (8 plans, 24 packets). In by
- * default: on a busy array most tries of a ray find an output full, and
- * each one repeated the ray's whole search. Without it every try traces
- * the ray again: the same picture and the same counts, more time. */
-#ifndef GT_OPT_HELD_PLANS
-#define GT_OPT_HELD_PLANS 1
+/* GT_OPT_WAIT_RECORDS: a packet whose plan found an output full keeps a
+ * record of the outputs its plan needs and is tried again only once they
+ * all have room, not at every change in the array (gt_node.c, "Waiting for
+ * room"). Costs about 0.5 KB of code; the records take only the arena the
+ * scene left at SETUP_END (16 bytes per packet an input can hold). In by
+ * default: on a busy array a blocked ray was planned (searched and shaded)
+ * again many times over. Without it every blocked packet is planned again
+ * after each change: the same picture and counts, more time. */
+#ifndef GT_OPT_WAIT_RECORDS
+#define GT_OPT_WAIT_RECORDS 1
 #endif
 
 /* ---- sanity: a misspelt or half-set option is a build error ---- */
@@ -113,8 +114,8 @@
 #if GT_OPT_EXACT_OVERLAP != 0 && GT_OPT_EXACT_OVERLAP != 1
 #error "GT_OPT_EXACT_OVERLAP must be 0 or 1"
 #endif
-#if GT_OPT_HELD_PLANS != 0 && GT_OPT_HELD_PLANS != 1
-#error "GT_OPT_HELD_PLANS must be 0 or 1"
+#if GT_OPT_WAIT_RECORDS != 0 && GT_OPT_WAIT_RECORDS != 1
+#error "GT_OPT_WAIT_RECORDS must be 0 or 1"
 #endif
 /* A feature that needs another says so here, e.g.
  *   #if GT_OPT_X && !GT_OPT_Y

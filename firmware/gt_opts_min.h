@@ -12,6 +12,6 @@
 #define GT_OPT_CONES 0
 #define GT_OPT_SMOOTH 0
 #define GT_OPT_EXACT_OVERLAP 0
-#define GT_OPT_HELD_PLANS 0
+#define GT_OPT_WAIT_RECORDS 0
 
 #endif

@@ -30,10 +30,16 @@ int gt_port_tx_room(gt_port *p, int link, unsigned cls, size_t len);
 int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t len,
                uint32_t chain);
 
-/* 1 if anything arrived in an incoming mailbox or left an outgoing one
- * since the last call (then clears it): a node that found every packet
- * blocked need not look again until this says so. */
-int gt_port_changed(gt_port *p);
+/* What happened since the last call (then clears it): GT_PORT_ROOM(l) if
+ * room was released in the mailbox of outgoing link l, GT_PORT_ARRIVED if
+ * anything arrived (a packet, host bytes); 0 if nothing. A node that found
+ * every packet blocked need not look again until this says so, and only
+ * room can unblock a packet. A port that cannot tell which returns
+ * GT_PORT_CHANGED_ALL for any change. */
+#define GT_PORT_ROOM(link) (1u << (link))
+#define GT_PORT_ARRIVED (1u << GT_LINKS)
+#define GT_PORT_CHANGED_ALL ((1u << (GT_LINKS + 1)) - 1u)
+unsigned gt_port_changed(gt_port *p);
 
 /* Host link. gt_port_host_peek: the message that has arrived (its length,
  * with *msg pointing at it in the port's own buffer, 0 if none, or

@@ -105,3 +105,29 @@ void gt_sort_u16(uint16_t *keys, uint16_t *vals, unsigned n) {
     mask = stack[sp].mask;
   }
 }
+
+static void sift_down(void *ctx, uint32_t root, uint32_t n, gt_sort_key_fn key,
+                      gt_sort_swap_fn swap) {
+  for (;;) {
+    uint32_t child = 2u * root + 1u;
+    if (child >= n)
+      return;
+    if (child + 1u < n && key(ctx, child + 1u) > key(ctx, child))
+      child++;
+    if (key(ctx, root) >= key(ctx, child))
+      return;
+    swap(ctx, root, child);
+    root = child;
+  }
+}
+
+void gt_sort_heap(void *ctx, uint32_t n, gt_sort_key_fn key, gt_sort_swap_fn swap) {
+  if (n < 2)
+    return;
+  for (uint32_t i = n / 2u; i-- > 0;)
+    sift_down(ctx, i, n, key, swap);
+  for (uint32_t end = n - 1u; end > 0; end--) {
+    swap(ctx, 0, end);
+    sift_down(ctx, 0, end, key, swap);
+  }
+}

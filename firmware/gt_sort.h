@@ -25,4 +25,14 @@
  */
 void gt_sort_u16(uint16_t *keys, uint16_t *vals, unsigned n);
 
+/*
+ * Sorts n items ascending by a 32-bit key, in place, through the caller's
+ * key and swap functions (heapsort: O(n log n), no memory, no recursion).
+ * Items whose keys are all different end in one order whatever order they
+ * started in.
+ */
+typedef uint32_t (*gt_sort_key_fn)(void *ctx, uint32_t i);
+typedef void (*gt_sort_swap_fn)(void *ctx, uint32_t i, uint32_t j);
+void gt_sort_heap(void *ctx, uint32_t n, gt_sort_key_fn key, gt_sort_swap_fn swap);
+
 #endif

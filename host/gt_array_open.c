@@ -16,7 +16,11 @@ static int open_sim(const gt_array_config *cfg, gt_array **out, char *err, size_
                       .schedule = cfg->schedule,
                       .seed = cfg->seed,
                       .freeze_node = cfg->freeze_node,
-                      .freeze_round = cfg->freeze_round};
+                      .freeze_round = cfg->freeze_round,
+                      .threads = cfg->threads,
+                      .timing = cfg->timing,
+                      .baud = cfg->baud,
+                      .quantum = cfg->quantum};
   memcpy(sc.dims, cfg->dims, 3);
   return gt_sim_create(&sc, out, err, errcap);
 }

@@ -30,6 +30,10 @@ typedef struct {
   uint64_t seed;
   unsigned freeze_node;
   uint64_t freeze_round;
+  unsigned threads; /* 0: one per core */
+  int timing;       /* GT_TIMING_* (gt_sim.h) */
+  uint32_t baud;    /* the modelled host lines (0: the default) */
+  uint32_t quantum; /* window length (0: the default) */
 } gt_array_config;
 
 /* The array in *out: GT_OK; or, with a message in err, GT_EINVAL (the

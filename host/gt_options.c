@@ -24,6 +24,11 @@ static const gt_cli_option render_options[] = {
     {"size", GT_OPT_SIZE, "WxH", "image size, up to 4096x4096 (default: the scene's)"},
     {"stats", GT_OPT_STATS, "FILE.json", "write statistics: rays, T_P, T_R, per-node counts"},
     {"heatmap", GT_OPT_HEATMAP, "FILE.png", "picture of the array coloured by each node's load"},
+    {"heatmap-of", GT_OPT_HEATMAP_OF, "passes|busy",
+     "what the heatmap shows: ray + return passes (default)\n"
+     "or busy time on the clock"},
+    {"timeline", GT_OPT_TIMELINE, "FILE.png",
+     "picture of every node's state (busy, blocked, idle)\nagainst time (in-process array)"},
     {"reference", GT_OPT_REFERENCE, NULL,
      "render with the double-precision reference build\n(gridtrace-reference; --transport sim)"},
     {"node-ram", GT_OPT_NODE_RAM, "BYTES", "memory per node (default 131072)"},
@@ -33,7 +38,9 @@ static const gt_cli_option render_options[] = {
      "qemu-m68k-static), serial (an array on serial ports:\n"
      "--port), usb or hid (a bridge board: --device)"},
     {"port", GT_OPT_PORT, "P0,P1,...", "serial: one port per node, in node-id order"},
-    {"baud", GT_OPT_BAUD, "B", "serial: line speed (default 115200)"},
+    {"baud", GT_OPT_BAUD, "B",
+     "serial: line speed (default 115200); in-process array:\n"
+     "the modelled RS-232 host lines (default 9600)"},
     {"device", GT_OPT_DEVICE, "VID:PID", "usb, hid: the bridge board (hex ids)"},
     {"line-timeout", GT_OPT_LINE_TIMEOUT, "S",
      "a node silent this long on its host line has failed\n(seconds, default 20)"},
@@ -51,7 +58,16 @@ static const gt_cli_option render_options[] = {
      "mailbox delays (the image must not change)"},
     {"seed", GT_OPT_SEED, "S", "the seed of --schedule random"},
     {"freeze-node", GT_OPT_FREEZE_NODE, "N@R",
-     "fault injection, in-process array: node N hangs at\nround R"},
+     "fault injection, in-process array: node N hangs at\nwindow R"},
+    {"threads", GT_OPT_THREADS, "N",
+     "in-process array: run the nodes on N threads, 1..64\n"
+     "(default: one per core; the result is the same)"},
+    {"timing", GT_OPT_TIMING, "none|68000",
+     "in-process array: the nodes' clock, 10 MHz 68000s\n"
+     "(default with --stats, --timeline) or none"},
+    {"quantum", GT_OPT_QUANTUM, "T",
+     "in-process array: window length, in cycles (68000) or\n"
+     "steps (none); default 20000 or 8"},
     {"quiet", GT_OPT_QUIET, NULL, "no summary, no progress bar"},
     HELP,
     VERSION,

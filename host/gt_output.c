@@ -176,6 +176,58 @@ static void stats_host_lines(gt_json *j, const gt_render_result *r) {
   gt_json_end(j);
 }
 
+/* The array's clock: the projected time of each phase, as the host saw
+ * them, in clock units and seconds (docs/timing.md). */
+static void stats_timing(gt_json *j, const gt_render_result *r) {
+  const gt_array_clock *k = &r->clock;
+  double hz = k->hz ? (double)k->hz : 1.0;
+  gt_json_kobject(j, "timing", GT_JSON_LINES);
+  gt_json_kstring(j, "clock", k->timed ? "68000" : "none");
+  gt_json_kstring(j, "unit", k->timed ? "cycles" : "steps");
+  gt_json_ku64(j, "hz", k->hz);
+  gt_json_ku64(j, "baud", k->baud);
+  gt_json_ku64(j, "quantum", k->quantum);
+  gt_json_ku64(j, "threads", k->threads);
+  gt_json_ku64(j, "windows", k->windows);
+  gt_json_kstring(j, "costs", k->source);
+  gt_json_ku64(j, "setup_cycles", r->clock_setup_end);
+  gt_json_ku64(j, "trace_cycles", r->clock_frame_end - r->clock_setup_end);
+  gt_json_ku64(j, "readback_cycles", r->clock_readback_end - r->clock_frame_end);
+  gt_json_ku64(j, "frame_cycles", r->clock_readback_end);
+  if (k->timed) {
+    gt_json_kdouble(j, "setup_seconds", r->clock_setup_end / hz, 3);
+    gt_json_kdouble(j, "trace_seconds", (r->clock_frame_end - r->clock_setup_end) / hz, 3);
+    gt_json_kdouble(j, "readback_seconds", (r->clock_readback_end - r->clock_frame_end) / hz, 3);
+    gt_json_kdouble(j, "frame_seconds", r->clock_readback_end / hz, 3);
+  }
+  uint64_t busiest = 0, to_node = 0, to_host = 0, line_max = 0;
+  unsigned busiest_node = 0, line_node = 0;
+  for (unsigned i = 0; i < r->nodes; i++) {
+    const gt_array_node_time *t = &r->node_time[i];
+    if (r->node_time_frame[i].busy > busiest) {
+      busiest = r->node_time_frame[i].busy;
+      busiest_node = i;
+    }
+    to_node += t->line_to_node_bytes;
+    to_host += t->line_to_host_bytes;
+    uint64_t line =
+        t->line_to_node_busy > t->line_to_host_busy ? t->line_to_node_busy : t->line_to_host_busy;
+    if (line > line_max) {
+      line_max = line;
+      line_node = i;
+    }
+  }
+  gt_json_ku64(j, "busiest_node", busiest_node);
+  gt_json_ku64(j, "busiest_busy_cycles", busiest);
+  gt_json_kobject(j, "host_lines", GT_JSON_INLINE);
+  gt_json_ku64(j, "bytes_to_nodes", to_node);
+  gt_json_ku64(j, "bytes_from_nodes", to_host);
+  gt_json_ku64(j, "busiest_node", line_node);
+  gt_json_ku64(j, "busiest_cycles", line_max);
+  gt_json_end(j);
+  gt_json_end(j);
+}
+
 /* One line per node: its place and its counts. */
 static void stats_nodes(gt_json *j, const gt_render_result *r, const gt_render_opts *o) {
   gt_json_karray(j, "nodes", GT_JSON_LINES);
@@ -195,6 +247,26 @@ static void stats_nodes(gt_json *j, const gt_render_result *r, const gt_render_o
     gt_json_ku64(j, "mem_bytes", n[GT_NODE_MEM]);
     gt_json_ku64(j, "mailbox_peak_bytes", n[GT_NODE_MAILBOX_PEAK]);
     gt_json_ku64(j, "selfq_peak_bytes", n[GT_NODE_SELFQ_PEAK]);
+    if (r->has_clock) {
+      /* from START to the frame's end: what the frame took of the node */
+      const gt_array_node_time *f = &r->node_time_frame[i];
+      uint64_t span = r->clock_frame_end - r->clock_setup_end;
+      gt_json_ku64(j, "busy_cycles", f->busy);
+      gt_json_ku64(j, "blocked_cycles", f->blocked);
+      gt_json_ku64(j, "idle_cycles", f->idle);
+      gt_json_ku64(j, "busy_cycles_total", r->node_time[i].busy);
+      gt_json_ku64(j, "steps", f->steps);
+      gt_json_karray(j, "link_bytes", GT_JSON_INLINE);
+      for (int l = 0; l < 6; l++)
+        gt_json_u64(j, f->link[l].bytes);
+      gt_json_end(j);
+      /* the mailbox's mean fill over the frame, as a part of its size */
+      gt_json_karray(j, "link_fill", GT_JSON_INLINE);
+      for (int l = 0; l < 6; l++)
+        gt_json_double(
+            j, span ? (double)f->link[l].fill_area / ((double)span * o->mailbox_bytes) : 0.0, 4);
+      gt_json_end(j);
+    }
     gt_json_end(j);
   }
   gt_json_end(j);
@@ -208,6 +280,8 @@ static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_op
   stats_frame(j, r);
   if (r->has_lines)
     stats_host_lines(j, r);
+  if (r->has_clock)
+    stats_timing(j, r);
   gt_json_kobject(j, "seconds", GT_JSON_INLINE);
   gt_json_kdouble(j, "setup", r->seconds_setup, 3);
   gt_json_kdouble(j, "frame", r->seconds_frame, 3);
@@ -260,4 +334,12 @@ void gt_print_summary(const gt_render_result *r, const gt_render_opts *o, double
            (unsigned long long)r->line_retransmits, (unsigned long long)r->line_bad_frames);
   printf("  time      %.2f s (set-up %.2f s, frame %.2f s)\n", seconds, r->seconds_setup,
          r->seconds_frame);
+  if (r->has_clock && r->clock.timed) {
+    double hz = r->clock.hz;
+    printf("  68000     %.1f s projected at 10 MHz, %u baud: set-up %.1f s, frame %.1f s, "
+           "read-back %.1f s\n",
+           r->clock_readback_end / hz, r->clock.baud, r->clock_setup_end / hz,
+           (r->clock_frame_end - r->clock_setup_end) / hz,
+           (r->clock_readback_end - r->clock_frame_end) / hz);
+  }
 }

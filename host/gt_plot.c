@@ -1344,3 +1344,112 @@ int gt_heatmap_oriented(gt_canvas *c, const double *values, unsigned nx, unsigne
     gt_canvas_free(c);
   return ok ? GT_OK : GT_EFAIL;
 }
+
+/* ---- timeline: node states against time ---- */
+
+#define TL_BUSY 0x2CA02Cu    /* green */
+#define TL_BLOCKED 0xD62728u /* red */
+#define TL_IDLE 0xE8E8E8u    /* light grey */
+
+/* The colour of a bucket: the states' colours mixed by their shares. */
+static uint32_t tl_colour(const uint32_t s[3]) {
+  double total = (double)s[0] + s[1] + s[2];
+  if (total <= 0)
+    return COL_WHITE;
+  const uint32_t col[3] = {TL_BUSY, TL_BLOCKED, TL_IDLE};
+  double rgb[3] = {0, 0, 0};
+  for (int k = 0; k < 3; k++)
+    for (int ch = 0; ch < 3; ch++)
+      rgb[ch] += (double)s[k] / total * (double)(col[k] >> (16 - 8 * ch) & 255u);
+  uint32_t out = 0;
+  for (int ch = 0; ch < 3; ch++)
+    out = out << 8 | (uint32_t)(rgb[ch] + 0.5);
+  return out;
+}
+
+int gt_timeline(gt_canvas *c, unsigned nodes, unsigned buckets, const uint32_t (*state)[3],
+                double seconds_per_bucket, const char *title) {
+  if (!c || !state || nodes == 0 || buckets == 0 || !(seconds_per_bucket > 0))
+    return GT_EINVAL;
+  const int left = 64, right = 24, top = 44, bottom = 64;
+  int row = nodes <= 60 ? 8 : nodes <= 150 ? 4 : nodes <= 600 ? 1 : 0;
+  int plot_h = row ? (int)nodes * row : 600;
+  int plot_w = 900;
+  int rc = gt_canvas_init(c, (unsigned)(left + plot_w + right), (unsigned)(top + plot_h + bottom),
+                          COL_WHITE);
+  if (rc != GT_OK)
+    return rc;
+  painter p;
+  if ((rc = painter_open(&p, c)) != GT_OK) {
+    gt_canvas_free(c);
+    return rc;
+  }
+  cairo_t *cr = p.cr;
+  /* each pixel column and row sums the buckets and nodes that fall in it */
+  for (int y = 0; y < plot_h; y++) {
+    unsigned n0 = (unsigned)((uint64_t)y * nodes / (unsigned)plot_h);
+    unsigned n1 = (unsigned)((uint64_t)(y + 1) * nodes / (unsigned)plot_h);
+    if (n1 <= n0)
+      n1 = n0 + 1;
+    for (int x = 0; x < plot_w; x++) {
+      unsigned b0 = (unsigned)((uint64_t)x * buckets / (unsigned)plot_w);
+      unsigned b1 = (unsigned)((uint64_t)(x + 1) * buckets / (unsigned)plot_w);
+      if (b1 <= b0)
+        b1 = b0 + 1;
+      uint32_t s[3] = {0, 0, 0};
+      uint64_t acc[3] = {0, 0, 0};
+      for (unsigned n = n0; n < n1 && n < nodes; n++)
+        for (unsigned b = b0; b < b1 && b < buckets; b++)
+          for (int k = 0; k < 3; k++)
+            acc[k] += state[(size_t)n * buckets + b][k];
+      uint64_t mx = acc[0] > acc[1] ? acc[0] : acc[1];
+      mx = mx > acc[2] ? mx : acc[2];
+      unsigned shift = 0;
+      while ((mx >> shift) > UINT32_MAX)
+        shift++;
+      for (int k = 0; k < 3; k++)
+        s[k] = (uint32_t)(acc[k] >> shift);
+      fill_px(cr, left + x, top + y, 1, 1, tl_colour(s));
+    }
+  }
+  frame_px(cr, left - 1, top - 1, plot_w + 2, plot_h + 2, COL_FRAME);
+  set_font(cr, 12, 0);
+  /* time axis: five ticks */
+  double total_s = seconds_per_bucket * buckets;
+  for (int k = 0; k <= 5; k++) {
+    char lab[32];
+    double t = total_s * k / 5;
+    snprintf(lab, sizeof lab, t >= 100 ? "%.0f" : t >= 10 ? "%.1f" : "%.2f", t);
+    int x = left + plot_w * k / 5;
+    fill_px(cr, x, top + plot_h + 1, 1, 5, COL_FRAME);
+    text_at(cr, x, top + plot_h + 14, lab, ALIGN_CENTRE, COL_TEXT);
+  }
+  text_at(cr, left + plot_w / 2.0, top + plot_h + 32, "projected time, s (10 MHz 68000s)",
+          ALIGN_CENTRE, COL_TEXT);
+  char lab[32];
+  text_at(cr, left - 6, top + 4, "0", ALIGN_RIGHT, COL_TEXT);
+  snprintf(lab, sizeof lab, "%u", nodes - 1);
+  text_at(cr, left - 6, top + plot_h - 4, lab, ALIGN_RIGHT, COL_TEXT);
+  text_up(cr, left - 30, top + plot_h / 2.0, "node", COL_TEXT);
+  /* legend */
+  const char *names[3] = {"busy", "blocked (full mailbox)", "idle"};
+  const uint32_t cols[3] = {TL_BUSY, TL_BLOCKED, TL_IDLE};
+  double lx = left;
+  for (int k = 0; k < 3; k++) {
+    fill_px(cr, lx, top + plot_h + 44, 12, 12, cols[k]);
+    frame_px(cr, lx, top + plot_h + 44, 12, 12, COL_LEGEND_EDGE);
+    text_at(cr, lx + 16, top + plot_h + 50, names[k], ALIGN_LEFT, COL_TEXT);
+    lx += 16 + text_w(cr, names[k]) + 24;
+  }
+  if (has_text(title)) {
+    set_font(cr, 14, 1);
+    text_at(cr, left, 20, title, ALIGN_LEFT, COL_TEXT);
+  }
+  int ok = painter_ok(&p);
+  painter_close(&p);
+  if (!ok) {
+    gt_canvas_free(c);
+    return GT_EFAIL;
+  }
+  return GT_OK;
+}

@@ -189,4 +189,15 @@ int gt_heatmap_layout_compute(unsigned w, unsigned h, unsigned nx, unsigned ny, 
 void gt_heatmap_cell_rect(const gt_heatmap_layout *L, unsigned x, unsigned y, unsigned z, int *px,
                           int *py, int *side);
 
+/*
+ * A timeline of an array's nodes: one row per node (node 0 at the top),
+ * time to the right, each pixel the mix of the states (busy green, blocked
+ * red, idle grey) of the nodes and time buckets it covers, in proportion
+ * to their time. state[node * buckets + b] = {busy, blocked, idle} of node
+ * in bucket b. Allocates the canvas (free it with gt_canvas_free). GT_OK,
+ * GT_EINVAL, GT_ENOMEM or GT_EFAIL.
+ */
+int gt_timeline(gt_canvas *c, unsigned nodes, unsigned buckets, const uint32_t (*state)[3],
+                double seconds_per_bucket, const char *title);
+
 #endif

@@ -446,6 +446,10 @@ static int create_array(const gt_render_opts *o, gt_array **out, char *err, size
   ac.seed = o->seed;
   ac.freeze_node = o->freeze_node;
   ac.freeze_round = o->freeze_round;
+  ac.threads = o->threads;
+  ac.timing = o->timing;
+  ac.baud = o->sim_baud;
+  ac.quantum = o->quantum;
   gt_array *arr;
   int rc;
   if ((rc = gt_array_open(&ac, &arr, err, errcap)) != GT_OK)
@@ -453,6 +457,13 @@ static int create_array(const gt_render_opts *o, gt_array **out, char *err, size
   if (o->trace_dir && (rc = gt_array_trace(arr, o->trace_dir, err, errcap)) != GT_OK) {
     gt_array_destroy(arr);
     return rc;
+  }
+  if (o->timeline && (rc = gt_array_timeline_start(arr)) != GT_OK) {
+    snprintf(err, errcap,
+             rc == GT_ENOTSUP ? "--timeline: only the in-process array keeps a clock"
+                              : "--timeline: out of memory");
+    gt_array_destroy(arr);
+    return rc == GT_ENOTSUP ? GT_EINVAL : rc;
   }
   *out = arr;
   return GT_OK;
@@ -563,18 +574,61 @@ static int set_up(link_ctx *c, const gt_mapped_scene *ms, const char *scene_path
   return check_memory(c);
 }
 
+/* Every node's time so far (NULL without a clock, or out of memory:
+ * the statistics then go without it). */
+static gt_array_node_time *node_times(link_ctx *c) {
+  gt_array_clock k;
+  if (!gt_array_clock_of(c->arr, &k))
+    return NULL;
+  gt_array_node_time *t = calloc(c->n, sizeof *t);
+  for (unsigned id = 0; t && id < c->n; id++)
+    gt_array_node_time_of(c->arr, id, &t[id]);
+  return t;
+}
+
+/* The array's time now (0 without a clock). */
+static uint64_t array_now(const gt_array *a) {
+  gt_array_clock k;
+  return gt_array_clock_of(a, &k) ? k.now : 0;
+}
+
 /* The frame: START, then status waves until it is over. */
 static int run_frame(link_ctx *c, const gt_render_opts *o, uint64_t host_emitted,
                      gt_render_result *res) {
   int rc;
   res->line_bytes_setup = line_bytes(c->arr, c->n);
+  res->clock_setup_end = array_now(c->arr);
+  gt_array_node_time *at_start = node_times(c);
   double t0 = now_seconds();
   if ((rc = request_all(c, GT_H_START)))
     return rc;
   res->waves = 0;
-  if ((rc = wait_quiet(c, host_emitted, o->progress, (uint64_t)o->width * o->height, &res->waves)))
+  if ((rc =
+           wait_quiet(c, host_emitted, o->progress, (uint64_t)o->width * o->height, &res->waves))) {
+    free(at_start);
     return rc;
+  }
   res->frame_complete = 1;
+  res->clock_frame_end = array_now(c->arr);
+  res->node_time_frame = node_times(c);
+  for (unsigned id = 0; at_start && res->node_time_frame && id < c->n; id++) {
+    gt_array_node_time *f = &res->node_time_frame[id];
+    const gt_array_node_time *s = &at_start[id];
+    f->busy -= s->busy;
+    f->blocked -= s->blocked;
+    f->idle -= s->idle;
+    f->steps -= s->steps;
+    for (int l = 0; l < 6; l++) {
+      f->link[l].packets -= s->link[l].packets;
+      f->link[l].bytes -= s->link[l].bytes;
+      f->link[l].fill_area -= s->link[l].fill_area;
+    }
+    f->line_to_node_bytes -= s->line_to_node_bytes;
+    f->line_to_host_bytes -= s->line_to_host_bytes;
+    f->line_to_node_busy -= s->line_to_node_busy;
+    f->line_to_host_busy -= s->line_to_host_busy;
+  }
+  free(at_start);
   res->seconds_frame = now_seconds() - t0;
   res->line_bytes_frame = line_bytes(c->arr, c->n) - res->line_bytes_setup;
   return GT_OK;
@@ -650,7 +704,38 @@ static int read_back(link_ctx *c, const gt_render_opts *o, gt_render_result *res
     }
   }
   res->line_bytes_readback = line_bytes(c->arr, c->n) - before;
+  res->clock_readback_end = array_now(c->arr);
   return GT_OK;
+}
+
+/* The clock's account of every node, and the timeline if recorded. */
+static void collect_clock(link_ctx *c, gt_render_result *res) {
+  if (!gt_array_clock_of(c->arr, &res->clock))
+    return;
+  res->node_time = node_times(c);
+  if (!res->node_time || !res->node_time_frame)
+    return; /* the statistics go without it (out of memory at the end) */
+  res->has_clock = 1;
+  gt_array_timeline t0;
+  if (!gt_array_timeline_of(c->arr, 0, &t0))
+    return;
+  res->timeline = calloc(c->n, sizeof *res->timeline);
+  res->timeline_state = calloc((size_t)c->n * (t0.buckets ? t0.buckets : 1), sizeof(uint32_t[3]));
+  if (!res->timeline || !res->timeline_state) {
+    free(res->timeline);
+    free(res->timeline_state);
+    res->timeline = NULL;
+    res->timeline_state = NULL;
+    return;
+  }
+  for (unsigned id = 0; id < c->n; id++) {
+    gt_array_timeline t;
+    gt_array_timeline_of(c->arr, id, &t);
+    memcpy(res->timeline_state + (size_t)id * t0.buckets, t.state, t0.buckets * sizeof t.state[0]);
+    res->timeline[id] = t;
+    res->timeline[id].buckets = t0.buckets;
+    res->timeline[id].state = (const uint32_t(*)[3])(res->timeline_state + (size_t)id * t0.buckets);
+  }
 }
 
 /* The per-node table and the totals from the last status wave, the
@@ -671,6 +756,7 @@ static void collect_stats(link_ctx *c, const gt_mapped_scene *ms, gt_render_resu
   }
   gt_array_schedule_stats(c->arr, &res->delayed_packets, &res->delay_rounds);
   res->unique_surfaces = ms->nsurf;
+  collect_clock(c, res);
   for (unsigned id = 0; id < c->n; id++) {
     gt_hl_stats ls;
     if (!gt_array_line_stats(c->arr, id, &ls))
@@ -749,5 +835,9 @@ out:
 void gt_render_result_free(gt_render_result *res) {
   free(res->rgb);
   free(res->node);
+  free(res->node_time);
+  free(res->node_time_frame);
+  free(res->timeline);
+  free(res->timeline_state);
   memset(res, 0, sizeof *res);
 }

@@ -32,6 +32,11 @@ typedef struct {
   uint64_t seed;
   unsigned freeze_node; /* --freeze-node N@R: N + 1 (0: none), from round R */
   uint64_t freeze_round;
+  unsigned threads;  /* --threads: 0 for one per core */
+  int timing;        /* --timing: GT_TIMING_* (sim/gt_sim.h) */
+  uint32_t sim_baud; /* --baud of the modelled host lines (0: 9600) */
+  uint32_t quantum;  /* --quantum (0: the default) */
+  int timeline;      /* record node states over time (--timeline) */
 } gt_render_opts;
 
 enum {
@@ -71,6 +76,15 @@ typedef struct {
   uint64_t delayed_packets, delay_rounds; /* --schedule random: held in mailboxes */
   unsigned line_busiest_node;
   double seconds_setup, seconds_frame;
+  /* the array's clock (in-process array), and the moments the host saw:
+   * set-up done (START sent), the frame's end seen, read-back done */
+  int has_clock;
+  gt_array_clock clock;
+  uint64_t clock_setup_end, clock_frame_end, clock_readback_end;
+  gt_array_node_time *node_time;       /* per node, when has_clock: the whole render */
+  gt_array_node_time *node_time_frame; /* ... from START to the frame's end */
+  gt_array_timeline *timeline;         /* per node, when o->timeline */
+  uint32_t (*timeline_state)[3];       /* their buckets, node after node */
 } gt_render_result;
 
 /* GT_OK; or on failure a GT_E* code (GT_EINVAL: the scene or an option

@@ -51,9 +51,10 @@ static int run_reference(int argc, char **argv) {
   return GT_EXIT_FAIL;
 }
 
-/* The array, one cell per node, coloured by its load (ray + return passes). */
+/* The array, one cell per node, coloured by its load: ray + return
+ * passes, or (busy) its busy time in the frame on the 68000 clock. */
 static int write_heatmap(const char *path, const gt_render_result *r, const gt_render_opts *o,
-                         const char *scene, char *err, size_t errcap) {
+                         const char *scene, int busy, char *err, size_t errcap) {
   double *v = malloc(r->nodes * sizeof *v);
   gt_canvas c;
   char title[300];
@@ -62,15 +63,23 @@ static int write_heatmap(const char *path, const gt_render_result *r, const gt_r
     snprintf(err, errcap, "%s: out of memory", path);
     return GT_ENOMEM;
   }
+  busy = busy && r->has_clock && r->clock.timed;
   for (unsigned i = 0; i < r->nodes; i++)
-    v[i] = (double)(r->node[i][GT_NODE_RAY_PASSES] + r->node[i][GT_NODE_RETURN_PASSES]);
+    v[i] = busy ? (double)r->node_time_frame[i].busy / r->clock.hz
+                : (double)(r->node[i][GT_NODE_RAY_PASSES] + r->node[i][GT_NODE_RETURN_PASSES]);
   const char *base = strrchr(scene, '/');
-  snprintf(title, sizeof title, "load per node: %s on %ux%u%s%.0u, T_P %llu",
-           base ? base + 1 : scene, o->dims[0], o->dims[1], o->cubic ? "x" : "",
-           o->cubic ? o->dims[2] : 0, (unsigned long long)r->t_p);
+  if (busy)
+    snprintf(title, sizeof title, "busy time per node: %s on %ux%u%s%.0u, frame %.1f s",
+             base ? base + 1 : scene, o->dims[0], o->dims[1], o->cubic ? "x" : "",
+             o->cubic ? o->dims[2] : 0,
+             (double)(r->clock_frame_end - r->clock_setup_end) / r->clock.hz);
+  else
+    snprintf(title, sizeof title, "load per node: %s on %ux%u%s%.0u, T_P %llu",
+             base ? base + 1 : scene, o->dims[0], o->dims[1], o->cubic ? "x" : "",
+             o->cubic ? o->dims[2] : 0, (unsigned long long)r->t_p);
   /* rows top to bottom, like the image: array y runs down the picture */
   int rc = gt_heatmap_oriented(&c, v, o->dims[0], o->dims[1], o->dims[2], title,
-                               "ray + return passes", 1);
+                               busy ? "busy s (10 MHz 68000)" : "ray + return passes", 1);
   if (rc == GT_OK) {
     rc = gt_canvas_write_png(&c, path, err, errcap);
   } else {
@@ -81,6 +90,31 @@ static int write_heatmap(const char *path, const gt_render_result *r, const gt_r
   gt_canvas_free(&c);
   free(v);
   return rc;
+}
+
+/* Every node's state against the clock, set-up to read-back. */
+static int write_timeline(const char *path, const gt_render_result *r, const gt_render_opts *o,
+                          const char *scene, char *err, size_t errcap) {
+  if (!r->timeline || !r->clock.timed || !r->timeline[0].buckets) {
+    snprintf(err, errcap, "%s: no timeline was recorded", path);
+    return GT_EFAIL;
+  }
+  gt_canvas c;
+  char title[300];
+  const char *base = strrchr(scene, '/');
+  snprintf(title, sizeof title, "%s on %ux%u%s%.0u: %.1f s at 10 MHz, %u baud host lines",
+           base ? base + 1 : scene, o->dims[0], o->dims[1], o->cubic ? "x" : "",
+           o->cubic ? o->dims[2] : 0, (double)r->clock_readback_end / r->clock.hz, r->clock.baud);
+  memset(&c, 0, sizeof c);
+  int rc =
+      gt_timeline(&c, r->nodes, r->timeline[0].buckets, (const uint32_t(*)[3])r->timeline_state,
+                  (double)r->timeline[0].bucket_len / r->clock.hz, title);
+  if (rc == GT_OK)
+    rc = gt_canvas_write_png(&c, path, err, errcap);
+  else
+    snprintf(err, errcap, "%s: cannot draw the timeline", path);
+  gt_canvas_free(&c);
+  return rc == GT_EINVAL ? GT_EFAIL : rc;
 }
 
 /* "X,Y,Z" into v (finite numbers only). */
@@ -102,7 +136,9 @@ static int parse_triple(const char *s, double v[3]) {
 typedef struct {
   const char *scene_path, *out, *stats, *heatmap;
   unsigned long dims[3], size[3];
-  int ndims, quiet, reference, seed_given;
+  int ndims, quiet, reference, seed_given, baud_given, timing_given;
+  const char *timeline;
+  int heatmap_busy;
   const char *transport, *ports, *device;
   unsigned long baud;
   uint16_t vid, pid;
@@ -207,6 +243,7 @@ static int take_transport_option(const gt_cli *c, int key, render_args *a) {
   case GT_OPT_BAUD:
     if (gt_arg_uint(c->value, 1, 4000000, &a->baud) || !gt_lines_baud_ok(a->baud))
       return gt_cli_error(c->cmd, "--baud '%s': expected a serial rate such as 115200", v);
+    a->baud_given = 1;
     return 0;
   case GT_OPT_DEVICE:
     if (gt_parse_vidpid(c->value, &a->vid, &a->pid) != GT_OK)
@@ -240,7 +277,23 @@ static int take_sim_option(const gt_cli *c, int key, render_args *a) {
     a->o.seed = node;
     a->seed_given = 1;
     return 0;
-  case GT_OPT_FREEZE_NODE: /* N@R: node N hangs at round R of the in-process array */
+  case GT_OPT_THREADS:
+    if (gt_arg_uint(c->value, 1, 64, &node) < 0)
+      return gt_cli_error(c->cmd, "--threads '%s': expected 1..64", v);
+    a->o.threads = (unsigned)node;
+    return 0;
+  case GT_OPT_TIMING:
+    if (strcmp(v, "none") && strcmp(v, "68000"))
+      return gt_cli_error(c->cmd, "--timing '%s': expected none or 68000", v);
+    a->o.timing = !strcmp(v, "68000") ? GT_TIMING_68000 : GT_TIMING_NONE;
+    a->timing_given = 1;
+    return 0;
+  case GT_OPT_QUANTUM:
+    if (gt_arg_uint(c->value, 1, 100000000, &node) < 0)
+      return gt_cli_error(c->cmd, "--quantum '%s': expected 1..100000000", v);
+    a->o.quantum = (uint32_t)node;
+    return 0;
+  case GT_OPT_FREEZE_NODE: /* N@R: node N hangs at window R of the in-process array */
     rest = gt_arg_split(c->value, '@', nbuf, sizeof nbuf);
     if (!rest || gt_arg_uint(nbuf, 0, 65534, &node) < 0 ||
         gt_arg_uint(rest, 0, ULONG_MAX, &round) < 0)
@@ -321,7 +374,18 @@ static int take_render_option(gt_cli *c, int key, void *ctx) {
   case GT_OPT_SEED:
   case GT_OPT_FREEZE_NODE:
   case GT_OPT_ACCEL:
+  case GT_OPT_THREADS:
+  case GT_OPT_TIMING:
+  case GT_OPT_QUANTUM:
     return take_sim_option(c, key, a);
+  case GT_OPT_TIMELINE:
+    return take_path(c, "a file name", &a->timeline);
+  case GT_OPT_HEATMAP_OF:
+    if (!c->value || (strcmp(c->value, "passes") && strcmp(c->value, "busy")))
+      return gt_cli_error(c->cmd, "--heatmap-of '%s': expected passes or busy",
+                          c->value ? c->value : "");
+    a->heatmap_busy = !strcmp(c->value, "busy");
+    return 0;
   default:
     return take_camera_option(c, key, a);
   }
@@ -358,6 +422,16 @@ static int check_render_args(const render_args *a) {
     return gt_cli_error(cmd, "--freeze-node: the array has no node %u", a->o.freeze_node - 1u);
   if (a->seed_given && a->o.schedule != GT_SCHEDULE_RANDOM)
     return gt_cli_error(cmd, "--seed is for --schedule random");
+  if (!is_sim(a) && (a->o.threads || a->timing_given || a->o.quantum || a->timeline))
+    return gt_cli_error(cmd,
+                        "--threads, --timing, --quantum and --timeline are for --transport sim "
+                        "(the in-process array), not '%s'",
+                        a->transport);
+  if (a->timing_given && a->o.timing == GT_TIMING_NONE && (a->timeline || a->heatmap_busy))
+    return gt_cli_error(cmd, "--%s needs the clock: not with --timing none",
+                        a->timeline ? "timeline" : "heatmap-of busy");
+  if (a->heatmap_busy && !a->heatmap)
+    return gt_cli_error(cmd, "--heatmap-of needs --heatmap FILE.png");
   return 0;
 }
 
@@ -468,12 +542,22 @@ static int write_render_outputs(const render_args *a, const gt_render_result *re
     unlink(a->out);
     return gt_exit_status(rc);
   }
-  if (a->heatmap &&
-      (rc = write_heatmap(a->heatmap, res, &a->o, a->scene_path, err, sizeof err)) != GT_OK) {
+  if (a->heatmap && (rc = write_heatmap(a->heatmap, res, &a->o, a->scene_path, a->heatmap_busy, err,
+                                        sizeof err)) != GT_OK) {
     fprintf(stderr, "gridtrace: %s\n", err);
     unlink(a->out);
     if (a->stats)
       unlink(a->stats);
+    return gt_exit_status(rc);
+  }
+  if (a->timeline &&
+      (rc = write_timeline(a->timeline, res, &a->o, a->scene_path, err, sizeof err)) != GT_OK) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    unlink(a->out);
+    if (a->stats)
+      unlink(a->stats);
+    if (a->heatmap)
+      unlink(a->heatmap);
     return gt_exit_status(rc);
   }
   return GT_EXIT_OK;
@@ -495,6 +579,14 @@ static int cmd_render(int argc, char **argv) {
     return rc;
   if (a.reference && !GT_REFERENCE)
     return run_reference(argc, argv);
+  if (is_sim(&a)) {
+    /* the clock costs little: on whenever its numbers are asked for */
+    if (!a.timing_given && (a.stats || a.timeline || a.heatmap_busy))
+      a.o.timing = GT_TIMING_68000;
+    if (a.baud_given)
+      a.o.sim_baud = (uint32_t)a.baud;
+    a.o.timeline = a.timeline != NULL;
+  }
   char node_prog[PATH_MAX];
   const char *node_argv[8] = {NULL};
   if ((rc = choose_transport(&a, node_prog, sizeof node_prog, node_argv)) != 0)

@@ -110,6 +110,22 @@ uint64_t gt_array_mailbox_into(const gt_array *a, unsigned id, uint32_t per_link
   return 0;
 }
 
+int gt_array_clock_of(const gt_array *a, gt_array_clock *out) {
+  return a->ops->clock ? a->ops->clock(a, out) : 0;
+}
+
+int gt_array_node_time_of(const gt_array *a, unsigned id, gt_array_node_time *out) {
+  return id < a->nnodes && a->ops->node_time ? a->ops->node_time(a, id, out) : 0;
+}
+
+int gt_array_timeline_start(gt_array *a) {
+  return a->ops->timeline_start ? a->ops->timeline_start(a) : GT_ENOTSUP;
+}
+
+int gt_array_timeline_of(const gt_array *a, unsigned id, gt_array_timeline *out) {
+  return id < a->nnodes && a->ops->timeline ? a->ops->timeline(a, id, out) : 0;
+}
+
 void gt_array_schedule_stats(const gt_array *a, uint64_t *delayed, uint64_t *rounds) {
   *delayed = *rounds = 0;
   if (a->ops->schedule_stats)

@@ -28,6 +28,38 @@
 
 typedef struct gt_array gt_array;
 
+/* The array's clock (the in-process array: sim/gt_timing.h). */
+typedef struct {
+  int timed;          /* 1: 68000 cycles at hz; 0: one unit per step */
+  uint32_t hz;        /* clock units per second (0 untimed) */
+  uint32_t baud;      /* host lines (0: messages pass at once) */
+  uint32_t quantum;   /* window length, in clock units */
+  unsigned threads;   /* threads the nodes ran on */
+  uint64_t now;       /* the array's time */
+  uint64_t windows;   /* windows run (barriers) */
+  const char *source; /* where the costs come from */
+} gt_array_clock;
+
+/* One node's time and traffic, from the array's clock. */
+typedef struct {
+  uint64_t busy, blocked, idle; /* clock units */
+  uint64_t steps;
+  struct {
+    uint64_t packets, bytes; /* sent out on the link */
+    uint64_t fill_area;      /* sum over time of the bytes its mailbox held x time */
+  } link[6];
+  uint64_t line_to_node_bytes, line_to_host_bytes; /* on its host line, framed */
+  uint64_t line_to_node_busy, line_to_host_busy;   /* clock units the line was sending */
+} gt_array_node_time;
+
+/* A node's state over time, for --timeline: per bucket of bucket_len
+ * clock units, the busy, blocked and idle units. */
+typedef struct {
+  unsigned buckets;
+  uint64_t bucket_len;
+  const uint32_t (*state)[3]; /* [bucket][busy, blocked, idle] */
+} gt_array_timeline;
+
 /* Entries marked optional may be NULL: the gt_array_* call then gives the
  * answer stated there. Node ids are checked before a backend is called. */
 typedef struct {
@@ -54,6 +86,15 @@ typedef struct {
   /* Optional (0, 0): packets held back by a random schedule, and the
    * rounds they waited in all. */
   void (*schedule_stats)(const gt_array *a, uint64_t *delayed, uint64_t *rounds);
+  /* Optional (0): the array's clock into *out, 1; 0 where there is none. */
+  int (*clock)(const gt_array *a, gt_array_clock *out);
+  /* Optional (0): node id's time and traffic into *out, 1. */
+  int (*node_time)(const gt_array *a, unsigned id, gt_array_node_time *out);
+  /* Optional (0): start recording node states for a timeline (call before
+   * the frame): GT_OK or GT_ENOMEM. */
+  int (*timeline_start)(gt_array *a);
+  /* Optional (0): node id's recorded states, 1. */
+  int (*timeline)(const gt_array *a, unsigned id, gt_array_timeline *out);
   /* Free the backend's state (the gt_array is part of it). */
   void (*destroy)(gt_array *a);
   /* 1 if a run that moved nothing proves a stall: every node was given
@@ -93,6 +134,12 @@ const char *gt_array_line_name(const gt_array *a, unsigned id);
 uint32_t gt_array_mailbox_peak(const gt_array *a, unsigned id);
 uint64_t gt_array_mailbox_into(const gt_array *a, unsigned id, uint32_t per_link[6]);
 void gt_array_schedule_stats(const gt_array *a, uint64_t *delayed, uint64_t *rounds);
+/* 1 with *out filled if the array keeps a clock, else 0. */
+int gt_array_clock_of(const gt_array *a, gt_array_clock *out);
+int gt_array_node_time_of(const gt_array *a, unsigned id, gt_array_node_time *out);
+/* GT_OK, GT_ENOTSUP (no clock) or GT_ENOMEM. */
+int gt_array_timeline_start(gt_array *a);
+int gt_array_timeline_of(const gt_array *a, unsigned id, gt_array_timeline *out);
 
 /* Write every host message from now on to dir/node-ID.to (host to node)
  * and dir/node-ID.from (node to host), each as a u16 big-endian length

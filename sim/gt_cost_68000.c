@@ -39,7 +39,7 @@ const gt_cost_table gt_cost_68000 = {
             49134,  /* eye_rays */
             600,    /* plan_checks */
             200,    /* plans_blocked */
-            300,    /* plans_reused */
             300,    /* pixels_sent */
+            150,    /* wait_checks */
         },
 };

@@ -1,14 +1,35 @@
 /*
  * gt_sim.c - the in-process array (a backend of gt_array.h) and its port
- * (gt_port.h) for the node firmware. Scheduling is a fixed round-robin,
- * so runs are repeatable, or (--schedule random) random node order, turn
- * lengths and mailbox delays from a seed; the image depends on neither
- * (docs/architecture.md).
+ * (gt_port.h) for the node firmware: an event-driven simulation in windows
+ * of time, on one or more threads, with a clock per node.
+ *
+ * Time. Every node has its own clock. A step costs what the node's work
+ * counters say (sim/gt_timing.h: 68000 cycles) or, untimed, one unit. A
+ * packet a step sends arrives when that step ends; a node with nothing to
+ * do, or only packets whose outputs are full, is not stepped again until
+ * something arrives or room is released (it waits, idle or blocked, and its
+ * clock jumps to the moment of that event).
+ *
+ * Windows. The array runs in windows [T, T + quantum): in a window every
+ * node whose clock is inside it steps until its clock leaves it, seeing only
+ * what had reached it by the window's start; what it sends, and the room it
+ * releases, are handed over at the window's end (the barrier) with their
+ * times. So within a window nodes are independent: they run on any number
+ * of threads in any order and the result, clocks included, is the same.
+ * Windows where nothing can happen are skipped.
+ *
+ * --schedule random keeps its meaning (docs/robustness.md): each node runs
+ * a random number of steps per window and every packet is held a random
+ * number of windows on the wire, from per-node streams of one seed.
  */
 #include "gt_sim.h"
+#include <pthread.h>
+#include <sched.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include "gt_config.h"
 #include "gt_hostmsg.h"
 #include "gt_mailbox.h"
@@ -17,38 +38,68 @@
 #include "gt_port.h"
 #include "gt_random.h"
 #include "gt_route.h"
+#include "gt_timing.h"
 #include "gt_wire.h"
 
 #define INLINE_BYTES 96
-#define STEPS_PER_TURN 8
+#define NEVER UINT64_MAX
+/* random schedule: at most this many steps per node per window */
+#define RANDOM_MAX_STEPS 16
+/* timeline: buckets per node before they are merged in pairs */
+#define TIMELINE_BUCKETS 1024u
 
 typedef struct {
   uint8_t inline_bytes[INLINE_BYTES];
   uint8_t *bytes;
-  uint64_t visible_at; /* the round from which the receiver sees it */
+  uint64_t arrive; /* the receiver's time from which it is there */
   uint32_t len, chain;
   uint16_t cls;
   uint8_t in_res;
 } mail_entry;
 
-/* Entries [0, visible) are what the receiver sees; the rest are still on
- * the wire (random schedule only). Arrival rounds never decrease along the
- * mailbox, so the hidden ones are always a tail: a link stays FIFO. */
+typedef struct {
+  uint64_t at;
+  uint32_t len;
+  uint16_t cls;
+  uint8_t in_res;
+} release_rec;
+
+typedef struct {
+  mail_entry *e;
+  uint32_t count, cap;
+} entry_list;
+
+/* One direction of one link. The receiver owns 'in' (entries it can see,
+ * [0, visible) having arrived by its clock) and 'releases' (room it gave
+ * back this window); the sender owns 'acct' (room as it knows it) and
+ * 'sent' (this window's packets). The barrier moves 'sent' to 'in' and
+ * applies 'releases' to 'acct'. Arrival times never decrease along a link,
+ * so it stays FIFO. */
 typedef struct {
   gt_mailbox_acct acct;
-  mail_entry *e;
-  uint32_t count, cap, visible;
+  entry_list in, sent;
+  uint32_t visible;
+  release_rec *releases;
+  uint32_t nreleases, releases_cap;
+  uint64_t last_arrive; /* the sender's: the latest arrival it stamped */
+  uint64_t packets, bytes;
+  uint64_t fill_area, fill_t; /* bytes held x time, up to fill_t */
 } mailbox;
 
 typedef struct host_msg {
   struct host_msg *next;
+  uint64_t arrive;
   size_t len;
   uint8_t bytes[];
 } host_msg;
 
 typedef struct {
   host_msg *head, *tail;
+  uint64_t line_free; /* when the line has sent what it holds */
+  uint64_t bytes, busy;
 } host_queue;
+
+enum { RUNNING = 0, WAIT_IDLE = 1, WAIT_BLOCKED = 2 };
 
 typedef struct gt_sim gt_sim;
 
@@ -60,7 +111,20 @@ struct gt_port {
   host_queue to_node, to_host;
   gt_node *node;
   uint8_t *arena;
-  int changed; /* see gt_port_changed */
+  unsigned changed; /* GT_PORT_* bits, see gt_port_changed */
+  /* the clock */
+  uint64_t clock;
+  int state;          /* RUNNING or waiting since wait_from */
+  uint64_t wait_from; /* ... */
+  uint64_t wake;      /* earliest event that ends the wait (NEVER: none known) */
+  uint64_t busy, blocked, idle, steps;
+  uint64_t rng;                 /* random schedule */
+  uint32_t step_sent[GT_LINKS]; /* sent[].count before this step */
+  host_msg *step_reply;         /* first reply of this step */
+  uint64_t worked;              /* steps that moved something, this window */
+  int ran;                      /* stepped in this window */
+  int trying;                   /* last step returned GT_STEP_TRYING */
+  uint32_t (*timeline)[3];
 };
 
 struct gt_sim {
@@ -70,11 +134,27 @@ struct gt_sim {
   uint32_t arena_bytes; /* per node */
   gt_port *ports;
   mailbox *boxes; /* 6 per node: boxes[id*6 + link] is the mailbox INTO id from 'link' */
-  /* GT_SCHEDULE_RANDOM */
-  uint64_t rng, round;
-  uint64_t hidden;                /* entries not yet visible, in all mailboxes */
-  uint64_t delayed, delay_rounds; /* sim_schedule_stats */
-  unsigned *order;                /* this round's node order */
+  const gt_cost_table *cost;
+  uint64_t quantum;
+  uint64_t now;    /* the start of the next window: the host's time */
+  uint64_t window; /* windows run */
+  uint64_t delayed, delay_rounds;
+  uint64_t hidden; /* random schedule: packets still on the wire */
+  /* threads */
+  unsigned nthreads;
+  pthread_t *workers;
+  unsigned *run_list; /* this window's nodes */
+  unsigned nrun;
+  uint64_t window_end;
+  atomic_uint next_job;
+  atomic_uint phase;    /* bumped to start a window; workers run it */
+  atomic_uint finished; /* workers done with the current phase */
+  atomic_int quit;
+  pthread_mutex_t lock; /* workers that stopped spinning sleep on 'go' */
+  pthread_cond_t go;
+  /* timeline */
+  uint64_t tl_bucket;
+  int tl_on;
 };
 
 static const gt_array_ops sim_ops;
@@ -102,11 +182,9 @@ static int alloc_tables(gt_sim *sim) {
   unsigned n = sim->nnodes;
   sim->ports = calloc(n, sizeof *sim->ports);
   sim->boxes = calloc((size_t)n * GT_LINKS, sizeof *sim->boxes);
-  sim->order = calloc(n, sizeof *sim->order);
-  if (!sim->ports || !sim->boxes || !sim->order)
+  sim->run_list = calloc(n, sizeof *sim->run_list);
+  if (!sim->ports || !sim->boxes || !sim->run_list)
     return GT_ENOMEM;
-  for (unsigned id = 0; id < n; id++)
-    sim->order[id] = id;
   return GT_OK;
 }
 
@@ -130,6 +208,9 @@ static void wire_links(gt_sim *sim) {
     uint8_t c[3];
     p->sim = sim;
     p->id = id;
+    p->wake = NEVER;
+    /* one stream per node, so that no draw depends on which thread ran it */
+    p->rng = sim->cfg.seed ^ (0x9e3779b97f4a7c15ull * (id + 1u));
     gt_array_node_cell(&sim->base, id, c);
     for (int l = 0; l < GT_LINKS; l++) {
       uint8_t nc[3];
@@ -160,6 +241,34 @@ static int start_nodes(gt_sim *sim, char *err, size_t errcap) {
   return GT_OK;
 }
 
+static void *worker_main(void *arg);
+
+static int start_threads(gt_sim *sim) {
+  unsigned want = sim->cfg.threads;
+  if (want == 0) {
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    want = cores > 0 ? (unsigned)cores : 1u;
+  }
+  if (want > sim->nnodes)
+    want = sim->nnodes;
+  if (want > 64)
+    want = 64;
+  sim->nthreads = want ? want : 1u;
+  if (sim->nthreads == 1)
+    return GT_OK;
+  sim->workers = calloc(sim->nthreads - 1, sizeof *sim->workers);
+  if (!sim->workers)
+    return GT_ENOMEM;
+  pthread_mutex_init(&sim->lock, NULL);
+  pthread_cond_init(&sim->go, NULL);
+  for (unsigned t = 0; t + 1 < sim->nthreads; t++)
+    if (pthread_create(&sim->workers[t], NULL, worker_main, sim) != 0) {
+      sim->nthreads = t + 1; /* run on the ones that started */
+      break;
+    }
+  return GT_OK;
+}
+
 static void sim_destroy(gt_array *a);
 
 int gt_sim_create(const gt_sim_config *cfg, gt_array **out, char *err, size_t errcap) {
@@ -173,13 +282,19 @@ int gt_sim_create(const gt_sim_config *cfg, gt_array **out, char *err, size_t er
     return GT_ENOMEM;
   }
   sim->cfg = *cfg;
+  if (sim->cfg.timing == GT_TIMING_68000 && !sim->cfg.baud)
+    sim->cfg.baud = GT_TIMING_BAUD_DEFAULT;
+  sim->cost = cfg->timing == GT_TIMING_68000 ? &gt_cost_68000 : NULL;
+  sim->quantum = cfg->quantum                     ? cfg->quantum
+                 : cfg->timing == GT_TIMING_68000 ? GT_SIM_QUANTUM_68000
+                                                  : GT_SIM_QUANTUM_STEPS;
   sim->nnodes = (unsigned)cfg->dims[0] * cfg->dims[1] * cfg->dims[2];
   sim->arena_bytes = arena_bytes;
-  sim->rng = cfg->seed;
   gt_array_init(&sim->base, &sim_ops, sim->nnodes, cfg->dims);
   if ((rc = alloc_tables(sim)) == GT_OK && (rc = init_mailboxes(sim, err, errcap)) == GT_OK) {
     wire_links(sim);
-    rc = start_nodes(sim, err, errcap);
+    if ((rc = start_nodes(sim, err, errcap)) == GT_OK)
+      rc = start_threads(sim);
   }
   if (rc == GT_ENOMEM)
     snprintf(err, errcap, "out of memory creating %u nodes of %lu bytes of arena each", sim->nnodes,
@@ -200,35 +315,63 @@ static void free_queue(host_queue *q) {
   q->head = q->tail = NULL;
 }
 
+static void free_entries(entry_list *l) {
+  for (uint32_t k = 0; k < l->count; k++)
+    if (l->e[k].bytes != l->e[k].inline_bytes)
+      free(l->e[k].bytes);
+  free(l->e);
+}
+
 static void sim_destroy(gt_array *a) {
   gt_sim *sim = (gt_sim *)a;
+  if (sim->workers) {
+    atomic_store(&sim->quit, 1);
+    pthread_mutex_lock(&sim->lock);
+    atomic_fetch_add(&sim->phase, 1);
+    pthread_cond_broadcast(&sim->go);
+    pthread_mutex_unlock(&sim->lock);
+    for (unsigned t = 0; t + 1 < sim->nthreads; t++)
+      pthread_join(sim->workers[t], NULL);
+    free(sim->workers);
+  }
   for (unsigned id = 0; sim->ports && id < sim->nnodes; id++) {
     free(sim->ports[id].arena);
+    free(sim->ports[id].timeline);
     free_queue(&sim->ports[id].to_node);
     free_queue(&sim->ports[id].to_host);
   }
   for (unsigned i = 0; sim->boxes && i < sim->nnodes * GT_LINKS; i++) {
-    mailbox *mb = &sim->boxes[i];
-    for (uint32_t k = 0; k < mb->count; k++)
-      if (mb->e[k].bytes != mb->e[k].inline_bytes)
-        free(mb->e[k].bytes);
-    free(mb->e);
+    free_entries(&sim->boxes[i].in);
+    free_entries(&sim->boxes[i].sent);
+    free(sim->boxes[i].releases);
   }
   free(sim->ports);
   free(sim->boxes);
-  free(sim->order);
+  free(sim->run_list);
   free(sim);
 }
 
 /* ---------------- the host's side ---------------- */
 
-static int queue_push(host_queue *q, const uint8_t *msg, size_t len) {
+/* A message onto a host line at time 'at': it arrives when the line has
+ * sent it (at once when untimed). */
+static int queue_push(gt_sim *sim, host_queue *q, const uint8_t *msg, size_t len, uint64_t at) {
   host_msg *m = malloc(sizeof *m + len);
   if (!m)
     return GT_ENOMEM;
   m->next = NULL;
   m->len = len;
   memcpy(m->bytes, msg, len);
+  m->arrive = at;
+  if (sim->cost) {
+    uint64_t bytes = gt_timing_line_bytes(len);
+    uint64_t cycles = gt_timing_line_cycles(sim->cost, sim->cfg.baud, bytes);
+    uint64_t start = at > q->line_free ? at : q->line_free;
+    q->line_free = start + cycles;
+    q->bytes += bytes;
+    q->busy += cycles;
+    m->arrive = q->line_free;
+  }
   if (q->tail)
     q->tail->next = m;
   else
@@ -237,91 +380,429 @@ static int queue_push(host_queue *q, const uint8_t *msg, size_t len) {
   return GT_OK;
 }
 
-static int queue_pop(host_queue *q, uint8_t *buf, size_t cap) {
+static void queue_drop_head(host_queue *q) {
   host_msg *m = q->head;
-  if (!m)
-    return 0;
-  int len = m->len > cap ? GT_ESHORT : (int)m->len; /* too long: dropped */
-  if (len > 0)
-    memcpy(buf, m->bytes, m->len);
   q->head = m->next;
   if (!q->head)
     q->tail = NULL;
   free(m);
-  return len;
 }
 
 static int sim_host_send(gt_array *a, unsigned id, const uint8_t *msg, size_t len) {
-  return queue_push(&((gt_sim *)a)->ports[id].to_node, msg, len);
+  gt_sim *sim = (gt_sim *)a;
+  gt_port *p = &sim->ports[id];
+  int rc = queue_push(sim, &p->to_node, msg, len, sim->now);
+  if (rc == GT_OK && p->state != RUNNING && p->to_node.tail->arrive < p->wake)
+    p->wake = p->to_node.tail->arrive;
+  return rc;
 }
 
 static int sim_host_recv(gt_array *a, unsigned id, uint8_t *buf, size_t cap) {
-  return queue_pop(&((gt_sim *)a)->ports[id].to_host, buf, cap);
+  gt_sim *sim = (gt_sim *)a;
+  host_queue *q = &sim->ports[id].to_host;
+  host_msg *m = q->head;
+  if (!m || m->arrive > sim->now) /* still on the line */
+    return 0;
+  int len = m->len > cap ? GT_ESHORT : (int)m->len; /* too long: dropped */
+  if (len > 0)
+    memcpy(buf, m->bytes, m->len);
+  queue_drop_head(q);
+  return len;
 }
 
-/* The start of a round of the random schedule: the packets whose delay
- * is over arrive (and wake their receiver), and the nodes get a new order
- * (Fisher-Yates). */
-static void random_round(gt_sim *sim) {
-  for (unsigned i = 0; sim->hidden && i < sim->nnodes * GT_LINKS; i++) {
-    mailbox *mb = &sim->boxes[i];
+/* ---------------- the timeline ---------------- */
+
+/* Add [from, to) of state s (0 busy, 1 blocked, 2 idle) to p's buckets,
+ * merging them in pairs when time runs past the last one. */
+static void timeline_add(gt_port *p, int s, uint64_t from, uint64_t to) {
+  gt_sim *sim = p->sim;
+  while (from < to) {
+    uint64_t b = from / sim->tl_bucket;
+    if (b >= TIMELINE_BUCKETS)
+      return; /* merged by the barrier before the next window */
+    uint64_t end = (b + 1) * sim->tl_bucket;
+    if (end > to)
+      end = to;
+    uint64_t add = end - from;
+    p->timeline[b][s] =
+        add + p->timeline[b][s] > UINT32_MAX ? UINT32_MAX : p->timeline[b][s] + (uint32_t)add;
+    from = end;
+  }
+}
+
+/* Before a window that could reach past the last bucket: halve the
+ * resolution of every node's timeline (same on any thread count). */
+static void timeline_fit(gt_sim *sim, uint64_t until) {
+  while (until / sim->tl_bucket >= TIMELINE_BUCKETS) {
+    for (unsigned id = 0; id < sim->nnodes; id++) {
+      uint32_t(*t)[3] = sim->ports[id].timeline;
+      for (unsigned b = 0; b < TIMELINE_BUCKETS / 2; b++)
+        for (int s = 0; s < 3; s++) {
+          uint64_t v = (uint64_t)t[2 * b][s] + t[2 * b + 1][s];
+          t[b][s] = v > UINT32_MAX ? UINT32_MAX : (uint32_t)v;
+        }
+      memset(t[TIMELINE_BUCKETS / 2], 0, sizeof(t[0]) * (TIMELINE_BUCKETS / 2));
+    }
+    sim->tl_bucket *= 2;
+  }
+}
+
+/* ---------------- one node in one window ---------------- */
+
+static int entry_push(entry_list *l, const uint8_t *bytes, size_t len, uint32_t chain, unsigned cls,
+                      uint8_t in_res) {
+  if (l->count == l->cap) {
+    uint32_t ncap = l->cap ? l->cap * 2 : 16;
+    mail_entry *ne = realloc(l->e, ncap * sizeof *ne);
+    if (!ne)
+      return GT_ENOMEM;
+    l->e = ne;
+    l->cap = ncap;
+    for (uint32_t k = 0; k < l->count; k++)
+      if (l->e[k].len <= INLINE_BYTES)
+        l->e[k].bytes = l->e[k].inline_bytes;
+  }
+  mail_entry *e = &l->e[l->count];
+  if (len <= INLINE_BYTES) {
+    e->bytes = e->inline_bytes;
+  } else {
+    e->bytes = malloc(len);
+    if (!e->bytes)
+      return GT_ENOMEM;
+  }
+  memcpy(e->bytes, bytes, len);
+  e->len = (uint32_t)len;
+  e->chain = chain;
+  e->cls = (uint16_t)cls;
+  e->in_res = in_res;
+  e->arrive = 0;
+  l->count++;
+  return GT_OK;
+}
+
+/* What has reached p by its clock becomes visible. */
+static void refresh_visible(gt_port *p) {
+  for (int l = 0; l < GT_LINKS; l++) {
+    mailbox *mb = p->in[l];
+    if (!mb)
+      continue;
     uint32_t was = mb->visible;
-    while (mb->visible < mb->count && mb->e[mb->visible].visible_at <= sim->round)
+    while (mb->visible < mb->in.count && mb->in.e[mb->visible].arrive <= p->clock)
       mb->visible++;
-    if (mb->visible != was) {
-      sim->hidden -= mb->visible - was;
-      sim->ports[i / GT_LINKS].changed = 1;
+    if (mb->visible != was)
+      p->changed |= GT_PORT_ARRIVED;
+  }
+}
+
+/* The first time after p's clock at which something already on its way
+ * to p arrives (NEVER: nothing is). */
+static uint64_t next_arrival(const gt_port *p) {
+  uint64_t t = NEVER;
+  for (int l = 0; l < GT_LINKS; l++) {
+    const mailbox *mb = p->in[l];
+    if (mb && mb->visible < mb->in.count && mb->in.e[mb->visible].arrive < t)
+      t = mb->in.e[mb->visible].arrive;
+  }
+  if (p->to_node.head && p->to_node.head->arrive < t)
+    t = p->to_node.head->arrive;
+  return t;
+}
+
+static void end_wait(gt_port *p, uint64_t at) {
+  if (at > p->clock) {
+    uint64_t waited = at - p->clock;
+    if (p->state == WAIT_BLOCKED)
+      p->blocked += waited;
+    else
+      p->idle += waited;
+    if (p->timeline)
+      timeline_add(p, p->state == WAIT_BLOCKED ? 1 : 2, p->clock, at);
+    p->clock = at;
+  }
+  p->state = RUNNING;
+  p->wake = NEVER;
+}
+
+/* Stamp what the step just made with the time it ended. */
+static void stamp_step(gt_port *p) {
+  gt_sim *sim = p->sim;
+  for (int l = 0; l < GT_LINKS; l++) {
+    mailbox *mb = p->out[l];
+    if (!mb)
+      continue;
+    for (uint32_t k = p->step_sent[l]; k < mb->sent.count; k++) {
+      mail_entry *e = &mb->sent.e[k];
+      uint64_t at = p->clock;
+      if (sim->cfg.schedule == GT_SCHEDULE_RANDOM) {
+        /* on the wire for 0..3 windows, one packet in four for up to 63 */
+        uint64_t r = gt_splitmix64(&p->rng);
+        uint64_t windows = (r & 3) ? (r >> 8) % 4 : (r >> 8) % 64;
+        at += windows * sim->quantum;
+        if (windows) {
+          __atomic_fetch_add(&sim->delayed, 1, __ATOMIC_RELAXED);
+          __atomic_fetch_add(&sim->delay_rounds, windows, __ATOMIC_RELAXED);
+        }
+      }
+      if (mb->last_arrive > at)
+        at = mb->last_arrive; /* never before the packet sent ahead of it */
+      e->arrive = at;
+      mb->last_arrive = at;
     }
   }
-  for (unsigned k = sim->nnodes; k > 1; k--) {
-    unsigned j = (unsigned)(gt_splitmix64(&sim->rng) % k), t = sim->order[k - 1];
-    sim->order[k - 1] = sim->order[j];
-    sim->order[j] = t;
+  for (host_msg *m = p->step_reply; m; m = m->next) {
+    /* queued with the step's start; the line starts after the step */
+    host_queue *q = &p->to_host;
+    if (sim->cost) {
+      uint64_t bytes = gt_timing_line_bytes(m->len);
+      uint64_t cycles = gt_timing_line_cycles(sim->cost, sim->cfg.baud, bytes);
+      uint64_t start = p->clock > q->line_free ? p->clock : q->line_free;
+      q->line_free = start + cycles;
+      q->bytes += bytes;
+      q->busy += cycles;
+      m->arrive = q->line_free;
+    }
   }
+  p->step_reply = NULL;
+}
+
+/* Run node p through the window ending at 'end'. */
+static void run_node(gt_port *p, uint64_t end) {
+  gt_sim *sim = p->sim;
+  int random = sim->cfg.schedule == GT_SCHEDULE_RANDOM;
+  int budget = random ? 1 + (int)(gt_splitmix64(&p->rng) % RANDOM_MAX_STEPS) : -1;
+  p->worked = 0;
+  p->ran = 0;
+  for (;;) {
+    if (p->state != RUNNING) {
+      if (p->wake >= end)
+        return;
+      end_wait(p, p->wake);
+    }
+    if (p->clock >= end || budget == 0)
+      return;
+    refresh_visible(p);
+    for (int l = 0; l < GT_LINKS; l++)
+      p->step_sent[l] = p->out[l] ? p->out[l]->sent.count : 0;
+    gt_node_work before = *gt_node_work_of(p->node);
+    int st = gt_node_step(p->node);
+    uint64_t cost = sim->cost ? gt_timing_step(sim->cost, &before, gt_node_work_of(p->node)) : 1u;
+    if (cost == 0)
+      cost = 1; /* time always moves */
+    if (p->timeline)
+      timeline_add(p, 0, p->clock, p->clock + cost);
+    p->clock += cost;
+    p->busy += cost;
+    p->steps++;
+    p->ran = 1;
+    if (budget > 0)
+      budget--;
+    stamp_step(p);
+    p->trying = st == GT_STEP_TRYING;
+    if (st == GT_STEP_WORKED) {
+      p->worked++;
+      continue;
+    }
+    if (st == GT_STEP_TRYING)
+      continue;
+    /* nothing it can do until something happens: wait for the first thing
+     * already on its way, or for the barrier to bring news */
+    p->state = st == GT_STEP_BLOCKED ? WAIT_BLOCKED : WAIT_IDLE;
+    p->wait_from = p->clock;
+    p->wake = next_arrival(p);
+  }
+}
+
+/* ---------------- threads ---------------- */
+
+static void run_jobs(gt_sim *sim) {
+  for (;;) {
+    unsigned k = atomic_fetch_add(&sim->next_job, 1);
+    if (k >= sim->nrun)
+      return;
+    run_node(&sim->ports[sim->run_list[k]], sim->window_end);
+  }
+}
+
+/* A worker spins a little for the next window (they follow each other
+ * closely while a frame runs), then sleeps until the host's thread wakes
+ * it, so that an array between frames takes no CPU. */
+#define SPINS_BEFORE_SLEEP 20000u
+
+static void *worker_main(void *arg) {
+  gt_sim *sim = arg;
+  unsigned seen = 0;
+  for (;;) {
+    unsigned spins = 0;
+    while (atomic_load(&sim->phase) == seen && ++spins < SPINS_BEFORE_SLEEP)
+      ;
+    if (atomic_load(&sim->phase) == seen) {
+      pthread_mutex_lock(&sim->lock);
+      while (atomic_load(&sim->phase) == seen)
+        pthread_cond_wait(&sim->go, &sim->lock);
+      pthread_mutex_unlock(&sim->lock);
+    }
+    seen = atomic_load(&sim->phase);
+    if (atomic_load(&sim->quit))
+      return NULL;
+    run_jobs(sim);
+    atomic_fetch_add(&sim->finished, 1);
+  }
+}
+
+/* Worth waking the workers for: a window with a few nodes runs on the
+ * host's thread alone (the result is the same either way). */
+#define PARALLEL_MIN_NODES 4u
+
+static void run_window(gt_sim *sim) {
+  atomic_store(&sim->next_job, 0);
+  if (sim->nthreads == 1 || sim->nrun < PARALLEL_MIN_NODES) {
+    run_jobs(sim);
+    return;
+  }
+  atomic_store(&sim->finished, 0);
+  pthread_mutex_lock(&sim->lock);
+  atomic_fetch_add(&sim->phase, 1);
+  pthread_cond_broadcast(&sim->go);
+  pthread_mutex_unlock(&sim->lock);
+  run_jobs(sim);
+  unsigned spins = 0;
+  while (atomic_load(&sim->finished) < sim->nthreads - 1)
+    if (++spins > 2000)
+      sched_yield();
+}
+
+/* ---------------- the barrier ---------------- */
+
+static void wake_at(gt_port *p, unsigned what, uint64_t t) {
+  p->changed |= what;
+  if (p->state != RUNNING && t < p->wake)
+    p->wake = t;
+}
+
+/* Hand over what crossed one mailbox in the window. */
+static void settle_mailbox(gt_sim *sim, mailbox *mb, gt_port *receiver, gt_port *sender) {
+  /* the bytes it held up to now, as the barrier sees them */
+  mb->fill_area += (uint64_t)(mb->acct.used / GT_MAILBOX_SCALE) * (sim->window_end - mb->fill_t);
+  mb->fill_t = sim->window_end;
+  if (mb->sent.count) {
+    for (uint32_t k = 0; k < mb->sent.count; k++) {
+      mail_entry *e = &mb->sent.e[k];
+      if (entry_push(&mb->in, e->bytes, e->len, e->chain, e->cls, e->in_res) != GT_OK) {
+        /* out of host memory: keep it where it is, try next window */
+        memmove(mb->sent.e, mb->sent.e + k, (mb->sent.count - k) * sizeof *e);
+        mb->sent.count -= k;
+        return;
+      }
+      mb->in.e[mb->in.count - 1].arrive = e->arrive;
+      if (e->bytes != e->inline_bytes)
+        free(e->bytes);
+      wake_at(receiver, GT_PORT_ARRIVED, e->arrive);
+    }
+    mb->sent.count = 0;
+  }
+  for (uint32_t k = 0; k < mb->nreleases; k++) {
+    release_rec *r = &mb->releases[k];
+    gt_mb_release(&mb->acct, r->cls, r->len, r->in_res);
+    /* the sender reaches this mailbox through the opposite of the link
+     * the receiver has it on */
+    wake_at(sender, GT_PORT_ROOM(gt_route_opposite((int)((mb - sim->boxes) % GT_LINKS))), r->at);
+  }
+  mb->nreleases = 0;
+}
+
+static void settle(gt_sim *sim) {
+  for (unsigned k = 0; k < sim->nrun; k++) {
+    gt_port *p = &sim->ports[sim->run_list[k]];
+    for (int l = 0; l < GT_LINKS; l++) {
+      if (p->out[l] && (p->out[l]->sent.count || p->out[l]->nreleases)) {
+        mailbox *mb = p->out[l];
+        gt_port *rx = &sim->ports[(mb - sim->boxes) / GT_LINKS];
+        settle_mailbox(sim, mb, rx, p);
+      }
+      if (p->in[l] && (p->in[l]->sent.count || p->in[l]->nreleases)) {
+        mailbox *mb = p->in[l];
+        gt_port *tx = &sim->ports[(p->out[l] - sim->boxes) / GT_LINKS];
+        settle_mailbox(sim, mb, p, tx);
+      }
+    }
+  }
+}
+
+/* The time of the next thing that can happen: a running node's clock, a
+ * waiting one's wake, a message on a host line. */
+static uint64_t next_event(const gt_sim *sim) {
+  uint64_t t = NEVER;
+  for (unsigned id = 0; id < sim->nnodes; id++) {
+    const gt_port *p = &sim->ports[id];
+    if (id + 1 == sim->cfg.freeze_node && sim->window >= sim->cfg.freeze_round)
+      continue;
+    uint64_t e = p->state == RUNNING ? p->clock : p->wake;
+    if (e < t)
+      t = e;
+    if (p->to_host.head && p->to_host.head->arrive < t && p->to_host.head->arrive > sim->now)
+      t = p->to_host.head->arrive;
+  }
+  return t;
+}
+
+/* One window: pick the nodes that can run in it, run them, settle.
+ * Returns the steps that moved something (and the host messages that
+ * reached the host). */
+static uint64_t one_window(gt_sim *sim, int *any_trying) {
+  uint64_t t = next_event(sim);
+  if (t == NEVER)
+    return 0;
+  uint64_t start = t > sim->now ? t - t % sim->quantum : sim->now;
+  uint64_t end = start + sim->quantum;
+  if (sim->tl_on)
+    timeline_fit(sim, end + 64u * sim->quantum);
+  sim->nrun = 0;
+  for (unsigned id = 0; id < sim->nnodes; id++) {
+    gt_port *p = &sim->ports[id];
+    if (id + 1 == sim->cfg.freeze_node && sim->window >= sim->cfg.freeze_round)
+      continue; /* hung: see gt_sim_config */
+    if ((p->state == RUNNING && p->clock < end) || (p->state != RUNNING && p->wake < end))
+      sim->run_list[sim->nrun++] = id;
+  }
+  sim->window_end = end;
+  run_window(sim);
+  uint64_t work = 0;
+  *any_trying = 0;
+  for (unsigned k = 0; k < sim->nrun; k++) {
+    gt_port *p = &sim->ports[sim->run_list[k]];
+    work += p->worked;
+    *any_trying |= p->trying && p->state == RUNNING;
+  }
+  settle(sim);
+  /* replies that reach the host within the window count as movement */
+  for (unsigned id = 0; id < sim->nnodes; id++) {
+    host_msg *m = sim->ports[id].to_host.head;
+    if (m && m->arrive >= sim->now && m->arrive < end && m->arrive > 0)
+      work++;
+  }
+  sim->now = end;
+  sim->window++;
+  return work;
 }
 
 static uint64_t sim_run(gt_array *a, unsigned rounds) {
   gt_sim *sim = (gt_sim *)a;
   uint64_t work = 0;
-  /* Past the rounds asked for, keep going while nothing has moved yet but
+  /* Past the windows asked for, keep going while nothing has moved yet but
    * some node still has untried packets: a return of 0 then means every
-   * node is idle or has tried every waiting packet since anything last
-   * changed, so the host's stall diagnostic is exact even when one queue
-   * holds more packets than the rounds can try (4 per step). */
-  int busy = 0;
-  int random = sim->cfg.schedule == GT_SCHEDULE_RANDOM;
-  for (unsigned r = 0; r < rounds || (work == 0 && busy); r++) {
-    uint64_t round_work = 0;
-    busy = 0;
-    sim->round++;
-    if (random)
-      random_round(sim);
-    for (unsigned k = 0; k < sim->nnodes; k++) {
-      unsigned id = sim->order[k];
-      int steps = STEPS_PER_TURN;
-      if (id + 1 == sim->cfg.freeze_node && sim->round >= sim->cfg.freeze_round)
-        continue; /* hung: see gt_sim_config */
-      /* at least one step, so that a round in which nothing moved still
-       * tried every node: the stall diagnostic stays exact */
-      if (random)
-        steps = 1 + (int)(gt_splitmix64(&sim->rng) % (2 * STEPS_PER_TURN));
-      for (int s = 0; s < steps; s++) {
-        int st = gt_node_step(sim->ports[id].node);
-        if (st != GT_STEP_WORKED) {
-          busy |= st == GT_STEP_TRYING;
-          break;
-        }
-        round_work++;
-      }
-    }
-    /* packets still on the wire arrive in a later round */
-    busy |= sim->hidden != 0;
-    work += round_work;
-    if (!round_work && !busy)
+   * node waits with nothing on its way to it, so the host's stall
+   * diagnostic is exact. */
+  int trying = 0;
+  for (unsigned r = 0;; r++) {
+    int pending = trying || next_event(sim) != NEVER;
+    if (!pending || (r >= rounds && work))
       break;
+    work += one_window(sim, &trying);
   }
   return work;
 }
+
+/* ---------------- what the host can ask ---------------- */
 
 static uint32_t sim_mailbox_peak(const gt_array *a, unsigned id) {
   const gt_sim *sim = (const gt_sim *)a;
@@ -350,8 +831,73 @@ static uint64_t sim_mailbox_into(const gt_array *a, unsigned id, uint32_t per_li
   return total;
 }
 
-/* every node is stepped in every round: a run that moves nothing is a
- * stall (stall_is_exact); host messages pass whole (no line_stats) */
+static int sim_clock(const gt_array *a, gt_array_clock *out) {
+  const gt_sim *sim = (const gt_sim *)a;
+  out->timed = sim->cost != NULL;
+  out->hz = sim->cost ? sim->cost->hz : 0;
+  out->baud = sim->cost ? sim->cfg.baud : 0;
+  out->quantum = (uint32_t)sim->quantum;
+  out->threads = sim->nthreads;
+  out->now = sim->now;
+  out->windows = sim->window;
+  out->source = sim->cost ? sim->cost->source : "one unit per step";
+  return 1;
+}
+
+static int sim_node_time(const gt_array *a, unsigned id, gt_array_node_time *out) {
+  const gt_sim *sim = (const gt_sim *)a;
+  const gt_port *p = &sim->ports[id];
+  memset(out, 0, sizeof *out);
+  out->busy = p->busy;
+  out->blocked = p->blocked;
+  out->idle = p->idle;
+  /* a wait still going on counts up to the array's time */
+  if (p->state != RUNNING && sim->now > p->clock)
+    *(p->state == WAIT_BLOCKED ? &out->blocked : &out->idle) += sim->now - p->clock;
+  out->steps = p->steps;
+  for (int l = 0; l < GT_LINKS; l++)
+    if (p->out[l]) {
+      out->link[l].packets = p->out[l]->packets;
+      out->link[l].bytes = p->out[l]->bytes;
+      out->link[l].fill_area =
+          p->out[l]->fill_area +
+          (uint64_t)(p->out[l]->acct.used / GT_MAILBOX_SCALE) * (sim->now - p->out[l]->fill_t);
+    }
+  out->line_to_node_bytes = p->to_node.bytes;
+  out->line_to_host_bytes = p->to_host.bytes;
+  out->line_to_node_busy = p->to_node.busy;
+  out->line_to_host_busy = p->to_host.busy;
+  return 1;
+}
+
+static int sim_timeline_start(gt_array *a) {
+  gt_sim *sim = (gt_sim *)a;
+  for (unsigned id = 0; id < sim->nnodes; id++) {
+    gt_port *p = &sim->ports[id];
+    if (!p->timeline && !(p->timeline = calloc(TIMELINE_BUCKETS, sizeof *p->timeline)))
+      return GT_ENOMEM;
+  }
+  sim->tl_bucket = sim->quantum;
+  sim->tl_on = 1;
+  return GT_OK;
+}
+
+static int sim_timeline(const gt_array *a, unsigned id, gt_array_timeline *out) {
+  const gt_sim *sim = (const gt_sim *)a;
+  const gt_port *p = &sim->ports[id];
+  if (!p->timeline)
+    return 0;
+  out->bucket_len = sim->tl_bucket;
+  out->buckets = (unsigned)((sim->now + sim->tl_bucket - 1) / sim->tl_bucket);
+  if (out->buckets > TIMELINE_BUCKETS)
+    out->buckets = TIMELINE_BUCKETS;
+  out->state = (const uint32_t(*)[3])p->timeline;
+  return 1;
+}
+
+/* every node that can run is run in every window: a run that moves
+ * nothing is a stall (stall_is_exact); host messages pass whole (no
+ * line_stats) */
 static const gt_array_ops sim_ops = {
     .host_send = sim_host_send,
     .host_recv = sim_host_recv,
@@ -359,6 +905,10 @@ static const gt_array_ops sim_ops = {
     .mailbox_peak = sim_mailbox_peak,
     .mailbox_into = sim_mailbox_into,
     .schedule_stats = sim_schedule_stats,
+    .clock = sim_clock,
+    .node_time = sim_node_time,
+    .timeline_start = sim_timeline_start,
+    .timeline = sim_timeline,
     .destroy = sim_destroy,
     .stall_is_exact = 1,
 };
@@ -374,33 +924,41 @@ int gt_port_rx_peek(gt_port *p, int link, unsigned i, const uint8_t **bytes, siz
   mailbox *mb = p->in[link];
   if (!mb || i >= mb->visible)
     return GT_EINVAL;
-  *bytes = mb->e[i].bytes;
-  *len = mb->e[i].len;
-  *chain = mb->e[i].chain;
+  *bytes = mb->in.e[i].bytes;
+  *len = mb->in.e[i].len;
+  *chain = mb->in.e[i].chain;
   return GT_OK;
-}
-
-/* The node across link from p has something new to look at. Its port is
- * the one whose mailboxes p->out[link] belongs to. */
-static void wake_neighbour(gt_port *p, int link) {
-  p->sim->ports[(p->out[link] - p->sim->boxes) / GT_LINKS].changed = 1;
 }
 
 void gt_port_rx_remove(gt_port *p, int link, unsigned i) {
   mailbox *mb = p->in[link];
   if (!mb || i >= mb->visible)
     return;
-  mail_entry *e = &mb->e[i];
-  gt_mb_release(&mb->acct, e->cls, e->len, e->in_res);
-  wake_neighbour(p, link); /* the one that fills this mailbox may now find room */
+  mail_entry *e = &mb->in.e[i];
+  /* the room goes back to the sender at the barrier, stamped with the
+   * time this step started (the step's cost is not known yet; the barrier
+   * is later than that anyway) */
+  if (mb->nreleases == mb->releases_cap) {
+    uint32_t ncap = mb->releases_cap ? mb->releases_cap * 2 : 16;
+    release_rec *nr = realloc(mb->releases, ncap * sizeof *nr);
+    if (!nr)
+      return; /* stays: the node tries again (out of host memory) */
+    mb->releases = nr;
+    mb->releases_cap = ncap;
+  }
+  release_rec *r = &mb->releases[mb->nreleases++];
+  r->at = p->clock;
+  r->cls = e->cls;
+  r->len = e->len;
+  r->in_res = e->in_res;
   if (e->bytes != e->inline_bytes)
     free(e->bytes);
-  memmove(&mb->e[i], &mb->e[i + 1], (mb->count - i - 1) * sizeof *e);
-  mb->count--;
+  memmove(&mb->in.e[i], &mb->in.e[i + 1], (mb->in.count - i - 1) * sizeof *e);
+  mb->in.count--;
   mb->visible--;
-  for (uint32_t k = i; k < mb->count; k++)
-    if (mb->e[k].len <= INLINE_BYTES)
-      mb->e[k].bytes = mb->e[k].inline_bytes;
+  for (uint32_t k = i; k < mb->in.count; k++)
+    if (mb->in.e[k].len <= INLINE_BYTES)
+      mb->in.e[k].bytes = mb->in.e[k].inline_bytes;
 }
 
 int gt_port_tx_room(gt_port *p, int link, unsigned cls, size_t len) {
@@ -413,69 +971,27 @@ int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t 
   mailbox *mb = p->out[link];
   if (!mb)
     return GT_EINVAL;
-  if (mb->count == mb->cap) {
-    uint32_t ncap = mb->cap ? mb->cap * 2 : 16;
-    mail_entry *ne = realloc(mb->e, ncap * sizeof *ne);
-    if (!ne)
-      return GT_ENOMEM;
-    mb->e = ne;
-    mb->cap = ncap;
-    for (uint32_t k = 0; k < mb->count; k++)
-      if (mb->e[k].len <= INLINE_BYTES)
-        mb->e[k].bytes = mb->e[k].inline_bytes;
-  }
-  mail_entry *e = &mb->e[mb->count];
   uint8_t in_res;
   if (gt_mb_admit(&mb->acct, cls, (unsigned)len, &in_res) != GT_OK)
     return GT_EFULL;
-  if (len <= INLINE_BYTES) {
-    e->bytes = e->inline_bytes;
-  } else {
-    e->bytes = malloc(len);
-    if (!e->bytes) {
-      gt_mb_release(&mb->acct, cls, (unsigned)len, in_res);
-      return GT_ENOMEM;
-    }
+  if (entry_push(&mb->sent, bytes, len, chain, cls, in_res) != GT_OK) {
+    gt_mb_release(&mb->acct, cls, (unsigned)len, in_res);
+    return GT_ENOMEM;
   }
-  memcpy(e->bytes, bytes, len);
-  e->len = (uint32_t)len;
-  e->chain = chain;
-  e->cls = (uint16_t)cls;
-  e->in_res = in_res;
-  mb->count++;
-  gt_sim *sim = p->sim;
-  if (sim->cfg.schedule == GT_SCHEDULE_RANDOM) {
-    /* on the wire for 0..3 rounds, one packet in four for up to 63, and
-     * never before the packet sent ahead of it on this link */
-    uint64_t r = gt_splitmix64(&sim->rng);
-    uint64_t at = sim->round + ((r & 3) ? (r >> 8) % 4 : (r >> 8) % 64);
-    if (mb->count > 1 && mb->e[mb->count - 2].visible_at > at)
-      at = mb->e[mb->count - 2].visible_at;
-    e->visible_at = at;
-    if (at <= sim->round && mb->visible == mb->count - 1) {
-      mb->visible++;
-    } else {
-      sim->hidden++;
-      sim->delayed++;
-      sim->delay_rounds += at - sim->round;
-    }
-  } else {
-    e->visible_at = 0;
-    mb->visible++;
-  }
-  wake_neighbour(p, link); /* the receiver */
+  mb->packets++;
+  mb->bytes += len;
   return GT_OK;
 }
 
-int gt_port_changed(gt_port *p) {
-  int c = p->changed;
+unsigned gt_port_changed(gt_port *p) {
+  unsigned c = p->changed;
   p->changed = 0;
   return c;
 }
 
 int gt_port_host_peek(gt_port *p, const uint8_t **msg) {
   host_msg *m = p->to_node.head;
-  if (!m)
+  if (!m || m->arrive > p->clock)
     return 0;
   *msg = m->bytes;
   return (int)m->len;
@@ -487,22 +1003,34 @@ int gt_port_host_restarted(gt_port *p) {
 }
 
 void gt_port_host_done(gt_port *p) {
-  host_msg *m = p->to_node.head;
-  if (!m)
-    return;
-  p->to_node.head = m->next;
-  if (!p->to_node.head)
-    p->to_node.tail = NULL;
-  free(m);
+  if (p->to_node.head && p->to_node.head->arrive <= p->clock)
+    queue_drop_head(&p->to_node);
 }
 
 int gt_port_host_tx(gt_port *p, const uint8_t *msg, size_t len) {
-  return queue_push(&p->to_host, msg, len);
+  host_queue *q = &p->to_host;
+  host_msg *m = malloc(sizeof *m + len);
+  if (!m)
+    return GT_ENOMEM;
+  m->next = NULL;
+  m->len = len;
+  memcpy(m->bytes, msg, len);
+  m->arrive = NEVER; /* stamped when the step ends (stamp_step) */
+  if (!p->sim->cost)
+    m->arrive = 0;
+  if (q->tail)
+    q->tail->next = m;
+  else
+    q->head = m;
+  q->tail = m;
+  if (!p->step_reply)
+    p->step_reply = m;
+  return GT_OK;
 }
 
 int gt_port_host_room(gt_port *p) {
   (void)p;
-  return 1; /* messages pass whole: the queue to the host has no limit */
+  return 1; /* the line's time is charged to the message, not the node */
 }
 
 void gt_port_get_info(gt_port *p, gt_port_info *info) {

@@ -36,7 +36,24 @@ typedef struct {
    * drain. For testing what the host says. */
   unsigned freeze_node;
   uint64_t freeze_round;
+  /* Threads to run the nodes on (0: one per core). Nothing depends on it:
+   * within a window nodes see only what was there at its start. */
+  unsigned threads;
+  /* GT_TIMING_NONE: every step takes one unit of time; GT_TIMING_68000:
+   * what it takes a 10 MHz 68000 (sim/gt_timing.h), the host lines at
+   * 'baud'. */
+  int timing;
+  uint32_t baud;
+  /* window length, in the clock's units (0: the default of the timing) */
+  uint32_t quantum;
 } gt_sim_config;
+
+enum { GT_TIMING_NONE = 0, GT_TIMING_68000 = 1 };
+
+/* Default windows: 8 steps untimed (the old round-robin turn), 20,000
+ * cycles (2 ms) on the 68000 clock (docs/timing.md: why, and the error). */
+#define GT_SIM_QUANTUM_STEPS 8u
+#define GT_SIM_QUANTUM_68000 20000u
 
 /* The array in *out: GT_OK; or, with a message in err, GT_EINVAL (the
  * configuration cannot be built: shape, --node-ram, --mailbox for the

@@ -13,7 +13,8 @@ static const char *const field_names[] = {
     "record_bytes", "records_on", "stored",       "indexed",       "rx_packets",   "tx_packets",
     "self_packets", "ray_plans",  "shadow_plans", "forwards",      "tests_sphere", "tests_polygon",
     "poly_verts",   "tests_cone", "oct_cells",    "hits",          "children",     "return_plans",
-    "absorbed",     "eye_rays",   "plan_checks",  "plans_blocked", "plans_reused", "pixels_sent",
+    "absorbed",     "eye_rays",   "plan_checks",  "plans_blocked", "pixels_sent",  "wait_checks",
+
 };
 /* a counter added to gt_node_work needs its name here */
 typedef char

@@ -619,7 +619,7 @@ int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t 
   return GT_OK;
 }
 
-int gt_port_changed(gt_port *p) {
+unsigned gt_port_changed(gt_port *p) {
   (void)p;
   return 0; /* every packet is there before the run: nothing "arrives" */
 }

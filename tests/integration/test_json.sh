@@ -24,6 +24,8 @@ top = ['scene', 'build', 'array', 'image', 'node_ram', 'mailbox_bytes', 'max_dep
        'mem_peak_bytes', 'mem_peak_node', 'pixel_readback_bytes', 'seconds', 'nodes']
 if 'host_lines' in d:
     top.insert(top.index('seconds'), 'host_lines')
+if 'timing' in d:  # the in-process array's clock
+    top.insert(top.index('seconds'), 'timing')
 sub = {'array': ['shape', 'nodes'], 'image': ['width', 'height'],
        'accel': ['mode', 'bytes', 'cells_visited', 'nodes_without_octree'],
        'packets': ['ray_bytes', 'return_bytes'],
@@ -34,10 +36,29 @@ sub = {'array': ['shape', 'nodes'], 'image': ['width', 'height'],
        'seconds': ['setup', 'frame'],
        'host_lines': ['bytes_to_nodes', 'bytes_from_nodes', 'setup_bytes', 'frame_bytes',
                       'readback_bytes', 'retransmissions', 'bad_frames', 'busiest_node',
-                      'busiest_bytes', 'busiest_seconds_at_115200']}
+                      'busiest_bytes', 'busiest_seconds_at_115200'],
+       'timing': ['clock', 'unit', 'hz', 'baud', 'quantum', 'threads', 'windows', 'costs',
+                  'setup_cycles', 'trace_cycles', 'readback_cycles', 'frame_cycles',
+                  'setup_seconds', 'trace_seconds', 'readback_seconds', 'frame_seconds',
+                  'busiest_node', 'busiest_busy_cycles', 'host_lines']}
 node = ['id', 'x', 'y', 'z', 'ray_passes', 'return_passes', 'intersection_tests', 'surfaces',
         'mem_bytes', 'mailbox_peak_bytes', 'selfq_peak_bytes']
+if 'timing' in d:
+    node += ['busy_cycles', 'blocked_cycles', 'idle_cycles', 'busy_cycles_total', 'steps',
+             'link_bytes', 'link_fill']
+    t = d['timing']
+    # the phases add up, every node's frame time is busy + blocked + idle
+    span = t['trace_cycles']
+    if t['setup_cycles'] + t['trace_cycles'] + t['readback_cycles'] != t['frame_cycles']:
+        bad_timing = 'phases'
+    elif any(abs(n['busy_cycles'] + n['blocked_cycles'] + n['idle_cycles'] - span) > span // 50 + 100000
+             for n in d['nodes']):
+        bad_timing = 'node time %s' % [(n['busy_cycles'], n['blocked_cycles'], n['idle_cycles'], span) for n in d['nodes']][:4]
+    else:
+        bad_timing = None
 bad = []
+if 'timing' in d and bad_timing:
+    bad.append('timing: ' + bad_timing)
 if list(d) != top:
     bad.append('keys %s' % list(d))
 for k, names in sub.items():

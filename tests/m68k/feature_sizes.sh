@@ -26,7 +26,7 @@ FEATURES="OCTREE:Kaplan's space tracing (octree)
 CONES:cones and cylinders
 SMOOTH:smooth triangle patches
 EXACT_OVERLAP:exact set-up overlap test
-HELD_PLANS:held plans (a blocked ray is not traced again)"
+WAIT_RECORDS:wait records (a blocked ray is planned again only when it fits)"
 
 # "code statics" of an image: .text + .rodata, and .data + .bss less the arena
 measure() {

@@ -161,8 +161,8 @@ int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t 
   return send_frame2(f, GT_FK_PACKET_HEADER, bytes, (uint32_t)len);
 }
 
-int gt_port_changed(gt_port *p) {
-  int c = p->changed;
+unsigned gt_port_changed(gt_port *p) {
+  unsigned c = p->changed;
   p->changed = 0;
   return c;
 }
@@ -230,7 +230,7 @@ static void handle_frame(const uint8_t *f, int n) {
   unsigned chan = f[0], kind = f[1];
   if (chan == GT_CHAN_HOST && kind == GT_FK_HOST_BYTES) {
     gt_hl_feed(&port.hl, f + 2, (uint32_t)(n - 2), gt_plat_now_ms());
-    port.changed = 1;
+    port.changed |= GT_PORT_ARRIVED;
     return;
   }
   if (chan >= GT_LINKS || !((port.link_mask >> chan) & 1u)) {
@@ -252,14 +252,14 @@ static void handle_frame(const uint8_t *f, int n) {
     copy(e + ENTRY_HEADER, f + GT_FK_PACKET_HEADER, len);
     b->used += ENTRY_HEADER + len;
     b->count++;
-    port.changed = 1;
+    port.changed |= GT_PORT_ARRIVED;
   } else if (kind == GT_FK_RELEASE && n == 6) {
     /* a release of room that is not in use is corruption too */
     if (gt_mb_release(&port.out[chan], f[2], gt_get_u16(f + 4), f[3]) != GT_OK) {
       port.bad_frames++;
       return;
     }
-    port.changed = 1;
+    port.changed |= (uint8_t)GT_PORT_ROOM(chan);
   } else {
     port.bad_frames++;
   }
