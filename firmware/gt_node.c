@@ -414,7 +414,7 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
 static int search_octree(gt_node *n, const gt_ray *r, int shadow, gt_tval tlight, gt_tval texit,
                          hit_search *h) {
   gt_tval t = gt_volmap_enter(&h->vol, n->cell, r);
-  gt_pos p[3], lo[3], hi[3];
+  gt_pos p[3];
   gt_point_at(r, t, p);
   if (!gt_volmap_holds(&h->vol, n->cell, p) || t >= texit)
     return 0;
@@ -424,11 +424,12 @@ static int search_octree(gt_node *n, const gt_ray *r, int shadow, gt_tval tlight
     n->oct_mark = 1;
   }
   uint16_t mark = n->oct_mark;
-  for (;;) {
-    const gt_oct_cell *leaf = gt_oct_leaf(&n->oct, p, lo, hi);
-    const uint16_t *refs = gt_oct_refs(&n->oct, leaf);
+  gt_oct_walk w;
+  gt_oct_walk_start(&n->oct, t, p, &w);
+  do {
+    const uint16_t *refs = gt_oct_refs(&n->oct, w.leaf);
     h->cells++;
-    for (uint32_t k = 0; k < leaf->count; k++) {
+    for (uint32_t k = 0; k < w.leaf->count; k++) {
       uint16_t i = refs[k];
       if (n->oct_marks[i] == mark)
         continue;
@@ -438,14 +439,7 @@ static int search_octree(gt_node *n, const gt_ray *r, int shadow, gt_tval tlight
       if (h->blocked)
         return 1;
     }
-    gt_tval tout = gt_box_exit(r, lo, hi);
-    if (tout <= t) /* cannot happen (exact exits); never loop */
-      break;
-    if ((h->best && h->best_t < tout) || tout >= texit || (shadow && tout > tlight))
-      break;
-    t = tout;
-    gt_point_at(r, t, p);
-  }
+  } while (gt_oct_walk_next(&n->oct, r, texit, shadow ? tlight : h->best ? h->best_t : texit, &w));
   return 1;
 }
 #else

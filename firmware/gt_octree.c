@@ -1,5 +1,6 @@
 /*
- * gt_octree.c - the node's octree (gt_octree.h): build and point location.
+ * gt_octree.c - the node's octree (gt_octree.h): build, point location and
+ * the leaf walk.
  * The same code in both builds (gt_pos is int32 or double). Only with
  * GT_OPT_OCTREE (gt_opt.h).
  */
@@ -193,6 +194,22 @@ const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[
     c = (const gt_oct_cell *)(const void *)(t->base + c->first) + ci;
   }
   return c;
+}
+
+int gt_oct_walk_next(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
+                     gt_oct_walk *w) {
+  gt_tval tout = gt_box_exit(r, w->lo, w->hi);
+  if (tout <= w->t) {
+    w->stalled = 1;
+    return 0;
+  }
+  if (tout >= texit || tout > limit)
+    return 0;
+  gt_pos p[3];
+  gt_point_at(r, tout, p);
+  w->t = tout;
+  w->leaf = gt_oct_leaf(o, p, w->lo, w->hi);
+  return 1;
 }
 
 #endif

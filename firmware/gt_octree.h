@@ -65,4 +65,36 @@ static inline const uint16_t *gt_oct_refs(const gt_octree *t, const gt_oct_cell 
   return (const uint16_t *)(const void *)(t->base + leaf->first);
 }
 
+/* Space tracing (Kaplan): the leaves a ray's points pass through, in order
+ * of t. The leaves partition the root box and the ray's point is monotone
+ * in t on every axis, so the t at which the point lies in a leaf form an
+ * interval [w.t, exit), and the next leaf is the one holding the point at
+ * that exit (gt_box_exit is exact). The node's search (gt_node.c) and the
+ * lean pass counter (host/gt_analyze.c) both walk with these, so they stop
+ * at the same leaf. */
+typedef struct {
+  const gt_oct_cell *leaf; /* the current leaf */
+  gt_pos lo[3], hi[3];     /* its box */
+  gt_tval t;               /* where the ray's point enters it */
+  uint8_t stalled;         /* the walk ended at an exit that does not advance
+                              (cannot happen with exact exits; never loop) */
+} gt_oct_walk;
+
+/* The walk from t, whose point p the caller has found inside the root box. */
+static inline void gt_oct_walk_start(const gt_octree *o, gt_tval t, const gt_pos p[3],
+                                     gt_oct_walk *w) {
+  w->t = t;
+  w->stalled = 0;
+  w->leaf = gt_oct_leaf(o, p, w->lo, w->hi);
+}
+
+/* On to the next leaf: returns 0, ending the walk, once the ray leaves the
+ * current leaf at or after texit (the volume's exit) or after limit. A
+ * search for the nearest hit passes the best hit's t as limit once it has
+ * one (a later leaf starts at the exit, so it can hold a hit as near only
+ * if the exit is no later: equal distances go to the lower id), a shadow
+ * ray its light's distance, any other search texit. */
+int gt_oct_walk_next(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
+                     gt_oct_walk *w);
+
 #endif
