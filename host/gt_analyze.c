@@ -17,6 +17,8 @@
 #include "gt_config.h"
 #include "gt_geom.h"
 #include "gt_node.h"
+#include "gt_octree.h"
+#include "gt_opt.h"
 #include "gt_pack.h"
 #include "gt_route.h"
 #include "gt_shade.h"
@@ -154,6 +156,18 @@ typedef struct {
   gt_ret ret;
 } pending;
 
+/* What one node stores (the node's storage test), and the node's octree
+ * over it, built the first time a ray is traced there. */
+typedef struct {
+  uint32_t first, count; /* its surfaces: store_ix[first .. first + count) */
+  uint32_t reach;        /* the first 'reach' of them come within the storage
+                            margin of the volume's faces (or pass them) */
+  uint8_t oct_state;     /* OCT_UNBUILT, OCT_OK or OCT_NONE (the node scans) */
+  gt_octree oct;
+} node_store;
+
+enum { OCT_UNBUILT, OCT_OK, OCT_NONE };
+
 typedef struct {
   const gt_mapped_scene *m;
   uint8_t dims[3];
@@ -162,6 +176,10 @@ typedef struct {
   gt_count_result *res;
   pending *stack;
   size_t depth, cap;
+  node_store *store; /* per node */
+  uint32_t *store_ix;
+  uint32_t *mark; /* per scene surface: the last search that tested it */
+  uint32_t mark_now;
 } counter;
 
 static int push(counter *c, const pending *p) {
@@ -222,41 +240,257 @@ static int step_return(counter *c, const pending *p, uint32_t pass) {
   return push(c, &q);
 }
 
+/* Every surface stored by the nodes, node by node: for each surface, the
+ * cells its bounds (grown by the margin) meet, then the node's own test.
+ * A surface whose grown bounds lie inside the volume can be hit only at
+ * points inside it (a computed hit point lies within the margin of the
+ * surface); the others, which may be hit outside, come first in the list. */
+typedef struct {
+  uint32_t node, surf;
+  uint8_t reach;
+} store_pair;
+
+static int pair_order(const void *a, const void *b) {
+  const store_pair *x = a, *y = b;
+  if (x->node != y->node)
+    return x->node < y->node ? -1 : 1;
+  if (x->reach != y->reach)
+    return x->reach > y->reach ? -1 : 1;
+  return x->surf < y->surf ? -1 : x->surf > y->surf;
+}
+
+static int build_stores(counter *c) {
+  const gt_mapped_scene *m = c->m;
+  unsigned nodes = gt_route_node_count(c->dims);
+  store_pair *pairs = NULL;
+  size_t np = 0, pcap = 0;
+  c->store = calloc(nodes, sizeof *c->store);
+  c->mark = calloc(m->nsurf ? m->nsurf : 1, sizeof *c->mark);
+  if (!c->store || !c->mark)
+    return GT_ENOMEM;
+  for (uint32_t i = 0; i < m->nsurf; i++) {
+    const gt_surface *s = &m->surf[i];
+    gt_pos mn[3], mx[3];
+    uint8_t clo[3], chi[3], cell[3];
+    gt_surface_bounds(s, mn, mx);
+    for (int a = 0; a < 3; a++) { /* the storage test's grown box is closed: one more */
+      mn[a] -= GT_STORE_MARGIN + 1;
+      mx[a] += GT_STORE_MARGIN + 1;
+    }
+    gt_volmap_cells_of_box(&c->vol, mn, mx, clo, chi);
+    for (cell[2] = clo[2]; cell[2] <= chi[2]; cell[2]++)
+      for (cell[1] = clo[1]; cell[1] <= chi[1]; cell[1]++)
+        for (cell[0] = clo[0]; cell[0] <= chi[0]; cell[0]++) {
+          if (!stores(c, cell, s))
+            continue;
+          if (np == pcap) {
+            size_t ncap = pcap ? 2 * pcap : 1024;
+            store_pair *q = realloc(pairs, ncap * sizeof *q);
+            if (!q) {
+              free(pairs);
+              return GT_ENOMEM;
+            }
+            pairs = q;
+            pcap = ncap;
+          }
+          gt_pos lo[3], hi[3];
+          gt_volmap_box(&c->vol, cell, lo, hi);
+          uint8_t reach = 0;
+          for (int a = 0; a < 3; a++)
+            reach |= mn[a] < lo[a] || mx[a] >= hi[a];
+          pairs[np].node = gt_route_id(c->dims, cell);
+          pairs[np].surf = i;
+          pairs[np].reach = reach;
+          np++;
+        }
+  }
+  qsort(pairs, np, sizeof *pairs, pair_order);
+  c->store_ix = malloc((np ? np : 1) * sizeof *c->store_ix);
+  if (!c->store_ix) {
+    free(pairs);
+    return GT_ENOMEM;
+  }
+  for (size_t k = 0; k < np; k++) {
+    node_store *ns = &c->store[pairs[k].node];
+    if (!ns->count)
+      ns->first = (uint32_t)k;
+    ns->count++;
+    ns->reach += pairs[k].reach;
+    c->store_ix[k] = pairs[k].surf;
+  }
+  free(pairs);
+  return GT_OK;
+}
+
+static void free_stores(counter *c, unsigned nodes) {
+  if (c->store)
+    for (unsigned id = 0; id < nodes; id++)
+      if (c->store[id].oct_state == OCT_OK)
+        free(c->store[id].oct.base);
+  free(c->store);
+  free(c->store_ix);
+  free(c->mark);
+  c->store = NULL;
+  c->store_ix = c->mark = NULL;
+}
+
+#if GT_OPT_OCTREE
+typedef struct {
+  const gt_mapped_scene *m;
+  const uint32_t *ix;
+} oct_source;
+
+static const gt_surface *oct_get(void *ctx, uint32_t i, gt_surface *buf) {
+  const oct_source *src = ctx;
+  (void)buf;
+  return &src->m->surf[src->ix[i]];
+}
+#endif
+
+/* The node's octree over its volume, built as the node builds it: the
+ * deepest tree that fits, trying shallower ones as the node does. The
+ * memory allowed (a few hundred bytes a surface, as much as deep trees over
+ * triangles take) only bounds the time spent building trees over crowded
+ * cells; the hits found do not depend on the tree's shape. Without an
+ * octree the node's surfaces are scanned. */
+#define OCT_BYTES_PER_SURFACE 256u
+
+static node_store *node_at(counter *c, const uint8_t cell[3]) {
+  node_store *ns = &c->store[gt_route_id(c->dims, cell)];
+  if (ns->oct_state != OCT_UNBUILT)
+    return ns;
+  ns->oct_state = OCT_NONE;
+#if GT_OPT_OCTREE
+  if (ns->count == 0 || ns->count > 0xFFFFu)
+    return ns;
+  gt_pos lo[3], hi[3];
+  gt_volmap_box(&c->vol, cell, lo, hi);
+  oct_source src = {c->m, c->store_ix + ns->first};
+  uint32_t cap = 4096u + OCT_BYTES_PER_SURFACE * ns->count;
+  uint8_t *mem = malloc(cap);
+  if (!mem)
+    return ns;
+  for (unsigned depth = GT_OCT_DEPTH; depth > 0; depth = depth > 6 ? depth - 3 : depth - 1)
+    if (gt_oct_build(&ns->oct, mem, cap, oct_get, &src, ns->count, lo, hi, depth) == GT_OK) {
+      uint8_t *fit = realloc(mem, ns->oct.bytes); /* offsets from base: relocatable */
+      ns->oct.base = fit ? fit : mem;
+      ns->oct_state = OCT_OK;
+      return ns;
+    }
+  free(mem);
+#endif
+  return ns;
+}
+
+/* The search for a ray's nearest owned hit, or whether a shadow ray is
+ * blocked, among the surfaces of one node. */
+typedef struct {
+  const gt_surface *best;
+  gt_tval best_t;
+  gt_pos best_p[3];
+  int blocked;
+} lean_search;
+
+/* Test surface i as a node that tests every surface it stores does: a hit
+ * counts only if its computed point lies in the volume; equal distances go
+ * to the lower id; for a shadow ray any hit before the light blocks it. */
+static void try_surface(counter *c, const uint8_t cell[3], const gt_ray *r, uint32_t i,
+                        gt_tval tlight, lean_search *h) {
+  const gt_surface *s = &c->m->surf[i];
+  gt_tval t;
+  gt_pos pt[3];
+  c->mark[i] = c->mark_now;
+  if (!gt_hit_surface(r, s, GT_T_EPS, &t))
+    return;
+  if (r->kind == GT_RAY_SHADOW) {
+    if (t < tlight)
+      h->blocked = 1;
+    return;
+  }
+  if (h->best && (t > h->best_t || (t == h->best_t && s->id > h->best->id)))
+    return;
+  gt_point_at(r, t, pt);
+  if (!gt_volmap_holds(&c->vol, cell, pt))
+    return;
+  h->best = s;
+  h->best_t = t;
+  memcpy(h->best_p, pt, sizeof pt);
+}
+
+/* The node's own leaf walk (gt_oct_walk_*, as search_octree in gt_node.c
+ * makes it): 1 if it ran to its end, 0 if the ray's entry point is not in
+ * the volume or the walk stalled (then the caller scans). */
+static int walk_octree(counter *c, const node_store *ns, const uint8_t cell[3], const gt_ray *r,
+                       gt_tval tlight, gt_tval texit, lean_search *h) {
+#if GT_OPT_OCTREE
+  if (ns->oct_state != OCT_OK)
+    return 0;
+  gt_tval t = gt_volmap_enter(&c->vol, cell, r);
+  gt_pos p[3];
+  gt_point_at(r, t, p);
+  if (!gt_volmap_holds(&c->vol, cell, p) || t >= texit)
+    return 0;
+  int shadow = r->kind == GT_RAY_SHADOW;
+  const uint32_t *ix = c->store_ix + ns->first;
+  gt_oct_walk w;
+  gt_oct_walk_start(&ns->oct, t, p, &w);
+  do {
+    const uint16_t *refs = gt_oct_refs(&ns->oct, w.leaf);
+    for (uint32_t k = 0; k < w.leaf->count; k++) {
+      uint32_t i = ix[refs[k]];
+      if (c->mark[i] == c->mark_now)
+        continue;
+      try_surface(c, cell, r, i, tlight, h);
+      if (h->blocked)
+        return 1;
+    }
+  } while (gt_oct_walk_next(&ns->oct, r, texit, shadow ? tlight : h->best ? h->best_t : texit, &w));
+  return !w.stalled;
+#else
+  (void)c;
+  (void)ns;
+  (void)cell;
+  (void)r;
+  (void)tlight;
+  (void)texit;
+  (void)h;
+  return 0;
+#endif
+}
+
 /* The surface ray r meets first inside the node at cell, among those the
  * node stores (ties to the lower id), with its point in best_p; NULL if
  * none. A shadow ray looks for any surface before the light (tlight) and
- * sets *blocked instead. */
-static const gt_surface *nearest_hit(const counter *c, const uint8_t cell[3], const gt_ray *r,
-                                     gt_tval tlight, gt_pos best_p[3], int *blocked) {
-  int shadow = r->kind == GT_RAY_SHADOW;
-  gt_pos pt[3];
-  const gt_surface *best = NULL;
-  gt_tval best_t = 0;
-  *blocked = 0;
-  for (unsigned i = 0; i < c->m->nsurf; i++) {
-    const gt_surface *s = &c->m->surf[i];
-    gt_tval t;
-    if (!stores(c, cell, s))
-      continue;
-    if (!gt_hit_surface(r, s, GT_T_EPS, &t))
-      continue;
-    if (shadow) {
-      if (t < tlight) {
-        *blocked = 1;
-        return NULL;
-      }
-      continue;
-    }
-    if (best && (t > best_t || (t == best_t && s->id > best->id)))
-      continue;
-    gt_point_at(r, t, pt);
-    if (!gt_volmap_holds(&c->vol, cell, pt))
-      continue;
-    best = s;
-    best_t = t;
-    memcpy(best_p, pt, sizeof pt);
+ * sets *blocked instead.
+ *
+ * The count models a node that tests every surface it stores; it finds
+ * the same as one walking its octree (the walk sees every owned hit), but
+ * also a shadow ray's hit outside its volume. So the walk runs first, as
+ * on the node, and an unblocked shadow ray is then tried against the
+ * stored surfaces that may be hit outside the volume (those reaching
+ * within the margin of its faces): a surface inside it can be hit only at
+ * points inside, which the walk has seen. */
+static const gt_surface *nearest_hit(counter *c, const uint8_t cell[3], const gt_ray *r,
+                                     gt_tval tlight, gt_tval texit, gt_pos best_p[3],
+                                     int *blocked) {
+  node_store *ns = node_at(c, cell);
+  lean_search h;
+  memset(&h, 0, sizeof h);
+  if (++c->mark_now == 0) { /* wrapped: forget every mark */
+    memset(c->mark, 0, c->m->nsurf * sizeof *c->mark);
+    c->mark_now = 1;
   }
-  return best;
+  const uint32_t *ix = c->store_ix + ns->first;
+  uint32_t scan = ns->count; /* how many of the node's list to scan after the walk */
+  if (walk_octree(c, ns, cell, r, tlight, texit, &h))
+    scan = r->kind == GT_RAY_SHADOW ? ns->reach : 0;
+  for (uint32_t k = 0; k < scan && !h.blocked; k++)
+    if (c->mark[ix[k]] != c->mark_now)
+      try_surface(c, cell, r, ix[k], tlight, &h);
+  *blocked = h.blocked;
+  if (h.best)
+    memcpy(best_p, h.best_p, sizeof h.best_p);
+  return h.blocked ? NULL : h.best;
 }
 
 /* Shading a hit at cell: its return packet and its new rays, which start
@@ -284,11 +518,9 @@ static int shade_hit(counter *c, const uint8_t cell[3], const gt_ray *r, const g
 /* A ray that hit nothing in the node at cell: out of the array or to its
  * light (the background or the light's colour goes home), or on to the
  * neighbour it leaves toward. */
-static int ray_leaves(counter *c, const uint8_t cell[3], const gt_ray *r, gt_tval tlight,
+static int ray_leaves(counter *c, const uint8_t cell[3], const gt_ray *r, const gt_ray_exit *x,
                       uint32_t pass) {
-  gt_ray_exit ex;
-  gt_route_ray_exit(&c->vol, cell, r, tlight, &ex);
-  if (ex.hop == GT_ROUTE_LIGHT || ex.hop == GT_ROUTE_OUT) {
+  if (x->hop == GT_ROUTE_LIGHT || x->hop == GT_ROUTE_OUT) {
     gt_ret ret;
     if (gt_shade_escape(&c->sp, r, &ret))
       return send_return(c, &ret, cell, pass);
@@ -299,8 +531,8 @@ static int ray_leaves(counter *c, const uint8_t cell[3], const gt_ray *r, gt_tva
   memset(&q, 0, sizeof q);
   q.chain = pass;
   q.ray = *r;
-  q.ray.route = ex.route;
-  gt_route_neighbour(c->dims, cell, ex.hop, q.cell);
+  q.ray.route = x->route;
+  gt_route_neighbour(c->dims, cell, x->hop, q.cell);
   return push(c, &q);
 }
 
@@ -326,16 +558,18 @@ static int step(counter *c) {
     return push(c, &q);
   }
   gt_tval tlight = r.kind == GT_RAY_SHADOW ? gt_distance_to(r.origin, c->m->light[r.light].pos) : 0;
+  gt_ray_exit ex;
+  gt_route_ray_exit(&c->vol, p.cell, &r, tlight, &ex);
   gt_pos at[3] = {0, 0, 0};
   int blocked;
-  const gt_surface *hit = nearest_hit(c, p.cell, &r, tlight, at, &blocked);
+  const gt_surface *hit = nearest_hit(c, p.cell, &r, tlight, ex.t, at, &blocked);
   if (blocked) {
     end_chain(c, pass);
     return GT_OK;
   }
   if (hit)
     return shade_hit(c, p.cell, &r, hit, at, pass);
-  return ray_leaves(c, p.cell, &r, tlight, pass);
+  return ray_leaves(c, p.cell, &r, &ex, pass);
 }
 
 int gt_count_passes(const gt_mapped_scene *m, const uint8_t dims[3], unsigned max_depth,
@@ -356,7 +590,7 @@ int gt_count_passes(const gt_mapped_scene *m, const uint8_t dims[3], unsigned ma
   res->nodes = gt_route_node_count(dims);
   res->ray_passes = calloc(res->nodes, sizeof *res->ray_passes);
   res->return_passes = calloc(res->nodes, sizeof *res->return_passes);
-  if (!res->ray_passes || !res->return_passes)
+  if (!res->ray_passes || !res->return_passes || build_stores(&c) != GT_OK)
     goto oom;
   for (unsigned j = 0; j < m->cam.height; j++)
     for (unsigned i = 0; i < m->cam.width; i++) {
@@ -394,9 +628,11 @@ int gt_count_passes(const gt_mapped_scene *m, const uint8_t dims[3], unsigned ma
       res->t_p = v;
   }
   free(c.stack);
+  free_stores(&c, res->nodes);
   return GT_OK;
 oom:
   free(c.stack);
+  free_stores(&c, res->nodes);
   gt_count_free(res);
   return GT_ENOMEM;
 }
