@@ -5,7 +5,8 @@
  * kernels: gt_eye_ray, gt_hit_*, gt_shade_*; the node's own routing,
  * gt_route.h: dimension order, transit hops at edges and corners, the
  * ownership of hit points; the same storage test deciding which node can
- * see a surface), but keeps only one counter per node. Because each node's count is a property of
+ * see a surface; the node's octree and leaf walk, gt_octree.h, to find
+ * hits), but keeps only one counter per node. Because each node's count is a property of
  * the rays and not of the order in which nodes run, the counts equal those of the simulated array
  * (tests/integration/test_analyze.sh checks node by node).
  */
@@ -240,11 +241,14 @@ static int step_return(counter *c, const pending *p, uint32_t pass) {
   return push(c, &q);
 }
 
-/* Every surface stored by the nodes, node by node: for each surface, the
- * cells its bounds (grown by the margin) meet, then the node's own test.
- * A surface whose grown bounds lie inside the volume can be hit only at
- * points inside it (a computed hit point lies within the margin of the
- * surface); the others, which may be hit outside, come first in the list. */
+/* Every surface stored by the nodes, node by node, as set-up stores it: a
+ * record is handed to the cells of its bounds grown by the margin
+ * (gt_surface_cells; half-open cells, so a surface exactly the margin away
+ * from a volume's upper face does not reach that node), and a node keeps
+ * it if it meets the node's grown box (the storage test). A surface whose
+ * grown bounds lie inside the volume can be hit only at points inside it
+ * (a computed hit point lies within the margin of the surface); the
+ * others, which may be hit outside, come first in the list. */
 typedef struct {
   uint32_t node, surf;
   uint8_t reach;
@@ -272,12 +276,12 @@ static int build_stores(counter *c) {
     const gt_surface *s = &m->surf[i];
     gt_pos mn[3], mx[3];
     uint8_t clo[3], chi[3], cell[3];
+    gt_surface_cells(s, c->dims, clo, chi);
     gt_surface_bounds(s, mn, mx);
-    for (int a = 0; a < 3; a++) { /* the storage test's grown box is closed: one more */
-      mn[a] -= GT_STORE_MARGIN + 1;
-      mx[a] += GT_STORE_MARGIN + 1;
+    for (int a = 0; a < 3; a++) {
+      mn[a] -= GT_STORE_MARGIN;
+      mx[a] += GT_STORE_MARGIN;
     }
-    gt_volmap_cells_of_box(&c->vol, mn, mx, clo, chi);
     for (cell[2] = clo[2]; cell[2] <= chi[2]; cell[2]++)
       for (cell[1] = clo[1]; cell[1] <= chi[1]; cell[1]++)
         for (cell[0] = clo[0]; cell[0] <= chi[0]; cell[0]++) {
@@ -822,7 +826,8 @@ static int verify_counts(const analyze_args *a, const gt_mapped_scene *m, const 
   o.node_ram = 1u << 22;
   o.mailbox_bytes = GT_MAILBOX_BYTES_DEFAULT;
   o.max_depth = a->max_depth;
-  /* the lean count models a node that tests every surface it stores: a
+  /* the lean count models a node that tests every surface it stores
+   * (nearest_hit walks the octree and adds what only the scan sees): a
    * node's octree sees the same hits, but a shadow ray may then be
    * stopped one node later (by the node whose volume holds the hit) */
   o.accel_none = 1;
