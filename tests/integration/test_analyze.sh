@@ -138,6 +138,53 @@ lean_equals_array() {
   [ -z "$bad" ] && pass lean_equals_array || fail lean_equals_array "$bad"
 }
 
+# check_rows CSV WANT: the CSV's n, t_p, t_r, total_passes and busiest_node,
+# one "n:t_p:t_r:total:busiest" per row, space-separated, equal WANT.
+check_rows() {
+  "$PY" -c "
+import csv, sys
+got = ' '.join(':'.join(r[k] for k in ('n', 't_p', 't_r', 'total_passes', 'busiest_node'))
+               for r in csv.DictReader(open(sys.argv[1])))
+print('ok' if got == sys.argv[2] else 'rows %s, expected %s' % (got, sys.argv[2]))" "$1" "$2"
+}
+
+# The lean counter on scenes with many surfaces per node, where it walks
+# each node's octree and tries an unblocked shadow ray on the stored
+# surfaces reaching out of the volume: node by node equal to the simulated
+# array, with T_P, T_R, the total and the busiest node as pinned here.
+# balls-3 (820 spheres) on 2x2 and 4x4 at 40x40 also has a sphere exactly
+# the storage margin from a volume's upper face, which set-up does not hand
+# to that node; gears-1 (concave 144-gons) has shadow rays stopped by hits
+# outside the volume. The counter that tested every surface of the scene
+# on every pass took 1.0 s (balls-3) and 2.6 s (gears-1) of CPU for these
+# counts and 11.7 s for balls-3 at 128x128; now 0.07, 0.2 and 0.6 s.
+lean_octree_counts() {
+  local bad="" r
+  while IFS='|' read -r args want; do
+    # shellcheck disable=SC2086
+    if ! $GT analyze $args --verify --csv "$T/oct.csv" >"$T/log" 2>&1 ||
+      grep -q MISMATCH "$T/log" ||
+      [ "$(grep -c 'verify.*identical' "$T/log")" -ne "$(echo "$want" | wc -w)" ]; then
+      bad="$bad [$args: $(grep -i 'verify\|gridtrace' "$T/log" | head -3 | tr '\n' ' ')]"
+      continue
+    fi
+    r=$(check_rows "$T/oct.csv" "$want")
+    [ "$r" = ok ] || bad="$bad [$args: $r]"
+  done <<'EOF'
+--topology square --scene tests/scenes/spd/balls-3.nff --n 1,2,4 --rays 40x40|1:14595:7:14595:0 2:6608:15:22155:1 4:5775:17:27977:6
+--topology square --scene tests/scenes/spd/gears-1.nff --n 1,4,10 --rays 32x32|1:30930:7:30930:0 4:11928:14:53378:6 10:4390:36:115336:45
+EOF
+  # larger, without the array (its counts are the verified counter's)
+  if $GT analyze --topology square --scene tests/scenes/spd/balls-3.nff --n 1,4,10 --rays 128x128 \
+    --csv "$T/oct.csv" >"$T/log" 2>&1; then
+    r=$(check_rows "$T/oct.csv" "1:150077:7:150077:0 4:59882:18:287125:6 10:49228:31:566629:45")
+    [ "$r" = ok ] || bad="$bad [balls-3 128x128: $r]"
+  else
+    bad="$bad [balls-3 128x128: $(head -3 "$T/log" | tr '\n' ' ')]"
+  fi
+  [ -z "$bad" ] && pass lean_octree_counts || fail lean_octree_counts "$bad"
+}
+
 # the lean mode reaches the paper's range: 10,000 processors, R = 72x72
 scales_to_10000() {
   if $GT analyze --topology square --scene cylinder --n 100 --rays 72x72 --csv "$T/big.csv" \
@@ -255,6 +302,7 @@ table3_square
 table3_cubic
 table3_square_far_eye
 lean_equals_array
+lean_octree_counts
 scales_to_10000
 bad_analyze_args
 heatmap
