@@ -181,6 +181,7 @@ typedef struct {
   uint32_t *store_ix;
   uint32_t *mark; /* per scene surface: the last search that tested it */
   uint32_t mark_now;
+  double (*reach_box)[6]; /* per scene surface: its bounds grown by the margin */
 } counter;
 
 static int push(counter *c, const pending *p) {
@@ -270,7 +271,8 @@ static int build_stores(counter *c) {
   size_t np = 0, pcap = 0;
   c->store = calloc(nodes, sizeof *c->store);
   c->mark = calloc(m->nsurf ? m->nsurf : 1, sizeof *c->mark);
-  if (!c->store || !c->mark)
+  c->reach_box = malloc((m->nsurf ? m->nsurf : 1) * sizeof *c->reach_box);
+  if (!c->store || !c->mark || !c->reach_box)
     return GT_ENOMEM;
   for (uint32_t i = 0; i < m->nsurf; i++) {
     const gt_surface *s = &m->surf[i];
@@ -281,6 +283,8 @@ static int build_stores(counter *c) {
     for (int a = 0; a < 3; a++) {
       mn[a] -= GT_STORE_MARGIN;
       mx[a] += GT_STORE_MARGIN;
+      c->reach_box[i][a] = (double)mn[a];
+      c->reach_box[i][3 + a] = (double)mx[a];
     }
     for (cell[2] = clo[2]; cell[2] <= chi[2]; cell[2]++)
       for (cell[1] = clo[1]; cell[1] <= chi[1]; cell[1]++)
@@ -334,8 +338,10 @@ static void free_stores(counter *c, unsigned nodes) {
   free(c->store);
   free(c->store_ix);
   free(c->mark);
+  free(c->reach_box);
   c->store = NULL;
   c->store_ix = c->mark = NULL;
+  c->reach_box = NULL;
 }
 
 #if GT_OPT_OCTREE
@@ -462,6 +468,41 @@ static int walk_octree(counter *c, const node_store *ns, const uint8_t cell[3], 
 #endif
 }
 
+/* Can ray r's point at some t in [0, tmax] lie in the box? Conservative:
+ * the box is taken two units wider than the fixed point's floor (one unit)
+ * and rounding here can move a point. A shadow ray that fails this cannot
+ * hit the surface before its light, since a computed hit point lies within
+ * the margin of its surface. */
+static int segment_meets_box(const gt_ray *r, gt_tval tmax, const double box[6]) {
+  double t0 = 0, t1 = (double)tmax;
+  for (int a = 0; a < 3; a++) {
+    double o = (double)r->origin[a], lo = box[a] - 2, hi = box[3 + a] + 2;
+#if GT_REFERENCE
+    double d = r->dir[a];
+#else
+    double d = r->dir[a] / 16384.0;
+#endif
+    if (d == 0) {
+      if (o < lo || o > hi)
+        return 0;
+      continue;
+    }
+    double ta = (lo - o) / d, tb = (hi - o) / d;
+    if (ta > tb) {
+      double x = ta;
+      ta = tb;
+      tb = x;
+    }
+    if (ta > t0)
+      t0 = ta;
+    if (tb < t1)
+      t1 = tb;
+    if (t0 > t1)
+      return 0;
+  }
+  return 1;
+}
+
 /* The surface ray r meets first inside the node at cell, among those the
  * node stores (ties to the lower id), with its point in best_p; NULL if
  * none. A shadow ray looks for any surface before the light (tlight) and
@@ -472,8 +513,9 @@ static int walk_octree(counter *c, const node_store *ns, const uint8_t cell[3], 
  * also a shadow ray's hit outside its volume. So the walk runs first, as
  * on the node, and an unblocked shadow ray is then tried against the
  * stored surfaces that may be hit outside the volume (those reaching
- * within the margin of its faces): a surface inside it can be hit only at
- * points inside, which the walk has seen. */
+ * within the margin of its faces) whose grown bounds it passes before its
+ * light: a surface inside the volume can be hit only at points inside,
+ * which the walk has seen. */
 static const gt_surface *nearest_hit(counter *c, const uint8_t cell[3], const gt_ray *r,
                                      gt_tval tlight, gt_tval texit, gt_pos best_p[3],
                                      int *blocked) {
@@ -488,8 +530,10 @@ static const gt_surface *nearest_hit(counter *c, const uint8_t cell[3], const gt
   uint32_t scan = ns->count; /* how many of the node's list to scan after the walk */
   if (walk_octree(c, ns, cell, r, tlight, texit, &h))
     scan = r->kind == GT_RAY_SHADOW ? ns->reach : 0;
+  int shadow = r->kind == GT_RAY_SHADOW;
   for (uint32_t k = 0; k < scan && !h.blocked; k++)
-    if (c->mark[ix[k]] != c->mark_now)
+    if (c->mark[ix[k]] != c->mark_now &&
+        (!shadow || segment_meets_box(r, tlight, c->reach_box[ix[k]])))
       try_surface(c, cell, r, ix[k], tlight, &h);
   *blocked = h.blocked;
   if (h.best)
