@@ -176,6 +176,7 @@ struct gt_node {
   uint32_t wait_known[GT_LINKS + 1]; /* places whose record is set */
   uint8_t plan_ready;                /* n->outs hold the plan of the packet just tried */
   uint8_t fail_out;                  /* the output of that plan that found no room */
+  uint8_t recheck[GT_LINKS + 1];     /* room came free since the input's records were checked */
   uint8_t self_shrank;               /* a packet left the node's own queue */
 
   uint32_t emitted, consumed, generated;
@@ -1503,19 +1504,25 @@ static void alloc_wait(gt_node *n) {
 
 /* Returns 1 if a packet moved, 0 if there was none, -2 if some waiting
  * packets could not move and others remain untried, -1 if no waiting
- * packet can move until something changes (the node can only wait for a
+ * packet can move until room comes free (the node can only wait for a
  * neighbour).
  *
  * Inputs take turns; within one the oldest packets go first. A packet
- * with its plan recorded is tried only once that plan fits, which is exact; any other packet is
- * tried once after each change in the array (an arrival, room on a link, a packet leaving the
- * node's own queue), and at most MAX_FAILED_TRIES of those per input and step, so a step does not
- * plan a whole mailbox again. */
+ * with its plan recorded is tried only once that plan fits, which is
+ * exact; any other packet is tried once after room comes free anywhere (on
+ * a link, or a packet leaving the node's own queue), and at most
+ * MAX_FAILED_TRIES of those per input and step, so a step does not plan a
+ * whole mailbox again. */
 static int take_input(gt_node *n) {
   int waiting = 0, untried = 0;
-  if (gt_port_changed(n->port) || n->self_shrank)
-    for (unsigned k = 0; k <= GT_LINKS; k++)
+  /* only room unblocks a packet: unless room came free at some output, no
+   * recorded plan fits that did not fit before and no packet tried since
+   * can move; only new packets need a look */
+  if ((gt_port_changed(n->port) & ~GT_PORT_ARRIVED) || n->self_shrank)
+    for (unsigned k = 0; k <= GT_LINKS; k++) {
       n->tried[k] = 0;
+      n->recheck[k] = 1;
+    }
   n->self_shrank = 0;
   for (unsigned k = 0; k <= GT_LINKS; k++) {
     unsigned src = (n->rr + k) % (GT_LINKS + 1u);
@@ -1527,17 +1534,17 @@ static int take_input(gt_node *n) {
       n->wait[src][i].nout = 0;
     if (upto > n->wait_known[src])
       n->wait_known[src] = upto;
-    uint32_t fails = 0;
-    for (uint32_t i = 0; i < count; i++) {
+    uint32_t fails = 0, i;
+    for (i = 0; i < count; i++) {
       const wait_rec *w = i < n->wait_known[src] ? &n->wait[src][i] : 0;
       if (w && w->nout) {
-        if (!wait_fits(n, w))
+        if (!n->recheck[src] || !wait_fits(n, w))
           continue;
       } else if (i < n->tried[src]) {
-        continue; /* tried since the last change, and nothing to check */
+        continue; /* tried since room last came free, and nothing to check */
       } else if (fails == MAX_FAILED_TRIES) {
         untried = 1;
-        break;
+        break; /* the rest next step, its records with them */
       }
       n->plan_ready = 0;
       if (try_input(n, src, i)) {
@@ -1548,6 +1555,8 @@ static int take_input(gt_node *n) {
       if (!wait_record(n, src, i))
         n->tried[src] = i + 1u; /* no record, or no plan to keep in it */
     }
+    if (i == count)
+      n->recheck[src] = 0; /* every record of the input checked since room came free */
   }
   if (!waiting)
     return 0;

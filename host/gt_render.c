@@ -694,9 +694,16 @@ static int read_back(link_ctx *c, const gt_render_opts *o, gt_render_result *res
     while (!(done_ctr && done_pix)) {
       len = gt_array_host_recv(c->arr, id, c->buf, MSG_MAX);
       if (len == 0) {
-        gt_array_run(c->arr, 1);
+        uint64_t work = gt_array_run(c->arr, 1);
         if (gt_array_failed(c->arr, c->err, c->errcap))
           return GT_EFAIL;
+        if (work == 0 && gt_array_stall_is_exact(c->arr)) {
+          char nm[160];
+          node_name(c, id, nm, sizeof nm);
+          snprintf(c->err, c->errcap, "%s stopped before its read-back was done (%s missing)", nm,
+                   done_ctr ? "pixels" : "counters");
+          return GT_EFAIL;
+        }
         continue;
       }
       if ((rc = take_readback(c, id, o, len, res, &done_ctr, &done_pix)))

@@ -140,6 +140,7 @@ struct gt_sim {
   uint64_t window; /* windows run */
   uint64_t delayed, delay_rounds;
   uint64_t hidden; /* random schedule: packets still on the wire */
+  uint64_t next;   /* the time of the next event (next_event), NEVER if none */
   /* threads */
   unsigned nthreads;
   pthread_t *workers;
@@ -158,6 +159,7 @@ struct gt_sim {
 };
 
 static const gt_array_ops sim_ops;
+static uint64_t next_event(const gt_sim *sim);
 
 /* ---------------- creating the array ---------------- */
 
@@ -291,6 +293,7 @@ int gt_sim_create(const gt_sim_config *cfg, gt_array **out, char *err, size_t er
   sim->nnodes = (unsigned)cfg->dims[0] * cfg->dims[1] * cfg->dims[2];
   sim->arena_bytes = arena_bytes;
   gt_array_init(&sim->base, &sim_ops, sim->nnodes, cfg->dims);
+  sim->next = 0; /* every node takes a first step at time 0 */
   if ((rc = alloc_tables(sim)) == GT_OK && (rc = init_mailboxes(sim, err, errcap)) == GT_OK) {
     wire_links(sim);
     if ((rc = start_nodes(sim, err, errcap)) == GT_OK)
@@ -394,6 +397,8 @@ static int sim_host_send(gt_array *a, unsigned id, const uint8_t *msg, size_t le
   int rc = queue_push(sim, &p->to_node, msg, len, sim->now);
   if (rc == GT_OK && p->state != RUNNING && p->to_node.tail->arrive < p->wake)
     p->wake = p->to_node.tail->arrive;
+  if (rc == GT_OK)
+    sim->next = next_event(sim); /* the host's message may be the next event */
   return rc;
 }
 
@@ -407,6 +412,9 @@ static int sim_host_recv(gt_array *a, unsigned id, uint8_t *buf, size_t cap) {
   if (len > 0)
     memcpy(buf, m->bytes, m->len);
   queue_drop_head(q);
+  /* the message behind it may still be on the line: an event to come */
+  if (q->head && q->head->arrive > sim->now && q->head->arrive < sim->next)
+    sim->next = q->head->arrive;
   return len;
 }
 
@@ -583,7 +591,9 @@ static void run_node(gt_port *p, uint64_t end) {
     refresh_visible(p);
     for (int l = 0; l < GT_LINKS; l++)
       p->step_sent[l] = p->out[l] ? p->out[l]->sent.count : 0;
-    gt_node_work before = *gt_node_work_of(p->node);
+    gt_node_work before;
+    if (sim->cost)
+      before = *gt_node_work_of(p->node);
     int st = gt_node_step(p->node);
     uint64_t cost = sim->cost ? gt_timing_step(sim->cost, &before, gt_node_work_of(p->node)) : 1u;
     if (cost == 0)
@@ -749,7 +759,7 @@ static uint64_t next_event(const gt_sim *sim) {
  * Returns the steps that moved something (and the host messages that
  * reached the host). */
 static uint64_t one_window(gt_sim *sim, int *any_trying) {
-  uint64_t t = next_event(sim);
+  uint64_t t = sim->next;
   if (t == NEVER)
     return 0;
   uint64_t start = t > sim->now ? t - t % sim->quantum : sim->now;
@@ -782,6 +792,7 @@ static uint64_t one_window(gt_sim *sim, int *any_trying) {
   }
   sim->now = end;
   sim->window++;
+  sim->next = next_event(sim);
   return work;
 }
 
@@ -794,7 +805,7 @@ static uint64_t sim_run(gt_array *a, unsigned rounds) {
    * diagnostic is exact. */
   int trying = 0;
   for (unsigned r = 0;; r++) {
-    int pending = trying || next_event(sim) != NEVER;
+    int pending = trying || sim->next != NEVER;
     if (!pending || (r >= rounds && work))
       break;
     work += one_window(sim, &trying);
