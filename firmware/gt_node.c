@@ -322,33 +322,49 @@ static void plan_return(gt_node *n, const gt_ret *t) {
   o->cls = CLS_RETURN;
 }
 
-/* 1 if every planned packet has room now. */
-static int plan_fits(gt_node *n) {
+/* The first of nout outputs (each a destination, link or SELF, and a
+ * class) without room now, or nout if all have room: the outputs to the
+ * own queue are admitted together, in order. */
+static unsigned first_full(gt_node *n, const uint8_t (*out)[2], unsigned nout) {
   gt_mailbox_acct trial;
   int trial_used = 0;
-  n->work.plan_checks++;
-  for (unsigned i = 0; i < n->nout; i++) {
-    const out_packet *o = &n->outs[i];
-    unsigned len = o->is_ret ? GT_RET_BYTES : GT_RAY_BYTES;
-    if (o->dest == SELF) {
+  for (unsigned i = 0; i < nout; i++) {
+    unsigned d = out[i][0], cls = out[i][1];
+    unsigned len = cls == CLS_RETURN ? GT_RET_BYTES : GT_RAY_BYTES;
+    if (d == SELF) {
       uint8_t in_res;
       if (!trial_used) {
         trial = n->selfq_acct;
         trial_used = 1;
       }
-      if (n->selfq_count + i >= n->selfq_cap ||
-          gt_mb_admit(&trial, o->cls, len, &in_res) != GT_OK) {
-        n->work.plans_blocked++;
-        n->fail_out = (uint8_t)i;
-        return 0;
-      }
-    } else if (!gt_port_tx_room(n->port, o->dest, o->cls, len)) {
-      n->work.plans_blocked++;
-      n->fail_out = (uint8_t)i;
-      return 0;
+      if (n->selfq_count + i >= n->selfq_cap || gt_mb_admit(&trial, cls, len, &in_res) != GT_OK)
+        return i;
+    } else if (!gt_port_tx_room(n->port, (int)d, cls, len)) {
+      return i;
     }
   }
-  return 1;
+  return nout;
+}
+
+/* The planned packets' destinations and classes, for first_full. */
+static void plan_outputs(const gt_node *n, uint8_t (*out)[2]) {
+  for (unsigned i = 0; i < n->nout; i++) {
+    out[i][0] = (uint8_t)n->outs[i].dest;
+    out[i][1] = (uint8_t)n->outs[i].cls;
+  }
+}
+
+/* 1 if every planned packet has room now. */
+static int plan_fits(gt_node *n) {
+  uint8_t out[GT_SHADE_MAX_RAYS + 2][2];
+  n->work.plan_checks++;
+  plan_outputs(n, out);
+  unsigned f = first_full(n, (const uint8_t(*)[2])out, n->nout);
+  if (f == n->nout)
+    return 1;
+  n->work.plans_blocked++;
+  n->fail_out = (uint8_t)f;
+  return 0;
 }
 
 static void count_created(gt_node *n, const out_packet *o) {
@@ -1431,30 +1447,9 @@ bad: /* bytes that are not a valid packet: drop them, remember the link */
 /* 1 if every output of the recorded plan has room now: plan_fits's check,
  * the output that was full first. */
 static int wait_fits(gt_node *n, const wait_rec *w) {
-  gt_mailbox_acct trial;
-  int trial_used = 0;
   n->work.wait_checks++;
-  /* most checks end at the link that was full */
-  unsigned f = w->out[w->first][0], fcls = w->out[w->first][1];
-  if (f != SELF &&
-      !gt_port_tx_room(n->port, (int)f, fcls, fcls == CLS_RETURN ? GT_RET_BYTES : GT_RAY_BYTES))
-    return 0;
-  for (unsigned k = 0; k < w->nout; k++) {
-    unsigned d = w->out[k][0], cls = w->out[k][1];
-    unsigned len = cls == CLS_RETURN ? GT_RET_BYTES : GT_RAY_BYTES;
-    if (d == SELF) { /* the own queue's outputs are admitted together */
-      uint8_t in_res;
-      if (!trial_used) {
-        trial = n->selfq_acct;
-        trial_used = 1;
-      }
-      if (n->selfq_count + k >= n->selfq_cap || gt_mb_admit(&trial, cls, len, &in_res) != GT_OK)
-        return 0;
-    } else if (!gt_port_tx_room(n->port, (int)d, cls, len)) {
-      return 0;
-    }
-  }
-  return 1;
+  /* most checks end at the output that was full */
+  return first_full(n, w->out + w->first, 1) == 1 && first_full(n, w->out, w->nout) == w->nout;
 }
 
 /* Record the plan in n->outs (it found an output full) for packet i of
@@ -1465,10 +1460,7 @@ static int wait_record(gt_node *n, unsigned src, uint32_t i) {
   wait_rec *w = &n->wait[src][i];
   w->nout = (uint8_t)n->nout;
   w->first = n->fail_out < n->nout ? n->fail_out : 0;
-  for (unsigned k = 0; k < n->nout; k++) {
-    w->out[k][0] = (uint8_t)n->outs[k].dest;
-    w->out[k][1] = (uint8_t)n->outs[k].cls;
-  }
+  plan_outputs(n, w->out);
   return 1;
 }
 
