@@ -161,8 +161,12 @@ endif
 bench: deps deps-bench all firmware
 	@bash bench/run.sh
 
-# machine68k (Musashi, from PyPI) for the cycle counts; builds from source
+# machine68k (Musashi, from PyPI) for the cycle counts; builds from source.
+# Tachyon (Debian's tachyon-bin-nox, one thread) is the yardstick make bench
+# times the nodes against.
+BENCH_DEB_PKGS := tachyon-bin-nox
 deps-bench:
+	$(call install_debs,deps-bench,$(BENCH_DEB_PKGS))
 	@$(PYTHON) -c "import machine68k" 2>/dev/null || { echo "deps: installing machine68k"; $(PYTHON) -m pip install -q machine68k; }
 
 format:
