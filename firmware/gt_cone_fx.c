@@ -33,8 +33,12 @@ GT_NOINLINE static int64_t cross_dot(const int32_t x[3], const int32_t w[3], con
 GT_NOINLINE static void narrow(const int64_t v[3], int sh, int32_t out[3]) {
   for (int i = 0; i < 3; i++) {
     int64_t x = v[i];
-    for (int b = sh; b; b--)
+#if GT_HOST_FAST
+    x >>= sh;
+#else
+    for (int b = sh; b; b--) /* a 64-bit shift by a count is a library call */
       x >>= 1;
+#endif
     out[i] = (int32_t)x;
   }
 }

@@ -17,6 +17,24 @@
 #error "GT_REFERENCE must be 0 or 1"
 #endif
 
+/* GT_HOST_FAST: 1 when the firmware sources are compiled for the host
+ * (simulator, native node, host tools), 0 for the 68000. The host build
+ * then takes faster forms of a few routines, each giving the same result
+ * bit for bit (the integer square root by Newton's method, shifts by a
+ * count in place of one-bit loops, helpers inlined); the 68000 image keeps
+ * its small code, byte for byte. -DGT_HOST_FAST=0 builds the host with
+ * the 68000's forms (to compare the two). */
+#ifndef GT_HOST_FAST
+#if defined(__m68k__) || !defined(__GNUC__)
+#define GT_HOST_FAST 0
+#else
+#define GT_HOST_FAST 1
+#endif
+#endif
+#if GT_HOST_FAST != 0 && GT_HOST_FAST != 1
+#error "GT_HOST_FAST must be 0 or 1"
+#endif
+
 /* The optional features (octree, cones, smooth patches, ...). */
 #include "gt_opt.h"
 

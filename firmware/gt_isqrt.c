@@ -29,7 +29,29 @@ uint16_t gt_isqrt32(uint32_t x) {
   return (uint16_t)root;
 }
 
+#if GT_HOST_FAST
+/* Newton's method from above: from any r >= floor(sqrt(x)), the step
+ * r' = floor((r + floor(x / r)) / 2) never goes below floor(sqrt(x)) and
+ * goes down until it gets there, so the first step that does not go down
+ * leaves r == floor(sqrt(x)). The start, one step from 2^c >= sqrt(x)
+ * (x < 2^(2c)), needs no divide, and is within 25% of the root. */
 uint32_t gt_isqrt64(uint64_t x) {
+  if (x < 2)
+    return (uint32_t)x;
+  unsigned c = (65u - (unsigned)__builtin_clzll(x)) / 2u;
+  uint64_t r = (((uint64_t)1 << c) + (x >> c)) >> 1;
+  for (;;) {
+    uint64_t y = (r + x / r) >> 1;
+    if (y >= r)
+      return (uint32_t)r;
+    r = y;
+  }
+}
+
+uint32_t gt_isqrt64_bitwise(uint64_t x) {
+#else
+uint32_t gt_isqrt64(uint64_t x) {
+#endif
   uint64_t rem = x, root = 0, bit = (uint64_t)1 << 62;
 
   while (bit > rem)

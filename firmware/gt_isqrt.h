@@ -7,11 +7,18 @@
 #define GT_ISQRT_H
 
 #include <stdint.h>
+#include "gt_config.h"
 
 /* floor(sqrt(x)) for every x, 0 <= result <= 65535 */
 uint16_t gt_isqrt32(uint32_t x);
 
 /* floor(sqrt(x)) for every x, 0 <= result <= 4294967295 */
 uint32_t gt_isqrt64(uint64_t x);
+
+#if GT_HOST_FAST
+/* The host's gt_isqrt64 is Newton's method (divides are cheap there); this
+ * is the 68000's bit-by-bit one, kept so the tests can compare the two. */
+uint32_t gt_isqrt64_bitwise(uint64_t x);
+#endif
 
 #endif

@@ -30,11 +30,14 @@
 
 /* A call is much shorter than an inlined 64-bit multiply or divide on the
  * 68000 (the image has no room to spare). */
-#if defined(__GNUC__)
+#if defined(__GNUC__) && !GT_HOST_FAST
 #define GT_NOINLINE __attribute__((noinline))
 /* The same for a helper defined in a header: a kernel file that does not
  * use it (there is one copy per file that does) is not warned about it. */
 #define GT_NOINLINE_HELPER __attribute__((noinline, unused))
+#elif defined(__GNUC__) /* the host: the compiler chooses (the same results) */
+#define GT_NOINLINE
+#define GT_NOINLINE_HELPER __attribute__((unused))
 #else
 #define GT_NOINLINE
 #define GT_NOINLINE_HELPER

@@ -12,6 +12,7 @@
 
 #if !GT_REFERENCE
 
+#if !GT_HOST_FAST /* inline on the host (gt_kernel_fx.h) */
 GT_NOINLINE int64_t gt_fx_mul(int32_t a, int32_t b) {
   return (int64_t)a * b;
 }
@@ -19,6 +20,7 @@ GT_NOINLINE int64_t gt_fx_mul(int32_t a, int32_t b) {
 GT_NOINLINE int64_t gt_fx_dot3(const int32_t a[3], const int32_t b[3]) {
   return gt_fx_mul(a[0], b[0]) + gt_fx_mul(a[1], b[1]) + gt_fx_mul(a[2], b[2]);
 }
+#endif
 
 /* Each component comes out within 0.5 LSB plus the length's floor error
  * (docs/fixed-point.md). */
@@ -28,6 +30,20 @@ int gt_fx_normalize(int64_t v[3], int64_t one, int32_t out[3]) {
     m |= v[a] < 0 ? -v[a] : v[a];
   if (m == 0)
     return 0;
+#if GT_HOST_FAST
+  /* the two loops below, each in one step: halving n times rounds toward
+   * 0 as one division by 2^n does */
+  int top = 63 - __builtin_clzll((uint64_t)m);
+  if (top > 29) {
+    int n = top - 29;
+    for (int a = 0; a < 3; a++)
+      v[a] = v[a] < 0 ? -(-v[a] >> n) : v[a] >> n;
+  } else if (top < 29) {
+    int64_t scale = (int64_t)1 << (29 - top);
+    for (int a = 0; a < 3; a++)
+      v[a] *= scale;
+  }
+#else
   while (m >= ((int64_t)1 << 30)) {
     for (int a = 0; a < 3; a++)
       v[a] /= 2;
@@ -38,6 +54,7 @@ int gt_fx_normalize(int64_t v[3], int64_t one, int32_t out[3]) {
       v[a] *= 2;
     m *= 2;
   }
+#endif
   /* |v| < 2^30 now: the squares are 32 x 32 products */
   int32_t w[3] = {(int32_t)v[0], (int32_t)v[1], (int32_t)v[2]};
   int64_t len = (int64_t)gt_isqrt64((uint64_t)gt_fx_dot3(w, w));
@@ -59,8 +76,10 @@ int gt_fx_unit(int64_t v[3], gt_dirc out[3]) {
   return 1;
 }
 
+#if !GT_HOST_FAST /* inline on the host (gt_kernel_fx.h) */
 GT_NOINLINE int gt_fx_t_in_range(int64_t t, gt_tval tmin) {
   return (int32_t)(t >> 32) == 0 && (uint32_t)t > (uint32_t)tmin && (uint32_t)t <= GT_T_MAX;
 }
+#endif
 
 #endif

@@ -26,9 +26,18 @@ typedef uint32_t gt_kshare; /* Q1.15 */
 /* ---- shared by several kernel files: one copy in the image (gt_kernel_fx.c) ---- */
 
 /* 32 x 32 -> 64-bit products: a library call on the 68000 either way, so
- * one call site each. */
+ * one call site each; one instruction on the host, so inline there. */
+#if GT_HOST_FAST
+static inline int64_t gt_fx_mul(int32_t a, int32_t b) {
+  return (int64_t)a * b;
+}
+static inline int64_t gt_fx_dot3(const int32_t a[3], const int32_t b[3]) {
+  return gt_fx_mul(a[0], b[0]) + gt_fx_mul(a[1], b[1]) + gt_fx_mul(a[2], b[2]);
+}
+#else
 int64_t gt_fx_mul(int32_t a, int32_t b);
 int64_t gt_fx_dot3(const int32_t a[3], const int32_t b[3]);
+#endif
 /* Scale v (in place) so its largest component lies in [2^29, 2^30), then
  * divide by its length: a unit vector in units of 1/one (2^14: Q1.14
  * directions; 2^30: the cone kernel's axes). 0 if v is 0. */
@@ -36,7 +45,13 @@ int gt_fx_normalize(int64_t v[3], int64_t one, int32_t out[3]);
 /* The same as a Q1.14 direction. */
 int gt_fx_unit(int64_t v[3], gt_dirc out[3]);
 /* tmin < t <= GT_T_MAX (tmin < GT_T_MAX): a hit the kernels report */
+#if GT_HOST_FAST
+static inline int gt_fx_t_in_range(int64_t t, gt_tval tmin) {
+  return (int32_t)(t >> 32) == 0 && (uint32_t)t > (uint32_t)tmin && (uint32_t)t <= GT_T_MAX;
+}
+#else
 int gt_fx_t_in_range(int64_t t, gt_tval tmin);
+#endif
 
 static inline gt_wide k_mul(gt_kint a, gt_kint b) {
   return gt_fx_mul(a, b);

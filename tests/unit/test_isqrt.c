@@ -3,7 +3,8 @@
  * root: every x < 2^20, every perfect square r^2 with its neighbours r^2 - 1
  * and r^2 + 1 for all 16-bit r (32-bit) and for random and extreme 32-bit r
  * (64-bit), the ends of the ranges, and 10^6 random inputs of each width
- * with log-uniform magnitudes. The check r^2 <= x < (r + 1)^2 is done in
+ * with log-uniform magnitudes; on the host, the Newton form against the
+ * 68000's bit-by-bit one on 2 * 10^7 more. The check r^2 <= x < (r + 1)^2 is done in
  * unsigned __int128 so it cannot overflow.
  */
 #include <stdint.h>
@@ -125,6 +126,33 @@ static void test_isqrt64_random(void) {
   }
 }
 
+#if GT_HOST_FAST
+/* The host's gt_isqrt64 (Newton) returns what the 68000's bit-by-bit one
+ * does: every x < 2^22, the squares and their neighbours at every width,
+ * each power of two and its neighbours, and 4 * 10^6 random inputs. */
+static void test_isqrt64_host_matches_bitwise(void) {
+  uint64_t x;
+  int i;
+  for (x = 0; x < (1u << 22); x++)
+    GT_CHECK(sq64(x) == gt_isqrt64_bitwise(x), "x=%llu", (unsigned long long)x);
+  for (i = 0; i < 64; i++) {
+    uint64_t p = (uint64_t)1 << i;
+    GT_CHECK(sq64(p) == gt_isqrt64_bitwise(p), "2^%d", i);
+    GT_CHECK(sq64(p - 1) == gt_isqrt64_bitwise(p - 1), "2^%d - 1", i);
+    GT_CHECK(sq64(p + 1) == gt_isqrt64_bitwise(p + 1), "2^%d + 1", i);
+  }
+  for (i = 0; i < 4000000; i++) {
+    uint32_t r = (uint32_t)rand_bits(32);
+    uint64_t s = (uint64_t)r * r, y = i & 1 ? gt_test_rand64() : rand_bits(64);
+    GT_CHECK(sq64(y) == gt_isqrt64_bitwise(y), "x=%llu", (unsigned long long)y);
+    GT_CHECK(sq64(s) == gt_isqrt64_bitwise(s), "%lu^2", (unsigned long)r);
+    if (r > 0)
+      GT_CHECK(sq64(s - 1) == gt_isqrt64_bitwise(s - 1), "%lu^2 - 1", (unsigned long)r);
+    GT_CHECK(sq64(s + 1) == gt_isqrt64_bitwise(s + 1), "%lu^2 + 1", (unsigned long)r);
+  }
+}
+#endif
+
 int main(void) {
   clock_t t0 = clock();
   GT_RUN(test_isqrt32_small_exhaustive);
@@ -133,6 +161,9 @@ int main(void) {
   GT_RUN(test_isqrt64_squares);
   GT_RUN(test_isqrt32_random);
   GT_RUN(test_isqrt64_random);
+#if GT_HOST_FAST
+  GT_RUN(test_isqrt64_host_matches_bitwise);
+#endif
   fprintf(stderr, "test_isqrt: %ld checked roots, %.2f s\n", checks,
           (double)(clock() - t0) / CLOCKS_PER_SEC);
   GT_TEST_EXIT();
