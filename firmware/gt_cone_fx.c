@@ -74,7 +74,52 @@ GT_NOINLINE static int64_t div18(int64_t n, int64_t dv) {
   return dv ? n / dv : ((int64_t)1 << 40);
 }
 
+#if GT_CONE_REACH
+/* The host's early miss: the same answers as the kernel below, without
+ * its frame and roots for most cones a ray passes far from. A point the
+ * kernel accepts lies within 3 units (and its rounding, far below a unit)
+ * of the cone between its rims, and gt_point_at's points lie within
+ * sqrt(3) of the ray's line o + t d / 2^14. So if that line passes
+ * farther than rmax + 16 from the cone's axis, or farther than R + 16
+ * from the axis's midpoint (R the radius of the sphere through both
+ * rims), the kernel accepts no point. Exact integers (128 bits); the
+ * sphere test in doubled units, with (2 R + 32)^2 <= 2 (|H|^2 + 4 rmax^2)
+ * + 2 * 32^2 for want of a root. */
+static int cone_out_of_reach(const gt_ray *r, const gt_surface *s) {
+  typedef __int128 i128;
+  int64_t rb = s->radius, ra = gt_cone_apex_radius(s), rmax = rb > ra ? rb : ra;
+  int64_t H[3], q[3], m[3], d[3], hh = 0;
+  for (int a = 0; a < 3; a++) {
+    H[a] = (int64_t)gt_cone_apex(s, a) - s->center[a];
+    q[a] = (int64_t)s->center[a] - r->origin[a]; /* base - origin */
+    m[a] = 2 * q[a] + H[a];                      /* 2 (midpoint - origin) */
+    d[a] = r->dir[a];
+    hh += H[a] * H[a];
+  }
+  i128 qn = 0, nn = 0, mm = 0, dd = 0;
+  for (int a = 0; a < 3; a++) {
+    int b = a == 2 ? 0 : a + 1, c = b == 2 ? 0 : b + 1;
+    int64_t n = d[b] * H[c] - d[c] * H[b], x = m[b] * d[c] - m[c] * d[b]; /* d x H, m x d */
+    qn += (i128)q[a] * n;
+    nn += (i128)n * n;
+    mm += (i128)x * x;
+    dd += d[a] * d[a];
+  }
+  /* |q . n| / |n|: the distance between the two lines (none if parallel) */
+  if (qn * qn > (i128)((rmax + 16) * (rmax + 16)) * nn)
+    return 1;
+  /* |m x d| / |d|: twice the midpoint's distance from the ray's line */
+  return mm > (i128)(2 * (hh + 4 * rmax * rmax) + 2 * 32 * 32) * dd;
+}
+
 int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
+  return !cone_out_of_reach(r, s) && gt_hit_cone_full(r, s, tmin, t);
+}
+
+int gt_hit_cone_full(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
+#else
+int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
+#endif
   int32_t H[3], W[3], cw[4], sw[4], q[3], d[3], U[3], V[3];
   int64_t w64[3], Z[6], x[2];
   int32_t rb = s->radius, ra = gt_cone_apex_radius(s);

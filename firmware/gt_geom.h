@@ -47,6 +47,15 @@ int gt_hit_polygon(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *
  * within 3 units of the cone, which every hit point then is. Formats and
  * error bound: docs/fixed-point.md, 6.5. */
 int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
+/* The host's fixed build runs that kernel only where the ray's line passes
+ * near the cone (gt_cone_fx.c), with the same answers: gt_hit_cone_full is
+ * the whole kernel, kept for the tests to compare. */
+#if GT_HOST_FAST && !GT_REFERENCE && GT_OPT_CONES && defined(__SIZEOF_INT128__)
+#define GT_CONE_REACH 1
+int gt_hit_cone_full(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
+#else
+#define GT_CONE_REACH 0
+#endif
 /* The kernel of s's kind. */
 int gt_hit_surface(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
 

@@ -1257,6 +1257,79 @@ static void test_cone(void) {
            "too few hits (%ld, %ld flat) or misses (%ld)", st.hits, st.hits_flat, st.misses);
 }
 
+#if GT_CONE_REACH
+/* The host's gt_hit_cone skips the kernel for a ray whose line passes far
+ * from the cone; its answers must be the full kernel's, hit for hit and t
+ * for t. The rays: those of test_cone, and rays grazing the cone's
+ * reach, aimed at a point -8 to +40 units outside the cone's surface
+ * (between and beyond the rims), where the skip's margin is decided. */
+static void graze_ray(const gt_surface *s, gt_ray *r) {
+  double B[3], H[3], W[3], E1[3], E2[3], tmp[3] = {1, 0, 0}, v[3];
+  for (int a = 0; a < 3; a++) {
+    B[a] = s->center[a];
+    H[a] = (double)gt_cone_apex(s, a) - B[a];
+    W[a] = H[a];
+  }
+  unit3d(W);
+  if (fabs(W[0]) > 0.6) {
+    tmp[0] = 0;
+    tmp[1] = 1;
+  }
+  cross3d(W, tmp, E1);
+  unit3d(E1);
+  cross3d(W, E1, E2);
+  double f = gt_test_uniform(-0.05, 1.05), g = gt_test_uniform(0, 6.283185307179586);
+  double rr = s->radius + ((double)gt_cone_apex_radius(s) - s->radius) * f;
+  double rk = rr + gt_test_uniform(-8, 40);
+  gt_coord o[3];
+  gt_dirc d[3];
+  rand_origin(o);
+  for (int a = 0; a < 3; a++)
+    v[a] = B[a] + f * H[a] + rk * (cos(g) * E1[a] + sin(g) * E2[a]) - o[a];
+  if (len3d(v) < 1)
+    v[0] += 1;
+  unit3d(v);
+  dir_round(v, d);
+  if (d[0] == 0 && d[1] == 0 && d[2] == 0)
+    d[2] = 1;
+  ray_init(r, o, d);
+}
+
+static void test_cone_reach(void) {
+  long cases = 0, hits = 0, grazing_hits = 0, bad = 0;
+  for (long i = 0; i < 1000000; i++) {
+    gt_surface s;
+    gt_ray r;
+    rand_cone(&s);
+    int graze = i & 1;
+    if (graze)
+      graze_ray(&s, &r);
+    else
+      cone_ray(&s, &r);
+    gt_tval tmin = rnd(4) ? GT_T_EPS : (gt_tval)rnd(70000);
+    gt_tval t = -1, tf = -1;
+    int h = gt_hit_cone(&r, &s, tmin, &t), hf = gt_hit_cone_full(&r, &s, tmin, &tf);
+    cases++;
+    hits += hf;
+    grazing_hits += hf && graze;
+    if (h != hf || (hf && t != tf)) {
+      if (!bad++)
+        GT_CHECK(0,
+                 "cone (%u %u %u r %u, apex %u %u %u r %u), ray %u %u %u dir %d %d %d: %d t %ld, "
+                 "full kernel %d t %ld",
+                 s.center[0], s.center[1], s.center[2], s.radius, gt_cone_apex(&s, 0),
+                 gt_cone_apex(&s, 1), gt_cone_apex(&s, 2), gt_cone_apex_radius(&s), r.origin[0],
+                 r.origin[1], r.origin[2], r.dir[0], r.dir[1], r.dir[2], h, (long)t, hf, (long)tf);
+    }
+  }
+  fprintf(stderr, "test_geom: cone reach: %ld cases, %ld hits (%ld grazing), %ld differ\n", cases,
+          hits, grazing_hits, bad);
+  GT_CHECK(bad == 0, "%ld cases differ from the full kernel", bad);
+  GT_CHECK(hits > cases / 10 && grazing_hits > cases / 100, "too few hits (%ld, %ld grazing)", hits,
+           grazing_hits);
+}
+#endif
+
 /* --------------------------------------------- distance_to, direction_to */
 
 /* max over components of |d - 2^14 v/|v|| in LSB */
@@ -2057,6 +2130,9 @@ int main(void) {
   GT_RUN(test_sphere);
   GT_RUN(test_polygon);
   GT_RUN(test_cone);
+#if GT_CONE_REACH
+  GT_RUN(test_cone_reach);
+#endif
   GT_RUN(test_distance_direction);
   GT_RUN(test_eye_ray);
   GT_RUN(test_box_overlap);
