@@ -81,35 +81,40 @@ GT_NOINLINE static int64_t div18(int64_t n, int64_t dv) {
  * of the cone between its rims, and gt_point_at's points lie within
  * sqrt(3) of the ray's line o + t d / 2^14. So if that line passes
  * farther than rmax + 16 from the cone's axis, or farther than R + 16
- * from the axis's midpoint (R the radius of the sphere through both
- * rims), the kernel accepts no point. Exact integers (128 bits); the
- * sphere test in doubled units, with (2 R + 32)^2 <= 2 (|H|^2 + 4 rmax^2)
- * + 2 * 32^2 for want of a root. */
+ * from the axis's midpoint M (R the radius of the sphere about M through
+ * both rims; M rounded down, which moves it by under a unit), the kernel
+ * accepts no point. Exact integers: 64 bits for a direction of about
+ * unit length (anything longer, from no node, takes the full kernel), 128
+ * for the two comparisons; (R + 16)^2 <= 9/8 R^2 + 2304 for want of a
+ * root. */
 static int cone_out_of_reach(const gt_ray *r, const gt_surface *s) {
-  typedef __int128 i128;
+  typedef unsigned __int128 u128;
   int64_t rb = s->radius, ra = gt_cone_apex_radius(s), rmax = rb > ra ? rb : ra;
-  int64_t H[3], q[3], m[3], d[3], hh = 0;
+  int64_t H[3], q[3], m[3], d[3], hh = 0, dd = 0;
   for (int a = 0; a < 3; a++) {
     H[a] = (int64_t)gt_cone_apex(s, a) - s->center[a];
-    q[a] = (int64_t)s->center[a] - r->origin[a]; /* base - origin */
-    m[a] = 2 * q[a] + H[a];                      /* 2 (midpoint - origin) */
+    q[a] = (int64_t)s->center[a] - r->origin[a];                               /* base - origin */
+    m[a] = (((int64_t)s->center[a] + gt_cone_apex(s, a)) >> 1) - r->origin[a]; /* M - origin */
     d[a] = r->dir[a];
     hh += H[a] * H[a];
+    dd += d[a] * d[a];
   }
-  i128 qn = 0, nn = 0, mm = 0, dd = 0;
+  if (dd > ((int64_t)1 << 29)) /* |d| > 2^14.5: the bounds below need less */
+    return 0;
+  int64_t qn = 0;
+  uint64_t nn = 0, mm = 0;
   for (int a = 0; a < 3; a++) {
     int b = a == 2 ? 0 : a + 1, c = b == 2 ? 0 : b + 1;
     int64_t n = d[b] * H[c] - d[c] * H[b], x = m[b] * d[c] - m[c] * d[b]; /* d x H, m x d */
-    qn += (i128)q[a] * n;
-    nn += (i128)n * n;
-    mm += (i128)x * x;
-    dd += d[a] * d[a];
+    qn += q[a] * n;                                                       /* |q . n| < 2^48.1 */
+    nn += (uint64_t)(n * n);                                              /* |n|^2 < 2^62.6 */
+    mm += (uint64_t)(x * x);                                              /* |m x d|^2 < 2^62.6 */
   }
-  /* |q . n| / |n|: the distance between the two lines (none if parallel) */
-  if (qn * qn > (i128)((rmax + 16) * (rmax + 16)) * nn)
-    return 1;
-  /* |m x d| / |d|: twice the midpoint's distance from the ray's line */
-  return mm > (i128)(2 * (hh + 4 * rmax * rmax) + 2 * 32 * 32) * dd;
+  uint64_t aq = (uint64_t)(qn < 0 ? -qn : qn), reach = (uint64_t)((rmax + 16) * (rmax + 16));
+  uint64_t r2 = (uint64_t)((hh + 3) / 4 + rmax * rmax); /* >= R^2 */
+  /* |q . n| / |n|: the distance between the two lines (none if parallel);
+   * |m x d| / |d|: the midpoint's distance from the ray's line */
+  return (u128)aq * aq > (u128)reach * nn || (u128)mm > (u128)(r2 + r2 / 8 + 2305) * (uint64_t)dd;
 }
 
 int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
