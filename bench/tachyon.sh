@@ -50,6 +50,12 @@ node() { # scene size array ram [stats]
 tachyon_run() { # scene W H
   tachyon "$1" -numthreads 1 -raydepth 5 -res "$2" "$3" -o "$T/t.tga"
 }
+# Tachyon's NFF reader takes no comment lines (it stops at the first and
+# renders an empty scene): it gets the scene without them
+tachyon_scene() {
+  sed '/^[[:space:]]*#/d' "$1" >"$T/t.nff"
+  echo "$T/t.nff"
+}
 scene_path() {
   case $1 in
   demo) echo scenes/demo.nff ;;
@@ -76,7 +82,7 @@ for s in balls-3 rings-2 mount-6 teapot-6 demo; do
   [ "$big" != fail ] && blocked=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['blocked_tries'])" "$T/s.json")
   one=$(best node "$f" 256x256 1x1 268435456)
   tach=-
-  [ $HAVE_TACHYON = 1 ] && tach=$(best tachyon_run "$f" 256 256)
+  [ $HAVE_TACHYON = 1 ] && tach=$(best tachyon_run "$(tachyon_scene "$f")" 256 256)
   printf "%-10s %9s %9s %9s %10s %12s %16s\n" "$s" "$big" "$one" "$tach" "$(ratio "$big" "$one")" \
     "$(ratio "$one" "$tach")" "$blocked"
 done
@@ -91,6 +97,6 @@ for s in rings-7 teapot-12 tree-11; do
   fi
   one=$(best node "$f" 513x513 1x1 268435456)
   tach=-
-  [ $HAVE_TACHYON = 1 ] && tach=$(best tachyon_run "$f" 513 513)
+  [ $HAVE_TACHYON = 1 ] && tach=$(best tachyon_run "$(tachyon_scene "$f")" 513 513)
   printf "%-10s %9s %9s %12s\n" "$s" "$one" "$tach" "$(ratio "$one" "$tach")"
 done
