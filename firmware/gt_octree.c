@@ -170,6 +170,52 @@ int gt_oct_build(gt_octree *t, uint8_t *mem, uint32_t cap, gt_oct_get get, void 
   return b.fail ? GT_ENOMEM : GT_OK;
 }
 
+#if GT_HOST_FAST
+/* The host's form of the descent below: the box and the point in locals
+ * (the compiler cannot keep them in registers through pointers that may
+ * alias) and each child picked without a branch; the same leaf and box. */
+const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[3], gt_pos hi[3]) {
+  const uint8_t *base = t->base;
+  const gt_oct_cell *c = (const gt_oct_cell *)(const void *)base;
+  gt_pos l0 = t->lo[0], l1 = t->lo[1], l2 = t->lo[2], h0 = t->hi[0], h1 = t->hi[1], h2 = t->hi[2];
+  const gt_pos p0 = p[0], p1 = p[1], p2 = p[2];
+  unsigned mask;
+  while ((mask = c->mask) != 0) {
+    unsigned ci = 0, j = 0;
+    if (mask & 1u) {
+      gt_pos m = mid_of(l0, h0);
+      unsigned up = p0 >= m;
+      l0 = up ? m : l0;
+      h0 = up ? h0 : m;
+      ci |= up;
+      j = 1;
+    }
+    if (mask & 2u) {
+      gt_pos m = mid_of(l1, h1);
+      unsigned up = p1 >= m;
+      l1 = up ? m : l1;
+      h1 = up ? h1 : m;
+      ci |= up << j;
+      j++;
+    }
+    if (mask & 4u) {
+      gt_pos m = mid_of(l2, h2);
+      unsigned up = p2 >= m;
+      l2 = up ? m : l2;
+      h2 = up ? h2 : m;
+      ci |= up << j;
+    }
+    c = (const gt_oct_cell *)(const void *)(base + c->first) + ci;
+  }
+  lo[0] = l0;
+  lo[1] = l1;
+  lo[2] = l2;
+  hi[0] = h0;
+  hi[1] = h1;
+  hi[2] = h2;
+  return c;
+}
+#else
 const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[3], gt_pos hi[3]) {
   const gt_oct_cell *c = (const gt_oct_cell *)(const void *)t->base;
   for (int a = 0; a < 3; a++) {
@@ -194,5 +240,6 @@ const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[
   }
   return c;
 }
+#endif
 
 #endif
