@@ -89,32 +89,30 @@ GT_NOINLINE static int64_t div18(int64_t n, int64_t dv) {
  * root. */
 static int cone_out_of_reach(const gt_ray *r, const gt_surface *s) {
   typedef unsigned __int128 u128;
+  /* written out by component: the loops with rotating indices do not
+   * unroll at -O2 and cost three times the arithmetic */
   int64_t rb = s->radius, ra = gt_cone_apex_radius(s), rmax = rb > ra ? rb : ra;
-  int64_t H[3], q[3], m[3], d[3], hh = 0, dd = 0;
-  for (int a = 0; a < 3; a++) {
-    H[a] = (int64_t)gt_cone_apex(s, a) - s->center[a];
-    q[a] = (int64_t)s->center[a] - r->origin[a];                               /* base - origin */
-    m[a] = (((int64_t)s->center[a] + gt_cone_apex(s, a)) >> 1) - r->origin[a]; /* M - origin */
-    d[a] = r->dir[a];
-    hh += H[a] * H[a];
-    dd += d[a] * d[a];
-  }
+  int64_t cx = s->center[0], cy = s->center[1], cz = s->center[2];
+  int64_t ax = gt_cone_apex(s, 0), ay = gt_cone_apex(s, 1), az = gt_cone_apex(s, 2);
+  int64_t ox = r->origin[0], oy = r->origin[1], oz = r->origin[2];
+  int64_t dx = r->dir[0], dy = r->dir[1], dz = r->dir[2];
+  int64_t dd = dx * dx + dy * dy + dz * dz;
   if (dd > ((int64_t)1 << 29)) /* |d| > 2^14.5: the bounds below need less */
     return 0;
-  int64_t qn = 0;
-  uint64_t nn = 0, mm = 0;
-  for (int a = 0; a < 3; a++) {
-    int b = a == 2 ? 0 : a + 1, c = b == 2 ? 0 : b + 1;
-    int64_t n = d[b] * H[c] - d[c] * H[b], x = m[b] * d[c] - m[c] * d[b]; /* d x H, m x d */
-    qn += q[a] * n;                                                       /* |q . n| < 2^48.1 */
-    nn += (uint64_t)(n * n);                                              /* |n|^2 < 2^62.6 */
-    mm += (uint64_t)(x * x);                                              /* |m x d|^2 < 2^62.6 */
-  }
+  int64_t hx = ax - cx, hy = ay - cy, hz = az - cz, hh = hx * hx + hy * hy + hz * hz;
+  int64_t qx = cx - ox, qy = cy - oy, qz = cz - oz; /* base - origin */
+  int64_t mx = ((cx + ax) >> 1) - ox, my = ((cy + ay) >> 1) - oy, mz = ((cz + az) >> 1) - oz;
+  int64_t nx = dy * hz - dz * hy, ny = dz * hx - dx * hz, nz = dx * hy - dy * hx; /* d x H */
+  int64_t ex = my * dz - mz * dy, ey = mz * dx - mx * dz, ez = mx * dy - my * dx; /* M x d */
+  int64_t qn = qx * nx + qy * ny + qz * nz;                                       /* < 2^48.1 */
+  uint64_t nn = (uint64_t)(nx * nx) + (uint64_t)(ny * ny) + (uint64_t)(nz * nz);  /* < 2^62.6 */
+  uint64_t mm = (uint64_t)(ex * ex) + (uint64_t)(ey * ey) + (uint64_t)(ez * ez);  /* < 2^62.6 */
   uint64_t aq = (uint64_t)(qn < 0 ? -qn : qn), reach = (uint64_t)((rmax + 16) * (rmax + 16));
   uint64_t r2 = (uint64_t)((hh + 3) / 4 + rmax * rmax); /* >= R^2 */
   /* |q . n| / |n|: the distance between the two lines (none if parallel);
    * |m x d| / |d|: the midpoint's distance from the ray's line */
-  return (u128)aq * aq > (u128)reach * nn || (u128)mm > (u128)(r2 + r2 / 8 + 2305) * (uint64_t)dd;
+  return ((u128)aq * aq > (u128)reach * nn) |
+         ((u128)mm > (u128)(r2 + r2 / 8 + 2305) * (uint64_t)dd);
 }
 
 int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
