@@ -424,8 +424,16 @@ static int search_octree(gt_node *n, const gt_ray *r, int shadow, gt_tval tlight
     n->oct_mark = 1;
   }
   uint16_t mark = n->oct_mark;
+#if GT_HOST_FAST
+  gt_oct_path path;
+  path.len = 0;
+#endif
   for (;;) {
+#if GT_HOST_FAST
+    const gt_oct_cell *leaf = gt_oct_leaf_along(&n->oct, &path, p, lo, hi);
+#else
     const gt_oct_cell *leaf = gt_oct_leaf(&n->oct, p, lo, hi);
+#endif
     const uint16_t *refs = gt_oct_refs(&n->oct, leaf);
     h->cells++;
     for (uint32_t k = 0; k < leaf->count; k++) {

@@ -171,20 +171,45 @@ int gt_oct_build(gt_octree *t, uint8_t *mem, uint32_t cap, gt_oct_get get, void 
 }
 
 #if GT_HOST_FAST
-/* The host's form of the descent below: the box and the point in locals
- * (the compiler cannot keep them in registers through pointers that may
- * alias) and each child picked without a branch; the same leaf and box. */
-const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[3], gt_pos hi[3]) {
+/* The descent of gt_oct_leaf (below) with p clamped into the root box takes the same way (a
+ * coordinate below the box goes to the lower child at every split, as the
+ * box's lowest one does, and one above it to the upper: cells are at
+ * least GT_OCT_MIN_CELL long where they split), and a cell's half-open box
+ * holds the clamped point exactly when that descent passes through the
+ * cell; so the descent may start at the deepest cell on the path that
+ * holds it. The path keeps the top GT_OCT_DEPTH + 1 cells (all of them in
+ * a node's tree): a prefix of the path is a path too. The box and point
+ * are in locals, and each child is picked without a branch. */
+const gt_oct_cell *gt_oct_leaf_along(const gt_octree *t, gt_oct_path *path, const gt_pos p[3],
+                                     gt_pos lo[3], gt_pos hi[3]) {
+  gt_pos q[3];
+  for (int a = 0; a < 3; a++)
+    q[a] = p[a] < t->lo[a] ? t->lo[a] : (p[a] >= t->hi[a] ? t->hi[a] - 1 : p[a]);
+  const gt_pos q0 = q[0], q1 = q[1], q2 = q[2];
+  unsigned k = path->len;
+  if (k == 0) {
+    path->cell[0] = (const gt_oct_cell *)(const void *)t->base;
+    for (int a = 0; a < 3; a++) {
+      path->lo[0][a] = t->lo[a];
+      path->hi[0][a] = t->hi[a];
+    }
+    k = 1;
+  }
+  for (; k > 1; k--) { /* the root holds every clamped point */
+    const gt_pos *cl = path->lo[k - 1], *ch = path->hi[k - 1];
+    if (q0 >= cl[0] && q0 < ch[0] && q1 >= cl[1] && q1 < ch[1] && q2 >= cl[2] && q2 < ch[2])
+      break;
+  }
   const uint8_t *base = t->base;
-  const gt_oct_cell *c = (const gt_oct_cell *)(const void *)base;
-  gt_pos l0 = t->lo[0], l1 = t->lo[1], l2 = t->lo[2], h0 = t->hi[0], h1 = t->hi[1], h2 = t->hi[2];
-  const gt_pos p0 = p[0], p1 = p[1], p2 = p[2];
+  const gt_oct_cell *c = path->cell[k - 1];
+  gt_pos l0 = path->lo[k - 1][0], l1 = path->lo[k - 1][1], l2 = path->lo[k - 1][2];
+  gt_pos h0 = path->hi[k - 1][0], h1 = path->hi[k - 1][1], h2 = path->hi[k - 1][2];
   unsigned mask;
   while ((mask = c->mask) != 0) {
     unsigned ci = 0, j = 0;
     if (mask & 1u) {
       gt_pos m = mid_of(l0, h0);
-      unsigned up = p0 >= m;
+      unsigned up = q0 >= m;
       l0 = up ? m : l0;
       h0 = up ? h0 : m;
       ci |= up;
@@ -192,7 +217,7 @@ const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[
     }
     if (mask & 2u) {
       gt_pos m = mid_of(l1, h1);
-      unsigned up = p1 >= m;
+      unsigned up = q1 >= m;
       l1 = up ? m : l1;
       h1 = up ? h1 : m;
       ci |= up << j;
@@ -200,13 +225,24 @@ const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[
     }
     if (mask & 4u) {
       gt_pos m = mid_of(l2, h2);
-      unsigned up = p2 >= m;
+      unsigned up = q2 >= m;
       l2 = up ? m : l2;
       h2 = up ? h2 : m;
       ci |= up << j;
     }
     c = (const gt_oct_cell *)(const void *)(base + c->first) + ci;
+    if (k <= GT_OCT_DEPTH) {
+      path->cell[k] = c;
+      path->lo[k][0] = l0;
+      path->lo[k][1] = l1;
+      path->lo[k][2] = l2;
+      path->hi[k][0] = h0;
+      path->hi[k][1] = h1;
+      path->hi[k][2] = h2;
+      k++;
+    }
   }
+  path->len = k;
   lo[0] = l0;
   lo[1] = l1;
   lo[2] = l2;
@@ -215,7 +251,8 @@ const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[
   hi[2] = h2;
   return c;
 }
-#else
+#endif
+
 const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[3], gt_pos hi[3]) {
   const gt_oct_cell *c = (const gt_oct_cell *)(const void *)t->base;
   for (int a = 0; a < 3; a++) {
@@ -240,6 +277,5 @@ const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[
   }
   return c;
 }
-#endif
 
 #endif

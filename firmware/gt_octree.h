@@ -61,6 +61,23 @@ int gt_oct_build(gt_octree *t, uint8_t *mem, uint32_t cap, gt_oct_get get, void 
 /* The leaf holding point p (clamped into the root box) and its box. */
 const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[3], gt_pos hi[3]);
 
+#if GT_HOST_FAST
+/* The host's leaf walk keeps the path to the last leaf it found: the next
+ * point of the walk (just past that leaf) is found by descending from the
+ * deepest cell on the path that holds it, not from the root (each level
+ * is a dependent load from a tree larger than the first-level cache). The
+ * same leaf and box as gt_oct_leaf. len = 0 (a new walk) starts at the
+ * root. */
+typedef struct {
+  unsigned len; /* cells on the path, the root first */
+  const gt_oct_cell *cell[GT_OCT_DEPTH + 1];
+  gt_pos lo[GT_OCT_DEPTH + 1][3], hi[GT_OCT_DEPTH + 1][3];
+} gt_oct_path;
+
+const gt_oct_cell *gt_oct_leaf_along(const gt_octree *t, gt_oct_path *path, const gt_pos p[3],
+                                     gt_pos lo[3], gt_pos hi[3]);
+#endif
+
 static inline const uint16_t *gt_oct_refs(const gt_octree *t, const gt_oct_cell *leaf) {
   return (const uint16_t *)(const void *)(t->base + leaf->first);
 }
