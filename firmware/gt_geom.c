@@ -60,6 +60,28 @@ gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[
 }
 
 gt_tval gt_box_exit(const gt_ray *r, const gt_pos lo[3], const gt_pos hi[3]) {
+#if GT_HOST_FAST && !GT_REFERENCE
+  /* The host's form for a box in the cube (every octree leaf): there the
+   * crossings of k_cross_up and k_cross_down have numerators below 2^31
+   * (a boundary at most 2^16 from the origin, times 2^14) and positive
+   * divisors, so 32-bit unsigned divisions give the same quotients, and
+   * cost less than 64-bit ones. */
+  if (lo[0] >= 0 && lo[1] >= 0 && lo[2] >= 0 && hi[0] <= GT_CUBE && hi[1] <= GT_CUBE &&
+      hi[2] <= GT_CUBE) {
+    uint32_t best32 = (uint32_t)GT_K_NEVER;
+    for (int a = 0; a < 3; a++) {
+      int32_t d = r->dir[a], o = r->origin[a];
+      uint32_t ta = (uint32_t)GT_K_NEVER;
+      if (d > 0)
+        ta = o >= hi[a] ? 0u : (((uint32_t)(hi[a] - o) << 14) + (uint32_t)d - 1u) / (uint32_t)d;
+      else if (d < 0)
+        ta = o < lo[a] ? 0u : (((uint32_t)(o - lo[a]) << 14) / (uint32_t)-d) + 1u;
+      if (ta < best32)
+        best32 = ta;
+    }
+    return (gt_tval)best32;
+  }
+#endif
   gt_wide best = GT_K_NEVER;
   for (int a = 0; a < 3; a++) {
     gt_kint d = r->dir[a];

@@ -182,10 +182,9 @@ int gt_oct_build(gt_octree *t, uint8_t *mem, uint32_t cap, gt_oct_get get, void 
  * are in locals, and each child is picked without a branch. */
 const gt_oct_cell *gt_oct_leaf_along(const gt_octree *t, gt_oct_path *path, const gt_pos p[3],
                                      gt_pos lo[3], gt_pos hi[3]) {
-  gt_pos q[3];
-  for (int a = 0; a < 3; a++)
-    q[a] = p[a] < t->lo[a] ? t->lo[a] : (p[a] >= t->hi[a] ? t->hi[a] - 1 : p[a]);
-  const gt_pos q0 = q[0], q1 = q[1], q2 = q[2];
+  const gt_pos q0 = p[0] < t->lo[0] ? t->lo[0] : (p[0] >= t->hi[0] ? t->hi[0] - 1 : p[0]);
+  const gt_pos q1 = p[1] < t->lo[1] ? t->lo[1] : (p[1] >= t->hi[1] ? t->hi[1] - 1 : p[1]);
+  const gt_pos q2 = p[2] < t->lo[2] ? t->lo[2] : (p[2] >= t->hi[2] ? t->hi[2] - 1 : p[2]);
   unsigned k = path->len;
   if (k == 0) {
     path->cell[0] = (const gt_oct_cell *)(const void *)t->base;
