@@ -182,6 +182,57 @@ static int64_t floor_div(int64_t a, int64_t b) { /* b > 0 */
  * gt_point_at overflows (docs/fixed-point.md, "Known defects"). */
 #define T_SAFE (0x7FFFFFFF - 65536 - 1)
 
+/* gt_box_exit is the smallest t >= 0 at which gt_point_at's point is past
+ * the box on some axis (>= hi moving up, < lo moving down): checked at t
+ * and t - 1 for boxes in the cube (the octree's leaves; the host has a
+ * 32-bit form for them) and boxes reaching out of it. */
+static int past_box(const gt_ray *r, gt_tval t, const gt_pos lo[3], const gt_pos hi[3]) {
+  gt_pos p[3];
+  gt_point_at(r, t, p);
+  for (int a = 0; a < 3; a++)
+    if ((r->dir[a] > 0 && p[a] >= hi[a]) || (r->dir[a] < 0 && p[a] < lo[a]))
+      return 1;
+  return 0;
+}
+
+static void test_box_exit(void) {
+  long cases = 0, bad = 0, zero = 0;
+  for (long i = 0; i < 400000; i++) {
+    gt_coord o[3];
+    gt_dirc d[3];
+    gt_pos lo[3], hi[3];
+    gt_ray r;
+    rand_origin(o);
+    rand_dir(d);
+    if (rnd(8) == 0)
+      d[rnd(3)] = 0;
+    ray_init(&r, o, d);
+    int outside = rnd(10) == 0;
+    for (int a = 0; a < 3; a++) {
+      int32_t x = rnd_range(0, 65536), y = rnd_range(0, 65536);
+      if (rnd(4) == 0) /* a box about the origin, as a leaf the ray is in */
+        x = o[a] - rnd_range(0, 3000), y = o[a] + 1 + rnd_range(0, 3000);
+      lo[a] = x < y ? x : y;
+      hi[a] = x < y ? y : x + 1;
+      if (outside && a == 0)
+        lo[a] -= 70000, hi[a] += 70000;
+      lo[a] = lo[a] < -200000 ? -200000 : lo[a];
+    }
+    gt_tval t = gt_box_exit(&r, lo, hi);
+    cases++;
+    zero += t == 0;
+    int ok = t >= 0 && (t == 0x7FFFFFFF ||
+                        (past_box(&r, t, lo, hi) && (t == 0 || !past_box(&r, t - 1, lo, hi))));
+    if (!ok && !bad++)
+      GT_CHECK(0, "ray %u %u %u dir %d %d %d, box %ld..%ld %ld..%ld %ld..%ld: t %ld", o[0], o[1],
+               o[2], d[0], d[1], d[2], (long)lo[0], (long)hi[0], (long)lo[1], (long)hi[1],
+               (long)lo[2], (long)hi[2], (long)t);
+  }
+  fprintf(stderr, "test_geom: box_exit: %ld cases (%ld already past), %ld wrong\n", cases, zero,
+          bad);
+  GT_CHECK(bad == 0, "%ld box exits wrong", bad);
+}
+
 static void test_point_at(void) {
   const long N = 400000;
   long bad = 0, badmono = 0, badstep = 0;
@@ -2125,6 +2176,7 @@ static void test_box_overlap(void) {
 
 int main(void) {
   GT_RUN(test_point_at);
+  GT_RUN(test_box_exit);
   GT_RUN(test_cell_lo_of);
   GT_RUN(test_cell_walk);
   GT_RUN(test_sphere);
