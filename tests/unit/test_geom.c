@@ -2176,18 +2176,19 @@ static void test_box_overlap(void) {
 
 int main(void) {
   GT_RUN(test_point_at);
-  GT_RUN(test_box_exit);
   GT_RUN(test_cell_lo_of);
   GT_RUN(test_cell_walk);
   GT_RUN(test_sphere);
   GT_RUN(test_polygon);
   GT_RUN(test_cone);
-#if GT_CONE_REACH
-  GT_RUN(test_cone_reach);
-#endif
   GT_RUN(test_distance_direction);
   GT_RUN(test_eye_ray);
   GT_RUN(test_box_overlap);
   GT_RUN(test_shade);
+  /* last, so that the tests above draw the random inputs they always have */
+  GT_RUN(test_box_exit);
+#if GT_CONE_REACH
+  GT_RUN(test_cone_reach);
+#endif
   GT_TEST_EXIT();
 }
