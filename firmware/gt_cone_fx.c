@@ -33,8 +33,12 @@ GT_NOINLINE static int64_t cross_dot(const int32_t x[3], const int32_t w[3], con
 GT_NOINLINE static void narrow(const int64_t v[3], int sh, int32_t out[3]) {
   for (int i = 0; i < 3; i++) {
     int64_t x = v[i];
-    for (int b = sh; b; b--)
+#if GT_HOST_FAST
+    x >>= sh;
+#else
+    for (int b = sh; b; b--) /* a 64-bit shift by a count is a library call */
       x >>= 1;
+#endif
     out[i] = (int32_t)x;
   }
 }
@@ -70,7 +74,55 @@ GT_NOINLINE static int64_t div18(int64_t n, int64_t dv) {
   return dv ? n / dv : ((int64_t)1 << 40);
 }
 
+#if GT_CONE_REACH
+/* The host's early miss: the same answers as the kernel below, without
+ * its frame and roots for most cones a ray passes far from. A point the
+ * kernel accepts lies within 3 units (and its rounding, far below a unit)
+ * of the cone between its rims, and gt_point_at's points lie within
+ * sqrt(3) of the ray's line o + t d / 2^14. So if that line passes
+ * farther than rmax + 16 from the cone's axis, or farther than R + 16
+ * from the axis's midpoint M (R the radius of the sphere about M through
+ * both rims; M rounded down, which moves it by under a unit), the kernel
+ * accepts no point. Exact integers: 64 bits for a direction of about
+ * unit length (anything longer, from no node, takes the full kernel), 128
+ * for the two comparisons; (R + 16)^2 <= 9/8 R^2 + 2304 for want of a
+ * root. */
+static int cone_out_of_reach(const gt_ray *r, const gt_surface *s) {
+  typedef unsigned __int128 u128;
+  /* written out by component: the loops with rotating indices do not
+   * unroll at -O2 and cost three times the arithmetic */
+  int64_t rb = s->radius, ra = gt_cone_apex_radius(s), rmax = rb > ra ? rb : ra;
+  int64_t cx = s->center[0], cy = s->center[1], cz = s->center[2];
+  int64_t ax = gt_cone_apex(s, 0), ay = gt_cone_apex(s, 1), az = gt_cone_apex(s, 2);
+  int64_t ox = r->origin[0], oy = r->origin[1], oz = r->origin[2];
+  int64_t dx = r->dir[0], dy = r->dir[1], dz = r->dir[2];
+  int64_t dd = dx * dx + dy * dy + dz * dz;
+  if (dd > ((int64_t)1 << 29)) /* |d| > 2^14.5: the bounds below need less */
+    return 0;
+  int64_t hx = ax - cx, hy = ay - cy, hz = az - cz, hh = hx * hx + hy * hy + hz * hz;
+  int64_t qx = cx - ox, qy = cy - oy, qz = cz - oz; /* base - origin */
+  int64_t mx = ((cx + ax) >> 1) - ox, my = ((cy + ay) >> 1) - oy, mz = ((cz + az) >> 1) - oz;
+  int64_t nx = dy * hz - dz * hy, ny = dz * hx - dx * hz, nz = dx * hy - dy * hx; /* d x H */
+  int64_t ex = my * dz - mz * dy, ey = mz * dx - mx * dz, ez = mx * dy - my * dx; /* M x d */
+  int64_t qn = qx * nx + qy * ny + qz * nz;                                       /* < 2^48.1 */
+  uint64_t nn = (uint64_t)(nx * nx) + (uint64_t)(ny * ny) + (uint64_t)(nz * nz);  /* < 2^62.6 */
+  uint64_t mm = (uint64_t)(ex * ex) + (uint64_t)(ey * ey) + (uint64_t)(ez * ez);  /* < 2^62.6 */
+  uint64_t aq = (uint64_t)(qn < 0 ? -qn : qn), reach = (uint64_t)((rmax + 16) * (rmax + 16));
+  uint64_t r2 = (uint64_t)((hh + 3) / 4 + rmax * rmax); /* >= R^2 */
+  /* |q . n| / |n|: the distance between the two lines (none if parallel);
+   * |m x d| / |d|: the midpoint's distance from the ray's line */
+  return ((u128)aq * aq > (u128)reach * nn) |
+         ((u128)mm > (u128)(r2 + r2 / 8 + 2305) * (uint64_t)dd);
+}
+
 int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
+  return !cone_out_of_reach(r, s) && gt_hit_cone_full(r, s, tmin, t);
+}
+
+int gt_hit_cone_full(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
+#else
+int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
+#endif
   int32_t H[3], W[3], cw[4], sw[4], q[3], d[3], U[3], V[3];
   int64_t w64[3], Z[6], x[2];
   int32_t rb = s->radius, ra = gt_cone_apex_radius(s);
