@@ -176,8 +176,10 @@ struct gt_node {
   uint32_t wait_known[GT_LINKS + 1]; /* places whose record is set */
   uint8_t plan_ready;                /* n->outs hold the plan of the packet just tried */
   uint8_t fail_out;                  /* the output of that plan that found no room */
-  uint8_t recheck[GT_LINKS + 1];     /* room came free since the input's records were checked */
-  uint8_t self_shrank;               /* a packet left the node's own queue */
+  /* per input: the outputs (bit = link, or SELF) where room came free
+   * since its records were last all checked */
+  uint8_t recheck[GT_LINKS + 1];
+  uint8_t self_shrank; /* a packet left the node's own queue */
 
   uint32_t emitted, consumed, generated;
   uint32_t ctr[GT_CTR_COUNT];
@@ -1446,10 +1448,13 @@ bad: /* bytes that are not a valid packet: drop them, remember the link */
 
 /* 1 if every output of the recorded plan has room now: plan_fits's check,
  * the output that was full first. */
-static int wait_fits(gt_node *n, const wait_rec *w) {
+static int wait_fits(gt_node *n, wait_rec *w) {
   n->work.wait_checks++;
-  /* most checks end at the output that was full */
-  return first_full(n, w->out + w->first, 1) == 1 && first_full(n, w->out, w->nout) == w->nout;
+  unsigned f = first_full(n, (const uint8_t(*)[2])w->out, w->nout);
+  if (f == w->nout)
+    return 1;
+  w->first = (uint8_t)f; /* it waits for this one now */
+  return 0;
 }
 
 /* Record the plan in n->outs (it found an output full) for packet i of
@@ -1510,12 +1515,14 @@ static int take_input(gt_node *n) {
   /* only room unblocks a packet: unless room came free at some output, no
    * recorded plan fits that did not fit before and no packet tried since
    * can move; only new packets need a look */
-  if ((gt_port_changed(n->port) & ~GT_PORT_ARRIVED) || n->self_shrank)
+  unsigned freed =
+      (gt_port_changed(n->port) & ~GT_PORT_ARRIVED) | (n->self_shrank ? 1u << SELF : 0u);
+  n->self_shrank = 0;
+  if (freed)
     for (unsigned k = 0; k <= GT_LINKS; k++) {
       n->tried[k] = 0;
-      n->recheck[k] = 1;
+      n->recheck[k] |= (uint8_t)freed;
     }
-  n->self_shrank = 0;
   for (unsigned k = 0; k <= GT_LINKS; k++) {
     unsigned src = (n->rr + k) % (GT_LINKS + 1u);
     uint32_t count = src == SELF ? n->selfq_count : gt_port_rx_count(n->port, (int)src);
@@ -1528,9 +1535,10 @@ static int take_input(gt_node *n) {
       n->wait_known[src] = upto;
     uint32_t fails = 0, i;
     for (i = 0; i < count; i++) {
-      const wait_rec *w = i < n->wait_known[src] ? &n->wait[src][i] : 0;
+      wait_rec *w = i < n->wait_known[src] ? &n->wait[src][i] : 0;
       if (w && w->nout) {
-        if (!n->recheck[src] || !wait_fits(n, w))
+        /* it can only fit once room came free where it found none */
+        if (!(n->recheck[src] >> w->out[w->first][0] & 1u) || !wait_fits(n, w))
           continue;
       } else if (i < n->tried[src]) {
         continue; /* tried since room last came free, and nothing to check */

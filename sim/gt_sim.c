@@ -659,9 +659,10 @@ static void *worker_main(void *arg) {
   }
 }
 
-/* Worth waking the workers for: a window with a few nodes runs on the
- * host's thread alone (the result is the same either way). */
-#define PARALLEL_MIN_NODES 4u
+/* Worth waking the workers for: a window with fewer nodes to run than this
+ * runs on the host's thread alone (the result is the same either way):
+ * handing a window out costs a few microseconds, a step about one. */
+#define PARALLEL_MIN_NODES 32u
 
 static void run_window(gt_sim *sim) {
   atomic_store(&sim->next_job, 0);
