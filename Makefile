@@ -115,6 +115,9 @@ include firmware/port/m68k/build.mk
 # a satisfied deps rebuilds nothing). build.mk alone (make -f) has no deps.
 $(M68K_NODE_OBJ) $(M68K_MIN_C_OBJ) $(M68K_BUILD)/tests/test_helpers.o: | deps
 size check-68000: deps
+# the board port's node images, for the cycle-exact array on Musashi
+include firmware/port/board/build.mk
+$(BOARD_OBJ): | deps
 # 68000 cycle benchmarks: bench-68k
 include bench/m68k/bench.mk
 # the cross compiler (deps) before any bench object, machine68k (deps-bench)
