@@ -119,12 +119,10 @@ int gt_hit_polygon(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *
   gt_wide tt = k_plane_t(num, den);
   if (!k_t_ok(tt, tmin))
     return 0;
+  *t = (gt_tval)tt; /* before the fan test: the node's work counters see that it ran */
   gt_pos p[3];
   gt_point_at(r, (gt_tval)tt, p);
-  if (!k_in_polygon(s, p))
-    return 0;
-  *t = (gt_tval)tt;
-  return 1;
+  return k_in_polygon(s, p);
 }
 
 void gt_surface_normal(const gt_surface *s, const gt_pos p[3], gt_dirc n[3]) {

@@ -39,7 +39,9 @@ gt_tval gt_box_exit(const gt_ray *r, const gt_pos lo[3], const gt_pos hi[3]);
  * that crossed an edge or a corner really went. */
 gt_tval gt_cell_enter(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3]);
 
-/* Nearest intersection with t > tmin. Return 1 and set *t on a hit. */
+/* Nearest intersection with t > tmin. Return 1 and set *t on a hit.
+ * gt_hit_polygon also sets *t when it misses a polygon whose plane it
+ * meets beyond tmin (after which it tests the point against the fan). */
 int gt_hit_sphere(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
 int gt_hit_polygon(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
 /* Open cone or cylinder (no caps): the roots of the squared cone, nearer

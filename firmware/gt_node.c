@@ -274,9 +274,22 @@ static const gt_surface *surf_at(const gt_node *n, uint32_t i, gt_surface *buf) 
 #endif
 }
 
+/* Work counters of a surface-box overlap test (each test's cost grows
+ * with a polygon's fan triangles). */
+static void count_box_test(gt_node *n, const gt_surface *s) {
+  n->work.box_tests++;
+  if (s->kind == GT_SURF_POLYGON) {
+    n->work.box_polys++;
+    n->work.box_tris += s->nverts - 2u;
+  }
+}
+
 #if GT_OPT_OCTREE
+/* The octree build asks for a surface once per overlap test. */
 static const gt_surface *oct_get(void *ctx, uint32_t i, gt_surface *buf) {
-  return surf_at((const gt_node *)ctx, i, buf);
+  const gt_surface *s = surf_at((const gt_node *)ctx, i, buf);
+  count_box_test((gt_node *)ctx, s);
+  return s;
 }
 #endif
 
@@ -414,7 +427,7 @@ typedef struct {
  * For a shadow ray any real hit before the light blocks it. */
 static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int shadow,
                         gt_tval tlight, hit_search *h) {
-  gt_tval t;
+  gt_tval t = 0; /* a polygon's kernel sets it once the fan test runs (gt_geom.h) */
   gt_pos p[3];
   h->tests++;
   if (s->kind == GT_SURF_SPHERE) {
@@ -425,7 +438,12 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
   } else {
     n->work.tests_cone++;
   }
-  if (!gt_hit_surface(r, s, GT_T_EPS, &t))
+  int hit = gt_hit_surface(r, s, GT_T_EPS, &t);
+  if (s->kind == GT_SURF_POLYGON && t != 0) {
+    n->work.fan_tests++;
+    n->work.fan_verts += s->nverts;
+  }
+  if (!hit)
     return;
   if (shadow) {
     if (t < tlight)
@@ -584,7 +602,7 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
     gt_ret ret;
     int sends = gt_shade_escape(&n->sp, &r, &ret);
     if (sends) {
-      n->work.children++;
+      n->work.escapes++;
       *created |= 1u << n->nout;
       plan_return(n, &ret);
     }
@@ -730,6 +748,7 @@ static int try_held(gt_node *n, held_plan *h, uint32_t chain) {
 static void selfq_remove(gt_node *n, uint32_t i) {
   selfq_entry *e = &n->selfq[i];
   gt_mb_release(&n->selfq_acct, e->cls, e->is_ret ? GT_RET_BYTES : GT_RAY_BYTES, e->in_res);
+  n->work.selfq_moves += n->selfq_count - i - 1u;
   for (uint32_t k = i + 1; k < n->selfq_count; k++)
     n->selfq[k - 1] = n->selfq[k];
   n->selfq_count--;
@@ -845,6 +864,7 @@ static int handle_surface(gt_node *n, const uint8_t *buf, size_t len, int from) 
       return 0;
   gt_pos blo[3], bhi[3];
   cell_box(n, blo, bhi);
+  count_box_test(n, &s);
   if (gt_surface_box_overlap(&s, blo, bhi)) {
     store_surface(n, &s);
     n->work.stored++;

@@ -63,7 +63,7 @@ typedef struct {
   uint32_t tests_cone;
   uint32_t oct_cells;     /* octree leaves walked */
   uint32_t hits;          /* hits shaded */
-  uint32_t children;      /* rays and returns a hit or an escape created */
+  uint32_t children;      /* rays and returns a hit created */
   uint32_t return_plans;  /* return packets routed (each try) */
   uint32_t absorbed;      /* return packets added into a pixel */
   uint32_t eye_rays;      /* primary rays generated */
@@ -71,6 +71,14 @@ typedef struct {
   uint32_t plans_blocked; /* ... and found an output full */
   uint32_t plans_reused;  /* held plans tried again instead of recomputed */
   uint32_t pixels_sent;   /* pixels read back */
+  /* what the cycle-exact fit (bench/m68k/fit_costs.py) needed besides: */
+  uint32_t escapes;     /* returns of rays that left the array or reached their light */
+  uint32_t box_tests;   /* surface-box overlap tests: set-up storage and the octree build */
+  uint32_t box_polys;   /* ... the polygons among them */
+  uint32_t box_tris;    /* ... and those polygons' fan triangles */
+  uint32_t selfq_moves; /* own-queue entries moved up when one before them was taken */
+  uint32_t fan_tests;   /* polygon tests that met the plane in front (the fan test ran) */
+  uint32_t fan_verts;   /* ... and their vertices */
 } gt_node_work;
 const gt_node_work *gt_node_work_of(const gt_node *n);
 

@@ -14,6 +14,8 @@ static const char *const field_names[] = {
     "self_packets", "ray_plans",  "shadow_plans", "forwards",      "tests_sphere", "tests_polygon",
     "poly_verts",   "tests_cone", "oct_cells",    "hits",          "children",     "return_plans",
     "absorbed",     "eye_rays",   "plan_checks",  "plans_blocked", "plans_reused", "pixels_sent",
+    "escapes",      "box_tests",  "box_polys",    "box_tris",      "selfq_moves",  "fan_tests",
+    "fan_verts",
 };
 /* a counter added to gt_node_work needs its name here */
 typedef char
