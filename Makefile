@@ -118,12 +118,16 @@ size check-68000: deps
 # the board port's node images, for the cycle-exact array on Musashi
 include firmware/port/board/build.mk
 $(BOARD_OBJ): | deps
-# 68000 cycle benchmarks: bench-68k
+# 68000 cycle benchmarks: bench-68k, with the clock's cost table (the board
+# images and the tool are there: below)
+BENCH68K_CLOCK := 1
 include bench/m68k/bench.mk
 # the cross compiler (deps) before any bench object, machine68k (deps-bench)
 # before the bench runs
 $(foreach o,$(BENCH68K_OPTS),$(BENCH68K_OBJ_$(o))) $(BENCH68K_SFTEST): | deps
 bench-68k: | deps-bench
+# ... and the clock's cost table, fitted to the cycle-exact array of board images
+bench-68k: board-images all
 include tests/fuzz/fuzz.mk
 
 # ---- the two commands ----
@@ -151,7 +155,7 @@ deps:
 demo: deps all
 	$(BUILD)/gridtrace render scenes/demo.nff -o demo.png --array 10x10 --size 256x256 --stats $(BUILD)/demo-stats.json
 
-test: deps all firmware $(if $(filter 1,$(SAN)),$(BUILD)/m68k)
+test: deps deps-bench all firmware board-images $(if $(filter 1,$(SAN)),$(BUILD)/m68k)
 	@GT_BUILD=$(BUILD) SAN=$(SAN) bash tests/run.sh
 
 ifeq ($(SAN),1)

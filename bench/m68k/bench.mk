@@ -20,7 +20,9 @@
 #     libgcc68k.c, m68k.ld), the float kernels and our soft float;
 #  3. rejects any instruction a 68000 cannot execute in those images;
 #  4. runs bench/m68k/run_bench.py, which loads the images into machine68k,
-#     times every kernel, prints `... cycles` lines and writes the table.
+#     times every kernel, prints `... cycles` lines and writes the table;
+#  5. with BENCH68K_CLOCK set: fits the clock's cost table to cycle-exact
+#     array runs and compares the clock with them (below).
 
 BENCH68K_SAVED_DEFAULT_GOAL := $(.DEFAULT_GOAL)
 
@@ -45,6 +47,13 @@ BENCH68K_STACK ?= 8192
 # build/demo-stats.json); if set, the results also project that frame
 # onto 10 MHz 68000 nodes.
 BENCH68K_STATS ?=
+# Set (the main Makefile does, having the board images and the tool):
+# also run the node images as an array cycle by cycle, fit the simulator's
+# cost table to those runs (sim/gt_cost_68000.c, bench/results/
+# cost-68000.md: bench/m68k/fit_costs.py), rebuild the tool with it and
+# compare its clock with the cycle-exact runs (bench/results/
+# clock-vs-musashi.md: tests/m68k/clock_vs_musashi.py).
+BENCH68K_CLOCK ?=
 # What the numbers were measured on, for the results file.
 BENCH68K_SOURCE ?= $$(git describe --always --dirty 2>/dev/null || echo unknown)
 
@@ -110,6 +119,11 @@ bench-68k: $(BENCH68K_IMAGES) $(BENCH68K_SFTEST)
 	  --wire-cflags="$(BENCH68K_WIRE_CFLAGS)" --stack $(BENCH68K_STACK) \
 	  --softfloat-test "$$($(BENCH68K_SFTEST) | tail -n 1)" --source "$(BENCH68K_SOURCE)" \
 	  $(if $(BENCH68K_STATS),--stats $(BENCH68K_STATS))
+ifneq ($(BENCH68K_CLOCK),)
+	$(BENCH68K_PYTHON) bench/m68k/fit_costs.py
+	$(MAKE) --no-print-directory all
+	$(BENCH68K_PYTHON) tests/m68k/clock_vs_musashi.py --bench bench/results/clock-vs-musashi.md
+endif
 
 bench-68k-images: $(BENCH68K_IMAGES)
 

@@ -287,8 +287,12 @@ class Node:
 
 
 class Array:
-    def __init__(self, dims, image_dir, mailbox, max_depth, baud=BAUD, node_ram=131072):
+    def __init__(self, dims, image_dir, mailbox, max_depth, baud=BAUD, node_ram=131072, cost=None):
         self.dims, self.baud, self.node_ram = dims, baud, node_ram
+        # cost: cycles per unit of each work counter. Given, a step is
+        # charged what the table says of its counters instead of the cycles
+        # it took: the simulator's clock, played on the real images.
+        self.cost = cost
         self.mailbox, self.max_depth = mailbox, max_depth
         self.phase, self.last_event = "setup", 0
         self.n = dims[0] * dims[1] * dims[2]
@@ -511,11 +515,13 @@ class Array:
         if self.call[0] != SVC["GT_BOARD_SVC_STEP"]:
             raise Fault("node %d: call %s, not STEP" % (node.id, self.call))
         status = self.call[1]
-        end = start + cycles
-        node.acc[self.phase]["busy"] += cycles
         node.work = self._work(node)
         delta = [a - b for a, b in zip(node.work, before)]
         rec = {"t": start, "cycles": cycles, "status": status, "delta": delta}
+        if self.cost:
+            cycles = rec["charged"] = sum(c * d for c, d in zip(self.cost, delta))
+        end = start + cycles
+        node.acc[self.phase]["busy"] += cycles
         # the step's effects, visible from its end
         f = node.f
         ntx = self.mem.r32(f["tx_count"])
@@ -634,7 +640,7 @@ def classify(rec):
 
 
 def run_case(scene=None, array="2x2", size="32x32", trace=None, sim_png=None, work=None, image_dir=None,
-             baud=BAUD, gridtrace=None, steps=True, png_out=None, extra_args=()):
+             baud=BAUD, gridtrace=None, steps=True, png_out=None, extra_args=(), cost=None):
     """One cycle-exact render; returns the result as a dict (the --out JSON)."""
     dims = tuple(int(x) for x in array.split("x"))
     dims = dims + (1,) * (3 - len(dims)) if len(dims) > 1 else (dims[0], dims[0], dims[0])
@@ -652,7 +658,7 @@ def run_case(scene=None, array="2x2", size="32x32", trace=None, sim_png=None, wo
     script = host_script(trace, n)
     cfg = hl.decode_config(next(m for m in script[0][1][0] if m[0] == hl.H_CONFIG))
     wall = time.time()
-    arr = Array(dims, image_dir, cfg.mailbox, cfg.max_depth, baud)
+    arr = Array(dims, image_dir, cfg.mailbox, cfg.max_depth, baud, cost=cost)
     bounds = arr.render(script)
     wall = time.time() - wall
     # the picture, from the PIXELS messages the host got
@@ -677,6 +683,7 @@ def run_case(scene=None, array="2x2", size="32x32", trace=None, sim_png=None, wo
     out = {
         "harness": "bench/m68k/musashi_array.py",
         "case": {"scene": scene, "array": array, "size": "%dx%d" % (w, h), "trace": trace},
+        "clock": "the cost table" if cost else "Musashi's cycle counts",
         "timing": {"hz": HZ, "baud": baud, "frame_cycles": bounds[-1][2], "setup_cycles": setup_end,
                    "trace_cycles": b["trace"][1] - b["trace"][0],
                    "readback_cycles": b["readback"][1] - b["readback"][0]},
