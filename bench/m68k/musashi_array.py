@@ -123,6 +123,7 @@ INBOX_ENTRIES = parse_define("firmware/port/board/gt_board.h", "GT_BOARD_INBOX_E
 INBOX_BYTES = parse_define("firmware/port/board/gt_board.h", "GT_BOARD_INBOX_BYTES")
 RELEASES = parse_define("firmware/port/board/gt_board.h", "GT_BOARD_RELEASES")
 TX_HEADER = parse_define("firmware/port/board/gt_board.h", "GT_BOARD_TX_HEADER")
+HOST_IN_MAX = parse_define("firmware/port/board/gt_board.h", "GT_BOARD_HOST_IN_MAX")
 STEP = {k[len("GT_STEP_"):]: v for k, v in parse_enum("firmware/gt_node.h", "GT_STEP_IDLE").items()}
 STEP_NAME = {v: k.lower() for k, v in STEP.items()}
 FIELDS = work_fields()
@@ -478,6 +479,8 @@ class Array:
         free. Returns 1 if one was put there."""
         if node.host_in is None and node.host_q:
             m = node.host_q.pop(0)
+            if len(m) > HOST_IN_MAX:
+                raise Fault("node %d: a host message of %d bytes, the port holds %d" % (node.id, len(m), HOST_IN_MAX))
             self.mem.w_block(node.f["host_in"], m)
             self.mem.w32(node.f["host_in_len"], len(m))
             node.host_in = m
