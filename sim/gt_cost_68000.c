@@ -6,7 +6,7 @@
  * Fitted by non-negative least squares (each step weighted by 1 / its
  * cycles) to the 226461 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 6767bf1:
+ * firmware 7a4a2c4-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
@@ -47,7 +47,7 @@
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 6767bf1)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 7a4a2c4-dirty)",
     .hz = 10000000u,
     .per =
         {
