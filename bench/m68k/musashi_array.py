@@ -397,8 +397,13 @@ class Array:
         lay_addr = node.sym["gt_board_layout"]
         lay = [self.mem.r32(lay_addr + 4 * i) for i in range(LAYOUT["GT_BOARD_L_COUNT"])]
         node.lay = lay
-        node.f = {k[len("GT_BOARD_L_"):].lower(): node.dpram + v for k, v in zip(
-            sorted(LAYOUT, key=LAYOUT.get), lay) if k != "GT_BOARD_L_COUNT"}
+        # the DPRAM fields' addresses (the entries from MAGIC to IN are offsets;
+        # the others sizes)
+        node.f = {k[len("GT_BOARD_L_"):].lower(): node.dpram + lay[v] for k, v in LAYOUT.items()
+                  if LAYOUT["GT_BOARD_L_MAGIC"] <= v <= LAYOUT["GT_BOARD_L_IN"]}
+        if lay[LAYOUT["GT_BOARD_L_RELEASE_SIZE"]] != 8:
+            raise Fault("node %d: a release is %d bytes, the backplane writes 8" % (
+                node.id, lay[LAYOUT["GT_BOARD_L_RELEASE_SIZE"]]))
         self.mem.w32(node.f["node_ram"], self.node_ram)
         self.mem.w32(node.f["mailbox_bytes"], self.mailbox)
         self.mem.w32(node.f["max_depth"], self.max_depth)

@@ -164,7 +164,7 @@ def checks(c):
     if st is not None:
         t = st["timing"]
         fe = rel(t["trace_cycles"], res["timing"]["trace_cycles"])
-        out.append(("clock_frame_" + name, abs(fe) <= CLOCK_TOL and t["hz"] == ma.HZ,
+        out.append(("clock_frame_" + name, abs(fe) <= CLOCK_TOL and t.get("hz") == ma.HZ,
                     "frame time (START to the end) %d cycles against %d measured: %+.1f%% (tolerance %.0f%%)" % (
                         t["trace_cycles"], res["timing"]["trace_cycles"], 100 * fe, 100 * CLOCK_TOL)))
         worst, bad = 0.0, []
