@@ -279,9 +279,22 @@ static const gt_surface *surf_at(const gt_node *n, uint32_t i, gt_surface *buf) 
 #endif
 }
 
+/* Work counters of a surface-box overlap test (each test's cost grows
+ * with a polygon's fan triangles). */
+static void count_box_test(gt_node *n, const gt_surface *s) {
+  n->work.box_tests++;
+  if (s->kind == GT_SURF_POLYGON) {
+    n->work.box_polys++;
+    n->work.box_tris += s->nverts - 2u;
+  }
+}
+
 #if GT_OPT_OCTREE
+/* The octree build asks for a surface once per overlap test. */
 static const gt_surface *oct_get(void *ctx, uint32_t i, gt_surface *buf) {
-  return surf_at((const gt_node *)ctx, i, buf);
+  const gt_surface *s = surf_at((const gt_node *)ctx, i, buf);
+  count_box_test((gt_node *)ctx, s);
+  return s;
 }
 #endif
 
@@ -437,7 +450,7 @@ typedef struct {
  * For a shadow ray any real hit before the light blocks it. */
 static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int shadow,
                         gt_tval tlight, hit_search *h) {
-  gt_tval t;
+  gt_tval t = 0; /* a polygon's kernel sets it once the fan test runs (gt_geom.h) */
   gt_pos p[3];
   h->tests++;
   if (s->kind == GT_SURF_SPHERE) {
@@ -448,7 +461,12 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
   } else {
     n->work.tests_cone++;
   }
-  if (!gt_hit_surface(r, s, GT_T_EPS, &t))
+  int hit = gt_hit_surface(r, s, GT_T_EPS, &t);
+  if (s->kind == GT_SURF_POLYGON && t != 0) {
+    n->work.fan_tests++;
+    n->work.fan_verts += s->nverts;
+  }
+  if (!hit)
     return;
   if (shadow) {
     if (t < tlight)
@@ -601,7 +619,7 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
     gt_ret ret;
     int sends = gt_shade_escape(&n->sp, &r, &ret);
     if (sends) {
-      n->work.children++;
+      n->work.escapes++;
       *created |= 1u << n->nout;
       plan_return(n, &ret);
     }
@@ -689,6 +707,7 @@ static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *r
 static void selfq_remove(gt_node *n, uint32_t i) {
   selfq_entry *e = &n->selfq[i];
   gt_mb_release(&n->selfq_acct, e->cls, e->is_ret ? GT_RET_BYTES : GT_RAY_BYTES, e->in_res);
+  n->work.selfq_moves += n->selfq_count - i - 1u;
   for (uint32_t k = i + 1; k < n->selfq_count; k++)
     n->selfq[k - 1] = n->selfq[k];
   n->selfq_count--;
@@ -806,6 +825,7 @@ static int handle_surface(gt_node *n, const uint8_t *buf, size_t len, int from) 
       return 0;
   gt_pos blo[3], bhi[3];
   cell_box(n, blo, bhi);
+  count_box_test(n, &s);
   if (gt_surface_box_overlap(&s, blo, bhi)) {
     store_surface(n, &s);
     n->work.stored++;
@@ -1488,7 +1508,7 @@ static void alloc_wait(gt_node *n) {
   uint32_t start = (n->arena_used + 3u) & ~3u;
   uint32_t room = n->arena_top > start ? (n->arena_top - start) / (uint32_t)sizeof(wait_rec) : 0;
   for (unsigned k = 0; k <= GT_LINKS && total; k++) {
-    uint32_t cap = room >= total ? want[k] : (uint32_t)((uint64_t)want[k] * room / total);
+    uint32_t cap = room >= total ? want[k] : want[k] * room / total; /* room < total: < 2^32 */
     if (!cap)
       continue;
     n->wait[k] = (wait_rec *)(void *)(n->arena + start);
