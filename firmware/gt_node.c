@@ -638,6 +638,7 @@ static void input_removed(gt_node *n, unsigned src, uint32_t i) {
   if (i < n->tried[src])
     n->tried[src]--;
   if (i < n->wait_known[src]) {
+    n->work.wait_moves += n->wait_known[src] - i - 1u;
     for (uint32_t k = i + 1; k < n->wait_known[src]; k++)
       n->wait[src][k - 1] = n->wait[src][k];
     n->wait_known[src]--;
@@ -1555,6 +1556,7 @@ static int take_input(gt_node *n) {
       n->wait_known[src] = upto;
     uint32_t fails = 0, i;
     for (i = 0; i < count; i++) {
+      n->work.scanned++;
       wait_rec *w = i < n->wait_known[src] ? &n->wait[src][i] : 0;
       if (w && w->nout) {
         /* it can only fit once room came free where it found none */

@@ -79,6 +79,8 @@ typedef struct {
   uint32_t fan_tests;   /* polygon tests that met the plane in front (the fan test ran) */
   uint32_t fan_verts;   /* ... and their vertices */
   uint32_t wait_checks; /* recorded plans of waiting packets checked for room */
+  uint32_t scanned;     /* waiting packets looked at for one that may move */
+  uint32_t wait_moves;  /* wait records moved up when a packet before them left */
 } gt_node_work;
 const gt_node_work *gt_node_work_of(const gt_node *n);
 

@@ -4,89 +4,91 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 226461 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 223702 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 7a4a2c4-dirty:
+ * firmware 2a9bebf-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20;
- * How well this table (integers) predicts the measured cycles: R^2 = 0.8868
- * over the steps, all steps together -1.73%; a node's busy cycles, largest
+ * How well this table (integers) predicts the measured cycles: R^2 = 0.8889
+ * over the steps, all steps together -3.33%; a node's busy cycles, largest
  * and mean |error| over the 104 nodes of the runs:
- *   frame (START to the end)     6.1%    2.2%
- *   set-up                     111.1%   17.5%
- *   read-back                    6.2%    1.7%
- *   whole render                42.0%    3.8%
+ *   frame (START to the end)    30.4%    4.6%
+ *   set-up                     103.2%   17.0%
+ *   read-back                    5.9%    1.6%
+ *   whole render                42.3%    6.0%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   ray, hit               20018    1000232    -0.6%    45.3%
- *   shadow ray             45847     203500    +0.3%    24.4%
- *   host SETUP_END           104   44974266   -11.2%   122.3%
- *   ray, miss              22555     149263    -0.6%    34.8%
- *   eye ray                12424      73746    +0.1%     4.2%
- *   forward                14791      48080    -0.3%    35.3%
- *   return absorbed        39032      15845    -1.9%    36.5%
- *   step idle              50302       9202    +2.3%    14.7%
- *   return passed on        9941      22729    -1.9%    21.8%
- *   host SURFACE             684     188482   -14.9%   228.1%
- *   step blocked            7290      11629   -19.1%    26.9%
- *   set-up record            434     183925   -15.2%   270.9%
- *   read-back answer        1092      32188    +0.5%     6.6%
- *   held plan retried        907      36917    -8.6%    54.1%
- *   host START               104      92159   -19.6%    29.5%
- *   host CONFIG              104      81653   -80.2%    80.3%
- *   host LIGHT               286      12564   +15.2%    15.2%
- *   host PIXELS_REQ          104      33880    -3.6%    10.8%
- *   host COUNTERS_REQ        104      30250    -3.3%     3.3%
- *   host MATERIAL            234      11968   +16.9%    17.0%
- *   host CAMERA              104      13896   +61.4%    61.5%
+ *   ray, hit               19622    1329203    -2.7%    97.5%
+ *   shadow ray             45319     262072    -3.2%   104.3%
+ *   host SETUP_END           104   45401846   -10.9%   113.0%
+ *   ray, miss              22032     191451    -5.2%   100.9%
+ *   eye ray                12424      75842    +0.2%     4.2%
+ *   return absorbed        39145      16756    -0.6%    47.2%
+ *   step idle              51568      10409    +0.3%    16.1%
+ *   return passed on        9953      31783    +6.0%   133.7%
+ *   forward                 9745      29226    +2.7%   128.8%
+ *   wait records checked    1159     127048  +120.9%   139.7%
+ *   step blocked            9381      15665   -16.4%    27.5%
+ *   host SURFACE             684     189568   -14.8%   214.3%
+ *   set-up record            434     183184   -14.8%   292.6%
+ *   read-back answer        1092      33229    +0.6%     6.5%
+ *   host START               104      97797   -22.1%    32.6%
+ *   host CONFIG              104      84531   -79.2%    79.3%
+ *   host LIGHT               286      13674   +15.5%    15.5%
+ *   host PIXELS_REQ          104      35001    -3.6%    10.4%
+ *   host COUNTERS_REQ        104      31399    -3.1%     3.1%
+ *   host MATERIAL            234      13078   +16.9%    16.9%
+ *   host CAMERA              104      15038   +61.0%    61.0%
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 7a4a2c4-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 2a9bebf-dirty)",
     .hz = 10000000u,
     .per =
         {
-            9412,   /* steps */
+            10438,  /* steps */
             0,      /* host_msgs */
-            241,    /* host_bytes */
-            700,    /* answers */
-            201,    /* answer_bytes */
-            21507,  /* records */
-            154,    /* record_bytes */
-            1634,   /* records_on */
-            44938,  /* stored */
-            670,    /* indexed */
-            732,    /* rx_packets */
-            3765,   /* tx_packets */
-            2213,   /* self_packets */
-            21860,  /* ray_plans */
-            25132,  /* shadow_plans */
-            6210,   /* forwards */
-            14930,  /* tests_sphere */
-            8402,   /* tests_polygon */
-            36,     /* poly_verts */
-            166569, /* tests_cone */
-            12257,  /* oct_cells */
-            62974,  /* hits */
-            29855,  /* children */
-            4072,   /* return_plans */
-            0,      /* absorbed */
-            57920,  /* eye_rays */
-            4306,   /* plan_checks */
-            1096,   /* plans_blocked */
-            1701,   /* pixels_sent */
-            5057,   /* escapes */
-            10606,  /* box_tests */
-            52331,  /* box_polys */
-            2647,   /* box_tris */
-            900,    /* selfq_moves */
-            2346,   /* fan_tests */
-            985,    /* fan_verts */
-            150,    /* wait_checks: not fitted yet (the fit's firmware had none) */
+            255,    /* host_bytes */
+            747,    /* answers */
+            202,    /* answer_bytes */
+            19229,  /* records */
+            148,    /* record_bytes */
+            2236,   /* records_on */
+            46152,  /* stored */
+            2952,   /* indexed */
+            591,    /* rx_packets */
+            5332,   /* tx_packets */
+            0,      /* self_packets */
+            16477,  /* ray_plans */
+            19164,  /* shadow_plans */
+            1253,   /* forwards */
+            19035,  /* tests_sphere */
+            7540,   /* tests_polygon */
+            22,     /* poly_verts */
+            156732, /* tests_cone */
+            13483,  /* oct_cells */
+            70442,  /* hits */
+            30100,  /* children */
+            0,      /* return_plans */
+            2368,   /* absorbed */
+            59925,  /* eye_rays */
+            5601,   /* plan_checks */
+            1694,   /* plans_blocked */
+            1698,   /* pixels_sent */
+            6781,   /* escapes */
+            10203,  /* box_tests */
+            53213,  /* box_polys */
+            2645,   /* box_tris */
+            1253,   /* selfq_moves */
+            3251,   /* fan_tests */
+            958,    /* fan_verts */
+            3496,   /* wait_checks */
+            298,    /* scanned */
+            641,    /* wait_moves */
         },
 };

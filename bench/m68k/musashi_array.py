@@ -638,8 +638,8 @@ def classify(rec):
         return "shadow ray"
     if d["forwards"]:
         return "forward"
-    if d["plans_reused"]:
-        return "held plan retried"
+    if d["wait_checks"] and not d["plan_checks"]:
+        return "wait records checked"
     if d["absorbed"]:
         return "return absorbed"
     if d["return_plans"]:
