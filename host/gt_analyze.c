@@ -312,7 +312,8 @@ static int build_stores(counter *c) {
           np++;
         }
   }
-  qsort(pairs, np, sizeof *pairs, pair_order);
+  if (np) /* an empty scene has no pairs (and pairs may be NULL) */
+    qsort(pairs, np, sizeof *pairs, pair_order);
   c->store_ix = malloc((np ? np : 1) * sizeof *c->store_ix);
   if (!c->store_ix) {
     free(pairs);
@@ -523,7 +524,8 @@ static const gt_surface *nearest_hit(counter *c, const uint8_t cell[3], const gt
   lean_search h;
   memset(&h, 0, sizeof h);
   if (++c->mark_now == 0) { /* wrapped: forget every mark */
-    memset(c->mark, 0, c->m->nsurf * sizeof *c->mark);
+    if (c->m->nsurf)        /* an empty scene has no marks */
+      memset(c->mark, 0, c->m->nsurf * sizeof *c->mark);
     c->mark_now = 1;
   }
   const uint32_t *ix = c->store_ix + ns->first;
