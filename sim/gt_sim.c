@@ -114,15 +114,13 @@ struct gt_port {
   unsigned changed; /* GT_PORT_* bits, see gt_port_changed */
   /* the clock */
   uint64_t clock;
-  int state;          /* RUNNING or waiting since wait_from */
-  uint64_t wait_from; /* ... */
-  uint64_t wake;      /* earliest event that ends the wait (NEVER: none known) */
+  int state;     /* RUNNING, or waiting (since its clock) */
+  uint64_t wake; /* earliest event that ends the wait (NEVER: none known) */
   uint64_t busy, blocked, idle, steps;
   uint64_t rng;                 /* random schedule */
   uint32_t step_sent[GT_LINKS]; /* sent[].count before this step */
   host_msg *step_reply;         /* first reply of this step */
   uint64_t worked;              /* steps that moved something, this window */
-  int ran;                      /* stepped in this window */
   int trying;                   /* last step returned GT_STEP_TRYING */
   uint32_t (*timeline)[3];
 };
@@ -139,8 +137,7 @@ struct gt_sim {
   uint64_t now;    /* the start of the next window: the host's time */
   uint64_t window; /* windows run */
   uint64_t delayed, delay_rounds;
-  uint64_t hidden; /* random schedule: packets still on the wire */
-  uint64_t next;   /* the time of the next event (next_event), NEVER if none */
+  uint64_t next; /* the time of the next event (next_event), NEVER if none */
   /* threads */
   unsigned nthreads;
   pthread_t *workers;
@@ -356,6 +353,19 @@ static void sim_destroy(gt_array *a) {
 
 /* ---------------- the host's side ---------------- */
 
+/* A message of len bytes put on host line q at time 'at': when it has
+ * arrived (the line sends one message after the other; at once untimed). */
+static uint64_t line_send(gt_sim *sim, host_queue *q, size_t len, uint64_t at) {
+  if (!sim->cost)
+    return at;
+  uint64_t bytes = gt_timing_line_bytes(len);
+  uint64_t cycles = gt_timing_line_cycles(sim->cost, sim->cfg.baud, bytes);
+  q->line_free = (at > q->line_free ? at : q->line_free) + cycles;
+  q->bytes += bytes;
+  q->busy += cycles;
+  return q->line_free;
+}
+
 /* A message onto a host line at time 'at': it arrives when the line has
  * sent it (at once when untimed). */
 static int queue_push(gt_sim *sim, host_queue *q, const uint8_t *msg, size_t len, uint64_t at) {
@@ -365,16 +375,7 @@ static int queue_push(gt_sim *sim, host_queue *q, const uint8_t *msg, size_t len
   m->next = NULL;
   m->len = len;
   memcpy(m->bytes, msg, len);
-  m->arrive = at;
-  if (sim->cost) {
-    uint64_t bytes = gt_timing_line_bytes(len);
-    uint64_t cycles = gt_timing_line_cycles(sim->cost, sim->cfg.baud, bytes);
-    uint64_t start = at > q->line_free ? at : q->line_free;
-    q->line_free = start + cycles;
-    q->bytes += bytes;
-    q->busy += cycles;
-    m->arrive = q->line_free;
-  }
+  m->arrive = line_send(sim, q, len, at);
   if (q->tail)
     q->tail->next = m;
   else
@@ -559,16 +560,8 @@ static void stamp_step(gt_port *p) {
   }
   for (host_msg *m = p->step_reply; m; m = m->next) {
     /* queued with the step's start; the line starts after the step */
-    host_queue *q = &p->to_host;
-    if (sim->cost) {
-      uint64_t bytes = gt_timing_line_bytes(m->len);
-      uint64_t cycles = gt_timing_line_cycles(sim->cost, sim->cfg.baud, bytes);
-      uint64_t start = p->clock > q->line_free ? p->clock : q->line_free;
-      q->line_free = start + cycles;
-      q->bytes += bytes;
-      q->busy += cycles;
-      m->arrive = q->line_free;
-    }
+    if (sim->cost)
+      m->arrive = line_send(sim, &p->to_host, m->len, p->clock);
   }
   p->step_reply = NULL;
 }
@@ -579,7 +572,6 @@ static void run_node(gt_port *p, uint64_t end) {
   int random = sim->cfg.schedule == GT_SCHEDULE_RANDOM;
   int budget = random ? 1 + (int)(gt_splitmix64(&p->rng) % RANDOM_MAX_STEPS) : -1;
   p->worked = 0;
-  p->ran = 0;
   for (;;) {
     if (p->state != RUNNING) {
       if (p->wake >= end)
@@ -603,7 +595,6 @@ static void run_node(gt_port *p, uint64_t end) {
     p->clock += cost;
     p->busy += cost;
     p->steps++;
-    p->ran = 1;
     if (budget > 0)
       budget--;
     stamp_step(p);
@@ -617,7 +608,6 @@ static void run_node(gt_port *p, uint64_t end) {
     /* nothing it can do until something happens: wait for the first thing
      * already on its way, or for the barrier to bring news */
     p->state = st == GT_STEP_BLOCKED ? WAIT_BLOCKED : WAIT_IDLE;
-    p->wait_from = p->clock;
     p->wake = next_arrival(p);
   }
 }
