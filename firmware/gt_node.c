@@ -168,9 +168,10 @@ struct gt_node {
   uint16_t readback_y, readback_x;
   uint32_t host_rejects; /* host messages answered with ERROR */
   uint8_t rr;            /* round-robin start among inputs */
-  /* per input: its packets before 'tried' that have no plan recorded
-   * were tried since the array last changed, and could not move */
-  uint32_t tried[GT_LINKS + 1];
+  /* per input: its packets before 'settled' were looked at since room
+   * last came free and cannot move until it comes free again (at the
+   * output a record waits for; anywhere for a packet without a record) */
+  uint32_t settled[GT_LINKS + 1];
   wait_rec *wait[GT_LINKS + 1];      /* per input: one record per place */
   uint32_t wait_cap[GT_LINKS + 1];   /* places with a record */
   uint32_t wait_known[GT_LINKS + 1]; /* places whose record is set */
@@ -340,19 +341,17 @@ static void plan_return(gt_node *n, const gt_ret *t) {
 /* The first of nout outputs (each a destination, link or SELF, and a
  * class) without room now, or nout if all have room: the outputs to the
  * own queue are admitted together, in order. */
+typedef char trial_holds_a_plan[GT_SHADE_MAX_RAYS + 2 <= GT_MB_TRIAL_MAX ? 1 : -1];
 static unsigned first_full(gt_node *n, const uint8_t (*out)[2], unsigned nout) {
-  gt_mailbox_acct trial;
-  int trial_used = 0;
+  gt_mb_trial trial;
+  trial.shared = 0;
+  trial.nres = 0;
   for (unsigned i = 0; i < nout; i++) {
     unsigned d = out[i][0], cls = out[i][1];
     unsigned len = cls == CLS_RETURN ? GT_RET_BYTES : GT_RAY_BYTES;
     if (d == SELF) {
-      uint8_t in_res;
-      if (!trial_used) {
-        trial = n->selfq_acct;
-        trial_used = 1;
-      }
-      if (n->selfq_count + i >= n->selfq_cap || gt_mb_admit(&trial, cls, len, &in_res) != GT_OK)
+      if (n->selfq_count + i >= n->selfq_cap ||
+          gt_mb_trial_admit(&n->selfq_acct, &trial, cls, len) != GT_OK)
         return i;
     } else if (!gt_port_tx_room(n->port, (int)d, cls, len)) {
       return i;
@@ -635,8 +634,8 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
 /* Packet i of input src is gone (every removal passes here): its plan
  * goes, and the plans of the packets behind it follow them up a place. */
 static void input_removed(gt_node *n, unsigned src, uint32_t i) {
-  if (i < n->tried[src])
-    n->tried[src]--;
+  if (i < n->settled[src])
+    n->settled[src]--;
   if (i < n->wait_known[src]) {
     n->work.wait_moves += n->wait_known[src] - i - 1u;
     for (uint32_t k = i + 1; k < n->wait_known[src]; k++)
@@ -1205,7 +1204,7 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   n->selfq = arena_alloc(n, n->selfq_cap * (uint32_t)sizeof(selfq_entry));
   for (unsigned k = 0; k <= GT_LINKS; k++) { /* laid out again at SETUP_END */
     n->wait[k] = 0;
-    n->wait_cap[k] = n->wait_known[k] = n->tried[k] = 0;
+    n->wait_cap[k] = n->wait_known[k] = n->settled[k] = 0;
   }
   if (gt_mb_init(&n->selfq_acct, qbytes, n->nclasses, res, slot) != GT_OK) {
     /* not reachable with the limits checked above; if it were, the memory
@@ -1471,6 +1470,15 @@ bad: /* bytes that are not a valid packet: drop them, remember the link */
  * the output that was full first. */
 static int wait_fits(gt_node *n, wait_rec *w) {
   n->work.wait_checks++;
+  /* most checks end here: the packets waiting at one output outnumber
+   * the ones room comes free for */
+  const uint8_t *o = w->out[w->first];
+  unsigned len = o[1] == CLS_RETURN ? GT_RET_BYTES : GT_RAY_BYTES;
+  if (o[0] == SELF
+          ? n->selfq_count + w->first >= n->selfq_cap || !gt_mb_can_admit(&n->selfq_acct, o[1], len)
+          : !gt_port_tx_room(n->port, o[0], o[1], len))
+    return 0;
+  n->work.wait_rescans++;
   unsigned f = first_full(n, (const uint8_t(*)[2])w->out, w->nout);
   if (f == w->nout)
     return 1;
@@ -1478,16 +1486,27 @@ static int wait_fits(gt_node *n, wait_rec *w) {
   return 0;
 }
 
-/* Record the plan in n->outs (it found an output full) for packet i of
- * input src, if it has a record. 1 if it has. */
-static int wait_record(gt_node *n, unsigned src, uint32_t i) {
-  if (i >= n->wait_known[src] || !n->plan_ready || n->nout > WAIT_OUTS || n->nout == 0)
+/* 1 if the recorded plans a (or none) and b have the same outputs (the
+ * waiting packets' plans repeat: rays of one kind from one place). */
+static int same_plan(const wait_rec *a, const wait_rec *b) {
+  if (!a || a->nout != b->nout)
     return 0;
+  const uint8_t *pa = (const uint8_t *)a->out, *pb = (const uint8_t *)b->out;
+  for (unsigned k = 0; k < 2u * b->nout; k++)
+    if (pa[k] != pb[k])
+      return 0;
+  return 1;
+}
+
+/* Record the plan in n->outs (it found an output full) for packet i of
+ * input src, if it has a record. */
+static void wait_record(gt_node *n, unsigned src, uint32_t i) {
+  if (i >= n->wait_known[src] || !n->plan_ready || n->nout > WAIT_OUTS || n->nout == 0)
+    return;
   wait_rec *w = &n->wait[src][i];
   w->nout = (uint8_t)n->nout;
   w->first = n->fail_out < n->nout ? n->fail_out : 0;
   plan_outputs(n, w->out);
-  return 1;
 }
 
 /* The records for the memory the scene left: as many places per input as
@@ -1533,6 +1552,7 @@ static void alloc_wait(gt_node *n) {
  * whole mailbox again. */
 static int take_input(gt_node *n) {
   int waiting = 0, untried = 0;
+  const wait_rec *last_fail = 0;
   /* only room unblocks a packet: unless room came free at some output, no
    * recorded plan fits that did not fit before and no packet tried since
    * can move; only new packets need a look */
@@ -1541,7 +1561,7 @@ static int take_input(gt_node *n) {
   n->self_shrank = 0;
   if (freed)
     for (unsigned k = 0; k <= GT_LINKS; k++) {
-      n->tried[k] = 0;
+      n->settled[k] = 0;
       n->recheck[k] |= (uint8_t)freed;
     }
   for (unsigned k = 0; k <= GT_LINKS; k++) {
@@ -1555,15 +1575,23 @@ static int take_input(gt_node *n) {
     if (upto > n->wait_known[src])
       n->wait_known[src] = upto;
     uint32_t fails = 0, i;
-    for (i = 0; i < count; i++) {
+    /* the packets before 'settled' need no look: nothing they wait for
+     * has changed (a packet that moved took room, it freed none) */
+    for (i = n->settled[src]; i < count; n->settled[src] = ++i) {
       n->work.scanned++;
       wait_rec *w = i < n->wait_known[src] ? &n->wait[src][i] : 0;
       if (w && w->nout) {
         /* it can only fit once room came free where it found none */
-        if (!(n->recheck[src] >> w->out[w->first][0] & 1u) || !wait_fits(n, w))
+        if (!(n->recheck[src] >> w->out[w->first][0] & 1u))
           continue;
-      } else if (i < n->tried[src]) {
-        continue; /* tried since room last came free, and nothing to check */
+        if (same_plan(last_fail, w)) {
+          n->work.wait_memo++;
+          continue; /* the check just failed for the same plan: nothing changed since */
+        }
+        if (!wait_fits(n, w)) {
+          last_fail = w;
+          continue;
+        }
       } else if (fails == MAX_FAILED_TRIES) {
         untried = 1;
         break; /* the rest next step, its records with them */
@@ -1574,8 +1602,7 @@ static int take_input(gt_node *n) {
         return 1;
       }
       fails++;
-      if (!wait_record(n, src, i))
-        n->tried[src] = i + 1u; /* no record, or no plan to keep in it */
+      wait_record(n, src, i);
     }
     if (i == count)
       n->recheck[src] = 0; /* every record of the input checked since room came free */

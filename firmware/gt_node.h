@@ -81,6 +81,8 @@ typedef struct {
   uint32_t wait_checks; /* recorded plans of waiting packets checked for room */
   uint32_t scanned;     /* waiting packets looked at for one that may move */
   uint32_t wait_moves;  /* wait records moved up when a packet before them left */
+  uint32_t wait_memo;
+  uint32_t wait_rescans; /* wait checks that found room at the output waited for */
 } gt_node_work;
 const gt_node_work *gt_node_work_of(const gt_node *n);
 

@@ -46,6 +46,24 @@ int gt_mb_admit(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t *in_res
   return rc;
 }
 
+int gt_mb_trial_admit(const gt_mailbox_acct *mb, gt_mb_trial *t, unsigned cls, unsigned len) {
+  unsigned need = len + GT_MAILBOX_SLOT_HEADER, taken = 0;
+  for (unsigned k = 0; k < t->nres; k++)
+    taken += t->res_cls[k] == cls;
+  /* reserve_fits with the trial's own reserved packets counted */
+  if (cls < mb->nclasses && need <= mb->reserve_bytes &&
+      mb->res_used[cls] + taken < mb->res_slots[cls]) {
+    if (t->nres == GT_MB_TRIAL_MAX)
+      return GT_EINVAL;
+    t->res_cls[t->nres++] = (uint8_t)cls;
+    return GT_OK;
+  }
+  if (mb->shared_used + t->shared + need > mb->shared_cap)
+    return GT_EFULL;
+  t->shared += need;
+  return GT_OK;
+}
+
 int gt_mb_admit_as(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t in_reserve) {
   unsigned need = len + GT_MAILBOX_SLOT_HEADER;
   if (in_reserve) {

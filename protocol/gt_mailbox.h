@@ -45,6 +45,20 @@ int gt_mb_admit(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t *in_res
  * checker that sees releases earlier than the sender uses this. GT_EFULL
  * if that region has no room. */
 int gt_mb_admit_as(gt_mailbox_acct *mb, unsigned cls, unsigned len, uint8_t in_reserve);
+/* Whether several packets would fit together, without taking their room:
+ * a trial (zeroed to start) remembers the room the packets tried so far
+ * would take, so gt_mb_trial_admit decides each one as gt_mb_admit would
+ * after those before it. Cheaper than a trial copy of the accounting (its
+ * per-class arrays are 2 x GT_MB_MAX_CLASSES bytes), which a node on a
+ * 68000 would make for every plan it checks. At most GT_MB_TRIAL_MAX
+ * packets in a reserved slot; past that GT_EINVAL. */
+#define GT_MB_TRIAL_MAX 24
+typedef struct {
+  uint32_t shared;                  /* bytes taken from the shared room */
+  uint8_t nres;                     /* packets given a reserved slot */
+  uint8_t res_cls[GT_MB_TRIAL_MAX]; /* their classes */
+} gt_mb_trial;
+int gt_mb_trial_admit(const gt_mailbox_acct *mb, gt_mb_trial *t, unsigned cls, unsigned len);
 /* Give back the room of a packet the receiver took: GT_OK, or GT_EINVAL
  * (and nothing changes) for a release that matches no room in use: a class
  * out of range, a reserved packet larger than a reserved slot or with no

@@ -4,91 +4,93 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 223702 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 223862 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 2a9bebf-dirty:
+ * firmware 88ec9f1-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20;
- * How well this table (integers) predicts the measured cycles: R^2 = 0.8889
- * over the steps, all steps together -3.33%; a node's busy cycles, largest
+ * How well this table (integers) predicts the measured cycles: R^2 = 0.8890
+ * over the steps, all steps together -1.48%; a node's busy cycles, largest
  * and mean |error| over the 104 nodes of the runs:
- *   frame (START to the end)    30.4%    4.6%
- *   set-up                     103.2%   17.0%
- *   read-back                    5.9%    1.6%
- *   whole render                42.3%    6.0%
+ *   frame (START to the end)     8.1%    2.3%
+ *   set-up                     103.2%   16.8%
+ *   read-back                    6.2%    2.1%
+ *   whole render                43.5%    3.8%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   ray, hit               19622    1329203    -2.7%    97.5%
- *   shadow ray             45319     262072    -3.2%   104.3%
- *   host SETUP_END           104   45401846   -10.9%   113.0%
- *   ray, miss              22032     191451    -5.2%   100.9%
- *   eye ray                12424      75842    +0.2%     4.2%
- *   return absorbed        39145      16756    -0.6%    47.2%
- *   step idle              51568      10409    +0.3%    16.1%
- *   return passed on        9953      31783    +6.0%   133.7%
- *   forward                 9745      29226    +2.7%   128.8%
- *   wait records checked    1159     127048  +120.9%   139.7%
- *   step blocked            9381      15665   -16.4%    27.5%
- *   host SURFACE             684     189568   -14.8%   214.3%
- *   set-up record            434     183184   -14.8%   292.6%
- *   read-back answer        1092      33229    +0.6%     6.5%
- *   host START               104      97797   -22.1%    32.6%
- *   host CONFIG              104      84531   -79.2%    79.3%
- *   host LIGHT               286      13674   +15.5%    15.5%
- *   host PIXELS_REQ          104      35001    -3.6%    10.4%
- *   host COUNTERS_REQ        104      31399    -3.1%     3.1%
- *   host MATERIAL            234      13078   +16.9%    16.9%
- *   host CAMERA              104      15038   +61.0%    61.0%
+ *   ray, hit               19598    1252312    -0.7%    44.7%
+ *   shadow ray             45291     236968    +0.7%    23.7%
+ *   host SETUP_END           104   45401475   -10.9%   113.0%
+ *   ray, miss              22007     168380    -0.4%    31.5%
+ *   eye ray                12424      70319    +0.1%     4.4%
+ *   return absorbed        39144      16631    -2.7%    49.2%
+ *   step idle              51671      10515    +2.5%    13.9%
+ *   return passed on        9976      29209    -1.1%    25.8%
+ *   forward                 9822      26939    -0.7%    38.0%
+ *   step blocked            9404      14817   -13.9%    27.7%
+ *   host SURFACE             684     189629   -14.9%   213.5%
+ *   set-up record            434     183135   -14.6%   296.9%
+ *   wait records checked    1171      60829    +2.4%    18.9%
+ *   read-back answer        1092      33387    +0.5%     6.4%
+ *   host START               104      88360   -20.0%    30.2%
+ *   host CONFIG              104      83639   -78.8%    78.9%
+ *   host LIGHT               286      13756   +16.3%    16.4%
+ *   host PIXELS_REQ          104      35079    -3.4%    10.1%
+ *   host COUNTERS_REQ        104      31449    -3.1%     3.1%
+ *   host MATERIAL            234      13160   +17.8%    17.9%
+ *   host CAMERA              104      15088   +60.5%    60.6%
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 2a9bebf-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 88ec9f1-dirty)",
     .hz = 10000000u,
     .per =
         {
-            10438,  /* steps */
+            10773,  /* steps */
             0,      /* host_msgs */
-            255,    /* host_bytes */
-            747,    /* answers */
-            202,    /* answer_bytes */
-            19229,  /* records */
-            148,    /* record_bytes */
-            2236,   /* records_on */
-            46152,  /* stored */
-            2952,   /* indexed */
-            591,    /* rx_packets */
-            5332,   /* tx_packets */
-            0,      /* self_packets */
-            16477,  /* ray_plans */
-            19164,  /* shadow_plans */
-            1253,   /* forwards */
-            19035,  /* tests_sphere */
-            7540,   /* tests_polygon */
-            22,     /* poly_verts */
-            156732, /* tests_cone */
-            13483,  /* oct_cells */
-            70442,  /* hits */
-            30100,  /* children */
+            249,    /* host_bytes */
+            572,    /* answers */
+            201,    /* answer_bytes */
+            18826,  /* records */
+            149,    /* record_bytes */
+            2326,   /* records_on */
+            46278,  /* stored */
+            2826,   /* indexed */
+            109,    /* rx_packets */
+            6458,   /* tx_packets */
+            2535,   /* self_packets */
+            16846,  /* ray_plans */
+            20875,  /* shadow_plans */
+            834,    /* forwards */
+            15166,  /* tests_sphere */
+            8370,   /* tests_polygon */
+            33,     /* poly_verts */
+            167216, /* tests_cone */
+            13242,  /* oct_cells */
+            56874,  /* hits */
+            29119,  /* children */
             0,      /* return_plans */
-            2368,   /* absorbed */
-            59925,  /* eye_rays */
-            5601,   /* plan_checks */
-            1694,   /* plans_blocked */
-            1698,   /* pixels_sent */
-            6781,   /* escapes */
-            10203,  /* box_tests */
-            53213,  /* box_polys */
+            2382,   /* absorbed */
+            52385,  /* eye_rays */
+            4726,   /* plan_checks */
+            6680,   /* plans_blocked */
+            1699,   /* pixels_sent */
+            3347,   /* escapes */
+            10200,  /* box_tests */
+            53219,  /* box_polys */
             2645,   /* box_tris */
-            1253,   /* selfq_moves */
-            3251,   /* fan_tests */
-            958,    /* fan_verts */
-            3496,   /* wait_checks */
-            298,    /* scanned */
-            641,    /* wait_moves */
+            881,    /* selfq_moves */
+            2541,   /* fan_tests */
+            987,    /* fan_verts */
+            1002,   /* wait_checks */
+            357,    /* scanned */
+            628,    /* wait_moves */
+            314,    /* wait_memo */
+            2852,   /* wait_rescans */
         },
 };

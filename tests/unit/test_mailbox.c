@@ -1,5 +1,6 @@
 /* Unit tests of the mailbox space accounting (protocol/gt_mailbox.c): the
  * reserved room per class is what the deadlock-freedom argument rests on. */
+#include <string.h>
 #include "gt_mailbox.h"
 #include "gt_test.h"
 #include "gt_wire.h"
@@ -113,11 +114,57 @@ static void test_release_refuses_what_is_not_in(void) {
   GT_CHECK(mb.used == 0 && mb.res_used[1] == 0, "empty again");
 }
 
+/* A trial decides each packet as gt_mb_admit would on a copy of the
+ * accounting with the packets before it admitted: random accountings
+ * (some classes with several reserved slots, some of them and of the
+ * shared room in use) and random sequences of up to GT_MB_TRIAL_MAX packets
+ * of rays and returns, checked packet by packet. */
+static void test_trial_matches_admit_on_a_copy(void) {
+  unsigned decided = 0, refused = 0;
+  for (unsigned round = 0; round < 20000; round++) {
+    uint8_t res[8];
+    unsigned nclasses = 1 + (unsigned)(gt_test_rand64() % 8);
+    for (unsigned c = 0; c < nclasses; c++)
+      res[c] = (uint8_t)(gt_test_rand64() % 3);
+    gt_mailbox_acct mb;
+    GT_CHECK(gt_mb_init(&mb, 40u * SLOT, nclasses, res, SLOT) == GT_OK, "init");
+    /* fill it part way */
+    unsigned fill = (unsigned)(gt_test_rand64() % 50);
+    for (unsigned k = 0; k < fill; k++) {
+      uint8_t w;
+      unsigned cls = (unsigned)(gt_test_rand64() % nclasses);
+      (void)gt_mb_admit(&mb, cls, k & 1 ? GT_RETURN_PACKET_BYTES : GT_RAY_PACKET_BYTES, &w);
+    }
+    gt_mailbox_acct copy = mb, before = mb;
+    gt_mb_trial t = {0, 0, {0}};
+    unsigned n = 1 + (unsigned)(gt_test_rand64() % GT_MB_TRIAL_MAX);
+    for (unsigned k = 0; k < n; k++) {
+      /* now and then a class past nclasses: it has no reserve */
+      unsigned cls = (unsigned)(gt_test_rand64() % (nclasses + 1));
+      unsigned len = gt_test_rand64() & 1 ? GT_RETURN_PACKET_BYTES : GT_RAY_PACKET_BYTES;
+      uint8_t w;
+      int want = gt_mb_admit(&copy, cls, len, &w);
+      int got = gt_mb_trial_admit(&mb, &t, cls, len);
+      GT_CHECK(got == want, "round %u packet %u: trial %d, admit %d", round, k, got, want);
+      decided++;
+      if (want != GT_OK) {
+        refused++;
+        break; /* a plan stops at its first packet without room */
+      }
+    }
+    GT_CHECK(memcmp(&mb, &before, sizeof mb) == 0, "round %u: a trial changed the accounting",
+             round);
+  }
+  /* both outcomes were exercised */
+  GT_CHECK(refused > 1000 && decided - refused > 10000, "decided %u refused %u", decided, refused);
+}
+
 int main(void) {
   GT_RUN(test_init_rejects_too_many_reservations);
   GT_RUN(test_shared_then_reserved);
   GT_RUN(test_multiple_reserved_slots);
   GT_RUN(test_admit_as);
   GT_RUN(test_release_refuses_what_is_not_in);
+  GT_RUN(test_trial_matches_admit_on_a_copy);
   GT_TEST_EXIT();
 }
