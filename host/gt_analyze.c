@@ -720,16 +720,24 @@ void gt_table3_tr(int cubic, double n, double *lo, double *hi) {
 
 #include <errno.h>
 #include <unistd.h>
+#include "gt_args.h"
 #include "gt_cli.h"
+#include "gt_lines.h"
 #include "gt_output.h"
+#include "gt_sim.h"
 
 #define MAX_NS 64
+/* --verify's node memory unless --node-ram is given: any scene's share fits */
+#define VERIFY_NODE_RAM (1u << 22)
 
 typedef struct {
   const char *topology, *scene, *csv, *plot;
   unsigned ns[MAX_NS], nn, w, h, max_depth;
   double d;
   int verify, cubic;
+  /* --timing 68000: the in-process array with its clock, for each n */
+  int timed;
+  unsigned long baud, node_ram, threads; /* 0: not given */
 } analyze_args;
 
 static int parse_wxh(const char *s, unsigned *w, unsigned *h) {
@@ -767,6 +775,32 @@ static int take_n_list(const gt_cli *c, analyze_args *a) {
   if (!a->nn)
     return gt_cli_error(c->cmd, "--n '%s': empty list", v);
   return 0;
+}
+
+/* The in-process array that --timing and --verify run, as render reads
+ * the same options. */
+static int take_array_option(const gt_cli *c, int key, analyze_args *a) {
+  const char *v = c->value;
+  switch (key) {
+  case GT_OPT_TIMING:
+    if (strcmp(v, "none") && strcmp(v, "68000"))
+      return gt_cli_error(c->cmd, "--timing '%s': expected none or 68000", v);
+    a->timed = !strcmp(v, "68000");
+    return 0;
+  case GT_OPT_BAUD:
+    if (gt_arg_uint(v, 1, 4000000, &a->baud) || !gt_lines_baud_ok(a->baud))
+      return gt_cli_error(c->cmd, "--baud '%s': expected a serial rate such as 9600", v);
+    return 0;
+  case GT_OPT_NODE_RAM:
+    if (gt_arg_uint(v, GT_IMAGE_RESERVE + 8192 + 1, 0x7FFFFFFFul, &a->node_ram))
+      return gt_cli_error(c->cmd, "--node-ram '%s': expected a byte count above %u", v,
+                          GT_IMAGE_RESERVE + 8192);
+    return 0;
+  default: /* GT_OPT_THREADS */
+    if (gt_arg_uint(v, 1, 64, &a->threads))
+      return gt_cli_error(c->cmd, "--threads '%s': expected 1..64", v);
+    return 0;
+  }
 }
 
 static int take_analyze_option(gt_cli *c, int key, void *ctx) {
@@ -811,9 +845,11 @@ static int take_analyze_option(gt_cli *c, int key, void *ctx) {
   case GT_OPT_CSV:
     a->csv = v;
     return 0;
-  default: /* GT_OPT_PLOT */
+  case GT_OPT_PLOT:
     a->plot = v;
     return 0;
+  default:
+    return take_array_option(c, key, a);
   }
 }
 
@@ -831,6 +867,19 @@ static int parse_analyze_args(int argc, char **argv, analyze_args *a) {
     if (a->cubic && (unsigned long)a->ns[k] * a->ns[k] * a->ns[k] > 65535)
       return gt_cli_error(&gt_cli_analyze,
                           "--n %u: a cubic array of more than 65535 nodes (n > 40)", a->ns[k]);
+  if (a->baud && !a->timed)
+    return gt_cli_error(&gt_cli_analyze, "--baud is for --timing 68000");
+  if ((a->node_ram || a->threads) && !a->timed && !a->verify)
+    return gt_cli_error(&gt_cli_analyze, "--%s is for --timing 68000 or --verify",
+                        a->node_ram ? "node-ram" : "threads");
+  /* the array needs a pixel per node row and column (the lean count does
+   * not); said before the first row rather than after it */
+  for (unsigned k = 0; a->timed && k < a->nn; k++)
+    if (a->ns[k] > a->w || a->ns[k] > a->h)
+      return gt_cli_error(&gt_cli_analyze,
+                          "--rays %ux%u: the array of --n %u needs at least one pixel per node row "
+                          "and column (--timing)",
+                          a->w, a->h, a->ns[k]);
   return GT_CLI_RUN;
 }
 
@@ -857,6 +906,21 @@ static int load_analysis_scene(const analyze_args *a, gt_mapped_scene *m, gt_nff
   return gt_exit_status(rc);
 }
 
+/* The in-process array of dims as --verify and --timing run it: the lean
+ * count's scene, rays and depth, render's mailboxes. */
+static void array_opts(const analyze_args *a, const uint8_t dims[3], uint32_t node_ram,
+                       gt_render_opts *o) {
+  memset(o, 0, sizeof *o);
+  memcpy(o->dims, dims, 3);
+  o->cubic = a->cubic;
+  o->width = a->w;
+  o->height = a->h;
+  o->node_ram = a->node_ram ? (uint32_t)a->node_ram : node_ram;
+  o->mailbox_bytes = GT_MAILBOX_BYTES_DEFAULT;
+  o->max_depth = a->max_depth;
+  o->threads = (unsigned)a->threads;
+}
+
 /* --verify: the simulated array's counts for n, node by node, against the
  * lean count. */
 static int verify_counts(const analyze_args *a, const gt_mapped_scene *m, const uint8_t dims[3],
@@ -864,14 +928,7 @@ static int verify_counts(const analyze_args *a, const gt_mapped_scene *m, const 
   gt_render_opts o;
   gt_render_result rr;
   char err[1024];
-  memset(&o, 0, sizeof o);
-  memcpy(o.dims, dims, 3);
-  o.cubic = a->cubic;
-  o.width = a->w;
-  o.height = a->h;
-  o.node_ram = 1u << 22;
-  o.mailbox_bytes = GT_MAILBOX_BYTES_DEFAULT;
-  o.max_depth = a->max_depth;
+  array_opts(a, dims, VERIFY_NODE_RAM, &o);
   /* the lean count models a node that tests every surface it stores
    * (nearest_hit walks the octree and adds what only the scan sees): a
    * node's octree sees the same hits, but a shadow ray may then be
@@ -903,16 +960,84 @@ static int verify_counts(const analyze_args *a, const gt_mapped_scene *m, const 
   return bad ? GT_EXIT_FAIL : GT_EXIT_OK;
 }
 
+/* --timing: one frame of the in-process array on the clock, in its
+ * units (68000 cycles at 10 MHz). */
+typedef struct {
+  uint64_t setup, trace, readback, frame; /* the phases of docs/timing.md */
+  uint64_t busiest_busy;                  /* the busiest node's busy cycles while tracing */
+  uint64_t t_p;                           /* the array's own T_P (nodes with their octree) */
+  uint32_t hz;
+} frame_time;
+
+/* The frame as `gridtrace render SCENE --size WxH --array dims --timing
+ * 68000` runs it (with --node-ram, --baud, --threads as given): the nodes
+ * keep their octree, as on the boards, so the pass counts may differ from
+ * the lean count's in where a shadow ray stops (the array's T_P is
+ * reported beside it). */
+static int time_frame(const analyze_args *a, const gt_mapped_scene *m, const uint8_t dims[3],
+                      frame_time *ft) {
+  gt_render_opts o;
+  gt_render_result rr;
+  char err[1024];
+  array_opts(a, dims, GT_NODE_RAM_DEFAULT, &o);
+  o.timing = GT_TIMING_68000;
+  o.sim_baud = (uint32_t)a->baud;
+  int rc = gt_render_mapped(m, a->scene, &o, &rr, err, sizeof err);
+  if (rc == GT_OK && !(rr.has_clock && rr.clock.timed && rr.clock.hz)) {
+    snprintf(err, sizeof err, "the in-process array kept no clock");
+    gt_render_result_free(&rr);
+    rc = GT_EFAIL;
+  }
+  if (rc != GT_OK) {
+    fprintf(stderr, "gridtrace: timing %ux%u%s%.0u: %s\n", dims[0], dims[1], a->cubic ? "x" : "",
+            a->cubic ? dims[2] : 0, err);
+    return gt_exit_status(rc);
+  }
+  memset(ft, 0, sizeof *ft);
+  ft->setup = rr.clock_setup_end;
+  ft->trace = rr.clock_frame_end - rr.clock_setup_end;
+  ft->readback = rr.clock_readback_end - rr.clock_frame_end;
+  ft->frame = rr.clock_readback_end;
+  for (unsigned id = 0; id < rr.nodes; id++)
+    if (rr.node_time_frame[id].busy > ft->busiest_busy)
+      ft->busiest_busy = rr.node_time_frame[id].busy;
+  ft->t_p = rr.t_p;
+  ft->hz = rr.clock.hz;
+  gt_render_result_free(&rr);
+  return GT_EXIT_OK;
+}
+
+/* --timing: the 1x1 array's T_P and frame, what the speed-ups divide. */
+typedef struct {
+  uint64_t t_p;
+  frame_time ft;
+} uniprocessor;
+
+static double ratio(uint64_t num, uint64_t den) {
+  return den ? (double)num / (double)den : 0.0;
+}
+
 /* One row of the table: the lean count for n, on stdout and as a CSV line
- * into csv; T_P into *t_p for the plot. */
-static int count_row(const analyze_args *a, const gt_mapped_scene *m, unsigned n, FILE *csv,
-                     double *nprocs_out, double *t_p) {
+ * into csv; T_P into *t_p for the plot; with --timing (one non-NULL) the
+ * frame's time into *trace_out and the speed-ups over one. */
+static int count_row(const analyze_args *a, const gt_mapped_scene *m, unsigned n,
+                     const uniprocessor *one, FILE *csv, double *nprocs_out, double *t_p,
+                     double *trace_out) {
   uint8_t dims[3] = {(uint8_t)n, (uint8_t)n, (uint8_t)(a->cubic ? n : 1)};
   double nprocs = (double)dims[0] * dims[1] * dims[2];
   gt_count_result cr;
+  frame_time ft;
+  int rc;
+  memset(&ft, 0, sizeof ft);
   if (gt_count_passes(m, dims, a->max_depth, &cr) != GT_OK) {
     fprintf(stderr, "gridtrace: out of memory counting %g nodes\n", nprocs);
     return GT_EXIT_MEMORY;
+  }
+  if (one && n == 1) {
+    ft = one->ft; /* run already, for the speed-ups */
+  } else if (one && (rc = time_frame(a, m, dims, &ft)) != GT_EXIT_OK) {
+    gt_count_free(&cr);
+    return rc;
   }
   unsigned busiest = 0;
   for (unsigned id = 0; id < cr.nodes; id++)
@@ -921,15 +1046,28 @@ static int count_row(const analyze_args *a, const gt_mapped_scene *m, unsigned n
       busiest = id;
   double tp3 = gt_table3_tp(a->cubic, nprocs, (double)cr.rays, a->d), lo, hi;
   gt_table3_tr(a->cubic, nprocs, &lo, &hi);
-  fprintf(csv, "%s,%u,%.0f,%llu,%llu,%llu,%.3f,%.3f,%.3f,%llu,%u\n", a->topology, n, nprocs,
+  fprintf(csv, "%s,%u,%.0f,%llu,%llu,%llu,%.3f,%.3f,%.3f,%llu,%u", a->topology, n, nprocs,
           (unsigned long long)cr.rays, (unsigned long long)cr.t_p, (unsigned long long)cr.t_r, tp3,
           lo, hi, (unsigned long long)cr.total_passes, busiest);
-  printf("%-7s %4u %7.0f %9llu %10llu %6llu %12.1f %6.1f..%-6.1f\n", a->topology, n, nprocs,
+  printf("%-7s %4u %7.0f %9llu %10llu %6llu %12.1f %6.1f..%-6.1f", a->topology, n, nprocs,
          (unsigned long long)cr.rays, (unsigned long long)cr.t_p, (unsigned long long)cr.t_r, tp3,
          lo, hi);
+  if (one) {
+    double hz = ft.hz, tp_up = ratio(one->t_p, cr.t_p), trace_up = ratio(one->ft.trace, ft.trace),
+           frame_up = ratio(one->ft.frame, ft.frame);
+    fprintf(csv, ",%.3f,%llu,%llu,%llu,%llu,%llu,%llu,%.3f,%.3f,%.3f,%.3f", tp_up,
+            (unsigned long long)ft.t_p, (unsigned long long)ft.setup, (unsigned long long)ft.trace,
+            (unsigned long long)ft.readback, (unsigned long long)ft.frame,
+            (unsigned long long)ft.busiest_busy, ft.trace / hz, ft.frame / hz, trace_up, frame_up);
+    printf(" %10.2f %10.1f %8.2f %10.1f %8.2f", tp_up, ft.trace / hz, trace_up, ft.frame / hz,
+           frame_up);
+    *trace_out = (double)ft.trace;
+  }
+  fputc('\n', csv);
+  putchar('\n');
   *nprocs_out = nprocs;
   *t_p = (double)cr.t_p;
-  int rc = a->verify ? verify_counts(a, m, dims, n, &cr) : GT_EXIT_OK;
+  rc = a->verify ? verify_counts(a, m, dims, n, &cr) : GT_EXIT_OK;
   gt_count_free(&cr);
   return rc;
 }
@@ -947,6 +1085,30 @@ static int write_csv(const char *path, const char *text, size_t len) {
   return GT_EXIT_OK;
 }
 
+/* --timing: the 1x1 array, whose T_P and frame time the speed-ups of
+ * every row divide; said on stdout when 1 is not one of the rows. */
+static int time_uniprocessor(const analyze_args *a, const gt_mapped_scene *m, uniprocessor *one) {
+  static const uint8_t dims[3] = {1, 1, 1};
+  gt_count_result cr;
+  if (gt_count_passes(m, dims, a->max_depth, &cr) != GT_OK) {
+    fprintf(stderr, "gridtrace: out of memory counting 1 node\n");
+    return GT_EXIT_MEMORY;
+  }
+  one->t_p = cr.t_p;
+  gt_count_free(&cr);
+  int rc = time_frame(a, m, dims, &one->ft);
+  if (rc != GT_EXIT_OK)
+    return rc;
+  int listed = 0;
+  for (unsigned k = 0; k < a->nn; k++)
+    listed |= a->ns[k] == 1;
+  if (!listed)
+    printf("1x1 (for the speed-ups): T_P %llu, T trace %.1f s, T frame %.1f s\n",
+           (unsigned long long)one->t_p, one->ft.trace / (double)one->ft.hz,
+           one->ft.frame / (double)one->ft.hz);
+  return GT_EXIT_OK;
+}
+
 int gt_cmd_analyze(int argc, char **argv) {
   analyze_args a;
   int rc = parse_analyze_args(argc, argv, &a);
@@ -956,8 +1118,14 @@ int gt_cmd_analyze(int argc, char **argv) {
   gt_nff_scene nff;
   if ((rc = load_analysis_scene(&a, &m, &nff)) != GT_EXIT_OK)
     return rc;
+  uniprocessor one;
+  if (a.timed && (rc = time_uniprocessor(&a, &m, &one)) != GT_EXIT_OK) {
+    gt_map_free(&m);
+    gt_nff_free(&nff);
+    return rc;
+  }
   /* results kept for the CSV and the plot */
-  double xs[MAX_NS], tps[MAX_NS];
+  double xs[MAX_NS], tps[MAX_NS], traces[MAX_NS];
   char *csvtext = NULL;
   size_t csvlen = 0;
   FILE *mem = open_memstream(&csvtext, &csvlen);
@@ -968,18 +1136,30 @@ int gt_cmd_analyze(int argc, char **argv) {
     return GT_EXIT_MEMORY;
   }
   fprintf(mem, "topology,n,N,rays,t_p,t_r,t_p_table3,t_r_table3_lo,t_r_table3_hi,total_passes,"
-               "busiest_node\n");
-  printf("%-7s %4s %7s %9s %10s %6s %12s %14s\n", "topology", "n", "N", "rays", "T_P", "T_R",
+               "busiest_node");
+  /* --timing appends its columns: the old ones keep their places */
+  if (a.timed)
+    fprintf(mem, ",t_p_speedup,array_t_p,setup_cycles,trace_cycles,readback_cycles,frame_cycles,"
+                 "busiest_busy_cycles,trace_seconds,frame_seconds,trace_speedup,frame_speedup");
+  fputc('\n', mem);
+  printf("%-7s %4s %7s %9s %10s %6s %12s %14s", "topology", "n", "N", "rays", "T_P", "T_R",
          "T_P Table3", "T_R Table3");
+  if (a.timed)
+    printf(" %10s %10s %8s %10s %8s", "T_P(1)/T_P", "T trace s", "T(1)/T", "T frame s", "T(1)/T");
+  putchar('\n');
   for (unsigned k = 0; k < a.nn && rc == GT_EXIT_OK; k++)
-    rc = count_row(&a, &m, a.ns[k], mem, &xs[k], &tps[k]);
+    rc = count_row(&a, &m, a.ns[k], a.timed ? &one : NULL, mem, &xs[k], &tps[k], &traces[k]);
   fclose(mem);
   if (rc == GT_EXIT_OK && a.csv)
     rc = write_csv(a.csv, csvtext, csvlen);
   if (rc == GT_EXIT_OK && a.plot) {
     char err[1024];
-    int prc = gt_analyze_plot(a.plot, a.cubic, xs, tps, a.nn, (double)a.w * a.h, a.d, a.scene, err,
-                              sizeof err);
+    /* the clock's points in T_P's units: T(NxN) / T(1x1) x T_P(1), so both
+     * start together at N = 1 */
+    for (unsigned k = 0; a.timed && k < a.nn; k++)
+      traces[k] = traces[k] / (double)one.ft.trace * (double)one.t_p;
+    int prc = gt_analyze_plot(a.plot, a.cubic, xs, tps, a.timed ? traces : NULL, a.nn,
+                              (double)a.w * a.h, a.d, a.scene, err, sizeof err);
     if (prc != GT_OK) {
       fprintf(stderr, "gridtrace: %s\n", err);
       unlink(a.csv ? a.csv : "");
@@ -999,15 +1179,15 @@ int gt_cmd_analyze(int argc, char **argv) {
 #define CURVE_POINTS 120
 
 int gt_analyze_plot(const char *path, int cubic, const double *n_procs, const double *t_p,
-                    unsigned count, double rays, double d, const char *scene, char *err,
-                    size_t errcap) {
+                    const double *t_time, unsigned count, double rays, double d, const char *scene,
+                    char *err, size_t errcap) {
   /* T_P relative to a uniprocessor (whose T_P is R), as in the paper */
   double nmax = 1;
   for (unsigned k = 0; k < count; k++)
     if (n_procs[k] > nmax)
       nmax = n_procs[k];
   nmax *= 2;
-  double cx[CURVE_POINTS], sq[CURVE_POINTS], cu[CURVE_POINTS], px[64], py[64];
+  double cx[CURVE_POINTS], sq[CURVE_POINTS], cu[CURVE_POINTS], px[64], py[64], ty[64];
   for (unsigned i = 0; i < CURVE_POINTS; i++) {
     cx[i] = pow(nmax, (double)i / (CURVE_POINTS - 1));
     sq[i] = gt_table3_tp(0, cx[i], 1.0, d);
@@ -1016,11 +1196,12 @@ int gt_analyze_plot(const char *path, int cubic, const double *n_procs, const do
   for (unsigned k = 0; k < count && k < 64; k++) {
     px[k] = n_procs[k];
     py[k] = t_p[k] / rays;
+    ty[k] = t_time ? t_time[k] / rays : 0;
   }
   char label[160], title[200];
   snprintf(label, sizeof label, "simulated %s array, %s scene", cubic ? "cubic" : "square", scene);
   snprintf(title, sizeof title, "T_P against N, eye distance %g, R = %.0f rays", d, rays);
-  gt_series s[3];
+  gt_series s[4];
   unsigned ns = 0;
   memset(s, 0, sizeof s);
   s[ns].label = "square, Table III";
@@ -1046,6 +1227,15 @@ int gt_analyze_plot(const char *path, int cubic, const double *n_procs, const do
   s[ns].rgb = cubic ? 0xd62728 : 0x1f77b4;
   s[ns].marker = cubic ? GT_MARK_SQUARE : GT_MARK_CIRCLE;
   ns++;
+  if (t_time) {
+    s[ns].label = "trace time on the clock, T(1x1) drawn at T_P(1)";
+    s[ns].x = px;
+    s[ns].y = ty;
+    s[ns].n = count < 64 ? count : 64;
+    s[ns].rgb = 0x2ca02c;
+    s[ns].marker = GT_MARK_TRIANGLE;
+    ns++;
+  }
   gt_figure f;
   memset(&f, 0, sizeof f);
   f.title = title;

@@ -43,11 +43,12 @@ double gt_table3_tp(int cubic, double n_procs, double rays, double d);
 void gt_table3_tr(int cubic, double n_procs, double *lo, double *hi);
 
 /* Figure 2: T_P against N, simulated points over the Table III curves,
- * as a PNG at path. GT_OK, or with a message in err GT_ENOMEM or GT_EFAIL
- * (the plot cannot be drawn or written). */
+ * as a PNG at path; t_time, if not NULL, a second set of points (the
+ * clock's frame times, in T_P's units). GT_OK, or with a message in err
+ * GT_ENOMEM or GT_EFAIL (the plot cannot be drawn or written). */
 int gt_analyze_plot(const char *path, int cubic, const double *n_procs, const double *t_p,
-                    unsigned count, double rays, double d, const char *scene, char *err,
-                    size_t errcap);
+                    const double *t_time, unsigned count, double rays, double d, const char *scene,
+                    char *err, size_t errcap);
 
 /* gridtrace analyze ... (argv[1] == "analyze") */
 int gt_cmd_analyze(int argc, char **argv);

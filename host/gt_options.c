@@ -92,6 +92,17 @@ static const gt_cli_option analyze_options[] = {
     {"verify", GT_OPT_VERIFY, NULL,
      "also run the simulated array for each n and check that\n"
      "every node's counts equal the lean count (slow: small n)"},
+    {"timing", GT_OPT_TIMING, "none|68000",
+     "68000: also run the in-process array for each n (and\n"
+     "1x1) on the clock of 10 MHz 68000s: frame times and\n"
+     "speed-ups beside T_P's; none (default): count only"},
+    {"baud", GT_OPT_BAUD, "B", "--timing: the modelled RS-232 host lines (default 9600)"},
+    {"node-ram", GT_OPT_NODE_RAM, "BYTES",
+     "memory per node of the in-process array (default\n"
+     "131072 with --timing, 4194304 for --verify)"},
+    {"threads", GT_OPT_THREADS, "N",
+     "in-process array: run the nodes on N threads, 1..64\n"
+     "(default: one per core; the result is the same)"},
     HELP,
     VERSION,
     END,

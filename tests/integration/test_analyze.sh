@@ -220,6 +220,14 @@ bad_analyze_args() {
 --topology cubic --scene empty --n 41 --rays 8x8|cubic
 --topology square --scene nosuch.nff --n 2 --rays 8x8|nosuch.nff
 --topology square --n 2 --rays 8x8|required
+--topology square --scene empty --n 2 --rays 8x8 --timing 68020|--timing
+--topology square --scene empty --n 2 --rays 8x8 --timing 68000 --baud 1234|--baud
+--topology square --scene empty --n 2 --rays 8x8 --baud 9600|--baud is for --timing
+--topology square --scene empty --n 2 --rays 8x8 --timing 68000 --node-ram 4096|--node-ram
+--topology square --scene empty --n 2 --rays 8x8 --node-ram 1048576|--node-ram is for
+--topology square --scene empty --n 2 --rays 8x8 --timing 68000 --threads 0|--threads
+--topology square --scene empty --n 2 --rays 8x8 --threads 2|--threads is for
+--topology square --scene empty --n 2,10 --rays 8x8 --timing 68000|--rays 8x8
 EOF
   [ -z "$bad" ] && pass bad_analyze_args || fail bad_analyze_args "$bad"
 }
@@ -298,10 +306,154 @@ EOF
   [ "$r" = ok ] && pass heatmap || fail heatmap "$r"
 }
 
+# --timing 68000: the in-process array on the clock for each n, beside the
+# lean count. Its columns come after the old ones, which are the CSV
+# without --timing; they are consistent (the 1x1 row's speed-ups are 1, the
+# phases add up, seconds are cycles at hz, each speed-up is the 1x1 value
+# over the row's); the same for 1 and 2 threads and on a second run; the
+# plot gets the clock's points (green triangles).
+ANALYZE_TIMED="--scene scenes/demo.nff --rays 32x32 --timing 68000 --node-ram 1048576"
+timing_columns() {
+  local bad="" r run
+  $GT analyze --topology square --scene scenes/demo.nff --rays 32x32 --n 1,2,4 --csv "$T/lean.csv" \
+    >"$T/lean.out" 2>"$T/err" || bad="$bad [lean: $(head -1 "$T/err")]"
+  $GT analyze --topology square --scene scenes/demo.nff --rays 32x32 --n 1,2,4 --timing none \
+    --csv "$T/none.csv" >"$T/none.out" 2>"$T/err" || bad="$bad [--timing none: $(head -1 "$T/err")]"
+  for run in 1 2 2b; do
+    # shellcheck disable=SC2086
+    $GT analyze --topology square $ANALYZE_TIMED --n 1,2,4 --threads "${run%b}" --csv "$T/t$run.csv" \
+      --plot "$T/t.png" >"$T/t$run.out" 2>"$T/err" || bad="$bad [run $run: $(head -1 "$T/err")]"
+  done
+  cmp -s "$T/t1.csv" "$T/t2.csv" && cmp -s "$T/t1.out" "$T/t2.out" ||
+    bad="$bad [--threads 1 and 2 differ]"
+  cmp -s "$T/t2.csv" "$T/t2b.csv" && cmp -s "$T/t2.out" "$T/t2b.out" || bad="$bad [two runs differ]"
+  r=$("$PY" - "$T/lean.csv" "$T/t1.csv" "$T/lean.out" "$T/t1.out" <<'PY'
+import csv, sys
+lean, timed = open(sys.argv[1]).read().splitlines(), open(sys.argv[2]).read().splitlines()
+bad = []
+if len(lean) != len(timed):
+    bad.append('%d lines, lean %d' % (len(timed), len(lean)))
+for a, b in zip(lean, timed):
+    if not b.startswith(a + ','):
+        bad.append('line %r does not start with the lean %r' % (b, a))
+new = ('t_p_speedup,array_t_p,setup_cycles,trace_cycles,readback_cycles,frame_cycles,'
+       'busiest_busy_cycles,trace_seconds,frame_seconds,trace_speedup,frame_speedup').split(',')
+rows = list(csv.DictReader(open(sys.argv[2])))
+if not rows or list(rows[0].keys())[-len(new):] != new:
+    bad.append('columns %s' % (list(rows[0].keys()) if rows else None))
+else:
+    one = rows[0]
+    if one['n'] != '1' or any(one[k] != '1.000' for k in ('t_p_speedup', 'trace_speedup', 'frame_speedup')):
+        bad.append('1x1 row %s' % one)
+    for r in rows:
+        c = {k: int(r[k]) for k in ('setup_cycles', 'trace_cycles', 'readback_cycles', 'frame_cycles',
+                                    'busiest_busy_cycles', 'array_t_p')}
+        if c['setup_cycles'] + c['trace_cycles'] + c['readback_cycles'] != c['frame_cycles']:
+            bad.append('n=%s: phases do not add up' % r['n'])
+        if not 0 < c['busiest_busy_cycles'] <= c['trace_cycles'] or c['array_t_p'] <= 0:
+            bad.append('n=%s: busiest busy %d, trace %d' % (r['n'], c['busiest_busy_cycles'], c['trace_cycles']))
+        for k in ('trace', 'frame'):
+            if r[k + '_seconds'] != '%.3f' % (c[k + '_cycles'] / 1e7):
+                bad.append('n=%s: %s_seconds %s' % (r['n'], k, r[k + '_seconds']))
+            if r[k + '_speedup'] != '%.3f' % (int(one[k + '_cycles']) / c[k + '_cycles']):
+                bad.append('n=%s: %s_speedup %s' % (r['n'], k, r[k + '_speedup']))
+        if r['t_p_speedup'] != '%.3f' % (int(one['t_p']) / int(r['t_p'])):
+            bad.append('n=%s: t_p_speedup %s' % (r['n'], r['t_p_speedup']))
+    if len({r['trace_cycles'] for r in rows}) != len(rows):
+        bad.append('equal trace times for different n')
+# stdout: the lean table's lines, each followed by the five timing columns
+lo, to = open(sys.argv[3]).read().splitlines(), open(sys.argv[4]).read().splitlines()
+if len(lo) != len(to):
+    bad.append('stdout: %d lines, lean %d' % (len(to), len(lo)))
+for a, b, r in zip(lo[1:], to[1:], rows):
+    if not b.startswith(a) or b[len(a):].split() != [
+            '%.2f' % float(r['t_p_speedup']), '%.1f' % float(r['trace_seconds']),
+            '%.2f' % float(r['trace_speedup']), '%.1f' % float(r['frame_seconds']),
+            '%.2f' % float(r['frame_speedup'])]:
+        bad.append('stdout row %r' % b)
+if not to or not to[0].startswith(lo[0]) or to[0][len(lo[0]):].split() != [
+        'T_P(1)/T_P', 'T', 'trace', 's', 'T(1)/T', 'T', 'frame', 's', 'T(1)/T']:
+    bad.append('stdout header %r' % (to[0] if to else None))
+print('; '.join(bad) if bad else 'ok')
+PY
+)
+  [ "$r" = ok ] || bad="$bad [$r]"
+  # --timing none is the lean count, byte for byte
+  cmp -s "$T/none.csv" "$T/lean.csv" && cmp -s "$T/none.out" "$T/lean.out" ||
+    bad="$bad [--timing none differs from the lean count]"
+  r=$(check_figure "$T/t.png" 2>&1)
+  [ "$r" = ok ] || bad="$bad [plot: $r]"
+  r=$("$PY" -c "
+import sys
+sys.path.insert(0, 'tests/tools')
+from gtpng import read_rgb
+w, h, px = read_rgb('$T/t.png')
+g = sum(p == (0x2c, 0xa0, 0x2c) for row in px for p in row)
+print('ok' if g >= 100 else 'the clock\'s points: %d green px' % g)")
+  [ "$r" = ok ] || bad="$bad [$r]"
+  [ -z "$bad" ] && pass timing_columns || fail timing_columns "$bad"
+}
+
+# The clock's numbers in analyze's CSV are those of `gridtrace render
+# SCENE --size WxH --array ... --timing 68000 --stats` for the same scene,
+# rays, node memory and host-line speed: square and cubic, and the 1x1 run
+# analyze makes for the speed-ups when 1 is not in --n (its speed-ups then
+# equal those of a run that lists 1).
+timing_equals_render() {
+  local bad="" r topo arr
+  for topo in square cubic; do
+    # shellcheck disable=SC2086
+    if ! $GT analyze --topology $topo $ANALYZE_TIMED --n 2,3 --baud 19200 --csv "$T/$topo.csv" \
+      >"$T/$topo.out" 2>"$T/err"; then
+      bad="$bad [$topo: $(head -1 "$T/err")]"
+      continue
+    fi
+    grep -q "^1x1 (for the speed-ups): T_P [0-9]" "$T/$topo.out" ||
+      bad="$bad [$topo: no 1x1 line: $(head -1 "$T/$topo.out")]"
+    # shellcheck disable=SC2086
+    $GT analyze --topology $topo $ANALYZE_TIMED --n 1,3,2 --baud 19200 --csv "$T/${topo}1.csv" \
+      >/dev/null 2>"$T/err" || bad="$bad [$topo with 1: $(head -1 "$T/err")]"
+    for arr in 1 2 3; do
+      local shape=${arr}x${arr}
+      [ $topo = cubic ] && shape=$shape"x$arr"
+      $GT render scenes/demo.nff -o "$T/r.png" --size 32x32 --array "$shape" --node-ram 1048576 \
+        --baud 19200 --timing 68000 --stats "$T/r$arr.json" --quiet 2>"$T/err" ||
+        bad="$bad [render $shape: $(head -1 "$T/err")]"
+    done
+    r=$("$PY" - "$T/$topo.csv" "$T/${topo}1.csv" "$T/r1.json" "$T/r2.json" "$T/r3.json" <<'PY'
+import csv, json, sys
+rows = {r['n']: r for r in csv.DictReader(open(sys.argv[1]))}
+with1 = {r['n']: r for r in csv.DictReader(open(sys.argv[2]))}
+bad = []
+if sorted(rows) != ['2', '3'] or sorted(with1) != ['1', '2', '3']:
+    bad.append('rows %s and %s' % (sorted(rows), sorted(with1)))
+for n in ('2', '3'):
+    if rows.get(n) != with1.get(n):
+        bad.append('n=%s: without 1 %s, with 1 %s' % (n, rows.get(n), with1.get(n)))
+for n, path in (('1', sys.argv[3]), ('2', sys.argv[4]), ('3', sys.argv[5])):
+    d = json.load(open(path))
+    t, r = d['timing'], with1.get(n, {})
+    want = {'setup_cycles': t['setup_cycles'], 'trace_cycles': t['trace_cycles'],
+            'readback_cycles': t['readback_cycles'], 'frame_cycles': t['frame_cycles'],
+            'busiest_busy_cycles': t['busiest_busy_cycles'], 'array_t_p': d['t_p'],
+            'trace_seconds': '%.3f' % t['trace_seconds'], 'frame_seconds': '%.3f' % t['frame_seconds']}
+    got = {k: (r.get(k) if k.endswith('seconds') else int(r.get(k, -1))) for k in want}
+    if got != want or t['baud'] != 19200:
+        bad.append('n=%s: analyze %s, render %s (baud %s)' % (n, got, want, t['baud']))
+print('; '.join(bad) if bad else 'ok')
+PY
+)
+    [ "$r" = ok ] || bad="$bad [$topo: $r]"
+  done
+  [ -z "$bad" ] && pass timing_equals_render || fail timing_equals_render "$bad"
+}
+
 table3_square
 table3_cubic
 table3_square_far_eye
 lean_equals_array
+timing_columns
+timing_equals_render
 lean_octree_counts
 scales_to_10000
 bad_analyze_args

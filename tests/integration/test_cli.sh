@@ -138,6 +138,9 @@ render needs a scene file|render|-o $T/out.png
 --max-depth '0'|analyze|--topology square --scene empty --n 2 --rays 8x8 --max-depth 0 --csv $T/out.csv
 --n '0'|analyze|--topology square --scene empty --n 0 --rays 8x8 --csv $T/out.csv
 --n 41: a cubic array|analyze|--topology cubic --scene empty --n 41 --rays 8x8 --csv $T/out.csv
+--timing '68020'|analyze|--topology square --scene empty --n 2 --rays 8x8 --timing 68020 --csv $T/out.csv
+--baud is for --timing 68000|analyze|--topology square --scene empty --n 2 --rays 8x8 --baud 9600 --csv $T/out.csv
+--rays 8x8: the array of --n 9|analyze|--topology square --scene empty --n 9 --rays 8x8 --timing 68000 --csv $T/out.csv
 --array '2x3'|array|--array 2x3 --transport pty
 --fault-rate '2'|array|--array 2x2 --transport pty --fault-rate 2
 --timeout '0'|nodes|--port /dev/null --timeout 0
