@@ -25,6 +25,8 @@ echo "demo 128x128 on 10x10, double-precision reference: $(elapsed "$t0") s wall
 
 bash bench/tachyon.sh
 
+bash bench/analyze_clock.sh
+
 echo "== space tracing inside each node (--accel none vs octree) =="
 SPD=${GT_SPD_DIR:-../shared/scenes/spd}
 TPR="sum(n['intersection_tests'] for n in d['nodes']) / sum(d['rays'][k] for k in ('primary','shadow','reflected','refracted'))"
