@@ -103,11 +103,14 @@ typedef struct {
  * So a blocked ray is planned twice at most, not again at every change in
  * the array. One record per place of each input, kept in the input's
  * order, in the memory the scene left at SETUP_END (so they cost the scene
- * nothing); packets past the records (or with more outputs) are tried
- * again after any change, as without them. */
+ * nothing); packets past the records are tried again after any change,
+ * as without them. A plan with more outputs keeps the first ones and the
+ * one that was full (WAIT_MORE): any of a plan's outputs, in order, need
+ * room for the whole to fit, so the record still says when not to try. */
 #define WAIT_OUTS 7u
+#define WAIT_MORE 0x80u /* in nout: the plan has more outputs than kept */
 typedef struct {
-  uint8_t nout;              /* 0: untried (no plan known) */
+  uint8_t nout;              /* outputs kept (| WAIT_MORE); 0: untried (no plan known) */
   uint8_t first;             /* the output that was full, checked first */
   uint8_t out[WAIT_OUTS][2]; /* per output of its plan: dest (a link, SELF), class */
 } wait_rec;
@@ -1479,9 +1482,10 @@ static int wait_fits(gt_node *n, wait_rec *w) {
           : !gt_port_tx_room(n->port, o[0], o[1], len))
     return 0;
   n->work.wait_rescans++;
-  unsigned f = first_full(n, (const uint8_t(*)[2])w->out, w->nout);
-  if (f == w->nout)
-    return 1;
+  unsigned kept = w->nout & ~WAIT_MORE;
+  unsigned f = first_full(n, (const uint8_t(*)[2])w->out, kept);
+  if (f == kept)
+    return 1;            /* (WAIT_MORE: worth planning again; the plan decides) */
   w->first = (uint8_t)f; /* it waits for this one now */
   return 0;
 }
@@ -1492,7 +1496,7 @@ static int same_plan(const wait_rec *a, const wait_rec *b) {
   if (!a || a->nout != b->nout)
     return 0;
   const uint8_t *pa = (const uint8_t *)a->out, *pb = (const uint8_t *)b->out;
-  for (unsigned k = 0; k < 2u * b->nout; k++)
+  for (unsigned k = 0; k < 2u * (b->nout & ~WAIT_MORE); k++)
     if (pa[k] != pb[k])
       return 0;
   return 1;
@@ -1501,12 +1505,22 @@ static int same_plan(const wait_rec *a, const wait_rec *b) {
 /* Record the plan in n->outs (it found an output full) for packet i of
  * input src, if it has a record. */
 static void wait_record(gt_node *n, unsigned src, uint32_t i) {
-  if (i >= n->wait_known[src] || !n->plan_ready || n->nout > WAIT_OUTS || n->nout == 0)
+  if (i >= n->wait_known[src] || !n->plan_ready || n->nout == 0)
     return;
   wait_rec *w = &n->wait[src][i];
-  w->nout = (uint8_t)n->nout;
-  w->first = n->fail_out < n->nout ? n->fail_out : 0;
-  plan_outputs(n, w->out);
+  unsigned full = n->fail_out < n->nout ? n->fail_out : 0, kept = n->nout;
+  w->nout = (uint8_t)kept;
+  if (kept > WAIT_OUTS) {
+    kept = WAIT_OUTS;
+    w->nout = (uint8_t)(WAIT_OUTS | WAIT_MORE);
+  }
+  for (unsigned k = 0; k < kept; k++) {
+    /* the full output past those kept takes the last place */
+    const out_packet *o = &n->outs[k + 1u == kept && full >= kept ? full : k];
+    w->out[k][0] = (uint8_t)o->dest;
+    w->out[k][1] = (uint8_t)o->cls;
+  }
+  w->first = (uint8_t)(full < kept ? full : kept - 1u);
 }
 
 /* The records for the memory the scene left: as many places per input as
