@@ -43,9 +43,11 @@ best() {
 ratio() {
   awk -v a="$1" -v b="$2" 'BEGIN { if (a + 0 > 0 && b + 0 > 0) printf "%.1fx", a / b; else printf "-" }'
 }
+# --timing none: the wall time of the array itself (--stats alone would
+# turn the 68000 clock on, about twice the work: docs/timing.md)
 node() { # scene size array ram [stats]
   $GT render "$1" -o "$T/g.png" --size "$2" --array "$3" --node-ram "$4" --max-depth 5 --quiet \
-    ${5:+--stats "$5"}
+    --timing none ${5:+--stats "$5"}
 }
 tachyon_run() { # scene W H
   tachyon "$1" -numthreads 1 -raydepth 5 -res "$2" "$3" -o "$T/t.tga"
