@@ -50,7 +50,7 @@
 
 typedef struct {
   uint8_t inline_bytes[INLINE_BYTES];
-  uint8_t *bytes;
+  uint8_t *heap;   /* the bytes when there are more than INLINE_BYTES */
   uint64_t arrive; /* the receiver's time from which it is there */
   uint32_t len, chain;
   uint16_t cls;
@@ -64,10 +64,21 @@ typedef struct {
   uint8_t in_res;
 } release_rec;
 
+/* Entries e[head, head + count) of an array of cap: a packet leaving from
+ * near either end moves only the entries on that side (mailboxes hold a
+ * hundred packets and more, and most leave from near the front). */
 typedef struct {
   mail_entry *e;
-  uint32_t count, cap;
+  uint32_t head, count, cap;
 } entry_list;
+
+static mail_entry *entry_at(const entry_list *l, uint32_t k) {
+  return &l->e[l->head + k];
+}
+
+static uint8_t *entry_bytes(mail_entry *e) {
+  return e->heap ? e->heap : e->inline_bytes;
+}
 
 /* One direction of one link. The receiver owns 'in' (entries it can see,
  * [0, visible) having arrived by its clock) and 'releases' (room it gave
@@ -307,6 +318,19 @@ int gt_sim_create(const gt_sim_config *cfg, gt_array **out, char *err, size_t er
   return GT_OK;
 }
 
+/* Entry k leaves the list (its bytes freed). */
+static void entry_remove(entry_list *l, uint32_t k) {
+  free(entry_at(l, k)->heap);
+  if (k < l->count / 2) {
+    memmove(entry_at(l, 1), entry_at(l, 0), k * sizeof *l->e);
+    l->head++;
+  } else {
+    memmove(entry_at(l, k), entry_at(l, k + 1), (l->count - k - 1) * sizeof *l->e);
+  }
+  if (--l->count == 0)
+    l->head = 0;
+}
+
 static void free_queue(host_queue *q) {
   for (host_msg *m = q->head, *nx; m; m = nx) {
     nx = m->next;
@@ -317,8 +341,7 @@ static void free_queue(host_queue *q) {
 
 static void free_entries(entry_list *l) {
   for (uint32_t k = 0; k < l->count; k++)
-    if (l->e[k].bytes != l->e[k].inline_bytes)
-      free(l->e[k].bytes);
+    free(entry_at(l, k)->heap);
   free(l->e);
 }
 
@@ -458,28 +481,33 @@ static void timeline_fit(gt_sim *sim, uint64_t until) {
 
 /* ---------------- one node in one window ---------------- */
 
+/* Room for one more entry at the end. */
+static int entry_room(entry_list *l) {
+  if (l->head + l->count == l->cap) {
+    if (l->head > 0 && l->head >= l->cap / 2) { /* half of it free at the front: close up */
+      memmove(l->e, l->e + l->head, l->count * sizeof *l->e);
+      l->head = 0;
+    } else {
+      uint32_t ncap = l->cap ? l->cap * 2 : 16;
+      mail_entry *ne = realloc(l->e, ncap * sizeof *ne);
+      if (!ne)
+        return GT_ENOMEM;
+      l->e = ne;
+      l->cap = ncap;
+    }
+  }
+  return GT_OK;
+}
+
 static int entry_push(entry_list *l, const uint8_t *bytes, size_t len, uint32_t chain, unsigned cls,
                       uint8_t in_res) {
-  if (l->count == l->cap) {
-    uint32_t ncap = l->cap ? l->cap * 2 : 16;
-    mail_entry *ne = realloc(l->e, ncap * sizeof *ne);
-    if (!ne)
-      return GT_ENOMEM;
-    l->e = ne;
-    l->cap = ncap;
-    for (uint32_t k = 0; k < l->count; k++)
-      if (l->e[k].len <= INLINE_BYTES)
-        l->e[k].bytes = l->e[k].inline_bytes;
-  }
-  mail_entry *e = &l->e[l->count];
-  if (len <= INLINE_BYTES) {
-    e->bytes = e->inline_bytes;
-  } else {
-    e->bytes = malloc(len);
-    if (!e->bytes)
-      return GT_ENOMEM;
-  }
-  memcpy(e->bytes, bytes, len);
+  if (entry_room(l) != GT_OK)
+    return GT_ENOMEM;
+  mail_entry *e = entry_at(l, l->count);
+  e->heap = NULL;
+  if (len > INLINE_BYTES && !(e->heap = malloc(len)))
+    return GT_ENOMEM;
+  memcpy(entry_bytes(e), bytes, len);
   e->len = (uint32_t)len;
   e->chain = chain;
   e->cls = (uint16_t)cls;
@@ -496,7 +524,7 @@ static void refresh_visible(gt_port *p) {
     if (!mb)
       continue;
     uint32_t was = mb->visible;
-    while (mb->visible < mb->in.count && mb->in.e[mb->visible].arrive <= p->clock)
+    while (mb->visible < mb->in.count && entry_at(&mb->in, mb->visible)->arrive <= p->clock)
       mb->visible++;
     if (mb->visible != was)
       p->changed |= GT_PORT_ARRIVED;
@@ -509,8 +537,8 @@ static uint64_t next_arrival(const gt_port *p) {
   uint64_t t = NEVER;
   for (int l = 0; l < GT_LINKS; l++) {
     const mailbox *mb = p->in[l];
-    if (mb && mb->visible < mb->in.count && mb->in.e[mb->visible].arrive < t)
-      t = mb->in.e[mb->visible].arrive;
+    if (mb && mb->visible < mb->in.count && entry_at(&mb->in, mb->visible)->arrive < t)
+      t = entry_at(&mb->in, mb->visible)->arrive;
   }
   if (p->to_node.head && p->to_node.head->arrive < t)
     t = p->to_node.head->arrive;
@@ -540,7 +568,7 @@ static void stamp_step(gt_port *p) {
     if (!mb)
       continue;
     for (uint32_t k = p->step_sent[l]; k < mb->sent.count; k++) {
-      mail_entry *e = &mb->sent.e[k];
+      mail_entry *e = entry_at(&mb->sent, k);
       uint64_t at = p->clock;
       if (sim->cfg.schedule == GT_SCHEDULE_RANDOM) {
         /* on the wire for 0..3 windows, one packet in four for up to 63 */
@@ -687,19 +715,17 @@ static void settle_mailbox(gt_sim *sim, mailbox *mb, gt_port *receiver, gt_port 
   mb->fill_t = sim->window_end;
   if (mb->sent.count) {
     for (uint32_t k = 0; k < mb->sent.count; k++) {
-      mail_entry *e = &mb->sent.e[k];
-      if (entry_push(&mb->in, e->bytes, e->len, e->chain, e->cls, e->in_res) != GT_OK) {
-        /* out of host memory: keep it where it is, try next window */
-        memmove(mb->sent.e, mb->sent.e + k, (mb->sent.count - k) * sizeof *e);
+      mail_entry *e = entry_at(&mb->sent, k);
+      if (entry_room(&mb->in) != GT_OK) {
+        /* out of host memory: keep the rest where they are, try next window */
+        mb->sent.head += k;
         mb->sent.count -= k;
         return;
       }
-      mb->in.e[mb->in.count - 1].arrive = e->arrive;
-      if (e->bytes != e->inline_bytes)
-        free(e->bytes);
+      *entry_at(&mb->in, mb->in.count++) = *e; /* its bytes go with it */
       wake_at(receiver, GT_PORT_ARRIVED, e->arrive);
     }
-    mb->sent.count = 0;
+    mb->sent.head = mb->sent.count = 0;
   }
   for (uint32_t k = 0; k < mb->nreleases; k++) {
     release_rec *r = &mb->releases[k];
@@ -926,9 +952,10 @@ int gt_port_rx_peek(gt_port *p, int link, unsigned i, const uint8_t **bytes, siz
   mailbox *mb = p->in[link];
   if (!mb || i >= mb->visible)
     return GT_EINVAL;
-  *bytes = mb->in.e[i].bytes;
-  *len = mb->in.e[i].len;
-  *chain = mb->in.e[i].chain;
+  mail_entry *e = entry_at(&mb->in, i);
+  *bytes = entry_bytes(e);
+  *len = e->len;
+  *chain = e->chain;
   return GT_OK;
 }
 
@@ -936,7 +963,7 @@ void gt_port_rx_remove(gt_port *p, int link, unsigned i) {
   mailbox *mb = p->in[link];
   if (!mb || i >= mb->visible)
     return;
-  mail_entry *e = &mb->in.e[i];
+  mail_entry *e = entry_at(&mb->in, i);
   /* the room goes back to the sender at the barrier, stamped with the
    * time this step started (the step's cost is not known yet; the barrier
    * is later than that anyway) */
@@ -953,14 +980,8 @@ void gt_port_rx_remove(gt_port *p, int link, unsigned i) {
   r->cls = e->cls;
   r->len = e->len;
   r->in_res = e->in_res;
-  if (e->bytes != e->inline_bytes)
-    free(e->bytes);
-  memmove(&mb->in.e[i], &mb->in.e[i + 1], (mb->in.count - i - 1) * sizeof *e);
-  mb->in.count--;
+  entry_remove(&mb->in, i);
   mb->visible--;
-  for (uint32_t k = i; k < mb->in.count; k++)
-    if (mb->in.e[k].len <= INLINE_BYTES)
-      mb->in.e[k].bytes = mb->in.e[k].inline_bytes;
 }
 
 int gt_port_tx_room(gt_port *p, int link, unsigned cls, size_t len) {
