@@ -47,6 +47,17 @@ M68K_MK := firmware/port/m68k/build.mk
 # 2x2 96x96 render under qemu took only ~7% longer. (-Os does turn a few
 # 16x16 products into __mulsi3 calls; use -O2 per file if a kernel needs it.)
 M68K_OPT ?= -Os
+# Link-time optimisation, why: the node is one program of many small files
+# (kernels, codecs, routing, the node) whose calls cross files; with
+# -flto gcc inlines and drops across them: .text 36,492 -> 33,146 bytes
+# (-9%) for the same source. The helpers (libgcc68k.c) stay out of it:
+# gcc calls them for arithmetic it emits after LTO has run, so they must
+# be ordinary objects the linker can still find. The codec
+# (protocol/gt_wire.c) stays out too: its byte-wise big-endian accessors,
+# inlined by LTO into a file compiled with -fexpensive-optimizations,
+# would be merged into word and long accesses at odd addresses again (see
+# M68K_CFLAGS_CODEC); as an ordinary object its functions are only called.
+M68K_LTO ?= -flto
 # Stack reserved inside the image (m68k.ld); part of the 128 KB budget.
 M68K_STACK_SIZE ?= 4096
 # Writable sections start on a 4 KB page so qemu-user does not treat stores
@@ -79,8 +90,9 @@ M68K_WARN = -std=c99 -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-protot
 #   bench's traced pass). The codec also needs -fno-expensive-optimizations,
 #   which stops it merging byte loads; applied to gt_wire.c only because
 #   elsewhere it also stops gcc using muls.w.
-M68K_CFLAGS = -m68000 -msoft-float -ffreestanding -nostdlib -static $(M68K_OPT) -g \
+M68K_CFLAGS_NOLTO = -m68000 -msoft-float -ffreestanding -nostdlib -static $(M68K_OPT) -g \
   -fno-jump-tables -ffunction-sections -fdata-sections -fno-store-merging $(M68K_WARN)
+M68K_CFLAGS = $(M68K_CFLAGS_NOLTO) $(M68K_LTO)
 M68K_CFLAGS_CODEC = -fno-expensive-optimizations
 M68K_CPPFLAGS = -Iprotocol -Ifirmware -Ifirmware/port -Ifirmware/port/stream -Ifirmware/port/m68k
 M68K_ASFLAGS = -m68000 -Wa,--fatal-warnings
@@ -118,7 +130,7 @@ M68K_TEST_HELPERS_ELF := $(M68K_BUILD)/tests/test_helpers.elf
 firmware: $(M68K_ELF) $(M68K_MIN_ELF)
 
 # $(call M68K_COMPILE,OPTIONS): the recipe of a firmware object of one image
-M68K_COMPILE = $(M68K_CC) $(M68K_CFLAGS) $(if $(filter protocol/gt_wire.c,$<),$(M68K_CFLAGS_CODEC)) \
+M68K_COMPILE = $(M68K_CC) $(if $(filter protocol/gt_wire.c,$<),$(M68K_CFLAGS_NOLTO) $(M68K_CFLAGS_CODEC),$(M68K_CFLAGS)) \
   $(M68K_CPPFLAGS) $(1) -MMD -MP -c $< -o $@
 
 $(M68K_C_OBJ): $(M68K_BUILD)/%.o: %.c $(M68K_MK)
@@ -133,7 +145,7 @@ $(M68K_MIN_C_OBJ): $(M68K_MIN_BUILD)/%.o: %.c $(M68K_MK)
 # helper calling itself or one that is not 68000-safe.
 $(M68K_HELPERS_OBJ): $(M68K_BUILD)/%.o: %.c $(M68K_MK)
 	@mkdir -p $(dir $@)
-	$(M68K_CC) $(M68K_CFLAGS) $(M68K_CPPFLAGS) -MMD -MP -c $< -o $@
+	$(M68K_CC) $(M68K_CFLAGS_NOLTO) $(M68K_CPPFLAGS) -MMD -MP -c $< -o $@
 	@u=$$($(M68K_NM) -u $@); if [ -n "$$u" ]; then \
 	  echo "$@: the helpers must be self-contained, but call:"; echo "$$u"; rm -f $@; exit 1; fi
 
