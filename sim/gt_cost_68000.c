@@ -4,93 +4,93 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 223862 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 222776 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 88ec9f1-dirty:
+ * firmware 24e445c-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20;
- * How well this table (integers) predicts the measured cycles: R^2 = 0.8890
- * over the steps, all steps together -1.48%; a node's busy cycles, largest
+ * How well this table (integers) predicts the measured cycles: R^2 = 0.9124
+ * over the steps, all steps together -1.52%; a node's busy cycles, largest
  * and mean |error| over the 104 nodes of the runs:
- *   frame (START to the end)     8.1%    2.3%
- *   set-up                     103.2%   16.8%
- *   read-back                    6.2%    2.1%
- *   whole render                43.5%    3.8%
+ *   frame (START to the end)     8.5%    2.3%
+ *   set-up                     103.7%   16.2%
+ *   read-back                    7.1%    2.1%
+ *   whole render                44.1%    3.8%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   ray, hit               19598    1252312    -0.7%    44.7%
- *   shadow ray             45291     236968    +0.7%    23.7%
- *   host SETUP_END           104   45401475   -10.9%   113.0%
- *   ray, miss              22007     168380    -0.4%    31.5%
- *   eye ray                12424      70319    +0.1%     4.4%
- *   return absorbed        39144      16631    -2.7%    49.2%
- *   step idle              51671      10515    +2.5%    13.9%
- *   return passed on        9976      29209    -1.1%    25.8%
- *   forward                 9822      26939    -0.7%    38.0%
- *   step blocked            9404      14817   -13.9%    27.7%
- *   host SURFACE             684     189629   -14.9%   213.5%
- *   set-up record            434     183135   -14.6%   296.9%
- *   wait records checked    1171      60829    +2.4%    18.9%
- *   read-back answer        1092      33387    +0.5%     6.4%
- *   host START               104      88360   -20.0%    30.2%
- *   host CONFIG              104      83639   -78.8%    78.9%
- *   host LIGHT               286      13756   +16.3%    16.4%
- *   host PIXELS_REQ          104      35079    -3.4%    10.1%
- *   host COUNTERS_REQ        104      31449    -3.1%     3.1%
- *   host MATERIAL            234      13160   +17.8%    17.9%
- *   host CAMERA              104      15088   +60.5%    60.6%
+ *   ray, hit               16512    1338875    -0.8%    46.8%
+ *   shadow ray             47199     259237    +0.6%    24.6%
+ *   host SETUP_END           104   45072298   -11.0%   113.2%
+ *   ray, miss              22257     167858    -0.4%    32.0%
+ *   eye ray                12424      68954    +0.1%     4.5%
+ *   return absorbed        39141      14687    -3.3%    58.6%
+ *   step idle              51575       9544    +2.7%    14.9%
+ *   return passed on       10019      26388    -1.8%    34.6%
+ *   forward                 9829      25848    -0.7%    38.9%
+ *   step blocked            9382      13720   -16.1%    27.9%
+ *   host SURFACE             684     185320   -16.6%   228.1%
+ *   set-up record            435     179602   -15.0%   315.8%
+ *   wait records checked    1083      59216    +2.4%    24.1%
+ *   read-back answer        1092      32441    +0.4%     7.7%
+ *   host START               104      84062   -17.6%    27.7%
+ *   host CONFIG              104      51503   -70.5%    70.7%
+ *   host PIXELS_REQ          104      33202    -1.1%     6.8%
+ *   host LIGHT               286      11692   +18.5%    18.5%
+ *   host COUNTERS_REQ        104      30081    -4.1%     4.1%
+ *   host MATERIAL            234      10570   +27.5%    27.5%
+ *   host CAMERA              104      13126   +54.1%    54.1%
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 88ec9f1-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 24e445c-dirty)",
     .hz = 10000000u,
     .per =
         {
-            10773,  /* steps */
+            9805,   /* steps */
             0,      /* host_msgs */
-            249,    /* host_bytes */
-            572,    /* answers */
-            201,    /* answer_bytes */
-            18826,  /* records */
-            149,    /* record_bytes */
-            2326,   /* records_on */
-            46278,  /* stored */
-            2826,   /* indexed */
-            109,    /* rx_packets */
-            6458,   /* tx_packets */
-            2535,   /* self_packets */
-            16846,  /* ray_plans */
-            20875,  /* shadow_plans */
-            834,    /* forwards */
-            15166,  /* tests_sphere */
-            8370,   /* tests_polygon */
-            33,     /* poly_verts */
-            167216, /* tests_cone */
-            13242,  /* oct_cells */
-            56874,  /* hits */
-            29119,  /* children */
+            193,    /* host_bytes */
+            332,    /* answers */
+            197,    /* answer_bytes */
+            16089,  /* records */
+            170,    /* record_bytes */
+            2818,   /* records_on */
+            45198,  /* stored */
+            2646,   /* indexed */
+            0,      /* rx_packets */
+            5499,   /* tx_packets */
+            1079,   /* self_packets */
+            17581,  /* ray_plans */
+            21801,  /* shadow_plans */
+            2595,   /* forwards */
+            14174,  /* tests_sphere */
+            8501,   /* tests_polygon */
+            35,     /* poly_verts */
+            163749, /* tests_cone */
+            12797,  /* oct_cells */
+            54951,  /* hits */
+            30138,  /* children */
             0,      /* return_plans */
-            2382,   /* absorbed */
-            52385,  /* eye_rays */
-            4726,   /* plan_checks */
-            6680,   /* plans_blocked */
-            1699,   /* pixels_sent */
-            3347,   /* escapes */
-            10200,  /* box_tests */
-            53219,  /* box_polys */
-            2645,   /* box_tris */
-            881,    /* selfq_moves */
-            2541,   /* fan_tests */
-            987,    /* fan_verts */
-            1002,   /* wait_checks */
-            357,    /* scanned */
-            628,    /* wait_moves */
-            314,    /* wait_memo */
-            2852,   /* wait_rescans */
+            1549,   /* absorbed */
+            54312,  /* eye_rays */
+            3840,   /* plan_checks */
+            5796,   /* plans_blocked */
+            1727,   /* pixels_sent */
+            2880,   /* escapes */
+            9944,   /* box_tests */
+            53191,  /* box_polys */
+            2610,   /* box_tris */
+            827,    /* selfq_moves */
+            1959,   /* fan_tests */
+            1070,   /* fan_verts */
+            870,    /* wait_checks */
+            376,    /* scanned */
+            639,    /* wait_moves */
+            291,    /* wait_memo */
+            2214,   /* wait_rescans */
         },
 };

@@ -36,8 +36,10 @@ static uint8_t node_arena[BOARD_ARENA] __attribute__((aligned(4)));
 static gt_board_dpram dpram __attribute__((section(".dpram")));
 static struct gt_port port;
 /* The node's work counters, where the backplane reads them (it is told the
- * address at GT_BOARD_SVC_READY; kept here too for a debugger). */
-const gt_node_work *gt_board_work;
+ * address at GT_BOARD_SVC_READY; kept here too for a debugger, and checked
+ * by the backplane: 'used', or link-time optimisation drops a variable
+ * nothing in the image reads). */
+__attribute__((used)) const gt_node_work *gt_board_work;
 
 const uint32_t gt_board_layout[GT_BOARD_L_COUNT] = {
     [GT_BOARD_L_SIZE] = sizeof(gt_board_dpram),
