@@ -38,8 +38,8 @@ measure() {
   echo "$code $((data + bss - 0x${arena:-0}))"
 }
 
-build() { # dir flags: the default image with M68K_OPT_FLAGS=flags, in dir
-  make -s M68K_BUILD="$1" M68K_OPT_FLAGS="$2" "$1/gridtrace-node.elf" >"$1.log" 2>&1 || {
+build() { # dir flags [make variables]: the default image with M68K_OPT_FLAGS=flags, in dir
+  make -s M68K_BUILD="$1" M68K_OPT_FLAGS="$2" "${@:3}" "$1/gridtrace-node.elf" >"$1.log" 2>&1 || {
     echo "feature_sizes: build of $1 failed:" >&2
     tail -20 "$1.log" >&2
     exit 1
@@ -72,22 +72,26 @@ table=$(
   echo "| default image, every feature in | | $full_code | $full_statics | $((full_code + full_statics)) |"
 )
 # the default image's code and constants by source file, from the link map
+# of the image linked without -flto (link-time optimisation merges the
+# files into one, so the map of the real image has no files left)
+build "$OUT/no-lto" "" M68K_LTO=
+read -r nolto_code _ < <(measure "$OUT/no-lto/gridtrace-node.elf")
 by_file=$(
   echo
-  echo "| source file (default image) | code + constants |"
+  echo "| source file (default image linked without -flto: $nolto_code bytes) | code + constants |"
   echo "|---|---:|"
   awk '
     function hex(x,  i, n) {
       n = 0; x = tolower(substr(x, 3))
       for (i = 1; i <= length(x); i++) n = n * 16 + index("0123456789abcdef", substr(x, i, 1)) - 1
       return n }
-    function add(sz, f) { sub(/^build\/m68k\//, "", f); sub(/\.o$/, "", f); t[f] += hex(sz) }
+    function add(sz, f) { sub(/^build\/m68k-features\/no-lto\//, "", f); sub(/\.o$/, "", f); t[f] += hex(sz) }
     /^Linker script and memory map/ { on = 1; next }
     !on { next }
     /^ \.(text|rodata)/ { if (NF >= 4) add($3, $4); else pend = 1; next }
     pend && NF >= 3 && $1 ~ /^0x/ { add($2, $3); pend = 0; next }
     { pend = 0 }
-    END { for (f in t) if (t[f]) printf "%d %s\n", t[f], f }' build/m68k/gridtrace-node.elf.map |
+    END { for (f in t) if (t[f]) printf "%d %s\n", t[f], f }' "$OUT/no-lto/gridtrace-node.elf.map" |
     sort -rn | awk '{ printf "| %s | %d |\n", $2, $1 }'
 )
 table="$table
