@@ -149,6 +149,11 @@ struct gt_sim {
   uint64_t window; /* windows run */
   uint64_t delayed, delay_rounds;
   uint64_t next; /* the time of the next event (next_event), NEVER if none */
+  /* per node, what choosing a window reads (kept by note_event): its next
+   * event (its clock when running, its wake when waiting) and when its
+   * first message to the host is off the line (NEVER: none), so that the
+   * choice reads two small arrays, not every port */
+  uint64_t *ev, *host_ev;
   /* threads */
   unsigned nthreads;
   pthread_t *workers;
@@ -193,8 +198,12 @@ static int alloc_tables(gt_sim *sim) {
   sim->ports = calloc(n, sizeof *sim->ports);
   sim->boxes = calloc((size_t)n * GT_LINKS, sizeof *sim->boxes);
   sim->run_list = calloc(n, sizeof *sim->run_list);
-  if (!sim->ports || !sim->boxes || !sim->run_list)
+  sim->ev = calloc(n, sizeof *sim->ev);
+  sim->host_ev = malloc(n * sizeof *sim->host_ev);
+  if (!sim->ports || !sim->boxes || !sim->run_list || !sim->ev || !sim->host_ev)
     return GT_ENOMEM;
+  for (unsigned id = 0; id < n; id++)
+    sim->host_ev[id] = NEVER; /* every node starts running at 0: ev 0 */
   return GT_OK;
 }
 
@@ -371,6 +380,8 @@ static void sim_destroy(gt_array *a) {
   free(sim->ports);
   free(sim->boxes);
   free(sim->run_list);
+  free(sim->ev);
+  free(sim->host_ev);
   free(sim);
 }
 
@@ -415,12 +426,23 @@ static void queue_drop_head(host_queue *q) {
   free(m);
 }
 
+/* p's entries in sim->ev and sim->host_ev, after its state changed. */
+static void note_event(gt_port *p) {
+  p->sim->ev[p->id] = p->state == RUNNING ? p->clock : p->wake;
+}
+
+static void note_host(gt_port *p) {
+  p->sim->host_ev[p->id] = p->to_host.head ? p->to_host.head->arrive : NEVER;
+}
+
 static int sim_host_send(gt_array *a, unsigned id, const uint8_t *msg, size_t len) {
   gt_sim *sim = (gt_sim *)a;
   gt_port *p = &sim->ports[id];
   int rc = queue_push(sim, &p->to_node, msg, len, sim->now);
-  if (rc == GT_OK && p->state != RUNNING && p->to_node.tail->arrive < p->wake)
+  if (rc == GT_OK && p->state != RUNNING && p->to_node.tail->arrive < p->wake) {
     p->wake = p->to_node.tail->arrive;
+    note_event(p);
+  }
   if (rc == GT_OK)
     sim->next = next_event(sim); /* the host's message may be the next event */
   return rc;
@@ -436,6 +458,7 @@ static int sim_host_recv(gt_array *a, unsigned id, uint8_t *buf, size_t cap) {
   if (len > 0)
     memcpy(buf, m->bytes, m->len);
   queue_drop_head(q);
+  note_host(&sim->ports[id]);
   /* the message behind it may still be on the line: an event to come */
   if (q->head && q->head->arrive > sim->now && q->head->arrive < sim->next)
     sim->next = q->head->arrive;
@@ -595,7 +618,14 @@ static void stamp_step(gt_port *p) {
 }
 
 /* Run node p through the window ending at 'end'. */
+static void run_steps(gt_port *p, uint64_t end);
 static void run_node(gt_port *p, uint64_t end) {
+  run_steps(p, end);
+  note_event(p);
+  note_host(p);
+}
+
+static void run_steps(gt_port *p, uint64_t end) {
   gt_sim *sim = p->sim;
   int random = sim->cfg.schedule == GT_SCHEDULE_RANDOM;
   int budget = random ? 1 + (int)(gt_splitmix64(&p->rng) % RANDOM_MAX_STEPS) : -1;
@@ -704,8 +734,10 @@ static void run_window(gt_sim *sim) {
 
 static void wake_at(gt_port *p, unsigned what, uint64_t t) {
   p->changed |= what;
-  if (p->state != RUNNING && t < p->wake)
+  if (p->state != RUNNING && t < p->wake) {
     p->wake = t;
+    note_event(p);
+  }
 }
 
 /* Hand over what crossed one mailbox in the window. */
@@ -759,15 +791,15 @@ static void settle(gt_sim *sim) {
  * waiting one's wake, a message on a host line. */
 static uint64_t next_event(const gt_sim *sim) {
   uint64_t t = NEVER;
+  const uint64_t *ev = sim->ev, *host_ev = sim->host_ev;
+  unsigned frozen = sim->window >= sim->cfg.freeze_round ? sim->cfg.freeze_node : 0;
   for (unsigned id = 0; id < sim->nnodes; id++) {
-    const gt_port *p = &sim->ports[id];
-    if (id + 1 == sim->cfg.freeze_node && sim->window >= sim->cfg.freeze_round)
+    if (id + 1 == frozen)
       continue;
-    uint64_t e = p->state == RUNNING ? p->clock : p->wake;
-    if (e < t)
-      t = e;
-    if (p->to_host.head && p->to_host.head->arrive < t && p->to_host.head->arrive > sim->now)
-      t = p->to_host.head->arrive;
+    if (ev[id] < t)
+      t = ev[id];
+    if (host_ev[id] < t && host_ev[id] > sim->now)
+      t = host_ev[id];
   }
   return t;
 }
@@ -784,13 +816,10 @@ static uint64_t one_window(gt_sim *sim, int *any_trying) {
   if (sim->tl_on)
     timeline_fit(sim, end + 64u * sim->quantum);
   sim->nrun = 0;
-  for (unsigned id = 0; id < sim->nnodes; id++) {
-    gt_port *p = &sim->ports[id];
-    if (id + 1 == sim->cfg.freeze_node && sim->window >= sim->cfg.freeze_round)
-      continue; /* hung: see gt_sim_config */
-    if ((p->state == RUNNING && p->clock < end) || (p->state != RUNNING && p->wake < end))
+  unsigned frozen = sim->window >= sim->cfg.freeze_round ? sim->cfg.freeze_node : 0;
+  for (unsigned id = 0; id < sim->nnodes; id++)
+    if (sim->ev[id] < end && id + 1 != frozen) /* frozen: hung, see gt_sim_config */
       sim->run_list[sim->nrun++] = id;
-  }
   sim->window_end = end;
   run_window(sim);
   uint64_t work = 0;
@@ -803,8 +832,8 @@ static uint64_t one_window(gt_sim *sim, int *any_trying) {
   settle(sim);
   /* replies that reach the host within the window count as movement */
   for (unsigned id = 0; id < sim->nnodes; id++) {
-    host_msg *m = sim->ports[id].to_host.head;
-    if (m && m->arrive >= sim->now && m->arrive < end && m->arrive > 0)
+    uint64_t h = sim->host_ev[id];
+    if (h >= sim->now && h < end && h > 0 && h != NEVER)
       work++;
   }
   sim->now = end;
