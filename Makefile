@@ -35,6 +35,13 @@ SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-fr
 CFLAGS  := -O1 -g $(SAN_FLAGS)
 endif
 
+# The fixed-point firmware, protocol and simulator as the host runs them
+# (the in-process array, the native node): -O3, which inlines the kernels'
+# helpers into the ray search and unrolls their per-axis loops (measured:
+# 11% fewer instructions on SPD rings-7, bench/results/tachyon.md). The
+# same C, so the same results; not for the sanitizer build.
+FAST_OPT := $(if $(filter 1,$(SAN)),,-O3)
+
 # firmware/ must not use floating point: the fixed-point build is compiled
 # with -mgeneral-regs-only on x86-64 so any float/double is a compile error.
 FW_NOFLOAT := $(shell $(CC) -mgeneral-regs-only -x c -c /dev/null -o /dev/null 2>/dev/null && echo -mgeneral-regs-only)
@@ -63,9 +70,9 @@ $(1)%.o: $(2)%.c
 	@mkdir -p $$(dir $$@)
 	$$(CC) $$(CFLAGS) $$(WARN) $(3) -MMD -MP -c $$< -o $$@
 endef
-$(eval $(call compile_rule,$(BUILD)/fx/firmware/,firmware/,$$(FW_CPPFLAGS) $$(FW_NOFLOAT)))
-$(eval $(call compile_rule,$(BUILD)/fx/sim/,sim/,$$(SIM_CPPFLAGS)))
-$(eval $(call compile_rule,$(BUILD)/fx/protocol/,protocol/,$$(PROTO_CPPFLAGS) $$(FW_NOFLOAT)))
+$(eval $(call compile_rule,$(BUILD)/fx/firmware/,firmware/,$$(FAST_OPT) $$(FW_CPPFLAGS) $$(FW_NOFLOAT)))
+$(eval $(call compile_rule,$(BUILD)/fx/sim/,sim/,$$(FAST_OPT) $$(SIM_CPPFLAGS)))
+$(eval $(call compile_rule,$(BUILD)/fx/protocol/,protocol/,$$(FAST_OPT) $$(PROTO_CPPFLAGS) $$(FW_NOFLOAT)))
 $(eval $(call compile_rule,$(BUILD)/fx/,,$$(CPPFLAGS_ALL)))
 $(eval $(call compile_rule,$(BUILD)/ref/,,$$(CPPFLAGS_ALL) -DGT_REFERENCE=1))
 $(eval $(call compile_rule,$(BUILD)/ref/protocol/,protocol/,$$(PROTO_CPPFLAGS) -DGT_REFERENCE=1))
@@ -95,8 +102,8 @@ $(BUILD)/tests/%: tests/unit/%.c $(BUILD)/libgt.a tests/unit/gt_test.h tests/uni
 NODE_SRC := $(FW_SRC) $(PROTO_SRC) $(wildcard firmware/port/stream/*.c)
 NODE_OBJ := $(patsubst %.c,$(BUILD)/node/%.o,$(NODE_SRC)) $(BUILD)/node/firmware/port/posix/gt_plat_posix.o
 $(eval $(call compile_rule,$(BUILD)/node/firmware/port/posix/,firmware/port/posix/,-D_POSIX_C_SOURCE=200809L $$(FW_CPPFLAGS) -Ifirmware/port))
-$(eval $(call compile_rule,$(BUILD)/node/,,$$(FW_CPPFLAGS) -Ifirmware/port -Ifirmware/port/posix $$(FW_NOFLOAT)))
-$(eval $(call compile_rule,$(BUILD)/node/protocol/,protocol/,$$(PROTO_CPPFLAGS) $$(FW_NOFLOAT)))
+$(eval $(call compile_rule,$(BUILD)/node/,,$$(FAST_OPT) $$(FW_CPPFLAGS) -Ifirmware/port -Ifirmware/port/posix $$(FW_NOFLOAT)))
+$(eval $(call compile_rule,$(BUILD)/node/protocol/,protocol/,$$(FAST_OPT) $$(PROTO_CPPFLAGS) $$(FW_NOFLOAT)))
 $(BUILD)/gridtrace-node: $(NODE_OBJ)
 	$(CC) $(CFLAGS) -o $@ $^
 

@@ -179,67 +179,102 @@ int gt_oct_build(gt_octree *t, uint8_t *mem, uint32_t cap, gt_oct_get get, void 
  * holds the clamped point exactly when that descent passes through the
  * cell; so the descent may start at the deepest cell on the path that
  * holds it. The path keeps the top GT_OCT_DEPTH + 1 cells (all of them in
- * a node's tree): a prefix of the path is a path too. The box and point
- * are in locals, and each child is picked without a branch. */
-const gt_oct_cell *gt_oct_leaf_along(const gt_octree *t, gt_oct_path *path, const gt_pos p[3],
-                                     gt_pos lo[3], gt_pos hi[3]) {
-  const gt_pos q0 = p[0] < t->lo[0] ? t->lo[0] : (p[0] >= t->hi[0] ? t->hi[0] - 1 : p[0]);
-  const gt_pos q1 = p[1] < t->lo[1] ? t->lo[1] : (p[1] >= t->hi[1] ? t->hi[1] - 1 : p[1]);
-  const gt_pos q2 = p[2] < t->lo[2] ? t->lo[2] : (p[2] >= t->hi[2] ? t->hi[2] - 1 : p[2]);
-  unsigned k = path->len;
-  if (k == 0) {
-    path->cell[0] = (const gt_oct_cell *)(const void *)t->base;
+ * a node's tree): a prefix of the path is a path too. */
+#if defined(__GNUC__)
+#define WALK_INLINE static inline __attribute__((always_inline))
+#else
+#define WALK_INLINE static inline
+#endif
+#if GT_REFERENCE
+#define WALK_MID mid_of
+#else /* mid_of for lo <= hi */
+#define WALK_MID(lo, hi) ((lo) + (gt_pos)((uint32_t)((hi) - (lo)) >> 1))
+#endif
+
+/* The path's first k levels, the root's made if k = 0 */
+WALK_INLINE unsigned path_start(const gt_octree *t, gt_oct_path *path) {
+  if (path->len == 0) {
+    path->level[0].cell = (const gt_oct_cell *)(const void *)t->base;
     for (int a = 0; a < 3; a++) {
-      path->lo[0][a] = t->lo[a];
-      path->hi[0][a] = t->hi[a];
+      path->level[0].lo[a] = t->lo[a];
+      path->level[0].hi[a] = t->hi[a];
     }
-    k = 1;
+    path->len = 1;
   }
-  for (; k > 1; k--) { /* the root holds every clamped point */
-    const gt_pos *cl = path->lo[k - 1], *ch = path->hi[k - 1];
-    if (q0 >= cl[0] && q0 < ch[0] && q1 >= cl[1] && q1 < ch[1] && q2 >= cl[2] && q2 < ch[2])
+  return path->len;
+}
+
+/* The deepest of the path's first k levels that holds the point q (in
+ * the root box) */
+WALK_INLINE unsigned path_holding(const gt_oct_path *path, unsigned k, gt_pos q0, gt_pos q1,
+                                  gt_pos q2) {
+  for (const gt_oct_level *v = &path->level[k - 1]; k > 1; k--, v--) /* the root holds q */
+#if GT_REFERENCE
+    if (q0 >= v->lo[0] && q0 < v->hi[0] && q1 >= v->lo[1] && q1 < v->hi[1] && q2 >= v->lo[2] &&
+        q2 < v->hi[2])
       break;
-  }
+#else
+    /* one test: every difference (within 2^18 of 0) is >= 0 */
+    if (((q0 - v->lo[0]) | (v->hi[0] - 1 - q0) | (q1 - v->lo[1]) | (v->hi[1] - 1 - q1) |
+         (q2 - v->lo[2]) | (v->hi[2] - 1 - q2)) >= 0)
+      break;
+#endif
+  return k;
+}
+
+/* From level k - 1 of the path, whose cell holds q, down to the leaf that
+ * holds q: the path is extended to it, and the leaf and its box
+ * returned. Each child is picked without a branch. */
+WALK_INLINE const gt_oct_cell *descend(const gt_octree *t, gt_oct_path *path, unsigned k, gt_pos q0,
+                                       gt_pos q1, gt_pos q2, gt_pos lo[3], gt_pos hi[3]) {
+  /* the child's index packs the split axes' bits in order: [mask][bits] */
+  static const uint8_t packed[8][8] = {{0, 0, 0, 0, 0, 0, 0, 0}, {0, 1, 0, 1, 0, 1, 0, 1},
+                                       {0, 0, 1, 1, 0, 0, 1, 1}, {0, 1, 2, 3, 0, 1, 2, 3},
+                                       {0, 0, 0, 0, 1, 1, 1, 1}, {0, 1, 0, 1, 2, 3, 2, 3},
+                                       {0, 0, 1, 1, 2, 2, 3, 3}, {0, 1, 2, 3, 4, 5, 6, 7}};
+  const gt_oct_level *v = &path->level[k - 1];
   const uint8_t *base = t->base;
-  const gt_oct_cell *c = path->cell[k - 1];
-  gt_pos l0 = path->lo[k - 1][0], l1 = path->lo[k - 1][1], l2 = path->lo[k - 1][2];
-  gt_pos h0 = path->hi[k - 1][0], h1 = path->hi[k - 1][1], h2 = path->hi[k - 1][2];
+  const gt_oct_cell *c = v->cell;
+  gt_pos l0 = v->lo[0], l1 = v->lo[1], l2 = v->lo[2];
+  gt_pos h0 = v->hi[0], h1 = v->hi[1], h2 = v->hi[2];
   unsigned mask;
   while ((mask = c->mask) != 0) {
-    unsigned ci = 0, j = 0;
-    if (mask & 1u) {
-      gt_pos m = mid_of(l0, h0);
-      unsigned up = q0 >= m;
-      l0 = up ? m : l0;
-      h0 = up ? h0 : m;
-      ci |= up;
-      j = 1;
-    }
-    if (mask & 2u) {
-      gt_pos m = mid_of(l1, h1);
-      unsigned up = q1 >= m;
-      l1 = up ? m : l1;
-      h1 = up ? h1 : m;
-      ci |= up << j;
-      j++;
-    }
-    if (mask & 4u) {
-      gt_pos m = mid_of(l2, h2);
-      unsigned up = q2 >= m;
-      l2 = up ? m : l2;
-      h2 = up ? h2 : m;
-      ci |= up << j;
+    unsigned ci;
+    if (mask == 7u) { /* every axis split (a near cube) */
+      gt_pos m0 = WALK_MID(l0, h0), m1 = WALK_MID(l1, h1), m2 = WALK_MID(l2, h2);
+      unsigned u0 = q0 >= m0, u1 = q1 >= m1, u2 = q2 >= m2;
+      l0 = u0 ? m0 : l0;
+      h0 = u0 ? h0 : m0;
+      l1 = u1 ? m1 : l1;
+      h1 = u1 ? h1 : m1;
+      l2 = u2 ? m2 : l2;
+      h2 = u2 ? h2 : m2;
+      ci = u0 | u1 << 1 | u2 << 2;
+    } else {
+      /* an axis that is not split is "split" at its lower end, where the
+       * point (in the box) is always above, so its bounds stay */
+      gt_pos m0 = mask & 1u ? WALK_MID(l0, h0) : l0;
+      gt_pos m1 = mask & 2u ? WALK_MID(l1, h1) : l1;
+      gt_pos m2 = mask & 4u ? WALK_MID(l2, h2) : l2;
+      unsigned u0 = q0 >= m0, u1 = q1 >= m1, u2 = q2 >= m2;
+      l0 = u0 ? m0 : l0;
+      h0 = u0 ? h0 : m0;
+      l1 = u1 ? m1 : l1;
+      h1 = u1 ? h1 : m1;
+      l2 = u2 ? m2 : l2;
+      h2 = u2 ? h2 : m2;
+      ci = packed[mask][(u0 | u1 << 1 | u2 << 2) & mask];
     }
     c = (const gt_oct_cell *)(const void *)(base + c->first) + ci;
     if (k <= GT_OCT_DEPTH) {
-      path->cell[k] = c;
-      path->lo[k][0] = l0;
-      path->lo[k][1] = l1;
-      path->lo[k][2] = l2;
-      path->hi[k][0] = h0;
-      path->hi[k][1] = h1;
-      path->hi[k][2] = h2;
-      k++;
+      gt_oct_level *n = &path->level[k++];
+      n->cell = c;
+      n->lo[0] = l0;
+      n->lo[1] = l1;
+      n->lo[2] = l2;
+      n->hi[0] = h0;
+      n->hi[1] = h1;
+      n->hi[2] = h2;
     }
   }
   path->len = k;
@@ -250,6 +285,18 @@ const gt_oct_cell *gt_oct_leaf_along(const gt_octree *t, gt_oct_path *path, cons
   hi[1] = h1;
   hi[2] = h2;
   return c;
+}
+
+static inline gt_pos clamp_into(gt_pos v, gt_pos lo, gt_pos hi) {
+  return v < lo ? lo : (v >= hi ? hi - 1 : v);
+}
+
+const gt_oct_cell *gt_oct_leaf_along(const gt_octree *t, gt_oct_path *path, const gt_pos p[3],
+                                     gt_pos lo[3], gt_pos hi[3]) {
+  gt_pos q0 = clamp_into(p[0], t->lo[0], t->hi[0]), q1 = clamp_into(p[1], t->lo[1], t->hi[1]),
+         q2 = clamp_into(p[2], t->lo[2], t->hi[2]);
+  unsigned k = path_holding(path, path_start(t, path), q0, q1, q2);
+  return descend(t, path, k, q0, q1, q2, lo, hi);
 }
 #endif
 
@@ -278,8 +325,121 @@ const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[
   return c;
 }
 
+#if GT_OCT_FAST_WALK
+#define WALK_NEVER 0x7FFFFFFFu /* gt_box_exit's "never leaves" (GT_K_NEVER) */
+
+/* Per axis, for this ray: the walk's exit from a leaf is the smallest t
+ * at which the point o + floor(t d / 2^14) is past the leaf's face the ray
+ * heads for (gt_box_exit): with dist the face's distance from o (hi - o
+ * moving up, o - lo moving down), t = ceil(dist 2^14 / |d|) up and
+ * floor(dist 2^14 / |d|) + 1 = floor((dist 2^14 + |d|) / |d|) down, and 0
+ * once the point is past (dist <= 0 up, < 0 down). The division of a
+ * numerator below 2^32 by |d| >= 2 is a multiply by m = ceil(2^64 / |d|)
+ * and the top 64 bits of the product: exact (Lemire, Kaser and Kurz,
+ * "Faster remainder by direct computation", 2019); |d| = 1 takes the
+ * numerator itself, d = 0 never leaves. */
+static void walk_ray(const gt_octree *o, const gt_ray *r, gt_oct_walk *w) {
+  int inside = 1;
+  for (int a = 0; a < 3; a++) {
+    int32_t d = r->dir[a];
+    uint32_t e = (uint32_t)(d < 0 ? -d : d);
+    w->recip[a] = e >= 2 ? UINT64_MAX / e + 1u : 0;
+    w->ones[a] = e == 1 ? UINT32_MAX : 0;
+    w->never[a] = d == 0 ? WALK_NEVER : 0;
+    w->round[a] = d > 0 ? e - 1u : e;
+    w->least[a] = d > 0 ? 1 : 0; /* the smallest dist not yet past */
+    int64_t td = (int64_t)w->t * d;
+    gt_pos p = r->origin[a] + (gt_pos)(td >> 14); /* gt_point_at, as below */
+    inside &= p >= o->lo[a] && p < o->hi[a];
+  }
+  w->exact = (uint8_t)inside;
+  w->recip_ready = 1;
+}
+
+static inline uint32_t exit_on(const gt_oct_walk *w, int a, int32_t dist) {
+  uint32_t num = ((uint32_t)dist << 14) + w->round[a];
+  uint32_t t = (uint32_t)(((unsigned __int128)w->recip[a] * num) >> 64) + (num & w->ones[a]);
+  return (dist >= w->least[a] ? t : 0u) | w->never[a];
+}
+
+/* The host's walk: the exit (as gt_box_exit's, with the ray's divisions
+ * turned into multiplies once per ray), the point there (gt_point_at) and
+ * the next leaf (gt_oct_leaf_along) in one function: the same exit, point
+ * and leaf, with no division and no call.
+ *
+ * While the leaf holds the ray's point at w->t itself (not clamped: 'exact'),
+ * the point p at the exit differs from it in the box only on the axes
+ * through which the ray leaves (on any other, P is monotone and has not
+ * reached the face it heads for), and so does every cell on the path
+ * (each holds the leaf): the deepest cell holding p is the deepest one
+ * that holds it on those axes. If that is none, p has left the root box,
+ * and the walk goes on as gt_oct_leaf_along does, with p clamped. */
+static int walk_next_fast(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
+                          gt_oct_walk *w) {
+  if (!w->recip_ready)
+    walk_ray(o, r, w);
+  int32_t o0 = r->origin[0], o1 = r->origin[1], o2 = r->origin[2];
+  int32_t d0 = r->dir[0], d1 = r->dir[1], d2 = r->dir[2];
+  uint32_t t0 = exit_on(w, 0, d0 > 0 ? w->hi[0] - o0 : o0 - w->lo[0]);
+  uint32_t t1 = exit_on(w, 1, d1 > 0 ? w->hi[1] - o1 : o1 - w->lo[1]);
+  uint32_t t2 = exit_on(w, 2, d2 > 0 ? w->hi[2] - o2 : o2 - w->lo[2]);
+  uint32_t tout = t0 < t1 ? t0 : t1;
+  tout = t2 < tout ? t2 : tout;
+  if ((gt_tval)tout <= w->t) {
+    w->stalled = 1;
+    return 0;
+  }
+  if ((gt_tval)tout >= texit || (gt_tval)tout > limit)
+    return 0;
+  w->t = (gt_tval)tout;
+  /* gt_point_at (>> of a negative floors in gcc, as floor_q14 does) */
+  gt_pos p0 = o0 + (gt_pos)(((int64_t)tout * d0) >> 14);
+  gt_pos p1 = o1 + (gt_pos)(((int64_t)tout * d1) >> 14);
+  gt_pos p2 = o2 + (gt_pos)(((int64_t)tout * d2) >> 14);
+  gt_oct_path *path = &w->path;
+  unsigned k = path->len;
+  if (w->exact) {
+    const gt_oct_level *v = &path->level[k - 1];
+    unsigned exits = (t0 == tout) | (t1 == tout) << 1 | (t2 == tout) << 2;
+    int in_root;
+    if (exits == 1u || exits == 2u || exits == 4u) { /* through a face */
+      int a = exits == 1u ? 0 : exits == 2u ? 1 : 2;
+      gt_pos pa = a == 0 ? p0 : a == 1 ? p1 : p2;
+      if (r->dir[a] > 0) {
+        for (; k > 1 && v->hi[a] <= pa; k--)
+          v--;
+        in_root = pa < o->hi[a];
+      } else {
+        for (; k > 1 && v->lo[a] > pa; k--)
+          v--;
+        in_root = pa >= o->lo[a];
+      }
+    } else { /* through an edge or a corner */
+      in_root = p0 >= o->lo[0] && p0 < o->hi[0] && p1 >= o->lo[1] && p1 < o->hi[1] &&
+                p2 >= o->lo[2] && p2 < o->hi[2];
+      if (in_root)
+        k = path_holding(path, k, p0, p1, p2);
+    }
+    if (in_root) {
+      w->leaf = descend(o, path, k, p0, p1, p2, w->lo, w->hi);
+      return 1;
+    }
+  }
+  gt_pos q0 = clamp_into(p0, o->lo[0], o->hi[0]), q1 = clamp_into(p1, o->lo[1], o->hi[1]),
+         q2 = clamp_into(p2, o->lo[2], o->hi[2]);
+  w->exact = q0 == p0 && q1 == p1 && q2 == p2;
+  k = path_holding(path, k, q0, q1, q2);
+  w->leaf = descend(o, path, k, q0, q1, q2, w->lo, w->hi);
+  return 1;
+}
+#endif
+
 int gt_oct_walk_next(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
                      gt_oct_walk *w) {
+#if GT_OCT_FAST_WALK
+  if (w->in_cube)
+    return walk_next_fast(o, r, texit, limit, w);
+#endif
   gt_tval tout = gt_box_exit(r, w->lo, w->hi);
   if (tout <= w->t) {
     w->stalled = 1;

@@ -61,6 +61,14 @@ int gt_oct_build(gt_octree *t, uint8_t *mem, uint32_t cap, gt_oct_get get, void 
 /* The leaf holding point p (clamped into the root box) and its box. */
 const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[3], gt_pos hi[3]);
 
+/* The host's fixed build walks from leaf to leaf in one function
+ * (gt_oct_walk_next, gt_octree.c): the same leaves. */
+#if GT_HOST_FAST && !GT_REFERENCE && defined(__SIZEOF_INT128__)
+#define GT_OCT_FAST_WALK 1
+#else
+#define GT_OCT_FAST_WALK 0
+#endif
+
 #if GT_HOST_FAST
 /* The host's leaf walk keeps the path to the last leaf it found: the next
  * point of the walk (just past that leaf) is found by descending from the
@@ -69,9 +77,12 @@ const gt_oct_cell *gt_oct_leaf(const gt_octree *t, const gt_pos p[3], gt_pos lo[
  * same leaf and box as gt_oct_leaf. len = 0 (a new walk) starts at the
  * root. */
 typedef struct {
+  const gt_oct_cell *cell;
+  gt_pos lo[3], hi[3]; /* its box */
+} gt_oct_level;
+typedef struct {
   unsigned len; /* cells on the path, the root first */
-  const gt_oct_cell *cell[GT_OCT_DEPTH + 1];
-  gt_pos lo[GT_OCT_DEPTH + 1][3], hi[GT_OCT_DEPTH + 1][3];
+  gt_oct_level level[GT_OCT_DEPTH + 1];
 } gt_oct_path;
 
 const gt_oct_cell *gt_oct_leaf_along(const gt_octree *t, gt_oct_path *path, const gt_pos p[3],
@@ -98,6 +109,14 @@ typedef struct {
 #if GT_HOST_FAST
   gt_oct_path path; /* the host finds the next leaf from the last one's path */
 #endif
+#if GT_OCT_FAST_WALK
+  uint8_t in_cube;     /* the root box lies in the cube (as every node's does) */
+  uint8_t exact;       /* the leaf holds the ray's point at t itself, unclamped */
+  uint8_t recip_ready; /* the fields below are this ray's (gt_octree.c) */
+  uint64_t recip[3];   /* per axis: ceil(2^64 / |d|) */
+  uint32_t ones[3], never[3], round[3];
+  int32_t least[3];
+#endif
 } gt_oct_walk;
 
 /* The walk from t, whose point p the caller has found inside the root box. */
@@ -105,6 +124,11 @@ static inline void gt_oct_walk_start(const gt_octree *o, gt_tval t, const gt_pos
                                      gt_oct_walk *w) {
   w->t = t;
   w->stalled = 0;
+#if GT_OCT_FAST_WALK
+  w->in_cube = o->lo[0] >= 0 && o->lo[1] >= 0 && o->lo[2] >= 0 && o->hi[0] <= GT_CUBE &&
+               o->hi[1] <= GT_CUBE && o->hi[2] <= GT_CUBE;
+  w->recip_ready = 0;
+#endif
 #if GT_HOST_FAST
   w->path.len = 0;
   w->leaf = gt_oct_leaf_along(o, &w->path, p, w->lo, w->hi);

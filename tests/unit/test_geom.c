@@ -46,6 +46,7 @@
 #include <string.h>
 
 #include "gt_geom.h"
+#include "gt_octree.h"
 #include "gt_pack.h"
 #include "gt_shade.h"
 #include "gt_test.h"
@@ -1381,6 +1382,114 @@ static void test_cone_reach(void) {
 }
 #endif
 
+#if GT_OPT_OCTREE
+/* ------------------------------------------------------------ octree walk */
+
+/* The leaf walk (gt_oct_walk_start/next: on the host a fused form that
+ * multiplies by reciprocals and climbs the path only along the axes the
+ * ray leaves through) against its definition: the leaf holding the point
+ * at each exit, found from the root (gt_oct_leaf), with gt_box_exit and
+ * gt_point_at; the same leaves, times and stall, step for step. Trees over
+ * random spheres in the whole cube (a 1x1 array's node) and in volumes of
+ * other array shapes; walks that end at the volume's exit, at a limit, or
+ * run on past the volume (clamped points, then a stall). */
+#define WALK_SURFS 400
+static gt_surface walk_surf[WALK_SURFS];
+static uint8_t walk_mem[1u << 22];
+
+static const gt_surface *walk_get(void *ctx, uint32_t i, gt_surface *buf) {
+  (void)ctx;
+  (void)buf;
+  return &walk_surf[i];
+}
+
+static void test_oct_walk(void) {
+  long walks = 0, steps = 0, beyond = 0, stalls = 0, bad = 0;
+  for (int tree = 0; tree < 40; tree++) {
+    gt_pos lo[3], hi[3];
+    for (int a = 0; a < 3; a++) {
+      unsigned n = tree % 4 == 0 ? 1 : 1 + rnd(10), k = rnd(n);
+      lo[a] = gt_cell_lo(k, n);
+      hi[a] = gt_cell_lo(k + 1, n);
+    }
+    uint32_t ns = 20 + rnd(WALK_SURFS - 20);
+    for (uint32_t i = 0; i < ns; i++) {
+      gt_surface *s = &walk_surf[i];
+      memset(s, 0, sizeof *s);
+      s->kind = GT_SURF_SPHERE;
+      s->id = i;
+      for (int a = 0; a < 3; a++)
+        s->center[a] =
+            (gt_coord)rnd_range(lo[a] < 500 ? 0 : lo[a] - 500, hi[a] > 65035 ? 65535 : hi[a] + 500);
+      s->radius = (gt_coord)(30 + rnd(rnd(4) ? 800 : 6000));
+    }
+    gt_octree t;
+    GT_CHECK(gt_oct_build(&t, walk_mem, sizeof walk_mem, walk_get, 0, ns, lo, hi, GT_OCT_DEPTH) ==
+                 GT_OK,
+             "tree %d does not fit", tree);
+    for (int i = 0; i < 4000; i++) {
+      gt_coord o[3];
+      gt_dirc d[3];
+      gt_ray r;
+      for (int a = 0; a < 3; a++)
+        o[a] = (gt_coord)rnd_range(lo[a], hi[a] - 1);
+      rand_dir(d);
+      if (rnd(8) == 0)
+        d[rnd(3)] = 0;
+      ray_init(&r, o, d);
+      gt_tval t0 = rnd(4) ? 0 : (gt_tval)rnd(3000), texit = gt_box_exit(&r, lo, hi);
+      gt_pos p[3];
+      gt_point_at(&r, t0, p);
+      int inside = 1;
+      for (int a = 0; a < 3; a++)
+        inside &= p[a] >= lo[a] && p[a] < hi[a];
+      if (!inside || t0 >= texit)
+        continue;
+      int past = rnd(4) == 0; /* on past the volume's exit */
+      if (past)
+        texit = 0x7FFFFFFF;
+      gt_tval limit = rnd(4) == 0 ? t0 + (gt_tval)rnd(40000) : texit;
+      gt_oct_walk w;
+      gt_oct_walk_start(&t, t0, p, &w);
+      gt_pos blo[3], bhi[3];
+      const gt_oct_cell *leaf = gt_oct_leaf(&t, p, blo, bhi);
+      gt_tval tr = t0;
+      int ok = 1, more = 1, n = 0;
+      walks++;
+      while (ok && more && n++ < 100000) {
+        ok = w.leaf == leaf && w.t == tr;
+        for (int a = 0; a < 3; a++)
+          ok &= w.lo[a] == blo[a] && w.hi[a] == bhi[a];
+        gt_tval tout = gt_box_exit(&r, blo, bhi);
+        int stall = tout <= tr, go = !stall && tout < texit && tout <= limit;
+        more = gt_oct_walk_next(&t, &r, texit, limit, &w);
+        ok &= more == go && w.stalled == stall;
+        if (go) {
+          gt_point_at(&r, tout, p);
+          for (int a = 0; a < 3; a++)
+            beyond += p[a] < lo[a] || p[a] >= hi[a];
+          leaf = gt_oct_leaf(&t, p, blo, bhi);
+          tr = tout;
+          steps++;
+        }
+        stalls += stall;
+      }
+      if (!ok && !bad++)
+        GT_CHECK(0, "tree %d: ray %u %u %u dir %d %d %d from t %ld: step %d differs", tree, o[0],
+                 o[1], o[2], d[0], d[1], d[2], (long)t0, n);
+    }
+  }
+  fprintf(stderr,
+          "test_geom: octree walk: %ld walks, %ld steps (%ld points past the volume), %ld stalls, "
+          "%ld differ\n",
+          walks, steps, beyond, stalls, bad);
+  GT_CHECK(bad == 0, "%ld walks differ from the definition", bad);
+  GT_CHECK(walks > 50000 && steps > 4 * walks && beyond > 1000 && stalls > 1000,
+           "too little walked (%ld walks, %ld steps, %ld past, %ld stalls)", walks, steps, beyond,
+           stalls);
+}
+#endif
+
 /* --------------------------------------------- distance_to, direction_to */
 
 /* max over components of |d - 2^14 v/|v|| in LSB */
@@ -2189,6 +2298,9 @@ int main(void) {
   GT_RUN(test_box_exit);
 #if GT_CONE_REACH
   GT_RUN(test_cone_reach);
+#endif
+#if GT_OPT_OCTREE
+  GT_RUN(test_oct_walk);
 #endif
   GT_TEST_EXIT();
 }
