@@ -138,6 +138,21 @@ int gt_hit_polygon(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *
   if (den == 0)
     return 0;
   gt_wide num = (gt_wide)s->offset - k_dot_coord(s->normal, r->origin);
+#if GT_HOST_FAST && !GT_REFERENCE
+  /* The host's form: tt = trunc(num 2^14 / den) is in range (k_t_ok: tmin
+   * < tt <= GT_T_MAX) exactly when num and den have one sign and
+   * (tmin + 1) |den| <= |num 2^14| < (GT_T_MAX + 1) |den|: decided by
+   * multiplies (below 2^51), so the division is made only for a t that
+   * counts, not for the planes behind the ray or beyond reach (half the
+   * tests). */
+  if (tmin >= 0) {
+    int64_t nq = num * GT_DIR_ONE;
+    uint64_t an = (uint64_t)(nq < 0 ? -nq : nq), ad = (uint64_t)(den < 0 ? -(int64_t)den : den);
+    if ((nq < 0) != (den < 0) || an < (uint64_t)(tmin + 1) * ad ||
+        an >= (uint64_t)(GT_T_MAX + 1) * ad)
+      return 0;
+  }
+#endif
   gt_wide tt = k_plane_t(num, den);
   if (!k_t_ok(tt, tmin))
     return 0;
@@ -304,12 +319,88 @@ static int triangle_box_overlap(const gt_coord *const t[3], const gt_pos lo[3],
   return 1;
 }
 
+#if GT_BOX_FAST
+/* The host's form of triangle_box_overlap, the same answer: after the
+ * bounding box, a vertex in the box is a meeting found without the axes
+ * (the triangle holds it: no axis can separate); else the same axes in the same order with the same
+ * products, the box coordinates taken from t[0] once, and for an edge axis (two components, the
+ * third 0) only the two terms that are not 0. */
+static int triangle_box_overlap_fast(const gt_coord *const t[3], const gt_pos lo[3],
+                                     const gt_pos hi[3]) {
+  int32_t e[3][3], v1[3], v2[3], bl[3], bh[3];
+  for (int a = 0; a < 3; a++) {
+    int32_t t0 = t[0][a], t1 = t[1][a], t2 = t[2][a];
+    int32_t mn = t0 < t1 ? t0 : t1, mx = t0 < t1 ? t1 : t0;
+    mn = t2 < mn ? t2 : mn;
+    mx = t2 > mx ? t2 : mx;
+    if (mx < lo[a] || mn > hi[a])
+      return 0;
+  }
+  for (int i = 0; i < 3; i++)
+    if (t[i][0] >= lo[0] && t[i][0] <= hi[0] && t[i][1] >= lo[1] && t[i][1] <= hi[1] &&
+        t[i][2] >= lo[2] && t[i][2] <= hi[2])
+      return 1;
+  for (int a = 0; a < 3; a++) {
+    int32_t t0 = t[0][a], t1 = t[1][a], t2 = t[2][a];
+    v1[a] = t1 - t0;
+    v2[a] = t2 - t0;
+    e[0][a] = v1[a];
+    e[1][a] = t2 - t1;
+    e[2][a] = t0 - t2;
+    bl[a] = lo[a] - t0;
+    bh[a] = hi[a] - t0;
+  }
+  gt_wide nn[3];
+  gt_kint w[3];
+  for (int a = 0; a < 3; a++) {
+    int b = a == 2 ? 0 : a + 1, c = b == 2 ? 0 : b + 1;
+    nn[a] = k_mul(e[0][b], e[1][c]) - k_mul(e[0][c], e[1][b]);
+  }
+  k_fit_axis(nn, w);
+  if (w[0] != 0 || w[1] != 0 || w[2] != 0) {
+    int64_t p1 = k_dot3(v1, w), p2 = k_dot3(v2, w);
+    int64_t pmin = p1 < 0 ? p1 : 0, pmax = p1 > 0 ? p1 : 0, bmin = 0, bmax = 0;
+    pmin = p2 < pmin ? p2 : pmin;
+    pmax = p2 > pmax ? p2 : pmax;
+    for (int a = 0; a < 3; a++) {
+      int64_t x = k_mul(bl[a], w[a]), y = k_mul(bh[a], w[a]);
+      bmin += x < y ? x : y;
+      bmax += x < y ? y : x;
+    }
+    if (pmax < bmin || bmax < pmin)
+      return 0;
+  }
+  for (int i = 0; i < 3; i++)
+    for (int a = 0; a < 3; a++) { /* e_i x unit_a: w[a] = 0, w[b] = e_i[c], w[c] = -e_i[b] */
+      int b = a == 2 ? 0 : a + 1, c = b == 2 ? 0 : b + 1;
+      int32_t wb = e[i][c], wc = -e[i][b];
+      if (wb == 0 && wc == 0)
+        continue;
+      int64_t p1 = k_mul(v1[b], wb) + k_mul(v1[c], wc), p2 = k_mul(v2[b], wb) + k_mul(v2[c], wc);
+      int64_t pmin = p1 < 0 ? p1 : 0, pmax = p1 > 0 ? p1 : 0;
+      pmin = p2 < pmin ? p2 : pmin;
+      pmax = p2 > pmax ? p2 : pmax;
+      int64_t xb = k_mul(bl[b], wb), yb = k_mul(bh[b], wb), xc = k_mul(bl[c], wc),
+              yc = k_mul(bh[c], wc);
+      int64_t bmin = (xb < yb ? xb : yb) + (xc < yc ? xc : yc);
+      int64_t bmax = (xb < yb ? yb : xb) + (xc < yc ? yc : xc);
+      if (pmax < bmin || bmax < pmin)
+        return 0;
+    }
+  return 1;
+}
+#endif
+
 /* A polygon meets the box if one of its fan triangles (v0, vi, vi+1)
  * does: exact for triangles and convex polygons (also when rounding has
  * left their vertices slightly off one plane: each fan triangle is
  * planar), conservative for a concave polygon, whose fan covers more than
  * the polygon. Never drops a polygon that meets the box. */
+#if GT_BOX_FAST
+int gt_polygon_box_overlap_portable(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]) {
+#else
 int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]) {
+#endif
   if (!bounds_overlap(s, lo, hi))
     return 0;
   for (unsigned i = 1; i + 1 < s->nverts; i++) {
@@ -319,6 +410,33 @@ int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos
   }
   return 0;
 }
+
+#if GT_BOX_FAST
+/* The host's form: the bounding box without a branch per vertex, then the
+ * fan triangles by triangle_box_overlap_fast. */
+int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]) {
+  if (s->nverts == 3) { /* the triangle's own test has its bounding box first */
+    const gt_coord *const t[3] = {s->verts[0], s->verts[1], s->verts[2]};
+    return triangle_box_overlap_fast(t, lo, hi);
+  }
+  for (int a = 0; a < 3; a++) {
+    int32_t mn = s->verts[0][a], mx = mn;
+    for (unsigned k = 1; k < s->nverts; k++) {
+      int32_t v = s->verts[k][a];
+      mn = v < mn ? v : mn;
+      mx = v > mx ? v : mx;
+    }
+    if (mx < lo[a] || mn > hi[a])
+      return 0;
+  }
+  for (unsigned i = 1; i + 1 < s->nverts; i++) {
+    const gt_coord *const t[3] = {s->verts[0], s->verts[i], s->verts[i + 1]};
+    if (triangle_box_overlap_fast(t, lo, hi))
+      return 1;
+  }
+  return 0;
+}
+#endif
 #else
 /* Without the exact test a polygon is kept wherever its bounding box
  * meets the box: conservative (more surfaces stored, the same picture). */

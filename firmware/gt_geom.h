@@ -89,6 +89,15 @@ void gt_coord_from_pos(const gt_pos p[3], gt_coord out[3]);
  * meets the box. gt_surface_box_overlap dispatches on the kind. */
 int gt_sphere_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
 int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
+/* The host's fixed build tests polygons in a faster form with the same
+ * answers (gt_geom.c): gt_polygon_box_overlap_portable is the 68000's,
+ * kept for the tests to compare. */
+#if GT_HOST_FAST && !GT_REFERENCE && GT_OPT_EXACT_OVERLAP
+#define GT_BOX_FAST 1
+int gt_polygon_box_overlap_portable(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
+#else
+#define GT_BOX_FAST 0
+#endif
 int gt_surface_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
 
 /* Axis-aligned bounding box of a surface (for cones, of its end discs,

@@ -187,8 +187,22 @@ int gt_oct_build(gt_octree *t, uint8_t *mem, uint32_t cap, gt_oct_get get, void 
 #endif
 #if GT_REFERENCE
 #define WALK_MID mid_of
-#else /* mid_of for lo <= hi */
+#define WALK_PICK(up, m, lo, hi)                                                                   \
+  do {                                                                                             \
+    (lo) = (up) ? (m) : (lo);                                                                      \
+    (hi) = (up) ? (hi) : (m);                                                                      \
+  } while (0)
+#else
+/* mid_of for lo <= hi */
 #define WALK_MID(lo, hi) ((lo) + (gt_pos)((uint32_t)((hi) - (lo)) >> 1))
+/* the half of [lo, hi) split at m that the point is in (up: the upper),
+ * by masks: which half is a coin toss, a branch would miss half the time */
+#define WALK_PICK(up, m, lo, hi)                                                                   \
+  do {                                                                                             \
+    int32_t ones_ = -(int32_t)(up);                                                                \
+    (lo) ^= ((lo) ^ (m)) & ones_;                                                                  \
+    (hi) = (m) ^ (((m) ^ (hi)) & ones_);                                                           \
+  } while (0)
 #endif
 
 /* The path's first k levels, the root's made if k = 0 */
@@ -239,33 +253,17 @@ WALK_INLINE const gt_oct_cell *descend(const gt_octree *t, gt_oct_path *path, un
   gt_pos h0 = v->hi[0], h1 = v->hi[1], h2 = v->hi[2];
   unsigned mask;
   while ((mask = c->mask) != 0) {
-    unsigned ci;
-    if (mask == 7u) { /* every axis split (a near cube) */
-      gt_pos m0 = WALK_MID(l0, h0), m1 = WALK_MID(l1, h1), m2 = WALK_MID(l2, h2);
-      unsigned u0 = q0 >= m0, u1 = q1 >= m1, u2 = q2 >= m2;
-      l0 = u0 ? m0 : l0;
-      h0 = u0 ? h0 : m0;
-      l1 = u1 ? m1 : l1;
-      h1 = u1 ? h1 : m1;
-      l2 = u2 ? m2 : l2;
-      h2 = u2 ? h2 : m2;
-      ci = u0 | u1 << 1 | u2 << 2;
-    } else {
-      /* an axis that is not split is "split" at its lower end, where the
-       * point (in the box) is always above, so its bounds stay */
-      gt_pos m0 = mask & 1u ? WALK_MID(l0, h0) : l0;
-      gt_pos m1 = mask & 2u ? WALK_MID(l1, h1) : l1;
-      gt_pos m2 = mask & 4u ? WALK_MID(l2, h2) : l2;
-      unsigned u0 = q0 >= m0, u1 = q1 >= m1, u2 = q2 >= m2;
-      l0 = u0 ? m0 : l0;
-      h0 = u0 ? h0 : m0;
-      l1 = u1 ? m1 : l1;
-      h1 = u1 ? h1 : m1;
-      l2 = u2 ? m2 : l2;
-      h2 = u2 ? h2 : m2;
-      ci = packed[mask][(u0 | u1 << 1 | u2 << 2) & mask];
-    }
-    c = (const gt_oct_cell *)(const void *)(base + c->first) + ci;
+    /* an axis that is not split is "split" at its lower end, where the
+     * point (in the box) is always above, so its bounds stay */
+    gt_pos m0 = mask & 1u ? WALK_MID(l0, h0) : l0;
+    gt_pos m1 = mask & 2u ? WALK_MID(l1, h1) : l1;
+    gt_pos m2 = mask & 4u ? WALK_MID(l2, h2) : l2;
+    unsigned u0 = q0 >= m0, u1 = q1 >= m1, u2 = q2 >= m2;
+    WALK_PICK(u0, m0, l0, h0);
+    WALK_PICK(u1, m1, l1, h1);
+    WALK_PICK(u2, m2, l2, h2);
+    c = (const gt_oct_cell *)(const void *)(base + c->first) +
+        packed[mask][(u0 | u1 << 1 | u2 << 2) & mask];
     if (k <= GT_OCT_DEPTH) {
       gt_oct_level *n = &path->level[k++];
       n->cell = c;

@@ -45,6 +45,7 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "gt_contain.h"
 #include "gt_geom.h"
 #include "gt_octree.h"
 #include "gt_pack.h"
@@ -1382,6 +1383,120 @@ static void test_cone_reach(void) {
 }
 #endif
 
+/* gt_hit_polygon's range test (the host decides it by multiplies before
+ * dividing) against its definition: trunc((offset - n.o) 2^14 / n.d) in
+ * (tmin, GT_T_MAX], *t set only then, the fan test on the point there; on
+ * planes placed so that t falls on either side of tmin and of GT_T_MAX, in
+ * front of the ray and behind it, for several tmin. */
+static void test_polygon_t_range(void) {
+  long cases = 0, in_range = 0, edges = 0, bad = 0;
+  for (long i = 0; i < 400000; i++) {
+    test_poly P;
+    gt_ray r;
+    gt_coord o[3];
+    gt_dirc d[3];
+    rand_poly(&P);
+    rand_origin(o);
+    rand_dir(d);
+    ray_init(&r, o, d);
+    gt_surface *s = &P.s;
+    int64_t den = 0, no = 0;
+    for (int a = 0; a < 3; a++) {
+      den += (int64_t)s->normal[a] * d[a];
+      no += (int64_t)s->normal[a] * o[a];
+    }
+    gt_tval tmin = rnd(3) ? GT_T_EPS : rnd(2) ? 0 : (gt_tval)rnd(70000);
+    int64_t want_t = rnd(4) == 0   ? rnd_range(-3000000, 3000000)
+                     : rnd(2) == 0 ? (int64_t)tmin + rnd_range(-2, 2)
+                                   : (int64_t)GT_T_MAX + rnd_range(-2, 2);
+    int64_t off = no + want_t * den / 16384 + rnd_range(-3, 3);
+    if (off < INT32_MIN || off > INT32_MAX)
+      continue;
+    s->offset = (int32_t)off;
+    gt_tval t = -7, want = -7;
+    int hit = gt_hit_polygon(&r, s, tmin, &t), want_hit = 0;
+    if (den != 0) {
+      int64_t tt = ((s->offset - no) * 16384) / den;
+      edges += tt == tmin || tt == tmin + 1 || tt == GT_T_MAX || tt == GT_T_MAX + 1;
+      if (tt > tmin && tt <= GT_T_MAX) {
+        gt_pos p[3];
+        want = (gt_tval)tt;
+        gt_point_at(&r, want, p);
+        uint16_t pu = (uint16_t)(p[s->axis_u] < 0       ? 0
+                                 : p[s->axis_u] > 65535 ? 65535
+                                                        : p[s->axis_u]);
+        uint16_t pv = (uint16_t)(p[s->axis_v] < 0       ? 0
+                                 : p[s->axis_v] > 65535 ? 65535
+                                                        : p[s->axis_v]);
+        want_hit = gt_fan_contains((const uint16_t(*)[3])s->verts, s->nverts, s->axis_u, s->axis_v,
+                                   pu, pv);
+        in_range++;
+      }
+    }
+    cases++;
+    if ((hit != want_hit || t != want) && !bad++)
+      GT_CHECK(
+          0, "ray %u %u %u dir %d %d %d, n %d %d %d offset %ld, tmin %ld: %d t %ld, want %d t %ld",
+          o[0], o[1], o[2], d[0], d[1], d[2], s->normal[0], s->normal[1], s->normal[2],
+          (long)s->offset, (long)tmin, hit, (long)t, want_hit, (long)want);
+  }
+  fprintf(stderr,
+          "test_geom: polygon t range: %ld cases, %ld in range, %ld at a bound of it, %ld differ\n",
+          cases, in_range, edges, bad);
+  GT_CHECK(bad == 0, "%ld cases differ from the definition", bad);
+  GT_CHECK(in_range > cases / 10 && edges > cases / 20,
+           "too few cases in range (%ld) or at its bounds (%ld)", in_range, edges);
+}
+
+#if GT_BOX_FAST
+/* The host's polygon-box test (gt_polygon_box_overlap) against the
+ * 68000's (gt_polygon_box_overlap_portable), which the octree's lists
+ * depend on answer for answer: on lattice polygons and boxes, where
+ * vertices on the box, edges through its corners and projections that
+ * just touch are common, and on large spread-out ones. */
+static void test_box_overlap_forms(void) {
+  long cases = 0, met = 0, differ = 0;
+  static gt_coord verts[6][3];
+  for (long i = 0; i < 2000000; i++) {
+    int lattice = i % 4 != 0;
+    int32_t span = lattice ? 12 : 65535, scale = lattice ? (int32_t)(1 + rnd(3000)) : 1;
+    gt_pos lo[3], hi[3];
+    for (int a = 0; a < 3; a++) {
+      int32_t x = rnd_range(0, span), y = rnd_range(0, span);
+      lo[a] = (x < y ? x : y) * scale - (lattice ? 0 : GT_STORE_MARGIN);
+      hi[a] = (x < y ? y : x) * scale;
+    }
+    int n = rnd(4) ? 3 : 4 + (int)rnd(3);
+    for (int k = 0; k < n; k++)
+      for (int a = 0; a < 3; a++) {
+        int32_t v = rnd_range(0, span) * scale;
+        verts[k][a] = (gt_coord)(v > 65535 ? 65535 : v);
+      }
+    gt_surface s;
+    memset(&s, 0, sizeof s);
+    s.kind = GT_SURF_POLYGON;
+    s.nverts = (uint8_t)n;
+    s.verts = verts;
+    int got = gt_polygon_box_overlap(&s, lo, hi),
+        want = gt_polygon_box_overlap_portable(&s, lo, hi);
+    cases++;
+    met += want;
+    if (got != want && !differ++)
+      GT_CHECK(0,
+               "polygon of %d (%u %u %u, %u %u %u, %u %u %u), box %ld..%ld %ld..%ld %ld..%ld: %d, "
+               "the 68000's form %d",
+               n, verts[0][0], verts[0][1], verts[0][2], verts[1][0], verts[1][1], verts[1][2],
+               verts[2][0], verts[2][1], verts[2][2], (long)lo[0], (long)hi[0], (long)lo[1],
+               (long)hi[1], (long)lo[2], (long)hi[2], got, want);
+  }
+  fprintf(stderr, "test_geom: box overlap forms: %ld cases, %ld meet, %ld differ\n", cases, met,
+          differ);
+  GT_CHECK(differ == 0, "%ld cases differ from the 68000's form", differ);
+  GT_CHECK(met > cases / 10 && met < cases - cases / 10, "one answer only (%ld of %ld meet)", met,
+           cases);
+}
+#endif
+
 #if GT_OPT_OCTREE
 /* ------------------------------------------------------------ octree walk */
 
@@ -2301,6 +2416,10 @@ int main(void) {
 #endif
 #if GT_OPT_OCTREE
   GT_RUN(test_oct_walk);
+#endif
+  GT_RUN(test_polygon_t_range);
+#if GT_BOX_FAST
+  GT_RUN(test_box_overlap_forms);
 #endif
   GT_TEST_EXIT();
 }
