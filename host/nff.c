@@ -142,7 +142,7 @@ static int gt_nff_eof_line(const gt_nff_parser *P) {
 }
 
 static int gt_nff_getc(gt_nff_parser *P) {
-  int c = getc(P->fp);
+  int c = getc_unlocked(P->fp); /* the parser's own stream: no lock per byte */
   if (c == EOF) {
     if (ferror(P->fp)) {
       int e = errno;
@@ -300,6 +300,36 @@ static int gt_nff_eof_in(gt_nff_parser *P, int vertex, const char *what) {
                       P->ent_line, f);
 }
 
+/* The common token, [+-]digits[.digits] with at most 15 digits and no
+   exponent, without strtod (a tenth of its time): its digits as an integer
+   m < 10^15 < 2^53 and its f <= 15 decimals make two exact doubles, and
+   one division m / 10^f rounds correctly, as strtod does (Clinger 1990).
+   Returns 0 for any other token, which strtod then reads. */
+int gt_nff_plain_decimal(const char *t, double *out) {
+  static const double pow10[16] = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                   1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
+  int neg = *t == '-', digits = 0, decimals = -1;
+  uint64_t m = 0;
+  if (*t == '-' || *t == '+')
+    t++;
+  for (; *t; t++) {
+    if (*t == '.' && decimals < 0) {
+      decimals = 0;
+      continue;
+    }
+    if (*t < '0' || *t > '9' || ++digits > 15)
+      return 0;
+    m = m * 10 + (uint64_t)(*t - '0');
+    if (decimals >= 0)
+      decimals++;
+  }
+  if (digits == 0)
+    return 0;
+  double v = (double)m / pow10[decimals < 0 ? 0 : decimals];
+  *out = neg ? -v : v;
+  return 1;
+}
+
 /* Reads one number for field 'what' (of vertex 'vertex' if > 0) of the
    current entity. The whole token must be a finite decimal number. */
 static int gt_nff_num(gt_nff_parser *P, int vertex, const char *what, double *out) {
@@ -312,6 +342,8 @@ static int gt_nff_num(gt_nff_parser *P, int vertex, const char *what, double *ou
   if (rc == 0)
     return gt_nff_eof_in(P, vertex, what);
   P->num_line = P->tok_line;
+  if (gt_nff_plain_decimal(P->tok, out))
+    return 0;
   errno = 0;
   v = strtod(P->tok, &end);
   if (end == P->tok || *end != '\0') {

@@ -85,6 +85,11 @@ int gt_nff_degenerate(double (*v)[3], int n, int *too_big);
    Errors found at end of file (truncated primitive, missing 'v') carry the
    number of the last line of the file, or line 0 for an empty file.
    err may be NULL or errcap 0, in which case no message is written. */
+/* A number token [+-]digits[.digits] of at most 15 digits read without
+   strtod, to the same double; 0 (and *out untouched) for any other token.
+   The loader's fast path (exported for the tests). */
+int gt_nff_plain_decimal(const char *t, double *out);
+
 int gt_nff_load(const char *path, gt_nff_scene *scene, char *err, size_t errcap);
 
 /* n contiguous vec3 slots from the scene's vertex pool, which gt_nff_free

@@ -24,6 +24,7 @@
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -933,6 +934,63 @@ static void test_nff_fuzz(void) {
   GT_CHECK(fails > 0 && loads > 0, "fuzzing did not exercise both outcomes");
 }
 
+/* The loader reads the common number tokens without strtod: to the very
+ * same double (bit for bit, signed zeros too), and only those. */
+static void test_nff_plain_decimal(void) {
+  long fast = 0, other = 0, bad = 0;
+  char tok[40];
+  for (long i = 0; i < 3000000; i++) {
+    size_t n = 0;
+    unsigned r = (unsigned)gt_test_rand64();
+    if (r % 3 == 0)
+      tok[n++] = r % 2 ? '-' : '+';
+    int len = 1 + (int)(gt_test_rand64() % 18), dot = (int)(gt_test_rand64() % (len + 2)) - 1;
+    for (int k = 0; k < len; k++) {
+      if (k == dot)
+        tok[n++] = '.';
+      uint64_t x = gt_test_rand64() % 40;
+      tok[n++] = x < 36    ? (char)('0' + x % 10)
+                 : x == 36 ? '.'
+                 : x == 37 ? 'e'
+                 : x == 38 ? '1'
+                           : '0';
+    }
+    tok[n] = '\0';
+    double got = 12345.0, want;
+    char *end;
+    int ok = gt_nff_plain_decimal(tok, &got);
+    want = strtod(tok, &end);
+    if (ok) {
+      fast++;
+      if (*end != '\0' || memcmp(&got, &want, sizeof got) != 0)
+        if (!bad++)
+          GT_CHECK(0, "%s: %.17g, strtod %.17g", tok, got, want);
+    } else {
+      other++;
+      if (got != 12345.0 && !bad++)
+        GT_CHECK(0, "%s: not taken, but the result was written", tok);
+    }
+  }
+  static const char *const taken[] = {
+      "0",        "-0",     "+7", "1.", ".5", "-.5", "123456789012345", "0.00000000000001",
+      "-3.14159", "1000000"};
+  static const char *const left[] = {
+      "1e5", "1234567890123456", "0x10", "-", ".", "1.2.3", "nan", "inf", "+-1", ""};
+  for (size_t k = 0; k < sizeof taken / sizeof *taken; k++) {
+    double v;
+    GT_CHECK(gt_nff_plain_decimal(taken[k], &v) && v == strtod(taken[k], NULL), "%s not read",
+             taken[k]);
+  }
+  for (size_t k = 0; k < sizeof left / sizeof *left; k++) {
+    double v;
+    GT_CHECK(!gt_nff_plain_decimal(left[k], &v), "%s read", left[k]);
+  }
+  fprintf(stderr, "test_nff: plain decimals: %ld read without strtod, %ld left to it, %ld wrong\n",
+          fast, other, bad);
+  GT_CHECK(bad == 0, "%ld tokens read wrong", bad);
+  GT_CHECK(fast > 500000 && other > 500000, "too few of either kind (%ld, %ld)", fast, other);
+}
+
 int main(void) {
   GT_RUN(test_nff_spd_files_listed);
   GT_RUN(test_nff_spd_counts);
@@ -951,5 +1009,6 @@ int main(void) {
   GT_RUN(test_nff_long_lines);
   GT_RUN(test_nff_out_of_memory);
   GT_RUN(test_nff_fuzz);
+  GT_RUN(test_nff_plain_decimal);
   GT_TEST_EXIT();
 }
