@@ -360,6 +360,92 @@ static inline uint32_t exit_on(const gt_oct_walk *w, int a, int32_t dist) {
   return (dist >= w->least[a] ? t : 0u) | w->never[a];
 }
 
+/* A tree whose root box is a cube of side 2^S at multiples of 2^S (a node
+ * of an array of 1, 2, 4 ... nodes per axis: the whole scene's cube on
+ * one node): build splits a cell on every axis or none (its sides are
+ * equal), so the cell at depth j is a cube of side 2^(S - j) at multiples
+ * of it (mid_of halves it exactly). Then the point's bit S - j - 1 on
+ * each axis picks the child, and the cells of the path that hold a point
+ * are those above the depth at which it parts from the leaf: a cell of
+ * side 2^s holds it on axis a exactly when they agree above bit s, so the
+ * highest bit b in which the point differs from the leaf's corner keeps
+ * the S - b cells of side above 2^b, on every axis at once, without a
+ * climb. The descent keeps only the cells (no boxes). Same leaves as
+ * gt_oct_leaf_along. */
+static unsigned cube_root(const gt_octree *o) {
+  uint32_t side = (uint32_t)(o->hi[0] - o->lo[0]);
+  if (side == 0 || (side & (side - 1)) || (uint32_t)(o->hi[1] - o->lo[1]) != side ||
+      (uint32_t)(o->hi[2] - o->lo[2]) != side)
+    return 0;
+  for (int a = 0; a < 3; a++)
+    if (o->lo[a] < 0 || ((uint32_t)o->lo[a] & (side - 1)))
+      return 0;
+  return (unsigned)__builtin_ctz(side);
+}
+
+/* From level k - 1 of the path (it holds q, in the root box) down to the
+ * leaf that holds q; 0 (the path cut back to k - 1 levels) at a cell that
+ * splits on fewer than all axes, which build does not make in a cube */
+WALK_INLINE const gt_oct_cell *descend_cube(const gt_octree *t, gt_oct_walk *w, unsigned k,
+                                            gt_pos q0, gt_pos q1, gt_pos q2) {
+  gt_oct_path *path = &w->path;
+  const uint8_t *base = t->base;
+  const gt_oct_cell *c = path->level[k - 1].cell;
+  uint32_t m = 1u << (w->cube_sh - (k - 1)); /* its side */
+  unsigned mask;
+  while ((mask = c->mask) != 0) {
+    if (mask != 7u || k > GT_OCT_DEPTH) {
+      path->len = k;
+      return 0;
+    }
+    m >>= 1;
+    unsigned ci =
+        ((uint32_t)q0 & m ? 1u : 0u) | ((uint32_t)q1 & m ? 2u : 0u) | ((uint32_t)q2 & m ? 4u : 0u);
+    c = (const gt_oct_cell *)(const void *)(base + c->first) + ci;
+    path->level[k++].cell = c;
+  }
+  path->len = k;
+  w->leaf_side = m;
+  w->lo[0] = (gt_pos)((uint32_t)q0 & ~(m - 1u));
+  w->lo[1] = (gt_pos)((uint32_t)q1 & ~(m - 1u));
+  w->lo[2] = (gt_pos)((uint32_t)q2 & ~(m - 1u));
+  w->hi[0] = w->lo[0] + (gt_pos)m;
+  w->hi[1] = w->lo[1] + (gt_pos)m;
+  w->hi[2] = w->lo[2] + (gt_pos)m;
+  return c;
+}
+
+/* The path cut to the cells that hold q (in the root box) on axis a */
+WALK_INLINE unsigned keep_cube(const gt_oct_walk *w, int a, gt_pos q, unsigned k) {
+  uint32_t diff = (uint32_t)q ^ (uint32_t)w->lo[a];
+  unsigned j = w->cube_sh - (31u - (unsigned)__builtin_clz(diff | 1u));
+  return diff >= w->leaf_side && j < k ? j : k;
+}
+
+/* The walk leaves the cube form (never, with build's trees): the path from
+ * the root in gt_oct_leaf_along's form */
+static const gt_oct_cell *leave_cube(const gt_octree *o, gt_oct_walk *w, gt_pos q0, gt_pos q1,
+                                     gt_pos q2) {
+  gt_pos q[3] = {q0, q1, q2};
+  w->cube_sh = 0;
+  w->path.len = 0;
+  w->exact = 0;
+  return gt_oct_leaf_along(o, &w->path, q, w->lo, w->hi);
+}
+
+int gt_oct_walk_first_cube(const gt_octree *o, const gt_pos p[3], gt_oct_walk *w) {
+  w->cube_sh = (uint8_t)(w->in_cube ? cube_root(o) : 0);
+  if (!w->cube_sh)
+    return 0;
+  gt_pos q0 = clamp_into(p[0], o->lo[0], o->hi[0]), q1 = clamp_into(p[1], o->lo[1], o->hi[1]),
+         q2 = clamp_into(p[2], o->lo[2], o->hi[2]);
+  w->path.level[0].cell = (const gt_oct_cell *)(const void *)o->base;
+  w->leaf = descend_cube(o, w, 1, q0, q1, q2);
+  if (!w->leaf)
+    w->leaf = leave_cube(o, w, q0, q1, q2);
+  return 1;
+}
+
 /* The host's walk: the exit (as gt_box_exit's, with the ray's divisions
  * turned into multiplies once per ray), the point there (gt_point_at) and
  * the next leaf (gt_oct_leaf_along) in one function: the same exit, point
@@ -394,6 +480,17 @@ static int walk_next_fast(const gt_octree *o, const gt_ray *r, gt_tval texit, gt
   gt_pos p0 = o0 + (gt_pos)(((int64_t)tout * d0) >> 14);
   gt_pos p1 = o1 + (gt_pos)(((int64_t)tout * d1) >> 14);
   gt_pos p2 = o2 + (gt_pos)(((int64_t)tout * d2) >> 14);
+  if (w->cube_sh) {
+    gt_pos q0 = clamp_into(p0, o->lo[0], o->hi[0]), q1 = clamp_into(p1, o->lo[1], o->hi[1]),
+           q2 = clamp_into(p2, o->lo[2], o->hi[2]);
+    unsigned k = keep_cube(w, 0, q0, w->path.len);
+    k = keep_cube(w, 1, q1, k);
+    k = keep_cube(w, 2, q2, k);
+    w->leaf = descend_cube(o, w, k, q0, q1, q2);
+    if (!w->leaf)
+      w->leaf = leave_cube(o, w, q0, q1, q2);
+    return 1;
+  }
   gt_oct_path *path = &w->path;
   unsigned k = path->len;
   if (w->exact) {

@@ -100,7 +100,7 @@ static inline const uint16_t *gt_oct_refs(const gt_octree *t, const gt_oct_cell 
  * that exit (gt_box_exit is exact). The node's search (gt_node.c) and the
  * lean pass counter (host/gt_analyze.c) both walk with these, so they stop
  * at the same leaf. */
-typedef struct {
+typedef struct gt_oct_walk_s {
   const gt_oct_cell *leaf; /* the current leaf */
   gt_pos lo[3], hi[3];     /* its box */
   gt_tval t;               /* where the ray's point enters it */
@@ -110,6 +110,8 @@ typedef struct {
   gt_oct_path path; /* the host finds the next leaf from the last one's path */
 #endif
 #if GT_OCT_FAST_WALK
+  uint8_t cube_sh;     /* S if the root box is a cube of side 2^S at multiples of it, else 0 */
+  uint32_t leaf_side;  /* then the leaf's side (the path keeps only cells) */
   uint8_t in_cube;     /* the root box lies in the cube (as every node's does) */
   uint8_t exact;       /* the leaf holds the ray's point at t itself, unclamped */
   uint8_t recip_ready; /* the fields below are this ray's (gt_octree.c) */
@@ -118,6 +120,13 @@ typedef struct {
   int32_t least[3];
 #endif
 } gt_oct_walk;
+
+#if GT_OCT_FAST_WALK
+struct gt_oct_walk_s;
+/* The first leaf of a walk in a tree whose root box is a cube of side 2^S
+ * at multiples of it (gt_octree.c); 0 for any other tree. */
+int gt_oct_walk_first_cube(const gt_octree *o, const gt_pos p[3], struct gt_oct_walk_s *w);
+#endif
 
 /* The walk from t, whose point p the caller has found inside the root box. */
 static inline void gt_oct_walk_start(const gt_octree *o, gt_tval t, const gt_pos p[3],
@@ -128,6 +137,8 @@ static inline void gt_oct_walk_start(const gt_octree *o, gt_tval t, const gt_pos
   w->in_cube = o->lo[0] >= 0 && o->lo[1] >= 0 && o->lo[2] >= 0 && o->hi[0] <= GT_CUBE &&
                o->hi[1] <= GT_CUBE && o->hi[2] <= GT_CUBE;
   w->recip_ready = 0;
+  if (gt_oct_walk_first_cube(o, p, w))
+    return;
 #endif
 #if GT_HOST_FAST
   w->path.len = 0;

@@ -1519,13 +1519,26 @@ static const gt_surface *walk_get(void *ctx, uint32_t i, gt_surface *buf) {
 }
 
 static void test_oct_walk(void) {
-  long walks = 0, steps = 0, beyond = 0, stalls = 0, bad = 0;
-  for (int tree = 0; tree < 40; tree++) {
+  long walks = 0, steps = 0, beyond = 0, stalls = 0, bad = 0, pow2 = 0, left = 0;
+  for (int tree = 0; tree < 41; tree++) {
     gt_pos lo[3], hi[3];
     for (int a = 0; a < 3; a++) {
       unsigned n = tree % 4 == 0 ? 1 : 1 + rnd(10), k = rnd(n);
       lo[a] = gt_cell_lo(k, n);
       hi[a] = gt_cell_lo(k + 1, n);
+    }
+    gt_octree t;
+    if (tree == 40) { /* made by hand: the cube's root split on two axes only (build never does) */
+      gt_oct_cell *c = (gt_oct_cell *)(void *)walk_mem;
+      memset(c, 0, 5 * sizeof *c);
+      c[0].first = sizeof *c;
+      c[0].mask = 3;
+      t.base = walk_mem;
+      for (int a = 0; a < 3; a++) {
+        t.lo[a] = lo[a] = 0;
+        t.hi[a] = hi[a] = 65536;
+      }
+      goto walk;
     }
     uint32_t ns = 20 + rnd(WALK_SURFS - 20);
     for (uint32_t i = 0; i < ns; i++) {
@@ -1538,10 +1551,10 @@ static void test_oct_walk(void) {
             (gt_coord)rnd_range(lo[a] < 500 ? 0 : lo[a] - 500, hi[a] > 65035 ? 65535 : hi[a] + 500);
       s->radius = (gt_coord)(30 + rnd(rnd(4) ? 800 : 6000));
     }
-    gt_octree t;
     GT_CHECK(gt_oct_build(&t, walk_mem, sizeof walk_mem, walk_get, 0, ns, lo, hi, GT_OCT_DEPTH) ==
                  GT_OK,
              "tree %d does not fit", tree);
+  walk:
     for (int i = 0; i < 4000; i++) {
       gt_coord o[3];
       gt_dirc d[3];
@@ -1566,6 +1579,9 @@ static void test_oct_walk(void) {
       gt_tval limit = rnd(4) == 0 ? t0 + (gt_tval)rnd(40000) : texit;
       gt_oct_walk w;
       gt_oct_walk_start(&t, t0, p, &w);
+#if GT_OCT_FAST_WALK
+      pow2 += w.cube_sh != 0;
+#endif
       gt_pos blo[3], bhi[3];
       const gt_oct_cell *leaf = gt_oct_leaf(&t, p, blo, bhi);
       gt_tval tr = t0;
@@ -1589,16 +1605,24 @@ static void test_oct_walk(void) {
         }
         stalls += stall;
       }
+#if GT_OCT_FAST_WALK
+      left += tree == 40 && w.cube_sh == 0;
+#endif
       if (!ok && !bad++)
         GT_CHECK(0, "tree %d: ray %u %u %u dir %d %d %d from t %ld: step %d differs", tree, o[0],
                  o[1], o[2], d[0], d[1], d[2], (long)t0, n);
     }
   }
   fprintf(stderr,
-          "test_geom: octree walk: %ld walks, %ld steps (%ld points past the volume), %ld stalls, "
-          "%ld differ\n",
-          walks, steps, beyond, stalls, bad);
+          "test_geom: octree walk: %ld walks (%ld in cubes of side 2^n), %ld steps (%ld points "
+          "past the volume), %ld stalls, %ld differ\n",
+          walks, pow2, steps, beyond, stalls, bad);
   GT_CHECK(bad == 0, "%ld walks differ from the definition", bad);
+#if GT_OCT_FAST_WALK
+  GT_CHECK(pow2 > walks / 5 && pow2 < walks - walks / 5, "%ld of %ld walks in cubes of side 2^n",
+           pow2, walks);
+  GT_CHECK(left > 1000, "%ld walks left the cube's form", left);
+#endif
   GT_CHECK(walks > 50000 && steps > 4 * walks && beyond > 1000 && stalls > 1000,
            "too little walked (%ld walks, %ld steps, %ld past, %ld stalls)", walks, steps, beyond,
            stalls);
