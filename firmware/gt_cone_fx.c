@@ -87,46 +87,109 @@ GT_NOINLINE static int64_t div18(int64_t n, int64_t dv) {
  * unit length (anything longer, from no node, takes the full kernel), 128
  * for the two comparisons; (R + 16)^2 <= 9/8 R^2 + 2304 for want of a
  * root. */
-static int cone_out_of_reach(const gt_ray *r, const gt_surface *s) {
-  typedef unsigned __int128 u128;
-  /* written out by component: the loops with rotating indices do not
-   * unroll at -O2 and cost three times the arithmetic */
+/* The early miss from what it needs of the cone, H = apex - base, |H|^2,
+ * the midpoint M of the axis (rounded down), rmax and the bound for R^2,
+ * which gt_cone_frame keeps too */
+typedef struct {
+  int64_t hx, hy, hz, hh, cx, cy, cz, mx, my, mz;
+  uint64_t reach, far;
+} cone_reach;
+
+static void reach_of(const gt_surface *s, cone_reach *c) {
   int64_t rb = s->radius, ra = gt_cone_apex_radius(s), rmax = rb > ra ? rb : ra;
   int64_t cx = s->center[0], cy = s->center[1], cz = s->center[2];
   int64_t ax = gt_cone_apex(s, 0), ay = gt_cone_apex(s, 1), az = gt_cone_apex(s, 2);
+  c->hx = ax - cx;
+  c->hy = ay - cy;
+  c->hz = az - cz;
+  c->hh = c->hx * c->hx + c->hy * c->hy + c->hz * c->hz;
+  c->cx = cx;
+  c->cy = cy;
+  c->cz = cz;
+  c->mx = (cx + ax) >> 1;
+  c->my = (cy + ay) >> 1;
+  c->mz = (cz + az) >> 1;
+  c->reach = (uint64_t)((rmax + 16) * (rmax + 16));
+  uint64_t r2 = (uint64_t)((c->hh + 3) / 4 + rmax * rmax); /* >= R^2 */
+  c->far = r2 + r2 / 8 + 2305;
+}
+
+static inline int out_of_reach(const gt_ray *r, int64_t hx, int64_t hy, int64_t hz, int64_t cx,
+                               int64_t cy, int64_t cz, int64_t mx0, int64_t my0, int64_t mz0,
+                               uint64_t reach, uint64_t far) {
+  typedef unsigned __int128 u128;
+  /* written out by component: the loops with rotating indices do not
+   * unroll at -O2 and cost three times the arithmetic */
   int64_t ox = r->origin[0], oy = r->origin[1], oz = r->origin[2];
   int64_t dx = r->dir[0], dy = r->dir[1], dz = r->dir[2];
   int64_t dd = dx * dx + dy * dy + dz * dz;
   if (dd > ((int64_t)1 << 29)) /* |d| > 2^14.5: the bounds below need less */
     return 0;
-  int64_t hx = ax - cx, hy = ay - cy, hz = az - cz, hh = hx * hx + hy * hy + hz * hz;
   int64_t qx = cx - ox, qy = cy - oy, qz = cz - oz; /* base - origin */
-  int64_t mx = ((cx + ax) >> 1) - ox, my = ((cy + ay) >> 1) - oy, mz = ((cz + az) >> 1) - oz;
+  int64_t mx = mx0 - ox, my = my0 - oy, mz = mz0 - oz;
   int64_t nx = dy * hz - dz * hy, ny = dz * hx - dx * hz, nz = dx * hy - dy * hx; /* d x H */
   int64_t ex = my * dz - mz * dy, ey = mz * dx - mx * dz, ez = mx * dy - my * dx; /* M x d */
   int64_t qn = qx * nx + qy * ny + qz * nz;                                       /* < 2^48.1 */
   uint64_t nn = (uint64_t)(nx * nx) + (uint64_t)(ny * ny) + (uint64_t)(nz * nz);  /* < 2^62.6 */
   uint64_t mm = (uint64_t)(ex * ex) + (uint64_t)(ey * ey) + (uint64_t)(ez * ez);  /* < 2^62.6 */
-  uint64_t aq = (uint64_t)(qn < 0 ? -qn : qn), reach = (uint64_t)((rmax + 16) * (rmax + 16));
-  uint64_t r2 = (uint64_t)((hh + 3) / 4 + rmax * rmax); /* >= R^2 */
+  uint64_t aq = (uint64_t)(qn < 0 ? -qn : qn);
   /* |q . n| / |n|: the distance between the two lines (none if parallel);
    * |m x d| / |d|: the midpoint's distance from the ray's line */
-  return ((u128)aq * aq > (u128)reach * nn) |
-         ((u128)mm > (u128)(r2 + r2 / 8 + 2305) * (uint64_t)dd);
+  return ((u128)aq * aq > (u128)reach * nn) | ((u128)mm > (u128)far * (uint64_t)dd);
 }
+
+static int cone_out_of_reach(const gt_ray *r, const gt_surface *s) {
+  cone_reach c;
+  reach_of(s, &c);
+  return out_of_reach(r, c.hx, c.hy, c.hz, c.cx, c.cy, c.cz, c.mx, c.my, c.mz, c.reach, c.far);
+}
+
+void gt_cone_frame_of(const gt_surface *s, gt_cone_frame *f) {
+  f->hh = cone_frame(s, f->H, f->W, f->cw, f->sw);
+  cone_reach c;
+  reach_of(s, &c);
+  for (int a = 0; a < 3; a++)
+    f->mid[a] = (int32_t)(a == 0 ? c.mx : a == 1 ? c.my : c.mz);
+  f->reach = c.reach;
+  f->far = c.far;
+}
+
+static int cone_kernel(const gt_ray *r, const gt_surface *s, const gt_cone_frame *f, gt_tval tmin,
+                       gt_tval *t);
 
 int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
   return !cone_out_of_reach(r, s) && gt_hit_cone_full(r, s, tmin, t);
 }
 
+int gt_hit_cone_framed(const gt_ray *r, const gt_surface *s, const gt_cone_frame *f, gt_tval tmin,
+                       gt_tval *t) {
+  return !out_of_reach(r, f->H[0], f->H[1], f->H[2], s->center[0], s->center[1], s->center[2],
+                       f->mid[0], f->mid[1], f->mid[2], f->reach, f->far) &&
+         cone_kernel(r, s, f, tmin, t);
+}
+
 int gt_hit_cone_full(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
+  gt_cone_frame f;
+  gt_cone_frame_of(s, &f);
+  return cone_kernel(r, s, &f, tmin, t);
+}
+
+/* The kernel from the cone's frame (the host computes a stored cone's
+ * frame once, at set-up: gt_node.c) */
+static int cone_kernel(const gt_ray *r, const gt_surface *s, const gt_cone_frame *f, gt_tval tmin,
+                       gt_tval *t) {
+  const int32_t *W = f->W, *cw = f->cw, *sw = f->sw;
+  int32_t q[3], d[3], U[3], V[3];
+  int64_t w64[3], Z[6], x[2];
+  int32_t rb = s->radius, ra = gt_cone_apex_radius(s);
+  int64_t hh = f->hh;
 #else
 int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
-#endif
   int32_t H[3], W[3], cw[4], sw[4], q[3], d[3], U[3], V[3];
   int64_t w64[3], Z[6], x[2];
   int32_t rb = s->radius, ra = gt_cone_apex_radius(s);
   int64_t hh = cone_frame(s, H, W, cw, sw);
+#endif
   for (int a = 0; a < 3; a++) {
     q[a] = (int32_t)r->origin[a] - s->center[a]; /* |q| < 113512 */
     d[a] = r->dir[a];

@@ -55,6 +55,19 @@ int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
 #if GT_HOST_FAST && !GT_REFERENCE && GT_OPT_CONES && defined(__SIZEOF_INT128__)
 #define GT_CONE_REACH 1
 int gt_hit_cone_full(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
+/* The cone's frame (its axis and generatrix, which the kernel derives from
+ * the surface alone, at the cost of two normalisations, and what the early
+ * miss derives), and gt_hit_cone from it: the same answers (the host keeps
+ * a stored cone's frame). */
+typedef struct {
+  int64_t hh;
+  int32_t H[3], W[3], cw[4], sw[4];
+  int32_t mid[3];      /* the early miss's: the axis's midpoint, */
+  uint64_t reach, far; /* (rmax + 16)^2 and the bound on R^2 */
+} gt_cone_frame;
+void gt_cone_frame_of(const gt_surface *s, gt_cone_frame *f);
+int gt_hit_cone_framed(const gt_ray *r, const gt_surface *s, const gt_cone_frame *f, gt_tval tmin,
+                       gt_tval *t);
 #else
 #define GT_CONE_REACH 0
 #endif

@@ -443,13 +443,52 @@ typedef struct {
   gt_pos best_p[3];
   uint32_t tests, cells;
   int blocked;
+#if GT_CONE_REACH
+  const gt_cone_frame *frames; /* the stored cones' frames (cone_frames), or none */
+#endif
 } hit_search;
+
+#if GT_CONE_REACH
+/* The host keeps the frame of every stored cone (gt_cone_frame: what the
+ * kernel would derive from the surface at every test, two normalisations),
+ * one per general record, in memory the scene left free at SETUP_END, as
+ * the wait records do: at the top of it, above the records (their places
+ * and sizes say where they end), until the next CONFIG. Nothing is kept in
+ * the node's state (its size is the node's memory need): where the frames
+ * lie follows from the layout, and they are there exactly when they fit
+ * (every count and image is the same either way). */
+static gt_cone_frame *cone_frames(const gt_node *n) {
+  uint64_t need = (uint64_t)n->ngen * sizeof(gt_cone_frame);
+  if (!n->indexed || n->overflow || !n->table || need == 0 || need > n->arena_top)
+    return 0;
+  uint32_t base = (n->arena_top - (uint32_t)need) & ~7u, low = n->arena_used;
+  for (unsigned k = 0; k <= GT_LINKS; k++)
+    if (n->wait[k]) {
+      uint32_t end = (uint32_t)((const uint8_t *)(n->wait[k] + n->wait_cap[k]) - n->arena);
+      low = end > low ? end : low;
+    }
+  return base >= low ? (gt_cone_frame *)(void *)(n->arena + base) : 0;
+}
+
+static void keep_cone_frames(gt_node *n) {
+  gt_cone_frame *f = cone_frames(n);
+  if (f)
+    for (uint32_t i = 0; i < n->ngen; i++)
+      if (n->table[i]->kind == GT_SURF_CONE)
+        gt_cone_frame_of(n->table[i], &f[i]);
+}
+#define SURFACE_INDEX , uint32_t idx
+#define SURFACE_INDEX_OF(i) , (i)
+#else
+#define SURFACE_INDEX
+#define SURFACE_INDEX_OF(i)
+#endif
 
 /* Test one surface: a hit counts only if its computed point lies in this
  * node's volume (exact ownership); equal distances go to the lower id.
  * For a shadow ray any real hit before the light blocks it. */
 static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int shadow,
-                        gt_tval tlight, hit_search *h) {
+                        gt_tval tlight, hit_search *h SURFACE_INDEX) {
   gt_tval t = 0; /* a polygon's kernel sets it once the fan test runs (gt_geom.h) */
   gt_pos p[3];
   h->tests++;
@@ -461,7 +500,13 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
   } else {
     n->work.tests_cone++;
   }
+#if GT_CONE_REACH
+  int hit = s->kind == GT_SURF_CONE && h->frames && idx < n->ngen
+                ? gt_hit_cone_framed(r, s, &h->frames[idx], GT_T_EPS, &t)
+                : gt_hit_surface(r, s, GT_T_EPS, &t);
+#else
   int hit = gt_hit_surface(r, s, GT_T_EPS, &t);
+#endif
   if (s->kind == GT_SURF_POLYGON && t != 0) {
     n->work.fan_tests++;
     n->work.fan_verts += s->nverts;
@@ -520,7 +565,7 @@ static int search_octree(gt_node *n, const gt_ray *r, int shadow, gt_tval tlight
         continue;
       n->oct_marks[i] = mark;
       gt_surface buf;
-      try_surface(n, r, surf_at(n, i, &buf), shadow, tlight, h);
+      try_surface(n, r, surf_at(n, i, &buf), shadow, tlight, h SURFACE_INDEX_OF(i));
       if (h->blocked)
         return 1;
     }
@@ -576,6 +621,9 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   h.tests = 0;
   h.cells = 0;
   h.blocked = 0;
+#if GT_CONE_REACH
+  h.frames = cone_frames(n);
+#endif
   gt_ray_exit ex;
   gt_route_ray_exit(&h.vol, n->cell, &r, tlight, &ex);
   if (!n->oct_ok || !search_octree(n, &r, shadow, tlight, ex.t, &h)) {
@@ -584,7 +632,8 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
       if (early_out && h.best && (gt_pos)n->zkey[k] > h.best_p[2] + GT_STORE_MARGIN)
         break; /* sorted by lowest z: no later surface can be nearer */
       gt_surface buf;
-      try_surface(n, &r, surf_at(n, n->order ? n->order[k] : k, &buf), shadow, tlight, &h);
+      uint32_t i = n->order ? n->order[k] : k;
+      try_surface(n, &r, surf_at(n, i, &buf), shadow, tlight, &h SURFACE_INDEX_OF(i));
     }
   }
   *tests = h.tests;
@@ -1299,6 +1348,9 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     }
     build_index(n);
     alloc_wait(n);
+#if GT_CONE_REACH
+    keep_cone_frames(n);
+#endif
     break;
   case GT_H_START:
     if (!n->indexed || !n->has_camera || n->overflow) {

@@ -1360,19 +1360,23 @@ static void test_cone_reach(void) {
     else
       cone_ray(&s, &r);
     gt_tval tmin = rnd(4) ? GT_T_EPS : (gt_tval)rnd(70000);
-    gt_tval t = -1, tf = -1;
+    gt_tval t = -1, tf = -1, tc = -1;
+    gt_cone_frame f;
+    gt_cone_frame_of(&s, &f);
     int h = gt_hit_cone(&r, &s, tmin, &t), hf = gt_hit_cone_full(&r, &s, tmin, &tf);
+    int hc = gt_hit_cone_framed(&r, &s, &f, tmin, &tc);
     cases++;
     hits += hf;
     grazing_hits += hf && graze;
-    if (h != hf || (hf && t != tf)) {
+    if (h != hf || (hf && t != tf) || hc != hf || (hf && tc != tf)) {
       if (!bad++)
         GT_CHECK(0,
                  "cone (%u %u %u r %u, apex %u %u %u r %u), ray %u %u %u dir %d %d %d: %d t %ld, "
-                 "full kernel %d t %ld",
+                 "from its frame %d t %ld, full kernel %d t %ld",
                  s.center[0], s.center[1], s.center[2], s.radius, gt_cone_apex(&s, 0),
                  gt_cone_apex(&s, 1), gt_cone_apex(&s, 2), gt_cone_apex_radius(&s), r.origin[0],
-                 r.origin[1], r.origin[2], r.dir[0], r.dir[1], r.dir[2], h, (long)t, hf, (long)tf);
+                 r.origin[1], r.origin[2], r.dir[0], r.dir[1], r.dir[2], h, (long)t, hc, (long)tc,
+                 hf, (long)tf);
     }
   }
   fprintf(stderr, "test_geom: cone reach: %ld cases, %ld hits (%ld grazing), %ld differ\n", cases,
