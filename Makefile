@@ -14,7 +14,7 @@ PROTO_CPPFLAGS := -Iprotocol
 FW_CPPFLAGS    := -Iprotocol -Ifirmware
 SIM_CPPFLAGS   := -D_POSIX_C_SOURCE=200809L -Iprotocol -Ifirmware -Isim
 CPPFLAGS_ALL := $(SIM_CPPFLAGS) -Ihost $(shell pkg-config --cflags libusb-1.0 hidapi-libusb 2>/dev/null || echo -I/usr/include/libusb-1.0 -I/usr/include/hidapi)
-LDLIBS  := -pthread -lpng -lOSMesa -lm $(shell pkg-config --libs libusb-1.0 hidapi-libusb 2>/dev/null || echo -lusb-1.0 -lhidapi-libusb)
+LDLIBS  := -pthread -lpng -ldl -lm $(shell pkg-config --libs libusb-1.0 hidapi-libusb 2>/dev/null || echo -lusb-1.0 -lhidapi-libusb)
 # cairo draws the charts (host/gt_plot.c); the fallbacks hold while deps has
 # not installed it yet (make expands these before deps runs)
 CPPFLAGS_ALL += $(shell pkg-config --cflags cairo 2>/dev/null || echo -I/usr/include/cairo)

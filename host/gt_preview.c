@@ -10,12 +10,108 @@
 #include "gt_preview.h"
 #include <GL/gl.h>
 #include <GL/osmesa.h>
+#include <dlfcn.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "gt_errors.h"
 #include "gt_geom.h"
+
+/* OSMesa is loaded when a picture is rasterised, not linked: linked, it
+ * (and the LLVM it brings) costs every gridtrace command about 20 ms at
+ * start (measured: 18.8 ms of CPU for an empty program linked with it,
+ * 0.6 without), a render of a big scene a few percent. The functions used,
+ * called through gl_api's pointers under their own names (past gl_load). */
+#define GL_FUNCS(X)                                                                                \
+  X(OSMesaCreateContextExt);                                                                       \
+  X(OSMesaDestroyContext);                                                                         \
+  X(OSMesaMakeCurrent);                                                                            \
+  X(OSMesaPixelStore);                                                                             \
+  X(glBegin);                                                                                      \
+  X(glClear);                                                                                      \
+  X(glClearColor);                                                                                 \
+  X(glClearDepth);                                                                                 \
+  X(glClearStencil);                                                                               \
+  X(glColor3d);                                                                                    \
+  X(glColor3ub);                                                                                   \
+  X(glColorMask);                                                                                  \
+  X(glDepthFunc);                                                                                  \
+  X(glDepthMask);                                                                                  \
+  X(glDisable);                                                                                    \
+  X(glEnable);                                                                                     \
+  X(glEnd);                                                                                        \
+  X(glFinish);                                                                                     \
+  X(glGetError);                                                                                   \
+  X(glGetIntegerv);                                                                                \
+  X(glLoadIdentity);                                                                               \
+  X(glLoadMatrixd);                                                                                \
+  X(glMatrixMode);                                                                                 \
+  X(glShadeModel);                                                                                 \
+  X(glStencilFunc);                                                                                \
+  X(glStencilOp);                                                                                  \
+  X(glVertex3d);                                                                                   \
+  X(glViewport);
+static struct {
+#define GL_FIELD(f) __typeof__(&f) f
+  GL_FUNCS(GL_FIELD)
+#undef GL_FIELD
+} gl_api;
+static int gl_load(char *err, size_t errcap) {
+  static void *lib;
+  if (lib)
+    return GT_OK;
+  void *h = dlopen("libOSMesa.so.8", RTLD_NOW | RTLD_LOCAL);
+  if (!h)
+    h = dlopen("libOSMesa.so", RTLD_NOW | RTLD_LOCAL);
+  if (!h) {
+    const char *why = dlerror();
+    snprintf(err, errcap, "OSMesa: cannot load libOSMesa.so.8 (%s)", why ? why : "not found");
+    return GT_EFAIL;
+  }
+#define LOAD_GL_FUNC(f)                                                                            \
+  do {                                                                                             \
+    if (!(*(void **)&gl_api.f = dlsym(h, #f))) {                                                   \
+      snprintf(err, errcap, "OSMesa: libOSMesa.so.8 has no %s", #f);                               \
+      dlclose(h);                                                                                  \
+      return GT_EFAIL;                                                                             \
+    }                                                                                              \
+  } while (0)
+  GL_FUNCS(LOAD_GL_FUNC)
+#undef LOAD_GL_FUNC
+  lib = h;
+  return GT_OK;
+}
+
+#define GL_CALL(f) (gl_api.f)
+#define OSMesaCreateContextExt GL_CALL(OSMesaCreateContextExt)
+#define OSMesaDestroyContext GL_CALL(OSMesaDestroyContext)
+#define OSMesaMakeCurrent GL_CALL(OSMesaMakeCurrent)
+#define OSMesaPixelStore GL_CALL(OSMesaPixelStore)
+#define glBegin GL_CALL(glBegin)
+#define glClear GL_CALL(glClear)
+#define glClearColor GL_CALL(glClearColor)
+#define glClearDepth GL_CALL(glClearDepth)
+#define glClearStencil GL_CALL(glClearStencil)
+#define glColor3d GL_CALL(glColor3d)
+#define glColor3ub GL_CALL(glColor3ub)
+#define glColorMask GL_CALL(glColorMask)
+#define glDepthFunc GL_CALL(glDepthFunc)
+#define glDepthMask GL_CALL(glDepthMask)
+#define glDisable GL_CALL(glDisable)
+#define glEnable GL_CALL(glEnable)
+#define glEnd GL_CALL(glEnd)
+#define glFinish GL_CALL(glFinish)
+#define glGetError GL_CALL(glGetError)
+#define glGetIntegerv GL_CALL(glGetIntegerv)
+#define glLoadIdentity GL_CALL(glLoadIdentity)
+#define glLoadMatrixd GL_CALL(glLoadMatrixd)
+#define glMatrixMode GL_CALL(glMatrixMode)
+#define glShadeModel GL_CALL(glShadeModel)
+#define glStencilFunc GL_CALL(glStencilFunc)
+#define glStencilOp GL_CALL(glStencilOp)
+#define glVertex3d GL_CALL(glVertex3d)
+#define glViewport GL_CALL(glViewport)
 
 #define PI 3.14159265358979323846
 /* segments around a sphere that contains the eye (drawn whole) */
@@ -456,6 +552,8 @@ static void draw_polygon(const painter *pt, const gt_surface *s) {
  * context gone again) when OSMesa cannot give it. */
 static int gl_open(uint8_t *buf, unsigned W, unsigned H, OSMesaContext *out, char *err,
                    size_t errcap) {
+  if (gl_load(err, errcap) != GT_OK)
+    return GT_EFAIL;
   OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, NULL);
   if (!ctx) {
     snprintf(err, errcap,
