@@ -179,6 +179,11 @@ static inline gt_wide k_plane_t(gt_wide num, gt_kdot den) {
 /* Berlin's fan test in exact integers (gt_contain.h), on the point
  * clamped into the cube. */
 static inline int k_in_polygon(const gt_surface *s, const gt_pos p[3]) {
+#if GT_HOST_FAST
+  if (s->nverts == 3 && s->axis_u <= 2 && s->axis_v <= 2 && s->axis_u != s->axis_v && s->verts)
+    return gt_tri_contains((const uint16_t(*)[3])s->verts, s->axis_u, s->axis_v,
+                           clamp_coord(p[s->axis_u]), clamp_coord(p[s->axis_v]));
+#endif
   return gt_fan_contains((const uint16_t(*)[3])s->verts, s->nverts, s->axis_u, s->axis_v,
                          clamp_coord(p[s->axis_u]), clamp_coord(p[s->axis_v]));
 }

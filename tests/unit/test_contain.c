@@ -723,6 +723,44 @@ static void test_contain_extremes_and_args(void) {
            "x-z projection of a polygon in a z plane: zero area, nothing inside");
 }
 
+#if GT_HOST_FAST
+/* The host's triangle form (gt_tri_contains, in the polygon kernel) against
+ * gt_fan_contains: tiny lattice triangles (degenerate, collinear, points
+ * on edges and vertices: every tie) and triangles anywhere in the cube,
+ * both axis orders. */
+static void test_contain_triangle_form(void) {
+  long cases = 0, in = 0, differ = 0;
+  for (long i = 0; i < 4000000; i++) {
+    int lattice = i % 2 == 0;
+    uint32_t span = lattice ? 8 : 65536,
+             scale = lattice ? 1 + (uint32_t)(gt_test_rand64() % 4000) : 1;
+    uint16_t v[3][3];
+    for (int k = 0; k < 3; k++)
+      for (int a = 0; a < 3; a++) {
+        uint32_t x = (uint32_t)(gt_test_rand64() % span) * scale;
+        v[k][a] = (uint16_t)(x > 65535 ? 65535 : x);
+      }
+    int au = (int)(gt_test_rand64() % 3), av = (au + 1 + (int)(gt_test_rand64() % 2)) % 3;
+    uint32_t pu = (uint32_t)(gt_test_rand64() % span) * scale,
+             pv = (uint32_t)(gt_test_rand64() % span) * scale;
+    uint16_t qu = (uint16_t)(pu > 65535 ? 65535 : pu), qv = (uint16_t)(pv > 65535 ? 65535 : pv);
+    int want = gt_fan_contains((const uint16_t(*)[3])v, 3, au, av, qu, qv);
+    int got = gt_tri_contains((const uint16_t(*)[3])v, au, av, qu, qv);
+    cases++;
+    in += want;
+    if (got != want && !differ++)
+      GT_CHECK(0, "triangle (%u %u %u) (%u %u %u) (%u %u %u), axes %d %d, point %u %u: %d, fan %d",
+               v[0][0], v[0][1], v[0][2], v[1][0], v[1][1], v[1][2], v[2][0], v[2][1], v[2][2], au,
+               av, qu, qv, got, want);
+  }
+  fprintf(stderr, "test_contain: triangle form: %ld cases, %ld in, %ld differ\n", cases, in,
+          differ);
+  GT_CHECK(differ == 0, "%ld cases differ from the fan", differ);
+  GT_CHECK(in > cases / 20 && in < cases - cases / 20, "one answer only (%ld of %ld in)", in,
+           cases);
+}
+#endif
+
 int main(void) {
   clock_t t0 = clock();
   GT_RUN(test_contain_random_polygons);
@@ -732,6 +770,9 @@ int main(void) {
   GT_RUN(test_contain_square_mesh);
   GT_RUN(test_contain_quad_grid_mesh);
   GT_RUN(test_contain_extremes_and_args);
+#if GT_HOST_FAST
+  GT_RUN(test_contain_triangle_form);
+#endif
   fprintf(stderr, "test_contain: %ld points, %.2f s\n", points_total,
           (double)(clock() - t0) / CLOCKS_PER_SEC);
   GT_TEST_EXIT();
