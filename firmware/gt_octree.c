@@ -357,7 +357,7 @@ static void walk_ray(const gt_octree *o, const gt_ray *r, gt_oct_walk *w) {
 static inline uint32_t exit_on(const gt_oct_walk *w, int a, int32_t dist) {
   uint32_t num = ((uint32_t)dist << 14) + w->round[a];
   uint32_t t = (uint32_t)(((unsigned __int128)w->recip[a] * num) >> 64) + (num & w->ones[a]);
-  return (dist >= w->least[a] ? t : 0u) | w->never[a];
+  return (t & -(uint32_t)(dist >= w->least[a])) | w->never[a]; /* a mask: gcc would branch */
 }
 
 /* A tree whose root box is a cube of side 2^S at multiples of 2^S (a node
@@ -529,9 +529,68 @@ static int walk_next_fast(const gt_octree *o, const gt_ray *r, gt_tval texit, gt
 }
 #endif
 
+#if GT_OCT_FAST_WALK
+/* The cube's step while the leaf holds the ray's point at w->t itself (a
+ * node's walk throughout: its exits lie in its volume) and no axis needs
+ * the exit's special cases (d = 0, |d| = 1), as walk_next_fast computes
+ * it: a face the ray heads for is then never behind the point (dist >= 1
+ * moving up: o <= P(t) < lo + side; dist >= 0 moving down), the point at
+ * the exit differs from the leaf's corner only on the axes it leaves
+ * through, and the highest bit of the three differences at once says how
+ * many cells of the path still hold it (none past bit S: it left the
+ * root, and walk_next_fast takes it from there). */
+static int walk_next_cube(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
+                          gt_oct_walk *w) {
+  typedef unsigned __int128 u128;
+  int32_t o0 = r->origin[0], o1 = r->origin[1], o2 = r->origin[2];
+  int32_t d0 = r->dir[0], d1 = r->dir[1], d2 = r->dir[2];
+  int32_t l0 = w->lo[0], l1 = w->lo[1], l2 = w->lo[2], m = (int32_t)w->leaf_side;
+  uint32_t n0 = ((uint32_t)(d0 > 0 ? l0 + m - o0 : o0 - l0) << 14) + w->round[0];
+  uint32_t n1 = ((uint32_t)(d1 > 0 ? l1 + m - o1 : o1 - l1) << 14) + w->round[1];
+  uint32_t n2 = ((uint32_t)(d2 > 0 ? l2 + m - o2 : o2 - l2) << 14) + w->round[2];
+  uint32_t t0 = (uint32_t)(((u128)w->recip[0] * n0) >> 64);
+  uint32_t t1 = (uint32_t)(((u128)w->recip[1] * n1) >> 64);
+  uint32_t t2 = (uint32_t)(((u128)w->recip[2] * n2) >> 64);
+  uint32_t tout = t0 < t1 ? t0 : t1;
+  tout = t2 < tout ? t2 : tout;
+  if ((gt_tval)tout <= w->t) {
+    w->stalled = 1;
+    return 0;
+  }
+  if ((gt_tval)tout >= texit || (gt_tval)tout > limit)
+    return 0;
+  gt_pos p0 = o0 + (gt_pos)(((int64_t)tout * d0) >> 14);
+  gt_pos p1 = o1 + (gt_pos)(((int64_t)tout * d1) >> 14);
+  gt_pos p2 = o2 + (gt_pos)(((int64_t)tout * d2) >> 14);
+  uint32_t diff =
+      ((uint32_t)p0 ^ (uint32_t)l0) | ((uint32_t)p1 ^ (uint32_t)l1) | ((uint32_t)p2 ^ (uint32_t)l2);
+  unsigned top = 31u - (unsigned)__builtin_clz(diff | 1u);
+  if (top >= w->cube_sh) { /* out of the root box: as walk_next_fast, from the same leaf */
+    w->exact = w->cube_fast = 0;
+    return walk_next_fast(o, r, texit, limit, w);
+  }
+  w->t = (gt_tval)tout;
+  unsigned k = w->cube_sh - top, len = w->path.len;
+  w->leaf = descend_cube(o, w, k < len ? k : len, p0, p1, p2);
+  if (!w->leaf)
+    w->leaf = leave_cube(o, w, p0, p1, p2);
+  return 1;
+}
+#endif
+
 int gt_oct_walk_next(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
                      gt_oct_walk *w) {
 #if GT_OCT_FAST_WALK
+  if (w->cube_sh) {
+    if (!w->recip_ready) {
+      walk_ray(o, r, w);
+      w->cube_fast = w->exact;
+      for (int a = 0; a < 3; a++)
+        w->cube_fast &= r->dir[a] != 0 && r->dir[a] != 1 && r->dir[a] != -1;
+    }
+    if (w->cube_fast)
+      return walk_next_cube(o, r, texit, limit, w);
+  }
   if (w->in_cube)
     return walk_next_fast(o, r, texit, limit, w);
 #endif

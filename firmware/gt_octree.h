@@ -111,6 +111,7 @@ typedef struct gt_oct_walk_s {
 #endif
 #if GT_OCT_FAST_WALK
   uint8_t cube_sh;     /* S if the root box is a cube of side 2^S at multiples of it, else 0 */
+  uint8_t cube_fast;   /* then: exact, and no axis with d = 0 or |d| = 1 (walk_next_cube) */
   uint32_t leaf_side;  /* then the leaf's side (the path keeps only cells) */
   uint8_t in_cube;     /* the root box lies in the cube (as every node's does) */
   uint8_t exact;       /* the leaf holds the ray's point at t itself, unclamped */
