@@ -70,7 +70,11 @@ static inline int k_t_ok(gt_wide t, gt_tval tmin) {
 
 /* floor(a / 2^14) for signed 64-bit a, without relying on >> of negatives */
 GT_NOINLINE_HELPER static int64_t floor_q14(int64_t a) {
+#if GT_HOST_FAST
+  return a >> 14; /* gcc's >> of a negative floors (GT_HOST_FAST is gcc only) */
+#else
   return a >= 0 ? (a >> 14) : -((-a + 16383) >> 14);
+#endif
 }
 
 /* o + floor(t * d / 2^14): monotone in t */

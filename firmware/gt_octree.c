@@ -458,8 +458,8 @@ int gt_oct_walk_first_cube(const gt_octree *o, const gt_pos p[3], gt_oct_walk *w
  * (each holds the leaf): the deepest cell holding p is the deepest one
  * that holds it on those axes. If that is none, p has left the root box,
  * and the walk goes on as gt_oct_leaf_along does, with p clamped. */
-static int walk_next_fast(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
-                          gt_oct_walk *w) {
+__attribute__((noinline)) static int walk_next_fast(const gt_octree *o, const gt_ray *r,
+                                                    gt_tval texit, gt_tval limit, gt_oct_walk *w) {
   if (!w->recip_ready)
     walk_ray(o, r, w);
   int32_t o0 = r->origin[0], o1 = r->origin[1], o2 = r->origin[2];
@@ -539,8 +539,8 @@ static int walk_next_fast(const gt_octree *o, const gt_ray *r, gt_tval texit, gt
  * through, and the highest bit of the three differences at once says how
  * many cells of the path still hold it (none past bit S: it left the
  * root, and walk_next_fast takes it from there). */
-static int walk_next_cube(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
-                          gt_oct_walk *w) {
+WALK_INLINE int walk_next_cube(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
+                               gt_oct_walk *w) {
   typedef unsigned __int128 u128;
   int32_t o0 = r->origin[0], o1 = r->origin[1], o2 = r->origin[2];
   int32_t d0 = r->dir[0], d1 = r->dir[1], d2 = r->dir[2];
@@ -581,13 +581,13 @@ static int walk_next_cube(const gt_octree *o, const gt_ray *r, gt_tval texit, gt
 int gt_oct_walk_next(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
                      gt_oct_walk *w) {
 #if GT_OCT_FAST_WALK
-  if (w->cube_sh) {
-    if (!w->recip_ready) {
-      walk_ray(o, r, w);
-      w->cube_fast = w->exact;
-      for (int a = 0; a < 3; a++)
-        w->cube_fast &= r->dir[a] != 0 && r->dir[a] != 1 && r->dir[a] != -1;
-    }
+  if (w->cube_fast)
+    return walk_next_cube(o, r, texit, limit, w);
+  if (w->cube_sh && !w->recip_ready) {
+    walk_ray(o, r, w);
+    w->cube_fast = w->exact;
+    for (int a = 0; a < 3; a++)
+      w->cube_fast &= r->dir[a] != 0 && r->dir[a] != 1 && r->dir[a] != -1;
     if (w->cube_fast)
       return walk_next_cube(o, r, texit, limit, w);
   }

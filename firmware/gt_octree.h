@@ -138,6 +138,7 @@ static inline void gt_oct_walk_start(const gt_octree *o, gt_tval t, const gt_pos
   w->in_cube = o->lo[0] >= 0 && o->lo[1] >= 0 && o->lo[2] >= 0 && o->hi[0] <= GT_CUBE &&
                o->hi[1] <= GT_CUBE && o->hi[2] <= GT_CUBE;
   w->recip_ready = 0;
+  w->cube_fast = 0;
   if (gt_oct_walk_first_cube(o, p, w))
     return;
 #endif
