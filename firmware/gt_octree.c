@@ -383,38 +383,6 @@ static unsigned cube_root(const gt_octree *o) {
   return (unsigned)__builtin_ctz(side);
 }
 
-/* From level k - 1 of the path (it holds q, in the root box) down to the
- * leaf that holds q; 0 (the path cut back to k - 1 levels) at a cell that
- * splits on fewer than all axes, which build does not make in a cube */
-WALK_INLINE const gt_oct_cell *descend_cube(const gt_octree *t, gt_oct_walk *w, unsigned k,
-                                            gt_pos q0, gt_pos q1, gt_pos q2) {
-  gt_oct_path *path = &w->path;
-  const uint8_t *base = t->base;
-  const gt_oct_cell *c = path->level[k - 1].cell;
-  uint32_t m = 1u << (w->cube_sh - (k - 1)); /* its side */
-  unsigned mask;
-  while ((mask = c->mask) != 0) {
-    if (mask != 7u || k > GT_OCT_DEPTH) {
-      path->len = k;
-      return 0;
-    }
-    m >>= 1;
-    unsigned ci =
-        ((uint32_t)q0 & m ? 1u : 0u) | ((uint32_t)q1 & m ? 2u : 0u) | ((uint32_t)q2 & m ? 4u : 0u);
-    c = (const gt_oct_cell *)(const void *)(base + c->first) + ci;
-    path->level[k++].cell = c;
-  }
-  path->len = k;
-  w->leaf_side = m;
-  w->lo[0] = (gt_pos)((uint32_t)q0 & ~(m - 1u));
-  w->lo[1] = (gt_pos)((uint32_t)q1 & ~(m - 1u));
-  w->lo[2] = (gt_pos)((uint32_t)q2 & ~(m - 1u));
-  w->hi[0] = w->lo[0] + (gt_pos)m;
-  w->hi[1] = w->lo[1] + (gt_pos)m;
-  w->hi[2] = w->lo[2] + (gt_pos)m;
-  return c;
-}
-
 /* The path cut to the cells that hold q (in the root box) on axis a */
 WALK_INLINE unsigned keep_cube(const gt_oct_walk *w, int a, gt_pos q, unsigned k) {
   uint32_t diff = (uint32_t)q ^ (uint32_t)w->lo[a];
@@ -424,7 +392,7 @@ WALK_INLINE unsigned keep_cube(const gt_oct_walk *w, int a, gt_pos q, unsigned k
 
 /* The walk leaves the cube form (never, with build's trees): the path from
  * the root in gt_oct_leaf_along's form */
-static const gt_oct_cell *leave_cube(const gt_octree *o, gt_oct_walk *w, gt_pos q0, gt_pos q1,
+const gt_oct_cell *gt_oct_leave_cube(const gt_octree *o, gt_oct_walk *w, gt_pos q0, gt_pos q1,
                                      gt_pos q2) {
   gt_pos q[3] = {q0, q1, q2};
   w->cube_sh = 0;
@@ -440,9 +408,9 @@ int gt_oct_walk_first_cube(const gt_octree *o, const gt_pos p[3], gt_oct_walk *w
   gt_pos q0 = clamp_into(p[0], o->lo[0], o->hi[0]), q1 = clamp_into(p[1], o->lo[1], o->hi[1]),
          q2 = clamp_into(p[2], o->lo[2], o->hi[2]);
   w->path.level[0].cell = (const gt_oct_cell *)(const void *)o->base;
-  w->leaf = descend_cube(o, w, 1, q0, q1, q2);
+  w->leaf = gt_oct_descend_cube(o, w, 1, q0, q1, q2);
   if (!w->leaf)
-    w->leaf = leave_cube(o, w, q0, q1, q2);
+    w->leaf = gt_oct_leave_cube(o, w, q0, q1, q2);
   return 1;
 }
 
@@ -458,8 +426,8 @@ int gt_oct_walk_first_cube(const gt_octree *o, const gt_pos p[3], gt_oct_walk *w
  * (each holds the leaf): the deepest cell holding p is the deepest one
  * that holds it on those axes. If that is none, p has left the root box,
  * and the walk goes on as gt_oct_leaf_along does, with p clamped. */
-__attribute__((noinline)) static int walk_next_fast(const gt_octree *o, const gt_ray *r,
-                                                    gt_tval texit, gt_tval limit, gt_oct_walk *w) {
+static int walk_next_fast(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
+                          gt_oct_walk *w) {
   if (!w->recip_ready)
     walk_ray(o, r, w);
   int32_t o0 = r->origin[0], o1 = r->origin[1], o2 = r->origin[2];
@@ -486,9 +454,9 @@ __attribute__((noinline)) static int walk_next_fast(const gt_octree *o, const gt
     unsigned k = keep_cube(w, 0, q0, w->path.len);
     k = keep_cube(w, 1, q1, k);
     k = keep_cube(w, 2, q2, k);
-    w->leaf = descend_cube(o, w, k, q0, q1, q2);
+    w->leaf = gt_oct_descend_cube(o, w, k, q0, q1, q2);
     if (!w->leaf)
-      w->leaf = leave_cube(o, w, q0, q1, q2);
+      w->leaf = gt_oct_leave_cube(o, w, q0, q1, q2);
     return 1;
   }
   gt_oct_path *path = &w->path;
@@ -530,67 +498,25 @@ __attribute__((noinline)) static int walk_next_fast(const gt_octree *o, const gt
 #endif
 
 #if GT_OCT_FAST_WALK
-/* The cube's step while the leaf holds the ray's point at w->t itself (a
- * node's walk throughout: its exits lie in its volume) and no axis needs
- * the exit's special cases (d = 0, |d| = 1), as walk_next_fast computes
- * it: a face the ray heads for is then never behind the point (dist >= 1
- * moving up: o <= P(t) < lo + side; dist >= 0 moving down), the point at
- * the exit differs from the leaf's corner only on the axes it leaves
- * through, and the highest bit of the three differences at once says how
- * many cells of the path still hold it (none past bit S: it left the
- * root, and walk_next_fast takes it from there). */
-WALK_INLINE int walk_next_cube(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
-                               gt_oct_walk *w) {
-  typedef unsigned __int128 u128;
-  int32_t o0 = r->origin[0], o1 = r->origin[1], o2 = r->origin[2];
-  int32_t d0 = r->dir[0], d1 = r->dir[1], d2 = r->dir[2];
-  int32_t l0 = w->lo[0], l1 = w->lo[1], l2 = w->lo[2], m = (int32_t)w->leaf_side;
-  uint32_t n0 = ((uint32_t)(d0 > 0 ? l0 + m - o0 : o0 - l0) << 14) + w->round[0];
-  uint32_t n1 = ((uint32_t)(d1 > 0 ? l1 + m - o1 : o1 - l1) << 14) + w->round[1];
-  uint32_t n2 = ((uint32_t)(d2 > 0 ? l2 + m - o2 : o2 - l2) << 14) + w->round[2];
-  uint32_t t0 = (uint32_t)(((u128)w->recip[0] * n0) >> 64);
-  uint32_t t1 = (uint32_t)(((u128)w->recip[1] * n1) >> 64);
-  uint32_t t2 = (uint32_t)(((u128)w->recip[2] * n2) >> 64);
-  uint32_t tout = t0 < t1 ? t0 : t1;
-  tout = t2 < tout ? t2 : tout;
-  if ((gt_tval)tout <= w->t) {
-    w->stalled = 1;
-    return 0;
-  }
-  if ((gt_tval)tout >= texit || (gt_tval)tout > limit)
-    return 0;
-  gt_pos p0 = o0 + (gt_pos)(((int64_t)tout * d0) >> 14);
-  gt_pos p1 = o1 + (gt_pos)(((int64_t)tout * d1) >> 14);
-  gt_pos p2 = o2 + (gt_pos)(((int64_t)tout * d2) >> 14);
-  uint32_t diff =
-      ((uint32_t)p0 ^ (uint32_t)l0) | ((uint32_t)p1 ^ (uint32_t)l1) | ((uint32_t)p2 ^ (uint32_t)l2);
-  unsigned top = 31u - (unsigned)__builtin_clz(diff | 1u);
-  if (top >= w->cube_sh) { /* out of the root box: as walk_next_fast, from the same leaf */
-    w->exact = w->cube_fast = 0;
-    return walk_next_fast(o, r, texit, limit, w);
-  }
-  w->t = (gt_tval)tout;
-  unsigned k = w->cube_sh - top, len = w->path.len;
-  w->leaf = descend_cube(o, w, k < len ? k : len, p0, p1, p2);
-  if (!w->leaf)
-    w->leaf = leave_cube(o, w, p0, p1, p2);
-  return 1;
-}
-#endif
-
-int gt_oct_walk_next(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
-                     gt_oct_walk *w) {
-#if GT_OCT_FAST_WALK
-  if (w->cube_fast)
-    return walk_next_cube(o, r, texit, limit, w);
+int gt_oct_walk_next_other(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
+                           gt_oct_walk *w) {
   if (w->cube_sh && !w->recip_ready) {
     walk_ray(o, r, w);
     w->cube_fast = w->exact;
     for (int a = 0; a < 3; a++)
       w->cube_fast &= r->dir[a] != 0 && r->dir[a] != 1 && r->dir[a] != -1;
     if (w->cube_fast)
-      return walk_next_cube(o, r, texit, limit, w);
+      return gt_oct_walk_next(o, r, texit, limit, w);
   }
+  if (w->cube_sh && w->cube_fast) { /* left the root box: gt_oct_walk_next's step could not */
+    w->exact = w->cube_fast = 0;
+    return walk_next_fast(o, r, texit, limit, w);
+  }
+#else
+int gt_oct_walk_next(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
+                     gt_oct_walk *w) {
+#endif
+#if GT_OCT_FAST_WALK
   if (w->in_cube)
     return walk_next_fast(o, r, texit, limit, w);
 #endif

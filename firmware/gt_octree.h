@@ -156,7 +156,97 @@ static inline void gt_oct_walk_start(const gt_octree *o, gt_tval t, const gt_pos
  * one (a later leaf starts at the exit, so it can hold a hit as near only
  * if the exit is no later: equal distances go to the lower id), a shadow
  * ray its light's distance, any other search texit. */
+#if GT_OCT_FAST_WALK
+/* The host's walk (gt_octree.c): the cube's common step inline below, the
+ * rest out of line. */
+int gt_oct_walk_next_other(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
+                           gt_oct_walk *w);
+const gt_oct_cell *gt_oct_leave_cube(const gt_octree *o, gt_oct_walk *w, gt_pos q0, gt_pos q1,
+                                     gt_pos q2);
+
+/* From level k - 1 of the path (it holds q, in the root box) down to the
+ * leaf that holds q; 0 (the path cut back to k - 1 levels) at a cell that
+ * splits on fewer than all axes, which build does not make in a cube */
+static inline const gt_oct_cell *gt_oct_descend_cube(const gt_octree *t, gt_oct_walk *w, unsigned k,
+                                                     gt_pos q0, gt_pos q1, gt_pos q2) {
+  gt_oct_path *path = &w->path;
+  const uint8_t *base = t->base;
+  const gt_oct_cell *c = path->level[k - 1].cell;
+  uint32_t m = 1u << (w->cube_sh - (k - 1)); /* its side */
+  unsigned mask;
+  while ((mask = c->mask) != 0) {
+    if (mask != 7u || k > GT_OCT_DEPTH) {
+      path->len = k;
+      return 0;
+    }
+    m >>= 1;
+    unsigned ci =
+        ((uint32_t)q0 & m ? 1u : 0u) | ((uint32_t)q1 & m ? 2u : 0u) | ((uint32_t)q2 & m ? 4u : 0u);
+    c = (const gt_oct_cell *)(const void *)(base + c->first) + ci;
+    path->level[k++].cell = c;
+  }
+  path->len = k;
+  w->leaf_side = m;
+  w->lo[0] = (gt_pos)((uint32_t)q0 & ~(m - 1u));
+  w->lo[1] = (gt_pos)((uint32_t)q1 & ~(m - 1u));
+  w->lo[2] = (gt_pos)((uint32_t)q2 & ~(m - 1u));
+  w->hi[0] = w->lo[0] + (gt_pos)m;
+  w->hi[1] = w->lo[1] + (gt_pos)m;
+  w->hi[2] = w->lo[2] + (gt_pos)m;
+  return c;
+}
+
+/* The cube's step while the leaf holds the ray's point at w->t itself (a
+ * node's walk throughout: its exits lie in its volume) and no axis needs
+ * the exit's special cases (d = 0, |d| = 1), as walk_next_fast computes
+ * it: a face the ray heads for is then never behind the point (dist >= 1
+ * moving up: o <= P(t) < lo + side; dist >= 0 moving down), the point at
+ * the exit differs from the leaf's corner only on the axes it leaves
+ * through, and the highest bit of the three differences at once says how
+ * many cells of the path still hold it (none past bit S: it left the
+ * root, and the general step takes it from there). Inline in the
+ * walk's loop (gt_node.c, gt_analyze.c). */
+static inline int gt_oct_walk_next(const gt_octree *o, const gt_ray *r, gt_tval texit,
+                                   gt_tval limit, gt_oct_walk *w) {
+  typedef unsigned __int128 u128;
+  if (!w->cube_fast)
+    return gt_oct_walk_next_other(o, r, texit, limit, w);
+  int32_t o0 = r->origin[0], o1 = r->origin[1], o2 = r->origin[2];
+  int32_t d0 = r->dir[0], d1 = r->dir[1], d2 = r->dir[2];
+  int32_t l0 = w->lo[0], l1 = w->lo[1], l2 = w->lo[2], m = (int32_t)w->leaf_side;
+  uint32_t n0 = ((uint32_t)(d0 > 0 ? l0 + m - o0 : o0 - l0) << 14) + w->round[0];
+  uint32_t n1 = ((uint32_t)(d1 > 0 ? l1 + m - o1 : o1 - l1) << 14) + w->round[1];
+  uint32_t n2 = ((uint32_t)(d2 > 0 ? l2 + m - o2 : o2 - l2) << 14) + w->round[2];
+  uint32_t t0 = (uint32_t)(((u128)w->recip[0] * n0) >> 64);
+  uint32_t t1 = (uint32_t)(((u128)w->recip[1] * n1) >> 64);
+  uint32_t t2 = (uint32_t)(((u128)w->recip[2] * n2) >> 64);
+  uint32_t tout = t0 < t1 ? t0 : t1;
+  tout = t2 < tout ? t2 : tout;
+  if ((gt_tval)tout <= w->t) {
+    w->stalled = 1;
+    return 0;
+  }
+  if ((gt_tval)tout >= texit || (gt_tval)tout > limit)
+    return 0;
+  gt_pos p0 = o0 + (gt_pos)(((int64_t)tout * d0) >> 14);
+  gt_pos p1 = o1 + (gt_pos)(((int64_t)tout * d1) >> 14);
+  gt_pos p2 = o2 + (gt_pos)(((int64_t)tout * d2) >> 14);
+  uint32_t diff =
+      ((uint32_t)p0 ^ (uint32_t)l0) | ((uint32_t)p1 ^ (uint32_t)l1) | ((uint32_t)p2 ^ (uint32_t)l2);
+  unsigned top = 31u - (unsigned)__builtin_clz(diff | 1u);
+  if (top >= w->cube_sh) /* out of the root box: the general step, from the same leaf */
+    return gt_oct_walk_next_other(o, r, texit, limit, w);
+  w->t = (gt_tval)tout;
+  unsigned k = w->cube_sh - top, len = w->path.len;
+  w->leaf = gt_oct_descend_cube(o, w, k < len ? k : len, p0, p1, p2);
+  if (!w->leaf)
+    w->leaf = gt_oct_leave_cube(o, w, p0, p1, p2);
+  return 1;
+}
+
+#else
 int gt_oct_walk_next(const gt_octree *o, const gt_ray *r, gt_tval texit, gt_tval limit,
                      gt_oct_walk *w);
+#endif
 
 #endif
