@@ -445,6 +445,7 @@ typedef struct {
   int blocked;
 #if GT_CONE_REACH
   const gt_cone_frame *frames; /* the stored cones' frames (cone_frames), or none */
+  int frames_known;            /* frames is set (at the ray's first cone) */
 #endif
 } hit_search;
 
@@ -501,6 +502,10 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
     n->work.tests_cone++;
   }
 #if GT_CONE_REACH
+  if (s->kind == GT_SURF_CONE && !h->frames_known) { /* a ray's first cone */
+    h->frames = cone_frames(n);
+    h->frames_known = 1;
+  }
   int hit = s->kind == GT_SURF_CONE && h->frames && idx < n->ngen
                 ? gt_hit_cone_framed(r, s, &h->frames[idx], GT_T_EPS, &t)
                 : gt_hit_surface(r, s, GT_T_EPS, &t);
@@ -556,20 +561,35 @@ static int search_octree(gt_node *n, const gt_ray *r, int shadow, gt_tval tlight
   uint16_t mark = n->oct_mark;
   gt_oct_walk w;
   gt_oct_walk_start(&n->oct, t, p, &w);
+#if GT_HOST_FAST
+  /* the host keeps these in locals: a mark's store could change a leaf's
+   * count for all the compiler knows (on the 68000 this costs code) */
+  uint16_t *marks = n->oct_marks;
+#define MARKS marks
+#define LEAF_COUNT count
+#else
+#define MARKS n->oct_marks
+#define LEAF_COUNT w.leaf->count
+#endif
   do {
     const uint16_t *refs = gt_oct_refs(&n->oct, w.leaf);
+#if GT_HOST_FAST
+    uint32_t count = w.leaf->count;
+#endif
     h->cells++;
-    for (uint32_t k = 0; k < w.leaf->count; k++) {
+    for (uint32_t k = 0; k < LEAF_COUNT; k++) {
       uint16_t i = refs[k];
-      if (n->oct_marks[i] == mark)
+      if (MARKS[i] == mark)
         continue;
-      n->oct_marks[i] = mark;
+      MARKS[i] = mark;
       gt_surface buf;
       try_surface(n, r, surf_at(n, i, &buf), shadow, tlight, h SURFACE_INDEX_OF(i));
       if (h->blocked)
         return 1;
     }
   } while (gt_oct_walk_next(&n->oct, r, texit, shadow ? tlight : h->best ? h->best_t : texit, &w));
+#undef MARKS
+#undef LEAF_COUNT
   return 1;
 }
 #else
@@ -622,7 +642,7 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   h.cells = 0;
   h.blocked = 0;
 #if GT_CONE_REACH
-  h.frames = cone_frames(n);
+  h.frames_known = 0;
 #endif
   gt_ray_exit ex;
   gt_route_ray_exit(&h.vol, n->cell, &r, tlight, &ex);
