@@ -9,6 +9,10 @@
 #include "gt_kernel.h"
 
 unsigned gt_pixel_home(unsigned p, unsigned n, unsigned cells) {
+#if GT_HOST_FAST
+  if (cells == 1 && p < n) /* one node on the axis: (2p + 1) / 2n < 1, no division */
+    return 0;
+#endif
   return (unsigned)(((uint32_t)(2u * p + 1u) * cells) / (2u * (uint32_t)n));
 }
 
