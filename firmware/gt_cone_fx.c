@@ -126,16 +126,20 @@ static inline int out_of_reach(const gt_ray *r, int64_t hx, int64_t hy, int64_t 
   if (dd > ((int64_t)1 << 29)) /* |d| > 2^14.5: the bounds below need less */
     return 0;
   int64_t qx = cx - ox, qy = cy - oy, qz = cz - oz; /* base - origin */
-  int64_t mx = mx0 - ox, my = my0 - oy, mz = mz0 - oz;
   int64_t nx = dy * hz - dz * hy, ny = dz * hx - dx * hz, nz = dx * hy - dy * hx; /* d x H */
-  int64_t ex = my * dz - mz * dy, ey = mz * dx - mx * dz, ez = mx * dy - my * dx; /* M x d */
   int64_t qn = qx * nx + qy * ny + qz * nz;                                       /* < 2^48.1 */
   uint64_t nn = (uint64_t)(nx * nx) + (uint64_t)(ny * ny) + (uint64_t)(nz * nz);  /* < 2^62.6 */
-  uint64_t mm = (uint64_t)(ex * ex) + (uint64_t)(ey * ey) + (uint64_t)(ez * ez);  /* < 2^62.6 */
   uint64_t aq = (uint64_t)(qn < 0 ? -qn : qn);
   /* |q . n| / |n|: the distance between the two lines (none if parallel);
-   * |m x d| / |d|: the midpoint's distance from the ray's line */
-  return ((u128)aq * aq > (u128)reach * nn) | ((u128)mm > (u128)far * (uint64_t)dd);
+   * it rules out most rays (four in five on SPD rings-7), so the second
+   * test waits for it */
+  if ((u128)aq * aq > (u128)reach * nn)
+    return 1;
+  /* |m x d| / |d|: the midpoint's distance from the ray's line */
+  int64_t mx = mx0 - ox, my = my0 - oy, mz = mz0 - oz;
+  int64_t ex = my * dz - mz * dy, ey = mz * dx - mx * dz, ez = mx * dy - my * dx; /* M x d */
+  uint64_t mm = (uint64_t)(ex * ex) + (uint64_t)(ey * ey) + (uint64_t)(ez * ez);  /* < 2^62.6 */
+  return (u128)mm > (u128)far * (uint64_t)dd;
 }
 
 static int cone_out_of_reach(const gt_ray *r, const gt_surface *s) {
