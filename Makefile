@@ -37,9 +37,9 @@ endif
 
 # The fixed-point firmware, protocol and simulator as the host runs them
 # (the in-process array, the native node): -O3, which inlines the kernels'
-# helpers into the ray search and unrolls their per-axis loops (measured:
-# 11% fewer instructions on SPD rings-7, bench/results/tachyon.md). The
-# same C, so the same results; not for the sanitizer build.
+# helpers into the ray search and unrolls their per-axis loops (measured
+# with callgrind at 257x257: 15% fewer instructions on SPD rings-7, 10% on
+# teapot-12). The same C, so the same results; not for the sanitizer build.
 FAST_OPT := $(if $(filter 1,$(SAN)),,-O3)
 
 # firmware/ must not use floating point: the fixed-point build is compiled
