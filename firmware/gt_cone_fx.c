@@ -150,6 +150,8 @@ static int cone_out_of_reach(const gt_ray *r, const gt_surface *s) {
 
 void gt_cone_frame_of(const gt_surface *s, gt_cone_frame *f) {
   f->hh = cone_frame(s, f->H, f->W, f->cw, f->sw);
+  int32_t rb = s->radius, ra = gt_cone_apex_radius(s);
+  f->sl = (int32_t)gt_isqrt64((uint64_t)(f->hh + k_mul(ra - rb, ra - rb)) << 20); /* as below */
   cone_reach c;
   reach_of(s, &c);
   for (int a = 0; a < 3; a++)
@@ -235,7 +237,11 @@ int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) 
   int o = x[1] < x[0]; /* try the nearer root first */
   /* the slant length l = sqrt(h^2 + (ra - rb)^2), Q10: only once a root
    * is in range (its square root costs as much as the roots) */
+#if GT_CONE_REACH
+  int32_t sl = f->sl; /* the slant length, kept with the frame */
+#else
   int32_t sl = -1;
+#endif
   for (int i = 0; i < 2; i++) {
     int64_t tt = x[i ^ o];
     if (!k_t_ok(tt, tmin))

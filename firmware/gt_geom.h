@@ -62,6 +62,7 @@ int gt_hit_cone_full(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval
 typedef struct {
   int64_t hh;
   int32_t H[3], W[3], cw[4], sw[4];
+  int32_t sl;          /* the slant length, Q10 */
   int32_t mid[3];      /* the early miss's: the axis's midpoint, */
   uint64_t reach, far; /* (rmax + 16)^2 and the bound on R^2 */
 } gt_cone_frame;
