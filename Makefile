@@ -14,7 +14,7 @@ PROTO_CPPFLAGS := -Iprotocol
 FW_CPPFLAGS    := -Iprotocol -Ifirmware
 SIM_CPPFLAGS   := -D_POSIX_C_SOURCE=200809L -Iprotocol -Ifirmware -Isim
 CPPFLAGS_ALL := $(SIM_CPPFLAGS) -Ihost $(shell pkg-config --cflags libusb-1.0 hidapi-libusb 2>/dev/null || echo -I/usr/include/libusb-1.0 -I/usr/include/hidapi)
-LDLIBS  := -pthread -lpng -lOSMesa -lm $(shell pkg-config --libs libusb-1.0 hidapi-libusb 2>/dev/null || echo -lusb-1.0 -lhidapi-libusb)
+LDLIBS  := -pthread -lpng -ldl -lm $(shell pkg-config --libs libusb-1.0 hidapi-libusb 2>/dev/null || echo -lusb-1.0 -lhidapi-libusb)
 # cairo draws the charts (host/gt_plot.c); the fallbacks hold while deps has
 # not installed it yet (make expands these before deps runs)
 CPPFLAGS_ALL += $(shell pkg-config --cflags cairo 2>/dev/null || echo -I/usr/include/cairo)
@@ -34,6 +34,13 @@ BUILD   := build/san
 SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 CFLAGS  := -O1 -g $(SAN_FLAGS)
 endif
+
+# The fixed-point firmware, protocol and simulator as the host runs them
+# (the in-process array, the native node): -O3, which inlines the kernels'
+# helpers into the ray search and unrolls their per-axis loops (measured
+# with callgrind at 257x257: 15% fewer instructions on SPD rings-7, 10% on
+# teapot-12). The same C, so the same results; not for the sanitizer build.
+FAST_OPT := $(if $(filter 1,$(SAN)),,-O3)
 
 # firmware/ must not use floating point: the fixed-point build is compiled
 # with -mgeneral-regs-only on x86-64 so any float/double is a compile error.
@@ -63,9 +70,9 @@ $(1)%.o: $(2)%.c
 	@mkdir -p $$(dir $$@)
 	$$(CC) $$(CFLAGS) $$(WARN) $(3) -MMD -MP -c $$< -o $$@
 endef
-$(eval $(call compile_rule,$(BUILD)/fx/firmware/,firmware/,$$(FW_CPPFLAGS) $$(FW_NOFLOAT)))
-$(eval $(call compile_rule,$(BUILD)/fx/sim/,sim/,$$(SIM_CPPFLAGS)))
-$(eval $(call compile_rule,$(BUILD)/fx/protocol/,protocol/,$$(PROTO_CPPFLAGS) $$(FW_NOFLOAT)))
+$(eval $(call compile_rule,$(BUILD)/fx/firmware/,firmware/,$$(FAST_OPT) $$(FW_CPPFLAGS) $$(FW_NOFLOAT)))
+$(eval $(call compile_rule,$(BUILD)/fx/sim/,sim/,$$(FAST_OPT) $$(SIM_CPPFLAGS)))
+$(eval $(call compile_rule,$(BUILD)/fx/protocol/,protocol/,$$(FAST_OPT) $$(PROTO_CPPFLAGS) $$(FW_NOFLOAT)))
 $(eval $(call compile_rule,$(BUILD)/fx/,,$$(CPPFLAGS_ALL)))
 $(eval $(call compile_rule,$(BUILD)/ref/,,$$(CPPFLAGS_ALL) -DGT_REFERENCE=1))
 $(eval $(call compile_rule,$(BUILD)/ref/protocol/,protocol/,$$(PROTO_CPPFLAGS) -DGT_REFERENCE=1))
@@ -95,8 +102,8 @@ $(BUILD)/tests/%: tests/unit/%.c $(BUILD)/libgt.a tests/unit/gt_test.h tests/uni
 NODE_SRC := $(FW_SRC) $(PROTO_SRC) $(wildcard firmware/port/stream/*.c)
 NODE_OBJ := $(patsubst %.c,$(BUILD)/node/%.o,$(NODE_SRC)) $(BUILD)/node/firmware/port/posix/gt_plat_posix.o
 $(eval $(call compile_rule,$(BUILD)/node/firmware/port/posix/,firmware/port/posix/,-D_POSIX_C_SOURCE=200809L $$(FW_CPPFLAGS) -Ifirmware/port))
-$(eval $(call compile_rule,$(BUILD)/node/,,$$(FW_CPPFLAGS) -Ifirmware/port -Ifirmware/port/posix $$(FW_NOFLOAT)))
-$(eval $(call compile_rule,$(BUILD)/node/protocol/,protocol/,$$(PROTO_CPPFLAGS) $$(FW_NOFLOAT)))
+$(eval $(call compile_rule,$(BUILD)/node/,,$$(FAST_OPT) $$(FW_CPPFLAGS) -Ifirmware/port -Ifirmware/port/posix $$(FW_NOFLOAT)))
+$(eval $(call compile_rule,$(BUILD)/node/protocol/,protocol/,$$(FAST_OPT) $$(PROTO_CPPFLAGS) $$(FW_NOFLOAT)))
 $(BUILD)/gridtrace-node: $(NODE_OBJ)
 	$(CC) $(CFLAGS) -o $@ $^
 

@@ -55,6 +55,20 @@ int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
 #if GT_HOST_FAST && !GT_REFERENCE && GT_OPT_CONES && defined(__SIZEOF_INT128__)
 #define GT_CONE_REACH 1
 int gt_hit_cone_full(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
+/* The cone's frame (its axis and generatrix, which the kernel derives from
+ * the surface alone, at the cost of two normalisations, and what the early
+ * miss derives), and gt_hit_cone from it: the same answers (the host keeps
+ * a stored cone's frame). */
+typedef struct {
+  int64_t hh;
+  int32_t H[3], W[3], cw[4], sw[4];
+  int32_t sl;          /* the slant length, Q10 */
+  int32_t mid[3];      /* the early miss's: the axis's midpoint, */
+  uint64_t reach, far; /* (rmax + 16)^2 and the bound on R^2 */
+} gt_cone_frame;
+void gt_cone_frame_of(const gt_surface *s, gt_cone_frame *f);
+int gt_hit_cone_framed(const gt_ray *r, const gt_surface *s, const gt_cone_frame *f, gt_tval tmin,
+                       gt_tval *t);
 #else
 #define GT_CONE_REACH 0
 #endif
@@ -89,6 +103,15 @@ void gt_coord_from_pos(const gt_pos p[3], gt_coord out[3]);
  * meets the box. gt_surface_box_overlap dispatches on the kind. */
 int gt_sphere_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
 int gt_polygon_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
+/* The host's fixed build tests polygons in a faster form with the same
+ * answers (gt_geom.c): gt_polygon_box_overlap_portable is the 68000's,
+ * kept for the tests to compare. */
+#if GT_HOST_FAST && !GT_REFERENCE && GT_OPT_EXACT_OVERLAP
+#define GT_BOX_FAST 1
+int gt_polygon_box_overlap_portable(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
+#else
+#define GT_BOX_FAST 0
+#endif
 int gt_surface_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
 
 /* Axis-aligned bounding box of a surface (for cones, of its end discs,

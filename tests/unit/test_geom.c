@@ -45,7 +45,9 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "gt_contain.h"
 #include "gt_geom.h"
+#include "gt_octree.h"
 #include "gt_pack.h"
 #include "gt_shade.h"
 #include "gt_test.h"
@@ -1358,19 +1360,23 @@ static void test_cone_reach(void) {
     else
       cone_ray(&s, &r);
     gt_tval tmin = rnd(4) ? GT_T_EPS : (gt_tval)rnd(70000);
-    gt_tval t = -1, tf = -1;
+    gt_tval t = -1, tf = -1, tc = -1;
+    gt_cone_frame f;
+    gt_cone_frame_of(&s, &f);
     int h = gt_hit_cone(&r, &s, tmin, &t), hf = gt_hit_cone_full(&r, &s, tmin, &tf);
+    int hc = gt_hit_cone_framed(&r, &s, &f, tmin, &tc);
     cases++;
     hits += hf;
     grazing_hits += hf && graze;
-    if (h != hf || (hf && t != tf)) {
+    if (h != hf || (hf && t != tf) || hc != hf || (hf && tc != tf)) {
       if (!bad++)
         GT_CHECK(0,
                  "cone (%u %u %u r %u, apex %u %u %u r %u), ray %u %u %u dir %d %d %d: %d t %ld, "
-                 "full kernel %d t %ld",
+                 "from its frame %d t %ld, full kernel %d t %ld",
                  s.center[0], s.center[1], s.center[2], s.radius, gt_cone_apex(&s, 0),
                  gt_cone_apex(&s, 1), gt_cone_apex(&s, 2), gt_cone_apex_radius(&s), r.origin[0],
-                 r.origin[1], r.origin[2], r.dir[0], r.dir[1], r.dir[2], h, (long)t, hf, (long)tf);
+                 r.origin[1], r.origin[2], r.dir[0], r.dir[1], r.dir[2], h, (long)t, hc, (long)tc,
+                 hf, (long)tf);
     }
   }
   fprintf(stderr, "test_geom: cone reach: %ld cases, %ld hits (%ld grazing), %ld differ\n", cases,
@@ -1378,6 +1384,252 @@ static void test_cone_reach(void) {
   GT_CHECK(bad == 0, "%ld cases differ from the full kernel", bad);
   GT_CHECK(hits > cases / 10 && grazing_hits > cases / 100, "too few hits (%ld, %ld grazing)", hits,
            grazing_hits);
+}
+#endif
+
+/* gt_hit_polygon's range test (the host decides it by multiplies before
+ * dividing) against its definition: trunc((offset - n.o) 2^14 / n.d) in
+ * (tmin, GT_T_MAX], *t set only then, the fan test on the point there; on
+ * planes placed so that t falls on either side of tmin and of GT_T_MAX, in
+ * front of the ray and behind it, for several tmin. */
+static void test_polygon_t_range(void) {
+  long cases = 0, in_range = 0, edges = 0, bad = 0;
+  for (long i = 0; i < 400000; i++) {
+    test_poly P;
+    gt_ray r;
+    gt_coord o[3];
+    gt_dirc d[3];
+    rand_poly(&P);
+    rand_origin(o);
+    rand_dir(d);
+    ray_init(&r, o, d);
+    gt_surface *s = &P.s;
+    int64_t den = 0, no = 0;
+    for (int a = 0; a < 3; a++) {
+      den += (int64_t)s->normal[a] * d[a];
+      no += (int64_t)s->normal[a] * o[a];
+    }
+    gt_tval tmin = rnd(3) ? GT_T_EPS : rnd(2) ? 0 : (gt_tval)rnd(70000);
+    int64_t want_t = rnd(4) == 0   ? rnd_range(-3000000, 3000000)
+                     : rnd(2) == 0 ? (int64_t)tmin + rnd_range(-2, 2)
+                                   : (int64_t)GT_T_MAX + rnd_range(-2, 2);
+    int64_t off = no + want_t * den / 16384 + rnd_range(-3, 3);
+    if (off < INT32_MIN || off > INT32_MAX)
+      continue;
+    s->offset = (int32_t)off;
+    gt_tval t = -7, want = -7;
+    int hit = gt_hit_polygon(&r, s, tmin, &t), want_hit = 0;
+    if (den != 0) {
+      int64_t tt = ((s->offset - no) * 16384) / den;
+      edges += tt == tmin || tt == tmin + 1 || tt == GT_T_MAX || tt == GT_T_MAX + 1;
+      if (tt > tmin && tt <= GT_T_MAX) {
+        gt_pos p[3];
+        want = (gt_tval)tt;
+        gt_point_at(&r, want, p);
+        uint16_t pu = (uint16_t)(p[s->axis_u] < 0       ? 0
+                                 : p[s->axis_u] > 65535 ? 65535
+                                                        : p[s->axis_u]);
+        uint16_t pv = (uint16_t)(p[s->axis_v] < 0       ? 0
+                                 : p[s->axis_v] > 65535 ? 65535
+                                                        : p[s->axis_v]);
+        want_hit = gt_fan_contains((const uint16_t(*)[3])s->verts, s->nverts, s->axis_u, s->axis_v,
+                                   pu, pv);
+        in_range++;
+      }
+    }
+    cases++;
+    if ((hit != want_hit || t != want) && !bad++)
+      GT_CHECK(
+          0, "ray %u %u %u dir %d %d %d, n %d %d %d offset %ld, tmin %ld: %d t %ld, want %d t %ld",
+          o[0], o[1], o[2], d[0], d[1], d[2], s->normal[0], s->normal[1], s->normal[2],
+          (long)s->offset, (long)tmin, hit, (long)t, want_hit, (long)want);
+  }
+  fprintf(stderr,
+          "test_geom: polygon t range: %ld cases, %ld in range, %ld at a bound of it, %ld differ\n",
+          cases, in_range, edges, bad);
+  GT_CHECK(bad == 0, "%ld cases differ from the definition", bad);
+  GT_CHECK(in_range > cases / 10 && edges > cases / 20,
+           "too few cases in range (%ld) or at its bounds (%ld)", in_range, edges);
+}
+
+#if GT_BOX_FAST
+/* The host's polygon-box test (gt_polygon_box_overlap) against the
+ * 68000's (gt_polygon_box_overlap_portable), which the octree's lists
+ * depend on answer for answer: on lattice polygons and boxes, where
+ * vertices on the box, edges through its corners and projections that
+ * just touch are common, and on large spread-out ones. */
+static void test_box_overlap_forms(void) {
+  long cases = 0, met = 0, differ = 0;
+  static gt_coord verts[6][3];
+  for (long i = 0; i < 2000000; i++) {
+    int lattice = i % 4 != 0;
+    int32_t span = lattice ? 12 : 65535, scale = lattice ? (int32_t)(1 + rnd(3000)) : 1;
+    gt_pos lo[3], hi[3];
+    for (int a = 0; a < 3; a++) {
+      int32_t x = rnd_range(0, span), y = rnd_range(0, span);
+      lo[a] = (x < y ? x : y) * scale - (lattice ? 0 : GT_STORE_MARGIN);
+      hi[a] = (x < y ? y : x) * scale;
+    }
+    int n = rnd(4) ? 3 : 4 + (int)rnd(3);
+    for (int k = 0; k < n; k++)
+      for (int a = 0; a < 3; a++) {
+        int32_t v = rnd_range(0, span) * scale;
+        verts[k][a] = (gt_coord)(v > 65535 ? 65535 : v);
+      }
+    gt_surface s;
+    memset(&s, 0, sizeof s);
+    s.kind = GT_SURF_POLYGON;
+    s.nverts = (uint8_t)n;
+    s.verts = verts;
+    int got = gt_polygon_box_overlap(&s, lo, hi),
+        want = gt_polygon_box_overlap_portable(&s, lo, hi);
+    cases++;
+    met += want;
+    if (got != want && !differ++)
+      GT_CHECK(0,
+               "polygon of %d (%u %u %u, %u %u %u, %u %u %u), box %ld..%ld %ld..%ld %ld..%ld: %d, "
+               "the 68000's form %d",
+               n, verts[0][0], verts[0][1], verts[0][2], verts[1][0], verts[1][1], verts[1][2],
+               verts[2][0], verts[2][1], verts[2][2], (long)lo[0], (long)hi[0], (long)lo[1],
+               (long)hi[1], (long)lo[2], (long)hi[2], got, want);
+  }
+  fprintf(stderr, "test_geom: box overlap forms: %ld cases, %ld meet, %ld differ\n", cases, met,
+          differ);
+  GT_CHECK(differ == 0, "%ld cases differ from the 68000's form", differ);
+  GT_CHECK(met > cases / 10 && met < cases - cases / 10, "one answer only (%ld of %ld meet)", met,
+           cases);
+}
+#endif
+
+#if GT_OPT_OCTREE
+/* ------------------------------------------------------------ octree walk */
+
+/* The leaf walk (gt_oct_walk_start/next: on the host a fused form that
+ * multiplies by reciprocals and climbs the path only along the axes the
+ * ray leaves through) against its definition: the leaf holding the point
+ * at each exit, found from the root (gt_oct_leaf), with gt_box_exit and
+ * gt_point_at; the same leaves, times and stall, step for step. Trees over
+ * random spheres in the whole cube (a 1x1 array's node) and in volumes of
+ * other array shapes; walks that end at the volume's exit, at a limit, or
+ * run on past the volume (clamped points, then a stall). */
+#define WALK_SURFS 400
+static gt_surface walk_surf[WALK_SURFS];
+static uint8_t walk_mem[1u << 22];
+
+static const gt_surface *walk_get(void *ctx, uint32_t i, gt_surface *buf) {
+  (void)ctx;
+  (void)buf;
+  return &walk_surf[i];
+}
+
+static void test_oct_walk(void) {
+  long walks = 0, steps = 0, beyond = 0, stalls = 0, bad = 0, pow2 = 0, left = 0;
+  for (int tree = 0; tree < 41; tree++) {
+    gt_pos lo[3], hi[3];
+    for (int a = 0; a < 3; a++) {
+      unsigned n = tree % 4 == 0 ? 1 : 1 + rnd(10), k = rnd(n);
+      lo[a] = gt_cell_lo(k, n);
+      hi[a] = gt_cell_lo(k + 1, n);
+    }
+    gt_octree t;
+    if (tree == 40) { /* made by hand: the cube's root split on two axes only (build never does) */
+      gt_oct_cell *c = (gt_oct_cell *)(void *)walk_mem;
+      memset(c, 0, 5 * sizeof *c);
+      c[0].first = sizeof *c;
+      c[0].mask = 3;
+      t.base = walk_mem;
+      for (int a = 0; a < 3; a++) {
+        t.lo[a] = lo[a] = 0;
+        t.hi[a] = hi[a] = 65536;
+      }
+      goto walk;
+    }
+    uint32_t ns = 20 + rnd(WALK_SURFS - 20);
+    for (uint32_t i = 0; i < ns; i++) {
+      gt_surface *s = &walk_surf[i];
+      memset(s, 0, sizeof *s);
+      s->kind = GT_SURF_SPHERE;
+      s->id = i;
+      for (int a = 0; a < 3; a++)
+        s->center[a] =
+            (gt_coord)rnd_range(lo[a] < 500 ? 0 : lo[a] - 500, hi[a] > 65035 ? 65535 : hi[a] + 500);
+      s->radius = (gt_coord)(30 + rnd(rnd(4) ? 800 : 6000));
+    }
+    GT_CHECK(gt_oct_build(&t, walk_mem, sizeof walk_mem, walk_get, 0, ns, lo, hi, GT_OCT_DEPTH) ==
+                 GT_OK,
+             "tree %d does not fit", tree);
+  walk:
+    for (int i = 0; i < 4000; i++) {
+      gt_coord o[3];
+      gt_dirc d[3];
+      gt_ray r;
+      for (int a = 0; a < 3; a++)
+        o[a] = (gt_coord)rnd_range(lo[a], hi[a] - 1);
+      rand_dir(d);
+      if (rnd(8) == 0)
+        d[rnd(3)] = 0;
+      ray_init(&r, o, d);
+      gt_tval t0 = rnd(4) ? 0 : (gt_tval)rnd(3000), texit = gt_box_exit(&r, lo, hi);
+      gt_pos p[3];
+      gt_point_at(&r, t0, p);
+      int inside = 1;
+      for (int a = 0; a < 3; a++)
+        inside &= p[a] >= lo[a] && p[a] < hi[a];
+      if (!inside || t0 >= texit)
+        continue;
+      int past = rnd(4) == 0; /* on past the volume's exit */
+      if (past)
+        texit = 0x7FFFFFFF;
+      gt_tval limit = rnd(4) == 0 ? t0 + (gt_tval)rnd(40000) : texit;
+      gt_oct_walk w;
+      gt_oct_walk_start(&t, t0, p, &w);
+#if GT_OCT_FAST_WALK
+      pow2 += w.cube_sh != 0;
+#endif
+      gt_pos blo[3], bhi[3];
+      const gt_oct_cell *leaf = gt_oct_leaf(&t, p, blo, bhi);
+      gt_tval tr = t0;
+      int ok = 1, more = 1, n = 0;
+      walks++;
+      while (ok && more && n++ < 100000) {
+        ok = w.leaf == leaf && w.t == tr;
+        for (int a = 0; a < 3; a++)
+          ok &= w.lo[a] == blo[a] && w.hi[a] == bhi[a];
+        gt_tval tout = gt_box_exit(&r, blo, bhi);
+        int stall = tout <= tr, go = !stall && tout < texit && tout <= limit;
+        more = gt_oct_walk_next(&t, &r, texit, limit, &w);
+        ok &= more == go && w.stalled == stall;
+        if (go) {
+          gt_point_at(&r, tout, p);
+          for (int a = 0; a < 3; a++)
+            beyond += p[a] < lo[a] || p[a] >= hi[a];
+          leaf = gt_oct_leaf(&t, p, blo, bhi);
+          tr = tout;
+          steps++;
+        }
+        stalls += stall;
+      }
+#if GT_OCT_FAST_WALK
+      left += tree == 40 && w.cube_sh == 0;
+#endif
+      if (!ok && !bad++)
+        GT_CHECK(0, "tree %d: ray %u %u %u dir %d %d %d from t %ld: step %d differs", tree, o[0],
+                 o[1], o[2], d[0], d[1], d[2], (long)t0, n);
+    }
+  }
+  fprintf(stderr,
+          "test_geom: octree walk: %ld walks (%ld in cubes of side 2^n), %ld steps (%ld points "
+          "past the volume), %ld stalls, %ld differ\n",
+          walks, pow2, steps, beyond, stalls, bad);
+  GT_CHECK(bad == 0, "%ld walks differ from the definition", bad);
+#if GT_OCT_FAST_WALK
+  GT_CHECK(pow2 > walks / 5 && pow2 < walks - walks / 5, "%ld of %ld walks in cubes of side 2^n",
+           pow2, walks);
+  GT_CHECK(left > 1000, "%ld walks left the cube's form", left);
+#endif
+  GT_CHECK(walks > 50000 && steps > 4 * walks && beyond > 1000 && stalls > 1000,
+           "too little walked (%ld walks, %ld steps, %ld past, %ld stalls)", walks, steps, beyond,
+           stalls);
 }
 #endif
 
@@ -2189,6 +2441,13 @@ int main(void) {
   GT_RUN(test_box_exit);
 #if GT_CONE_REACH
   GT_RUN(test_cone_reach);
+#endif
+#if GT_OPT_OCTREE
+  GT_RUN(test_oct_walk);
+#endif
+  GT_RUN(test_polygon_t_range);
+#if GT_BOX_FAST
+  GT_RUN(test_box_overlap_forms);
 #endif
   GT_TEST_EXIT();
 }
