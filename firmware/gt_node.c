@@ -131,7 +131,6 @@ struct gt_node {
 
   uint16_t id;
   uint8_t cell[3], dims[3];
-  uint8_t wired; /* the links with a neighbour (gt_route_link_mask) */
   uint16_t img_w, img_h;
   uint16_t tile_x0, tile_x1, tile_y0, tile_y1;
   uint8_t nclasses;
@@ -1210,7 +1209,6 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
     n->cell[a] = cfg.cell[a];
     n->dims[a] = cfg.dims[a];
   }
-  n->wired = (uint8_t)gt_route_link_mask(n->dims, n->cell);
   n->img_w = cfg.width;
   n->img_h = cfg.height;
   n->sp.max_depth = cfg.max_depth;
@@ -1465,8 +1463,9 @@ static int generate_primary(gt_node *n) {
  * has a good part of its shared room free. Only a heuristic for speed: the
  * deadlock argument does not depend on it. */
 static int links_have_room(gt_node *n) {
+  unsigned wired = gt_route_link_mask(n->dims, n->cell);
   for (int l = 0; l < GT_LINKS; l++)
-    if ((n->wired >> l & 1u) && !gt_port_tx_room(n->port, l, CLS_SETUP, n->throttle_room))
+    if ((wired >> l & 1u) && !gt_port_tx_room(n->port, l, CLS_SETUP, n->throttle_room))
       return 0;
   return 1;
 }
@@ -1652,11 +1651,7 @@ static int take_input(gt_node *n) {
       n->recheck[k] |= (uint8_t)freed;
     }
   for (unsigned k = 0; k <= GT_LINKS; k++) {
-    unsigned src = n->rr + k; /* round robin: rr <= GT_LINKS + 1 */
-    if (src > GT_LINKS)
-      src -= GT_LINKS + 1u;
-    if (src != SELF && !(n->wired >> src & 1u))
-      continue; /* no neighbour: nothing ever comes in there */
+    unsigned src = (n->rr + k) % (GT_LINKS + 1u);
     uint32_t count = src == SELF ? n->selfq_count : gt_port_rx_count(n->port, (int)src);
     waiting |= count != 0;
     /* places that got a packet since: untried */

@@ -4,93 +4,93 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 223187 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 222776 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 5b0e58d-dirty:
+ * firmware 24e445c-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20;
- * How well this table (integers) predicts the measured cycles: R^2 = 0.9122
- * over the steps, all steps together -1.53%; a node's busy cycles, largest
+ * How well this table (integers) predicts the measured cycles: R^2 = 0.9124
+ * over the steps, all steps together -1.52%; a node's busy cycles, largest
  * and mean |error| over the 104 nodes of the runs:
- *   frame (START to the end)     8.9%    2.4%
- *   set-up                     104.3%   19.1%
- *   read-back                   10.6%    3.4%
- *   whole render                46.6%    4.0%
+ *   frame (START to the end)     8.5%    2.3%
+ *   set-up                     103.7%   16.2%
+ *   read-back                    7.1%    2.1%
+ *   whole render                44.1%    3.8%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   ray, hit               16510    1325212    -0.8%    48.0%
- *   shadow ray             47203     256357    +0.6%    23.9%
- *   host SETUP_END           104   45066798   -11.0%   113.2%
- *   ray, miss              22255     164584    -0.4%    27.0%
- *   eye ray                12424      62650    +0.1%     6.3%
- *   return absorbed        39145      10976    -1.2%    64.3%
- *   return passed on       10023      23368    -0.8%    35.5%
- *   step idle              51773       4226    +2.0%    35.0%
- *   forward                 9837      21765    -0.1%    39.0%
- *   host SURFACE             684     179525   -19.2%   275.4%
- *   set-up record            437     175323   -16.6%   282.7%
- *   step blocked            9591       7790   -20.7%    44.5%
- *   wait records checked    1069      56073    +3.9%    33.9%
- *   read-back answer        1092      27087    +0.4%    15.7%
- *   host START               104      77635   -19.0%    30.3%
- *   host CONFIG              104      47016   -82.1%    82.7%
- *   host PIXELS_REQ          104      27864    -1.6%    12.0%
- *   host COUNTERS_REQ        104      24743    -4.5%     8.6%
- *   host LIGHT               286       6231   +18.4%    24.1%
- *   host MATERIAL            234       5109   +38.6%    47.0%
- *   host CAMERA              104       7671   +59.0%    65.2%
+ *   ray, hit               16512    1338875    -0.8%    46.8%
+ *   shadow ray             47199     259237    +0.6%    24.6%
+ *   host SETUP_END           104   45072298   -11.0%   113.2%
+ *   ray, miss              22257     167858    -0.4%    32.0%
+ *   eye ray                12424      68954    +0.1%     4.5%
+ *   return absorbed        39141      14687    -3.3%    58.6%
+ *   step idle              51575       9544    +2.7%    14.9%
+ *   return passed on       10019      26388    -1.8%    34.6%
+ *   forward                 9829      25848    -0.7%    38.9%
+ *   step blocked            9382      13720   -16.1%    27.9%
+ *   host SURFACE             684     185320   -16.6%   228.1%
+ *   set-up record            435     179602   -15.0%   315.8%
+ *   wait records checked    1083      59216    +2.4%    24.1%
+ *   read-back answer        1092      32441    +0.4%     7.7%
+ *   host START               104      84062   -17.6%    27.7%
+ *   host CONFIG              104      51503   -70.5%    70.7%
+ *   host PIXELS_REQ          104      33202    -1.1%     6.8%
+ *   host LIGHT               286      11692   +18.5%    18.5%
+ *   host COUNTERS_REQ        104      30081    -4.1%     4.1%
+ *   host MATERIAL            234      10570   +27.5%    27.5%
+ *   host CAMERA              104      13126   +54.1%    54.1%
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 5b0e58d-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 24e445c-dirty)",
     .hz = 10000000u,
     .per =
         {
-            4309,   /* steps */
+            9805,   /* steps */
             0,      /* host_msgs */
-            146,    /* host_bytes */
-            283,    /* answers */
-            201,    /* answer_bytes */
-            14559,  /* records */
-            199,    /* record_bytes */
-            2947,   /* records_on */
-            43744,  /* stored */
-            3235,   /* indexed */
-            1342,   /* rx_packets */
-            5566,   /* tx_packets */
-            1073,   /* self_packets */
-            17310,  /* ray_plans */
-            21347,  /* shadow_plans */
-            2457,   /* forwards */
-            14363,  /* tests_sphere */
-            8436,   /* tests_polygon */
-            33,     /* poly_verts */
-            163563, /* tests_cone */
-            12883,  /* oct_cells */
-            54838,  /* hits */
-            30174,  /* children */
+            193,    /* host_bytes */
+            332,    /* answers */
+            197,    /* answer_bytes */
+            16089,  /* records */
+            170,    /* record_bytes */
+            2818,   /* records_on */
+            45198,  /* stored */
+            2646,   /* indexed */
+            0,      /* rx_packets */
+            5499,   /* tx_packets */
+            1079,   /* self_packets */
+            17581,  /* ray_plans */
+            21801,  /* shadow_plans */
+            2595,   /* forwards */
+            14174,  /* tests_sphere */
+            8501,   /* tests_polygon */
+            35,     /* poly_verts */
+            163749, /* tests_cone */
+            12797,  /* oct_cells */
+            54951,  /* hits */
+            30138,  /* children */
             0,      /* return_plans */
-            2846,   /* absorbed */
-            52323,  /* eye_rays */
-            5015,   /* plan_checks */
-            3335,   /* plans_blocked */
-            1736,   /* pixels_sent */
-            2470,   /* escapes */
-            9503,   /* box_tests */
-            53718,  /* box_polys */
-            2605,   /* box_tris */
-            816,    /* selfq_moves */
-            2081,   /* fan_tests */
-            1069,   /* fan_verts */
-            882,    /* wait_checks */
-            420,    /* scanned */
-            658,    /* wait_moves */
-            299,    /* wait_memo */
-            2225,   /* wait_rescans */
+            1549,   /* absorbed */
+            54312,  /* eye_rays */
+            3840,   /* plan_checks */
+            5796,   /* plans_blocked */
+            1727,   /* pixels_sent */
+            2880,   /* escapes */
+            9944,   /* box_tests */
+            53191,  /* box_polys */
+            2610,   /* box_tris */
+            827,    /* selfq_moves */
+            1959,   /* fan_tests */
+            1070,   /* fan_verts */
+            870,    /* wait_checks */
+            376,    /* scanned */
+            639,    /* wait_moves */
+            291,    /* wait_memo */
+            2214,   /* wait_rescans */
         },
 };
