@@ -365,11 +365,15 @@ else:
 lo, to = open(sys.argv[3]).read().splitlines(), open(sys.argv[4]).read().splitlines()
 if len(lo) != len(to):
     bad.append('stdout: %d lines, lean %d' % (len(to), len(lo)))
+# (from the exact integers: the CSV's three decimals rounded again to two
+# could differ from the ratio rounded once)
 for a, b, r in zip(lo[1:], to[1:], rows):
     if not b.startswith(a) or b[len(a):].split() != [
-            '%.2f' % float(r['t_p_speedup']), '%.1f' % float(r['trace_seconds']),
-            '%.2f' % float(r['trace_speedup']), '%.1f' % float(r['frame_seconds']),
-            '%.2f' % float(r['frame_speedup'])]:
+            '%.2f' % (int(rows[0]['t_p']) / int(r['t_p'])),
+            '%.1f' % (int(r['trace_cycles']) / 1e7),
+            '%.2f' % (int(rows[0]['trace_cycles']) / int(r['trace_cycles'])),
+            '%.1f' % (int(r['frame_cycles']) / 1e7),
+            '%.2f' % (int(rows[0]['frame_cycles']) / int(r['frame_cycles']))]:
         bad.append('stdout row %r' % b)
 if not to or not to[0].startswith(lo[0]) or to[0][len(lo[0]):].split() != [
         'T_P(1)/T_P', 'T', 'trace', 's', 'T(1)/T', 'T', 'frame', 's', 'T(1)/T']:
