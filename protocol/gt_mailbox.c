@@ -25,8 +25,15 @@ int gt_mb_init(gt_mailbox_acct *mb, uint32_t capacity, unsigned nclasses, const 
 }
 
 /* Room for need bytes in class cls's reserved slots, or in the shared part. */
+/* A reserved slot of cls free with 'taken' more of them in use. */
+static int reserve_fits_after(const gt_mailbox_acct *mb, unsigned cls, unsigned need,
+                              unsigned taken) {
+  return cls < mb->nclasses && need <= mb->reserve_bytes &&
+         mb->res_used[cls] + taken < mb->res_slots[cls];
+}
+
 static int reserve_fits(const gt_mailbox_acct *mb, unsigned cls, unsigned need) {
-  return cls < mb->nclasses && need <= mb->reserve_bytes && mb->res_used[cls] < mb->res_slots[cls];
+  return reserve_fits_after(mb, cls, need, 0);
 }
 
 static int shared_fits(const gt_mailbox_acct *mb, unsigned need) {
@@ -50,9 +57,7 @@ int gt_mb_trial_admit(const gt_mailbox_acct *mb, gt_mb_trial *t, unsigned cls, u
   unsigned need = len + GT_MAILBOX_SLOT_HEADER, taken = 0;
   for (unsigned k = 0; k < t->nres; k++)
     taken += t->res_cls[k] == cls;
-  /* reserve_fits with the trial's own reserved packets counted */
-  if (cls < mb->nclasses && need <= mb->reserve_bytes &&
-      mb->res_used[cls] + taken < mb->res_slots[cls]) {
+  if (reserve_fits_after(mb, cls, need, taken)) { /* the trial's own counted */
     if (t->nres == GT_MB_TRIAL_MAX)
       return GT_EINVAL;
     t->res_cls[t->nres++] = (uint8_t)cls;

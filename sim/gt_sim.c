@@ -400,15 +400,23 @@ static uint64_t line_send(gt_sim *sim, host_queue *q, size_t len, uint64_t at) {
   return q->line_free;
 }
 
+/* A copy of a message, not queued yet (NULL: out of memory). */
+static host_msg *msg_new(const uint8_t *msg, size_t len) {
+  host_msg *m = malloc(sizeof *m + len);
+  if (m) {
+    m->next = NULL;
+    m->len = len;
+    memcpy(m->bytes, msg, len);
+  }
+  return m;
+}
+
 /* A message onto a host line at time 'at': it arrives when the line has
  * sent it (at once when untimed). */
 static int queue_push(gt_sim *sim, host_queue *q, const uint8_t *msg, size_t len, uint64_t at) {
-  host_msg *m = malloc(sizeof *m + len);
+  host_msg *m = msg_new(msg, len);
   if (!m)
     return GT_ENOMEM;
-  m->next = NULL;
-  m->len = len;
-  memcpy(m->bytes, msg, len);
   m->arrive = line_send(sim, q, len, at);
   if (q->tail)
     q->tail->next = m;
@@ -1061,12 +1069,9 @@ void gt_port_host_done(gt_port *p) {
 
 int gt_port_host_tx(gt_port *p, const uint8_t *msg, size_t len) {
   host_queue *q = &p->to_host;
-  host_msg *m = malloc(sizeof *m + len);
+  host_msg *m = msg_new(msg, len);
   if (!m)
     return GT_ENOMEM;
-  m->next = NULL;
-  m->len = len;
-  memcpy(m->bytes, msg, len);
   m->arrive = NEVER; /* stamped when the step ends (stamp_step) */
   if (!p->sim->cost)
     m->arrive = 0;
