@@ -177,8 +177,9 @@ bench: deps deps-bench all firmware
 
 # machine68k (Musashi, from PyPI) for the cycle counts; builds from source.
 # Tachyon (Debian's tachyon-bin-nox, one thread) is the yardstick make bench
-# times the nodes against.
-BENCH_DEB_PKGS := tachyon-bin-nox
+# times the nodes against; perf (linux-perf) profiles the 10x10 array for
+# bench/wall_bound.sh.
+BENCH_DEB_PKGS := tachyon-bin-nox linux-perf
 deps-bench:
 	$(call install_debs,deps-bench,$(BENCH_DEB_PKGS))
 	@$(PYTHON) -c "import machine68k" 2>/dev/null || { echo "deps: installing machine68k"; $(PYTHON) -m pip install -q machine68k; }

@@ -25,6 +25,8 @@ echo "demo 128x128 on 10x10, double-precision reference: $(elapsed "$t0") s wall
 
 bash bench/tachyon.sh
 
+bash bench/wall_bound.sh
+
 bash bench/analyze_clock.sh
 
 echo "== space tracing inside each node (--accel none vs octree) =="

@@ -129,10 +129,16 @@ struct gt_port {
   uint64_t wake; /* earliest event that ends the wait (NEVER: none known) */
   uint64_t busy, blocked, idle, steps;
   uint64_t rng;                 /* random schedule */
-  uint32_t step_sent[GT_LINKS]; /* sent[].count before this step */
-  host_msg *step_reply;         /* first reply of this step */
-  uint64_t worked;              /* steps that moved something, this window */
-  int trying;                   /* last step returned GT_STEP_TRYING */
+  uint32_t step_sent[GT_LINKS]; /* sent[].count before this step (links in step_links) */
+  /* bit l: out[l] got a packet in this step (step_sent[l] is set), so that
+   * stamping the step reads only the links it sent on */
+  uint8_t step_links;
+  /* bit l: in[l] may hold packets not visible yet (every mailbox with
+   * visible < in.count has its bit), so that a step looks only there */
+  uint8_t hidden;
+  host_msg *step_reply; /* first reply of this step */
+  uint64_t worked;      /* steps that moved something, this window */
+  int trying;           /* last step returned GT_STEP_TRYING */
   uint32_t (*timeline)[3];
 };
 
@@ -550,15 +556,16 @@ static int entry_push(entry_list *l, const uint8_t *bytes, size_t len, uint32_t 
 
 /* What has reached p by its clock becomes visible. */
 static void refresh_visible(gt_port *p) {
-  for (int l = 0; l < GT_LINKS; l++) {
+  for (unsigned bits = p->hidden; bits; bits &= bits - 1u) {
+    int l = __builtin_ctz(bits);
     mailbox *mb = p->in[l];
-    if (!mb)
-      continue;
     uint32_t was = mb->visible;
     while (mb->visible < mb->in.count && entry_at(&mb->in, mb->visible)->arrive <= p->clock)
       mb->visible++;
     if (mb->visible != was)
       p->changed |= GT_PORT_ARRIVED;
+    if (mb->visible == mb->in.count)
+      p->hidden &= (uint8_t) ~(1u << l);
   }
 }
 
@@ -566,9 +573,9 @@ static void refresh_visible(gt_port *p) {
  * to p arrives (NEVER: nothing is). */
 static uint64_t next_arrival(const gt_port *p) {
   uint64_t t = NEVER;
-  for (int l = 0; l < GT_LINKS; l++) {
-    const mailbox *mb = p->in[l];
-    if (mb && mb->visible < mb->in.count && entry_at(&mb->in, mb->visible)->arrive < t)
+  for (unsigned bits = p->hidden; bits; bits &= bits - 1u) {
+    const mailbox *mb = p->in[__builtin_ctz(bits)];
+    if (mb->visible < mb->in.count && entry_at(&mb->in, mb->visible)->arrive < t)
       t = entry_at(&mb->in, mb->visible)->arrive;
   }
   if (p->to_node.head && p->to_node.head->arrive < t)
@@ -594,10 +601,9 @@ static void end_wait(gt_port *p, uint64_t at) {
 /* Stamp what the step just made with the time it ended. */
 static void stamp_step(gt_port *p) {
   gt_sim *sim = p->sim;
-  for (int l = 0; l < GT_LINKS; l++) {
+  for (unsigned bits = p->step_links; bits; bits &= bits - 1u) {
+    int l = __builtin_ctz(bits);
     mailbox *mb = p->out[l];
-    if (!mb)
-      continue;
     for (uint32_t k = p->step_sent[l]; k < mb->sent.count; k++) {
       mail_entry *e = entry_at(&mb->sent, k);
       uint64_t at = p->clock;
@@ -647,8 +653,7 @@ static void run_steps(gt_port *p, uint64_t end) {
     if (p->clock >= end || budget == 0)
       return;
     refresh_visible(p);
-    for (int l = 0; l < GT_LINKS; l++)
-      p->step_sent[l] = p->out[l] ? p->out[l]->sent.count : 0;
+    p->step_links = 0;
     gt_node_work before;
     if (sim->cost)
       before = *gt_node_work_of(p->node);
@@ -763,6 +768,7 @@ static void settle_mailbox(gt_sim *sim, mailbox *mb, gt_port *receiver, gt_port 
         return;
       }
       *entry_at(&mb->in, mb->in.count++) = *e; /* its bytes go with it */
+      receiver->hidden |= (uint8_t)(1u << (mb - sim->boxes) % GT_LINKS);
       wake_at(receiver, GT_PORT_ARRIVED, e->arrive);
     }
     mb->sent.head = mb->sent.count = 0;
@@ -1034,6 +1040,10 @@ int gt_port_tx(gt_port *p, int link, unsigned cls, const uint8_t *bytes, size_t 
   uint8_t in_res;
   if (gt_mb_admit(&mb->acct, cls, (unsigned)len, &in_res) != GT_OK)
     return GT_EFULL;
+  if (!(p->step_links >> link & 1u)) { /* the step's first packet on this link */
+    p->step_links |= (uint8_t)(1u << link);
+    p->step_sent[link] = mb->sent.count;
+  }
   if (entry_push(&mb->sent, bytes, len, chain, cls, in_res) != GT_OK) {
     gt_mb_release(&mb->acct, cls, (unsigned)len, in_res);
     return GT_ENOMEM;
