@@ -97,23 +97,33 @@ typedef struct {
 } ray_plan;
 
 /* "Waiting for room" (docs/architecture.md): a packet whose plan found an
- * output full keeps a record of what its plan needs (each output's
- * destination and class) and is tried again only once every one of them
- * has room: the check plan_fits makes, on the mailboxes' accounting alone.
- * So a blocked ray is planned twice at most, not again at every change in
- * the array. One record per place of each input, kept in the input's
- * order, in the memory the scene left at SETUP_END (so they cost the scene
- * nothing); packets past the records are tried again after any change,
- * as without them. A plan with more outputs keeps the first ones and the
- * one that was full (WAIT_MORE): any of a plan's outputs, in order, need
- * room for the whole to fit, so the record still says when not to try. */
+ * output full keeps what its plan needs (each output's destination and
+ * class) and is tried again only once every one of them has room: the
+ * check plan_fits makes, on the mailboxes' accounting alone. So a blocked
+ * ray is planned twice at most, not again at every change in the array.
+ * The waiting packets' plans repeat (rays of one kind leaving one place),
+ * so a plan is kept once, in a small table, and each place of an input
+ * holds the number of its plan (one byte, in the input's order): a plan
+ * is checked once for all the packets that wait with it, and is not
+ * checked again until room comes free at the output where it found none.
+ * Table and places lie in the memory the scene left at SETUP_END (so they
+ * cost the scene nothing); packets past the places, or whose plan finds
+ * the table full, are tried again after any change, as without them. A
+ * plan with more outputs keeps the first ones and the one that was full
+ * (WAIT_MORE): any of a plan's outputs, in order, need room for the whole
+ * to fit, so the shorter plan still says when not to try. */
 #define WAIT_OUTS 7u
 #define WAIT_MORE 0x80u /* in nout: the plan has more outputs than kept */
+#define WAIT_NONE 0xFFu /* a place without a plan: untried */
+#define WAIT_PLANS 64u  /* plans kept at once, at most (< WAIT_NONE) */
 typedef struct {
-  uint8_t nout;              /* outputs kept (| WAIT_MORE); 0: untried (no plan known) */
-  uint8_t first;             /* the output that was full, checked first */
-  uint8_t out[WAIT_OUTS][2]; /* per output of its plan: dest (a link, SELF), class */
-} wait_rec;
+  uint8_t nout;              /* outputs kept (| WAIT_MORE) */
+  uint8_t fail;              /* the output that had no room at its last check */
+  uint8_t last_at;           /* the last output's place in the whole plan */
+  uint16_t refs;             /* places waiting with it; 0: a free entry */
+  uint32_t fail_epoch;       /* room_epoch[its dest] at that check */
+  uint8_t out[WAIT_OUTS][2]; /* per output of the plan: dest (a link, SELF), class */
+} wait_plan;
 
 #if GT_REFERENCE
 typedef double pixel_sum;
@@ -175,14 +185,16 @@ struct gt_node {
    * last came free and cannot move until it comes free again (at the
    * output a record waits for; anywhere for a packet without a record) */
   uint32_t settled[GT_LINKS + 1];
-  wait_rec *wait[GT_LINKS + 1];      /* per input: one record per place */
-  uint32_t wait_cap[GT_LINKS + 1];   /* places with a record */
-  uint32_t wait_known[GT_LINKS + 1]; /* places whose record is set */
+  uint8_t *wait[GT_LINKS + 1];       /* per input, per place: its plan, or WAIT_NONE */
+  uint32_t wait_cap[GT_LINKS + 1];   /* places that can hold a plan */
+  uint32_t wait_known[GT_LINKS + 1]; /* places whose entry is set */
+  wait_plan *plans;                  /* the waiting packets' plans */
+  uint8_t nplans;                    /* entries of the table */
   uint8_t plan_ready;                /* n->outs hold the plan of the packet just tried */
   uint8_t fail_out;                  /* the output of that plan that found no room */
-  /* per input: the outputs (bit = link, or SELF) where room came free
-   * since its records were last all checked */
-  uint8_t recheck[GT_LINKS + 1];
+  /* per output (link, SELF): how many times room came free there, so a
+   * plan refused at an output is not checked until that count moves */
+  uint32_t room_epoch[GT_LINKS + 1];
   uint8_t self_shrank; /* a packet left the node's own queue */
 
   uint32_t emitted, consumed, generated;
@@ -343,9 +355,11 @@ static void plan_return(gt_node *n, const gt_ret *t) {
 
 /* The first of nout outputs (each a destination, link or SELF, and a
  * class) without room now, or nout if all have room: the outputs to the
- * own queue are admitted together, in order. */
+ * own queue are admitted together, in order. The last output is the
+ * plan's output last_at (a waiting plan that keeps only some outputs: its
+ * place in the own queue counts as it will in the whole plan). */
 typedef char trial_holds_a_plan[GT_SHADE_MAX_RAYS + 2 <= GT_MB_TRIAL_MAX ? 1 : -1];
-static unsigned first_full(gt_node *n, const uint8_t (*out)[2], unsigned nout) {
+static unsigned first_full(gt_node *n, const uint8_t (*out)[2], unsigned nout, unsigned last_at) {
   gt_mb_trial trial;
   trial.shared = 0;
   trial.nres = 0;
@@ -353,7 +367,7 @@ static unsigned first_full(gt_node *n, const uint8_t (*out)[2], unsigned nout) {
     unsigned d = out[i][0], cls = out[i][1];
     unsigned len = cls == CLS_RETURN ? GT_RET_BYTES : GT_RAY_BYTES;
     if (d == SELF) {
-      if (n->selfq_count + i >= n->selfq_cap ||
+      if (n->selfq_count + (i + 1u == nout ? last_at : i) >= n->selfq_cap ||
           gt_mb_trial_admit(&n->selfq_acct, &trial, cls, len) != GT_OK)
         return i;
     } else if (!gt_port_tx_room(n->port, (int)d, cls, len)) {
@@ -376,7 +390,7 @@ static int plan_fits(gt_node *n) {
   uint8_t out[GT_SHADE_MAX_RAYS + 2][2];
   n->work.plan_checks++;
   plan_outputs(n, out);
-  unsigned f = first_full(n, (const uint8_t(*)[2])out, n->nout);
+  unsigned f = first_full(n, (const uint8_t(*)[2])out, n->nout, n->nout - 1u);
   if (f == n->nout)
     return 1;
   n->work.plans_blocked++;
@@ -465,6 +479,10 @@ static gt_cone_frame *cone_frames(const gt_node *n) {
   if (!n->indexed || n->overflow || !n->table || need == 0 || need > n->arena_top)
     return 0;
   uint32_t base = (n->arena_top - (uint32_t)need) & ~7u, low = n->arena_used;
+  if (n->plans) {
+    uint32_t end = (uint32_t)((const uint8_t *)(n->plans + n->nplans) - n->arena);
+    low = end > low ? end : low;
+  }
   for (unsigned k = 0; k <= GT_LINKS; k++)
     if (n->wait[k]) {
       uint32_t end = (uint32_t)((const uint8_t *)(n->wait[k] + n->wait_cap[k]) - n->arena);
@@ -703,15 +721,18 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   plan_ray(n, ex.hop, &r);
 }
 
-/* Packet i of input src is gone (every removal passes here): its plan
- * goes, and the plans of the packets behind it follow them up a place. */
+/* Packet i of input src is gone (every removal passes here): its place
+ * lets go of its plan, and the places behind it follow up a place. */
 static void input_removed(gt_node *n, unsigned src, uint32_t i) {
   if (i < n->settled[src])
     n->settled[src]--;
   if (i < n->wait_known[src]) {
+    uint8_t *w = n->wait[src];
+    if (w[i] != WAIT_NONE)
+      n->plans[w[i]].refs--;
     n->work.wait_moves += n->wait_known[src] - i - 1u;
     for (uint32_t k = i + 1; k < n->wait_known[src]; k++)
-      n->wait[src][k - 1] = n->wait[src][k];
+      w[k - 1] = w[k];
     n->wait_known[src]--;
   }
 }
@@ -1541,62 +1562,105 @@ bad: /* bytes that are not a valid packet: drop them, remember the link */
   return 1;
 }
 
-/* 1 if every output of the recorded plan has room now: plan_fits's check,
- * the output that was full first. */
-static int wait_fits(gt_node *n, wait_rec *w) {
-  n->work.wait_checks++;
-  /* most checks end here: the packets waiting at one output outnumber
-   * the ones room comes free for */
-  const uint8_t *o = w->out[w->first];
-  unsigned len = o[1] == CLS_RETURN ? GT_RET_BYTES : GT_RAY_BYTES;
-  if (o[0] == SELF
-          ? n->selfq_count + w->first >= n->selfq_cap || !gt_mb_can_admit(&n->selfq_acct, o[1], len)
-          : !gt_port_tx_room(n->port, o[0], o[1], len))
-    return 0;
-  n->work.wait_rescans++;
+/* 1 if every output of waiting plan w has room now; else it notes the
+ * first without, and that it found none there at this count of frees. */
+static int wait_recheck(gt_node *n, wait_plan *w) {
   unsigned kept = w->nout & ~WAIT_MORE;
-  unsigned f = first_full(n, (const uint8_t(*)[2])w->out, kept);
+  unsigned f = first_full(n, (const uint8_t(*)[2])w->out, kept, w->last_at);
   if (f == kept)
-    return 1;            /* (WAIT_MORE: worth planning again; the plan decides) */
-  w->first = (uint8_t)f; /* it waits for this one now */
+    return 1; /* (WAIT_MORE: worth planning again; the plan decides) */
+  w->fail = (uint8_t)f;
+  w->fail_epoch = n->room_epoch[w->out[f][0]];
   return 0;
 }
 
-/* 1 if the recorded plans a (or none) and b have the same outputs (the
- * waiting packets' plans repeat: rays of one kind from one place). */
-static int same_plan(const wait_rec *a, const wait_rec *b) {
-  if (!a || a->nout != b->nout)
+/* 1 if every output of waiting plan w has room now: plan_fits's check,
+ * the output that had none first. */
+static int wait_fits(gt_node *n, wait_plan *w) {
+  n->work.wait_checks++;
+  /* most checks end here: the packets waiting at one output outnumber
+   * the ones room comes free for */
+  const uint8_t *o = w->out[w->fail];
+  unsigned len = o[1] == CLS_RETURN ? GT_RET_BYTES : GT_RAY_BYTES;
+  unsigned kept = w->nout & ~WAIT_MORE, at = w->fail + 1u == kept ? w->last_at : w->fail;
+  if (o[0] == SELF
+          ? n->selfq_count + at >= n->selfq_cap || !gt_mb_can_admit(&n->selfq_acct, o[1], len)
+          : !gt_port_tx_room(n->port, o[0], o[1], len)) {
+    w->fail_epoch = n->room_epoch[o[0]];
     return 0;
-  const uint8_t *pa = (const uint8_t *)a->out, *pb = (const uint8_t *)b->out;
-  for (unsigned k = 0; k < 2u * (b->nout & ~WAIT_MORE); k++)
-    if (pa[k] != pb[k])
-      return 0;
-  return 1;
+  }
+  n->work.wait_rescans++;
+  return wait_recheck(n, w);
 }
 
-/* Record the plan in n->outs (it found an output full) for packet i of
- * input src, if it has a record. */
+/* The plan in n->outs (it found an output full) for packet i of input
+ * src, if its place can hold one: the table's entry with the same outputs,
+ * or a free one (none free: the place stays without, as past the places). */
 static void wait_record(gt_node *n, unsigned src, uint32_t i) {
-  if (i >= n->wait_known[src] || !n->plan_ready || n->nout == 0)
+  if (!GT_OPT_WAIT_RECORDS || i >= n->wait_known[src] || !n->plan_ready || n->nout == 0)
     return;
-  wait_rec *w = &n->wait[src][i];
+  uint8_t *place = &n->wait[src][i];
+  if (*place != WAIT_NONE) {
+    n->plans[*place].refs--;
+    *place = WAIT_NONE;
+  }
+  wait_plan p;
   unsigned full = n->fail_out < n->nout ? n->fail_out : 0, kept = n->nout;
-  w->nout = (uint8_t)kept;
+  p.nout = (uint8_t)kept;
   if (kept > WAIT_OUTS) {
     kept = WAIT_OUTS;
-    w->nout = (uint8_t)(WAIT_OUTS | WAIT_MORE);
+    p.nout = (uint8_t)(WAIT_OUTS | WAIT_MORE);
   }
   for (unsigned k = 0; k < kept; k++) {
     /* the full output past those kept takes the last place */
     const out_packet *o = &n->outs[k + 1u == kept && full >= kept ? full : k];
-    w->out[k][0] = (uint8_t)o->dest;
-    w->out[k][1] = (uint8_t)o->cls;
+    p.out[k][0] = (uint8_t)o->dest;
+    p.out[k][1] = (uint8_t)o->cls;
   }
-  w->first = (uint8_t)(full < kept ? full : kept - 1u);
+  p.fail = (uint8_t)(full < kept ? full : kept - 1u);
+  p.last_at = (uint8_t)(full >= kept ? full : kept - 1u);
+  unsigned found = WAIT_NONE, free_entry = WAIT_NONE;
+  for (unsigned e = 0; e < n->nplans; e++) {
+    const wait_plan *q = &n->plans[e];
+    n->work.wait_finds++;
+    if (!q->refs) {
+      if (free_entry == WAIT_NONE)
+        free_entry = e;
+      continue;
+    }
+    unsigned k = 0;
+    if (q->nout == p.nout && q->last_at == p.last_at)
+      while (k < kept && q->out[k][0] == p.out[k][0] && q->out[k][1] == p.out[k][1])
+        k++;
+    if (k == kept && q->nout == p.nout && q->last_at == p.last_at) {
+      found = e;
+      break;
+    }
+  }
+  if (found == WAIT_NONE) {
+    if (free_entry == WAIT_NONE)
+      return;
+    found = free_entry;
+    p.refs = 0;
+    n->plans[found] = p;
+  }
+  wait_plan *w = &n->plans[found];
+  w->refs++;
+  *place = (uint8_t)found;
+  if (!(p.nout & WAIT_MORE)) { /* the whole plan: it has just found no room there */
+    w->fail = p.fail;
+    w->fail_epoch = n->room_epoch[w->out[w->fail][0]];
+  } else if (wait_recheck(n, w)) {
+    /* the kept outputs have room (the plan found none at one it does not
+     * keep): so the plan says nothing of the packets that share it, and
+     * each is tried at the next look, as a packet without a plan */
+    w->fail_epoch = n->room_epoch[w->out[w->fail][0]] - 1u;
+  }
 }
 
-/* The records for the memory the scene left: as many places per input as
- * it can hold packets (the smallest is a return), scaled down to fit. */
+/* The plan table and the places for the memory the scene left: as many
+ * places per input as it can hold packets (the smallest is a return),
+ * scaled down to fit after the table. */
 static void alloc_wait(gt_node *n) {
   unsigned links = gt_route_link_mask(n->dims, n->cell);
   uint32_t per_link =
@@ -1611,18 +1675,28 @@ static void alloc_wait(gt_node *n) {
                                                   : 0;
     total += want[k];
   }
+  n->plans = 0;
+  n->nplans = 0;
   uint32_t start = (n->arena_used + 3u) & ~3u;
-  uint32_t room = n->arena_top > start ? (n->arena_top - start) / (uint32_t)sizeof(wait_rec) : 0;
-  for (unsigned k = 0; k <= GT_LINKS && total; k++) {
+  uint32_t table = WAIT_PLANS * (uint32_t)sizeof(wait_plan);
+  if (!total || n->arena_top < start + table + 2u * (GT_LINKS + 1u))
+    return;
+  n->plans = (wait_plan *)(void *)(n->arena + start);
+  n->nplans = WAIT_PLANS;
+  for (unsigned e = 0; e < WAIT_PLANS; e++)
+    n->plans[e].refs = 0;
+  start += table;
+  uint32_t room = n->arena_top - start;
+  for (unsigned k = 0; k <= GT_LINKS; k++) {
     uint32_t cap = room >= total ? want[k] : want[k] * room / total; /* room < total: < 2^32 */
     if (!cap)
       continue;
-    n->wait[k] = (wait_rec *)(void *)(n->arena + start);
+    n->wait[k] = n->arena + start;
     n->wait_cap[k] = cap;
-    start += cap * (uint32_t)sizeof(wait_rec);
+    start += cap;
   }
   /* not counted in arena_used or the peak: memory that was free, lent to
-   * the records until the next CONFIG */
+   * the plans until the next CONFIG */
 }
 
 /* Returns 1 if a packet moved, 0 if there was none, -2 if some waiting
@@ -1631,25 +1705,25 @@ static void alloc_wait(gt_node *n) {
  * neighbour).
  *
  * Inputs take turns; within one the oldest packets go first. A packet
- * with its plan recorded is tried only once that plan fits, which is
- * exact; any other packet is tried once after room comes free anywhere (on
- * a link, or a packet leaving the node's own queue), and at most
+ * waiting with a plan is tried only once that plan fits, which is exact;
+ * any other packet is tried once after room comes free anywhere (on a
+ * link, or a packet leaving the node's own queue), and at most
  * MAX_FAILED_TRIES of those per input and step, so a step does not plan a
  * whole mailbox again. */
 static int take_input(gt_node *n) {
   int waiting = 0, untried = 0;
-  const wait_rec *last_fail = 0;
   /* only room unblocks a packet: unless room came free at some output, no
-   * recorded plan fits that did not fit before and no packet tried since
+   * waiting plan fits that did not fit before and no packet tried since
    * can move; only new packets need a look */
   unsigned freed =
       (gt_port_changed(n->port) & ~GT_PORT_ARRIVED) | (n->self_shrank ? 1u << SELF : 0u);
   n->self_shrank = 0;
-  if (freed)
+  if (freed) {
     for (unsigned k = 0; k <= GT_LINKS; k++) {
       n->settled[k] = 0;
-      n->recheck[k] |= (uint8_t)freed;
+      n->room_epoch[k] += freed >> k & 1u;
     }
+  }
   for (unsigned k = 0; k <= GT_LINKS; k++) {
     unsigned src = (n->rr + k) % (GT_LINKS + 1u);
     uint32_t count = src == SELF ? n->selfq_count : gt_port_rx_count(n->port, (int)src);
@@ -1657,27 +1731,25 @@ static int take_input(gt_node *n) {
     /* places that got a packet since: untried */
     uint32_t upto = count < n->wait_cap[src] ? count : n->wait_cap[src];
     for (uint32_t i = n->wait_known[src]; i < upto; i++)
-      n->wait[src][i].nout = 0;
+      n->wait[src][i] = WAIT_NONE;
     if (upto > n->wait_known[src])
       n->wait_known[src] = upto;
     uint32_t fails = 0, i;
+    const uint8_t *place = n->wait[src];
     /* the packets before 'settled' need no look: nothing they wait for
      * has changed (a packet that moved took room, it freed none) */
     for (i = n->settled[src]; i < count; n->settled[src] = ++i) {
       n->work.scanned++;
-      wait_rec *w = i < n->wait_known[src] ? &n->wait[src][i] : 0;
-      if (w && w->nout) {
+      unsigned pid = GT_OPT_WAIT_RECORDS && i < n->wait_known[src] ? place[i] : WAIT_NONE;
+      if (pid != WAIT_NONE) {
+        wait_plan *w = &n->plans[pid];
         /* it can only fit once room came free where it found none */
-        if (!(n->recheck[src] >> w->out[w->first][0] & 1u))
-          continue;
-        if (same_plan(last_fail, w)) {
+        if (w->fail_epoch == n->room_epoch[w->out[w->fail][0]]) {
           n->work.wait_memo++;
-          continue; /* the check just failed for the same plan: nothing changed since */
-        }
-        if (!wait_fits(n, w)) {
-          last_fail = w;
           continue;
         }
+        if (!wait_fits(n, w))
+          continue;
       } else if (fails == MAX_FAILED_TRIES) {
         untried = 1;
         break; /* the rest next step, its records with them */
@@ -1690,8 +1762,6 @@ static int take_input(gt_node *n) {
       fails++;
       wait_record(n, src, i);
     }
-    if (i == count)
-      n->recheck[src] = 0; /* every record of the input checked since room came free */
   }
   if (!waiting)
     return 0;

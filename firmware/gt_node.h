@@ -78,11 +78,13 @@ typedef struct {
   uint32_t selfq_moves; /* own-queue entries moved up when one before them was taken */
   uint32_t fan_tests;   /* polygon tests that met the plane in front (the fan test ran) */
   uint32_t fan_verts;   /* ... and their vertices */
-  uint32_t wait_checks; /* recorded plans of waiting packets checked for room */
+  uint32_t wait_checks; /* waiting plans checked for room */
   uint32_t scanned;     /* waiting packets looked at for one that may move */
-  uint32_t wait_moves;  /* wait records moved up when a packet before them left */
-  uint32_t wait_memo;
+  uint32_t wait_moves;  /* places moved up when a packet before them left */
+  uint32_t
+      wait_memo; /* ... passed over: their plan found no room since room last came free there */
   uint32_t wait_rescans; /* wait checks that found room at the output waited for */
+  uint32_t wait_finds;   /* plan-table entries compared to find a blocked plan's entry */
 } gt_node_work;
 const gt_node_work *gt_node_work_of(const gt_node *n);
 

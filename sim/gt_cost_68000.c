@@ -4,93 +4,94 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 222776 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 221030 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 24e445c-dirty:
+ * firmware 0915d96-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20;
- * How well this table (integers) predicts the measured cycles: R^2 = 0.9124
- * over the steps, all steps together -1.52%; a node's busy cycles, largest
+ * How well this table (integers) predicts the measured cycles: R^2 = 0.9126
+ * over the steps, all steps together -1.62%; a node's busy cycles, largest
  * and mean |error| over the 104 nodes of the runs:
- *   frame (START to the end)     8.5%    2.3%
- *   set-up                     103.7%   16.2%
- *   read-back                    7.1%    2.1%
- *   whole render                44.1%    3.8%
+ *   frame (START to the end)     7.8%    2.3%
+ *   set-up                     103.7%   16.1%
+ *   read-back                    7.1%    2.3%
+ *   whole render                43.9%    3.8%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   ray, hit               16512    1338875    -0.8%    46.8%
- *   shadow ray             47199     259237    +0.6%    24.6%
- *   host SETUP_END           104   45072298   -11.0%   113.2%
- *   ray, miss              22257     167858    -0.4%    32.0%
- *   eye ray                12424      68954    +0.1%     4.5%
- *   return absorbed        39141      14687    -3.3%    58.6%
- *   step idle              51575       9544    +2.7%    14.9%
- *   return passed on       10019      26388    -1.8%    34.6%
- *   forward                 9829      25848    -0.7%    38.9%
- *   step blocked            9382      13720   -16.1%    27.9%
- *   host SURFACE             684     185320   -16.6%   228.1%
- *   set-up record            435     179602   -15.0%   315.8%
- *   wait records checked    1083      59216    +2.4%    24.1%
- *   read-back answer        1092      32441    +0.4%     7.7%
- *   host START               104      84062   -17.6%    27.7%
- *   host CONFIG              104      51503   -70.5%    70.7%
- *   host PIXELS_REQ          104      33202    -1.1%     6.8%
- *   host LIGHT               286      11692   +18.5%    18.5%
- *   host COUNTERS_REQ        104      30081    -4.1%     4.1%
- *   host MATERIAL            234      10570   +27.5%    27.5%
- *   host CAMERA              104      13126   +54.1%    54.1%
+ *   ray, hit               16496    1297993    -0.8%    46.8%
+ *   shadow ray             47228     228816    +0.6%    24.4%
+ *   host SETUP_END           104   45075122   -11.0%   113.2%
+ *   ray, miss              22245     149832    -0.4%    32.8%
+ *   eye ray                12424      69820    +0.1%     4.7%
+ *   return absorbed        39147      14084    -3.9%    61.7%
+ *   step idle              50831      10067    +2.4%    15.5%
+ *   forward                 9820      23712    -1.0%    38.5%
+ *   return passed on       10010      21592    -1.6%    40.6%
+ *   step blocked            8500      14985   -15.5%    30.3%
+ *   host SURFACE             684     185752   -16.4%   226.1%
+ *   set-up record            435     179923   -15.0%   317.6%
+ *   wait records checked     974      42161    -2.8%    28.2%
+ *   read-back answer        1092      32877    +0.4%     7.6%
+ *   host START               104      84753   -17.3%    27.3%
+ *   host CONFIG              104      52593   -70.1%    70.3%
+ *   host PIXELS_REQ          104      33634    -1.1%     6.7%
+ *   host LIGHT               286      12124   +18.7%    18.7%
+ *   host COUNTERS_REQ        104      30513    -4.0%     4.0%
+ *   host MATERIAL            234      10996   +27.3%    27.3%
+ *   host CAMERA              104      13558   +53.3%    53.3%
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 24e445c-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 0915d96-dirty)",
     .hz = 10000000u,
     .per =
         {
-            9805,   /* steps */
+            10311,  /* steps */
             0,      /* host_msgs */
-            193,    /* host_bytes */
-            332,    /* answers */
+            194,    /* host_bytes */
+            273,    /* answers */
             197,    /* answer_bytes */
-            16089,  /* records */
-            170,    /* record_bytes */
-            2818,   /* records_on */
-            45198,  /* stored */
-            2646,   /* indexed */
+            16421,  /* records */
+            168,    /* record_bytes */
+            2744,   /* records_on */
+            45212,  /* stored */
+            2978,   /* indexed */
             0,      /* rx_packets */
-            5499,   /* tx_packets */
-            1079,   /* self_packets */
-            17581,  /* ray_plans */
-            21801,  /* shadow_plans */
-            2595,   /* forwards */
-            14174,  /* tests_sphere */
-            8501,   /* tests_polygon */
-            35,     /* poly_verts */
-            163749, /* tests_cone */
-            12797,  /* oct_cells */
-            54951,  /* hits */
-            30138,  /* children */
+            4735,   /* tx_packets */
+            294,    /* self_packets */
+            17185,  /* ray_plans */
+            21414,  /* shadow_plans */
+            2655,   /* forwards */
+            14208,  /* tests_sphere */
+            8544,   /* tests_polygon */
+            34,     /* poly_verts */
+            163122, /* tests_cone */
+            12871,  /* oct_cells */
+            53780,  /* hits */
+            31134,  /* children */
             0,      /* return_plans */
-            1549,   /* absorbed */
-            54312,  /* eye_rays */
-            3840,   /* plan_checks */
-            5796,   /* plans_blocked */
-            1727,   /* pixels_sent */
-            2880,   /* escapes */
-            9944,   /* box_tests */
-            53191,  /* box_polys */
-            2610,   /* box_tris */
-            827,    /* selfq_moves */
-            1959,   /* fan_tests */
-            1070,   /* fan_verts */
-            870,    /* wait_checks */
-            376,    /* scanned */
-            639,    /* wait_moves */
-            291,    /* wait_memo */
-            2214,   /* wait_rescans */
+            1647,   /* absorbed */
+            54641,  /* eye_rays */
+            4654,   /* plan_checks */
+            5676,   /* plans_blocked */
+            1726,   /* pixels_sent */
+            3093,   /* escapes */
+            9972,   /* box_tests */
+            53151,  /* box_polys */
+            2611,   /* box_tris */
+            828,    /* selfq_moves */
+            1920,   /* fan_tests */
+            1068,   /* fan_verts */
+            842,    /* wait_checks */
+            0,      /* scanned */
+            65,     /* wait_moves */
+            431,    /* wait_memo */
+            2483,   /* wait_rescans */
+            217,    /* wait_finds */
         },
 };

@@ -15,7 +15,7 @@ static const char *const field_names[] = {
     "poly_verts",   "tests_cone", "oct_cells",    "hits",          "children",     "return_plans",
     "absorbed",     "eye_rays",   "plan_checks",  "plans_blocked", "pixels_sent",  "escapes",
     "box_tests",    "box_polys",  "box_tris",     "selfq_moves",   "fan_tests",    "fan_verts",
-    "wait_checks",  "scanned",    "wait_moves",   "wait_memo",     "wait_rescans",
+    "wait_checks",  "scanned",    "wait_moves",   "wait_memo",     "wait_rescans", "wait_finds",
 };
 /* a counter added to gt_node_work needs its name here */
 typedef char
