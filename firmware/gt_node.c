@@ -17,6 +17,7 @@
 #include "gt_node.h"
 #include "gt_geom.h"
 #include "gt_hostmsg.h"
+#include "gt_kernel.h"
 #include "gt_mailbox.h"
 #include "gt_octree.h"
 #include "gt_pack.h"
@@ -113,17 +114,25 @@ typedef struct {
  * (WAIT_MORE): any of a plan's outputs, in order, need room for the whole
  * to fit, so the shorter plan still says when not to try. */
 #define WAIT_OUTS 7u
-#define WAIT_MORE 0x80u /* in nout: the plan has more outputs than kept */
-#define WAIT_NONE 0xFFu /* a place without a plan: untried */
-#define WAIT_PLANS 64u  /* plans kept at once, at most (< WAIT_NONE) */
+#define WAIT_MORE 0x80u      /* in nout: the plan has more outputs than kept */
+#define WAIT_PLANS 64u       /* plans kept at once, at most */
+#define WAIT_NONE WAIT_PLANS /* a place without a plan (untried): the entry after them */
 typedef struct {
+  /* the room_epoch of the output where it found no room at its last
+   * check, and its value then: looking along a queue compares the two */
+  const uint32_t *watch;
+  uint32_t seen;
   uint8_t nout;              /* outputs kept (| WAIT_MORE) */
   uint8_t fail;              /* the output that had no room at its last check */
   uint8_t last_at;           /* the last output's place in the whole plan */
   uint16_t refs;             /* places waiting with it; 0: a free entry */
-  uint32_t fail_epoch;       /* room_epoch[its dest] at that check */
   uint8_t out[WAIT_OUTS][2]; /* per output of the plan: dest (a link, SELF), class */
+#if UINTPTR_MAX == 0xFFFFFFFFu
+  uint32_t spare; /* 4-byte pointers (the 68000): to 32 bytes */
+#endif
 } wait_plan;
+/* a power of two, so that a place's plan is found with a shift */
+typedef char wait_plan_is_32_bytes[sizeof(wait_plan) == 32 ? 1 : -1];
 
 #if GT_REFERENCE
 typedef double pixel_sum;
@@ -174,6 +183,10 @@ struct gt_node {
 
   gt_mailbox_acct selfq_acct;
   selfq_entry *selfq;
+  /* entry i (0 = the oldest) is selfq[selfq_order[i]]: taking one moves
+   * the 2-byte numbers of the younger ones up a place, not the entries;
+   * selfq_order[selfq_count..] are the free entries */
+  uint16_t *selfq_order;
   uint32_t selfq_cap, selfq_count;
 
   uint8_t discard_input; /* after RESET, until CONFIG: packets of an old frame */
@@ -195,6 +208,7 @@ struct gt_node {
   /* per output (link, SELF): how many times room came free there, so a
    * plan refused at an output is not checked until that count moves */
   uint32_t room_epoch[GT_LINKS + 1];
+  uint32_t never_free; /* 0: what WAIT_NONE's entry watches (it never passes) */
   uint8_t self_shrank; /* a packet left the node's own queue */
 
   uint32_t emitted, consumed, generated;
@@ -210,6 +224,11 @@ struct gt_node {
 typedef char host_answers_fit_txbuf[GT_HM_PIXELS_MAX_BYTES <= GT_PORT_HOST_TX_MAX ? 1 : -1];
 
 /* ---------------- small helpers ---------------- */
+
+/* Entry i of the node's own queue (0 = the oldest). */
+static selfq_entry *selfq_at(const gt_node *n, uint32_t i) {
+  return &n->selfq[n->selfq_order[i]];
+}
 
 static void *node_memset(void *d, int c, uint32_t n) {
   uint8_t *p = d;
@@ -417,7 +436,7 @@ static void plan_commit(gt_node *n, uint32_t chain, uint32_t created_mask) {
     if (created_mask & (1u << i))
       count_created(n, o);
     if (o->dest == SELF) {
-      selfq_entry *e = &n->selfq[n->selfq_count++];
+      selfq_entry *e = selfq_at(n, n->selfq_count++);
       n->work.self_packets++;
       gt_mb_admit(&n->selfq_acct, o->cls, len, &e->in_res);
       e->is_ret = o->is_ret;
@@ -480,7 +499,7 @@ static gt_cone_frame *cone_frames(const gt_node *n) {
     return 0;
   uint32_t base = (n->arena_top - (uint32_t)need) & ~7u, low = n->arena_used;
   if (n->plans) {
-    uint32_t end = (uint32_t)((const uint8_t *)(n->plans + n->nplans) - n->arena);
+    uint32_t end = (uint32_t)((const uint8_t *)(n->plans + WAIT_PLANS + 1u) - n->arena);
     low = end > low ? end : low;
   }
   for (unsigned k = 0; k <= GT_LINKS; k++)
@@ -798,12 +817,13 @@ static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *r
 }
 
 static void selfq_remove(gt_node *n, uint32_t i) {
-  selfq_entry *e = &n->selfq[i];
+  uint16_t *order = n->selfq_order, slot = order[i];
+  selfq_entry *e = &n->selfq[slot];
   gt_mb_release(&n->selfq_acct, e->cls, e->is_ret ? GT_RET_BYTES : GT_RAY_BYTES, e->in_res);
   n->work.selfq_moves += n->selfq_count - i - 1u;
   for (uint32_t k = i + 1; k < n->selfq_count; k++)
-    n->selfq[k - 1] = n->selfq[k];
-  n->selfq_count--;
+    order[k - 1] = order[k];
+  order[--n->selfq_count] = slot; /* free again */
   n->self_shrank = 1;
   input_removed(n, SELF, i);
 }
@@ -1293,8 +1313,13 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   }
   uint32_t qbytes = reserved + GT_SELFQ_BYTES * GT_MAILBOX_SCALE;
   n->selfq_cap = qbytes / (GT_RET_BYTES + GT_MAILBOX_SLOT_HEADER);
+  if (n->selfq_cap > 0xFFFFu) /* numbered by uint16_t; far more than any limit gives */
+    n->selfq_cap = 0xFFFFu;
   n->selfq_count = 0;
   n->selfq = arena_alloc(n, n->selfq_cap * (uint32_t)sizeof(selfq_entry));
+  n->selfq_order = arena_alloc(n, n->selfq_cap * (uint32_t)sizeof(uint16_t));
+  for (uint32_t k = 0; n->selfq_order && k < n->selfq_cap; k++)
+    n->selfq_order[k] = (uint16_t)k;
   for (unsigned k = 0; k <= GT_LINKS; k++) { /* laid out again at SETUP_END */
     n->wait[k] = 0;
     n->wait_cap[k] = n->wait_known[k] = n->settled[k] = 0;
@@ -1510,7 +1535,7 @@ gt_node *gt_node_init(void *arena, uint32_t arena_bytes, gt_port *port) {
 /* Try the packet at index i of input src; 1 if it was consumed. */
 static int try_input(gt_node *n, unsigned src, uint32_t i) {
   if (src == SELF) {
-    selfq_entry *e = &n->selfq[i];
+    selfq_entry *e = selfq_at(n, i);
     if (!try_packet(n, e->is_ret, &e->u.ray, &e->u.ret, e->chain))
       return 0;
     selfq_remove(n, i);
@@ -1562,15 +1587,22 @@ bad: /* bytes that are not a valid packet: drop them, remember the link */
   return 1;
 }
 
+/* Waiting plan w found no room at its output f, at this count of frees
+ * there. */
+static void wait_refused(gt_node *n, wait_plan *w, unsigned f) {
+  w->fail = (uint8_t)f;
+  w->watch = &n->room_epoch[w->out[f][0]];
+  w->seen = *w->watch;
+}
+
 /* 1 if every output of waiting plan w has room now; else it notes the
- * first without, and that it found none there at this count of frees. */
+ * first without. */
 static int wait_recheck(gt_node *n, wait_plan *w) {
   unsigned kept = w->nout & ~WAIT_MORE;
   unsigned f = first_full(n, (const uint8_t(*)[2])w->out, kept, w->last_at);
   if (f == kept)
     return 1; /* (WAIT_MORE: worth planning again; the plan decides) */
-  w->fail = (uint8_t)f;
-  w->fail_epoch = n->room_epoch[w->out[f][0]];
+  wait_refused(n, w, f);
   return 0;
 }
 
@@ -1586,7 +1618,7 @@ static int wait_fits(gt_node *n, wait_plan *w) {
   if (o[0] == SELF
           ? n->selfq_count + at >= n->selfq_cap || !gt_mb_can_admit(&n->selfq_acct, o[1], len)
           : !gt_port_tx_room(n->port, o[0], o[1], len)) {
-    w->fail_epoch = n->room_epoch[o[0]];
+    w->seen = *w->watch;
     return 0;
   }
   n->work.wait_rescans++;
@@ -1647,14 +1679,12 @@ static void wait_record(gt_node *n, unsigned src, uint32_t i) {
   wait_plan *w = &n->plans[found];
   w->refs++;
   *place = (uint8_t)found;
-  if (!(p.nout & WAIT_MORE)) { /* the whole plan: it has just found no room there */
-    w->fail = p.fail;
-    w->fail_epoch = n->room_epoch[w->out[w->fail][0]];
-  } else if (wait_recheck(n, w)) {
+  wait_refused(n, w, p.fail); /* the whole plan has just found no room there */
+  if ((p.nout & WAIT_MORE) && wait_recheck(n, w)) {
     /* the kept outputs have room (the plan found none at one it does not
      * keep): so the plan says nothing of the packets that share it, and
      * each is tried at the next look, as a packet without a plan */
-    w->fail_epoch = n->room_epoch[w->out[w->fail][0]] - 1u;
+    w->seen = *w->watch - 1u;
   }
 }
 
@@ -1678,13 +1708,16 @@ static void alloc_wait(gt_node *n) {
   n->plans = 0;
   n->nplans = 0;
   uint32_t start = (n->arena_used + 3u) & ~3u;
-  uint32_t table = WAIT_PLANS * (uint32_t)sizeof(wait_plan);
+  uint32_t table = (WAIT_PLANS + 1u) * (uint32_t)sizeof(wait_plan);
   if (!total || n->arena_top < start + table + 2u * (GT_LINKS + 1u))
     return;
   n->plans = (wait_plan *)(void *)(n->arena + start);
   n->nplans = WAIT_PLANS;
   for (unsigned e = 0; e < WAIT_PLANS; e++)
     n->plans[e].refs = 0;
+  n->never_free = 0;
+  n->plans[WAIT_NONE].watch = &n->never_free;
+  n->plans[WAIT_NONE].seen = 1;
   start += table;
   uint32_t room = n->arena_top - start;
   for (unsigned k = 0; k <= GT_LINKS; k++) {
@@ -1697,6 +1730,22 @@ static void alloc_wait(gt_node *n) {
   }
   /* not counted in arena_used or the peak: memory that was free, lent to
    * the plans until the next CONFIG */
+}
+
+/* The first place from i (up to known) whose packet is not passed over:
+ * one without a plan (WAIT_NONE's entry never passes), or one whose plan's
+ * output has had room come free since it found none there. Out of line,
+ * so that the 68000 keeps the loop in registers: most of a congested
+ * node's queue is passed over here. */
+static GT_NOINLINE uint32_t pass_over(const uint8_t *place, const wait_plan *plans, uint32_t i,
+                                      uint32_t known) {
+  const uint8_t *p = place + i, *end = place + known;
+  for (; p != end; p++) {
+    const wait_plan *w = &plans[*p];
+    if (*w->watch != w->seen)
+      break;
+  }
+  return (uint32_t)(p - place);
 }
 
 /* Returns 1 if a packet moved, 0 if there was none, -2 if some waiting
@@ -1734,28 +1783,38 @@ static int take_input(gt_node *n) {
       n->wait[src][i] = WAIT_NONE;
     if (upto > n->wait_known[src])
       n->wait_known[src] = upto;
-    uint32_t fails = 0, i;
+    uint32_t fails = 0;
     const uint8_t *place = n->wait[src];
+    const wait_plan *plans = n->plans;
+    uint32_t known = n->wait_known[src] < count ? n->wait_known[src] : count;
     /* the packets before 'settled' need no look: nothing they wait for
      * has changed (a packet that moved took room, it freed none) */
-    for (i = n->settled[src]; i < count; n->settled[src] = ++i) {
+    for (uint32_t i = n->settled[src]; i < count; n->settled[src] = ++i) {
+      /* passed over: the packets whose plan found no room since room last
+       * came free where it found none (most of a congested node's queue,
+       * hence the tight loop) */
+      uint32_t from = i;
+      if (GT_OPT_WAIT_RECORDS && i < known)
+        i = pass_over(place, plans, i, known);
+      n->work.scanned += i - from;
+      n->work.wait_memo += i - from;
+      if (i == count) {
+        n->settled[src] = i;
+        break;
+      }
       n->work.scanned++;
-      unsigned pid = GT_OPT_WAIT_RECORDS && i < n->wait_known[src] ? place[i] : WAIT_NONE;
+      unsigned pid = i < known ? place[i] : WAIT_NONE;
       if (pid != WAIT_NONE) {
-        wait_plan *w = &n->plans[pid];
-        /* it can only fit once room came free where it found none */
-        if (w->fail_epoch == n->room_epoch[w->out[w->fail][0]]) {
-          n->work.wait_memo++;
-          continue;
-        }
-        if (!wait_fits(n, w))
+        if (!wait_fits(n, &n->plans[pid]))
           continue;
       } else if (fails == MAX_FAILED_TRIES) {
+        n->settled[src] = i;
         untried = 1;
         break; /* the rest next step, its records with them */
       }
       n->plan_ready = 0;
       if (try_input(n, src, i)) {
+        n->settled[src] = i;
         n->rr = (uint8_t)(src + 1);
         return 1;
       }

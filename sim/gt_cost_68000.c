@@ -4,94 +4,94 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 221030 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 219730 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 0915d96-dirty:
+ * firmware a2f1abc-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20;
  * How well this table (integers) predicts the measured cycles: R^2 = 0.9126
- * over the steps, all steps together -1.62%; a node's busy cycles, largest
+ * over the steps, all steps together -1.72%; a node's busy cycles, largest
  * and mean |error| over the 104 nodes of the runs:
- *   frame (START to the end)     7.8%    2.3%
- *   set-up                     103.7%   16.1%
- *   read-back                    7.1%    2.3%
- *   whole render                43.9%    3.8%
+ *   frame (START to the end)     8.4%    2.3%
+ *   set-up                     103.5%   16.7%
+ *   read-back                    6.9%    2.1%
+ *   whole render                43.4%    3.9%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   ray, hit               16496    1297993    -0.8%    46.8%
- *   shadow ray             47228     228816    +0.6%    24.4%
- *   host SETUP_END           104   45075122   -11.0%   113.2%
- *   ray, miss              22245     149832    -0.4%    32.8%
- *   eye ray                12424      69820    +0.1%     4.7%
- *   return absorbed        39147      14084    -3.9%    61.7%
- *   step idle              50831      10067    +2.4%    15.5%
- *   forward                 9820      23712    -1.0%    38.5%
- *   return passed on       10010      21592    -1.6%    40.6%
- *   step blocked            8500      14985   -15.5%    30.3%
- *   host SURFACE             684     185752   -16.4%   226.1%
- *   set-up record            435     179923   -15.0%   317.6%
- *   wait records checked     974      42161    -2.8%    28.2%
- *   read-back answer        1092      32877    +0.4%     7.6%
- *   host START               104      84753   -17.3%    27.3%
- *   host CONFIG              104      52593   -70.1%    70.3%
- *   host PIXELS_REQ          104      33634    -1.1%     6.7%
- *   host LIGHT               286      12124   +18.7%    18.7%
- *   host COUNTERS_REQ        104      30513    -4.0%     4.0%
- *   host MATERIAL            234      10996   +27.3%    27.3%
- *   host CAMERA              104      13558   +53.3%    53.3%
+ *   ray, hit               16479    1271004    -0.8%    47.8%
+ *   shadow ray             47237     203215    +0.6%    24.8%
+ *   host SETUP_END           104   45075799   -11.0%   113.2%
+ *   ray, miss              22266     141200    -0.6%    33.1%
+ *   eye ray                12424      70323    +0.1%     5.0%
+ *   return absorbed        39136      13830    -4.0%    60.6%
+ *   step idle              50031      10722    +2.3%    14.7%
+ *   forward                 9827      24555    -1.0%    37.9%
+ *   return passed on       10000      22087    -1.7%    47.7%
+ *   host SURFACE             684     186367   -16.0%   223.3%
+ *   step blocked            8013      14292   -16.3%    29.3%
+ *   set-up record            435     180679   -14.9%   316.2%
+ *   read-back answer        1092      33523    +0.3%     7.4%
+ *   wait records checked     962      25545    -5.0%    26.5%
+ *   host START               104      85241   -17.2%    27.1%
+ *   host CONFIG              104      79237   -79.0%    79.9%
+ *   host LIGHT               286      12746   +19.5%    19.5%
+ *   host PIXELS_REQ          104      34284    -1.1%     6.5%
+ *   host COUNTERS_REQ        104      31163    -4.1%     4.2%
+ *   host MATERIAL            234      11618   +27.6%    27.6%
+ *   host CAMERA              104      14180   +54.6%    54.7%
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 0915d96-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, a2f1abc-dirty)",
     .hz = 10000000u,
     .per =
         {
-            10311,  /* steps */
+            10966,  /* steps */
             0,      /* host_msgs */
-            194,    /* host_bytes */
-            273,    /* answers */
-            197,    /* answer_bytes */
-            16421,  /* records */
-            168,    /* record_bytes */
-            2744,   /* records_on */
-            45212,  /* stored */
-            2978,   /* indexed */
+            203,    /* host_bytes */
+            279,    /* answers */
+            196,    /* answer_bytes */
+            16848,  /* records */
+            164,    /* record_bytes */
+            2567,   /* records_on */
+            45239,  /* stored */
+            2922,   /* indexed */
             0,      /* rx_packets */
-            4735,   /* tx_packets */
-            294,    /* self_packets */
-            17185,  /* ray_plans */
-            21414,  /* shadow_plans */
-            2655,   /* forwards */
-            14208,  /* tests_sphere */
-            8544,   /* tests_polygon */
-            34,     /* poly_verts */
-            163122, /* tests_cone */
-            12871,  /* oct_cells */
-            53780,  /* hits */
-            31134,  /* children */
+            4538,   /* tx_packets */
+            267,    /* self_packets */
+            17286,  /* ray_plans */
+            21528,  /* shadow_plans */
+            2836,   /* forwards */
+            14125,  /* tests_sphere */
+            8538,   /* tests_polygon */
+            35,     /* poly_verts */
+            163104, /* tests_cone */
+            12874,  /* oct_cells */
+            55610,  /* hits */
+            30923,  /* children */
             0,      /* return_plans */
-            1647,   /* absorbed */
-            54641,  /* eye_rays */
-            4654,   /* plan_checks */
-            5676,   /* plans_blocked */
-            1726,   /* pixels_sent */
-            3093,   /* escapes */
-            9972,   /* box_tests */
-            53151,  /* box_polys */
+            2062,   /* absorbed */
+            54057,  /* eye_rays */
+            5113,   /* plan_checks */
+            5462,   /* plans_blocked */
+            1725,   /* pixels_sent */
+            3101,   /* escapes */
+            10028,  /* box_tests */
+            53083,  /* box_polys */
             2611,   /* box_tris */
-            828,    /* selfq_moves */
-            1920,   /* fan_tests */
-            1068,   /* fan_verts */
-            842,    /* wait_checks */
+            70,     /* selfq_moves */
+            1882,   /* fan_tests */
+            1066,   /* fan_verts */
+            1201,   /* wait_checks */
             0,      /* scanned */
-            65,     /* wait_moves */
-            431,    /* wait_memo */
-            2483,   /* wait_rescans */
-            217,    /* wait_finds */
+            62,     /* wait_moves */
+            164,    /* wait_memo */
+            2679,   /* wait_rescans */
+            212,    /* wait_finds */
         },
 };
