@@ -1773,10 +1773,11 @@ static int take_input(gt_node *n) {
       n->room_epoch[k] += freed >> k & 1u;
     }
   }
-  for (unsigned k = 0; k <= GT_LINKS; k++) {
-    unsigned src = (n->rr + k) % (GT_LINKS + 1u);
+  for (unsigned k = 0, src = n->rr; k <= GT_LINKS; k++, src = src == GT_LINKS ? 0 : src + 1u) {
     uint32_t count = src == SELF ? n->selfq_count : gt_port_rx_count(n->port, (int)src);
-    waiting |= count != 0;
+    if (!count)
+      continue; /* (its settled is 0: every removal brings it down) */
+    waiting = 1;
     /* places that got a packet since: untried */
     uint32_t upto = count < n->wait_cap[src] ? count : n->wait_cap[src];
     for (uint32_t i = n->wait_known[src]; i < upto; i++)
@@ -1815,7 +1816,7 @@ static int take_input(gt_node *n) {
       n->plan_ready = 0;
       if (try_input(n, src, i)) {
         n->settled[src] = i;
-        n->rr = (uint8_t)(src + 1);
+        n->rr = (uint8_t)(src == GT_LINKS ? 0 : src + 1u);
         return 1;
       }
       fails++;

@@ -4,94 +4,94 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 219730 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 220518 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware a2f1abc-dirty:
+ * firmware 34824fd-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20;
- * How well this table (integers) predicts the measured cycles: R^2 = 0.9126
- * over the steps, all steps together -1.72%; a node's busy cycles, largest
+ * How well this table (integers) predicts the measured cycles: R^2 = 0.9123
+ * over the steps, all steps together -1.76%; a node's busy cycles, largest
  * and mean |error| over the 104 nodes of the runs:
- *   frame (START to the end)     8.4%    2.3%
- *   set-up                     103.5%   16.7%
- *   read-back                    6.9%    2.1%
- *   whole render                43.4%    3.9%
+ *   frame (START to the end)     8.9%    2.2%
+ *   set-up                     104.2%   22.3%
+ *   read-back                    9.7%    2.8%
+ *   whole render                47.7%    3.8%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   ray, hit               16479    1271004    -0.8%    47.8%
- *   shadow ray             47237     203215    +0.6%    24.8%
- *   host SETUP_END           104   45075799   -11.0%   113.2%
- *   ray, miss              22266     141200    -0.6%    33.1%
- *   eye ray                12424      70323    +0.1%     5.0%
- *   return absorbed        39136      13830    -4.0%    60.6%
- *   step idle              50031      10722    +2.3%    14.7%
- *   forward                 9827      24555    -1.0%    37.9%
- *   return passed on       10000      22087    -1.7%    47.7%
- *   host SURFACE             684     186367   -16.0%   223.3%
- *   step blocked            8013      14292   -16.3%    29.3%
- *   set-up record            435     180679   -14.9%   316.2%
- *   read-back answer        1092      33523    +0.3%     7.4%
- *   wait records checked     962      25545    -5.0%    26.5%
- *   host START               104      85241   -17.2%    27.1%
- *   host CONFIG              104      79237   -79.0%    79.9%
- *   host LIGHT               286      12746   +19.5%    19.5%
- *   host PIXELS_REQ          104      34284    -1.1%     6.5%
- *   host COUNTERS_REQ        104      31163    -4.1%     4.2%
- *   host MATERIAL            234      11618   +27.6%    27.6%
- *   host CAMERA              104      14180   +54.6%    54.7%
+ *   ray, hit               16491    1248158    -0.8%    48.9%
+ *   shadow ray             47217     198974    +0.6%    24.9%
+ *   host SETUP_END           104   45067888   -10.9%   113.2%
+ *   ray, miss              22271     136512    -0.5%    27.2%
+ *   eye ray                12424      62628    +0.1%     6.3%
+ *   return absorbed        39149       8758    -0.6%    69.6%
+ *   forward                 9837      19042    -0.3%    38.0%
+ *   return passed on       10006      17906    -0.1%    38.9%
+ *   step idle              50442       2865    +1.9%    41.5%
+ *   host SURFACE             684     177793   -19.7%   284.4%
+ *   set-up record            438     174809   -17.4%   266.1%
+ *   step blocked            8357       6521   -39.0%    64.3%
+ *   read-back answer        1092      25672    +0.4%     9.5%
+ *   wait records checked     966      18649    -8.0%    55.4%
+ *   host START               104      77549   -19.0%    29.6%
+ *   host CONFIG              104      71450   -90.6%    91.1%
+ *   host PIXELS_REQ          104      26430    -1.7%     9.9%
+ *   host COUNTERS_REQ        104      23309    -5.3%     5.5%
+ *   host LIGHT               286       4899   +17.5%    17.8%
+ *   host MATERIAL            234       3771   +45.4%    46.0%
+ *   host CAMERA              104       6333   +61.2%    61.6%
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, a2f1abc-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 34824fd-dirty)",
     .hz = 10000000u,
     .per =
         {
-            10966,  /* steps */
+            2919,   /* steps */
             0,      /* host_msgs */
-            203,    /* host_bytes */
-            279,    /* answers */
-            196,    /* answer_bytes */
-            16848,  /* records */
-            164,    /* record_bytes */
-            2567,   /* records_on */
-            45239,  /* stored */
-            2922,   /* indexed */
-            0,      /* rx_packets */
-            4538,   /* tx_packets */
-            267,    /* self_packets */
-            17286,  /* ray_plans */
-            21528,  /* shadow_plans */
-            2836,   /* forwards */
-            14125,  /* tests_sphere */
-            8538,   /* tests_polygon */
-            35,     /* poly_verts */
-            163104, /* tests_cone */
-            12874,  /* oct_cells */
-            55610,  /* hits */
-            30923,  /* children */
-            0,      /* return_plans */
-            2062,   /* absorbed */
-            54057,  /* eye_rays */
-            5113,   /* plan_checks */
-            5462,   /* plans_blocked */
-            1725,   /* pixels_sent */
-            3101,   /* escapes */
-            10028,  /* box_tests */
-            53083,  /* box_polys */
-            2611,   /* box_tris */
-            70,     /* selfq_moves */
-            1882,   /* fan_tests */
+            135,    /* host_bytes */
+            215,    /* answers */
+            200,    /* answer_bytes */
+            15135,  /* records */
+            208,    /* record_bytes */
+            3136,   /* records_on */
+            42492,  /* stored */
+            3791,   /* indexed */
+            1202,   /* rx_packets */
+            5034,   /* tx_packets */
+            566,    /* self_packets */
+            17804,  /* ray_plans */
+            21734,  /* shadow_plans */
+            3213,   /* forwards */
+            14214,  /* tests_sphere */
+            8440,   /* tests_polygon */
+            33,     /* poly_verts */
+            163022, /* tests_cone */
+            12963,  /* oct_cells */
+            55246,  /* hits */
+            30771,  /* children */
+            817,    /* return_plans */
+            4014,   /* absorbed */
+            52568,  /* eye_rays */
+            6651,   /* plan_checks */
+            3495,   /* plans_blocked */
+            1741,   /* pixels_sent */
+            2804,   /* escapes */
+            9380,   /* box_tests */
+            53858,  /* box_polys */
+            2604,   /* box_tris */
+            52,     /* selfq_moves */
+            2049,   /* fan_tests */
             1066,   /* fan_verts */
-            1201,   /* wait_checks */
+            1177,   /* wait_checks */
             0,      /* scanned */
-            62,     /* wait_moves */
-            164,    /* wait_memo */
-            2679,   /* wait_rescans */
-            212,    /* wait_finds */
+            82,     /* wait_moves */
+            177,    /* wait_memo */
+            2588,   /* wait_rescans */
+            220,    /* wait_finds */
         },
 };
