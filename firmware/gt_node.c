@@ -113,7 +113,7 @@ typedef struct {
  * plan with more outputs keeps the first ones and the one that was full
  * (WAIT_MORE): any of a plan's outputs, in order, need room for the whole
  * to fit, so the shorter plan still says when not to try. */
-#define WAIT_OUTS 7u
+#define WAIT_OUTS 9u
 #define WAIT_MORE 0x80u      /* in nout: the plan has more outputs than kept */
 #define WAIT_PLANS 64u       /* plans kept at once, at most */
 #define WAIT_NONE WAIT_PLANS /* a place without a plan (untried): the entry after them */
@@ -127,12 +127,9 @@ typedef struct {
   uint8_t last_at;           /* the last output's place in the whole plan */
   uint16_t refs;             /* places waiting with it; 0: a free entry */
   uint8_t out[WAIT_OUTS][2]; /* per output of the plan: dest (a link, SELF), class */
-#if UINTPTR_MAX == 0xFFFFFFFFu
-  uint32_t spare; /* 4-byte pointers (the 68000): to 32 bytes */
-#endif
 } wait_plan;
-/* a power of two, so that a place's plan is found with a shift */
-typedef char wait_plan_is_32_bytes[sizeof(wait_plan) == 32 ? 1 : -1];
+/* on the 68000 a power of two, so that a place's plan is found with a shift */
+typedef char wait_plan_is_32_bytes[sizeof(wait_plan) == 32 || UINTPTR_MAX != 0xFFFFFFFFu ? 1 : -1];
 
 #if GT_REFERENCE
 typedef double pixel_sum;

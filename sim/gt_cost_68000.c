@@ -4,37 +4,37 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 220518 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 220464 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 34824fd-dirty:
+ * firmware 98a744e-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20;
- * How well this table (integers) predicts the measured cycles: R^2 = 0.9123
- * over the steps, all steps together -1.76%; a node's busy cycles, largest
+ * How well this table (integers) predicts the measured cycles: R^2 = 0.8852
+ * over the steps, all steps together -2.72%; a node's busy cycles, largest
  * and mean |error| over the 104 nodes of the runs:
- *   frame (START to the end)     8.9%    2.2%
+ *   frame (START to the end)     9.1%    2.3%
  *   set-up                     104.2%   22.3%
  *   read-back                    9.7%    2.8%
- *   whole render                47.7%    3.8%
+ *   whole render                47.8%    3.9%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   ray, hit               16491    1248158    -0.8%    48.9%
- *   shadow ray             47217     198974    +0.6%    24.9%
+ *   shadow ray             47398     196928    +0.5%    25.1%
+ *   ray, hit               16183     404040    -2.3%    49.7%
  *   host SETUP_END           104   45067888   -10.9%   113.2%
- *   ray, miss              22271     136512    -0.5%    27.2%
+ *   ray, miss              22297     136704    -0.6%    27.7%
  *   eye ray                12424      62628    +0.1%     6.3%
- *   return absorbed        39149       8758    -0.6%    69.6%
- *   forward                 9837      19042    -0.3%    38.0%
- *   return passed on       10006      17906    -0.1%    38.9%
- *   step idle              50442       2865    +1.9%    41.5%
+ *   return absorbed        39121       8757    -0.6%    46.5%
+ *   forward                 9837      19050    -0.2%    54.0%
+ *   return passed on       10104      18039    -0.0%    49.1%
+ *   step idle              50408       2865    +1.9%    41.5%
  *   host SURFACE             684     177793   -19.7%   284.4%
  *   set-up record            438     174809   -17.4%   266.1%
- *   step blocked            8357       6521   -39.0%    64.3%
+ *   step blocked            8355       6526   -39.0%    64.3%
  *   read-back answer        1092      25672    +0.4%     9.5%
- *   wait records checked     966      18649    -8.0%    55.4%
+ *   wait records checked     979      18512    -7.8%    55.5%
  *   host START               104      77549   -19.0%    29.6%
  *   host CONFIG              104      71450   -90.6%    91.1%
  *   host PIXELS_REQ          104      26430    -1.7%     9.9%
@@ -47,7 +47,7 @@
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 34824fd-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 98a744e-dirty)",
     .hz = 10000000u,
     .per =
         {
@@ -61,37 +61,37 @@ const gt_cost_table gt_cost_68000 = {
             3136,   /* records_on */
             42492,  /* stored */
             3791,   /* indexed */
-            1202,   /* rx_packets */
-            5034,   /* tx_packets */
-            566,    /* self_packets */
-            17804,  /* ray_plans */
-            21734,  /* shadow_plans */
-            3213,   /* forwards */
-            14214,  /* tests_sphere */
-            8440,   /* tests_polygon */
-            33,     /* poly_verts */
-            163022, /* tests_cone */
-            12963,  /* oct_cells */
-            55246,  /* hits */
-            30771,  /* children */
-            817,    /* return_plans */
-            4014,   /* absorbed */
-            52568,  /* eye_rays */
-            6651,   /* plan_checks */
-            3495,   /* plans_blocked */
+            1223,   /* rx_packets */
+            6846,   /* tx_packets */
+            3686,   /* self_packets */
+            17707,  /* ray_plans */
+            22089,  /* shadow_plans */
+            3002,   /* forwards */
+            14281,  /* tests_sphere */
+            8383,   /* tests_polygon */
+            35,     /* poly_verts */
+            161911, /* tests_cone */
+            12936,  /* oct_cells */
+            58929,  /* hits */
+            27164,  /* children */
+            576,    /* return_plans */
+            4240,   /* absorbed */
+            51049,  /* eye_rays */
+            5051,   /* plan_checks */
+            5065,   /* plans_blocked */
             1741,   /* pixels_sent */
-            2804,   /* escapes */
+            2102,   /* escapes */
             9380,   /* box_tests */
             53858,  /* box_polys */
             2604,   /* box_tris */
-            52,     /* selfq_moves */
-            2049,   /* fan_tests */
-            1066,   /* fan_verts */
-            1177,   /* wait_checks */
+            54,     /* selfq_moves */
+            2038,   /* fan_tests */
+            1072,   /* fan_verts */
+            1172,   /* wait_checks */
             0,      /* scanned */
-            82,     /* wait_moves */
-            177,    /* wait_memo */
-            2588,   /* wait_rescans */
-            220,    /* wait_finds */
+            83,     /* wait_moves */
+            178,    /* wait_memo */
+            2600,   /* wait_rescans */
+            346,    /* wait_finds */
         },
 };
