@@ -236,11 +236,36 @@ int gt_smooth_normal(const gt_surface *s, const gt_pos p[3], const gt_dirc facin
 }
 #endif
 
+/* The eye ray along v (unnormalised): its unit direction and where it
+ * enters the cube; 0 if it misses the cube. */
+static int eye_entry(const gt_camera *c, gt_wide v[3], gt_ray *r);
+
+#if GT_REFERENCE
 int gt_eye_ray(const gt_camera *c, unsigned i, unsigned j, gt_ray *r) {
   gt_kint ki = k_pixel_offset(i, c->width), kj = k_pixel_offset(j, c->height);
   gt_wide v[3];
   for (int a = 0; a < 3; a++) /* |ki|, |kj| < 2^13 */
     v[a] = c->forward[a] + k_mul(ki, c->right[a]) + k_mul(kj, c->down[a]);
+  return eye_entry(c, v, r);
+}
+#else
+/* The pixel centre through gt_eye_ray_at: exactly the products
+ * ki * right + kj * down (the sum times 65536, shifted back), in one copy
+ * of the code on the 68000. */
+int gt_eye_ray(const gt_camera *c, unsigned i, unsigned j, gt_ray *r) {
+  return gt_eye_ray_at(c, k_pixel_offset(i, c->width) * 65536, k_pixel_offset(j, c->height) * 65536,
+                       r);
+}
+
+int gt_eye_ray_at(const gt_camera *c, int32_t qi, int32_t qj, gt_ray *r) {
+  gt_wide v[3];
+  for (int a = 0; a < 3; a++) /* |qi|, |qj| < 2^29: the products fit 61 bits */
+    v[a] = c->forward[a] + ((k_mul(qi, c->right[a]) + k_mul(qj, c->down[a])) >> 16);
+  return eye_entry(c, v, r);
+}
+#endif
+
+static int eye_entry(const gt_camera *c, gt_wide v[3], gt_ray *r) {
   if (!k_unit(v, r->dir))
     return 0;
   /* the entry into the cube (slab 0 of 1 on every axis): t = 0 when the

@@ -91,6 +91,11 @@ int gt_smooth_normal(const gt_surface *s, const gt_pos p[3], const gt_dirc facin
  * r->origin to its entry point (or the eye, if the eye is inside) and
  * r->dir; returns 0 if it misses the cube (r->dir is still set). */
 int gt_eye_ray(const gt_camera *c, unsigned i, unsigned j, gt_ray *r);
+/* The same through any point of the image plane (fixed build only, for
+ * sampling): qi, qj are its offsets from the image centre in half pixels,
+ * times 65536 (pixel i's centre is qi = (2i + 1 - width) * 65536, which
+ * gives gt_eye_ray's ray exactly). */
+int gt_eye_ray_at(const gt_camera *c, int32_t qi, int32_t qj, gt_ray *r);
 
 /* Clamp a computed point into the cube, as a stored coordinate. */
 void gt_coord_from_pos(const gt_pos p[3], gt_coord out[3]);

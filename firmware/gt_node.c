@@ -22,6 +22,7 @@
 #include "gt_pack.h"
 #include "gt_rle.h"
 #include "gt_route.h"
+#include "gt_sample.h"
 #include "gt_shade.h"
 #include "gt_sort.h"
 
@@ -54,7 +55,10 @@ typedef char packed_tri_is_32_bytes[sizeof(packed_tri) == 32 || GT_REFERENCE ? 1
 #define GT_IDENTIFY_LACKS                                                                          \
   ((GT_OPT_OCTREE ? 0u : GT_IDENTIFY_FLAG_NO_OCTREE) |                                             \
    (GT_OPT_CONES ? 0u : GT_IDENTIFY_FLAG_NO_CONES) |                                               \
-   (GT_OPT_SMOOTH ? 0u : GT_IDENTIFY_FLAG_NO_SMOOTH))
+   (GT_OPT_SMOOTH ? 0u : GT_IDENTIFY_FLAG_NO_SMOOTH) |                                             \
+   (SAMPLES_ON ? 0u : GT_IDENTIFY_FLAG_NO_SAMPLES))
+/* Sampling (GT_OPT_SAMPLES) sums integers: the fixed build only. */
+#define SAMPLES_ON (GT_OPT_SAMPLES && !GT_REFERENCE)
 
 /* Mailbox classes (docs/architecture.md, "Deadlock freedom"). */
 enum { CLS_RETURN = 0, CLS_SETUP = 1, CLS_TO_ORIGIN = 2, CLS_TRACED = 3 };
@@ -160,7 +164,16 @@ struct gt_node {
   gt_octree oct;
 
   pixel_sum (*pixels)[3];
-  uint32_t npixels, next_pixel;
+  /* npixels: the eye rays to shoot (tile pixels x samples); nbuf: the
+   * pixels in the buffer (the tile, and its apron when sampled) */
+  uint32_t npixels, next_pixel, nbuf;
+  uint32_t pix_mark; /* arena_used before the pixel buffer */
+  /* SAMPLING (docs/sampling.md): samples a side (0: one ray through each
+   * pixel centre), sampler, filter radius, the 1-D weight table, and the
+   * buffer's pixels: the tile grown by the radius, within the image */
+  uint8_t sk, sampler, srad;
+  int16_t *stab;
+  uint16_t ax0, ay0, aw, ah;
 
   gt_mailbox_acct selfq_acct;
   selfq_entry *selfq;
@@ -195,7 +208,10 @@ struct gt_node {
   uint8_t txbuf[GT_PORT_HOST_TX_MAX]; /* the answer being sent */
 };
 /* The longest answer (a PIXELS segment) fits the port's send buffer. */
-typedef char host_answers_fit_txbuf[GT_HM_PIXELS_MAX_BYTES <= GT_PORT_HOST_TX_MAX ? 1 : -1];
+typedef char host_answers_fit_txbuf[GT_HM_PIXELS_MAX_BYTES <= GT_PORT_HOST_TX_MAX &&
+                                            GT_HM_SUMS_MAX_BYTES <= GT_PORT_HOST_TX_MAX
+                                        ? 1
+                                        : -1];
 
 /* ---------------- small helpers ---------------- */
 
@@ -330,8 +346,43 @@ static void plan_ray(gt_node *n, int dest, const gt_ray *r) {
 
 /* The next hop of a return packet from this node (SELF at its home). */
 static int return_hop(const gt_node *n, const gt_ret *t) {
+#if SAMPLES_ON
+  unsigned px = t->px, py = t->py;
+  uint8_t home[3];
+  if (n->sk) { /* a sampled frame's returns carry subpixels: home is their pixel's */
+    px /= n->sk;
+    py /= n->sk;
+  }
+  gt_route_pixel_home(n->dims, n->camera.width, n->camera.height, px, py, home);
+  return gt_route_toward(n->cell, home);
+#else
   return gt_route_return(n->dims, n->img_w, n->img_h, n->cell, t);
+#endif
 }
+
+#if SAMPLES_ON
+/* A sampled return at its home: its light into every pixel of the
+ * filter's footprint around its pixel, weighted by the table entry of its
+ * subpixel (Cook's prenormalised table), reflected at the image's edges.
+ * Integer sums, so the order returns arrive in changes nothing. */
+static void absorb_sample(gt_node *n, const gt_ret *t) {
+  unsigned k = n->sk, taps = 2u * n->srad + 1u;
+  unsigned px = t->px / k, py = t->py / k;
+  const int16_t *wx = n->stab + (t->px - px * k) * taps, *wy = n->stab + (t->py - py * k) * taps;
+  for (unsigned b = 0; b < taps; b++) {
+    unsigned qy = gt_sample_reflect((int)(py + b) - n->srad, n->camera.height) - n->ay0;
+    for (unsigned a = 0; a < taps; a++) {
+      int32_t w = (int32_t)wx[a] * wy[b];
+      if (!w)
+        continue;
+      unsigned qx = gt_sample_reflect((int)(px + a) - n->srad, n->camera.width) - n->ax0;
+      pixel_sum *acc = n->pixels[qy * n->aw + qx];
+      for (int c = 0; c < 3; c++)
+        acc[c] += (uint32_t)gt_sample_term(w, t->value[c]);
+    }
+  }
+}
+#endif
 
 static void plan_return(gt_node *n, const gt_ret *t) {
   out_packet *o = &n->outs[n->nout++];
@@ -742,10 +793,17 @@ static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *r
   if (is_ret) {
     n->work.return_plans++;
     if (return_hop(n, ret) == SELF) {
-      uint32_t idx =
-          (uint32_t)(ret->py - n->tile_y0) * (n->tile_x1 - n->tile_x0) + (ret->px - n->tile_x0);
-      for (int c = 0; c < 3; c++)
-        n->pixels[idx][c] += ret->value[c];
+#if SAMPLES_ON
+      if (n->sk)
+        absorb_sample(n, ret);
+      else
+#endif
+      {
+        uint32_t idx =
+            (uint32_t)(ret->py - n->tile_y0) * (n->tile_x1 - n->tile_x0) + (ret->px - n->tile_x0);
+        for (int c = 0; c < 3; c++)
+          n->pixels[idx][c] += ret->value[c];
+      }
       n->ctr[GT_CTR_ABSORBED]++;
       n->ctr[GT_CTR_RETURN_PASSES]++;
       n->work.absorbed++;
@@ -1109,33 +1167,56 @@ static int send_counters(gt_node *n) {
  * (one message per call: a byte line takes one at a time). Returns 1 when
  * PIXELS_END has gone. */
 static int send_pixels(gt_node *n) {
-  uint32_t w = (uint32_t)(n->tile_x1 - n->tile_x0);
+  /* the pixel buffer's rectangle: the tile, or (sampled) tile and apron */
+  uint32_t bx0 = n->tile_x0, bx1 = n->tile_x1, by0 = n->tile_y0, by1 = n->tile_y1;
+  uint32_t per = GT_HM_PIXELS_PER_MSG;
+#if SAMPLES_ON
+  if (n->sk) {
+    bx0 = n->ax0;
+    bx1 = bx0 + n->aw;
+    by0 = n->ay0;
+    by1 = by0 + n->ah;
+    per = GT_HM_SUMS_PER_MSG;
+  }
+#endif
+  uint32_t w = bx1 - bx0;
   if (!n->readback) {
     n->readback = 1;
-    n->readback_y = n->tile_y0;
-    n->readback_x = n->tile_x0;
+    n->readback_y = (uint16_t)by0;
+    n->readback_x = (uint16_t)bx0;
   }
-  if (n->readback_y >= n->tile_y1 || !n->pixels) {
+  if (n->readback_y >= by1 || !n->pixels) {
     send_answer(n, gt_hm_pixels_end_encode(n->txbuf, sizeof n->txbuf));
     n->readback = 0;
     return 1;
   }
-  gt_hm_pixels p;
   uint32_t y = n->readback_y, x0 = n->readback_x;
-  uint32_t count = n->tile_x1 - x0 < GT_HM_PIXELS_PER_MSG ? n->tile_x1 - x0 : GT_HM_PIXELS_PER_MSG;
-  for (uint32_t k = 0; k < count; k++) {
-    const pixel_sum *px = n->pixels[(y - n->tile_y0) * w + (x0 - n->tile_x0) + k];
-    for (int c = 0; c < 3; c++)
-      p.rgb[3 * k + (uint32_t)c] = gt_pixel_to_u8(px[c]);
+  uint32_t count = bx1 - x0 < per ? bx1 - x0 : per;
+  pixel_sum(*px)[3] = n->pixels + (y - by0) * w + (x0 - bx0);
+#if SAMPLES_ON
+  if (n->sk) { /* the exact sums: the host adds the overlapping aprons */
+    gt_hm_sums m;
+    m.sum = px[0];
+    m.y = (uint16_t)y;
+    m.x0 = (uint16_t)x0;
+    m.count = (uint16_t)count;
+    send_answer(n, gt_hm_sums_encode(&m, n->txbuf, sizeof n->txbuf));
+  } else
+#endif
+  {
+    gt_hm_pixels p;
+    for (uint32_t k = 0; k < count; k++)
+      for (int c = 0; c < 3; c++)
+        p.rgb[3 * k + (uint32_t)c] = gt_pixel_to_u8(px[k][c]);
+    p.y = (uint16_t)y;
+    p.x0 = (uint16_t)x0;
+    p.count = (uint16_t)count;
+    send_answer(n, gt_hm_pixels_encode(&p, n->txbuf, sizeof n->txbuf));
   }
-  p.y = (uint16_t)y;
-  p.x0 = (uint16_t)x0;
-  p.count = (uint16_t)count;
   n->work.pixels_sent += count;
-  send_answer(n, gt_hm_pixels_encode(&p, n->txbuf, sizeof n->txbuf));
   n->readback_x = (uint16_t)(x0 + count);
-  if (n->readback_x >= n->tile_x1) {
-    n->readback_x = n->tile_x0;
+  if (n->readback_x >= bx1) {
+    n->readback_x = (uint16_t)bx0;
     n->readback_y++;
   }
   return 0;
@@ -1255,7 +1336,8 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   n->tile_y1 = (uint16_t)gt_tile_start(n->cell[1] + 1u, n->img_h, n->dims[1]);
   n->npixels =
       n->cell[2] == 0 ? (uint32_t)(n->tile_x1 - n->tile_x0) * (n->tile_y1 - n->tile_y0) : 0;
-  n->pixels = n->npixels ? arena_alloc(n, n->npixels * (uint32_t)sizeof(pixel_sum[3])) : 0;
+  n->nbuf = n->npixels;
+  n->sk = 0; /* one ray per pixel until a SAMPLING says otherwise */
 
   /* own queue: every class gets reserved room for the most packets of that
    * class one step can create (2 children per depth, one shadow ray per
@@ -1284,9 +1366,50 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
     n->configured = 0;
     return GT_EINVAL;
   }
+  /* the pixel buffer last, so that SAMPLING can lay it out again */
+  n->pix_mark = n->arena_used;
+  n->pixels = n->nbuf ? arena_alloc(n, n->nbuf * (uint32_t)sizeof(pixel_sum[3])) : 0;
   n->configured = 1;
   return GT_OK;
 }
+
+#if SAMPLES_ON
+/* SAMPLING, after the CAMERA and before any surface: the table (over the
+ * old pixel buffer, which START clears anyway) and a buffer for the tile
+ * and its apron. From here on img_w and img_h count subpixels, the bound
+ * of a packet's pixel fields (the camera keeps the image's size). A
+ * refused message leaves the node as it was. */
+static int set_sampling(gt_node *n, const uint8_t *m, size_t len) {
+  if (!n->has_camera || n->sk || n->nsurf || n->indexed || n->overflow)
+    return GT_ESTATE;
+  uint32_t mark = n->arena_used;
+  gt_hm_sampling s;
+  n->arena_used = n->pix_mark;
+  s.weight = arena_try(n, len > GT_HM_SAMPLING_HEADER_BYTES ? (uint32_t)len : 4u);
+  int rc = s.weight ? gt_hm_sampling_decode(m, len, &s) : GT_ENOMEM;
+  if (rc == GT_OK && (n->img_w * s.k > GT_PIXEL_MAX || n->img_h * s.k > GT_PIXEL_MAX))
+    rc = GT_EINVAL; /* the subpixels must fit the packets' 12 bits */
+  if (rc != GT_OK) {
+    n->arena_used = mark;
+    return rc;
+  }
+  unsigned r = gt_filter_radius(s.filter);
+  n->stab = s.weight;
+  n->sk = s.k;
+  n->sampler = s.sampler;
+  n->srad = (uint8_t)r;
+  n->ax0 = (uint16_t)(n->tile_x0 > r ? n->tile_x0 - r : 0);
+  n->ay0 = (uint16_t)(n->tile_y0 > r ? n->tile_y0 - r : 0);
+  n->aw = (uint16_t)((n->tile_x1 + r < n->img_w ? n->tile_x1 + r : n->img_w) - n->ax0);
+  n->ah = (uint16_t)((n->tile_y1 + r < n->img_h ? n->tile_y1 + r : n->img_h) - n->ay0);
+  n->nbuf = n->npixels ? (uint32_t)n->aw * n->ah : 0;
+  n->npixels *= (uint32_t)s.k * s.k;
+  n->img_w = (uint16_t)(n->img_w * s.k);
+  n->img_h = (uint16_t)(n->img_h * s.k);
+  n->pixels = n->nbuf ? arena_alloc(n, n->nbuf * (uint32_t)sizeof(pixel_sum[3])) : 0;
+  return GT_OK;
+}
+#endif
 
 /* Returns 1 when the message is done, 0 if it must be retried. */
 /* Refuse a host message: ERROR with its type (0 when it could not even be
@@ -1374,12 +1497,19 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     keep_cone_frames(n);
 #endif
     break;
+  case GT_H_SAMPLING:
+#if SAMPLES_ON
+    rc = set_sampling(n, m, len);
+#else
+    rc = GT_ENOTSUP;
+#endif
+    break;
   case GT_H_START:
     if (!n->indexed || !n->has_camera || n->overflow) {
       rc = GT_ESTATE;
       break;
     }
-    for (uint32_t i = 0; i < n->npixels; i++)
+    for (uint32_t i = 0; i < n->nbuf; i++)
       n->pixels[i][0] = n->pixels[i][1] = n->pixels[i][2] = 0;
     n->next_pixel = 0;
     n->started = 1;
@@ -1416,8 +1546,15 @@ reply:
 /* ---------------- initiation ---------------- */
 
 static int generate_primary(gt_node *n) {
-  uint32_t w = (uint32_t)(n->tile_x1 - n->tile_x0);
-  unsigned px = n->tile_x0 + n->next_pixel % w, py = n->tile_y0 + n->next_pixel / w;
+  uint32_t w = (uint32_t)(n->tile_x1 - n->tile_x0), q = n->next_pixel;
+#if SAMPLES_ON
+  uint32_t ns = (uint32_t)n->sk * n->sk, s = 0;
+  if (ns) { /* pixel after pixel, each one's samples in turn */
+    s = q % ns;
+    q /= ns;
+  }
+#endif
+  unsigned px = n->tile_x0 + q % w, py = n->tile_y0 + q / w;
   gt_ray r;
   r.kind = GT_RAY_PRIMARY;
   r.depth = 1;
@@ -1433,7 +1570,25 @@ static int generate_primary(gt_node *n) {
   n->nout = 0;
   uint32_t created = 1;
   n->work.eye_rays++;
-  if (!gt_eye_ray(&n->camera, px, py, &r)) {
+  int enters;
+#if SAMPLES_ON
+  if (ns) {
+    /* sample s = j*k + i: the packet carries its subpixel (docs/sampling.md),
+     * the eye ray goes through its point of subpixel (i, j) */
+    unsigned k = n->sk, i = s % k, j = s / k;
+    r.px = (uint16_t)(px * k + i);
+    r.py = (uint16_t)(py * k + j);
+    int32_t qi = ((int32_t)(2 * px) - n->camera.width) * 65536 +
+                 2 * (int32_t)gt_sample_offset(n->sampler, i, k,
+                                               gt_rng(px, py, s, 1, GT_RNG_JITTER_X));
+    int32_t qj = ((int32_t)(2 * py) - n->camera.height) * 65536 +
+                 2 * (int32_t)gt_sample_offset(n->sampler, j, k,
+                                               gt_rng(px, py, s, 1, GT_RNG_JITTER_Y));
+    enters = gt_eye_ray_at(&n->camera, qi, qj, &r);
+  } else
+#endif
+    enters = gt_eye_ray(&n->camera, px, py, &r);
+  if (!enters) {
     gt_ret ret;
     if (gt_shade_escape(&n->sp, &r, &ret))
       plan_return(n, &ret);

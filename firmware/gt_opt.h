@@ -33,8 +33,8 @@
  *  4. GT_OPT_X 0 in gt_opts_min.h, its name in tests/m68k/feature_sizes.sh,
  *     and its row in the table of docs/architecture.md.
  * Reserved for the features to come (not implemented; do not define yet):
- * GT_OPT_DISTRIBUTED (distributed ray tracing: several rays per pixel,
- * soft shadows, gloss), GT_OPT_ADAPTIVE (volumes that move with the load).
+ * GT_OPT_DISTRIBUTED (distributed ray tracing on top of GT_OPT_SAMPLES:
+ * soft shadows, gloss, depth of field, motion blur), GT_OPT_ADAPTIVE (volumes that move with the load).
  */
 #ifndef GT_OPT_H
 #define GT_OPT_H
@@ -101,6 +101,19 @@
 #define GT_OPT_WAIT_RECORDS 1
 #endif
 
+/* GT_OPT_SAMPLES: Cook's stochastic sampling (--samples, --sampler,
+ * --filter; docs/sampling.md): several jittered eye rays per pixel, their
+ * returns weighted by the prenormalised filter table into the node's tile
+ * and apron, read back as exact sums (SUMS). Costs the bytes in the table
+ * of docs/architecture.md. In by default: it is what issue 17 adds, and
+ * a frame with one sample per pixel is the same as without it. A node
+ * without it refuses SAMPLING (GT_ENOTSUP) and says so in IDENTIFY; the
+ * host refuses --samples before set-up, naming the node. The reference
+ * build (doubles) has no sampling either. */
+#ifndef GT_OPT_SAMPLES
+#define GT_OPT_SAMPLES 1
+#endif
+
 /* ---- sanity: a misspelt or half-set option is a build error ---- */
 #if GT_OPT_OCTREE != 0 && GT_OPT_OCTREE != 1
 #error "GT_OPT_OCTREE must be 0 or 1"
@@ -117,11 +130,14 @@
 #if GT_OPT_WAIT_RECORDS != 0 && GT_OPT_WAIT_RECORDS != 1
 #error "GT_OPT_WAIT_RECORDS must be 0 or 1"
 #endif
+#if GT_OPT_SAMPLES != 0 && GT_OPT_SAMPLES != 1
+#error "GT_OPT_SAMPLES must be 0 or 1"
+#endif
 /* A feature that needs another says so here, e.g.
  *   #if GT_OPT_X && !GT_OPT_Y
  *   #error "GT_OPT_X needs GT_OPT_Y"
  *   #endif
- * (the five above are independent: any combination builds and renders).
+ * (the six above are independent: any combination builds and renders).
  * The reserved names mean nothing yet: a build that sets one expects a
  * feature this firmware does not have. */
 #if defined(GT_OPT_DISTRIBUTED) || defined(GT_OPT_ADAPTIVE)

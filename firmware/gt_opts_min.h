@@ -2,7 +2,7 @@
  * gt_opts_min.h - the minimal 68000 image (build/m68k-min/
  * gridtrace-node-min.elf, -DGT_OPT_FILE='"gt_opts_min.h"'): every optional
  * feature of gt_opt.h out. It renders spheres and flat polygons, tests
- * every surface a node stores, and refuses cones and smooth patches; the
+ * every surface a node stores, and refuses cones, smooth patches and sampling; the
  * host learns that from IDENTIFY. A new option adds its line here.
  */
 #ifndef GT_OPTS_MIN_H
@@ -13,5 +13,6 @@
 #define GT_OPT_SMOOTH 0
 #define GT_OPT_EXACT_OVERLAP 0
 #define GT_OPT_WAIT_RECORDS 0
+#define GT_OPT_SAMPLES 0
 
 #endif

@@ -52,6 +52,9 @@ enum {
   GT_OPT_TIMELINE,
   GT_OPT_HEATMAP_OF,
   GT_OPT_QUIET,
+  GT_OPT_SAMPLE_COUNT, /* --samples (GT_OPT_SAMPLES is the firmware's switch) */
+  GT_OPT_SAMPLER,
+  GT_OPT_FILTER,
   /* analyze */
   GT_OPT_TOPOLOGY,
   GT_OPT_SCENE,

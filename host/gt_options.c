@@ -69,6 +69,12 @@ static const gt_cli_option render_options[] = {
      "in-process array: window length, in cycles (68000) or\n"
      "steps (none); default 20000 or 8"},
     {"quiet", GT_OPT_QUIET, NULL, "no summary, no progress bar"},
+    {"samples", GT_OPT_SAMPLE_COUNT, "N",
+     "eye rays per pixel, a square k*k: 1, 4, 9, 16, ..., 1024 (default 1)"},
+    {"sampler", GT_OPT_SAMPLER, "jittered|regular|random",
+     "where in the pixel: jittered subpixels (default), subpixel centres, anywhere"},
+    {"filter", GT_OPT_FILTER, "box|tent|gaussian|mitchell",
+     "the pixel filter the samples are weighted by (default box)"},
     HELP,
     VERSION,
     END,

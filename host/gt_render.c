@@ -17,6 +17,8 @@
 #include "gt_node.h"
 #include "gt_pack.h"
 #include "gt_rle.h"
+#include "gt_sample.h"
+#include "gt_filter.h"
 #include "gt_route.h"
 #include "gt_shade.h"
 #include "gt_array_open.h"
@@ -375,6 +377,21 @@ static int check_features(link_ctx *c, const gt_mapped_scene *ms, const uint8_t 
   return GT_OK;
 }
 
+/* --samples: every node must have GT_OPT_SAMPLES (its IDENTIFY says). */
+static int check_sampling(link_ctx *c, const gt_render_opts *o) {
+  for (unsigned id = 0; o->samples_k && id < c->n; id++)
+    if (c->lacks[id] & GT_IDENTIFY_FLAG_NO_SAMPLES) {
+      char nm[160];
+      node_name(c, id, nm, sizeof nm);
+      snprintf(c->err, c->errcap,
+               "%s was built without sampling (GT_OPT_SAMPLES=0): --samples, --sampler and "
+               "--filter need it on every node",
+               nm);
+      return GT_EINVAL;
+    }
+  return GT_OK;
+}
+
 /* Start of a session: RESET every node and check what answers. */
 static int identify_wave(link_ctx *c, const gt_render_opts *o) {
   return wave(c, GT_H_RESET, take_identify, o);
@@ -508,6 +525,27 @@ static int send_config(link_ctx *c, const gt_mapped_scene *ms, const gt_render_o
   return GT_OK;
 }
 
+/* SAMPLING (docs/sampling.md), the same to every node: after the camera
+ * (the node checks the camera against the image, then counts subpixels)
+ * and before any surface (the node lays out its pixel buffer again). */
+static int send_sampling(link_ctx *c, const gt_render_opts *o) {
+  uint8_t msg[GT_HM_SAMPLING_HEADER_BYTES + 2 * GT_FILTER_TABLE_MAX];
+  int16_t table[GT_FILTER_TABLE_MAX];
+  if (!o->samples_k)
+    return GT_OK;
+  gt_hm_sampling sm = {(uint8_t)o->samples_k, (uint8_t)o->sampler, (uint8_t)o->filter, table};
+  gt_filter_table(o->filter, o->samples_k, table);
+  int len = gt_hm_sampling_encode(&sm, msg, sizeof msg);
+  if (len < 0) {
+    snprintf(c->err, c->errcap, "--samples %u, sampler %d, filter %d cannot be encoded (%d)",
+             o->samples_k * o->samples_k, o->sampler, o->filter, len);
+    return GT_EINVAL;
+  }
+  for (unsigned id = 0; id < c->n; id++)
+    gt_array_host_send(c->arr, id, msg, (size_t)len);
+  return GT_OK;
+}
+
 /* Materials, lights and the camera: the same to every node. */
 static int send_shading(link_ctx *c, const gt_mapped_scene *ms, const char *scene_path) {
   int len;
@@ -562,7 +600,8 @@ static int send_surfaces(link_ctx *c, const gt_mapped_scene *ms, const gt_render
 static int set_up(link_ctx *c, const gt_mapped_scene *ms, const char *scene_path,
                   const gt_render_opts *o, gt_render_result *res, uint64_t *host_emitted) {
   int rc;
-  if ((rc = send_config(c, ms, o)) || (rc = send_shading(c, ms, scene_path)))
+  if ((rc = send_config(c, ms, o)) || (rc = send_shading(c, ms, scene_path)) ||
+      (rc = send_sampling(c, o)))
     return rc;
   /* every node configured (a node just reset drops link packets until it
    * is) before any surface is handed from node to node */
@@ -603,8 +642,8 @@ static int run_frame(link_ctx *c, const gt_render_opts *o, uint64_t host_emitted
   if ((rc = request_all(c, GT_H_START)))
     return rc;
   res->waves = 0;
-  if ((rc =
-           wait_quiet(c, host_emitted, o->progress, (uint64_t)o->width * o->height, &res->waves))) {
+  uint64_t rays = (uint64_t)o->width * o->height * (o->samples_k ? o->samples_k * o->samples_k : 1);
+  if ((rc = wait_quiet(c, host_emitted, o->progress, rays, &res->waves))) {
     free(at_start);
     return rc;
   }
@@ -667,7 +706,17 @@ static int take_readback(link_ctx *c, unsigned id, const gt_render_opts *o, int 
   int type = len > 0 ? gt_hm_type(m, (size_t)len) : GT_ESHORT;
   gt_hm_counters ctr;
   gt_hm_pixels px;
-  if (type == GT_H_COUNTERS && gt_hm_counters_decode(m, (size_t)len, &ctr) == GT_OK) {
+  uint32_t sum[3 * GT_HM_SUMS_PER_MSG];
+  gt_hm_sums sm = {0, 0, 0, sum};
+  if (type == GT_H_SUMS && res->sums && gt_hm_sums_decode(m, (size_t)len, &sm) == GT_OK &&
+      sm.y < o->height && sm.x0 + sm.count <= o->width) {
+    /* a tile's and its apron's sums: the neighbours' overlap adds up */
+    uint32_t *to = res->sums + ((size_t)sm.y * o->width + sm.x0) * 3;
+    for (unsigned k = 0; k < 3u * sm.count; k++)
+      to[k] += sum[k];
+    res->sums_pixels += sm.count;
+    res->readback_bytes += (uint64_t)len;
+  } else if (type == GT_H_COUNTERS && gt_hm_counters_decode(m, (size_t)len, &ctr) == GT_OK) {
     add_counters(res, id, &ctr);
     *done_ctr = 1;
   } else if (type == GT_H_PIXELS && gt_hm_pixels_decode(m, (size_t)len, &px) == GT_OK &&
@@ -710,6 +759,9 @@ static int read_back(link_ctx *c, const gt_render_opts *o, gt_render_result *res
         return rc;
     }
   }
+  /* sampled: every pixel's sum is whole now; round it once */
+  for (size_t k = 0; res->sums && k < (size_t)o->width * o->height * 3; k++)
+    res->rgb[k] = gt_pixel_to_u8(gt_sum_to_q12(res->sums[k]));
   res->line_bytes_readback = line_bytes(c->arr, c->n) - before;
   res->clock_readback_end = array_now(c->arr);
   return GT_OK;
@@ -808,6 +860,8 @@ int gt_render_mapped(const gt_mapped_scene *ms, const char *scene_path, const gt
   c.lacks = calloc(c.n, sizeof *c.lacks);
   res->node = calloc(c.n, sizeof *res->node);
   res->rgb = calloc((size_t)o->width * o->height, 3);
+  if (o->samples_k && !(res->sums = calloc((size_t)o->width * o->height, 3 * sizeof *res->sums)))
+    res->rgb = (free(res->rgb), NULL); /* reported below */
   res->nodes = c.n;
   res->width = o->width;
   res->height = o->height;
@@ -819,6 +873,7 @@ int gt_render_mapped(const gt_mapped_scene *ms, const char *scene_path, const gt
     goto out;
   }
   if ((rc = identify_wave(&c, o)) || (rc = check_features(&c, ms, o->dims, scene_path)) ||
+      (rc = check_sampling(&c, o)) ||
       (rc = set_up(&c, ms, scene_path, o, res, &host_emitted)))
     goto out;
   res->seconds_setup = now_seconds() - t0;
@@ -841,6 +896,7 @@ out:
 
 void gt_render_result_free(gt_render_result *res) {
   free(res->rgb);
+  free(res->sums);
   free(res->node);
   free(res->node_time);
   free(res->node_time_frame);

@@ -37,6 +37,10 @@ typedef struct {
   uint32_t sim_baud; /* --baud of the modelled host lines (0: 9600) */
   uint32_t quantum;  /* --quantum (0: the default) */
   int timeline;      /* record node states over time (--timeline) */
+  /* --samples, --sampler, --filter (docs/sampling.md): samples_k samples a
+   * side, 0 for the unsampled frame (one ray through each pixel centre) */
+  unsigned samples_k;
+  int sampler, filter; /* GT_SAMPLER_*, GT_FILTER_* (protocol/gt_sample.h) */
 } gt_render_opts;
 
 enum {
@@ -64,7 +68,9 @@ typedef struct {
   uint64_t setup_bytes;
   uint64_t waves; /* status waves of the frame-end detection */
   int frame_complete;
-  uint64_t readback_bytes; /* PIXELS messages, as sent */
+  uint64_t readback_bytes; /* PIXELS (or SUMS) messages, as sent */
+  uint32_t *sums;          /* sampled frames: width*height*3 pixel sums (gt_sample.h) */
+  uint64_t sums_pixels;    /* pixels read back as SUMS (tiles and aprons) */
   /* host lines (node processes, serial ports, bridges): totals over all
    * nodes, and the busiest line (bytes both ways) */
   int has_lines;

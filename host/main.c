@@ -31,6 +31,7 @@
 #include "gt_sim.h"
 #include "gt_wire.h"
 #include "gt_render.h"
+#include "gt_sample.h"
 #include "nff.h"
 #include "obj.h"
 
@@ -139,6 +140,8 @@ typedef struct {
   int ndims, quiet, reference, seed_given, baud_given, timing_given;
   const char *timeline;
   int heatmap_busy;
+  unsigned long samples;            /* --samples N (N = k * k) */
+  int sampler_given, filter_given; /* --sampler, --filter */
   const char *transport, *ports, *device;
   unsigned long baud;
   uint16_t vid, pid;
@@ -159,6 +162,41 @@ static void render_defaults(render_args *a) {
   a->o.mailbox_bytes = GT_MAILBOX_BYTES_DEFAULT;
   a->o.max_depth = GT_MAX_DEPTH_DEFAULT;
   a->o.ambient = 0.1;
+  a->samples = 1;
+  a->o.sampler = GT_SAMPLER_JITTERED;
+  a->o.filter = GT_FILTER_BOX;
+}
+
+/* --samples, --sampler, --filter (docs/sampling.md). */
+static int take_sampling_option(const gt_cli *c, int key, render_args *a) {
+  static const char *const samplers[] = {"regular", "jittered", "random"};
+  static const char *const filters[] = {"box", "tent", "gaussian", "mitchell"};
+  const char *v = c->value ? c->value : "";
+  unsigned long n, k;
+  if (key == GT_OPT_SAMPLE_COUNT) {
+    if (gt_arg_uint(c->value, 1, GT_SAMPLE_K_MAX * GT_SAMPLE_K_MAX, &n) < 0)
+      n = 0;
+    for (k = 1; k * k < n; k++)
+      ;
+    if (!n || k * k != n)
+      return gt_cli_error(c->cmd,
+                          "--samples '%s': expected a square k*k, k 1..32 (1, 4, 9, 16, 25, ..., "
+                          "1024)",
+                          v);
+    a->samples = n;
+    return 0;
+  }
+  int sampler = key == GT_OPT_SAMPLER;
+  const char *const *names = sampler ? samplers : filters;
+  for (int i = 0; i < (sampler ? GT_SAMPLERS : GT_FILTERS); i++)
+    if (!strcmp(v, names[i])) {
+      *(sampler ? &a->o.sampler : &a->o.filter) = i;
+      *(sampler ? &a->sampler_given : &a->filter_given) = 1;
+      return 0;
+    }
+  return sampler ? gt_cli_error(c->cmd, "--sampler '%s': expected jittered, regular or random", v)
+                 : gt_cli_error(c->cmd, "--filter '%s': expected box, tent, gaussian or mitchell",
+                                v);
 }
 
 /* A value that is a path: anything but missing. */
@@ -380,6 +418,10 @@ static int take_render_option(gt_cli *c, int key, void *ctx) {
     return take_sim_option(c, key, a);
   case GT_OPT_TIMELINE:
     return take_path(c, "a file name", &a->timeline);
+  case GT_OPT_SAMPLE_COUNT:
+  case GT_OPT_SAMPLER:
+  case GT_OPT_FILTER:
+    return take_sampling_option(c, key, a);
   case GT_OPT_HEATMAP_OF:
     if (!c->value || (strcmp(c->value, "passes") && strcmp(c->value, "busy")))
       return gt_cli_error(c->cmd, "--heatmap-of '%s': expected passes or busy",
@@ -432,6 +474,14 @@ static int check_render_args(const render_args *a) {
                         a->timeline ? "timeline" : "heatmap-of busy");
   if (a->heatmap_busy && !a->heatmap)
     return gt_cli_error(cmd, "--heatmap-of needs --heatmap FILE.png");
+  /* sampled: more than one sample, or a sampler or filter asked for; one
+   * sample without either is the frame of before, bit for bit */
+  if ((a->samples > 1 || a->sampler_given || a->filter_given) && a->reference)
+    return gt_cli_error(cmd, "--samples, --sampler and --filter are not for --reference (its "
+                             "pixel sums are doubles; sampling adds exact integers)");
+  if (a->o.sampler == GT_SAMPLER_RANDOM && a->o.filter != GT_FILTER_BOX)
+    return gt_cli_error(cmd, "--sampler random needs --filter box (the filter table weighs each "
+                             "sample by its subpixel, and a random sample has none)");
   return 0;
 }
 
@@ -498,6 +548,22 @@ static int load_render_scene(render_args *a, gt_nff_scene *scene) {
   o->width = a->size[0] ? (unsigned)a->size[0] : (unsigned)scene->res[0];
   o->height = a->size[0] ? (unsigned)a->size[1] : (unsigned)scene->res[1];
   o->progress = !a->quiet && isatty(2);
+  if (a->samples > 1 || a->sampler_given || a->filter_given) {
+    unsigned k = 1;
+    while (k * k < a->samples)
+      k++;
+    o->samples_k = k;
+    if (a->samples == 1 && !a->sampler_given)
+      o->sampler = GT_SAMPLER_REGULAR; /* one sample, a filter: the pixel centre */
+  }
+  if (o->samples_k && (o->width * o->samples_k > GT_PIXEL_MAX ||
+                       o->height * o->samples_k > GT_PIXEL_MAX)) {
+    gt_nff_free(scene);
+    return gt_cli_error(&gt_cli_render,
+                        "--samples %lu: the packets carry subpixels in 12 bits, so width and "
+                        "height times %u must be at most 4096 (the image is %ux%u)",
+                        a->samples, o->samples_k, o->width, o->height);
+  }
   if (o->width < o->dims[0] || o->height < o->dims[1]) {
     gt_nff_free(scene);
     return gt_cli_error(&gt_cli_render,

@@ -1,0 +1,165 @@
+/*
+ * gt_sample.c - the sampling arithmetic every side shares, and the
+ * SAMPLING and SUMS host messages (gt_sample.h).
+ */
+#include "gt_sample.h"
+#include "gt_wire.h"
+
+unsigned gt_filter_radius(unsigned filter) {
+  return filter == GT_FILTER_BOX ? 0u : filter == GT_FILTER_MITCHELL ? 2u : 1u;
+}
+
+/* floor(x / 2^s) for any sign: >> of a negative int is implementation-
+ * defined in C99, and every compiler of this tree (gcc, clang; m68k and
+ * x86) defines it as the arithmetic shift, which is floor (as Python's). */
+static int32_t floor_shift(int32_t x, unsigned s) {
+  return x >> s;
+}
+
+int32_t gt_sample_term(int32_t w, uint16_t value) {
+  /* floor((256 A + B) / 2^14) == floor((A + floor(B / 256)) / 64) with
+   * A = w * (value >> 8), B = w * (value & 255): |w| <= 2^22 keeps both
+   * within 2^30 */
+  int32_t a = w * (int32_t)(value >> 8), b = w * (int32_t)(value & 255u);
+  return floor_shift(a + floor_shift(b, 8), 6);
+}
+
+unsigned gt_sample_reflect(int x, unsigned n) {
+  while (x < 0 || x >= (int)n)
+    x = x < 0 ? -1 - x : 2 * (int)n - 1 - x;
+  return (unsigned)x;
+}
+
+uint32_t gt_sum_to_q12(uint32_t sum) {
+  int32_t s = (int32_t)sum;
+  return s <= 0 ? 0u : ((uint32_t)s + (1u << (GT_SUM_ONE_SHIFT - 13))) >> (GT_SUM_ONE_SHIFT - 12);
+}
+
+/* Chris Wellons' "lowbias32" integer hash (a bijection of 32-bit words) */
+static uint32_t mix32(uint32_t x) {
+  x ^= x >> 16;
+  x *= 0x7feb352du;
+  x ^= x >> 15;
+  x *= 0x846ca68bu;
+  x ^= x >> 16;
+  return x;
+}
+
+uint32_t gt_rng(unsigned px, unsigned py, unsigned sample, unsigned depth, unsigned purpose) {
+  uint32_t key = ((uint32_t)px & 0xFFFu) | ((uint32_t)py & 0xFFFu) << 12 |
+                 ((uint32_t)depth & 15u) << 24 | ((uint32_t)purpose & 15u) << 28;
+  return mix32(mix32(key + 0x9e3779b9u) ^ ((uint32_t)sample & 0xFFFFu));
+}
+
+unsigned gt_sample_offset(unsigned sampler, unsigned i, unsigned k, uint32_t r) {
+  r &= 0xFFFFu;
+  if (sampler == GT_SAMPLER_RANDOM)
+    return (unsigned)r;
+  if (sampler == GT_SAMPLER_REGULAR)
+    r = 0x8000u;
+  return (unsigned)((((uint32_t)i << 16) + r) / k);
+}
+
+/* ---- SAMPLING ---- */
+
+size_t gt_hm_sampling_bytes(unsigned k, unsigned filter) {
+  if (k < 1 || k > GT_SAMPLE_K_MAX || filter >= GT_FILTERS)
+    return 0;
+  return GT_HM_SAMPLING_HEADER_BYTES + 2u * k * (2u * gt_filter_radius(filter) + 1u);
+}
+
+static int sampling_ok(const gt_hm_sampling *s) {
+  size_t bytes = gt_hm_sampling_bytes(s->k, s->filter);
+  if (!bytes || s->sampler >= GT_SAMPLERS || !s->weight ||
+      (s->sampler == GT_SAMPLER_RANDOM && s->filter != GT_FILTER_BOX))
+    return 0;
+  unsigned n = (unsigned)(bytes - GT_HM_SAMPLING_HEADER_BYTES) / 2u;
+  int32_t total = 0;
+  for (unsigned e = 0; e < n; e++) {
+    total += s->weight[e];
+    if (s->weight[e] != s->weight[n - 1u - e]) /* (i, d) against (k-1-i, -d) */
+      return 0;
+  }
+  return total == GT_FILTER_ONE;
+}
+
+int gt_hm_sampling_encode(const gt_hm_sampling *s, uint8_t *out, size_t cap) {
+  if (!s || !out || !sampling_ok(s))
+    return GT_EINVAL;
+  size_t bytes = gt_hm_sampling_bytes(s->k, s->filter);
+  if (cap < bytes)
+    return GT_ESHORT;
+  out[0] = GT_H_SAMPLING;
+  out[1] = s->k;
+  out[2] = s->sampler;
+  out[3] = s->filter;
+  for (size_t e = 0; 4u + 2u * e < bytes; e++)
+    gt_put_u16(out + 4 + 2 * e, (uint16_t)s->weight[e]);
+  return (int)bytes;
+}
+
+int gt_hm_sampling_decode(const uint8_t *msg, size_t len, gt_hm_sampling *s) {
+  if (len == 0)
+    return GT_ESHORT;
+  if (!msg || !s || !s->weight || msg[0] != GT_H_SAMPLING)
+    return GT_EINVAL;
+  if (len < GT_HM_SAMPLING_HEADER_BYTES)
+    return GT_ESHORT;
+  size_t bytes = gt_hm_sampling_bytes(msg[1], msg[3]);
+  if (!bytes)
+    return GT_EINVAL;
+  if (len != bytes)
+    return len < bytes ? GT_ESHORT : GT_EINVAL;
+  gt_hm_sampling t = {msg[1], msg[2], msg[3], s->weight};
+  for (size_t e = 0; 4u + 2u * e < bytes; e++)
+    t.weight[e] = (int16_t)gt_get_u16(msg + 4 + 2 * e);
+  if (!sampling_ok(&t))
+    return GT_EINVAL;
+  *s = t;
+  return GT_OK;
+}
+
+/* ---- SUMS ---- */
+
+static int sums_ok(const gt_hm_sums *s) {
+  return s->sum && s->count >= 1 && s->count <= GT_HM_SUMS_PER_MSG && s->y < GT_PIXEL_MAX &&
+         (uint32_t)s->x0 + s->count <= GT_PIXEL_MAX;
+}
+
+int gt_hm_sums_encode(const gt_hm_sums *s, uint8_t *out, size_t cap) {
+  if (!s || !out || !sums_ok(s))
+    return GT_EINVAL;
+  size_t bytes = GT_HM_SUMS_HEADER_BYTES + 12u * s->count;
+  if (cap < bytes)
+    return GT_ESHORT;
+  out[0] = GT_H_SUMS;
+  gt_put_u16(out + 1, s->y);
+  gt_put_u16(out + 3, s->x0);
+  gt_put_u16(out + 5, s->count);
+  for (unsigned e = 0; e < 3u * s->count; e++)
+    gt_put_u32(out + 7 + 4 * e, s->sum[e]);
+  return (int)bytes;
+}
+
+int gt_hm_sums_decode(const uint8_t *msg, size_t len, gt_hm_sums *s) {
+  if (len == 0)
+    return GT_ESHORT;
+  if (!msg || !s || !s->sum || msg[0] != GT_H_SUMS)
+    return GT_EINVAL;
+  if (len < GT_HM_SUMS_HEADER_BYTES)
+    return GT_ESHORT;
+  gt_hm_sums t;
+  t.sum = s->sum;
+  t.y = gt_get_u16(msg + 1);
+  t.x0 = gt_get_u16(msg + 3);
+  t.count = gt_get_u16(msg + 5);
+  if (!sums_ok(&t))
+    return GT_EINVAL;
+  size_t bytes = GT_HM_SUMS_HEADER_BYTES + 12u * t.count;
+  if (len != bytes)
+    return len < bytes ? GT_ESHORT : GT_EINVAL;
+  for (unsigned e = 0; e < 3u * t.count; e++)
+    t.sum[e] = gt_get_u32(msg + 7 + 4 * e);
+  *s = t;
+  return GT_OK;
+}

@@ -1,0 +1,127 @@
+/*
+ * gt_sample.h - stochastic sampling (Cook 1986) on the array: what the
+ * host, the nodes and the Python twin (protocol/python/gtsample.py) must
+ * agree on bit for bit.
+ *
+ *  - The counter-based random numbers: gt_rng is a pure function of
+ *    (pixel, sample, ray depth, purpose), so a sample's jitter, and in the
+ *    next stage its time, lens point or light point, comes out the same on
+ *    whichever node asks, in any order, on any array shape.
+ *  - The subpixel coordinates that the ray and return packets carry in
+ *    their pixel fields when a frame is sampled: (k*px + i, k*py + j) for
+ *    sample s = j*k + i of pixel (px, py), k samples a side. The packets
+ *    keep their 20 and 10 bytes (docs/protocol.md, "Sampled frames").
+ *  - SAMPLING (host to node, after CONFIG): k, the sampler, the filter and
+ *    its prenormalised weight table; SUMS (node to host): the exact pixel
+ *    sums of a node's tile and apron, which the host adds up.
+ *
+ * Plain C99, freestanding, no allocation. docs/sampling.md has the design.
+ */
+#ifndef GT_SAMPLE_H
+#define GT_SAMPLE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define GT_SAMPLE_K_MAX 32u /* samples a side: --samples up to 32 x 32 = 1024 */
+enum { GT_SAMPLER_REGULAR = 0, GT_SAMPLER_JITTERED = 1, GT_SAMPLER_RANDOM = 2, GT_SAMPLERS };
+enum { GT_FILTER_BOX = 0, GT_FILTER_TENT = 1, GT_FILTER_GAUSSIAN = 2, GT_FILTER_MITCHELL = 3,
+       GT_FILTERS };
+/* Footprint radius in pixels: a sample adds into the pixels up to this
+ * many columns and rows away from its own (box 0, tent and the Gaussian
+ * 1, Mitchell-Netravali 2). */
+unsigned gt_filter_radius(unsigned filter);
+#define GT_FILTER_RADIUS_MAX 2u
+#define GT_FILTER_TAPS_MAX (2u * GT_FILTER_RADIUS_MAX + 1u)
+/* The filter is separable: the weight of subpixel (i, j) for the pixel
+ * (dx, dy) away is wx * wy, each from the one-dimensional table
+ * weight[i * (2R + 1) + dx + R], whose k * (2R + 1) entries sum to
+ * exactly GT_FILTER_ONE: so the weights that reach any pixel sum to
+ * exactly GT_FILTER_ONE^2 (= 1.0), borders included (docs/sampling.md). */
+#define GT_FILTER_ONE 2048
+#define GT_FILTER_TABLE_MAX (GT_SAMPLE_K_MAX * GT_FILTER_TAPS_MAX)
+
+/* The pixel sums of a sampled frame are int32 in units of 2^-20 (one
+ * return of light 1.0 weighted 1.0 adds 2^20): gt_sample_term is what one
+ * return value (Q4.12) adds with the 2-D weight w (units 2^-22), exactly
+ * floor(w * value / 2^14), in integers that fit 32 bits. */
+#define GT_SUM_ONE_SHIFT 20
+int32_t gt_sample_term(int32_t w, uint16_t value);
+/* The mirror of coordinate x into 0..n-1 (x may lie up to n + 2 outside):
+ * a filter's weight that would fall off the image comes back in, so border
+ * pixels also receive exactly 1.0 in weights. */
+unsigned gt_sample_reflect(int x, unsigned n);
+/* A final sum (2^-20 units, the int32 total over all nodes) as the Q4.12
+ * pixel value the unsampled frame would hold: rounded, negatives 0. */
+uint32_t gt_sum_to_q12(uint32_t sum);
+
+/* ---- random numbers ----
+ * purpose: what the number is for, so that no two uses of one sample
+ * share a number. Jitter in x and y now; the rest are reserved for the
+ * distributed effects of the next stage (docs/sampling.md). */
+enum {
+  GT_RNG_JITTER_X = 0,
+  GT_RNG_JITTER_Y = 1,
+  GT_RNG_TIME = 2, /* motion blur (with the magic square) */
+  GT_RNG_LENS_U = 3,
+  GT_RNG_LENS_V = 4, /* depth of field */
+  GT_RNG_LIGHT_U = 5,
+  GT_RNG_LIGHT_V = 6, /* area lights */
+  GT_RNG_LOBE_U = 7,
+  GT_RNG_LOBE_V = 8, /* gloss, translucency */
+  GT_RNG_PURPOSES = 16
+};
+/* 32 random bits for (px, py) < 4096, sample < 65536, depth < 16,
+ * purpose < 16 (higher bits are masked off): two rounds of a 32-bit
+ * integer hash (docs/sampling.md has the definition). */
+uint32_t gt_rng(unsigned px, unsigned py, unsigned sample, unsigned depth, unsigned purpose);
+
+/* The position of sample i (0..k-1) along one axis of its pixel, in
+ * 1/65536 of a pixel from the pixel's left (top) edge, 0..65535: the
+ * subpixel centre (regular), a uniform point of the subpixel (jittered),
+ * a uniform point of the pixel (random), from the 16 random bits r. */
+unsigned gt_sample_offset(unsigned sampler, unsigned i, unsigned k, uint32_t r);
+
+/* ---- SAMPLING (host to node, right after CONFIG) ----
+ * type 0x0E, k, sampler, filter, then k * (2R + 1) weights as s16: 4 + 2 *
+ * k * (2R + 1) bytes. */
+#define GT_H_SAMPLING 0x0E
+#define GT_HM_SAMPLING_HEADER_BYTES 4u
+typedef struct {
+  uint8_t k;       /* samples a side, 1..GT_SAMPLE_K_MAX */
+  uint8_t sampler; /* GT_SAMPLER_* */
+  uint8_t filter;  /* GT_FILTER_* */
+  int16_t *weight; /* k * (2R + 1) entries: the caller's array (decode fills it) */
+} gt_hm_sampling;
+/* Bytes of a SAMPLING message for k and filter (0 if either is out of range). */
+size_t gt_hm_sampling_bytes(unsigned k, unsigned filter);
+/* Both refuse (GT_EINVAL) k outside 1..32, an unknown sampler or filter,
+ * the random sampler with another filter than the box (Cook's table
+ * assumes a sample stays in its subpixel), a table whose sum is not
+ * GT_FILTER_ONE or that is not its own mirror (weight of (i, d) equal to
+ * that of (k-1-i, -d)), and a NULL weight; the decoder also a wrong type
+ * byte or length (shorter: GT_ESHORT), the encoder a cap too small
+ * (GT_ESHORT). */
+int gt_hm_sampling_encode(const gt_hm_sampling *s, uint8_t *out, size_t cap);
+int gt_hm_sampling_decode(const uint8_t *msg, size_t len, gt_hm_sampling *s);
+
+/* ---- SUMS (node to host: the read-back of a sampled frame) ----
+ * type 0x88, y u16, x0 u16, count u16 (1..16), then per pixel the three
+ * sums as u32 (two's complement int32). A sampled node answers PIXELS_REQ
+ * with SUMS segments over its tile and apron, then PIXELS_END. */
+#define GT_H_SUMS 0x88
+#define GT_HM_SUMS_PER_MSG 16u
+#define GT_HM_SUMS_HEADER_BYTES 7u
+#define GT_HM_SUMS_MAX_BYTES (GT_HM_SUMS_HEADER_BYTES + 12u * GT_HM_SUMS_PER_MSG)
+typedef struct {
+  uint16_t y, x0, count;
+  uint32_t *sum; /* 3 * count sums, pixel after pixel: the caller's array
+                    (decode fills it, room for 3 * GT_HM_SUMS_PER_MSG) */
+} gt_hm_sums;
+/* Both refuse (GT_EINVAL) count outside 1..16 and x0 + count or y beyond
+ * 4096 and a NULL sum; the decoder a wrong type byte or length (short:
+ * GT_ESHORT), leaving the sums alone then. */
+int gt_hm_sums_encode(const gt_hm_sums *s, uint8_t *out, size_t cap);
+int gt_hm_sums_decode(const uint8_t *msg, size_t len, gt_hm_sums *s);
+
+#endif
