@@ -1570,7 +1570,9 @@ static int generate_primary(gt_node *n) {
   n->nout = 0;
   uint32_t created = 1;
   n->work.eye_rays++;
-  int enters;
+  /* the eye ray's point in the pixel, in 1/65536 of a pixel: the centre
+   * (exactly gt_eye_ray's ray), or a sample's */
+  int32_t ux = 32768, uy = 32768;
 #if SAMPLES_ON
   if (ns) {
     /* sample s = j*k + i: the packet carries its subpixel (docs/sampling.md),
@@ -1578,17 +1580,18 @@ static int generate_primary(gt_node *n) {
     unsigned k = n->sk, i = s % k, j = s / k;
     r.px = (uint16_t)(px * k + i);
     r.py = (uint16_t)(py * k + j);
-    int32_t qi = ((int32_t)(2 * px) - n->camera.width) * 65536 +
-                 2 * (int32_t)gt_sample_offset(n->sampler, i, k,
-                                               gt_rng(px, py, s, 1, GT_RNG_JITTER_X));
-    int32_t qj = ((int32_t)(2 * py) - n->camera.height) * 65536 +
-                 2 * (int32_t)gt_sample_offset(n->sampler, j, k,
-                                               gt_rng(px, py, s, 1, GT_RNG_JITTER_Y));
-    enters = gt_eye_ray_at(&n->camera, qi, qj, &r);
-  } else
+    ux = (int32_t)gt_sample_offset(n->sampler, i, k, gt_rng(px, py, s, 1, GT_RNG_JITTER_X));
+    uy = (int32_t)gt_sample_offset(n->sampler, j, k, gt_rng(px, py, s, 1, GT_RNG_JITTER_Y));
+  }
 #endif
-    enters = gt_eye_ray(&n->camera, px, py, &r);
-  if (!enters) {
+#if GT_REFERENCE
+  (void)ux;
+  (void)uy;
+  if (!gt_eye_ray(&n->camera, px, py, &r)) {
+#else
+  if (!gt_eye_ray_at(&n->camera, ((int32_t)(2 * px) - n->camera.width) * 65536 + 2 * ux,
+                     ((int32_t)(2 * py) - n->camera.height) * 65536 + 2 * uy, &r)) {
+#endif
     gt_ret ret;
     if (gt_shade_escape(&n->sp, &r, &ret))
       plan_return(n, &ret);

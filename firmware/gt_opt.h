@@ -34,7 +34,8 @@
  *     and its row in the table of docs/architecture.md.
  * Reserved for the features to come (not implemented; do not define yet):
  * GT_OPT_DISTRIBUTED (distributed ray tracing on top of GT_OPT_SAMPLES:
- * soft shadows, gloss, depth of field, motion blur), GT_OPT_ADAPTIVE (volumes that move with the load).
+ * soft shadows, gloss, depth of field, motion blur), GT_OPT_ADAPTIVE (volumes that move with the
+ * load).
  */
 #ifndef GT_OPT_H
 #define GT_OPT_H

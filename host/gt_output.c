@@ -11,6 +11,7 @@
 #include "gt_json.h"
 #include "gt_pack.h"
 #include "gt_route.h"
+#include "gt_sample.h"
 #include "gt_sim.h"
 
 static FILE *open_temp(const char *path, char *tmp, size_t cap) {
@@ -272,11 +273,28 @@ static void stats_nodes(gt_json *j, const gt_render_result *r, const gt_render_o
   gt_json_end(j);
 }
 
+/* A sampled frame (docs/sampling.md): what was asked, the eye rays shot
+ * (samples x pixels), and the sums read back over tiles and aprons. */
+static void stats_sampling(gt_json *j, const gt_render_result *r, const gt_render_opts *o) {
+  static const char *const samplers[] = {"regular", "jittered", "random"};
+  static const char *const filters[] = {"box", "tent", "gaussian", "mitchell"};
+  gt_json_kobject(j, "sampling", GT_JSON_INLINE);
+  gt_json_ku64(j, "samples_per_pixel", (uint64_t)o->samples_k * o->samples_k);
+  gt_json_kstring(j, "sampler", samplers[o->sampler]);
+  gt_json_kstring(j, "filter", filters[o->filter]);
+  gt_json_ku64(j, "filter_radius", gt_filter_radius((unsigned)o->filter));
+  gt_json_ku64(j, "eye_rays", r->totals[GT_CTR_PRIMARY]);
+  gt_json_ku64(j, "sums_pixels", r->sums_pixels);
+  gt_json_end(j);
+}
+
 static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_opts *o,
                        const char *scene) {
   gt_json_object(j, GT_JSON_LINES);
   stats_run(j, r, o, scene);
   stats_rays(j, o, r->totals);
+  if (o->samples_k)
+    stats_sampling(j, r, o);
   stats_frame(j, r);
   if (r->has_lines)
     stats_host_lines(j, r);

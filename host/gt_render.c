@@ -873,8 +873,7 @@ int gt_render_mapped(const gt_mapped_scene *ms, const char *scene_path, const gt
     goto out;
   }
   if ((rc = identify_wave(&c, o)) || (rc = check_features(&c, ms, o->dims, scene_path)) ||
-      (rc = check_sampling(&c, o)) ||
-      (rc = set_up(&c, ms, scene_path, o, res, &host_emitted)))
+      (rc = check_sampling(&c, o)) || (rc = set_up(&c, ms, scene_path, o, res, &host_emitted)))
     goto out;
   res->seconds_setup = now_seconds() - t0;
   if ((rc = run_frame(&c, o, host_emitted, res)) || (rc = read_back(&c, o, res)) ||

@@ -140,7 +140,7 @@ typedef struct {
   int ndims, quiet, reference, seed_given, baud_given, timing_given;
   const char *timeline;
   int heatmap_busy;
-  unsigned long samples;            /* --samples N (N = k * k) */
+  unsigned long samples;           /* --samples N (N = k * k) */
   int sampler_given, filter_given; /* --sampler, --filter */
   const char *transport, *ports, *device;
   unsigned long baud;
@@ -194,9 +194,9 @@ static int take_sampling_option(const gt_cli *c, int key, render_args *a) {
       *(sampler ? &a->sampler_given : &a->filter_given) = 1;
       return 0;
     }
-  return sampler ? gt_cli_error(c->cmd, "--sampler '%s': expected jittered, regular or random", v)
-                 : gt_cli_error(c->cmd, "--filter '%s': expected box, tent, gaussian or mitchell",
-                                v);
+  return sampler
+             ? gt_cli_error(c->cmd, "--sampler '%s': expected jittered, regular or random", v)
+             : gt_cli_error(c->cmd, "--filter '%s': expected box, tent, gaussian or mitchell", v);
 }
 
 /* A value that is a path: anything but missing. */
@@ -556,8 +556,8 @@ static int load_render_scene(render_args *a, gt_nff_scene *scene) {
     if (a->samples == 1 && !a->sampler_given)
       o->sampler = GT_SAMPLER_REGULAR; /* one sample, a filter: the pixel centre */
   }
-  if (o->samples_k && (o->width * o->samples_k > GT_PIXEL_MAX ||
-                       o->height * o->samples_k > GT_PIXEL_MAX)) {
+  if (o->samples_k &&
+      (o->width * o->samples_k > GT_PIXEL_MAX || o->height * o->samples_k > GT_PIXEL_MAX)) {
     gt_nff_free(scene);
     return gt_cli_error(&gt_cli_render,
                         "--samples %lu: the packets carry subpixels in 12 bits, so width and "

@@ -241,8 +241,8 @@ enum { GT_CPU_HOST = 0, GT_CPU_M68000 = 1 };
 /* Bits 1-4: optional features (firmware/gt_opt.h) the node's image was
  * built without; a full image sets none of them, so the bits say what is
  * missing and every full image's IDENTIFY is as before the options. */
-#define GT_IDENTIFY_FLAG_NO_OCTREE 2u /* tests every surface (as with --accel none) */
-#define GT_IDENTIFY_FLAG_NO_CONES 4u  /* refuses cone records (GT_ENOTSUP) */
+#define GT_IDENTIFY_FLAG_NO_OCTREE 2u   /* tests every surface (as with --accel none) */
+#define GT_IDENTIFY_FLAG_NO_CONES 4u    /* refuses cone records (GT_ENOTSUP) */
 #define GT_IDENTIFY_FLAG_NO_SMOOTH 8u   /* refuses smooth-patch records (GT_ENOTSUP) */
 #define GT_IDENTIFY_FLAG_NO_SAMPLES 16u /* refuses SAMPLING (GT_ENOTSUP): one ray per pixel */
 #define GT_IDENTIFY_FLAGS_LACKS                                                                    \

@@ -25,8 +25,13 @@
 
 #define GT_SAMPLE_K_MAX 32u /* samples a side: --samples up to 32 x 32 = 1024 */
 enum { GT_SAMPLER_REGULAR = 0, GT_SAMPLER_JITTERED = 1, GT_SAMPLER_RANDOM = 2, GT_SAMPLERS };
-enum { GT_FILTER_BOX = 0, GT_FILTER_TENT = 1, GT_FILTER_GAUSSIAN = 2, GT_FILTER_MITCHELL = 3,
-       GT_FILTERS };
+enum {
+  GT_FILTER_BOX = 0,
+  GT_FILTER_TENT = 1,
+  GT_FILTER_GAUSSIAN = 2,
+  GT_FILTER_MITCHELL = 3,
+  GT_FILTERS
+};
 /* Footprint radius in pixels: a sample adds into the pixels up to this
  * many columns and rows away from its own (box 0, tent and the Gaussian
  * 1, Mitchell-Netravali 2). */

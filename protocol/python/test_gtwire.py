@@ -232,8 +232,9 @@ def raises(code: str, fn, *args):
 def test_vector_files_listed():
     # hostlink.hex belongs to the host line (test_gthostlink.py and
     # tests/unit/test_hostlink.c reproduce it), hostmsg.hex to the host
-    # messages (test_gthostmsg.py and tests/unit/test_hostmsg.c)
-    others = ("hostlink.hex", "hostmsg.hex")
+    # messages (test_gthostmsg.py and tests/unit/test_hostmsg.c), sample.hex
+    # to sampling (test_gtsample.py and tests/unit/test_sample.c)
+    others = ("hostlink.hex", "hostmsg.hex", "sample.hex")
     assert all((VEC_DIR / name).is_file() for name in others)
     assert sorted(p.name for p in VEC_DIR.glob("*.hex") if p.name not in others) == sorted(
         VECTOR_FILES)

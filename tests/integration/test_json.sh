@@ -26,6 +26,8 @@ if 'host_lines' in d:
     top.insert(top.index('seconds'), 'host_lines')
 if 'timing' in d:  # the in-process array's clock
     top.insert(top.index('seconds'), 'timing')
+if 'sampling' in d:  # --samples, --sampler, --filter (docs/sampling.md)
+    top.insert(top.index('t_p'), 'sampling')
 sub = {'array': ['shape', 'nodes'], 'image': ['width', 'height'],
        'accel': ['mode', 'bytes', 'cells_visited', 'nodes_without_octree'],
        'packets': ['ray_bytes', 'return_bytes'],

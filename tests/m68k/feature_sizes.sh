@@ -26,7 +26,8 @@ FEATURES="OCTREE:Kaplan's space tracing (octree)
 CONES:cones and cylinders
 SMOOTH:smooth triangle patches
 EXACT_OVERLAP:exact set-up overlap test
-WAIT_RECORDS:wait records (a blocked ray is planned again only when it fits)"
+WAIT_RECORDS:wait records (a blocked ray is planned again only when it fits)
+SAMPLES:stochastic sampling (--samples, --sampler, --filter)"
 
 # "code statics" of an image: .text + .rodata, and .data + .bss less the arena
 measure() {

@@ -1,0 +1,113 @@
+"""Tests for gtsample, the Python twin of protocol/gt_sample.c: the shared
+vectors of protocol/vectors/sample.hex (tests/unit/test_sample.c checks the
+same file against the C side), then round trips and the per-pixel sum of
+weights that makes a sampled frame's pixels exact.
+
+    python3 -m pytest -q protocol/python
+"""
+
+from __future__ import annotations
+
+import random
+from pathlib import Path
+
+import pytest
+
+import gtsample as gs
+from gtvectors import read_vectors, split_line, split_values
+
+VEC = Path(__file__).resolve().parent.parent / "vectors" / "sample.hex"
+RECORDS = ("rng", "offset", "subpixel", "term", "reflect", "q12", "sampling", "sums")
+
+
+def _parse(lineno, line):
+    t = split_line(f"{VEC.name}:{lineno}", line, RECORDS)
+    if t is None:
+        return None
+    rec, name, values = t
+    ints, blobs, err = split_values(f"{VEC.name}:{lineno}", values, ("hex",))
+    return rec, name, ints, blobs.get("hex"), err
+
+
+ALL = read_vectors(VEC, _parse)
+
+
+def test_every_record_has_vectors():
+    assert {v[0] for v in ALL} == set(RECORDS)
+
+
+@pytest.mark.parametrize("v", ALL, ids=lambda v: f"{v[0]}:{v[1]}")
+def test_vector(v):
+    rec, _, f, data, err = v
+    one = {k: x[0] for k, x in f.items() if len(x) == 1}
+    if rec == "rng":
+        assert gs.rng(one["px"], one["py"], one["sample"], one["depth"], one["purpose"]) == one["value"]
+    elif rec == "offset":
+        assert gs.sample_offset(one["sampler"], one["i"], one["k"], one["r"]) == one["value"]
+    elif rec == "subpixel":
+        assert gs.subpixel(one["px"], one["py"], one["s"], one["k"]) == (one["sx"], one["sy"])
+        assert gs.from_subpixel(one["sx"], one["sy"], one["k"]) == (one["px"], one["py"], one["s"])
+    elif rec == "term":
+        assert gs.sample_term(one["w"], one["value"]) == one["term"]
+    elif rec == "reflect":
+        assert gs.reflect(one["x"], one["n"]) == one["value"]
+    elif rec == "q12":
+        assert gs.sum_to_q12(one["sum"]) == one["value"]
+    elif rec == "sampling":
+        if err:
+            with pytest.raises(gs.Refused) as e:
+                gs.decode_sampling(data)
+            assert e.value.err == err
+        else:
+            got = gs.decode_sampling(data)
+            assert got == (one["k"], one["sampler"], one["filter"], f["weight"])
+            assert gs.encode_sampling(*got) == data
+    else:
+        if err:
+            with pytest.raises(gs.Refused) as e:
+                gs.decode_sums(data)
+            assert e.value.err == err
+        else:
+            y, x0, sums = gs.decode_sums(data)
+            assert (y, x0, sums) == (one["y"], one["x0"], f["sum"])
+            assert gs.encode_sums(y, x0, sums) == data
+
+
+def test_encoders_refuse():
+    w = [192, 320, 0, 64, 448, 0, 0, 448, 64, 0, 320, 192]
+    for bad in ((0, 1, 1, w), (4, 3, 1, w), (4, 2, 1, w), (4, 1, 4, w), (4, 1, 1, w[:-1]),
+                (4, 1, 1, [w[0] + 1] + w[1:]), (4, 1, 1, [w[0] + 1] + w[1:-1] + [w[-1] + 1])):
+        with pytest.raises(gs.Refused):
+            gs.encode_sampling(*bad)
+    for bad in ((0, 0, []), (0, 0, [1, 2]), (4096, 0, [1, 2, 3]), (0, 4095, [0] * 6),
+                (0, 0, [0] * 51)):
+        with pytest.raises(gs.Refused):
+            gs.encode_sums(*bad)
+
+
+def test_rng_spreads():
+    # a counter-based generator: neighbouring keys give unrelated numbers
+    vals = {gs.rng(px, py, s, 1, 0) for px in range(8) for py in range(8) for s in range(16)}
+    assert len(vals) == 8 * 8 * 16
+    bits = sum(bin(gs.rng(1, 2, s, 1, 0) ^ gs.rng(1, 2, s + 1, 1, 0)).count("1")
+               for s in range(1000)) / 1000
+    assert 14 < bits < 18
+
+
+def test_jittered_stays_in_its_subpixel():
+    rnd = random.Random(5)
+    for _ in range(2000):
+        k = rnd.randint(1, 32)
+        i = rnd.randrange(k)
+        u = gs.sample_offset(gs.SAMPLER_JITTERED, i, k, rnd.getrandbits(32))
+        assert i * 65536 <= u * k < (i + 1) * 65536
+    assert gs.sample_offset(gs.SAMPLER_REGULAR, 0, 1, 12345) == 32768  # the pixel centre
+
+
+def test_round_trips():
+    rnd = random.Random(7)
+    for _ in range(300):
+        n = rnd.randint(1, 16)
+        sums = [rnd.getrandbits(32) for _ in range(3 * n)]
+        y, x0 = rnd.randrange(4096), rnd.randrange(4096 - n + 1)
+        assert gs.decode_sums(gs.encode_sums(y, x0, sums)) == (y, x0, sums)

@@ -1,0 +1,286 @@
+/*
+ * test_sample.c - stochastic sampling (docs/sampling.md): the shared
+ * vectors in protocol/vectors/sample.hex (written by the Python twin,
+ * protocol/python/gtsample.py) against the C side; the prenormalised
+ * filter tables, each pixel receiving exactly 1.0 in weights, borders
+ * included; and the node's sums of a sampled frame the same in any order.
+ */
+#include "gt_test.h"
+#include "gt_wire.h"
+#include "gt_vectors.h"
+#include "gt_filter.h"
+#include "gt_sample.h"
+
+#define VEC_FILE "protocol/vectors/sample.hex"
+
+static const char *const records[] = {"rng", "offset",   "subpixel", "term", "reflect",
+                                      "q12", "sampling", "sums",     NULL};
+enum { R_RNG, R_OFFSET, R_SUBPIXEL, R_TERM, R_REFLECT, R_Q12, R_SAMPLING, R_SUMS };
+static const char *const hex_keys[] = {"hex", NULL};
+static const gt_vec_format format = {records, hex_keys, 512};
+
+static long long take(gt_vec *v, const char *key) {
+  gt_vec_ints *f = gt_vec_find_i(v, key);
+  if (!f || f->n != 1)
+    return -1234567;
+  f->used = 1;
+  return f->v[0];
+}
+
+static gt_vec_ints *take_list(gt_vec *v, const char *key) {
+  gt_vec_ints *f = gt_vec_find_i(v, key);
+  if (f)
+    f->used = 1;
+  return f;
+}
+
+static int counts[8];
+
+static const char *check_sampling(gt_vec *v, const gt_vec_bytes *hex) {
+  int16_t w[GT_FILTER_TABLE_MAX];
+  gt_hm_sampling s = {0, 0, 0, w};
+  uint8_t *in = gt_heap_exact(hex->b, hex->n);
+  int rc = gt_hm_sampling_decode(in, hex->n, &s);
+  free(in);
+  if (v->err != GT_OK)
+    return rc == v->err ? NULL : gt_test_fmt("decode gave %d, want %d", rc, v->err);
+  if (rc != GT_OK)
+    return gt_test_fmt("decode refused (%d)", rc);
+  gt_vec_ints *wl = take_list(v, "weight");
+  if (s.k != take(v, "k") || s.sampler != take(v, "sampler") || s.filter != take(v, "filter") ||
+      !wl)
+    return "fields differ";
+  for (unsigned e = 0; e < wl->n; e++)
+    if (w[e] != wl->v[e])
+      return gt_test_fmt("weight %u differs", e);
+  uint8_t out[600];
+  int len = gt_hm_sampling_encode(&s, out, sizeof out);
+  if (len != (int)hex->n || memcmp(out, hex->b, hex->n))
+    return "encoding differs";
+  if (gt_hm_sampling_encode(&s, out, hex->n - 1) != GT_ESHORT)
+    return "encoder took a short buffer";
+  /* the filter of the host gives this very table */
+  int16_t mine[GT_FILTER_TABLE_MAX];
+  if (gt_filter_table(s.filter, s.k, mine) != wl->n || memcmp(mine, w, wl->n * sizeof w[0]))
+    return "gt_filter_table gives another table";
+  return NULL;
+}
+
+static const char *check_sums(gt_vec *v, const gt_vec_bytes *hex) {
+  uint32_t sum[3 * GT_HM_SUMS_PER_MSG];
+  gt_hm_sums s = {0, 0, 0, sum};
+  uint8_t *in = gt_heap_exact(hex->b, hex->n);
+  int rc = gt_hm_sums_decode(in, hex->n, &s);
+  free(in);
+  if (v->err != GT_OK)
+    return rc == v->err ? NULL : gt_test_fmt("decode gave %d, want %d", rc, v->err);
+  gt_vec_ints *sl = take_list(v, "sum");
+  if (rc != GT_OK || s.y != take(v, "y") || s.x0 != take(v, "x0") || !sl || 3u * s.count != sl->n)
+    return gt_test_fmt("decode %d or fields differ", rc);
+  for (unsigned e = 0; e < sl->n; e++)
+    if (sum[e] != (uint32_t)sl->v[e])
+      return gt_test_fmt("sum %u differs", e);
+  uint8_t out[GT_HM_SUMS_MAX_BYTES];
+  int len = gt_hm_sums_encode(&s, out, sizeof out);
+  if (len != (int)hex->n || memcmp(out, hex->b, hex->n))
+    return "encoding differs";
+  return NULL;
+}
+
+static const char *check_vector(gt_vec *v) {
+  counts[v->kind]++;
+  const gt_vec_bytes *hex = gt_vec_find_b(v, "hex");
+  long long got = 0, want = 0;
+  switch (v->kind) {
+  case R_RNG: {
+    long long px = take(v, "px"), py = take(v, "py"), s = take(v, "sample"), d = take(v, "depth"),
+              p = take(v, "purpose");
+    got = gt_rng((unsigned)px, (unsigned)py, (unsigned)s, (unsigned)d, (unsigned)p);
+    want = take(v, "value");
+    break;
+  }
+  case R_OFFSET: {
+    long long sa = take(v, "sampler"), i = take(v, "i"), k = take(v, "k"), r = take(v, "r");
+    got = gt_sample_offset((unsigned)sa, (unsigned)i, (unsigned)k, (uint32_t)r);
+    want = take(v, "value");
+    break;
+  }
+  case R_SUBPIXEL: {
+    /* what generate_primary writes and absorb_sample reads back */
+    long long px = take(v, "px"), py = take(v, "py"), s = take(v, "s"), k = take(v, "k");
+    long long sx = take(v, "sx"), sy = take(v, "sy");
+    if (px * k + s % k != sx || py * k + s / k != sy)
+      return "subpixel differs";
+    if (sx / k != px || sy / k != py || (sy % k) * k + sx % k != s)
+      return "subpixel does not give back its sample";
+    break;
+  }
+  case R_TERM: {
+    long long w = take(v, "w"), val = take(v, "value");
+    got = gt_sample_term((int32_t)w, (uint16_t)val);
+    want = take(v, "term");
+    break;
+  }
+  case R_REFLECT: {
+    long long x = take(v, "x"), n = take(v, "n");
+    got = gt_sample_reflect((int)x, (unsigned)n);
+    want = take(v, "value");
+    break;
+  }
+  case R_Q12: {
+    long long s = take(v, "sum");
+    got = gt_sum_to_q12((uint32_t)s);
+    want = take(v, "value");
+    break;
+  }
+  case R_SAMPLING:
+    if (!hex)
+      return "no hex";
+    {
+      const char *why = check_sampling(v, hex);
+      if (why)
+        return why;
+    }
+    break;
+  default:
+    if (!hex)
+      return "no hex";
+    {
+      const char *why = check_sums(v, hex);
+      if (why)
+        return why;
+    }
+  }
+  if (got != want)
+    return gt_test_fmt("got %lld, want %lld", got, want);
+  const char *unused = gt_vec_unused(v);
+  return unused && v->err == GT_OK ? gt_test_fmt("key %s not checked", unused) : NULL;
+}
+
+static void test_vectors(void) {
+  static gt_vec vec;
+  int count;
+  const char *why = gt_vec_check_file(VEC_FILE, &format, &vec, check_vector, &count);
+  GT_CHECK(why == NULL, "%s", why);
+  for (int r = 0; r <= R_SUMS; r++)
+    GT_CHECK(counts[r] > 0, "no %s vectors", records[r]);
+  printf("# %d sampling vectors\n", count);
+}
+
+/* Every filter and k: the table sums to GT_FILTER_ONE and is its own
+ * mirror; and on small images (narrower than the footprint too) every
+ * pixel receives weights summing to exactly GT_FILTER_ONE^2, the sum the
+ * node's accumulation (absorb_sample) makes, reflected at the edges. */
+static void test_tables_sum_to_one_per_pixel(void) {
+  static const unsigned ks[] = {1, 2, 3, 4, 5, 8, 16, 32};
+  static const unsigned sizes[][2] = {{1, 1}, {2, 3}, {5, 4}, {7, 7}, {3, 1}};
+  for (int f = 0; f < GT_FILTERS; f++)
+    for (unsigned ki = 0; ki < sizeof ks / sizeof ks[0]; ki++) {
+      unsigned k = ks[ki], r = gt_filter_radius((unsigned)f), taps = 2 * r + 1;
+      int16_t w[GT_FILTER_TABLE_MAX];
+      unsigned n = gt_filter_table(f, k, w);
+      GT_CHECK(n == k * taps, "filter %d k %u: %u entries", f, k, n);
+      long total = 0;
+      for (unsigned e = 0; e < n; e++) {
+        total += w[e];
+        GT_CHECK(w[e] == w[n - 1 - e], "filter %d k %u: entry %u not mirrored", f, k, e);
+      }
+      GT_CHECK(total == GT_FILTER_ONE, "filter %d k %u: sum %ld", f, k, total);
+      for (unsigned si = 0; si < sizeof sizes / sizeof sizes[0]; si++) {
+        unsigned iw = sizes[si][0], ih = sizes[si][1];
+        int64_t acc[7][7] = {{0}};
+        for (unsigned py = 0; py < ih; py++)
+          for (unsigned px = 0; px < iw; px++)
+            for (unsigned j = 0; j < k; j++)
+              for (unsigned i = 0; i < k; i++)
+                for (unsigned b = 0; b < taps; b++)
+                  for (unsigned a = 0; a < taps; a++)
+                    acc[gt_sample_reflect((int)(py + b) - (int)r, ih)]
+                       [gt_sample_reflect((int)(px + a) - (int)r, iw)] +=
+                        (int32_t)w[i * taps + a] * w[j * taps + b];
+        for (unsigned y = 0; y < ih; y++)
+          for (unsigned x = 0; x < iw; x++)
+            GT_CHECK(acc[y][x] == (int64_t)GT_FILTER_ONE * GT_FILTER_ONE,
+                     "filter %d k %u image %ux%u: pixel (%u,%u) gets %lld", f, k, iw, ih, x, y,
+                     (long long)acc[y][x]);
+      }
+    }
+  GT_CHECK(gt_filter_table(GT_FILTERS, 4, NULL) == 0, "a bad filter gives a table");
+  GT_CHECK(gt_filter_table(GT_FILTER_BOX, 33, NULL) == 0, "k 33 gives a table");
+}
+
+/* A return's light 1.0 spread with weight 1.0 (a box, one sample) is
+ * exactly 2^20, and 2^20 turns back into Q4.12 4096: the unsampled frame's
+ * value, which --samples 1 --sampler regular reproduces bit for bit. */
+static void test_units(void) {
+  int32_t one = GT_FILTER_ONE * GT_FILTER_ONE;
+  GT_CHECK(gt_sample_term(one, GT_RET_ONE) == 1 << GT_SUM_ONE_SHIFT, "1.0 x 1.0");
+  for (uint32_t v = 0; v < 65536; v += 97)
+    GT_CHECK(gt_sum_to_q12((uint32_t)gt_sample_term(one, (uint16_t)v)) == v, "value %u", v);
+  GT_CHECK(gt_sum_to_q12((uint32_t)-5) == 0, "a negative sum is black");
+}
+
+/* The sums of many weighted returns, added in two different orders and
+ * split between two "nodes" differently: the same totals (the argument
+ * for bit-identical images over shapes and schedules). */
+static void test_sums_order_free(void) {
+  int16_t w[GT_FILTER_TABLE_MAX];
+  unsigned n = gt_filter_table(GT_FILTER_MITCHELL, 4, w);
+  GT_CHECK(n == 20, "mitchell k 4");
+  uint32_t a = 0, b = 0, c1 = 0, c2 = 0;
+  for (unsigned t = 0; t < 1000; t++) {
+    uint32_t r = gt_rng(t, 0, t, 1, 5);
+    int32_t wt = (int32_t)w[r % n] * w[(r >> 8) % n];
+    uint16_t val = (uint16_t)(r >> 16);
+    a += (uint32_t)gt_sample_term(wt, val);
+    if (t % 3)
+      c1 += (uint32_t)gt_sample_term(wt, val);
+    else
+      c2 += (uint32_t)gt_sample_term(wt, val);
+  }
+  for (unsigned t = 1000; t-- > 0;) {
+    uint32_t r = gt_rng(t, 0, t, 1, 5);
+    b += (uint32_t)gt_sample_term((int32_t)w[r % n] * w[(r >> 8) % n], (uint16_t)(r >> 16));
+  }
+  GT_CHECK(a == b && a == c1 + c2, "order changes the sum: %u %u %u", a, b, c1 + c2);
+}
+
+/* The encoders refuse what the decoders refuse. */
+static void test_encoders_refuse(void) {
+  int16_t w[GT_FILTER_TABLE_MAX];
+  uint8_t out[600];
+  gt_filter_table(GT_FILTER_TENT, 4, w);
+  gt_hm_sampling s = {4, GT_SAMPLER_JITTERED, GT_FILTER_TENT, w};
+  GT_CHECK(gt_hm_sampling_encode(&s, out, sizeof out) == 28, "tent k 4 is 28 bytes");
+  s.sampler = GT_SAMPLER_RANDOM;
+  GT_CHECK(gt_hm_sampling_encode(&s, out, sizeof out) == GT_EINVAL, "random with tent");
+  s.sampler = 3;
+  GT_CHECK(gt_hm_sampling_encode(&s, out, sizeof out) == GT_EINVAL, "sampler 3");
+  s.sampler = GT_SAMPLER_REGULAR;
+  s.k = 0;
+  GT_CHECK(gt_hm_sampling_encode(&s, out, sizeof out) == GT_EINVAL, "k 0");
+  s.k = 4;
+  w[0]++;
+  GT_CHECK(gt_hm_sampling_encode(&s, out, sizeof out) == GT_EINVAL, "a table not mirrored");
+  w[11]++;
+  GT_CHECK(gt_hm_sampling_encode(&s, out, sizeof out) == GT_EINVAL, "a table summing to 2050");
+  s.weight = NULL;
+  GT_CHECK(gt_hm_sampling_encode(&s, out, sizeof out) == GT_EINVAL, "no table");
+  uint32_t sum[3 * GT_HM_SUMS_PER_MSG] = {0};
+  gt_hm_sums m = {4095, 4080, 17, sum};
+  GT_CHECK(gt_hm_sums_encode(&m, out, sizeof out) == GT_EINVAL, "17 pixels");
+  m.count = 16;
+  GT_CHECK(gt_hm_sums_encode(&m, out, sizeof out) == GT_HM_SUMS_MAX_BYTES, "16 pixels");
+  GT_CHECK(gt_hm_sums_encode(&m, out, GT_HM_SUMS_MAX_BYTES - 1) == GT_ESHORT, "short buffer");
+  m.x0 = 4081;
+  GT_CHECK(gt_hm_sums_encode(&m, out, sizeof out) == GT_EINVAL, "past pixel 4095");
+}
+
+int main(void) {
+  GT_RUN(test_vectors);
+  GT_RUN(test_tables_sum_to_one_per_pixel);
+  GT_RUN(test_units);
+  GT_RUN(test_sums_order_free);
+  GT_RUN(test_encoders_refuse);
+  GT_TEST_EXIT();
+}
