@@ -111,6 +111,11 @@ $(BUILD)/pngdiff: tests/tools/pngdiff.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(WARN) -o $@ $< $(LDLIBS)
 
+# the convergence plot of docs/sampling.md (bench/sampling/convergence.sh)
+$(BUILD)/plot-convergence: bench/sampling/plot_convergence.c $(BUILD)/libgt.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(WARN) $(CPPFLAGS_ALL) -o $@ $< $(BUILD)/libgt.a $(LDLIBS)
+
 # main.o is not in FX_OBJ/REF_OBJ (main.c is not in the library): list its
 # dependency files too, or a changed header would leave a stale main.o
 -include $(FX_OBJ:.o=.d) $(REF_OBJ:.o=.d) $(NODE_OBJ:.o=.d) $(BUILD)/fx/host/main.d $(BUILD)/ref/host/main.d

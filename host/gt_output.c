@@ -338,6 +338,13 @@ void gt_print_summary(const gt_render_result *r, const gt_render_opts *o, double
          (unsigned long long)t[GT_CTR_PRIMARY], (unsigned long long)t[GT_CTR_SHADOW],
          (unsigned long long)t[GT_CTR_REFLECTED], (unsigned long long)t[GT_CTR_REFRACTED],
          (unsigned long long)t[GT_CTR_RETURNS]);
+  if (o->samples_k) {
+    static const char *const samplers[] = {"regular", "jittered", "random"};
+    static const char *const filters[] = {"box", "tent", "gaussian", "mitchell"};
+    printf("  samples   %u per pixel, %s, %s filter; %llu tile and apron sums read back\n",
+           o->samples_k * o->samples_k, samplers[o->sampler], filters[o->filter],
+           (unsigned long long)r->sums_pixels);
+  }
   printf("  T_P %llu (busiest node's ray+return passes), T_R %llu (longest ray chain)\n",
          (unsigned long long)r->t_p, (unsigned long long)r->t_r);
   printf("  memory    peak %llu of %lu bytes (node %u); surfaces %llu stored for %llu unique\n",

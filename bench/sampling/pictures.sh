@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# bench/sampling/pictures.sh - the sampling pictures of docs/sampling.md and
+# the README, rendered on the simulated 10x10 array (the default):
+#   docs/images/sampling-comb.png   Cook's comb at 16 samples per pixel:
+#       one sample per pixel | the regular 4x4 grid | jittered 4x4 (box)
+#   docs/images/sampling-fence.png  picket fences: one sample | regular 4x4 |
+#       jittered 4x4, box | jittered 4x4, Mitchell-Netravali
+#   docs/images/sampling-demo.png   the demo at 256x256, 16 jittered samples,
+#       Mitchell-Netravali
+set -eu
+cd "$(dirname "$0")/../.."
+make -s all >/dev/null
+GT=build/gridtrace
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+python3 scenes/gen_comb.py scenes/comb.nff
+python3 scenes/gen_comb.py --fence scenes/fence.nff
+r() { $GT render "$1" -o "$T/$2.png" --quiet --array 10x10 "${@:3}"; }
+r scenes/comb.nff c1
+r scenes/comb.nff c16r --samples 16 --sampler regular
+r scenes/comb.nff c16j --samples 16 --sampler jittered
+python3 bench/sampling/pngs.py montage docs/images/sampling-comb.png 4 "$T/c1.png" "$T/c16r.png" \
+  "$T/c16j.png"
+r scenes/fence.nff f1
+r scenes/fence.nff f16r --samples 16 --sampler regular
+r scenes/fence.nff f16j --samples 16
+r scenes/fence.nff f16m --samples 16 --filter mitchell
+python3 bench/sampling/pngs.py montage docs/images/sampling-fence.png 3 "$T/f1.png" "$T/f16r.png" \
+  "$T/f16j.png" "$T/f16m.png"
+$GT render scenes/demo.nff -o docs/images/sampling-demo.png --quiet --size 256x256 --samples 16 \
+  --filter mitchell
