@@ -135,7 +135,8 @@ struct gt_node {
 
   uint16_t id;
   uint8_t cell[3], dims[3];
-  uint16_t img_w, img_h;
+  uint16_t img_w, img_h; /* the bound of a packet's pixel fields: subpixels when sampled */
+  uint16_t pic_w, pic_h; /* the picture (CONFIG's width and height) */
   uint16_t tile_x0, tile_x1, tile_y0, tile_y1;
   uint8_t nclasses;
   uint32_t mailbox_bytes;
@@ -353,7 +354,7 @@ static int return_hop(const gt_node *n, const gt_ret *t) {
     px /= n->sk;
     py /= n->sk;
   }
-  gt_route_pixel_home(n->dims, n->camera.width, n->camera.height, px, py, home);
+  gt_route_pixel_home(n->dims, n->pic_w, n->pic_h, px, py, home);
   return gt_route_toward(n->cell, home);
 #else
   return gt_route_return(n->dims, n->img_w, n->img_h, n->cell, t);
@@ -370,12 +371,12 @@ static void absorb_sample(gt_node *n, const gt_ret *t) {
   unsigned px = t->px / k, py = t->py / k;
   const int16_t *wx = n->stab + (t->px - px * k) * taps, *wy = n->stab + (t->py - py * k) * taps;
   for (unsigned b = 0; b < taps; b++) {
-    unsigned qy = gt_sample_reflect((int)(py + b) - n->srad, n->camera.height) - n->ay0;
+    unsigned qy = gt_sample_reflect((int)(py + b) - n->srad, n->pic_h) - n->ay0;
     for (unsigned a = 0; a < taps; a++) {
       int32_t w = (int32_t)wx[a] * wy[b];
       if (!w)
         continue;
-      unsigned qx = gt_sample_reflect((int)(px + a) - n->srad, n->camera.width) - n->ax0;
+      unsigned qx = gt_sample_reflect((int)(px + a) - n->srad, n->pic_w) - n->ax0;
       pixel_sum *acc = n->pixels[qy * n->aw + qx];
       for (int c = 0; c < 3; c++)
         acc[c] += (uint32_t)gt_sample_term(w, t->value[c]);
@@ -1290,8 +1291,8 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
     n->cell[a] = cfg.cell[a];
     n->dims[a] = cfg.dims[a];
   }
-  n->img_w = cfg.width;
-  n->img_h = cfg.height;
+  n->img_w = n->pic_w = cfg.width;
+  n->img_h = n->pic_h = cfg.height;
   n->sp.max_depth = cfg.max_depth;
   n->nmaterials = cfg.nmaterials;
   n->sp.nlights = cfg.nlights;
@@ -1589,8 +1590,8 @@ static int generate_primary(gt_node *n) {
   (void)uy;
   if (!gt_eye_ray(&n->camera, px, py, &r)) {
 #else
-  if (!gt_eye_ray_at(&n->camera, ((int32_t)(2 * px) - n->camera.width) * 65536 + 2 * ux,
-                     ((int32_t)(2 * py) - n->camera.height) * 65536 + 2 * uy, &r)) {
+  if (!gt_eye_ray_at(&n->camera, ((int32_t)(2 * px) - n->pic_w) * 65536 + 2 * ux,
+                     ((int32_t)(2 * py) - n->pic_h) * 65536 + 2 * uy, &r)) {
 #endif
     gt_ret ret;
     if (gt_shade_escape(&n->sp, &r, &ret))
