@@ -367,17 +367,15 @@ static int return_hop(const gt_node *n, const gt_ret *t) {
  * subpixel (Cook's prenormalised table), reflected at the image's edges.
  * Integer sums, so the order returns arrive in changes nothing. */
 static void absorb_sample(gt_node *n, const gt_ret *t) {
-  unsigned k = n->sk, taps = 2u * n->srad + 1u;
+  unsigned k = n->sk, r = n->srad, taps = 2u * r + 1u;
   unsigned px = t->px / k, py = t->py / k;
   const int16_t *wx = n->stab + (t->px - px * k) * taps, *wy = n->stab + (t->py - py * k) * taps;
   for (unsigned b = 0; b < taps; b++) {
-    unsigned qy = gt_sample_reflect((int)(py + b) - n->srad, n->pic_h) - n->ay0;
+    pixel_sum(*row)[3] =
+        n->pixels + (uint16_t)(gt_sample_reflect((int)(py + b - r), n->pic_h) - n->ay0) * n->aw;
     for (unsigned a = 0; a < taps; a++) {
       int32_t w = (int32_t)wx[a] * wy[b];
-      if (!w)
-        continue;
-      unsigned qx = gt_sample_reflect((int)(px + a) - n->srad, n->pic_w) - n->ax0;
-      pixel_sum *acc = n->pixels[qy * n->aw + qx];
+      pixel_sum *acc = row[gt_sample_reflect((int)(px + a - r), n->pic_w) - n->ax0];
       for (int c = 0; c < 3; c++)
         acc[c] += (uint32_t)gt_sample_term(w, t->value[c]);
     }

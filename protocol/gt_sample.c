@@ -6,7 +6,7 @@
 #include "gt_wire.h"
 
 unsigned gt_filter_radius(unsigned filter) {
-  return filter == GT_FILTER_BOX ? 0u : filter == GT_FILTER_MITCHELL ? 2u : 1u;
+  return (filter + 1u) / 2u; /* box 0, tent 1, Gaussian 1, Mitchell 2 */
 }
 
 /* floor(x / 2^s) for any sign: >> of a negative int is implementation-
@@ -63,7 +63,7 @@ unsigned gt_sample_offset(unsigned sampler, unsigned i, unsigned k, uint32_t r) 
 /* ---- SAMPLING ---- */
 
 size_t gt_hm_sampling_bytes(unsigned k, unsigned filter) {
-  if (k < 1 || k > GT_SAMPLE_K_MAX || filter >= GT_FILTERS)
+  if (k - 1u >= GT_SAMPLE_K_MAX || filter >= GT_FILTERS)
     return 0;
   return GT_HM_SAMPLING_HEADER_BYTES + 2u * k * (2u * gt_filter_radius(filter) + 1u);
 }
