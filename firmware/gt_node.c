@@ -1579,8 +1579,9 @@ static int generate_primary(gt_node *n) {
     unsigned k = n->sk, i = s % k, j = s / k;
     r.px = (uint16_t)(px * k + i);
     r.py = (uint16_t)(py * k + j);
-    ux = (int32_t)gt_sample_offset(n->sampler, i, k, gt_rng(px, py, s, 1, GT_RNG_JITTER_X));
-    uy = (int32_t)gt_sample_offset(n->sampler, j, k, gt_rng(px, py, s, 1, GT_RNG_JITTER_Y));
+    uint32_t rnd = gt_rng(px, py, s, 1, GT_RNG_JITTER); /* x: the low 16 bits, y: the high */
+    ux = (int32_t)gt_sample_offset(n->sampler, i, k, rnd);
+    uy = (int32_t)gt_sample_offset(n->sampler, j, k, rnd >> 16);
   }
 #endif
 #if GT_REFERENCE

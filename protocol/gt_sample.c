@@ -110,12 +110,23 @@ int gt_hm_sampling_decode(const uint8_t *msg, size_t len, gt_hm_sampling *s) {
     return GT_EINVAL;
   if (len != bytes)
     return len < bytes ? GT_ESHORT : GT_EINVAL;
-  gt_hm_sampling t = {msg[1], msg[2], msg[3], s->weight};
-  for (size_t e = 0; 4u + 2u * e < bytes; e++)
-    t.weight[e] = (int16_t)gt_get_u16(msg + 4 + 2 * e);
-  if (!sampling_ok(&t))
+  /* the checks of sampling_ok in one pass over the wire's table */
+  unsigned n = (unsigned)(bytes - GT_HM_SAMPLING_HEADER_BYTES) / 2u;
+  int32_t total = 0;
+  int mirrored = 1;
+  for (unsigned e = 0; e < n; e++) {
+    int16_t w = (int16_t)gt_get_u16(msg + 4 + 2 * e);
+    s->weight[e] = w;
+    total += w;
+    if (e >= n / 2u && w != s->weight[n - 1u - e])
+      mirrored = 0;
+  }
+  if (!mirrored || total != GT_FILTER_ONE || msg[2] >= GT_SAMPLERS ||
+      (msg[2] == GT_SAMPLER_RANDOM && msg[3] != GT_FILTER_BOX))
     return GT_EINVAL;
-  *s = t;
+  s->k = msg[1];
+  s->sampler = msg[2];
+  s->filter = msg[3];
   return GT_OK;
 }
 

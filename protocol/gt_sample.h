@@ -62,18 +62,15 @@ uint32_t gt_sum_to_q12(uint32_t sum);
 
 /* ---- random numbers ----
  * purpose: what the number is for, so that no two uses of one sample
- * share a number. Jitter in x and y now; the rest are reserved for the
- * distributed effects of the next stage (docs/sampling.md). */
+ * share a number; a 2-D purpose takes u from the low 16 bits and v from
+ * the high 16. The jitter now; the rest are reserved for the distributed
+ * effects of the next stage (docs/sampling.md). */
 enum {
-  GT_RNG_JITTER_X = 0,
-  GT_RNG_JITTER_Y = 1,
-  GT_RNG_TIME = 2, /* motion blur (with the magic square) */
-  GT_RNG_LENS_U = 3,
-  GT_RNG_LENS_V = 4, /* depth of field */
-  GT_RNG_LIGHT_U = 5,
-  GT_RNG_LIGHT_V = 6, /* area lights */
-  GT_RNG_LOBE_U = 7,
-  GT_RNG_LOBE_V = 8, /* gloss, translucency */
+  GT_RNG_JITTER = 0, /* the sample's point in its subpixel: x low, y high */
+  GT_RNG_TIME = 1,   /* motion blur (the jitter of the magic square's time) */
+  GT_RNG_LENS = 2,   /* depth of field: the point on the lens */
+  GT_RNG_LIGHT = 3,  /* area lights: the point on the light */
+  GT_RNG_LOBE = 4,   /* gloss, translucency: the direction in the lobe */
   GT_RNG_PURPOSES = 16
 };
 /* 32 random bits for (px, py) < 4096, sample < 65536, depth < 16,
