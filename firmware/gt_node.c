@@ -364,22 +364,21 @@ static int return_hop(const gt_node *n, const gt_ret *t) {
 #if SAMPLES_ON
 /* A sampled return at its home: its light into every pixel of the
  * filter's footprint around its pixel, weighted by the table entry of its
- * subpixel (Cook's prenormalised table), reflected at the image's edges.
- * Integer sums, so the order returns arrive in changes nothing. */
+ * subpixel (Cook's prenormalised table), in the tile and its apron (past
+ * the image's edges too: the host reflects those back in). Integer sums,
+ * so the order returns arrive in changes nothing. */
 static void absorb_sample(gt_node *n, const gt_ret *t) {
   unsigned k = n->sk, r = n->srad, taps = 2u * r + 1u;
   unsigned px = t->px / k, py = t->py / k;
   const int16_t *wx = n->stab + (t->px - px * k) * taps, *wy = n->stab + (t->py - py * k) * taps;
-  for (unsigned b = 0; b < taps; b++) {
-    pixel_sum(*row)[3] =
-        n->pixels + (uint16_t)(gt_sample_reflect((int)(py + b - r), n->pic_h) - n->ay0) * n->aw;
+  /* footprint pixel (a, b) is apron pixel (px - tile_x0 + a, py - tile_y0 + b) */
+  pixel_sum(*row)[3] = n->pixels + (uint16_t)(py - n->tile_y0) * n->aw + (px - n->tile_x0);
+  for (unsigned b = 0; b < taps; b++, row += n->aw)
     for (unsigned a = 0; a < taps; a++) {
       int32_t w = (int32_t)wx[a] * wy[b];
-      pixel_sum *acc = row[gt_sample_reflect((int)(px + a - r), n->pic_w) - n->ax0];
       for (int c = 0; c < 3; c++)
-        acc[c] += (uint32_t)gt_sample_term(w, t->value[c]);
+        row[a][c] += (uint32_t)gt_sample_term(w, t->value[c]);
     }
-  }
 }
 #endif
 
@@ -1397,10 +1396,12 @@ static int set_sampling(gt_node *n, const uint8_t *m, size_t len) {
   n->sk = s.k;
   n->sampler = s.sampler;
   n->srad = (uint8_t)r;
-  n->ax0 = (uint16_t)(n->tile_x0 > r ? n->tile_x0 - r : 0);
-  n->ay0 = (uint16_t)(n->tile_y0 > r ? n->tile_y0 - r : 0);
-  n->aw = (uint16_t)((n->tile_x1 + r < n->img_w ? n->tile_x1 + r : n->img_w) - n->ax0);
-  n->ah = (uint16_t)((n->tile_y1 + r < n->img_h ? n->tile_y1 + r : n->img_h) - n->ay0);
+  /* the apron in SUMS coordinates (image + GT_SUMS_MARGIN), not clipped:
+   * the host folds what lies outside the image back in */
+  n->ax0 = (uint16_t)(n->tile_x0 + GT_SUMS_MARGIN - r);
+  n->ay0 = (uint16_t)(n->tile_y0 + GT_SUMS_MARGIN - r);
+  n->aw = (uint16_t)(n->tile_x1 - n->tile_x0 + 2 * r);
+  n->ah = (uint16_t)(n->tile_y1 - n->tile_y0 + 2 * r);
   n->nbuf = n->npixels ? (uint32_t)n->aw * n->ah : 0;
   n->npixels *= (uint32_t)s.k * s.k;
   n->img_w = (uint16_t)(n->img_w * s.k);

@@ -709,11 +709,16 @@ static int take_readback(link_ctx *c, unsigned id, const gt_render_opts *o, int 
   uint32_t sum[3 * GT_HM_SUMS_PER_MSG];
   gt_hm_sums sm = {0, 0, 0, sum};
   if (type == GT_H_SUMS && res->sums && gt_hm_sums_decode(m, (size_t)len, &sm) == GT_OK &&
-      sm.y < o->height && sm.x0 + sm.count <= o->width) {
-    /* a tile's and its apron's sums: the neighbours' overlap adds up */
-    uint32_t *to = res->sums + ((size_t)sm.y * o->width + sm.x0) * 3;
-    for (unsigned k = 0; k < 3u * sm.count; k++)
-      to[k] += sum[k];
+      sm.y < o->height + 2 * GT_SUMS_MARGIN && sm.x0 + sm.count <= o->width + 2 * GT_SUMS_MARGIN) {
+    /* a tile's and its apron's sums: the neighbours' overlaps add up, and
+     * what lies past the image's edges is reflected back in */
+    unsigned y = gt_sample_reflect((int)sm.y - (int)GT_SUMS_MARGIN, o->height);
+    for (unsigned k = 0; k < sm.count; k++) {
+      unsigned x = gt_sample_reflect((int)(sm.x0 + k) - (int)GT_SUMS_MARGIN, o->width);
+      uint32_t *to = res->sums + ((size_t)y * o->width + x) * 3;
+      for (int ch = 0; ch < 3; ch++)
+        to[ch] += sum[3 * k + (unsigned)ch];
+    }
     res->sums_pixels += sm.count;
     res->readback_bytes += (uint64_t)len;
   } else if (type == GT_H_COUNTERS && gt_hm_counters_decode(m, (size_t)len, &ctr) == GT_OK) {

@@ -133,8 +133,8 @@ int gt_hm_sampling_decode(const uint8_t *msg, size_t len, gt_hm_sampling *s) {
 /* ---- SUMS ---- */
 
 static int sums_ok(const gt_hm_sums *s) {
-  return s->sum && s->count >= 1 && s->count <= GT_HM_SUMS_PER_MSG && s->y < GT_PIXEL_MAX &&
-         (uint32_t)s->x0 + s->count <= GT_PIXEL_MAX;
+  return s->sum && s->count >= 1 && s->count <= GT_HM_SUMS_PER_MSG && s->y < GT_SUMS_COORD_MAX &&
+         (uint32_t)s->x0 + s->count <= GT_SUMS_COORD_MAX;
 }
 
 int gt_hm_sums_encode(const gt_hm_sums *s, uint8_t *out, size_t cap) {

@@ -22,6 +22,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include "gt_wire.h"
 
 #define GT_SAMPLE_K_MAX 32u /* samples a side: --samples up to 32 x 32 = 1024 */
 enum { GT_SAMPLER_REGULAR = 0, GT_SAMPLER_JITTERED = 1, GT_SAMPLER_RANDOM = 2, GT_SAMPLERS };
@@ -110,8 +111,13 @@ int gt_hm_sampling_decode(const uint8_t *msg, size_t len, gt_hm_sampling *s);
 /* ---- SUMS (node to host: the read-back of a sampled frame) ----
  * type 0x88, y u16, x0 u16, count u16 (1..16), then per pixel the three
  * sums as u32 (two's complement int32). A sampled node answers PIXELS_REQ
- * with SUMS segments over its tile and apron, then PIXELS_END. */
+ * with SUMS segments over its tile and apron, then PIXELS_END. Their
+ * coordinates are the image's plus GT_SUMS_MARGIN, since an apron reaches
+ * past the image's edges: the host reflects those pixels back in
+ * (gt_sample_reflect), which is where the filter's weight belongs. */
 #define GT_H_SUMS 0x88
+#define GT_SUMS_MARGIN GT_FILTER_RADIUS_MAX
+#define GT_SUMS_COORD_MAX (GT_PIXEL_MAX + 2u * GT_SUMS_MARGIN)
 #define GT_HM_SUMS_PER_MSG 16u
 #define GT_HM_SUMS_HEADER_BYTES 7u
 #define GT_HM_SUMS_MAX_BYTES (GT_HM_SUMS_HEADER_BYTES + 12u * GT_HM_SUMS_PER_MSG)
@@ -120,8 +126,8 @@ typedef struct {
   uint32_t *sum; /* 3 * count sums, pixel after pixel: the caller's array
                     (decode fills it, room for 3 * GT_HM_SUMS_PER_MSG) */
 } gt_hm_sums;
-/* Both refuse (GT_EINVAL) count outside 1..16 and x0 + count or y beyond
- * 4096 and a NULL sum; the decoder a wrong type byte or length (short:
+/* Both refuse (GT_EINVAL) count outside 1..16, x0 + count or y beyond
+ * GT_SUMS_COORD_MAX (4100) and a NULL sum; the decoder a wrong type byte or length (short:
  * GT_ESHORT), leaving the sums alone then. */
 int gt_hm_sums_encode(const gt_hm_sums *s, uint8_t *out, size_t cap);
 int gt_hm_sums_decode(const uint8_t *msg, size_t len, gt_hm_sums *s);

@@ -135,12 +135,16 @@ def decode_sampling(msg: bytes) -> tuple[int, int, int, list[int]]:
     return k, sampler, filt, weights
 
 
+SUMS_MARGIN = 2  # SUMS coordinates are the image's plus this
+SUMS_COORD_MAX = PIXEL_MAX + 2 * SUMS_MARGIN
+
+
 def _check_sums(y: int, x0: int, sums: list[int]) -> int:
     count = len(sums) // 3
     if len(sums) % 3 or not 1 <= count <= SUMS_PER_MSG:
         raise Refused("EINVAL", "count outside 1..16")
-    if y >= PIXEL_MAX or x0 + count > PIXEL_MAX:
-        raise Refused("EINVAL", "beyond 4096")
+    if y >= SUMS_COORD_MAX or x0 + count > SUMS_COORD_MAX:
+        raise Refused("EINVAL", "beyond 4100")
     return count
 
 
@@ -159,7 +163,7 @@ def decode_sums(msg: bytes) -> tuple[int, int, list[int]]:
     if len(msg) < SUMS_HEADER_BYTES:
         raise Refused("ESHORT", "header cut short")
     y, x0, count = (int.from_bytes(msg[i:i + 2], "big") for i in (1, 3, 5))
-    if not 1 <= count <= SUMS_PER_MSG or y >= PIXEL_MAX or x0 + count > PIXEL_MAX:
+    if not 1 <= count <= SUMS_PER_MSG or y >= SUMS_COORD_MAX or x0 + count > SUMS_COORD_MAX:
         raise Refused("EINVAL", "count or place out of range")
     n = SUMS_HEADER_BYTES + 12 * count
     if len(msg) != n:

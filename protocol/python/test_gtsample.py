@@ -79,7 +79,7 @@ def test_encoders_refuse():
                 (4, 1, 1, [w[0] + 1] + w[1:]), (4, 1, 1, [w[0] + 1] + w[1:-1] + [w[-1] + 1])):
         with pytest.raises(gs.Refused):
             gs.encode_sampling(*bad)
-    for bad in ((0, 0, []), (0, 0, [1, 2]), (4096, 0, [1, 2, 3]), (0, 4095, [0] * 6),
+    for bad in ((0, 0, []), (0, 0, [1, 2]), (4100, 0, [1, 2, 3]), (0, 4099, [0] * 6),
                 (0, 0, [0] * 51)):
         with pytest.raises(gs.Refused):
             gs.encode_sums(*bad)

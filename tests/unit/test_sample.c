@@ -272,8 +272,13 @@ static void test_encoders_refuse(void) {
   m.count = 16;
   GT_CHECK(gt_hm_sums_encode(&m, out, sizeof out) == GT_HM_SUMS_MAX_BYTES, "16 pixels");
   GT_CHECK(gt_hm_sums_encode(&m, out, GT_HM_SUMS_MAX_BYTES - 1) == GT_ESHORT, "short buffer");
-  m.x0 = 4081;
-  GT_CHECK(gt_hm_sums_encode(&m, out, sizeof out) == GT_EINVAL, "past pixel 4095");
+  m.x0 = 4084; /* 4084 + 16 = 4100: the last SUMS column is 4099 */
+  GT_CHECK(gt_hm_sums_encode(&m, out, sizeof out) == GT_HM_SUMS_MAX_BYTES, "up to 4100");
+  m.x0 = 4085;
+  GT_CHECK(gt_hm_sums_encode(&m, out, sizeof out) == GT_EINVAL, "past column 4099");
+  m.x0 = 0;
+  m.y = 4100;
+  GT_CHECK(gt_hm_sums_encode(&m, out, sizeof out) == GT_EINVAL, "row 4100");
 }
 
 int main(void) {
