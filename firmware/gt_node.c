@@ -1383,9 +1383,9 @@ static int set_sampling(gt_node *n, const uint8_t *m, size_t len) {
   uint32_t mark = n->arena_used;
   gt_hm_sampling s;
   n->arena_used = n->pix_mark;
-  s.weight = arena_try(n, len > GT_HM_SAMPLING_HEADER_BYTES ? (uint32_t)len : 4u);
+  s.weight = arena_try(n, (uint32_t)len); /* room for the table and a little more */
   int rc = s.weight ? gt_hm_sampling_decode(m, len, &s) : GT_ENOMEM;
-  if (rc == GT_OK && (n->img_w * s.k > GT_PIXEL_MAX || n->img_h * s.k > GT_PIXEL_MAX))
+  if (rc == GT_OK && (n->img_w > n->img_h ? n->img_w : n->img_h) * s.k > GT_PIXEL_MAX)
     rc = GT_EINVAL; /* the subpixels must fit the packets' 12 bits */
   if (rc != GT_OK) {
     n->arena_used = mark;

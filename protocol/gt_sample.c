@@ -46,9 +46,9 @@ static uint32_t mix32(uint32_t x) {
 }
 
 uint32_t gt_rng(unsigned px, unsigned py, unsigned sample, unsigned depth, unsigned purpose) {
-  uint32_t key = ((uint32_t)px & 0xFFFu) | ((uint32_t)py & 0xFFFu) << 12 |
-                 ((uint32_t)depth & 15u) << 24 | ((uint32_t)purpose & 15u) << 28;
-  return mix32(mix32(key + 0x9e3779b9u) ^ ((uint32_t)sample & 0xFFFFu));
+  uint32_t key =
+      (uint32_t)px | (uint32_t)py << 12 | (uint32_t)depth << 24 | (uint32_t)purpose << 28;
+  return mix32(mix32(key + 0x9e3779b9u) ^ (uint32_t)sample);
 }
 
 unsigned gt_sample_offset(unsigned sampler, unsigned i, unsigned k, uint32_t r) {

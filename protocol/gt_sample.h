@@ -75,8 +75,8 @@ enum {
   GT_RNG_PURPOSES = 16
 };
 /* 32 random bits for (px, py) < 4096, sample < 65536, depth < 16,
- * purpose < 16 (higher bits are masked off): two rounds of a 32-bit
- * integer hash (docs/sampling.md has the definition). */
+ * purpose < 16 (each within its bits: the caller's to keep): two rounds
+ * of a 32-bit integer hash (docs/sampling.md has the definition). */
 uint32_t gt_rng(unsigned px, unsigned py, unsigned sample, unsigned depth, unsigned purpose);
 
 /* The position of sample i (0..k-1) along one axis of its pixel, in

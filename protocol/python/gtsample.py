@@ -45,8 +45,11 @@ def _mix32(x: int) -> int:
 
 def rng(px: int, py: int, sample: int, depth: int, purpose: int) -> int:
     """32 random bits keyed on (pixel, sample, ray depth, purpose)."""
-    key = (px & 0xFFF) | (py & 0xFFF) << 12 | (depth & 15) << 24 | (purpose & 15) << 28
-    return _mix32(_mix32((key + 0x9E3779B9) & M32) ^ (sample & 0xFFFF))
+    if not (0 <= px < 4096 and 0 <= py < 4096 and 0 <= sample < 65536 and 0 <= depth < 16
+            and 0 <= purpose < 16):
+        raise ValueError("rng key out of range")
+    key = px | py << 12 | depth << 24 | purpose << 28
+    return _mix32(_mix32((key + 0x9E3779B9) & M32) ^ sample)
 
 
 def sample_offset(sampler: int, i: int, k: int, r: int) -> int:
