@@ -5,6 +5,14 @@
 #include "gt_sample.h"
 #include "gt_wire.h"
 
+/* On the 68000 a call is shorter than a second inlined copy (the image has
+ * no room to spare; firmware/gt_kernel.h does the same for the kernels). */
+#if defined(__GNUC__) && defined(__mc68000__)
+#define SAMPLE_NOINLINE __attribute__((noinline))
+#else
+#define SAMPLE_NOINLINE
+#endif
+
 unsigned gt_filter_radius(unsigned filter) {
   return (filter + 1u) / 2u; /* box 0, tent 1, Gaussian 1, Mitchell 2 */
 }
@@ -36,7 +44,7 @@ uint32_t gt_sum_to_q12(uint32_t sum) {
 }
 
 /* Chris Wellons' "lowbias32" integer hash (a bijection of 32-bit words) */
-static uint32_t mix32(uint32_t x) {
+SAMPLE_NOINLINE static uint32_t mix32(uint32_t x) {
   x ^= x >> 16;
   x *= 0x7feb352du;
   x ^= x >> 15;
@@ -51,7 +59,7 @@ uint32_t gt_rng(unsigned px, unsigned py, unsigned sample, unsigned depth, unsig
   return mix32(mix32(key + 0x9e3779b9u) ^ (uint32_t)sample);
 }
 
-unsigned gt_sample_offset(unsigned sampler, unsigned i, unsigned k, uint32_t r) {
+SAMPLE_NOINLINE unsigned gt_sample_offset(unsigned sampler, unsigned i, unsigned k, uint32_t r) {
   r &= 0xFFFFu;
   if (sampler == GT_SAMPLER_RANDOM)
     return (unsigned)r;
