@@ -171,7 +171,7 @@ struct gt_node {
   uint32_t pix_mark; /* arena_used before the pixel buffer */
   /* SAMPLING (docs/sampling.md): samples a side (0: one ray through each
    * pixel centre), sampler, filter radius, the 1-D weight table, and the
-   * buffer's pixels: the tile grown by the radius, within the image */
+   * buffer's rectangle in SUMS coordinates: the tile grown by the radius */
   uint8_t sk, sampler, srad;
   int16_t *stab;
   uint16_t ax0, ay0, aw, ah;
@@ -1375,7 +1375,7 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
 /* SAMPLING, after the CAMERA and before any surface: the table (over the
  * old pixel buffer, which START clears anyway) and a buffer for the tile
  * and its apron. From here on img_w and img_h count subpixels, the bound
- * of a packet's pixel fields (the camera keeps the image's size). A
+ * of a packet's pixel fields (pic_w and pic_h keep the image's size). A
  * refused message leaves the node as it was. */
 static int set_sampling(gt_node *n, const uint8_t *m, size_t len) {
   if (!n->has_camera || n->sk || n->nsurf || n->indexed || n->overflow)

@@ -195,6 +195,30 @@ EOF
   [ -z "$bad" ] && pass samples_bad_values_refused || fail samples_bad_values_refused "$bad"
 }
 
+# Cook's claim on his comb: 16 jittered samples are nearer a 256-sample
+# reference than 16 uniformly random ones (deterministic: the random
+# numbers are a function of pixel and sample)
+jittered_beats_random() {
+  local c=scenes/comb.nff out
+  $GT render $c -o "$T/cref.png" --quiet --samples 256 --array 4x4 &&
+    $GT render $c -o "$T/cj.png" --quiet --samples 16 --array 4x4 &&
+    $GT render $c -o "$T/cr.png" --quiet --samples 16 --sampler random --array 4x4 || {
+    fail samples_jittered_beats_random "render failed"
+    return
+  }
+  out=$("$PY" - "$T" <<'PYEOF'
+import sys
+sys.path.insert(0, 'bench/sampling')
+import pngs
+t = sys.argv[1]
+j, r = pngs.rms(t + '/cj.png', t + '/cref.png'), pngs.rms(t + '/cr.png', t + '/cref.png')
+print('ok' if j < 0.8 * r else 'jittered %.3f random %.3f' % (j, r))
+PYEOF
+  )
+  [ "$out" = ok ] && pass samples_jittered_beats_random || fail samples_jittered_beats_random "$out"
+}
+
+jittered_beats_random
 shapes_identical
 filters_identical
 schedules_threads_identical
