@@ -4,94 +4,94 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 220464 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 220407 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 98a744e-dirty:
+ * firmware 0ae8020-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20;
  * How well this table (integers) predicts the measured cycles: R^2 = 0.8852
- * over the steps, all steps together -2.72%; a node's busy cycles, largest
+ * over the steps, all steps together -2.71%; a node's busy cycles, largest
  * and mean |error| over the 104 nodes of the runs:
- *   frame (START to the end)     9.1%    2.3%
+ *   frame (START to the end)     9.1%    2.2%
  *   set-up                     104.2%   22.3%
- *   read-back                    9.7%    2.8%
+ *   read-back                   11.9%    3.1%
  *   whole render                47.8%    3.9%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             47398     196928    +0.5%    25.1%
- *   ray, hit               16183     404040    -2.3%    49.7%
- *   host SETUP_END           104   45067888   -10.9%   113.2%
- *   ray, miss              22297     136704    -0.6%    27.7%
- *   eye ray                12424      62628    +0.1%     6.3%
- *   return absorbed        39121       8757    -0.6%    46.5%
- *   forward                 9837      19050    -0.2%    54.0%
- *   return passed on       10104      18039    -0.0%    49.1%
- *   step idle              50408       2865    +1.9%    41.5%
- *   host SURFACE             684     177793   -19.7%   284.4%
- *   set-up record            438     174809   -17.4%   266.1%
- *   step blocked            8355       6526   -39.0%    64.3%
- *   read-back answer        1092      25672    +0.4%     9.5%
- *   wait records checked     979      18512    -7.8%    55.5%
- *   host START               104      77549   -19.0%    29.6%
- *   host CONFIG              104      71450   -90.6%    91.1%
- *   host PIXELS_REQ          104      26430    -1.7%     9.9%
- *   host COUNTERS_REQ        104      23309    -5.3%     5.5%
- *   host LIGHT               286       4899   +17.5%    17.8%
- *   host MATERIAL            234       3771   +45.4%    46.0%
- *   host CAMERA              104       6333   +61.2%    61.6%
+ *   shadow ray             47456     197756    +0.5%    25.1%
+ *   ray, hit               16166     405581    -2.3%    49.7%
+ *   host SETUP_END           104   45067804   -10.9%   113.2%
+ *   ray, miss              22284     137062    -0.6%    27.7%
+ *   eye ray                12424      63473    +0.1%     6.2%
+ *   return absorbed        39120       9117    -0.5%    47.3%
+ *   forward                 9835      19098    -0.3%    55.8%
+ *   return passed on       10077      18519    -0.1%    48.0%
+ *   step idle              50374       2801    +1.8%    42.1%
+ *   host SURFACE             684     177758   -19.8%   284.1%
+ *   set-up record            438     174703   -17.4%   266.0%
+ *   step blocked            8337       6477   -39.7%    62.4%
+ *   read-back answer        1092      20183    +0.5%    11.9%
+ *   wait records checked     976      19312    -8.0%    51.0%
+ *   host START               104      78476   -18.8%    29.4%
+ *   host CONFIG              104      70839   -90.6%    91.1%
+ *   host COUNTERS_REQ        104      23260    -5.9%     6.0%
+ *   host PIXELS_REQ          104      20907    -2.0%    12.1%
+ *   host LIGHT               286       4832   +17.7%    17.9%
+ *   host MATERIAL            234       3708   +46.1%    46.5%
+ *   host CAMERA              104       6266   +61.8%    62.1%
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 98a744e-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 0ae8020-dirty)",
     .hz = 10000000u,
     .per =
         {
-            2919,   /* steps */
+            2851,   /* steps */
             0,      /* host_msgs */
             135,    /* host_bytes */
-            215,    /* answers */
-            200,    /* answer_bytes */
-            15135,  /* records */
+            387,    /* answers */
+            197,    /* answer_bytes */
+            15039,  /* records */
             208,    /* record_bytes */
-            3136,   /* records_on */
-            42492,  /* stored */
-            3791,   /* indexed */
-            1223,   /* rx_packets */
-            6846,   /* tx_packets */
-            3686,   /* self_packets */
-            17707,  /* ray_plans */
-            22089,  /* shadow_plans */
-            3002,   /* forwards */
-            14281,  /* tests_sphere */
-            8383,   /* tests_polygon */
+            3184,   /* records_on */
+            42512,  /* stored */
+            3796,   /* indexed */
+            1236,   /* rx_packets */
+            6838,   /* tx_packets */
+            3630,   /* self_packets */
+            17463,  /* ray_plans */
+            21838,  /* shadow_plans */
+            2747,   /* forwards */
+            14292,  /* tests_sphere */
+            8378,   /* tests_polygon */
             35,     /* poly_verts */
-            161911, /* tests_cone */
-            12936,  /* oct_cells */
-            58929,  /* hits */
-            27164,  /* children */
-            576,    /* return_plans */
-            4240,   /* absorbed */
-            51049,  /* eye_rays */
-            5051,   /* plan_checks */
-            5065,   /* plans_blocked */
-            1741,   /* pixels_sent */
-            2102,   /* escapes */
-            9380,   /* box_tests */
-            53858,  /* box_polys */
+            161900, /* tests_cone */
+            12935,  /* oct_cells */
+            59044,  /* hits */
+            27222,  /* children */
+            790,    /* return_plans */
+            4448,   /* absorbed */
+            51709,  /* eye_rays */
+            5363,   /* plan_checks */
+            5204,   /* plans_blocked */
+            1214,   /* pixels_sent */
+            2297,   /* escapes */
+            9372,   /* box_tests */
+            53868,  /* box_polys */
             2604,   /* box_tris */
             54,     /* selfq_moves */
-            2038,   /* fan_tests */
-            1072,   /* fan_verts */
-            1172,   /* wait_checks */
+            2059,   /* fan_tests */
+            1071,   /* fan_verts */
+            1520,   /* wait_checks */
             0,      /* scanned */
             83,     /* wait_moves */
             178,    /* wait_memo */
-            2600,   /* wait_rescans */
-            346,    /* wait_finds */
+            2664,   /* wait_rescans */
+            353,    /* wait_finds */
         },
 };

@@ -1,6 +1,6 @@
 /*
  * m68k.ld - the 68000 node image: one contiguous RAM image
- *   .text | .rodata | (page padding) | .data | .bss | stack
+ *   .text | (page padding) | .rodata | .data | .bss | stack
  * from __image_start to __image_end, which `make size` (build.mk) checks
  * against the node's 128 KB; then the mailbox memory (.dpram), which is
  * not part of it.
@@ -52,12 +52,6 @@ SECTIONS
     *(.text .text.*)
   } :image =0x4e71
 
-  /* Read-only data stays out of .text so that objdump -d, and the
-   * 68000 check, decode only instructions. */
-  .rodata : ALIGN(4) {
-    *(.rodata .rodata.*)
-  } :image
-
   /* Writable data starts on a new page, why: qemu-user write-protects
    * every host page holding translated code and, on a store into such a
    * page, invalidates its translations. With .bss sharing the last code
@@ -68,6 +62,17 @@ SECTIONS
    * together with its alignment. */
   . = ALIGN(__data_align);
   __data_start = .;
+
+  /* Read-only data stays out of .text so that objdump -d, and the
+   * 68000 check, decode only instructions; and it comes after the page
+   * boundary, why: it is never written, so it may share a page with the
+   * writable sections under qemu, and the last code page keeps its room
+   * for code (the image's code is within a few hundred bytes of the next
+   * 4 KB page, which would cost the arena a page). */
+  .rodata : ALIGN(4) {
+    *(.rodata .rodata.*)
+  } :image
+
   .data : ALIGN(4) {
     *(.data .data.* .data.rel.ro .data.rel.ro.*)
   } :image
