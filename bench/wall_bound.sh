@@ -3,7 +3,8 @@
 # time on this machine (make bench; also on its own). Issue 13 asked for
 # the 10x10 array within 1.5x of the same scene on 1x1 nodes, using 2
 # cores. This measures what bounds that ratio from below:
-#   - the 10x10 run, on one thread, under perf (sampling at 4 kHz): every
+#   - the 10x10 run, on one thread, under perf (sampling at 4 kHz; its
+#     seconds from the best of REPEAT runs without perf): every
 #     sample is put in one of four classes by the function it fell in
 #     (the lists below; a function in none of them counts as bookkeeping,
 #     so the bound stays a lower bound):
@@ -19,7 +20,7 @@
 #       rest  the scheduling around it: the node's choice of the next
 #             packet and its waiting records, mailbox accounting, the
 #             port, the simulator's windows and threads;
-#   - the 1x1 run's wall time (best of REPEAT).
+#   - the 1x1 run's wall time (best of REPEAT, one thread: one node).
 # The bound: even if 'rest' cost nothing and the nodes' ray and hop work
 # were split perfectly over the 2 cores, the 10x10 run would take
 #   host + (ray + hop) / 2
@@ -46,12 +47,12 @@ node() { # scene array ram threads [stats]
     --quiet --timing none --threads "$4" ${5:+--stats "$5"}
 }
 now() { date +%s.%N; }
-best_1x1() {
+best_run() { # scene array ram threads: the best wall seconds of REPEAT runs
   local b=
   for _ in $(seq 1 "$REPEAT"); do
     local t0
     t0=$(now)
-    node "$1" 1x1 268435456 1 >/dev/null 2>&1 || return 1
+    node "$1" "$2" "$3" "$4" >/dev/null 2>&1 || return 1
     b=$(awk -v a="$t0" -v b="$(now)" -v c="$b" 'BEGIN { t = b - a; print (c == "" || t < c) ? t : c }')
   done
   echo "$b"
@@ -63,7 +64,7 @@ scene_path() {
   esac
 }
 
-echo "== the 10x10 array's wall-time bound: 256x256, depth 5; 10x10 profiled on 1 thread, 1x1 best of $REPEAT =="
+echo "== the 10x10 array's wall-time bound: 256x256, depth 5; 10x10 on 1 thread (shares from perf), 10x10 and 1x1 best of $REPEAT =="
 printf "%-10s %8s %7s %7s %7s %7s %9s %8s %12s %14s\n" scene "10x10 s" ray hop host rest "1x1 s" steps bound "rest/step@1.5x"
 for s in ${SCENES:-balls-3 rings-2 mount-6 teapot-6 demo}; do
   f=$(scene_path "$s")
@@ -71,15 +72,19 @@ for s in ${SCENES:-balls-3 rings-2 mount-6 teapot-6 demo}; do
     echo "$s: $f not found (GT_SPD_DIR names the SPD scenes)"
     continue
   fi
-  t0=$(now)
   if ! perf record -q -F 4000 -o "$T/perf.data" -- \
     "$GT" render "$f" -o "$T/g.png" --size 256x256 --array 10x10 --node-ram 4194304 \
     --max-depth 5 --quiet --timing none --threads 1 --stats "$T/s.json" >/dev/null 2>&1; then
     echo "$s: the profiled 10x10 run failed"
     continue
   fi
-  big=$(awk -v a="$t0" -v b="$(now)" 'BEGIN { printf "%.2f", b - a }')
-  one=$(best_1x1 "$f") || {
+  # the shares come from the profile, the seconds from runs without perf
+  # (its start and its writing add about a second to a run)
+  big=$(best_run "$f" 10x10 4194304 1) || {
+    echo "$s: the 10x10 run failed"
+    continue
+  }
+  one=$(best_run "$f" 1x1 268435456 1) || {
     echo "$s: the 1x1 run failed"
     continue
   }

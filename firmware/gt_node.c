@@ -206,6 +206,7 @@ struct gt_node {
   uint16_t readback_y, readback_x;
   uint32_t host_rejects; /* host messages answered with ERROR */
   uint8_t rr;            /* round-robin start among inputs */
+  uint8_t inputs;        /* the inputs that exist: the port's links, and SELF */
   /* per input: its packets before 'settled' were looked at since room
    * last came free and cannot move until it comes free again (at the
    * output a record waits for; anywhere for a packet without a record) */
@@ -1686,6 +1687,9 @@ gt_node *gt_node_init(void *arena, uint32_t arena_bytes, gt_port *port) {
   n->arena_used = (uint32_t)sizeof *n;
   n->arena_config_mark = n->arena_used;
   n->arena_peak = n->arena_used;
+  gt_port_info info;
+  gt_port_get_info(port, &info);
+  n->inputs = (uint8_t)(info.link_mask | 1u << SELF);
   return n;
 }
 
@@ -1927,6 +1931,8 @@ static int take_input(gt_node *n) {
     }
   }
   for (unsigned k = 0, src = n->rr; k <= GT_LINKS; k++, src = src == GT_LINKS ? 0 : src + 1u) {
+    if (!(n->inputs >> src & 1u))
+      continue; /* no link there: nothing can arrive */
     uint32_t count = src == SELF ? n->selfq_count : gt_port_rx_count(n->port, (int)src);
     if (!count)
       continue; /* (its settled is 0: every removal brings it down) */

@@ -4,9 +4,9 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 220407 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 220400 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 0ae8020-dirty:
+ * firmware 074b957-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
@@ -16,82 +16,82 @@
  * over the steps, all steps together -2.71%; a node's busy cycles, largest
  * and mean |error| over the 104 nodes of the runs:
  *   frame (START to the end)     9.1%    2.2%
- *   set-up                     104.2%   22.3%
- *   read-back                   11.9%    3.1%
- *   whole render                47.8%    3.9%
+ *   set-up                     104.2%   22.1%
+ *   read-back                   10.3%    3.0%
+ *   whole render                47.6%    3.9%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             47456     197756    +0.5%    25.1%
- *   ray, hit               16166     405581    -2.3%    49.7%
- *   host SETUP_END           104   45067804   -10.9%   113.2%
- *   ray, miss              22284     137062    -0.6%    27.7%
- *   eye ray                12424      63473    +0.1%     6.2%
- *   return absorbed        39120       9117    -0.5%    47.3%
- *   forward                 9835      19098    -0.3%    55.8%
- *   return passed on       10077      18519    -0.1%    48.0%
- *   step idle              50374       2801    +1.8%    42.1%
- *   host SURFACE             684     177758   -19.8%   284.1%
- *   set-up record            438     174703   -17.4%   266.0%
- *   step blocked            8337       6477   -39.7%    62.4%
- *   read-back answer        1092      20183    +0.5%    11.9%
- *   wait records checked     976      19312    -8.0%    51.0%
- *   host START               104      78476   -18.8%    29.4%
- *   host CONFIG              104      70839   -90.6%    91.1%
- *   host COUNTERS_REQ        104      23260    -5.9%     6.0%
- *   host PIXELS_REQ          104      20907    -2.0%    12.1%
- *   host LIGHT               286       4832   +17.7%    17.9%
- *   host MATERIAL            234       3708   +46.1%    46.5%
- *   host CAMERA              104       6266   +61.8%    62.1%
+ *   shadow ray             47431     197374    +0.5%    25.1%
+ *   ray, hit               16160     405323    -2.3%    49.4%
+ *   host SETUP_END           104   45068243   -10.9%   113.2%
+ *   ray, miss              22282     136972    -0.6%    27.7%
+ *   eye ray                12424      63847    +0.1%     6.2%
+ *   return absorbed        39122       9198    -0.6%    44.5%
+ *   forward                 9839      19124    -0.2%    51.6%
+ *   return passed on       10110      18600    -0.0%    43.6%
+ *   step idle              50366       3053    +2.3%    39.3%
+ *   host SURFACE             684     178003   -19.7%   282.1%
+ *   set-up record            438     174815   -17.4%   270.1%
+ *   step blocked            8334       6721   -37.9%    60.0%
+ *   read-back answer        1092      20435    +0.4%    10.0%
+ *   wait records checked     974      19434    -7.7%    49.6%
+ *   host START               104      80969   -20.9%    31.9%
+ *   host CONFIG              104      72547   -90.4%    90.9%
+ *   host COUNTERS_REQ        104      21284    -4.2%     4.8%
+ *   host PIXELS_REQ          104      21137    -2.1%    11.9%
+ *   host LIGHT               286       5066   +18.4%    19.2%
+ *   host MATERIAL            234       3944   +45.2%    46.4%
+ *   host CAMERA              104       6516   +61.4%    62.3%
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 0ae8020-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 074b957-dirty)",
     .hz = 10000000u,
     .per =
         {
-            2851,   /* steps */
+            3122,   /* steps */
             0,      /* host_msgs */
-            135,    /* host_bytes */
-            387,    /* answers */
-            197,    /* answer_bytes */
-            15039,  /* records */
-            208,    /* record_bytes */
-            3184,   /* records_on */
-            42512,  /* stored */
-            3796,   /* indexed */
-            1236,   /* rx_packets */
-            6838,   /* tx_packets */
-            3630,   /* self_packets */
-            17463,  /* ray_plans */
-            21838,  /* shadow_plans */
-            2747,   /* forwards */
-            14292,  /* tests_sphere */
-            8378,   /* tests_polygon */
+            137,    /* host_bytes */
+            390,    /* answers */
+            178,    /* answer_bytes */
+            15007,  /* records */
+            206,    /* record_bytes */
+            3157,   /* records_on */
+            42668,  /* stored */
+            3766,   /* indexed */
+            1157,   /* rx_packets */
+            6811,   /* tx_packets */
+            3653,   /* self_packets */
+            17292,  /* ray_plans */
+            21672,  /* shadow_plans */
+            2621,   /* forwards */
+            14291,  /* tests_sphere */
+            8386,   /* tests_polygon */
             35,     /* poly_verts */
-            161900, /* tests_cone */
-            12935,  /* oct_cells */
-            59044,  /* hits */
-            27222,  /* children */
-            790,    /* return_plans */
-            4448,   /* absorbed */
-            51709,  /* eye_rays */
-            5363,   /* plan_checks */
-            5204,   /* plans_blocked */
-            1214,   /* pixels_sent */
-            2297,   /* escapes */
-            9372,   /* box_tests */
-            53868,  /* box_polys */
+            161905, /* tests_cone */
+            12936,  /* oct_cells */
+            59042,  /* hits */
+            27202,  /* children */
+            702,    /* return_plans */
+            4384,   /* absorbed */
+            51830,  /* eye_rays */
+            5331,   /* plan_checks */
+            5211,   /* plans_blocked */
+            1249,   /* pixels_sent */
+            2269,   /* escapes */
+            9395,   /* box_tests */
+            53842,  /* box_polys */
             2604,   /* box_tris */
-            54,     /* selfq_moves */
-            2059,   /* fan_tests */
+            55,     /* selfq_moves */
+            2040,   /* fan_tests */
             1071,   /* fan_verts */
-            1520,   /* wait_checks */
+            1472,   /* wait_checks */
             0,      /* scanned */
-            83,     /* wait_moves */
-            178,    /* wait_memo */
-            2664,   /* wait_rescans */
-            353,    /* wait_finds */
+            82,     /* wait_moves */
+            177,    /* wait_memo */
+            2685,   /* wait_rescans */
+            366,    /* wait_finds */
         },
 };
