@@ -118,9 +118,15 @@ typedef struct {
  * (WAIT_MORE): any of a plan's outputs, in order, need room for the whole
  * to fit, so the shorter plan still says when not to try. */
 #define WAIT_OUTS 9u
-#define WAIT_MORE 0x80u      /* in nout: the plan has more outputs than kept */
-#define WAIT_PLANS 64u       /* plans kept at once, at most */
-#define WAIT_NONE WAIT_PLANS /* a place without a plan (untried): the entry after them */
+#define WAIT_MORE 0x80u /* in nout: the plan has more outputs than kept */
+/* Plans kept at once, at most: the table takes (nplans + 1) entries of
+ * what the scene left, up to a quarter of it; a place without a plan
+ * (untried) holds nplans, the entry after them. SPD balls-4 at 512x512 on
+ * 10x10 needs more than 64 at once: with 64 the table was full and the
+ * packets it could not take were planned again at every change (blocked
+ * tries 1.4 -> 6.8 million, its projected frame 6 times longer). */
+#define WAIT_PLANS 254u
+#define NO_ENTRY 0xFFu /* above any plan's number */
 typedef struct {
   /* the room_epoch of the output where it found no room at its last
    * check, and its value then: looking along a queue compares the two */
@@ -211,7 +217,7 @@ struct gt_node {
    * last came free and cannot move until it comes free again (at the
    * output a record waits for; anywhere for a packet without a record) */
   uint32_t settled[GT_LINKS + 1];
-  uint8_t *wait[GT_LINKS + 1];       /* per input, per place: its plan, or WAIT_NONE */
+  uint8_t *wait[GT_LINKS + 1];       /* per input, per place: its plan, or nplans (none) */
   uint32_t wait_cap[GT_LINKS + 1];   /* places that can hold a plan */
   uint32_t wait_known[GT_LINKS + 1]; /* places whose entry is set */
   wait_plan *plans;                  /* the waiting packets' plans */
@@ -221,7 +227,7 @@ struct gt_node {
   /* per output (link, SELF): how many times room came free there, so a
    * plan refused at an output is not checked until that count moves */
   uint32_t room_epoch[GT_LINKS + 1];
-  uint32_t never_free; /* 0: what WAIT_NONE's entry watches (it never passes) */
+  uint32_t never_free; /* 0: what the entry after the plans watches (it never passes) */
   uint8_t self_shrank; /* a packet left the node's own queue */
 
   uint32_t emitted, consumed, generated;
@@ -547,7 +553,7 @@ static gt_cone_frame *cone_frames(const gt_node *n) {
     return 0;
   uint32_t base = (n->arena_top - (uint32_t)need) & ~7u, low = n->arena_used;
   if (n->plans) {
-    uint32_t end = (uint32_t)((const uint8_t *)(n->plans + WAIT_PLANS + 1u) - n->arena);
+    uint32_t end = (uint32_t)((const uint8_t *)(n->plans + n->nplans + 1u) - n->arena);
     low = end > low ? end : low;
   }
   for (unsigned k = 0; k <= GT_LINKS; k++)
@@ -795,7 +801,7 @@ static void input_removed(gt_node *n, unsigned src, uint32_t i) {
     n->settled[src]--;
   if (i < n->wait_known[src]) {
     uint8_t *w = n->wait[src];
-    if (w[i] != WAIT_NONE)
+    if (w[i] != n->nplans)
       n->plans[w[i]].refs--;
     n->work.wait_moves += n->wait_known[src] - i - 1u;
     for (uint32_t k = i + 1; k < n->wait_known[src]; k++)
@@ -1789,9 +1795,9 @@ static void wait_record(gt_node *n, unsigned src, uint32_t i) {
   if (!GT_OPT_WAIT_RECORDS || i >= n->wait_known[src] || !n->plan_ready || n->nout == 0)
     return;
   uint8_t *place = &n->wait[src][i];
-  if (*place != WAIT_NONE) {
+  if (*place != n->nplans) {
     n->plans[*place].refs--;
-    *place = WAIT_NONE;
+    *place = n->nplans;
   }
   wait_plan p;
   unsigned full = n->fail_out < n->nout ? n->fail_out : 0, kept = n->nout;
@@ -1808,12 +1814,12 @@ static void wait_record(gt_node *n, unsigned src, uint32_t i) {
   }
   p.fail = (uint8_t)(full < kept ? full : kept - 1u);
   p.last_at = (uint8_t)(full >= kept ? full : kept - 1u);
-  unsigned found = WAIT_NONE, free_entry = WAIT_NONE;
+  unsigned found = NO_ENTRY, free_entry = NO_ENTRY;
   for (unsigned e = 0; e < n->nplans; e++) {
     const wait_plan *q = &n->plans[e];
     n->work.wait_finds++;
     if (!q->refs) {
-      if (free_entry == WAIT_NONE)
+      if (free_entry == NO_ENTRY)
         free_entry = e;
       continue;
     }
@@ -1826,8 +1832,8 @@ static void wait_record(gt_node *n, unsigned src, uint32_t i) {
       break;
     }
   }
-  if (found == WAIT_NONE) {
-    if (free_entry == WAIT_NONE)
+  if (found == NO_ENTRY) {
+    if (free_entry == NO_ENTRY)
       return;
     found = free_entry;
     p.refs = 0;
@@ -1864,18 +1870,22 @@ static void alloc_wait(gt_node *n) {
   }
   n->plans = 0;
   n->nplans = 0;
-  uint32_t start = (n->arena_used + 3u) & ~3u;
-  uint32_t table = (WAIT_PLANS + 1u) * (uint32_t)sizeof(wait_plan);
-  if (!total || n->arena_top < start + table + 2u * (GT_LINKS + 1u))
+  /* aligned for the plans (a pointer each) */
+  uint32_t start = (n->arena_used + ARENA_ALIGN - 1u) & ~(ARENA_ALIGN - 1u);
+  uint32_t free = n->arena_top > start ? n->arena_top - start : 0;
+  uint32_t entries = free / 4u / (uint32_t)sizeof(wait_plan);
+  if (entries > WAIT_PLANS + 1u)
+    entries = WAIT_PLANS + 1u;
+  if (!total || entries < 2u)
     return;
   n->plans = (wait_plan *)(void *)(n->arena + start);
-  n->nplans = WAIT_PLANS;
-  for (unsigned e = 0; e < WAIT_PLANS; e++)
+  n->nplans = (uint8_t)(entries - 1u);
+  for (unsigned e = 0; e < n->nplans; e++)
     n->plans[e].refs = 0;
   n->never_free = 0;
-  n->plans[WAIT_NONE].watch = &n->never_free;
-  n->plans[WAIT_NONE].seen = 1;
-  start += table;
+  n->plans[n->nplans].watch = &n->never_free;
+  n->plans[n->nplans].seen = 1;
+  start += entries * (uint32_t)sizeof(wait_plan);
   uint32_t room = n->arena_top - start;
   for (unsigned k = 0; k <= GT_LINKS; k++) {
     uint32_t cap = room >= total ? want[k] : want[k] * room / total; /* room < total: < 2^32 */
@@ -1890,7 +1900,7 @@ static void alloc_wait(gt_node *n) {
 }
 
 /* The first place from i (up to known) whose packet is not passed over:
- * one without a plan (WAIT_NONE's entry never passes), or one whose plan's
+ * one without a plan (the entry after the plans never passes), or one whose plan's
  * output has had room come free since it found none there. Out of line,
  * so that the 68000 keeps the loop in registers: most of a congested
  * node's queue is passed over here. */
@@ -1940,7 +1950,7 @@ static int take_input(gt_node *n) {
     /* places that got a packet since: untried */
     uint32_t upto = count < n->wait_cap[src] ? count : n->wait_cap[src];
     for (uint32_t i = n->wait_known[src]; i < upto; i++)
-      n->wait[src][i] = WAIT_NONE;
+      n->wait[src][i] = n->nplans;
     if (upto > n->wait_known[src])
       n->wait_known[src] = upto;
     uint32_t fails = 0;
@@ -1963,8 +1973,8 @@ static int take_input(gt_node *n) {
         break;
       }
       n->work.scanned++;
-      unsigned pid = i < known ? place[i] : WAIT_NONE;
-      if (pid != WAIT_NONE) {
+      unsigned pid = i < known ? place[i] : n->nplans;
+      if (pid != n->nplans) {
         if (!wait_fits(n, &n->plans[pid]))
           continue;
       } else if (fails == MAX_FAILED_TRIES) {

@@ -4,9 +4,9 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 220400 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 220417 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 074b957-dirty:
+ * firmware 27e83fd-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
@@ -16,82 +16,82 @@
  * over the steps, all steps together -2.71%; a node's busy cycles, largest
  * and mean |error| over the 104 nodes of the runs:
  *   frame (START to the end)     9.1%    2.2%
- *   set-up                     104.2%   22.1%
- *   read-back                   10.3%    3.0%
+ *   set-up                     104.2%   22.7%
+ *   read-back                   10.2%    3.0%
  *   whole render                47.6%    3.9%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             47431     197374    +0.5%    25.1%
- *   ray, hit               16160     405323    -2.3%    49.4%
- *   host SETUP_END           104   45068243   -10.9%   113.2%
- *   ray, miss              22282     136972    -0.6%    27.7%
- *   eye ray                12424      63847    +0.1%     6.2%
- *   return absorbed        39122       9198    -0.6%    44.5%
- *   forward                 9839      19124    -0.2%    51.6%
- *   return passed on       10110      18600    -0.0%    43.6%
- *   step idle              50366       3053    +2.3%    39.3%
+ *   shadow ray             47432     197590    +0.5%    25.1%
+ *   ray, hit               16162     406743    -2.3%    49.4%
+ *   host SETUP_END           104   45077183   -11.0%   113.1%
+ *   ray, miss              22282     136999    -0.6%    27.7%
+ *   eye ray                12424      63907    +0.1%     6.2%
+ *   return absorbed        39123       9212    -0.6%    48.3%
+ *   forward                 9834      19163    -0.2%    37.9%
+ *   return passed on       10107      18611    -0.0%    42.9%
+ *   step idle              50407       3080    +2.3%    39.1%
  *   host SURFACE             684     178003   -19.7%   282.1%
- *   set-up record            438     174815   -17.4%   270.1%
- *   step blocked            8334       6721   -37.9%    60.0%
- *   read-back answer        1092      20435    +0.4%    10.0%
- *   wait records checked     974      19434    -7.7%    49.6%
- *   host START               104      80969   -20.9%    31.9%
+ *   set-up record            438     174815   -17.3%   270.3%
+ *   step blocked            8315       6750   -37.8%    59.8%
+ *   read-back answer        1092      20463    +0.4%    10.0%
+ *   wait records checked     973      19480    -7.7%    49.4%
+ *   host START               104      81029   -20.9%    31.9%
  *   host CONFIG              104      72547   -90.4%    90.9%
- *   host COUNTERS_REQ        104      21284    -4.2%     4.8%
- *   host PIXELS_REQ          104      21137    -2.1%    11.9%
- *   host LIGHT               286       5066   +18.4%    19.2%
- *   host MATERIAL            234       3944   +45.2%    46.4%
- *   host CAMERA              104       6516   +61.4%    62.3%
+ *   host COUNTERS_REQ        104      21312    -4.2%     4.7%
+ *   host PIXELS_REQ          104      21165    -2.1%    11.8%
+ *   host LIGHT               286       5066   +18.6%    19.4%
+ *   host MATERIAL            234       3944   +45.4%    46.6%
+ *   host CAMERA              104       6516   +61.0%    61.9%
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 074b957-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 27e83fd-dirty)",
     .hz = 10000000u,
     .per =
         {
-            3122,   /* steps */
+            3150,   /* steps */
             0,      /* host_msgs */
-            137,    /* host_bytes */
-            390,    /* answers */
+            136,    /* host_bytes */
+            391,    /* answers */
             178,    /* answer_bytes */
-            15007,  /* records */
-            206,    /* record_bytes */
-            3157,   /* records_on */
-            42668,  /* stored */
-            3766,   /* indexed */
-            1157,   /* rx_packets */
+            15002,  /* records */
+            207,    /* record_bytes */
+            3162,   /* records_on */
+            42673,  /* stored */
+            5195,   /* indexed */
+            1154,   /* rx_packets */
             6811,   /* tx_packets */
-            3653,   /* self_packets */
-            17292,  /* ray_plans */
-            21672,  /* shadow_plans */
-            2621,   /* forwards */
-            14291,  /* tests_sphere */
-            8386,   /* tests_polygon */
+            3650,   /* self_packets */
+            17320,  /* ray_plans */
+            21703,  /* shadow_plans */
+            2633,   /* forwards */
+            14292,  /* tests_sphere */
+            8385,   /* tests_polygon */
             35,     /* poly_verts */
-            161905, /* tests_cone */
-            12936,  /* oct_cells */
-            59042,  /* hits */
-            27202,  /* children */
-            702,    /* return_plans */
-            4384,   /* absorbed */
-            51830,  /* eye_rays */
-            5331,   /* plan_checks */
-            5211,   /* plans_blocked */
+            161887, /* tests_cone */
+            12934,  /* oct_cells */
+            59018,  /* hits */
+            27212,  /* children */
+            722,    /* return_plans */
+            4354,   /* absorbed */
+            51899,  /* eye_rays */
+            5297,   /* plan_checks */
+            5445,   /* plans_blocked */
             1249,   /* pixels_sent */
-            2269,   /* escapes */
-            9395,   /* box_tests */
-            53842,  /* box_polys */
+            2261,   /* escapes */
+            9381,   /* box_tests */
+            53831,  /* box_polys */
             2604,   /* box_tris */
             55,     /* selfq_moves */
-            2040,   /* fan_tests */
+            2041,   /* fan_tests */
             1071,   /* fan_verts */
-            1472,   /* wait_checks */
+            1478,   /* wait_checks */
             0,      /* scanned */
             82,     /* wait_moves */
             177,    /* wait_memo */
             2685,   /* wait_rescans */
-            366,    /* wait_finds */
+            205,    /* wait_finds */
         },
 };
