@@ -35,6 +35,25 @@
 #error "GT_HOST_FAST must be 0 or 1"
 #endif
 
+/* GT_M68K_KERNELS: 1 when the firmware is compiled for the 68000, whose
+ * port (firmware/port/m68k) then supplies the hottest arithmetic in forms
+ * shaped for its instruction set, in assembly (gt_fx68k.S): gt_fx_mul,
+ * gt_fx_dot3, and gt_isqrt64 by Zimmermann's method on divu.w and mulu.w.
+ * The C forms here stay the portable reference; the two
+ * give the same results bit for bit (tests/integration/
+ * test_m68k_helpers.sh, 10^6 random cases each under qemu-m68k).
+ * -DGT_M68K_KERNELS=0 builds the 68000 image with the C forms. */
+#ifndef GT_M68K_KERNELS
+#if defined(__m68k__)
+#define GT_M68K_KERNELS 1
+#else
+#define GT_M68K_KERNELS 0
+#endif
+#endif
+#if GT_M68K_KERNELS != 0 && GT_M68K_KERNELS != 1
+#error "GT_M68K_KERNELS must be 0 or 1"
+#endif
+
 /* The optional features (octree, cones, smooth patches, ...). */
 #include "gt_opt.h"
 

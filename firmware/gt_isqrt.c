@@ -63,6 +63,9 @@ uint32_t gt_isqrt64(uint64_t x) {
   return (uint32_t)r;
 }
 
+#endif
+#if GT_HOST_FAST || GT_M68K_KERNELS
+/* the reference for the host's and the 68000's own forms */
 uint32_t gt_isqrt64_bitwise(uint64_t x) {
 #else
 uint32_t gt_isqrt64(uint64_t x) {

@@ -15,9 +15,10 @@ uint16_t gt_isqrt32(uint32_t x);
 /* floor(sqrt(x)) for every x, 0 <= result <= 4294967295 */
 uint32_t gt_isqrt64(uint64_t x);
 
-#if GT_HOST_FAST
-/* The host's gt_isqrt64 is Newton's method (divides are cheap there); this
- * is the 68000's bit-by-bit one, kept so the tests can compare the two. */
+#if GT_HOST_FAST || GT_M68K_KERNELS
+/* The host's gt_isqrt64 is Newton's method (divides are cheap there), the
+ * 68000's Zimmermann's on divu.w (firmware/port/m68k/gt_fx68k.S); this
+ * is the portable bit-by-bit one, kept so the tests can compare them. */
 uint32_t gt_isqrt64_bitwise(uint64_t x);
 #endif
 

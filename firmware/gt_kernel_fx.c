@@ -12,7 +12,9 @@
 
 #if !GT_REFERENCE
 
-#if !GT_HOST_FAST /* inline on the host (gt_kernel_fx.h) */
+/* inline on the host (gt_kernel_fx.h); in assembly on the 68000
+ * (firmware/port/m68k/gt_fx68k.S) unless GT_M68K_KERNELS is 0 */
+#if !GT_HOST_FAST && !GT_M68K_KERNELS
 GT_NOINLINE int64_t gt_fx_mul(int32_t a, int32_t b) {
   return (int64_t)a * b;
 }

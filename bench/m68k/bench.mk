@@ -16,8 +16,9 @@
 #  2. builds one freestanding 68000 image per optimisation level in
 #     BENCH68K_OPTS: the firmware's kernels and node (firmware/*.c,
 #     protocol/gt_wire.c, gt_mailbox.c, gt_rle.c, gt_hostmsg.c), the firmware's 68000
-#     start-up and helpers (firmware/port/m68k: crt0.S, mulsi3.S,
-#     libgcc68k.c, m68k.ld), the float kernels and our soft float;
+#     start-up, helpers and kernels (firmware/port/m68k: crt0.S, mulsi3.S,
+#     gt_fx68k.S, libgcc68k.c, m68k.ld), the float kernels
+#     and our soft float;
 #  3. rejects any instruction a 68000 cannot execute in those images;
 #  4. runs bench/m68k/run_bench.py, which loads the images into machine68k,
 #     times every kernel, prints `... cycles` lines and writes the table;
@@ -89,10 +90,13 @@ BENCH68K_LDFLAGS = -Wl,-T,$(BENCH68K_LDSCRIPT) -Wl,--gc-sections -Wl,--no-warn-r
   -Wl,--defsym=__stack_size=$(BENCH68K_STACK) -Wl,--require-defined=bench_setup \
   -Wl,--require-defined=bench_node_setup -Wl,--require-defined=bench_run
 
-BENCH68K_FW_SRC = $(wildcard firmware/*.c) protocol/gt_wire.c protocol/gt_mailbox.c protocol/gt_rle.c \
-  protocol/gt_hostmsg.c
+# All of protocol/, as the node image has (firmware/port/m68k/build.mk,
+# M68K_FW_SRC): a list by name missed protocol/gt_sample.c once.
+BENCH68K_FW_SRC = $(wildcard firmware/*.c) $(wildcard protocol/*.c)
+# The port's helpers and kernels (not gt_plat_m68k.c: the image makes no
+# system calls).
 BENCH68K_RT_C = firmware/port/m68k/libgcc68k.c
-BENCH68K_RT_S = firmware/port/m68k/crt0.S firmware/port/m68k/mulsi3.S
+BENCH68K_RT_S = $(wildcard firmware/port/m68k/*.S)
 BENCH68K_OWN_SRC = bench/m68k/bench_main.c bench/m68k/float_kernels.c bench/m68k/softfloat68k.c
 # Objects also depend on this file, so a change of flags rebuilds them.
 BENCH68K_HDR = bench/m68k/bench68k.h bench/m68k/softfloat68k.h bench/m68k/bench.mk

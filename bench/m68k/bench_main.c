@@ -569,13 +569,25 @@ struct gt_port {
 
 static gt_port port;
 
+uint32_t bench_node_backlog;
+
+/* The mailbox shows the packet to serve and at most bench_node_backlog
+ * behind it, refilled as it is drained: every step of a run, the first
+ * and a single timed one included, sees the same queue. (The node's
+ * bookkeeping of waiting packets costs in proportion to the queue: with
+ * all of a run's packets visible at once, a step of a long run cost 7%
+ * more than one of a short run.) */
+static uint32_t rx_visible(const gt_port *p) {
+  return p->pending < bench_node_backlog + 1u ? p->pending : bench_node_backlog + 1u;
+}
+
 unsigned gt_port_rx_count(gt_port *p, int link) {
-  return link == p->link ? p->pending : 0u;
+  return link == p->link ? rx_visible(p) : 0u;
 }
 
 int gt_port_rx_peek(gt_port *p, int link, unsigned i, const uint8_t **bytes, size_t *len,
                     uint32_t *chain) {
-  if (link != p->link || i >= p->pending)
+  if (link != p->link || i >= rx_visible(p))
     return GT_EINVAL;
   uint32_t j = (p->next + i) & p->mask;
   *bytes = pkt_pool[p->first + j];
@@ -885,11 +897,9 @@ NOIPA static int nop_step(gt_node *n) {
   return 0;
 }
 
-/* Packets left waiting behind the k a run serves (set by the driver):
- * take_input tries min(waiting, 4) packets of an input, so with a backlog
- * of 4 every step, the last of a run and a single timed step included,
- * takes the same side of that test, as in a node with a queue. */
-uint32_t bench_node_backlog;
+/* bench_node_backlog (above, set by the driver): packets left waiting
+ * behind the k a run serves, so that every step, the last of a run and a
+ * single timed step included, serves a node with a queue. */
 
 NOIPA static uint32_t loop_step(step_fn fn, int link, uint32_t first, uint32_t count, uint32_t k) {
   port.link = link;

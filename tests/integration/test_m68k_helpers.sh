@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # The 68000 arithmetic helpers (firmware/port/m68k/libgcc68k.c, mulsi3.S)
-# against the host's C operators: a host program generates >= 10^5 cases
-# per helper (edge values, then random operands of random magnitude) with
-# the host's results; the 68000 program (tests/m68k/test_helpers.c) runs
+# and the port's hand-written kernels (gt_fx68k.S: gt_fx_mul, gt_fx_dot3,
+# __muldi3, gt_isqrt64) against the host's C: a host
+# program generates >= 10^5 cases per helper and >= 10^6 per kernel (edge
+# values, then random operands of random magnitude) with the host's
+# results; the 68000 program (tests/m68k/test_helpers.c) runs
 # them under qemu-m68k-static -cpu m68000 and reports each mismatch. The
 # memory functions are checked on the 68000 against byte loops.
 # Prints "PASS name" / "FAIL name: why" per helper (counted by tests/run.sh).
-# GT_M68K_SEED=N picks another random stream; GT_M68K_CASES=N the count.
+# GT_M68K_SEED=N picks another random stream; GT_M68K_CASES=N the count,
+# GT_M68K_KERNEL_CASES=N the kernels' count.
 set -u
 . "$(dirname "$0")/../tools/testlib.sh"
 SRC=tests/m68k/test_helpers.c
@@ -15,9 +18,12 @@ QEMU=${QEMU_M68K:-qemu-m68k-static}
 HOSTCC=${CC:-cc}
 SEED=${GT_M68K_SEED:-1983}
 CASES=${GT_M68K_CASES:-100000}
+KERNEL_CASES=${GT_M68K_KERNEL_CASES:-1000000}
 
 HELPERS="__mulsi3 __divsi3 __udivsi3 __modsi3 __umodsi3 __muldi3 __divdi3 __udivdi3 __moddi3
-  __umoddi3 __ashldi3 __lshrdi3 __ashrdi3 memcpy memmove memset memcmp"
+  __umoddi3 __ashldi3 __lshrdi3 __ashrdi3 gt_fx_mul gt_fx_dot3 gt_isqrt64
+  memcpy memmove memset memcmp"
+KERNELS=" __muldi3 gt_fx_mul gt_fx_dot3 gt_isqrt64 "
 
 missing=""
 for t in m68k-linux-gnu-gcc "$QEMU" "$HOSTCC"; do
@@ -39,11 +45,11 @@ if ! build "$ELF" >"$T/build" 2>&1; then
   fail m68k_helpers "68000 build failed: $(tail -5 "$T/build")"
   exit 1
 fi
-if ! "$HOSTCC" -O2 -std=c99 -Wall -Wextra -Werror -DGT_HELPERS_GEN -o "$T/gen" "$SRC" 2>"$T/err"; then
+if ! "$HOSTCC" -O2 -std=c99 -Wall -Wextra -Werror -DGT_HELPERS_GEN -o "$T/gen" "$SRC" -lm 2>"$T/err"; then
   fail m68k_helpers "host generator: $(head -5 "$T/err")"
   exit 1
 fi
-if ! "$T/gen" "$CASES" "$SEED" >"$T/cases"; then
+if ! "$T/gen" "$CASES" "$SEED" "$KERNEL_CASES" >"$T/cases"; then
   fail m68k_helpers "host generator failed"
   exit 1
 fi
@@ -59,7 +65,7 @@ for h in $HELPERS; do
     fail "m68k_helper_$h" "no result (exit $rc): $(head -c 300 "$T/err") $(grep -v '^HELPER' "$T/out" | head -3)"
   elif [ "$bad" != 0 ]; then
     fail "m68k_helper_$h" "$bad of $cases cases wrong (seed $SEED): $(grep "^BAD $h[ (]" "$T/out" | head -3 | tr '\n' ';')"
-  elif [ "$cases" -lt "$CASES" ]; then
+  elif [ "$cases" -lt "$CASES" ] || { [ "${KERNELS#* $h }" != "$KERNELS" ] && [ "$cases" -lt "$KERNEL_CASES" ]; }; then
     fail "m68k_helper_$h" "only $cases cases ran"
   else
     pass "m68k_helper_$h ($cases cases)"

@@ -40,7 +40,12 @@ enum {
   GT_OP_SHL64,
   GT_OP_LSHR64,
   GT_OP_ASHR64,
-  GT_OP_COUNT, /* one past the last arithmetic op */
+  /* the 68000 port's kernels (firmware/port/m68k/gt_fx68k.S), against
+   * the host's C reference */
+  GT_OP_FXMUL,   /* gt_fx_mul: a, b int32 (sign-extended), (int64_t)a * b */
+  GT_OP_FXDOT3,  /* gt_fx_dot3: a = a0:a1, b = b0:b1, c = a2:b2, sum mod 2^64 */
+  GT_OP_ISQRT64, /* gt_isqrt64: a = x, b = 0, floor(sqrt(x)) */
+  GT_OP_COUNT,   /* one past the last arithmetic op */
   GT_OP_END = 0xff
 };
 
@@ -48,11 +53,20 @@ static int gt_op_width(int op) {
   return op <= GT_OP_MODU32 ? 4 : 8;
 }
 static int gt_op_is_shift(int op) {
-  return op >= GT_OP_SHL64;
+  return op >= GT_OP_SHL64 && op <= GT_OP_ASHR64;
+}
+/* The hand-written routines get more cases (10^6 by default). */
+static int gt_op_is_kernel(int op) {
+  return op == GT_OP_MUL64 || op >= GT_OP_FXMUL;
+}
+/* bytes of a third operand in the record (dot3's last components) */
+static int gt_op_extra(int op) {
+  return op == GT_OP_FXDOT3 ? 8 : 0;
 }
 
 #ifdef GT_HELPERS_GEN
 /* ============================ host generator ============================ */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -141,8 +155,22 @@ static unsigned long gt_records;
 
 /* Writes one case; returns 0 when the operation is undefined in C
  * (division by zero, MIN / -1) and nothing was written. */
+/* floor(sqrt(x)), exactly: a double's root, then mended */
+static uint64_t host_isqrt(uint64_t x) {
+  uint64_t r = (uint64_t)sqrtl((long double)x);
+  while (r > 0 && (unsigned __int128)r * r > x)
+    r--;
+  while ((unsigned __int128)(r + 1) * (r + 1) <= x)
+    r++;
+  return r;
+}
+
+static int64_t sx32(uint64_t v) {
+  return (int64_t)(int32_t)(uint32_t)v;
+}
+
 static int emit(int op, uint64_t a, uint64_t b) {
-  uint64_t r;
+  uint64_t r, c = 0;
   int w = gt_op_width(op);
   uint32_t a32 = (uint32_t)a, b32 = (uint32_t)b;
   switch (op) {
@@ -182,23 +210,62 @@ static int emit(int op, uint64_t a, uint64_t b) {
   case GT_OP_LSHR64:
     r = a >> (b & 63);
     break;
-  default: /* GT_OP_ASHR64; gcc's >> on a negative int64_t is arithmetic */
+  case GT_OP_ASHR64: /* gcc's >> on a negative int64_t is arithmetic */
     r = (uint64_t)((int64_t)a >> (b & 63));
+    break;
+  case GT_OP_FXMUL:
+    a = (uint64_t)sx32(a);
+    b = (uint64_t)sx32(b);
+    r = (uint64_t)((int64_t)a * (int64_t)b);
+    break;
+  case GT_OP_FXDOT3: /* the third pair drawn here, of the same kind */
+    c = (rnd_value(4) << 32) | rnd_value(4);
+    r = (uint64_t)(sx32(a >> 32) * sx32(b >> 32)) + (uint64_t)(sx32(a) * sx32(b)) +
+        (uint64_t)(sx32(c >> 32) * sx32(c));
+    break;
+  default: /* GT_OP_ISQRT64 */
+    b = 0;
+    r = host_isqrt(a);
     break;
   }
   putchar(op);
   put_be(a, w);
   put_be(gt_op_is_shift(op) ? (b & 63) : b, gt_op_is_shift(op) ? 1 : w);
+  if (gt_op_extra(op))
+    put_be(c, gt_op_extra(op));
   put_be(r, w);
   gt_records++;
   return 1;
 }
 
+/* A case for a hand-written kernel: sign-extended 32-bit pairs for the
+ * products (dot3: two of its three pairs in a and b), for the root a
+ * value of random magnitude or a square r^2, r^2 - 1, r^2 + 2r (the
+ * largest value with root r) of a random root. */
+static void rnd_kernel_case(int op, uint64_t *a, uint64_t *b) {
+  if (op == GT_OP_FXDOT3) {
+    *a = (rnd_value(4) << 32) | rnd_value(4);
+    *b = (rnd_value(4) << 32) | rnd_value(4);
+  } else if (op == GT_OP_ISQRT64) {
+    uint64_t k = rnd() % 4, root = rnd_value(4);
+    *a = k == 0 ? rnd_value(8) : root * root;
+    if (k == 2 && *a > 0)
+      *a -= 1;
+    if (k == 3)
+      *a += 2 * root;
+    *b = 0;
+  } else {
+    *a = rnd_value(op == GT_OP_FXMUL ? 4 : 8);
+    *b = rnd_value(op == GT_OP_FXMUL ? 4 : 8);
+  }
+}
+
 int main(int argc, char **argv) {
   unsigned long per_op = argc > 1 ? strtoul(argv[1], NULL, 0) : 100000;
   gt_rng = argc > 2 ? strtoull(argv[2], NULL, 0) : 1983;
+  unsigned long per_kernel = argc > 3 ? strtoul(argv[3], NULL, 0) : 1000000;
   for (int op = 1; op < GT_OP_COUNT; op++) {
-    unsigned long n = 0;
+    unsigned long n = 0, want = gt_op_is_kernel(op) ? per_kernel : per_op;
     int w = gt_op_width(op);
     uint64_t mask = w == 4 ? 0xffffffffu : ~(uint64_t)0;
     /* every pair of special values (every count for the shifts), then
@@ -207,8 +274,16 @@ int main(int argc, char **argv) {
       for (size_t j = 0; j < (gt_op_is_shift(op) ? 64 : GT_NSPECIAL); j++)
         n += (unsigned long)emit(op, gt_special[i] & mask,
                                  gt_op_is_shift(op) ? j : gt_special[j] & mask);
-    while (n < per_op)
-      n += (unsigned long)emit(op, rnd_value(w), gt_op_is_shift(op) ? rnd() : rnd_value(w));
+    while (n < want) {
+      uint64_t a, b;
+      if (gt_op_is_kernel(op)) {
+        rnd_kernel_case(op, &a, &b);
+      } else {
+        a = rnd_value(w);
+        b = gt_op_is_shift(op) ? rnd() : rnd_value(w);
+      }
+      n += (unsigned long)emit(op, a, b);
+    }
   }
   putchar(GT_OP_END);
   put_be(gt_records, 4);
@@ -233,6 +308,9 @@ uint64_t __umoddi3(uint64_t a, uint64_t b);
 int64_t __ashldi3(int64_t a, int n);
 int64_t __ashrdi3(int64_t a, int n);
 int64_t __lshrdi3(int64_t a, int n);
+int64_t gt_fx_mul(int32_t a, int32_t b);
+int64_t gt_fx_dot3(const int32_t a[3], const int32_t b[3]);
+uint32_t gt_isqrt64(uint64_t x);
 void *memcpy(void *restrict dst, const void *restrict src, size_t n);
 void *memmove(void *dst, const void *src, size_t n);
 void *memset(void *dst, int c, size_t n);
@@ -240,8 +318,9 @@ int memcmp(const void *a, const void *b, size_t n);
 
 /* Indexed by op: the helper each op exercises. */
 static const char *const gt_op_name[GT_OP_COUNT] = {
-    "",         "__mulsi3",  "__divsi3", "__udivsi3", "__modsi3",  "__umodsi3", "__muldi3",
-    "__divdi3", "__udivdi3", "__moddi3", "__umoddi3", "__ashldi3", "__lshrdi3", "__ashrdi3"};
+    "",          "__mulsi3",  "__divsi3",  "__udivsi3",  "__modsi3",  "__umodsi3",
+    "__muldi3",  "__divdi3",  "__udivdi3", "__moddi3",   "__umoddi3", "__ashldi3",
+    "__lshrdi3", "__ashrdi3", "gt_fx_mul", "gt_fx_dot3", "gt_isqrt64"};
 
 /* ---- output: a line buffer and hex numbers, no libc ---- */
 static char gt_out[256];
@@ -347,10 +426,25 @@ static void report_bad(int op, const char *how, uint64_t a, uint64_t b, uint64_t
 /* Computes a case twice: with the C operator (what the firmware does; for
  * the 64-bit shifts gcc expands it inline) and with a direct call of the
  * helper. Both must match the host. */
-static void run_case(int op, uint64_t a, uint64_t b, uint64_t want) {
+static void run_case(int op, uint64_t a, uint64_t b, uint64_t c, uint64_t want) {
   uint32_t a32 = (uint32_t)a, b32 = (uint32_t)b;
   uint64_t op_r, call_r;
   switch (op) {
+  case GT_OP_FXMUL: /* the operator is __muldi3's (checked apart) */
+    op_r = (uint64_t)((int64_t)(int32_t)a32 * (int32_t)b32);
+    call_r = (uint64_t)gt_fx_mul((int32_t)a32, (int32_t)b32);
+    break;
+  case GT_OP_FXDOT3: {
+    const int32_t x[3] = {(int32_t)(a >> 32), (int32_t)a32, (int32_t)(c >> 32)};
+    const int32_t y[3] = {(int32_t)(b >> 32), (int32_t)b32, (int32_t)(uint32_t)c};
+    op_r = (uint64_t)((int64_t)x[0] * y[0]) + (uint64_t)((int64_t)x[1] * y[1]) +
+           (uint64_t)((int64_t)x[2] * y[2]);
+    call_r = (uint64_t)gt_fx_dot3(x, y);
+    break;
+  }
+  case GT_OP_ISQRT64: /* no operator: the call alone */
+    op_r = call_r = gt_isqrt64(a);
+    break;
   case GT_OP_MUL32:
     op_r = (uint32_t)(a32 * b32);
     call_r = (uint32_t)__mulsi3((int32_t)a32, (int32_t)b32);
@@ -425,9 +519,11 @@ static long run_stream(void) {
     if (op < 1 || op >= GT_OP_COUNT)
       return -1;
     int w = gt_op_width(op);
-    if (!in_be(w, &a) || !in_be(gt_op_is_shift(op) ? 1 : w, &b) || !in_be(w, &r))
+    uint64_t c = 0;
+    if (!in_be(w, &a) || !in_be(gt_op_is_shift(op) ? 1 : w, &b) ||
+        (gt_op_extra(op) && !in_be(gt_op_extra(op), &c)) || !in_be(w, &r))
       return -1;
-    run_case(op, a, b, r);
+    run_case(op, a, b, c, r);
     records++;
   }
 }

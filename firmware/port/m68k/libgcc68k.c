@@ -36,7 +36,6 @@ int32_t __divsi3(int32_t a, int32_t b);
 int32_t __modsi3(int32_t a, int32_t b);
 uint32_t __udivsi3(uint32_t a, uint32_t b);
 uint32_t __umodsi3(uint32_t a, uint32_t b);
-int64_t __muldi3(int64_t a, int64_t b);
 int64_t __divdi3(int64_t a, int64_t b);
 int64_t __moddi3(int64_t a, int64_t b);
 uint64_t __udivdi3(uint64_t a, uint64_t b);
@@ -141,6 +140,59 @@ static uint32_t udivmod32(uint32_t n, uint32_t d, uint32_t *rem) {
   }
 }
 
+/* 64/32 unsigned division for a divisor of 17 to 32 bits: Knuth's
+ * algorithm D (TAOCP vol. 2, 4.3.1) in base 2^16, so that every step is
+ * one divu.w and two mulu.w. The divisor d is shifted until its bit 31 is
+ * set (n with it: 96 bits, of which the top 32 are below 2^15 and so
+ * below d). Then each 16-bit digit of n, from the top, is brought down
+ * next to the remainder R (< d); the quotient digit is estimated from R's
+ * top digits divided by d's top digit (divu.w), and corrected with d's low
+ * digit, which with a two-digit divisor makes it exact (at most two
+ * corrections); R * 2^16 + digit - qhat d is then below d, so it is
+ * computed modulo 2^32. The kernels' usual division, 48 by 29 bits, has
+ * three digits to find where the restoring loop this replaced had 20
+ * bits. */
+static uint64_t udivmod64_32(uint64_t n, uint32_t d, uint64_t *rem) {
+  unsigned shift = 0;
+  while (!(d & 0x80000000u)) {
+    d <<= 1;
+    shift++;
+  }
+  uint32_t nh = (uint32_t)(n >> 32), nl = (uint32_t)n;
+  uint32_t r = shift ? nh >> (32 - shift) : 0; /* < 2^15 <= d */
+  if (shift) {
+    nh = (nh << shift) | (nl >> (32 - shift));
+    nl <<= shift;
+  }
+  uint32_t vtop = d >> 16, vlow = d & 0xffffu, qh = 0, ql = 0;
+  const uint32_t digit[4] = {nh >> 16, nh & 0xffffu, nl >> 16, nl & 0xffffu};
+  for (unsigned i = 0; i < 4; i++) {
+    uint32_t qhat, rhat;
+    if (r < 0x10000u && ((r << 16) | digit[i]) < d) {
+      qhat = 0; /* R * 2^16 + digit fits 32 bits and is below d */
+      r = (r << 16) | digit[i];
+    } else {
+      if ((r >> 16) >= vtop) { /* the estimate would not fit a digit */
+        qhat = 0xffffu;
+        rhat = r - (vtop << 16) + vtop; /* r - 0xffff vtop */
+      } else {
+        uint32_t x = divu16(r, (uint16_t)vtop);
+        qhat = x & 0xffffu;
+        rhat = x >> 16;
+      }
+      while (rhat <= 0xffffu && mulu16(qhat, vlow) > ((rhat << 16) | digit[i])) {
+        qhat--;
+        rhat += vtop;
+      }
+      r = ((r << 16) | digit[i]) - mulu16(qhat, vlow) - (mulu16(qhat, vtop) << 16);
+    }
+    qh = (qh << 16) | (ql >> 16);
+    ql = (ql << 16) | qhat;
+  }
+  *rem = r >> shift;
+  return ((uint64_t)qh << 32) | ql;
+}
+
 /* 64/64 unsigned division, quotient returned, remainder in *rem. */
 static uint64_t udivmod64(uint64_t n, uint64_t d, uint64_t *rem) {
   uint32_t nh = (uint32_t)(n >> 32), dh = (uint32_t)(d >> 32), dl = (uint32_t)d;
@@ -174,9 +226,11 @@ static uint64_t udivmod64(uint64_t n, uint64_t d, uint64_t *rem) {
     *rem = n;
     return 0;
   }
-  /* General case: restoring division, one quotient bit per step, but only
-   * over the bit positions the quotient can occupy (the difference of the
-   * operand lengths), not all 64. */
+  if (dh == 0)
+    return udivmod64_32(n, dl, rem);
+  /* A divisor of 33 bits or more (rare here): restoring division, one
+   * quotient bit per step, over the bit positions the quotient can
+   * occupy (the difference of the operand lengths), not all 64. */
   {
     unsigned shift = bitlen64(n) - bitlen64(d);
     uint64_t q = 0;
@@ -191,41 +245,6 @@ static uint64_t udivmod64(uint64_t n, uint64_t d, uint64_t *rem) {
     }
     *rem = n;
     return q;
-  }
-}
-
-/* Low 32 bits of a 32x32 product, three mulu.w at most. Multiplying by
- * 0 or by -1 (the high word of a sign-extended 32-bit value) is
- * shortcut: __muldi3 meets those constantly. */
-static uint32_t mul32lo(uint32_t a, uint32_t b) {
-  if (a == 0 || b == 0)
-    return 0;
-  if (a == 0xffffffffu)
-    return 0u - b;
-  if (b == 0xffffffffu)
-    return 0u - a;
-  return mulu16(a, b) + ((mulu16(a >> 16, b) + mulu16(a, b >> 16)) << 16);
-}
-
-/* Full 32x32->64 unsigned product from four 16x16 products; the partial
- * products with a zero half are skipped, so small operands cost one
- * mulu.w. */
-static uint64_t umul32x32(uint32_t a, uint32_t b) {
-  uint32_t ah = a >> 16, bh = b >> 16;
-  uint64_t p = mulu16(a, b);
-  if (ah == 0 && bh == 0)
-    return p;
-  {
-    /* the two cross products sum to at most 2^33 - 2^18 + 2: 64-bit */
-    uint64_t mid = 0;
-    if (bh)
-      mid += mulu16(a, bh);
-    if (ah) {
-      mid += mulu16(ah, b);
-      if (bh)
-        p += (uint64_t)mulu16(ah, bh) << 32;
-    }
-    return p + (mid << 16);
   }
 }
 
@@ -264,24 +283,7 @@ int32_t __modsi3(int32_t a, int32_t b) {
 /* ---------------------------------------------------------------- */
 /* 64-bit multiply and division                                     */
 
-int64_t __muldi3(int64_t a, int64_t b) {
-  uint32_t al = (uint32_t)a, ah = (uint32_t)((uint64_t)a >> 32);
-  uint32_t bl = (uint32_t)b, bh = (uint32_t)((uint64_t)b >> 32);
-  /* Both operands sign-extended from 32 bits, i.e. (int64_t)x * y with
-   * 32-bit x and y, the firmware's usual product: multiply magnitudes so
-   * that small negative values also have zero high halves, then fix the
-   * sign. The magnitudes are <= 2^31, the product <= 2^62: no overflow. */
-  if (ah == 0u - (al >> 31) && bh == 0u - (bl >> 31)) {
-    uint64_t p = umul32x32(ah ? 0u - al : al, bh ? 0u - bl : bl);
-    return (int64_t)((ah ^ bh) ? 0u - p : p);
-  }
-  /* General: low 64 bits of (ah:al)*(bh:bl) = al*bl + ((ah*bl + al*bh) << 32). */
-  {
-    uint64_t p = umul32x32(al, bl);
-    uint32_t cross = mul32lo(ah, bl) + mul32lo(al, bh);
-    return (int64_t)(p + ((uint64_t)cross << 32));
-  }
-}
+/* __muldi3 is in gt_fx68k.S, with the kernels' products. */
 
 uint64_t __udivdi3(uint64_t a, uint64_t b) {
   uint64_t r;

@@ -1,0 +1,373 @@
+/*
+ * gt_fx68k.S - the fixed-point kernels' hottest arithmetic on the 68000,
+ * by hand: gt_fx_mul (32 x 32 -> 64, signed) and gt_fx_dot3 (a 3-vector
+ * dot product of such products), which firmware/gt_kernel_fx.c has in C
+ * as the portable reference, libgcc's __muldi3 (the low 64 bits of a
+ * 64 x 64 product), which gcc calls for `*` on 64-bit values, and
+ * gt_isqrt64 (the exact floor of a square root), whose portable form is
+ * firmware/gt_isqrt.c's bit-by-bit one.
+ *
+ * Why assembly: the C forms go through __muldi3, which gcc compiles from
+ * C into calls of 16 x 16 helpers and 64-bit shuffling; a ray-sphere test
+ * spent 60% of its cycles there (bench/results/cycles-68000.md). Here a
+ * product is one to four mulu.w on the magnitudes, a product with a zero
+ * 16-bit half skipped (most operands are coordinates and Q1.14
+ * components: 16 or 17 bits), and the sign put back with one 64-bit
+ * negate. Results are the C operators' bit for bit:
+ * tests/integration/test_m68k_helpers.sh compares them on 10^6 random
+ * cases each under qemu-m68k -cpu m68000.
+ *
+ * ABI (gcc m68k SVR4): arguments on the stack, each 64-bit value as its
+ * high long then its low long; a 64-bit result in %d0 (high) : %d1 (low);
+ * %d0-%d1/%a0-%a1 are the caller's to lose, the rest are saved here.
+ */
+
+/* %d0:%d1 = %d2 * %d3, unsigned 32 x 32 -> 64. Clobbers %d2-%d5.
+ * With a = A1:A0 and b = B1:B0 (16-bit halves):
+ *   a b = A0 B0 + (A1 B0 + A0 B1) 2^16 + A1 B1 2^32,
+ * each cross product (32 bits) added as its low half shifted up into %d1
+ * and its high half into %d0 with the carry. */
+	.section .text.gt_fx68k,"ax",@progbits
+	.type	umul32,@function
+	.even
+umul32:
+	move.l	%d2,%d1
+	mulu.w	%d3,%d1		| A0 B0
+	moveq	#0,%d0
+	move.l	%d3,%d5
+	swap	%d5		| B1 in the low word
+	move.l	%d2,%d4
+	swap	%d4		| A1 in the low word
+	tst.w	%d4
+	beq.s	2f		| A1 == 0: no A1 B0, no A1 B1
+	tst.w	%d5
+	beq.s	1f
+	move.w	%d4,%d0
+	mulu.w	%d5,%d0		| A1 B1, into the high long
+1:	mulu.w	%d3,%d4		| A1 B0 (B0 is not needed after this)
+	move.l	%d4,%d3
+	swap	%d3
+	clr.w	%d3		| (A1 B0) << 16, low long part
+	add.l	%d3,%d1
+	clr.w	%d4
+	swap	%d4		| (A1 B0) >> 16
+	addx.l	%d4,%d0
+2:	tst.w	%d5
+	beq.s	3f		| B1 == 0
+	mulu.w	%d2,%d5		| A0 B1 (A0 is not needed after this)
+	move.l	%d5,%d2
+	swap	%d2
+	clr.w	%d2
+	add.l	%d2,%d1
+	clr.w	%d5
+	swap	%d5
+	addx.l	%d5,%d0
+3:	rts
+	.size	umul32,.-umul32
+
+/* %d0:%d1 = %d2 * %d3, signed 32 x 32 -> 64: the magnitudes' product,
+ * negated when the signs differ. -2^31 negates to itself, which read as
+ * unsigned is its magnitude 2^31. Clobbers %d2-%d5. */
+	.type	smul32,@function
+	.even
+smul32:
+	move.l	%d2,%d0
+	eor.l	%d3,%d0
+	move.l	%d0,-(%sp)	| the product's sign, in bit 31
+	tst.l	%d2
+	bpl.s	1f
+	neg.l	%d2
+1:	tst.l	%d3
+	bpl.s	2f
+	neg.l	%d3
+2:	bsr.s	umul32
+	tst.l	(%sp)+
+	bpl.s	3f
+	neg.l	%d1
+	negx.l	%d0
+3:	rts
+	.size	smul32,.-smul32
+
+/* int64_t gt_fx_mul(int32_t a, int32_t b) */
+	.weak	gt_fx_mul	| weak: a build with GT_M68K_KERNELS=0 takes the C one
+	.type	gt_fx_mul,@function
+	.even
+gt_fx_mul:
+	movem.l	%d2-%d5,-(%sp)
+	movem.l	20(%sp),%d2-%d3	| a, b
+	bsr.s	smul32
+	movem.l	(%sp)+,%d2-%d5
+	rts
+	.size	gt_fx_mul,.-gt_fx_mul
+
+/* int64_t gt_fx_dot3(const int32_t a[3], const int32_t b[3]):
+ * a0 b0 + a1 b1 + a2 b2, summed in %d6:%d7 (no overflow: the firmware's
+ * operands keep every sum below 2^63, docs/fixed-point.md). */
+	.weak	gt_fx_dot3
+	.type	gt_fx_dot3,@function
+	.even
+gt_fx_dot3:
+	movem.l	%d2-%d7,-(%sp)
+	movem.l	28(%sp),%a0-%a1	| a, b
+	move.l	(%a0)+,%d2
+	move.l	(%a1)+,%d3
+	bsr.s	smul32
+	move.l	%d0,%d6
+	move.l	%d1,%d7
+	move.l	(%a0)+,%d2
+	move.l	(%a1)+,%d3
+	bsr.s	smul32
+	add.l	%d1,%d7
+	addx.l	%d0,%d6
+	move.l	(%a0),%d2
+	move.l	(%a1),%d3
+	bsr.s	smul32
+	add.l	%d7,%d1
+	addx.l	%d6,%d0
+	movem.l	(%sp)+,%d2-%d7
+	rts
+	.size	gt_fx_dot3,.-gt_fx_dot3
+
+/* int64_t __muldi3(int64_t a, int64_t b): the low 64 bits of a b.
+ * When both operands are 32-bit values sign-extended (the firmware's
+ * usual case, (int64_t)x * y), that is smul32's product. Otherwise
+ *   a b mod 2^64 = al bl + (ah bl + al bh) 2^32   (mod 2^64),
+ * al bl by umul32 and the two cross products to 32 bits by lo32. */
+	.globl	__muldi3
+	.type	__muldi3,@function
+	.even
+__muldi3:
+	movem.l	%d2-%d5,-(%sp)	| a at 20(%sp) (high), 24 (low); b at 28, 32
+	move.l	24(%sp),%d2	| al
+	move.l	32(%sp),%d3	| bl
+	move.l	%d2,%d0
+	add.l	%d0,%d0		| X = al's sign bit
+	subx.l	%d0,%d0		| 0 or -1: al sign-extended
+	cmp.l	20(%sp),%d0
+	bne.s	1f
+	move.l	%d3,%d0
+	add.l	%d0,%d0
+	subx.l	%d0,%d0
+	cmp.l	28(%sp),%d0
+	bne.s	1f
+	bsr	smul32
+	bra.s	2f
+1:	bsr	umul32		| al bl
+	move.l	20(%sp),%d2	| ah
+	move.l	32(%sp),%d3	| bl
+	bsr.s	lo32
+	add.l	%d2,%d0
+	move.l	24(%sp),%d2	| al
+	move.l	28(%sp),%d3	| bh
+	bsr.s	lo32
+	add.l	%d2,%d0
+2:	movem.l	(%sp)+,%d2-%d5
+	rts
+	.size	__muldi3,.-__muldi3
+
+/* %d2 = %d2 * %d3 mod 2^32 (x0 y0 + (x1 y0 + x0 y1) 2^16: only the cross
+ * products' low halves survive the shift). Clobbers %d4-%d5. */
+	.type	lo32,@function
+	.even
+lo32:
+	move.l	%d2,%d4
+	swap	%d4
+	mulu.w	%d3,%d4		| x1 y0
+	move.l	%d3,%d5
+	swap	%d5
+	mulu.w	%d2,%d5		| x0 y1
+	add.w	%d5,%d4
+	swap	%d4
+	clr.w	%d4
+	mulu.w	%d3,%d2		| x0 y0
+	add.l	%d4,%d2
+	rts
+	.size	lo32,.-lo32
+
+/* uint32_t gt_isqrt64(uint64_t x): floor(sqrt(x)), exactly.
+ *
+ * The bit-by-bit root makes 32 steps of 64-bit shifts and compares,
+ * about 4,500 cycles; this is Zimmermann's "Karatsuba square root"
+ * (P. Zimmermann, INRIA RR-3805, 1999), which needs only what the 68000
+ * has, divu.w and mulu.w. From the root s' and the remainder r' of the
+ * high half of a = a_hi beta^2 + a1 beta + a0, normalised (a_hi >=
+ * beta^2 / 4):
+ *     (q, u) = divmod(r' beta + a1, 2 s'),   s = s' beta + q,
+ *     r = u beta + a0 - q^2,   if r < 0: r += 2 s - 1, s -= 1,
+ * gives s = floor(sqrt(a)) and r = a - s^2 (one correction at most).
+ * x is shifted left an even number of places, 2m, until its high long
+ * is at least 2^30 (floor(sqrt(x 4^m)) >> m == floor(sqrt(x))); the root
+ * of its top byte comes from a table, and three steps (beta = 2^4, 2^8,
+ * 2^16) double it to 8, 16 and 32 bits: three divu.w, four mulu.w.
+ * In the last step r' 2^16 + a1 needs 33 bits, so its half is divided
+ * by s' (the same quotient); that quotient is at most 2^16, which
+ * divu.w cannot give and is taken apart, and only the sign of r is
+ * needed. tests/integration/test_m68k_helpers.sh checks it on 10^6
+ * random values, squares and their neighbours. */
+	.weak	gt_isqrt64
+	.type	gt_isqrt64,@function
+	.even
+gt_isqrt64:
+	movem.l	%d2-%d7,-(%sp)
+	movem.l	28(%sp),%d0-%d1	| x: high long, low long
+	moveq	#0,%d2		| the root's shift right at the end
+	tst.l	%d0
+	bne.s	1f
+	tst.l	%d1
+	beq	9f		| x == 0
+	move.l	%d1,%d0
+	moveq	#0,%d1
+	moveq	#16,%d2
+1:	cmp.l	#0x10000,%d0	| normalise: shift x left 16, 8, 4, 2 places
+	bcc.s	2f
+	swap	%d0
+	swap	%d1
+	move.w	%d1,%d0
+	clr.w	%d1
+	addq.w	#8,%d2
+2:	cmp.l	#0x1000000,%d0
+	bcc.s	3f
+	lsl.l	#8,%d0
+	rol.l	#8,%d1
+	move.b	%d1,%d0
+	clr.b	%d1
+	addq.w	#4,%d2
+3:	cmp.l	#0x10000000,%d0
+	bcc.s	4f
+	lsl.l	#4,%d0
+	rol.l	#4,%d1
+	moveq	#15,%d5
+	and.l	%d1,%d5
+	or.l	%d5,%d0
+	and.w	#0xfff0,%d1
+	addq.w	#2,%d2
+4:	cmp.l	#0x40000000,%d0
+	bcc.s	5f
+	add.l	%d1,%d1
+	addx.l	%d0,%d0
+	add.l	%d1,%d1
+	addx.l	%d0,%d0
+	addq.w	#1,%d2
+5:	move.l	%d0,%d5		| hi = %d0 in [2^30, 2^32), lo = %d1
+	clr.w	%d5
+	swap	%d5		| hi >> 16
+	move.w	%d5,%d7		| kept for the first step's digits
+	lsr.w	#8,%d5		| the top byte t, 64..255
+	lea	root_of_top_byte,%a0
+	moveq	#0,%d3
+	move.b	-64(%a0,%d5.w),%d3	| s = floor(sqrt(t))
+	move.w	%d3,%d4
+	mulu.w	%d4,%d4
+	neg.l	%d4
+	add.l	%d5,%d4		| r = t - s^2 <= 30
+	| beta = 2^4: a1 = bits 23..20 of hi, a0 = bits 19..16
+	lsl.w	#4,%d4
+	move.w	%d7,%d5
+	lsr.w	#4,%d5
+	and.w	#15,%d5
+	or.w	%d5,%d4		| r 2^4 + a1 < 2^9
+	move.w	%d3,%d5
+	add.w	%d5,%d5
+	divu.w	%d5,%d4		| u : q
+	move.w	%d4,%d5		| q <= 16
+	lsl.w	#4,%d3
+	add.w	%d5,%d3		| s = s' 2^4 + q
+	clr.w	%d4
+	swap	%d4
+	lsl.w	#4,%d4
+	and.w	#15,%d7
+	or.w	%d7,%d4		| u 2^4 + a0
+	mulu.w	%d5,%d5		| q^2
+	cmp.w	%d5,%d4
+	bcc.s	6f
+	add.w	%d3,%d4		| r < 0: r += 2 s - 1, s -= 1
+	add.w	%d3,%d4
+	subq.w	#1,%d4
+	subq.w	#1,%d3
+6:	sub.w	%d5,%d4		| r <= 2 s <= 510, s < 2^8
+	| beta = 2^8: a1 = bits 15..8 of hi, a0 = bits 7..0 (longs from here:
+	| s' 2^8 + q reaches 2^16 before a correction)
+	lsl.l	#8,%d4
+	move.w	%d0,%d5
+	lsr.w	#8,%d5
+	or.w	%d5,%d4		| r 2^8 + a1 < 2^17
+	move.w	%d3,%d5
+	add.w	%d5,%d5
+	divu.w	%d5,%d4		| u : q
+	moveq	#0,%d5
+	move.w	%d4,%d5		| q <= 256
+	lsl.l	#8,%d3
+	add.l	%d5,%d3		| s = s' 2^8 + q
+	clr.w	%d4
+	swap	%d4
+	lsl.l	#8,%d4
+	move.b	%d0,%d4		| u 2^8 + a0
+	mulu.w	%d5,%d5
+	cmp.l	%d5,%d4
+	bcc.s	7f
+	add.l	%d3,%d4
+	add.l	%d3,%d4
+	subq.l	#1,%d4
+	subq.l	#1,%d3
+7:	sub.l	%d5,%d4		| r <= 2 s < 2^17, s in [2^15, 2^16)
+	| beta = 2^16: a1 = lo >> 16, a0 = lo & 0xffff
+	move.l	%d1,%d5
+	swap	%d5		| a1 in the low word, a0 in the high
+	moveq	#0,%d6
+	move.w	%d5,%d6
+	lsr.l	#1,%d6		| a1 >> 1
+	moveq	#15,%d7
+	lsl.l	%d7,%d4
+	or.l	%d6,%d4		| (r 2^16 + a1) >> 1, below 2^32
+	move.l	%d3,%d7
+	swap	%d7		| s' 2^16
+	cmp.l	%d7,%d4
+	bcs.s	8f
+	sub.l	%d7,%d4		| the quotient is 2^16: remainder below s'
+	move.l	#0x10000,%d6
+	bra.s	10f
+8:	divu.w	%d3,%d4
+	moveq	#0,%d6
+	move.w	%d4,%d6		| q
+	clr.w	%d4
+	swap	%d4		| the half's remainder
+10:	add.l	%d4,%d4
+	btst	#0,%d5
+	beq.s	11f
+	addq.l	#1,%d4		| u = 2 remainder + (a1 & 1)
+11:	add.l	%d6,%d7		| s = s' 2^16 + q (2^32, wrapped to 0, only to be corrected)
+	cmp.l	#0x10000,%d4
+	bcc.s	13f		| u >= 2^16: u 2^16 + a0 >= 2^32 >= q^2, r >= 0
+	cmp.l	#0x10000,%d6
+	beq.s	12f		| q^2 = 2^32 > u 2^16 + a0
+	swap	%d4
+	swap	%d5
+	move.w	%d5,%d4		| u 2^16 + a0
+	mulu.w	%d6,%d6
+	cmp.l	%d6,%d4
+	bcc.s	13f
+12:	subq.l	#1,%d7		| r < 0
+13:	lsr.l	%d2,%d7
+	move.l	%d7,%d0
+	movem.l	(%sp)+,%d2-%d7
+	rts
+9:	moveq	#0,%d0
+	movem.l	(%sp)+,%d2-%d7
+	rts
+	.size	gt_isqrt64,.-gt_isqrt64
+
+/* floor(sqrt(t)) for the normalised top byte t = 64..255 */
+	.section .rodata.gt_fx68k,"a",@progbits
+root_of_top_byte:
+	.byte	8,8,8,8,8,8,8,8,8,8,8,8,8,8,8,8,8
+	.byte	9,9,9,9,9,9,9,9,9,9,9,9,9,9,9,9,9,9,9
+	.byte	10,10,10,10,10,10,10,10,10,10,10,10,10,10,10,10,10,10,10,10,10
+	.byte	11,11,11,11,11,11,11,11,11,11,11,11,11,11,11,11,11,11,11,11,11,11,11
+	.byte	12,12,12,12,12,12,12,12,12,12,12,12,12,12,12,12,12,12,12,12,12,12,12,12,12
+	.byte	13,13,13,13,13,13,13,13,13,13,13,13,13,13,13,13,13,13,13,13,13,13,13,13,13,13,13
+	.byte	14,14,14,14,14,14,14,14,14,14,14,14,14,14,14,14,14,14,14,14,14,14,14,14,14,14,14,14,14
+	.byte	15,15,15,15,15,15,15,15,15,15,15,15,15,15,15,15,15,15,15,15,15,15,15,15,15,15,15,15,15,15,15
+	.size	root_of_top_byte,192
+
+/* No executable stack wanted (and ld warns without this note). */
+	.section .note.GNU-stack,"",@progbits
