@@ -46,15 +46,28 @@ int gt_fx_normalize(int64_t v[3], int64_t one, int32_t out[3]) {
       v[a] *= scale;
   }
 #else
-  while (m >= ((int64_t)1 << 30)) {
-    for (int a = 0; a < 3; a++)
-      v[a] /= 2;
-    m /= 2;
+  /* The same with the 68000's tools: the top bit found a byte, then a bit,
+   * at a time on 32-bit halves, then one shift of each component (a loop
+   * of one-bit 64-bit shifts cost up to 30 rounds of three) */
+  uint32_t mh = (uint32_t)((uint64_t)m >> 32), ml = (uint32_t)m;
+  int top = mh ? 32 : 0;
+  uint32_t x = mh ? mh : ml;
+  while (x >= 0x100u) {
+    x >>= 8;
+    top += 8;
   }
-  while (m < ((int64_t)1 << 29)) {
+  while (x > 1u) {
+    x >>= 1;
+    top++;
+  }
+  if (top > 29) {
+    unsigned sh = (unsigned)(top - 29);
     for (int a = 0; a < 3; a++)
-      v[a] *= 2;
-    m *= 2;
+      v[a] = v[a] < 0 ? -(int64_t)((uint64_t)-v[a] >> sh) : (int64_t)((uint64_t)v[a] >> sh);
+  } else if (top < 29) {
+    unsigned sh = (unsigned)(29 - top);
+    for (int a = 0; a < 3; a++) /* |v| < 2^29: a 32-bit shift, the sign kept */
+      v[a] = (int64_t)(int32_t)((uint32_t)(int32_t)v[a] << sh);
   }
 #endif
   /* |v| < 2^30 now: the squares are 32 x 32 products */

@@ -91,28 +91,28 @@ static inline gt_pos k_cell_lo(unsigned k, unsigned n) {
   return (gt_pos)(((uint32_t)k * GT_CUBE + n - 1) / n);
 }
 
-/* Smallest t >= 0 with o + floor(t*d/2^14) >= b, for d > 0 (exact). */
-static inline int64_t t_at_least(int64_t o, int32_t d, int64_t b) {
-  if (o >= b)
-    return 0;
-  return (((b - o) << 14) + d - 1) / d;
-}
-
-/* Smallest t >= 0 with o + floor(t*d/2^14) < b, for d < 0 (exact). */
-static inline int64_t t_below(int64_t o, int32_t d, int64_t b) {
-  if (o < b)
-    return 0;
-  return (((o - b) << 14) / (-d)) + 1;
-}
-
 /* The smallest t >= 0 at which the coordinate from o is past boundary b
- * moving up (d > 0: >= b) or down (d < 0: < b), exactly; 0 if it is past
- * already. */
+ * moving up (d > 0: o + floor(t d / 2^14) >= b) or down (d < 0: < b),
+ * exactly; 0 if it is past already. Up: ceil((b - o) 2^14 / d); down:
+ * floor((o - b) 2^14 / -d) + 1. A boundary at most 2^16 away (every
+ * crossing of a ray that starts in the cube) has a numerator below 2^31:
+ * a 32-bit division, two divu.w on the 68000 where the 64-bit one has its
+ * sign and width to handle too, for the same quotient. One copy, out of
+ * line: the volume exit and the octree walk both call it. */
+GT_NOINLINE_HELPER static int64_t cross_time(int64_t o, int32_t d, int64_t b) {
+  int64_t dist = d > 0 ? b - o : o - b;
+  if (d > 0 ? dist <= 0 : dist < 0)
+    return 0;
+  uint32_t ad = (uint32_t)(d > 0 ? d : -d), up = d > 0 ? ad - 1u : 0u;
+  if (dist <= GT_CUBE)
+    return (int64_t)((((uint32_t)dist << 14) + up) / ad) + (d < 0);
+  return ((dist << 14) + up) / ad + (d < 0);
+}
 static inline gt_wide k_cross_up(gt_wide o, gt_kint d, gt_wide b) {
-  return t_at_least(o, d, b);
+  return cross_time(o, d, b);
 }
 static inline gt_wide k_cross_down(gt_wide o, gt_kint d, gt_wide b) {
-  return t_below(o, d, b);
+  return cross_time(o, d, b);
 }
 /* The crossings are never negative here. */
 static inline gt_wide k_nonneg(gt_wide t) {
