@@ -4,94 +4,94 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 220417 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 220260 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 27e83fd-dirty:
+ * firmware 0aab3e2:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20;
- * How well this table (integers) predicts the measured cycles: R^2 = 0.8852
- * over the steps, all steps together -2.71%; a node's busy cycles, largest
+ * How well this table (integers) predicts the measured cycles: R^2 = 0.9034
+ * over the steps, all steps together -1.96%; a node's busy cycles, largest
  * and mean |error| over the 104 nodes of the runs:
- *   frame (START to the end)     9.1%    2.2%
- *   set-up                     104.2%   22.7%
+ *   frame (START to the end)     5.8%    2.0%
+ *   set-up                      89.2%   22.0%
  *   read-back                   10.2%    3.0%
- *   whole render                47.6%    3.9%
+ *   whole render                38.0%    3.2%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             47432     197590    +0.5%    25.1%
- *   ray, hit               16162     406743    -2.3%    49.4%
- *   host SETUP_END           104   45077183   -11.0%   113.1%
- *   ray, miss              22282     136999    -0.6%    27.7%
- *   eye ray                12424      63907    +0.1%     6.2%
- *   return absorbed        39123       9212    -0.6%    48.3%
- *   forward                 9834      19163    -0.2%    37.9%
- *   return passed on       10107      18611    -0.0%    42.9%
- *   step idle              50407       3080    +2.3%    39.1%
- *   host SURFACE             684     178003   -19.7%   282.1%
- *   set-up record            438     174815   -17.3%   270.3%
- *   step blocked            8315       6750   -37.8%    59.8%
+ *   shadow ray             47375     153206    +0.4%    23.0%
+ *   ray, hit               16181     296468    -1.5%    35.9%
+ *   host SETUP_END           104   27335794    -9.6%    96.3%
+ *   ray, miss              22300     109355    -0.5%    26.4%
+ *   eye ray                12424      50896    +0.2%     6.8%
+ *   return absorbed        39116       9204    -0.6%    35.1%
+ *   forward                 9794      19165    -0.2%    39.0%
+ *   return passed on       10113      18518    -0.0%    24.7%
+ *   step idle              50311       3079    +2.4%    39.1%
+ *   host SURFACE             684     106303   -12.4%   206.2%
+ *   step blocked            8322       6693   -38.0%    59.8%
+ *   set-up record            451     108789   -12.1%   194.2%
  *   read-back answer        1092      20463    +0.4%    10.0%
- *   wait records checked     973      19480    -7.7%    49.4%
- *   host START               104      81029   -20.9%    31.9%
- *   host CONFIG              104      72547   -90.4%    90.9%
- *   host COUNTERS_REQ        104      21312    -4.2%     4.7%
- *   host PIXELS_REQ          104      21165    -2.1%    11.8%
- *   host LIGHT               286       5066   +18.6%    19.4%
- *   host MATERIAL            234       3944   +45.4%    46.6%
- *   host CAMERA              104       6516   +61.0%    61.9%
+ *   wait records checked     953      19099    -7.5%    53.0%
+ *   host CONFIG              104      72547   -90.9%    91.4%
+ *   host START               104      67905   -24.8%    37.5%
+ *   host COUNTERS_REQ        104      21312    -4.3%     4.8%
+ *   host PIXELS_REQ          104      21165    -2.1%    12.0%
+ *   host LIGHT               286       5066   +12.8%    13.6%
+ *   host MATERIAL            234       3944   +38.7%    39.9%
+ *   host CAMERA              104       6516   +49.5%    50.3%
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 27e83fd-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 0aab3e2)",
     .hz = 10000000u,
     .per =
         {
-            3150,   /* steps */
-            0,      /* host_msgs */
-            136,    /* host_bytes */
-            391,    /* answers */
-            178,    /* answer_bytes */
-            15002,  /* records */
-            207,    /* record_bytes */
-            3162,   /* records_on */
-            42673,  /* stored */
-            5195,   /* indexed */
-            1154,   /* rx_packets */
-            6811,   /* tx_packets */
-            3650,   /* self_packets */
-            17320,  /* ray_plans */
-            21703,  /* shadow_plans */
-            2633,   /* forwards */
-            14292,  /* tests_sphere */
-            8385,   /* tests_polygon */
-            35,     /* poly_verts */
-            161887, /* tests_cone */
-            12934,  /* oct_cells */
-            59018,  /* hits */
-            27212,  /* children */
-            722,    /* return_plans */
-            4354,   /* absorbed */
-            51899,  /* eye_rays */
-            5297,   /* plan_checks */
-            5445,   /* plans_blocked */
-            1249,   /* pixels_sent */
-            2261,   /* escapes */
-            9381,   /* box_tests */
-            53831,  /* box_polys */
-            2604,   /* box_tris */
-            55,     /* selfq_moves */
-            2041,   /* fan_tests */
-            1071,   /* fan_verts */
-            1478,   /* wait_checks */
-            0,      /* scanned */
-            82,     /* wait_moves */
-            177,    /* wait_memo */
-            2685,   /* wait_rescans */
-            205,    /* wait_finds */
+            3152,  /* steps */
+            0,     /* host_msgs */
+            122,   /* host_bytes */
+            389,   /* answers */
+            178,   /* answer_bytes */
+            13746, /* records */
+            180,   /* record_bytes */
+            3636,  /* records_on */
+            24641, /* stored */
+            5513,  /* indexed */
+            1098,  /* rx_packets */
+            6822,  /* tx_packets */
+            3596,  /* self_packets */
+            16465, /* ray_plans */
+            18305, /* shadow_plans */
+            2640,  /* forwards */
+            7497,  /* tests_sphere */
+            6402,  /* tests_polygon */
+            24,    /* poly_verts */
+            92081, /* tests_cone */
+            10863, /* oct_cells */
+            36789, /* hits */
+            17239, /* children */
+            804,   /* return_plans */
+            4300,  /* absorbed */
+            38958, /* eye_rays */
+            5267,  /* plan_checks */
+            5487,  /* plans_blocked */
+            1249,  /* pixels_sent */
+            1849,  /* escapes */
+            6491,  /* box_tests */
+            29166, /* box_polys */
+            1858,  /* box_tris */
+            57,    /* selfq_moves */
+            1547,  /* fan_tests */
+            1062,  /* fan_verts */
+            1515,  /* wait_checks */
+            0,     /* scanned */
+            81,    /* wait_moves */
+            178,   /* wait_memo */
+            2573,  /* wait_rescans */
+            182,   /* wait_finds */
         },
 };

@@ -36,10 +36,10 @@ int32_t __divsi3(int32_t a, int32_t b);
 int32_t __modsi3(int32_t a, int32_t b);
 uint32_t __udivsi3(uint32_t a, uint32_t b);
 uint32_t __umodsi3(uint32_t a, uint32_t b);
-int64_t __divdi3(int64_t a, int64_t b);
-int64_t __moddi3(int64_t a, int64_t b);
-uint64_t __udivdi3(uint64_t a, uint64_t b);
-uint64_t __umoddi3(uint64_t a, uint64_t b);
+/* Every case of the 64-bit unsigned division: mulsi3.S's __udivdi3,
+ * __umoddi3, __divdi3 and __moddi3 take the divisors of 17 to 32 bits
+ * themselves and call this for the rest. */
+uint64_t __gt_udivmod64(uint64_t n, uint64_t d, uint64_t *rem);
 int64_t __ashldi3(int64_t a, int n);
 int64_t __ashrdi3(int64_t a, int n);
 int64_t __lshrdi3(int64_t a, int n);
@@ -140,61 +140,8 @@ static uint32_t udivmod32(uint32_t n, uint32_t d, uint32_t *rem) {
   }
 }
 
-/* 64/32 unsigned division for a divisor of 17 to 32 bits: Knuth's
- * algorithm D (TAOCP vol. 2, 4.3.1) in base 2^16, so that every step is
- * one divu.w and two mulu.w. The divisor d is shifted until its bit 31 is
- * set (n with it: 96 bits, of which the top 32 are below 2^15 and so
- * below d). Then each 16-bit digit of n, from the top, is brought down
- * next to the remainder R (< d); the quotient digit is estimated from R's
- * top digits divided by d's top digit (divu.w), and corrected with d's low
- * digit, which with a two-digit divisor makes it exact (at most two
- * corrections); R * 2^16 + digit - qhat d is then below d, so it is
- * computed modulo 2^32. The kernels' usual division, 48 by 29 bits, has
- * three digits to find where the restoring loop this replaced had 20
- * bits. */
-static uint64_t udivmod64_32(uint64_t n, uint32_t d, uint64_t *rem) {
-  unsigned shift = 0;
-  while (!(d & 0x80000000u)) {
-    d <<= 1;
-    shift++;
-  }
-  uint32_t nh = (uint32_t)(n >> 32), nl = (uint32_t)n;
-  uint32_t r = shift ? nh >> (32 - shift) : 0; /* < 2^15 <= d */
-  if (shift) {
-    nh = (nh << shift) | (nl >> (32 - shift));
-    nl <<= shift;
-  }
-  uint32_t vtop = d >> 16, vlow = d & 0xffffu, qh = 0, ql = 0;
-  const uint32_t digit[4] = {nh >> 16, nh & 0xffffu, nl >> 16, nl & 0xffffu};
-  for (unsigned i = 0; i < 4; i++) {
-    uint32_t qhat, rhat;
-    if (r < 0x10000u && ((r << 16) | digit[i]) < d) {
-      qhat = 0; /* R * 2^16 + digit fits 32 bits and is below d */
-      r = (r << 16) | digit[i];
-    } else {
-      if ((r >> 16) >= vtop) { /* the estimate would not fit a digit */
-        qhat = 0xffffu;
-        rhat = r - (vtop << 16) + vtop; /* r - 0xffff vtop */
-      } else {
-        uint32_t x = divu16(r, (uint16_t)vtop);
-        qhat = x & 0xffffu;
-        rhat = x >> 16;
-      }
-      while (rhat <= 0xffffu && mulu16(qhat, vlow) > ((rhat << 16) | digit[i])) {
-        qhat--;
-        rhat += vtop;
-      }
-      r = ((r << 16) | digit[i]) - mulu16(qhat, vlow) - (mulu16(qhat, vtop) << 16);
-    }
-    qh = (qh << 16) | (ql >> 16);
-    ql = (ql << 16) | qhat;
-  }
-  *rem = r >> shift;
-  return ((uint64_t)qh << 32) | ql;
-}
-
 /* 64/64 unsigned division, quotient returned, remainder in *rem. */
-static uint64_t udivmod64(uint64_t n, uint64_t d, uint64_t *rem) {
+uint64_t __gt_udivmod64(uint64_t n, uint64_t d, uint64_t *rem) {
   uint32_t nh = (uint32_t)(n >> 32), dh = (uint32_t)(d >> 32), dl = (uint32_t)d;
   if (dh == 0) {
     if (nh == 0) { /* really a 32-bit division */
@@ -226,10 +173,9 @@ static uint64_t udivmod64(uint64_t n, uint64_t d, uint64_t *rem) {
     *rem = n;
     return 0;
   }
-  if (dh == 0)
-    return udivmod64_32(n, dl, rem);
-  /* A divisor of 33 bits or more (rare here): restoring division, one
-   * quotient bit per step, over the bit positions the quotient can
+  /* General case (a divisor of 33 bits or more, or of 17 to 32 bits when
+   * called other than through mulsi3.S's fast forms): restoring division,
+   * one quotient bit per step, over the bit positions the quotient can
    * occupy (the difference of the operand lengths), not all 64. */
   {
     unsigned shift = bitlen64(n) - bitlen64(d);
@@ -284,32 +230,6 @@ int32_t __modsi3(int32_t a, int32_t b) {
 /* 64-bit multiply and division                                     */
 
 /* __muldi3 is in gt_fx68k.S, with the kernels' products. */
-
-uint64_t __udivdi3(uint64_t a, uint64_t b) {
-  uint64_t r;
-  return udivmod64(a, b, &r);
-}
-
-uint64_t __umoddi3(uint64_t a, uint64_t b) {
-  uint64_t r;
-  udivmod64(a, b, &r);
-  return r;
-}
-
-int64_t __divdi3(int64_t a, int64_t b) {
-  uint64_t ua = a < 0 ? 0u - (uint64_t)a : (uint64_t)a;
-  uint64_t ub = b < 0 ? 0u - (uint64_t)b : (uint64_t)b;
-  uint64_t r, q = udivmod64(ua, ub, &r);
-  return (int64_t)((a < 0) != (b < 0) ? 0u - q : q);
-}
-
-int64_t __moddi3(int64_t a, int64_t b) {
-  uint64_t ua = a < 0 ? 0u - (uint64_t)a : (uint64_t)a;
-  uint64_t ub = b < 0 ? 0u - (uint64_t)b : (uint64_t)b;
-  uint64_t r;
-  udivmod64(ua, ub, &r);
-  return (int64_t)(a < 0 ? 0u - r : r);
-}
 
 /* ---------------------------------------------------------------- */
 /* 64-bit shifts. The firmware's own code gets them inline from gcc 12
