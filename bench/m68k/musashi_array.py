@@ -288,8 +288,14 @@ class Node:
 
 
 class Array:
-    def __init__(self, dims, image_dir, mailbox, max_depth, baud=BAUD, node_ram=131072, cost=None):
+    def __init__(self, dims, image_dir, mailbox, max_depth, baud=BAUD, node_ram=131072, cost=None,
+                 profile=0):
         self.dims, self.baud, self.node_ram = dims, baud, node_ram
+        # profile: if > 0, run in slices of that many cycles and charge each
+        # slice to the function the node is in at its end (a statistical
+        # profile of where the frame's cycles go, per function)
+        self.profile_slice, self.profile = profile, {}
+        self.prof_fns = None
         # cost: cycles per unit of each work counter. Given, a step is
         # charged what the table says of its counters instead of the cycles
         # it took: the simulator's clock, played on the real images.
@@ -319,6 +325,9 @@ class Array:
             links = [l for l in range(6)
                      if 0 <= cell[l // 2] + (1 if l & 1 else -1) < dims[l // 2]]
             sym = self._symbols(os.path.join(image_dir, "node-%d.sym" % k))
+            if profile and self.prof_fns is None:
+                self.prof_fns = self._functions(os.path.join(image_dir, "node-%d.sym" % k),
+                                                sym["__image_start"])
             if sym["__image_start"] != WINDOW * (k + 1):
                 raise RuntimeError("node-%d.sym: linked at %#x, not %#x" % (k, sym["__image_start"], WINDOW * (k + 1)))
             self.mem.w_block(sym["__image_start"], open(os.path.join(image_dir, "node-%d.bin" % k), "rb").read())
@@ -327,6 +336,27 @@ class Array:
             self._boot(node)
 
     # ---- the machine
+
+    @staticmethod
+    def _functions(path, base):
+        """(offsets from the image start, names) of the image's sized text
+        symbols, sorted: every node's image is the same code at its own
+        window, so one table serves all."""
+        fns = []
+        for line in open(path):
+            p = line.split()
+            if len(p) == 4 and p[2] in "tTwW":
+                fns.append((int(p[0], 16) - base, p[3]))
+        fns.sort()
+        return [a for a, _ in fns], [n for _, n in fns]
+
+    def _charge(self, node, cycles):
+        import bisect
+        offs, names = self.prof_fns
+        off = self.cpu.r_pc() - node.sym["__image_start"]
+        i = bisect.bisect_right(offs, off) - 1
+        name = names[i] if i >= 0 else "(outside the image)"
+        self.profile[name] = self.profile.get(name, 0) + cycles
 
     @staticmethod
     def _symbols(path):
@@ -365,8 +395,10 @@ class Array:
         self.cpu.set_cpu_context(node.ctx)
         cycles = 0
         while self.call is None:
-            er = self.m.execute(1 << 30)
+            er = self.m.execute(self.profile_slice or (1 << 30))
             cycles += er.cycles
+            if self.profile_slice:
+                self._charge(node, er.cycles)
             if self.fault:
                 raise Fault(self.fault)
         node.ctx = self.cpu.get_cpu_context()
@@ -650,7 +682,7 @@ def classify(rec):
 
 
 def run_case(scene=None, array="2x2", size="32x32", trace=None, sim_png=None, work=None, image_dir=None,
-             baud=BAUD, gridtrace=None, steps=True, png_out=None, extra_args=(), cost=None):
+             baud=BAUD, gridtrace=None, steps=True, png_out=None, extra_args=(), cost=None, profile=0):
     """One cycle-exact render; returns the result as a dict (the --out JSON)."""
     dims = tuple(int(x) for x in array.split("x"))
     dims = dims + (1,) * (3 - len(dims)) if len(dims) > 1 else (dims[0], dims[0], dims[0])
@@ -668,7 +700,7 @@ def run_case(scene=None, array="2x2", size="32x32", trace=None, sim_png=None, wo
     script = host_script(trace, n)
     cfg = hl.decode_config(next(m for m in script[0][1][0] if m[0] == hl.H_CONFIG))
     wall = time.time()
-    arr = Array(dims, image_dir, cfg.mailbox, cfg.max_depth, baud, cost=cost)
+    arr = Array(dims, image_dir, cfg.mailbox, cfg.max_depth, baud, cost=cost, profile=profile)
     bounds = arr.render(script)
     wall = time.time() - wall
     # the picture, from the PIXELS messages the host got
@@ -706,6 +738,9 @@ def run_case(scene=None, array="2x2", size="32x32", trace=None, sim_png=None, wo
         "fields": FIELDS,
         "nodes": [],
     }
+    if profile:
+        out["profile"] = {"slice_cycles": profile,
+                          "cycles": dict(sorted(arr.profile.items(), key=lambda kv: -kv[1]))}
     for node in arr.nodes:
         tot = {k: sum(node.acc[p][k] for p in PHASES) for k in ("busy", "idle", "blocked")}
         line = {p: node.line[p] for p in PHASES}
@@ -735,11 +770,14 @@ def main():
     ap.add_argument("--no-steps", action="store_true", help="leave the per-step records out of the JSON")
     ap.add_argument("--png", help="write the picture the harness read back")
     ap.add_argument("--out", help="the JSON (default: stdout)")
+    ap.add_argument("--profile", type=int, default=0, metavar="CYCLES",
+                    help="sample the running function every CYCLES cycles (statistical; e.g. 997) "
+                         "and print where the cycles went")
     a = ap.parse_args()
     if not a.scene and not a.trace:
         ap.error("--scene or --trace")
     res = run_case(a.scene, a.array, a.size, a.trace, a.sim_png, a.work, a.images, a.baud, a.gridtrace,
-                   not a.no_steps, a.png)
+                   not a.no_steps, a.png, profile=a.profile)
     text = json.dumps(res, separators=(",", ":") if not a.no_steps else (", ", ": "))
     if a.out:
         with open(a.out, "w") as f:
@@ -753,6 +791,11 @@ def main():
               t["frame_cycles"], t["setup_cycles"], t["trace_cycles"], t["readback_cycles"],
               "identical" if im["same_pixels_messages"] and im["same_as_sim_png"] is not False else "DIFFERS",
               em["cycles"], em["wall_seconds"], em["cycles_per_second"] / 1e6, em["steps"]), file=sys.stderr)
+    if a.profile:
+        prof = res["profile"]["cycles"]
+        total = sum(prof.values())
+        for name, c in list(prof.items())[:25]:
+            print("%-32s %12d %5.1f%%" % (name, c, 100.0 * c / total), file=sys.stderr)
     return 0 if im["same_pixels_messages"] and im["same_as_sim_png"] is not False else 1
 
 

@@ -34,8 +34,10 @@
 
 int32_t __divsi3(int32_t a, int32_t b);
 int32_t __modsi3(int32_t a, int32_t b);
-uint32_t __udivsi3(uint32_t a, uint32_t b);
-uint32_t __umodsi3(uint32_t a, uint32_t b);
+/* every case; mulsi3.S's __udivsi3 and __umodsi3 take 16-bit divisors
+ * themselves and call these for the rest */
+uint32_t __gt_udivsi3_c(uint32_t a, uint32_t b);
+uint32_t __gt_umodsi3_c(uint32_t a, uint32_t b);
 /* Every case of the 64-bit unsigned division: mulsi3.S's __udivdi3,
  * __umoddi3, __divdi3 and __moddi3 take the divisors of 17 to 32 bits
  * themselves and call this for the rest. */
@@ -197,12 +199,12 @@ uint64_t __gt_udivmod64(uint64_t n, uint64_t d, uint64_t *rem) {
 /* ---------------------------------------------------------------- */
 /* 32-bit division                                                  */
 
-uint32_t __udivsi3(uint32_t a, uint32_t b) {
+uint32_t __gt_udivsi3_c(uint32_t a, uint32_t b) {
   uint32_t r;
   return udivmod32(a, b, &r);
 }
 
-uint32_t __umodsi3(uint32_t a, uint32_t b) {
+uint32_t __gt_umodsi3_c(uint32_t a, uint32_t b) {
   uint32_t r;
   udivmod32(a, b, &r);
   return r;

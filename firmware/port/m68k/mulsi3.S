@@ -252,5 +252,68 @@ __moddi3:
 	.size	__divdi3,.-__divdi3
 	.size	__moddi3,.-__moddi3
 
+/* uint32_t __udivsi3(uint32_t n, uint32_t d), uint32_t __umodsi3(...):
+ * for a 16-bit divisor (the common case: cell boundaries, crossing times,
+ * pixel homes) one divu.w when n / d fits 16 bits, else long division in
+ * two 16-bit digits (the first remainder is below d, so the second digit
+ * fits too); a wider divisor goes to the C forms in libgcc68k.c. A zero
+ * divisor traps in divu.w, as a hardware divide would. */
+	.section .text.__gt_div32,"ax",@progbits
+	.globl	__udivsi3
+	.type	__udivsi3,@function
+	.even
+__udivsi3:
+	move.l	8(%sp),%d1
+	cmp.l	#0x10000,%d1
+	bcc.s	9f
+	move.l	4(%sp),%d0
+	swap	%d0
+	cmp.w	%d1,%d0
+	bcc.s	1f		| n's top half >= d: two digits
+	swap	%d0
+	divu.w	%d1,%d0
+	and.l	#0xffff,%d0
+	rts
+1:	moveq	#0,%d0
+	move.w	4(%sp),%d0
+	divu.w	%d1,%d0		| r1 : q1
+	move.l	%d0,%a0
+	move.w	6(%sp),%d0	| r1 : n's low half
+	divu.w	%d1,%d0		| r0 : q0
+	move.l	%a0,%d1
+	swap	%d1
+	move.w	%d0,%d1		| q1 : q0
+	move.l	%d1,%d0
+	rts
+9:	jmp	__gt_udivsi3_c
+	.size	__udivsi3,.-__udivsi3
+
+	.globl	__umodsi3
+	.type	__umodsi3,@function
+	.even
+__umodsi3:
+	move.l	8(%sp),%d1
+	cmp.l	#0x10000,%d1
+	bcc.s	9f
+	move.l	4(%sp),%d0
+	swap	%d0
+	cmp.w	%d1,%d0
+	bcc.s	1f
+	swap	%d0
+	divu.w	%d1,%d0
+	clr.w	%d0
+	swap	%d0
+	rts
+1:	moveq	#0,%d0
+	move.w	4(%sp),%d0
+	divu.w	%d1,%d0
+	move.w	6(%sp),%d0
+	divu.w	%d1,%d0
+	clr.w	%d0
+	swap	%d0
+	rts
+9:	jmp	__gt_umodsi3_c
+	.size	__umodsi3,.-__umodsi3
+
 /* No executable stack wanted (and ld warns without this note). */
 	.section .note.GNU-stack,"",@progbits
