@@ -23,6 +23,8 @@ t0=$(now)
 $GT render scenes/demo.nff -o "$T/r.png" --array 10x10 --size 128x128 --quiet --reference
 echo "demo 128x128 on 10x10, double-precision reference: $(elapsed "$t0") s wall"
 
+bash bench/fixed_vs_double.sh
+
 bash bench/tachyon.sh
 
 bash bench/wall_bound.sh
