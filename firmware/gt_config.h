@@ -38,7 +38,8 @@
 /* GT_M68K_KERNELS: 1 when the firmware is compiled for the 68000, whose
  * port (firmware/port/m68k) then supplies the hottest arithmetic in forms
  * shaped for its instruction set, in assembly (gt_fx68k.S): gt_fx_mul,
- * gt_fx_dot3, and gt_isqrt64 by Zimmermann's method on divu.w and mulu.w.
+ * gt_fx_dot3, gt_isqrt64 by Zimmermann's method on divu.w and mulu.w, and
+ * gt_point_at on 16 x 16 products.
  * The C forms here stay the portable reference; the two
  * give the same results bit for bit (tests/integration/
  * test_m68k_helpers.sh, 10^6 random cases each under qemu-m68k).

@@ -5,6 +5,8 @@
  * gt_cone_fx.c and gt_cone_ref.c. Contracts: gt_geom.h; formats, ranges and
  * error bounds: docs/fixed-point.md.
  */
+#include <stddef.h>
+
 #include "gt_geom.h"
 #include "gt_kernel.h"
 
@@ -25,10 +27,19 @@ unsigned gt_tile_start(unsigned k, unsigned n, unsigned cells) {
 
 static int bounds_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
 
+/* In assembly on the 68000 (firmware/port/m68k/gt_fx68k.S), which reads
+ * the ray's origin and direction at these offsets. */
+#if GT_M68K_KERNELS
+typedef char gt_point_at_layout[offsetof(gt_ray, origin) == 8 && offsetof(gt_ray, dir) == 14 &&
+                                        sizeof(gt_coord) == 2 && sizeof(gt_dirc) == 2
+                                    ? 1
+                                    : -1];
+#else
 void gt_point_at(const gt_ray *r, gt_tval t, gt_pos p[3]) {
   for (int a = 0; a < 3; a++)
     p[a] = k_advance(r->origin[a], t, r->dir[a]);
 }
+#endif
 
 void gt_cell_of(const uint8_t dims[3], const gt_pos p[3], uint8_t cell[3]) {
   for (int a = 0; a < 3; a++)

@@ -45,6 +45,7 @@ enum {
   GT_OP_FXMUL,   /* gt_fx_mul: a, b int32 (sign-extended), (int64_t)a * b */
   GT_OP_FXDOT3,  /* gt_fx_dot3: a = a0:a1, b = b0:b1, c = a2:b2, sum mod 2^64 */
   GT_OP_ISQRT64, /* gt_isqrt64: a = x, b = 0, floor(sqrt(x)) */
+  GT_OP_POINTAT, /* gt_point_at: a = t:o0:o1, b = o2:d0:d1:d2 (16 bits each), p0:p1, then p2:0 */
   GT_OP_COUNT,   /* one past the last arithmetic op */
   GT_OP_END = 0xff
 };
@@ -62,6 +63,10 @@ static int gt_op_is_kernel(int op) {
 /* bytes of a third operand in the record (dot3's last components) */
 static int gt_op_extra(int op) {
   return op == GT_OP_FXDOT3 ? 8 : 0;
+}
+/* bytes of a second result (gt_point_at's third coordinate) */
+static int gt_op_extra_out(int op) {
+  return op == GT_OP_POINTAT ? 8 : 0;
 }
 
 #ifdef GT_HELPERS_GEN
@@ -223,6 +228,21 @@ static int emit(int op, uint64_t a, uint64_t b) {
     r = (uint64_t)(sx32(a >> 32) * sx32(b >> 32)) + (uint64_t)(sx32(a) * sx32(b)) +
         (uint64_t)(sx32(c >> 32) * sx32(c));
     break;
+  case GT_OP_POINTAT: {
+    /* o + floor(t d / 2^14), exactly, then to 32 bits as the C does */
+    int64_t t = sx32(a >> 32);
+    uint64_t p[3];
+    for (int k = 0; k < 3; k++) {
+      int64_t o = (int64_t)(k < 2 ? (a >> (16 * (1 - k))) & 0xffff : b >> 48);
+      int64_t d = (int16_t)(b >> (16 * (2 - k)));
+      int64_t x = t * d;
+      int64_t f = x >= 0 ? x / 16384 : -((-x + 16383) / 16384);
+      p[k] = (uint32_t)(o + f);
+    }
+    r = (p[0] << 32) | p[1];
+    c = p[2] << 32;
+    break;
+  }
   default: /* GT_OP_ISQRT64 */
     b = 0;
     r = host_isqrt(a);
@@ -234,6 +254,8 @@ static int emit(int op, uint64_t a, uint64_t b) {
   if (gt_op_extra(op))
     put_be(c, gt_op_extra(op));
   put_be(r, w);
+  if (gt_op_extra_out(op))
+    put_be(c, gt_op_extra_out(op));
   gt_records++;
   return 1;
 }
@@ -246,6 +268,19 @@ static void rnd_kernel_case(int op, uint64_t *a, uint64_t *b) {
   if (op == GT_OP_FXDOT3) {
     *a = (rnd_value(4) << 32) | rnd_value(4);
     *b = (rnd_value(4) << 32) | rnd_value(4);
+  } else if (op == GT_OP_POINTAT) {
+    /* distances of the kernels (0..2^20) mostly, any 32-bit value
+     * sometimes; coordinates; Q1.14 directions (and the int16 extremes) */
+    uint64_t t = rnd() % 4 ? rnd() % ((1u << 20) + 1) : rnd() & 0xffffffffu;
+    uint64_t d[3];
+    for (int k = 0; k < 3; k++) {
+      int64_t v = (int64_t)(rnd() % 32769) - 16384;
+      if (rnd() % 64 == 0)
+        v = rnd() & 1 ? 32767 : -32768;
+      d[k] = (uint64_t)v & 0xffff;
+    }
+    *a = (t << 32) | (rnd() & 0xffffffffu);
+    *b = ((rnd() & 0xffff) << 48) | (d[0] << 32) | (d[1] << 16) | d[2];
   } else if (op == GT_OP_ISQRT64) {
     uint64_t k = rnd() % 4, root = rnd_value(4);
     *a = k == 0 ? rnd_value(8) : root * root;
@@ -311,6 +346,14 @@ int64_t __lshrdi3(int64_t a, int n);
 int64_t gt_fx_mul(int32_t a, int32_t b);
 int64_t gt_fx_dot3(const int32_t a[3], const int32_t b[3]);
 uint32_t gt_isqrt64(uint64_t x);
+/* gt_point_at's ray: only origin (at 8) and dir (at 14) are read */
+struct gt_test_ray {
+  uint8_t kind, depth, light, route;
+  uint16_t px, py, origin[3];
+  int16_t dir[3];
+  uint8_t weight[3];
+};
+void gt_point_at(const struct gt_test_ray *r, int32_t t, int32_t p[3]);
 void *memcpy(void *restrict dst, const void *restrict src, size_t n);
 void *memmove(void *dst, const void *src, size_t n);
 void *memset(void *dst, int c, size_t n);
@@ -318,9 +361,9 @@ int memcmp(const void *a, const void *b, size_t n);
 
 /* Indexed by op: the helper each op exercises. */
 static const char *const gt_op_name[GT_OP_COUNT] = {
-    "",          "__mulsi3",  "__divsi3",  "__udivsi3",  "__modsi3",  "__umodsi3",
-    "__muldi3",  "__divdi3",  "__udivdi3", "__moddi3",   "__umoddi3", "__ashldi3",
-    "__lshrdi3", "__ashrdi3", "gt_fx_mul", "gt_fx_dot3", "gt_isqrt64"};
+    "",          "__mulsi3",  "__divsi3",  "__udivsi3",  "__modsi3",   "__umodsi3",
+    "__muldi3",  "__divdi3",  "__udivdi3", "__moddi3",   "__umoddi3",  "__ashldi3",
+    "__lshrdi3", "__ashrdi3", "gt_fx_mul", "gt_fx_dot3", "gt_isqrt64", "gt_point_at"};
 
 /* ---- output: a line buffer and hex numbers, no libc ---- */
 static char gt_out[256];
@@ -426,10 +469,26 @@ static void report_bad(int op, const char *how, uint64_t a, uint64_t b, uint64_t
 /* Computes a case twice: with the C operator (what the firmware does; for
  * the 64-bit shifts gcc expands it inline) and with a direct call of the
  * helper. Both must match the host. */
-static void run_case(int op, uint64_t a, uint64_t b, uint64_t c, uint64_t want) {
+static void run_case(int op, uint64_t a, uint64_t b, uint64_t c, uint64_t want, uint64_t want2) {
   uint32_t a32 = (uint32_t)a, b32 = (uint32_t)b;
   uint64_t op_r, call_r;
   switch (op) {
+  case GT_OP_POINTAT: { /* no operator: the call, all three coordinates */
+    struct gt_test_ray r = {0, 0, 0, 0, 0, 0, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    int32_t p[3];
+    r.origin[0] = (uint16_t)(a >> 16);
+    r.origin[1] = (uint16_t)a;
+    r.origin[2] = (uint16_t)(b >> 48);
+    r.dir[0] = (int16_t)(uint16_t)(b >> 32);
+    r.dir[1] = (int16_t)(uint16_t)(b >> 16);
+    r.dir[2] = (int16_t)(uint16_t)b;
+    gt_point_at(&r, (int32_t)(uint32_t)(a >> 32), p);
+    op_r = ((uint64_t)(uint32_t)p[0] << 32) | (uint32_t)p[1];
+    if (op_r == want && ((uint64_t)(uint32_t)p[2] << 32) != want2)
+      op_r = ~want; /* the third coordinate wrong: report the case */
+    call_r = op_r;
+    break;
+  }
   case GT_OP_FXMUL: /* the operator is __muldi3's (checked apart) */
     op_r = (uint64_t)((int64_t)(int32_t)a32 * (int32_t)b32);
     call_r = (uint64_t)gt_fx_mul((int32_t)a32, (int32_t)b32);
@@ -519,11 +578,12 @@ static long run_stream(void) {
     if (op < 1 || op >= GT_OP_COUNT)
       return -1;
     int w = gt_op_width(op);
-    uint64_t c = 0;
+    uint64_t c = 0, r2 = 0;
     if (!in_be(w, &a) || !in_be(gt_op_is_shift(op) ? 1 : w, &b) ||
-        (gt_op_extra(op) && !in_be(gt_op_extra(op), &c)) || !in_be(w, &r))
+        (gt_op_extra(op) && !in_be(gt_op_extra(op), &c)) || !in_be(w, &r) ||
+        (gt_op_extra_out(op) && !in_be(gt_op_extra_out(op), &r2)))
       return -1;
-    run_case(op, a, b, c, r);
+    run_case(op, a, b, c, r, r2);
     records++;
   }
 }

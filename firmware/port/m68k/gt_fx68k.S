@@ -5,7 +5,9 @@
  * as the portable reference, libgcc's __muldi3 (the low 64 bits of a
  * 64 x 64 product), which gcc calls for `*` on 64-bit values, and
  * gt_isqrt64 (the exact floor of a square root), whose portable form is
- * firmware/gt_isqrt.c's bit-by-bit one.
+ * firmware/gt_isqrt.c's bit-by-bit one, and gt_point_at (a ray's point
+ * at a distance: 16 x 16 products in place of 64-bit ones), whose C is
+ * in firmware/gt_geom.c.
  *
  * Why assembly: the C forms go through __muldi3, which gcc compiles from
  * C into calls of 16 x 16 helpers and 64-bit shuffling; a ray-sphere test
@@ -355,6 +357,54 @@ gt_isqrt64:
 	movem.l	(%sp)+,%d2-%d7
 	rts
 	.size	gt_isqrt64,.-gt_isqrt64
+
+/* void gt_point_at(const gt_ray *r, gt_tval t, gt_pos p[3]):
+ * p[a] = origin[a] + floor(t dir[a] / 2^14) (firmware/gt_geom.c's C
+ * computes it in 64 bits). With t = th 2^16 + tl (th = t >> 16, signed;
+ * tl its low 16 bits, unsigned) and th d 2^16 a multiple of 2^14,
+ *     floor(t d / 2^14) = 4 th d + floor(tl d / 2^14),
+ * one muls.w and one mulu.w per axis, exact (modulo 2^32, as the C's
+ * conversion to gt_pos) for every t. floor of a negative tl d: the
+ * magnitude rounded up and negated. gt_ray: origin at 8, dir at 14
+ * (checked in gt_geom.c). */
+	.section .text.gt_point_at,"ax",@progbits
+	.weak	gt_point_at
+	.type	gt_point_at,@function
+	.even
+gt_point_at:
+	movem.l	%d2-%d4,-(%sp)	| r at 16(%sp), t at 20, p at 24
+	move.l	16(%sp),%a0
+	move.l	24(%sp),%a1
+	move.l	20(%sp),%d2	| tl in the low word
+	move.l	%d2,%d3
+	swap	%d3		| th in the low word
+	addq.l	#8,%a0		| r->origin; r->dir 6 bytes on
+	moveq	#2,%d4
+1:	move.w	6(%a0),%d0	| d
+	move.w	%d3,%d1
+	muls.w	%d0,%d1
+	asl.l	#2,%d1		| 4 th d
+	tst.w	%d0
+	bpl.s	2f
+	neg.w	%d0
+	mulu.w	%d2,%d0		| tl |d|
+	add.l	#16383,%d0
+	lsr.l	#8,%d0
+	lsr.l	#6,%d0
+	sub.l	%d0,%d1
+	bra.s	3f
+2:	mulu.w	%d2,%d0		| tl d
+	lsr.l	#8,%d0
+	lsr.l	#6,%d0
+	add.l	%d0,%d1
+3:	moveq	#0,%d0
+	move.w	(%a0)+,%d0	| origin[a]
+	add.l	%d0,%d1
+	move.l	%d1,(%a1)+
+	dbra	%d4,1b
+	movem.l	(%sp)+,%d2-%d4
+	rts
+	.size	gt_point_at,.-gt_point_at
 
 /* floor(sqrt(t)) for the normalised top byte t = 64..255 */
 	.section .rodata.gt_fx68k,"a",@progbits
