@@ -4,94 +4,94 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 220260 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 220173 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 0aab3e2:
+ * firmware 70a3399-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20;
- * How well this table (integers) predicts the measured cycles: R^2 = 0.9034
- * over the steps, all steps together -1.96%; a node's busy cycles, largest
+ * How well this table (integers) predicts the measured cycles: R^2 = 0.9033
+ * over the steps, all steps together -2.11%; a node's busy cycles, largest
  * and mean |error| over the 104 nodes of the runs:
  *   frame (START to the end)     5.8%    2.0%
- *   set-up                      89.2%   22.0%
+ *   set-up                      89.3%   21.9%
  *   read-back                   10.2%    3.0%
- *   whole render                38.0%    3.2%
+ *   whole render                40.2%    3.3%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             47375     153206    +0.4%    23.0%
- *   ray, hit               16181     296468    -1.5%    35.9%
- *   host SETUP_END           104   27335794    -9.6%    96.3%
- *   ray, miss              22300     109355    -0.5%    26.4%
- *   eye ray                12424      50896    +0.2%     6.8%
- *   return absorbed        39116       9204    -0.6%    35.1%
- *   forward                 9794      19165    -0.2%    39.0%
- *   return passed on       10113      18518    -0.0%    24.7%
- *   step idle              50311       3079    +2.4%    39.1%
- *   host SURFACE             684     106303   -12.4%   206.2%
- *   step blocked            8322       6693   -38.0%    59.8%
- *   set-up record            451     108789   -12.1%   194.2%
+ *   shadow ray             47452     139002    +0.4%    22.7%
+ *   ray, hit               16124     263464    -1.7%    35.5%
+ *   host SETUP_END           104   27324937    -9.5%    96.3%
+ *   ray, miss              22286      93874    -0.3%    26.4%
+ *   eye ray                12424      45647    +0.1%     9.2%
+ *   return absorbed        39121       8688    -0.7%    38.6%
+ *   forward                 9764      19137    -0.3%    32.0%
+ *   return passed on       10110      17512    -0.1%    27.3%
+ *   step idle              50346       3078    +2.3%    39.0%
+ *   host SURFACE             684     104647   -13.3%   217.4%
+ *   step blocked            8243       6656   -38.5%    59.6%
+ *   set-up record            451     106936   -12.7%   203.9%
  *   read-back answer        1092      20463    +0.4%    10.0%
- *   wait records checked     953      19099    -7.5%    53.0%
- *   host CONFIG              104      72547   -90.9%    91.4%
- *   host START               104      67905   -24.8%    37.5%
+ *   wait records checked     932      19169    -7.9%    52.3%
+ *   host CONFIG              104      71447   -90.8%    91.2%
+ *   host START               104      62666   -26.9%    40.5%
  *   host COUNTERS_REQ        104      21312    -4.3%     4.8%
  *   host PIXELS_REQ          104      21165    -2.1%    12.0%
- *   host LIGHT               286       5066   +12.8%    13.6%
- *   host MATERIAL            234       3944   +38.7%    39.9%
- *   host CAMERA              104       6516   +49.5%    50.3%
+ *   host LIGHT               286       5066   +13.2%    13.9%
+ *   host MATERIAL            234       3944   +39.1%    40.3%
+ *   host CAMERA              104       6516   +50.3%    51.1%
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 0aab3e2)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 70a3399-dirty)",
     .hz = 10000000u,
     .per =
         {
-            3152,  /* steps */
+            3150,  /* steps */
             0,     /* host_msgs */
-            122,   /* host_bytes */
-            389,   /* answers */
+            123,   /* host_bytes */
+            391,   /* answers */
             178,   /* answer_bytes */
-            13746, /* records */
-            180,   /* record_bytes */
-            3636,  /* records_on */
-            24641, /* stored */
-            5513,  /* indexed */
-            1098,  /* rx_packets */
-            6822,  /* tx_packets */
-            3596,  /* self_packets */
-            16465, /* ray_plans */
-            18305, /* shadow_plans */
-            2640,  /* forwards */
-            7497,  /* tests_sphere */
-            6402,  /* tests_polygon */
+            11682, /* records */
+            187,   /* record_bytes */
+            3609,  /* records_on */
+            23965, /* stored */
+            5230,  /* indexed */
+            1052,  /* rx_packets */
+            6830,  /* tx_packets */
+            3649,  /* self_packets */
+            14735, /* ray_plans */
+            17395, /* shadow_plans */
+            3280,  /* forwards */
+            7396,  /* tests_sphere */
+            5240,  /* tests_polygon */
             24,    /* poly_verts */
-            92081, /* tests_cone */
-            10863, /* oct_cells */
-            36789, /* hits */
-            17239, /* children */
-            804,   /* return_plans */
-            4300,  /* absorbed */
-            38958, /* eye_rays */
-            5267,  /* plan_checks */
-            5487,  /* plans_blocked */
+            88561, /* tests_cone */
+            7700,  /* oct_cells */
+            28338, /* hits */
+            15875, /* children */
+            468,   /* return_plans */
+            4138,  /* absorbed */
+            34300, /* eye_rays */
+            4613,  /* plan_checks */
+            5537,  /* plans_blocked */
             1249,  /* pixels_sent */
-            1849,  /* escapes */
-            6491,  /* box_tests */
-            29166, /* box_polys */
-            1858,  /* box_tris */
-            57,    /* selfq_moves */
-            1547,  /* fan_tests */
-            1062,  /* fan_verts */
-            1515,  /* wait_checks */
+            556,   /* escapes */
+            6098,  /* box_tests */
+            29594, /* box_polys */
+            1857,  /* box_tris */
+            59,    /* selfq_moves */
+            0,     /* fan_tests */
+            1051,  /* fan_verts */
+            1495,  /* wait_checks */
             0,     /* scanned */
-            81,    /* wait_moves */
-            178,   /* wait_memo */
-            2573,  /* wait_rescans */
+            80,    /* wait_moves */
+            177,   /* wait_memo */
+            2571,  /* wait_rescans */
             182,   /* wait_finds */
         },
 };
