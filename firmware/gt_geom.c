@@ -129,9 +129,9 @@ int gt_hit_sphere(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t
     oc[i] = (gt_kint)r->origin[i] - s->center[i];
     d[i] = r->dir[i];
   }
-  gt_wide bd = k_dot3(oc, d);
+  gt_wide bd = k_sphere_bd(oc, d);
   gt_wide a = k_dir_norm2(d);
-  gt_wide cc = k_dot3(oc, oc) - k_mul(s->radius, s->radius);
+  gt_wide cc = k_sphere_cc(oc, s->radius);
   if (cc > 0 && bd > 0)
     return 0; /* origin outside and moving away */
   gt_wide disc = bd * bd - a * cc;

@@ -53,6 +53,19 @@ static inline int gt_fx_t_in_range(int64_t t, gt_tval tmin) {
 int gt_fx_t_in_range(int64_t t, gt_tval tmin);
 #endif
 
+/* 16 x 16 -> 32-bit products: one mulu.w or muls.w on the 68000 (its
+ * port's gt_fx_m68k.h), plain C elsewhere. */
+#if GT_M68K_KERNELS
+#include "gt_fx_m68k.h"
+#else
+static inline uint32_t k_mulu16(uint16_t a, uint16_t b) {
+  return (uint32_t)a * b;
+}
+static inline int32_t k_muls16(int16_t a, int16_t b) {
+  return (int32_t)a * b;
+}
+#endif
+
 static inline gt_wide k_mul(gt_kint a, gt_kint b) {
   return gt_fx_mul(a, b);
 }
@@ -161,9 +174,33 @@ static inline gt_tval k_distance(gt_wide sq) {
 }
 
 /* Sphere: |d|^2 (Q28, about 2^28: d is not exactly unit), and the root
- * x / a in array units. */
+ * x / a in array units. Each d_a is a Q1.14 component (|d_a| <= 2^14):
+ * three muls.w, below 2^30 in all. */
 static inline gt_wide k_dir_norm2(const gt_kint d[3]) {
-  return k_dot3(d, d);
+  return k_muls16((int16_t)d[0], (int16_t)d[0]) + k_muls16((int16_t)d[1], (int16_t)d[1]) +
+         k_muls16((int16_t)d[2], (int16_t)d[2]);
+}
+/* oc . d, oc = origin - centre (|oc_a| < 2^16) and d Q1.14 (|d_a| <= 2^14):
+ * each product one mulu.w of the magnitudes, below 2^30; the sum, and every
+ * partial sum, is at most |oc| |d| < 65535 sqrt(3) (2^14 + 1) < 2^31, so it
+ * is exact in 32 bits (the same value as the 64-bit dot product). */
+static inline gt_wide k_sphere_bd(const gt_kint oc[3], const gt_kint d[3]) {
+  int32_t s = 0;
+  for (int a = 0; a < 3; a++) {
+    int32_t p = (int32_t)k_mulu16((uint16_t)(oc[a] < 0 ? -oc[a] : oc[a]),
+                                  (uint16_t)(d[a] < 0 ? -d[a] : d[a]));
+    s += (oc[a] < 0) != (d[a] < 0) ? -p : p;
+  }
+  return s;
+}
+/* |oc|^2 - r^2: each square a mulu.w (|oc_a|, r < 2^16), summed in 64 bits */
+static inline gt_wide k_sphere_cc(const gt_kint oc[3], gt_coord radius) {
+  uint64_t s = 0;
+  for (int a = 0; a < 3; a++) {
+    uint16_t m = (uint16_t)(oc[a] < 0 ? -oc[a] : oc[a]);
+    s += k_mulu16(m, m);
+  }
+  return (int64_t)s - (int64_t)k_mulu16(radius, radius);
 }
 static inline gt_wide k_root(gt_wide x, gt_wide a) {
   return (x * GT_DIR_ONE) / a;
@@ -174,8 +211,16 @@ static inline gt_wide k_root(gt_wide x, gt_wide a) {
 static inline gt_kdot k_plane_den(const gt_dirc n[3], const gt_dirc d[3]) {
   return (int32_t)n[0] * d[0] + (int32_t)n[1] * d[1] + (int32_t)n[2] * d[2];
 }
+/* |n_a| <= 2^14 and o_a < 2^16: each product one mulu.w of the
+ * magnitudes; the sum, and every partial sum, is at most |n| |o| <
+ * (2^14 + 1) 65535 sqrt(3) < 2^31: exact in 32 bits. */
 static inline gt_wide k_dot_coord(const gt_dirc n[3], const gt_coord o[3]) {
-  return k_mul(n[0], o[0]) + k_mul(n[1], o[1]) + k_mul(n[2], o[2]);
+  int32_t s = 0;
+  for (int a = 0; a < 3; a++) {
+    int32_t p = (int32_t)k_mulu16((uint16_t)(n[a] < 0 ? -n[a] : n[a]), o[a]);
+    s += n[a] < 0 ? -p : p;
+  }
+  return s;
 }
 static inline gt_wide k_plane_t(gt_wide num, gt_kdot den) {
   return (num * GT_DIR_ONE) / den;

@@ -114,6 +114,12 @@ static inline gt_wide k_dir_norm2(const gt_kint d[3]) {
   (void)d;
   return 1;
 }
+static inline gt_wide k_sphere_bd(const gt_kint oc[3], const gt_kint d[3]) {
+  return k_dot3(oc, d);
+}
+static inline gt_wide k_sphere_cc(const gt_kint oc[3], gt_coord radius) {
+  return k_dot3(oc, oc) - k_mul(radius, radius);
+}
 static inline gt_wide k_root(gt_wide x, gt_wide a) {
   (void)a;
   return x;

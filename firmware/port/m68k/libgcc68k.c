@@ -70,38 +70,6 @@ static inline uint32_t mulu16(uint32_t a, uint32_t b) {
   return a;
 }
 
-/* Number of significant bits (0 for 0) without __clzsi2: a binary
- * search, five compare-and-shift steps. */
-static unsigned bitlen32(uint32_t x) {
-  unsigned n = 0;
-  if (x >= 0x10000u) {
-    x >>= 16;
-    n += 16;
-  }
-  if (x >= 0x100u) {
-    x >>= 8;
-    n += 8;
-  }
-  if (x >= 0x10u) {
-    x >>= 4;
-    n += 4;
-  }
-  if (x >= 0x4u) {
-    x >>= 2;
-    n += 2;
-  }
-  if (x >= 0x2u) {
-    x >>= 1;
-    n += 1;
-  }
-  return n + (unsigned)x;
-}
-
-static unsigned bitlen64(uint64_t x) {
-  uint32_t hi = (uint32_t)(x >> 32);
-  return hi ? 32 + bitlen32(hi) : bitlen32((uint32_t)x);
-}
-
 /* 32/32 unsigned division, quotient returned, remainder in *rem. */
 static uint32_t udivmod32(uint32_t n, uint32_t d, uint32_t *rem) {
   if (d <= 0xffffu) {
@@ -180,9 +148,14 @@ uint64_t __gt_udivmod64(uint64_t n, uint64_t d, uint64_t *rem) {
    * one quotient bit per step, over the bit positions the quotient can
    * occupy (the difference of the operand lengths), not all 64. */
   {
-    unsigned shift = bitlen64(n) - bitlen64(d);
+    /* d's top bit brought up to n's (n >= d here): d << shift <= n and
+     * n < d << (shift + 1) */
+    unsigned shift = 0;
+    while (!(d >> 63) && (d << 1) <= n) {
+      d <<= 1;
+      shift++;
+    }
     uint64_t q = 0;
-    d <<= shift;
     for (unsigned i = 0; i <= shift; i++) {
       q <<= 1;
       if (n >= d) {
