@@ -64,6 +64,10 @@ static inline uint32_t k_mulu16(uint16_t a, uint16_t b) {
 static inline int32_t k_muls16(int16_t a, int16_t b) {
   return (int32_t)a * b;
 }
+/* n / d for a quotient known to fit 16 bits */
+static inline uint32_t k_divu16(uint32_t n, uint16_t d) {
+  return n / d;
+}
 #endif
 
 static inline gt_wide k_mul(gt_kint a, gt_kint b) {
