@@ -59,6 +59,38 @@ GT_NOINLINE static gt_wide slab_t(gt_wide o, gt_kint d, unsigned k, unsigned n, 
   return k_nonneg(k_cross_down(o, d, gt_cell_lo(k + (unsigned)!far, n)));
 }
 
+#if !GT_REFERENCE
+/* The fixed build's: the ray's origin is a stored coordinate (0..65535)
+ * and a face b in [0, 65536], so the crossing of k_cross_up/k_cross_down
+ * (moving up: ceil((b - o) 2^14 / d); down: floor((o - b) 2^14 / -d) + 1)
+ * has a numerator below 2^31 and a divisor of at most 2^14: the same
+ * quotient in 32-bit arithmetic (on the 68000 a 16-bit-divisor __udivsi3,
+ * where the general form passed 64-bit values through two calls and
+ * compared 64-bit times). */
+GT_NOINLINE static uint32_t face_time(uint32_t o, int32_t d, uint32_t b) {
+  if (d > 0)
+    return o >= b ? 0u : (((b - o) << 14) + (uint32_t)d - 1u) / (uint32_t)d;
+  return o < b ? 0u : (((o - b) << 14) / (uint32_t)-d) + 1u;
+}
+
+gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3],
+                     int8_t step[3]) {
+  uint32_t ta[3], best = (uint32_t)GT_K_NEVER;
+  for (int a = 0; a < 3; a++) {
+    int32_t d = r->dir[a];
+    uint32_t t = (uint32_t)GT_K_NEVER;
+    if (d)
+      t = face_time(r->origin[a], d, (uint32_t)gt_cell_lo(cell[a] + (d > 0), dims[a]));
+    ta[a] = t;
+    if (t < best)
+      best = t;
+  }
+  for (int a = 0; a < 3; a++)
+    step[a] =
+        (int8_t)(ta[a] == best && best != (uint32_t)GT_K_NEVER ? (r->dir[a] > 0 ? 1 : -1) : 0);
+  return (gt_tval)best;
+}
+#else
 gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3],
                      int8_t step[3]) {
   gt_wide ta[3];
@@ -73,30 +105,25 @@ gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[
     step[a] = (int8_t)(ta[a] == best && best != GT_K_NEVER ? (r->dir[a] > 0 ? 1 : -1) : 0);
   return k_tval(best);
 }
+#endif
 
 gt_tval gt_box_exit(const gt_ray *r, const gt_pos lo[3], const gt_pos hi[3]) {
-#if GT_HOST_FAST && !GT_REFERENCE
-  /* The host's form for a box in the cube (every octree leaf): there the
-   * crossings of k_cross_up and k_cross_down have numerators below 2^31
-   * (a boundary at most 2^16 from the origin, times 2^14) and positive
-   * divisors, so 32-bit unsigned divisions give the same quotients, and
-   * cost less than 64-bit ones. */
-  if (lo[0] >= 0 && lo[1] >= 0 && lo[2] >= 0 && hi[0] <= GT_CUBE && hi[1] <= GT_CUBE &&
-      hi[2] <= GT_CUBE) {
-    uint32_t best32 = (uint32_t)GT_K_NEVER;
-    for (int a = 0; a < 3; a++) {
-      int32_t d = r->dir[a], o = r->origin[a];
-      uint32_t ta = (uint32_t)GT_K_NEVER;
-      if (d > 0)
-        ta = o >= hi[a] ? 0u : (((uint32_t)(hi[a] - o) << 14) + (uint32_t)d - 1u) / (uint32_t)d;
-      else if (d < 0)
-        ta = o < lo[a] ? 0u : (((uint32_t)(o - lo[a]) << 14) / (uint32_t)-d) + 1u;
-      if (ta < best32)
-        best32 = ta;
-    }
-    return (gt_tval)best32;
+#if !GT_REFERENCE
+  /* A face in [0, 65536] (every octree leaf's) by face_time's 32-bit
+   * division; any other by the general crossing; the same times. */
+  uint32_t best = (uint32_t)GT_K_NEVER;
+  for (int a = 0; a < 3; a++) {
+    int32_t d = r->dir[a];
+    if (!d)
+      continue;
+    gt_pos b = d > 0 ? hi[a] : lo[a];
+    uint32_t t = b >= 0 && b <= GT_CUBE ? face_time(r->origin[a], d, (uint32_t)b)
+                                        : (uint32_t)k_tval(cross_time(r->origin[a], d, b));
+    if (t < best)
+      best = t;
   }
-#endif
+  return (gt_tval)best;
+#else
   gt_wide best = GT_K_NEVER;
   for (int a = 0; a < 3; a++) {
     gt_kint d = r->dir[a];
@@ -107,6 +134,7 @@ gt_tval gt_box_exit(const gt_ray *r, const gt_pos lo[3], const gt_pos hi[3]) {
       best = ta;
   }
   return k_leaf_exit(best);
+#endif
 }
 
 gt_tval gt_cell_enter(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3]) {

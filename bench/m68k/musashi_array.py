@@ -357,6 +357,9 @@ class Array:
         i = bisect.bisect_right(offs, off) - 1
         name = names[i] if i >= 0 else "(outside the image)"
         self.profile[name] = self.profile.get(name, 0) + cycles
+        if name == os.environ.get("GT_PROFILE_PCS"):  # one function's hot spots, by address
+            pcs = self.profile.setdefault("@pcs", {})
+            pcs[off] = pcs.get(off, 0) + cycles
 
     @staticmethod
     def _symbols(path):
@@ -739,8 +742,11 @@ def run_case(scene=None, array="2x2", size="32x32", trace=None, sim_png=None, wo
         "nodes": [],
     }
     if profile:
+        pcs = arr.profile.pop("@pcs", None)
         out["profile"] = {"slice_cycles": profile,
                           "cycles": dict(sorted(arr.profile.items(), key=lambda kv: -kv[1]))}
+        if pcs:
+            out["profile"]["pcs"] = {"%#x" % (a + 0x10000): c for a, c in sorted(pcs.items())}
     for node in arr.nodes:
         tot = {k: sum(node.acc[p][k] for p in PHASES) for k in ("busy", "idle", "blocked")}
         line = {p: node.line[p] for p in PHASES}
