@@ -195,6 +195,12 @@ int gt_hit_polygon(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *
         an >= (uint64_t)(GT_T_MAX + 1) * ad)
       return 0;
   }
+#elif !GT_REFERENCE
+  /* The 68000's short form of that: a plane behind the ray or through its
+   * origin (num 0, or num and den of opposite signs) gives tt <= 0 <=
+   * tmin, refused without the 64-bit division (half the planes). */
+  if (tmin >= 0 && (num == 0 || (num < 0) != (den < 0)))
+    return 0;
 #endif
   gt_wide tt = k_plane_t(num, den);
   if (!k_t_ok(tt, tmin))
