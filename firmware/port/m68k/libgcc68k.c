@@ -38,9 +38,9 @@ int32_t __modsi3(int32_t a, int32_t b);
  * themselves and call these for the rest */
 uint32_t __gt_udivsi3_c(uint32_t a, uint32_t b);
 uint32_t __gt_umodsi3_c(uint32_t a, uint32_t b);
-/* Every case of the 64-bit unsigned division: mulsi3.S's __udivdi3,
- * __umoddi3, __divdi3 and __moddi3 take the divisors of 17 to 32 bits
- * themselves and call this for the rest. */
+/* The 64-bit unsigned division for a divisor of 33 bits or more:
+ * mulsi3.S's __udivdi3, __umoddi3, __divdi3 and __moddi3 take the
+ * narrower divisors themselves and call this for the rest. */
 uint64_t __gt_udivmod64(uint64_t n, uint64_t d, uint64_t *rem);
 int64_t __ashldi3(int64_t a, int n);
 int64_t __ashrdi3(int64_t a, int n);
@@ -112,41 +112,14 @@ static uint32_t udivmod32(uint32_t n, uint32_t d, uint32_t *rem) {
 
 /* 64/64 unsigned division, quotient returned, remainder in *rem. */
 uint64_t __gt_udivmod64(uint64_t n, uint64_t d, uint64_t *rem) {
-  uint32_t nh = (uint32_t)(n >> 32), dh = (uint32_t)(d >> 32), dl = (uint32_t)d;
-  if (dh == 0) {
-    if (nh == 0) { /* really a 32-bit division */
-      uint32_t r32, q32 = udivmod32((uint32_t)n, dl, &r32);
-      *rem = r32;
-      return q32;
-    }
-    if (dl <= 0xffffu) {
-      /* Long division by a 16-bit divisor in four 16-bit digits, one
-       * divu.w each: every partial remainder is < d, so no digit
-       * overflows. This is the firmware's common case (divisions by a
-       * length or a Q1.14 component). */
-      uint32_t x, q3, q2, q1, q0;
-      uint16_t d16 = (uint16_t)dl;
-      uint32_t nl = (uint32_t)n;
-      x = divu16(nh >> 16, d16);
-      q3 = x & 0xffffu;
-      x = divu16((x & 0xffff0000u) | (nh & 0xffffu), d16);
-      q2 = x & 0xffffu;
-      x = divu16((x & 0xffff0000u) | (nl >> 16), d16);
-      q1 = x & 0xffffu;
-      x = divu16((x & 0xffff0000u) | (nl & 0xffffu), d16);
-      q0 = x & 0xffffu;
-      *rem = x >> 16;
-      return ((uint64_t)((q3 << 16) | q2) << 32) | ((q1 << 16) | q0);
-    }
-  }
   if (n < d) {
     *rem = n;
     return 0;
   }
-  /* General case (a divisor of 33 bits or more, or of 17 to 32 bits when
-   * called other than through mulsi3.S's fast forms): restoring division,
-   * one quotient bit per step, over the bit positions the quotient can
-   * occupy (the difference of the operand lengths), not all 64. */
+  /* A divisor of 33 bits or more (mulsi3.S takes the others): restoring
+   * division, one quotient bit per step, over the bit positions the
+   * quotient can occupy (the difference of the operand lengths), not all
+   * 64. Correct for any divisor but 0. */
   {
     /* d's top bit brought up to n's (n >= d here): d << shift <= n and
      * n < d << (shift + 1) */

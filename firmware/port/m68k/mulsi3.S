@@ -43,8 +43,9 @@ __mulsi3:
 /*
  * __udivdi3, __umoddi3, __divdi3, __moddi3 for a divisor of 17 to 32
  * bits (2^16 <= |d| < 2^32), the case the kernels meet most (a 48 / 29-bit
- * division is their usual one); any other divisor goes to the C form in
- * libgcc68k.c (__gt_udivmod64), which handles every case.
+ * division is their usual one), and for 16-bit divisors (four divu.w); a
+ * divisor of 33 bits or more goes to the C form in libgcc68k.c
+ * (__gt_udivmod64).
  *
  * Knuth's algorithm D (TAOCP vol. 2, 4.3.1) in base 2^16, so that each
  * quotient digit costs one divu.w and two to three mulu.w: d is shifted
@@ -181,7 +182,8 @@ knuth64_32:
  * magnitudes are divided; the quotient is negative when the signs differ,
  * the remainder takes n's sign (C truncates toward 0); -2^63 negates to
  * itself, which read as unsigned is its magnitude. A divisor of 17 to 32
- * bits takes knuth64_32; any other goes to libgcc68k.c's __gt_udivmod64. */
+ * bits takes knuth64_32, a 16-bit one four divu.w, a wider one
+ * libgcc68k.c's __gt_udivmod64. */
 	.globl	__udivdi3
 	.type	__udivdi3,@function
 	.globl	__umoddi3
@@ -223,15 +225,41 @@ __moddi3:
 	negx.l	%d0
 3:	move.l	%d7,2(%sp)
 	tst.l	%d2
-	bne.s	4f
+	bne.s	4f		| |d| >= 2^32: in C
 	cmp.l	#0x10000,%d3
-	bcs.s	4f
+	bcs.s	8f
 	move.l	%d3,%d2
 	bsr	knuth64_32
 	moveq	#0,%d2
 	move.l	%d4,%d3		| the remainder
 	bra.s	5f
-4:	pea	6(%sp)		| the general case, in C
+8:	moveq	#0,%d4		| a 16-bit divisor: long division in four
+	move.l	%d0,%d5		| digits, one divu.w each (every partial
+	swap	%d5		| remainder is below d, so no digit overflows;
+	move.w	%d5,%d4		| d = 0 traps, as a hardware divide would)
+	divu.w	%d3,%d4
+	move.w	%d4,%d6		| q3
+	move.w	%d0,%d4
+	divu.w	%d3,%d4
+	swap	%d6
+	move.w	%d4,%d6		| q3 : q2
+	move.l	%d1,%d5
+	swap	%d5
+	move.w	%d5,%d4
+	divu.w	%d3,%d4
+	move.w	%d4,%d7		| q1
+	move.w	%d1,%d4
+	divu.w	%d3,%d4
+	swap	%d7
+	move.w	%d4,%d7		| q1 : q0
+	clr.w	%d4
+	swap	%d4
+	move.l	%d6,%d0
+	move.l	%d7,%d1
+	moveq	#0,%d2
+	move.l	%d4,%d3		| the remainder
+	bra.s	5f
+4:	pea	6(%sp)		| |d| >= 2^32, in C
 	movem.l	%d0-%d3,-(%sp)
 	jsr	__gt_udivmod64
 	lea	20(%sp),%sp
