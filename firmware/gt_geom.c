@@ -50,6 +50,7 @@ gt_pos gt_cell_lo(unsigned k, unsigned n) {
   return k_cell_lo(k, n);
 }
 
+#if GT_REFERENCE
 /* For d != 0: the t at which the ray's coordinate (from o) is past the
  * slab [lo(k), lo(k + 1)) of n (far = 1), or inside it (far = 0): the
  * crossing of the boundary the ray meets, 0 if it is there already. */
@@ -58,6 +59,7 @@ GT_NOINLINE static gt_wide slab_t(gt_wide o, gt_kint d, unsigned k, unsigned n, 
     return k_nonneg(k_cross_up(o, d, gt_cell_lo(k + (unsigned)far, n)));
   return k_nonneg(k_cross_down(o, d, gt_cell_lo(k + (unsigned)!far, n)));
 }
+#endif
 
 #if !GT_REFERENCE
 /* The fixed build's: the ray's origin is a stored coordinate (0..65535)
@@ -138,6 +140,18 @@ gt_tval gt_box_exit(const gt_ray *r, const gt_pos lo[3], const gt_pos hi[3]) {
 }
 
 gt_tval gt_cell_enter(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3]) {
+#if !GT_REFERENCE
+  /* the face it enters through on each axis, by face_time (gt_cell_exit) */
+  uint32_t best = 0;
+  for (int a = 0; a < 3; a++) {
+    int32_t d = r->dir[a];
+    uint32_t s =
+        d ? face_time(r->origin[a], d, (uint32_t)gt_cell_lo(cell[a] + (d < 0), dims[a])) : 0;
+    if (s > best)
+      best = s;
+  }
+  return (gt_tval)best;
+#else
   gt_wide best = 0;
   for (int a = 0; a < 3; a++) {
     gt_kint d = r->dir[a];
@@ -146,6 +160,7 @@ gt_tval gt_cell_enter(const gt_ray *r, const uint8_t dims[3], const uint8_t cell
       best = s;
   }
   return k_transit_entry(best);
+#endif
 }
 
 /* Solve a t^2 + 2 bd t + cc = 0 (a = |d|^2, exactly, in the fixed build:
@@ -324,7 +339,11 @@ static int eye_entry(const gt_camera *c, gt_wide v[3], gt_ray *r) {
         return 0;
       continue;
     }
+#if !GT_REFERENCE /* the cube's faces are 0 and 2^16: no cell boundary to divide out */
+    gt_wide e = cross_time(o, d, d > 0 ? 0 : GT_CUBE), x = cross_time(o, d, d > 0 ? GT_CUBE : 0);
+#else
     gt_wide e = slab_t(o, d, 0, 1, 0), x = slab_t(o, d, 0, 1, 1);
+#endif
     if (e > tin)
       tin = e;
     if (x < tout)
