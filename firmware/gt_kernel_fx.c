@@ -74,7 +74,14 @@ int gt_fx_normalize(int64_t v[3], int64_t one, int32_t out[3]) {
   int32_t w[3] = {(int32_t)v[0], (int32_t)v[1], (int32_t)v[2]};
   int64_t len = (int64_t)gt_isqrt64((uint64_t)gt_fx_dot3(w, w));
   for (int a = 0; a < 3; a++) {
-    int64_t q = (gt_fx_mul(w[a] < 0 ? -w[a] : w[a], (int32_t)one) + len / 2) / len;
+    int32_t aw = w[a] < 0 ? -w[a] : w[a];
+    int64_t q;
+#if GT_M68K_KERNELS /* len is in [2^29, sqrt(3) 2^30), aw <= len */
+    if (one == GT_DIR_ONE)
+      q = gt_fx_divlen14((uint32_t)aw, (uint32_t)len);
+    else
+#endif
+      q = (gt_fx_mul(aw, (int32_t)one) + len / 2) / len;
     if (q > one)
       q = one;
     out[a] = (int32_t)(w[a] < 0 ? -q : q);

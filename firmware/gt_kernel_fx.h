@@ -42,6 +42,12 @@ int64_t gt_fx_dot3(const int32_t a[3], const int32_t b[3]);
  * divide by its length: a unit vector in units of 1/one (2^14: Q1.14
  * directions; 2^30: the cone kernel's axes). 0 if v is 0. */
 int gt_fx_normalize(int64_t v[3], int64_t one, int32_t out[3]);
+#if GT_M68K_KERNELS
+/* floor((aw 2^14 + floor(len / 2)) / len) for len in [2^29, 2^31 - 2^15) and
+ * aw <= len: gt_fx_normalize's unit components without a 64-bit division
+ * (firmware/port/m68k/gt_fx68k.S). */
+uint32_t gt_fx_divlen14(uint32_t aw, uint32_t len);
+#endif
 /* The same as a Q1.14 direction. */
 int gt_fx_unit(int64_t v[3], gt_dirc out[3]);
 /* tmin < t <= GT_T_MAX (tmin < GT_T_MAX): a hit the kernels report */
@@ -111,18 +117,15 @@ static inline gt_pos k_cell_lo(unsigned k, unsigned n) {
 /* The smallest t >= 0 at which the coordinate from o is past boundary b
  * moving up (d > 0: o + floor(t d / 2^14) >= b) or down (d < 0: < b),
  * exactly; 0 if it is past already. Up: ceil((b - o) 2^14 / d); down:
- * floor((o - b) 2^14 / -d) + 1. A boundary at most 2^16 away (every
- * crossing of a ray that starts in the cube) has a numerator below 2^31:
- * a 32-bit division, two divu.w on the 68000 where the 64-bit one has its
- * sign and width to handle too, for the same quotient. One copy, out of
- * line: the volume exit and the octree walk both call it. */
+ * floor((o - b) 2^14 / -d) + 1. The general form, in 64 bits, for the
+ * eye's entry into the cube (an eye anywhere in 32 bits) and a box face
+ * outside the cube; a stored origin and a face in the cube take
+ * gt_geom.c's 32-bit face_time. One copy, out of line. */
 GT_NOINLINE_HELPER static int64_t cross_time(int64_t o, int32_t d, int64_t b) {
   int64_t dist = d > 0 ? b - o : o - b;
   if (d > 0 ? dist <= 0 : dist < 0)
     return 0;
   uint32_t ad = (uint32_t)(d > 0 ? d : -d), up = d > 0 ? ad - 1u : 0u;
-  if (dist <= GT_CUBE)
-    return (int64_t)((((uint32_t)dist << 14) + up) / ad) + (d < 0);
   return ((dist << 14) + up) / ad + (d < 0);
 }
 static inline gt_wide k_cross_up(gt_wide o, gt_kint d, gt_wide b) {
