@@ -4,94 +4,94 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 220173 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 220273 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 70a3399-dirty:
+ * firmware 6523d19-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20;
  * How well this table (integers) predicts the measured cycles: R^2 = 0.9033
- * over the steps, all steps together -2.11%; a node's busy cycles, largest
+ * over the steps, all steps together -2.24%; a node's busy cycles, largest
  * and mean |error| over the 104 nodes of the runs:
- *   frame (START to the end)     5.8%    2.0%
- *   set-up                      89.3%   21.9%
+ *   frame (START to the end)     6.1%    1.8%
+ *   set-up                      89.3%   21.8%
  *   read-back                   10.2%    3.0%
- *   whole render                40.2%    3.3%
+ *   whole render                42.1%    3.3%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             47452     139002    +0.4%    22.7%
- *   ray, hit               16124     263464    -1.7%    35.5%
+ *   shadow ray             47404     126476    +0.3%    23.7%
+ *   ray, hit               16180     231350    -1.4%    34.4%
  *   host SETUP_END           104   27324937    -9.5%    96.3%
- *   ray, miss              22286      93874    -0.3%    26.4%
- *   eye ray                12424      45647    +0.1%     9.2%
- *   return absorbed        39121       8688    -0.7%    38.6%
- *   forward                 9764      19137    -0.3%    32.0%
- *   return passed on       10110      17512    -0.1%    27.3%
- *   step idle              50346       3078    +2.3%    39.0%
+ *   ray, miss              22289      81989    -0.4%    27.6%
+ *   eye ray                12424      39106    +0.1%     9.4%
+ *   return absorbed        39128       8690    -0.7%    41.4%
+ *   forward                 9726      19118    -0.3%    23.6%
+ *   return passed on       10102      17490    -0.1%    28.9%
+ *   step idle              50592       3079    +2.2%    39.2%
  *   host SURFACE             684     104647   -13.3%   217.4%
- *   step blocked            8243       6656   -38.5%    59.6%
+ *   step blocked            8118       6637   -38.8%    59.9%
  *   set-up record            451     106936   -12.7%   203.9%
  *   read-back answer        1092      20463    +0.4%    10.0%
- *   wait records checked     932      19169    -7.9%    52.3%
- *   host CONFIG              104      71447   -90.8%    91.2%
- *   host START               104      62666   -26.9%    40.5%
+ *   wait records checked     939      19084    -8.2%    53.2%
+ *   host CONFIG              104      70373   -90.6%    91.1%
+ *   host START               104      56231   -30.1%    43.2%
  *   host COUNTERS_REQ        104      21312    -4.3%     4.8%
  *   host PIXELS_REQ          104      21165    -2.1%    12.0%
- *   host LIGHT               286       5066   +13.2%    13.9%
+ *   host LIGHT               286       5066   +13.1%    13.9%
  *   host MATERIAL            234       3944   +39.1%    40.3%
- *   host CAMERA              104       6516   +50.3%    51.1%
+ *   host CAMERA              104       6516   +50.2%    51.0%
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 70a3399-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 6523d19-dirty)",
     .hz = 10000000u,
     .per =
         {
-            3150,  /* steps */
+            3148,  /* steps */
             0,     /* host_msgs */
             123,   /* host_bytes */
-            391,   /* answers */
+            393,   /* answers */
             178,   /* answer_bytes */
-            11682, /* records */
+            11684, /* records */
             187,   /* record_bytes */
             3609,  /* records_on */
-            23965, /* stored */
-            5230,  /* indexed */
-            1052,  /* rx_packets */
-            6830,  /* tx_packets */
-            3649,  /* self_packets */
-            14735, /* ray_plans */
-            17395, /* shadow_plans */
-            3280,  /* forwards */
-            7396,  /* tests_sphere */
-            5240,  /* tests_polygon */
-            24,    /* poly_verts */
-            88561, /* tests_cone */
-            7700,  /* oct_cells */
-            28338, /* hits */
-            15875, /* children */
-            468,   /* return_plans */
-            4138,  /* absorbed */
-            34300, /* eye_rays */
-            4613,  /* plan_checks */
-            5537,  /* plans_blocked */
+            23964, /* stored */
+            5231,  /* indexed */
+            1085,  /* rx_packets */
+            6039,  /* tx_packets */
+            3108,  /* self_packets */
+            11156, /* ray_plans */
+            13672, /* shadow_plans */
+            3672,  /* forwards */
+            5172,  /* tests_sphere */
+            2621,  /* tests_polygon */
+            17,    /* poly_verts */
+            89509, /* tests_cone */
+            6573,  /* oct_cells */
+            23185, /* hits */
+            13872, /* children */
+            841,   /* return_plans */
+            3751,  /* absorbed */
+            27916, /* eye_rays */
+            4991,  /* plan_checks */
+            4448,  /* plans_blocked */
             1249,  /* pixels_sent */
-            556,   /* escapes */
+            805,   /* escapes */
             6098,  /* box_tests */
             29594, /* box_polys */
             1857,  /* box_tris */
-            59,    /* selfq_moves */
-            0,     /* fan_tests */
-            1051,  /* fan_verts */
-            1495,  /* wait_checks */
+            58,    /* selfq_moves */
+            1660,  /* fan_tests */
+            1054,  /* fan_verts */
+            1519,  /* wait_checks */
             0,     /* scanned */
-            80,    /* wait_moves */
+            81,    /* wait_moves */
             177,   /* wait_memo */
-            2571,  /* wait_rescans */
-            182,   /* wait_finds */
+            2531,  /* wait_rescans */
+            171,   /* wait_finds */
         },
 };
