@@ -59,20 +59,16 @@ static inline int gt_fx_t_in_range(int64_t t, gt_tval tmin) {
 int gt_fx_t_in_range(int64_t t, gt_tval tmin);
 #endif
 
-/* 16 x 16 -> 32-bit products: one mulu.w or muls.w on the 68000 (its
- * port's gt_fx_m68k.h), plain C elsewhere. */
-#if GT_M68K_KERNELS
-#include "gt_fx_m68k.h"
-#else
+/* 16 x 16 -> 32-bit products, each one mulu.w or muls.w on the 68000. A
+ * port may supply them (GT_PORT_MUL16): the 68000's build force-includes
+ * firmware/port/m68k/gt_fx_m68k.h (build.mk), whose inline assembly keeps
+ * gcc -Os from turning some of these C forms into __mulsi3 calls. */
+#ifndef GT_PORT_MUL16
 static inline uint32_t k_mulu16(uint16_t a, uint16_t b) {
   return (uint32_t)a * b;
 }
 static inline int32_t k_muls16(int16_t a, int16_t b) {
   return (int32_t)a * b;
-}
-/* n / d for a quotient known to fit 16 bits */
-static inline uint32_t k_divu16(uint32_t n, uint16_t d) {
-  return n / d;
 }
 #endif
 

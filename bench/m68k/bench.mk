@@ -81,7 +81,8 @@ BENCH68K_ALIGN_CFLAGS ?= -fno-store-merging
 BENCH68K_WIRE_CFLAGS ?= -fno-expensive-optimizations
 BENCH68K_CFLAGS = -m68000 -msoft-float -ffreestanding -nostdlib -static -g \
   -fno-jump-tables -ffunction-sections -fdata-sections $(BENCH68K_ALIGN_CFLAGS) $(BENCH68K_WARN)
-BENCH68K_CPPFLAGS = -Iprotocol -Ifirmware -Ifirmware/port -Ifirmware/port/m68k -Ibench/m68k
+BENCH68K_CPPFLAGS = -Iprotocol -Ifirmware -Ifirmware/port -Ifirmware/port/m68k -Ibench/m68k \
+  -include firmware/port/m68k/gt_fx_m68k.h
 BENCH68K_ASFLAGS = -m68000 -Wa,--fatal-warnings
 BENCH68K_LDSCRIPT = firmware/port/m68k/m68k.ld
 # --require-defined: the driver calls these by address; nothing in the

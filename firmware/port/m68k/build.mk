@@ -94,7 +94,11 @@ M68K_CFLAGS_NOLTO = -m68000 -msoft-float -ffreestanding -nostdlib -static $(M68K
   -fno-jump-tables -ffunction-sections -fdata-sections -fno-store-merging $(M68K_WARN)
 M68K_CFLAGS = $(M68K_CFLAGS_NOLTO) $(M68K_LTO)
 M68K_CFLAGS_CODEC = -fno-expensive-optimizations
-M68K_CPPFLAGS = -Iprotocol -Ifirmware -Ifirmware/port -Ifirmware/port/stream -Ifirmware/port/m68k
+# -include gt_fx_m68k.h: the port's 16 x 16 products for the kernels
+# (firmware/gt_kernel_fx.h, GT_PORT_MUL16), without firmware/ naming a
+# port header.
+M68K_CPPFLAGS = -Iprotocol -Ifirmware -Ifirmware/port -Ifirmware/port/stream -Ifirmware/port/m68k \
+  -include firmware/port/m68k/gt_fx_m68k.h
 M68K_ASFLAGS = -m68000 -Wa,--fatal-warnings
 M68K_LDSCRIPT = firmware/port/m68k/m68k.ld
 # The --defsym options come before -T: the script's defaults
