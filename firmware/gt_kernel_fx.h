@@ -103,7 +103,7 @@ static inline gt_pos k_advance(gt_coord o, gt_tval t, gt_dirc d) {
 
 static inline uint8_t k_cell_index(gt_pos p, unsigned n) {
   int32_t v = p < 0 ? 0 : (p > GT_CUBE - 1 ? GT_CUBE - 1 : p);
-  return (uint8_t)(((uint32_t)v * n) >> 16);
+  return (uint8_t)(k_mulu16((uint16_t)v, (uint16_t)n) >> 16); /* v < 2^16, n < 2^8 */
 }
 
 static inline gt_pos k_cell_lo(unsigned k, unsigned n) {
@@ -256,7 +256,8 @@ static inline void k_fit_weights(gt_wide w[3], gt_wide m) {
   }
 }
 static inline gt_wide k_blend(const gt_wide w[3], const gt_dirc (*vn)[3], int a) {
-  return (int64_t)((int32_t)w[0] * vn[0][a] + (int32_t)w[1] * vn[1][a] + (int32_t)w[2] * vn[2][a]);
+  return (int64_t)(k_muls16((int16_t)w[0], vn[0][a]) + k_muls16((int16_t)w[1], vn[1][a]) +
+                   k_muls16((int16_t)w[2], vn[2][a])); /* w_k < 2^15 */
 }
 static inline gt_kdot k_dir_dot(const gt_dirc a[3], const gt_dirc b[3]) {
   return (int32_t)a[0] * b[0] + (int32_t)a[1] * b[1] + (int32_t)a[2] * b[2];
@@ -332,15 +333,16 @@ static inline gt_klevel k_diffuse(gt_coef kd, gt_kcos ndotl) {
   return (int32_t)(((int64_t)kd * ndotl) >> 14);
 }
 
-/* x^n for x in Q1.14 [0, 1], by squaring: every product is 16x16 -> 32. */
+/* x^n for x in Q1.14 [-1, 1], by squaring: every product is 16x16 -> 32
+ * (|acc|, |x| <= 2^14), one muls.w. */
 static inline int32_t pow14(int32_t x, unsigned n) {
   int32_t acc = GT_DIR_ONE;
   while (n) {
     if (n & 1u)
-      acc = (acc * x) >> 14;
+      acc = k_muls16((int16_t)acc, (int16_t)x) >> 14;
     n >>= 1;
     if (n)
-      x = (x * x) >> 14;
+      x = k_muls16((int16_t)x, (int16_t)x) >> 14;
   }
   return acc;
 }
@@ -349,7 +351,7 @@ static inline int32_t pow14(int32_t x, unsigned n) {
 static inline gt_kcos k_phong_cos(gt_kcos ndotl, gt_kcos nv, const gt_dirc L[3],
                                   const gt_dirc d[3]) {
   int32_t lv = -(k_dir_dot(L, d) >> 14);
-  return ((2 * ndotl * nv) >> 14) - lv;
+  return ((2 * k_muls16((int16_t)ndotl, (int16_t)nv)) >> 14) - lv; /* |N.L|, |N.V| < 2^15 */
 }
 static inline gt_klevel k_specular(gt_coef ks, gt_kcos rv, uint16_t shine) {
   if (rv > GT_DIR_ONE)
