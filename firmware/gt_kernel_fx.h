@@ -319,18 +319,31 @@ static inline gt_kcos k_cos_facing(gt_kdot dn) {
   return (-dn) >> 14;
 }
 
+/* floor(a k / 2^15) for a < 2^31 and a 16-bit k, exactly, by two mulu.w:
+ * with a = ah 2^16 + al, a k / 2^15 = 2 ah k + al k / 2^15 (no 64-bit
+ * product, which is a __muldi3 call on the 68000) */
+static inline uint32_t k_mul_q15(uint32_t a, uint16_t k) {
+  return (k_mulu16((uint16_t)(a >> 16), k) << 1) + (k_mulu16((uint16_t)a, k) >> 15);
+}
+/* w a for a u8 w and a < 2^24 (below 2^32), by two mulu.w */
+static inline uint32_t k_mul_u8(gt_weight w, uint32_t a) {
+  return k_mulu16(w, (uint16_t)a) + (k_mulu16(w, (uint16_t)(a >> 16)) << 16);
+}
+
 /* The ambient share of the diffuse reflection: w * color * kd * ambient,
- * from u8 * Q1.15^3 to Q4.12 (/ (255 * 32768 / 4096)). */
+ * from u8 * Q1.15^3 to Q4.12 (/ (255 * 32768 / 4096)); x stays below
+ * 2^26. */
 static inline gt_rlight k_ambient(gt_weight w, gt_coef color, gt_coef kd, gt_coef ambient) {
-  uint32_t x = (uint32_t)w * color;
-  x = (uint32_t)(((uint64_t)x * kd) >> 15);
-  x = (uint32_t)(((uint64_t)x * ambient) >> 15);
+  uint32_t x = k_mulu16(w, color);
+  x = k_mul_q15(x, kd);
+  x = k_mul_q15(x, ambient);
   uint32_t v = (x + 1020u) / 2040u;
   return (gt_rlight)(v > 0xFFFF ? 0xFFFF : v);
 }
 
+/* kd (N.L) for N.L > 0 (the only case shaded), below 2^31: one mulu.w */
 static inline gt_klevel k_diffuse(gt_coef kd, gt_kcos ndotl) {
-  return (int32_t)(((int64_t)kd * ndotl) >> 14);
+  return (int32_t)(k_mulu16(kd, (uint16_t)ndotl) >> 14);
 }
 
 /* x^n for x in Q1.14 [-1, 1], by squaring: every product is 16x16 -> 32
@@ -354,22 +367,23 @@ static inline gt_kcos k_phong_cos(gt_kcos ndotl, gt_kcos nv, const gt_dirc L[3],
   return ((2 * k_muls16((int16_t)ndotl, (int16_t)nv)) >> 14) - lv; /* |N.L|, |N.V| < 2^15 */
 }
 static inline gt_klevel k_specular(gt_coef ks, gt_kcos rv, uint16_t shine) {
-  if (rv > GT_DIR_ONE)
+  if (rv > GT_DIR_ONE) /* called for R.V > 0 only: pow14 in [0, 2^14] */
     rv = GT_DIR_ONE;
-  return (int32_t)(((int64_t)ks * pow14(rv, shine)) >> 14);
+  return (int32_t)(k_mulu16(ks, (uint16_t)pow14(rv, shine)) >> 14);
 }
 
-/* What a shadow ray carries: w * light * (color * diffuse + spec). */
+/* What a shadow ray carries: w * light * (color * diffuse + spec); diffuse
+ * and spec are in [0, 2^17), term below 2^18, x below 2^19. */
 static inline gt_weight k_shadow_weight(gt_weight w, gt_coef light, gt_coef color,
                                         gt_klevel diffuse, gt_klevel spec) {
-  uint32_t term = (uint32_t)(((uint64_t)color * (uint32_t)diffuse) >> 15) + (uint32_t)spec;
-  uint32_t x = (uint32_t)(((uint64_t)light * term) >> 15);
-  uint32_t y = ((uint32_t)w * x + 16384u) >> 15;
+  uint32_t term = k_mul_q15((uint32_t)diffuse, color) + (uint32_t)spec;
+  uint32_t x = k_mul_q15(term, light);
+  uint32_t y = (k_mul_u8(w, x) + 16384u) >> 15;
   return (uint8_t)(y > 255 ? 255 : y);
 }
 
-static inline gt_weight k_weight_scaled(gt_weight w, gt_kshare k) { /* w * k, k Q1.15 */
-  uint32_t v = ((uint32_t)w * k + 16384u) >> 15;
+static inline gt_weight k_weight_scaled(gt_weight w, gt_kshare k) { /* w * k, k Q1.15 < 2^17 */
+  uint32_t v = (k_mul_u8(w, k) + 16384u) >> 15;
   return (uint8_t)(v > 255 ? 255 : v);
 }
 static inline gt_weight k_weight_refracted(gt_weight w, gt_coef t) {
