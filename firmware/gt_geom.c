@@ -166,7 +166,22 @@ gt_tval gt_cell_enter(const gt_ray *r, const uint8_t dims[3], const uint8_t cell
 /* Solve a t^2 + 2 bd t + cc = 0 (a = |d|^2, exactly, in the fixed build:
  * |oc| < 2^17, so |bd| < 2^31 and bd^2, a*cc < 2^62; the discriminant is
  * exact and only its square root and the final division round). */
+#if GT_M68K_KERNELS
+/* The set-up in assembly on the 68000 (firmware/port/m68k/gt_fx68k.S),
+ * which reads the sphere's centre and radius at these offsets. */
+int gt_sphere_disc(const gt_ray *r, const gt_surface *s, int32_t out[2], int64_t *disc);
+typedef char gt_sphere_disc_layout
+    [offsetof(gt_surface, center) == 10 && offsetof(gt_surface, radius) == 16 ? 1 : -1];
+#endif
+
 int gt_hit_sphere(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
+#if GT_M68K_KERNELS
+  int32_t bd_a[2];
+  gt_wide disc;
+  if (!gt_sphere_disc(r, s, bd_a, &disc))
+    return 0;
+  gt_wide bd = bd_a[0], a = bd_a[1];
+#else
   gt_kint oc[3], d[3];
   for (int i = 0; i < 3; i++) {
     oc[i] = (gt_kint)r->origin[i] - s->center[i];
@@ -180,6 +195,7 @@ int gt_hit_sphere(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t
   gt_wide disc = bd * bd - a * cc;
   if (disc < 0)
     return 0;
+#endif
   gt_wide sq = k_sqrt(disc);
   for (int k = 0; k < 2; k++) { /* the near root, then the far one */
     gt_wide tt = k_root(k ? sq - bd : -bd - sq, a);

@@ -47,6 +47,8 @@ enum {
   GT_OP_ISQRT64, /* gt_isqrt64: a = x, b = 0, floor(sqrt(x)) */
   GT_OP_POINTAT, /* gt_point_at: a = t:o0:o1, b = o2:d0:d1:d2 (16 bits each), p0:p1, then p2:0 */
   GT_OP_DIVLEN,  /* gt_fx_divlen14: a = aw, b = len, (aw 2^14 + len / 2) / len */
+  GT_OP_SPHERE,  /* gt_sphere_disc: a = o0:o1:o2:d0, b = d1:d2:c0:c1, c = c2:r:0, bd:a, disc or 2^63
+                  */
   GT_OP_COUNT,   /* one past the last arithmetic op */
   GT_OP_END = 0xff
 };
@@ -63,12 +65,14 @@ static int gt_op_is_kernel(int op) {
 }
 /* bytes of a third operand in the record (dot3's last components) */
 static int gt_op_extra(int op) {
-  return op == GT_OP_FXDOT3 ? 8 : 0;
+  return op == GT_OP_FXDOT3 || op == GT_OP_SPHERE ? 8 : 0;
 }
 /* bytes of a second result (gt_point_at's third coordinate) */
 static int gt_op_extra_out(int op) {
-  return op == GT_OP_POINTAT ? 8 : 0;
+  return op == GT_OP_POINTAT || op == GT_OP_SPHERE ? 8 : 0;
 }
+/* gt_sphere_disc's "no root" mark: no discriminant is -2^63 */
+#define GT_SPHERE_MISS 0x8000000000000000u
 
 #ifdef GT_HELPERS_GEN
 /* ============================ host generator ============================ */
@@ -175,8 +179,10 @@ static int64_t sx32(uint64_t v) {
   return (int64_t)(int32_t)(uint32_t)v;
 }
 
+static uint64_t gt_next_c; /* a third operand for the ops that take one (sphere) */
+
 static int emit(int op, uint64_t a, uint64_t b) {
-  uint64_t r, c = 0;
+  uint64_t r, c = gt_next_c;
   int w = gt_op_width(op);
   uint32_t a32 = (uint32_t)a, b32 = (uint32_t)b;
   switch (op) {
@@ -244,6 +250,33 @@ static int emit(int op, uint64_t a, uint64_t b) {
     c = p[2] << 32;
     break;
   }
+  case GT_OP_SPHERE: { /* gt_hit_sphere's C: the same sums, in 64 bits */
+    int64_t o[3] = {(int64_t)(a >> 48), (int64_t)(a >> 32 & 0xffff), (int64_t)(a >> 16 & 0xffff)};
+    int64_t d[3] = {(int16_t)(a & 0xffff), (int16_t)(b >> 48), (int16_t)(b >> 32 & 0xffff)};
+    int64_t ce[3] = {(int64_t)(b >> 16 & 0xffff), (int64_t)(b & 0xffff), (int64_t)(c >> 48)};
+    int64_t rad = (int64_t)(c >> 32 & 0xffff), bd = 0, aa = 0, cc = -rad * rad;
+    for (int k = 0; k < 3; k++) {
+      bd += (o[k] - ce[k]) * d[k];
+      aa += d[k] * d[k];
+      cc += (o[k] - ce[k]) * (o[k] - ce[k]);
+    }
+    int64_t disc = bd * bd - aa * cc;
+    r = ((uint64_t)(uint32_t)bd << 32) | (uint32_t)aa;
+    c = (cc > 0 && bd > 0) || disc < 0 ? GT_SPHERE_MISS : (uint64_t)disc;
+    /* the record carries the inputs' c; the result's second half goes
+     * out through the extra output below */
+    {
+      uint64_t in_c = (ce[2] << 48) | ((uint64_t)rad << 32);
+      putchar(op);
+      put_be(a, 8);
+      put_be(b, 8);
+      put_be(in_c, 8);
+      put_be(r, 8);
+      put_be(c, 8);
+      gt_records++;
+      return 1;
+    }
+  }
   case GT_OP_DIVLEN: /* only its domain */
     if (b < (1u << 29) || b >= 0x80000000u - 0x8000u || a > b)
       return 0;
@@ -274,6 +307,30 @@ static void rnd_kernel_case(int op, uint64_t *a, uint64_t *b) {
   if (op == GT_OP_FXDOT3) {
     *a = (rnd_value(4) << 32) | rnd_value(4);
     *b = (rnd_value(4) << 32) | rnd_value(4);
+  } else if (op == GT_OP_SPHERE) {
+    /* a ray from anywhere in the cube with a Q1.14 unit direction (rounded
+     * as the firmware stores it), a sphere anywhere with any radius, a
+     * third of them aimed at: hits, misses, origins inside */
+    uint64_t o[3], c3[3], rad = rnd() % 4 ? rnd() % 8000 : rnd() & 0xffff;
+    double v[3], n2 = 0;
+    for (int k = 0; k < 3; k++) {
+      o[k] = rnd() & 0xffff;
+      v[k] = (double)(rnd() % 20001) - 10000.0;
+      n2 += v[k] * v[k];
+    }
+    if (n2 < 1)
+      v[0] = n2 = 1;
+    for (int k = 0; k < 3; k++)
+      c3[k] = rnd() % 3
+                  ? rnd() & 0xffff
+                  : (uint64_t)(int64_t)((double)o[k] + v[k] / sqrt(n2) * (double)(rnd() % 40000)) &
+                        0xffff;
+    uint64_t d[3];
+    for (int k = 0; k < 3; k++)
+      d[k] = (uint64_t)(int64_t)lrint(v[k] / sqrt(n2) * 16384.0) & 0xffff;
+    *a = (o[0] << 48) | (o[1] << 32) | (o[2] << 16) | d[0];
+    *b = (d[1] << 48) | (d[2] << 32) | (c3[0] << 16) | c3[1];
+    gt_next_c = (c3[2] << 48) | (rad << 32);
   } else if (op == GT_OP_DIVLEN) {
     /* its domain: len in [2^29, 2^31 - 2^15) (gt_fx_normalize's are below
      * sqrt(3) 2^30), aw in [0, len], with the ends */
@@ -317,7 +374,7 @@ int main(int argc, char **argv) {
     uint64_t mask = w == 4 ? 0xffffffffu : ~(uint64_t)0;
     /* every pair of special values (every count for the shifts), then
      * random cases up to per_op */
-    for (size_t i = 0; i < GT_NSPECIAL; i++)
+    for (size_t i = 0; i < (op == GT_OP_SPHERE ? 0 : GT_NSPECIAL); i++)
       for (size_t j = 0; j < (gt_op_is_shift(op) ? 64 : GT_NSPECIAL); j++)
         n += (unsigned long)emit(op, gt_special[i] & mask,
                                  gt_op_is_shift(op) ? j : gt_special[j] & mask);
@@ -367,6 +424,23 @@ struct gt_test_ray {
 };
 void gt_point_at(const struct gt_test_ray *r, int32_t t, int32_t p[3]);
 uint32_t gt_fx_divlen14(uint32_t aw, uint32_t len);
+/* gt_sphere_disc's surface: only center (at 10) and radius (at 16) are read */
+struct gt_test_surface {
+  uint8_t kind, material, nverts, axis_u, axis_v, flags;
+  uint32_t id;
+  uint16_t center[3], radius;
+  int16_t normal[3];
+  int32_t offset;
+  void *verts;
+};
+typedef char gt_test_surface_layout[offsetof(struct gt_test_surface, center) == 10 &&
+                                            offsetof(struct gt_test_surface, radius) == 16 &&
+                                            offsetof(struct gt_test_ray, origin) == 8 &&
+                                            offsetof(struct gt_test_ray, dir) == 14
+                                        ? 1
+                                        : -1];
+int gt_sphere_disc(const struct gt_test_ray *r, const struct gt_test_surface *s, int32_t out[2],
+                   int64_t *disc);
 void *memcpy(void *restrict dst, const void *restrict src, size_t n);
 void *memmove(void *dst, const void *src, size_t n);
 void *memset(void *dst, int c, size_t n);
@@ -374,10 +448,10 @@ int memcmp(const void *a, const void *b, size_t n);
 
 /* Indexed by op: the helper each op exercises. */
 static const char *const gt_op_name[GT_OP_COUNT] = {
-    "",           "__mulsi3",   "__divsi3",    "__udivsi3",     "__modsi3",
-    "__umodsi3",  "__muldi3",   "__divdi3",    "__udivdi3",     "__moddi3",
-    "__umoddi3",  "__ashldi3",  "__lshrdi3",   "__ashrdi3",     "gt_fx_mul",
-    "gt_fx_dot3", "gt_isqrt64", "gt_point_at", "gt_fx_divlen14"};
+    "",           "__mulsi3",   "__divsi3",    "__udivsi3",      "__modsi3",
+    "__umodsi3",  "__muldi3",   "__divdi3",    "__udivdi3",      "__moddi3",
+    "__umoddi3",  "__ashldi3",  "__lshrdi3",   "__ashrdi3",      "gt_fx_mul",
+    "gt_fx_dot3", "gt_isqrt64", "gt_point_at", "gt_fx_divlen14", "gt_sphere_disc"};
 
 /* ---- output: a line buffer and hex numbers, no libc ---- */
 static char gt_out[256];
@@ -513,6 +587,28 @@ static void run_case(int op, uint64_t a, uint64_t b, uint64_t c, uint64_t want, 
     op_r = (uint64_t)((int64_t)x[0] * y[0]) + (uint64_t)((int64_t)x[1] * y[1]) +
            (uint64_t)((int64_t)x[2] * y[2]);
     call_r = (uint64_t)gt_fx_dot3(x, y);
+    break;
+  }
+  case GT_OP_SPHERE: { /* no operator: the call, both results */
+    struct gt_test_ray r = {0, 0, 0, 0, 0, 0, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+    struct gt_test_surface sf = {1, 0, 0, 0, 0, 0, 0, {0, 0, 0}, 0, {0, 0, 0}, 0, 0};
+    int32_t out[2];
+    int64_t disc = 0;
+    r.origin[0] = (uint16_t)(a >> 48);
+    r.origin[1] = (uint16_t)(a >> 32);
+    r.origin[2] = (uint16_t)(a >> 16);
+    r.dir[0] = (int16_t)(uint16_t)a;
+    r.dir[1] = (int16_t)(uint16_t)(b >> 48);
+    r.dir[2] = (int16_t)(uint16_t)(b >> 32);
+    sf.center[0] = (uint16_t)(b >> 16);
+    sf.center[1] = (uint16_t)b;
+    sf.center[2] = (uint16_t)(c >> 48);
+    sf.radius = (uint16_t)(c >> 32);
+    int hit = gt_sphere_disc(&r, &sf, out, &disc);
+    op_r = ((uint64_t)(uint32_t)out[0] << 32) | (uint32_t)out[1];
+    if (op_r == want && (hit ? (uint64_t)disc : GT_SPHERE_MISS) != want2)
+      op_r = ~want; /* the discriminant or the miss wrong: report the case */
+    call_r = op_r;
     break;
   }
   case GT_OP_DIVLEN: /* the operator: the C form it replaces */

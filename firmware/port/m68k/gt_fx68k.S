@@ -186,6 +186,124 @@ lo32:
 	rts
 	.size	lo32,.-lo32
 
+/* int gt_sphere_disc(const gt_ray *r, const gt_surface *s, int32_t out[2],
+ *                    int64_t *disc):
+ * the ray-sphere test's set-up (firmware/gt_geom.c's gt_hit_sphere has it
+ * in C): with oc = origin - centre, out[0] = bd = oc.d, out[1] = a = |d|^2,
+ * cc = |oc|^2 - r^2 and *disc = bd^2 - a cc; returns 0, a miss, when the
+ * origin is outside and moving away (cc > 0, bd > 0) or disc < 0 (then
+ * *disc is not written). Every operand is 16 bits: |oc_a| < 2^16, d
+ * Q1.14, r < 2^16, so bd and a are sums of mulu.w/muls.w products exact
+ * in 32 bits (|bd| <= |oc| |d| < 2^31), |oc|^2 a 64-bit sum of mulu.w
+ * squares, and bd^2 and a |cc| (< 3 2^60) umul32 products. gt_ray:
+ * origin at 8, dir at 14; gt_surface: center at 10, radius at 16 (checked
+ * in gt_geom.c). tests/integration/test_m68k_helpers.sh compares it with
+ * the C on 10^6 random rays and spheres. */
+	.globl	gt_sphere_disc
+	.type	gt_sphere_disc,@function
+	.even
+gt_sphere_disc:
+	movem.l	%d2-%d7,-(%sp)	| r at 28(%sp), s at 32, out at 36, disc at 40
+	move.w	#3,-(%sp)	| the axes left (r now at 30)
+	move.l	30(%sp),%a0
+	addq.l	#8,%a0		| r->origin; r->dir 6 bytes on
+	move.l	34(%sp),%a1
+	lea	10(%a1),%a1	| s->center; s->radius 6 bytes on
+	moveq	#0,%d2		| bd
+	moveq	#0,%d3		| a
+	moveq	#0,%d4		| |oc|^2: %d4:%d5
+	moveq	#0,%d5
+1:	moveq	#0,%d0
+	move.w	(%a0)+,%d0
+	moveq	#0,%d1
+	move.w	(%a1)+,%d1
+	sub.l	%d1,%d0		| oc
+	move.w	4(%a0),%d1	| d
+	move.w	%d1,%d6
+	muls.w	%d6,%d6
+	add.l	%d6,%d3		| a += d^2
+	move.l	%d0,%d6
+	bpl.s	2f
+	neg.l	%d6		| |oc|
+2:	move.w	%d6,%d7
+	mulu.w	%d7,%d7
+	add.l	%d7,%d5
+	moveq	#0,%d7
+	addx.l	%d7,%d4		| |oc|^2 += oc^2
+	move.w	%d1,%d7
+	bpl.s	3f
+	neg.w	%d7		| |d|
+3:	mulu.w	%d6,%d7		| |oc| |d|
+	swap	%d0		| oc's sign into bit 15
+	eor.w	%d1,%d0
+	bpl.s	4f
+	neg.l	%d7
+4:	add.l	%d7,%d2		| bd += oc d
+	subq.w	#1,(%sp)
+	bne.s	1b
+	addq.l	#2,%sp
+	moveq	#0,%d6
+	move.w	(%a1),%d6	| s->radius
+	mulu.w	%d6,%d6
+	sub.l	%d6,%d5
+	moveq	#0,%d6
+	subx.l	%d6,%d4		| cc = |oc|^2 - r^2
+	move.l	36(%sp),%a0
+	move.l	%d2,(%a0)+
+	move.l	%d3,(%a0)
+	tst.l	%d2
+	ble.s	5f
+	tst.l	%d4
+	bmi.s	5f
+	bne.s	9f		| cc > 0 and bd > 0: moving away
+	tst.l	%d5
+	bne.s	9f
+5:	move.l	%d3,%a0		| a
+	move.l	%d4,%a1		| cc's high long
+	move.l	%d5,-(%sp)	| and its low
+	move.l	%d2,%d3
+	bpl.s	6f
+	neg.l	%d3
+6:	move.l	%d3,%d2
+	bsr	umul32		| bd^2
+	move.l	%d0,%d6
+	move.l	%d1,%d7
+	move.l	%a1,%d4
+	move.l	(%sp)+,%d5
+	move.l	%d4,-(%sp)	| cc's sign, kept
+	bpl.s	7f
+	neg.l	%d5
+	negx.l	%d4		| |cc|, its high long at most 2
+7:	move.l	%d5,%d2
+	move.l	%a0,%d3
+	move.l	%d4,%a1
+	bsr	umul32		| a |cc|'s low long
+	move.l	%a1,%d4
+	beq.s	8f
+	move.l	%a0,%d2
+10:	add.l	%d2,%d0		| + a 2^32 per unit of the high long
+	subq.l	#1,%d4
+	bne.s	10b
+8:	tst.l	(%sp)+
+	bmi.s	11f
+	sub.l	%d1,%d7
+	subx.l	%d0,%d6		| bd^2 - a cc
+	bra.s	12f
+11:	add.l	%d1,%d7
+	addx.l	%d0,%d6		| bd^2 + a |cc|
+12:	tst.l	%d6
+	bmi.s	9f		| disc < 0
+	move.l	40(%sp),%a0
+	move.l	%d6,(%a0)+
+	move.l	%d7,(%a0)
+	moveq	#1,%d0
+	movem.l	(%sp)+,%d2-%d7
+	rts
+9:	moveq	#0,%d0
+	movem.l	(%sp)+,%d2-%d7
+	rts
+	.size	gt_sphere_disc,.-gt_sphere_disc
+
 /* uint32_t gt_isqrt64(uint64_t x): floor(sqrt(x)), exactly.
  *
  * The bit-by-bit root makes 32 steps of 64-bit shifts and compares,
