@@ -182,7 +182,7 @@ static int64_t sx32(uint64_t v) {
 static uint64_t gt_next_c; /* a third operand for the ops that take one (sphere) */
 
 static int emit(int op, uint64_t a, uint64_t b) {
-  uint64_t r, c = gt_next_c;
+  uint64_t r, r2 = 0, c = gt_next_c; /* c: a third operand; r2: a second result */
   int w = gt_op_width(op);
   uint32_t a32 = (uint32_t)a, b32 = (uint32_t)b;
   switch (op) {
@@ -247,7 +247,7 @@ static int emit(int op, uint64_t a, uint64_t b) {
       p[k] = (uint32_t)(o + f);
     }
     r = (p[0] << 32) | p[1];
-    c = p[2] << 32;
+    r2 = p[2] << 32;
     break;
   }
   case GT_OP_SPHERE: { /* gt_hit_sphere's C: the same sums, in 64 bits */
@@ -262,20 +262,8 @@ static int emit(int op, uint64_t a, uint64_t b) {
     }
     int64_t disc = bd * bd - aa * cc;
     r = ((uint64_t)(uint32_t)bd << 32) | (uint32_t)aa;
-    c = (cc > 0 && bd > 0) || disc < 0 ? GT_SPHERE_MISS : (uint64_t)disc;
-    /* the record carries the inputs' c; the result's second half goes
-     * out through the extra output below */
-    {
-      uint64_t in_c = (ce[2] << 48) | ((uint64_t)rad << 32);
-      putchar(op);
-      put_be(a, 8);
-      put_be(b, 8);
-      put_be(in_c, 8);
-      put_be(r, 8);
-      put_be(c, 8);
-      gt_records++;
-      return 1;
-    }
+    r2 = (cc > 0 && bd > 0) || disc < 0 ? GT_SPHERE_MISS : (uint64_t)disc;
+    break;
   }
   case GT_OP_DIVLEN: /* only its domain */
     if (b < (1u << 29) || b >= 0x80000000u - 0x8000u || a > b)
@@ -294,7 +282,7 @@ static int emit(int op, uint64_t a, uint64_t b) {
     put_be(c, gt_op_extra(op));
   put_be(r, w);
   if (gt_op_extra_out(op))
-    put_be(c, gt_op_extra_out(op));
+    put_be(r2, gt_op_extra_out(op));
   gt_records++;
   return 1;
 }

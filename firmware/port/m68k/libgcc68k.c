@@ -18,8 +18,8 @@
  * C it would be compiled into a call to itself.
  *
  * Rules that keep this file from calling itself:
- *  - no 32-bit `*` (would call __mulsi3, which is fine, but the 16-bit
- *    products below are cheaper), no `/` or `%` on 32 or 64 bits;
+ *  - no 32-bit `*` (it would call __mulsi3), no `/` or `%` on 32 or 64
+ *    bits;
  *  - no __builtin_clz and friends (they become __clzsi2 calls);
  *  - the memory functions are built without loop-pattern recognition,
  *    which would turn their byte loops into calls to memcpy/memset.
@@ -59,15 +59,6 @@ int memcmp(const void *a, const void *b, size_t n);
 static inline uint32_t divu16(uint32_t n, uint16_t d) {
   __asm__("divu.w %1,%0" : "+d"(n) : "dm"(d) : "cc");
   return n;
-}
-
-/* 16x16->32 unsigned product of the low halves: one mulu.w. In asm
- * because gcc -Os compiles the C form (uint16_t)a * (uint16_t)b into a
- * __mulsi3 call; mulu.w reads only the low word of its destination, so
- * no masking is needed. */
-static inline uint32_t mulu16(uint32_t a, uint32_t b) {
-  __asm__("mulu.w %1,%0" : "+d"(a) : "dm"((uint16_t)b) : "cc");
-  return a;
 }
 
 /* 32/32 unsigned division, quotient returned, remainder in *rem. */

@@ -285,7 +285,9 @@ __moddi3:
  * pixel homes) one divu.w when n / d fits 16 bits, else long division in
  * two 16-bit digits (the first remainder is below d, so the second digit
  * fits too); a wider divisor goes to the C forms in libgcc68k.c. A zero
- * divisor traps in divu.w, as a hardware divide would. */
+ * divisor traps in divu.w, as a hardware divide would. The two are kept
+ * apart, not one body with a flag as the 64-bit ones: the flag's tests
+ * made the demo's cycle-exact 3x3 frame 0.6% slower for 20 bytes. */
 	.section .text.__gt_div32,"ax",@progbits
 	.globl	__udivsi3
 	.type	__udivsi3,@function
