@@ -2,7 +2,10 @@
 arithmetic (the counter-based random numbers, a sample's place in its
 pixel, the subpixel coordinates the packets carry, the weighted sums) and
 the SAMPLING and SUMS host messages. docs/sampling.md has the design;
-protocol/vectors/sample.hex the vectors both sides check."""
+protocol/vectors/sample.hex the vectors both sides check. The message
+codecs raise gthostlink's HostMsgError, as the other host messages do."""
+
+from gthostlink import HostMsgError
 
 K_MAX = 32
 SAMPLER_REGULAR, SAMPLER_JITTERED, SAMPLER_RANDOM = 0, 1, 2
@@ -19,14 +22,6 @@ SUMS_PER_MSG = 16
 SUMS_HEADER_BYTES = 7
 PIXEL_MAX = 4096
 M32 = 0xFFFFFFFF
-
-
-class Refused(ValueError):
-    """A value the codec refuses; .err is 'EINVAL' or 'ESHORT'."""
-
-    def __init__(self, err: str, why: str):
-        super().__init__(f"{err}: {why}")
-        self.err = err
 
 
 def filter_radius(filt: int) -> int:
@@ -99,19 +94,19 @@ def sampling_bytes(k: int, filt: int) -> int:
 def _check_sampling(k: int, sampler: int, filt: int, weights: list[int]) -> None:
     n = sampling_bytes(k, filt)
     if not n:
-        raise Refused("EINVAL", "k or filter out of range")
+        raise HostMsgError("EINVAL", "k or filter out of range")
     if not 0 <= sampler < SAMPLERS:
-        raise Refused("EINVAL", "unknown sampler")
+        raise HostMsgError("EINVAL", "unknown sampler")
     if sampler == SAMPLER_RANDOM and filt != FILTER_BOX:
-        raise Refused("EINVAL", "the random sampler needs the box filter")
+        raise HostMsgError("EINVAL", "the random sampler needs the box filter")
     if len(weights) != (n - SAMPLING_HEADER_BYTES) // 2:
-        raise Refused("EINVAL", "wrong number of weights")
+        raise HostMsgError("EINVAL", "wrong number of weights")
     if any(not -32768 <= w <= 32767 for w in weights):
-        raise Refused("EINVAL", "a weight outside s16")
+        raise HostMsgError("EINVAL", "a weight outside s16")
     if weights != weights[::-1]:
-        raise Refused("EINVAL", "the table is not its own mirror")
+        raise HostMsgError("EINVAL", "the table is not its own mirror")
     if sum(weights) != FILTER_ONE:
-        raise Refused("EINVAL", "the weights do not sum to FILTER_ONE")
+        raise HostMsgError("EINVAL", "the weights do not sum to FILTER_ONE")
 
 
 def encode_sampling(k: int, sampler: int, filt: int, weights: list[int]) -> bytes:
@@ -122,17 +117,17 @@ def encode_sampling(k: int, sampler: int, filt: int, weights: list[int]) -> byte
 
 def decode_sampling(msg: bytes) -> tuple[int, int, int, list[int]]:
     if not msg:
-        raise Refused("ESHORT", "empty")
+        raise HostMsgError("ESHORT", "empty")
     if msg[0] != H_SAMPLING:
-        raise Refused("EINVAL", "not SAMPLING")
+        raise HostMsgError("EINVAL", "not SAMPLING")
     if len(msg) < SAMPLING_HEADER_BYTES:
-        raise Refused("ESHORT", "header cut short")
+        raise HostMsgError("ESHORT", "header cut short")
     k, sampler, filt = msg[1], msg[2], msg[3]
     n = sampling_bytes(k, filt)
     if not n:
-        raise Refused("EINVAL", "k or filter out of range")
+        raise HostMsgError("EINVAL", "k or filter out of range")
     if len(msg) != n:
-        raise Refused("ESHORT" if len(msg) < n else "EINVAL", "wrong length")
+        raise HostMsgError("ESHORT" if len(msg) < n else "EINVAL", "wrong length")
     weights = [int.from_bytes(msg[i:i + 2], "big", signed=True) for i in range(4, n, 2)]
     _check_sampling(k, sampler, filt, weights)
     return k, sampler, filt, weights
@@ -145,9 +140,9 @@ SUMS_COORD_MAX = PIXEL_MAX + 2 * SUMS_MARGIN
 def _check_sums(y: int, x0: int, sums: list[int]) -> int:
     count = len(sums) // 3
     if len(sums) % 3 or not 1 <= count <= SUMS_PER_MSG:
-        raise Refused("EINVAL", "count outside 1..16")
+        raise HostMsgError("EINVAL", "count outside 1..16")
     if y >= SUMS_COORD_MAX or x0 + count > SUMS_COORD_MAX:
-        raise Refused("EINVAL", "beyond 4100")
+        raise HostMsgError("EINVAL", "beyond 4100")
     return count
 
 
@@ -160,15 +155,15 @@ def encode_sums(y: int, x0: int, sums: list[int]) -> bytes:
 
 def decode_sums(msg: bytes) -> tuple[int, int, list[int]]:
     if not msg:
-        raise Refused("ESHORT", "empty")
+        raise HostMsgError("ESHORT", "empty")
     if msg[0] != H_SUMS:
-        raise Refused("EINVAL", "not SUMS")
+        raise HostMsgError("EINVAL", "not SUMS")
     if len(msg) < SUMS_HEADER_BYTES:
-        raise Refused("ESHORT", "header cut short")
+        raise HostMsgError("ESHORT", "header cut short")
     y, x0, count = (int.from_bytes(msg[i:i + 2], "big") for i in (1, 3, 5))
     if not 1 <= count <= SUMS_PER_MSG or y >= SUMS_COORD_MAX or x0 + count > SUMS_COORD_MAX:
-        raise Refused("EINVAL", "count or place out of range")
+        raise HostMsgError("EINVAL", "count or place out of range")
     n = SUMS_HEADER_BYTES + 12 * count
     if len(msg) != n:
-        raise Refused("ESHORT" if len(msg) < n else "EINVAL", "wrong length")
+        raise HostMsgError("ESHORT" if len(msg) < n else "EINVAL", "wrong length")
     return y, x0, [int.from_bytes(msg[i:i + 4], "big") for i in range(7, n, 4)]

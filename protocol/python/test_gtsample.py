@@ -55,18 +55,18 @@ def test_vector(v):
         assert gs.sum_to_q12(one["sum"]) == one["value"]
     elif rec == "sampling":
         if err:
-            with pytest.raises(gs.Refused) as e:
+            with pytest.raises(gs.HostMsgError) as e:
                 gs.decode_sampling(data)
-            assert e.value.err == err
+            assert e.value.code == err
         else:
             got = gs.decode_sampling(data)
             assert got == (one["k"], one["sampler"], one["filter"], f["weight"])
             assert gs.encode_sampling(*got) == data
     else:
         if err:
-            with pytest.raises(gs.Refused) as e:
+            with pytest.raises(gs.HostMsgError) as e:
                 gs.decode_sums(data)
-            assert e.value.err == err
+            assert e.value.code == err
         else:
             y, x0, sums = gs.decode_sums(data)
             assert (y, x0, sums) == (one["y"], one["x0"], f["sum"])
@@ -77,11 +77,11 @@ def test_encoders_refuse():
     w = [192, 320, 0, 64, 448, 0, 0, 448, 64, 0, 320, 192]
     for bad in ((0, 1, 1, w), (4, 3, 1, w), (4, 2, 1, w), (4, 1, 4, w), (4, 1, 1, w[:-1]),
                 (4, 1, 1, [w[0] + 1] + w[1:]), (4, 1, 1, [w[0] + 1] + w[1:-1] + [w[-1] + 1])):
-        with pytest.raises(gs.Refused):
+        with pytest.raises(gs.HostMsgError):
             gs.encode_sampling(*bad)
     for bad in ((0, 0, []), (0, 0, [1, 2]), (4100, 0, [1, 2, 3]), (0, 4099, [0] * 6),
                 (0, 0, [0] * 51)):
-        with pytest.raises(gs.Refused):
+        with pytest.raises(gs.HostMsgError):
             gs.encode_sums(*bad)
 
 
