@@ -124,27 +124,13 @@ GT_NOINLINE_HELPER static int64_t cross_time(int64_t o, int32_t d, int64_t b) {
   uint32_t ad = (uint32_t)(d > 0 ? d : -d), up = d > 0 ? ad - 1u : 0u;
   return ((dist << 14) + up) / ad + (d < 0);
 }
-static inline gt_wide k_cross_up(gt_wide o, gt_kint d, gt_wide b) {
-  return cross_time(o, d, b);
-}
-static inline gt_wide k_cross_down(gt_wide o, gt_kint d, gt_wide b) {
-  return cross_time(o, d, b);
-}
-/* The crossings are never negative here. */
-static inline gt_wide k_nonneg(gt_wide t) {
-  return t;
-}
+/* (The reference build's k_cross_up, k_cross_down, k_nonneg, k_leaf_exit
+ * and k_transit_entry have no fixed-point twins: the fixed build's exits
+ * and entries call face_time and cross_time themselves, and are exact:
+ * the point at that t is in the next leaf or cell, with nothing to add.) */
 
 static inline gt_tval k_tval(gt_wide t) {
   return t > GT_K_NEVER ? (gt_tval)GT_K_NEVER : (gt_tval)t;
-}
-/* The exits and entries are exact: the point at that t is in the next
- * leaf or cell, with nothing to add. */
-static inline gt_tval k_leaf_exit(gt_wide t) {
-  return k_tval(t);
-}
-static inline gt_tval k_transit_entry(gt_wide t) {
-  return k_tval(t);
 }
 
 /* A stored coordinate: the nearest one in the cube. */
