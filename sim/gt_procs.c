@@ -42,6 +42,8 @@
  * it, and a pipe loses none, so it is long enough never to fire on a busy
  * machine. */
 #define PIPE_RTO_MS 1000u
+/* how long nodes get to exit after their input closes (see procs_destroy) */
+#define PROC_EXIT_GRACE_MS 5000
 
 struct gt_procs;
 
@@ -356,18 +358,36 @@ static void procs_destroy(gt_procs *b) {
     if (p->exec_fd >= 0)
       close(p->exec_fd);
   }
-  for (unsigned id = 0; id < b->n; id++) {
-    proc_node *p = &b->nodes[id];
-    /* a node exits when its input closes; give it a moment, then kill it
-     * (SIGKILL: a stopped or hung node ignores anything gentler) */
-    for (int tries = 0; p->pid > 0 && tries < 50; tries++) {
-      if (waitpid(p->pid, NULL, WNOHANG) != 0) {
-        p->pid = 0;
-        break;
+  /* A node exits when its input closes. They exit side by side, so one
+   * deadline covers them all; it is long because a sanitizer build runs its
+   * leak check at exit, and a node killed in the middle of that leaves a
+   * half-written report. A stopped node (SIGSTOP) cannot exit and is killed
+   * at once; one still running at the deadline is hung and is killed too
+   * (SIGKILL: a stopped or hung node ignores anything gentler). */
+  unsigned live = 0;
+  for (unsigned id = 0; id < b->n; id++)
+    live += b->nodes[id].pid > 0;
+  for (int tick = 0; live && tick < PROC_EXIT_GRACE_MS / 2; tick++) {
+    for (unsigned id = 0; id < b->n; id++) {
+      proc_node *p = &b->nodes[id];
+      int status;
+      pid_t r = p->pid > 0 ? waitpid(p->pid, &status, WNOHANG | WUNTRACED) : 0;
+      if (r == 0)
+        continue;
+      if (r > 0 && WIFSTOPPED(status)) {
+        kill(p->pid, SIGKILL);
+        waitpid(p->pid, NULL, 0);
       }
+      p->pid = 0;
+      live--;
+    }
+    if (live) {
       struct timespec ts = {0, 2000000};
       nanosleep(&ts, NULL);
     }
+  }
+  for (unsigned id = 0; id < b->n; id++) {
+    proc_node *p = &b->nodes[id];
     if (p->pid > 0) {
       kill(p->pid, SIGKILL);
       waitpid(p->pid, NULL, 0);
