@@ -169,6 +169,7 @@ struct gt_sim {
   atomic_uint next_job;
   atomic_uint phase;    /* bumped to start a window; workers run it */
   atomic_uint finished; /* workers done with the current phase */
+  atomic_uint sleepers; /* workers asleep on 'go' (or about to be) */
   atomic_int quit;
   pthread_mutex_t lock; /* workers that stopped spinning sleep on 'go' */
   pthread_cond_t go;
@@ -295,6 +296,7 @@ static int start_threads(gt_sim *sim) {
 }
 
 static void sim_destroy(gt_array *a);
+static void start_phase(gt_sim *sim);
 
 int gt_sim_create(const gt_sim_config *cfg, gt_array **out, char *err, size_t errcap) {
   uint32_t arena_bytes;
@@ -364,10 +366,7 @@ static void sim_destroy(gt_array *a) {
   gt_sim *sim = (gt_sim *)a;
   if (sim->workers) {
     atomic_store(&sim->quit, 1);
-    pthread_mutex_lock(&sim->lock);
-    atomic_fetch_add(&sim->phase, 1);
-    pthread_cond_broadcast(&sim->go);
-    pthread_mutex_unlock(&sim->lock);
+    start_phase(sim);
     for (unsigned t = 0; t + 1 < sim->nthreads; t++)
       pthread_join(sim->workers[t], NULL);
     free(sim->workers);
@@ -694,29 +693,73 @@ static void run_jobs(gt_sim *sim) {
   }
 }
 
-/* A worker spins a little for the next window (they follow each other
- * closely while a frame runs), then sleeps until the host's thread wakes
- * it, so that an array between frames takes no CPU. */
-#define SPINS_BEFORE_SLEEP 20000u
+/* A worker spins for the next window (they follow each other closely
+ * while a frame runs: the host's thread settles the mailboxes in between,
+ * tens of microseconds), then sleeps until the host's thread wakes it, so
+ * that an array between frames takes no CPU. Waking a sleeper is a futex
+ * call and, on a virtual machine, often far longer than a window: it is
+ * worth spinning through any gap a frame makes. */
+#define SPIN_BEFORE_SLEEP_NS 2000000u
+
+static inline void cpu_relax(void) {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
+static uint64_t now_ns(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+}
+
+static void wait_for_phase(gt_sim *sim, unsigned seen) {
+  uint64_t t0 = 0;
+  for (unsigned spins = 1; atomic_load(&sim->phase) == seen; spins++) {
+    cpu_relax();
+    if (spins % 1024u)
+      continue;
+    uint64_t t = now_ns();
+    if (!t0)
+      t0 = t;
+    else if (t - t0 > SPIN_BEFORE_SLEEP_NS)
+      break;
+  }
+  if (atomic_load(&sim->phase) != seen)
+    return;
+  /* Sleep. 'sleepers' goes up before the phase is looked at again and the
+   * host's thread bumps the phase before it looks at 'sleepers' (both
+   * sequentially consistent), so one of the two sees the other: either
+   * this worker sees the new phase, or the host's thread broadcasts. */
+  pthread_mutex_lock(&sim->lock);
+  atomic_fetch_add(&sim->sleepers, 1);
+  while (atomic_load(&sim->phase) == seen)
+    pthread_cond_wait(&sim->go, &sim->lock);
+  atomic_fetch_sub(&sim->sleepers, 1);
+  pthread_mutex_unlock(&sim->lock);
+}
 
 static void *worker_main(void *arg) {
   gt_sim *sim = arg;
   unsigned seen = 0;
   for (;;) {
-    unsigned spins = 0;
-    while (atomic_load(&sim->phase) == seen && ++spins < SPINS_BEFORE_SLEEP)
-      ;
-    if (atomic_load(&sim->phase) == seen) {
-      pthread_mutex_lock(&sim->lock);
-      while (atomic_load(&sim->phase) == seen)
-        pthread_cond_wait(&sim->go, &sim->lock);
-      pthread_mutex_unlock(&sim->lock);
-    }
+    wait_for_phase(sim, seen);
     seen = atomic_load(&sim->phase);
     if (atomic_load(&sim->quit))
       return NULL;
     run_jobs(sim);
     atomic_fetch_add(&sim->finished, 1);
+  }
+}
+
+/* Start a phase on the workers: those spinning see it at once; only if one
+ * sleeps is the futex call made. */
+static void start_phase(gt_sim *sim) {
+  atomic_fetch_add(&sim->phase, 1);
+  if (atomic_load(&sim->sleepers)) {
+    pthread_mutex_lock(&sim->lock);
+    pthread_cond_broadcast(&sim->go);
+    pthread_mutex_unlock(&sim->lock);
   }
 }
 
@@ -732,15 +775,13 @@ static void run_window(gt_sim *sim) {
     return;
   }
   atomic_store(&sim->finished, 0);
-  pthread_mutex_lock(&sim->lock);
-  atomic_fetch_add(&sim->phase, 1);
-  pthread_cond_broadcast(&sim->go);
-  pthread_mutex_unlock(&sim->lock);
+  start_phase(sim);
   run_jobs(sim);
-  unsigned spins = 0;
-  while (atomic_load(&sim->finished) < sim->nthreads - 1)
+  for (unsigned spins = 0; atomic_load(&sim->finished) < sim->nthreads - 1;)
     if (++spins > 2000)
       sched_yield();
+    else
+      cpu_relax();
 }
 
 /* ---------------- the barrier ---------------- */
