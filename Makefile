@@ -42,6 +42,20 @@ endif
 # teapot-12). The same C, so the same results; not for the sanitizer build.
 FAST_OPT := $(if $(filter 1,$(SAN)),,-O3)
 
+# Profile-guided optimisation of the host's two builds (PGO=1, the default;
+# never with SAN=1): the fixed-point and reference objects are compiled
+# twice, first with -fprofile-generate into $(BUILD)/pgo-gen, whose two
+# programs render the training set (bench/pgo_train.sh, a few seconds),
+# then in $(BUILD)/fx and $(BUILD)/ref with -fprofile-use, reading the
+# counts the training left. The same C and the same arithmetic: no result
+# changes (the tests run on these objects), only the code's layout and
+# inlining (docs/timing.md, "The host build": 10-15% less time). PGO=0
+# builds once, which is quicker while editing. The training is one thread
+# (--threads 1), so its counts, and with them the build, are the same every
+# time.
+PGO ?= $(if $(filter 1,$(SAN)),0,1)
+PGO_USE := $(if $(filter 1,$(PGO)),-fprofile-use -fprofile-partial-training -fprofile-correction -Wno-missing-profile)
+
 # firmware/ must not use floating point: the fixed-point build is compiled
 # with -mgeneral-regs-only on x86-64 so any float/double is a compile error.
 FW_NOFLOAT := $(shell $(CC) -mgeneral-regs-only -x c -c /dev/null -o /dev/null 2>/dev/null && echo -mgeneral-regs-only)
@@ -70,14 +84,41 @@ $(1)%.o: $(2)%.c
 	@mkdir -p $$(dir $$@)
 	$$(CC) $$(CFLAGS) $$(WARN) $(3) -MMD -MP -c $$< -o $$@
 endef
-$(eval $(call compile_rule,$(BUILD)/fx/firmware/,firmware/,$$(FAST_OPT) $$(FW_CPPFLAGS) $$(FW_NOFLOAT)))
-$(eval $(call compile_rule,$(BUILD)/fx/sim/,sim/,$$(FAST_OPT) $$(SIM_CPPFLAGS)))
-$(eval $(call compile_rule,$(BUILD)/fx/protocol/,protocol/,$$(FAST_OPT) $$(PROTO_CPPFLAGS) $$(FW_NOFLOAT)))
-$(eval $(call compile_rule,$(BUILD)/fx/,,$$(CPPFLAGS_ALL)))
-$(eval $(call compile_rule,$(BUILD)/ref/,,$$(CPPFLAGS_ALL) -DGT_REFERENCE=1))
-$(eval $(call compile_rule,$(BUILD)/ref/protocol/,protocol/,$$(PROTO_CPPFLAGS) -DGT_REFERENCE=1))
-$(eval $(call compile_rule,$(BUILD)/ref/firmware/,firmware/,$$(FW_CPPFLAGS) -DGT_REFERENCE=1))
-$(eval $(call compile_rule,$(BUILD)/ref/sim/,sim/,$$(SIM_CPPFLAGS) -DGT_REFERENCE=1))
+# $(call host_rules,PREFIX,PROFILE-FLAGS): the fixed-point and reference
+# objects under PREFIX (the build itself, or the instrumented one)
+define host_rules
+$(call compile_rule,$(1)fx/firmware/,firmware/,$$(FAST_OPT) $$(FW_CPPFLAGS) $$(FW_NOFLOAT) $(2))
+$(call compile_rule,$(1)fx/sim/,sim/,$$(FAST_OPT) $$(SIM_CPPFLAGS) $(2))
+$(call compile_rule,$(1)fx/protocol/,protocol/,$$(FAST_OPT) $$(PROTO_CPPFLAGS) $$(FW_NOFLOAT) $(2))
+$(call compile_rule,$(1)fx/,,$$(CPPFLAGS_ALL) $(2))
+$(call compile_rule,$(1)ref/,,$$(CPPFLAGS_ALL) -DGT_REFERENCE=1 $(2))
+$(call compile_rule,$(1)ref/protocol/,protocol/,$$(PROTO_CPPFLAGS) -DGT_REFERENCE=1 $(2))
+$(call compile_rule,$(1)ref/firmware/,firmware/,$$(FW_CPPFLAGS) -DGT_REFERENCE=1 $(2))
+$(call compile_rule,$(1)ref/sim/,sim/,$$(SIM_CPPFLAGS) -DGT_REFERENCE=1 $(2))
+endef
+$(eval $(call host_rules,$(BUILD)/,$$(PGO_USE)))
+
+ifeq ($(PGO),1)
+PGO_GEN := $(BUILD)/pgo-gen
+PGO_GEN_FX := $(patsubst $(BUILD)/%,$(PGO_GEN)/%,$(FX_OBJ) $(BUILD)/fx/host/main.o)
+PGO_GEN_REF := $(patsubst $(BUILD)/%,$(PGO_GEN)/%,$(REF_OBJ) $(BUILD)/ref/host/main.o)
+$(eval $(call host_rules,$(PGO_GEN)/,-fprofile-generate))
+$(PGO_GEN)/gridtrace: $(PGO_GEN_FX)
+	$(CC) $(CFLAGS) -fprofile-generate -o $@ $^ $(LDLIBS)
+$(PGO_GEN)/gridtrace-reference: $(PGO_GEN_REF)
+	$(CC) $(CFLAGS) -fprofile-generate -o $@ $^ $(LDLIBS)
+# a new training forgets the old counts (gcov would add to them), then
+# hands each object's counts to the object of the same name in the build
+$(BUILD)/pgo.stamp: $(PGO_GEN)/gridtrace $(PGO_GEN)/gridtrace-reference bench/pgo_train.sh
+	@find $(PGO_GEN) -name '*.gcda' -delete
+	@echo "pgo: training (bench/pgo_train.sh)"
+	@bash bench/pgo_train.sh $(PGO_GEN)/gridtrace $(PGO_GEN)/gridtrace-reference
+	@cd $(PGO_GEN) && find . -name '*.gcda' | while read -r f; do \
+	  mkdir -p "../$${f%/*}" && cp "$$f" "../$$f"; done
+	@touch $@
+$(FX_OBJ) $(REF_OBJ) $(BUILD)/fx/host/main.o $(BUILD)/ref/host/main.o: $(BUILD)/pgo.stamp
+-include $(PGO_GEN_FX:.o=.d) $(PGO_GEN_REF:.o=.d)
+endif
 
 $(BUILD)/libgt.a: $(FX_OBJ)
 	@rm -f $@

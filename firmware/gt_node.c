@@ -26,6 +26,9 @@
 #include "gt_sample.h"
 #include "gt_shade.h"
 #include "gt_sort.h"
+#if GT_HOST_FAST
+#include <string.h> /* memmove: the host moves queue places in bulk */
+#endif
 
 #define SELF GT_ROUTE_HERE /* source/destination index of the node itself */
 /* A step tries at most this many packets of each input whose outputs are
@@ -211,8 +214,13 @@ struct gt_node {
   uint8_t readback;      /* PIXELS_REQ in progress: next segment at readback_y, _x */
   uint16_t readback_y, readback_x;
   uint32_t host_rejects; /* host messages answered with ERROR */
-  uint8_t rr;            /* round-robin start among inputs */
   uint8_t inputs;        /* the inputs that exist: the port's links, and SELF */
+#if GT_HOST_FAST
+  /* the host walks a list of them (a corner node has 3 of 7; the 68000
+   * skips the others, in less code); rr is an index into it */
+  uint8_t ninputs, input_list[GT_LINKS + 1];
+#endif
+  uint8_t rr; /* round-robin start among inputs */
   /* per input: its packets before 'settled' were looked at since room
    * last came free and cannot move until it comes free again (at the
    * output a record waits for; anywhere for a packet without a record) */
@@ -804,8 +812,12 @@ static void input_removed(gt_node *n, unsigned src, uint32_t i) {
     if (w[i] != n->nplans)
       n->plans[w[i]].refs--;
     n->work.wait_moves += n->wait_known[src] - i - 1u;
+#if GT_HOST_FAST
+    memmove(w + i, w + i + 1, n->wait_known[src] - i - 1u);
+#else
     for (uint32_t k = i + 1; k < n->wait_known[src]; k++)
       w[k - 1] = w[k];
+#endif
     n->wait_known[src]--;
   }
 }
@@ -882,8 +894,12 @@ static void selfq_remove(gt_node *n, uint32_t i) {
   selfq_entry *e = &n->selfq[slot];
   gt_mb_release(&n->selfq_acct, e->cls, e->is_ret ? GT_RET_BYTES : GT_RAY_BYTES, e->in_res);
   n->work.selfq_moves += n->selfq_count - i - 1u;
+#if GT_HOST_FAST
+  memmove(order + i, order + i + 1, (n->selfq_count - i - 1u) * sizeof *order);
+#else
   for (uint32_t k = i + 1; k < n->selfq_count; k++)
     order[k - 1] = order[k];
+#endif
   order[--n->selfq_count] = slot; /* free again */
   n->self_shrank = 1;
   input_removed(n, SELF, i);
@@ -1696,6 +1712,12 @@ gt_node *gt_node_init(void *arena, uint32_t arena_bytes, gt_port *port) {
   gt_port_info info;
   gt_port_get_info(port, &info);
   n->inputs = (uint8_t)(info.link_mask | 1u << SELF);
+#if GT_HOST_FAST
+  n->ninputs = 0;
+  for (unsigned k = 0; k <= GT_LINKS; k++)
+    if (n->inputs >> k & 1u)
+      n->input_list[n->ninputs++] = (uint8_t)k;
+#endif
   return n;
 }
 
@@ -1934,6 +1956,21 @@ static int take_input(gt_node *n) {
   unsigned freed =
       (gt_port_changed(n->port) & ~GT_PORT_ARRIVED) | (n->self_shrank ? 1u << SELF : 0u);
   n->self_shrank = 0;
+#if GT_HOST_FAST
+  const uint8_t *inputs = n->input_list;
+  unsigned ninputs = n->ninputs;
+  if (freed) {
+    /* (room comes free only at outputs that exist, which are the inputs) */
+    for (unsigned j = 0; j < ninputs; j++) {
+      unsigned k = inputs[j];
+      n->settled[k] = 0;
+      n->room_epoch[k] += freed >> k & 1u;
+    }
+  }
+  for (unsigned j = 0, at = n->rr; j < ninputs; j++, at = at + 1u == ninputs ? 0 : at + 1u) {
+    unsigned src = inputs[at];
+#define NEXT_RR (at + 1u == ninputs ? 0 : at + 1u)
+#else
   if (freed) {
     for (unsigned k = 0; k <= GT_LINKS; k++) {
       n->settled[k] = 0;
@@ -1943,6 +1980,8 @@ static int take_input(gt_node *n) {
   for (unsigned k = 0, src = n->rr; k <= GT_LINKS; k++, src = src == GT_LINKS ? 0 : src + 1u) {
     if (!(n->inputs >> src & 1u))
       continue; /* no link there: nothing can arrive */
+#define NEXT_RR (src == GT_LINKS ? 0 : src + 1u)
+#endif
     uint32_t count = src == SELF ? n->selfq_count : gt_port_rx_count(n->port, (int)src);
     if (!count)
       continue; /* (its settled is 0: every removal brings it down) */
@@ -1985,7 +2024,7 @@ static int take_input(gt_node *n) {
       n->plan_ready = 0;
       if (try_input(n, src, i)) {
         n->settled[src] = i;
-        n->rr = (uint8_t)(src == GT_LINKS ? 0 : src + 1u);
+        n->rr = (uint8_t)NEXT_RR;
         return 1;
       }
       fails++;
@@ -1995,6 +2034,7 @@ static int take_input(gt_node *n) {
   if (!waiting)
     return 0;
   return untried ? -2 : -1;
+#undef NEXT_RR
 }
 
 const gt_node_work *gt_node_work_of(const gt_node *n) {
