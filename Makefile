@@ -49,7 +49,7 @@ FAST_OPT := $(if $(filter 1,$(SAN)),,-O3)
 # then in $(BUILD)/fx and $(BUILD)/ref with -fprofile-use, reading the
 # counts the training left. The same C and the same arithmetic: no result
 # changes (the tests run on these objects), only the code's layout and
-# inlining (docs/timing.md, "The host build": 10-15% less time). PGO=0
+# inlining (docs/architecture.md, "The host's faster forms"). PGO=0
 # builds once, which is quicker while editing. The training is one thread
 # (--threads 1), so its counts, and with them the build, are the same every
 # time.

@@ -7,10 +7,10 @@
 # triangle field seen obliquely (octree, fan tests), smooth patches, cones
 # and spheres (a scene written here, after SPD rings), and the double
 # reference build. Only scenes of this repository (CI has no SPD files).
-# gcc then lays the code out for the paths these take: measured side by
-# side (docs/timing.md, "The host build") 10-15% less time on the 10x10
-# array and on one node. It changes no result: the same C, the same
-# arithmetic (no -ffast-math), and the tests run on the optimised build.
+# gcc then lays the code out for the paths these take (measured in
+# docs/architecture.md, "The host's faster forms"). It changes no result:
+# the same C, the same arithmetic (no -ffast-math), and the tests run on the
+# optimised build. One thread, so the counts are the same every time.
 set -eu
 GT=$1
 REF=$2
