@@ -389,20 +389,33 @@ static void plan_ray(gt_node *n, int dest, const gt_ray *r) {
   o->cls = (uint16_t)ray_class(n, r);
 }
 
-/* The next hop of a return packet from this node (SELF at its home). */
+/* The next hop of a return packet from this node (SELF at its home).
+ * Its home is the node whose tile holds its pixel (gt_route_pixel_home: x
+ * and y by the pixel, z = 0), reached x first, then y, then z
+ * (gt_route_toward). The tiles are ordered along each axis, so the home's
+ * x is below this node's exactly when the pixel is left of this node's
+ * column's tile (tile_x0 is the first pixel whose home is at x or past it)
+ * and above it exactly when the pixel is at or past tile_x1: the same hop
+ * by comparisons, without the two divisions per hop (on the 68000 about
+ * 2,400 of a return hop's 15,000 cycles). A sampled return carries its
+ * subpixel, k per pixel on each axis: floor(p / k) < T exactly when
+ * p < T k. */
 static int return_hop(const gt_node *n, const gt_ret *t) {
+  unsigned k = 1;
 #if SAMPLES_ON
-  unsigned px = t->px, py = t->py;
-  uint8_t home[3];
-  if (n->sk) { /* a sampled frame's returns carry subpixels: home is their pixel's */
-    px /= n->sk;
-    py /= n->sk;
-  }
-  gt_route_pixel_home(n->dims, n->pic_w, n->pic_h, px, py, home);
-  return gt_route_toward(n->cell, home);
-#else
-  return gt_route_return(n->dims, n->img_w, n->img_h, n->cell, t);
+  if (n->sk)
+    k = n->sk;
 #endif
+  unsigned px = t->px, py = t->py;
+  if (px < n->tile_x0 * k)
+    return gt_route_link(0, 0);
+  if (px >= n->tile_x1 * k)
+    return gt_route_link(0, 1);
+  if (py < n->tile_y0 * k)
+    return gt_route_link(1, 0);
+  if (py >= n->tile_y1 * k)
+    return gt_route_link(1, 1);
+  return n->cell[2] ? gt_route_link(2, 0) : SELF;
 }
 
 #if SAMPLES_ON
