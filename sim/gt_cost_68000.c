@@ -4,94 +4,94 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 220046 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 220266 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 2cf9f31-dirty:
+ * firmware 700ccde-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20;
  * How well this table (integers) predicts the measured cycles: R^2 = 0.9033
- * over the steps, all steps together -2.31%; a node's busy cycles, largest
+ * over the steps, all steps together -2.33%; a node's busy cycles, largest
  * and mean |error| over the 104 nodes of the runs:
- *   frame (START to the end)     6.1%    1.9%
+ *   frame (START to the end)     6.2%    1.9%
  *   set-up                      89.3%   21.9%
  *   read-back                   10.2%    3.0%
- *   whole render                42.5%    3.3%
+ *   whole render                42.9%    3.4%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             47406     124758    +0.3%    23.8%
- *   ray, hit               16171     215747    -1.6%    35.7%
+ *   shadow ray             47407     124400    +0.3%    23.9%
+ *   ray, hit               16179     214642    -1.6%    37.0%
  *   host SETUP_END           104   27324937    -9.5%    96.3%
- *   ray, miss              22284      80187    -0.4%    27.4%
- *   eye ray                12424      38683    +0.2%     8.6%
- *   return absorbed        39124       8687    -0.7%    40.7%
- *   forward                 9721      18657    -0.3%    27.7%
- *   return passed on       10104      17494    -0.2%    24.8%
- *   step idle              50470       3079    +2.2%    39.2%
+ *   ray, miss              22280      79619    -0.5%    27.5%
+ *   eye ray                12424      38472    +0.1%    11.6%
+ *   return absorbed        39124       7387    -0.9%    45.7%
+ *   forward                 9724      18508    -0.3%    24.4%
+ *   step idle              50616       3080    +2.3%    44.4%
+ *   return passed on       10099      15038    -0.2%    25.6%
  *   host SURFACE             684     103703   -13.8%   226.6%
- *   step blocked            8037       6613   -39.0%    59.9%
+ *   step blocked            8108       6610   -39.0%    59.9%
  *   set-up record            451     105992   -13.1%   212.1%
  *   read-back answer        1092      20463    +0.4%    10.0%
- *   wait records checked     934      19071    -8.1%    52.2%
+ *   wait records checked     934      18982    -8.3%    52.2%
  *   host CONFIG              104      70373   -90.6%    91.0%
- *   host START               104      55795   -30.3%    43.5%
+ *   host START               104      55625   -30.5%    43.7%
  *   host COUNTERS_REQ        104      21312    -4.3%     4.8%
  *   host PIXELS_REQ          104      21165    -2.1%    11.9%
- *   host LIGHT               286       5066   +13.5%    14.3%
- *   host MATERIAL            234       3944   +39.5%    40.7%
+ *   host LIGHT               286       5066   +13.6%    14.3%
+ *   host MATERIAL            234       3944   +39.6%    40.8%
  *   host CAMERA              104       6516   +51.1%    51.9%
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 2cf9f31-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 700ccde-dirty)",
     .hz = 10000000u,
     .per =
         {
-            3147,  /* steps */
+            3149,  /* steps */
             0,     /* host_msgs */
             124,   /* host_bytes */
-            394,   /* answers */
+            392,   /* answers */
             178,   /* answer_bytes */
-            10272, /* records */
+            10270, /* records */
             192,   /* record_bytes */
             3715,  /* records_on */
             23702, /* stored */
-            5232,  /* indexed */
-            1056,  /* rx_packets */
-            6108,  /* tx_packets */
-            3210,  /* self_packets */
-            10811, /* ray_plans */
-            13301, /* shadow_plans */
-            3186,  /* forwards */
-            3938,  /* tests_sphere */
-            2618,  /* tests_polygon */
+            5231,  /* indexed */
+            1021,  /* rx_packets */
+            6066,  /* tx_packets */
+            3087,  /* self_packets */
+            12218, /* ray_plans */
+            14713, /* shadow_plans */
+            4621,  /* forwards */
+            3947,  /* tests_sphere */
+            2633,  /* tests_polygon */
             16,    /* poly_verts */
-            89341, /* tests_cone */
-            6502,  /* oct_cells */
-            21781, /* hits */
-            11115, /* children */
-            871,   /* return_plans */
-            3736,  /* absorbed */
-            27440, /* eye_rays */
-            4948,  /* plan_checks */
-            4500,  /* plans_blocked */
+            89338, /* tests_cone */
+            6498,  /* oct_cells */
+            21217, /* hits */
+            11106, /* children */
+            0,     /* return_plans */
+            3310,  /* absorbed */
+            28850, /* eye_rays */
+            3431,  /* plan_checks */
+            4488,  /* plans_blocked */
             1249,  /* pixels_sent */
-            970,   /* escapes */
+            0,     /* escapes */
             6035,  /* box_tests */
-            29671, /* box_polys */
+            29672, /* box_polys */
             1856,  /* box_tris */
             62,    /* selfq_moves */
-            1571,  /* fan_tests */
-            1059,  /* fan_verts */
-            1532,  /* wait_checks */
+            1546,  /* fan_tests */
+            1060,  /* fan_verts */
+            1529,  /* wait_checks */
             0,     /* scanned */
-            77,    /* wait_moves */
-            177,   /* wait_memo */
-            2571,  /* wait_rescans */
+            78,    /* wait_moves */
+            176,   /* wait_memo */
+            2574,  /* wait_rescans */
             177,   /* wait_finds */
         },
 };
