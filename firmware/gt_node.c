@@ -1969,6 +1969,9 @@ static int take_input(gt_node *n) {
   unsigned freed =
       (gt_port_changed(n->port) & ~GT_PORT_ARRIVED) | (n->self_shrank ? 1u << SELF : 0u);
   n->self_shrank = 0;
+  /* the inputs that hold a packet: the links the port says, and the own
+   * queue */
+  unsigned ready = gt_port_rx_ready(n->port) | (n->selfq_count ? 1u << SELF : 0u);
 #if GT_HOST_FAST
   const uint8_t *inputs = n->input_list;
   unsigned ninputs = n->ninputs;
@@ -1982,6 +1985,8 @@ static int take_input(gt_node *n) {
   }
   for (unsigned j = 0, at = n->rr; j < ninputs; j++, at = at + 1u == ninputs ? 0 : at + 1u) {
     unsigned src = inputs[at];
+    if (!(ready >> src & 1u))
+      continue;
 #define NEXT_RR (at + 1u == ninputs ? 0 : at + 1u)
 #else
   if (freed) {
@@ -1991,13 +1996,12 @@ static int take_input(gt_node *n) {
     }
   }
   for (unsigned k = 0, src = n->rr; k <= GT_LINKS; k++, src = src == GT_LINKS ? 0 : src + 1u) {
-    if (!(n->inputs >> src & 1u))
-      continue; /* no link there: nothing can arrive */
+    if (!(ready >> src & 1u))
+      continue; /* empty, or no link there */
 #define NEXT_RR (src == GT_LINKS ? 0 : src + 1u)
 #endif
+    /* (an empty input's settled is 0: every removal brings it down) */
     uint32_t count = src == SELF ? n->selfq_count : gt_port_rx_count(n->port, (int)src);
-    if (!count)
-      continue; /* (its settled is 0: every removal brings it down) */
     waiting = 1;
     /* places that got a packet since: untried */
     uint32_t upto = count < n->wait_cap[src] ? count : n->wait_cap[src];

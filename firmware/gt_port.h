@@ -17,6 +17,10 @@ enum { GT_LINK_XM, GT_LINK_XP, GT_LINK_YM, GT_LINK_YP, GT_LINK_ZM, GT_LINK_ZP, G
 
 /* Incoming mailbox of a link: number of packets waiting. */
 unsigned gt_port_rx_count(gt_port *p, int link);
+/* Bit l set for every link whose incoming mailbox holds a packet (rx_count
+ * > 0): the node looks at those only, and one call is cheaper than one per
+ * link (on the 68000 a call costs about as much as the count itself). */
+unsigned gt_port_rx_ready(gt_port *p);
 /* Packet i (0 = oldest) of the incoming mailbox. chain is instrumentation
  * (how many processors the packet's ray chain has passed through) carried
  * beside the bytes by the simulator; a board port may return 0. */

@@ -1031,6 +1031,14 @@ unsigned gt_port_rx_count(gt_port *p, int link) {
   return p->in[link] ? p->in[link]->visible : 0;
 }
 
+unsigned gt_port_rx_ready(gt_port *p) {
+  unsigned m = 0;
+  for (int l = 0; l < GT_LINKS; l++)
+    if (p->in[l] && p->in[l]->visible)
+      m |= 1u << l;
+  return m;
+}
+
 int gt_port_rx_peek(gt_port *p, int link, unsigned i, const uint8_t **bytes, size_t *len,
                     uint32_t *chain) {
   mailbox *mb = p->in[link];

@@ -585,6 +585,10 @@ unsigned gt_port_rx_count(gt_port *p, int link) {
   return link == p->link ? rx_visible(p) : 0u;
 }
 
+unsigned gt_port_rx_ready(gt_port *p) {
+  return (unsigned)p->link < GT_LINKS && rx_visible(p) ? 1u << p->link : 0u;
+}
+
 int gt_port_rx_peek(gt_port *p, int link, unsigned i, const uint8_t **bytes, size_t *len,
                     uint32_t *chain) {
   if (link != p->link || i >= rx_visible(p))

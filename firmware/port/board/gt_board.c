@@ -103,6 +103,14 @@ unsigned gt_port_rx_count(gt_port *p, int link) {
   return b ? b->count : 0;
 }
 
+unsigned gt_port_rx_ready(gt_port *p) {
+  unsigned m = 0;
+  for (int l = 0; l < GT_LINKS; l++)
+    if (p->in[l] && p->in[l]->count)
+      m |= 1u << l;
+  return m;
+}
+
 int gt_port_rx_peek(gt_port *p, int link, unsigned i, const uint8_t **bytes, size_t *len,
                     uint32_t *chain) {
   const gt_board_inbox *b = inbox(p, link);

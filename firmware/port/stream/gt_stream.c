@@ -110,6 +110,14 @@ unsigned gt_port_rx_count(gt_port *p, int link) {
   return (p->link_mask >> link) & 1u ? p->in[link].count : 0;
 }
 
+unsigned gt_port_rx_ready(gt_port *p) {
+  unsigned m = 0;
+  for (int l = 0; l < GT_LINKS; l++)
+    if (p->in[l].count)
+      m |= 1u << l;
+  return m & p->link_mask;
+}
+
 int gt_port_rx_peek(gt_port *p, int link, unsigned i, const uint8_t **bytes, size_t *len,
                     uint32_t *chain) {
   inbox *b = &p->in[link];
