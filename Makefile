@@ -73,7 +73,7 @@ REF_OBJ := $(patsubst %.c,$(BUILD)/ref/%.o,$(PROTO_SRC) $(FW_SRC) $(SIM_SRC) $(H
 TEST_SRC := $(wildcard tests/unit/test_*.c)
 TEST_BIN := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 
-.PHONY: all deps deps-bench demo test bench clean format check-format install
+.PHONY: all deps deps-bench demo test bench clean format check-format format-list install
 all: $(BUILD)/gridtrace $(BUILD)/gridtrace-reference $(BUILD)/gridtrace-node $(TEST_BIN) $(BUILD)/pngdiff
 
 # $(call compile_rule,OBJ-PREFIX,SRC-PREFIX,FLAGS): OBJ-PREFIX%.o from
@@ -187,7 +187,7 @@ include tests/fuzz/fuzz.mk
 # deps: Debian packages and PyPI only; quiet when everything is present.
 DEB_PKGS := gcc make libpng-dev zlib1g-dev libosmesa6-dev libusb-1.0-0-dev libhidapi-dev \
             gcc-m68k-linux-gnu binutils-m68k-linux-gnu qemu-user-static groff-base \
-            libcairo2-dev fonts-dejavu-core
+            libcairo2-dev fonts-dejavu-core clang-format
 # $(call install_debs,TARGET,PACKAGES): apt-get the packages not installed
 # yet (sudo when not root), saying which; nothing at all when all are there
 define install_debs
@@ -230,11 +230,18 @@ deps-bench:
 	$(call install_debs,deps-bench,$(BENCH_DEB_PKGS))
 	@$(PYTHON) -c "import machine68k" 2>/dev/null || { echo "deps: installing machine68k"; $(PYTHON) -m pip install -q machine68k; }
 
+# every C file of the project: the layers, the ports, the tests' and the
+# benchmarks' own programs (make test checks them: test_format.sh)
+FORMAT_SRC = $(wildcard */*.c */*.h firmware/port/*/*.c firmware/port/*/*.h tests/*/*.c tests/*/*.h \
+  bench/*/*.c bench/*/*.h)
 format:
-	clang-format -i $(wildcard */*.c */*.h tests/unit/*.c tests/unit/*.h tests/fuzz/*.c tests/fuzz/*.h tests/install/*.c)
+	clang-format -i $(FORMAT_SRC)
 
-check-format:
-	clang-format --dry-run --Werror $(wildcard */*.c */*.h tests/unit/*.c tests/unit/*.h tests/fuzz/*.c tests/fuzz/*.h tests/install/*.c)
+check-format: deps
+	clang-format --dry-run --Werror $(FORMAT_SRC)
+
+format-list:
+	@echo $(FORMAT_SRC)
 
 # ---- the installable library: make install PREFIX=DIR ----
 # libgridtrace.a holds what a program of its own can use: the protocol
