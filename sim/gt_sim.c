@@ -717,6 +717,13 @@ static void wait_for_phase(gt_sim *sim, unsigned seen) {
   uint64_t t0 = 0;
   for (unsigned spins = 1; atomic_load(&sim->phase) == seen; spins++) {
     cpu_relax();
+    /* Yield now and then: on a machine with more runnable threads than
+     * cores the host's thread may be waiting for this very core to settle
+     * the window, and a pure spin would hold it off for the whole 2 ms
+     * (measured: a 1 s frame took 13 to 21 s under a load of 3 on 2
+     * cores). Alone on its core, sched_yield returns at once. */
+    if (spins % 64u == 0)
+      sched_yield();
     if (spins % 1024u)
       continue;
     uint64_t t = now_ns();
