@@ -312,17 +312,20 @@ int gt_smooth_normal(const gt_surface *s, const gt_pos p[3], const gt_dirc facin
 }
 #endif
 
-/* The eye ray along v (unnormalised): its unit direction and where it
- * enters the cube; 0 if it misses the cube. */
-static int eye_entry(const gt_camera *c, gt_wide v[3], gt_ray *r);
+/* The eye ray from o along v (unnormalised): its unit direction and
+ * where it enters the cube; 0 if it misses the cube. */
+static int eye_entry(const gt_wpos o[3], gt_wide v[3], gt_ray *r);
 
 #if GT_REFERENCE
 int gt_eye_ray(const gt_camera *c, unsigned i, unsigned j, gt_ray *r) {
   gt_kint ki = k_pixel_offset(i, c->width), kj = k_pixel_offset(j, c->height);
   gt_wide v[3];
-  for (int a = 0; a < 3; a++) /* |ki|, |kj| < 2^13 */
+  gt_wpos o[3];
+  for (int a = 0; a < 3; a++) { /* |ki|, |kj| < 2^13 */
     v[a] = c->forward[a] + k_mul(ki, c->right[a]) + k_mul(kj, c->down[a]);
-  return eye_entry(c, v, r);
+    o[a] = c->eye[a];
+  }
+  return eye_entry(o, v, r);
 }
 #else
 /* The pixel centre through gt_eye_ray_at: exactly the products
@@ -330,25 +333,43 @@ int gt_eye_ray(const gt_camera *c, unsigned i, unsigned j, gt_ray *r) {
  * of the code on the 68000. */
 int gt_eye_ray(const gt_camera *c, unsigned i, unsigned j, gt_ray *r) {
   return gt_eye_ray_at(c, k_pixel_offset(i, c->width) * 65536, k_pixel_offset(j, c->height) * 65536,
-                       r);
+                       0, r);
 }
 
-int gt_eye_ray_at(const gt_camera *c, int32_t qi, int32_t qj, gt_ray *r) {
+int gt_eye_ray_at(const gt_camera *c, int32_t qi, int32_t qj, const int32_t *lens, gt_ray *r) {
   gt_wide v[3];
-  for (int a = 0; a < 3; a++) /* |qi|, |qj| < 2^29: the products fit 61 bits */
-    v[a] = c->forward[a] + ((k_mul(qi, c->right[a]) + k_mul(qj, c->down[a])) >> 16);
-  return eye_entry(c, v, r);
+  gt_wpos o[3];
+  for (int a = 0; a < 3; a++) { /* |qi|, |qj| < 2^29: the products fit 61 bits */
+    gt_wide d = k_mul(qi, c->right[a]) + k_mul(qj, c->down[a]);
+    o[a] = c->eye[a];
+#if GT_OPT_DOF
+    /* A thin lens (docs/sampling.md, "Depth of field"): the ray leaves the
+     * lens point eye + lens_radius (x, y) and goes to where the ray through
+     * the lens centre meets the focal plane, so its direction loses
+     * lens_slope (x, y) = lens_radius (x, y) |forward| / focus. The lens
+     * lies in the plane of the array's x and y axes, the host's camera
+     * right and down. |x|, |y| <= 2^16: the products fit 47 bits. */
+    if (lens && a < 2) {
+      o[a] += (gt_wpos)(k_mul(lens[a], c->lens_radius) >> 16);
+      d -= k_mul(lens[a], c->lens_slope);
+    }
+#else
+    (void)lens;
+#endif
+    v[a] = c->forward[a] + (d >> 16);
+  }
+  return eye_entry(o, v, r);
 }
 #endif
 
-static int eye_entry(const gt_camera *c, gt_wide v[3], gt_ray *r) {
+static int eye_entry(const gt_wpos o3[3], gt_wide v[3], gt_ray *r) {
   if (!k_unit(v, r->dir))
     return 0;
   /* the entry into the cube (slab 0 of 1 on every axis): t = 0 when the
    * eye is inside */
   gt_wide tin = 0, tout = GT_K_WIDE_MAX;
   for (int a = 0; a < 3; a++) {
-    gt_wide o = c->eye[a];
+    gt_wide o = o3[a];
     gt_kint d = r->dir[a];
     if (d == 0) {
       if (o < 0 || o >= GT_CUBE)
@@ -368,7 +389,7 @@ static int eye_entry(const gt_camera *c, gt_wide v[3], gt_ray *r) {
   if (tin >= tout)
     return 0;
   for (int a = 0; a < 3; a++)
-    r->origin[a] = k_entry_coord(c->eye[a], tin, r->dir[a]);
+    r->origin[a] = k_entry_coord(o3[a], tin, r->dir[a]);
   return 1;
 }
 

@@ -94,8 +94,10 @@ int gt_eye_ray(const gt_camera *c, unsigned i, unsigned j, gt_ray *r);
 /* The same through any point of the image plane (fixed build only, for
  * sampling): qi, qj are its offsets from the image centre in half pixels,
  * times 65536 (pixel i's centre is qi = (2i + 1 - width) * 65536, which
- * gives gt_eye_ray's ray exactly). */
-int gt_eye_ray_at(const gt_camera *c, int32_t qi, int32_t qj, gt_ray *r);
+ * gives gt_eye_ray's ray exactly). lens: 0 for the lens centre (the
+ * pinhole's ray), or the lens point (x, y), each in [-65536, 65536] with
+ * x^2 + y^2 <= 2^32, for a camera with a lens (GT_OPT_DOF). */
+int gt_eye_ray_at(const gt_camera *c, int32_t qi, int32_t qj, const int32_t *lens, gt_ray *r);
 
 /* Clamp a computed point into the cube, as a stored coordinate. */
 void gt_coord_from_pos(const gt_pos p[3], gt_coord out[3]);

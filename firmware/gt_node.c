@@ -57,9 +57,11 @@ typedef char packed_tri_is_32_bytes[sizeof(packed_tri) == 32 || GT_REFERENCE ? 1
   ((GT_OPT_OCTREE ? 0u : GT_IDENTIFY_FLAG_NO_OCTREE) |                                             \
    (GT_OPT_CONES ? 0u : GT_IDENTIFY_FLAG_NO_CONES) |                                               \
    (GT_OPT_SMOOTH ? 0u : GT_IDENTIFY_FLAG_NO_SMOOTH) |                                             \
-   (SAMPLES_ON ? 0u : GT_IDENTIFY_FLAG_NO_SAMPLES))
+   (SAMPLES_ON ? 0u : GT_IDENTIFY_FLAG_NO_SAMPLES) | (DOF_ON ? 0u : GT_IDENTIFY_FLAG_NO_DOF))
 /* Sampling (GT_OPT_SAMPLES) sums integers: the fixed build only. */
 #define SAMPLES_ON (GT_OPT_SAMPLES && !GT_REFERENCE)
+/* The lens (GT_OPT_DOF) is the fixed build's gt_eye_ray_at: the fixed build only. */
+#define DOF_ON (GT_OPT_DOF && !GT_REFERENCE)
 
 /* Mailbox classes (docs/architecture.md, "Deadlock freedom"). */
 enum { CLS_RETURN = 0, CLS_SETUP = 1, CLS_TO_ORIGIN = 2, CLS_TRACED = 3 };
@@ -1636,13 +1638,28 @@ static int generate_primary(gt_node *n) {
     uy = (int32_t)gt_sample_offset(n->sampler, j, k, rnd >> 16);
   }
 #endif
+  const int32_t *lens = 0;
+#if DOF_ON
+  /* depth of field: the sample's own point of the lens (gt_lens_point);
+   * an unsampled frame is sample 0 of 1 */
+  int32_t lens_xy[2];
+  if (n->camera.lens_radius) {
+#if SAMPLES_ON
+    gt_lens_point(px, py, s, ns ? n->sk : 1u, lens_xy);
+#else
+    gt_lens_point(px, py, 0, 1, lens_xy);
+#endif
+    lens = lens_xy;
+  }
+#endif
 #if GT_REFERENCE
   (void)ux;
   (void)uy;
+  (void)lens;
   if (!gt_eye_ray(&n->camera, px, py, &r)) {
 #else
   if (!gt_eye_ray_at(&n->camera, ((int32_t)(2 * px) - n->pic_w) * 65536 + 2 * ux,
-                     ((int32_t)(2 * py) - n->pic_h) * 65536 + 2 * uy, &r)) {
+                     ((int32_t)(2 * py) - n->pic_h) * 65536 + 2 * uy, lens, &r)) {
 #endif
     gt_ret ret;
     if (gt_shade_escape(&n->sp, &r, &ret))

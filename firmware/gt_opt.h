@@ -115,6 +115,19 @@
 #define GT_OPT_SAMPLES 1
 #endif
 
+/* GT_OPT_DOF: depth of field, Cook, Porter and Carpenter's thin lens
+ * (--aperture, --focal-length, --focus; docs/sampling.md, "Depth of
+ * field"): each eye ray leaves its own point of the lens, drawn from the
+ * counter-based generator (gt_rng, GT_RNG_LENS), towards the point of the
+ * focal plane the ray through the lens centre meets. Costs the bytes in
+ * the table of docs/architecture.md. In by default. A node without it
+ * refuses a camera record with a lens (GT_ENOTSUP) and says so in
+ * IDENTIFY; the host refuses --aperture before set-up, naming the node.
+ * The reference build (doubles) has no lens either (the host refuses). */
+#ifndef GT_OPT_DOF
+#define GT_OPT_DOF 1
+#endif
+
 /* ---- sanity: a misspelt or half-set option is a build error ---- */
 #if GT_OPT_OCTREE != 0 && GT_OPT_OCTREE != 1
 #error "GT_OPT_OCTREE must be 0 or 1"
@@ -134,11 +147,14 @@
 #if GT_OPT_SAMPLES != 0 && GT_OPT_SAMPLES != 1
 #error "GT_OPT_SAMPLES must be 0 or 1"
 #endif
+#if GT_OPT_DOF != 0 && GT_OPT_DOF != 1
+#error "GT_OPT_DOF must be 0 or 1"
+#endif
 /* A feature that needs another says so here, e.g.
  *   #if GT_OPT_X && !GT_OPT_Y
  *   #error "GT_OPT_X needs GT_OPT_Y"
  *   #endif
- * (the six above are independent: any combination builds and renders).
+ * (the seven above are independent: any combination builds and renders).
  * The reserved names mean nothing yet: a build that sets one expects a
  * feature this firmware does not have. */
 #if defined(GT_OPT_DISTRIBUTED) || defined(GT_OPT_ADAPTIVE)

@@ -14,5 +14,6 @@
 #define GT_OPT_EXACT_OVERLAP 0
 #define GT_OPT_WAIT_RECORDS 0
 #define GT_OPT_SAMPLES 0
+#define GT_OPT_DOF 0
 
 #endif

@@ -266,6 +266,8 @@ int gt_pack_camera(const gt_camera *c, uint8_t *out, size_t cap) {
     r.right[a] = c->right[a];
     r.down[a] = c->down[a];
   }
+  r.lens_radius = c->lens_radius;
+  r.lens_slope = c->lens_slope;
   return gt_camera_encode(&r, out, cap);
 }
 
@@ -274,6 +276,10 @@ int gt_unpack_camera(const uint8_t *buf, size_t len, gt_camera *c) {
   int rc = gt_camera_decode(buf, len, &r);
   if (rc < 0)
     return rc;
+#if !GT_OPT_DOF
+  if (r.lens_radius) /* a lens needs depth of field; the host checks IDENTIFY first */
+    return GT_ENOTSUP;
+#endif
   c->width = r.width;
   c->height = r.height;
   for (int a = 0; a < 3; a++) {
@@ -282,6 +288,8 @@ int gt_unpack_camera(const uint8_t *buf, size_t len, gt_camera *c) {
     c->right[a] = r.right[a];
     c->down[a] = r.down[a];
   }
+  c->lens_radius = r.lens_radius;
+  c->lens_slope = r.lens_slope;
   return GT_OK;
 }
 

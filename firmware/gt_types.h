@@ -45,6 +45,9 @@ typedef struct {
   uint16_t width, height;
   gt_wpos eye[3];
   gt_cam forward[3], right[3], down[3];
+  /* a thin lens (GT_OPT_DOF; gt_camera_rec): 0, 0 for a pinhole */
+  gt_wpos lens_radius;
+  gt_cam lens_slope;
 } gt_camera;
 
 enum { GT_SURF_SPHERE = 1, GT_SURF_POLYGON = 2, GT_SURF_CONE = 3 };

@@ -55,6 +55,9 @@ enum {
   GT_OPT_SAMPLE_COUNT, /* --samples (GT_OPT_SAMPLES is the firmware's switch) */
   GT_OPT_SAMPLER,
   GT_OPT_FILTER,
+  GT_OPT_APERTURE, /* --aperture, --focal-length, --focus (GT_OPT_DOF is the firmware's) */
+  GT_OPT_FOCAL_LENGTH,
+  GT_OPT_FOCUS,
   /* analyze */
   GT_OPT_TOPOLOGY,
   GT_OPT_SCENE,

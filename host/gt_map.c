@@ -435,6 +435,46 @@ static int map_camera(const gt_nff_scene *sc, const char *path, const array_fram
   return GT_OK;
 }
 
+/* Cook, Porter and Carpenter's thin lens (docs/sampling.md, "Depth of
+ * field"): diameter F / n for focal length F (mm; a scene unit is a metre)
+ * and f-number n, focused on the plane `focus` scene units ahead of the eye
+ * (0: the view's 'at'). A lens point (x, y) of the unit disc moves the ray's
+ * origin by lens_radius (x, y) and its direction, whose forward part is
+ * FORWARD_LEN, by -lens_slope (x, y), so that every ray of a pixel meets the
+ * centre ray on the focal plane: lens_slope = lens_radius FORWARD_LEN /
+ * focus, in array units. */
+int gt_map_lens(const gt_nff_scene *sc, double fnumber, double focal_mm, double focus,
+                gt_mapped_scene *m, char *err, size_t errcap) {
+  double view[3], f = focal_mm / 1000.0;
+  sub3(sc->at, sc->from, view);
+  double p = focus > 0 ? focus : sqrt(dot3(view, view));
+  double ra = f / fnumber / 2 * m->scale, pa = p * m->scale;
+  if (!(p > f)) {
+    snprintf(err, errcap,
+             "--focus %g: the plane in focus must lie beyond the focal length (%g scene units)", p,
+             f);
+    return GT_EINVAL;
+  }
+  if (!(ra >= 1)) {
+    snprintf(err, errcap,
+             "--aperture %g: a lens of radius %.3g scene units is less than one array unit (%.3g "
+             "scene units): open the aperture (a smaller f-number) or lengthen --focal-length",
+             fnumber, f / fnumber / 2, 1 / m->scale);
+    return GT_EINVAL;
+  }
+  double slope = ra * FORWARD_LEN / pa;
+  if (!(ra <= GT_LENS_RADIUS_MAX) || !(slope <= GT_LENS_SLOPE_MAX)) {
+    snprintf(err, errcap,
+             "--aperture %g: a lens of radius %.3g scene units focused at %g is too large for the "
+             "array (at most %g scene units, and focused farther than 1/4 of its radius)",
+             fnumber, f / fnumber / 2, p, GT_LENS_RADIUS_MAX / m->scale);
+    return GT_EINVAL;
+  }
+  m->cam.lens_radius = to_wpos(ra);
+  m->cam.lens_slope = to_cam(slope, FORWARD_LEN);
+  return GT_OK;
+}
+
 int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsigned height,
                  double ambient, gt_mapped_scene *m, char *err, size_t errcap) {
   array_frame fr;

@@ -26,6 +26,11 @@ typedef struct gt_mapped_scene_s {
 int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsigned height,
                  double ambient, gt_mapped_scene *m, char *err, size_t errcap);
 void gt_map_free(gt_mapped_scene *m);
+/* --aperture, --focal-length, --focus: the thin lens into m->cam (after
+ * gt_map_scene). GT_OK, or GT_EINVAL with the message in err (the focus
+ * within the focal length, a lens below one array unit or too large). */
+int gt_map_lens(const gt_nff_scene *sc, double fnumber, double focal_mm, double focus,
+                gt_mapped_scene *m, char *err, size_t errcap);
 
 #include "gt_render.h"
 int gt_render_mapped(const gt_mapped_scene *ms, const char *scene_path, const gt_render_opts *o,

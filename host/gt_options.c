@@ -75,6 +75,13 @@ static const gt_cli_option render_options[] = {
      "where in the pixel: jittered subpixels (default), subpixel centres, anywhere"},
     {"filter", GT_OPT_FILTER, "box|tent|gaussian|mitchell",
      "the pixel filter the samples are weighted by (default box)"},
+    {"aperture", GT_OPT_APERTURE, "F-NUMBER",
+     "depth of field: a thin lens of diameter focal length / F\n(default: a pinhole camera)"},
+    {"focal-length", GT_OPT_FOCAL_LENGTH, "MM",
+     "--aperture: the lens's focal length in mm, one scene\nunit being a metre (default 50)"},
+    {"focus", GT_OPT_FOCUS, "DISTANCE",
+     "--aperture: distance of the plane in focus, in scene\nunits (default: from the eye to the "
+     "view's 'at')"},
     HELP,
     VERSION,
     END,

@@ -288,6 +288,20 @@ static void stats_sampling(gt_json *j, const gt_render_result *r, const gt_rende
   gt_json_end(j);
 }
 
+/* Depth of field (docs/sampling.md): the lens asked for, and the eye rays
+ * that left a point of it (every eye ray of the frame: one lens point per
+ * sample, counted by the nodes as primaries). */
+static void stats_lens(gt_json *j, const gt_render_result *r, const gt_render_opts *o) {
+  gt_json_kobject(j, "dof", GT_JSON_INLINE);
+  gt_json_kdouble(j, "aperture", o->aperture, 3);
+  gt_json_kdouble(j, "focal_length_mm", o->focal_mm, 3);
+  gt_json_kdouble(j, "focus", r->lens_focus, 6);
+  gt_json_kdouble(j, "lens_diameter", o->focal_mm / 1000.0 / o->aperture, 6);
+  gt_json_ku64(j, "lens_radius_array_units", r->lens_radius);
+  gt_json_ku64(j, "lens_rays", r->totals[GT_CTR_PRIMARY]);
+  gt_json_end(j);
+}
+
 static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_opts *o,
                        const char *scene) {
   gt_json_object(j, GT_JSON_LINES);
@@ -295,6 +309,8 @@ static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_op
   stats_rays(j, o, r->totals);
   if (o->samples_k)
     stats_sampling(j, r, o);
+  if (o->aperture)
+    stats_lens(j, r, o);
   stats_frame(j, r);
   if (r->has_lines)
     stats_host_lines(j, r);

@@ -392,6 +392,21 @@ static int check_sampling(link_ctx *c, const gt_render_opts *o) {
   return GT_OK;
 }
 
+/* --aperture: every node must have GT_OPT_DOF (its IDENTIFY says). */
+static int check_lens(link_ctx *c, const gt_mapped_scene *ms) {
+  for (unsigned id = 0; ms->cam.lens_radius && id < c->n; id++)
+    if (c->lacks[id] & GT_IDENTIFY_FLAG_NO_DOF) {
+      char nm[160];
+      node_name(c, id, nm, sizeof nm);
+      snprintf(c->err, c->errcap,
+               "%s was built without depth of field (GT_OPT_DOF=0): --aperture needs it on every "
+               "node",
+               nm);
+      return GT_EINVAL;
+    }
+  return GT_OK;
+}
+
 /* Start of a session: RESET every node and check what answers. */
 static int identify_wave(link_ctx *c, const gt_render_opts *o) {
   return wave(c, GT_H_RESET, take_identify, o);
@@ -845,7 +860,20 @@ int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render
   memset(res, 0, sizeof *res);
   if ((rc = gt_map_scene(scene, scene_path, o->width, o->height, o->ambient, &ms, err, errcap)))
     return rc;
+  if (o->aperture &&
+      (rc = gt_map_lens(scene, o->aperture, o->focal_mm, o->focus, &ms, err, errcap)) != GT_OK) {
+    gt_map_free(&ms);
+    return rc;
+  }
   rc = gt_render_mapped(&ms, scene_path, o, res, err, errcap);
+  if (o->aperture) {
+    double view[3];
+    for (int a = 0; a < 3; a++)
+      view[a] = scene->at[a] - scene->from[a];
+    res->lens_focus =
+        o->focus > 0 ? o->focus : sqrt(view[0] * view[0] + view[1] * view[1] + view[2] * view[2]);
+    res->lens_radius = (uint64_t)ms.cam.lens_radius;
+  }
   gt_map_free(&ms);
   return rc;
 }
@@ -878,7 +906,8 @@ int gt_render_mapped(const gt_mapped_scene *ms, const char *scene_path, const gt
     goto out;
   }
   if ((rc = identify_wave(&c, o)) || (rc = check_features(&c, ms, o->dims, scene_path)) ||
-      (rc = check_sampling(&c, o)) || (rc = set_up(&c, ms, scene_path, o, res, &host_emitted)))
+      (rc = check_sampling(&c, o)) || (rc = check_lens(&c, ms)) ||
+      (rc = set_up(&c, ms, scene_path, o, res, &host_emitted)))
     goto out;
   res->seconds_setup = now_seconds() - t0;
   if ((rc = run_frame(&c, o, host_emitted, res)) || (rc = read_back(&c, o, res)) ||

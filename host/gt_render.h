@@ -41,6 +41,12 @@ typedef struct {
    * side, 0 for the unsampled frame (one ray through each pixel centre) */
   unsigned samples_k;
   int sampler, filter; /* GT_SAMPLER_*, GT_FILTER_* (protocol/gt_sample.h) */
+  /* --aperture, --focal-length, --focus (docs/sampling.md, "Depth of
+   * field"): a thin lens of diameter focal_mm / 1000 / aperture scene units
+   * (a scene unit is a metre), focused at focus scene units from the eye
+   * along the view (0: the distance to the view's 'at'); aperture 0: a
+   * pinhole camera */
+  double aperture, focal_mm, focus;
 } gt_render_opts;
 
 enum {
@@ -69,6 +75,8 @@ typedef struct {
   uint64_t waves; /* status waves of the frame-end detection */
   int frame_complete;
   uint64_t readback_bytes; /* PIXELS (or SUMS) messages, as sent */
+  double lens_focus;       /* --aperture: the focus distance used, scene units */
+  uint64_t lens_radius;    /* --aperture: the lens radius sent, array units */
   uint32_t *sums;          /* sampled frames: width*height*3 pixel sums (gt_sample.h) */
   uint64_t sums_pixels;    /* pixels read back as SUMS (tiles and aprons) */
   /* host lines (node processes, serial ports, bridges): totals over all

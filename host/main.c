@@ -142,6 +142,7 @@ typedef struct {
   int heatmap_busy;
   unsigned long samples;           /* --samples N (N = k * k) */
   int sampler_given, filter_given; /* --sampler, --filter */
+  int focal_given, focus_given;    /* --focal-length, --focus (they need --aperture) */
   const char *transport, *ports, *device;
   unsigned long baud;
   uint16_t vid, pid;
@@ -165,6 +166,7 @@ static void render_defaults(render_args *a) {
   a->samples = 1;
   a->o.sampler = GT_SAMPLER_JITTERED;
   a->o.filter = GT_FILTER_BOX;
+  a->o.focal_mm = 50;
 }
 
 /* --samples, --sampler, --filter (docs/sampling.md). */
@@ -367,6 +369,20 @@ static int take_camera_option(const gt_cli *c, int key, render_args *a) {
     if (parse_triple(c->value, a->oo.up))
       return gt_cli_error(c->cmd, "--up '%s': expected X,Y,Z", v);
     return 0;
+  case GT_OPT_APERTURE: /* f-numbers: the lens diameter is the focal length over it */
+    if (real_in(c->value, 0, 1e6, 1, &a->o.aperture))
+      return gt_cli_error(c->cmd, "--aperture '%s': expected an f-number, > 0 (e.g. 2.8)", v);
+    return 0;
+  case GT_OPT_FOCAL_LENGTH:
+    a->focal_given = 1;
+    if (real_in(c->value, 0, 1e6, 1, &a->o.focal_mm))
+      return gt_cli_error(c->cmd, "--focal-length '%s': expected millimetres, > 0 (e.g. 50)", v);
+    return 0;
+  case GT_OPT_FOCUS:
+    a->focus_given = 1;
+    if (real_in(c->value, 0, 1e12, 1, &a->o.focus))
+      return gt_cli_error(c->cmd, "--focus '%s': expected a distance in scene units, > 0", v);
+    return 0;
   default: /* GT_OPT_FOV */
     if (real_in(c->value, 0, 180, 1, &a->oo.angle))
       return gt_cli_error(c->cmd, "--fov '%s': expected degrees, > 0 and < 180", v);
@@ -479,6 +495,12 @@ static int check_render_args(const render_args *a) {
   if ((a->samples > 1 || a->sampler_given || a->filter_given) && a->reference)
     return gt_cli_error(cmd, "--samples, --sampler and --filter are not for --reference (its "
                              "pixel sums are doubles; sampling adds exact integers)");
+  if ((a->focal_given || a->focus_given) && !a->o.aperture)
+    return gt_cli_error(cmd, "--%s is for the lens: it needs --aperture",
+                        a->focal_given ? "focal-length" : "focus");
+  if (a->o.aperture && a->reference)
+    return gt_cli_error(cmd, "--aperture is not for --reference (the lens is the fixed-point "
+                             "nodes' own, keyed on pixel and sample)");
   if (a->o.sampler == GT_SAMPLER_RANDOM && a->o.filter != GT_FILTER_BOX)
     return gt_cli_error(cmd, "--sampler random needs --filter box (the filter table weighs each "
                              "sample by its subpixel, and a random sample has none)");

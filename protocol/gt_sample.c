@@ -68,6 +68,45 @@ SAMPLE_NOINLINE unsigned gt_sample_offset(unsigned sampler, unsigned i, unsigned
   return (unsigned)((((uint32_t)i << 16) + r) / k);
 }
 
+/* Whether (x, y), each in [-2^16, 2^16), lies inside the unit disc
+ * x^2 + y^2 < 2^32: tested at half resolution, where the squares are
+ * 16 x 16-bit products (one muls.w each on the 68000) and their sum
+ * (< 2^31) fits 32 bits. */
+static int in_lens(int32_t x, int32_t y) {
+  int16_t hx = (int16_t)(x >> 1), hy = (int16_t)(y >> 1);
+  return (uint32_t)((int32_t)hx * hx) + (uint32_t)((int32_t)hy * hy) < 0x40000000u;
+}
+
+/* Sample s (of k x k) of pixel (px, py): a point of the unit square
+ * [-1, 1)^2 jittered in the lens stratum ((i + j) mod k, (i + 2j) mod k) of
+ * its subpixel (i, j) (a bijection of the k x k strata for every k: its
+ * matrix has determinant 1, so neither lens axis follows a screen axis),
+ * kept if it lies inside the disc (depth 1 of the key); if not, uniform
+ * points of the square (depths 2 to 15) until one does, and the centre if none
+ * of 14 does (probability 0.215^14, about 5e-10). The strata cover the
+ * square once per pixel, the part of a stratum inside the disc keeps its
+ * density 1/4 and the rejected share (1 - pi/4) is spread uniformly over
+ * the disc (1/pi - 1/4 more): uniform over the disc, and stratified where
+ * the strata lie inside it. */
+void gt_lens_point(unsigned px, unsigned py, unsigned s, unsigned k, int32_t xy[2]) {
+  unsigned j = s / k, a = s - j * k + j, b;
+  if (a >= k) /* i + j < 2k */
+    a -= k;
+  b = a + j; /* (i + 2j) mod k */
+  if (b >= k)
+    b -= k;
+  for (unsigned depth = 1; depth <= 15; depth++) {
+    uint32_t r = gt_rng(px, py, s, depth, GT_RNG_LENS);
+    xy[0] = 2 * (int32_t)gt_sample_offset(GT_SAMPLER_JITTERED, a, k, r) - 65536;
+    xy[1] = 2 * (int32_t)gt_sample_offset(GT_SAMPLER_JITTERED, b, k, r >> 16) - 65536;
+    if (in_lens(xy[0], xy[1]))
+      return;
+    a = b = 0; /* after the first: the whole square */
+    k = 1;
+  }
+  xy[0] = xy[1] = 0;
+}
+
 /* ---- SAMPLING ---- */
 
 size_t gt_hm_sampling_bytes(unsigned k, unsigned filter) {

@@ -85,6 +85,12 @@ uint32_t gt_rng(unsigned px, unsigned py, unsigned sample, unsigned depth, unsig
  * a uniform point of the pixel (random), from the 16 random bits r. */
 unsigned gt_sample_offset(unsigned sampler, unsigned i, unsigned k, uint32_t r);
 
+/* Depth of field (docs/sampling.md, "Depth of field"): the point of the
+ * lens of sample s of pixel (px, py), k samples a side (k = 1 for an
+ * unsampled frame, s = 0), as xy[0], xy[1] in units of 2^-16 of the lens
+ * radius, inside the unit disc. A function of its arguments only. */
+void gt_lens_point(unsigned px, unsigned py, unsigned s, unsigned k, int32_t xy[2]);
+
 /* ---- SAMPLING (host to node, right after CONFIG) ----
  * type 0x0E, k, sampler, filter, then k * (2R + 1) weights as s16: 4 + 2 *
  * k * (2R + 1) bytes. */

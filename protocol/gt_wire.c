@@ -127,9 +127,13 @@ enum {
   L_CAM_FORWARD = L_CAM_EYE + 3 * 4,   /* 3 x s32 */
   L_CAM_RIGHT = L_CAM_FORWARD + 3 * 4, /* 3 x s32 */
   L_CAM_DOWN = L_CAM_RIGHT + 3 * 4,    /* 3 x s32 */
-  L_CAM_END = L_CAM_DOWN + 3 * 4
+  L_CAM_END = L_CAM_DOWN + 3 * 4,
+  L_CAM_LENS_RADIUS = L_CAM_END,            /* s32, 1..2^24 (the lens record only) */
+  L_CAM_LENS_SLOPE = L_CAM_LENS_RADIUS + 4, /* s32, 0..2^30 */
+  L_CAM_LENS_END = L_CAM_LENS_SLOPE + 4
 };
 GT_STATIC_ASSERT(L_CAM_END == GT_CAMERA_REC_BYTES, camera_size);
+GT_STATIC_ASSERT(L_CAM_LENS_END == GT_CAMERA_LENS_REC_BYTES, camera_lens_size);
 GT_STATIC_ASSERT(L_CAM_EYE == 5 && L_CAM_FORWARD == 17 && L_CAM_RIGHT == 29 && L_CAM_DOWN == 41,
                  camera_offsets);
 
@@ -542,15 +546,25 @@ static int image_dim_ok(uint16_t v) {
   return v >= 1 && v <= GT_PIXEL_MAX;
 }
 
+/* A pinhole has no lens fields; a lens has a radius and a slope in range. */
+static int lens_ok(int32_t radius, int32_t slope) {
+  if (radius == 0)
+    return slope == 0;
+  return radius > 0 && radius <= GT_LENS_RADIUS_MAX && slope >= 0 && slope <= GT_LENS_SLOPE_MAX;
+}
+
 int gt_camera_encode(const gt_camera_rec *c, uint8_t *out, size_t cap) {
   int i;
+  size_t want;
   if (c == NULL || out == NULL)
     return GT_EINVAL;
-  if (!image_dim_ok(c->width) || !image_dim_ok(c->height))
+  if (!image_dim_ok(c->width) || !image_dim_ok(c->height) ||
+      !lens_ok(c->lens_radius, c->lens_slope))
     return GT_EINVAL;
-  if (cap < GT_CAMERA_REC_BYTES)
+  want = c->lens_radius ? GT_CAMERA_LENS_REC_BYTES : GT_CAMERA_REC_BYTES;
+  if (cap < want)
     return GT_ESHORT;
-  out[L_CAM_HDR] = setup_header(GT_SETUP_CAMERA);
+  out[L_CAM_HDR] = setup_header(c->lens_radius ? GT_SETUP_LENS_CAMERA : GT_SETUP_CAMERA);
   gt_put_u16(out + L_CAM_WIDTH, c->width);
   gt_put_u16(out + L_CAM_HEIGHT, c->height);
   for (i = 0; i < 3; i++) {
@@ -559,19 +573,37 @@ int gt_camera_encode(const gt_camera_rec *c, uint8_t *out, size_t cap) {
     put_s32(out + L_CAM_RIGHT + 4 * i, c->right[i]);
     put_s32(out + L_CAM_DOWN + 4 * i, c->down[i]);
   }
-  return GT_CAMERA_REC_BYTES;
+  if (c->lens_radius) {
+    put_s32(out + L_CAM_LENS_RADIUS, c->lens_radius);
+    put_s32(out + L_CAM_LENS_SLOPE, c->lens_slope);
+  }
+  return (int)want;
 }
 
+/* Kind GT_SETUP_CAMERA: a pinhole, 53 bytes; GT_SETUP_LENS_CAMERA: a thin
+ * lens, 61. */
 int gt_camera_decode(const uint8_t *buf, size_t len, gt_camera_rec *c) {
-  int i, rc;
+  int i, rc, lens;
+  int32_t radius, slope;
   if (buf == NULL || c == NULL)
     return GT_EINVAL;
-  if ((rc = fixed_len(len, GT_CAMERA_REC_BYTES)) != GT_OK)
+  lens = len > 0 && buf[L_CAM_HDR] == setup_header(GT_SETUP_LENS_CAMERA);
+  if ((rc = fixed_len(len, lens ? GT_CAMERA_LENS_REC_BYTES : GT_CAMERA_REC_BYTES)) != GT_OK)
     return rc;
-  if (buf[L_CAM_HDR] != setup_header(GT_SETUP_CAMERA))
+  if (!lens && buf[L_CAM_HDR] != setup_header(GT_SETUP_CAMERA))
     return GT_EINVAL;
   if (!image_dim_ok(gt_get_u16(buf + L_CAM_WIDTH)) || !image_dim_ok(gt_get_u16(buf + L_CAM_HEIGHT)))
     return GT_EINVAL;
+  radius = slope = 0;
+  if (lens) {
+    radius = get_s32(buf + L_CAM_LENS_RADIUS);
+    slope = get_s32(buf + L_CAM_LENS_SLOPE);
+    if ((uint32_t)radius - 1u >= (uint32_t)GT_LENS_RADIUS_MAX ||
+        (uint32_t)slope > (uint32_t)GT_LENS_SLOPE_MAX) /* lens_ok, but for radius 0 */
+      return GT_EINVAL;
+  }
+  c->lens_radius = radius;
+  c->lens_slope = slope;
   c->width = gt_get_u16(buf + L_CAM_WIDTH);
   c->height = gt_get_u16(buf + L_CAM_HEIGHT);
   for (i = 0; i < 3; i++) {

@@ -130,6 +130,7 @@ enum {
   GT_SETUP_CAMERA = 5,
   GT_SETUP_CONE = 6,
   GT_SETUP_PATCH = 7,
+  GT_SETUP_LENS_CAMERA = 8, /* a camera with a thin lens (gt_camera_rec) */
 };
 
 #define GT_POLY_MAX_VERTS 255
@@ -200,7 +201,18 @@ typedef struct {
    *   forward + (2i + 1 - width) * right + (2j + 1 - height) * down
    * (unnormalised; the node normalises it to Q1.14). */
   int32_t forward[3], right[3], down[3];
-} gt_camera_rec; /* wire: 1+2+2+12*4 = 53 bytes */
+  /* Depth of field (docs/protocol.md, "The lens"): 0 and 0 for a pinhole
+   * camera, whose record is 53 bytes as before; a thin lens appends both
+   * (61 bytes, kind GT_SETUP_LENS_CAMERA). lens_radius (array units, 1..2^24) is the lens disc's
+   * radius in the plane of the array's x and y axes through the eye;
+   * lens_slope (0..2^30, the units of forward, whose length is 2^28 on the
+   * host's cameras) is lens_radius * |forward| / focus: what a lens point
+   * (x, y) in [-1, 1] takes off the eye ray's direction so that every lens
+   * point looks at the same point of the focal plane. The lens record has
+   * its own kind (GT_SETUP_LENS_CAMERA), so that each kind keeps one
+   * length and a record one byte short is still arriving (GT_ESHORT). */
+  int32_t lens_radius, lens_slope;
+} gt_camera_rec; /* wire: 1+2+2+12*4 = 53 bytes, or 61 with the lens */
 
 /* 16 + 6*nverts; 0 for nverts > GT_POLY_MAX_VERTS, which cannot be sent. */
 size_t gt_polygon_rec_bytes(unsigned nverts);
@@ -235,6 +247,9 @@ int gt_patch_decode(const uint8_t *buf, size_t len, gt_patch_rec *p);
 #define GT_MATERIAL_REC_BYTES 18
 #define GT_LIGHT_REC_BYTES 20
 #define GT_CAMERA_REC_BYTES 53
+#define GT_CAMERA_LENS_REC_BYTES 61  /* with lens_radius and lens_slope */
+#define GT_LENS_RADIUS_MAX 16777216  /* 2^24 array units: 256 cube widths */
+#define GT_LENS_SLOPE_MAX 1073741824 /* 2^30 */
 #define GT_CONE_REC_BYTES 21
 #define GT_PATCH_REC_BYTES 51
 

@@ -7,6 +7,9 @@
 #       jittered 4x4, box | jittered 4x4, Mitchell-Netravali
 #   docs/images/sampling-demo.png   the demo at 256x256, 16 jittered samples,
 #       Mitchell-Netravali
+#   docs/images/dof-demo.png        depth of field: the demo through a 200 mm
+#       lens at f/0.4, focused on the mirror sphere | on the glass sphere
+#       (16 samples, Mitchell-Netravali)
 set -eu
 cd "$(dirname "$0")/../.."
 make -s all >/dev/null
@@ -29,3 +32,8 @@ python3 bench/sampling/pngs.py montage docs/images/sampling-fence.png 3 "$T/f1.p
   "$T/f16j.png" "$T/f16m.png"
 $GT render scenes/demo.nff -o docs/images/sampling-demo.png --quiet --size 256x256 --samples 16 \
   --filter mitchell
+r scenes/demo.nff d_near --size 192x192 --samples 16 --filter mitchell --aperture 0.4 \
+  --focal-length 200 --focus 6.2
+r scenes/demo.nff d_far --size 192x192 --samples 16 --filter mitchell --aperture 0.4 \
+  --focal-length 200 --focus 8.7
+python3 bench/sampling/pngs.py montage docs/images/dof-demo.png 2 "$T/d_near.png" "$T/d_far.png"

@@ -618,15 +618,16 @@ PIXELS_HEADER = 7
 MAILBOX_MAX = 65536  # mailbox bytes travel as u16, 65536 as 0
 LINK_HOST = 6  # STATUS error_link of a bad record from the host (0..5: the links)
 LINK_MASK_ALL = 0x3F
-# IDENTIFY flags (gt_hostmsg.h): bit 0 configured; bits 1-3 the optional
+# IDENTIFY flags (gt_hostmsg.h): bit 0 configured; bits 1-5 the optional
 # features the node's image was built without (none on a full image)
 IDENTIFY_FLAG_CONFIGURED = 1
 IDENTIFY_FLAG_NO_OCTREE = 2
 IDENTIFY_FLAG_NO_CONES = 4
 IDENTIFY_FLAG_NO_SMOOTH = 8
 IDENTIFY_FLAG_NO_SAMPLES = 16  # built without GT_OPT_SAMPLES (docs/sampling.md)
+IDENTIFY_FLAG_NO_DOF = 32  # built without GT_OPT_DOF: refuses a camera with a lens
 IDENTIFY_FLAGS_LACKS = (IDENTIFY_FLAG_NO_OCTREE | IDENTIFY_FLAG_NO_CONES | IDENTIFY_FLAG_NO_SMOOTH
-                        | IDENTIFY_FLAG_NO_SAMPLES)
+                        | IDENTIFY_FLAG_NO_SAMPLES | IDENTIFY_FLAG_NO_DOF)
 IDENTIFY_FLAGS_ALL = IDENTIFY_FLAG_CONFIGURED | IDENTIFY_FLAGS_LACKS
 
 STATUS_FLAG_OVERFLOW = 1

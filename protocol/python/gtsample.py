@@ -57,6 +57,25 @@ def sample_offset(sampler: int, i: int, k: int, r: int) -> int:
     return ((i << 16) + r) // k
 
 
+def _in_lens(x: int, y: int) -> bool:
+    hx, hy = x >> 1, y >> 1
+    return hx * hx + hy * hy < 1 << 30
+
+
+def lens_point(px: int, py: int, s: int, k: int) -> tuple[int, int]:
+    """gt_lens_point: sample s's point of the lens, each in 2^-16 of its radius."""
+    i, j = s % k, s // k
+    a, b = (i + j) % k, (i + 2 * j) % k
+    for depth in range(1, 16):
+        r = rng(px, py, s, depth, RNG_LENS)
+        x = 2 * sample_offset(SAMPLER_JITTERED, a, k, r) - 65536
+        y = 2 * sample_offset(SAMPLER_JITTERED, b, k, r >> 16) - 65536
+        if _in_lens(x, y):
+            return x, y
+        a, b, k = 0, 0, 1  # after the first: the whole square
+    return 0, 0
+
+
 def subpixel(px: int, py: int, s: int, k: int) -> tuple[int, int]:
     """The pixel fields of sample s of pixel (px, py) in a sampled frame."""
     return px * k + s % k, py * k + s // k

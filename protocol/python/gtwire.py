@@ -39,6 +39,7 @@ SETUP_LIGHT = 4
 SETUP_CAMERA = 5
 SETUP_CONE = 6
 SETUP_PATCH = 7
+SETUP_LENS_CAMERA = 8  # a camera with a thin lens: 61 bytes
 
 RAY_PACKET_BYTES = 20
 RETURN_PACKET_BYTES = 10
@@ -46,6 +47,9 @@ SPHERE_REC_BYTES = 13
 MATERIAL_REC_BYTES = 18
 LIGHT_REC_BYTES = 20
 CAMERA_REC_BYTES = 53
+CAMERA_LENS_REC_BYTES = 61  # with lens_radius and lens_slope (depth of field)
+LENS_RADIUS_MAX = 1 << 24  # array units
+LENS_SLOPE_MAX = 1 << 30
 CONE_REC_BYTES = 21
 PATCH_REC_BYTES = 51
 PATCH_VERTS = 3
@@ -173,6 +177,9 @@ class CameraRec:
     forward: Vec3
     right: Vec3
     down: Vec3
+    # a thin lens (docs/protocol.md, "The lens"); 0, 0: a pinhole, 53 bytes
+    lens_radius: int = 0  # array units, 1..2^24
+    lens_slope: int = 0  # lens_radius * |forward| / focus, 0..2^30
 
 
 # ---- field checks (encoders apply the decoders' rules on the way out) ----
@@ -424,22 +431,43 @@ def light_decode(buf: bytes) -> LightRec:
     return LightRec(index=buf[1], pos=vals[0:3], color=vals[3:6])
 
 
+def _lens_ok(radius: int, slope: int) -> None:
+    if radius == 0 and slope == 0:
+        return
+    _int("lens_radius", radius, 1, LENS_RADIUS_MAX)
+    _int("lens_slope", slope, 0, LENS_SLOPE_MAX)
+
+
 def camera_encode(c: CameraRec) -> bytes:
     width = _int("width", c.width, 1, PIXEL_MAX)
     height = _int("height", c.height, 1, PIXEL_MAX)
     vecs = [_vec3(k, getattr(c, k), *S32) for k in ("eye", "forward", "right", "down")]
+    _lens_ok(c.lens_radius, c.lens_slope)
     flat = (x for v in vecs for x in v)
-    return bytes((_setup_header(SETUP_CAMERA),)) + struct.pack(">HH12i", width, height, *flat)
+    kind = SETUP_LENS_CAMERA if c.lens_radius else SETUP_CAMERA
+    out = bytes((_setup_header(kind),)) + struct.pack(">HH12i", width, height, *flat)
+    if c.lens_radius:
+        out += struct.pack(">2i", c.lens_radius, c.lens_slope)
+    return out
 
 
 def camera_decode(buf: bytes) -> CameraRec:
     buf = bytes(buf)
-    _fixed_len(buf, CAMERA_REC_BYTES, "camera record")
-    _check_setup_header(buf, SETUP_CAMERA, "camera")
+    # kind SETUP_CAMERA: a pinhole, 53 bytes; SETUP_LENS_CAMERA: a lens, 61
+    lens = len(buf) > 0 and buf[0] == _setup_header(SETUP_LENS_CAMERA)
+    _fixed_len(buf, CAMERA_LENS_REC_BYTES if lens else CAMERA_REC_BYTES, "camera record")
+    if not lens:
+        _check_setup_header(buf, SETUP_CAMERA, "camera")
     vals = struct.unpack_from(">HH12i", buf, 1)
     width, height = vals[0], vals[1]
     if not 1 <= width <= PIXEL_MAX or not 1 <= height <= PIXEL_MAX:
         raise _einval(f"camera image {width}x{height}")
+    radius = slope = 0
+    if lens:
+        radius, slope = struct.unpack_from(">2i", buf, CAMERA_REC_BYTES)
+        if radius == 0:
+            raise _einval("camera lens_radius=0 in a lens record")
+        _lens_ok(radius, slope)
     return CameraRec(
         width=width,
         height=height,
@@ -447,6 +475,8 @@ def camera_decode(buf: bytes) -> CameraRec:
         forward=vals[5:8],
         right=vals[8:11],
         down=vals[11:14],
+        lens_radius=radius,
+        lens_slope=slope,
     )
 
 

@@ -17,7 +17,7 @@ import gtsample as gs
 from gtvectors import read_vectors, split_line, split_values
 
 VEC = Path(__file__).resolve().parent.parent / "vectors" / "sample.hex"
-RECORDS = ("rng", "offset", "subpixel", "term", "reflect", "q12", "sampling", "sums")
+RECORDS = ("rng", "offset", "subpixel", "term", "reflect", "q12", "sampling", "sums", "lens")
 
 
 def _parse(lineno, line):
@@ -44,6 +44,8 @@ def test_vector(v):
         assert gs.rng(one["px"], one["py"], one["sample"], one["depth"], one["purpose"]) == one["value"]
     elif rec == "offset":
         assert gs.sample_offset(one["sampler"], one["i"], one["k"], one["r"]) == one["value"]
+    elif rec == "lens":
+        assert gs.lens_point(one["px"], one["py"], one["s"], one["k"]) == (one["x"], one["y"])
     elif rec == "subpixel":
         assert gs.subpixel(one["px"], one["py"], one["s"], one["k"]) == (one["sx"], one["sy"])
         assert gs.from_subpixel(one["sx"], one["sy"], one["k"]) == (one["px"], one["py"], one["s"])
@@ -111,3 +113,26 @@ def test_round_trips():
         sums = [rnd.getrandbits(32) for _ in range(3 * n)]
         y, x0 = rnd.randrange(4096), rnd.randrange(4096 - n + 1)
         assert gs.decode_sums(gs.encode_sums(y, x0, sums)) == (y, x0, sums)
+
+
+def test_lens_points_in_disc_and_uniform():
+    # every point inside the unit disc; over many pixels the mean is near
+    # the centre and the share inside radius 1/2 near 1/4 (uniform area)
+    k, n, inner, sx, sy = 4, 0, 0, 0, 0
+    for px in range(64):
+        for s in range(k * k):
+            x, y = gs.lens_point(px, 9, s, k)
+            assert x * x + y * y < 1 << 32
+            n += 1
+            inner += x * x + y * y < 1 << 30
+            sx += x
+            sy += y
+    assert abs(inner / n - 0.25) < 0.04
+    assert abs(sx / n) < 3000 and abs(sy / n) < 3000
+
+
+def test_lens_strata_cover_the_square():
+    # the lens strata of a pixel's k x k samples are a permutation
+    for k in (1, 2, 3, 4, 5, 8, 32):
+        seen = {((i + j) % k, (i + 2 * j) % k) for j in range(k) for i in range(k)}
+        assert len(seen) == k * k

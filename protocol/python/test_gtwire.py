@@ -178,6 +178,8 @@ def expected(v: Vector):
             forward=f.three("forward"),
             right=f.three("right"),
             down=f.three("down"),
+            lens_radius=f.maybe("lens_radius", 0),
+            lens_slope=f.maybe("lens_slope", 0),
         )
     else:
         raise AssertionError(f"{v.id}: {v.rec} has no fields")

@@ -14,8 +14,8 @@
 #define VEC_FILE "protocol/vectors/sample.hex"
 
 static const char *const records[] = {"rng", "offset",   "subpixel", "term", "reflect",
-                                      "q12", "sampling", "sums",     NULL};
-enum { R_RNG, R_OFFSET, R_SUBPIXEL, R_TERM, R_REFLECT, R_Q12, R_SAMPLING, R_SUMS };
+                                      "q12", "sampling", "sums",     "lens", NULL};
+enum { R_RNG, R_OFFSET, R_SUBPIXEL, R_TERM, R_REFLECT, R_Q12, R_SAMPLING, R_SUMS, R_LENS };
 static const char *const hex_keys[] = {"hex", NULL};
 static const gt_vec_format format = {records, hex_keys, 512};
 
@@ -103,6 +103,14 @@ static const char *check_vector(gt_vec *v) {
     long long sa = take(v, "sampler"), i = take(v, "i"), k = take(v, "k"), r = take(v, "r");
     got = gt_sample_offset((unsigned)sa, (unsigned)i, (unsigned)k, (uint32_t)r);
     want = take(v, "value");
+    break;
+  }
+  case R_LENS: {
+    long long px = take(v, "px"), py = take(v, "py"), s = take(v, "s"), k = take(v, "k");
+    int32_t xy[2];
+    gt_lens_point((unsigned)px, (unsigned)py, (unsigned)s, (unsigned)k, xy);
+    if (xy[0] != take(v, "x") || xy[1] != take(v, "y"))
+      return gt_test_fmt("lens point (%ld, %ld)", (long)xy[0], (long)xy[1]);
     break;
   }
   case R_SUBPIXEL: {

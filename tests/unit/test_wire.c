@@ -203,7 +203,8 @@ static int rec_equal(int kind, const any_rec *a, const any_rec *b) {
   case R_CAMERA:
     return a->cam.width == b->cam.width && a->cam.height == b->cam.height &&
            same3_s32(a->cam.eye, b->cam.eye) && same3_s32(a->cam.forward, b->cam.forward) &&
-           same3_s32(a->cam.right, b->cam.right) && same3_s32(a->cam.down, b->cam.down);
+           same3_s32(a->cam.right, b->cam.right) && same3_s32(a->cam.down, b->cam.down) &&
+           a->cam.lens_radius == b->cam.lens_radius && a->cam.lens_slope == b->cam.lens_slope;
   case R_CONE:
     for (i = 0; i < 8; i++)
       if (a->cone.end[i / 4][i % 4] != b->cone.end[i / 4][i % 4])
@@ -372,6 +373,11 @@ static const char *fields_to_rec(vec_t *v, any_rec *r, uint16_t (*verts)[3]) {
     GET3(r->cam.forward, "forward", S32);
     GET3(r->cam.right, "right", S32);
     GET3(r->cam.down, "down", S32);
+    r->cam.lens_radius = r->cam.lens_slope = 0; /* a pinhole unless the vector has a lens */
+    if (gt_vec_find_i(v, "lens_radius")) {
+      GET1(r->cam.lens_radius, "lens_radius", S32);
+      GET1(r->cam.lens_slope, "lens_slope", S32);
+    }
     break;
   case R_CONE:
     GET1(r->cone.id, "id", 0, 0xFFFFFFFFLL);
@@ -685,6 +691,11 @@ static void rnd_rec(int kind, any_rec *r, uint16_t (*verts)[3]) {
       r->cam.right[i] = (int32_t)rnd_range(S32);
       r->cam.down[i] = (int32_t)rnd_range(S32);
     }
+    r->cam.lens_radius = r->cam.lens_slope = 0;
+    if (rnd(2)) { /* half of them with a lens */
+      r->cam.lens_radius = (int32_t)rnd_range(1, GT_LENS_RADIUS_MAX);
+      r->cam.lens_slope = (int32_t)rnd_range(0, GT_LENS_SLOPE_MAX);
+    }
     break;
   case R_CONE:
     r->cone.id = (uint32_t)rnd_range(0, GT_SURFACE_ID_MAX);
@@ -728,7 +739,7 @@ static size_t rec_size(int kind, const any_rec *r) {
   case R_LIGHT:
     return GT_LIGHT_REC_BYTES;
   case R_CAMERA:
-    return GT_CAMERA_REC_BYTES;
+    return r->cam.lens_radius ? GT_CAMERA_LENS_REC_BYTES : GT_CAMERA_REC_BYTES;
   case R_CONE:
     return GT_CONE_REC_BYTES;
   case R_PATCH:

@@ -61,7 +61,9 @@ M68K_LTO ?= -flto
 # Stack reserved inside the image (m68k.ld); part of the 128 KB budget.
 M68K_STACK_SIZE ?= 4096
 # Writable sections start on a 4 KB page so qemu-user does not treat stores
-# as self-modifying code (60x slower, see m68k.ld). A board build: 4.
+# as self-modifying code (60x slower, see m68k.ld). A board build: 4. The
+# padding is qemu's, not the board's: `make size` reports it apart and
+# checks the image without it against the 128 KB (m68k.ld says why).
 M68K_DATA_ALIGN ?= 4096
 M68K_RAM_BYTES ?= 131072
 # The scene arena (a static array the stream port sizes with
@@ -174,9 +176,11 @@ $(M68K_TEST_HELPERS_ELF): $(M68K_BUILD)/tests/test_helpers.o $(M68K_RT_OBJ) $(M6
 	$(M68K_CC) $(M68K_CFLAGS) $(M68K_LDFLAGS) -o $@ $(M68K_BUILD)/tests/test_helpers.o $(M68K_RT_OBJ)
 
 # The budget is measured from the linker's symbols rather than by adding
-# section sizes, so alignment padding is counted: __image_start ..
-# __image_end is exactly the RAM the image occupies (m68k.ld). The mailbox
-# memory (.dpram) lies outside it and is reported apart.
+# section sizes: __image_start .. __image_end is the memory the image
+# occupies (m68k.ld), and what is not a section in it is qemu's page
+# padding, which a board does not have (board.ld): reported apart and not
+# counted in the 128 KB. The mailbox memory (.dpram) lies outside the
+# image too and is reported apart.
 define M68K_SIZE_REPORT
 	@$(M68K_SIZE) -A -d $(1) | grep -v -e '^\.debug' -e '^\.comment' -e '^$$'
 	@elf=$(1); limit=$(M68K_RAM_BYTES); \
@@ -196,13 +200,14 @@ define M68K_SIZE_REPORT
 	  END { print a }'); \
 	arena_bytes=$${arena%% *}; arena_name=$${arena#* }; \
 	[ -n "$$arena" ] || { arena_bytes=0; arena_name="(none)"; }; \
+	pad=$$((total - text - data - bss - stack)); total=$$((total - pad)); \
 	rest=$$((total - arena_bytes)); \
 	echo "m68k image $$elf, node RAM $$limit bytes:"; \
 	printf '  %-12s %7d\n' text+rodata $$text data $$data; \
 	printf '  %-12s %7d  (arena %s %d, other statics %d)\n' bss $$bss "$$arena_name" $$arena_bytes $$((bss - arena_bytes)); \
 	printf '  %-12s %7d  (M68K_STACK_SIZE)\n' stack $$stack; \
-	printf '  %-12s %7d  (page alignment for qemu, M68K_DATA_ALIGN=%s)\n' padding $$((total - text - data - bss - stack)) $(M68K_DATA_ALIGN); \
-	printf '  %-12s %7d  of %d\n' total $$total $$limit; \
+	printf '  %-12s %7d  (of qemu: outside the %d bytes, see m68k.ld; M68K_DATA_ALIGN=%s)\n' padding $$pad $$limit $(M68K_DATA_ALIGN); \
+	printf '  %-12s %7d  of %d (without the padding)\n' total $$total $$limit; \
 	echo "  image without the arena: $$rest bytes; an arena of up to $$((limit - rest)) bytes fits"; \
 	reserve=$$(( (rest + 4095) / 4096 * 4096 )); \
 	have=$$(sed -n 's/^#define GT_IMAGE_RESERVE \([0-9]*\)u.*/\1/p' firmware/gt_config.h); \

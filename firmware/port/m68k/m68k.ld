@@ -57,7 +57,14 @@ SECTIONS
    * page, invalidates its translations. With .bss sharing the last code
    * page the helper test ran 60x slower (3m45s against 3.7s). The padding
    * (under __data_align bytes, `make size` prints it) is a qemu cost only:
-   * a board link sets __data_align = 4 (build.mk: M68K_DATA_ALIGN).
+   * a board link sets __data_align = 4 (build.mk: M68K_DATA_ALIGN), and
+   * firmware/port/board/board.ld has none. Measured again for issue 17 on
+   * the node image itself (the demo at 32x32 on 2x2 under qemu): 0.41 s
+   * aligned, 4.4 s with __data_align = 4 (10x). So the padding stays, but
+   * it is not the board's memory: under qemu-user the image is a Linux
+   * process's, and `make size` checks the image without the padding
+   * against the 128 KB (docs/architecture.md, "The 68000 image"), as it
+   * keeps the mailbox memory (.dpram) outside it.
    * A statement rather than .data's alignment: ld drops an empty .data
    * together with its alignment. */
   . = ALIGN(__data_align);
