@@ -63,8 +63,8 @@
 /* Part of the budget taken by the firmware image, its static data and its
  * stack; the rest is the node's arena. Measured on the 68000 build (-Os,
  * `make size`, with the host-line protocol and every feature of
- * gt_opt.h): 37,562 bytes of code and constants (linked with -flto), 7,332 of port buffers and
- * statics and a 4 KB stack come to 48,990 bytes, within the reserve (qemu's
+ * gt_opt.h): 38,708 bytes of code and constants (linked with -flto), 7,332 of port buffers and
+ * statics and a 3 KB stack come to 49,112 bytes, within the reserve (qemu's
  * page padding lies outside the 128 KB: docs/architecture.md, "The 68000
  * image's room"). The simulator reserves the same,
  * so a scene fits the simulated node exactly when it fits the board. The

@@ -57,11 +57,14 @@ typedef char packed_tri_is_32_bytes[sizeof(packed_tri) == 32 || GT_REFERENCE ? 1
   ((GT_OPT_OCTREE ? 0u : GT_IDENTIFY_FLAG_NO_OCTREE) |                                             \
    (GT_OPT_CONES ? 0u : GT_IDENTIFY_FLAG_NO_CONES) |                                               \
    (GT_OPT_SMOOTH ? 0u : GT_IDENTIFY_FLAG_NO_SMOOTH) |                                             \
-   (SAMPLES_ON ? 0u : GT_IDENTIFY_FLAG_NO_SAMPLES) | (DOF_ON ? 0u : GT_IDENTIFY_FLAG_NO_DOF))
+   (SAMPLES_ON ? 0u : GT_IDENTIFY_FLAG_NO_SAMPLES) | (DOF_ON ? 0u : GT_IDENTIFY_FLAG_NO_DOF) |     \
+   (FOG_ON ? 0u : GT_IDENTIFY_FLAG_NO_FOG))
 /* Sampling (GT_OPT_SAMPLES) sums integers: the fixed build only. */
 #define SAMPLES_ON (GT_OPT_SAMPLES && !GT_REFERENCE)
 /* The lens (GT_OPT_DOF) is the fixed build's gt_eye_ray_at: the fixed build only. */
 #define DOF_ON (GT_OPT_DOF && !GT_REFERENCE)
+/* Fog (GT_OPT_FOG) is integer shading: the fixed build only. */
+#define FOG_ON (GT_OPT_FOG && !GT_REFERENCE)
 
 /* Mailbox classes (docs/architecture.md, "Deadlock freedom"). */
 enum { CLS_RETURN = 0, CLS_SETUP = 1, CLS_TO_ORIGIN = 2, CLS_TRACED = 3 };
@@ -701,6 +704,16 @@ static int search_octree(gt_node *n, const gt_ray *r, int shadow, gt_tval tlight
 }
 #endif
 
+#if FOG_ON
+/* The fog's light a segment saw, into the return that goes home with it
+ * (the ambient return at a hit, the background at an escape: both set
+ * their values, 0 where they have none). */
+static void add_fog(gt_ret *ret, const gt_rlight fog[3]) {
+  for (int c = 0; c < 3; c++)
+    ret->value[c] = (gt_rlight)(ret->value[c] + fog[c]);
+}
+#endif
+
 /* Plan what a ray at this node becomes. Sets *end_counter to the GT_CTR_END_*
  * to count if the ray ends here (or GT_CTR_COUNT if it travels on),
  * *tests to the intersection tests made, *created to the mask of new packets. */
@@ -764,7 +777,19 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   if (best) {
     gt_shade_out so;
     n->work.hits++;
+#if FOG_ON /* through the fog from the ray's origin to its hit */
+    gt_rlight fog[3];
+    int fogged = gt_fog_through(&n->sp, &r, h.best_t, fog);
+#endif
     gt_shade_hit(&n->sp, &r, best, best_p, &so);
+#if FOG_ON
+    if (fogged) {
+      so.ret.px = r.px; /* the ambient return's fields, set or not */
+      so.ret.py = r.py;
+      add_fog(&so.ret, fog);
+      so.has_return = 1;
+    }
+#endif
     n->work.children += so.nrays + (so.has_return ? 1u : 0u);
     if (so.has_return) {
       *created |= 1u << n->nout;
@@ -781,7 +806,17 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   if (ex.hop == GT_ROUTE_LIGHT || ex.hop == GT_ROUTE_OUT) {
     /* the light is inside this volume, or the ray leaves the array */
     gt_ret ret;
+#if FOG_ON /* through the fog to the cube's face */
+    gt_rlight fog[3];
+    int fogged = ex.hop == GT_ROUTE_OUT && gt_fog_through(&n->sp, &r, ex.t, fog);
+#endif
     int sends = gt_shade_escape(&n->sp, &r, &ret);
+#if FOG_ON
+    if (fogged) {
+      add_fog(&ret, fog);
+      sends = 1;
+    }
+#endif
     if (sends) {
       n->work.escapes++;
       *created |= 1u << n->nout;
@@ -1370,6 +1405,9 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   n->indexed = 0;
   n->started = 0;
   n->has_camera = 0; /* a new scene needs its own CAMERA before START */
+#if FOG_ON
+  n->sp.fog.density = 0; /* and its own fog, if any */
+#endif
   n->materials = arena_alloc(n, n->nmaterials * (uint32_t)sizeof(gt_material));
   n->sp.materials = n->materials;
   n->sp.lights = n->lights;
@@ -1520,6 +1558,13 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     break;
   }
   case GT_H_CAMERA:
+#if FOG_ON
+    /* the fog the camera looks through, after its camera record */
+    if (r.rec_len && (r.rec[0] & 0x3Fu) == GT_SETUP_FOG) {
+      rc = n->has_camera ? gt_fog_decode(r.rec, r.rec_len, &n->sp.fog) : GT_ESTATE;
+      break;
+    }
+#endif
     rc = gt_unpack_camera(r.rec, r.rec_len, &n->camera);
     if (rc == GT_OK && (n->camera.width != n->img_w || n->camera.height != n->img_h))
       rc = GT_EINVAL;

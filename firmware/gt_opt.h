@@ -33,9 +33,9 @@
  *  4. GT_OPT_X 0 in gt_opts_min.h, its name in tests/m68k/feature_sizes.sh,
  *     and its row in the table of docs/architecture.md.
  * Reserved for the features to come (not implemented; do not define yet):
- * GT_OPT_DISTRIBUTED (distributed ray tracing on top of GT_OPT_SAMPLES:
- * soft shadows, gloss, depth of field, motion blur), GT_OPT_ADAPTIVE (volumes that move with the
- * load).
+ * GT_OPT_DISTRIBUTED (the rest of distributed ray tracing on top of
+ * GT_OPT_SAMPLES: soft shadows, gloss, motion blur; depth of field is
+ * GT_OPT_DOF), GT_OPT_ADAPTIVE (volumes that move with the load).
  */
 #ifndef GT_OPT_H
 #define GT_OPT_H
@@ -128,6 +128,18 @@
 #define GT_OPT_DOF 1
 #endif
 
+/* GT_OPT_FOG: Perlin's fog and layered mist (NFF 'fog', docs/sampling.md,
+ * "Fog"): every traced ray keeps 2^-D of its light over each segment, D the
+ * segment's optical depth integrated analytically (constant density, or
+ * a layer whose density falls linearly with height), and the rest sees
+ * the fog's colour. Costs the bytes in the table of docs/architecture.md.
+ * In by default. A node without it refuses a fog record (GT_ENOTSUP) and
+ * says so in IDENTIFY; the host refuses a scene with fog before set-up,
+ * naming the node. The reference build has no fog (the host refuses). */
+#ifndef GT_OPT_FOG
+#define GT_OPT_FOG 1
+#endif
+
 /* ---- sanity: a misspelt or half-set option is a build error ---- */
 #if GT_OPT_OCTREE != 0 && GT_OPT_OCTREE != 1
 #error "GT_OPT_OCTREE must be 0 or 1"
@@ -150,11 +162,14 @@
 #if GT_OPT_DOF != 0 && GT_OPT_DOF != 1
 #error "GT_OPT_DOF must be 0 or 1"
 #endif
+#if GT_OPT_FOG != 0 && GT_OPT_FOG != 1
+#error "GT_OPT_FOG must be 0 or 1"
+#endif
 /* A feature that needs another says so here, e.g.
  *   #if GT_OPT_X && !GT_OPT_Y
  *   #error "GT_OPT_X needs GT_OPT_Y"
  *   #endif
- * (the seven above are independent: any combination builds and renders).
+ * (the eight above are independent: any combination builds and renders).
  * The reserved names mean nothing yet: a build that sets one expects a
  * feature this firmware does not have. */
 #if defined(GT_OPT_DISTRIBUTED) || defined(GT_OPT_ADAPTIVE)

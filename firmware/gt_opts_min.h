@@ -15,5 +15,6 @@
 #define GT_OPT_WAIT_RECORDS 0
 #define GT_OPT_SAMPLES 0
 #define GT_OPT_DOF 0
+#define GT_OPT_FOG 0
 
 #endif

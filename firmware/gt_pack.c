@@ -273,6 +273,8 @@ int gt_pack_camera(const gt_camera *c, uint8_t *out, size_t cap) {
 
 int gt_unpack_camera(const uint8_t *buf, size_t len, gt_camera *c) {
   gt_camera_rec r;
+  if (len && (buf[0] & 0x3Fu) == GT_SETUP_FOG) /* fog, on a node without it (gt_node.c) */
+    return GT_ENOTSUP;
   int rc = gt_camera_decode(buf, len, &r);
   if (rc < 0)
     return rc;

@@ -136,6 +136,67 @@ static void reflected_and_refracted(const gt_material *m, const gt_ray *r, const
   }
 }
 
+#if GT_OPT_FOG && !GT_REFERENCE
+/* Perlin's fog (docs/sampling.md, "Fog"; docs/fixed-point.md, 6.2b), in
+ * 32-bit products but one: heights and lengths are below 2^17 array units
+ * (the cube's diagonal, and GT_FOG_THICKNESS_MAX). */
+
+/* 2^(-i/16), i = 0..16, Q15 */
+static const uint16_t exp2_neg_q15[17] = {32768, 31379, 30048, 28774, 27554, 26386,
+                                          25268, 24196, 23170, 22188, 21247, 20347,
+                                          19484, 18658, 17867, 17109, 16384};
+
+int gt_fog_through(const gt_scene_params *sp, gt_ray *r, gt_tval len, gt_rlight add[3]) {
+  const gt_fog_rec *f = &sp->fog;
+  if (!f->density || r->kind == GT_RAY_SHADOW || len <= 0)
+    return 0;
+  int32_t le = len; /* the length of fog at full density that does as much */
+  if (f->thickness) {
+    int32_t w = (int32_t)f->thickness, h0 = 0, du = 0;
+    for (int a = 0; a < 3; a++) { /* 16 x 16-bit products (muls.w); sums < 3 2^29 */
+      h0 += (int32_t)(int16_t)(r->origin[a] >> 1) * f->up[a];
+      du += (int32_t)r->dir[a] * f->up[a];
+    }
+    h0 = (h0 >> 13) - f->base;                        /* the origin's height above the base */
+    int32_t dh = (int32_t)(gt_fx_mul(len, du) >> 28); /* the rise over the segment */
+    int32_t x0 = dh < 0 ? h0 + dh : h0, x1 = dh < 0 ? h0 : h0 + dh; /* x0 <= x1 */
+    int64_t num, den;
+    if (x1 - x0 < 4) { /* near level: the density at its middle */
+      int32_t x = h0 + dh / 2;
+      num = x <= 0 ? 1 : x >= w ? 0 : w - x;
+      den = x <= 0 || x >= w ? 1 : w;
+    } else {
+      /* Perlin's F(x1) - F(x0) over the rise x1 - x0, piece by piece: the
+       * heights below the base count whole, those within the layer at
+       * the density of their middle (exact: it is linear there), those
+       * above nothing; in 2^-14 array units, exact to the floor */
+      int32_t lo = x0 > 0 ? x0 : 0, hi = x1 < w ? x1 : w;
+      num = x0 < 0 ? (int64_t)((x1 < 0 ? x1 : 0) - x0) << 14 : 0;
+      if (hi > lo)
+        num += (gt_fx_mul(hi - lo, 2 * w - lo - hi) << 13) / w;
+      den = (int64_t)(x1 - x0) << 14;
+    }
+    le = (int32_t)(len * num / den); /* < 2^17 2^31: 64 bits */
+  }
+  int64_t d = gt_fx_mul((int32_t)le, (int32_t)f->density) >> 16; /* 2^-(d / 2^16) crosses */
+  uint16_t t8 = 0;                                               /* the share that crosses, Q8 */
+  if (d < 9 << 16) {
+    unsigned i = (unsigned)(d >> 12) & 15u;
+    uint16_t fr = (uint16_t)(d & 0xFFF), step = (uint16_t)(exp2_neg_q15[i] - exp2_neg_q15[i + 1]);
+    uint32_t v = exp2_neg_q15[i] - ((uint32_t)step * fr >> 12); /* mulu.w */
+    t8 = (uint16_t)(((v >> (unsigned)(d >> 16)) + 64) >> 7);
+  }
+  int any = 0;
+  for (int c = 0; c < 3; c++) {
+    gt_weight kept = (gt_weight)(((uint32_t)(uint16_t)r->weight[c] * t8 + 128) >> 8);
+    add[c] = k_background((gt_weight)(r->weight[c] - kept), f->color[c]);
+    any |= add[c] > 0;
+    r->weight[c] = kept;
+  }
+  return any;
+}
+#endif
+
 void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *s,
                   const gt_pos p[3], gt_shade_out *out) {
   const gt_material *m = &sp->materials[s->material];
@@ -145,6 +206,7 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
   out->has_return = 0;
   out->nrays = 0;
   ambient_return(sp, m, r, out);
+
   shadow_rays(sp, m, r, p, n, dn, out);
   if (r->depth < sp->max_depth)
     reflected_and_refracted(m, r, p, n, dn, entering, out);

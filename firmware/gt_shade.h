@@ -8,6 +8,7 @@
 #ifndef GT_SHADE_H
 #define GT_SHADE_H
 
+#include "gt_opt.h"
 #include "gt_types.h"
 
 typedef struct {
@@ -17,6 +18,9 @@ typedef struct {
   gt_coef ambient;
   gt_coef background[3];
   unsigned max_depth;
+#if GT_OPT_FOG
+  gt_fog_rec fog; /* density 0: no fog (docs/sampling.md, "Fog") */
+#endif
 } gt_scene_params;
 
 #define GT_SHADE_MAX_RAYS (2 + GT_MAX_LIGHTS)
@@ -35,6 +39,16 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
 /* Light a ray brings home when it leaves the scene: background for
  * traced rays (returns 0 if none), its carried light for a shadow ray. */
 int gt_shade_escape(const gt_scene_params *sp, const gt_ray *r, gt_ret *ret);
+
+#if GT_OPT_FOG && !GT_REFERENCE
+/* Perlin's fog over the segment of traced ray r from its origin to len
+ * array units along it (its hit, or its exit from the cube): r keeps the
+ * share of its weight that crosses, and add[] gets the light of the fog
+ * the rest sees (Q4.12), which goes home with the segment's return.
+ * Returns whether add[] has any; 0 (and r as it was) without fog and for
+ * shadow rays. */
+int gt_fog_through(const gt_scene_params *sp, gt_ray *r, gt_tval len, gt_rlight add[3]);
+#endif
 
 /* Final 8-bit value of an accumulated pixel channel. */
 uint8_t gt_pixel_to_u8(gt_pixel_sum sum);

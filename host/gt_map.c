@@ -475,6 +475,54 @@ int gt_map_lens(const gt_nff_scene *sc, double fnumber, double focal_mm, double 
   return GT_OK;
 }
 
+/* Perlin's fog into array space (docs/sampling.md, "Fog"): the density
+ * per array unit times log2(e) in units of 2^-32, and for a layer its base
+ * and thickness as heights along the view's 'up' in array units (the
+ * frame is a rotation and a uniform scale, so heights map linearly). */
+static int map_fog(const gt_nff_scene *sc, const char *path, const array_frame *fr,
+                   gt_mapped_scene *m, char *err, size_t errcap) {
+  gt_fog_rec *f = &m->fog;
+  memset(f, 0, sizeof *f);
+  if (!(m->has_fog = sc->has_fog))
+    return GT_OK;
+  double k = sc->fog_density / fr->scale * 1.4426950408889634 * 4294967296.0;
+  if (!(k >= 0.5 && k < 2147483647.0)) {
+    snprintf(err, errcap,
+             "%s: fog density %g is too %s for the array's fixed point (%.3g to %.3g per scene "
+             "unit here)",
+             path, sc->fog_density, k < 0.5 ? "thin" : "dense",
+             0.5 * fr->scale / (1.4426950408889634 * 4294967296.0),
+             2147483647.0 * fr->scale / (1.4426950408889634 * 4294967296.0));
+    return GT_EINVAL;
+  }
+  f->density = (uint32_t)lround(k);
+  for (int c = 0; c < 3; c++)
+    f->color[c] = (uint16_t)to_coef(sc->fog_color[c]);
+  if (!(sc->fog_thickness > 0))
+    return GT_OK;
+  double up[3], zero[3] = {0, 0, 0}, a0[3], a1[3], u[3], l = sqrt(dot3(sc->up, sc->up));
+  for (int a = 0; a < 3; a++)
+    up[a] = sc->up[a] / l;
+  to_array(fr, zero, a0);
+  to_array(fr, up, a1);
+  for (int a = 0; a < 3; a++)
+    u[a] = (a1[a] - a0[a]) / fr->scale; /* a unit vector: the frame is a rotation */
+  double base = sc->fog_base * fr->scale + dot3(a0, u), w = sc->fog_thickness * fr->scale;
+  if (!(fabs(base) < WIDE_LIMIT) || !(w >= 1 && w <= GT_FOG_THICKNESS_MAX)) {
+    snprintf(err, errcap,
+             "%s: fog base %g and thickness %g do not fit the array (the thickness must be %.3g "
+             "to %.3g scene units here)",
+             path, sc->fog_base, sc->fog_thickness, 1 / fr->scale,
+             GT_FOG_THICKNESS_MAX / fr->scale);
+    return GT_EINVAL;
+  }
+  f->base = (int32_t)lround(base);
+  f->thickness = (uint32_t)lround(w);
+  for (int a = 0; a < 3; a++)
+    f->up[a] = (int16_t)lround(clampd(u[a] * 16384.0, -16384, 16384));
+  return GT_OK;
+}
+
 int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsigned height,
                  double ambient, gt_mapped_scene *m, char *err, size_t errcap) {
   array_frame fr;
@@ -493,6 +541,8 @@ int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsig
   }
   if (rc == GT_OK)
     rc = map_camera(sc, path, &fr, width, height, m, err, errcap);
+  if (rc == GT_OK)
+    rc = map_fog(sc, path, &fr, m, err, errcap);
   if (rc != GT_OK) {
     gt_map_free(m);
     return rc;

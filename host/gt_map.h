@@ -18,6 +18,8 @@ typedef struct gt_mapped_scene_s {
   gt_coef ambient, background[3];
   unsigned nsurf, nmat, nlights;
   double scale; /* array units per scene unit */
+  int has_fog;  /* the scene's 'fog' line, in array units (docs/sampling.md, "Fog") */
+  gt_fog_rec fog;
 } gt_mapped_scene;
 
 /* GT_OK; or GT_EINVAL (the scene cannot be mapped: no surfaces, no

@@ -302,6 +302,25 @@ static void stats_lens(gt_json *j, const gt_render_result *r, const gt_render_op
   gt_json_end(j);
 }
 
+/* Perlin's fog (docs/sampling.md, "Fog"): the scene's fog line, and the
+ * segments that went through it: every traced ray that entered the cube
+ * ends at a hit or at the cube's face, and the nodes fog its whole path
+ * there (eye rays that entered, reflected and refracted rays). */
+static void stats_fog(gt_json *j, const gt_render_result *r) {
+  const uint64_t *t = r->totals;
+  gt_json_kobject(j, "fog", GT_JSON_INLINE);
+  gt_json_kstring(j, "kind", r->fog_thickness > 0 ? "layered" : "constant");
+  gt_json_kdouble(j, "density", r->fog_density, 6);
+  if (r->fog_thickness > 0) {
+    gt_json_kdouble(j, "base", r->fog_base, 6);
+    gt_json_kdouble(j, "thickness", r->fog_thickness, 6);
+  }
+  gt_json_ku64(j, "fogged_segments",
+               t[GT_CTR_PRIMARY] - t[GT_CTR_EYE_MISSED] + t[GT_CTR_REFLECTED] +
+                   t[GT_CTR_REFRACTED]);
+  gt_json_end(j);
+}
+
 static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_opts *o,
                        const char *scene) {
   gt_json_object(j, GT_JSON_LINES);
@@ -311,6 +330,8 @@ static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_op
     stats_sampling(j, r, o);
   if (o->aperture)
     stats_lens(j, r, o);
+  if (r->fog)
+    stats_fog(j, r);
   stats_frame(j, r);
   if (r->has_lines)
     stats_host_lines(j, r);

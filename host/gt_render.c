@@ -407,6 +407,21 @@ static int check_lens(link_ctx *c, const gt_mapped_scene *ms) {
   return GT_OK;
 }
 
+/* A scene with fog: every node must have GT_OPT_FOG (its IDENTIFY says). */
+static int check_fog(link_ctx *c, const gt_mapped_scene *ms, const char *scene_path) {
+  for (unsigned id = 0; ms->has_fog && id < c->n; id++)
+    if (c->lacks[id] & GT_IDENTIFY_FLAG_NO_FOG) {
+      char nm[160];
+      node_name(c, id, nm, sizeof nm);
+      snprintf(c->err, c->errcap,
+               GT_REFERENCE ? "%s: the reference build has no fog (%s has a 'fog' line)"
+                            : "%s was built without fog (GT_OPT_FOG=0); %s has a 'fog' line",
+               nm, scene_path);
+      return GT_EINVAL;
+    }
+  return GT_OK;
+}
+
 /* Start of a session: RESET every node and check what answers. */
 static int identify_wave(link_ctx *c, const gt_render_opts *o) {
   return wave(c, GT_H_RESET, take_identify, o);
@@ -581,6 +596,13 @@ static int send_shading(link_ctx *c, const gt_mapped_scene *ms, const char *scen
   len = record_msg(c, GT_H_CAMERA, gt_pack_camera(&ms->cam, c->rec, REC_MAX));
   if (len < 0 || send_all(c, c->buf, (size_t)len)) {
     snprintf(c->err, c->errcap, "%s: camera cannot be encoded", scene_path);
+    return GT_EINVAL;
+  }
+  /* the fog the camera looks through: a second CAMERA message */
+  if (ms->has_fog &&
+      ((len = record_msg(c, GT_H_CAMERA, gt_fog_encode(&ms->fog, c->rec, REC_MAX))) < 0 ||
+       send_all(c, c->buf, (size_t)len))) {
+    snprintf(c->err, c->errcap, "%s: fog cannot be encoded", scene_path);
     return GT_EINVAL;
   }
   return GT_OK;
@@ -866,6 +888,10 @@ int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render
     return rc;
   }
   rc = gt_render_mapped(&ms, scene_path, o, res, err, errcap);
+  res->fog = scene->has_fog;
+  res->fog_density = scene->fog_density;
+  res->fog_base = scene->fog_base;
+  res->fog_thickness = scene->fog_thickness;
   if (o->aperture) {
     double view[3];
     for (int a = 0; a < 3; a++)
@@ -907,6 +933,7 @@ int gt_render_mapped(const gt_mapped_scene *ms, const char *scene_path, const gt
   }
   if ((rc = identify_wave(&c, o)) || (rc = check_features(&c, ms, o->dims, scene_path)) ||
       (rc = check_sampling(&c, o)) || (rc = check_lens(&c, ms)) ||
+      (rc = check_fog(&c, ms, scene_path)) ||
       (rc = set_up(&c, ms, scene_path, o, res, &host_emitted)))
     goto out;
   res->seconds_setup = now_seconds() - t0;

@@ -77,8 +77,10 @@ typedef struct {
   uint64_t readback_bytes; /* PIXELS (or SUMS) messages, as sent */
   double lens_focus;       /* --aperture: the focus distance used, scene units */
   uint64_t lens_radius;    /* --aperture: the lens radius sent, array units */
-  uint32_t *sums;          /* sampled frames: width*height*3 pixel sums (gt_sample.h) */
-  uint64_t sums_pixels;    /* pixels read back as SUMS (tiles and aprons) */
+  int fog;                 /* the scene's 'fog' line: density, and the layer's base and thickness */
+  double fog_density, fog_base, fog_thickness;
+  uint32_t *sums;       /* sampled frames: width*height*3 pixel sums (gt_sample.h) */
+  uint64_t sums_pixels; /* pixels read back as SUMS (tiles and aprons) */
   /* host lines (node processes, serial ports, bridges): totals over all
    * nodes, and the busiest line (bytes both ways) */
   int has_lines;

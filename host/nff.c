@@ -76,7 +76,7 @@ typedef struct {
   int prev_line;
 
   int cur_material; /* -1 until the first 'f' */
-  int view_line, bg_line;
+  int view_line, bg_line, fog_line;
   int surf_cap, mat_cap, light_cap;
   size_t next_block_cap;
   char qbuf[64];
@@ -539,6 +539,38 @@ static int gt_nff_parse_background(gt_nff_parser *P) {
   return 0;
 }
 
+/* 'fog R G B density [base thickness]' (an extension, docs/sampling.md,
+ * "Fog"): base and thickness, if given, on the density's line, as a light's
+ * optional colour is. */
+static int gt_nff_parse_fog(gt_nff_parser *P) {
+  gt_nff_scene *S = P->scene;
+  double *c = S->fog_color;
+  int rc;
+  if (P->fog_line)
+    return gt_nff_error(P, P->ent_line, "second fog line (the first is at line %d)", P->fog_line);
+  P->fog_line = P->ent_line;
+  if (gt_nff_num(P, 0, "red", &c[0]) || gt_nff_nonneg(P, "red", c[0]) ||
+      gt_nff_num(P, 0, "green", &c[1]) || gt_nff_nonneg(P, "green", c[1]) ||
+      gt_nff_num(P, 0, "blue", &c[2]) || gt_nff_nonneg(P, "blue", c[2]) ||
+      gt_nff_num(P, 0, "density", &S->fog_density))
+    return -1;
+  if (!(S->fog_density > 0))
+    return gt_nff_error(P, P->num_line, "fog density must be > 0, got %g", S->fog_density);
+  int density_line = P->num_line;
+  S->fog_base = S->fog_thickness = 0;
+  rc = gt_nff_peek(P);
+  if (rc < 0)
+    return -1;
+  if (rc > 0 && P->tok_line == density_line && gt_nff_looks_numeric(P->tok)) {
+    if (gt_nff_num(P, 0, "base", &S->fog_base) || gt_nff_num(P, 0, "thickness", &S->fog_thickness))
+      return -1;
+    if (!(S->fog_thickness > 0))
+      return gt_nff_error(P, P->num_line, "fog thickness must be > 0, got %g", S->fog_thickness);
+  }
+  S->has_fog = 1;
+  return 0;
+}
+
 static int gt_nff_parse_light(gt_nff_parser *P) {
   gt_nff_scene *S = P->scene;
   gt_nff_light L;
@@ -864,6 +896,9 @@ static int gt_nff_parse(gt_nff_parser *P) {
     } else if (strcmp(t, "l") == 0) {
       P->ent = "light";
       rc = gt_nff_parse_light(P);
+    } else if (strcmp(t, "fog") == 0) {
+      P->ent = "fog";
+      rc = gt_nff_parse_fog(P);
     } else if (strcmp(t, "f") == 0) {
       P->ent = "material";
       rc = gt_nff_parse_material(P);

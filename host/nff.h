@@ -54,7 +54,14 @@ typedef struct {
   double hither;        /* >= 0 */
   int res[2];           /* width, height from 'resolution', each 1..4096 */
   double background[3]; /* default 0,0,0 if no 'b' line */
-  int has_view;         /* always 1 after a successful load */
+  /* 'fog R G B density [base thickness]' (docs/sampling.md, "Fog"), an
+   * extension: Perlin's fog of colour fog_color and density fog_density
+   * (> 0, per scene unit) everywhere, or with fog_thickness > 0 a layered
+   * mist: that density up to height fog_base along the view's 'up', thinning
+   * linearly to none at fog_base + fog_thickness. has_fog 0: no fog line. */
+  int has_fog;
+  double fog_color[3], fog_density, fog_base, fog_thickness;
+  int has_view; /* always 1 after a successful load */
   gt_nff_light *lights;
   int nlights; /* at most 16 (GT_NFF_MAX_LIGHTS); lights is NULL when 0 */
   gt_nff_material *materials;

@@ -138,6 +138,17 @@ GT_STATIC_ASSERT(L_CAM_EYE == 5 && L_CAM_FORWARD == 17 && L_CAM_RIGHT == 29 && L
                  camera_offsets);
 
 enum {
+  L_FOG_HDR = 0,
+  L_FOG_COLOR = L_FOG_HDR + 1,         /* 3 x u16, Q1.15 */
+  L_FOG_DENSITY = L_FOG_COLOR + 3 * 2, /* u32 */
+  L_FOG_BASE = L_FOG_DENSITY + 4,      /* s32 */
+  L_FOG_THICKNESS = L_FOG_BASE + 4,    /* u32 */
+  L_FOG_UP = L_FOG_THICKNESS + 4,      /* 3 x s16, Q1.14 */
+  L_FOG_END = L_FOG_UP + 3 * 2
+};
+GT_STATIC_ASSERT(L_FOG_END == GT_FOG_REC_BYTES, fog_size);
+
+enum {
   L_CONE_HDR = 0,
   L_CONE_ID = L_CONE_HDR + 1,               /* 24 bits */
   L_CONE_MATERIAL = L_CONE_ID + 3,          /* u8 */
@@ -612,6 +623,55 @@ int gt_camera_decode(const uint8_t *buf, size_t len, gt_camera_rec *c) {
     c->right[i] = get_s32(buf + L_CAM_RIGHT + 4 * i);
     c->down[i] = get_s32(buf + L_CAM_DOWN + 4 * i);
   }
+  return GT_OK;
+}
+
+/* Checked on the wire bytes, the same for both directions. A constant
+ * fog's base and up are carried as given and not used. */
+static int fog_fields_ok(const uint8_t *p) {
+  uint32_t d = gt_get_u32(p + L_FOG_DENSITY), w = gt_get_u32(p + L_FOG_THICKNESS);
+  uint32_t b = gt_get_u32(p + L_FOG_BASE) + 0x3FFFFFFFu; /* |base| < 2^30 */
+  return d - 1u < 0x7FFFFFFFu && w <= GT_FOG_THICKNESS_MAX && b < 0x7FFFFFFFu &&
+         (!w || q14_vec_ok_at(p + L_FOG_UP));
+}
+
+int gt_fog_encode(const gt_fog_rec *f, uint8_t *out, size_t cap) {
+  uint8_t tmp[GT_FOG_REC_BYTES];
+  int i;
+  if (f == NULL || out == NULL)
+    return GT_EINVAL;
+  tmp[L_FOG_HDR] = setup_header(GT_SETUP_FOG);
+  for (i = 0; i < 3; i++) {
+    gt_put_u16(tmp + L_FOG_COLOR + 2 * i, f->color[i]);
+    put_s16(tmp + L_FOG_UP + 2 * i, f->up[i]);
+  }
+  gt_put_u32(tmp + L_FOG_DENSITY, f->density);
+  put_s32(tmp + L_FOG_BASE, f->base);
+  gt_put_u32(tmp + L_FOG_THICKNESS, f->thickness);
+  if (!fog_fields_ok(tmp))
+    return GT_EINVAL;
+  if (cap < GT_FOG_REC_BYTES)
+    return GT_ESHORT;
+  for (i = 0; i < GT_FOG_REC_BYTES; i++)
+    out[i] = tmp[i];
+  return GT_FOG_REC_BYTES;
+}
+
+int gt_fog_decode(const uint8_t *buf, size_t len, gt_fog_rec *f) {
+  int i, rc;
+  if (buf == NULL || f == NULL)
+    return GT_EINVAL;
+  if ((rc = fixed_len(len, GT_FOG_REC_BYTES)) != GT_OK)
+    return rc;
+  if (buf[L_FOG_HDR] != setup_header(GT_SETUP_FOG) || !fog_fields_ok(buf))
+    return GT_EINVAL;
+  for (i = 0; i < 3; i++) {
+    f->color[i] = gt_get_u16(buf + L_FOG_COLOR + 2 * i);
+    f->up[i] = get_s16(buf + L_FOG_UP + 2 * i);
+  }
+  f->density = gt_get_u32(buf + L_FOG_DENSITY);
+  f->base = get_s32(buf + L_FOG_BASE);
+  f->thickness = gt_get_u32(buf + L_FOG_THICKNESS);
   return GT_OK;
 }
 

@@ -131,6 +131,7 @@ enum {
   GT_SETUP_CONE = 6,
   GT_SETUP_PATCH = 7,
   GT_SETUP_LENS_CAMERA = 8, /* a camera with a thin lens (gt_camera_rec) */
+  GT_SETUP_FOG = 9,         /* Perlin's fog or layered mist (gt_fog_rec) */
 };
 
 #define GT_POLY_MAX_VERTS 255
@@ -214,6 +215,21 @@ typedef struct {
   int32_t lens_radius, lens_slope;
 } gt_camera_rec; /* wire: 1+2+2+12*4 = 53 bytes, or 61 with the lens */
 
+/* Perlin's fog (docs/sampling.md, "Fog"): the atmosphere the camera looks
+ * through, sent in a CAMERA host message after the camera record. A ray
+ * segment of length L (array units) keeps 2^-(D/2^16) of its light, D the
+ * segment's optical depth times log2(e) in Q16: D = L density / 2^16 for
+ * constant fog (thickness 0), and with a layer the same over the mean
+ * relative density of the segment (1 below base, falling linearly to 0 at
+ * base + thickness, heights h = p . up / 2^14 in array units). */
+typedef struct {
+  uint16_t color[3];  /* Q1.15, the fog's light */
+  uint32_t density;   /* 1..2^31 - 1: sigma log2(e), 2^-32 per array unit */
+  int32_t base;       /* the layer's top of full density, array units of height, |.| < 2^30 */
+  uint32_t thickness; /* 0: constant fog; else 1..2^17 array units of height */
+  int16_t up[3];      /* Q1.14 unit vector of height (for a layer) */
+} gt_fog_rec;         /* wire: 1+6+4+4+4+6 = 25 bytes */
+
 /* 16 + 6*nverts; 0 for nverts > GT_POLY_MAX_VERTS, which cannot be sent. */
 size_t gt_polygon_rec_bytes(unsigned nverts);
 
@@ -233,6 +249,12 @@ int gt_light_encode(const gt_light_rec *l, uint8_t *out, size_t cap);
 int gt_light_decode(const uint8_t *buf, size_t len, gt_light_rec *l);
 int gt_camera_encode(const gt_camera_rec *c, uint8_t *out, size_t cap);
 int gt_camera_decode(const uint8_t *buf, size_t len, gt_camera_rec *c);
+/* Both reject (GT_EINVAL) density 0 or >= 2^31, thickness > 2^17, a base
+ * outside (-2^30, 2^30) (heights are 32-bit on the node), and for
+ * a layer an up with a component outside [-16384, 16384] or the zero
+ * vector (a constant fog's base and up are carried, and not used). */
+int gt_fog_encode(const gt_fog_rec *f, uint8_t *out, size_t cap);
+int gt_fog_decode(const uint8_t *buf, size_t len, gt_fog_rec *f);
 /* The decoder rejects (GT_EINVAL) base == apex and two zero radii; the
  * encoder also id >= 2^24. */
 int gt_cone_encode(const gt_cone_rec *c, uint8_t *out, size_t cap);
@@ -250,6 +272,8 @@ int gt_patch_decode(const uint8_t *buf, size_t len, gt_patch_rec *p);
 #define GT_CAMERA_LENS_REC_BYTES 61  /* with lens_radius and lens_slope */
 #define GT_LENS_RADIUS_MAX 16777216  /* 2^24 array units: 256 cube widths */
 #define GT_LENS_SLOPE_MAX 1073741824 /* 2^30 */
+#define GT_FOG_REC_BYTES 25
+#define GT_FOG_THICKNESS_MAX 131072u /* 2^17 array units: two cube widths */
 #define GT_CONE_REC_BYTES 21
 #define GT_PATCH_REC_BYTES 51
 

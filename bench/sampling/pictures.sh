@@ -10,6 +10,8 @@
 #   docs/images/dof-demo.png        depth of field: the demo through a 200 mm
 #       lens at f/0.4, focused on the mirror sphere | on the glass sphere
 #       (16 samples, Mitchell-Netravali)
+#   docs/images/fog-demo.png        Perlin's fog: the demo in clear air |
+#       constant fog (scenes/fog.nff) | layered mist (scenes/mist.nff), 4 samples
 set -eu
 cd "$(dirname "$0")/../.."
 make -s all >/dev/null
@@ -37,3 +39,8 @@ r scenes/demo.nff d_near --size 192x192 --samples 16 --filter mitchell --apertur
 r scenes/demo.nff d_far --size 192x192 --samples 16 --filter mitchell --aperture 0.4 \
   --focal-length 200 --focus 8.7
 python3 bench/sampling/pngs.py montage docs/images/dof-demo.png 2 "$T/d_near.png" "$T/d_far.png"
+r scenes/demo.nff g_clear --size 192x192 --samples 4
+r scenes/fog.nff g_fog --size 192x192 --samples 4
+r scenes/mist.nff g_mist --size 192x192 --samples 4
+python3 bench/sampling/pngs.py montage docs/images/fog-demo.png 2 "$T/g_clear.png" "$T/g_fog.png" \
+  "$T/g_mist.png"

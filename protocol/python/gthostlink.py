@@ -618,7 +618,7 @@ PIXELS_HEADER = 7
 MAILBOX_MAX = 65536  # mailbox bytes travel as u16, 65536 as 0
 LINK_HOST = 6  # STATUS error_link of a bad record from the host (0..5: the links)
 LINK_MASK_ALL = 0x3F
-# IDENTIFY flags (gt_hostmsg.h): bit 0 configured; bits 1-5 the optional
+# IDENTIFY flags (gt_hostmsg.h): bit 0 configured; bits 1-6 the optional
 # features the node's image was built without (none on a full image)
 IDENTIFY_FLAG_CONFIGURED = 1
 IDENTIFY_FLAG_NO_OCTREE = 2
@@ -626,8 +626,9 @@ IDENTIFY_FLAG_NO_CONES = 4
 IDENTIFY_FLAG_NO_SMOOTH = 8
 IDENTIFY_FLAG_NO_SAMPLES = 16  # built without GT_OPT_SAMPLES (docs/sampling.md)
 IDENTIFY_FLAG_NO_DOF = 32  # built without GT_OPT_DOF: refuses a camera with a lens
+IDENTIFY_FLAG_NO_FOG = 64  # built without GT_OPT_FOG: refuses a fog record
 IDENTIFY_FLAGS_LACKS = (IDENTIFY_FLAG_NO_OCTREE | IDENTIFY_FLAG_NO_CONES | IDENTIFY_FLAG_NO_SMOOTH
-                        | IDENTIFY_FLAG_NO_SAMPLES | IDENTIFY_FLAG_NO_DOF)
+                        | IDENTIFY_FLAG_NO_SAMPLES | IDENTIFY_FLAG_NO_DOF | IDENTIFY_FLAG_NO_FOG)
 IDENTIFY_FLAGS_ALL = IDENTIFY_FLAG_CONFIGURED | IDENTIFY_FLAGS_LACKS
 
 STATUS_FLAG_OVERFLOW = 1
@@ -781,12 +782,19 @@ def decode_light(m: bytes) -> gtwire.LightRec:
     return gtwire.light_decode(_record_of(m, H_LIGHT))
 
 
-def encode_camera(rec: gtwire.CameraRec) -> bytes:
+def encode_camera(rec) -> bytes:
+    """CAMERA around a camera record, or the fog the camera looks through
+    (a FogRec, sent after the camera: docs/sampling.md, "Fog")."""
+    if isinstance(rec, gtwire.FogRec):
+        return bytes([H_CAMERA]) + gtwire.fog_encode(rec)
     return bytes([H_CAMERA]) + gtwire.camera_encode(rec)
 
 
-def decode_camera(m: bytes) -> gtwire.CameraRec:
-    return gtwire.camera_decode(_record_of(m, H_CAMERA))
+def decode_camera(m: bytes):
+    rec = _record_of(m, H_CAMERA)
+    if rec and rec[0] & 0x3F == gtwire.SETUP_FOG:
+        return gtwire.fog_decode(rec)
+    return gtwire.camera_decode(rec)
 
 
 _SURFACE_CODECS = {

@@ -40,6 +40,7 @@ SETUP_CAMERA = 5
 SETUP_CONE = 6
 SETUP_PATCH = 7
 SETUP_LENS_CAMERA = 8  # a camera with a thin lens: 61 bytes
+SETUP_FOG = 9  # Perlin's fog or layered mist: 25 bytes
 
 RAY_PACKET_BYTES = 20
 RETURN_PACKET_BYTES = 10
@@ -50,6 +51,8 @@ CAMERA_REC_BYTES = 53
 CAMERA_LENS_REC_BYTES = 61  # with lens_radius and lens_slope (depth of field)
 LENS_RADIUS_MAX = 1 << 24  # array units
 LENS_SLOPE_MAX = 1 << 30
+FOG_REC_BYTES = 25
+FOG_THICKNESS_MAX = 1 << 17  # array units
 CONE_REC_BYTES = 21
 PATCH_REC_BYTES = 51
 PATCH_VERTS = 3
@@ -180,6 +183,16 @@ class CameraRec:
     # a thin lens (docs/protocol.md, "The lens"); 0, 0: a pinhole, 53 bytes
     lens_radius: int = 0  # array units, 1..2^24
     lens_slope: int = 0  # lens_radius * |forward| / focus, 0..2^30
+
+
+@dataclass(frozen=True)
+class FogRec:
+    # Perlin's fog (docs/sampling.md, "Fog"), sent in a CAMERA host message
+    color: Vec3  # Q1.15
+    density: int  # 1..2^31-1: sigma log2(e) in 2^-32 per array unit
+    base: int = 0  # s32 array units of height (a layer's)
+    thickness: int = 0  # 0: constant fog; else 1..2^17 array units
+    up: Vec3 = (0, 0, 0)  # Q1.14 (a layer's; carried and not used for constant fog)
 
 
 # ---- field checks (encoders apply the decoders' rules on the way out) ----
@@ -478,6 +491,32 @@ def camera_decode(buf: bytes) -> CameraRec:
         lens_radius=radius,
         lens_slope=slope,
     )
+
+
+def _fog_fields_ok(density: int, thickness: int, up: Vec3) -> None:
+    _int("density", density, 1, (1 << 31) - 1)
+    _int("thickness", thickness, 0, FOG_THICKNESS_MAX)
+    if thickness:
+        _q14_vec("fog up", up)
+
+
+def fog_encode(f: FogRec) -> bytes:
+    color = _vec3("color", f.color, 0, 65535)
+    up = _vec3("up", f.up, -32768, 32767)
+    _int("base", f.base, -(1 << 30) + 1, (1 << 30) - 1)
+    _fog_fields_ok(f.density, f.thickness, up)
+    return bytes((_setup_header(SETUP_FOG),)) + struct.pack(
+        ">3HIiI3h", *color, f.density, f.base, f.thickness, *up)
+
+
+def fog_decode(buf: bytes) -> FogRec:
+    buf = bytes(buf)
+    _fixed_len(buf, FOG_REC_BYTES, "fog record")
+    _check_setup_header(buf, SETUP_FOG, "fog")
+    v = struct.unpack_from(">3HIiI3h", buf, 1)
+    _int("base", v[4], -(1 << 30) + 1, (1 << 30) - 1)
+    _fog_fields_ok(v[3], v[5], v[6:9])
+    return FogRec(color=v[0:3], density=v[3], base=v[4], thickness=v[5], up=v[6:9])
 
 
 def _cone_fields_ok(base: Vec3, base_radius: int, apex: Vec3, apex_radius: int) -> None:

@@ -41,6 +41,7 @@ RECORDS = (
     "camera",
     "cone",
     "patch",
+    "fog",
 )
 ERRORS = ("EINVAL", "ESHORT")
 
@@ -181,6 +182,14 @@ def expected(v: Vector):
             lens_radius=f.maybe("lens_radius", 0),
             lens_slope=f.maybe("lens_slope", 0),
         )
+    elif v.rec == "fog":
+        rec = gw.FogRec(
+            color=f.three("color"),
+            density=f.one("density"),
+            base=f.one("base"),
+            thickness=f.one("thickness"),
+            up=f.three("up"),
+        )
     else:
         raise AssertionError(f"{v.id}: {v.rec} has no fields")
     f.done()
@@ -200,6 +209,7 @@ def decode(rec: str, data: bytes, maxverts: int = gw.POLY_MAX_VERTS):
         "camera": gw.camera_decode,
         "cone": gw.cone_decode,
         "patch": gw.patch_decode,
+        "fog": gw.fog_decode,
     }[rec](data)
 
 
@@ -211,6 +221,7 @@ ENCODERS = {
     gw.MaterialRec: gw.material_encode,
     gw.LightRec: gw.light_encode,
     gw.CameraRec: gw.camera_encode,
+    gw.FogRec: gw.fog_encode,
     gw.ConeRec: gw.cone_encode,
     gw.PatchRec: gw.patch_encode,
 }
@@ -410,6 +421,8 @@ SETUP_DECODERS = {
     gw.SETUP_CAMERA: gw.camera_decode,
     gw.SETUP_CONE: gw.cone_decode,
     gw.SETUP_PATCH: gw.patch_decode,
+    gw.SETUP_LENS_CAMERA: gw.camera_decode,
+    gw.SETUP_FOG: gw.fog_decode,
 }
 
 

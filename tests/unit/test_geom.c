@@ -2426,6 +2426,99 @@ static void test_box_overlap(void) {
   GT_CHECK(touch > N / 10 && new_rejected_old_kept > N / 100, "too few telling cases");
 }
 
+#if GT_OPT_FOG && !GT_REFERENCE
+/* Perlin's fog (gt_fog_through, docs/fixed-point.md 6.2b) against the
+ * double integral: a weight of 255 keeps 255 2^-(density/2^32 * integral of
+ * the relative density along the segment), within 3 levels; and what it
+ * loses is the fog's light (the background formula over the lost weight). */
+static void test_fog(void) {
+  enum { N = 200000 };
+  int worst = 0, layered = 0, near_level = 0, telling = 0;
+  double worst_ratio = 0;
+  for (int i = 0; i < N; i++) {
+    gt_scene_params sp;
+    memset(&sp, 0, sizeof sp);
+    gt_fog_rec *f = &sp.fog;
+    f->color[0] = 32768, f->color[1] = 16384, f->color[2] = 65535;
+    f->density = (uint32_t)rnd_range(1, 0x7FFFFFFF) >> rnd(24);
+    if (!f->density)
+      f->density = 1;
+    double up[3];
+    int layer = rnd(3) != 0;
+    if (layer) {
+      rand_unit(up);
+      gt_dirc u[3];
+      dir_round(up, u);
+      for (int a = 0; a < 3; a++)
+        f->up[a] = u[a];
+      dir_unit(u, up);
+      f->thickness = (uint32_t)rnd_range(2000, (int32_t)GT_FOG_THICKNESS_MAX);
+      f->base = rnd_range(-40000, 100000);
+    }
+    gt_ray r;
+    memset(&r, 0, sizeof r);
+    r.kind = GT_RAY_REFLECTED;
+    for (int a = 0; a < 3; a++)
+      r.origin[a] = (gt_coord)rnd(65536);
+    rand_dir(r.dir);
+    r.weight[0] = r.weight[1] = r.weight[2] = 255;
+    int32_t len = rnd_range(1, 110000);
+    gt_rlight add[3];
+    gt_fog_through(&sp, &r, len, add);
+    /* the reference: the relative density along the stored direction */
+    double D[3], h0 = 0, du = 0, integral = 0;
+    dir_unit(r.dir, D);
+    for (int a = 0; a < 3; a++) {
+      h0 += (double)r.origin[a] * (layer ? up[a] : 0);
+      du += D[a] * (layer ? up[a] : 0);
+    }
+    h0 -= f->base;
+    if (!layer) {
+      integral = len;
+    } else {
+      const int steps = 2000;
+      for (int k = 0; k < steps; k++) {
+        double x = h0 + du * len * (k + 0.5) / steps;
+        integral += (x <= 0 ? 1 : x >= f->thickness ? 0 : 1 - x / f->thickness) * len / steps;
+      }
+      layered++;
+      near_level += fabs(du * len) < 64;
+    }
+    double k = (double)f->density / 4294967296.0; /* log2 units per array unit */
+    double want = 255 * pow(2, -k * integral);
+    /* the bound: 1.5 levels of rounding (t in Q8, the weight's), and the
+     * fog's equivalent length to within 3 array units and 0.3 % (the
+     * heights' floors, F's 1/16 units, the mean density's Q14) */
+    double bound = 1.5 + want * 0.6931 * k * (3 + 0.003 * integral);
+    double err = fabs(r.weight[0] - want);
+    if (err / bound > worst_ratio)
+      worst_ratio = err / bound;
+    if (err > worst)
+      worst = (int)lround(err);
+    telling += want > 20 && want < 235;
+    if (err > bound) {
+      printf("fog case: origin %u %u %u dir %d %d %d up %d %d %d base %d w %u h0 %.2f du %.6f\n",
+             r.origin[0], r.origin[1], r.origin[2], r.dir[0], r.dir[1], r.dir[2], f->up[0],
+             f->up[1], f->up[2], (int)f->base, (unsigned)f->thickness, h0, du);
+    }
+    GT_CHECK(err <= bound, "fog: kept %d, want %.2f (bound %.2f; density %u, layer %d, len %d)",
+             r.weight[0], want, bound, (unsigned)f->density, layer, (int)len);
+    /* k_background of the lost weight: (w c + 1020) / 2040, Q4.12 */
+    GT_CHECK(add[0] == ((255u - r.weight[0]) * f->color[0] + 1020u) / 2040u &&
+                 add[2] == ((255u - r.weight[2]) * f->color[2] + 1020u) / 2040u,
+             "fog: the lost weight's light");
+    if (err > bound)
+      break;
+  }
+  GT_CHECK(layered > N / 2 && near_level > 10 && telling > N / 10,
+           "too few telling cases (%d layered, %d near level, %d telling)", layered, near_level,
+           telling);
+  printf("test_fog: %d segments (%d layered, %d near level): worst error %d levels of 255, "
+         "worst ratio to the bound %.3f\n",
+         N, layered, near_level, worst, worst_ratio);
+}
+#endif
+
 int main(void) {
   GT_RUN(test_point_at);
   GT_RUN(test_cell_lo_of);
@@ -2448,6 +2541,9 @@ int main(void) {
   GT_RUN(test_polygon_t_range);
 #if GT_BOX_FAST
   GT_RUN(test_box_overlap_forms);
+#endif
+#if GT_OPT_FOG && !GT_REFERENCE
+  GT_RUN(test_fog);
 #endif
   GT_TEST_EXIT();
 }

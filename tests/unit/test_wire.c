@@ -36,14 +36,16 @@ enum {
   R_CAMERA,
   R_CONE,
   R_PATCH,
+  R_FOG,
   R_COUNT
 };
 static const char *const rec_names[R_COUNT + 1] = {"type",    "ray",      "return", "sphere",
                                                    "polygon", "material", "light",  "camera",
-                                                   "cone",    "patch",    NULL};
+                                                   "cone",    "patch",    "fog",    NULL};
 static const int rec_pkt_type[R_COUNT] = {0,
                                           GT_PKT_RAY,
                                           GT_PKT_RETURN,
+                                          GT_PKT_SETUP,
                                           GT_PKT_SETUP,
                                           GT_PKT_SETUP,
                                           GT_PKT_SETUP,
@@ -62,6 +64,7 @@ typedef union {
   gt_camera_rec cam;
   gt_cone_rec cone;
   gt_patch_rec patch;
+  gt_fog_rec fog;
 } any_rec;
 
 static const char *err_name(int rc) {
@@ -105,6 +108,8 @@ static int decode_exact(int kind, const uint8_t *b, size_t n, any_rec *r, unsign
     return gt_cone_decode(b, n, &r->cone);
   case R_PATCH:
     return gt_patch_decode(b, n, &r->patch);
+  case R_FOG:
+    return gt_fog_decode(b, n, &r->fog);
   default:
     return gt_wire_packet_type(b, n);
   }
@@ -142,6 +147,8 @@ static int encode_exact(int kind, const any_rec *r, uint8_t *out, size_t cap) {
     return gt_cone_encode(&r->cone, out, cap);
   case R_PATCH:
     return gt_patch_encode(&r->patch, out, cap);
+  case R_FOG:
+    return gt_fog_encode(&r->fog, out, cap);
   default:
     return GT_EINVAL;
   }
@@ -217,6 +224,10 @@ static int rec_equal(int kind, const any_rec *a, const any_rec *b) {
         return 0;
     return a->patch.id == b->patch.id && a->patch.material == b->patch.material &&
            same3_s16(a->patch.normal, b->patch.normal) && a->patch.offset == b->patch.offset;
+  case R_FOG:
+    return same3_u16(a->fog.color, b->fog.color) && a->fog.density == b->fog.density &&
+           a->fog.base == b->fog.base && a->fog.thickness == b->fog.thickness &&
+           same3_s16(a->fog.up, b->fog.up);
   default:
     return 0;
   }
@@ -405,6 +416,13 @@ static const char *fields_to_rec(vec_t *v, any_rec *r, uint16_t (*verts)[3]) {
     }
     break;
   }
+  case R_FOG:
+    GET3(r->fog.color, "color", U16);
+    GET1(r->fog.density, "density", 0, 0xFFFFFFFFLL);
+    GET1(r->fog.base, "base", S32);
+    GET1(r->fog.thickness, "thickness", 0, 0xFFFFFFFFLL);
+    GET3(r->fog.up, "up", S16);
+    break;
   default:
     return gt_test_fmt("this record kind has no fields");
   }
@@ -719,6 +737,14 @@ static void rnd_rec(int kind, any_rec *r, uint16_t (*verts)[3]) {
       rnd_q14_vec(r->patch.vnormal[i]);
     }
     break;
+  case R_FOG:
+    for (i = 0; i < 3; i++)
+      r->fog.color[i] = (uint16_t)rnd_range(0, 65535);
+    r->fog.density = (uint32_t)rnd_range(1, 0x7FFFFFFF);
+    r->fog.base = (int32_t)rnd_range(-0x3FFFFFFF, 0x3FFFFFFF);
+    r->fog.thickness = rnd(2) ? 0u : (uint32_t)rnd_range(1, GT_FOG_THICKNESS_MAX);
+    rnd_q14_vec(r->fog.up);
+    break;
   default:
     break;
   }
@@ -744,6 +770,8 @@ static size_t rec_size(int kind, const any_rec *r) {
     return GT_CONE_REC_BYTES;
   case R_PATCH:
     return GT_PATCH_REC_BYTES;
+  case R_FOG:
+    return GT_FOG_REC_BYTES;
   default:
     return 0;
   }
@@ -836,7 +864,8 @@ static void test_ray_bit_flips(void) {
 static void test_random_bytes(void) {
   static sentinel_out got;
   static uint8_t buf[MAX_BYTES], again[MAX_BYTES];
-  static const uint8_t headers[R_COUNT] = {0, 0x40, 0x80, 0xC1, 0xC2, 0xC3, 0xC4, 0xC5, 0xC6, 0xC7};
+  static const uint8_t headers[R_COUNT] = {0,    0x40, 0x80, 0xC1, 0xC2, 0xC3,
+                                           0xC4, 0xC5, 0xC6, 0xC7, 0xC9};
   int i, kind, rc;
   long accepted[R_COUNT] = {0};
   for (i = 0; i < RANDOM_ROUNDS; i++) {
@@ -872,6 +901,11 @@ static void test_random_bytes(void) {
         if (kind == R_POLYGON)
           for (j = 6; j < 12 && j < n; j += 2)
             buf[j] = (uint8_t)(rnd(2) ? buf[j] & 0x3F : buf[j] | 0xC0);
+        if (kind == R_FOG && n >= GT_FOG_REC_BYTES) { /* thickness < 2^16, half of them 0 */
+          buf[15] = buf[16] = 0;
+          if (rnd(2))
+            buf[17] = buf[18] = 0;
+        }
         if (kind == R_PATCH) /* plane and vertex normals within +-1.0 */
           for (j = 5; j < n; j += 2)
             if (j < 11 || j >= 33)

@@ -59,7 +59,12 @@ M68K_OPT ?= -Os
 # M68K_CFLAGS_CODEC); as an ordinary object its functions are only called.
 M68K_LTO ?= -flto
 # Stack reserved inside the image (m68k.ld); part of the 128 KB budget.
-M68K_STACK_SIZE ?= 4096
+# 3 KB, why: the measured peak is 1,736 bytes (bench/m68k/run_bench.py),
+# and issue 17's depth of field and fog add no arrays to the deepest path
+# (the eye ray, and one frame of fog arithmetic under the ray's plan); the
+# 1 KB it gave up of 4 KB paid for fog (docs/architecture.md, "The 68000
+# image's room").
+M68K_STACK_SIZE ?= 3072
 # Writable sections start on a 4 KB page so qemu-user does not treat stores
 # as self-modifying code (60x slower, see m68k.ld). A board build: 4. The
 # padding is qemu's, not the board's: `make size` reports it apart and
