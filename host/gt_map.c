@@ -435,6 +435,94 @@ static int map_camera(const gt_nff_scene *sc, const char *path, const array_fram
   return GT_OK;
 }
 
+/* Cook, Porter and Carpenter's thin lens (docs/sampling.md, "Depth of
+ * field"): diameter F / n for focal length F (mm; a scene unit is a metre)
+ * and f-number n, focused on the plane `focus` scene units ahead of the eye
+ * (0: the view's 'at'). A lens point (x, y) of the unit disc moves the ray's
+ * origin by lens_radius (x, y) and its direction, whose forward part is
+ * FORWARD_LEN, by -lens_slope (x, y), so that every ray of a pixel meets the
+ * centre ray on the focal plane: lens_slope = lens_radius FORWARD_LEN /
+ * focus, in array units. */
+int gt_map_lens(const gt_nff_scene *sc, double fnumber, double focal_mm, double focus,
+                gt_mapped_scene *m, char *err, size_t errcap) {
+  double view[3], f = focal_mm / 1000.0;
+  sub3(sc->at, sc->from, view);
+  double p = focus > 0 ? focus : sqrt(dot3(view, view));
+  double ra = f / fnumber / 2 * m->scale, pa = p * m->scale;
+  if (!(p > f)) {
+    snprintf(err, errcap,
+             "--focus %g: the plane in focus must lie beyond the focal length (%g scene units)", p,
+             f);
+    return GT_EINVAL;
+  }
+  if (!(ra >= 1)) {
+    snprintf(err, errcap,
+             "--aperture %g: a lens of radius %.3g scene units is less than one array unit (%.3g "
+             "scene units): open the aperture (a smaller f-number) or lengthen --focal-length",
+             fnumber, f / fnumber / 2, 1 / m->scale);
+    return GT_EINVAL;
+  }
+  double slope = ra * FORWARD_LEN / pa;
+  if (!(ra <= GT_LENS_RADIUS_MAX) || !(slope <= GT_LENS_SLOPE_MAX)) {
+    snprintf(err, errcap,
+             "--aperture %g: a lens of radius %.3g scene units focused at %g is too large for the "
+             "array (at most %g scene units, and focused farther than 1/4 of its radius)",
+             fnumber, f / fnumber / 2, p, GT_LENS_RADIUS_MAX / m->scale);
+    return GT_EINVAL;
+  }
+  m->cam.lens_radius = to_wpos(ra);
+  m->cam.lens_slope = to_cam(slope, FORWARD_LEN);
+  return GT_OK;
+}
+
+/* Perlin's fog into array space (docs/sampling.md, "Fog"): the density
+ * per array unit times log2(e) in units of 2^-32, and for a layer its base
+ * and thickness as heights along the view's 'up' in array units (the
+ * frame is a rotation and a uniform scale, so heights map linearly). */
+static int map_fog(const gt_nff_scene *sc, const char *path, const array_frame *fr,
+                   gt_mapped_scene *m, char *err, size_t errcap) {
+  gt_fog_rec *f = &m->fog;
+  memset(f, 0, sizeof *f);
+  if (!(m->has_fog = sc->has_fog))
+    return GT_OK;
+  double k = sc->fog_density / fr->scale * 1.4426950408889634 * 4294967296.0;
+  if (!(k >= 0.5 && k < 2147483647.0)) {
+    snprintf(err, errcap,
+             "%s: fog density %g is too %s for the array's fixed point (%.3g to %.3g per scene "
+             "unit here)",
+             path, sc->fog_density, k < 0.5 ? "thin" : "dense",
+             0.5 * fr->scale / (1.4426950408889634 * 4294967296.0),
+             2147483647.0 * fr->scale / (1.4426950408889634 * 4294967296.0));
+    return GT_EINVAL;
+  }
+  f->density = (uint32_t)lround(k);
+  for (int c = 0; c < 3; c++)
+    f->color[c] = (uint16_t)to_coef(sc->fog_color[c]);
+  if (!(sc->fog_thickness > 0))
+    return GT_OK;
+  double up[3], zero[3] = {0, 0, 0}, a0[3], a1[3], u[3], l = sqrt(dot3(sc->up, sc->up));
+  for (int a = 0; a < 3; a++)
+    up[a] = sc->up[a] / l;
+  to_array(fr, zero, a0);
+  to_array(fr, up, a1);
+  for (int a = 0; a < 3; a++)
+    u[a] = (a1[a] - a0[a]) / fr->scale; /* a unit vector: the frame is a rotation */
+  double base = sc->fog_base * fr->scale + dot3(a0, u), w = sc->fog_thickness * fr->scale;
+  if (!(fabs(base) < WIDE_LIMIT) || !(w >= 1 && w <= GT_FOG_THICKNESS_MAX)) {
+    snprintf(err, errcap,
+             "%s: fog base %g and thickness %g do not fit the array (the thickness must be %.3g "
+             "to %.3g scene units here)",
+             path, sc->fog_base, sc->fog_thickness, 1 / fr->scale,
+             GT_FOG_THICKNESS_MAX / fr->scale);
+    return GT_EINVAL;
+  }
+  f->base = (int32_t)lround(base);
+  f->thickness = (uint32_t)lround(w);
+  for (int a = 0; a < 3; a++)
+    f->up[a] = (int16_t)lround(clampd(u[a] * 16384.0, -16384, 16384));
+  return GT_OK;
+}
+
 int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsigned height,
                  double ambient, gt_mapped_scene *m, char *err, size_t errcap) {
   array_frame fr;
@@ -453,6 +541,8 @@ int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsig
   }
   if (rc == GT_OK)
     rc = map_camera(sc, path, &fr, width, height, m, err, errcap);
+  if (rc == GT_OK)
+    rc = map_fog(sc, path, &fr, m, err, errcap);
   if (rc != GT_OK) {
     gt_map_free(m);
     return rc;
