@@ -59,11 +59,11 @@ M68K_OPT ?= -Os
 # M68K_CFLAGS_CODEC); as an ordinary object its functions are only called.
 M68K_LTO ?= -flto
 # Stack reserved inside the image (m68k.ld); part of the 128 KB budget.
-# 3 KB, why: the measured peak is 1,736 bytes (bench/m68k/run_bench.py),
-# and issue 17's depth of field and fog add no arrays to the deepest path
-# (the eye ray, and one frame of fog arithmetic under the ray's plan); the
-# 1 KB it gave up of 4 KB paid for fog (docs/architecture.md, "The 68000
-# image's room").
+# 3 KB, why: the deepest use measured on the node images (every node of
+# the cycle-exact array, its stack filled with a pattern, whole renders of
+# the SPD test scenes, the demo, and fog through the lens) is 2,026 bytes,
+# on SPD tree-1; 3 KB is 1.52 times that. The 1 KB it gave up of 4 KB paid
+# for fog (docs/architecture.md, "The 68000 image's room").
 M68K_STACK_SIZE ?= 3072
 # Writable sections start on a 4 KB page so qemu-user does not treat stores
 # as self-modifying code (60x slower, see m68k.ld). A board build: 4. The

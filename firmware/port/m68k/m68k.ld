@@ -29,7 +29,7 @@ ENTRY(_start)
 /* Bytes of stack inside the image; override with
  * -Wl,--defsym=__stack_size=N (build.mk: M68K_STACK_SIZE), placed before
  * -T: DEFINED() is evaluated where the script is read. Measured peak
- * of the node: 1736 bytes (build.mk says why 3 KB). */
+ * of the node: 2026 bytes (build.mk says why 3 KB). */
 __stack_size = DEFINED(__stack_size) ? __stack_size : 3072;
 /* Alignment of the writable sections (see .data); -Wl,--defsym=__data_align=N. */
 __data_align = DEFINED(__data_align) ? __data_align : 4096;
