@@ -4,94 +4,94 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 220266 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 220341 node steps of 16 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 700ccde-dirty:
+ * firmware 97dab60-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20;
  * How well this table (integers) predicts the measured cycles: R^2 = 0.9033
- * over the steps, all steps together -2.33%; a node's busy cycles, largest
+ * over the steps, all steps together -2.35%; a node's busy cycles, largest
  * and mean |error| over the 104 nodes of the runs:
- *   frame (START to the end)     6.2%    1.9%
- *   set-up                      89.3%   21.9%
- *   read-back                   10.2%    3.0%
- *   whole render                42.9%    3.4%
+ *   frame (START to the end)     6.8%    2.0%
+ *   set-up                      89.4%   22.6%
+ *   read-back                   10.9%    3.0%
+ *   whole render                43.2%    3.4%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             47407     124400    +0.3%    23.9%
- *   ray, hit               16179     214642    -1.6%    37.0%
- *   host SETUP_END           104   27324937    -9.5%    96.3%
- *   ray, miss              22280      79619    -0.5%    27.5%
- *   eye ray                12424      38472    +0.1%    11.6%
- *   return absorbed        39124       7387    -0.9%    45.7%
- *   forward                 9724      18508    -0.3%    24.4%
- *   step idle              50616       3080    +2.3%    44.4%
- *   return passed on       10099      15038    -0.2%    25.6%
- *   host SURFACE             684     103703   -13.8%   226.6%
- *   step blocked            8108       6610   -39.0%    59.9%
- *   set-up record            451     105992   -13.1%   212.1%
- *   read-back answer        1092      20463    +0.4%    10.0%
- *   wait records checked     934      18982    -8.3%    52.2%
- *   host CONFIG              104      70373   -90.6%    91.0%
- *   host START               104      55625   -30.5%    43.7%
- *   host COUNTERS_REQ        104      21312    -4.3%     4.8%
- *   host PIXELS_REQ          104      21165    -2.1%    11.9%
- *   host LIGHT               286       5066   +13.6%    14.3%
- *   host MATERIAL            234       3944   +39.6%    40.8%
- *   host CAMERA              104       6516   +51.1%    51.9%
+ *   shadow ray             47418     124037    +0.3%    23.9%
+ *   ray, hit               16178     215343    -1.6%    37.2%
+ *   host SETUP_END           104   27324481    -9.5%    96.3%
+ *   ray, miss              22283      79724    -0.5%    27.4%
+ *   eye ray                12424      38717    +0.1%    11.0%
+ *   return absorbed        39123       7352    -0.6%    43.9%
+ *   forward                 9723      18400    -0.3%    23.3%
+ *   return passed on       10097      15162    -0.1%    27.9%
+ *   step idle              50672       2650    +1.4%    43.6%
+ *   host SURFACE             684     103272   -13.9%   232.0%
+ *   step blocked            8128       6228   -42.3%    66.1%
+ *   set-up record            451     105881   -13.5%   197.5%
+ *   read-back answer        1092      20042    +0.5%    10.5%
+ *   wait records checked     924      18755    -8.8%    55.7%
+ *   host CONFIG              104      69974   -91.2%    91.6%
+ *   host START               104      55875   -30.4%    43.4%
+ *   host COUNTERS_REQ        104      20907    -4.1%     4.3%
+ *   host PIXELS_REQ          104      20726    -2.0%    12.5%
+ *   host LIGHT               286       4663   +13.5%    13.7%
+ *   host MATERIAL            234       3525   +43.1%    43.5%
+ *   host CAMERA              104       6337   +48.1%    48.3%
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 700ccde-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 97dab60-dirty)",
     .hz = 10000000u,
     .per =
         {
-            3149,  /* steps */
+            2688,  /* steps */
             0,     /* host_msgs */
             124,   /* host_bytes */
-            392,   /* answers */
-            178,   /* answer_bytes */
-            10270, /* records */
-            192,   /* record_bytes */
-            3715,  /* records_on */
-            23702, /* stored */
-            5231,  /* indexed */
-            1021,  /* rx_packets */
-            6066,  /* tx_packets */
-            3087,  /* self_packets */
-            12218, /* ray_plans */
-            14713, /* shadow_plans */
-            4621,  /* forwards */
-            3947,  /* tests_sphere */
-            2633,  /* tests_polygon */
+            408,   /* answers */
+            179,   /* answer_bytes */
+            10397, /* records */
+            193,   /* record_bytes */
+            3704,  /* records_on */
+            23505, /* stored */
+            5280,  /* indexed */
+            1293,  /* rx_packets */
+            6136,  /* tx_packets */
+            3160,  /* self_packets */
+            12250, /* ray_plans */
+            14312, /* shadow_plans */
+            4660,  /* forwards */
+            3960,  /* tests_sphere */
+            2620,  /* tests_polygon */
             16,    /* poly_verts */
-            89338, /* tests_cone */
-            6498,  /* oct_cells */
-            21217, /* hits */
-            11106, /* children */
-            0,     /* return_plans */
-            3310,  /* absorbed */
-            28850, /* eye_rays */
-            3431,  /* plan_checks */
-            4488,  /* plans_blocked */
-            1249,  /* pixels_sent */
+            89345, /* tests_cone */
+            6456,  /* oct_cells */
+            21106, /* hits */
+            11176, /* children */
+            45,    /* return_plans */
+            3547,  /* absorbed */
+            29318, /* eye_rays */
+            3600,  /* plan_checks */
+            4229,  /* plans_blocked */
+            1251,  /* pixels_sent */
             0,     /* escapes */
-            6035,  /* box_tests */
-            29672, /* box_polys */
+            6014,  /* box_tests */
+            29696, /* box_polys */
             1856,  /* box_tris */
-            62,    /* selfq_moves */
-            1546,  /* fan_tests */
-            1060,  /* fan_verts */
-            1529,  /* wait_checks */
+            60,    /* selfq_moves */
+            1569,  /* fan_tests */
+            1059,  /* fan_verts */
+            1532,  /* wait_checks */
             0,     /* scanned */
-            78,    /* wait_moves */
-            176,   /* wait_memo */
-            2574,  /* wait_rescans */
-            177,   /* wait_finds */
+            81,    /* wait_moves */
+            179,   /* wait_memo */
+            2527,  /* wait_rescans */
+            179,   /* wait_finds */
         },
 };
