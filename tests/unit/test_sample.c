@@ -15,7 +15,7 @@
 
 static const char *const records[] = {"rng", "offset",   "subpixel", "term", "reflect",
                                       "q12", "sampling", "sums",     "lens", NULL};
-enum { R_RNG, R_OFFSET, R_SUBPIXEL, R_TERM, R_REFLECT, R_Q12, R_SAMPLING, R_SUMS, R_LENS };
+enum { R_RNG, R_OFFSET, R_SUBPIXEL, R_TERM, R_REFLECT, R_Q12, R_SAMPLING, R_SUMS, R_LENS, R_COUNT };
 static const char *const hex_keys[] = {"hex", NULL};
 static const gt_vec_format format = {records, hex_keys, 512};
 
@@ -34,7 +34,7 @@ static gt_vec_ints *take_list(gt_vec *v, const char *key) {
   return f;
 }
 
-static int counts[8];
+static int counts[R_COUNT]; /* vectors of each kind */
 
 static const char *check_sampling(gt_vec *v, const gt_vec_bytes *hex) {
   int16_t w[GT_FILTER_TABLE_MAX];
@@ -170,7 +170,7 @@ static void test_vectors(void) {
   int count;
   const char *why = gt_vec_check_file(VEC_FILE, &format, &vec, check_vector, &count);
   GT_CHECK(why == NULL, "%s", why);
-  for (int r = 0; r <= R_SUMS; r++)
+  for (int r = 0; r < R_COUNT; r++)
     GT_CHECK(counts[r] > 0, "no %s vectors", records[r]);
   printf("# %d sampling vectors\n", count);
 }
