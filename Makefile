@@ -53,7 +53,10 @@ FAST_OPT := $(if $(filter 1,$(SAN)),,-O3)
 # builds once, which is quicker while editing. The training is one thread
 # (--threads 1), so its counts, and with them the build, are the same every
 # time.
-PGO ?= $(if $(filter 1,$(SAN)),0,1)
+# GCC's profile format only (clang needs llvm-profdata in between): with
+# another compiler (make CC=clang) the build is the plain one.
+CC_IS_GCC := $(shell $(CC) -v 2>&1 | grep -q '^gcc version' && echo 1)
+PGO ?= $(if $(filter 1,$(SAN)),0,$(if $(CC_IS_GCC),1,0))
 PGO_USE := $(if $(filter 1,$(PGO)),-fprofile-use -fprofile-partial-training -fprofile-correction -Wno-missing-profile)
 
 # firmware/ must not use floating point: the fixed-point build is compiled
