@@ -138,6 +138,7 @@ struct gt_port {
   uint8_t hidden;
   host_msg *step_reply; /* first reply of this step */
   uint64_t worked;      /* steps that moved something, this window */
+  uint32_t load;        /* how much it did in its last window (node_load), for the order */
   int trying;           /* last step returned GT_STEP_TRYING */
   uint32_t (*timeline)[3];
 };
@@ -632,8 +633,18 @@ static void stamp_step(gt_port *p) {
 
 /* Run node p through the window ending at 'end'. */
 static void run_steps(gt_port *p, uint64_t end);
+/* A deterministic measure of a node's work, for handing the heaviest node
+ * of a window out first: the intersection tests, leaves and packets its
+ * steps made, a hit's shading as 16 of them. */
+static uint32_t node_load(const gt_node_work *w) {
+  return w->tests_sphere + w->tests_polygon + w->tests_cone + w->oct_cells + w->rx_packets +
+         w->tx_packets + w->self_packets + 16u * w->hits;
+}
+
 static void run_node(gt_port *p, uint64_t end) {
+  uint32_t before = node_load(gt_node_work_of(p->node));
   run_steps(p, end);
+  p->load = node_load(gt_node_work_of(p->node)) - before;
   note_event(p);
   note_host(p);
 }
@@ -883,6 +894,19 @@ static uint64_t one_window(gt_sim *sim, int *any_trying) {
     if (sim->ev[id] < end && id + 1 != frozen) /* frozen: hung, see gt_sim_config */
       sim->run_list[sim->nrun++] = id;
   sim->window_end = end;
+  if (sim->nthreads > 1 && sim->nrun >= PARALLEL_MIN_NODES) {
+    /* the node that worked most in its last window goes first: a window
+     * waits for its slowest thread, and one heavy node taken last would
+     * leave the other threads nothing to do beside it (the order changes
+     * nothing else: within a window nodes see only its start) */
+    unsigned heavy = 0;
+    for (unsigned k = 1; k < sim->nrun; k++)
+      if (sim->ports[sim->run_list[k]].load > sim->ports[sim->run_list[heavy]].load)
+        heavy = k;
+    unsigned first = sim->run_list[0];
+    sim->run_list[0] = sim->run_list[heavy];
+    sim->run_list[heavy] = first;
+  }
   run_window(sim);
   uint64_t work = 0;
   *any_trying = 0;
