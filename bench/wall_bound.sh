@@ -20,7 +20,11 @@
 #       rest  the scheduling around it: the node's choice of the next
 #             packet and its waiting records, mailbox accounting, the
 #             port, the simulator's windows and threads;
-#   - the 1x1 run's wall time (best of REPEAT, one thread: one node).
+#   - the 1x1 run's wall time (best of REPEAT, one thread: one node);
+#   - beside them, the 10x10 run on 2 threads (best of REPEAT) and the
+#     busiest node's share of all intersection tests: the windows run in
+#     lock step, so a node that makes a large share of the work keeps the
+#     second thread waiting (that is load balance, not scheduling).
 # The bound: even if 'rest' cost nothing and the nodes' ray and hop work
 # were split perfectly over the 2 cores, the 10x10 run would take
 #   host + (ray + hop) / 2
@@ -65,7 +69,8 @@ scene_path() {
 }
 
 echo "== the 10x10 array's wall-time bound: 256x256, depth 5; 10x10 on 1 thread (shares from perf), 10x10 and 1x1 best of $REPEAT =="
-printf "%-10s %8s %7s %7s %7s %7s %9s %8s %12s %14s\n" scene "10x10 s" ray hop host rest "1x1 s" steps bound "rest/step@1.5x"
+printf "%-10s %8s %7s %7s %7s %7s %9s %8s %12s %14s %10s %9s\n" scene "10x10 s" ray hop host rest "1x1 s" steps bound \
+  "rest/step@1.5x" "2 threads" "busiest"
 for s in ${SCENES:-balls-3 rings-2 mount-6 teapot-6 demo}; do
   f=$(scene_path "$s")
   if [ ! -f "$f" ]; then
@@ -88,11 +93,16 @@ for s in ${SCENES:-balls-3 rings-2 mount-6 teapot-6 demo}; do
     echo "$s: the 1x1 run failed"
     continue
   }
+  two=$(best_run "$f" 10x10 4194304 2) || {
+    echo "$s: the 10x10 run on 2 threads failed"
+    continue
+  }
   perf script -i "$T/perf.data" -F ip,sym,dso >"$T/samples" 2>/dev/null
-  python3 - "$s" "$big" "$one" "$T/s.json" "$T/samples" <<'PY'
+  python3 - "$s" "$big" "$one" "$T/s.json" "$T/samples" "$two" <<'PY'
 import json, re, sys
 
 scene, big, one, stats, samples = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), sys.argv[4], sys.argv[5]
+two = float(sys.argv[6])
 # by function name (exact, or a prefix ending in '*')
 classes = {
     "ray": """process_ray* try_surface search_octree* walk_ray* walk_next* gt_hit_* gt_isqrt*
@@ -135,11 +145,16 @@ if total == 0:
     print(f"{scene}: no samples")
     sys.exit(0)
 sec = {c: big * count[c] / total for c in count}
-steps = sum(n["steps"] for n in json.load(open(stats))["nodes"])
+nodes = json.load(open(stats))["nodes"]
+steps = sum(n["steps"] for n in nodes)
+# the busiest node's share of all intersection tests: windows run in lock
+# step, so a second thread cannot take the work of one node off it
+tests = [n["intersection_tests"] for n in nodes]
+busiest = max(tests) / max(1, sum(tests))
 bound = (sec["host"] + (sec["ray"] + sec["hop"]) / 2) / one
 # what all the rest may cost per step, on 2 cores, for 1.5x
 left = (1.5 * one - sec["host"] - (sec["ray"] + sec["hop"]) / 2) * 2 / steps * 1e9
 print(f"{scene:<10} {big:8.2f} {sec['ray']:7.2f} {sec['hop']:7.2f} {sec['host']:7.2f} "
-      f"{sec['rest']:7.2f} {one:9.2f} {steps:8d} {bound:11.2f}x {left:11.1f} ns")
+      f"{sec['rest']:7.2f} {one:9.2f} {steps:8d} {bound:11.2f}x {left:11.1f} ns {two:10.2f} {busiest:8.0%}")
 PY
 done
