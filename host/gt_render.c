@@ -377,49 +377,50 @@ static int check_features(link_ctx *c, const gt_mapped_scene *ms, const uint8_t 
   return GT_OK;
 }
 
+/* The first node whose IDENTIFY says it lacks a feature (flag), with its
+ * name in nm; -1 if every node has it. */
+static int node_lacking(link_ctx *c, unsigned flag, char *nm, size_t cap) {
+  for (unsigned id = 0; id < c->n; id++)
+    if (c->lacks[id] & flag) {
+      node_name(c, id, nm, cap);
+      return (int)id;
+    }
+  return -1;
+}
+
 /* --samples: every node must have GT_OPT_SAMPLES (its IDENTIFY says). */
 static int check_sampling(link_ctx *c, const gt_render_opts *o) {
-  for (unsigned id = 0; o->samples_k && id < c->n; id++)
-    if (c->lacks[id] & GT_IDENTIFY_FLAG_NO_SAMPLES) {
-      char nm[160];
-      node_name(c, id, nm, sizeof nm);
-      snprintf(c->err, c->errcap,
-               "%s was built without sampling (GT_OPT_SAMPLES=0): --samples, --sampler and "
-               "--filter need it on every node",
-               nm);
-      return GT_EINVAL;
-    }
-  return GT_OK;
+  char nm[160];
+  if (!o->samples_k || node_lacking(c, GT_IDENTIFY_FLAG_NO_SAMPLES, nm, sizeof nm) < 0)
+    return GT_OK;
+  snprintf(c->err, c->errcap,
+           "%s was built without sampling (GT_OPT_SAMPLES=0): --samples, --sampler and "
+           "--filter need it on every node",
+           nm);
+  return GT_EINVAL;
 }
 
 /* --aperture: every node must have GT_OPT_DOF (its IDENTIFY says). */
 static int check_lens(link_ctx *c, const gt_mapped_scene *ms) {
-  for (unsigned id = 0; ms->cam.lens_radius && id < c->n; id++)
-    if (c->lacks[id] & GT_IDENTIFY_FLAG_NO_DOF) {
-      char nm[160];
-      node_name(c, id, nm, sizeof nm);
-      snprintf(c->err, c->errcap,
-               "%s was built without depth of field (GT_OPT_DOF=0): --aperture needs it on every "
-               "node",
-               nm);
-      return GT_EINVAL;
-    }
-  return GT_OK;
+  char nm[160];
+  if (!ms->cam.lens_radius || node_lacking(c, GT_IDENTIFY_FLAG_NO_DOF, nm, sizeof nm) < 0)
+    return GT_OK;
+  snprintf(c->err, c->errcap,
+           "%s was built without depth of field (GT_OPT_DOF=0): --aperture needs it on every node",
+           nm);
+  return GT_EINVAL;
 }
 
 /* A scene with fog: every node must have GT_OPT_FOG (its IDENTIFY says). */
 static int check_fog(link_ctx *c, const gt_mapped_scene *ms, const char *scene_path) {
-  for (unsigned id = 0; ms->has_fog && id < c->n; id++)
-    if (c->lacks[id] & GT_IDENTIFY_FLAG_NO_FOG) {
-      char nm[160];
-      node_name(c, id, nm, sizeof nm);
-      snprintf(c->err, c->errcap,
-               GT_REFERENCE ? "%s: the reference build has no fog (%s has a 'fog' line)"
-                            : "%s was built without fog (GT_OPT_FOG=0); %s has a 'fog' line",
-               nm, scene_path);
-      return GT_EINVAL;
-    }
-  return GT_OK;
+  char nm[160];
+  if (!ms->has_fog || node_lacking(c, GT_IDENTIFY_FLAG_NO_FOG, nm, sizeof nm) < 0)
+    return GT_OK;
+  snprintf(c->err, c->errcap,
+           GT_REFERENCE ? "%s: the reference build has no fog (%s has a 'fog' line)"
+                        : "%s was built without fog (GT_OPT_FOG=0); %s has a 'fog' line",
+           nm, scene_path);
+  return GT_EINVAL;
 }
 
 /* Start of a session: RESET every node and check what answers. */

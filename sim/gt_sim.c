@@ -642,9 +642,13 @@ static uint32_t node_load(const gt_node_work *w) {
 }
 
 static void run_node(gt_port *p, uint64_t end) {
-  uint32_t before = node_load(gt_node_work_of(p->node));
-  run_steps(p, end);
-  p->load = node_load(gt_node_work_of(p->node)) - before;
+  if (p->sim->nthreads == 1) { /* one thread: the order of a window's nodes costs nothing */
+    run_steps(p, end);
+  } else {
+    uint32_t before = node_load(gt_node_work_of(p->node));
+    run_steps(p, end);
+    p->load = node_load(gt_node_work_of(p->node)) - before;
+  }
   note_event(p);
   note_host(p);
 }
