@@ -591,7 +591,44 @@ int gt_direction_to(const gt_coord o[3], const gt_wpos q[3], gt_dirc d[3]) {
   return k_unit(v, d);
 }
 
-void gt_surface_bounds(const gt_surface *s, gt_pos mn[3], gt_pos mx[3]) {
+#if GT_OPT_MOTION
+/* A moving surface's displacement at instant t (Q16): its motion over the
+ * shutter (gt_types.h: where its reference point is at t = 1, less where
+ * it is at t = 0) at t. The last instant, 65535, gives the farthest it
+ * goes, which is what its swept box reaches. */
+static void motion_at(const gt_surface *s, unsigned t, gt_pos d[3]) {
+  const gt_coord *ref = gt_surface_ref_point(s), *end = s->verts[gt_surface_motion_slot(s)];
+  for (int a = 0; a < 3; a++)
+    d[a] = k_motion_step(t, (gt_pos)end[a] - (gt_pos)ref[a]);
+}
+
+void gt_surface_at(const gt_surface *s, unsigned t, gt_surface *m, gt_coord (*vbuf)[3]) {
+  gt_pos d[3];
+  gt_coord(*v)[3] = s->verts;
+  motion_at(s, t, d);
+  *m = *s; /* (m may be s) */
+  m->flags &= (uint8_t)~GT_SURF_MOVING;
+  if (m->kind == GT_SURF_POLYGON) {
+    /* the vertices moved, a smooth triangle's normals as they were, and
+     * the plane by N . d (in the offset's units: exact, and within 32
+     * bits since the moved plane passes through the cube) */
+    unsigned slots = gt_surface_vert_slots(m);
+    for (unsigned k = 0; k < slots; k++)
+      for (int a = 0; a < 3; a++)
+        vbuf[k][a] = k < m->nverts ? (gt_coord)(v[k][a] + d[a]) : v[k][a];
+    m->verts = vbuf;
+    m->offset = k_plane_moved(m->offset, m->normal, d);
+    return;
+  }
+  for (int a = 0; a < 3; a++) {
+    m->center[a] = (gt_coord)(m->center[a] + d[a]);
+    if (m->kind == GT_SURF_CONE) /* its apex (gt_cone_apex) moves with it */
+      m->normal[a] = (gt_dirc)(m->normal[a] + d[a]);
+  }
+}
+#endif
+
+static void still_bounds(const gt_surface *s, gt_pos mn[3], gt_pos mx[3]) {
 #if GT_OPT_CONES
   if (s->kind == GT_SURF_CONE) {
     gt_cone_bounds(s, mn, mx);
@@ -612,6 +649,18 @@ void gt_surface_bounds(const gt_surface *s, gt_pos mn[3], gt_pos mx[3]) {
       mx[a] = (gt_pos)s->center[a] + (gt_pos)s->radius;
     }
   }
+}
+
+void gt_surface_bounds(const gt_surface *s, gt_pos mn[3], gt_pos mx[3]) {
+  still_bounds(s, mn, mx);
+#if GT_OPT_MOTION
+  if (s->flags & GT_SURF_MOVING) { /* the box swept over the shutter */
+    gt_pos d[3];
+    motion_at(s, 65535u, d);
+    for (int a = 0; a < 3; a++)
+      *(d[a] < 0 ? &mn[a] : &mx[a]) += d[a];
+  }
+#endif
 }
 
 static int bounds_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]) {
@@ -644,6 +693,10 @@ static int (*const hit_fns[3])(const gt_ray *, const gt_surface *, gt_tval,
                                gt_tval *) = {gt_hit_sphere, gt_hit_polygon, gt_hit_cone};
 
 int gt_surface_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]) {
+#if GT_OPT_MOTION
+  if (s->flags & GT_SURF_MOVING) /* its swept box: conservative */
+    return bounds_overlap(s, lo, hi);
+#endif
   return box_fns[s->kind - 1](s, lo, hi);
 }
 

@@ -122,8 +122,22 @@ int gt_polygon_box_overlap_portable(const gt_surface *s, const gt_pos lo[3], con
 int gt_surface_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]);
 
 /* Axis-aligned bounding box of a surface (for cones, of its end discs,
- * rounded outward in the fixed build). */
+ * rounded outward in the fixed build); of a moving one (GT_SURF_MOVING),
+ * the box swept over the shutter. A moving surface's overlap test
+ * (gt_surface_box_overlap) is that box's: conservative. */
 void gt_surface_bounds(const gt_surface *s, gt_pos mn[3], gt_pos mx[3]);
+
+#if GT_OPT_MOTION
+/* Motion blur (docs/sampling.md, "Motion blur"): moving surface s at
+ * instant t (Q16, [0, 1)) as a still surface in *m (m may be s): moved by
+ * k_motion_step(t, D) on each axis, its moved vertices (and a smooth
+ * triangle's vertex normals) in vbuf, room for its vertex slots. Testing
+ * a ray against it is testing the ray with its origin moved back against
+ * the surface at rest: every kernel works on differences, so the integers
+ * are the same, the t along the ray too, and the hit point is the real
+ * ray's (its owner is the node whose volume holds it). */
+void gt_surface_at(const gt_surface *s, unsigned t, gt_surface *m, gt_coord (*vbuf)[3]);
+#endif
 
 /* Pixel ownership: pixel p of an image n pixels wide belongs to the
  * front-face node column whose 1/cells slice of the front face holds the

@@ -214,6 +214,24 @@ static inline gt_wide k_dot_coord(const gt_dirc n[3], const gt_coord o[3]) {
 static inline gt_wide k_plane_t(gt_wide num, gt_kdot den) {
   return (num * GT_DIR_ONE) / den;
 }
+
+/* Motion blur (gt_surface_at; docs/fixed-point.md, "Motion blur"): the
+ * displacement at instant t (Q16, in [0, 1)) of a surface that moves d
+ * over the shutter (|d| < 2^16): t |d| / 2^16 truncated toward 0, with
+ * d's sign (one mulu.w), so the moved surface lies between its ends. */
+static inline gt_pos k_motion_step(unsigned t, gt_pos d) {
+  gt_pos m = (gt_pos)(k_mulu16((uint16_t)t, (uint16_t)(d < 0 ? -d : d)) >> 16);
+  return d < 0 ? -m : m;
+}
+/* A plane's offset (N . p, units 2^-14) moved by d: each N_a d_a below
+ * 2^30, the sum taken modulo 2^32, which is exact because the moved
+ * plane's offset itself fits (it passes through the cube). */
+static inline int32_t k_plane_moved(int32_t off, const gt_dirc n[3], const gt_pos d[3]) {
+  uint32_t o = (uint32_t)off;
+  for (int a = 0; a < 3; a++)
+    o += (uint32_t)((int32_t)n[a] * d[a]);
+  return (int32_t)o;
+}
 /* Berlin's fan test in exact integers (gt_contain.h), on the point
  * clamped into the cube. */
 static inline int k_in_polygon(const gt_surface *s, const gt_pos p[3]) {

@@ -134,6 +134,13 @@ static inline gt_wide k_dot_coord(const gt_dirc n[3], const gt_coord o[3]) {
 static inline gt_wide k_plane_t(gt_wide num, gt_kdot den) {
   return num / den;
 }
+/* motion blur: the displacement at instant t (Q16) of a surface moving d */
+static inline gt_pos k_motion_step(unsigned t, gt_pos d) {
+  return t / 65536.0 * d;
+}
+static inline double k_plane_moved(double off, const gt_dirc n[3], const gt_pos d[3]) {
+  return off + n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+}
 /* even-odd crossing test in the dominant plane */
 static inline int k_in_polygon(const gt_surface *s, const gt_pos p[3]) {
   int u = s->axis_u, v = s->axis_v, inside = 0;

@@ -61,13 +61,15 @@ typedef char packed_tri_is_32_bytes[sizeof(packed_tri) == 32 || GT_REFERENCE ? 1
    (GT_OPT_CONES ? 0u : GT_IDENTIFY_FLAG_NO_CONES) |                                               \
    (GT_OPT_SMOOTH ? 0u : GT_IDENTIFY_FLAG_NO_SMOOTH) |                                             \
    (SAMPLES_ON ? 0u : GT_IDENTIFY_FLAG_NO_SAMPLES) | (DOF_ON ? 0u : GT_IDENTIFY_FLAG_NO_DOF) |     \
-   (FOG_ON ? 0u : GT_IDENTIFY_FLAG_NO_FOG))
+   (FOG_ON ? 0u : GT_IDENTIFY_FLAG_NO_FOG) | (MOTION_ON ? 0u : GT_IDENTIFY_FLAG_NO_MOTION))
 /* Sampling (GT_OPT_SAMPLES) sums integers: the fixed build only. */
 #define SAMPLES_ON (GT_OPT_SAMPLES && !GT_REFERENCE)
 /* The lens (GT_OPT_DOF) is the fixed build's gt_eye_ray_at: the fixed build only. */
 #define DOF_ON (GT_OPT_DOF && !GT_REFERENCE)
 /* Fog (GT_OPT_FOG) is integer shading: the fixed build only. */
 #define FOG_ON (GT_OPT_FOG && !GT_REFERENCE)
+/* Motion blur (GT_OPT_MOTION): both builds. */
+#define MOTION_ON GT_OPT_MOTION
 
 /* Mailbox classes (docs/architecture.md, "Deadlock freedom"). */
 enum { CLS_RETURN = 0, CLS_SETUP = 1, CLS_TO_ORIGIN = 2, CLS_TRACED = 3 };
@@ -204,6 +206,9 @@ struct gt_node {
    * pixel centre), sampler, filter radius, the 1-D weight table, and the
    * buffer's rectangle in SUMS coordinates: the tile grown by the radius */
   uint8_t sk, sampler, srad;
+  /* CONFIG said the scene moves: a displacement per material slot
+   * (motion_table) follows the materials (in the padding before stab) */
+  uint8_t motion;
   int16_t *stab;
   uint16_t ax0, ay0, aw, ah;
 
@@ -558,6 +563,9 @@ typedef struct {
   gt_pos best_p[3];
   uint32_t tests, cells;
   int blocked;
+#if MOTION_ON
+  int32_t time; /* the ray's instant (gt_motion_time), -1 until a moving surface asks */
+#endif
 #if GT_CONE_REACH
   const gt_cone_frame *frames; /* the stored cones' frames (cone_frames), or none */
   int frames_known;            /* frames is set (at the ray's first cone) */
@@ -604,6 +612,18 @@ static void keep_cone_frames(gt_node *n) {
 #define SURFACE_INDEX_OF(i)
 #endif
 
+#if MOTION_ON
+/* k of the packets' pixel fields: 1 in an unsampled frame. */
+static unsigned samples_a_side(const gt_node *n) {
+#if SAMPLES_ON
+  return n->sk ? n->sk : 1u;
+#else
+  (void)n;
+  return 1;
+#endif
+}
+#endif
+
 /* Test one surface: a hit counts only if its computed point lies in this
  * node's volume (exact ownership); equal distances go to the lower id.
  * For a shadow ray any real hit before the light blocks it. */
@@ -620,16 +640,26 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
   } else {
     n->work.tests_cone++;
   }
+  const gt_surface *at = s; /* the surface where it is at the ray's instant */
+#if MOTION_ON
+  gt_surface moved;
+  if (s->flags & GT_SURF_MOVING) {
+    if (h->time < 0) /* the ray's instant, from its pixel fields: every ray of the tree's */
+      h->time = (int32_t)gt_motion_time(r->px, r->py, samples_a_side(n));
+    gt_surface_at(s, (unsigned)h->time, &moved, n->scratch_verts);
+    at = &moved;
+  }
+#endif
 #if GT_CONE_REACH
   if (s->kind == GT_SURF_CONE && !h->frames_known) { /* a ray's first cone */
     h->frames = cone_frames(n);
     h->frames_known = 1;
   }
-  int hit = s->kind == GT_SURF_CONE && h->frames && idx < n->ngen
+  int hit = at == s && s->kind == GT_SURF_CONE && h->frames && idx < n->ngen
                 ? gt_hit_cone_framed(r, s, &h->frames[idx], GT_T_EPS, &t)
-                : gt_hit_surface(r, s, GT_T_EPS, &t);
+                : gt_hit_surface(r, at, GT_T_EPS, &t);
 #else
-  int hit = gt_hit_surface(r, s, GT_T_EPS, &t);
+  int hit = gt_hit_surface(r, at, GT_T_EPS, &t);
 #endif
   if (s->kind == GT_SURF_POLYGON && t != 0) {
     n->work.fan_tests++;
@@ -770,6 +800,9 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   h.tests = 0;
   h.cells = 0;
   h.blocked = 0;
+#if MOTION_ON
+  h.time = -1;
+#endif
 #if GT_CONE_REACH
   h.frames_known = 0;
 #endif
@@ -792,6 +825,10 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
     *end_counter = GT_CTR_END_BLOCKED;
     return;
   }
+#if MOTION_ON
+  if (h.best && (h.best->flags & GT_SURF_MOVING)) /* shaded where it is at the ray's instant */
+    gt_surface_at(&h.best_copy, (unsigned)h.time, &h.best_copy, n->scratch_verts);
+#endif
   const gt_surface *best = h.best;
   gt_pos *best_p = h.best_p;
 
@@ -993,8 +1030,7 @@ static void cell_box(const gt_node *n, gt_pos lo[3], gt_pos hi[3]) {
 }
 
 static uint32_t record_bytes(const gt_surface *s) {
-  return (uint32_t)sizeof *s +
-         (s->kind == GT_SURF_POLYGON ? gt_surface_vert_slots(s) * (uint32_t)sizeof s->verts[0] : 0);
+  return (uint32_t)sizeof *s + gt_surface_store_slots(s) * (uint32_t)sizeof s->verts[0];
 }
 
 /* Surfaces are stored back to back, each record followed by its vertices;
@@ -1002,7 +1038,7 @@ static uint32_t record_bytes(const gt_surface *s) {
 static void store_surface(gt_node *n, const gt_surface *s) {
   n->nsurf++;
 #if PACK_TRIANGLES
-  if (s->kind == GT_SURF_POLYGON && s->nverts == 3 && !(s->flags & GT_SURF_SMOOTH)) {
+  if (s->kind == GT_SURF_POLYGON && s->nverts == 3 && !s->flags) { /* not smooth, not moving */
     packed_tri *t = tri_alloc(n);
     if (!t)
       return;
@@ -1032,6 +1068,62 @@ static void store_surface(gt_node *n, const gt_surface *s) {
   }
 }
 
+#if MOTION_ON
+/* The slots' displacements (CONFIG's GT_CONFIG_FLAG_MOTION): right after
+ * the materials in the arena (configure). */
+static gt_wpos (*motion_table(const gt_node *n))[3] {
+  uint32_t off = (uint32_t)((const uint8_t *)(n->materials + n->nmaterials) - n->arena);
+  return (gt_wpos(*)[3])(void *)(n->arena + ((off + ARENA_ALIGN - 1u) & ~(ARENA_ALIGN - 1u)));
+}
+
+/* A MOTION record: material slot idx moves by d over the shutter. */
+GT_NOINLINE static int set_motion(gt_node *n, const uint8_t *rec, size_t len) {
+  unsigned idx;
+  gt_wpos d[3];
+  int rc = gt_unpack_motion(rec, len, &idx, d);
+  if (rc == GT_OK && (idx >= n->nmaterials || !n->motion))
+    rc = GT_EINVAL;
+  if (rc == GT_OK && n->motion == 1)
+    for (int a = 0; a < 3; a++)
+      motion_table(n)[idx][a] = d[a];
+  return rc;
+}
+
+/* A surface of a moving slot in its set-up form (gt_types.h): the point
+ * its reference point reaches at t = 1 in the slot after its vertices (in
+ * the decoder's scratch), or for a sphere or a cone in end. GT_EINVAL if
+ * a polygon has no slot left or the surface would leave the cube. */
+static int moving_surface(gt_node *n, gt_surface *s, gt_coord (*end)[3]) {
+  s->flags &= (uint8_t)~GT_SURF_MOVING; /* the reference build's record carries the host's */
+  if (n->motion != 1)
+    return GT_OK;
+  const gt_wpos *d = motion_table(n)[s->material];
+  if (!d[0] && !d[1] && !d[2])
+    return GT_OK;
+  if (s->kind == GT_SURF_POLYGON) {
+    if (gt_surface_motion_slot(s) >= GT_POLY_MAX_VERTS)
+      return GT_EINVAL;
+    end = s->verts + gt_surface_motion_slot(s);
+  } else {
+    s->verts = end;
+  }
+  const gt_coord *ref = gt_surface_ref_point(s);
+  for (int a = 0; a < 3; a++) {
+#if GT_REFERENCE
+    gt_wpos e = ref[a] + d[a];
+    if (!(e >= 0 && e <= GT_CUBE))
+#else
+    uint32_t e = (uint32_t)ref[a] + (uint32_t)d[a]; /* modulo 2^32: any d */
+    if (e > GT_CUBE - 1u)
+#endif
+      return GT_EINVAL;
+    end[0][a] = (gt_coord)e;
+  }
+  s->flags |= GT_SURF_MOVING;
+  return GT_OK;
+}
+#endif
+
 /* A set-up record arrived (from the host: link == SELF, or from a
  * neighbour). Keep it if the surface meets this volume; hand it on so that
  * every node of its cell box gets it exactly once: along +x first, then
@@ -1040,6 +1132,11 @@ static void store_surface(gt_node *n, const gt_surface *s) {
 static int handle_surface(gt_node *n, const uint8_t *buf, size_t len, int from) {
   gt_surface s;
   int rc = gt_unpack_surface(buf, len, &s, n->scratch_verts, GT_POLY_MAX_VERTS);
+#if MOTION_ON
+  gt_coord end[1][3];
+  if (rc == GT_OK && s.material < n->nmaterials)
+    rc = moving_surface(n, &s, end);
+#endif
   n->work.records++;
   n->work.record_bytes += (uint32_t)len;
 #if !GT_OPT_CONES || !GT_OPT_SMOOTH
@@ -1439,6 +1536,17 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
 #endif
   n->materials = arena_alloc(n, n->nmaterials * (uint32_t)sizeof(gt_material));
   n->sp.materials = n->materials;
+#if MOTION_ON
+  /* motion: a displacement per slot, still until a MOTION record moves it
+   * (motion_table finds them after the materials); 2 if no room */
+  n->motion = 0;
+  if (cfg.flags & GT_CONFIG_FLAG_MOTION) {
+    gt_wpos(*d)[3] = arena_alloc(n, n->nmaterials * (uint32_t)sizeof *d);
+    n->motion = d ? 1 : 2;
+    if (d)
+      node_memset(d, 0, n->nmaterials * (uint32_t)sizeof *d);
+  }
+#endif
   n->sp.lights = n->lights;
 
   /* own pixels: front-face nodes own the pixels whose centres lie on their
@@ -1569,6 +1677,14 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     rc = configure(n, m, len);
     break;
   case GT_H_MATERIAL: {
+    if (r.rec_len && (r.rec[0] & 0x3Fu) == GT_SETUP_MOTION) { /* a slot's motion */
+#if MOTION_ON
+      rc = set_motion(n, r.rec, r.rec_len);
+#else
+      rc = GT_ENOTSUP;
+#endif
+      break;
+    }
     gt_material mat;
     rc = gt_unpack_material(r.rec, r.rec_len, &idx, &mat);
     if (rc == GT_OK && idx < n->nmaterials && n->materials)

@@ -34,8 +34,9 @@
  *     and its row in the table of docs/architecture.md.
  * Reserved for the features to come (not implemented; do not define yet):
  * GT_OPT_DISTRIBUTED (the rest of distributed ray tracing on top of
- * GT_OPT_SAMPLES: soft shadows, gloss, motion blur; depth of field is
- * GT_OPT_DOF), GT_OPT_ADAPTIVE (volumes that move with the load).
+ * GT_OPT_SAMPLES: soft shadows, gloss; depth of field is GT_OPT_DOF,
+ * motion blur GT_OPT_MOTION), GT_OPT_ADAPTIVE (volumes that move with the
+ * load).
  */
 #ifndef GT_OPT_H
 #define GT_OPT_H
@@ -140,6 +141,18 @@
 #define GT_OPT_FOG 1
 #endif
 
+/* GT_OPT_MOTION: motion blur (NFF 'motion', docs/sampling.md, "Motion
+ * blur"): a surface whose material slot moves is tested at the ray's
+ * instant of the shutter, from Cook's jittered magic square
+ * (gt_motion_time, GT_RNG_TIME), and stored wherever its swept box
+ * reaches. Costs the bytes in the table of docs/architecture.md. In by
+ * default. A node without it refuses a MOTION record (GT_ENOTSUP) and
+ * says so in IDENTIFY; the host refuses a scene with motion before
+ * set-up, naming the node. The reference build has it too. */
+#ifndef GT_OPT_MOTION
+#define GT_OPT_MOTION 1
+#endif
+
 /* ---- sanity: a misspelt or half-set option is a build error ---- */
 #if GT_OPT_OCTREE != 0 && GT_OPT_OCTREE != 1
 #error "GT_OPT_OCTREE must be 0 or 1"
@@ -165,11 +178,14 @@
 #if GT_OPT_FOG != 0 && GT_OPT_FOG != 1
 #error "GT_OPT_FOG must be 0 or 1"
 #endif
+#if GT_OPT_MOTION != 0 && GT_OPT_MOTION != 1
+#error "GT_OPT_MOTION must be 0 or 1"
+#endif
 /* A feature that needs another says so here, e.g.
  *   #if GT_OPT_X && !GT_OPT_Y
  *   #error "GT_OPT_X needs GT_OPT_Y"
  *   #endif
- * (the eight above are independent: any combination builds and renders).
+ * (the nine above are independent: any combination builds and renders).
  * The reserved names mean nothing yet: a build that sets one expects a
  * feature this firmware does not have. */
 #if defined(GT_OPT_DISTRIBUTED) || defined(GT_OPT_ADAPTIVE)

@@ -2,8 +2,8 @@
  * gt_opts_min.h - the minimal 68000 image (build/m68k-min/
  * gridtrace-node-min.elf, -DGT_OPT_FILE='"gt_opts_min.h"'): every optional
  * feature of gt_opt.h out. It renders spheres and flat polygons, tests
- * every surface a node stores, and refuses cones, smooth patches and sampling; the
- * host learns that from IDENTIFY. A new option adds its line here.
+ * every surface a node stores, and refuses cones, smooth patches, sampling, the lens, fog and
+ * motion; the host learns that from IDENTIFY. A new option adds its line here.
  */
 #ifndef GT_OPTS_MIN_H
 #define GT_OPTS_MIN_H
@@ -16,5 +16,6 @@
 #define GT_OPT_SAMPLES 0
 #define GT_OPT_DOF 0
 #define GT_OPT_FOG 0
+#define GT_OPT_MOTION 0
 
 #endif

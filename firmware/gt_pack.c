@@ -295,6 +295,26 @@ int gt_unpack_camera(const uint8_t *buf, size_t len, gt_camera *c) {
   return GT_OK;
 }
 
+int gt_pack_motion(unsigned index, const gt_wpos d[3], uint8_t *out, size_t cap) {
+  gt_motion_rec r;
+  r.material = (uint8_t)index;
+  for (int a = 0; a < 3; a++)
+    r.d[a] = d[a];
+  return gt_motion_encode(&r, out, cap);
+}
+
+/* The node's decoder of gt_motion_decode's record, in fewer bytes: it
+ * leaves d's bound to the surfaces (gt_node.c refuses one that a motion
+ * would take out of the cube, which every d beyond GT_MOTION_MAX does). */
+int gt_unpack_motion(const uint8_t *buf, size_t len, unsigned *index, gt_wpos d[3]) {
+  if (len != GT_MOTION_REC_BYTES || buf[0] != ((GT_PKT_SETUP << 6) | GT_SETUP_MOTION))
+    return len < GT_MOTION_REC_BYTES ? GT_ESHORT : GT_EINVAL;
+  *index = buf[1];
+  for (int a = 0; a < 3; a++) /* two's complement (every compiler of this tree) */
+    d[a] = (gt_wpos)gt_get_u32(buf + 2 + 4 * a);
+  return GT_OK;
+}
+
 #else /* reference: host-native structures, first byte keeps the packet type */
 #include <string.h>
 
@@ -374,6 +394,23 @@ int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*
   }
 GT_REF_RECORD(material, gt_material, GT_SETUP_MATERIAL)
 GT_REF_RECORD(light, gt_light, GT_SETUP_LIGHT)
+/* the motion record: kind, slot, then the doubles (any; the fixed record's
+ * bound is the host's to keep, as its mapping does) */
+int gt_pack_motion(unsigned index, const gt_wpos d[3], uint8_t *out, size_t cap) {
+  if (cap < 2 + 3 * sizeof *d)
+    return GT_ESHORT;
+  out[0] = (uint8_t)((GT_PKT_SETUP << 6) | GT_SETUP_MOTION);
+  out[1] = (uint8_t)index;
+  memcpy(out + 2, d, 3 * sizeof *d);
+  return (int)(2 + 3 * sizeof *d);
+}
+int gt_unpack_motion(const uint8_t *buf, size_t len, unsigned *index, gt_wpos d[3]) {
+  if (len != 2 + 3 * sizeof *d || buf[0] != ((GT_PKT_SETUP << 6) | GT_SETUP_MOTION))
+    return GT_EINVAL;
+  *index = buf[1];
+  memcpy(d, buf + 2, 3 * sizeof *d);
+  return GT_OK;
+}
 int gt_pack_camera(const gt_camera *c, uint8_t *out, size_t cap) {
   if (cap < 1 + sizeof *c)
     return GT_ESHORT;

@@ -42,6 +42,10 @@ int gt_pack_light(unsigned index, const gt_light *l, uint8_t *out, size_t cap);
 int gt_unpack_light(const uint8_t *buf, size_t len, unsigned *index, gt_light *l);
 int gt_pack_camera(const gt_camera *c, uint8_t *out, size_t cap);
 int gt_unpack_camera(const uint8_t *buf, size_t len, gt_camera *c);
+/* Motion blur: material slot index moves by d (array units) over the
+ * shutter (gt_motion_rec). */
+int gt_pack_motion(unsigned index, const gt_wpos d[3], uint8_t *out, size_t cap);
+int gt_unpack_motion(const uint8_t *buf, size_t len, unsigned *index, gt_wpos d[3]);
 
 /* Dominant-plane axes of a polygon (drop the axis of the largest normal
  * component), used by the containment test. */

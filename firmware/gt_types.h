@@ -64,7 +64,8 @@ typedef struct {
   uint8_t material;
   uint8_t nverts;         /* polygon */
   uint8_t axis_u, axis_v; /* polygon: dominant-plane axes for containment */
-  uint8_t flags;          /* GT_SURF_SMOOTH (in the padding: the record stays 32 bytes) */
+  uint8_t flags;          /* GT_SURF_SMOOTH, GT_SURF_MOVING (in the padding: the record stays
+                             32 bytes) */
   uint32_t id;
   gt_coord center[3]; /* sphere; cone: base centre */
   gt_coord radius;    /* sphere; cone: base radius (may be 0) */
@@ -95,6 +96,27 @@ static inline gt_dirc (*gt_vnormal_slots(gt_coord (*verts)[3]))[3] {
 /* Vertex-array entries a polygon occupies in a node's store. */
 static inline unsigned gt_surface_vert_slots(const gt_surface *s) {
   return s->nverts + ((s->flags & GT_SURF_SMOOTH) ? GT_SMOOTH_VERTS : 0u);
+}
+
+/* A surface that moves over the shutter (motion blur, GT_OPT_MOTION;
+ * docs/sampling.md, "Motion blur"): its material slot has a displacement
+ * D, and the record as stored holds it in one more vertex slot, after the
+ * polygon's vertex slots (a sphere's or a cone's verts point at that slot
+ * alone): the place its reference point (a sphere's or cone's centre, a
+ * polygon's first vertex) reaches at t = 1, a point of the cube as every
+ * position of the surface is. So any code that has the record (or a copy)
+ * finds D without the node's tables, and the record stays 32 bytes. */
+#define GT_SURF_MOVING 2u
+static inline const gt_coord *gt_surface_ref_point(const gt_surface *s) {
+  return s->kind == GT_SURF_POLYGON ? s->verts[0] : s->center;
+}
+static inline unsigned gt_surface_motion_slot(const gt_surface *s) {
+  return s->kind == GT_SURF_POLYGON ? gt_surface_vert_slots(s) : 0u;
+}
+/* Vertex-array entries a surface's record carries after it. */
+static inline unsigned gt_surface_store_slots(const gt_surface *s) {
+  return (s->kind == GT_SURF_POLYGON ? gt_surface_vert_slots(s) : 0u) +
+         ((s->flags & GT_SURF_MOVING) ? 1u : 0u);
 }
 
 #define GT_CONE_BIAS 32768

@@ -31,7 +31,7 @@
 enum {
   /* host -> node */
   GT_H_CONFIG = 0x01,    /* id, position, array shape, image, limits */
-  GT_H_MATERIAL = 0x02,  /* + material record */
+  GT_H_MATERIAL = 0x02,  /* + material record, or a material slot's motion record */
   GT_H_LIGHT = 0x03,     /* + light record */
   GT_H_CAMERA = 0x04,    /* + camera record */
   GT_H_SURFACE = 0x05,   /* + sphere or polygon record, handed on through the array */
@@ -75,7 +75,11 @@ int gt_hm_pixels_end_decode(const uint8_t *msg, size_t len);
 /* ---- CONFIG (28 bytes): the node's place and the frame's limits ---- */
 #define GT_HM_CONFIG_BYTES 28
 #define GT_CONFIG_FLAG_NO_ACCEL 1u /* no octree: the node tests every surface */
-#define GT_HM_MAILBOX_MAX 65536u   /* mailbox bytes travel as u16, 65536 as 0 */
+/* the scene moves (docs/sampling.md, "Motion blur"): the node keeps a
+ * displacement per material slot, which MOTION records set */
+#define GT_CONFIG_FLAG_MOTION 2u
+#define GT_CONFIG_FLAGS_ALL (GT_CONFIG_FLAG_NO_ACCEL | GT_CONFIG_FLAG_MOTION)
+#define GT_HM_MAILBOX_MAX 65536u /* mailbox bytes travel as u16, 65536 as 0 */
 typedef struct {
   uint16_t id;            /* node number */
   uint8_t cell[3];        /* the node's place in the array, each < dims */
@@ -238,7 +242,7 @@ int gt_hm_error_decode(const uint8_t *msg, size_t len, gt_hm_error *e);
 /* CPU codes in IDENTIFY. */
 enum { GT_CPU_HOST = 0, GT_CPU_M68000 = 1 };
 #define GT_IDENTIFY_FLAG_CONFIGURED 1u
-/* Bits 1-6: optional features (firmware/gt_opt.h) the node's image was
+/* Bits 1-7: optional features (firmware/gt_opt.h) the node's image was
  * built without; a full image sets none of them, so the bits say what is
  * missing and every full image's IDENTIFY is as before the options. */
 #define GT_IDENTIFY_FLAG_NO_OCTREE 2u   /* tests every surface (as with --accel none) */
@@ -247,9 +251,11 @@ enum { GT_CPU_HOST = 0, GT_CPU_M68000 = 1 };
 #define GT_IDENTIFY_FLAG_NO_SAMPLES 16u /* refuses SAMPLING (GT_ENOTSUP): one ray per pixel */
 #define GT_IDENTIFY_FLAG_NO_DOF 32u     /* refuses a camera with a lens (GT_ENOTSUP): a pinhole */
 #define GT_IDENTIFY_FLAG_NO_FOG 64u     /* refuses a fog record (GT_ENOTSUP): clear air */
+#define GT_IDENTIFY_FLAG_NO_MOTION 128u /* refuses a MOTION record (GT_ENOTSUP): no motion blur */
 #define GT_IDENTIFY_FLAGS_LACKS                                                                    \
   (GT_IDENTIFY_FLAG_NO_OCTREE | GT_IDENTIFY_FLAG_NO_CONES | GT_IDENTIFY_FLAG_NO_SMOOTH |           \
-   GT_IDENTIFY_FLAG_NO_SAMPLES | GT_IDENTIFY_FLAG_NO_DOF | GT_IDENTIFY_FLAG_NO_FOG)
+   GT_IDENTIFY_FLAG_NO_SAMPLES | GT_IDENTIFY_FLAG_NO_DOF | GT_IDENTIFY_FLAG_NO_FOG |               \
+   GT_IDENTIFY_FLAG_NO_MOTION)
 #define GT_IDENTIFY_FLAGS_ALL (GT_IDENTIFY_FLAG_CONFIGURED | GT_IDENTIFY_FLAGS_LACKS)
 #define GT_HM_LINK_MASK_ALL 0x3Fu /* bit l: link l (-x, +x, -y, +y, -z, +z) is wired */
 typedef struct {

@@ -107,6 +107,27 @@ void gt_lens_point(unsigned px, unsigned py, unsigned s, unsigned k, int32_t xy[
   xy[0] = xy[1] = 0;
 }
 
+/* Franklin's 8 x 8 magic square (Cook, "Stochastic sampling", figure 7),
+ * less one, row by row. */
+static const uint8_t franklin_less_one[64] = {
+    51, 60, 3,  12, 19, 28, 35, 44, 13, 2,  61, 50, 45, 34, 29, 18, 52, 59, 4,  11, 20, 27,
+    36, 43, 10, 5,  58, 53, 42, 37, 26, 21, 54, 57, 6,  9,  22, 25, 38, 41, 8,  7,  56, 55,
+    40, 39, 24, 23, 49, 62, 1,  14, 17, 30, 33, 46, 15, 0,  63, 48, 47, 32, 31, 16};
+
+unsigned gt_magic_square(unsigned x, unsigned y) {
+  return franklin_less_one[(y & 7u) * 8u + (x & 7u)] + 1u;
+}
+
+SAMPLE_NOINLINE unsigned gt_square_index(unsigned s, unsigned k) {
+  unsigned p = s / k;
+  return (p + (s - p * k) * 8u / k) & 7u;
+}
+
+SAMPLE_NOINLINE unsigned gt_motion_time(unsigned sx, unsigned sy, unsigned k) {
+  return (unsigned)franklin_less_one[gt_square_index(sy, k) * 8u + gt_square_index(sx, k)] << 10 |
+         (gt_rng(sx, sy, 0, 1, GT_RNG_TIME) & 1023u);
+}
+
 /* ---- SAMPLING ---- */
 
 size_t gt_hm_sampling_bytes(unsigned k, unsigned filter) {

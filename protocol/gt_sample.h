@@ -4,8 +4,8 @@
  * agree on bit for bit.
  *
  *  - The counter-based random numbers: gt_rng is a pure function of
- *    (pixel, sample, ray depth, purpose), so a sample's jitter, and in the
- *    next stage its time, lens point or light point, comes out the same on
+ *    (pixel, sample, ray depth, purpose), so a sample's jitter, its time
+ *    (gt_motion_time), lens point or light point comes out the same on
  *    whichever node asks, in any order, on any array shape.
  *  - The subpixel coordinates that the ray and return packets carry in
  *    their pixel fields when a frame is sampled: (k*px + i, k*py + j) for
@@ -90,6 +90,30 @@ unsigned gt_sample_offset(unsigned sampler, unsigned i, unsigned k, uint32_t r);
  * unsampled frame, s = 0), as xy[0], xy[1] in units of 2^-16 of the lens
  * radius, inside the unit disc. A function of its arguments only. */
 void gt_lens_point(unsigned px, unsigned py, unsigned s, unsigned k, int32_t xy[2]);
+
+/* Motion blur (docs/sampling.md, "Motion blur"): the instant of the
+ * shutter, Q16 in [0, 65536) (t = value / 65536 in [0, 1)), of the ray
+ * whose packets carry the pixel fields (sx, sy), k samples a side: the
+ * subpixel (k px + i, k py + j) of a sampled frame, which names its pixel
+ * and sample together, or with k = 1 an unsampled frame's pixel. Cook's
+ * jittered magic square: M from Franklin's 8 x 8 square at column
+ * gt_square_index(sx, k) and row gt_square_index(sy, k), t = (M - 1/2 +
+ * u)/64 with u uniform in [-1/2, 1/2) in 1/1024 steps (the low 10 bits of
+ * gt_rng(sx, sy, 0, 1, GT_RNG_TIME)): the value is (M - 1) * 1024 + those
+ * bits. A function of its arguments only: any node finds the same instant
+ * for every ray of a sample's tree. */
+unsigned gt_motion_time(unsigned sx, unsigned sy, unsigned k);
+/* The column (row) of the square for subpixel coordinate s = k p + i:
+ * (p + floor(8 i / k)) mod 8. One sample per pixel: the pixel's own
+ * (s mod 8), so 8 x 8 neighbouring pixels take all 64 instants; k x k
+ * samples spread over the square at a stride of 8 / k (for k = 4 each
+ * pixel's 16 instants fall 4 in each quarter of the shutter, for k = 8 a
+ * pixel takes all 64), where (s mod 8) would give a pixel one quarter of
+ * the square, whose instants Franklin's square puts at both ends of the
+ * shutter or in its middle. */
+unsigned gt_square_index(unsigned s, unsigned k);
+/* Franklin's square as Cook prints it (figure 7), row y, column x: 1..64. */
+unsigned gt_magic_square(unsigned x, unsigned y);
 
 /* ---- SAMPLING (host to node, right after CONFIG) ----
  * type 0x0E, k, sampler, filter, then k * (2R + 1) weights as s16: 4 + 2 *

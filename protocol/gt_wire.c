@@ -149,6 +149,14 @@ enum {
 GT_STATIC_ASSERT(L_FOG_END == GT_FOG_REC_BYTES, fog_size);
 
 enum {
+  L_MOT_HDR = 0,
+  L_MOT_INDEX = L_MOT_HDR + 1, /* u8: the material slot */
+  L_MOT_D = L_MOT_INDEX + 1,   /* 3 x s32, array units */
+  L_MOT_END = L_MOT_D + 3 * 4
+};
+GT_STATIC_ASSERT(L_MOT_END == GT_MOTION_REC_BYTES, motion_size);
+
+enum {
   L_CONE_HDR = 0,
   L_CONE_ID = L_CONE_HDR + 1,               /* 24 bits */
   L_CONE_MATERIAL = L_CONE_ID + 3,          /* u8 */
@@ -672,6 +680,44 @@ int gt_fog_decode(const uint8_t *buf, size_t len, gt_fog_rec *f) {
   f->density = gt_get_u32(buf + L_FOG_DENSITY);
   f->base = get_s32(buf + L_FOG_BASE);
   f->thickness = gt_get_u32(buf + L_FOG_THICKNESS);
+  return GT_OK;
+}
+
+static int motion_ok(const int32_t d[3]) {
+  int i;
+  for (i = 0; i < 3; i++)
+    if ((uint32_t)d[i] + GT_MOTION_MAX > 2u * GT_MOTION_MAX) /* |d| <= GT_MOTION_MAX */
+      return 0;
+  return 1;
+}
+
+int gt_motion_encode(const gt_motion_rec *m, uint8_t *out, size_t cap) {
+  int i;
+  if (m == NULL || out == NULL || !motion_ok(m->d))
+    return GT_EINVAL;
+  if (cap < GT_MOTION_REC_BYTES)
+    return GT_ESHORT;
+  out[L_MOT_HDR] = setup_header(GT_SETUP_MOTION);
+  out[L_MOT_INDEX] = m->material;
+  for (i = 0; i < 3; i++)
+    put_s32(out + L_MOT_D + 4 * i, m->d[i]);
+  return GT_MOTION_REC_BYTES;
+}
+
+int gt_motion_decode(const uint8_t *buf, size_t len, gt_motion_rec *m) {
+  int32_t d[3];
+  int i, rc;
+  if (buf == NULL || m == NULL)
+    return GT_EINVAL;
+  if ((rc = fixed_len(len, GT_MOTION_REC_BYTES)) != GT_OK)
+    return rc;
+  for (i = 0; i < 3; i++)
+    d[i] = get_s32(buf + L_MOT_D + 4 * i);
+  if (buf[L_MOT_HDR] != setup_header(GT_SETUP_MOTION) || !motion_ok(d))
+    return GT_EINVAL;
+  m->material = buf[L_MOT_INDEX];
+  for (i = 0; i < 3; i++)
+    m->d[i] = d[i];
   return GT_OK;
 }
 

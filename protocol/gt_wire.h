@@ -132,6 +132,9 @@ enum {
   GT_SETUP_PATCH = 7,
   GT_SETUP_LENS_CAMERA = 8, /* a camera with a thin lens (gt_camera_rec) */
   GT_SETUP_FOG = 9,         /* Perlin's fog or layered mist (gt_fog_rec) */
+  /* a material slot's motion over the shutter (gt_motion_rec); 10 and 11
+   * are left to the light records built beside it */
+  GT_SETUP_MOTION = 12,
 };
 
 #define GT_POLY_MAX_VERTS 255
@@ -230,6 +233,16 @@ typedef struct {
   int16_t up[3];      /* Q1.14 unit vector of height (for a layer) */
 } gt_fog_rec;         /* wire: 1+6+4+4+4+6 = 25 bytes */
 
+/* Motion blur (docs/sampling.md, "Motion blur"): the surfaces of material
+ * slot 'material' move by d over the shutter (at instant t in [0, 1) by t
+ * d, linearly), sent in a MATERIAL host message after the slot's material
+ * record, only for the slots that move: a scene without motion sends no
+ * such record. */
+typedef struct {
+  uint8_t material; /* the material slot */
+  int32_t d[3];     /* array units, each |d| <= GT_MOTION_MAX */
+} gt_motion_rec;    /* wire: 1+1+12 = 14 bytes */
+
 /* 16 + 6*nverts; 0 for nverts > GT_POLY_MAX_VERTS, which cannot be sent. */
 size_t gt_polygon_rec_bytes(unsigned nverts);
 
@@ -255,6 +268,9 @@ int gt_camera_decode(const uint8_t *buf, size_t len, gt_camera_rec *c);
  * vector (a constant fog's base and up are carried, and not used). */
 int gt_fog_encode(const gt_fog_rec *f, uint8_t *out, size_t cap);
 int gt_fog_decode(const uint8_t *buf, size_t len, gt_fog_rec *f);
+/* Both reject (GT_EINVAL) a component of d beyond GT_MOTION_MAX. */
+int gt_motion_encode(const gt_motion_rec *m, uint8_t *out, size_t cap);
+int gt_motion_decode(const uint8_t *buf, size_t len, gt_motion_rec *m);
 /* The decoder rejects (GT_EINVAL) base == apex and two zero radii; the
  * encoder also id >= 2^24. */
 int gt_cone_encode(const gt_cone_rec *c, uint8_t *out, size_t cap);
@@ -274,6 +290,8 @@ int gt_patch_decode(const uint8_t *buf, size_t len, gt_patch_rec *p);
 #define GT_LENS_SLOPE_MAX 1073741824 /* 2^30 */
 #define GT_FOG_REC_BYTES 25
 #define GT_FOG_THICKNESS_MAX 131072u /* 2^17 array units: two cube widths */
+#define GT_MOTION_REC_BYTES 14
+#define GT_MOTION_MAX 65535 /* array units: no surface moves farther within the cube */
 #define GT_CONE_REC_BYTES 21
 #define GT_PATCH_REC_BYTES 51
 
