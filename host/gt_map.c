@@ -81,6 +81,7 @@ void gt_map_free(gt_mapped_scene *m) {
   free(m->surf);
   free(m->verts);
   free(m->mat);
+  free(m->motion);
   memset(m, 0, sizeof *m);
 }
 
@@ -219,14 +220,38 @@ static void bound_surface(const array_frame *fr, const gt_nff_surface *s, double
   }
 }
 
+static int moves(const gt_nff_surface *s) {
+  return s->motion[0] != 0 || s->motion[1] != 0 || s->motion[2] != 0;
+}
+
+/* A moving surface's box grows by its box moved by its motion (in the
+ * camera frame: a rotation of the displacement), so that every place it
+ * takes over the shutter lies in the cube; it needs one more vertex slot
+ * (gt_types.h, GT_SURF_MOVING). */
+static void bound_moving(const array_frame *fr, const gt_nff_surface *s, double lo[3], double hi[3],
+                         size_t *verts) {
+  double slo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, shi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  bound_surface(fr, s, slo, shi, verts);
+  double d[3] = {dot3(s->motion, fr->r), dot3(s->motion, fr->d), dot3(s->motion, fr->f)};
+  for (int a = 0; a < 3; a++) {
+    lo[a] = fmin(lo[a], fmin(slo[a], slo[a] + d[a]));
+    hi[a] = fmax(hi[a], fmax(shi[a], shi[a] + d[a]));
+  }
+  (*verts)++;
+}
+
 /* The scale and shift that fit the scene's box into the cube, and the
  * vertex slots its polygons need. */
 static int fit_scene(const gt_nff_scene *sc, const char *path, array_frame *fr, size_t *verts,
                      char *err, size_t errcap) {
   double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   *verts = 0;
-  for (int i = 0; i < sc->nsurfaces; i++)
-    bound_surface(fr, &sc->surfaces[i], lo, hi, verts);
+  for (int i = 0; i < sc->nsurfaces; i++) {
+    if (moves(&sc->surfaces[i]))
+      bound_moving(fr, &sc->surfaces[i], lo, hi, verts);
+    else
+      bound_surface(fr, &sc->surfaces[i], lo, hi, verts);
+  }
   double extent = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
   if (!(extent > 0) || !isfinite(extent)) {
     snprintf(err, errcap, "%s: the scene has no extent", path);
@@ -359,6 +384,11 @@ static int map_surfaces(const gt_nff_scene *sc, const char *path, const array_fr
       rc = map_polygon(s, t, fr, m, &vused, &flat_patches, path, err, errcap);
     if (rc != GT_OK)
       return rc;
+    if (moves(s)) { /* the slot of its end point (map_motion), after its vertices */
+      if (t->kind != GT_SURF_POLYGON)
+        t->verts = &m->verts[vused];
+      vused++;
+    }
   }
   if (flat_patches) /* smooth shading interpolates over triangles only */
     fprintf(stderr,
@@ -384,6 +414,90 @@ static void map_materials(const gt_nff_scene *sc, gt_mapped_scene *m) {
     t->ior = (uint16_t)lround(clampd(s->ior * 4096.0, 1, 65535));
 #endif
   }
+}
+
+/* Motion blur (docs/sampling.md, "Motion blur"): each moving surface
+ * gets the material slot of its (material, motion) pair, after the
+ * scene's own materials (which keep their slots, so a scene without
+ * motion is sent as before), and the end point of its motion in the
+ * vertex slot map_surfaces kept for it. A motion that rounds to no array
+ * unit leaves the surface still. */
+static int map_motion(const gt_nff_scene *sc, const char *path, const array_frame *fr,
+                      gt_mapped_scene *m, char *err, size_t errcap) {
+  if (!sc->nmoving)
+    return GT_OK;
+  unsigned first = m->nmat;
+  gt_material *mat = realloc(m->mat, GT_MAX_MATERIALS * sizeof *mat);
+  if (mat)
+    m->mat = mat;
+  gt_wpos(*mo)[3] = calloc(GT_MAX_MATERIALS, sizeof *mo);
+  int *of = calloc(GT_MAX_MATERIALS, sizeof *of);             /* a slot's NFF material */
+  const double **how = calloc(GT_MAX_MATERIALS, sizeof *how); /* ... and motion */
+  int rc = GT_OK;
+  if (!mat || !mo || !of || !how) {
+    snprintf(err, errcap, "out of memory");
+    rc = GT_ENOMEM;
+  }
+  for (unsigned i = 0; rc == GT_OK && i < m->nsurf; i++) {
+    const gt_nff_surface *s = &sc->surfaces[i];
+    gt_surface *t = &m->surf[i];
+    if (!moves(s))
+      continue;
+    double d[3] = {dot3(s->motion, fr->r) * fr->scale, dot3(s->motion, fr->d) * fr->scale,
+                   dot3(s->motion, fr->f) * fr->scale};
+    if (!lround(d[0]) && !lround(d[1]) && !lround(d[2])) {
+      if (t->kind != GT_SURF_POLYGON)
+        t->verts = NULL;
+      continue;
+    }
+    unsigned k = first;
+    while (k < m->nmat && !(of[k] == s->material && !memcmp(how[k], s->motion, sizeof s->motion)))
+      k++;
+    if (k == m->nmat) {
+      if (m->nmat == GT_MAX_MATERIALS) {
+        snprintf(err, errcap,
+                 "%s:%d: too many material slots: each material that moves needs one for each "
+                 "of its motions, beside the %u materials, and the array has %d",
+                 path, s->line, first, GT_MAX_MATERIALS);
+        rc = GT_EINVAL;
+        break;
+      }
+      m->mat[k] = m->mat[s->material];
+      of[k] = s->material;
+      how[k] = s->motion;
+      for (int a = 0; a < 3; a++)
+        mo[k][a] = to_wpos(d[a]);
+      m->nmat++;
+    }
+    if (t->kind == GT_SURF_POLYGON && gt_surface_vert_slots(t) >= GT_POLY_MAX_VERTS) {
+      snprintf(err, errcap, "%s:%d: a moving polygon has at most %d vertices, this one %d", path,
+               s->line, GT_POLY_MAX_VERTS - 1, s->nverts);
+      rc = GT_EINVAL;
+      break;
+    }
+    t->material = (uint8_t)k;
+    t->flags |= GT_SURF_MOVING;
+    const gt_coord *ref = gt_surface_ref_point(t);
+    gt_coord *end = t->verts[gt_surface_motion_slot(t)];
+    for (int a = 0; a < 3; a++) {
+      double e = (double)ref[a] + (double)mo[k][a];
+      if (!(e >= 0 && e <= (GT_REFERENCE ? GT_CUBE : GT_CUBE - 1))) { /* the fit prevents it */
+        snprintf(err, errcap, "%s:%d: the motion takes the surface out of the array's cube", path,
+                 s->line);
+        rc = GT_EINVAL;
+        break;
+      }
+      end[a] = (gt_coord)e;
+    }
+    m->nmoving++;
+  }
+  free(of);
+  free(how);
+  if (rc == GT_OK && m->nmoving)
+    m->motion = mo;
+  else
+    free(mo);
+  return rc;
 }
 
 /* SPD convention: each of L lights has intensity 1/sqrt(L). */
@@ -537,8 +651,10 @@ int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsig
   rc = map_surfaces(sc, path, &fr, total_verts, m, err, errcap);
   if (rc == GT_OK) {
     map_materials(sc, m);
-    rc = map_lights(sc, path, &fr, m, err, errcap);
+    rc = map_motion(sc, path, &fr, m, err, errcap);
   }
+  if (rc == GT_OK)
+    rc = map_lights(sc, path, &fr, m, err, errcap);
   if (rc == GT_OK)
     rc = map_camera(sc, path, &fr, width, height, m, err, errcap);
   if (rc == GT_OK)

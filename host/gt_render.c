@@ -423,6 +423,19 @@ static int check_fog(link_ctx *c, const gt_mapped_scene *ms, const char *scene_p
   return GT_EINVAL;
 }
 
+/* A scene with motion: every node must have GT_OPT_MOTION (its IDENTIFY
+ * says; any node may store a moving surface's record). */
+static int check_motion(link_ctx *c, const gt_mapped_scene *ms, const char *scene_path) {
+  char nm[160];
+  if (!ms->nmoving || node_lacking(c, GT_IDENTIFY_FLAG_NO_MOTION, nm, sizeof nm) < 0)
+    return GT_OK;
+  snprintf(c->err, c->errcap,
+           "%s was built without motion blur (GT_OPT_MOTION=0); %s has surfaces that move (NFF "
+           "'motion')",
+           nm, scene_path);
+  return GT_EINVAL;
+}
+
 /* Start of a session: RESET every node and check what answers. */
 static int identify_wave(link_ctx *c, const gt_render_opts *o) {
   return wave(c, GT_H_RESET, take_identify, o);
@@ -538,7 +551,8 @@ static int send_config(link_ctx *c, const gt_mapped_scene *ms, const gt_render_o
     cfg.background[k] = (uint16_t)ms->background[k];
 #endif
   cfg.mailbox_bytes = o->mailbox_bytes;
-  cfg.flags = o->accel_none ? GT_CONFIG_FLAG_NO_ACCEL : 0;
+  cfg.flags = (uint8_t)((o->accel_none ? GT_CONFIG_FLAG_NO_ACCEL : 0u) |
+                        (ms->motion ? GT_CONFIG_FLAG_MOTION : 0u));
   for (unsigned id = 0; id < c->n; id++) {
     cfg.id = (uint16_t)id;
     gt_array_node_cell(c->arr, id, cfg.cell);
@@ -584,6 +598,18 @@ static int send_shading(link_ctx *c, const gt_mapped_scene *ms, const char *scen
     len = record_msg(c, GT_H_MATERIAL, gt_pack_material(i, &ms->mat[i], c->rec, REC_MAX));
     if (len < 0 || send_all(c, c->buf, (size_t)len)) {
       snprintf(c->err, c->errcap, "%s: material %u cannot be encoded", scene_path, i + 1);
+      return GT_EINVAL;
+    }
+  }
+  /* the slots that move (docs/sampling.md, "Motion blur"): none without motion */
+  for (unsigned i = 0; ms->motion && i < ms->nmat; i++) {
+    const gt_wpos *d = ms->motion[i];
+    if (!d[0] && !d[1] && !d[2])
+      continue;
+    len = record_msg(c, GT_H_MATERIAL, gt_pack_motion(i, d, c->rec, REC_MAX));
+    if (len < 0 || send_all(c, c->buf, (size_t)len)) {
+      snprintf(c->err, c->errcap, "%s: the motion of material slot %u cannot be encoded",
+               scene_path, i + 1);
       return GT_EINVAL;
     }
   }
@@ -934,7 +960,7 @@ int gt_render_mapped(const gt_mapped_scene *ms, const char *scene_path, const gt
   }
   if ((rc = identify_wave(&c, o)) || (rc = check_features(&c, ms, o->dims, scene_path)) ||
       (rc = check_sampling(&c, o)) || (rc = check_lens(&c, ms)) ||
-      (rc = check_fog(&c, ms, scene_path)) ||
+      (rc = check_fog(&c, ms, scene_path)) || (rc = check_motion(&c, ms, scene_path)) ||
       (rc = set_up(&c, ms, scene_path, o, res, &host_emitted)))
     goto out;
   res->seconds_setup = now_seconds() - t0;

@@ -75,7 +75,8 @@ typedef struct {
   const char *prev_ent; /* last complete entity, for "extra value" hints */
   int prev_line;
 
-  int cur_material; /* -1 until the first 'f' */
+  int cur_material;     /* -1 until the first 'f' */
+  double cur_motion[3]; /* the last 'motion' line's (0 0 0 before any) */
   int view_line, bg_line, fog_line;
   int surf_cap, mat_cap, light_cap;
   size_t next_block_cap;
@@ -571,6 +572,13 @@ static int gt_nff_parse_fog(gt_nff_parser *P) {
   return 0;
 }
 
+/* 'motion DX DY DZ' (an extension, docs/sampling.md, "Motion blur"): the
+ * surfaces that follow move by (DX, DY, DZ) scene units over the shutter,
+ * until the next 'motion' line ('motion 0 0 0' ends it). */
+static int gt_nff_parse_motion(gt_nff_parser *P) {
+  return gt_nff_num3(P, 0, "dx", "dy", "dz", P->cur_motion);
+}
+
 static int gt_nff_parse_light(gt_nff_parser *P) {
   gt_nff_scene *S = P->scene;
   gt_nff_light L;
@@ -681,6 +689,9 @@ static gt_nff_surface *gt_nff_add_surface(gt_nff_parser *P, int kind) {
   s->kind = kind;
   s->material = P->cur_material;
   s->line = P->ent_line;
+  memcpy(s->motion, P->cur_motion, sizeof s->motion);
+  if (s->motion[0] != 0 || s->motion[1] != 0 || s->motion[2] != 0)
+    S->nmoving++;
   return s;
 }
 
@@ -899,6 +910,9 @@ static int gt_nff_parse(gt_nff_parser *P) {
     } else if (strcmp(t, "fog") == 0) {
       P->ent = "fog";
       rc = gt_nff_parse_fog(P);
+    } else if (strcmp(t, "motion") == 0) {
+      P->ent = "motion";
+      rc = gt_nff_parse_motion(P);
     } else if (strcmp(t, "f") == 0) {
       P->ent = "material";
       rc = gt_nff_parse_material(P);

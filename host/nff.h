@@ -8,7 +8,8 @@
  *
  * Accepted entities: v (exactly one), b (at most one), l, f, s, p, pp, c
  * (open cones and cylinders; inside-only ones, with negative radii, are
- * rejected as not supported, like negative spheres).
+ * rejected as not supported, like negative spheres), and the extensions
+ * fog (at most one) and motion (docs/sampling.md).
  * Entities may appear in any order (the NFF rule "view and lights before
  * objects" exists for hidden-surface machines; a ray tracer reads the whole
  * scene first, so it is not enforced).
@@ -46,6 +47,10 @@ typedef struct {
                                       never zero), NULL for 'p' */
   double base[3], apex[3];         /* cone: the centres of its two ends */
   double base_radius, apex_radius; /* cone: >= 0, not both 0; apex != base */
+  /* 'motion DX DY DZ' in force when the surface was read (an extension,
+   * docs/sampling.md, "Motion blur"): its displacement over the shutter,
+   * scene units; 0 0 0 for a still one */
+  double motion[3];
 } gt_nff_surface;
 
 typedef struct {
@@ -61,6 +66,7 @@ typedef struct {
    * linearly to none at fog_base + fog_thickness. has_fog 0: no fog line. */
   int has_fog;
   double fog_color[3], fog_density, fog_base, fog_thickness;
+  int nmoving;  /* surfaces read under a 'motion' other than 0 0 0 */
   int has_view; /* always 1 after a successful load */
   gt_nff_light *lights;
   int nlights; /* at most 16 (GT_NFF_MAX_LIGHTS); lights is NULL when 0 */
