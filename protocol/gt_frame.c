@@ -23,33 +23,48 @@ int gt_frame_encode(const uint8_t *payload, size_t n, uint8_t *out, size_t cap) 
 
 int gt_frame_encode2(const uint8_t *head, size_t hn, const uint8_t *body, size_t bn, uint8_t *out,
                      size_t cap) {
+  if (hn + bn != 0 && hn + bn <= GT_FRAME_PAYLOAD_MAX && cap < GT_FRAME_ENCODED_MAX(hn + bn))
+    return GT_ESHORT;
+  return gt_frame_encode_through(head, hn, body, bn, out, cap, 0, 0);
+}
+
+int gt_frame_encode_through(const uint8_t *head, size_t hn, const uint8_t *body, size_t bn,
+                            uint8_t *buf, size_t cap, gt_frame_emit_fn emit, void *ctx) {
   size_t n = hn + bn;
   if (n == 0 || n > GT_FRAME_PAYLOAD_MAX)
     return GT_EINVAL;
-  if (cap < GT_FRAME_ENCODED_MAX(n))
+  if (emit && cap < GT_FRAME_THROUGH_MIN)
     return GT_ESHORT;
   uint16_t crc = crc16_update(crc16_update(0xFFFF, head, hn), body, bn);
-  size_t o = 1, code_at = 0;
+  size_t o = 1, code_at = 0, total = 0;
   uint8_t code = 1;
-  /* COBS over head || body || crc_hi || crc_lo */
+  /* COBS over head || body || crc_hi || crc_lo. A block (its code byte,
+   * up to 254 data bytes) and the final 0x00 always fit in the 256 bytes
+   * after a block's start: with emit, what came before is handed on
+   * there, so the buffer need not hold the frame. */
   for (size_t i = 0; i < n + 2; i++) {
     uint8_t b = i < hn ? head[i] : i < n ? body[i - hn] : (uint8_t)(i == n ? crc >> 8 : crc);
-    if (b == 0) {
-      out[code_at] = code;
+    if (b == 0 || ++code == 0xFF) {
+      if (b == 0)
+        buf[code_at] = code;
+      else
+        buf[o++] = b, buf[code_at] = code;
+      if (emit && o + GT_FRAME_THROUGH_MIN > cap) {
+        emit(ctx, buf, o);
+        total += o;
+        o = 0;
+      }
       code_at = o++;
       code = 1;
     } else {
-      out[o++] = b;
-      if (++code == 0xFF) {
-        out[code_at] = code;
-        code_at = o++;
-        code = 1;
-      }
+      buf[o++] = b;
     }
   }
-  out[code_at] = code;
-  out[o++] = 0;
-  return (int)o;
+  buf[code_at] = code;
+  buf[o++] = 0;
+  if (emit)
+    emit(ctx, buf, o);
+  return (int)(total + o);
 }
 
 void gt_frame_decoder_init(gt_frame_decoder *d, uint8_t *buf, size_t cap) {
@@ -97,4 +112,67 @@ int gt_frame_feed(gt_frame_decoder *d, uint8_t byte) {
   }
   d->frames_ok++;
   return (int)(m - 2);
+}
+
+void gt_frame_rx_init(gt_frame_rx *d) {
+  d->crc = 0xFFFF;
+  d->left = 0;
+  d->zero_next = 0;
+  d->nheld = 0;
+  d->started = 0;
+  d->bad = 0;
+  d->n = 0;
+  d->frames_ok = d->frames_bad = 0;
+}
+
+int gt_frame_rx_byte(gt_frame_rx *d, uint8_t in, uint8_t *out) {
+  if (in == 0) { /* the frame ends: its last two decoded bytes are its CRC */
+    int started = d->started, bad = d->bad || d->left || d->nheld < 2 || d->n == 0 ||
+                                    d->crc != (uint16_t)(d->held[0] << 8 | d->held[1]);
+    uint32_t frames_ok = d->frames_ok, frames_bad = d->frames_bad, n = d->n;
+    gt_frame_rx_init(d);
+    d->frames_ok = frames_ok;
+    d->frames_bad = frames_bad;
+    d->n = n; /* the frame's length, until its successor starts */
+    if (!started)
+      return 0; /* empty frame: idle fill between frames */
+    if (bad) {
+      d->frames_bad++;
+      return GT_EINVAL;
+    }
+    d->frames_ok++;
+    return GT_FRAME_END;
+  }
+  if (!d->started)
+    d->n = 0;
+  d->started = 1;
+  if (d->bad)
+    return 0;
+  uint8_t decoded;
+  if (d->left == 0) { /* a code byte: the zero the last block stood for, then in - 1 data bytes */
+    d->left = (uint8_t)(in - 1u);
+    int zero = d->zero_next;
+    d->zero_next = in != 0xFF;
+    if (!zero)
+      return 0;
+    decoded = 0;
+  } else {
+    d->left--;
+    decoded = in;
+  }
+  /* held back two bytes: only the frame's end tells the CRC from the payload */
+  if (d->nheld < 2) {
+    d->held[d->nheld++] = decoded;
+    return 0;
+  }
+  *out = d->held[0];
+  d->held[0] = d->held[1];
+  d->held[1] = decoded;
+  if (d->n >= GT_FRAME_PAYLOAD_MAX) {
+    d->bad = 1;
+    return 0;
+  }
+  d->n++;
+  d->crc = crc16_update(d->crc, out, 1);
+  return GT_FRAME_BYTE;
 }

@@ -30,6 +30,17 @@ int gt_frame_encode(const uint8_t *payload, size_t n, uint8_t *out, size_t cap);
 int gt_frame_encode2(const uint8_t *head, size_t hn, const uint8_t *body, size_t bn, uint8_t *out,
                      size_t cap);
 
+/* The same, handing the encoded frame to emit(ctx, bytes, n) in pieces
+ * through buf (cap >= GT_FRAME_THROUGH_MIN bytes) instead of holding it
+ * whole: a node sends its longest frames (a set-up record, 1.5 KB) with a
+ * buffer of a few hundred bytes. With emit 0 it is gt_frame_encode2 (buf
+ * must then hold the frame). Returns the frame's length or GT_EINVAL /
+ * GT_ESHORT (cap too small); nothing is emitted on error. */
+typedef void (*gt_frame_emit_fn)(void *ctx, const uint8_t *bytes, size_t n);
+#define GT_FRAME_THROUGH_MIN 256u
+int gt_frame_encode_through(const uint8_t *head, size_t hn, const uint8_t *body, size_t bn,
+                            uint8_t *buf, size_t cap, gt_frame_emit_fn emit, void *ctx);
+
 typedef struct {
   uint8_t *buf; /* caller's buffer for the encoded bytes of one frame */
   size_t cap;
@@ -44,6 +55,31 @@ void gt_frame_decoder_init(gt_frame_decoder *d, uint8_t *buf, size_t cap);
  * call), 0 when more bytes are needed, GT_EINVAL when a bad frame (CRC,
  * COBS, length) ended with this byte and was dropped. */
 int gt_frame_feed(gt_frame_decoder *d, uint8_t byte);
+
+/* A decoder that keeps no frame: it hands each payload byte on as it is
+ * decoded, and says at the frame's end whether the bytes it handed on were
+ * a good frame (the receiver keeps them) or not (it throws them away).
+ * The receiver of a node puts them where they belong (a mailbox entry,
+ * the host line's chunk) instead of into a frame buffer first. It accepts
+ * exactly the frames gt_frame_feed accepts (tests/unit/test_frame.c). */
+typedef struct {
+  uint16_t crc;           /* CRC of the bytes handed on */
+  uint8_t left;           /* data bytes left in the current COBS block */
+  uint8_t zero_next;      /* the block stands for a 0x00 after it, if more follows */
+  uint8_t nheld, held[2]; /* the last two decoded bytes: the CRC, if the frame ends */
+  uint8_t started, bad;
+  uint32_t n; /* payload bytes handed on in this frame */
+  uint32_t frames_ok, frames_bad;
+} gt_frame_rx;
+
+enum { GT_FRAME_BYTE = 1, GT_FRAME_END = 2 };
+void gt_frame_rx_init(gt_frame_rx *d);
+/* Feed one encoded byte. Returns GT_FRAME_BYTE with *out the next payload
+ * byte (byte d->n - 1 of the frame), GT_FRAME_END when a good frame ends
+ * (its d->n bytes were all handed on; d->n is reset by the next byte),
+ * GT_EINVAL when a bad frame ends (forget the bytes handed on), 0
+ * otherwise (more bytes needed; also for idle 0x00 fill). */
+int gt_frame_rx_byte(gt_frame_rx *d, uint8_t in, uint8_t *out);
 
 /* Frames between a node and its backplane: byte 0 of the payload is the
  * channel (0..5 a link, as in gt_port.h; 6 the host link), byte 1 the kind. */

@@ -39,7 +39,7 @@ void gt_hl_init(gt_hl *hl, int role, uint8_t *rx, size_t rx_cap, uint8_t *tx, si
   uint8_t *z = (uint8_t *)hl;
   for (size_t i = 0; i < sizeof *hl; i++)
     z[i] = 0;
-  gt_frame_decoder_init(&hl->dec, hl->decbuf, sizeof hl->decbuf);
+  gt_frame_rx_init(&hl->dec);
   hl->role = (uint8_t)role;
   hl->rx = rx;
   hl->rx_cap = rx_cap;
@@ -211,10 +211,13 @@ static void on_frame(gt_hl *hl, const uint8_t *p, size_t n, uint32_t now) {
 void gt_hl_feed(gt_hl *hl, const uint8_t *bytes, size_t n, uint32_t now) {
   hl->st.bytes_in += (uint32_t)n;
   for (size_t i = 0; i < n; i++) {
-    int len = gt_frame_feed(&hl->dec, bytes[i]);
-    if (len > 0)
-      on_frame(hl, hl->dec.buf, (size_t)len, now);
-    else if (len < 0)
+    uint8_t b;
+    int r = gt_frame_rx_byte(&hl->dec, bytes[i], &b);
+    if (r == GT_FRAME_BYTE && hl->dec.n <= sizeof hl->decbuf)
+      hl->decbuf[hl->dec.n - 1u] = b;
+    else if (r == GT_FRAME_END && hl->dec.n <= sizeof hl->decbuf)
+      on_frame(hl, hl->decbuf, hl->dec.n, now);
+    else if (r < 0 || r == GT_FRAME_END) /* damaged, or longer than any fragment */
       hl->st.bad_frames++;
   }
 }

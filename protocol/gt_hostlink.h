@@ -55,6 +55,10 @@ enum { GT_HL_DATA = 1, GT_HL_ACK = 2 };
 #define GT_HL_HEADER_MAX 4u
 #define GT_HL_PAYLOAD_MAX (GT_HL_HEADER_MAX + GT_HL_FRAG_MAX)
 #define GT_HL_FRAME_MAX GT_FRAME_ENCODED_MAX(GT_HL_PAYLOAD_MAX)
+/* The longest payload the receiver keeps: what a frame of GT_HL_FRAME_MAX
+ * encoded bytes decodes to (so longer fragments are refused by their
+ * header check, bad_header, as they always were, not by the framing). */
+#define GT_HL_DECODED_MAX (GT_HL_FRAME_MAX - 3u)
 #define GT_HL_ACK_FRAME_BYTES 6u /* COBS code, flags, seq, CRC x 2, 0x00 */
 #define GT_HL_ACK_FRAME_MAX 8u   /* the ACK of a SYN fragment: + nonce u16 */
 
@@ -80,8 +84,8 @@ typedef struct {
 
 typedef struct {
   /* receiving */
-  gt_frame_decoder dec;
-  uint8_t decbuf[GT_HL_FRAME_MAX];
+  gt_frame_rx dec;
+  uint8_t decbuf[GT_HL_DECODED_MAX];
   uint8_t *rx;   /* reassembly buffer (caller's) */
   size_t rx_cap; /* its size: the longest message accepted */
   size_t rx_len;

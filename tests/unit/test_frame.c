@@ -133,6 +133,108 @@ static void test_resync_after_garbage(void) {
   GT_CHECK(d.frames_bad >= 1, "garbage counted as a bad frame");
 }
 
+/* What gt_frame_encode_through hands on, collected. */
+static uint8_t through[GT_FRAME_ENCODED_MAX(GT_FRAME_PAYLOAD_MAX)];
+static size_t through_len, through_pieces, through_largest;
+static void collect(void *ctx, const uint8_t *b, size_t n) {
+  (void)ctx;
+  memcpy(through + through_len, b, n);
+  through_len += n;
+  through_pieces++;
+  if (n > through_largest)
+    through_largest = n;
+}
+
+/* Encoding through a small buffer gives the frame gt_frame_encode gives,
+ * in pieces no larger than the buffer. */
+static void test_encode_through_small_buffer(void) {
+  uint8_t p[GT_FRAME_PAYLOAD_MAX], buf[320];
+  for (int k = 0; k < 5000; k++) {
+    size_t n = 1 + gt_test_rand64() % (k % 5 == 0 ? GT_FRAME_PAYLOAD_MAX : 300);
+    int zeros = (int)(gt_test_rand64() % 3);
+    for (size_t i = 0; i < n; i++)
+      p[i] = zeros == 0   ? (uint8_t)(gt_test_rand64() % 4 == 0 ? 0 : 7)
+             : zeros == 1 ? (uint8_t)(1 + gt_test_rand64() % 255)
+                          : (uint8_t)gt_test_rand64();
+    size_t cap = GT_FRAME_THROUGH_MIN + gt_test_rand64() % (sizeof buf - GT_FRAME_THROUGH_MIN + 1);
+    size_t split = gt_test_rand64() % (n + 1); /* head || body */
+    int len = gt_frame_encode(p, n, enc, sizeof enc);
+    through_len = through_pieces = through_largest = 0;
+    int r = gt_frame_encode_through(p, split, p + split, n - split, buf, cap, collect, 0);
+    GT_CHECK(r == len && through_len == (size_t)len && memcmp(through, enc, (size_t)len) == 0,
+             "%zu bytes through %zu: %d against %d", n, cap, r, len);
+    GT_CHECK(through_largest <= cap, "a piece of %zu bytes from a buffer of %zu", through_largest,
+             cap);
+    GT_CHECK((size_t)len <= cap || through_pieces > 1, "one piece of %d bytes", len);
+  }
+  through_len = through_pieces = 0;
+  GT_CHECK(gt_frame_encode_through(p, 10, 0, 0, buf, GT_FRAME_THROUGH_MIN - 1, collect, 0) ==
+                   GT_ESHORT &&
+               through_pieces == 0,
+           "a buffer below the minimum is refused, nothing sent");
+  GT_CHECK(gt_frame_encode_through(p, GT_FRAME_PAYLOAD_MAX + 1, 0, 0, buf, sizeof buf, collect,
+                                   0) == GT_EINVAL &&
+               through_pieces == 0,
+           "too long");
+}
+
+/* The byte-by-byte decoder accepts and refuses exactly what the buffered
+ * one does, over streams of good, damaged, cut and oversize frames. */
+static void test_rx_agrees_with_feed(void) {
+  static uint8_t stream[1 << 16], got[GT_FRAME_PAYLOAD_MAX];
+  uint8_t p[GT_FRAME_PAYLOAD_MAX + 40];
+  gt_frame_decoder d;
+  gt_frame_rx rx;
+  gt_frame_decoder_init(&d, decbuf, sizeof decbuf);
+  gt_frame_rx_init(&rx);
+  unsigned good = 0, bad = 0;
+  for (int round = 0; round < 300; round++) {
+    size_t len = 0;
+    while (len < sizeof stream - 3000) {
+      size_t n = 1 + gt_test_rand64() % (gt_test_rand64() % 8 == 0 ? GT_FRAME_PAYLOAD_MAX : 60);
+      for (size_t i = 0; i < n; i++)
+        p[i] = gt_test_rand64() % 5 == 0 ? 0 : (uint8_t)gt_test_rand64();
+      int e = gt_frame_encode(p, n, stream + len, sizeof stream - len);
+      unsigned what = (unsigned)(gt_test_rand64() % 8);
+      if (what == 0) /* a flipped bit */
+        stream[len + gt_test_rand64() % (size_t)e] ^= (uint8_t)(1u << (gt_test_rand64() % 8));
+      else if (what == 1) /* cut short */
+        e = (int)(1 + gt_test_rand64() % (size_t)e);
+      else if (what == 2) /* idle fill */
+        stream[len + (size_t)e++] = 0;
+      else if (what == 3) /* junk without a delimiter */
+        for (size_t i = 0; i < 2100 && e < 2900; i++)
+          stream[len + (size_t)e++] = (uint8_t)(gt_test_rand64() | 1);
+      len += (size_t)e;
+    }
+    stream[len++] = 0;
+    size_t have = 0;
+    for (size_t i = 0; i < len; i++) {
+      int a = gt_frame_feed(&d, stream[i]);
+      uint8_t b;
+      int r = gt_frame_rx_byte(&rx, stream[i], &b);
+      if (r == GT_FRAME_BYTE) {
+        got[have++] = b;
+        r = 0;
+      }
+      if (a > 0) {
+        GT_CHECK(r == GT_FRAME_END && rx.n == (uint32_t)a && have == (size_t)a &&
+                     memcmp(got, d.buf, (size_t)a) == 0,
+                 "round %d byte %zu: a good frame of %d bytes, the byte decoder says %d (%u)",
+                 round, i, a, r, (unsigned)rx.n);
+        good++;
+      } else {
+        GT_CHECK(r == a, "round %d byte %zu: %d against %d", round, i, r, a);
+        bad += a < 0;
+      }
+      if (a != 0)
+        have = 0;
+    }
+  }
+  GT_CHECK(d.frames_ok == rx.frames_ok && d.frames_bad == rx.frames_bad, "counters");
+  GT_CHECK(good > 1000 && bad > 300, "the streams had both: %u good, %u bad", good, bad);
+}
+
 int main(void) {
   GT_RUN(test_crc_check_value);
   GT_RUN(test_vectors);
@@ -140,5 +242,7 @@ int main(void) {
   GT_RUN(test_round_trip_random);
   GT_RUN(test_corruption_detected);
   GT_RUN(test_resync_after_garbage);
+  GT_RUN(test_encode_through_small_buffer);
+  GT_RUN(test_rx_agrees_with_feed);
   GT_TEST_EXIT();
 }

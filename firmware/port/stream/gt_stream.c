@@ -40,8 +40,8 @@
 #define ENTRY_HEADER 8u /* len u16, cls u8, in_res u8, chain u32 */
 /* The longest frame on the backplane: a packet frame carrying the largest
  * set-up record (host-line frames are far shorter: the backplane cuts
- * host-line bytes into chunks of GT_HOST_CHUNK_MAX). Sizing the buffers
- * to it rather than GT_FRAME_PAYLOAD_MAX leaves 1.5 KB more for the scene. */
+ * host-line bytes into chunks of GT_HOST_CHUNK_MAX). No buffer holds such
+ * a frame whole: it is decoded into its inbox and encoded out in pieces. */
 #define STREAM_FRAME_MAX (GT_FK_PACKET_HEADER + GT_RECORD_MAX)
 /* The longest host message the node takes: the largest set-up record and its type byte, with room
  * to spare. */
@@ -69,9 +69,19 @@ struct gt_port {
   uint32_t node_ram, mailbox_bytes;
   uint8_t max_depth;
   uint8_t changed;
-  uint8_t rxbuf[GT_FRAME_ENCODED_MAX(STREAM_FRAME_MAX)];
-  uint8_t txbuf[GT_FRAME_ENCODED_MAX(STREAM_FRAME_MAX)];
-  gt_frame_decoder dec;
+  /* The frame being received is decoded byte by byte into where it
+   * belongs: its header here, a packet's bytes straight into the free end
+   * of its link's inbox (kept only if the frame turns out good), host-line
+   * bytes into host_chunk. No frame buffer: 1.3 KB of the 128 KB saved. */
+  gt_frame_rx rx;
+  uint8_t rx_head[GT_FK_PACKET_HEADER];
+  uint8_t *rx_body;         /* where the body goes (0: nowhere, the frame is bad) */
+  inbox *rx_inbox;          /* the inbox rx_body points into, if it does */
+  uint32_t rx_room, rx_len; /* room at rx_body; body bytes received */
+  uint8_t host_chunk[GT_HOST_CHUNK_MAX];
+  /* Frames go out through this buffer in pieces (gt_frame_encode_through):
+   * a set-up record's 1.5 KB frame needs no buffer of its size. */
+  uint8_t txbuf[GT_FRAME_THROUGH_MIN + 64u];
   uint32_t bad_frames;
 };
 
@@ -86,12 +96,20 @@ static void copy(uint8_t *d, const uint8_t *s, uint32_t n) {
     *d++ = *s++;
 }
 
+static void write_piece(void *ctx, const uint8_t *bytes, size_t n) {
+  int *ok = ctx;
+  if (gt_plat_write(bytes, (unsigned long)n) != (long)n)
+    *ok = 0;
+}
+
 /* A frame of head || body (either may be empty). */
 static int send_frame2(const uint8_t *head, uint32_t hn, const uint8_t *body, uint32_t bn) {
-  int len = gt_frame_encode2(head, hn, body, bn, port.txbuf, sizeof port.txbuf);
+  int ok = 1;
+  int len =
+      gt_frame_encode_through(head, hn, body, bn, port.txbuf, sizeof port.txbuf, write_piece, &ok);
   if (len < 0)
     return len;
-  return gt_plat_write(port.txbuf, (unsigned long)len) == len ? GT_OK : GT_EINVAL;
+  return ok ? GT_OK : GT_EINVAL;
 }
 
 /* Entry i of an inbox: returns its offset. */
@@ -142,7 +160,12 @@ void gt_port_rx_remove(gt_port *p, int link, unsigned i) {
   f[2] = b->bytes[off + 2];
   f[3] = b->bytes[off + 3];
   gt_put_u16(f + 4, gt_get_u16(b->bytes + off));
-  copy(b->bytes + off, b->bytes + off + size, b->used - off - size);
+  /* a packet arriving into this inbox sits above the entries: it moves down with them */
+  uint32_t arriving =
+      p->rx_inbox == b ? ENTRY_HEADER + (p->rx_len < p->rx_room ? p->rx_len : p->rx_room) : 0;
+  copy(b->bytes + off, b->bytes + off + size, b->used + arriving - off - size);
+  if (arriving)
+    p->rx_body -= size;
   b->used -= size;
   b->count--;
   b->at_i = (uint32_t)-1; /* the entries after it moved */
@@ -228,42 +251,65 @@ static void host_line_write(void *ctx, const uint8_t *bytes, size_t n) {
   send_frame2(f, 2, bytes, (uint32_t)n);
 }
 
-/* A whole frame from the backplane. Anything malformed is counted and
- * dropped: the backplane checks the same rules, so this means corruption. */
-static void handle_frame(const uint8_t *f, int n) {
-  if (n < 2) {
-    port.bad_frames++;
-    return;
-  }
-  unsigned chan = f[0], kind = f[1];
-  if (chan == GT_CHAN_HOST && kind == GT_FK_HOST_BYTES) {
-    gt_hl_feed(&port.hl, f + 2, (uint32_t)(n - 2), gt_plat_now_ms());
-    port.changed |= GT_PORT_ARRIVED;
-    return;
-  }
-  if (chan >= GT_LINKS || !((port.link_mask >> chan) & 1u)) {
-    port.bad_frames++;
-    return;
-  }
-  if (kind == GT_FK_PACKET && n > (int)GT_FK_PACKET_HEADER) {
-    inbox *b = &port.in[chan];
-    uint32_t len = (uint32_t)n - GT_FK_PACKET_HEADER;
-    if (b->used + ENTRY_HEADER + len > INBOX_BYTES) {
-      port.bad_frames++;
-      return;
+/* Byte i of the frame being received (i = port.rx.n - 1). Bytes 0 and 1
+ * (channel and kind) say where the body goes; anything that cannot be
+ * right leaves rx_body 0, and the frame is counted bad at its end. */
+static void frame_byte(uint32_t i, uint8_t byte) {
+  if (i < GT_FK_PACKET_HEADER)
+    port.rx_head[i] = byte;
+  if (i == 1) {
+    unsigned chan = port.rx_head[0], kind = byte;
+    port.rx_body = 0;
+    port.rx_inbox = 0;
+    port.rx_len = 0;
+    if (chan == GT_CHAN_HOST && kind == GT_FK_HOST_BYTES) {
+      port.rx_body = port.host_chunk;
+      port.rx_room = sizeof port.host_chunk;
+    } else if (chan < GT_LINKS && ((port.link_mask >> chan) & 1u) && kind == GT_FK_PACKET) {
+      inbox *b = &port.in[chan];
+      if (b->used + ENTRY_HEADER < INBOX_BYTES) {
+        port.rx_inbox = b;
+        port.rx_body = b->bytes + b->used + ENTRY_HEADER;
+        port.rx_room = INBOX_BYTES - b->used - ENTRY_HEADER;
+      }
     }
-    uint8_t *e = b->bytes + b->used;
+  }
+  uint32_t body_at = port.rx_inbox ? GT_FK_PACKET_HEADER : 2u;
+  if (i >= body_at && port.rx_body) {
+    if (port.rx_len < port.rx_room)
+      port.rx_body[port.rx_len] = byte;
+    port.rx_len++; /* past the room: refused at the end */
+  }
+}
+
+/* A whole good frame from the backplane, its header in rx_head and its
+ * body in place. Anything malformed is counted and dropped: the backplane
+ * checks the same rules, so this means corruption. */
+static void frame_end(uint32_t n) {
+  const uint8_t *h = port.rx_head;
+  inbox *b = port.rx_inbox;
+  uint8_t *body = port.rx_body;
+  uint32_t len = port.rx_len;
+  port.rx_inbox = 0;
+  port.rx_body = 0;
+  port.rx_len = 0;
+  unsigned chan = h[0], kind = h[1];
+  if (n >= 2 && body == port.host_chunk && len <= sizeof port.host_chunk) {
+    gt_hl_feed(&port.hl, body, len, gt_plat_now_ms());
+    port.changed |= GT_PORT_ARRIVED;
+  } else if (b && n > GT_FK_PACKET_HEADER && len <= port.rx_room) {
+    uint8_t *e = body - ENTRY_HEADER;
     gt_put_u16(e, (uint16_t)len);
-    e[2] = f[2];
-    e[3] = f[3];
-    copy(e + 4, f + 4, 4);
-    copy(e + ENTRY_HEADER, f + GT_FK_PACKET_HEADER, len);
+    e[2] = h[2];
+    e[3] = h[3];
+    copy(e + 4, h + 4, 4);
     b->used += ENTRY_HEADER + len;
     b->count++;
     port.changed |= GT_PORT_ARRIVED;
-  } else if (kind == GT_FK_RELEASE && n == 6) {
+  } else if (n == 6 && chan < GT_LINKS && ((port.link_mask >> chan) & 1u) &&
+             kind == GT_FK_RELEASE) {
     /* a release of room that is not in use is corruption too */
-    if (gt_mb_release(&port.out[chan], f[2], gt_get_u16(f + 4), f[3]) != GT_OK) {
+    if (gt_mb_release(&port.out[chan], h[2], gt_get_u16(h + 4), h[3]) != GT_OK) {
       port.bad_frames++;
       return;
     }
@@ -283,11 +329,18 @@ static int pump(long timeout_ms) {
     if (got <= 0)
       return -1;
     for (long i = 0; i < got; i++) {
-      int n = gt_frame_feed(&port.dec, buf[i]);
-      if (n > 0)
-        handle_frame(port.dec.buf, n);
-      else if (n < 0)
+      uint8_t byte;
+      int ev = gt_frame_rx_byte(&port.rx, buf[i], &byte);
+      if (ev == GT_FRAME_BYTE) {
+        frame_byte(port.rx.n - 1u, byte);
+      } else if (ev == GT_FRAME_END) {
+        frame_end(port.rx.n);
+      } else if (ev < 0) {
+        port.rx_inbox = 0; /* what arrived of it is left where it lies, unused */
+        port.rx_body = 0;
+        port.rx_len = 0;
         port.bad_frames++;
+      }
     }
     r = gt_plat_poll_input(0);
   }
@@ -321,7 +374,7 @@ int main(int argc, char **argv) {
     dpram[l].at_i = (uint32_t)-1; /* nothing remembered yet */
   gt_hl_init(&port.hl, GT_HL_RESPONDER, port.host_msg, sizeof port.host_msg, port.host_out,
              sizeof port.host_out, HOST_RTO_MS, host_line_write, 0);
-  gt_frame_decoder_init(&port.dec, port.rxbuf, sizeof port.rxbuf);
+  gt_frame_rx_init(&port.rx);
   for (int l = 0; l < GT_LINKS; l++)
     if (gt_mb_init(&port.out[l], mailbox, gt_node_class_count(depth), 0,
                    GT_RAY_BYTES + GT_MAILBOX_SLOT_HEADER) != GT_OK)
