@@ -4,7 +4,9 @@
  * byte picks (the host link's, the largest, or a small one that overflows)
  * is fed the rest. Every payload it accepts must be a sane length, and
  * must come back unchanged from gt_frame_encode (and gt_frame_encode2 with
- * any split) through a fresh decoder, in exactly one frame.
+ * any split) through a fresh decoder, in exactly one frame. With the
+ * full buffer, the byte-by-byte decoder (gt_frame_rx_byte) must agree with
+ * it on every byte: the same frames, the same payloads, the same refusals.
  */
 #include <string.h>
 #include "fuzz_util.h"
@@ -51,10 +53,27 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   gt_frame_decoder d;
   gt_frame_decoder_init(&d, decbuf, cap);
   uint32_t good = 0, bad = 0;
-  static uint8_t payload[FULL_CAP];
+  static uint8_t payload[FULL_CAP], streamed[GT_FRAME_PAYLOAD_MAX];
+  gt_frame_rx rx;
+  gt_frame_rx_init(&rx);
+  size_t nstreamed = 0;
   for (size_t i = 0; i < in.n; i++) {
     int r = gt_frame_feed(&d, in.p[i]);
     FUZZ_CHECK(d.len <= d.cap);
+    if (cap == FULL_CAP) {
+      uint8_t b;
+      int e = gt_frame_rx_byte(&rx, in.p[i], &b);
+      if (e == GT_FRAME_BYTE) {
+        FUZZ_CHECK(nstreamed < sizeof streamed && rx.n == nstreamed + 1);
+        streamed[nstreamed++] = b;
+        e = 0;
+      }
+      FUZZ_CHECK(r > 0 ? e == GT_FRAME_END && rx.n == (uint32_t)r && nstreamed == (size_t)r &&
+                             memcmp(streamed, d.buf, (size_t)r) == 0
+                       : e == r);
+      if (r != 0)
+        nstreamed = 0;
+    }
     if (r == 0)
       continue;
     if (r < 0) {
@@ -72,5 +91,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     round_trip(payload, (size_t)r, (size_t)r * sel / 255u);
   }
   FUZZ_CHECK(d.frames_ok == good && d.frames_bad == bad);
+  FUZZ_CHECK(cap != FULL_CAP || (rx.frames_ok == good && rx.frames_bad == bad));
   return 0;
 }
