@@ -627,8 +627,10 @@ IDENTIFY_FLAG_NO_SMOOTH = 8
 IDENTIFY_FLAG_NO_SAMPLES = 16  # built without GT_OPT_SAMPLES (docs/sampling.md)
 IDENTIFY_FLAG_NO_DOF = 32  # built without GT_OPT_DOF: refuses a camera with a lens
 IDENTIFY_FLAG_NO_FOG = 64  # built without GT_OPT_FOG: refuses a fog record
+IDENTIFY_FLAG_NO_MOTION = 128  # built without GT_OPT_MOTION: refuses a MOTION record
 IDENTIFY_FLAGS_LACKS = (IDENTIFY_FLAG_NO_OCTREE | IDENTIFY_FLAG_NO_CONES | IDENTIFY_FLAG_NO_SMOOTH
-                        | IDENTIFY_FLAG_NO_SAMPLES | IDENTIFY_FLAG_NO_DOF | IDENTIFY_FLAG_NO_FOG)
+                        | IDENTIFY_FLAG_NO_SAMPLES | IDENTIFY_FLAG_NO_DOF | IDENTIFY_FLAG_NO_FOG
+                        | IDENTIFY_FLAG_NO_MOTION)
 IDENTIFY_FLAGS_ALL = IDENTIFY_FLAG_CONFIGURED | IDENTIFY_FLAGS_LACKS
 
 STATUS_FLAG_OVERFLOW = 1
@@ -706,10 +708,13 @@ class Config:
     ambient: int  # Q1.15
     background: tuple[int, int, int]  # Q1.15
     mailbox: int  # bytes, 1..65536; 65536 travels as 0
-    flags: int = 0  # bit 0 CONFIG_FLAG_NO_ACCEL: no octree, test every surface
+    flags: int = 0  # bit 0 CONFIG_FLAG_NO_ACCEL: no octree, test every surface;
+    # bit 1 CONFIG_FLAG_MOTION: the scene moves (MOTION records follow)
 
 
 CONFIG_FLAG_NO_ACCEL = 1
+CONFIG_FLAG_MOTION = 2
+CONFIG_FLAGS_ALL = CONFIG_FLAG_NO_ACCEL | CONFIG_FLAG_MOTION
 _CONFIG = struct.Struct(">BH3B3BHHBBHH3HHB")
 assert _CONFIG.size == CONFIG_MSG_BYTES
 
@@ -720,7 +725,7 @@ def _config_ok(c: Config) -> bool:
             and 1 <= c.max_depth <= 15 and 0 <= c.nlights <= 16
             and 1 <= c.nmaterials <= 256
             and c.dims[0] <= c.width and c.dims[1] <= c.height
-            and 1 <= c.mailbox <= MAILBOX_MAX and not c.flags & ~CONFIG_FLAG_NO_ACCEL)
+            and 1 <= c.mailbox <= MAILBOX_MAX and not c.flags & ~CONFIG_FLAGS_ALL)
 
 
 def encode_config(c: Config) -> bytes:
@@ -766,12 +771,19 @@ def _record_of(m: bytes, mtype: int) -> bytes:
     return rec
 
 
-def encode_material(rec: gtwire.MaterialRec) -> bytes:
+def encode_material(rec) -> bytes:
+    """MATERIAL around a material record, or a material slot's motion (a
+    MotionRec, sent after the materials: docs/sampling.md, "Motion blur")."""
+    if isinstance(rec, gtwire.MotionRec):
+        return bytes([H_MATERIAL]) + gtwire.motion_encode(rec)
     return bytes([H_MATERIAL]) + gtwire.material_encode(rec)
 
 
-def decode_material(m: bytes) -> gtwire.MaterialRec:
-    return gtwire.material_decode(_record_of(m, H_MATERIAL))
+def decode_material(m: bytes):
+    rec = _record_of(m, H_MATERIAL)
+    if rec and rec[0] & 0x3F == gtwire.SETUP_MOTION:
+        return gtwire.motion_decode(rec)
+    return gtwire.material_decode(rec)
 
 
 def encode_light(rec: gtwire.LightRec) -> bytes:

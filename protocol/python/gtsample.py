@@ -76,6 +76,29 @@ def lens_point(px: int, py: int, s: int, k: int) -> tuple[int, int]:
     return 0, 0
 
 
+# Franklin's 8 x 8 magic square (Cook, "Stochastic sampling", figure 7), row by row
+FRANKLIN = (52, 61, 4, 13, 20, 29, 36, 45,
+            14, 3, 62, 51, 46, 35, 30, 19,
+            53, 60, 5, 12, 21, 28, 37, 44,
+            11, 6, 59, 54, 43, 38, 27, 22,
+            55, 58, 7, 10, 23, 26, 39, 42,
+            9, 8, 57, 56, 41, 40, 25, 24,
+            50, 63, 2, 15, 18, 31, 34, 47,
+            16, 1, 64, 49, 48, 33, 32, 17)
+
+
+def square_index(s: int, k: int) -> int:
+    """gt_square_index: the square's column (row) for subpixel coordinate s."""
+    p = s // k
+    return (p + (s - p * k) * 8 // k) & 7
+
+
+def motion_time(sx: int, sy: int, k: int) -> int:
+    """gt_motion_time: the ray's instant of the shutter, Q16 in [0, 65536)."""
+    m = FRANKLIN[square_index(sy, k) * 8 + square_index(sx, k)]
+    return (m - 1) << 10 | (rng(sx, sy, 0, 1, RNG_TIME) & 1023)
+
+
 def subpixel(px: int, py: int, s: int, k: int) -> tuple[int, int]:
     """The pixel fields of sample s of pixel (px, py) in a sampled frame."""
     return px * k + s % k, py * k + s // k

@@ -41,6 +41,7 @@ SETUP_CONE = 6
 SETUP_PATCH = 7
 SETUP_LENS_CAMERA = 8  # a camera with a thin lens: 61 bytes
 SETUP_FOG = 9  # Perlin's fog or layered mist: 25 bytes
+SETUP_MOTION = 12  # a material slot's motion over the shutter: 14 bytes
 
 RAY_PACKET_BYTES = 20
 RETURN_PACKET_BYTES = 10
@@ -53,6 +54,8 @@ LENS_RADIUS_MAX = 1 << 24  # array units
 LENS_SLOPE_MAX = 1 << 30
 FOG_REC_BYTES = 25
 FOG_THICKNESS_MAX = 1 << 17  # array units
+MOTION_REC_BYTES = 14
+MOTION_MAX = 65535  # array units
 CONE_REC_BYTES = 21
 PATCH_REC_BYTES = 51
 PATCH_VERTS = 3
@@ -193,6 +196,14 @@ class FogRec:
     base: int = 0  # s32 array units of height (a layer's)
     thickness: int = 0  # 0: constant fog; else 1..2^17 array units
     up: Vec3 = (0, 0, 0)  # Q1.14 (a layer's; carried and not used for constant fog)
+
+
+@dataclass(frozen=True)
+class MotionRec:
+    # motion blur (docs/sampling.md, "Motion blur"), sent in a MATERIAL host
+    # message: material slot `material` moves by d over the shutter
+    material: int  # u8
+    d: Vec3  # array units, each |d| <= 65535
 
 
 # ---- field checks (encoders apply the decoders' rules on the way out) ----
@@ -517,6 +528,20 @@ def fog_decode(buf: bytes) -> FogRec:
     _int("base", v[4], -(1 << 30) + 1, (1 << 30) - 1)
     _fog_fields_ok(v[3], v[5], v[6:9])
     return FogRec(color=v[0:3], density=v[3], base=v[4], thickness=v[5], up=v[6:9])
+
+
+def motion_encode(m: MotionRec) -> bytes:
+    d = _vec3("d", m.d, -MOTION_MAX, MOTION_MAX)
+    return bytes((_setup_header(SETUP_MOTION), _int("material", m.material, 0, 255))) + \
+        struct.pack(">3i", *d)
+
+
+def motion_decode(buf: bytes) -> MotionRec:
+    buf = bytes(buf)
+    _fixed_len(buf, MOTION_REC_BYTES, "motion record")
+    _check_setup_header(buf, SETUP_MOTION, "motion")
+    d = struct.unpack_from(">3i", buf, 2)
+    return MotionRec(material=buf[1], d=_vec3("d", d, -MOTION_MAX, MOTION_MAX))
 
 
 def _cone_fields_ok(base: Vec3, base_radius: int, apex: Vec3, apex_radius: int) -> None:

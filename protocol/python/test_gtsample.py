@@ -17,7 +17,8 @@ import gtsample as gs
 from gtvectors import read_vectors, split_line, split_values
 
 VEC = Path(__file__).resolve().parent.parent / "vectors" / "sample.hex"
-RECORDS = ("rng", "offset", "subpixel", "term", "reflect", "q12", "sampling", "sums", "lens")
+RECORDS = ("rng", "offset", "subpixel", "term", "reflect", "q12", "sampling", "sums", "lens",
+           "time", "square")
 
 
 def _parse(lineno, line):
@@ -46,6 +47,10 @@ def test_vector(v):
         assert gs.sample_offset(one["sampler"], one["i"], one["k"], one["r"]) == one["value"]
     elif rec == "lens":
         assert gs.lens_point(one["px"], one["py"], one["s"], one["k"]) == (one["x"], one["y"])
+    elif rec == "time":
+        assert gs.motion_time(one["sx"], one["sy"], one["k"]) == one["value"]
+    elif rec == "square":
+        assert gs.FRANKLIN[one["y"] * 8 + one["x"]] == one["value"]
     elif rec == "subpixel":
         assert gs.subpixel(one["px"], one["py"], one["s"], one["k"]) == (one["sx"], one["sy"])
         assert gs.from_subpixel(one["sx"], one["sy"], one["k"]) == (one["px"], one["py"], one["s"])
@@ -129,6 +134,61 @@ def test_lens_points_in_disc_and_uniform():
             sy += y
     assert abs(inner / n - 0.25) < 0.04
     assert abs(sx / n) < 3000 and abs(sy / n) < 3000
+
+
+def test_franklin_square_is_magic():
+    # Cook's figure 7: 1..64 once each, every row and column summing to 260,
+    # and every half row and half column to 130
+    sq = [gs.FRANKLIN[8 * y:8 * y + 8] for y in range(8)]
+    assert sorted(gs.FRANKLIN) == list(range(1, 65))
+    for i in range(8):
+        row, col = sq[i], [sq[y][i] for y in range(8)]
+        assert sum(row) == sum(col) == 260
+        assert sum(row[:4]) == sum(row[4:]) == sum(col[:4]) == sum(col[4:]) == 130
+
+
+def _times(k, px, py):
+    return [gs.motion_time(px * k + i, py * k + j, k) for j in range(k) for i in range(k)]
+
+
+def test_motion_time_in_its_stratum():
+    # t in [0, 1), in the stratum [(M - 1)/64, M/64) of its cell's M, and the
+    # jitter (the low 10 bits) uniform: about a quarter in each quarter
+    rnd = random.Random(11)
+    quarters = [0] * 4
+    for _ in range(20000):
+        k = rnd.choice((1, 2, 3, 4, 5, 8, 16, 32))
+        sx, sy = rnd.randrange(4096), rnd.randrange(4096)
+        t = gs.motion_time(sx, sy, k)
+        m = gs.FRANKLIN[gs.square_index(sy, k) * 8 + gs.square_index(sx, k)]
+        assert 0 <= t < 65536 and (m - 1) * 1024 <= t < m * 1024
+        quarters[(t & 1023) >> 8] += 1
+    assert all(abs(q / 20000 - 0.25) < 0.02 for q in quarters)
+
+
+def test_motion_times_cover_the_shutter():
+    # one sample per pixel: every 8 x 8 block of pixels takes all 64 strata
+    for bx, by in ((0, 0), (3, 5), (511, 200)):
+        cells = {gs.motion_time(8 * bx + x, 8 * by + y, 1) >> 10 for y in range(8) for x in range(8)}
+        assert cells == set(range(64))
+    # 16 samples: each pixel's 16 instants fall 4 in each quarter of the
+    # shutter (the square's index strided by 2: Franklin's 4 x 4 quarters
+    # would hold both ends of the shutter or its middle only)
+    for px, py in ((0, 0), (1, 0), (0, 1), (7, 3), (100, 201)):
+        q = [0] * 4
+        for t in _times(4, px, py):
+            q[t >> 14] += 1
+        assert q == [4, 4, 4, 4], (px, py, q)
+    # 64 samples: each pixel all 64 strata; 256: each four times
+    assert {t >> 10 for t in _times(8, 5, 9)} == set(range(64))
+    c = [0] * 64
+    for t in _times(16, 2, 3):
+        c[t >> 10] += 1
+    assert c == [4] * 64
+    # the quarter of the square a pixel would get from (s mod 8) alone: not
+    # spread, which is why the index is strided
+    corner = [gs.FRANKLIN[8 * y + x] for y in range(4) for x in range(4)]
+    assert not any(17 <= m <= 48 for m in corner)
 
 
 def test_lens_strata_cover_the_square():

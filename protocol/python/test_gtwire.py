@@ -42,6 +42,7 @@ RECORDS = (
     "cone",
     "patch",
     "fog",
+    "motion",
 )
 ERRORS = ("EINVAL", "ESHORT")
 
@@ -182,6 +183,8 @@ def expected(v: Vector):
             lens_radius=f.maybe("lens_radius", 0),
             lens_slope=f.maybe("lens_slope", 0),
         )
+    elif v.rec == "motion":
+        rec = gw.MotionRec(material=f.one("material"), d=f.three("d"))
     elif v.rec == "fog":
         rec = gw.FogRec(
             color=f.three("color"),
@@ -210,6 +213,7 @@ def decode(rec: str, data: bytes, maxverts: int = gw.POLY_MAX_VERTS):
         "cone": gw.cone_decode,
         "patch": gw.patch_decode,
         "fog": gw.fog_decode,
+        "motion": gw.motion_decode,
     }[rec](data)
 
 
@@ -222,6 +226,7 @@ ENCODERS = {
     gw.LightRec: gw.light_encode,
     gw.CameraRec: gw.camera_encode,
     gw.FogRec: gw.fog_encode,
+    gw.MotionRec: gw.motion_encode,
     gw.ConeRec: gw.cone_encode,
     gw.PatchRec: gw.patch_encode,
 }
@@ -423,6 +428,7 @@ SETUP_DECODERS = {
     gw.SETUP_PATCH: gw.patch_decode,
     gw.SETUP_LENS_CAMERA: gw.camera_decode,
     gw.SETUP_FOG: gw.fog_decode,
+    gw.SETUP_MOTION: gw.motion_decode,
 }
 
 

@@ -2519,6 +2519,153 @@ static void test_fog(void) {
 }
 #endif
 
+#if GT_OPT_MOTION
+/* A ray from anywhere aimed near point c moved by d (a polygon's centroid
+ * where it is at the ray's instant). */
+static void rand_ray_at(gt_ray *r, const double c[3], const gt_pos d[3]) {
+  gt_coord o[3];
+  gt_dirc dir[3];
+  double v[3];
+  rand_origin(o);
+  for (int a = 0; a < 3; a++)
+    v[a] = c[a] + d[a] + gt_test_uniform(-2000, 2000) - o[a];
+  if (len3d(v) < 1)
+    v[0] += 1;
+  unit3d(v);
+  dir_round(v, dir);
+  if (!dir[0] && !dir[1] && !dir[2])
+    dir[2] = 1;
+  ray_init(r, o, dir);
+}
+
+/* Motion blur (gt_surface_at; docs/sampling.md, "Motion blur"): a moving
+ * sphere, polygon or cone at instant t is the surface moved by
+ * k_motion_step(t, D) on each axis, between its two ends; its box
+ * (gt_surface_bounds) holds every place it takes; and a ray against it
+ * gives the answer of the ray with its origin moved back against the
+ * surface at rest, the same hit and the same t (for the rays whose moved
+ * origin and hit points stay in the cube, as in a scene). But for one
+ * thing: Berlin's fan test halves coordinates (gt_contain.h), so where a
+ * polygon moves an odd number of units along an axis of its projection a
+ * point within half a unit of an edge may fall the other way: the same t,
+ * a rare other answer (counted; exact for even displacements). */
+static void test_motion(void) {
+  long cases = 0, compared = 0, hits = 0, bad_move = 0, bad_box = 0, bad_hit = 0, odd = 0,
+       odd_other = 0;
+  char why[400] = "";
+  for (long i = 0; i < 300000; i++) {
+    gt_surface rest, moving, at;
+    test_poly P;
+    gt_coord verts[8][3], end[1][3], vbuf[8][3];
+    unsigned kind = (unsigned)rnd(3);
+    if (kind == 0) {
+      rand_sphere(&rest);
+    } else if (kind == 1) {
+      rand_poly(&P);
+      rest = P.s;
+      memcpy(verts, P.v, sizeof P.v);
+      rest.verts = verts;
+    } else {
+      rand_cone(&rest);
+    }
+    gt_pos mn[3], mx[3], D[3];
+    gt_surface_bounds(&rest, mn, mx);
+    const gt_coord *ref = gt_surface_ref_point(&rest);
+    for (int a = 0; a < 3; a++) { /* the ends inside the cube */
+      int32_t lo = -mn[a] > -65535 ? -mn[a] : -65535, hi = 65535 - mx[a];
+      D[a] = lo > hi ? 0 : rnd(4) == 0 ? 0 : rnd_range(lo, hi);
+    }
+    moving = rest;
+    moving.flags |= GT_SURF_MOVING;
+    gt_coord *slot = kind == 1 ? verts[rest.nverts] : end[0];
+    if (kind != 1)
+      moving.verts = end;
+    for (int a = 0; a < 3; a++)
+      slot[a] = (gt_coord)(ref[a] + D[a]);
+    unsigned t = rnd(8) == 0 ? (rnd(2) ? 0u : 65535u) : rnd(65536);
+    gt_surface_at(&moving, t, &at, vbuf);
+    cases++;
+    gt_pos d[3], bmn[3], bmx[3], amn[3], amx[3];
+    for (int a = 0; a < 3; a++) /* t |D| / 2^16 toward 0 */
+      d[a] = D[a] < 0 ? -(gt_pos)(((uint32_t)t * (uint32_t)-D[a]) >> 16)
+                      : (gt_pos)(((uint32_t)t * (uint32_t)D[a]) >> 16);
+    int ok = at.flags == rest.flags && at.id == rest.id && at.radius == rest.radius;
+    for (int a = 0; a < 3; a++) {
+      ok &= (gt_pos)gt_surface_ref_point(&at)[a] == ref[a] + d[a];
+      if (kind == 2)
+        ok &= (gt_pos)gt_cone_apex(&at, a) == (gt_pos)gt_cone_apex(&rest, a) + d[a];
+      else if (kind == 1)
+        ok &= at.normal[a] == rest.normal[a];
+    }
+    if (kind == 1) {
+      int64_t off = rest.offset;
+      for (int a = 0; a < 3; a++)
+        off += (int64_t)rest.normal[a] * d[a];
+      ok &= at.offset == off;
+      for (unsigned k = 0; k < rest.nverts; k++)
+        for (int a = 0; a < 3; a++)
+          ok &= (gt_pos)at.verts[k][a] == (gt_pos)rest.verts[k][a] + d[a];
+    }
+    if (!ok && !bad_move++)
+      snprintf(why, sizeof why, "kind %u moved wrongly at t %u by (%ld, %ld, %ld)", kind, t,
+               (long)d[0], (long)d[1], (long)d[2]);
+    gt_surface_bounds(&moving, bmn, bmx);
+    gt_surface_bounds(&at, amn, amx);
+    for (int a = 0; a < 3; a++)
+      if ((amn[a] < bmn[a] || amx[a] > bmx[a]) && !bad_box++)
+        snprintf(why, sizeof why, "kind %u at t %u outside its swept box on axis %d", kind, t, a);
+    gt_ray r, back;
+    if (kind == 0)
+      sphere_ray(&at, &r);
+    else if (kind == 2)
+      cone_ray(&at, &r);
+    else
+      rand_ray_at(&r, P.c, d);
+    back = r;
+    int in = 1;
+    for (int a = 0; a < 3; a++) {
+      gt_pos o = (gt_pos)r.origin[a] - d[a];
+      in &= o >= 0 && o <= 65535;
+      back.origin[a] = (gt_coord)o;
+    }
+    if (!in)
+      continue;
+    gt_tval t1 = 0, t2 = 0;
+    int h1 = gt_hit_surface(&r, &at, GT_T_EPS, &t1),
+        h2 = gt_hit_surface(&back, &rest, GT_T_EPS, &t2);
+    if (h1) {
+      gt_pos p[3];
+      gt_point_at(&r, t1, p);
+      for (int a = 0; a < 3; a++)
+        in &= p[a] >= 0 && p[a] <= 65535 && p[a] - d[a] >= 0 && p[a] - d[a] <= 65535;
+      if (!in)
+        continue;
+    }
+    compared++;
+    hits += h1;
+    if (kind == 1 && ((d[rest.axis_u] | d[rest.axis_v]) & 1)) { /* the halving's edge case */
+      odd++;
+      if (h1 != h2 && t1 == t2) {
+        odd_other++;
+        continue;
+      }
+    }
+    if ((h1 != h2 || (h1 && t1 != t2)) && !bad_hit++)
+      snprintf(why, sizeof why, "kind %u: moved %d t %ld, origin moved back %d t %ld", kind, h1,
+               (long)t1, h2, (long)t2);
+  }
+  printf("  motion: %ld moved surfaces, %ld rays compared with the origin moved back (%ld hits); "
+         "%ld of %ld rays at polygons moved an odd number of units answered otherwise\n",
+         cases, compared, hits, odd_other, odd);
+  GT_CHECK(bad_move == 0 && bad_box == 0 && bad_hit == 0,
+           "%ld moved wrongly, %ld outside the swept box, %ld other answers: %s", bad_move, bad_box,
+           bad_hit, why);
+  GT_CHECK(compared > cases / 2 && hits > compared / 10, "%ld compared, %ld hits", compared, hits);
+  GT_CHECK(odd > 10000 && odd_other * 1000 < odd, "%ld of %ld odd moves answered otherwise",
+           odd_other, odd);
+}
+#endif
+
 int main(void) {
   GT_RUN(test_point_at);
   GT_RUN(test_cell_lo_of);
@@ -2541,6 +2688,9 @@ int main(void) {
   GT_RUN(test_polygon_t_range);
 #if GT_BOX_FAST
   GT_RUN(test_box_overlap_forms);
+#endif
+#if GT_OPT_MOTION
+  GT_RUN(test_motion);
 #endif
 #if GT_OPT_FOG && !GT_REFERENCE
   GT_RUN(test_fog);

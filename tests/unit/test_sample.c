@@ -13,9 +13,22 @@
 
 #define VEC_FILE "protocol/vectors/sample.hex"
 
-static const char *const records[] = {"rng", "offset",   "subpixel", "term", "reflect",
-                                      "q12", "sampling", "sums",     "lens", NULL};
-enum { R_RNG, R_OFFSET, R_SUBPIXEL, R_TERM, R_REFLECT, R_Q12, R_SAMPLING, R_SUMS, R_LENS, R_COUNT };
+static const char *const records[] = {"rng",      "offset", "subpixel", "term", "reflect", "q12",
+                                      "sampling", "sums",   "lens",     "time", "square",  NULL};
+enum {
+  R_RNG,
+  R_OFFSET,
+  R_SUBPIXEL,
+  R_TERM,
+  R_REFLECT,
+  R_Q12,
+  R_SAMPLING,
+  R_SUMS,
+  R_LENS,
+  R_TIME,
+  R_SQUARE,
+  R_COUNT
+};
 static const char *const hex_keys[] = {"hex", NULL};
 static const gt_vec_format format = {records, hex_keys, 512};
 
@@ -111,6 +124,18 @@ static const char *check_vector(gt_vec *v) {
     gt_lens_point((unsigned)px, (unsigned)py, (unsigned)s, (unsigned)k, xy);
     if (xy[0] != take(v, "x") || xy[1] != take(v, "y"))
       return gt_test_fmt("lens point (%ld, %ld)", (long)xy[0], (long)xy[1]);
+    break;
+  }
+  case R_TIME: {
+    long long sx = take(v, "sx"), sy = take(v, "sy"), k = take(v, "k");
+    got = gt_motion_time((unsigned)sx, (unsigned)sy, (unsigned)k);
+    want = take(v, "value");
+    break;
+  }
+  case R_SQUARE: {
+    long long x = take(v, "x"), y = take(v, "y");
+    got = gt_magic_square((unsigned)x, (unsigned)y);
+    want = take(v, "value");
     break;
   }
   case R_SUBPIXEL: {
@@ -253,6 +278,61 @@ static void test_sums_order_free(void) {
   GT_CHECK(a == b && a == c1 + c2, "order changes the sum: %u %u %u", a, b, c1 + c2);
 }
 
+/* Motion blur's instants (docs/sampling.md, "Motion blur"): Franklin's
+ * square is magic; every instant lies in [0, 1) in the stratum of its
+ * cell; with one sample per pixel every 8 x 8 block of pixels takes all 64
+ * strata; with 4 x 4 samples each pixel's instants fall 4 in each quarter
+ * of the shutter; with 8 x 8 each pixel takes all 64. */
+static void test_motion_time(void) {
+  unsigned seen[64] = {0}, quarter[4] = {0};
+  for (unsigned y = 0; y < 8; y++) {
+    unsigned row = 0, col = 0;
+    for (unsigned x = 0; x < 8; x++) {
+      unsigned m = gt_magic_square(x, y);
+      GT_CHECK(m >= 1 && m <= 64, "square (%u, %u) = %u", x, y, m);
+      seen[m - 1]++;
+      row += m;
+      col += gt_magic_square(y, x);
+    }
+    GT_CHECK(row == 260 && col == 260, "row or column %u sums to %u, %u", y, row, col);
+  }
+  for (unsigned m = 0; m < 64; m++)
+    GT_CHECK(seen[m] == 1, "%u appears %u times", m + 1, seen[m]);
+  for (unsigned n = 0; n < 200000; n++) {
+    uint32_t r = gt_rng(n, 7, n, 3, 9);
+    unsigned k = 1u + r % 32u, sx = (r >> 5) & 4095u, sy = (r >> 17) & 4095u;
+    unsigned t = gt_motion_time(sx, sy, k);
+    unsigned m = gt_magic_square(gt_square_index(sx, k), gt_square_index(sy, k));
+    GT_CHECK(t < 65536 && (m - 1) * 1024 <= t && t < m * 1024, "t %u outside stratum %u", t, m);
+    quarter[(t & 1023u) >> 8]++;
+  }
+  for (unsigned q = 0; q < 4; q++) /* the jitter uniform within the stratum */
+    GT_CHECK(quarter[q] > 48000 && quarter[q] < 52000, "jitter quarter %u: %u", q, quarter[q]);
+  for (unsigned b = 0; b < 3; b++) {
+    unsigned mask[2] = {0, 0};
+    for (unsigned y = 0; y < 8; y++)
+      for (unsigned x = 0; x < 8; x++) {
+        unsigned c = gt_motion_time(8 * (37 * b) + x, 8 * (11 * b) + y, 1) >> 10;
+        mask[c / 32] |= 1u << (c % 32);
+      }
+    GT_CHECK(mask[0] == 0xFFFFFFFFu && mask[1] == 0xFFFFFFFFu, "8 x 8 pixels miss a stratum");
+  }
+  for (unsigned p = 0; p < 50; p++) {
+    unsigned px = p * 7u % 1024u, py = p * 13u % 1024u, q[4] = {0, 0, 0, 0}, all[2] = {0, 0};
+    for (unsigned j = 0; j < 4; j++)
+      for (unsigned i = 0; i < 4; i++)
+        q[gt_motion_time(4 * px + i, 4 * py + j, 4) >> 14]++;
+    GT_CHECK(q[0] == 4 && q[1] == 4 && q[2] == 4 && q[3] == 4, "pixel %u: %u %u %u %u", p, q[0],
+             q[1], q[2], q[3]);
+    for (unsigned j = 0; j < 8; j++)
+      for (unsigned i = 0; i < 8; i++) {
+        unsigned c = gt_motion_time(8 * px + i, 8 * py + j, 8) >> 10;
+        all[c / 32] |= 1u << (c % 32);
+      }
+    GT_CHECK(all[0] == 0xFFFFFFFFu && all[1] == 0xFFFFFFFFu, "64 samples miss a stratum");
+  }
+}
+
 /* The encoders refuse what the decoders refuse. */
 static void test_encoders_refuse(void) {
   int16_t w[GT_FILTER_TABLE_MAX];
@@ -295,5 +375,6 @@ int main(void) {
   GT_RUN(test_units);
   GT_RUN(test_sums_order_free);
   GT_RUN(test_encoders_refuse);
+  GT_RUN(test_motion_time);
   GT_TEST_EXIT();
 }

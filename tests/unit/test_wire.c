@@ -37,14 +37,16 @@ enum {
   R_CONE,
   R_PATCH,
   R_FOG,
+  R_MOTION,
   R_COUNT
 };
-static const char *const rec_names[R_COUNT + 1] = {"type",    "ray",      "return", "sphere",
-                                                   "polygon", "material", "light",  "camera",
-                                                   "cone",    "patch",    "fog",    NULL};
+static const char *const rec_names[R_COUNT + 1] = {
+    "type",   "ray",  "return", "sphere", "polygon", "material", "light",
+    "camera", "cone", "patch",  "fog",    "motion",  NULL};
 static const int rec_pkt_type[R_COUNT] = {0,
                                           GT_PKT_RAY,
                                           GT_PKT_RETURN,
+                                          GT_PKT_SETUP,
                                           GT_PKT_SETUP,
                                           GT_PKT_SETUP,
                                           GT_PKT_SETUP,
@@ -65,6 +67,7 @@ typedef union {
   gt_cone_rec cone;
   gt_patch_rec patch;
   gt_fog_rec fog;
+  gt_motion_rec motion;
 } any_rec;
 
 static const char *err_name(int rc) {
@@ -110,6 +113,8 @@ static int decode_exact(int kind, const uint8_t *b, size_t n, any_rec *r, unsign
     return gt_patch_decode(b, n, &r->patch);
   case R_FOG:
     return gt_fog_decode(b, n, &r->fog);
+  case R_MOTION:
+    return gt_motion_decode(b, n, &r->motion);
   default:
     return gt_wire_packet_type(b, n);
   }
@@ -149,6 +154,8 @@ static int encode_exact(int kind, const any_rec *r, uint8_t *out, size_t cap) {
     return gt_patch_encode(&r->patch, out, cap);
   case R_FOG:
     return gt_fog_encode(&r->fog, out, cap);
+  case R_MOTION:
+    return gt_motion_encode(&r->motion, out, cap);
   default:
     return GT_EINVAL;
   }
@@ -228,6 +235,8 @@ static int rec_equal(int kind, const any_rec *a, const any_rec *b) {
     return same3_u16(a->fog.color, b->fog.color) && a->fog.density == b->fog.density &&
            a->fog.base == b->fog.base && a->fog.thickness == b->fog.thickness &&
            same3_s16(a->fog.up, b->fog.up);
+  case R_MOTION:
+    return a->motion.material == b->motion.material && same3_s32(a->motion.d, b->motion.d);
   default:
     return 0;
   }
@@ -422,6 +431,10 @@ static const char *fields_to_rec(vec_t *v, any_rec *r, uint16_t (*verts)[3]) {
     GET1(r->fog.base, "base", S32);
     GET1(r->fog.thickness, "thickness", 0, 0xFFFFFFFFLL);
     GET3(r->fog.up, "up", S16);
+    break;
+  case R_MOTION:
+    GET1(r->motion.material, "material", U8);
+    GET3(r->motion.d, "d", S32);
     break;
   default:
     return gt_test_fmt("this record kind has no fields");
@@ -745,6 +758,11 @@ static void rnd_rec(int kind, any_rec *r, uint16_t (*verts)[3]) {
     r->fog.thickness = rnd(2) ? 0u : (uint32_t)rnd_range(1, GT_FOG_THICKNESS_MAX);
     rnd_q14_vec(r->fog.up);
     break;
+  case R_MOTION:
+    r->motion.material = (uint8_t)rnd_range(0, 255);
+    for (i = 0; i < 3; i++)
+      r->motion.d[i] = (int32_t)rnd_range(-GT_MOTION_MAX, GT_MOTION_MAX);
+    break;
   default:
     break;
   }
@@ -772,6 +790,8 @@ static size_t rec_size(int kind, const any_rec *r) {
     return GT_PATCH_REC_BYTES;
   case R_FOG:
     return GT_FOG_REC_BYTES;
+  case R_MOTION:
+    return GT_MOTION_REC_BYTES;
   default:
     return 0;
   }
@@ -865,7 +885,7 @@ static void test_random_bytes(void) {
   static sentinel_out got;
   static uint8_t buf[MAX_BYTES], again[MAX_BYTES];
   static const uint8_t headers[R_COUNT] = {0,    0x40, 0x80, 0xC1, 0xC2, 0xC3,
-                                           0xC4, 0xC5, 0xC6, 0xC7, 0xC9};
+                                           0xC4, 0xC5, 0xC6, 0xC7, 0xC9, 0xCC};
   int i, kind, rc;
   long accepted[R_COUNT] = {0};
   for (i = 0; i < RANDOM_ROUNDS; i++) {
@@ -906,6 +926,9 @@ static void test_random_bytes(void) {
           if (rnd(2))
             buf[17] = buf[18] = 0;
         }
+        if (kind == R_MOTION) /* displacements of 17 bits or so, half of them negative */
+          for (j = 2; j + 1 < n && j < 14; j += 4)
+            buf[j] = buf[j + 1] = rnd(2) ? 0 : 0xFF;
         if (kind == R_PATCH) /* plane and vertex normals within +-1.0 */
           for (j = 5; j < n; j += 2)
             if (j < 11 || j >= 33)
@@ -1054,6 +1077,20 @@ static void test_encode_rejects(void) {
   r.patch.id = GT_SURFACE_ID_MAX + 1;
   GT_CHECK(enc_rc(R_PATCH, &r) == GT_EINVAL, "patch id 2^24");
   GT_CHECK(gt_patch_decode(NULL, 51, &r.patch) == GT_EINVAL, "NULL patch buffer");
+
+  rnd_rec(R_MOTION, &base, NULL);
+  for (k = 0; k < 3; k++) {
+    r = base;
+    r.motion.d[k] = GT_MOTION_MAX + 1;
+    GT_CHECK(enc_rc(R_MOTION, &r) == GT_EINVAL, "motion d[%d] 65536", k);
+    r.motion.d[k] = -GT_MOTION_MAX - 1;
+    GT_CHECK(enc_rc(R_MOTION, &r) == GT_EINVAL, "motion d[%d] -65536", k);
+  }
+  r = base;
+  r.motion.d[0] = -GT_MOTION_MAX;
+  r.motion.d[1] = GT_MOTION_MAX;
+  GT_CHECK(enc_rc(R_MOTION, &r) == GT_MOTION_REC_BYTES, "motion of +-65535 is sent");
+  GT_CHECK(gt_motion_decode(NULL, 14, &r.motion) == GT_EINVAL, "NULL motion buffer");
 
   /* A bad field is reported as such even when the buffer is also small. */
   r = base;
