@@ -321,6 +321,19 @@ static void stats_fog(gt_json *j, const gt_render_result *r) {
   gt_json_end(j);
 }
 
+/* Motion blur (docs/sampling.md, "Motion blur"): the surfaces that move
+ * and the material slots that carry their motions. Each is stored on every
+ * node its swept box reaches (the per-node "surfaces" count them); the
+ * tests of moving surfaces are not counted apart (a counter would lengthen
+ * every node's COUNTERS answer, with or without motion). */
+static void stats_motion(gt_json *j, const gt_render_result *r) {
+  gt_json_kobject(j, "motion", GT_JSON_INLINE);
+  gt_json_ku64(j, "moving_surfaces", r->moving_surfaces);
+  gt_json_ku64(j, "material_slots", r->material_slots);
+  gt_json_ku64(j, "moving_slots", r->moving_slots);
+  gt_json_end(j);
+}
+
 static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_opts *o,
                        const char *scene) {
   gt_json_object(j, GT_JSON_LINES);
@@ -332,6 +345,8 @@ static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_op
     stats_lens(j, r, o);
   if (r->fog)
     stats_fog(j, r);
+  if (r->moving_surfaces)
+    stats_motion(j, r);
   stats_frame(j, r);
   if (r->has_lines)
     stats_host_lines(j, r);

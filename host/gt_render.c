@@ -919,6 +919,10 @@ int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render
   res->fog_density = scene->fog_density;
   res->fog_base = scene->fog_base;
   res->fog_thickness = scene->fog_thickness;
+  res->moving_surfaces = ms.nmoving;
+  res->material_slots = ms.nmat;
+  for (unsigned i = 0; ms.motion && i < ms.nmat; i++)
+    res->moving_slots += ms.motion[i][0] || ms.motion[i][1] || ms.motion[i][2];
   if (o->aperture) {
     double view[3];
     for (int a = 0; a < 3; a++)

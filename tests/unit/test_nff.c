@@ -697,6 +697,34 @@ static void test_nff_too_many_materials(void) {
   GT_CHECK(gt_nff_test_msg_line(err, path) == 264 && strstr(err, "too many materials"), "%s", err);
 }
 
+/* 'motion DX DY DZ' (docs/sampling.md, "Motion blur"): every surface
+ * after it takes the motion, of any kind, until the next 'motion' line;
+ * 'motion 0 0 0' ends it; the materials are not multiplied by the loader
+ * (the host's mapping gives each moving pair its slot). */
+static void test_nff_motion(void) {
+  gt_nff_test_buf b = {NULL, 0, 0};
+  char path[512], err[512];
+  gt_nff_scene sc;
+  gt_nff_test_sb_preamble(&b);
+  gt_nff_test_sb_add(&b, "s 0 0 0 1\nmotion 1.5 -2 0.25\ns 1 0 0 1\nc 0 0 0 1 0 1 0 0.5\n"
+                         "pp 3\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n"
+                         "motion 0 0 3\np 3\n0 0 0\n1 0 0\n0 1 0\nmotion 0 0 0\ns 2 0 0 1\n");
+  int rc = gt_nff_test_load_text(b.s, b.n, &sc, err, sizeof err, path, sizeof path);
+  free(b.s);
+  GT_CHECK(rc == 0, "%s", err);
+  if (rc != 0)
+    return;
+  const gt_nff_surface *s = sc.surfaces;
+  int ok = sc.nsurfaces == 6 && sc.nmoving == 4 && sc.nmaterials == 1 &&
+           gt_nff_test_near3(s[0].motion, 0, 0, 0) &&
+           gt_nff_test_near3(s[1].motion, 1.5, -2, 0.25) && s[2].kind == GT_NFF_CONE &&
+           gt_nff_test_near3(s[2].motion, 1.5, -2, 0.25) && s[3].normals &&
+           gt_nff_test_near3(s[3].motion, 1.5, -2, 0.25) &&
+           gt_nff_test_near3(s[4].motion, 0, 0, 3) && gt_nff_test_near3(s[5].motion, 0, 0, 0);
+  gt_nff_free(&sc);
+  GT_CHECK(ok, "the motions read wrong");
+}
+
 static void test_nff_io_errors(void) {
   char err[512], small[16];
   gt_nff_scene sc;
@@ -1004,6 +1032,7 @@ int main(void) {
   GT_RUN(test_nff_good_cones);
   GT_RUN(test_nff_good_degenerate_patch);
   GT_RUN(test_nff_too_many_materials);
+  GT_RUN(test_nff_motion);
   GT_RUN(test_nff_io_errors);
   GT_RUN(test_nff_empty_and_eof_lines);
   GT_RUN(test_nff_long_lines);
