@@ -12,6 +12,9 @@
 #       (16 samples, Mitchell-Netravali)
 #   docs/images/fog-demo.png        Perlin's fog: the demo in clear air |
 #       constant fog (scenes/fog.nff) | layered mist (scenes/mist.nff), 4 samples
+#   docs/images/motion-demo.png     motion blur: scenes/motion.nff with its
+#       'motion' lines taken out (every ball where it is when the shutter
+#       opens) | as it is (16 samples)
 set -eu
 cd "$(dirname "$0")/../.."
 make -s all >/dev/null
@@ -44,3 +47,8 @@ r scenes/fog.nff g_fog --size 192x192 --samples 4
 r scenes/mist.nff g_mist --size 192x192 --samples 4
 python3 bench/sampling/pngs.py montage docs/images/fog-demo.png 2 "$T/g_clear.png" "$T/g_fog.png" \
   "$T/g_mist.png"
+sed '/^motion/d' scenes/motion.nff >"$T/still.nff"
+r "$T/still.nff" m_still --size 192x192 --samples 16
+r scenes/motion.nff m_moving --size 192x192 --samples 16
+python3 bench/sampling/pngs.py montage docs/images/motion-demo.png 2 "$T/m_still.png" \
+  "$T/m_moving.png"
