@@ -615,7 +615,10 @@ void gt_surface_at(const gt_surface *s, unsigned t, gt_surface *m, gt_coord (*vb
     unsigned slots = gt_surface_vert_slots(m);
     for (unsigned k = 0; k < slots; k++)
       for (int a = 0; a < 3; a++)
-        vbuf[k][a] = k < m->nverts ? (gt_coord)(v[k][a] + d[a]) : v[k][a];
+        vbuf[k][a] = v[k][a];
+    for (unsigned k = 0; k < m->nverts; k++)
+      for (int a = 0; a < 3; a++)
+        vbuf[k][a] = (gt_coord)(vbuf[k][a] + d[a]);
     m->verts = vbuf;
     m->offset = k_plane_moved(m->offset, m->normal, d);
     return;

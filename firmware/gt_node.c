@@ -1094,7 +1094,9 @@ GT_NOINLINE static int set_motion(gt_node *n, const uint8_t *rec, size_t len) {
  * the decoder's scratch), or for a sphere or a cone in end. GT_EINVAL if
  * a polygon has no slot left or the surface would leave the cube. */
 static int moving_surface(gt_node *n, gt_surface *s, gt_coord (*end)[3]) {
-  s->flags &= (uint8_t)~GT_SURF_MOVING; /* the reference build's record carries the host's */
+#if GT_REFERENCE
+  s->flags &= (uint8_t)~GT_SURF_MOVING; /* its record carries the host's (the fixed one's none) */
+#endif
   if (n->motion != 1)
     return GT_OK;
   const gt_wpos *d = motion_table(n)[s->material];

@@ -118,9 +118,12 @@ unsigned gt_magic_square(unsigned x, unsigned y) {
   return franklin_less_one[(y & 7u) * 8u + (x & 7u)] + 1u;
 }
 
+/* With s = k p + i: floor(8 s / k) = 8 p + floor(8 i / k), so q = floor(8 s
+ * / k) gives p = q / 8 and p + floor(8 i / k) = q - 7 p, which is q + p
+ * modulo 8: one division. */
 SAMPLE_NOINLINE unsigned gt_square_index(unsigned s, unsigned k) {
-  unsigned p = s / k;
-  return (p + (s - p * k) * 8u / k) & 7u;
+  unsigned q = 8u * s / k;
+  return (q + (q >> 3)) & 7u;
 }
 
 SAMPLE_NOINLINE unsigned gt_motion_time(unsigned sx, unsigned sy, unsigned k) {

@@ -3,8 +3,8 @@
 # use on the real node images, every node of the cycle-exact array run with
 # its stack filled with a pattern (tests/m68k/stack_peak.py), must leave a
 # quarter of it untouched: SPD tree-1 (cones: the deepest path measured,
-# 2,026 bytes), and fog through the lens with 4 samples (issue 17's
-# effects). A stack that overflowed would write into the statics below it
+# 2,026 bytes), fog through the lens with 4 samples and motion blur with
+# 4 samples (issue 17's effects). A stack that overflowed would write into the statics below it
 # without a word, so this is the design's margin, asserted.
 set -u
 . "$(dirname "$0")/../tools/testlib.sh"
@@ -22,3 +22,5 @@ spare=$((stack / 4))
   --name stack68k_cones --work "$T/a" 2>&1
 "$PY" tests/m68k/stack_peak.py scenes/fog.nff 2x2 16x16 --min-spare "$spare" --name stack68k_effects \
   --work "$T/b" -- --samples 4 --aperture 0.25 --focal-length 200 --focus 6 2>&1
+"$PY" tests/m68k/stack_peak.py scenes/motion.nff 2x2 16x16 --min-spare "$spare" --name stack68k_motion \
+  --work "$T/c" -- --samples 4 2>&1
