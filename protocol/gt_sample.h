@@ -64,8 +64,9 @@ uint32_t gt_sum_to_q12(uint32_t sum);
 /* ---- random numbers ----
  * purpose: what the number is for, so that no two uses of one sample
  * share a number; a 2-D purpose takes u from the low 16 bits and v from
- * the high 16. The jitter now; the rest are reserved for the distributed
- * effects of the next stage (docs/sampling.md). */
+ * the high 16. The jitter, the time (keyed on the subpixel, sample 0:
+ * gt_motion_time) and the lens point are in use; the light and the lobe
+ * are reserved for the distributed effects still to come (docs/sampling.md). */
 enum {
   GT_RNG_JITTER = 0, /* the sample's point in its subpixel: x low, y high */
   GT_RNG_TIME = 1,   /* motion blur (the jitter of the magic square's time) */
