@@ -592,22 +592,14 @@ int gt_direction_to(const gt_coord o[3], const gt_wpos q[3], gt_dirc d[3]) {
 }
 
 #if GT_OPT_MOTION
-/* A moving surface's displacement at instant t (Q16): its motion over the
- * shutter (gt_types.h: where its reference point is at t = 1, less where
- * it is at t = 0) at t. The last instant, 65535, gives the farthest it
- * goes, which is what its swept box reaches. */
-static void motion_at(const gt_surface *s, unsigned t, gt_pos d[3]) {
-  const gt_coord *ref = gt_surface_ref_point(s), *end = s->verts[gt_surface_motion_slot(s)];
-  for (int a = 0; a < 3; a++)
-    d[a] = k_motion_step(t, (gt_pos)end[a] - (gt_pos)ref[a]);
-}
-
 void gt_surface_at(const gt_surface *s, unsigned t, gt_surface *m, gt_coord (*vbuf)[3]) {
   gt_pos d[3];
   gt_coord(*v)[3] = s->verts;
-  motion_at(s, t, d);
-  *m = *s; /* (m may be s) */
-  m->flags &= (uint8_t)~GT_SURF_MOVING;
+  /* its reference point's displacement at t (its end point: gt_types.h) */
+  const gt_coord *ref = gt_surface_ref_point(s), *end = v[gt_surface_motion_slot(s)];
+  for (int a = 0; a < 3; a++)
+    d[a] = k_motion_step(t, ref[a], end[a]);
+  *m = *s; /* (m may be s); its GT_SURF_MOVING stays: it is only tested and shaded */
   if (m->kind == GT_SURF_POLYGON) {
     /* the vertices moved, a smooth triangle's normals as they were, and
      * the plane by N . d (in the offset's units: exact, and within 32
@@ -657,11 +649,12 @@ static void still_bounds(const gt_surface *s, gt_pos mn[3], gt_pos mx[3]) {
 void gt_surface_bounds(const gt_surface *s, gt_pos mn[3], gt_pos mx[3]) {
   still_bounds(s, mn, mx);
 #if GT_OPT_MOTION
-  if (s->flags & GT_SURF_MOVING) { /* the box swept over the shutter */
-    gt_pos d[3];
-    motion_at(s, 65535u, d);
-    for (int a = 0; a < 3; a++)
-      *(d[a] < 0 ? &mn[a] : &mx[a]) += d[a];
+  if (s->flags & GT_SURF_MOVING) { /* the box swept to its end point (no instant goes past it) */
+    const gt_coord *ref = gt_surface_ref_point(s), *end = s->verts[gt_surface_motion_slot(s)];
+    for (int a = 0; a < 3; a++) {
+      gt_pos d = (gt_pos)end[a] - (gt_pos)ref[a];
+      *(d < 0 ? &mn[a] : &mx[a]) += d;
+    }
   }
 #endif
 }

@@ -129,13 +129,16 @@ void gt_surface_bounds(const gt_surface *s, gt_pos mn[3], gt_pos mx[3]);
 
 #if GT_OPT_MOTION
 /* Motion blur (docs/sampling.md, "Motion blur"): moving surface s at
- * instant t (Q16, [0, 1)) as a still surface in *m (m may be s): moved by
- * k_motion_step(t, D) on each axis, its moved vertices (and a smooth
- * triangle's vertex normals) in vbuf, room for its vertex slots. Testing
- * a ray against it is testing the ray with its origin moved back against
- * the surface at rest: every kernel works on differences, so the integers
- * are the same, the t along the ray too, and the hit point is the real
- * ray's (its owner is the node whose volume holds it). */
+ * instant t (Q16, [0, 1)) in *m (m may be s), moved by the displacement
+ * of its reference point at t (k_motion_step, floor(t (end - ref) / 2^16)
+ * on each axis), its moved vertices (and a smooth triangle's vertex
+ * normals) in vbuf, room for its vertex slots; for its kernel and its
+ * shading only (its flags still say GT_SURF_MOVING, and a polygon's end
+ * point is not in vbuf). Testing a ray against it is testing the ray with
+ * its origin moved back against the surface at rest: the kernels work on
+ * differences, so the integers are the same (but for the fan test's
+ * halving, docs/fixed-point.md 6.2c), the t along the ray too, and the hit
+ * point is the real ray's (its owner is the node whose volume holds it). */
 void gt_surface_at(const gt_surface *s, unsigned t, gt_surface *m, gt_coord (*vbuf)[3]);
 #endif
 

@@ -215,13 +215,13 @@ static inline gt_wide k_plane_t(gt_wide num, gt_kdot den) {
   return (num * GT_DIR_ONE) / den;
 }
 
-/* Motion blur (gt_surface_at; docs/fixed-point.md, "Motion blur"): the
- * displacement at instant t (Q16, in [0, 1)) of a surface that moves d
- * over the shutter (|d| < 2^16): t |d| / 2^16 truncated toward 0, with
- * d's sign (one mulu.w), so the moved surface lies between its ends. */
-static inline gt_pos k_motion_step(unsigned t, gt_pos d) {
-  gt_pos m = (gt_pos)(k_mulu16((uint16_t)t, (uint16_t)(d < 0 ? -d : d)) >> 16);
-  return d < 0 ? -m : m;
+/* Motion blur (gt_surface_at; docs/fixed-point.md, 6.2c): the displacement
+ * at instant t (Q16, in [0, 1)) of a point that moves from r to e over
+ * the shutter: floor(t (e - r) / 2^16), as the point's place floor((r
+ * (2^16 - t) + e t) / 2^16) less r, in two mulu.w (the sum is below 2^32),
+ * so the moved surface lies between its ends. */
+static inline gt_pos k_motion_step(unsigned t, gt_coord r, gt_coord e) {
+  return (gt_pos)((k_mulu16(r, (uint16_t)(65535u - t)) + k_mulu16(e, (uint16_t)t) + r) >> 16) - r;
 }
 /* A plane's offset (N . p, units 2^-14) moved by d: each N_a d_a below
  * 2^30, the sum taken modulo 2^32, which is exact because the moved

@@ -134,9 +134,9 @@ static inline gt_wide k_dot_coord(const gt_dirc n[3], const gt_coord o[3]) {
 static inline gt_wide k_plane_t(gt_wide num, gt_kdot den) {
   return num / den;
 }
-/* motion blur: the displacement at instant t (Q16) of a surface moving d */
-static inline gt_pos k_motion_step(unsigned t, gt_pos d) {
-  return t / 65536.0 * d;
+/* motion blur: the displacement at instant t (Q16) of a point moving r to e */
+static inline gt_pos k_motion_step(unsigned t, gt_coord r, gt_coord e) {
+  return t / 65536.0 * (e - r);
 }
 static inline double k_plane_moved(double off, const gt_dirc n[3], const gt_pos d[3]) {
   return off + n[0] * d[0] + n[1] * d[1] + n[2] * d[2];

@@ -206,9 +206,6 @@ struct gt_node {
    * pixel centre), sampler, filter radius, the 1-D weight table, and the
    * buffer's rectangle in SUMS coordinates: the tile grown by the radius */
   uint8_t sk, sampler, srad;
-  /* CONFIG said the scene moves: a displacement per material slot
-   * (motion_table) follows the materials (in the padding before stab) */
-  uint8_t motion;
   int16_t *stab;
   uint16_t ax0, ay0, aw, ah;
 
@@ -1001,7 +998,7 @@ static void link_remove(gt_node *n, unsigned src, uint32_t i) {
 
 /* ---------------- scene set-up ---------------- */
 
-#if !GT_OPT_CONES || !GT_OPT_SMOOTH
+#if !GT_OPT_CONES || !GT_OPT_SMOOTH || !MOTION_ON
 static void send_error(gt_node *n, uint8_t type, int rc);
 #endif
 static void alloc_wait(gt_node *n);
@@ -1068,64 +1065,6 @@ static void store_surface(gt_node *n, const gt_surface *s) {
   }
 }
 
-#if MOTION_ON
-/* The slots' displacements (CONFIG's GT_CONFIG_FLAG_MOTION): right after
- * the materials in the arena (configure). */
-static gt_wpos (*motion_table(const gt_node *n))[3] {
-  uint32_t off = (uint32_t)((const uint8_t *)(n->materials + n->nmaterials) - n->arena);
-  return (gt_wpos(*)[3])(void *)(n->arena + ((off + ARENA_ALIGN - 1u) & ~(ARENA_ALIGN - 1u)));
-}
-
-/* A MOTION record: material slot idx moves by d over the shutter. */
-GT_NOINLINE static int set_motion(gt_node *n, const uint8_t *rec, size_t len) {
-  unsigned idx;
-  gt_wpos d[3];
-  int rc = gt_unpack_motion(rec, len, &idx, d);
-  if (rc == GT_OK && (idx >= n->nmaterials || !n->motion))
-    rc = GT_EINVAL;
-  if (rc == GT_OK && n->motion == 1)
-    for (int a = 0; a < 3; a++)
-      motion_table(n)[idx][a] = d[a];
-  return rc;
-}
-
-/* A surface of a moving slot in its set-up form (gt_types.h): the point
- * its reference point reaches at t = 1 in the slot after its vertices (in
- * the decoder's scratch), or for a sphere or a cone in end. GT_EINVAL if
- * a polygon has no slot left or the surface would leave the cube. */
-static int moving_surface(gt_node *n, gt_surface *s, gt_coord (*end)[3]) {
-#if GT_REFERENCE
-  s->flags &= (uint8_t)~GT_SURF_MOVING; /* its record carries the host's (the fixed one's none) */
-#endif
-  if (n->motion != 1)
-    return GT_OK;
-  const gt_wpos *d = motion_table(n)[s->material];
-  if (!d[0] && !d[1] && !d[2])
-    return GT_OK;
-  if (s->kind == GT_SURF_POLYGON) {
-    if (gt_surface_motion_slot(s) >= GT_POLY_MAX_VERTS)
-      return GT_EINVAL;
-    end = s->verts + gt_surface_motion_slot(s);
-  } else {
-    s->verts = end;
-  }
-  const gt_coord *ref = gt_surface_ref_point(s);
-  for (int a = 0; a < 3; a++) {
-#if GT_REFERENCE
-    gt_wpos e = ref[a] + d[a];
-    if (!(e >= 0 && e <= GT_CUBE))
-#else
-    uint32_t e = (uint32_t)ref[a] + (uint32_t)d[a]; /* modulo 2^32: any d */
-    if (e > GT_CUBE - 1u)
-#endif
-      return GT_EINVAL;
-    end[0][a] = (gt_coord)e;
-  }
-  s->flags |= GT_SURF_MOVING;
-  return GT_OK;
-}
-#endif
-
 /* A set-up record arrived (from the host: link == SELF, or from a
  * neighbour). Keep it if the surface meets this volume; hand it on so that
  * every node of its cell box gets it exactly once: along +x first, then
@@ -1134,14 +1073,9 @@ static int moving_surface(gt_node *n, gt_surface *s, gt_coord (*end)[3]) {
 static int handle_surface(gt_node *n, const uint8_t *buf, size_t len, int from) {
   gt_surface s;
   int rc = gt_unpack_surface(buf, len, &s, n->scratch_verts, GT_POLY_MAX_VERTS);
-#if MOTION_ON
-  gt_coord end[1][3];
-  if (rc == GT_OK && s.material < n->nmaterials)
-    rc = moving_surface(n, &s, end);
-#endif
   n->work.records++;
   n->work.record_bytes += (uint32_t)len;
-#if !GT_OPT_CONES || !GT_OPT_SMOOTH
+#if !GT_OPT_CONES || !GT_OPT_SMOOTH || !MOTION_ON
   if (rc == GT_ENOTSUP && from == SELF) { /* a kind this image lacks: tell the host */
     send_error(n, GT_H_SURFACE, rc);
     return 1;
@@ -1538,17 +1472,6 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
 #endif
   n->materials = arena_alloc(n, n->nmaterials * (uint32_t)sizeof(gt_material));
   n->sp.materials = n->materials;
-#if MOTION_ON
-  /* motion: a displacement per slot, still until a MOTION record moves it
-   * (motion_table finds them after the materials); 2 if no room */
-  n->motion = 0;
-  if (cfg.flags & GT_CONFIG_FLAG_MOTION) {
-    gt_wpos(*d)[3] = arena_alloc(n, n->nmaterials * (uint32_t)sizeof *d);
-    n->motion = d ? 1 : 2;
-    if (d)
-      node_memset(d, 0, n->nmaterials * (uint32_t)sizeof *d);
-  }
-#endif
   n->sp.lights = n->lights;
 
   /* own pixels: front-face nodes own the pixels whose centres lie on their
@@ -1679,14 +1602,6 @@ static int handle_host(gt_node *n, const uint8_t *m, size_t len) {
     rc = configure(n, m, len);
     break;
   case GT_H_MATERIAL: {
-    if (r.rec_len && (r.rec[0] & 0x3Fu) == GT_SETUP_MOTION) { /* a slot's motion */
-#if MOTION_ON
-      rc = set_motion(n, r.rec, r.rec_len);
-#else
-      rc = GT_ENOTSUP;
-#endif
-      break;
-    }
     gt_material mat;
     rc = gt_unpack_material(r.rec, r.rec_len, &idx, &mat);
     if (rc == GT_OK && idx < n->nmaterials && n->materials)

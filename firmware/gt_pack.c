@@ -70,7 +70,31 @@ int gt_unpack_ret(const uint8_t *buf, size_t len, gt_ret *t) {
   return GT_OK;
 }
 
+#if GT_OPT_MOTION
+/* A moving surface (GT_SURF_MOVING) in a MOTION record: the end point in
+ * its vertex slot, around the record of the surface at rest. */
+static int pack_moving(const gt_surface *s, uint8_t *out, size_t cap) {
+  gt_surface still = *s;
+  gt_motion_rec m;
+  still.flags &= (uint8_t)~GT_SURF_MOVING;
+  if (cap < GT_MOTION_HEAD_BYTES)
+    return GT_ESHORT;
+  int n = gt_pack_surface(&still, out + GT_MOTION_HEAD_BYTES, cap - GT_MOTION_HEAD_BYTES);
+  if (n < 0)
+    return n;
+  for (int a = 0; a < 3; a++)
+    m.end[a] = s->verts[gt_surface_motion_slot(s)][a];
+  m.rec = out + GT_MOTION_HEAD_BYTES; /* in place: the encoder copies it onto itself */
+  m.rec_len = (size_t)n;
+  return gt_motion_encode(&m, out, cap);
+}
+#endif
+
 int gt_pack_surface(const gt_surface *s, uint8_t *out, size_t cap) {
+#if GT_OPT_MOTION
+  if (s->flags & GT_SURF_MOVING)
+    return pack_moving(s, out, cap);
+#endif
   if (s->kind == GT_SURF_SPHERE) {
     gt_sphere_rec r;
     r.id = s->id;
@@ -119,8 +143,9 @@ int gt_pack_surface(const gt_surface *s, uint8_t *out, size_t cap) {
   return gt_polygon_encode(&r, out, cap);
 }
 
-int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*verts)[3],
-                      unsigned maxverts) {
+/* A surface record at rest (the body of gt_unpack_surface before motion). */
+static int unpack_still(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*verts)[3],
+                        unsigned maxverts) {
   if (len < 1)
     return GT_ESHORT;
   if ((buf[0] & 0x3F) == GT_SETUP_SPHERE) {
@@ -202,6 +227,39 @@ int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*
   s->verts = verts;
   gt_polygon_axes(s);
   return GT_OK;
+}
+
+/* A moving surface (GT_SETUP_MOTION): its record at rest, then its end
+ * point into the vertex slot after its vertices (a sphere's or a cone's
+ * first). The record inside is judged by its own decoder (a MOTION inside
+ * one is refused); the wrapper's own checks are gt_motion_decode's. */
+int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*verts)[3],
+                      unsigned maxverts) {
+  const uint8_t *end = 0;
+  if (len && buf[0] == ((GT_PKT_SETUP << 6) | GT_SETUP_MOTION)) {
+#if !GT_OPT_MOTION
+    return GT_ENOTSUP; /* built without motion blur (gt_opt.h) */
+#else
+    if (len <= GT_MOTION_HEAD_BYTES)
+      return GT_ESHORT;
+    if (!maxverts-- || buf[GT_MOTION_HEAD_BYTES] == buf[0])
+      return GT_EINVAL;
+    end = buf + 1;
+    buf += GT_MOTION_HEAD_BYTES;
+    len -= GT_MOTION_HEAD_BYTES;
+#endif
+  }
+  int rc = unpack_still(buf, len, s, verts, maxverts);
+#if GT_OPT_MOTION
+  if (rc == GT_OK && end) {
+    if (s->kind != GT_SURF_POLYGON)
+      s->verts = verts;
+    for (int a = 0; a < 3; a++)
+      s->verts[gt_surface_motion_slot(s)][a] = gt_get_u16(end + 2 * a);
+    s->flags |= GT_SURF_MOVING;
+  }
+#endif
+  return rc;
 }
 
 int gt_pack_material(unsigned index, const gt_material *m, uint8_t *out, size_t cap) {
@@ -295,28 +353,11 @@ int gt_unpack_camera(const uint8_t *buf, size_t len, gt_camera *c) {
   return GT_OK;
 }
 
-int gt_pack_motion(unsigned index, const gt_wpos d[3], uint8_t *out, size_t cap) {
-  gt_motion_rec r;
-  r.material = (uint8_t)index;
-  for (int a = 0; a < 3; a++)
-    r.d[a] = d[a];
-  return gt_motion_encode(&r, out, cap);
-}
-
-/* The node's decoder of gt_motion_decode's record, in fewer bytes: it
- * leaves d's bound to the surfaces (gt_node.c refuses one that a motion
- * would take out of the cube, which every d beyond GT_MOTION_MAX does). */
-int gt_unpack_motion(const uint8_t *buf, size_t len, unsigned *index, gt_wpos d[3]) {
-  if (len != GT_MOTION_REC_BYTES || buf[0] != ((GT_PKT_SETUP << 6) | GT_SETUP_MOTION))
-    return len < GT_MOTION_REC_BYTES ? GT_ESHORT : GT_EINVAL;
-  *index = buf[1];
-  for (int a = 0; a < 3; a++) /* two's complement (every compiler of this tree) */
-    d[a] = (gt_wpos)gt_get_u32(buf + 2 + 4 * a);
-  return GT_OK;
-}
-
 #else /* reference: host-native structures, first byte keeps the packet type */
 #include <string.h>
+
+/* a MOTION record's head: the kind, the end point's three doubles */
+#define REF_MOTION_HEAD (1u + 3u * sizeof(gt_coord))
 
 int gt_pack_ray(const gt_ray *r, uint8_t *out) {
   memcpy(out, r, sizeof *r);
@@ -343,6 +384,20 @@ int gt_unpack_ret(const uint8_t *buf, size_t len, gt_ret *t) {
   return GT_OK;
 }
 int gt_pack_surface(const gt_surface *s, uint8_t *out, size_t cap) {
+#if GT_OPT_MOTION
+  if (s->flags & GT_SURF_MOVING) { /* a MOTION record: the end point, the surface at rest */
+    gt_surface still = *s;
+    still.flags &= (uint8_t)~GT_SURF_MOVING;
+    if (cap < REF_MOTION_HEAD)
+      return GT_ESHORT;
+    int n = gt_pack_surface(&still, out + REF_MOTION_HEAD, cap - REF_MOTION_HEAD);
+    if (n < 0)
+      return n;
+    out[0] = (uint8_t)((GT_PKT_SETUP << 6) | GT_SETUP_MOTION);
+    memcpy(out + 1, s->verts[gt_surface_motion_slot(s)], sizeof s->verts[0]);
+    return n + (int)REF_MOTION_HEAD;
+  }
+#endif
   size_t n = 1 + sizeof *s +
              (s->kind == GT_SURF_POLYGON ? gt_surface_vert_slots(s) * sizeof s->verts[0] : 0);
   if (n > cap)
@@ -357,6 +412,27 @@ int gt_pack_surface(const gt_surface *s, uint8_t *out, size_t cap) {
 }
 int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*verts)[3],
                       unsigned maxverts) {
+  if (len && buf[0] == ((GT_PKT_SETUP << 6) | GT_SETUP_MOTION)) {
+#if !GT_OPT_MOTION
+    return GT_ENOTSUP;
+#else
+    gt_coord end[3];
+    if (len < REF_MOTION_HEAD + 1)
+      return GT_ESHORT;
+    int rc = maxverts && buf[REF_MOTION_HEAD] != buf[0]
+                 ? gt_unpack_surface(buf + REF_MOTION_HEAD, len - REF_MOTION_HEAD, s, verts,
+                                     maxverts - 1u)
+                 : GT_EINVAL;
+    if (rc < 0)
+      return rc;
+    memcpy(end, buf + 1, sizeof end);
+    if (s->kind != GT_SURF_POLYGON)
+      s->verts = verts;
+    memcpy(s->verts[gt_surface_motion_slot(s)], end, sizeof end);
+    s->flags |= GT_SURF_MOVING;
+    return GT_OK;
+#endif
+  }
   if (len < 1 + sizeof *s)
     return GT_ESHORT;
   memcpy(s, buf + 1, sizeof *s);
@@ -394,23 +470,6 @@ int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*
   }
 GT_REF_RECORD(material, gt_material, GT_SETUP_MATERIAL)
 GT_REF_RECORD(light, gt_light, GT_SETUP_LIGHT)
-/* the motion record: kind, slot, then the doubles (any; the fixed record's
- * bound is the host's to keep, as its mapping does) */
-int gt_pack_motion(unsigned index, const gt_wpos d[3], uint8_t *out, size_t cap) {
-  if (cap < 2 + 3 * sizeof *d)
-    return GT_ESHORT;
-  out[0] = (uint8_t)((GT_PKT_SETUP << 6) | GT_SETUP_MOTION);
-  out[1] = (uint8_t)index;
-  memcpy(out + 2, d, 3 * sizeof *d);
-  return (int)(2 + 3 * sizeof *d);
-}
-int gt_unpack_motion(const uint8_t *buf, size_t len, unsigned *index, gt_wpos d[3]) {
-  if (len != 2 + 3 * sizeof *d || buf[0] != ((GT_PKT_SETUP << 6) | GT_SETUP_MOTION))
-    return GT_EINVAL;
-  *index = buf[1];
-  memcpy(d, buf + 2, 3 * sizeof *d);
-  return GT_OK;
-}
 int gt_pack_camera(const gt_camera *c, uint8_t *out, size_t cap) {
   if (cap < 1 + sizeof *c)
     return GT_ESHORT;

@@ -32,7 +32,11 @@ int gt_unpack_ret(const uint8_t *buf, size_t len, gt_ret *t);
 
 /* Scene records (sphere or polygon; material; light; camera). Pack
  * returns the byte count or < 0. Unpacking a polygon fills verts (room
- * for maxverts) and sets s->verts to it. */
+ * for maxverts) and sets s->verts to it. A moving surface
+ * (GT_SURF_MOVING, motion blur) travels in a MOTION record around its
+ * record at rest; unpacked, its end point takes the vertex slot after its
+ * vertices (verts[0] for a sphere or a cone, whose verts then point there),
+ * so it needs one slot more. */
 int gt_pack_surface(const gt_surface *s, uint8_t *out, size_t cap);
 int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*verts)[3],
                       unsigned maxverts);
@@ -42,10 +46,6 @@ int gt_pack_light(unsigned index, const gt_light *l, uint8_t *out, size_t cap);
 int gt_unpack_light(const uint8_t *buf, size_t len, unsigned *index, gt_light *l);
 int gt_pack_camera(const gt_camera *c, uint8_t *out, size_t cap);
 int gt_unpack_camera(const uint8_t *buf, size_t len, gt_camera *c);
-/* Motion blur: material slot index moves by d (array units) over the
- * shutter (gt_motion_rec). */
-int gt_pack_motion(unsigned index, const gt_wpos d[3], uint8_t *out, size_t cap);
-int gt_unpack_motion(const uint8_t *buf, size_t len, unsigned *index, gt_wpos d[3]);
 
 /* Dominant-plane axes of a polygon (drop the axis of the largest normal
  * component), used by the containment test. */

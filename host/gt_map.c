@@ -81,7 +81,6 @@ void gt_map_free(gt_mapped_scene *m) {
   free(m->surf);
   free(m->verts);
   free(m->mat);
-  free(m->motion);
   memset(m, 0, sizeof *m);
 }
 
@@ -416,29 +415,24 @@ static void map_materials(const gt_nff_scene *sc, gt_mapped_scene *m) {
   }
 }
 
-/* Motion blur (docs/sampling.md, "Motion blur"): each moving surface
- * gets the material slot of its (material, motion) pair, after the
- * scene's own materials (which keep their slots, so a scene without
- * motion is sent as before), and the end point of its motion in the
- * vertex slot map_surfaces kept for it. A motion that rounds to no array
- * unit leaves the surface still. */
+/* Motion blur (docs/sampling.md, "Motion blur"): a moving surface keeps
+ * its material and takes the end point of its motion, where its reference
+ * point is at t = 1, in the vertex slot map_surfaces kept for it; it
+ * travels in a MOTION record around its own (gt_pack_surface), at most
+ * GT_RECORD_MAX bytes, so a moving polygon has at most
+ * MOVING_POLY_MAX_VERTS vertices. A motion that rounds to no array unit
+ * leaves the surface still. */
+#define MOVING_POLY_MAX_VERTS 252
+#if GT_REFERENCE /* gt_pack.c's host-native records */
+#define MOVING_POLY_BYTES                                                                          \
+  (2u + 3u * sizeof(gt_coord) + sizeof(gt_surface) + MOVING_POLY_MAX_VERTS * sizeof(gt_coord[3]))
+#else
+#define MOVING_POLY_BYTES (GT_MOTION_HEAD_BYTES + 16u + 6u * MOVING_POLY_MAX_VERTS)
+#endif
+typedef char moving_polygon_record_fits[MOVING_POLY_BYTES <= GT_RECORD_MAX ? 1 : -1];
 static int map_motion(const gt_nff_scene *sc, const char *path, const array_frame *fr,
                       gt_mapped_scene *m, char *err, size_t errcap) {
-  if (!sc->nmoving)
-    return GT_OK;
-  unsigned first = m->nmat;
-  gt_material *mat = realloc(m->mat, GT_MAX_MATERIALS * sizeof *mat);
-  if (mat)
-    m->mat = mat;
-  gt_wpos(*mo)[3] = calloc(GT_MAX_MATERIALS, sizeof *mo);
-  int *of = calloc(GT_MAX_MATERIALS, sizeof *of);             /* a slot's NFF material */
-  const double **how = calloc(GT_MAX_MATERIALS, sizeof *how); /* ... and motion */
-  int rc = GT_OK;
-  if (!mat || !mo || !of || !how) {
-    snprintf(err, errcap, "out of memory");
-    rc = GT_ENOMEM;
-  }
-  for (unsigned i = 0; rc == GT_OK && i < m->nsurf; i++) {
+  for (unsigned i = 0; sc->nmoving && i < m->nsurf; i++) {
     const gt_nff_surface *s = &sc->surfaces[i];
     gt_surface *t = &m->surf[i];
     if (!moves(s))
@@ -450,54 +444,26 @@ static int map_motion(const gt_nff_scene *sc, const char *path, const array_fram
         t->verts = NULL;
       continue;
     }
-    unsigned k = first;
-    while (k < m->nmat && !(of[k] == s->material && !memcmp(how[k], s->motion, sizeof s->motion)))
-      k++;
-    if (k == m->nmat) {
-      if (m->nmat == GT_MAX_MATERIALS) {
-        snprintf(err, errcap,
-                 "%s:%d: too many material slots: each material that moves needs one for each "
-                 "of its motions, beside the %u materials, and the array has %d",
-                 path, s->line, first, GT_MAX_MATERIALS);
-        rc = GT_EINVAL;
-        break;
-      }
-      m->mat[k] = m->mat[s->material];
-      of[k] = s->material;
-      how[k] = s->motion;
-      for (int a = 0; a < 3; a++)
-        mo[k][a] = to_wpos(d[a]);
-      m->nmat++;
-    }
-    if (t->kind == GT_SURF_POLYGON && gt_surface_vert_slots(t) >= GT_POLY_MAX_VERTS) {
+    if (t->kind == GT_SURF_POLYGON && t->nverts > MOVING_POLY_MAX_VERTS) {
       snprintf(err, errcap, "%s:%d: a moving polygon has at most %d vertices, this one %d", path,
-               s->line, GT_POLY_MAX_VERTS - 1, s->nverts);
-      rc = GT_EINVAL;
-      break;
+               s->line, MOVING_POLY_MAX_VERTS, s->nverts);
+      return GT_EINVAL;
     }
-    t->material = (uint8_t)k;
-    t->flags |= GT_SURF_MOVING;
     const gt_coord *ref = gt_surface_ref_point(t);
     gt_coord *end = t->verts[gt_surface_motion_slot(t)];
     for (int a = 0; a < 3; a++) {
-      double e = (double)ref[a] + (double)mo[k][a];
+      double e = (double)ref[a] + (double)to_wpos(d[a]);
       if (!(e >= 0 && e <= (GT_REFERENCE ? GT_CUBE : GT_CUBE - 1))) { /* the fit prevents it */
         snprintf(err, errcap, "%s:%d: the motion takes the surface out of the array's cube", path,
                  s->line);
-        rc = GT_EINVAL;
-        break;
+        return GT_EINVAL;
       }
       end[a] = (gt_coord)e;
     }
+    t->flags |= GT_SURF_MOVING;
     m->nmoving++;
   }
-  free(of);
-  free(how);
-  if (rc == GT_OK && m->nmoving)
-    m->motion = mo;
-  else
-    free(mo);
-  return rc;
+  return GT_OK;
 }
 
 /* SPD convention: each of L lights has intensity 1/sqrt(L). */

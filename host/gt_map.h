@@ -20,13 +20,9 @@ typedef struct gt_mapped_scene_s {
   double scale; /* array units per scene unit */
   int has_fog;  /* the scene's 'fog' line, in array units (docs/sampling.md, "Fog") */
   gt_fog_rec fog;
-  /* Motion blur (docs/sampling.md, "Motion blur"): every material slot's
-   * displacement over the shutter in array units, 0 for a still slot; the
-   * slots of the scene's materials come first (still, the NFF's order),
-   * then one per (material, motion) pair that moves. NULL (and nmoving 0)
-   * when nothing moves: the scene's slots are its materials. */
-  gt_wpos (*motion)[3];
-  unsigned nmoving; /* surfaces that move (GT_SURF_MOVING) */
+  /* motion blur (docs/sampling.md, "Motion blur"): the surfaces that move
+   * (GT_SURF_MOVING, each with its end point after its vertices) */
+  unsigned nmoving;
 } gt_mapped_scene;
 
 /* GT_OK; or GT_EINVAL (the scene cannot be mapped: no surfaces, no

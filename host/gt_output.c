@@ -321,16 +321,14 @@ static void stats_fog(gt_json *j, const gt_render_result *r) {
   gt_json_end(j);
 }
 
-/* Motion blur (docs/sampling.md, "Motion blur"): the surfaces that move
- * and the material slots that carry their motions. Each is stored on every
- * node its swept box reaches (the per-node "surfaces" count them); the
- * tests of moving surfaces are not counted apart (a counter would lengthen
- * every node's COUNTERS answer, with or without motion). */
+/* Motion blur (docs/sampling.md, "Motion blur"): the surfaces that move.
+ * Each is stored on every node its swept box reaches (the per-node
+ * "surfaces" count them); the tests of moving surfaces are not counted
+ * apart (a counter would lengthen every node's COUNTERS answer, with or
+ * without motion). */
 static void stats_motion(gt_json *j, const gt_render_result *r) {
   gt_json_kobject(j, "motion", GT_JSON_INLINE);
   gt_json_ku64(j, "moving_surfaces", r->moving_surfaces);
-  gt_json_ku64(j, "material_slots", r->material_slots);
-  gt_json_ku64(j, "moving_slots", r->moving_slots);
   gt_json_end(j);
 }
 

@@ -551,8 +551,7 @@ static int send_config(link_ctx *c, const gt_mapped_scene *ms, const gt_render_o
     cfg.background[k] = (uint16_t)ms->background[k];
 #endif
   cfg.mailbox_bytes = o->mailbox_bytes;
-  cfg.flags = (uint8_t)((o->accel_none ? GT_CONFIG_FLAG_NO_ACCEL : 0u) |
-                        (ms->motion ? GT_CONFIG_FLAG_MOTION : 0u));
+  cfg.flags = o->accel_none ? GT_CONFIG_FLAG_NO_ACCEL : 0;
   for (unsigned id = 0; id < c->n; id++) {
     cfg.id = (uint16_t)id;
     gt_array_node_cell(c->arr, id, cfg.cell);
@@ -598,18 +597,6 @@ static int send_shading(link_ctx *c, const gt_mapped_scene *ms, const char *scen
     len = record_msg(c, GT_H_MATERIAL, gt_pack_material(i, &ms->mat[i], c->rec, REC_MAX));
     if (len < 0 || send_all(c, c->buf, (size_t)len)) {
       snprintf(c->err, c->errcap, "%s: material %u cannot be encoded", scene_path, i + 1);
-      return GT_EINVAL;
-    }
-  }
-  /* the slots that move (docs/sampling.md, "Motion blur"): none without motion */
-  for (unsigned i = 0; ms->motion && i < ms->nmat; i++) {
-    const gt_wpos *d = ms->motion[i];
-    if (!d[0] && !d[1] && !d[2])
-      continue;
-    len = record_msg(c, GT_H_MATERIAL, gt_pack_motion(i, d, c->rec, REC_MAX));
-    if (len < 0 || send_all(c, c->buf, (size_t)len)) {
-      snprintf(c->err, c->errcap, "%s: the motion of material slot %u cannot be encoded",
-               scene_path, i + 1);
       return GT_EINVAL;
     }
   }
@@ -920,9 +907,6 @@ int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render
   res->fog_base = scene->fog_base;
   res->fog_thickness = scene->fog_thickness;
   res->moving_surfaces = ms.nmoving;
-  res->material_slots = ms.nmat;
-  for (unsigned i = 0; ms.motion && i < ms.nmat; i++)
-    res->moving_slots += ms.motion[i][0] || ms.motion[i][1] || ms.motion[i][2];
   if (o->aperture) {
     double view[3];
     for (int a = 0; a < 3; a++)

@@ -79,11 +79,9 @@ typedef struct {
   uint64_t lens_radius;    /* --aperture: the lens radius sent, array units */
   int fog;                 /* the scene's 'fog' line: density, and the layer's base and thickness */
   double fog_density, fog_base, fog_thickness;
-  /* motion blur (NFF 'motion'): the surfaces that move, and the material
-   * slots (the scene's materials and one per moving pair) of which move */
-  unsigned moving_surfaces, material_slots, moving_slots;
-  uint32_t *sums;       /* sampled frames: width*height*3 pixel sums (gt_sample.h) */
-  uint64_t sums_pixels; /* pixels read back as SUMS (tiles and aprons) */
+  unsigned moving_surfaces; /* motion blur (NFF 'motion'): the surfaces that move */
+  uint32_t *sums;           /* sampled frames: width*height*3 pixel sums (gt_sample.h) */
+  uint64_t sums_pixels;     /* pixels read back as SUMS (tiles and aprons) */
   /* host lines (node processes, serial ports, bridges): totals over all
    * nodes, and the busiest line (bytes both ways) */
   int has_lines;

@@ -245,7 +245,7 @@ static int config_ok(const gt_hm_config *c) {
          c->max_depth >= 1 && c->max_depth <= GT_MAX_DEPTH && c->nlights <= GT_MAX_LIGHTS &&
          c->nmaterials >= 1 && c->nmaterials <= GT_MAX_MATERIALS && c->dims[0] <= c->width &&
          c->dims[1] <= c->height && c->mailbox_bytes >= 1 &&
-         c->mailbox_bytes <= GT_HM_MAILBOX_MAX && (c->flags & ~GT_CONFIG_FLAGS_ALL) == 0;
+         c->mailbox_bytes <= GT_HM_MAILBOX_MAX && (c->flags & ~GT_CONFIG_FLAG_NO_ACCEL) == 0;
 }
 
 int gt_hm_config_encode(const gt_hm_config *c, uint8_t *out, size_t cap) {

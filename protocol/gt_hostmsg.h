@@ -31,10 +31,11 @@
 enum {
   /* host -> node */
   GT_H_CONFIG = 0x01,    /* id, position, array shape, image, limits */
-  GT_H_MATERIAL = 0x02,  /* + material record, or a material slot's motion record */
+  GT_H_MATERIAL = 0x02,  /* + material record */
   GT_H_LIGHT = 0x03,     /* + light record */
   GT_H_CAMERA = 0x04,    /* + camera record */
-  GT_H_SURFACE = 0x05,   /* + sphere or polygon record, handed on through the array */
+  GT_H_SURFACE = 0x05,   /* + sphere or polygon record (or a moving one's MOTION record), handed
+                            on through the array */
   GT_H_SETUP_END = 0x06, /* all surfaces sent: build the node's index */
   GT_H_START = 0x07,     /* start a frame */
   GT_H_STATUS_REQ = 0x08,
@@ -75,11 +76,7 @@ int gt_hm_pixels_end_decode(const uint8_t *msg, size_t len);
 /* ---- CONFIG (28 bytes): the node's place and the frame's limits ---- */
 #define GT_HM_CONFIG_BYTES 28
 #define GT_CONFIG_FLAG_NO_ACCEL 1u /* no octree: the node tests every surface */
-/* the scene moves (docs/sampling.md, "Motion blur"): the node keeps a
- * displacement per material slot, which MOTION records set */
-#define GT_CONFIG_FLAG_MOTION 2u
-#define GT_CONFIG_FLAGS_ALL (GT_CONFIG_FLAG_NO_ACCEL | GT_CONFIG_FLAG_MOTION)
-#define GT_HM_MAILBOX_MAX 65536u /* mailbox bytes travel as u16, 65536 as 0 */
+#define GT_HM_MAILBOX_MAX 65536u   /* mailbox bytes travel as u16, 65536 as 0 */
 typedef struct {
   uint16_t id;            /* node number */
   uint8_t cell[3];        /* the node's place in the array, each < dims */

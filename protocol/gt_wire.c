@@ -150,11 +150,10 @@ GT_STATIC_ASSERT(L_FOG_END == GT_FOG_REC_BYTES, fog_size);
 
 enum {
   L_MOT_HDR = 0,
-  L_MOT_INDEX = L_MOT_HDR + 1, /* u8: the material slot */
-  L_MOT_D = L_MOT_INDEX + 1,   /* 3 x s32, array units */
-  L_MOT_END = L_MOT_D + 3 * 4
+  L_MOT_END = L_MOT_HDR + 1, /* 3 x u16, array units */
+  L_MOT_REC = L_MOT_END + 3 * 2
 };
-GT_STATIC_ASSERT(L_MOT_END == GT_MOTION_REC_BYTES, motion_size);
+GT_STATIC_ASSERT(L_MOT_REC == GT_MOTION_HEAD_BYTES, motion_head);
 
 enum {
   L_CONE_HDR = 0,
@@ -683,41 +682,38 @@ int gt_fog_decode(const uint8_t *buf, size_t len, gt_fog_rec *f) {
   return GT_OK;
 }
 
-static int motion_ok(const int32_t d[3]) {
-  int i;
-  for (i = 0; i < 3; i++)
-    if ((uint32_t)d[i] + GT_MOTION_MAX > 2u * GT_MOTION_MAX) /* |d| <= GT_MOTION_MAX */
-      return 0;
-  return 1;
+/* The record a motion wraps: a surface's, by its byte 0. */
+static int moves_a_surface(const uint8_t *rec) {
+  return rec[0] == setup_header(GT_SETUP_SPHERE) || rec[0] == setup_header(GT_SETUP_POLYGON) ||
+         rec[0] == setup_header(GT_SETUP_CONE) || rec[0] == setup_header(GT_SETUP_PATCH);
 }
 
 int gt_motion_encode(const gt_motion_rec *m, uint8_t *out, size_t cap) {
-  int i;
-  if (m == NULL || out == NULL || !motion_ok(m->d))
+  size_t i;
+  if (m == NULL || out == NULL || m->rec == NULL || m->rec_len == 0 || !moves_a_surface(m->rec))
     return GT_EINVAL;
-  if (cap < GT_MOTION_REC_BYTES)
+  if (cap < GT_MOTION_HEAD_BYTES || m->rec_len > cap - GT_MOTION_HEAD_BYTES)
     return GT_ESHORT;
   out[L_MOT_HDR] = setup_header(GT_SETUP_MOTION);
-  out[L_MOT_INDEX] = m->material;
   for (i = 0; i < 3; i++)
-    put_s32(out + L_MOT_D + 4 * i, m->d[i]);
-  return GT_MOTION_REC_BYTES;
+    gt_put_u16(out + L_MOT_END + 2 * i, m->end[i]);
+  for (i = 0; i < m->rec_len; i++)
+    out[L_MOT_REC + i] = m->rec[i];
+  return (int)(GT_MOTION_HEAD_BYTES + m->rec_len);
 }
 
 int gt_motion_decode(const uint8_t *buf, size_t len, gt_motion_rec *m) {
-  int32_t d[3];
-  int i, rc;
+  int i;
   if (buf == NULL || m == NULL)
     return GT_EINVAL;
-  if ((rc = fixed_len(len, GT_MOTION_REC_BYTES)) != GT_OK)
-    return rc;
-  for (i = 0; i < 3; i++)
-    d[i] = get_s32(buf + L_MOT_D + 4 * i);
-  if (buf[L_MOT_HDR] != setup_header(GT_SETUP_MOTION) || !motion_ok(d))
+  if (len < GT_MOTION_HEAD_BYTES + 1)
+    return GT_ESHORT;
+  if (buf[L_MOT_HDR] != setup_header(GT_SETUP_MOTION) || !moves_a_surface(buf + L_MOT_REC))
     return GT_EINVAL;
-  m->material = buf[L_MOT_INDEX];
   for (i = 0; i < 3; i++)
-    m->d[i] = d[i];
+    m->end[i] = gt_get_u16(buf + L_MOT_END + 2 * i);
+  m->rec = buf + L_MOT_REC;
+  m->rec_len = len - GT_MOTION_HEAD_BYTES;
   return GT_OK;
 }
 

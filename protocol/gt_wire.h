@@ -132,9 +132,7 @@ enum {
   GT_SETUP_PATCH = 7,
   GT_SETUP_LENS_CAMERA = 8, /* a camera with a thin lens (gt_camera_rec) */
   GT_SETUP_FOG = 9,         /* Perlin's fog or layered mist (gt_fog_rec) */
-  /* a material slot's motion over the shutter (gt_motion_rec); 10 and 11
-   * are left to the light records built beside it */
-  GT_SETUP_MOTION = 12,
+  GT_SETUP_MOTION = 10,     /* a surface that moves over the shutter (gt_motion_rec) */
 };
 
 #define GT_POLY_MAX_VERTS 255
@@ -233,15 +231,18 @@ typedef struct {
   int16_t up[3];      /* Q1.14 unit vector of height (for a layer) */
 } gt_fog_rec;         /* wire: 1+6+4+4+4+6 = 25 bytes */
 
-/* Motion blur (docs/sampling.md, "Motion blur"): the surfaces of material
- * slot 'material' move by d over the shutter (at instant t in [0, 1) by t
- * d, linearly), sent in a MATERIAL host message after the slot's material
- * record, only for the slots that move: a scene without motion sends no
- * such record. */
+/* Motion blur (docs/sampling.md, "Motion blur"): a surface record that
+ * moves over the shutter, wrapped: the point its reference point (a
+ * sphere's centre, a cone's base, a polygon's or patch's first vertex)
+ * reaches at t = 1, then the surface's own record as it is at t = 0. At
+ * instant t in [0, 1) the surface has moved t times the difference,
+ * linearly. Only moving surfaces are wrapped: a scene without motion sends
+ * no such record. */
 typedef struct {
-  uint8_t material; /* the material slot */
-  int32_t d[3];     /* array units, each |d| <= GT_MOTION_MAX */
-} gt_motion_rec;    /* wire: 1+1+12 = 14 bytes */
+  uint16_t end[3];    /* array units */
+  const uint8_t *rec; /* the surface's record (decode: inside buf) */
+  size_t rec_len;
+} gt_motion_rec; /* wire: 1+6 = 7 bytes, then the record */
 
 /* 16 + 6*nverts; 0 for nverts > GT_POLY_MAX_VERTS, which cannot be sent. */
 size_t gt_polygon_rec_bytes(unsigned nverts);
@@ -268,7 +269,9 @@ int gt_camera_decode(const uint8_t *buf, size_t len, gt_camera_rec *c);
  * vector (a constant fog's base and up are carried, and not used). */
 int gt_fog_encode(const gt_fog_rec *f, uint8_t *out, size_t cap);
 int gt_fog_decode(const uint8_t *buf, size_t len, gt_fog_rec *f);
-/* Both reject (GT_EINVAL) a component of d beyond GT_MOTION_MAX. */
+/* Both reject (GT_EINVAL) a record inside that is not a sphere, polygon,
+ * cone or patch by its byte 0 (its own decoder judges the rest), and a
+ * NULL record; the decoder gives GT_ESHORT below 8 bytes. */
 int gt_motion_encode(const gt_motion_rec *m, uint8_t *out, size_t cap);
 int gt_motion_decode(const uint8_t *buf, size_t len, gt_motion_rec *m);
 /* The decoder rejects (GT_EINVAL) base == apex and two zero radii; the
@@ -290,8 +293,7 @@ int gt_patch_decode(const uint8_t *buf, size_t len, gt_patch_rec *p);
 #define GT_LENS_SLOPE_MAX 1073741824 /* 2^30 */
 #define GT_FOG_REC_BYTES 25
 #define GT_FOG_THICKNESS_MAX 131072u /* 2^17 array units: two cube widths */
-#define GT_MOTION_REC_BYTES 14
-#define GT_MOTION_MAX 65535 /* array units: no surface moves farther within the cube */
+#define GT_MOTION_HEAD_BYTES 7       /* before the surface's record */
 #define GT_CONE_REC_BYTES 21
 #define GT_PATCH_REC_BYTES 51
 

@@ -708,13 +708,10 @@ class Config:
     ambient: int  # Q1.15
     background: tuple[int, int, int]  # Q1.15
     mailbox: int  # bytes, 1..65536; 65536 travels as 0
-    flags: int = 0  # bit 0 CONFIG_FLAG_NO_ACCEL: no octree, test every surface;
-    # bit 1 CONFIG_FLAG_MOTION: the scene moves (MOTION records follow)
+    flags: int = 0  # bit 0 CONFIG_FLAG_NO_ACCEL: no octree, test every surface
 
 
 CONFIG_FLAG_NO_ACCEL = 1
-CONFIG_FLAG_MOTION = 2
-CONFIG_FLAGS_ALL = CONFIG_FLAG_NO_ACCEL | CONFIG_FLAG_MOTION
 _CONFIG = struct.Struct(">BH3B3BHHBBHH3HHB")
 assert _CONFIG.size == CONFIG_MSG_BYTES
 
@@ -725,7 +722,7 @@ def _config_ok(c: Config) -> bool:
             and 1 <= c.max_depth <= 15 and 0 <= c.nlights <= 16
             and 1 <= c.nmaterials <= 256
             and c.dims[0] <= c.width and c.dims[1] <= c.height
-            and 1 <= c.mailbox <= MAILBOX_MAX and not c.flags & ~CONFIG_FLAGS_ALL)
+            and 1 <= c.mailbox <= MAILBOX_MAX and not c.flags & ~CONFIG_FLAG_NO_ACCEL)
 
 
 def encode_config(c: Config) -> bytes:
@@ -771,19 +768,12 @@ def _record_of(m: bytes, mtype: int) -> bytes:
     return rec
 
 
-def encode_material(rec) -> bytes:
-    """MATERIAL around a material record, or a material slot's motion (a
-    MotionRec, sent after the materials: docs/sampling.md, "Motion blur")."""
-    if isinstance(rec, gtwire.MotionRec):
-        return bytes([H_MATERIAL]) + gtwire.motion_encode(rec)
+def encode_material(rec: gtwire.MaterialRec) -> bytes:
     return bytes([H_MATERIAL]) + gtwire.material_encode(rec)
 
 
-def decode_material(m: bytes):
-    rec = _record_of(m, H_MATERIAL)
-    if rec and rec[0] & 0x3F == gtwire.SETUP_MOTION:
-        return gtwire.motion_decode(rec)
-    return gtwire.material_decode(rec)
+def decode_material(m: bytes) -> gtwire.MaterialRec:
+    return gtwire.material_decode(_record_of(m, H_MATERIAL))
 
 
 def encode_light(rec: gtwire.LightRec) -> bytes:

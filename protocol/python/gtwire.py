@@ -41,7 +41,7 @@ SETUP_CONE = 6
 SETUP_PATCH = 7
 SETUP_LENS_CAMERA = 8  # a camera with a thin lens: 61 bytes
 SETUP_FOG = 9  # Perlin's fog or layered mist: 25 bytes
-SETUP_MOTION = 12  # a material slot's motion over the shutter: 14 bytes
+SETUP_MOTION = 10  # a moving surface: its end point, then its record at rest
 
 RAY_PACKET_BYTES = 20
 RETURN_PACKET_BYTES = 10
@@ -54,8 +54,7 @@ LENS_RADIUS_MAX = 1 << 24  # array units
 LENS_SLOPE_MAX = 1 << 30
 FOG_REC_BYTES = 25
 FOG_THICKNESS_MAX = 1 << 17  # array units
-MOTION_REC_BYTES = 14
-MOTION_MAX = 65535  # array units
+MOTION_HEAD_BYTES = 7  # before the surface's record
 CONE_REC_BYTES = 21
 PATCH_REC_BYTES = 51
 PATCH_VERTS = 3
@@ -200,10 +199,12 @@ class FogRec:
 
 @dataclass(frozen=True)
 class MotionRec:
-    # motion blur (docs/sampling.md, "Motion blur"), sent in a MATERIAL host
-    # message: material slot `material` moves by d over the shutter
-    material: int  # u8
-    d: Vec3  # array units, each |d| <= 65535
+    # motion blur (docs/sampling.md, "Motion blur"): a surface that moves,
+    # the point its reference point reaches at t = 1 (a sphere's centre, a
+    # cone's base, a polygon's or patch's first vertex), then its record at
+    # rest (judged by that record's own decoder)
+    end: Vec3  # array units
+    rec: bytes
 
 
 # ---- field checks (encoders apply the decoders' rules on the way out) ----
@@ -530,18 +531,25 @@ def fog_decode(buf: bytes) -> FogRec:
     return FogRec(color=v[0:3], density=v[3], base=v[4], thickness=v[5], up=v[6:9])
 
 
+_MOVABLE = {_setup_header(k) for k in (SETUP_SPHERE, SETUP_POLYGON, SETUP_CONE, SETUP_PATCH)}
+
+
 def motion_encode(m: MotionRec) -> bytes:
-    d = _vec3("d", m.d, -MOTION_MAX, MOTION_MAX)
-    return bytes((_setup_header(SETUP_MOTION), _int("material", m.material, 0, 255))) + \
-        struct.pack(">3i", *d)
+    end = _vec3("end", m.end, 0, 65535)
+    rec = bytes(m.rec)
+    if not rec or rec[0] not in _MOVABLE:
+        raise _einval("a motion wraps a sphere, polygon, cone or patch record")
+    return bytes((_setup_header(SETUP_MOTION),)) + struct.pack(">3H", *end) + rec
 
 
 def motion_decode(buf: bytes) -> MotionRec:
     buf = bytes(buf)
-    _fixed_len(buf, MOTION_REC_BYTES, "motion record")
+    if len(buf) < MOTION_HEAD_BYTES + 1:
+        raise _eshort(f"motion record of {len(buf)} bytes")
     _check_setup_header(buf, SETUP_MOTION, "motion")
-    d = struct.unpack_from(">3i", buf, 2)
-    return MotionRec(material=buf[1], d=_vec3("d", d, -MOTION_MAX, MOTION_MAX))
+    if buf[MOTION_HEAD_BYTES] not in _MOVABLE:
+        raise _einval("a motion wraps a sphere, polygon, cone or patch record")
+    return MotionRec(end=struct.unpack_from(">3H", buf, 1), rec=buf[MOTION_HEAD_BYTES:])
 
 
 def _cone_fields_ok(base: Vec3, base_radius: int, apex: Vec3, apex_radius: int) -> None:

@@ -280,19 +280,6 @@ def test_random_bytes_are_refused_or_canonical():
 LISTING = gtvectors.DocListing(DOC, "hostmsg listing", [VEC_FILE], "python3 protocol/python/test_gthostmsg.py --write-doc")
 
 
-def test_material_message_carries_a_motion():
-    # motion blur: a material slot's motion travels in a MATERIAL message
-    # (docs/sampling.md, "Motion blur"); the material decoder tells them apart
-    m = gtwire.MotionRec(material=7, d=(12000, 0, -300))
-    msg = hl.encode_material(m)
-    assert msg == bytes.fromhex("02cc0700002ee000000000fffffed4")
-    assert hl.decode_material(msg) == m
-    with pytest.raises(gtwire.GtWireError):
-        hl.encode_material(gtwire.MotionRec(material=7, d=(65536, 0, 0)))
-    with pytest.raises(gtwire.GtWireError):
-        hl.decode_material(bytes.fromhex("02cc07000100000000000000000000"))
-
-
 def test_doc_listing_matches_vector_file():
     assert LISTING.current(), f"the listing is stale; run: {LISTING.write_cmd}"
 

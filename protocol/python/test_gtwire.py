@@ -184,7 +184,7 @@ def expected(v: Vector):
             lens_slope=f.maybe("lens_slope", 0),
         )
     elif v.rec == "motion":
-        rec = gw.MotionRec(material=f.one("material"), d=f.three("d"))
+        rec = gw.MotionRec(end=f.three("end"), rec=v.data[gw.MOTION_HEAD_BYTES:])  # its tail
     elif v.rec == "fog":
         rec = gw.FogRec(
             color=f.three("color"),
@@ -285,6 +285,9 @@ def test_valid_vector(v: Vector):
     assert gw.packet_type(v.data) == PKT_TYPE.get(v.rec, gw.PKT_SETUP)
     assert decode(v.rec, v.data, maxverts) == want
     assert encode(want) == v.data, f"encode gave {encode(want).hex()}"
+    if v.rec == "motion":  # its length is the record's it wraps: that record's decoder judges
+        assert decode(v.rec, v.data[:-1]).rec == v.data[gw.MOTION_HEAD_BYTES:-1]
+        return
     # One byte short is still arriving; one byte long is a framing error.
     raises("ESHORT", decode, v.rec, v.data[:-1], maxverts)
     raises("EINVAL", decode, v.rec, v.data + b"\0", maxverts)

@@ -7,8 +7,9 @@
 # thread counts and transports (the 68000 image under qemu included); the
 # minimal image is refused by name; the reference build blurs too, near
 # the fixed point; a moving sphere's picture is the smear its motion
-# averages to; a scene without motion sends what it sent before; bad
-# scenes are refused naming file and line; --stats reports the motion.
+# averages to; a scene without motion sends what it sent before and a
+# moving surface travels in a MOTION record around its own; bad scenes are
+# refused naming file and line; --stats reports the motion.
 set -u
 . "$(dirname "$0")/../tools/testlib.sh"
 W=40
@@ -223,11 +224,12 @@ PYEOF
 }
 
 # A scene without motion sends what it did before: 'motion 0 0 0' lines
-# change no host message (the same trace, byte for byte, CONFIG's motion
-# flag clear, no MOTION record) and no pixel; a scene that moves sets the
-# flag and sends one MOTION record per moving material slot.
+# change no host message (the same trace, byte for byte) and no pixel; a
+# scene that moves sends each moving surface to the first node of its swept
+# box in a MOTION record (0xCA: its end point, then its own record), the
+# still ones as before.
 still_scene_unchanged() {
-  local bad= a b
+  local bad= a b n
   awk 'NR == 13 { print "motion 0 0 0" } { print } /^s / { print "motion 0 0 0" }' \
     scenes/demo.nff >"$T/demo_m0.nff"
   a=$(render scenes/demo.nff d0 --array 2x2 --trace-host "$T/tr0") || a=failed
@@ -237,8 +239,8 @@ still_scene_unchanged() {
     cmp -s "$f" "$T/tr1/$(basename "$f")" || bad="$bad trace-$(basename "$f")"
   done
   render scenes/motion.nff d2 --array 2x2 --trace-host "$T/tr2" >/dev/null || bad="$bad motion-failed"
-  out=$("$PY" - "$T/tr0/node-3.to" "$T/tr2/node-3.to" <<'PYEOF'
-import sys
+  out=$("$PY" - "$T/tr0" "$T/tr2" <<'PYEOF'
+import glob, sys
 def msgs(path):
     b, i, out = open(path, 'rb').read(), 0, []
     while i < len(b):
@@ -247,14 +249,17 @@ def msgs(path):
         i += 2 + n
     return out
 bad = []
-for path, moving in ((sys.argv[1], 0), (sys.argv[2], 1)):
-    m = msgs(path)
-    config = [x for x in m if x[0] == 0x01]
-    motion = [x for x in m if x[0] == 0x02 and x[1] == 0xCC]
-    if not config or (config[-1][-1] & 2) != 2 * moving:
-        bad.append('%s: CONFIG flags %r' % (path, [c[-1] for c in config]))
-    if len(motion) != 3 * moving or any(len(x) != 15 for x in motion):
-        bad.append('%s: %d MOTION records' % (path, len(motion)))
+for d, moving in ((sys.argv[1], 0), (sys.argv[2], 3)):
+    surf = [x for f in glob.glob(d + '/node-*.to') for x in msgs(f) if x[0] == 0x05]
+    wrapped = [x for x in surf if x[1] == 0xCA]
+    if len(wrapped) != moving or any(x[8] != 0xC1 for x in wrapped):
+        bad.append('%s: %d MOTION records %r' % (d, len(wrapped), [x[:9].hex() for x in wrapped]))
+    # the sphere's record inside, and the end point its centre moved
+    for x in wrapped:
+        end = [x[2 + 2 * a] << 8 | x[3 + 2 * a] for a in range(3)]
+        c = [x[14 + 2 * a] << 8 | x[15 + 2 * a] for a in range(3)]
+        if end == c:
+            bad.append('a MOTION record that does not move')
 print(' '.join(bad) or 'ok')
 PYEOF
   )
@@ -262,42 +267,28 @@ PYEOF
   [ -z "$bad" ] && pass motion_still_scene_unchanged || fail motion_still_scene_unchanged "$bad"
 }
 
-# refused with exit 2, the file and line named, no picture: more moving
-# (material, motion) pairs than the 256 material slots, a moving polygon of
-# 255 vertices (its end point needs a vertex slot of the node's 255)
+# refused with exit 2, the file and line named, no picture: a moving
+# polygon of 253 vertices (its MOTION record would pass the longest record
+# a node takes); one of 252 moves
 bad_scenes() {
   local bad= rc
   {
     printf 'v\nfrom 0 -9 5\nat 0 0 0\nup 0 0 1\nangle 40\nhither 1\nresolution 8 8\n'
-    for i in $(seq 1 200); do
-      printf 'f 0.5 0.5 0.%03d 1 0 1 0 1\ns 0.%03d 0 0 0.1\n' "$i" "$i"
-    done
-    for i in $(seq 1 57); do
-      printf 'motion 0.%03d 0 0\ns 0 0.%03d 0 0.1\n' "$i" "$i"
-    done
-  } >"$T/slots.nff"
-  rm -f "$T/slots.png"
-  $GT render "$T/slots.nff" -o "$T/slots.png" --size 16x16 --quiet 2>"$T/err"
-  rc=$?
-  { [ $rc -eq 2 ] && [ ! -e "$T/slots.png" ] &&
-    grep -q "^gridtrace: $T/slots.nff:521: too many material slots" "$T/err"; } ||
-    bad="$bad [slots: exit $rc, $(head -c 200 "$T/err")]"
-  {
-    printf 'v\nfrom 0 -9 5\nat 0 0 0\nup 0 0 1\nangle 40\nhither 1\nresolution 8 8\n'
-    printf 'f 1 1 1 1 0 1 0 1\nmotion 0.5 0 0\np 255\n'
+    printf 'f 1 1 1 1 0 1 0 1\nmotion 0.5 0 0\np 253\n'
     "$PY" -c "import math
-for k in range(255): print(math.cos(2 * math.pi * k / 255), math.sin(2 * math.pi * k / 255), 0)"
-  } >"$T/poly255.nff"
-  rm -f "$T/poly255.png"
-  $GT render "$T/poly255.nff" -o "$T/poly255.png" --size 16x16 --quiet 2>"$T/err"
+for k in range(253): print(math.cos(2 * math.pi * k / 253), math.sin(2 * math.pi * k / 253), 0)"
+  } >"$T/poly253.nff"
+  rm -f "$T/poly253.png"
+  $GT render "$T/poly253.nff" -o "$T/poly253.png" --size 16x16 --quiet 2>"$T/err"
   rc=$?
-  { [ $rc -eq 2 ] && [ ! -e "$T/poly255.png" ] &&
-    grep -q "^gridtrace: $T/poly255.nff:10: a moving polygon has at most 254 vertices" "$T/err"; } ||
-    bad="$bad [poly255: exit $rc, $(head -c 200 "$T/err")]"
-  # and one of 254 moves
-  sed '$d' "$T/poly255.nff" | sed 's/^p 255$/p 254/' >"$T/poly254.nff"
-  $GT render "$T/poly254.nff" -o "$T/poly254.png" --size 16x16 --quiet 2>"$T/err" ||
-    bad="$bad [poly254 refused: $(head -c 200 "$T/err")]"
+  { [ $rc -eq 2 ] && [ ! -e "$T/poly253.png" ] &&
+    grep -q "^gridtrace: $T/poly253.nff:10: a moving polygon has at most 252 vertices, this one 253" "$T/err"; } ||
+    bad="$bad [poly253: exit $rc, $(head -c 200 "$T/err")]"
+  sed '$d' "$T/poly253.nff" | sed 's/^p 253$/p 252/' >"$T/poly252.nff"
+  $GT render "$T/poly252.nff" -o "$T/poly252.png" --size 16x16 --quiet 2>"$T/err" ||
+    bad="$bad [poly252 refused: $(head -c 200 "$T/err")]"
+  $GT render "$T/poly252.nff" -o "$T/poly252r.png" --size 16x16 --quiet --reference 2>"$T/err" ||
+    bad="$bad [poly252 refused by the reference: $(head -c 200 "$T/err")]"
   [ -z "$bad" ] && pass motion_bad_scenes || fail motion_bad_scenes "$bad"
 }
 
@@ -315,8 +306,8 @@ d = json.load(open(sys.argv[1]))
 p = json.load(open(sys.argv[2]))
 m = d.get('motion', {})
 bad = []
-# 3 box faces, 1 patch, 1 cone, 1 sphere move; 6 materials and 4 moving pairs
-if m != {'moving_surfaces': 6, 'material_slots': 10, 'moving_slots': 4}:
+# 3 box faces, 1 patch, 1 cone, 1 sphere move
+if m != {'moving_surfaces': 6}:
     bad.append('motion %r' % m)
 if d['packets'] != {'ray_bytes': 20, 'return_bytes': 10}: bad.append('packets %r' % d['packets'])
 if 'motion' in p: bad.append('a still scene reports motion')

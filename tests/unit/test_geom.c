@@ -2540,7 +2540,7 @@ static void rand_ray_at(gt_ray *r, const double c[3], const gt_pos d[3]) {
 
 /* Motion blur (gt_surface_at; docs/sampling.md, "Motion blur"): a moving
  * sphere, polygon or cone at instant t is the surface moved by
- * k_motion_step(t, D) on each axis, between its two ends; its box
+ * floor(t D / 2^16) on each axis, between its two ends; its box
  * (gt_surface_bounds) holds every place it takes; and a ray against it
  * gives the answer of the ray with its origin moved back against the
  * surface at rest, the same hit and the same t (for the rays whose moved
@@ -2586,10 +2586,9 @@ static void test_motion(void) {
     gt_surface_at(&moving, t, &at, vbuf);
     cases++;
     gt_pos d[3], bmn[3], bmx[3], amn[3], amx[3];
-    for (int a = 0; a < 3; a++) /* t |D| / 2^16 toward 0 */
-      d[a] = D[a] < 0 ? -(gt_pos)(((uint32_t)t * (uint32_t)-D[a]) >> 16)
-                      : (gt_pos)(((uint32_t)t * (uint32_t)D[a]) >> 16);
-    int ok = at.flags == rest.flags && at.id == rest.id && at.radius == rest.radius;
+    for (int a = 0; a < 3; a++) /* floor(t D / 2^16) */
+      d[a] = (gt_pos)(((int64_t)t * D[a] - (D[a] < 0 ? 65535 : 0)) / 65536);
+    int ok = at.flags == moving.flags && at.id == rest.id && at.radius == rest.radius;
     for (int a = 0; a < 3; a++) {
       ok &= (gt_pos)gt_surface_ref_point(&at)[a] == ref[a] + d[a];
       if (kind == 2)
@@ -2609,8 +2608,10 @@ static void test_motion(void) {
     if (!ok && !bad_move++)
       snprintf(why, sizeof why, "kind %u moved wrongly at t %u by (%ld, %ld, %ld)", kind, t,
                (long)d[0], (long)d[1], (long)d[2]);
+    gt_surface still = at; /* the moved copy's own box (its flag still says moving) */
+    still.flags &= (uint8_t)~GT_SURF_MOVING;
     gt_surface_bounds(&moving, bmn, bmx);
-    gt_surface_bounds(&at, amn, amx);
+    gt_surface_bounds(&still, amn, amx);
     for (int a = 0; a < 3; a++)
       if ((amn[a] < bmn[a] || amx[a] > bmx[a]) && !bad_box++)
         snprintf(why, sizeof why, "kind %u at t %u outside its swept box on axis %d", kind, t, a);
@@ -2666,6 +2667,65 @@ static void test_motion(void) {
 }
 #endif
 
+#if GT_OPT_MOTION
+/* A moving surface's MOTION record (gt_pack_surface, gt_unpack_surface):
+ * packed and unpacked, the same surface with its end point in the slot
+ * after its vertices; a record one byte short or long refused as its own
+ * record's decoder refuses it; no room for the end point, or a MOTION
+ * around a MOTION, refused. */
+static void test_motion_records(void) {
+  static gt_coord verts[GT_POLY_MAX_VERTS][3], got_verts[GT_POLY_MAX_VERTS][3];
+  static uint8_t buf[GT_RECORD_MAX + 64], nest[GT_RECORD_MAX + 64];
+  long bad = 0;
+  char why[200] = "";
+  for (int i = 0; i < 3000; i++) {
+    gt_surface s, got;
+    test_poly P;
+    unsigned kind = (unsigned)(i % 3);
+    if (kind == 0) {
+      rand_sphere(&s);
+    } else if (kind == 1) {
+      rand_poly(&P);
+      s = P.s;
+      memcpy(verts, P.v, sizeof P.v);
+      s.verts = verts;
+    } else {
+      rand_cone(&s);
+    }
+    s.id = (uint32_t)i;
+    s.material = (uint8_t)i;
+    if (kind != 1)
+      s.verts = verts;
+    gt_coord *end = s.verts[gt_surface_motion_slot(&s)];
+    for (int a = 0; a < 3; a++)
+      end[a] = (gt_coord)rnd(65536);
+    s.flags |= GT_SURF_MOVING;
+    int n = gt_pack_surface(&s, buf, sizeof buf);
+    int rc = n > 0 ? gt_unpack_surface(buf, (size_t)n, &got, got_verts, GT_POLY_MAX_VERTS) : n;
+    int ok = rc == GT_OK && buf[0] == 0xCA && got.kind == s.kind && got.flags == s.flags &&
+             got.id == s.id && got.material == s.material;
+    for (int a = 0; ok && a < 3; a++)
+      ok = got.verts[gt_surface_motion_slot(&got)][a] == end[a] &&
+           gt_surface_ref_point(&got)[a] == gt_surface_ref_point(&s)[a];
+    ok = ok &&
+         gt_unpack_surface(buf, (size_t)n - 1, &got, got_verts, GT_POLY_MAX_VERTS) == GT_ESHORT;
+    buf[n] = 0;
+    ok = ok &&
+         gt_unpack_surface(buf, (size_t)n + 1, &got, got_verts, GT_POLY_MAX_VERTS) == GT_EINVAL;
+    /* no slot left for the end point: a polygon of nverts in room for nverts, or no room */
+    ok = ok &&
+         gt_unpack_surface(buf, (size_t)n, &got, got_verts, kind == 1 ? s.nverts : 0) == GT_EINVAL;
+    memcpy(nest, buf, GT_MOTION_HEAD_BYTES);
+    memcpy(nest + GT_MOTION_HEAD_BYTES, buf, (size_t)n);
+    ok = ok && gt_unpack_surface(nest, (size_t)n + GT_MOTION_HEAD_BYTES, &got, got_verts,
+                                 GT_POLY_MAX_VERTS) == GT_EINVAL;
+    if (!ok && !bad++)
+      snprintf(why, sizeof why, "kind %u: pack %d, unpack %d", kind, n, rc);
+  }
+  GT_CHECK(bad == 0, "%ld records wrong: %s", bad, why);
+}
+#endif
+
 int main(void) {
   GT_RUN(test_point_at);
   GT_RUN(test_cell_lo_of);
@@ -2691,6 +2751,7 @@ int main(void) {
 #endif
 #if GT_OPT_MOTION
   GT_RUN(test_motion);
+  GT_RUN(test_motion_records);
 #endif
 #if GT_OPT_FOG && !GT_REFERENCE
   GT_RUN(test_fog);

@@ -120,13 +120,19 @@ static int decode_exact(int kind, const uint8_t *b, size_t n, any_rec *r, unsign
   }
 }
 
-/* Decoders get a heap copy of exactly n bytes (gt_heap_exact). */
+/* Decoders get a heap copy of exactly n bytes (gt_heap_exact). A decoded
+ * motion points at the record it wraps inside the copy: kept here. */
+static uint8_t motion_inner[MAX_BYTES];
 static int decode_rec(int kind, const uint8_t *b, size_t n, any_rec *r, unsigned maxverts) {
   uint8_t *copy = gt_heap_exact(b, n);
   int rc;
   if (copy == NULL)
     return GT_ENOMEM;
   rc = decode_exact(kind, copy, n, r, maxverts);
+  if (rc == GT_OK && kind == R_MOTION) {
+    memcpy(motion_inner, r->motion.rec, r->motion.rec_len);
+    r->motion.rec = motion_inner;
+  }
   free(copy);
   return rc;
 }
@@ -236,7 +242,8 @@ static int rec_equal(int kind, const any_rec *a, const any_rec *b) {
            a->fog.base == b->fog.base && a->fog.thickness == b->fog.thickness &&
            same3_s16(a->fog.up, b->fog.up);
   case R_MOTION:
-    return a->motion.material == b->motion.material && same3_s32(a->motion.d, b->motion.d);
+    return same3_u16(a->motion.end, b->motion.end) && a->motion.rec_len == b->motion.rec_len &&
+           memcmp(a->motion.rec, b->motion.rec, a->motion.rec_len) == 0;
   default:
     return 0;
   }
@@ -432,10 +439,13 @@ static const char *fields_to_rec(vec_t *v, any_rec *r, uint16_t (*verts)[3]) {
     GET1(r->fog.thickness, "thickness", 0, 0xFFFFFFFFLL);
     GET3(r->fog.up, "up", S16);
     break;
-  case R_MOTION:
-    GET1(r->motion.material, "material", U8);
-    GET3(r->motion.d, "d", S32);
+  case R_MOTION: { /* the record it wraps is the tail of its bytes */
+    const gt_vec_bytes *hex = gt_vec_find_b(v, "hex");
+    GET3(r->motion.end, "end", U16);
+    r->motion.rec = hex->b + GT_MOTION_HEAD_BYTES;
+    r->motion.rec_len = hex->n - GT_MOTION_HEAD_BYTES;
     break;
+  }
   default:
     return gt_test_fmt("this record kind has no fields");
   }
@@ -540,7 +550,10 @@ static const char *check_valid(vec_t *v) {
   }
 
   /* One byte short is still arriving (ESHORT); one byte long is a framing
-   * error (EINVAL). */
+   * error (EINVAL). A motion's length is the record's it wraps: that
+   * record's decoder judges it (the node's, gt_unpack_surface). */
+  if (v->kind == R_MOTION)
+    return NULL;
   sentinel_fill(&got);
   rc = decode_rec(v->kind, vec_hex->b, vec_hex->n - 1, &got.rec, maxverts);
   if (rc != GT_ESHORT || !sentinel_intact(&got))
@@ -758,11 +771,16 @@ static void rnd_rec(int kind, any_rec *r, uint16_t (*verts)[3]) {
     r->fog.thickness = rnd(2) ? 0u : (uint32_t)rnd_range(1, GT_FOG_THICKNESS_MAX);
     rnd_q14_vec(r->fog.up);
     break;
-  case R_MOTION:
-    r->motion.material = (uint8_t)rnd_range(0, 255);
+  case R_MOTION: { /* around a random sphere */
+    static uint8_t inner[GT_SPHERE_REC_BYTES];
+    any_rec sph;
+    rnd_rec(R_SPHERE, &sph, NULL);
     for (i = 0; i < 3; i++)
-      r->motion.d[i] = (int32_t)rnd_range(-GT_MOTION_MAX, GT_MOTION_MAX);
+      r->motion.end[i] = (uint16_t)rnd_range(0, 65535);
+    r->motion.rec = inner;
+    r->motion.rec_len = (size_t)gt_sphere_encode(&sph.sph, inner, sizeof inner);
     break;
+  }
   default:
     break;
   }
@@ -791,7 +809,7 @@ static size_t rec_size(int kind, const any_rec *r) {
   case R_FOG:
     return GT_FOG_REC_BYTES;
   case R_MOTION:
-    return GT_MOTION_REC_BYTES;
+    return GT_MOTION_HEAD_BYTES + r->motion.rec_len;
   default:
     return 0;
   }
@@ -885,7 +903,7 @@ static void test_random_bytes(void) {
   static sentinel_out got;
   static uint8_t buf[MAX_BYTES], again[MAX_BYTES];
   static const uint8_t headers[R_COUNT] = {0,    0x40, 0x80, 0xC1, 0xC2, 0xC3,
-                                           0xC4, 0xC5, 0xC6, 0xC7, 0xC9, 0xCC};
+                                           0xC4, 0xC5, 0xC6, 0xC7, 0xC9, 0xCA};
   int i, kind, rc;
   long accepted[R_COUNT] = {0};
   for (i = 0; i < RANDOM_ROUNDS; i++) {
@@ -926,9 +944,8 @@ static void test_random_bytes(void) {
           if (rnd(2))
             buf[17] = buf[18] = 0;
         }
-        if (kind == R_MOTION) /* displacements of 17 bits or so, half of them negative */
-          for (j = 2; j + 1 < n && j < 14; j += 4)
-            buf[j] = buf[j + 1] = rnd(2) ? 0 : 0xFF;
+        if (kind == R_MOTION && n > GT_MOTION_HEAD_BYTES) /* around a sphere's header */
+          buf[GT_MOTION_HEAD_BYTES] = 0xC1;
         if (kind == R_PATCH) /* plane and vertex normals within +-1.0 */
           for (j = 5; j < n; j += 2)
             if (j < 11 || j >= 33)
@@ -1079,17 +1096,22 @@ static void test_encode_rejects(void) {
   GT_CHECK(gt_patch_decode(NULL, 51, &r.patch) == GT_EINVAL, "NULL patch buffer");
 
   rnd_rec(R_MOTION, &base, NULL);
-  for (k = 0; k < 3; k++) {
+  {
+    static const uint8_t material[GT_MATERIAL_REC_BYTES] = {0xC3, 0, 0, 0, 0, 0, 0, 0, 0,
+                                                            0,    0, 0, 0, 0, 0, 0, 0, 1};
+    uint8_t wrapped[64];
     r = base;
-    r.motion.d[k] = GT_MOTION_MAX + 1;
-    GT_CHECK(enc_rc(R_MOTION, &r) == GT_EINVAL, "motion d[%d] 65536", k);
-    r.motion.d[k] = -GT_MOTION_MAX - 1;
-    GT_CHECK(enc_rc(R_MOTION, &r) == GT_EINVAL, "motion d[%d] -65536", k);
+    r.motion.rec = material;
+    r.motion.rec_len = sizeof material;
+    GT_CHECK(enc_rc(R_MOTION, &r) == GT_EINVAL, "a motion around a material");
+    r = base;
+    GT_CHECK(gt_motion_encode(&r.motion, wrapped, sizeof wrapped) > 0, "a motion around a sphere");
+    r.motion.rec = wrapped; /* around a motion */
+    r.motion.rec_len = GT_MOTION_HEAD_BYTES + base.motion.rec_len;
+    GT_CHECK(enc_rc(R_MOTION, &r) == GT_EINVAL, "a motion around a motion");
+    r.motion.rec = NULL;
+    GT_CHECK(enc_rc(R_MOTION, &r) == GT_EINVAL, "a motion around nothing");
   }
-  r = base;
-  r.motion.d[0] = -GT_MOTION_MAX;
-  r.motion.d[1] = GT_MOTION_MAX;
-  GT_CHECK(enc_rc(R_MOTION, &r) == GT_MOTION_REC_BYTES, "motion of +-65535 is sent");
   GT_CHECK(gt_motion_decode(NULL, 14, &r.motion) == GT_EINVAL, "NULL motion buffer");
 
   /* A bad field is reported as such even when the buffer is also small. */
