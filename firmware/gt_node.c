@@ -61,13 +61,15 @@ typedef char packed_tri_is_32_bytes[sizeof(packed_tri) == 32 || GT_REFERENCE ? 1
    (GT_OPT_CONES ? 0u : GT_IDENTIFY_FLAG_NO_CONES) |                                               \
    (GT_OPT_SMOOTH ? 0u : GT_IDENTIFY_FLAG_NO_SMOOTH) |                                             \
    (SAMPLES_ON ? 0u : GT_IDENTIFY_FLAG_NO_SAMPLES) | (DOF_ON ? 0u : GT_IDENTIFY_FLAG_NO_DOF) |     \
-   (FOG_ON ? 0u : GT_IDENTIFY_FLAG_NO_FOG))
+   (FOG_ON ? 0u : GT_IDENTIFY_FLAG_NO_FOG) | (DIST_ON ? 0u : GT_IDENTIFY_FLAG_NO_DISTRIBUTED))
 /* Sampling (GT_OPT_SAMPLES) sums integers: the fixed build only. */
 #define SAMPLES_ON (GT_OPT_SAMPLES && !GT_REFERENCE)
 /* The lens (GT_OPT_DOF) is the fixed build's gt_eye_ray_at: the fixed build only. */
 #define DOF_ON (GT_OPT_DOF && !GT_REFERENCE)
 /* Fog (GT_OPT_FOG) is integer shading: the fixed build only. */
 #define FOG_ON (GT_OPT_FOG && !GT_REFERENCE)
+/* Area lights, gloss, translucency (GT_OPT_DISTRIBUTED): the fixed build only. */
+#define DIST_ON (GT_OPT_DISTRIBUTED && !GT_REFERENCE)
 
 /* Mailbox classes (docs/architecture.md, "Deadlock freedom"). */
 enum { CLS_RETURN = 0, CLS_SETUP = 1, CLS_TO_ORIGIN = 2, CLS_TRACED = 3 };
@@ -175,7 +177,7 @@ struct gt_node {
   gt_scene_params sp;
   gt_material *materials;
   uint16_t nmaterials;
-  gt_light lights[GT_MAX_LIGHTS];
+  gt_light *lights; /* CONFIG's nlights, in the arena */
   gt_camera camera;
   uint8_t has_camera;
 
@@ -203,11 +205,13 @@ struct gt_node {
   /* SAMPLING (docs/sampling.md): samples a side (0: one ray through each
    * pixel centre), sampler, filter radius, the 1-D weight table, and the
    * buffer's rectangle in SUMS coordinates: the tile grown by the radius */
-  uint8_t sk, sampler, srad;
+  uint8_t sampler, srad; /* samples a side: sp.sk */
   int16_t *stab;
   uint16_t ax0, ay0, aw, ah;
 
   gt_mailbox_acct selfq_acct;
+  uint8_t selfq_res[GT_MB_MAX_CLASSES]; /* its reserved slots per class (the accounting keeps a
+                                           pointer) */
   selfq_entry *selfq;
   /* entry i (0 = the oldest) is selfq[selfq_order[i]]: taking one moves
    * the 2-byte numbers of the younger ones up a place, not the entries;
@@ -368,6 +372,9 @@ static const gt_surface *oct_get(void *ctx, uint32_t i, gt_surface *buf) {
 }
 #endif
 
+/* every mailbox's accounting has room for the classes of the deepest rays */
+typedef char classes_fit_mailbox[CLS_TRACED + 8u * GT_MAX_DEPTH + 8u == GT_MB_MAX_CLASSES ? 1 : -1];
+
 unsigned gt_node_class_count(unsigned max_depth) {
   return CLS_TRACED + 8u * max_depth + 8u;
 }
@@ -408,8 +415,8 @@ static void plan_ray(gt_node *n, int dest, const gt_ray *r) {
 static int return_hop(const gt_node *n, const gt_ret *t) {
   unsigned k = 1;
 #if SAMPLES_ON
-  if (n->sk)
-    k = n->sk;
+  if (n->sp.sk)
+    k = n->sp.sk;
 #endif
   unsigned px = t->px, py = t->py;
   if (px < n->tile_x0 * k)
@@ -430,7 +437,7 @@ static int return_hop(const gt_node *n, const gt_ret *t) {
  * the image's edges too: the host reflects those back in). Integer sums,
  * so the order returns arrive in changes nothing. */
 static void absorb_sample(gt_node *n, const gt_ret *t) {
-  unsigned k = n->sk, r = n->srad, taps = 2u * r + 1u;
+  unsigned k = n->sp.sk, r = n->srad, taps = 2u * r + 1u;
   unsigned px = t->px / k, py = t->py / k;
   const int16_t *wx = n->stab + (t->px - px * k) * taps, *wy = n->stab + (t->py - py * k) * taps;
   /* footprint pixel (a, b) is apron pixel (px - tile_x0 + a, py - tile_y0 + b) */
@@ -505,6 +512,11 @@ static void count_created(gt_node *n, const out_packet *o) {
   static const uint8_t kind_ctr[4] = {GT_CTR_PRIMARY, GT_CTR_SHADOW, GT_CTR_REFLECTED,
                                       GT_CTR_REFRACTED};
   n->ctr[kind_ctr[o->u.ray.kind & 3]]++;
+#if DIST_ON
+  if (o->u.ray.kind == GT_RAY_SHADOW && n->lights[o->u.ray.light].shape != GT_LIGHT_POINT)
+    n->ctr[GT_CTR_AREA_SHADOW]++;
+  n->ctr[GT_CTR_LOBE_RAYS] += o->u.ray.spread;
+#endif
 }
 
 /* Send every planned packet; 'created' marks which are new rays/returns
@@ -762,8 +774,11 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
     n->work.shadow_plans++;
   else
     n->work.ray_plans++;
-  if (shadow)
-    tlight = gt_distance_to(r.origin, n->lights[r.light].pos);
+  if (shadow) { /* to its light's point (an area light's: the one it aims at) */
+    gt_wpos q[3];
+    gt_light_point(&n->sp, &r, r.light, r.origin, q);
+    tlight = gt_distance_to(r.origin, q);
+  }
   h.best = 0;
   h.best_t = 0;
   h.best_p[0] = h.best_p[1] = h.best_p[2] = 0;
@@ -899,7 +914,7 @@ static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *r
     n->work.return_plans++;
     if (return_hop(n, ret) == SELF) {
 #if SAMPLES_ON
-      if (n->sk)
+      if (n->sp.sk)
         absorb_sample(n, ret);
       else
 #endif
@@ -1281,7 +1296,7 @@ static int send_pixels(gt_node *n) {
   uint32_t bx0 = n->tile_x0, bx1 = n->tile_x1, by0 = n->tile_y0, by1 = n->tile_y1;
   uint32_t per = GT_HM_PIXELS_PER_MSG;
 #if SAMPLES_ON
-  if (n->sk) {
+  if (n->sp.sk) {
     bx0 = n->ax0;
     bx1 = bx0 + n->aw;
     by0 = n->ay0;
@@ -1304,7 +1319,7 @@ static int send_pixels(gt_node *n) {
   uint32_t count = bx1 - x0 < per ? bx1 - x0 : per;
   pixel_sum(*px)[3] = n->pixels + (y - by0) * w + (x0 - bx0);
 #if SAMPLES_ON
-  if (n->sk) { /* the exact sums: the host adds the overlapping aprons */
+  if (n->sp.sk) { /* the exact sums: the host adds the overlapping aprons */
     gt_hm_sums m;
     m.sum = px[0];
     m.y = (uint16_t)y;
@@ -1439,6 +1454,7 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
 #endif
   n->materials = arena_alloc(n, n->nmaterials * (uint32_t)sizeof(gt_material));
   n->sp.materials = n->materials;
+  n->lights = arena_alloc(n, n->sp.nlights * (uint32_t)sizeof(gt_light));
   n->sp.lights = n->lights;
 
   /* own pixels: front-face nodes own the pixels whose centres lie on their
@@ -1450,12 +1466,12 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   n->npixels =
       n->cell[2] == 0 ? (uint32_t)(n->tile_x1 - n->tile_x0) * (n->tile_y1 - n->tile_y0) : 0;
   n->nbuf = n->npixels;
-  n->sk = 0; /* one ray per pixel until a SAMPLING says otherwise */
+  n->sp.sk = 0; /* one ray per pixel until a SAMPLING says otherwise */
 
   /* own queue: every class gets reserved room for the most packets of that
    * class one step can create (2 children per depth, one shadow ray per
    * light), plus shared room */
-  uint8_t res[GT_MB_MAX_CLASSES];
+  uint8_t *res = n->selfq_res;
   uint32_t reserved = 0;
   unsigned slot = (GT_RAY_BYTES + GT_MAILBOX_SLOT_HEADER);
   for (unsigned c = 0; c < n->nclasses; c++) {
@@ -1498,7 +1514,7 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
  * of a packet's pixel fields (pic_w and pic_h keep the image's size). A
  * refused message leaves the node as it was. */
 static int set_sampling(gt_node *n, const uint8_t *m, size_t len) {
-  if (!n->has_camera || n->sk || n->nsurf || n->indexed || n->overflow)
+  if (!n->has_camera || n->sp.sk || n->nsurf || n->indexed || n->overflow)
     return GT_ESTATE;
   uint32_t mark = n->arena_used;
   gt_hm_sampling s;
@@ -1513,7 +1529,7 @@ static int set_sampling(gt_node *n, const uint8_t *m, size_t len) {
   }
   unsigned r = gt_filter_radius(s.filter);
   n->stab = s.weight;
-  n->sk = s.k;
+  n->sp.sk = s.k;
   n->sampler = s.sampler;
   n->srad = (uint8_t)r;
   /* the apron in SUMS coordinates (image + GT_SUMS_MARGIN), not clipped:
@@ -1675,7 +1691,7 @@ reply:
 static int generate_primary(gt_node *n) {
   uint32_t w = (uint32_t)(n->tile_x1 - n->tile_x0), q = n->next_pixel;
 #if SAMPLES_ON
-  uint32_t ns = (uint32_t)n->sk * n->sk, s = 0;
+  uint32_t ns = (uint32_t)n->sp.sk * n->sp.sk, s = 0;
   if (ns) { /* pixel after pixel, each one's samples in turn */
     s = q % ns;
     q /= ns;
@@ -1685,6 +1701,7 @@ static int generate_primary(gt_node *n) {
   gt_ray r;
   r.kind = GT_RAY_PRIMARY;
   r.depth = 1;
+  r.spread = 0;
   r.light = 0;
   r.route = GT_ROUTE_TRACE;
   r.px = (uint16_t)px;
@@ -1704,7 +1721,7 @@ static int generate_primary(gt_node *n) {
   if (ns) {
     /* sample s = j*k + i: the packet carries its subpixel (docs/sampling.md),
      * the eye ray goes through its point of subpixel (i, j) */
-    unsigned k = n->sk, i = s % k, j = s / k;
+    unsigned k = n->sp.sk, i = s % k, j = s / k;
     r.px = (uint16_t)(px * k + i);
     r.py = (uint16_t)(py * k + j);
     uint32_t rnd = gt_rng(px, py, s, 1, GT_RNG_JITTER); /* x: the low 16 bits, y: the high */
@@ -1719,7 +1736,7 @@ static int generate_primary(gt_node *n) {
   int32_t lens_xy[2];
   if (n->camera.lens_radius) {
 #if SAMPLES_ON
-    gt_lens_point(px, py, s, ns ? n->sk : 1u, lens_xy);
+    gt_lens_point(px, py, s, ns ? n->sp.sk : 1u, lens_xy);
 #else
     gt_lens_point(px, py, 0, 1, lens_xy);
 #endif

@@ -33,9 +33,7 @@
  *  4. GT_OPT_X 0 in gt_opts_min.h, its name in tests/m68k/feature_sizes.sh,
  *     and its row in the table of docs/architecture.md.
  * Reserved for the features to come (not implemented; do not define yet):
- * GT_OPT_DISTRIBUTED (the rest of distributed ray tracing on top of
- * GT_OPT_SAMPLES: soft shadows, gloss, motion blur; depth of field is
- * GT_OPT_DOF), GT_OPT_ADAPTIVE (volumes that move with the load).
+ * GT_OPT_ADAPTIVE (volumes that move with the load).
  */
 #ifndef GT_OPT_H
 #define GT_OPT_H
@@ -140,6 +138,25 @@
 #define GT_OPT_FOG 1
 #endif
 
+/* GT_OPT_DISTRIBUTED: Cook, Porter and Carpenter's distributed shading
+ * (docs/sampling.md, "Area lights", "Gloss and translucency"): area
+ * lights (NFF 'ls' spheres and 'lr' parallelograms), each shadow ray aimed
+ * at its own point of the light, so that penumbras come out of the
+ * samples; gloss and translucency (NFF 'gloss', 'translucency'), reflected
+ * and refracted rays spread over a Phong lobe about the mirror and the
+ * refracted direction. The points and directions come from the
+ * counter-based generator (gt_rng, GT_RNG_LIGHT and GT_RNG_LOBE), so any
+ * node draws the same ones. Costs the bytes in the table of
+ * docs/architecture.md. In by default. A node without it refuses an area
+ * light and a lobe material (GT_ENOTSUP) and says so in IDENTIFY; the host
+ * refuses such a scene before set-up, naming the node. The reference
+ * build (doubles) has neither (the host refuses). Motion blur, the rest of
+ * distributed ray tracing, is its own option; depth of field is
+ * GT_OPT_DOF. */
+#ifndef GT_OPT_DISTRIBUTED
+#define GT_OPT_DISTRIBUTED 1
+#endif
+
 /* ---- sanity: a misspelt or half-set option is a build error ---- */
 #if GT_OPT_OCTREE != 0 && GT_OPT_OCTREE != 1
 #error "GT_OPT_OCTREE must be 0 or 1"
@@ -165,15 +182,18 @@
 #if GT_OPT_FOG != 0 && GT_OPT_FOG != 1
 #error "GT_OPT_FOG must be 0 or 1"
 #endif
+#if GT_OPT_DISTRIBUTED != 0 && GT_OPT_DISTRIBUTED != 1
+#error "GT_OPT_DISTRIBUTED must be 0 or 1"
+#endif
 /* A feature that needs another says so here, e.g.
  *   #if GT_OPT_X && !GT_OPT_Y
  *   #error "GT_OPT_X needs GT_OPT_Y"
  *   #endif
- * (the eight above are independent: any combination builds and renders).
+ * (the nine above are independent: any combination builds and renders).
  * The reserved names mean nothing yet: a build that sets one expects a
  * feature this firmware does not have. */
-#if defined(GT_OPT_DISTRIBUTED) || defined(GT_OPT_ADAPTIVE)
-#error "GT_OPT_DISTRIBUTED and GT_OPT_ADAPTIVE are reserved: this firmware has no such feature"
+#if defined(GT_OPT_ADAPTIVE)
+#error "GT_OPT_ADAPTIVE is reserved: this firmware has no such feature"
 #endif
 
 #endif

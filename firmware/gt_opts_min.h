@@ -16,5 +16,6 @@
 #define GT_OPT_SAMPLES 0
 #define GT_OPT_DOF 0
 #define GT_OPT_FOG 0
+#define GT_OPT_DISTRIBUTED 0
 
 #endif

@@ -39,6 +39,7 @@ int gt_unpack_ray(const uint8_t *buf, size_t len, gt_ray *r) {
   r->depth = p.depth;
   r->light = p.light;
   r->route = p.route;
+  r->spread = 0;
   r->px = p.px;
   r->py = p.py;
   for (int a = 0; a < 3; a++) {
@@ -214,6 +215,12 @@ int gt_pack_material(unsigned index, const gt_material *m, uint8_t *out, size_t 
   r.t = m->t;
   r.shine = m->shine;
   r.ior = m->ior;
+#if GT_OPT_DISTRIBUTED
+  r.gloss = m->gloss;
+  r.translucency = m->translucency;
+#else
+  r.gloss = r.translucency = 0;
+#endif
   return gt_material_encode(&r, out, cap);
 }
 
@@ -230,6 +237,16 @@ int gt_unpack_material(const uint8_t *buf, size_t len, unsigned *index, gt_mater
   m->t = r.t;
   m->shine = r.shine;
   m->ior = r.ior;
+#if GT_OPT_DISTRIBUTED && !GT_REFERENCE
+  m->gloss = r.gloss;
+  m->translucency = r.translucency;
+#else
+  if (r.gloss || r.translucency)
+    return GT_ENOTSUP; /* built without the lobes (the reference build has none) */
+#if GT_OPT_DISTRIBUTED
+  m->gloss = m->translucency = 0;
+#endif
+#endif
   return GT_OK;
 }
 
@@ -239,7 +256,18 @@ int gt_pack_light(unsigned index, const gt_light *l, uint8_t *out, size_t cap) {
   for (int a = 0; a < 3; a++) {
     r.pos[a] = l->pos[a];
     r.color[a] = l->color[a];
+#if GT_OPT_DISTRIBUTED
+    r.edge[0][a] = l->edge[0][a];
+    r.edge[1][a] = l->edge[1][a];
+#else
+    r.edge[0][a] = r.edge[1][a] = 0;
+#endif
   }
+#if GT_OPT_DISTRIBUTED
+  r.shape = l->shape;
+#else
+  r.shape = GT_LIGHT_POINT;
+#endif
   return gt_light_encode(&r, out, cap);
 }
 
@@ -249,10 +277,21 @@ int gt_unpack_light(const uint8_t *buf, size_t len, unsigned *index, gt_light *l
   if (rc < 0)
     return rc;
   *index = r.index;
+#if !(GT_OPT_DISTRIBUTED && !GT_REFERENCE)
+  if (r.shape != GT_LIGHT_POINT)
+    return GT_ENOTSUP; /* built without area lights (the reference build has none) */
+#endif
   for (int a = 0; a < 3; a++) {
     l->pos[a] = r.pos[a];
     l->color[a] = r.color[a];
+#if GT_OPT_DISTRIBUTED
+    l->edge[0][a] = r.edge[0][a];
+    l->edge[1][a] = r.edge[1][a];
+#endif
   }
+#if GT_OPT_DISTRIBUTED
+  l->shape = r.shape;
+#endif
   return GT_OK;
 }
 

@@ -7,11 +7,171 @@
 #include "gt_shade.h"
 #include "gt_geom.h"
 #include "gt_kernel.h"
+#if GT_OPT_DISTRIBUTED && !GT_REFERENCE
+#include "gt_isqrt.h"
+#include "gt_sample.h"
+#define DIST_ON 1
+#else
+#define DIST_ON 0
+#endif
+
+#if (GT_OPT_FOG || GT_OPT_DISTRIBUTED) && !GT_REFERENCE
+/* 2^(-i/16), i = 0..16, Q15 */
+static const uint16_t exp2_neg_q15[17] = {32768, 31379, 30048, 28774, 27554, 26386,
+                                          25268, 24196, 23170, 22188, 21247, 20347,
+                                          19484, 18658, 17867, 17109, 16384};
+
+/* 2^-(d / 2^16) in Q15 for d >= 0 (0 from d >= 16 2^16): the table's
+ * sixteenth steps, interpolated (the fog's transmittance, the lobe's
+ * cosine). */
+static uint32_t exp2_neg(uint32_t d) {
+  if (d >= 16u << 16)
+    return 0;
+  unsigned i = (unsigned)(d >> 12) & 15u;
+  uint16_t fr = (uint16_t)(d & 0xFFF), step = (uint16_t)(exp2_neg_q15[i] - exp2_neg_q15[i + 1]);
+  uint32_t v = exp2_neg_q15[i] - ((uint32_t)step * fr >> 12); /* mulu.w */
+  return v >> (unsigned)(d >> 16);
+}
+#endif
+
+#if DIST_ON
+/* Distributed shading (Cook, Porter & Carpenter; docs/sampling.md, "Area
+ * lights", "Gloss and translucency"; docs/fixed-point.md, 6.2c), fixed
+ * point only. */
+
+/* The point ray r's sample draws at r's depth for purpose and index
+ * (gt_sample_point): the pixel and sample from the ray's pixel fields
+ * (the subpixel, in a sampled frame). */
+static GT_NOINLINE void draw_point(const gt_scene_params *sp, const gt_ray *r, unsigned purpose,
+                                   unsigned index, int disc, int32_t xy[2]) {
+  unsigned k = sp->sk ? sp->sk : 1u, px = r->px / k, py = r->py / k;
+  gt_sample_point(px, py, (r->py - py * k) * k + (r->px - px * k), k, r->depth, purpose, index,
+                  disc, xy);
+}
+
+/* Two unit vectors making with unit w a right-handed orthonormal frame
+ * (Q1.14): e1 = w x (the axis w is least along), normalised; e2 = w x e1
+ * (unit already, to rounding). */
+static void perp_basis(const gt_dirc w[3], gt_dirc e1[3], gt_dirc e2[3]) {
+  unsigned m = 0;
+  for (unsigned a = 1; a < 3; a++)
+    if ((w[a] < 0 ? -w[a] : w[a]) < (w[m] < 0 ? -w[m] : w[m]))
+      m = a;
+  unsigned a1 = m == 2 ? 0u : m + 1u, a2 = a1 == 2 ? 0u : a1 + 1u;
+  gt_wide e[3];
+  e[m] = 0;
+  e[a1] = w[a2]; /* |w[a1]|^2 + |w[a2]|^2 >= 2/3: never 0 */
+  e[a2] = -w[a1];
+  if (!k_unit(e, e1)) {
+    e1[0] = e1[1] = e1[2] = 0;
+    e1[a1] = GT_DIR_ONE;
+  }
+  for (unsigned a = 0; a < 3; a++) {
+    unsigned b = a == 2 ? 0u : a + 1u, c = b == 2 ? 0u : b + 1u;
+    e2[a] = (gt_dirc)(((int32_t)w[b] * e1[c] - (int32_t)w[c] * e1[b]) >> 14);
+  }
+}
+
+/* x e1 + y e2 along axis a in Q15 (1.0 = 2^15), x and y in [-2^16, 2^16)
+ * with x^2 + y^2 < 2^32 and e1, e2 orthonormal Q1.14: at most 2^15 in size
+ * (Cauchy-Schwarz), from 16 x 16-bit products (muls.w). */
+static int32_t disc_offset(const int32_t xy[2], const gt_dirc e1[3], const gt_dirc e2[3],
+                           unsigned a) {
+  return ((int32_t)(int16_t)(xy[0] >> 2) * e1[a] + (int32_t)(int16_t)(xy[1] >> 2) * e2[a]) >> 13;
+}
+
+void gt_light_point(const gt_scene_params *sp, const gt_ray *r, unsigned l, const gt_coord o[3],
+                    gt_wpos q[3]) {
+  const gt_light *L = &sp->lights[l];
+  for (int a = 0; a < 3; a++)
+    q[a] = L->pos[a];
+  if (L->shape == GT_LIGHT_POINT)
+    return;
+  int32_t xy[2];
+  int disc = L->shape == GT_LIGHT_SPHERE;
+  draw_point(sp, r, GT_RNG_LIGHT, l, disc, xy);
+  gt_dirc w[3], e1[3], e2[3];
+  /* a sphere as seen from o: the disc through its centre facing o (its
+   * projected area, Cook, Porter & Carpenter), the point at radius times
+   * the unit disc's; o at the centre: the centre */
+  if (disc && !gt_direction_to(o, L->pos, w))
+    return;
+  if (disc)
+    perp_basis(w, e1, e2);
+  for (unsigned a = 0; a < 3; a++) /* edges and radius below 2^15: 16 x 16-bit products */
+    q[a] += disc ? (int32_t)(int16_t)L->edge[0][0] * disc_offset(xy, e1, e2, a) >> 15
+                 : ((int32_t)(int16_t)L->edge[0][a] * (int16_t)(xy[0] >> 1) >> 15) +
+                       ((int32_t)(int16_t)L->edge[1][a] * (int16_t)(xy[1] >> 1) >> 15);
+}
+
+/* log2(1 + i/16) in Q16, i = 0..16 */
+static const uint16_t log2_q16[17] = {0,     5732,  11136, 16248, 21098, 25711, 30109, 34312, 38336,
+                                      42196, 45904, 49472, 52911, 56229, 59434, 62534, 65535};
+
+/* -log2(x / 2^30) in Q16 for 0 < x < 2^30 */
+static uint32_t neg_log2_q30(uint32_t x) {
+  unsigned e = 0;
+  while (x < 1u << 29) { /* normalise to [2^29, 2^30): x / 2^30 = m 2^-(e + 1), m in [1, 2) */
+    x <<= 1;
+    e++;
+  }
+  uint32_t f = (x - (1u << 29)) >> 9; /* m - 1 in Q20 */
+  unsigned i = (unsigned)(f >> 16);
+  uint32_t fr = f & 0xFFFF, step = (uint32_t)(log2_q16[i + 1] - log2_q16[i]);
+  uint32_t lg = log2_q16[i] + (step * fr >> 16); /* log2 m, Q16 */
+  return ((uint32_t)(e + 1u) << 16) - lg;
+}
+
+/* The direction of a Phong lobe of exponent n about unit axis ax for the
+ * unit disc point xy: cos(theta) = u^(1/(n+1)) with u = |xy|^2 uniform in
+ * [0, 1), the azimuth that of xy (Cook's specular distribution; a lobe of
+ * the Phong model's shape). The vector r cos(theta) ax + sin(theta) (x e1 +
+ * y e2), r = |xy|, is the direction times r, normalised here. */
+static void lobe_dir(const gt_dirc ax[3], unsigned n, const int32_t xy[2], gt_dirc out[3]) {
+  int32_t hx = xy[0] >> 1, hy = xy[1] >> 1;               /* Q15 */
+  uint32_t u = (uint32_t)(hx * hx) + (uint32_t)(hy * hy); /* Q30, < 2^30 */
+  for (int a = 0; a < 3; a++)
+    out[a] = ax[a];
+  if (u == 0)
+    return;
+  uint32_t c = exp2_neg(neg_log2_q30(u) / (n + 1u)); /* Q15 */
+  int32_t rc = (int32_t)(gt_isqrt32(u) * c >> 15);   /* r cos(theta), Q15 */
+  int32_t sn = gt_isqrt32((1u << 30) - c * c);       /* sin(theta), Q15 */
+  gt_dirc e1[3], e2[3];
+  perp_basis(ax, e1, e2);
+  gt_wide v[3]; /* Q29 each, below 2^30 in size */
+  for (unsigned a = 0; a < 3; a++)
+    v[a] = rc * ax[a] + (sn * disc_offset(xy, e1, e2, a) >> 1);
+  if (!k_unit(v, out))
+    for (int a = 0; a < 3; a++)
+      out[a] = ax[a];
+}
+
+/* Spread a reflected (side 1) or refracted (side -1) ray's direction over
+ * the material's lobe: index 0 gloss, 1 translucency. A direction the lobe
+ * takes through the surface (to the wrong side of n, which faces the
+ * incoming ray) is mirrored back across its plane. */
+static void spread(const gt_scene_params *sp, const gt_ray *parent, unsigned exponent,
+                   unsigned index, const gt_dirc n[3], int side, gt_ray *c) {
+  int32_t xy[2];
+  draw_point(sp, parent, GT_RNG_LOBE, index, 1, xy);
+  lobe_dir(c->dir, exponent, xy, c->dir);
+  c->spread = 1;
+  int32_t dn = k_dir_dot(c->dir, n) >> 14; /* Q14 */
+  if (side > 0 ? dn < 0 : dn > 0) {
+    gt_wide v[3]; /* d - 2 (d.n) n, Q28 */
+    for (int a = 0; a < 3; a++)
+      v[a] = c->dir[a] * 16384 - 2 * dn * n[a];
+    k_unit(v, c->dir);
+  }
+}
+#endif
 
 static void child_base(const gt_ray *r, const gt_pos p[3], gt_ray *c, uint8_t kind) {
   c->kind = kind;
   c->depth = (uint8_t)(r->depth + 1);
   c->light = 0;
+  c->spread = 0;
   c->route = GT_ROUTE_TRACE;
   c->px = r->px;
   c->py = r->py;
@@ -72,7 +232,9 @@ static void shadow_rays(const gt_scene_params *sp, const gt_material *m, const g
   gt_kcos nv = k_cos_facing(dn); /* N.V with V = -d, >= 0 */
   for (unsigned l = 0; l < sp->nlights; l++) {
     gt_dirc L[3];
-    if (!gt_direction_to(o, sp->lights[l].pos, L))
+    gt_wpos q[3];
+    gt_light_point(sp, r, l, o, q);
+    if (!gt_direction_to(o, q, L))
       continue;
     gt_kcos ndotl = k_cos(k_dir_dot(n, L));
     if (ndotl <= 0)
@@ -102,9 +264,10 @@ static void shadow_rays(const gt_scene_params *sp, const gt_material *m, const g
  * reflected ray and every hit on a transmitter a refracted one, whatever
  * their weight (no adaptive cut-off); total internal reflection turns the
  * refracted share into the one reflected ray. */
-static void reflected_and_refracted(const gt_material *m, const gt_ray *r, const gt_pos p[3],
-                                    const gt_dirc n[3], gt_kdot dn, int entering,
-                                    gt_shade_out *out) {
+static void reflected_and_refracted(const gt_scene_params *sp, const gt_material *m,
+                                    const gt_ray *r, const gt_pos p[3], const gt_dirc n[3],
+                                    gt_kdot dn, int entering, gt_shade_out *out) {
+  (void)sp;
   if (!(m->ks > 0) && !(m->t > 0))
     return;
   gt_wide v[3];
@@ -123,16 +286,26 @@ static void reflected_and_refracted(const gt_material *m, const gt_ray *r, const
     for (int a = 0; a < 3; a++)
       rv[a] = k_reflect(r->dir[a], dn, n[a]);
     child_base(r, p, c, GT_RAY_REFLECTED);
-    if (k_unit(rv, c->dir))
+    if (k_unit(rv, c->dir)) {
+#if DIST_ON
+      if (m->gloss)
+        spread(sp, r, m->gloss, 0, n, 1, c);
+#endif
       out->nrays++;
+    }
   }
   if (refract) {
     gt_ray *c = &out->rays[out->nrays];
     for (int k = 0; k < 3; k++)
       c->weight[k] = k_weight_refracted(r->weight[k], m->t);
     child_base(r, p, c, GT_RAY_REFRACTED);
-    if (k_unit(v, c->dir))
+    if (k_unit(v, c->dir)) {
+#if DIST_ON
+      if (m->translucency)
+        spread(sp, r, m->translucency, 1, n, -1, c);
+#endif
       out->nrays++;
+    }
   }
 }
 
@@ -140,11 +313,6 @@ static void reflected_and_refracted(const gt_material *m, const gt_ray *r, const
 /* Perlin's fog (docs/sampling.md, "Fog"; docs/fixed-point.md, 6.2b), in
  * 32-bit products but one: heights and lengths are below 2^17 array units
  * (the cube's diagonal, and GT_FOG_THICKNESS_MAX). */
-
-/* 2^(-i/16), i = 0..16, Q15 */
-static const uint16_t exp2_neg_q15[17] = {32768, 31379, 30048, 28774, 27554, 26386,
-                                          25268, 24196, 23170, 22188, 21247, 20347,
-                                          19484, 18658, 17867, 17109, 16384};
 
 int gt_fog_through(const gt_scene_params *sp, gt_ray *r, gt_tval len, gt_rlight add[3]) {
   const gt_fog_rec *f = &sp->fog;
@@ -180,12 +348,8 @@ int gt_fog_through(const gt_scene_params *sp, gt_ray *r, gt_tval len, gt_rlight 
   }
   int64_t d = gt_fx_mul((int32_t)le, (int32_t)f->density) >> 16; /* 2^-(d / 2^16) crosses */
   uint16_t t8 = 0;                                               /* the share that crosses, Q8 */
-  if (d < 9 << 16) {
-    unsigned i = (unsigned)(d >> 12) & 15u;
-    uint16_t fr = (uint16_t)(d & 0xFFF), step = (uint16_t)(exp2_neg_q15[i] - exp2_neg_q15[i + 1]);
-    uint32_t v = exp2_neg_q15[i] - ((uint32_t)step * fr >> 12); /* mulu.w */
-    t8 = (uint16_t)(((v >> (unsigned)(d >> 16)) + 64) >> 7);
-  }
+  if (d < 9 << 16)
+    t8 = (uint16_t)((exp2_neg((uint32_t)d) + 64) >> 7);
   int any = 0;
   for (int c = 0; c < 3; c++) {
     gt_weight kept = (gt_weight)(((uint32_t)(uint16_t)r->weight[c] * t8 + 128) >> 8);
@@ -209,7 +373,7 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
 
   shadow_rays(sp, m, r, p, n, dn, out);
   if (r->depth < sp->max_depth)
-    reflected_and_refracted(m, r, p, n, dn, entering, out);
+    reflected_and_refracted(sp, m, r, p, n, dn, entering, out);
 }
 
 int gt_shade_escape(const gt_scene_params *sp, const gt_ray *r, gt_ret *ret) {

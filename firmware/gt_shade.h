@@ -18,6 +18,7 @@ typedef struct {
   gt_coef ambient;
   gt_coef background[3];
   unsigned max_depth;
+  uint8_t sk; /* samples a side of the frame (SAMPLING); 0: one ray per pixel centre */
 #if GT_OPT_FOG
   gt_fog_rec fog; /* density 0: no fog (docs/sampling.md, "Fog") */
 #endif
@@ -48,6 +49,24 @@ int gt_shade_escape(const gt_scene_params *sp, const gt_ray *r, gt_ret *ret);
  * Returns whether add[] has any; 0 (and r as it was) without fog and for
  * shadow rays. */
 int gt_fog_through(const gt_scene_params *sp, gt_ray *r, gt_tval len, gt_rlight add[3]);
+#endif
+
+/* The point of light l that the shadow ray r (or the ray r whose hit plans
+ * it) aims at from o: a point light's position, or for an area light the
+ * point sample r draws on it (docs/sampling.md, "Area lights"), the same
+ * on whichever node asks (the ray's pixel fields, depth and origin say
+ * which). */
+#if GT_OPT_DISTRIBUTED && !GT_REFERENCE
+void gt_light_point(const gt_scene_params *sp, const gt_ray *r, unsigned l, const gt_coord o[3],
+                    gt_wpos q[3]);
+#else
+static inline void gt_light_point(const gt_scene_params *sp, const gt_ray *r, unsigned l,
+                                  const gt_coord o[3], gt_wpos q[3]) {
+  (void)r;
+  (void)o;
+  for (int a = 0; a < 3; a++)
+    q[a] = sp->lights[l].pos[a];
+}
 #endif
 
 /* Final 8-bit value of an accumulated pixel channel. */

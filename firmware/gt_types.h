@@ -7,6 +7,7 @@
 
 #include <stdint.h>
 #include "gt_num.h"
+#include "gt_opt.h"
 #include "gt_wire.h"
 
 typedef struct {
@@ -18,6 +19,9 @@ typedef struct {
   gt_coord origin[3];
   gt_dirc dir[3];
   gt_weight weight[3];
+  /* made here by spreading over a gloss or translucency lobe (counted as
+   * GT_CTR_LOBE_RAYS where it is made; not in the packet: in the padding) */
+  uint8_t spread;
 } gt_ray;
 
 typedef struct {
@@ -34,11 +38,18 @@ typedef struct {
 #else
   uint16_t ior;   /* Q4.12 */
 #endif
+#if GT_OPT_DISTRIBUTED
+  uint16_t gloss, translucency; /* Phong exponents of the lobes; 0: mirror, clear */
+#endif
 } gt_material;
 
 typedef struct {
-  gt_wpos pos[3];
+  gt_wpos pos[3]; /* a point light's position, a sphere's centre, a parallelogram's corner */
   gt_coef color[3];
+#if GT_OPT_DISTRIBUTED
+  uint8_t shape;      /* GT_LIGHT_* (gt_wire.h) */
+  gt_wpos edge[2][3]; /* gt_light_rec's: a sphere's radius in edge[0][0] */
+#endif
 } gt_light;
 
 typedef struct {

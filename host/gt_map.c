@@ -378,12 +378,68 @@ static void map_materials(const gt_nff_scene *sc, gt_mapped_scene *m) {
     t->ks = to_coef(s->ks);
     t->t = to_coef(s->t);
     t->shine = (uint16_t)lround(clampd(s->shine, 0, 65535));
+#if GT_OPT_DISTRIBUTED
+    t->gloss = (uint16_t)s->gloss; /* integers 0..65535 (the loader's check) */
+    t->translucency = (uint16_t)s->translucency;
+#endif
 #if GT_REFERENCE
     t->ior = s->ior;
 #else
     t->ior = (uint16_t)lround(clampd(s->ior * 4096.0, 1, 65535));
 #endif
   }
+}
+
+/* An area light's shape and size (docs/sampling.md, "Area lights"): the
+ * radius and the edges in array units, each within GT_AREA_EDGE_MAX (half
+ * the cube's width: the nodes place its points with 16-bit products), and
+ * at least one array unit (a smaller one is a point, and is one). */
+static int map_area_light(const gt_nff_light *L, unsigned i, const char *path,
+                          const array_frame *fr, gt_mapped_scene *m, char *err, size_t errcap) {
+#if GT_OPT_DISTRIBUTED
+  gt_light *t = &m->light[i];
+  memset(t->edge, 0, sizeof t->edge);
+  t->shape = GT_LIGHT_POINT;
+  if (L->shape == GT_NFF_POINT_LIGHT)
+    return GT_OK;
+  double e[2][3] = {{L->radius * fr->scale, 0, 0}, {0, 0, 0}}, big = 0, len[2] = {0, 0};
+  if (L->shape == GT_NFF_PARALLELOGRAM_LIGHT)
+    for (int k = 0; k < 2; k++) { /* directions: turned into the camera frame and scaled */
+      e[k][0] = dot3(L->edge[k], fr->r) * fr->scale;
+      e[k][1] = dot3(L->edge[k], fr->d) * fr->scale;
+      e[k][2] = dot3(L->edge[k], fr->f) * fr->scale;
+    }
+  for (int k = 0; k < 2; k++)
+    for (int a = 0; a < 3; a++) {
+      big = fmax(big, fabs(e[k][a]));
+      len[k] += e[k][a] * e[k][a];
+      t->edge[k][a] = (gt_wpos)lround(e[k][a]);
+    }
+  if (big > GT_AREA_EDGE_MAX) {
+    snprintf(err, errcap,
+             "%s: light %u is too large for the array's fixed point (%s %.3g scene units; at "
+             "most %.3g)",
+             path, i + 1, L->shape == GT_NFF_SPHERE_LIGHT ? "radius" : "an edge component",
+             big / fr->scale, GT_AREA_EDGE_MAX / fr->scale);
+    return GT_EINVAL;
+  }
+  if (len[0] < 1 || (L->shape == GT_NFF_PARALLELOGRAM_LIGHT && len[1] < 1))
+    return GT_OK; /* below an array unit: the point it is at this scale */
+  t->shape = L->shape == GT_NFF_SPHERE_LIGHT ? GT_LIGHT_SPHERE : GT_LIGHT_PARALLELOGRAM;
+  for (int k = 0; k < 2; k++) /* a rounded edge of 0 would make the record invalid */
+    if (t->shape == GT_LIGHT_PARALLELOGRAM && !t->edge[k][0] && !t->edge[k][1] && !t->edge[k][2])
+      t->edge[k][0] = 1;
+  (void)m;
+  return GT_OK;
+#else
+  (void)i;
+  (void)fr;
+  (void)m;
+  if (L->shape == GT_NFF_POINT_LIGHT)
+    return GT_OK;
+  snprintf(err, errcap, "%s: this build has no area lights (GT_OPT_DISTRIBUTED=0)", path);
+  return GT_EINVAL;
+#endif
 }
 
 /* SPD convention: each of L lights has intensity 1/sqrt(L). */
@@ -403,6 +459,9 @@ static int map_lights(const gt_nff_scene *sc, const char *path, const array_fram
       m->light[i].pos[a] = to_wpos(p[a]);
       m->light[i].color[a] = to_coef(sc->lights[i].color[a] * li);
     }
+    int rc = map_area_light(&sc->lights[i], i, path, fr, m, err, errcap);
+    if (rc != GT_OK)
+      return rc;
   }
   return GT_OK;
 }

@@ -321,6 +321,21 @@ static void stats_fog(gt_json *j, const gt_render_result *r) {
   gt_json_end(j);
 }
 
+/* Distributed shading (docs/sampling.md, "Area lights", "Gloss and
+ * translucency"): the scene's area lights and lobes, the shadow rays that
+ * aimed at a point of an area light and the reflected and refracted rays
+ * spread over a lobe (the nodes count both as they make them). */
+static void stats_distributed(gt_json *j, const gt_render_result *r) {
+  const uint64_t *t = r->totals;
+  gt_json_kobject(j, "distributed", GT_JSON_INLINE);
+  gt_json_ku64(j, "sphere_lights", r->sphere_lights);
+  gt_json_ku64(j, "parallelogram_lights", r->parallelogram_lights);
+  gt_json_ku64(j, "area_shadow_rays", t[GT_CTR_AREA_SHADOW]);
+  gt_json_ku64(j, "lobe_materials", r->lobe_materials);
+  gt_json_ku64(j, "lobe_rays", t[GT_CTR_LOBE_RAYS]);
+  gt_json_end(j);
+}
+
 static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_opts *o,
                        const char *scene) {
   gt_json_object(j, GT_JSON_LINES);
@@ -332,6 +347,8 @@ static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_op
     stats_lens(j, r, o);
   if (r->fog)
     stats_fog(j, r);
+  if (r->sphere_lights || r->parallelogram_lights || r->lobe_materials)
+    stats_distributed(j, r);
   stats_frame(j, r);
   if (r->has_lines)
     stats_host_lines(j, r);

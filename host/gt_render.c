@@ -423,6 +423,35 @@ static int check_fog(link_ctx *c, const gt_mapped_scene *ms, const char *scene_p
   return GT_EINVAL;
 }
 
+/* What of distributed shading a scene uses: 0, or a phrase for the message. */
+static const char *distributed_use(const gt_mapped_scene *ms) {
+#if GT_OPT_DISTRIBUTED
+  for (unsigned i = 0; i < ms->nlights; i++)
+    if (ms->light[i].shape != GT_LIGHT_POINT)
+      return "an area light ('ls' or 'lr')";
+  for (unsigned i = 0; i < ms->nmat; i++)
+    if (ms->mat[i].gloss || ms->mat[i].translucency)
+      return "gloss or translucency";
+#else
+  (void)ms;
+#endif
+  return 0;
+}
+
+/* Area lights, gloss, translucency: every node must have GT_OPT_DISTRIBUTED. */
+static int check_distributed(link_ctx *c, const gt_mapped_scene *ms, const char *scene_path) {
+  char nm[160];
+  const char *what = distributed_use(ms);
+  if (!what || node_lacking(c, GT_IDENTIFY_FLAG_NO_DISTRIBUTED, nm, sizeof nm) < 0)
+    return GT_OK;
+  snprintf(c->err, c->errcap,
+           GT_REFERENCE ? "%s: the reference build has no distributed shading (%s has %s)"
+                        : "%s was built without distributed shading (GT_OPT_DISTRIBUTED=0); %s "
+                          "has %s",
+           nm, scene_path, what);
+  return GT_EINVAL;
+}
+
 /* Start of a session: RESET every node and check what answers. */
 static int identify_wave(link_ctx *c, const gt_render_opts *o) {
   return wave(c, GT_H_RESET, take_identify, o);
@@ -890,6 +919,13 @@ int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render
   }
   rc = gt_render_mapped(&ms, scene_path, o, res, err, errcap);
   res->fog = scene->has_fog;
+  res->sphere_lights = res->parallelogram_lights = res->lobe_materials = 0;
+  for (int i = 0; i < scene->nlights; i++) {
+    res->sphere_lights += scene->lights[i].shape == GT_NFF_SPHERE_LIGHT;
+    res->parallelogram_lights += scene->lights[i].shape == GT_NFF_PARALLELOGRAM_LIGHT;
+  }
+  for (int i = 0; i < scene->nmaterials; i++)
+    res->lobe_materials += scene->materials[i].gloss || scene->materials[i].translucency;
   res->fog_density = scene->fog_density;
   res->fog_base = scene->fog_base;
   res->fog_thickness = scene->fog_thickness;
@@ -934,7 +970,7 @@ int gt_render_mapped(const gt_mapped_scene *ms, const char *scene_path, const gt
   }
   if ((rc = identify_wave(&c, o)) || (rc = check_features(&c, ms, o->dims, scene_path)) ||
       (rc = check_sampling(&c, o)) || (rc = check_lens(&c, ms)) ||
-      (rc = check_fog(&c, ms, scene_path)) ||
+      (rc = check_fog(&c, ms, scene_path)) || (rc = check_distributed(&c, ms, scene_path)) ||
       (rc = set_up(&c, ms, scene_path, o, res, &host_emitted)))
     goto out;
   res->seconds_setup = now_seconds() - t0;

@@ -79,6 +79,9 @@ typedef struct {
   uint64_t lens_radius;    /* --aperture: the lens radius sent, array units */
   int fog;                 /* the scene's 'fog' line: density, and the layer's base and thickness */
   double fog_density, fog_base, fog_thickness;
+  /* distributed shading (docs/sampling.md): the scene's area lights by
+   * shape, and its materials with a gloss or translucency lobe */
+  unsigned sphere_lights, parallelogram_lights, lobe_materials;
   uint32_t *sums;       /* sampled frames: width*height*3 pixel sums (gt_sample.h) */
   uint64_t sums_pixels; /* pixels read back as SUMS (tiles and aprons) */
   /* host lines (node processes, serial ports, bridges): totals over all

@@ -75,7 +75,8 @@ typedef struct {
   const char *prev_ent; /* last complete entity, for "extra value" hints */
   int prev_line;
 
-  int cur_material; /* -1 until the first 'f' */
+  int cur_material;                   /* -1 until the first 'f' */
+  double cur_gloss, cur_translucency; /* in force for the objects that follow */
   int view_line, bg_line, fog_line;
   int surf_cap, mat_cap, light_cap;
   size_t next_block_cap;
@@ -571,16 +572,38 @@ static int gt_nff_parse_fog(gt_nff_parser *P) {
   return 0;
 }
 
-static int gt_nff_parse_light(gt_nff_parser *P) {
+/* 'l X Y Z [R G B]', 'ls X Y Z RADIUS [R G B]', 'lr X Y Z UX UY UZ VX VY
+ * VZ [R G B]' (the last two extensions, docs/sampling.md, "Area lights"). */
+static int gt_nff_parse_light(gt_nff_parser *P, int shape) {
   gt_nff_scene *S = P->scene;
   gt_nff_light L;
-  int z_line, rc;
+  int last_line, rc;
 
+  memset(&L, 0, sizeof L);
+  L.shape = shape;
   if (S->nlights >= GT_NFF_MAX_LIGHTS)
     return gt_nff_error(P, P->ent_line, "too many lights (more than %d)", GT_NFF_MAX_LIGHTS);
   if (gt_nff_num3(P, 0, "x", "y", "z", L.pos))
     return -1;
-  z_line = P->num_line;
+  if (shape == GT_NFF_SPHERE_LIGHT) {
+    if (gt_nff_num(P, 0, "radius", &L.radius))
+      return -1;
+    if (!(L.radius > 0))
+      return gt_nff_error(P, P->num_line, "light radius must be > 0, got %g", L.radius);
+  } else if (shape == GT_NFF_PARALLELOGRAM_LIGHT) {
+    if (gt_nff_num3(P, 0, "edge u x", "edge u y", "edge u z", L.edge[0]) ||
+        gt_nff_num3(P, 0, "edge v x", "edge v y", "edge v z", L.edge[1]))
+      return -1;
+    double *u = L.edge[0], *v = L.edge[1];
+    double c[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    double area = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    double lu = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]),
+           lv = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (!(area > 1e-9 * lu * lv) || !(lu > 0) || !(lv > 0))
+      return gt_nff_error(P, P->num_line,
+                          "light edges must span a parallelogram (neither 0, not parallel)");
+  }
+  last_line = P->num_line;
   L.color[0] = L.color[1] = L.color[2] = 1.0;
   /* The color is optional and NFF has no terminator, so the only way to
      tell "l x y z r g b" from "l x y z" followed by the next entity is
@@ -588,7 +611,7 @@ static int gt_nff_parse_light(gt_nff_parser *P) {
   rc = gt_nff_peek(P);
   if (rc < 0)
     return -1;
-  if (rc > 0 && P->tok_line == z_line && gt_nff_looks_numeric(P->tok)) {
+  if (rc > 0 && P->tok_line == last_line && gt_nff_looks_numeric(P->tok)) {
     if (gt_nff_num(P, 0, "color red", &L.color[0]) || gt_nff_nonneg(P, "color red", L.color[0]) ||
         gt_nff_num(P, 0, "color green", &L.color[1]) ||
         gt_nff_nonneg(P, "color green", L.color[1]) ||
@@ -606,10 +629,35 @@ static int gt_nff_parse_light(gt_nff_parser *P) {
   return 0;
 }
 
+/* 'gloss N', 'translucency N' (extensions, docs/sampling.md, "Gloss and
+ * translucency"): the lobe exponent for the objects that follow, an
+ * integer 0..65535 (0: a mirror, clear glass). */
+static int gt_nff_parse_lobe(gt_nff_parser *P, double *cur) {
+  double n;
+  if (gt_nff_num(P, 0, "exponent", &n))
+    return -1;
+  if (!(n >= 0 && n <= 65535 && n == floor(n)))
+    return gt_nff_error(P, P->num_line, "%s exponent must be an integer 0..65535, got %g", P->ent,
+                        n);
+  *cur = n;
+  return 0;
+}
+
+/* The material of the objects that follow: the current 'f' line's, with
+ * the lobes in force (an entry of its own, shared by equal ones); -1 with
+ * the message written if the table is full. */
+static int gt_nff_add_material(gt_nff_parser *P, const gt_nff_material *m);
+static int gt_nff_current_material(gt_nff_parser *P) {
+  if (P->cur_material < 0 || (P->cur_gloss == 0 && P->cur_translucency == 0))
+    return P->cur_material;
+  gt_nff_material m = P->scene->materials[P->cur_material];
+  m.gloss = P->cur_gloss;
+  m.translucency = P->cur_translucency;
+  return gt_nff_add_material(P, &m);
+}
+
 static int gt_nff_parse_material(gt_nff_parser *P) {
-  gt_nff_scene *S = P->scene;
   gt_nff_material m;
-  int i;
 
   if (gt_nff_num(P, 0, "red", &m.color[0]) || gt_nff_nonneg(P, "red", m.color[0]) ||
       gt_nff_num(P, 0, "green", &m.color[1]) || gt_nff_nonneg(P, "green", m.color[1]) ||
@@ -627,18 +675,31 @@ static int gt_nff_parse_material(gt_nff_parser *P) {
     return gt_nff_error(P, P->num_line, "material index of refraction must be > 0%s, got %g",
                         m.t > 0 ? " for a transmitting material (T > 0)" : "", m.ior);
 
+  m.gloss = m.translucency = 0;
+  int i = gt_nff_add_material(P, &m);
+  if (i < 0)
+    return -1;
+  P->cur_material = i;
+  return 0;
+}
+
+/* The entry of material m: an equal one's, or a new one. */
+static int gt_nff_add_material(gt_nff_parser *P, const gt_nff_material *mp) {
+  gt_nff_scene *S = P->scene;
+  const gt_nff_material m = *mp;
+  int i;
   /* Compare values, not text, so "1" and "1.0" share an entry. */
   for (i = 0; i < S->nmaterials; i++) {
     const gt_nff_material *o = &S->materials[i];
     if (o->color[0] == m.color[0] && o->color[1] == m.color[1] && o->color[2] == m.color[2] &&
-        o->kd == m.kd && o->ks == m.ks && o->shine == m.shine && o->t == m.t && o->ior == m.ior) {
-      P->cur_material = i;
-      return 0;
-    }
+        o->kd == m.kd && o->ks == m.ks && o->shine == m.shine && o->t == m.t && o->ior == m.ior &&
+        o->gloss == m.gloss && o->translucency == m.translucency)
+      return i;
   }
   if (S->nmaterials >= GT_NFF_MAX_MATERIALS)
-    return gt_nff_error(P, P->ent_line, "too many materials (more than %d distinct 'f' lines)",
-                        GT_NFF_MAX_MATERIALS);
+    return gt_nff_error(P, P->ent_line, "too many materials (more than %d distinct 'f' lines%s)",
+                        GT_NFF_MAX_MATERIALS,
+                        m.gloss || m.translucency ? " and gloss or translucency settings" : "");
   if (S->nmaterials == P->mat_cap) {
     int ncap = P->mat_cap ? P->mat_cap * 2 : 8;
     gt_nff_material *nm;
@@ -651,8 +712,7 @@ static int gt_nff_parse_material(gt_nff_parser *P) {
     P->mat_cap = ncap;
   }
   S->materials[S->nmaterials] = m;
-  P->cur_material = S->nmaterials++;
-  return 0;
+  return S->nmaterials++;
 }
 
 /* Appends a surface for the current entity, with kind, material and line
@@ -676,10 +736,13 @@ static gt_nff_surface *gt_nff_add_surface(gt_nff_parser *P, int kind) {
     S->surfaces = ns;
     P->surf_cap = ncap;
   }
+  int material = gt_nff_current_material(P);
+  if (material < 0 && P->cur_material >= 0)
+    return NULL; /* the material table is full */
   s = &S->surfaces[S->nsurfaces];
   memset(s, 0, sizeof *s);
   s->kind = kind;
-  s->material = P->cur_material;
+  s->material = material;
   s->line = P->ent_line;
   return s;
 }
@@ -895,7 +958,19 @@ static int gt_nff_parse(gt_nff_parser *P) {
       rc = gt_nff_parse_background(P);
     } else if (strcmp(t, "l") == 0) {
       P->ent = "light";
-      rc = gt_nff_parse_light(P);
+      rc = gt_nff_parse_light(P, GT_NFF_POINT_LIGHT);
+    } else if (strcmp(t, "ls") == 0) {
+      P->ent = "sphere light";
+      rc = gt_nff_parse_light(P, GT_NFF_SPHERE_LIGHT);
+    } else if (strcmp(t, "lr") == 0) {
+      P->ent = "parallelogram light";
+      rc = gt_nff_parse_light(P, GT_NFF_PARALLELOGRAM_LIGHT);
+    } else if (strcmp(t, "gloss") == 0) {
+      P->ent = "gloss";
+      rc = gt_nff_parse_lobe(P, &P->cur_gloss);
+    } else if (strcmp(t, "translucency") == 0) {
+      P->ent = "translucency";
+      rc = gt_nff_parse_lobe(P, &P->cur_translucency);
     } else if (strcmp(t, "fog") == 0) {
       P->ent = "fog";
       rc = gt_nff_parse_fog(P);
@@ -918,7 +993,7 @@ static int gt_nff_parse(gt_nff_parser *P) {
       return gt_nff_error(P, P->tok_line, "%s outside a view block (it must follow 'v')",
                           gt_nff_quote(P, t));
     } else if (gt_nff_looks_numeric(t)) {
-      if (P->prev_ent && strcmp(P->prev_ent, "light") == 0)
+      if (P->prev_ent && strstr(P->prev_ent, "light"))
         return gt_nff_error(P, P->tok_line,
                             "unexpected number %s where a keyword was expected (a light's "
                             "optional color must be on the same line as its position)",

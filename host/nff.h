@@ -8,7 +8,9 @@
  *
  * Accepted entities: v (exactly one), b (at most one), l, f, s, p, pp, c
  * (open cones and cylinders; inside-only ones, with negative radii, are
- * rejected as not supported, like negative spheres).
+ * rejected as not supported, like negative spheres); and the extensions
+ * of docs/sampling.md: fog, ls and lr (area lights), gloss and
+ * translucency.
  * Entities may appear in any order (the NFF rule "view and lights before
  * objects" exists for hidden-surface machines; a ray tracer reads the whole
  * scene first, so it is not enforced).
@@ -24,11 +26,24 @@
 typedef struct {
   double color[3];
   double kd, ks, shine, t, ior;
+  /* 'gloss N', 'translucency N' (extensions, docs/sampling.md, "Gloss and
+   * translucency"): the Phong exponents of the lobes reflected and refracted
+   * rays spread over, 0 for a mirror and clear glass (and for every 'f'
+   * line: a material with lobes is the 'f' line's with the lobes in force
+   * for the objects that use it) */
+  double gloss, translucency;
 } gt_nff_material;
 
+/* Light shapes: 'l' (a point), 'ls' (a sphere), 'lr' (a parallelogram):
+ * the last two are extensions (docs/sampling.md, "Area lights"). */
+enum { GT_NFF_POINT_LIGHT = 0, GT_NFF_SPHERE_LIGHT = 1, GT_NFF_PARALLELOGRAM_LIGHT = 2 };
+
 typedef struct {
-  double pos[3];
-  double color[3]; /* color defaults to 1,1,1 when absent */
+  double pos[3];     /* a point's position, a sphere's centre, a parallelogram's corner */
+  double color[3];   /* color defaults to 1,1,1 when absent */
+  int shape;         /* GT_NFF_*_LIGHT */
+  double radius;     /* a sphere's, > 0 */
+  double edge[2][3]; /* a parallelogram's: pos + u edge[0] + v edge[1], u, v in [0, 1] */
 } gt_nff_light;
 
 enum { GT_NFF_SPHERE = 1, GT_NFF_POLYGON = 2, GT_NFF_CONE = 3 };

@@ -193,6 +193,8 @@ enum {
   GT_CTR_OCT_BYTES,     /* bytes of this node's octree (and its per-surface marks) */
   GT_CTR_OCT_FALLBACK,  /* 1 if the node has no octree (it did not fit the arena, or the image
                            has none: GT_OPT_OCTREE); it tests every surface */
+  GT_CTR_AREA_SHADOW,   /* shadow rays aimed at a point of an area light (GT_OPT_DISTRIBUTED) */
+  GT_CTR_LOBE_RAYS,     /* reflected and refracted rays spread over a gloss or translucency lobe */
   GT_CTR_COUNT
 };
 #define GT_HM_COUNTERS_BYTES (2 + 4 * GT_CTR_COUNT)
@@ -238,7 +240,7 @@ int gt_hm_error_decode(const uint8_t *msg, size_t len, gt_hm_error *e);
 /* CPU codes in IDENTIFY. */
 enum { GT_CPU_HOST = 0, GT_CPU_M68000 = 1 };
 #define GT_IDENTIFY_FLAG_CONFIGURED 1u
-/* Bits 1-6: optional features (firmware/gt_opt.h) the node's image was
+/* Bits 1-7: optional features (firmware/gt_opt.h) the node's image was
  * built without; a full image sets none of them, so the bits say what is
  * missing and every full image's IDENTIFY is as before the options. */
 #define GT_IDENTIFY_FLAG_NO_OCTREE 2u   /* tests every surface (as with --accel none) */
@@ -247,9 +249,12 @@ enum { GT_CPU_HOST = 0, GT_CPU_M68000 = 1 };
 #define GT_IDENTIFY_FLAG_NO_SAMPLES 16u /* refuses SAMPLING (GT_ENOTSUP): one ray per pixel */
 #define GT_IDENTIFY_FLAG_NO_DOF 32u     /* refuses a camera with a lens (GT_ENOTSUP): a pinhole */
 #define GT_IDENTIFY_FLAG_NO_FOG 64u     /* refuses a fog record (GT_ENOTSUP): clear air */
+/* refuses area lights and lobe materials (GT_ENOTSUP): point lights, mirrors, clear glass */
+#define GT_IDENTIFY_FLAG_NO_DISTRIBUTED 128u
 #define GT_IDENTIFY_FLAGS_LACKS                                                                    \
   (GT_IDENTIFY_FLAG_NO_OCTREE | GT_IDENTIFY_FLAG_NO_CONES | GT_IDENTIFY_FLAG_NO_SMOOTH |           \
-   GT_IDENTIFY_FLAG_NO_SAMPLES | GT_IDENTIFY_FLAG_NO_DOF | GT_IDENTIFY_FLAG_NO_FOG)
+   GT_IDENTIFY_FLAG_NO_SAMPLES | GT_IDENTIFY_FLAG_NO_DOF | GT_IDENTIFY_FLAG_NO_FOG |               \
+   GT_IDENTIFY_FLAG_NO_DISTRIBUTED)
 #define GT_IDENTIFY_FLAGS_ALL (GT_IDENTIFY_FLAG_CONFIGURED | GT_IDENTIFY_FLAGS_LACKS)
 #define GT_HM_LINK_MASK_ALL 0x3Fu /* bit l: link l (-x, +x, -y, +y, -z, +z) is wired */
 typedef struct {

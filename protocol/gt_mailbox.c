@@ -13,10 +13,10 @@ int gt_mb_init(gt_mailbox_acct *mb, uint32_t capacity, unsigned nclasses, const 
   mb->peak = 0;
   mb->reserve_bytes = (uint16_t)reserve_bytes;
   mb->nclasses = (uint16_t)nclasses;
+  mb->res_slots = res_slots;
   for (unsigned c = 0; c < GT_MB_MAX_CLASSES; c++) {
-    mb->res_slots[c] = c < nclasses ? (res_slots ? res_slots[c] : 1) : 0;
     mb->res_used[c] = 0;
-    reserved += (uint32_t)mb->res_slots[c] * reserve_bytes;
+    reserved += (uint32_t)gt_mb_res_slots(mb, c) * reserve_bytes;
   }
   if (reserved + reserve_bytes > capacity)
     return GT_EINVAL;
@@ -24,12 +24,16 @@ int gt_mb_init(gt_mailbox_acct *mb, uint32_t capacity, unsigned nclasses, const 
   return GT_OK;
 }
 
+unsigned gt_mb_res_slots(const gt_mailbox_acct *mb, unsigned cls) {
+  return cls >= mb->nclasses ? 0u : mb->res_slots ? mb->res_slots[cls] : 1u;
+}
+
 /* Room for need bytes in class cls's reserved slots, or in the shared part. */
 /* A reserved slot of cls free with 'taken' more of them in use. */
 static int reserve_fits_after(const gt_mailbox_acct *mb, unsigned cls, unsigned need,
                               unsigned taken) {
   return cls < mb->nclasses && need <= mb->reserve_bytes &&
-         mb->res_used[cls] + taken < mb->res_slots[cls];
+         mb->res_used[cls] + taken < gt_mb_res_slots(mb, cls);
 }
 
 static int reserve_fits(const gt_mailbox_acct *mb, unsigned cls, unsigned need) {

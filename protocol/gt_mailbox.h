@@ -16,7 +16,9 @@
 
 #include <stdint.h>
 
-#define GT_MB_MAX_CLASSES 160
+/* The most classes a mailbox has: a node's at the deepest ray depth
+ * (gt_node_class_count(GT_MAX_DEPTH) = 3 + 8 * 15 + 8; gt_node.c checks). */
+#define GT_MB_MAX_CLASSES 131
 /* Each mailbox entry costs its packet bytes plus this slot header
  * (length and class) in the mailbox's memory. */
 #define GT_MAILBOX_SLOT_HEADER 2u
@@ -28,11 +30,18 @@ typedef struct {
   uint32_t used, peak;    /* bytes in use (slot headers included), high mark */
   uint16_t reserve_bytes; /* room per reserved slot */
   uint16_t nclasses;
-  uint8_t res_slots[GT_MB_MAX_CLASSES];
+  /* reserved slots per class: the caller's nclasses bytes, which must
+   * stay as they are while the mailbox is used; NULL: one slot each (a
+   * link's mailbox: no copy of 131 ones in every node's statics) */
+  const uint8_t *res_slots;
   uint8_t res_used[GT_MB_MAX_CLASSES];
 } gt_mailbox_acct;
 
-/* res_slots == NULL gives every class one reserved slot. Returns GT_OK or
+/* Reserved slots of class cls (0 past the classes). */
+unsigned gt_mb_res_slots(const gt_mailbox_acct *mb, unsigned cls);
+
+/* res_slots == NULL gives every class one reserved slot; else it is kept
+ * (not copied) and must outlive the accounting. Returns GT_OK or
  * GT_EINVAL if the reserved room does not leave space for one more packet
  * of reserve_bytes. */
 int gt_mb_init(gt_mailbox_acct *mb, uint32_t capacity, unsigned nclasses, const uint8_t *res_slots,

@@ -88,17 +88,53 @@ static int in_lens(int32_t x, int32_t y) {
  * density 1/4 and the rejected share (1 - pi/4) is spread uniformly over
  * the disc (1/pi - 1/4 more): uniform over the disc, and stratified where
  * the strata lie inside it. */
+/* The lens's strata: stratum t = j k + i of k x k is the square
+ * (a, b) = ((i + j) mod k, (i + 2j) mod k). */
+static void stratum(unsigned t, unsigned k, unsigned *a, unsigned *b) {
+  unsigned j = t / k;
+  *a = t - j * k + j;
+  if (*a >= k) /* i + j < 2k */
+    *a -= k;
+  *b = *a + j; /* (i + 2j) mod k */
+  if (*b >= k)
+    *b -= k;
+}
+
 void gt_lens_point(unsigned px, unsigned py, unsigned s, unsigned k, int32_t xy[2]) {
-  unsigned j = s / k, a = s - j * k + j, b;
-  if (a >= k) /* i + j < 2k */
-    a -= k;
-  b = a + j; /* (i + 2j) mod k */
-  if (b >= k)
-    b -= k;
+  unsigned a, b;
+  stratum(s, k, &a, &b);
   for (unsigned depth = 1; depth <= 15; depth++) {
     uint32_t r = gt_rng(px, py, s, depth, GT_RNG_LENS);
     xy[0] = 2 * (int32_t)gt_sample_offset(GT_SAMPLER_JITTERED, a, k, r) - 65536;
     xy[1] = 2 * (int32_t)gt_sample_offset(GT_SAMPLER_JITTERED, b, k, r >> 16) - 65536;
+    if (in_lens(xy[0], xy[1]))
+      return;
+    a = b = 0; /* after the first: the whole square */
+    k = 1;
+  }
+  xy[0] = xy[1] = 0;
+}
+
+void gt_sample_point(unsigned px, unsigned py, unsigned s, unsigned k, unsigned depth,
+                     unsigned purpose, unsigned index, int disc, int32_t xy[2]) {
+  unsigned kk = k * k, t = s, a = 0, b = 0;
+  if (kk > 1) {
+    /* the pixel's shift of the strata: one number per pixel, depth,
+     * purpose and index (sample field 0xFFFF: no sample has it) */
+    uint32_t shift = gt_rng(px, py, 0xFFFFu | index << 16, depth, purpose) >> 16;
+    t += (unsigned)((shift * kk) >> 16);
+    if (t >= kk)
+      t -= kk;
+    stratum(t, k, &a, &b);
+  }
+  for (unsigned draw = 0; draw < 15; draw++) {
+    uint32_t r = gt_rng(px, py, s | index << 16 | draw << 24, depth, purpose);
+    xy[0] = (int32_t)gt_sample_offset(GT_SAMPLER_JITTERED, a, k, r);
+    xy[1] = (int32_t)gt_sample_offset(GT_SAMPLER_JITTERED, b, k, r >> 16);
+    if (!disc)
+      return;
+    xy[0] = 2 * xy[0] - 65536;
+    xy[1] = 2 * xy[1] - 65536;
     if (in_lens(xy[0], xy[1]))
       return;
     a = b = 0; /* after the first: the whole square */

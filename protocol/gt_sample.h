@@ -74,8 +74,9 @@ enum {
   GT_RNG_LOBE = 4,   /* gloss, translucency: the direction in the lobe */
   GT_RNG_PURPOSES = 16
 };
-/* 32 random bits for (px, py) < 4096, sample < 65536, depth < 16,
- * purpose < 16 (each within its bits: the caller's to keep): two rounds
+/* 32 random bits for (px, py) < 4096, any 32-bit sample field (the sample
+ * in its low 16 bits; gt_sample_point puts an index and a draw above it),
+ * depth < 16, purpose < 16 (each within its bits: the caller's to keep): two rounds
  * of a 32-bit integer hash (docs/sampling.md has the definition). */
 uint32_t gt_rng(unsigned px, unsigned py, unsigned sample, unsigned depth, unsigned purpose);
 
@@ -90,6 +91,24 @@ unsigned gt_sample_offset(unsigned sampler, unsigned i, unsigned k, uint32_t r);
  * unsampled frame, s = 0), as xy[0], xy[1] in units of 2^-16 of the lens
  * radius, inside the unit disc. A function of its arguments only. */
 void gt_lens_point(unsigned px, unsigned py, unsigned s, unsigned k, int32_t xy[2]);
+
+/* The point that sample s (of k x k; k 1 for an unsampled frame) of pixel
+ * (px, py) draws at ray depth `depth` for `purpose`, `index` telling apart
+ * the points one sample needs there (a light's number, < 256): a point of
+ * the unit square, each coordinate in [0, 65536) (disc 0), or of the unit
+ * disc, each in [-65536, 65536) (disc 1: the square's point, drawn again
+ * over the whole square while it lies outside, up to 15 draws, then the
+ * centre). Stratified over the pixel's samples as the lens is, but with
+ * the strata shifted by a number of the pixel's own (t = s + shift mod
+ * k^2, then the lens's (a, b) of t), so that which sample gets which
+ * stratum has nothing to do with where the sample lies in the pixel or on
+ * the lens, and yet each of the k^2 strata holds one sample. The numbers:
+ * gt_rng(px, py, s | index << 16 | draw << 24, depth, purpose), and the
+ * shift from sample field 0xFFFF | index << 16. Unbiased: with the shift
+ * uniform, each sample's point is uniform over the square; a rejected
+ * disc point is replaced by a uniform one (as for the lens). */
+void gt_sample_point(unsigned px, unsigned py, unsigned s, unsigned k, unsigned depth,
+                     unsigned purpose, unsigned index, int disc, int32_t xy[2]);
 
 /* ---- SAMPLING (host to node, right after CONFIG) ----
  * type 0x0E, k, sampler, filter, then k * (2R + 1) weights as s16: 4 + 2 *

@@ -115,6 +115,20 @@ enum {
   L_LIGHT_END = L_LIGHT_COLOR + 3 * 2
 };
 GT_STATIC_ASSERT(L_LIGHT_END == GT_LIGHT_REC_BYTES, light_size);
+enum {
+  L_ALIGHT_SHAPE = L_LIGHT_INDEX + 1,      /* u8, GT_LIGHT_SPHERE or _PARALLELOGRAM */
+  L_ALIGHT_POS = L_ALIGHT_SHAPE + 1,       /* 3 x s32 */
+  L_ALIGHT_COLOR = L_ALIGHT_POS + 3 * 4,   /* 3 x u16 */
+  L_ALIGHT_EDGES = L_ALIGHT_COLOR + 3 * 2, /* 2 x 3 x s32 */
+  L_ALIGHT_END = L_ALIGHT_EDGES + 6 * 4
+};
+GT_STATIC_ASSERT(L_ALIGHT_END == GT_AREA_LIGHT_REC_BYTES, area_light_size);
+enum {
+  L_MAT_GLOSS = L_MAT_END,
+  L_MAT_TRANSLUCENCY = L_MAT_GLOSS + 2,
+  L_MAT_LOBE_END = L_MAT_TRANSLUCENCY + 2
+};
+GT_STATIC_ASSERT(L_MAT_LOBE_END == GT_LOBE_MATERIAL_REC_BYTES, lobe_material_size);
 GT_STATIC_ASSERT(L_LIGHT_COLOR == 14, light_offsets);
 /* A shadow ray names its light in 4 bits of ray byte 1. */
 GT_STATIC_ASSERT(GT_MAX_LIGHTS == 16, light_index_nibble);
@@ -480,9 +494,10 @@ int gt_material_encode(const gt_material_rec *m, uint8_t *out, size_t cap) {
    * ior of 0 has no physical meaning and is a divisor in refraction. */
   if (m->ior == 0)
     return GT_EINVAL;
-  if (cap < GT_MATERIAL_REC_BYTES)
+  int lobes = m->gloss || m->translucency;
+  if (cap < (lobes ? GT_LOBE_MATERIAL_REC_BYTES : GT_MATERIAL_REC_BYTES))
     return GT_ESHORT;
-  out[L_MAT_HDR] = setup_header(GT_SETUP_MATERIAL);
+  out[L_MAT_HDR] = setup_header(lobes ? GT_SETUP_LOBE_MATERIAL : GT_SETUP_MATERIAL);
   out[L_MAT_INDEX] = m->index;
   for (i = 0; i < 3; i++)
     gt_put_u16(out + L_MAT_COLOR + 2 * i, m->color[i]);
@@ -491,19 +506,28 @@ int gt_material_encode(const gt_material_rec *m, uint8_t *out, size_t cap) {
   gt_put_u16(out + L_MAT_T, m->t);
   gt_put_u16(out + L_MAT_SHINE, m->shine);
   gt_put_u16(out + L_MAT_IOR, m->ior);
-  return GT_MATERIAL_REC_BYTES;
+  if (!lobes)
+    return GT_MATERIAL_REC_BYTES;
+  gt_put_u16(out + L_MAT_GLOSS, m->gloss);
+  gt_put_u16(out + L_MAT_TRANSLUCENCY, m->translucency);
+  return GT_LOBE_MATERIAL_REC_BYTES;
 }
 
 int gt_material_decode(const uint8_t *buf, size_t len, gt_material_rec *m) {
-  int i, rc;
+  int i, rc, lobes;
   if (buf == NULL || m == NULL)
     return GT_EINVAL;
-  if ((rc = fixed_len(len, GT_MATERIAL_REC_BYTES)) != GT_OK)
+  lobes = len > 0 && buf[L_MAT_HDR] == setup_header(GT_SETUP_LOBE_MATERIAL);
+  if ((rc = fixed_len(len, lobes ? GT_LOBE_MATERIAL_REC_BYTES : GT_MATERIAL_REC_BYTES)) != GT_OK)
     return rc;
-  if (buf[L_MAT_HDR] != setup_header(GT_SETUP_MATERIAL))
+  if (!lobes && buf[L_MAT_HDR] != setup_header(GT_SETUP_MATERIAL))
     return GT_EINVAL;
   if (gt_get_u16(buf + L_MAT_IOR) == 0)
     return GT_EINVAL;
+  if (lobes && !gt_get_u16(buf + L_MAT_GLOSS) && !gt_get_u16(buf + L_MAT_TRANSLUCENCY))
+    return GT_EINVAL; /* that is the plain record */
+  m->gloss = lobes ? gt_get_u16(buf + L_MAT_GLOSS) : 0;
+  m->translucency = lobes ? gt_get_u16(buf + L_MAT_TRANSLUCENCY) : 0;
   m->index = buf[L_MAT_INDEX];
   for (i = 0; i < 3; i++)
     m->color[i] = gt_get_u16(buf + L_MAT_COLOR + 2 * i);
@@ -515,38 +539,78 @@ int gt_material_decode(const uint8_t *buf, size_t len, gt_material_rec *m) {
   return GT_OK;
 }
 
+/* An area light's shape and edges as the record requires them. */
+static int light_edges_ok(uint8_t shape, const int32_t e[2][3]) {
+  int a, k, zero[2] = {1, 1};
+  for (k = 0; k < 2; k++)
+    for (a = 0; a < 3; a++) {
+      if (e[k][a] < -GT_AREA_EDGE_MAX || e[k][a] > GT_AREA_EDGE_MAX)
+        return 0;
+      zero[k] &= e[k][a] == 0;
+    }
+  if (shape == GT_LIGHT_SPHERE)
+    return e[0][0] > 0 && e[0][1] == 0 && e[0][2] == 0 && zero[1];
+  return shape == GT_LIGHT_PARALLELOGRAM && !zero[0] && !zero[1];
+}
+
 int gt_light_encode(const gt_light_rec *l, uint8_t *out, size_t cap) {
-  int i;
+  int i, k;
   if (l == NULL || out == NULL)
     return GT_EINVAL;
   /* Shadow rays carry the light index in 4 bits. */
   if (l->index >= GT_MAX_LIGHTS)
     return GT_EINVAL;
-  if (cap < GT_LIGHT_REC_BYTES)
+  if (l->shape != GT_LIGHT_POINT && !light_edges_ok(l->shape, l->edge))
+    return GT_EINVAL;
+  if (cap < (l->shape ? GT_AREA_LIGHT_REC_BYTES : GT_LIGHT_REC_BYTES))
     return GT_ESHORT;
-  out[L_LIGHT_HDR] = setup_header(GT_SETUP_LIGHT);
   out[L_LIGHT_INDEX] = l->index;
-  for (i = 0; i < 3; i++) {
-    put_s32(out + L_LIGHT_POS + 4 * i, l->pos[i]);
-    gt_put_u16(out + L_LIGHT_COLOR + 2 * i, l->color[i]);
+  if (l->shape == GT_LIGHT_POINT) {
+    out[L_LIGHT_HDR] = setup_header(GT_SETUP_LIGHT);
+    for (i = 0; i < 3; i++) {
+      put_s32(out + L_LIGHT_POS + 4 * i, l->pos[i]);
+      gt_put_u16(out + L_LIGHT_COLOR + 2 * i, l->color[i]);
+    }
+    return GT_LIGHT_REC_BYTES;
   }
-  return GT_LIGHT_REC_BYTES;
+  out[L_LIGHT_HDR] = setup_header(GT_SETUP_AREA_LIGHT);
+  out[L_ALIGHT_SHAPE] = l->shape;
+  for (i = 0; i < 3; i++) {
+    put_s32(out + L_ALIGHT_POS + 4 * i, l->pos[i]);
+    gt_put_u16(out + L_ALIGHT_COLOR + 2 * i, l->color[i]);
+    for (k = 0; k < 2; k++)
+      put_s32(out + L_ALIGHT_EDGES + 12 * k + 4 * i, l->edge[k][i]);
+  }
+  return GT_AREA_LIGHT_REC_BYTES;
 }
 
 int gt_light_decode(const uint8_t *buf, size_t len, gt_light_rec *l) {
-  int i, rc;
+  int i, k, rc, area;
+  size_t pos, color;
+  int32_t edge[2][3];
   if (buf == NULL || l == NULL)
     return GT_EINVAL;
-  if ((rc = fixed_len(len, GT_LIGHT_REC_BYTES)) != GT_OK)
+  area = len > 0 && buf[L_LIGHT_HDR] == setup_header(GT_SETUP_AREA_LIGHT);
+  if ((rc = fixed_len(len, area ? GT_AREA_LIGHT_REC_BYTES : GT_LIGHT_REC_BYTES)) != GT_OK)
     return rc;
-  if (buf[L_LIGHT_HDR] != setup_header(GT_SETUP_LIGHT))
+  if (!area && buf[L_LIGHT_HDR] != setup_header(GT_SETUP_LIGHT))
     return GT_EINVAL;
   if (buf[L_LIGHT_INDEX] >= GT_MAX_LIGHTS)
     return GT_EINVAL;
+  for (k = 0; k < 2; k++)
+    for (i = 0; i < 3; i++)
+      edge[k][i] = area ? get_s32(buf + L_ALIGHT_EDGES + 12 * k + 4 * i) : 0;
+  if (area && !light_edges_ok(buf[L_ALIGHT_SHAPE], edge))
+    return GT_EINVAL;
   l->index = buf[L_LIGHT_INDEX];
+  l->shape = area ? buf[L_ALIGHT_SHAPE] : GT_LIGHT_POINT;
+  pos = area ? L_ALIGHT_POS : L_LIGHT_POS;
+  color = area ? L_ALIGHT_COLOR : L_LIGHT_COLOR;
   for (i = 0; i < 3; i++) {
-    l->pos[i] = get_s32(buf + L_LIGHT_POS + 4 * i);
-    l->color[i] = gt_get_u16(buf + L_LIGHT_COLOR + 2 * i);
+    l->pos[i] = get_s32(buf + pos + 4 * i);
+    l->color[i] = gt_get_u16(buf + color + 2 * i);
+    for (k = 0; k < 2; k++)
+      l->edge[k][i] = edge[k][i];
   }
   return GT_OK;
 }

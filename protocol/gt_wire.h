@@ -132,6 +132,9 @@ enum {
   GT_SETUP_PATCH = 7,
   GT_SETUP_LENS_CAMERA = 8, /* a camera with a thin lens (gt_camera_rec) */
   GT_SETUP_FOG = 9,         /* Perlin's fog or layered mist (gt_fog_rec) */
+  /* 10 and 11 are kept for motion blur */
+  GT_SETUP_AREA_LIGHT = 12,    /* a spherical or parallelogram light (gt_light_rec) */
+  GT_SETUP_LOBE_MATERIAL = 13, /* a material with gloss or translucency (gt_material_rec) */
 };
 
 #define GT_POLY_MAX_VERTS 255
@@ -187,13 +190,34 @@ typedef struct {
   uint16_t kd, ks, t; /* diffuse, specular, transmission, Q1.15 */
   uint16_t shine;     /* Phong exponent, integer */
   uint16_t ior;       /* index of refraction, Q4.12 (4096 == 1.0), > 0 */
-} gt_material_rec;    /* wire: 1+1+6+6+2+2 = 18 bytes */
+  /* Cook's gloss and translucency (docs/sampling.md, "Gloss and
+   * translucency"): the Phong exponents of the lobes that reflected and
+   * refracted rays are spread over, 0 for a mirror and clear glass. Both 0:
+   * the 18-byte record as before; else the lobe record (kind
+   * GT_SETUP_LOBE_MATERIAL), 22 bytes, the two exponents appended. */
+  uint16_t gloss, translucency;
+} gt_material_rec; /* wire: 1+1+6+6+2+2 = 18 bytes, or 22 with the lobes */
+
+/* Light shapes: a point (the 20-byte LIGHT record) or an area light
+ * (the 45-byte AREA_LIGHT record), whose shadow rays each aim at a point
+ * of it (docs/sampling.md, "Area lights"). */
+enum { GT_LIGHT_POINT = 0, GT_LIGHT_SPHERE = 1, GT_LIGHT_PARALLELOGRAM = 2 };
+/* |edge component| and sphere radius: below 2^15 array units (half the
+ * cube's width), so that a node places a point of the light with 16 x
+ * 16-bit products */
+#define GT_AREA_EDGE_MAX 32767
 
 typedef struct {
   uint8_t index;     /* < GT_MAX_LIGHTS */
-  int32_t pos[3];    /* array units; may lie outside the cube */
+  int32_t pos[3];    /* array units; may lie outside the cube; a sphere's
+                        centre, a parallelogram's corner */
   uint16_t color[3]; /* Q1.15 */
-} gt_light_rec;      /* wire: 1+1+12+6 = 20 bytes */
+  uint8_t shape;     /* GT_LIGHT_*: 0 for the point light's record */
+  /* a sphere: edge[0] = (radius, 0, 0), radius 1..GT_AREA_EDGE_MAX, and
+   * edge[1] = 0; a parallelogram: pos + u edge[0] + v edge[1], u, v in
+   * [0, 1], neither edge 0, components within +-GT_AREA_EDGE_MAX */
+  int32_t edge[2][3];
+} gt_light_rec; /* wire: 1+1+12+6 = 20 bytes; an area light 1+1+1+12+6+24 = 45 */
 
 typedef struct {
   uint16_t width, height; /* 1..4096 */
@@ -268,6 +292,8 @@ int gt_patch_decode(const uint8_t *buf, size_t len, gt_patch_rec *p);
 #define GT_SPHERE_REC_BYTES 13
 #define GT_MATERIAL_REC_BYTES 18
 #define GT_LIGHT_REC_BYTES 20
+#define GT_AREA_LIGHT_REC_BYTES 45
+#define GT_LOBE_MATERIAL_REC_BYTES 22
 #define GT_CAMERA_REC_BYTES 53
 #define GT_CAMERA_LENS_REC_BYTES 61  /* with lens_radius and lens_slope */
 #define GT_LENS_RADIUS_MAX 16777216  /* 2^24 array units: 256 cube widths */

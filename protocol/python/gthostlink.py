@@ -612,13 +612,13 @@ STATUS_MSG_BYTES = 43
 IDENTIFY_MSG_BYTES = 28
 ERROR_MSG_BYTES = 6
 LINK_FIELDS = 11  # the 10 Stats fields, then host messages rejected with ERROR
-CTR_COUNT = 23
+CTR_COUNT = 25
 PIXELS_PER_MSG = 64
 PIXELS_HEADER = 7
 MAILBOX_MAX = 65536  # mailbox bytes travel as u16, 65536 as 0
 LINK_HOST = 6  # STATUS error_link of a bad record from the host (0..5: the links)
 LINK_MASK_ALL = 0x3F
-# IDENTIFY flags (gt_hostmsg.h): bit 0 configured; bits 1-6 the optional
+# IDENTIFY flags (gt_hostmsg.h): bit 0 configured; bits 1-7 the optional
 # features the node's image was built without (none on a full image)
 IDENTIFY_FLAG_CONFIGURED = 1
 IDENTIFY_FLAG_NO_OCTREE = 2
@@ -627,8 +627,11 @@ IDENTIFY_FLAG_NO_SMOOTH = 8
 IDENTIFY_FLAG_NO_SAMPLES = 16  # built without GT_OPT_SAMPLES (docs/sampling.md)
 IDENTIFY_FLAG_NO_DOF = 32  # built without GT_OPT_DOF: refuses a camera with a lens
 IDENTIFY_FLAG_NO_FOG = 64  # built without GT_OPT_FOG: refuses a fog record
+# built without GT_OPT_DISTRIBUTED: refuses area lights and lobe materials
+IDENTIFY_FLAG_NO_DISTRIBUTED = 128
 IDENTIFY_FLAGS_LACKS = (IDENTIFY_FLAG_NO_OCTREE | IDENTIFY_FLAG_NO_CONES | IDENTIFY_FLAG_NO_SMOOTH
-                        | IDENTIFY_FLAG_NO_SAMPLES | IDENTIFY_FLAG_NO_DOF | IDENTIFY_FLAG_NO_FOG)
+                        | IDENTIFY_FLAG_NO_SAMPLES | IDENTIFY_FLAG_NO_DOF | IDENTIFY_FLAG_NO_FOG
+                        | IDENTIFY_FLAG_NO_DISTRIBUTED)
 IDENTIFY_FLAGS_ALL = IDENTIFY_FLAG_CONFIGURED | IDENTIFY_FLAGS_LACKS
 
 STATUS_FLAG_OVERFLOW = 1
@@ -643,7 +646,7 @@ COUNTER_NAMES = (
     "primary", "shadow", "reflected", "refracted", "returns",
     "end_hit", "end_escaped", "end_lost", "end_blocked", "end_reached",
     "eye_missed", "absorbed", "max_chain", "setup_passes", "setup_bytes", "blocked_tries",
-    "eye_hit", "oct_cells", "oct_bytes", "oct_fallback",
+    "eye_hit", "oct_cells", "oct_bytes", "oct_fallback", "area_shadow", "lobe_rays",
 )
 assert len(COUNTER_NAMES) == CTR_COUNT
 

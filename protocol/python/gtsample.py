@@ -39,8 +39,10 @@ def _mix32(x: int) -> int:
 
 
 def rng(px: int, py: int, sample: int, depth: int, purpose: int) -> int:
-    """32 random bits keyed on (pixel, sample, ray depth, purpose)."""
-    if not (0 <= px < 4096 and 0 <= py < 4096 and 0 <= sample < 65536 and 0 <= depth < 16
+    """32 random bits keyed on (pixel, sample, ray depth, purpose); the
+    sample field is 32 bits (the sample in the low 16, gt_sample_point's
+    index and draw above)."""
+    if not (0 <= px < 4096 and 0 <= py < 4096 and 0 <= sample < 1 << 32 and 0 <= depth < 16
             and 0 <= purpose < 16):
         raise ValueError("rng key out of range")
     key = px | py << 12 | depth << 24 | purpose << 28
@@ -60,6 +62,33 @@ def sample_offset(sampler: int, i: int, k: int, r: int) -> int:
 def _in_lens(x: int, y: int) -> bool:
     hx, hy = x >> 1, y >> 1
     return hx * hx + hy * hy < 1 << 30
+
+
+def _stratum(t: int, k: int) -> tuple[int, int]:
+    i, j = t % k, t // k
+    return (i + j) % k, (i + 2 * j) % k
+
+
+def sample_point(px: int, py: int, s: int, k: int, depth: int, purpose: int, index: int,
+                 disc: bool) -> tuple[int, int]:
+    """gt_sample_point: sample s's point of the unit square (each in
+    [0, 65536)) or disc (each in [-65536, 65536)) for (depth, purpose, index)."""
+    kk, t, a, b = k * k, s, 0, 0
+    if kk > 1:
+        shift = rng(px, py, 0xFFFF | index << 16, depth, purpose) >> 16
+        t = (s + (shift * kk >> 16)) % kk
+        a, b = _stratum(t, k)
+    for draw in range(15):
+        r = rng(px, py, s | index << 16 | draw << 24, depth, purpose)
+        x = sample_offset(SAMPLER_JITTERED, a, k, r)
+        y = sample_offset(SAMPLER_JITTERED, b, k, r >> 16)
+        if not disc:
+            return x, y
+        x, y = 2 * x - 65536, 2 * y - 65536
+        if _in_lens(x, y):
+            return x, y
+        a, b, k = 0, 0, 1  # after the first: the whole square
+    return 0, 0
 
 
 def lens_point(px: int, py: int, s: int, k: int) -> tuple[int, int]:

@@ -41,12 +41,19 @@ SETUP_CONE = 6
 SETUP_PATCH = 7
 SETUP_LENS_CAMERA = 8  # a camera with a thin lens: 61 bytes
 SETUP_FOG = 9  # Perlin's fog or layered mist: 25 bytes
+# 10 and 11 are kept for motion blur
+SETUP_AREA_LIGHT = 12  # a spherical or parallelogram light: 45 bytes
+SETUP_LOBE_MATERIAL = 13  # a material with gloss or translucency lobes: 22 bytes
 
 RAY_PACKET_BYTES = 20
 RETURN_PACKET_BYTES = 10
 SPHERE_REC_BYTES = 13
 MATERIAL_REC_BYTES = 18
 LIGHT_REC_BYTES = 20
+AREA_LIGHT_REC_BYTES = 45
+LOBE_MATERIAL_REC_BYTES = 22
+LIGHT_POINT, LIGHT_SPHERE, LIGHT_PARALLELOGRAM = 0, 1, 2
+AREA_EDGE_MAX = 32767  # |edge component|, sphere radius: array units
 CAMERA_REC_BYTES = 53
 CAMERA_LENS_REC_BYTES = 61  # with lens_radius and lens_slope (depth of field)
 LENS_RADIUS_MAX = 1 << 24  # array units
@@ -163,13 +170,18 @@ class MaterialRec:
     t: int  # Q1.15
     shine: int  # Phong exponent
     ior: int  # Q4.12, > 0
+    gloss: int = 0  # Phong exponent of the reflection lobe (0: a mirror)
+    translucency: int = 0  # of the transmission lobe (0: clear)
 
 
 @dataclass(frozen=True)
 class LightRec:
     index: int  # < MAX_LIGHTS
-    pos: Vec3  # s32 array units
+    pos: Vec3  # s32 array units (a sphere's centre, a parallelogram's corner)
     color: Vec3  # Q1.15
+    shape: int = LIGHT_POINT
+    # a sphere: ((radius, 0, 0), (0, 0, 0)); a parallelogram: its two edges
+    edges: tuple = ((0, 0, 0), (0, 0, 0))
 
 
 @dataclass(frozen=True)
@@ -412,36 +424,75 @@ def material_encode(m: MaterialRec) -> bytes:
     # The Q1.15 fields accept any u16; only ior 0 is refused.
     kd, ks, t, shine = (_int(k, getattr(m, k), *U16) for k in ("kd", "ks", "t", "shine"))
     ior = _int("ior", m.ior, 1, 0xFFFF)
-    return bytes((_setup_header(SETUP_MATERIAL), index)) + struct.pack(
-        ">3H5H", *color, kd, ks, t, shine, ior
-    )
+    gloss = _int("gloss", m.gloss, *U16)
+    translucency = _int("translucency", m.translucency, *U16)
+    lobes = gloss or translucency
+    out = bytes((_setup_header(SETUP_LOBE_MATERIAL if lobes else SETUP_MATERIAL), index)) + \
+        struct.pack(">3H5H", *color, kd, ks, t, shine, ior)
+    return out + struct.pack(">2H", gloss, translucency) if lobes else out
 
 
 def material_decode(buf: bytes) -> MaterialRec:
     buf = bytes(buf)
-    _fixed_len(buf, MATERIAL_REC_BYTES, "material record")
-    _check_setup_header(buf, SETUP_MATERIAL, "material")
+    # kind SETUP_MATERIAL: 18 bytes; SETUP_LOBE_MATERIAL: the lobes appended, 22
+    lobes = len(buf) > 0 and buf[0] == _setup_header(SETUP_LOBE_MATERIAL)
+    _fixed_len(buf, LOBE_MATERIAL_REC_BYTES if lobes else MATERIAL_REC_BYTES, "material record")
+    if not lobes:
+        _check_setup_header(buf, SETUP_MATERIAL, "material")
     r, g, b, kd, ks, t, shine, ior = struct.unpack_from(">3H5H", buf, 2)
     if ior == 0:
         raise _einval("material ior 0")
-    return MaterialRec(index=buf[1], color=(r, g, b), kd=kd, ks=ks, t=t, shine=shine, ior=ior)
+    gloss = translucency = 0
+    if lobes:
+        gloss, translucency = struct.unpack_from(">2H", buf, MATERIAL_REC_BYTES)
+        if not gloss and not translucency:
+            raise _einval("a lobe material without lobes")
+    return MaterialRec(index=buf[1], color=(r, g, b), kd=kd, ks=ks, t=t, shine=shine, ior=ior,
+                       gloss=gloss, translucency=translucency)
+
+
+def _light_edges_ok(shape: int, edges) -> None:
+    for e in edges:
+        for v in e:
+            _int("light edge", v, -AREA_EDGE_MAX, AREA_EDGE_MAX)
+    if shape == LIGHT_SPHERE:
+        if not (edges[0][0] > 0 and edges[0][1:] == (0, 0) and edges[1] == (0, 0, 0)):
+            raise _einval("sphere light: edges must be (radius > 0, 0, 0) and 0")
+    elif shape == LIGHT_PARALLELOGRAM:
+        if edges[0] == (0, 0, 0) or edges[1] == (0, 0, 0):
+            raise _einval("parallelogram light: an edge is 0")
+    else:
+        raise _einval(f"light shape {shape}")
 
 
 def light_encode(light: LightRec) -> bytes:
     index = _int("index", light.index, 0, MAX_LIGHTS - 1)
     pos = _vec3("pos", light.pos, *S32)
     color = _vec3("color", light.color, *U16)
-    return bytes((_setup_header(SETUP_LIGHT), index)) + struct.pack(">3i3H", *pos, *color)
+    if light.shape == LIGHT_POINT:
+        return bytes((_setup_header(SETUP_LIGHT), index)) + struct.pack(">3i3H", *pos, *color)
+    edges = tuple(tuple(e) for e in light.edges)
+    _light_edges_ok(light.shape, edges)
+    return bytes((_setup_header(SETUP_AREA_LIGHT), index, light.shape)) + struct.pack(
+        ">3i3H6i", *pos, *color, *edges[0], *edges[1])
 
 
 def light_decode(buf: bytes) -> LightRec:
     buf = bytes(buf)
-    _fixed_len(buf, LIGHT_REC_BYTES, "light record")
-    _check_setup_header(buf, SETUP_LIGHT, "light")
+    # kind SETUP_LIGHT: a point, 20 bytes; SETUP_AREA_LIGHT: a shape and its edges, 45
+    area = len(buf) > 0 and buf[0] == _setup_header(SETUP_AREA_LIGHT)
+    _fixed_len(buf, AREA_LIGHT_REC_BYTES if area else LIGHT_REC_BYTES, "light record")
+    if not area:
+        _check_setup_header(buf, SETUP_LIGHT, "light")
     if buf[1] >= MAX_LIGHTS:
         raise _einval(f"light index {buf[1]}")
-    vals = struct.unpack_from(">3i3H", buf, 2)
-    return LightRec(index=buf[1], pos=vals[0:3], color=vals[3:6])
+    if not area:
+        vals = struct.unpack_from(">3i3H", buf, 2)
+        return LightRec(index=buf[1], pos=vals[0:3], color=vals[3:6])
+    vals = struct.unpack_from(">3i3H6i", buf, 3)
+    edges = (tuple(vals[6:9]), tuple(vals[9:12]))
+    _light_edges_ok(buf[2], edges)
+    return LightRec(index=buf[1], pos=vals[0:3], color=vals[3:6], shape=buf[2], edges=edges)
 
 
 def _lens_ok(radius: int, slope: int) -> None:

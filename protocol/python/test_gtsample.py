@@ -17,7 +17,8 @@ import gtsample as gs
 from gtvectors import read_vectors, split_line, split_values
 
 VEC = Path(__file__).resolve().parent.parent / "vectors" / "sample.hex"
-RECORDS = ("rng", "offset", "subpixel", "term", "reflect", "q12", "sampling", "sums", "lens")
+RECORDS = ("rng", "offset", "subpixel", "term", "reflect", "q12", "sampling", "sums", "lens",
+           "point")
 
 
 def _parse(lineno, line):
@@ -44,6 +45,10 @@ def test_vector(v):
         assert gs.rng(one["px"], one["py"], one["sample"], one["depth"], one["purpose"]) == one["value"]
     elif rec == "offset":
         assert gs.sample_offset(one["sampler"], one["i"], one["k"], one["r"]) == one["value"]
+    elif rec == "point":
+        assert gs.sample_point(one["px"], one["py"], one["s"], one["k"], one["depth"],
+                               one["purpose"], one["index"], bool(one["disc"])) == (one["x"],
+                                                                                    one["y"])
     elif rec == "lens":
         assert gs.lens_point(one["px"], one["py"], one["s"], one["k"]) == (one["x"], one["y"])
     elif rec == "subpixel":

@@ -148,9 +148,15 @@ def expected(v: Vector):
             t=f.one("t"),
             shine=f.one("shine"),
             ior=f.one("ior"),
+            gloss=f.maybe("gloss", 0),
+            translucency=f.maybe("translucency", 0),
         )
     elif v.rec == "light":
-        rec = gw.LightRec(index=f.one("index"), pos=f.three("pos"), color=f.three("color"))
+        if "shape" in f.left:
+            rec = gw.LightRec(index=f.one("index"), pos=f.three("pos"), color=f.three("color"),
+                              shape=f.one("shape"), edges=(f.three("edge_u"), f.three("edge_v")))
+        else:
+            rec = gw.LightRec(index=f.one("index"), pos=f.three("pos"), color=f.three("color"))
     elif v.rec == "cone":
         rec = gw.ConeRec(
             id=f.one("id"),
@@ -423,6 +429,8 @@ SETUP_DECODERS = {
     gw.SETUP_PATCH: gw.patch_decode,
     gw.SETUP_LENS_CAMERA: gw.camera_decode,
     gw.SETUP_FOG: gw.fog_decode,
+    gw.SETUP_AREA_LIGHT: gw.light_decode,
+    gw.SETUP_LOBE_MATERIAL: gw.material_decode,
 }
 
 

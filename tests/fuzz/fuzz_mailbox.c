@@ -29,7 +29,7 @@ static void check_bounds(const gt_mailbox_acct *mb) {
   FUZZ_CHECK(mb->used <= mb->capacity);
   FUZZ_CHECK(mb->peak >= mb->used);
   for (unsigned c = 0; c < GT_MB_MAX_CLASSES; c++)
-    FUZZ_CHECK(mb->res_used[c] <= mb->res_slots[c]);
+    FUZZ_CHECK(mb->res_used[c] <= gt_mb_res_slots(mb, c));
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {

@@ -29,7 +29,8 @@ EXACT_OVERLAP:exact set-up overlap test
 WAIT_RECORDS:wait records (a blocked ray is planned again only when it fits)
 SAMPLES:stochastic sampling (--samples, --sampler, --filter)
 DOF:depth of field (--aperture, --focal-length, --focus)
-FOG:Perlin's fog and layered mist (NFF fog)"
+FOG:Perlin's fog and layered mist (NFF fog)
+DISTRIBUTED:area lights, gloss and translucency (NFF ls, lr, gloss, translucency)"
 
 # "code statics" of an image: .text + .rodata, and .data + .bss less the arena
 measure() {

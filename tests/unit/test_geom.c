@@ -2042,6 +2042,7 @@ static void test_shade(void) {
     m.shine = (uint16_t)(sk == 0 ? 0 : sk < 5 ? rnd_range(1, 20) : rnd_range(20, 200));
     m.ior = (uint16_t)rnd_range(4096, 4096 * 5 / 2);
     gt_light lights[4];
+    memset(lights, 0, sizeof lights); /* point lights */
     unsigned nl = 1 + rnd(4);
     for (unsigned l = 0; l < nl; l++) {
       for (int a = 0; a < 3; a++) {
@@ -2519,6 +2520,190 @@ static void test_fog(void) {
 }
 #endif
 
+#if GT_OPT_DISTRIBUTED && !GT_REFERENCE
+/* A shadow ray of pixel (px, py), sample s of k x k, at depth d. */
+static void sample_ray(gt_ray *r, const gt_coord o[3], unsigned px, unsigned py, unsigned s,
+                       unsigned k, unsigned d) {
+  gt_dirc up[3] = {0, 0, GT_DIR_ONE};
+  ray_init(r, o, up);
+  r->kind = GT_RAY_SHADOW;
+  r->depth = (uint8_t)d;
+  r->px = (uint16_t)(k > 1 ? px * k + s % k : px);
+  r->py = (uint16_t)(k > 1 ? py * k + s / k : py);
+}
+
+/* Area lights (docs/sampling.md, "Area lights"): a parallelogram's points
+ * lie on it, one in each of the k x k strata of a pixel's samples, and
+ * average to its centre; a sphere's lie on the disc through its centre
+ * facing the point they are seen from, within its radius, uniformly
+ * (mean |q - c|^2 = R^2 / 2); a point light's is its position; the same
+ * ray gives the same point every time. */
+static void test_area_light_points(void) {
+  gt_light L[3];
+  memset(L, 0, sizeof L);
+  int32_t corner[3] = {20000, 30000, 70000}, e0[3] = {8000, 0, 2000}, e1[3] = {0, 6000, -1000};
+  for (int a = 0; a < 3; a++) {
+    L[0].pos[a] = 1000 * (a + 1);
+    L[1].pos[a] = corner[a];
+    L[1].edge[0][a] = e0[a];
+    L[1].edge[1][a] = e1[a];
+    L[2].pos[a] = 40000 - 5000 * a;
+  }
+  L[1].shape = GT_LIGHT_PARALLELOGRAM;
+  L[2].shape = GT_LIGHT_SPHERE;
+  L[2].edge[0][0] = 3000;
+  gt_scene_params sp;
+  memset(&sp, 0, sizeof sp);
+  sp.lights = L;
+  sp.nlights = 3;
+  gt_coord o[3] = {12000, 50000, 9000};
+  gt_wpos q[3];
+  gt_ray r;
+  sample_ray(&r, o, 3, 4, 0, 1, 1);
+  gt_light_point(&sp, &r, 0, o, q);
+  GT_CHECK(q[0] == 1000 && q[1] == 2000 && q[2] == 3000, "a point light is its position");
+
+  /* the parallelogram: solve q = corner + u e0 + v e1 for (u, v) */
+  double E0[3] = {e0[0], e0[1], e0[2]}, E1[3] = {e1[0], e1[1], e1[2]};
+  double g00 = dot3d(E0, E0), g01 = dot3d(E0, E1), g11 = dot3d(E1, E1), det = g00 * g11 - g01 * g01;
+  for (unsigned k = 1; k <= 8; k *= 2) {
+    sp.sk = (uint8_t)(k > 1 ? k : 0);
+    double su = 0, sv = 0;
+    unsigned n = 0;
+    for (unsigned px = 0; px < 4096 / (k * k); px++) {
+      unsigned cells[64] = {0};
+      for (unsigned s = 0; s < k * k; s++) {
+        sample_ray(&r, o, px, 7, s, k, 2);
+        gt_light_point(&sp, &r, 1, o, q);
+        gt_wpos again[3];
+        gt_light_point(&sp, &r, 1, o, again);
+        GT_CHECK(again[0] == q[0] && again[1] == q[1] && again[2] == q[2], "the same point");
+        double d[3] = {(double)q[0] - corner[0], (double)q[1] - corner[1],
+                       (double)q[2] - corner[2]};
+        double b0 = dot3d(d, E0), b1 = dot3d(d, E1);
+        double u = (g11 * b0 - g01 * b1) / det, v = (g00 * b1 - g01 * b0) / det;
+        /* off the light, array units: each of the two products floors
+         * (under 1 unit each) and u, v keep 15 bits (e / 2^16 each, under
+         * 0.15 units here): docs/fixed-point.md, 6.2c */
+        double off = 0;
+        for (int a = 0; a < 3; a++)
+          off = fmax(off, fabs(corner[a] + u * E0[a] + v * E1[a] - q[a]));
+        GT_CHECK(off < 2.3 && u > -1e-3 && u < 1 + 1e-3 && v > -1e-3 && v < 1 + 1e-3,
+                 "k %u pixel %u sample %u: u %g v %g, %g off the light", k, px, s, u, v, off);
+        unsigned cu = (unsigned)fmax(0, fmin(k - 1, floor(u * k))),
+                 cv = (unsigned)fmax(0, fmin(k - 1, floor(v * k)));
+        cells[cv * k + cu]++;
+        su += u;
+        sv += v;
+        n++;
+      }
+      for (unsigned c = 0; c < k * k; c++) /* within an array unit of a stratum's edge: rounding */
+        GT_CHECK(cells[c] <= 2, "k %u pixel %u: stratum %u holds %u samples", k, px, c, cells[c]);
+    }
+    /* 4096 points: 0.0045 is the standard error of an unstratified mean */
+    GT_CHECK(fabs(su / n - 0.5) < 0.02 && fabs(sv / n - 0.5) < 0.02, "k %u: mean (%g, %g)", k,
+             su / n, sv / n);
+  }
+
+  /* the sphere, seen from random points */
+  sp.sk = 4;
+  double sum_r2 = 0, sum_w = 0, worst_plane = 0, worst_r = 0;
+  unsigned n = 0;
+  for (unsigned px = 0; px < 400; px++) {
+    gt_coord from[3];
+    rand_origin(from);
+    double w[3];
+    for (int a = 0; a < 3; a++)
+      w[a] = (double)L[2].pos[a] - from[a];
+    unit3d(w);
+    for (unsigned s = 0; s < 16; s++) {
+      sample_ray(&r, from, px, 1, s, 4, 1);
+      gt_light_point(&sp, &r, 2, from, q);
+      double d[3] = {(double)q[0] - L[2].pos[0], (double)q[1] - L[2].pos[1],
+                     (double)q[2] - L[2].pos[2]};
+      double along = dot3d(d, w), r2 = dot3d(d, d) - along * along;
+      worst_plane = fmax(worst_plane, fabs(along));
+      worst_r = fmax(worst_r, sqrt(dot3d(d, d)));
+      sum_r2 += r2 / (3000.0 * 3000.0);
+      sum_w += along;
+      n++;
+    }
+  }
+  GT_CHECK(worst_plane < 3000 * 0.002 + 2, "the disc faces the point: %g off its plane",
+           worst_plane);
+  GT_CHECK(worst_r < 3000 + 3, "within the radius: %g", worst_r);
+  GT_CHECK(fabs(sum_r2 / n - 0.5) < 0.02, "uniform over the disc: mean r^2 %g R^2", sum_r2 / n);
+}
+
+/* Gloss and translucency (docs/sampling.md, "Gloss and translucency"): a
+ * ray meeting a sphere's top straight down is reflected up and, with an
+ * index of 1, goes on down; spread over a lobe of exponent n the mean
+ * cosine to that axis is (n + 1)/(n + 2) (cos^n over the solid angle),
+ * every reflected ray stays above the surface and every refracted one
+ * below, and exponent 0 leaves the mirror direction exactly. */
+static void test_lobes(void) {
+  gt_surface sph;
+  memset(&sph, 0, sizeof sph);
+  sph.kind = GT_SURF_SPHERE;
+  sph.center[0] = sph.center[1] = 30000;
+  sph.center[2] = 20000;
+  sph.radius = 10000;
+  gt_pos p[3] = {30000, 30000, 30000};
+  gt_coord o[3] = {30000, 30000, 60000};
+  gt_dirc down[3] = {0, 0, -GT_DIR_ONE};
+  gt_material m;
+  memset(&m, 0, sizeof m);
+  m.ks = 16384;
+  m.t = 16384;
+  m.ior = 4096;
+  gt_scene_params sp;
+  memset(&sp, 0, sizeof sp);
+  sp.materials = &m;
+  sp.max_depth = 5;
+  sp.sk = 4;
+  static const unsigned exps[] = {0, 2, 10, 60, 400};
+  for (unsigned e = 0; e < sizeof exps / sizeof exps[0]; e++) {
+    m.gloss = m.translucency = (uint16_t)exps[e];
+    double sum[2] = {0, 0};
+    unsigned n = 0, spread = 0;
+    for (unsigned px = 0; px < 500; px++)
+      for (unsigned s = 0; s < 16; s++) {
+        gt_ray r;
+        ray_init(&r, o, down);
+        r.px = (uint16_t)(px * 4 + s % 4);
+        r.py = (uint16_t)(9 * 4 + s / 4);
+        gt_shade_out out;
+        gt_shade_hit(&sp, &r, &sph, p, &out);
+        GT_CHECK(out.nrays == 2, "a reflected and a refracted ray, got %u", out.nrays);
+        for (unsigned i = 0; i < out.nrays; i++) {
+          const gt_ray *c = &out.rays[i];
+          int refl = c->kind == GT_RAY_REFLECTED;
+          double D[3];
+          dir_unit(c->dir, D);
+          double cz = refl ? D[2] : -D[2];
+          if (exps[e] == 0)
+            GT_CHECK(c->dir[0] == 0 && c->dir[1] == 0 && c->dir[2] == (refl ? 1 : -1) * GT_DIR_ONE,
+                     "exponent 0: the mirror and the straight-on direction");
+          GT_CHECK(cz >= -1e-3, "exponent %u: a %s ray through the surface (%g)", exps[e],
+                   refl ? "reflected" : "refracted", cz);
+          sum[refl] += cz;
+          spread += c->spread;
+        }
+        n++;
+      }
+    GT_CHECK(spread == (exps[e] ? 2 * n : 0), "exponent %u: %u rays spread of %u", exps[e], spread,
+             2 * n);
+    if (exps[e] == 0)
+      continue;
+    /* a lobe folded back at the surface: only exponent 2 reaches it much */
+    double want = (exps[e] + 1.0) / (exps[e] + 2.0), tol = exps[e] <= 2 ? 0.03 : 0.004;
+    for (int k = 0; k < 2; k++)
+      GT_CHECK(fabs(sum[k] / n - want) < tol, "exponent %u, %s: mean cosine %.4f, want %.4f",
+               exps[e], k ? "reflected" : "refracted", sum[k] / n, want);
+  }
+}
+#endif
+
 int main(void) {
   GT_RUN(test_point_at);
   GT_RUN(test_cell_lo_of);
@@ -2544,6 +2729,10 @@ int main(void) {
 #endif
 #if GT_OPT_FOG && !GT_REFERENCE
   GT_RUN(test_fog);
+#endif
+#if GT_OPT_DISTRIBUTED && !GT_REFERENCE
+  GT_RUN(test_area_light_points);
+  GT_RUN(test_lobes);
 #endif
   GT_TEST_EXIT();
 }

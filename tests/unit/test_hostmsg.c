@@ -741,7 +741,7 @@ static void test_api_edges(void) {
   p.count = GT_HM_PIXELS_PER_MSG + 1; /* more than the struct holds: no vector can say it */
   GT_CHECK(gt_hm_pixels_encode(&p, b, sizeof b) == GT_EINVAL, "65 pixels");
   /* the largest answer fits the size gt_hostmsg.h names */
-  GT_CHECK(GT_HM_PIXELS_MAX_BYTES == 200 && GT_HM_COUNTERS_BYTES == 94 && GT_HM_LINK_BYTES == 46,
+  GT_CHECK(GT_HM_PIXELS_MAX_BYTES == 200 && GT_HM_COUNTERS_BYTES == 102 && GT_HM_LINK_BYTES == 46,
            "named sizes");
 }
 

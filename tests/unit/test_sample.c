@@ -13,9 +13,21 @@
 
 #define VEC_FILE "protocol/vectors/sample.hex"
 
-static const char *const records[] = {"rng", "offset",   "subpixel", "term", "reflect",
-                                      "q12", "sampling", "sums",     "lens", NULL};
-enum { R_RNG, R_OFFSET, R_SUBPIXEL, R_TERM, R_REFLECT, R_Q12, R_SAMPLING, R_SUMS, R_LENS, R_COUNT };
+static const char *const records[] = {"rng",      "offset", "subpixel", "term",  "reflect", "q12",
+                                      "sampling", "sums",   "lens",     "point", NULL};
+enum {
+  R_RNG,
+  R_OFFSET,
+  R_SUBPIXEL,
+  R_TERM,
+  R_REFLECT,
+  R_Q12,
+  R_SAMPLING,
+  R_SUMS,
+  R_LENS,
+  R_POINT,
+  R_COUNT
+};
 static const char *const hex_keys[] = {"hex", NULL};
 static const gt_vec_format format = {records, hex_keys, 512};
 
@@ -111,6 +123,17 @@ static const char *check_vector(gt_vec *v) {
     gt_lens_point((unsigned)px, (unsigned)py, (unsigned)s, (unsigned)k, xy);
     if (xy[0] != take(v, "x") || xy[1] != take(v, "y"))
       return gt_test_fmt("lens point (%ld, %ld)", (long)xy[0], (long)xy[1]);
+    break;
+  }
+  case R_POINT: {
+    long long px = take(v, "px"), py = take(v, "py"), s = take(v, "s"), k = take(v, "k");
+    long long d = take(v, "depth"), p = take(v, "purpose"), ix = take(v, "index");
+    long long disc = take(v, "disc");
+    int32_t xy[2];
+    gt_sample_point((unsigned)px, (unsigned)py, (unsigned)s, (unsigned)k, (unsigned)d, (unsigned)p,
+                    (unsigned)ix, (int)disc, xy);
+    if (xy[0] != take(v, "x") || xy[1] != take(v, "y"))
+      return gt_test_fmt("sample point (%ld, %ld)", (long)xy[0], (long)xy[1]);
     break;
   }
   case R_SUBPIXEL: {

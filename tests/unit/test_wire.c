@@ -203,10 +203,13 @@ static int rec_equal(int kind, const any_rec *a, const any_rec *b) {
   case R_MATERIAL:
     return a->mat.index == b->mat.index && same3_u16(a->mat.color, b->mat.color) &&
            a->mat.kd == b->mat.kd && a->mat.ks == b->mat.ks && a->mat.t == b->mat.t &&
-           a->mat.shine == b->mat.shine && a->mat.ior == b->mat.ior;
+           a->mat.shine == b->mat.shine && a->mat.ior == b->mat.ior &&
+           a->mat.gloss == b->mat.gloss && a->mat.translucency == b->mat.translucency;
   case R_LIGHT:
     return a->light.index == b->light.index && same3_s32(a->light.pos, b->light.pos) &&
-           same3_u16(a->light.color, b->light.color);
+           same3_u16(a->light.color, b->light.color) && a->light.shape == b->light.shape &&
+           same3_s32(a->light.edge[0], b->light.edge[0]) &&
+           same3_s32(a->light.edge[1], b->light.edge[1]);
   case R_CAMERA:
     return a->cam.width == b->cam.width && a->cam.height == b->cam.height &&
            same3_s32(a->cam.eye, b->cam.eye) && same3_s32(a->cam.forward, b->cam.forward) &&
@@ -371,11 +374,20 @@ static const char *fields_to_rec(vec_t *v, any_rec *r, uint16_t (*verts)[3]) {
     GET1(r->mat.t, "t", U16);
     GET1(r->mat.shine, "shine", U16);
     GET1(r->mat.ior, "ior", U16);
+    if (gt_vec_find_i(v, "gloss")) { /* a lobe material */
+      GET1(r->mat.gloss, "gloss", U16);
+      GET1(r->mat.translucency, "translucency", U16);
+    }
     break;
   case R_LIGHT:
     GET1(r->light.index, "index", U8);
     GET3(r->light.pos, "pos", S32);
     GET3(r->light.color, "color", U16);
+    if (gt_vec_find_i(v, "shape")) { /* an area light */
+      GET1(r->light.shape, "shape", U8);
+      GET3(r->light.edge[0], "edge_u", S32);
+      GET3(r->light.edge[1], "edge_v", S32);
+    }
     break;
   case R_CAMERA:
     GET1(r->cam.width, "width", U16);
@@ -692,6 +704,10 @@ static void rnd_rec(int kind, any_rec *r, uint16_t (*verts)[3]) {
     r->mat.t = (uint16_t)rnd_range(0, 65535);
     r->mat.shine = (uint16_t)rnd_range(0, 65535);
     r->mat.ior = (uint16_t)rnd_range(1, 65535);
+    if (rnd_range(0, 1)) { /* a lobe material half the time */
+      r->mat.gloss = (uint16_t)rnd_range(0, 65535);
+      r->mat.translucency = (uint16_t)rnd_range(r->mat.gloss ? 0 : 1, 65535);
+    }
     break;
   case R_LIGHT:
     r->light.index = (uint8_t)rnd_range(0, GT_MAX_LIGHTS - 1);
@@ -699,6 +715,13 @@ static void rnd_rec(int kind, any_rec *r, uint16_t (*verts)[3]) {
       r->light.pos[i] = (int32_t)rnd_range(S32);
       r->light.color[i] = (uint16_t)rnd_range(0, 65535);
     }
+    r->light.shape = (uint8_t)rnd_range(GT_LIGHT_POINT, GT_LIGHT_PARALLELOGRAM);
+    if (r->light.shape == GT_LIGHT_SPHERE)
+      r->light.edge[0][0] = (int32_t)rnd_range(1, GT_AREA_EDGE_MAX);
+    else if (r->light.shape == GT_LIGHT_PARALLELOGRAM)
+      for (i = 0; i < 6; i++) /* neither edge 0: its x at least 1 */
+        r->light.edge[i / 3][i % 3] =
+            (int32_t)rnd_range(i % 3 ? -GT_AREA_EDGE_MAX : 1, GT_AREA_EDGE_MAX);
     break;
   case R_CAMERA:
     r->cam.width = (uint16_t)rnd_range(1, GT_PIXEL_MAX);
@@ -761,9 +784,9 @@ static size_t rec_size(int kind, const any_rec *r) {
   case R_POLYGON:
     return gt_polygon_rec_bytes(r->poly.nverts);
   case R_MATERIAL:
-    return GT_MATERIAL_REC_BYTES;
+    return r->mat.gloss || r->mat.translucency ? GT_LOBE_MATERIAL_REC_BYTES : GT_MATERIAL_REC_BYTES;
   case R_LIGHT:
-    return GT_LIGHT_REC_BYTES;
+    return r->light.shape ? GT_AREA_LIGHT_REC_BYTES : GT_LIGHT_REC_BYTES;
   case R_CAMERA:
     return r->cam.lens_radius ? GT_CAMERA_LENS_REC_BYTES : GT_CAMERA_REC_BYTES;
   case R_CONE:
