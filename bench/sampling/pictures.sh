@@ -12,6 +12,10 @@
 #       (16 samples, Mitchell-Netravali)
 #   docs/images/fog-demo.png        Perlin's fog: the demo in clear air |
 #       constant fog (scenes/fog.nff) | layered mist (scenes/mist.nff), 4 samples
+#   docs/images/penumbra-demo.png   area lights: the demo's point lights |
+#       a sphere and a panel (scenes/penumbra.nff), 16 samples
+#   docs/images/gloss-demo.png      gloss and translucency: the demo | a
+#       glossy floor and mirror sphere, a frosted pane (scenes/gloss.nff), 64 samples
 set -eu
 cd "$(dirname "$0")/../.."
 make -s all >/dev/null
@@ -44,3 +48,10 @@ r scenes/fog.nff g_fog --size 192x192 --samples 4
 r scenes/mist.nff g_mist --size 192x192 --samples 4
 python3 bench/sampling/pngs.py montage docs/images/fog-demo.png 2 "$T/g_clear.png" "$T/g_fog.png" \
   "$T/g_mist.png"
+r scenes/demo.nff a_point --size 192x192 --samples 16
+r scenes/penumbra.nff a_area --size 192x192 --samples 16
+python3 bench/sampling/pngs.py montage docs/images/penumbra-demo.png 2 "$T/a_point.png" \
+  "$T/a_area.png"
+r scenes/gloss.nff l_gloss --size 192x192 --samples 64
+python3 bench/sampling/pngs.py montage docs/images/gloss-demo.png 2 "$T/a_point.png" \
+  "$T/l_gloss.png"
