@@ -777,6 +777,9 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   if (shadow) { /* to its light's point (an area light's: the one it aims at) */
     gt_wpos q[3];
     gt_light_point(&n->sp, &r, r.light, r.origin, q);
+#if DIST_ON
+    n->work.area_points += n->lights[r.light].shape != GT_LIGHT_POINT;
+#endif
     tlight = gt_distance_to(r.origin, q);
   }
   h.best = 0;
@@ -818,6 +821,8 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
     int fogged = gt_fog_through(&n->sp, &r, h.best_t, fog);
 #endif
     gt_shade_hit(&n->sp, &r, best, best_p, &so);
+    n->work.area_points += so.area_points;
+    n->work.lobe_draws += so.lobe_draws;
 #if FOG_ON
     if (fogged) {
       so.ret.px = r.px; /* the ambient return's fields, set or not */

@@ -85,6 +85,9 @@ typedef struct {
       wait_memo; /* ... passed over: their plan found no room since room last came free there */
   uint32_t wait_rescans; /* wait checks that found room at the output waited for */
   uint32_t wait_finds;   /* plan-table entries compared to find a blocked plan's entry */
+  uint32_t area_points;  /* points of area lights drawn (where a shadow ray is planned, and at
+                            every node it passes, to know how far its light is) */
+  uint32_t lobe_draws;   /* reflected and refracted rays spread over a lobe */
 } gt_node_work;
 const gt_node_work *gt_node_work_of(const gt_node *n);
 

@@ -152,11 +152,12 @@ static void lobe_dir(const gt_dirc ax[3], unsigned n, const int32_t xy[2], gt_di
  * takes through the surface (to the wrong side of n, which faces the
  * incoming ray) is mirrored back across its plane. */
 static void spread(const gt_scene_params *sp, const gt_ray *parent, unsigned exponent,
-                   unsigned index, const gt_dirc n[3], int side, gt_ray *c) {
+                   unsigned index, const gt_dirc n[3], int side, gt_ray *c, uint8_t *out_draws) {
   int32_t xy[2];
   draw_point(sp, parent, GT_RNG_LOBE, index, 1, xy);
   lobe_dir(c->dir, exponent, xy, c->dir);
   c->spread = 1;
+  out_draws[0]++;
   int32_t dn = k_dir_dot(c->dir, n) >> 14; /* Q14 */
   if (side > 0 ? dn < 0 : dn > 0) {
     gt_wide v[3]; /* d - 2 (d.n) n, Q28 */
@@ -234,6 +235,9 @@ static void shadow_rays(const gt_scene_params *sp, const gt_material *m, const g
     gt_dirc L[3];
     gt_wpos q[3];
     gt_light_point(sp, r, l, o, q);
+#if DIST_ON
+    out->area_points += sp->lights[l].shape != GT_LIGHT_POINT;
+#endif
     if (!gt_direction_to(o, q, L))
       continue;
     gt_kcos ndotl = k_cos(k_dir_dot(n, L));
@@ -289,7 +293,7 @@ static void reflected_and_refracted(const gt_scene_params *sp, const gt_material
     if (k_unit(rv, c->dir)) {
 #if DIST_ON
       if (m->gloss)
-        spread(sp, r, m->gloss, 0, n, 1, c);
+        spread(sp, r, m->gloss, 0, n, 1, c, &out->lobe_draws);
 #endif
       out->nrays++;
     }
@@ -302,7 +306,7 @@ static void reflected_and_refracted(const gt_scene_params *sp, const gt_material
     if (k_unit(v, c->dir)) {
 #if DIST_ON
       if (m->translucency)
-        spread(sp, r, m->translucency, 1, n, -1, c);
+        spread(sp, r, m->translucency, 1, n, -1, c, &out->lobe_draws);
 #endif
       out->nrays++;
     }
@@ -369,6 +373,7 @@ void gt_shade_hit(const gt_scene_params *sp, const gt_ray *r, const gt_surface *
   gt_kdot dn = facing_normal(r, s, p, n, &entering);
   out->has_return = 0;
   out->nrays = 0;
+  out->area_points = out->lobe_draws = 0;
   ambient_return(sp, m, r, out);
 
   shadow_rays(sp, m, r, p, n, dn, out);

@@ -31,6 +31,9 @@ typedef struct {
   gt_ret ret;
   unsigned nrays;
   gt_ray rays[GT_SHADE_MAX_RAYS];
+  /* the work of distributed shading, for the node's counters: points of
+   * area lights drawn, rays spread over a lobe */
+  uint8_t area_points, lobe_draws;
 } gt_shade_out;
 
 /* Shade the hit of ray r on surface s at distance t (point p). */

@@ -60,6 +60,10 @@ TRAINING = [
     ("scenes/demo.nff", "3x3", "24x24"),
     (SPD + "/balls-1.nff", "2x2", "24x24"),
     (SPD + "/balls-1.nff", "3x3", "20x20"),
+    # distributed shading (docs/sampling.md): the points of area lights
+    # (area_points) and the rays spread over lobes (lobe_draws)
+    ("scenes/penumbra.nff", "2x2", "24x24"),
+    ("scenes/gloss.nff", "2x2", "24x24"),
 ]
 # Each step's squared error is weighted by 1 / its cycles (as if a step's
 # variance grew with its length): unweighted, the few steps of millions
