@@ -775,10 +775,10 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   else
     n->work.ray_plans++;
   if (shadow) { /* to its light's point (an area light's: the one it aims at) */
-    gt_wpos q[3];
-    gt_light_point(&n->sp, &r, r.light, r.origin, q);
+    gt_wpos buf[3];
+    const gt_wpos *q = gt_light_point(&n->sp, &r, r.light, r.origin, buf);
 #if DIST_ON
-    n->work.area_points += n->lights[r.light].shape != GT_LIGHT_POINT;
+    n->work.area_points += q == buf;
 #endif
     tlight = gt_distance_to(r.origin, q);
   }

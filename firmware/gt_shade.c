@@ -80,13 +80,11 @@ static int32_t disc_offset(const int32_t xy[2], const gt_dirc e1[3], const gt_di
   return ((int32_t)(int16_t)(xy[0] >> 2) * e1[a] + (int32_t)(int16_t)(xy[1] >> 2) * e2[a]) >> 13;
 }
 
-void gt_light_point(const gt_scene_params *sp, const gt_ray *r, unsigned l, const gt_coord o[3],
-                    gt_wpos q[3]) {
+void gt_area_light_point(const gt_scene_params *sp, const gt_ray *r, unsigned l,
+                         const gt_coord o[3], gt_wpos q[3]) {
   const gt_light *L = &sp->lights[l];
   for (int a = 0; a < 3; a++)
     q[a] = L->pos[a];
-  if (L->shape == GT_LIGHT_POINT)
-    return;
   int32_t xy[2];
   int disc = L->shape == GT_LIGHT_SPHERE;
   draw_point(sp, r, GT_RNG_LIGHT, l, disc, xy);
@@ -233,10 +231,10 @@ static void shadow_rays(const gt_scene_params *sp, const gt_material *m, const g
   gt_kcos nv = k_cos_facing(dn); /* N.V with V = -d, >= 0 */
   for (unsigned l = 0; l < sp->nlights; l++) {
     gt_dirc L[3];
-    gt_wpos q[3];
-    gt_light_point(sp, r, l, o, q);
+    gt_wpos buf[3];
+    const gt_wpos *q = gt_light_point(sp, r, l, o, buf);
 #if DIST_ON
-    out->area_points += sp->lights[l].shape != GT_LIGHT_POINT;
+    out->area_points += q == buf;
 #endif
     if (!gt_direction_to(o, q, L))
       continue;

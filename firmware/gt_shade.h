@@ -58,19 +58,29 @@ int gt_fog_through(const gt_scene_params *sp, gt_ray *r, gt_tval len, gt_rlight 
  * it) aims at from o: a point light's position, or for an area light the
  * point sample r draws on it (docs/sampling.md, "Area lights"), the same
  * on whichever node asks (the ray's pixel fields, depth and origin say
- * which). */
+ * which). Returns the point: the light's own position for a point light
+ * (nothing computed: the shadow ray's hot path), else q, filled in. */
 #if GT_OPT_DISTRIBUTED && !GT_REFERENCE
-void gt_light_point(const gt_scene_params *sp, const gt_ray *r, unsigned l, const gt_coord o[3],
-                    gt_wpos q[3]);
-#else
-static inline void gt_light_point(const gt_scene_params *sp, const gt_ray *r, unsigned l,
-                                  const gt_coord o[3], gt_wpos q[3]) {
+void gt_area_light_point(const gt_scene_params *sp, const gt_ray *r, unsigned l,
+                         const gt_coord o[3], gt_wpos q[3]);
+#endif
+#if defined(__GNUC__)
+__attribute__((always_inline)) /* the point light's path is the shadow ray's hot path */
+#endif
+static inline const gt_wpos *
+gt_light_point(const gt_scene_params *sp, const gt_ray *r, unsigned l, const gt_coord o[3],
+               gt_wpos q[3]) {
+#if GT_OPT_DISTRIBUTED && !GT_REFERENCE
+  if (sp->lights[l].shape != GT_LIGHT_POINT) {
+    gt_area_light_point(sp, r, l, o, q);
+    return q;
+  }
+#endif
   (void)r;
   (void)o;
-  for (int a = 0; a < 3; a++)
-    q[a] = sp->lights[l].pos[a];
+  (void)q;
+  return sp->lights[l].pos;
 }
-#endif
 
 /* Final 8-bit value of an accumulated pixel channel. */
 uint8_t gt_pixel_to_u8(gt_pixel_sum sum);

@@ -32,8 +32,11 @@ unsigned gt_mb_res_slots(const gt_mailbox_acct *mb, unsigned cls) {
 /* A reserved slot of cls free with 'taken' more of them in use. */
 static int reserve_fits_after(const gt_mailbox_acct *mb, unsigned cls, unsigned need,
                               unsigned taken) {
-  return cls < mb->nclasses && need <= mb->reserve_bytes &&
-         mb->res_used[cls] + taken < gt_mb_res_slots(mb, cls);
+  /* on every try of every packet: the slots looked up here, not through
+   * gt_mb_res_slots (a call on the 68000 cost 3 % of a frame) */
+  if (cls >= mb->nclasses || need > mb->reserve_bytes)
+    return 0;
+  return mb->res_used[cls] + taken < (mb->res_slots ? mb->res_slots[cls] : 1u);
 }
 
 static int reserve_fits(const gt_mailbox_acct *mb, unsigned cls, unsigned need) {

@@ -4,94 +4,97 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 220341 node steps of 16 cycle-exact runs of the real 68000
+ * cycles) to the 244066 node steps of 18 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 97dab60-dirty:
+ * firmware 53ed91c-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
- *   balls-1 2x2 24x24; balls-1 3x3 20x20;
- * How well this table (integers) predicts the measured cycles: R^2 = 0.9033
- * over the steps, all steps together -2.35%; a node's busy cycles, largest
- * and mean |error| over the 104 nodes of the runs:
- *   frame (START to the end)     6.8%    2.0%
- *   set-up                      89.4%   22.6%
- *   read-back                   10.9%    3.0%
- *   whole render                43.2%    3.4%
+ *   balls-1 2x2 24x24; balls-1 3x3 20x20; penumbra 2x2 24x24;
+ *   gloss 2x2 24x24;
+ * How well this table (integers) predicts the measured cycles: R^2 = 0.9027
+ * over the steps, all steps together -2.28%; a node's busy cycles, largest
+ * and mean |error| over the 112 nodes of the runs:
+ *   frame (START to the end)     6.7%    2.1%
+ *   set-up                      89.2%   22.5%
+ *   read-back                   10.3%    2.7%
+ *   whole render                43.3%    3.4%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             47418     124037    +0.3%    23.9%
- *   ray, hit               16178     215343    -1.6%    37.2%
- *   host SETUP_END           104   27324481    -9.5%    96.3%
- *   ray, miss              22283      79724    -0.5%    27.4%
- *   eye ray                12424      38717    +0.1%    11.0%
- *   return absorbed        39123       7352    -0.6%    43.9%
- *   forward                 9723      18400    -0.3%    23.3%
- *   return passed on       10097      15162    -0.1%    27.9%
- *   step idle              50672       2650    +1.4%    43.6%
- *   host SURFACE             684     103272   -13.9%   232.0%
- *   step blocked            8128       6228   -42.3%    66.1%
- *   set-up record            451     105881   -13.5%   197.5%
- *   read-back answer        1092      20042    +0.5%    10.5%
- *   wait records checked     924      18755    -8.8%    55.7%
- *   host CONFIG              104      69974   -91.2%    91.6%
- *   host START               104      55875   -30.4%    43.4%
- *   host COUNTERS_REQ        104      20907    -4.1%     4.3%
- *   host PIXELS_REQ          104      20726    -2.0%    12.5%
- *   host LIGHT               286       4663   +13.5%    13.7%
- *   host MATERIAL            234       3525   +43.1%    43.5%
- *   host CAMERA              104       6337   +48.1%    48.3%
+ *   shadow ray             53824     116791    +0.3%    27.8%
+ *   ray, hit               18411     211520    -1.5%    38.2%
+ *   host SETUP_END           112   25943995    -9.5%    96.1%
+ *   ray, miss              24957      77498    -0.5%    27.4%
+ *   eye ray                13568      38559    +0.1%    11.2%
+ *   return absorbed        44770       7389    -0.6%    44.4%
+ *   forward                 9770      18403    -0.2%    23.2%
+ *   return passed on       10995      15142    -0.2%    28.9%
+ *   step idle              55037       2630    +1.0%    42.2%
+ *   host SURFACE             763     103412   -13.7%   229.2%
+ *   set-up record            492     104231   -13.6%   196.9%
+ *   step blocked            8081       6139   -42.2%    64.2%
+ *   read-back answer        1188      20156    +0.4%    10.1%
+ *   wait records checked     942      18989    -8.4%    55.6%
+ *   host CONFIG              112      72601   -90.3%    90.7%
+ *   host START               112      56307   -30.6%    43.3%
+ *   host COUNTERS_REQ        112      22709    -4.5%     4.6%
+ *   host PIXELS_REQ          112      21191    -2.1%    12.4%
+ *   host LIGHT               302       6439    -5.2%    14.7%
+ *   host MATERIAL            294       4048   +42.0%    51.9%
+ *   host CAMERA              112       6665   +61.9%    62.2%
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 97dab60-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 53ed91c-dirty)",
     .hz = 10000000u,
     .per =
         {
-            2688,  /* steps */
-            0,     /* host_msgs */
-            124,   /* host_bytes */
-            408,   /* answers */
-            179,   /* answer_bytes */
-            10397, /* records */
-            193,   /* record_bytes */
-            3704,  /* records_on */
-            23505, /* stored */
-            5280,  /* indexed */
-            1293,  /* rx_packets */
-            6136,  /* tx_packets */
-            3160,  /* self_packets */
-            12250, /* ray_plans */
-            14312, /* shadow_plans */
-            4660,  /* forwards */
-            3960,  /* tests_sphere */
-            2620,  /* tests_polygon */
-            16,    /* poly_verts */
-            89345, /* tests_cone */
-            6456,  /* oct_cells */
-            21106, /* hits */
-            11176, /* children */
-            45,    /* return_plans */
-            3547,  /* absorbed */
-            29318, /* eye_rays */
-            3600,  /* plan_checks */
-            4229,  /* plans_blocked */
-            1251,  /* pixels_sent */
+            2657,  /* steps */
+            306,   /* host_msgs */
+            145,   /* host_bytes */
+            428,   /* answers */
+            178,   /* answer_bytes */
+            10267, /* records */
+            201,   /* record_bytes */
+            2284,  /* records_on */
+            24124, /* stored */
+            4778,  /* indexed */
+            1292,  /* rx_packets */
+            6079,  /* tx_packets */
+            3402,  /* self_packets */
+            12215, /* ray_plans */
+            14653, /* shadow_plans */
+            4731,  /* forwards */
+            3882,  /* tests_sphere */
+            2558,  /* tests_polygon */
+            17,    /* poly_verts */
+            89402, /* tests_cone */
+            6455,  /* oct_cells */
+            22492, /* hits */
+            11109, /* children */
+            148,   /* return_plans */
+            3537,  /* absorbed */
+            28905, /* eye_rays */
+            3645,  /* plan_checks */
+            3868,  /* plans_blocked */
+            1246,  /* pixels_sent */
             0,     /* escapes */
-            6014,  /* box_tests */
-            29696, /* box_polys */
-            1856,  /* box_tris */
-            60,    /* selfq_moves */
-            1569,  /* fan_tests */
+            5516,  /* box_tests */
+            29256, /* box_polys */
+            1890,  /* box_tris */
+            61,    /* selfq_moves */
+            1603,  /* fan_tests */
             1059,  /* fan_verts */
-            1532,  /* wait_checks */
+            1601,  /* wait_checks */
             0,     /* scanned */
             81,    /* wait_moves */
             179,   /* wait_memo */
-            2527,  /* wait_rescans */
-            179,   /* wait_finds */
+            2657,  /* wait_rescans */
+            174,   /* wait_finds */
+            15609, /* area_points */
+            26069, /* lobe_draws */
         },
 };

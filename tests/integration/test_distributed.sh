@@ -211,6 +211,36 @@ too_large_refused() {
   fi
 }
 
+# every effect at once: area lights, gloss, translucency, fog, a lens and
+# 4 samples per pixel; the same bits on every shape, and on the 68000 image
+every_effect_at_once() {
+  local ref got bad= a
+  sed -e 's/^l 5 -4 7$/ls 5 -4 7 1.5/' \
+    -e 's/^l -5 -3 5 0.9 0.85 0.8$/lr -6.4 -4.2 5  2.8 0 0  0 2.4 0  0.9 0.85 0.8/' \
+    -e 's/^b 0.25 0.35 0.55$/b 0.25 0.35 0.55\nfog 0.8 0.8 0.85 0.08/' scenes/gloss.nff >"$T/all.nff"
+  [ "$(grep -c '^ls \|^lr \|^fog \|^gloss \|^translucency ' "$T/all.nff")" -ge 7 ] ||
+    bad="$bad scene-not-made"
+  local opts="--samples 4 --aperture 0.5 --focal-length 200 --focus 6.2"
+  # shellcheck disable=SC2086
+  ref=$(render "$T/all.nff" all_1x1 --array 1x1 $opts) || ref=failed
+  for a in 10x10 3x3 4x4x4; do
+    # shellcheck disable=SC2086
+    got=$(render "$T/all.nff" "all_$a" --array $a $opts --threads 2) || got=failed
+    [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad $a"
+  done
+  # shellcheck disable=SC2086
+  ref=$(render "$T/all.nff" all_sim --array 2x2 --size 24x16 $opts) || ref=failed
+  if command -v qemu-m68k-static >/dev/null && [ -f build/m68k/gridtrace-node.elf ]; then
+    # shellcheck disable=SC2086
+    got=$(render "$T/all.nff" all_68k --array 2x2 --size 24x16 $opts --transport qemu) ||
+      got="failed: $(head -c 200 "$T/err")"
+    [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad qemu($got)"
+  else
+    bad="$bad qemu-m68k-static-or-the-68000-image-missing"
+  fi
+  [ -z "$bad" ] && pass distributed_every_effect_at_once || fail distributed_every_effect_at_once "$bad"
+}
+
 stats_counts() {
   local out
   if ! $GT render scenes/penumbra.nff -o "$T/p.png" --size ${W}x$H --quiet --samples 4 \
@@ -257,4 +287,5 @@ refused_without_it
 effects_widen_edges
 degenerate_cases_are_the_plain_ones
 too_large_refused
+every_effect_at_once
 stats_counts

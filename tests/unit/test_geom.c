@@ -2532,6 +2532,15 @@ static void sample_ray(gt_ray *r, const gt_coord o[3], unsigned px, unsigned py,
   r->py = (uint16_t)(k > 1 ? py * k + s / k : py);
 }
 
+/* gt_light_point's point copied into q (for a point light it returns the
+ * light's own position) */
+static void light_point(const gt_scene_params *sp, const gt_ray *r, unsigned l, const gt_coord o[3],
+                        gt_wpos q[3]) {
+  const gt_wpos *p = gt_light_point(sp, r, l, o, q);
+  for (int a = 0; a < 3; a++)
+    q[a] = p[a];
+}
+
 /* Area lights (docs/sampling.md, "Area lights"): a parallelogram's points
  * lie on it, one in each of the k x k strata of a pixel's samples, and
  * average to its centre; a sphere's lie on the disc through its centre
@@ -2560,7 +2569,8 @@ static void test_area_light_points(void) {
   gt_wpos q[3];
   gt_ray r;
   sample_ray(&r, o, 3, 4, 0, 1, 1);
-  gt_light_point(&sp, &r, 0, o, q);
+  GT_CHECK(gt_light_point(&sp, &r, 0, o, q) == L[0].pos, "a point light's own position");
+  light_point(&sp, &r, 0, o, q);
   GT_CHECK(q[0] == 1000 && q[1] == 2000 && q[2] == 3000, "a point light is its position");
 
   /* the parallelogram: solve q = corner + u e0 + v e1 for (u, v) */
@@ -2574,9 +2584,9 @@ static void test_area_light_points(void) {
       unsigned cells[64] = {0};
       for (unsigned s = 0; s < k * k; s++) {
         sample_ray(&r, o, px, 7, s, k, 2);
-        gt_light_point(&sp, &r, 1, o, q);
+        light_point(&sp, &r, 1, o, q);
         gt_wpos again[3];
-        gt_light_point(&sp, &r, 1, o, again);
+        light_point(&sp, &r, 1, o, again);
         GT_CHECK(again[0] == q[0] && again[1] == q[1] && again[2] == q[2], "the same point");
         double d[3] = {(double)q[0] - corner[0], (double)q[1] - corner[1],
                        (double)q[2] - corner[2]};
@@ -2618,7 +2628,7 @@ static void test_area_light_points(void) {
     unit3d(w);
     for (unsigned s = 0; s < 16; s++) {
       sample_ray(&r, from, px, 1, s, 4, 1);
-      gt_light_point(&sp, &r, 2, from, q);
+      light_point(&sp, &r, 2, from, q);
       double d[3] = {(double)q[0] - L[2].pos[0], (double)q[1] - L[2].pos[1],
                      (double)q[2] - L[2].pos[2]};
       double along = dot3d(d, w), r2 = dot3d(d, d) - along * along;
