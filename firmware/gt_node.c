@@ -1364,7 +1364,7 @@ static int send_identify(gt_node *n) {
   id.arena = n->arena_cap;
   id.mailbox_bytes = (uint16_t)info.mailbox_bytes;
   id.link_mask = info.link_mask;
-  id.flags = (uint8_t)((n->configured ? GT_IDENTIFY_FLAG_CONFIGURED : 0u) | GT_IDENTIFY_LACKS);
+  id.flags = (uint16_t)((n->configured ? GT_IDENTIFY_FLAG_CONFIGURED : 0u) | GT_IDENTIFY_LACKS);
   id.id = n->configured ? n->id : 0u;
   for (int a = 0; a < 3; a++) {
     id.cell[a] = n->configured ? n->cell[a] : 0u;

@@ -46,8 +46,7 @@ typedef struct {
   size_t errcap;
   uint32_t *ram; /* per node, from IDENTIFY */
   uint8_t *rec;  /* REC_MAX bytes: a set-up record being packed */
-  uint8_t
-      *lacks; /* per node, from IDENTIFY: GT_IDENTIFY_FLAG_NO_* (features it was built without) */
+  uint16_t *lacks; /* per node, from IDENTIFY: GT_IDENTIFY_FLAG_NO_* (what it was built without) */
 } link_ctx;
 
 static void node_name(const link_ctx *c, unsigned id, char *out, size_t cap) {

@@ -234,13 +234,13 @@ int gt_hm_error_encode(const gt_hm_error *e, uint8_t *out, size_t cap);
 int gt_hm_error_decode(const uint8_t *msg, size_t len, gt_hm_error *e);
 
 /* ---- IDENTIFY (28 bytes): the answer to IDENTIFY_REQ and RESET ---- */
-#define GT_HM_IDENTIFY_BYTES 28
+#define GT_HM_IDENTIFY_BYTES 29
 /* Protocol version reported by IDENTIFY. */
 #define GT_PROTOCOL_VERSION 1u
 /* CPU codes in IDENTIFY. */
 enum { GT_CPU_HOST = 0, GT_CPU_M68000 = 1 };
 #define GT_IDENTIFY_FLAG_CONFIGURED 1u
-/* Bits 1-7: optional features (firmware/gt_opt.h) the node's image was
+/* Bits 1-15 (16 bits since the eighth feature): optional features (firmware/gt_opt.h) the node's image was
  * built without; a full image sets none of them, so the bits say what is
  * missing and every full image's IDENTIFY is as before the options. */
 #define GT_IDENTIFY_FLAG_NO_OCTREE 2u   /* tests every surface (as with --accel none) */
@@ -265,7 +265,7 @@ typedef struct {
   uint32_t arena;         /* bytes the node program may use */
   uint16_t mailbox_bytes; /* one-way link mailbox */
   uint8_t link_mask;      /* within GT_HM_LINK_MASK_ALL */
-  uint8_t flags;          /* GT_IDENTIFY_FLAG_* (within GT_IDENTIFY_FLAGS_ALL) */
+  uint16_t flags;         /* GT_IDENTIFY_FLAG_* (within GT_IDENTIFY_FLAGS_ALL) */
   uint16_t id;            /* id, cell and dims: zeros until configured */
   uint8_t cell[3], dims[3];
   uint8_t max_depth; /* the ray depth the link mailboxes are divided for */

@@ -609,7 +609,7 @@ CPU_HOST, CPU_M68000 = 0, 1
 REQUEST_BYTES = 1
 CONFIG_MSG_BYTES = 28
 STATUS_MSG_BYTES = 43
-IDENTIFY_MSG_BYTES = 28
+IDENTIFY_MSG_BYTES = 29
 ERROR_MSG_BYTES = 6
 LINK_FIELDS = 11  # the 10 Stats fields, then host messages rejected with ERROR
 CTR_COUNT = 25
@@ -618,7 +618,7 @@ PIXELS_HEADER = 7
 MAILBOX_MAX = 65536  # mailbox bytes travel as u16, 65536 as 0
 LINK_HOST = 6  # STATUS error_link of a bad record from the host (0..5: the links)
 LINK_MASK_ALL = 0x3F
-# IDENTIFY flags (gt_hostmsg.h): bit 0 configured; bits 1-7 the optional
+# IDENTIFY flags (gt_hostmsg.h, 16 bits): bit 0 configured; bits 1-7 the optional
 # features the node's image was built without (none on a full image)
 IDENTIFY_FLAG_CONFIGURED = 1
 IDENTIFY_FLAG_NO_OCTREE = 2
@@ -854,7 +854,7 @@ class Identify:
         return bool(self.flags & IDENTIFY_FLAG_CONFIGURED)
 
 
-_IDENTIFY = struct.Struct(">B2sBBBBIIHBBH3B3BB")
+_IDENTIFY = struct.Struct(">B2sBBBBIIHBHH3B3BB")
 assert _IDENTIFY.size == IDENTIFY_MSG_BYTES
 
 

@@ -584,7 +584,7 @@ def test_rle_decode_random_bytes_never_crash():
 
 
 def test_identify_layout():
-    m = bytes.fromhex("86_4754_01_00_04_01_00020000_000186a0_1000_03_01_0007_020100_040201_05"
+    m = bytes.fromhex("86_4754_01_00_04_01_00020000_000186a0_1000_03_0001_0007_020100_040201_05"
                       .replace("_", ""))
     i = hl.decode_identify(m)
     assert i == hl.Identify(1, 0, 4, hl.CPU_M68000, 131072, 100000, 4096, 3, 1, 7, (2, 1, 0),
