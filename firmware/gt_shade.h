@@ -18,6 +18,7 @@ typedef struct {
   gt_coef ambient;
   gt_coef background[3];
   unsigned max_depth;
+  uint8_t sk; /* samples a side of the frame (SAMPLING); 0: one ray per pixel centre */
 #if GT_OPT_FOG
   gt_fog_rec fog; /* density 0: no fog (docs/sampling.md, "Fog") */
 #endif
@@ -30,6 +31,9 @@ typedef struct {
   gt_ret ret;
   unsigned nrays;
   gt_ray rays[GT_SHADE_MAX_RAYS];
+  /* the work of distributed shading, for the node's counters: points of
+   * area lights drawn, rays spread over a lobe */
+  uint8_t area_points, lobe_draws;
 } gt_shade_out;
 
 /* Shade the hit of ray r on surface s at distance t (point p). */
@@ -49,6 +53,34 @@ int gt_shade_escape(const gt_scene_params *sp, const gt_ray *r, gt_ret *ret);
  * shadow rays. */
 int gt_fog_through(const gt_scene_params *sp, gt_ray *r, gt_tval len, gt_rlight add[3]);
 #endif
+
+/* The point of light l that the shadow ray r (or the ray r whose hit plans
+ * it) aims at from o: a point light's position, or for an area light the
+ * point sample r draws on it (docs/sampling.md, "Area lights"), the same
+ * on whichever node asks (the ray's pixel fields, depth and origin say
+ * which). Returns the point: the light's own position for a point light
+ * (nothing computed: the shadow ray's hot path), else q, filled in. */
+#if GT_OPT_DISTRIBUTED && !GT_REFERENCE
+void gt_area_light_point(const gt_scene_params *sp, const gt_ray *r, unsigned l,
+                         const gt_coord o[3], gt_wpos q[3]);
+#endif
+#if defined(__GNUC__)
+__attribute__((always_inline)) /* the point light's path is the shadow ray's hot path */
+#endif
+static inline const gt_wpos *
+gt_light_point(const gt_scene_params *sp, const gt_ray *r, unsigned l, const gt_coord o[3],
+               gt_wpos q[3]) {
+#if GT_OPT_DISTRIBUTED && !GT_REFERENCE
+  if (sp->lights[l].shape != GT_LIGHT_POINT) {
+    gt_area_light_point(sp, r, l, o, q);
+    return q;
+  }
+#endif
+  (void)r;
+  (void)o;
+  (void)q;
+  return sp->lights[l].pos;
+}
 
 /* Final 8-bit value of an accumulated pixel channel. */
 uint8_t gt_pixel_to_u8(gt_pixel_sum sum);

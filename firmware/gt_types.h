@@ -7,6 +7,7 @@
 
 #include <stdint.h>
 #include "gt_num.h"
+#include "gt_opt.h"
 #include "gt_wire.h"
 
 typedef struct {
@@ -18,6 +19,9 @@ typedef struct {
   gt_coord origin[3];
   gt_dirc dir[3];
   gt_weight weight[3];
+  /* made here by spreading over a gloss or translucency lobe (counted as
+   * GT_CTR_LOBE_RAYS where it is made; not in the packet: in the padding) */
+  uint8_t spread;
 } gt_ray;
 
 typedef struct {
@@ -34,11 +38,18 @@ typedef struct {
 #else
   uint16_t ior;   /* Q4.12 */
 #endif
+#if GT_OPT_DISTRIBUTED
+  uint16_t gloss, translucency; /* Phong exponents of the lobes; 0: mirror, clear */
+#endif
 } gt_material;
 
 typedef struct {
-  gt_wpos pos[3];
+  gt_wpos pos[3]; /* a point light's position, a sphere's centre, a parallelogram's corner */
   gt_coef color[3];
+#if GT_OPT_DISTRIBUTED
+  uint8_t shape;      /* GT_LIGHT_* (gt_wire.h) */
+  gt_wpos edge[2][3]; /* gt_light_rec's: a sphere's radius in edge[0][0] */
+#endif
 } gt_light;
 
 typedef struct {
@@ -99,24 +110,25 @@ static inline unsigned gt_surface_vert_slots(const gt_surface *s) {
 }
 
 /* A surface that moves over the shutter (motion blur, GT_OPT_MOTION;
- * docs/sampling.md, "Motion blur"): its material slot has a displacement
- * D, and the record as stored holds it in one more vertex slot, after the
- * polygon's vertex slots (a sphere's or a cone's verts point at that slot
- * alone): the place its reference point (a sphere's or cone's centre, a
- * polygon's first vertex) reaches at t = 1, a point of the cube as every
- * position of the surface is. So any code that has the record (or a copy)
- * finds D without the node's tables, and the record stays 32 bytes. */
+ * docs/sampling.md, "Motion blur"): its record holds, in one more vertex
+ * slot after its vertex slots (a sphere's or a cone's verts point at that
+ * slot alone: they have no vertices), the place its reference point (a
+ * sphere's centre, a cone's base, a polygon's first vertex) reaches at
+ * t = 1, a point of the cube as every position of the surface is. So any
+ * code that has the record (or a copy) finds the motion without the node's
+ * tables, and the record stays 32 bytes. */
 #define GT_SURF_MOVING 2u
 static inline const gt_coord *gt_surface_ref_point(const gt_surface *s) {
   return s->kind == GT_SURF_POLYGON ? s->verts[0] : s->center;
 }
+/* The end point's slot: after the vertex slots (a sphere and a cone have
+ * none: nverts 0). */
 static inline unsigned gt_surface_motion_slot(const gt_surface *s) {
-  return s->kind == GT_SURF_POLYGON ? gt_surface_vert_slots(s) : 0u;
+  return gt_surface_vert_slots(s);
 }
 /* Vertex-array entries a surface's record carries after it. */
 static inline unsigned gt_surface_store_slots(const gt_surface *s) {
-  return (s->kind == GT_SURF_POLYGON ? gt_surface_vert_slots(s) : 0u) +
-         ((s->flags & GT_SURF_MOVING) ? 1u : 0u);
+  return gt_surface_vert_slots(s) + ((s->flags & GT_SURF_MOVING) ? 1u : 0u);
 }
 
 #define GT_CONE_BIAS 32768

@@ -44,10 +44,9 @@ typedef struct {
   gt_hm_status *st; /* per node, from the last STATUS */
   char *err;
   size_t errcap;
-  uint32_t *ram; /* per node, from IDENTIFY */
-  uint8_t *rec;  /* REC_MAX bytes: a set-up record being packed */
-  uint8_t
-      *lacks; /* per node, from IDENTIFY: GT_IDENTIFY_FLAG_NO_* (features it was built without) */
+  uint32_t *ram;   /* per node, from IDENTIFY */
+  uint8_t *rec;    /* REC_MAX bytes: a set-up record being packed */
+  uint16_t *lacks; /* per node, from IDENTIFY: GT_IDENTIFY_FLAG_NO_* (what it was built without) */
 } link_ctx;
 
 static void node_name(const link_ctx *c, unsigned id, char *out, size_t cap) {
@@ -420,6 +419,35 @@ static int check_fog(link_ctx *c, const gt_mapped_scene *ms, const char *scene_p
            GT_REFERENCE ? "%s: the reference build has no fog (%s has a 'fog' line)"
                         : "%s was built without fog (GT_OPT_FOG=0); %s has a 'fog' line",
            nm, scene_path);
+  return GT_EINVAL;
+}
+
+/* What of distributed shading a scene uses: 0, or a phrase for the message. */
+static const char *distributed_use(const gt_mapped_scene *ms) {
+#if GT_OPT_DISTRIBUTED
+  for (unsigned i = 0; i < ms->nlights; i++)
+    if (ms->light[i].shape != GT_LIGHT_POINT)
+      return "an area light ('ls' or 'lr')";
+  for (unsigned i = 0; i < ms->nmat; i++)
+    if (ms->mat[i].gloss || ms->mat[i].translucency)
+      return "gloss or translucency";
+#else
+  (void)ms;
+#endif
+  return 0;
+}
+
+/* Area lights, gloss, translucency: every node must have GT_OPT_DISTRIBUTED. */
+static int check_distributed(link_ctx *c, const gt_mapped_scene *ms, const char *scene_path) {
+  char nm[160];
+  const char *what = distributed_use(ms);
+  if (!what || node_lacking(c, GT_IDENTIFY_FLAG_NO_DISTRIBUTED, nm, sizeof nm) < 0)
+    return GT_OK;
+  snprintf(c->err, c->errcap,
+           GT_REFERENCE ? "%s: the reference build has no distributed shading (%s has %s)"
+                        : "%s was built without distributed shading (GT_OPT_DISTRIBUTED=0); %s "
+                          "has %s",
+           nm, scene_path, what);
   return GT_EINVAL;
 }
 
@@ -903,6 +931,13 @@ int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render
   }
   rc = gt_render_mapped(&ms, scene_path, o, res, err, errcap);
   res->fog = scene->has_fog;
+  res->sphere_lights = res->parallelogram_lights = res->lobe_materials = 0;
+  for (int i = 0; i < scene->nlights; i++) {
+    res->sphere_lights += scene->lights[i].shape == GT_NFF_SPHERE_LIGHT;
+    res->parallelogram_lights += scene->lights[i].shape == GT_NFF_PARALLELOGRAM_LIGHT;
+  }
+  for (int i = 0; i < scene->nmaterials; i++)
+    res->lobe_materials += scene->materials[i].gloss || scene->materials[i].translucency;
   res->fog_density = scene->fog_density;
   res->fog_base = scene->fog_base;
   res->fog_thickness = scene->fog_thickness;
@@ -948,7 +983,8 @@ int gt_render_mapped(const gt_mapped_scene *ms, const char *scene_path, const gt
   }
   if ((rc = identify_wave(&c, o)) || (rc = check_features(&c, ms, o->dims, scene_path)) ||
       (rc = check_sampling(&c, o)) || (rc = check_lens(&c, ms)) ||
-      (rc = check_fog(&c, ms, scene_path)) || (rc = check_motion(&c, ms, scene_path)) ||
+      (rc = check_fog(&c, ms, scene_path)) || (rc = check_distributed(&c, ms, scene_path)) ||
+      (rc = check_motion(&c, ms, scene_path)) ||
       (rc = set_up(&c, ms, scene_path, o, res, &host_emitted)))
     goto out;
   res->seconds_setup = now_seconds() - t0;

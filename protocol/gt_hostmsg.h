@@ -194,6 +194,8 @@ enum {
   GT_CTR_OCT_BYTES,     /* bytes of this node's octree (and its per-surface marks) */
   GT_CTR_OCT_FALLBACK,  /* 1 if the node has no octree (it did not fit the arena, or the image
                            has none: GT_OPT_OCTREE); it tests every surface */
+  GT_CTR_AREA_SHADOW,   /* shadow rays aimed at a point of an area light (GT_OPT_DISTRIBUTED) */
+  GT_CTR_LOBE_RAYS,     /* reflected and refracted rays spread over a gloss or translucency lobe */
   GT_CTR_COUNT
 };
 #define GT_HM_COUNTERS_BYTES (2 + 4 * GT_CTR_COUNT)
@@ -233,26 +235,28 @@ int gt_hm_error_encode(const gt_hm_error *e, uint8_t *out, size_t cap);
 int gt_hm_error_decode(const uint8_t *msg, size_t len, gt_hm_error *e);
 
 /* ---- IDENTIFY (28 bytes): the answer to IDENTIFY_REQ and RESET ---- */
-#define GT_HM_IDENTIFY_BYTES 28
+#define GT_HM_IDENTIFY_BYTES 29
 /* Protocol version reported by IDENTIFY. */
 #define GT_PROTOCOL_VERSION 1u
 /* CPU codes in IDENTIFY. */
 enum { GT_CPU_HOST = 0, GT_CPU_M68000 = 1 };
 #define GT_IDENTIFY_FLAG_CONFIGURED 1u
-/* Bits 1-7: optional features (firmware/gt_opt.h) the node's image was
- * built without; a full image sets none of them, so the bits say what is
- * missing and every full image's IDENTIFY is as before the options. */
+/* Bits 1-15 (16 bits since the eighth feature): optional features (firmware/gt_opt.h) the node's
+ * image was built without; a full image sets none of them, so the bits say what is missing and
+ * every full image's IDENTIFY is as before the options. */
 #define GT_IDENTIFY_FLAG_NO_OCTREE 2u   /* tests every surface (as with --accel none) */
 #define GT_IDENTIFY_FLAG_NO_CONES 4u    /* refuses cone records (GT_ENOTSUP) */
 #define GT_IDENTIFY_FLAG_NO_SMOOTH 8u   /* refuses smooth-patch records (GT_ENOTSUP) */
 #define GT_IDENTIFY_FLAG_NO_SAMPLES 16u /* refuses SAMPLING (GT_ENOTSUP): one ray per pixel */
 #define GT_IDENTIFY_FLAG_NO_DOF 32u     /* refuses a camera with a lens (GT_ENOTSUP): a pinhole */
 #define GT_IDENTIFY_FLAG_NO_FOG 64u     /* refuses a fog record (GT_ENOTSUP): clear air */
-#define GT_IDENTIFY_FLAG_NO_MOTION 128u /* refuses a MOTION record (GT_ENOTSUP): no motion blur */
+/* refuses area lights and lobe materials (GT_ENOTSUP): point lights, mirrors, clear glass */
+#define GT_IDENTIFY_FLAG_NO_DISTRIBUTED 128u
+#define GT_IDENTIFY_FLAG_NO_MOTION 256u /* refuses a MOTION record (GT_ENOTSUP): no motion blur */
 #define GT_IDENTIFY_FLAGS_LACKS                                                                    \
   (GT_IDENTIFY_FLAG_NO_OCTREE | GT_IDENTIFY_FLAG_NO_CONES | GT_IDENTIFY_FLAG_NO_SMOOTH |           \
    GT_IDENTIFY_FLAG_NO_SAMPLES | GT_IDENTIFY_FLAG_NO_DOF | GT_IDENTIFY_FLAG_NO_FOG |               \
-   GT_IDENTIFY_FLAG_NO_MOTION)
+   GT_IDENTIFY_FLAG_NO_DISTRIBUTED | GT_IDENTIFY_FLAG_NO_MOTION)
 #define GT_IDENTIFY_FLAGS_ALL (GT_IDENTIFY_FLAG_CONFIGURED | GT_IDENTIFY_FLAGS_LACKS)
 #define GT_HM_LINK_MASK_ALL 0x3Fu /* bit l: link l (-x, +x, -y, +y, -z, +z) is wired */
 typedef struct {
@@ -263,7 +267,7 @@ typedef struct {
   uint32_t arena;         /* bytes the node program may use */
   uint16_t mailbox_bytes; /* one-way link mailbox */
   uint8_t link_mask;      /* within GT_HM_LINK_MASK_ALL */
-  uint8_t flags;          /* GT_IDENTIFY_FLAG_* (within GT_IDENTIFY_FLAGS_ALL) */
+  uint16_t flags;         /* GT_IDENTIFY_FLAG_* (within GT_IDENTIFY_FLAGS_ALL) */
   uint16_t id;            /* id, cell and dims: zeros until configured */
   uint8_t cell[3], dims[3];
   uint8_t max_depth; /* the ray depth the link mailboxes are divided for */

@@ -118,7 +118,7 @@ static const tfield identify_tf[] = {TF(gt_hm_identify, "protocol", protocol, 1,
                                      TF(gt_hm_identify, "arena", arena, 4, 1),
                                      TF(gt_hm_identify, "mailbox", mailbox_bytes, 2, 1),
                                      TF(gt_hm_identify, "link_mask", link_mask, 1, 1),
-                                     TF(gt_hm_identify, "flags", flags, 1, 1),
+                                     TF(gt_hm_identify, "flags", flags, 2, 1),
                                      TF(gt_hm_identify, "id", id, 2, 1),
                                      TF(gt_hm_identify, "cell", cell, 1, 3),
                                      TF(gt_hm_identify, "dims", dims, 1, 3),
@@ -741,7 +741,7 @@ static void test_api_edges(void) {
   p.count = GT_HM_PIXELS_PER_MSG + 1; /* more than the struct holds: no vector can say it */
   GT_CHECK(gt_hm_pixels_encode(&p, b, sizeof b) == GT_EINVAL, "65 pixels");
   /* the largest answer fits the size gt_hostmsg.h names */
-  GT_CHECK(GT_HM_PIXELS_MAX_BYTES == 200 && GT_HM_COUNTERS_BYTES == 94 && GT_HM_LINK_BYTES == 46,
+  GT_CHECK(GT_HM_PIXELS_MAX_BYTES == 200 && GT_HM_COUNTERS_BYTES == 102 && GT_HM_LINK_BYTES == 46,
            "named sizes");
 }
 

@@ -13,8 +13,9 @@
 
 #define VEC_FILE "protocol/vectors/sample.hex"
 
-static const char *const records[] = {"rng",      "offset", "subpixel", "term", "reflect", "q12",
-                                      "sampling", "sums",   "lens",     "time", "square",  NULL};
+static const char *const records[] = {"rng",  "offset",   "subpixel", "term", "reflect",
+                                      "q12",  "sampling", "sums",     "lens", "point",
+                                      "time", "square",   NULL};
 enum {
   R_RNG,
   R_OFFSET,
@@ -25,6 +26,7 @@ enum {
   R_SAMPLING,
   R_SUMS,
   R_LENS,
+  R_POINT,
   R_TIME,
   R_SQUARE,
   R_COUNT
@@ -136,6 +138,17 @@ static const char *check_vector(gt_vec *v) {
     long long x = take(v, "x"), y = take(v, "y");
     got = gt_magic_square((unsigned)x, (unsigned)y);
     want = take(v, "value");
+    break;
+  }
+  case R_POINT: {
+    long long px = take(v, "px"), py = take(v, "py"), s = take(v, "s"), k = take(v, "k");
+    long long d = take(v, "depth"), p = take(v, "purpose"), ix = take(v, "index");
+    long long disc = take(v, "disc");
+    int32_t xy[2];
+    gt_sample_point((unsigned)px, (unsigned)py, (unsigned)s, (unsigned)k, (unsigned)d, (unsigned)p,
+                    (unsigned)ix, (int)disc, xy);
+    if (xy[0] != take(v, "x") || xy[1] != take(v, "y"))
+      return gt_test_fmt("sample point (%ld, %ld)", (long)xy[0], (long)xy[1]);
     break;
   }
   case R_SUBPIXEL: {
