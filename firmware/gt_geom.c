@@ -595,22 +595,20 @@ int gt_direction_to(const gt_coord o[3], const gt_wpos q[3], gt_dirc d[3]) {
 void gt_surface_at(const gt_surface *s, unsigned t, gt_surface *m, gt_coord (*vbuf)[3]) {
   gt_pos d[3];
   gt_coord(*v)[3] = s->verts;
-  /* its reference point's displacement at t (its end point: gt_types.h) */
-  const gt_coord *ref = gt_surface_ref_point(s), *end = v[gt_surface_motion_slot(s)];
+  /* its reference point's displacement at t, toward its end point, which
+   * lies after its vertex slots (gt_types.h; a sphere's or cone's verts[0]) */
+  unsigned slots = gt_surface_vert_slots(s), nv = s->nverts;
+  const gt_coord *ref = gt_surface_ref_point(s);
   for (int a = 0; a < 3; a++)
-    d[a] = k_motion_step(t, ref[a], end[a]);
+    d[a] = k_motion_step(t, ref[a], v[slots][a]);
   *m = *s; /* (m may be s); its GT_SURF_MOVING stays: it is only tested and shaded */
   if (m->kind == GT_SURF_POLYGON) {
     /* the vertices moved, a smooth triangle's normals as they were, and
      * the plane by N . d (in the offset's units: exact, and within 32
      * bits since the moved plane passes through the cube) */
-    unsigned slots = gt_surface_vert_slots(m);
     for (unsigned k = 0; k < slots; k++)
       for (int a = 0; a < 3; a++)
-        vbuf[k][a] = v[k][a];
-    for (unsigned k = 0; k < m->nverts; k++)
-      for (int a = 0; a < 3; a++)
-        vbuf[k][a] = (gt_coord)(vbuf[k][a] + d[a]);
+        vbuf[k][a] = (gt_coord)(v[k][a] + (k < nv ? d[a] : 0));
     m->verts = vbuf;
     m->offset = k_plane_moved(m->offset, m->normal, d);
     return;

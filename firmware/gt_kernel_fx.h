@@ -228,6 +228,9 @@ static inline gt_pos k_motion_step(unsigned t, gt_coord r, gt_coord e) {
  * plane's offset itself fits (it passes through the cube). */
 static inline int32_t k_plane_moved(int32_t off, const gt_dirc n[3], const gt_pos d[3]) {
   uint32_t o = (uint32_t)off;
+#if defined(__mc68000__)
+#pragma GCC unroll 1 /* three calls of __mulsi3 in a loop: shorter than in a row */
+#endif
   for (int a = 0; a < 3; a++)
     o += (uint32_t)((int32_t)n[a] * d[a]);
   return (int32_t)o;

@@ -236,7 +236,9 @@ static int unpack_still(const uint8_t *buf, size_t len, gt_surface *s, gt_coord 
  * one is refused); the wrapper's own checks are gt_motion_decode's. */
 int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*verts)[3],
                       unsigned maxverts) {
+#if GT_OPT_MOTION
   const uint8_t *end = 0;
+#endif
   if (len && buf[0] == ((GT_PKT_SETUP << 6) | GT_SETUP_MOTION)) {
 #if !GT_OPT_MOTION
     return GT_ENOTSUP; /* built without motion blur (gt_opt.h) */
@@ -252,11 +254,10 @@ int gt_unpack_surface(const uint8_t *buf, size_t len, gt_surface *s, gt_coord (*
   }
   int rc = unpack_still(buf, len, s, verts, maxverts);
 #if GT_OPT_MOTION
-  if (rc == GT_OK && end) {
-    if (s->kind != GT_SURF_POLYGON)
-      s->verts = verts;
+  if (rc == GT_OK && end) { /* a polygon's verts are verts already; a sphere's or cone's slot 0 */
+    s->verts = verts;
     for (int a = 0; a < 3; a++)
-      s->verts[gt_surface_motion_slot(s)][a] = gt_get_u16(end + 2 * a);
+      verts[gt_surface_vert_slots(s)][a] = gt_get_u16(end + 2 * a);
     s->flags |= GT_SURF_MOVING;
   }
 #endif

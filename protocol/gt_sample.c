@@ -116,14 +116,19 @@ void gt_lens_point(unsigned px, unsigned py, unsigned s, unsigned k, int32_t xy[
 }
 
 /* Franklin's 8 x 8 magic square (Cook, "Stochastic sampling", figure 7),
- * less one, row by row. */
-static const uint8_t franklin_less_one[64] = {
-    51, 60, 3,  12, 19, 28, 35, 44, 13, 2,  61, 50, 45, 34, 29, 18, 52, 59, 4,  11, 20, 27,
-    36, 43, 10, 5,  58, 53, 42, 37, 26, 21, 54, 57, 6,  9,  22, 25, 38, 41, 8,  7,  56, 55,
-    40, 39, 24, 23, 49, 62, 1,  14, 17, 30, 33, 46, 15, 0,  63, 48, 47, 32, 31, 16};
+ * less one, by its structure: in row y the columns 2j and 2j + 1 hold the
+ * row's first two values plus 16 j', with j' = j - 1 (mod 4) in the even
+ * rows and -j (mod 4) in the odd ones; the rows' first two values less one
+ * are below (16 bytes where the square is 64). */
+static const uint8_t franklin_firsts[16] = {3, 12, 13, 2, 4, 11, 10, 5, 6, 9, 8, 7, 1, 14, 15, 0};
+
+static unsigned franklin_less_one(unsigned x, unsigned y) {
+  unsigned j = x >> 1;
+  return franklin_firsts[(y & 7u) * 2u + (x & 1u)] + 16u * (((y & 1u) ? 0u - j : j - 1u) & 3u);
+}
 
 unsigned gt_magic_square(unsigned x, unsigned y) {
-  return franklin_less_one[(y & 7u) * 8u + (x & 7u)] + 1u;
+  return franklin_less_one(x & 7u, y) + 1u;
 }
 
 /* With s = k p + i: floor(8 s / k) = 8 p + floor(8 i / k), so q = floor(8 s
@@ -135,7 +140,7 @@ SAMPLE_NOINLINE unsigned gt_square_index(unsigned s, unsigned k) {
 }
 
 SAMPLE_NOINLINE unsigned gt_motion_time(unsigned sx, unsigned sy, unsigned k) {
-  return (unsigned)franklin_less_one[gt_square_index(sy, k) * 8u + gt_square_index(sx, k)] << 10 |
+  return franklin_less_one(gt_square_index(sx, k), gt_square_index(sy, k)) << 10 |
          (gt_rng(sx, sy, 0, 1, GT_RNG_TIME) & 1023u);
 }
 
