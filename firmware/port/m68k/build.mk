@@ -59,12 +59,14 @@ M68K_OPT ?= -Os
 # M68K_CFLAGS_CODEC); as an ordinary object its functions are only called.
 M68K_LTO ?= -flto
 # Stack reserved inside the image (m68k.ld); part of the 128 KB budget.
-# 3 KB, why: the deepest use measured on the node images (every node of
+# 2.75 KB, why: the deepest use measured on the node images (every node of
 # the cycle-exact array, its stack filled with a pattern, whole renders of
-# the SPD test scenes, the demo, and fog through the lens) is 2,026 bytes,
-# on SPD tree-1; 3 KB is 1.52 times that. The 1 KB it gave up of 4 KB paid
-# for fog (docs/architecture.md, "The 68000 image's room").
-M68K_STACK_SIZE ?= 3072
+# the SPD test scenes, the demo, and issue 17's effects: fog through the
+# lens, area lights, gloss, motion) is 1,914 bytes, on SPD tree-1; 2,816
+# is 1.47 times that, and keeps the quarter that test_stack68k.sh wants
+# untouched. The 1 KB it gave up of 4 KB paid for fog, the next 256 bytes
+# for motion blur (docs/architecture.md, "The 68000 image's room").
+M68K_STACK_SIZE ?= 2816
 # Writable sections start on a 4 KB page so qemu-user does not treat stores
 # as self-modifying code (60x slower, see m68k.ld). A board build: 4. The
 # padding is qemu's, not the board's: `make size` reports it apart and
