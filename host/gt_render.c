@@ -44,8 +44,8 @@ typedef struct {
   gt_hm_status *st; /* per node, from the last STATUS */
   char *err;
   size_t errcap;
-  uint32_t *ram; /* per node, from IDENTIFY */
-  uint8_t *rec;  /* REC_MAX bytes: a set-up record being packed */
+  uint32_t *ram;   /* per node, from IDENTIFY */
+  uint8_t *rec;    /* REC_MAX bytes: a set-up record being packed */
   uint16_t *lacks; /* per node, from IDENTIFY: GT_IDENTIFY_FLAG_NO_* (what it was built without) */
 } link_ctx;
 

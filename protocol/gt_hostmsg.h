@@ -240,9 +240,9 @@ int gt_hm_error_decode(const uint8_t *msg, size_t len, gt_hm_error *e);
 /* CPU codes in IDENTIFY. */
 enum { GT_CPU_HOST = 0, GT_CPU_M68000 = 1 };
 #define GT_IDENTIFY_FLAG_CONFIGURED 1u
-/* Bits 1-15 (16 bits since the eighth feature): optional features (firmware/gt_opt.h) the node's image was
- * built without; a full image sets none of them, so the bits say what is
- * missing and every full image's IDENTIFY is as before the options. */
+/* Bits 1-15 (16 bits since the eighth feature): optional features (firmware/gt_opt.h) the node's
+ * image was built without; a full image sets none of them, so the bits say what is missing and
+ * every full image's IDENTIFY is as before the options. */
 #define GT_IDENTIFY_FLAG_NO_OCTREE 2u   /* tests every surface (as with --accel none) */
 #define GT_IDENTIFY_FLAG_NO_CONES 4u    /* refuses cone records (GT_ENOTSUP) */
 #define GT_IDENTIFY_FLAG_NO_SMOOTH 8u   /* refuses smooth-patch records (GT_ENOTSUP) */
