@@ -531,6 +531,7 @@ static void gt_obj_default_mat(gt_nff_material *m) {
   m->shine = 0;
   m->t = 0;
   m->ior = 1;
+  m->gloss = m->translucency = 0; /* OBJ has no lobes: mirrors and clear glass */
 }
 
 /* Scene index of material m, adding it if no identical one exists; -1 with
