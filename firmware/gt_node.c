@@ -61,7 +61,8 @@ typedef char packed_tri_is_32_bytes[sizeof(packed_tri) == 32 || GT_REFERENCE ? 1
    (GT_OPT_CONES ? 0u : GT_IDENTIFY_FLAG_NO_CONES) |                                               \
    (GT_OPT_SMOOTH ? 0u : GT_IDENTIFY_FLAG_NO_SMOOTH) |                                             \
    (SAMPLES_ON ? 0u : GT_IDENTIFY_FLAG_NO_SAMPLES) | (DOF_ON ? 0u : GT_IDENTIFY_FLAG_NO_DOF) |     \
-   (FOG_ON ? 0u : GT_IDENTIFY_FLAG_NO_FOG) | (DIST_ON ? 0u : GT_IDENTIFY_FLAG_NO_DISTRIBUTED))
+   (FOG_ON ? 0u : GT_IDENTIFY_FLAG_NO_FOG) | (DIST_ON ? 0u : GT_IDENTIFY_FLAG_NO_DISTRIBUTED) |    \
+   (MOTION_ON ? 0u : GT_IDENTIFY_FLAG_NO_MOTION))
 /* Sampling (GT_OPT_SAMPLES) sums integers: the fixed build only. */
 #define SAMPLES_ON (GT_OPT_SAMPLES && !GT_REFERENCE)
 /* The lens (GT_OPT_DOF) is the fixed build's gt_eye_ray_at: the fixed build only. */
@@ -70,6 +71,8 @@ typedef char packed_tri_is_32_bytes[sizeof(packed_tri) == 32 || GT_REFERENCE ? 1
 #define FOG_ON (GT_OPT_FOG && !GT_REFERENCE)
 /* Area lights, gloss, translucency (GT_OPT_DISTRIBUTED): the fixed build only. */
 #define DIST_ON (GT_OPT_DISTRIBUTED && !GT_REFERENCE)
+/* Motion blur (GT_OPT_MOTION): both builds. */
+#define MOTION_ON GT_OPT_MOTION
 
 /* Mailbox classes (docs/architecture.md, "Deadlock freedom"). */
 enum { CLS_RETURN = 0, CLS_SETUP = 1, CLS_TO_ORIGIN = 2, CLS_TRACED = 3 };
@@ -570,6 +573,9 @@ typedef struct {
   gt_pos best_p[3];
   uint32_t tests, cells;
   int blocked;
+#if MOTION_ON
+  int32_t time; /* the ray's instant (gt_motion_time), -1 until a moving surface asks */
+#endif
 #if GT_CONE_REACH
   const gt_cone_frame *frames; /* the stored cones' frames (cone_frames), or none */
   int frames_known;            /* frames is set (at the ray's first cone) */
@@ -632,16 +638,26 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
   } else {
     n->work.tests_cone++;
   }
+  const gt_surface *at = s; /* the surface where it is at the ray's instant */
+#if MOTION_ON
+  gt_surface moved;
+  if (s->flags & GT_SURF_MOVING) {
+    if (h->time < 0) /* the ray's instant, from its pixel fields: every ray of the tree's */
+      h->time = (int32_t)gt_motion_time(r->px, r->py, n->sp.sk ? n->sp.sk : 1u);
+    gt_surface_at(s, (unsigned)h->time, &moved, n->scratch_verts);
+    at = &moved;
+  }
+#endif
 #if GT_CONE_REACH
   if (s->kind == GT_SURF_CONE && !h->frames_known) { /* a ray's first cone */
     h->frames = cone_frames(n);
     h->frames_known = 1;
   }
-  int hit = s->kind == GT_SURF_CONE && h->frames && idx < n->ngen
+  int hit = at == s && s->kind == GT_SURF_CONE && h->frames && idx < n->ngen
                 ? gt_hit_cone_framed(r, s, &h->frames[idx], GT_T_EPS, &t)
-                : gt_hit_surface(r, s, GT_T_EPS, &t);
+                : gt_hit_surface(r, at, GT_T_EPS, &t);
 #else
-  int hit = gt_hit_surface(r, s, GT_T_EPS, &t);
+  int hit = gt_hit_surface(r, at, GT_T_EPS, &t);
 #endif
   if (s->kind == GT_SURF_POLYGON && t != 0) {
     n->work.fan_tests++;
@@ -788,6 +804,9 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   h.tests = 0;
   h.cells = 0;
   h.blocked = 0;
+#if MOTION_ON
+  h.time = -1;
+#endif
 #if GT_CONE_REACH
   h.frames_known = 0;
 #endif
@@ -810,6 +829,10 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
     *end_counter = GT_CTR_END_BLOCKED;
     return;
   }
+#if MOTION_ON
+  if (h.best && (h.best->flags & GT_SURF_MOVING)) /* shaded where it is at the ray's instant */
+    gt_surface_at(&h.best_copy, (unsigned)h.time, &h.best_copy, n->scratch_verts);
+#endif
   const gt_surface *best = h.best;
   gt_pos *best_p = h.best_p;
 
@@ -984,7 +1007,7 @@ static void link_remove(gt_node *n, unsigned src, uint32_t i) {
 
 /* ---------------- scene set-up ---------------- */
 
-#if !GT_OPT_CONES || !GT_OPT_SMOOTH
+#if !GT_OPT_CONES || !GT_OPT_SMOOTH || !MOTION_ON
 static void send_error(gt_node *n, uint8_t type, int rc);
 #endif
 static void alloc_wait(gt_node *n);
@@ -1013,8 +1036,7 @@ static void cell_box(const gt_node *n, gt_pos lo[3], gt_pos hi[3]) {
 }
 
 static uint32_t record_bytes(const gt_surface *s) {
-  return (uint32_t)sizeof *s +
-         (s->kind == GT_SURF_POLYGON ? gt_surface_vert_slots(s) * (uint32_t)sizeof s->verts[0] : 0);
+  return (uint32_t)sizeof *s + gt_surface_store_slots(s) * (uint32_t)sizeof s->verts[0];
 }
 
 /* Surfaces are stored back to back, each record followed by its vertices;
@@ -1022,7 +1044,7 @@ static uint32_t record_bytes(const gt_surface *s) {
 static void store_surface(gt_node *n, const gt_surface *s) {
   n->nsurf++;
 #if PACK_TRIANGLES
-  if (s->kind == GT_SURF_POLYGON && s->nverts == 3 && !(s->flags & GT_SURF_SMOOTH)) {
+  if (s->kind == GT_SURF_POLYGON && s->nverts == 3 && !s->flags) { /* not smooth, not moving */
     packed_tri *t = tri_alloc(n);
     if (!t)
       return;
@@ -1062,7 +1084,7 @@ static int handle_surface(gt_node *n, const uint8_t *buf, size_t len, int from) 
   int rc = gt_unpack_surface(buf, len, &s, n->scratch_verts, GT_POLY_MAX_VERTS);
   n->work.records++;
   n->work.record_bytes += (uint32_t)len;
-#if !GT_OPT_CONES || !GT_OPT_SMOOTH
+#if !GT_OPT_CONES || !GT_OPT_SMOOTH || !MOTION_ON
   if (rc == GT_ENOTSUP && from == SELF) { /* a kind this image lacks: tell the host */
     send_error(n, GT_H_SURFACE, rc);
     return 1;

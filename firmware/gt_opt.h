@@ -157,6 +157,18 @@
 #define GT_OPT_DISTRIBUTED 1
 #endif
 
+/* GT_OPT_MOTION: motion blur (NFF 'motion', docs/sampling.md, "Motion
+ * blur"): a moving surface (its MOTION record) is tested at the ray's
+ * instant of the shutter, from Cook's jittered magic square
+ * (gt_motion_time, GT_RNG_TIME), and stored wherever its swept box
+ * reaches. Costs the bytes in the table of docs/architecture.md. In by
+ * default. A node without it refuses a MOTION record (GT_ENOTSUP) and
+ * says so in IDENTIFY; the host refuses a scene with motion before
+ * set-up, naming the node. The reference build has it too. */
+#ifndef GT_OPT_MOTION
+#define GT_OPT_MOTION 1
+#endif
+
 /* ---- sanity: a misspelt or half-set option is a build error ---- */
 #if GT_OPT_OCTREE != 0 && GT_OPT_OCTREE != 1
 #error "GT_OPT_OCTREE must be 0 or 1"
@@ -185,11 +197,14 @@
 #if GT_OPT_DISTRIBUTED != 0 && GT_OPT_DISTRIBUTED != 1
 #error "GT_OPT_DISTRIBUTED must be 0 or 1"
 #endif
+#if GT_OPT_MOTION != 0 && GT_OPT_MOTION != 1
+#error "GT_OPT_MOTION must be 0 or 1"
+#endif
 /* A feature that needs another says so here, e.g.
  *   #if GT_OPT_X && !GT_OPT_Y
  *   #error "GT_OPT_X needs GT_OPT_Y"
  *   #endif
- * (the nine above are independent: any combination builds and renders).
+ * (the ten above are independent: any combination builds and renders).
  * The reserved names mean nothing yet: a build that sets one expects a
  * feature this firmware does not have. */
 #if defined(GT_OPT_ADAPTIVE)

@@ -219,14 +219,38 @@ static void bound_surface(const array_frame *fr, const gt_nff_surface *s, double
   }
 }
 
+static int moves(const gt_nff_surface *s) {
+  return s->motion[0] != 0 || s->motion[1] != 0 || s->motion[2] != 0;
+}
+
+/* A moving surface's box grows by its box moved by its motion (in the
+ * camera frame: a rotation of the displacement), so that every place it
+ * takes over the shutter lies in the cube; it needs one more vertex slot
+ * (gt_types.h, GT_SURF_MOVING). */
+static void bound_moving(const array_frame *fr, const gt_nff_surface *s, double lo[3], double hi[3],
+                         size_t *verts) {
+  double slo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, shi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  bound_surface(fr, s, slo, shi, verts);
+  double d[3] = {dot3(s->motion, fr->r), dot3(s->motion, fr->d), dot3(s->motion, fr->f)};
+  for (int a = 0; a < 3; a++) {
+    lo[a] = fmin(lo[a], fmin(slo[a], slo[a] + d[a]));
+    hi[a] = fmax(hi[a], fmax(shi[a], shi[a] + d[a]));
+  }
+  (*verts)++;
+}
+
 /* The scale and shift that fit the scene's box into the cube, and the
  * vertex slots its polygons need. */
 static int fit_scene(const gt_nff_scene *sc, const char *path, array_frame *fr, size_t *verts,
                      char *err, size_t errcap) {
   double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   *verts = 0;
-  for (int i = 0; i < sc->nsurfaces; i++)
-    bound_surface(fr, &sc->surfaces[i], lo, hi, verts);
+  for (int i = 0; i < sc->nsurfaces; i++) {
+    if (moves(&sc->surfaces[i]))
+      bound_moving(fr, &sc->surfaces[i], lo, hi, verts);
+    else
+      bound_surface(fr, &sc->surfaces[i], lo, hi, verts);
+  }
   double extent = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
   if (!(extent > 0) || !isfinite(extent)) {
     snprintf(err, errcap, "%s: the scene has no extent", path);
@@ -359,6 +383,11 @@ static int map_surfaces(const gt_nff_scene *sc, const char *path, const array_fr
       rc = map_polygon(s, t, fr, m, &vused, &flat_patches, path, err, errcap);
     if (rc != GT_OK)
       return rc;
+    if (moves(s)) { /* the slot of its end point (map_motion), after its vertices */
+      if (t->kind != GT_SURF_POLYGON)
+        t->verts = &m->verts[vused];
+      vused++;
+    }
   }
   if (flat_patches) /* smooth shading interpolates over triangles only */
     fprintf(stderr,
@@ -388,6 +417,57 @@ static void map_materials(const gt_nff_scene *sc, gt_mapped_scene *m) {
     t->ior = (uint16_t)lround(clampd(s->ior * 4096.0, 1, 65535));
 #endif
   }
+}
+
+/* Motion blur (docs/sampling.md, "Motion blur"): a moving surface keeps
+ * its material and takes the end point of its motion, where its reference
+ * point is at t = 1, in the vertex slot map_surfaces kept for it; it
+ * travels in a MOTION record around its own (gt_pack_surface), at most
+ * GT_RECORD_MAX bytes, so a moving polygon has at most
+ * MOVING_POLY_MAX_VERTS vertices. A motion that rounds to no array unit
+ * leaves the surface still. */
+#define MOVING_POLY_MAX_VERTS 252
+#if GT_REFERENCE /* gt_pack.c's host-native records */
+#define MOVING_POLY_BYTES                                                                          \
+  (2u + 3u * sizeof(gt_coord) + sizeof(gt_surface) + MOVING_POLY_MAX_VERTS * sizeof(gt_coord[3]))
+#else
+#define MOVING_POLY_BYTES (GT_MOTION_HEAD_BYTES + 16u + 6u * MOVING_POLY_MAX_VERTS)
+#endif
+typedef char moving_polygon_record_fits[MOVING_POLY_BYTES <= GT_RECORD_MAX ? 1 : -1];
+static int map_motion(const gt_nff_scene *sc, const char *path, const array_frame *fr,
+                      gt_mapped_scene *m, char *err, size_t errcap) {
+  for (unsigned i = 0; sc->nmoving && i < m->nsurf; i++) {
+    const gt_nff_surface *s = &sc->surfaces[i];
+    gt_surface *t = &m->surf[i];
+    if (!moves(s))
+      continue;
+    double d[3] = {dot3(s->motion, fr->r) * fr->scale, dot3(s->motion, fr->d) * fr->scale,
+                   dot3(s->motion, fr->f) * fr->scale};
+    if (!lround(d[0]) && !lround(d[1]) && !lround(d[2])) {
+      if (t->kind != GT_SURF_POLYGON)
+        t->verts = NULL;
+      continue;
+    }
+    if (t->kind == GT_SURF_POLYGON && t->nverts > MOVING_POLY_MAX_VERTS) {
+      snprintf(err, errcap, "%s:%d: a moving polygon has at most %d vertices, this one %d", path,
+               s->line, MOVING_POLY_MAX_VERTS, s->nverts);
+      return GT_EINVAL;
+    }
+    const gt_coord *ref = gt_surface_ref_point(t);
+    gt_coord *end = t->verts[gt_surface_motion_slot(t)];
+    for (int a = 0; a < 3; a++) {
+      double e = (double)ref[a] + (double)to_wpos(d[a]);
+      if (!(e >= 0 && e <= (GT_REFERENCE ? GT_CUBE : GT_CUBE - 1))) { /* the fit prevents it */
+        snprintf(err, errcap, "%s:%d: the motion takes the surface out of the array's cube", path,
+                 s->line);
+        return GT_EINVAL;
+      }
+      end[a] = (gt_coord)e;
+    }
+    t->flags |= GT_SURF_MOVING;
+    m->nmoving++;
+  }
+  return GT_OK;
 }
 
 /* An area light's shape and size (docs/sampling.md, "Area lights"): the
@@ -596,8 +676,10 @@ int gt_map_scene(const gt_nff_scene *sc, const char *path, unsigned width, unsig
   rc = map_surfaces(sc, path, &fr, total_verts, m, err, errcap);
   if (rc == GT_OK) {
     map_materials(sc, m);
-    rc = map_lights(sc, path, &fr, m, err, errcap);
+    rc = map_motion(sc, path, &fr, m, err, errcap);
   }
+  if (rc == GT_OK)
+    rc = map_lights(sc, path, &fr, m, err, errcap);
   if (rc == GT_OK)
     rc = map_camera(sc, path, &fr, width, height, m, err, errcap);
   if (rc == GT_OK)

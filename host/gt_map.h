@@ -20,6 +20,9 @@ typedef struct gt_mapped_scene_s {
   double scale; /* array units per scene unit */
   int has_fog;  /* the scene's 'fog' line, in array units (docs/sampling.md, "Fog") */
   gt_fog_rec fog;
+  /* motion blur (docs/sampling.md, "Motion blur"): the surfaces that move
+   * (GT_SURF_MOVING, each with its end point after its vertices) */
+  unsigned nmoving;
 } gt_mapped_scene;
 
 /* GT_OK; or GT_EINVAL (the scene cannot be mapped: no surfaces, no

@@ -336,6 +336,17 @@ static void stats_distributed(gt_json *j, const gt_render_result *r) {
   gt_json_end(j);
 }
 
+/* Motion blur (docs/sampling.md, "Motion blur"): the surfaces that move.
+ * Each is stored on every node its swept box reaches (the per-node
+ * "surfaces" count them); the tests of moving surfaces are not counted
+ * apart (a counter would lengthen every node's COUNTERS answer, with or
+ * without motion). */
+static void stats_motion(gt_json *j, const gt_render_result *r) {
+  gt_json_kobject(j, "motion", GT_JSON_INLINE);
+  gt_json_ku64(j, "moving_surfaces", r->moving_surfaces);
+  gt_json_end(j);
+}
+
 static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_opts *o,
                        const char *scene) {
   gt_json_object(j, GT_JSON_LINES);
@@ -349,6 +360,8 @@ static void stats_body(gt_json *j, const gt_render_result *r, const gt_render_op
     stats_fog(j, r);
   if (r->sphere_lights || r->parallelogram_lights || r->lobe_materials)
     stats_distributed(j, r);
+  if (r->moving_surfaces)
+    stats_motion(j, r);
   stats_frame(j, r);
   if (r->has_lines)
     stats_host_lines(j, r);

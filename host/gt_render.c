@@ -451,6 +451,19 @@ static int check_distributed(link_ctx *c, const gt_mapped_scene *ms, const char 
   return GT_EINVAL;
 }
 
+/* A scene with motion: every node must have GT_OPT_MOTION (its IDENTIFY
+ * says; any node may store a moving surface's record). */
+static int check_motion(link_ctx *c, const gt_mapped_scene *ms, const char *scene_path) {
+  char nm[160];
+  if (!ms->nmoving || node_lacking(c, GT_IDENTIFY_FLAG_NO_MOTION, nm, sizeof nm) < 0)
+    return GT_OK;
+  snprintf(c->err, c->errcap,
+           "%s was built without motion blur (GT_OPT_MOTION=0); %s has surfaces that move (NFF "
+           "'motion')",
+           nm, scene_path);
+  return GT_EINVAL;
+}
+
 /* Start of a session: RESET every node and check what answers. */
 static int identify_wave(link_ctx *c, const gt_render_opts *o) {
   return wave(c, GT_H_RESET, take_identify, o);
@@ -928,6 +941,7 @@ int gt_render(const gt_nff_scene *scene, const char *scene_path, const gt_render
   res->fog_density = scene->fog_density;
   res->fog_base = scene->fog_base;
   res->fog_thickness = scene->fog_thickness;
+  res->moving_surfaces = ms.nmoving;
   if (o->aperture) {
     double view[3];
     for (int a = 0; a < 3; a++)
@@ -970,6 +984,7 @@ int gt_render_mapped(const gt_mapped_scene *ms, const char *scene_path, const gt
   if ((rc = identify_wave(&c, o)) || (rc = check_features(&c, ms, o->dims, scene_path)) ||
       (rc = check_sampling(&c, o)) || (rc = check_lens(&c, ms)) ||
       (rc = check_fog(&c, ms, scene_path)) || (rc = check_distributed(&c, ms, scene_path)) ||
+      (rc = check_motion(&c, ms, scene_path)) ||
       (rc = set_up(&c, ms, scene_path, o, res, &host_emitted)))
     goto out;
   res->seconds_setup = now_seconds() - t0;

@@ -82,8 +82,9 @@ typedef struct {
   /* distributed shading (docs/sampling.md): the scene's area lights by
    * shape, and its materials with a gloss or translucency lobe */
   unsigned sphere_lights, parallelogram_lights, lobe_materials;
-  uint32_t *sums;       /* sampled frames: width*height*3 pixel sums (gt_sample.h) */
-  uint64_t sums_pixels; /* pixels read back as SUMS (tiles and aprons) */
+  unsigned moving_surfaces; /* motion blur (NFF 'motion'): the surfaces that move */
+  uint32_t *sums;           /* sampled frames: width*height*3 pixel sums (gt_sample.h) */
+  uint64_t sums_pixels;     /* pixels read back as SUMS (tiles and aprons) */
   /* host lines (node processes, serial ports, bridges): totals over all
    * nodes, and the busiest line (bytes both ways) */
   int has_lines;

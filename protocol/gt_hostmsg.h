@@ -34,7 +34,8 @@ enum {
   GT_H_MATERIAL = 0x02,  /* + material record */
   GT_H_LIGHT = 0x03,     /* + light record */
   GT_H_CAMERA = 0x04,    /* + camera record */
-  GT_H_SURFACE = 0x05,   /* + sphere or polygon record, handed on through the array */
+  GT_H_SURFACE = 0x05,   /* + sphere or polygon record (or a moving one's MOTION record), handed
+                            on through the array */
   GT_H_SETUP_END = 0x06, /* all surfaces sent: build the node's index */
   GT_H_START = 0x07,     /* start a frame */
   GT_H_STATUS_REQ = 0x08,
@@ -251,10 +252,11 @@ enum { GT_CPU_HOST = 0, GT_CPU_M68000 = 1 };
 #define GT_IDENTIFY_FLAG_NO_FOG 64u     /* refuses a fog record (GT_ENOTSUP): clear air */
 /* refuses area lights and lobe materials (GT_ENOTSUP): point lights, mirrors, clear glass */
 #define GT_IDENTIFY_FLAG_NO_DISTRIBUTED 128u
+#define GT_IDENTIFY_FLAG_NO_MOTION 256u /* refuses a MOTION record (GT_ENOTSUP): no motion blur */
 #define GT_IDENTIFY_FLAGS_LACKS                                                                    \
   (GT_IDENTIFY_FLAG_NO_OCTREE | GT_IDENTIFY_FLAG_NO_CONES | GT_IDENTIFY_FLAG_NO_SMOOTH |           \
    GT_IDENTIFY_FLAG_NO_SAMPLES | GT_IDENTIFY_FLAG_NO_DOF | GT_IDENTIFY_FLAG_NO_FOG |               \
-   GT_IDENTIFY_FLAG_NO_DISTRIBUTED)
+   GT_IDENTIFY_FLAG_NO_DISTRIBUTED | GT_IDENTIFY_FLAG_NO_MOTION)
 #define GT_IDENTIFY_FLAGS_ALL (GT_IDENTIFY_FLAG_CONFIGURED | GT_IDENTIFY_FLAGS_LACKS)
 #define GT_HM_LINK_MASK_ALL 0x3Fu /* bit l: link l (-x, +x, -y, +y, -z, +z) is wired */
 typedef struct {

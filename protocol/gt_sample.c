@@ -115,6 +115,35 @@ void gt_lens_point(unsigned px, unsigned py, unsigned s, unsigned k, int32_t xy[
   xy[0] = xy[1] = 0;
 }
 
+/* Franklin's 8 x 8 magic square (Cook, "Stochastic sampling", figure 7),
+ * less one, by its structure: in row y the columns 2j and 2j + 1 hold the
+ * row's first two values plus 16 j', with j' = j - 1 (mod 4) in the even
+ * rows and -j (mod 4) in the odd ones; the rows' first two values less one
+ * are below (16 bytes where the square is 64). */
+static const uint8_t franklin_firsts[16] = {3, 12, 13, 2, 4, 11, 10, 5, 6, 9, 8, 7, 1, 14, 15, 0};
+
+static unsigned franklin_less_one(unsigned x, unsigned y) {
+  unsigned j = x >> 1;
+  return franklin_firsts[(y & 7u) * 2u + (x & 1u)] + 16u * (((y & 1u) ? 0u - j : j - 1u) & 3u);
+}
+
+unsigned gt_magic_square(unsigned x, unsigned y) {
+  return franklin_less_one(x & 7u, y) + 1u;
+}
+
+/* With s = k p + i: floor(8 s / k) = 8 p + floor(8 i / k), so q = floor(8 s
+ * / k) gives p = q / 8 and p + floor(8 i / k) = q - 7 p, which is q + p
+ * modulo 8: one division. */
+SAMPLE_NOINLINE unsigned gt_square_index(unsigned s, unsigned k) {
+  unsigned q = 8u * s / k;
+  return (q + (q >> 3)) & 7u;
+}
+
+SAMPLE_NOINLINE unsigned gt_motion_time(unsigned sx, unsigned sy, unsigned k) {
+  return franklin_less_one(gt_square_index(sx, k), gt_square_index(sy, k)) << 10 |
+         (gt_rng(sx, sy, 0, 1, GT_RNG_TIME) & 1023u);
+}
+
 void gt_sample_point(unsigned px, unsigned py, unsigned s, unsigned k, unsigned depth,
                      unsigned purpose, unsigned index, int disc, int32_t xy[2]) {
   unsigned kk = k * k, t = s, a = 0, b = 0;

@@ -4,8 +4,8 @@
  * agree on bit for bit.
  *
  *  - The counter-based random numbers: gt_rng is a pure function of
- *    (pixel, sample, ray depth, purpose), so a sample's jitter, and in the
- *    next stage its time, lens point or light point, comes out the same on
+ *    (pixel, sample, ray depth, purpose), so a sample's jitter, its time
+ *    (gt_motion_time), lens point or light point comes out the same on
  *    whichever node asks, in any order, on any array shape.
  *  - The subpixel coordinates that the ray and return packets carry in
  *    their pixel fields when a frame is sampled: (k*px + i, k*py + j) for
@@ -64,8 +64,9 @@ uint32_t gt_sum_to_q12(uint32_t sum);
 /* ---- random numbers ----
  * purpose: what the number is for, so that no two uses of one sample
  * share a number; a 2-D purpose takes u from the low 16 bits and v from
- * the high 16. The jitter now; the rest are reserved for the distributed
- * effects of the next stage (docs/sampling.md). */
+ * the high 16. The jitter, the time (keyed on the subpixel, sample 0:
+ * gt_motion_time) and the lens point are in use; the light and the lobe
+ * are reserved for the distributed effects still to come (docs/sampling.md). */
 enum {
   GT_RNG_JITTER = 0, /* the sample's point in its subpixel: x low, y high */
   GT_RNG_TIME = 1,   /* motion blur (the jitter of the magic square's time) */
@@ -92,6 +93,29 @@ unsigned gt_sample_offset(unsigned sampler, unsigned i, unsigned k, uint32_t r);
  * radius, inside the unit disc. A function of its arguments only. */
 void gt_lens_point(unsigned px, unsigned py, unsigned s, unsigned k, int32_t xy[2]);
 
+/* Motion blur (docs/sampling.md, "Motion blur"): the instant of the
+ * shutter, Q16 in [0, 65536) (t = value / 65536 in [0, 1)), of the ray
+ * whose packets carry the pixel fields (sx, sy), k samples a side: the
+ * subpixel (k px + i, k py + j) of a sampled frame, which names its pixel
+ * and sample together, or with k = 1 an unsampled frame's pixel. Cook's
+ * jittered magic square: M from Franklin's 8 x 8 square at column
+ * gt_square_index(sx, k) and row gt_square_index(sy, k), t = (M - 1/2 +
+ * u)/64 with u uniform in [-1/2, 1/2) in 1/1024 steps (the low 10 bits of
+ * gt_rng(sx, sy, 0, 1, GT_RNG_TIME)): the value is (M - 1) * 1024 + those
+ * bits. A function of its arguments only: any node finds the same instant
+ * for every ray of a sample's tree. */
+unsigned gt_motion_time(unsigned sx, unsigned sy, unsigned k);
+/* The column (row) of the square for subpixel coordinate s = k p + i:
+ * (p + floor(8 i / k)) mod 8. One sample per pixel: the pixel's own
+ * (s mod 8), so 8 x 8 neighbouring pixels take all 64 instants; k x k
+ * samples spread over the square at a stride of 8 / k (for k = 4 each
+ * pixel's 16 instants fall 4 in each quarter of the shutter, for k = 8 a
+ * pixel takes all 64), where (s mod 8) would give a pixel one quarter of
+ * the square, whose instants Franklin's square puts at both ends of the
+ * shutter or in its middle. */
+unsigned gt_square_index(unsigned s, unsigned k);
+/* Franklin's square as Cook prints it (figure 7), row y, column x: 1..64. */
+unsigned gt_magic_square(unsigned x, unsigned y);
 /* The point that sample s (of k x k; k 1 for an unsampled frame) of pixel
  * (px, py) draws at ray depth `depth` for `purpose`, `index` telling apart
  * the points one sample needs there (a light's number, < 256): a point of

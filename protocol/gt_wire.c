@@ -163,6 +163,13 @@ enum {
 GT_STATIC_ASSERT(L_FOG_END == GT_FOG_REC_BYTES, fog_size);
 
 enum {
+  L_MOT_HDR = 0,
+  L_MOT_END = L_MOT_HDR + 1, /* 3 x u16, array units */
+  L_MOT_REC = L_MOT_END + 3 * 2
+};
+GT_STATIC_ASSERT(L_MOT_REC == GT_MOTION_HEAD_BYTES, motion_head);
+
+enum {
   L_CONE_HDR = 0,
   L_CONE_ID = L_CONE_HDR + 1,               /* 24 bits */
   L_CONE_MATERIAL = L_CONE_ID + 3,          /* u8 */
@@ -736,6 +743,41 @@ int gt_fog_decode(const uint8_t *buf, size_t len, gt_fog_rec *f) {
   f->density = gt_get_u32(buf + L_FOG_DENSITY);
   f->base = get_s32(buf + L_FOG_BASE);
   f->thickness = gt_get_u32(buf + L_FOG_THICKNESS);
+  return GT_OK;
+}
+
+/* The record a motion wraps: a surface's, by its byte 0. */
+static int moves_a_surface(const uint8_t *rec) {
+  return rec[0] == setup_header(GT_SETUP_SPHERE) || rec[0] == setup_header(GT_SETUP_POLYGON) ||
+         rec[0] == setup_header(GT_SETUP_CONE) || rec[0] == setup_header(GT_SETUP_PATCH);
+}
+
+int gt_motion_encode(const gt_motion_rec *m, uint8_t *out, size_t cap) {
+  size_t i;
+  if (m == NULL || out == NULL || m->rec == NULL || m->rec_len == 0 || !moves_a_surface(m->rec))
+    return GT_EINVAL;
+  if (cap < GT_MOTION_HEAD_BYTES || m->rec_len > cap - GT_MOTION_HEAD_BYTES)
+    return GT_ESHORT;
+  out[L_MOT_HDR] = setup_header(GT_SETUP_MOTION);
+  for (i = 0; i < 3; i++)
+    gt_put_u16(out + L_MOT_END + 2 * i, m->end[i]);
+  for (i = 0; i < m->rec_len; i++)
+    out[L_MOT_REC + i] = m->rec[i];
+  return (int)(GT_MOTION_HEAD_BYTES + m->rec_len);
+}
+
+int gt_motion_decode(const uint8_t *buf, size_t len, gt_motion_rec *m) {
+  int i;
+  if (buf == NULL || m == NULL)
+    return GT_EINVAL;
+  if (len < GT_MOTION_HEAD_BYTES + 1)
+    return GT_ESHORT;
+  if (buf[L_MOT_HDR] != setup_header(GT_SETUP_MOTION) || !moves_a_surface(buf + L_MOT_REC))
+    return GT_EINVAL;
+  for (i = 0; i < 3; i++)
+    m->end[i] = gt_get_u16(buf + L_MOT_END + 2 * i);
+  m->rec = buf + L_MOT_REC;
+  m->rec_len = len - GT_MOTION_HEAD_BYTES;
   return GT_OK;
 }
 

@@ -16,6 +16,9 @@
 #       a sphere and a panel (scenes/penumbra.nff), 16 samples
 #   docs/images/gloss-demo.png      gloss and translucency: the demo | a
 #       glossy floor and mirror sphere, a frosted pane (scenes/gloss.nff), 64 samples
+#   docs/images/motion-demo.png     motion blur: scenes/motion.nff with its
+#       'motion' lines taken out (every ball where it is when the shutter
+#       opens) | as it is (16 samples)
 set -eu
 cd "$(dirname "$0")/../.."
 make -s all >/dev/null
@@ -55,3 +58,8 @@ python3 bench/sampling/pngs.py montage docs/images/penumbra-demo.png 2 "$T/a_poi
 r scenes/gloss.nff l_gloss --size 192x192 --samples 64
 python3 bench/sampling/pngs.py montage docs/images/gloss-demo.png 2 "$T/a_point.png" \
   "$T/l_gloss.png"
+sed '/^motion/d' scenes/motion.nff >"$T/still.nff"
+r "$T/still.nff" m_still --size 192x192 --samples 16
+r scenes/motion.nff m_moving --size 192x192 --samples 16
+python3 bench/sampling/pngs.py montage docs/images/motion-demo.png 2 "$T/m_still.png" \
+  "$T/m_moving.png"

@@ -42,6 +42,7 @@ RECORDS = (
     "cone",
     "patch",
     "fog",
+    "motion",
 )
 ERRORS = ("EINVAL", "ESHORT")
 
@@ -188,6 +189,8 @@ def expected(v: Vector):
             lens_radius=f.maybe("lens_radius", 0),
             lens_slope=f.maybe("lens_slope", 0),
         )
+    elif v.rec == "motion":
+        rec = gw.MotionRec(end=f.three("end"), rec=v.data[gw.MOTION_HEAD_BYTES:])  # its tail
     elif v.rec == "fog":
         rec = gw.FogRec(
             color=f.three("color"),
@@ -216,6 +219,7 @@ def decode(rec: str, data: bytes, maxverts: int = gw.POLY_MAX_VERTS):
         "cone": gw.cone_decode,
         "patch": gw.patch_decode,
         "fog": gw.fog_decode,
+        "motion": gw.motion_decode,
     }[rec](data)
 
 
@@ -228,6 +232,7 @@ ENCODERS = {
     gw.LightRec: gw.light_encode,
     gw.CameraRec: gw.camera_encode,
     gw.FogRec: gw.fog_encode,
+    gw.MotionRec: gw.motion_encode,
     gw.ConeRec: gw.cone_encode,
     gw.PatchRec: gw.patch_encode,
 }
@@ -286,6 +291,9 @@ def test_valid_vector(v: Vector):
     assert gw.packet_type(v.data) == PKT_TYPE.get(v.rec, gw.PKT_SETUP)
     assert decode(v.rec, v.data, maxverts) == want
     assert encode(want) == v.data, f"encode gave {encode(want).hex()}"
+    if v.rec == "motion":  # its length is the record's it wraps: that record's decoder judges
+        assert decode(v.rec, v.data[:-1]).rec == v.data[gw.MOTION_HEAD_BYTES:-1]
+        return
     # One byte short is still arriving; one byte long is a framing error.
     raises("ESHORT", decode, v.rec, v.data[:-1], maxverts)
     raises("EINVAL", decode, v.rec, v.data + b"\0", maxverts)
@@ -431,6 +439,7 @@ SETUP_DECODERS = {
     gw.SETUP_FOG: gw.fog_decode,
     gw.SETUP_AREA_LIGHT: gw.light_decode,
     gw.SETUP_LOBE_MATERIAL: gw.material_decode,
+    gw.SETUP_MOTION: gw.motion_decode,
 }
 
 
