@@ -642,8 +642,12 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
 #if MOTION_ON
   gt_surface moved;
   if (s->flags & GT_SURF_MOVING) {
-    if (h->time < 0) /* the ray's instant, from its pixel fields: every ray of the tree's */
+    if (h->time < 0) { /* the ray's instant, from its pixel fields: every ray of the tree's */
       h->time = (int32_t)gt_motion_time(r->px, r->py, n->sp.sk ? n->sp.sk : 1u);
+      n->work.motion_times++;
+    }
+    n->work.moving_tests++;
+    n->work.moving_verts += s->kind == GT_SURF_POLYGON ? s->nverts : 0u;
     gt_surface_at(s, (unsigned)h->time, &moved, n->scratch_verts);
     at = &moved;
   }

@@ -88,6 +88,9 @@ typedef struct {
   uint32_t area_points;  /* points of area lights drawn (where a shadow ray is planned, and at
                             every node it passes, to know how far its light is) */
   uint32_t lobe_draws;   /* reflected and refracted rays spread over a lobe */
+  uint32_t motion_times; /* rays' instants computed (once a ray, at its first moving surface) */
+  uint32_t moving_tests; /* tests of moving surfaces (the surface moved to the ray's instant) */
+  uint32_t moving_verts; /* ... the vertices of the moving polygons among them */
 } gt_node_work;
 const gt_node_work *gt_node_work_of(const gt_node *n);
 

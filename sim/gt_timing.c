@@ -16,7 +16,7 @@ static const char *const field_names[] = {
     "absorbed",     "eye_rays",   "plan_checks",  "plans_blocked", "pixels_sent",  "escapes",
     "box_tests",    "box_polys",  "box_tris",     "selfq_moves",   "fan_tests",    "fan_verts",
     "wait_checks",  "scanned",    "wait_moves",   "wait_memo",     "wait_rescans", "wait_finds",
-    "area_points",  "lobe_draws",
+    "area_points",  "lobe_draws", "motion_times", "moving_tests",  "moving_verts",
 };
 /* a counter added to gt_node_work needs its name here */
 typedef char

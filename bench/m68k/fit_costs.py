@@ -64,6 +64,9 @@ TRAINING = [
     # (area_points) and the rays spread over lobes (lobe_draws)
     ("scenes/penumbra.nff", "2x2", "24x24"),
     ("scenes/gloss.nff", "2x2", "24x24"),
+    # motion blur: the rays' instants (motion_times) and the moved copies
+    # of the surfaces tested (moving_tests, moving_verts)
+    ("scenes/motion.nff", "2x2", "24x24"),
 ]
 # Each step's squared error is weighted by 1 / its cycles (as if a step's
 # variance grew with its length): unweighted, the few steps of millions

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Distributed shading (docs/sampling.md, "Area lights", "Gloss and
 # translucency"): NFF 'ls' and 'lr' area lights, 'gloss' and 'translucency'
-# lobes, drawn on the nodes from the counter-based generator. A frame is
+# lobes, drawn on the nodes from the counter-based generator (and, at once
+# with every other effect of issue 17, motion blur: test_motion.sh has its
+# own). A frame is
 # bit-identical over array shapes, schedules, thread counts and transports
 # (the 68000 image under qemu included); nodes without GT_OPT_DISTRIBUTED
 # and the reference build are refused by name; the effects are what they
@@ -211,14 +213,17 @@ too_large_refused() {
   fi
 }
 
-# every effect at once: area lights, gloss, translucency, fog, a lens and
-# 4 samples per pixel; the same bits on every shape, and on the 68000 image
+# every effect at once: area lights, gloss, translucency, motion blur (the
+# red sphere moving), fog, a lens and 4 samples per pixel; the same bits on
+# every shape, and on the 68000 image
 every_effect_at_once() {
   local ref got bad= a
   sed -e 's/^l 5 -4 7$/ls 5 -4 7 1.5/' \
     -e 's/^l -5 -3 5 0.9 0.85 0.8$/lr -6.4 -4.2 5  2.8 0 0  0 2.4 0  0.9 0.85 0.8/' \
-    -e 's/^b 0.25 0.35 0.55$/b 0.25 0.35 0.55\nfog 0.8 0.8 0.85 0.08/' scenes/gloss.nff >"$T/all.nff"
-  [ "$(grep -c '^ls \|^lr \|^fog \|^gloss \|^translucency ' "$T/all.nff")" -ge 7 ] ||
+    -e 's/^b 0.25 0.35 0.55$/b 0.25 0.35 0.55\nfog 0.8 0.8 0.85 0.08/' \
+    -e 's/^s -1.45 0.3 0.85 0.85$/motion 0.6 0.3 0.2\ns -1.45 0.3 0.85 0.85\nmotion 0 0 0/' \
+    scenes/gloss.nff >"$T/all.nff"
+  [ "$(grep -c '^ls \|^lr \|^fog \|^gloss \|^translucency \|^motion ' "$T/all.nff")" -ge 9 ] ||
     bad="$bad scene-not-made"
   local opts="--samples 4 --aperture 0.5 --focal-length 200 --focus 6.2"
   # shellcheck disable=SC2086
