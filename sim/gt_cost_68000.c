@@ -4,97 +4,101 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 244066 node steps of 18 cycle-exact runs of the real 68000
+ * cycles) to the 250880 node steps of 19 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 53ed91c-dirty:
+ * firmware 362a4a8-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20; penumbra 2x2 24x24;
- *   gloss 2x2 24x24;
- * How well this table (integers) predicts the measured cycles: R^2 = 0.9027
- * over the steps, all steps together -2.28%; a node's busy cycles, largest
- * and mean |error| over the 112 nodes of the runs:
- *   frame (START to the end)     6.7%    2.1%
- *   set-up                      89.2%   22.5%
- *   read-back                   10.3%    2.7%
- *   whole render                43.3%    3.4%
+ *   gloss 2x2 24x24; motion 2x2 24x24;
+ * How well this table (integers) predicts the measured cycles: R^2 = 0.9020
+ * over the steps, all steps together -2.32%; a node's busy cycles, largest
+ * and mean |error| over the 116 nodes of the runs:
+ *   frame (START to the end)     6.7%    2.0%
+ *   set-up                      88.8%   23.2%
+ *   read-back                   10.2%    2.7%
+ *   whole render                43.5%    3.5%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             53824     116791    +0.3%    27.8%
- *   ray, hit               18411     211520    -1.5%    38.2%
- *   host SETUP_END           112   25943995    -9.5%    96.1%
- *   ray, miss              24957      77498    -0.5%    27.4%
- *   eye ray                13568      38559    +0.1%    11.2%
- *   return absorbed        44770       7389    -0.6%    44.4%
- *   forward                 9770      18403    -0.2%    23.2%
- *   return passed on       10995      15142    -0.2%    28.9%
- *   step idle              55037       2630    +1.0%    42.2%
- *   host SURFACE             763     103412   -13.7%   229.2%
- *   set-up record            492     104231   -13.6%   196.9%
- *   step blocked            8081       6139   -42.2%    64.2%
- *   read-back answer        1188      20156    +0.4%    10.1%
- *   wait records checked     942      18989    -8.4%    55.6%
- *   host CONFIG              112      72601   -90.3%    90.7%
- *   host START               112      56307   -30.6%    43.3%
- *   host COUNTERS_REQ        112      22709    -4.5%     4.6%
- *   host PIXELS_REQ          112      21191    -2.1%    12.4%
- *   host LIGHT               302       6439    -5.2%    14.7%
- *   host MATERIAL            294       4048   +42.0%    51.9%
- *   host CAMERA              112       6665   +61.9%    62.2%
+ *   shadow ray             55821     114901    +0.2%    28.0%
+ *   ray, hit               18919     210068    -1.5%    38.0%
+ *   host SETUP_END           116   25872107    -9.6%    95.6%
+ *   ray, miss              25865      77194    -0.5%    27.4%
+ *   eye ray                14140      38568    +0.1%    11.2%
+ *   return absorbed        46678       7387    -0.6%    45.0%
+ *   forward                 9768      18412    -0.2%    24.9%
+ *   return passed on       11327      15103    -0.2%    27.6%
+ *   step idle              55414       2629    +1.0%    42.3%
+ *   host SURFACE             832     103144   -13.4%   220.9%
+ *   set-up record            524     103387   -13.2%   190.2%
+ *   step blocked            8097       6127   -42.3%    66.4%
+ *   read-back answer        1236      20212    +0.4%    10.0%
+ *   wait records checked     931      18901    -8.6%    53.3%
+ *   host CONFIG              116      72582   -90.4%    90.8%
+ *   host START               116      56432   -30.9%    43.4%
+ *   host COUNTERS_REQ        116      22708    -4.7%     4.8%
+ *   host PIXELS_REQ          116      21256    -2.3%    12.9%
+ *   host LIGHT               310       6437    -5.7%    14.6%
+ *   host MATERIAL            322       4047   +41.1%    51.1%
+ *   host CAMERA              116       6664   +61.9%    62.1%
+ * Never moved in these runs (cost 0): moving_verts.
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 53ed91c-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 362a4a8-dirty)",
     .hz = 10000000u,
     .per =
         {
-            2657,  /* steps */
-            306,   /* host_msgs */
-            145,   /* host_bytes */
-            428,   /* answers */
+            2654,  /* steps */
+            254,   /* host_msgs */
+            146,   /* host_bytes */
+            433,   /* answers */
             178,   /* answer_bytes */
-            10267, /* records */
-            201,   /* record_bytes */
-            2284,  /* records_on */
-            24124, /* stored */
-            4778,  /* indexed */
-            1292,  /* rx_packets */
-            6079,  /* tx_packets */
-            3402,  /* self_packets */
-            12215, /* ray_plans */
-            14653, /* shadow_plans */
-            4731,  /* forwards */
-            3882,  /* tests_sphere */
-            2558,  /* tests_polygon */
+            12387, /* records */
+            196,   /* record_bytes */
+            1968,  /* records_on */
+            23997, /* stored */
+            4867,  /* indexed */
+            1306,  /* rx_packets */
+            6119,  /* tx_packets */
+            3335,  /* self_packets */
+            12258, /* ray_plans */
+            14741, /* shadow_plans */
+            4719,  /* forwards */
+            3926,  /* tests_sphere */
+            2581,  /* tests_polygon */
             17,    /* poly_verts */
-            89402, /* tests_cone */
-            6455,  /* oct_cells */
-            22492, /* hits */
-            11109, /* children */
-            148,   /* return_plans */
-            3537,  /* absorbed */
-            28905, /* eye_rays */
-            3645,  /* plan_checks */
-            3868,  /* plans_blocked */
-            1246,  /* pixels_sent */
+            89447, /* tests_cone */
+            6433,  /* oct_cells */
+            22654, /* hits */
+            11088, /* children */
+            133,   /* return_plans */
+            3551,  /* absorbed */
+            29010, /* eye_rays */
+            3620,  /* plan_checks */
+            3878,  /* plans_blocked */
+            1244,  /* pixels_sent */
             0,     /* escapes */
-            5516,  /* box_tests */
-            29256, /* box_polys */
-            1890,  /* box_tris */
+            3857,  /* box_tests */
+            29430, /* box_polys */
+            1953,  /* box_tris */
             61,    /* selfq_moves */
-            1603,  /* fan_tests */
+            1593,  /* fan_tests */
             1059,  /* fan_verts */
-            1601,  /* wait_checks */
+            1598,  /* wait_checks */
             0,     /* scanned */
             81,    /* wait_moves */
             179,   /* wait_memo */
-            2657,  /* wait_rescans */
+            2658,  /* wait_rescans */
             174,   /* wait_finds */
-            15609, /* area_points */
-            26069, /* lobe_draws */
+            15654, /* area_points */
+            26407, /* lobe_draws */
+            1916,  /* motion_times */
+            2818,  /* moving_tests */
+            0,     /* moving_verts */
         },
 };
