@@ -17,29 +17,20 @@ set -u
 W=40
 H=32
 
-md5() { md5sum <"$1" | cut -d' ' -f1; }
-
-# one render of scene $1; $2 the output's name, the rest options; "" on failure
-render() {
-  local s=$1 out=$T/$2.png
-  shift 2
-  $GT render "$s" -o "$out" --size ${W}x$H --quiet "$@" 2>"$T/err" && md5 "$out"
-}
-
 shapes_identical() {
   local ref got bad= a s
   for s in scenes/penumbra.nff scenes/gloss.nff; do
-    ref=$(render $s s_1x1 --array 1x1 --samples 4) || ref=failed
+    ref=$(render_md5 $s s_1x1 --array 1x1 --samples 4) || ref=failed
     for a in 3x3 10x10 2x2x2 4x4x4; do
-      got=$(render $s "s_$a" --array $a --samples 4) || got="failed: $(head -c 200 "$T/err")"
+      got=$(render_md5 $s "s_$a" --array $a --samples 4) || got="failed: $(head -c 200 "$T/err")"
       [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad $(basename $s)-$a"
     done
     # one sample a pixel, and through a lens
-    ref=$(render $s s1_1x1 --array 1x1) || ref=failed
-    got=$(render $s s1_10 --array 10x10) || got=failed
+    ref=$(render_md5 $s s1_1x1 --array 1x1) || ref=failed
+    got=$(render_md5 $s s1_10 --array 10x10) || got=failed
     [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad $(basename $s)-unsampled"
-    ref=$(render $s sl_1x1 --array 1x1 --samples 4 --aperture 0.5 --focal-length 200) || ref=failed
-    got=$(render $s sl_10 --array 4x4x4 --samples 4 --aperture 0.5 --focal-length 200) || got=failed
+    ref=$(render_md5 $s sl_1x1 --array 1x1 --samples 4 --aperture 0.5 --focal-length 200) || ref=failed
+    got=$(render_md5 $s sl_10 --array 4x4x4 --samples 4 --aperture 0.5 --focal-length 200) || got=failed
     [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad $(basename $s)-lens"
   done
   [ -z "$bad" ] && pass distributed_shapes_identical || fail distributed_shapes_identical "$bad"
@@ -48,10 +39,10 @@ shapes_identical() {
 schedules_threads_identical() {
   local ref got bad= opts s
   for s in scenes/penumbra.nff scenes/gloss.nff; do
-    ref=$(render $s st_rr --threads 1 --samples 4) || ref=failed
+    ref=$(render_md5 $s st_rr --threads 1 --samples 4) || ref=failed
     for opts in "--threads 2" "--schedule random --seed 3" "--schedule random --seed 8 --threads 2"; do
       # shellcheck disable=SC2086
-      got=$(render $s st_x $opts --samples 4) || got=failed
+      got=$(render_md5 $s st_x $opts --samples 4) || got=failed
       [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad $(basename $s)[$opts]"
     done
   done
@@ -62,15 +53,15 @@ schedules_threads_identical() {
 transports_identical() {
   local ref got bad= s
   for s in scenes/penumbra.nff scenes/gloss.nff; do
-    ref=$(render $s t_sim --array 2x2 --size 24x16 --samples 4) || ref=failed
-    got=$(render $s t_nat --array 2x2 --size 24x16 --samples 4 --transport native) ||
+    ref=$(render_md5 $s t_sim --array 2x2 --size 24x16 --samples 4) || ref=failed
+    got=$(render_md5 $s t_nat --array 2x2 --size 24x16 --samples 4 --transport native) ||
       got="failed: $(head -c 200 "$T/err")"
     [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad native-$(basename $s)($got)"
     if ! command -v qemu-m68k-static >/dev/null || [ ! -f build/m68k/gridtrace-node.elf ]; then
       bad="$bad qemu-m68k-static-or-the-68000-image-missing"
       continue
     fi
-    got=$(render $s t_68k --array 2x2 --size 24x16 --samples 4 --transport qemu) ||
+    got=$(render_md5 $s t_68k --array 2x2 --size 24x16 --samples 4 --transport qemu) ||
       got="failed: $(head -c 200 "$T/err")"
     [ "$got" = "$ref" ] || bad="$bad qemu-$(basename $s)($got)"
   done
@@ -184,11 +175,11 @@ degenerate_cases_are_the_plain_ones() {
   local bad= a b
   sed 's/^l 5 -4 7$/ls 5 -4 7 1e-7/' scenes/demo.nff >"$T/tiny.nff"
   grep -q '^ls 5 -4 7 1e-7' "$T/tiny.nff" || bad="$bad sed-failed"
-  a=$(render scenes/demo.nff plain --samples 4 --stats "$T/plain.json") || a=failed
-  b=$(render "$T/tiny.nff" tiny --samples 4) || b=failed
+  a=$(render_md5 scenes/demo.nff plain --samples 4 --stats "$T/plain.json") || a=failed
+  b=$(render_md5 "$T/tiny.nff" tiny --samples 4) || b=failed
   [ "$a" = "$b" ] && [ "$a" != failed ] || bad="$bad tiny-light($a $b)"
   { echo "gloss 0"; echo "translucency 0"; cat scenes/demo.nff; } >"$T/zero.nff"
-  b=$(render "$T/zero.nff" zero --samples 4 --stats "$T/zero.json") || b=failed
+  b=$(render_md5 "$T/zero.nff" zero --samples 4 --stats "$T/zero.json") || b=failed
   [ "$a" = "$b" ] && [ "$a" != failed ] || bad="$bad gloss0($a $b)"
   # the same records: the bytes handed on, and the host line's set-up time
   a=$(json "$T/plain.json" "(d['setup'], d['timing']['setup_cycles'])" 2>/dev/null)
@@ -227,17 +218,17 @@ every_effect_at_once() {
     bad="$bad scene-not-made"
   local opts="--samples 4 --aperture 0.5 --focal-length 200 --focus 6.2"
   # shellcheck disable=SC2086
-  ref=$(render "$T/all.nff" all_1x1 --array 1x1 $opts) || ref=failed
+  ref=$(render_md5 "$T/all.nff" all_1x1 --array 1x1 $opts) || ref=failed
   for a in 10x10 3x3 4x4x4; do
     # shellcheck disable=SC2086
-    got=$(render "$T/all.nff" "all_$a" --array $a $opts --threads 2) || got=failed
+    got=$(render_md5 "$T/all.nff" "all_$a" --array $a $opts --threads 2) || got=failed
     [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad $a"
   done
   # shellcheck disable=SC2086
-  ref=$(render "$T/all.nff" all_sim --array 2x2 --size 24x16 $opts) || ref=failed
+  ref=$(render_md5 "$T/all.nff" all_sim --array 2x2 --size 24x16 $opts) || ref=failed
   if command -v qemu-m68k-static >/dev/null && [ -f build/m68k/gridtrace-node.elf ]; then
     # shellcheck disable=SC2086
-    got=$(render "$T/all.nff" all_68k --array 2x2 --size 24x16 $opts --transport qemu) ||
+    got=$(render_md5 "$T/all.nff" all_68k --array 2x2 --size 24x16 $opts --transport qemu) ||
       got="failed: $(head -c 200 "$T/err")"
     [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad qemu($got)"
   else

@@ -11,26 +11,17 @@ set -u
 W=40
 H=32
 
-md5() { md5sum <"$1" | cut -d' ' -f1; }
-
-# one render of scene $1; $2 the output's name, the rest options; "" on failure
-render() {
-  local s=$1 out=$T/$2.png
-  shift 2
-  $GT render "$s" -o "$out" --size ${W}x$H --quiet "$@" 2>"$T/err" && md5 "$out"
-}
-
 shapes_identical() {
   local ref got bad= a s
   for s in scenes/fog.nff scenes/mist.nff; do
-    ref=$(render $s f_1x1 --array 1x1) || ref=failed
+    ref=$(render_md5 $s f_1x1 --array 1x1) || ref=failed
     for a in 3x3 10x10 2x2x2 4x4x4; do
-      got=$(render $s "f_$a" --array $a) || got="failed: $(head -c 200 "$T/err")"
+      got=$(render_md5 $s "f_$a" --array $a) || got="failed: $(head -c 200 "$T/err")"
       [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad $(basename $s)-$a"
     done
     # with samples and a lens too: each sample's eye ray through the fog
-    ref=$(render $s fs_1x1 --array 1x1 --samples 4 --aperture 0.5 --focal-length 200) || ref=failed
-    got=$(render $s fs_10 --array 10x10 --samples 4 --aperture 0.5 --focal-length 200) || got=failed
+    ref=$(render_md5 $s fs_1x1 --array 1x1 --samples 4 --aperture 0.5 --focal-length 200) || ref=failed
+    got=$(render_md5 $s fs_10 --array 10x10 --samples 4 --aperture 0.5 --focal-length 200) || got=failed
     [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad $(basename $s)-samples-lens"
   done
   [ -z "$bad" ] && pass fog_shapes_identical || fail fog_shapes_identical "$bad"
@@ -38,10 +29,10 @@ shapes_identical() {
 
 schedules_threads_identical() {
   local ref got bad= opts
-  ref=$(render scenes/mist.nff st_rr --threads 1) || ref=failed
+  ref=$(render_md5 scenes/mist.nff st_rr --threads 1) || ref=failed
   for opts in "--threads 2" "--schedule random --seed 3" "--schedule random --seed 8 --threads 2"; do
     # shellcheck disable=SC2086
-    got=$(render scenes/mist.nff st_x $opts) || got=failed
+    got=$(render_md5 scenes/mist.nff st_x $opts) || got=failed
     [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad [$opts]"
   done
   [ -z "$bad" ] && pass fog_schedules_threads_identical ||
@@ -51,15 +42,15 @@ schedules_threads_identical() {
 transports_identical() {
   local ref got bad= s
   for s in scenes/fog.nff scenes/mist.nff; do
-    ref=$(render $s t_sim --array 2x2 --size 24x16) || ref=failed
-    got=$(render $s t_nat --array 2x2 --size 24x16 --transport native) ||
+    ref=$(render_md5 $s t_sim --array 2x2 --size 24x16) || ref=failed
+    got=$(render_md5 $s t_nat --array 2x2 --size 24x16 --transport native) ||
       got="failed: $(head -c 200 "$T/err")"
     [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad native-$(basename $s)($got)"
     if ! command -v qemu-m68k-static >/dev/null || [ ! -f build/m68k/gridtrace-node.elf ]; then
       bad="$bad qemu-m68k-static-or-the-68000-image-missing"
       continue
     fi
-    got=$(render $s t_68k --array 2x2 --size 24x16 --transport qemu) ||
+    got=$(render_md5 $s t_68k --array 2x2 --size 24x16 --transport qemu) ||
       got="failed: $(head -c 200 "$T/err")"
     [ "$got" = "$ref" ] || bad="$bad qemu-$(basename $s)($got)"
   done
@@ -90,12 +81,12 @@ refused_without_fog() {
 # picture; a fog too thin or too dense for the fixed point is refused
 density_and_picture() {
   local bad= d out
-  render scenes/demo.nff clear >/dev/null || bad="$bad clear-failed"
+  render_md5 scenes/demo.nff clear >/dev/null || bad="$bad clear-failed"
   for d in 0.05 0.2 0.8; do
     sed "s/^fog .*/fog 0.8 0.8 0.85 $d/" scenes/fog.nff >"$T/fog_$d.nff"
-    render "$T/fog_$d.nff" "d_$d" >/dev/null || bad="$bad render-$d"
+    render_md5 "$T/fog_$d.nff" "d_$d" >/dev/null || bad="$bad render-$d"
   done
-  render scenes/mist.nff mist >/dev/null || bad="$bad mist-failed"
+  render_md5 scenes/mist.nff mist >/dev/null || bad="$bad mist-failed"
   out=$("$PY" - "$T" <<'PYEOF'
 import sys
 sys.path.insert(0, 'bench/sampling')

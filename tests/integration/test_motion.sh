@@ -15,15 +15,6 @@ set -u
 W=40
 H=32
 
-md5() { md5sum <"$1" | cut -d' ' -f1; }
-
-# one render of scene $1; $2 the output's name, the rest options; "" on failure
-render() {
-  local s=$1 out=$T/$2.png
-  shift 2
-  $GT render "$s" -o "$out" --size ${W}x$H --quiet "$@" 2>"$T/err" && md5 "$out"
-}
-
 # every kind of surface moving across the nodes' volumes: a box of
 # polygons, a smooth patch, a cone, a sphere; a still floor; a light
 cat >"$T/mixed.nff" <<'EOF'
@@ -80,9 +71,9 @@ shapes_identical() {
   local ref got bad= a s k
   for s in scenes/motion.nff "$T/mixed.nff"; do
     for k in 1 4; do
-      ref=$(render $s "m_1x1_$k" --array 1x1 --samples $k --node-ram 1048576) || ref=failed
+      ref=$(render_md5 $s "m_1x1_$k" --array 1x1 --samples $k --node-ram 1048576) || ref=failed
       for a in 3x3 10x10 2x2x2 4x4x4; do
-        got=$(render $s "m_${a}_$k" --array $a --samples $k) ||
+        got=$(render_md5 $s "m_${a}_$k" --array $a --samples $k) ||
           got="failed: $(head -c 200 "$T/err")"
         [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad $(basename $s)-$a-samples-$k"
       done
@@ -90,17 +81,17 @@ shapes_identical() {
   done
   # the scene does move: its picture is not the still one's
   sed '/^motion/d' scenes/motion.nff >"$T/still.nff"
-  got=$(render "$T/still.nff" still --array 3x3) || got=failed
+  got=$(render_md5 "$T/still.nff" still --array 3x3) || got=failed
   [ "$got" != "$(md5 "$T/m_3x3_1.png")" ] || bad="$bad the-motion-changes-nothing"
   [ -z "$bad" ] && pass motion_shapes_identical || fail motion_shapes_identical "$bad"
 }
 
 schedules_threads_identical() {
   local ref got bad= opts
-  ref=$(render "$T/mixed.nff" st_rr --threads 1 --samples 4) || ref=failed
+  ref=$(render_md5 "$T/mixed.nff" st_rr --threads 1 --samples 4) || ref=failed
   for opts in "--threads 2" "--schedule random --seed 3" "--schedule random --seed 8 --threads 2"; do
     # shellcheck disable=SC2086
-    got=$(render "$T/mixed.nff" st_x --samples 4 $opts) || got=failed
+    got=$(render_md5 "$T/mixed.nff" st_x --samples 4 $opts) || got=failed
     [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad [$opts]"
   done
   [ -z "$bad" ] && pass motion_schedules_threads_identical ||
@@ -110,15 +101,15 @@ schedules_threads_identical() {
 transports_identical() {
   local ref got bad= s
   for s in scenes/motion.nff "$T/mixed.nff"; do
-    ref=$(render $s t_sim --array 2x2 --size 24x16 --samples 4) || ref=failed
-    got=$(render $s t_nat --array 2x2 --size 24x16 --samples 4 --transport native) ||
+    ref=$(render_md5 $s t_sim --array 2x2 --size 24x16 --samples 4) || ref=failed
+    got=$(render_md5 $s t_nat --array 2x2 --size 24x16 --samples 4 --transport native) ||
       got="failed: $(head -c 200 "$T/err")"
     [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad native-$(basename $s)($got)"
     if ! command -v qemu-m68k-static >/dev/null || [ ! -f build/m68k/gridtrace-node.elf ]; then
       bad="$bad qemu-m68k-static-or-the-68000-image-missing"
       continue
     fi
-    got=$(render $s t_68k --array 2x2 --size 24x16 --samples 4 --transport qemu) ||
+    got=$(render_md5 $s t_68k --array 2x2 --size 24x16 --samples 4 --transport qemu) ||
       got="failed: $(head -c 200 "$T/err")"
     [ "$got" = "$ref" ] || bad="$bad qemu-$(basename $s)($got)"
   done
@@ -147,13 +138,13 @@ refused_without_motion() {
 # pixel at an edge flips; printed for docs/sampling.md)
 reference_near_fixed() {
   local bad= a got ref out p
-  ref=$(render scenes/motion.nff r_1x1 --reference --array 1x1 --node-ram 16777216) || ref=failed
+  ref=$(render_md5 scenes/motion.nff r_1x1 --reference --array 1x1 --node-ram 16777216) || ref=failed
   for a in 3x3 10x10; do
-    got=$(render scenes/motion.nff "r_$a" --reference --array $a) ||
+    got=$(render_md5 scenes/motion.nff "r_$a" --reference --array $a) ||
       got="failed: $(head -c 200 "$T/err")"
     [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad reference-$a($got)"
   done
-  render scenes/motion.nff r_fx --array 10x10 >/dev/null || bad="$bad fixed-failed"
+  render_md5 scenes/motion.nff r_fx --array 10x10 >/dev/null || bad="$bad fixed-failed"
   out=$($DIFF "$T/r_fx.png" "$T/r_10x10.png")
   p=$(echo "$out" | sed -n 's/.*psnr=\([0-9.inf]*\).*/\1/p')
   echo "  scenes/motion.nff ${W}x$H, fixed against double: $out"
@@ -232,13 +223,13 @@ still_scene_unchanged() {
   local bad= a b n
   awk 'NR == 13 { print "motion 0 0 0" } { print } /^s / { print "motion 0 0 0" }' \
     scenes/demo.nff >"$T/demo_m0.nff"
-  a=$(render scenes/demo.nff d0 --array 2x2 --trace-host "$T/tr0") || a=failed
-  b=$(render "$T/demo_m0.nff" d1 --array 2x2 --trace-host "$T/tr1") || b=failed
+  a=$(render_md5 scenes/demo.nff d0 --array 2x2 --trace-host "$T/tr0") || a=failed
+  b=$(render_md5 "$T/demo_m0.nff" d1 --array 2x2 --trace-host "$T/tr1") || b=failed
   [ "$a" = "$b" ] && [ "$a" != failed ] || bad="$bad image($a $b)"
   for f in "$T"/tr0/*; do
     cmp -s "$f" "$T/tr1/$(basename "$f")" || bad="$bad trace-$(basename "$f")"
   done
-  render scenes/motion.nff d2 --array 2x2 --trace-host "$T/tr2" >/dev/null || bad="$bad motion-failed"
+  render_md5 scenes/motion.nff d2 --array 2x2 --trace-host "$T/tr2" >/dev/null || bad="$bad motion-failed"
   out=$("$PY" - "$T/tr0" "$T/tr2" <<'PYEOF'
 import glob, sys
 def msgs(path):

@@ -10,14 +10,8 @@ S=scenes/demo.nff
 W=40
 H=32
 
-md5() { md5sum <"$1" | cut -d' ' -f1; }
-
-# one render; $1 the output's name, the rest options; "" on failure
-render() {
-  local out=$T/$1.png
-  shift
-  $GT render $S -o "$out" --size ${W}x$H --quiet "$@" 2>"$T/err" && md5 "$out"
-}
+# one render of $S; $1 the output's name, the rest options; "" on failure
+render() { render_md5 "$S" "$@"; }
 
 shapes_identical() {
   local ref got bad=
