@@ -8,6 +8,7 @@
  */
 #include "gt_render.h"
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -387,38 +388,22 @@ static int node_lacking(link_ctx *c, unsigned flag, char *nm, size_t cap) {
   return -1;
 }
 
-/* --samples: every node must have GT_OPT_SAMPLES (its IDENTIFY says). */
-static int check_sampling(link_ctx *c, const gt_render_opts *o) {
-  char nm[160];
-  if (!o->samples_k || node_lacking(c, GT_IDENTIFY_FLAG_NO_SAMPLES, nm, sizeof nm) < 0)
+/* GT_EINVAL, with "NODE<rest>" in c->err, for the first node whose
+ * IDENTIFY says it lacks a feature (flag); GT_OK if every node has it.
+ * rest is the message after the node's name. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 3, 4)))
+#endif
+static int
+refuse_lacking(link_ctx *c, unsigned flag, const char *rest, ...) {
+  char nm[160], tail[512];
+  if (node_lacking(c, flag, nm, sizeof nm) < 0)
     return GT_OK;
-  snprintf(c->err, c->errcap,
-           "%s was built without sampling (GT_OPT_SAMPLES=0): --samples, --sampler and "
-           "--filter need it on every node",
-           nm);
-  return GT_EINVAL;
-}
-
-/* --aperture: every node must have GT_OPT_DOF (its IDENTIFY says). */
-static int check_lens(link_ctx *c, const gt_mapped_scene *ms) {
-  char nm[160];
-  if (!ms->cam.lens_radius || node_lacking(c, GT_IDENTIFY_FLAG_NO_DOF, nm, sizeof nm) < 0)
-    return GT_OK;
-  snprintf(c->err, c->errcap,
-           "%s was built without depth of field (GT_OPT_DOF=0): --aperture needs it on every node",
-           nm);
-  return GT_EINVAL;
-}
-
-/* A scene with fog: every node must have GT_OPT_FOG (its IDENTIFY says). */
-static int check_fog(link_ctx *c, const gt_mapped_scene *ms, const char *scene_path) {
-  char nm[160];
-  if (!ms->has_fog || node_lacking(c, GT_IDENTIFY_FLAG_NO_FOG, nm, sizeof nm) < 0)
-    return GT_OK;
-  snprintf(c->err, c->errcap,
-           GT_REFERENCE ? "%s: the reference build has no fog (%s has a 'fog' line)"
-                        : "%s was built without fog (GT_OPT_FOG=0); %s has a 'fog' line",
-           nm, scene_path);
+  va_list ap;
+  va_start(ap, rest);
+  vsnprintf(tail, sizeof tail, rest, ap);
+  va_end(ap);
+  snprintf(c->err, c->errcap, "%s%s", nm, tail);
   return GT_EINVAL;
 }
 
@@ -437,31 +422,39 @@ static const char *distributed_use(const gt_mapped_scene *ms) {
   return 0;
 }
 
-/* Area lights, gloss, translucency: every node must have GT_OPT_DISTRIBUTED. */
-static int check_distributed(link_ctx *c, const gt_mapped_scene *ms, const char *scene_path) {
-  char nm[160];
-  const char *what = distributed_use(ms);
-  if (!what || node_lacking(c, GT_IDENTIFY_FLAG_NO_DISTRIBUTED, nm, sizeof nm) < 0)
-    return GT_OK;
-  snprintf(c->err, c->errcap,
-           GT_REFERENCE ? "%s: the reference build has no distributed shading (%s has %s)"
-                        : "%s was built without distributed shading (GT_OPT_DISTRIBUTED=0); %s "
-                          "has %s",
-           nm, scene_path, what);
-  return GT_EINVAL;
-}
-
-/* A scene with motion: every node must have GT_OPT_MOTION (its IDENTIFY
- * says; any node may store a moving surface's record). */
-static int check_motion(link_ctx *c, const gt_mapped_scene *ms, const char *scene_path) {
-  char nm[160];
-  if (!ms->nmoving || node_lacking(c, GT_IDENTIFY_FLAG_NO_MOTION, nm, sizeof nm) < 0)
-    return GT_OK;
-  snprintf(c->err, c->errcap,
-           "%s was built without motion blur (GT_OPT_MOTION=0); %s has surfaces that move (NFF "
-           "'motion')",
-           nm, scene_path);
-  return GT_EINVAL;
+/* The optional features the render uses (--samples, --aperture, fog, area
+ * lights and lobes, motion): every node must have each (its IDENTIFY
+ * says; any node may trace a sample or store a moving surface's record). */
+static int check_options_used(link_ctx *c, const gt_mapped_scene *ms, const gt_render_opts *o,
+                              const char *scene_path) {
+  const char *dist = distributed_use(ms);
+  int rc = GT_OK;
+  if (o->samples_k)
+    rc = refuse_lacking(c, GT_IDENTIFY_FLAG_NO_SAMPLES,
+                        " was built without sampling (GT_OPT_SAMPLES=0): --samples, --sampler "
+                        "and --filter need it on every node");
+  if (!rc && ms->cam.lens_radius)
+    rc = refuse_lacking(c, GT_IDENTIFY_FLAG_NO_DOF,
+                        " was built without depth of field (GT_OPT_DOF=0): --aperture needs it "
+                        "on every node");
+  if (!rc && ms->has_fog)
+    rc = refuse_lacking(c, GT_IDENTIFY_FLAG_NO_FOG,
+                        GT_REFERENCE ? ": the reference build has no fog (%s has a 'fog' line)"
+                                     : " was built without fog (GT_OPT_FOG=0); %s has a 'fog' line",
+                        scene_path);
+  if (!rc && dist)
+    rc =
+        refuse_lacking(c, GT_IDENTIFY_FLAG_NO_DISTRIBUTED,
+                       GT_REFERENCE ? ": the reference build has no distributed shading (%s has %s)"
+                                    : " was built without distributed shading "
+                                      "(GT_OPT_DISTRIBUTED=0); %s has %s",
+                       scene_path, dist);
+  if (!rc && ms->nmoving)
+    rc = refuse_lacking(c, GT_IDENTIFY_FLAG_NO_MOTION,
+                        " was built without motion blur (GT_OPT_MOTION=0); %s has surfaces that "
+                        "move (NFF 'motion')",
+                        scene_path);
+  return rc;
 }
 
 /* Start of a session: RESET every node and check what answers. */
@@ -982,9 +975,7 @@ int gt_render_mapped(const gt_mapped_scene *ms, const char *scene_path, const gt
     goto out;
   }
   if ((rc = identify_wave(&c, o)) || (rc = check_features(&c, ms, o->dims, scene_path)) ||
-      (rc = check_sampling(&c, o)) || (rc = check_lens(&c, ms)) ||
-      (rc = check_fog(&c, ms, scene_path)) || (rc = check_distributed(&c, ms, scene_path)) ||
-      (rc = check_motion(&c, ms, scene_path)) ||
+      (rc = check_options_used(&c, ms, o, scene_path)) ||
       (rc = set_up(&c, ms, scene_path, o, res, &host_emitted)))
     goto out;
   res->seconds_setup = now_seconds() - t0;
