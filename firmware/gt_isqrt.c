@@ -12,7 +12,12 @@
  */
 #include "gt_isqrt.h"
 
+#if GT_HOST_FAST || GT_M68K_KERNELS
+/* the reference for the host's and the 68000's own forms */
+uint16_t gt_isqrt32_bitwise(uint32_t x) {
+#else
 uint16_t gt_isqrt32(uint32_t x) {
+#endif
   uint32_t rem = x, root = 0, bit = (uint32_t)1 << 30;
 
   while (bit > rem) /* skip the leading zero bit pairs of x */
@@ -61,6 +66,10 @@ uint32_t gt_isqrt64(uint64_t x) {
   while ((unsigned __int128)r * r > x)
     r--;
   return (uint32_t)r;
+}
+
+uint16_t gt_isqrt32(uint32_t x) {
+  return (uint16_t)gt_isqrt64(x);
 }
 
 #endif

@@ -1,7 +1,8 @@
 /*
- * gt_isqrt.h - exact integer square roots by the bit-by-bit (digit-by-digit,
- * base 4) method: shifts, adds, subtracts and compares only, no multiply or
- * divide. docs/fixed-point.md.
+ * gt_isqrt.h - exact integer square roots. The portable form is the
+ * bit-by-bit (digit-by-digit, base 4) method: shifts, adds, subtracts and
+ * compares only, no multiply or divide; the host has Newton's method, the
+ * 68000 Zimmermann's on divu.w. docs/fixed-point.md.
  */
 #ifndef GT_ISQRT_H
 #define GT_ISQRT_H
@@ -20,6 +21,7 @@ uint32_t gt_isqrt64(uint64_t x);
  * 68000's Zimmermann's on divu.w (firmware/port/m68k/gt_fx68k.S); this
  * is the portable bit-by-bit one, kept so the tests can compare them. */
 uint32_t gt_isqrt64_bitwise(uint64_t x);
+uint16_t gt_isqrt32_bitwise(uint32_t x);
 #endif
 
 #endif

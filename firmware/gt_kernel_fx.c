@@ -75,13 +75,7 @@ int gt_fx_normalize(int64_t v[3], int64_t one, int32_t out[3]) {
   int64_t len = (int64_t)gt_isqrt64((uint64_t)gt_fx_dot3(w, w));
   for (int a = 0; a < 3; a++) {
     int32_t aw = w[a] < 0 ? -w[a] : w[a];
-    int64_t q;
-#if GT_M68K_KERNELS /* len is in [2^29, sqrt(3) 2^30), aw <= len */
-    if (one == GT_DIR_ONE)
-      q = gt_fx_divlen14((uint32_t)aw, (uint32_t)len);
-    else
-#endif
-      q = (gt_fx_mul(aw, (int32_t)one) + len / 2) / len;
+    int64_t q = (gt_fx_mul(aw, (int32_t)one) + len / 2) / len;
     if (q > one)
       q = one;
     out[a] = (int32_t)(w[a] < 0 ? -q : q);
@@ -89,12 +83,62 @@ int gt_fx_normalize(int64_t v[3], int64_t one, int32_t out[3]) {
   return 1;
 }
 
+/* Berlin's 16 bits: v rounded to 16-bit magnitudes, its length by a
+ * 32-bit root, each component by one 32 / 16-bit division (on the 68000
+ * three mulu.w, a gt_isqrt32 and three divu.w, where gt_fx_normalize's
+ * 30 bits take 32 x 32 products, a 64-bit root and long divisions).
+ * Each component comes out within 1.44 LSB of the exact unit vector's
+ * (docs/fixed-point.md, 6.1). */
 int gt_fx_unit(int64_t v[3], gt_dirc out[3]) {
-  int32_t q[3];
-  if (!gt_fx_normalize(v, GT_DIR_ONE, q))
+  uint64_t mag[3], m = 0;
+  for (int a = 0; a < 3; a++) {
+    mag[a] = (uint64_t)(v[a] < 0 ? -v[a] : v[a]);
+    m |= mag[a];
+  }
+  if (m == 0)
     return 0;
-  for (int a = 0; a < 3; a++)
-    out[a] = (gt_dirc)q[a];
+  /* the top bit of the largest magnitude, a byte and then a bit at a time
+   * on 32-bit halves (the 68000 has no bit-scan) */
+  uint32_t mh = (uint32_t)(m >> 32), x = mh ? mh : (uint32_t)m;
+  int top = mh ? 32 : 0;
+  while (x >= 0x100u) {
+    x >>= 8;
+    top += 8;
+  }
+  while (x > 1u) {
+    x >>= 1;
+    top++;
+  }
+  /* w: the largest magnitude in [2^15, 2^16) (rounded to nearest, 2^16
+   * taken as 2^16 - 1); S = floor-summed |w|^2 / 4 < 3 2^30 */
+  uint16_t w[3];
+  uint32_t S = 0;
+  for (int a = 0; a < 3; a++) {
+    uint32_t u;
+    if (top > 15) {
+      unsigned sh = (unsigned)top - 15u;
+      /* floor((mag + 2^(sh-1)) / 2^sh), as floor(mag / 2^(sh-1)) + 1 halved */
+      u = ((mh ? (uint32_t)(mag[a] >> (sh - 1)) : (uint32_t)mag[a] >> (sh - 1)) + 1u) >> 1;
+      if (u > 0xFFFFu)
+        u = 0xFFFFu;
+    } else {
+      u = (uint32_t)mag[a] << (15 - top);
+    }
+    w[a] = (uint16_t)u;
+    S += k_mulu16(w[a], w[a]) >> 2;
+  }
+  /* L = sqrt(S) rounded to nearest (|w| / 2), in [2^14, 56756]: S > r^2
+   * + r means S >= (r + 1/2)^2 for integers */
+  uint16_t L = gt_isqrt32(S);
+  if (k_mulu16(L, L) + L < S)
+    L++;
+  for (int a = 0; a < 3; a++) {
+    /* (w 2^13 + L/2) / L <= 2^14 + 2: one divu.w */
+    uint16_t q = k_divu16(((uint32_t)w[a] << 13) + (L >> 1), L);
+    if (q > GT_DIR_ONE)
+      q = GT_DIR_ONE;
+    out[a] = (gt_dirc)(v[a] < 0 ? -(int32_t)q : (int32_t)q);
+  }
   return 1;
 }
 

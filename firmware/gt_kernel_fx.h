@@ -42,13 +42,8 @@ int64_t gt_fx_dot3(const int32_t a[3], const int32_t b[3]);
  * divide by its length: a unit vector in units of 1/one (2^14: Q1.14
  * directions; 2^30: the cone kernel's axes). 0 if v is 0. */
 int gt_fx_normalize(int64_t v[3], int64_t one, int32_t out[3]);
-#if GT_M68K_KERNELS
-/* floor((aw 2^14 + floor(len / 2)) / len) for len in [2^29, 2^31 - 2^15) and
- * aw <= len: gt_fx_normalize's unit components without a 64-bit division
- * (firmware/port/m68k/gt_fx68k.S). */
-uint32_t gt_fx_divlen14(uint32_t aw, uint32_t len);
-#endif
-/* The same as a Q1.14 direction. */
+/* A Q1.14 unit direction of v by 16-bit arithmetic (within 1.44 LSB, not
+ * gt_fx_normalize's 0.5); 0 if v is 0. */
 int gt_fx_unit(int64_t v[3], gt_dirc out[3]);
 /* tmin < t <= GT_T_MAX (tmin < GT_T_MAX): a hit the kernels report */
 #if GT_HOST_FAST
@@ -69,6 +64,13 @@ static inline uint32_t k_mulu16(uint16_t a, uint16_t b) {
 }
 static inline int32_t k_muls16(int16_t a, int16_t b) {
   return (int32_t)a * b;
+}
+#endif
+/* floor(n / d) where the caller bounds the quotient below 2^16: the
+ * 68000's divu.w (GT_PORT_DIV16) */
+#ifndef GT_PORT_DIV16
+static inline uint16_t k_divu16(uint32_t n, uint16_t d) {
+  return (uint16_t)(n / d);
 }
 #endif
 

@@ -158,6 +158,8 @@ print('ok' if got == sys.argv[2] else 'rows %s, expected %s' % (got, sys.argv[2]
 # outside the volume. The counter that tested every surface of the scene
 # on every pass took 1.0 s (balls-3) and 2.6 s (gears-1) of CPU for these
 # counts and 11.7 s for balls-3 at 128x128; now 0.07, 0.2 and 0.6 s.
+# (Pinned again when the unit vectors went to 16 bits, issue 14: each
+# count moved by at most 0.45% from the 30-bit normalisation's.)
 lean_octree_counts() {
   local bad="" r
   while IFS='|' read -r args want; do
@@ -171,13 +173,13 @@ lean_octree_counts() {
     r=$(check_rows "$T/oct.csv" "$want")
     [ "$r" = ok ] || bad="$bad [$args: $r]"
   done <<'EOF'
---topology square --scene tests/scenes/spd/balls-3.nff --n 1,2,4 --rays 40x40|1:14595:7:14595:0 2:6608:15:22155:1 4:5775:17:27977:6
---topology square --scene tests/scenes/spd/gears-1.nff --n 1,4,10 --rays 32x32|1:30930:7:30930:0 4:11928:14:53378:6 10:4390:36:115336:45
+--topology square --scene tests/scenes/spd/balls-3.nff --n 1,2,4 --rays 40x40|1:14559:7:14559:0 2:6580:15:22104:1 4:5749:17:27923:6
+--topology square --scene tests/scenes/spd/gears-1.nff --n 1,4,10 --rays 32x32|1:30928:7:30928:0 4:11931:14:53368:6 10:4390:36:115305:45
 EOF
   # larger, without the array (its counts are the verified counter's)
   if $GT analyze --topology square --scene tests/scenes/spd/balls-3.nff --n 1,4,10 --rays 128x128 \
     --csv "$T/oct.csv" >"$T/log" 2>&1; then
-    r=$(check_rows "$T/oct.csv" "1:150077:7:150077:0 4:59882:18:287125:6 10:49228:31:566629:45")
+    r=$(check_rows "$T/oct.csv" "1:150024:7:150024:0 4:59845:18:287055:6 10:49182:31:566404:45")
     [ "$r" = ok ] || bad="$bad [balls-3 128x128: $r]"
   else
     bad="$bad [balls-3 128x128: $(head -3 "$T/log" | tr '\n' ' ')]"

@@ -46,7 +46,7 @@ enum {
   GT_OP_FXDOT3,  /* gt_fx_dot3: a = a0:a1, b = b0:b1, c = a2:b2, sum mod 2^64 */
   GT_OP_ISQRT64, /* gt_isqrt64: a = x, b = 0, floor(sqrt(x)) */
   GT_OP_POINTAT, /* gt_point_at: a = t:o0:o1, b = o2:d0:d1:d2 (16 bits each), p0:p1, then p2:0 */
-  GT_OP_DIVLEN,  /* gt_fx_divlen14: a = aw, b = len, (aw 2^14 + len / 2) / len */
+  GT_OP_ISQRT32, /* gt_isqrt32: a = x < 2^32, b = 0, floor(sqrt(x)) */
   GT_OP_SPHERE,  /* gt_sphere_disc: a = o0:o1:o2:d0, b = d1:d2:c0:c1, c = c2:r:0, bd:a, disc or 2^63
                   */
   GT_OP_COUNT,   /* one past the last arithmetic op */
@@ -265,10 +265,10 @@ static int emit(int op, uint64_t a, uint64_t b) {
     r2 = (cc > 0 && bd > 0) || disc < 0 ? GT_SPHERE_MISS : (uint64_t)disc;
     break;
   }
-  case GT_OP_DIVLEN: /* only its domain */
-    if (b < (1u << 29) || b >= 0x80000000u - 0x8000u || a > b)
-      return 0;
-    r = ((a << 14) + (b >> 1)) / b;
+  case GT_OP_ISQRT32:
+    a &= 0xffffffffu;
+    b = 0;
+    r = host_isqrt(a);
     break;
   default: /* GT_OP_ISQRT64 */
     b = 0;
@@ -319,12 +319,15 @@ static void rnd_kernel_case(int op, uint64_t *a, uint64_t *b) {
     *a = (o[0] << 48) | (o[1] << 32) | (o[2] << 16) | d[0];
     *b = (d[1] << 48) | (d[2] << 32) | (c3[0] << 16) | c3[1];
     gt_next_c = (c3[2] << 48) | (rad << 32);
-  } else if (op == GT_OP_DIVLEN) {
-    /* its domain: len in [2^29, 2^31 - 2^15) (gt_fx_normalize's are below
-     * sqrt(3) 2^30), aw in [0, len], with the ends */
-    uint64_t len = (1u << 29) + rnd() % (0x80000000u - 0x8000u - (1u << 29)), k = rnd() % 8;
-    *b = k == 0 ? (1u << 29) : k == 1 ? 0x80000000u - 0x8001u : len;
-    *a = k == 2 ? 0 : k == 3 ? *b : k == 4 ? *b - 1 : rnd() % (*b + 1);
+  } else if (op == GT_OP_ISQRT32) {
+    /* any 32-bit value, or a square r^2, r^2 - 1, r^2 + 2r of a root below
+     * 2^16 (the largest value with root r) */
+    uint64_t r = rnd() & 0xffff, k = rnd() % 4;
+    *a = k == 0   ? rnd() & 0xffffffffu
+         : k == 1 ? r * r
+         : k == 2 ? (r ? r * r - 1 : 0)
+                  : r * r + 2 * r;
+    *b = 0;
   } else if (op == GT_OP_POINTAT) {
     /* distances of the kernels (0..2^20) mostly, any 32-bit value
      * sometimes; coordinates; Q1.14 directions (and the int16 extremes) */
@@ -411,7 +414,7 @@ struct gt_test_ray {
   uint8_t weight[3];
 };
 void gt_point_at(const struct gt_test_ray *r, int32_t t, int32_t p[3]);
-uint32_t gt_fx_divlen14(uint32_t aw, uint32_t len);
+uint16_t gt_isqrt32(uint32_t x);
 /* gt_sphere_disc's surface: only center (at 10) and radius (at 16) are read */
 struct gt_test_surface {
   uint8_t kind, material, nverts, axis_u, axis_v, flags;
@@ -436,10 +439,10 @@ int memcmp(const void *a, const void *b, size_t n);
 
 /* Indexed by op: the helper each op exercises. */
 static const char *const gt_op_name[GT_OP_COUNT] = {
-    "",           "__mulsi3",   "__divsi3",    "__udivsi3",      "__modsi3",
-    "__umodsi3",  "__muldi3",   "__divdi3",    "__udivdi3",      "__moddi3",
-    "__umoddi3",  "__ashldi3",  "__lshrdi3",   "__ashrdi3",      "gt_fx_mul",
-    "gt_fx_dot3", "gt_isqrt64", "gt_point_at", "gt_fx_divlen14", "gt_sphere_disc"};
+    "",           "__mulsi3",   "__divsi3",    "__udivsi3",  "__modsi3",
+    "__umodsi3",  "__muldi3",   "__divdi3",    "__udivdi3",  "__moddi3",
+    "__umoddi3",  "__ashldi3",  "__lshrdi3",   "__ashrdi3",  "gt_fx_mul",
+    "gt_fx_dot3", "gt_isqrt64", "gt_point_at", "gt_isqrt32", "gt_sphere_disc"};
 
 /* ---- output: a line buffer and hex numbers, no libc ---- */
 static char gt_out[256];
@@ -599,9 +602,8 @@ static void run_case(int op, uint64_t a, uint64_t b, uint64_t c, uint64_t want, 
     call_r = op_r;
     break;
   }
-  case GT_OP_DIVLEN: /* the operator: the C form it replaces */
-    op_r = ((a << 14) + (b >> 1)) / b;
-    call_r = gt_fx_divlen14(a32, b32);
+  case GT_OP_ISQRT32: /* no operator: the call alone */
+    op_r = call_r = gt_isqrt32(a32);
     break;
   case GT_OP_ISQRT64: /* no operator: the call alone */
     op_r = call_r = gt_isqrt64(a);

@@ -32,9 +32,9 @@
  *    other-nappe and tmin bands; every hit point lies within 3 + 2^-8
  *    units of the frustum;
  *  - normalisation (gt_direction_to, gt_eye_ray): every component within
- *    0.5 + 1e-4 LSB of 16384 * the exact unit vector;
+ *    1.4333 LSB of 16384 * the exact unit vector;
  *  - gt_eye_ray: entry point within 2 units per axis of the real entry of
- *    the stored direction, within 2 + 1.05 t 5.29e-5 (1 + 1/cos) of the
+ *    the stored direction, within 2 + 1.05 t 7.93e-5 (1 + 1/cos) of the
  *    exact direction's; hit/miss agree outside a band of that size;
  *  - gt_shade_hit: weights and directions within the per-case bounds below.
  *
@@ -1646,7 +1646,13 @@ static double dir_err_lsb(const gt_dirc d[3], const double v[3]) {
   return e;
 }
 
-#define NORM_BOUND 0.5001 /* LSB: 0.5 rounding + 3e-5 (floor of the length) + 5e-5 (halving) */
+/* gt_fx_unit (docs/fixed-point.md 6.1), per component in LSB: 0.4331 from
+ * rounding v to 16-bit magnitudes (an angle of at most (sqrt(3)/2) /
+ * 2^15), 0.50004 from the rounded length, 0.50004 from the division's
+ * rounding; as a vector, |d - 2^14 D| <= 0.4331 + 0.50004 + sqrt(3)
+ * 0.50004 */
+#define NORM_BOUND 1.4333
+#define NORM_VEC 1.7994
 
 static void test_distance_direction(void) {
   const long N = 300000;
@@ -1801,7 +1807,9 @@ static void rand_camera(gt_camera *c, int inside, int edge) {
   }
 }
 
-#define EYE_ANGLE (0.8661 / 16383.0) /* rad: |d - 2^14 D| <= 0.866 LSB */
+#define EYE_ANGLE                                                                                  \
+  (1.2993 /                                                                                        \
+   16382.0) /* rad: the length's error is radial, so 0.4331 + sqrt(3) 0.50004 LSB over |d| */
 
 static int64_t ceil_div(int64_t a, int64_t b) {
   return -floor_div(-a, b);
@@ -1973,11 +1981,12 @@ static void test_eye_ray(void) {
 /* -------------------------------------------------------------- shading */
 
 /* Per-case error model (docs/fixed-point.md, gt_shade_hit):
- *  N.L, N.V, L.V each carry two rounded unit vectors (0.87 LSB each) and a
- *  >> 14 truncation (1 LSB): 2.8 LSB = 1.7e-4;
- *  R.V = 2 (N.L)(N.V) - L.V: 2 (1.7e-4 + 1.7e-4) + 1 LSB + 1.7e-4 = 9.1e-4. */
-#define D_DOT 1.7e-4
-#define D_RV 9.1e-4
+ *  N.L, N.V, L.V each carry two unit vectors (NORM_VEC, 1.80 LSB each) and
+ *  a >> 14 truncation (1 LSB): 4.6 LSB = 2.81e-4;
+ *  R.V = 2 (N.L)(N.V) - L.V: 2 (2.81e-4 + 2.81e-4) + 1 LSB + 2.81e-4 =
+ *  1.466e-3. */
+#define D_DOT 2.81e-4
+#define D_RV 1.466e-3
 
 static long sh_bad;
 static char sh_why[400];
@@ -2153,7 +2162,7 @@ static void test_shade(void) {
     double Rf[3];
     for (int a = 0; a < 3; a++)
       Rf[a] = D[a] - 2 * dn * n[a];
-    double rbound = 0.5 + 2 * 0.8661 * (1 + fabs(dn)) + 0.01;
+    double rbound = NORM_BOUND + 2 * NORM_VEC * (1 + fabs(dn)) + 0.01;
     /* SPD conventions: a reflecting or transmitting surface always spawns
      * one reflected ray (weight w*Ks, plus w*T under total internal
      * reflection), a transmitter also a refracted ray unless TIR, however
@@ -2220,11 +2229,11 @@ static void test_shade(void) {
         T[a] = eta * D[a] + coef * n[a];
       double e = dir_err_lsb(tr->dir, T);
       double sn = sqrt(sin2);
-      double bound =
-          0.5 + 16384.0 *
-                    ((sn + eta * sin2 / skd) * deta + (eta + eta * eta * cosi / skd) * 1.67e-4 +
-                     1.23e-4 + (fabs(coef) + eta) * 5.3e-5) /
-                    len3d(T);
+      double bound = NORM_BOUND + 16384.0 *
+                                      ((sn + eta * sin2 / skd) * deta +
+                                       (eta + eta * eta * cosi / skd) * 1.67e-4 + 1.23e-4 +
+                                       (fabs(coef) + eta) * (NORM_VEC / 16384.0)) /
+                                      len3d(T);
       if (e > max_refr)
         max_refr = e;
       if (k2 >= 0.1 && e > max_refr_far)
@@ -2242,7 +2251,7 @@ static void test_shade(void) {
           "%.2f; max ratio to the per-case bound %.3f); child weights exact round(w*k), max "
           "%.3f LSB from w*k; reflected (TIR merged into it): %ld+%ld, max direction error %.3f "
           "LSB (bound "
-          "0.5 + 1.73(1+|d.N|) <= 3.97); refracted: %ld (%ld within 3e-3 of the critical "
+          "1.43 + 3.60(1+|d.N|) <= 8.64); refracted: %ld (%ld within 3e-3 of the critical "
           "angle skipped), max direction error %.2f LSB (%.2f where k >= 0.1; max ratio to "
           "the per-case bound %.3f)\n",
           cases, skip_grazing, max_amb, lights_cmp, lights_skip, max_w, max_w_diffuse, max_w_low,

@@ -151,6 +151,28 @@ static void test_isqrt64_host_matches_bitwise(void) {
     GT_CHECK(sq64(s + 1) == gt_isqrt64_bitwise(s + 1), "%lu^2 + 1", (unsigned long)r);
   }
 }
+
+/* The host's gt_isqrt32 (through its Newton gt_isqrt64) returns what the
+ * portable bit-by-bit one does: every x < 2^22, every square r^2 and its
+ * neighbours r^2 - 1 and r^2 + 2r (the largest value with root r), and
+ * 10^6 random inputs. */
+static void test_isqrt32_host_matches_bitwise(void) {
+  uint32_t x;
+  int i;
+  for (x = 0; x < (1u << 22); x++)
+    GT_CHECK(gt_isqrt32(x) == gt_isqrt32_bitwise(x), "x=%lu", (unsigned long)x);
+  for (x = 1; x < 65536u; x++) {
+    uint32_t s = x * x;
+    GT_CHECK(gt_isqrt32(s) == gt_isqrt32_bitwise(s), "%lu^2", (unsigned long)x);
+    GT_CHECK(gt_isqrt32(s - 1) == gt_isqrt32_bitwise(s - 1), "%lu^2 - 1", (unsigned long)x);
+    GT_CHECK(gt_isqrt32(s + 2 * x) == gt_isqrt32_bitwise(s + 2 * x), "%lu^2 + 2r",
+             (unsigned long)x);
+  }
+  for (i = 0; i < 1000000; i++) {
+    x = (uint32_t)rand_bits(32);
+    GT_CHECK(gt_isqrt32(x) == gt_isqrt32_bitwise(x), "x=%lu", (unsigned long)x);
+  }
+}
 #endif
 
 int main(void) {
@@ -163,6 +185,7 @@ int main(void) {
   GT_RUN(test_isqrt64_random);
 #if GT_HOST_FAST
   GT_RUN(test_isqrt64_host_matches_bitwise);
+  GT_RUN(test_isqrt32_host_matches_bitwise);
 #endif
   fprintf(stderr, "test_isqrt: %ld checked roots, %.2f s\n", checks,
           (double)(clock() - t0) / CLOCKS_PER_SEC);

@@ -323,14 +323,29 @@ gt_sphere_disc:
  * by s' (the same quotient); that quotient is at most 2^16, which
  * divu.w cannot give and is taken apart, and only the sign of r is
  * needed. tests/integration/test_m68k_helpers.sh checks it on 10^6
- * random values, squares and their neighbours. */
+ * random values, squares and their neighbours.
+ *
+ * uint16_t gt_isqrt32(uint32_t x) is the same routine on x as the high
+ * long, stopped after the second step (its root is then that long's):
+ * one divu.w fewer and no 64-bit normalisation. */
 	.weak	gt_isqrt64
 	.type	gt_isqrt64,@function
+	.weak	gt_isqrt32
+	.type	gt_isqrt32,@function
 	.even
+gt_isqrt32:
+	movem.l	%d2-%d7,-(%sp)
+	move.l	28(%sp),%d0	| x as the high long of a 64-bit value
+	beq	9f
+	moveq	#0,%d1
+	moveq	#0,%d2
+	movea.w	#1,%a1		| stop after the second step
+	bra.s	1f
 gt_isqrt64:
 	movem.l	%d2-%d7,-(%sp)
 	movem.l	28(%sp),%d0-%d1	| x: high long, low long
 	moveq	#0,%d2		| the root's shift right at the end
+	suba.l	%a1,%a1
 	tst.l	%d0
 	bne.s	1f
 	tst.l	%d1
@@ -430,6 +445,8 @@ gt_isqrt64:
 	subq.l	#1,%d4
 	subq.l	#1,%d3
 7:	sub.l	%d5,%d4		| r <= 2 s < 2^17, s in [2^15, 2^16)
+	move.l	%a1,%d6
+	bne.s	14f		| gt_isqrt32: s is the high long's root
 	| beta = 2^16: a1 = lo >> 16, a0 = lo & 0xffff
 	move.l	%d1,%d5
 	swap	%d5		| a1 in the low word, a0 in the high
@@ -471,10 +488,13 @@ gt_isqrt64:
 	move.l	%d7,%d0
 	movem.l	(%sp)+,%d2-%d7
 	rts
+14:	move.l	%d3,%d7
+	bra.s	13b
 9:	moveq	#0,%d0
 	movem.l	(%sp)+,%d2-%d7
 	rts
 	.size	gt_isqrt64,.-gt_isqrt64
+	.size	gt_isqrt32,.-gt_isqrt32
 
 /* void gt_point_at(const gt_ray *r, gt_tval t, gt_pos p[3]):
  * p[a] = origin[a] + floor(t dir[a] / 2^14) (firmware/gt_geom.c's C
@@ -523,79 +543,6 @@ gt_point_at:
 	movem.l	(%sp)+,%d2-%d4
 	rts
 	.size	gt_point_at,.-gt_point_at
-
-/* uint32_t gt_fx_divlen14(uint32_t aw, uint32_t len):
- * floor((aw 2^14 + floor(len / 2)) / len), a unit vector's component
- * (gt_fx_normalize with one = 2^14), for len in [2^29, 2^31 - 2^15) and aw <= len
- * (what gt_fx_normalize's scaling guarantees), without a 64-bit
- * division. With n = aw 2^14 + len / 2 < 2^45, N = n >> 15 and
- * D = (len >> 15) + 1 < 2^16, q0 = N / D is one divu.w (below 2^16); it is
- * never above n / len and at most 2 below (the error is about
- * 2^15 (n / len + 1) / len <= 1.0001, plus the floor), so the remainder
- * n - q0 len (two mulu.w; 64 bits, below 3 len) brings q0 up to the exact
- * quotient in at most two steps. tests/integration/test_m68k_helpers.sh
- * compares it with the C on 10^6 random cases and the edges. */
-	.section .text.gt_fx_divlen14,"ax",@progbits
-	.globl	gt_fx_divlen14
-	.type	gt_fx_divlen14,@function
-	.even
-gt_fx_divlen14:
-	movem.l	%d2-%d6,-(%sp)	| aw at 24(%sp), len at 28
-	move.l	24(%sp),%d0
-	move.l	28(%sp),%d1
-	move.l	%d0,%d3
-	moveq	#14,%d4
-	lsl.l	%d4,%d3		| n's low long: aw << 14
-	move.l	%d0,%d2
-	moveq	#18,%d4
-	lsr.l	%d4,%d2		| n's high long: aw >> 18
-	move.l	%d1,%d4
-	lsr.l	#1,%d4
-	add.l	%d4,%d3
-	moveq	#0,%d4
-	addx.l	%d4,%d2		| n = %d2:%d3
-	move.l	%d3,%d0
-	moveq	#15,%d4
-	lsr.l	%d4,%d0
-	move.l	%d2,%d5
-	moveq	#17,%d4
-	lsl.l	%d4,%d5
-	or.l	%d5,%d0		| N = n >> 15
-	move.l	%d1,%d5
-	moveq	#15,%d4
-	lsr.l	%d4,%d5
-	addq.l	#1,%d5		| D
-	divu.w	%d5,%d0
-	moveq	#0,%d4
-	move.w	%d0,%d4		| q0
-	move.l	%d1,%d5
-	swap	%d5
-	mulu.w	%d4,%d5		| q0 (len >> 16)
-	move.l	%d5,%d0
-	clr.w	%d0
-	swap	%d0
-	swap	%d5
-	clr.w	%d5		| q0 (len >> 16) 2^16 = %d0:%d5
-	move.w	%d1,%d6
-	mulu.w	%d4,%d6		| q0 (len & 0xffff)
-	add.l	%d6,%d5
-	moveq	#0,%d6
-	addx.l	%d6,%d0		| q0 len = %d0:%d5
-	sub.l	%d5,%d3
-	subx.l	%d0,%d2		| r = n - q0 len = %d2:%d3, in [0, 3 len)
-1:	tst.l	%d2
-	bne.s	2f
-	cmp.l	%d1,%d3
-	bcs.s	3f		| r < len
-2:	sub.l	%d1,%d3
-	moveq	#0,%d6
-	subx.l	%d6,%d2
-	addq.l	#1,%d4
-	bra.s	1b
-3:	move.l	%d4,%d0
-	movem.l	(%sp)+,%d2-%d6
-	rts
-	.size	gt_fx_divlen14,.-gt_fx_divlen14
 
 /* floor(sqrt(t)) for the normalised top byte t = 64..255 */
 	.section .rodata.gt_fx68k,"a",@progbits
