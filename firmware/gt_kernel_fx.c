@@ -24,6 +24,26 @@ GT_NOINLINE int64_t gt_fx_dot3(const int32_t a[3], const int32_t b[3]) {
 }
 #endif
 
+/* The top bit of m != 0: on the 68000, which has no bit-scan, a byte and
+ * then a bit at a time on 32-bit halves. */
+static int top_bit64(uint64_t m) {
+#if GT_HOST_FAST
+  return 63 - __builtin_clzll(m);
+#else
+  uint32_t mh = (uint32_t)(m >> 32), x = mh ? mh : (uint32_t)m;
+  int top = mh ? 32 : 0;
+  while (x >= 0x100u) {
+    x >>= 8;
+    top += 8;
+  }
+  while (x > 1u) {
+    x >>= 1;
+    top++;
+  }
+  return top;
+#endif
+}
+
 /* Each component comes out within 0.5 LSB plus the length's floor error
  * (docs/fixed-point.md). */
 int gt_fx_normalize(int64_t v[3], int64_t one, int32_t out[3]) {
@@ -35,7 +55,7 @@ int gt_fx_normalize(int64_t v[3], int64_t one, int32_t out[3]) {
 #if GT_HOST_FAST
   /* the two loops below, each in one step: halving n times rounds toward
    * 0 as one division by 2^n does */
-  int top = 63 - __builtin_clzll((uint64_t)m);
+  int top = top_bit64((uint64_t)m);
   if (top > 29) {
     int n = top - 29;
     for (int a = 0; a < 3; a++)
@@ -46,20 +66,9 @@ int gt_fx_normalize(int64_t v[3], int64_t one, int32_t out[3]) {
       v[a] *= scale;
   }
 #else
-  /* The same with the 68000's tools: the top bit found a byte, then a bit,
-   * at a time on 32-bit halves, then one shift of each component (a loop
+  /* The same with the 68000's tools: one shift of each component (a loop
    * of one-bit 64-bit shifts cost up to 30 rounds of three) */
-  uint32_t mh = (uint32_t)((uint64_t)m >> 32), ml = (uint32_t)m;
-  int top = mh ? 32 : 0;
-  uint32_t x = mh ? mh : ml;
-  while (x >= 0x100u) {
-    x >>= 8;
-    top += 8;
-  }
-  while (x > 1u) {
-    x >>= 1;
-    top++;
-  }
+  int top = top_bit64((uint64_t)m);
   if (top > 29) {
     unsigned sh = (unsigned)(top - 29);
     for (int a = 0; a < 3; a++)
@@ -97,18 +106,8 @@ int gt_fx_unit(int64_t v[3], gt_dirc out[3]) {
   }
   if (m == 0)
     return 0;
-  /* the top bit of the largest magnitude, a byte and then a bit at a time
-   * on 32-bit halves (the 68000 has no bit-scan) */
-  uint32_t mh = (uint32_t)(m >> 32), x = mh ? mh : (uint32_t)m;
-  int top = mh ? 32 : 0;
-  while (x >= 0x100u) {
-    x >>= 8;
-    top += 8;
-  }
-  while (x > 1u) {
-    x >>= 1;
-    top++;
-  }
+  uint32_t mh = (uint32_t)(m >> 32);
+  int top = top_bit64(m);
   /* w: the largest magnitude in [2^15, 2^16) (rounded to nearest, 2^16
    * taken as 2^16 - 1); S = floor-summed |w|^2 / 4 < 3 2^30 */
   uint16_t w[3];
