@@ -92,6 +92,7 @@ int gt_fx_normalize(int64_t v[3], int64_t one, int32_t out[3]) {
   return 1;
 }
 
+#if !GT_M68K_KERNELS /* in assembly on the 68000 (firmware/port/m68k/gt_fx68k.S) */
 /* Berlin's 16 bits: v rounded to 16-bit magnitudes, its length by a
  * 32-bit root, each component by one 32 / 16-bit division (on the 68000
  * three mulu.w, a gt_isqrt32 and three divu.w, where gt_fx_normalize's
@@ -140,6 +141,7 @@ int gt_fx_unit(int64_t v[3], gt_dirc out[3]) {
   }
   return 1;
 }
+#endif
 
 #if !GT_HOST_FAST /* inline on the host (gt_kernel_fx.h) */
 GT_NOINLINE int gt_fx_t_in_range(int64_t t, gt_tval tmin) {

@@ -193,9 +193,19 @@ static inline gt_wide k_sphere_cc(const gt_kint oc[3], gt_coord radius) {
   }
   return (int64_t)s - (int64_t)k_mulu16(radius, radius);
 }
+#if GT_M68K_KERNELS
+/* trunc(x 2^14 / a) in assembly (firmware/port/m68k/gt_fx68k.S): for a
+ * unit direction's a, 2^28 + e with |e| < 2^16, by multiplies and one
+ * remainder, no 64-bit division */
+int64_t gt_sphere_root(int64_t x, uint32_t a);
+static inline gt_wide k_root(gt_wide x, gt_wide a) { /* a = |d|^2 < 3 2^30 */
+  return gt_sphere_root(x, (uint32_t)a);
+}
+#else
 static inline gt_wide k_root(gt_wide x, gt_wide a) {
   return (x * GT_DIR_ONE) / a;
 }
+#endif
 
 /* Polygon: N.d (Q28, |N.d| <= 2^28 + rounding: 32 bits), N.o (array
  * units * 2^14) and the plane's t = num / den in array units. */

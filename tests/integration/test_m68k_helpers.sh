@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The 68000 arithmetic helpers (firmware/port/m68k/libgcc68k.c, mulsi3.S)
 # and the port's hand-written kernels (gt_fx68k.S: gt_fx_mul, gt_fx_dot3,
-# __muldi3, gt_isqrt64, gt_isqrt32, gt_point_at, gt_sphere_disc) against
-# the host's C: a host
+# __muldi3, gt_isqrt64, gt_isqrt32, gt_point_at, gt_sphere_disc,
+# gt_fx_unit, gt_sphere_root) against the host's C (for gt_fx_unit the firmware's own C
+# form, compiled into the generator): a host
 # program generates >= 10^5 cases per helper and >= 10^6 per kernel (edge
 # values, then random operands of random magnitude) with the host's
 # results; the 68000 program (tests/m68k/test_helpers.c) runs
@@ -23,8 +24,8 @@ KERNEL_CASES=${GT_M68K_KERNEL_CASES:-1000000}
 
 HELPERS="__mulsi3 __divsi3 __udivsi3 __modsi3 __umodsi3 __muldi3 __divdi3 __udivdi3 __moddi3
   __umoddi3 __ashldi3 __lshrdi3 __ashrdi3 gt_fx_mul gt_fx_dot3 gt_isqrt64 gt_point_at
-  gt_isqrt32 gt_sphere_disc memcpy memmove memset memcmp"
-KERNELS=" __muldi3 gt_fx_mul gt_fx_dot3 gt_isqrt64 gt_point_at gt_isqrt32 gt_sphere_disc "
+  gt_isqrt32 gt_sphere_disc gt_fx_unit gt_sphere_root memcpy memmove memset memcmp"
+KERNELS=" __muldi3 gt_fx_mul gt_fx_dot3 gt_isqrt64 gt_point_at gt_isqrt32 gt_sphere_disc gt_fx_unit gt_sphere_root "
 
 missing=""
 for t in m68k-linux-gnu-gcc "$QEMU" "$HOSTCC"; do
@@ -46,7 +47,9 @@ if ! build "$ELF" >"$T/build" 2>&1; then
   fail m68k_helpers "68000 build failed: $(tail -5 "$T/build")"
   exit 1
 fi
-if ! "$HOSTCC" -O2 -std=c99 -Wall -Wextra -Werror -DGT_HELPERS_GEN -o "$T/gen" "$SRC" -lm 2>"$T/err"; then
+# the generator's results for gt_fx_unit are the firmware's own C form
+if ! "$HOSTCC" -O2 -std=c99 -Wall -Wextra -Werror -DGT_HELPERS_GEN -Ifirmware -Iprotocol -o "$T/gen" \
+  "$SRC" firmware/gt_kernel_fx.c firmware/gt_isqrt.c -lm 2>"$T/err"; then
   fail m68k_helpers "host generator: $(head -5 "$T/err")"
   exit 1
 fi

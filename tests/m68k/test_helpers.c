@@ -49,6 +49,8 @@ enum {
   GT_OP_ISQRT32, /* gt_isqrt32: a = x < 2^32, b = 0, floor(sqrt(x)) */
   GT_OP_SPHERE,  /* gt_sphere_disc: a = o0:o1:o2:d0, b = d1:d2:c0:c1, c = c2:r:0, bd:a, disc or 2^63
                   */
+  GT_OP_UNIT,    /* gt_fx_unit: a, b, c = v0, v1, v2 (int64), ret:out0:out1:out2 (16 bits each) */
+  GT_OP_ROOT,    /* gt_sphere_root: a = x (int64), b = a (uint32), (x 2^14) / a */
   GT_OP_COUNT,   /* one past the last arithmetic op */
   GT_OP_END = 0xff
 };
@@ -65,7 +67,7 @@ static int gt_op_is_kernel(int op) {
 }
 /* bytes of a third operand in the record (dot3's last components) */
 static int gt_op_extra(int op) {
-  return op == GT_OP_FXDOT3 || op == GT_OP_SPHERE ? 8 : 0;
+  return op == GT_OP_FXDOT3 || op == GT_OP_SPHERE || op == GT_OP_UNIT ? 8 : 0;
 }
 /* bytes of a second result (gt_point_at's third coordinate) */
 static int gt_op_extra_out(int op) {
@@ -81,6 +83,9 @@ static int gt_op_extra_out(int op) {
 #include <stdlib.h>
 
 static uint64_t gt_rng;
+/* the firmware's C form (firmware/gt_kernel_fx.c, linked into this
+ * generator), the reference for the 68000's assembly */
+int gt_fx_unit(int64_t v[3], int16_t out[3]);
 
 /* splitmix64: fast, every seed gives a full-quality stream */
 static uint64_t rnd(void) {
@@ -265,6 +270,17 @@ static int emit(int op, uint64_t a, uint64_t b) {
     r2 = (cc > 0 && bd > 0) || disc < 0 ? GT_SPHERE_MISS : (uint64_t)disc;
     break;
   }
+  case GT_OP_UNIT: { /* the firmware's C (firmware/gt_kernel_fx.c), linked in */
+    int64_t v[3] = {(int64_t)a, (int64_t)b, (int64_t)c};
+    int16_t o[3] = {0x5a5a, 0x5a5a, 0x5a5a}; /* what a zero vector leaves */
+    int ok = gt_fx_unit(v, o);
+    r = ((uint64_t)(uint16_t)ok << 48) | ((uint64_t)(uint16_t)o[0] << 32) |
+        ((uint64_t)(uint16_t)o[1] << 16) | (uint16_t)o[2];
+    break;
+  }
+  case GT_OP_ROOT:
+    r = (uint64_t)(((int64_t)a * 16384) / (int64_t)b);
+    break;
   case GT_OP_ISQRT32:
     a &= 0xffffffffu;
     b = 0;
@@ -319,6 +335,41 @@ static void rnd_kernel_case(int op, uint64_t *a, uint64_t *b) {
     *a = (o[0] << 48) | (o[1] << 32) | (o[2] << 16) | d[0];
     *b = (d[1] << 48) | (d[2] << 32) | (c3[0] << 16) | c3[1];
     gt_next_c = (c3[2] << 48) | (rad << 32);
+  } else if (op == GT_OP_UNIT) {
+    /* three components around one magnitude 2^T (T = 0..61), each
+     * smaller by a random number of bits or zero, random signs; one case
+     * in 16 rounds to 2^16 at the scale (2^17 - 1) 2^j */
+    int64_t v[3];
+    unsigned T = (unsigned)(rnd() % 62);
+    for (int k = 0; k < 3; k++) {
+      unsigned bits = (unsigned)(rnd() % 5 == 0 ? 0 : T + 1 - rnd() % (T + 1));
+      uint64_t m = bits ? (rnd() & (((uint64_t)1 << bits) - 1)) | ((uint64_t)1 << (bits - 1)) : 0;
+      v[k] = rnd() & 1 ? -(int64_t)m : (int64_t)m;
+    }
+    if (rnd() % 16 == 0) {
+      unsigned j = (unsigned)(rnd() % 40);
+      v[0] = (int64_t)(((uint64_t)1 << 17) - 1) << j;
+      v[1] = (int64_t)(rnd() % 3) << j;
+      v[2] = rnd() % 2 ? 0 : -((int64_t)1 << j);
+    }
+    *a = (uint64_t)v[0];
+    *b = (uint64_t)v[1];
+    gt_next_c = (uint64_t)v[2];
+  } else if (op == GT_OP_ROOT) {
+    /* x below 2^32 in magnitude mostly (a root's), up to 2^48 sometimes;
+     * a = 2^28 + e: |e| < 2^16 mostly (a unit direction's), the window's
+     * edges, and any a from 1 to 2^32 - 1 */
+    uint64_t m = rnd() % 8 ? rnd() >> (32 + rnd() % 32) : rnd() >> (16 + rnd() % 48);
+    int64_t e = (int64_t)(rnd() % 131071) - 65535, k = (int64_t)(rnd() % 16);
+    uint64_t av = k == 0 ? 1 + rnd() % 0xffffffffu : (uint64_t)((1 << 28) + e);
+    if (k == 1)
+      av = (uint64_t)((1 << 28) + (rnd() & 1 ? 65535 : -65535) + (int64_t)(rnd() % 3) - 1);
+    if (k == 2 || k == 3) { /* x 2^14 a multiple of a (e a multiple of 2^14), or next to one */
+      av = (uint64_t)((1 << 28) + 16384 * ((int64_t)(rnd() % 7) - 3));
+      m = (rnd() % (1u << 18)) * (av >> 14) + rnd() % 3 - 1;
+    }
+    *a = rnd() & 1 ? (uint64_t) - (int64_t)m : m;
+    *b = av;
   } else if (op == GT_OP_ISQRT32) {
     /* any 32-bit value, or a square r^2, r^2 - 1, r^2 + 2r of a root below
      * 2^16 (the largest value with root r) */
@@ -365,7 +416,8 @@ int main(int argc, char **argv) {
     uint64_t mask = w == 4 ? 0xffffffffu : ~(uint64_t)0;
     /* every pair of special values (every count for the shifts), then
      * random cases up to per_op */
-    for (size_t i = 0; i < (op == GT_OP_SPHERE ? 0 : GT_NSPECIAL); i++)
+    for (size_t i = 0;
+         i < (op == GT_OP_SPHERE || op == GT_OP_UNIT || op == GT_OP_ROOT ? 0 : GT_NSPECIAL); i++)
       for (size_t j = 0; j < (gt_op_is_shift(op) ? 64 : GT_NSPECIAL); j++)
         n += (unsigned long)emit(op, gt_special[i] & mask,
                                  gt_op_is_shift(op) ? j : gt_special[j] & mask);
@@ -415,6 +467,8 @@ struct gt_test_ray {
 };
 void gt_point_at(const struct gt_test_ray *r, int32_t t, int32_t p[3]);
 uint16_t gt_isqrt32(uint32_t x);
+int gt_fx_unit(int64_t v[3], int16_t out[3]);
+int64_t gt_sphere_root(int64_t x, uint32_t a);
 /* gt_sphere_disc's surface: only center (at 10) and radius (at 16) are read */
 struct gt_test_surface {
   uint8_t kind, material, nverts, axis_u, axis_v, flags;
@@ -439,10 +493,10 @@ int memcmp(const void *a, const void *b, size_t n);
 
 /* Indexed by op: the helper each op exercises. */
 static const char *const gt_op_name[GT_OP_COUNT] = {
-    "",           "__mulsi3",   "__divsi3",    "__udivsi3",  "__modsi3",
-    "__umodsi3",  "__muldi3",   "__divdi3",    "__udivdi3",  "__moddi3",
-    "__umoddi3",  "__ashldi3",  "__lshrdi3",   "__ashrdi3",  "gt_fx_mul",
-    "gt_fx_dot3", "gt_isqrt64", "gt_point_at", "gt_isqrt32", "gt_sphere_disc"};
+    "",           "__mulsi3",       "__divsi3",   "__udivsi3",     "__modsi3",   "__umodsi3",
+    "__muldi3",   "__divdi3",       "__udivdi3",  "__moddi3",      "__umoddi3",  "__ashldi3",
+    "__lshrdi3",  "__ashrdi3",      "gt_fx_mul",  "gt_fx_dot3",    "gt_isqrt64", "gt_point_at",
+    "gt_isqrt32", "gt_sphere_disc", "gt_fx_unit", "gt_sphere_root"};
 
 /* ---- output: a line buffer and hex numbers, no libc ---- */
 static char gt_out[256];
@@ -605,6 +659,18 @@ static void run_case(int op, uint64_t a, uint64_t b, uint64_t c, uint64_t want, 
   case GT_OP_ISQRT32: /* no operator: the call alone */
     op_r = call_r = gt_isqrt32(a32);
     break;
+  case GT_OP_ROOT: /* the operator: the C form it replaces */
+    op_r = (uint64_t)(((int64_t)a * 16384) / (int64_t)b);
+    call_r = (uint64_t)gt_sphere_root((int64_t)a, b32);
+    break;
+  case GT_OP_UNIT: { /* no operator: the call alone */
+    int64_t v[3] = {(int64_t)a, (int64_t)b, (int64_t)c};
+    int16_t o[3] = {0x5a5a, 0x5a5a, 0x5a5a};
+    int ok = gt_fx_unit(v, o);
+    op_r = call_r = ((uint64_t)(uint16_t)ok << 48) | ((uint64_t)(uint16_t)o[0] << 32) |
+                    ((uint64_t)(uint16_t)o[1] << 16) | (uint16_t)o[2];
+    break;
+  }
   case GT_OP_ISQRT64: /* no operator: the call alone */
     op_r = call_r = gt_isqrt64(a);
     break;

@@ -544,6 +544,224 @@ gt_point_at:
 	rts
 	.size	gt_point_at,.-gt_point_at
 
+/* int gt_fx_unit(int64_t v[3], gt_dirc out[3]): a Q1.14 unit direction
+ * of v, firmware/gt_kernel_fx.c's C form bit for bit (its comments and
+ * docs/fixed-point.md 6.1 give the arithmetic): the magnitudes' top bit
+ * t; each magnitude rounded to w in 16 bits (floor(m / 2^(t-16)) + 1,
+ * halved, at most 2^16 - 1; shifted up when t < 15); S = sum of floor(w^2
+ * / 4); L = gt_isqrt32(S) rounded to nearest; each component (w 2^13 +
+ * L/2) / L by one divu.w. The C spends half its time on the 64-bit
+ * magnitudes; here each is a neg/negx and a shift pair. w waits in out[]
+ * until the divisions overwrite it. tests/integration/test_m68k_helpers.sh
+ * compares it with the C on 10^6 random vectors. */
+	.section .text.gt_fx_unit,"ax",@progbits
+	.globl	gt_fx_unit
+	.type	gt_fx_unit,@function
+	.even
+gt_fx_unit:
+	movem.l	%d2-%d7/%a2,-(%sp)
+	move.l	32(%sp),%a0	| v
+	moveq	#0,%d0		| the magnitudes ORed: high long
+	moveq	#0,%d1		| and low long
+	moveq	#2,%d4
+1:	move.l	(%a0)+,%d2
+	move.l	(%a0)+,%d3
+	tst.l	%d2
+	bpl.s	2f
+	neg.l	%d3
+	negx.l	%d2
+2:	or.l	%d2,%d0
+	or.l	%d3,%d1
+	dbra	%d4,1b
+	moveq	#63,%d5		| t: the top bit's place
+	tst.l	%d0
+	bne.s	3f
+	moveq	#31,%d5
+	move.l	%d1,%d0
+	beq	9f		| v is 0
+3:	cmp.l	#0x10000,%d0	| find it: 16, 8, then one bit at a time
+	bcc.s	4f
+	swap	%d0
+	sub.w	#16,%d5
+4:	cmp.l	#0x1000000,%d0
+	bcc.s	5f
+	lsl.l	#8,%d0
+	subq.w	#8,%d5
+5:	tst.l	%d0
+	bmi.s	6f
+	subq.w	#1,%d5
+	add.l	%d0,%d0
+	bra.s	5b
+6:	sub.w	#15,%d5		| sh = t - 15
+	move.l	32(%sp),%a0
+	move.l	36(%sp),%a1	| out, holding w for now
+	suba.l	%a2,%a2		| S
+	moveq	#2,%d4
+7:	move.l	(%a0)+,%d2
+	move.l	(%a0)+,%d3
+	tst.l	%d2
+	bpl.s	8f
+	neg.l	%d3
+	negx.l	%d2
+8:	move.w	%d5,%d0
+	bgt.s	10f
+	neg.w	%d0		| sh <= 0: w = m << -sh (m < 2^16)
+	lsl.l	%d0,%d3
+	bra.s	12f
+10:	subq.w	#1,%d0		| k = sh - 1 in 0..47: the low long of m >> k
+	cmp.w	#32,%d0
+	bcs.s	11f
+	sub.w	#32,%d0
+	lsr.l	%d0,%d2
+	move.l	%d2,%d3
+	bra.s	13f
+11:	lsr.l	%d0,%d3
+	moveq	#32,%d1
+	sub.w	%d0,%d1		| 32 - k: a shift by 32 clears the long
+	lsl.l	%d1,%d2
+	or.l	%d2,%d3
+13:	addq.l	#1,%d3
+	lsr.l	#1,%d3		| rounded, at most 2^16
+	btst	#16,%d3
+	beq.s	12f
+	moveq	#-1,%d3		| 2^16 - 1 (the low word is what counts)
+12:	move.w	%d3,(%a1)+
+	mulu.w	%d3,%d3
+	lsr.l	#2,%d3
+	adda.l	%d3,%a2		| S += floor(w^2 / 4)
+	dbra	%d4,7b
+	move.l	%a2,-(%sp)
+	jsr	gt_isqrt32	| keeps %d2-%d7 and %a2
+	addq.l	#4,%sp
+	move.l	%d0,%d5		| L (below 2^16)
+	move.w	%d5,%d1
+	mulu.w	%d1,%d1
+	add.l	%d5,%d1
+	cmp.l	%a2,%d1
+	bcc.s	14f
+	addq.w	#1,%d5		| L^2 + L < S: round up
+14:	moveq	#0,%d6
+	move.w	%d5,%d6
+	lsr.w	#1,%d6		| L / 2
+	move.l	32(%sp),%a0
+	move.l	36(%sp),%a1
+	moveq	#2,%d4
+15:	moveq	#0,%d3
+	move.w	(%a1),%d3
+	moveq	#13,%d1
+	lsl.l	%d1,%d3
+	add.l	%d6,%d3
+	divu.w	%d5,%d3		| (w 2^13 + L/2) / L < 2^16
+	cmp.w	#16384,%d3
+	bls.s	16f
+	move.w	#16384,%d3
+16:	tst.l	(%a0)
+	bpl.s	17f
+	neg.w	%d3
+17:	move.w	%d3,(%a1)+
+	addq.l	#8,%a0
+	dbra	%d4,15b
+	moveq	#1,%d0
+	movem.l	(%sp)+,%d2-%d7/%a2
+	rts
+9:	moveq	#0,%d0
+	movem.l	(%sp)+,%d2-%d7/%a2
+	rts
+	.size	gt_fx_unit,.-gt_fx_unit
+
+/* int64_t gt_sphere_root(int64_t x, uint32_t a): trunc(x 2^14 / a), the
+ * sphere's root in array units (firmware/gt_kernel_fx.h's k_root; the C
+ * form is that expression). a = |d|^2 is 2^28 + e with |e| < 2^16 for
+ * every direction gt_fx_unit makes (|d|/2^14 = 1 +- 8.34e-5), and then
+ * |x| < 2^32 (docs/fixed-point.md 6.3). Then q = |x| / 2^14 less q e / 2^28 (one mulu.w) is within 3 of
+ * floor(|x| 2^14 / a), and the remainder |x| 2^14 - q a, within 4a of 0,
+ * is exact in 32 bits taken modulo 2^32 (three mulu.w): it brings q to
+ * the quotient. Any other a (a packet's direction is not trusted to be
+ * a unit one) goes to __udivdi3, as about 2,000 cycles of __divdi3 did for
+ * every root. tests/integration/test_m68k_helpers.sh compares it with the
+ * C on 10^6 random cases. */
+	.section .text.gt_sphere_root,"ax",@progbits
+	.globl	gt_sphere_root
+	.type	gt_sphere_root,@function
+	.even
+gt_sphere_root:
+	movem.l	%d2-%d6,-(%sp)
+	movem.l	24(%sp),%d0-%d1	| x
+	tst.l	%d0
+	bpl.s	1f
+	neg.l	%d1
+	negx.l	%d0		| |x|
+1:	move.l	32(%sp),%d3	| a
+	move.l	%d3,%d4
+	sub.l	#0x10000000,%d4	| e
+	move.l	%d4,%d6
+	bpl.s	2f
+	neg.l	%d6
+2:	swap	%d6
+	move.l	%d0,%d2
+	or.w	%d6,%d2
+	bne.s	8f		| |e| >= 2^16 or |x| >= 2^32 (never for such an e)
+	swap	%d6		| |e|
+	moveq	#14,%d2
+	move.l	%d1,%d5
+	lsr.l	%d2,%d5		| q = |x| >> 14
+	lsl.l	%d2,%d1		| the low long of |x| 2^14
+	move.l	%d5,%d0
+	lsr.l	#4,%d0
+	mulu.w	%d6,%d0
+	moveq	#24,%d2
+	lsr.l	%d2,%d0		| q |e| / 2^28, to within 1
+	tst.l	%d4
+	bmi.s	3f
+	neg.l	%d0
+3:	add.l	%d0,%d5		| q within 3 of the quotient
+	move.w	%d5,%d0
+	mulu.w	%d3,%d0		| ql al
+	move.l	%d5,%d2
+	swap	%d2
+	mulu.w	%d3,%d2		| qh al
+	move.l	%d3,%d4
+	swap	%d4
+	mulu.w	%d5,%d4		| ah ql
+	add.l	%d4,%d2
+	swap	%d2
+	clr.w	%d2
+	add.l	%d2,%d0		| q a mod 2^32
+	sub.l	%d0,%d1		| the remainder
+4:	tst.l	%d1
+	bpl.s	5f
+	subq.l	#1,%d5
+	add.l	%d3,%d1
+	bra.s	4b
+5:	cmp.l	%d3,%d1
+	blt.s	6f
+	addq.l	#1,%d5
+	sub.l	%d3,%d1
+	bra.s	5b
+6:	moveq	#0,%d0
+	move.l	%d5,%d1
+7:	tst.l	24(%sp)		| x's sign on the quotient of |x|
+	bpl.s	9f
+	neg.l	%d1
+	negx.l	%d0
+9:	movem.l	(%sp)+,%d2-%d6
+	rts
+8:	move.l	%d1,%d2		| |x| 2^14 / a by __udivdi3
+	moveq	#18,%d4
+	lsr.l	%d4,%d2
+	moveq	#14,%d4
+	lsl.l	%d4,%d0
+	or.l	%d2,%d0
+	lsl.l	%d4,%d1
+	move.l	%d3,-(%sp)	| a as a 64-bit value
+	clr.l	-(%sp)
+	move.l	%d1,-(%sp)
+	move.l	%d0,-(%sp)
+	jsr	__udivdi3
+	lea	16(%sp),%sp
+	bra.s	7b
+	.size	gt_sphere_root,.-gt_sphere_root
+
 /* floor(sqrt(t)) for the normalised top byte t = 64..255 */
 	.section .rodata.gt_fx68k,"a",@progbits
 root_of_top_byte:
