@@ -77,12 +77,21 @@ GT_NOINLINE static uint32_t face_time(uint32_t o, int32_t d, uint32_t b) {
 
 gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3],
                      int8_t step[3]) {
+  gt_pos box[6];
+  for (int a = 0; a < 3; a++) {
+    box[a] = gt_cell_lo(cell[a], dims[a]);
+    box[3 + a] = gt_cell_lo(cell[a] + 1u, dims[a]);
+  }
+  return gt_cell_exit_box(r, box, step);
+}
+
+gt_tval gt_cell_exit_box(const gt_ray *r, const gt_pos box[6], int8_t step[3]) {
   uint32_t ta[3], best = (uint32_t)GT_K_NEVER;
   for (int a = 0; a < 3; a++) {
     int32_t d = r->dir[a];
     uint32_t t = (uint32_t)GT_K_NEVER;
     if (d)
-      t = face_time(r->origin[a], d, (uint32_t)gt_cell_lo(cell[a] + (d > 0), dims[a]));
+      t = face_time(r->origin[a], d, (uint32_t)box[d > 0 ? 3 + a : a]);
     ta[a] = t;
     if (t < best)
       best = t;

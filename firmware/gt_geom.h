@@ -27,6 +27,13 @@ gt_pos gt_cell_lo(unsigned k, unsigned n);
  * step[a] is +1/-1 on the axes through which it leaves at that t, 0
  * elsewhere. */
 gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3], int8_t step[3]);
+#if !GT_REFERENCE
+/* The same for the cell with faces box[0..2] (its lower faces,
+ * gt_cell_lo(cell[a], dims[a])) and box[3..5] (gt_cell_lo(cell[a] + 1,
+ * dims[a])): a node keeps its own from CONFIG, three divisions fewer per
+ * ray than gt_cell_exit. */
+gt_tval gt_cell_exit_box(const gt_ray *r, const gt_pos box[6], int8_t step[3]);
+#endif
 
 /* Smallest t >= 0 at which ray r's point is past the box [lo, hi) on
  * some axis (coordinate >= hi moving up, < lo moving down), exactly, by

@@ -171,6 +171,7 @@ struct gt_node {
 
   uint16_t id;
   uint8_t cell[3], dims[3];
+  gt_pos own_box[6]; /* the volume's faces, lower then upper (gt_cell_exit_box) */
   uint16_t img_w, img_h; /* the bound of a packet's pixel fields: subpixels when sampled */
   uint16_t pic_w, pic_h; /* the picture (CONFIG's width and height) */
   uint16_t tile_x0, tile_x1, tile_y0, tile_y1;
@@ -779,6 +780,7 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
 
   hit_search h;
   gt_volmap_grid(&h.vol, n->dims);
+  gt_volmap_own(&h.vol, n->own_box);
   int hop = gt_route_ray_arrive(&h.vol, n->cell, &r);
   if (hop != SELF) { /* on its way to its origin, or passing an edge */
     n->work.forwards++;
@@ -1445,6 +1447,8 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
   for (int a = 0; a < 3; a++) {
     n->cell[a] = cfg.cell[a];
     n->dims[a] = cfg.dims[a];
+    n->own_box[a] = gt_cell_lo(cfg.cell[a], cfg.dims[a]);
+    n->own_box[3 + a] = gt_cell_lo(cfg.cell[a] + 1u, cfg.dims[a]);
   }
   n->img_w = n->pic_w = cfg.width;
   n->img_h = n->pic_h = cfg.height;

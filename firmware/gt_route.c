@@ -146,7 +146,17 @@ void gt_route_ray_exit(const gt_volmap *m, const uint8_t cell[3], const gt_ray *
                        gt_ray_exit *x) {
   int8_t step[3];
   int axes = 0, leaves = 0;
+#if !GT_REFERENCE
+  gt_pos box[6];
+  const gt_pos *faces = m->own;
+  if (!faces) {
+    gt_volmap_box(m, cell, box, box + 3);
+    faces = box;
+  }
+  x->t = gt_cell_exit_box(r, faces, step);
+#else
   x->t = gt_cell_exit(r, m->dims, cell, step);
+#endif
   x->route = GT_ROUTE_TRACE;
   if (r->kind == GT_RAY_SHADOW && tlight < x->t) {
     x->hop = GT_ROUTE_LIGHT;

@@ -92,10 +92,17 @@ int gt_route_return(const uint8_t dims[3], unsigned w, unsigned h, const uint8_t
  * their corners in the same way. dims is also the mesh of the topology. */
 typedef struct {
   const uint8_t *dims; /* cells per axis */
+  const gt_pos *own;   /* the faces of the caller's own cell (gt_cell_exit_box), or NULL */
 } gt_volmap;
 
 static inline void gt_volmap_grid(gt_volmap *m, const uint8_t dims[3]) {
   m->dims = dims;
+  m->own = 0;
+}
+/* ... whose caller passes its own cell to gt_route_ray_exit, with that
+ * cell's faces (lower, then upper) kept */
+static inline void gt_volmap_own(gt_volmap *m, const gt_pos box[6]) {
+  m->own = box;
 }
 
 /* The cell whose volume holds point p (points outside the cube: the

@@ -4,101 +4,101 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 250681 node steps of 19 cycle-exact runs of the real 68000
+ * cycles) to the 250622 node steps of 19 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware b5cb922-dirty:
+ * firmware 0eab928-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20; penumbra 2x2 24x24;
  *   gloss 2x2 24x24; motion 2x2 24x24;
- * How well this table (integers) predicts the measured cycles: R^2 = 0.9020
- * over the steps, all steps together -2.30%; a node's busy cycles, largest
+ * How well this table (integers) predicts the measured cycles: R^2 = 0.9019
+ * over the steps, all steps together -2.28%; a node's busy cycles, largest
  * and mean |error| over the 116 nodes of the runs:
- *   frame (START to the end)     7.0%    1.9%
+ *   frame (START to the end)     7.2%    1.8%
  *   set-up                      88.8%   23.2%
  *   read-back                   10.2%    2.7%
- *   whole render                43.9%    3.5%
+ *   whole render                44.0%    3.5%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             55827     114194    +0.1%    25.0%
- *   ray, hit               18866     191120    -1.1%    33.2%
+ *   shadow ray             55825     114084    +0.1%    24.0%
+ *   ray, hit               18889     186094    -1.0%    32.9%
  *   host SETUP_END           116   25872235    -9.6%    95.6%
- *   ray, miss              25874      77023    -0.5%    27.7%
- *   eye ray                14140      34376    +0.1%    12.6%
- *   return absorbed        46687       7392    -0.6%    41.7%
- *   forward                 9742      18436    -0.2%    25.1%
- *   return passed on       11327      15084    -0.1%    25.6%
- *   step idle              55263       2629    +1.0%    47.6%
- *   host SURFACE             832     103145   -13.4%   221.1%
+ *   ray, miss              25858      76688    -0.4%    27.7%
+ *   eye ray                14140      33757    +0.1%    12.9%
+ *   return absorbed        46685       7389    -0.6%    41.9%
+ *   forward                 9746      18427    -0.2%    25.0%
+ *   return passed on       11329      15092    -0.1%    26.2%
+ *   step idle              55171       2628    +1.0%    47.6%
+ *   host SURFACE             832     103145   -13.4%   221.2%
  *   set-up record            524     103393   -13.2%   190.2%
- *   step blocked            8115       6112   -42.4%    66.3%
+ *   step blocked            8157       6115   -42.3%    66.3%
  *   read-back answer        1236      20212    +0.5%    10.0%
- *   wait records checked     920      18926    -8.6%    54.6%
- *   host CONFIG              116      72582   -90.4%    90.8%
- *   host START               116      52228   -33.2%    46.0%
- *   host COUNTERS_REQ        116      22708    -4.4%     4.6%
- *   host PIXELS_REQ          116      21259    -2.0%    12.4%
- *   host LIGHT               310       6437    -5.5%    14.2%
- *   host MATERIAL            322       4047   +41.7%    51.5%
- *   host CAMERA              116       6664   +61.2%    61.4%
+ *   wait records checked     902      18857    -9.0%    54.5%
+ *   host CONFIG              116      72582   -90.3%    90.8%
+ *   host START               116      51612   -33.6%    46.5%
+ *   host COUNTERS_REQ        116      22708    -4.4%     4.5%
+ *   host PIXELS_REQ          116      21259    -2.0%    12.3%
+ *   host LIGHT               310       6437    -5.3%    14.3%
+ *   host MATERIAL            322       4047   +41.9%    51.7%
+ *   host CAMERA              116       6664   +61.4%    61.6%
  * Never moved in these runs (cost 0): moving_verts.
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, b5cb922-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 0eab928-dirty)",
     .hz = 10000000u,
     .per =
         {
             2655,  /* steps */
-            314,   /* host_msgs */
+            324,   /* host_msgs */
             144,   /* host_bytes */
             431,   /* answers */
             178,   /* answer_bytes */
             12380, /* records */
-            196,   /* record_bytes */
+            197,   /* record_bytes */
             1970,  /* records_on */
-            23997, /* stored */
-            4853,  /* indexed */
-            1313,  /* rx_packets */
-            5973,  /* tx_packets */
-            3063,  /* self_packets */
-            12230, /* ray_plans */
-            14938, /* shadow_plans */
-            4730,  /* forwards */
-            3907,  /* tests_sphere */
-            2537,  /* tests_polygon */
+            23996, /* stored */
+            4850,  /* indexed */
+            1354,  /* rx_packets */
+            6561,  /* tx_packets */
+            3429,  /* self_packets */
+            12067, /* ray_plans */
+            14861, /* shadow_plans */
+            4649,  /* forwards */
+            3752,  /* tests_sphere */
+            2522,  /* tests_polygon */
             13,    /* poly_verts */
-            88130, /* tests_cone */
-            6453,  /* oct_cells */
-            16721, /* hits */
-            8580,  /* children */
-            159,   /* return_plans */
-            3523,  /* absorbed */
-            24967, /* eye_rays */
-            3733,  /* plan_checks */
-            3653,  /* plans_blocked */
+            88237, /* tests_cone */
+            6500,  /* oct_cells */
+            15212, /* hits */
+            7815,  /* children */
+            53,    /* return_plans */
+            3608,  /* absorbed */
+            24505, /* eye_rays */
+            3208,  /* plan_checks */
+            4393,  /* plans_blocked */
             1245,  /* pixels_sent */
             0,     /* escapes */
             3860,  /* box_tests */
             29427, /* box_polys */
             1953,  /* box_tris */
-            59,    /* selfq_moves */
-            1852,  /* fan_tests */
+            58,    /* selfq_moves */
+            1918,  /* fan_tests */
             1052,  /* fan_verts */
-            1586,  /* wait_checks */
+            1555,  /* wait_checks */
             0,     /* scanned */
-            81,    /* wait_moves */
+            82,    /* wait_moves */
             180,   /* wait_memo */
-            2670,  /* wait_rescans */
-            166,   /* wait_finds */
-            12023, /* area_points */
-            19612, /* lobe_draws */
-            2003,  /* motion_times */
-            2780,  /* moving_tests */
+            2673,  /* wait_rescans */
+            162,   /* wait_finds */
+            11251, /* area_points */
+            18411, /* lobe_draws */
+            1794,  /* motion_times */
+            3015,  /* moving_tests */
             0,     /* moving_verts */
         },
 };

@@ -66,7 +66,7 @@ M68K_LTO ?= -flto
 # is 1.47 times that, and keeps the quarter that test_stack68k.sh wants
 # untouched. The 1 KB it gave up of 4 KB paid for fog, the next 256 bytes
 # for motion blur (docs/architecture.md, "The 68000 image's room").
-M68K_STACK_SIZE ?= 2816
+M68K_STACK_SIZE ?= 2688
 # Writable sections start on a 4 KB page so qemu-user does not treat stores
 # as self-modifying code (60x slower, see m68k.ld). A board build: 4. The
 # padding is qemu's, not the board's: `make size` reports it apart and
