@@ -171,7 +171,7 @@ struct gt_node {
 
   uint16_t id;
   uint8_t cell[3], dims[3];
-  gt_pos own_box[6]; /* the volume's faces, lower then upper (gt_cell_exit_box) */
+  gt_pos own_box[6];     /* the volume's faces, lower then upper (gt_cell_exit_box) */
   uint16_t img_w, img_h; /* the bound of a packet's pixel fields: subpixels when sampled */
   uint16_t pic_w, pic_h; /* the picture (CONFIG's width and height) */
   uint16_t tile_x0, tile_x1, tile_y0, tile_y1;
