@@ -4,9 +4,9 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 250622 node steps of 19 cycle-exact runs of the real 68000
+ * cycles) to the 250620 node steps of 19 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 0eab928-dirty:
+ * firmware 1512572-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
@@ -14,34 +14,34 @@
  *   balls-1 2x2 24x24; balls-1 3x3 20x20; penumbra 2x2 24x24;
  *   gloss 2x2 24x24; motion 2x2 24x24;
  * How well this table (integers) predicts the measured cycles: R^2 = 0.9019
- * over the steps, all steps together -2.28%; a node's busy cycles, largest
+ * over the steps, all steps together -2.31%; a node's busy cycles, largest
  * and mean |error| over the 116 nodes of the runs:
- *   frame (START to the end)     7.2%    1.8%
- *   set-up                      88.8%   23.2%
+ *   frame (START to the end)     7.1%    1.9%
+ *   set-up                      88.8%   23.5%
  *   read-back                   10.2%    2.7%
- *   whole render                44.0%    3.5%
+ *   whole render                44.2%    3.5%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             55825     114084    +0.1%    24.0%
- *   ray, hit               18889     186094    -1.0%    32.9%
- *   host SETUP_END           116   25872235    -9.6%    95.6%
- *   ray, miss              25858      76688    -0.4%    27.7%
- *   eye ray                14140      33757    +0.1%    12.9%
- *   return absorbed        46685       7389    -0.6%    41.9%
- *   forward                 9746      18427    -0.2%    25.0%
- *   return passed on       11329      15092    -0.1%    26.2%
- *   step idle              55171       2628    +1.0%    47.6%
- *   host SURFACE             832     103145   -13.4%   221.2%
- *   set-up record            524     103393   -13.2%   190.2%
- *   step blocked            8157       6115   -42.3%    66.3%
+ *   shadow ray             55820     112787    +0.1%    25.1%
+ *   ray, hit               18891     184464    -1.0%    33.1%
+ *   host SETUP_END           116   25872257    -9.6%    95.6%
+ *   ray, miss              25870      75223    -0.4%    27.9%
+ *   eye ray                14140      33779    +0.1%    13.0%
+ *   return absorbed        46688       7390    -0.6%    45.1%
+ *   forward                 9751      18440    -0.2%    25.0%
+ *   return passed on       11314      15077    -0.1%    26.0%
+ *   step idle              55169       2628    +1.0%    42.3%
+ *   host SURFACE             832     103169   -13.4%   220.9%
+ *   set-up record            524     103417   -13.2%   190.0%
+ *   step blocked            8139       6095   -42.4%    66.3%
  *   read-back answer        1236      20212    +0.5%    10.0%
- *   wait records checked     902      18857    -9.0%    54.5%
- *   host CONFIG              116      72582   -90.3%    90.8%
- *   host START               116      51612   -33.6%    46.5%
+ *   wait records checked     918      18906    -8.4%    53.5%
+ *   host CONFIG              116      75567   -90.7%    91.1%
+ *   host START               116      51634   -33.6%    46.5%
  *   host COUNTERS_REQ        116      22708    -4.4%     4.5%
  *   host PIXELS_REQ          116      21259    -2.0%    12.3%
  *   host LIGHT               310       6437    -5.3%    14.3%
- *   host MATERIAL            322       4047   +41.9%    51.7%
+ *   host MATERIAL            322       4047   +42.0%    51.8%
  *   host CAMERA              116       6664   +61.4%    61.6%
  * Never moved in these runs (cost 0): moving_verts.
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
@@ -49,56 +49,56 @@
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 0eab928-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 1512572-dirty)",
     .hz = 10000000u,
     .per =
         {
-            2655,  /* steps */
-            324,   /* host_msgs */
+            2654,  /* steps */
+            327,   /* host_msgs */
             144,   /* host_bytes */
-            431,   /* answers */
+            432,   /* answers */
             178,   /* answer_bytes */
-            12380, /* records */
-            197,   /* record_bytes */
-            1970,  /* records_on */
-            23996, /* stored */
-            4850,  /* indexed */
-            1354,  /* rx_packets */
-            6561,  /* tx_packets */
-            3429,  /* self_packets */
-            12067, /* ray_plans */
-            14861, /* shadow_plans */
-            4649,  /* forwards */
-            3752,  /* tests_sphere */
-            2522,  /* tests_polygon */
+            12415, /* records */
+            196,   /* record_bytes */
+            1966,  /* records_on */
+            24002, /* stored */
+            4853,  /* indexed */
+            1338,  /* rx_packets */
+            6484,  /* tx_packets */
+            3358,  /* self_packets */
+            10914, /* ray_plans */
+            13858, /* shadow_plans */
+            4728,  /* forwards */
+            3770,  /* tests_sphere */
+            2536,  /* tests_polygon */
             13,    /* poly_verts */
-            88237, /* tests_cone */
-            6500,  /* oct_cells */
-            15212, /* hits */
-            7815,  /* children */
-            53,    /* return_plans */
-            3608,  /* absorbed */
-            24505, /* eye_rays */
-            3208,  /* plan_checks */
-            4393,  /* plans_blocked */
+            88196, /* tests_cone */
+            6333,  /* oct_cells */
+            15166, /* hits */
+            7865,  /* children */
+            121,   /* return_plans */
+            3551,  /* absorbed */
+            24575, /* eye_rays */
+            3233,  /* plan_checks */
+            4306,  /* plans_blocked */
             1245,  /* pixels_sent */
             0,     /* escapes */
-            3860,  /* box_tests */
-            29427, /* box_polys */
+            3862,  /* box_tests */
+            29425, /* box_polys */
             1953,  /* box_tris */
-            58,    /* selfq_moves */
-            1918,  /* fan_tests */
-            1052,  /* fan_verts */
-            1555,  /* wait_checks */
+            57,    /* selfq_moves */
+            1905,  /* fan_tests */
+            1053,  /* fan_verts */
+            1574,  /* wait_checks */
             0,     /* scanned */
             82,    /* wait_moves */
-            180,   /* wait_memo */
-            2673,  /* wait_rescans */
-            162,   /* wait_finds */
-            11251, /* area_points */
-            18411, /* lobe_draws */
-            1794,  /* motion_times */
-            3015,  /* moving_tests */
+            181,   /* wait_memo */
+            2665,  /* wait_rescans */
+            163,   /* wait_finds */
+            11245, /* area_points */
+            18367, /* lobe_draws */
+            2063,  /* motion_times */
+            2820,  /* moving_tests */
             0,     /* moving_verts */
         },
 };

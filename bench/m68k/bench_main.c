@@ -88,6 +88,8 @@ static float f_vpool[VPOOL][3];
 static unsigned vpool_used;
 
 static uint8_t exit_dims[3], exit_cell[3];
+/* the cell's faces, as a node keeps its own from CONFIG (gt_cell_exit_box) */
+static gt_pos exit_box[6];
 static gt_ray_packet w_pkt[BENCH_M];
 static uint8_t w_bytes[BENCH_M][GT_RAY_PACKET_BYTES];
 static uint64_t q_val[BENCH_M];
@@ -198,6 +200,10 @@ int32_t bench_setup(void) {
     exit_dims[a] = (uint8_t)rd();
   for (int a = 0; a < 3; a++)
     exit_cell[a] = (uint8_t)rd();
+  for (int a = 0; a < 3; a++) {
+    exit_box[a] = gt_cell_lo(exit_cell[a], exit_dims[a]);
+    exit_box[3 + a] = gt_cell_lo(exit_cell[a] + 1u, exit_dims[a]);
+  }
   eye_cam.width = (uint16_t)rd();
   eye_cam.height = (uint16_t)rd();
   for (int a = 0; a < 3; a++)
@@ -244,6 +250,10 @@ int32_t bench_setup(void) {
         read_ray(&k_ray[g][j], &f_ray[g][j]);
         res[0] = gt_cell_exit(&k_ray[g][j], exit_dims, exit_cell, step);
         res[1] = pack_step(step);
+        int8_t step_box[3]; /* the node's form gives the same */
+        if (gt_cell_exit_box(&k_ray[g][j], exit_box, step_box) != res[0] ||
+            pack_step(step_box) != res[1])
+          res[1] = -1;
       } else if (g == BENCH_G_WIRE) {
         gt_ray_packet *p = &w_pkt[j], back;
         p->kind = (uint8_t)rd();
@@ -356,10 +366,10 @@ NOIPA static uint32_t loop_fhit(fhit_fn fn, const bf_ray *rays, const bf_surf *s
   return hits;
 }
 
-typedef gt_tval (*exit_fn)(const gt_ray *, const uint8_t *, const uint8_t *, int8_t *);
+typedef gt_tval (*exit_fn)(const gt_ray *, const gt_pos *, int8_t *);
 
-NOIPA static gt_tval nop_exit(const gt_ray *r, const uint8_t *d, const uint8_t *c, int8_t *st) {
-  (void)r, (void)d, (void)c, (void)st;
+NOIPA static gt_tval nop_exit(const gt_ray *r, const gt_pos *box, int8_t *st) {
+  (void)r, (void)box, (void)st;
   return 0;
 }
 
@@ -368,7 +378,7 @@ NOIPA static uint32_t loop_exit(exit_fn fn, const gt_ray *rays, uint32_t count, 
   uint32_t sum = 0;
   int8_t step[3];
   while (k--) {
-    sum += (uint32_t)fn(r, exit_dims, exit_cell, step);
+    sum += (uint32_t)fn(r, exit_box, step);
     if (++r == rend)
       r = rays;
   }
@@ -997,7 +1007,7 @@ uint32_t bench_run(uint32_t c, uint32_t group, uint32_t first, uint32_t count, u
   case BENCH_C_NOP_EXIT:
     return loop_exit(nop_exit, &k_ray[BENCH_G_EXIT][first], count, k);
   case BENCH_C_EXIT:
-    return loop_exit(gt_cell_exit, &k_ray[BENCH_G_EXIT][first], count, k);
+    return loop_exit(gt_cell_exit_box, &k_ray[BENCH_G_EXIT][first], count, k);
   case BENCH_C_NOP_ENCODE:
     return loop_encode(nop_encode, &w_pkt[first], count, k);
   case BENCH_C_ENCODE:

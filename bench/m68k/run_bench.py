@@ -1068,7 +1068,7 @@ KERNEL_ROWS = [
      "G_PLANE_BEHIND"),
 ]
 OTHER_ROWS = [
-    ("exit", "volume exit (gt_cell_exit)", "EXIT", "NOP_EXIT", "G_EXIT"),
+    ("exit", "volume exit (gt_cell_exit_box, the node's faces kept)", "EXIT", "NOP_EXIT", "G_EXIT"),
     ("encode", "ray packet encode (gt_ray_encode)", "ENCODE", "NOP_ENCODE", "G_WIRE"),
     ("decode", "ray packet decode (gt_ray_decode)", "DECODE", "NOP_DECODE", "G_WIRE"),
     ("isqrt", "gt_isqrt64 (40..62-bit operand)", "ISQRT64", "NOP_ISQRT", "G_ISQRT"),

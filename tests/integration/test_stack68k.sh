@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The 68000 node's stack (3 KB, firmware/port/m68k/build.mk): its deepest
+# The 68000 node's stack (M68K_STACK_SIZE, firmware/port/m68k/build.mk): its deepest
 # use on the real node images, every node of the cycle-exact array run with
 # its stack filled with a pattern (tests/m68k/stack_peak.py), must leave a
 # quarter of it untouched: SPD tree-1 (cones: the deepest path measured,

@@ -59,13 +59,14 @@ M68K_OPT ?= -Os
 # M68K_CFLAGS_CODEC); as an ordinary object its functions are only called.
 M68K_LTO ?= -flto
 # Stack reserved inside the image (m68k.ld); part of the 128 KB budget.
-# 2.75 KB, why: the deepest use measured on the node images (every node of
-# the cycle-exact array, its stack filled with a pattern, whole renders of
-# the SPD test scenes, the demo, and issue 17's effects: fog through the
-# lens, area lights, gloss, motion) is 1,914 bytes, on SPD tree-1; 2,816
-# is 1.47 times that, and keeps the quarter that test_stack68k.sh wants
-# untouched. The 1 KB it gave up of 4 KB paid for fog, the next 256 bytes
-# for motion blur (docs/architecture.md, "The 68000 image's room").
+# 2,688 bytes, why: the deepest use measured on the node images (every
+# node of the cycle-exact array, its stack filled with a pattern, whole
+# renders of the SPD test scenes, the demo, and issue 17's effects: fog
+# through the lens, area lights, gloss, motion) is 1,918 bytes, on SPD
+# tree-1; 2,688 is 1.40 times that, and keeps the quarter that
+# test_stack68k.sh wants untouched. The 1 KB it gave up of 4 KB paid for
+# fog, the next 256 bytes for motion blur, the next 128 for the node's
+# volume faces (issue 14; docs/architecture.md, "The 68000 image's room").
 M68K_STACK_SIZE ?= 2688
 # Writable sections start on a 4 KB page so qemu-user does not treat stores
 # as self-modifying code (60x slower, see m68k.ld). A board build: 4. The
