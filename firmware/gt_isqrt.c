@@ -68,8 +68,19 @@ uint32_t gt_isqrt64(uint64_t x) {
   return (uint32_t)r;
 }
 
+/* The same start, two Newton steps in 32 bits (1.6e-2, 1.3e-4, 8.2e-9 of
+ * the root: then floor(sqrt(x)) or one above it), mended: the unit
+ * vector's length takes one per direction (gt_fx_unit). */
 uint16_t gt_isqrt32(uint32_t x) {
-  return (uint16_t)gt_isqrt64(x);
+  if (x < 2)
+    return (uint16_t)x;
+  unsigned e = (unsigned)__builtin_clz(x) & ~1u; /* x << e in [2^30, 2^32) */
+  uint32_t r = ((uint32_t)root_start[((x << e) >> 24) - 64] << 8) >> (e / 2);
+  for (int k = 0; k < 2; k++)
+    r = (r + x / r) >> 1;
+  while ((uint64_t)r * r > x)
+    r--;
+  return (uint16_t)r;
 }
 
 #endif
