@@ -4,9 +4,9 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 250620 node steps of 19 cycle-exact runs of the real 68000
+ * cycles) to the 250624 node steps of 19 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 1512572-dirty:
+ * firmware bbf2584-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
@@ -14,7 +14,7 @@
  *   balls-1 2x2 24x24; balls-1 3x3 20x20; penumbra 2x2 24x24;
  *   gloss 2x2 24x24; motion 2x2 24x24;
  * How well this table (integers) predicts the measured cycles: R^2 = 0.9019
- * over the steps, all steps together -2.31%; a node's busy cycles, largest
+ * over the steps, all steps together -2.29%; a node's busy cycles, largest
  * and mean |error| over the 116 nodes of the runs:
  *   frame (START to the end)     7.1%    1.9%
  *   set-up                      88.8%   23.5%
@@ -22,20 +22,20 @@
  *   whole render                44.2%    3.5%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             55820     112787    +0.1%    25.1%
- *   ray, hit               18891     184464    -1.0%    33.1%
+ *   shadow ray             55820     112791    +0.1%    25.1%
+ *   ray, hit               18890     184496    -0.9%    33.0%
  *   host SETUP_END           116   25872257    -9.6%    95.6%
- *   ray, miss              25870      75223    -0.4%    27.9%
- *   eye ray                14140      33779    +0.1%    13.0%
- *   return absorbed        46688       7390    -0.6%    45.1%
- *   forward                 9751      18440    -0.2%    25.0%
- *   return passed on       11314      15077    -0.1%    26.0%
- *   step idle              55169       2628    +1.0%    42.3%
+ *   ray, miss              25871      75229    -0.4%    27.9%
+ *   eye ray                14140      33780    +0.1%    13.0%
+ *   return absorbed        46688       7391    -0.6%    45.1%
+ *   forward                 9752      18438    -0.2%    25.0%
+ *   return passed on       11314      15078    -0.1%    26.0%
+ *   step idle              55174       2628    +1.0%    42.3%
  *   host SURFACE             832     103169   -13.4%   220.9%
  *   set-up record            524     103417   -13.2%   190.0%
- *   step blocked            8139       6095   -42.4%    66.3%
+ *   step blocked            8135       6091   -42.4%    66.3%
  *   read-back answer        1236      20212    +0.5%    10.0%
- *   wait records checked     918      18906    -8.4%    53.5%
+ *   wait records checked     920      18917    -8.4%    53.5%
  *   host CONFIG              116      75567   -90.7%    91.1%
  *   host START               116      51634   -33.6%    46.5%
  *   host COUNTERS_REQ        116      22708    -4.4%     4.5%
@@ -49,7 +49,7 @@
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 1512572-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, bbf2584-dirty)",
     .hz = 10000000u,
     .per =
         {
@@ -64,41 +64,41 @@ const gt_cost_table gt_cost_68000 = {
             24002, /* stored */
             4853,  /* indexed */
             1338,  /* rx_packets */
-            6484,  /* tx_packets */
-            3358,  /* self_packets */
-            10914, /* ray_plans */
-            13858, /* shadow_plans */
-            4728,  /* forwards */
-            3770,  /* tests_sphere */
+            6461,  /* tx_packets */
+            3340,  /* self_packets */
+            10940, /* ray_plans */
+            13880, /* shadow_plans */
+            4751,  /* forwards */
+            3777,  /* tests_sphere */
             2536,  /* tests_polygon */
             13,    /* poly_verts */
-            88196, /* tests_cone */
-            6333,  /* oct_cells */
-            15166, /* hits */
-            7865,  /* children */
-            121,   /* return_plans */
-            3551,  /* absorbed */
-            24575, /* eye_rays */
-            3233,  /* plan_checks */
-            4306,  /* plans_blocked */
+            88191, /* tests_cone */
+            6331,  /* oct_cells */
+            15183, /* hits */
+            7876,  /* children */
+            143,   /* return_plans */
+            3529,  /* absorbed */
+            24591, /* eye_rays */
+            3235,  /* plan_checks */
+            4282,  /* plans_blocked */
             1245,  /* pixels_sent */
             0,     /* escapes */
             3862,  /* box_tests */
             29425, /* box_polys */
             1953,  /* box_tris */
-            57,    /* selfq_moves */
-            1905,  /* fan_tests */
+            58,    /* selfq_moves */
+            1904,  /* fan_tests */
             1053,  /* fan_verts */
             1574,  /* wait_checks */
             0,     /* scanned */
             82,    /* wait_moves */
             181,   /* wait_memo */
             2665,  /* wait_rescans */
-            163,   /* wait_finds */
-            11245, /* area_points */
-            18367, /* lobe_draws */
-            2063,  /* motion_times */
-            2820,  /* moving_tests */
+            164,   /* wait_finds */
+            11251, /* area_points */
+            18372, /* lobe_draws */
+            2023,  /* motion_times */
+            2848,  /* moving_tests */
             0,     /* moving_verts */
         },
 };

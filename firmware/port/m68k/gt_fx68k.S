@@ -675,7 +675,7 @@ gt_fx_unit:
  * every direction gt_fx_unit makes (|d|/2^14 = 1 +- 8.34e-5), and then
  * |x| < 2^32 (docs/fixed-point.md 6.3). Then q = |x| / 2^14 less q e / 2^28 (one mulu.w) is within 3 of
  * floor(|x| 2^14 / a), and the remainder |x| 2^14 - q a, within 4a of 0,
- * is exact in 32 bits taken modulo 2^32 (three mulu.w): it brings q to
+ * is exact in 32 bits taken modulo 2^32 (lo32's three mulu.w): it brings q to
  * the quotient. Any other a (a packet's direction is not trusted to be
  * a unit one) goes to __udivdi3, as about 2,000 cycles of __divdi3 did for
  * every root. tests/integration/test_m68k_helpers.sh compares it with the
@@ -715,31 +715,22 @@ gt_sphere_root:
 	bmi.s	3f
 	neg.l	%d0
 3:	add.l	%d0,%d5		| q within 3 of the quotient
-	move.w	%d5,%d0
-	mulu.w	%d3,%d0		| ql al
+	move.l	%d5,%d6
 	move.l	%d5,%d2
-	swap	%d2
-	mulu.w	%d3,%d2		| qh al
-	move.l	%d3,%d4
-	swap	%d4
-	mulu.w	%d5,%d4		| ah ql
-	add.l	%d4,%d2
-	swap	%d2
-	clr.w	%d2
-	add.l	%d2,%d0		| q a mod 2^32
-	sub.l	%d0,%d1		| the remainder
+	jsr	lo32		| q a mod 2^32
+	sub.l	%d2,%d1		| the remainder
 4:	tst.l	%d1
 	bpl.s	5f
-	subq.l	#1,%d5
+	subq.l	#1,%d6
 	add.l	%d3,%d1
 	bra.s	4b
 5:	cmp.l	%d3,%d1
 	blt.s	6f
-	addq.l	#1,%d5
+	addq.l	#1,%d6
 	sub.l	%d3,%d1
 	bra.s	5b
 6:	moveq	#0,%d0
-	move.l	%d5,%d1
+	move.l	%d6,%d1
 7:	tst.l	24(%sp)		| x's sign on the quotient of |x|
 	bpl.s	9f
 	neg.l	%d1
