@@ -37,36 +37,11 @@ shapes_identical() {
 }
 
 schedules_threads_identical() {
-  local ref got bad= opts s
-  for s in scenes/penumbra.nff scenes/gloss.nff; do
-    ref=$(render_md5 $s st_rr --threads 1 --samples 4) || ref=failed
-    for opts in "--threads 2" "--schedule random --seed 3" "--schedule random --seed 8 --threads 2"; do
-      # shellcheck disable=SC2086
-      got=$(render_md5 $s st_x $opts --samples 4) || got=failed
-      [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad $(basename $s)[$opts]"
-    done
-  done
-  [ -z "$bad" ] && pass distributed_schedules_threads_identical ||
-    fail distributed_schedules_threads_identical "$bad"
+  schedules_check distributed_schedules_threads_identical "scenes/penumbra.nff scenes/gloss.nff" --samples 4
 }
 
 transports_identical() {
-  local ref got bad= s
-  for s in scenes/penumbra.nff scenes/gloss.nff; do
-    ref=$(render_md5 $s t_sim --array 2x2 --size 24x16 --samples 4) || ref=failed
-    got=$(render_md5 $s t_nat --array 2x2 --size 24x16 --samples 4 --transport native) ||
-      got="failed: $(head -c 200 "$T/err")"
-    [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad native-$(basename $s)($got)"
-    if ! command -v qemu-m68k-static >/dev/null || [ ! -f build/m68k/gridtrace-node.elf ]; then
-      bad="$bad qemu-m68k-static-or-the-68000-image-missing"
-      continue
-    fi
-    got=$(render_md5 $s t_68k --array 2x2 --size 24x16 --samples 4 --transport qemu) ||
-      got="failed: $(head -c 200 "$T/err")"
-    [ "$got" = "$ref" ] || bad="$bad qemu-$(basename $s)($got)"
-  done
-  [ -z "$bad" ] && pass distributed_transports_identical ||
-    fail distributed_transports_identical "$bad"
+  transports_check distributed_transports_identical "scenes/penumbra.nff scenes/gloss.nff" --samples 4
 }
 
 # the minimal image has no GT_OPT_DISTRIBUTED, the reference build none:

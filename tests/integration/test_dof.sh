@@ -37,35 +37,13 @@ shapes_identical() {
 }
 
 schedules_threads_identical() {
-  local ref got bad= opts
   # shellcheck disable=SC2086
-  ref=$(render st_rr $LENS --samples 4 --filter tent --threads 1) || ref=failed
-  for opts in "--threads 2" "--schedule random --seed 5" "--schedule random --seed 9 --threads 2"; do
-    # shellcheck disable=SC2086
-    got=$(render st_x $LENS --samples 4 --filter tent $opts) || got=failed
-    [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad [$opts]"
-  done
-  [ -z "$bad" ] && pass dof_schedules_threads_identical ||
-    fail dof_schedules_threads_identical "$bad"
+  schedules_check dof_schedules_threads_identical "$S" $LENS --samples 4 --filter tent
 }
 
 transports_identical() {
-  local ref got bad=
   # shellcheck disable=SC2086
-  ref=$(render t_sim $LENS --samples 4 --array 2x2 --size 24x16) || ref=failed
-  # shellcheck disable=SC2086
-  got=$(render t_nat $LENS --samples 4 --array 2x2 --size 24x16 --transport native) ||
-    got="failed: $(head -c 200 "$T/err")"
-  [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad native($got)"
-  if ! command -v qemu-m68k-static >/dev/null || [ ! -f build/m68k/gridtrace-node.elf ]; then
-    bad="$bad qemu-m68k-static-or-the-68000-image-missing"
-  else
-    # shellcheck disable=SC2086
-    got=$(render t_68k $LENS --samples 4 --array 2x2 --size 24x16 --transport qemu) ||
-      got="failed: $(head -c 200 "$T/err")"
-    [ "$got" = "$ref" ] || bad="$bad qemu($got)"
-  fi
-  [ -z "$bad" ] && pass dof_transports_identical || fail dof_transports_identical "$bad"
+  transports_check dof_transports_identical "$S" $LENS --samples 4
 }
 
 # the minimal image has no GT_OPT_DOF: refused before set-up, naming node and feature

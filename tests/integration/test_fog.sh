@@ -28,33 +28,11 @@ shapes_identical() {
 }
 
 schedules_threads_identical() {
-  local ref got bad= opts
-  ref=$(render_md5 scenes/mist.nff st_rr --threads 1) || ref=failed
-  for opts in "--threads 2" "--schedule random --seed 3" "--schedule random --seed 8 --threads 2"; do
-    # shellcheck disable=SC2086
-    got=$(render_md5 scenes/mist.nff st_x $opts) || got=failed
-    [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad [$opts]"
-  done
-  [ -z "$bad" ] && pass fog_schedules_threads_identical ||
-    fail fog_schedules_threads_identical "$bad"
+  schedules_check fog_schedules_threads_identical scenes/mist.nff
 }
 
 transports_identical() {
-  local ref got bad= s
-  for s in scenes/fog.nff scenes/mist.nff; do
-    ref=$(render_md5 $s t_sim --array 2x2 --size 24x16) || ref=failed
-    got=$(render_md5 $s t_nat --array 2x2 --size 24x16 --transport native) ||
-      got="failed: $(head -c 200 "$T/err")"
-    [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad native-$(basename $s)($got)"
-    if ! command -v qemu-m68k-static >/dev/null || [ ! -f build/m68k/gridtrace-node.elf ]; then
-      bad="$bad qemu-m68k-static-or-the-68000-image-missing"
-      continue
-    fi
-    got=$(render_md5 $s t_68k --array 2x2 --size 24x16 --transport qemu) ||
-      got="failed: $(head -c 200 "$T/err")"
-    [ "$got" = "$ref" ] || bad="$bad qemu-$(basename $s)($got)"
-  done
-  [ -z "$bad" ] && pass fog_transports_identical || fail fog_transports_identical "$bad"
+  transports_check fog_transports_identical "scenes/fog.nff scenes/mist.nff"
 }
 
 # the minimal image has no GT_OPT_FOG, the reference build no fog: both refused by name

@@ -87,33 +87,11 @@ shapes_identical() {
 }
 
 schedules_threads_identical() {
-  local ref got bad= opts
-  ref=$(render_md5 "$T/mixed.nff" st_rr --threads 1 --samples 4) || ref=failed
-  for opts in "--threads 2" "--schedule random --seed 3" "--schedule random --seed 8 --threads 2"; do
-    # shellcheck disable=SC2086
-    got=$(render_md5 "$T/mixed.nff" st_x --samples 4 $opts) || got=failed
-    [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad [$opts]"
-  done
-  [ -z "$bad" ] && pass motion_schedules_threads_identical ||
-    fail motion_schedules_threads_identical "$bad"
+  schedules_check motion_schedules_threads_identical "$T/mixed.nff" --samples 4
 }
 
 transports_identical() {
-  local ref got bad= s
-  for s in scenes/motion.nff "$T/mixed.nff"; do
-    ref=$(render_md5 $s t_sim --array 2x2 --size 24x16 --samples 4) || ref=failed
-    got=$(render_md5 $s t_nat --array 2x2 --size 24x16 --samples 4 --transport native) ||
-      got="failed: $(head -c 200 "$T/err")"
-    [ "$got" = "$ref" ] && [ "$ref" != failed ] || bad="$bad native-$(basename $s)($got)"
-    if ! command -v qemu-m68k-static >/dev/null || [ ! -f build/m68k/gridtrace-node.elf ]; then
-      bad="$bad qemu-m68k-static-or-the-68000-image-missing"
-      continue
-    fi
-    got=$(render_md5 $s t_68k --array 2x2 --size 24x16 --samples 4 --transport qemu) ||
-      got="failed: $(head -c 200 "$T/err")"
-    [ "$got" = "$ref" ] || bad="$bad qemu-$(basename $s)($got)"
-  done
-  [ -z "$bad" ] && pass motion_transports_identical || fail motion_transports_identical "$bad"
+  transports_check motion_transports_identical "scenes/motion.nff $T/mixed.nff" --samples 4
 }
 
 # the minimal image has no GT_OPT_MOTION: refused by name, before set-up
