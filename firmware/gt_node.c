@@ -40,6 +40,18 @@
  * first (source throttling keeps mailboxes from filling needlessly). */
 #define SELFQ_LOW_WATER 4u
 
+/* Add v to the node's work counter field (gt_node_work). The counters are
+ * the simulator's clock and the cycle-exact fit's (sim/gt_timing.c,
+ * bench/m68k/fit_costs.py); a build without them (GT_OPT_WORK_COUNTERS 0:
+ * the byte-stream 68000 image, where nothing reads them) spends neither
+ * the code nor the cycles. */
+#if GT_OPT_WORK_COUNTERS
+#define WORK_ADD(n, field, v) ((n)->work.field += (uint32_t)(v))
+#else
+/* n and v named, not evaluated: no warning for what only counts */
+#define WORK_ADD(n, field, v) ((void)(n), (void)sizeof(v))
+#endif
+
 /* A flat triangle as the fixed build stores it: 32 bytes, at the top of
  * the arena, in an array (no pointers, no table entry). It is unpacked into
  * a gt_surface, whose vertices point back into the record, to be tested.
@@ -253,7 +265,9 @@ struct gt_node {
 
   uint32_t emitted, consumed, generated;
   uint32_t ctr[GT_CTR_COUNT];
+#if GT_OPT_WORK_COUNTERS
   gt_node_work work;
+#endif
 
   out_packet outs[GT_SHADE_MAX_RAYS + 2];
   unsigned nout;
@@ -360,10 +374,10 @@ static const gt_surface *surf_at(const gt_node *n, uint32_t i, gt_surface *buf) 
 /* Work counters of a surface-box overlap test (each test's cost grows
  * with a polygon's fan triangles). */
 static void count_box_test(gt_node *n, const gt_surface *s) {
-  n->work.box_tests++;
+  WORK_ADD(n, box_tests, 1);
   if (s->kind == GT_SURF_POLYGON) {
-    n->work.box_polys++;
-    n->work.box_tris += s->nverts - 2u;
+    WORK_ADD(n, box_polys, 1);
+    WORK_ADD(n, box_tris, s->nverts - 2u);
   }
 }
 
@@ -498,12 +512,12 @@ static void plan_outputs(const gt_node *n, uint8_t (*out)[2]) {
 /* 1 if every planned packet has room now. */
 static int plan_fits(gt_node *n) {
   uint8_t out[GT_SHADE_MAX_RAYS + 2][2];
-  n->work.plan_checks++;
+  WORK_ADD(n, plan_checks, 1);
   plan_outputs(n, out);
   unsigned f = first_full(n, (const uint8_t(*)[2])out, n->nout, n->nout - 1u);
   if (f == n->nout)
     return 1;
-  n->work.plans_blocked++;
+  WORK_ADD(n, plans_blocked, 1);
   n->fail_out = (uint8_t)f;
   return 0;
 }
@@ -533,7 +547,7 @@ static void plan_commit(gt_node *n, uint32_t chain, uint32_t created_mask) {
       count_created(n, o);
     if (o->dest == SELF) {
       selfq_entry *e = selfq_at(n, n->selfq_count++);
-      n->work.self_packets++;
+      WORK_ADD(n, self_packets, 1);
       gt_mb_admit(&n->selfq_acct, o->cls, len, &e->in_res);
       e->is_ret = o->is_ret;
       e->cls = o->cls;
@@ -547,7 +561,7 @@ static void plan_commit(gt_node *n, uint32_t chain, uint32_t created_mask) {
       int rc = o->is_ret ? gt_pack_ret(&o->u.ret, buf) : gt_pack_ray(&o->u.ray, buf);
       if (rc > 0)
         rc = gt_port_tx(n->port, o->dest, o->cls, buf, (size_t)rc, chain);
-      n->work.tx_packets++;
+      WORK_ADD(n, tx_packets, 1);
       if (rc < 0) { /* cannot happen: room was checked; never lose it quietly */
         n->last_error = rc;
         n->internal_error = 1;
@@ -632,12 +646,12 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
   gt_pos p[3];
   h->tests++;
   if (s->kind == GT_SURF_SPHERE) {
-    n->work.tests_sphere++;
+    WORK_ADD(n, tests_sphere, 1);
   } else if (s->kind == GT_SURF_POLYGON) {
-    n->work.tests_polygon++;
-    n->work.poly_verts += s->nverts;
+    WORK_ADD(n, tests_polygon, 1);
+    WORK_ADD(n, poly_verts, s->nverts);
   } else {
-    n->work.tests_cone++;
+    WORK_ADD(n, tests_cone, 1);
   }
   const gt_surface *at = s; /* the surface where it is at the ray's instant */
 #if MOTION_ON
@@ -645,10 +659,10 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
   if (s->flags & GT_SURF_MOVING) {
     if (h->time < 0) { /* the ray's instant, from its pixel fields: every ray of the tree's */
       h->time = (int32_t)gt_motion_time(r->px, r->py, n->sp.sk ? n->sp.sk : 1u);
-      n->work.motion_times++;
+      WORK_ADD(n, motion_times, 1);
     }
-    n->work.moving_tests++;
-    n->work.moving_verts += s->kind == GT_SURF_POLYGON ? s->nverts : 0u;
+    WORK_ADD(n, moving_tests, 1);
+    WORK_ADD(n, moving_verts, s->kind == GT_SURF_POLYGON ? s->nverts : 0u);
     gt_surface_at(s, (unsigned)h->time, &moved, n->scratch_verts);
     at = &moved;
   }
@@ -665,8 +679,8 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
   int hit = gt_hit_surface(r, at, GT_T_EPS, &t);
 #endif
   if (s->kind == GT_SURF_POLYGON && t != 0) {
-    n->work.fan_tests++;
-    n->work.fan_verts += s->nverts;
+    WORK_ADD(n, fan_tests, 1);
+    WORK_ADD(n, fan_verts, s->nverts);
   }
   if (!hit)
     return;
@@ -783,7 +797,7 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   gt_volmap_own(&h.vol, n->own_box);
   int hop = gt_route_ray_arrive(&h.vol, n->cell, &r);
   if (hop != SELF) { /* on its way to its origin, or passing an edge */
-    n->work.forwards++;
+    WORK_ADD(n, forwards, 1);
     plan_ray(n, hop, &r);
     return;
   }
@@ -793,14 +807,14 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   int shadow = r.kind == GT_RAY_SHADOW;
   gt_tval tlight = 0;
   if (shadow)
-    n->work.shadow_plans++;
+    WORK_ADD(n, shadow_plans, 1);
   else
-    n->work.ray_plans++;
+    WORK_ADD(n, ray_plans, 1);
   if (shadow) { /* to its light's point (an area light's: the one it aims at) */
     gt_wpos buf[3];
     const gt_wpos *q = gt_light_point(&n->sp, &r, r.light, r.origin, buf);
 #if DIST_ON
-    n->work.area_points += q == buf;
+    WORK_ADD(n, area_points, q == buf);
 #endif
     tlight = gt_distance_to(r.origin, q);
   }
@@ -830,7 +844,7 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   }
   *tests = h.tests;
   *cells = h.cells;
-  n->work.oct_cells += h.cells;
+  WORK_ADD(n, oct_cells, h.cells);
   if (h.blocked) {
     *end_counter = GT_CTR_END_BLOCKED;
     return;
@@ -844,14 +858,14 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
 
   if (best) {
     gt_shade_out so;
-    n->work.hits++;
+    WORK_ADD(n, hits, 1);
 #if FOG_ON /* through the fog from the ray's origin to its hit */
     gt_rlight fog[3];
     int fogged = gt_fog_through(&n->sp, &r, h.best_t, fog);
 #endif
     gt_shade_hit(&n->sp, &r, best, best_p, &so);
-    n->work.area_points += so.area_points;
-    n->work.lobe_draws += so.lobe_draws;
+    WORK_ADD(n, area_points, so.area_points);
+    WORK_ADD(n, lobe_draws, so.lobe_draws);
 #if FOG_ON
     if (fogged) {
       so.ret.px = r.px; /* the ambient return's fields, set or not */
@@ -860,7 +874,7 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
       so.has_return = 1;
     }
 #endif
-    n->work.children += so.nrays + (so.has_return ? 1u : 0u);
+    WORK_ADD(n, children, so.nrays + (so.has_return ? 1u : 0u));
     if (so.has_return) {
       *created |= 1u << n->nout;
       plan_return(n, &so.ret);
@@ -888,7 +902,7 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
     }
 #endif
     if (sends) {
-      n->work.escapes++;
+      WORK_ADD(n, escapes, 1);
       *created |= 1u << n->nout;
       plan_return(n, &ret);
     }
@@ -910,7 +924,7 @@ static void input_removed(gt_node *n, unsigned src, uint32_t i) {
     uint8_t *w = n->wait[src];
     if (w[i] != n->nplans)
       n->plans[w[i]].refs--;
-    n->work.wait_moves += n->wait_known[src] - i - 1u;
+    WORK_ADD(n, wait_moves, n->wait_known[src] - i - 1u);
 #if GT_HOST_FAST
     memmove(w + i, w + i + 1, n->wait_known[src] - i - 1u);
 #else
@@ -945,7 +959,7 @@ static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *r
   n->nout = 0;
   uint32_t pass = chain + 1;
   if (is_ret) {
-    n->work.return_plans++;
+    WORK_ADD(n, return_plans, 1);
     if (return_hop(n, ret) == SELF) {
 #if SAMPLES_ON
       if (n->sp.sk)
@@ -960,7 +974,7 @@ static int try_packet(gt_node *n, int is_ret, const gt_ray *ray, const gt_ret *r
       }
       n->ctr[GT_CTR_ABSORBED]++;
       n->ctr[GT_CTR_RETURN_PASSES]++;
-      n->work.absorbed++;
+      WORK_ADD(n, absorbed, 1);
       end_chain(n, pass);
       return 1;
     }
@@ -992,7 +1006,7 @@ static void selfq_remove(gt_node *n, uint32_t i) {
   uint16_t *order = n->selfq_order, slot = order[i];
   selfq_entry *e = &n->selfq[slot];
   gt_mb_release(&n->selfq_acct, e->cls, e->is_ret ? GT_RET_BYTES : GT_RAY_BYTES, e->in_res);
-  n->work.selfq_moves += n->selfq_count - i - 1u;
+  WORK_ADD(n, selfq_moves, n->selfq_count - i - 1u);
 #if GT_HOST_FAST
   memmove(order + i, order + i + 1, (n->selfq_count - i - 1u) * sizeof *order);
 #else
@@ -1088,8 +1102,8 @@ static void store_surface(gt_node *n, const gt_surface *s) {
 static int handle_surface(gt_node *n, const uint8_t *buf, size_t len, int from) {
   gt_surface s;
   int rc = gt_unpack_surface(buf, len, &s, n->scratch_verts, GT_POLY_MAX_VERTS);
-  n->work.records++;
-  n->work.record_bytes += (uint32_t)len;
+  WORK_ADD(n, records, 1);
+  WORK_ADD(n, record_bytes, (uint32_t)len);
 #if !GT_OPT_CONES || !GT_OPT_SMOOTH || !MOTION_ON
   if (rc == GT_ENOTSUP && from == SELF) { /* a kind this image lacks: tell the host */
     send_error(n, GT_H_SURFACE, rc);
@@ -1116,12 +1130,12 @@ static int handle_surface(gt_node *n, const uint8_t *buf, size_t len, int from) 
   count_box_test(n, &s);
   if (gt_surface_box_overlap(&s, blo, bhi)) {
     store_surface(n, &s);
-    n->work.stored++;
+    WORK_ADD(n, stored, 1);
   }
   for (int a = 0; a < 3; a++)
     if (fwd[a]) {
       gt_port_tx(n->port, gt_route_link(a, 1), CLS_SETUP, buf, len, 0);
-      n->work.records_on++;
+      WORK_ADD(n, records_on, 1);
       n->emitted++;
       n->ctr[GT_CTR_SETUP_BYTES] += (uint32_t)len;
     }
@@ -1242,7 +1256,7 @@ static void tri_swap(void *ctx, uint32_t i, uint32_t j) {
  * table), and the picture is the same without them. */
 static void build_index(gt_node *n) {
   n->indexed = 1;
-  n->work.indexed += n->nsurf;
+  WORK_ADD(n, indexed, n->nsurf);
   n->zkey = 0;
   n->order = 0;
   if (n->nsurf == 0)
@@ -1287,8 +1301,8 @@ static void build_index(gt_node *n) {
 static int send_answer(gt_node *n, int len) {
   if (len < 0)
     return len;
-  n->work.answers++;
-  n->work.answer_bytes += (uint32_t)len;
+  WORK_ADD(n, answers, 1);
+  WORK_ADD(n, answer_bytes, (uint32_t)len);
   gt_port_host_tx(n->port, n->txbuf, (size_t)len);
   return GT_OK;
 }
@@ -1371,7 +1385,7 @@ static int send_pixels(gt_node *n) {
     p.count = (uint16_t)count;
     send_answer(n, gt_hm_pixels_encode(&p, n->txbuf, sizeof n->txbuf));
   }
-  n->work.pixels_sent += count;
+  WORK_ADD(n, pixels_sent, count);
   n->readback_x = (uint16_t)(x0 + count);
   if (n->readback_x >= bx1) {
     n->readback_x = (uint16_t)bx0;
@@ -1417,9 +1431,13 @@ static int reset_node(gt_node *n) {
   void *arena = n->arena;
   uint32_t cap = n->arena_cap;
   gt_port *port = n->port;
+#if GT_OPT_WORK_COUNTERS
   gt_node_work work = n->work;
+#endif
   gt_node *fresh = gt_node_init(arena, cap, port); /* the same address as n */
+#if GT_OPT_WORK_COUNTERS
   fresh->work = work;
+#endif
   fresh->discard_input = 1;
   return send_identify(fresh);
 }
@@ -1748,7 +1766,7 @@ static int generate_primary(gt_node *n) {
 #endif
   n->nout = 0;
   uint32_t created = 1;
-  n->work.eye_rays++;
+  WORK_ADD(n, eye_rays, 1);
   /* the eye ray's point in the pixel, in 1/65536 of a pixel: the centre
    * (exactly gt_eye_ray's ray), or a sample's */
   int32_t ux = 32768, uy = 32768;
@@ -1876,13 +1894,13 @@ static int try_input(gt_node *n, unsigned src, uint32_t i) {
     done = 1;
   } else if (type == GT_PKT_RETURN) {
     gt_ret t;
-    n->work.rx_packets++;
+    WORK_ADD(n, rx_packets, 1);
     if (gt_unpack_ret(bytes, len, &t) != GT_OK || t.px >= n->img_w || t.py >= n->img_h)
       goto bad;
     done = try_packet(n, 1, 0, &t, chain);
   } else if (type == GT_PKT_RAY && n->indexed) {
     gt_ray r;
-    n->work.rx_packets++;
+    WORK_ADD(n, rx_packets, 1);
     if (gt_unpack_ray(bytes, len, &r) != GT_OK || r.px >= n->img_w || r.py >= n->img_h ||
         r.depth == 0 || r.depth > n->sp.max_depth ||
         (r.kind == GT_RAY_SHADOW ? r.light >= n->sp.nlights : r.light != 0))
@@ -1925,7 +1943,7 @@ static int wait_recheck(gt_node *n, wait_plan *w) {
 /* 1 if every output of waiting plan w has room now: plan_fits's check,
  * the output that had none first. */
 static int wait_fits(gt_node *n, wait_plan *w) {
-  n->work.wait_checks++;
+  WORK_ADD(n, wait_checks, 1);
   /* most checks end here: the packets waiting at one output outnumber
    * the ones room comes free for */
   unsigned kept = w->nout & ~WAIT_MORE, at = w->fail + 1u == kept ? w->last_at : w->fail;
@@ -1933,7 +1951,7 @@ static int wait_fits(gt_node *n, wait_plan *w) {
     w->seen = *w->watch;
     return 0;
   }
-  n->work.wait_rescans++;
+  WORK_ADD(n, wait_rescans, 1);
   return wait_recheck(n, w);
 }
 
@@ -1966,7 +1984,7 @@ static void wait_record(gt_node *n, unsigned src, uint32_t i) {
   unsigned found = NO_ENTRY, free_entry = NO_ENTRY;
   for (unsigned e = 0; e < n->nplans; e++) {
     const wait_plan *q = &n->plans[e];
-    n->work.wait_finds++;
+    WORK_ADD(n, wait_finds, 1);
     if (!q->refs) {
       if (free_entry == NO_ENTRY)
         free_entry = e;
@@ -2111,7 +2129,7 @@ static int take_input(gt_node *n) {
   }
   for (unsigned k = 0, src = n->rr; k <= GT_LINKS; k++, src = src == GT_LINKS ? 0 : src + 1u) {
     if (!(ready >> src & 1u))
-      continue; /* empty, or no link there */
+      continue;                   /* empty, or no link there */
 #define NEXT_RR (src == GT_LINKS ? 0 : src + 1u)
 #endif
     /* (an empty input's settled is 0: every removal brings it down) */
@@ -2136,13 +2154,13 @@ static int take_input(gt_node *n) {
       uint32_t from = i;
       if (GT_OPT_WAIT_RECORDS && i < known)
         i = pass_over(place, plans, i, known);
-      n->work.scanned += i - from;
-      n->work.wait_memo += i - from;
+      WORK_ADD(n, scanned, i - from);
+      WORK_ADD(n, wait_memo, i - from);
       if (i == count) {
         n->settled[src] = i;
         break;
       }
-      n->work.scanned++;
+      WORK_ADD(n, scanned, 1);
       unsigned pid = i < known ? place[i] : n->nplans;
       if (pid != n->nplans) {
         if (!wait_fits(n, &n->plans[pid]))
@@ -2169,12 +2187,18 @@ static int take_input(gt_node *n) {
 }
 
 const gt_node_work *gt_node_work_of(const gt_node *n) {
+#if GT_OPT_WORK_COUNTERS
   return &n->work;
+#else
+  static const gt_node_work none; /* nothing counted: every counter 0 */
+  (void)n;
+  return &none;
+#endif
 }
 
 int gt_node_step(gt_node *n) {
   int did = 0;
-  n->work.steps++;
+  WORK_ADD(n, steps, 1);
   if (gt_port_host_restarted(n->port))
     n->readback = 0; /* a new host: the read-back it did not ask for is over */
   /* a read-back in progress answers its request first: the next host
@@ -2190,8 +2214,8 @@ int gt_node_step(gt_node *n) {
     int len = gt_port_host_peek(n->port, &m);
     if (len > 0 && handle_host(n, m, (uint32_t)len)) {
       gt_port_host_done(n->port);
-      n->work.host_msgs++;
-      n->work.host_bytes += (uint32_t)len;
+      WORK_ADD(n, host_msgs, 1);
+      WORK_ADD(n, host_bytes, (uint32_t)len);
       did = 1;
     } else if (len < 0) {
       send_error(n, 0, GT_ESHORT); /* too long for the node: dropped, say so */

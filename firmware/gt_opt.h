@@ -169,6 +169,19 @@
 #define GT_OPT_MOTION 1
 #endif
 
+/* GT_OPT_WORK_COUNTERS: the node's work counters (gt_node_work,
+ * firmware/gt_node.h: tests, vertices, queue moves, ...), which the
+ * simulator's 68000 clock charges and the cycle-exact fit reads from the
+ * board images (bench/m68k/fit_costs.py). Not a feature: nothing a node
+ * sends depends on them. In by default (the simulator and the host need
+ * them); the byte-stream 68000 images (firmware/port/m68k/build.mk) leave
+ * them out, since nothing there reads them: 406 bytes of code and 188 of
+ * arena, and some 20 cycles a count (docs/architecture.md, "The 68000
+ * image's room"). gt_node_work_of then gives counters that stay 0. */
+#ifndef GT_OPT_WORK_COUNTERS
+#define GT_OPT_WORK_COUNTERS 1
+#endif
+
 /* ---- sanity: a misspelt or half-set option is a build error ---- */
 #if GT_OPT_OCTREE != 0 && GT_OPT_OCTREE != 1
 #error "GT_OPT_OCTREE must be 0 or 1"
@@ -199,6 +212,9 @@
 #endif
 #if GT_OPT_MOTION != 0 && GT_OPT_MOTION != 1
 #error "GT_OPT_MOTION must be 0 or 1"
+#endif
+#if GT_OPT_WORK_COUNTERS != 0 && GT_OPT_WORK_COUNTERS != 1
+#error "GT_OPT_WORK_COUNTERS must be 0 or 1"
 #endif
 /* A feature that needs another says so here, e.g.
  *   #if GT_OPT_X && !GT_OPT_Y

@@ -8,7 +8,9 @@
 # (build/m68k/firmware/*.o, protocol/*.o: the same compiler, flags and
 # options as `make firmware`), so the cycles counted are those of the code
 # the boards run; only the port differs (gt_board.c instead of the
-# byte-stream port and its Linux system calls). Image K is linked at
+# byte-stream port and its Linux system calls), and the node counts its
+# work (GT_OPT_WORK_COUNTERS, below) for the fit: some 20 cycles a count,
+# which the byte-stream image does not spend (docs/architecture.md). Image K is linked at
 # BOARD_BASE(K) = 0x40000 (K + 1): every node in its own 256 KB window of
 # one 68000 address space (24 bits: up to 63 nodes).
 
@@ -19,7 +21,13 @@ BOARD_NODES ?= 9
 BOARD_MK := firmware/port/board/build.mk
 BOARD_LDSCRIPT := firmware/port/board/board.ld
 BOARD_OBJ := $(BOARD_BUILD)/gt_board.o
-BOARD_FW_OBJ := $(patsubst %.c,$(M68K_BUILD)/%.o,$(M68K_FW_SRC)) $(M68K_RT_OBJ)
+# The node itself (gt_node.c) is compiled again with its work counters,
+# which the fit reads (gt_board_work; the byte-stream image leaves them
+# out: firmware/port/m68k/build.mk, M68K_WORK_COUNTERS); every other object
+# is the byte-stream image's.
+BOARD_NODE_OBJ := $(BOARD_BUILD)/firmware/gt_node.o
+BOARD_FW_OBJ := $(filter-out $(M68K_BUILD)/firmware/gt_node.o,$(patsubst %.c,$(M68K_BUILD)/%.o,$(M68K_FW_SRC))) \
+  $(BOARD_NODE_OBJ) $(M68K_RT_OBJ)
 # no gt_plat_m68k.o: the board has no system calls (crt0's exit trap is
 # never reached, main does not return)
 BOARD_FW_OBJ := $(filter-out $(M68K_BUILD)/firmware/port/m68k/gt_plat_m68k.o,$(BOARD_FW_OBJ))
@@ -35,6 +43,11 @@ board-images: $(BOARD_IMAGES)
 $(BOARD_OBJ): firmware/port/board/gt_board.c firmware/port/board/gt_board.h $(BOARD_MK) $(M68K_MK)
 	@mkdir -p $(dir $@)
 	$(M68K_CC) $(M68K_CFLAGS) -Iprotocol -Ifirmware -Ifirmware/port/board -MMD -MP -c $< -o $@
+
+$(BOARD_NODE_OBJ): M68K_WORK_COUNTERS = 1
+$(BOARD_NODE_OBJ): $(BOARD_BUILD)/%.o: %.c $(BOARD_MK) $(M68K_MK)
+	@mkdir -p $(dir $@)
+	$(call M68K_COMPILE,$(M68K_OPT_FLAGS))
 
 # base 0x40000 (K + 1); the map file beside each image
 $(BOARD_BUILD)/node-%.elf: $(BOARD_OBJ) $(BOARD_FW_OBJ) $(BOARD_LDSCRIPT)
@@ -52,6 +65,6 @@ $(BOARD_BUILD)/node-%.sym: $(BOARD_BUILD)/node-%.elf
 board-size: $(BOARD_BUILD)/node-0.elf
 	$(call M68K_SIZE_REPORT,$(BOARD_BUILD)/node-0.elf)
 
--include $(BOARD_OBJ:.o=.d)
+-include $(BOARD_OBJ:.o=.d) $(BOARD_NODE_OBJ:.o=.d)
 
 .DEFAULT_GOAL := $(BOARD_SAVED_DEFAULT_GOAL)

@@ -143,9 +143,15 @@ M68K_TEST_HELPERS_ELF := $(M68K_BUILD)/tests/test_helpers.elf
 
 firmware: $(M68K_ELF) $(M68K_MIN_ELF)
 
+# The node's work counters (firmware/gt_opt.h, GT_OPT_WORK_COUNTERS) are
+# the simulator's and the cycle-exact fit's: nothing in a byte-stream
+# image reads them, so these images leave them out (406 bytes of code).
+# The board images (firmware/port/board/build.mk) compile the node with
+# them, for the fit.
+M68K_WORK_COUNTERS ?= 0
 # $(call M68K_COMPILE,OPTIONS): the recipe of a firmware object of one image
 M68K_COMPILE = $(M68K_CC) $(if $(filter protocol/gt_wire.c,$<),$(M68K_CFLAGS_NOLTO) $(M68K_CFLAGS_CODEC),$(M68K_CFLAGS)) \
-  $(M68K_CPPFLAGS) $(1) -MMD -MP -c $< -o $@
+  $(M68K_CPPFLAGS) -DGT_OPT_WORK_COUNTERS=$(M68K_WORK_COUNTERS) $(1) -MMD -MP -c $< -o $@
 
 $(M68K_C_OBJ): $(M68K_BUILD)/%.o: %.c $(M68K_MK)
 	@mkdir -p $(dir $@)
