@@ -81,8 +81,11 @@ BENCH68K_ALIGN_CFLAGS ?= -fno-store-merging
 BENCH68K_WIRE_CFLAGS ?= -fno-expensive-optimizations
 BENCH68K_CFLAGS = -m68000 -msoft-float -ffreestanding -nostdlib -static -g \
   -fno-jump-tables -ffunction-sections -fdata-sections $(BENCH68K_ALIGN_CFLAGS) $(BENCH68K_WARN)
+# -DGT_OPT_WORK_COUNTERS=0: the node's step as the byte-stream image has
+# it (firmware/port/m68k/build.mk): the kernels and passes timed here do
+# not count their work.
 BENCH68K_CPPFLAGS = -Iprotocol -Ifirmware -Ifirmware/port -Ifirmware/port/m68k -Ibench/m68k \
-  -include firmware/port/m68k/gt_fx_m68k.h
+  -include firmware/port/m68k/gt_fx_m68k.h -DGT_OPT_WORK_COUNTERS=0
 BENCH68K_ASFLAGS = -m68000 -Wa,--fatal-warnings
 BENCH68K_LDSCRIPT = firmware/port/m68k/m68k.ld
 # --require-defined: the driver calls these by address; nothing in the
