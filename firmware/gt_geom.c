@@ -183,7 +183,8 @@ typedef char gt_sphere_disc_layout
     [offsetof(gt_surface, center) == 10 && offsetof(gt_surface, radius) == 16 ? 1 : -1];
 #endif
 
-int gt_hit_sphere(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
+int gt_hit_sphere_within(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval tmax,
+                         gt_tval *t) {
 #if GT_M68K_KERNELS
   int32_t bd_a[2];
   gt_wide disc;
@@ -208,6 +209,8 @@ int gt_hit_sphere(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t
   gt_wide sq = k_sqrt(disc);
   for (int k = 0; k < 2; k++) { /* the near root, then the far one */
     gt_wide tt = k_root(k ? sq - bd : -bd - sq, a);
+    if (tt > (gt_wide)tmax)
+      return 0; /* and the far root is not nearer */
     if (k_t_ok(tt, tmin)) {
       *t = (gt_tval)tt;
       return 1;
@@ -216,15 +219,16 @@ int gt_hit_sphere(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t
   return 0;
 }
 
-int gt_hit_polygon(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
+int gt_hit_polygon_within(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval tmax,
+                          gt_tval *t) {
   gt_kdot den = k_plane_den(s->normal, r->dir);
   if (den == 0)
     return 0;
   gt_wide num = (gt_wide)s->offset - k_dot_coord(s->normal, r->origin);
 #if GT_HOST_FAST && !GT_REFERENCE
   /* The host's form: tt = trunc(num 2^14 / den) is in range (k_t_ok: tmin
-   * < tt <= GT_T_MAX) exactly when num and den have one sign and
-   * (tmin + 1) |den| <= |num 2^14| < (GT_T_MAX + 1) |den|: decided by
+   * < tt <= GT_T_MAX, and tt <= tmax) exactly when num and den have one
+   * sign and (tmin + 1) |den| <= |num 2^14| < (tmax + 1) |den|: decided by
    * multiplies (below 2^51), so the division is made only for a t that
    * counts, not for the planes behind the ray or beyond reach (half the
    * tests). */
@@ -232,7 +236,7 @@ int gt_hit_polygon(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *
     int64_t nq = num * GT_DIR_ONE;
     uint64_t an = (uint64_t)(nq < 0 ? -nq : nq), ad = (uint64_t)(den < 0 ? -(int64_t)den : den);
     if ((nq < 0) != (den < 0) || an < (uint64_t)(tmin + 1) * ad ||
-        an >= (uint64_t)(GT_T_MAX + 1) * ad)
+        an >= (uint64_t)(tmax + 1) * ad)
       return 0;
   }
 #elif !GT_REFERENCE
@@ -241,9 +245,18 @@ int gt_hit_polygon(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *
    * tmin, refused without the 64-bit division (half the planes). */
   if (tmin >= 0 && (num == 0 || (num < 0) != (den < 0)))
     return 0;
+  /* and one met beyond tmax, tt >= tmax + 1, exactly when |num| 2^14 >=
+   * (tmax + 1) |den|: one product (21 x 30 bits) where the division and
+   * the fan test would follow (most planes a ray meets lie beyond the
+   * volume's exit) */
+  if (tmin >= 0) {
+    uint64_t an = (uint64_t)(num < 0 ? -num : num) << 14;
+    if (an >= (uint64_t)k_mul((gt_kint)tmax + 1, den < 0 ? -den : den))
+      return 0;
+  }
 #endif
   gt_wide tt = k_plane_t(num, den);
-  if (!k_t_ok(tt, tmin))
+  if (!k_t_ok(tt, tmin) || tt > (gt_wide)tmax)
     return 0;
   *t = (gt_tval)tt; /* before the fan test: the node's work counters see that it ran */
   gt_pos p[3];
@@ -692,8 +705,6 @@ int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) 
  * storage test is the box of its end discs. */
 static int (*const box_fns[3])(const gt_surface *, const gt_pos *, const gt_pos *) = {
     gt_sphere_box_overlap, gt_polygon_box_overlap, bounds_overlap};
-static int (*const hit_fns[3])(const gt_ray *, const gt_surface *, gt_tval,
-                               gt_tval *) = {gt_hit_sphere, gt_hit_polygon, gt_hit_cone};
 
 int gt_surface_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos hi[3]) {
 #if GT_OPT_MOTION
@@ -703,6 +714,11 @@ int gt_surface_box_overlap(const gt_surface *s, const gt_pos lo[3], const gt_pos
   return box_fns[s->kind - 1](s, lo, hi);
 }
 
-int gt_hit_surface(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
-  return hit_fns[s->kind - 1](r, s, tmin, t);
+int gt_hit_surface_within(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval tmax,
+                          gt_tval *t) {
+  if (s->kind == GT_SURF_SPHERE)
+    return gt_hit_sphere_within(r, s, tmin, tmax, t);
+  if (s->kind == GT_SURF_POLYGON)
+    return gt_hit_polygon_within(r, s, tmin, tmax, t);
+  return gt_hit_cone(r, s, tmin, t) && *t <= tmax;
 }

@@ -46,11 +46,23 @@ gt_tval gt_box_exit(const gt_ray *r, const gt_pos lo[3], const gt_pos hi[3]);
  * that crossed an edge or a corner really went. */
 gt_tval gt_cell_enter(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3]);
 
-/* Nearest intersection with t > tmin. Return 1 and set *t on a hit.
- * gt_hit_polygon also sets *t when it misses a polygon whose plane it
- * meets beyond tmin (after which it tests the point against the fan). */
-int gt_hit_sphere(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
-int gt_hit_polygon(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
+/* Nearest intersection with tmin < t <= tmax (tmax at most GT_T_MAX).
+ * Return 1 and set *t on a hit. The polygon's also sets *t when it misses
+ * a polygon whose plane it meets within the range (after which it tests
+ * the point against the fan). A search passes the farthest t that could
+ * still count (the nearest hit so far, the volume's exit, the light), so
+ * a plane met beyond it costs a product, not a division and a fan test. */
+int gt_hit_sphere_within(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval tmax,
+                         gt_tval *t);
+int gt_hit_polygon_within(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval tmax,
+                          gt_tval *t);
+/* The same with t > tmin only. */
+static inline int gt_hit_sphere(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
+  return gt_hit_sphere_within(r, s, tmin, GT_T_MAX, t);
+}
+static inline int gt_hit_polygon(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
+  return gt_hit_polygon_within(r, s, tmin, GT_T_MAX, t);
+}
 /* Open cone or cylinder (no caps): the roots of the squared cone, nearer
  * first; a root counts if its computed point lies between the rims and
  * within 3 units of the cone, which every hit point then is. Formats and
@@ -79,8 +91,13 @@ int gt_hit_cone_framed(const gt_ray *r, const gt_surface *s, const gt_cone_frame
 #else
 #define GT_CONE_REACH 0
 #endif
-/* The kernel of s's kind. */
-int gt_hit_surface(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t);
+/* The kernel of s's kind, hits in (tmin, tmax] (a cone's found by its
+ * kernel, then refused beyond tmax). */
+int gt_hit_surface_within(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval tmax,
+                          gt_tval *t);
+static inline int gt_hit_surface(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
+  return gt_hit_surface_within(r, s, tmin, GT_T_MAX, t);
+}
 
 /* Unit normal of surface s at point p (not yet faced toward the ray; for
  * spheres and cones the outward one). */

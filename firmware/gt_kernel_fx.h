@@ -415,11 +415,13 @@ static inline gt_weight k_weight_refracted(gt_weight w, gt_coef t) {
  * none is physical. */
 static inline int k_refraction(uint16_t material_ior, int entering, gt_kdot dn, const gt_dirc d[3],
                                const gt_dirc n[3], gt_wide v[3]) {
-  int64_t ior = material_ior < GT_IOR_MIN ? GT_IOR_MIN : material_ior;
-  int64_t eta = entering ? (4096 * 4096 + ior / 2) / ior : ior; /* Q4.12 */
-  int64_t cosi = (int64_t)(-dn) >> 14;                          /* -d.N >= 0 */
-  int64_t sin2 = ((int64_t)1 << 28) - cosi * cosi;              /* Q28 */
-  int64_t k = ((int64_t)1 << 28) - ((eta * eta * sin2) >> 24);  /* Q28 */
+  uint32_t ior = material_ior < GT_IOR_MIN ? GT_IOR_MIN : material_ior;
+  /* 1 / ior rounded, Q4.12: a 32-bit division by a 16-bit ior (one or
+   * two divu.w), not the 64-bit one int64_t operands would make */
+  int64_t eta = entering ? (4096u * 4096u + ior / 2u) / ior : ior;
+  int64_t cosi = (int64_t)(-dn) >> 14;                         /* -d.N >= 0 */
+  int64_t sin2 = ((int64_t)1 << 28) - cosi * cosi;             /* Q28 */
+  int64_t k = ((int64_t)1 << 28) - ((eta * eta * sin2) >> 24); /* Q28 */
   if (k < 0)
     return 0;
   int64_t sk = (int64_t)gt_isqrt64((uint64_t)k); /* Q14 */

@@ -588,6 +588,12 @@ typedef struct {
   gt_pos best_p[3];
   uint32_t tests, cells;
   int blocked;
+  /* the farthest t a hit can have and still count: for a shadow ray its
+   * light's less one; else the nearest hit's so far, and the volume's
+   * exit less one (a point at or past the exit lies in the next volume:
+   * face_time's crossing, gt_geom.c) where the exit leads to a neighbour
+   * (past the array's border the border volume owns every point) */
+  gt_tval limit;
 #if MOTION_ON
   int32_t time; /* the ray's instant (gt_motion_time), -1 until a moving surface asks */
 #endif
@@ -674,9 +680,9 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
   }
   int hit = at == s && s->kind == GT_SURF_CONE && h->frames && idx < n->ngen
                 ? gt_hit_cone_framed(r, s, &h->frames[idx], GT_T_EPS, &t)
-                : gt_hit_surface(r, at, GT_T_EPS, &t);
+                : gt_hit_surface_within(r, at, GT_T_EPS, h->limit, &t);
 #else
-  int hit = gt_hit_surface(r, at, GT_T_EPS, &t);
+  int hit = gt_hit_surface_within(r, at, GT_T_EPS, h->limit, &t);
 #endif
   if (s->kind == GT_SURF_POLYGON && t != 0) {
     WORK_ADD(n, fan_tests, 1);
@@ -697,6 +703,7 @@ static void try_surface(gt_node *n, const gt_ray *r, const gt_surface *s, int sh
   h->best_copy = *s;
   h->best = &h->best_copy;
   h->best_t = t;
+  h->limit = t; /* an equal t may still win, by a lower id */
   h->best_p[0] = p[0];
   h->best_p[1] = p[1];
   h->best_p[2] = p[2];
@@ -832,6 +839,13 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
 #endif
   gt_ray_exit ex;
   gt_route_ray_exit(&h.vol, n->cell, &r, tlight, &ex);
+  h.limit = GT_T_MAX;
+#if !GT_REFERENCE /* (the reference build's t are real numbers, its exits not exact to the unit) */
+  if (shadow ? tlight <= GT_T_MAX : ex.hop != GT_ROUTE_OUT && ex.t <= GT_T_MAX) {
+    gt_tval end = shadow ? tlight : ex.t;
+    h.limit = end > 0 ? end - 1 : 0;
+  }
+#endif
   if (!n->oct_ok || !search_octree(n, &r, shadow, tlight, ex.t, &h)) {
     int early_out = r.dir[2] > 0 && n->zkey; /* no keys beside an octree */
     for (uint32_t k = 0; k < n->nsurf && !h.blocked; k++) {
