@@ -235,8 +235,7 @@ int gt_hit_polygon_within(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt
   if (tmin >= 0) {
     int64_t nq = num * GT_DIR_ONE;
     uint64_t an = (uint64_t)(nq < 0 ? -nq : nq), ad = (uint64_t)(den < 0 ? -(int64_t)den : den);
-    if ((nq < 0) != (den < 0) || an < (uint64_t)(tmin + 1) * ad ||
-        an >= (uint64_t)(tmax + 1) * ad)
+    if ((nq < 0) != (den < 0) || an < (uint64_t)(tmin + 1) * ad || an >= (uint64_t)(tmax + 1) * ad)
       return 0;
   }
 #elif !GT_REFERENCE

@@ -26,9 +26,7 @@
 #include "gt_sample.h"
 #include "gt_shade.h"
 #include "gt_sort.h"
-#if GT_HOST_FAST
-#include <string.h> /* memmove: the host moves queue places in bulk */
-#endif
+#include <string.h> /* memmove: queue places move in bulk (the 68000's moves longs) */
 
 #define SELF GT_ROUTE_HERE /* source/destination index of the node itself */
 /* A step tries at most this many packets of each input whose outputs are
@@ -840,7 +838,8 @@ static void process_ray(gt_node *n, gt_ray r, uint32_t *tests, uint32_t *cells,
   gt_ray_exit ex;
   gt_route_ray_exit(&h.vol, n->cell, &r, tlight, &ex);
   h.limit = GT_T_MAX;
-#if !GT_REFERENCE /* (the reference build's t are real numbers, its exits not exact to the unit) */
+#if !GT_REFERENCE /* (the reference build's t are real numbers, its exits not exact to the unit)   \
+                   */
   if (shadow ? tlight <= GT_T_MAX : ex.hop != GT_ROUTE_OUT && ex.t <= GT_T_MAX) {
     gt_tval end = shadow ? tlight : ex.t;
     h.limit = end > 0 ? end - 1 : 0;
@@ -1021,12 +1020,9 @@ static void selfq_remove(gt_node *n, uint32_t i) {
   selfq_entry *e = &n->selfq[slot];
   gt_mb_release(&n->selfq_acct, e->cls, e->is_ret ? GT_RET_BYTES : GT_RAY_BYTES, e->in_res);
   WORK_ADD(n, selfq_moves, n->selfq_count - i - 1u);
-#if GT_HOST_FAST
+  /* (the 68000's memmove moves two places a long: half the cycles of a
+   * loop of words) */
   memmove(order + i, order + i + 1, (n->selfq_count - i - 1u) * sizeof *order);
-#else
-  for (uint32_t k = i + 1; k < n->selfq_count; k++)
-    order[k - 1] = order[k];
-#endif
   order[--n->selfq_count] = slot; /* free again */
   n->self_shrank = 1;
   input_removed(n, SELF, i);

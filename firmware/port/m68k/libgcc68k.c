@@ -233,7 +233,11 @@ typedef uint32_t __attribute__((may_alias)) gt_u32_alias;
 
 #define GT_NO_LIBCALL __attribute__((optimize("no-tree-loop-distribute-patterns")))
 
-GT_NO_LIBCALL void *memcpy(void *restrict dst, const void *restrict src, size_t n) {
+/* The forward copy of memcpy and memmove, in one copy of the code: each
+ * chunk is read before any write can reach it, so it is also safe for an
+ * overlap whose destination starts at or below its source. */
+GT_NO_LIBCALL __attribute__((noinline)) static void *copy_forward(void *dst, const void *src,
+                                                                  size_t n) {
   unsigned char *d = dst;
   const unsigned char *s = src;
   if (n >= 8 && (((uintptr_t)d ^ (uintptr_t)s) & 1) == 0) {
@@ -256,31 +260,15 @@ GT_NO_LIBCALL void *memcpy(void *restrict dst, const void *restrict src, size_t 
   return dst;
 }
 
+void *memcpy(void *restrict dst, const void *restrict src, size_t n) {
+  return copy_forward(dst, src, n);
+}
+
 GT_NO_LIBCALL void *memmove(void *dst, const void *src, size_t n) {
   unsigned char *d = dst;
   const unsigned char *s = src;
-  if ((uintptr_t)d <= (uintptr_t)s || (uintptr_t)d >= (uintptr_t)s + n) {
-    /* A forward copy is safe when the destination starts at or below the
-     * source: each chunk is read before any write can reach it. */
-    if (n >= 8 && (((uintptr_t)d ^ (uintptr_t)s) & 1) == 0) {
-      if ((uintptr_t)d & 1) {
-        *d++ = *s++;
-        n--;
-      }
-      {
-        gt_u32_alias *dl = (gt_u32_alias *)(void *)d;
-        const gt_u32_alias *sl = (const gt_u32_alias *)(const void *)s;
-        for (size_t k = n >> 2; k > 0; k--)
-          *dl++ = *sl++;
-        d = (unsigned char *)dl;
-        s = (const unsigned char *)sl;
-        n &= 3;
-      }
-    }
-    while (n--)
-      *d++ = *s++;
-    return dst;
-  }
+  if ((uintptr_t)d <= (uintptr_t)s || (uintptr_t)d >= (uintptr_t)s + n)
+    return copy_forward(dst, src, n);
   /* Overlap with the destination above the source: copy from the end. */
   d += n;
   s += n;
