@@ -329,6 +329,24 @@ static void rnd_kernel_case(int op, uint64_t *a, uint64_t *b) {
                   ? rnd() & 0xffff
                   : (uint64_t)(int64_t)((double)o[k] + v[k] / sqrt(n2) * (double)(rnd() % 40000)) &
                         0xffff;
+    if (rnd() % 4 == 0) {
+      /* a sphere the ray grazes: its centre at a distance r (1 + delta),
+       * |delta| < 2^-9, from the ray's line, ahead or behind, where the
+       * kernel's 16-bit miss test (gt_fx68k.S) must not decide wrongly */
+      double e[3] = {0, 0, 0}, p[3], pn = 0, s = (double)(rnd() % 40000) - 8000.0;
+      e[rnd() % 3] = 1;
+      for (int k = 0; k < 3; k++) {
+        p[k] = v[(k + 1) % 3] * e[(k + 2) % 3] - v[(k + 2) % 3] * e[(k + 1) % 3];
+        pn += p[k] * p[k];
+      }
+      if (pn > 0.5) {
+        double g = (double)(rad ? rad : 1) * (1.0 + ((double)(rnd() % 2001) - 1000.0) / 512000.0);
+        for (int k = 0; k < 3; k++)
+          c3[k] =
+              (uint64_t)(int64_t)lrint((double)o[k] + v[k] / sqrt(n2) * s + p[k] / sqrt(pn) * g) &
+              0xffff;
+      }
+    }
     uint64_t d[3];
     for (int k = 0; k < 3; k++)
       d[k] = (uint64_t)(int64_t)lrint(v[k] / sqrt(n2) * 16384.0) & 0xffff;

@@ -255,10 +255,30 @@ gt_sphere_disc:
 	ble.s	5f
 	tst.l	%d4
 	bmi.s	5f
-	bne.s	9f		| cc > 0 and bd > 0: moving away
+	bne.w	9f		| cc > 0 and bd > 0: moving away
 	tst.l	%d5
-	bne.s	9f
-5:	move.l	%d3,%a0		| a
+	bne.w	9f
+5:	tst.l	%d4
+	bmi.s	13f		| cc < 0: the origin inside, a root for sure
+	move.l	%d5,%d0		| Berlin's 16 bits first: with Bh = |bd| / 2^16
+	moveq	#18,%d1		| + 1, a_l = a / 2^14 and c_l = cc / 2^18 (all
+	lsr.l	%d1,%d0		| floors, each below 2^16), bd^2 < Bh^2 2^32 and
+	move.l	%d4,%d1		| a cc >= a_l c_l 2^32; so Bh^2 <= a_l c_l (two
+	moveq	#14,%d6		| mulu.w) is a miss, without the two umul32:
+	lsl.l	%d6,%d1		| most misses, all but the rays that pass
+	or.l	%d1,%d0		| within a sliver of the sphere
+	move.l	%d3,%d1
+	lsr.l	%d6,%d1
+	mulu.w	%d1,%d0		| a_l c_l
+	move.l	%d2,%d1
+	bpl.s	14f
+	neg.l	%d1
+14:	swap	%d1
+	addq.w	#1,%d1
+	mulu.w	%d1,%d1		| Bh^2
+	cmp.l	%d0,%d1
+	bls.s	9f
+13:	move.l	%d3,%a0		| a
 	move.l	%d4,%a1		| cc's high long
 	move.l	%d5,-(%sp)	| and its low
 	move.l	%d2,%d3
