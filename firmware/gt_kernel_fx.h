@@ -119,12 +119,23 @@ static inline gt_pos k_cell_lo(unsigned k, unsigned n) {
  * eye's entry into the cube (an eye anywhere in 32 bits) and a box face
  * outside the cube; a stored origin and a face in the cube take
  * gt_geom.c's 32-bit face_time. One copy, out of line. */
+/* floor(n / d), d in [1, 65535]: on the 68000 a divu.w per 16-bit digit
+ * of n (gt_udiv64_16, gt_fx68k.S), not __udivdi3's general path */
+#if GT_M68K_KERNELS
+uint64_t gt_udiv64_16(uint64_t n, uint32_t d);
+#define k_udiv64_u16(n, d) gt_udiv64_16((n), (d))
+#else
+static inline uint64_t k_udiv64_u16(uint64_t n, uint16_t d) {
+  return n / d;
+}
+#endif
 GT_NOINLINE_HELPER static int64_t cross_time(int64_t o, int32_t d, int64_t b) {
   int64_t dist = d > 0 ? b - o : o - b;
   if (d > 0 ? dist <= 0 : dist < 0)
     return 0;
+  /* |d| <= 2^15: a direction's component (a ray's Q1.14, 16 bits) */
   uint32_t ad = (uint32_t)(d > 0 ? d : -d), up = d > 0 ? ad - 1u : 0u;
-  return ((dist << 14) + up) / ad + (d < 0);
+  return (int64_t)k_udiv64_u16((uint64_t)(dist << 14) + up, (uint16_t)ad) + (d < 0);
 }
 /* (The reference build's k_cross_up, k_cross_down, k_nonneg, k_leaf_exit
  * and k_transit_entry have no fixed-point twins: the fixed build's exits

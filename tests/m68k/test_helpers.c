@@ -51,6 +51,7 @@ enum {
                   */
   GT_OP_UNIT,    /* gt_fx_unit: a, b, c = v0, v1, v2 (int64), ret:out0:out1:out2 (16 bits each) */
   GT_OP_ROOT,    /* gt_sphere_root: a = x (int64), b = a (uint32), (x 2^14) / a */
+  GT_OP_UDIV16,  /* gt_udiv64_16: a = n, b = d in [1, 65535], n / d */
   GT_OP_COUNT,   /* one past the last arithmetic op */
   GT_OP_END = 0xff
 };
@@ -281,6 +282,11 @@ static int emit(int op, uint64_t a, uint64_t b) {
   case GT_OP_ROOT:
     r = (uint64_t)(((int64_t)a * 16384) / (int64_t)b);
     break;
+  case GT_OP_UDIV16:
+    if (b == 0 || b > 0xffff)
+      return 0;
+    r = a / b;
+    break;
   case GT_OP_ISQRT32:
     a &= 0xffffffffu;
     b = 0;
@@ -388,6 +394,14 @@ static void rnd_kernel_case(int op, uint64_t *a, uint64_t *b) {
     }
     *a = rnd() & 1 ? (uint64_t) - (int64_t)m : m;
     *b = av;
+  } else if (op == GT_OP_UDIV16) {
+    /* n of random magnitude (crossing times: below 2^50 mostly); d of
+     * random magnitude up to 16 bits, a Q1.14 component's mostly */
+    *a = rnd() % 4 ? rnd() >> (14 + rnd() % 50) : rnd_value(8);
+    uint64_t k = rnd() % 4;
+    *b = k == 0   ? 1 + rnd() % 0xffff
+         : k == 1 ? 1 + rnd() % 16384
+                  : 1 + (rnd() >> (49 + rnd() % 15));
   } else if (op == GT_OP_ISQRT32) {
     /* any 32-bit value, or a square r^2, r^2 - 1, r^2 + 2r of a root below
      * 2^16 (the largest value with root r) */
@@ -487,6 +501,7 @@ void gt_point_at(const struct gt_test_ray *r, int32_t t, int32_t p[3]);
 uint16_t gt_isqrt32(uint32_t x);
 int gt_fx_unit(int64_t v[3], int16_t out[3]);
 int64_t gt_sphere_root(int64_t x, uint32_t a);
+uint64_t gt_udiv64_16(uint64_t n, uint32_t d);
 /* gt_sphere_disc's surface: only center (at 10) and radius (at 16) are read */
 struct gt_test_surface {
   uint8_t kind, material, nverts, axis_u, axis_v, flags;
@@ -511,10 +526,10 @@ int memcmp(const void *a, const void *b, size_t n);
 
 /* Indexed by op: the helper each op exercises. */
 static const char *const gt_op_name[GT_OP_COUNT] = {
-    "",           "__mulsi3",       "__divsi3",   "__udivsi3",     "__modsi3",   "__umodsi3",
-    "__muldi3",   "__divdi3",       "__udivdi3",  "__moddi3",      "__umoddi3",  "__ashldi3",
-    "__lshrdi3",  "__ashrdi3",      "gt_fx_mul",  "gt_fx_dot3",    "gt_isqrt64", "gt_point_at",
-    "gt_isqrt32", "gt_sphere_disc", "gt_fx_unit", "gt_sphere_root"};
+    "",           "__mulsi3",       "__divsi3",   "__udivsi3",      "__modsi3",    "__umodsi3",
+    "__muldi3",   "__divdi3",       "__udivdi3",  "__moddi3",       "__umoddi3",   "__ashldi3",
+    "__lshrdi3",  "__ashrdi3",      "gt_fx_mul",  "gt_fx_dot3",     "gt_isqrt64",  "gt_point_at",
+    "gt_isqrt32", "gt_sphere_disc", "gt_fx_unit", "gt_sphere_root", "gt_udiv64_16"};
 
 /* ---- output: a line buffer and hex numbers, no libc ---- */
 static char gt_out[256];
@@ -680,6 +695,10 @@ static void run_case(int op, uint64_t a, uint64_t b, uint64_t c, uint64_t want, 
   case GT_OP_ROOT: /* the operator: the C form it replaces */
     op_r = (uint64_t)(((int64_t)a * 16384) / (int64_t)b);
     call_r = (uint64_t)gt_sphere_root((int64_t)a, b32);
+    break;
+  case GT_OP_UDIV16: /* the operator: __udivdi3's 16-bit path */
+    op_r = a / (uint64_t)b32;
+    call_r = gt_udiv64_16(a, b32);
     break;
   case GT_OP_UNIT: { /* no operator: the call alone */
     int64_t v[3] = {(int64_t)a, (int64_t)b, (int64_t)c};

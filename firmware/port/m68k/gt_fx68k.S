@@ -689,6 +689,42 @@ gt_fx_unit:
 	rts
 	.size	gt_fx_unit,.-gt_fx_unit
 
+/* uint64_t gt_udiv64_16(uint64_t n, uint32_t d): floor(n / d) for a
+ * divisor of 1 to 65535 (firmware/gt_kernel_fx.h's k_udiv64_u16: the
+ * crossing times, a distance times 2^14 over a direction's component):
+ * long division in 16-bit digits, one divu.w each (every partial
+ * remainder is below d, so no digit overflows), two when n < 2^32; where
+ * __udivdi3's general entry costs as much again in its sign and size
+ * tests. d = 0 traps, as a hardware divide would. Checked against the C
+ * on 10^6 random cases by tests/integration/test_m68k_helpers.sh. */
+	.section .text.gt_udiv64_16,"ax",@progbits
+	.globl	gt_udiv64_16
+	.type	gt_udiv64_16,@function
+	.even
+gt_udiv64_16:
+	moveq	#0,%d0
+	move.l	%d0,%a0		| the quotient's high long
+	tst.l	4(%sp)
+	beq.s	1f
+	move.w	4(%sp),%d0	| 0 : n3
+	divu.w	14(%sp),%d0	| r : q3
+	move.w	%d0,%d1
+	swap	%d1
+	move.w	6(%sp),%d0	| r : n2
+	divu.w	14(%sp),%d0
+	move.w	%d0,%d1		| q3 : q2
+	move.l	%d1,%a0
+1:	move.w	8(%sp),%d0	| r : n1
+	divu.w	14(%sp),%d0
+	move.w	%d0,%d1
+	swap	%d1
+	move.w	10(%sp),%d0	| r : n0
+	divu.w	14(%sp),%d0
+	move.w	%d0,%d1		| q1 : q0
+	move.l	%a0,%d0
+	rts
+	.size	gt_udiv64_16,.-gt_udiv64_16
+
 /* int64_t gt_sphere_root(int64_t x, uint32_t a): trunc(x 2^14 / a), the
  * sphere's root in array units (firmware/gt_kernel_fx.h's k_root; the C
  * form is that expression). a = |d|^2 is 2^28 + e with |e| < 2^16 for
