@@ -242,19 +242,25 @@ int gt_hit_polygon_within(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt
   /* The 68000's short form of that: a plane behind the ray or through its
    * origin (num 0, or num and den of opposite signs) gives tt <= 0 <=
    * tmin, refused without the 64-bit division (half the planes). */
-  if (tmin >= 0 && (num == 0 || (num < 0) != (den < 0)))
-    return 0;
-  /* and one met beyond tmax, tt >= tmax + 1, exactly when |num| 2^14 >=
-   * (tmax + 1) |den|: one product (21 x 30 bits) where the division and
-   * the fan test would follow (most planes a ray meets lie beyond the
-   * volume's exit) */
+  gt_wide tt;
   if (tmin >= 0) {
-    uint64_t an = (uint64_t)(num < 0 ? -num : num) << 14;
-    if (an >= (uint64_t)k_mul((gt_kint)tmax + 1, den < 0 ? -den : den))
+    if (num == 0 || (num < 0) != (den < 0))
       return 0;
+    /* and one met beyond tmax, tt >= tmax + 1, exactly when |num| 2^14 >=
+     * (tmax + 1) |den|: one product (21 x 30 bits) where the division and
+     * the fan test would follow (most planes a ray meets lie beyond the
+     * volume's exit); then tt is the magnitudes' quotient */
+    uint64_t an = (uint64_t)(num < 0 ? -num : num) << 14;
+    uint32_t ad = (uint32_t)(den < 0 ? -den : den);
+    if (an >= (uint64_t)k_mul((gt_kint)tmax + 1, (gt_kint)ad))
+      return 0;
+    tt = (gt_wide)(an / ad);
+  } else {
+    tt = k_plane_t(num, den);
   }
-#endif
+#else
   gt_wide tt = k_plane_t(num, den);
+#endif
   if (!k_t_ok(tt, tmin) || tt > (gt_wide)tmax)
     return 0;
   *t = (gt_tval)tt; /* before the fan test: the node's work counters see that it ran */

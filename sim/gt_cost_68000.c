@@ -4,9 +4,9 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 250624 node steps of 19 cycle-exact runs of the real 68000
+ * cycles) to the 250354 node steps of 19 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware bbf2584-dirty:
+ * firmware 3afa779-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
@@ -14,34 +14,34 @@
  *   balls-1 2x2 24x24; balls-1 3x3 20x20; penumbra 2x2 24x24;
  *   gloss 2x2 24x24; motion 2x2 24x24;
  * How well this table (integers) predicts the measured cycles: R^2 = 0.9019
- * over the steps, all steps together -2.29%; a node's busy cycles, largest
+ * over the steps, all steps together -2.33%; a node's busy cycles, largest
  * and mean |error| over the 116 nodes of the runs:
- *   frame (START to the end)     7.1%    1.9%
+ *   frame (START to the end)     6.8%    1.9%
  *   set-up                      88.8%   23.5%
- *   read-back                   10.2%    2.7%
- *   whole render                44.2%    3.5%
+ *   read-back                   10.1%    2.7%
+ *   whole render                43.7%    3.6%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             55820     112791    +0.1%    25.1%
- *   ray, hit               18890     184496    -0.9%    33.0%
- *   host SETUP_END           116   25872257    -9.6%    95.6%
- *   ray, miss              25871      75229    -0.4%    27.9%
- *   eye ray                14140      33780    +0.1%    13.0%
- *   return absorbed        46688       7391    -0.6%    45.1%
- *   forward                 9752      18438    -0.2%    25.0%
- *   return passed on       11314      15078    -0.1%    26.0%
- *   step idle              55174       2628    +1.0%    42.3%
- *   host SURFACE             832     103169   -13.4%   220.9%
- *   set-up record            524     103417   -13.2%   190.0%
- *   step blocked            8135       6091   -42.4%    66.3%
- *   read-back answer        1236      20212    +0.5%    10.0%
- *   wait records checked     920      18917    -8.4%    53.5%
- *   host CONFIG              116      75567   -90.7%    91.1%
- *   host START               116      51634   -33.6%    46.5%
- *   host COUNTERS_REQ        116      22708    -4.4%     4.5%
- *   host PIXELS_REQ          116      21259    -2.0%    12.3%
- *   host LIGHT               310       6437    -5.3%    14.3%
- *   host MATERIAL            322       4047   +42.0%    51.8%
+ *   shadow ray             55790     111888    +0.1%    25.6%
+ *   ray, hit               18884     178201    -0.9%    33.0%
+ *   host SETUP_END           116   25872566    -9.6%    95.6%
+ *   ray, miss              25874      72023    -0.4%    27.9%
+ *   eye ray                14140      31208    +0.1%    13.6%
+ *   return absorbed        46688       7544    -0.6%    42.8%
+ *   forward                 9724      18750    -0.2%    24.6%
+ *   return passed on       11337      15111    -0.1%    27.6%
+ *   step idle              54931       2630    +1.0%    41.7%
+ *   host SURFACE             832     103179   -13.3%   221.1%
+ *   set-up record            524     103425   -13.2%   189.9%
+ *   step blocked            8164       6087   -42.5%    63.9%
+ *   read-back answer        1236      20212    +0.4%     9.9%
+ *   wait records checked     902      18668    -8.5%    54.2%
+ *   host CONFIG              116      75579   -90.7%    91.1%
+ *   host START               116      49103   -35.3%    48.5%
+ *   host COUNTERS_REQ        116      22708    -4.6%     4.8%
+ *   host PIXELS_REQ          116      21259    -1.8%    12.0%
+ *   host LIGHT               310       6449    -5.0%    14.3%
+ *   host MATERIAL            322       4047   +42.8%    52.5%
  *   host CAMERA              116       6664   +61.4%    61.6%
  * Never moved in these runs (cost 0): moving_verts.
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
@@ -49,56 +49,56 @@
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, bbf2584-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 3afa779-dirty)",
     .hz = 10000000u,
     .per =
         {
-            2654,  /* steps */
-            327,   /* host_msgs */
-            144,   /* host_bytes */
-            432,   /* answers */
-            178,   /* answer_bytes */
-            12415, /* records */
-            196,   /* record_bytes */
-            1966,  /* records_on */
-            24002, /* stored */
-            4853,  /* indexed */
-            1338,  /* rx_packets */
-            6461,  /* tx_packets */
-            3340,  /* self_packets */
-            10940, /* ray_plans */
-            13880, /* shadow_plans */
-            4751,  /* forwards */
-            3777,  /* tests_sphere */
-            2536,  /* tests_polygon */
+            2657,  /* steps */
+            376,   /* host_msgs */
+            143,   /* host_bytes */
+            428,   /* answers */
+            177,   /* answer_bytes */
+            12412, /* records */
+            197,   /* record_bytes */
+            1964,  /* records_on */
+            24014, /* stored */
+            4846,  /* indexed */
+            821,   /* rx_packets */
+            6211,  /* tx_packets */
+            3303,  /* self_packets */
+            11337, /* ray_plans */
+            14128, /* shadow_plans */
+            4996,  /* forwards */
+            3050,  /* tests_sphere */
+            2283,  /* tests_polygon */
             13,    /* poly_verts */
-            88191, /* tests_cone */
-            6331,  /* oct_cells */
-            15183, /* hits */
-            7876,  /* children */
-            143,   /* return_plans */
-            3529,  /* absorbed */
-            24591, /* eye_rays */
-            3235,  /* plan_checks */
-            4282,  /* plans_blocked */
-            1245,  /* pixels_sent */
+            87834, /* tests_cone */
+            6501,  /* oct_cells */
+            15934, /* hits */
+            7888,  /* children */
+            422,   /* return_plans */
+            3760,  /* absorbed */
+            21557, /* eye_rays */
+            3735,  /* plan_checks */
+            3833,  /* plans_blocked */
+            1246,  /* pixels_sent */
             0,     /* escapes */
             3862,  /* box_tests */
-            29425, /* box_polys */
+            29426, /* box_polys */
             1953,  /* box_tris */
-            58,    /* selfq_moves */
-            1904,  /* fan_tests */
-            1053,  /* fan_verts */
-            1574,  /* wait_checks */
+            21,    /* selfq_moves */
+            2562,  /* fan_tests */
+            1087,  /* fan_verts */
+            1582,  /* wait_checks */
             0,     /* scanned */
-            82,    /* wait_moves */
-            181,   /* wait_memo */
-            2665,  /* wait_rescans */
-            164,   /* wait_finds */
-            11251, /* area_points */
-            18372, /* lobe_draws */
-            2023,  /* motion_times */
-            2848,  /* moving_tests */
+            81,    /* wait_moves */
+            180,   /* wait_memo */
+            2640,  /* wait_rescans */
+            162,   /* wait_finds */
+            11222, /* area_points */
+            18329, /* lobe_draws */
+            1965,  /* motion_times */
+            2855,  /* moving_tests */
             0,     /* moving_verts */
         },
 };

@@ -317,11 +317,14 @@ int32_t bench_setup(void) {
  * back to the first after `count`; the kernel is called through the
  * pointer fn, which is either the real kernel or its empty twin. */
 
-typedef int (*hit_fn)(const gt_ray *, const gt_surface *, gt_tval, gt_tval *);
+/* the kernels as the node's search calls them (gt_hit_*_within), with
+ * no bound nearer than GT_T_MAX */
+typedef int (*hit_fn)(const gt_ray *, const gt_surface *, gt_tval, gt_tval, gt_tval *);
 typedef int (*fhit_fn)(const bf_ray *, const bf_surf *, float, float *);
 
-NOIPA static int nop_hit(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
-  (void)r, (void)s, (void)tmin, (void)t;
+NOIPA static int nop_hit(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval tmax,
+                         gt_tval *t) {
+  (void)r, (void)s, (void)tmin, (void)tmax, (void)t;
   return 0;
 }
 
@@ -332,7 +335,7 @@ NOIPA static uint32_t loop_hit(hit_fn fn, const gt_ray *rays, const gt_surface *
   uint32_t hits = 0;
   gt_tval t;
   while (k--) {
-    hits += (uint32_t)fn(r, s, GT_T_EPS, &t);
+    hits += (uint32_t)fn(r, s, GT_T_EPS, GT_T_MAX, &t);
     r++;
     s++;
     if (r == rend) {
@@ -995,9 +998,9 @@ uint32_t bench_run(uint32_t c, uint32_t group, uint32_t first, uint32_t count, u
   case BENCH_C_NOP_HIT:
     return loop_hit(nop_hit, &k_ray[g][first], &k_surf[g][first], count, k);
   case BENCH_C_FIX_SPHERE:
-    return loop_hit(gt_hit_sphere, &k_ray[g][first], &k_surf[g][first], count, k);
+    return loop_hit(gt_hit_sphere_within, &k_ray[g][first], &k_surf[g][first], count, k);
   case BENCH_C_FIX_POLYGON:
-    return loop_hit(gt_hit_polygon, &k_ray[g][first], &k_surf[g][first], count, k);
+    return loop_hit(gt_hit_polygon_within, &k_ray[g][first], &k_surf[g][first], count, k);
   case BENCH_C_NOP_FHIT:
     return loop_fhit(nop_fhit, &f_ray[g][first], &f_surf[g][first], count, k);
   case BENCH_C_FLT_SPHERE:
