@@ -238,6 +238,7 @@ int gt_hit_polygon_within(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt
     if ((nq < 0) != (den < 0) || an < (uint64_t)(tmin + 1) * ad || an >= (uint64_t)(tmax + 1) * ad)
       return 0;
   }
+  gt_wide tt = k_plane_t(num, den);
 #elif !GT_REFERENCE
   /* The 68000's short form of that: a plane behind the ray or through its
    * origin (num 0, or num and den of opposite signs) gives tt <= 0 <=
