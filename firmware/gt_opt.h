@@ -175,7 +175,7 @@
  * board images (bench/m68k/fit_costs.py). Not a feature: nothing a node
  * sends depends on them. In by default (the simulator and the host need
  * them); the byte-stream 68000 images (firmware/port/m68k/build.mk) leave
- * them out, since nothing there reads them: 406 bytes of code and 188 of
+ * them out, since nothing there reads them: 340 bytes of code and 188 of
  * arena, and some 20 cycles a count (docs/architecture.md, "The 68000
  * image's room"). gt_node_work_of then gives counters that stay 0. */
 #ifndef GT_OPT_WORK_COUNTERS
@@ -220,7 +220,7 @@
  *   #if GT_OPT_X && !GT_OPT_Y
  *   #error "GT_OPT_X needs GT_OPT_Y"
  *   #endif
- * (the ten above are independent: any combination builds and renders).
+ * (the eleven above are independent: any combination builds and renders).
  * The reserved names mean nothing yet: a build that sets one expects a
  * feature this firmware does not have. */
 #if defined(GT_OPT_ADAPTIVE)

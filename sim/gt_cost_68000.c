@@ -4,9 +4,9 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 250354 node steps of 19 cycle-exact runs of the real 68000
+ * cycles) to the 250369 node steps of 19 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 3afa779-dirty:
+ * firmware 5ab6f93-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
@@ -22,20 +22,20 @@
  *   whole render                43.7%    3.6%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             55790     111888    +0.1%    25.6%
- *   ray, hit               18884     178201    -0.9%    33.0%
+ *   shadow ray             55788     111807    +0.1%    25.6%
+ *   ray, hit               18897     177578    -0.9%    33.0%
  *   host SETUP_END           116   25872566    -9.6%    95.6%
- *   ray, miss              25874      72023    -0.4%    27.9%
- *   eye ray                14140      31208    +0.1%    13.6%
- *   return absorbed        46688       7544    -0.6%    42.8%
- *   forward                 9724      18750    -0.2%    24.6%
- *   return passed on       11337      15111    -0.1%    27.6%
- *   step idle              54931       2630    +1.0%    41.7%
+ *   ray, miss              25867      71855    -0.4%    27.9%
+ *   eye ray                14140      31207    +0.1%    13.6%
+ *   return absorbed        46688       7547    -0.6%    42.7%
+ *   forward                 9726      18756    -0.2%    24.6%
+ *   return passed on       11337      15103    -0.1%    27.5%
+ *   step idle              54935       2629    +1.1%    41.2%
  *   host SURFACE             832     103179   -13.3%   221.1%
  *   set-up record            524     103425   -13.2%   189.9%
- *   step blocked            8164       6087   -42.5%    63.9%
+ *   step blocked            8167       6092   -42.4%    63.9%
  *   read-back answer        1236      20212    +0.4%     9.9%
- *   wait records checked     902      18668    -8.5%    54.2%
+ *   wait records checked     904      18655    -8.6%    54.4%
  *   host CONFIG              116      75579   -90.7%    91.1%
  *   host START               116      49103   -35.3%    48.5%
  *   host COUNTERS_REQ        116      22708    -4.6%     4.8%
@@ -49,7 +49,7 @@
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 3afa779-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 5ab6f93-dirty)",
     .hz = 10000000u,
     .per =
         {
@@ -63,42 +63,42 @@ const gt_cost_table gt_cost_68000 = {
             1964,  /* records_on */
             24014, /* stored */
             4846,  /* indexed */
-            821,   /* rx_packets */
-            6211,  /* tx_packets */
-            3303,  /* self_packets */
-            11337, /* ray_plans */
-            14128, /* shadow_plans */
-            4996,  /* forwards */
-            3050,  /* tests_sphere */
-            2283,  /* tests_polygon */
+            820,   /* rx_packets */
+            6209,  /* tx_packets */
+            3304,  /* self_packets */
+            11359, /* ray_plans */
+            14151, /* shadow_plans */
+            5017,  /* forwards */
+            3054,  /* tests_sphere */
+            2319,  /* tests_polygon */
             13,    /* poly_verts */
-            87834, /* tests_cone */
+            87836, /* tests_cone */
             6501,  /* oct_cells */
-            15934, /* hits */
-            7888,  /* children */
-            422,   /* return_plans */
-            3760,  /* absorbed */
-            21557, /* eye_rays */
-            3735,  /* plan_checks */
-            3833,  /* plans_blocked */
+            15917, /* hits */
+            7876,  /* children */
+            442,   /* return_plans */
+            3744,  /* absorbed */
+            21573, /* eye_rays */
+            3717,  /* plan_checks */
+            3843,  /* plans_blocked */
             1246,  /* pixels_sent */
             0,     /* escapes */
             3862,  /* box_tests */
             29426, /* box_polys */
             1953,  /* box_tris */
             21,    /* selfq_moves */
-            2562,  /* fan_tests */
+            2376,  /* fan_tests */
             1087,  /* fan_verts */
-            1582,  /* wait_checks */
+            1568,  /* wait_checks */
             0,     /* scanned */
             81,    /* wait_moves */
             180,   /* wait_memo */
-            2640,  /* wait_rescans */
+            2661,  /* wait_rescans */
             162,   /* wait_finds */
-            11222, /* area_points */
-            18329, /* lobe_draws */
-            1965,  /* motion_times */
-            2855,  /* moving_tests */
+            11231, /* area_points */
+            18325, /* lobe_draws */
+            2007,  /* motion_times */
+            2827,  /* moving_tests */
             0,     /* moving_verts */
         },
 };

@@ -90,7 +90,10 @@
 #define BENCH_C_NODE_DRAIN 29 /* untimed: step until idle; returns the steps */
 #define BENCH_C_NODE_HOST 30  /* untimed: send the host request `group`, step once */
 #define BENCH_C_SF_CHECK 31   /* untimed: op `group` on `count` tape pairs, results into the tape */
-#define BENCH_NCASES 32
+/* gt_hit_polygon_within with the search's bound at GT_T_EPS + 1: every
+ * plane of the group lies beyond it, refused by the bound's product */
+#define BENCH_C_FIX_POLYGON_NEAR 32
+#define BENCH_NCASES 33
 
 /* soft-float check ops (BENCH_C_SF_CHECK) */
 #define BENCH_SF_ADD 0

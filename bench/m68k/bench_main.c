@@ -329,13 +329,13 @@ NOIPA static int nop_hit(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_
 }
 
 NOIPA static uint32_t loop_hit(hit_fn fn, const gt_ray *rays, const gt_surface *surfs,
-                               uint32_t count, uint32_t k) {
+                               uint32_t count, uint32_t k, gt_tval tmax) {
   const gt_ray *r = rays, *rend = rays + count;
   const gt_surface *s = surfs;
   uint32_t hits = 0;
   gt_tval t;
   while (k--) {
-    hits += (uint32_t)fn(r, s, GT_T_EPS, GT_T_MAX, &t);
+    hits += (uint32_t)fn(r, s, GT_T_EPS, tmax, &t);
     r++;
     s++;
     if (r == rend) {
@@ -992,15 +992,19 @@ uint32_t bench_run(uint32_t c, uint32_t group, uint32_t first, uint32_t count, u
       return 0xFFFFFFFFu;
     return loop_step(step_fns[c - BENCH_C_NOP_STEP], (int)group, first, count, k);
   }
-  if (count == 0 || (c < BENCH_C_NOP_STEP && first + count > BENCH_M))
+  if (count == 0 ||
+      ((c < BENCH_C_NOP_STEP || c == BENCH_C_FIX_POLYGON_NEAR) && first + count > BENCH_M))
     return 0xFFFFFFFFu;
   switch (c) {
   case BENCH_C_NOP_HIT:
-    return loop_hit(nop_hit, &k_ray[g][first], &k_surf[g][first], count, k);
+    return loop_hit(nop_hit, &k_ray[g][first], &k_surf[g][first], count, k, GT_T_MAX);
   case BENCH_C_FIX_SPHERE:
-    return loop_hit(gt_hit_sphere_within, &k_ray[g][first], &k_surf[g][first], count, k);
+    return loop_hit(gt_hit_sphere_within, &k_ray[g][first], &k_surf[g][first], count, k, GT_T_MAX);
   case BENCH_C_FIX_POLYGON:
-    return loop_hit(gt_hit_polygon_within, &k_ray[g][first], &k_surf[g][first], count, k);
+    return loop_hit(gt_hit_polygon_within, &k_ray[g][first], &k_surf[g][first], count, k, GT_T_MAX);
+  case BENCH_C_FIX_POLYGON_NEAR:
+    return loop_hit(gt_hit_polygon_within, &k_ray[g][first], &k_surf[g][first], count, k,
+                    GT_T_EPS + 1);
   case BENCH_C_NOP_FHIT:
     return loop_fhit(nop_fhit, &f_ray[g][first], &f_surf[g][first], count, k);
   case BENCH_C_FLT_SPHERE:

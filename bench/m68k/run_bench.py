@@ -1068,6 +1068,8 @@ KERNEL_ROWS = [
      "G_PLANE_BEHIND"),
 ]
 OTHER_ROWS = [
+    ("tri_beyond", "ray-polygon, triangle (plane beyond the search's bound: refused by one product)",
+     "FIX_POLYGON_NEAR", "NOP_HIT", "G_TRI_HIT"),
     ("exit", "volume exit (gt_cell_exit_box, the node's faces kept)", "EXIT", "NOP_EXIT", "G_EXIT"),
     ("encode", "ray packet encode (gt_ray_encode)", "ENCODE", "NOP_ENCODE", "G_WIRE"),
     ("decode", "ray packet decode (gt_ray_decode)", "DECODE", "NOP_DECODE", "G_WIRE"),
@@ -1106,6 +1108,8 @@ def bench_kernels(img, groups, log):
     for key in ("sph_miss", "sph_behind", "tri_miss", "plane_behind"):
         if r[key][1]["d0"] != 0 or r[key][2]["d0"] != 0:
             raise RuntimeError("%s: a timed miss hit" % key)
+    if r["tri_beyond"][1]["d0"] != 0:
+        raise RuntimeError("tri_beyond: a hit past the bound")
     return r
 
 

@@ -145,7 +145,7 @@ firmware: $(M68K_ELF) $(M68K_MIN_ELF)
 
 # The node's work counters (firmware/gt_opt.h, GT_OPT_WORK_COUNTERS) are
 # the simulator's and the cycle-exact fit's: nothing in a byte-stream
-# image reads them, so these images leave them out (406 bytes of code).
+# image reads them, so these images leave them out (340 bytes of code).
 # The board images (firmware/port/board/build.mk) compile the node with
 # them, for the fit.
 M68K_WORK_COUNTERS ?= 0
