@@ -1452,6 +1452,66 @@ static void test_polygon_t_range(void) {
            "too few cases in range (%ld) or at its bounds (%ld)", in_range, edges);
 }
 
+/* The kernels with the search's bound (gt_hit_*_within, which the node
+ * calls with the nearest hit so far, the volume's exit or the light)
+ * against the kernels without one: a hit exactly when the unbounded
+ * kernel's hit has t <= tmax, at the same t; with tmax drawn about that t
+ * (either side of it by up to 2), anywhere below GT_T_MAX, and at it. */
+static void test_hit_within(void) {
+  long cases = 0, hits = 0, cut = 0, at_edge = 0, bad = 0;
+  for (long i = 0; i < 400000; i++) {
+    gt_surface sph;
+    test_poly P;
+    gt_ray r;
+    const gt_surface *s;
+    if (i & 1) {
+      rand_sphere(&sph);
+      sphere_ray(&sph, &r);
+      s = &sph;
+    } else {
+      gt_coord o[3];
+      gt_dirc d[3];
+      rand_poly(&P);
+      rand_origin(o);
+      rand_dir(d);
+      ray_init(&r, o, d);
+      int64_t den = 0, no = 0;
+      for (int a = 0; a < 3; a++) {
+        den += (int64_t)P.s.normal[a] * d[a];
+        no += (int64_t)P.s.normal[a] * o[a];
+      }
+      int64_t off = no + (int64_t)rnd_range(-20000, 200000) * den / 16384;
+      if (off < INT32_MIN || off > INT32_MAX)
+        continue;
+      P.s.offset = (int32_t)off;
+      s = &P.s;
+    }
+    gt_tval t0 = 0, t1 = 0;
+    int h0 = gt_hit_surface(&r, s, GT_T_EPS, &t0);
+    gt_tval tmax = rnd(3) == 0    ? GT_T_MAX
+                   : rnd(2) && h0 ? t0 + rnd_range(-2, 2)
+                                  : (gt_tval)rnd(GT_T_MAX);
+    if (tmax > GT_T_MAX)
+      tmax = GT_T_MAX;
+    int h1 = gt_hit_surface_within(&r, s, GT_T_EPS, tmax, &t1), want = h0 && t0 <= tmax;
+    cases++;
+    hits += want;
+    cut += h0 && !want;
+    at_edge += h0 && (t0 == tmax || t0 == tmax + 1);
+    if ((h1 != want || (want && t1 != t0)) && !bad++)
+      GT_CHECK(0, "%s, ray %u %u %u dir %d %d %d, tmax %ld: %d t %ld, unbounded %d t %ld",
+               s->kind == GT_SURF_SPHERE ? "sphere" : "polygon", r.origin[0], r.origin[1],
+               r.origin[2], r.dir[0], r.dir[1], r.dir[2], (long)tmax, h1, (long)t1, h0, (long)t0);
+  }
+  fprintf(stderr,
+          "test_geom: hit within a bound: %ld cases, %ld hits, %ld cut off, %ld at the "
+          "bound, %ld differ\n",
+          cases, hits, cut, at_edge, bad);
+  GT_CHECK(bad == 0, "%ld cases differ from the unbounded kernel", bad);
+  GT_CHECK(hits > cases / 20 && cut > cases / 20 && at_edge > cases / 50,
+           "too few hits (%ld), cut-offs (%ld) or cases at the bound (%ld)", hits, cut, at_edge);
+}
+
 #if GT_BOX_FAST
 /* The host's polygon-box test (gt_polygon_box_overlap) against the
  * 68000's (gt_polygon_box_overlap_portable), which the octree's lists
@@ -2964,5 +3024,7 @@ int main(void) {
   GT_RUN(test_area_light_points);
   GT_RUN(test_lobes);
 #endif
+  /* last: its draws would change the inputs of every test after it */
+  GT_RUN(test_hit_within);
   GT_TEST_EXIT();
 }

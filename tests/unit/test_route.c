@@ -336,7 +336,7 @@ static void rand_ray(gt_ray *r) {
     r->dir[rnd(3)] = 0;
 }
 
-static long n_exits, n_faces, n_transits, n_corners, n_outs, n_lights;
+static long n_exits, n_faces, n_transits, n_corners, n_outs, n_lights, n_beyond;
 
 /* Ray r has just been routed into 'cell' with route 'route' by a hop from
  * its previous cell (or is new there). Walk it through the array as the
@@ -381,6 +381,19 @@ static const char *walk_ray(const gt_volmap *vol, const uint8_t d[3], gt_ray *r)
     if (x.hop != first || x.route != (axes == 1 ? GT_ROUTE_TRACE : GT_ROUTE_TRANSIT))
       return gt_test_fmt("hop %u route %u, want link %d through %d axes", x.hop, x.route, first,
                          axes);
+    /* the search's bound (firmware/gt_node.c, hit_search.limit): where a
+     * neighbour follows, no point at or past the exit belongs to this cell
+     * by the firmware's own point and ownership, so a hit there may be
+     * refused before its kernel divides */
+    for (int k = 0; k < 3; k++) {
+      gt_tval t = x.t + (k == 0 ? 0 : k == 1 ? (gt_tval)rnd(4) : (gt_tval)rnd(200000));
+      gt_pos p[3];
+      gt_point_at(r, t, p);
+      if (gt_volmap_holds(vol, cell, p))
+        return gt_test_fmt("P(%ld), at or past the exit %ld, still held by (%u,%u,%u)", (long)t,
+                           (long)x.t, cell[0], cell[1], cell[2]);
+      n_beyond++;
+    }
     n_faces += axes == 1;
     n_transits += axes == 2;
     n_corners += axes == 3;
@@ -412,7 +425,7 @@ static const char *walk_ray(const gt_volmap *vol, const uint8_t d[3], gt_ray *r)
 }
 
 static void test_ray_walks(void) {
-  n_exits = n_faces = n_transits = n_corners = n_outs = 0;
+  n_exits = n_faces = n_transits = n_corners = n_outs = n_beyond = 0;
   for (long i = 0; i < 60000; i++) {
     uint8_t d[3];
     gt_ray r;
@@ -426,9 +439,11 @@ static void test_ray_walks(void) {
              r.origin[2], r.dir[0], r.dir[1], r.dir[2], d[0], d[1], d[2], why);
   }
   fprintf(stderr,
-          "test_route: random walks: %ld exits (%ld faces, %ld edges, %ld corners, %ld out)\n",
-          n_exits, n_faces, n_transits, n_corners, n_outs);
+          "test_route: random walks: %ld exits (%ld faces, %ld edges, %ld corners, %ld out), %ld "
+          "points at or past an exit not held\n",
+          n_exits, n_faces, n_transits, n_corners, n_outs, n_beyond);
   GT_CHECK(n_faces > 0 && n_outs > 0, "the walks never crossed a face or left the array");
+  GT_CHECK(n_beyond >= 3 * (n_faces + n_transits + n_corners), "the bound's points went unchecked");
 }
 
 /* Rays aimed exactly at an edge or a corner of the grid: dir = +-16384 on
