@@ -72,7 +72,7 @@ print(f"octree: {o['accel']['bytes'] / stored:.1f} bytes per stored triangle "
 print("flat triangles are packed in 32-byte records (fixed build, 68000 and simulator alike:"
       " no pointers); + 2 (scan order) + 2 (z key) without an octree, or the octree")
 print(f"busiest node with --accel none (records, table, scan order): "
-      f"{max(x['mem_bytes'] for x in n['nodes']) + 49152} bytes incl. the 48 KB image reserve")
+      f"{max(x['mem_bytes'] for x in n['nodes']) + 50176} bytes incl. the 49 KB image reserve")
 PY
 
 echo "== node processes =="

@@ -190,7 +190,40 @@ static int cone_kernel(const gt_ray *r, const gt_surface *s, const gt_cone_frame
   int32_t rb = s->radius, ra = gt_cone_apex_radius(s);
   int64_t hh = f->hh;
 #else
+#if GT_M68K_KERNELS
+/* The 68000's early miss (the host's, out_of_reach above, needs 128-bit
+ * products and kept frames): a sphere about the axis's midpoint M (rounded
+ * down: under a unit off) of radius b = ceil(|H|_1 / 2) + rmax + 7, at
+ * least R + 6 (R = sqrt(|H|^2 / 4 + rmax^2), the frustum's farthest point
+ * from the exact midpoint). The kernel accepts only points within 3 units
+ * (and 2^-8) of the frustum, and gt_point_at's points lie within sqrt(3)
+ * of the ray's line, so a line that passes farther than b from M, or
+ * starts outside and moves away, holds no point the kernel accepts:
+ * gt_sphere_disc's exact test (two mulu.w for most such rays, its 16-bit
+ * miss test) refuses it without the cone's frame (two normalisations and
+ * 64-bit divisions: some 70,000 cycles on SPD tree-1). */
+static int cone_sphere_miss(const gt_ray *r, const gt_surface *s) {
+  gt_surface ball;
+  uint32_t h1 = 0, ra = gt_cone_apex_radius(s), rb = s->radius;
+  for (int a = 0; a < 3; a++) {
+    uint32_t ap = gt_cone_apex(s, a), c = s->center[a];
+    ball.center[a] = (gt_coord)((ap + c) >> 1);
+    h1 += ap > c ? ap - c : c - ap;
+  }
+  uint32_t b = (h1 + 1) / 2 + (ra > rb ? ra : rb) + 7;
+  if (b > 65535)
+    return 0;
+  ball.radius = (gt_coord)b;
+  int32_t out[2];
+  int64_t disc;
+  return !gt_sphere_disc(r, &ball, out, &disc);
+}
+#endif
 int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
+#if GT_M68K_KERNELS
+  if (cone_sphere_miss(r, s))
+    return 0;
+#endif
   int32_t H[3], W[3], cw[4], sw[4], q[3], d[3], U[3], V[3];
   int64_t w64[3], Z[6], x[2];
   int32_t rb = s->radius, ra = gt_cone_apex_radius(s);

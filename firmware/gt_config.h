@@ -63,13 +63,14 @@
 /* Part of the budget taken by the firmware image, its static data and its
  * stack; the rest is the node's arena. Measured on the 68000 build (-Os,
  * `make size`, with the host-line protocol and every feature of
- * gt_opt.h): 38,708 bytes of code and constants (linked with -flto), 7,332 of port buffers and
- * statics and a 3 KB stack come to 49,112 bytes, within the reserve (qemu's
- * page padding lies outside the 128 KB: docs/architecture.md, "The 68000
- * image's room"). The simulator reserves the same,
- * so a scene fits the simulated node exactly when it fits the board. The
- * minimal image (gt_opts_min.h) keeps this reserve too. */
-#define GT_IMAGE_RESERVE 49152u
+ * gt_opt.h: docs/architecture.md, "The 68000 image's room"; qemu's page
+ * padding lies outside the 128 KB). 49 KB since issue 14's third stage,
+ * which took 1 KB of every node's arena (81,920 -> 80,896 bytes) for the
+ * code of the cone's early miss and the kernels after it; 48 KB before.
+ * The simulator reserves the same, so a scene fits the simulated node
+ * exactly when it fits the board. The minimal image (gt_opts_min.h) keeps
+ * this reserve too. */
+#define GT_IMAGE_RESERVE 50176u
 /* One-way mailbox per direction per link: 4 KB dual-ported RAM. */
 #define GT_MAILBOX_BYTES_DEFAULT 4096u
 /* The node's own queue (packets a node sends to itself: children of a hit,

@@ -70,9 +70,19 @@ GT_NOINLINE static gt_wide slab_t(gt_wide o, gt_kint d, unsigned k, unsigned n, 
  * where the general form passed 64-bit values through two calls and
  * compared 64-bit times). */
 GT_NOINLINE static uint32_t face_time(uint32_t o, int32_t d, uint32_t b) {
-  if (d > 0)
-    return o >= b ? 0u : (((b - o) << 14) + (uint32_t)d - 1u) / (uint32_t)d;
-  return o < b ? 0u : (((o - b) << 14) / (uint32_t)-d) + 1u;
+  uint32_t num, ad;
+  if (d > 0) {
+    if (o >= b)
+      return 0;
+    ad = (uint32_t)d;
+    num = ((b - o) << 14) + ad - 1u;
+  } else {
+    if (o < b)
+      return 0;
+    ad = (uint32_t)-d;
+    num = (o - b) << 14;
+  }
+  return k_divu32_u16(num, (uint16_t)ad) + (d < 0); /* |d| <= 2^15: a Q1.14 component */
 }
 
 gt_tval gt_cell_exit(const gt_ray *r, const uint8_t dims[3], const uint8_t cell[3],
@@ -175,13 +185,7 @@ gt_tval gt_cell_enter(const gt_ray *r, const uint8_t dims[3], const uint8_t cell
 /* Solve a t^2 + 2 bd t + cc = 0 (a = |d|^2, exactly, in the fixed build:
  * |oc| < 2^17, so |bd| < 2^31 and bd^2, a*cc < 2^62; the discriminant is
  * exact and only its square root and the final division round). */
-#if GT_M68K_KERNELS
-/* The set-up in assembly on the 68000 (firmware/port/m68k/gt_fx68k.S),
- * which reads the sphere's centre and radius at these offsets. */
-int gt_sphere_disc(const gt_ray *r, const gt_surface *s, int32_t out[2], int64_t *disc);
-typedef char gt_sphere_disc_layout
-    [offsetof(gt_surface, center) == 10 && offsetof(gt_surface, radius) == 16 ? 1 : -1];
-#endif
+/* (On the 68000 the set-up is gt_sphere_disc, in assembly: gt_geom.h.) */
 
 int gt_hit_sphere_within(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval tmax,
                          gt_tval *t) {

@@ -8,6 +8,7 @@
 #ifndef GT_GEOM_H
 #define GT_GEOM_H
 
+#include <stddef.h> /* offsetof */
 #include <stdint.h>
 #include "gt_types.h"
 
@@ -56,6 +57,16 @@ int gt_hit_sphere_within(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_
                          gt_tval *t);
 int gt_hit_polygon_within(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval tmax,
                           gt_tval *t);
+#if GT_M68K_KERNELS
+/* The sphere test's set-up in assembly on the 68000 (firmware/port/m68k/
+ * gt_fx68k.S: bd = oc.d and a = |d|^2 into out, the exact discriminant
+ * into *disc; 0 for a miss, the origin outside and moving away or disc <
+ * 0), which reads the sphere's centre and radius at these offsets. The
+ * cone's early miss uses it too (gt_cone_fx.c). */
+int gt_sphere_disc(const gt_ray *r, const gt_surface *s, int32_t out[2], int64_t *disc);
+typedef char gt_sphere_disc_layout
+    [offsetof(gt_surface, center) == 10 && offsetof(gt_surface, radius) == 16 ? 1 : -1];
+#endif
 /* The same with t > tmin only. */
 static inline int gt_hit_sphere(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) {
   return gt_hit_sphere_within(r, s, tmin, GT_T_MAX, t);

@@ -74,6 +74,16 @@ static inline uint16_t k_divu16(uint32_t n, uint16_t d) {
 }
 #endif
 
+/* floor(n / d) for a 16-bit divisor d > 0, any quotient: on the 68000 one
+ * divu.w, or two when the quotient needs more than 16 bits
+ * (GT_PORT_DIV32_16: firmware/port/m68k/gt_fx_m68k.h), in line where gcc
+ * would call __udivsi3 */
+#ifndef GT_PORT_DIV32_16
+static inline uint32_t k_divu32_u16(uint32_t n, uint16_t d) {
+  return n / d;
+}
+#endif
+
 static inline gt_wide k_mul(gt_kint a, gt_kint b) {
   return gt_fx_mul(a, b);
 }

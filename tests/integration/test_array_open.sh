@@ -27,7 +27,7 @@ render() {
 
 # --- invalid configurations: 2 ---
 render --node-ram 50000
-expect open_invalid_node_ram $? 2 "^gridtrace: --node-ram 50000: must exceed the 49152-byte firmware image reserve"
+expect open_invalid_node_ram $? 2 "^gridtrace: --node-ram 50000: must exceed the 50176-byte firmware image reserve"
 render --mailbox 256 --max-depth 15
 expect open_invalid_mailbox $? 2 "^gridtrace: --mailbox 256: too small for the [0-9]+ packet classes of --max-depth 15"
 render --transport native --array 2x2 --node-ram 200000

@@ -52,6 +52,7 @@ enum {
   GT_OP_UNIT,    /* gt_fx_unit: a, b, c = v0, v1, v2 (int64), ret:out0:out1:out2 (16 bits each) */
   GT_OP_ROOT,    /* gt_sphere_root: a = x (int64), b = a (uint32), (x 2^14) / a */
   GT_OP_UDIV16,  /* gt_udiv64_16: a = n, b = d in [1, 65535], n / d */
+  GT_OP_DIV3216, /* k_divu32_u16 (gt_fx_m68k.h, in line): a = n < 2^32, b = d in [1, 65535] */
   GT_OP_COUNT,   /* one past the last arithmetic op */
   GT_OP_END = 0xff
 };
@@ -287,6 +288,12 @@ static int emit(int op, uint64_t a, uint64_t b) {
       return 0;
     r = a / b;
     break;
+  case GT_OP_DIV3216:
+    if (b == 0 || b > 0xffff)
+      return 0;
+    a &= 0xffffffffu;
+    r = a / b;
+    break;
   case GT_OP_ISQRT32:
     a &= 0xffffffffu;
     b = 0;
@@ -402,6 +409,11 @@ static void rnd_kernel_case(int op, uint64_t *a, uint64_t *b) {
     *b = k == 0   ? 1 + rnd() % 0xffff
          : k == 1 ? 1 + rnd() % 16384
                   : 1 + (rnd() >> (49 + rnd() % 15));
+  } else if (op == GT_OP_DIV3216) {
+    /* crossing times' numerators (a distance times 2^14) and any 32-bit
+     * value; divisors of random magnitude, a Q1.14 component's mostly */
+    *a = rnd() % 2 ? (rnd() % 65537) << 14 : rnd() >> (32 + rnd() % 32);
+    *b = rnd() % 2 ? 1 + rnd() % 16384 : 1 + (rnd() >> (48 + rnd() % 16));
   } else if (op == GT_OP_ISQRT32) {
     /* any 32-bit value, or a square r^2, r^2 - 1, r^2 + 2r of a root below
      * 2^16 (the largest value with root r) */
@@ -526,10 +538,10 @@ int memcmp(const void *a, const void *b, size_t n);
 
 /* Indexed by op: the helper each op exercises. */
 static const char *const gt_op_name[GT_OP_COUNT] = {
-    "",           "__mulsi3",       "__divsi3",   "__udivsi3",      "__modsi3",    "__umodsi3",
-    "__muldi3",   "__divdi3",       "__udivdi3",  "__moddi3",       "__umoddi3",   "__ashldi3",
-    "__lshrdi3",  "__ashrdi3",      "gt_fx_mul",  "gt_fx_dot3",     "gt_isqrt64",  "gt_point_at",
-    "gt_isqrt32", "gt_sphere_disc", "gt_fx_unit", "gt_sphere_root", "gt_udiv64_16"};
+    "",           "__mulsi3",       "__divsi3",   "__udivsi3",      "__modsi3",     "__umodsi3",
+    "__muldi3",   "__divdi3",       "__udivdi3",  "__moddi3",       "__umoddi3",    "__ashldi3",
+    "__lshrdi3",  "__ashrdi3",      "gt_fx_mul",  "gt_fx_dot3",     "gt_isqrt64",   "gt_point_at",
+    "gt_isqrt32", "gt_sphere_disc", "gt_fx_unit", "gt_sphere_root", "gt_udiv64_16", "k_divu32_u16"};
 
 /* ---- output: a line buffer and hex numbers, no libc ---- */
 static char gt_out[256];
@@ -695,6 +707,10 @@ static void run_case(int op, uint64_t a, uint64_t b, uint64_t c, uint64_t want, 
   case GT_OP_ROOT: /* the operator: the C form it replaces */
     op_r = (uint64_t)(((int64_t)a * 16384) / (int64_t)b);
     call_r = (uint64_t)gt_sphere_root((int64_t)a, b32);
+    break;
+  case GT_OP_DIV3216: /* the operator: __udivsi3's */
+    op_r = a32 / b32;
+    call_r = k_divu32_u16(a32, (uint16_t)b32);
     break;
   case GT_OP_UDIV16: /* the operator: __udivdi3's 16-bit path */
     op_r = a / (uint64_t)b32;

@@ -223,9 +223,9 @@ define M68K_SIZE_REPORT
 	printf '  %-12s %7d  (of qemu: outside the %d bytes, see m68k.ld; M68K_DATA_ALIGN=%s)\n' padding $$pad $$limit $(M68K_DATA_ALIGN); \
 	printf '  %-12s %7d  of %d (without the padding)\n' total $$total $$limit; \
 	echo "  image without the arena: $$rest bytes; an arena of up to $$((limit - rest)) bytes fits"; \
-	reserve=$$(( (rest + 4095) / 4096 * 4096 )); \
+	reserve=$$(( (rest + 1023) / 1024 * 1024 )); \
 	have=$$(sed -n 's/^#define GT_IMAGE_RESERVE \([0-9]*\)u.*/\1/p' firmware/gt_config.h); \
-	echo "  a reserve of $$reserve bytes (next 4 KB) would do, leaving an arena of $$((limit - reserve)); GT_IMAGE_RESERVE is $$have"; \
+	echo "  a reserve of $$reserve bytes (next 1 KB) would do, leaving an arena of $$((limit - reserve)); GT_IMAGE_RESERVE is $$have"; \
 	echo "  mailbox memory (.dpram, outside the $$limit bytes): $$dpram bytes"; \
 	if [ $$dpram -eq 0 ]; then \
 	  echo "FAIL size: $$elf has no .dpram: the incoming mailboxes would count in the $$limit bytes"; exit 1; \

@@ -1,7 +1,8 @@
 /*
  * gt_fx_m68k.h - the 68000's 16 x 16 -> 32-bit products and 32 / 16-bit
- * division for the kernels (firmware/gt_kernel_fx.h's k_mulu16, k_muls16
- * and k_divu16): one mulu.w, muls.w or divu.w each. In assembly because gcc -Os turns the C forms
+ * divisions for the kernels (firmware/gt_kernel_fx.h's k_mulu16, k_muls16,
+ * k_divu16 and k_divu32_u16): one mulu.w, muls.w or divu.w each, two
+ * divu.w for a 32-bit quotient. In assembly because gcc -Os turns the C forms
  * into
  * __mulsi3 calls wherever it loses sight of the operands' 16 bits (the
  * sphere test had one in its loop). build.mk force-includes this file
@@ -34,6 +35,21 @@ static inline uint16_t k_divu16(uint32_t n, uint16_t d) {
   uint32_t q = n;
   __asm__("divu.w %1,%0" : "+d"(q) : "dm"(d) : "cc");
   return (uint16_t)q;
+}
+
+/* floor(n / d) for a 16-bit d and any quotient: one divu.w when n's high
+ * half is below d (the quotient fits 16 bits), else two, the first
+ * remainder carried into the second (it is below d, so that digit fits
+ * too) */
+#define GT_PORT_DIV32_16 1
+static inline uint32_t k_divu32_u16(uint32_t n, uint16_t d) {
+  uint32_t hi = n >> 16;
+  if (hi < d)
+    return k_divu16(n, d);
+  __asm__("divu.w %1,%0" : "+d"(hi) : "dm"(d) : "cc"); /* r1 : q1 */
+  uint32_t lo = (hi & 0xffff0000u) | (n & 0xffffu);
+  __asm__("divu.w %1,%0" : "+d"(lo) : "dm"(d) : "cc"); /* r0 : q0 */
+  return (hi << 16) | (lo & 0xffffu);
 }
 
 #endif
