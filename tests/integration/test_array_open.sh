@@ -67,7 +67,7 @@ if [ "${SAN:-0}" != 1 ]; then
     ulimit -v 1000000
     render --array 10x10 --node-ram 20000000
   )
-  expect open_out_of_memory $? 3 "^gridtrace: out of memory creating 100 nodes of 19950848 bytes of arena each"
+  expect open_out_of_memory $? 3 "^gridtrace: out of memory creating 100 nodes of 19949824 bytes of arena each"
   (
     ulimit -v 1000000
     render --array 10x10
