@@ -4,42 +4,42 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 250369 node steps of 19 cycle-exact runs of the real 68000
+ * cycles) to the 250364 node steps of 19 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware 5ab6f93-dirty:
+ * firmware adba3a7-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20; penumbra 2x2 24x24;
  *   gloss 2x2 24x24; motion 2x2 24x24;
- * How well this table (integers) predicts the measured cycles: R^2 = 0.9019
- * over the steps, all steps together -2.33%; a node's busy cycles, largest
+ * How well this table (integers) predicts the measured cycles: R^2 = 0.9018
+ * over the steps, all steps together -4.45%; a node's busy cycles, largest
  * and mean |error| over the 116 nodes of the runs:
- *   frame (START to the end)     6.8%    1.9%
+ *   frame (START to the end)    64.2%    8.1%
  *   set-up                      88.8%   23.5%
  *   read-back                   10.1%    2.7%
- *   whole render                43.7%    3.6%
+ *   whole render                63.5%    9.5%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             55788     111807    +0.1%    25.6%
- *   ray, hit               18897     177578    -0.9%    33.0%
+ *   shadow ray             55872      89849    -2.2%    82.5%
+ *   ray, hit               18902     167394    -2.1%    77.4%
  *   host SETUP_END           116   25872566    -9.6%    95.6%
- *   ray, miss              25867      71855    -0.4%    27.9%
- *   eye ray                14140      31207    +0.1%    13.6%
- *   return absorbed        46688       7547    -0.6%    42.7%
- *   forward                 9726      18756    -0.2%    24.6%
- *   return passed on       11337      15103    -0.1%    27.5%
- *   step idle              54935       2629    +1.1%    41.2%
+ *   ray, miss              25874      67243    -7.2%    81.3%
+ *   eye ray                14140      31206    +0.1%    13.6%
+ *   return absorbed        46715       7547    -0.8%    30.1%
+ *   forward                 9714      18760    -0.3%    25.3%
+ *   return passed on       11294      15059    -0.4%    25.9%
+ *   step idle              54849       2630    +1.2%    41.6%
  *   host SURFACE             832     103179   -13.3%   221.1%
  *   set-up record            524     103425   -13.2%   189.9%
- *   step blocked            8167       6092   -42.4%    63.9%
- *   read-back answer        1236      20212    +0.4%     9.9%
- *   wait records checked     904      18655    -8.6%    54.4%
+ *   step blocked            8198       6180   -43.0%    64.1%
+ *   read-back answer        1236      20212    +0.3%     9.8%
+ *   wait records checked     886      19079   -12.0%    52.3%
  *   host CONFIG              116      75579   -90.7%    91.1%
  *   host START               116      49103   -35.3%    48.5%
  *   host COUNTERS_REQ        116      22708    -4.6%     4.8%
- *   host PIXELS_REQ          116      21259    -1.8%    12.0%
+ *   host PIXELS_REQ          116      21259    -1.9%    12.0%
  *   host LIGHT               310       6449    -5.0%    14.3%
  *   host MATERIAL            322       4047   +42.8%    52.5%
  *   host CAMERA              116       6664   +61.4%    61.6%
@@ -49,56 +49,56 @@
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 5ab6f93-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, adba3a7-dirty)",
     .hz = 10000000u,
     .per =
         {
-            2657,  /* steps */
-            376,   /* host_msgs */
+            2661,  /* steps */
+            372,   /* host_msgs */
             143,   /* host_bytes */
-            428,   /* answers */
+            424,   /* answers */
             177,   /* answer_bytes */
-            12412, /* records */
+            12408, /* records */
             197,   /* record_bytes */
-            1964,  /* records_on */
-            24014, /* stored */
+            1965,  /* records_on */
+            24016, /* stored */
             4846,  /* indexed */
-            820,   /* rx_packets */
-            6209,  /* tx_packets */
-            3304,  /* self_packets */
-            11359, /* ray_plans */
-            14151, /* shadow_plans */
-            5017,  /* forwards */
-            3054,  /* tests_sphere */
-            2319,  /* tests_polygon */
+            669,   /* rx_packets */
+            5616,  /* tx_packets */
+            3072,  /* self_packets */
+            12975, /* ray_plans */
+            14187, /* shadow_plans */
+            5035,  /* forwards */
+            3044,  /* tests_sphere */
+            2083,  /* tests_polygon */
             13,    /* poly_verts */
-            87836, /* tests_cone */
-            6501,  /* oct_cells */
-            15917, /* hits */
-            7876,  /* children */
-            442,   /* return_plans */
-            3744,  /* absorbed */
-            21573, /* eye_rays */
-            3717,  /* plan_checks */
-            3843,  /* plans_blocked */
-            1246,  /* pixels_sent */
+            9564,  /* tests_cone */
+            6430,  /* oct_cells */
+            15047, /* hits */
+            8244,  /* children */
+            537,   /* return_plans */
+            3756,  /* absorbed */
+            21119, /* eye_rays */
+            4397,  /* plan_checks */
+            2857,  /* plans_blocked */
+            1245,  /* pixels_sent */
             0,     /* escapes */
             3862,  /* box_tests */
             29426, /* box_polys */
             1953,  /* box_tris */
-            21,    /* selfq_moves */
-            2376,  /* fan_tests */
-            1087,  /* fan_verts */
-            1568,  /* wait_checks */
+            12,    /* selfq_moves */
+            2359,  /* fan_tests */
+            1092,  /* fan_verts */
+            1743,  /* wait_checks */
             0,     /* scanned */
-            81,    /* wait_moves */
-            180,   /* wait_memo */
-            2661,  /* wait_rescans */
-            162,   /* wait_finds */
-            11231, /* area_points */
-            18325, /* lobe_draws */
-            2007,  /* motion_times */
-            2827,  /* moving_tests */
+            68,    /* wait_moves */
+            162,   /* wait_memo */
+            2667,  /* wait_rescans */
+            163,   /* wait_finds */
+            11399, /* area_points */
+            17534, /* lobe_draws */
+            1640,  /* motion_times */
+            2699,  /* moving_tests */
             0,     /* moving_verts */
         },
 };
