@@ -499,6 +499,18 @@ static unsigned first_full(gt_node *n, const uint8_t (*out)[2], unsigned nout, u
   return nout;
 }
 
+/* first_full's answer for one output, without its trial: room now for a
+ * packet of class cls at d (a link, or the own queue with 'before' of its
+ * plan's packets there ahead of it). The check of a waiting plan, which is
+ * most of a congested node's: first_full's set-up cost it some 1,600
+ * cycles. */
+static int out_has_room(gt_node *n, unsigned d, unsigned cls, unsigned before) {
+  unsigned len = cls == CLS_RETURN ? GT_RET_BYTES : GT_RAY_BYTES;
+  if (d == SELF)
+    return n->selfq_count + before < n->selfq_cap && gt_mb_can_admit(&n->selfq_acct, cls, len);
+  return gt_port_tx_room(n->port, (int)d, cls, len);
+}
+
 /* The planned packets' destinations and classes, for first_full. */
 static void plan_outputs(const gt_node *n, uint8_t (*out)[2]) {
   for (unsigned i = 0; i < n->nout; i++) {
@@ -1957,7 +1969,7 @@ static int wait_fits(gt_node *n, wait_plan *w) {
   /* most checks end here: the packets waiting at one output outnumber
    * the ones room comes free for */
   unsigned kept = w->nout & ~WAIT_MORE, at = w->fail + 1u == kept ? w->last_at : w->fail;
-  if (first_full(n, (const uint8_t(*)[2])w->out[w->fail], 1, at) == 0) {
+  if (!out_has_room(n, w->out[w->fail][0], w->out[w->fail][1], at)) {
     w->seen = *w->watch;
     return 0;
   }
