@@ -2144,14 +2144,20 @@ static int take_input(gt_node *n) {
 #define NEXT_RR (at + 1u == ninputs ? 0 : at + 1u)
 #else
   if (freed) {
-    for (unsigned k = 0; k <= GT_LINKS; k++) {
+    for (unsigned k = 0; k <= GT_LINKS; k++)
       n->settled[k] = 0;
-      n->room_epoch[k] += freed >> k & 1u;
-    }
+    for (unsigned k = 0, m = freed; m; k++, m >>= 1)
+      n->room_epoch[k] += m & 1u;
   }
-  for (unsigned k = 0, src = n->rr; k <= GT_LINKS; k++, src = src == GT_LINKS ? 0 : src + 1u) {
-    if (!(ready >> src & 1u))
-      continue;                   /* empty, or no link there */
+  /* the inputs holding a packet, from rr round to rr - 1, by the bits of
+   * a mask that stops the scan at the last of them (seven variable
+   * shifts and tests a step cost the 68000 some 540 cycles, 2.7% of a
+   * frame) */
+  for (unsigned pass = 0; pass < 2; pass++)
+    for (unsigned src = pass ? 0u : n->rr, m = pass ? ready & ((1u << n->rr) - 1u) : ready >> n->rr;
+         m; m >>= 1, src++) {
+      if (!(m & 1u))
+        continue;                 /* empty, or no link there */
 #define NEXT_RR (src == GT_LINKS ? 0 : src + 1u)
 #endif
     /* (an empty input's settled is 0: every removal brings it down) */
