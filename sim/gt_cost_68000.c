@@ -4,101 +4,101 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 250364 node steps of 19 cycle-exact runs of the real 68000
+ * cycles) to the 250355 node steps of 19 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware adba3a7-dirty:
+ * firmware e3eba3c-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
  *   teapot-1 2x2 24x24; teapot-1 3x3 40x40; demo 2x2 24x24; demo 3x3 24x24;
  *   balls-1 2x2 24x24; balls-1 3x3 20x20; penumbra 2x2 24x24;
  *   gloss 2x2 24x24; motion 2x2 24x24;
- * How well this table (integers) predicts the measured cycles: R^2 = 0.9018
- * over the steps, all steps together -4.45%; a node's busy cycles, largest
+ * How well this table (integers) predicts the measured cycles: R^2 = 0.9017
+ * over the steps, all steps together -4.46%; a node's busy cycles, largest
  * and mean |error| over the 116 nodes of the runs:
- *   frame (START to the end)    64.2%    8.1%
- *   set-up                      88.8%   23.5%
- *   read-back                   10.1%    2.7%
- *   whole render                63.5%    9.5%
+ *   frame (START to the end)    64.5%    8.1%
+ *   set-up                      88.7%   24.3%
+ *   read-back                    9.9%    2.4%
+ *   whole render                63.8%    9.6%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             55872      89849    -2.2%    82.5%
- *   ray, hit               18902     167394    -2.1%    77.4%
- *   host SETUP_END           116   25872566    -9.6%    95.6%
- *   ray, miss              25874      67243    -7.2%    81.3%
- *   eye ray                14140      31206    +0.1%    13.6%
- *   return absorbed        46715       7547    -0.8%    30.1%
- *   forward                 9714      18760    -0.3%    25.3%
- *   return passed on       11294      15059    -0.4%    25.9%
- *   step idle              54849       2630    +1.2%    41.6%
- *   host SURFACE             832     103179   -13.3%   221.1%
- *   set-up record            524     103425   -13.2%   189.9%
- *   step blocked            8198       6180   -43.0%    64.1%
- *   read-back answer        1236      20212    +0.3%     9.8%
- *   wait records checked     886      19079   -12.0%    52.3%
- *   host CONFIG              116      75579   -90.7%    91.1%
- *   host START               116      49103   -35.3%    48.5%
- *   host COUNTERS_REQ        116      22708    -4.6%     4.8%
- *   host PIXELS_REQ          116      21259    -1.9%    12.0%
- *   host LIGHT               310       6449    -5.0%    14.3%
- *   host MATERIAL            322       4047   +42.8%    52.5%
- *   host CAMERA              116       6664   +61.4%    61.6%
+ *   shadow ray             55879      89418    -2.2%    82.5%
+ *   ray, hit               18901     166215    -2.2%    77.4%
+ *   host SETUP_END           116   25872278    -9.6%    95.6%
+ *   ray, miss              25857      66825    -7.2%    81.4%
+ *   eye ray                14140      30426    +0.1%    12.8%
+ *   return absorbed        46713       7408    -0.6%    26.2%
+ *   forward                 9704      18562    -0.3%    25.0%
+ *   return passed on       11310      14772    -0.4%    25.9%
+ *   step idle              54800       2151    +3.4%    49.5%
+ *   host SURFACE             832     102889   -13.5%   224.9%
+ *   set-up record            524     103218   -13.4%   187.7%
+ *   step blocked            8251       5666   -46.0%    68.4%
+ *   read-back answer        1236      19898    +0.4%    10.0%
+ *   wait records checked     880      18006   -14.0%    59.9%
+ *   host CONFIG              116      75299   -91.2%    91.6%
+ *   host START               116      48503   -35.9%    49.1%
+ *   host COUNTERS_REQ        116      22391    -4.4%     4.5%
+ *   host PIXELS_REQ          116      20942    -1.4%    11.6%
+ *   host LIGHT               310       6155    -6.7%    13.1%
+ *   host MATERIAL            322       3753   +43.9%    54.1%
+ *   host CAMERA              116       6370   +61.8%    62.0%
  * Never moved in these runs (cost 0): moving_verts.
  * bench/results/cost-68000.md has the unrounded fit; docs/timing.md the model.
  */
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, adba3a7-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, e3eba3c-dirty)",
     .hz = 10000000u,
     .per =
         {
-            2661,  /* steps */
-            372,   /* host_msgs */
-            143,   /* host_bytes */
-            424,   /* answers */
+            2225,  /* steps */
+            467,   /* host_msgs */
+            141,   /* host_bytes */
+            527,   /* answers */
             177,   /* answer_bytes */
-            12408, /* records */
-            197,   /* record_bytes */
-            1965,  /* records_on */
-            24016, /* stored */
-            4846,  /* indexed */
-            669,   /* rx_packets */
-            5616,  /* tx_packets */
-            3072,  /* self_packets */
-            12975, /* ray_plans */
-            14187, /* shadow_plans */
-            5035,  /* forwards */
-            3044,  /* tests_sphere */
-            2083,  /* tests_polygon */
-            13,    /* poly_verts */
-            9564,  /* tests_cone */
-            6430,  /* oct_cells */
-            15047, /* hits */
-            8244,  /* children */
-            537,   /* return_plans */
-            3756,  /* absorbed */
-            21119, /* eye_rays */
-            4397,  /* plan_checks */
-            2857,  /* plans_blocked */
-            1245,  /* pixels_sent */
+            12582, /* records */
+            198,   /* record_bytes */
+            1897,  /* records_on */
+            23830, /* stored */
+            4887,  /* indexed */
+            545,   /* rx_packets */
+            5627,  /* tx_packets */
+            3099,  /* self_packets */
+            13240, /* ray_plans */
+            14448, /* shadow_plans */
+            5265,  /* forwards */
+            3038,  /* tests_sphere */
+            2078,  /* tests_polygon */
+            14,    /* poly_verts */
+            9546,  /* tests_cone */
+            6425,  /* oct_cells */
+            15001, /* hits */
+            8234,  /* children */
+            731,   /* return_plans */
+            3944,  /* absorbed */
+            20643, /* eye_rays */
+            4503,  /* plan_checks */
+            2700,  /* plans_blocked */
+            1248,  /* pixels_sent */
             0,     /* escapes */
-            3862,  /* box_tests */
-            29426, /* box_polys */
-            1953,  /* box_tris */
+            3842,  /* box_tests */
+            29449, /* box_polys */
+            1952,  /* box_tris */
             12,    /* selfq_moves */
-            2359,  /* fan_tests */
+            2354,  /* fan_tests */
             1092,  /* fan_verts */
-            1743,  /* wait_checks */
+            1381,  /* wait_checks */
             0,     /* scanned */
-            68,    /* wait_moves */
-            162,   /* wait_memo */
-            2667,  /* wait_rescans */
-            163,   /* wait_finds */
-            11399, /* area_points */
-            17534, /* lobe_draws */
-            1640,  /* motion_times */
-            2699,  /* moving_tests */
+            67,    /* wait_moves */
+            160,   /* wait_memo */
+            2596,  /* wait_rescans */
+            161,   /* wait_finds */
+            11418, /* area_points */
+            17595, /* lobe_draws */
+            1706,  /* motion_times */
+            2661,  /* moving_tests */
             0,     /* moving_verts */
         },
 };
