@@ -1392,23 +1392,32 @@ static void test_cone_reach(void) {
  * (tmin, GT_T_MAX], *t set only then, the fan test on the point there; on
  * planes placed so that t falls on either side of tmin and of GT_T_MAX, in
  * front of the ray and behind it, for several tmin. */
+/* A random polygon and ray, and the plane's N.d and N.o, exactly (its
+ * offset is the caller's, to put the plane where the test wants it). */
+static void rand_poly_ray(test_poly *P, gt_ray *r, int64_t *den, int64_t *no) {
+  gt_coord o[3];
+  gt_dirc d[3];
+  rand_poly(P);
+  rand_origin(o);
+  rand_dir(d);
+  ray_init(r, o, d);
+  *den = *no = 0;
+  for (int a = 0; a < 3; a++) {
+    *den += (int64_t)P->s.normal[a] * d[a];
+    *no += (int64_t)P->s.normal[a] * o[a];
+  }
+}
+
 static void test_polygon_t_range(void) {
   long cases = 0, in_range = 0, edges = 0, bad = 0;
   for (long i = 0; i < 400000; i++) {
     test_poly P;
     gt_ray r;
-    gt_coord o[3];
-    gt_dirc d[3];
-    rand_poly(&P);
-    rand_origin(o);
-    rand_dir(d);
-    ray_init(&r, o, d);
+    int64_t den, no;
+    rand_poly_ray(&P, &r, &den, &no);
     gt_surface *s = &P.s;
-    int64_t den = 0, no = 0;
-    for (int a = 0; a < 3; a++) {
-      den += (int64_t)s->normal[a] * d[a];
-      no += (int64_t)s->normal[a] * o[a];
-    }
+    const gt_coord *o = r.origin;
+    const gt_dirc *d = r.dir;
     gt_tval tmin = rnd(3) ? GT_T_EPS : rnd(2) ? 0 : (gt_tval)rnd(70000);
     int64_t want_t = rnd(4) == 0   ? rnd_range(-3000000, 3000000)
                      : rnd(2) == 0 ? (int64_t)tmin + rnd_range(-2, 2)
@@ -1469,17 +1478,8 @@ static void test_hit_within(void) {
       sphere_ray(&sph, &r);
       s = &sph;
     } else {
-      gt_coord o[3];
-      gt_dirc d[3];
-      rand_poly(&P);
-      rand_origin(o);
-      rand_dir(d);
-      ray_init(&r, o, d);
-      int64_t den = 0, no = 0;
-      for (int a = 0; a < 3; a++) {
-        den += (int64_t)P.s.normal[a] * d[a];
-        no += (int64_t)P.s.normal[a] * o[a];
-      }
+      int64_t den, no;
+      rand_poly_ray(&P, &r, &den, &no);
       int64_t off = no + (int64_t)rnd_range(-20000, 200000) * den / 16384;
       if (off < INT32_MIN || off > INT32_MAX)
         continue;
