@@ -201,7 +201,8 @@ static int cone_kernel(const gt_ray *r, const gt_surface *s, const gt_cone_frame
  * starts outside and moves away, holds no point the kernel accepts:
  * gt_sphere_disc's exact test (two mulu.w for most such rays, its 16-bit
  * miss test) refuses it without the cone's frame (two normalisations and
- * 64-bit divisions: some 70,000 cycles on SPD tree-1). */
+ * 64-bit divisions: about 88,000 cycles a test, the clock fit's mean before
+ * this test, docs/fixed-point.md 4.1). */
 static int cone_sphere_miss(const gt_ray *r, const gt_surface *s) {
   gt_surface ball;
   uint32_t h1 = 0, ra = gt_cone_apex_radius(s), rb = s->radius;
