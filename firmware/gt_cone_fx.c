@@ -67,11 +67,21 @@ static int64_t cone_frame(const gt_surface *s, int32_t H[3], int32_t W[3], int32
   return k_dot3(H, H);
 }
 
-/* n / floor(dv / 2^18), the root of C / Q or Q / A in units; a huge value
- * if that divisor is 0 */
-GT_NOINLINE static int64_t div18(int64_t n, int64_t dv) {
+/* trunc(n / floor(dv / 2^18)), the root of C / Q or Q / A in units,
+ * wherever it can count (gt_fx_t_in_range: above 0, at most GT_T_MAX);
+ * where it cannot, another value that does not count either: -1 for a
+ * root at most 0, 2^32 - 1 or more for one past 2^32 - 1 or a divisor 0.
+ * The kernel tries a root only if it counts, so both orders of two such
+ * roots give the same answer. The magnitudes' quotient by 64 / 32-bit
+ * divisions (gt_fx_udiv_sat), not the general 64-bit one. */
+GT_NOINLINE static int64_t cone_root(int64_t n, int64_t dv) {
   dv >>= 18;
-  return dv ? n / dv : ((int64_t)1 << 40);
+  if (!dv)
+    return (int64_t)1 << 40;
+  if (n == 0 || (n < 0) != (dv < 0))
+    return -1;
+  return gt_fx_udiv_sat(n < 0 ? 0u - (uint64_t)n : (uint64_t)n,
+                        dv < 0 ? 0u - (uint64_t)dv : (uint64_t)dv);
 }
 
 #if GT_CONE_REACH
@@ -267,7 +277,7 @@ int gt_hit_cone(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_tval *t) 
    * loses the far one */
   int64_t Q = B < 0 ? sq - B : -(B + sq);
   for (int i = 0; i < 2; i++)
-    x[i] = div18(i ? Q : C, i ? A : Q);
+    x[i] = cone_root(i ? Q : C, i ? A : Q);
   int o = x[1] < x[0]; /* try the nearer root first */
   /* the slant length l = sqrt(h^2 + (ra - rb)^2), Q10: only once a root
    * is in range (its square root costs as much as the roots) */

@@ -259,7 +259,11 @@ int gt_hit_polygon_within(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt
     uint32_t ad = (uint32_t)(den < 0 ? -den : den);
     if (an >= (uint64_t)k_mul((gt_kint)tmax + 1, (gt_kint)ad))
       return 0;
-    tt = (gt_wide)(an / ad);
+    /* the quotient is below tmax + 1 <= 2^31: a 64 / 32-bit division.
+     * (A bound below -1, which the node never passes, makes the product
+     * negative and the quotient possibly wrong; but any tt >= 0 is past
+     * such a bound and refused below.) */
+    tt = (gt_wide)k_udiv64_32(an, ad);
   } else {
     tt = k_plane_t(num, den);
   }

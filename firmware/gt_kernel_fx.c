@@ -44,6 +44,31 @@ static int top_bit64(uint64_t m) {
 #endif
 }
 
+uint32_t gt_fx_udiv_sat(uint64_t n, uint64_t d) {
+  uint32_t dh = (uint32_t)(d >> 32);
+  if (!dh)
+    return (uint32_t)(n >> 32) >= (uint32_t)d ? 0xFFFFFFFFu : k_udiv64_32(n, (uint32_t)d);
+  /* d >= 2^32, shifted right by s (1 to 32) to its top long D >= 2^31:
+   * with N = floor(n / 2^s), q' = floor(N / D) is below 2^32, at most
+   * q + 2 for q = floor(n / d) (N / D - n / d < n / (d D) < 2^32 / 2^31)
+   * and at least q - 1 (n / d - N / D < 2^s / d <= 2^-31); from q' - 2,
+   * whose product with d cannot pass n, at most three steps of the
+   * remainder bring it to q, for any n (docs/fixed-point.md 6.5) */
+  int sh = 0;
+  while (dh) {
+    dh >>= 1;
+    sh++;
+  }
+  uint32_t q = k_udiv64_32(n >> sh, (uint32_t)(d >> sh));
+  q = q > 2 ? q - 2 : 0;
+  uint64_t p = (uint64_t)q * d;
+  while (n - p >= d) {
+    q++;
+    p += d;
+  }
+  return q;
+}
+
 /* Each component comes out within 0.5 LSB plus the length's floor error
  * (docs/fixed-point.md). */
 int gt_fx_normalize(int64_t v[3], int64_t one, int32_t out[3]) {
@@ -84,7 +109,9 @@ int gt_fx_normalize(int64_t v[3], int64_t one, int32_t out[3]) {
   int64_t len = (int64_t)gt_isqrt64((uint64_t)gt_fx_dot3(w, w));
   for (int a = 0; a < 3; a++) {
     int32_t aw = w[a] < 0 ? -w[a] : w[a];
-    int64_t q = (gt_fx_mul(aw, (int32_t)one) + len / 2) / len;
+    /* len is in [2^29, 2^31) and aw <= len, so the quotient is below
+     * 2^31: a 64 / 32-bit division */
+    int64_t q = k_udiv64_32((uint64_t)(gt_fx_mul(aw, (int32_t)one) + len / 2), (uint32_t)len);
     if (q > one)
       q = one;
     out[a] = (int32_t)(w[a] < 0 ? -q : q);

@@ -84,6 +84,25 @@ static inline uint32_t k_divu32_u16(uint32_t n, uint16_t d) {
 }
 #endif
 
+/* floor(n / d) for a quotient the caller bounds below 2^32 (n < d 2^32,
+ * d > 0): the 64 / 32-bit division a 32-bit processor does in one
+ * instruction (the 68020's divu.l), where the C operator would take the
+ * general 64-bit path; on the 68000 two quotient digits of Knuth's
+ * algorithm D, a divu.w and two or three mulu.w each (gt_udiv64_32,
+ * firmware/port/m68k/mulsi3.S) */
+#if GT_M68K_KERNELS
+uint32_t gt_udiv64_32(uint64_t n, uint32_t d);
+#define k_udiv64_32(n, d) gt_udiv64_32((n), (d))
+#else
+static inline uint32_t k_udiv64_32(uint64_t n, uint32_t d) {
+  return (uint32_t)(n / d);
+}
+#endif
+/* min(floor(n / d), 2^32 - 1), d > 0, any 64-bit n and d: by
+ * k_udiv64_32 alone (gt_kernel_fx.c), for a quotient that counts only
+ * when it is small (a cone's root) */
+uint32_t gt_fx_udiv_sat(uint64_t n, uint64_t d);
+
 static inline gt_wide k_mul(gt_kint a, gt_kint b) {
   return gt_fx_mul(a, b);
 }

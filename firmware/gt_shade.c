@@ -342,11 +342,15 @@ int gt_fog_through(const gt_scene_params *sp, gt_ray *r, gt_tval len, gt_rlight 
        * above nothing; in 2^-14 array units, exact to the floor */
       int32_t lo = x0 > 0 ? x0 : 0, hi = x1 < w ? x1 : w;
       num = x0 < 0 ? (int64_t)((x1 < 0 ? x1 : 0) - x0) << 14 : 0;
-      if (hi > lo)
-        num += (gt_fx_mul(hi - lo, 2 * w - lo - hi) << 13) / w;
+      if (hi > lo) /* (hi - lo) (2 w - lo - hi) <= w^2: the quotient is below 2^13 w <= 2^30 */
+        num += k_udiv64_32((uint64_t)gt_fx_mul(hi - lo, 2 * w - lo - hi) << 13, (uint32_t)w);
       den = (int64_t)(x1 - x0) << 14;
     }
-    le = (int32_t)(len * num / den); /* < 2^17 2^31: 64 bits */
+    /* num <= den: the quotient is at most len. den is below 2^32 for any
+     * segment in the cube (len < 2^17, so x1 - x0 < 2^18); a longer one
+     * takes the general division */
+    le = (int32_t)(den >> 32 ? len * num / den
+                             : k_udiv64_32((uint64_t)(len * num), (uint32_t)den)); /* < 2^17 2^31 */
   }
   int64_t d = gt_fx_mul((int32_t)le, (int32_t)f->density) >> 16; /* 2^-(d / 2^16) crosses */
   uint16_t t8 = 0;                                               /* the share that crosses, Q8 */

@@ -2,7 +2,9 @@
 # The 68000 arithmetic helpers (firmware/port/m68k/libgcc68k.c, mulsi3.S)
 # and the port's hand-written kernels (gt_fx68k.S: gt_fx_mul, gt_fx_dot3,
 # __muldi3, gt_isqrt64, gt_isqrt32, gt_point_at, gt_sphere_disc,
-# gt_fx_unit, gt_sphere_root, gt_udiv64_16, gt_fx_m68k.h's k_divu32_u16) against the host's C (for gt_fx_unit the firmware's own C
+# gt_fx_unit, gt_sphere_root, gt_udiv64_16, gt_fx_m68k.h's k_divu32_u16,
+# mulsi3.S's gt_udiv64_32, and gt_kernel_fx.c's gt_fx_udiv_sat compiled
+# for the 68000) against the host's C (for gt_fx_unit the firmware's own C
 # form, compiled into the generator): a host
 # program generates >= 10^5 cases per helper and >= 10^6 per kernel (edge
 # values, then random operands of random magnitude) with the host's
@@ -24,8 +26,8 @@ KERNEL_CASES=${GT_M68K_KERNEL_CASES:-1000000}
 
 HELPERS="__mulsi3 __divsi3 __udivsi3 __modsi3 __umodsi3 __muldi3 __divdi3 __udivdi3 __moddi3
   __umoddi3 __ashldi3 __lshrdi3 __ashrdi3 gt_fx_mul gt_fx_dot3 gt_isqrt64 gt_point_at
-  gt_isqrt32 gt_sphere_disc gt_fx_unit gt_sphere_root gt_udiv64_16 k_divu32_u16 memcpy memmove memset memcmp"
-KERNELS=" __muldi3 gt_fx_mul gt_fx_dot3 gt_isqrt64 gt_point_at gt_isqrt32 gt_sphere_disc gt_fx_unit gt_sphere_root gt_udiv64_16 k_divu32_u16 "
+  gt_isqrt32 gt_sphere_disc gt_fx_unit gt_sphere_root gt_udiv64_16 k_divu32_u16 gt_udiv64_32 gt_fx_udiv_sat memcpy memmove memset memcmp"
+KERNELS=" __muldi3 gt_fx_mul gt_fx_dot3 gt_isqrt64 gt_point_at gt_isqrt32 gt_sphere_disc gt_fx_unit gt_sphere_root gt_udiv64_16 k_divu32_u16 gt_udiv64_32 gt_fx_udiv_sat "
 
 missing=""
 for t in m68k-linux-gnu-gcc "$QEMU" "$HOSTCC"; do

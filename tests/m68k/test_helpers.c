@@ -53,6 +53,9 @@ enum {
   GT_OP_ROOT,    /* gt_sphere_root: a = x (int64), b = a (uint32), (x 2^14) / a */
   GT_OP_UDIV16,  /* gt_udiv64_16: a = n, b = d in [1, 65535], n / d */
   GT_OP_DIV3216, /* k_divu32_u16 (gt_fx_m68k.h, in line): a = n < 2^32, b = d in [1, 65535] */
+  GT_OP_DIV6432, /* gt_udiv64_32 (mulsi3.S): a = n, b = d < 2^32 with n < d 2^32, n / d */
+  GT_OP_DIVSAT,  /* gt_fx_udiv_sat (firmware/gt_kernel_fx.c): a = n, b = d > 0, min(n / d, 2^32 - 1)
+                  */
   GT_OP_COUNT,   /* one past the last arithmetic op */
   GT_OP_END = 0xff
 };
@@ -294,6 +297,16 @@ static int emit(int op, uint64_t a, uint64_t b) {
     a &= 0xffffffffu;
     r = a / b;
     break;
+  case GT_OP_DIV6432: /* only where the quotient fits 32 bits, the routine's promise */
+    if (b == 0 || b > 0xffffffffu || (a >> 32) >= b)
+      return 0;
+    r = a / b;
+    break;
+  case GT_OP_DIVSAT:
+    if (b == 0)
+      return 0;
+    r = a / b > 0xffffffffu ? 0xffffffffu : a / b;
+    break;
   case GT_OP_ISQRT32:
     a &= 0xffffffffu;
     b = 0;
@@ -414,6 +427,23 @@ static void rnd_kernel_case(int op, uint64_t *a, uint64_t *b) {
      * value; divisors of random magnitude, a Q1.14 component's mostly */
     *a = rnd() % 2 ? (rnd() % 65537) << 14 : rnd() >> (32 + rnd() % 32);
     *b = rnd() % 2 ? 1 + rnd() % 16384 : 1 + (rnd() >> (48 + rnd() % 16));
+  } else if (op == GT_OP_DIV6432 || op == GT_OP_DIVSAT) {
+    /* d of random magnitude (below 2^32 for gt_udiv64_32; up to 2^64 for
+     * the saturating form, whose wide path is a cone root's, d near 2^42),
+     * and n = q d + r for a quotient q of random magnitude (up to 2^32 - 1,
+     * or past it for the saturating form) and a remainder r at its ends
+     * (0, 1, d - 1) or anywhere: the corrections' boundaries */
+    int sat = op == GT_OP_DIVSAT;
+    uint64_t d = 1 + (rnd() >> (sat ? rnd() % 64 : 32 + rnd() % 32));
+    if (!sat && rnd() % 8 == 0)
+      d = rnd() % 2 ? 0xffffffffu - rnd() % 3 : 0xffffu + rnd() % 3;
+    uint64_t q = rnd() % 8 == 0 ? 0xffffffffu - rnd() % 2 : rnd() >> (32 + rnd() % 32);
+    if (sat && rnd() % 4 == 0)
+      q = rnd() >> (rnd() % 64);
+    uint64_t k = rnd() % 4, rem = k == 0 ? 0 : k == 1 ? 1 % d : k == 2 ? d - 1 : rnd() % d;
+    unsigned __int128 n = (unsigned __int128)q * d + rem;
+    *a = n >> 64 ? rnd_value(8) : (uint64_t)n;
+    *b = d;
   } else if (op == GT_OP_ISQRT32) {
     /* any 32-bit value, or a square r^2, r^2 - 1, r^2 + 2r of a root below
      * 2^16 (the largest value with root r) */
@@ -514,6 +544,8 @@ uint16_t gt_isqrt32(uint32_t x);
 int gt_fx_unit(int64_t v[3], int16_t out[3]);
 int64_t gt_sphere_root(int64_t x, uint32_t a);
 uint64_t gt_udiv64_16(uint64_t n, uint32_t d);
+uint32_t gt_udiv64_32(uint64_t n, uint32_t d);
+uint32_t gt_fx_udiv_sat(uint64_t n, uint64_t d);
 /* gt_sphere_disc's surface: only center (at 10) and radius (at 16) are read */
 struct gt_test_surface {
   uint8_t kind, material, nverts, axis_u, axis_v, flags;
@@ -537,11 +569,32 @@ void *memset(void *dst, int c, size_t n);
 int memcmp(const void *a, const void *b, size_t n);
 
 /* Indexed by op: the helper each op exercises. */
-static const char *const gt_op_name[GT_OP_COUNT] = {
-    "",           "__mulsi3",       "__divsi3",   "__udivsi3",      "__modsi3",     "__umodsi3",
-    "__muldi3",   "__divdi3",       "__udivdi3",  "__moddi3",       "__umoddi3",    "__ashldi3",
-    "__lshrdi3",  "__ashrdi3",      "gt_fx_mul",  "gt_fx_dot3",     "gt_isqrt64",   "gt_point_at",
-    "gt_isqrt32", "gt_sphere_disc", "gt_fx_unit", "gt_sphere_root", "gt_udiv64_16", "k_divu32_u16"};
+static const char *const gt_op_name[GT_OP_COUNT] = {"",
+                                                    "__mulsi3",
+                                                    "__divsi3",
+                                                    "__udivsi3",
+                                                    "__modsi3",
+                                                    "__umodsi3",
+                                                    "__muldi3",
+                                                    "__divdi3",
+                                                    "__udivdi3",
+                                                    "__moddi3",
+                                                    "__umoddi3",
+                                                    "__ashldi3",
+                                                    "__lshrdi3",
+                                                    "__ashrdi3",
+                                                    "gt_fx_mul",
+                                                    "gt_fx_dot3",
+                                                    "gt_isqrt64",
+                                                    "gt_point_at",
+                                                    "gt_isqrt32",
+                                                    "gt_sphere_disc",
+                                                    "gt_fx_unit",
+                                                    "gt_sphere_root",
+                                                    "gt_udiv64_16",
+                                                    "k_divu32_u16",
+                                                    "gt_udiv64_32",
+                                                    "gt_fx_udiv_sat"};
 
 /* ---- output: a line buffer and hex numbers, no libc ---- */
 static char gt_out[256];
@@ -711,6 +764,14 @@ static void run_case(int op, uint64_t a, uint64_t b, uint64_t c, uint64_t want, 
   case GT_OP_DIV3216: /* the operator: __udivsi3's */
     op_r = a32 / b32;
     call_r = k_divu32_u16(a32, (uint16_t)b32);
+    break;
+  case GT_OP_DIV6432: /* the operator: __udivdi3's, which it replaces */
+    op_r = a / (uint64_t)b32;
+    call_r = gt_udiv64_32(a, b32);
+    break;
+  case GT_OP_DIVSAT: /* the operator: __udivdi3's, saturated */
+    op_r = a / b > 0xffffffffu ? 0xffffffffu : a / b;
+    call_r = gt_fx_udiv_sat(a, b);
     break;
   case GT_OP_UDIV16: /* the operator: __udivdi3's 16-bit path */
     op_r = a / (uint64_t)b32;

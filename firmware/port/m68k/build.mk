@@ -186,8 +186,10 @@ $(M68K_BUILD)/tests/test_helpers.o: tests/m68k/test_helpers.c $(M68K_MK)
 	@mkdir -p $(dir $@)
 	$(M68K_CC) $(M68K_CFLAGS) $(M68K_CPPFLAGS) -MMD -MP -c $< -o $@
 
-$(M68K_TEST_HELPERS_ELF): $(M68K_BUILD)/tests/test_helpers.o $(M68K_RT_OBJ) $(M68K_LDSCRIPT)
-	$(M68K_CC) $(M68K_CFLAGS) $(M68K_LDFLAGS) -o $@ $(M68K_BUILD)/tests/test_helpers.o $(M68K_RT_OBJ)
+# gt_kernel_fx.o: its gt_fx_udiv_sat is C, checked as the 68000 compiles it
+$(M68K_TEST_HELPERS_ELF): $(M68K_BUILD)/tests/test_helpers.o $(M68K_BUILD)/firmware/gt_kernel_fx.o $(M68K_RT_OBJ) $(M68K_LDSCRIPT)
+	$(M68K_CC) $(M68K_CFLAGS) $(M68K_LDFLAGS) -o $@ $(M68K_BUILD)/tests/test_helpers.o \
+	  $(M68K_BUILD)/firmware/gt_kernel_fx.o $(M68K_RT_OBJ)
 
 # The budget is measured from the linker's symbols rather than by adding
 # section sizes: __image_start .. __image_end is the memory the image

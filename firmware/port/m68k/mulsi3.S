@@ -68,7 +68,37 @@ __mulsi3:
 /* %d0:%d1 / %d2 (2^16 <= %d2): the quotient in %d0:%d1, the remainder in
  * %d4. Clobbers %d2-%d7 and %a0-%a1. */
 knuth64_32:
-	moveq	#0,%d3		| the shift
+	bsr.s	.Lknuth_norm	| r: n's top bits, shifted out
+	move.l	%d1,-(%sp)	| the shifted n, whose digits become the quotient's
+	move.l	%d0,-(%sp)
+	move.l	%d3,%a1
+	move.l	%d2,%d3
+	clr.w	%d3
+	swap	%d3		| d's top digit
+	move.l	%sp,%a0
+	moveq	#0,%d7
+	move.w	(%a0),%d7
+	bsr.s	.Lknuth_digit
+	move.w	%d5,(%a0)+
+	move.w	(%a0),%d7
+	bsr.s	.Lknuth_digit
+	move.w	%d5,(%a0)+
+	move.w	(%a0),%d7
+	bsr.s	.Lknuth_digit
+	move.w	%d5,(%a0)+
+	move.w	(%a0),%d7
+	bsr.s	.Lknuth_digit
+	move.w	%d5,(%a0)
+	move.l	%a1,%d0
+	lsr.l	%d0,%d4		| the remainder, shifted back
+	move.l	(%sp)+,%d0	| the quotient
+	move.l	(%sp)+,%d1
+	rts
+	| the normalisation: d (%d2 >= 2^16) shifted left until its bit 31
+	| is set, by %d3 places, and n (%d0:%d1) with it, what leaves n's top
+	| in %d4 (the first remainder, below 2^15); clobbers %d5 and %d6
+.Lknuth_norm:
+	moveq	#0,%d3
 	cmp.l	#0x1000000,%d2
 	bcc.s	1f
 	lsl.l	#8,%d2
@@ -85,46 +115,24 @@ knuth64_32:
 	bmi.s	1f
 	add.l	%d2,%d2
 	addq.w	#1,%d3
-1:	moveq	#0,%d4		| r
+1:	moveq	#0,%d4
 	tst.w	%d3
 	beq.s	2f
 	moveq	#32,%d5
 	sub.w	%d3,%d5
 	move.l	%d0,%d4
-	lsr.l	%d5,%d4		| n's top bits, shifted out
+	lsr.l	%d5,%d4
 	lsl.l	%d3,%d0
 	move.l	%d1,%d6
 	lsr.l	%d5,%d6
 	or.l	%d6,%d0
 	lsl.l	%d3,%d1
-2:	move.l	%d1,-(%sp)	| the shifted n, whose digits become the quotient's
-	move.l	%d0,-(%sp)
-	move.l	%d3,%a1
-	move.l	%d2,%d3
-	clr.w	%d3
-	swap	%d3		| d's top digit
-	move.l	%sp,%a0
-	moveq	#0,%d7
-	move.w	(%a0),%d7
-	bsr.s	3f
-	move.w	%d5,(%a0)+
-	move.w	(%a0),%d7
-	bsr.s	3f
-	move.w	%d5,(%a0)+
-	move.w	(%a0),%d7
-	bsr.s	3f
-	move.w	%d5,(%a0)+
-	move.w	(%a0),%d7
-	bsr.s	3f
-	move.w	%d5,(%a0)
-	move.l	%a1,%d0
-	lsr.l	%d0,%d4		| the remainder, shifted back
-	move.l	(%sp)+,%d0	| the quotient
-	move.l	(%sp)+,%d1
-	rts
+2:	rts
 	| one digit: r in %d4 (< d), the digit in %d7, d in %d2, its top digit
-	| in %d3; returns the quotient digit in %d5, the new r in %d4
-3:	cmp.l	#0x10000,%d4
+	| in %d3; returns the quotient digit in %d5, the new r in %d4;
+	| clobbers %d0, %d1 and %d6
+.Lknuth_digit:
+	cmp.l	#0x10000,%d4
 	bcc.s	4f
 	move.l	%d4,%d6
 	swap	%d6
@@ -176,6 +184,55 @@ knuth64_32:
 	sub.l	%d0,%d4
 	rts
 	.size	knuth64_32,.-knuth64_32
+
+/* uint32_t gt_udiv64_32(uint64_t n, uint32_t d): floor(n / d) for a
+ * quotient the caller bounds below 2^32 (n < d 2^32, d > 0;
+ * firmware/gt_kernel_fx.h's k_udiv64_32): the 64 / 32-bit division a
+ * 68020 does in one divu.l, here the last two digits of knuth64_32's
+ * four, the first two being known to be 0. n's high long, shifted with
+ * d, is then the first remainder. A 16-bit d takes two divu.w (n's high
+ * long is below d, so neither overflows). d = 0 traps, as a hardware
+ * divide would; a larger quotient gives a wrong one. Checked against the
+ * C on 10^6 random cases by tests/integration/test_m68k_helpers.sh. */
+	.globl	gt_udiv64_32
+	.type	gt_udiv64_32,@function
+	.even
+gt_udiv64_32:
+	movem.l	%d2-%d7,-(%sp)
+	movem.l	28(%sp),%d0-%d2	| n high, n low, d
+	cmp.l	#0x10000,%d2
+	bcs.s	8f
+	bsr.w	.Lknuth_norm	| what leaves n's top is 0 here
+	move.l	%d0,%d4		| r: n's high long, below d
+	move.l	%d1,%a0		| n's low digits
+	move.l	%d2,%d3
+	clr.w	%d3
+	swap	%d3		| d's top digit
+	move.l	%d1,%d7
+	swap	%d7		| n1
+	bsr.w	.Lknuth_digit
+	move.l	%d5,%a1		| the quotient's high digit
+	move.l	%a0,%d7		| n0
+	bsr.w	.Lknuth_digit
+	move.l	%a1,%d0
+	swap	%d0
+	move.w	%d5,%d0
+	movem.l	(%sp)+,%d2-%d7
+	rts
+8:	move.l	%d0,%d4		| a 16-bit d: n's high long (below d) : n1
+	swap	%d4
+	move.l	%d1,%d5
+	swap	%d5
+	move.w	%d5,%d4
+	divu.w	%d2,%d4		| r : q1
+	move.w	%d4,%d0
+	swap	%d0
+	move.w	%d1,%d4		| r : n0
+	divu.w	%d2,%d4
+	move.w	%d4,%d0		| q1 : q0
+	movem.l	(%sp)+,%d2-%d7
+	rts
+	.size	gt_udiv64_32,.-gt_udiv64_32
 
 /* __udivdi3, __umoddi3, __divdi3, __moddi3: one body, the mode on the
  * stack (bit 0: the remainder is wanted; bit 1: signed). Signed: the
