@@ -210,6 +210,22 @@ int gt_hit_sphere_within(const gt_ray *r, const gt_surface *s, gt_tval tmin, gt_
   if (disc < 0)
     return 0;
 #endif
+#if !GT_REFERENCE
+  /* A sphere wholly past the bound, refused before the root and the
+   * division: disc = bd^2 - a |oc|^2 + a r^2 <= a r^2 (Cauchy-Schwarz on
+   * the integer vectors), so sqrt(disc) <= (2^14 + 2) r while a <=
+   * (2^14 + 2)^2, as for any unit direction (docs/fixed-point.md 6.3);
+   * the near root's numerator -bd - sq is then at least L = -bd -
+   * 16386 r, and L >= (tmax + 1) (2^14 + 5) gives L 2^14 >= (tmax + 1) a:
+   * the near root is past tmax, where the loop below returns 0 too. In
+   * 32 bits: -bd < 2^31 and 16386 r < 2^30, and the test can hold only
+   * while (tmax + 1) 16389 < 2^31. About 60 cycles on the 68000, against
+   * the root and the division's 2,400. */
+  uint32_t after = (uint32_t)tmax + 1u; /* 0 for tmax = -1: a root >= 0 is past it */
+  if (bd < 0 && after < 131000u && (uint32_t)a <= 268500996u &&
+      (uint32_t)-bd >= (after << 14) + after * 5u + k_mulu16((uint16_t)s->radius, 16386u))
+    return 0;
+#endif
   gt_wide sq = k_sqrt(disc);
   for (int k = 0; k < 2; k++) { /* the near root, then the far one */
     gt_wide tt = k_root(k ? sq - bd : -bd - sq, a);
