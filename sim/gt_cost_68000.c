@@ -4,9 +4,9 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 250355 node steps of 19 cycle-exact runs of the real 68000
+ * cycles) to the 250515 node steps of 19 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware e3eba3c-dirty:
+ * firmware e59903c-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
@@ -14,32 +14,32 @@
  *   balls-1 2x2 24x24; balls-1 3x3 20x20; penumbra 2x2 24x24;
  *   gloss 2x2 24x24; motion 2x2 24x24;
  * How well this table (integers) predicts the measured cycles: R^2 = 0.9017
- * over the steps, all steps together -4.46%; a node's busy cycles, largest
+ * over the steps, all steps together -4.42%; a node's busy cycles, largest
  * and mean |error| over the 116 nodes of the runs:
- *   frame (START to the end)    64.5%    8.1%
+ *   frame (START to the end)    63.3%    8.0%
  *   set-up                      88.7%   24.3%
  *   read-back                    9.9%    2.4%
- *   whole render                63.8%    9.6%
+ *   whole render                62.6%    9.5%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             55879      89418    -2.2%    82.5%
- *   ray, hit               18901     166215    -2.2%    77.4%
- *   host SETUP_END           116   25872278    -9.6%    95.6%
- *   ray, miss              25857      66825    -7.2%    81.4%
- *   eye ray                14140      30426    +0.1%    12.8%
- *   return absorbed        46713       7408    -0.6%    26.2%
- *   forward                 9704      18562    -0.3%    25.0%
- *   return passed on       11310      14772    -0.4%    25.9%
- *   step idle              54800       2151    +3.4%    49.5%
- *   host SURFACE             832     102889   -13.5%   224.9%
- *   set-up record            524     103218   -13.4%   187.7%
- *   step blocked            8251       5666   -46.0%    68.4%
+ *   shadow ray             55882      88139    -2.1%    81.9%
+ *   ray, hit               18891     164181    -2.1%    76.7%
+ *   host SETUP_END           116   25872520    -9.6%    95.6%
+ *   ray, miss              25858      65844    -7.0%    80.9%
+ *   eye ray                14140      30428    +0.1%    12.8%
+ *   return absorbed        46715       7408    -0.7%    30.2%
+ *   forward                 9709      18547    -0.3%    25.0%
+ *   return passed on       11319      14776    -0.4%    25.9%
+ *   step idle              54980       2151    +3.4%    55.0%
+ *   host SURFACE             832     102892   -13.5%   224.9%
+ *   set-up record            524     103228   -13.4%   187.7%
+ *   step blocked            8224       5671   -46.0%    68.4%
  *   read-back answer        1236      19898    +0.4%    10.0%
- *   wait records checked     880      18006   -14.0%    59.9%
+ *   wait records checked     877      18054   -13.6%    59.9%
  *   host CONFIG              116      75299   -91.2%    91.6%
  *   host START               116      48503   -35.9%    49.1%
  *   host COUNTERS_REQ        116      22391    -4.4%     4.5%
- *   host PIXELS_REQ          116      20942    -1.4%    11.6%
+ *   host PIXELS_REQ          116      20942    -1.4%    11.5%
  *   host LIGHT               310       6155    -6.7%    13.1%
  *   host MATERIAL            322       3753   +43.9%    54.1%
  *   host CAMERA              116       6370   +61.8%    62.0%
@@ -49,56 +49,56 @@
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, e3eba3c-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, e59903c-dirty)",
     .hz = 10000000u,
     .per =
         {
-            2225,  /* steps */
-            467,   /* host_msgs */
+            2224,  /* steps */
+            468,   /* host_msgs */
             141,   /* host_bytes */
-            527,   /* answers */
+            528,   /* answers */
             177,   /* answer_bytes */
-            12582, /* records */
+            12576, /* records */
             198,   /* record_bytes */
-            1897,  /* records_on */
-            23830, /* stored */
+            1902,  /* records_on */
+            23840, /* stored */
             4887,  /* indexed */
-            545,   /* rx_packets */
-            5627,  /* tx_packets */
-            3099,  /* self_packets */
-            13240, /* ray_plans */
-            14448, /* shadow_plans */
-            5265,  /* forwards */
-            3038,  /* tests_sphere */
-            2078,  /* tests_polygon */
-            14,    /* poly_verts */
-            9546,  /* tests_cone */
-            6425,  /* oct_cells */
-            15001, /* hits */
-            8234,  /* children */
-            731,   /* return_plans */
-            3944,  /* absorbed */
-            20643, /* eye_rays */
-            4503,  /* plan_checks */
-            2700,  /* plans_blocked */
+            544,   /* rx_packets */
+            5571,  /* tx_packets */
+            3058,  /* self_packets */
+            13219, /* ray_plans */
+            14468, /* shadow_plans */
+            5281,  /* forwards */
+            3044,  /* tests_sphere */
+            2101,  /* tests_polygon */
+            13,    /* poly_verts */
+            9428,  /* tests_cone */
+            6419,  /* oct_cells */
+            14975, /* hits */
+            8266,  /* children */
+            739,   /* return_plans */
+            3935,  /* absorbed */
+            20645, /* eye_rays */
+            4545,  /* plan_checks */
+            2711,  /* plans_blocked */
             1248,  /* pixels_sent */
             0,     /* escapes */
-            3842,  /* box_tests */
-            29449, /* box_polys */
+            3849,  /* box_tests */
+            29442, /* box_polys */
             1952,  /* box_tris */
             12,    /* selfq_moves */
-            2354,  /* fan_tests */
-            1092,  /* fan_verts */
-            1381,  /* wait_checks */
-            0,     /* scanned */
+            1910,  /* fan_tests */
+            1057,  /* fan_verts */
+            1383,  /* wait_checks */
+            1,     /* scanned */
             67,    /* wait_moves */
-            160,   /* wait_memo */
-            2596,  /* wait_rescans */
-            161,   /* wait_finds */
-            11418, /* area_points */
-            17595, /* lobe_draws */
-            1706,  /* motion_times */
-            2661,  /* moving_tests */
+            159,   /* wait_memo */
+            2594,  /* wait_rescans */
+            159,   /* wait_finds */
+            11449, /* area_points */
+            17567, /* lobe_draws */
+            1762,  /* motion_times */
+            2621,  /* moving_tests */
             0,     /* moving_verts */
         },
 };
