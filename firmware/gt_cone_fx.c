@@ -70,7 +70,7 @@ static int64_t cone_frame(const gt_surface *s, int32_t H[3], int32_t W[3], int32
 /* trunc(n / floor(dv / 2^18)), the root of C / Q or Q / A in units,
  * wherever it can count (gt_fx_t_in_range: above 0, at most GT_T_MAX);
  * where it cannot, another value that does not count either: -1 for a
- * root at most 0, 2^32 - 1 or more for one past 2^32 - 1 or a divisor 0.
+ * root at most 0, 2^32 - 1 for one at least that, 2^40 for a divisor 0.
  * The kernel tries a root only if it counts, so both orders of two such
  * roots give the same answer. The magnitudes' quotient by 64 / 32-bit
  * divisions (gt_fx_udiv_sat), not the general 64-bit one. */
