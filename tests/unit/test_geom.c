@@ -1032,11 +1032,15 @@ static void cone_ref_init(const gt_surface *s, long double dr, cone_ref *k) {
   k->h = sqrtl(k->h);
   for (int a = 0; a < 3; a++)
     k->W[a] = k->H[a] / k->h;
-  k->rb = s->radius + (s->radius ? dr : 0);
-  k->ra = gt_cone_apex_radius(s) + (gt_cone_apex_radius(s) ? dr : 0);
-  k->l = sqrtl(k->h * k->h + (k->ra - k->rb) * (k->ra - k->rb));
+  /* the surface offset by dr along its normal: e = c (rho - rb) - s a
+   * moved by dr, the same slope, so both radii (a pointed end's too)
+   * move by dr / c */
+  long double rb = s->radius, ra = gt_cone_apex_radius(s);
+  k->l = sqrtl(k->h * k->h + (ra - rb) * (ra - rb));
   k->c = k->h / k->l;
-  k->s = (k->ra - k->rb) / k->l;
+  k->s = (ra - rb) / k->l;
+  k->rb = rb + dr / k->c;
+  k->ra = ra + dr / k->c;
 }
 
 /* axial position and distance from the axis of point q (relative to the
@@ -1125,11 +1129,15 @@ static long double cone_ref_dist(const cone_ref *k, const long double q[3]) {
   return hypotl(px - u * ex, py - u * ey);
 }
 
-/* Everything the cone kernel perturbs, as a change of the radii (the
- * rounding of the axis, of c and s, of c U and R to 2^-12 units, of c V
- * and s ad to 2^-30 per unit of t, and the discriminant's relative 2^-29:
- * docs/fixed-point.md, 6.5). */
-#define CONE_EPS (1.0L / 256)
+/* Everything the cone kernel perturbs, as an offset of the surface along
+ * its normal (the rounding of the axis, of c and s, of c U and R to 2^-12
+ * units, of c V and s ad to 2^-30 per unit of t, and the discriminant's
+ * relative 2^-29: under 2^-9 units in all, docs/fixed-point.md, 6.5). An
+ * offset, not an equal change of the radii: that moves a flat cone's
+ * surface by only c times as much, and a pointed end's not at all, and
+ * was once this band, too narrow for those cones (about one case in
+ * 300,000 failed on 3,000,000 cones). */
+#define CONE_EPS (1.0L / 512)
 
 /* The kernel accepts a point within 3 units of the cone between its rims
  * (tests rounded in Q10: 3 + 2^-8), so every hit point is that close. */
