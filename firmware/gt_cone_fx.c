@@ -70,7 +70,8 @@ static int64_t cone_frame(const gt_surface *s, int32_t H[3], int32_t W[3], int32
 /* trunc(n / floor(dv / 2^18)), the root of C / Q or Q / A in units,
  * wherever it can count (gt_fx_t_in_range: above 0, at most GT_T_MAX);
  * where it cannot, another value that does not count either: -1 for a
- * root at most 0, 2^32 - 1 for one at least that, 2^40 for a divisor 0.
+ * root of n and a divisor of opposite signs (at most 0), 2^32 - 1 for one at
+ * least that, 2^40 for a divisor 0 (a root 0 is 0, which does not count).
  * The kernel tries a root only if it counts, so both orders of two such
  * roots give the same answer. The magnitudes' quotient by 64 / 32-bit
  * divisions (gt_fx_udiv_sat), not the general 64-bit one. */
@@ -78,7 +79,7 @@ GT_NOINLINE static int64_t cone_root(int64_t n, int64_t dv) {
   dv >>= 18;
   if (!dv)
     return (int64_t)1 << 40;
-  if (n == 0 || (n < 0) != (dv < 0))
+  if ((n < 0) != (dv < 0))
     return -1;
   return gt_fx_udiv_sat(n < 0 ? 0u - (uint64_t)n : (uint64_t)n,
                         dv < 0 ? 0u - (uint64_t)dv : (uint64_t)dv);

@@ -24,9 +24,10 @@ GT_NOINLINE int64_t gt_fx_dot3(const int32_t a[3], const int32_t b[3]) {
 }
 #endif
 
-/* The top bit of m != 0: on the 68000, which has no bit-scan, a byte and
+/* The top bit of m != 0 (gt_fx_normalize, gt_fx_udiv_sat; out of line
+ * on the 68000: one copy): on the 68000, which has no bit-scan, a byte and
  * then a bit at a time on 32-bit halves. */
-static int top_bit64(uint64_t m) {
+GT_NOINLINE static int top_bit64(uint64_t m) {
 #if GT_HOST_FAST
   return 63 - __builtin_clzll(m);
 #else
@@ -54,11 +55,7 @@ uint32_t gt_fx_udiv_sat(uint64_t n, uint64_t d) {
    * and at least q - 1 (n / d - N / D < 2^s / d <= 2^-31); from q' - 2,
    * whose product with d cannot pass n, at most three steps of the
    * remainder bring it to q, for any n (docs/fixed-point.md 6.5) */
-  int sh = 0;
-  while (dh) {
-    dh >>= 1;
-    sh++;
-  }
+  int sh = top_bit64(d) - 31;
   uint32_t q = k_udiv64_32(n >> sh, (uint32_t)(d >> sh));
   q = q > 2 ? q - 2 : 0;
   uint64_t p = (uint64_t)q * d;
