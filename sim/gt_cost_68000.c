@@ -4,9 +4,9 @@
  * not edit, run `make bench-68k` again (after any change to the firmware).
  *
  * Fitted by non-negative least squares (each step weighted by 1 / its
- * cycles) to the 250515 node steps of 19 cycle-exact runs of the real 68000
+ * cycles) to the 250508 node steps of 19 cycle-exact runs of the real 68000
  * node image (firmware/port/board) on Musashi, bench/m68k/musashi_array.py;
- * firmware e59903c-dirty:
+ * firmware 2c69a3e-dirty:
  *   gears-1 2x2 24x24; gears-1 3x3 12x12; jacks-1 2x2 24x24;
  *   jacks-1 3x3 40x40; mount-1 2x2 24x24; mount-1 3x3 40x40;
  *   tetra-3 2x2 24x24; tetra-3 3x3 40x40; tree-1 2x2 24x24; tree-1 3x3 20x20;
@@ -16,26 +16,26 @@
  * How well this table (integers) predicts the measured cycles: R^2 = 0.9017
  * over the steps, all steps together -4.42%; a node's busy cycles, largest
  * and mean |error| over the 116 nodes of the runs:
- *   frame (START to the end)    63.3%    8.0%
+ *   frame (START to the end)    63.4%    8.0%
  *   set-up                      88.7%   24.3%
  *   read-back                    9.9%    2.4%
- *   whole render                62.6%    9.5%
+ *   whole render                62.7%    9.5%
  * Per kind of step: steps, mean measured cycles, error of the kind's
  * total, worst single step:
- *   shadow ray             55882      88139    -2.1%    81.9%
- *   ray, hit               18891     164181    -2.1%    76.7%
+ *   shadow ray             55884      88141    -2.1%    81.9%
+ *   ray, hit               18891     164194    -2.1%    76.8%
  *   host SETUP_END           116   25872520    -9.6%    95.6%
- *   ray, miss              25858      65844    -7.0%    80.9%
- *   eye ray                14140      30428    +0.1%    12.8%
- *   return absorbed        46715       7408    -0.7%    30.2%
- *   forward                 9709      18547    -0.3%    25.0%
- *   return passed on       11319      14776    -0.4%    25.9%
+ *   ray, miss              25858      65861    -7.0%    80.9%
+ *   eye ray                14140      30429    +0.1%    12.8%
+ *   return absorbed        46715       7408    -0.6%    30.2%
+ *   forward                 9709      18547    -0.2%    25.0%
+ *   return passed on       11313      14775    -0.4%    25.9%
  *   step idle              54980       2151    +3.4%    55.0%
  *   host SURFACE             832     102892   -13.5%   224.9%
  *   set-up record            524     103228   -13.4%   187.7%
- *   step blocked            8224       5671   -46.0%    68.4%
+ *   step blocked            8221       5682   -46.0%    68.4%
  *   read-back answer        1236      19898    +0.4%    10.0%
- *   wait records checked     877      18054   -13.6%    59.9%
+ *   wait records checked     877      18027   -14.0%    59.8%
  *   host CONFIG              116      75299   -91.2%    91.6%
  *   host START               116      48503   -35.9%    49.1%
  *   host COUNTERS_REQ        116      22391    -4.4%     4.5%
@@ -49,7 +49,7 @@
 #include "gt_timing.h"
 
 const gt_cost_table gt_cost_68000 = {
-    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, e59903c-dirty)",
+    .source = "fitted to cycle-exact Musashi runs (bench/m68k/fit_costs.py, 2c69a3e-dirty)",
     .hz = 10000000u,
     .per =
         {
@@ -58,29 +58,29 @@ const gt_cost_table gt_cost_68000 = {
             141,   /* host_bytes */
             528,   /* answers */
             177,   /* answer_bytes */
-            12576, /* records */
+            12571, /* records */
             198,   /* record_bytes */
-            1902,  /* records_on */
-            23840, /* stored */
+            1903,  /* records_on */
+            23842, /* stored */
             4887,  /* indexed */
-            544,   /* rx_packets */
-            5571,  /* tx_packets */
-            3058,  /* self_packets */
-            13219, /* ray_plans */
-            14468, /* shadow_plans */
-            5281,  /* forwards */
+            545,   /* rx_packets */
+            5572,  /* tx_packets */
+            3060,  /* self_packets */
+            13183, /* ray_plans */
+            14431, /* shadow_plans */
+            5245,  /* forwards */
             3044,  /* tests_sphere */
             2101,  /* tests_polygon */
             13,    /* poly_verts */
-            9428,  /* tests_cone */
-            6419,  /* oct_cells */
-            14975, /* hits */
+            9433,  /* tests_cone */
+            6420,  /* oct_cells */
+            14973, /* hits */
             8266,  /* children */
-            739,   /* return_plans */
-            3935,  /* absorbed */
-            20645, /* eye_rays */
-            4545,  /* plan_checks */
-            2711,  /* plans_blocked */
+            705,   /* return_plans */
+            3963,  /* absorbed */
+            20613, /* eye_rays */
+            4576,  /* plan_checks */
+            2715,  /* plans_blocked */
             1248,  /* pixels_sent */
             0,     /* escapes */
             3849,  /* box_tests */
@@ -89,14 +89,14 @@ const gt_cost_table gt_cost_68000 = {
             12,    /* selfq_moves */
             1910,  /* fan_tests */
             1057,  /* fan_verts */
-            1383,  /* wait_checks */
-            1,     /* scanned */
+            1378,  /* wait_checks */
+            7,     /* scanned */
             67,    /* wait_moves */
-            159,   /* wait_memo */
-            2594,  /* wait_rescans */
-            159,   /* wait_finds */
+            152,   /* wait_memo */
+            2595,  /* wait_rescans */
+            160,   /* wait_finds */
             11449, /* area_points */
-            17567, /* lobe_draws */
+            17566, /* lobe_draws */
             1762,  /* motion_times */
             2621,  /* moving_tests */
             0,     /* moving_verts */
