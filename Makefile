@@ -190,7 +190,7 @@ include tests/fuzz/fuzz.mk
 # deps: Debian packages and PyPI only; quiet when everything is present.
 DEB_PKGS := gcc make libpng-dev zlib1g-dev libosmesa6-dev libusb-1.0-0-dev libhidapi-dev \
             gcc-m68k-linux-gnu binutils-m68k-linux-gnu qemu-user-static groff-base \
-            libcairo2-dev fonts-dejavu-core clang-format
+            libcairo2-dev fonts-dejavu-core clang-format valgrind
 # $(call install_debs,TARGET,PACKAGES): apt-get the packages not installed
 # yet (sudo when not root), saying which; nothing at all when all are there
 define install_debs

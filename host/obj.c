@@ -1329,6 +1329,10 @@ static int gt_obj_frame(gt_obj_ctx *C, const gt_obj_options *opt, int eof_line) 
   if (!S->lights)
     return gt_obj_no_memory(C, C->obj_path, -1, "out of memory");
   S->nlights = 1;
+  /* every field, the area-light ones too: a point light has no radius or
+   * edges, and gt_map reads its shape */
+  memset(S->lights, 0, sizeof *S->lights);
+  S->lights[0].shape = GT_NFF_POINT_LIGHT;
   for (k = 0; k < 3; k++) {
     S->lights[0].pos[k] = S->from[k] + 0.5 * dist * (r[k] + u[k]);
     S->lights[0].color[k] = 1.0;
