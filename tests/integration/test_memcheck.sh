@@ -20,9 +20,13 @@ memcheck_bad=
 memcheck() {
   local name=$1 want=$2
   shift 2
-  valgrind -q --error-exitcode=99 --leak-check=no --track-origins=yes \
-    --log-file="$T/vg.log" "$GT" "$@" >/dev/null 2>"$T/err"
+  rm -rf "$T/vg" && mkdir "$T/vg"
+  # --trace-children: node processes (--transport native) are checked too,
+  # each into its own log
+  valgrind -q --trace-children=yes --error-exitcode=99 --leak-check=no --track-origins=yes \
+    --log-file="$T/vg/%p.log" "$GT" "$@" >/dev/null 2>"$T/err"
   local rc=$?
+  cat "$T"/vg/*.log >"$T/vg.log" 2>/dev/null
   if [ $rc -ne "$want" ] || [ -s "$T/vg.log" ]; then
     memcheck_bad="$memcheck_bad [$name: exit $rc, want $want: $(grep -m1 -E 'uninit|Invalid|Mismatched' "$T/vg.log" || head -c 160 "$T/err") $(grep -m1 -oE '[a-z_0-9]+\.c:[0-9]+' "$T/vg.log")]"
   fi
@@ -64,7 +68,8 @@ done
   fail memcheck_nff "$memcheck_bad"
 
 # the outputs: statistics, heatmaps and timeline, square and cubic,
-# distributed sampling, a random schedule on two threads, the paper's counts
+# distributed sampling, a random schedule on two threads, node processes
+# (the host and each gridtrace-node), the paper's counts
 memcheck_bad=
 memcheck stats_3x3 0 render scenes/demo.nff -o "$T/d.png" --size 16x16 --array 3x3 \
   --stats "$T/d.json" --heatmap "$T/h.png" --timeline "$T/t.png" --quiet
@@ -74,5 +79,7 @@ memcheck samples 0 render scenes/penumbra.nff -o "$T/d.png" --size 16x16 --array
   --samples 4 --filter mitchell --aperture 2 --quiet
 memcheck random_threads 0 render scenes/demo.nff -o "$T/d.png" --size 16x16 --array 2x2 \
   --schedule random --seed 3 --threads 2 --quiet
+memcheck native 0 render scenes/demo.nff -o "$T/d.png" --size 16x16 --array 2x2 \
+  --transport native --stats "$T/d.json" --quiet
 memcheck analyze 0 analyze --topology square --scene scenes/demo.nff --n 1,4,9 --rays 16x16
 [ -z "$memcheck_bad" ] && pass memcheck_outputs || fail memcheck_outputs "$memcheck_bad"
