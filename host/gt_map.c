@@ -11,6 +11,7 @@
 #include <string.h>
 #include "gt_errors.h"
 #include "gt_pack.h"
+#include "gt_vec3.h"
 
 #define PAD (1.0 / 32.0)
 #define PI 3.14159265358979323846
@@ -56,20 +57,8 @@ static gt_cam to_cam(double x, double unit) {
 }
 #endif
 
-static void sub3(const double a[3], const double b[3], double o[3]) {
-  for (int i = 0; i < 3; i++)
-    o[i] = a[i] - b[i];
-}
-static double dot3(const double a[3], const double b[3]) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-static void cross3(const double a[3], const double b[3], double o[3]) {
-  o[0] = a[1] * b[2] - a[2] * b[1];
-  o[1] = a[2] * b[0] - a[0] * b[2];
-  o[2] = a[0] * b[1] - a[1] * b[0];
-}
 static int unit3(double v[3]) {
-  double l = sqrt(dot3(v, v));
+  double l = gt_vec3_len(v);
   if (!(l > 0))
     return 0;
   for (int i = 0; i < 3; i++)
@@ -106,10 +95,10 @@ typedef struct {
 /* p in the camera frame */
 static void rot(const array_frame *fr, const double p[3], double out[3]) {
   double rel[3];
-  sub3(p, fr->from, rel);
-  out[0] = dot3(rel, fr->r);
-  out[1] = dot3(rel, fr->d);
-  out[2] = dot3(rel, fr->f);
+  gt_vec3_sub(p, fr->from, rel);
+  out[0] = gt_vec3_dot(rel, fr->r);
+  out[1] = gt_vec3_dot(rel, fr->d);
+  out[2] = gt_vec3_dot(rel, fr->f);
 }
 
 /* p in array space */
@@ -158,17 +147,17 @@ static int camera_frame(const gt_nff_scene *sc, const char *path, array_frame *f
   double up[3];
   memset(fr, 0, sizeof *fr);
   fr->from = sc->from;
-  sub3(sc->at, sc->from, fr->f);
+  gt_vec3_sub(sc->at, sc->from, fr->f);
   if (!unit3(fr->f)) {
     snprintf(err, errcap, "%s: view 'from' and 'at' are the same point", path);
     return GT_EINVAL;
   }
-  cross3(fr->f, sc->up, fr->r);
+  gt_vec3_cross(fr->f, sc->up, fr->r);
   if (!unit3(fr->r)) {
     snprintf(err, errcap, "%s: view 'up' is parallel to the view direction", path);
     return GT_EINVAL;
   }
-  cross3(fr->r, fr->f, up);
+  gt_vec3_cross(fr->r, fr->f, up);
   for (int i = 0; i < 3; i++)
     fr->d[i] = -up[i];
   if (sc->nsurfaces == 0) {
@@ -199,7 +188,7 @@ static void bound_surface(const array_frame *fr, const gt_nff_surface *s, double
     double qb[3], qa[3], w[3];
     rot(fr, s->base, qb);
     rot(fr, s->apex, qa);
-    sub3(qa, qb, w);
+    gt_vec3_sub(qa, qb, w);
     unit3(w);
     for (int a = 0; a < 3; a++) {
       double wf = sqrt(fmax(0, 1 - w[a] * w[a]));
@@ -231,7 +220,8 @@ static void bound_moving(const array_frame *fr, const gt_nff_surface *s, double 
                          size_t *verts) {
   double slo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, shi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   bound_surface(fr, s, slo, shi, verts);
-  double d[3] = {dot3(s->motion, fr->r), dot3(s->motion, fr->d), dot3(s->motion, fr->f)};
+  double d[3] = {gt_vec3_dot(s->motion, fr->r), gt_vec3_dot(s->motion, fr->d),
+                 gt_vec3_dot(s->motion, fr->f)};
   for (int a = 0; a < 3; a++) {
     lo[a] = fmin(lo[a], fmin(slo[a], slo[a] + d[a]));
     hi[a] = fmax(hi[a], fmax(shi[a], shi[a] + d[a]));
@@ -282,8 +272,8 @@ static void map_vertex_normals(const gt_nff_surface *s, gt_surface *t, const arr
   t->flags = GT_SURF_SMOOTH;
   gt_dirc(*vn)[3] = gt_vnormal_slots(t->verts);
   for (int k = 0; k < GT_SMOOTH_VERTS; k++) {
-    double q[3] = {dot3(s->normals[k], fr->r), dot3(s->normals[k], fr->d),
-                   dot3(s->normals[k], fr->f)};
+    double q[3] = {gt_vec3_dot(s->normals[k], fr->r), gt_vec3_dot(s->normals[k], fr->d),
+                   gt_vec3_dot(s->normals[k], fr->f)};
     unit3(q); /* the loader refuses zero normals */
     for (int a = 0; a < 3; a++)
       vn[k][a] = to_dir(q[a]);
@@ -441,8 +431,9 @@ static int map_motion(const gt_nff_scene *sc, const char *path, const array_fram
     gt_surface *t = &m->surf[i];
     if (!moves(s))
       continue;
-    double d[3] = {dot3(s->motion, fr->r) * fr->scale, dot3(s->motion, fr->d) * fr->scale,
-                   dot3(s->motion, fr->f) * fr->scale};
+    double d[3] = {gt_vec3_dot(s->motion, fr->r) * fr->scale,
+                   gt_vec3_dot(s->motion, fr->d) * fr->scale,
+                   gt_vec3_dot(s->motion, fr->f) * fr->scale};
     if (!lround(d[0]) && !lround(d[1]) && !lround(d[2])) {
       if (t->kind != GT_SURF_POLYGON)
         t->verts = NULL;
@@ -485,9 +476,9 @@ static int map_area_light(const gt_nff_light *L, unsigned i, const char *path,
   double e[2][3] = {{L->radius * fr->scale, 0, 0}, {0, 0, 0}}, big = 0, len[2] = {0, 0};
   if (L->shape == GT_NFF_PARALLELOGRAM_LIGHT)
     for (int k = 0; k < 2; k++) { /* directions: turned into the camera frame and scaled */
-      e[k][0] = dot3(L->edge[k], fr->r) * fr->scale;
-      e[k][1] = dot3(L->edge[k], fr->d) * fr->scale;
-      e[k][2] = dot3(L->edge[k], fr->f) * fr->scale;
+      e[k][0] = gt_vec3_dot(L->edge[k], fr->r) * fr->scale;
+      e[k][1] = gt_vec3_dot(L->edge[k], fr->d) * fr->scale;
+      e[k][2] = gt_vec3_dot(L->edge[k], fr->f) * fr->scale;
     }
   for (int k = 0; k < 2; k++)
     for (int a = 0; a < 3; a++) {
@@ -585,8 +576,8 @@ static int map_camera(const gt_nff_scene *sc, const char *path, const array_fram
 int gt_map_lens(const gt_nff_scene *sc, double fnumber, double focal_mm, double focus,
                 gt_mapped_scene *m, char *err, size_t errcap) {
   double view[3], f = focal_mm / 1000.0;
-  sub3(sc->at, sc->from, view);
-  double p = focus > 0 ? focus : sqrt(dot3(view, view));
+  gt_vec3_sub(sc->at, sc->from, view);
+  double p = focus > 0 ? focus : gt_vec3_len(view);
   double ra = f / fnumber / 2 * m->scale, pa = p * m->scale;
   if (!(p > f)) {
     snprintf(err, errcap,
@@ -639,14 +630,14 @@ static int map_fog(const gt_nff_scene *sc, const char *path, const array_frame *
     f->color[c] = (uint16_t)to_coef(sc->fog_color[c]);
   if (!(sc->fog_thickness > 0))
     return GT_OK;
-  double up[3], zero[3] = {0, 0, 0}, a0[3], a1[3], u[3], l = sqrt(dot3(sc->up, sc->up));
+  double up[3], zero[3] = {0, 0, 0}, a0[3], a1[3], u[3], l = gt_vec3_len(sc->up);
   for (int a = 0; a < 3; a++)
     up[a] = sc->up[a] / l;
   to_array(fr, zero, a0);
   to_array(fr, up, a1);
   for (int a = 0; a < 3; a++)
     u[a] = (a1[a] - a0[a]) / fr->scale; /* a unit vector: the frame is a rotation */
-  double base = sc->fog_base * fr->scale + dot3(a0, u), w = sc->fog_thickness * fr->scale;
+  double base = sc->fog_base * fr->scale + gt_vec3_dot(a0, u), w = sc->fog_thickness * fr->scale;
   if (!(fabs(base) < WIDE_LIMIT) || !(w >= 1 && w <= GT_FOG_THICKNESS_MAX)) {
     snprintf(err, errcap,
              "%s: fog base %g and thickness %g do not fit the array (the thickness must be %.3g "

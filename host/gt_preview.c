@@ -17,6 +17,7 @@
 #include <string.h>
 #include "gt_errors.h"
 #include "gt_geom.h"
+#include "gt_vec3.h"
 
 /* OSMesa is loaded when a picture is rasterised, not linked: linked, it
  * (and the LLVM it brings) costs every gridtrace command about 20 ms at
@@ -138,18 +139,6 @@ typedef struct {
   double depth_norm; /* |rows[2]|: u[2] <= depth_norm * |P - eye| */
 } view;
 
-static double dot3(const double a[3], const double b[3]) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-static double len3(const double a[3]) {
-  return sqrt(dot3(a, a));
-}
-static void cross3(const double a[3], const double b[3], double o[3]) {
-  o[0] = a[1] * b[2] - a[2] * b[1];
-  o[1] = a[2] * b[0] - a[0] * b[2];
-  o[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 static int setup_view(const gt_camera *c, view *v) {
   double R[3], D[3], F[3];
   for (int a = 0; a < 3; a++) {
@@ -160,11 +149,11 @@ static int setup_view(const gt_camera *c, view *v) {
   }
   /* inverse of M = [R D F] (columns): rows are (D x F, F x R, R x D) / det */
   double rx[3][3];
-  cross3(D, F, rx[0]);
-  cross3(F, R, rx[1]);
-  cross3(R, D, rx[2]);
-  double det = dot3(R, rx[0]);
-  double fl = len3(F);
+  gt_vec3_cross(D, F, rx[0]);
+  gt_vec3_cross(F, R, rx[1]);
+  gt_vec3_cross(R, D, rx[2]);
+  double det = gt_vec3_dot(R, rx[0]);
+  double fl = gt_vec3_len(F);
   if (!(fabs(det) > 0) || !(fl > 0))
     return -1;
   for (int r = 0; r < 3; r++)
@@ -172,14 +161,14 @@ static int setup_view(const gt_camera *c, view *v) {
       v->rows[r][a] = rx[r][a] * fl / det;
   v->w = c->width;
   v->h = c->height;
-  v->px_per_tan = fl / (2.0 * len3(R));
-  v->depth_norm = len3(v->rows[2]);
+  v->px_per_tan = fl / (2.0 * gt_vec3_len(R));
+  v->depth_norm = gt_vec3_len(v->rows[2]);
   return 0;
 }
 
 static void project(const view *v, const double q[3], double u[3]) {
   for (int r = 0; r < 3; r++)
-    u[r] = dot3(v->rows[r], q);
+    u[r] = gt_vec3_dot(v->rows[r], q);
 }
 
 /* ---- surfaces in double ---- */
@@ -225,7 +214,7 @@ static void polygon_normal(const gt_surface *s, double n[3]) {
     n[1] += (a[2] - b[2]) * (a[0] + b[0]);
     n[2] += (a[0] - b[0]) * (a[1] + b[1]);
   }
-  double l = len3(n);
+  double l = gt_vec3_len(n);
   for (int a = 0; a < 3; a++)
     n[a] = l > 0 ? n[a] / l : 0;
 }
@@ -245,7 +234,7 @@ static void depth_range(const gt_mapped_scene *m, const view *v, double *zn, dou
       for (int a = 0; a < 3; a++)
         q[a] = c[a] - v->eye[a];
       project(v, q, u);
-      double d = len3(q) - r;
+      double d = gt_vec3_len(q) - r;
       dmin = fmin(dmin, d > 0 ? d : 0);
       zmax = fmax(zmax, u[2] + r * v->depth_norm);
     } else {
@@ -258,7 +247,7 @@ static void depth_range(const gt_mapped_scene *m, const view *v, double *zn, dou
         project(v, q, u);
         zmax = fmax(zmax, u[2]);
         if (k == 0)
-          dmin = fmin(dmin, fabs(dot3(n, q))); /* distance to the plane */
+          dmin = fmin(dmin, fabs(gt_vec3_dot(n, q))); /* distance to the plane */
       }
     }
   }
@@ -304,10 +293,10 @@ static void lambert(const painter *pt, unsigned mat, const double p[3], const do
     double L[3];
     for (int a = 0; a < 3; a++)
       L[a] = (double)m->light[l].pos[a] - p[a];
-    double ll = len3(L);
+    double ll = gt_vec3_len(L);
     if (!(ll > 0))
       continue;
-    double nl = dot3(n, L) / ll;
+    double nl = gt_vec3_dot(n, L) / ll;
     if (nl <= 0)
       continue;
     for (int c = 0; c < 3; c++)
@@ -344,7 +333,7 @@ static void sphere_point(const double c[3], double r, const double w[3], const d
     p[a] = c[a] + r * d;
     n[a] = d * side;
   }
-  double l = len3(n);
+  double l = gt_vec3_len(n);
   for (int a = 0; a < 3; a++)
     n[a] /= l;
 }
@@ -381,7 +370,7 @@ static void draw_sphere(const painter *pt, const gt_surface *s) {
   sphere_of(s, c, &r);
   for (int a = 0; a < 3; a++)
     q[a] = c[a] - vw->eye[a];
-  double d = len3(q);
+  double d = gt_vec3_len(q);
   if (pt->mode == GT_PREVIEW_IDS)
     id_colour(s->id);
   if (!(d > r * (1 + 1e-9))) { /* the eye is inside: the whole sphere */
@@ -399,11 +388,11 @@ static void draw_sphere(const painter *pt, const gt_surface *s) {
     t[0] = 0;
     t[1] = 1;
   }
-  cross3(w, t, u);
-  double ul = len3(u);
+  gt_vec3_cross(w, t, u);
+  double ul = gt_vec3_len(u);
   for (int a = 0; a < 3; a++)
     u[a] /= ul;
-  cross3(w, u, v);
+  gt_vec3_cross(w, u, v);
   double tmax = acos(r / d);
   /* projected radius: tan of the silhouette's half angle, stretched by up
    * to 1/cos^2 of the angle between the sphere and the view axis */
@@ -438,23 +427,23 @@ static void draw_cone(const painter *pt, const gt_surface *s) {
     for (int a = 0; a < 3; a++)
       q[a] = e[k][a] - vw->eye[a];
     /* the rim's largest projected radius: seen from its nearest point */
-    double d = len3(q) - r[k];
+    double d = gt_vec3_len(q) - r[k];
     rpx = fmax(rpx, r[k] / fmax(d, 1.0) * vw->px_per_tan);
   }
   for (int a = 0; a < 3; a++)
     w[a] = e[1][a] - e[0][a];
-  double h = len3(w), l = hypot(h, r[1] - r[0]);
+  double h = gt_vec3_len(w), l = hypot(h, r[1] - r[0]);
   for (int a = 0; a < 3; a++)
     w[a] /= h;
   if (fabs(w[0]) > 0.6) {
     t[0] = 0;
     t[1] = 1;
   }
-  cross3(w, t, u);
-  double ul = len3(u);
+  gt_vec3_cross(w, t, u);
+  double ul = gt_vec3_len(u);
   for (int a = 0; a < 3; a++)
     u[a] /= ul;
-  cross3(w, u, v);
+  gt_vec3_cross(w, u, v);
   unsigned nseg = gt_preview_segments(rpx);
   double widen = 2.0 / (1.0 + cos(PI / nseg)), c = h / l, sn = (r[1] - r[0]) / l;
   if (pt->mode == GT_PREVIEW_IDS)
@@ -713,7 +702,7 @@ static int pixel_box(const gt_surface *s, const view *v, int box[4]) {
     for (int a = 0; a < 3; a++)
       q[a] = ((k >> a) & 1 ? hi[a] : lo[a]) - v->eye[a];
     project(v, q, u);
-    if (!(u[2] > 1e-6 * len3(q))) {
+    if (!(u[2] > 1e-6 * gt_vec3_len(q))) {
       whole = 1;
       break;
     }

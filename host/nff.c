@@ -25,6 +25,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include "gt_vec3.h"
 #include "gt_wire.h"
 
 /* No number or keyword needs more than a few dozen characters; 64 KiB leaves
@@ -444,37 +445,6 @@ static int gt_nff_word(gt_nff_parser *P, const char *word) {
   return 0;
 }
 
-static void gt_nff_cross(const double a[3], const double b[3], double c[3]) {
-  c[0] = a[1] * b[2] - a[2] * b[1];
-  c[1] = a[2] * b[0] - a[0] * b[2];
-  c[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-static double gt_nff_len(const double a[3]) {
-  return sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-}
-
-static double gt_nff_maxabs(const double a[3]) {
-  double m = fabs(a[0]);
-  if (fabs(a[1]) > m)
-    m = fabs(a[1]);
-  if (fabs(a[2]) > m)
-    m = fabs(a[2]);
-  return m;
-}
-
-/* Scales a by 1/max|a_i| so later products cannot overflow or underflow;
-   returns 0 for the zero vector. */
-static int gt_nff_scaled(const double a[3], double out[3]) {
-  double m = gt_nff_maxabs(a);
-  if (!(m > 0) || !isfinite(m))
-    return 0;
-  out[0] = a[0] / m;
-  out[1] = a[1] / m;
-  out[2] = a[2] / m;
-  return 1;
-}
-
 static int gt_nff_parse_view(gt_nff_parser *P) {
   gt_nff_scene *S = P->scene;
   double d[3], ds[3], us[3], c[3];
@@ -509,15 +479,15 @@ static int gt_nff_parse_view(gt_nff_parser *P) {
   d[0] = S->at[0] - S->from[0];
   d[1] = S->at[1] - S->from[1];
   d[2] = S->at[2] - S->from[2];
-  if (!gt_nff_scaled(d, ds)) {
+  if (!gt_vec3_scaled(d, ds)) {
     if (d[0] == 0 && d[1] == 0 && d[2] == 0)
       return gt_nff_error(P, at_line, "view: 'from' and 'at' are the same point");
     return gt_nff_error(P, at_line, "view: 'at' - 'from' is too large");
   }
-  if (!gt_nff_scaled(S->up, us))
+  if (!gt_vec3_scaled(S->up, us))
     return gt_nff_error(P, up_line, "view: 'up' is the zero vector");
-  gt_nff_cross(us, ds, c);
-  if (gt_nff_len(c) <= GT_NFF_PARALLEL_EPS * gt_nff_len(us) * gt_nff_len(ds))
+  gt_vec3_cross(us, ds, c);
+  if (gt_vec3_len(c) <= GT_NFF_PARALLEL_EPS * gt_vec3_len(us) * gt_vec3_len(ds))
     return gt_nff_error(P, up_line, "view: 'up' is parallel to the view direction (at - from)");
   if (!(S->angle > 0 && S->angle < 180))
     return gt_nff_error(P, angle_line, "view angle must be > 0 and < 180 degrees, got %g",
@@ -814,16 +784,16 @@ static int gt_nff_parse_cone(gt_nff_parser *P) {
   d[0] = a[0] - b[0];
   d[1] = a[1] - b[1];
   d[2] = a[2] - b[2];
-  scale = gt_nff_maxabs(a) > gt_nff_maxabs(b) ? gt_nff_maxabs(a) : gt_nff_maxabs(b);
+  scale = gt_vec3_maxabs(a) > gt_vec3_maxabs(b) ? gt_vec3_maxabs(a) : gt_vec3_maxabs(b);
   if (rb > scale)
     scale = rb;
   if (ra > scale)
     scale = ra;
-  if (!isfinite(gt_nff_maxabs(d)))
+  if (!isfinite(gt_vec3_maxabs(d)))
     return gt_nff_error(P, P->ent_line, "cone coordinates are too large");
   /* relative, as for polygons: an axis of 1e-12 of the cone's size has no
      direction left after rounding */
-  if (!(gt_nff_maxabs(d) > GT_NFF_AREA_EPS * scale))
+  if (!(gt_vec3_maxabs(d) > GT_NFF_AREA_EPS * scale))
     return gt_nff_error(P, P->ent_line, "degenerate cone: base and apex coincide");
   if (!(s = gt_nff_add_surface(P, GT_NFF_CONE)))
     return -1;
@@ -894,7 +864,7 @@ int gt_nff_degenerate(double (*v)[3], int n, int *too_big) {
     nrm[1] += (a[2] - b[2]) * (a[0] + b[0]);
     nrm[2] += (a[0] - b[0]) * (a[1] + b[1]);
   }
-  return gt_nff_len(nrm) <= GT_NFF_AREA_EPS;
+  return gt_vec3_len(nrm) <= GT_NFF_AREA_EPS;
 }
 
 static int gt_nff_parse_polygon(gt_nff_parser *P, int patch) {
@@ -916,7 +886,7 @@ static int gt_nff_parse_polygon(gt_nff_parser *P, int patch) {
       if (gt_nff_num3(P, i + 1, "normal x", "normal y", "normal z", normals[i]))
         return -1;
       /* a zero normal would turn into NaN when the shader normalises it */
-      if (gt_nff_maxabs(normals[i]) == 0)
+      if (gt_vec3_maxabs(normals[i]) == 0)
         return gt_nff_error(P, P->num_line, "%s vertex %d normal is the zero vector", P->ent,
                             i + 1);
     }

@@ -31,6 +31,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include "gt_vec3.h"
 #include "gt_wire.h"
 
 #define GT_OBJ_PI 3.14159265358979323846
@@ -431,41 +432,11 @@ static int gt_obj_grow(void **p, size_t *cap, size_t need, size_t elem) {
 
 /* ---- geometry ---- */
 
-static double gt_obj_len(const double a[3]) {
-  return sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-}
-
-static double gt_obj_maxabs(const double a[3]) {
-  double m = fabs(a[0]);
-  if (fabs(a[1]) > m)
-    m = fabs(a[1]);
-  if (fabs(a[2]) > m)
-    m = fabs(a[2]);
-  return m;
-}
-
-static void gt_obj_cross(const double a[3], const double b[3], double c[3]) {
-  c[0] = a[1] * b[2] - a[2] * b[1];
-  c[1] = a[2] * b[0] - a[0] * b[2];
-  c[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-/* Scales a by 1/max|a_i|; 0 for the zero (or a non-finite) vector. */
-static int gt_obj_scaled(const double a[3], double out[3]) {
-  double m = gt_obj_maxabs(a);
-  if (!(m > 0) || !isfinite(m))
-    return 0;
-  out[0] = a[0] / m;
-  out[1] = a[1] / m;
-  out[2] = a[2] / m;
-  return 1;
-}
-
 static int gt_obj_unit(double a[3]) {
   double s[3], l;
-  if (!gt_obj_scaled(a, s))
+  if (!gt_vec3_scaled(a, s))
     return 0;
-  l = gt_obj_len(s);
+  l = gt_vec3_len(s);
   a[0] = s[0] / l;
   a[1] = s[1] / l;
   a[2] = s[2] / l;
@@ -1051,7 +1022,7 @@ static int gt_obj_face_vertex(gt_obj_ctx *C, const gt_obj_reader *R, int i, int 
     if (gt_obj_resolve(C, R, i + 1, "normal", "normals", s2 + 1, strlen(s2 + 1), C->nvn, &C->fn[i]))
       return -1;
     /* a zero normal would turn into NaN when the shader normalises it */
-    if (gt_obj_maxabs(C->vn[C->fn[i]]) == 0)
+    if (gt_vec3_maxabs(C->vn[C->fn[i]]) == 0)
       return gt_obj_error(C, R->path, R->start_line, "f vertex %d: normal %lu is the zero vector",
                           i + 1, (unsigned long)(C->fn[i] + 1));
   }
@@ -1252,15 +1223,15 @@ static int gt_obj_check_view(gt_obj_ctx *C, const gt_obj_options *opt) {
       return gt_obj_error_at(C, C->obj_path, "view: coordinates must be finite numbers");
   for (k = 0; k < 3; k++)
     d[k] = opt->at[k] - opt->from[k];
-  if (!gt_obj_scaled(d, ds)) {
+  if (!gt_vec3_scaled(d, ds)) {
     if (d[0] == 0 && d[1] == 0 && d[2] == 0)
       return gt_obj_error_at(C, C->obj_path, "view: 'from' and 'at' are the same point");
     return gt_obj_error_at(C, C->obj_path, "view: 'at' - 'from' is too large");
   }
-  if (!gt_obj_scaled(opt->up, us))
+  if (!gt_vec3_scaled(opt->up, us))
     return gt_obj_error_at(C, C->obj_path, "view: 'up' is the zero vector");
-  gt_obj_cross(us, ds, c);
-  if (gt_obj_len(c) <= GT_OBJ_PARALLEL_EPS * gt_obj_len(us) * gt_obj_len(ds))
+  gt_vec3_cross(us, ds, c);
+  if (gt_vec3_len(c) <= GT_OBJ_PARALLEL_EPS * gt_vec3_len(us) * gt_vec3_len(ds))
     return gt_obj_error_at(C, C->obj_path,
                            "view: 'up' is parallel to the view direction (at - from)");
   if (!(opt->angle > 0 && opt->angle < 180))
@@ -1320,9 +1291,9 @@ static int gt_obj_frame(gt_obj_ctx *C, const gt_obj_options *opt, int eof_line) 
   /* one light up and to the right of the eye */
   for (k = 0; k < 3; k++)
     f[k] = S->at[k] - S->from[k];
-  dist = gt_obj_len(f);
-  gt_obj_cross(f, S->up, r);
-  gt_obj_cross(r, f, u);
+  dist = gt_vec3_len(f);
+  gt_vec3_cross(f, S->up, r);
+  gt_vec3_cross(r, f, u);
   if (!isfinite(dist) || !gt_obj_unit(r) || !gt_obj_unit(u))
     return gt_obj_error_at(C, C->obj_path, "view: cannot place the light");
   S->lights = malloc(sizeof *S->lights);
