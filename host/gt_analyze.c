@@ -1114,6 +1114,15 @@ int gt_cmd_analyze(int argc, char **argv) {
   int rc = parse_analyze_args(argc, argv, &a);
   if (rc != GT_CLI_RUN)
     return rc;
+  { /* before the counting, which can take minutes */
+    const char *paths[] = {a.csv, a.plot};
+    static const char *const names[] = {"--csv", "--plot"};
+    char err[1024];
+    if ((rc = gt_output_probe_all(paths, names, 2, err, sizeof err)) != GT_OK) {
+      fprintf(stderr, "gridtrace: %s\n", err);
+      return gt_exit_status(rc);
+    }
+  }
   gt_mapped_scene m;
   gt_nff_scene nff;
   if ((rc = load_analysis_scene(&a, &m, &nff)) != GT_EXIT_OK)

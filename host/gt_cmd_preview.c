@@ -128,10 +128,22 @@ static int load_mapped(const cmd_opts *o, gt_nff_scene *sc, gt_mapped_scene *m) 
   return gt_exit_status(rc);
 }
 
+/* -o, if given, can be written: asked before the scene is read */
+static int probe_output(const cmd_opts *o) {
+  char err[1024];
+  if (o->out && gt_output_probe(o->out, err, sizeof err) != GT_OK) {
+    fprintf(stderr, "gridtrace: %s\n", err);
+    return GT_EXIT_FAIL;
+  }
+  return GT_EXIT_OK;
+}
+
 int gt_cmd_preview(int argc, char **argv) {
   cmd_opts o;
   int rc = parse_args(argc, argv, 0, &o);
   if (rc != GT_CLI_RUN)
+    return rc;
+  if ((rc = probe_output(&o)) != GT_EXIT_OK)
     return rc;
   double t0 = now_seconds();
   gt_nff_scene sc;
@@ -250,6 +262,8 @@ int gt_cmd_crosscheck(int argc, char **argv) {
   cmd_opts o;
   int rc = parse_args(argc, argv, 1, &o);
   if (rc != GT_CLI_RUN)
+    return rc;
+  if ((rc = probe_output(&o)) != GT_EXIT_OK)
     return rc;
   gt_nff_scene sc;
   gt_mapped_scene m;

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include "gt_config.h"
 #include "gt_hostmsg.h"
@@ -30,6 +31,41 @@ static int finish_temp(FILE *f, const char *tmp, const char *path, char *err, si
     snprintf(err, errcap, "%s: cannot write: %s", path, strerror(errno));
     unlink(tmp);
     return GT_EFAIL;
+  }
+  return GT_OK;
+}
+
+int gt_output_probe(const char *path, char *err, size_t errcap) {
+  struct stat st;
+  if (stat(path, &st) == 0 && S_ISDIR(st.st_mode)) {
+    snprintf(err, errcap, "%s: cannot create: Is a directory", path);
+    return GT_EFAIL;
+  }
+  char tmp[4096];
+  FILE *f = open_temp(path, tmp, sizeof tmp);
+  if (!f) {
+    snprintf(err, errcap, "%s: cannot create: %s", path, strerror(errno));
+    return GT_EFAIL;
+  }
+  fclose(f);
+  unlink(tmp);
+  return GT_OK;
+}
+
+int gt_output_probe_all(const char *const *paths, const char *const *names, unsigned n, char *err,
+                        size_t errcap) {
+  for (unsigned i = 0; i < n; i++) {
+    if (!paths[i])
+      continue;
+    for (unsigned j = 0; j < i; j++)
+      if (paths[j] && !strcmp(paths[i], paths[j])) {
+        snprintf(err, errcap, "%s: both %s and %s would be written there", paths[i], names[j],
+                 names[i]);
+        return GT_EINVAL;
+      }
+    int rc = gt_output_probe(paths[i], err, errcap);
+    if (rc != GT_OK)
+      return rc;
   }
   return GT_OK;
 }

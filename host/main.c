@@ -679,6 +679,17 @@ static int cmd_render(int argc, char **argv) {
   const char *node_argv[8] = {NULL};
   if ((rc = choose_transport(&a, node_prog, sizeof node_prog, node_argv)) != 0)
     return rc;
+  /* before the frame, which can take minutes: a typo in a directory is
+   * found now, not after the work */
+  {
+    const char *paths[] = {a.out, a.stats, a.heatmap, a.timeline};
+    static const char *const names[] = {"-o", "--stats", "--heatmap", "--timeline"};
+    char err[1024];
+    if ((rc = gt_output_probe_all(paths, names, 4, err, sizeof err)) != GT_OK) {
+      fprintf(stderr, "gridtrace: %s\n", err);
+      return gt_exit_status(rc);
+    }
+  }
   struct timespec t0;
   clock_gettime(CLOCK_MONOTONIC, &t0);
   gt_nff_scene scene;

@@ -161,6 +161,41 @@ missing_scene() {
   [ -z "$why" ] && pass missing_scene || fail missing_scene "$why"
 }
 
+# --- outputs that cannot be written are refused before the work ---
+# (a frame can take minutes). The hung node of --freeze-node 4@0 would end
+# the render with "does not answer": the output's message instead shows
+# that the check came first. Two outputs at one path are invalid input.
+outputs_checked_first() {
+  why=""
+  local no=$T/no/such
+  local r="render scenes/demo.nff --array 3x3 --size 16x16 --quiet --freeze-node 4@0"
+  # shellcheck disable=SC2086
+  {
+    expect_one_line out 1 "$no/x.png: cannot create: No such file or directory" $r -o "$no/x.png"
+    expect_one_line out_dir 1 "$T: cannot create: Is a directory" $r -o "$T"
+    expect_one_line stats 1 "$no/s.json: cannot create" $r -o "$T/out.png" --stats "$no/s.json"
+    expect_one_line heatmap 1 "$no/h.png: cannot create" $r -o "$T/out.png" --heatmap "$no/h.png"
+    expect_one_line timeline 1 "$no/t.png: cannot create" $r -o "$T/out.png" --timeline "$no/t.png"
+    expect_one_line same_path 2 "$T/out.png: both -o and --heatmap would be written there" \
+      $r -o "$T/out.png" --heatmap "$T/out.png"
+  }
+  expect_one_line preview 1 "$no/p.png: cannot create" preview scenes/demo.nff -o "$no/p.png"
+  expect_one_line crosscheck 1 "$no/d.png: cannot create" crosscheck scenes/demo.nff \
+    --diff "$no/d.png"
+  expect_one_line analyze 1 "$no/a.csv: cannot create" analyze --topology square \
+    --scene scenes/demo.nff --n 2 --rays 8x8 --csv "$no/a.csv"
+  expect_one_line analyze_same 2 "$T/out.csv: both --csv and --plot would be written there" \
+    analyze --topology square --scene scenes/demo.nff --n 2 --rays 8x8 --csv "$T/out.csv" \
+    --plot "$T/out.csv"
+  # the probe leaves nothing behind, and a writable path still renders
+  $GT render scenes/demo.nff -o "$T/ok.png" --array 2x2 --size 8x8 --quiet 2>>"$T/err" ||
+    why="$why [a writable -o failed: $(head -c 200 "$T/err")]"
+  local left
+  left=$(find "$T" -name '*.tmp*' | head -3)
+  [ -z "$left" ] || why="$why [temporary files left: $left]"
+  [ -z "$why" ] && pass outputs_checked_first || fail outputs_checked_first "$why"
+}
+
 # --- no command: the usage on stderr, status 2 ---
 no_command() {
   $GT >"$T/out" 2>"$T/err"
@@ -318,6 +353,7 @@ help_and_version
 bogus_option
 bad_values
 missing_scene
+outputs_checked_first
 no_command
 spellings
 options_accepted
