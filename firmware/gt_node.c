@@ -1483,6 +1483,13 @@ static int configure(gt_node *n, const uint8_t *m, size_t len) {
    * length (docs/protocol.md): the message arrives whole. */
   if (gt_hm_config_decode(m, len, &cfg) != GT_OK)
     return GT_EINVAL;
+  /* A place in the array with a neighbour this board has no link to: set-up
+   * records and rays bound for that neighbour would wait for ever for room
+   * on a link that is not there, and the host's next message behind them. */
+  gt_port_info wiring;
+  gt_port_get_info(n->port, &wiring);
+  if (gt_route_link_mask(cfg.dims, cfg.cell) & ~(unsigned)wiring.link_mask)
+    return GT_EINVAL;
   n->id = cfg.id;
   for (int a = 0; a < 3; a++) {
     n->cell[a] = cfg.cell[a];

@@ -127,14 +127,16 @@ typedef struct {
   unsigned sent, got;
 } msg_log;
 
-static void deliver(fuzz_in *in, wire_out *w, gt_hl *to, uint32_t now) {
+static void deliver(fuzz_in *in, wire_out *w, gt_hl *to, uint32_t now, int clean) {
   /* walk the frames on the wire: each may be lost, pass, or pass twice */
   size_t start = 0;
   for (size_t i = 0; i < w->len; i++) {
     if (w->bytes[i] != 0)
       continue;
-    /* once the script has ended the line is clean */
-    uint8_t fate = in->n ? fuzz_u8(in) % 4u : 1u;
+    /* once the script has ended, or its steps are used up, the line is
+     * clean: the bytes left of a long script must not go on losing frames
+     * in the phase that checks that everything arrives */
+    uint8_t fate = !clean && in->n ? fuzz_u8(in) % 4u : 1u;
     if (fate != 0) /* 0: lost */
       gt_hl_feed(to, w->bytes + start, i + 1 - start, now);
     if (fate == 3)
@@ -191,10 +193,10 @@ static void two_ends(fuzz_in *in) {
         try_send(in, &b, &blog, now);
       break;
     case 2:
-      deliver(in, &aw, &b, now);
+      deliver(in, &aw, &b, now, 0);
       break;
     case 3:
-      deliver(in, &bw, &a, now);
+      deliver(in, &bw, &a, now, 0);
       break;
     case 4:
       now += RTO * (uint32_t)(1 + (op >> 5));
@@ -213,8 +215,8 @@ static void two_ends(fuzz_in *in) {
   }
   /* then a clean line and patient ends: everything sent must arrive */
   for (int k = 0; k < 64 && (alog.got < alog.sent || blog.got < blog.sent); k++) {
-    deliver(in, &aw, &b, now);
-    deliver(in, &bw, &a, now);
+    deliver(in, &aw, &b, now, 1);
+    deliver(in, &bw, &a, now, 1);
     take_checked(&b, &alog);
     take_checked(&a, &blog);
     now += RTO * GT_HL_HELD_FACTOR + 1u;

@@ -6,7 +6,8 @@
  * files, in name order); every input is run once.
  *
  * Prints "PASS fuzz_NAME_corpus (N inputs)"; an input that makes the
- * harness abort or fault prints "FAIL fuzz_NAME_corpus: crashed on FILE"
+ * harness abort or fault prints "FAIL fuzz_NAME_corpus: crashed on FILE",
+ * one that runs past REPLAY_TIMEOUT_S "... timed out (hangs) on FILE",
  * from a signal handler (a sanitizer build reports on its own and exits
  * non-zero, which tests/integration/test_fuzz_corpus.sh turns into a FAIL).
  */
@@ -35,6 +36,21 @@ static void on_crash(int sig) {
   (void)r;
   signal(sig, SIG_DFL);
   raise(sig);
+}
+
+/* An input that runs this long hangs: libFuzzer's -timeout (run_fuzz.sh)
+ * is 10 s on the fuzzing build; this one may be a sanitizer build, slower
+ * several times over, and a hang is for ever either way. */
+#define REPLAY_TIMEOUT_S 60u
+
+static void on_timeout(int sig) {
+  static const char head[] = "FAIL fuzz_" FUZZ_NAME "_corpus: timed out (hangs) on ";
+  ssize_t r = write(1, head, sizeof head - 1);
+  r = write(1, current, strlen(current));
+  r = write(1, "\n", 1);
+  (void)r;
+  (void)sig;
+  _exit(1);
 }
 
 static int run_file(const char *path) {
@@ -74,7 +90,9 @@ static int run_file(const char *path) {
   }
   memcpy(exact, buf, n);
   free(buf);
+  alarm(REPLAY_TIMEOUT_S);
   LLVMFuzzerTestOneInput(exact, n);
+  alarm(0);
   free(exact);
   return 0;
 }
@@ -142,6 +160,7 @@ int main(int argc, char **argv) {
     if (sigaction(sigs[i], NULL, &old) == 0 && old.sa_handler == SIG_DFL)
       signal(sigs[i], on_crash);
   }
+  signal(SIGALRM, on_timeout);
   long total = 0;
   for (int i = 1; i < argc; i++) {
     long n = run_path(argv[i]);
