@@ -17,6 +17,12 @@ if [ "${SAN:-0}" = 1 ]; then
   export LSAN_OPTIONS="suppressions=$PWD/tests/tools/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="log_path=$sanlog/ubsan:exitcode=86:print_stacktrace=1:halt_on_error=1"
 fi
+# Outside the sanitizers, glibc's malloc fills every allocation with a byte
+# that is not 0 (and freed memory with its complement), so code that reads
+# memory it never wrote sees garbage in every test instead of the zeros a
+# fresh heap often gives (AddressSanitizer fills with 0xbe itself; memcheck,
+# test_memcheck.sh, sees the read whatever the bytes).
+[ "${SAN:-0}" = 1 ] || export MALLOC_PERTURB_=${MALLOC_PERTURB_:-165}
 pass=0
 fail=0
 log=$(mktemp)
