@@ -32,7 +32,10 @@ SAN ?= 0
 ifeq ($(SAN),1)
 BUILD   := build/san
 SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-CFLAGS  := -O1 -g $(SAN_FLAGS)
+# GT_SIM_CHECK_NEXT: the in-process array checks, after every host message,
+# that its shortcut to the next event gives the full walk's answer
+# (docs/timing.md, "Windows"), over the whole suite
+CFLAGS  := -O1 -g $(SAN_FLAGS) -DGT_SIM_CHECK_NEXT
 endif
 
 # The fixed-point firmware, protocol and simulator as the host runs them

@@ -457,8 +457,22 @@ static int sim_host_send(gt_array *a, unsigned id, const uint8_t *msg, size_t le
     p->wake = p->to_node.tail->arrive;
     note_event(p);
   }
-  if (rc == GT_OK)
-    sim->next = next_event(sim); /* the host's message may be the next event */
+  /* The host's message may be the next event. It can only have moved node
+   * id's event earlier, and sim->next is exact here (a window ends by
+   * computing it; between windows only the host's sends and receives move
+   * events, and both keep it so): the minimum with that one node's event is
+   * next_event's answer without its walk over every node, which made
+   * set-up and every wave of STATUS requests quadratic in the nodes (46% of
+   * a 100x100 array's run). */
+  if (rc == GT_OK) {
+    unsigned frozen = sim->window >= sim->cfg.freeze_round ? sim->cfg.freeze_node : 0;
+    if (id + 1 != frozen && sim->ev[id] < sim->next)
+      sim->next = sim->ev[id];
+#ifdef GT_SIM_CHECK_NEXT
+    if (sim->next != next_event(sim))
+      abort();
+#endif
+  }
   return rc;
 }
 
