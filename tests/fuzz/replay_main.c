@@ -27,13 +27,20 @@
 
 static char current[4096];
 
-static void on_crash(int sig) {
-  /* only async-signal-safe calls here */
-  static const char head[] = "FAIL fuzz_" FUZZ_NAME "_corpus: crashed on ";
+/* "FAIL fuzz_NAME_corpus: <what> FILE" from a signal handler: only
+ * async-signal-safe calls */
+static void say_failed(const char *what, size_t len) {
+  static const char head[] = "FAIL fuzz_" FUZZ_NAME "_corpus: ";
   ssize_t r = write(1, head, sizeof head - 1);
+  r = write(1, what, len);
   r = write(1, current, strlen(current));
   r = write(1, "\n", 1);
   (void)r;
+}
+
+static void on_crash(int sig) {
+  static const char what[] = "crashed on ";
+  say_failed(what, sizeof what - 1);
   signal(sig, SIG_DFL);
   raise(sig);
 }
@@ -41,14 +48,13 @@ static void on_crash(int sig) {
 /* An input that runs this long hangs: libFuzzer's -timeout (run_fuzz.sh)
  * is 10 s on the fuzzing build; this one may be a sanitizer build, slower
  * several times over, and a hang is for ever either way. */
+#ifndef REPLAY_TIMEOUT_S
 #define REPLAY_TIMEOUT_S 60u
+#endif
 
 static void on_timeout(int sig) {
-  static const char head[] = "FAIL fuzz_" FUZZ_NAME "_corpus: timed out (hangs) on ";
-  ssize_t r = write(1, head, sizeof head - 1);
-  r = write(1, current, strlen(current));
-  r = write(1, "\n", 1);
-  (void)r;
+  static const char what[] = "timed out (hangs) on ";
+  say_failed(what, sizeof what - 1);
   (void)sig;
   _exit(1);
 }
