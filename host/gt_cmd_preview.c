@@ -128,12 +128,14 @@ static int load_mapped(const cmd_opts *o, gt_nff_scene *sc, gt_mapped_scene *m) 
   return gt_exit_status(rc);
 }
 
-/* -o, if given, can be written: asked before the scene is read */
+/* -o (crosscheck: --diff), if given, can be written: asked before the
+ * scene is read, as render and analyze ask of theirs */
 static int probe_output(const cmd_opts *o) {
   char err[1024];
-  if (o->out && gt_output_probe(o->out, err, sizeof err) != GT_OK) {
+  int rc = o->out ? gt_output_probe(o->out, err, sizeof err) : GT_OK;
+  if (rc != GT_OK) {
     fprintf(stderr, "gridtrace: %s\n", err);
-    return GT_EXIT_FAIL;
+    return gt_exit_status(rc);
   }
   return GT_EXIT_OK;
 }

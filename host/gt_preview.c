@@ -231,8 +231,7 @@ static void depth_range(const gt_mapped_scene *m, const view *v, double *zn, dou
         sphere_of(s, c, &r);
       else
         cone_sphere(s, c, &r);
-      for (int a = 0; a < 3; a++)
-        q[a] = c[a] - v->eye[a];
+      gt_vec3_sub(c, v->eye, q);
       project(v, q, u);
       double d = gt_vec3_len(q) - r;
       dmin = fmin(dmin, d > 0 ? d : 0);
@@ -368,8 +367,7 @@ static void draw_sphere(const painter *pt, const gt_surface *s) {
   const view *vw = pt->v;
   double c[3], r, q[3], w[3], u[3], v[3], uq[3];
   sphere_of(s, c, &r);
-  for (int a = 0; a < 3; a++)
-    q[a] = c[a] - vw->eye[a];
+  gt_vec3_sub(c, vw->eye, q);
   double d = gt_vec3_len(q);
   if (pt->mode == GT_PREVIEW_IDS)
     id_colour(s->id);
@@ -424,14 +422,12 @@ static void draw_cone(const painter *pt, const gt_surface *s) {
   for (int k = 0; k < 2; k++) {
     cone_end(s, k, e[k], &r[k]);
     double q[3];
-    for (int a = 0; a < 3; a++)
-      q[a] = e[k][a] - vw->eye[a];
+    gt_vec3_sub(e[k], vw->eye, q);
     /* the rim's largest projected radius: seen from its nearest point */
     double d = gt_vec3_len(q) - r[k];
     rpx = fmax(rpx, r[k] / fmax(d, 1.0) * vw->px_per_tan);
   }
-  for (int a = 0; a < 3; a++)
-    w[a] = e[1][a] - e[0][a];
+  gt_vec3_sub(e[1], e[0], w);
   double h = gt_vec3_len(w), l = hypot(h, r[1] - r[0]);
   for (int a = 0; a < 3; a++)
     w[a] /= h;

@@ -476,9 +476,7 @@ static int gt_nff_parse_view(gt_nff_parser *P) {
 
   /* The camera basis is built from at-from and up; either degenerate case
      would give NaNs on every node rather than an error here. */
-  d[0] = S->at[0] - S->from[0];
-  d[1] = S->at[1] - S->from[1];
-  d[2] = S->at[2] - S->from[2];
+  gt_vec3_sub(S->at, S->from, d);
   if (!gt_vec3_scaled(d, ds)) {
     if (d[0] == 0 && d[1] == 0 && d[2] == 0)
       return gt_nff_error(P, at_line, "view: 'from' and 'at' are the same point");
@@ -781,9 +779,7 @@ static int gt_nff_parse_cone(gt_nff_parser *P) {
                         rb, ra);
   if (rb == 0 && ra == 0)
     return gt_nff_error(P, P->ent_line, "degenerate cone: both radii are 0");
-  d[0] = a[0] - b[0];
-  d[1] = a[1] - b[1];
-  d[2] = a[2] - b[2];
+  gt_vec3_sub(a, b, d);
   scale = gt_vec3_maxabs(a) > gt_vec3_maxabs(b) ? gt_vec3_maxabs(a) : gt_vec3_maxabs(b);
   if (rb > scale)
     scale = rb;

@@ -1221,8 +1221,7 @@ static int gt_obj_check_view(gt_obj_ctx *C, const gt_obj_options *opt) {
   for (k = 0; k < 3; k++)
     if (!isfinite(opt->from[k]) || !isfinite(opt->at[k]) || !isfinite(opt->up[k]))
       return gt_obj_error_at(C, C->obj_path, "view: coordinates must be finite numbers");
-  for (k = 0; k < 3; k++)
-    d[k] = opt->at[k] - opt->from[k];
+  gt_vec3_sub(opt->at, opt->from, d);
   if (!gt_vec3_scaled(d, ds)) {
     if (d[0] == 0 && d[1] == 0 && d[2] == 0)
       return gt_obj_error_at(C, C->obj_path, "view: 'from' and 'at' are the same point");
@@ -1289,20 +1288,18 @@ static int gt_obj_frame(gt_obj_ctx *C, const gt_obj_options *opt, int eof_line) 
   S->hither = 0;
 
   /* one light up and to the right of the eye */
-  for (k = 0; k < 3; k++)
-    f[k] = S->at[k] - S->from[k];
+  gt_vec3_sub(S->at, S->from, f);
   dist = gt_vec3_len(f);
   gt_vec3_cross(f, S->up, r);
   gt_vec3_cross(r, f, u);
   if (!isfinite(dist) || !gt_obj_unit(r) || !gt_obj_unit(u))
     return gt_obj_error_at(C, C->obj_path, "view: cannot place the light");
-  S->lights = malloc(sizeof *S->lights);
+  /* calloc: every field, the area-light ones too (a point light has no
+   * radius or edges, and gt_map reads its shape) */
+  S->lights = calloc(1, sizeof *S->lights);
   if (!S->lights)
     return gt_obj_no_memory(C, C->obj_path, -1, "out of memory");
   S->nlights = 1;
-  /* every field, the area-light ones too: a point light has no radius or
-   * edges, and gt_map reads its shape */
-  memset(S->lights, 0, sizeof *S->lights);
   S->lights[0].shape = GT_NFF_POINT_LIGHT;
   for (k = 0; k < 3; k++) {
     S->lights[0].pos[k] = S->from[k] + 0.5 * dist * (r[k] + u[k]);

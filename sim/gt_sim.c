@@ -441,6 +441,12 @@ static void queue_drop_head(host_queue *q) {
 }
 
 /* p's entries in sim->ev and sim->host_ev, after its state changed. */
+/* The node --freeze-node hangs, plus 1 (0: none, or not yet): from its
+ * window on it neither runs nor counts as an event. */
+static unsigned frozen_node(const gt_sim *sim) {
+  return sim->window >= sim->cfg.freeze_round ? sim->cfg.freeze_node : 0;
+}
+
 static void note_event(gt_port *p) {
   p->sim->ev[p->id] = p->state == RUNNING ? p->clock : p->wake;
 }
@@ -465,8 +471,7 @@ static int sim_host_send(gt_array *a, unsigned id, const uint8_t *msg, size_t le
    * set-up and every wave of STATUS requests quadratic in the nodes (46% of
    * a 100x100 array's run). */
   if (rc == GT_OK) {
-    unsigned frozen = sim->window >= sim->cfg.freeze_round ? sim->cfg.freeze_node : 0;
-    if (id + 1 != frozen && sim->ev[id] < sim->next)
+    if (id + 1 != frozen_node(sim) && sim->ev[id] < sim->next)
       sim->next = sim->ev[id];
 #ifdef GT_SIM_CHECK_NEXT
     if (sim->next != next_event(sim))
@@ -883,7 +888,7 @@ static void settle(gt_sim *sim) {
 static uint64_t next_event(const gt_sim *sim) {
   uint64_t t = NEVER;
   const uint64_t *ev = sim->ev, *host_ev = sim->host_ev;
-  unsigned frozen = sim->window >= sim->cfg.freeze_round ? sim->cfg.freeze_node : 0;
+  unsigned frozen = frozen_node(sim);
   for (unsigned id = 0; id < sim->nnodes; id++) {
     if (id + 1 == frozen)
       continue;
@@ -907,7 +912,7 @@ static uint64_t one_window(gt_sim *sim, int *any_trying) {
   if (sim->tl_on)
     timeline_fit(sim, end + 64u * sim->quantum);
   sim->nrun = 0;
-  unsigned frozen = sim->window >= sim->cfg.freeze_round ? sim->cfg.freeze_node : 0;
+  unsigned frozen = frozen_node(sim);
   for (unsigned id = 0; id < sim->nnodes; id++)
     if (sim->ev[id] < end && id + 1 != frozen) /* frozen: hung, see gt_sim_config */
       sim->run_list[sim->nrun++] = id;

@@ -15,8 +15,8 @@ set -u
 [ "${SAN:-0}" = 1 ] && exit 0
 
 # memcheck NAME EXPECTED-EXIT ARGS...: gridtrace ARGS under memcheck must
-# exit EXPECTED-EXIT and report no error (exit 99 is memcheck's)
-memcheck_bad=
+# exit EXPECTED-EXIT and report no error (exit 99 is memcheck's); a
+# failure is added to memcheck_bad, which each check below starts empty
 memcheck() {
   local name=$1 want=$2
   shift 2
@@ -37,33 +37,33 @@ if ! command -v valgrind >/dev/null; then
   exit 0
 fi
 
-# OBJ: the loader's camera and light, with and without a view
+# render_each WANT "OPTIONS" FILE...: each file rendered at 16x16 under
+# memcheck with OPTIONS, exiting WANT; counts the runs in n
+render_each() {
+  local want=$1 opts=$2 f
+  shift 2
+  for f in "$@"; do
+    # shellcheck disable=SC2086
+    memcheck "$f $opts" "$want" render "$f" -o "$T/r.png" --size 16x16 --quiet $opts
+    n=$((n + 1))
+  done
+}
+
+# OBJ: the loader's camera and light, with and without a view, and the
+# bad files' error paths
 memcheck_bad=
 n=0
-for f in tests/obj_good/*.obj; do
-  memcheck "$f" 0 render "$f" -o "$T/o.png" --size 16x16 --array 2x2 --quiet
-  memcheck "$f --view" 0 render "$f" -o "$T/o.png" --size 16x16 --array 2x2 --quiet \
-    --view 3,2.5,4:0,0,0
-  n=$((n + 2))
-done
-for f in tests/obj_bad/*.obj; do
-  memcheck "$f" 2 render "$f" -o "$T/o.png" --size 16x16 --quiet
-  n=$((n + 1))
-done
+render_each 0 "--array 2x2" tests/obj_good/*.obj
+render_each 0 "--array 2x2 --view 3,2.5,4:0,0,0" tests/obj_good/*.obj
+render_each 2 "" tests/obj_bad/*.obj
 [ -z "$memcheck_bad" ] && [ $n -ge 20 ] && pass "memcheck_obj ($n runs)" ||
   fail memcheck_obj "$memcheck_bad"
 
 # NFF: every feature scene, and the bad files' error paths
 memcheck_bad=
 n=0
-for f in scenes/*.nff tests/nff_good/*.nff; do
-  memcheck "$f" 0 render "$f" -o "$T/n.png" --size 16x16 --array 2x2 --node-ram 1000000 --quiet
-  n=$((n + 1))
-done
-for f in tests/nff_bad/*.nff; do
-  memcheck "$f" 2 render "$f" -o "$T/n.png" --size 16x16 --quiet
-  n=$((n + 1))
-done
+render_each 0 "--array 2x2 --node-ram 1000000" scenes/*.nff tests/nff_good/*.nff
+render_each 2 "" tests/nff_bad/*.nff
 [ -z "$memcheck_bad" ] && [ $n -ge 30 ] && pass "memcheck_nff ($n runs)" ||
   fail memcheck_nff "$memcheck_bad"
 
